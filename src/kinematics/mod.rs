@@ -1,0 +1,8 @@
+//! Kinematics of serial chains (chapter 2): product-of-exponentials forward kinematics and the
+//! geometric Jacobians.
+
+pub mod fk;
+pub mod jacobian;
+
+pub use fk::{fk_body, fk_links, fk_space};
+pub use jacobian::{Frame, jacobian};

@@ -1,0 +1,11 @@
+#![doc = include_str!("../README.md")]
+
+pub mod error;
+pub mod kinematics;
+pub mod lie;
+pub mod model;
+
+pub use error::{Error, Result};
+pub use kinematics::Frame;
+pub use lie::{Pose, SpatialInertia, Twist, Wrench};
+pub use model::Chain;

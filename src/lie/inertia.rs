@@ -1,0 +1,148 @@
+//! Spatial inertia (section 1.6): construction, change of frame, co-energy and momentum.
+
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3};
+
+use super::se3::Pose;
+use super::so3;
+use super::twist::Twist;
+use super::wrench::Wrench;
+
+/// Why an inertia was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InertiaError {
+    #[error("mass {0} is not positive and finite")]
+    Mass(f64),
+    #[error("rotational inertia is not symmetric")]
+    NotSymmetric,
+    #[error("rotational inertia is not positive definite (principal moments {0:?})")]
+    NotPositiveDefinite([f64; 3]),
+    #[error(
+        "principal moments {0:?} break the triangle inequality (each must be ≤ the sum of the other two)"
+    )]
+    Triangle([f64; 3]),
+    #[error("mass is zero but the rotational inertia is not")]
+    MasslessWithInertia,
+}
+
+/// The spatial inertia of a rigid body in some frame: mass `m`, centre of mass `c` and rotational
+/// inertia `J_c` about the centre of mass, both in that frame's coordinates.
+///
+/// Its 6x6 matrix in `(ω, v)` order is `[[J_o, m c̃], [m c̃ᵀ, m 1]]`, `J_o = J_c + m c̃ᵀ c̃`
+/// (`CONVENTIONS.md`). A massless body is allowed only as [`SpatialInertia::zero`], as URDF links
+/// without an `<inertial>` are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpatialInertia {
+    pub mass: f64,
+    pub com: Vector3<f64>,
+    pub inertia_com: Matrix3<f64>,
+}
+
+impl SpatialInertia {
+    /// Checks that `m > 0` and that `J_c` is a physical inertia: symmetric, positive definite,
+    /// with principal moments obeying the triangle inequality.
+    pub fn new(
+        mass: f64,
+        com: Vector3<f64>,
+        inertia_com: Matrix3<f64>,
+    ) -> Result<Self, InertiaError> {
+        if mass == 0.0 && inertia_com.iter().all(|&x| x == 0.0) && com.iter().all(|x| x.is_finite())
+        {
+            return Ok(Self::zero());
+        }
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(if mass == 0.0 {
+                InertiaError::MasslessWithInertia
+            } else {
+                InertiaError::Mass(mass)
+            });
+        }
+        let scale = inertia_com.abs().max().max(f64::MIN_POSITIVE);
+        if !inertia_com.iter().all(|x| x.is_finite())
+            || (inertia_com - inertia_com.transpose()).abs().max() > 1e-9 * scale
+        {
+            return Err(InertiaError::NotSymmetric);
+        }
+        let eig = SymmetricEigen::new(inertia_com).eigenvalues;
+        let moments = [eig[0], eig[1], eig[2]];
+        if moments.iter().any(|&l| l <= 0.0) {
+            return Err(InertiaError::NotPositiveDefinite(moments));
+        }
+        let sum: f64 = moments.iter().sum();
+        // λ_i ≤ λ_j + λ_k  ⇔  2 λ_i ≤ Σλ, with a relative slack for rounding in published data.
+        if moments.iter().any(|&l| 2.0 * l > sum * (1.0 + 1e-9)) {
+            return Err(InertiaError::Triangle(moments));
+        }
+        Ok(Self {
+            mass,
+            com,
+            inertia_com,
+        })
+    }
+
+    /// No mass at all.
+    pub fn zero() -> Self {
+        Self {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia_com: Matrix3::zeros(),
+        }
+    }
+
+    /// `J_o = J_c + m c̃ᵀ c̃`, the rotational inertia about the frame's origin.
+    pub fn inertia_origin(&self) -> Matrix3<f64> {
+        let c = so3::hat(&self.com);
+        self.inertia_com + c.transpose() * c * self.mass
+    }
+
+    /// The 6x6 matrix `[[J_o, m c̃], [m c̃ᵀ, m 1]]`.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let c = so3::hat(&self.com) * self.mass;
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&self.inertia_origin());
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&c);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&c.transpose());
+        m.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        m
+    }
+
+    /// The same body's inertia in frame k, for `h = H_i^k` and `self` in frame i.
+    /// Equal to `Ad_{H_k^i}ᵀ I^i Ad_{H_k^i}` (section 1.6.2).
+    pub fn transformed(&self, h: &Pose) -> Self {
+        Self {
+            mass: self.mass,
+            com: h.transform_point(&self.com),
+            inertia_com: h.r * self.inertia_com * h.r.transpose(),
+        }
+    }
+
+    /// Two bodies rigidly joined, both given in the same frame.
+    pub fn combined(&self, other: &Self) -> Self {
+        let mass = self.mass + other.mass;
+        if mass == 0.0 {
+            return Self::zero();
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        // Parallel axis: each J_c moved to the common centre of mass.
+        let shifted = |b: &Self| {
+            let d = so3::hat(&(b.com - com));
+            b.inertia_com + d.transpose() * d * b.mass
+        };
+        Self {
+            mass,
+            com,
+            inertia_com: shifted(self) + shifted(other),
+        }
+    }
+
+    /// The momentum `N = I T`, a wrench-like co-vector `(N_ω, N_v)`.
+    pub fn momentum(&self, t: &Twist) -> Wrench {
+        Wrench::from_vector(&(self.matrix() * t.to_vector()))
+    }
+
+    /// The kinetic co-energy `½ Tᵀ I T` (1.35).
+    pub fn co_energy(&self, t: &Twist) -> f64 {
+        0.5 * self.momentum(t).power(t)
+    }
+}

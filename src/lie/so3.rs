@@ -1,0 +1,90 @@
+//! SO(3) and so(3): the skew matrix, Rodrigues' formula and its inverse.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::TAYLOR_THETA_SQ_F64;
+
+/// The skew matrix `x̃` of eq. (1.1), with `x̃ y = x × y`.
+#[doc(alias = "VecToso3")]
+pub fn hat(x: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
+}
+
+/// The vector of a skew matrix, inverse of [`hat`]. Only the skew part of `m` is read.
+#[doc(alias = "so3ToVec")]
+pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        0.5 * (m[(2, 1)] - m[(1, 2)]),
+        0.5 * (m[(0, 2)] - m[(2, 0)]),
+        0.5 * (m[(1, 0)] - m[(0, 1)]),
+    )
+}
+
+/// The coefficients `A = sin θ / θ`, `B = (1 − cos θ)/θ²` and `C = (θ − sin θ)/θ³` of the
+/// exponentials (1.44) and (1.51), for `θ² = theta_sq`.
+///
+/// `B` is computed as `½ (sin(θ/2)/(θ/2))²`, which has no cancellation. Below
+/// [`TAYLOR_THETA_SQ_F64`] all three use their Taylor series.
+pub fn exp_coefficients(theta_sq: f64) -> (f64, f64, f64) {
+    if theta_sq < TAYLOR_THETA_SQ_F64 {
+        let t2 = theta_sq;
+        (
+            1.0 - t2 / 6.0 + t2 * t2 / 120.0,
+            0.5 - t2 / 24.0 + t2 * t2 / 720.0,
+            1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0,
+        )
+    } else {
+        let theta = theta_sq.sqrt();
+        let half = (0.5 * theta).sin() / (0.5 * theta);
+        let s = theta.sin();
+        (
+            s / theta,
+            0.5 * half * half,
+            (theta - s) / (theta_sq * theta),
+        )
+    }
+}
+
+/// Rodrigues' formula (1.44): `R = 1 + A ω̃ + B ω̃²` for the rotation vector `ω = θ ω̂`.
+#[doc(alias = "MatrixExp3")]
+pub fn exp(omega: &Vector3<f64>) -> Matrix3<f64> {
+    let (a, b, _) = exp_coefficients(omega.norm_squared());
+    let w = hat(omega);
+    Matrix3::identity() + w * a + w * w * b
+}
+
+/// The rotation vector `ω = θ ω̂` of `R`, with `θ ∈ [0, π]`; inverse of [`exp`].
+///
+/// Near θ = π the axis comes from the symmetric part `(R + Rᵀ)/2 = cos θ 1 + (1 − cos θ) ω̂ω̂ᵀ`,
+/// read from its largest diagonal term, and only its sign from the skew part. This keeps the
+/// axis accurate where `sin θ` vanishes.
+#[doc(alias = "MatrixLog3")]
+pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let axis_sin = vee(r); // sin θ · ω̂
+    let s = axis_sin.norm();
+    let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let theta = s.atan2(c);
+    if c > -0.9 {
+        // θ / sin θ, with its series near 0.
+        let t2 = theta * theta;
+        let scale = if t2 < TAYLOR_THETA_SQ_F64 {
+            1.0 + t2 / 6.0 + 7.0 * t2 * t2 / 360.0
+        } else {
+            theta / s
+        };
+        return axis_sin * scale;
+    }
+    let sym = (r + r.transpose()) * 0.5;
+    let outer = (sym - Matrix3::identity() * c) / (1.0 - c); // ω̂ ω̂ᵀ
+    let k = (0..3)
+        .max_by(|&i, &j| outer[(i, i)].total_cmp(&outer[(j, j)]))
+        .unwrap_or(0);
+    let wk = outer[(k, k)].max(0.0).sqrt();
+    let mut axis = Vector3::from_fn(|j, _| outer[(j, k)] / wk);
+    axis[k] = wk;
+    axis.normalize_mut();
+    if axis.dot(&axis_sin) < 0.0 {
+        axis = -axis;
+    }
+    axis * theta
+}

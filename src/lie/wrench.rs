@@ -1,0 +1,59 @@
+//! Wrenches: co-vectors of twists, in `(m, f)` coordinates (section 1.5).
+
+use std::ops::{Add, Mul, Neg};
+
+use nalgebra::{Vector3, Vector6};
+
+use super::twist::Twist;
+
+/// A wrench `W = (m, f)`, moment first (`CONVENTIONS.md`). Momenta `N = I T` are wrenches too.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wrench {
+    pub m: Vector3<f64>,
+    pub f: Vector3<f64>,
+}
+
+impl Wrench {
+    pub const fn new(m: Vector3<f64>, f: Vector3<f64>) -> Self {
+        Self { m, f }
+    }
+
+    pub fn zero() -> Self {
+        Self::new(Vector3::zeros(), Vector3::zeros())
+    }
+
+    pub fn from_vector(x: &Vector6<f64>) -> Self {
+        Self::new(x.fixed_rows::<3>(0).into(), x.fixed_rows::<3>(3).into())
+    }
+
+    /// The 6-vector `(m, f)`.
+    pub fn to_vector(&self) -> Vector6<f64> {
+        Vector6::new(self.m.x, self.m.y, self.m.z, self.f.x, self.f.y, self.f.z)
+    }
+
+    /// The power `W·T = m·ω + f·v`, the same in every frame.
+    pub fn power(&self, twist: &Twist) -> f64 {
+        twist.power(self)
+    }
+}
+
+impl Add for Wrench {
+    type Output = Wrench;
+    fn add(self, o: Wrench) -> Wrench {
+        Wrench::new(self.m + o.m, self.f + o.f)
+    }
+}
+
+impl Neg for Wrench {
+    type Output = Wrench;
+    fn neg(self) -> Wrench {
+        Wrench::new(-self.m, -self.f)
+    }
+}
+
+impl Mul<f64> for Wrench {
+    type Output = Wrench;
+    fn mul(self, s: f64) -> Wrench {
+        Wrench::new(self.m * s, self.f * s)
+    }
+}

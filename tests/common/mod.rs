@@ -1,0 +1,146 @@
+//! Shared test helpers: proptest strategies, a seeded generator, random chains.
+#![allow(dead_code)]
+
+pub mod strategies;
+
+use nalgebra::Vector3;
+use screwbatch::lie::{Pose, SpatialInertia, Twist};
+use screwbatch::model::{Chain, Joint, JointKind, Limits};
+
+/// SplitMix64: a tiny seeded generator, so that every test prints the seed it drew.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    /// A generator seeded from the clock, with the seed printed for replay.
+    pub fn fresh(test: &str) -> Self {
+        let seed = std::env::var("SCREWBATCH_TEST_SEED")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| {
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .unwrap()
+                    .as_nanos() as u64
+            });
+        eprintln!("{test}: seed {seed} (replay with SCREWBATCH_TEST_SEED={seed})");
+        Self(seed)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+    pub fn vector(&mut self, scale: f64) -> Vector3<f64> {
+        Vector3::new(
+            self.uniform(-scale, scale),
+            self.uniform(-scale, scale),
+            self.uniform(-scale, scale),
+        )
+    }
+    pub fn unit_vector(&mut self) -> Vector3<f64> {
+        loop {
+            let v = self.vector(1.0);
+            if v.norm() > 0.1 && v.norm() <= 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+    pub fn pose(&mut self, reach: f64) -> Pose {
+        Pose::exp(&Twist::new(
+            self.unit_vector() * self.uniform(0.0, 3.1),
+            self.vector(reach),
+        ))
+    }
+    /// A configuration uniformly within the chain's limits (±π where there are none).
+    pub fn configuration(&mut self, chain: &Chain) -> Vec<f64> {
+        chain
+            .sampling_limits()
+            .iter()
+            .map(|l| self.uniform(l.lower, l.upper))
+            .collect()
+    }
+}
+
+/// A random chain of `n` joints: random axes through points within 0.3 m, revolute and
+/// prismatic mixed, random home poses. Its reach stays near 1 m for the f32 tolerances.
+pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
+    let mut joints = Vec::new();
+    let (mut screws, mut homes) = (Vec::new(), Vec::new());
+    let step = 1.0 / n as f64;
+    for i in 0..n {
+        let prismatic = rng.below(4) == 0;
+        let point = rng.vector(0.3) + Vector3::new(0.0, 0.0, i as f64 * step);
+        let axis = rng.unit_vector();
+        let (kind, screw, limits) = if prismatic {
+            (
+                JointKind::Prismatic,
+                Twist::prismatic(&axis),
+                Limits {
+                    lower: -step,
+                    upper: step,
+                },
+            )
+        } else {
+            (
+                JointKind::Revolute,
+                Twist::revolute(&axis, &point),
+                Limits {
+                    lower: -3.1,
+                    upper: 3.1,
+                },
+            )
+        };
+        joints.push(Joint {
+            name: format!("j{i}"),
+            kind,
+            limits: Some(limits),
+            child_link: format!("l{i}"),
+        });
+        screws.push(screw);
+        homes.push(Pose::new(rng.pose(0.1).r, point));
+    }
+    let home = Pose::new(
+        rng.pose(0.1).r,
+        rng.vector(0.3) + Vector3::new(0.0, 0.0, 1.0),
+    );
+    Chain::new(
+        format!("random{n}"),
+        "base".into(),
+        "tip".into(),
+        joints,
+        screws,
+        homes,
+        home,
+        vec![SpatialInertia::zero(); n],
+    )
+}
+
+/// The largest absolute entry of a difference.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+pub fn shared(path: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared")
+        .join(path)
+}

@@ -1,0 +1,203 @@
+//! Forward kinematics three ways, and the Jacobians against finite differences.
+
+mod common;
+
+use common::{Rng, random_chain};
+use nalgebra::{DMatrix, Rotation3, Unit, Vector3};
+use screwbatch::kinematics::{Frame, fk_body, fk_links, fk_space, jacobian};
+use screwbatch::lie::Twist;
+use screwbatch::model::{self, urdf};
+
+/// An independent FK: the plain product of URDF joint transforms, `origin · motion(q)`, read
+/// straight from the file with urdf-rs and nalgebra's own rotations.
+fn urdf_product_fk(text: &str, tip: &str, q: &[f64]) -> nalgebra::Matrix4<f64> {
+    let robot = urdf_rs::read_from_string(text).unwrap();
+    let mut path = Vec::new();
+    let mut at = tip.to_string();
+    while let Some(j) = robot.joints.iter().find(|j| j.child.link == at) {
+        path.push(j);
+        at = j.parent.link.clone();
+    }
+    path.reverse();
+    let mut h = nalgebra::Matrix4::identity();
+    let mut k = 0;
+    for j in path {
+        let [r, p, y] = j.origin.rpy.0;
+        let origin = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::from(Vector3::from(j.origin.xyz.0)),
+            nalgebra::UnitQuaternion::from_euler_angles(r, p, y),
+        );
+        h *= origin.to_homogeneous();
+        let axis = Unit::new_normalize(Vector3::from(j.axis.xyz.0));
+        use urdf_rs::JointType as T;
+        match j.joint_type {
+            T::Revolute | T::Continuous => {
+                h *= Rotation3::from_axis_angle(&axis, q[k]).to_homogeneous();
+                k += 1;
+            }
+            T::Prismatic => {
+                h *= nalgebra::Translation3::from(axis.into_inner() * q[k]).to_homogeneous();
+                k += 1;
+            }
+            _ => {}
+        }
+    }
+    h
+}
+
+#[test]
+fn fk_space_body_and_urdf_product_agree() {
+    let mut rng = Rng::fresh("fk_three_ways");
+    let shared_panda = std::fs::read_to_string(common::shared("robots/panda.urdf")).unwrap();
+    let shared_ur5 = std::fs::read_to_string(common::shared("robots/ur5_robot.urdf")).unwrap();
+    let cases: Vec<(String, &str)> = vec![
+        (
+            model::builtin::urdf_source("panda").unwrap().into(),
+            "panda_hand",
+        ),
+        (model::builtin::urdf_source("ur5e").unwrap().into(), "tool0"),
+        (
+            model::builtin::urdf_source("iiwa14").unwrap().into(),
+            "iiwa_link_ee",
+        ),
+        (shared_panda, "panda_link8"),
+        (shared_ur5, "tool0"),
+    ];
+    for (text, tip) in &cases {
+        let chain = urdf::chain_from_str(text, tip, Some(tip)).unwrap();
+        for _ in 0..200 {
+            let q = rng.configuration(&chain);
+            let space = fk_space(&chain, &q).to_matrix();
+            let body = fk_body(&chain, &q).to_matrix();
+            let plain = urdf_product_fk(text, tip, &q);
+            assert!(
+                (space - body).abs().max() < 1e-12,
+                "{tip}: space vs body at {q:?}"
+            );
+            assert!(
+                (space - plain).abs().max() < 1e-12,
+                "{tip}: space vs URDF product at {q:?}"
+            );
+            let links = fk_links(&chain, &q);
+            assert!((links.last().unwrap().to_matrix() - space).abs().max() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn link_frames_follow_the_urdf() {
+    let mut rng = Rng::fresh("link_frames");
+    let text = model::builtin::urdf_source("panda").unwrap();
+    let chain = model::load("panda", None).unwrap();
+    let q = rng.configuration(&chain);
+    let links = fk_links(&chain, &q);
+    for (i, joint) in chain.joints().iter().enumerate() {
+        let expected = urdf_product_fk(text, &joint.child_link, &q[..=i]);
+        assert!(
+            (links[i].to_matrix() - expected).abs().max() < 1e-12,
+            "{}",
+            joint.child_link
+        );
+    }
+}
+
+/// Central differences of FK, turned into the twist of each frame.
+fn finite_difference_jacobian(chain: &screwbatch::Chain, q: &[f64], frame: Frame) -> DMatrix<f64> {
+    let h = 1e-6;
+    let pose = fk_space(chain, q);
+    DMatrix::from_fn(6, chain.dof(), |r, c| {
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+        qp[c] += h;
+        qm[c] -= h;
+        let dh = (fk_space(chain, &qp).to_matrix() - fk_space(chain, &qm).to_matrix()) / (2.0 * h);
+        let twist = match frame {
+            Frame::Space => Twist::vee(&(dh * pose.inverse().to_matrix())),
+            Frame::Body => Twist::vee(&(pose.inverse().to_matrix() * dh)),
+            Frame::WorldAligned => {
+                let s = Twist::vee(&(dh * pose.inverse().to_matrix()));
+                Twist::new(s.w, dh.fixed_view::<3, 1>(0, 3).into())
+            }
+        };
+        twist.to_vector()[r]
+    })
+}
+
+#[test]
+fn jacobians_match_finite_differences() {
+    let mut rng = Rng::fresh("jacobian_fd");
+    let mut chains: Vec<_> = ["panda", "ur5e", "iiwa14"]
+        .iter()
+        .map(|n| model::load(n, None).unwrap())
+        .collect();
+    for n in [1, 2, 7, 12, 32] {
+        chains.push(random_chain(&mut rng, n));
+    }
+    for chain in &chains {
+        for _ in 0..20 {
+            let q = rng.configuration(chain);
+            for frame in Frame::ALL {
+                let j = jacobian(chain, &q, frame);
+                let fd = finite_difference_jacobian(chain, &q, frame);
+                let err = (&j - &fd).abs().max();
+                assert!(
+                    err < 1e-7,
+                    "{} {:?}: |J − FD| = {err:e}",
+                    chain.name(),
+                    frame
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn space_jacobian_is_adjoint_of_body() {
+    let mut rng = Rng::fresh("js_ad_jb");
+    for chain in [
+        model::load("panda", None).unwrap(),
+        random_chain(&mut rng, 9),
+    ] {
+        for _ in 0..50 {
+            let q = rng.configuration(&chain);
+            let h = fk_space(&chain, &q);
+            let js = jacobian(&chain, &q, Frame::Space);
+            let jb = jacobian(&chain, &q, Frame::Body);
+            assert!((&js - h.adjoint() * &jb).abs().max() < 1e-12);
+            // The world-aligned linear rows are v_s + ω_s × p.
+            let jwa = jacobian(&chain, &q, Frame::WorldAligned);
+            for c in 0..chain.dof() {
+                let s = Twist::from_vector(&js.column(c).fixed_rows::<6>(0).into());
+                let lin: Vector3<f64> = s.v + s.w.cross(&h.p);
+                assert!((jwa.fixed_view::<3, 1>(3, c) - lin).abs().max() < 1e-12);
+            }
+        }
+    }
+}
+
+/// The text's planar 2R arm, by hand: tip at (l1 c1 + l2 c12, l1 s1 + l2 s12).
+#[test]
+fn planar_two_link_golden() {
+    let (l1, l2) = (0.7, 0.4);
+    let urdf = format!(
+        r#"<robot name="2r"><link name="a"/><link name="b"/><link name="c"/><link name="t"/>
+        <joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+        <joint name="j2" type="continuous"><parent link="b"/><child link="c"/><origin xyz="{l1} 0 0"/><axis xyz="0 0 1"/></joint>
+        <joint name="f" type="fixed"><parent link="c"/><child link="t"/><origin xyz="{l2} 0 0"/></joint></robot>"#
+    );
+    let chain = urdf::chain_from_str(&urdf, "2r", None).unwrap();
+    let (a, b) = (0.3_f64, -1.1_f64);
+    let p = fk_space(&chain, &[a, b]).p;
+    approx::assert_relative_eq!(
+        p,
+        Vector3::new(
+            l1 * a.cos() + l2 * (a + b).cos(),
+            l1 * a.sin() + l2 * (a + b).sin(),
+            0.0
+        ),
+        epsilon = 1e-15
+    );
+    let j = jacobian(&chain, &[a, b], Frame::WorldAligned);
+    // ∂p/∂θ2 = l2 (−s12, c12).
+    approx::assert_relative_eq!(j[(3, 1)], -l2 * (a + b).sin(), epsilon = 1e-15);
+    approx::assert_relative_eq!(j[(4, 1)], l2 * (a + b).cos(), epsilon = 1e-15);
+}
