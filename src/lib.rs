@@ -9,3 +9,4 @@ pub use error::{Error, Result};
 pub use kinematics::Frame;
 pub use lie::{Pose, SpatialInertia, Twist, Wrench};
 pub use model::Chain;
+pub mod io;

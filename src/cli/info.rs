@@ -1,0 +1,120 @@
+//! `screwbatch info`: a robot's joints and screw axes, the built-ins, or the adapters.
+
+use clap::Args;
+use serde::Serialize;
+
+use super::RobotArgs;
+use screwbatch::model::{Joint, builtin};
+use screwbatch::{Chain, Result, Twist};
+
+#[derive(Args)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// List the built-in robots.
+    #[arg(long)]
+    list: bool,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    robot: &'a str,
+    base: &'a str,
+    tip: &'a str,
+    dof: usize,
+    joints: &'a [Joint],
+    /// Joint unit twists (ω, v) in the base frame at the zero configuration.
+    space_screws: Vec<[f64; 6]>,
+    /// The same axes in the tool frame.
+    body_screws: Vec<[f64; 6]>,
+    /// The tip pose at the zero configuration, row-major 4x4.
+    home: [[f64; 4]; 4],
+}
+
+fn six(t: &Twist) -> [f64; 6] {
+    t.to_vector().into()
+}
+
+pub fn run(args: InfoArgs) -> Result<()> {
+    if args.list {
+        for name in builtin::NAMES {
+            println!("{name:8} {}", builtin::describe(name));
+        }
+        return Ok(());
+    }
+    let chain = args.robot.load()?;
+    let report = report(&chain);
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("serialisable")
+        );
+    } else {
+        print_text(&report);
+    }
+    Ok(())
+}
+
+fn report(chain: &Chain) -> Report<'_> {
+    let h = chain.home().to_matrix();
+    Report {
+        robot: chain.name(),
+        base: chain.base_link(),
+        tip: chain.tip_link(),
+        dof: chain.dof(),
+        joints: chain.joints(),
+        space_screws: chain.space_screws().iter().map(six).collect(),
+        body_screws: chain.body_screws().iter().map(six).collect(),
+        home: std::array::from_fn(|r| std::array::from_fn(|c| h[(r, c)])),
+    }
+}
+
+fn print_text(r: &Report) {
+    println!(
+        "robot {}: {} joints, base '{}', tip '{}'",
+        r.robot, r.dof, r.base, r.tip
+    );
+    println!(
+        "\n  #  {:<24} {:<10} {:>9} {:>9}",
+        "joint", "type", "lower", "upper"
+    );
+    for (i, j) in r.joints.iter().enumerate() {
+        let (lo, hi) = j.limits.map_or(("-".into(), "-".into()), |l| {
+            (format!("{:.4}", l.lower), format!("{:.4}", l.upper))
+        });
+        let kind = format!("{:?}", j.kind).to_lowercase();
+        println!(
+            "  {:<2} {:<24} {:<10} {:>9} {:>9}",
+            i + 1,
+            j.name,
+            kind,
+            lo,
+            hi
+        );
+    }
+    let axes = |title: &str, screws: &[[f64; 6]]| {
+        println!("\n{title}, (ω, v):");
+        for (i, s) in screws.iter().enumerate() {
+            let cells: Vec<String> = s.iter().map(|x| format!("{:>8.4}", tidy(*x))).collect();
+            println!("  {:<2} {}", i + 1, cells.join(" "));
+        }
+    };
+    axes(
+        "screw axes in the base frame at zero (S_i)",
+        &r.space_screws,
+    );
+    axes("screw axes in the tool frame (B_i)", &r.body_screws);
+    println!("\nhome pose of the tip (M):");
+    for row in &r.home {
+        let cells: Vec<String> = row.iter().map(|x| format!("{:>8.4}", tidy(*x))).collect();
+        println!("  {}", cells.join(" "));
+    }
+}
+
+/// Rounding residue (1e-17) prints as 0, not -0.0000.
+fn tidy(x: f64) -> f64 {
+    if x.abs() < 1e-12 { 0.0 } else { x }
+}

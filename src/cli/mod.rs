@@ -1,0 +1,63 @@
+//! Argument parsing and one file per subcommand. No mathematics here.
+
+mod fk;
+mod info;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use screwbatch::Result;
+
+#[derive(Parser)]
+#[command(
+    name = "screwbatch",
+    version,
+    about = "Batched screw-theory kernels on any GPU, checked against an f64 CPU reference"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Describe a robot (joints, limits, screw axes), the built-ins, or the GPU adapters.
+    Info(info::InfoArgs),
+    /// Forward kinematics (and optionally Jacobians) of a batch of configurations.
+    Fk(fk::FkArgs),
+}
+
+/// Which robot: a built-in name or a URDF path, cut at a tip link.
+#[derive(Args, Clone)]
+pub struct RobotArgs {
+    /// A built-in robot (panda, ur5e, iiwa14) or a URDF file.
+    #[arg(long, default_value = "panda")]
+    pub robot: String,
+    /// The tip link; by default the built-in's tool link, or the URDF's single leaf.
+    #[arg(long)]
+    pub tip: Option<String>,
+}
+
+impl RobotArgs {
+    pub fn load(&self) -> Result<screwbatch::Chain> {
+        screwbatch::model::load(&self.robot, self.tip.as_deref())
+    }
+}
+
+/// Where a batch runs.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// The f64 nalgebra reference.
+    #[value(name = "cpu-ref")]
+    CpuRef,
+    /// The CPU path (for now the f64 reference).
+    Cpu,
+    /// The GPU, through wgpu.
+    Gpu,
+}
+
+pub fn run() -> Result<()> {
+    match Cli::parse().command {
+        Command::Info(args) => info::run(args),
+        Command::Fk(args) => fk::run(args),
+    }
+}
