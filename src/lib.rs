@@ -9,4 +9,5 @@ pub use error::{Error, Result};
 pub use kinematics::Frame;
 pub use lie::{Pose, SpatialInertia, Twist, Wrench};
 pub use model::Chain;
+pub mod gpu;
 pub mod io;

@@ -23,7 +23,7 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
 /// The coefficients `A = sin θ / θ`, `B = (1 − cos θ)/θ²` and `C = (θ − sin θ)/θ³` of the
 /// exponentials (1.44) and (1.51), for `θ² = theta_sq`.
 ///
-/// `B` is computed as `½ (sin(θ/2)/(θ/2))²`, which has no cancellation. Below
+/// `B` is computed as `2 sin²(θ/2)/θ²`, which has no cancellation. Below
 /// [`TAYLOR_THETA_SQ_F64`] all three use their Taylor series.
 pub fn exp_coefficients(theta_sq: f64) -> (f64, f64, f64) {
     if theta_sq < TAYLOR_THETA_SQ_F64 {
@@ -34,14 +34,12 @@ pub fn exp_coefficients(theta_sq: f64) -> (f64, f64, f64) {
             1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0,
         )
     } else {
+        // One sincos of θ/2 gives all three: sin θ = 2 sin(θ/2) cos(θ/2), 1 − cos θ = 2 sin²(θ/2).
         let theta = theta_sq.sqrt();
-        let half = (0.5 * theta).sin() / (0.5 * theta);
-        let s = theta.sin();
-        (
-            s / theta,
-            0.5 * half * half,
-            (theta - s) / (theta_sq * theta),
-        )
+        let (sh, ch) = (0.5 * theta).sin_cos();
+        let s = 2.0 * sh * ch;
+        let b = sh / theta;
+        (s / theta, 2.0 * b * b, (theta - s) / (theta_sq * theta))
     }
 }
 
@@ -76,13 +74,11 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
     }
     let sym = (r + r.transpose()) * 0.5;
     let outer = (sym - Matrix3::identity() * c) / (1.0 - c); // ω̂ ω̂ᵀ
+    // Column k of ω̂ω̂ᵀ is ω̂ ω̂_k: divided by |ω̂_k| = sqrt(o_kk) it is ±ω̂.
     let k = (0..3)
         .max_by(|&i, &j| outer[(i, i)].total_cmp(&outer[(j, j)]))
         .unwrap_or(0);
-    let wk = outer[(k, k)].max(0.0).sqrt();
-    let mut axis = Vector3::from_fn(|j, _| outer[(j, k)] / wk);
-    axis[k] = wk;
-    axis.normalize_mut();
+    let mut axis: Vector3<f64> = (outer.column(k) / outer[(k, k)].max(0.0).sqrt()).normalize();
     if axis.dot(&axis_sin) < 0.0 {
         axis = -axis;
     }

@@ -1,6 +1,7 @@
 //! Shared test helpers: proptest strategies, a seeded generator, random chains.
 #![allow(dead_code)]
 
+pub mod gpu;
 pub mod strategies;
 
 use nalgebra::Vector3;
@@ -130,12 +131,14 @@ pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
     )
 }
 
-/// The largest absolute entry of a difference.
+/// The largest absolute entry of a difference. NaN (an unwritten, poisoned entry) counts as
+/// infinite, so that it fails every tolerance.
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
+    assert_eq!(a.len(), b.len(), "lengths differ");
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
+        .map(|d| if d.is_nan() { f64::INFINITY } else { d })
         .fold(0.0, f64::max)
 }
 

@@ -1,0 +1,49 @@
+// Our own sine and cosine, in `real` precision, so that accuracy does not depend on the driver.
+// (f64 sin/cos are not in GLSL.std.450: lavapipe compiles them and returns 0. The WGSL spec
+// promises only 2^-11 absolute error for f32 sin/cos on [−π, π].)
+//
+// Cody–Waite reduction to r ∈ [−π/4, π/4], x = k π/2 + r, then fdlibm's minimax kernels
+// (__kernel_sin, __kernel_cos), accurate to about 1 ulp in f64.
+
+const SIN_S1 = -1.66666666666666324348e-01;
+const SIN_S2 = 8.33333333332248946124e-03;
+const SIN_S3 = -1.98412698298579493134e-04;
+const SIN_S4 = 2.75573137070700676789e-06;
+const SIN_S5 = -2.50507602534068634195e-08;
+const SIN_S6 = 1.58969099521155010221e-10;
+const COS_C1 = 4.16666666666666019037e-02;
+const COS_C2 = -1.38888888888741095749e-03;
+const COS_C3 = 2.48015872894767294178e-05;
+const COS_C4 = -2.75573143513906633035e-07;
+const COS_C5 = 2.08757232129817482790e-09;
+const COS_C6 = -1.13596475577881948265e-11;
+const TWO_OVER_PI = 0.636619772367581343076;
+
+// (sin x, cos x).
+fn sincos(x: real) -> vec2<real> {
+    let k = round(x * real(TWO_OVER_PI));
+    let r = fma(-k, PIO2_LO, fma(-k, PIO2_HI, x));
+    let z = r * r;
+    let s = r + r * z * (real(SIN_S1) + z * (real(SIN_S2) + z * (real(SIN_S3) + z * (real(SIN_S4)
+        + z * (real(SIN_S5) + z * real(SIN_S6))))));
+    let c = real(1.0) - real(0.5) * z + z * z * (real(COS_C1) + z * (real(COS_C2) + z * (real(COS_C3)
+        + z * (real(COS_C4) + z * (real(COS_C5) + z * real(COS_C6))))));
+    let quadrant = i32(k) & 3;
+    switch quadrant {
+        case 0: { return vec2<real>(s, c); }
+        case 1: { return vec2<real>(c, -s); }
+        case 2: { return vec2<real>(-s, -c); }
+        default: { return vec2<real>(-c, s); }
+    }
+}
+
+// atan2(y, x): the f32 builtin as a seed, then Newton steps on y cos θ − x sin θ = 0 with our
+// own sincos (ATAN_NEWTON_STEPS, from the prelude: 0 in f32, 2 in f64).
+fn atan2_real(y: real, x: real) -> real {
+    var theta = real(atan2(f32(y), f32(x)));
+    for (var step = 0u; step < ATAN_NEWTON_STEPS; step++) {
+        let sc = sincos(theta);
+        theta += (y * sc.y - x * sc.x) / (y * sc.x + x * sc.y);
+    }
+    return theta;
+}

@@ -1,0 +1,286 @@
+//! Chunked streaming of a batch through one kernel, with double-buffered slots so that the
+//! upload and dispatch of one chunk overlap the read-back of the previous one. Buffers come
+//! from the context's pool and go back to it.
+
+use std::sync::mpsc;
+
+use bytemuck::{Pod, Zeroable};
+
+use super::Precision;
+use super::context::GpuContext;
+use super::shaders::ShaderFile;
+use crate::error::{Error, Result};
+
+pub(crate) const WORKGROUP: usize = 64;
+
+/// The uniform block of `shaders/common/io.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Params {
+    count: u32,
+    dof: u32,
+    frame: u32,
+    flags: u32,
+}
+const _: () = assert!(std::mem::size_of::<Params>() == 16);
+
+/// One kernel over a batch: `input` holds `in_stride` scalars per item, the result
+/// `out_stride`.
+pub(crate) struct Launch<'a> {
+    pub file: ShaderFile,
+    pub entry: &'static str,
+    pub precision: Precision,
+    pub chain: Option<&'a wgpu::Buffer>,
+    pub dof: u32,
+    pub frame: u32,
+    pub input: &'a [f64],
+    pub in_stride: usize,
+    pub out_stride: usize,
+}
+
+struct Slot {
+    params: wgpu::Buffer,
+    input: wgpu::Buffer,
+    output: wgpu::Buffer,
+    staging: wgpu::Buffer,
+}
+
+/// A chunk in flight: which slot, how many items, and its map signal.
+struct InFlight {
+    slot: usize,
+    items: usize,
+    submission: wgpu::SubmissionIndex,
+    mapped: mpsc::Receiver<std::result::Result<(), wgpu::BufferAsyncError>>,
+}
+
+impl GpuContext {
+    /// Items per chunk: within the storage-binding and buffer limits, and within 65535
+    /// workgroups in one dimension.
+    pub(crate) fn chunk_items(&self, bytes_per_item: usize) -> usize {
+        let r = self.adapter();
+        let by_binding = r.max_storage_buffer_binding_size.min(r.max_buffer_size) as usize
+            / bytes_per_item.max(1);
+        let by_dispatch = r.max_compute_workgroups_per_dimension as usize * WORKGROUP;
+        let cap = self.max_chunk_items.unwrap_or(usize::MAX);
+        by_binding.min(by_dispatch).min(cap).max(1)
+    }
+
+    fn take_buffer(&self, label: &str, usage: wgpu::BufferUsages, size: u64) -> wgpu::Buffer {
+        let mut pool = self.pool.lock().unwrap();
+        if let Some(i) = pool
+            .iter()
+            .position(|(u, b)| *u == usage && b.size() >= size)
+        {
+            return pool.swap_remove(i).1;
+        }
+        drop(pool);
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage,
+            mapped_at_creation: false,
+        })
+    }
+
+    fn give_back(&self, buffers: impl IntoIterator<Item = wgpu::Buffer>) {
+        let mut pool = self.pool.lock().unwrap();
+        for b in buffers {
+            pool.push((b.usage(), b));
+        }
+        // Keep the pool small: the largest few buffers of each kind.
+        pool.sort_by_key(|(_, b)| std::cmp::Reverse(b.size()));
+        pool.truncate(16);
+    }
+
+    /// Runs `launch` over its whole batch and returns `n × out_stride` results in f64.
+    pub(crate) fn run(&self, launch: &Launch) -> Result<Vec<f64>> {
+        let n = launch.input.len() / launch.in_stride.max(1);
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        self.check()?;
+        let pipeline = self.pipeline(launch.file, launch.entry, launch.precision)?;
+        let elem = launch.precision.size();
+        let chunk = self.chunk_items(launch.in_stride.max(launch.out_stride) * elem);
+        let (in_bytes, out_bytes) = (
+            (chunk * launch.in_stride * elem) as u64,
+            (chunk * launch.out_stride * elem) as u64,
+        );
+        use wgpu::BufferUsages as U;
+        let slots: Vec<Slot> = (0..2.min(n.div_ceil(chunk)))
+            .map(|_| Slot {
+                params: self.take_buffer("params", U::UNIFORM | U::COPY_DST, 16),
+                input: self.take_buffer("input", U::STORAGE | U::COPY_DST, in_bytes.max(16)),
+                output: self.take_buffer(
+                    "output",
+                    U::STORAGE | U::COPY_SRC | U::COPY_DST,
+                    out_bytes.max(16),
+                ),
+                staging: self.take_buffer("staging", U::MAP_READ | U::COPY_DST, out_bytes.max(16)),
+            })
+            .collect();
+
+        let mut result = Vec::with_capacity(n * launch.out_stride);
+        let mut pending: Option<InFlight> = None;
+        let outcome = (|| {
+            for (c, start) in (0..n).step_by(chunk).enumerate() {
+                let items = chunk.min(n - start);
+                let slot = c % slots.len();
+                let input =
+                    &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
+                let next = self.submit(launch, &pipeline, &slots[slot], slot, input, items)?;
+                if let Some(prev) = pending.replace(next) {
+                    self.read(&slots[prev.slot], prev, launch, &mut result)?;
+                }
+            }
+            if let Some(last) = pending.take() {
+                self.read(&slots[last.slot], last, launch, &mut result)?;
+            }
+            self.check()
+        })();
+        self.give_back(
+            slots
+                .into_iter()
+                .flat_map(|s| [s.params, s.input, s.output, s.staging]),
+        );
+        outcome.map(|()| result)
+    }
+
+    fn submit(
+        &self,
+        launch: &Launch,
+        pipeline: &wgpu::ComputePipeline,
+        slot: &Slot,
+        index: usize,
+        input: &[f64],
+        items: usize,
+    ) -> Result<InFlight> {
+        let params = Params {
+            count: items as u32,
+            dof: launch.dof,
+            frame: launch.frame,
+            flags: 0,
+        };
+        self.queue
+            .write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
+        write_scalars(&self.queue, &slot.input, input, launch.precision);
+        let out_len = items * launch.out_stride;
+        if self.poison_outputs {
+            write_scalars(
+                &self.queue,
+                &slot.output,
+                &vec![f64::NAN; out_len],
+                launch.precision,
+            );
+        }
+        let out_size = (out_len * launch.precision.size()) as u64;
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(launch.entry),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: slot.params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: launch.chain.unwrap_or(&self.dummy).as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: slot.input.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: slot.output.as_entire_binding(),
+                },
+            ],
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some(launch.entry),
+            });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(launch.entry),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(items.div_ceil(WORKGROUP) as u32, 1, 1);
+        }
+        encoder.copy_buffer_to_buffer(&slot.output, 0, &slot.staging, 0, out_size);
+        let submission = self.queue.submit([encoder.finish()]);
+        let (tx, rx) = mpsc::channel();
+        slot.staging
+            .slice(..out_size)
+            .map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+        Ok(InFlight {
+            slot: index,
+            items,
+            submission,
+            mapped: rx,
+        })
+    }
+
+    fn read(
+        &self,
+        slot: &Slot,
+        chunk: InFlight,
+        launch: &Launch,
+        out: &mut Vec<f64>,
+    ) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(chunk.submission),
+                timeout: None,
+            })
+            .map_err(|e| Error::DeviceLost(e.to_string()))?;
+        self.check()?;
+        chunk
+            .mapped
+            .recv()
+            .map_err(|_| Error::DeviceLost("the read-back was dropped".into()))?
+            .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
+        let size = (chunk.items * launch.out_stride * launch.precision.size()) as u64;
+        {
+            let view = slot
+                .staging
+                .slice(..size)
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
+            match launch.precision {
+                Precision::F32 => out.extend(
+                    bytemuck::cast_slice::<u8, f32>(&view)
+                        .iter()
+                        .map(|&x| f64::from(x)),
+                ),
+                Precision::F64 => out.extend_from_slice(bytemuck::cast_slice::<u8, f64>(&view)),
+            }
+        }
+        slot.staging.unmap();
+        Ok(())
+    }
+}
+
+/// Uploads f64 scalars in the kernel's precision.
+pub(crate) fn write_scalars(
+    queue: &wgpu::Queue,
+    buffer: &wgpu::Buffer,
+    data: &[f64],
+    precision: Precision,
+) {
+    if data.is_empty() {
+        return;
+    }
+    match precision {
+        Precision::F32 => {
+            let narrow: Vec<f32> = data.iter().map(|&x| x as f32).collect();
+            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&narrow));
+        }
+        Precision::F64 => queue.write_buffer(buffer, 0, bytemuck::cast_slice(data)),
+    }
+}

@@ -1,0 +1,337 @@
+//! Adapter choice, the device, the pipeline cache and the error slot.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+use super::Precision;
+use super::shaders::{self, ShaderFile};
+use crate::error::{Error, Result};
+
+/// How to choose an adapter. [`GpuOptions::from_env`] reads `WGPU_ADAPTER_NAME` and
+/// `WGPU_POWER_PREF`; `WGPU_BACKEND` is always honoured when adapters are enumerated.
+#[derive(Clone, Debug, Default)]
+pub struct GpuOptions {
+    /// A case-insensitive part of the adapter's name.
+    pub adapter: Option<String>,
+    /// Choose a software (CPU) adapter, such as lavapipe.
+    pub fallback: bool,
+    pub power: Option<wgpu::PowerPreference>,
+}
+
+impl GpuOptions {
+    pub fn from_env() -> Self {
+        Self {
+            adapter: std::env::var("WGPU_ADAPTER_NAME")
+                .ok()
+                .filter(|s| !s.is_empty()),
+            fallback: false,
+            power: wgpu::PowerPreference::from_env(),
+        }
+    }
+}
+
+/// One adapter, as `screwbatch info --adapters` lists it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AdapterReport {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub shader_f64: bool,
+    pub timestamp_query: bool,
+    pub max_storage_buffer_binding_size: u64,
+    pub max_buffer_size: u64,
+    pub max_compute_workgroups_per_dimension: u32,
+    pub max_compute_invocations_per_workgroup: u32,
+}
+
+impl AdapterReport {
+    fn of(adapter: &wgpu::Adapter) -> Self {
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let features = adapter.features();
+        Self {
+            name: info.name,
+            backend: format!("{:?}", info.backend),
+            device_type: format!("{:?}", info.device_type),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
+            shader_f64: features.contains(wgpu::Features::SHADER_F64),
+            timestamp_query: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size as u64,
+            max_buffer_size: limits.max_buffer_size,
+            max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
+            max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+        }
+    }
+
+    /// One line for humans.
+    pub fn line(&self) -> String {
+        format!(
+            "{} ({}, {}) f64: {}, timestamps: {}, max storage binding {} MiB, max workgroups/dim {}",
+            self.name,
+            self.backend,
+            self.device_type,
+            if self.shader_f64 { "yes" } else { "no" },
+            if self.timestamp_query { "yes" } else { "no" },
+            self.max_storage_buffer_binding_size >> 20,
+            self.max_compute_workgroups_per_dimension
+        )
+    }
+}
+
+/// The GPU: chosen once, with its pipelines compiled once and its buffers reused.
+pub struct GpuContext {
+    pub(crate) device: wgpu::Device,
+    pub(crate) queue: wgpu::Queue,
+    report: AdapterReport,
+    pub(crate) layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision), Arc<wgpu::ComputePipeline>>>,
+    pub(crate) pool: Mutex<Vec<(wgpu::BufferUsages, wgpu::Buffer)>>,
+    pub(crate) dummy: wgpu::Buffer,
+    /// The first uncaptured error or device loss, reported by the next call.
+    failure: Arc<Mutex<Option<Error>>>,
+    /// Fill output buffers with NaN before each dispatch, so that unwritten entries show.
+    pub(crate) poison_outputs: bool,
+    /// A cap on items per chunk (tests use it to exercise streaming on small batches).
+    pub(crate) max_chunk_items: Option<usize>,
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+/// The adapters of `WGPU_BACKEND` if it is set; else the native compute APIs (Vulkan, Metal,
+/// DX12), and GL only where none of those has an adapter.
+fn enumerate() -> Vec<wgpu::Adapter> {
+    let instance = instance();
+    if let Some(backends) = wgpu::Backends::from_env() {
+        return pollster::block_on(instance.enumerate_adapters(backends));
+    }
+    let primary = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
+    if !primary.is_empty() {
+        return primary;
+    }
+    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::SECONDARY))
+}
+
+impl GpuContext {
+    /// Every adapter that wgpu finds (within `WGPU_BACKEND`).
+    pub fn adapters() -> Vec<AdapterReport> {
+        enumerate().iter().map(AdapterReport::of).collect()
+    }
+
+    /// Chooses an adapter and opens its device. A real GPU is preferred unless `fallback`.
+    pub fn new(options: &GpuOptions) -> Result<Self> {
+        let adapters = enumerate();
+        let adapter = choose(adapters, options)?;
+        let report = AdapterReport::of(&adapter);
+        let mut features = wgpu::Features::empty();
+        for f in [wgpu::Features::SHADER_F64, wgpu::Features::TIMESTAMP_QUERY] {
+            if adapter.features().contains(f) {
+                features |= f;
+            }
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("screwbatch"),
+            required_features: features,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Gpu(format!("{}: could not open the device: {e}", report.name)))?;
+
+        let failure: Arc<Mutex<Option<Error>>> = Arc::default();
+        let slot = failure.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            slot.lock()
+                .unwrap()
+                .get_or_insert(Error::DeviceLost(format!("{reason:?}: {message}")));
+        });
+        let slot = failure.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            slot.lock()
+                .unwrap()
+                .get_or_insert(Error::Gpu(e.to_string()));
+        }));
+
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("params, chain, input, output"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, storage(true)),
+                entry(2, storage(true)),
+                entry(3, storage(false)),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("screwbatch"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let dummy = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("no chain"),
+            size: 64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            device,
+            queue,
+            report,
+            layout,
+            pipeline_layout,
+            pipelines: Mutex::default(),
+            pool: Mutex::default(),
+            dummy,
+            failure,
+            poison_outputs: false,
+            max_chunk_items: None,
+        })
+    }
+
+    /// The chosen adapter.
+    pub fn adapter(&self) -> &AdapterReport {
+        &self.report
+    }
+
+    pub fn supports_f64(&self) -> bool {
+        self.report.shader_f64
+    }
+
+    /// Fill every output buffer with NaN before its dispatch (for tests: an entry that a kernel
+    /// fails to write then fails the comparison).
+    pub fn set_poison_outputs(&mut self, on: bool) {
+        self.poison_outputs = on;
+    }
+
+    /// Cap the items per chunk, to exercise the streaming of large batches on small ones.
+    pub fn set_max_chunk_items(&mut self, items: Option<usize>) {
+        self.max_chunk_items = items;
+    }
+
+    pub(crate) fn require(&self, precision: Precision) -> Result<()> {
+        if precision == Precision::F64 && !self.supports_f64() {
+            return Err(Error::MissingFeature {
+                adapter: self.report.name.clone(),
+                feature: "SHADER_F64",
+                hint: ": use --precision f32, or an adapter with f64 (lavapipe and NVIDIA have it)",
+            });
+        }
+        Ok(())
+    }
+
+    /// The pipeline of an entry point, compiled on first use.
+    pub(crate) fn pipeline(
+        &self,
+        file: ShaderFile,
+        entry: &'static str,
+        precision: Precision,
+    ) -> Result<Arc<wgpu::ComputePipeline>> {
+        self.require(precision)?;
+        let key = (file, entry, precision);
+        if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
+            return Ok(p.clone());
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = self
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(file.name()),
+                source: wgpu::ShaderSource::Wgsl(shaders::source(file, precision).into()),
+            });
+        let pipeline = self
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&self.pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "{} ({}) failed to compile: {e}",
+                file.name(),
+                precision.name()
+            )));
+        }
+        let pipeline = Arc::new(pipeline);
+        self.pipelines.lock().unwrap().insert(key, pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// The first error that the device reported since the last check.
+    pub(crate) fn check(&self) -> Result<()> {
+        match self.failure.lock().unwrap().take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Ranks adapters: by name if asked, software only with `fallback`, else real GPUs first.
+fn choose(adapters: Vec<wgpu::Adapter>, options: &GpuOptions) -> Result<wgpu::Adapter> {
+    use wgpu::DeviceType as D;
+    let names = || {
+        adapters
+            .iter()
+            .map(|a| a.get_info().name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if adapters.is_empty() {
+        return Err(Error::NoAdapter {
+            detail: String::new(),
+        });
+    }
+    let candidates: Vec<&wgpu::Adapter> = adapters
+        .iter()
+        .filter(|a| {
+            let info = a.get_info();
+            let by_name = options
+                .adapter
+                .as_ref()
+                .is_none_or(|n| info.name.to_lowercase().contains(&n.to_lowercase()));
+            let by_kind = !options.fallback || info.device_type == D::Cpu;
+            by_name && by_kind
+        })
+        .collect();
+    let low_power = options.power == Some(wgpu::PowerPreference::LowPower);
+    let rank = |a: &&wgpu::Adapter| {
+        let info = a.get_info();
+        let kind = match (info.device_type, low_power) {
+            (D::DiscreteGpu, false) | (D::IntegratedGpu, true) => 0,
+            (D::IntegratedGpu, false) | (D::DiscreteGpu, true) => 1,
+            (D::VirtualGpu, _) => 2,
+            (D::Other, _) => 3,
+            (D::Cpu, _) => 4,
+        };
+        // Vulkan, Metal and DX12 run compute natively; GL last.
+        (kind, info.backend == wgpu::Backend::Gl)
+    };
+    let best = candidates
+        .into_iter()
+        .min_by_key(rank)
+        .ok_or_else(|| Error::NoAdapter {
+            detail: match (&options.adapter, options.fallback) {
+                (Some(n), _) => format!(" matching '{n}' (adapters: {})", names()),
+                (None, true) => format!(" of software type (adapters: {})", names()),
+                (None, false) => String::new(),
+            },
+        })?;
+    Ok(best.clone())
+}

@@ -1,0 +1,223 @@
+//! One small typed wrapper per kernel. Layouts of the flat results:
+//! - a pose is 12 scalars: `R` row-major, then `p`;
+//! - a twist is 6: `(ω, v)`;
+//! - a Jacobian is `6 × dof`, column by column (each column a twist).
+
+use nalgebra::DMatrix;
+use wgpu::util::DeviceExt;
+
+use super::Precision;
+use super::buffers::{Launch, write_scalars};
+use super::context::GpuContext;
+use super::shaders::ShaderFile;
+use crate::error::{Error, Result};
+use crate::kinematics::Frame;
+use crate::lie::{Pose, Twist};
+use crate::model::Chain;
+
+/// A chain uploaded once, as read-only storage, in one precision.
+pub struct GpuChain {
+    chain: Chain,
+    precision: Precision,
+    buffer: wgpu::Buffer,
+}
+
+impl GpuChain {
+    /// Uploads `chain`: `M`, then the screws `S_i`, then the joint homes `M_i`.
+    pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
+        ctx.require(precision)?;
+        let mut data = pose_to_flat(chain.home()).to_vec();
+        for s in chain.space_screws() {
+            data.extend_from_slice(s.to_vector().as_slice());
+        }
+        for h in chain.link_homes() {
+            data.extend_from_slice(&pose_to_flat(h));
+        }
+        let buffer = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("chain"),
+                contents: &vec![0u8; data.len() * precision.size()],
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            });
+        write_scalars(&ctx.queue, &buffer, &data, precision);
+        Ok(Self {
+            chain: chain.clone(),
+            precision,
+            buffer,
+        })
+    }
+
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.
+    fn check(&self, q: &[f64]) -> Result<usize> {
+        let dof = self.chain.dof();
+        if q.len() % dof != 0 {
+            return Err(Error::Shape {
+                input: "configurations".into(),
+                message: format!(
+                    "{} values is not a whole number of {dof}-joint rows",
+                    q.len()
+                ),
+            });
+        }
+        for (row, qi) in q.chunks_exact(dof).enumerate() {
+            self.chain
+                .check_configuration(qi, "configurations", row, false)?;
+        }
+        Ok(q.len() / dof)
+    }
+
+    fn launch<'a>(
+        &'a self,
+        entry: &'static str,
+        file: ShaderFile,
+        q: &'a [f64],
+        out_stride: usize,
+        frame: u32,
+    ) -> Launch<'a> {
+        Launch {
+            file,
+            entry,
+            precision: self.precision,
+            chain: Some(&self.buffer),
+            dof: self.chain.dof() as u32,
+            frame,
+            input: q,
+            in_stride: self.chain.dof(),
+            out_stride,
+        }
+    }
+}
+
+/// Tip poses by the space product of exponentials (2.3), 12 scalars per configuration.
+/// `q` holds `dof` joint values per configuration.
+pub fn fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
+    chain.check(q)?;
+    ctx.run(&chain.launch("fk_tip", ShaderFile::Fk, q, 12, 0))
+}
+
+/// Every joint frame and then the tip: `12 (dof + 1)` scalars per configuration.
+pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
+    chain.check(q)?;
+    let dof = chain.chain.dof();
+    ctx.run(&chain.launch("fk_links", ShaderFile::Fk, q, 12 * (dof + 1), 0))
+}
+
+/// Tip poses and Jacobians in `frame`, in one pass: per configuration a pose (12) then the
+/// Jacobian's columns (`6 dof`). Split it with [`split_pose_jacobian`].
+pub fn jacobian(ctx: &GpuContext, chain: &GpuChain, q: &[f64], frame: Frame) -> Result<Vec<f64>> {
+    chain.check(q)?;
+    let dof = chain.chain.dof();
+    let code = match frame {
+        Frame::Space => 0,
+        Frame::Body => 1,
+        Frame::WorldAligned => 2,
+    };
+    ctx.run(&chain.launch("jacobian", ShaderFile::Jacobian, q, 12 + 6 * dof, code))
+}
+
+/// The SE(3) exponential of each twist (6 scalars in, 12 out).
+pub fn se3_exp(ctx: &GpuContext, precision: Precision, twists: &[f64]) -> Result<Vec<f64>> {
+    check_finite(twists, 6, "twists")?;
+    ctx.run(&chainless("exp_kernel", precision, twists, 6, 12))
+}
+
+/// The SE(3) logarithm of each pose (12 scalars in, 6 out), `|ω| ∈ [0, π]`.
+pub fn se3_log(ctx: &GpuContext, precision: Precision, poses: &[f64]) -> Result<Vec<f64>> {
+    check_finite(poses, 12, "poses")?;
+    ctx.run(&chainless("log_kernel", precision, poses, 12, 6))
+}
+
+fn chainless<'a>(
+    entry: &'static str,
+    precision: Precision,
+    input: &'a [f64],
+    in_stride: usize,
+    out_stride: usize,
+) -> Launch<'a> {
+    Launch {
+        file: ShaderFile::Se3,
+        entry,
+        precision,
+        chain: None,
+        dof: 0,
+        frame: 0,
+        input,
+        in_stride,
+        out_stride,
+    }
+}
+
+fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
+    if data.len() % stride != 0 {
+        return Err(Error::Shape {
+            input: input.into(),
+            message: format!(
+                "{} values is not a whole number of rows of {stride}",
+                data.len()
+            ),
+        });
+    }
+    match data.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(Error::Shape {
+            input: input.into(),
+            message: format!(
+                "row {}, entry {}: value is {}, not finite",
+                i / stride,
+                i % stride,
+                data[i]
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A pose as 12 scalars: `R` row-major, then `p`.
+pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
+    let r = &h.r;
+    [
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+        h.p.x,
+        h.p.y,
+        h.p.z,
+    ]
+}
+
+/// The pose of 12 scalars.
+pub fn pose_from_flat(x: &[f64]) -> Pose {
+    Pose::new(
+        nalgebra::Matrix3::from_row_slice(&x[..9]),
+        nalgebra::Vector3::new(x[9], x[10], x[11]),
+    )
+}
+
+/// The twist of 6 scalars.
+pub fn twist_from_flat(x: &[f64]) -> Twist {
+    Twist::new(
+        nalgebra::Vector3::new(x[0], x[1], x[2]),
+        nalgebra::Vector3::new(x[3], x[4], x[5]),
+    )
+}
+
+/// Splits one configuration's [`jacobian`] output into its pose and its 6×dof matrix.
+pub fn split_pose_jacobian(x: &[f64], dof: usize) -> (Pose, DMatrix<f64>) {
+    (
+        pose_from_flat(&x[..12]),
+        DMatrix::from_column_slice(6, dof, &x[12..12 + 6 * dof]),
+    )
+}

@@ -1,0 +1,36 @@
+//! The GPU path: one [`GpuContext`] (adapter, device, compiled pipelines, reusable buffers), the
+//! chain uploaded once as [`GpuChain`], and one small typed wrapper per kernel.
+//!
+//! Every kernel computes the formulas of [`crate::lie`] and [`crate::kinematics`] in WGSL
+//! (`shaders/`), in f32 or, on adapters with `SHADER_F64`, in f64.
+
+mod buffers;
+pub mod context;
+pub mod kernels;
+pub mod shaders;
+
+pub use context::{AdapterReport, GpuContext, GpuOptions};
+pub use kernels::{GpuChain, fk, fk_links, jacobian, se3_exp, se3_log};
+
+/// The scalar type a kernel computes in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+impl Precision {
+    /// Bytes per scalar.
+    pub fn size(self) -> usize {
+        match self {
+            Precision::F32 => 4,
+            Precision::F64 => 8,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}

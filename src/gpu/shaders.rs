@@ -1,0 +1,56 @@
+//! WGSL sources: each kernel file is built from the precision prelude, the shared functions of
+//! `shaders/common/`, and itself. WGSL has no `#include`; this concatenation is the only one.
+
+use super::Precision;
+
+const PRELUDE_F32: &str = include_str!("../../shaders/common/prelude_f32.wgsl");
+const PRELUDE_F64: &str = include_str!("../../shaders/common/prelude_f64.wgsl");
+/// The shared functions, in dependency order.
+const COMMON: [&str; 4] = [
+    include_str!("../../shaders/common/trig.wgsl"),
+    include_str!("../../shaders/common/lie.wgsl"),
+    include_str!("../../shaders/common/io.wgsl"),
+    include_str!("../../shaders/common/chain.wgsl"),
+];
+
+/// A kernel source file under `shaders/`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShaderFile {
+    Se3,
+    Fk,
+    Jacobian,
+}
+
+impl ShaderFile {
+    pub const ALL: [ShaderFile; 3] = [ShaderFile::Se3, ShaderFile::Fk, ShaderFile::Jacobian];
+
+    fn body(self) -> &'static str {
+        match self {
+            ShaderFile::Se3 => include_str!("../../shaders/se3.wgsl"),
+            ShaderFile::Fk => include_str!("../../shaders/fk.wgsl"),
+            ShaderFile::Jacobian => include_str!("../../shaders/jacobian.wgsl"),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ShaderFile::Se3 => "se3.wgsl",
+            ShaderFile::Fk => "fk.wgsl",
+            ShaderFile::Jacobian => "jacobian.wgsl",
+        }
+    }
+}
+
+/// The full WGSL source of a kernel file in a precision.
+pub fn source(file: ShaderFile, precision: Precision) -> String {
+    let prelude = match precision {
+        Precision::F32 => PRELUDE_F32,
+        Precision::F64 => PRELUDE_F64,
+    };
+    let mut s = String::from(prelude);
+    for part in COMMON.iter().chain([&file.body()]) {
+        s.push('\n');
+        s.push_str(part);
+    }
+    s
+}

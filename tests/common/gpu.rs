@@ -1,0 +1,47 @@
+//! The shared test GPU context: the software adapter unless SCREWBATCH_TEST_ADAPTER names
+//! another, outputs poisoned with NaN. With CI=true a missing adapter fails the test.
+
+use std::sync::OnceLock;
+
+use screwbatch::gpu::{GpuContext, GpuOptions};
+
+pub fn options() -> GpuOptions {
+    let adapter = std::env::var("SCREWBATCH_TEST_ADAPTER")
+        .ok()
+        .filter(|s| !s.is_empty());
+    GpuOptions {
+        fallback: adapter.is_none(),
+        adapter,
+        power: None,
+    }
+}
+
+/// A new context (for tests that change its settings).
+pub fn new_context() -> Option<GpuContext> {
+    match GpuContext::new(&options()) {
+        Ok(mut ctx) => {
+            ctx.set_poison_outputs(true);
+            Some(ctx)
+        }
+        Err(e) if std::env::var("CI").as_deref() == Ok("true") => {
+            panic!("CI=true and no GPU adapter: {e}")
+        }
+        Err(e) => {
+            eprintln!("SKIPPED: no adapter ({e})");
+            None
+        }
+    }
+}
+
+/// The context shared by a test binary.
+pub fn context() -> Option<&'static GpuContext> {
+    static CTX: OnceLock<Option<GpuContext>> = OnceLock::new();
+    CTX.get_or_init(|| {
+        let ctx = new_context();
+        if let Some(c) = &ctx {
+            eprintln!("GPU tests on: {}", c.adapter().line());
+        }
+        ctx
+    })
+    .as_ref()
+}

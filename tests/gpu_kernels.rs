@@ -1,0 +1,301 @@
+//! Every GPU kernel against the f64 CPU reference, on fresh random inputs (the seed is printed),
+//! awkward batch sizes, poisoned outputs, the built-in robots and random chains.
+//!
+//! Tolerances (metres and radians; the arms reach about 1 m):
+//! - f32: poses 5e-6, Jacobians 1e-5. A 7-joint product accumulates about 7 × 2 roundings of
+//!   ε_f32 = 6e-8 per entry on a ~1 m lever arm, ~1e-6, plus the inputs' own f32 rounding
+//!   (|q| ≤ π: 2.4e-7 rad × 1 m).
+//! - f64: 1e-12.
+
+mod common;
+
+use common::gpu::{context, new_context};
+use common::{Rng, max_abs_diff, random_chain};
+use nalgebra::Vector3;
+use screwbatch::gpu::kernels::{pose_to_flat, split_pose_jacobian};
+use screwbatch::gpu::{self, GpuChain, Precision};
+use screwbatch::kinematics::{Frame, fk_links, fk_space, jacobian};
+use screwbatch::lie::{Pose, Twist};
+use screwbatch::{Chain, model};
+use std::f64::consts::PI;
+
+const POSE_TOL_F32: f64 = 5e-6;
+const JAC_TOL_F32: f64 = 1e-5;
+const TOL_F64: f64 = 1e-12;
+
+fn precisions() -> Vec<(Precision, f64, f64)> {
+    let mut p = vec![(Precision::F32, POSE_TOL_F32, JAC_TOL_F32)];
+    if context().is_some_and(|c| c.supports_f64()) {
+        p.push((Precision::F64, TOL_F64, TOL_F64));
+    }
+    p
+}
+
+fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
+    (0..n).flat_map(|_| rng.configuration(chain)).collect()
+}
+
+fn check_fk(chain: &Chain, q: &[f64], precision: Precision, tol: f64) -> f64 {
+    let ctx = context().unwrap();
+    let gc = GpuChain::new(ctx, chain, precision).unwrap();
+    let got = gpu::fk(ctx, &gc, q).unwrap();
+    let want: Vec<f64> = q
+        .chunks_exact(chain.dof())
+        .flat_map(|qi| pose_to_flat(&fk_space(chain, qi)))
+        .collect();
+    let err = max_abs_diff(&got, &want);
+    assert!(
+        err <= tol,
+        "{} fk ({}), {} configs: max |GPU − CPU| = {err:e} > {tol:e}",
+        chain.name(),
+        precision.name(),
+        q.len() / chain.dof()
+    );
+    err
+}
+
+fn check_jacobian(chain: &Chain, q: &[f64], precision: Precision, pose_tol: f64, jac_tol: f64) {
+    let ctx = context().unwrap();
+    let gc = GpuChain::new(ctx, chain, precision).unwrap();
+    let dof = chain.dof();
+    for frame in Frame::ALL {
+        let got = gpu::jacobian(ctx, &gc, q, frame).unwrap();
+        let (mut pose_err, mut jac_err) = (0.0f64, 0.0f64);
+        for (qi, out) in q.chunks_exact(dof).zip(got.chunks_exact(12 + 6 * dof)) {
+            let (_, j) = split_pose_jacobian(out, dof);
+            pose_err = pose_err.max(max_abs_diff(
+                &out[..12],
+                &pose_to_flat(&fk_space(chain, qi)),
+            ));
+            jac_err = jac_err.max(max_abs_diff(
+                j.as_slice(),
+                jacobian(chain, qi, frame).as_slice(),
+            ));
+        }
+        let n = q.len() / dof;
+        assert!(
+            pose_err <= pose_tol,
+            "{} {frame:?} ({}) n={n}: pose error {pose_err:e}",
+            chain.name(),
+            precision.name()
+        );
+        assert!(
+            jac_err <= jac_tol,
+            "{} {frame:?} ({}) n={n}: Jacobian error {jac_err:e}",
+            chain.name(),
+            precision.name()
+        );
+    }
+}
+
+#[test]
+fn fk_and_jacobians_on_builtins_at_awkward_sizes() {
+    if context().is_none() {
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_builtins");
+    for name in model::builtin::NAMES {
+        let chain = model::load(name, None).unwrap();
+        for (precision, pose_tol, jac_tol) in precisions() {
+            for n in [1, 63, 64, 65, 1000] {
+                let q = batch(&mut rng, &chain, n);
+                check_fk(&chain, &q, precision, pose_tol);
+                check_jacobian(&chain, &q, precision, pose_tol, jac_tol);
+            }
+        }
+    }
+}
+
+/// The accuracy figures of the README: 100,003 random configurations within limits.
+#[test]
+fn fk_accuracy_over_100003_configurations() {
+    if context().is_none() {
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_100003");
+    for name in model::builtin::NAMES {
+        let chain = model::load(name, None).unwrap();
+        for (precision, pose_tol, jac_tol) in precisions() {
+            let q = batch(&mut rng, &chain, 100_003);
+            let err = check_fk(&chain, &q, precision, pose_tol);
+            eprintln!(
+                "{name} fk {}: max |GPU − CPU| = {err:e} over 100003",
+                precision.name()
+            );
+            if precision == Precision::F32 {
+                check_jacobian(
+                    &chain,
+                    &q[..20_000 * chain.dof()],
+                    precision,
+                    pose_tol,
+                    jac_tol,
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn random_chains_of_1_to_32_joints() {
+    if context().is_none() {
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_random_chains");
+    for n in [1, 2, 3, 5, 8, 13, 21, 32] {
+        let chain = random_chain(&mut rng, n);
+        for (precision, pose_tol, jac_tol) in precisions() {
+            let n = 65 + rng.below(100);
+            let q = batch(&mut rng, &chain, n);
+            check_fk(&chain, &q, precision, pose_tol);
+            check_jacobian(&chain, &q, precision, pose_tol, jac_tol);
+        }
+    }
+}
+
+#[test]
+fn all_link_poses() {
+    if context().is_none() {
+        return;
+    }
+    let ctx = context().unwrap();
+    let mut rng = Rng::fresh("gpu_links");
+    for chain in [
+        model::load("panda", None).unwrap(),
+        random_chain(&mut rng, 11),
+    ] {
+        for (precision, tol, _) in precisions() {
+            let gc = GpuChain::new(ctx, &chain, precision).unwrap();
+            let q = batch(&mut rng, &chain, 129);
+            let got = gpu::fk_links(ctx, &gc, &q).unwrap();
+            let want: Vec<f64> = q
+                .chunks_exact(chain.dof())
+                .flat_map(|qi| {
+                    fk_links(&chain, qi)
+                        .iter()
+                        .flat_map(pose_to_flat)
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            let err = max_abs_diff(&got, &want);
+            assert!(
+                err <= tol,
+                "{} links ({}): {err:e}",
+                chain.name(),
+                precision.name()
+            );
+        }
+    }
+}
+
+/// Twists of every kind: random, θ = 0, 1e-8, 1e-4, near and at π, pure translations.
+fn edge_twists(rng: &mut Rng, n: usize) -> Vec<Twist> {
+    let mut t = Vec::new();
+    for theta in [0.0, 1e-8, 1e-4, 1e-2, 0.1, 1.0, PI - 1e-3, PI - 1e-6, PI] {
+        t.push(Twist::new(rng.unit_vector() * theta, rng.vector(1.0)));
+    }
+    t.push(Twist::new(Vector3::zeros(), rng.vector(1.0)));
+    while t.len() < n {
+        t.push(Twist::new(
+            rng.unit_vector() * rng.uniform(0.0, PI),
+            rng.vector(1.0),
+        ));
+    }
+    t
+}
+
+#[test]
+fn se3_exp_and_log_against_reference() {
+    let Some(ctx) = context() else { return };
+    let mut rng = Rng::fresh("gpu_se3");
+    for n in [1, 63, 64, 65, 10_001] {
+        let twists = edge_twists(&mut rng, n.max(10));
+        let flat: Vec<f64> = twists
+            .iter()
+            .flat_map(|t| t.to_vector().as_slice().to_vec())
+            .collect();
+        let poses: Vec<Pose> = twists.iter().map(Pose::exp).collect();
+        let flat_poses: Vec<f64> = poses.iter().flat_map(pose_to_flat).collect();
+        for (precision, tol, _) in precisions() {
+            let got = gpu::se3_exp(ctx, precision, &flat).unwrap();
+            let err = max_abs_diff(&got, &flat_poses);
+            assert!(err <= tol, "se3_exp ({}): {err:e}", precision.name());
+            // log: compared as exp(log(H)) = H, since at θ = π the axis sign is free.
+            let logs = gpu::se3_log(ctx, precision, &flat_poses).unwrap();
+            for (i, (l, h)) in logs.chunks_exact(6).zip(&poses).enumerate() {
+                let back = Pose::exp(&screwbatch::gpu::kernels::twist_from_flat(l));
+                let err = max_abs_diff(&pose_to_flat(&back), &pose_to_flat(h));
+                // log loses precision near π in f32 (the axis from a 1 − cos θ ≈ 2 division).
+                let tol = if precision == Precision::F32 {
+                    2e-5
+                } else {
+                    1e-11
+                };
+                assert!(
+                    err <= tol,
+                    "se3_log ({}) at item {i} θ = {}: {err:e}",
+                    precision.name(),
+                    twists[i].w.norm()
+                );
+                let reference = h.log();
+                if twists[i].w.norm() < PI - 1e-3 {
+                    let e = max_abs_diff(l, reference.to_vector().as_slice());
+                    let tol = if precision == Precision::F32 {
+                        5e-5
+                    } else {
+                        1e-10
+                    };
+                    assert!(
+                        e <= tol,
+                        "se3_log ({}) twist at item {i}: {e:e}",
+                        precision.name()
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn batches_larger_than_a_chunk_are_streamed() {
+    let Some(mut ctx) = new_context() else { return };
+    ctx.set_max_chunk_items(Some(1000));
+    let mut rng = Rng::fresh("gpu_chunks");
+    let chain = model::load("iiwa14", None).unwrap();
+    let q = batch(&mut rng, &chain, 4_321);
+    let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
+    let got = gpu::fk(&ctx, &gc, &q).unwrap();
+    let want: Vec<f64> = q
+        .chunks_exact(7)
+        .flat_map(|qi| pose_to_flat(&fk_space(&chain, qi)))
+        .collect();
+    assert!(max_abs_diff(&got, &want) <= POSE_TOL_F32);
+    let got = gpu::jacobian(&ctx, &gc, &q, Frame::Body).unwrap();
+    assert_eq!(got.len(), 4_321 * (12 + 42));
+    assert!(got.iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn empty_and_bad_batches() {
+    let Some(ctx) = context() else { return };
+    let chain = model::load("panda", None).unwrap();
+    let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+    assert!(gpu::fk(ctx, &gc, &[]).unwrap().is_empty());
+    assert!(gpu::se3_exp(ctx, Precision::F32, &[]).unwrap().is_empty());
+    let mut q = vec![0.1; 7 * 5];
+    q[3 * 7 + 2] = f64::NAN;
+    let err = gpu::fk(ctx, &gc, &q).unwrap_err().to_string();
+    assert!(
+        err.contains("row 3") && err.contains("panda_joint3"),
+        "{err}"
+    );
+    let err = gpu::fk(ctx, &gc, &q[..10]).unwrap_err().to_string();
+    assert!(err.contains("7-joint"), "{err}");
+    let err = gpu::se3_exp(
+        ctx,
+        Precision::F32,
+        &[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("row 0"), "{err}");
+}
