@@ -4,10 +4,11 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use super::{Backend, RobotArgs};
+use super::{Backend, GpuArgs, RobotArgs};
+use screwbatch::Result;
+use screwbatch::gpu::{self, GpuChain};
 use screwbatch::io::npy;
 use screwbatch::kinematics::{self, Frame};
-use screwbatch::{Error, Result};
 
 #[derive(Args)]
 pub struct FkArgs {
@@ -27,6 +28,8 @@ pub struct FkArgs {
     jacobian_out: Option<PathBuf>,
     #[arg(long, value_enum, default_value = "cpu")]
     backend: Backend,
+    #[command(flatten)]
+    gpu: GpuArgs,
     /// Accept configurations outside the joint limits.
     #[arg(long)]
     ignore_limits: bool,
@@ -60,17 +63,48 @@ pub fn run(args: FkArgs) -> Result<()> {
     let frame = args.jacobian.map(Frame::from);
     let (poses, jacobians) = match args.backend {
         Backend::CpuRef | Backend::Cpu => cpu_reference(&chain, &input.data, n, frame),
-        Backend::Gpu => {
-            return Err(Error::Unsupported(
-                "--backend gpu is not built yet (the GPU-kernels issue)".into(),
-            ));
-        }
+        Backend::Gpu => on_gpu(&args.gpu, &chain, &input.data, frame)?,
     };
     npy::write(&args.out, &[n, 4, 4], &poses)?;
     if let (Some(path), Some(j)) = (&args.jacobian_out, jacobians) {
         npy::write(path, &[n, 6, chain.dof()], &j)?;
     }
     Ok(())
+}
+
+/// The same outputs from the GPU kernels, widened to f64.
+fn on_gpu(
+    args: &GpuArgs,
+    chain: &screwbatch::Chain,
+    q: &[f64],
+    frame: Option<Frame>,
+) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
+    let ctx = args.context()?;
+    let gc = GpuChain::new(&ctx, chain, args.precision())?;
+    let dof = chain.dof();
+    let homogeneous = |flat: &[f64]| {
+        let m = gpu::kernels::pose_from_flat(flat).to_matrix();
+        m.transpose().iter().copied().collect::<Vec<f64>>()
+    };
+    Ok(match frame {
+        None => (
+            gpu::fk(&ctx, &gc, q)?
+                .chunks_exact(12)
+                .flat_map(homogeneous)
+                .collect(),
+            None,
+        ),
+        Some(frame) => {
+            let out = gpu::jacobian(&ctx, &gc, q, frame)?;
+            let (mut poses, mut jac) = (Vec::new(), Vec::new());
+            for item in out.chunks_exact(12 + 6 * dof) {
+                let (pose, j) = gpu::kernels::split_pose_jacobian(item, dof);
+                poses.extend(homogeneous(&gpu::kernels::pose_to_flat(&pose)));
+                jac.extend(j.transpose().iter());
+            }
+            (poses, Some(jac))
+        }
+    })
 }
 
 /// Row-major 4x4 poses and 6×dof Jacobians from the f64 reference.

@@ -4,6 +4,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::RobotArgs;
+use screwbatch::gpu::GpuContext;
 use screwbatch::model::{Joint, builtin};
 use screwbatch::{Chain, Result, Twist};
 
@@ -17,6 +18,9 @@ pub struct InfoArgs {
     /// List the built-in robots.
     #[arg(long)]
     list: bool,
+    /// List every GPU adapter: name, backend, type, f64 support and the limits that matter.
+    #[arg(long)]
+    adapters: bool,
 }
 
 #[derive(Serialize)]
@@ -42,6 +46,24 @@ pub fn run(args: InfoArgs) -> Result<()> {
     if args.list {
         for name in builtin::NAMES {
             println!("{name:8} {}", builtin::describe(name));
+        }
+        return Ok(());
+    }
+    if args.adapters {
+        let adapters = GpuContext::adapters();
+        if args.json {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&adapters).expect("serialisable")
+            );
+        } else if adapters.is_empty() {
+            println!(
+                "no adapters found: install a Vulkan driver (Debian: apt-get install mesa-vulkan-drivers for lavapipe)"
+            );
+        } else {
+            for a in &adapters {
+                println!("{}", a.line());
+            }
         }
         return Ok(());
     }

@@ -43,6 +43,47 @@ impl RobotArgs {
     }
 }
 
+/// Which GPU adapter, and in which precision.
+#[derive(Args, Clone)]
+pub struct GpuArgs {
+    /// Use the adapter whose name contains this (case-insensitive); also WGPU_ADAPTER_NAME.
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// Use a software adapter (lavapipe) even where a real GPU is present.
+    #[arg(long)]
+    pub fallback: bool,
+    /// The GPU kernels' scalar type; f64 needs an adapter with SHADER_F64.
+    #[arg(long, value_enum, default_value = "f32")]
+    pub precision: PrecisionArg,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum PrecisionArg {
+    F32,
+    F64,
+}
+
+impl GpuArgs {
+    pub fn precision(&self) -> screwbatch::gpu::Precision {
+        match self.precision {
+            PrecisionArg::F32 => screwbatch::gpu::Precision::F32,
+            PrecisionArg::F64 => screwbatch::gpu::Precision::F64,
+        }
+    }
+
+    /// Opens the chosen adapter and says which it is, on stderr.
+    pub fn context(&self) -> Result<screwbatch::gpu::GpuContext> {
+        let mut options = screwbatch::gpu::GpuOptions::from_env();
+        if self.adapter.is_some() {
+            options.adapter = self.adapter.clone();
+        }
+        options.fallback = self.fallback;
+        let ctx = screwbatch::gpu::GpuContext::new(&options)?;
+        eprintln!("adapter: {}", ctx.adapter().line());
+        Ok(ctx)
+    }
+}
+
 /// Where a batch runs.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {

@@ -99,28 +99,35 @@ pub struct GpuContext {
     pub(crate) max_chunk_items: Option<usize>,
 }
 
-fn instance() -> wgpu::Instance {
-    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+fn instance(backends: wgpu::Backends) -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    desc.backends = backends;
+    wgpu::Instance::new(desc)
 }
 
 /// The adapters of `WGPU_BACKEND` if it is set; else the native compute APIs (Vulkan, Metal,
-/// DX12), and GL only where none of those has an adapter.
+/// DX12), and GL only where none of those has an adapter. (An instance is made per try, so
+/// that GL's EGL is not even started where Vulkan serves.)
 fn enumerate() -> Vec<wgpu::Adapter> {
-    let instance = instance();
+    let list = |b: wgpu::Backends| pollster::block_on(instance(b).enumerate_adapters(b));
     if let Some(backends) = wgpu::Backends::from_env() {
-        return pollster::block_on(instance.enumerate_adapters(backends));
+        return list(backends);
     }
-    let primary = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
+    let primary = list(wgpu::Backends::PRIMARY);
     if !primary.is_empty() {
         return primary;
     }
-    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::SECONDARY))
+    list(wgpu::Backends::SECONDARY)
 }
 
 impl GpuContext {
-    /// Every adapter that wgpu finds (within `WGPU_BACKEND`).
+    /// Every adapter that wgpu finds on every backend (or those of `WGPU_BACKEND`).
     pub fn adapters() -> Vec<AdapterReport> {
-        enumerate().iter().map(AdapterReport::of).collect()
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+        pollster::block_on(instance(backends).enumerate_adapters(backends))
+            .iter()
+            .map(AdapterReport::of)
+            .collect()
     }
 
     /// Chooses an adapter and opens its device. A real GPU is preferred unless `fallback`.

@@ -1,0 +1,216 @@
+//! The command line as a user calls it: `info` and `fk`, their files and their errors.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use screwbatch::io::npy;
+
+fn screwbatch(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_screwbatch"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn info_text_and_json() {
+    let (ok, text, _) = screwbatch(&["info", "--robot", "panda"]);
+    assert!(ok);
+    assert!(
+        text.contains("7 joints") && text.contains("panda_joint4") && text.contains("-3.0718"),
+        "{text}"
+    );
+    let (ok, json, _) = screwbatch(&["info", "--robot", "ur5e", "--json"]);
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["dof"], 6);
+    assert_eq!(v["joints"][1]["name"], "shoulder_lift_joint");
+    assert_eq!(v["space_screws"].as_array().unwrap().len(), 6);
+    let (ok, list, _) = screwbatch(&["info", "--list"]);
+    assert!(ok && list.contains("iiwa14"));
+}
+
+#[test]
+fn info_on_a_urdf_file_with_tip() {
+    let path = common::shared("robots/panda.urdf");
+    let (ok, text, _) = screwbatch(&["info", "--robot", s(&path), "--tip", "panda_link8"]);
+    assert!(ok, "{text}");
+    assert!(text.contains("tip 'panda_link8'"));
+    let (ok, _, err) = screwbatch(&["info", "--robot", s(&path)]);
+    assert!(
+        !ok && err.contains("--tip") && err.contains("panda_leftfinger"),
+        "{err}"
+    );
+}
+
+#[test]
+fn fk_writes_poses_and_jacobians_cpu_and_gpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = common::Rng::fresh("cli_fk");
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let n = 77;
+    let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(&chain)).collect();
+    let qp = dir.path().join("q.npy");
+    npy::write(&qp, &[n, 7], &q).unwrap();
+    let mut results = Vec::new();
+    for backend in ["cpu", "gpu"] {
+        if backend == "gpu" && common::gpu::context().is_none() {
+            continue;
+        }
+        let (poses, jac) = (
+            dir.path().join(format!("p_{backend}.npy")),
+            dir.path().join(format!("j_{backend}.npy")),
+        );
+        let (ok, _, err) = screwbatch(&[
+            "fk",
+            "--robot",
+            "panda",
+            "--q",
+            s(&qp),
+            "--out",
+            s(&poses),
+            "--jacobian",
+            "body",
+            "--jacobian-out",
+            s(&jac),
+            "--backend",
+            backend,
+            "--fallback",
+        ]);
+        assert!(ok, "{backend}: {err}");
+        let p = npy::read(&poses).unwrap();
+        let j = npy::read(&jac).unwrap();
+        assert_eq!(p.shape, vec![n, 4, 4]);
+        assert_eq!(j.shape, vec![n, 6, 7]);
+        results.push((p, j));
+    }
+    let (p, j) = &results[0];
+    // Row 5's pose and Jacobian against the library.
+    let h = screwbatch::kinematics::fk_space(&chain, &q[35..42]).to_matrix();
+    for r in 0..4 {
+        for c in 0..4 {
+            assert!((p.data[5 * 16 + r * 4 + c] - h[(r, c)]).abs() < 1e-15);
+        }
+    }
+    let jb = screwbatch::kinematics::jacobian(&chain, &q[35..42], screwbatch::Frame::Body);
+    assert!(
+        (j.data[5 * 42 + 3 * 7 + 2] - jb[(3, 2)]).abs() < 1e-15,
+        "rows (ω, v), row-major"
+    );
+    if let Some((pg, jg)) = results.get(1) {
+        assert!(common::max_abs_diff(&pg.data, &p.data) < 5e-6);
+        assert!(common::max_abs_diff(&jg.data, &j.data) < 1e-5);
+    }
+}
+
+#[test]
+fn fk_errors_name_the_input_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("poses.npy");
+    let run = |q: &Path, extra: &[&str]| {
+        let mut args = vec!["fk", "--robot", "panda", "--q", s(q), "--out", s(&out)];
+        args.extend_from_slice(extra);
+        screwbatch(&args)
+    };
+    let wrong = dir.path().join("wrong.npy");
+    npy::write(&wrong, &[3, 6], &[0.0; 18]).unwrap();
+    let (ok, _, err) = run(&wrong, &[]);
+    assert!(
+        !ok && err.contains("wrong.npy") && err.contains("7 joints"),
+        "{err}"
+    );
+
+    let mut q: Vec<f64> = [0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0].repeat(4);
+    q[2 * 7 + 5] = f64::NAN;
+    let nan = dir.path().join("nan.npy");
+    npy::write(&nan, &[4, 7], &q).unwrap();
+    let (ok, _, err) = run(&nan, &[]);
+    assert!(
+        !ok && err.contains("row 2") && err.contains("panda_joint6"),
+        "{err}"
+    );
+
+    let zeros = dir.path().join("zeros.npy");
+    npy::write(&zeros, &[2, 7], &[0.0; 14]).unwrap();
+    let (ok, _, err) = run(&zeros, &[]);
+    assert!(
+        !ok && err.contains("row 0") && err.contains("panda_joint4") && err.contains("limits"),
+        "{err}"
+    );
+    let (ok, _, err) = run(&zeros, &["--ignore-limits"]);
+    assert!(ok, "{err}");
+    std::fs::remove_file(&out).unwrap();
+
+    let (ok, _, err) = run(&dir.path().join("missing.npy"), &[]);
+    assert!(!ok && err.contains("missing.npy"), "{err}");
+    let (ok, _, err) = screwbatch(&[
+        "fk",
+        "--robot",
+        "nosuch",
+        "--q",
+        s(&zeros),
+        "--out",
+        s(&out),
+    ]);
+    assert!(!ok && err.contains("nosuch"), "{err}");
+    assert!(!out.exists(), "a failed run left an output file");
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        leftovers.len(),
+        3,
+        "no temporary files left behind: {leftovers:?}"
+    );
+}
+
+#[test]
+fn fk_reads_float32_and_refuses_other_dtypes() {
+    use npyz::WriterBuilder;
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, dtype: &str| {
+        let path = dir.path().join(name);
+        let mut f = std::fs::File::create(&path).unwrap();
+        let shape = [1u64, 7];
+        if dtype == "f4" {
+            let mut w = npyz::WriteOptions::new()
+                .default_dtype()
+                .shape(&shape)
+                .writer(&mut f)
+                .begin_nd()
+                .unwrap();
+            w.extend([0.1f32, 0.2, 0.3, -1.0, 0.5, 1.0, 0.0]).unwrap();
+            w.finish().unwrap();
+        } else {
+            let mut w = npyz::WriteOptions::new()
+                .default_dtype()
+                .shape(&shape)
+                .writer(&mut f)
+                .begin_nd()
+                .unwrap();
+            w.extend([0i64, 0, 0, -1, 0, 1, 0]).unwrap();
+            w.finish().unwrap();
+        }
+        path
+    };
+    let out = dir.path().join("p.npy");
+    let (ok, _, err) = screwbatch(&["fk", "--q", s(&write("f.npy", "f4")), "--out", s(&out)]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = screwbatch(&["fk", "--q", s(&write("i.npy", "i8")), "--out", s(&out)]);
+    assert!(
+        !ok && err.contains("i.npy") && err.contains("float64"),
+        "{err}"
+    );
+}
