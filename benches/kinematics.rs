@@ -1,1 +1,65 @@
-fn main() {}
+//! Criterion benches of forward kinematics and Jacobians on `panda`: the f64 CPU reference per
+//! call, and the GPU per batch, end to end (upload and read-back included) and kernel-only
+//! (resident batch). For regression tracking; `screwbatch bench` gives the side-by-side table.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use screwbatch::gpu::{self, GpuChain, GpuContext, GpuOptions, Precision};
+use screwbatch::kinematics::{Frame, fk_space, jacobian};
+use screwbatch::studies::sampling::Counter;
+
+fn cpu_reference(c: &mut Criterion) {
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let q = Counter::new(1).configurations(&chain, 1024);
+    let mut group = c.benchmark_group("cpu-ref panda (per configuration)");
+    group.throughput(Throughput::Elements(1));
+    let mut i = 0;
+    group.bench_function("fk", |b| {
+        b.iter(|| {
+            i = (i + 1) % 1024;
+            fk_space(&chain, &q[i * 7..i * 7 + 7])
+        })
+    });
+    for frame in Frame::ALL {
+        group.bench_function(format!("jacobian {}", frame.name()), |b| {
+            b.iter(|| {
+                i = (i + 1) % 1024;
+                jacobian(&chain, &q[i * 7..i * 7 + 7], frame)
+            })
+        });
+    }
+    group.finish();
+}
+
+fn gpu_batches(c: &mut Criterion) {
+    let options =
+        GpuOptions { fallback: std::env::var("WGPU_ADAPTER_NAME").is_err(), ..GpuOptions::from_env() };
+    let Ok(ctx) = GpuContext::new(&options) else {
+        eprintln!("no GPU adapter: GPU benches skipped");
+        return;
+    };
+    eprintln!("GPU benches on {}", ctx.adapter().line());
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
+    let mut group = c.benchmark_group(format!("gpu panda f32 ({})", ctx.adapter().name));
+    group.sample_size(10);
+    for n in [1_000usize, 10_000, 100_000, 1_000_000] {
+        let q = Counter::new(2).configurations(&chain, n);
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::new("fk end-to-end", n), &q, |b, q| {
+            b.iter(|| gpu::fk(&ctx, &gc, q).unwrap())
+        });
+        group.bench_with_input(BenchmarkId::new("jacobian end-to-end", n), &q, |b, q| {
+            b.iter(|| gpu::jacobian(&ctx, &gc, q, Frame::WorldAligned).unwrap())
+        });
+        let fk = gpu::resident_fk(&ctx, &gc, &q).unwrap();
+        group.bench_function(BenchmarkId::new("fk kernel-only", n), |b| b.iter(|| fk.run(&ctx).unwrap()));
+        let jac = gpu::resident_jacobian(&ctx, &gc, &q, Frame::WorldAligned).unwrap();
+        group.bench_function(BenchmarkId::new("jacobian kernel-only", n), |b| {
+            b.iter(|| jac.run(&ctx).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cpu_reference, gpu_batches);
+criterion_main!(benches);

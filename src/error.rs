@@ -10,99 +10,47 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 pub enum Error {
     // --- robot models -------------------------------------------------------------------------
     #[error("{source_name}: malformed URDF: {message}")]
-    Urdf {
-        source_name: String,
-        message: String,
-    },
+    Urdf { source_name: String, message: String },
     #[error("unknown robot '{name}': not a built-in ({known}) and no such file")]
     UnknownRobot { name: String, known: String },
     #[error(
         "{source_name}: joint '{joint}' is of type {kind}, which screwbatch does not support (only revolute, continuous, prismatic and fixed joints)"
     )]
-    UnsupportedJoint {
-        source_name: String,
-        joint: String,
-        kind: String,
-    },
+    UnsupportedJoint { source_name: String, joint: String, kind: String },
     #[error(
         "{source_name}: joint '{joint}' mimics '{mimicked}': mimic joints on the chain are not supported"
     )]
-    MimicJoint {
-        source_name: String,
-        joint: String,
-        mimicked: String,
-    },
+    MimicJoint { source_name: String, joint: String, mimicked: String },
     #[error("{source_name}: joint '{joint}' names {role} link '{link}', which does not exist")]
-    MissingLink {
-        source_name: String,
-        joint: String,
-        role: &'static str,
-        link: String,
-    },
+    MissingLink { source_name: String, joint: String, role: &'static str, link: String },
     #[error("{source_name}: link '{link}' is the child of both '{first}' and '{second}'")]
-    TwoParents {
-        source_name: String,
-        link: String,
-        first: String,
-        second: String,
-    },
+    TwoParents { source_name: String, link: String, first: String, second: String },
     #[error("{source_name}: the joints form a cycle through link '{link}'")]
     Cycle { source_name: String, link: String },
     #[error("{source_name}: no tip link '{tip}'; links are: {links}")]
-    UnknownTip {
-        source_name: String,
-        tip: String,
-        links: String,
-    },
+    UnknownTip { source_name: String, tip: String, links: String },
     #[error("{source_name}: the tree has several leaves, choose one with --tip: {leaves}")]
     AmbiguousTip { source_name: String, leaves: String },
     #[error("{source_name}: joint '{joint}': {message}")]
-    BadJoint {
-        source_name: String,
-        joint: String,
-        message: String,
-    },
+    BadJoint { source_name: String, joint: String, message: String },
     #[error("{source_name}: link '{link}' has an invalid inertia: {source}")]
-    Inertia {
-        source_name: String,
-        link: String,
-        source: InertiaError,
-    },
+    Inertia { source_name: String, link: String, source: InertiaError },
     #[error("{source_name}: the chain from '{base}' to '{tip}' has no moving joint")]
-    NoJoints {
-        source_name: String,
-        base: String,
-        tip: String,
-    },
+    NoJoints { source_name: String, base: String, tip: String },
 
     // --- batch inputs -------------------------------------------------------------------------
     #[error("{input}: {message}")]
     Shape { input: String, message: String },
     #[error("{input}: row {row}, joint '{joint}': value is {value}, not finite")]
-    NonFinite {
-        input: String,
-        row: usize,
-        joint: String,
-        value: f64,
-    },
+    NonFinite { input: String, row: usize, joint: String, value: f64 },
     #[error(
         "{input}: row {row}, joint '{joint}': {value} is outside the limits [{lower}, {upper}] (pass --ignore-limits to allow it)"
     )]
-    OutOfLimits {
-        input: String,
-        row: usize,
-        joint: String,
-        value: f64,
-        lower: f64,
-        upper: f64,
-    },
+    OutOfLimits { input: String, row: usize, joint: String, value: f64, lower: f64, upper: f64 },
 
     // --- files --------------------------------------------------------------------------------
     #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, source: std::io::Error },
     #[error("{path}: {message}")]
     Format { path: PathBuf, message: String },
 
@@ -112,11 +60,7 @@ pub enum Error {
     )]
     NoAdapter { detail: String },
     #[error("the adapter '{adapter}' lacks {feature}{hint}")]
-    MissingFeature {
-        adapter: String,
-        feature: &'static str,
-        hint: &'static str,
-    },
+    MissingFeature { adapter: String, feature: &'static str, hint: &'static str },
     #[error(
         "the GPU device was lost: {0}. Rerun; if it persists, choose another adapter with --adapter or WGPU_ADAPTER_NAME"
     )]
@@ -129,9 +73,6 @@ pub enum Error {
 
 impl Error {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io {
-            path: path.into(),
-            source,
-        }
+        Error::Io { path: path.into(), source }
     }
 }

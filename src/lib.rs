@@ -9,5 +9,7 @@ pub use error::{Error, Result};
 pub use kinematics::Frame;
 pub use lie::{Pose, SpatialInertia, Twist, Wrench};
 pub use model::Chain;
+pub mod bench;
 pub mod gpu;
 pub mod io;
+pub mod studies;

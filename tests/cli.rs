@@ -8,10 +8,7 @@ use std::process::Command;
 use screwbatch::io::npy;
 
 fn screwbatch(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_screwbatch"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_screwbatch")).args(args).output().unwrap();
     (
         out.status.success(),
         String::from_utf8_lossy(&out.stdout).into(),
@@ -27,10 +24,7 @@ fn s(p: &Path) -> &str {
 fn info_text_and_json() {
     let (ok, text, _) = screwbatch(&["info", "--robot", "panda"]);
     assert!(ok);
-    assert!(
-        text.contains("7 joints") && text.contains("panda_joint4") && text.contains("-3.0718"),
-        "{text}"
-    );
+    assert!(text.contains("7 joints") && text.contains("panda_joint4") && text.contains("-3.0718"), "{text}");
     let (ok, json, _) = screwbatch(&["info", "--robot", "ur5e", "--json"]);
     assert!(ok);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -48,10 +42,7 @@ fn info_on_a_urdf_file_with_tip() {
     assert!(ok, "{text}");
     assert!(text.contains("tip 'panda_link8'"));
     let (ok, _, err) = screwbatch(&["info", "--robot", s(&path)]);
-    assert!(
-        !ok && err.contains("--tip") && err.contains("panda_leftfinger"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("--tip") && err.contains("panda_leftfinger"), "{err}");
 }
 
 #[test]
@@ -68,10 +59,8 @@ fn fk_writes_poses_and_jacobians_cpu_and_gpu() {
         if backend == "gpu" && common::gpu::context().is_none() {
             continue;
         }
-        let (poses, jac) = (
-            dir.path().join(format!("p_{backend}.npy")),
-            dir.path().join(format!("j_{backend}.npy")),
-        );
+        let (poses, jac) =
+            (dir.path().join(format!("p_{backend}.npy")), dir.path().join(format!("j_{backend}.npy")));
         let (ok, _, err) = screwbatch(&[
             "fk",
             "--robot",
@@ -104,10 +93,7 @@ fn fk_writes_poses_and_jacobians_cpu_and_gpu() {
         }
     }
     let jb = screwbatch::kinematics::jacobian(&chain, &q[35..42], screwbatch::Frame::Body);
-    assert!(
-        (j.data[5 * 42 + 3 * 7 + 2] - jb[(3, 2)]).abs() < 1e-15,
-        "rows (ω, v), row-major"
-    );
+    assert!((j.data[5 * 42 + 3 * 7 + 2] - jb[(3, 2)]).abs() < 1e-15, "rows (ω, v), row-major");
     if let Some((pg, jg)) = results.get(1) {
         assert!(common::max_abs_diff(&pg.data, &p.data) < 5e-6);
         assert!(common::max_abs_diff(&jg.data, &j.data) < 1e-5);
@@ -126,54 +112,30 @@ fn fk_errors_name_the_input_and_write_nothing() {
     let wrong = dir.path().join("wrong.npy");
     npy::write(&wrong, &[3, 6], &[0.0; 18]).unwrap();
     let (ok, _, err) = run(&wrong, &[]);
-    assert!(
-        !ok && err.contains("wrong.npy") && err.contains("7 joints"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("wrong.npy") && err.contains("7 joints"), "{err}");
 
     let mut q: Vec<f64> = [0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0].repeat(4);
     q[2 * 7 + 5] = f64::NAN;
     let nan = dir.path().join("nan.npy");
     npy::write(&nan, &[4, 7], &q).unwrap();
     let (ok, _, err) = run(&nan, &[]);
-    assert!(
-        !ok && err.contains("row 2") && err.contains("panda_joint6"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("row 2") && err.contains("panda_joint6"), "{err}");
 
     let zeros = dir.path().join("zeros.npy");
     npy::write(&zeros, &[2, 7], &[0.0; 14]).unwrap();
     let (ok, _, err) = run(&zeros, &[]);
-    assert!(
-        !ok && err.contains("row 0") && err.contains("panda_joint4") && err.contains("limits"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("row 0") && err.contains("panda_joint4") && err.contains("limits"), "{err}");
     let (ok, _, err) = run(&zeros, &["--ignore-limits"]);
     assert!(ok, "{err}");
     std::fs::remove_file(&out).unwrap();
 
     let (ok, _, err) = run(&dir.path().join("missing.npy"), &[]);
     assert!(!ok && err.contains("missing.npy"), "{err}");
-    let (ok, _, err) = screwbatch(&[
-        "fk",
-        "--robot",
-        "nosuch",
-        "--q",
-        s(&zeros),
-        "--out",
-        s(&out),
-    ]);
+    let (ok, _, err) = screwbatch(&["fk", "--robot", "nosuch", "--q", s(&zeros), "--out", s(&out)]);
     assert!(!ok && err.contains("nosuch"), "{err}");
     assert!(!out.exists(), "a failed run left an output file");
-    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(
-        leftovers.len(),
-        3,
-        "no temporary files left behind: {leftovers:?}"
-    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(leftovers.len(), 3, "no temporary files left behind: {leftovers:?}");
 }
 
 #[test]
@@ -185,21 +147,13 @@ fn fk_reads_float32_and_refuses_other_dtypes() {
         let mut f = std::fs::File::create(&path).unwrap();
         let shape = [1u64, 7];
         if dtype == "f4" {
-            let mut w = npyz::WriteOptions::new()
-                .default_dtype()
-                .shape(&shape)
-                .writer(&mut f)
-                .begin_nd()
-                .unwrap();
+            let mut w =
+                npyz::WriteOptions::new().default_dtype().shape(&shape).writer(&mut f).begin_nd().unwrap();
             w.extend([0.1f32, 0.2, 0.3, -1.0, 0.5, 1.0, 0.0]).unwrap();
             w.finish().unwrap();
         } else {
-            let mut w = npyz::WriteOptions::new()
-                .default_dtype()
-                .shape(&shape)
-                .writer(&mut f)
-                .begin_nd()
-                .unwrap();
+            let mut w =
+                npyz::WriteOptions::new().default_dtype().shape(&shape).writer(&mut f).begin_nd().unwrap();
             w.extend([0i64, 0, 0, -1, 0, 1, 0]).unwrap();
             w.finish().unwrap();
         }
@@ -209,8 +163,48 @@ fn fk_reads_float32_and_refuses_other_dtypes() {
     let (ok, _, err) = screwbatch(&["fk", "--q", s(&write("f.npy", "f4")), "--out", s(&out)]);
     assert!(ok, "{err}");
     let (ok, _, err) = screwbatch(&["fk", "--q", s(&write("i.npy", "i8")), "--out", s(&out)]);
-    assert!(
-        !ok && err.contains("i.npy") && err.contains("float64"),
-        "{err}"
-    );
+    assert!(!ok && err.contains("i.npy") && err.contains("float64"), "{err}");
+}
+
+#[test]
+fn bench_quick_writes_every_kernel_and_backend() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    let gpu = common::gpu::context().is_some();
+    let backends = if gpu { "cpu-ref,gpu" } else { "cpu-ref" };
+    let (ok, out, err) = screwbatch(&[
+        "bench",
+        "--quick",
+        "--sizes",
+        "100,130",
+        "--seconds",
+        "0.01",
+        "--kernels",
+        "fk,jacobian",
+        "--backends",
+        backends,
+        "--fallback",
+        "--json",
+        s(&json),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("machine:"), "{out}");
+    let records: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for kernel in ["fk", "jacobian"] {
+        for backend in backends.split(',') {
+            for batch in [100, 130] {
+                let r = records
+                    .iter()
+                    .find(|r| r["kernel"] == kernel && r["backend"] == backend && r["batch"] == batch)
+                    .unwrap_or_else(|| panic!("no record for {kernel} {backend} {batch}"));
+                assert!(r["median_s"].as_f64().unwrap() > 0.0);
+                assert!(r["throughput_per_s"].as_f64().unwrap() > 0.0);
+                assert!(r["adapter"].is_string());
+                if backend == "gpu" {
+                    assert!(r["kernel_median_s"].as_f64().unwrap() > 0.0);
+                }
+            }
+        }
+    }
 }

@@ -31,18 +31,24 @@ fn precisions() -> Vec<(Precision, f64, f64)> {
     p
 }
 
+/// `n` configurations: the zero configuration, every joint at its lower and at its upper limit,
+/// then uniform within limits.
 fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
-    (0..n).flat_map(|_| rng.configuration(chain)).collect()
+    let limits = chain.sampling_limits();
+    let edges = [
+        vec![0.0; chain.dof()],
+        limits.iter().map(|l| l.lower).collect(),
+        limits.iter().map(|l| l.upper).collect(),
+    ];
+    edges.into_iter().chain(std::iter::repeat_with(|| rng.configuration(chain))).take(n).flatten().collect()
 }
 
 fn check_fk(chain: &Chain, q: &[f64], precision: Precision, tol: f64) -> f64 {
     let ctx = context().unwrap();
     let gc = GpuChain::new(ctx, chain, precision).unwrap();
     let got = gpu::fk(ctx, &gc, q).unwrap();
-    let want: Vec<f64> = q
-        .chunks_exact(chain.dof())
-        .flat_map(|qi| pose_to_flat(&fk_space(chain, qi)))
-        .collect();
+    let want: Vec<f64> =
+        q.chunks_exact(chain.dof()).flat_map(|qi| pose_to_flat(&fk_space(chain, qi))).collect();
     let err = max_abs_diff(&got, &want);
     assert!(
         err <= tol,
@@ -63,16 +69,17 @@ fn check_jacobian(chain: &Chain, q: &[f64], precision: Precision, pose_tol: f64,
         let (mut pose_err, mut jac_err) = (0.0f64, 0.0f64);
         for (qi, out) in q.chunks_exact(dof).zip(got.chunks_exact(12 + 6 * dof)) {
             let (_, j) = split_pose_jacobian(out, dof);
-            pose_err = pose_err.max(max_abs_diff(
-                &out[..12],
-                &pose_to_flat(&fk_space(chain, qi)),
-            ));
-            jac_err = jac_err.max(max_abs_diff(
-                j.as_slice(),
-                jacobian(chain, qi, frame).as_slice(),
-            ));
+            pose_err = pose_err.max(max_abs_diff(&out[..12], &pose_to_flat(&fk_space(chain, qi))));
+            jac_err = jac_err.max(max_abs_diff(j.as_slice(), jacobian(chain, qi, frame).as_slice()));
         }
         let n = q.len() / dof;
+        if n >= 100_000 {
+            eprintln!(
+                "{} jacobian {frame:?} {}: max |GPU − CPU| = {jac_err:e} over {n}",
+                chain.name(),
+                precision.name()
+            );
+        }
         assert!(
             pose_err <= pose_tol,
             "{} {frame:?} ({}) n={n}: pose error {pose_err:e}",
@@ -118,23 +125,15 @@ fn fk_accuracy_over_100003_configurations() {
         for (precision, pose_tol, jac_tol) in precisions() {
             let q = batch(&mut rng, &chain, 100_003);
             let err = check_fk(&chain, &q, precision, pose_tol);
-            eprintln!(
-                "{name} fk {}: max |GPU − CPU| = {err:e} over 100003",
-                precision.name()
-            );
-            if precision == Precision::F32 {
-                check_jacobian(
-                    &chain,
-                    &q[..20_000 * chain.dof()],
-                    precision,
-                    pose_tol,
-                    jac_tol,
-                );
-            }
+            eprintln!("{name} fk {}: max |GPU − CPU| = {err:e} over 100003", precision.name());
+            check_jacobian(&chain, &q, precision, pose_tol, jac_tol);
         }
     }
 }
 
+/// On random chains the f32 error grows with the number of factors in the product: the bounds
+/// (stated for 7-joint, 1 m arms) scale by max(1, n/7). 32 joints at their limits measured
+/// 1.5e-5 on Jacobian entries, against 4.6e-5 allowed here.
 #[test]
 fn random_chains_of_1_to_32_joints() {
     if context().is_none() {
@@ -144,10 +143,11 @@ fn random_chains_of_1_to_32_joints() {
     for n in [1, 2, 3, 5, 8, 13, 21, 32] {
         let chain = random_chain(&mut rng, n);
         for (precision, pose_tol, jac_tol) in precisions() {
-            let n = 65 + rng.below(100);
-            let q = batch(&mut rng, &chain, n);
-            check_fk(&chain, &q, precision, pose_tol);
-            check_jacobian(&chain, &q, precision, pose_tol, jac_tol);
+            let batch_size = 65 + rng.below(100);
+            let q = batch(&mut rng, &chain, batch_size);
+            let scale = if precision == Precision::F32 { (n as f64 / 7.0).max(1.0) } else { 1.0 };
+            check_fk(&chain, &q, precision, pose_tol * scale);
+            check_jacobian(&chain, &q, precision, pose_tol * scale, jac_tol * scale);
         }
     }
 }
@@ -159,30 +159,17 @@ fn all_link_poses() {
     }
     let ctx = context().unwrap();
     let mut rng = Rng::fresh("gpu_links");
-    for chain in [
-        model::load("panda", None).unwrap(),
-        random_chain(&mut rng, 11),
-    ] {
+    for chain in [model::load("panda", None).unwrap(), random_chain(&mut rng, 11)] {
         for (precision, tol, _) in precisions() {
             let gc = GpuChain::new(ctx, &chain, precision).unwrap();
-            let q = batch(&mut rng, &chain, 129);
+            let q = batch(&mut rng, &chain, if chain.dof() == 7 { 100_003 } else { 129 });
             let got = gpu::fk_links(ctx, &gc, &q).unwrap();
             let want: Vec<f64> = q
                 .chunks_exact(chain.dof())
-                .flat_map(|qi| {
-                    fk_links(&chain, qi)
-                        .iter()
-                        .flat_map(pose_to_flat)
-                        .collect::<Vec<_>>()
-                })
+                .flat_map(|qi| fk_links(&chain, qi).iter().flat_map(pose_to_flat).collect::<Vec<_>>())
                 .collect();
             let err = max_abs_diff(&got, &want);
-            assert!(
-                err <= tol,
-                "{} links ({}): {err:e}",
-                chain.name(),
-                precision.name()
-            );
+            assert!(err <= tol, "{} links ({}): {err:e}", chain.name(), precision.name());
         }
     }
 }
@@ -195,10 +182,7 @@ fn edge_twists(rng: &mut Rng, n: usize) -> Vec<Twist> {
     }
     t.push(Twist::new(Vector3::zeros(), rng.vector(1.0)));
     while t.len() < n {
-        t.push(Twist::new(
-            rng.unit_vector() * rng.uniform(0.0, PI),
-            rng.vector(1.0),
-        ));
+        t.push(Twist::new(rng.unit_vector() * rng.uniform(0.0, PI), rng.vector(1.0)));
     }
     t
 }
@@ -207,12 +191,9 @@ fn edge_twists(rng: &mut Rng, n: usize) -> Vec<Twist> {
 fn se3_exp_and_log_against_reference() {
     let Some(ctx) = context() else { return };
     let mut rng = Rng::fresh("gpu_se3");
-    for n in [1, 63, 64, 65, 10_001] {
+    for n in [1, 63, 64, 65, 100_003] {
         let twists = edge_twists(&mut rng, n.max(10));
-        let flat: Vec<f64> = twists
-            .iter()
-            .flat_map(|t| t.to_vector().as_slice().to_vec())
-            .collect();
+        let flat: Vec<f64> = twists.iter().flat_map(|t| t.to_vector().as_slice().to_vec()).collect();
         let poses: Vec<Pose> = twists.iter().map(Pose::exp).collect();
         let flat_poses: Vec<f64> = poses.iter().flat_map(pose_to_flat).collect();
         for (precision, tol, _) in precisions() {
@@ -225,11 +206,7 @@ fn se3_exp_and_log_against_reference() {
                 let back = Pose::exp(&screwbatch::gpu::kernels::twist_from_flat(l));
                 let err = max_abs_diff(&pose_to_flat(&back), &pose_to_flat(h));
                 // log loses precision near π in f32 (the axis from a 1 − cos θ ≈ 2 division).
-                let tol = if precision == Precision::F32 {
-                    2e-5
-                } else {
-                    1e-11
-                };
+                let tol = if precision == Precision::F32 { 2e-5 } else { 1e-11 };
                 assert!(
                     err <= tol,
                     "se3_log ({}) at item {i} θ = {}: {err:e}",
@@ -239,16 +216,8 @@ fn se3_exp_and_log_against_reference() {
                 let reference = h.log();
                 if twists[i].w.norm() < PI - 1e-3 {
                     let e = max_abs_diff(l, reference.to_vector().as_slice());
-                    let tol = if precision == Precision::F32 {
-                        5e-5
-                    } else {
-                        1e-10
-                    };
-                    assert!(
-                        e <= tol,
-                        "se3_log ({}) twist at item {i}: {e:e}",
-                        precision.name()
-                    );
+                    let tol = if precision == Precision::F32 { 5e-5 } else { 1e-10 };
+                    assert!(e <= tol, "se3_log ({}) twist at item {i}: {e:e}", precision.name());
                 }
             }
         }
@@ -264,10 +233,7 @@ fn batches_larger_than_a_chunk_are_streamed() {
     let q = batch(&mut rng, &chain, 4_321);
     let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
     let got = gpu::fk(&ctx, &gc, &q).unwrap();
-    let want: Vec<f64> = q
-        .chunks_exact(7)
-        .flat_map(|qi| pose_to_flat(&fk_space(&chain, qi)))
-        .collect();
+    let want: Vec<f64> = q.chunks_exact(7).flat_map(|qi| pose_to_flat(&fk_space(&chain, qi))).collect();
     assert!(max_abs_diff(&got, &want) <= POSE_TOL_F32);
     let got = gpu::jacobian(&ctx, &gc, &q, Frame::Body).unwrap();
     assert_eq!(got.len(), 4_321 * (12 + 42));
@@ -284,18 +250,39 @@ fn empty_and_bad_batches() {
     let mut q = vec![0.1; 7 * 5];
     q[3 * 7 + 2] = f64::NAN;
     let err = gpu::fk(ctx, &gc, &q).unwrap_err().to_string();
-    assert!(
-        err.contains("row 3") && err.contains("panda_joint3"),
-        "{err}"
-    );
+    assert!(err.contains("row 3") && err.contains("panda_joint3"), "{err}");
     let err = gpu::fk(ctx, &gc, &q[..10]).unwrap_err().to_string();
     assert!(err.contains("7-joint"), "{err}");
-    let err = gpu::se3_exp(
-        ctx,
-        Precision::F32,
-        &[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0],
-    )
-    .unwrap_err()
-    .to_string();
+    let err =
+        gpu::se3_exp(ctx, Precision::F32, &[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0]).unwrap_err().to_string();
     assert!(err.contains("row 0"), "{err}");
+}
+
+/// Our sine and cosine against f64 `std`, beside the driver's own f32 builtins (measured and
+/// printed; the WGSL spec promises 2^-11 absolute for those on [−π, π]).
+#[test]
+fn our_sincos_is_accurate_whatever_the_driver() {
+    let Some(ctx) = context() else { return };
+    let mut rng = Rng::fresh("gpu_sincos");
+    let mut x: Vec<f64> = (0..100_003).map(|_| rng.uniform(-4.0 * PI, 4.0 * PI)).collect();
+    x.extend([0.0, 1e-8, PI / 4.0, PI / 2.0, PI, -PI, 2.0 * PI, 3.0 * PI / 4.0]);
+    for (precision, tol, _) in precisions() {
+        let out = gpu::kernels::sincos(ctx, precision, &x).unwrap();
+        let (mut ours, mut driver) = (0.0f64, 0.0f64);
+        for (xi, o) in x.iter().zip(out.chunks_exact(4)) {
+            // The reference takes the angle as the kernel saw it (rounded to f32 in f32).
+            let xr = if precision == Precision::F32 { *xi as f32 as f64 } else { *xi };
+            let (s, c) = xr.sin_cos();
+            ours = ours.max(max_abs_diff(&o[..2], &[s, c]));
+            if xi.abs() <= PI {
+                driver = driver.max(max_abs_diff(&o[2..], &[s, c]));
+            }
+        }
+        eprintln!(
+            "sincos {}: ours max error {ours:e}; driver f32 builtins on [−π, π] {driver:e}",
+            precision.name()
+        );
+        let bound = if precision == Precision::F32 { 1.5e-7 } else { tol * 1e-3 };
+        assert!(ours <= bound, "our sincos ({}) error {ours:e} > {bound:e}", precision.name());
+    }
 }

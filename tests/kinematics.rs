@@ -4,7 +4,7 @@ mod common;
 
 use common::{Rng, random_chain};
 use nalgebra::{DMatrix, Rotation3, Unit, Vector3};
-use screwbatch::kinematics::{Frame, fk_body, fk_links, fk_space, jacobian};
+use screwbatch::kinematics::{Frame, fk_body, fk_links, fk_links_body, fk_space, jacobian};
 use screwbatch::lie::Twist;
 use screwbatch::model::{self, urdf};
 
@@ -51,15 +51,9 @@ fn fk_space_body_and_urdf_product_agree() {
     let shared_panda = std::fs::read_to_string(common::shared("robots/panda.urdf")).unwrap();
     let shared_ur5 = std::fs::read_to_string(common::shared("robots/ur5_robot.urdf")).unwrap();
     let cases: Vec<(String, &str)> = vec![
-        (
-            model::builtin::urdf_source("panda").unwrap().into(),
-            "panda_hand",
-        ),
+        (model::builtin::urdf_source("panda").unwrap().into(), "panda_hand"),
         (model::builtin::urdf_source("ur5e").unwrap().into(), "tool0"),
-        (
-            model::builtin::urdf_source("iiwa14").unwrap().into(),
-            "iiwa_link_ee",
-        ),
+        (model::builtin::urdf_source("iiwa14").unwrap().into(), "iiwa_link_ee"),
         (shared_panda, "panda_link8"),
         (shared_ur5, "tool0"),
     ];
@@ -70,16 +64,16 @@ fn fk_space_body_and_urdf_product_agree() {
             let space = fk_space(&chain, &q).to_matrix();
             let body = fk_body(&chain, &q).to_matrix();
             let plain = urdf_product_fk(text, tip, &q);
-            assert!(
-                (space - body).abs().max() < 1e-12,
-                "{tip}: space vs body at {q:?}"
-            );
-            assert!(
-                (space - plain).abs().max() < 1e-12,
-                "{tip}: space vs URDF product at {q:?}"
-            );
+            assert!((space - body).abs().max() < 1e-12, "{tip}: space vs body at {q:?}");
+            assert!((space - plain).abs().max() < 1e-12, "{tip}: space vs URDF product at {q:?}");
             let links = fk_links(&chain, &q);
             assert!((links.last().unwrap().to_matrix() - space).abs().max() < 1e-15);
+            for (a, b) in links.iter().zip(fk_links_body(&chain, &q)) {
+                assert!(
+                    (a.to_matrix() - b.to_matrix()).abs().max() < 1e-12,
+                    "{tip}: link frames, space vs body form"
+                );
+            }
         }
     }
 }
@@ -93,11 +87,7 @@ fn link_frames_follow_the_urdf() {
     let links = fk_links(&chain, &q);
     for (i, joint) in chain.joints().iter().enumerate() {
         let expected = urdf_product_fk(text, &joint.child_link, &q[..=i]);
-        assert!(
-            (links[i].to_matrix() - expected).abs().max() < 1e-12,
-            "{}",
-            joint.child_link
-        );
+        assert!((links[i].to_matrix() - expected).abs().max() < 1e-12, "{}", joint.child_link);
     }
 }
 
@@ -125,10 +115,8 @@ fn finite_difference_jacobian(chain: &screwbatch::Chain, q: &[f64], frame: Frame
 #[test]
 fn jacobians_match_finite_differences() {
     let mut rng = Rng::fresh("jacobian_fd");
-    let mut chains: Vec<_> = ["panda", "ur5e", "iiwa14"]
-        .iter()
-        .map(|n| model::load(n, None).unwrap())
-        .collect();
+    let mut chains: Vec<_> =
+        ["panda", "ur5e", "iiwa14"].iter().map(|n| model::load(n, None).unwrap()).collect();
     for n in [1, 2, 7, 12, 32] {
         chains.push(random_chain(&mut rng, n));
     }
@@ -139,12 +127,7 @@ fn jacobians_match_finite_differences() {
                 let j = jacobian(chain, &q, frame);
                 let fd = finite_difference_jacobian(chain, &q, frame);
                 let err = (&j - &fd).abs().max();
-                assert!(
-                    err < 1e-7,
-                    "{} {:?}: |J − FD| = {err:e}",
-                    chain.name(),
-                    frame
-                );
+                assert!(err < 1e-7, "{} {:?}: |J − FD| = {err:e}", chain.name(), frame);
             }
         }
     }
@@ -153,10 +136,7 @@ fn jacobians_match_finite_differences() {
 #[test]
 fn space_jacobian_is_adjoint_of_body() {
     let mut rng = Rng::fresh("js_ad_jb");
-    for chain in [
-        model::load("panda", None).unwrap(),
-        random_chain(&mut rng, 9),
-    ] {
+    for chain in [model::load("panda", None).unwrap(), random_chain(&mut rng, 9)] {
         for _ in 0..50 {
             let q = rng.configuration(&chain);
             let h = fk_space(&chain, &q);
@@ -189,11 +169,7 @@ fn planar_two_link_golden() {
     let p = fk_space(&chain, &[a, b]).p;
     approx::assert_relative_eq!(
         p,
-        Vector3::new(
-            l1 * a.cos() + l2 * (a + b).cos(),
-            l1 * a.sin() + l2 * (a + b).sin(),
-            0.0
-        ),
+        Vector3::new(l1 * a.cos() + l2 * (a + b).cos(), l1 * a.sin() + l2 * (a + b).sin(), 0.0),
         epsilon = 1e-15
     );
     let j = jacobian(&chain, &[a, b], Frame::WorldAligned);

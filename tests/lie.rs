@@ -141,10 +141,7 @@ fn exp_log_at_edge_angles() {
 #[test]
 fn exp_continuous_across_switch() {
     let switch = screwbatch::lie::TAYLOR_THETA_SQ_F64;
-    let (below, above) = (
-        so3::exp_coefficients(switch * (1.0 - 1e-12)),
-        so3::exp_coefficients(switch),
-    );
+    let (below, above) = (so3::exp_coefficients(switch * (1.0 - 1e-12)), so3::exp_coefficients(switch));
     assert_relative_eq!(below.0, above.0, epsilon = 1e-15);
     assert_relative_eq!(below.1, above.1, epsilon = 1e-15);
     assert_relative_eq!(below.2, above.2, epsilon = 1e-11);
@@ -158,22 +155,11 @@ fn exp_continuous_across_switch() {
 /// Against values computed by hand: a quarter turn about z with v = (1, 0, 0).
 #[test]
 fn exp_golden_value() {
-    let h = Pose::exp(&Twist::new(
-        Vector3::new(0.0, 0.0, PI / 2.0),
-        Vector3::new(1.0, 0.0, 0.0),
-    ));
+    let h = Pose::exp(&Twist::new(Vector3::new(0.0, 0.0, PI / 2.0), Vector3::new(1.0, 0.0, 0.0)));
     // p = V v with V = 1 + (1 − cos θ)/θ² ω̃ + (θ − sin θ)/θ³ ω̃², θ = π/2.
     let t = PI / 2.0;
-    assert_relative_eq!(
-        h.p,
-        Vector3::new(1.0 - (t - 1.0) / t, 1.0 / t, 0.0),
-        epsilon = 1e-15
-    );
-    assert_relative_eq!(
-        h.r,
-        Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0),
-        epsilon = 1e-15
-    );
+    assert_relative_eq!(h.p, Vector3::new(1.0 - (t - 1.0) / t, 1.0 / t, 0.0), epsilon = 1e-15);
+    assert_relative_eq!(h.r, Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0), epsilon = 1e-15);
 }
 
 #[test]
@@ -195,10 +181,7 @@ fn pure_translation() {
     assert_eq!(h.p, t.v);
     assert_eq!(h.log(), t);
     match Screw::of_twist(&t) {
-        Screw::Infinite {
-            direction,
-            magnitude,
-        } => {
+        Screw::Infinite { direction, magnitude } => {
             assert_relative_eq!(direction * magnitude, t.v, epsilon = 1e-15);
         }
         other => panic!("a pure translation has infinite pitch, got {other:?}"),
@@ -215,31 +198,18 @@ fn pure_rotation_and_couple() {
     if let Screw::Finite { axis, .. } = s {
         // The axis passes through the point, and its Plücker moment is point × direction.
         assert_relative_eq!(axis.moment, point.cross(&Vector3::z()), epsilon = 1e-15);
-        assert_relative_eq!(
-            axis.closest_point_to_origin(),
-            Vector3::new(0.1, 0.2, 0.0),
-            epsilon = 1e-15
-        );
+        assert_relative_eq!(axis.closest_point_to_origin(), Vector3::new(0.1, 0.2, 0.0), epsilon = 1e-15);
     }
     let couple = Wrench::new(Vector3::new(0.0, 0.0, 2.0), Vector3::zeros());
-    assert!(
-        matches!(Screw::of_wrench(&couple), Screw::Infinite { magnitude, .. } if magnitude == 2.0)
-    );
+    assert!(matches!(Screw::of_wrench(&couple), Screw::Infinite { magnitude, .. } if magnitude == 2.0));
 }
 
 #[test]
 fn inertia_rejects_unphysical() {
     let c = Vector3::zeros();
+    assert!(matches!(SpatialInertia::new(-1.0, c, Matrix3::identity()), Err(InertiaError::Mass(_))));
     assert!(matches!(
-        SpatialInertia::new(-1.0, c, Matrix3::identity()),
-        Err(InertiaError::Mass(_))
-    ));
-    assert!(matches!(
-        SpatialInertia::new(
-            1.0,
-            c,
-            Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0))
-        ),
+        SpatialInertia::new(1.0, c, Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0))),
         Err(InertiaError::NotPositiveDefinite(_))
     ));
     assert!(matches!(
@@ -248,10 +218,7 @@ fn inertia_rejects_unphysical() {
     ));
     let mut skew = Matrix3::identity();
     skew[(0, 1)] = 0.1;
-    assert!(matches!(
-        SpatialInertia::new(1.0, c, skew),
-        Err(InertiaError::NotSymmetric)
-    ));
+    assert!(matches!(SpatialInertia::new(1.0, c, skew), Err(InertiaError::NotSymmetric)));
     assert!(matches!(
         SpatialInertia::new(0.0, c, Matrix3::identity()),
         Err(InertiaError::MasslessWithInertia)
@@ -273,9 +240,5 @@ fn combined_inertia_equals_matrix_sum() {
         Matrix3::from_diagonal(&Vector3::new(0.1, 0.1, 0.1)),
     )
     .unwrap();
-    assert_relative_eq!(
-        a.combined(&b).matrix(),
-        a.matrix() + b.matrix(),
-        epsilon = 1e-14
-    );
+    assert_relative_eq!(a.combined(&b).matrix(), a.matrix() + b.matrix(), epsilon = 1e-14);
 }

@@ -49,18 +49,10 @@ fn loads_a_simple_chain() {
     let c = load(&chain3(), None).unwrap();
     assert_eq!(c.dof(), 3);
     assert_eq!(c.tip_link(), "d");
-    assert_eq!(
-        c.joints()[1].limits,
-        None,
-        "continuous joints have no limits"
-    );
+    assert_eq!(c.joints()[1].limits, None, "continuous joints have no limits");
     assert_eq!(c.joints()[2].kind, JointKind::Prismatic);
     // j2's axis is y through (0, 0, 0.4): (ω̂, q × ω̂) = ((0,1,0), (−0.4, 0, 0)).
-    assert_relative_eq!(
-        c.space_screws()[1].v,
-        Vector3::new(-0.4, 0.0, 0.0),
-        epsilon = 1e-15
-    );
+    assert_relative_eq!(c.space_screws()[1].v, Vector3::new(-0.4, 0.0, 0.0), epsilon = 1e-15);
     assert_relative_eq!(c.home().p, Vector3::new(0.0, 0.0, 0.6), epsilon = 1e-15);
 }
 
@@ -75,11 +67,7 @@ fn fixed_joints_fold_and_inertia_follows() {
     assert_eq!(c.dof(), 2);
     // Link c rides on j1: b's and c's masses both belong to segment 0.
     assert_relative_eq!(c.link_inertias()[0].mass, 2.0);
-    assert_relative_eq!(
-        c.link_inertias()[0].com,
-        Vector3::new(0.0, 0.0, 0.2),
-        epsilon = 1e-15
-    );
+    assert_relative_eq!(c.link_inertias()[0].com, Vector3::new(0.0, 0.0, 0.2), epsilon = 1e-15);
     assert_relative_eq!(c.link_inertias()[1].mass, 1.0);
 }
 
@@ -103,17 +91,9 @@ fn branches_need_a_tip_and_fold_into_their_link() {
 #[test]
 fn each_error_names_its_joint_or_link() {
     let cases: Vec<(String, Option<&str>, &str)> = vec![
-        (
-            urdf_with(&joint("jf", "floating", "a", "b", "")),
-            None,
-            "jf",
-        ),
+        (urdf_with(&joint("jf", "floating", "a", "b", "")), None, "jf"),
         (urdf_with(&joint("jp", "planar", "a", "b", "")), None, "jp"),
-        (
-            urdf_with(&joint("js", "spherical", "a", "b", "")),
-            None,
-            "js",
-        ),
+        (urdf_with(&joint("js", "spherical", "a", "b", "")), None, "js"),
         (
             urdf_with(
                 &(joint("j1", "revolute", "a", "b", "")
@@ -122,46 +102,24 @@ fn each_error_names_its_joint_or_link() {
             Some("c"),
             "jm",
         ),
+        (urdf_with(&joint("j1", "revolute", "a", "nowhere", "")), None, "nowhere"),
         (
-            urdf_with(&joint("j1", "revolute", "a", "nowhere", "")),
-            None,
-            "nowhere",
-        ),
-        (
-            urdf_with(
-                &(joint("j1", "revolute", "b", "c", "") + &joint("j2", "revolute", "c", "b", "")),
-            ),
+            urdf_with(&(joint("j1", "revolute", "b", "c", "") + &joint("j2", "revolute", "c", "b", ""))),
             Some("c"),
             "cycle",
         ),
+        (urdf_with(&joint("j1", "revolute", "a", "b", "")), Some("zz"), "zz"),
         (
-            urdf_with(&joint("j1", "revolute", "a", "b", "")),
-            Some("zz"),
-            "zz",
-        ),
-        (
-            urdf_with(
-                &joint("jl", "revolute", "a", "b", "").replace(r#"lower="-1""#, r#"lower="2""#),
-            ),
+            urdf_with(&joint("jl", "revolute", "a", "b", "").replace(r#"lower="-1""#, r#"lower="2""#)),
             Some("b"),
             "jl",
         ),
-        (
-            "<robot name='t'><link name='a'>".to_string(),
-            None,
-            "malformed",
-        ),
+        ("<robot name='t'><link name='a'>".to_string(), None, "malformed"),
     ];
     for (text, tip, needle) in cases {
         let err = load(&text, tip).expect_err(needle).to_string();
-        assert!(
-            err.contains(needle),
-            "error for {needle} does not name it: {err}"
-        );
-        assert!(
-            err.contains("test.urdf"),
-            "error does not name the file: {err}"
-        );
+        assert!(err.contains(needle), "error for {needle} does not name it: {err}");
+        assert!(err.contains("test.urdf"), "error does not name the file: {err}");
     }
 }
 
@@ -179,42 +137,24 @@ fn unphysical_inertia_names_the_link() {
 #[test]
 fn unknown_robot_lists_the_builtins() {
     let err = model::load("nosuchrobot", None).unwrap_err().to_string();
-    assert!(
-        err.contains("nosuchrobot") && err.contains("panda") && err.contains("iiwa14"),
-        "{err}"
-    );
+    assert!(err.contains("nosuchrobot") && err.contains("panda") && err.contains("iiwa14"), "{err}");
 }
 
 #[test]
 fn wrong_joint_count_and_bad_values_name_row_and_joint() {
     let c = model::load("ur5e", None).unwrap();
-    let err = c
-        .check_configuration(&[0.0; 5], "Q.npy", 3, true)
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("Q.npy") && err.contains("row 3") && err.contains('6'),
-        "{err}"
-    );
+    let err = c.check_configuration(&[0.0; 5], "Q.npy", 3, true).unwrap_err().to_string();
+    assert!(err.contains("Q.npy") && err.contains("row 3") && err.contains('6'), "{err}");
     let err = c
         .check_configuration(&[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0], "Q.npy", 7, true)
         .unwrap_err()
         .to_string();
-    assert!(
-        err.contains("row 7") && err.contains("shoulder_lift_joint"),
-        "{err}"
-    );
+    assert!(err.contains("row 7") && err.contains("shoulder_lift_joint"), "{err}");
     let panda = model::load("panda", None).unwrap();
     let mut q = vec![0.0; 7];
     q[3] = 0.0; // joint 4's range is [−3.07, −0.07]: zero is outside
-    let err = panda
-        .check_configuration(&q, "Q.npy", 0, true)
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("panda_joint4") && err.contains("--ignore-limits"),
-        "{err}"
-    );
+    let err = panda.check_configuration(&q, "Q.npy", 0, true).unwrap_err().to_string();
+    assert!(err.contains("panda_joint4") && err.contains("--ignore-limits"), "{err}");
     assert!(panda.check_configuration(&q, "Q.npy", 0, false).is_ok());
 }
 
@@ -222,11 +162,7 @@ fn wrong_joint_count_and_bad_values_name_row_and_joint() {
 #[test]
 fn builtin_zero_poses() {
     let panda = model::load("panda", Some("panda_link8")).unwrap();
-    assert_relative_eq!(
-        panda.home().p,
-        Vector3::new(0.088, 0.0, 0.926),
-        epsilon = 1e-12
-    );
+    assert_relative_eq!(panda.home().p, Vector3::new(0.088, 0.0, 0.926), epsilon = 1e-12);
     assert_relative_eq!(
         panda.home().r,
         Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
@@ -252,22 +188,11 @@ fn builtin_zero_poses() {
     );
 
     let iiwa = model::load("iiwa14", None).unwrap();
-    assert_relative_eq!(
-        iiwa.home().p,
-        Vector3::new(0.0, 0.0, 1.306),
-        epsilon = 1e-12
-    );
+    assert_relative_eq!(iiwa.home().p, Vector3::new(0.0, 0.0, 1.306), epsilon = 1e-12);
     assert_relative_eq!(iiwa.home().r, Matrix3::identity(), epsilon = 1e-12);
     // KUKA's axes at zero: z, y, z, −y, z, y, z.
-    let axes = [
-        Vector3::z(),
-        Vector3::y(),
-        Vector3::z(),
-        -Vector3::y(),
-        Vector3::z(),
-        Vector3::y(),
-        Vector3::z(),
-    ];
+    let axes =
+        [Vector3::z(), Vector3::y(), Vector3::z(), -Vector3::y(), Vector3::z(), Vector3::y(), Vector3::z()];
     for (s, a) in iiwa.space_screws().iter().zip(axes) {
         assert_relative_eq!(s.w, a, epsilon = 1e-12);
     }
@@ -278,28 +203,14 @@ fn builtins_and_shared_urdfs_load() {
     for name in builtin::NAMES {
         let c = model::load(name, None).unwrap();
         assert!(c.dof() >= 6, "{name}");
-        assert!(
-            c.link_inertias().iter().all(|i| i.mass > 0.0),
-            "{name}: every link has mass"
-        );
+        assert!(c.link_inertias().iter().all(|i| i.mass > 0.0), "{name}: every link has mass");
     }
-    let panda =
-        urdf::chain_from_file(&common::shared("robots/panda.urdf"), Some("panda_hand")).unwrap();
+    let panda = urdf::chain_from_file(&common::shared("robots/panda.urdf"), Some("panda_hand")).unwrap();
     assert_eq!(panda.dof(), 7);
     // The fingers (2 × 0.015 kg) and the hand (0.73 kg) ride on link 7.
-    assert_relative_eq!(
-        panda.link_inertias()[6].mass,
-        0.735522 + 0.73 + 0.03,
-        epsilon = 1e-12
-    );
-    let err = urdf::chain_from_file(&common::shared("robots/panda.urdf"), None)
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("panda_leftfinger") && err.contains("panda_rightfinger"),
-        "{err}"
-    );
-    let ur5 =
-        urdf::chain_from_file(&common::shared("robots/ur5_robot.urdf"), Some("tool0")).unwrap();
+    assert_relative_eq!(panda.link_inertias()[6].mass, 0.735522 + 0.73 + 0.03, epsilon = 1e-12);
+    let err = urdf::chain_from_file(&common::shared("robots/panda.urdf"), None).unwrap_err().to_string();
+    assert!(err.contains("panda_leftfinger") && err.contains("panda_rightfinger"), "{err}");
+    let ur5 = urdf::chain_from_file(&common::shared("robots/ur5_robot.urdf"), Some("tool0")).unwrap();
     assert_eq!(ur5.dof(), 6);
 }

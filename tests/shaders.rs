@@ -9,12 +9,7 @@ fn every_shader_validates_in_both_precisions() {
         for precision in [Precision::F32, Precision::F64] {
             let text = source(file, precision);
             let module = naga::front::wgsl::parse_str(&text).unwrap_or_else(|e| {
-                panic!(
-                    "{} ({}): {}",
-                    file.name(),
-                    precision.name(),
-                    e.emit_to_string(&text)
-                )
+                panic!("{} ({}): {}", file.name(), precision.name(), e.emit_to_string(&text))
             });
             naga::valid::Validator::new(
                 naga::valid::ValidationFlags::all(),
@@ -22,12 +17,7 @@ fn every_shader_validates_in_both_precisions() {
             )
             .validate(&module)
             .unwrap_or_else(|e| {
-                panic!(
-                    "{} ({}): {}",
-                    file.name(),
-                    precision.name(),
-                    e.emit_to_string(&text)
-                )
+                panic!("{} ({}): {}", file.name(), precision.name(), e.emit_to_string(&text))
             });
         }
     }

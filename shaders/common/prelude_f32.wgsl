@@ -6,8 +6,10 @@ alias real = f32;
 // truncation there is θ⁶/5040 ≈ 2e-10 relative, far below f32 rounding.
 const TAYLOR_THETA_SQ: real = 1e-2;
 
-// π/2 split for Cody–Waite range reduction: HI is the f32 nearest to π/2, LO the remainder.
-const PIO2_HI: real = 1.5707963705062866;
-const PIO2_LO: real = -4.371139000186243e-8;
+// π/2 in three parts for Cody–Waite reduction (Cephes' sinf constants, doubled): A and B have
+// few enough bits that k·A and k·B are exact in f32 for the k of any joint angle.
+const PIO2_A: real = 1.5703125;
+const PIO2_B: real = 4.837512969970703125e-4;
+const PIO2_C: real = 7.54978995489188216e-8;
 // Newton steps that refine the f32 atan2 seed: none is needed in f32.
 const ATAN_NEWTON_STEPS: u32 = 0u;

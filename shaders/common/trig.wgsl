@@ -22,7 +22,8 @@ const TWO_OVER_PI = 0.636619772367581343076;
 // (sin x, cos x).
 fn sincos(x: real) -> vec2<real> {
     let k = round(x * real(TWO_OVER_PI));
-    let r = fma(-k, PIO2_LO, fma(-k, PIO2_HI, x));
+    // No fma: a driver may not fuse it, and each product here is exact anyway.
+    let r = ((x - k * PIO2_A) - k * PIO2_B) - k * PIO2_C;
     let z = r * r;
     let s = r + r * z * (real(SIN_S1) + z * (real(SIN_S2) + z * (real(SIN_S3) + z * (real(SIN_S4)
         + z * (real(SIN_S5) + z * real(SIN_S6))))));

@@ -87,13 +87,7 @@ fn on_gpu(
         m.transpose().iter().copied().collect::<Vec<f64>>()
     };
     Ok(match frame {
-        None => (
-            gpu::fk(&ctx, &gc, q)?
-                .chunks_exact(12)
-                .flat_map(homogeneous)
-                .collect(),
-            None,
-        ),
+        None => (gpu::fk(&ctx, &gc, q)?.chunks_exact(12).flat_map(homogeneous).collect(), None),
         Some(frame) => {
             let out = gpu::jacobian(&ctx, &gc, q, frame)?;
             let (mut poses, mut jac) = (Vec::new(), Vec::new());

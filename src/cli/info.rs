@@ -52,10 +52,7 @@ pub fn run(args: InfoArgs) -> Result<()> {
     if args.adapters {
         let adapters = GpuContext::adapters();
         if args.json {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&adapters).expect("serialisable")
-            );
+            println!("{}", serde_json::to_string_pretty(&adapters).expect("serialisable"));
         } else if adapters.is_empty() {
             println!(
                 "no adapters found: install a Vulkan driver (Debian: apt-get install mesa-vulkan-drivers for lavapipe)"
@@ -70,10 +67,7 @@ pub fn run(args: InfoArgs) -> Result<()> {
     let chain = args.robot.load()?;
     let report = report(&chain);
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).expect("serialisable")
-        );
+        println!("{}", serde_json::to_string_pretty(&report).expect("serialisable"));
     } else {
         print_text(&report);
     }
@@ -95,27 +89,14 @@ fn report(chain: &Chain) -> Report<'_> {
 }
 
 fn print_text(r: &Report) {
-    println!(
-        "robot {}: {} joints, base '{}', tip '{}'",
-        r.robot, r.dof, r.base, r.tip
-    );
-    println!(
-        "\n  #  {:<24} {:<10} {:>9} {:>9}",
-        "joint", "type", "lower", "upper"
-    );
+    println!("robot {}: {} joints, base '{}', tip '{}'", r.robot, r.dof, r.base, r.tip);
+    println!("\n  #  {:<24} {:<10} {:>9} {:>9}", "joint", "type", "lower", "upper");
     for (i, j) in r.joints.iter().enumerate() {
-        let (lo, hi) = j.limits.map_or(("-".into(), "-".into()), |l| {
-            (format!("{:.4}", l.lower), format!("{:.4}", l.upper))
-        });
+        let (lo, hi) = j
+            .limits
+            .map_or(("-".into(), "-".into()), |l| (format!("{:.4}", l.lower), format!("{:.4}", l.upper)));
         let kind = format!("{:?}", j.kind).to_lowercase();
-        println!(
-            "  {:<2} {:<24} {:<10} {:>9} {:>9}",
-            i + 1,
-            j.name,
-            kind,
-            lo,
-            hi
-        );
+        println!("  {:<2} {:<24} {:<10} {:>9} {:>9}", i + 1, j.name, kind, lo, hi);
     }
     let axes = |title: &str, screws: &[[f64; 6]]| {
         println!("\n{title}, (ω, v):");
@@ -124,10 +105,7 @@ fn print_text(r: &Report) {
             println!("  {:<2} {}", i + 1, cells.join(" "));
         }
     };
-    axes(
-        "screw axes in the base frame at zero (S_i)",
-        &r.space_screws,
-    );
+    axes("screw axes in the base frame at zero (S_i)", &r.space_screws);
     axes("screw axes in the tool frame (B_i)", &r.body_screws);
     println!("\nhome pose of the tip (M):");
     for row in &r.home {

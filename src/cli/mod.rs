@@ -1,5 +1,6 @@
 //! Argument parsing and one file per subcommand. No mathematics here.
 
+mod bench;
 mod fk;
 mod info;
 
@@ -24,6 +25,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Forward kinematics (and optionally Jacobians) of a batch of configurations.
     Fk(fk::FkArgs),
+    /// Throughput against batch size, CPU and GPU side by side.
+    Bench(bench::BenchArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -100,5 +103,6 @@ pub fn run() -> Result<()> {
     match Cli::parse().command {
         Command::Info(args) => info::run(args),
         Command::Fk(args) => fk::run(args),
+        Command::Bench(args) => bench::run(args),
     }
 }

@@ -16,11 +16,11 @@ pub(crate) const WORKGROUP: usize = 64;
 /// The uniform block of `shaders/common/io.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-struct Params {
-    count: u32,
-    dof: u32,
-    frame: u32,
-    flags: u32,
+pub(crate) struct Params {
+    pub count: u32,
+    pub dof: u32,
+    pub frame: u32,
+    pub flags: u32,
 }
 const _: () = assert!(std::mem::size_of::<Params>() == 16);
 
@@ -58,8 +58,8 @@ impl GpuContext {
     /// workgroups in one dimension.
     pub(crate) fn chunk_items(&self, bytes_per_item: usize) -> usize {
         let r = self.adapter();
-        let by_binding = r.max_storage_buffer_binding_size.min(r.max_buffer_size) as usize
-            / bytes_per_item.max(1);
+        let by_binding =
+            r.max_storage_buffer_binding_size.min(r.max_buffer_size) as usize / bytes_per_item.max(1);
         let by_dispatch = r.max_compute_workgroups_per_dimension as usize * WORKGROUP;
         let cap = self.max_chunk_items.unwrap_or(usize::MAX);
         by_binding.min(by_dispatch).min(cap).max(1)
@@ -67,10 +67,7 @@ impl GpuContext {
 
     fn take_buffer(&self, label: &str, usage: wgpu::BufferUsages, size: u64) -> wgpu::Buffer {
         let mut pool = self.pool.lock().unwrap();
-        if let Some(i) = pool
-            .iter()
-            .position(|(u, b)| *u == usage && b.size() >= size)
-        {
+        if let Some(i) = pool.iter().position(|(u, b)| *u == usage && b.size() >= size) {
             return pool.swap_remove(i).1;
         }
         drop(pool);
@@ -102,20 +99,14 @@ impl GpuContext {
         let pipeline = self.pipeline(launch.file, launch.entry, launch.precision)?;
         let elem = launch.precision.size();
         let chunk = self.chunk_items(launch.in_stride.max(launch.out_stride) * elem);
-        let (in_bytes, out_bytes) = (
-            (chunk * launch.in_stride * elem) as u64,
-            (chunk * launch.out_stride * elem) as u64,
-        );
+        let (in_bytes, out_bytes) =
+            ((chunk * launch.in_stride * elem) as u64, (chunk * launch.out_stride * elem) as u64);
         use wgpu::BufferUsages as U;
         let slots: Vec<Slot> = (0..2.min(n.div_ceil(chunk)))
             .map(|_| Slot {
                 params: self.take_buffer("params", U::UNIFORM | U::COPY_DST, 16),
                 input: self.take_buffer("input", U::STORAGE | U::COPY_DST, in_bytes.max(16)),
-                output: self.take_buffer(
-                    "output",
-                    U::STORAGE | U::COPY_SRC | U::COPY_DST,
-                    out_bytes.max(16),
-                ),
+                output: self.take_buffer("output", U::STORAGE | U::COPY_SRC | U::COPY_DST, out_bytes.max(16)),
                 staging: self.take_buffer("staging", U::MAP_READ | U::COPY_DST, out_bytes.max(16)),
             })
             .collect();
@@ -126,8 +117,7 @@ impl GpuContext {
             for (c, start) in (0..n).step_by(chunk).enumerate() {
                 let items = chunk.min(n - start);
                 let slot = c % slots.len();
-                let input =
-                    &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
+                let input = &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
                 let next = self.submit(launch, &pipeline, &slots[slot], slot, input, items)?;
                 if let Some(prev) = pending.replace(next) {
                     self.read(&slots[prev.slot], prev, launch, &mut result)?;
@@ -138,11 +128,7 @@ impl GpuContext {
             }
             self.check()
         })();
-        self.give_back(
-            slots
-                .into_iter()
-                .flat_map(|s| [s.params, s.input, s.output, s.staging]),
-        );
+        self.give_back(slots.into_iter().flat_map(|s| [s.params, s.input, s.output, s.staging]));
         outcome.map(|()| result)
     }
 
@@ -155,52 +141,17 @@ impl GpuContext {
         input: &[f64],
         items: usize,
     ) -> Result<InFlight> {
-        let params = Params {
-            count: items as u32,
-            dof: launch.dof,
-            frame: launch.frame,
-            flags: 0,
-        };
-        self.queue
-            .write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
+        let params = Params { count: items as u32, dof: launch.dof, frame: launch.frame, flags: 0 };
+        self.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
         write_scalars(&self.queue, &slot.input, input, launch.precision);
         let out_len = items * launch.out_stride;
         if self.poison_outputs {
-            write_scalars(
-                &self.queue,
-                &slot.output,
-                &vec![f64::NAN; out_len],
-                launch.precision,
-            );
+            write_scalars(&self.queue, &slot.output, &vec![f64::NAN; out_len], launch.precision);
         }
         let out_size = (out_len * launch.precision.size()) as u64;
-        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(launch.entry),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: slot.params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: launch.chain.unwrap_or(&self.dummy).as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: slot.input.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: slot.output.as_entire_binding(),
-                },
-            ],
-        });
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some(launch.entry),
-            });
+        let bind = self.bind_group(launch, &slot.params, &slot.input, &slot.output);
+        let mut encoder =
+            self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(launch.entry) });
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(launch.entry),
@@ -213,31 +164,36 @@ impl GpuContext {
         encoder.copy_buffer_to_buffer(&slot.output, 0, &slot.staging, 0, out_size);
         let submission = self.queue.submit([encoder.finish()]);
         let (tx, rx) = mpsc::channel();
-        slot.staging
-            .slice(..out_size)
-            .map_async(wgpu::MapMode::Read, move |r| {
-                let _ = tx.send(r);
-            });
-        Ok(InFlight {
-            slot: index,
-            items,
-            submission,
-            mapped: rx,
+        slot.staging.slice(..out_size).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        Ok(InFlight { slot: index, items, submission, mapped: rx })
+    }
+
+    /// The bind group of the one layout: params, chain (or the dummy), input, output.
+    pub(crate) fn bind_group(
+        &self,
+        launch: &Launch,
+        params: &wgpu::Buffer,
+        input: &wgpu::Buffer,
+        output: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        let chain = launch.chain.unwrap_or(&self.dummy);
+        let entries: Vec<wgpu::BindGroupEntry> = [params, chain, input, output]
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+            .collect();
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(launch.entry),
+            layout: &self.layout,
+            entries: &entries,
         })
     }
 
-    fn read(
-        &self,
-        slot: &Slot,
-        chunk: InFlight,
-        launch: &Launch,
-        out: &mut Vec<f64>,
-    ) -> Result<()> {
+    fn read(&self, slot: &Slot, chunk: InFlight, launch: &Launch, out: &mut Vec<f64>) -> Result<()> {
         self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(chunk.submission),
-                timeout: None,
-            })
+            .poll(wgpu::PollType::Wait { submission_index: Some(chunk.submission), timeout: None })
             .map_err(|e| Error::DeviceLost(e.to_string()))?;
         self.check()?;
         chunk
@@ -253,11 +209,9 @@ impl GpuContext {
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
             match launch.precision {
-                Precision::F32 => out.extend(
-                    bytemuck::cast_slice::<u8, f32>(&view)
-                        .iter()
-                        .map(|&x| f64::from(x)),
-                ),
+                Precision::F32 => {
+                    out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)))
+                }
                 Precision::F64 => out.extend_from_slice(bytemuck::cast_slice::<u8, f64>(&view)),
             }
         }
@@ -267,12 +221,7 @@ impl GpuContext {
 }
 
 /// Uploads f64 scalars in the kernel's precision.
-pub(crate) fn write_scalars(
-    queue: &wgpu::Queue,
-    buffer: &wgpu::Buffer,
-    data: &[f64],
-    precision: Precision,
-) {
+pub(crate) fn write_scalars(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[f64], precision: Precision) {
     if data.is_empty() {
         return;
     }

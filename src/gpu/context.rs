@@ -21,9 +21,7 @@ pub struct GpuOptions {
 impl GpuOptions {
     pub fn from_env() -> Self {
         Self {
-            adapter: std::env::var("WGPU_ADAPTER_NAME")
-                .ok()
-                .filter(|s| !s.is_empty()),
+            adapter: std::env::var("WGPU_ADAPTER_NAME").ok().filter(|s| !s.is_empty()),
             fallback: false,
             power: wgpu::PowerPreference::from_env(),
         }
@@ -54,9 +52,7 @@ impl AdapterReport {
             name: info.name,
             backend: format!("{:?}", info.backend),
             device_type: format!("{:?}", info.device_type),
-            driver: format!("{} {}", info.driver, info.driver_info)
-                .trim()
-                .to_string(),
+            driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
             shader_f64: features.contains(wgpu::Features::SHADER_F64),
             timestamp_query: features.contains(wgpu::Features::TIMESTAMP_QUERY),
             max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size as u64,
@@ -152,25 +148,17 @@ impl GpuContext {
         let failure: Arc<Mutex<Option<Error>>> = Arc::default();
         let slot = failure.clone();
         device.set_device_lost_callback(move |reason, message| {
-            slot.lock()
-                .unwrap()
-                .get_or_insert(Error::DeviceLost(format!("{reason:?}: {message}")));
+            slot.lock().unwrap().get_or_insert(Error::DeviceLost(format!("{reason:?}: {message}")));
         });
         let slot = failure.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            slot.lock()
-                .unwrap()
-                .get_or_insert(Error::Gpu(e.to_string()));
+            slot.lock().unwrap().get_or_insert(Error::Gpu(e.to_string()));
         }));
 
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
+            ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
             count: None,
         };
         let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
@@ -253,28 +241,20 @@ impl GpuContext {
             return Ok(p.clone());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = self
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(file.name()),
-                source: wgpu::ShaderSource::Wgsl(shaders::source(file, precision).into()),
-            });
-        let pipeline = self
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&self.pipeline_layout),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+        let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(file.name()),
+            source: wgpu::ShaderSource::Wgsl(shaders::source(file, precision).into()),
+        });
+        let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&self.pipeline_layout),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "{} ({}) failed to compile: {e}",
-                file.name(),
-                precision.name()
-            )));
+            return Err(Error::Gpu(format!("{} ({}) failed to compile: {e}", file.name(), precision.name())));
         }
         let pipeline = Arc::new(pipeline);
         self.pipelines.lock().unwrap().insert(key, pipeline.clone());
@@ -293,26 +273,16 @@ impl GpuContext {
 /// Ranks adapters: by name if asked, software only with `fallback`, else real GPUs first.
 fn choose(adapters: Vec<wgpu::Adapter>, options: &GpuOptions) -> Result<wgpu::Adapter> {
     use wgpu::DeviceType as D;
-    let names = || {
-        adapters
-            .iter()
-            .map(|a| a.get_info().name)
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    let names = || adapters.iter().map(|a| a.get_info().name).collect::<Vec<_>>().join(", ");
     if adapters.is_empty() {
-        return Err(Error::NoAdapter {
-            detail: String::new(),
-        });
+        return Err(Error::NoAdapter { detail: String::new() });
     }
     let candidates: Vec<&wgpu::Adapter> = adapters
         .iter()
         .filter(|a| {
             let info = a.get_info();
-            let by_name = options
-                .adapter
-                .as_ref()
-                .is_none_or(|n| info.name.to_lowercase().contains(&n.to_lowercase()));
+            let by_name =
+                options.adapter.as_ref().is_none_or(|n| info.name.to_lowercase().contains(&n.to_lowercase()));
             let by_kind = !options.fallback || info.device_type == D::Cpu;
             by_name && by_kind
         })
@@ -330,15 +300,12 @@ fn choose(adapters: Vec<wgpu::Adapter>, options: &GpuOptions) -> Result<wgpu::Ad
         // Vulkan, Metal and DX12 run compute natively; GL last.
         (kind, info.backend == wgpu::Backend::Gl)
     };
-    let best = candidates
-        .into_iter()
-        .min_by_key(rank)
-        .ok_or_else(|| Error::NoAdapter {
-            detail: match (&options.adapter, options.fallback) {
-                (Some(n), _) => format!(" matching '{n}' (adapters: {})", names()),
-                (None, true) => format!(" of software type (adapters: {})", names()),
-                (None, false) => String::new(),
-            },
-        })?;
+    let best = candidates.into_iter().min_by_key(rank).ok_or_else(|| Error::NoAdapter {
+        detail: match (&options.adapter, options.fallback) {
+            (Some(n), _) => format!(" matching '{n}' (adapters: {})", names()),
+            (None, true) => format!(" of software type (adapters: {})", names()),
+            (None, false) => String::new(),
+        },
+    })?;
     Ok(best.clone())
 }

@@ -33,19 +33,13 @@ impl GpuChain {
         for h in chain.link_homes() {
             data.extend_from_slice(&pose_to_flat(h));
         }
-        let buffer = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("chain"),
-                contents: &vec![0u8; data.len() * precision.size()],
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            });
+        let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("chain"),
+            contents: &vec![0u8; data.len() * precision.size()],
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        });
         write_scalars(&ctx.queue, &buffer, &data, precision);
-        Ok(Self {
-            chain: chain.clone(),
-            precision,
-            buffer,
-        })
+        Ok(Self { chain: chain.clone(), precision, buffer })
     }
 
     pub fn chain(&self) -> &Chain {
@@ -56,25 +50,21 @@ impl GpuChain {
     }
 
     /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.
-    fn check(&self, q: &[f64]) -> Result<usize> {
+    pub(crate) fn check(&self, q: &[f64]) -> Result<usize> {
         let dof = self.chain.dof();
         if q.len() % dof != 0 {
             return Err(Error::Shape {
                 input: "configurations".into(),
-                message: format!(
-                    "{} values is not a whole number of {dof}-joint rows",
-                    q.len()
-                ),
+                message: format!("{} values is not a whole number of {dof}-joint rows", q.len()),
             });
         }
         for (row, qi) in q.chunks_exact(dof).enumerate() {
-            self.chain
-                .check_configuration(qi, "configurations", row, false)?;
+            self.chain.check_configuration(qi, "configurations", row, false)?;
         }
         Ok(q.len() / dof)
     }
 
-    fn launch<'a>(
+    pub(crate) fn launch<'a>(
         &'a self,
         entry: &'static str,
         file: ShaderFile,
@@ -115,12 +105,16 @@ pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64
 pub fn jacobian(ctx: &GpuContext, chain: &GpuChain, q: &[f64], frame: Frame) -> Result<Vec<f64>> {
     chain.check(q)?;
     let dof = chain.chain.dof();
-    let code = match frame {
+    ctx.run(&chain.launch("jacobian", ShaderFile::Jacobian, q, 12 + 6 * dof, frame_code(frame)))
+}
+
+/// `params.frame` of `shaders/jacobian.wgsl`.
+pub(crate) fn frame_code(frame: Frame) -> u32 {
+    match frame {
         Frame::Space => 0,
         Frame::Body => 1,
         Frame::WorldAligned => 2,
-    };
-    ctx.run(&chain.launch("jacobian", ShaderFile::Jacobian, q, 12 + 6 * dof, code))
+    }
 }
 
 /// The SE(3) exponential of each twist (6 scalars in, 12 out).
@@ -133,6 +127,12 @@ pub fn se3_exp(ctx: &GpuContext, precision: Precision, twists: &[f64]) -> Result
 pub fn se3_log(ctx: &GpuContext, precision: Precision, poses: &[f64]) -> Result<Vec<f64>> {
     check_finite(poses, 12, "poses")?;
     ctx.run(&chainless("log_kernel", precision, poses, 12, 6))
+}
+
+/// For each angle: our `(sin, cos)` in `precision`, then the driver's f32 `(sin, cos)` (4 out).
+pub fn sincos(ctx: &GpuContext, precision: Precision, x: &[f64]) -> Result<Vec<f64>> {
+    check_finite(x, 1, "angles")?;
+    ctx.run(&Launch { file: ShaderFile::Trig, ..chainless("sincos_kernel", precision, x, 1, 4) })
 }
 
 fn chainless<'a>(
@@ -159,21 +159,13 @@ fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
     if data.len() % stride != 0 {
         return Err(Error::Shape {
             input: input.into(),
-            message: format!(
-                "{} values is not a whole number of rows of {stride}",
-                data.len()
-            ),
+            message: format!("{} values is not a whole number of rows of {stride}", data.len()),
         });
     }
     match data.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(Error::Shape {
             input: input.into(),
-            message: format!(
-                "row {}, entry {}: value is {}, not finite",
-                i / stride,
-                i % stride,
-                data[i]
-            ),
+            message: format!("row {}, entry {}: value is {}, not finite", i / stride, i % stride, data[i]),
         }),
         None => Ok(()),
     }
@@ -200,24 +192,15 @@ pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
 
 /// The pose of 12 scalars.
 pub fn pose_from_flat(x: &[f64]) -> Pose {
-    Pose::new(
-        nalgebra::Matrix3::from_row_slice(&x[..9]),
-        nalgebra::Vector3::new(x[9], x[10], x[11]),
-    )
+    Pose::new(nalgebra::Matrix3::from_row_slice(&x[..9]), nalgebra::Vector3::new(x[9], x[10], x[11]))
 }
 
 /// The twist of 6 scalars.
 pub fn twist_from_flat(x: &[f64]) -> Twist {
-    Twist::new(
-        nalgebra::Vector3::new(x[0], x[1], x[2]),
-        nalgebra::Vector3::new(x[3], x[4], x[5]),
-    )
+    Twist::new(nalgebra::Vector3::new(x[0], x[1], x[2]), nalgebra::Vector3::new(x[3], x[4], x[5]))
 }
 
 /// Splits one configuration's [`jacobian`] output into its pose and its 6×dof matrix.
 pub fn split_pose_jacobian(x: &[f64], dof: usize) -> (Pose, DMatrix<f64>) {
-    (
-        pose_from_flat(&x[..12]),
-        DMatrix::from_column_slice(6, dof, &x[12..12 + 6 * dof]),
-    )
+    (pose_from_flat(&x[..12]), DMatrix::from_column_slice(6, dof, &x[12..12 + 6 * dof]))
 }

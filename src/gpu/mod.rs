@@ -7,10 +7,12 @@
 mod buffers;
 pub mod context;
 pub mod kernels;
+pub mod resident;
 pub mod shaders;
 
 pub use context::{AdapterReport, GpuContext, GpuOptions};
 pub use kernels::{GpuChain, fk, fk_links, jacobian, se3_exp, se3_log};
+pub use resident::{ResidentKernel, resident_fk, resident_jacobian};
 
 /// The scalar type a kernel computes in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

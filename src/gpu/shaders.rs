@@ -19,16 +19,20 @@ pub enum ShaderFile {
     Se3,
     Fk,
     Jacobian,
+    /// The sine/cosine measurement kernel.
+    Trig,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 3] = [ShaderFile::Se3, ShaderFile::Fk, ShaderFile::Jacobian];
+    pub const ALL: [ShaderFile; 4] =
+        [ShaderFile::Se3, ShaderFile::Fk, ShaderFile::Jacobian, ShaderFile::Trig];
 
     fn body(self) -> &'static str {
         match self {
             ShaderFile::Se3 => include_str!("../../shaders/se3.wgsl"),
             ShaderFile::Fk => include_str!("../../shaders/fk.wgsl"),
             ShaderFile::Jacobian => include_str!("../../shaders/jacobian.wgsl"),
+            ShaderFile::Trig => include_str!("../../shaders/trig.wgsl"),
         }
     }
 
@@ -37,6 +41,7 @@ impl ShaderFile {
             ShaderFile::Se3 => "se3.wgsl",
             ShaderFile::Fk => "fk.wgsl",
             ShaderFile::Jacobian => "jacobian.wgsl",
+            ShaderFile::Trig => "trig.wgsl",
         }
     }
 }

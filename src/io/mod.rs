@@ -9,10 +9,7 @@ use crate::error::{Error, Result};
 
 /// Writes a file atomically: into a temporary file beside it, then renamed over it, so that a
 /// failure leaves nothing half-written.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<()> {
+pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

@@ -36,15 +36,25 @@ pub fn fk_links(chain: &Chain, q: &[f64]) -> Vec<Pose> {
     poses
 }
 
+/// Every joint frame's pose by the body form, `M_i exp(B^i_1 θ_1) ··· exp(B^i_i θ_i)` with
+/// `B^i_k = Ad_{M_i⁻¹} S_k` the axes in joint frame i at zero; then the tip's, by [`fk_body`].
+pub fn fk_links_body(chain: &Chain, q: &[f64]) -> Vec<Pose> {
+    let mut poses: Vec<Pose> = chain
+        .link_homes()
+        .iter()
+        .enumerate()
+        .map(|(i, home)| {
+            let inv = home.inverse();
+            let axes: Vec<Twist> = chain.space_screws()[..=i].iter().map(|s| inv.act_twist(s)).collect();
+            *home * product_of_exponentials(&axes, &q[..=i])
+        })
+        .collect();
+    poses.push(fk_body(chain, q));
+    poses
+}
+
 /// `exp(X_1 θ_1) ··· exp(X_n θ_n)`.
 fn product_of_exponentials(screws: &[Twist], q: &[f64]) -> Pose {
-    assert_eq!(
-        screws.len(),
-        q.len(),
-        "configuration length must equal the chain's dof"
-    );
-    screws
-        .iter()
-        .zip(q)
-        .fold(Pose::identity(), |h, (s, &qi)| h * Pose::exp(&(*s * qi)))
+    assert_eq!(screws.len(), q.len(), "configuration length must equal the chain's dof");
+    screws.iter().zip(q).fold(Pose::identity(), |h, (s, &qi)| h * Pose::exp(&(*s * qi)))
 }

@@ -83,8 +83,7 @@ fn from_columns(columns: &[Twist]) -> DMatrix<f64> {
 }
 
 fn map_columns(j: &DMatrix<f64>, f: impl Fn(&Twist) -> Twist) -> DMatrix<f64> {
-    let columns: Vec<Twist> = (0..j.ncols())
-        .map(|c| f(&Twist::from_vector(&j.column(c).fixed_rows::<6>(0).into())))
-        .collect();
+    let columns: Vec<Twist> =
+        (0..j.ncols()).map(|c| f(&Twist::from_vector(&j.column(c).fixed_rows::<6>(0).into()))).collect();
     from_columns(&columns)
 }

@@ -4,5 +4,5 @@
 pub mod fk;
 pub mod jacobian;
 
-pub use fk::{fk_body, fk_links, fk_space};
+pub use fk::{fk_body, fk_links, fk_links_body, fk_space};
 pub use jacobian::{Frame, jacobian};

@@ -40,13 +40,8 @@ pub struct SpatialInertia {
 impl SpatialInertia {
     /// Checks that `m > 0` and that `J_c` is a physical inertia: symmetric, positive definite,
     /// with principal moments obeying the triangle inequality.
-    pub fn new(
-        mass: f64,
-        com: Vector3<f64>,
-        inertia_com: Matrix3<f64>,
-    ) -> Result<Self, InertiaError> {
-        if mass == 0.0 && inertia_com.iter().all(|&x| x == 0.0) && com.iter().all(|x| x.is_finite())
-        {
+    pub fn new(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Result<Self, InertiaError> {
+        if mass == 0.0 && inertia_com.iter().all(|&x| x == 0.0) && com.iter().all(|x| x.is_finite()) {
             return Ok(Self::zero());
         }
         if !(mass.is_finite() && mass > 0.0) {
@@ -72,20 +67,12 @@ impl SpatialInertia {
         if moments.iter().any(|&l| 2.0 * l > sum * (1.0 + 1e-9)) {
             return Err(InertiaError::Triangle(moments));
         }
-        Ok(Self {
-            mass,
-            com,
-            inertia_com,
-        })
+        Ok(Self { mass, com, inertia_com })
     }
 
     /// No mass at all.
     pub fn zero() -> Self {
-        Self {
-            mass: 0.0,
-            com: Vector3::zeros(),
-            inertia_com: Matrix3::zeros(),
-        }
+        Self { mass: 0.0, com: Vector3::zeros(), inertia_com: Matrix3::zeros() }
     }
 
     /// `J_o = J_c + m c̃ᵀ c̃`, the rotational inertia about the frame's origin.
@@ -98,12 +85,10 @@ impl SpatialInertia {
     pub fn matrix(&self) -> Matrix6<f64> {
         let c = so3::hat(&self.com) * self.mass;
         let mut m = Matrix6::zeros();
-        m.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&self.inertia_origin());
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.inertia_origin());
         m.fixed_view_mut::<3, 3>(0, 3).copy_from(&c);
         m.fixed_view_mut::<3, 3>(3, 0).copy_from(&c.transpose());
-        m.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(Matrix3::identity() * self.mass));
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * self.mass));
         m
     }
 
@@ -129,11 +114,7 @@ impl SpatialInertia {
             let d = so3::hat(&(b.com - com));
             b.inertia_com + d.transpose() * d * b.mass
         };
-        Self {
-            mass,
-            com,
-            inertia_com: shifted(self) + shifted(other),
-        }
+        Self { mass, com, inertia_com: shifted(self) + shifted(other) }
     }
 
     /// The momentum `N = I T`, a wrench-like co-vector `(N_ω, N_v)`.

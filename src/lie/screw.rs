@@ -18,10 +18,7 @@ impl PluckerLine {
     /// The line through `point` along `direction` (normalised here).
     pub fn through(point: &Vector3<f64>, direction: &Vector3<f64>) -> Self {
         let d = direction.normalize();
-        Self {
-            direction: d,
-            moment: point.cross(&d),
-        }
+        Self { direction: d, moment: point.cross(&d) }
     }
 
     /// The point of the line closest to the origin, `d × m`.
@@ -38,16 +35,9 @@ impl PluckerLine {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Screw {
     /// Finite pitch `λ` about `axis`, magnitude `|ω|` (twists) or `|f|` (wrenches).
-    Finite {
-        axis: PluckerLine,
-        pitch: f64,
-        magnitude: f64,
-    },
+    Finite { axis: PluckerLine, pitch: f64, magnitude: f64 },
     /// Infinite pitch along the unit `direction`, magnitude `|v|` (twists) or `|m|` (wrenches).
-    Infinite {
-        direction: Vector3<f64>,
-        magnitude: f64,
-    },
+    Infinite { direction: Vector3<f64>, magnitude: f64 },
     /// The zero twist or wrench.
     Zero,
 }
@@ -94,10 +84,7 @@ impl Screw {
             }
         } else if secondary.norm_squared() > 0.0 {
             let magnitude = secondary.norm();
-            Screw::Infinite {
-                direction: secondary / magnitude,
-                magnitude,
-            }
+            Screw::Infinite { direction: secondary / magnitude, magnitude }
         } else {
             Screw::Zero
         }
@@ -105,19 +92,12 @@ impl Screw {
 
     fn compose(&self) -> (Vector3<f64>, Vector3<f64>) {
         match *self {
-            Screw::Finite {
-                axis,
-                pitch,
-                magnitude,
-            } => {
+            Screw::Finite { axis, pitch, magnitude } => {
                 let primary = axis.direction * magnitude;
                 // r × d = m, the line's moment, for every point r on it.
                 (primary, axis.moment * magnitude + primary * pitch)
             }
-            Screw::Infinite {
-                direction,
-                magnitude,
-            } => (Vector3::zeros(), direction * magnitude),
+            Screw::Infinite { direction, magnitude } => (Vector3::zeros(), direction * magnitude),
             Screw::Zero => (Vector3::zeros(), Vector3::zeros()),
         }
     }

@@ -45,10 +45,7 @@ impl Pose {
 
     /// The pose of a 4x4 homogeneous matrix; the bottom row is not read.
     pub fn from_matrix(m: &Matrix4<f64>) -> Self {
-        Self::new(
-            m.fixed_view::<3, 3>(0, 0).into(),
-            m.fixed_view::<3, 1>(0, 3).into(),
-        )
+        Self::new(m.fixed_view::<3, 3>(0, 0).into(), m.fixed_view::<3, 1>(0, 3).into())
     }
 
     /// `H⁻¹ = [[Rᵀ, −Rᵀp], [0, 1]]`.
@@ -68,8 +65,7 @@ impl Pose {
     pub fn adjoint(&self) -> Matrix6<f64> {
         let mut m = Matrix6::zeros();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.r);
-        m.fixed_view_mut::<3, 3>(3, 0)
-            .copy_from(&(so3::hat(&self.p) * self.r));
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&(so3::hat(&self.p) * self.r));
         m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.r);
         m
     }

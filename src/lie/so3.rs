@@ -13,11 +13,7 @@ pub fn hat(x: &Vector3<f64>) -> Matrix3<f64> {
 /// The vector of a skew matrix, inverse of [`hat`]. Only the skew part of `m` is read.
 #[doc(alias = "so3ToVec")]
 pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
-    Vector3::new(
-        0.5 * (m[(2, 1)] - m[(1, 2)]),
-        0.5 * (m[(0, 2)] - m[(2, 0)]),
-        0.5 * (m[(1, 0)] - m[(0, 1)]),
-    )
+    Vector3::new(0.5 * (m[(2, 1)] - m[(1, 2)]), 0.5 * (m[(0, 2)] - m[(2, 0)]), 0.5 * (m[(1, 0)] - m[(0, 1)]))
 }
 
 /// The coefficients `A = sin θ / θ`, `B = (1 − cos θ)/θ²` and `C = (θ − sin θ)/θ³` of the
@@ -65,19 +61,13 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
     if c > -0.9 {
         // θ / sin θ, with its series near 0.
         let t2 = theta * theta;
-        let scale = if t2 < TAYLOR_THETA_SQ_F64 {
-            1.0 + t2 / 6.0 + 7.0 * t2 * t2 / 360.0
-        } else {
-            theta / s
-        };
+        let scale = if t2 < TAYLOR_THETA_SQ_F64 { 1.0 + t2 / 6.0 + 7.0 * t2 * t2 / 360.0 } else { theta / s };
         return axis_sin * scale;
     }
     let sym = (r + r.transpose()) * 0.5;
     let outer = (sym - Matrix3::identity() * c) / (1.0 - c); // ω̂ ω̂ᵀ
     // Column k of ω̂ω̂ᵀ is ω̂ ω̂_k: divided by |ω̂_k| = sqrt(o_kk) it is ±ω̂.
-    let k = (0..3)
-        .max_by(|&i, &j| outer[(i, i)].total_cmp(&outer[(j, j)]))
-        .unwrap_or(0);
+    let k = (0..3).max_by(|&i, &j| outer[(i, i)].total_cmp(&outer[(j, j)])).unwrap_or(0);
     let mut axis: Vector3<f64> = (outer.column(k) / outer[(k, k)].max(0.0).sqrt()).normalize();
     if axis.dot(&axis_sin) < 0.0 {
         axis = -axis;

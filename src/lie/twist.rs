@@ -60,10 +60,7 @@ impl Twist {
     /// The twist of a matrix in se(3), inverse of [`Twist::hat`].
     #[doc(alias = "se3ToVec")]
     pub fn vee(m: &Matrix4<f64>) -> Self {
-        Self::new(
-            so3::vee(&m.fixed_view::<3, 3>(0, 0).into()),
-            m.fixed_view::<3, 1>(0, 3).into(),
-        )
+        Self::new(so3::vee(&m.fixed_view::<3, 3>(0, 0).into()), m.fixed_view::<3, 1>(0, 3).into())
     }
 
     /// `ad_T = [[ω̃, 0], [ṽ, ω̃]]` (1.31).
@@ -78,10 +75,7 @@ impl Twist {
 
     /// The Lie bracket `[T1, T2] = ad_{T1} T2 = (ω1 × ω2, v1 × ω2 + ω1 × v2)` (1.31).
     pub fn bracket(&self, other: &Twist) -> Twist {
-        Twist::new(
-            self.w.cross(&other.w),
-            self.v.cross(&other.w) + self.w.cross(&other.v),
-        )
+        Twist::new(self.w.cross(&other.w), self.v.cross(&other.w) + self.w.cross(&other.v))
     }
 
     /// The power `W·T = m·ω + f·v` of a wrench on this twist.

@@ -74,17 +74,7 @@ impl Chain {
         assert!(space_screws.len() == n && link_homes.len() == n && link_inertias.len() == n);
         let m_inv = home.inverse();
         let body_screws = space_screws.iter().map(|s| m_inv.act_twist(s)).collect();
-        Self {
-            name,
-            base_link,
-            tip_link,
-            joints,
-            space_screws,
-            body_screws,
-            link_homes,
-            home,
-            link_inertias,
-        }
+        Self { name, base_link, tip_link, joints, space_screws, body_screws, link_homes, home, link_inertias }
     }
 
     pub fn name(&self) -> &str {
@@ -128,24 +118,13 @@ impl Chain {
     pub fn sampling_limits(&self) -> Vec<Limits> {
         self.joints
             .iter()
-            .map(|j| {
-                j.limits.unwrap_or(Limits {
-                    lower: -std::f64::consts::PI,
-                    upper: std::f64::consts::PI,
-                })
-            })
+            .map(|j| j.limits.unwrap_or(Limits { lower: -std::f64::consts::PI, upper: std::f64::consts::PI }))
             .collect()
     }
 
     /// Checks one configuration: its length, finiteness, and (if `check_limits`) the limits.
     /// `input` and `row` name it in the error.
-    pub fn check_configuration(
-        &self,
-        q: &[f64],
-        input: &str,
-        row: usize,
-        check_limits: bool,
-    ) -> Result<()> {
+    pub fn check_configuration(&self, q: &[f64], input: &str, row: usize, check_limits: bool) -> Result<()> {
         if q.len() != self.dof() {
             return Err(Error::Shape {
                 input: input.to_string(),

@@ -19,8 +19,5 @@ pub fn load(robot: &str, tip: Option<&str>) -> Result<Chain> {
     if path.exists() {
         return urdf::chain_from_file(path, tip);
     }
-    Err(Error::UnknownRobot {
-        name: robot.to_string(),
-        known: builtin::NAMES.join(", "),
-    })
+    Err(Error::UnknownRobot { name: robot.to_string(), known: builtin::NAMES.join(", ") })
 }

@@ -22,10 +22,8 @@ pub fn chain_from_file(path: &Path, tip: Option<&str>) -> Result<Chain> {
 
 /// Parses URDF text; `source_name` names it in errors.
 pub fn chain_from_str(text: &str, source_name: &str, tip: Option<&str>) -> Result<Chain> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| Error::Urdf {
-        source_name: source_name.into(),
-        message: e.to_string(),
-    })?;
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| Error::Urdf { source_name: source_name.into(), message: e.to_string() })?;
     Tree::new(&robot, source_name)?.chain(tip)
 }
 
@@ -76,35 +74,17 @@ impl<'a> Tree<'a> {
                 }
             }
             if parent_joint.contains_key(at) {
-                return Err(Error::Cycle {
-                    source_name: src.into(),
-                    link: link.name.clone(),
-                });
+                return Err(Error::Cycle { source_name: src.into(), link: link.name.clone() });
             }
         }
-        let roots: Vec<&str> = robot
-            .links
-            .iter()
-            .map(|l| l.name.as_str())
-            .filter(|l| !parent_joint.contains_key(l))
-            .collect();
+        let roots: Vec<&str> =
+            robot.links.iter().map(|l| l.name.as_str()).filter(|l| !parent_joint.contains_key(l)).collect();
         match roots.as_slice() {
-            [root] => Ok(Self {
-                robot,
-                src,
-                parent_joint,
-                root,
-            }),
-            [] => Err(Error::Urdf {
-                source_name: src.into(),
-                message: "no links".into(),
-            }),
+            [root] => Ok(Self { robot, src, parent_joint, root }),
+            [] => Err(Error::Urdf { source_name: src.into(), message: "no links".into() }),
             many => Err(Error::Urdf {
                 source_name: src.into(),
-                message: format!(
-                    "the links form several trees, with roots {}",
-                    many.join(", ")
-                ),
+                message: format!("the links form several trees, with roots {}", many.join(", ")),
             }),
         }
     }
@@ -123,45 +103,26 @@ impl<'a> Tree<'a> {
 
     /// The pose of a link in the root frame with every joint at zero.
     fn zero_pose(&self, link: &str) -> Pose {
-        self.path_to(link)
-            .iter()
-            .fold(Pose::identity(), |h, j| h * origin_pose(&j.origin))
+        self.path_to(link).iter().fold(Pose::identity(), |h, j| h * origin_pose(&j.origin))
     }
 
     fn choose_tip(&self, tip: Option<&str>) -> Result<&'a str> {
         let links = &self.robot.links;
         if let Some(tip) = tip {
-            return links
-                .iter()
-                .find(|l| l.name == tip)
-                .map(|l| l.name.as_str())
-                .ok_or_else(|| Error::UnknownTip {
+            return links.iter().find(|l| l.name == tip).map(|l| l.name.as_str()).ok_or_else(|| {
+                Error::UnknownTip {
                     source_name: self.src.into(),
                     tip: tip.into(),
-                    links: links
-                        .iter()
-                        .map(|l| l.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                });
+                    links: links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", "),
+                }
+            });
         }
-        let parents: HashSet<&str> = self
-            .robot
-            .joints
-            .iter()
-            .map(|j| j.parent.link.as_str())
-            .collect();
-        let leaves: Vec<&str> = links
-            .iter()
-            .map(|l| l.name.as_str())
-            .filter(|l| !parents.contains(l))
-            .collect();
+        let parents: HashSet<&str> = self.robot.joints.iter().map(|j| j.parent.link.as_str()).collect();
+        let leaves: Vec<&str> =
+            links.iter().map(|l| l.name.as_str()).filter(|l| !parents.contains(l)).collect();
         match leaves.as_slice() {
             [leaf] => Ok(leaf),
-            _ => Err(Error::AmbiguousTip {
-                source_name: self.src.into(),
-                leaves: leaves.join(", "),
-            }),
+            _ => Err(Error::AmbiguousTip { source_name: self.src.into(), leaves: leaves.join(", ") }),
         }
     }
 
@@ -205,10 +166,7 @@ impl<'a> Tree<'a> {
             };
             let axis = Vector3::from(j.axis.xyz.0);
             if !(axis.norm() > 1e-9 && axis.iter().all(|x| x.is_finite())) {
-                return Err(bad(
-                    j,
-                    format!("axis {:?} is not a direction", j.axis.xyz.0),
-                ));
+                return Err(bad(j, format!("axis {:?} is not a direction", j.axis.xyz.0)));
             }
             let limits = if j.joint_type == urdf_rs::JointType::Continuous {
                 None
@@ -217,10 +175,7 @@ impl<'a> Tree<'a> {
                 if lower.is_infinite() && upper.is_infinite() && kind == JointKind::Revolute {
                     None
                 } else if !(lower < upper) || lower.is_nan() || upper.is_nan() {
-                    return Err(bad(
-                        j,
-                        format!("limits [{lower}, {upper}] are empty or missing"),
-                    ));
+                    return Err(bad(j, format!("limits [{lower}, {upper}] are empty or missing")));
                 } else {
                     Some(Limits { lower, upper })
                 }
@@ -233,12 +188,7 @@ impl<'a> Tree<'a> {
             screws.push(home.act_twist(&unit));
             homes.push(home);
             segment.insert(&j.child.link, Some(joints.len()));
-            joints.push(Joint {
-                name: j.name.clone(),
-                kind,
-                limits,
-                child_link: j.child.link.clone(),
-            });
+            joints.push(Joint { name: j.name.clone(), kind, limits, child_link: j.child.link.clone() });
         }
         if joints.is_empty() {
             return Err(Error::NoJoints {
@@ -255,16 +205,11 @@ impl<'a> Tree<'a> {
             let inertial = &link.inertial;
             let o = origin_pose(&inertial.origin);
             let i = &inertial.inertia;
-            let j_local = Matrix3::new(
-                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-            );
+            let j_local = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
             let body =
-                SpatialInertia::new(inertial.mass.value, o.p, o.r * j_local * o.r.transpose())
-                    .map_err(|source| Error::Inertia {
-                        source_name: self.src.into(),
-                        link: link.name.clone(),
-                        source,
-                    })?;
+                SpatialInertia::new(inertial.mass.value, o.p, o.r * j_local * o.r.transpose()).map_err(
+                    |source| Error::Inertia { source_name: self.src.into(), link: link.name.clone(), source },
+                )?;
             if let Some(s) = seg {
                 let in_joint_frame = homes[s].inverse() * self.zero_pose(&link.name);
                 inertias[s] = inertias[s].combined(&body.transformed(&in_joint_frame));

@@ -6,14 +6,8 @@ use std::sync::OnceLock;
 use screwbatch::gpu::{GpuContext, GpuOptions};
 
 pub fn options() -> GpuOptions {
-    let adapter = std::env::var("SCREWBATCH_TEST_ADAPTER")
-        .ok()
-        .filter(|s| !s.is_empty());
-    GpuOptions {
-        fallback: adapter.is_none(),
-        adapter,
-        power: None,
-    }
+    let adapter = std::env::var("SCREWBATCH_TEST_ADAPTER").ok().filter(|s| !s.is_empty());
+    GpuOptions { fallback: adapter.is_none(), adapter, power: None }
 }
 
 /// A new context (for tests that change its settings).

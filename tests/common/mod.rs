@@ -17,14 +17,9 @@ impl Rng {
     }
     /// A generator seeded from the clock, with the seed printed for replay.
     pub fn fresh(test: &str) -> Self {
-        let seed = std::env::var("SCREWBATCH_TEST_SEED")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or_else(|| {
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .unwrap()
-                    .as_nanos() as u64
+        let seed =
+            std::env::var("SCREWBATCH_TEST_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
+                std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos() as u64
             });
         eprintln!("{test}: seed {seed} (replay with SCREWBATCH_TEST_SEED={seed})");
         Self(seed)
@@ -47,11 +42,7 @@ impl Rng {
         (self.next_u64() % n as u64) as usize
     }
     pub fn vector(&mut self, scale: f64) -> Vector3<f64> {
-        Vector3::new(
-            self.uniform(-scale, scale),
-            self.uniform(-scale, scale),
-            self.uniform(-scale, scale),
-        )
+        Vector3::new(self.uniform(-scale, scale), self.uniform(-scale, scale), self.uniform(-scale, scale))
     }
     pub fn unit_vector(&mut self) -> Vector3<f64> {
         loop {
@@ -62,18 +53,11 @@ impl Rng {
         }
     }
     pub fn pose(&mut self, reach: f64) -> Pose {
-        Pose::exp(&Twist::new(
-            self.unit_vector() * self.uniform(0.0, 3.1),
-            self.vector(reach),
-        ))
+        Pose::exp(&Twist::new(self.unit_vector() * self.uniform(0.0, 3.1), self.vector(reach)))
     }
     /// A configuration uniformly within the chain's limits (±π where there are none).
     pub fn configuration(&mut self, chain: &Chain) -> Vec<f64> {
-        chain
-            .sampling_limits()
-            .iter()
-            .map(|l| self.uniform(l.lower, l.upper))
-            .collect()
+        chain.sampling_limits().iter().map(|l| self.uniform(l.lower, l.upper)).collect()
     }
 }
 
@@ -88,37 +72,15 @@ pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
         let point = rng.vector(0.3) + Vector3::new(0.0, 0.0, i as f64 * step);
         let axis = rng.unit_vector();
         let (kind, screw, limits) = if prismatic {
-            (
-                JointKind::Prismatic,
-                Twist::prismatic(&axis),
-                Limits {
-                    lower: -step,
-                    upper: step,
-                },
-            )
+            (JointKind::Prismatic, Twist::prismatic(&axis), Limits { lower: -step, upper: step })
         } else {
-            (
-                JointKind::Revolute,
-                Twist::revolute(&axis, &point),
-                Limits {
-                    lower: -3.1,
-                    upper: 3.1,
-                },
-            )
+            (JointKind::Revolute, Twist::revolute(&axis, &point), Limits { lower: -3.1, upper: 3.1 })
         };
-        joints.push(Joint {
-            name: format!("j{i}"),
-            kind,
-            limits: Some(limits),
-            child_link: format!("l{i}"),
-        });
+        joints.push(Joint { name: format!("j{i}"), kind, limits: Some(limits), child_link: format!("l{i}") });
         screws.push(screw);
         homes.push(Pose::new(rng.pose(0.1).r, point));
     }
-    let home = Pose::new(
-        rng.pose(0.1).r,
-        rng.vector(0.3) + Vector3::new(0.0, 0.0, 1.0),
-    );
+    let home = Pose::new(rng.pose(0.1).r, rng.vector(0.3) + Vector3::new(0.0, 0.0, 1.0));
     Chain::new(
         format!("random{n}"),
         "base".into(),
@@ -143,7 +105,5 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 pub fn shared(path: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared")
-        .join(path)
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared").join(path)
 }

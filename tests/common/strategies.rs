@@ -9,9 +9,7 @@ pub fn vector3(scale: f64) -> impl Strategy<Value = Vector3<f64>> {
 }
 
 pub fn unit_vector() -> impl Strategy<Value = Vector3<f64>> {
-    vector3(1.0)
-        .prop_filter("not too short", |v| v.norm() > 0.1)
-        .prop_map(|v| v.normalize())
+    vector3(1.0).prop_filter("not too short", |v| v.norm() > 0.1).prop_map(|v| v.normalize())
 }
 
 /// Twists with rotation angle below `max_angle`, mixed with the pure translations.
@@ -39,15 +37,11 @@ pub fn pose() -> impl Strategy<Value = Pose> {
 
 /// Physical inertias: positive principal moments that obey the triangle inequality, rotated.
 pub fn inertia() -> impl Strategy<Value = SpatialInertia> {
-    (
-        0.1..10.0f64,
-        vector3(0.3),
-        [0.01..1.0f64, 0.01..1.0, 0.01..1.0],
-        pose(),
-    )
-        .prop_map(|(m, c, [a, b, d], h)| {
+    (0.1..10.0f64, vector3(0.3), [0.01..1.0f64, 0.01..1.0, 0.01..1.0], pose()).prop_map(
+        |(m, c, [a, b, d], h)| {
             // Principal moments from a mass distribution's second moments: always physical.
             let diag = Matrix3::from_diagonal(&Vector3::new(b + d, a + d, a + b)) * m * 0.1;
             SpatialInertia::new(m, c, h.r * diag * h.r.transpose()).unwrap()
-        })
+        },
+    )
 }

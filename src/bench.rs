@@ -1,0 +1,272 @@
+//! Throughput measurements, every backend on the same work in the same run: what
+//! `screwbatch bench` prints and what `BENCHMARKS.md` records.
+//!
+//! Each figure is the median of repeated runs after a warm-up. Throughput is configurations per
+//! second. For the GPU, the end-to-end time (upload, dispatch, read-back) stands beside the
+//! kernel-only time on a resident batch (timestamp queries where the adapter has them, else the
+//! wall time of submit-and-wait).
+
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::gpu::{self, GpuChain, GpuContext, Precision};
+use crate::kinematics::{self, Frame};
+use crate::model::Chain;
+
+/// A benchmarked kernel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kernel {
+    /// Forward kinematics: the tip pose.
+    Fk,
+    /// The tip pose and the world-aligned Jacobian.
+    Jacobian,
+}
+
+impl Kernel {
+    pub const ALL: [Kernel; 2] = [Kernel::Fk, Kernel::Jacobian];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Fk => "fk",
+            Kernel::Jacobian => "jacobian",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
+            Error::Unsupported(format!(
+                "unknown kernel '{s}': the bench has {} so far",
+                Self::ALL.map(|k| k.name()).join(", ")
+            ))
+        })
+    }
+}
+
+/// A backend of the bench.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Backend {
+    /// The f64 nalgebra reference, one thread.
+    #[serde(rename = "cpu-ref")]
+    CpuRef,
+    /// The GPU through wgpu.
+    #[serde(rename = "gpu")]
+    Gpu,
+}
+
+impl Backend {
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::CpuRef => "cpu-ref",
+            Backend::Gpu => "gpu",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "cpu-ref" => Ok(Backend::CpuRef),
+            "gpu" => Ok(Backend::Gpu),
+            "cpu" => Err(Error::Unsupported(
+                "backend 'cpu' (the fast batched f32 path) is not built yet; use cpu-ref or gpu".into(),
+            )),
+            other => Err(Error::Unsupported(format!("unknown backend '{other}': use cpu-ref or gpu"))),
+        }
+    }
+}
+
+/// One measurement.
+#[derive(Clone, Debug, Serialize)]
+pub struct Record {
+    /// The CPU model and core count of the machine that ran it.
+    pub machine: String,
+    pub kernel: Kernel,
+    pub backend: Backend,
+    pub adapter: String,
+    pub precision: &'static str,
+    pub batch: usize,
+    pub repeats: usize,
+    /// Median end-to-end seconds for the whole batch.
+    pub median_s: f64,
+    pub throughput_per_s: f64,
+    /// GPU only: median kernel-only seconds on a resident batch.
+    pub kernel_median_s: Option<f64>,
+    pub kernel_throughput_per_s: Option<f64>,
+    /// How the kernel-only time was taken: "timestamp-query" or "submit-wait".
+    pub kernel_timer: Option<&'static str>,
+}
+
+/// What to measure.
+pub struct Plan {
+    pub kernels: Vec<Kernel>,
+    pub sizes: Vec<usize>,
+    pub backends: Vec<Backend>,
+    pub precision: Precision,
+    /// Time spent repeating each measurement, after the warm-up.
+    pub budget: Duration,
+    pub seed: u64,
+}
+
+/// The machine, for the records.
+#[derive(Clone, Debug, Serialize)]
+pub struct Machine {
+    pub cpu: String,
+    pub cores: usize,
+    pub os: String,
+}
+
+impl Machine {
+    pub fn here() -> Self {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|s| {
+                s.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+            })
+            .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+        Self {
+            cpu,
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            os: std::env::consts::OS.to_string(),
+        }
+    }
+}
+
+/// Runs the plan; `progress` hears of each record as it is made.
+pub fn run(
+    chain: &Chain,
+    plan: &Plan,
+    ctx: Option<&GpuContext>,
+    mut progress: impl FnMut(&Record),
+) -> Result<Vec<Record>> {
+    let mut records = Vec::new();
+    let gpu_chain = match (ctx, plan.backends.contains(&Backend::Gpu)) {
+        (Some(ctx), true) => Some(GpuChain::new(ctx, chain, plan.precision)?),
+        (None, true) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
+        _ => None,
+    };
+    let mut rng = crate::studies::sampling::Counter::new(plan.seed);
+    for &size in &plan.sizes {
+        let q = rng.configurations(chain, size);
+        for &kernel in &plan.kernels {
+            for &backend in &plan.backends {
+                let record = match backend {
+                    Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
+                    Backend::Gpu => {
+                        on_gpu(ctx.unwrap(), gpu_chain.as_ref().unwrap(), kernel, &q, size, plan)?
+                    }
+                };
+                progress(&record);
+                records.push(record);
+            }
+        }
+    }
+    Ok(records)
+}
+
+/// Repeats `f` after one warm-up until `budget` is spent (at least 3 times, at most 50), and
+/// returns the median of its measured durations.
+fn median_of(budget: Duration, mut f: impl FnMut() -> Result<Duration>) -> Result<(Duration, usize)> {
+    f()?;
+    let start = Instant::now();
+    let mut times = Vec::new();
+    while times.len() < 3 || (start.elapsed() < budget && times.len() < 50) {
+        times.push(f()?);
+    }
+    times.sort();
+    Ok((times[times.len() / 2], times.len()))
+}
+
+fn timed(f: impl FnOnce()) -> Duration {
+    let start = Instant::now();
+    f();
+    start.elapsed()
+}
+
+fn cpu_ref(chain: &Chain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {
+    let dof = chain.dof();
+    let (median, repeats) = median_of(budget, || {
+        Ok(timed(|| match kernel {
+            Kernel::Fk => q.chunks_exact(dof).for_each(|qi| {
+                std::hint::black_box(kinematics::fk_space(chain, qi));
+            }),
+            Kernel::Jacobian => q.chunks_exact(dof).for_each(|qi| {
+                std::hint::black_box(kinematics::fk_space(chain, qi));
+                std::hint::black_box(kinematics::jacobian(chain, qi, Frame::WorldAligned));
+            }),
+        }))
+    })
+    .expect("the CPU reference does not fail");
+    record(kernel, Backend::CpuRef, "cpu (f64 reference, 1 thread)".into(), "f64", n, repeats, median, None)
+}
+
+fn on_gpu(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    kernel: Kernel,
+    q: &[f64],
+    n: usize,
+    plan: &Plan,
+) -> Result<Record> {
+    let (median, repeats) = median_of(plan.budget, || {
+        let start = Instant::now();
+        match kernel {
+            Kernel::Fk => std::hint::black_box(gpu::fk(ctx, chain, q)?),
+            Kernel::Jacobian => std::hint::black_box(gpu::jacobian(ctx, chain, q, Frame::WorldAligned)?),
+        };
+        Ok(start.elapsed())
+    })?;
+    let resident = match kernel {
+        Kernel::Fk => gpu::resident_fk(ctx, chain, q)?,
+        Kernel::Jacobian => gpu::resident_jacobian(ctx, chain, q, Frame::WorldAligned)?,
+    };
+    let mut used_timestamps = true;
+    let (kernel_time, _) = median_of(plan.budget, || {
+        let (wall, stamped) = resident.run(ctx)?;
+        used_timestamps &= stamped.is_some_and(|d| d > Duration::ZERO);
+        Ok(stamped.filter(|d| *d > Duration::ZERO).unwrap_or(wall))
+    })?;
+    let mut r = record(
+        kernel,
+        Backend::Gpu,
+        ctx.adapter().name.clone(),
+        plan.precision.name(),
+        n,
+        repeats,
+        median,
+        Some(kernel_time),
+    );
+    r.kernel_timer = Some(if used_timestamps { "timestamp-query" } else { "submit-wait" });
+    Ok(r)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn record(
+    kernel: Kernel,
+    backend: Backend,
+    adapter: String,
+    precision: &'static str,
+    batch: usize,
+    repeats: usize,
+    median: Duration,
+    kernel_time: Option<Duration>,
+) -> Record {
+    let per_s = |d: Duration| batch as f64 / d.as_secs_f64().max(1e-12);
+    let m = Machine::here();
+    Record {
+        machine: format!("{} ({} cores, {})", m.cpu, m.cores, m.os),
+        kernel,
+        backend,
+        adapter,
+        precision,
+        batch,
+        repeats,
+        median_s: median.as_secs_f64(),
+        throughput_per_s: per_s(median),
+        kernel_median_s: kernel_time.map(|d| d.as_secs_f64()),
+        kernel_throughput_per_s: kernel_time.map(per_s),
+        kernel_timer: None,
+    }
+}

@@ -1,0 +1,113 @@
+//! `screwbatch bench`: throughput against batch size, every backend side by side.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::Args;
+
+use super::{GpuArgs, RobotArgs};
+use screwbatch::bench::{self, Backend, Kernel, Machine, Plan, Record};
+use screwbatch::{Error, Result};
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Comma-separated kernels.
+    #[arg(long, default_value = "fk,jacobian", value_delimiter = ',')]
+    kernels: Vec<String>,
+    /// Comma-separated batch sizes.
+    #[arg(long, value_delimiter = ',')]
+    sizes: Option<Vec<usize>>,
+    /// Comma-separated backends (cpu-ref, gpu). Without it, gpu is skipped where no adapter is.
+    #[arg(long, value_delimiter = ',')]
+    backends: Option<Vec<String>>,
+    /// Write every record as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Small sizes and short repeats: done within a minute on two cores.
+    #[arg(long)]
+    quick: bool,
+    /// Seconds of repeats per measurement, after a warm-up.
+    #[arg(long)]
+    seconds: Option<f64>,
+    #[command(flatten)]
+    gpu: GpuArgs,
+}
+
+pub fn run(args: BenchArgs) -> Result<()> {
+    let chain = args.robot.load()?;
+    let kernels = args.kernels.iter().map(|k| Kernel::parse(k)).collect::<Result<Vec<_>>>()?;
+    let sizes = args.sizes.clone().unwrap_or(if args.quick {
+        vec![1_000, 10_000]
+    } else {
+        vec![1_000, 10_000, 100_000, 1_000_000]
+    });
+    if sizes.contains(&0) {
+        return Err(Error::Unsupported("--sizes: a batch of 0 measures nothing".into()));
+    }
+    let asked = args.backends.is_some();
+    let mut backends = match &args.backends {
+        Some(list) => list.iter().map(|b| Backend::parse(b)).collect::<Result<Vec<_>>>()?,
+        None => vec![Backend::CpuRef, Backend::Gpu],
+    };
+    let ctx = if backends.contains(&Backend::Gpu) {
+        match args.gpu.context() {
+            Ok(ctx) => Some(ctx),
+            Err(e) if !asked => {
+                eprintln!("warning: {e}\nwarning: measuring the CPU only");
+                backends.retain(|b| *b != Backend::Gpu);
+                None
+            }
+            Err(e) => return Err(e),
+        }
+    } else {
+        None
+    };
+    let budget = Duration::from_secs_f64(args.seconds.unwrap_or(if args.quick { 0.05 } else { 0.5 }));
+    let plan = Plan { kernels, sizes, backends, precision: args.gpu.precision(), budget, seed: 0 };
+
+    let m = Machine::here();
+    println!(
+        "robot {} ({} joints), machine: {} ({} cores, {})",
+        chain.name(),
+        chain.dof(),
+        m.cpu,
+        m.cores,
+        m.os
+    );
+    if let Some(ctx) = &ctx {
+        println!("adapter: {}", ctx.adapter().line());
+    }
+    println!(
+        "\n{:<9} {:<8} {:>9} {:>12} {:>14} {:>9} {:>14} {:>9}",
+        "kernel", "backend", "batch", "median", "configs/s", "vs ref", "kernel-only/s", "vs ref"
+    );
+    let mut reference: Vec<Record> = Vec::new();
+    let records = bench::run(&chain, &plan, ctx.as_ref(), |r| {
+        let base = reference
+            .iter()
+            .find(|b| b.kernel == r.kernel && b.batch == r.batch && b.backend == Backend::CpuRef)
+            .map(|b| b.throughput_per_s);
+        let ratio = |x: f64| base.map_or("-".to_string(), |b| format!("{:.1}x", x / b));
+        let kernel_only = r.kernel_throughput_per_s.map_or("-".to_string(), |k| format!("{k:.3e}"));
+        println!(
+            "{:<9} {:<8} {:>9} {:>10.3}ms {:>14.3e} {:>9} {:>14} {:>9}",
+            r.kernel.name(),
+            r.backend.name(),
+            r.batch,
+            r.median_s * 1e3,
+            r.throughput_per_s,
+            ratio(r.throughput_per_s),
+            kernel_only,
+            r.kernel_throughput_per_s.map_or("-".to_string(), ratio)
+        );
+        reference.push(r.clone());
+    })?;
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&records).expect("serialisable");
+        screwbatch::io::write_atomic(path, |w| w.write_all(text.as_bytes()))?;
+        println!("\nwrote {}", path.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,3 @@
+//! Studies over many configurations: sampling plans, reductions and summaries.
+
+pub mod sampling;
