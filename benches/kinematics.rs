@@ -30,6 +30,26 @@ fn cpu_reference(c: &mut Criterion) {
     group.finish();
 }
 
+fn cpu_fast_batches(c: &mut Criterion) {
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let fc = screwbatch::fast::FastChain::new(&chain);
+    let mut group = c.benchmark_group("cpu fast panda f32 (reused output)");
+    group.sample_size(10);
+    for n in [1_000usize, 10_000, 100_000, 1_000_000] {
+        let q = Counter::new(3).configurations(&chain, n);
+        group.throughput(Throughput::Elements(n as u64));
+        let mut out = vec![0.0; n * 12];
+        group.bench_function(BenchmarkId::new("fk", n), |b| {
+            b.iter(|| screwbatch::fast::fk_into(&fc, &q, &mut out))
+        });
+        let mut out = vec![0.0; n * (12 + 42)];
+        group.bench_function(BenchmarkId::new("jacobian world-aligned", n), |b| {
+            b.iter(|| screwbatch::fast::jacobian_into(&fc, &q, Frame::WorldAligned, &mut out))
+        });
+    }
+    group.finish();
+}
+
 fn gpu_batches(c: &mut Criterion) {
     let options =
         GpuOptions { fallback: std::env::var("WGPU_ADAPTER_NAME").is_err(), ..GpuOptions::from_env() };
@@ -61,5 +81,5 @@ fn gpu_batches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cpu_reference, gpu_batches);
+criterion_group!(benches, cpu_reference, cpu_fast_batches, gpu_batches);
 criterion_main!(benches);

@@ -51,6 +51,9 @@ pub enum Backend {
     /// The f64 nalgebra reference, one thread.
     #[serde(rename = "cpu-ref")]
     CpuRef,
+    /// The fast path: f32, SIMD across configurations, every core.
+    #[serde(rename = "cpu")]
+    Cpu,
     /// The GPU through wgpu.
     #[serde(rename = "gpu")]
     Gpu,
@@ -60,6 +63,7 @@ impl Backend {
     pub fn name(self) -> &'static str {
         match self {
             Backend::CpuRef => "cpu-ref",
+            Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
         }
     }
@@ -67,11 +71,9 @@ impl Backend {
     pub fn parse(s: &str) -> Result<Self> {
         match s {
             "cpu-ref" => Ok(Backend::CpuRef),
+            "cpu" => Ok(Backend::Cpu),
             "gpu" => Ok(Backend::Gpu),
-            "cpu" => Err(Error::Unsupported(
-                "backend 'cpu' (the fast batched f32 path) is not built yet; use cpu-ref or gpu".into(),
-            )),
-            other => Err(Error::Unsupported(format!("unknown backend '{other}': use cpu-ref or gpu"))),
+            other => Err(Error::Unsupported(format!("unknown backend '{other}': use cpu-ref, cpu or gpu"))),
         }
     }
 }
@@ -90,10 +92,11 @@ pub struct Record {
     /// Median end-to-end seconds for the whole batch.
     pub median_s: f64,
     pub throughput_per_s: f64,
-    /// GPU only: median kernel-only seconds on a resident batch.
+    /// Median seconds without the result's allocation and transfer: for the GPU a resident
+    /// batch, for `cpu` a reused output buffer.
     pub kernel_median_s: Option<f64>,
     pub kernel_throughput_per_s: Option<f64>,
-    /// How the kernel-only time was taken: "timestamp-query" or "submit-wait".
+    /// How the kernel-only time was taken: "timestamp-query", "submit-wait" or "reused-output".
     pub kernel_timer: Option<&'static str>,
 }
 
@@ -147,6 +150,7 @@ pub fn run(
         (None, true) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
         _ => None,
     };
+    let fast_chain = crate::fast::FastChain::new(chain);
     let mut rng = crate::studies::sampling::Counter::new(plan.seed);
     for &size in &plan.sizes {
         let q = rng.configurations(chain, size);
@@ -154,6 +158,7 @@ pub fn run(
             for &backend in &plan.backends {
                 let record = match backend {
                     Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
+                    Backend::Cpu => cpu_fast(&fast_chain, kernel, &q, size, plan.budget),
                     Backend::Gpu => {
                         on_gpu(ctx.unwrap(), gpu_chain.as_ref().unwrap(), kernel, &q, size, plan)?
                     }
@@ -200,6 +205,40 @@ fn cpu_ref(chain: &Chain, kernel: Kernel, q: &[f64], n: usize, budget: Duration)
     })
     .expect("the CPU reference does not fail");
     record(kernel, Backend::CpuRef, "cpu (f64 reference, 1 thread)".into(), "f64", n, repeats, median, None)
+}
+
+fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {
+    let stride = match kernel {
+        Kernel::Fk => 12,
+        Kernel::Jacobian => 12 + 6 * chain.dof(),
+    };
+    // End to end allocates the result, as a caller gets it; kernel-only reuses one buffer.
+    let mut reused = vec![0.0; n * stride];
+    let pass = |out: Option<&mut [f64]>| match (kernel, out) {
+        (Kernel::Fk, None) => drop(std::hint::black_box(crate::fast::fk(chain, q))),
+        (Kernel::Fk, Some(out)) => crate::fast::fk_into(chain, q, out),
+        (Kernel::Jacobian, None) => {
+            drop(std::hint::black_box(crate::fast::jacobian(chain, q, Frame::WorldAligned)))
+        }
+        (Kernel::Jacobian, Some(out)) => crate::fast::jacobian_into(chain, q, Frame::WorldAligned, out),
+    };
+    let (median, repeats) =
+        median_of(budget, || Ok(timed(|| pass(None)))).expect("the CPU path does not fail");
+    let (kernel_time, _) =
+        median_of(budget, || Ok(timed(|| pass(Some(&mut reused))))).expect("the CPU path does not fail");
+    let threads = rayon::current_num_threads();
+    let mut r = record(
+        kernel,
+        Backend::Cpu,
+        format!("cpu (f32 SIMD, {threads} threads)"),
+        "f32",
+        n,
+        repeats,
+        median,
+        Some(kernel_time),
+    );
+    r.kernel_timer = Some("reused-output");
+    r
 }
 
 fn on_gpu(

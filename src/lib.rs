@@ -10,6 +10,7 @@ pub use kinematics::Frame;
 pub use lie::{Pose, SpatialInertia, Twist, Wrench};
 pub use model::Chain;
 pub mod bench;
+pub mod fast;
 pub mod gpu;
 pub mod io;
 pub mod studies;

@@ -55,7 +55,7 @@ fn fk_writes_poses_and_jacobians_cpu_and_gpu() {
     let qp = dir.path().join("q.npy");
     npy::write(&qp, &[n, 7], &q).unwrap();
     let mut results = Vec::new();
-    for backend in ["cpu", "gpu"] {
+    for backend in ["cpu-ref", "cpu", "gpu"] {
         if backend == "gpu" && common::gpu::context().is_none() {
             continue;
         }
@@ -94,10 +94,11 @@ fn fk_writes_poses_and_jacobians_cpu_and_gpu() {
     }
     let jb = screwbatch::kinematics::jacobian(&chain, &q[35..42], screwbatch::Frame::Body);
     assert!((j.data[5 * 42 + 3 * 7 + 2] - jb[(3, 2)]).abs() < 1e-15, "rows (ω, v), row-major");
-    if let Some((pg, jg)) = results.get(1) {
-        assert!(common::max_abs_diff(&pg.data, &p.data) < 5e-6);
-        assert!(common::max_abs_diff(&jg.data, &j.data) < 1e-5);
+    for (pf, jf) in &results[1..] {
+        assert!(common::max_abs_diff(&pf.data, &p.data) < 5e-6);
+        assert!(common::max_abs_diff(&jf.data, &j.data) < 1e-5);
     }
+    assert!(results.len() >= 2, "the fast CPU path ran");
 }
 
 #[test]

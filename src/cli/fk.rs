@@ -62,7 +62,8 @@ pub fn run(args: FkArgs) -> Result<()> {
     }
     let frame = args.jacobian.map(Frame::from);
     let (poses, jacobians) = match args.backend {
-        Backend::CpuRef | Backend::Cpu => cpu_reference(&chain, &input.data, n, frame),
+        Backend::CpuRef => cpu_reference(&chain, &input.data, n, frame),
+        Backend::Cpu => cpu_fast(&chain, &input.data, frame),
         Backend::Gpu => on_gpu(&args.gpu, &chain, &input.data, frame)?,
     };
     npy::write(&args.out, &[n, 4, 4], &poses)?;
@@ -81,24 +82,36 @@ fn on_gpu(
 ) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
     let ctx = args.context()?;
     let gc = GpuChain::new(&ctx, chain, args.precision())?;
-    let dof = chain.dof();
-    let homogeneous = |flat: &[f64]| {
-        let m = gpu::kernels::pose_from_flat(flat).to_matrix();
-        m.transpose().iter().copied().collect::<Vec<f64>>()
-    };
     Ok(match frame {
         None => (gpu::fk(&ctx, &gc, q)?.chunks_exact(12).flat_map(homogeneous).collect(), None),
-        Some(frame) => {
-            let out = gpu::jacobian(&ctx, &gc, q, frame)?;
-            let (mut poses, mut jac) = (Vec::new(), Vec::new());
-            for item in out.chunks_exact(12 + 6 * dof) {
-                let (pose, j) = gpu::kernels::split_pose_jacobian(item, dof);
-                poses.extend(homogeneous(&gpu::kernels::pose_to_flat(&pose)));
-                jac.extend(j.transpose().iter());
-            }
-            (poses, Some(jac))
-        }
+        Some(frame) => split_flat(&gpu::jacobian(&ctx, &gc, q, frame)?, chain.dof()),
     })
+}
+
+/// The fast f32 CPU path, widened to f64 in the same layouts as the GPU's.
+fn cpu_fast(chain: &screwbatch::Chain, q: &[f64], frame: Option<Frame>) -> (Vec<f64>, Option<Vec<f64>>) {
+    let fc = screwbatch::fast::FastChain::new(chain);
+    match frame {
+        None => (screwbatch::fast::fk(&fc, q).chunks_exact(12).flat_map(homogeneous).collect(), None),
+        Some(frame) => split_flat(&screwbatch::fast::jacobian(&fc, q, frame), chain.dof()),
+    }
+}
+
+/// A flat pose (12) as a row-major 4x4.
+fn homogeneous(flat: &[f64]) -> Vec<f64> {
+    let m = gpu::kernels::pose_from_flat(flat).to_matrix();
+    m.transpose().iter().copied().collect()
+}
+
+/// Flat pose-and-Jacobian items into row-major 4x4 poses and row-major 6×dof Jacobians.
+fn split_flat(out: &[f64], dof: usize) -> (Vec<f64>, Option<Vec<f64>>) {
+    let (mut poses, mut jac) = (Vec::new(), Vec::new());
+    for item in out.chunks_exact(12 + 6 * dof) {
+        let (pose, j) = gpu::kernels::split_pose_jacobian(item, dof);
+        poses.extend(homogeneous(&gpu::kernels::pose_to_flat(&pose)));
+        jac.extend(j.transpose().iter());
+    }
+    (poses, Some(jac))
 }
 
 /// Row-major 4x4 poses and 6×dof Jacobians from the f64 reference.

@@ -93,7 +93,7 @@ pub enum Backend {
     /// The f64 nalgebra reference.
     #[value(name = "cpu-ref")]
     CpuRef,
-    /// The CPU path (for now the f64 reference).
+    /// The fast CPU path: f32, SIMD across configurations, every core.
     Cpu,
     /// The GPU, through wgpu.
     Gpu,
