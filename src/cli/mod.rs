@@ -3,6 +3,7 @@
 mod bench;
 mod fk;
 mod info;
+mod workspace;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
@@ -27,6 +28,8 @@ enum Command {
     Fk(fk::FkArgs),
     /// Throughput against batch size, CPU and GPU side by side.
     Bench(bench::BenchArgs),
+    /// Sample configurations and map the reach and dexterity of the arm.
+    Workspace(workspace::WorkspaceArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -41,6 +44,13 @@ pub struct RobotArgs {
 }
 
 impl RobotArgs {
+    /// A short name for default output folders: the built-in's name or the file's stem.
+    pub fn robot_stem(&self) -> String {
+        std::path::Path::new(&self.robot)
+            .file_stem()
+            .map_or(self.robot.clone(), |s| s.to_string_lossy().into_owned())
+    }
+
     pub fn load(&self) -> Result<screwbatch::Chain> {
         screwbatch::model::load(&self.robot, self.tip.as_deref())
     }
@@ -104,5 +114,6 @@ pub fn run() -> Result<()> {
         Command::Info(args) => info::run(args),
         Command::Fk(args) => fk::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Workspace(args) => workspace::run(args),
     }
 }

@@ -84,7 +84,10 @@ pub struct GpuContext {
     report: AdapterReport,
     pub(crate) layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision), Arc<wgpu::ComputePipeline>>>,
+    /// Group 1 of the workspace kernel: its uniform, two tables, voxels and statistics.
+    pub(crate) workspace_layout: wgpu::BindGroupLayout,
+    workspace_pipeline_layout: wgpu::PipelineLayout,
+    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision, u32), Arc<wgpu::ComputePipeline>>>,
     pub(crate) pool: Mutex<Vec<(wgpu::BufferUsages, wgpu::Buffer)>>,
     pub(crate) dummy: wgpu::Buffer,
     /// The first uncaptured error or device loss, reported by the next call.
@@ -176,6 +179,21 @@ impl GpuContext {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        let workspace_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("workspace: params, directions, limits, voxels, stats"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, storage(true)),
+                entry(2, storage(true)),
+                entry(3, storage(false)),
+                entry(4, storage(false)),
+            ],
+        });
+        let workspace_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("workspace"),
+            bind_group_layouts: &[Some(&layout), Some(&workspace_layout)],
+            immediate_size: 0,
+        });
         let dummy = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("no chain"),
             size: 64,
@@ -188,6 +206,8 @@ impl GpuContext {
             report,
             layout,
             pipeline_layout,
+            workspace_layout,
+            workspace_pipeline_layout,
             pipelines: Mutex::default(),
             pool: Mutex::default(),
             dummy,
@@ -235,19 +255,33 @@ impl GpuContext {
         entry: &'static str,
         precision: Precision,
     ) -> Result<Arc<wgpu::ComputePipeline>> {
+        self.pipeline_for_dof(file, entry, precision, 0)
+    }
+
+    /// The pipeline specialised to chains of `dof` joints (see [`shaders::source_for_dof`]).
+    pub(crate) fn pipeline_for_dof(
+        &self,
+        file: ShaderFile,
+        entry: &'static str,
+        precision: Precision,
+        dof: u32,
+    ) -> Result<Arc<wgpu::ComputePipeline>> {
         self.require(precision)?;
-        let key = (file, entry, precision);
+        let key = (file, entry, precision, dof);
         if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
             return Ok(p.clone());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(file.name()),
-            source: wgpu::ShaderSource::Wgsl(shaders::source(file, precision).into()),
+            source: wgpu::ShaderSource::Wgsl(shaders::source_for_dof(file, precision, dof).into()),
         });
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),
-            layout: Some(&self.pipeline_layout),
+            layout: Some(match file {
+                ShaderFile::Workspace => &self.workspace_pipeline_layout,
+                _ => &self.pipeline_layout,
+            }),
             module: &module,
             entry_point: Some(entry),
             compilation_options: Default::default(),

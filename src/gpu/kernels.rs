@@ -48,6 +48,9 @@ impl GpuChain {
     pub fn precision(&self) -> Precision {
         self.precision
     }
+    pub(crate) fn buffer(&self) -> &wgpu::Buffer {
+        &self.buffer
+    }
 
     /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.
     pub(crate) fn check(&self, q: &[f64]) -> Result<usize> {

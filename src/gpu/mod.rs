@@ -9,6 +9,7 @@ pub mod context;
 pub mod kernels;
 pub mod resident;
 pub mod shaders;
+pub(crate) mod workspace;
 
 pub use context::{AdapterReport, GpuContext, GpuOptions};
 pub use kernels::{GpuChain, fk, fk_links, jacobian, se3_exp, se3_log};

@@ -6,11 +6,13 @@ use super::Precision;
 const PRELUDE_F32: &str = include_str!("../../shaders/common/prelude_f32.wgsl");
 const PRELUDE_F64: &str = include_str!("../../shaders/common/prelude_f64.wgsl");
 /// The shared functions, in dependency order.
-const COMMON: [&str; 4] = [
+const COMMON: [&str; 6] = [
     include_str!("../../shaders/common/trig.wgsl"),
     include_str!("../../shaders/common/lie.wgsl"),
     include_str!("../../shaders/common/io.wgsl"),
     include_str!("../../shaders/common/chain.wgsl"),
+    include_str!("../../shaders/common/rng.wgsl"),
+    include_str!("../../shaders/common/linalg.wgsl"),
 ];
 
 /// A kernel source file under `shaders/`.
@@ -21,11 +23,13 @@ pub enum ShaderFile {
     Jacobian,
     /// The sine/cosine measurement kernel.
     Trig,
+    /// The fused workspace kernel (f32 only; it binds a second group).
+    Workspace,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 4] =
-        [ShaderFile::Se3, ShaderFile::Fk, ShaderFile::Jacobian, ShaderFile::Trig];
+    pub const ALL: [ShaderFile; 5] =
+        [ShaderFile::Se3, ShaderFile::Fk, ShaderFile::Jacobian, ShaderFile::Trig, ShaderFile::Workspace];
 
     fn body(self) -> &'static str {
         match self {
@@ -33,6 +37,7 @@ impl ShaderFile {
             ShaderFile::Fk => include_str!("../../shaders/fk.wgsl"),
             ShaderFile::Jacobian => include_str!("../../shaders/jacobian.wgsl"),
             ShaderFile::Trig => include_str!("../../shaders/trig.wgsl"),
+            ShaderFile::Workspace => include_str!("../../shaders/workspace.wgsl"),
         }
     }
 
@@ -42,8 +47,27 @@ impl ShaderFile {
             ShaderFile::Fk => "fk.wgsl",
             ShaderFile::Jacobian => "jacobian.wgsl",
             ShaderFile::Trig => "trig.wgsl",
+            ShaderFile::Workspace => "workspace.wgsl",
         }
     }
+}
+
+/// The precisions a kernel file is built in.
+pub fn precisions(file: ShaderFile) -> &'static [Precision] {
+    match file {
+        ShaderFile::Workspace => &[Precision::F32],
+        _ => &[Precision::F32, Precision::F64],
+    }
+}
+
+/// The line of `linalg.wgsl` that sizes its private matrices.
+const MAX_DOF_LINE: &str = "const MAX_DOF: u32 = 32u;";
+
+/// The source specialised to chains of `dof` joints: private matrices sized to the chain, so
+/// that a 7-joint arm does not pay for 32 columns. `dof = 0` keeps the general size.
+pub fn source_for_dof(file: ShaderFile, precision: Precision, dof: u32) -> String {
+    let s = source(file, precision);
+    if dof == 0 { s } else { s.replacen(MAX_DOF_LINE, &format!("const MAX_DOF: u32 = {dof}u;"), 1) }
 }
 
 /// The full WGSL source of a kernel file in a precision.

@@ -1,6 +1,7 @@
 //! Files in and out: NPY arrays, written whole or not at all.
 
 pub mod npy;
+pub mod plots;
 
 use std::io::Write;
 use std::path::Path;
@@ -14,12 +15,32 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(path, e))?;
+    let mut tmp = readable(&mut tempfile::Builder::new()).tempfile_in(dir).map_err(|e| Error::io(path, e))?;
     {
         let mut buffered = std::io::BufWriter::new(tmp.as_file_mut());
         write(&mut buffered).map_err(|e| Error::io(path, e))?;
         buffered.flush().map_err(|e| Error::io(path, e))?;
     }
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+    Ok(())
+}
+
+/// Temporary files are private (0600); the files they become are ordinary outputs (0644).
+pub(crate) fn readable<'a, 'b>(
+    builder: &'b mut tempfile::Builder<'a, 'a>,
+) -> &'b mut tempfile::Builder<'a, 'a> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    builder
+}
+
+/// Creates a folder and checks that it takes files, so that a study fails before its work
+/// rather than after.
+pub fn writable_folder(path: &Path) -> Result<()> {
+    std::fs::create_dir_all(path).map_err(|e| Error::io(path, e))?;
+    tempfile::tempfile_in(path).map_err(|e| Error::io(path, e))?;
     Ok(())
 }

@@ -3,6 +3,8 @@
 
 pub mod fk;
 pub mod jacobian;
+pub mod measures;
 
 pub use fk::{fk_body, fk_links, fk_links_body, fk_space};
 pub use jacobian::{Frame, jacobian};
+pub use measures::{Measures, measures};

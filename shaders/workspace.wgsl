@@ -1,0 +1,171 @@
+// The fused workspace kernel: (seed, index) → q → tip pose → world-aligned Jacobian → its
+// singular values → dexterity measures → voxel grid and statistics, reduced on the device with
+// atomics. Nothing per sample leaves the device unless params.flags asks (bit 0: samples).
+// f32 only.
+
+struct Workspace {
+    origin: vec3<f32>,
+    voxel: f32,
+    dims: vec3<u32>,
+    offset: u32,         // index of the chunk's first sample
+    seed: u32,
+    sampler: u32,        // 0 random, 1 Sobol
+    hist_bins: u32,
+    flags: u32,
+    hist_max: f32,
+    sigma_threshold: f32,
+    sum_scale: f32,      // fixed-point scale of the manipulability sums
+    pad: f32,
+}
+
+@group(1) @binding(0) var<uniform> ws: Workspace;
+@group(1) @binding(1) var<storage, read> directions: array<u32>;  // Sobol, 32 per joint
+@group(1) @binding(2) var<storage, read> limits: array<f32>;      // lower, upper per joint
+@group(1) @binding(3) var<storage, read_write> voxels: array<atomic<u32>>;
+@group(1) @binding(4) var<storage, read_write> stats: array<atomic<u32>>;
+
+// Voxel fields (5 u32 each): count, max manipulability (bits), sum lo, sum hi (fixed point),
+// max inverse condition (bits).
+const VOXEL_FIELDS: u32 = 5u;
+// Stats layout: 0..3 min corner, 3..6 max corner (ordered bits), 6 min reach, 7 max reach,
+// 8 near-singular count, 9 occupied voxels, 10 samples outside the grid, 16.. histogram.
+const STAT_HIST: u32 = 16u;
+
+// f32 bits ordered like the floats, for atomicMin/atomicMax.
+fn ordered(f: f32) -> u32 {
+    let b = bitcast<u32>(f);
+    return select(b ^ 0x80000000u, ~b, (b & 0x80000000u) != 0u);
+}
+
+fn joint_value(index: u32, j: u32) -> f32 {
+    var bits: u32;
+    if (ws.sampler == 1u) {
+        var x = 0u;
+        for (var k = 0u; k < 32u; k++) {
+            if (((index >> k) & 1u) == 1u) {
+                x ^= directions[32u * j + k];
+            }
+        }
+        bits = owen_scramble(x, pcg_hash(ws.seed ^ pcg_hash(j)));
+    } else {
+        bits = random_bits(ws.seed, index, j);
+    }
+    let lo = limits[2u * j];
+    return lo + (limits[2u * j + 1u] - lo) * unit_of(bits);
+}
+
+// Quaternion (w, x, y, z) of a rotation, w ≥ 0 (Shepperd's method).
+fn quaternion(r: mat3x3<f32>) -> vec4<f32> {
+    let t = r[0].x + r[1].y + r[2].z;
+    var q: vec4<f32>;
+    if (t > 0.0) {
+        let s = 2.0 * sqrt(1.0 + t);
+        q = vec4<f32>(0.25 * s, (r[1].z - r[2].y) / s, (r[2].x - r[0].z) / s, (r[0].y - r[1].x) / s);
+    } else if (r[0].x > r[1].y && r[0].x > r[2].z) {
+        let s = 2.0 * sqrt(1.0 + r[0].x - r[1].y - r[2].z);
+        q = vec4<f32>((r[1].z - r[2].y) / s, 0.25 * s, (r[1].x + r[0].y) / s, (r[2].x + r[0].z) / s);
+    } else if (r[1].y > r[2].z) {
+        let s = 2.0 * sqrt(1.0 + r[1].y - r[0].x - r[2].z);
+        q = vec4<f32>((r[2].x - r[0].z) / s, (r[1].x + r[0].y) / s, 0.25 * s, (r[2].y + r[1].z) / s);
+    } else {
+        let s = 2.0 * sqrt(1.0 + r[2].z - r[0].x - r[1].y);
+        q = vec4<f32>((r[0].y - r[1].x) / s, (r[2].x + r[0].z) / s, (r[2].y + r[1].z) / s, 0.25 * s);
+    }
+    return normalize(select(q, -q, q.x < 0.0));
+}
+
+// The measures of src/kinematics/measures.rs from singular values, largest first: the product
+// of the top k, the smallest of them, and σ_min/σ_max.
+fn product_min_ratio(sv: array<real, 6>, k: u32) -> vec3<f32> {
+    var prod = 1.0;
+    for (var i = 0u; i < k; i++) {
+        prod *= sv[i];
+    }
+    let smin = sv[k - 1u];
+    return vec3<f32>(prod, smin, select(0.0, smin / sv[0], sv[0] > 0.0));
+}
+
+@compute @workgroup_size(64)
+fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let local = gid.x;
+    if (local >= params.count) { return; }
+    let index = ws.offset + local;
+    let n = params.dof;
+
+    // q → tip pose, keeping the space columns (2.7) as the rows' entries of J; then the
+    // world-aligned translational rows v + ω × p once p is known.
+    var jac: Rows;
+    var prefix = pose_identity();
+    let save = (params.flags & 1u) != 0u;
+    let stride = n + 14u;
+    for (var j = 0u; j < n; j++) {
+        let qj = joint_value(index, j);
+        if (save) { output[stride * local + j] = qj; }
+        let s = chain_screw(j);
+        let c = ad_act(prefix, s);
+        for (var a = 0u; a < 3u; a++) {
+            jac[a][j] = c.w[a];
+            jac[3u + a][j] = c.v[a];
+        }
+        prefix = pose_mul(prefix, se3_exp(twist_scale(s, qj)));
+    }
+    let h = pose_mul(prefix, chain_home());
+    for (var j = 0u; j < n; j++) {
+        let v = vec3<real>(jac[3][j], jac[4][j], jac[5][j]) + cross(vec3<real>(jac[0][j], jac[1][j], jac[2][j]), h.p);
+        jac[3][j] = v.x;
+        jac[4][j] = v.y;
+        jac[5][j] = v.z;
+    }
+    // Each block is solved on its own copy: the solve rotates the rows it works on.
+    var blocks = jac;
+    var sv: array<real, 6>;
+    row_singular_values(&blocks, 3u, 3u, n, &sv);
+    let trans = product_min_ratio(sv, min(3u, n));
+    row_singular_values(&blocks, 0u, 3u, n, &sv);
+    let rotational = product_min_ratio(sv, min(3u, n));
+    row_singular_values(&jac, 0u, 6u, n, &sv);
+    let full = product_min_ratio(sv, min(6u, n));
+    let w = full.x;
+
+    if (save) {
+        let at = stride * local + n;
+        output[at] = h.p.x;
+        output[at + 1u] = h.p.y;
+        output[at + 2u] = h.p.z;
+        let quat = quaternion(h.r);
+        output[at + 3u] = quat.x;
+        output[at + 4u] = quat.y;
+        output[at + 5u] = quat.z;
+        output[at + 6u] = quat.w;
+        let m = array<f32, 7>(w, trans.x, rotational.x, full.y, full.z, trans.y, trans.z);
+        for (var k = 0u; k < 7u; k++) { output[at + 7u + k] = m[k]; }
+    }
+
+    // Statistics.
+    for (var a = 0u; a < 3u; a++) {
+        atomicMin(&stats[a], ordered(h.p[a]));
+        atomicMax(&stats[3u + a], ordered(h.p[a]));
+    }
+    let reach = length(h.p);
+    atomicMin(&stats[6], ordered(reach));
+    atomicMax(&stats[7], ordered(reach));
+    if (full.y < ws.sigma_threshold) { atomicAdd(&stats[8], 1u); }
+    let bin = min(u32(max(w / ws.hist_max, 0.0) * f32(ws.hist_bins)), ws.hist_bins - 1u);
+    atomicAdd(&stats[STAT_HIST + bin], 1u);
+
+    // The voxel.
+    let cell = floor((h.p - ws.origin) / ws.voxel);
+    if (any(cell < vec3<f32>(0.0)) || any(cell >= vec3<f32>(ws.dims))) {
+        atomicAdd(&stats[10], 1u);
+        return;
+    }
+    let c = vec3<u32>(cell);
+    let v = VOXEL_FIELDS * (c.x + ws.dims.x * (c.y + ws.dims.y * c.z));
+    if (atomicAdd(&voxels[v], 1u) == 0u) { atomicAdd(&stats[9], 1u); }
+    atomicMax(&voxels[v + 1u], bitcast<u32>(w));
+    // 64-bit fixed-point sum from two u32: a wrapped low word carries into the high one.
+    let add = u32(min(w * ws.sum_scale, 4294967040.0));
+    let old = atomicAdd(&voxels[v + 2u], add);
+    if (old + add < old) { atomicAdd(&voxels[v + 3u], 1u); }
+    atomicMax(&voxels[v + 4u], bitcast<u32>(full.z));
+}

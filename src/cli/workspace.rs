@@ -1,0 +1,219 @@
+//! `screwbatch workspace`: sample the arm's configurations, map reach and dexterity, write the
+//! summary, the voxels and the pictures.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+
+use super::{GpuArgs, RobotArgs};
+use screwbatch::io::{npy, plots, write_atomic};
+use screwbatch::studies::sampling::Sampler;
+use screwbatch::studies::workspace::{self, Options, Workspace};
+use screwbatch::{Chain, Error, Result};
+
+#[derive(Args)]
+pub struct WorkspaceArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    #[arg(long, default_value_t = 1_000_000)]
+    samples: u64,
+    /// Voxel edge, metres.
+    #[arg(long, default_value_t = 0.02)]
+    voxel: f64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    #[arg(long, value_enum, default_value = "random")]
+    sampler: SamplerArg,
+    /// gpu: the fused kernel; cpu: the f64 reference on every core. Without it, gpu where an
+    /// adapter opens, else cpu.
+    #[arg(long, value_enum)]
+    backend: Option<WsBackend>,
+    /// Output folder (default workspace-<robot>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write samples.npy: q, tip position, quaternion (w, x, y, z) and the measures.
+    #[arg(long)]
+    save_samples: bool,
+    /// Near-singular means σ_min(J) below this.
+    #[arg(long, default_value_t = workspace::DEFAULT_SIGMA_THRESHOLD)]
+    sigma_threshold: f64,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    gpu: GpuArgs,
+}
+
+#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
+enum SamplerArg {
+    Random,
+    Sobol,
+}
+
+#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
+enum WsBackend {
+    Gpu,
+    Cpu,
+}
+
+pub fn run(args: WorkspaceArgs) -> Result<()> {
+    let chain = args.robot.load()?;
+    let out =
+        args.out.clone().unwrap_or_else(|| PathBuf::from(format!("workspace-{}", args.robot.robot_stem())));
+    screwbatch::io::writable_folder(&out)?;
+    let options = Options {
+        samples: args.samples,
+        voxel: args.voxel,
+        seed: args.seed,
+        sampler: match args.sampler {
+            SamplerArg::Random => Sampler::Random,
+            SamplerArg::Sobol => Sampler::Sobol,
+        },
+        save_samples: args.save_samples,
+        sigma_threshold: args.sigma_threshold,
+        hist_bins: 256,
+    };
+    if options.samples == 0 {
+        return Err(Error::Unsupported("--samples 0: a study needs at least one sample".into()));
+    }
+    let bar = progress_bar(options.samples, args.quiet);
+    let tick = |done: u64| bar.set_position(done);
+    let ws = match args.backend {
+        Some(WsBackend::Cpu) => workspace::run_cpu(&chain, &options, tick)?,
+        Some(WsBackend::Gpu) => workspace::run_gpu(&args.gpu.context()?, &chain, &options, tick)?,
+        None => match args.gpu.context() {
+            Ok(ctx) => workspace::run_gpu(&ctx, &chain, &options, tick)?,
+            Err(e) => {
+                eprintln!("warning: {e}\nwarning: running on the CPU");
+                workspace::run_cpu(&chain, &options, tick)?
+            }
+        },
+    };
+    bar.finish_and_clear();
+    write_outputs(&out, &chain, &options, &ws)?;
+    let s = ws.summary(&chain, &options);
+    println!(
+        "{}: {} samples in {:.2} s ({:.3e}/s) on {}\nreachable volume {:.4} m³ ({} voxels of {} m); reach {:.3}–{:.3} m; median manipulability {:.4}; near-singular {:.2}%\nwrote {}",
+        chain.name(),
+        options.samples,
+        s.wall_s,
+        s.throughput_per_s,
+        s.backend,
+        s.reachable_volume_m3,
+        s.occupied_voxels,
+        options.voxel,
+        s.reach_min_m,
+        s.reach_max_m,
+        s.manipulability.p50,
+        100.0 * s.near_singular.fraction,
+        out.display()
+    );
+    Ok(())
+}
+
+fn progress_bar(samples: u64, quiet: bool) -> indicatif::ProgressBar {
+    if quiet || !std::io::stdout().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(samples);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {human_pos}/{human_len} samples, {per_sec}, eta {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -> Result<()> {
+    let summary = ws.summary(chain, options);
+    let mut json = serde_json::to_value(&summary).expect("serialisable");
+    json["voxel_columns"] = serde_json::json!(Workspace::VOXEL_COLUMNS);
+    if options.save_samples {
+        let mut columns: Vec<String> = chain.joints().iter().map(|j| j.name.clone()).collect();
+        columns.extend(workspace::SAMPLE_TAIL.iter().map(|s| s.to_string()));
+        json["sample_columns"] = serde_json::json!(columns);
+    }
+    let text = serde_json::to_string_pretty(&json).expect("serialisable");
+    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
+
+    let table = ws.voxel_table();
+    let cols = Workspace::VOXEL_COLUMNS.len();
+    npy::write(&out.join("voxels.npy"), &[table.len() / cols, cols], &table)?;
+    if let Some(samples) = &ws.samples {
+        let cols = chain.dof() + workspace::SAMPLE_TAIL.len();
+        npy::write(&out.join("samples.npy"), &[samples.len() / cols, cols], samples)?;
+    }
+
+    let g = &ws.grid;
+    let r = &ws.reduction;
+    let axes = ["x", "y", "z"];
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        // Project along the third axis onto the (a, b) plane: counts add, maxima take the max.
+        let (na, nb) = (g.dims[a], g.dims[b]);
+        let mut density = vec![0.0; na * nb];
+        let mut best = vec![0.0f64; na * nb];
+        for (v, &count) in r.counts.iter().enumerate().filter(|(_, c)| **c > 0) {
+            let (ix, _) = g.centre(v);
+            let k = ix[a] + na * ix[b];
+            density[k] += count as f64;
+            best[k] = best[k].max(r.max_manipulability[v]);
+        }
+        // Crop to the occupied cells, one voxel of margin around them.
+        let occupied: Vec<usize> = (0..na * nb).filter(|&k| density[k] > 0.0).collect();
+        let (mut a0, mut a1, mut b0, mut b1) = (na, 0, nb, 0);
+        for &k in &occupied {
+            (a0, a1, b0, b1) = (a0.min(k % na), a1.max(k % na), b0.min(k / na), b1.max(k / na));
+        }
+        let (a0, b0) = (a0.saturating_sub(1), b0.saturating_sub(1));
+        let (a1, b1) = ((a1 + 2).min(na), (b1 + 2).min(nb));
+        let (ca, cb) = (a1.saturating_sub(a0).max(1), b1.saturating_sub(b0).max(1));
+        let crop = |x: &Vec<f64>| -> Vec<Option<f64>> {
+            (0..ca * cb)
+                .map(|k| {
+                    let src = (a0 + k % ca) + na * (b0 + k / ca);
+                    (density[src] > 0.0).then_some(x[src])
+                })
+                .collect()
+        };
+        let at = |axis: usize, i: usize| g.origin[axis] + i as f64 * g.voxel;
+        let extent = (at(a, a0), at(a, a0 + ca), at(b, b0), at(b, b0 + cb));
+        let plane = format!("{}{}", axes[a], axes[b]);
+        let (density_cells, best_cells) = (crop(&density), crop(&best));
+        let (na, nb) = (ca, cb);
+        let (xl, yl) = (format!("{} (m)", axes[a]), format!("{} (m)", axes[b]));
+        plots::heatmap(
+            &out.join(format!("reach_{plane}.png")),
+            &plots::Heatmap {
+                title: &format!("{}: reach density, projected on {plane}", chain.name()),
+                x_label: &xl,
+                y_label: &yl,
+                colorbar_label: "samples",
+                extent,
+                nx: na,
+                ny: nb,
+                values: &density_cells,
+            },
+        )?;
+        plots::heatmap(
+            &out.join(format!("manipulability_{plane}.png")),
+            &plots::Heatmap {
+                title: &format!("{}: max manipulability, projected on {plane}", chain.name()),
+                x_label: &xl,
+                y_label: &yl,
+                colorbar_label: "sqrt(det(J Jᵀ))",
+                extent,
+                nx: na,
+                ny: nb,
+                values: &best_cells,
+            },
+        )?;
+    }
+    plots::histogram(
+        &out.join("manipulability_hist.png"),
+        &format!("{}: manipulability over {} samples", chain.name(), options.samples),
+        "sqrt(det(J Jᵀ))",
+        &r.histogram,
+        r.hist_max,
+    )
+}

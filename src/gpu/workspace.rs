@@ -1,0 +1,288 @@
+//! The typed wrapper of the fused workspace kernel (`shaders/workspace.wgsl`): it streams the
+//! sample indices in chunks and reads back only the reductions (and the samples on request).
+
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+use super::Precision;
+use super::buffers::{Params, WORKGROUP};
+use super::context::GpuContext;
+use super::kernels::GpuChain;
+use super::shaders::ShaderFile;
+use crate::error::{Error, Result};
+use crate::studies::workspace::{Grid, Plan, Reduction};
+
+/// The `Workspace` uniform of the kernel.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct WsParams {
+    origin: [f32; 3],
+    voxel: f32,
+    dims: [u32; 3],
+    offset: u32,
+    seed: u32,
+    sampler: u32,
+    hist_bins: u32,
+    flags: u32,
+    hist_max: f32,
+    sigma_threshold: f32,
+    sum_scale: f32,
+    pad: f32,
+}
+const _: () = assert!(std::mem::size_of::<WsParams>() == 64);
+
+const VOXEL_FIELDS: usize = 5;
+const STAT_HIST: usize = 16;
+
+/// Inverse of the kernel's `ordered`.
+fn unordered(u: u32) -> f64 {
+    f64::from(if u & 0x8000_0000 != 0 { f32::from_bits(u ^ 0x8000_0000) } else { f32::from_bits(!u) })
+}
+
+/// The fixed-point scale of the voxel sums: a manipulability of up to 2 × `hist_max` fits one
+/// 32-bit add.
+fn sum_scale(hist_max: f64) -> f64 {
+    2f64.powi(31) / hist_max
+}
+
+pub(crate) struct Request<'a> {
+    pub grid: &'a Grid,
+    pub plan: &'a Plan,
+    pub samples: u64,
+    pub hist_bins: usize,
+    pub hist_max: f64,
+    pub sigma_threshold: f64,
+    pub save_samples: bool,
+    pub checkpoints: [u64; 3],
+}
+
+fn read_u32(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u32>> {
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("read-back"),
+        size: buffer.size(),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
+    ctx.queue.submit([encoder.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::DeviceLost(e.to_string()))?;
+    rx.recv()
+        .map_err(|_| Error::DeviceLost("read-back dropped".into()))?
+        .map_err(|e| Error::Gpu(e.to_string()))?;
+    let data = bytemuck::cast_slice::<u8, u32>(
+        &staging.slice(..).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?,
+    )
+    .to_vec();
+    staging.unmap();
+    ctx.check()?;
+    Ok(data)
+}
+
+/// Runs the study's samples through the fused kernel.
+pub(crate) fn reduce(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    req: &Request,
+    mut progress: impl FnMut(u64),
+) -> Result<(Reduction, Option<Vec<f64>>)> {
+    if chain.precision() != Precision::F32 {
+        return Err(Error::Unsupported("the workspace kernel runs in f32 only".into()));
+    }
+    let dof = chain.chain().dof();
+    if dof > 32 {
+        return Err(Error::Unsupported(format!(
+            "the workspace kernel takes chains of up to 32 joints, not {dof}"
+        )));
+    }
+    let pipeline = ctx.pipeline_for_dof(ShaderFile::Workspace, "workspace", Precision::F32, dof as u32)?;
+    let grid = req.grid;
+    let voxel_bytes = (grid.len() * VOXEL_FIELDS * 4) as u64;
+    let limit = ctx.adapter().max_storage_buffer_binding_size.min(ctx.adapter().max_buffer_size);
+    if voxel_bytes > limit {
+        return Err(Error::Unsupported(format!(
+            "--voxel {}: the grid of {} voxels needs {} MiB on the device, more than its {} MiB per buffer; use a larger --voxel",
+            grid.voxel,
+            grid.len(),
+            voxel_bytes >> 20,
+            limit >> 20
+        )));
+    }
+    use wgpu::BufferUsages as U;
+    let device = &ctx.device;
+    let init = |label, contents: &[u8], usage| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+    };
+    let voxels = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("voxels"),
+        size: voxel_bytes,
+        usage: U::STORAGE | U::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let mut stats0 = vec![0u32; STAT_HIST + req.hist_bins];
+    for i in [0, 1, 2, 6] {
+        stats0[i] = u32::MAX;
+    }
+    let stats = init("stats", bytemuck::cast_slice(&stats0), U::STORAGE | U::COPY_SRC);
+    let mut directions: Vec<u32> = req.plan.directions.iter().flatten().copied().collect();
+    directions.resize(directions.len().max(32), 0);
+    let directions = init("directions", bytemuck::cast_slice(&directions), U::STORAGE);
+    let limits: Vec<f32> = req.plan.limits.iter().flat_map(|l| [l.lower as f32, l.upper as f32]).collect();
+    let limits = init("limits", bytemuck::cast_slice(&limits), U::STORAGE);
+    let snapshots = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("occupied snapshots"),
+        size: 16,
+        usage: U::COPY_DST | U::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let params = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("params"),
+        size: 16,
+        usage: U::UNIFORM | U::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let ws = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("workspace"),
+        size: 64,
+        usage: U::UNIFORM | U::COPY_DST,
+        mapped_at_creation: false,
+    });
+
+    let stride = dof + 14;
+    let max_chunk =
+        (1usize << 20).min(if req.save_samples { ctx.chunk_items(stride * 4) } else { usize::MAX });
+    let samples_out = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("samples"),
+        size: if req.save_samples { (max_chunk.min(req.samples as usize) * stride * 4) as u64 } else { 16 },
+        usage: U::STORAGE | U::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let staging = req.save_samples.then(|| {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("samples read-back"),
+            size: samples_out.size(),
+            usage: U::MAP_READ | U::COPY_DST,
+            mapped_at_creation: false,
+        })
+    });
+    let group0 = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("workspace group 0"),
+        layout: &ctx.layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: chain.buffer().as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: ctx.dummy.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: samples_out.as_entire_binding() },
+        ],
+    });
+    let group1 = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("workspace group 1"),
+        layout: &ctx.workspace_layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: ws.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: directions.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: limits.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: voxels.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 4, resource: stats.as_entire_binding() },
+        ],
+    });
+
+    let mut saved = req.save_samples.then(|| Vec::with_capacity(req.samples as usize * stride));
+    let mut done = 0u64;
+    for (k, &stop) in req.checkpoints.iter().enumerate() {
+        while done < stop {
+            let count = (stop - done).min(max_chunk as u64) as usize;
+            let p =
+                Params { count: count as u32, dof: dof as u32, frame: 0, flags: u32::from(req.save_samples) };
+            let w = WsParams {
+                origin: grid.origin.map(|x| x as f32),
+                voxel: grid.voxel as f32,
+                dims: grid.dims.map(|d| d as u32),
+                offset: done as u32,
+                seed: req.plan.seed,
+                sampler: req.plan.sampler.code(),
+                hist_bins: req.hist_bins as u32,
+                flags: 0,
+                hist_max: req.hist_max as f32,
+                sigma_threshold: req.sigma_threshold as f32,
+                sum_scale: sum_scale(req.hist_max) as f32,
+                pad: 0.0,
+            };
+            ctx.queue.write_buffer(&params, 0, bytemuck::bytes_of(&p));
+            ctx.queue.write_buffer(&ws, 0, bytemuck::bytes_of(&w));
+            let mut encoder =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("workspace") });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("workspace"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &group0, &[]);
+                pass.set_bind_group(1, &group1, &[]);
+                pass.dispatch_workgroups(count.div_ceil(WORKGROUP) as u32, 1, 1);
+            }
+            done += count as u64;
+            if done == stop {
+                encoder.copy_buffer_to_buffer(&stats, 9 * 4, &snapshots, (4 * k) as u64, 4);
+            }
+            let bytes = (count * stride * 4) as u64;
+            if let Some(staging) = &staging {
+                encoder.copy_buffer_to_buffer(&samples_out, 0, staging, 0, bytes);
+            }
+            let submission = ctx.queue.submit([encoder.finish()]);
+            device
+                .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
+                .map_err(|e| Error::DeviceLost(e.to_string()))?;
+            ctx.check()?;
+            if let (Some(staging), Some(out)) = (&staging, saved.as_mut()) {
+                let (tx, rx) = std::sync::mpsc::channel();
+                staging.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
+                    let _ = tx.send(r);
+                });
+                device
+                    .poll(wgpu::PollType::wait_indefinitely())
+                    .map_err(|e| Error::DeviceLost(e.to_string()))?;
+                rx.recv()
+                    .map_err(|_| Error::DeviceLost("read-back dropped".into()))?
+                    .map_err(|e| Error::Gpu(e.to_string()))?;
+                {
+                    let view =
+                        staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
+                    out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)));
+                }
+                staging.unmap();
+            }
+            progress(done);
+        }
+    }
+
+    let s = read_u32(ctx, &stats)?;
+    let snaps = read_u32(ctx, &snapshots)?;
+    let v = read_u32(ctx, &voxels)?;
+    let scale = sum_scale(req.hist_max);
+    let f = |i: usize| f64::from(f32::from_bits(i as u32));
+    let red = Reduction {
+        counts: v.chunks_exact(VOXEL_FIELDS).map(|c| u64::from(c[0])).collect(),
+        max_manipulability: v.chunks_exact(VOXEL_FIELDS).map(|c| f(c[1] as usize)).collect(),
+        sum_manipulability: v
+            .chunks_exact(VOXEL_FIELDS)
+            .map(|c| ((u64::from(c[3]) << 32) | u64::from(c[2])) as f64 / scale)
+            .collect(),
+        max_inverse_condition: v.chunks_exact(VOXEL_FIELDS).map(|c| f(c[4] as usize)).collect(),
+        histogram: s[STAT_HIST..].iter().map(|&c| u64::from(c)).collect(),
+        hist_max: req.hist_max,
+        bbox_min: [unordered(s[0]), unordered(s[1]), unordered(s[2])],
+        bbox_max: [unordered(s[3]), unordered(s[4]), unordered(s[5])],
+        reach_min: unordered(s[6]),
+        reach_max: unordered(s[7]),
+        near_singular: u64::from(s[8]),
+        outside: u64::from(s[10]),
+        occupied_at: req.checkpoints.iter().zip(&snaps).map(|(&n, &o)| (n, u64::from(o))).collect(),
+    };
+    Ok((red, saved))
+}

@@ -1,0 +1,89 @@
+//! Dexterity measures of a Jacobian (section 2.2.2–2.2.3), from its singular values.
+//!
+//! Manipulability is Yoshikawa's `sqrt(det(J Jᵀ))`, i.e. the product of the `min(rows, n)`
+//! singular values, so that it stays meaningful for chains of fewer joints than rows (a planar
+//! 2R arm's translational rows give `l1 l2 |sin θ2|`). The full measure mixes units (the text's
+//! warning in 2.2.3): the translational and rotational rows are reported apart too.
+
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+/// The measures of one configuration's Jacobian (rows `(ω, v)`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Measures {
+    /// `sqrt(det(J Jᵀ))` over the whole Jacobian.
+    pub manipulability: f64,
+    /// The same for the translational rows `J_v`.
+    pub manipulability_translation: f64,
+    /// The same for the rotational rows `J_ω`.
+    pub manipulability_rotation: f64,
+    /// The smallest of the `min(6, n)` singular values of `J`.
+    pub sigma_min: f64,
+    /// `σ_min / σ_max` of `J`.
+    pub inverse_condition: f64,
+    /// The smallest of the `min(3, n)` singular values of `J_v`.
+    pub sigma_min_translation: f64,
+    /// `σ_min / σ_max` of `J_v`.
+    pub inverse_condition_translation: f64,
+}
+
+impl Measures {
+    /// Column names, in the order of [`Measures::to_array`].
+    pub const NAMES: [&'static str; 7] = [
+        "manipulability",
+        "manipulability_translation",
+        "manipulability_rotation",
+        "sigma_min",
+        "inverse_condition",
+        "sigma_min_translation",
+        "inverse_condition_translation",
+    ];
+
+    pub fn to_array(&self) -> [f64; 7] {
+        [
+            self.manipulability,
+            self.manipulability_translation,
+            self.manipulability_rotation,
+            self.sigma_min,
+            self.inverse_condition,
+            self.sigma_min_translation,
+            self.inverse_condition_translation,
+        ]
+    }
+}
+
+/// The `min(rows, cols)` singular values, largest first, by nalgebra's SVD.
+pub fn singular_values(j: &DMatrix<f64>) -> Vec<f64> {
+    let k = j.nrows().min(j.ncols());
+    let mut s: Vec<f64> = j.clone().svd(false, false).singular_values.iter().copied().collect();
+    s.sort_by(|a, b| b.total_cmp(a));
+    s.truncate(k);
+    s
+}
+
+fn product(s: &[f64]) -> f64 {
+    s.iter().product()
+}
+
+fn inverse_condition(s: &[f64]) -> f64 {
+    match (s.first(), s.last()) {
+        (Some(&max), Some(&min)) if max > 0.0 => min / max,
+        _ => 0.0,
+    }
+}
+
+/// All measures of a 6×n Jacobian.
+pub fn measures(j: &DMatrix<f64>) -> Measures {
+    let full = singular_values(j);
+    let rot = singular_values(&j.rows(0, 3).into_owned());
+    let lin = singular_values(&j.rows(3, 3).into_owned());
+    Measures {
+        manipulability: product(&full),
+        manipulability_translation: product(&lin),
+        manipulability_rotation: product(&rot),
+        sigma_min: full.last().copied().unwrap_or(0.0),
+        inverse_condition: inverse_condition(&full),
+        sigma_min_translation: lin.last().copied().unwrap_or(0.0),
+        inverse_condition_translation: inverse_condition(&lin),
+    }
+}

@@ -1,0 +1,204 @@
+//! The workspace study: GPU against CPU on the same samples, the analytic cases, the samplers,
+//! and the errors.
+//!
+//! Tolerances, GPU (f32) against the f64 reference on the same configurations (both round q to
+//! f32): tip position 5e-6 m, quaternion 1e-5, every measure 2e-5 (measured over 200,000 panda
+//! samples: manipulability 4.4e-7, its rotational part 5.5e-6, σ_min 5.8e-7). The GPU takes
+//! singular values by one-sided Jacobi on J's rows, the CPU by nalgebra's SVD.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use screwbatch::model::urdf;
+use screwbatch::studies::sampling::{self, Sampler};
+use screwbatch::studies::workspace::{self, Options, Plan, SAMPLE_TAIL};
+
+fn options(samples: u64, sampler: Sampler, seed: u64) -> Options {
+    Options { sampler, seed, save_samples: true, ..Options::new(samples) }
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_the_same_samples() {
+    let Some(ctx) = common::gpu::context() else { return };
+    for (robot, sampler) in
+        [("panda", Sampler::Random), ("ur5e", Sampler::Sobol), ("iiwa14", Sampler::Random)]
+    {
+        let chain = screwbatch::model::load(robot, None).unwrap();
+        let seed = common::Rng::fresh("ws_agree").next_u64();
+        let o = options(20_011, sampler, seed);
+        let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
+        let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+        let (gs, cs) = (g.samples.as_ref().unwrap(), c.samples.as_ref().unwrap());
+        let dof = chain.dof();
+        let cols = dof + SAMPLE_TAIL.len();
+        assert_eq!(gs.len(), cs.len());
+        for col in 0..cols {
+            let tol = match col {
+                c if c < dof => 1e-6,
+                c if c < dof + 3 => 5e-6,
+                c if c < dof + 7 => 1e-5,
+                _ => 2e-5,
+            };
+            let err = gs
+                .iter()
+                .skip(col)
+                .step_by(cols)
+                .zip(cs.iter().skip(col).step_by(cols))
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let name = if col < dof { chain.joints()[col].name.as_str() } else { SAMPLE_TAIL[col - dof] };
+            assert!(err <= tol, "{robot} {sampler:?}: column {name}: max |GPU − CPU| = {err:e} > {tol:e}");
+        }
+        // Voxel counts agree but for samples within 1e-5 m of a voxel face.
+        let near_face = cs
+            .chunks_exact(cols)
+            .filter(|s| g.grid.face_distance(&[s[dof], s[dof + 1], s[dof + 2]]) < 1e-5)
+            .count() as u64;
+        let mismatched: u64 =
+            g.reduction.counts.iter().zip(&c.reduction.counts).map(|(a, b)| a.abs_diff(*b)).sum();
+        assert!(
+            mismatched <= 2 * near_face,
+            "{robot}: {mismatched} voxel counts differ, {near_face} samples near faces"
+        );
+        assert_eq!(g.reduction.histogram.iter().sum::<u64>(), 20_011);
+        assert_eq!(g.reduction.near_singular, c.reduction.near_singular, "{robot}: near-singular counts");
+        for (a, b) in g.reduction.bbox_max.iter().zip(&c.reduction.bbox_max) {
+            assert!((a - b).abs() < 5e-6);
+        }
+        let (gv, cv) = (g.voxel_table(), c.voxel_table());
+        assert!(!gv.is_empty() && !cv.is_empty());
+    }
+}
+
+fn planar_2r(l1: f64, l2: f64, base_yaw: bool) -> screwbatch::Chain {
+    let yaw = if base_yaw {
+        r#"<joint name="yaw" type="continuous"><parent link="w"/><child link="a"/><axis xyz="0 0 1"/></joint><link name="w"/>"#
+    } else {
+        ""
+    };
+    let axis = if base_yaw { "0 1 0" } else { "0 0 1" };
+    let text = format!(
+        r#"<robot name="2r">{yaw}<link name="a"/><link name="b"/><link name="c"/><link name="t"/>
+        <joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="{axis}"/></joint>
+        <joint name="j2" type="continuous"><parent link="b"/><child link="c"/><origin xyz="{l1} 0 0"/><axis xyz="{axis}"/></joint>
+        <joint name="f" type="fixed"><parent link="c"/><child link="t"/><origin xyz="{l2} 0 0"/></joint></robot>"#
+    );
+    urdf::chain_from_str(&text, "2r", None).unwrap()
+}
+
+#[test]
+fn planar_2r_manipulability_is_l1_l2_sin_theta2() {
+    let (l1, l2) = (0.7, 0.4);
+    let chain = planar_2r(l1, l2, false);
+    let o = options(4_099, Sampler::Random, 7);
+    let mut runs = vec![workspace::run_cpu(&chain, &o, |_| {}).unwrap()];
+    if let Some(ctx) = common::gpu::context() {
+        runs.push(workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap());
+    }
+    for ws in runs {
+        let tol = if ws.backend.starts_with("gpu") { 2e-6 } else { 1e-12 };
+        let cols = 2 + SAMPLE_TAIL.len();
+        for s in ws.samples.as_ref().unwrap().chunks_exact(cols) {
+            let expected = l1 * l2 * s[1].sin().abs();
+            let got = s[2 + 8]; // manipulability_translation
+            assert!((got - expected).abs() <= tol, "{}: θ2 = {}: {got} vs {expected}", ws.backend, s[1]);
+        }
+    }
+}
+
+#[test]
+fn shell_volume_converges() {
+    let (l1, l2) = (0.7, 0.4);
+    let chain = planar_2r(l1, l2, true);
+    let (outer, inner) = (l1 + l2, l1 - l2);
+    let exact = 4.0 / 3.0 * PI * (outer.powi(3) - inner.powi(3));
+    let voxel = 0.04;
+    let mut o = Options::new(400_000);
+    o.voxel = voxel;
+    let ws = match common::gpu::context() {
+        Some(ctx) => workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap(),
+        None => workspace::run_cpu(&chain, &o, |_| {}).unwrap(),
+    };
+    let s = ws.summary(&chain, &o);
+    let v: Vec<f64> = s.volume_convergence.iter().map(|c| c.reachable_volume_m3).collect();
+    assert!(v[0] <= v[1] && v[1] <= v[2], "the estimate grows with samples: {v:?}");
+    // Voxels that a boundary cuts count whole: the estimate may exceed the volume by at most the
+    // boundary band, the surfaces' area times one voxel diagonal.
+    let band = 4.0 * PI * (outer * outer + inner * inner) * voxel * 3f64.sqrt();
+    let err = s.reachable_volume_m3 - exact;
+    eprintln!(
+        "shell: estimate {:.4} m³ (N/4 {:.4}, N/2 {:.4}), exact {exact:.4} m³, band {band:.4}",
+        v[2], v[0], v[1]
+    );
+    assert!(err.abs() <= band, "estimate {} vs exact {exact}", s.reachable_volume_m3);
+    assert!((s.reach_max_m - outer).abs() < 1e-3 && (s.reach_min_m - inner).abs() < 1e-2);
+}
+
+#[test]
+fn sobol_points_are_stratified_and_scrambled() {
+    let m = 10;
+    let n = 1u32 << m;
+    let directions = sampling::sobol_directions(sampling::SOBOL_MAX_DIMS);
+    for seed in [0u32, 12345] {
+        for dim in 0..sampling::SOBOL_MAX_DIMS as u32 {
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let bits = sampling::sample_bits(Sampler::Sobol, &directions, seed, i, dim);
+                let cell = (bits >> (32 - m)) as usize;
+                assert!(!seen[cell], "seed {seed}, dim {dim}: two of the first {n} points in one interval");
+                seen[cell] = true;
+            }
+        }
+        // Dimensions 0 and 1 form a (0, m, 2)-net: every 2^a × 2^(m−a) box holds one point.
+        for a in 0..=m {
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let x =
+                    sampling::sample_bits(Sampler::Sobol, &directions, seed, i, 0) >> (32 - a).min(31) as u32;
+                let x = if a == 0 { 0 } else { x };
+                let y = if a == m {
+                    0
+                } else {
+                    sampling::sample_bits(Sampler::Sobol, &directions, seed, i, 1) >> (32 - (m - a))
+                };
+                let cell = ((x as usize) << (m - a)) | y as usize;
+                assert!(!seen[cell], "seed {seed}: box {a} × {} holds two points", m - a);
+                seen[cell] = true;
+            }
+        }
+    }
+    // Scrambling changes the points.
+    let a = sampling::sample_bits(Sampler::Sobol, &directions, 1, 5, 3);
+    let b = sampling::sample_bits(Sampler::Sobol, &directions, 2, 5, 3);
+    assert_ne!(a, b);
+}
+
+#[test]
+fn samples_are_pure_functions_of_seed_and_index() {
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let plan = Plan::new(&chain, Sampler::Random, 42).unwrap();
+    assert_eq!(plan.sample(&chain, 1000).q, plan.sample(&chain, 1000).q);
+    assert_ne!(plan.sample(&chain, 1000).q, plan.sample(&chain, 1001).q);
+    let other = Plan::new(&chain, Sampler::Random, 43).unwrap();
+    assert_ne!(plan.sample(&chain, 1000).q, other.sample(&chain, 1000).q);
+    for s in (0..500).map(|i| plan.sample(&chain, i)) {
+        chain.check_configuration(&s.q, "sample", 0, true).unwrap();
+    }
+}
+
+#[test]
+fn bad_inputs_are_refused() {
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let err = workspace::run_cpu(&chain, &Options::new(0), |_| {}).unwrap_err().to_string();
+    assert!(err.contains("--samples 0"), "{err}");
+    let mut o = Options::new(10);
+    o.voxel = -1.0;
+    assert!(workspace::run_cpu(&chain, &o, |_| {}).unwrap_err().to_string().contains("--voxel"));
+    if let Some(ctx) = common::gpu::context() {
+        let mut o = Options::new(10);
+        o.voxel = 0.002;
+        let err = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap_err().to_string();
+        assert!(err.contains("--voxel") && err.contains("MiB"), "{err}");
+    }
+}
