@@ -97,7 +97,7 @@ fn planar_2r_manipulability_is_l1_l2_sin_theta2() {
         runs.push(workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap());
     }
     for ws in runs {
-        let tol = if ws.backend.starts_with("gpu") { 2e-6 } else { 1e-12 };
+        let tol = if ws.backend == "gpu" { 2e-6 } else { 1e-12 };
         let cols = 2 + SAMPLE_TAIL.len();
         for s in ws.samples.as_ref().unwrap().chunks_exact(cols) {
             let expected = l1 * l2 * s[1].sin().abs();
@@ -132,6 +132,7 @@ fn shell_volume_converges() {
         v[2], v[0], v[1]
     );
     assert!(err.abs() <= band, "estimate {} vs exact {exact}", s.reachable_volume_m3);
+    assert!((v[2] - exact).abs() < (v[1] - exact).abs(), "more samples bring the estimate closer: {v:?}");
     assert!((s.reach_max_m - outer).abs() < 1e-3 && (s.reach_min_m - inner).abs() < 1e-2);
 }
 

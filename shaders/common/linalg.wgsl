@@ -6,7 +6,8 @@
 const MAX_DOF: u32 = 32u;
 alias Rows = array<array<real, MAX_DOF>, 6>;
 
-// The singular values of rows first..first+m of a (each of length n), largest first, in sv[0..m].
+// The singular values of rows first..first+m of a (each of length n), largest first, in sv[0..m]
+// (the rest −1).
 fn row_singular_values(a: ptr<function, Rows>, first: u32, m: u32, n: u32, sv: ptr<function, array<real, 6>>) {
     for (var sweep = 0u; sweep < 10u; sweep++) {
         var rotated = false;
@@ -44,14 +45,16 @@ fn row_singular_values(a: ptr<function, Rows>, first: u32, m: u32, n: u32, sv: p
         }
         (*sv)[i] = sqrt(norm2);
     }
-    // Insertion sort, largest first.
-    for (var i = 1u; i < m; i++) {
-        let x = (*sv)[i];
-        var j = i;
-        while (j > 0u && (*sv)[j - 1u] < x) {
-            (*sv)[j] = (*sv)[j - 1u];
-            j -= 1u;
+    // Largest first, by compare-exchange over fixed bounds, the unused entries below every
+    // singular value. (A data-dependent insertion sort here came out wrong on llvmpipe's GL
+    // driver, though naga's GLSL was right.)
+    for (var i = m; i < 6u; i++) { (*sv)[i] = real(-1.0); }
+    for (var i = 0u; i < 5u; i++) {
+        for (var j = i + 1u; j < 6u; j++) {
+            let hi = max((*sv)[i], (*sv)[j]);
+            let lo = min((*sv)[i], (*sv)[j]);
+            (*sv)[i] = hi;
+            (*sv)[j] = lo;
         }
-        (*sv)[j] = x;
     }
 }

@@ -94,12 +94,13 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     write_outputs(&out, &chain, &options, &ws)?;
     let s = ws.summary(&chain, &options);
     println!(
-        "{}: {} samples in {:.2} s ({:.3e}/s) on {}\nreachable volume {:.4} m³ ({} voxels of {} m); reach {:.3}–{:.3} m; median manipulability {:.4}; near-singular {:.2}%\nwrote {}",
+        "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})\nreachable volume {:.4} m³ ({} voxels of {} m); reach {:.3}–{:.3} m; median manipulability {:.4}; near-singular {:.2}%\nwrote {}",
         chain.name(),
         options.samples,
         s.wall_s,
         s.throughput_per_s,
         s.backend,
+        s.adapter,
         s.reachable_volume_m3,
         s.occupied_voxels,
         options.voxel,

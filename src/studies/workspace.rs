@@ -286,7 +286,10 @@ pub struct Workspace {
     pub reduction: Reduction,
     /// With `save_samples`: `dof + 14` values per sample (see [`SAMPLE_TAIL`]).
     pub samples: Option<Vec<f64>>,
+    /// "gpu" or "cpu-ref".
     pub backend: String,
+    /// The GPU adapter, or the CPU's threads.
+    pub adapter: String,
     pub wall_s: f64,
 }
 
@@ -305,7 +308,19 @@ pub fn histogram_max(chain: &Chain, plan: &Plan, samples: u64) -> f64 {
     if w > 0.0 { 1.25 * w } else { 1.0 }
 }
 
-fn check(options: &Options) -> Result<()> {
+/// `--save-samples` keeps every sample in memory until it is written: at most this many bytes.
+pub const MAX_SAVED_BYTES: u64 = 8 << 30;
+
+fn check(options: &Options, dof: usize) -> Result<()> {
+    let saved = options.samples.saturating_mul((dof + SAMPLE_TAIL.len()) as u64 * 8);
+    if options.save_samples && saved > MAX_SAVED_BYTES {
+        return Err(Error::Unsupported(format!(
+            "--save-samples with --samples {} would hold {} GiB of samples; save at most {} GiB (fewer samples), or run without it",
+            options.samples,
+            saved >> 30,
+            MAX_SAVED_BYTES >> 30
+        )));
+    }
     if options.samples == 0 {
         return Err(Error::Unsupported("--samples 0: a study needs at least one sample".into()));
     }
@@ -320,7 +335,7 @@ fn check(options: &Options) -> Result<()> {
 
 /// The study on the CPU, by the f64 reference on every core. `progress` hears the samples done.
 pub fn run_cpu(chain: &Chain, options: &Options, mut progress: impl FnMut(u64)) -> Result<Workspace> {
-    check(options)?;
+    check(options, chain.dof())?;
     let start = Instant::now();
     let grid = Grid::around(chain, options.voxel)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
@@ -348,6 +363,7 @@ pub fn run_cpu(chain: &Chain, options: &Options, mut progress: impl FnMut(u64)) 
         reduction: red,
         samples: saved,
         backend: "cpu-ref".into(),
+        adapter: format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()),
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
@@ -359,7 +375,7 @@ pub fn run_gpu(
     options: &Options,
     progress: impl FnMut(u64),
 ) -> Result<Workspace> {
-    check(options)?;
+    check(options, chain.dof())?;
     let start = Instant::now();
     let grid = Grid::around(chain, options.voxel)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
@@ -379,7 +395,8 @@ pub fn run_gpu(
         grid,
         reduction,
         samples,
-        backend: format!("gpu ({})", ctx.adapter().name),
+        backend: "gpu".into(),
+        adapter: ctx.adapter().name.clone(),
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
@@ -418,6 +435,7 @@ pub struct Summary {
     pub near_singular: NearSingular,
     pub samples_outside_grid: u64,
     pub backend: String,
+    pub adapter: String,
     pub wall_s: f64,
     pub throughput_per_s: f64,
 }
@@ -513,6 +531,7 @@ impl Workspace {
             },
             samples_outside_grid: r.outside,
             backend: self.backend.clone(),
+            adapter: self.adapter.clone(),
             wall_s: self.wall_s,
             throughput_per_s: options.samples as f64 / self.wall_s.max(1e-9),
         }
