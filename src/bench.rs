@@ -23,15 +23,18 @@ pub enum Kernel {
     Fk,
     /// The tip pose and the world-aligned Jacobian.
     Jacobian,
+    /// The fused workspace study: sample, FK, Jacobian, singular values, voxel reduction.
+    Workspace,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 2] = [Kernel::Fk, Kernel::Jacobian];
+    pub const ALL: [Kernel; 3] = [Kernel::Fk, Kernel::Jacobian, Kernel::Workspace];
 
     pub fn name(self) -> &'static str {
         match self {
             Kernel::Fk => "fk",
             Kernel::Jacobian => "jacobian",
+            Kernel::Workspace => "workspace",
         }
     }
 
@@ -137,7 +140,13 @@ impl Machine {
     }
 }
 
-/// Runs the plan; `progress` hears of each record as it is made.
+/// Whether `backend` has `kernel`: the fast CPU path has no fused workspace study yet.
+pub fn has(kernel: Kernel, backend: Backend) -> bool {
+    !(kernel == Kernel::Workspace && backend == Backend::Cpu)
+}
+
+/// Runs the plan; `progress` hears of each record as it is made. Pairs that [`has`] refuses
+/// are left out.
 pub fn run(
     chain: &Chain,
     plan: &Plan,
@@ -155,8 +164,9 @@ pub fn run(
     for &size in &plan.sizes {
         let q = rng.configurations(chain, size);
         for &kernel in &plan.kernels {
-            for &backend in &plan.backends {
+            for &backend in plan.backends.iter().filter(|&&b| has(kernel, b)) {
                 let record = match backend {
+                    _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,
                     Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
                     Backend::Cpu => cpu_fast(&fast_chain, kernel, &q, size, plan.budget),
                     Backend::Gpu => {
@@ -201,16 +211,44 @@ fn cpu_ref(chain: &Chain, kernel: Kernel, q: &[f64], n: usize, budget: Duration)
                 std::hint::black_box(kinematics::fk_space(chain, qi));
                 std::hint::black_box(kinematics::jacobian(chain, qi, Frame::WorldAligned));
             }),
+            Kernel::Workspace => unreachable!("measured by workspace()"),
         }))
     })
     .expect("the CPU reference does not fail");
     record(kernel, Backend::CpuRef, "cpu (f64 reference, 1 thread)".into(), "f64", n, repeats, median, None)
 }
 
+/// The workspace study of `n` samples (sampled in the kernel, so `q` is not used), end to end:
+/// only the reduction comes back, so there is no separate kernel-only time.
+fn workspace(
+    chain: &Chain,
+    backend: Backend,
+    ctx: Option<&GpuContext>,
+    n: usize,
+    plan: &Plan,
+) -> Result<Record> {
+    use crate::studies::workspace as ws;
+    let mut options = ws::Options::new(n as u64);
+    options.seed = plan.seed;
+    let mut adapter = String::new();
+    let (median, repeats) = median_of(plan.budget, || {
+        let start = Instant::now();
+        let w = match (backend, ctx) {
+            (Backend::Gpu, Some(ctx)) => ws::run_gpu(ctx, chain, &options, |_| {})?,
+            _ => ws::run_cpu(chain, &options, |_| {})?,
+        };
+        adapter = w.adapter;
+        Ok(start.elapsed())
+    })?;
+    let precision = if backend == Backend::Gpu { "f32" } else { "f64" };
+    Ok(record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, None))
+}
+
 fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {
     let stride = match kernel {
         Kernel::Fk => 12,
         Kernel::Jacobian => 12 + 6 * chain.dof(),
+        Kernel::Workspace => unreachable!("the fast path has no workspace study"),
     };
     // End to end allocates the result, as a caller gets it; kernel-only reuses one buffer.
     let mut reused = vec![0.0; n * stride];
@@ -221,6 +259,7 @@ fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize,
             drop(std::hint::black_box(crate::fast::jacobian(chain, q, Frame::WorldAligned)))
         }
         (Kernel::Jacobian, Some(out)) => crate::fast::jacobian_into(chain, q, Frame::WorldAligned, out),
+        (Kernel::Workspace, _) => unreachable!("the fast path has no workspace study"),
     };
     let (median, repeats) =
         median_of(budget, || Ok(timed(|| pass(None)))).expect("the CPU path does not fail");
@@ -254,12 +293,14 @@ fn on_gpu(
         match kernel {
             Kernel::Fk => std::hint::black_box(gpu::fk(ctx, chain, q)?),
             Kernel::Jacobian => std::hint::black_box(gpu::jacobian(ctx, chain, q, Frame::WorldAligned)?),
+            Kernel::Workspace => unreachable!("measured by workspace()"),
         };
         Ok(start.elapsed())
     })?;
     let resident = match kernel {
         Kernel::Fk => gpu::resident_fk(ctx, chain, q)?,
         Kernel::Jacobian => gpu::resident_jacobian(ctx, chain, q, Frame::WorldAligned)?,
+        Kernel::Workspace => unreachable!("measured by workspace()"),
     };
     let mut used_timestamps = true;
     let (kernel_time, _) = median_of(plan.budget, || {

@@ -171,8 +171,9 @@ fn fk_reads_float32_and_refuses_other_dtypes() {
 fn bench_quick_writes_every_kernel_and_backend() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("bench.json");
+    let png = dir.path().join("bench.png");
     let gpu = common::gpu::context().is_some();
-    let backends = if gpu { "cpu-ref,gpu" } else { "cpu-ref" };
+    let backends = if gpu { "cpu-ref,cpu,gpu" } else { "cpu-ref,cpu" };
     let (ok, out, err) = screwbatch(&[
         "bench",
         "--quick",
@@ -181,19 +182,24 @@ fn bench_quick_writes_every_kernel_and_backend() {
         "--seconds",
         "0.01",
         "--kernels",
-        "fk,jacobian",
+        "fk,jacobian,workspace",
         "--backends",
         backends,
         "--fallback",
         "--json",
         s(&json),
+        "--plot",
+        s(&png),
     ]);
     assert!(ok, "{err}");
     assert!(out.contains("machine:"), "{out}");
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for kernel in ["fk", "jacobian"] {
-        for backend in backends.split(',') {
+    assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
+    assert!(err.contains("no workspace kernel"), "the pair left out is named: {err}");
+    for kernel in ["fk", "jacobian", "workspace"] {
+        // The fast CPU path has no fused workspace study yet (bench::has).
+        for backend in backends.split(',').filter(|b| !(kernel == "workspace" && *b == "cpu")) {
             for batch in [100, 130] {
                 let r = records
                     .iter()
@@ -202,7 +208,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 assert!(r["median_s"].as_f64().unwrap() > 0.0);
                 assert!(r["throughput_per_s"].as_f64().unwrap() > 0.0);
                 assert!(r["adapter"].is_string());
-                if backend == "gpu" {
+                if backend != "cpu-ref" && kernel != "workspace" {
                     assert!(r["kernel_median_s"].as_f64().unwrap() > 0.0);
                 }
             }

@@ -13,18 +13,21 @@ use screwbatch::{Error, Result};
 pub struct BenchArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Comma-separated kernels.
-    #[arg(long, default_value = "fk,jacobian", value_delimiter = ',')]
+    /// Comma-separated kernels: fk, jacobian, workspace.
+    #[arg(long, default_value = "fk,jacobian,workspace", value_delimiter = ',')]
     kernels: Vec<String>,
     /// Comma-separated batch sizes.
     #[arg(long, value_delimiter = ',')]
     sizes: Option<Vec<usize>>,
-    /// Comma-separated backends (cpu-ref, gpu). Without it, gpu is skipped where no adapter is.
+    /// Comma-separated backends (cpu-ref, cpu, gpu). Without it, gpu is skipped where no adapter is.
     #[arg(long, value_delimiter = ',')]
     backends: Option<Vec<String>>,
     /// Write every record as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Draw throughput against batch size, log-log, one line per kernel and backend (PNG).
+    #[arg(long)]
+    plot: Option<PathBuf>,
     /// Small sizes and short repeats: done within a minute on two cores.
     #[arg(long)]
     quick: bool,
@@ -49,8 +52,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let asked = args.backends.is_some();
     let mut backends = match &args.backends {
         Some(list) => list.iter().map(|b| Backend::parse(b)).collect::<Result<Vec<_>>>()?,
-        None => vec![Backend::CpuRef, Backend::Gpu],
+        None => vec![Backend::CpuRef, Backend::Cpu, Backend::Gpu],
     };
+    for &k in &kernels {
+        for &b in backends.iter().filter(|&&b| !bench::has(k, b)) {
+            eprintln!("note: the {} backend has no {} kernel yet; left out", b.name(), k.name());
+        }
+    }
     let ctx = if backends.contains(&Backend::Gpu) {
         match args.gpu.context() {
             Ok(ctx) => Some(ctx),
@@ -109,5 +117,51 @@ pub fn run(args: BenchArgs) -> Result<()> {
         screwbatch::io::write_atomic(path, |w| w.write_all(text.as_bytes()))?;
         println!("\nwrote {}", path.display());
     }
+    if let Some(path) = &args.plot {
+        plot(path, &chain, &records)?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
+}
+
+/// Throughput against batch size: one colour per backend, one mark per kernel; solid end to
+/// end, dashed the GPU's kernel-only time.
+fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Record]) -> Result<()> {
+    use screwbatch::io::plots::{self, LinePlot, Marker, Series};
+    let mut series: Vec<Series> = Vec::new();
+    let mut add = |name: String, colour: usize, marker: Marker, dashed: bool, point: (f64, f64)| match series
+        .iter_mut()
+        .find(|s| s.name == name)
+    {
+        Some(s) => s.points.push(point),
+        None => series.push(Series { dashed, marker, ..Series::new(name, vec![point], colour) }),
+    };
+    let colour = |b: Backend| match b {
+        Backend::CpuRef => 6,
+        Backend::Cpu => 0,
+        Backend::Gpu => 1,
+    };
+    for r in records {
+        let x = r.batch as f64;
+        let (c, m) = (colour(r.backend), Marker::SHAPES[r.kernel as usize % Marker::SHAPES.len()]);
+        add(format!("{} {}", r.kernel.name(), r.backend.name()), c, m, false, (x, r.throughput_per_s));
+        if let (Backend::Gpu, Some(k)) = (r.backend, r.kernel_throughput_per_s) {
+            add(format!("{} gpu kernel-only", r.kernel.name()), c, m, true, (x, k));
+        }
+    }
+    for s in &mut series {
+        s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let title = format!("{}: throughput against batch size", chain.name());
+    plots::lines(
+        path,
+        &LinePlot {
+            title: &title,
+            x_label: "batch (configurations)",
+            y_label: "configurations per second",
+            log_x: true,
+            log_y: true,
+            series: &series,
+        },
+    )
 }

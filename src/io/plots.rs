@@ -148,69 +148,168 @@ pub fn histogram(path: &Path, title: &str, x_label: &str, counts: &[u64], max: f
     })
 }
 
-/// Lines of `(x, y)` points, one per named series; log-log if asked.
-pub fn lines(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[(String, Vec<(f64, f64)>)],
-    log_log: bool,
-) -> Result<()> {
-    let pts = || series.iter().flat_map(|(_, s)| s.iter());
+/// One line of a [`LinePlot`].
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    /// An index into a colour-blind-safe palette (Okabe and Ito), so related lines can share it.
+    pub colour: usize,
+    pub dashed: bool,
+    /// A mark at every point: for few points (batch sizes), not for time series.
+    pub marker: Marker,
+}
+
+/// The mark drawn at each point of a [`Series`].
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    None,
+    Circle,
+    Square,
+    Triangle,
+}
+
+impl Marker {
+    pub const SHAPES: [Marker; 3] = [Marker::Circle, Marker::Square, Marker::Triangle];
+}
+
+impl Series {
+    pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>, colour: usize) -> Self {
+        Self { name: name.into(), points, colour, dashed: false, marker: Marker::None }
+    }
+}
+
+/// Draws `marker` at pixel `(x, y)`.
+fn mark<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    marker: Marker,
+    (x, y): (i32, i32),
+    style: ShapeStyle,
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let filled = style.filled();
+    match marker {
+        Marker::None => Ok(()),
+        Marker::Circle => area.draw(&Circle::new((x, y), 4, filled)),
+        Marker::Square => area.draw(&Rectangle::new([(x - 4, y - 4), (x + 4, y + 4)], filled)),
+        Marker::Triangle => {
+            area.draw(&Polygon::new(vec![(x, y - 5), (x - 5, y + 4), (x + 5, y + 4)], filled))
+        }
+    }
+}
+
+/// Lines against a common x axis, each axis linear or logarithmic, with the legend beside the
+/// plot so that it hides no line.
+pub struct LinePlot<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub log_x: bool,
+    pub log_y: bool,
+    pub series: &'a [Series],
+}
+
+/// Okabe and Ito's palette, less its yellow (too pale on white).
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(230, 159, 0),
+    RGBColor(0, 0, 0),
+];
+
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-2..1e4).contains(&a) { format!("{v:.0e}") } else { format!("{v}") }
+}
+
+/// Draws a [`LinePlot`]. Points that a log axis cannot show (≤ 0) or that are not finite are
+/// left out.
+pub fn lines(path: &Path, plot: &LinePlot) -> Result<()> {
+    let keep = |&(x, y): &(f64, f64)| {
+        x.is_finite() && y.is_finite() && (!plot.log_x || x > 0.0) && (!plot.log_y || y > 0.0)
+    };
     let (mut x0, mut x1, mut y0, mut y1) =
         (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for &(x, y) in pts() {
+    for &(x, y) in plot.series.iter().flat_map(|s| s.points.iter()).filter(|p| keep(p)) {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
     if !(x0.is_finite() && y0.is_finite()) {
         return Err(draw_err(path, "nothing to plot"));
     }
-    if x1 <= x0 {
-        x1 = x0 + 1.0;
-    }
-    if y1 <= y0 {
-        y1 = y0 + 1.0;
-    }
-    let colours = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-    atomically(path, (900, 600), |root| {
+    let widen = |lo: f64, hi: f64, log: bool| -> (f64, f64) {
+        if log {
+            let (lo, hi) = if hi <= lo { (lo / 2.0, hi * 2.0) } else { (lo, hi) };
+            let pad = (hi / lo).powf(0.05);
+            (lo / pad, hi * pad)
+        } else {
+            let w = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
+            (lo - 0.05 * w, hi + 0.05 * w)
+        }
+    };
+    let (x0, x1) = widen(x0, x1, plot.log_x);
+    let (y0, y1) = widen(y0, y1, plot.log_y);
+    atomically(path, (1100, 600), |root| {
+        let (area, legend) = root.split_horizontally(860);
         macro_rules! draw {
-            ($chart:expr) => {{
-                let mut chart = $chart.map_err(|e| draw_err(path, e))?;
+            ($x:expr, $y:expr) => {{
+                let mut chart = ChartBuilder::on(&area)
+                    .caption(plot.title, ("sans-serif", 22))
+                    .margin(12)
+                    .x_label_area_size(45)
+                    .y_label_area_size(80)
+                    .build_cartesian_2d($x, $y)
+                    .map_err(|e| draw_err(path, e))?;
                 chart
                     .configure_mesh()
-                    .x_desc(x_label)
-                    .y_desc(y_label)
+                    .x_desc(plot.x_label)
+                    .y_desc(plot.y_label)
+                    .x_label_formatter(&|v| tick(*v))
+                    .y_label_formatter(&|v| tick(*v))
                     .label_style(("sans-serif", 14))
                     .draw()
                     .map_err(|e| draw_err(path, e))?;
-                for (k, (name, s)) in series.iter().enumerate() {
-                    let c = colours[k % colours.len()];
-                    chart
-                        .draw_series(LineSeries::new(s.iter().copied(), c.stroke_width(2)))
-                        .map_err(|e| draw_err(path, e))?
-                        .label(name.as_str())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-                }
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 14))
-                    .draw()
+                for s in plot.series {
+                    let style = PALETTE[s.colour % PALETTE.len()].stroke_width(2);
+                    let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| keep(p)).collect();
+                    if s.dashed {
+                        chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style))
+                    } else {
+                        chart.draw_series(LineSeries::new(pts.clone(), style))
+                    }
                     .map_err(|e| draw_err(path, e))?;
+                    let plotting = chart.plotting_area();
+                    for &p in &pts {
+                        let at = plotting.map_coordinate(&p);
+                        mark(&root, s.marker, at, style).map_err(|e| draw_err(path, e))?;
+                    }
+                }
             }};
         }
-        let mut builder = ChartBuilder::on(&root);
-        builder.caption(title, ("sans-serif", 22)).margin(12).x_label_area_size(45).y_label_area_size(70);
-        if log_log {
-            draw!(
-                builder
-                    .build_cartesian_2d((x0 * 0.8..x1 * 1.25).log_scale(), (y0 * 0.8..y1 * 1.25).log_scale())
-            );
-        } else {
-            let pad = 0.05 * (y1 - y0);
-            draw!(builder.build_cartesian_2d(x0..x1, y0 - pad..y1 + pad));
+        match (plot.log_x, plot.log_y) {
+            (true, true) => draw!((x0..x1).log_scale(), (y0..y1).log_scale()),
+            (true, false) => draw!((x0..x1).log_scale(), y0..y1),
+            (false, true) => draw!(x0..x1, (y0..y1).log_scale()),
+            (false, false) => draw!(x0..x1, y0..y1),
+        }
+        for (k, s) in plot.series.iter().enumerate() {
+            let y = 50 + 22 * k as i32;
+            let style = PALETTE[s.colour % PALETTE.len()].stroke_width(2);
+            let sample: Vec<(i32, i32)> = vec![(8, y), (36, y)];
+            if s.dashed {
+                legend
+                    .draw(&PathElement::new(vec![(8, y), (18, y)], style))
+                    .map_err(|e| draw_err(path, e))?;
+                legend
+                    .draw(&PathElement::new(vec![(24, y), (36, y)], style))
+                    .map_err(|e| draw_err(path, e))?;
+            } else {
+                legend.draw(&PathElement::new(sample, style)).map_err(|e| draw_err(path, e))?;
+            }
+            mark(&legend, s.marker, (22, y), style).map_err(|e| draw_err(path, e))?;
+            legend
+                .draw(&Text::new(s.name.clone(), (44, y - 8), ("sans-serif", 14)))
+                .map_err(|e| draw_err(path, e))?;
         }
         Ok(())
     })
