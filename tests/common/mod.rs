@@ -55,6 +55,15 @@ impl Rng {
     pub fn pose(&mut self, reach: f64) -> Pose {
         Pose::exp(&Twist::new(self.unit_vector() * self.uniform(0.0, 3.1), self.vector(reach)))
     }
+    /// A physical inertia: 0.2–3 kg, centre of mass within 0.1 m, principal moments from
+    /// second moments of a mass distribution (so the triangle inequality holds), rotated.
+    pub fn inertia(&mut self) -> SpatialInertia {
+        let m = self.uniform(0.2, 3.0);
+        let [a, b, d] = [self.uniform(0.001, 0.02), self.uniform(0.001, 0.02), self.uniform(0.001, 0.02)];
+        let r = self.pose(0.0).r;
+        let diag = nalgebra::Matrix3::from_diagonal(&Vector3::new(b + d, a + d, a + b)) * m;
+        SpatialInertia::new(m, self.vector(0.1), r * diag * r.transpose()).expect("physical")
+    }
     /// A configuration uniformly within the chain's limits (±π where there are none).
     pub fn configuration(&mut self, chain: &Chain) -> Vec<f64> {
         chain.sampling_limits().iter().map(|l| self.uniform(l.lower, l.upper)).collect()
@@ -62,7 +71,8 @@ impl Rng {
 }
 
 /// A random chain of `n` joints: random axes through points within 0.3 m, revolute and
-/// prismatic mixed, random home poses. Its reach stays near 1 m for the f32 tolerances.
+/// prismatic mixed, random home poses, random physical link inertias. Its reach stays near 1 m
+/// for the f32 tolerances.
 pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
     let mut joints = Vec::new();
     let (mut screws, mut homes) = (Vec::new(), Vec::new());
@@ -89,7 +99,7 @@ pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
         screws,
         homes,
         home,
-        vec![SpatialInertia::zero(); n],
+        (0..n).map(|_| rng.inertia()).collect(),
     )
 }
 
