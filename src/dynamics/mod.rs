@@ -6,7 +6,9 @@
 //! algorithms and Modern Robotics' `InverseDynamics`.
 
 pub mod articulated;
+pub mod batch;
 pub mod chain;
 
 pub use articulated::{articulated_inertia, projector};
+pub use batch::{Algorithm, Batch, run_cpu};
 pub use chain::{Model, STANDARD_GRAVITY, aba, crba, kinetic_energy, potential_energy, rnea};

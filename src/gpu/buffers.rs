@@ -96,7 +96,8 @@ impl GpuContext {
             return Ok(Vec::new());
         }
         self.check()?;
-        let pipeline = self.pipeline(launch.file, launch.entry, launch.precision)?;
+        let dof = if launch.file.specialised() { launch.dof } else { 0 };
+        let pipeline = self.pipeline_for_dof(launch.file, launch.entry, launch.precision, dof)?;
         let elem = launch.precision.size();
         let chunk = self.chunk_items(launch.in_stride.max(launch.out_stride) * elem);
         let (in_bytes, out_bytes) =
@@ -218,6 +219,18 @@ impl GpuContext {
         slot.staging.unmap();
         Ok(())
     }
+}
+
+/// A read-only storage buffer of `data`, in the kernel's precision (a chain, uploaded once).
+pub(crate) fn storage_of(ctx: &GpuContext, label: &str, data: &[f64], precision: Precision) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: &vec![0u8; data.len().max(1) * precision.size()],
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+    });
+    write_scalars(&ctx.queue, &buffer, data, precision);
+    buffer
 }
 
 /// Uploads f64 scalars in the kernel's precision.

@@ -4,10 +4,9 @@
 //! - a Jacobian is `6 × dof`, column by column (each column a twist).
 
 use nalgebra::DMatrix;
-use wgpu::util::DeviceExt;
 
 use super::Precision;
-use super::buffers::{Launch, write_scalars};
+use super::buffers::{Launch, storage_of};
 use super::context::GpuContext;
 use super::shaders::ShaderFile;
 use crate::error::{Error, Result};
@@ -33,12 +32,7 @@ impl GpuChain {
         for h in chain.link_homes() {
             data.extend_from_slice(&pose_to_flat(h));
         }
-        let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("chain"),
-            contents: &vec![0u8; data.len() * precision.size()],
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        });
-        write_scalars(&ctx.queue, &buffer, &data, precision);
+        let buffer = storage_of(ctx, "chain", &data, precision);
         Ok(Self { chain: chain.clone(), precision, buffer })
     }
 

@@ -6,12 +6,14 @@
 
 mod buffers;
 pub mod context;
+pub mod dynamics;
 pub mod kernels;
 pub mod resident;
 pub mod shaders;
 pub(crate) mod workspace;
 
 pub use context::{AdapterReport, GpuContext, GpuOptions};
+pub use dynamics::GpuDynamics;
 pub use kernels::{GpuChain, fk, fk_links, jacobian, se3_exp, se3_log};
 pub use resident::{ResidentKernel, resident_fk, resident_jacobian};
 

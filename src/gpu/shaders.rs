@@ -6,13 +6,14 @@ use super::Precision;
 const PRELUDE_F32: &str = include_str!("../../shaders/common/prelude_f32.wgsl");
 const PRELUDE_F64: &str = include_str!("../../shaders/common/prelude_f64.wgsl");
 /// The shared functions, in dependency order.
-const COMMON: [&str; 6] = [
+const COMMON: [&str; 7] = [
     include_str!("../../shaders/common/trig.wgsl"),
     include_str!("../../shaders/common/lie.wgsl"),
     include_str!("../../shaders/common/io.wgsl"),
     include_str!("../../shaders/common/chain.wgsl"),
     include_str!("../../shaders/common/rng.wgsl"),
     include_str!("../../shaders/common/linalg.wgsl"),
+    include_str!("../../shaders/common/dynamics.wgsl"),
 ];
 
 /// A kernel source file under `shaders/`.
@@ -25,11 +26,25 @@ pub enum ShaderFile {
     Trig,
     /// The fused workspace kernel (f32 only; it binds a second group).
     Workspace,
+    /// RNEA, CRBA and ABA.
+    Dynamics,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 5] =
-        [ShaderFile::Se3, ShaderFile::Fk, ShaderFile::Jacobian, ShaderFile::Trig, ShaderFile::Workspace];
+    pub const ALL: [ShaderFile; 6] = [
+        ShaderFile::Se3,
+        ShaderFile::Fk,
+        ShaderFile::Jacobian,
+        ShaderFile::Trig,
+        ShaderFile::Workspace,
+        ShaderFile::Dynamics,
+    ];
+
+    /// Whether [`GpuContext::run`](super::GpuContext) builds it per chain size
+    /// ([`source_for_dof`]): kernels with per-link private arrays.
+    pub fn specialised(self) -> bool {
+        self == ShaderFile::Dynamics
+    }
 
     fn body(self) -> &'static str {
         match self {
@@ -38,6 +53,7 @@ impl ShaderFile {
             ShaderFile::Jacobian => include_str!("../../shaders/jacobian.wgsl"),
             ShaderFile::Trig => include_str!("../../shaders/trig.wgsl"),
             ShaderFile::Workspace => include_str!("../../shaders/workspace.wgsl"),
+            ShaderFile::Dynamics => include_str!("../../shaders/dynamics.wgsl"),
         }
     }
 
@@ -48,6 +64,7 @@ impl ShaderFile {
             ShaderFile::Jacobian => "jacobian.wgsl",
             ShaderFile::Trig => "trig.wgsl",
             ShaderFile::Workspace => "workspace.wgsl",
+            ShaderFile::Dynamics => "dynamics.wgsl",
         }
     }
 }

@@ -1,0 +1,146 @@
+// Chain dynamics, one invocation per configuration: RNEA (inverse dynamics), CRBA (the mass
+// matrix), ABA (forward dynamics), the twins of src/dynamics/chain.rs. Every link works in its
+// own joint frame; gravity is the base's acceleration (0, −g).
+//
+// The chain binding holds the dynamics layout (src/gpu/dynamics.rs): gravity (4: g, pad), then
+// per link 28 scalars: A_i (twist, 6), B_i (pose, 12), mass, com (3), J_com (xx, yy, zz, xy,
+// xz, yz). Input rows: q, q̇, then q̈ (rnea) or τ (aba), dof each; crba reads q alone.
+
+const LINK_STRIDE: u32 = 28u;
+
+fn dyn_gravity() -> vec3<real> {
+    return vec3<real>(chain[0], chain[1], chain[2]);
+}
+
+fn dyn_axis(j: u32) -> Twist {
+    let at = 4u + LINK_STRIDE * j;
+    return Twist(vec3<real>(chain[at], chain[at + 1u], chain[at + 2u]),
+                 vec3<real>(chain[at + 3u], chain[at + 4u], chain[at + 5u]));
+}
+
+fn dyn_inertia(j: u32) -> Inertia {
+    let at = 4u + LINK_STRIDE * j + 18u;
+    let jc = mat3x3<real>(
+        vec3<real>(chain[at + 4u], chain[at + 7u], chain[at + 8u]),
+        vec3<real>(chain[at + 7u], chain[at + 5u], chain[at + 9u]),
+        vec3<real>(chain[at + 8u], chain[at + 9u], chain[at + 6u]));
+    return inertia_rigid(chain[at], vec3<real>(chain[at + 1u], chain[at + 2u], chain[at + 3u]), jc);
+}
+
+// G_j = H_{j−1}^j(q_j) = (B_j exp(A_j q_j))⁻¹: link j − 1's frame in link j's. Ad_{G_j} takes
+// twists from frame j − 1 to frame j.
+fn dyn_parent_in_link(j: u32, qj: real) -> Pose {
+    let b = load_pose_chain(4u + LINK_STRIDE * j + 6u);
+    return pose_inverse(pose_mul(b, se3_exp(twist_scale(dyn_axis(j), qj))));
+}
+
+fn base_acceleration() -> Twist {
+    return Twist(vec3<real>(0.0), -dyn_gravity());
+}
+
+// τ = M q̈ + C q̇ + g: outward Ṫ_j = Ad_{G_j} Ṫ_{j−1} + A_j q̈_j + [T_j, A_j q̇_j], the link
+// wrench W_j = I_j Ṫ_j − ad_{T_j}ᵀ I_j T_j (1.40); inward W_{j−1} += X_jᵀ W_j, τ_j = A_j·W_j.
+@compute @workgroup_size(64)
+fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let item = gid.x;
+    if (item >= params.count) { return; }
+    let n = params.dof;
+    let at = 3u * n * item;
+    var g: array<Pose, MAX_DOF>;
+    var w: array<Wrench, MAX_DOF>;
+    var t = Twist(vec3<real>(0.0), vec3<real>(0.0));
+    var acc = base_acceleration();
+    for (var j = 0u; j < n; j++) {
+        g[j] = dyn_parent_in_link(j, input[at + j]);
+        let a = dyn_axis(j);
+        let qd = twist_scale(a, input[at + n + j]);
+        t = twist_add(ad_act(g[j], t), qd);
+        acc = twist_add(twist_add(ad_act(g[j], acc), twist_scale(a, input[at + 2u * n + j])), bracket(t, qd));
+        let inertia = dyn_inertia(j);
+        w[j] = wrench_add(inertia_apply(inertia, acc), wrench_scale(ad_dual(t, inertia_apply(inertia, t)), -1.0));
+    }
+    for (var k = 0u; k < n; k++) {
+        let j = n - 1u - k;
+        output[n * item + j] = power(w[j], dyn_axis(j));
+        if (j > 0u) { w[j - 1u] = wrench_add(w[j - 1u], wrench_pull(g[j], w[j])); }
+    }
+}
+
+// M(q) by composite inertias: I^c_{j−1} += X_jᵀ I^c_j X_j, then M_ij = A_jᵀ X_{j+1}ᵀ ··· X_iᵀ
+// I^c_i A_i. Written row-major, n × n.
+@compute @workgroup_size(64)
+fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let item = gid.x;
+    if (item >= params.count) { return; }
+    let n = params.dof;
+    let at = n * item;
+    var g: array<Pose, MAX_DOF>;
+    var ic: array<Inertia, MAX_DOF>;
+    for (var j = 0u; j < n; j++) {
+        g[j] = dyn_parent_in_link(j, input[at + j]);
+        ic[j] = dyn_inertia(j);
+    }
+    for (var k = 0u; k + 1u < n; k++) {
+        let j = n - 1u - k;
+        ic[j - 1u] = inertia_add(ic[j - 1u], inertia_pull(ic[j], g[j]));
+    }
+    let out = n * n * item;
+    for (var i = 0u; i < n; i++) {
+        var f = inertia_apply(ic[i], dyn_axis(i));
+        output[out + n * i + i] = power(f, dyn_axis(i));
+        for (var k = 0u; k < i; k++) {
+            let j = i - 1u - k;
+            f = wrench_pull(g[j + 1u], f);
+            let mij = power(f, dyn_axis(j));
+            output[out + n * i + j] = mij;
+            output[out + n * j + i] = mij;
+        }
+    }
+}
+
+// q̈ = M⁻¹ (τ − C q̇ − g) in O(n): inward the articulated inertias I^A_{j−1} += X_jᵀ P_j I^A_j X_j
+// with the projector of (2.16)–(2.17), and the bias wrenches likewise (2.22–2.23); outward the
+// accelerations.
+@compute @workgroup_size(64)
+fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let item = gid.x;
+    if (item >= params.count) { return; }
+    let n = params.dof;
+    let at = 3u * n * item;
+    var g: array<Pose, MAX_DOF>;
+    var c: array<Twist, MAX_DOF>;
+    var ia: array<Inertia, MAX_DOF>;
+    var bias: array<Wrench, MAX_DOF>;
+    var u: array<Wrench, MAX_DOF>;
+    var d: array<real, MAX_DOF>;
+    var torque: array<real, MAX_DOF>;
+    var t = Twist(vec3<real>(0.0), vec3<real>(0.0));
+    for (var j = 0u; j < n; j++) {
+        g[j] = dyn_parent_in_link(j, input[at + j]);
+        let qd = twist_scale(dyn_axis(j), input[at + n + j]);
+        t = twist_add(ad_act(g[j], t), qd);
+        c[j] = bracket(t, qd);
+        ia[j] = dyn_inertia(j);
+        bias[j] = wrench_scale(ad_dual(t, inertia_apply(ia[j], t)), -1.0);
+    }
+    for (var k = 0u; k < n; k++) {
+        let j = n - 1u - k;
+        let a = dyn_axis(j);
+        u[j] = inertia_apply(ia[j], a);
+        d[j] = power(u[j], a);
+        torque[j] = input[at + 2u * n + j] - power(bias[j], a);
+        if (j > 0u) {
+            let projected = inertia_project(ia[j], u[j], d[j]);
+            let wrench = wrench_add(wrench_add(bias[j], inertia_apply(projected, c[j])), wrench_scale(u[j], torque[j] / d[j]));
+            ia[j - 1u] = inertia_add(ia[j - 1u], inertia_pull(projected, g[j]));
+            bias[j - 1u] = wrench_add(bias[j - 1u], wrench_pull(g[j], wrench));
+        }
+    }
+    var acc = base_acceleration();
+    for (var j = 0u; j < n; j++) {
+        acc = twist_add(ad_act(g[j], acc), c[j]);
+        let qdd = (torque[j] - power(u[j], acc)) / d[j];
+        output[n * item + j] = qdd;
+        acc = twist_add(acc, twist_scale(dyn_axis(j), qdd));
+    }
+}

@@ -1,0 +1,78 @@
+//! RNEA, CRBA and ABA on the GPU (`shaders/dynamics.wgsl`): one invocation per configuration.
+
+use nalgebra::Vector3;
+
+use super::Precision;
+use super::buffers::{Launch, storage_of};
+use super::context::GpuContext;
+use super::kernels::pose_to_flat;
+use super::shaders::ShaderFile;
+use crate::dynamics::{Algorithm, Batch, Model};
+use crate::error::Result;
+use crate::model::Chain;
+
+/// A chain's dynamics model and gravity, uploaded once: gravity (4), then per link `A_i` (6),
+/// `B_i` (12), mass, centre of mass (3) and `J_com` (xx, yy, zz, xy, xz, yz).
+pub struct GpuDynamics {
+    chain: Chain,
+    precision: Precision,
+    buffer: wgpu::Buffer,
+}
+
+impl GpuDynamics {
+    pub fn new(
+        ctx: &GpuContext,
+        chain: &Chain,
+        gravity: &Vector3<f64>,
+        precision: Precision,
+    ) -> Result<Self> {
+        ctx.require(precision)?;
+        let model = Model::new(chain);
+        let mut data = vec![gravity.x, gravity.y, gravity.z, 0.0];
+        for ((a, b), body) in model.axes.iter().zip(&model.parent_from_link).zip(chain.link_inertias()) {
+            data.extend_from_slice(a.to_vector().as_slice());
+            data.extend_from_slice(&pose_to_flat(b));
+            let j = &body.inertia_com;
+            data.extend_from_slice(&[body.mass, body.com.x, body.com.y, body.com.z]);
+            data.extend_from_slice(&[j[(0, 0)], j[(1, 1)], j[(2, 2)], j[(0, 1)], j[(0, 2)], j[(1, 2)]]);
+        }
+        let buffer = storage_of(ctx, "dynamics chain", &data, precision);
+        Ok(Self { chain: chain.clone(), precision, buffer })
+    }
+
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+}
+
+/// The batch on the GPU: `n × algo.out_len(dof)` values, row-major, as [`crate::dynamics::run_cpu`].
+pub fn run(ctx: &GpuContext, dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch) -> Result<Vec<f64>> {
+    let chain = &dynamics.chain;
+    let n = batch.check(chain, algo)?;
+    if algo == Algorithm::Aba && chain.link_inertias().last().is_some_and(|b| b.mass == 0.0) {
+        return Err(crate::dynamics::batch::massless(chain));
+    }
+    let dof = chain.dof();
+    // Rows of q (CRBA), or of q, q̇ and q̈ or τ side by side.
+    let rows: Vec<f64> = match algo {
+        Algorithm::Crba => batch.q.to_vec(),
+        _ => (0..n)
+            .flat_map(|i| {
+                let r = i * dof..(i + 1) * dof;
+                batch.q[r.clone()].iter().chain(&batch.qd[r.clone()]).chain(&batch.x[r]).copied()
+            })
+            .collect(),
+    };
+    let in_stride = if algo == Algorithm::Crba { dof } else { 3 * dof };
+    ctx.run(&Launch {
+        file: ShaderFile::Dynamics,
+        entry: algo.name(),
+        precision: dynamics.precision,
+        chain: Some(&dynamics.buffer),
+        dof: dof as u32,
+        frame: 0,
+        input: &rows,
+        in_stride,
+        out_stride: algo.out_len(dof),
+    })
+}
