@@ -25,16 +25,37 @@ pub enum Kernel {
     Jacobian,
     /// The fused workspace study: sample, FK, Jacobian, singular values, voxel reduction.
     Workspace,
+    /// Inverse dynamics with gravity.
+    Rnea,
+    /// The mass matrix.
+    Crba,
+    /// Forward dynamics.
+    Aba,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 3] = [Kernel::Fk, Kernel::Jacobian, Kernel::Workspace];
+    pub const ALL: [Kernel; 6] =
+        [Kernel::Fk, Kernel::Jacobian, Kernel::Workspace, Kernel::Rnea, Kernel::Crba, Kernel::Aba];
 
     pub fn name(self) -> &'static str {
         match self {
             Kernel::Fk => "fk",
             Kernel::Jacobian => "jacobian",
             Kernel::Workspace => "workspace",
+            Kernel::Rnea => "rnea",
+            Kernel::Crba => "crba",
+            Kernel::Aba => "aba",
+        }
+    }
+
+    /// The chain algorithm of a dynamics kernel.
+    fn algorithm(self) -> Option<crate::dynamics::Algorithm> {
+        use crate::dynamics::Algorithm;
+        match self {
+            Kernel::Rnea => Some(Algorithm::Rnea),
+            Kernel::Crba => Some(Algorithm::Crba),
+            Kernel::Aba => Some(Algorithm::Aba),
+            _ => None,
         }
     }
 
@@ -140,9 +161,9 @@ impl Machine {
     }
 }
 
-/// Whether `backend` has `kernel`: the fast CPU path has no fused workspace study yet.
+/// Whether `backend` has `kernel`: the fast CPU path has no workspace study or dynamics yet.
 pub fn has(kernel: Kernel, backend: Backend) -> bool {
-    !(kernel == Kernel::Workspace && backend == Backend::Cpu)
+    backend != Backend::Cpu || matches!(kernel, Kernel::Fk | Kernel::Jacobian)
 }
 
 /// Runs the plan; `progress` hears of each record as it is made. Pairs that [`has`] refuses
@@ -167,6 +188,7 @@ pub fn run(
             for &backend in plan.backends.iter().filter(|&&b| has(kernel, b)) {
                 let record = match backend {
                     _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,
+                    _ if kernel.algorithm().is_some() => dynamics(chain, kernel, backend, ctx, &q, plan)?,
                     Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
                     Backend::Cpu => cpu_fast(&fast_chain, kernel, &q, size, plan.budget),
                     Backend::Gpu => {
@@ -211,7 +233,7 @@ fn cpu_ref(chain: &Chain, kernel: Kernel, q: &[f64], n: usize, budget: Duration)
                 std::hint::black_box(kinematics::fk_space(chain, qi));
                 std::hint::black_box(kinematics::jacobian(chain, qi, Frame::WorldAligned));
             }),
-            Kernel::Workspace => unreachable!("measured by workspace()"),
+            _ => unreachable!("measured by workspace() or dynamics()"),
         }))
     })
     .expect("the CPU reference does not fail");
@@ -244,11 +266,74 @@ fn workspace(
     Ok(record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, None))
 }
 
+/// A dynamics kernel on random states (q within limits, q̇ and q̈ or τ in ±1): the reference
+/// one call after another on one thread, as Pinocchio's figures are taken; the GPU end to end.
+fn dynamics(
+    chain: &Chain,
+    kernel: Kernel,
+    backend: Backend,
+    ctx: Option<&GpuContext>,
+    q: &[f64],
+    plan: &Plan,
+) -> Result<Record> {
+    use crate::dynamics::{self as dynamics, Algorithm, Batch};
+    let algo = kernel.algorithm().expect("a dynamics kernel");
+    let (n, dof) = (q.len() / chain.dof(), chain.dof());
+    use crate::studies::sampling::{random_bits, unit};
+    let seed = (plan.seed as u32) ^ 0x5eed;
+    let draw = |dim: u32| -> Vec<f64> {
+        (0..n * dof).map(|k| 2.0 * unit(random_bits(seed, k as u32, dim)) - 1.0).collect()
+    };
+    let (qd, x) = (draw(0), draw(1));
+    let g = nalgebra::Vector3::from(dynamics::STANDARD_GRAVITY);
+    let batch = Batch { q, qd: &qd, x: &x };
+    let (median, repeats, adapter, precision) = match (backend, ctx) {
+        (Backend::Gpu, Some(ctx)) => {
+            let gd = gpu::GpuDynamics::new(ctx, chain, &g, plan.precision)?;
+            let (m, r) = median_of(plan.budget, || {
+                let start = Instant::now();
+                std::hint::black_box(gpu::dynamics::run(ctx, &gd, algo, &batch)?);
+                Ok(start.elapsed())
+            })?;
+            (m, r, ctx.adapter().name.clone(), plan.precision.name())
+        }
+        _ => {
+            let model = dynamics::Model::new(chain);
+            let (m, r) = median_of(plan.budget, || {
+                Ok(timed(|| {
+                    for i in 0..n {
+                        let r = i * dof..(i + 1) * dof;
+                        match algo {
+                            Algorithm::Rnea => drop(std::hint::black_box(dynamics::rnea(
+                                &model,
+                                &q[r.clone()],
+                                &qd[r.clone()],
+                                &x[r],
+                                &g,
+                            ))),
+                            Algorithm::Crba => drop(std::hint::black_box(dynamics::crba(&model, &q[r]))),
+                            Algorithm::Aba => drop(std::hint::black_box(dynamics::aba(
+                                &model,
+                                &q[r.clone()],
+                                &qd[r.clone()],
+                                &x[r],
+                                &g,
+                            ))),
+                        }
+                    }
+                }))
+            })?;
+            (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
+        }
+    };
+    Ok(record(kernel, backend, adapter, precision, n, repeats, median, None))
+}
+
 fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {
     let stride = match kernel {
         Kernel::Fk => 12,
         Kernel::Jacobian => 12 + 6 * chain.dof(),
-        Kernel::Workspace => unreachable!("the fast path has no workspace study"),
+        _ => unreachable!("the fast path has only fk and jacobian"),
     };
     // End to end allocates the result, as a caller gets it; kernel-only reuses one buffer.
     let mut reused = vec![0.0; n * stride];
@@ -259,7 +344,7 @@ fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize,
             drop(std::hint::black_box(crate::fast::jacobian(chain, q, Frame::WorldAligned)))
         }
         (Kernel::Jacobian, Some(out)) => crate::fast::jacobian_into(chain, q, Frame::WorldAligned, out),
-        (Kernel::Workspace, _) => unreachable!("the fast path has no workspace study"),
+        _ => unreachable!("the fast path has only fk and jacobian"),
     };
     let (median, repeats) =
         median_of(budget, || Ok(timed(|| pass(None)))).expect("the CPU path does not fail");
@@ -293,14 +378,14 @@ fn on_gpu(
         match kernel {
             Kernel::Fk => std::hint::black_box(gpu::fk(ctx, chain, q)?),
             Kernel::Jacobian => std::hint::black_box(gpu::jacobian(ctx, chain, q, Frame::WorldAligned)?),
-            Kernel::Workspace => unreachable!("measured by workspace()"),
+            _ => unreachable!("measured by workspace() or dynamics()"),
         };
         Ok(start.elapsed())
     })?;
     let resident = match kernel {
         Kernel::Fk => gpu::resident_fk(ctx, chain, q)?,
         Kernel::Jacobian => gpu::resident_jacobian(ctx, chain, q, Frame::WorldAligned)?,
-        Kernel::Workspace => unreachable!("measured by workspace()"),
+        _ => unreachable!("measured by workspace() or dynamics()"),
     };
     let mut used_timestamps = true;
     let (kernel_time, _) = median_of(plan.budget, || {

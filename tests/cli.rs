@@ -182,7 +182,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
         "--seconds",
         "0.01",
         "--kernels",
-        "fk,jacobian,workspace",
+        "fk,jacobian,workspace,rnea,crba,aba",
         "--backends",
         backends,
         "--fallback",
@@ -197,9 +197,10 @@ fn bench_quick_writes_every_kernel_and_backend() {
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
     assert!(err.contains("no workspace kernel"), "the pair left out is named: {err}");
-    for kernel in ["fk", "jacobian", "workspace"] {
-        // The fast CPU path has no fused workspace study yet (bench::has).
-        for backend in backends.split(',').filter(|b| !(kernel == "workspace" && *b == "cpu")) {
+    for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba"] {
+        // The fast CPU path has only fk and jacobian so far (bench::has).
+        let fast = ["fk", "jacobian"].contains(&kernel);
+        for backend in backends.split(',').filter(|b| fast || *b != "cpu") {
             for batch in [100, 130] {
                 let r = records
                     .iter()
@@ -208,10 +209,106 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 assert!(r["median_s"].as_f64().unwrap() > 0.0);
                 assert!(r["throughput_per_s"].as_f64().unwrap() > 0.0);
                 assert!(r["adapter"].is_string());
-                if backend != "cpu-ref" && kernel != "workspace" {
+                if backend != "cpu-ref" && fast {
                     assert!(r["kernel_median_s"].as_f64().unwrap() > 0.0);
                 }
             }
         }
     }
+}
+
+#[test]
+fn dynamics_files_round_trip_and_errors_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = common::Rng::fresh("cli_dynamics");
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let n = 65;
+    let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(&chain)).collect();
+    let qd: Vec<f64> = (0..n * 7).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let qdd: Vec<f64> = (0..n * 7).map(|_| rng.uniform(-3.0, 3.0)).collect();
+    let path = |name: &str| dir.path().join(name);
+    npy::write(&path("q.npy"), &[n, 7], &q).unwrap();
+    npy::write(&path("qd.npy"), &[n, 7], &qd).unwrap();
+    npy::write(&path("qdd.npy"), &[n, 7], &qdd).unwrap();
+    let backends: &[&str] = if common::gpu::context().is_some() { &["cpu", "gpu"] } else { &["cpu"] };
+    for backend in backends {
+        let run = |args: &[&str]| {
+            let mut all = vec!["dynamics", "--robot", "panda", "--backend", backend, "--fallback"];
+            all.extend_from_slice(args);
+            let (ok, _, err) = screwbatch(&all);
+            assert!(ok, "{backend}: {err}");
+        };
+        let (qp, qdp, qddp, taup) = (path("q.npy"), path("qd.npy"), path("qdd.npy"), path("tau.npy"));
+        run(&["--algo", "rnea", "--q", s(&qp), "--qd", s(&qdp), "--qdd", s(&qddp), "--out", s(&taup)]);
+        let tau = npy::read(&taup).unwrap();
+        assert_eq!(tau.shape, vec![n, 7]);
+        let back = path("back.npy");
+        run(&["--algo", "aba", "--q", s(&qp), "--qd", s(&qdp), "--tau", s(&taup), "--out", s(&back)]);
+        let back = npy::read(&back).unwrap();
+        let tol = if *backend == "gpu" { 2e-3 } else { 1e-8 };
+        let err = common::max_abs_diff(&back.data, &qdd);
+        assert!(err < tol, "{backend}: aba(rnea(q̈)) − q̈ = {err}");
+        let m = path("m.npy");
+        run(&["--algo", "crba", "--q", s(&qp), "--out", s(&m)]);
+        assert_eq!(npy::read(&m).unwrap().shape, vec![n, 7, 7]);
+        // Without gravity and at rest, nothing needs holding.
+        let still = path("still.npy");
+        run(&["--algo", "rnea", "--q", s(&qp), "--gravity", "0 0 0", "--out", s(&still)]);
+        assert!(npy::read(&still).unwrap().data.iter().all(|t| t.abs() < 1e-5));
+    }
+    // Errors name the file, the row and the joint; nothing is written.
+    let mut bad = qd.clone();
+    bad[7 * 3 + 5] = f64::INFINITY;
+    npy::write(&path("bad.npy"), &[n, 7], &bad).unwrap();
+    let out = path("never.npy");
+    let (ok, _, err) = screwbatch(&[
+        "dynamics",
+        "--algo",
+        "rnea",
+        "--q",
+        s(&path("q.npy")),
+        "--qd",
+        s(&path("bad.npy")),
+        "--out",
+        s(&out),
+    ]);
+    assert!(!ok && err.contains("bad.npy") && err.contains("row 3") && err.contains("panda_joint6"), "{err}");
+    npy::write(&path("short.npy"), &[n, 6], &vec![0.0; n * 6]).unwrap();
+    let (ok, _, err) = screwbatch(&[
+        "dynamics",
+        "--algo",
+        "aba",
+        "--q",
+        s(&path("q.npy")),
+        "--tau",
+        s(&path("short.npy")),
+        "--out",
+        s(&out),
+    ]);
+    assert!(!ok && err.contains("short.npy"), "{err}");
+    let (ok, _, err) = screwbatch(&[
+        "dynamics",
+        "--algo",
+        "rnea",
+        "--q",
+        s(&path("q.npy")),
+        "--tau",
+        s(&path("qd.npy")),
+        "--out",
+        s(&out),
+    ]);
+    assert!(!ok && err.contains("--tau"), "{err}");
+    let (ok, _, err) = screwbatch(&[
+        "dynamics",
+        "--algo",
+        "crba",
+        "--q",
+        s(&path("q.npy")),
+        "--gravity",
+        "0 -9.81",
+        "--out",
+        s(&out),
+    ]);
+    assert!(!ok && err.contains("--gravity"), "{err}");
+    assert!(!out.exists());
 }

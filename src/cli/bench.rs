@@ -13,8 +13,8 @@ use screwbatch::{Error, Result};
 pub struct BenchArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Comma-separated kernels: fk, jacobian, workspace.
-    #[arg(long, default_value = "fk,jacobian,workspace", value_delimiter = ',')]
+    /// Comma-separated kernels: fk, jacobian, workspace, rnea, crba, aba.
+    #[arg(long, default_value = "fk,jacobian,workspace,rnea,crba,aba", value_delimiter = ',')]
     kernels: Vec<String>,
     /// Comma-separated batch sizes.
     #[arg(long, value_delimiter = ',')]

@@ -1,6 +1,7 @@
 //! Argument parsing and one file per subcommand. No mathematics here.
 
 mod bench;
+mod dynamics;
 mod fk;
 mod info;
 mod workspace;
@@ -30,6 +31,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Sample configurations and map the reach and dexterity of the arm.
     Workspace(workspace::WorkspaceArgs),
+    /// Inverse dynamics (RNEA), mass matrices (CRBA) or forward dynamics (ABA) of a batch.
+    Dynamics(dynamics::DynamicsArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -115,5 +118,6 @@ pub fn run() -> Result<()> {
         Command::Fk(args) => fk::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Workspace(args) => workspace::run(args),
+        Command::Dynamics(args) => dynamics::run(args),
     }
 }

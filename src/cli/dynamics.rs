@@ -1,0 +1,137 @@
+//! `screwbatch dynamics`: inverse dynamics, mass matrices or forward dynamics of a batch of
+//! states read from NPY.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use nalgebra::Vector3;
+
+use super::{Backend, GpuArgs, RobotArgs};
+use screwbatch::dynamics::{self, Algorithm, Batch, STANDARD_GRAVITY};
+use screwbatch::gpu::{self, GpuDynamics};
+use screwbatch::io::npy;
+use screwbatch::{Error, Result};
+
+#[derive(Args)]
+pub struct DynamicsArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// rnea: τ from (q, q̇, q̈); crba: the mass matrix M(q); aba: q̈ from (q, q̇, τ).
+    #[arg(long, value_enum)]
+    algo: Algo,
+    /// Configurations, (N, dof), float64 or float32, joints in `info` order.
+    #[arg(long)]
+    q: PathBuf,
+    /// Joint velocities, (N, dof); zero without it.
+    #[arg(long)]
+    qd: Option<PathBuf>,
+    /// Joint accelerations for rnea, (N, dof); zero without it.
+    #[arg(long, conflicts_with = "tau")]
+    qdd: Option<PathBuf>,
+    /// Joint torques (forces for prismatic joints) for aba, (N, dof); zero without it.
+    #[arg(long)]
+    tau: Option<PathBuf>,
+    /// Out, float64: τ (N, dof) for rnea, M (N, dof, dof) for crba, q̈ (N, dof) for aba.
+    #[arg(long)]
+    out: PathBuf,
+    /// cpu (or cpu-ref): the f64 reference on every core; gpu: the WGSL kernels.
+    #[arg(long, value_enum, default_value = "cpu")]
+    backend: Backend,
+    /// Gravity in the base frame, m/s², as "gx gy gz".
+    #[arg(long, default_value = "0 0 -9.81", allow_hyphen_values = true)]
+    gravity: String,
+    #[command(flatten)]
+    gpu: GpuArgs,
+    /// Accept configurations outside the joint limits.
+    #[arg(long)]
+    ignore_limits: bool,
+}
+
+#[derive(ValueEnum, Clone, Copy)]
+enum Algo {
+    Rnea,
+    Crba,
+    Aba,
+}
+
+/// Parses `--gravity "gx gy gz"`.
+fn parse_gravity(s: &str) -> Result<Vector3<f64>> {
+    let parts: Vec<&str> = s.split([' ', ',']).filter(|p| !p.is_empty()).collect();
+    let values: Vec<f64> =
+        parts.iter().filter_map(|p| p.parse().ok()).filter(|x: &f64| x.is_finite()).collect();
+    if parts.len() != 3 || values.len() != 3 {
+        return Err(Error::Unsupported(format!(
+            "--gravity '{s}': give three finite numbers, \"gx gy gz\" in m/s² (default \"{} {} {}\")",
+            STANDARD_GRAVITY[0], STANDARD_GRAVITY[1], STANDARD_GRAVITY[2]
+        )));
+    }
+    Ok(Vector3::new(values[0], values[1], values[2]))
+}
+
+/// An (N, dof) input, or zeros when it is not given.
+fn read_rows(path: Option<&Path>, what: &str, n: usize, dof: usize) -> Result<Vec<f64>> {
+    let Some(path) = path else { return Ok(vec![0.0; n * dof]) };
+    let a = npy::read(path)?;
+    let (rows, _) = a.expect_2d(path, what, Some(dof))?;
+    if rows != n {
+        return Err(Error::Shape {
+            input: path.display().to_string(),
+            message: format!("{rows} rows of {what}, but the configurations have {n}"),
+        });
+    }
+    Ok(a.data)
+}
+
+pub fn run(args: DynamicsArgs) -> Result<()> {
+    let chain = args.robot.load()?;
+    let gravity = parse_gravity(&args.gravity)?;
+    let algo = match args.algo {
+        Algo::Rnea => Algorithm::Rnea,
+        Algo::Crba => Algorithm::Crba,
+        Algo::Aba => Algorithm::Aba,
+    };
+    let misplaced = match algo {
+        Algorithm::Rnea => args.tau.as_ref().map(|_| "--tau (rnea takes --qdd)"),
+        Algorithm::Aba => args.qdd.as_ref().map(|_| "--qdd (aba takes --tau)"),
+        Algorithm::Crba => [(&args.qd, "--qd"), (&args.qdd, "--qdd"), (&args.tau, "--tau")]
+            .into_iter()
+            .find_map(|(p, n)| p.as_ref().map(|_| n)),
+    };
+    if let Some(flag) = misplaced {
+        return Err(Error::Unsupported(format!("--algo {}: {flag} does not apply", algo.name())));
+    }
+    let dof = chain.dof();
+    let input = npy::read(&args.q)?;
+    let (n, _) = input.expect_2d(&args.q, "configurations", Some(dof))?;
+    let name = args.q.display().to_string();
+    for (row, q) in input.data.chunks_exact(dof).enumerate() {
+        chain.check_configuration(q, &name, row, !args.ignore_limits)?;
+    }
+    let qd = read_rows(args.qd.as_deref(), "joint velocities", n, dof)?;
+    let x = match algo {
+        Algorithm::Rnea => read_rows(args.qdd.as_deref(), "joint accelerations", n, dof)?,
+        Algorithm::Aba => read_rows(args.tau.as_deref(), "joint torques", n, dof)?,
+        Algorithm::Crba => Vec::new(),
+    };
+    // Name the files, not the quantities, in errors about rows.
+    for (path, data) in [(&args.qd, &qd), (if algo == Algorithm::Aba { &args.tau } else { &args.qdd }, &x)] {
+        if let Some(path) = path {
+            for (row, r) in data.chunks_exact(dof).enumerate() {
+                chain.check_configuration(r, &path.display().to_string(), row, false)?;
+            }
+        }
+    }
+    let batch = Batch { q: &input.data, qd: &qd, x: &x };
+    let out = match args.backend {
+        Backend::Cpu | Backend::CpuRef => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
+        Backend::Gpu => {
+            let ctx = args.gpu.context()?;
+            let gd = GpuDynamics::new(&ctx, &chain, &gravity, args.gpu.precision())?;
+            gpu::dynamics::run(&ctx, &gd, algo, &batch)?
+        }
+    };
+    match algo {
+        Algorithm::Crba => npy::write(&args.out, &[n, dof, dof], &out),
+        _ => npy::write(&args.out, &[n, dof], &out),
+    }
+}
