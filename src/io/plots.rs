@@ -166,10 +166,14 @@ pub enum Marker {
     Circle,
     Square,
     Triangle,
+    Diamond,
+    Cross,
+    Plus,
 }
 
 impl Marker {
-    pub const SHAPES: [Marker; 3] = [Marker::Circle, Marker::Square, Marker::Triangle];
+    pub const SHAPES: [Marker; 6] =
+        [Marker::Circle, Marker::Square, Marker::Triangle, Marker::Diamond, Marker::Cross, Marker::Plus];
 }
 
 impl Series {
@@ -192,6 +196,17 @@ fn mark<DB: DrawingBackend>(
         Marker::Square => area.draw(&Rectangle::new([(x - 4, y - 4), (x + 4, y + 4)], filled)),
         Marker::Triangle => {
             area.draw(&Polygon::new(vec![(x, y - 5), (x - 5, y + 4), (x + 5, y + 4)], filled))
+        }
+        Marker::Diamond => {
+            area.draw(&Polygon::new(vec![(x, y - 5), (x + 5, y), (x, y + 5), (x - 5, y)], filled))
+        }
+        Marker::Cross => {
+            area.draw(&PathElement::new(vec![(x - 4, y - 4), (x + 4, y + 4)], style))?;
+            area.draw(&PathElement::new(vec![(x - 4, y + 4), (x + 4, y - 4)], style))
+        }
+        Marker::Plus => {
+            area.draw(&PathElement::new(vec![(x - 5, y), (x + 5, y)], style))?;
+            area.draw(&PathElement::new(vec![(x, y - 5), (x, y + 5)], style))
         }
     }
 }
