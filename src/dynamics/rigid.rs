@@ -1,0 +1,224 @@
+//! Free rigid bodies (section 1.6.3): Euler's equation in body coordinates (1.40),
+//! `Ṅ = ad_Tᵀ N + W`, with the pose following the body twist, `Ḣ = H T̃`.
+//!
+//! The integrators work in each body's principal frame at its centre of mass, where the
+//! inertia is `diag(J1, J2, J3, m, m, m)` and (1.40) reads `J ω̇ = (J ω) × ω + τ`,
+//! `m v̇ = (m v) × ω + f` (`CONVENTIONS.md`). States come in and go out in the body's own frame.
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use crate::error::{Error, Result};
+use crate::lie::{Pose, SpatialInertia, Twist, Wrench, so3};
+
+/// A time-stepping scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    /// The explicit Lie–Euler step: `H ← H exp(T̃ Δt)`, `T ← T + Δt Ṫ(H, T)`. First order.
+    LieEuler,
+    /// Runge–Kutta–Munthe-Kaas with the classical fourth-order tableau: the pose moves by
+    /// `exp(u)`, `u` integrated through `dexp⁻¹` truncated after its `[u, [u, T]]` term.
+    Rkmk4,
+    /// Implicit midpoint on the angular momentum (Lie–Poisson), the rotation by the Cayley map of
+    /// the midpoint velocity, the centre of mass exactly. Torque-free, it keeps the kinetic
+    /// energy, `|J ω|` and the momentum in the inertial frame to rounding. Second order.
+    Midpoint,
+}
+
+impl Integrator {
+    pub const ALL: [Integrator; 3] = [Integrator::LieEuler, Integrator::Rkmk4, Integrator::Midpoint];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::LieEuler => "lie-euler",
+            Integrator::Rkmk4 => "rkmk4",
+            Integrator::Midpoint => "midpoint",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|i| i.name() == s).ok_or_else(|| {
+            Error::Unsupported(format!(
+                "unknown integrator '{s}': use {}",
+                Self::ALL.map(|i| i.name()).join(", ")
+            ))
+        })
+    }
+
+    /// `params.frame` of `shaders/bodies.wgsl`.
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+}
+
+/// A body's inertia in its principal frame at the centre of mass.
+#[derive(Clone, Copy, Debug)]
+pub struct Principal {
+    /// `J1, J2, J3`.
+    pub moments: Vector3<f64>,
+    pub mass: f64,
+    /// The principal frame in the body's frame, `H_c^b`.
+    pub frame: Pose,
+}
+
+impl Principal {
+    pub fn of(inertia: &SpatialInertia) -> Result<Self> {
+        if !(inertia.mass > 0.0) {
+            return Err(Error::Unsupported(format!(
+                "a free body needs a positive mass, not {}",
+                inertia.mass
+            )));
+        }
+        let eig = SymmetricEigen::new(inertia.inertia_com);
+        let mut r = eig.eigenvectors;
+        if r.determinant() < 0.0 {
+            r.column_mut(2).neg_mut();
+        }
+        Ok(Self { moments: eig.eigenvalues, mass: inertia.mass, frame: Pose::new(r, inertia.com) })
+    }
+}
+
+/// A body's state: its pose `H` (body frame in the inertial frame) and body twist `T`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyState {
+    pub pose: Pose,
+    pub twist: Twist,
+}
+
+/// What acts on a body: a wrench constant in its own frame, and gravity (a force `m g` at the
+/// centre of mass, constant in the inertial frame).
+#[derive(Clone, Copy, Debug)]
+pub struct Loads {
+    pub body_wrench: Wrench,
+    pub gravity: Vector3<f64>,
+}
+
+impl Loads {
+    pub fn none() -> Self {
+        Self { body_wrench: Wrench::zero(), gravity: Vector3::zeros() }
+    }
+}
+
+/// The state in the principal frame: `H_c = H H_c^b`, `T_c = Ad_{(H_c^b)⁻¹} T`.
+pub fn to_principal(p: &Principal, s: &BodyState) -> BodyState {
+    BodyState { pose: s.pose * p.frame, twist: p.frame.inverse().act_twist(&s.twist) }
+}
+
+pub fn from_principal(p: &Principal, s: &BodyState) -> BodyState {
+    BodyState { pose: s.pose * p.frame.inverse(), twist: p.frame.act_twist(&s.twist) }
+}
+
+/// The body wrench in principal coordinates: `W_c = Ad_{H_c^b}ᵀ W_b`.
+pub fn principal_wrench(p: &Principal, w: &Wrench) -> Wrench {
+    p.frame.inverse().act_wrench(w)
+}
+
+/// `Ṫ` in the principal frame, (1.40): `ω̇ = J⁻¹((J ω) × ω + τ)`, `v̇ = v × ω + f/m + Rᵀ g`.
+fn acceleration(p: &Principal, s: &BodyState, w: &Wrench, g: &Vector3<f64>) -> Twist {
+    let jw = p.moments.component_mul(&s.twist.w);
+    Twist::new(
+        (jw.cross(&s.twist.w) + w.m).component_div(&p.moments),
+        s.twist.v.cross(&s.twist.w) + w.f / p.mass + s.pose.r.transpose() * g,
+    )
+}
+
+/// The Cayley map `(1 − x̃/2)⁻¹ (1 + x̃/2) = 1 + 4/(4 + |x|²) (x̃ + x̃²/2)`: a rotation.
+pub fn cayley(x: &Vector3<f64>) -> Matrix3<f64> {
+    let h = so3::hat(x);
+    Matrix3::identity() + (h + h * h * 0.5) * (4.0 / (4.0 + x.norm_squared()))
+}
+
+/// One step in the principal frame; `w` is the principal body wrench.
+pub fn step(
+    integrator: Integrator,
+    p: &Principal,
+    s: &BodyState,
+    w: &Wrench,
+    g: &Vector3<f64>,
+    dt: f64,
+) -> BodyState {
+    match integrator {
+        Integrator::LieEuler => BodyState {
+            pose: s.pose * Pose::exp(&(s.twist * dt)),
+            twist: s.twist + acceleration(p, s, w, g) * dt,
+        },
+        Integrator::Rkmk4 => {
+            // u̇ = dexp⁻¹_{−u}(T) = T + ½[u, T] + 1/12 [u, [u, T]] for H = H_k exp(u).
+            let dexpinv = |u: &Twist, t: &Twist| {
+                let b = u.bracket(t);
+                *t + b * 0.5 + u.bracket(&b) * (1.0 / 12.0)
+            };
+            let stage = |u: &Twist, t: &Twist| {
+                let at = BodyState { pose: s.pose * Pose::exp(u), twist: *t };
+                (dexpinv(u, t), acceleration(p, &at, w, g))
+            };
+            let (du1, dt1) = stage(&Twist::zero(), &s.twist);
+            let (du2, dt2) = stage(&(du1 * (dt / 2.0)), &(s.twist + dt1 * (dt / 2.0)));
+            let (du3, dt3) = stage(&(du2 * (dt / 2.0)), &(s.twist + dt2 * (dt / 2.0)));
+            let (du4, dt4) = stage(&(du3 * dt), &(s.twist + dt3 * dt));
+            let u = (du1 + du2 * 2.0 + du3 * 2.0 + du4) * (dt / 6.0);
+            BodyState {
+                pose: s.pose * Pose::exp(&u),
+                twist: s.twist + (dt1 + dt2 * 2.0 + dt3 * 2.0 + dt4) * (dt / 6.0),
+            }
+        }
+        Integrator::Midpoint => {
+            let j = &p.moments;
+            let m0 = j.component_mul(&s.twist.w);
+            // m1 = m0 + Δt (m̄ × J⁻¹ m̄ + τ), m̄ = (m0 + m1)/2, by fixed-point iteration.
+            let mut m1 = m0;
+            for _ in 0..100 {
+                let mbar = (m0 + m1) * 0.5;
+                let next = m0 + (mbar.cross(&mbar.component_div(j)) + w.m) * dt;
+                let change = (next - m1).norm();
+                m1 = next;
+                if change <= 4.0 * f64::EPSILON * m1.norm() {
+                    break;
+                }
+            }
+            let wbar = ((m0 + m1) * 0.5).component_div(j);
+            let r1 = s.pose.r * cayley(&(wbar * dt));
+            let rhalf = s.pose.r * cayley(&(wbar * (dt / 2.0)));
+            // The centre of mass in the inertial frame: exact for a constant force.
+            let vw0 = s.pose.r * s.twist.v;
+            let vw1 = vw0 + (rhalf * w.f / p.mass + g) * dt;
+            BodyState {
+                pose: Pose::new(r1, s.pose.p + (vw0 + vw1) * (dt / 2.0)),
+                twist: Twist::new(m1.component_div(j), r1.transpose() * vw1),
+            }
+        }
+    }
+}
+
+/// Kinetic plus potential energy, `½ Tᵀ I T − m gᵀ c`.
+pub fn energy(inertia: &SpatialInertia, s: &BodyState, gravity: &Vector3<f64>) -> f64 {
+    inertia.co_energy(&s.twist) - inertia.mass * gravity.dot(&s.pose.transform_point(&inertia.com))
+}
+
+/// The momentum in the inertial frame, `N_s = Ad_{H⁻¹}ᵀ I T` (moment about the origin, force).
+pub fn world_momentum(inertia: &SpatialInertia, s: &BodyState) -> Wrench {
+    s.pose.act_wrench(&inertia.momentum(&s.twist))
+}
+
+/// `steps` steps of `dt` from `state`; with `record_every = M > 0` also the state after every
+/// M steps. Returns the final state and the records.
+pub fn simulate(
+    inertia: &SpatialInertia,
+    state: &BodyState,
+    loads: &Loads,
+    integrator: Integrator,
+    dt: f64,
+    steps: usize,
+    record_every: usize,
+) -> Result<(BodyState, Vec<BodyState>)> {
+    let p = Principal::of(inertia)?;
+    let w = principal_wrench(&p, &loads.body_wrench);
+    let mut s = to_principal(&p, state);
+    let mut records = Vec::new();
+    for k in 1..=steps {
+        s = step(integrator, &p, &s, &w, &loads.gravity, dt);
+        if record_every > 0 && k % record_every == 0 {
+            records.push(from_principal(&p, &s));
+        }
+    }
+    Ok((from_principal(&p, &s), records))
+}
