@@ -5,6 +5,8 @@ alias real = f32;
 // Below this θ² the exp/log coefficients use their Taylor series (to the θ⁴ term): the
 // truncation there is θ⁶/5040 ≈ 2e-10 relative, far below f32 rounding.
 const TAYLOR_THETA_SQ: real = 1e-2;
+// The unit roundoff: 2⁻²³.
+const EPSILON: real = 1.1920928955078125e-7;
 
 // π/2 in three parts for Cody–Waite reduction (Cephes' sinf constants, doubled): A and B have
 // few enough bits that k·A and k·B are exact in f32 for the k of any joint angle.

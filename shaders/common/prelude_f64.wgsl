@@ -3,6 +3,8 @@ alias real = f64;
 
 // Series to the θ⁴ term below θ² = 1e-4: truncation θ⁶/5040 ≈ 2e-16 relative, as on the CPU.
 const TAYLOR_THETA_SQ: real = 1e-4;
+// The unit roundoff: 2⁻⁵².
+const EPSILON: real = 2.220446049250313e-16;
 
 // π/2 in three parts: fdlibm's pio2_1 and pio2_2 (33 bits each, so k·A and k·B are exact)
 // and pio2_2t.

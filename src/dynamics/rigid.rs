@@ -127,6 +127,13 @@ pub fn cayley(x: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() + (h + h * h * 0.5) * (4.0 / (4.0 + x.norm_squared()))
 }
 
+/// One Newton step towards the nearest rotation (the polar factor), `R ← R (3 − RᵀR)/2`: it
+/// squares the distance from orthogonality. The midpoint scheme carries `v` through the inertial
+/// frame every step, where a drifting `RᵀR` would add up.
+pub fn reorthonormalise(r: &Matrix3<f64>) -> Matrix3<f64> {
+    r * (Matrix3::identity() * 3.0 - r.transpose() * r) * 0.5
+}
+
 /// One step in the principal frame; `w` is the principal body wrench.
 pub fn step(
     integrator: Integrator,
@@ -162,30 +169,45 @@ pub fn step(
             }
         }
         Integrator::Midpoint => {
-            let j = &p.moments;
-            let m0 = j.component_mul(&s.twist.w);
-            // m1 = m0 + Δt (m̄ × J⁻¹ m̄ + τ), m̄ = (m0 + m1)/2, by fixed-point iteration.
-            let mut m1 = m0;
-            for _ in 0..100 {
-                let mbar = (m0 + m1) * 0.5;
-                let next = m0 + (mbar.cross(&mbar.component_div(j)) + w.m) * dt;
-                let change = (next - m1).norm();
-                m1 = next;
-                if change <= 4.0 * f64::EPSILON * m1.norm() {
-                    break;
-                }
-            }
-            let wbar = ((m0 + m1) * 0.5).component_div(j);
-            let r1 = s.pose.r * cayley(&(wbar * dt));
-            let rhalf = s.pose.r * cayley(&(wbar * (dt / 2.0)));
-            // The centre of mass in the inertial frame: exact for a constant force.
-            let vw0 = s.pose.r * s.twist.v;
-            let vw1 = vw0 + (rhalf * w.f / p.mass + g) * dt;
-            BodyState {
-                pose: Pose::new(r1, s.pose.p + (vw0 + vw1) * (dt / 2.0)),
-                twist: Twist::new(m1.component_div(j), r1.transpose() * vw1),
-            }
+            let world = with_world_velocity(s);
+            with_body_velocity(&midpoint(p, &world, w, g, dt))
         }
+    }
+}
+
+/// The state with `v` replaced by the centre's velocity in the inertial frame, `R v`, as the
+/// midpoint scheme carries it: no round trip through `R` each step.
+fn with_world_velocity(s: &BodyState) -> BodyState {
+    BodyState { pose: s.pose, twist: Twist::new(s.twist.w, s.pose.r * s.twist.v) }
+}
+
+fn with_body_velocity(s: &BodyState) -> BodyState {
+    BodyState { pose: s.pose, twist: Twist::new(s.twist.w, s.pose.r.transpose() * s.twist.v) }
+}
+
+/// The midpoint step on a state whose `v` is the centre's inertial velocity.
+fn midpoint(p: &Principal, s: &BodyState, w: &Wrench, g: &Vector3<f64>, dt: f64) -> BodyState {
+    let j = &p.moments;
+    let m0 = j.component_mul(&s.twist.w);
+    // m1 = m0 + Δt (m̄ × J⁻¹ m̄ + τ), m̄ = (m0 + m1)/2, by fixed-point iteration.
+    let mut m1 = m0;
+    for _ in 0..100 {
+        let mbar = (m0 + m1) * 0.5;
+        let next = m0 + (mbar.cross(&mbar.component_div(j)) + w.m) * dt;
+        let change = (next - m1).norm();
+        m1 = next;
+        if change <= 4.0 * f64::EPSILON * m1.norm() {
+            break;
+        }
+    }
+    let wbar = ((m0 + m1) * 0.5).component_div(j);
+    let r1 = reorthonormalise(&(s.pose.r * cayley(&(wbar * dt))));
+    let rhalf = s.pose.r * cayley(&(wbar * (dt / 2.0)));
+    // The centre of mass in the inertial frame: exact for a constant force.
+    let vw1 = s.twist.v + (rhalf * w.f / p.mass + g) * dt;
+    BodyState {
+        pose: Pose::new(r1, s.pose.p + (s.twist.v + vw1) * (dt / 2.0)),
+        twist: Twist::new(m1.component_div(j), vw1),
     }
 }
 
@@ -213,12 +235,21 @@ pub fn simulate(
     let p = Principal::of(inertia)?;
     let w = principal_wrench(&p, &loads.body_wrench);
     let mut s = to_principal(&p, state);
+    let midpoint_loop = integrator == Integrator::Midpoint;
+    if midpoint_loop {
+        s = with_world_velocity(&s);
+    }
+    let out = |s: &BodyState| from_principal(&p, &if midpoint_loop { with_body_velocity(s) } else { *s });
     let mut records = Vec::new();
     for k in 1..=steps {
-        s = step(integrator, &p, &s, &w, &loads.gravity, dt);
+        s = if midpoint_loop {
+            midpoint(&p, &s, &w, &loads.gravity, dt)
+        } else {
+            step(integrator, &p, &s, &w, &loads.gravity, dt)
+        };
         if record_every > 0 && k % record_every == 0 {
-            records.push(from_principal(&p, &s));
+            records.push(out(&s));
         }
     }
-    Ok((from_principal(&p, &s), records))
+    Ok((out(&s), records))
 }

@@ -4,6 +4,7 @@
 //! Every kernel computes the formulas of [`crate::lie`] and [`crate::kinematics`] in WGSL
 //! (`shaders/`), in f32 or, on adapters with `SHADER_F64`, in f64.
 
+pub mod bodies;
 mod buffers;
 pub mod context;
 pub mod dynamics;

@@ -28,16 +28,19 @@ pub enum ShaderFile {
     Workspace,
     /// RNEA, CRBA and ABA.
     Dynamics,
+    /// Free rigid bodies, K steps per dispatch.
+    Bodies,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 6] = [
+    pub const ALL: [ShaderFile; 7] = [
         ShaderFile::Se3,
         ShaderFile::Fk,
         ShaderFile::Jacobian,
         ShaderFile::Trig,
         ShaderFile::Workspace,
         ShaderFile::Dynamics,
+        ShaderFile::Bodies,
     ];
 
     /// Whether [`GpuContext::run`](super::GpuContext) builds it per chain size
@@ -54,6 +57,7 @@ impl ShaderFile {
             ShaderFile::Trig => include_str!("../../shaders/trig.wgsl"),
             ShaderFile::Workspace => include_str!("../../shaders/workspace.wgsl"),
             ShaderFile::Dynamics => include_str!("../../shaders/dynamics.wgsl"),
+            ShaderFile::Bodies => include_str!("../../shaders/bodies.wgsl"),
         }
     }
 
@@ -65,6 +69,7 @@ impl ShaderFile {
             ShaderFile::Trig => "trig.wgsl",
             ShaderFile::Workspace => "workspace.wgsl",
             ShaderFile::Dynamics => "dynamics.wgsl",
+            ShaderFile::Bodies => "bodies.wgsl",
         }
     }
 }

@@ -1,0 +1,125 @@
+// Free rigid bodies, K steps per dispatch: the twin of src/dynamics/rigid.rs. Each invocation
+// integrates one body in its principal frame at the centre of mass, where Euler's equation
+// (1.40) reads J ω̇ = (J ω) × ω + τ, m v̇ = (m v) × ω + f.
+//
+// The chain binding holds the run's constants: dt, gravity (3), steps, record_every, 0, 0.
+// Input per body (28): R row-major (9), centre of mass (3), ω (3), v (3), J (3), m, τ (3), f (3),
+// all principal. Output per body: 18 per record (pose 12, twist 6), then the final state.
+// params.frame: 0 Lie–Euler, 1 RKMK4, 2 midpoint.
+
+struct Body {
+    j: vec3<real>,
+    m: real,
+    tau: vec3<real>,
+    f: vec3<real>,
+}
+
+struct State {
+    h: Pose,
+    t: Twist,
+}
+
+fn gravity() -> vec3<real> {
+    return vec3<real>(chain[1], chain[2], chain[3]);
+}
+
+// Ṫ of (1.40) in the principal frame, gravity turned into body coordinates.
+fn body_acceleration(b: Body, h: Pose, t: Twist) -> Twist {
+    let jw = b.j * t.w;
+    return Twist((cross(jw, t.w) + b.tau) / b.j, cross(t.v, t.w) + b.f / b.m + transpose(h.r) * gravity());
+}
+
+// (1 − x̃/2)⁻¹ (1 + x̃/2) = 1 + 4/(4 + |x|²) (x̃ + x̃²/2).
+fn cayley(x: vec3<real>) -> mat3x3<real> {
+    let h = skew(x);
+    let one = mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+    return one + (4.0 / (4.0 + dot(x, x))) * (h + 0.5 * (h * h));
+}
+
+// One Newton step towards the nearest rotation, R (3 − RᵀR)/2 (see rigid.rs: reorthonormalise).
+fn reorthonormalise(r: mat3x3<real>) -> mat3x3<real> {
+    let one = mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+    return 0.5 * (r * (3.0 * one - transpose(r) * r));
+}
+
+fn step_lie_euler(b: Body, s: State, dt: real) -> State {
+    return State(pose_mul(s.h, se3_exp(twist_scale(s.t, dt))), twist_add(s.t, twist_scale(body_acceleration(b, s.h, s.t), dt)));
+}
+
+// u̇ = T + ½[u, T] + 1/12 [u, [u, T]] for H = H_k exp(u).
+fn dexpinv(u: Twist, t: Twist) -> Twist {
+    let c = bracket(u, t);
+    return twist_add(twist_add(t, twist_scale(c, 0.5)), twist_scale(bracket(u, c), 1.0 / 12.0));
+}
+
+fn step_rkmk4(b: Body, s: State, dt: real) -> State {
+    let half = 0.5 * dt;
+    let du1 = s.t;
+    let dt1 = body_acceleration(b, s.h, s.t);
+    let u2 = twist_scale(du1, half);
+    let t2 = twist_add(s.t, twist_scale(dt1, half));
+    let du2 = dexpinv(u2, t2);
+    let dt2 = body_acceleration(b, pose_mul(s.h, se3_exp(u2)), t2);
+    let u3 = twist_scale(du2, half);
+    let t3 = twist_add(s.t, twist_scale(dt2, half));
+    let du3 = dexpinv(u3, t3);
+    let dt3 = body_acceleration(b, pose_mul(s.h, se3_exp(u3)), t3);
+    let u4 = twist_scale(du3, dt);
+    let t4 = twist_add(s.t, twist_scale(dt3, dt));
+    let du4 = dexpinv(u4, t4);
+    let dt4 = body_acceleration(b, pose_mul(s.h, se3_exp(u4)), t4);
+    let u = twist_scale(twist_add(twist_add(du1, twist_scale(twist_add(du2, du3), 2.0)), du4), dt / 6.0);
+    let dtw = twist_scale(twist_add(twist_add(dt1, twist_scale(twist_add(dt2, dt3), 2.0)), dt4), dt / 6.0);
+    return State(pose_mul(s.h, se3_exp(u)), twist_add(s.t, dtw));
+}
+
+// The midpoint step on a state whose v is the centre's inertial velocity R v (rigid.rs).
+fn step_midpoint(b: Body, s: State, dt: real) -> State {
+    let m0 = b.j * s.t.w;
+    var m1 = m0;
+    for (var k = 0u; k < 60u; k++) {
+        let mbar = 0.5 * (m0 + m1);
+        let next = m0 + dt * (cross(mbar, mbar / b.j) + b.tau);
+        let change = length(next - m1);
+        m1 = next;
+        if (change <= 4.0 * EPSILON * length(m1)) { break; }
+    }
+    let wbar = (0.5 * (m0 + m1)) / b.j;
+    let r1 = reorthonormalise(s.h.r * cayley(dt * wbar));
+    let rhalf = s.h.r * cayley((0.5 * dt) * wbar);
+    let vw1 = s.t.v + dt * (rhalf * b.f / b.m + gravity());
+    return State(Pose(r1, s.h.p + (0.5 * dt) * (s.t.v + vw1)), Twist(m1 / b.j, vw1));
+}
+
+@compute @workgroup_size(64)
+fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let item = gid.x;
+    if (item >= params.count) { return; }
+    let at = 28u * item;
+    let dt = chain[0];
+    let steps = u32(chain[4]);
+    let every = u32(chain[5]);
+    let records = select(0u, steps / max(every, 1u), every > 0u);
+    var s = State(load_pose_input(at), load_twist_input(at + 12u));
+    let b = Body(vec3<real>(input[at + 18u], input[at + 19u], input[at + 20u]), input[at + 21u],
+                 vec3<real>(input[at + 22u], input[at + 23u], input[at + 24u]),
+                 vec3<real>(input[at + 25u], input[at + 26u], input[at + 27u]));
+    let out = 18u * (records + 1u) * item;
+    let midpoint = params.frame == 2u;
+    if (midpoint) { s.t.v = s.h.r * s.t.v; }
+    var written = 0u;
+    for (var k = 1u; k <= steps; k++) {
+        switch params.frame {
+            case 0u: { s = step_lie_euler(b, s, dt); }
+            case 1u: { s = step_rkmk4(b, s, dt); }
+            default: { s = step_midpoint(b, s, dt); }
+        }
+        if (every > 0u && k % every == 0u) {
+            store_pose(out + 18u * written, s.h);
+            store_twist(out + 18u * written + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
+            written++;
+        }
+    }
+    store_pose(out + 18u * records, s.h);
+    store_twist(out + 18u * records + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
+}
