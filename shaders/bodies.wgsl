@@ -2,10 +2,16 @@
 // integrates one body in its principal frame at the centre of mass, where Euler's equation
 // (1.40) reads J ω̇ = (J ω) × ω + τ, m v̇ = (m v) × ω + f.
 //
-// The chain binding holds the run's constants: dt, gravity (3), steps, record_every, 0, 0.
+// The chain binding holds the segment's constants: dt, gravity (3), steps, record_every, the
+// steps done before this segment, and the records this segment writes. A run is cut into
+// segments (src/gpu/bodies.rs) because llvmpipe stops any invocation after 65535 loop
+// iterations, nested ones included.
 // Input per body (28): R row-major (9), centre of mass (3), ω (3), v (3), J (3), m, τ (3), f (3),
 // all principal. Output per body: 18 per record (pose 12, twist 6), then the final state.
 // params.frame: 0 Lie–Euler, 1 RKMK4, 2 midpoint.
+
+// The most fixed-point iterations of the midpoint step (rigid.rs: MIDPOINT_ITERATIONS).
+const MIDPOINT_ITERATIONS: u32 = 20u;
 
 struct Body {
     j: vec3<real>,
@@ -77,7 +83,7 @@ fn step_rkmk4(b: Body, s: State, dt: real) -> State {
 fn step_midpoint(b: Body, s: State, dt: real) -> State {
     let m0 = b.j * s.t.w;
     var m1 = m0;
-    for (var k = 0u; k < 60u; k++) {
+    for (var k = 0u; k < MIDPOINT_ITERATIONS; k++) {
         let mbar = 0.5 * (m0 + m1);
         let next = m0 + dt * (cross(mbar, mbar / b.j) + b.tau);
         let change = length(next - m1);
@@ -99,7 +105,8 @@ fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
     let dt = chain[0];
     let steps = u32(chain[4]);
     let every = u32(chain[5]);
-    let records = select(0u, steps / max(every, 1u), every > 0u);
+    let offset = u32(chain[6]);
+    let records = u32(chain[7]);
     var s = State(load_pose_input(at), load_twist_input(at + 12u));
     let b = Body(vec3<real>(input[at + 18u], input[at + 19u], input[at + 20u]), input[at + 21u],
                  vec3<real>(input[at + 22u], input[at + 23u], input[at + 24u]),
@@ -114,7 +121,7 @@ fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
             case 1u: { s = step_rkmk4(b, s, dt); }
             default: { s = step_midpoint(b, s, dt); }
         }
-        if (every > 0u && k % every == 0u) {
+        if (every > 0u && (offset + k) % every == 0u) {
             store_pose(out + 18u * written, s.h);
             store_twist(out + 18u * written + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
             written++;

@@ -31,11 +31,23 @@ pub enum Kernel {
     Crba,
     /// Forward dynamics.
     Aba,
+    /// Free rigid bodies, [`BODY_STEPS`] midpoint steps each: throughput in body-steps per second.
+    Bodies,
 }
 
+/// Steps per body in the `bodies` kernel of the bench.
+pub const BODY_STEPS: usize = 100;
+
 impl Kernel {
-    pub const ALL: [Kernel; 6] =
-        [Kernel::Fk, Kernel::Jacobian, Kernel::Workspace, Kernel::Rnea, Kernel::Crba, Kernel::Aba];
+    pub const ALL: [Kernel; 7] = [
+        Kernel::Fk,
+        Kernel::Jacobian,
+        Kernel::Workspace,
+        Kernel::Rnea,
+        Kernel::Crba,
+        Kernel::Aba,
+        Kernel::Bodies,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -45,6 +57,7 @@ impl Kernel {
             Kernel::Rnea => "rnea",
             Kernel::Crba => "crba",
             Kernel::Aba => "aba",
+            Kernel::Bodies => "bodies",
         }
     }
 
@@ -189,6 +202,7 @@ pub fn run(
                 let record = match backend {
                     _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,
                     _ if kernel.algorithm().is_some() => dynamics(chain, kernel, backend, ctx, &q, plan)?,
+                    _ if kernel == Kernel::Bodies => bodies(backend, ctx, size, plan)?,
                     Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
                     Backend::Cpu => cpu_fast(&fast_chain, kernel, &q, size, plan.budget),
                     Backend::Gpu => {
@@ -327,6 +341,60 @@ fn dynamics(
         }
     };
     Ok(record(kernel, backend, adapter, precision, n, repeats, median, None))
+}
+
+/// `n` random bodies, [`BODY_STEPS`] midpoint steps each: the reference body after body on one
+/// thread, the GPU in one run. The "batch" is the number of bodies; throughput is body-steps/s.
+fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> Result<Record> {
+    use crate::dynamics::rigid::{self, Integrator, Loads};
+    let (bodies, states) = rigid::random_bodies(n, plan.seed);
+    let (median, repeats, adapter, precision) = match (backend, ctx) {
+        (Backend::Gpu, Some(ctx)) => {
+            let steps = gpu::bodies::Steps {
+                integrator: Integrator::Midpoint,
+                dt: 1e-3,
+                steps: BODY_STEPS,
+                record_every: 0,
+            };
+            let zero = vec![crate::lie::Wrench::zero(); n];
+            let g = nalgebra::Vector3::zeros();
+            let (m, r) = median_of(plan.budget, || {
+                let start = Instant::now();
+                std::hint::black_box(gpu::bodies::simulate(
+                    ctx,
+                    plan.precision,
+                    &bodies,
+                    &states,
+                    &zero,
+                    &g,
+                    &steps,
+                )?);
+                Ok(start.elapsed())
+            })?;
+            (m, r, ctx.adapter().name.clone(), plan.precision.name())
+        }
+        _ => {
+            let (m, r) = median_of(plan.budget, || {
+                let start = Instant::now();
+                for (b, s) in bodies.iter().zip(&states) {
+                    std::hint::black_box(rigid::simulate(
+                        b,
+                        s,
+                        &Loads::none(),
+                        Integrator::Midpoint,
+                        1e-3,
+                        BODY_STEPS,
+                        0,
+                    )?);
+                }
+                Ok(start.elapsed())
+            })?;
+            (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
+        }
+    };
+    let mut r = record(Kernel::Bodies, backend, adapter, precision, n, repeats, median, None);
+    r.throughput_per_s *= BODY_STEPS as f64;
+    Ok(r)
 }
 
 fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {

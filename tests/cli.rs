@@ -182,7 +182,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
         "--seconds",
         "0.01",
         "--kernels",
-        "fk,jacobian,workspace,rnea,crba,aba",
+        "fk,jacobian,workspace,rnea,crba,aba,bodies",
         "--backends",
         backends,
         "--fallback",
@@ -197,7 +197,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
     assert!(err.contains("no workspace kernel"), "the pair left out is named: {err}");
-    for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba"] {
+    for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies"] {
         // The fast CPU path has only fk and jacobian so far (bench::has).
         let fast = ["fk", "jacobian"].contains(&kernel);
         for backend in backends.split(',').filter(|b| fast || *b != "cpu") {
@@ -311,4 +311,59 @@ fn dynamics_files_round_trip_and_errors_name_the_file() {
     ]);
     assert!(!ok && err.contains("--gravity"), "{err}");
     assert!(!out.exists());
+}
+
+#[test]
+fn bodies_summary_plot_and_demo() {
+    let dir = tempfile::tempdir().unwrap();
+    let backends: &[&str] = if common::gpu::context().is_some() { &["cpu", "gpu"] } else { &["cpu"] };
+    for backend in backends {
+        let out = dir.path().join(format!("bodies-{backend}"));
+        let (ok, text, err) = screwbatch(&[
+            "bodies",
+            "--bodies",
+            "130",
+            "--steps",
+            "400",
+            "--dt",
+            "0.001",
+            "--backend",
+            backend,
+            "--fallback",
+            "--out",
+            s(&out),
+        ]);
+        assert!(ok, "{err}");
+        assert!(text.contains("body-steps/s"), "{text}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let integrators = summary["integrators"].as_array().unwrap();
+        assert_eq!(integrators.len(), 3);
+        for i in integrators {
+            assert!(i["body_steps_per_s"].as_f64().unwrap() > 0.0);
+            assert!(i["energy_drift_max"].as_f64().unwrap().is_finite());
+        }
+        // The midpoint scheme keeps the energy best.
+        let drift = |name: &str| {
+            integrators.iter().find(|i| i["integrator"] == name).unwrap()["energy_drift_max"]
+                .as_f64()
+                .unwrap()
+        };
+        assert!(drift("midpoint") < drift("lie-euler"), "{summary}");
+        assert!(std::fs::metadata(out.join("energy_error.png")).unwrap().len() > 1000);
+    }
+    let demo = dir.path().join("dzh");
+    let (ok, text, err) =
+        screwbatch(&["bodies", "--demo", "dzhanibekov", "--backend", "cpu", "--out", s(&demo)]);
+    assert!(ok, "{err}");
+    assert!(text.contains("changed sign"), "{text}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(demo.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["sign_changes_of_omega2"].as_u64().unwrap() >= 2, "{summary}");
+    assert!(demo.join("dzhanibekov.png").exists());
+    let (ok, _, err) =
+        screwbatch(&["bodies", "--integrator", "euler", "--backend", "cpu", "--out", s(&demo)]);
+    assert!(!ok && err.contains("lie-euler"), "{err}");
+    let (ok, _, err) = screwbatch(&["bodies", "--dt", "0", "--backend", "cpu", "--out", s(&demo)]);
+    assert!(!ok && err.contains("--dt"), "{err}");
 }

@@ -125,3 +125,33 @@ fn bad_runs_are_refused() {
     .unwrap_err();
     assert!(e.to_string().contains("--dt"), "{e}");
 }
+
+#[test]
+fn runs_longer_than_one_dispatch_segment() {
+    // 7000 steps go in three dispatches (llvmpipe's loop limit); records every 1000 steps cross
+    // the segment boundaries. In f64 the GPU must follow the reference to rounding.
+    let Some(ctx) = common::gpu::context() else { return };
+    if !ctx.supports_f64() {
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_bodies_segments");
+    let bodies: Vec<_> = (0..5).map(|_| rng.inertia()).collect();
+    let states: Vec<BodyState> = (0..5)
+        .map(|_| BodyState { pose: rng.pose(1.0), twist: Twist::new(rng.vector(3.0), rng.vector(1.0)) })
+        .collect();
+    let zero = vec![Wrench::zero(); 5];
+    for integrator in Integrator::ALL {
+        let steps = Steps { integrator, dt: 1e-3, steps: 7000, record_every: 1000 };
+        let (finals, records) =
+            bodies::simulate(ctx, Precision::F64, &bodies, &states, &zero, &Vector3::zeros(), &steps)
+                .unwrap();
+        for i in 0..5 {
+            let (f, r) =
+                simulate(&bodies[i], &states[i], &Loads::none(), integrator, 1e-3, 7000, 1000).unwrap();
+            assert_eq!(records[i].len(), 7);
+            let worst =
+                records[i].iter().zip(&r).map(|(a, b)| error(a, b)).fold(error(&finals[i], &f), f64::max);
+            assert!(worst < 1e-10, "{}: {worst}", integrator.name());
+        }
+    }
+}

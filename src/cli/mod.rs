@@ -1,6 +1,7 @@
 //! Argument parsing and one file per subcommand. No mathematics here.
 
 mod bench;
+mod bodies;
 mod dynamics;
 mod fk;
 mod info;
@@ -33,6 +34,8 @@ enum Command {
     Workspace(workspace::WorkspaceArgs),
     /// Inverse dynamics (RNEA), mass matrices (CRBA) or forward dynamics (ABA) of a batch.
     Dynamics(dynamics::DynamicsArgs),
+    /// Step many free rigid bodies with each integrator; energy and momentum drift.
+    Bodies(bodies::BodiesArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -119,5 +122,6 @@ pub fn run() -> Result<()> {
         Command::Bench(args) => bench::run(args),
         Command::Workspace(args) => workspace::run(args),
         Command::Dynamics(args) => dynamics::run(args),
+        Command::Bodies(args) => bodies::run(args),
     }
 }

@@ -185,13 +185,17 @@ fn with_body_velocity(s: &BodyState) -> BodyState {
     BodyState { pose: s.pose, twist: Twist::new(s.twist.w, s.pose.r.transpose() * s.twist.v) }
 }
 
+/// The most fixed-point iterations of a midpoint step: each gains a factor of about `Δt |ω|`, so
+/// 20 reach rounding for `Δt |ω|` up to about 0.15.
+pub const MIDPOINT_ITERATIONS: usize = 20;
+
 /// The midpoint step on a state whose `v` is the centre's inertial velocity.
 fn midpoint(p: &Principal, s: &BodyState, w: &Wrench, g: &Vector3<f64>, dt: f64) -> BodyState {
     let j = &p.moments;
     let m0 = j.component_mul(&s.twist.w);
     // m1 = m0 + Δt (m̄ × J⁻¹ m̄ + τ), m̄ = (m0 + m1)/2, by fixed-point iteration.
     let mut m1 = m0;
-    for _ in 0..100 {
+    for _ in 0..MIDPOINT_ITERATIONS {
         let mbar = (m0 + m1) * 0.5;
         let next = m0 + (mbar.cross(&mbar.component_div(j)) + w.m) * dt;
         let change = (next - m1).norm();
@@ -252,4 +256,68 @@ pub fn simulate(
         }
     }
     Ok((out(&s), records))
+}
+
+/// `n` random bodies, a pure function of `(seed, index)`: 0.2–3 kg, centre of mass within 0.1 m
+/// of the body origin, principal moments from the second moments of a mass distribution (so
+/// the triangle inequality holds), rotated at random; posed within 1 m, spinning at up to
+/// 5 rad/s about a random axis and moving at up to 1 m/s.
+pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState>) {
+    use crate::studies::sampling::{random_bits, unit};
+    let seed = (seed ^ (seed >> 32)) as u32;
+    let mut bodies = Vec::with_capacity(n);
+    let mut states = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut k = 0;
+        let mut u = |lo: f64, hi: f64| {
+            k += 1;
+            lo + (hi - lo) * unit(random_bits(seed, i as u32, k))
+        };
+        let vector = |s: f64, u: &mut dyn FnMut(f64, f64) -> f64| Vector3::new(u(-s, s), u(-s, s), u(-s, s));
+        let m = u(0.2, 3.0);
+        let (a, b, c) = (u(0.001, 0.02), u(0.001, 0.02), u(0.001, 0.02));
+        let r = so3::exp(&vector(2.0, &mut u));
+        let j = r * Matrix3::from_diagonal(&Vector3::new(b + c, a + c, a + b)) * m * r.transpose();
+        let com = vector(0.1, &mut u);
+        bodies.push(SpatialInertia::new(m, com, j).expect("physical by construction"));
+        let pose = Pose::new(so3::exp(&vector(2.0, &mut u)), vector(1.0, &mut u));
+        let axis = vector(1.0, &mut u);
+        let w = axis.try_normalize(1e-9).unwrap_or(Vector3::z()) * u(0.0, 5.0);
+        states.push(BodyState { pose, twist: Twist::new(w, vector(0.6, &mut u)) });
+    }
+    (bodies, states)
+}
+
+/// [`simulate`] for every body, on every core.
+pub fn simulate_batch(
+    bodies: &[SpatialInertia],
+    states: &[BodyState],
+    loads: &Loads,
+    integrator: Integrator,
+    dt: f64,
+    steps: usize,
+    record_every: usize,
+) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
+    use rayon::prelude::*;
+    let runs: Vec<Result<(BodyState, Vec<BodyState>)>> = bodies
+        .par_iter()
+        .zip(states)
+        .map(|(b, s)| simulate(b, s, loads, integrator, dt, steps, record_every))
+        .collect();
+    let mut finals = Vec::with_capacity(runs.len());
+    let mut records = Vec::with_capacity(runs.len());
+    for r in runs {
+        let (f, rec) = r?;
+        finals.push(f);
+        records.push(rec);
+    }
+    Ok((finals, records))
+}
+
+/// Relative drifts from `s0` to `s1`: of the energy, `|E1 − E0| / |E0|`, and of the momentum
+/// in the inertial frame, `|N1 − N0| / |N0|` (conserved only without loads).
+pub fn drift(body: &SpatialInertia, s0: &BodyState, s1: &BodyState, gravity: &Vector3<f64>) -> (f64, f64) {
+    let (e0, e1) = (energy(body, s0, gravity), energy(body, s1, gravity));
+    let (n0, n1) = (world_momentum(body, s0).to_vector(), world_momentum(body, s1).to_vector());
+    ((e1 - e0).abs() / e0.abs().max(f64::MIN_POSITIVE), (n1 - n0).norm() / n0.norm().max(f64::MIN_POSITIVE))
 }

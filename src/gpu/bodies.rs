@@ -14,6 +14,11 @@ use crate::dynamics::rigid::{
 use crate::error::{Error, Result};
 use crate::lie::{SpatialInertia, Wrench};
 
+/// Steps per dispatch: llvmpipe stops an invocation after 65535 loop iterations (nested ones
+/// included, and a midpoint step may iterate up to 20 times), so runs go in segments, the
+/// state staying in f32 between them (f32 → f64 → f32 is exact).
+const SEGMENT: usize = 3000;
+
 /// The run: a time step, a step count, and optionally a record every `record_every` steps.
 #[derive(Clone, Copy, Debug)]
 pub struct Steps {
@@ -58,7 +63,7 @@ pub fn simulate(
         "one state and wrench per body"
     );
     let principals = bodies.iter().map(Principal::of).collect::<Result<Vec<_>>>()?;
-    let mut input = Vec::with_capacity(28 * bodies.len());
+    let mut input: Vec<f64> = Vec::with_capacity(28 * bodies.len());
     for (i, ((p, s), w)) in principals.iter().zip(states).zip(body_wrenches).enumerate() {
         let c = to_principal(p, s);
         let w = principal_wrench(p, w);
@@ -78,31 +83,53 @@ pub fn simulate(
         }
         input.extend(row);
     }
-    let constants =
-        [steps.dt, gravity.x, gravity.y, gravity.z, steps.steps as f64, steps.record_every as f64, 0.0, 0.0];
     ctx.require(precision)?;
-    let buffer = storage_of(ctx, "bodies constants", &constants, precision);
     let records = steps.records();
-    let out = ctx.run(&Launch {
-        file: ShaderFile::Bodies,
-        entry: "bodies",
-        precision,
-        chain: Some(&buffer),
-        dof: 0,
-        frame: steps.integrator.code(),
-        input: &input,
-        in_stride: 28,
-        out_stride: 18 * (records + 1),
-    })?;
+    let n = bodies.len();
+    let mut recorded_flat: Vec<Vec<f64>> = vec![Vec::with_capacity(18 * records); n];
+    let mut done = 0;
+    while done < steps.steps {
+        let seg = SEGMENT.min(steps.steps - done);
+        let seg_records = match steps.record_every {
+            0 => 0,
+            m => (done + seg) / m - done / m,
+        };
+        let constants = [
+            steps.dt,
+            gravity.x,
+            gravity.y,
+            gravity.z,
+            seg as f64,
+            steps.record_every as f64,
+            done as f64,
+            seg_records as f64,
+        ];
+        let buffer = storage_of(ctx, "bodies constants", &constants, precision);
+        let out = ctx.run(&Launch {
+            file: ShaderFile::Bodies,
+            entry: "bodies",
+            precision,
+            chain: Some(&buffer),
+            dof: 0,
+            frame: steps.integrator.code(),
+            input: &input,
+            in_stride: 28,
+            out_stride: 18 * (seg_records + 1),
+        })?;
+        for (i, body) in out.chunks_exact(18 * (seg_records + 1)).enumerate() {
+            recorded_flat[i].extend_from_slice(&body[..18 * seg_records]);
+            input[28 * i..28 * i + 18].copy_from_slice(&body[18 * seg_records..]);
+        }
+        done += seg;
+    }
     let state = |p: &Principal, x: &[f64]| {
         from_principal(p, &BodyState { pose: pose_from_flat(&x[..12]), twist: twist_from_flat(&x[12..18]) })
     };
-    let mut finals = Vec::with_capacity(bodies.len());
-    let mut recorded = Vec::with_capacity(bodies.len());
-    for (p, body) in principals.iter().zip(out.chunks_exact(18 * (records + 1))) {
-        let states: Vec<BodyState> = body.chunks_exact(18).map(|x| state(p, x)).collect();
-        finals.push(states[records]);
-        recorded.push(states[..records].to_vec());
-    }
+    let finals = principals.iter().zip(input.chunks_exact(28)).map(|(p, x)| state(p, x)).collect();
+    let recorded = principals
+        .iter()
+        .zip(&recorded_flat)
+        .map(|(p, r)| r.chunks_exact(18).map(|x| state(p, x)).collect())
+        .collect();
     Ok((finals, recorded))
 }

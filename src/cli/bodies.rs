@@ -1,0 +1,316 @@
+//! `screwbatch bodies`: many free rigid bodies stepped by each integrator, their energy and
+//! momentum drift, and pictures; `--demo dzhanibekov` for the intermediate-axis flip.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::GpuArgs;
+use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Loads};
+use screwbatch::gpu::bodies::{self as gpu_bodies, Steps};
+use screwbatch::io::plots::{self, LinePlot, Series};
+use screwbatch::io::write_atomic;
+use screwbatch::lie::{Pose, SpatialInertia, Twist, Wrench};
+use screwbatch::{Error, Result};
+
+#[derive(Args)]
+pub struct BodiesArgs {
+    /// Number of random bodies.
+    #[arg(long, default_value_t = 100_000)]
+    bodies: usize,
+    /// Steps per body (default 1000; 20,000 for the demo).
+    #[arg(long)]
+    steps: Option<usize>,
+    /// Time step, seconds.
+    #[arg(long, default_value_t = 1e-3)]
+    dt: f64,
+    /// lie-euler, rkmk4, midpoint, or all.
+    #[arg(long, default_value = "all")]
+    integrator: String,
+    #[arg(long, value_enum, default_value = "gpu")]
+    backend: BodiesBackend,
+    /// Gravity in the inertial frame, m/s², as "gx gy gz" (default none: torque-free bodies).
+    #[arg(long, default_value = "0 0 0", allow_hyphen_values = true)]
+    gravity: String,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder (default bodies/, or dzhanibekov/ for the demo).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// A torque-free body spinning near its intermediate axis: it flips over and back.
+    #[arg(long, value_enum)]
+    demo: Option<Demo>,
+    #[command(flatten)]
+    gpu: GpuArgs,
+}
+
+#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
+enum BodiesBackend {
+    Gpu,
+    Cpu,
+}
+
+#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
+enum Demo {
+    Dzhanibekov,
+}
+
+/// Bodies whose trajectories are recorded for the energy plot.
+const TRACED: usize = 256;
+/// Points per trajectory in the plots.
+const POINTS: usize = 200;
+
+#[derive(Serialize)]
+struct IntegratorSummary {
+    integrator: &'static str,
+    wall_s: f64,
+    body_steps_per_s: f64,
+    energy_drift_median: f64,
+    energy_drift_max: f64,
+    momentum_drift_median: f64,
+    momentum_drift_max: f64,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    bodies: usize,
+    steps: usize,
+    dt: f64,
+    gravity: [f64; 3],
+    seed: u64,
+    backend: &'static str,
+    adapter: String,
+    precision: &'static str,
+    /// Relative drifts, `|E_K − E_0| / |E_0|` and `|N_K − N_0| / |N_0|` (N: the momentum in the
+    /// inertial frame, conserved only without gravity), over every body.
+    integrators: Vec<IntegratorSummary>,
+}
+
+fn parse_gravity(s: &str) -> Result<Vector3<f64>> {
+    let v: Vec<f64> = s.split([' ', ',']).filter(|p| !p.is_empty()).filter_map(|p| p.parse().ok()).collect();
+    if v.len() != 3
+        || v.iter().any(|x: &f64| !x.is_finite())
+        || s.split([' ', ',']).filter(|p| !p.is_empty()).count() != 3
+    {
+        return Err(Error::Unsupported(format!(
+            "--gravity '{s}': give three finite numbers, \"gx gy gz\" in m/s²"
+        )));
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+fn median(mut x: Vec<f64>) -> f64 {
+    x.sort_by(f64::total_cmp);
+    if x.is_empty() { 0.0 } else { x[x.len() / 2] }
+}
+
+/// Runs one integrator on the chosen backend.
+fn step_all(
+    backend: &Backend,
+    bodies: &[SpatialInertia],
+    states: &[BodyState],
+    gravity: &Vector3<f64>,
+    steps: &Steps,
+) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
+    match backend {
+        Backend::Cpu => {
+            let loads = Loads { body_wrench: Wrench::zero(), gravity: *gravity };
+            rigid::simulate_batch(
+                bodies,
+                states,
+                &loads,
+                steps.integrator,
+                steps.dt,
+                steps.steps,
+                steps.record_every,
+            )
+        }
+        Backend::Gpu(ctx, precision) => {
+            let zero = vec![Wrench::zero(); bodies.len()];
+            gpu_bodies::simulate(ctx, *precision, bodies, states, &zero, gravity, steps)
+        }
+    }
+}
+
+enum Backend {
+    Cpu,
+    Gpu(screwbatch::gpu::GpuContext, screwbatch::gpu::Precision),
+}
+
+pub fn run(args: BodiesArgs) -> Result<()> {
+    let integrators = match args.integrator.as_str() {
+        "all" => Integrator::ALL.to_vec(),
+        s => vec![Integrator::parse(s)?],
+    };
+    let gravity = parse_gravity(&args.gravity)?;
+    let backend = match args.backend {
+        BodiesBackend::Cpu => Backend::Cpu,
+        BodiesBackend::Gpu => Backend::Gpu(args.gpu.context()?, args.gpu.precision()),
+    };
+    let (adapter, precision, backend_name) = match &backend {
+        Backend::Cpu => {
+            (format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64", "cpu")
+        }
+        Backend::Gpu(ctx, p) => (ctx.adapter().name.clone(), p.name(), "gpu"),
+    };
+    if args.demo == Some(Demo::Dzhanibekov) {
+        let out = args.out.clone().unwrap_or_else(|| PathBuf::from("dzhanibekov"));
+        return dzhanibekov(&out, &backend, &args);
+    }
+    if args.bodies == 0 {
+        return Err(Error::Unsupported("--bodies 0: give at least one body".into()));
+    }
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("bodies"));
+    let n_steps = args.steps.unwrap_or(1000);
+    screwbatch::io::writable_folder(&out)?;
+    let (bodies, states) = rigid::random_bodies(args.bodies, args.seed);
+    let mut summaries = Vec::new();
+    let mut energy_series = Vec::new();
+    for (k, &integrator) in integrators.iter().enumerate() {
+        let steps = Steps { integrator, dt: args.dt, steps: n_steps, record_every: 0 };
+        steps.check()?;
+        let start = Instant::now();
+        let (finals, _) = step_all(&backend, &bodies, &states, &gravity, &steps)?;
+        let wall_s = start.elapsed().as_secs_f64();
+        let drifts: Vec<(f64, f64)> = bodies
+            .iter()
+            .zip(&states)
+            .zip(&finals)
+            .map(|((b, s0), s1)| rigid::drift(b, s0, s1, &gravity))
+            .collect();
+        let (e, n): (Vec<f64>, Vec<f64>) = drifts.into_iter().unzip();
+        let s = IntegratorSummary {
+            integrator: integrator.name(),
+            wall_s,
+            body_steps_per_s: (args.bodies * n_steps) as f64 / wall_s.max(1e-9),
+            energy_drift_median: median(e.clone()),
+            energy_drift_max: e.iter().copied().fold(0.0, f64::max),
+            momentum_drift_median: median(n.clone()),
+            momentum_drift_max: n.iter().copied().fold(0.0, f64::max),
+        };
+        println!(
+            "{:<10} {} bodies × {} steps in {:.3} s ({:.3e} body-steps/s); energy drift median {:.2e}, max {:.2e}; momentum drift max {:.2e}",
+            s.integrator,
+            args.bodies,
+            n_steps,
+            wall_s,
+            s.body_steps_per_s,
+            s.energy_drift_median,
+            s.energy_drift_max,
+            s.momentum_drift_max
+        );
+        summaries.push(s);
+        // The energy error against time, the worst of the first bodies at each record.
+        let traced = args.bodies.min(TRACED);
+        let every = (n_steps / POINTS).max(1);
+        let steps = Steps { record_every: every, ..steps };
+        let (_, records) = step_all(&backend, &bodies[..traced], &states[..traced], &gravity, &steps)?;
+        let points: Vec<(f64, f64)> = (0..steps.records())
+            .map(|r| {
+                let worst = (0..traced)
+                    .map(|i| rigid::drift(&bodies[i], &states[i], &records[i][r], &gravity).0)
+                    .fold(0.0, f64::max);
+                ((r + 1) as f64 * every as f64 * args.dt, worst.max(1e-17))
+            })
+            .collect();
+        energy_series.push(Series::new(integrator.name(), points, k));
+    }
+    let summary = Summary {
+        bodies: args.bodies,
+        steps: n_steps,
+        dt: args.dt,
+        gravity: [gravity.x, gravity.y, gravity.z],
+        seed: args.seed,
+        backend: backend_name,
+        adapter,
+        precision,
+        integrators: summaries,
+    };
+    write_json(&out.join("summary.json"), &summary)?;
+    let title = format!("relative energy error, worst of {} bodies ({precision})", args.bodies.min(TRACED));
+    plots::lines(
+        &out.join("energy_error.png"),
+        &LinePlot {
+            title: &title,
+            x_label: "time (s)",
+            y_label: "|E(t) − E(0)| / |E(0)|",
+            log_x: false,
+            log_y: true,
+            series: &energy_series,
+        },
+    )?;
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).expect("serialisable");
+    write_atomic(path, |w| w.write_all(text.as_bytes()))
+}
+
+/// J = diag(1, 2, 3) kg m², spinning at 5 rad/s about the intermediate axis, nudged by 0.01 rad/s
+/// about the others.
+fn dzhanibekov(out: &Path, backend: &Backend, args: &BodiesArgs) -> Result<()> {
+    screwbatch::io::writable_folder(out)?;
+    let body = SpatialInertia::new(
+        1.0,
+        Vector3::zeros(),
+        nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 3.0)),
+    )
+    .expect("physical");
+    let state = BodyState {
+        pose: Pose::identity(),
+        twist: Twist::new(Vector3::new(0.01, 5.0, 0.01), Vector3::zeros()),
+    };
+    let integrator =
+        if args.integrator == "all" { Integrator::Midpoint } else { Integrator::parse(&args.integrator)? };
+    let steps = args.steps.unwrap_or(20_000);
+    let run = Steps { integrator, dt: args.dt, steps, record_every: (steps / 2000).max(1) };
+    run.check()?;
+    let (_, records) = step_all(backend, &[body], &[state], &Vector3::zeros(), &run)?;
+    let t = |r: usize| (r + 1) as f64 * run.record_every as f64 * run.dt;
+    let series: Vec<Series> = ["ω1", "ω2 (intermediate)", "ω3"]
+        .iter()
+        .enumerate()
+        .map(|(a, name)| {
+            Series::new(*name, records[0].iter().enumerate().map(|(r, s)| (t(r), s.twist.w[a])).collect(), a)
+        })
+        .collect();
+    let flips = records[0].windows(2).filter(|w| (w[0].twist.w.y > 0.0) != (w[1].twist.w.y > 0.0)).count();
+    let (energy_drift, momentum_drift) =
+        rigid::drift(&body, &state, records[0].last().expect("records"), &Vector3::zeros());
+    plots::lines(
+        &out.join("dzhanibekov.png"),
+        &LinePlot {
+            title: &format!("Dzhanibekov: J = diag(1, 2, 3), {} , Δt = {} s", integrator.name(), run.dt),
+            x_label: "time (s)",
+            y_label: "body angular velocity (rad/s)",
+            log_x: false,
+            log_y: false,
+            series: &series,
+        },
+    )?;
+    write_json(
+        &out.join("summary.json"),
+        &serde_json::json!({
+            "demo": "dzhanibekov",
+            "moments": [1.0, 2.0, 3.0],
+            "omega0": [0.01, 5.0, 0.01],
+            "integrator": integrator.name(),
+            "dt": run.dt,
+            "steps": steps,
+            "sign_changes_of_omega2": flips,
+            "energy_drift": energy_drift,
+            "momentum_drift": momentum_drift,
+        }),
+    )?;
+    println!(
+        "dzhanibekov: ω2 changed sign {flips} times in {:.1} s; energy drift {energy_drift:.2e}, momentum drift {momentum_drift:.2e}\nwrote {}",
+        steps as f64 * run.dt,
+        out.display()
+    );
+    Ok(())
+}
