@@ -31,8 +31,10 @@ fn row_relative(gpu: &[f64], cpu: &[f64], row: usize) -> f64 {
 // inward sums. Measured (README): RNEA and CRBA ≤ 3.2e-6 on the built-ins, ≤ 5.3e-6 on 32
 // random joints.
 const TOL_F32: f64 = 1e-5;
-// ABA solves M q̈ = τ − b: its error grows with the conditioning of M. Measured ≤ 1.2e-6 on the
-// built-ins, ≤ 5.3e-6 on 32 random joints.
+// ABA solves M q̈ = τ − b, so its q̈ errs by up to cond(M) times the torque-space error; random
+// chains with light distal links reach cond(M) ~1e4. The check is therefore in torque space,
+// `|M (q̈_gpu − q̈_cpu)| / (1 + max(|τ|, |b|))` with b the bias torques, which f32 bounds
+// whatever the conditioning.
 const TOL_F32_ABA: f64 = 2e-5;
 const TOL_F64: f64 = 1e-10;
 
@@ -45,7 +47,37 @@ fn check(ctx: &screwbatch::gpu::GpuContext, chain: &Chain, n: usize, rng: &mut R
         let cpu = run_cpu(chain, algo, &batch, &g).unwrap();
         let got = gpu::dynamics::run(ctx, &gd, algo, &batch).unwrap();
         assert_eq!(got.len(), cpu.len());
-        let err = row_relative(&got, &cpu, algo.out_len(chain.dof()));
+        let dof = chain.dof();
+        let err = if algo == Algorithm::Aba {
+            // In torque space, M (q̈_gpu − q̈_cpu) against τ: f32 can promise that whatever the
+            // conditioning of M; q̈ itself errs by up to cond(M) times more.
+            let m = run_cpu(chain, Algorithm::Crba, &batch, &g).unwrap();
+            // The torques in play: τ and the bias b = rnea(q, q̇, 0) (gravity, Coriolis).
+            let zero = vec![0.0; q.len()];
+            let bias = run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &zero }, &g).unwrap();
+            let scale: Vec<f64> = x.iter().zip(&bias).map(|(t, b)| t.abs().max(b.abs())).collect();
+            let residual: Vec<f64> = (0..n)
+                .flat_map(|i| {
+                    let mi =
+                        nalgebra::DMatrix::from_row_slice(dof, dof, &m[i * dof * dof..(i + 1) * dof * dof]);
+                    let d = nalgebra::DVector::from_iterator(
+                        dof,
+                        (0..dof).map(|k| got[i * dof + k] - cpu[i * dof + k]),
+                    );
+                    (mi * d).iter().copied().collect::<Vec<_>>()
+                })
+                .collect();
+            residual
+                .chunks(dof)
+                .zip(scale.chunks(dof))
+                .map(|(r, t)| {
+                    r.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+                        / (1.0 + t.iter().fold(0.0f64, |a, v| a.max(v.abs())))
+                })
+                .fold(0.0, f64::max)
+        } else {
+            row_relative(&got, &cpu, algo.out_len(dof))
+        };
         let tol = match (precision, algo) {
             (Precision::F64, _) => TOL_F64,
             (Precision::F32, Algorithm::Aba) => TOL_F32_ABA,
