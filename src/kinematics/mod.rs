@@ -2,8 +2,10 @@
 //! geometric Jacobians.
 
 pub mod fk;
+pub mod ik;
 pub mod jacobian;
 pub mod measures;
+pub mod redundancy;
 
 pub use fk::{fk_body, fk_links, fk_links_body, fk_space};
 pub use jacobian::{Frame, jacobian};

@@ -1,0 +1,181 @@
+//! Inverse kinematics by damped least squares with adaptive damping (Levenberg–Marquardt),
+//! joint limits respected by projection, many seeds per target.
+//!
+//! The error of a configuration is the world-aligned twist that would carry the tip onto the
+//! target, `e = (log(R_t Rᵀ), p_t − p)`, and the step solves `J Δq = e` in the damped
+//! least-squares sense with the world-aligned Jacobian `J`: `Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e`, a 6x6
+//! solve whatever the number of joints. A step that lowers `|e|` is taken and `λ` shrinks;
+//! otherwise `λ` grows and the step is tried again.
+
+use nalgebra::{DMatrix, DVector, Vector6};
+
+use super::{Frame, fk_space, jacobian};
+use crate::lie::{Pose, so3};
+use crate::model::Chain;
+
+/// The largest change of one joint in one iteration (rad, or m for prismatic joints).
+pub const MAX_STEP: f64 = 0.3;
+
+/// When a solve stops.
+#[derive(Clone, Copy, Debug)]
+pub struct IkOptions {
+    /// Converged: position error (m) and orientation error (rad) at or below these.
+    pub position_tolerance: f64,
+    pub orientation_tolerance: f64,
+    pub max_iterations: usize,
+    /// The starting damping `λ` (m², rad²).
+    pub damping: f64,
+}
+
+impl IkOptions {
+    /// The f64 reference: 1e-10 m and rad.
+    pub fn f64() -> Self {
+        Self { position_tolerance: 1e-10, orientation_tolerance: 1e-10, max_iterations: 100, damping: 1e-3 }
+    }
+}
+
+/// One solve's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkSolution {
+    pub q: Vec<f64>,
+    pub converged: bool,
+    pub iterations: usize,
+    /// `|p_t − p|`, metres.
+    pub position_error: f64,
+    /// `|log(R_t Rᵀ)|`, radians.
+    pub orientation_error: f64,
+}
+
+/// `e = (log(R_t Rᵀ), p_t − p)`.
+pub fn pose_error(h: &Pose, target: &Pose) -> Vector6<f64> {
+    let w = so3::log(&(target.r * h.r.transpose()));
+    let v = target.p - h.p;
+    Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z)
+}
+
+fn clamp_to_limits(chain: &Chain, q: &mut [f64]) {
+    for (x, joint) in q.iter_mut().zip(chain.joints()) {
+        if let Some(l) = joint.limits {
+            *x = x.clamp(l.lower, l.upper);
+        }
+    }
+}
+
+/// The damped least-squares step `Jᵀ (J Jᵀ + λ 1)⁻¹ e`.
+pub fn dls_step(j: &DMatrix<f64>, e: &Vector6<f64>, damping: f64) -> DVector<f64> {
+    let g = j * j.transpose() + DMatrix::identity(6, 6) * damping;
+    let y = g
+        .cholesky()
+        .expect("J Jᵀ + λ 1 is positive definite for λ > 0")
+        .solve(&DVector::from_column_slice(e.as_slice()));
+    j.transpose() * y
+}
+
+/// Solves for `target` from `seed` (clamped into the limits first).
+pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) -> IkSolution {
+    let mut q = seed.to_vec();
+    clamp_to_limits(chain, &mut q);
+    let mut e = pose_error(&fk_space(chain, &q), target);
+    let mut damping = options.damping;
+    let done = |e: &Vector6<f64>| {
+        e.fixed_rows::<3>(3).norm() <= options.position_tolerance
+            && e.fixed_rows::<3>(0).norm() <= options.orientation_tolerance
+    };
+    let mut iterations = 0;
+    while iterations < options.max_iterations && !done(&e) {
+        iterations += 1;
+        let mut j = jacobian(chain, &q, Frame::WorldAligned);
+        let mut dq = dls_step(&j, &e, damping);
+        // Joints held at a limit that the step would push past are locked for this step: their
+        // columns leave the solve, so the others take up the task instead of stalling.
+        let mut locked = false;
+        for (k, joint) in chain.joints().iter().enumerate() {
+            if let Some(l) = joint.limits {
+                if (q[k] <= l.lower && dq[k] < 0.0) || (q[k] >= l.upper && dq[k] > 0.0) {
+                    j.column_mut(k).fill(0.0);
+                    locked = true;
+                }
+            }
+        }
+        if locked {
+            dq = dls_step(&j, &e, damping);
+        }
+        // A trust region: long steps overshoot into the limits, where the clamp stalls them.
+        let norm = dq.amax();
+        if norm > MAX_STEP {
+            dq *= MAX_STEP / norm;
+        }
+        let mut trial: Vec<f64> = q.iter().zip(dq.iter()).map(|(a, b)| a + b).collect();
+        clamp_to_limits(chain, &mut trial);
+        let e_trial = pose_error(&fk_space(chain, &trial), target);
+        if e_trial.norm() < e.norm() {
+            q = trial;
+            e = e_trial;
+            damping = (damping / 3.0).max(1e-12);
+        } else {
+            damping = (damping * 4.0).min(1e6);
+        }
+    }
+    IkSolution {
+        converged: done(&e),
+        iterations,
+        position_error: e.fixed_rows::<3>(3).norm(),
+        orientation_error: e.fixed_rows::<3>(0).norm(),
+        q,
+    }
+}
+
+/// The better of two solutions: converged first, then the smaller combined error.
+pub fn better<'a>(a: &'a IkSolution, b: &'a IkSolution) -> &'a IkSolution {
+    let key = |s: &IkSolution| (!s.converged, s.position_error + s.orientation_error);
+    if key(b).0 < key(a).0 || (key(b).0 == key(a).0 && key(b).1 < key(a).1) { b } else { a }
+}
+
+/// The seeds of target `t`: `seeds` configurations uniform within the limits, a pure function
+/// of `(seed, t, k)` (the same on the GPU).
+pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Vec<Vec<f64>> {
+    use crate::studies::sampling::{random_bits, unit};
+    let s = (seed ^ (seed >> 32)) as u32;
+    let limits = chain.sampling_limits();
+    (0..count)
+        .map(|k| {
+            let index = (target * count + k) as u32;
+            limits
+                .iter()
+                .enumerate()
+                .map(|(j, l)| l.lower + (l.upper - l.lower) * unit(random_bits(s, index, j as u32)))
+                .collect()
+        })
+        .collect()
+}
+
+/// Per target, the first of `count` seeded solves that converges (or else the best), on every
+/// core.
+pub fn solve_batch(
+    chain: &Chain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &IkOptions,
+) -> Vec<IkSolution> {
+    use rayon::prelude::*;
+    targets
+        .par_iter()
+        .enumerate()
+        .map(|(t, target)| {
+            let mut best: Option<IkSolution> = None;
+            for s in seeds(chain, seed, t, count.max(1)) {
+                let run = solve(chain, target, &s, options);
+                let converged = run.converged;
+                best = Some(match best {
+                    Some(b) => better(&b, &run).clone(),
+                    None => run,
+                });
+                if converged {
+                    break;
+                }
+            }
+            best.expect("at least one seed")
+        })
+        .collect()
+}

@@ -1,0 +1,98 @@
+//! Inverse kinematics and the resolution of redundancy in the f64 reference.
+
+mod common;
+
+use common::{Rng, random_chain};
+use nalgebra::{DMatrix, DVector};
+use proptest::prelude::*;
+use screwbatch::dynamics::{Model, crba};
+use screwbatch::kinematics::ik::{IkOptions, pose_error, solve, solve_batch};
+use screwbatch::kinematics::redundancy::{min_norm_inverse, null_space_projector, weighted_inverse};
+use screwbatch::kinematics::{Frame, fk_space, jacobian};
+use screwbatch::model;
+
+#[test]
+fn reachable_targets_are_reached_within_limits() {
+    // Targets from random configurations within limits; 32 seeds per target. The success rate
+    // is measured and printed (README); the goal of the redundancy issue is 99.5% on the Panda.
+    let mut rng = Rng::fresh("ik_reachable");
+    for name in model::builtin::NAMES {
+        let chain = model::load(name, None).unwrap();
+        let n = 1000;
+        let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+        let solutions = solve_batch(&chain, &targets, 32, rng.next_u64(), &IkOptions::f64());
+        let mut converged = 0;
+        for (s, t) in solutions.iter().zip(&targets) {
+            for (x, j) in s.q.iter().zip(chain.joints()) {
+                let l = j.limits.unwrap();
+                assert!(l.contains(*x), "{name}: {} = {x} outside [{}, {}]", j.name, l.lower, l.upper);
+            }
+            if s.converged {
+                converged += 1;
+                let e = pose_error(&fk_space(&chain, &s.q), t);
+                assert!(
+                    e.fixed_rows::<3>(3).norm() <= 1e-10 && e.fixed_rows::<3>(0).norm() <= 1e-10,
+                    "{name}: {e}"
+                );
+            }
+        }
+        let rate = converged as f64 / n as f64;
+        eprintln!("{name}: {converged}/{n} targets reached with 32 seeds ({:.1}%)", 100.0 * rate);
+        assert!(rate >= 0.995, "{name}: success rate {rate}");
+    }
+}
+
+#[test]
+fn a_solve_reports_its_errors_honestly() {
+    // An unreachable target (2 m away) does not converge, and says how far it is.
+    let chain = model::load("panda", None).unwrap();
+    let mut target = fk_space(&chain, &vec![0.0; 7]);
+    target.p.x += 2.0;
+    let s = solve(&chain, &target, &vec![0.0; 7], &IkOptions::f64());
+    assert!(!s.converged && s.position_error > 0.5, "{s:?}");
+    let e = pose_error(&fk_space(&chain, &s.q), &target);
+    assert!((e.fixed_rows::<3>(3).norm() - s.position_error).abs() < 1e-12);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn pseudo_inverses_invert_and_minimise_their_norms(seed in any::<u64>()) {
+        let mut rng = Rng::new(seed);
+        let dof = 7 + rng.below(4);
+        let chain = random_chain(&mut rng, dof);
+        let q = rng.configuration(&chain);
+        let j = jacobian(&chain, &q, Frame::WorldAligned);
+        prop_assume!(nalgebra::SVD::new(j.clone(), false, false).singular_values.min() > 1e-3);
+        let identity = DMatrix::<f64>::identity(6, 6);
+        // Minimum norm: nalgebra's SVD pseudo-inverse, and J J⁺ = 1.
+        let pinv = min_norm_inverse(&j, 0.0).unwrap();
+        let svd = j.clone().pseudo_inverse(1e-12).unwrap();
+        prop_assert!((&pinv - &svd).amax() < 1e-8 * (1.0 + svd.amax()), "against nalgebra");
+        prop_assert!((&j * &pinv - &identity).amax() < 1e-9);
+        // Inertia-weighted (2.24): J J# = 1, and no other solution has less kinetic energy.
+        let m = crba(&Model::new(&chain), &q);
+        let w = weighted_inverse(&j, &m).unwrap();
+        prop_assert!((&j * &w - &identity).amax() < 1e-9);
+        let task = DVector::from_iterator(6, (0..6).map(|_| rng.uniform(-1.0, 1.0)));
+        let qd = &w * &task;
+        let energy = |v: &DVector<f64>| 0.5 * v.dot(&(&m * v));
+        let n = null_space_projector(&j, &w);
+        for _ in 0..5 {
+            let z = DVector::from_iterator(dof, (0..dof).map(|_| rng.uniform(-1.0, 1.0)));
+            let other = &qd + &n * z;
+            prop_assert!((&j * &other - &task).amax() < 1e-9, "the same task twist");
+            prop_assert!(energy(&other) >= energy(&qd) - 1e-12, "{} < {}", energy(&other), energy(&qd));
+        }
+        // The projectors: J N = 0 and N N = N, for both inverses.
+        for inverse in [&pinv, &w] {
+            let n = null_space_projector(&j, inverse);
+            prop_assert!((&j * &n).amax() < 1e-9);
+            prop_assert!((&n * &n - &n).amax() < 1e-9);
+        }
+        // Damping bounds the inverse near a singularity.
+        let damped = min_norm_inverse(&j, 0.1).unwrap();
+        prop_assert!(damped.norm() <= pinv.norm() + 1e-12);
+    }
+}
