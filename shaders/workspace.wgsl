@@ -92,30 +92,15 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     let index = ws.offset + local;
     let n = params.dof;
 
-    // q → tip pose, keeping the space columns (2.7) as the rows' entries of J; then the
-    // world-aligned translational rows v + ω × p once p is known.
-    var jac: Rows;
-    var prefix = pose_identity();
     let save = (params.flags & 1u) != 0u;
     let stride = n + 14u;
+    var q: array<real, MAX_DOF>;
     for (var j = 0u; j < n; j++) {
-        let qj = joint_value(index, j);
-        if (save) { output[stride * local + j] = qj; }
-        let s = chain_screw(j);
-        let c = ad_act(prefix, s);
-        for (var a = 0u; a < 3u; a++) {
-            jac[a][j] = c.w[a];
-            jac[3u + a][j] = c.v[a];
-        }
-        prefix = pose_mul(prefix, se3_exp(twist_scale(s, qj)));
+        q[j] = joint_value(index, j);
+        if (save) { output[stride * local + j] = q[j]; }
     }
-    let h = pose_mul(prefix, chain_home());
-    for (var j = 0u; j < n; j++) {
-        let v = vec3<real>(jac[3][j], jac[4][j], jac[5][j]) + cross(vec3<real>(jac[0][j], jac[1][j], jac[2][j]), h.p);
-        jac[3][j] = v.x;
-        jac[4][j] = v.y;
-        jac[5][j] = v.z;
-    }
+    var jac: Rows;
+    let h = tip_and_world_jacobian(&q, n, &jac);
     // Each block is solved on its own copy: the solve rotates the rows it works on.
     var blocks = jac;
     var sv: array<real, 6>;

@@ -8,6 +8,7 @@ pub mod bodies;
 mod buffers;
 pub mod context;
 pub mod dynamics;
+pub mod ik;
 pub mod kernels;
 pub mod resident;
 pub mod shaders;

@@ -30,10 +30,12 @@ pub enum ShaderFile {
     Dynamics,
     /// Free rigid bodies, K steps per dispatch.
     Bodies,
+    /// Inverse kinematics, one invocation per (target, seed).
+    Ik,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 7] = [
+    pub const ALL: [ShaderFile; 8] = [
         ShaderFile::Se3,
         ShaderFile::Fk,
         ShaderFile::Jacobian,
@@ -41,12 +43,13 @@ impl ShaderFile {
         ShaderFile::Workspace,
         ShaderFile::Dynamics,
         ShaderFile::Bodies,
+        ShaderFile::Ik,
     ];
 
     /// Whether [`GpuContext::run`](super::GpuContext) builds it per chain size
     /// ([`source_for_dof`]): kernels with per-link private arrays.
     pub fn specialised(self) -> bool {
-        self == ShaderFile::Dynamics
+        matches!(self, ShaderFile::Dynamics | ShaderFile::Ik)
     }
 
     fn body(self) -> &'static str {
@@ -58,6 +61,7 @@ impl ShaderFile {
             ShaderFile::Workspace => include_str!("../../shaders/workspace.wgsl"),
             ShaderFile::Dynamics => include_str!("../../shaders/dynamics.wgsl"),
             ShaderFile::Bodies => include_str!("../../shaders/bodies.wgsl"),
+            ShaderFile::Ik => include_str!("../../shaders/ik.wgsl"),
         }
     }
 
@@ -70,6 +74,7 @@ impl ShaderFile {
             ShaderFile::Workspace => "workspace.wgsl",
             ShaderFile::Dynamics => "dynamics.wgsl",
             ShaderFile::Bodies => "bodies.wgsl",
+            ShaderFile::Ik => "ik.wgsl",
         }
     }
 }

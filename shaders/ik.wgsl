@@ -1,0 +1,123 @@
+// Inverse kinematics, one invocation per (goal, seed): the twin of src/kinematics/ik.rs.
+// Damped least squares with adaptive damping on the world-aligned error
+// e = (log(R_t Rᵀ), p_t − p): Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e, joints held at a limit that the step
+// would push past locked for the step, steps capped at MAX_STEP per joint, then clamped.
+//
+// Input per pair (14 + 3 dof): the target pose (12), position and orientation tolerances, the
+// seed q, the lower limits, the upper limits. Output (dof + 4): q, converged (0 or 1), the
+// iterations, the position error (m), the orientation error (rad).
+// params.frame: the most iterations.
+
+const MAX_STEP: real = 0.3;
+
+fn ik_error(h: Pose, goal: Pose) -> array<real, 6> {
+    let w = so3_log(goal.r * transpose(h.r));
+    let v = goal.p - h.p;
+    return array<real, 6>(w.x, w.y, w.z, v.x, v.y, v.z);
+}
+
+fn error_norm(e: array<real, 6>) -> real {
+    let w = vec3<real>(e[0], e[1], e[2]);
+    let v = vec3<real>(e[3], e[4], e[5]);
+    return sqrt(dot(w, w) + dot(v, v));
+}
+
+fn position_error(e: array<real, 6>) -> real {
+    return length(vec3<real>(e[3], e[4], e[5]));
+}
+
+fn orientation_error(e: array<real, 6>) -> real {
+    return length(vec3<real>(e[0], e[1], e[2]));
+}
+
+fn inverse3(m: mat3x3<real>) -> mat3x3<real> {
+    let c = transpose(mat3x3<real>(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])));
+    return (1.0 / dot(m[0], cross(m[1], m[2]))) * c;
+}
+
+// Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e, the 6x6 solve by its 3x3 blocks: G = [[A, B], [Bᵀ, C]], the Schur
+// complement S = C − Bᵀ A⁻¹ B. Loops run over the joints only: llvmpipe ends an invocation
+// after 65535 loop iterations, nested ones included (a 6x6 Cholesky in loops ran out of them).
+fn dls_step(jac: ptr<function, Rows>, n: u32, e: array<real, 6>, damping: real) -> array<real, MAX_DOF> {
+    let one = mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+    var a = damping * one;
+    var b = mat3x3<real>(vec3<real>(0.0), vec3<real>(0.0), vec3<real>(0.0));
+    var c = damping * one;
+    for (var k = 0u; k < n; k++) {
+        let w = vec3<real>((*jac)[0][k], (*jac)[1][k], (*jac)[2][k]);
+        let v = vec3<real>((*jac)[3][k], (*jac)[4][k], (*jac)[5][k]);
+        a += outer(w, w);
+        b += outer(w, v);
+        c += outer(v, v);
+    }
+    let ew = vec3<real>(e[0], e[1], e[2]);
+    let ev = vec3<real>(e[3], e[4], e[5]);
+    let ai = inverse3(a);
+    let yv = inverse3(c - transpose(b) * ai * b) * (ev - transpose(b) * (ai * ew));
+    let yw = ai * (ew - b * yv);
+    var dq: array<real, MAX_DOF>;
+    for (var k = 0u; k < n; k++) {
+        dq[k] = dot(vec3<real>((*jac)[0][k], (*jac)[1][k], (*jac)[2][k]), yw)
+            + dot(vec3<real>((*jac)[3][k], (*jac)[4][k], (*jac)[5][k]), yv);
+    }
+    return dq;
+}
+
+@compute @workgroup_size(64)
+fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let item = gid.x;
+    if (item >= params.count) { return; }
+    let n = params.dof;
+    let at = (14u + 3u * n) * item;
+    let goal = load_pose_input(at);
+    let tol_p = input[at + 12u];
+    let tol_r = input[at + 13u];
+    let lo = at + 14u + n;
+    let hi = at + 14u + 2u * n;
+    var q: array<real, MAX_DOF>;
+    for (var j = 0u; j < n; j++) { q[j] = clamp(input[at + 14u + j], input[lo + j], input[hi + j]); }
+    var jac: Rows;
+    var e = ik_error(tip_and_world_jacobian(&q, n, &jac), goal);
+    var damping = real(1e-3);
+    var it = 0u;
+    loop {
+        if ((position_error(e) <= tol_p && orientation_error(e) <= tol_r) || it >= params.frame) { break; }
+        it++;
+        var dq = dls_step(&jac, n, e, damping);
+        var held = jac;
+        var locked = false;
+        for (var k = 0u; k < n; k++) {
+            if ((q[k] <= input[lo + k] && dq[k] < 0.0) || (q[k] >= input[hi + k] && dq[k] > 0.0)) {
+                held[0][k] = 0.0;
+                held[1][k] = 0.0;
+                held[2][k] = 0.0;
+                held[3][k] = 0.0;
+                held[4][k] = 0.0;
+                held[5][k] = 0.0;
+                locked = true;
+            }
+        }
+        if (locked) { dq = dls_step(&held, n, e, damping); }
+        var largest = real(0.0);
+        for (var k = 0u; k < n; k++) { largest = max(largest, abs(dq[k])); }
+        let scale = select(real(1.0), MAX_STEP / largest, largest > MAX_STEP);
+        var trial: array<real, MAX_DOF>;
+        for (var k = 0u; k < n; k++) { trial[k] = clamp(q[k] + scale * dq[k], input[lo + k], input[hi + k]); }
+        var jt: Rows;
+        let et = ik_error(tip_and_world_jacobian(&trial, n, &jt), goal);
+        if (error_norm(et) < error_norm(e)) {
+            q = trial;
+            e = et;
+            jac = jt;
+            damping = max(damping / 3.0, real(1e-12));
+        } else {
+            damping = min(damping * 4.0, real(1e6));
+        }
+    }
+    let out = (n + 4u) * item;
+    for (var j = 0u; j < n; j++) { output[out + j] = q[j]; }
+    output[out + n] = select(real(0.0), real(1.0), position_error(e) <= tol_p && orientation_error(e) <= tol_r);
+    output[out + n + 1u] = real(it);
+    output[out + n + 2u] = position_error(e);
+    output[out + n + 3u] = orientation_error(e);
+}

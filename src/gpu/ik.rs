@@ -1,0 +1,105 @@
+//! Inverse kinematics on the GPU (`shaders/ik.wgsl`): one invocation per (target, seed), the
+//! seeds those of [`crate::kinematics::ik::seeds`], the best per target chosen here.
+
+use super::Precision;
+use super::buffers::Launch;
+use super::context::GpuContext;
+use super::kernels::{GpuChain, pose_to_flat};
+use super::shaders::ShaderFile;
+use crate::error::{Error, Result};
+use crate::kinematics::ik::{IkSolution, better, seeds};
+use crate::lie::Pose;
+
+/// Tolerances and iterations of a GPU solve.
+#[derive(Clone, Copy, Debug)]
+pub struct GpuIkOptions {
+    pub position_tolerance: f64,
+    pub orientation_tolerance: f64,
+    pub max_iterations: u32,
+}
+
+impl GpuIkOptions {
+    /// What the precision can reach: f32 5e-6 m and 5e-5 rad (half the redundancy issue's
+    /// 1e-5 m and 1e-4 rad), f64 1e-10.
+    pub fn for_precision(precision: Precision) -> Self {
+        match precision {
+            Precision::F32 => {
+                Self { position_tolerance: 5e-6, orientation_tolerance: 5e-5, max_iterations: 100 }
+            }
+            Precision::F64 => {
+                Self { position_tolerance: 1e-10, orientation_tolerance: 1e-10, max_iterations: 100 }
+            }
+        }
+    }
+}
+
+/// Every (target, seed) pair's solution, target by target: `targets.len() × count`.
+pub fn solve_all(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &GpuIkOptions,
+) -> Result<Vec<IkSolution>> {
+    let c = chain.chain();
+    let n = c.dof();
+    if let Some(t) = targets.iter().position(|t| !t.is_finite()) {
+        return Err(Error::Shape { input: "targets".into(), message: format!("target {t} is not finite") });
+    }
+    let (lower, upper): (Vec<f64>, Vec<f64>) =
+        c.joints().iter().map(|j| j.limits.map_or((-1e30, 1e30), |l| (l.lower, l.upper))).unzip();
+    let mut input = Vec::with_capacity(targets.len() * count * (14 + 3 * n));
+    for (t, target) in targets.iter().enumerate() {
+        let flat = pose_to_flat(target);
+        for s in seeds(c, seed, t, count) {
+            input.extend_from_slice(&flat);
+            input.extend_from_slice(&[options.position_tolerance, options.orientation_tolerance]);
+            input.extend_from_slice(&s);
+            input.extend_from_slice(&lower);
+            input.extend_from_slice(&upper);
+        }
+    }
+    let out = ctx.run(&Launch {
+        file: ShaderFile::Ik,
+        entry: "ik",
+        precision: chain.precision(),
+        chain: Some(chain.buffer()),
+        dof: n as u32,
+        frame: options.max_iterations,
+        input: &input,
+        in_stride: 14 + 3 * n,
+        out_stride: n + 4,
+    })?;
+    // The limits went to the device rounded to its precision: clamp to the f64 ones.
+    let clamp = |x: &[f64]| -> Vec<f64> {
+        x.iter().zip(lower.iter().zip(&upper)).map(|(v, (l, u))| v.clamp(*l, *u)).collect()
+    };
+    Ok(out
+        .chunks_exact(n + 4)
+        .map(|x| IkSolution {
+            q: clamp(&x[..n]),
+            converged: x[n] > 0.5,
+            iterations: x[n + 1] as usize,
+            position_error: x[n + 2],
+            orientation_error: x[n + 3],
+        })
+        .collect())
+}
+
+/// The best solution per target (converged first, then the smallest error).
+pub fn solve_batch(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &GpuIkOptions,
+) -> Result<Vec<IkSolution>> {
+    let count = count.max(1);
+    let all = solve_all(ctx, chain, targets, count, seed, options)?;
+    Ok(all
+        .chunks(count)
+        .map(|runs| runs.iter().fold(runs[0].clone(), |b, s| better(&b, s).clone()))
+        .collect())
+}

@@ -1,0 +1,85 @@
+//! Inverse kinematics on the GPU against the f64 reference: every converged solution is checked
+//! by the reference's FK, outputs poisoned with NaN first.
+
+mod common;
+
+use common::Rng;
+use screwbatch::gpu::ik::{GpuIkOptions, solve_all, solve_batch};
+use screwbatch::gpu::{GpuChain, Precision};
+use screwbatch::kinematics::fk_space;
+use screwbatch::kinematics::ik::{IkOptions, pose_error, seeds, solve};
+use screwbatch::model;
+
+#[test]
+fn gpu_solutions_reach_their_targets() {
+    let Some(ctx) = common::gpu::context() else { return };
+    let mut rng = Rng::fresh("gpu_ik");
+    for name in model::builtin::NAMES {
+        let chain = model::load(name, None).unwrap();
+        let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+        let n = 301;
+        let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+        let best =
+            solve_batch(ctx, &gc, &targets, 32, rng.next_u64(), &GpuIkOptions::for_precision(Precision::F32))
+                .unwrap();
+        let mut converged = 0;
+        for (s, t) in best.iter().zip(&targets) {
+            for (x, j) in s.q.iter().zip(chain.joints()) {
+                assert!(j.limits.unwrap().contains(*x), "{name}: {} = {x}", j.name);
+            }
+            if s.converged {
+                converged += 1;
+                // Checked in f64 by the reference: 1e-5 m and 1e-4 rad (the redundancy issue).
+                let e = pose_error(&fk_space(&chain, &s.q), t);
+                let (p, r) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
+                assert!(p <= 1e-5 && r <= 1e-4, "{name}: {p:e} m, {r:e} rad");
+                // Polished in f64 (--refine), it reaches the reference's 1e-10.
+                let polished = solve(&chain, t, &s.q, &IkOptions::f64());
+                assert!(polished.converged, "{name}: refine from {p:e} m, {r:e} rad: {polished:?}");
+            }
+        }
+        let rate = converged as f64 / n as f64;
+        eprintln!("{name}: GPU f32 reached {converged}/{n} targets with 32 seeds ({:.1}%)", 100.0 * rate);
+        assert!(rate >= 0.99, "{name}: {rate}");
+    }
+}
+
+#[test]
+fn gpu_f64_follows_the_reference_seed_by_seed() {
+    let Some(ctx) = common::gpu::context() else { return };
+    if !ctx.supports_f64() {
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_ik_f64");
+    let chain = model::load("panda", None).unwrap();
+    let gc = GpuChain::new(ctx, &chain, Precision::F64).unwrap();
+    let targets: Vec<_> = (0..13).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+    let seed = rng.next_u64();
+    let all = solve_all(ctx, &gc, &targets, 5, seed, &GpuIkOptions::for_precision(Precision::F64)).unwrap();
+    let (mut same, mut gpu_converged, mut cpu_converged) = (0, 0, 0);
+    for (t, target) in targets.iter().enumerate() {
+        for (k, s) in seeds(&chain, seed, t, 5).iter().enumerate() {
+            let cpu = solve(&chain, target, s, &IkOptions::f64());
+            let gpu = &all[t * 5 + k];
+            cpu_converged += cpu.converged as usize;
+            gpu_converged += gpu.converged as usize;
+            if gpu.converged {
+                let e = pose_error(&fk_space(&chain, &gpu.q), target);
+                assert!(e.norm() < 1e-9, "target {t} seed {k}: {e}");
+            }
+            let d = common::max_abs_diff(&gpu.q, &cpu.q);
+            if gpu.iterations == cpu.iterations && d < 1e-8 {
+                same += 1;
+            }
+        }
+    }
+    // The same algorithm in the same precision takes the same steps but where rounding tips an
+    // accept/reject decision (the GPU solves its 6x6 system by 3x3 blocks, the reference by
+    // Cholesky): measured 45 to 60 of 65 pairs step for step, and the seeds that then wander
+    // apart converge about as often.
+    eprintln!(
+        "{same}/65 pairs identical to the reference (iterations and q to 1e-8); converged: GPU {gpu_converged}, CPU {cpu_converged}"
+    );
+    assert!(same >= 35, "{same}/65");
+    assert!(gpu_converged.abs_diff(cpu_converged) <= 6, "GPU {gpu_converged} vs CPU {cpu_converged}");
+}
