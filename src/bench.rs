@@ -33,13 +33,18 @@ pub enum Kernel {
     Aba,
     /// Free rigid bodies, [`BODY_STEPS`] midpoint steps each: throughput in body-steps per second.
     Bodies,
+    /// Inverse kinematics of reachable targets, [`IK_SEEDS`] seeds each: targets per second.
+    Ik,
 }
+
+/// Seeds per target in the `ik` kernel of the bench (cuRobo's figure is for 16).
+pub const IK_SEEDS: usize = 16;
 
 /// Steps per body in the `bodies` kernel of the bench.
 pub const BODY_STEPS: usize = 100;
 
 impl Kernel {
-    pub const ALL: [Kernel; 7] = [
+    pub const ALL: [Kernel; 8] = [
         Kernel::Fk,
         Kernel::Jacobian,
         Kernel::Workspace,
@@ -47,6 +52,7 @@ impl Kernel {
         Kernel::Crba,
         Kernel::Aba,
         Kernel::Bodies,
+        Kernel::Ik,
     ];
 
     pub fn name(self) -> &'static str {
@@ -58,6 +64,7 @@ impl Kernel {
             Kernel::Crba => "crba",
             Kernel::Aba => "aba",
             Kernel::Bodies => "bodies",
+            Kernel::Ik => "ik",
         }
     }
 
@@ -203,6 +210,7 @@ pub fn run(
                     _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,
                     _ if kernel.algorithm().is_some() => dynamics(chain, kernel, backend, ctx, &q, plan)?,
                     _ if kernel == Kernel::Bodies => bodies(backend, ctx, size, plan)?,
+                    _ if kernel == Kernel::Ik => ik(chain, backend, ctx, gpu_chain.as_ref(), &q, plan)?,
                     Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
                     Backend::Cpu => cpu_fast(&fast_chain, kernel, &q, size, plan.budget),
                     Backend::Gpu => {
@@ -395,6 +403,47 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
     let mut r = record(Kernel::Bodies, backend, adapter, precision, n, repeats, median, None);
     r.throughput_per_s *= BODY_STEPS as f64;
     Ok(r)
+}
+
+/// Targets reached from the tip poses of `q`, [`IK_SEEDS`] seeds each: the reference on every
+/// core (it stops at the first seed that converges), the GPU on every seed. Targets per second.
+fn ik(
+    chain: &Chain,
+    backend: Backend,
+    ctx: Option<&GpuContext>,
+    gpu_chain: Option<&GpuChain>,
+    q: &[f64],
+    plan: &Plan,
+) -> Result<Record> {
+    use crate::kinematics::ik::{self as ik, IkOptions};
+    let targets: Vec<_> = q.chunks_exact(chain.dof()).map(|qi| kinematics::fk_space(chain, qi)).collect();
+    let n = targets.len();
+    let (median, repeats, adapter, precision) = match (backend, ctx, gpu_chain) {
+        (Backend::Gpu, Some(ctx), Some(gc)) => {
+            let options = gpu::ik::GpuIkOptions::for_precision(plan.precision);
+            let (m, r) = median_of(plan.budget, || {
+                let start = Instant::now();
+                std::hint::black_box(gpu::ik::solve_batch(ctx, gc, &targets, IK_SEEDS, plan.seed, &options)?);
+                Ok(start.elapsed())
+            })?;
+            (m, r, ctx.adapter().name.clone(), plan.precision.name())
+        }
+        _ => {
+            let (m, r) = median_of(plan.budget, || {
+                Ok(timed(|| {
+                    std::hint::black_box(ik::solve_batch(
+                        chain,
+                        &targets,
+                        IK_SEEDS,
+                        plan.seed,
+                        &IkOptions::f64(),
+                    ));
+                }))
+            })?;
+            (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")
+        }
+    };
+    Ok(record(Kernel::Ik, backend, adapter, precision, n, repeats, median, None))
 }
 
 fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {

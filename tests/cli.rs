@@ -182,7 +182,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
         "--seconds",
         "0.01",
         "--kernels",
-        "fk,jacobian,workspace,rnea,crba,aba,bodies",
+        "fk,jacobian,workspace,rnea,crba,aba,bodies,ik",
         "--backends",
         backends,
         "--fallback",
@@ -197,7 +197,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
     assert!(err.contains("no workspace kernel"), "the pair left out is named: {err}");
-    for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies"] {
+    for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies", "ik"] {
         // The fast CPU path has only fk and jacobian so far (bench::has).
         let fast = ["fk", "jacobian"].contains(&kernel);
         for backend in backends.split(',').filter(|b| fast || *b != "cpu") {
@@ -366,4 +366,76 @@ fn bodies_summary_plot_and_demo() {
     assert!(!ok && err.contains("lie-euler"), "{err}");
     let (ok, _, err) = screwbatch(&["bodies", "--dt", "0", "--backend", "cpu", "--out", s(&demo)]);
     assert!(!ok && err.contains("--dt"), "{err}");
+}
+
+#[test]
+fn ik_solves_files_of_targets_on_cpu_and_gpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = common::Rng::fresh("cli_ik");
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let n = 70;
+    let poses: Vec<f64> = (0..n)
+        .flat_map(|_| {
+            let m = screwbatch::kinematics::fk_space(&chain, &rng.configuration(&chain)).to_matrix();
+            m.transpose().iter().copied().collect::<Vec<_>>()
+        })
+        .collect();
+    let t = dir.path().join("targets.npy");
+    npy::write(&t, &[n, 4, 4], &poses).unwrap();
+    let mut runs = vec![(vec!["--backend", "cpu"], 1e-10, 1e-10)];
+    if common::gpu::context().is_some() {
+        runs.push((vec!["--backend", "gpu", "--fallback"], 1e-5, 1e-4));
+        runs.push((vec!["--backend", "gpu", "--fallback", "--refine"], 1e-10, 1e-10));
+    }
+    for (extra, tol_p, tol_r) in runs {
+        let (sol, status) = (dir.path().join("sol.npy"), dir.path().join("status.npy"));
+        let mut args = vec![
+            "ik",
+            "--robot",
+            "panda",
+            "--targets",
+            s(&t),
+            "--seeds",
+            "16",
+            "--out",
+            s(&sol),
+            "--status-out",
+            s(&status),
+        ];
+        args.extend(extra.iter());
+        let (ok, text, err) = screwbatch(&args);
+        assert!(ok, "{extra:?}: {err}");
+        assert!(text.contains("targets reached"), "{text}");
+        let q = npy::read(&sol).unwrap();
+        let st = npy::read(&status).unwrap();
+        assert_eq!((q.shape.clone(), st.shape.clone()), (vec![n, 7], vec![n, 3]));
+        for i in 0..n {
+            if st.data[3 * i] == 1.0 {
+                let target = screwbatch::lie::Pose::from_matrix(&nalgebra::Matrix4::from_row_slice(
+                    &poses[16 * i..16 * i + 16],
+                ));
+                let e = screwbatch::kinematics::ik::pose_error(
+                    &screwbatch::kinematics::fk_space(&chain, &q.data[7 * i..7 * i + 7]),
+                    &target,
+                );
+                assert!(
+                    e.fixed_rows::<3>(3).norm() <= tol_p && e.fixed_rows::<3>(0).norm() <= tol_r,
+                    "{extra:?} target {i}: {e}"
+                );
+            }
+        }
+        let reached = (0..n).filter(|i| st.data[3 * i] == 1.0).count();
+        assert!(reached >= n - 1, "{extra:?}: {reached}/{n}");
+    }
+    // A target that is not a rigid transform is named.
+    let mut bad = poses.clone();
+    bad[16 * 5] = 2.0;
+    npy::write(&t, &[n, 4, 4], &bad).unwrap();
+    let out = dir.path().join("never.npy");
+    let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
+    assert!(!ok && err.contains("target 5") && err.contains("rotation"), "{err}");
+    npy::write(&t, &[n, 16], &poses).unwrap();
+    let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
+    assert!(!ok && err.contains("(N, 4, 4)"), "{err}");
+    assert!(!out.exists());
 }

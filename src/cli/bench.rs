@@ -13,8 +13,8 @@ use screwbatch::{Error, Result};
 pub struct BenchArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Comma-separated kernels: fk, jacobian, workspace, rnea, crba, aba, bodies.
-    #[arg(long, default_value = "fk,jacobian,workspace,rnea,crba,aba,bodies", value_delimiter = ',')]
+    /// Comma-separated kernels: fk, jacobian, workspace, rnea, crba, aba, bodies, ik.
+    #[arg(long, default_value = "fk,jacobian,workspace,rnea,crba,aba,bodies,ik", value_delimiter = ',')]
     kernels: Vec<String>,
     /// Comma-separated batch sizes.
     #[arg(long, value_delimiter = ',')]

@@ -4,6 +4,7 @@ mod bench;
 mod bodies;
 mod dynamics;
 mod fk;
+mod ik;
 mod info;
 mod workspace;
 
@@ -36,6 +37,8 @@ enum Command {
     Dynamics(dynamics::DynamicsArgs),
     /// Step many free rigid bodies with each integrator; energy and momentum drift.
     Bodies(bodies::BodiesArgs),
+    /// Inverse kinematics of a batch of target poses, many seeds each.
+    Ik(ik::IkArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -123,5 +126,6 @@ pub fn run() -> Result<()> {
         Command::Workspace(args) => workspace::run(args),
         Command::Dynamics(args) => dynamics::run(args),
         Command::Bodies(args) => bodies::run(args),
+        Command::Ik(args) => ik::run(args),
     }
 }
