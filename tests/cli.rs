@@ -439,3 +439,46 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
     assert!(!ok && err.contains("(N, 4, 4)"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn redundancy_writes_its_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("red");
+    let (ok, text, err) = screwbatch(&[
+        "redundancy",
+        "--robot",
+        "panda",
+        "--target-q",
+        "0 -0.5 0 -2.0 0 1.6 0.8",
+        "--seeds",
+        "300",
+        "--backend",
+        "cpu",
+        "--out",
+        s(&out),
+    ]);
+    assert!(ok, "{err}");
+    assert!(text.contains("branch"), "{text}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["branches"].as_u64().unwrap() >= 1);
+    let range = summary["arm_angle_range_rad"].as_array().unwrap();
+    assert!(range[1].as_f64().unwrap() > range[0].as_f64().unwrap());
+    for key in
+        ["manipulability_best", "manipulability_worst", "joint_limit_margin_range_rad", "samples_columns"]
+    {
+        assert!(!summary[key].is_null(), "{key}");
+    }
+    let samples = npy::read(&out.join("samples.npy")).unwrap();
+    assert_eq!(samples.shape[1], summary["samples_columns"].as_array().unwrap().len());
+    for png in ["joints_vs_arm_angle.png", "dexterity_vs_arm_angle.png", "resolution_vs_arm_angle.png"] {
+        assert!(std::fs::metadata(out.join(png)).unwrap().len() > 1000, "{png}");
+    }
+    // A 6-joint arm has no self-motion; a quaternion must be a unit one.
+    let (ok, _, err) =
+        screwbatch(&["redundancy", "--robot", "ur5e", "--target-q", "0 0 0 0 0 0", "--out", s(&out)]);
+    assert!(!ok && err.contains("more than 6"), "{err}");
+    let (ok, _, err) =
+        screwbatch(&["redundancy", "--target", "0.5 0 0.5 2 0 0 0", "--out", s(&out), "--backend", "cpu"]);
+    assert!(!ok && err.contains("quaternion"), "{err}");
+}

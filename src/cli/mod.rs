@@ -6,6 +6,7 @@ mod dynamics;
 mod fk;
 mod ik;
 mod info;
+mod redundancy;
 mod workspace;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -39,6 +40,8 @@ enum Command {
     Bodies(bodies::BodiesArgs),
     /// Inverse kinematics of a batch of target poses, many seeds each.
     Ik(ik::IkArgs),
+    /// The self-motion of a redundant arm at one target: branches, arm angle, dexterity.
+    Redundancy(redundancy::RedundancyArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -127,5 +130,6 @@ pub fn run() -> Result<()> {
         Command::Dynamics(args) => dynamics::run(args),
         Command::Bodies(args) => bodies::run(args),
         Command::Ik(args) => ik::run(args),
+        Command::Redundancy(args) => redundancy::run(args),
     }
 }

@@ -157,12 +157,16 @@ pub struct Series {
     pub dashed: bool,
     /// A mark at every point: for few points (batch sizes), not for time series.
     pub marker: Marker,
+    /// Joins the points; without it, a scatter of marks.
+    pub line: bool,
 }
 
 /// The mark drawn at each point of a [`Series`].
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Marker {
     None,
+    /// A small dot, for scatters of many points.
+    Dot,
     Circle,
     Square,
     Triangle,
@@ -178,7 +182,12 @@ impl Marker {
 
 impl Series {
     pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>, colour: usize) -> Self {
-        Self { name: name.into(), points, colour, dashed: false, marker: Marker::None }
+        Self { name: name.into(), points, colour, dashed: false, marker: Marker::None, line: true }
+    }
+
+    /// A scatter of dots.
+    pub fn scatter(name: impl Into<String>, points: Vec<(f64, f64)>, colour: usize) -> Self {
+        Self { marker: Marker::Dot, line: false, ..Self::new(name, points, colour) }
     }
 }
 
@@ -192,6 +201,7 @@ fn mark<DB: DrawingBackend>(
     let filled = style.filled();
     match marker {
         Marker::None => Ok(()),
+        Marker::Dot => area.draw(&Circle::new((x, y), 2, filled)),
         Marker::Circle => area.draw(&Circle::new((x, y), 4, filled)),
         Marker::Square => area.draw(&Rectangle::new([(x - 4, y - 4), (x + 4, y + 4)], filled)),
         Marker::Triangle => {
@@ -287,12 +297,14 @@ pub fn lines(path: &Path, plot: &LinePlot) -> Result<()> {
                 for s in plot.series {
                     let style = PALETTE[s.colour % PALETTE.len()].stroke_width(2);
                     let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| keep(p)).collect();
-                    if s.dashed {
-                        chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style))
-                    } else {
-                        chart.draw_series(LineSeries::new(pts.clone(), style))
+                    if s.line {
+                        if s.dashed {
+                            chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style))
+                        } else {
+                            chart.draw_series(LineSeries::new(pts.clone(), style))
+                        }
+                        .map_err(|e| draw_err(path, e))?;
                     }
-                    .map_err(|e| draw_err(path, e))?;
                     let plotting = chart.plotting_area();
                     for &p in &pts {
                         let at = plotting.map_coordinate(&p);
@@ -318,10 +330,11 @@ pub fn lines(path: &Path, plot: &LinePlot) -> Result<()> {
                 legend
                     .draw(&PathElement::new(vec![(24, y), (36, y)], style))
                     .map_err(|e| draw_err(path, e))?;
-            } else {
+            } else if s.line {
                 legend.draw(&PathElement::new(sample, style)).map_err(|e| draw_err(path, e))?;
             }
-            mark(&legend, s.marker, (22, y), style).map_err(|e| draw_err(path, e))?;
+            let legend_mark = if s.marker == Marker::Dot { Marker::Circle } else { s.marker };
+            mark(&legend, legend_mark, (22, y), style).map_err(|e| draw_err(path, e))?;
             legend
                 .draw(&Text::new(s.name.clone(), (44, y - 8), ("sans-serif", 14)))
                 .map_err(|e| draw_err(path, e))?;

@@ -1,0 +1,227 @@
+//! `screwbatch redundancy`: the self-motion of a redundant arm at one target pose.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
+
+use super::{GpuArgs, RobotArgs};
+use screwbatch::gpu::GpuChain;
+use screwbatch::gpu::ik::{GpuIkOptions, solve_all};
+use screwbatch::io::plots::{self, LinePlot, Series};
+use screwbatch::io::{npy, write_atomic};
+use screwbatch::kinematics::ik::{IkOptions, IkSolution, solve};
+use screwbatch::lie::Pose;
+use screwbatch::studies::redundancy::{self, Options, SAMPLE_COLUMNS, Study};
+use screwbatch::{Chain, Error, Result};
+
+#[derive(Args)]
+pub struct RedundancyArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// The target as the tip pose of a configuration: "q1 ... qn".
+    #[arg(long, conflicts_with = "target", required_unless_present = "target", allow_hyphen_values = true)]
+    target_q: Option<String>,
+    /// The target pose: "x y z qw qx qy qz" (metres; a unit quaternion).
+    #[arg(long, allow_hyphen_values = true)]
+    target: Option<String>,
+    #[arg(long, default_value_t = 100_000)]
+    seeds: usize,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder (default redundancy-<robot>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Where the seeds are solved: gpu (then polished in f64) where an adapter opens, else cpu.
+    #[arg(long, value_enum)]
+    backend: Option<RedBackend>,
+    #[command(flatten)]
+    gpu: GpuArgs,
+}
+
+#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
+enum RedBackend {
+    Gpu,
+    Cpu,
+}
+
+fn numbers(flag: &str, s: &str, count: usize) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = s.split([' ', ',']).filter(|p| !p.is_empty()).collect();
+    let values: Vec<f64> =
+        parts.iter().filter_map(|p| p.parse().ok()).filter(|x: &f64| x.is_finite()).collect();
+    if parts.len() != count || values.len() != count {
+        return Err(Error::Unsupported(format!("{flag} '{s}': give {count} finite numbers")));
+    }
+    Ok(values)
+}
+
+fn target_pose(chain: &Chain, args: &RedundancyArgs) -> Result<Pose> {
+    if let Some(s) = &args.target_q {
+        let q = numbers("--target-q", s, chain.dof())?;
+        chain.check_configuration(&q, "--target-q", 0, true)?;
+        return Ok(redundancy::target_of(chain, &q));
+    }
+    let v = numbers("--target", args.target.as_deref().unwrap_or(""), 7)?;
+    let quat = Quaternion::new(v[3], v[4], v[5], v[6]);
+    if (quat.norm() - 1.0).abs() > 1e-3 {
+        return Err(Error::Unsupported(format!(
+            "--target: the quaternion has norm {:.4}, not 1",
+            quat.norm()
+        )));
+    }
+    let r = UnitQuaternion::from_quaternion(quat).to_rotation_matrix().into_inner();
+    Ok(Pose::new(r, Vector3::new(v[0], v[1], v[2])))
+}
+
+pub fn run(args: RedundancyArgs) -> Result<()> {
+    let chain = args.robot.load()?;
+    if chain.dof() <= 6 {
+        return Err(Error::Unsupported(format!(
+            "'{}' has {} joints: a self-motion needs more than 6",
+            chain.name(),
+            chain.dof()
+        )));
+    }
+    if args.seeds == 0 {
+        return Err(Error::Unsupported("--seeds 0: give at least one seed".into()));
+    }
+    let target = target_pose(&chain, &args)?;
+    let out =
+        args.out.clone().unwrap_or_else(|| PathBuf::from(format!("redundancy-{}", args.robot.robot_stem())));
+    screwbatch::io::writable_folder(&out)?;
+    let options = Options { seed: args.seed, ..Options::new(args.seeds) };
+    let on_gpu = |ctx: &screwbatch::gpu::GpuContext| -> Result<Vec<IkSolution>> {
+        let gc = GpuChain::new(ctx, &chain, args.gpu.precision())?;
+        let found = solve_all(
+            ctx,
+            &gc,
+            &[target],
+            args.seeds,
+            args.seed,
+            &GpuIkOptions::for_precision(args.gpu.precision()),
+        )?;
+        use rayon::prelude::*;
+        // Polished in f64, so that every sample reaches the target to 1e-10.
+        Ok(found
+            .par_iter()
+            .filter(|s| s.converged)
+            .map(|s| solve(&chain, &target, &s.q, &IkOptions::f64()))
+            .collect())
+    };
+    let (found, backend) = match args.backend {
+        Some(RedBackend::Cpu) => (redundancy::solve_seeds_cpu(&chain, &target, &options), "cpu"),
+        Some(RedBackend::Gpu) => (on_gpu(&args.gpu.context()?)?, "gpu"),
+        None => match args.gpu.context() {
+            Ok(ctx) => (on_gpu(&ctx)?, "gpu"),
+            Err(e) => {
+                eprintln!("warning: {e}\nwarning: solving on the CPU");
+                (redundancy::solve_seeds_cpu(&chain, &target, &options), "cpu")
+            }
+        },
+    };
+    let study = redundancy::from_solutions(&chain, &target, &found, &options)?;
+    write_outputs(&out, &chain, &args, &options, &study, backend)?;
+    Ok(())
+}
+
+fn range(xs: impl Iterator<Item = f64>) -> [f64; 2] {
+    xs.filter(|x| x.is_finite()).fold([f64::INFINITY, f64::NEG_INFINITY], |[a, b], x| [a.min(x), b.max(x)])
+}
+
+fn write_outputs(
+    out: &Path,
+    chain: &Chain,
+    args: &RedundancyArgs,
+    options: &Options,
+    study: &Study,
+    backend: &str,
+) -> Result<()> {
+    let s = &study.samples;
+    let rows: Vec<f64> = s.iter().flat_map(|x| x.row()).collect();
+    let cols = chain.dof() + SAMPLE_COLUMNS.len();
+    npy::write(&out.join("samples.npy"), &[s.len(), cols], &rows)?;
+    let by_manip = |best: bool| {
+        s.iter()
+            .max_by(|a, b| {
+                let o = a.measures.manipulability.total_cmp(&b.measures.manipulability);
+                if best { o } else { o.reverse() }
+            })
+            .map(|x| serde_json::json!({"manipulability": x.measures.manipulability, "arm_angle": x.arm_angle, "q": x.q}))
+    };
+    let r = study.target.r;
+    let quat = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    let summary = serde_json::json!({
+        "robot": chain.name(),
+        "tip": chain.tip_link(),
+        "target": {"position": [study.target.p.x, study.target.p.y, study.target.p.z],
+                   "quaternion_wxyz": [quat.w, quat.i, quat.j, quat.k]},
+        "seeds": args.seeds,
+        "seed": options.seed,
+        "backend": backend,
+        "converged": study.converged,
+        "branches": study.branches,
+        "branch_radius_rad": options.branch_radius,
+        "samples": s.len(),
+        "arm_angle_range_rad": range(s.iter().filter_map(|x| x.arm_angle)),
+        "manipulability_best": by_manip(true),
+        "manipulability_worst": by_manip(false),
+        "sigma_min_range": range(s.iter().map(|x| x.measures.sigma_min)),
+        "joint_limit_margin_range_rad": range(s.iter().map(|x| x.limit_margin)),
+        "task_twist": options.task,
+        "kinetic_energy_range_euclidean": range(s.iter().map(|x| x.euclidean_energy)),
+        "kinetic_energy_range_weighted": range(s.iter().map(|x| x.weighted_energy)),
+        "samples_columns": chain.joints().iter().map(|j| j.name.clone()).chain(SAMPLE_COLUMNS.iter().map(|c| c.to_string())).collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string_pretty(&summary).expect("serialisable");
+    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
+
+    let psi: Vec<Option<f64>> = s.iter().map(|x| x.arm_angle).collect();
+    let against = |f: &dyn Fn(&redundancy::Sample) -> f64| -> Vec<(f64, f64)> {
+        s.iter().zip(&psi).filter_map(|(x, a)| a.map(|a| (a, f(x)))).collect()
+    };
+    let joints: Vec<Series> = chain
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(k, j)| Series::scatter(j.name.clone(), against(&|x| x.q[k]), k))
+        .collect();
+    let title = format!("{}: the self-motion at the target, {} branch(es)", chain.name(), study.branches);
+    let plot = |file: &str, title: &str, y: &str, series: &[Series], log_y: bool| {
+        plots::lines(
+            &out.join(file),
+            &LinePlot { title, x_label: "arm angle (rad)", y_label: y, log_x: false, log_y, series },
+        )
+    };
+    plot("joints_vs_arm_angle.png", &title, "joint value (rad)", &joints, false)?;
+    plot(
+        "dexterity_vs_arm_angle.png",
+        &title,
+        "manipulability, σ_min",
+        &[
+            Series::scatter("manipulability sqrt(det J Jᵀ)", against(&|x| x.measures.manipulability), 0),
+            Series::scatter("σ_min(J)", against(&|x| x.measures.sigma_min), 1),
+            Series::scatter("limit margin / 10 (rad)", against(&|x| x.limit_margin / 10.0), 2),
+        ],
+        false,
+    )?;
+    plot(
+        "resolution_vs_arm_angle.png",
+        &format!("kinetic energy of q̇ for the task twist {:?}", options.task),
+        "½ q̇ᵀ M q̇ (J)",
+        &[
+            Series::scatter("Euclidean, J⁺ T", against(&|x| x.euclidean_energy), 0),
+            Series::scatter("inertia-weighted, J# T (2.24)", against(&|x| x.weighted_energy), 1),
+        ],
+        true,
+    )?;
+    println!(
+        "{}: {} of {} seeds reached the target; {} branch(es), {} samples along the self-motion\nwrote {}",
+        chain.name(),
+        study.converged,
+        args.seeds,
+        study.branches,
+        s.len(),
+        out.display()
+    );
+    Ok(())
+}

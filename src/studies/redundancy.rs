@@ -1,0 +1,323 @@
+//! The self-motion of a redundant arm (sections 2.2.3 and 2.3.2): many IK solutions of one
+//! target, grouped into branches, each branch traced in order by null-space continuation, and
+//! along it the dexterity, the joint-limit margin, the arm angle, and how the Euclidean and the
+//! inertia-weighted inverses resolve one task twist.
+
+use nalgebra::{DVector, Vector3};
+use rayon::prelude::*;
+
+use crate::dynamics::{Model, crba};
+use crate::error::{Error, Result};
+use crate::kinematics::ik::{IkOptions, IkSolution, seeds, solve};
+use crate::kinematics::redundancy::{min_norm_inverse, null_space_projector, weighted_inverse};
+use crate::kinematics::{Frame, fk_links, fk_space, jacobian, measures};
+use crate::lie::Pose;
+use crate::model::Chain;
+
+/// The arm (elbow) angle of a 7-joint arm with shoulder, elbow and wrist at joints 2, 4 and 6
+/// (the Panda, the iiwa): the angle about the shoulder–wrist line from the plane through that
+/// line and the base's z axis to the plane of the elbow. `None` for other chains, or when the
+/// shoulder–wrist line is vertical or the elbow on it.
+pub fn arm_angle(chain: &Chain, q: &[f64]) -> Option<f64> {
+    if chain.dof() != 7 {
+        return None;
+    }
+    let links = fk_links(chain, q);
+    let (s, e, w) = (links[1].p, links[3].p, links[5].p);
+    let u = (w - s).try_normalize(1e-9)?;
+    let reference = (Vector3::z() - u * u.z).try_normalize(1e-9)?;
+    let elbow = (e - s) - u * (e - s).dot(&u);
+    if elbow.norm() < 1e-9 {
+        return None;
+    }
+    Some(u.dot(&reference.cross(&elbow)).atan2(reference.dot(&elbow)))
+}
+
+/// The distance to the nearest joint limit (infinite without limits).
+pub fn limit_margin(chain: &Chain, q: &[f64]) -> f64 {
+    q.iter()
+        .zip(chain.joints())
+        .filter_map(|(x, j)| j.limits.map(|l| (x - l.lower).min(l.upper - x)))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// One configuration on the self-motion, with what the study reports of it.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    pub branch: usize,
+    pub q: Vec<f64>,
+    pub arm_angle: Option<f64>,
+    pub measures: crate::kinematics::Measures,
+    pub limit_margin: f64,
+    /// `|J⁺ T|` and `|J# T|`, and their kinetic energies `½ q̇ᵀ M q̇`, for the study's task twist.
+    pub euclidean_speed: f64,
+    pub weighted_speed: f64,
+    pub euclidean_energy: f64,
+    pub weighted_energy: f64,
+}
+
+/// What to do.
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub seeds: usize,
+    pub seed: u64,
+    /// Joint-space distance under which two solutions are on the same branch (rad).
+    pub branch_radius: f64,
+    /// Step along the null space in the continuation (rad).
+    pub step: f64,
+    pub max_steps: usize,
+    /// The task twist resolved along the self-motion, world-aligned `(ω, v)`.
+    pub task: [f64; 6],
+}
+
+impl Options {
+    pub fn new(seeds: usize) -> Self {
+        Self {
+            seeds,
+            seed: 0,
+            branch_radius: 0.25,
+            step: 0.02,
+            max_steps: 4000,
+            task: [0.0, 0.0, 0.0, 0.1, 0.0, 0.0],
+        }
+    }
+}
+
+/// The study's outcome.
+pub struct Study {
+    pub target: Pose,
+    pub solutions: Vec<Vec<f64>>,
+    pub converged: usize,
+    /// Branch of each converged solution.
+    pub labels: Vec<usize>,
+    pub branches: usize,
+    /// The continuation samples, branch by branch, in order along each.
+    pub samples: Vec<Sample>,
+}
+
+/// Groups points whose chains of neighbours within `radius` connect them (union-find): the
+/// connected pieces of a sampled set.
+pub fn branches(solutions: &[Vec<f64>], radius: f64) -> (Vec<usize>, usize) {
+    let n = solutions.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = solutions[i].iter().zip(&solutions[j]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            if d < radius {
+                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                parent[a] = b;
+            }
+        }
+    }
+    let mut label = vec![usize::MAX; n];
+    let mut roots = Vec::new();
+    for i in 0..n {
+        let r = find(&mut parent, i);
+        let k = roots.iter().position(|&x| x == r).unwrap_or_else(|| {
+            roots.push(r);
+            roots.len() - 1
+        });
+        label[i] = k;
+    }
+    (label, roots.len())
+}
+
+/// The unit null-space direction of a 7-joint arm's Jacobian, `(1 − J⁺ J) z` normalised, with
+/// `z` the previous direction (so the walk keeps its sense).
+fn null_direction(chain: &Chain, q: &[f64], previous: &DVector<f64>) -> Option<DVector<f64>> {
+    let j = jacobian(chain, q, Frame::WorldAligned);
+    let n = null_space_projector(&j, &min_norm_inverse(&j, 0.0)?);
+    (n * previous).try_normalize(1e-9)
+}
+
+/// One direction of [`continuation`]; `closed` when it came back to its start.
+fn walk(chain: &Chain, target: &Pose, q0: &[f64], sense: f64, options: &Options) -> (Vec<Vec<f64>>, bool) {
+    let n = chain.dof();
+    let ik = IkOptions { max_iterations: 20, ..IkOptions::f64() };
+    let mut path = vec![q0.to_vec()];
+    let mut dir = DVector::from_element(n, sense);
+    let mut q = q0.to_vec();
+    for k in 0..options.max_steps {
+        let Some(d) = null_direction(chain, &q, &dir) else { break };
+        dir = d;
+        let moved: Vec<f64> = q.iter().zip(dir.iter()).map(|(a, b)| a + options.step * b).collect();
+        let corrected = solve(chain, target, &moved, &ik);
+        let travelled = corrected.q.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if !corrected.converged || travelled < 0.25 * options.step {
+            return (path, false); // a limit or a singularity stops the walk
+        }
+        q = corrected.q;
+        path.push(q.clone());
+        let home = q.iter().zip(q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if k > 10 && home < options.step {
+            return (path, true); // the branch is a loop
+        }
+    }
+    (path, false)
+}
+
+/// Traces the self-motion through `q0` by null-space continuation: each step moves `step`
+/// along `(1 − J⁺J) z`, then returns to the target with a few IK iterations. It walks one way
+/// until it comes back to its start (a loop), or until a correction fails (a limit, a
+/// singularity) or `max_steps`, and then the other way; the path is in order from one end.
+pub fn continuation(chain: &Chain, target: &Pose, q0: &[f64], options: &Options) -> Vec<Vec<f64>> {
+    let (ahead, closed) = walk(chain, target, q0, 1.0, options);
+    if closed {
+        return ahead;
+    }
+    let (behind, _) = walk(chain, target, q0, -1.0, options);
+    behind.into_iter().rev().chain(ahead.into_iter().skip(1)).collect()
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// Branches by continuation: trace the self-motion from a solution no branch holds yet; every
+/// solution within `radius` of the traced path belongs to it; repeat. Returns each solution's
+/// branch and the paths.
+pub fn traced_branches(
+    chain: &Chain,
+    target: &Pose,
+    solutions: &[Vec<f64>],
+    options: &Options,
+) -> (Vec<usize>, Vec<Vec<Vec<f64>>>) {
+    let mut label = vec![usize::MAX; solutions.len()];
+    let mut paths = Vec::new();
+    while let Some(start) = label.iter().position(|&l| l == usize::MAX) {
+        let path = continuation(chain, target, &solutions[start], options);
+        let b = paths.len();
+        label[start] = b;
+        let near: Vec<usize> = (0..solutions.len())
+            .into_par_iter()
+            .filter(|&i| {
+                label[i] == usize::MAX
+                    && path.iter().any(|p| distance(p, &solutions[i]) < options.branch_radius)
+            })
+            .collect();
+        for i in near {
+            label[i] = b;
+        }
+        paths.push(path);
+    }
+    (label, paths)
+}
+
+fn sample(chain: &Chain, model: &Model, branch: usize, q: &[f64], task: &DVector<f64>) -> Sample {
+    let j = jacobian(chain, q, Frame::WorldAligned);
+    let m = crba(model, q);
+    let energy = |v: &DVector<f64>| 0.5 * v.dot(&(&m * v));
+    let e = min_norm_inverse(&j, 1e-6)
+        .map(|p| p * task)
+        .unwrap_or_else(|| DVector::from_element(q.len(), f64::NAN));
+    let w = weighted_inverse(&j, &m)
+        .map(|p| p * task)
+        .unwrap_or_else(|| DVector::from_element(q.len(), f64::NAN));
+    Sample {
+        branch,
+        q: q.to_vec(),
+        arm_angle: arm_angle(chain, q),
+        measures: measures(&j),
+        limit_margin: limit_margin(chain, q),
+        euclidean_speed: e.norm(),
+        weighted_speed: w.norm(),
+        euclidean_energy: energy(&e),
+        weighted_energy: energy(&w),
+    }
+}
+
+/// The study from IK solutions already found (each of `solutions` reaches `target`).
+pub fn from_solutions(
+    chain: &Chain,
+    target: &Pose,
+    found: &[IkSolution],
+    options: &Options,
+) -> Result<Study> {
+    let converged: Vec<Vec<f64>> = found.iter().filter(|s| s.converged).map(|s| s.q.clone()).collect();
+    if converged.is_empty() {
+        return Err(Error::Unsupported(format!(
+            "no IK solution reached the target from {} seeds: is it within reach (and the limits)?",
+            found.len()
+        )));
+    }
+    // Branches from at most 3000 solutions.
+    let stride = converged.len().div_ceil(3000);
+    let subset: Vec<Vec<f64>> = converged.iter().step_by(stride).cloned().collect();
+    let (labels, traced) = traced_branches(chain, target, &subset, options);
+    let count = traced.len();
+    let model = Model::new(chain);
+    let task = DVector::from_column_slice(&options.task);
+    let paths: Vec<(usize, Vec<Vec<f64>>)> = traced.into_iter().enumerate().collect();
+    let samples = paths
+        .iter()
+        .flat_map(|(b, path)| path.iter().map(|q| sample(chain, &model, *b, q, &task)).collect::<Vec<_>>())
+        .collect();
+    Ok(Study {
+        target: *target,
+        converged: converged.len(),
+        solutions: subset,
+        labels,
+        branches: count,
+        samples,
+    })
+}
+
+/// Every seed's solve on the CPU reference, on every core.
+pub fn solve_seeds_cpu(chain: &Chain, target: &Pose, options: &Options) -> Vec<IkSolution> {
+    seeds(chain, options.seed, 0, options.seeds)
+        .par_iter()
+        .map(|s| solve(chain, target, s, &IkOptions::f64()))
+        .collect()
+}
+
+/// The target of `--target-q`: its tip pose.
+pub fn target_of(chain: &Chain, q: &[f64]) -> Pose {
+    fk_space(chain, q)
+}
+
+/// The columns of `samples.npy` after the joints.
+pub const SAMPLE_COLUMNS: [&str; 13] = [
+    "branch",
+    "arm_angle",
+    "manipulability",
+    "manipulability_translation",
+    "manipulability_rotation",
+    "sigma_min",
+    "inverse_condition",
+    "sigma_min_translation",
+    "inverse_condition_translation",
+    "limit_margin",
+    "euclidean_energy",
+    "weighted_energy",
+    "weighted_speed",
+];
+
+impl Sample {
+    pub fn row(&self) -> Vec<f64> {
+        let m = &self.measures;
+        let mut r = self.q.clone();
+        r.extend([
+            self.branch as f64,
+            self.arm_angle.unwrap_or(f64::NAN),
+            m.manipulability,
+            m.manipulability_translation,
+            m.manipulability_rotation,
+            m.sigma_min,
+            m.inverse_condition,
+            m.sigma_min_translation,
+            m.inverse_condition_translation,
+            self.limit_margin,
+            self.euclidean_energy,
+            self.weighted_energy,
+            self.weighted_speed,
+        ]);
+        r
+    }
+}

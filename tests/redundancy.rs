@@ -1,0 +1,86 @@
+//! The self-motion study in the f64 reference.
+
+mod common;
+
+use common::Rng;
+use screwbatch::kinematics::fk_space;
+use screwbatch::kinematics::ik::pose_error;
+use screwbatch::model;
+use screwbatch::studies::redundancy::{self, Options, arm_angle, branches};
+
+#[test]
+fn self_motion_samples_reach_the_target_in_order() {
+    let mut rng = Rng::fresh("redundancy_samples");
+    for name in ["panda", "iiwa14"] {
+        let chain = model::load(name, None).unwrap();
+        let q0 = rng.configuration(&chain);
+        let target = fk_space(&chain, &q0);
+        let options = Options { seed: rng.next_u64(), ..Options::new(400) };
+        let found = redundancy::solve_seeds_cpu(&chain, &target, &options);
+        let study = redundancy::from_solutions(&chain, &target, &found, &options).unwrap();
+        assert!(study.branches >= 1 && study.samples.len() > 10, "{name}: {} samples", study.samples.len());
+        let mut psi = Vec::new();
+        for (k, s) in study.samples.iter().enumerate() {
+            let e = pose_error(&fk_space(&chain, &s.q), &target);
+            assert!(e.norm() < 1e-9, "{name}: sample {k} misses the target by {e}");
+            for (x, j) in s.q.iter().zip(chain.joints()) {
+                assert!(j.limits.unwrap().contains(*x));
+            }
+            // The inertia-weighted inverse gives the least kinetic energy (2.24).
+            assert!(s.weighted_energy <= s.euclidean_energy * (1.0 + 1e-9) + 1e-15, "{name}: sample {k}");
+            assert!(s.limit_margin >= 0.0);
+            psi.extend(s.arm_angle);
+            // Consecutive samples of a branch are one continuation step apart.
+            if k > 0 && study.samples[k - 1].branch == s.branch {
+                let d =
+                    s.q.iter().zip(&study.samples[k - 1].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                assert!(
+                    d < 5.0 * options.step,
+                    "{name}: a jump of {d} rad between samples {} and {k}",
+                    k - 1
+                );
+            }
+        }
+        let spread = psi.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - psi.iter().copied().fold(f64::INFINITY, f64::min);
+        eprintln!(
+            "{name}: {} converged of 400, {} branch(es), {} samples, arm angle spread {spread:.2} rad",
+            study.converged,
+            study.branches,
+            study.samples.len()
+        );
+        assert!(spread > 0.2, "{name}: the self-motion moves the elbow");
+    }
+}
+
+#[test]
+fn the_arm_angle_ignores_the_base_yaw() {
+    // Turning joint 1 turns the shoulder-wrist line and the reference plane together.
+    let mut rng = Rng::fresh("redundancy_arm_angle");
+    let chain = model::load("panda", None).unwrap();
+    for _ in 0..100 {
+        let q = rng.configuration(&chain);
+        let mut turned = q.clone();
+        turned[0] = rng.uniform(-2.8, 2.8);
+        match (arm_angle(&chain, &q), arm_angle(&chain, &turned)) {
+            (Some(a), Some(b)) => {
+                let d = (a - b + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+                    - std::f64::consts::PI;
+                assert!(d.abs() < 1e-9, "{a} vs {b}");
+            }
+            (a, b) => assert_eq!(a.is_some(), b.is_some()),
+        }
+    }
+    assert!(arm_angle(&model::load("ur5e", None).unwrap(), &[0.0; 6]).is_none());
+}
+
+#[test]
+fn branches_are_connected_groups() {
+    let a: Vec<Vec<f64>> = (0..20).map(|i| vec![0.1 * i as f64, 0.0]).collect();
+    let b: Vec<Vec<f64>> = (0..20).map(|i| vec![0.1 * i as f64, 3.0]).collect();
+    let all: Vec<Vec<f64>> = a.into_iter().chain(b).collect();
+    let (labels, count) = branches(&all, 0.25);
+    assert_eq!(count, 2);
+    assert!(labels[..20].iter().all(|&l| l == labels[0]) && labels[20..].iter().all(|&l| l == labels[20]));
+    assert_ne!(labels[0], labels[20]);
+}
