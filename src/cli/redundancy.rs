@@ -12,7 +12,7 @@ use screwbatch::io::plots::{self, LinePlot, Series};
 use screwbatch::io::{npy, write_atomic};
 use screwbatch::kinematics::ik::{IkOptions, IkSolution, solve};
 use screwbatch::lie::Pose;
-use screwbatch::studies::redundancy::{self, Options, SAMPLE_COLUMNS, Study};
+use screwbatch::studies::redundancy::{self, Options, Study, sample_columns};
 use screwbatch::{Chain, Error, Result};
 
 #[derive(Args)]
@@ -138,7 +138,7 @@ fn write_outputs(
 ) -> Result<()> {
     let s = &study.samples;
     let rows: Vec<f64> = s.iter().flat_map(|x| x.row()).collect();
-    let cols = chain.dof() + SAMPLE_COLUMNS.len();
+    let cols = chain.dof() + sample_columns().len();
     npy::write(&out.join("samples.npy"), &[s.len(), cols], &rows)?;
     let by_manip = |best: bool| {
         s.iter()
@@ -170,7 +170,7 @@ fn write_outputs(
         "task_twist": options.task,
         "kinetic_energy_range_euclidean": range(s.iter().map(|x| x.euclidean_energy)),
         "kinetic_energy_range_weighted": range(s.iter().map(|x| x.weighted_energy)),
-        "samples_columns": chain.joints().iter().map(|j| j.name.clone()).chain(SAMPLE_COLUMNS.iter().map(|c| c.to_string())).collect::<Vec<_>>(),
+        "samples_columns": chain.joints().iter().map(|j| j.name.clone()).chain(sample_columns().into_iter().map(String::from)).collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&summary).expect("serialisable");
     write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;

@@ -282,42 +282,23 @@ pub fn target_of(chain: &Chain, q: &[f64]) -> Pose {
     fk_space(chain, q)
 }
 
-/// The columns of `samples.npy` after the joints.
-pub const SAMPLE_COLUMNS: [&str; 13] = [
-    "branch",
-    "arm_angle",
-    "manipulability",
-    "manipulability_translation",
-    "manipulability_rotation",
-    "sigma_min",
-    "inverse_condition",
-    "sigma_min_translation",
-    "inverse_condition_translation",
-    "limit_margin",
-    "euclidean_energy",
-    "weighted_energy",
-    "weighted_speed",
-];
+/// The columns of `samples.npy` after the joints: branch, arm angle, the measures
+/// ([`crate::kinematics::Measures::NAMES`]), limit margin, the kinetic energies of `J⁺ T` and
+/// `J# T`, and `|J# T|`.
+pub fn sample_columns() -> Vec<&'static str> {
+    let mut c = vec!["branch", "arm_angle"];
+    c.extend(crate::kinematics::Measures::NAMES);
+    c.extend(["limit_margin", "euclidean_energy", "weighted_energy", "weighted_speed"]);
+    c
+}
 
 impl Sample {
+    /// One row of `samples.npy`, in the order of [`sample_columns`].
     pub fn row(&self) -> Vec<f64> {
-        let m = &self.measures;
         let mut r = self.q.clone();
-        r.extend([
-            self.branch as f64,
-            self.arm_angle.unwrap_or(f64::NAN),
-            m.manipulability,
-            m.manipulability_translation,
-            m.manipulability_rotation,
-            m.sigma_min,
-            m.inverse_condition,
-            m.sigma_min_translation,
-            m.inverse_condition_translation,
-            self.limit_margin,
-            self.euclidean_energy,
-            self.weighted_energy,
-            self.weighted_speed,
-        ]);
+        r.extend([self.branch as f64, self.arm_angle.unwrap_or(f64::NAN)]);
+        r.extend(self.measures.to_array());
+        r.extend([self.limit_margin, self.euclidean_energy, self.weighted_energy, self.weighted_speed]);
         r
     }
 }
