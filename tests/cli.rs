@@ -366,6 +366,25 @@ fn bodies_summary_plot_and_demo() {
     assert!(!ok && err.contains("lie-euler"), "{err}");
     let (ok, _, err) = screwbatch(&["bodies", "--dt", "0", "--backend", "cpu", "--out", s(&demo)]);
     assert!(!ok && err.contains("--dt"), "{err}");
+    // Bodies from a file: mass, com, J_com (xx yy zz xy xz yz), R, p, ω, v.
+    let row = |mass: f64, jxx: f64| -> Vec<f64> {
+        let mut r = vec![mass, 0.01, 0.0, 0.02, jxx, 0.02, 0.03, 0.0, 0.0, 0.0];
+        r.extend([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.1, 0.2, 0.3, 0.5, 2.0, 0.1, 0.0, 0.3, 0.0]);
+        r
+    };
+    let input = dir.path().join("bodies.npy");
+    npy::write(&input, &[2, 28], &[row(1.0, 0.01), row(2.0, 0.02)].concat()).unwrap();
+    let out = dir.path().join("from-file");
+    let (ok, _, err) =
+        screwbatch(&["bodies", "--input", s(&input), "--steps", "100", "--backend", "cpu", "--out", s(&out)]);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["bodies"], 2);
+    // J_xx = 0.1 breaks the triangle inequality with 0.02 and 0.03: row 1 is named.
+    npy::write(&input, &[2, 28], &[row(1.0, 0.01), row(2.0, 0.1)].concat()).unwrap();
+    let (ok, _, err) = screwbatch(&["bodies", "--input", s(&input), "--backend", "cpu", "--out", s(&out)]);
+    assert!(!ok && err.contains("row 1") && err.contains("triangle"), "{err}");
 }
 
 #[test]

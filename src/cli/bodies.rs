@@ -21,6 +21,10 @@ pub struct BodiesArgs {
     /// Number of random bodies.
     #[arg(long, default_value_t = 100_000)]
     bodies: usize,
+    /// Bodies from a file instead, float64 (N, 28): mass, centre of mass (3), J_com (xx, yy, zz,
+    /// xy, xz, yz), R row-major (9), p (3), body twist ω (3), v (3).
+    #[arg(long, conflicts_with = "bodies")]
+    input: Option<PathBuf>,
     /// Steps per body (default 1000; 20,000 for the demo).
     #[arg(long)]
     steps: Option<usize>,
@@ -160,13 +164,17 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("dzhanibekov"));
         return dzhanibekov(&out, &backend, &args);
     }
-    if args.bodies == 0 {
-        return Err(Error::Unsupported("--bodies 0: give at least one body".into()));
+    let (bodies, states) = match &args.input {
+        Some(path) => read_bodies(path)?,
+        None => rigid::random_bodies(args.bodies, args.seed),
+    };
+    if bodies.is_empty() {
+        return Err(Error::Unsupported("no bodies: give --bodies 1 or more, or a non-empty --input".into()));
     }
+    let n_bodies = bodies.len();
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("bodies"));
     let n_steps = args.steps.unwrap_or(1000);
     screwbatch::io::writable_folder(&out)?;
-    let (bodies, states) = rigid::random_bodies(args.bodies, args.seed);
     let mut summaries = Vec::new();
     let mut energy_series = Vec::new();
     for (k, &integrator) in integrators.iter().enumerate() {
@@ -185,7 +193,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         let s = IntegratorSummary {
             integrator: integrator.name(),
             wall_s,
-            body_steps_per_s: (args.bodies * n_steps) as f64 / wall_s.max(1e-9),
+            body_steps_per_s: (n_bodies * n_steps) as f64 / wall_s.max(1e-9),
             energy_drift_median: median(e.clone()),
             energy_drift_max: e.iter().copied().fold(0.0, f64::max),
             momentum_drift_median: median(n.clone()),
@@ -194,7 +202,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         println!(
             "{:<10} {} bodies × {} steps in {:.3} s ({:.3e} body-steps/s); energy drift median {:.2e}, max {:.2e}; momentum drift max {:.2e}",
             s.integrator,
-            args.bodies,
+            n_bodies,
             n_steps,
             wall_s,
             s.body_steps_per_s,
@@ -204,7 +212,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         );
         summaries.push(s);
         // The energy error against time, the worst of the first bodies at each record.
-        let traced = args.bodies.min(TRACED);
+        let traced = n_bodies.min(TRACED);
         let every = (n_steps / POINTS).max(1);
         let steps = Steps { record_every: every, ..steps };
         let (_, records) = step_all(&backend, &bodies[..traced], &states[..traced], &gravity, &steps)?;
@@ -219,7 +227,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         energy_series.push(Series::new(integrator.name(), points, k));
     }
     let summary = Summary {
-        bodies: args.bodies,
+        bodies: n_bodies,
         steps: n_steps,
         dt: args.dt,
         gravity: [gravity.x, gravity.y, gravity.z],
@@ -230,7 +238,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         integrators: summaries,
     };
     write_json(&out.join("summary.json"), &summary)?;
-    let title = format!("relative energy error, worst of {} bodies ({precision})", args.bodies.min(TRACED));
+    let title = format!("relative energy error, worst of {} bodies ({precision})", n_bodies.min(TRACED));
     plots::lines(
         &out.join("energy_error.png"),
         &LinePlot {
@@ -244,6 +252,36 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     )?;
     println!("wrote {}", out.display());
     Ok(())
+}
+
+/// Reads `--input`: each row a body's inertia, pose and body twist, checked.
+fn read_bodies(path: &Path) -> Result<(Vec<SpatialInertia>, Vec<BodyState>)> {
+    let a = screwbatch::io::npy::read(path)?;
+    a.expect_2d(path, "bodies", Some(28))?;
+    let bad = |row: usize, message: String| Error::Shape {
+        input: path.display().to_string(),
+        message: format!("row {row}: {message}"),
+    };
+    let mut bodies = Vec::new();
+    let mut states = Vec::new();
+    for (i, r) in a.data.chunks_exact(28).enumerate() {
+        if let Some(k) = r.iter().position(|x| !x.is_finite()) {
+            return Err(bad(i, format!("column {k} is {}, not finite", r[k])));
+        }
+        let j = nalgebra::Matrix3::new(r[4], r[7], r[8], r[7], r[5], r[9], r[8], r[9], r[6]);
+        let body = SpatialInertia::new(r[0], Vector3::new(r[1], r[2], r[3]), j)
+            .map_err(|e| bad(i, format!("inertia: {e}")))?;
+        let rot = nalgebra::Matrix3::from_row_slice(&r[10..19]);
+        if (rot.transpose() * rot - nalgebra::Matrix3::identity()).amax() > 1e-6 || rot.determinant() < 0.0 {
+            return Err(bad(i, "R (columns 10–18) is not a rotation".into()));
+        }
+        bodies.push(body);
+        states.push(BodyState {
+            pose: Pose::new(rot, Vector3::new(r[19], r[20], r[21])),
+            twist: Twist::new(Vector3::new(r[22], r[23], r[24]), Vector3::new(r[25], r[26], r[27])),
+        });
+    }
+    Ok((bodies, states))
 }
 
 fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
