@@ -33,11 +33,11 @@ pub enum Kernel {
     Aba,
     /// Free rigid bodies, [`BODY_STEPS`] midpoint steps each: throughput in body-steps per second.
     Bodies,
-    /// Inverse kinematics of reachable targets, [`IK_SEEDS`] seeds each: targets per second.
+    /// Inverse kinematics of reachable targets, [`Plan::ik_seeds`] seeds each: targets per second.
     Ik,
 }
 
-/// Seeds per target in the `ik` kernel of the bench (cuRobo's figure is for 16).
+/// Seeds per target in the `ik` kernel of the bench by default (cuRobo's figure is for 16).
 pub const IK_SEEDS: usize = 16;
 
 /// Steps per body in the `bodies` kernel of the bench.
@@ -142,6 +142,9 @@ pub struct Record {
     pub kernel_throughput_per_s: Option<f64>,
     /// How the kernel-only time was taken: "timestamp-query", "submit-wait" or "reused-output".
     pub kernel_timer: Option<&'static str>,
+    /// Seeds per target, for `ik`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seeds: Option<usize>,
 }
 
 /// What to measure.
@@ -153,6 +156,8 @@ pub struct Plan {
     /// Time spent repeating each measurement, after the warm-up.
     pub budget: Duration,
     pub seed: u64,
+    /// Seeds per target of the `ik` kernel.
+    pub ik_seeds: usize,
 }
 
 /// The machine, for the records.
@@ -405,7 +410,7 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
     Ok(r)
 }
 
-/// Targets reached from the tip poses of `q`, [`IK_SEEDS`] seeds each: the reference on every
+/// Targets reached from the tip poses of `q`, `plan.ik_seeds` seeds each: the reference on every
 /// core (it stops at the first seed that converges), the GPU on every seed. Targets per second.
 fn ik(
     chain: &Chain,
@@ -423,7 +428,14 @@ fn ik(
             let options = gpu::ik::GpuIkOptions::for_precision(plan.precision);
             let (m, r) = median_of(plan.budget, || {
                 let start = Instant::now();
-                std::hint::black_box(gpu::ik::solve_batch(ctx, gc, &targets, IK_SEEDS, plan.seed, &options)?);
+                std::hint::black_box(gpu::ik::solve_batch(
+                    ctx,
+                    gc,
+                    &targets,
+                    plan.ik_seeds,
+                    plan.seed,
+                    &options,
+                )?);
                 Ok(start.elapsed())
             })?;
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
@@ -443,7 +455,9 @@ fn ik(
             (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")
         }
     };
-    Ok(record(Kernel::Ik, backend, adapter, precision, n, repeats, median, None))
+    let mut r = record(Kernel::Ik, backend, adapter, precision, n, repeats, median, None);
+    r.seeds = Some(plan.ik_seeds);
+    Ok(r)
 }
 
 fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {
@@ -550,5 +564,6 @@ fn record(
         kernel_median_s: kernel_time.map(|d| d.as_secs_f64()),
         kernel_throughput_per_s: kernel_time.map(per_s),
         kernel_timer: None,
+        seeds: None,
     }
 }

@@ -96,3 +96,35 @@ proptest! {
         prop_assert!(damped.norm() <= pinv.norm() + 1e-12);
     }
 }
+
+#[test]
+fn batched_resolution_matches_one_by_one() {
+    use screwbatch::kinematics::redundancy::{Resolution, resolve_batch};
+    let mut rng = Rng::fresh("resolve_batch");
+    let chain = model::load("panda", None).unwrap();
+    let n = 37;
+    let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(&chain)).collect();
+    let twists: Vec<f64> = (0..6 * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let model = Model::new(&chain);
+    for resolution in [
+        Resolution::MinimumNorm { damping: 0.0 },
+        Resolution::MinimumNorm { damping: 0.05 },
+        Resolution::InertiaWeighted,
+    ] {
+        let (qd, projectors) = resolve_batch(&chain, &q, &twists, resolution).unwrap();
+        assert_eq!((qd.len(), projectors.len()), (7 * n, 49 * n));
+        for i in 0..n {
+            let qi = &q[7 * i..7 * i + 7];
+            let j = jacobian(&chain, qi, Frame::WorldAligned);
+            let inverse = match resolution {
+                Resolution::MinimumNorm { damping } => min_norm_inverse(&j, damping).unwrap(),
+                Resolution::InertiaWeighted => weighted_inverse(&j, &crba(&model, qi)).unwrap(),
+            };
+            let expected = &inverse * DVector::from_column_slice(&twists[6 * i..6 * i + 6]);
+            assert!(common::max_abs_diff(&qd[7 * i..7 * i + 7], expected.as_slice()) < 1e-12);
+            let p = DMatrix::from_row_slice(7, 7, &projectors[49 * i..49 * i + 49]);
+            assert!((&p - null_space_projector(&j, &inverse)).amax() < 1e-12);
+        }
+    }
+    assert!(resolve_batch(&chain, &q, &twists[..12], Resolution::InertiaWeighted).is_err());
+}

@@ -31,6 +31,9 @@ pub struct BenchArgs {
     /// Small sizes and short repeats: done within a minute on two cores.
     #[arg(long)]
     quick: bool,
+    /// Seeds per target for the ik kernel.
+    #[arg(long, default_value_t = bench::IK_SEEDS)]
+    ik_seeds: usize,
     /// Seconds of repeats per measurement, after a warm-up.
     #[arg(long)]
     seconds: Option<f64>,
@@ -73,7 +76,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
         None
     };
     let budget = Duration::from_secs_f64(args.seconds.unwrap_or(if args.quick { 0.05 } else { 0.5 }));
-    let plan = Plan { kernels, sizes, backends, precision: args.gpu.precision(), budget, seed: 0 };
+    let plan = Plan {
+        kernels,
+        sizes,
+        backends,
+        precision: args.gpu.precision(),
+        budget,
+        seed: 0,
+        ik_seeds: args.ik_seeds.max(1),
+    };
 
     let m = Machine::here();
     println!(

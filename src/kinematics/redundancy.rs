@@ -26,3 +26,64 @@ pub fn weighted_inverse(j: &DMatrix<f64>, m: &DMatrix<f64>) -> Option<DMatrix<f6
 pub fn null_space_projector(j: &DMatrix<f64>, inverse: &DMatrix<f64>) -> DMatrix<f64> {
     DMatrix::identity(j.ncols(), j.ncols()) - inverse * j
 }
+
+/// Which generalised inverse resolves a task twist.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Resolution {
+    /// `J⁺ = Jᵀ (J Jᵀ + λ² 1)⁻¹`, damped by `λ`.
+    MinimumNorm { damping: f64 },
+    /// `J# = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹` (2.24), `M` by CRBA.
+    InertiaWeighted,
+}
+
+/// For each configuration (`dof` values) and its task twist (6, world-aligned `(ω, v)`): the
+/// joint velocity `J# T` and the null-space projector `1 − J# J` (row-major `dof × dof`), with the
+/// world-aligned Jacobian, on every core. A configuration where the inverse does not exist is an
+/// error that names its row.
+pub fn resolve_batch(
+    chain: &crate::model::Chain,
+    q: &[f64],
+    twists: &[f64],
+    resolution: Resolution,
+) -> crate::Result<(Vec<f64>, Vec<f64>)> {
+    use rayon::prelude::*;
+    let n = chain.dof();
+    if q.len() % n != 0 || twists.len() != 6 * (q.len() / n) {
+        return Err(crate::Error::Shape {
+            input: "task twists".into(),
+            message: format!(
+                "{} configurations need {} twist values, not {}",
+                q.len() / n,
+                6 * (q.len() / n),
+                twists.len()
+            ),
+        });
+    }
+    let model = crate::dynamics::Model::new(chain);
+    let rows: Vec<crate::Result<(Vec<f64>, Vec<f64>)>> = q
+        .par_chunks_exact(n)
+        .zip(twists.par_chunks_exact(6))
+        .enumerate()
+        .map(|(row, (qi, t))| {
+            chain.check_configuration(qi, "configurations", row, false)?;
+            let j = super::jacobian(chain, qi, super::Frame::WorldAligned);
+            let inverse = match resolution {
+                Resolution::MinimumNorm { damping } => min_norm_inverse(&j, damping),
+                Resolution::InertiaWeighted => weighted_inverse(&j, &crate::dynamics::crba(&model, qi)),
+            }
+            .ok_or_else(|| {
+                crate::Error::Unsupported(format!("row {row}: J Jᵀ is singular here; resolve with damping"))
+            })?;
+            let qd = &inverse * nalgebra::DVector::from_column_slice(t);
+            let projector = null_space_projector(&j, &inverse);
+            Ok((qd.as_slice().to_vec(), projector.transpose().as_slice().to_vec()))
+        })
+        .collect();
+    let (mut qd, mut projectors) = (Vec::new(), Vec::new());
+    for r in rows {
+        let (a, b) = r?;
+        qd.extend(a);
+        projectors.extend(b);
+    }
+    Ok((qd, projectors))
+}
