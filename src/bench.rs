@@ -423,19 +423,15 @@ fn ik(
     use crate::kinematics::ik::{self as ik, IkOptions};
     let targets: Vec<_> = q.chunks_exact(chain.dof()).map(|qi| kinematics::fk_space(chain, qi)).collect();
     let n = targets.len();
+    // The seeds must not be the configurations that made the targets (the same counter-based
+    // draws at seed 0): with one seed per target every solve would start at its answer.
+    let seed = plan.seed ^ 0x9e37_79b9_7f4a_7c15;
     let (median, repeats, adapter, precision) = match (backend, ctx, gpu_chain) {
         (Backend::Gpu, Some(ctx), Some(gc)) => {
             let options = gpu::ik::GpuIkOptions::for_precision(plan.precision);
             let (m, r) = median_of(plan.budget, || {
                 let start = Instant::now();
-                std::hint::black_box(gpu::ik::solve_batch(
-                    ctx,
-                    gc,
-                    &targets,
-                    plan.ik_seeds,
-                    plan.seed,
-                    &options,
-                )?);
+                std::hint::black_box(gpu::ik::solve_batch(ctx, gc, &targets, plan.ik_seeds, seed, &options)?);
                 Ok(start.elapsed())
             })?;
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
@@ -443,13 +439,7 @@ fn ik(
         _ => {
             let (m, r) = median_of(plan.budget, || {
                 Ok(timed(|| {
-                    std::hint::black_box(ik::solve_batch(
-                        chain,
-                        &targets,
-                        IK_SEEDS,
-                        plan.seed,
-                        &IkOptions::f64(),
-                    ));
+                    std::hint::black_box(ik::solve_batch(chain, &targets, IK_SEEDS, seed, &IkOptions::f64()));
                 }))
             })?;
             (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")
