@@ -1,0 +1,115 @@
+//! Criterion benches of the dynamics, rigid-body and IK kernels on `panda`: the f64 reference
+//! per call (as Pinocchio's figures are taken), and the GPU per batch end to end. For regression
+//! tracking; `screwbatch bench` gives the side-by-side table.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use screwbatch::dynamics::rigid::{self, Integrator, Loads};
+use screwbatch::dynamics::{Algorithm, Batch, Model, STANDARD_GRAVITY, aba, crba, rnea};
+use screwbatch::gpu::{self, GpuChain, GpuContext, GpuDynamics, GpuOptions, Precision};
+use screwbatch::kinematics::fk_space;
+use screwbatch::kinematics::ik::{IkOptions, seeds, solve};
+use screwbatch::lie::Wrench;
+use screwbatch::studies::sampling::Counter;
+
+fn cpu_reference(c: &mut Criterion) {
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let model = Model::new(&chain);
+    let g = Vector3::from(STANDARD_GRAVITY);
+    let q = Counter::new(1).configurations(&chain, 1024);
+    let v = Counter::new(2).configurations(&chain, 1024);
+    let mut group = c.benchmark_group("cpu-ref panda (per call)");
+    group.throughput(Throughput::Elements(1));
+    let mut i = 0;
+    let mut next = || {
+        i = (i + 1) % 1024;
+        i * 7..i * 7 + 7
+    };
+    group.bench_function("rnea", |b| {
+        b.iter(|| {
+            let r = next();
+            rnea(&model, &q[r.clone()], &v[r.clone()], &v[r], &g)
+        })
+    });
+    group.bench_function("crba", |b| b.iter(|| crba(&model, &q[next()])));
+    group.bench_function("aba", |b| {
+        b.iter(|| {
+            let r = next();
+            aba(&model, &q[r.clone()], &v[r.clone()], &v[r], &g)
+        })
+    });
+    let (bodies, states) = rigid::random_bodies(1, 0);
+    for integrator in Integrator::ALL {
+        group.bench_function(format!("body step {}", integrator.name()), |b| {
+            b.iter(|| {
+                rigid::simulate(&bodies[0], &states[0], &Loads::none(), integrator, 1e-3, 1, 0).unwrap()
+            })
+        });
+    }
+    let target = fk_space(&chain, &q[..7]);
+    let s = seeds(&chain, 9, 0, 64);
+    let mut k = 0;
+    group.bench_function("ik solve (one seed)", |b| {
+        b.iter(|| {
+            k = (k + 1) % 64;
+            solve(&chain, &target, &s[k], &IkOptions::f64())
+        })
+    });
+    group.finish();
+}
+
+fn gpu_batches(c: &mut Criterion) {
+    let options =
+        GpuOptions { fallback: std::env::var("WGPU_ADAPTER_NAME").is_err(), ..GpuOptions::from_env() };
+    let Ok(ctx) = GpuContext::new(&options) else {
+        eprintln!("no GPU adapter: GPU benches skipped");
+        return;
+    };
+    eprintln!("GPU benches on {}", ctx.adapter().line());
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let g = Vector3::from(STANDARD_GRAVITY);
+    let gd = GpuDynamics::new(&ctx, &chain, &g, Precision::F32).unwrap();
+    let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
+    let mut group = c.benchmark_group("gpu panda f32 (end to end)");
+    group.sample_size(10);
+    for n in [1_000usize, 10_000, 100_000] {
+        let q = Counter::new(3).configurations(&chain, n);
+        let v = Counter::new(4).configurations(&chain, n);
+        let batch = Batch { q: &q, qd: &v, x: &v };
+        group.throughput(Throughput::Elements(n as u64));
+        for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
+            group.bench_function(BenchmarkId::new(algo.name(), n), |b| {
+                b.iter(|| gpu::dynamics::run(&ctx, &gd, algo, &batch).unwrap())
+            });
+        }
+        let (bodies, states) = rigid::random_bodies(n, 0);
+        let zero = vec![Wrench::zero(); n];
+        let steps =
+            gpu::bodies::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 10, record_every: 0 };
+        group.bench_function(BenchmarkId::new("bodies x10 midpoint steps", n), |b| {
+            b.iter(|| {
+                gpu::bodies::simulate(
+                    &ctx,
+                    Precision::F32,
+                    &bodies,
+                    &states,
+                    &zero,
+                    &Vector3::zeros(),
+                    &steps,
+                )
+                .unwrap()
+            })
+        });
+    }
+    let q = Counter::new(5).configurations(&chain, 1000);
+    let targets: Vec<_> = q.chunks_exact(7).map(|qi| fk_space(&chain, qi)).collect();
+    let ik = gpu::ik::GpuIkOptions::for_precision(Precision::F32);
+    group.throughput(Throughput::Elements(1000));
+    group.bench_function("ik 1000 targets x16 seeds", |b| {
+        b.iter(|| gpu::ik::solve_batch(&ctx, &gc, &targets, 16, 99, &ik).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, cpu_reference, gpu_batches);
+criterion_main!(benches);
