@@ -34,8 +34,10 @@ const TOL_F32: f64 = 1e-5;
 // ABA solves M q̈ = τ − b, so its q̈ errs by up to cond(M) times the torque-space error; random
 // chains with light distal links reach cond(M) ~1e4. The check is therefore in torque space,
 // `|M (q̈_gpu − q̈_cpu)| / (1 + max(|τ|, |b|))` with b the bias torques, which f32 bounds
-// whatever the conditioning.
-const TOL_F32_ABA: f64 = 2e-5;
+// whatever the conditioning. It grows with the links, about 1e-6 per joint (measured worst over
+// 12 runs: 2.4e-6 at 3 joints, 9e-6 at 7, 1.2e-5 at 9, 1.5e-5 at 16 and once 2.6e-5): the bound is
+// 3e-5 × max(1, n/7).
+const TOL_F32_ABA: f64 = 3e-5;
 const TOL_F64: f64 = 1e-10;
 
 fn check(ctx: &screwbatch::gpu::GpuContext, chain: &Chain, n: usize, rng: &mut Rng, precision: Precision) {
@@ -80,7 +82,7 @@ fn check(ctx: &screwbatch::gpu::GpuContext, chain: &Chain, n: usize, rng: &mut R
         };
         let tol = match (precision, algo) {
             (Precision::F64, _) => TOL_F64,
-            (Precision::F32, Algorithm::Aba) => TOL_F32_ABA,
+            (Precision::F32, Algorithm::Aba) => TOL_F32_ABA * (chain.dof() as f64 / 7.0).max(1.0),
             _ => TOL_F32,
         };
         eprintln!(
