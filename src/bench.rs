@@ -186,9 +186,9 @@ impl Machine {
     }
 }
 
-/// Whether `backend` has `kernel`: the fast CPU path has no workspace study or dynamics yet.
+/// Whether `backend` has `kernel`: the fast CPU path has no dynamics or IK yet.
 pub fn has(kernel: Kernel, backend: Backend) -> bool {
-    backend != Backend::Cpu || matches!(kernel, Kernel::Fk | Kernel::Jacobian)
+    backend != Backend::Cpu || matches!(kernel, Kernel::Fk | Kernel::Jacobian | Kernel::Workspace)
 }
 
 /// Runs the plan; `progress` hears of each record as it is made. Pairs that [`has`] refuses
@@ -284,12 +284,13 @@ fn workspace(
         let start = Instant::now();
         let w = match (backend, ctx) {
             (Backend::Gpu, Some(ctx)) => ws::run_gpu(ctx, chain, &options, |_| {})?,
+            (Backend::Cpu, _) => ws::run_fast(chain, &options, |_| {})?,
             _ => ws::run_cpu(chain, &options, |_| {})?,
         };
         adapter = w.adapter;
         Ok(start.elapsed())
     })?;
-    let precision = if backend == Backend::Gpu { "f32" } else { "f64" };
+    let precision = if backend == Backend::CpuRef { "f64" } else { "f32" };
     Ok(record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, None))
 }
 

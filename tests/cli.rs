@@ -196,10 +196,10 @@ fn bench_quick_writes_every_kernel_and_backend() {
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
-    assert!(err.contains("no workspace kernel"), "the pair left out is named: {err}");
+    assert!(err.contains("no rnea kernel"), "the pair left out is named: {err}");
     for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies", "ik"] {
-        // The fast CPU path has only fk and jacobian so far (bench::has).
-        let fast = ["fk", "jacobian"].contains(&kernel);
+        // The fast CPU path has only fk, jacobian and workspace so far (bench::has).
+        let fast = ["fk", "jacobian", "workspace"].contains(&kernel);
         for backend in backends.split(',').filter(|b| fast || *b != "cpu") {
             for batch in [100, 130] {
                 let r = records
@@ -209,7 +209,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 assert!(r["median_s"].as_f64().unwrap() > 0.0);
                 assert!(r["throughput_per_s"].as_f64().unwrap() > 0.0);
                 assert!(r["adapter"].is_string());
-                if backend != "cpu-ref" && fast {
+                if backend != "cpu-ref" && ["fk", "jacobian"].contains(&kernel) {
                     assert!(r["kernel_median_s"].as_f64().unwrap() > 0.0);
                 }
             }

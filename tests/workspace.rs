@@ -1,5 +1,5 @@
-//! The workspace study: GPU against CPU on the same samples, the analytic cases, the samplers,
-//! and the errors.
+//! The workspace study: the GPU and the fast CPU path against the reference on the same
+//! samples, the analytic cases, the samplers, and the errors.
 //!
 //! Tolerances, GPU (f32) against the f64 reference on the same configurations (both round q to
 //! f32): tip position 5e-6 m, quaternion 1e-5, every measure 2e-5 (measured over 200,000 panda
@@ -18,56 +18,80 @@ fn options(samples: u64, sampler: Sampler, seed: u64) -> Options {
     Options { sampler, seed, save_samples: true, ..Options::new(samples) }
 }
 
+/// `a` (f32: the GPU or the fast CPU path) against the reference `c` on the same samples.
+fn assert_agree(
+    what: &str,
+    chain: &screwbatch::Chain,
+    a: &workspace::Workspace,
+    c: &workspace::Workspace,
+    n: u64,
+) {
+    let (gs, cs) = (a.samples.as_ref().unwrap(), c.samples.as_ref().unwrap());
+    let dof = chain.dof();
+    let cols = dof + SAMPLE_TAIL.len();
+    assert_eq!(gs.len(), cs.len());
+    for col in 0..cols {
+        let tol = match col {
+            c if c < dof => 1e-6,
+            c if c < dof + 3 => 5e-6,
+            c if c < dof + 7 => 1e-5,
+            _ => 2e-5,
+        };
+        let err = gs
+            .iter()
+            .skip(col)
+            .step_by(cols)
+            .zip(cs.iter().skip(col).step_by(cols))
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let name = if col < dof { chain.joints()[col].name.as_str() } else { SAMPLE_TAIL[col - dof] };
+        assert!(err <= tol, "{what}: column {name}: max |f32 − reference| = {err:e} > {tol:e}");
+    }
+    // Voxel counts agree but for samples within 1e-5 m of a voxel face.
+    let near_face = cs
+        .chunks_exact(cols)
+        .filter(|s| a.grid.face_distance(&[s[dof], s[dof + 1], s[dof + 2]]) < 1e-5)
+        .count() as u64;
+    let mismatched: u64 =
+        a.reduction.counts.iter().zip(&c.reduction.counts).map(|(x, y)| x.abs_diff(*y)).sum();
+    assert!(
+        mismatched <= 2 * near_face,
+        "{what}: {mismatched} voxel counts differ, {near_face} samples near faces"
+    );
+    assert_eq!(a.reduction.histogram.iter().sum::<u64>(), n);
+    assert_eq!(a.reduction.near_singular, c.reduction.near_singular, "{what}: near-singular counts");
+    for (x, y) in a.reduction.bbox_max.iter().zip(&c.reduction.bbox_max) {
+        assert!((x - y).abs() < 5e-6);
+    }
+    assert!(!a.voxel_table().is_empty() && !c.voxel_table().is_empty());
+}
+
+const CASES: [(&str, Sampler); 3] =
+    [("panda", Sampler::Random), ("ur5e", Sampler::Sobol), ("iiwa14", Sampler::Random)];
+
 #[test]
 fn gpu_and_cpu_agree_on_the_same_samples() {
     let Some(ctx) = common::gpu::context() else { return };
-    for (robot, sampler) in
-        [("panda", Sampler::Random), ("ur5e", Sampler::Sobol), ("iiwa14", Sampler::Random)]
-    {
+    for (robot, sampler) in CASES {
         let chain = screwbatch::model::load(robot, None).unwrap();
         let seed = common::Rng::fresh("ws_agree").next_u64();
         let o = options(20_011, sampler, seed);
         let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
         let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
-        let (gs, cs) = (g.samples.as_ref().unwrap(), c.samples.as_ref().unwrap());
-        let dof = chain.dof();
-        let cols = dof + SAMPLE_TAIL.len();
-        assert_eq!(gs.len(), cs.len());
-        for col in 0..cols {
-            let tol = match col {
-                c if c < dof => 1e-6,
-                c if c < dof + 3 => 5e-6,
-                c if c < dof + 7 => 1e-5,
-                _ => 2e-5,
-            };
-            let err = gs
-                .iter()
-                .skip(col)
-                .step_by(cols)
-                .zip(cs.iter().skip(col).step_by(cols))
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            let name = if col < dof { chain.joints()[col].name.as_str() } else { SAMPLE_TAIL[col - dof] };
-            assert!(err <= tol, "{robot} {sampler:?}: column {name}: max |GPU − CPU| = {err:e} > {tol:e}");
-        }
-        // Voxel counts agree but for samples within 1e-5 m of a voxel face.
-        let near_face = cs
-            .chunks_exact(cols)
-            .filter(|s| g.grid.face_distance(&[s[dof], s[dof + 1], s[dof + 2]]) < 1e-5)
-            .count() as u64;
-        let mismatched: u64 =
-            g.reduction.counts.iter().zip(&c.reduction.counts).map(|(a, b)| a.abs_diff(*b)).sum();
-        assert!(
-            mismatched <= 2 * near_face,
-            "{robot}: {mismatched} voxel counts differ, {near_face} samples near faces"
-        );
-        assert_eq!(g.reduction.histogram.iter().sum::<u64>(), 20_011);
-        assert_eq!(g.reduction.near_singular, c.reduction.near_singular, "{robot}: near-singular counts");
-        for (a, b) in g.reduction.bbox_max.iter().zip(&c.reduction.bbox_max) {
-            assert!((a - b).abs() < 5e-6);
-        }
-        let (gv, cv) = (g.voxel_table(), c.voxel_table());
-        assert!(!gv.is_empty() && !cv.is_empty());
+        assert_agree(&format!("gpu {robot} {sampler:?}"), &chain, &g, &c, 20_011);
+    }
+}
+
+#[test]
+fn fast_cpu_path_and_reference_agree_on_the_same_samples() {
+    for (robot, sampler) in CASES {
+        let chain = screwbatch::model::load(robot, None).unwrap();
+        let seed = common::Rng::fresh("ws_fast").next_u64();
+        let o = options(20_011, sampler, seed);
+        let f = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+        let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+        assert_eq!(f.backend, "cpu");
+        assert_agree(&format!("cpu {robot} {sampler:?}"), &chain, &f, &c, 20_011);
     }
 }
 
@@ -92,12 +116,15 @@ fn planar_2r_manipulability_is_l1_l2_sin_theta2() {
     let (l1, l2) = (0.7, 0.4);
     let chain = planar_2r(l1, l2, false);
     let o = options(4_099, Sampler::Random, 7);
-    let mut runs = vec![workspace::run_cpu(&chain, &o, |_| {}).unwrap()];
+    let mut runs = vec![
+        workspace::run_cpu(&chain, &o, |_| {}).unwrap(),
+        workspace::run_fast(&chain, &o, |_| {}).unwrap(),
+    ];
     if let Some(ctx) = common::gpu::context() {
         runs.push(workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap());
     }
     for ws in runs {
-        let tol = if ws.backend == "gpu" { 2e-6 } else { 1e-12 };
+        let tol = if ws.backend == "cpu-ref" { 1e-12 } else { 2e-6 };
         let cols = 2 + SAMPLE_TAIL.len();
         for s in ws.samples.as_ref().unwrap().chunks_exact(cols) {
             let expected = l1 * l2 * s[1].sin().abs();

@@ -25,8 +25,8 @@ pub struct WorkspaceArgs {
     seed: u64,
     #[arg(long, value_enum, default_value = "random")]
     sampler: SamplerArg,
-    /// gpu: the fused kernel; cpu: the f64 reference on every core. Without it, gpu where an
-    /// adapter opens, else cpu.
+    /// gpu: the fused kernel; cpu: the fast f32 path (SIMD, every core); cpu-ref: the f64
+    /// reference on every core. Without it, gpu where an adapter opens, else cpu.
     #[arg(long, value_enum)]
     backend: Option<WsBackend>,
     /// Output folder (default workspace-<robot>/).
@@ -55,6 +55,8 @@ enum SamplerArg {
 enum WsBackend {
     Gpu,
     Cpu,
+    #[value(name = "cpu-ref")]
+    CpuRef,
 }
 
 pub fn run(args: WorkspaceArgs) -> Result<()> {
@@ -80,13 +82,14 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     let bar = progress_bar(options.samples, args.quiet);
     let tick = |done: u64| bar.set_position(done);
     let ws = match args.backend {
-        Some(WsBackend::Cpu) => workspace::run_cpu(&chain, &options, tick)?,
+        Some(WsBackend::Cpu) => workspace::run_fast(&chain, &options, tick)?,
+        Some(WsBackend::CpuRef) => workspace::run_cpu(&chain, &options, tick)?,
         Some(WsBackend::Gpu) => workspace::run_gpu(&args.gpu.context()?, &chain, &options, tick)?,
         None => match args.gpu.context() {
             Ok(ctx) => workspace::run_gpu(&ctx, &chain, &options, tick)?,
             Err(e) => {
                 eprintln!("warning: {e}\nwarning: running on the CPU");
-                workspace::run_cpu(&chain, &options, tick)?
+                workspace::run_fast(&chain, &options, tick)?
             }
         },
     };

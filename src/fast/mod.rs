@@ -12,6 +12,7 @@
 //! pose column by column.
 
 mod lanes;
+pub mod measures;
 
 use rayon::prelude::*;
 

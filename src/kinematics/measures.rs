@@ -77,13 +77,19 @@ pub fn measures(j: &DMatrix<f64>) -> Measures {
     let full = singular_values(j);
     let rot = singular_values(&j.rows(0, 3).into_owned());
     let lin = singular_values(&j.rows(3, 3).into_owned());
+    from_singular_values(&full, &rot, &lin)
+}
+
+/// The measures from the singular values, largest first, of `J`, of its rotational rows and of
+/// its translational rows (`min(6, n)`, `min(3, n)`, `min(3, n)` of them).
+pub fn from_singular_values(full: &[f64], rot: &[f64], lin: &[f64]) -> Measures {
     Measures {
-        manipulability: product(&full),
-        manipulability_translation: product(&lin),
-        manipulability_rotation: product(&rot),
+        manipulability: product(full),
+        manipulability_translation: product(lin),
+        manipulability_rotation: product(rot),
         sigma_min: full.last().copied().unwrap_or(0.0),
-        inverse_condition: inverse_condition(&full),
+        inverse_condition: inverse_condition(full),
         sigma_min_translation: lin.last().copied().unwrap_or(0.0),
-        inverse_condition_translation: inverse_condition(&lin),
+        inverse_condition_translation: inverse_condition(lin),
     }
 }

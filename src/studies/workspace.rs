@@ -265,14 +265,19 @@ impl Plan {
         Ok(Self { sampler, directions, limits: chain.sampling_limits(), seed: (seed ^ (seed >> 32)) as u32 })
     }
 
-    /// Sample `index` by the reference: q, then FK, the world-aligned Jacobian and its measures.
-    pub fn sample(&self, chain: &Chain, index: u32) -> Sample {
-        let mut q = vec![0.0; chain.dof()];
-        sampling::configuration_with(self.sampler, &self.directions, &self.limits, self.seed, index, &mut q);
-        // The same f32 rounding of q as on the device, so that both see one configuration.
+    /// Configuration `index`, rounded to f32 as on the device, so that every backend sees one
+    /// configuration.
+    pub fn configuration(&self, index: u32, q: &mut [f64]) {
+        sampling::configuration_with(self.sampler, &self.directions, &self.limits, self.seed, index, q);
         for x in q.iter_mut() {
             *x = *x as f32 as f64;
         }
+    }
+
+    /// Sample `index` by the reference: q, then FK, the world-aligned Jacobian and its measures.
+    pub fn sample(&self, chain: &Chain, index: u32) -> Sample {
+        let mut q = vec![0.0; chain.dof()];
+        self.configuration(index, &mut q);
         let pose = kinematics::fk_space(chain, &q);
         let measures = kinematics::measures(&kinematics::jacobian(chain, &q, Frame::WorldAligned));
         Sample { q, pose, measures }
@@ -286,7 +291,7 @@ pub struct Workspace {
     pub reduction: Reduction,
     /// With `save_samples`: `dof + 14` values per sample (see [`SAMPLE_TAIL`]).
     pub samples: Option<Vec<f64>>,
-    /// "gpu" or "cpu-ref".
+    /// "gpu", "cpu" (the fast path) or "cpu-ref".
     pub backend: String,
     /// The GPU adapter, or the CPU's threads.
     pub adapter: String,
@@ -333,8 +338,16 @@ fn check(options: &Options, dof: usize) -> Result<()> {
     Ok(())
 }
 
-/// The study on the CPU, by the f64 reference on every core. `progress` hears the samples done.
-pub fn run_cpu(chain: &Chain, options: &Options, mut progress: impl FnMut(u64)) -> Result<Workspace> {
+/// The chunked loop of the CPU studies: `evaluate` gives the samples of indices `start..end`,
+/// which are reduced in order; the occupied volume is read at N/4, N/2 and N.
+fn on_cpu(
+    chain: &Chain,
+    options: &Options,
+    mut progress: impl FnMut(u64),
+    backend: &str,
+    adapter: String,
+    evaluate: impl Fn(&Plan, u64, u64) -> Vec<Sample>,
+) -> Result<Workspace> {
     check(options, chain.dof())?;
     let start = Instant::now();
     let grid = Grid::around(chain, options.voxel)?;
@@ -345,9 +358,7 @@ pub fn run_cpu(chain: &Chain, options: &Options, mut progress: impl FnMut(u64)) 
     for stop in checkpoints(options.samples) {
         while done < stop {
             let end = (done + 65_536).min(stop);
-            let batch: Vec<Sample> =
-                (done..end).into_par_iter().map(|i| plan.sample(chain, i as u32)).collect();
-            for s in &batch {
+            for s in &evaluate(&plan, done, end) {
                 red.add(&grid, s, options.sigma_threshold);
                 if let Some(out) = saved.as_mut() {
                     out.extend(sample_row(s));
@@ -362,9 +373,43 @@ pub fn run_cpu(chain: &Chain, options: &Options, mut progress: impl FnMut(u64)) 
         grid,
         reduction: red,
         samples: saved,
-        backend: "cpu-ref".into(),
-        adapter: format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()),
+        backend: backend.into(),
+        adapter,
         wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The study on the CPU, by the f64 reference on every core. `progress` hears the samples done.
+pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
+    let adapter = format!("cpu (f64 reference, {} threads)", rayon::current_num_threads());
+    on_cpu(chain, options, progress, "cpu-ref", adapter, |plan, start, end| {
+        (start..end).into_par_iter().map(|i| plan.sample(chain, i as u32)).collect()
+    })
+}
+
+/// The study on the fast CPU path: the same samples, FK and the world-aligned Jacobian in f32
+/// SIMD across configurations on every core, the measures by one-sided Jacobi in f32.
+pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
+    let fc = crate::fast::FastChain::new(chain);
+    let dof = chain.dof();
+    let stride = 12 + 6 * dof;
+    let adapter = format!("cpu (f32 SIMD, {} threads)", rayon::current_num_threads());
+    on_cpu(chain, options, progress, "cpu", adapter, |plan, start, end| {
+        let count = (end - start) as usize;
+        let mut q = vec![0.0; count * dof];
+        q.par_chunks_exact_mut(dof.max(1))
+            .enumerate()
+            .for_each(|(k, row)| plan.configuration(start as u32 + k as u32, row));
+        let mut out = vec![0.0; count * stride];
+        crate::fast::jacobian_into(&fc, &q, Frame::WorldAligned, &mut out);
+        out.par_chunks_exact(stride)
+            .zip(q.par_chunks_exact(dof.max(1)))
+            .map(|(item, qi)| Sample {
+                q: qi.to_vec(),
+                pose: crate::gpu::kernels::pose_from_flat(&item[..12]),
+                measures: crate::fast::measures::measures(&item[12..], dof),
+            })
+            .collect()
     })
 }
 
