@@ -85,14 +85,16 @@ fn orders_of_convergence_by_halving_the_step() {
     };
     let t = 0.5;
     let (reference, _) = simulate(&body, &s0, &loads, Integrator::Rkmk4, t / 4096.0, 4096, 0).unwrap();
-    for (integrator, order) in
-        [(Integrator::LieEuler, 1.0), (Integrator::Midpoint, 2.0), (Integrator::Rkmk4, 4.0)]
+    // Step counts in each scheme's asymptotic range: Lie–Euler needs small steps to show its
+    // order (at 64 steps one seed in ~50 measured 1.43), RKMK4 large ones to stay above rounding.
+    for (integrator, order, steps) in
+        [(Integrator::LieEuler, 1.0, 512), (Integrator::Midpoint, 2.0, 128), (Integrator::Rkmk4, 4.0, 64)]
     {
         let err = |n: usize| {
             let (s, _) = simulate(&body, &s0, &loads, integrator, t / n as f64, n, 0).unwrap();
             state_error(&s, &reference)
         };
-        let (e1, e2) = (err(64), err(128));
+        let (e1, e2) = (err(steps), err(2 * steps));
         let measured = (e1 / e2).log2();
         eprintln!("{}: error {e1:.2e} → {e2:.2e}, order {measured:.2}", integrator.name());
         assert!((measured - order).abs() < 0.3, "{}: order {measured}, expected {order}", integrator.name());
