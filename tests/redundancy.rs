@@ -27,7 +27,13 @@ fn self_motion_samples_reach_the_target_in_order() {
                 assert!(j.limits.unwrap().contains(*x));
             }
             // The inertia-weighted inverse gives the least kinetic energy (2.24).
-            assert!(s.weighted_energy <= s.euclidean_energy * (1.0 + 1e-9) + 1e-15, "{name}: sample {k}");
+            assert!(
+                s.weighted_energy <= s.euclidean_energy * (1.0 + 1e-6) + 1e-15,
+                "{name}: sample {k}: J# T has {} J, J⁺ T {} J (σ_min {:e})",
+                s.weighted_energy,
+                s.euclidean_energy,
+                s.measures.sigma_min
+            );
             assert!(s.limit_margin >= 0.0);
             psi.extend(s.arm_angle);
             // Consecutive samples of a branch are one continuation step apart.

@@ -59,7 +59,17 @@ fn assert_agree(
         "{what}: {mismatched} voxel counts differ, {near_face} samples near faces"
     );
     assert_eq!(a.reduction.histogram.iter().sum::<u64>(), n);
-    assert_eq!(a.reduction.near_singular, c.reduction.near_singular, "{what}: near-singular counts");
+    // Near-singular counts agree but for samples whose σ_min lies within the f32 tolerance of the
+    // threshold (column sigma_min of SAMPLE_TAIL).
+    let sigma = dof + SAMPLE_TAIL.iter().position(|c| *c == "sigma_min").unwrap();
+    let threshold = workspace::DEFAULT_SIGMA_THRESHOLD;
+    let borderline = cs.chunks_exact(cols).filter(|s| (s[sigma] - threshold).abs() < 2e-5).count() as u64;
+    assert!(
+        a.reduction.near_singular.abs_diff(c.reduction.near_singular) <= borderline,
+        "{what}: near-singular counts {} vs {} ({borderline} borderline)",
+        a.reduction.near_singular,
+        c.reduction.near_singular
+    );
     for (x, y) in a.reduction.bbox_max.iter().zip(&c.reduction.bbox_max) {
         assert!((x - y).abs() < 5e-6);
     }

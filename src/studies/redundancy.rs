@@ -214,7 +214,10 @@ fn sample(chain: &Chain, model: &Model, branch: usize, q: &[f64], task: &DVector
     let j = jacobian(chain, q, Frame::WorldAligned);
     let m = crba(model, q);
     let energy = |v: &DVector<f64>| 0.5 * v.dot(&(&m * v));
-    let e = min_norm_inverse(&j, 1e-6)
+    // The exact minimum-norm inverse, damped only where J Jᵀ is singular: a damped J⁺ misses the
+    // task a little, and could then undercut J#'s kinetic energy.
+    let e = min_norm_inverse(&j, 0.0)
+        .or_else(|| min_norm_inverse(&j, 1e-6))
         .map(|p| p * task)
         .unwrap_or_else(|| DVector::from_element(q.len(), f64::NAN));
     let w = weighted_inverse(&j, &m)
