@@ -212,7 +212,7 @@ fn write_outputs(
             Series::scatter("Euclidean, J⁺ T", against(&|x| x.euclidean_energy), 0),
             Series::scatter("inertia-weighted, J# T (2.24)", against(&|x| x.weighted_energy), 1),
         ],
-        true,
+        false,
     )?;
     println!(
         "{}: {} of {} seeds reached the target; {} branch(es), {} samples along the self-motion\nwrote {}",
