@@ -70,3 +70,31 @@ fn empty_batch() {
     let fc = FastChain::new(&model::load("panda", None).unwrap());
     assert!(fast::fk(&fc, &[]).is_empty());
 }
+
+#[test]
+fn workspace_measures_do_not_depend_on_their_lane_group() {
+    use screwbatch::fast::measures::{LANES, measures, measures_lanes};
+    let mut rng = common::Rng::fresh("fast_measures_lanes");
+    for dof in [1, 2, 3, 6, 7, 9] {
+        let chain = common::random_chain(&mut rng, dof);
+        let fc = screwbatch::fast::FastChain::new(&chain);
+        for count in [1, 5, LANES] {
+            let q: Vec<f64> = (0..count).flat_map(|_| rng.configuration(&chain)).collect();
+            let out = screwbatch::fast::jacobian(&fc, &q, screwbatch::Frame::WorldAligned);
+            let stride = 12 + 6 * dof;
+            let columns: Vec<&[f64]> = out.chunks_exact(stride).map(|x| &x[12..]).collect();
+            let lanes = measures_lanes(&columns, dof);
+            assert_eq!(lanes.len(), count);
+            // Alone, or among others in a group of 8, a configuration gets the same measures to
+            // the bit (lanes do not mix); and they match the reference's SVD to f32 accuracy.
+            for ((c, m), qi) in columns.iter().zip(&lanes).zip(q.chunks_exact(dof)) {
+                assert_eq!(m.to_array(), measures(c, dof).to_array(), "{dof} joints, {count} in the group");
+                let j = screwbatch::kinematics::jacobian(&chain, qi, screwbatch::Frame::WorldAligned);
+                let reference = screwbatch::kinematics::measures(&j).to_array();
+                for (a, b) in m.to_array().iter().zip(reference) {
+                    assert!((a - b).abs() <= 2e-5 * (1.0 + b.abs()), "{dof} joints: {a} vs {b}");
+                }
+            }
+        }
+    }
+}

@@ -402,12 +402,19 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
             .for_each(|(k, row)| plan.configuration(start as u32 + k as u32, row));
         let mut out = vec![0.0; count * stride];
         crate::fast::jacobian_into(&fc, &q, Frame::WorldAligned, &mut out);
-        out.par_chunks_exact(stride)
-            .zip(q.par_chunks_exact(dof.max(1)))
-            .map(|(item, qi)| Sample {
-                q: qi.to_vec(),
-                pose: crate::gpu::kernels::pose_from_flat(&item[..12]),
-                measures: crate::fast::measures::measures(&item[12..], dof),
+        use crate::fast::measures::{LANES, measures_lanes};
+        out.par_chunks(stride * LANES)
+            .zip(q.par_chunks(dof.max(1) * LANES))
+            .flat_map_iter(|(items, qs)| {
+                let columns: Vec<&[f64]> = items.chunks_exact(stride).map(|x| &x[12..]).collect();
+                let m = measures_lanes(&columns, dof);
+                items.chunks_exact(stride).zip(qs.chunks_exact(dof.max(1))).zip(m).map(
+                    |((item, qi), measures)| Sample {
+                        q: qi.to_vec(),
+                        pose: crate::gpu::kernels::pose_from_flat(&item[..12]),
+                        measures,
+                    },
+                )
             })
             .collect()
     })
