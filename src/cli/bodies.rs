@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use super::GpuArgs;
+use super::{GpuArgs, parse_gravity};
 use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Loads};
 use screwbatch::gpu::bodies::{self as gpu_bodies, Steps};
 use screwbatch::io::plots::{self, LinePlot, Series};
@@ -91,19 +91,6 @@ struct Summary {
     /// Relative drifts, `|E_K − E_0| / |E_0|` and `|N_K − N_0| / |N_0|` (N: the momentum in the
     /// inertial frame, conserved only without gravity), over every body.
     integrators: Vec<IntegratorSummary>,
-}
-
-fn parse_gravity(s: &str) -> Result<Vector3<f64>> {
-    let v: Vec<f64> = s.split([' ', ',']).filter(|p| !p.is_empty()).filter_map(|p| p.parse().ok()).collect();
-    if v.len() != 3
-        || v.iter().any(|x: &f64| !x.is_finite())
-        || s.split([' ', ',']).filter(|p| !p.is_empty()).count() != 3
-    {
-        return Err(Error::Unsupported(format!(
-            "--gravity '{s}': give three finite numbers, \"gx gy gz\" in m/s²"
-        )));
-    }
-    Ok(Vector3::new(v[0], v[1], v[2]))
 }
 
 fn median(mut x: Vec<f64>) -> f64 {

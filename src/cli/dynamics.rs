@@ -4,10 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use nalgebra::Vector3;
 
-use super::{Backend, GpuArgs, RobotArgs};
-use screwbatch::dynamics::{self, Algorithm, Batch, STANDARD_GRAVITY};
+use super::{Backend, GpuArgs, RobotArgs, parse_gravity};
+use screwbatch::dynamics::{self, Algorithm, Batch};
 use screwbatch::gpu::{self, GpuDynamics};
 use screwbatch::io::npy;
 use screwbatch::{Error, Result};
@@ -52,20 +51,6 @@ enum Algo {
     Rnea,
     Crba,
     Aba,
-}
-
-/// Parses `--gravity "gx gy gz"`.
-fn parse_gravity(s: &str) -> Result<Vector3<f64>> {
-    let parts: Vec<&str> = s.split([' ', ',']).filter(|p| !p.is_empty()).collect();
-    let values: Vec<f64> =
-        parts.iter().filter_map(|p| p.parse().ok()).filter(|x: &f64| x.is_finite()).collect();
-    if parts.len() != 3 || values.len() != 3 {
-        return Err(Error::Unsupported(format!(
-            "--gravity '{s}': give three finite numbers, \"gx gy gz\" in m/s² (default \"{} {} {}\")",
-            STANDARD_GRAVITY[0], STANDARD_GRAVITY[1], STANDARD_GRAVITY[2]
-        )));
-    }
-    Ok(Vector3::new(values[0], values[1], values[2]))
 }
 
 /// An (N, dof) input, or zeros when it is not given.

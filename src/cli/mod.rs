@@ -109,6 +109,23 @@ impl GpuArgs {
     }
 }
 
+/// `count` finite numbers from a flag's value, separated by spaces or commas ("gx gy gz").
+pub fn parse_numbers(flag: &str, s: &str, count: usize) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = s.split([' ', ',']).filter(|p| !p.is_empty()).collect();
+    let values: Vec<f64> =
+        parts.iter().filter_map(|p| p.parse().ok()).filter(|x: &f64| x.is_finite()).collect();
+    if parts.len() != count || values.len() != count {
+        return Err(screwbatch::Error::Unsupported(format!("{flag} '{s}': give {count} finite numbers")));
+    }
+    Ok(values)
+}
+
+/// `--gravity "gx gy gz"`, m/s² in the base (or inertial) frame.
+pub fn parse_gravity(s: &str) -> Result<nalgebra::Vector3<f64>> {
+    let v = parse_numbers("--gravity", s, 3)?;
+    Ok(nalgebra::Vector3::new(v[0], v[1], v[2]))
+}
+
 /// Where a batch runs.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {

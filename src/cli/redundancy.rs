@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
-use super::{GpuArgs, RobotArgs};
+use super::{GpuArgs, RobotArgs, parse_numbers};
 use screwbatch::gpu::GpuChain;
 use screwbatch::gpu::ik::{GpuIkOptions, solve_all};
 use screwbatch::io::plots::{self, LinePlot, Series};
@@ -45,23 +45,13 @@ enum RedBackend {
     Cpu,
 }
 
-fn numbers(flag: &str, s: &str, count: usize) -> Result<Vec<f64>> {
-    let parts: Vec<&str> = s.split([' ', ',']).filter(|p| !p.is_empty()).collect();
-    let values: Vec<f64> =
-        parts.iter().filter_map(|p| p.parse().ok()).filter(|x: &f64| x.is_finite()).collect();
-    if parts.len() != count || values.len() != count {
-        return Err(Error::Unsupported(format!("{flag} '{s}': give {count} finite numbers")));
-    }
-    Ok(values)
-}
-
 fn target_pose(chain: &Chain, args: &RedundancyArgs) -> Result<Pose> {
     if let Some(s) = &args.target_q {
-        let q = numbers("--target-q", s, chain.dof())?;
+        let q = parse_numbers("--target-q", s, chain.dof())?;
         chain.check_configuration(&q, "--target-q", 0, true)?;
         return Ok(redundancy::target_of(chain, &q));
     }
-    let v = numbers("--target", args.target.as_deref().unwrap_or(""), 7)?;
+    let v = parse_numbers("--target", args.target.as_deref().unwrap_or(""), 7)?;
     let quat = Quaternion::new(v[3], v[4], v[5], v[6]);
     if (quat.norm() - 1.0).abs() > 1e-3 {
         return Err(Error::Unsupported(format!(
