@@ -259,7 +259,7 @@ fn read_bodies(path: &Path) -> Result<(Vec<SpatialInertia>, Vec<BodyState>)> {
         let body = SpatialInertia::new(r[0], Vector3::new(r[1], r[2], r[3]), j)
             .map_err(|e| bad(i, format!("inertia: {e}")))?;
         let rot = nalgebra::Matrix3::from_row_slice(&r[10..19]);
-        if (rot.transpose() * rot - nalgebra::Matrix3::identity()).amax() > 1e-6 || rot.determinant() < 0.0 {
+        if !screwbatch::lie::so3::is_rotation(&rot, 1e-6) {
             return Err(bad(i, "R (columns 10–18) is not a rotation".into()));
         }
         bodies.push(body);

@@ -62,9 +62,7 @@ fn read_targets(path: &std::path::Path) -> Result<Vec<Pose>> {
             let h = nalgebra::Matrix4::from_row_slice(m);
             let r = h.fixed_view::<3, 3>(0, 0).into_owned();
             let last = [m[12], m[13], m[14], m[15]];
-            if (r.transpose() * r - nalgebra::Matrix3::identity()).amax() > 1e-6
-                || (r.determinant() - 1.0).abs() > 1e-6
-            {
+            if !screwbatch::lie::so3::is_rotation(&r, 1e-6) {
                 return Err(bad(format!(
                     "target {i}: the rotation block is not a rotation (RᵀR ≠ 1 or det R ≠ 1)"
                 )));

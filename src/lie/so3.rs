@@ -16,6 +16,11 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(0.5 * (m[(2, 1)] - m[(1, 2)]), 0.5 * (m[(0, 2)] - m[(2, 0)]), 0.5 * (m[(1, 0)] - m[(0, 1)]))
 }
 
+/// Whether `r` is a rotation to within `tol`: `RᵀR = 1` entry by entry, and `det R = 1`.
+pub fn is_rotation(r: &Matrix3<f64>, tol: f64) -> bool {
+    (r.transpose() * r - Matrix3::identity()).amax() <= tol && (r.determinant() - 1.0).abs() <= tol
+}
+
 /// The coefficients `A = sin θ / θ`, `B = (1 − cos θ)/θ²` and `C = (θ − sin θ)/θ³` of the
 /// exponentials (1.44) and (1.51), for `θ² = theta_sq`.
 ///
