@@ -38,13 +38,13 @@ fn body_acceleration(b: Body, h: Pose, t: Twist) -> Twist {
 // (1 − x̃/2)⁻¹ (1 + x̃/2) = 1 + 4/(4 + |x|²) (x̃ + x̃²/2).
 fn cayley(x: vec3<real>) -> mat3x3<real> {
     let h = skew(x);
-    let one = mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+    let one = mat3_identity();
     return one + (4.0 / (4.0 + dot(x, x))) * (h + 0.5 * (h * h));
 }
 
 // One Newton step towards the nearest rotation, R (3 − RᵀR)/2 (see rigid.rs: reorthonormalise).
 fn reorthonormalise(r: mat3x3<real>) -> mat3x3<real> {
-    let one = mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+    let one = mat3_identity();
     return 0.5 * (r * (3.0 * one - transpose(r) * r));
 }
 

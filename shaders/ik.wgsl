@@ -39,7 +39,7 @@ fn inverse3(m: mat3x3<real>) -> mat3x3<real> {
 // complement S = C − Bᵀ A⁻¹ B. Loops run over the joints only: llvmpipe ends an invocation
 // after 65535 loop iterations, nested ones included (a 6x6 Cholesky in loops ran out of them).
 fn dls_step(jac: ptr<function, Rows>, n: u32, e: array<real, 6>, damping: real) -> array<real, MAX_DOF> {
-    let one = mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+    let one = mat3_identity();
     var a = damping * one;
     var b = mat3x3<real>(vec3<real>(0.0), vec3<real>(0.0), vec3<real>(0.0));
     var c = damping * one;

@@ -50,7 +50,7 @@ fn wrench_pull(g: Pose, w: Wrench) -> Wrench {
 // [[J_o, m c̃], [m c̃ᵀ, m 1]] with J_o = J_c + m c̃ᵀ c̃ (CONVENTIONS.md).
 fn inertia_rigid(mass: real, com: vec3<real>, j_com: mat3x3<real>) -> Inertia {
     let cx = skew(com);
-    let one = mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+    let one = mat3_identity();
     return Inertia(j_com + mass * (transpose(cx) * cx), mass * cx, mass * one);
 }
 

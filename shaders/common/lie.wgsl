@@ -11,8 +11,12 @@ struct Twist {
     v: vec3<real>,
 }
 
+fn mat3_identity() -> mat3x3<real> {
+    return mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0));
+}
+
 fn pose_identity() -> Pose {
-    return Pose(mat3x3<real>(vec3<real>(1.0, 0.0, 0.0), vec3<real>(0.0, 1.0, 0.0), vec3<real>(0.0, 0.0, 1.0)), vec3<real>(0.0));
+    return Pose(mat3_identity(), vec3<real>(0.0));
 }
 
 // The skew matrix x̃ of eq. (1.1), x̃ y = x × y (column-major constructor).
