@@ -6,7 +6,7 @@ mod common;
 use common::Rng;
 use nalgebra::Vector3;
 use screwbatch::dynamics::rigid::{
-    BodyState, Integrator, Loads, Principal, energy, from_principal, simulate, to_principal, world_momentum,
+    self, BodyState, Integrator, Loads, Principal, from_principal, simulate, to_principal,
 };
 use screwbatch::lie::{Pose, SpatialInertia, Twist, Wrench};
 
@@ -22,11 +22,9 @@ fn state_error(a: &BodyState, b: &BodyState) -> f64 {
     pose_error(&a.pose, &b.pose).max((a.twist.to_vector() - b.twist.to_vector()).amax())
 }
 
+/// Torque-free drifts of energy and inertial momentum, by the library's own measure.
 fn drifts(body: &SpatialInertia, s0: &BodyState, s1: &BodyState) -> (f64, f64) {
-    let g = Vector3::zeros();
-    let (e0, e1) = (energy(body, s0, &g), energy(body, s1, &g));
-    let (n0, n1) = (world_momentum(body, s0).to_vector(), world_momentum(body, s1).to_vector());
-    ((e1 - e0).abs() / e0.abs(), (n1 - n0).norm() / n0.norm())
+    rigid::drift(body, s0, s1, &Vector3::zeros())
 }
 
 #[test]

@@ -5,7 +5,7 @@ mod common;
 
 use common::Rng;
 use nalgebra::Vector3;
-use screwbatch::dynamics::rigid::{BodyState, Integrator, Loads, energy, simulate};
+use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Loads, simulate};
 use screwbatch::gpu::Precision;
 use screwbatch::gpu::bodies::{self, Steps};
 use screwbatch::lie::{Twist, Wrench};
@@ -87,12 +87,7 @@ fn gpu_midpoint_keeps_energy_in_f32() {
     let (finals, _) =
         bodies::simulate(ctx, Precision::F32, &bodies, &states, &zero, &Vector3::zeros(), &steps).unwrap();
     let g = Vector3::zeros();
-    let worst = (0..n)
-        .map(|i| {
-            (energy(&bodies[i], &finals[i], &g) - energy(&bodies[i], &states[i], &g)).abs()
-                / energy(&bodies[i], &states[i], &g)
-        })
-        .fold(0.0, f64::max);
+    let worst = (0..n).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0).fold(0.0, f64::max);
     eprintln!("midpoint f32, 2000 steps: relative energy drift {worst:.2e}");
     // f32 rounding alone: measured 3e-6 to 5e-5 (worst of 130 bodies, over fresh seeds) after
     // 2000 steps. Before the centre's velocity was carried in the inertial frame and R
