@@ -235,7 +235,7 @@ fn everything_that_moves_is_counted() {
         let robot = urdf_rs::read_from_string(text).unwrap();
         let total: f64 = robot.links.iter().map(|l| l.inertial.mass.value).sum();
         let base = robot.links.iter().find(|l| l.name == chain.base_link()).unwrap().inertial.mass.value;
-        let counted: f64 = Model::new(&chain).masses.iter().sum();
+        let counted: f64 = Model::new(&chain).bodies.iter().map(|b| b.mass).sum();
         assert!((counted - (total - base)).abs() < 1e-12, "{name}: {counted} vs {}", total - base);
     }
 }

@@ -7,7 +7,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
-use crate::lie::{Pose, Twist};
+use crate::lie::{Pose, SpatialInertia, Twist};
 use crate::model::Chain;
 
 /// 9.81 m/s² along the base's −z.
@@ -21,8 +21,8 @@ pub struct Model {
     pub axes: Vec<Twist>,
     pub parent_from_link: Vec<Pose>,
     pub inertias: Vec<Matrix6<f64>>,
-    pub masses: Vec<f64>,
-    pub coms: Vec<Vector3<f64>>,
+    /// The same links as mass, centre of mass and rotational inertia.
+    pub bodies: Vec<SpatialInertia>,
 }
 
 impl Model {
@@ -37,8 +37,7 @@ impl Model {
             axes,
             parent_from_link,
             inertias: li.iter().map(|b| b.matrix()).collect(),
-            masses: li.iter().map(|b| b.mass).collect(),
-            coms: li.iter().map(|b| b.com).collect(),
+            bodies: li.to_vec(),
         }
     }
 
@@ -202,7 +201,8 @@ pub fn potential_energy(model: &Model, q: &[f64], gravity: &Vector3<f64>) -> f64
     (0..model.dof())
         .map(|i| {
             pose = pose * model.link_in_parent(i, q[i]);
-            -model.masses[i] * gravity.dot(&pose.transform_point(&model.coms[i]))
+            let b = &model.bodies[i];
+            -b.mass * gravity.dot(&pose.transform_point(&b.com))
         })
         .sum()
 }

@@ -29,7 +29,7 @@ impl GpuDynamics {
         ctx.require(precision)?;
         let model = Model::new(chain);
         let mut data = vec![gravity.x, gravity.y, gravity.z, 0.0];
-        for ((a, b), body) in model.axes.iter().zip(&model.parent_from_link).zip(chain.link_inertias()) {
+        for ((a, b), body) in model.axes.iter().zip(&model.parent_from_link).zip(&model.bodies) {
             data.extend_from_slice(a.to_vector().as_slice());
             data.extend_from_slice(&pose_to_flat(b));
             let j = &body.inertia_com;
