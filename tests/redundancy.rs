@@ -6,7 +6,7 @@ use common::Rng;
 use screwbatch::kinematics::fk_space;
 use screwbatch::kinematics::ik::pose_error;
 use screwbatch::model;
-use screwbatch::studies::redundancy::{self, Options, arm_angle, branches};
+use screwbatch::studies::redundancy::{self, Options, arm_angle};
 
 #[test]
 fn self_motion_samples_reach_the_target_in_order() {
@@ -78,15 +78,4 @@ fn the_arm_angle_ignores_the_base_yaw() {
         }
     }
     assert!(arm_angle(&model::load("ur5e", None).unwrap(), &[0.0; 6]).is_none());
-}
-
-#[test]
-fn branches_are_connected_groups() {
-    let a: Vec<Vec<f64>> = (0..20).map(|i| vec![0.1 * i as f64, 0.0]).collect();
-    let b: Vec<Vec<f64>> = (0..20).map(|i| vec![0.1 * i as f64, 3.0]).collect();
-    let all: Vec<Vec<f64>> = a.into_iter().chain(b).collect();
-    let (labels, count) = branches(&all, 0.25);
-    assert_eq!(count, 2);
-    assert!(labels[..20].iter().all(|&l| l == labels[0]) && labels[20..].iter().all(|&l| l == labels[20]));
-    assert_ne!(labels[0], labels[20]);
 }

@@ -49,7 +49,7 @@ fn target_pose(chain: &Chain, args: &RedundancyArgs) -> Result<Pose> {
     if let Some(s) = &args.target_q {
         let q = parse_numbers("--target-q", s, chain.dof())?;
         chain.check_configuration(&q, "--target-q", 0, true)?;
-        return Ok(redundancy::target_of(chain, &q));
+        return Ok(screwbatch::kinematics::fk_space(chain, &q));
     }
     let v = parse_numbers("--target", args.target.as_deref().unwrap_or(""), 7)?;
     let quat = Quaternion::new(v[3], v[4], v[5], v[6]);

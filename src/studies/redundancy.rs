@@ -10,7 +10,7 @@ use crate::dynamics::{Model, crba};
 use crate::error::{Error, Result};
 use crate::kinematics::ik::{IkOptions, IkSolution, seeds, solve};
 use crate::kinematics::redundancy::{min_norm_inverse, null_space_projector, weighted_inverse};
-use crate::kinematics::{Frame, fk_links, fk_space, jacobian, measures};
+use crate::kinematics::{Frame, fk_links, jacobian, measures};
 use crate::lie::Pose;
 use crate::model::Chain;
 
@@ -93,40 +93,6 @@ pub struct Study {
     pub branches: usize,
     /// The continuation samples, branch by branch, in order along each.
     pub samples: Vec<Sample>,
-}
-
-/// Groups points whose chains of neighbours within `radius` connect them (union-find): the
-/// connected pieces of a sampled set.
-pub fn branches(solutions: &[Vec<f64>], radius: f64) -> (Vec<usize>, usize) {
-    let n = solutions.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
-    for i in 0..n {
-        for j in i + 1..n {
-            let d = solutions[i].iter().zip(&solutions[j]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            if d < radius {
-                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-                parent[a] = b;
-            }
-        }
-    }
-    let mut label = vec![usize::MAX; n];
-    let mut roots = Vec::new();
-    for i in 0..n {
-        let r = find(&mut parent, i);
-        let k = roots.iter().position(|&x| x == r).unwrap_or_else(|| {
-            roots.push(r);
-            roots.len() - 1
-        });
-        label[i] = k;
-    }
-    (label, roots.len())
 }
 
 /// The unit null-space direction of a 7-joint arm's Jacobian, `(1 − J⁺ J) z` normalised, with
@@ -278,11 +244,6 @@ pub fn solve_seeds_cpu(chain: &Chain, target: &Pose, options: &Options) -> Vec<I
         .par_iter()
         .map(|s| solve(chain, target, s, &IkOptions::f64()))
         .collect()
-}
-
-/// The target of `--target-q`: its tip pose.
-pub fn target_of(chain: &Chain, q: &[f64]) -> Pose {
-    fk_space(chain, q)
 }
 
 /// The columns of `samples.npy` after the joints: branch, arm angle, the measures
