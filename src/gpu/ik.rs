@@ -7,7 +7,7 @@ use super::context::GpuContext;
 use super::kernels::{GpuChain, pose_to_flat};
 use super::shaders::ShaderFile;
 use crate::error::{Error, Result};
-use crate::kinematics::ik::{IkSolution, better, seeds};
+use crate::kinematics::ik::{IkSolution, best, seeds};
 use crate::lie::Pose;
 
 /// Tolerances and iterations of a GPU solve.
@@ -98,8 +98,5 @@ pub fn solve_batch(
 ) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
     let all = solve_all(ctx, chain, targets, count, seed, options)?;
-    Ok(all
-        .chunks(count)
-        .map(|runs| runs.iter().fold(runs[0].clone(), |b, s| better(&b, s).clone()))
-        .collect())
+    Ok(all.chunks(count).map(|runs| best(runs).clone()).collect())
 }

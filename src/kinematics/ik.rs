@@ -131,6 +131,11 @@ pub fn better<'a>(a: &'a IkSolution, b: &'a IkSolution) -> &'a IkSolution {
     if key(b).0 < key(a).0 || (key(b).0 == key(a).0 && key(b).1 < key(a).1) { b } else { a }
 }
 
+/// The best of several solutions of one target, by [`better`]; the first of equals.
+pub fn best(runs: &[IkSolution]) -> &IkSolution {
+    runs.iter().reduce(|a, b| better(a, b)).expect("at least one solution")
+}
+
 /// The seeds of target `t`: `seeds` configurations uniform within the limits, a pure function
 /// of `(seed, t, k)` (the same on the GPU).
 pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Vec<Vec<f64>> {
@@ -163,19 +168,14 @@ pub fn solve_batch(
         .par_iter()
         .enumerate()
         .map(|(t, target)| {
-            let mut best: Option<IkSolution> = None;
+            let mut runs = Vec::new();
             for s in seeds(chain, seed, t, count.max(1)) {
-                let run = solve(chain, target, &s, options);
-                let converged = run.converged;
-                best = Some(match best {
-                    Some(b) => better(&b, &run).clone(),
-                    None => run,
-                });
-                if converged {
+                runs.push(solve(chain, target, &s, options));
+                if runs.last().is_some_and(|r| r.converged) {
                     break;
                 }
             }
-            best.expect("at least one seed")
+            best(&runs).clone()
         })
         .collect()
 }
