@@ -42,8 +42,8 @@ fn base_acceleration() -> Twist {
 // wrench W_j = I_j Ṫ_j − ad_{T_j}ᵀ I_j T_j (1.40); inward W_{j−1} += X_jᵀ W_j, τ_j = A_j·W_j.
 @compute @workgroup_size(64)
 fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let item = gid.x;
-    if (item >= params.count) { return; }
+    let item = batch_item(gid);
+    let live = in_batch(gid);
     let n = params.dof;
     let at = 3u * n * item;
     var g: array<Pose, MAX_DOF>;
@@ -61,7 +61,8 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     for (var k = 0u; k < n; k++) {
         let j = n - 1u - k;
-        output[n * item + j] = power(w[j], dyn_axis(j));
+        let tau = power(w[j], dyn_axis(j));
+        if (live) { output[n * item + j] = tau; }
         if (j > 0u) { w[j - 1u] = wrench_add(w[j - 1u], wrench_pull(g[j], w[j])); }
     }
 }
@@ -70,8 +71,8 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
 // I^c_i A_i. Written row-major, n × n.
 @compute @workgroup_size(64)
 fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let item = gid.x;
-    if (item >= params.count) { return; }
+    let item = batch_item(gid);
+    let live = in_batch(gid);
     let n = params.dof;
     let at = n * item;
     var g: array<Pose, MAX_DOF>;
@@ -87,13 +88,16 @@ fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let out = n * n * item;
     for (var i = 0u; i < n; i++) {
         var f = inertia_apply(ic[i], dyn_axis(i));
-        output[out + n * i + i] = power(f, dyn_axis(i));
+        let mii = power(f, dyn_axis(i));
+        if (live) { output[out + n * i + i] = mii; }
         for (var k = 0u; k < i; k++) {
             let j = i - 1u - k;
             f = wrench_pull(g[j + 1u], f);
             let mij = power(f, dyn_axis(j));
-            output[out + n * i + j] = mij;
-            output[out + n * j + i] = mij;
+            if (live) {
+                output[out + n * i + j] = mij;
+                output[out + n * j + i] = mij;
+            }
         }
     }
 }
@@ -103,8 +107,8 @@ fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
 // accelerations.
 @compute @workgroup_size(64)
 fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let item = gid.x;
-    if (item >= params.count) { return; }
+    let item = batch_item(gid);
+    let live = in_batch(gid);
     let n = params.dof;
     let at = 3u * n * item;
     var g: array<Pose, MAX_DOF>;
@@ -140,7 +144,7 @@ fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var j = 0u; j < n; j++) {
         acc = twist_add(ad_act(g[j], acc), c[j]);
         let qdd = (torque[j] - power(u[j], acc)) / d[j];
-        output[n * item + j] = qdd;
+        if (live) { output[n * item + j] = qdd; }
         acc = twist_add(acc, twist_scale(dyn_axis(j), qdd));
     }
 }

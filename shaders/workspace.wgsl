@@ -87,8 +87,8 @@ fn product_min_ratio(sv: array<real, 6>, k: u32) -> vec3<f32> {
 
 @compute @workgroup_size(64)
 fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let local = gid.x;
-    if (local >= params.count) { return; }
+    let local = batch_item(gid);
+    let live = in_batch(gid);
     let index = ws.offset + local;
     let n = params.dof;
 
@@ -97,7 +97,7 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     var q: array<real, MAX_DOF>;
     for (var j = 0u; j < n; j++) {
         q[j] = joint_value(index, j);
-        if (save) { output[stride * local + j] = q[j]; }
+        if (save && live) { output[stride * local + j] = q[j]; }
     }
     var jac: Rows;
     let h = tip_and_world_jacobian(&q, n, &jac);
@@ -111,6 +111,7 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     row_singular_values(&jac, 0u, 6u, n, &sv);
     let full = product_min_ratio(sv, min(6u, n));
     let w = full.x;
+    if (!live) { return; }
 
     if (save) {
         let at = stride * local + n;

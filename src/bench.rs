@@ -140,7 +140,7 @@ pub struct Record {
     /// batch, for `cpu` a reused output buffer.
     pub kernel_median_s: Option<f64>,
     pub kernel_throughput_per_s: Option<f64>,
-    /// How the kernel-only time was taken: "timestamp-query", "submit-wait" or "reused-output".
+    /// How the kernel-only time was taken: "timestamp-query", "submit-wait" or "resident-f32".
     pub kernel_timer: Option<&'static str>,
     /// Seeds per target, for `ik`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -457,21 +457,23 @@ fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize,
         Kernel::Jacobian => 12 + 6 * chain.dof(),
         _ => unreachable!("the fast path has only fk and jacobian"),
     };
-    // End to end allocates the result, as a caller gets it; kernel-only reuses one buffer.
-    let mut reused = vec![0.0; n * stride];
-    let pass = |out: Option<&mut [f64]>| match (kernel, out) {
-        (Kernel::Fk, None) => drop(std::hint::black_box(crate::fast::fk(chain, q))),
-        (Kernel::Fk, Some(out)) => crate::fast::fk_into(chain, q, out),
-        (Kernel::Jacobian, None) => {
-            drop(std::hint::black_box(crate::fast::jacobian(chain, q, Frame::WorldAligned)))
-        }
-        (Kernel::Jacobian, Some(out)) => crate::fast::jacobian_into(chain, q, Frame::WorldAligned, out),
+    // End to end takes f64 and allocates the result, as a caller gets it. Kernel-only runs on a
+    // resident f32 batch into one reused buffer, as the GPU's kernel-only time does.
+    let resident: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+    let mut reused = vec![0.0f32; n * stride];
+    let end_to_end = || match kernel {
+        Kernel::Fk => drop(std::hint::black_box(crate::fast::fk(chain, q))),
+        Kernel::Jacobian => drop(std::hint::black_box(crate::fast::jacobian(chain, q, Frame::WorldAligned))),
         _ => unreachable!("the fast path has only fk and jacobian"),
     };
-    let (median, repeats) =
-        median_of(budget, || Ok(timed(|| pass(None)))).expect("the CPU path does not fail");
+    let kernel_only = |out: &mut [f32]| match kernel {
+        Kernel::Fk => crate::fast::fk_into(chain, &resident, out),
+        Kernel::Jacobian => crate::fast::jacobian_into(chain, &resident, Frame::WorldAligned, out),
+        _ => unreachable!("the fast path has only fk and jacobian"),
+    };
+    let (median, repeats) = median_of(budget, || Ok(timed(end_to_end))).expect("the CPU path does not fail");
     let (kernel_time, _) =
-        median_of(budget, || Ok(timed(|| pass(Some(&mut reused))))).expect("the CPU path does not fail");
+        median_of(budget, || Ok(timed(|| kernel_only(&mut reused)))).expect("the CPU path does not fail");
     let threads = rayon::current_num_threads();
     let mut r = record(
         kernel,
@@ -483,7 +485,7 @@ fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize,
         median,
         Some(kernel_time),
     );
-    r.kernel_timer = Some("reused-output");
+    r.kernel_timer = Some("resident-f32");
     r
 }
 

@@ -68,7 +68,7 @@ fn random_chains() {
 #[test]
 fn empty_batch() {
     let fc = FastChain::new(&model::load("panda", None).unwrap());
-    assert!(fast::fk(&fc, &[]).is_empty());
+    assert!(fast::fk::<f64>(&fc, &[]).is_empty());
 }
 
 #[test]

@@ -78,6 +78,47 @@ fn fk_space_body_and_urdf_product_agree() {
     }
 }
 
+/// The factored product of exponentials of the batched kernels (identity 2 of section 1.7) is
+/// the space product, to rounding, at every joint frame and the tip: on random chains (revolute and prismatic, random axes), on
+/// axes along ±x and ±z (the other branch of the frame construction), and on a helical joint.
+#[test]
+fn z_factors_reproduce_the_space_product() {
+    let mut rng = Rng::fresh("z_factors");
+    let mut chains: Vec<screwbatch::Chain> = (1..=9).map(|n| random_chain(&mut rng, n)).collect();
+    let mut aligned = random_chain(&mut rng, 4);
+    let helical = Twist::new(Vector3::new(0.0, 0.6, 0.8), Vector3::new(0.1, 0.2, -0.3));
+    let axes = [
+        Twist::revolute(&Vector3::x(), &Vector3::new(0.0, 0.2, 0.3)),
+        Twist::revolute(&-Vector3::x(), &Vector3::new(0.1, 0.0, 0.3)),
+        Twist::prismatic(&Vector3::x()),
+        helical,
+    ];
+    aligned = screwbatch::Chain::new(
+        "aligned".into(),
+        "base".into(),
+        "tip".into(),
+        aligned.joints().to_vec(),
+        axes.to_vec(),
+        aligned.link_homes().to_vec(),
+        *aligned.home(),
+        aligned.link_inertias().to_vec(),
+    );
+    chains.push(aligned);
+    for name in ["panda", "ur5e", "iiwa14"] {
+        chains.push(model::load(name, None).unwrap());
+    }
+    for chain in &chains {
+        let factors = screwbatch::kinematics::ZFactors::new(chain);
+        for _ in 0..100 {
+            let q = rng.configuration(chain);
+            for (a, b) in factors.links(&q).iter().zip(fk_links(chain, &q)) {
+                let err = (a.to_matrix() - b.to_matrix()).abs().max();
+                assert!(err < 1e-12, "{}: factored vs space product, {err:e} at {q:?}", chain.name());
+            }
+        }
+    }
+}
+
 #[test]
 fn link_frames_follow_the_urdf() {
     let mut rng = Rng::fresh("link_frames");

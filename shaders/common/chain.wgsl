@@ -1,38 +1,47 @@
-// The chain in storage (layout in io.wgsl) and the product-of-exponentials loop.
+// The chain in storage, in the factored product of exponentials of kinematics::ZFactors:
+//   H(θ) = A_1 exp(Z_1 θ_1) A_2 exp(Z_2 θ_2) ··· A_n exp(Z_n θ_n) A_{n+1},
+// each exp(Z_j θ) = Rot(z, turn_j θ) Trans(z, slide_j θ) (a revolute joint: turn 1, slide its
+// pitch; a prismatic one: turn 0, slide 1). Layout in io.wgsl.
 
-fn chain_home() -> Pose {
-    return load_pose_chain(0u);
+// A_{j+1}, for j in 0..=n (A_{n+1} the tip's).
+fn chain_factor(j: u32) -> Pose {
+    return load_pose_chain(14u * j);
 }
 
-fn chain_screw(j: u32) -> Twist {
-    let at = 12u + 6u * j;
-    return Twist(vec3<real>(chain[at], chain[at + 1u], chain[at + 2u]),
-                 vec3<real>(chain[at + 3u], chain[at + 4u], chain[at + 5u]));
+// G_j⁻¹ M_j: joint j's frame from the running product just after its factor.
+fn chain_link_offset(j: u32) -> Pose {
+    return load_pose_chain(14u * params.dof + 12u + 12u * j);
 }
 
-fn chain_joint_home(j: u32) -> Pose {
-    return load_pose_chain(12u + 6u * params.dof + 12u * j);
+// h exp(Z_j θ): the first two columns turn, and p slides along the third.
+fn then_joint(h: Pose, j: u32, theta: real) -> Pose {
+    let sc = sincos(chain[14u * j + 12u] * theta);
+    let x = h.r[0];
+    let y = h.r[1];
+    return Pose(mat3x3<real>(x * sc.y + y * sc.x, y * sc.y - x * sc.x, h.r[2]),
+                h.p + h.r[2] * (chain[14u * j + 13u] * theta));
 }
 
-// One factor of eq. (2.3): exp(S_j q_j), with q read from the input at `q_at`.
-fn joint_exp(j: u32, q_at: u32) -> Pose {
-    return se3_exp(twist_scale(chain_screw(j), input[q_at + j]));
+// The space Jacobian's column j (2.7), Ad_h Z_j, from h = exp(S_1 θ_1)···exp(S_{j−1} θ_{j−1}) G_j:
+// (turn z, turn p × z + slide z), z and p the z axis and origin of h.
+fn joint_column(h: Pose, j: u32) -> Twist {
+    let z = h.r[2];
+    let turn = chain[14u * j + 12u];
+    return Twist(z * turn, cross(h.p, z) * turn + z * chain[14u * j + 13u]);
 }
 
-// The tip pose at q (2.3) and its world-aligned Jacobian in jac (rows ω, then the velocity of
-// the tip point): the space columns (2.7) first, then v + ω × p once p is known.
+// The tip pose at q and its world-aligned Jacobian in jac (rows ω, then the velocity of the tip
+// point): the space columns first, then v + ω × p once p is known.
 fn tip_and_world_jacobian(q: ptr<function, array<real, MAX_DOF>>, n: u32, jac: ptr<function, Rows>) -> Pose {
-    var prefix = pose_identity();
+    var h = chain_factor(0u);
     for (var j = 0u; j < n; j++) {
-        let s = chain_screw(j);
-        let c = ad_act(prefix, s);
+        let c = joint_column(h, j);
         for (var a = 0u; a < 3u; a++) {
             (*jac)[a][j] = c.w[a];
             (*jac)[3u + a][j] = c.v[a];
         }
-        prefix = pose_mul(prefix, se3_exp(twist_scale(s, (*q)[j])));
+        h = pose_mul(then_joint(h, j, (*q)[j]), chain_factor(j + 1u));
     }
-    let h = pose_mul(prefix, chain_home());
     for (var j = 0u; j < n; j++) {
         let v = vec3<real>((*jac)[3][j], (*jac)[4][j], (*jac)[5][j]) + cross(vec3<real>((*jac)[0][j], (*jac)[1][j], (*jac)[2][j]), h.p);
         (*jac)[3][j] = v.x;

@@ -3,7 +3,8 @@
 // Layouts (flat arrays of `real`, so no vec3 padding):
 //   pose:  12 — R row-major (9), then p (3)
 //   twist:  6 — (ω, v)
-//   chain: M (pose, 12), then S_i (twist, 6 each), then the joint homes M_i (pose, 12 each)
+//   chain: per joint, A_j (pose, 12), turn_j, slide_j; then A_{n+1} (pose, 12); then the link
+//          offsets G_j⁻¹ M_j (pose, 12 each). See chain.wgsl.
 
 struct Params {
     count: u32,  // items in this chunk
@@ -16,6 +17,18 @@ struct Params {
 @group(0) @binding(1) var<storage, read> chain: array<real>;
 @group(0) @binding(2) var<storage, read> input: array<real>;
 @group(0) @binding(3) var<storage, read_write> output: array<real>;
+
+// The item an invocation computes, and whether it is in the batch. Invocations past the batch
+// (the last workgroup's tail) compute the last item again and store nothing: returning early
+// instead would make the rest of the kernel divergent, and lavapipe then loads every chain
+// constant lane by lane (forward kinematics ran at half speed).
+fn batch_item(gid: vec3<u32>) -> u32 {
+    return min(gid.x, params.count - 1u);
+}
+
+fn in_batch(gid: vec3<u32>) -> bool {
+    return gid.x < params.count;
+}
 
 fn load_pose_chain(at: u32) -> Pose {
     return Pose(

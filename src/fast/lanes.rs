@@ -1,30 +1,148 @@
-//! One block of [`LANES`] configurations, structure of arrays: every quantity is an array over
-//! the lanes, and every loop runs over the lanes innermost, so that the compiler vectorises it.
+//! One block of [`LANES`] configurations, structure of arrays: every scalar is an [`F`], an
+//! array over the lanes whose operations loop over the lanes innermost, so that the compiler
+//! vectorises them.
 
-use super::{FastChain, JointConstants};
+use std::ops::{Add, Mul, Neg, Sub};
+
+use super::{FastChain, Real};
 use crate::kinematics::Frame;
 
 /// Configurations per block: one AVX-512 register of f32, two of AVX2.
 pub const LANES: usize = 16;
 
-type L = [f32; LANES];
+/// One f32 per lane.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+pub struct F(pub [f32; LANES]);
+
+impl F {
+    pub const ZERO: F = F([0.0; LANES]);
+    pub const ONE: F = F([1.0; LANES]);
+
+    #[inline(always)]
+    pub const fn splat(x: f32) -> F {
+        F([x; LANES])
+    }
+
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f32) -> f32) -> F {
+        let mut out = self;
+        for x in &mut out.0 {
+            *x = f(*x);
+        }
+        out
+    }
+}
+
+macro_rules! lane_op {
+    ($trait:ident, $f:ident, $op:tt) => {
+        impl $trait for F {
+            type Output = F;
+            #[inline(always)]
+            fn $f(self, o: F) -> F {
+                let mut out = self;
+                for l in 0..LANES {
+                    out.0[l] = self.0[l] $op o.0[l];
+                }
+                out
+            }
+        }
+        impl $trait<f32> for F {
+            type Output = F;
+            #[inline(always)]
+            fn $f(self, o: f32) -> F {
+                self.map(|x| x $op o)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+
+impl Neg for F {
+    type Output = F;
+    #[inline(always)]
+    fn neg(self) -> F {
+        self.map(|x| -x)
+    }
+}
+
+/// A 3-vector over the lanes.
+pub type V3 = [F; 3];
+
+#[inline(always)]
+pub fn cross(a: &V3, b: &V3) -> V3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
 
 /// A pose over the lanes: `R` row-major, then `p`.
 #[derive(Clone, Copy)]
-struct Poses {
-    r: [L; 9],
-    p: [L; 3],
+pub struct Poses {
+    pub r: [F; 9],
+    pub p: V3,
+}
+
+impl Poses {
+    /// The same constant pose (12 scalars, `R` row-major then `p`) in every lane.
+    #[inline(always)]
+    fn splat(m: &[f32; 12]) -> Poses {
+        Poses { r: std::array::from_fn(|i| F::splat(m[i])), p: std::array::from_fn(|a| F::splat(m[9 + a])) }
+    }
+
+    /// The z axis, `R ẑ`.
+    #[inline(always)]
+    fn z(&self) -> V3 {
+        [self.r[2], self.r[5], self.r[8]]
+    }
+
+    /// `Rᵀ x`.
+    #[inline(always)]
+    fn rotate_back(&self, x: &V3) -> V3 {
+        std::array::from_fn(|a| self.r[a] * x[0] + self.r[3 + a] * x[1] + self.r[6 + a] * x[2])
+    }
+
+    /// `self · M` for a constant pose.
+    #[inline(always)]
+    fn then_constant(&mut self, m: &[f32; 12]) {
+        let h = *self;
+        for a in 0..3 {
+            let row = [h.r[3 * a], h.r[3 * a + 1], h.r[3 * a + 2]];
+            for b in 0..3 {
+                self.r[3 * a + b] = row[0] * m[b] + row[1] * m[3 + b] + row[2] * m[6 + b];
+            }
+            self.p[a] = h.p[a] + row[0] * m[9] + row[1] * m[10] + row[2] * m[11];
+        }
+    }
+
+    /// `self · Rot(z, θ)`, given `sin θ` and `cos θ`: only the first two columns change.
+    #[inline(always)]
+    fn then_turn(&mut self, s: F, c: F) {
+        for a in 0..3 {
+            let (x, y) = (self.r[3 * a], self.r[3 * a + 1]);
+            self.r[3 * a] = x * c + y * s;
+            self.r[3 * a + 1] = y * c - x * s;
+        }
+    }
+
+    /// `self · Trans(z, d)`.
+    #[inline(always)]
+    fn then_slide(&mut self, d: F) {
+        for a in 0..3 {
+            self.p[a] = self.p[a] + self.r[3 * a + 2] * d;
+        }
+    }
 }
 
 /// Scratch for one block: joint values, and Jacobian columns until the tip pose is known.
 pub struct Block {
-    theta: Vec<L>,
-    columns: Vec<[L; 6]>,
+    theta: Vec<F>,
+    columns: Vec<[F; 6]>,
 }
 
 impl Block {
     pub fn new(dof: usize) -> Self {
-        Self { theta: vec![[0.0; LANES]; dof], columns: vec![[[0.0; LANES]; 6]; dof] }
+        Self { theta: vec![F::ZERO; dof], columns: vec![[F::ZERO; 6]; dof] }
     }
 }
 
@@ -39,181 +157,109 @@ const C: [f32; 6] =
     [4.166_666_8e-2, -1.388_888_9e-3, 2.480_158_7e-5, -2.755_731_4e-7, 2.087_572_3e-9, -1.135_964_8e-11];
 
 #[inline(always)]
-fn sincos(x: &L) -> (L, L) {
-    let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+pub fn sincos(x: F) -> (F, F) {
+    let (mut s, mut c) = (F::ZERO, F::ZERO);
     for i in 0..LANES {
+        let x = x.0[i];
         // Round to nearest by the 1.5·2²³ trick, which vectorises on every x86 level.
-        let k = (x[i] * std::f32::consts::FRAC_2_PI + 12_582_912.0) - 12_582_912.0;
-        let r = ((x[i] - k * PIO2_A) - k * PIO2_B) - k * PIO2_C;
+        let k = (x * std::f32::consts::FRAC_2_PI + 12_582_912.0) - 12_582_912.0;
+        let r = ((x - k * PIO2_A) - k * PIO2_B) - k * PIO2_C;
         let z = r * r;
         let ps = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
         let pc =
             1.0 - 0.5 * z + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
         let quadrant = (k as i32) & 3;
         let (a, b) = if quadrant & 1 != 0 { (pc, ps) } else { (ps, pc) };
-        s[i] = if quadrant & 2 != 0 { -a } else { a };
-        c[i] = if (quadrant + 1) & 2 != 0 { -b } else { b };
+        s.0[i] = if quadrant & 2 != 0 { -a } else { a };
+        c.0[i] = if (quadrant + 1) & 2 != 0 { -b } else { b };
     }
     (s, c)
 }
 
-/// `exp(S θ)` over the lanes for a unit screw (see the module docs of `fast`).
+/// The factored product of exponentials over the block ([`crate::kinematics::ZFactors`]), with
+/// `column(j, h)` called with `h = exp(S_1 θ_1) ··· exp(S_{j−1} θ_{j−1}) G_j`, just before joint
+/// j's factor joins it.
 #[inline(always)]
-fn joint_exp(j: &JointConstants, theta: &L) -> Poses {
-    let mut e = Poses { r: [[0.0; LANES]; 9], p: [[0.0; LANES]; 3] };
-    if !j.revolute {
-        for a in 0..3 {
-            e.r[4 * a] = [1.0; LANES];
-            for l in 0..LANES {
-                e.p[a][l] = theta[l] * j.v[a];
-            }
-        }
-        return e;
-    }
-    let (s, c) = sincos(theta);
-    for m in 0..9 {
-        let id = if m % 4 == 0 { 1.0 } else { 0.0 };
-        for l in 0..LANES {
-            e.r[m][l] = id + s[l] * j.k[m] + (1.0 - c[l]) * j.k2[m];
-        }
-    }
-    for a in 0..3 {
-        for l in 0..LANES {
-            e.p[a][l] = theta[l] * j.v[a] + (1.0 - c[l]) * j.kv[a] + (theta[l] - s[l]) * j.k2v[a];
-        }
-    }
-    e
-}
-
-/// `h ← h · e`, lane by lane.
-#[inline(always)]
-fn compose(h: &mut Poses, e: &Poses) {
-    let mut r = [[0.0; LANES]; 9];
-    let mut p = h.p;
-    for a in 0..3 {
-        for b in 0..3 {
-            for k in 0..3 {
-                for l in 0..LANES {
-                    r[3 * a + b][l] += h.r[3 * a + k][l] * e.r[3 * k + b][l];
+fn poe(chain: &FastChain, block: &Block, mut column: impl FnMut(usize, &Poses)) -> Poses {
+    let mut h = Poses::splat(&chain.links[0]);
+    for (j, (pitch, theta)) in chain.pitch.iter().zip(&block.theta).enumerate() {
+        column(j, &h);
+        match pitch {
+            Some(pitch) => {
+                let (s, c) = sincos(*theta);
+                if *pitch != 0.0 {
+                    h.then_slide(*theta * *pitch);
                 }
+                h.then_turn(s, c);
             }
+            None => h.then_slide(*theta),
         }
-        for k in 0..3 {
-            for l in 0..LANES {
-                p[a][l] += h.r[3 * a + k][l] * e.p[k][l];
-            }
-        }
-    }
-    h.r = r;
-    h.p = p;
-}
-
-/// `h ← h · M` for a constant pose.
-#[inline(always)]
-fn compose_constant(h: &mut Poses, m: &[f32; 12]) {
-    let mut e = Poses { r: [[0.0; LANES]; 9], p: [[0.0; LANES]; 3] };
-    for i in 0..9 {
-        e.r[i] = [m[i]; LANES];
-    }
-    for a in 0..3 {
-        e.p[a] = [m[9 + a]; LANES];
-    }
-    compose(h, &e);
-}
-
-fn identity() -> Poses {
-    let mut h = Poses { r: [[0.0; LANES]; 9], p: [[0.0; LANES]; 3] };
-    for a in 0..3 {
-        h.r[4 * a] = [1.0; LANES];
+        h.then_constant(&chain.links[j + 1]);
     }
     h
 }
 
 #[inline(always)]
-fn gather(block: &mut Block, q: &[f64], dof: usize, count: usize) {
+fn gather<T: Real>(block: &mut Block, q: &[T], dof: usize, count: usize) {
     for (j, theta) in block.theta.iter_mut().enumerate() {
-        for (l, t) in theta.iter_mut().enumerate() {
-            *t = if l < count { q[l * dof + j] as f32 } else { 0.0 };
+        for (l, t) in theta.0.iter_mut().enumerate() {
+            *t = if l < count { q[l * dof + j].to_f32() } else { 0.0 };
         }
     }
 }
 
 #[inline(always)]
-fn store_pose(h: &Poses, out: &mut [f64], stride: usize, count: usize) {
+fn store_pose<T: Real>(h: &Poses, out: &mut [T], stride: usize, count: usize) {
     for l in 0..count {
         let o = &mut out[l * stride..l * stride + 12];
         for m in 0..9 {
-            o[m] = f64::from(h.r[m][l]);
+            o[m] = T::from_f32(h.r[m].0[l]);
         }
         for a in 0..3 {
-            o[9 + a] = f64::from(h.p[a][l]);
+            o[9 + a] = T::from_f32(h.p[a].0[l]);
         }
     }
 }
 
-/// The product of exponentials over the block, eq. (2.3), with `column(j, prefix)` called
-/// before joint j's factor joins the prefix.
 #[inline(always)]
-fn poe(chain: &FastChain, block: &Block, mut column: impl FnMut(usize, &Poses)) -> Poses {
-    let mut h = identity();
-    for (j, joint) in chain.joints.iter().enumerate() {
-        column(j, &h);
-        compose(&mut h, &joint_exp(joint, &block.theta[j]));
-    }
-    compose_constant(&mut h, &chain.home);
-    h
-}
-
-#[inline(always)]
-pub(super) fn fk_block(chain: &FastChain, block: &mut Block, q: &[f64], count: usize, out: &mut [f64]) {
+pub(super) fn fk_block<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], count: usize, out: &mut [T]) {
     gather(block, q, chain.dof, count);
-    let h = poe(chain, block, |_, _| {});
+    let h = poe(
+        chain,
+        block,
+        #[inline(always)]
+        |_, _| {},
+    );
     store_pose(&h, out, 12, count);
 }
 
 #[inline(always)]
-fn cross(a: &[L; 3], b: &[L; 3]) -> [L; 3] {
-    let mut c = [[0.0; LANES]; 3];
-    for l in 0..LANES {
-        c[0][l] = a[1][l] * b[2][l] - a[2][l] * b[1][l];
-        c[1][l] = a[2][l] * b[0][l] - a[0][l] * b[2][l];
-        c[2][l] = a[0][l] * b[1][l] - a[1][l] * b[0][l];
-    }
-    c
-}
-
-#[inline(always)]
-pub(super) fn jacobian_block(
+pub(super) fn jacobian_block<T: Real>(
     chain: &FastChain,
     block: &mut Block,
-    q: &[f64],
+    q: &[T],
     count: usize,
-    out: &mut [f64],
+    out: &mut [T],
     frame: Frame,
 ) {
     gather(block, q, chain.dof, count);
     let mut columns = std::mem::take(&mut block.columns);
-    // Space columns (2.7): Ad_prefix S_j, i.e. ω = R ω̂, v = p × ω + R v.
-    let h = poe(chain, block, |j, prefix| {
-        let joint = &chain.joints[j];
-        let mut w = [[0.0; LANES]; 3];
-        let mut rv = [[0.0; LANES]; 3];
-        for a in 0..3 {
-            for k in 0..3 {
-                for l in 0..LANES {
-                    w[a][l] += prefix.r[3 * a + k][l] * joint.w[k];
-                    rv[a][l] += prefix.r[3 * a + k][l] * joint.v[k];
+    // Space columns (2.7): Ad_{prefix G_j} Z_j, from the z axis and origin of h = prefix G_j.
+    let h = poe(
+        chain,
+        block,
+        #[inline(always)]
+        |j, h| {
+            let z = h.z();
+            columns[j] = match chain.pitch[j] {
+                Some(pitch) => {
+                    let v = cross(&h.p, &z);
+                    [z[0], z[1], z[2], v[0] + z[0] * pitch, v[1] + z[1] * pitch, v[2] + z[2] * pitch]
                 }
-            }
-        }
-        let pxw = cross(&prefix.p, &w);
-        for a in 0..3 {
-            columns[j][a] = w[a];
-            for l in 0..LANES {
-                columns[j][3 + a][l] = pxw[a][l] + rv[a][l];
-            }
-        }
-    });
+                None => [F::ZERO, F::ZERO, F::ZERO, z[0], z[1], z[2]],
+            };
+        },
+    );
     let stride = 12 + 6 * chain.dof;
     store_pose(&h, out, stride, count);
     for (j, col) in columns.iter_mut().enumerate() {
@@ -224,64 +270,50 @@ pub(super) fn jacobian_block(
             Frame::Body => {
                 // Ad_{H⁻¹}: ω ← Rᵀ ω, v ← Rᵀ (v − p × ω).
                 let pxw = cross(&h.p, &w);
-                for a in 0..3 {
-                    col[a] = [0.0; LANES];
-                    col[3 + a] = [0.0; LANES];
-                    for k in 0..3 {
-                        for l in 0..LANES {
-                            col[a][l] += h.r[3 * k + a][l] * w[k][l];
-                            col[3 + a][l] += h.r[3 * k + a][l] * (v[k][l] - pxw[k][l]);
-                        }
-                    }
-                }
+                let wb = h.rotate_back(&w);
+                let vb = h.rotate_back(&[v[0] - pxw[0], v[1] - pxw[1], v[2] - pxw[2]]);
+                *col = [wb[0], wb[1], wb[2], vb[0], vb[1], vb[2]];
             }
             Frame::WorldAligned => {
                 // v ← v + ω × p.
                 let wxp = cross(&w, &h.p);
                 for a in 0..3 {
-                    for l in 0..LANES {
-                        col[3 + a][l] = v[a][l] + wxp[a][l];
-                    }
+                    col[3 + a] = v[a] + wxp[a];
                 }
             }
         }
         for l in 0..count {
             let o = &mut out[l * stride + 12 + 6 * j..l * stride + 18 + 6 * j];
             for e in 0..6 {
-                o[e] = f64::from(col[e][l]);
+                o[e] = T::from_f32(col[e].0[l]);
             }
         }
     }
     block.columns = columns;
 }
-
-/// Runs `$block` compiled for the best instruction set found at run time.
-macro_rules! dispatch {
-    ($name:ident, $block:ident, ($($arg:ident: $ty:ty),*)) => {
-        pub(super) fn $name(chain: &FastChain, block: &mut Block, q: &[f64], count: usize, out: &mut [f64] $(, $arg: $ty)*) {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx512f")]
-                fn avx512(chain: &FastChain, block: &mut Block, q: &[f64], count: usize, out: &mut [f64] $(, $arg: $ty)*) {
-                    $block(chain, block, q, count, out $(, $arg)*)
-                }
-                #[target_feature(enable = "avx2,fma")]
-                fn avx2(chain: &FastChain, block: &mut Block, q: &[f64], count: usize, out: &mut [f64] $(, $arg: $ty)*) {
-                    $block(chain, block, q, count, out $(, $arg)*)
-                }
-                if std::is_x86_feature_detected!("avx512f") {
-                    // SAFETY: the CPU has AVX-512F, checked just above.
-                    return unsafe { avx512(chain, block, q, count, out $(, $arg)*) };
-                }
-                if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                    // SAFETY: the CPU has AVX2 and FMA, checked just above.
-                    return unsafe { avx2(chain, block, q, count, out $(, $arg)*) };
-                }
-            }
-            $block(chain, block, q, count, out $(, $arg)*)
+/// Runs `f` compiled for the best instruction set found at run time (AVX-512, AVX2 with FMA,
+/// or the baseline). `f` must be an `#[inline(always)]` closure over `#[inline(always)]` code, so
+/// that all of it is inlined into, and compiled for, the chosen instruction set.
+#[inline(always)]
+pub fn with_best_simd<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        fn avx512<R>(f: impl FnOnce() -> R) -> R {
+            f()
         }
-    };
+        #[target_feature(enable = "avx2,fma")]
+        fn avx2<R>(f: impl FnOnce() -> R) -> R {
+            f()
+        }
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            return unsafe { avx512(f) };
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return unsafe { avx2(f) };
+        }
+    }
+    f()
 }
-
-dispatch!(dispatch_fk, fk_block, ());
-dispatch!(dispatch_jacobian, jacobian_block, (frame: Frame));

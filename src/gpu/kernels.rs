@@ -10,7 +10,7 @@ use super::buffers::{Launch, storage_of};
 use super::context::GpuContext;
 use super::shaders::ShaderFile;
 use crate::error::{Error, Result};
-use crate::kinematics::Frame;
+use crate::kinematics::{Frame, ZFactors};
 use crate::lie::{Pose, Twist};
 use crate::model::Chain;
 
@@ -22,15 +22,21 @@ pub struct GpuChain {
 }
 
 impl GpuChain {
-    /// Uploads `chain`: `M`, then the screws `S_i`, then the joint homes `M_i`.
+    /// Uploads `chain` in its factored form ([`ZFactors`]): per joint `A_j`, turn and slide;
+    /// then `A_{n+1}`; then the link offsets `G_j⁻¹ M_j` (shaders/common/io.wgsl).
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
-        let mut data = pose_to_flat(chain.home()).to_vec();
-        for s in chain.space_screws() {
-            data.extend_from_slice(s.to_vector().as_slice());
+        let factors = ZFactors::new(chain);
+        let mut data = Vec::with_capacity(26 * chain.dof() + 12);
+        for (j, a) in factors.links.iter().enumerate() {
+            data.extend_from_slice(&pose_to_flat(a));
+            if j < chain.dof() {
+                let (turn, slide) = factors.turn_and_slide(j);
+                data.extend_from_slice(&[turn, slide]);
+            }
         }
-        for h in chain.link_homes() {
-            data.extend_from_slice(&pose_to_flat(h));
+        for b in &factors.link_offsets {
+            data.extend_from_slice(&pose_to_flat(b));
         }
         let buffer = storage_of(ctx, "chain", &data, precision);
         Ok(Self { chain: chain.clone(), precision, buffer })

@@ -1,5 +1,7 @@
 //! Forward kinematics by Brockett's product of exponentials (section 2.1.2).
 
+use nalgebra::{Matrix3, Vector3};
+
 use crate::lie::{Pose, Twist};
 use crate::model::Chain;
 
@@ -57,4 +59,91 @@ pub fn fk_links_body(chain: &Chain, q: &[f64]) -> Vec<Pose> {
 fn product_of_exponentials(screws: &[Twist], q: &[f64]) -> Pose {
     assert_eq!(screws.len(), q.len(), "configuration length must equal the chain's dof");
     screws.iter().zip(q).fold(Pose::identity(), |h, (s, &qi)| h * Pose::exp(&(*s * qi)))
+}
+
+/// The product of exponentials refactored about each joint's own axis, for the batched kernels.
+///
+/// Every joint screw is a z-screw seen from a constant frame: `S_j = Ad_{G_j} Z_j`, with
+/// `Z_j = (ẑ, h_j ẑ)` for a revolute joint of pitch `h_j` and `(0, ẑ)` for a prismatic one. By
+/// identity 2 of section 1.7, `exp(S_j θ) = G_j exp(Z_j θ) G_j⁻¹`, so eq. (2.3) becomes
+/// `H(θ) = A_1 exp(Z_1 θ_1) A_2 exp(Z_2 θ_2) ··· A_n exp(Z_n θ_n) A_{n+1}`, with `A_1 = G_1`,
+/// `A_j = G_{j−1}⁻¹ G_j` and `A_{n+1} = G_n⁻¹ M`. A factor `exp(Z θ)` is a turn about z, or a
+/// slide along it: half the arithmetic of a general `exp`, and no `sin` of a norm. The running
+/// product before joint j's factor is `exp(S_1 θ_1) ··· exp(S_{j−1} θ_{j−1}) G_j`, whose z axis
+/// and origin give the space Jacobian's column j, eq. (2.7).
+#[derive(Clone, Debug)]
+pub struct ZFactors {
+    /// `A_1 … A_{n+1}`.
+    pub links: Vec<Pose>,
+    /// Per joint: `Some(h)` for a revolute joint of pitch `h`, `None` for a prismatic one.
+    pub pitch: Vec<Option<f64>>,
+    /// `G_j⁻¹ M_j`: joint frame j ([`fk_links`]) is `··· A_j exp(Z_j θ_j) G_j⁻¹ M_j`.
+    pub link_offsets: Vec<Pose>,
+}
+
+impl ZFactors {
+    /// The factors of a chain whose screws have unit axes (as every [`Chain`] has).
+    pub fn new(chain: &Chain) -> Self {
+        let mut previous = Pose::identity();
+        let mut links = Vec::with_capacity(chain.dof() + 1);
+        let mut pitch = Vec::with_capacity(chain.dof());
+        let mut link_offsets = Vec::with_capacity(chain.dof());
+        for (s, m) in chain.space_screws().iter().zip(chain.link_homes()) {
+            let (g, h) = axis_frame(s);
+            links.push(previous.inverse() * g);
+            pitch.push(h);
+            link_offsets.push(g.inverse() * *m);
+            previous = g;
+        }
+        links.push(previous.inverse() * *chain.home());
+        Self { links, pitch, link_offsets }
+    }
+
+    /// Joint j's factor as `exp(Z_j θ) = Rot(z, turn θ) Trans(z, slide θ)`: `(1, h)` for a
+    /// revolute joint of pitch h, `(0, 1)` for a prismatic one.
+    pub fn turn_and_slide(&self, j: usize) -> (f64, f64) {
+        self.pitch[j].map_or((0.0, 1.0), |h| (1.0, h))
+    }
+
+    /// `exp(Z_j θ)`.
+    pub fn joint(&self, j: usize, theta: f64) -> Pose {
+        let (turn, slide) = self.turn_and_slide(j);
+        Pose::exp(&Twist::new(Vector3::z() * (turn * theta), Vector3::z() * (slide * theta)))
+    }
+
+    /// Every joint frame, then the tip, from the factors (as [`fk_links`]).
+    pub fn links(&self, q: &[f64]) -> Vec<Pose> {
+        assert_eq!(self.pitch.len(), q.len(), "configuration length must equal the chain's dof");
+        let mut h = self.links[0];
+        let mut poses = Vec::with_capacity(q.len() + 1);
+        for (j, &qj) in q.iter().enumerate() {
+            let turned = h * self.joint(j, qj);
+            poses.push(turned * self.link_offsets[j]);
+            h = turned * self.links[j + 1];
+        }
+        poses.push(h);
+        poses
+    }
+
+    /// `H(θ)` from the factors, in f64: the identity that the batched kernels rely on.
+    pub fn tip(&self, q: &[f64]) -> Pose {
+        *self.links(q).last().expect("the tip is always there")
+    }
+}
+
+/// `(G, pitch)` with `S = Ad_G Z`: G's z axis along the joint axis, its origin on the axis (the
+/// point nearest the base origin), `pitch` as in [`ZFactors::pitch`].
+fn axis_frame(s: &Twist) -> (Pose, Option<f64>) {
+    let revolute = s.w.norm_squared() > 0.0;
+    let z = if revolute { s.w.normalize() } else { s.v.normalize() };
+    // Any unit x perpendicular to z: start from the base axis least aligned with it.
+    let seed = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let x = (seed - z * seed.dot(&z)).normalize();
+    let r = Matrix3::from_columns(&[x, z.cross(&x), z]);
+    if revolute {
+        // v = q × ω + h ω for a point q on the axis: ω × v is the point nearest the origin.
+        (Pose::new(r, z.cross(&s.v)), Some(z.dot(&s.v)))
+    } else {
+        (Pose::new(r, Vector3::zeros()), None)
+    }
 }

@@ -7,6 +7,6 @@ pub mod jacobian;
 pub mod measures;
 pub mod redundancy;
 
-pub use fk::{fk_body, fk_links, fk_links_body, fk_space};
+pub use fk::{ZFactors, fk_body, fk_links, fk_links_body, fk_space};
 pub use jacobian::{Frame, jacobian};
 pub use measures::{Measures, measures};
