@@ -186,9 +186,9 @@ impl Machine {
     }
 }
 
-/// Whether `backend` has `kernel`: the fast CPU path has no dynamics or IK yet.
+/// Whether `backend` has `kernel`: the fast CPU path has no rigid bodies or IK yet.
 pub fn has(kernel: Kernel, backend: Backend) -> bool {
-    backend != Backend::Cpu || matches!(kernel, Kernel::Fk | Kernel::Jacobian | Kernel::Workspace)
+    backend != Backend::Cpu || !matches!(kernel, Kernel::Bodies | Kernel::Ik)
 }
 
 /// Runs the plan; `progress` hears of each record as it is made. Pairs that [`has`] refuses
@@ -324,6 +324,13 @@ fn dynamics(
                 Ok(start.elapsed())
             })?;
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
+        }
+        (Backend::Cpu, _) => {
+            let model = crate::fast::dynamics::FastModel::new(chain, &g);
+            let (m, r) = median_of(plan.budget, || {
+                Ok(timed(|| drop(std::hint::black_box(crate::fast::dynamics::run(&model, algo, &batch)))))
+            })?;
+            (m, r, format!("cpu (f32 SIMD, {} threads)", rayon::current_num_threads()), "f32")
         }
         _ => {
             let model = dynamics::Model::new(chain);

@@ -196,10 +196,10 @@ fn bench_quick_writes_every_kernel_and_backend() {
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
-    assert!(err.contains("no rnea kernel"), "the pair left out is named: {err}");
+    assert!(err.contains("no bodies kernel"), "the pair left out is named: {err}");
     for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies", "ik"] {
-        // The fast CPU path has only fk, jacobian and workspace so far (bench::has).
-        let fast = ["fk", "jacobian", "workspace"].contains(&kernel);
+        // The fast CPU path has no bodies or ik kernel yet (bench::has).
+        let fast = !["bodies", "ik"].contains(&kernel);
         for backend in backends.split(',').filter(|b| fast || *b != "cpu") {
             for batch in [100, 130] {
                 let r = records
@@ -230,7 +230,8 @@ fn dynamics_files_round_trip_and_errors_name_the_file() {
     npy::write(&path("q.npy"), &[n, 7], &q).unwrap();
     npy::write(&path("qd.npy"), &[n, 7], &qd).unwrap();
     npy::write(&path("qdd.npy"), &[n, 7], &qdd).unwrap();
-    let backends: &[&str] = if common::gpu::context().is_some() { &["cpu", "gpu"] } else { &["cpu"] };
+    let backends: &[&str] =
+        if common::gpu::context().is_some() { &["cpu-ref", "cpu", "gpu"] } else { &["cpu-ref", "cpu"] };
     for backend in backends {
         let run = |args: &[&str]| {
             let mut all = vec!["dynamics", "--robot", "panda", "--backend", backend, "--fallback"];
@@ -245,7 +246,8 @@ fn dynamics_files_round_trip_and_errors_name_the_file() {
         let back = path("back.npy");
         run(&["--algo", "aba", "--q", s(&qp), "--qd", s(&qdp), "--tau", s(&taup), "--out", s(&back)]);
         let back = npy::read(&back).unwrap();
-        let tol = if *backend == "gpu" { 2e-3 } else { 1e-8 };
+        // f32 on the fast path and the GPU: q̈ errs by up to cond(M) times the torques' 1e-6.
+        let tol = if *backend == "cpu-ref" { 1e-8 } else { 2e-3 };
         let err = common::max_abs_diff(&back.data, &qdd);
         assert!(err < tol, "{backend}: aba(rnea(q̈)) − q̈ = {err}");
         let m = path("m.npy");

@@ -1,5 +1,6 @@
 //! The fast f32 CPU path against the f64 reference, with the GPU's f32 tolerances: the
-//! built-ins, random chains, and batch sizes that do not divide the block of 16 lanes or a task.
+//! built-ins, random chains, and batch sizes that do not divide the block of 16 lanes or a task;
+//! kinematics, workspace measures and chain dynamics.
 
 mod common;
 
@@ -97,4 +98,87 @@ fn workspace_measures_do_not_depend_on_their_lane_group() {
             }
         }
     }
+}
+
+#[test]
+fn f32_batches_match_f64_batches() {
+    let chain = model::load("panda", None).unwrap();
+    let fc = FastChain::new(&chain);
+    let q = batch(&mut Rng::fresh("fast_f32_io"), &chain, 37);
+    let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+    let (wide, narrow) = (fast::jacobian(&fc, &q, Frame::Body), fast::jacobian(&fc, &q32, Frame::Body));
+    // The arithmetic is f32 either way, from the same f32 inputs: the same bits.
+    assert!(wide.iter().zip(&narrow).all(|(a, b)| *a == f64::from(*b)));
+}
+
+fn check_dynamics(chain: &Chain, n: usize, rng: &mut Rng) {
+    let g = nalgebra::Vector3::from(screwbatch::dynamics::STANDARD_GRAVITY);
+    let model = fast::dynamics::FastModel::new(chain, &g);
+    let errors = common::dynamics::errors(chain, n, rng, |algo, batch| {
+        fast::dynamics::run(&model, algo, batch).unwrap()
+    });
+    for (algo, err) in errors {
+        let tol = common::dynamics::tolerance_f32(algo, chain.dof());
+        eprintln!("{} {} × {n}: relative error {err:.2e} (tolerance {tol:.0e})", chain.name(), algo.name());
+        assert!(err <= tol, "{} {} × {n}: {err:e} > {tol:e}", chain.name(), algo.name());
+    }
+}
+
+#[test]
+fn dynamics_on_builtins_at_awkward_sizes() {
+    let mut rng = Rng::fresh("fast_dynamics_builtins");
+    for name in model::builtin::NAMES {
+        let chain = model::load(name, None).unwrap();
+        for n in [1, 15, 17, 1000, 16 * 16 + 3] {
+            check_dynamics(&chain, n, &mut rng);
+        }
+    }
+}
+
+#[test]
+fn dynamics_on_random_chains_of_1_to_32_joints() {
+    let mut rng = Rng::fresh("fast_dynamics_random");
+    for dof in [1, 2, 3, 6, 7, 9, 16, 32] {
+        let chain = random_chain(&mut rng, dof);
+        check_dynamics(&chain, 130, &mut rng);
+    }
+}
+
+#[test]
+fn dynamics_refuses_bad_batches_and_massless_chains() {
+    use screwbatch::dynamics::{Algorithm, Batch};
+    let g = nalgebra::Vector3::from(screwbatch::dynamics::STANDARD_GRAVITY);
+    let chain = model::load("panda", None).unwrap();
+    let model = fast::dynamics::FastModel::new(&chain, &g);
+    let empty = Batch { q: &[], qd: &[], x: &[] };
+    assert!(fast::dynamics::run(&model, Algorithm::Rnea, &empty).unwrap().is_empty());
+    let q = vec![0.1; 14];
+    let mut qd = vec![0.0; 14];
+    qd[9] = f64::INFINITY;
+    let e =
+        fast::dynamics::run(&model, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &[0.0; 14] }).unwrap_err();
+    assert!(e.to_string().contains("row 1") && e.to_string().contains("panda_joint3"), "{e}");
+    let e = fast::dynamics::run(&model, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 14], x: &[0.0; 7] })
+        .unwrap_err();
+    assert!(e.to_string().contains("τ"), "{e}");
+    // Nothing with mass beyond the last joint: M is singular, and forward dynamics says so.
+    let mut rng = Rng::fresh("fast_dynamics_massless");
+    let light = random_chain(&mut rng, 3);
+    let mut inertias = light.link_inertias().to_vec();
+    inertias[2] = screwbatch::lie::SpatialInertia::zero();
+    let light = Chain::new(
+        "light".into(),
+        "base".into(),
+        "tip".into(),
+        light.joints().to_vec(),
+        light.space_screws().to_vec(),
+        light.link_homes().to_vec(),
+        *light.home(),
+        inertias,
+    );
+    let model = fast::dynamics::FastModel::new(&light, &g);
+    let q = rng.configuration(&light);
+    let e = fast::dynamics::run(&model, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 3], x: &[1.0; 3] })
+        .unwrap_err();
+    assert!(e.to_string().contains("mass") && e.to_string().contains("j2"), "{e}");
 }

@@ -33,7 +33,8 @@ pub struct DynamicsArgs {
     /// Out, float64: τ (N, dof) for rnea, M (N, dof, dof) for crba, q̈ (N, dof) for aba.
     #[arg(long)]
     out: PathBuf,
-    /// cpu (or cpu-ref): the f64 reference on every core; gpu: the WGSL kernels.
+    /// cpu: the fast f32 SIMD path on every core; cpu-ref: the f64 reference; gpu: the WGSL
+    /// kernels.
     #[arg(long, value_enum, default_value = "cpu")]
     backend: Backend,
     /// Gravity in the base frame, m/s², as "gx gy gz".
@@ -108,7 +109,12 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     }
     let batch = Batch { q: &input.data, qd: &qd, x: &x };
     let out = match args.backend {
-        Backend::Cpu | Backend::CpuRef => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
+        Backend::CpuRef => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
+        Backend::Cpu => screwbatch::fast::dynamics::run(
+            &screwbatch::fast::dynamics::FastModel::new(&chain, &gravity),
+            algo,
+            &batch,
+        )?,
         Backend::Gpu => {
             let ctx = args.gpu.context()?;
             let gd = GpuDynamics::new(&ctx, &chain, &gravity, args.gpu.precision())?;

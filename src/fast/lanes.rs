@@ -17,7 +17,6 @@ pub struct F(pub [f32; LANES]);
 
 impl F {
     pub const ZERO: F = F([0.0; LANES]);
-    pub const ONE: F = F([1.0; LANES]);
 
     #[inline(always)]
     pub const fn splat(x: f32) -> F {

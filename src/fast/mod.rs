@@ -11,7 +11,7 @@
 //! ([`crate::gpu::kernels`]): a pose is 12 scalars (`R` row-major, `p`), a Jacobian follows its
 //! pose column by column.
 
-
+pub mod dynamics;
 mod lanes;
 pub mod measures;
 

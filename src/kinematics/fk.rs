@@ -89,7 +89,7 @@ impl ZFactors {
         let mut pitch = Vec::with_capacity(chain.dof());
         let mut link_offsets = Vec::with_capacity(chain.dof());
         for (s, m) in chain.space_screws().iter().zip(chain.link_homes()) {
-            let (g, h) = axis_frame(s);
+            let (g, h) = axis_frame(s, m);
             links.push(previous.inverse() * g);
             pitch.push(h);
             link_offsets.push(g.inverse() * *m);
@@ -131,19 +131,24 @@ impl ZFactors {
     }
 }
 
-/// `(G, pitch)` with `S = Ad_G Z`: G's z axis along the joint axis, its origin on the axis (the
-/// point nearest the base origin), `pitch` as in [`ZFactors::pitch`].
-fn axis_frame(s: &Twist) -> (Pose, Option<f64>) {
+/// `(G, pitch)` with `S = Ad_G Z`, `pitch` as in [`ZFactors::pitch`]: G's z axis along the joint
+/// axis, and G as near the joint's own frame `m` as that allows (its origin projected on the axis,
+/// its x axis m's made perpendicular), so that `G = m` when m's z axis is the joint's, as URDF
+/// chains commonly have it. The dynamics on the fast path express each link's inertia about G's
+/// origin: one far from the link would cost f32 digits.
+fn axis_frame(s: &Twist, m: &Pose) -> (Pose, Option<f64>) {
     let revolute = s.w.norm_squared() > 0.0;
     let z = if revolute { s.w.normalize() } else { s.v.normalize() };
-    // Any unit x perpendicular to z: start from the base axis least aligned with it.
-    let seed = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let (mx, my) = (m.r.column(0).into_owned(), m.r.column(1).into_owned());
+    let seed = if mx.cross(&z).norm() > 0.1 { mx } else { my };
     let x = (seed - z * seed.dot(&z)).normalize();
     let r = Matrix3::from_columns(&[x, z.cross(&x), z]);
     if revolute {
-        // v = q × ω + h ω for a point q on the axis: ω × v is the point nearest the origin.
-        (Pose::new(r, z.cross(&s.v)), Some(z.dot(&s.v)))
+        // v = q × ω + h ω for any point q on the axis; ω × v is the one nearest the base origin.
+        let on_axis = z.cross(&s.v);
+        let origin = on_axis + z * z.dot(&(m.p - on_axis));
+        (Pose::new(r, origin), Some(z.dot(&s.v)))
     } else {
-        (Pose::new(r, Vector3::zeros()), None)
+        (Pose::new(r, m.p), None)
     }
 }

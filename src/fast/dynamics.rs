@@ -1,0 +1,488 @@
+//! The chain dynamics on the fast path, f32 across [`LANES`] configurations: inverse dynamics by
+//! the recursive Newton–Euler algorithm, the mass matrix by the composite-rigid-body algorithm,
+//! forward dynamics by the articulated-body algorithm.
+//!
+//! The formulas are those of [`crate::dynamics`], in the frames of
+//! [`crate::kinematics::ZFactors`]: link j's frame is `A_1 exp(Z_1 θ_1) ··· A_j exp(Z_j θ_j)`, so
+//! its joint's twist is the constant `Z_j = (turn ẑ, slide ẑ)` and frame j sits in frame j − 1 at
+//! `A_j exp(Z_j θ_j)`, a turn and a slide along z. Spatial inertias are kept as their three 3x3
+//! blocks ([`Spatial`]).
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use super::lanes::{F, LANES, V3, cross, sincos, with_best_simd};
+use crate::dynamics::{Algorithm, Batch};
+use crate::error::Result;
+use crate::kinematics::ZFactors;
+use crate::model::Chain;
+
+/// Configurations per rayon task.
+const TASK: usize = 16 * LANES;
+
+/// A chain's dynamic constants in f32.
+pub struct FastModel {
+    chain: Chain,
+    links: Vec<Link>,
+    gravity: [f32; 3],
+}
+
+#[derive(Clone, Copy)]
+struct Link {
+    /// `A_j`, frame j at `θ_j = 0` in frame j − 1: `R` row-major, then `p`.
+    a: [f32; 12],
+    turn: f32,
+    slide: f32,
+    body: Spatial<f32>,
+}
+
+type M3 = [V3; 3];
+
+/// A spatial inertia `[[A, B], [Bᵀ, C]]` in its three 3x3 blocks, rows first: a rigid body's is
+/// `[[J_o, m c̃], [m c̃ᵀ, m 1]]` (section 1.6), an articulated body's is general.
+#[derive(Clone, Copy)]
+struct Spatial<T> {
+    a: [[T; 3]; 3],
+    b: [[T; 3]; 3],
+    c: [[T; 3]; 3],
+}
+
+impl Spatial<f32> {
+    #[inline(always)]
+    fn splat(&self) -> Spatial<F> {
+        let s = |m: &[[f32; 3]; 3]| m.map(|row| row.map(F::splat));
+        Spatial { a: s(&self.a), b: s(&self.b), c: s(&self.c) }
+    }
+}
+
+impl Spatial<F> {
+    /// `I T` for a twist `(ω, v)`: `(A ω + B v, Bᵀ ω + C v)`.
+    #[inline(always)]
+    fn apply(&self, w: &V3, v: &V3) -> (V3, V3) {
+        (add(&mat_vec(&self.a, w), &mat_vec(&self.b, v)), add(&mat_t_vec(&self.b, w), &mat_vec(&self.c, v)))
+    }
+
+    #[inline(always)]
+    fn add(&mut self, o: &Self) {
+        for (x, y) in [(&mut self.a, &o.a), (&mut self.b, &o.b), (&mut self.c, &o.c)] {
+            for i in 0..3 {
+                x[i] = add(&x[i], &y[i]);
+            }
+        }
+    }
+
+    /// The inertia of frame j in frame j − 1, `X_jᵀ I X_j` with `X_j = Ad_{H⁻¹}`: the blocks
+    /// rotated, `R · Rᵀ`, then moved by p, `A' = A − B p̃ + p̃ Bᵀ − p̃ C p̃`, `B' = B + p̃ C`.
+    #[inline(always)]
+    fn moved_to_parent(&self, link: &Link, at: &(F, F, V3)) -> Self {
+        let (s, c, p) = at;
+        let conj = |m: &M3| -> M3 {
+            // (R M Rᵀ): rows of M Rᵀ are R (rows of M); then R times each column.
+            let y: M3 = std::array::from_fn(|i| link.to_parent(*s, *c, &m[i]));
+            let cols: M3 = std::array::from_fn(|k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]));
+            std::array::from_fn(|i| std::array::from_fn(|k| cols[k][i]))
+        };
+        let (a, b, cc) = (conj(&self.a), conj(&self.b), conj(&self.c));
+        // X p̃ = −(p̃ Xᵀ)ᵀ, since p̃ᵀ = −p̃.
+        let pc = skew_mul(p, &cc);
+        let pbt = skew_mul(p, &transpose(&b));
+        let bp = transpose(&skew_mul(p, &transpose(&b))).map(|row| row.map(|x| -x));
+        let pcp = transpose(&skew_mul(p, &transpose(&pc))).map(|row| row.map(|x| -x));
+        Spatial {
+            a: std::array::from_fn(|i| std::array::from_fn(|k| a[i][k] - bp[i][k] + pbt[i][k] - pcp[i][k])),
+            b: std::array::from_fn(|i| add(&b[i], &pc[i])),
+            c: cc,
+        }
+    }
+}
+
+#[inline(always)]
+fn mat_vec(m: &M3, x: &V3) -> V3 {
+    std::array::from_fn(|i| m[i][0] * x[0] + m[i][1] * x[1] + m[i][2] * x[2])
+}
+
+#[inline(always)]
+fn mat_t_vec(m: &M3, x: &V3) -> V3 {
+    std::array::from_fn(|i| m[0][i] * x[0] + m[1][i] * x[1] + m[2][i] * x[2])
+}
+
+#[inline(always)]
+fn transpose(m: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|k| m[k][i]))
+}
+
+/// `p̃ X`: column k is `p × X[:, k]`.
+#[inline(always)]
+fn skew_mul(p: &V3, x: &M3) -> M3 {
+    let cols: M3 = std::array::from_fn(|k| cross(p, &[x[0][k], x[1][k], x[2][k]]));
+    transpose(&cols)
+}
+
+impl FastModel {
+    pub fn new(chain: &Chain, gravity: &Vector3<f64>) -> Self {
+        let factors = ZFactors::new(chain);
+        let links = (0..chain.dof())
+            .map(|j| {
+                let (turn, slide) = factors.turn_and_slide(j);
+                let body = chain.link_inertias()[j].transformed(&factors.link_offsets[j]).matrix();
+                let block = |r: usize, c: usize| {
+                    std::array::from_fn(|i| std::array::from_fn(|k| body[(r + i, c + k)] as f32))
+                };
+                Link {
+                    a: crate::gpu::kernels::pose_to_flat(&factors.links[j]).map(|x| x as f32),
+                    turn: turn as f32,
+                    slide: slide as f32,
+                    body: Spatial { a: block(0, 0), b: block(0, 3), c: block(3, 3) },
+                }
+            })
+            .collect();
+        Self { chain: chain.clone(), links, gravity: [gravity.x, gravity.y, gravity.z].map(|x| x as f32) }
+    }
+
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+}
+
+/// The batch on the fast path: `n × algo.out_len(dof)` values, row-major, as
+/// [`crate::dynamics::run_cpu`] gives them (and with its checks of the inputs).
+pub fn run(model: &FastModel, algo: Algorithm, batch: &Batch) -> Result<Vec<f64>> {
+    let n = batch.check(&model.chain, algo)?;
+    let dof = model.links.len();
+    let out_len = algo.out_len(dof);
+    // NaN until written, so that a missed element cannot pass for a result.
+    let mut out = vec![f64::NAN; n * out_len];
+    let massless = std::sync::atomic::AtomicBool::new(false);
+    // CRBA reads q alone; its q̇ and x are not checked, and not read.
+    let (qd, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (batch.qd, batch.x) };
+    fn rows(d: &[f64], dof: usize, at: usize, count: usize) -> &[f64] {
+        if d.is_empty() { d } else { &d[at * dof..(at + count) * dof] }
+    }
+    out.par_chunks_mut(TASK * out_len).enumerate().for_each(|(task, out)| {
+        let mut scratch = Scratch::new(dof);
+        for (b, out) in out.chunks_mut(LANES * out_len).enumerate() {
+            let at = task * TASK + b * LANES;
+            let count = out.len() / out_len;
+            let ok = with_best_simd(
+                #[inline(always)]
+                || {
+                    scratch.gather(
+                        rows(batch.q, dof, at, count),
+                        rows(qd, dof, at, count),
+                        rows(x, dof, at, count),
+                        count,
+                    );
+                    block(model, algo, &mut scratch, out, count)
+                },
+            );
+            if !ok {
+                massless.store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+    });
+    if massless.into_inner() {
+        return Err(crate::dynamics::batch::massless(&model.chain));
+    }
+    Ok(out)
+}
+
+/// Per block: the inputs over the lanes, and what the passes keep per link.
+struct Scratch {
+    q: Vec<F>,
+    qd: Vec<F>,
+    x: Vec<F>,
+    /// Per link: `sin`, `cos` of its turn, and its origin in its parent's frame.
+    placement: Vec<(F, F, V3)>,
+    /// Per link: its body twist (ABA), and its velocity-product acceleration `ad_T Z q̇`.
+    twist: Vec<(V3, V3)>,
+    bias_acceleration: Vec<(V3, V3)>,
+    /// Per link: its wrench (RNEA), or its bias wrench (ABA).
+    wrench: Vec<(V3, V3)>,
+    /// Per link: the composite (CRBA) or articulated (ABA) inertia.
+    inertia: Vec<Spatial<F>>,
+    /// ABA: `U = I^A Z`, `D = Zᵀ U`, `u = τ − Zᵀ p^A`.
+    u: Vec<(V3, V3)>,
+    d: Vec<F>,
+    /// τ (RNEA), M row-major (CRBA), q̈ (ABA).
+    out: Vec<F>,
+}
+
+impl Scratch {
+    fn new(dof: usize) -> Self {
+        let zero3 = [F::ZERO; 3];
+        let zero33 = [zero3; 3];
+        Self {
+            q: vec![F::ZERO; dof],
+            qd: vec![F::ZERO; dof],
+            x: vec![F::ZERO; dof],
+            placement: vec![(F::ZERO, F::ZERO, zero3); dof],
+            twist: vec![(zero3, zero3); dof],
+            bias_acceleration: vec![(zero3, zero3); dof],
+            wrench: vec![(zero3, zero3); dof],
+            inertia: vec![Spatial { a: zero33, b: zero33, c: zero33 }; dof],
+            u: vec![(zero3, zero3); dof],
+            d: vec![F::ZERO; dof],
+            out: vec![F::ZERO; dof * dof],
+        }
+    }
+
+    /// Lanes past `count` get zeros (a valid state: their outputs are not written).
+    #[inline(always)]
+    fn gather(&mut self, q: &[f64], qd: &[f64], x: &[f64], count: usize) {
+        let dof = self.q.len();
+        for (dst, src) in [(&mut self.q, q), (&mut self.qd, qd), (&mut self.x, x)] {
+            for (j, lanes) in dst.iter_mut().enumerate() {
+                for (l, v) in lanes.0.iter_mut().enumerate() {
+                    *v = if l < count && !src.is_empty() { src[l * dof + j] as f32 } else { 0.0 };
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn add(a: &V3, b: &V3) -> V3 {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+
+#[inline(always)]
+fn sub(a: &V3, b: &V3) -> V3 {
+    std::array::from_fn(|i| a[i] - b[i])
+}
+
+/// `x × ẑ = (x_y, −x_x, 0)`, scaled.
+#[inline(always)]
+fn cross_z(x: &V3, s: F) -> V3 {
+    [x[1] * s, -(x[0] * s), F::ZERO]
+}
+
+impl Link {
+    /// `R_jᵀ x`, `R_j = A_R Rot(z, φ)`: `Rot(z, φ)ᵀ (A_Rᵀ x)`.
+    #[inline(always)]
+    fn to_child(&self, s: F, c: F, x: &V3) -> V3 {
+        let a = &self.a;
+        let u: V3 = std::array::from_fn(|i| x[0] * a[i] + x[1] * a[3 + i] + x[2] * a[6 + i]);
+        [u[0] * c + u[1] * s, u[1] * c - u[0] * s, u[2]]
+    }
+
+    /// `R_j x`.
+    #[inline(always)]
+    fn to_parent(&self, s: F, c: F, x: &V3) -> V3 {
+        let a = &self.a;
+        let u = [x[0] * c - x[1] * s, x[0] * s + x[1] * c, x[2]];
+        std::array::from_fn(|i| u[0] * a[3 * i] + u[1] * a[3 * i + 1] + u[2] * a[3 * i + 2])
+    }
+
+    /// A twist of frame j − 1 in frame j, `Ad_{H⁻¹} (ω, v) = (Rᵀ ω, Rᵀ (v − p × ω))`.
+    #[inline(always)]
+    fn twist_to_child(&self, (s, c, p): &(F, F, V3), w: &V3, v: &V3) -> (V3, V3) {
+        (self.to_child(*s, *c, w), self.to_child(*s, *c, &sub(v, &cross(p, w))))
+    }
+
+    /// A wrench of frame j in frame j − 1, `Ad_{H⁻¹}ᵀ (m, f) = (R m + p × R f, R f)`.
+    #[inline(always)]
+    fn wrench_to_parent(&self, (s, c, p): &(F, F, V3), m: &V3, f: &V3) -> (V3, V3) {
+        let rf = self.to_parent(*s, *c, f);
+        (add(&self.to_parent(*s, *c, m), &cross(p, &rf)), rf)
+    }
+
+    /// `Z_j = (turn ẑ, slide ẑ)`.
+    #[inline(always)]
+    fn z_twist(&self) -> (V3, V3) {
+        ([F::ZERO, F::ZERO, F::splat(self.turn)], [F::ZERO, F::ZERO, F::splat(self.slide)])
+    }
+
+    /// `Z_jᵀ W`: the joint's share of a wrench.
+    #[inline(always)]
+    fn project(&self, m: &V3, f: &V3) -> F {
+        m[2] * self.turn + f[2] * self.slide
+    }
+
+    /// `sin`, `cos` of the turn at θ, and frame j's origin in frame j − 1.
+    #[inline(always)]
+    fn placement(&self, theta: F) -> (F, F, V3) {
+        let (s, c) = sincos(theta * self.turn);
+        let d = theta * self.slide;
+        let a = &self.a;
+        (s, c, [F::splat(a[9]) + d * a[2], F::splat(a[10]) + d * a[5], F::splat(a[11]) + d * a[8]])
+    }
+}
+
+/// One block; `false` if forward dynamics met a joint with no inertia about its axis.
+#[inline(always)]
+fn block(model: &FastModel, algo: Algorithm, s: &mut Scratch, out: &mut [f64], count: usize) -> bool {
+    let dof = model.links.len();
+    let ok = match algo {
+        Algorithm::Rnea => {
+            rnea(model, s);
+            true
+        }
+        Algorithm::Crba => {
+            crba(model, s);
+            true
+        }
+        Algorithm::Aba => aba(model, s, count),
+    };
+    let stride = algo.out_len(dof);
+    for l in 0..count {
+        for (o, v) in out[l * stride..(l + 1) * stride].iter_mut().zip(&s.out) {
+            *o = f64::from(v.0[l]);
+        }
+    }
+    ok
+}
+
+/// The outward pass shared by the three algorithms, as [`crate::dynamics`]'s: per link its
+/// placement, body twist `T_j = X_j T_{j−1} + Z_j q̇_j` and `c_j = ad_{T_j} Z_j q̇_j`.
+#[inline(always)]
+fn outward(model: &FastModel, s: &mut Scratch) {
+    let (mut w, mut v) = ([F::ZERO; 3], [F::ZERO; 3]);
+    for (j, link) in model.links.iter().enumerate() {
+        let at = link.placement(s.q[j]);
+        let qd = s.qd[j];
+        (w, v) = link.twist_to_child(&at, &w, &v);
+        w[2] = w[2] + qd * link.turn;
+        v[2] = v[2] + qd * link.slide;
+        // ad_T (t ẑ, s ẑ) q̇ = (ω × ẑ t q̇, v × ẑ t q̇ + ω × ẑ s q̇).
+        let (qt, qs) = (qd * link.turn, qd * link.slide);
+        s.bias_acceleration[j] = (cross_z(&w, qt), add(&cross_z(&v, qt), &cross_z(&w, qs)));
+        s.twist[j] = (w, v);
+        s.placement[j] = at;
+    }
+}
+
+/// `−ad_Tᵀ I T = (ω × L + v × P, ω × P)` with `(L, P) = I T` (1.40).
+#[inline(always)]
+fn gyroscopic(inertia: &Spatial<F>, w: &V3, v: &V3) -> (V3, V3) {
+    let (l, p) = inertia.apply(w, v);
+    (add(&cross(w, &l), &cross(v, &p)), cross(w, &p))
+}
+
+/// The base's acceleration, `(0, −g)`: gravity as a fictitious upward acceleration.
+#[inline(always)]
+fn base_acceleration(model: &FastModel) -> (V3, V3) {
+    ([F::ZERO; 3], model.gravity.map(|g| F::splat(-g)))
+}
+
+/// Inverse dynamics, as [`crate::dynamics::rnea`]: `τ = M q̈ + C q̇ + g` into `s.out`.
+#[inline(always)]
+fn rnea(model: &FastModel, s: &mut Scratch) {
+    outward(model, s);
+    let (mut dw, mut dv) = base_acceleration(model);
+    for (j, link) in model.links.iter().enumerate() {
+        // Ṫ_j = X_j Ṫ_{j−1} + Z_j q̈_j + c_j.
+        (dw, dv) = link.twist_to_child(&s.placement[j], &dw, &dv);
+        let (cw, cv) = s.bias_acceleration[j];
+        (dw, dv) = (add(&dw, &cw), add(&dv, &cv));
+        dw[2] = dw[2] + s.x[j] * link.turn;
+        dv[2] = dv[2] + s.x[j] * link.slide;
+        // W_j = I Ṫ − ad_Tᵀ I T.
+        let body = link.body.splat();
+        let (im, if_) = body.apply(&dw, &dv);
+        let (gm, gf) = gyroscopic(&body, &s.twist[j].0, &s.twist[j].1);
+        s.wrench[j] = (add(&im, &gm), add(&if_, &gf));
+    }
+    for j in (0..model.links.len()).rev() {
+        let link = &model.links[j];
+        let (m, f) = s.wrench[j];
+        s.out[j] = link.project(&m, &f);
+        if j > 0 {
+            let (pm, pf) = link.wrench_to_parent(&s.placement[j], &m, &f);
+            s.wrench[j - 1] = (add(&s.wrench[j - 1].0, &pm), add(&s.wrench[j - 1].1, &pf));
+        }
+    }
+}
+
+/// The mass matrix, as [`crate::dynamics::crba`], into `s.out` (row-major).
+#[inline(always)]
+fn crba(model: &FastModel, s: &mut Scratch) {
+    let n = model.links.len();
+    for (j, link) in model.links.iter().enumerate() {
+        s.placement[j] = link.placement(s.q[j]);
+        s.inertia[j] = link.body.splat();
+    }
+    // I^c_{j−1} += X_jᵀ I^c_j X_j.
+    for j in (1..n).rev() {
+        let moved = s.inertia[j].moved_to_parent(&model.links[j], &s.placement[j]);
+        s.inertia[j - 1].add(&moved);
+    }
+    // M_ij = Z_jᵀ X_{j+1}ᵀ ··· X_iᵀ I^c_i Z_i, j ≤ i.
+    for i in 0..n {
+        let link = &model.links[i];
+        let (mut m, mut f) = s.inertia[i].apply(&link.z_twist().0, &link.z_twist().1);
+        s.out[i * n + i] = link.project(&m, &f);
+        for j in (0..i).rev() {
+            (m, f) = model.links[j + 1].wrench_to_parent(&s.placement[j + 1], &m, &f);
+            let mij = model.links[j].project(&m, &f);
+            s.out[i * n + j] = mij;
+            s.out[j * n + i] = mij;
+        }
+    }
+}
+
+/// Forward dynamics, as [`crate::dynamics::aba`]: q̈ into `s.out`. Inward, the articulated
+/// inertias `I^A_{j−1} += X_jᵀ (I^A_j − U Uᵀ / D) X_j` of (2.16)–(2.19) and the bias wrenches;
+/// outward, the accelerations. `false` if an active lane has `D ≤ 0` (no inertia about a joint).
+#[inline(always)]
+fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
+    let n = model.links.len();
+    outward(model, s);
+    for (j, link) in model.links.iter().enumerate() {
+        let body = link.body.splat();
+        s.wrench[j] = gyroscopic(&body, &s.twist[j].0, &s.twist[j].1);
+        s.inertia[j] = body;
+    }
+    let mut ok = true;
+    for j in (0..n).rev() {
+        let link = &model.links[j];
+        let (zw, zv) = link.z_twist();
+        let (um, uf) = s.inertia[j].apply(&zw, &zv);
+        let d = link.project(&um, &uf);
+        for l in 0..count {
+            ok &= d.0[l] > 0.0;
+        }
+        // Inactive lanes (zero state) and failed ones: keep the arithmetic finite.
+        let d = d.map(|x| if x > 0.0 { x } else { 1.0 });
+        let torque = s.x[j] - link.project(&s.wrench[j].0, &s.wrench[j].1);
+        s.u[j] = (um, uf);
+        s.d[j] = d;
+        s.out[j] = torque;
+        if j > 0 {
+            let inv = d.map(|x| 1.0 / x);
+            // I^a = I^A − U Uᵀ / D (the projector of (2.16)–(2.17) applied), and the wrench it
+            // shows its parent: p^A + I^a c + U u / D.
+            let mut ia = s.inertia[j];
+            let (uw, uv) = (um.map(|x| x * inv), uf.map(|x| x * inv));
+            for r in 0..3 {
+                for k in 0..3 {
+                    ia.a[r][k] = ia.a[r][k] - um[r] * uw[k];
+                    ia.b[r][k] = ia.b[r][k] - um[r] * uv[k];
+                    ia.c[r][k] = ia.c[r][k] - uf[r] * uv[k];
+                }
+            }
+            let (cw, cv) = s.bias_acceleration[j];
+            let (am, af) = ia.apply(&cw, &cv);
+            let ud = torque * inv;
+            let pm: V3 = std::array::from_fn(|a| s.wrench[j].0[a] + am[a] + um[a] * ud);
+            let pf: V3 = std::array::from_fn(|a| s.wrench[j].1[a] + af[a] + uf[a] * ud);
+            let moved = ia.moved_to_parent(link, &s.placement[j]);
+            s.inertia[j - 1].add(&moved);
+            let (wm, wf) = link.wrench_to_parent(&s.placement[j], &pm, &pf);
+            s.wrench[j - 1] = (add(&s.wrench[j - 1].0, &wm), add(&s.wrench[j - 1].1, &wf));
+        }
+    }
+    let (mut aw, mut av) = base_acceleration(model);
+    for (j, link) in model.links.iter().enumerate() {
+        (aw, av) = link.twist_to_child(&s.placement[j], &aw, &av);
+        let (cw, cv) = s.bias_acceleration[j];
+        (aw, av) = (add(&aw, &cw), add(&av, &cv));
+        let (um, uf) = s.u[j];
+        let ua =
+            um[0] * aw[0] + um[1] * aw[1] + um[2] * aw[2] + uf[0] * av[0] + uf[1] * av[1] + uf[2] * av[2];
+        let qdd = (s.out[j] - ua) * s.d[j].map(|x| 1.0 / x);
+        s.out[j] = qdd;
+        aw[2] = aw[2] + qdd * link.turn;
+        av[2] = av[2] + qdd * link.slide;
+    }
+    ok
+}
