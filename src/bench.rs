@@ -186,9 +186,9 @@ impl Machine {
     }
 }
 
-/// Whether `backend` has `kernel`: the fast CPU path has no rigid bodies or IK yet.
+/// Whether `backend` has `kernel`: the fast CPU path has no IK yet.
 pub fn has(kernel: Kernel, backend: Backend) -> bool {
-    backend != Backend::Cpu || !matches!(kernel, Kernel::Bodies | Kernel::Ik)
+    backend != Backend::Cpu || kernel != Kernel::Ik
 }
 
 /// Runs the plan; `progress` hears of each record as it is made. Pairs that [`has`] refuses
@@ -330,7 +330,7 @@ fn dynamics(
             let (m, r) = median_of(plan.budget, || {
                 Ok(timed(|| drop(std::hint::black_box(crate::fast::dynamics::run(&model, algo, &batch)))))
             })?;
-            (m, r, format!("cpu (f32 SIMD, {} threads)", rayon::current_num_threads()), "f32")
+            (m, r, crate::fast::describe(), "f32")
         }
         _ => {
             let model = dynamics::Model::new(chain);
@@ -369,16 +369,12 @@ fn dynamics(
 fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> Result<Record> {
     use crate::dynamics::rigid::{self, Integrator, Loads};
     let (bodies, states) = rigid::random_bodies(n, plan.seed);
+    let steps =
+        rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: BODY_STEPS, record_every: 0 };
+    let zero = vec![crate::lie::Wrench::zero(); n];
+    let g = nalgebra::Vector3::zeros();
     let (median, repeats, adapter, precision) = match (backend, ctx) {
         (Backend::Gpu, Some(ctx)) => {
-            let steps = gpu::bodies::Steps {
-                integrator: Integrator::Midpoint,
-                dt: 1e-3,
-                steps: BODY_STEPS,
-                record_every: 0,
-            };
-            let zero = vec![crate::lie::Wrench::zero(); n];
-            let g = nalgebra::Vector3::zeros();
             let (m, r) = median_of(plan.budget, || {
                 let start = Instant::now();
                 std::hint::black_box(gpu::bodies::simulate(
@@ -393,6 +389,14 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
                 Ok(start.elapsed())
             })?;
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
+        }
+        (Backend::Cpu, _) => {
+            let (m, r) = median_of(plan.budget, || {
+                let start = Instant::now();
+                std::hint::black_box(crate::fast::bodies::simulate(&bodies, &states, &zero, &g, &steps)?);
+                Ok(start.elapsed())
+            })?;
+            (m, r, crate::fast::describe(), "f32")
         }
         _ => {
             let (m, r) = median_of(plan.budget, || {
@@ -481,17 +485,8 @@ fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize,
     let (median, repeats) = median_of(budget, || Ok(timed(end_to_end))).expect("the CPU path does not fail");
     let (kernel_time, _) =
         median_of(budget, || Ok(timed(|| kernel_only(&mut reused)))).expect("the CPU path does not fail");
-    let threads = rayon::current_num_threads();
-    let mut r = record(
-        kernel,
-        Backend::Cpu,
-        format!("cpu (f32 SIMD, {threads} threads)"),
-        "f32",
-        n,
-        repeats,
-        median,
-        Some(kernel_time),
-    );
+    let mut r =
+        record(kernel, Backend::Cpu, crate::fast::describe(), "f32", n, repeats, median, Some(kernel_time));
     r.kernel_timer = Some("resident-f32");
     r
 }

@@ -196,10 +196,10 @@ fn bench_quick_writes_every_kernel_and_backend() {
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
-    assert!(err.contains("no bodies kernel"), "the pair left out is named: {err}");
+    assert!(err.contains("no ik kernel"), "the pair left out is named: {err}");
     for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies", "ik"] {
-        // The fast CPU path has no bodies or ik kernel yet (bench::has).
-        let fast = !["bodies", "ik"].contains(&kernel);
+        // The fast CPU path has no ik kernel yet (bench::has).
+        let fast = kernel != "ik";
         for backend in backends.split(',').filter(|b| fast || *b != "cpu") {
             for batch in [100, 130] {
                 let r = records
@@ -318,7 +318,8 @@ fn dynamics_files_round_trip_and_errors_name_the_file() {
 #[test]
 fn bodies_summary_plot_and_demo() {
     let dir = tempfile::tempdir().unwrap();
-    let backends: &[&str] = if common::gpu::context().is_some() { &["cpu", "gpu"] } else { &["cpu"] };
+    let backends: &[&str] =
+        if common::gpu::context().is_some() { &["cpu-ref", "cpu", "gpu"] } else { &["cpu-ref", "cpu"] };
     for backend in backends {
         let out = dir.path().join(format!("bodies-{backend}"));
         let (ok, text, err) = screwbatch(&[

@@ -182,3 +182,46 @@ fn dynamics_refuses_bad_batches_and_massless_chains() {
         .unwrap_err();
     assert!(e.to_string().contains("mass") && e.to_string().contains("j2"), "{e}");
 }
+
+#[test]
+fn rigid_bodies_follow_the_reference() {
+    use screwbatch::dynamics::rigid::{Integrator, Steps};
+    let mut rng = Rng::fresh("fast_bodies");
+    let gravity = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+    for n in [1, 17, 67] {
+        let run = common::bodies::random(&mut rng, n);
+        for integrator in Integrator::ALL {
+            let steps = Steps { integrator, dt: 1e-3, steps: 300, record_every: 100 };
+            let got = fast::bodies::simulate(&run.0, &run.1, &run.2, &gravity, &steps).unwrap();
+            let worst = common::bodies::worst_error(&run, &gravity, &steps, &got);
+            // As on the GPU: f32 rounding over 300 steps, relative to each state's size.
+            eprintln!("{} × {n}: max relative error {worst:.2e} (tolerance 2e-5)", integrator.name());
+            assert!(worst <= 2e-5, "{} × {n}: {worst:e}", integrator.name());
+        }
+    }
+}
+
+#[test]
+fn rigid_bodies_midpoint_keeps_energy_and_refuses_bad_runs() {
+    use screwbatch::dynamics::rigid::{self, Integrator, Steps};
+    use screwbatch::lie::Wrench;
+    let mut rng = Rng::fresh("fast_bodies_energy");
+    let (bodies, states, _) = common::bodies::random(&mut rng, 130);
+    let zero = vec![Wrench::zero(); 130];
+    let g = nalgebra::Vector3::zeros();
+    let steps = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 2000, record_every: 0 };
+    let (finals, _) = fast::bodies::simulate(&bodies, &states, &zero, &g, &steps).unwrap();
+    let worst = (0..130).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0).fold(0.0, f64::max);
+    eprintln!("midpoint f32, 2000 steps: relative energy drift {worst:.2e}");
+    // The GPU's bound (f32 rounding alone, tests/gpu_bodies.rs).
+    assert!(worst < 2e-4, "{worst}");
+    let mut bad = states[..3].to_vec();
+    bad[2].twist.v.y = f64::NAN;
+    let e = fast::bodies::simulate(&bodies[..3], &bad, &zero[..3], &g, &steps).unwrap_err();
+    assert!(e.to_string().contains("body 2"), "{e}");
+    let e = fast::bodies::simulate(&bodies[..3], &states[..3], &zero[..3], &g, &Steps { dt: 0.0, ..steps })
+        .unwrap_err();
+    assert!(e.to_string().contains("--dt"), "{e}");
+    let (f, r) = fast::bodies::simulate(&[], &[], &[], &g, &steps).unwrap();
+    assert!(f.is_empty() && r.is_empty());
+}

@@ -34,8 +34,9 @@ pub struct BodiesArgs {
     /// lie-euler, rkmk4, midpoint, or all.
     #[arg(long, default_value = "all")]
     integrator: String,
+    /// gpu; cpu, the fast f32 SIMD path; cpu-ref, the f64 reference.
     #[arg(long, value_enum, default_value = "gpu")]
-    backend: BodiesBackend,
+    backend: super::Backend,
     /// Gravity in the inertial frame, m/s², as "gx gy gz" (default none: torque-free bodies).
     #[arg(long, default_value = "0 0 0", allow_hyphen_values = true)]
     gravity: String,
@@ -49,12 +50,6 @@ pub struct BodiesArgs {
     demo: Option<Demo>,
     #[command(flatten)]
     gpu: GpuArgs,
-}
-
-#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
-enum BodiesBackend {
-    Gpu,
-    Cpu,
 }
 
 #[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
@@ -108,6 +103,10 @@ fn step_all(
 ) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
     match backend {
         Backend::Cpu => {
+            let zero = vec![Wrench::zero(); bodies.len()];
+            screwbatch::fast::bodies::simulate(bodies, states, &zero, gravity, steps)
+        }
+        Backend::CpuRef => {
             let loads = Loads { body_wrench: Wrench::zero(), gravity: *gravity };
             rigid::simulate_batch(
                 bodies,
@@ -127,6 +126,7 @@ fn step_all(
 }
 
 enum Backend {
+    CpuRef,
     Cpu,
     Gpu(screwbatch::gpu::GpuContext, screwbatch::gpu::Precision),
 }
@@ -138,13 +138,15 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     };
     let gravity = parse_gravity(&args.gravity)?;
     let backend = match args.backend {
-        BodiesBackend::Cpu => Backend::Cpu,
-        BodiesBackend::Gpu => Backend::Gpu(args.gpu.context()?, args.gpu.precision()),
+        super::Backend::CpuRef => Backend::CpuRef,
+        super::Backend::Cpu => Backend::Cpu,
+        super::Backend::Gpu => Backend::Gpu(args.gpu.context()?, args.gpu.precision()),
     };
     let (adapter, precision, backend_name) = match &backend {
-        Backend::Cpu => {
-            (format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64", "cpu")
+        Backend::CpuRef => {
+            (format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64", "cpu-ref")
         }
+        Backend::Cpu => (screwbatch::fast::describe(), "f32", "cpu"),
         Backend::Gpu(ctx, p) => (ctx.adapter().name.clone(), p.name(), "gpu"),
     };
     if args.demo == Some(Demo::Dzhanibekov) {

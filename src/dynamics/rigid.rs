@@ -258,6 +258,78 @@ pub fn simulate(
     Ok((out(&s), records))
 }
 
+/// The run: a time step, a step count, and optionally a record every `record_every` steps.
+#[derive(Clone, Copy, Debug)]
+pub struct Steps {
+    pub integrator: Integrator,
+    pub dt: f64,
+    pub steps: usize,
+    pub record_every: usize,
+}
+
+impl Steps {
+    pub fn records(&self) -> usize {
+        if self.record_every == 0 { 0 } else { self.steps / self.record_every }
+    }
+
+    pub fn check(&self) -> Result<()> {
+        if !(self.dt > 0.0 && self.dt.is_finite()) {
+            return Err(Error::Unsupported(format!(
+                "--dt {}: the time step must be positive and finite",
+                self.dt
+            )));
+        }
+        if self.steps == 0 || self.steps > 1 << 24 {
+            return Err(Error::Unsupported(format!("--steps {}: give 1 to 16,777,216 steps", self.steps)));
+        }
+        Ok(())
+    }
+}
+
+/// A body ready for the batched integrators: its principal inertia, and its state and body
+/// wrench in the principal frame.
+#[derive(Clone, Copy, Debug)]
+pub struct PrincipalBody {
+    pub principal: Principal,
+    pub state: BodyState,
+    pub wrench: Wrench,
+}
+
+/// Each body in its principal frame, on every core; an error names the body that has no positive mass or a
+/// state or wrench that is not finite.
+pub fn prepare(
+    bodies: &[SpatialInertia],
+    states: &[BodyState],
+    body_wrenches: &[Wrench],
+) -> Result<Vec<PrincipalBody>> {
+    use rayon::prelude::*;
+    assert!(
+        bodies.len() == states.len() && bodies.len() == body_wrenches.len(),
+        "one state and wrench per body"
+    );
+    bodies
+        .par_iter()
+        .zip(states)
+        .zip(body_wrenches)
+        .enumerate()
+        .map(|(i, ((b, s), w))| {
+            let principal = Principal::of(b)
+                .map_err(|e| Error::Shape { input: "bodies".into(), message: format!("body {i}: {e}") })?;
+            let state = to_principal(&principal, s);
+            let wrench = principal_wrench(&principal, w);
+            let finite = state.pose.is_finite()
+                && state.twist.to_vector().iter().chain(wrench.to_vector().iter()).all(|x| x.is_finite());
+            if !finite {
+                return Err(Error::Shape {
+                    input: "bodies".into(),
+                    message: format!("body {i}: its state or wrench is not finite"),
+                });
+            }
+            Ok(PrincipalBody { principal, state, wrench })
+        })
+        .collect()
+}
+
 /// `n` random bodies, a pure function of `(seed, index)`: 0.2–3 kg, centre of mass within 0.1 m
 /// of the body origin, principal moments from the second moments of a mass distribution (so
 /// the triangle inequality holds), rotated at random; posed within 1 m, spinning at up to

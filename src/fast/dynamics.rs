@@ -11,7 +11,10 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::lanes::{F, LANES, V3, cross, sincos, with_best_simd};
+use super::lanes::{
+    F, LANES, M3, V3, add, cross, dot, mat_t_vec, mat_vec, scale, sincos, skew_mul, sub, transpose,
+    with_best_simd,
+};
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
 use crate::kinematics::ZFactors;
@@ -33,35 +36,114 @@ struct Link {
     a: [f32; 12],
     turn: f32,
     slide: f32,
-    body: Spatial<f32>,
+    body: Rigid<f32>,
 }
 
-type M3 = [V3; 3];
-
-/// A spatial inertia `[[A, B], [Bᵀ, C]]` in its three 3x3 blocks, rows first: a rigid body's is
-/// `[[J_o, m c̃], [m c̃ᵀ, m 1]]` (section 1.6), an articulated body's is general.
+/// A rigid body's inertia in some frame: mass, first moment `m c`, and the rotational inertia
+/// about the frame's origin `J_o` (xx, yy, zz, xy, xz, yz), section 1.6. Ten numbers: RNEA and
+/// CRBA move and apply these, three times cheaper than a general [`Spatial`].
 #[derive(Clone, Copy)]
-struct Spatial<T> {
-    a: [[T; 3]; 3],
-    b: [[T; 3]; 3],
-    c: [[T; 3]; 3],
+struct Rigid<T> {
+    m: T,
+    mc: [T; 3],
+    j: [T; 6],
 }
 
-impl Spatial<f32> {
+impl Rigid<f32> {
     #[inline(always)]
-    fn splat(&self) -> Spatial<F> {
-        let s = |m: &[[f32; 3]; 3]| m.map(|row| row.map(F::splat));
-        Spatial { a: s(&self.a), b: s(&self.b), c: s(&self.c) }
+    fn splat(&self) -> Rigid<F> {
+        Rigid { m: F::splat(self.m), mc: self.mc.map(F::splat), j: self.j.map(F::splat) }
     }
 }
 
-impl Spatial<F> {
-    /// `I T` for a twist `(ω, v)`: `(A ω + B v, Bᵀ ω + C v)`.
+/// What an inertia does to a twist: `I T`.
+trait Inertia {
+    fn apply(&self, w: &V3, v: &V3) -> (V3, V3);
+}
+
+impl Inertia for Rigid<F> {
+    /// `(J_o ω + m c × v, m v − m c × ω)`.
+    #[inline(always)]
+    fn apply(&self, w: &V3, v: &V3) -> (V3, V3) {
+        let j = &self.j;
+        let jw = [
+            j[0] * w[0] + j[3] * w[1] + j[4] * w[2],
+            j[3] * w[0] + j[1] * w[1] + j[5] * w[2],
+            j[4] * w[0] + j[5] * w[1] + j[2] * w[2],
+        ];
+        let cw = cross(&self.mc, w);
+        (add(&jw, &cross(&self.mc, v)), std::array::from_fn(|a| self.m * v[a] - cw[a]))
+    }
+}
+
+impl Rigid<F> {
+    #[inline(always)]
+    fn add(&mut self, o: &Self) {
+        self.m = self.m + o.m;
+        self.mc = add(&self.mc, &o.mc);
+        self.j = std::array::from_fn(|k| self.j[k] + o.j[k]);
+    }
+
+    /// The same body in frame j − 1 (`x' = R x + p`): `m c' = R m c + m p` and
+    /// `J_o' = R J_o Rᵀ + m (|p|² 1 − p pᵀ) + 2 (d · p) 1 − (p dᵀ + d pᵀ)`, `d = R m c`.
+    #[inline(always)]
+    fn moved_to_parent(&self, link: &Link, at: &(F, F, V3)) -> Self {
+        let (s, c, p) = at;
+        let d = link.to_parent(*s, *c, &self.mc);
+        let j = &self.j;
+        let rot = conjugated(link, at, &[[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]]);
+        let (pp, dp) = (dot(p, p), dot(&d, p));
+        let entry = |a: usize, k: usize| {
+            let diag = if a == k { self.m * pp + dp + dp } else { F::ZERO };
+            rot[a][k] + diag - self.m * p[a] * p[k] - (p[a] * d[k] + d[a] * p[k])
+        };
+        Rigid {
+            m: self.m,
+            mc: add(&d, &scale(p, self.m)),
+            j: [entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2)],
+        }
+    }
+
+    /// The general form, `[[J_o, m c̃], [m c̃ᵀ, m 1]]`.
+    #[inline(always)]
+    fn spatial(&self) -> Spatial {
+        let (j, c, m) = (&self.j, &self.mc, self.m);
+        let z = F::ZERO;
+        Spatial {
+            a: [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]],
+            b: [[z, -c[2], c[1]], [c[2], z, -c[0]], [-c[1], c[0], z]],
+            c: [[m, z, z], [z, m, z], [z, z, m]],
+        }
+    }
+}
+
+/// `R X Rᵀ` for frame j in frame j − 1: rows of `X Rᵀ` are `R` (rows of X); then `R` times each
+/// column.
+#[inline(always)]
+fn conjugated(link: &Link, (s, c, _): &(F, F, V3), x: &M3) -> M3 {
+    let y: M3 = std::array::from_fn(|i| link.to_parent(*s, *c, &x[i]));
+    let cols: M3 = std::array::from_fn(|k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]));
+    transpose(&cols)
+}
+
+/// A general spatial inertia `[[A, B], [Bᵀ, C]]` in its three 3x3 blocks, rows first: an
+/// articulated body's (ABA).
+#[derive(Clone, Copy)]
+struct Spatial {
+    a: M3,
+    b: M3,
+    c: M3,
+}
+
+impl Inertia for Spatial {
+    /// `(A ω + B v, Bᵀ ω + C v)`.
     #[inline(always)]
     fn apply(&self, w: &V3, v: &V3) -> (V3, V3) {
         (add(&mat_vec(&self.a, w), &mat_vec(&self.b, v)), add(&mat_t_vec(&self.b, w), &mat_vec(&self.c, v)))
     }
+}
 
+impl Spatial {
     #[inline(always)]
     fn add(&mut self, o: &Self) {
         for (x, y) in [(&mut self.a, &o.a), (&mut self.b, &o.b), (&mut self.c, &o.c)] {
@@ -75,14 +157,9 @@ impl Spatial<F> {
     /// rotated, `R · Rᵀ`, then moved by p, `A' = A − B p̃ + p̃ Bᵀ − p̃ C p̃`, `B' = B + p̃ C`.
     #[inline(always)]
     fn moved_to_parent(&self, link: &Link, at: &(F, F, V3)) -> Self {
-        let (s, c, p) = at;
-        let conj = |m: &M3| -> M3 {
-            // (R M Rᵀ): rows of M Rᵀ are R (rows of M); then R times each column.
-            let y: M3 = std::array::from_fn(|i| link.to_parent(*s, *c, &m[i]));
-            let cols: M3 = std::array::from_fn(|k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]));
-            std::array::from_fn(|i| std::array::from_fn(|k| cols[k][i]))
-        };
-        let (a, b, cc) = (conj(&self.a), conj(&self.b), conj(&self.c));
+        let p = &at.2;
+        let (a, b, cc) =
+            (conjugated(link, at, &self.a), conjugated(link, at, &self.b), conjugated(link, at, &self.c));
         // X p̃ = −(p̃ Xᵀ)ᵀ, since p̃ᵀ = −p̃.
         let pc = skew_mul(p, &cc);
         let pbt = skew_mul(p, &transpose(&b));
@@ -96,43 +173,24 @@ impl Spatial<F> {
     }
 }
 
-#[inline(always)]
-fn mat_vec(m: &M3, x: &V3) -> V3 {
-    std::array::from_fn(|i| m[i][0] * x[0] + m[i][1] * x[1] + m[i][2] * x[2])
-}
-
-#[inline(always)]
-fn mat_t_vec(m: &M3, x: &V3) -> V3 {
-    std::array::from_fn(|i| m[0][i] * x[0] + m[1][i] * x[1] + m[2][i] * x[2])
-}
-
-#[inline(always)]
-fn transpose(m: &M3) -> M3 {
-    std::array::from_fn(|i| std::array::from_fn(|k| m[k][i]))
-}
-
-/// `p̃ X`: column k is `p × X[:, k]`.
-#[inline(always)]
-fn skew_mul(p: &V3, x: &M3) -> M3 {
-    let cols: M3 = std::array::from_fn(|k| cross(p, &[x[0][k], x[1][k], x[2][k]]));
-    transpose(&cols)
-}
-
 impl FastModel {
     pub fn new(chain: &Chain, gravity: &Vector3<f64>) -> Self {
         let factors = ZFactors::new(chain);
         let links = (0..chain.dof())
             .map(|j| {
                 let (turn, slide) = factors.turn_and_slide(j);
-                let body = chain.link_inertias()[j].transformed(&factors.link_offsets[j]).matrix();
-                let block = |r: usize, c: usize| {
-                    std::array::from_fn(|i| std::array::from_fn(|k| body[(r + i, c + k)] as f32))
-                };
+                let body = chain.link_inertias()[j].transformed(&factors.link_offsets[j]);
+                let (jo, mc) = (body.inertia_origin(), body.com * body.mass);
                 Link {
                     a: crate::gpu::kernels::pose_to_flat(&factors.links[j]).map(|x| x as f32),
                     turn: turn as f32,
                     slide: slide as f32,
-                    body: Spatial { a: block(0, 0), b: block(0, 3), c: block(3, 3) },
+                    body: Rigid {
+                        m: body.mass as f32,
+                        mc: [mc.x, mc.y, mc.z].map(|x| x as f32),
+                        j: [jo[(0, 0)], jo[(1, 1)], jo[(2, 2)], jo[(0, 1)], jo[(0, 2)], jo[(1, 2)]]
+                            .map(|x| x as f32),
+                    },
                 }
             })
             .collect();
@@ -198,8 +256,9 @@ struct Scratch {
     bias_acceleration: Vec<(V3, V3)>,
     /// Per link: its wrench (RNEA), or its bias wrench (ABA).
     wrench: Vec<(V3, V3)>,
-    /// Per link: the composite (CRBA) or articulated (ABA) inertia.
-    inertia: Vec<Spatial<F>>,
+    /// Per link: the composite inertia (CRBA), the articulated inertia (ABA).
+    composite: Vec<Rigid<F>>,
+    inertia: Vec<Spatial>,
     /// ABA: `U = I^A Z`, `D = Zᵀ U`, `u = τ − Zᵀ p^A`.
     u: Vec<(V3, V3)>,
     d: Vec<F>,
@@ -219,6 +278,7 @@ impl Scratch {
             twist: vec![(zero3, zero3); dof],
             bias_acceleration: vec![(zero3, zero3); dof],
             wrench: vec![(zero3, zero3); dof],
+            composite: vec![Rigid { m: F::ZERO, mc: zero3, j: [F::ZERO; 6] }; dof],
             inertia: vec![Spatial { a: zero33, b: zero33, c: zero33 }; dof],
             u: vec![(zero3, zero3); dof],
             d: vec![F::ZERO; dof],
@@ -238,16 +298,6 @@ impl Scratch {
             }
         }
     }
-}
-
-#[inline(always)]
-fn add(a: &V3, b: &V3) -> V3 {
-    std::array::from_fn(|i| a[i] + b[i])
-}
-
-#[inline(always)]
-fn sub(a: &V3, b: &V3) -> V3 {
-    std::array::from_fn(|i| a[i] - b[i])
 }
 
 /// `x × ẑ = (x_y, −x_x, 0)`, scaled.
@@ -353,7 +403,7 @@ fn outward(model: &FastModel, s: &mut Scratch) {
 
 /// `−ad_Tᵀ I T = (ω × L + v × P, ω × P)` with `(L, P) = I T` (1.40).
 #[inline(always)]
-fn gyroscopic(inertia: &Spatial<F>, w: &V3, v: &V3) -> (V3, V3) {
+fn gyroscopic(inertia: &impl Inertia, w: &V3, v: &V3) -> (V3, V3) {
     let (l, p) = inertia.apply(w, v);
     (add(&cross(w, &l), &cross(v, &p)), cross(w, &p))
 }
@@ -399,17 +449,17 @@ fn crba(model: &FastModel, s: &mut Scratch) {
     let n = model.links.len();
     for (j, link) in model.links.iter().enumerate() {
         s.placement[j] = link.placement(s.q[j]);
-        s.inertia[j] = link.body.splat();
+        s.composite[j] = link.body.splat();
     }
     // I^c_{j−1} += X_jᵀ I^c_j X_j.
     for j in (1..n).rev() {
-        let moved = s.inertia[j].moved_to_parent(&model.links[j], &s.placement[j]);
-        s.inertia[j - 1].add(&moved);
+        let moved = s.composite[j].moved_to_parent(&model.links[j], &s.placement[j]);
+        s.composite[j - 1].add(&moved);
     }
     // M_ij = Z_jᵀ X_{j+1}ᵀ ··· X_iᵀ I^c_i Z_i, j ≤ i.
     for i in 0..n {
         let link = &model.links[i];
-        let (mut m, mut f) = s.inertia[i].apply(&link.z_twist().0, &link.z_twist().1);
+        let (mut m, mut f) = s.composite[i].apply(&link.z_twist().0, &link.z_twist().1);
         s.out[i * n + i] = link.project(&m, &f);
         for j in (0..i).rev() {
             (m, f) = model.links[j + 1].wrench_to_parent(&s.placement[j + 1], &m, &f);
@@ -430,7 +480,7 @@ fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
     for (j, link) in model.links.iter().enumerate() {
         let body = link.body.splat();
         s.wrench[j] = gyroscopic(&body, &s.twist[j].0, &s.twist[j].1);
-        s.inertia[j] = body;
+        s.inertia[j] = body.spatial();
     }
     let mut ok = true;
     for j in (0..n).rev() {

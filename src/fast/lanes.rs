@@ -67,12 +67,81 @@ impl Neg for F {
     }
 }
 
+impl F {
+    /// Lane by lane, `if mask { a } else { b }`.
+    #[inline(always)]
+    pub fn select(mask: &[bool; LANES], a: F, b: F) -> F {
+        let mut out = b;
+        for l in 0..LANES {
+            if mask[l] {
+                out.0[l] = a.0[l];
+            }
+        }
+        out
+    }
+
+    #[inline(always)]
+    pub fn lt(self, o: F) -> [bool; LANES] {
+        std::array::from_fn(|l| self.0[l] < o.0[l])
+    }
+}
+
 /// A 3-vector over the lanes.
 pub type V3 = [F; 3];
+
+/// A 3x3 matrix over the lanes, by rows.
+pub type M3 = [V3; 3];
 
 #[inline(always)]
 pub fn cross(a: &V3, b: &V3) -> V3 {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+#[inline(always)]
+pub fn add(a: &V3, b: &V3) -> V3 {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+
+#[inline(always)]
+pub fn sub(a: &V3, b: &V3) -> V3 {
+    std::array::from_fn(|i| a[i] - b[i])
+}
+
+#[inline(always)]
+pub fn scale(a: &V3, s: F) -> V3 {
+    std::array::from_fn(|i| a[i] * s)
+}
+
+#[inline(always)]
+pub fn dot(a: &V3, b: &V3) -> F {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline(always)]
+pub fn mat_vec(m: &M3, x: &V3) -> V3 {
+    std::array::from_fn(|i| dot(&m[i], x))
+}
+
+#[inline(always)]
+pub fn mat_t_vec(m: &M3, x: &V3) -> V3 {
+    std::array::from_fn(|i| m[0][i] * x[0] + m[1][i] * x[1] + m[2][i] * x[2])
+}
+
+#[inline(always)]
+pub fn transpose(m: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|k| m[k][i]))
+}
+
+#[inline(always)]
+pub fn mat_mul(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|i| mat_t_vec(b, &a[i]))
+}
+
+/// `p̃ X`: column k is `p × X[:, k]`.
+#[inline(always)]
+pub fn skew_mul(p: &V3, x: &M3) -> M3 {
+    let cols: M3 = std::array::from_fn(|k| cross(p, &[x[0][k], x[1][k], x[2][k]]));
+    transpose(&cols)
 }
 
 /// A pose over the lanes: `R` row-major, then `p`.
@@ -290,9 +359,52 @@ pub(super) fn jacobian_block<T: Real>(
     }
     block.columns = columns;
 }
-/// Runs `f` compiled for the best instruction set found at run time (AVX-512, AVX2 with FMA,
-/// or the baseline). `f` must be an `#[inline(always)]` closure over `#[inline(always)]` code, so
-/// that all of it is inlined into, and compiled for, the chosen instruction set.
+/// The instruction sets the fast path is compiled for, best first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Simd {
+    Baseline,
+    Avx2,
+    Avx512,
+}
+
+impl Simd {
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Baseline => "baseline",
+            Simd::Avx2 => "avx2",
+            Simd::Avx512 => "avx512",
+        }
+    }
+
+    /// The best this CPU has, capped by `SCREWBATCH_SIMD` (`avx512`, `avx2` or `baseline`: to
+    /// compare at another vector width, e.g. lavapipe's 256 bits).
+    pub fn chosen() -> Simd {
+        static CHOSEN: std::sync::OnceLock<Simd> = std::sync::OnceLock::new();
+        *CHOSEN.get_or_init(|| {
+            #[allow(unused_mut)]
+            let mut best = Simd::Baseline;
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                    best = Simd::Avx2;
+                }
+                if std::is_x86_feature_detected!("avx512f") {
+                    best = Simd::Avx512;
+                }
+            }
+            let cap = match std::env::var("SCREWBATCH_SIMD").as_deref() {
+                Ok("baseline") => Simd::Baseline,
+                Ok("avx2") => Simd::Avx2,
+                _ => Simd::Avx512,
+            };
+            best.min(cap)
+        })
+    }
+}
+
+/// Runs `f` compiled for the instruction set of [`Simd::chosen`] (AVX-512, AVX2 with FMA, or
+/// the baseline). `f` must be an `#[inline(always)]` closure over `#[inline(always)]` code, so
+/// that all of it is inlined into, and compiled for, that instruction set.
 #[inline(always)]
 pub fn with_best_simd<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
@@ -305,13 +417,12 @@ pub fn with_best_simd<R>(f: impl FnOnce() -> R) -> R {
         fn avx2<R>(f: impl FnOnce() -> R) -> R {
             f()
         }
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F, checked just above.
-            return unsafe { avx512(f) };
-        }
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            return unsafe { avx2(f) };
+        match Simd::chosen() {
+            // SAFETY: Simd::chosen found AVX-512F on this CPU.
+            Simd::Avx512 => return unsafe { avx512(f) },
+            // SAFETY: Simd::chosen found AVX2 and FMA on this CPU.
+            Simd::Avx2 => return unsafe { avx2(f) },
+            Simd::Baseline => {}
         }
     }
     f()

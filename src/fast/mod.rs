@@ -11,6 +11,7 @@
 //! ([`crate::gpu::kernels`]): a pose is 12 scalars (`R` row-major, `p`), a Jacobian follows its
 //! pose column by column.
 
+pub mod bodies;
 pub mod dynamics;
 mod lanes;
 pub mod measures;
@@ -19,6 +20,7 @@ use rayon::prelude::*;
 
 use crate::kinematics::{Frame, ZFactors};
 use crate::model::Chain;
+pub use lanes::Simd;
 use lanes::{Block, LANES, with_best_simd};
 
 /// Configurations per rayon task.
@@ -45,6 +47,11 @@ impl FastChain {
     pub fn dof(&self) -> usize {
         self.dof
     }
+}
+
+/// The fast path as the bench and the command line name it: "cpu (f32 avx512, 2 threads)".
+pub fn describe() -> String {
+    format!("cpu (f32 {}, {} threads)", Simd::chosen().name(), rayon::current_num_threads())
 }
 
 /// The scalars of a batch in memory: f64 for the library's users, f32 for a resident batch

@@ -8,44 +8,15 @@ use super::buffers::{Launch, storage_of};
 use super::context::GpuContext;
 use super::kernels::{pose_from_flat, pose_to_flat, twist_from_flat};
 use super::shaders::ShaderFile;
-use crate::dynamics::rigid::{
-    BodyState, Integrator, Principal, from_principal, principal_wrench, to_principal,
-};
-use crate::error::{Error, Result};
+pub use crate::dynamics::rigid::Steps;
+use crate::dynamics::rigid::{BodyState, Principal, from_principal, prepare};
+use crate::error::Result;
 use crate::lie::{SpatialInertia, Wrench};
 
 /// Steps per dispatch: llvmpipe stops an invocation after 65535 loop iterations (nested ones
 /// included, and a midpoint step may iterate up to 20 times), so runs go in segments, the
 /// state staying in f32 between them (f32 → f64 → f32 is exact).
 const SEGMENT: usize = 3000;
-
-/// The run: a time step, a step count, and optionally a record every `record_every` steps.
-#[derive(Clone, Copy, Debug)]
-pub struct Steps {
-    pub integrator: Integrator,
-    pub dt: f64,
-    pub steps: usize,
-    pub record_every: usize,
-}
-
-impl Steps {
-    pub fn records(&self) -> usize {
-        if self.record_every == 0 { 0 } else { self.steps / self.record_every }
-    }
-
-    pub fn check(&self) -> Result<()> {
-        if !(self.dt > 0.0 && self.dt.is_finite()) {
-            return Err(Error::Unsupported(format!(
-                "--dt {}: the time step must be positive and finite",
-                self.dt
-            )));
-        }
-        if self.steps == 0 || self.steps > 1 << 24 {
-            return Err(Error::Unsupported(format!("--steps {}: give 1 to 16,777,216 steps", self.steps)));
-        }
-        Ok(())
-    }
-}
 
 /// Each body's final state, and per body its records (`steps.records()` of them, in order).
 pub fn simulate(
@@ -58,30 +29,15 @@ pub fn simulate(
     steps: &Steps,
 ) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
     steps.check()?;
-    assert!(
-        bodies.len() == states.len() && bodies.len() == body_wrenches.len(),
-        "one state and wrench per body"
-    );
-    let principals = bodies.iter().map(Principal::of).collect::<Result<Vec<_>>>()?;
+    let prepared = prepare(bodies, states, body_wrenches)?;
+    let principals: Vec<Principal> = prepared.iter().map(|b| b.principal).collect();
     let mut input: Vec<f64> = Vec::with_capacity(28 * bodies.len());
-    for (i, ((p, s), w)) in principals.iter().zip(states).zip(body_wrenches).enumerate() {
-        let c = to_principal(p, s);
-        let w = principal_wrench(p, w);
-        let row: Vec<f64> = pose_to_flat(&c.pose)
-            .iter()
-            .chain(c.twist.to_vector().iter())
-            .chain(p.moments.iter())
-            .chain([p.mass].iter())
-            .chain(w.to_vector().iter())
-            .copied()
-            .collect();
-        if let Some(k) = row.iter().position(|x| !x.is_finite()) {
-            return Err(Error::Shape {
-                input: "bodies".into(),
-                message: format!("body {i}: entry {k} is not finite"),
-            });
-        }
-        input.extend(row);
+    for b in &prepared {
+        input.extend(pose_to_flat(&b.state.pose));
+        input.extend(b.state.twist.to_vector().iter());
+        input.extend(b.principal.moments.iter());
+        input.push(b.principal.mass);
+        input.extend(b.wrench.to_vector().iter());
     }
     ctx.require(precision)?;
     let records = steps.records();

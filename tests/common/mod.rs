@@ -1,6 +1,7 @@
 //! Shared test helpers: proptest strategies, a seeded generator, random chains.
 #![allow(dead_code)]
 
+pub mod bodies;
 pub mod dynamics;
 pub mod gpu;
 pub mod strategies;
