@@ -43,6 +43,15 @@ pub const IK_SEEDS: usize = 16;
 /// Steps per body in the `bodies` kernel of the bench.
 pub const BODY_STEPS: usize = 100;
 
+/// The largest IK batch measured: a target takes the reference about 0.3 ms (a thousand times a
+/// configuration's FK), so 1e6 targets would take it minutes per repeat.
+pub const IK_MAX_BATCH: usize = 10_000;
+
+/// Whether `size` is measured for `kernel`: IK stops at [`IK_MAX_BATCH`].
+pub fn measures_size(kernel: Kernel, size: usize) -> bool {
+    kernel != Kernel::Ik || size <= IK_MAX_BATCH
+}
+
 impl Kernel {
     pub const ALL: [Kernel; 8] = [
         Kernel::Fk,
@@ -209,7 +218,7 @@ pub fn run(
     let mut rng = crate::studies::sampling::Counter::new(plan.seed);
     for &size in &plan.sizes {
         let q = rng.configurations(chain, size);
-        for &kernel in &plan.kernels {
+        for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
             for &backend in plan.backends.iter().filter(|&&b| has(kernel, b)) {
                 let record = match backend {
                     _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,

@@ -61,6 +61,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
         for &b in backends.iter().filter(|&&b| !bench::has(k, b)) {
             eprintln!("note: the {} backend has no {} kernel yet; left out", b.name(), k.name());
         }
+        for &n in sizes.iter().filter(|&&n| !bench::measures_size(k, n)) {
+            eprintln!(
+                "note: {} is measured up to {} targets; batch {n} left out",
+                k.name(),
+                bench::IK_MAX_BATCH
+            );
+        }
     }
     let ctx = if backends.contains(&Backend::Gpu) {
         match args.gpu.context() {
