@@ -195,13 +195,8 @@ impl Machine {
     }
 }
 
-/// Whether `backend` has `kernel`: the fast CPU path has no IK yet.
-pub fn has(kernel: Kernel, backend: Backend) -> bool {
-    backend != Backend::Cpu || kernel != Kernel::Ik
-}
-
-/// Runs the plan; `progress` hears of each record as it is made. Pairs that [`has`] refuses
-/// are left out.
+/// Runs the plan; `progress` hears of each record as it is made. Sizes that
+/// [`measures_size`] refuses are left out.
 pub fn run(
     chain: &Chain,
     plan: &Plan,
@@ -219,7 +214,7 @@ pub fn run(
     for &size in &plan.sizes {
         let q = rng.configurations(chain, size);
         for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
-            for &backend in plan.backends.iter().filter(|&&b| has(kernel, b)) {
+            for &backend in &plan.backends {
                 let record = match backend {
                     _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,
                     _ if kernel.algorithm().is_some() => dynamics(chain, kernel, backend, ctx, &q, plan)?,
@@ -457,10 +452,30 @@ fn ik(
             })?;
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
+        (Backend::Cpu, ..) => {
+            let (m, r) = median_of(plan.budget, || {
+                let start = Instant::now();
+                std::hint::black_box(crate::fast::ik::solve_batch(
+                    chain,
+                    &targets,
+                    plan.ik_seeds,
+                    seed,
+                    &IkOptions::f32(),
+                )?);
+                Ok(start.elapsed())
+            })?;
+            (m, r, crate::fast::describe(), "f32")
+        }
         _ => {
             let (m, r) = median_of(plan.budget, || {
                 Ok(timed(|| {
-                    std::hint::black_box(ik::solve_batch(chain, &targets, IK_SEEDS, seed, &IkOptions::f64()));
+                    std::hint::black_box(ik::solve_batch(
+                        chain,
+                        &targets,
+                        plan.ik_seeds,
+                        seed,
+                        &IkOptions::f64(),
+                    ));
                 }))
             })?;
             (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")

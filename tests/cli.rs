@@ -196,11 +196,8 @@ fn bench_quick_writes_every_kernel_and_backend() {
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
-    assert!(err.contains("no ik kernel"), "the pair left out is named: {err}");
     for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies", "ik"] {
-        // The fast CPU path has no ik kernel yet (bench::has).
-        let fast = kernel != "ik";
-        for backend in backends.split(',').filter(|b| fast || *b != "cpu") {
+        for backend in backends.split(',') {
             for batch in [100, 130] {
                 let r = records
                     .iter()
@@ -404,7 +401,11 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
         .collect();
     let t = dir.path().join("targets.npy");
     npy::write(&t, &[n, 4, 4], &poses).unwrap();
-    let mut runs = vec![(vec!["--backend", "cpu"], 1e-10, 1e-10)];
+    let mut runs = vec![
+        (vec!["--backend", "cpu-ref"], 1e-10, 1e-10),
+        (vec!["--backend", "cpu"], 1e-5, 1e-4),
+        (vec!["--backend", "cpu", "--refine"], 1e-10, 1e-10),
+    ];
     if common::gpu::context().is_some() {
         runs.push((vec!["--backend", "gpu", "--fallback"], 1e-5, 1e-4));
         runs.push((vec!["--backend", "gpu", "--fallback", "--refine"], 1e-10, 1e-10));

@@ -225,3 +225,52 @@ fn rigid_bodies_midpoint_keeps_energy_and_refuses_bad_runs() {
     let (f, r) = fast::bodies::simulate(&[], &[], &[], &g, &steps).unwrap();
     assert!(f.is_empty() && r.is_empty());
 }
+
+#[test]
+fn ik_solutions_reach_their_targets() {
+    use screwbatch::kinematics::ik::{IkOptions, pose_error};
+    let mut rng = Rng::fresh("fast_ik");
+    for name in model::builtin::NAMES {
+        let chain = model::load(name, None).unwrap();
+        // As the GPU's test: 301 targets × 32 seeds, two blocks of 16 lanes per target.
+        let n = 301;
+        let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+        let best = fast::ik::solve_batch(&chain, &targets, 32, rng.next_u64(), &IkOptions::f32()).unwrap();
+        assert_eq!(best.len(), n);
+        let mut converged = 0;
+        for (s, t) in best.iter().zip(&targets) {
+            for (x, j) in s.q.iter().zip(chain.joints()) {
+                assert!(j.limits.unwrap().contains(*x), "{name}: {} = {x}", j.name);
+            }
+            // What the solve reports is what the reference measures, to f32 rounding.
+            let e = pose_error(&fk_space(&chain, &s.q), t);
+            let (p, r) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
+            assert!(
+                (p - s.position_error).abs() <= 2e-6 && (r - s.orientation_error).abs() <= 2e-5,
+                "{name}"
+            );
+            if s.converged {
+                converged += 1;
+                // Checked in f64 by the reference: 1e-5 m and 1e-4 rad (the redundancy issue).
+                assert!(p <= 1e-5 && r <= 1e-4, "{name}: {p:e} m, {r:e} rad");
+            }
+        }
+        let rate = converged as f64 / n as f64;
+        eprintln!("{name}: fast f32 reached {converged}/{n} targets with 32 seeds ({:.1}%)", 100.0 * rate);
+        assert!(rate >= 0.99, "{name}: {rate}");
+    }
+}
+
+#[test]
+fn ik_refuses_bad_targets_and_takes_empty_batches() {
+    use screwbatch::kinematics::ik::IkOptions;
+    let chain = model::load("panda", None).unwrap();
+    let mut bad = fk_space(&chain, &chain.zero_configuration().as_slice().to_vec());
+    assert!(fast::ik::solve_batch(&chain, &[], 4, 0, &IkOptions::f32()).unwrap().is_empty());
+    bad.p.x = f64::NAN;
+    let e = fast::ik::solve_batch(&chain, &[bad, bad], 4, 0, &IkOptions::f32()).unwrap_err();
+    assert!(e.to_string().contains("target 0"), "{e}");
+    // Every pair of a batch, seed by seed: targets × seeds solutions.
+    let t = fk_space(&chain, &[0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.5]);
+    assert_eq!(fast::ik::solve_all(&chain, &[t; 3], 5, 7, &IkOptions::f32()).unwrap().len(), 15);
+}

@@ -58,9 +58,6 @@ pub fn run(args: BenchArgs) -> Result<()> {
         None => vec![Backend::CpuRef, Backend::Cpu, Backend::Gpu],
     };
     for &k in &kernels {
-        for &b in backends.iter().filter(|&&b| !bench::has(k, b)) {
-            eprintln!("note: the {} backend has no {} kernel yet; left out", b.name(), k.name());
-        }
         for &n in sizes.iter().filter(|&&n| !bench::measures_size(k, n)) {
             eprintln!(
                 "note: {} is measured up to {} targets; batch {n} left out",

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 
-use super::{GpuArgs, RobotArgs};
+use super::{Backend, GpuArgs, RobotArgs};
 use screwbatch::gpu::GpuChain;
 use screwbatch::gpu::ik::{GpuIkOptions, solve_batch as gpu_solve};
 use screwbatch::io::npy;
@@ -30,19 +30,15 @@ pub struct IkArgs {
     /// Per target, float64 (N, 3): converged (0 or 1), position error (m), orientation error (rad).
     #[arg(long)]
     status_out: Option<PathBuf>,
+    /// cpu: the fast f32 SIMD path (5e-6 m, 5e-5 rad); cpu-ref: the f64 reference (1e-10);
+    /// gpu: the WGSL kernel.
     #[arg(long, value_enum, default_value = "cpu")]
-    backend: IkBackend,
-    /// Polish the GPU's solutions in f64 on the CPU (to 1e-10).
+    backend: super::Backend,
+    /// Polish the f32 solutions (cpu, gpu) in f64 on the CPU (to 1e-10).
     #[arg(long)]
     refine: bool,
     #[command(flatten)]
     gpu: GpuArgs,
-}
-
-#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
-enum IkBackend {
-    Cpu,
-    Gpu,
 }
 
 /// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform.
@@ -81,33 +77,36 @@ pub fn run(args: IkArgs) -> Result<()> {
         return Err(Error::Unsupported("--seeds 0: give at least one seed per target".into()));
     }
     let targets = read_targets(&args.targets)?;
-    let solutions: Vec<IkSolution> = match args.backend {
-        IkBackend::Cpu => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64()),
-        IkBackend::Gpu => {
+    let found: Vec<IkSolution> = match args.backend {
+        Backend::CpuRef => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64()),
+        Backend::Cpu => {
+            screwbatch::fast::ik::solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f32())?
+        }
+        Backend::Gpu => {
             let ctx = args.gpu.context()?;
             let gc = GpuChain::new(&ctx, &chain, args.gpu.precision())?;
-            let found = gpu_solve(
+            gpu_solve(
                 &ctx,
                 &gc,
                 &targets,
                 args.seeds,
                 args.seed,
                 &GpuIkOptions::for_precision(args.gpu.precision()),
-            )?;
-            if args.refine {
-                use rayon::prelude::*;
-                found
-                    .par_iter()
-                    .zip(&targets)
-                    .map(|(s, t)| {
-                        let polished = solve(&chain, t, &s.q, &IkOptions::f64());
-                        better(s, &polished).clone()
-                    })
-                    .collect()
-            } else {
-                found
-            }
+            )?
         }
+    };
+    let solutions: Vec<IkSolution> = if args.refine && args.backend != Backend::CpuRef {
+        use rayon::prelude::*;
+        found
+            .par_iter()
+            .zip(&targets)
+            .map(|(s, t)| {
+                let polished = solve(&chain, t, &s.q, &IkOptions::f64());
+                better(s, &polished).clone()
+            })
+            .collect()
+    } else {
+        found
     };
     let dof = chain.dof();
     let n = targets.len();

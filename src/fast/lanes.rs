@@ -248,9 +248,9 @@ pub fn sincos(x: F) -> (F, F) {
 /// `column(j, h)` called with `h = exp(S_1 θ_1) ··· exp(S_{j−1} θ_{j−1}) G_j`, just before joint
 /// j's factor joins it.
 #[inline(always)]
-fn poe(chain: &FastChain, block: &Block, mut column: impl FnMut(usize, &Poses)) -> Poses {
+fn poe(chain: &FastChain, thetas: &[F], mut column: impl FnMut(usize, &Poses)) -> Poses {
     let mut h = Poses::splat(&chain.links[0]);
-    for (j, (pitch, theta)) in chain.pitch.iter().zip(&block.theta).enumerate() {
+    for (j, (pitch, theta)) in chain.pitch.iter().zip(thetas).enumerate() {
         column(j, &h);
         match pitch {
             Some(pitch) => {
@@ -294,7 +294,7 @@ pub(super) fn fk_block<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], c
     gather(block, q, chain.dof, count);
     let h = poe(
         chain,
-        block,
+        &block.theta,
         #[inline(always)]
         |_, _| {},
     );
@@ -312,10 +312,28 @@ pub(super) fn jacobian_block<T: Real>(
 ) {
     gather(block, q, chain.dof, count);
     let mut columns = std::mem::take(&mut block.columns);
-    // Space columns (2.7): Ad_{prefix G_j} Z_j, from the z axis and origin of h = prefix G_j.
-    let h = poe(
+    let h = space_jacobian(chain, &block.theta, &mut columns);
+    let stride = 12 + 6 * chain.dof;
+    store_pose(&h, out, stride, count);
+    for (j, col) in columns.iter_mut().enumerate() {
+        change_frame(col, &h, frame);
+        for l in 0..count {
+            let o = &mut out[l * stride + 12 + 6 * j..l * stride + 18 + 6 * j];
+            for e in 0..6 {
+                o[e] = T::from_f32(col[e].0[l]);
+            }
+        }
+    }
+    block.columns = columns;
+}
+
+/// The tip pose at `thetas`, and the space Jacobian's columns (2.7) in `columns`:
+/// `Ad_{prefix G_j} Z_j`, from the z axis and origin of `h = prefix G_j`.
+#[inline(always)]
+pub(super) fn space_jacobian(chain: &FastChain, thetas: &[F], columns: &mut [[F; 6]]) -> Poses {
+    poe(
         chain,
-        block,
+        thetas,
         #[inline(always)]
         |j, h| {
             let z = h.z();
@@ -327,37 +345,31 @@ pub(super) fn jacobian_block<T: Real>(
                 None => [F::ZERO, F::ZERO, F::ZERO, z[0], z[1], z[2]],
             };
         },
-    );
-    let stride = 12 + 6 * chain.dof;
-    store_pose(&h, out, stride, count);
-    for (j, col) in columns.iter_mut().enumerate() {
-        let w = [col[0], col[1], col[2]];
-        let v = [col[3], col[4], col[5]];
-        match frame {
-            Frame::Space => {}
-            Frame::Body => {
-                // Ad_{H⁻¹}: ω ← Rᵀ ω, v ← Rᵀ (v − p × ω).
-                let pxw = cross(&h.p, &w);
-                let wb = h.rotate_back(&w);
-                let vb = h.rotate_back(&[v[0] - pxw[0], v[1] - pxw[1], v[2] - pxw[2]]);
-                *col = [wb[0], wb[1], wb[2], vb[0], vb[1], vb[2]];
-            }
-            Frame::WorldAligned => {
-                // v ← v + ω × p.
-                let wxp = cross(&w, &h.p);
-                for a in 0..3 {
-                    col[3 + a] = v[a] + wxp[a];
-                }
-            }
+    )
+}
+
+/// A space column in `frame`, once the tip pose `h` is known.
+#[inline(always)]
+pub(super) fn change_frame(col: &mut [F; 6], h: &Poses, frame: Frame) {
+    let w = [col[0], col[1], col[2]];
+    let v = [col[3], col[4], col[5]];
+    match frame {
+        Frame::Space => {}
+        Frame::Body => {
+            // Ad_{H⁻¹}: ω ← Rᵀ ω, v ← Rᵀ (v − p × ω).
+            let pxw = cross(&h.p, &w);
+            let wb = h.rotate_back(&w);
+            let vb = h.rotate_back(&[v[0] - pxw[0], v[1] - pxw[1], v[2] - pxw[2]]);
+            *col = [wb[0], wb[1], wb[2], vb[0], vb[1], vb[2]];
         }
-        for l in 0..count {
-            let o = &mut out[l * stride + 12 + 6 * j..l * stride + 18 + 6 * j];
-            for e in 0..6 {
-                o[e] = T::from_f32(col[e].0[l]);
+        Frame::WorldAligned => {
+            // v ← v + ω × p.
+            let wxp = cross(&w, &h.p);
+            for a in 0..3 {
+                col[3 + a] = v[a] + wxp[a];
             }
         }
     }
-    block.columns = columns;
 }
 /// The instruction sets the fast path is compiled for, best first.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

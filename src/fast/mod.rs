@@ -13,6 +13,7 @@
 
 pub mod bodies;
 pub mod dynamics;
+pub mod ik;
 mod lanes;
 pub mod measures;
 

@@ -32,6 +32,12 @@ impl IkOptions {
     pub fn f64() -> Self {
         Self { position_tolerance: 1e-10, orientation_tolerance: 1e-10, max_iterations: 100, damping: 1e-3 }
     }
+
+    /// What f32 can reach, for the fast CPU path: 5e-6 m and 5e-5 rad, as the GPU's
+    /// (`GpuIkOptions::for_precision(F32)`), half the redundancy issue's 1e-5 m and 1e-4 rad.
+    pub fn f32() -> Self {
+        Self { position_tolerance: 5e-6, orientation_tolerance: 5e-5, max_iterations: 100, damping: 1e-3 }
+    }
 }
 
 /// One solve's outcome.

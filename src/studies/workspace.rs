@@ -52,22 +52,16 @@ pub const DEFAULT_SIGMA_THRESHOLD: f64 = 1e-2;
 pub const MAX_SAMPLES: u64 = u32::MAX as u64;
 
 /// Columns of each saved sample after its `dof` joint values.
-pub const SAMPLE_TAIL: [&str; 14] = [
-    "x",
-    "y",
-    "z",
-    "qw",
-    "qx",
-    "qy",
-    "qz",
-    "manipulability",
-    "manipulability_translation",
-    "manipulability_rotation",
-    "sigma_min",
-    "inverse_condition",
-    "sigma_min_translation",
-    "inverse_condition_translation",
-];
+pub const SAMPLE_TAIL: [&str; 14] = {
+    // The tip position and orientation, then the measures under their own names.
+    let mut tail = ["x", "y", "z", "qw", "qx", "qy", "qz", "", "", "", "", "", "", ""];
+    let mut k = 0;
+    while k < Measures::NAMES.len() {
+        tail[7 + k] = Measures::NAMES[k];
+        k += 1;
+    }
+    tail
+};
 
 /// A cubic grid centred on the base, wide enough for any reach of the chain.
 #[derive(Clone, Copy, Debug, Serialize)]

@@ -1,0 +1,336 @@
+//! Inverse kinematics on the fast path: the damped least squares of [`crate::kinematics::ik`]
+//! in f32, [`LANES`] (target, seed) pairs per block, every core, each lane iterating until it
+//! converges, with its own damping. The seeds are those of [`ik::seeds`]; the orientation error
+//! is the reference's `so3::log`, lane by lane.
+
+use nalgebra::Matrix3;
+use rayon::prelude::*;
+
+use super::FastChain;
+use super::lanes::{
+    F, LANES, M3, V3, change_frame, cross, dot, mat_t_vec, mat_vec, space_jacobian, sub, with_best_simd,
+};
+use crate::error::{Error, Result};
+use crate::kinematics::ik::{self, IkOptions, IkSolution, MAX_STEP};
+use crate::lie::{Pose, so3};
+use crate::model::Chain;
+
+/// Pairs (blocks of [`LANES`]) per rayon task.
+const TASK: usize = 2;
+
+/// Every (target, seed) pair's solution, target by target: `targets.len() × count`.
+pub fn solve_all(
+    chain: &Chain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &IkOptions,
+) -> Result<Vec<IkSolution>> {
+    solve_pairs(chain, targets, count, seed, options, false)
+}
+
+/// The pairs of [`solve_all`]; with `first_converged`, a target's seeds stop once one of them
+/// has converged (the others keep the error they had then).
+fn solve_pairs(
+    chain: &Chain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &IkOptions,
+    first_converged: bool,
+) -> Result<Vec<IkSolution>> {
+    if let Some(t) = targets.iter().position(|t| !t.is_finite()) {
+        return Err(Error::Shape { input: "targets".into(), message: format!("target {t} is not finite") });
+    }
+    let fast = FastChain::new(chain);
+    let exact: Vec<(f64, f64)> =
+        chain.joints().iter().map(|j| j.limits.map_or((-1e30, 1e30), |l| (l.lower, l.upper))).collect();
+    let limits = Limits {
+        lower: exact.iter().map(|l| l.0 as f32).collect(),
+        upper: exact.iter().map(|l| l.1 as f32).collect(),
+        exact,
+    };
+    let pairs: Vec<Pair> = targets
+        .iter()
+        .enumerate()
+        .flat_map(|(t, target)| ik::seeds(chain, seed, t, count).into_iter().map(move |s| (t, target, s)))
+        .collect();
+    Ok(pairs
+        .par_chunks(TASK * LANES)
+        .flat_map_iter(|task| {
+            task.chunks(LANES).flat_map(|block| solve_block(&fast, &limits, block, options, first_converged))
+        })
+        .collect())
+}
+
+/// The best solution per target (converged first, then the smallest error), as
+/// [`ik::solve_batch`] and [`crate::gpu::ik::solve_batch`] choose it.
+pub fn solve_batch(
+    chain: &Chain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &IkOptions,
+) -> Result<Vec<IkSolution>> {
+    let count = count.max(1);
+    let all = solve_pairs(chain, targets, count, seed, options, true)?;
+    Ok(all.chunks(count).map(|runs| ik::best(runs).clone()).collect())
+}
+
+struct Limits {
+    lower: Vec<f32>,
+    upper: Vec<f32>,
+    /// The f64 limits: the f32 ones are rounded, and solutions are clamped to these.
+    exact: Vec<(f64, f64)>,
+}
+
+/// A target's index, the target, and one seed.
+type Pair<'a> = (usize, &'a Pose, Vec<f64>);
+
+/// A block's state at one configuration: q, the tip error `(ω, v)` and the world-aligned
+/// Jacobian's columns.
+#[derive(Clone)]
+struct Point {
+    q: Vec<F>,
+    ew: V3,
+    ev: V3,
+    columns: Vec<[F; 6]>,
+}
+
+fn solve_block(
+    chain: &FastChain,
+    limits: &Limits,
+    block: &[Pair],
+    options: &IkOptions,
+    first_converged: bool,
+) -> Vec<IkSolution> {
+    let (n, count) = (chain.dof(), block.len());
+    // Lanes past `count` chase the first target from its seed: valid, and never read.
+    let pick = |l: usize| if l < count { l } else { 0 };
+    let goal_r: M3 = std::array::from_fn(|i| {
+        std::array::from_fn(|k| F(std::array::from_fn(|l| block[pick(l)].1.r[(i, k)] as f32)))
+    });
+    let goal_p: V3 = std::array::from_fn(|a| F(std::array::from_fn(|l| block[pick(l)].1.p[a] as f32)));
+    let q0: Vec<F> = (0..n)
+        .map(|j| {
+            let q = F(std::array::from_fn(|l| block[pick(l)].2[j] as f32));
+            clamp(q, limits.lower[j], limits.upper[j])
+        })
+        .collect();
+    let (tol_p, tol_r) = (options.position_tolerance as f32, options.orientation_tolerance as f32);
+    // Lanes of one target (with `first_converged`), so that one lane's success stops the others;
+    // past `count`, each lane alone (and stopped from the start).
+    let group: [usize; LANES] = std::array::from_fn(|l| match (l < count, first_converged) {
+        (true, true) => block[l].0,
+        (true, false) => usize::MAX - LANES + l,
+        (false, _) => usize::MAX - 2 * LANES + l,
+    });
+    let idle: [bool; LANES] = std::array::from_fn(|l| l >= count);
+    let (q, iterations, ep, er) = with_best_simd(
+        #[inline(always)]
+        || {
+            let goal = Goal { r: goal_r, p: goal_p, tol_p, tol_r, group, idle };
+            iterate(chain, limits, &goal, q0, options.max_iterations, options.damping as f32)
+        },
+    );
+    (0..count)
+        .map(|l| IkSolution {
+            q: q.iter().zip(&limits.exact).map(|(x, (lo, hi))| f64::from(x.0[l]).clamp(*lo, *hi)).collect(),
+            converged: ep.0[l] <= tol_p && er.0[l] <= tol_r,
+            iterations: iterations[l],
+            position_error: f64::from(ep.0[l]),
+            orientation_error: f64::from(er.0[l]),
+        })
+        .collect()
+}
+
+#[inline(always)]
+fn clamp(x: F, lo: f32, hi: f32) -> F {
+    x.map(|v| v.clamp(lo, hi))
+}
+
+/// The tip error and world-aligned Jacobian at `q`.
+#[inline(always)]
+fn evaluate(chain: &FastChain, goal_r: &M3, goal_p: &V3, q: Vec<F>) -> Point {
+    let mut columns = vec![[F::ZERO; 6]; chain.dof()];
+    let h = space_jacobian(chain, &q, &mut columns);
+    for col in &mut columns {
+        change_frame(col, &h, crate::kinematics::Frame::WorldAligned);
+    }
+    // R_t Rᵀ, then its log lane by lane by the reference's so3::log (in f64: one implementation).
+    let r: M3 = std::array::from_fn(|i| std::array::from_fn(|k| h.r[3 * i + k]));
+    let rel: M3 = std::array::from_fn(|i| std::array::from_fn(|k| dot(&goal_r[i], &r[k])));
+    let mut ew = [F::ZERO; 3];
+    for l in 0..LANES {
+        let m = Matrix3::from_fn(|i, k| f64::from(rel[i][k].0[l]));
+        let w = so3::log(&m);
+        for a in 0..3 {
+            ew[a].0[l] = w[a] as f32;
+        }
+    }
+    Point { q, ew, ev: sub(goal_p, &h.p), columns }
+}
+
+#[inline(always)]
+fn norms(p: &Point) -> (F, F) {
+    (dot(&p.ev, &p.ev).map(f32::sqrt), dot(&p.ew, &p.ew).map(f32::sqrt))
+}
+
+/// `Jᵀ (J Jᵀ + λ 1)⁻¹ e` by the 3x3 blocks of `G = [[A, B], [Bᵀ, C]]` and the Schur complement
+/// `S = C − Bᵀ A⁻¹ B`, as `shaders/ik.wgsl`; columns with `held` set leave the solve.
+#[inline(always)]
+fn dls_step(p: &Point, damping: F, held: &[[bool; LANES]]) -> Vec<F> {
+    let zero = [[F::ZERO; 3]; 3];
+    let (mut a, mut b, mut c) = (zero, zero, zero);
+    for i in 0..3 {
+        a[i][i] = damping;
+        c[i][i] = damping;
+    }
+    for (col, h) in p.columns.iter().zip(held) {
+        let col = live(col, h);
+        for i in 0..3 {
+            for k in 0..3 {
+                a[i][k] = a[i][k] + col[i] * col[k];
+                b[i][k] = b[i][k] + col[i] * col[3 + k];
+                c[i][k] = c[i][k] + col[3 + i] * col[3 + k];
+            }
+        }
+    }
+    let ai = inverse3(&a);
+    let bt: M3 = std::array::from_fn(|i| std::array::from_fn(|k| b[k][i]));
+    let ai_b = mul(&ai, &b);
+    let schur: M3 =
+        std::array::from_fn(|i| std::array::from_fn(|k| c[i][k] - dot(&bt[i], &col_of(&ai_b, k))));
+    let yv = mat_vec(&inverse3(&schur), &sub(&p.ev, &mat_vec(&bt, &mat_vec(&ai, &p.ew))));
+    let yw = mat_vec(&ai, &sub(&p.ew, &mat_vec(&b, &yv)));
+    p.columns
+        .iter()
+        .zip(held)
+        .map(|(col, h)| {
+            let col = live(col, h);
+            dot(&[col[0], col[1], col[2]], &yw) + dot(&[col[3], col[4], col[5]], &yv)
+        })
+        .collect()
+}
+
+/// A column with the lanes that hold its joint zeroed.
+#[inline(always)]
+fn live(col: &[F; 6], held: &[bool; LANES]) -> [F; 6] {
+    col.map(|x| F::select(held, F::ZERO, x))
+}
+
+#[inline(always)]
+fn col_of(m: &M3, k: usize) -> V3 {
+    [m[0][k], m[1][k], m[2][k]]
+}
+
+#[inline(always)]
+fn mul(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|i| mat_t_vec(b, &a[i]))
+}
+
+/// The inverse by cofactors: rows of `M⁻¹` are `(m_1 × m_2, m_2 × m_0, m_0 × m_1)ᵀ / det`, by
+/// columns `m_k` of M.
+#[inline(always)]
+fn inverse3(m: &M3) -> M3 {
+    let (c0, c1, c2) = (col_of(m, 0), col_of(m, 1), col_of(m, 2));
+    let inv_det = dot(&c0, &cross(&c1, &c2)).map(|d| 1.0 / d);
+    let rows = [cross(&c1, &c2), cross(&c2, &c0), cross(&c0, &c1)];
+    rows.map(|r| r.map(|x| x * inv_det))
+}
+
+/// What the lanes chase: the target pose, the tolerances, which lanes belong to one target
+/// (a converged lane stops its group), and which lanes hold no pair.
+struct Goal {
+    r: M3,
+    p: V3,
+    tol_p: f32,
+    tol_r: f32,
+    group: [usize; LANES],
+    idle: [bool; LANES],
+}
+
+/// The iterations of [`ik::solve`], every lane with its own damping; returns q, the iterations
+/// per lane, and the final position and orientation errors.
+#[inline(always)]
+fn iterate(
+    chain: &FastChain,
+    limits: &Limits,
+    goal: &Goal,
+    q0: Vec<F>,
+    max_iterations: usize,
+    damping0: f32,
+) -> (Vec<F>, [usize; LANES], F, F) {
+    let n = chain.dof();
+    let (goal_r, goal_p) = (&goal.r, &goal.p);
+    let mut point = evaluate(chain, goal_r, goal_p, q0);
+    let mut damping = F::splat(damping0);
+    let mut iterations = [0usize; LANES];
+    for _ in 0..max_iterations {
+        let (ep, er) = norms(&point);
+        let converged: [bool; LANES] =
+            std::array::from_fn(|l| ep.0[l] <= goal.tol_p && er.0[l] <= goal.tol_r);
+        let done: [bool; LANES] = std::array::from_fn(|l| {
+            goal.idle[l]
+                || (0..LANES).any(|k| converged[k] && !goal.idle[k] && goal.group[k] == goal.group[l])
+        });
+        if done.iter().all(|&d| d) {
+            break;
+        }
+        for l in 0..LANES {
+            iterations[l] += usize::from(!done[l]);
+        }
+        let free = vec![[false; LANES]; n];
+        let mut dq = dls_step(&point, damping, &free);
+        // Joints held at a limit that the step would push past are locked for this step.
+        let held: Vec<[bool; LANES]> = (0..n)
+            .map(|k| {
+                std::array::from_fn(|l| {
+                    let (q, d) = (point.q[k].0[l], dq[k].0[l]);
+                    (q <= limits.lower[k] && d < 0.0) || (q >= limits.upper[k] && d > 0.0)
+                })
+            })
+            .collect();
+        if held.iter().any(|h| h.iter().any(|&x| x)) {
+            dq = dls_step(&point, damping, &held);
+        }
+        // A trust region per lane, then the clamp.
+        let mut largest = F::ZERO;
+        for d in &dq {
+            largest = F(std::array::from_fn(|l| largest.0[l].max(d.0[l].abs())));
+        }
+        let scale = largest.map(|x| if x > MAX_STEP as f32 { MAX_STEP as f32 / x } else { 1.0 });
+        let trial_q: Vec<F> =
+            (0..n).map(|k| clamp(point.q[k] + dq[k] * scale, limits.lower[k], limits.upper[k])).collect();
+        let trial = evaluate(chain, goal_r, goal_p, trial_q);
+        let (e_old, e_new) = (error_norm(&point), error_norm(&trial));
+        let better: [bool; LANES] = std::array::from_fn(|l| !done[l] && e_new.0[l] < e_old.0[l]);
+        let worse: [bool; LANES] = std::array::from_fn(|l| !done[l] && !better[l]);
+        point = blend(&better, &trial, &point);
+        damping = F::select(&better, damping.map(|d| (d / 3.0).max(1e-12)), damping);
+        damping = F::select(&worse, damping.map(|d| (d * 4.0).min(1e6)), damping);
+    }
+    let (ep, er) = norms(&point);
+    (point.q, iterations, ep, er)
+}
+
+#[inline(always)]
+fn error_norm(p: &Point) -> F {
+    (dot(&p.ew, &p.ew) + dot(&p.ev, &p.ev)).map(f32::sqrt)
+}
+
+/// Lane by lane, `if take { a } else { b }`.
+#[inline(always)]
+fn blend(take: &[bool; LANES], a: &Point, b: &Point) -> Point {
+    Point {
+        q: a.q.iter().zip(&b.q).map(|(x, y)| F::select(take, *x, *y)).collect(),
+        ew: std::array::from_fn(|i| F::select(take, a.ew[i], b.ew[i])),
+        ev: std::array::from_fn(|i| F::select(take, a.ev[i], b.ev[i])),
+        columns: a
+            .columns
+            .iter()
+            .zip(&b.columns)
+            .map(|(x, y)| std::array::from_fn(|e| F::select(take, x[e], y[e])))
+            .collect(),
+    }
+}
