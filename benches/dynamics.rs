@@ -1,6 +1,6 @@
 //! Criterion benches of the dynamics, rigid-body and IK kernels on `panda`: the f64 reference
-//! per call (as Pinocchio's figures are taken), and the GPU per batch end to end. For regression
-//! tracking; `screwbatch bench` gives the side-by-side table.
+//! per call (as Pinocchio's figures are taken), and the fast CPU path and the GPU per batch end
+//! to end. For regression tracking; `screwbatch bench` gives the side-by-side table.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -58,6 +58,41 @@ fn cpu_reference(c: &mut Criterion) {
     group.finish();
 }
 
+fn cpu_fast_batches(c: &mut Criterion) {
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let g = Vector3::from(STANDARD_GRAVITY);
+    let model = screwbatch::fast::dynamics::FastModel::new(&chain, &g);
+    let mut group = c.benchmark_group("cpu fast panda f32 (end to end)");
+    group.sample_size(10);
+    for n in [1_000usize, 10_000, 100_000] {
+        let q = Counter::new(3).configurations(&chain, n);
+        let v = Counter::new(4).configurations(&chain, n);
+        let batch = Batch { q: &q, qd: &v, x: &v };
+        group.throughput(Throughput::Elements(n as u64));
+        for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
+            group.bench_function(BenchmarkId::new(algo.name(), n), |b| {
+                b.iter(|| screwbatch::fast::dynamics::run(&model, algo, &batch).unwrap())
+            });
+        }
+        let (bodies, states) = rigid::random_bodies(n, 0);
+        let zero = vec![Wrench::zero(); n];
+        let steps = rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 10, record_every: 0 };
+        group.bench_function(BenchmarkId::new("bodies x10 midpoint steps", n), |b| {
+            b.iter(|| {
+                screwbatch::fast::bodies::simulate(&bodies, &states, &zero, &Vector3::zeros(), &steps)
+                    .unwrap()
+            })
+        });
+    }
+    let q = Counter::new(5).configurations(&chain, 1000);
+    let targets: Vec<_> = q.chunks_exact(7).map(|qi| fk_space(&chain, qi)).collect();
+    group.throughput(Throughput::Elements(1000));
+    group.bench_function("ik 1000 targets x16 seeds", |b| {
+        b.iter(|| screwbatch::fast::ik::solve_batch(&chain, &targets, 16, 99, &IkOptions::f32()).unwrap())
+    });
+    group.finish();
+}
+
 fn gpu_batches(c: &mut Criterion) {
     let options =
         GpuOptions { fallback: std::env::var("WGPU_ADAPTER_NAME").is_err(), ..GpuOptions::from_env() };
@@ -111,5 +146,5 @@ fn gpu_batches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cpu_reference, gpu_batches);
+criterion_group!(benches, cpu_reference, cpu_fast_batches, gpu_batches);
 criterion_main!(benches);
