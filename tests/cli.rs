@@ -482,6 +482,22 @@ fn redundancy_writes_its_study() {
     ]);
     assert!(ok, "{err}");
     assert!(text.contains("branch"), "{text}");
+    // The reference solves the same seeds; both see the same self-motion.
+    let reference = dir.path().join("red-ref");
+    let (ok, text_ref, err) = screwbatch(&[
+        "redundancy",
+        "--robot",
+        "panda",
+        "--target-q",
+        "0 -0.5 0 -2.0 0 1.6 0.8",
+        "--seeds",
+        "300",
+        "--backend",
+        "cpu-ref",
+        "--out",
+        s(&reference),
+    ]);
+    assert!(ok && text_ref.contains("branch"), "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["branches"].as_u64().unwrap() >= 1);

@@ -2,10 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
-use super::{GpuArgs, RobotArgs, parse_numbers};
+use super::{Backend, GpuArgs, RobotArgs, parse_numbers};
 use screwbatch::gpu::GpuChain;
 use screwbatch::gpu::ik::{GpuIkOptions, solve_all};
 use screwbatch::io::plots::{self, LinePlot, Series};
@@ -32,17 +32,12 @@ pub struct RedundancyArgs {
     /// Output folder (default redundancy-<robot>/).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Where the seeds are solved: gpu (then polished in f64) where an adapter opens, else cpu.
+    /// Where the seeds are solved: gpu or cpu (the fast f32 path), each then polished in f64, or
+    /// cpu-ref (the f64 reference). Default: gpu where an adapter opens, else cpu.
     #[arg(long, value_enum)]
-    backend: Option<RedBackend>,
+    backend: Option<Backend>,
     #[command(flatten)]
     gpu: GpuArgs,
-}
-
-#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
-enum RedBackend {
-    Gpu,
-    Cpu,
 }
 
 fn target_pose(chain: &Chain, args: &RedundancyArgs) -> Result<Pose> {
@@ -80,32 +75,34 @@ pub fn run(args: RedundancyArgs) -> Result<()> {
         args.out.clone().unwrap_or_else(|| PathBuf::from(format!("redundancy-{}", args.robot.robot_stem())));
     screwbatch::io::writable_folder(&out)?;
     let options = Options { seed: args.seed, ..Options::new(args.seeds) };
-    let on_gpu = |ctx: &screwbatch::gpu::GpuContext| -> Result<Vec<IkSolution>> {
-        let gc = GpuChain::new(ctx, &chain, args.gpu.precision())?;
-        let found = solve_all(
-            ctx,
-            &gc,
-            &[target],
-            args.seeds,
-            args.seed,
-            &GpuIkOptions::for_precision(args.gpu.precision()),
-        )?;
+    // f32 solutions are polished in f64, so that every sample reaches the target to 1e-10.
+    let polished = |found: Vec<IkSolution>| -> Vec<IkSolution> {
         use rayon::prelude::*;
-        // Polished in f64, so that every sample reaches the target to 1e-10.
-        Ok(found
+        found
             .par_iter()
             .filter(|s| s.converged)
             .map(|s| solve(&chain, &target, &s.q, &IkOptions::f64()))
-            .collect())
+            .collect()
+    };
+    let on_gpu = |ctx: &screwbatch::gpu::GpuContext| -> Result<Vec<IkSolution>> {
+        let gc = GpuChain::new(ctx, &chain, args.gpu.precision())?;
+        let options = GpuIkOptions::for_precision(args.gpu.precision());
+        Ok(polished(solve_all(ctx, &gc, &[target], args.seeds, args.seed, &options)?))
+    };
+    let on_cpu = || -> Result<Vec<IkSolution>> {
+        let found =
+            screwbatch::fast::ik::solve_all(&chain, &[target], args.seeds, args.seed, &IkOptions::f32())?;
+        Ok(polished(found))
     };
     let (found, backend) = match args.backend {
-        Some(RedBackend::Cpu) => (redundancy::solve_seeds_cpu(&chain, &target, &options), "cpu"),
-        Some(RedBackend::Gpu) => (on_gpu(&args.gpu.context()?)?, "gpu"),
+        Some(Backend::CpuRef) => (redundancy::solve_seeds_cpu(&chain, &target, &options), "cpu-ref"),
+        Some(Backend::Cpu) => (on_cpu()?, "cpu"),
+        Some(Backend::Gpu) => (on_gpu(&args.gpu.context()?)?, "gpu"),
         None => match args.gpu.context() {
             Ok(ctx) => (on_gpu(&ctx)?, "gpu"),
             Err(e) => {
                 eprintln!("warning: {e}\nwarning: solving on the CPU");
-                (redundancy::solve_seeds_cpu(&chain, &target, &options), "cpu")
+                (on_cpu()?, "cpu")
             }
         },
     };
