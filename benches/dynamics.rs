@@ -4,12 +4,13 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
-use screwbatch::dynamics::rigid::{self, Integrator, Loads};
+use screwbatch::Chain;
+use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Loads, Steps};
 use screwbatch::dynamics::{Algorithm, Batch, Model, STANDARD_GRAVITY, aba, crba, rnea};
 use screwbatch::gpu::{self, GpuChain, GpuContext, GpuDynamics, GpuOptions, Precision};
 use screwbatch::kinematics::fk_space;
 use screwbatch::kinematics::ik::{IkOptions, seeds, solve};
-use screwbatch::lie::Wrench;
+use screwbatch::lie::{Pose, SpatialInertia, Wrench};
 use screwbatch::studies::sampling::Counter;
 
 fn cpu_reference(c: &mut Criterion) {
@@ -58,39 +59,52 @@ fn cpu_reference(c: &mut Criterion) {
     group.finish();
 }
 
-fn cpu_fast_batches(c: &mut Criterion) {
-    let chain = screwbatch::model::load("panda", None).unwrap();
-    let g = Vector3::from(STANDARD_GRAVITY);
-    let model = screwbatch::fast::dynamics::FastModel::new(&chain, &g);
-    let mut group = c.benchmark_group("cpu fast panda f32 (end to end)");
+/// One backend's batched kernels, end to end.
+struct Backend<'a> {
+    dynamics: &'a dyn Fn(Algorithm, &Batch) -> Vec<f64>,
+    /// Bodies, states, body wrenches, steps (no gravity).
+    bodies: &'a dyn Fn(&[SpatialInertia], &[BodyState], &[Wrench], &Steps),
+    /// 1000 targets, 16 seeds each.
+    ik: &'a dyn Fn(&[Pose]),
+}
+
+fn batches(c: &mut Criterion, name: &str, chain: &Chain, backend: &Backend) {
+    let mut group = c.benchmark_group(name);
     group.sample_size(10);
     for n in [1_000usize, 10_000, 100_000] {
-        let q = Counter::new(3).configurations(&chain, n);
-        let v = Counter::new(4).configurations(&chain, n);
+        let q = Counter::new(3).configurations(chain, n);
+        let v = Counter::new(4).configurations(chain, n);
         let batch = Batch { q: &q, qd: &v, x: &v };
         group.throughput(Throughput::Elements(n as u64));
         for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
             group.bench_function(BenchmarkId::new(algo.name(), n), |b| {
-                b.iter(|| screwbatch::fast::dynamics::run(&model, algo, &batch).unwrap())
+                b.iter(|| (backend.dynamics)(algo, &batch))
             });
         }
         let (bodies, states) = rigid::random_bodies(n, 0);
         let zero = vec![Wrench::zero(); n];
-        let steps = rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 10, record_every: 0 };
+        let steps = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 10, record_every: 0 };
         group.bench_function(BenchmarkId::new("bodies x10 midpoint steps", n), |b| {
-            b.iter(|| {
-                screwbatch::fast::bodies::simulate(&bodies, &states, &zero, &Vector3::zeros(), &steps)
-                    .unwrap()
-            })
+            b.iter(|| (backend.bodies)(&bodies, &states, &zero, &steps))
         });
     }
-    let q = Counter::new(5).configurations(&chain, 1000);
-    let targets: Vec<_> = q.chunks_exact(7).map(|qi| fk_space(&chain, qi)).collect();
+    let q = Counter::new(5).configurations(chain, 1000);
+    let targets: Vec<_> = q.chunks_exact(7).map(|qi| fk_space(chain, qi)).collect();
     group.throughput(Throughput::Elements(1000));
-    group.bench_function("ik 1000 targets x16 seeds", |b| {
-        b.iter(|| screwbatch::fast::ik::solve_batch(&chain, &targets, 16, 99, &IkOptions::f32()).unwrap())
-    });
+    group.bench_function("ik 1000 targets x16 seeds", |b| b.iter(|| (backend.ik)(&targets)));
     group.finish();
+}
+
+fn cpu_fast_batches(c: &mut Criterion) {
+    use screwbatch::fast;
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let model = fast::dynamics::FastModel::new(&chain, &Vector3::from(STANDARD_GRAVITY));
+    let backend = Backend {
+        dynamics: &|algo, batch| fast::dynamics::run(&model, algo, batch).unwrap(),
+        bodies: &|b, s, w, steps| drop(fast::bodies::simulate(b, s, w, &Vector3::zeros(), steps).unwrap()),
+        ik: &|targets| drop(fast::ik::solve_batch(&chain, targets, 16, 99, &IkOptions::f32()).unwrap()),
+    };
+    batches(c, "cpu fast panda f32 (end to end)", &chain, &backend);
 }
 
 fn gpu_batches(c: &mut Criterion) {
@@ -102,48 +116,17 @@ fn gpu_batches(c: &mut Criterion) {
     };
     eprintln!("GPU benches on {}", ctx.adapter().line());
     let chain = screwbatch::model::load("panda", None).unwrap();
-    let g = Vector3::from(STANDARD_GRAVITY);
-    let gd = GpuDynamics::new(&ctx, &chain, &g, Precision::F32).unwrap();
+    let gd = GpuDynamics::new(&ctx, &chain, &Vector3::from(STANDARD_GRAVITY), Precision::F32).unwrap();
     let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
-    let mut group = c.benchmark_group("gpu panda f32 (end to end)");
-    group.sample_size(10);
-    for n in [1_000usize, 10_000, 100_000] {
-        let q = Counter::new(3).configurations(&chain, n);
-        let v = Counter::new(4).configurations(&chain, n);
-        let batch = Batch { q: &q, qd: &v, x: &v };
-        group.throughput(Throughput::Elements(n as u64));
-        for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
-            group.bench_function(BenchmarkId::new(algo.name(), n), |b| {
-                b.iter(|| gpu::dynamics::run(&ctx, &gd, algo, &batch).unwrap())
-            });
-        }
-        let (bodies, states) = rigid::random_bodies(n, 0);
-        let zero = vec![Wrench::zero(); n];
-        let steps =
-            gpu::bodies::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 10, record_every: 0 };
-        group.bench_function(BenchmarkId::new("bodies x10 midpoint steps", n), |b| {
-            b.iter(|| {
-                gpu::bodies::simulate(
-                    &ctx,
-                    Precision::F32,
-                    &bodies,
-                    &states,
-                    &zero,
-                    &Vector3::zeros(),
-                    &steps,
-                )
-                .unwrap()
-            })
-        });
-    }
-    let q = Counter::new(5).configurations(&chain, 1000);
-    let targets: Vec<_> = q.chunks_exact(7).map(|qi| fk_space(&chain, qi)).collect();
     let ik = gpu::ik::GpuIkOptions::for_precision(Precision::F32);
-    group.throughput(Throughput::Elements(1000));
-    group.bench_function("ik 1000 targets x16 seeds", |b| {
-        b.iter(|| gpu::ik::solve_batch(&ctx, &gc, &targets, 16, 99, &ik).unwrap())
-    });
-    group.finish();
+    let backend = Backend {
+        dynamics: &|algo, batch| gpu::dynamics::run(&ctx, &gd, algo, batch).unwrap(),
+        bodies: &|b, s, w, steps| {
+            drop(gpu::bodies::simulate(&ctx, Precision::F32, b, s, w, &Vector3::zeros(), steps).unwrap())
+        },
+        ik: &|targets| drop(gpu::ik::solve_batch(&ctx, &gc, targets, 16, 99, &ik).unwrap()),
+    };
+    batches(c, "gpu panda f32 (end to end)", &chain, &backend);
 }
 
 criterion_group!(benches, cpu_reference, cpu_fast_batches, gpu_batches);

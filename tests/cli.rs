@@ -467,36 +467,26 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
 fn redundancy_writes_its_study() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("red");
-    let (ok, text, err) = screwbatch(&[
-        "redundancy",
-        "--robot",
-        "panda",
-        "--target-q",
-        "0 -0.5 0 -2.0 0 1.6 0.8",
-        "--seeds",
-        "300",
-        "--backend",
-        "cpu",
-        "--out",
-        s(&out),
-    ]);
+    let run = |backend: &str, out: &std::path::Path| {
+        screwbatch(&[
+            "redundancy",
+            "--robot",
+            "panda",
+            "--target-q",
+            "0 -0.5 0 -2.0 0 1.6 0.8",
+            "--seeds",
+            "300",
+            "--backend",
+            backend,
+            "--out",
+            s(out),
+        ])
+    };
+    let (ok, text, err) = run("cpu", &out);
     assert!(ok, "{err}");
     assert!(text.contains("branch"), "{text}");
-    // The reference solves the same seeds; both see the same self-motion.
-    let reference = dir.path().join("red-ref");
-    let (ok, text_ref, err) = screwbatch(&[
-        "redundancy",
-        "--robot",
-        "panda",
-        "--target-q",
-        "0 -0.5 0 -2.0 0 1.6 0.8",
-        "--seeds",
-        "300",
-        "--backend",
-        "cpu-ref",
-        "--out",
-        s(&reference),
-    ]);
+    // The reference solves the same seeds and finds the self-motion too.
+    let (ok, text_ref, err) = run("cpu-ref", &dir.path().join("red-ref"));
     assert!(ok && text_ref.contains("branch"), "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

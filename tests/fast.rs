@@ -265,7 +265,7 @@ fn ik_solutions_reach_their_targets() {
 fn ik_refuses_bad_targets_and_takes_empty_batches() {
     use screwbatch::kinematics::ik::IkOptions;
     let chain = model::load("panda", None).unwrap();
-    let mut bad = fk_space(&chain, &chain.zero_configuration().as_slice().to_vec());
+    let mut bad = fk_space(&chain, chain.zero_configuration().as_slice());
     assert!(fast::ik::solve_batch(&chain, &[], 4, 0, &IkOptions::f32()).unwrap().is_empty());
     bad.p.x = f64::NAN;
     let e = fast::ik::solve_batch(&chain, &[bad, bad], 4, 0, &IkOptions::f32()).unwrap_err();

@@ -13,7 +13,17 @@ fn self_motion_samples_reach_the_target_in_order() {
     let mut rng = Rng::fresh("redundancy_samples");
     for name in ["panda", "iiwa14"] {
         let chain = model::load(name, None).unwrap();
-        let q0 = rng.configuration(&chain);
+        // A target from the middle half of every joint's range: near the limits the self-motion
+        // can be a sliver (once, 0.07 rad of arm angle, with 28 of 400 seeds converging), and the
+        // spread checked below is a property of the arm, not of every pose.
+        let q0: Vec<f64> = chain
+            .sampling_limits()
+            .iter()
+            .map(|l| {
+                let (mid, half) = (0.5 * (l.lower + l.upper), 0.25 * (l.upper - l.lower));
+                rng.uniform(mid - half, mid + half)
+            })
+            .collect();
         let target = fk_space(&chain, &q0);
         let options = Options { seed: rng.next_u64(), ..Options::new(400) };
         let found = redundancy::solve_seeds_cpu(&chain, &target, &options);
