@@ -1,7 +1,8 @@
-//! The fast CPU path: batched f32 forward kinematics and Jacobians, laid out for SIMD across
-//! configurations (structure of arrays within blocks of [`LANES`]), vectorised by the compiler
-//! for the best instruction set found at run time (AVX-512, AVX2+FMA, or the baseline), and
-//! spread over the cores with rayon.
+//! The fast CPU path: batched f32 kernels laid out for SIMD across configurations (structure of
+//! arrays within blocks of [`LANES`]), vectorised by the compiler for the best instruction set
+//! found at run time (AVX-512, AVX2+FMA, or the baseline: [`Simd`]), and spread over the cores
+//! with rayon. Forward kinematics and Jacobians here; the workspace measures, chain dynamics,
+//! rigid bodies and inverse kinematics in the submodules.
 //!
 //! It computes the product of exponentials in the factored form of
 //! [`crate::kinematics::ZFactors`]: each joint a turn about (or a slide along) its own z axis
