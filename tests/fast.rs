@@ -232,32 +232,40 @@ fn ik_solutions_reach_their_targets() {
     let mut rng = Rng::fresh("fast_ik");
     for name in model::builtin::NAMES {
         let chain = model::load(name, None).unwrap();
-        // As the GPU's test: 301 targets × 32 seeds, two blocks of 16 lanes per target.
+        // As the GPU's test: 301 targets × 32 seeds (two blocks of 16 lanes per target, the second
+        // solved only if the first converged nowhere); then 16 seeds, a block per target.
         let n = 301;
         let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
-        let best = fast::ik::solve_batch(&chain, &targets, 32, rng.next_u64(), &IkOptions::f32()).unwrap();
-        assert_eq!(best.len(), n);
-        let mut converged = 0;
-        for (s, t) in best.iter().zip(&targets) {
-            for (x, j) in s.q.iter().zip(chain.joints()) {
-                assert!(j.limits.unwrap().contains(*x), "{name}: {} = {x}", j.name);
+        for seeds in [32, 16] {
+            let best =
+                fast::ik::solve_batch(&chain, &targets, seeds, rng.next_u64(), &IkOptions::f32()).unwrap();
+            assert_eq!(best.len(), n);
+            let mut converged = 0;
+            for (s, t) in best.iter().zip(&targets) {
+                for (x, j) in s.q.iter().zip(chain.joints()) {
+                    assert!(j.limits.unwrap().contains(*x), "{name}: {} = {x}", j.name);
+                }
+                // What the solve reports is what the reference measures, to f32 rounding.
+                let e = pose_error(&fk_space(&chain, &s.q), t);
+                let (p, r) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
+                assert!(
+                    (p - s.position_error).abs() <= 2e-6 && (r - s.orientation_error).abs() <= 2e-5,
+                    "{name}"
+                );
+                if s.converged {
+                    converged += 1;
+                    // Checked in f64 by the reference: 1e-5 m and 1e-4 rad (the redundancy issue).
+                    assert!(p <= 1e-5 && r <= 1e-4, "{name}: {p:e} m, {r:e} rad");
+                }
             }
-            // What the solve reports is what the reference measures, to f32 rounding.
-            let e = pose_error(&fk_space(&chain, &s.q), t);
-            let (p, r) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
-            assert!(
-                (p - s.position_error).abs() <= 2e-6 && (r - s.orientation_error).abs() <= 2e-5,
-                "{name}"
+            let rate = converged as f64 / n as f64;
+            eprintln!(
+                "{name}: fast f32 reached {converged}/{n} targets with {seeds} seeds ({:.1}%)",
+                100.0 * rate
             );
-            if s.converged {
-                converged += 1;
-                // Checked in f64 by the reference: 1e-5 m and 1e-4 rad (the redundancy issue).
-                assert!(p <= 1e-5 && r <= 1e-4, "{name}: {p:e} m, {r:e} rad");
-            }
+            // With 16 seeds the reference reaches about 99.5% (44% per seed on the Panda).
+            assert!(rate >= if seeds == 32 { 0.99 } else { 0.98 }, "{name}, {seeds} seeds: {rate}");
         }
-        let rate = converged as f64 / n as f64;
-        eprintln!("{name}: fast f32 reached {converged}/{n} targets with 32 seeds ({:.1}%)", 100.0 * rate);
-        assert!(rate >= 0.99, "{name}: {rate}");
     }
 }
 

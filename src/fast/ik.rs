@@ -39,17 +39,7 @@ fn solve_pairs(
     options: &IkOptions,
     first_converged: bool,
 ) -> Result<Vec<IkSolution>> {
-    if let Some(t) = targets.iter().position(|t| !t.is_finite()) {
-        return Err(Error::Shape { input: "targets".into(), message: format!("target {t} is not finite") });
-    }
-    let fast = FastChain::new(chain);
-    let exact: Vec<(f64, f64)> =
-        chain.joints().iter().map(|j| j.limits.map_or((-1e30, 1e30), |l| (l.lower, l.upper))).collect();
-    let limits = Limits {
-        lower: exact.iter().map(|l| l.0 as f32).collect(),
-        upper: exact.iter().map(|l| l.1 as f32).collect(),
-        exact,
-    };
+    let (fast, limits) = prepare(chain, targets)?;
     let pairs: Vec<Pair> = targets
         .iter()
         .enumerate()
@@ -64,7 +54,8 @@ fn solve_pairs(
 }
 
 /// The best solution per target (converged first, then the smallest error), as
-/// [`ik::solve_batch`] and [`crate::gpu::ik::solve_batch`] choose it.
+/// [`ik::solve_batch`] and [`crate::gpu::ik::solve_batch`] choose it. Seeds stop once one has
+/// converged: within a block of [`LANES`], and with more seeds than a block, block after block.
 pub fn solve_batch(
     chain: &Chain,
     targets: &[Pose],
@@ -73,8 +64,42 @@ pub fn solve_batch(
     options: &IkOptions,
 ) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
-    let all = solve_pairs(chain, targets, count, seed, options, true)?;
-    Ok(all.chunks(count).map(|runs| ik::best(runs).clone()).collect())
+    if count <= LANES {
+        let all = solve_pairs(chain, targets, count, seed, options, true)?;
+        return Ok(all.chunks(count).map(|runs| ik::best(runs).clone()).collect());
+    }
+    let (fast, limits) = prepare(chain, targets)?;
+    Ok(targets
+        .par_iter()
+        .enumerate()
+        .map(|(t, target)| {
+            let seeds = ik::seeds(chain, seed, t, count);
+            let mut runs = Vec::with_capacity(count);
+            for chunk in seeds.chunks(LANES) {
+                let block: Vec<Pair> = chunk.iter().map(|s| (t, target, s.clone())).collect();
+                runs.extend(solve_block(&fast, &limits, &block, options, true));
+                if runs.iter().any(|r| r.converged) {
+                    break;
+                }
+            }
+            ik::best(&runs).clone()
+        })
+        .collect())
+}
+
+/// The chain's f32 constants and limits; refuses a target that is not finite.
+fn prepare(chain: &Chain, targets: &[Pose]) -> Result<(FastChain, Limits)> {
+    if let Some(t) = targets.iter().position(|t| !t.is_finite()) {
+        return Err(Error::Shape { input: "targets".into(), message: format!("target {t} is not finite") });
+    }
+    let exact: Vec<(f64, f64)> =
+        chain.joints().iter().map(|j| j.limits.map_or((-1e30, 1e30), |l| (l.lower, l.upper))).collect();
+    let limits = Limits {
+        lower: exact.iter().map(|l| l.0 as f32).collect(),
+        upper: exact.iter().map(|l| l.1 as f32).collect(),
+        exact,
+    };
+    Ok((FastChain::new(chain), limits))
 }
 
 struct Limits {
