@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, V3, add, cross, dot, mat_mul, mat_t_vec, mat_vec, scale, sincos, sub, transpose,
+    F, LANES, M3, V3, add, cross, dot, mat_mul, mat_t_vec, mat_vec, scale, sincos, skew, sub, transpose,
     with_best_simd,
 };
 use crate::dynamics::rigid::{self, BodyState, Integrator, MIDPOINT_ITERATIONS, PrincipalBody, Steps};
@@ -75,7 +75,7 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
     };
     let midpoint = steps.integrator == Integrator::Midpoint;
     // Inactive lanes: a unit body at rest.
-    let one_if_empty = |x: F| F(std::array::from_fn(|l| if l < count { x.0[l] } else { 1.0 }));
+    let one_if_empty = |x: F| padded(x, count, 1.0);
     let j = v3(&|b| b.principal.moments).map(one_if_empty);
     let bodies = Bodies {
         j,
@@ -87,7 +87,9 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
     };
     let mut s = State {
         r: std::array::from_fn(|i| {
-            std::array::from_fn(|k| one_if_empty_diag(lane(&|b| b.state.pose.r[(i, k)]), i == k, count))
+            std::array::from_fn(|k| {
+                padded(lane(&|b| b.state.pose.r[(i, k)]), count, if i == k { 1.0 } else { 0.0 })
+            })
         }),
         p: v3(&|b| b.state.pose.p),
         w: v3(&|b| b.state.twist.w),
@@ -137,17 +139,9 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
     ((0..count).map(|l| out(&s, l)).collect(), recorded)
 }
 
-/// The identity's entries in lanes past `count`, so that inactive lanes hold a rotation.
-fn one_if_empty_diag(x: F, diagonal: bool, count: usize) -> F {
-    F(std::array::from_fn(|l| {
-        if l < count {
-            x.0[l]
-        } else if diagonal {
-            1.0
-        } else {
-            0.0
-        }
-    }))
+/// `x` in the first `count` lanes, `fill` in the rest (a unit body at rest, an identity rotation).
+fn padded(x: F, count: usize, fill: f32) -> F {
+    F(std::array::from_fn(|l| if l < count { x.0[l] } else { fill }))
 }
 
 /// `Ṫ` of (1.40) in the principal frame, gravity turned into body coordinates.
@@ -159,11 +153,6 @@ fn acceleration(b: &Bodies, r: &M3, w: &V3, v: &V3) -> (V3, V3) {
         std::array::from_fn(|a| tw[a] * b.inv_j[a]),
         add(&add(&cross(v, w), &scale(&b.f, b.inv_m)), &mat_t_vec(r, &b.g)),
     )
-}
-
-#[inline(always)]
-fn skew(x: &V3) -> M3 {
-    [[F::ZERO, -x[2], x[1]], [x[2], F::ZERO, -x[0]], [-x[1], x[0], F::ZERO]]
 }
 
 #[inline(always)]

@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, V3, add, cross, dot, mat_t_vec, mat_vec, scale, sincos, skew_mul, sub, transpose,
+    F, LANES, M3, V3, add, cross, dot, mat_t_vec, mat_vec, scale, sincos, skew, skew_mul, sub, transpose,
     with_best_simd,
 };
 use crate::dynamics::{Algorithm, Batch};
@@ -90,8 +90,7 @@ impl Rigid<F> {
     fn moved_to_parent(&self, link: &Link, at: &(F, F, V3)) -> Self {
         let (s, c, p) = at;
         let d = link.to_parent(*s, *c, &self.mc);
-        let j = &self.j;
-        let rot = conjugated(link, at, &[[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]]);
+        let rot = conjugated(link, at, &self.rotational());
         let (pp, dp) = (dot(p, p), dot(&d, p));
         let entry = |a: usize, k: usize| {
             let diag = if a == k { self.m * pp + dp + dp } else { F::ZERO };
@@ -104,16 +103,18 @@ impl Rigid<F> {
         }
     }
 
+    /// `J_o` as a matrix.
+    #[inline(always)]
+    fn rotational(&self) -> M3 {
+        let j = &self.j;
+        [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]]
+    }
+
     /// The general form, `[[J_o, m c̃], [m c̃ᵀ, m 1]]`.
     #[inline(always)]
     fn spatial(&self) -> Spatial {
-        let (j, c, m) = (&self.j, &self.mc, self.m);
-        let z = F::ZERO;
-        Spatial {
-            a: [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]],
-            b: [[z, -c[2], c[1]], [c[2], z, -c[0]], [-c[1], c[0], z]],
-            c: [[m, z, z], [z, m, z], [z, z, m]],
-        }
+        let (m, z) = (self.m, F::ZERO);
+        Spatial { a: self.rotational(), b: skew(&self.mc), c: [[m, z, z], [z, m, z], [z, z, m]] }
     }
 }
 

@@ -8,9 +8,9 @@ use rayon::prelude::*;
 
 use super::FastChain;
 use super::lanes::{
-    F, LANES, M3, V3, change_frame, cross, dot, mat_t_vec, mat_vec, space_jacobian, sub, with_best_simd,
+    F, LANES, M3, V3, change_frame, cross, dot, mat_mul, mat_vec, space_jacobian, sub, with_best_simd,
 };
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::kinematics::ik::{self, IkOptions, IkSolution, MAX_STEP};
 use crate::lie::{Pose, so3};
 use crate::model::Chain;
@@ -89,11 +89,8 @@ pub fn solve_batch(
 
 /// The chain's f32 constants and limits; refuses a target that is not finite.
 fn prepare(chain: &Chain, targets: &[Pose]) -> Result<(FastChain, Limits)> {
-    if let Some(t) = targets.iter().position(|t| !t.is_finite()) {
-        return Err(Error::Shape { input: "targets".into(), message: format!("target {t} is not finite") });
-    }
-    let exact: Vec<(f64, f64)> =
-        chain.joints().iter().map(|j| j.limits.map_or((-1e30, 1e30), |l| (l.lower, l.upper))).collect();
+    ik::check_targets(targets)?;
+    let exact = chain.bounds();
     let limits = Limits {
         lower: exact.iter().map(|l| l.0 as f32).collect(),
         upper: exact.iter().map(|l| l.1 as f32).collect(),
@@ -223,7 +220,7 @@ fn dls_step(p: &Point, damping: F, held: &[[bool; LANES]]) -> Vec<F> {
     }
     let ai = inverse3(&a);
     let bt: M3 = std::array::from_fn(|i| std::array::from_fn(|k| b[k][i]));
-    let ai_b = mul(&ai, &b);
+    let ai_b = mat_mul(&ai, &b);
     let schur: M3 =
         std::array::from_fn(|i| std::array::from_fn(|k| c[i][k] - dot(&bt[i], &col_of(&ai_b, k))));
     let yv = mat_vec(&inverse3(&schur), &sub(&p.ev, &mat_vec(&bt, &mat_vec(&ai, &p.ew))));
@@ -247,11 +244,6 @@ fn live(col: &[F; 6], held: &[bool; LANES]) -> [F; 6] {
 #[inline(always)]
 fn col_of(m: &M3, k: usize) -> V3 {
     [m[0][k], m[1][k], m[2][k]]
-}
-
-#[inline(always)]
-fn mul(a: &M3, b: &M3) -> M3 {
-    std::array::from_fn(|i| mat_t_vec(b, &a[i]))
 }
 
 /// The inverse by cofactors: rows of `M⁻¹` are `(m_1 × m_2, m_2 × m_0, m_0 × m_1)ᵀ / det`, by

@@ -137,6 +137,12 @@ pub fn mat_mul(a: &M3, b: &M3) -> M3 {
     std::array::from_fn(|i| mat_t_vec(b, &a[i]))
 }
 
+/// `x̃`, eq. (1.1): `x̃ y = x × y`.
+#[inline(always)]
+pub fn skew(x: &V3) -> M3 {
+    [[F::ZERO, -x[2], x[1]], [x[2], F::ZERO, -x[0]], [-x[1], x[0], F::ZERO]]
+}
+
 /// `p̃ X`: column k is `p × X[:, k]`.
 #[inline(always)]
 pub fn skew_mul(p: &V3, x: &M3) -> M3 {

@@ -30,7 +30,6 @@ pub fn simulate(
 ) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
     steps.check()?;
     let prepared = prepare(bodies, states, body_wrenches)?;
-    let principals: Vec<Principal> = prepared.iter().map(|b| b.principal).collect();
     let mut input: Vec<f64> = Vec::with_capacity(28 * bodies.len());
     for b in &prepared {
         input.extend(pose_to_flat(&b.state.pose));
@@ -81,11 +80,11 @@ pub fn simulate(
     let state = |p: &Principal, x: &[f64]| {
         from_principal(p, &BodyState { pose: pose_from_flat(&x[..12]), twist: twist_from_flat(&x[12..18]) })
     };
-    let finals = principals.iter().zip(input.chunks_exact(28)).map(|(p, x)| state(p, x)).collect();
-    let recorded = principals
+    let finals = prepared.iter().zip(input.chunks_exact(28)).map(|(b, x)| state(&b.principal, x)).collect();
+    let recorded = prepared
         .iter()
         .zip(&recorded_flat)
-        .map(|(p, r)| r.chunks_exact(18).map(|x| state(p, x)).collect())
+        .map(|(b, r)| r.chunks_exact(18).map(|x| state(&b.principal, x)).collect())
         .collect();
     Ok((finals, recorded))
 }

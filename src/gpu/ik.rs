@@ -6,8 +6,8 @@ use super::buffers::Launch;
 use super::context::GpuContext;
 use super::kernels::{GpuChain, pose_to_flat};
 use super::shaders::ShaderFile;
-use crate::error::{Error, Result};
-use crate::kinematics::ik::{IkSolution, best, seeds};
+use crate::error::Result;
+use crate::kinematics::ik::{IkSolution, best, check_targets, seeds};
 use crate::lie::Pose;
 
 /// Tolerances and iterations of a GPU solve.
@@ -44,11 +44,8 @@ pub fn solve_all(
 ) -> Result<Vec<IkSolution>> {
     let c = chain.chain();
     let n = c.dof();
-    if let Some(t) = targets.iter().position(|t| !t.is_finite()) {
-        return Err(Error::Shape { input: "targets".into(), message: format!("target {t} is not finite") });
-    }
-    let (lower, upper): (Vec<f64>, Vec<f64>) =
-        c.joints().iter().map(|j| j.limits.map_or((-1e30, 1e30), |l| (l.lower, l.upper))).unzip();
+    check_targets(targets)?;
+    let (lower, upper): (Vec<f64>, Vec<f64>) = c.bounds().into_iter().unzip();
     let mut input = Vec::with_capacity(targets.len() * count * (14 + 3 * n));
     for (t, target) in targets.iter().enumerate() {
         let flat = pose_to_flat(target);

@@ -10,6 +10,7 @@
 use nalgebra::{DMatrix, DVector, Vector6};
 
 use super::{Frame, fk_space, jacobian};
+use crate::error::{Error, Result};
 use crate::lie::{Pose, so3};
 use crate::model::Chain;
 
@@ -37,6 +38,16 @@ impl IkOptions {
     /// (`GpuIkOptions::for_precision(F32)`), half the redundancy issue's 1e-5 m and 1e-4 rad.
     pub fn f32() -> Self {
         Self { position_tolerance: 5e-6, orientation_tolerance: 5e-5, max_iterations: 100, damping: 1e-3 }
+    }
+}
+
+/// Refuses a batch of targets with one that is not finite, naming it.
+pub fn check_targets(targets: &[Pose]) -> Result<()> {
+    match targets.iter().position(|t| !t.is_finite()) {
+        Some(t) => {
+            Err(Error::Shape { input: "targets".into(), message: format!("target {t} is not finite") })
+        }
+        None => Ok(()),
     }
 }
 

@@ -114,6 +114,12 @@ impl Chain {
         &self.link_inertias
     }
 
+    /// Each joint's `(lower, upper)` for the batched solvers to clamp to: ±1e30 (finite in f32)
+    /// for a joint without limits.
+    pub fn bounds(&self) -> Vec<(f64, f64)> {
+        self.joints.iter().map(|j| j.limits.map_or((-1e30, 1e30), |l| (l.lower, l.upper))).collect()
+    }
+
     /// The limits to sample within: a joint without limits spans [−π, π].
     pub fn sampling_limits(&self) -> Vec<Limits> {
         self.joints
