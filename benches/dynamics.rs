@@ -2,12 +2,14 @@
 //! per call (as Pinocchio's figures are taken), and the fast CPU path and the GPU per batch end
 //! to end. For regression tracking; `screwbatch bench` gives the side-by-side table.
 
+mod common;
+
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use screwbatch::Chain;
 use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Loads, Steps};
 use screwbatch::dynamics::{Algorithm, Batch, Model, STANDARD_GRAVITY, aba, crba, rnea};
-use screwbatch::gpu::{self, GpuChain, GpuContext, GpuDynamics, GpuOptions, Precision};
+use screwbatch::gpu::{self, GpuChain, GpuDynamics, Precision};
 use screwbatch::kinematics::fk_space;
 use screwbatch::kinematics::ik::{IkOptions, seeds, solve};
 use screwbatch::lie::{Pose, SpatialInertia, Wrench};
@@ -108,13 +110,7 @@ fn cpu_fast_batches(c: &mut Criterion) {
 }
 
 fn gpu_batches(c: &mut Criterion) {
-    let options =
-        GpuOptions { fallback: std::env::var("WGPU_ADAPTER_NAME").is_err(), ..GpuOptions::from_env() };
-    let Ok(ctx) = GpuContext::new(&options) else {
-        eprintln!("no GPU adapter: GPU benches skipped");
-        return;
-    };
-    eprintln!("GPU benches on {}", ctx.adapter().line());
+    let Some(ctx) = common::gpu_context() else { return };
     let chain = screwbatch::model::load("panda", None).unwrap();
     let gd = GpuDynamics::new(&ctx, &chain, &Vector3::from(STANDARD_GRAVITY), Precision::F32).unwrap();
     let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();

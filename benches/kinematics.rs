@@ -2,8 +2,10 @@
 //! call, and the GPU per batch, end to end (upload and read-back included) and kernel-only
 //! (resident batch). For regression tracking; `screwbatch bench` gives the side-by-side table.
 
+mod common;
+
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use screwbatch::gpu::{self, GpuChain, GpuContext, GpuOptions, Precision};
+use screwbatch::gpu::{self, GpuChain, Precision};
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
 use screwbatch::studies::sampling::Counter;
 
@@ -51,13 +53,7 @@ fn cpu_fast_batches(c: &mut Criterion) {
 }
 
 fn gpu_batches(c: &mut Criterion) {
-    let options =
-        GpuOptions { fallback: std::env::var("WGPU_ADAPTER_NAME").is_err(), ..GpuOptions::from_env() };
-    let Ok(ctx) = GpuContext::new(&options) else {
-        eprintln!("no GPU adapter: GPU benches skipped");
-        return;
-    };
-    eprintln!("GPU benches on {}", ctx.adapter().line());
+    let Some(ctx) = common::gpu_context() else { return };
     let chain = screwbatch::model::load("panda", None).unwrap();
     let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
     let mut group = c.benchmark_group(format!("gpu panda f32 ({})", ctx.adapter().name));
