@@ -57,12 +57,14 @@ fn builtins_at_awkward_sizes() {
 #[test]
 fn random_chains() {
     let mut rng = Rng::fresh("fast_random");
-    for n in [1, 2, 3, 6, 9, 17, 32] {
-        let chain = random_chain(&mut rng, n);
+    let chains = [1, 2, 3, 6, 9, 17, 32].map(|n| random_chain(&mut rng, n));
+    let helical = [3, 7].map(|n| common::helical_chain(&mut rng, n));
+    for chain in chains.iter().chain(&helical) {
+        let n = chain.dof();
         let scale = (n as f64 / 7.0).max(1.0);
         let size = 33 + rng.below(200);
-        let q = batch(&mut rng, &chain, size);
-        check(&chain, &q, 5e-6 * scale, 1e-5 * scale);
+        let q = batch(&mut rng, chain, size);
+        check(chain, &q, 5e-6 * scale, 1e-5 * scale);
     }
 }
 
@@ -233,10 +235,11 @@ fn ik_solutions_reach_their_targets() {
     for name in model::builtin::NAMES {
         let chain = model::load(name, None).unwrap();
         // As the GPU's test: 301 targets × 32 seeds (two blocks of 16 lanes per target, the second
-        // solved only if the first converged nowhere); then 16 seeds, a block per target.
+        // solved only if the first converged nowhere); then 16 seeds, a block per target; then 5,
+        // blocks that mix targets, the last one partly empty.
         let n = 301;
         let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
-        for seeds in [32, 16] {
+        for seeds in [32, 16, 5] {
             let best =
                 fast::ik::solve_batch(&chain, &targets, seeds, rng.next_u64(), &IkOptions::f32()).unwrap();
             assert_eq!(best.len(), n);
@@ -263,8 +266,15 @@ fn ik_solutions_reach_their_targets() {
                 "{name}: fast f32 reached {converged}/{n} targets with {seeds} seeds ({:.1}%)",
                 100.0 * rate
             );
-            // With 16 seeds the reference reaches about 99.5% (44% per seed on the Panda).
-            assert!(rate >= if seeds == 32 { 0.99 } else { 0.98 }, "{name}, {seeds} seeds: {rate}");
+            // With 16 seeds the reference reaches about 99.5% (44% per seed on the Panda); with 5,
+            // a block holds the seeds of three or four targets, each stopping on its own, and
+            // 1 − 0.56⁵ ≈ 94% of the Panda's targets are reached.
+            let bound = match seeds {
+                32 => 0.99,
+                16 => 0.98,
+                _ => 0.85,
+            };
+            assert!(rate >= bound, "{name}, {seeds} seeds: {rate}");
         }
     }
 }

@@ -140,8 +140,13 @@ fn random_chains_of_1_to_32_joints() {
         return;
     }
     let mut rng = Rng::fresh("gpu_random_chains");
-    for n in [1, 2, 3, 5, 8, 13, 21, 32] {
-        let chain = random_chain(&mut rng, n);
+    let chains: Vec<_> = [1, 2, 3, 5, 8, 13, 21, 32]
+        .map(|n| random_chain(&mut rng, n))
+        .into_iter()
+        .chain([3, 7].map(|n| common::helical_chain(&mut rng, n)))
+        .collect();
+    for chain in chains {
+        let n = chain.dof();
         for (precision, pose_tol, jac_tol) in precisions() {
             let batch_size = 65 + rng.below(100);
             let q = batch(&mut rng, &chain, batch_size);

@@ -105,6 +105,28 @@ pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
     )
 }
 
+/// [`random_chain`] with every revolute joint made helical, of pitch up to ±0.1 m/rad (`v` gains
+/// `h ω`): the kernels' factored form turns and slides at once there, which URDF chains never
+/// ask of it.
+pub fn helical_chain(rng: &mut Rng, n: usize) -> Chain {
+    let base = random_chain(rng, n);
+    let screws = base
+        .space_screws()
+        .iter()
+        .map(|s| if s.w.norm() > 0.0 { Twist::new(s.w, s.v + s.w * rng.uniform(-0.1, 0.1)) } else { *s })
+        .collect();
+    Chain::new(
+        format!("helical{n}"),
+        "base".into(),
+        "tip".into(),
+        base.joints().to_vec(),
+        screws,
+        base.link_homes().to_vec(),
+        *base.home(),
+        base.link_inertias().to_vec(),
+    )
+}
+
 /// The largest absolute entry of a difference. NaN (an unwritten, poisoned entry) counts as
 /// infinite, so that it fails every tolerance.
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
