@@ -387,7 +387,7 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
     let fc = crate::fast::FastChain::new(chain);
     let dof = chain.dof();
     let stride = 12 + 6 * dof;
-    let adapter = format!("cpu (f32 SIMD, {} threads)", rayon::current_num_threads());
+    let adapter = crate::fast::describe();
     on_cpu(chain, options, progress, "cpu", adapter, |plan, start, end| {
         let count = (end - start) as usize;
         let mut q = vec![0.0; count * dof];
