@@ -26,7 +26,7 @@ struct State {
 }
 
 fn gravity() -> vec3<real> {
-    return vec3<real>(chain[1], chain[2], chain[3]);
+    return vec3<real>(chain_at(1), chain_at(2), chain_at(3));
 }
 
 // Ṫ of (1.40) in the principal frame, gravity turned into body coordinates.
@@ -102,11 +102,11 @@ fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = gid.x;
     if (item >= params.count) { return; }
     let at = 28u * item;
-    let dt = chain[0];
-    let steps = u32(chain[4]);
-    let every = u32(chain[5]);
-    let offset = u32(chain[6]);
-    let records = u32(chain[7]);
+    let dt = chain_at(0);
+    let steps = u32(chain_at(4));
+    let every = u32(chain_at(5));
+    let offset = u32(chain_at(6));
+    let records = u32(chain_at(7));
     var s = State(load_pose_input(at), load_twist_input(at + 12u));
     let b = Body(vec3<real>(input[at + 18u], input[at + 19u], input[at + 20u]), input[at + 21u],
                  vec3<real>(input[at + 22u], input[at + 23u], input[at + 24u]),

@@ -9,22 +9,22 @@
 const LINK_STRIDE: u32 = 28u;
 
 fn dyn_gravity() -> vec3<real> {
-    return vec3<real>(chain[0], chain[1], chain[2]);
+    return vec3<real>(chain_at(0), chain_at(1), chain_at(2));
 }
 
 fn dyn_axis(j: u32) -> Twist {
     let at = 4u + LINK_STRIDE * j;
-    return Twist(vec3<real>(chain[at], chain[at + 1u], chain[at + 2u]),
-                 vec3<real>(chain[at + 3u], chain[at + 4u], chain[at + 5u]));
+    return Twist(vec3<real>(chain_at(at), chain_at(at + 1u), chain_at(at + 2u)),
+                 vec3<real>(chain_at(at + 3u), chain_at(at + 4u), chain_at(at + 5u)));
 }
 
 fn dyn_inertia(j: u32) -> Inertia {
     let at = 4u + LINK_STRIDE * j + 18u;
     let jc = mat3x3<real>(
-        vec3<real>(chain[at + 4u], chain[at + 7u], chain[at + 8u]),
-        vec3<real>(chain[at + 7u], chain[at + 5u], chain[at + 9u]),
-        vec3<real>(chain[at + 8u], chain[at + 9u], chain[at + 6u]));
-    return inertia_rigid(chain[at], vec3<real>(chain[at + 1u], chain[at + 2u], chain[at + 3u]), jc);
+        vec3<real>(chain_at(at + 4u), chain_at(at + 7u), chain_at(at + 8u)),
+        vec3<real>(chain_at(at + 7u), chain_at(at + 5u), chain_at(at + 9u)),
+        vec3<real>(chain_at(at + 8u), chain_at(at + 9u), chain_at(at + 6u)));
+    return inertia_rigid(chain_at(at), vec3<real>(chain_at(at + 1u), chain_at(at + 2u), chain_at(at + 3u)), jc);
 }
 
 // G_j = H_{j−1}^j(q_j) = (B_j exp(A_j q_j))⁻¹: link j − 1's frame in link j's. Ad_{G_j} takes
@@ -44,25 +44,24 @@ fn base_acceleration() -> Twist {
 fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     let live = in_batch(gid);
-    let n = params.dof;
-    let at = 3u * n * item;
-    var g: array<Pose, MAX_DOF>;
-    var w: array<Wrench, MAX_DOF>;
+    let at = 3u * DOF * item;
+    var g: array<Pose, DOF>;
+    var w: array<Wrench, DOF>;
     var t = Twist(vec3<real>(0.0), vec3<real>(0.0));
     var acc = base_acceleration();
-    for (var j = 0u; j < n; j++) {
+    for (var j = 0u; j < DOF; j++) {
         g[j] = dyn_parent_in_link(j, input[at + j]);
         let a = dyn_axis(j);
-        let qd = twist_scale(a, input[at + n + j]);
+        let qd = twist_scale(a, input[at + DOF + j]);
         t = twist_add(ad_act(g[j], t), qd);
-        acc = twist_add(twist_add(ad_act(g[j], acc), twist_scale(a, input[at + 2u * n + j])), bracket(t, qd));
+        acc = twist_add(twist_add(ad_act(g[j], acc), twist_scale(a, input[at + 2u * DOF + j])), bracket(t, qd));
         let inertia = dyn_inertia(j);
         w[j] = wrench_add(inertia_apply(inertia, acc), wrench_scale(ad_dual(t, inertia_apply(inertia, t)), -1.0));
     }
-    for (var k = 0u; k < n; k++) {
-        let j = n - 1u - k;
+    for (var k = 0u; k < DOF; k++) {
+        let j = DOF - 1u - k;
         let tau = power(w[j], dyn_axis(j));
-        if (live) { output[n * item + j] = tau; }
+        if (live) { output[DOF * item + j] = tau; }
         if (j > 0u) { w[j - 1u] = wrench_add(w[j - 1u], wrench_pull(g[j], w[j])); }
     }
 }
@@ -73,30 +72,29 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     let live = in_batch(gid);
-    let n = params.dof;
-    let at = n * item;
-    var g: array<Pose, MAX_DOF>;
-    var ic: array<Inertia, MAX_DOF>;
-    for (var j = 0u; j < n; j++) {
+    let at = DOF * item;
+    var g: array<Pose, DOF>;
+    var ic: array<Inertia, DOF>;
+    for (var j = 0u; j < DOF; j++) {
         g[j] = dyn_parent_in_link(j, input[at + j]);
         ic[j] = dyn_inertia(j);
     }
-    for (var k = 0u; k + 1u < n; k++) {
-        let j = n - 1u - k;
+    for (var k = 0u; k < DOF - 1u; k++) {
+        let j = DOF - 1u - k;
         ic[j - 1u] = inertia_add(ic[j - 1u], inertia_pull(ic[j], g[j]));
     }
-    let out = n * n * item;
-    for (var i = 0u; i < n; i++) {
+    let out = DOF * DOF * item;
+    for (var i = 0u; i < DOF; i++) {
         var f = inertia_apply(ic[i], dyn_axis(i));
         let mii = power(f, dyn_axis(i));
-        if (live) { output[out + n * i + i] = mii; }
+        if (live) { output[out + DOF * i + i] = mii; }
         for (var k = 0u; k < i; k++) {
             let j = i - 1u - k;
             f = wrench_pull(g[j + 1u], f);
             let mij = power(f, dyn_axis(j));
             if (live) {
-                output[out + n * i + j] = mij;
-                output[out + n * j + i] = mij;
+                output[out + DOF * i + j] = mij;
+                output[out + DOF * j + i] = mij;
             }
         }
     }
@@ -109,30 +107,29 @@ fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     let live = in_batch(gid);
-    let n = params.dof;
-    let at = 3u * n * item;
-    var g: array<Pose, MAX_DOF>;
-    var c: array<Twist, MAX_DOF>;
-    var ia: array<Inertia, MAX_DOF>;
-    var bias: array<Wrench, MAX_DOF>;
-    var u: array<Wrench, MAX_DOF>;
-    var d: array<real, MAX_DOF>;
-    var torque: array<real, MAX_DOF>;
+    let at = 3u * DOF * item;
+    var g: array<Pose, DOF>;
+    var c: array<Twist, DOF>;
+    var ia: array<Inertia, DOF>;
+    var bias: array<Wrench, DOF>;
+    var u: array<Wrench, DOF>;
+    var d: array<real, DOF>;
+    var torque: array<real, DOF>;
     var t = Twist(vec3<real>(0.0), vec3<real>(0.0));
-    for (var j = 0u; j < n; j++) {
+    for (var j = 0u; j < DOF; j++) {
         g[j] = dyn_parent_in_link(j, input[at + j]);
-        let qd = twist_scale(dyn_axis(j), input[at + n + j]);
+        let qd = twist_scale(dyn_axis(j), input[at + DOF + j]);
         t = twist_add(ad_act(g[j], t), qd);
         c[j] = bracket(t, qd);
         ia[j] = dyn_inertia(j);
         bias[j] = wrench_scale(ad_dual(t, inertia_apply(ia[j], t)), -1.0);
     }
-    for (var k = 0u; k < n; k++) {
-        let j = n - 1u - k;
+    for (var k = 0u; k < DOF; k++) {
+        let j = DOF - 1u - k;
         let a = dyn_axis(j);
         u[j] = inertia_apply(ia[j], a);
         d[j] = power(u[j], a);
-        torque[j] = input[at + 2u * n + j] - power(bias[j], a);
+        torque[j] = input[at + 2u * DOF + j] - power(bias[j], a);
         if (j > 0u) {
             let projected = inertia_project(ia[j], u[j], d[j]);
             let wrench = wrench_add(wrench_add(bias[j], inertia_apply(projected, c[j])), wrench_scale(u[j], torque[j] / d[j]));
@@ -141,10 +138,10 @@ fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     var acc = base_acceleration();
-    for (var j = 0u; j < n; j++) {
+    for (var j = 0u; j < DOF; j++) {
         acc = twist_add(ad_act(g[j], acc), c[j]);
         let qdd = (torque[j] - power(u[j], acc)) / d[j];
-        if (live) { output[n * item + j] = qdd; }
+        if (live) { output[DOF * item + j] = qdd; }
         acc = twist_add(acc, twist_scale(dyn_axis(j), qdd));
     }
 }

@@ -4,27 +4,25 @@
 
 @compute @workgroup_size(64)
 fn fk_tip(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = batch_item(gid);
-    let q_at = i * params.dof;
-    var h = chain_factor(0u);
-    for (var j = 0u; j < params.dof; j++) {
-        h = pose_mul(then_joint(h, j, input[q_at + j]), chain_factor(j + 1u));
-    }
-    if (in_batch(gid)) { store_pose(12u * i, h); }
+    var q = load_configuration(batch_item(gid));
+    var m = joint_motions(&q);
+    let h = tip(&m);
+    if (in_batch(gid)) { store_pose4(3u * batch_item(gid), h); }
 }
 
 @compute @workgroup_size(64)
 fn fk_links(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = batch_item(gid);
     let live = in_batch(gid);
-    let q_at = i * params.dof;
-    let out_at = 12u * (params.dof + 1u) * i;
+    let out_at = 3u * (DOF + 1u) * i;
+    var q = load_configuration(i);
+    let m = joint_motions(&q);
     var h = chain_factor(0u);
-    for (var j = 0u; j < params.dof; j++) {
-        let turned = then_joint(h, j, input[q_at + j]);
+    for (var j = 0u; j < DOF; j++) {
+        let turned = then_joint(h, m[j]);
         let link = pose_mul(turned, chain_link_offset(j));
-        if (live) { store_pose(out_at + 12u * j, link); }
+        if (live) { store_pose4(out_at + 3u * j, link); }
         h = pose_mul(turned, chain_factor(j + 1u));
     }
-    if (live) { store_pose(out_at + 12u * params.dof, h); }
+    if (live) { store_pose4(out_at + 3u * DOF, h); }
 }

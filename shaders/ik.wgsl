@@ -38,12 +38,12 @@ fn inverse3(m: mat3x3<real>) -> mat3x3<real> {
 // Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e, the 6x6 solve by its 3x3 blocks: G = [[A, B], [Bᵀ, C]], the Schur
 // complement S = C − Bᵀ A⁻¹ B. Loops run over the joints only: llvmpipe ends an invocation
 // after 65535 loop iterations, nested ones included (a 6x6 Cholesky in loops ran out of them).
-fn dls_step(jac: ptr<function, Rows>, n: u32, e: array<real, 6>, damping: real) -> array<real, MAX_DOF> {
+fn dls_step(jac: ptr<function, Rows>, e: array<real, 6>, damping: real) -> array<real, DOF> {
     let one = mat3_identity();
     var a = damping * one;
     var b = mat3x3<real>(vec3<real>(0.0), vec3<real>(0.0), vec3<real>(0.0));
     var c = damping * one;
-    for (var k = 0u; k < n; k++) {
+    for (var k = 0u; k < DOF; k++) {
         let w = vec3<real>((*jac)[0][k], (*jac)[1][k], (*jac)[2][k]);
         let v = vec3<real>((*jac)[3][k], (*jac)[4][k], (*jac)[5][k]);
         a += outer(w, w);
@@ -55,8 +55,8 @@ fn dls_step(jac: ptr<function, Rows>, n: u32, e: array<real, 6>, damping: real) 
     let ai = inverse3(a);
     let yv = inverse3(c - transpose(b) * ai * b) * (ev - transpose(b) * (ai * ew));
     let yw = ai * (ew - b * yv);
-    var dq: array<real, MAX_DOF>;
-    for (var k = 0u; k < n; k++) {
+    var dq: array<real, DOF>;
+    for (var k = 0u; k < DOF; k++) {
         dq[k] = dot(vec3<real>((*jac)[0][k], (*jac)[1][k], (*jac)[2][k]), yw)
             + dot(vec3<real>((*jac)[3][k], (*jac)[4][k], (*jac)[5][k]), yv);
     }
@@ -67,26 +67,25 @@ fn dls_step(jac: ptr<function, Rows>, n: u32, e: array<real, 6>, damping: real) 
 fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = gid.x;
     if (item >= params.count) { return; }
-    let n = params.dof;
-    let at = (14u + 3u * n) * item;
+    let at = (14u + 3u * DOF) * item;
     let goal = load_pose_input(at);
     let tol_p = input[at + 12u];
     let tol_r = input[at + 13u];
-    let lo = at + 14u + n;
-    let hi = at + 14u + 2u * n;
-    var q: array<real, MAX_DOF>;
-    for (var j = 0u; j < n; j++) { q[j] = clamp(input[at + 14u + j], input[lo + j], input[hi + j]); }
+    let lo = at + 14u + DOF;
+    let hi = at + 14u + 2u * DOF;
+    var q: array<real, DOF>;
+    for (var j = 0u; j < DOF; j++) { q[j] = clamp(input[at + 14u + j], input[lo + j], input[hi + j]); }
     var jac: Rows;
-    var e = ik_error(tip_and_world_jacobian(&q, n, &jac), goal);
+    var e = ik_error(tip_and_world_jacobian(&q, &jac), goal);
     var damping = real(1e-3);
     var it = 0u;
     loop {
         if ((position_error(e) <= tol_p && orientation_error(e) <= tol_r) || it >= params.frame) { break; }
         it++;
-        var dq = dls_step(&jac, n, e, damping);
+        var dq = dls_step(&jac, e, damping);
         var held = jac;
         var locked = false;
-        for (var k = 0u; k < n; k++) {
+        for (var k = 0u; k < DOF; k++) {
             if ((q[k] <= input[lo + k] && dq[k] < 0.0) || (q[k] >= input[hi + k] && dq[k] > 0.0)) {
                 held[0][k] = 0.0;
                 held[1][k] = 0.0;
@@ -97,14 +96,14 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
                 locked = true;
             }
         }
-        if (locked) { dq = dls_step(&held, n, e, damping); }
+        if (locked) { dq = dls_step(&held, e, damping); }
         var largest = real(0.0);
-        for (var k = 0u; k < n; k++) { largest = max(largest, abs(dq[k])); }
+        for (var k = 0u; k < DOF; k++) { largest = max(largest, abs(dq[k])); }
         let scale = select(real(1.0), MAX_STEP / largest, largest > MAX_STEP);
-        var trial: array<real, MAX_DOF>;
-        for (var k = 0u; k < n; k++) { trial[k] = clamp(q[k] + scale * dq[k], input[lo + k], input[hi + k]); }
+        var trial: array<real, DOF>;
+        for (var k = 0u; k < DOF; k++) { trial[k] = clamp(q[k] + scale * dq[k], input[lo + k], input[hi + k]); }
         var jt: Rows;
-        let et = ik_error(tip_and_world_jacobian(&trial, n, &jt), goal);
+        let et = ik_error(tip_and_world_jacobian(&trial, &jt), goal);
         if (error_norm(et) < error_norm(e)) {
             q = trial;
             e = et;
@@ -114,10 +113,10 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
             damping = min(damping * 4.0, real(1e6));
         }
     }
-    let out = (n + 4u) * item;
-    for (var j = 0u; j < n; j++) { output[out + j] = q[j]; }
-    output[out + n] = select(real(0.0), real(1.0), position_error(e) <= tol_p && orientation_error(e) <= tol_r);
-    output[out + n + 1u] = real(it);
-    output[out + n + 2u] = position_error(e);
-    output[out + n + 3u] = orientation_error(e);
+    let out = (DOF + 4u) * item;
+    for (var j = 0u; j < DOF; j++) { output[out + j] = q[j]; }
+    output[out + DOF] = select(real(0.0), real(1.0), position_error(e) <= tol_p && orientation_error(e) <= tol_r);
+    output[out + DOF + 1u] = real(it);
+    output[out + DOF + 2u] = position_error(e);
+    output[out + DOF + 3u] = orientation_error(e);
 }

@@ -90,31 +90,30 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     let local = batch_item(gid);
     let live = in_batch(gid);
     let index = ws.offset + local;
-    let n = params.dof;
 
     let save = (params.flags & 1u) != 0u;
-    let stride = n + 14u;
-    var q: array<real, MAX_DOF>;
-    for (var j = 0u; j < n; j++) {
+    let stride = DOF + 14u;
+    var q: array<real, DOF>;
+    for (var j = 0u; j < DOF; j++) {
         q[j] = joint_value(index, j);
         if (save && live) { output[stride * local + j] = q[j]; }
     }
     var jac: Rows;
-    let h = tip_and_world_jacobian(&q, n, &jac);
+    let h = tip_and_world_jacobian(&q, &jac);
     // Each block is solved on its own copy: the solve rotates the rows it works on.
     var blocks = jac;
     var sv: array<real, 6>;
-    row_singular_values(&blocks, 3u, 3u, n, &sv);
-    let trans = product_min_ratio(sv, min(3u, n));
-    row_singular_values(&blocks, 0u, 3u, n, &sv);
-    let rotational = product_min_ratio(sv, min(3u, n));
-    row_singular_values(&jac, 0u, 6u, n, &sv);
-    let full = product_min_ratio(sv, min(6u, n));
+    row_singular_values(&blocks, 3u, 3u, &sv);
+    let trans = product_min_ratio(sv, min(3u, DOF));
+    row_singular_values(&blocks, 0u, 3u, &sv);
+    let rotational = product_min_ratio(sv, min(3u, DOF));
+    row_singular_values(&jac, 0u, 6u, &sv);
+    let full = product_min_ratio(sv, min(6u, DOF));
     let w = full.x;
     if (!live) { return; }
 
     if (save) {
-        let at = stride * local + n;
+        let at = stride * local + DOF;
         output[at] = h.p.x;
         output[at + 1u] = h.p.y;
         output[at + 2u] = h.p.z;

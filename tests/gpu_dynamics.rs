@@ -49,9 +49,9 @@ fn builtins_at_awkward_sizes() {
 fn random_chains_of_1_to_32_joints() {
     let Some(ctx) = common::gpu::context() else { return };
     let mut rng = Rng::fresh("gpu_dynamics_random");
-    // Lavapipe's compile time grows fast with the chain (per-link private arrays): 5 s at 7
-    // joints, 47 s at 16, 175 s at 32 (README). 32 joints were checked by hand (error 5.3e-6).
-    for dof in [1, 2, 3, 6, 7, 9, 16] {
+    // Lavapipe compiles the unrolled kernels in 0.4 s at 7 joints, 1.6 s at 16 and 42 s at 32
+    // (in loops, 32 joints had taken 175 s).
+    for dof in [1, 2, 3, 6, 7, 9, 16, 32] {
         let chain = random_chain(&mut rng, dof);
         let start = std::time::Instant::now();
         check(ctx, &chain, 130, &mut rng, Precision::F32);

@@ -291,3 +291,17 @@ fn our_sincos_is_accurate_whatever_the_driver() {
         assert!(ours <= bound, "our sincos ({}) error {ours:e} > {bound:e}", precision.name());
     }
 }
+
+/// A chain whose constants do not fit the adapter's uniform binding is refused, with the sizes
+/// named; it does not fail at dispatch.
+#[test]
+fn a_chain_too_long_for_a_uniform_buffer_is_an_error() {
+    let Some(ctx) = context() else { return };
+    let limit = ctx.adapter().max_uniform_buffer_binding_size as usize;
+    // 26 scalars per joint (io.wgsl), 4 bytes each in f32.
+    let dof = limit / (26 * 4) + 1;
+    let chain = random_chain(&mut Rng::fresh("gpu_long_chain"), dof);
+    let err = GpuChain::new(ctx, &chain, Precision::F32).err().expect("a chain over the uniform limit");
+    let message = err.to_string();
+    assert!(message.contains("uniform") && message.contains(&limit.to_string()), "{message}");
+}

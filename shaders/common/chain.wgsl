@@ -10,39 +10,59 @@ fn chain_factor(j: u32) -> Pose {
 
 // G_j⁻¹ M_j: joint j's frame from the running product just after its factor.
 fn chain_link_offset(j: u32) -> Pose {
-    return load_pose_chain(14u * params.dof + 12u + 12u * j);
+    return load_pose_chain(14u * DOF + 12u + 12u * j);
 }
 
-// h exp(Z_j θ): the first two columns turn, and p slides along the third.
-fn then_joint(h: Pose, j: u32, theta: real) -> Pose {
-    let sc = sincos(chain[14u * j + 12u] * theta);
+// exp(Z_j θ) as (sin, cos) of the turn, then the slide.
+fn joint_motion(j: u32, theta: real) -> vec3<real> {
+    return vec3<real>(sincos(chain_at(14u * j + 12u) * theta), chain_at(14u * j + 13u) * theta);
+}
+
+// The motions of every joint at q: computed before the product, which is a chain of dependent
+// steps, so that the sines of all joints are in flight together.
+fn joint_motions(q: ptr<function, array<real, DOF>>) -> array<vec3<real>, DOF> {
+    var m: array<vec3<real>, DOF>;
+    for (var j = 0u; j < DOF; j++) { m[j] = joint_motion(j, (*q)[j]); }
+    return m;
+}
+
+// h exp(Z_j θ), from the joint's motion m: the first two columns turn, and p slides along the
+// third.
+fn then_joint(h: Pose, m: vec3<real>) -> Pose {
     let x = h.r[0];
     let y = h.r[1];
-    return Pose(mat3x3<real>(x * sc.y + y * sc.x, y * sc.y - x * sc.x, h.r[2]),
-                h.p + h.r[2] * (chain[14u * j + 13u] * theta));
+    return Pose(mat3x3<real>(x * m.y + y * m.x, y * m.y - x * m.x, h.r[2]), h.p + h.r[2] * m.z);
+}
+
+// The product of common/chain.wgsl from the joints' motions, up to the tip.
+fn tip(m: ptr<function, array<vec3<real>, DOF>>) -> Pose {
+    var h = chain_factor(0u);
+    for (var j = 0u; j < DOF; j++) { h = pose_mul(then_joint(h, (*m)[j]), chain_factor(j + 1u)); }
+    return h;
 }
 
 // The space Jacobian's column j (2.7), Ad_h Z_j, from h = exp(S_1 θ_1)···exp(S_{j−1} θ_{j−1}) G_j:
 // (turn z, turn p × z + slide z), z and p the z axis and origin of h.
 fn joint_column(h: Pose, j: u32) -> Twist {
     let z = h.r[2];
-    let turn = chain[14u * j + 12u];
-    return Twist(z * turn, cross(h.p, z) * turn + z * chain[14u * j + 13u]);
+    let turn = chain_at(14u * j + 12u);
+    return Twist(z * turn, cross(h.p, z) * turn + z * chain_at(14u * j + 13u));
 }
 
 // The tip pose at q and its world-aligned Jacobian in jac (rows ω, then the velocity of the tip
 // point): the space columns first, then v + ω × p once p is known.
-fn tip_and_world_jacobian(q: ptr<function, array<real, MAX_DOF>>, n: u32, jac: ptr<function, Rows>) -> Pose {
+fn tip_and_world_jacobian(q: ptr<function, array<real, DOF>>, jac: ptr<function, Rows>) -> Pose {
+    let m = joint_motions(q);
     var h = chain_factor(0u);
-    for (var j = 0u; j < n; j++) {
+    for (var j = 0u; j < DOF; j++) {
         let c = joint_column(h, j);
         for (var a = 0u; a < 3u; a++) {
             (*jac)[a][j] = c.w[a];
             (*jac)[3u + a][j] = c.v[a];
         }
-        h = pose_mul(then_joint(h, j, (*q)[j]), chain_factor(j + 1u));
+        h = pose_mul(then_joint(h, m[j]), chain_factor(j + 1u));
     }
-    for (var j = 0u; j < n; j++) {
+    for (var j = 0u; j < DOF; j++) {
         let v = vec3<real>((*jac)[3][j], (*jac)[4][j], (*jac)[5][j]) + cross(vec3<real>((*jac)[0][j], (*jac)[1][j], (*jac)[2][j]), h.p);
         (*jac)[3][j] = v.x;
         (*jac)[4][j] = v.y;

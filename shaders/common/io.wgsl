@@ -4,7 +4,8 @@
 //   pose:  12 — R row-major (9), then p (3)
 //   twist:  6 — (ω, v)
 //   chain: per joint, A_j (pose, 12), turn_j, slide_j; then A_{n+1} (pose, 12); then the link
-//          offsets G_j⁻¹ M_j (pose, 12 each). See chain.wgsl.
+//          offsets G_j⁻¹ M_j (pose, 12 each). See chain.wgsl. Other kernels put their own
+//          constants there (dynamics.wgsl, bodies.wgsl).
 
 struct Params {
     count: u32,  // items in this chunk
@@ -14,9 +15,28 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> chain: array<real>;
+// The chain's joints. GpuContext builds every kernel with a chain for its chain's count, in place
+// of this line (src/gpu/shaders.rs): it sizes the private arrays, and loops to it are unrolled
+// (src/gpu/unroll.rs). Kernels without a chain keep this line.
+const DOF: u32 = 32u;
+// The vec4s that hold DOF scalars, fixed with it.
+const DOF4: u32 = 8u;
+
+// The chain's constants are a uniform block, not storage: every invocation reads the same ones,
+// and lavapipe loads a uniform at a constant offset once for all lanes, where storage read in a
+// loop costs it a loop over the lanes (with the joint loops unrolled, every offset here is
+// constant). A uniform array has a fixed length, in vec4s (its stride must be 16 bytes);
+// GpuContext builds each pipeline with the length of its chain's constants in place of this line's.
+const CHAIN_VEC4S: u32 = 1u;
+@group(0) @binding(1) var<uniform> chain: array<vec4<real>, CHAIN_VEC4S>;
 @group(0) @binding(2) var<storage, read> input: array<real>;
 @group(0) @binding(3) var<storage, read_write> output: array<real>;
+// The same buffers as vec4s, for kernels whose rows are whole vec4s (the host pads input rows:
+// Launch::vec4_rows). A kernel uses one view of a binding, never both. Lavapipe loads and stores
+// lane by lane, one loop over the lanes per instruction: a vec4 costs it one loop where four
+// scalars cost four.
+@group(0) @binding(2) var<storage, read> input4: array<vec4<real>>;
+@group(0) @binding(3) var<storage, read_write> output4: array<vec4<real>>;
 
 // The item an invocation computes, and whether it is in the batch. Invocations past the batch
 // (the last workgroup's tail) compute the last item again and store nothing: returning early
@@ -30,13 +50,27 @@ fn in_batch(gid: vec3<u32>) -> bool {
     return gid.x < params.count;
 }
 
+// The chain's scalar k.
+fn chain_at(k: u32) -> real {
+    return chain[k / 4u][k % 4u];
+}
+
 fn load_pose_chain(at: u32) -> Pose {
     return Pose(
         transpose(mat3x3<real>(
-            vec3<real>(chain[at], chain[at + 1u], chain[at + 2u]),
-            vec3<real>(chain[at + 3u], chain[at + 4u], chain[at + 5u]),
-            vec3<real>(chain[at + 6u], chain[at + 7u], chain[at + 8u]))),
-        vec3<real>(chain[at + 9u], chain[at + 10u], chain[at + 11u]));
+            vec3<real>(chain_at(at), chain_at(at + 1u), chain_at(at + 2u)),
+            vec3<real>(chain_at(at + 3u), chain_at(at + 4u), chain_at(at + 5u)),
+            vec3<real>(chain_at(at + 6u), chain_at(at + 7u), chain_at(at + 8u)))),
+        vec3<real>(chain_at(at + 9u), chain_at(at + 10u), chain_at(at + 11u)));
+}
+
+// Item i's joint values, where the input is one configuration per item, in DOF4 vec4s.
+fn load_configuration(i: u32) -> array<real, DOF> {
+    var quads: array<vec4<real>, DOF4>;
+    for (var k = 0u; k < DOF4; k++) { quads[k] = input4[DOF4 * i + k]; }
+    var q: array<real, DOF>;
+    for (var j = 0u; j < DOF; j++) { q[j] = quads[j / 4u][j % 4u]; }
+    return q;
 }
 
 fn load_pose_input(at: u32) -> Pose {
@@ -67,6 +101,14 @@ fn store_pose(at: u32, h: Pose) {
     output[at + 9u] = h.p.x;
     output[at + 10u] = h.p.y;
     output[at + 11u] = h.p.z;
+}
+
+// A pose at vec4 k of the output, as three vec4s: R row-major, then p.
+fn store_pose4(k: u32, h: Pose) {
+    let r = transpose(h.r);
+    output4[k] = vec4<real>(r[0], r[1].x);
+    output4[k + 1u] = vec4<real>(r[1].yz, r[2].xy);
+    output4[k + 2u] = vec4<real>(r[2].z, h.p);
 }
 
 fn store_twist(at: u32, t: Twist) {

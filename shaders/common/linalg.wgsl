@@ -1,14 +1,12 @@
 // Small singular-value solves: one-sided Jacobi (Hestenes) on the rows of a matrix of up to 6
-// rows and MAX_DOF columns. Orthogonalising the rows directly, rather than diagonalising J Jᵀ,
+// rows and DOF columns. Orthogonalising the rows directly, rather than diagonalising J Jᵀ,
 // keeps small singular values accurate to rounding of ‖J‖ instead of its square root.
 
-// Sized per chain where a kernel is specialised (src/gpu/shaders.rs: source_for_dof).
-const MAX_DOF: u32 = 32u;
-alias Rows = array<array<real, MAX_DOF>, 6>;
+alias Rows = array<array<real, DOF>, 6>;
 
 // The singular values of rows first..first+m of a (each of length n), largest first, in sv[0..m]
 // (the rest −1).
-fn row_singular_values(a: ptr<function, Rows>, first: u32, m: u32, n: u32, sv: ptr<function, array<real, 6>>) {
+fn row_singular_values(a: ptr<function, Rows>, first: u32, m: u32, sv: ptr<function, array<real, 6>>) {
     for (var sweep = 0u; sweep < 10u; sweep++) {
         var rotated = false;
         for (var p = first; p < first + m; p++) {
@@ -16,7 +14,7 @@ fn row_singular_values(a: ptr<function, Rows>, first: u32, m: u32, n: u32, sv: p
                 var alpha = real(0.0);
                 var beta = real(0.0);
                 var gamma = real(0.0);
-                for (var k = 0u; k < n; k++) {
+                for (var k = 0u; k < DOF; k++) {
                     alpha += (*a)[p][k] * (*a)[p][k];
                     beta += (*a)[q][k] * (*a)[q][k];
                     gamma += (*a)[p][k] * (*a)[q][k];
@@ -28,7 +26,7 @@ fn row_singular_values(a: ptr<function, Rows>, first: u32, m: u32, n: u32, sv: p
                 let t = select(real(-1.0), real(1.0), zeta >= 0.0) / (abs(zeta) + sqrt(1.0 + zeta * zeta));
                 let c = 1.0 / sqrt(1.0 + t * t);
                 let s = c * t;
-                for (var k = 0u; k < n; k++) {
+                for (var k = 0u; k < DOF; k++) {
                     let x = (*a)[p][k];
                     let y = (*a)[q][k];
                     (*a)[p][k] = c * x - s * y;
@@ -40,7 +38,7 @@ fn row_singular_values(a: ptr<function, Rows>, first: u32, m: u32, n: u32, sv: p
     }
     for (var i = 0u; i < m; i++) {
         var norm2 = real(0.0);
-        for (var k = 0u; k < n; k++) {
+        for (var k = 0u; k < DOF; k++) {
             norm2 += (*a)[first + i][k] * (*a)[first + i][k];
         }
         (*sv)[i] = sqrt(norm2);

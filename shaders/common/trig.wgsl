@@ -29,13 +29,14 @@ fn sincos(x: real) -> vec2<real> {
         + z * (real(SIN_S5) + z * real(SIN_S6))))));
     let c = real(1.0) - real(0.5) * z + z * z * (real(COS_C1) + z * (real(COS_C2) + z * (real(COS_C3)
         + z * (real(COS_C4) + z * (real(COS_C5) + z * real(COS_C6))))));
+    // The quadrant picks and signs by select, not by a switch: a branch per lane would make the
+    // rest of the kernel divergent on a SIMD driver such as lavapipe.
     let quadrant = i32(k) & 3;
-    switch quadrant {
-        case 0: { return vec2<real>(s, c); }
-        case 1: { return vec2<real>(c, -s); }
-        case 2: { return vec2<real>(-s, -c); }
-        default: { return vec2<real>(-c, s); }
-    }
+    let odd = (quadrant & 1) == 1;
+    let sin_part = select(s, c, odd);
+    let cos_part = select(c, s, odd);
+    return vec2<real>(select(sin_part, -sin_part, (quadrant & 2) == 2),
+                      select(cos_part, -cos_part, ((quadrant + 1) & 2) == 2));
 }
 
 // atan2(y, x): the f32 builtin as a seed, then Newton steps on y cos θ − x sin θ = 0 with our

@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use super::Precision;
-use super::buffers::{Launch, storage_of};
+use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
 use super::kernels::{pose_from_flat, pose_to_flat, twist_from_flat};
 use super::shaders::ShaderFile;
@@ -59,17 +59,18 @@ pub fn simulate(
             done as f64,
             seg_records as f64,
         ];
-        let buffer = storage_of(ctx, "bodies constants", &constants, precision);
+        let constants = Constants::new(ctx, "bodies constants", &constants, precision)?;
         let out = ctx.run(&Launch {
             file: ShaderFile::Bodies,
             entry: "bodies",
             precision,
-            chain: Some(&buffer),
+            chain: Some(&constants),
             dof: 0,
             frame: steps.integrator.code(),
             input: &input,
             in_stride: 28,
             out_stride: 18 * (seg_records + 1),
+            vec4_rows: false,
         })?;
         for (i, body) in out.chunks_exact(18 * (seg_records + 1)).enumerate() {
             recorded_flat[i].extend_from_slice(&body[..18 * seg_records]);

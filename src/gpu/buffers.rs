@@ -8,7 +8,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::Precision;
 use super::context::GpuContext;
-use super::shaders::ShaderFile;
+use super::shaders::{ShaderFile, Shape};
 use crate::error::{Error, Result};
 
 pub(crate) const WORKGROUP: usize = 64;
@@ -30,12 +30,65 @@ pub(crate) struct Launch<'a> {
     pub file: ShaderFile,
     pub entry: &'static str,
     pub precision: Precision,
-    pub chain: Option<&'a wgpu::Buffer>,
+    pub chain: Option<&'a Constants>,
     pub dof: u32,
     pub frame: u32,
     pub input: &'a [f64],
     pub in_stride: usize,
     pub out_stride: usize,
+    /// The kernel reads and writes its rows as whole vec4s (`input4`, `output4`, io.wgsl): on
+    /// the device each row is padded to a multiple of 4 scalars.
+    pub vec4_rows: bool,
+}
+
+impl Launch<'_> {
+    /// Scalars per input row on the device.
+    pub fn device_in_stride(&self) -> usize {
+        if self.vec4_rows { self.in_stride.next_multiple_of(4) } else { self.in_stride }
+    }
+
+    /// Scalars per output row on the device.
+    pub fn device_out_stride(&self) -> usize {
+        if self.vec4_rows { self.out_stride.next_multiple_of(4) } else { self.out_stride }
+    }
+
+    /// Uploads `rows` (whole input rows) into `buffer`, padded as the kernel reads them.
+    pub(crate) fn write_input(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, rows: &[f64]) {
+        let (logical, stride) = (self.in_stride, self.device_in_stride());
+        if stride == logical || rows.is_empty() {
+            return write_scalars(queue, buffer, rows, self.precision);
+        }
+        fn pad<T: Pod + Default>(
+            rows: &[f64],
+            logical: usize,
+            stride: usize,
+            to: impl Fn(f64) -> T,
+        ) -> Vec<T> {
+            let mut out = vec![T::default(); rows.len() / logical * stride];
+            for (dst, src) in out.chunks_exact_mut(stride).zip(rows.chunks_exact(logical)) {
+                for (d, &x) in dst.iter_mut().zip(src) {
+                    *d = to(x);
+                }
+            }
+            out
+        }
+        match self.precision {
+            Precision::F32 => {
+                queue.write_buffer(buffer, 0, bytemuck::cast_slice(&pad(rows, logical, stride, |x| x as f32)))
+            }
+            Precision::F64 => {
+                queue.write_buffer(buffer, 0, bytemuck::cast_slice(&pad(rows, logical, stride, |x| x)))
+            }
+        }
+    }
+
+    /// What its pipeline is built for.
+    pub fn shape(&self) -> Shape {
+        Shape {
+            dof: if self.chain.is_some() { self.dof } else { 0 },
+            chain_vec4s: self.chain.map_or(1, |c| c.vec4s),
+        }
+    }
 }
 
 struct Slot {
@@ -96,12 +149,11 @@ impl GpuContext {
             return Ok(Vec::new());
         }
         self.check()?;
-        let dof = if launch.file.specialised() { launch.dof } else { 0 };
-        let pipeline = self.pipeline_for_dof(launch.file, launch.entry, launch.precision, dof)?;
+        let pipeline = self.pipeline_for(launch)?;
         let elem = launch.precision.size();
-        let chunk = self.chunk_items(launch.in_stride.max(launch.out_stride) * elem);
-        let (in_bytes, out_bytes) =
-            ((chunk * launch.in_stride * elem) as u64, (chunk * launch.out_stride * elem) as u64);
+        let (in_stride, out_stride) = (launch.device_in_stride(), launch.device_out_stride());
+        let chunk = self.chunk_items(in_stride.max(out_stride) * elem);
+        let (in_bytes, out_bytes) = ((chunk * in_stride * elem) as u64, (chunk * out_stride * elem) as u64);
         use wgpu::BufferUsages as U;
         let slots: Vec<Slot> = (0..2.min(n.div_ceil(chunk)))
             .map(|_| Slot {
@@ -144,8 +196,8 @@ impl GpuContext {
     ) -> Result<InFlight> {
         let params = Params { count: items as u32, dof: launch.dof, frame: launch.frame, flags: 0 };
         self.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
-        write_scalars(&self.queue, &slot.input, input, launch.precision);
-        let out_len = items * launch.out_stride;
+        launch.write_input(&self.queue, &slot.input, input);
+        let out_len = items * launch.device_out_stride();
         if self.poison_outputs {
             write_scalars(&self.queue, &slot.output, &vec![f64::NAN; out_len], launch.precision);
         }
@@ -179,7 +231,7 @@ impl GpuContext {
         input: &wgpu::Buffer,
         output: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
-        let chain = launch.chain.unwrap_or(&self.dummy);
+        let chain = launch.chain.map_or(&self.dummy, |c| &c.buffer);
         let entries: Vec<wgpu::BindGroupEntry> = [params, chain, input, output]
             .iter()
             .enumerate()
@@ -202,18 +254,35 @@ impl GpuContext {
             .recv()
             .map_err(|_| Error::DeviceLost("the read-back was dropped".into()))?
             .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
-        let size = (chunk.items * launch.out_stride * launch.precision.size()) as u64;
+        let size = (chunk.items * launch.device_out_stride() * launch.precision.size()) as u64;
+        // Without the padding of vec4 rows.
+        let row = launch.device_out_stride();
+        let keep = |k: usize| k % row < launch.out_stride;
         {
             let view = slot
                 .staging
                 .slice(..size)
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
-            match launch.precision {
-                Precision::F32 => {
+            match (launch.precision, row == launch.out_stride) {
+                (Precision::F32, true) => {
                     out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)))
                 }
-                Precision::F64 => out.extend_from_slice(bytemuck::cast_slice::<u8, f64>(&view)),
+                (Precision::F64, true) => out.extend_from_slice(bytemuck::cast_slice::<u8, f64>(&view)),
+                (Precision::F32, false) => out.extend(
+                    bytemuck::cast_slice::<u8, f32>(&view)
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, _)| keep(*k))
+                        .map(|(_, &x)| f64::from(x)),
+                ),
+                (Precision::F64, false) => out.extend(
+                    bytemuck::cast_slice::<u8, f64>(&view)
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, _)| keep(*k))
+                        .map(|(_, &x)| x),
+                ),
             }
         }
         slot.staging.unmap();
@@ -221,16 +290,38 @@ impl GpuContext {
     }
 }
 
-/// A read-only storage buffer of `data`, in the kernel's precision (a chain, uploaded once).
-pub(crate) fn storage_of(ctx: &GpuContext, label: &str, data: &[f64], precision: Precision) -> wgpu::Buffer {
-    use wgpu::util::DeviceExt;
-    let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: &vec![0u8; data.len().max(1) * precision.size()],
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-    });
-    write_scalars(&ctx.queue, &buffer, data, precision);
-    buffer
+/// A kernel's constants (a chain, the integrator's settings) as the uniform array `chain` of
+/// `shaders/common/io.wgsl`, uploaded once.
+pub(crate) struct Constants {
+    pub buffer: wgpu::Buffer,
+    /// Its length in vec4s, which the pipeline is built for.
+    pub vec4s: u32,
+}
+
+impl Constants {
+    /// Pads `data` to whole vec4s; refuses more than the adapter's uniform binding holds.
+    pub fn new(ctx: &GpuContext, label: &str, data: &[f64], precision: Precision) -> Result<Self> {
+        use wgpu::util::DeviceExt;
+        let vec4s = data.len().div_ceil(4).max(1);
+        let bytes = vec4s * 4 * precision.size();
+        let limit = ctx.adapter().max_uniform_buffer_binding_size;
+        if bytes as u64 > limit {
+            return Err(Error::Unsupported(format!(
+                "the {label} needs {bytes} bytes of constants in {}, more than the {limit} of a uniform buffer on {}",
+                precision.name(),
+                ctx.adapter().name
+            )));
+        }
+        let mut padded = data.to_vec();
+        padded.resize(vec4s * 4, 0.0);
+        let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: &vec![0u8; bytes],
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        write_scalars(&ctx.queue, &buffer, &padded, precision);
+        Ok(Self { buffer, vec4s: vec4s as u32 })
+    }
 }
 
 /// Uploads f64 scalars in the kernel's precision.

@@ -4,7 +4,8 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use super::Precision;
-use super::shaders::{self, ShaderFile};
+use super::buffers::Launch;
+use super::shaders::{self, ShaderFile, Shape};
 use crate::error::{Error, Result};
 
 /// How to choose an adapter. [`GpuOptions::from_env`] reads `WGPU_ADAPTER_NAME` and
@@ -38,6 +39,7 @@ pub struct AdapterReport {
     pub shader_f64: bool,
     pub timestamp_query: bool,
     pub max_storage_buffer_binding_size: u64,
+    pub max_uniform_buffer_binding_size: u64,
     pub max_buffer_size: u64,
     pub max_compute_workgroups_per_dimension: u32,
     pub max_compute_invocations_per_workgroup: u32,
@@ -55,7 +57,8 @@ impl AdapterReport {
             driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
             shader_f64: features.contains(wgpu::Features::SHADER_F64),
             timestamp_query: features.contains(wgpu::Features::TIMESTAMP_QUERY),
-            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size as u64,
+            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
+            max_uniform_buffer_binding_size: limits.max_uniform_buffer_binding_size,
             max_buffer_size: limits.max_buffer_size,
             max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
             max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
@@ -87,7 +90,7 @@ pub struct GpuContext {
     /// Group 1 of the workspace kernel: its uniform, two tables, voxels and statistics.
     pub(crate) workspace_layout: wgpu::BindGroupLayout,
     workspace_pipeline_layout: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision, u32), Arc<wgpu::ComputePipeline>>>,
+    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision, Shape), Arc<wgpu::ComputePipeline>>>,
     pub(crate) pool: Mutex<Vec<(wgpu::BufferUsages, wgpu::Buffer)>>,
     pub(crate) dummy: wgpu::Buffer,
     /// The first uncaptured error or device loss, reported by the next call.
@@ -169,7 +172,7 @@ impl GpuContext {
             label: Some("params, chain, input, output"),
             entries: &[
                 entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, storage(true)),
+                entry(1, wgpu::BufferBindingType::Uniform),
                 entry(2, storage(true)),
                 entry(3, storage(false)),
             ],
@@ -195,9 +198,9 @@ impl GpuContext {
             immediate_size: 0,
         });
         let dummy = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("no chain"),
+            label: Some("no chain, no input"),
             size: 64,
-            usage: wgpu::BufferUsages::STORAGE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
         Ok(Self {
@@ -248,33 +251,28 @@ impl GpuContext {
         Ok(())
     }
 
-    /// The pipeline of an entry point, compiled on first use.
+    /// The pipeline of a launch, compiled on first use.
+    pub(crate) fn pipeline_for(&self, launch: &Launch) -> Result<Arc<wgpu::ComputePipeline>> {
+        self.pipeline(launch.file, launch.entry, launch.precision, launch.shape())
+    }
+
+    /// The pipeline of an entry point built for `shape` (see [`shaders::source_for`]).
     pub(crate) fn pipeline(
         &self,
         file: ShaderFile,
         entry: &'static str,
         precision: Precision,
-    ) -> Result<Arc<wgpu::ComputePipeline>> {
-        self.pipeline_for_dof(file, entry, precision, 0)
-    }
-
-    /// The pipeline specialised to chains of `dof` joints (see [`shaders::source_for_dof`]).
-    pub(crate) fn pipeline_for_dof(
-        &self,
-        file: ShaderFile,
-        entry: &'static str,
-        precision: Precision,
-        dof: u32,
+        shape: Shape,
     ) -> Result<Arc<wgpu::ComputePipeline>> {
         self.require(precision)?;
-        let key = (file, entry, precision, dof);
+        let key = (file, entry, precision, shape);
         if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
             return Ok(p.clone());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(file.name()),
-            source: wgpu::ShaderSource::Wgsl(shaders::source_for_dof(file, precision, dof).into()),
+            source: wgpu::ShaderSource::Wgsl(shaders::source_for(file, precision, shape).into()),
         });
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),

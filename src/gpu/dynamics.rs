@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use super::Precision;
-use super::buffers::{Launch, storage_of};
+use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
 use super::kernels::pose_to_flat;
 use super::shaders::ShaderFile;
@@ -16,7 +16,7 @@ use crate::model::Chain;
 pub struct GpuDynamics {
     chain: Chain,
     precision: Precision,
-    buffer: wgpu::Buffer,
+    constants: Constants,
 }
 
 impl GpuDynamics {
@@ -36,8 +36,8 @@ impl GpuDynamics {
             data.extend_from_slice(&[body.mass, body.com.x, body.com.y, body.com.z]);
             data.extend_from_slice(&[j[(0, 0)], j[(1, 1)], j[(2, 2)], j[(0, 1)], j[(0, 2)], j[(1, 2)]]);
         }
-        let buffer = storage_of(ctx, "dynamics chain", &data, precision);
-        Ok(Self { chain: chain.clone(), precision, buffer })
+        let constants = Constants::new(ctx, "dynamics chain", &data, precision)?;
+        Ok(Self { chain: chain.clone(), precision, constants })
     }
 
     pub fn chain(&self) -> &Chain {
@@ -68,11 +68,12 @@ pub fn run(ctx: &GpuContext, dynamics: &GpuDynamics, algo: Algorithm, batch: &Ba
         file: ShaderFile::Dynamics,
         entry: algo.name(),
         precision: dynamics.precision,
-        chain: Some(&dynamics.buffer),
+        chain: Some(&dynamics.constants),
         dof: dof as u32,
         frame: 0,
         input: &rows,
         in_stride,
         out_stride: algo.out_len(dof),
+        vec4_rows: false,
     })
 }

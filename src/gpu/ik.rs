@@ -61,12 +61,13 @@ pub fn solve_all(
         file: ShaderFile::Ik,
         entry: "ik",
         precision: chain.precision(),
-        chain: Some(chain.buffer()),
+        chain: Some(chain.constants()),
         dof: n as u32,
         frame: options.max_iterations,
         input: &input,
         in_stride: 14 + 3 * n,
         out_stride: n + 4,
+        vec4_rows: false,
     })?;
     // The limits went to the device rounded to its precision: clamp to the f64 ones.
     let clamp = |x: &[f64]| -> Vec<f64> {

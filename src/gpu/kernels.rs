@@ -6,7 +6,7 @@
 use nalgebra::DMatrix;
 
 use super::Precision;
-use super::buffers::{Launch, storage_of};
+use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
 use super::shaders::ShaderFile;
 use crate::error::{Error, Result};
@@ -14,11 +14,11 @@ use crate::kinematics::{Frame, ZFactors};
 use crate::lie::{Pose, Twist};
 use crate::model::Chain;
 
-/// A chain uploaded once, as read-only storage, in one precision.
+/// A chain uploaded once, as constants (a uniform buffer), in one precision.
 pub struct GpuChain {
     chain: Chain,
     precision: Precision,
-    buffer: wgpu::Buffer,
+    constants: Constants,
 }
 
 impl GpuChain {
@@ -38,8 +38,8 @@ impl GpuChain {
         for b in &factors.link_offsets {
             data.extend_from_slice(&pose_to_flat(b));
         }
-        let buffer = storage_of(ctx, "chain", &data, precision);
-        Ok(Self { chain: chain.clone(), precision, buffer })
+        let constants = Constants::new(ctx, "chain", &data, precision)?;
+        Ok(Self { chain: chain.clone(), precision, constants })
     }
 
     pub fn chain(&self) -> &Chain {
@@ -48,8 +48,8 @@ impl GpuChain {
     pub fn precision(&self) -> Precision {
         self.precision
     }
-    pub(crate) fn buffer(&self) -> &wgpu::Buffer {
-        &self.buffer
+    pub(crate) fn constants(&self) -> &Constants {
+        &self.constants
     }
 
     /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.
@@ -79,12 +79,13 @@ impl GpuChain {
             file,
             entry,
             precision: self.precision,
-            chain: Some(&self.buffer),
+            chain: Some(&self.constants),
             dof: self.chain.dof() as u32,
             frame,
             input: q,
             in_stride: self.chain.dof(),
             out_stride,
+            vec4_rows: true,
         }
     }
 }
@@ -155,6 +156,7 @@ fn chainless<'a>(
         input,
         in_stride,
         out_stride,
+        vec4_rows: false,
     }
 }
 

@@ -12,6 +12,7 @@ pub mod ik;
 pub mod kernels;
 pub mod resident;
 pub mod shaders;
+mod unroll;
 pub(crate) mod workspace;
 
 pub use context::{AdapterReport, GpuContext, GpuOptions};

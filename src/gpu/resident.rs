@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use wgpu::util::DeviceExt;
 
-use super::buffers::{Launch, Params, WORKGROUP, write_scalars};
+use super::buffers::{Launch, Params, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use crate::error::{Error, Result};
@@ -22,10 +22,10 @@ pub struct ResidentKernel {
 
 impl ResidentKernel {
     fn new(ctx: &GpuContext, launch: &Launch) -> Result<Self> {
-        let pipeline = ctx.pipeline(launch.file, launch.entry, launch.precision)?;
+        let pipeline = ctx.pipeline_for(launch)?;
         let n = launch.input.len() / launch.in_stride.max(1);
         let elem = launch.precision.size();
-        let chunk = ctx.chunk_items(launch.in_stride.max(launch.out_stride) * elem);
+        let chunk = ctx.chunk_items(launch.device_in_stride().max(launch.device_out_stride()) * elem);
         let (mut chunks, mut buffers) = (Vec::new(), Vec::new());
         use wgpu::BufferUsages as U;
         for start in (0..n).step_by(chunk.max(1)) {
@@ -44,10 +44,10 @@ impl ResidentKernel {
                     mapped_at_creation: false,
                 })
             };
-            let input = buffer("input", items * launch.in_stride, U::STORAGE | U::COPY_DST);
-            let output = buffer("output", items * launch.out_stride, U::STORAGE);
+            let input = buffer("input", items * launch.device_in_stride(), U::STORAGE | U::COPY_DST);
+            let output = buffer("output", items * launch.device_out_stride(), U::STORAGE);
             let slice = &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
-            write_scalars(&ctx.queue, &input, slice, launch.precision);
+            launch.write_input(&ctx.queue, &input, slice);
             chunks.push((ctx.bind_group(launch, &params, &input, &output), items));
             buffers.extend([params, input, output]);
         }

@@ -46,12 +46,6 @@ impl ShaderFile {
         ShaderFile::Ik,
     ];
 
-    /// Whether [`GpuContext::run`](super::GpuContext) builds it per chain size
-    /// ([`source_for_dof`]): kernels with per-link private arrays.
-    pub fn specialised(self) -> bool {
-        matches!(self, ShaderFile::Dynamics | ShaderFile::Ik)
-    }
-
     fn body(self) -> &'static str {
         match self {
             ShaderFile::Se3 => include_str!("../../shaders/se3.wgsl"),
@@ -87,14 +81,42 @@ pub fn precisions(file: ShaderFile) -> &'static [Precision] {
     }
 }
 
-/// The line of `linalg.wgsl` that sizes its private matrices.
-const MAX_DOF_LINE: &str = "const MAX_DOF: u32 = 32u;";
+/// The lines of `io.wgsl` that fix the chain's joint count, and the vec4s that hold it.
+const DOF_LINE: &str = "const DOF: u32 = 32u;";
+const DOF4_LINE: &str = "const DOF4: u32 = 8u;";
+/// The line of `io.wgsl` that sizes the chain's uniform array.
+const CHAIN_VEC4S_LINE: &str = "const CHAIN_VEC4S: u32 = 1u;";
+/// Loops to `DOF` are unrolled for chains of up to this many joints; longer chains keep them, so
+/// that the code and its compile time stay bounded.
+pub const UNROLL_MAX_DOF: u32 = 32;
+/// Loops of more iterations than this stay loops.
+const UNROLL_MAX_TRIPS: u32 = 32;
 
-/// The source specialised to chains of `dof` joints: private matrices sized to the chain, so
-/// that a 7-joint arm does not pay for 32 columns. `dof = 0` keeps the general size.
-pub fn source_for_dof(file: ShaderFile, precision: Precision, dof: u32) -> String {
-    let s = source(file, precision);
-    if dof == 0 { s } else { s.replacen(MAX_DOF_LINE, &format!("const MAX_DOF: u32 = {dof}u;"), 1) }
+/// What a pipeline is built for, beyond its file and precision.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Shape {
+    /// The chain's joints (0 for kernels without a chain).
+    pub dof: u32,
+    /// The length of the chain's constants in vec4s: a uniform array's length is fixed.
+    pub chain_vec4s: u32,
+}
+
+/// The source built for `shape`: `DOF` and the constants' length fixed, and the constant loops
+/// unrolled ([`unroll`](super::unroll::unroll)).
+pub fn source_for(file: ShaderFile, precision: Precision, shape: Shape) -> String {
+    let mut s = source(file, precision).replacen(
+        CHAIN_VEC4S_LINE,
+        &format!("const CHAIN_VEC4S: u32 = {}u;", shape.chain_vec4s.max(1)),
+        1,
+    );
+    let (dof, dof4) = (shape.dof, shape.dof.div_ceil(4));
+    if dof != 0 {
+        s = s.replacen(DOF_LINE, &format!("const DOF: u32 = {dof}u;"), 1);
+        s = s.replacen(DOF4_LINE, &format!("const DOF4: u32 = {dof4}u;"), 1);
+    }
+    let constants: &[(&str, u32)] =
+        if dof != 0 && dof <= UNROLL_MAX_DOF { &[("DOF", dof), ("DOF4", dof4)] } else { &[] };
+    super::unroll::unroll(&s, constants, UNROLL_MAX_TRIPS)
 }
 
 /// The full WGSL source of a kernel file in a precision.

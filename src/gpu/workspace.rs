@@ -8,7 +8,7 @@ use super::Precision;
 use super::buffers::{Params, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
-use super::shaders::ShaderFile;
+use super::shaders::{ShaderFile, Shape};
 use crate::error::{Error, Result};
 use crate::studies::workspace::{Grid, Plan, Reduction};
 
@@ -99,7 +99,8 @@ pub(crate) fn reduce(
             "the workspace kernel takes chains of up to 32 joints, not {dof}"
         )));
     }
-    let pipeline = ctx.pipeline_for_dof(ShaderFile::Workspace, "workspace", Precision::F32, dof as u32)?;
+    let shape = Shape { dof: dof as u32, chain_vec4s: chain.constants().vec4s };
+    let pipeline = ctx.pipeline(ShaderFile::Workspace, "workspace", Precision::F32, shape)?;
     let grid = req.grid;
     let voxel_bytes = (grid.len() * VOXEL_FIELDS * 4) as u64;
     let limit = ctx.adapter().max_storage_buffer_binding_size.min(ctx.adapter().max_buffer_size);
@@ -174,7 +175,7 @@ pub(crate) fn reduce(
         layout: &ctx.layout,
         entries: &[
             wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: chain.buffer().as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: chain.constants().buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 2, resource: ctx.dummy.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 3, resource: samples_out.as_entire_binding() },
         ],
