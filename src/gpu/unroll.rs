@@ -18,8 +18,10 @@
 
 /// Unrolls the source's constant loops, with the values of `constants` for their names (loops
 /// to any other name stay). A loop of more than `max_trips` iterations stays a loop.
+/// Line comments are dropped first, so that no brace or name in a comment counts.
 pub fn unroll(source: &str, constants: &[(&str, u32)], max_trips: u32) -> String {
-    let mut s = source.to_string();
+    let mut s: String =
+        source.lines().map(|l| l.split_once("//").map_or(l, |(code, _)| code)).collect::<Vec<_>>().join("\n");
     let mut from = 0;
     while let Some(at) = s[from..].find("for (var ").map(|i| i + from) {
         match expand(&s, at, constants, max_trips) {
@@ -171,6 +173,12 @@ mod tests {
             unroll(src, &[("DOF", 4)], 64),
             "{ { m[1u][0u] = 0.0; } }{ { m[2u][0u] = 0.0; }{ m[2u][1u] = 0.0; } }"
         );
+    }
+
+    #[test]
+    fn comments_do_not_count() {
+        let src = "for (var j = 0u; j < 2u; j++) { // a { and a j\n x[j] = 0.0; }";
+        assert_eq!(unroll(src, &[], 64), "{ \n x[0u] = 0.0; }{ \n x[1u] = 0.0; }");
     }
 
     #[test]
