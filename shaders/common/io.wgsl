@@ -87,11 +87,6 @@ fn load_twist_input(at: u32) -> Twist {
                  vec3<real>(input[at + 3u], input[at + 4u], input[at + 5u]));
 }
 
-fn load_twist_output(at: u32) -> Twist {
-    return Twist(vec3<real>(output[at], output[at + 1u], output[at + 2u]),
-                 vec3<real>(output[at + 3u], output[at + 4u], output[at + 5u]));
-}
-
 fn store_pose(at: u32, h: Pose) {
     for (var row = 0u; row < 3u; row++) {
         output[at + 3u * row] = h.r[0][row];

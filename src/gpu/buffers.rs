@@ -54,32 +54,7 @@ impl Launch<'_> {
 
     /// Uploads `rows` (whole input rows) into `buffer`, padded as the kernel reads them.
     pub(crate) fn write_input(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, rows: &[f64]) {
-        let (logical, stride) = (self.in_stride, self.device_in_stride());
-        if stride == logical || rows.is_empty() {
-            return write_scalars(queue, buffer, rows, self.precision);
-        }
-        fn pad<T: Pod + Default>(
-            rows: &[f64],
-            logical: usize,
-            stride: usize,
-            to: impl Fn(f64) -> T,
-        ) -> Vec<T> {
-            let mut out = vec![T::default(); rows.len() / logical * stride];
-            for (dst, src) in out.chunks_exact_mut(stride).zip(rows.chunks_exact(logical)) {
-                for (d, &x) in dst.iter_mut().zip(src) {
-                    *d = to(x);
-                }
-            }
-            out
-        }
-        match self.precision {
-            Precision::F32 => {
-                queue.write_buffer(buffer, 0, bytemuck::cast_slice(&pad(rows, logical, stride, |x| x as f32)))
-            }
-            Precision::F64 => {
-                queue.write_buffer(buffer, 0, bytemuck::cast_slice(&pad(rows, logical, stride, |x| x)))
-            }
-        }
+        write_rows(queue, buffer, rows, self.in_stride, self.device_in_stride(), self.precision);
     }
 
     /// What its pipeline is built for.
@@ -254,35 +229,25 @@ impl GpuContext {
             .recv()
             .map_err(|_| Error::DeviceLost("the read-back was dropped".into()))?
             .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
-        let size = (chunk.items * launch.device_out_stride() * launch.precision.size()) as u64;
-        // Without the padding of vec4 rows.
-        let row = launch.device_out_stride();
-        let keep = |k: usize| k % row < launch.out_stride;
+        let stride = launch.device_out_stride();
+        let size = (chunk.items * stride * launch.precision.size()) as u64;
         {
             let view = slot
                 .staging
                 .slice(..size)
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
-            match (launch.precision, row == launch.out_stride) {
-                (Precision::F32, true) => {
-                    out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)))
+            match launch.precision {
+                Precision::F32 => read_rows(
+                    bytemuck::cast_slice::<u8, f32>(&view),
+                    stride,
+                    launch.out_stride,
+                    f64::from,
+                    out,
+                ),
+                Precision::F64 => {
+                    read_rows(bytemuck::cast_slice::<u8, f64>(&view), stride, launch.out_stride, |x| x, out)
                 }
-                (Precision::F64, true) => out.extend_from_slice(bytemuck::cast_slice::<u8, f64>(&view)),
-                (Precision::F32, false) => out.extend(
-                    bytemuck::cast_slice::<u8, f32>(&view)
-                        .iter()
-                        .enumerate()
-                        .filter(|(k, _)| keep(*k))
-                        .map(|(_, &x)| f64::from(x)),
-                ),
-                (Precision::F64, false) => out.extend(
-                    bytemuck::cast_slice::<u8, f64>(&view)
-                        .iter()
-                        .enumerate()
-                        .filter(|(k, _)| keep(*k))
-                        .map(|(_, &x)| x),
-                ),
             }
         }
         slot.staging.unmap();
@@ -301,7 +266,6 @@ pub(crate) struct Constants {
 impl Constants {
     /// Pads `data` to whole vec4s; refuses more than the adapter's uniform binding holds.
     pub fn new(ctx: &GpuContext, label: &str, data: &[f64], precision: Precision) -> Result<Self> {
-        use wgpu::util::DeviceExt;
         let vec4s = data.len().div_ceil(4).max(1);
         let bytes = vec4s * 4 * precision.size();
         let limit = ctx.adapter().max_uniform_buffer_binding_size;
@@ -312,28 +276,65 @@ impl Constants {
                 ctx.adapter().name
             )));
         }
-        let mut padded = data.to_vec();
-        padded.resize(vec4s * 4, 0.0);
-        let buffer = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        // A new buffer reads as zeros past `data`.
+        let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
-            contents: &vec![0u8; bytes],
+            size: bytes as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
         });
-        write_scalars(&ctx.queue, &buffer, &padded, precision);
+        write_scalars(&ctx.queue, &buffer, data, precision);
         Ok(Self { buffer, vec4s: vec4s as u32 })
     }
 }
 
 /// Uploads f64 scalars in the kernel's precision.
 pub(crate) fn write_scalars(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[f64], precision: Precision) {
+    write_rows(queue, buffer, data, 1, 1, precision);
+}
+
+/// Appends rows of `stride` scalars to `out` in f64, each without its padding past `row`.
+fn read_rows<T: Pod>(values: &[T], stride: usize, row: usize, to: impl Fn(T) -> f64, out: &mut Vec<f64>) {
+    if row == stride {
+        return out.extend(values.iter().map(|&x| to(x)));
+    }
+    for padded in values.chunks_exact(stride) {
+        out.extend(padded[..row].iter().map(|&x| to(x)));
+    }
+}
+
+/// Uploads rows of `row` f64 scalars in the kernel's precision, each padded with zeros to
+/// `stride` scalars.
+fn write_rows(
+    queue: &wgpu::Queue,
+    buffer: &wgpu::Buffer,
+    data: &[f64],
+    row: usize,
+    stride: usize,
+    precision: Precision,
+) {
     if data.is_empty() {
         return;
     }
-    match precision {
-        Precision::F32 => {
-            let narrow: Vec<f32> = data.iter().map(|&x| x as f32).collect();
-            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&narrow));
+    fn convert<T: Pod + Default>(data: &[f64], row: usize, stride: usize, to: impl Fn(f64) -> T) -> Vec<T> {
+        if row == stride {
+            return data.iter().map(|&x| to(x)).collect();
         }
-        Precision::F64 => queue.write_buffer(buffer, 0, bytemuck::cast_slice(data)),
+        let mut out = vec![T::default(); data.len() / row * stride];
+        for (dst, src) in out.chunks_exact_mut(stride).zip(data.chunks_exact(row)) {
+            for (d, &x) in dst.iter_mut().zip(src) {
+                *d = to(x);
+            }
+        }
+        out
+    }
+    match precision {
+        Precision::F64 if row == stride => queue.write_buffer(buffer, 0, bytemuck::cast_slice(data)),
+        Precision::F64 => {
+            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert(data, row, stride, |x| x)))
+        }
+        Precision::F32 => {
+            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert(data, row, stride, |x| x as f32)))
+        }
     }
 }

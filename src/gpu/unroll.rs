@@ -12,9 +12,9 @@
 //! for (var j = A; j < B; j++) { body }
 //! ```
 //! whose bounds `A` and `B` are constant (integer literals and the named constants that the
-//! pipeline fixes, such as `DOF`, joined by `+` and `-`) and whose body has no `break`, `continue` or assignment to `j`: into
-//! one block `{ body }` per value, with `j` written as that value. Any other loop stays as it is,
-//! so that the result computes the same as the source.
+//! pipeline fixes, such as `DOF`, joined by `+` and `-`) and whose body has no `break`,
+//! `continue` or assignment to `j`: into one block `{ body }` per value, with `j` written as that
+//! value. Any other loop stays as it is, so that the result computes the same as the source.
 
 /// Unrolls the source's constant loops, with the values of `constants` for their names (loops
 /// to any other name stay). A loop of more than `max_trips` iterations stays a loop.
