@@ -135,12 +135,13 @@ fn fk_accuracy_over_100003_configurations() {
 /// (stated for 7-joint, 1 m arms) scale by max(1, n/7). 32 joints at their limits measured
 /// 1.5e-5 on Jacobian entries, against 4.6e-5 allowed here.
 #[test]
-fn random_chains_of_1_to_32_joints() {
+fn random_chains_of_1_to_40_joints() {
     if context().is_none() {
         return;
     }
     let mut rng = Rng::fresh("gpu_random_chains");
-    let chains: Vec<_> = [1, 2, 3, 5, 8, 13, 21, 32]
+    // Up to UNROLL_MAX_DOF (32) the kernels' loops are unrolled; 40 joints run them as loops.
+    let chains: Vec<_> = [1, 2, 3, 5, 8, 13, 21, 32, 40]
         .map(|n| random_chain(&mut rng, n))
         .into_iter()
         .chain([3, 7].map(|n| common::helical_chain(&mut rng, n)))
