@@ -1,6 +1,7 @@
-//! Criterion benches of forward kinematics and Jacobians on `panda`: the f64 CPU reference per
-//! call, and the GPU per batch, end to end (upload and read-back included) and kernel-only
-//! (resident batch). For regression tracking; `screwbatch bench` gives the side-by-side table.
+//! Criterion benches of forward kinematics, Jacobians and the fused workspace study on `panda`:
+//! the f64 CPU reference per call, the fast CPU path and the GPU per batch, end to end (upload
+//! and read-back included) and kernel-only (resident batch). For regression tracking;
+//! `screwbatch bench` gives the side-by-side table.
 
 mod common;
 
@@ -77,5 +78,33 @@ fn gpu_batches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cpu_reference, cpu_fast_batches, gpu_batches);
+/// The workspace study (sampling, forward kinematics, Jacobian, manipulability and the voxel
+/// grid, fused) on each backend, as `screwbatch bench --kernels workspace` runs it.
+fn workspace(c: &mut Criterion) {
+    use screwbatch::studies::workspace::{Options, run_cpu, run_fast, run_gpu};
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let ctx = common::gpu_context();
+    let mut group = c.benchmark_group("workspace panda (samples)");
+    group.sample_size(10);
+    for n in [10_000u64, 100_000, 1_000_000] {
+        let options = Options::new(n);
+        group.throughput(Throughput::Elements(n));
+        if n <= 100_000 {
+            group.bench_function(BenchmarkId::new("cpu-ref", n), |b| {
+                b.iter(|| run_cpu(&chain, &options, |_| {}).unwrap())
+            });
+        }
+        group.bench_function(BenchmarkId::new("cpu", n), |b| {
+            b.iter(|| run_fast(&chain, &options, |_| {}).unwrap())
+        });
+        if let Some(ctx) = &ctx {
+            group.bench_function(BenchmarkId::new("gpu", n), |b| {
+                b.iter(|| run_gpu(ctx, &chain, &options, |_| {}).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cpu_reference, cpu_fast_batches, gpu_batches, workspace);
 criterion_main!(benches);
