@@ -100,15 +100,13 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var jac: Rows;
     let h = tip_and_world_jacobian(&q, &jac);
-    // Each block is solved on its own copy: the solve rotates the rows it works on.
+    // The blocks are solved on their own copy: the solve rotates the rows it works on.
     var blocks = jac;
-    var sv: array<real, 6>;
-    row_singular_values(&blocks, 3u, 3u, &sv);
-    let trans = product_min_ratio(sv, min(3u, DOF));
-    row_singular_values(&blocks, 0u, 3u, &sv);
-    let rotational = product_min_ratio(sv, min(3u, DOF));
-    row_singular_values(&jac, 0u, 6u, &sv);
-    let full = product_min_ratio(sv, min(6u, DOF));
+    orthogonalise_rows(&blocks, true);
+    orthogonalise_rows(&jac, false);
+    let trans = product_min_ratio(largest_row_norms(&blocks, 3u, 3u), min(3u, DOF));
+    let rotational = product_min_ratio(largest_row_norms(&blocks, 0u, 3u), min(3u, DOF));
+    let full = product_min_ratio(largest_row_norms(&jac, 0u, 6u), min(6u, DOF));
     let w = full.x;
     if (!live) { return; }
 

@@ -2,7 +2,7 @@
 //! array over the lanes whose operations loop over the lanes innermost, so that the compiler
 //! vectorises them.
 
-use std::ops::{Add, Mul, Neg, Sub};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use super::{FastChain, Real};
 use crate::kinematics::Frame;
@@ -58,6 +58,7 @@ macro_rules! lane_op {
 lane_op!(Add, add, +);
 lane_op!(Sub, sub, -);
 lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
 
 impl Neg for F {
     type Output = F;
