@@ -103,6 +103,33 @@ fn workspace_measures_do_not_depend_on_their_lane_group() {
 }
 
 #[test]
+fn fused_workspace_measures_match_the_unfused_ones_to_the_bit() {
+    use screwbatch::fast::measures::{LANES, measures_lanes, tip_and_measures};
+    let mut rng = common::Rng::fresh("fast_tip_and_measures");
+    for dof in [1, 2, 6, 7, 9] {
+        let chain = common::random_chain(&mut rng, dof);
+        let fc = screwbatch::fast::FastChain::new(&chain);
+        // Sizes that leave a short last block, and one past a rayon task (64 blocks).
+        for count in [1, LANES + 3, 64 * LANES + 5] {
+            let q: Vec<f64> = (0..count).flat_map(|_| rng.configuration(&chain)).collect();
+            let fused = tip_and_measures(&fc, &q);
+            assert_eq!(fused.len(), count);
+            let out = screwbatch::fast::jacobian(&fc, &q, screwbatch::Frame::WorldAligned);
+            let stride = 12 + 6 * dof;
+            let columns: Vec<&[f64]> = out.chunks_exact(stride).map(|x| &x[12..]).collect();
+            let unfused = columns.chunks(LANES).flat_map(|group| measures_lanes(group, dof));
+            for (k, ((pose, m), (row, u))) in
+                fused.iter().zip(out.chunks_exact(stride).zip(unfused)).enumerate()
+            {
+                let flat = screwbatch::gpu::kernels::pose_to_flat(pose);
+                assert_eq!(flat.as_slice(), &row[..12], "{dof} joints, configuration {k}: pose");
+                assert_eq!(m.to_array(), u.to_array(), "{dof} joints, configuration {k}: measures");
+            }
+        }
+    }
+}
+
+#[test]
 fn f32_batches_match_f64_batches() {
     let chain = model::load("panda", None).unwrap();
     let fc = FastChain::new(&chain);

@@ -378,6 +378,31 @@ pub(super) fn change_frame(col: &mut [F; 6], h: &Poses, frame: Frame) {
         }
     }
 }
+
+/// The tip pose and the world-aligned Jacobian of a block, the Jacobian by rows as the
+/// workspace measures take it (`rows[a * dof + j]` = entry `a` of column `j`): the fused
+/// study's first half, without a trip through memory in the output layout.
+#[inline(always)]
+pub(super) fn world_jacobian_rows(
+    chain: &FastChain,
+    block: &mut Block,
+    q: &[f64],
+    count: usize,
+    rows: &mut [F],
+) -> Poses {
+    gather(block, q, chain.dof, count);
+    let mut columns = std::mem::take(&mut block.columns);
+    let h = space_jacobian(chain, &block.theta, &mut columns);
+    for (j, col) in columns.iter_mut().enumerate() {
+        change_frame(col, &h, Frame::WorldAligned);
+        for (a, x) in col.iter().enumerate() {
+            rows[a * chain.dof + j] = *x;
+        }
+    }
+    block.columns = columns;
+    h
+}
+
 /// The instruction sets the fast path is compiled for, best first.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Simd {

@@ -2,9 +2,13 @@
 //! Jacobi on its rows, the CPU twin of `shaders/common/linalg.wgsl` (the reference uses
 //! nalgebra's SVD in f64), [`LANES`] configurations at once in the widest SIMD at hand.
 
-use super::lanes::{F, with_best_simd};
+use rayon::prelude::*;
+
+use super::lanes::{Block, F, Poses, with_best_simd, world_jacobian_rows};
+use super::{FastChain, TASK};
 use crate::kinematics::Measures;
 use crate::kinematics::measures::from_singular_values;
+use crate::lie::Pose;
 
 /// Configurations per lane group in [`measures_lanes`].
 pub use super::lanes::LANES;
@@ -97,24 +101,74 @@ fn row_norms(rows: &[F], n: usize) -> [F; 6] {
 /// by column); a short group is padded with its first.
 pub fn measures_lanes(columns: &[&[f64]], n: usize) -> Vec<Measures> {
     assert!(!columns.is_empty() && columns.len() <= LANES);
-    let mut full = vec![F::ZERO; 6 * n];
+    let mut rows = vec![F::ZERO; 6 * n];
     for l in 0..LANES {
         let c = columns.get(l).unwrap_or(&columns[0]);
         for k in 0..n {
             for a in 0..6 {
-                full[a * n + k].0[l] = c[6 * k + a] as f32;
+                rows[a * n + k].0[l] = c[6 * k + a] as f32;
             }
         }
     }
-    let mut blocks = full.clone();
+    let mut copy = rows.clone();
     let (full, blocks) = with_best_simd(
         #[inline(always)]
-        || {
-            orthogonalise_rows(&mut full, n, &FULL_SWEEP);
-            orthogonalise_rows(&mut blocks, n, &BLOCK_SWEEP);
-            (row_norms(&full, n), row_norms(&blocks, n))
-        },
+        || singular_values(&mut rows, &mut copy, n),
     );
+    lane_measures(&full, &blocks, n, columns.len())
+}
+
+/// The tip pose and the measures of each configuration of `q` (rows of `dof`), in the order of
+/// `q`: forward kinematics, the world-aligned Jacobian and its singular values fused per block of
+/// [`LANES`], on every core. The fast path's twin of the workspace kernel's per-sample work.
+pub fn tip_and_measures(chain: &FastChain, q: &[f64]) -> Vec<(Pose, Measures)> {
+    let n = chain.dof();
+    let dof = n.max(1);
+    q.par_chunks(TASK * dof)
+        .flat_map_iter(|task| {
+            let mut block = Block::new(n);
+            let (mut rows, mut copy) = (vec![F::ZERO; 6 * n], vec![F::ZERO; 6 * n]);
+            let mut out = Vec::with_capacity(task.len() / dof);
+            for qb in task.chunks(LANES * dof) {
+                let count = qb.len() / dof;
+                let (h, full, blocks) = with_best_simd(
+                    #[inline(always)]
+                    || {
+                        let h = world_jacobian_rows(chain, &mut block, qb, count, &mut rows);
+                        let (full, blocks) = singular_values(&mut rows, &mut copy, n);
+                        (h, full, blocks)
+                    },
+                );
+                let measures = lane_measures(&full, &blocks, n, count);
+                out.extend(measures.into_iter().enumerate().map(|(l, m)| (lane_pose(&h, l), m)));
+            }
+            out
+        })
+        .collect()
+}
+
+/// Lane `l` of a block of poses.
+fn lane_pose(h: &Poses, l: usize) -> Pose {
+    let mut flat = [0.0; 12];
+    for (m, x) in flat.iter_mut().enumerate() {
+        *x = f64::from(if m < 9 { h.r[m].0[l] } else { h.p[m - 9].0[l] });
+    }
+    crate::gpu::kernels::pose_from_flat(&flat)
+}
+
+/// The row norms after orthogonalising all 6 rows (`J`'s singular values) and after
+/// orthogonalising the two 3-row blocks of a copy in `blocks` (`J_ω`'s and `J_v`'s). Both are
+/// rotated in place.
+#[inline(always)]
+fn singular_values(rows: &mut [F], blocks: &mut [F], n: usize) -> ([F; 6], [F; 6]) {
+    blocks.copy_from_slice(rows);
+    orthogonalise_rows(rows, n, &FULL_SWEEP);
+    orthogonalise_rows(blocks, n, &BLOCK_SWEEP);
+    (row_norms(rows, n), row_norms(blocks, n))
+}
+
+/// The measures of the first `count` lanes, from [`singular_values`].
+fn lane_measures(full: &[F; 6], blocks: &[F; 6], n: usize, count: usize) -> Vec<Measures> {
     // Each lane's singular values, largest first, `min(rows, n)` of them.
     let largest_first = |rows: &[F], l: usize| {
         let mut x = [0.0f64; 6];
@@ -127,9 +181,9 @@ pub fn measures_lanes(columns: &[&[f64]], n: usize) -> Vec<Measures> {
         out[..x.len()].copy_from_slice(x);
         (out, rows.len().min(n))
     };
-    (0..columns.len())
+    (0..count)
         .map(|l| {
-            let (f, nf) = largest_first(&full, l);
+            let (f, nf) = largest_first(full, l);
             let (r, nr) = largest_first(&blocks[..3], l);
             let (s, ns) = largest_first(&blocks[3..], l);
             from_singular_values(&f[..nf], &r[..nr], &s[..ns])

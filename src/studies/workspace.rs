@@ -340,7 +340,7 @@ fn on_cpu(
     mut progress: impl FnMut(u64),
     backend: &str,
     adapter: String,
-    evaluate: impl Fn(&Plan, u64, u64) -> Vec<Sample>,
+    evaluate: impl Fn(&Plan, u64, u64) -> Vec<Sample> + Sync,
 ) -> Result<Workspace> {
     check(options, chain.dof())?;
     let start = Instant::now();
@@ -348,20 +348,36 @@ fn on_cpu(
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let mut red = Reduction::new(&grid, options.hist_bins, histogram_max(chain, &plan, options.samples));
     let mut saved = options.save_samples.then(Vec::new);
+    // Chunks of samples, none across a checkpoint: (start, end, whether end is a checkpoint).
+    let mut chunks = Vec::new();
     let mut done = 0u64;
     for stop in checkpoints(options.samples) {
         while done < stop {
             let end = (done + 65_536).min(stop);
-            for s in &evaluate(&plan, done, end) {
-                red.add(&grid, s, options.sigma_threshold);
-                if let Some(out) = saved.as_mut() {
-                    out.extend(sample_row(s));
-                }
-            }
+            chunks.push((done, end, end == stop));
             done = end;
-            progress(done);
         }
-        red.occupied_at.push((stop, red.occupied()));
+    }
+    // The reduction is serial: this thread reduces one chunk while the pool evaluates the next.
+    let mut pending = chunks.first().map(|&(start, end, _)| evaluate(&plan, start, end));
+    for (k, &(_, end, checkpoint)) in chunks.iter().enumerate() {
+        let samples = pending.take().unwrap_or_default();
+        let next = chunks.get(k + 1).map(|&(start, end, _)| (start, end));
+        ((), pending) = rayon::join(
+            || {
+                for s in &samples {
+                    red.add(&grid, s, options.sigma_threshold);
+                    if let Some(out) = saved.as_mut() {
+                        out.extend(sample_row(s));
+                    }
+                }
+            },
+            || next.map(|(start, end)| evaluate(&plan, start, end)),
+        );
+        progress(end);
+        if checkpoint {
+            red.occupied_at.push((end, red.occupied()));
+        }
     }
     Ok(Workspace {
         grid,
@@ -381,12 +397,11 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
     })
 }
 
-/// The study on the fast CPU path: the same samples, FK and the world-aligned Jacobian in f32
-/// SIMD across configurations on every core, the measures by one-sided Jacobi in f32.
+/// The study on the fast CPU path: the same samples; FK, the world-aligned Jacobian and the
+/// measures (by one-sided Jacobi) fused in f32 SIMD across configurations, on every core.
 pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
     let fc = crate::fast::FastChain::new(chain);
     let dof = chain.dof();
-    let stride = 12 + 6 * dof;
     let adapter = crate::fast::describe();
     on_cpu(chain, options, progress, "cpu", adapter, |plan, start, end| {
         let count = (end - start) as usize;
@@ -394,22 +409,10 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
         q.par_chunks_exact_mut(dof.max(1))
             .enumerate()
             .for_each(|(k, row)| plan.configuration(start as u32 + k as u32, row));
-        let mut out = vec![0.0; count * stride];
-        crate::fast::jacobian_into(&fc, &q, Frame::WorldAligned, &mut out);
-        use crate::fast::measures::{LANES, measures_lanes};
-        out.par_chunks(stride * LANES)
-            .zip(q.par_chunks(dof.max(1) * LANES))
-            .flat_map_iter(|(items, qs)| {
-                let columns: Vec<&[f64]> = items.chunks_exact(stride).map(|x| &x[12..]).collect();
-                let m = measures_lanes(&columns, dof);
-                items.chunks_exact(stride).zip(qs.chunks_exact(dof.max(1))).zip(m).map(
-                    |((item, qi), measures)| Sample {
-                        q: qi.to_vec(),
-                        pose: crate::gpu::kernels::pose_from_flat(&item[..12]),
-                        measures,
-                    },
-                )
-            })
+        let tips = crate::fast::measures::tip_and_measures(&fc, &q);
+        q.par_chunks_exact(dof.max(1))
+            .zip(tips)
+            .map(|(qi, (pose, measures))| Sample { q: qi.to_vec(), pose, measures })
             .collect()
     })
 }
