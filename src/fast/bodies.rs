@@ -7,8 +7,8 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, V3, add, cross, dot, mat_mul, mat_t_vec, mat_vec, scale, sincos, skew, sub, transpose,
-    with_best_simd,
+    F, LANES, M3, V3, add, array, cross, dot, mat_mul, mat_t_vec, mat_vec, scale, sincos, skew, sub,
+    transpose, with_best_simd,
 };
 use crate::dynamics::rigid::{self, BodyState, Integrator, MIDPOINT_ITERATIONS, PrincipalBody, Steps};
 use crate::error::Result;
@@ -67,12 +67,10 @@ struct Bodies {
 
 fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyState>, Vec<Vec<BodyState>>) {
     let count = block.len();
-    let lane = |f: &dyn Fn(&PrincipalBody) -> f64| {
-        F(std::array::from_fn(|l| if l < count { f(&block[l]) as f32 } else { 0.0 }))
-    };
-    let v3 = |f: &dyn Fn(&PrincipalBody) -> Vector3<f64>| -> V3 {
-        std::array::from_fn(|a| lane(&|b: &PrincipalBody| f(b)[a]))
-    };
+    let lane =
+        |f: &dyn Fn(&PrincipalBody) -> f64| F(array(|l| if l < count { f(&block[l]) as f32 } else { 0.0 }));
+    let v3 =
+        |f: &dyn Fn(&PrincipalBody) -> Vector3<f64>| -> V3 { array(|a| lane(&|b: &PrincipalBody| f(b)[a])) };
     let midpoint = steps.integrator == Integrator::Midpoint;
     // Inactive lanes: a unit body at rest.
     let one_if_empty = |x: F| padded(x, count, 1.0);
@@ -86,10 +84,8 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
         g: g.map(F::splat),
     };
     let mut s = State {
-        r: std::array::from_fn(|i| {
-            std::array::from_fn(|k| {
-                padded(lane(&|b| b.state.pose.r[(i, k)]), count, if i == k { 1.0 } else { 0.0 })
-            })
+        r: array(|i| {
+            array(|k| padded(lane(&|b| b.state.pose.r[(i, k)]), count, if i == k { 1.0 } else { 0.0 }))
         }),
         p: v3(&|b| b.state.pose.p),
         w: v3(&|b| b.state.twist.w),
@@ -141,23 +137,20 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
 
 /// `x` in the first `count` lanes, `fill` in the rest (a unit body at rest, an identity rotation).
 fn padded(x: F, count: usize, fill: f32) -> F {
-    F(std::array::from_fn(|l| if l < count { x.0[l] } else { fill }))
+    F(array(|l| if l < count { x.0[l] } else { fill }))
 }
 
 /// `Ṫ` of (1.40) in the principal frame, gravity turned into body coordinates.
 #[inline(always)]
 fn acceleration(b: &Bodies, r: &M3, w: &V3, v: &V3) -> (V3, V3) {
-    let jw: V3 = std::array::from_fn(|a| b.j[a] * w[a]);
+    let jw: V3 = array(|a| b.j[a] * w[a]);
     let tw = add(&cross(&jw, w), &b.tau);
-    (
-        std::array::from_fn(|a| tw[a] * b.inv_j[a]),
-        add(&add(&cross(v, w), &scale(&b.f, b.inv_m)), &mat_t_vec(r, &b.g)),
-    )
+    (array(|a| tw[a] * b.inv_j[a]), add(&add(&cross(v, w), &scale(&b.f, b.inv_m)), &mat_t_vec(r, &b.g)))
 }
 
 #[inline(always)]
 fn identity() -> M3 {
-    std::array::from_fn(|i| std::array::from_fn(|k| if i == k { F::splat(1.0) } else { F::ZERO }))
+    array(|i| array(|k| if i == k { F::splat(1.0) } else { F::ZERO }))
 }
 
 /// `1 + a X + b X²` for `X = x̃`, `X² = x xᵀ − |x|² 1`.
@@ -165,8 +158,8 @@ fn identity() -> M3 {
 fn rodrigues(x: &V3, a: F, b: F) -> M3 {
     let xx = dot(x, x);
     let k = skew(x);
-    std::array::from_fn(|i| {
-        std::array::from_fn(|c| {
+    array(|i| {
+        array(|c| {
             let id = if i == c { F::splat(1.0) } else { F::ZERO };
             let sq = x[i] * x[c] - if i == c { xx } else { F::ZERO };
             id + k[i][c] * a + sq * b
@@ -270,7 +263,7 @@ fn cayley(x: &V3) -> M3 {
 fn reorthonormalise(r: &M3) -> M3 {
     let rtr = mat_mul(&transpose(r), r);
     let id = identity();
-    let m: M3 = std::array::from_fn(|i| std::array::from_fn(|k| (id[i][k] * 3.0 - rtr[i][k]) * 0.5));
+    let m: M3 = array(|i| array(|k| (id[i][k] * 3.0 - rtr[i][k]) * 0.5));
     mat_mul(r, &m)
 }
 
@@ -279,17 +272,17 @@ fn reorthonormalise(r: &M3) -> M3 {
 #[inline(always)]
 fn midpoint_step(b: &Bodies, s: &State, dt: f32) -> State {
     let dtl = F::splat(dt);
-    let m0: V3 = std::array::from_fn(|a| b.j[a] * s.w[a]);
+    let m0: V3 = array(|a| b.j[a] * s.w[a]);
     let mut m1 = m0;
     let mut done = [false; LANES];
     for _ in 0..MIDPOINT_ITERATIONS {
         let mbar = scale(&add(&m0, &m1), F::splat(0.5));
-        let wbar: V3 = std::array::from_fn(|a| mbar[a] * b.inv_j[a]);
+        let wbar: V3 = array(|a| mbar[a] * b.inv_j[a]);
         let next = add(&m0, &scale(&add(&cross(&mbar, &wbar), &b.tau), dtl));
         let d = sub(&next, &m1);
         let (change, size) = (dot(&d, &d), dot(&next, &next));
         let tol = size * (4.0 * f32::EPSILON) * (4.0 * f32::EPSILON);
-        m1 = std::array::from_fn(|a| F::select(&done, m1[a], next[a]));
+        m1 = array(|a| F::select(&done, m1[a], next[a]));
         let converged = tol.lt(change).map(|x| !x);
         for l in 0..LANES {
             done[l] |= converged[l];
@@ -299,14 +292,14 @@ fn midpoint_step(b: &Bodies, s: &State, dt: f32) -> State {
         }
     }
     let mbar = scale(&add(&m0, &m1), F::splat(0.5));
-    let wbar: V3 = std::array::from_fn(|a| mbar[a] * b.inv_j[a]);
+    let wbar: V3 = array(|a| mbar[a] * b.inv_j[a]);
     let r1 = reorthonormalise(&mat_mul(&s.r, &cayley(&scale(&wbar, dtl))));
     let rhalf = mat_mul(&s.r, &cayley(&scale(&wbar, F::splat(0.5 * dt))));
     let vw1 = add(&s.v, &scale(&add(&scale(&mat_vec(&rhalf, &b.f), b.inv_m), &b.g), dtl));
     State {
         r: r1,
         p: add(&s.p, &scale(&add(&s.v, &vw1), F::splat(0.5 * dt))),
-        w: std::array::from_fn(|a| m1[a] * b.inv_j[a]),
+        w: array(|a| m1[a] * b.inv_j[a]),
         v: vw1,
     }
 }

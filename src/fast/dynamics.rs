@@ -12,8 +12,8 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, V3, add, cross, dot, mat_t_vec, mat_vec, scale, sincos, skew, skew_mul, sub, transpose,
-    with_best_simd,
+    F, LANES, M3, V3, add, array, cross, dot, mat_t_vec, mat_vec, scale, sincos, skew, skew_mul, sub,
+    transpose, with_best_simd,
 };
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
@@ -72,7 +72,7 @@ impl Inertia for Rigid<F> {
             j[4] * w[0] + j[5] * w[1] + j[2] * w[2],
         ];
         let cw = cross(&self.mc, w);
-        (add(&jw, &cross(&self.mc, v)), std::array::from_fn(|a| self.m * v[a] - cw[a]))
+        (add(&jw, &cross(&self.mc, v)), array(|a| self.m * v[a] - cw[a]))
     }
 }
 
@@ -81,7 +81,7 @@ impl Rigid<F> {
     fn add(&mut self, o: &Self) {
         self.m = self.m + o.m;
         self.mc = add(&self.mc, &o.mc);
-        self.j = std::array::from_fn(|k| self.j[k] + o.j[k]);
+        self.j = array(|k| self.j[k] + o.j[k]);
     }
 
     /// The same body in frame j − 1 (`x' = R x + p`): `m c' = R m c + m p` and
@@ -122,8 +122,8 @@ impl Rigid<F> {
 /// column.
 #[inline(always)]
 fn conjugated(link: &Link, (s, c, _): &(F, F, V3), x: &M3) -> M3 {
-    let y: M3 = std::array::from_fn(|i| link.to_parent(*s, *c, &x[i]));
-    let cols: M3 = std::array::from_fn(|k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]));
+    let y: M3 = array(|i| link.to_parent(*s, *c, &x[i]));
+    let cols: M3 = array(|k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]));
     transpose(&cols)
 }
 
@@ -167,8 +167,8 @@ impl Spatial {
         let bp = transpose(&skew_mul(p, &transpose(&b))).map(|row| row.map(|x| -x));
         let pcp = transpose(&skew_mul(p, &transpose(&pc))).map(|row| row.map(|x| -x));
         Spatial {
-            a: std::array::from_fn(|i| std::array::from_fn(|k| a[i][k] - bp[i][k] + pbt[i][k] - pcp[i][k])),
-            b: std::array::from_fn(|i| add(&b[i], &pc[i])),
+            a: array(|i| array(|k| a[i][k] - bp[i][k] + pbt[i][k] - pcp[i][k])),
+            b: array(|i| add(&b[i], &pc[i])),
             c: cc,
         }
     }
@@ -312,7 +312,7 @@ impl Link {
     #[inline(always)]
     fn to_child(&self, s: F, c: F, x: &V3) -> V3 {
         let a = &self.a;
-        let u: V3 = std::array::from_fn(|i| x[0] * a[i] + x[1] * a[3 + i] + x[2] * a[6 + i]);
+        let u: V3 = array(|i| x[0] * a[i] + x[1] * a[3 + i] + x[2] * a[6 + i]);
         [u[0] * c + u[1] * s, u[1] * c - u[0] * s, u[2]]
     }
 
@@ -321,7 +321,7 @@ impl Link {
     fn to_parent(&self, s: F, c: F, x: &V3) -> V3 {
         let a = &self.a;
         let u = [x[0] * c - x[1] * s, x[0] * s + x[1] * c, x[2]];
-        std::array::from_fn(|i| u[0] * a[3 * i] + u[1] * a[3 * i + 1] + u[2] * a[3 * i + 2])
+        array(|i| u[0] * a[3 * i] + u[1] * a[3 * i + 1] + u[2] * a[3 * i + 2])
     }
 
     /// A twist of frame j − 1 in frame j, `Ad_{H⁻¹} (ω, v) = (Rᵀ ω, Rᵀ (v − p × ω))`.
@@ -514,8 +514,8 @@ fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
             let (cw, cv) = s.bias_acceleration[j];
             let (am, af) = ia.apply(&cw, &cv);
             let ud = torque * inv;
-            let pm: V3 = std::array::from_fn(|a| s.wrench[j].0[a] + am[a] + um[a] * ud);
-            let pf: V3 = std::array::from_fn(|a| s.wrench[j].1[a] + af[a] + uf[a] * ud);
+            let pm: V3 = array(|a| s.wrench[j].0[a] + am[a] + um[a] * ud);
+            let pf: V3 = array(|a| s.wrench[j].1[a] + af[a] + uf[a] * ud);
             let moved = ia.moved_to_parent(link, &s.placement[j]);
             s.inertia[j - 1].add(&moved);
             let (wm, wf) = link.wrench_to_parent(&s.placement[j], &pm, &pf);

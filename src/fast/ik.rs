@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::FastChain;
 use super::lanes::{
-    F, LANES, M3, V3, change_frame, cross, dot, mat_mul, mat_vec, space_jacobian, sub, with_best_simd,
+    F, LANES, M3, V3, array, change_frame, cross, dot, mat_mul, mat_vec, space_jacobian, sub, with_best_simd,
 };
 use crate::error::Result;
 use crate::kinematics::ik::{self, IkOptions, IkSolution, MAX_STEP};
@@ -129,25 +129,23 @@ fn solve_block(
     let (n, count) = (chain.dof(), block.len());
     // Lanes past `count` chase the first target from its seed: valid, and never read.
     let pick = |l: usize| if l < count { l } else { 0 };
-    let goal_r: M3 = std::array::from_fn(|i| {
-        std::array::from_fn(|k| F(std::array::from_fn(|l| block[pick(l)].1.r[(i, k)] as f32)))
-    });
-    let goal_p: V3 = std::array::from_fn(|a| F(std::array::from_fn(|l| block[pick(l)].1.p[a] as f32)));
+    let goal_r: M3 = array(|i| array(|k| F(array(|l| block[pick(l)].1.r[(i, k)] as f32))));
+    let goal_p: V3 = array(|a| F(array(|l| block[pick(l)].1.p[a] as f32)));
     let q0: Vec<F> = (0..n)
         .map(|j| {
-            let q = F(std::array::from_fn(|l| block[pick(l)].2[j] as f32));
+            let q = F(array(|l| block[pick(l)].2[j] as f32));
             clamp(q, limits.lower[j], limits.upper[j])
         })
         .collect();
     let (tol_p, tol_r) = (options.position_tolerance as f32, options.orientation_tolerance as f32);
     // Lanes of one target (with `first_converged`), so that one lane's success stops the others;
     // past `count`, each lane alone (and stopped from the start).
-    let group: [usize; LANES] = std::array::from_fn(|l| match (l < count, first_converged) {
+    let group: [usize; LANES] = array(|l| match (l < count, first_converged) {
         (true, true) => block[l].0,
         (true, false) => usize::MAX - LANES + l,
         (false, _) => usize::MAX - 2 * LANES + l,
     });
-    let idle: [bool; LANES] = std::array::from_fn(|l| l >= count);
+    let idle: [bool; LANES] = array(|l| l >= count);
     let (q, iterations, ep, er) = with_best_simd(
         #[inline(always)]
         || {
@@ -180,8 +178,8 @@ fn evaluate(chain: &FastChain, goal_r: &M3, goal_p: &V3, q: Vec<F>) -> Point {
         change_frame(col, &h, crate::kinematics::Frame::WorldAligned);
     }
     // R_t Rᵀ, then its log lane by lane by the reference's so3::log (in f64: one implementation).
-    let r: M3 = std::array::from_fn(|i| std::array::from_fn(|k| h.r[3 * i + k]));
-    let rel: M3 = std::array::from_fn(|i| std::array::from_fn(|k| dot(&goal_r[i], &r[k])));
+    let r: M3 = array(|i| array(|k| h.r[3 * i + k]));
+    let rel: M3 = array(|i| array(|k| dot(&goal_r[i], &r[k])));
     let mut ew = [F::ZERO; 3];
     for l in 0..LANES {
         let m = Matrix3::from_fn(|i, k| f64::from(rel[i][k].0[l]));
@@ -219,10 +217,9 @@ fn dls_step(p: &Point, damping: F, held: &[[bool; LANES]]) -> Vec<F> {
         }
     }
     let ai = inverse3(&a);
-    let bt: M3 = std::array::from_fn(|i| std::array::from_fn(|k| b[k][i]));
+    let bt: M3 = array(|i| array(|k| b[k][i]));
     let ai_b = mat_mul(&ai, &b);
-    let schur: M3 =
-        std::array::from_fn(|i| std::array::from_fn(|k| c[i][k] - dot(&bt[i], &col_of(&ai_b, k))));
+    let schur: M3 = array(|i| array(|k| c[i][k] - dot(&bt[i], &col_of(&ai_b, k))));
     let yv = mat_vec(&inverse3(&schur), &sub(&p.ev, &mat_vec(&bt, &mat_vec(&ai, &p.ew))));
     let yw = mat_vec(&ai, &sub(&p.ew, &mat_vec(&b, &yv)));
     p.columns
@@ -285,9 +282,8 @@ fn iterate(
     let mut iterations = [0usize; LANES];
     for _ in 0..max_iterations {
         let (ep, er) = norms(&point);
-        let converged: [bool; LANES] =
-            std::array::from_fn(|l| ep.0[l] <= goal.tol_p && er.0[l] <= goal.tol_r);
-        let done: [bool; LANES] = std::array::from_fn(|l| {
+        let converged: [bool; LANES] = array(|l| ep.0[l] <= goal.tol_p && er.0[l] <= goal.tol_r);
+        let done: [bool; LANES] = array(|l| {
             goal.idle[l]
                 || (0..LANES).any(|k| converged[k] && !goal.idle[k] && goal.group[k] == goal.group[l])
         });
@@ -302,7 +298,7 @@ fn iterate(
         // Joints held at a limit that the step would push past are locked for this step.
         let held: Vec<[bool; LANES]> = (0..n)
             .map(|k| {
-                std::array::from_fn(|l| {
+                array(|l| {
                     let (q, d) = (point.q[k].0[l], dq[k].0[l]);
                     (q <= limits.lower[k] && d < 0.0) || (q >= limits.upper[k] && d > 0.0)
                 })
@@ -314,15 +310,15 @@ fn iterate(
         // A trust region per lane, then the clamp.
         let mut largest = F::ZERO;
         for d in &dq {
-            largest = F(std::array::from_fn(|l| largest.0[l].max(d.0[l].abs())));
+            largest = F(array(|l| largest.0[l].max(d.0[l].abs())));
         }
         let scale = largest.map(|x| if x > MAX_STEP as f32 { MAX_STEP as f32 / x } else { 1.0 });
         let trial_q: Vec<F> =
             (0..n).map(|k| clamp(point.q[k] + dq[k] * scale, limits.lower[k], limits.upper[k])).collect();
         let trial = evaluate(chain, goal_r, goal_p, trial_q);
         let (e_old, e_new) = (error_norm(&point), error_norm(&trial));
-        let better: [bool; LANES] = std::array::from_fn(|l| !done[l] && e_new.0[l] < e_old.0[l]);
-        let worse: [bool; LANES] = std::array::from_fn(|l| !done[l] && !better[l]);
+        let better: [bool; LANES] = array(|l| !done[l] && e_new.0[l] < e_old.0[l]);
+        let worse: [bool; LANES] = array(|l| !done[l] && !better[l]);
         point = blend(&better, &trial, &point);
         damping = F::select(&better, damping.map(|d| (d / 3.0).max(1e-12)), damping);
         damping = F::select(&worse, damping.map(|d| (d * 4.0).min(1e6)), damping);
@@ -341,13 +337,13 @@ fn error_norm(p: &Point) -> F {
 fn blend(take: &[bool; LANES], a: &Point, b: &Point) -> Point {
     Point {
         q: a.q.iter().zip(&b.q).map(|(x, y)| F::select(take, *x, *y)).collect(),
-        ew: std::array::from_fn(|i| F::select(take, a.ew[i], b.ew[i])),
-        ev: std::array::from_fn(|i| F::select(take, a.ev[i], b.ev[i])),
+        ew: array(|i| F::select(take, a.ew[i], b.ew[i])),
+        ev: array(|i| F::select(take, a.ev[i], b.ev[i])),
         columns: a
             .columns
             .iter()
             .zip(&b.columns)
-            .map(|(x, y)| std::array::from_fn(|e| F::select(take, x[e], y[e])))
+            .map(|(x, y)| array(|e| F::select(take, x[e], y[e])))
             .collect(),
     }
 }

@@ -15,6 +15,26 @@ pub const LANES: usize = 16;
 #[repr(C, align(64))]
 pub struct F(pub [f32; LANES]);
 
+impl Default for F {
+    #[inline(always)]
+    fn default() -> F {
+        F::ZERO
+    }
+}
+
+/// `[f(0), …, f(N − 1)]`, always inlined. `std::array::from_fn` is only `#[inline]`: in the
+/// largest SIMD functions (the rigid-body integrators) LLVM left its calls out of line, where
+/// they ran in the baseline instruction set outside [`with_best_simd`], every value through
+/// memory, at half the speed of the whole step.
+#[inline(always)]
+pub fn array<T: Copy + Default, const N: usize>(f: impl Fn(usize) -> T) -> [T; N] {
+    let mut out = [T::default(); N];
+    for (i, x) in out.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    out
+}
+
 impl F {
     pub const ZERO: F = F([0.0; LANES]);
 
@@ -83,7 +103,7 @@ impl F {
 
     #[inline(always)]
     pub fn lt(self, o: F) -> [bool; LANES] {
-        std::array::from_fn(|l| self.0[l] < o.0[l])
+        array(|l| self.0[l] < o.0[l])
     }
 }
 
@@ -100,17 +120,17 @@ pub fn cross(a: &V3, b: &V3) -> V3 {
 
 #[inline(always)]
 pub fn add(a: &V3, b: &V3) -> V3 {
-    std::array::from_fn(|i| a[i] + b[i])
+    array(|i| a[i] + b[i])
 }
 
 #[inline(always)]
 pub fn sub(a: &V3, b: &V3) -> V3 {
-    std::array::from_fn(|i| a[i] - b[i])
+    array(|i| a[i] - b[i])
 }
 
 #[inline(always)]
 pub fn scale(a: &V3, s: F) -> V3 {
-    std::array::from_fn(|i| a[i] * s)
+    array(|i| a[i] * s)
 }
 
 #[inline(always)]
@@ -120,22 +140,22 @@ pub fn dot(a: &V3, b: &V3) -> F {
 
 #[inline(always)]
 pub fn mat_vec(m: &M3, x: &V3) -> V3 {
-    std::array::from_fn(|i| dot(&m[i], x))
+    array(|i| dot(&m[i], x))
 }
 
 #[inline(always)]
 pub fn mat_t_vec(m: &M3, x: &V3) -> V3 {
-    std::array::from_fn(|i| m[0][i] * x[0] + m[1][i] * x[1] + m[2][i] * x[2])
+    array(|i| m[0][i] * x[0] + m[1][i] * x[1] + m[2][i] * x[2])
 }
 
 #[inline(always)]
 pub fn transpose(m: &M3) -> M3 {
-    std::array::from_fn(|i| std::array::from_fn(|k| m[k][i]))
+    array(|i| array(|k| m[k][i]))
 }
 
 #[inline(always)]
 pub fn mat_mul(a: &M3, b: &M3) -> M3 {
-    std::array::from_fn(|i| mat_t_vec(b, &a[i]))
+    array(|i| mat_t_vec(b, &a[i]))
 }
 
 /// `x̃`, eq. (1.1): `x̃ y = x × y`.
@@ -147,7 +167,7 @@ pub fn skew(x: &V3) -> M3 {
 /// `p̃ X`: column k is `p × X[:, k]`.
 #[inline(always)]
 pub fn skew_mul(p: &V3, x: &M3) -> M3 {
-    let cols: M3 = std::array::from_fn(|k| cross(p, &[x[0][k], x[1][k], x[2][k]]));
+    let cols: M3 = array(|k| cross(p, &[x[0][k], x[1][k], x[2][k]]));
     transpose(&cols)
 }
 
@@ -162,7 +182,7 @@ impl Poses {
     /// The same constant pose (12 scalars, `R` row-major then `p`) in every lane.
     #[inline(always)]
     fn splat(m: &[f32; 12]) -> Poses {
-        Poses { r: std::array::from_fn(|i| F::splat(m[i])), p: std::array::from_fn(|a| F::splat(m[9 + a])) }
+        Poses { r: array(|i| F::splat(m[i])), p: array(|a| F::splat(m[9 + a])) }
     }
 
     /// The z axis, `R ẑ`.
@@ -174,7 +194,7 @@ impl Poses {
     /// `Rᵀ x`.
     #[inline(always)]
     fn rotate_back(&self, x: &V3) -> V3 {
-        std::array::from_fn(|a| self.r[a] * x[0] + self.r[3 + a] * x[1] + self.r[6 + a] * x[2])
+        array(|a| self.r[a] * x[0] + self.r[3 + a] * x[1] + self.r[6 + a] * x[2])
     }
 
     /// `self · M` for a constant pose.

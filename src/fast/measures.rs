@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::lanes::{Block, F, Poses, with_best_simd, world_jacobian_rows};
+use super::lanes::{Block, F, Poses, array, with_best_simd, world_jacobian_rows};
 use super::{FastChain, TASK};
 use crate::kinematics::Measures;
 use crate::kinematics::measures::from_singular_values;
@@ -88,7 +88,7 @@ fn orthogonalise_rows(rows: &mut [F], n: usize, sweep: &[(usize, usize)]) {
 /// The norms of the 6 rows, lane by lane.
 #[inline(always)]
 fn row_norms(rows: &[F], n: usize) -> [F; 6] {
-    std::array::from_fn(|r| {
+    array(|r| {
         let mut sum = F::ZERO;
         for x in &rows[r * n..(r + 1) * n] {
             sum = sum + *x * *x;
