@@ -319,6 +319,7 @@ fn dynamics(
     let (qd, x) = (draw(0), draw(1));
     let g = nalgebra::Vector3::from(dynamics::STANDARD_GRAVITY);
     let batch = Batch { q, qd: &qd, x: &x };
+    let mut kernel_time = None;
     let (median, repeats, adapter, precision) = match (backend, ctx) {
         (Backend::Gpu, Some(ctx)) => {
             let gd = gpu::GpuDynamics::new(ctx, chain, &g, plan.precision)?;
@@ -327,6 +328,7 @@ fn dynamics(
                 std::hint::black_box(gpu::dynamics::run(ctx, &gd, algo, &batch)?);
                 Ok(start.elapsed())
             })?;
+            kernel_time = Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?);
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
         (Backend::Cpu, _) => {
@@ -365,7 +367,9 @@ fn dynamics(
             (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
         }
     };
-    Ok(record(kernel, backend, adapter, precision, n, repeats, median, None))
+    let mut r = record(kernel, backend, adapter, precision, n, repeats, median, kernel_time.map(|k| k.0));
+    r.kernel_timer = kernel_time.map(|k| k.1);
+    Ok(r)
 }
 
 /// `n` random bodies, [`BODY_STEPS`] midpoint steps each: the reference body after body on one
@@ -537,12 +541,7 @@ fn on_gpu(
         Kernel::Jacobian => gpu::resident_jacobian(ctx, chain, q, Frame::WorldAligned)?,
         _ => unreachable!("measured by workspace() or dynamics()"),
     };
-    let mut used_timestamps = true;
-    let (kernel_time, _) = median_of(plan.budget, || {
-        let (wall, stamped) = resident.run(ctx)?;
-        used_timestamps &= stamped.is_some_and(|d| d > Duration::ZERO);
-        Ok(stamped.filter(|d| *d > Duration::ZERO).unwrap_or(wall))
-    })?;
+    let (kernel_time, timer) = kernel_only(ctx, &resident, plan)?;
     let mut r = record(
         kernel,
         Backend::Gpu,
@@ -553,8 +552,24 @@ fn on_gpu(
         median,
         Some(kernel_time),
     );
-    r.kernel_timer = Some(if used_timestamps { "timestamp-query" } else { "submit-wait" });
+    r.kernel_timer = Some(timer);
     Ok(r)
+}
+
+/// The median time of a resident batch's kernel, by the adapter's timestamps where it has
+/// them, else by submit-and-wait; and which of the two it was.
+fn kernel_only(
+    ctx: &GpuContext,
+    resident: &gpu::ResidentKernel,
+    plan: &Plan,
+) -> Result<(Duration, &'static str)> {
+    let mut used_timestamps = true;
+    let (kernel_time, _) = median_of(plan.budget, || {
+        let (wall, stamped) = resident.run(ctx)?;
+        used_timestamps &= stamped.is_some_and(|d| d > Duration::ZERO);
+        Ok(stamped.filter(|d| *d > Duration::ZERO).unwrap_or(wall))
+    })?;
+    Ok((kernel_time, if used_timestamps { "timestamp-query" } else { "submit-wait" }))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -158,6 +158,31 @@ fn wrong_joint_count_and_bad_values_name_row_and_joint() {
     assert!(panda.check_configuration(&q, "Q.npy", 0, false).is_ok());
 }
 
+#[test]
+fn batch_checks_name_the_first_bad_row_and_pass_good_batches() {
+    let panda = model::load("panda", None).unwrap();
+    let mid: Vec<f64> = panda.sampling_limits().iter().map(|l| 0.5 * (l.lower + l.upper)).collect();
+    let mut rows: Vec<f64> = mid.iter().cycle().take(7 * 200).copied().collect();
+    assert!(panda.check_rows(&rows, "Q.npy", true).is_ok());
+    for (at, bad) in [(7 * 150 + 2, f64::NAN), (7 * 3 + 6, f64::INFINITY), (7 * 199, f64::NEG_INFINITY)] {
+        let mut r = rows.clone();
+        r[at] = bad;
+        for limits in [false, true] {
+            let err = panda.check_rows(&r, "Q.npy", limits).unwrap_err().to_string();
+            let (row, joint) = (at / 7, at % 7 + 1);
+            assert!(
+                err.contains(&format!("row {row}")) && err.contains(&format!("panda_joint{joint}")),
+                "{err}"
+            );
+        }
+    }
+    // Finite but outside joint 4's range: refused with limits, taken without.
+    rows[7 * 42 + 3] = 0.0;
+    let err = panda.check_rows(&rows, "Q.npy", true).unwrap_err().to_string();
+    assert!(err.contains("row 42") && err.contains("panda_joint4"), "{err}");
+    assert!(panda.check_rows(&rows, "Q.npy", false).is_ok());
+}
+
 /// The makers' published zero-configuration poses.
 #[test]
 fn builtin_zero_poses() {

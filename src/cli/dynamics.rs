@@ -90,9 +90,7 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     let input = npy::read(&args.q)?;
     let (n, _) = input.expect_2d(&args.q, "configurations", Some(dof))?;
     let name = args.q.display().to_string();
-    for (row, q) in input.data.chunks_exact(dof).enumerate() {
-        chain.check_configuration(q, &name, row, !args.ignore_limits)?;
-    }
+    chain.check_rows(&input.data, &name, !args.ignore_limits)?;
     let qd = read_rows(args.qd.as_deref(), "joint velocities", n, dof)?;
     let x = match algo {
         Algorithm::Rnea => read_rows(args.qdd.as_deref(), "joint accelerations", n, dof)?,
@@ -102,9 +100,7 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     // Name the files, not the quantities, in errors about rows.
     for (path, data) in [(&args.qd, &qd), (if algo == Algorithm::Aba { &args.tau } else { &args.qdd }, &x)] {
         if let Some(path) = path {
-            for (row, r) in data.chunks_exact(dof).enumerate() {
-                chain.check_configuration(r, &path.display().to_string(), row, false)?;
-            }
+            chain.check_rows(data, &path.display().to_string(), false)?;
         }
     }
     let batch = Batch { q: &input.data, qd: &qd, x: &x };

@@ -67,9 +67,7 @@ impl Batch<'_> {
                     ),
                 });
             }
-            for (row, r) in data.chunks_exact(dof).enumerate() {
-                chain.check_configuration(r, name, row, false)?;
-            }
+            chain.check_rows(data, name, false)?;
         }
         Ok(n)
     }

@@ -4,6 +4,8 @@
 
 use std::sync::mpsc;
 
+use rayon::prelude::*;
+
 use bytemuck::{Pod, Zeroable};
 
 use super::Precision;
@@ -293,14 +295,28 @@ pub(crate) fn write_scalars(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[
     write_rows(queue, buffer, data, 1, 1, precision);
 }
 
+/// Rows per rayon task when the host converts rows to and from the kernel's precision.
+const ROWS_PER_TASK: usize = 4096;
+
 /// Appends rows of `stride` scalars to `out` in f64, each without its padding past `row`.
-fn read_rows<T: Pod>(values: &[T], stride: usize, row: usize, to: impl Fn(T) -> f64, out: &mut Vec<f64>) {
-    if row == stride {
-        return out.extend(values.iter().map(|&x| to(x)));
-    }
-    for padded in values.chunks_exact(stride) {
-        out.extend(padded[..row].iter().map(|&x| to(x)));
-    }
+fn read_rows<T: Pod + Sync>(
+    values: &[T],
+    stride: usize,
+    row: usize,
+    to: impl Fn(T) -> f64 + Sync,
+    out: &mut Vec<f64>,
+) {
+    let start = out.len();
+    out.resize(start + values.len() / stride * row, 0.0);
+    out[start..].par_chunks_mut(row * ROWS_PER_TASK).zip(values.par_chunks(stride * ROWS_PER_TASK)).for_each(
+        |(out, values)| {
+            for (dst, padded) in out.chunks_exact_mut(row).zip(values.chunks_exact(stride)) {
+                for (d, &x) in dst.iter_mut().zip(padded) {
+                    *d = to(x);
+                }
+            }
+        },
+    );
 }
 
 /// Uploads rows of `row` f64 scalars in the kernel's precision, each padded with zeros to
@@ -316,16 +332,22 @@ fn write_rows(
     if data.is_empty() {
         return;
     }
-    fn convert<T: Pod + Default>(data: &[f64], row: usize, stride: usize, to: impl Fn(f64) -> T) -> Vec<T> {
-        if row == stride {
-            return data.iter().map(|&x| to(x)).collect();
-        }
+    fn convert<T: Pod + Default + Send>(
+        data: &[f64],
+        row: usize,
+        stride: usize,
+        to: impl Fn(f64) -> T + Sync,
+    ) -> Vec<T> {
         let mut out = vec![T::default(); data.len() / row * stride];
-        for (dst, src) in out.chunks_exact_mut(stride).zip(data.chunks_exact(row)) {
-            for (d, &x) in dst.iter_mut().zip(src) {
-                *d = to(x);
-            }
-        }
+        out.par_chunks_mut(stride * ROWS_PER_TASK).zip(data.par_chunks(row * ROWS_PER_TASK)).for_each(
+            |(out, data)| {
+                for (dst, src) in out.chunks_exact_mut(stride).zip(data.chunks_exact(row)) {
+                    for (d, &x) in dst.iter_mut().zip(src) {
+                        *d = to(x);
+                    }
+                }
+            },
+        );
         out
     }
     match precision {

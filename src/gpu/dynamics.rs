@@ -1,11 +1,15 @@
 //! RNEA, CRBA and ABA on the GPU (`shaders/dynamics.wgsl`): one invocation per configuration.
 
+use std::borrow::Cow;
+
 use nalgebra::Vector3;
+use rayon::prelude::*;
 
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
 use super::kernels::pose_to_flat;
+use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::dynamics::{Algorithm, Batch, Model};
 use crate::error::Result;
@@ -47,33 +51,56 @@ impl GpuDynamics {
 
 /// The batch on the GPU: `n × algo.out_len(dof)` values, row-major, as [`crate::dynamics::run_cpu`].
 pub fn run(ctx: &GpuContext, dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch) -> Result<Vec<f64>> {
+    let rows = rows(dynamics, algo, batch)?;
+    ctx.run(&launch(dynamics, algo, &rows))
+}
+
+/// The batch kept on the device, for timing the kernel alone ([`ResidentKernel`]).
+pub fn resident(
+    ctx: &GpuContext,
+    dynamics: &GpuDynamics,
+    algo: Algorithm,
+    batch: &Batch,
+) -> Result<ResidentKernel> {
+    let rows = rows(dynamics, algo, batch)?;
+    ResidentKernel::new(ctx, &launch(dynamics, algo, &rows))
+}
+
+/// The checked batch as the kernel reads it: rows of q (CRBA), or of q, q̇ and q̈ or τ side by
+/// side.
+fn rows<'a>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a>) -> Result<Cow<'a, [f64]>> {
     let chain = &dynamics.chain;
     let n = batch.check(chain, algo)?;
     if algo == Algorithm::Aba && chain.link_inertias().last().is_some_and(|b| b.mass == 0.0) {
         return Err(crate::dynamics::batch::massless(chain));
     }
     let dof = chain.dof();
-    // Rows of q (CRBA), or of q, q̇ and q̈ or τ side by side.
-    let rows: Vec<f64> = match algo {
-        Algorithm::Crba => batch.q.to_vec(),
-        _ => (0..n)
-            .flat_map(|i| {
-                let r = i * dof..(i + 1) * dof;
-                batch.q[r.clone()].iter().chain(&batch.qd[r.clone()]).chain(&batch.x[r]).copied()
-            })
-            .collect(),
-    };
-    let in_stride = if algo == Algorithm::Crba { dof } else { 3 * dof };
-    ctx.run(&Launch {
+    Ok(match algo {
+        Algorithm::Crba => batch.q.into(),
+        _ => {
+            let mut rows = vec![0.0; n * 3 * dof];
+            rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
+                for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
+                    row[k * dof..(k + 1) * dof].copy_from_slice(&part[i * dof..(i + 1) * dof]);
+                }
+            });
+            rows.into()
+        }
+    })
+}
+
+fn launch<'a>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [f64]) -> Launch<'a> {
+    let dof = dynamics.chain.dof();
+    Launch {
         file: ShaderFile::Dynamics,
         entry: algo.name(),
         precision: dynamics.precision,
         chain: Some(&dynamics.constants),
         dof: dof as u32,
         frame: 0,
-        input: &rows,
-        in_stride,
+        input: rows,
+        in_stride: if algo == Algorithm::Crba { dof } else { 3 * dof },
         out_stride: algo.out_len(dof),
         vec4_rows: false,
-    })
+    }
 }

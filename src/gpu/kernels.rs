@@ -61,9 +61,7 @@ impl GpuChain {
                 message: format!("{} values is not a whole number of {dof}-joint rows", q.len()),
             });
         }
-        for (row, qi) in q.chunks_exact(dof).enumerate() {
-            self.chain.check_configuration(qi, "configurations", row, false)?;
-        }
+        self.chain.check_rows(q, "configurations", false)?;
         Ok(q.len() / dof)
     }
 

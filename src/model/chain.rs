@@ -168,6 +168,29 @@ impl Chain {
         Ok(())
     }
 
+    /// Checks rows of `dof` values as [`Chain::check_configuration`] does, the first bad row
+    /// named. `rows.len()` must be a multiple of `dof`. A batch of finite values within limits
+    /// costs one vectorised pass.
+    pub fn check_rows(&self, rows: &[f64], input: &str, check_limits: bool) -> Result<()> {
+        let dof = self.dof().max(1);
+        let fine = if check_limits {
+            let bounds = self.bounds();
+            rows.chunks_exact(dof).all(|q| q.iter().zip(&bounds).all(|(x, &(lo, hi))| *x >= lo && *x <= hi))
+        } else {
+            // Not finite: every exponent bit set. Or-ed over blocks, which vectorises.
+            const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+            rows.chunks(64)
+                .all(|c| !c.iter().fold(false, |bad, x| bad | (x.to_bits() & EXPONENT == EXPONENT)))
+        };
+        if fine {
+            return Ok(());
+        }
+        for (row, q) in rows.chunks_exact(dof).enumerate() {
+            self.check_configuration(q, input, row, check_limits)?;
+        }
+        Ok(())
+    }
+
     /// The configuration of all zeros, as a vector.
     pub fn zero_configuration(&self) -> DVector<f64> {
         DVector::zeros(self.dof())
