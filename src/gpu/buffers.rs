@@ -4,9 +4,8 @@
 
 use std::sync::mpsc;
 
-use rayon::prelude::*;
-
 use bytemuck::{Pod, Zeroable};
+use rayon::prelude::*;
 
 use super::Precision;
 use super::context::GpuContext;
