@@ -67,10 +67,18 @@ struct Bodies {
 
 fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyState>, Vec<Vec<BodyState>>) {
     let count = block.len();
-    let lane =
-        |f: &dyn Fn(&PrincipalBody) -> f64| F(array(|l| if l < count { f(&block[l]) as f32 } else { 0.0 }));
-    let v3 =
-        |f: &dyn Fn(&PrincipalBody) -> Vector3<f64>| -> V3 { array(|a| lane(&|b: &PrincipalBody| f(b)[a])) };
+    let lane = |f: &dyn Fn(&PrincipalBody) -> f64| {
+        F(array(
+            #[inline(always)]
+            |l| if l < count { f(&block[l]) as f32 } else { 0.0 },
+        ))
+    };
+    let v3 = |f: &dyn Fn(&PrincipalBody) -> Vector3<f64>| -> V3 {
+        array(
+            #[inline(always)]
+            |a| lane(&|b: &PrincipalBody| f(b)[a]),
+        )
+    };
     let midpoint = steps.integrator == Integrator::Midpoint;
     // Inactive lanes: a unit body at rest.
     let one_if_empty = |x: F| padded(x, count, 1.0);
@@ -84,9 +92,15 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
         g: g.map(F::splat),
     };
     let mut s = State {
-        r: array(|i| {
-            array(|k| padded(lane(&|b| b.state.pose.r[(i, k)]), count, if i == k { 1.0 } else { 0.0 }))
-        }),
+        r: array(
+            #[inline(always)]
+            |i| {
+                array(
+                    #[inline(always)]
+                    |k| padded(lane(&|b| b.state.pose.r[(i, k)]), count, if i == k { 1.0 } else { 0.0 }),
+                )
+            },
+        ),
         p: v3(&|b| b.state.pose.p),
         w: v3(&|b| b.state.twist.w),
         v: v3(&|b| if midpoint { b.state.pose.r * b.state.twist.v } else { b.state.twist.v }),
@@ -137,20 +151,40 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
 
 /// `x` in the first `count` lanes, `fill` in the rest (a unit body at rest, an identity rotation).
 fn padded(x: F, count: usize, fill: f32) -> F {
-    F(array(|l| if l < count { x.0[l] } else { fill }))
+    F(array(
+        #[inline(always)]
+        |l| if l < count { x.0[l] } else { fill },
+    ))
 }
 
 /// `Ṫ` of (1.40) in the principal frame, gravity turned into body coordinates.
 #[inline(always)]
 fn acceleration(b: &Bodies, r: &M3, w: &V3, v: &V3) -> (V3, V3) {
-    let jw: V3 = array(|a| b.j[a] * w[a]);
+    let jw: V3 = array(
+        #[inline(always)]
+        |a| b.j[a] * w[a],
+    );
     let tw = add(&cross(&jw, w), &b.tau);
-    (array(|a| tw[a] * b.inv_j[a]), add(&add(&cross(v, w), &scale(&b.f, b.inv_m)), &mat_t_vec(r, &b.g)))
+    (
+        array(
+            #[inline(always)]
+            |a| tw[a] * b.inv_j[a],
+        ),
+        add(&add(&cross(v, w), &scale(&b.f, b.inv_m)), &mat_t_vec(r, &b.g)),
+    )
 }
 
 #[inline(always)]
 fn identity() -> M3 {
-    array(|i| array(|k| if i == k { F::splat(1.0) } else { F::ZERO }))
+    array(
+        #[inline(always)]
+        |i| {
+            array(
+                #[inline(always)]
+                |k| if i == k { F::splat(1.0) } else { F::ZERO },
+            )
+        },
+    )
 }
 
 /// `1 + a X + b X²` for `X = x̃`, `X² = x xᵀ − |x|² 1`.
@@ -158,13 +192,19 @@ fn identity() -> M3 {
 fn rodrigues(x: &V3, a: F, b: F) -> M3 {
     let xx = dot(x, x);
     let k = skew(x);
-    array(|i| {
-        array(|c| {
-            let id = if i == c { F::splat(1.0) } else { F::ZERO };
-            let sq = x[i] * x[c] - if i == c { xx } else { F::ZERO };
-            id + k[i][c] * a + sq * b
-        })
-    })
+    array(
+        #[inline(always)]
+        |i| {
+            array(
+                #[inline(always)]
+                |c| {
+                    let id = if i == c { F::splat(1.0) } else { F::ZERO };
+                    let sq = x[i] * x[c] - if i == c { xx } else { F::ZERO };
+                    id + k[i][c] * a + sq * b
+                },
+            )
+        },
+    )
 }
 
 /// `exp` of a twist `(ω, v)` (1.51): `R = 1 + A ω̃ + B ω̃²`, `p = v + B ω × v + C ω × (ω × v)`,
@@ -263,7 +303,15 @@ fn cayley(x: &V3) -> M3 {
 fn reorthonormalise(r: &M3) -> M3 {
     let rtr = mat_mul(&transpose(r), r);
     let id = identity();
-    let m: M3 = array(|i| array(|k| (id[i][k] * 3.0 - rtr[i][k]) * 0.5));
+    let m: M3 = array(
+        #[inline(always)]
+        |i| {
+            array(
+                #[inline(always)]
+                |k| (id[i][k] * 3.0 - rtr[i][k]) * 0.5,
+            )
+        },
+    );
     mat_mul(r, &m)
 }
 
@@ -272,17 +320,26 @@ fn reorthonormalise(r: &M3) -> M3 {
 #[inline(always)]
 fn midpoint_step(b: &Bodies, s: &State, dt: f32) -> State {
     let dtl = F::splat(dt);
-    let m0: V3 = array(|a| b.j[a] * s.w[a]);
+    let m0: V3 = array(
+        #[inline(always)]
+        |a| b.j[a] * s.w[a],
+    );
     let mut m1 = m0;
     let mut done = [false; LANES];
     for _ in 0..MIDPOINT_ITERATIONS {
         let mbar = scale(&add(&m0, &m1), F::splat(0.5));
-        let wbar: V3 = array(|a| mbar[a] * b.inv_j[a]);
+        let wbar: V3 = array(
+            #[inline(always)]
+            |a| mbar[a] * b.inv_j[a],
+        );
         let next = add(&m0, &scale(&add(&cross(&mbar, &wbar), &b.tau), dtl));
         let d = sub(&next, &m1);
         let (change, size) = (dot(&d, &d), dot(&next, &next));
         let tol = size * (4.0 * f32::EPSILON) * (4.0 * f32::EPSILON);
-        m1 = array(|a| F::select(&done, m1[a], next[a]));
+        m1 = array(
+            #[inline(always)]
+            |a| F::select(&done, m1[a], next[a]),
+        );
         let converged = tol.lt(change).map(|x| !x);
         for l in 0..LANES {
             done[l] |= converged[l];
@@ -292,14 +349,20 @@ fn midpoint_step(b: &Bodies, s: &State, dt: f32) -> State {
         }
     }
     let mbar = scale(&add(&m0, &m1), F::splat(0.5));
-    let wbar: V3 = array(|a| mbar[a] * b.inv_j[a]);
+    let wbar: V3 = array(
+        #[inline(always)]
+        |a| mbar[a] * b.inv_j[a],
+    );
     let r1 = reorthonormalise(&mat_mul(&s.r, &cayley(&scale(&wbar, dtl))));
     let rhalf = mat_mul(&s.r, &cayley(&scale(&wbar, F::splat(0.5 * dt))));
     let vw1 = add(&s.v, &scale(&add(&scale(&mat_vec(&rhalf, &b.f), b.inv_m), &b.g), dtl));
     State {
         r: r1,
         p: add(&s.p, &scale(&add(&s.v, &vw1), F::splat(0.5 * dt))),
-        w: array(|a| m1[a] * b.inv_j[a]),
+        w: array(
+            #[inline(always)]
+            |a| m1[a] * b.inv_j[a],
+        ),
         v: vw1,
     }
 }

@@ -25,7 +25,9 @@ impl Default for F {
 /// `[f(0), …, f(N − 1)]`, always inlined. `std::array::from_fn` is only `#[inline]`: in the
 /// largest SIMD functions (the rigid-body integrators) LLVM left its calls out of line, where
 /// they ran in the baseline instruction set outside [`with_best_simd`], every value through
-/// memory, at half the speed of the whole step.
+/// memory, at half the speed of the whole step. The closures given to it here and in the
+/// integrators are `#[inline(always)]` too (the bodies ran 2.6x faster so); in the chain
+/// dynamics and IK that made ABA and CRBA slower, so there LLVM decides.
 #[inline(always)]
 pub fn array<T: Copy + Default, const N: usize>(f: impl Fn(usize) -> T) -> [T; N] {
     let mut out = [T::default(); N];
@@ -103,7 +105,10 @@ impl F {
 
     #[inline(always)]
     pub fn lt(self, o: F) -> [bool; LANES] {
-        array(|l| self.0[l] < o.0[l])
+        array(
+            #[inline(always)]
+            |l| self.0[l] < o.0[l],
+        )
     }
 }
 
@@ -120,17 +125,26 @@ pub fn cross(a: &V3, b: &V3) -> V3 {
 
 #[inline(always)]
 pub fn add(a: &V3, b: &V3) -> V3 {
-    array(|i| a[i] + b[i])
+    array(
+        #[inline(always)]
+        |i| a[i] + b[i],
+    )
 }
 
 #[inline(always)]
 pub fn sub(a: &V3, b: &V3) -> V3 {
-    array(|i| a[i] - b[i])
+    array(
+        #[inline(always)]
+        |i| a[i] - b[i],
+    )
 }
 
 #[inline(always)]
 pub fn scale(a: &V3, s: F) -> V3 {
-    array(|i| a[i] * s)
+    array(
+        #[inline(always)]
+        |i| a[i] * s,
+    )
 }
 
 #[inline(always)]
@@ -140,22 +154,39 @@ pub fn dot(a: &V3, b: &V3) -> F {
 
 #[inline(always)]
 pub fn mat_vec(m: &M3, x: &V3) -> V3 {
-    array(|i| dot(&m[i], x))
+    array(
+        #[inline(always)]
+        |i| dot(&m[i], x),
+    )
 }
 
 #[inline(always)]
 pub fn mat_t_vec(m: &M3, x: &V3) -> V3 {
-    array(|i| m[0][i] * x[0] + m[1][i] * x[1] + m[2][i] * x[2])
+    array(
+        #[inline(always)]
+        |i| m[0][i] * x[0] + m[1][i] * x[1] + m[2][i] * x[2],
+    )
 }
 
 #[inline(always)]
 pub fn transpose(m: &M3) -> M3 {
-    array(|i| array(|k| m[k][i]))
+    array(
+        #[inline(always)]
+        |i| {
+            array(
+                #[inline(always)]
+                |k| m[k][i],
+            )
+        },
+    )
 }
 
 #[inline(always)]
 pub fn mat_mul(a: &M3, b: &M3) -> M3 {
-    array(|i| mat_t_vec(b, &a[i]))
+    array(
+        #[inline(always)]
+        |i| mat_t_vec(b, &a[i]),
+    )
 }
 
 /// `x̃`, eq. (1.1): `x̃ y = x × y`.
@@ -167,7 +198,10 @@ pub fn skew(x: &V3) -> M3 {
 /// `p̃ X`: column k is `p × X[:, k]`.
 #[inline(always)]
 pub fn skew_mul(p: &V3, x: &M3) -> M3 {
-    let cols: M3 = array(|k| cross(p, &[x[0][k], x[1][k], x[2][k]]));
+    let cols: M3 = array(
+        #[inline(always)]
+        |k| cross(p, &[x[0][k], x[1][k], x[2][k]]),
+    );
     transpose(&cols)
 }
 
@@ -182,7 +216,16 @@ impl Poses {
     /// The same constant pose (12 scalars, `R` row-major then `p`) in every lane.
     #[inline(always)]
     fn splat(m: &[f32; 12]) -> Poses {
-        Poses { r: array(|i| F::splat(m[i])), p: array(|a| F::splat(m[9 + a])) }
+        Poses {
+            r: array(
+                #[inline(always)]
+                |i| F::splat(m[i]),
+            ),
+            p: array(
+                #[inline(always)]
+                |a| F::splat(m[9 + a]),
+            ),
+        }
     }
 
     /// The z axis, `R ẑ`.
@@ -194,7 +237,10 @@ impl Poses {
     /// `Rᵀ x`.
     #[inline(always)]
     fn rotate_back(&self, x: &V3) -> V3 {
-        array(|a| self.r[a] * x[0] + self.r[3 + a] * x[1] + self.r[6 + a] * x[2])
+        array(
+            #[inline(always)]
+            |a| self.r[a] * x[0] + self.r[3 + a] * x[1] + self.r[6 + a] * x[2],
+        )
     }
 
     /// `self · M` for a constant pose.

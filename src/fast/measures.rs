@@ -88,13 +88,16 @@ fn orthogonalise_rows(rows: &mut [F], n: usize, sweep: &[(usize, usize)]) {
 /// The norms of the 6 rows, lane by lane.
 #[inline(always)]
 fn row_norms(rows: &[F], n: usize) -> [F; 6] {
-    array(|r| {
-        let mut sum = F::ZERO;
-        for x in &rows[r * n..(r + 1) * n] {
-            sum = sum + *x * *x;
-        }
-        sum.map(f32::sqrt)
-    })
+    array(
+        #[inline(always)]
+        |r| {
+            let mut sum = F::ZERO;
+            for x in &rows[r * n..(r + 1) * n] {
+                sum = sum + *x * *x;
+            }
+            sum.map(f32::sqrt)
+        },
+    )
 }
 
 /// [`measures`] of up to [`LANES`] configurations' Jacobians at once (each `6 n` values, column
