@@ -18,6 +18,9 @@ struct Body {
     m: real,
     tau: vec3<real>,
     f: vec3<real>,
+    // 1/J and 1/m: a division costs a dozen multiplications (as src/fast/bodies.rs).
+    inv_j: vec3<real>,
+    inv_m: real,
 }
 
 struct State {
@@ -32,7 +35,7 @@ fn gravity() -> vec3<real> {
 // Ṫ of (1.40) in the principal frame, gravity turned into body coordinates.
 fn body_acceleration(b: Body, h: Pose, t: Twist) -> Twist {
     let jw = b.j * t.w;
-    return Twist((cross(jw, t.w) + b.tau) / b.j, cross(t.v, t.w) + b.f / b.m + transpose(h.r) * gravity());
+    return Twist((cross(jw, t.w) + b.tau) * b.inv_j, cross(t.v, t.w) + b.f * b.inv_m + transpose(h.r) * gravity());
 }
 
 // (1 − x̃/2)⁻¹ (1 + x̃/2) = 1 + 4/(4 + |x|²) (x̃ + x̃²/2).
@@ -85,22 +88,23 @@ fn step_midpoint(b: Body, s: State, dt: real) -> State {
     var m1 = m0;
     for (var k = 0u; k < MIDPOINT_ITERATIONS; k++) {
         let mbar = 0.5 * (m0 + m1);
-        let next = m0 + dt * (cross(mbar, mbar / b.j) + b.tau);
-        let change = length(next - m1);
+        let next = m0 + dt * (cross(mbar, mbar * b.inv_j) + b.tau);
+        // |m1' − m1| ≤ 4 ε |m1'|, squared.
+        let d = next - m1;
         m1 = next;
-        if (change <= 4.0 * EPSILON * length(m1)) { break; }
+        if (dot(d, d) <= (4.0 * EPSILON) * (4.0 * EPSILON) * dot(m1, m1)) { break; }
     }
-    let wbar = (0.5 * (m0 + m1)) / b.j;
+    let wbar = (0.5 * (m0 + m1)) * b.inv_j;
     let r1 = reorthonormalise(s.h.r * cayley(dt * wbar));
     let rhalf = s.h.r * cayley((0.5 * dt) * wbar);
-    let vw1 = s.t.v + dt * (rhalf * b.f / b.m + gravity());
-    return State(Pose(r1, s.h.p + (0.5 * dt) * (s.t.v + vw1)), Twist(m1 / b.j, vw1));
+    let vw1 = s.t.v + dt * (rhalf * b.f * b.inv_m + gravity());
+    return State(Pose(r1, s.h.p + (0.5 * dt) * (s.t.v + vw1)), Twist(m1 * b.inv_j, vw1));
 }
 
 @compute @workgroup_size(64)
 fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let item = gid.x;
-    if (item >= params.count) { return; }
+    let item = batch_item(gid);
+    let live = in_batch(gid);
     let at = 28u * item;
     let dt = chain_at(0);
     let steps = u32(chain_at(4));
@@ -108,9 +112,10 @@ fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
     let offset = u32(chain_at(6));
     let records = u32(chain_at(7));
     var s = State(load_pose_input(at), load_twist_input(at + 12u));
-    let b = Body(vec3<real>(input[at + 18u], input[at + 19u], input[at + 20u]), input[at + 21u],
-                 vec3<real>(input[at + 22u], input[at + 23u], input[at + 24u]),
-                 vec3<real>(input[at + 25u], input[at + 26u], input[at + 27u]));
+    let j = vec3<real>(input[at + 18u], input[at + 19u], input[at + 20u]);
+    let mass = input[at + 21u];
+    let b = Body(j, mass, vec3<real>(input[at + 22u], input[at + 23u], input[at + 24u]),
+                 vec3<real>(input[at + 25u], input[at + 26u], input[at + 27u]), 1.0 / j, 1.0 / mass);
     let out = 18u * (records + 1u) * item;
     let midpoint = params.frame == 2u;
     if (midpoint) { s.t.v = s.h.r * s.t.v; }
@@ -121,12 +126,13 @@ fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
             case 1u: { s = step_rkmk4(b, s, dt); }
             default: { s = step_midpoint(b, s, dt); }
         }
-        if (every > 0u && (offset + k) % every == 0u) {
+        if (live && every > 0u && (offset + k) % every == 0u) {
             store_pose(out + 18u * written, s.h);
             store_twist(out + 18u * written + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
             written++;
         }
     }
+    if (!live) { return; }
     store_pose(out + 18u * records, s.h);
     store_twist(out + 18u * records + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
 }
