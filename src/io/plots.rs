@@ -274,7 +274,9 @@ pub fn lines(path: &Path, plot: &LinePlot) -> Result<()> {
     };
     let (x0, x1) = widen(x0, x1, plot.log_x);
     let (y0, y1) = widen(y0, y1, plot.log_y);
-    atomically(path, (1100, 600), |root| {
+    // Tall enough for the legend: one 22-pixel line per series below a 50-pixel top.
+    let height = (70 + 22 * plot.series.len() as u32).max(600);
+    atomically(path, (1100, height), |root| {
         let (area, legend) = root.split_horizontally(860);
         macro_rules! draw {
             ($x:expr, $y:expr) => {{
