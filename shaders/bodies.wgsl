@@ -8,7 +8,9 @@
 // iterations, nested ones included.
 // Input per body (28): R row-major (9), centre of mass (3), ω (3), v (3), J (3), m, τ (3), f (3),
 // all principal. Output per body: 18 per record (pose 12, twist 6), then the final state.
-// params.frame: 0 Lie–Euler, 1 RKMK4, 2 midpoint.
+// One entry point per integrator (bodies_lie_euler, bodies_rkmk4, bodies_midpoint): llvmpipe
+// runs every branch of an if or a switch, masked, so a switch over the integrators had every
+// step pay for all three.
 
 // The most fixed-point iterations of the midpoint step (rigid.rs: MIDPOINT_ITERATIONS).
 const MIDPOINT_ITERATIONS: u32 = 20u;
@@ -101,8 +103,21 @@ fn step_midpoint(b: Body, s: State, dt: real) -> State {
     return State(Pose(r1, s.h.p + (0.5 * dt) * (s.t.v + vw1)), Twist(m1 * b.inv_j, vw1));
 }
 
+const LIE_EULER: u32 = 0u;
+const RKMK4: u32 = 1u;
+const MIDPOINT: u32 = 2u;
+
 @compute @workgroup_size(64)
-fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn bodies_lie_euler(@builtin(global_invocation_id) gid: vec3<u32>) { integrate(gid, LIE_EULER); }
+
+@compute @workgroup_size(64)
+fn bodies_rkmk4(@builtin(global_invocation_id) gid: vec3<u32>) { integrate(gid, RKMK4); }
+
+@compute @workgroup_size(64)
+fn bodies_midpoint(@builtin(global_invocation_id) gid: vec3<u32>) { integrate(gid, MIDPOINT); }
+
+// The integrator is a constant of each entry point, so that the compiler drops the other two.
+fn integrate(gid: vec3<u32>, integrator: u32) {
     let item = batch_item(gid);
     let live = in_batch(gid);
     let at = 28u * item;
@@ -117,22 +132,34 @@ fn bodies(@builtin(global_invocation_id) gid: vec3<u32>) {
     let b = Body(j, mass, vec3<real>(input[at + 22u], input[at + 23u], input[at + 24u]),
                  vec3<real>(input[at + 25u], input[at + 26u], input[at + 27u]), 1.0 / j, 1.0 / mass);
     let out = 18u * (records + 1u) * item;
-    let midpoint = params.frame == 2u;
+    let midpoint = integrator == MIDPOINT;
     if (midpoint) { s.t.v = s.h.r * s.t.v; }
-    var written = 0u;
-    for (var k = 1u; k <= steps; k++) {
-        switch params.frame {
-            case 0u: { s = step_lie_euler(b, s, dt); }
-            case 1u: { s = step_rkmk4(b, s, dt); }
-            default: { s = step_midpoint(b, s, dt); }
-        }
-        if (live && every > 0u && (offset + k) % every == 0u) {
-            store_pose(out + 18u * written, s.h);
-            store_twist(out + 18u * written + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
-            written++;
+    // Steps without records in a loop of their own: masked or not, the stores inside the loop
+    // below run their lane loops at every step on llvmpipe (a fifth of the time).
+    if (every == 0u) {
+        for (var k = 1u; k <= steps; k++) { s = integrator_step(integrator, b, s, dt); }
+    } else {
+        var written = 0u;
+        for (var k = 1u; k <= steps; k++) {
+            s = integrator_step(integrator, b, s, dt);
+            if ((offset + k) % every == 0u) {
+                if (live) {
+                    store_pose(out + 18u * written, s.h);
+                    store_twist(out + 18u * written + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
+                }
+                written++;
+            }
         }
     }
     if (!live) { return; }
     store_pose(out + 18u * records, s.h);
     store_twist(out + 18u * records + 12u, Twist(s.t.w, select(s.t.v, transpose(s.h.r) * s.t.v, midpoint)));
+}
+
+fn integrator_step(integrator: u32, b: Body, s: State, dt: real) -> State {
+    switch integrator {
+        case LIE_EULER: { return step_lie_euler(b, s, dt); }
+        case RKMK4: { return step_rkmk4(b, s, dt); }
+        default: { return step_midpoint(b, s, dt); }
+    }
 }

@@ -43,11 +43,6 @@ impl Integrator {
             ))
         })
     }
-
-    /// `params.frame` of `shaders/bodies.wgsl`.
-    pub fn code(self) -> u32 {
-        self as u32
-    }
 }
 
 /// A body's inertia in its principal frame at the centre of mass.

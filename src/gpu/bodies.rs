@@ -9,7 +9,7 @@ use super::context::GpuContext;
 use super::kernels::{pose_from_flat, pose_to_flat, twist_from_flat};
 use super::shaders::ShaderFile;
 pub use crate::dynamics::rigid::Steps;
-use crate::dynamics::rigid::{BodyState, Principal, from_principal, prepare};
+use crate::dynamics::rigid::{BodyState, Integrator, Principal, from_principal, prepare};
 use crate::error::Result;
 use crate::lie::{SpatialInertia, Wrench};
 
@@ -62,11 +62,15 @@ pub fn simulate(
         let constants = Constants::new(ctx, "bodies constants", &constants, precision)?;
         let out = ctx.run(&Launch {
             file: ShaderFile::Bodies,
-            entry: "bodies",
+            entry: match steps.integrator {
+                Integrator::LieEuler => "bodies_lie_euler",
+                Integrator::Rkmk4 => "bodies_rkmk4",
+                Integrator::Midpoint => "bodies_midpoint",
+            },
             precision,
             chain: Some(&constants),
             dof: 0,
-            frame: steps.integrator.code(),
+            frame: 0,
             input: &input,
             in_stride: 28,
             out_stride: 18 * (seg_records + 1),
