@@ -65,16 +65,22 @@ fn dls_step(jac: ptr<function, Rows>, e: array<real, 6>, damping: real) -> array
 
 @compute @workgroup_size(64)
 fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let item = gid.x;
-    if (item >= params.count) { return; }
+    let item = batch_item(gid);
+    let live = in_batch(gid);
     let at = (14u + 3u * DOF) * item;
     let goal = load_pose_input(at);
     let tol_p = input[at + 12u];
     let tol_r = input[at + 13u];
-    let lo = at + 14u + DOF;
-    let hi = at + 14u + 2u * DOF;
+    // The limits read once: on lavapipe every storage read at a per-item offset is a loop over
+    // the lanes, and the iterations below read each limit several times.
+    var lower: array<real, DOF>;
+    var upper: array<real, DOF>;
     var q: array<real, DOF>;
-    for (var j = 0u; j < DOF; j++) { q[j] = clamp(input[at + 14u + j], input[lo + j], input[hi + j]); }
+    for (var j = 0u; j < DOF; j++) {
+        lower[j] = input[at + 14u + DOF + j];
+        upper[j] = input[at + 14u + 2u * DOF + j];
+        q[j] = clamp(input[at + 14u + j], lower[j], upper[j]);
+    }
     var jac: Rows;
     var e = ik_error(tip_and_world_jacobian(&q, &jac), goal);
     var damping = real(1e-3);
@@ -86,7 +92,7 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
         var held = jac;
         var locked = false;
         for (var k = 0u; k < DOF; k++) {
-            if ((q[k] <= input[lo + k] && dq[k] < 0.0) || (q[k] >= input[hi + k] && dq[k] > 0.0)) {
+            if ((q[k] <= lower[k] && dq[k] < 0.0) || (q[k] >= upper[k] && dq[k] > 0.0)) {
                 held[0][k] = 0.0;
                 held[1][k] = 0.0;
                 held[2][k] = 0.0;
@@ -101,7 +107,7 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
         for (var k = 0u; k < DOF; k++) { largest = max(largest, abs(dq[k])); }
         let scale = select(real(1.0), MAX_STEP / largest, largest > MAX_STEP);
         var trial: array<real, DOF>;
-        for (var k = 0u; k < DOF; k++) { trial[k] = clamp(q[k] + scale * dq[k], input[lo + k], input[hi + k]); }
+        for (var k = 0u; k < DOF; k++) { trial[k] = clamp(q[k] + scale * dq[k], lower[k], upper[k]); }
         var jt: Rows;
         let et = ik_error(tip_and_world_jacobian(&trial, &jt), goal);
         if (error_norm(et) < error_norm(e)) {
@@ -113,6 +119,7 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
             damping = min(damping * 4.0, real(1e6));
         }
     }
+    if (!live) { return; }
     let out = (DOF + 4u) * item;
     for (var j = 0u; j < DOF; j++) { output[out + j] = q[j]; }
     output[out + DOF] = select(real(0.0), real(1.0), position_error(e) <= tol_p && orientation_error(e) <= tol_r);
