@@ -2,11 +2,26 @@
 // Space columns, eq. (2.7): Ad_{exp(S_1 q_1)···exp(S_{j−1} q_{j−1})} S_j, from the factored
 // product of common/chain.wgsl (joint_column). The other frames are
 // changes of coordinates of those columns once the tip pose H is known:
-//   body (params.frame 1):          Ad_{H⁻¹}
-//   world-aligned (params.frame 2): Ad_{(1, −p)}, i.e. v ← v + ω × p.
+//   body:          Ad_{H⁻¹}
+//   world-aligned: Ad_{(1, −p)}, i.e. v ← v + ω × p (world_aligned in chain.wgsl).
+// One entry point per frame: llvmpipe runs every branch of an if, masked, so a frame chosen at run
+// time cost every column all the changes of frame.
+
+const SPACE: u32 = 0u;
+const BODY: u32 = 1u;
+const WORLD_ALIGNED: u32 = 2u;
 
 @compute @workgroup_size(64)
-fn jacobian(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn jacobian_space(@builtin(global_invocation_id) gid: vec3<u32>) { jacobian_in(gid, SPACE); }
+
+@compute @workgroup_size(64)
+fn jacobian_body(@builtin(global_invocation_id) gid: vec3<u32>) { jacobian_in(gid, BODY); }
+
+@compute @workgroup_size(64)
+fn jacobian_world_aligned(@builtin(global_invocation_id) gid: vec3<u32>) { jacobian_in(gid, WORLD_ALIGNED); }
+
+// The frame is a constant of each entry point, so that the compiler drops the other changes.
+fn jacobian_in(gid: vec3<u32>, frame: u32) {
     let i = batch_item(gid);
     var q = load_configuration(i);
     let m = joint_motions(&q);
@@ -16,10 +31,8 @@ fn jacobian(@builtin(global_invocation_id) gid: vec3<u32>) {
         columns[j] = joint_column(h, j);
         h = pose_mul(then_joint(h, m[j]), chain_factor(j + 1u));
     }
-    var change = pose_inverse(h);
-    if (params.frame == 2u) {
-        change = Pose(pose_identity().r, -h.p);
-    }
+    var to_body = pose_identity();
+    if (frame == BODY) { to_body = pose_inverse(h); }
     if (!in_batch(gid)) { return; }
     // The row in vec4s (the host pads it to a multiple of 4): the pose, then the columns two by
     // two, three vec4s a pair, and an odd last column in two.
@@ -28,7 +41,8 @@ fn jacobian(@builtin(global_invocation_id) gid: vec3<u32>) {
     var first = columns[0];
     for (var j = 0u; j < DOF; j++) {
         var c = columns[j];
-        if (params.frame != 0u) { c = ad_act(change, c); }
+        if (frame == BODY) { c = ad_act(to_body, c); }
+        if (frame == WORLD_ALIGNED) { c = world_aligned(c, h.p); }
         if (j % 2u == 0u) {
             first = c;
         } else {

@@ -63,10 +63,16 @@ fn tip_and_world_jacobian(q: ptr<function, array<real, DOF>>, jac: ptr<function,
         h = pose_mul(then_joint(h, m[j]), chain_factor(j + 1u));
     }
     for (var j = 0u; j < DOF; j++) {
-        let v = vec3<real>((*jac)[3][j], (*jac)[4][j], (*jac)[5][j]) + cross(vec3<real>((*jac)[0][j], (*jac)[1][j], (*jac)[2][j]), h.p);
-        (*jac)[3][j] = v.x;
-        (*jac)[4][j] = v.y;
-        (*jac)[5][j] = v.z;
+        let c = world_aligned(Twist(vec3<real>((*jac)[0][j], (*jac)[1][j], (*jac)[2][j]),
+                                    vec3<real>((*jac)[3][j], (*jac)[4][j], (*jac)[5][j])), h.p);
+        (*jac)[3][j] = c.v.x;
+        (*jac)[4][j] = c.v.y;
+        (*jac)[5][j] = c.v.z;
     }
     return h;
+}
+
+// A space Jacobian column in the world-aligned frame at the tip p: Ad_{(1, −p)}, v ← v + ω × p.
+fn world_aligned(c: Twist, p: vec3<real>) -> Twist {
+    return Twist(c.w, c.v + cross(c.w, p));
 }

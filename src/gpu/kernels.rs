@@ -107,15 +107,15 @@ pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64
 pub fn jacobian(ctx: &GpuContext, chain: &GpuChain, q: &[f64], frame: Frame) -> Result<Vec<f64>> {
     chain.check(q)?;
     let dof = chain.chain.dof();
-    ctx.run(&chain.launch("jacobian", ShaderFile::Jacobian, q, 12 + 6 * dof, frame_code(frame)))
+    ctx.run(&chain.launch(jacobian_entry(frame), ShaderFile::Jacobian, q, 12 + 6 * dof, 0))
 }
 
-/// `params.frame` of `shaders/jacobian.wgsl`.
-pub(crate) fn frame_code(frame: Frame) -> u32 {
+/// The entry point of `shaders/jacobian.wgsl` for `frame`.
+pub(crate) fn jacobian_entry(frame: Frame) -> &'static str {
     match frame {
-        Frame::Space => 0,
-        Frame::Body => 1,
-        Frame::WorldAligned => 2,
+        Frame::Space => "jacobian_space",
+        Frame::Body => "jacobian_body",
+        Frame::WorldAligned => "jacobian_world_aligned",
     }
 }
 

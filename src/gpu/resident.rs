@@ -163,11 +163,11 @@ pub fn resident_jacobian(
     ResidentKernel::new(
         ctx,
         &chain.launch(
-            "jacobian",
+            super::kernels::jacobian_entry(frame),
             super::shaders::ShaderFile::Jacobian,
             q,
             12 + 6 * dof,
-            super::kernels::frame_code(frame),
+            0,
         ),
     )
 }
