@@ -46,9 +46,9 @@ fn reachable_targets_are_reached_within_limits() {
 fn a_solve_reports_its_errors_honestly() {
     // An unreachable target (2 m away) does not converge, and says how far it is.
     let chain = model::load("panda", None).unwrap();
-    let mut target = fk_space(&chain, &vec![0.0; 7]);
+    let mut target = fk_space(&chain, &[0.0; 7]);
     target.p.x += 2.0;
-    let s = solve(&chain, &target, &vec![0.0; 7], &IkOptions::f64());
+    let s = solve(&chain, &target, &[0.0; 7], &IkOptions::f64());
     assert!(!s.converged && s.position_error > 0.5, "{s:?}");
     let e = pose_error(&fk_space(&chain, &s.q), &target);
     assert!((e.fixed_rows::<3>(3).norm() - s.position_error).abs() < 1e-12);

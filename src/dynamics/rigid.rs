@@ -264,7 +264,7 @@ pub struct Steps {
 
 impl Steps {
     pub fn records(&self) -> usize {
-        if self.record_every == 0 { 0 } else { self.steps / self.record_every }
+        self.steps.checked_div(self.record_every).unwrap_or(0)
     }
 
     pub fn check(&self) -> Result<()> {

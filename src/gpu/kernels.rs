@@ -55,7 +55,7 @@ impl GpuChain {
     /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.
     pub(crate) fn check(&self, q: &[f64]) -> Result<usize> {
         let dof = self.chain.dof();
-        if q.len() % dof != 0 {
+        if !q.len().is_multiple_of(dof) {
             return Err(Error::Shape {
                 input: "configurations".into(),
                 message: format!("{} values is not a whole number of {dof}-joint rows", q.len()),
@@ -159,7 +159,7 @@ fn chainless<'a>(
 }
 
 fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
-    if data.len() % stride != 0 {
+    if !data.len().is_multiple_of(stride) {
         return Err(Error::Shape {
             input: input.into(),
             message: format!("{} values is not a whole number of rows of {stride}", data.len()),

@@ -107,11 +107,11 @@ pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) ->
         // columns leave the solve, so the others take up the task instead of stalling.
         let mut locked = false;
         for (k, joint) in chain.joints().iter().enumerate() {
-            if let Some(l) = joint.limits {
-                if (q[k] <= l.lower && dq[k] < 0.0) || (q[k] >= l.upper && dq[k] > 0.0) {
-                    j.column_mut(k).fill(0.0);
-                    locked = true;
-                }
+            if let Some(l) = joint.limits
+                && ((q[k] <= l.lower && dq[k] < 0.0) || (q[k] >= l.upper && dq[k] > 0.0))
+            {
+                j.column_mut(k).fill(0.0);
+                locked = true;
             }
         }
         if locked {
@@ -145,7 +145,7 @@ pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) ->
 /// The better of two solutions: converged first, then the smaller combined error.
 pub fn better<'a>(a: &'a IkSolution, b: &'a IkSolution) -> &'a IkSolution {
     let key = |s: &IkSolution| (!s.converged, s.position_error + s.orientation_error);
-    if key(b).0 < key(a).0 || (key(b).0 == key(a).0 && key(b).1 < key(a).1) { b } else { a }
+    if (b.converged && !a.converged) || (key(b).0 == key(a).0 && key(b).1 < key(a).1) { b } else { a }
 }
 
 /// The best of several solutions of one target, by [`better`]; the first of equals.

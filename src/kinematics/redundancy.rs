@@ -48,7 +48,7 @@ pub fn resolve_batch(
 ) -> crate::Result<(Vec<f64>, Vec<f64>)> {
     use rayon::prelude::*;
     let n = chain.dof();
-    if q.len() % n != 0 || twists.len() != 6 * (q.len() / n) {
+    if !q.len().is_multiple_of(n) || twists.len() != 6 * (q.len() / n) {
         return Err(crate::Error::Shape {
             input: "task twists".into(),
             message: format!(

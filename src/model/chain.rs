@@ -152,17 +152,17 @@ impl Chain {
                     value: x,
                 });
             }
-            if let (true, Some(l)) = (check_limits, joint.limits) {
-                if !l.contains(x) {
-                    return Err(Error::OutOfLimits {
-                        input: input.into(),
-                        row,
-                        joint: joint.name.clone(),
-                        value: x,
-                        lower: l.lower,
-                        upper: l.upper,
-                    });
-                }
+            if let (true, Some(l)) = (check_limits, joint.limits)
+                && !l.contains(x)
+            {
+                return Err(Error::OutOfLimits {
+                    input: input.into(),
+                    row,
+                    joint: joint.name.clone(),
+                    value: x,
+                    lower: l.lower,
+                    upper: l.upper,
+                });
             }
         }
         Ok(())
