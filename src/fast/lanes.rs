@@ -349,8 +349,9 @@ fn gather<T: Real>(block: &mut Block, q: &[T], dof: usize, count: usize) {
     }
 }
 
+/// The first `count` lanes' poses, 12 scalars each (`R` row-major, `p`), `stride` apart.
 #[inline(always)]
-fn store_pose<T: Real>(h: &Poses, out: &mut [T], stride: usize, count: usize) {
+pub(super) fn store_pose<T: Real>(h: &Poses, out: &mut [T], stride: usize, count: usize) {
     for l in 0..count {
         let o = &mut out[l * stride..l * stride + 12];
         for m in 0..9 {

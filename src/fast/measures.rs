@@ -4,8 +4,9 @@
 
 use rayon::prelude::*;
 
-use super::lanes::{Block, F, Poses, array, with_best_simd, world_jacobian_rows};
+use super::lanes::{Block, F, array, store_pose, with_best_simd, world_jacobian_rows};
 use super::{FastChain, TASK};
+use crate::gpu::kernels::pose_from_flat;
 use crate::kinematics::Measures;
 use crate::kinematics::measures::from_singular_values;
 use crate::lie::Pose;
@@ -113,7 +114,7 @@ pub fn measures_lanes(columns: &[&[f64]], n: usize) -> Vec<Measures> {
             }
         }
     }
-    let mut copy = rows.clone();
+    let mut copy = vec![F::ZERO; 6 * n];
     let (full, blocks) = with_best_simd(
         #[inline(always)]
         || singular_values(&mut rows, &mut copy, n),
@@ -142,21 +143,14 @@ pub fn tip_and_measures(chain: &FastChain, q: &[f64]) -> Vec<(Pose, Measures)> {
                         (h, full, blocks)
                     },
                 );
+                let mut poses = [0.0f64; 12 * LANES];
+                store_pose(&h, &mut poses, 12, count);
                 let measures = lane_measures(&full, &blocks, n, count);
-                out.extend(measures.into_iter().enumerate().map(|(l, m)| (lane_pose(&h, l), m)));
+                out.extend(poses.chunks_exact(12).map(pose_from_flat).zip(measures));
             }
             out
         })
         .collect()
-}
-
-/// Lane `l` of a block of poses.
-fn lane_pose(h: &Poses, l: usize) -> Pose {
-    let mut flat = [0.0; 12];
-    for (m, x) in flat.iter_mut().enumerate() {
-        *x = f64::from(if m < 9 { h.r[m].0[l] } else { h.p[m - 9].0[l] });
-    }
-    crate::gpu::kernels::pose_from_flat(&flat)
 }
 
 /// The row norms after orthogonalising all 6 rows (`J`'s singular values) and after
