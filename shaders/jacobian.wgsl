@@ -24,13 +24,8 @@ fn jacobian_world_aligned(@builtin(global_invocation_id) gid: vec3<u32>) { jacob
 fn jacobian_in(gid: vec3<u32>, frame: u32) {
     let i = batch_item(gid);
     var q = load_configuration(i);
-    let m = joint_motions(&q);
     var columns: array<Twist, DOF>;
-    var h = chain_factor(0u);
-    for (var j = 0u; j < DOF; j++) {
-        columns[j] = joint_column(h, j);
-        h = pose_mul(then_joint(h, m[j]), chain_factor(j + 1u));
-    }
+    let h = tip_and_space_columns(&q, &columns);
     var to_body = pose_identity();
     if (frame == BODY) { to_body = pose_inverse(h); }
     if (!in_batch(gid)) { return; }

@@ -49,25 +49,28 @@ fn joint_column(h: Pose, j: u32) -> Twist {
     return Twist(z * turn, cross(h.p, z) * turn + z * chain_at(14u * j + 13u));
 }
 
-// The tip pose at q and its world-aligned Jacobian in jac (rows ω, then the velocity of the tip
-// point): the space columns first, then v + ω × p once p is known.
-fn tip_and_world_jacobian(q: ptr<function, array<real, DOF>>, jac: ptr<function, Rows>) -> Pose {
+// The tip pose at q, and the space Jacobian's columns (2.7) in columns.
+fn tip_and_space_columns(q: ptr<function, array<real, DOF>>, columns: ptr<function, array<Twist, DOF>>) -> Pose {
     let m = joint_motions(q);
     var h = chain_factor(0u);
     for (var j = 0u; j < DOF; j++) {
-        let c = joint_column(h, j);
+        (*columns)[j] = joint_column(h, j);
+        h = pose_mul(then_joint(h, m[j]), chain_factor(j + 1u));
+    }
+    return h;
+}
+
+// The tip pose at q and its world-aligned Jacobian in jac (rows ω, then the velocity of the tip
+// point): the space columns first, then v + ω × p once p is known.
+fn tip_and_world_jacobian(q: ptr<function, array<real, DOF>>, jac: ptr<function, Rows>) -> Pose {
+    var columns: array<Twist, DOF>;
+    let h = tip_and_space_columns(q, &columns);
+    for (var j = 0u; j < DOF; j++) {
+        let c = world_aligned(columns[j], h.p);
         for (var a = 0u; a < 3u; a++) {
             (*jac)[a][j] = c.w[a];
             (*jac)[3u + a][j] = c.v[a];
         }
-        h = pose_mul(then_joint(h, m[j]), chain_factor(j + 1u));
-    }
-    for (var j = 0u; j < DOF; j++) {
-        let c = world_aligned(Twist(vec3<real>((*jac)[0][j], (*jac)[1][j], (*jac)[2][j]),
-                                    vec3<real>((*jac)[3][j], (*jac)[4][j], (*jac)[5][j])), h.p);
-        (*jac)[3][j] = c.v.x;
-        (*jac)[4][j] = c.v.y;
-        (*jac)[5][j] = c.v.z;
     }
     return h;
 }
