@@ -6,7 +6,8 @@
 // Input per pair (14 + 3 dof): the target pose (12), position and orientation tolerances, the
 // seed q, the lower limits, the upper limits. Output (dof + 4): q, converged (0 or 1), the
 // iterations, the position error (m), the orientation error (rad).
-// params.frame: the most iterations.
+// params.frame: the most iterations. params.flags: 0, or the seeds per target (consecutive
+// pairs), which then stop once one of them in the workgroup has converged.
 
 const MAX_STEP: real = 0.3;
 
@@ -63,10 +64,19 @@ fn dls_step(jac: ptr<function, Rows>, e: array<real, 6>, damping: real) -> array
     return dq;
 }
 
+// A slot per target of the workgroup (64 pairs touch at most 65): the bitwise complement of the
+// fewest iterations after which one of its seeds converged; 0, as workgroup memory starts, for
+// none yet. A seed stops at as many iterations as that one took, so which seeds converge does
+// not depend on the order in which the device runs the pairs.
+var<workgroup> first_converged: array<atomic<u32>, 65>;
+
 @compute @workgroup_size(64)
-fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) group: vec3<u32>) {
     let item = batch_item(gid);
     let live = in_batch(gid);
+    let seeds = max(params.flags, 1u);
+    let stop_at_first = params.flags > 0u;
+    let slot = item / seeds - (64u * group.x) / seeds;
     let at = (14u + 3u * DOF) * item;
     let goal = load_pose_input(at);
     let tol_p = input[at + 12u];
@@ -86,7 +96,9 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>) {
     var damping = real(1e-3);
     var it = 0u;
     loop {
-        if ((position_error(e) <= tol_p && orientation_error(e) <= tol_r) || it >= params.frame) { break; }
+        let converged = position_error(e) <= tol_p && orientation_error(e) <= tol_r;
+        if (stop_at_first && converged) { atomicMax(&first_converged[slot], ~it); }
+        if (converged || it >= params.frame || (stop_at_first && ~atomicLoad(&first_converged[slot]) <= it)) { break; }
         it++;
         var dq = dls_step(&jac, e, damping);
         var held = jac;

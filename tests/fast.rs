@@ -306,6 +306,31 @@ fn ik_solutions_reach_their_targets() {
     }
 }
 
+/// As on the GPU: the seeds that stop once one has converged choose what `first_converged`
+/// chooses from every seed run to its end, to the bit. Up to 16 seeds a target's seeds share a
+/// block (or two, with 5); past 16 the blocks run one after another, and a later block could do
+/// better, so the property is for 16 or fewer.
+#[test]
+fn ik_seeds_that_stop_at_the_first_convergence_choose_as_if_all_ran_on() {
+    use screwbatch::kinematics::ik::{IkOptions, first_converged};
+    let mut rng = Rng::fresh("fast_ik_first");
+    let chain = model::load("panda", None).unwrap();
+    for (n, count) in [(37, 16), (41, 5)] {
+        let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+        let seed = rng.next_u64();
+        let all = fast::ik::solve_all(&chain, &targets, count, seed, &IkOptions::f32()).unwrap();
+        let chosen = fast::ik::solve_batch(&chain, &targets, count, seed, &IkOptions::f32()).unwrap();
+        for (t, (runs, s)) in all.chunks(count).zip(&chosen).enumerate() {
+            let e = first_converged(runs);
+            assert_eq!(
+                (&s.q, s.converged, s.iterations, s.position_error, s.orientation_error),
+                (&e.q, e.converged, e.iterations, e.position_error, e.orientation_error),
+                "{count} seeds, target {t}"
+            );
+        }
+    }
+}
+
 #[test]
 fn ik_refuses_bad_targets_and_takes_empty_batches() {
     use screwbatch::kinematics::ik::IkOptions;

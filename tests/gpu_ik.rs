@@ -7,7 +7,7 @@ use common::Rng;
 use screwbatch::gpu::ik::{GpuIkOptions, solve_all, solve_batch};
 use screwbatch::gpu::{GpuChain, Precision};
 use screwbatch::kinematics::fk_space;
-use screwbatch::kinematics::ik::{IkOptions, pose_error, seeds, solve};
+use screwbatch::kinematics::ik::{IkOptions, first_converged, pose_error, seeds, solve};
 use screwbatch::model;
 
 #[test]
@@ -97,4 +97,43 @@ fn gpu_f64_follows_the_reference_seed_by_seed() {
     );
     assert!(same >= 35, "{same}/65");
     assert!(gpu_converged.abs_diff(cpu_converged) <= 6, "GPU {gpu_converged} vs CPU {cpu_converged}");
+}
+
+/// For the best per target, a target's seeds stop once one has converged. The choice must be the
+/// one that `first_converged` makes when every seed runs on, to the bit: seeds that stop early
+/// cannot change it, and seeds of other targets must not stop them. 16 seeds fill a workgroup of
+/// 64 with four targets; 5 leave targets straddling workgroups; 100 span two. A second context
+/// splits the batches into chunks of 999 pairs, which the launch rounds down to whole targets.
+#[test]
+fn seeds_that_stop_at_the_first_convergence_choose_as_if_all_ran_on() {
+    let Some(shared) = common::gpu::context() else { return };
+    let Some(mut chunked) = common::gpu::new_context() else { return };
+    chunked.set_max_chunk_items(Some(999));
+    let mut rng = Rng::fresh("gpu_ik_first");
+    let chain = model::load("panda", None).unwrap();
+    let options = GpuIkOptions::for_precision(Precision::F32);
+    for ctx in [shared, &chunked] {
+        let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+        for (n, count) in [(37, 16), (41, 5), (13, 100)] {
+            let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+            let seed = rng.next_u64();
+            let all = solve_all(ctx, &gc, &targets, count, seed, &options).unwrap();
+            let chosen = solve_batch(ctx, &gc, &targets, count, seed, &options).unwrap();
+            assert_eq!(chosen.len(), n);
+            for (t, (runs, s)) in all.chunks(count).zip(&chosen).enumerate() {
+                let expected = first_converged(runs);
+                assert_eq!(
+                    (&s.q, s.converged, s.iterations, s.position_error, s.orientation_error),
+                    (
+                        &expected.q,
+                        expected.converged,
+                        expected.iterations,
+                        expected.position_error,
+                        expected.orientation_error
+                    ),
+                    "{count} seeds, target {t}"
+                );
+            }
+        }
+    }
 }

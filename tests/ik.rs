@@ -6,7 +6,9 @@ use common::{Rng, random_chain};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use screwbatch::dynamics::{Model, crba};
-use screwbatch::kinematics::ik::{IkOptions, pose_error, solve, solve_batch};
+use screwbatch::kinematics::ik::{
+    IkOptions, IkSolution, best, first_converged, pose_error, solve, solve_batch,
+};
 use screwbatch::kinematics::redundancy::{min_norm_inverse, null_space_projector, weighted_inverse};
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
 use screwbatch::model;
@@ -40,6 +42,32 @@ fn reachable_targets_are_reached_within_limits() {
         eprintln!("{name}: {converged}/{n} targets reached with 32 seeds ({:.1}%)", 100.0 * rate);
         assert!(rate >= 0.995, "{name}: success rate {rate}");
     }
+}
+
+#[test]
+fn the_first_converged_solution_is_the_quickest_then_the_closest() {
+    let run = |converged, iterations, error| IkSolution {
+        q: vec![error],
+        converged,
+        iterations,
+        position_error: error,
+        orientation_error: 0.0,
+    };
+    // Converged in 7 iterations beats converged in 9 with a smaller error, and a closer
+    // unconverged one; among the 7s, the smaller error; among equals, the first.
+    let runs = [
+        run(false, 100, 1e-9),
+        run(true, 9, 1e-8),
+        run(true, 7, 3e-6),
+        run(true, 7, 2e-6),
+        run(true, 7, 2e-6),
+    ];
+    assert_eq!(first_converged(&runs).q, vec![2e-6]);
+    assert!(std::ptr::eq(first_converged(&runs), &runs[3]));
+    // None converged: the best, the smallest error.
+    let none = [run(false, 100, 3e-3), run(false, 100, 1e-3), run(false, 40, 2e-3)];
+    assert!(std::ptr::eq(first_converged(&none), &none[1]));
+    assert!(std::ptr::eq(first_converged(&none), best(&none)));
 }
 
 #[test]

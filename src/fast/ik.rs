@@ -53,9 +53,9 @@ fn solve_pairs(
         .collect())
 }
 
-/// The best solution per target (converged first, then the smallest error), as
-/// [`ik::solve_batch`] and [`crate::gpu::ik::solve_batch`] choose it. Seeds stop once one has
-/// converged: within a block of [`LANES`], and with more seeds than a block, block after block.
+/// The best solution per target, by [`ik::first_converged`] as [`crate::gpu::ik::solve_batch`]
+/// chooses it. Seeds stop once one has converged: within a block of [`LANES`], and with more
+/// seeds than a block, block after block.
 pub fn solve_batch(
     chain: &Chain,
     targets: &[Pose],
@@ -66,7 +66,7 @@ pub fn solve_batch(
     let count = count.max(1);
     if count <= LANES {
         let all = solve_pairs(chain, targets, count, seed, options, true)?;
-        return Ok(all.chunks(count).map(|runs| ik::best(runs).clone()).collect());
+        return Ok(all.chunks(count).map(|runs| ik::first_converged(runs).clone()).collect());
     }
     let (fast, limits) = prepare(chain, targets)?;
     Ok(targets
@@ -82,7 +82,7 @@ pub fn solve_batch(
                     break;
                 }
             }
-            ik::best(&runs).clone()
+            ik::first_converged(&runs).clone()
         })
         .collect())
 }

@@ -75,6 +75,7 @@ pub fn simulate(
             in_stride: 28,
             out_stride: 18 * (seg_records + 1),
             vec4_rows: false,
+            group: 0,
         })?;
         for (i, body) in out.chunks_exact(18 * (seg_records + 1)).enumerate() {
             recorded_flat[i].extend_from_slice(&body[..18 * seg_records]);

@@ -40,6 +40,9 @@ pub(crate) struct Launch<'a> {
     /// The kernel reads and writes its rows as whole vec4s (`input4`, `output4`, io.wgsl): on
     /// the device each row is padded to a multiple of 4 scalars.
     pub vec4_rows: bool,
+    /// Items that belong together in runs of this many (the IK's seeds of one target), or 0:
+    /// the kernel gets it as `Params.flags`, and chunks hold whole runs.
+    pub group: usize,
 }
 
 impl Launch<'_> {
@@ -51,6 +54,11 @@ impl Launch<'_> {
     /// Scalars per output row on the device.
     pub fn device_out_stride(&self) -> usize {
         if self.vec4_rows { self.out_stride.next_multiple_of(4) } else { self.out_stride }
+    }
+
+    /// The uniform block of a chunk of `items`.
+    pub(crate) fn params(&self, items: usize) -> Params {
+        Params { count: items as u32, dof: self.dof, frame: self.frame, flags: self.group as u32 }
     }
 
     /// Uploads `rows` (whole input rows) into `buffer`, padded as the kernel reads them.
@@ -94,6 +102,13 @@ impl GpuContext {
         by_binding.min(by_dispatch).min(cap).max(1)
     }
 
+    /// Items per chunk of `launch`: [`Self::chunk_items`], in whole groups where it has them.
+    pub(crate) fn launch_chunk(&self, launch: &Launch) -> usize {
+        let chunk = self
+            .chunk_items(launch.device_in_stride().max(launch.device_out_stride()) * launch.precision.size());
+        if launch.group > 0 && chunk >= launch.group { chunk - chunk % launch.group } else { chunk }
+    }
+
     fn take_buffer(&self, label: &str, usage: wgpu::BufferUsages, size: u64) -> wgpu::Buffer {
         let mut pool = self.pool.lock().unwrap();
         if let Some(i) = pool.iter().position(|(u, b)| *u == usage && b.size() >= size) {
@@ -128,7 +143,7 @@ impl GpuContext {
         let pipeline = self.pipeline_for(launch)?;
         let elem = launch.precision.size();
         let (in_stride, out_stride) = (launch.device_in_stride(), launch.device_out_stride());
-        let chunk = self.chunk_items(in_stride.max(out_stride) * elem);
+        let chunk = self.launch_chunk(launch);
         let (in_bytes, out_bytes) = ((chunk * in_stride * elem) as u64, (chunk * out_stride * elem) as u64);
         use wgpu::BufferUsages as U;
         let slots: Vec<Slot> = (0..2.min(n.div_ceil(chunk)))
@@ -170,7 +185,7 @@ impl GpuContext {
         input: &[f64],
         items: usize,
     ) -> Result<InFlight> {
-        let params = Params { count: items as u32, dof: launch.dof, frame: launch.frame, flags: 0 };
+        let params = launch.params(items);
         self.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
         launch.write_input(&self.queue, &slot.input, input);
         let out_len = items * launch.device_out_stride();

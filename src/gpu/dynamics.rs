@@ -102,5 +102,6 @@ fn launch<'a>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [f64]) -> La
         in_stride: if algo == Algorithm::Crba { dof } else { 3 * dof },
         out_stride: algo.out_len(dof),
         vec4_rows: false,
+        group: 0,
     }
 }

@@ -1,5 +1,6 @@
 //! Inverse kinematics on the GPU (`shaders/ik.wgsl`): one invocation per (target, seed), the
-//! seeds those of [`crate::kinematics::ik::seeds`], the best per target chosen here.
+//! seeds those of [`crate::kinematics::ik::seeds`], the best per target chosen here. For the best
+//! per target, a target's seeds stop once one of them has converged, as on the fast path.
 
 use super::Precision;
 use super::buffers::Launch;
@@ -7,7 +8,7 @@ use super::context::GpuContext;
 use super::kernels::{GpuChain, pose_to_flat};
 use super::shaders::ShaderFile;
 use crate::error::Result;
-use crate::kinematics::ik::{IkSolution, best, check_targets, seeds};
+use crate::kinematics::ik::{IkSolution, check_targets, first_converged, seeds};
 use crate::lie::Pose;
 
 /// Tolerances and iterations of a GPU solve.
@@ -42,6 +43,21 @@ pub fn solve_all(
     seed: u64,
     options: &GpuIkOptions,
 ) -> Result<Vec<IkSolution>> {
+    solve_pairs(ctx, chain, targets, count, seed, options, false)
+}
+
+/// The pairs of [`solve_all`]; with `stop_at_first`, a target's seeds within one workgroup stop
+/// once one of them has converged, at as many iterations as it took (the others keep the error
+/// they had then).
+fn solve_pairs(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &GpuIkOptions,
+    stop_at_first: bool,
+) -> Result<Vec<IkSolution>> {
     let c = chain.chain();
     let n = c.dof();
     check_targets(targets)?;
@@ -68,6 +84,7 @@ pub fn solve_all(
         in_stride: 14 + 3 * n,
         out_stride: n + 4,
         vec4_rows: false,
+        group: if stop_at_first { count } else { 0 },
     })?;
     // The limits went to the device rounded to its precision: clamp to the f64 ones.
     let clamp = |x: &[f64]| -> Vec<f64> {
@@ -85,7 +102,9 @@ pub fn solve_all(
         .collect())
 }
 
-/// The best solution per target (converged first, then the smallest error).
+/// The best solution per target: seeds stop once one has converged, and of those that converged
+/// in the fewest iterations the one with the smallest error wins ([`first_converged`]), whatever
+/// the order in which the device ran them.
 pub fn solve_batch(
     ctx: &GpuContext,
     chain: &GpuChain,
@@ -95,6 +114,6 @@ pub fn solve_batch(
     options: &GpuIkOptions,
 ) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
-    let all = solve_all(ctx, chain, targets, count, seed, options)?;
-    Ok(all.chunks(count).map(|runs| best(runs).clone()).collect())
+    let all = solve_pairs(ctx, chain, targets, count, seed, options, true)?;
+    Ok(all.chunks(count).map(|runs| first_converged(runs).clone()).collect())
 }

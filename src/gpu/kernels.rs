@@ -84,6 +84,7 @@ impl GpuChain {
             in_stride: self.chain.dof(),
             out_stride,
             vec4_rows: true,
+            group: 0,
         }
     }
 }
@@ -155,6 +156,7 @@ fn chainless<'a>(
         in_stride,
         out_stride,
         vec4_rows: false,
+        group: 0,
     }
 }
 

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use wgpu::util::DeviceExt;
 
-use super::buffers::{Launch, Params, WORKGROUP};
+use super::buffers::{Launch, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use crate::error::{Error, Result};
@@ -25,12 +25,12 @@ impl ResidentKernel {
         let pipeline = ctx.pipeline_for(launch)?;
         let n = launch.input.len() / launch.in_stride.max(1);
         let elem = launch.precision.size();
-        let chunk = ctx.chunk_items(launch.device_in_stride().max(launch.device_out_stride()) * elem);
+        let chunk = ctx.launch_chunk(launch);
         let (mut chunks, mut buffers) = (Vec::new(), Vec::new());
         use wgpu::BufferUsages as U;
         for start in (0..n).step_by(chunk.max(1)) {
             let items = chunk.min(n - start);
-            let params = Params { count: items as u32, dof: launch.dof, frame: launch.frame, flags: 0 };
+            let params = launch.params(items);
             let params = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("params"),
                 contents: bytemuck::bytes_of(&params),

@@ -153,6 +153,20 @@ pub fn best(runs: &[IkSolution]) -> &IkSolution {
     runs.iter().reduce(|a, b| better(a, b)).expect("at least one solution")
 }
 
+/// The solution of a target whose seeds stop once one of them has converged (the fast path and
+/// the GPU): of the converged ones, those of the fewest iterations, the best of them by
+/// [`better`]; else the best. Seeds that ran on after the first convergence (on a GPU, one that
+/// had not yet seen it) cannot change the choice, so it does not depend on the device's order.
+pub fn first_converged(runs: &[IkSolution]) -> &IkSolution {
+    let fewest = runs.iter().filter(|r| r.converged).map(|r| r.iterations).min();
+    match fewest {
+        Some(m) => {
+            runs.iter().filter(|r| r.converged && r.iterations == m).reduce(|a, b| better(a, b)).unwrap()
+        }
+        None => best(runs),
+    }
+}
+
 /// The seeds of target `t`: `seeds` configurations uniform within the limits, a pure function
 /// of `(seed, t, k)` (the same on the GPU).
 pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Vec<Vec<f64>> {
