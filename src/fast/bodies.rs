@@ -7,8 +7,8 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, V3, add, array, cross, dot, mat_mul, mat_t_vec, mat_vec, scale, sincos, skew, sub,
-    transpose, with_best_simd,
+    F, LANES, M3, TAYLOR_THETA_SQ, V3, add, array, cross, dot, mat_mul, mat_t_vec, mat_vec, scale, sincos,
+    skew, sub, transpose, with_best_simd,
 };
 use crate::dynamics::rigid::{self, BodyState, Integrator, MIDPOINT_ITERATIONS, PrincipalBody, Steps};
 use crate::error::Result;
@@ -16,9 +16,6 @@ use crate::lie::{Pose, SpatialInertia, Twist, Wrench};
 
 /// Blocks per rayon task.
 const TASK: usize = 4;
-
-/// Below this θ² the exp coefficients use their Taylor series (prelude_f32.wgsl's).
-const TAYLOR_THETA_SQ: f32 = 1e-2;
 
 /// Each body's final state, and per body its records (`steps.records()` of them, in order): as
 /// [`crate::gpu::bodies::simulate`], on the CPU.

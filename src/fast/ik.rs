@@ -1,18 +1,18 @@
 //! Inverse kinematics on the fast path: the damped least squares of [`crate::kinematics::ik`]
 //! in f32, [`LANES`] (target, seed) pairs per block, every core, each lane iterating until it
 //! converges, with its own damping. The seeds are those of [`ik::seeds`]; the orientation error
-//! is the reference's `so3::log`, lane by lane.
+//! is [`so3_log`] over the lanes.
 
-use nalgebra::Matrix3;
 use rayon::prelude::*;
 
 use super::FastChain;
 use super::lanes::{
-    F, LANES, M3, V3, array, change_frame, cross, dot, mat_mul, mat_vec, space_jacobian, sub, with_best_simd,
+    F, LANES, M3, V3, array, change_frame, cross, dot, mat_mul, mat_vec, so3_log, space_jacobian, sub,
+    with_best_simd,
 };
 use crate::error::Result;
 use crate::kinematics::ik::{self, IkOptions, IkSolution, MAX_STEP};
-use crate::lie::{Pose, so3};
+use crate::lie::Pose;
 use crate::model::Chain;
 
 /// Pairs (blocks of [`LANES`]) per rayon task.
@@ -169,26 +169,18 @@ fn clamp(x: F, lo: f32, hi: f32) -> F {
     x.map(|v| v.clamp(lo, hi))
 }
 
-/// The tip error and world-aligned Jacobian at `q`.
+/// The tip error and world-aligned Jacobian at `p.q`, into `p`.
 #[inline(always)]
-fn evaluate(chain: &FastChain, goal_r: &M3, goal_p: &V3, q: Vec<F>) -> Point {
-    let mut columns = vec![[F::ZERO; 6]; chain.dof()];
-    let h = space_jacobian(chain, &q, &mut columns);
-    for col in &mut columns {
+fn evaluate(chain: &FastChain, goal_r: &M3, goal_p: &V3, p: &mut Point) {
+    let h = space_jacobian(chain, &p.q, &mut p.columns);
+    for col in &mut p.columns {
         change_frame(col, &h, crate::kinematics::Frame::WorldAligned);
     }
-    // R_t Rᵀ, then its log lane by lane by the reference's so3::log (in f64: one implementation).
+    // R_t Rᵀ, then its log.
     let r: M3 = array(|i| array(|k| h.r[3 * i + k]));
     let rel: M3 = array(|i| array(|k| dot(&goal_r[i], &r[k])));
-    let mut ew = [F::ZERO; 3];
-    for l in 0..LANES {
-        let m = Matrix3::from_fn(|i, k| f64::from(rel[i][k].0[l]));
-        let w = so3::log(&m);
-        for a in 0..3 {
-            ew[a].0[l] = w[a] as f32;
-        }
-    }
-    Point { q, ew, ev: sub(goal_p, &h.p), columns }
+    p.ew = so3_log(&rel);
+    p.ev = sub(goal_p, &h.p);
 }
 
 #[inline(always)]
@@ -199,7 +191,7 @@ fn norms(p: &Point) -> (F, F) {
 /// `Jᵀ (J Jᵀ + λ 1)⁻¹ e` by the 3x3 blocks of `G = [[A, B], [Bᵀ, C]]` and the Schur complement
 /// `S = C − Bᵀ A⁻¹ B`, as `shaders/ik.wgsl`; columns with `held` set leave the solve.
 #[inline(always)]
-fn dls_step(p: &Point, damping: F, held: &[[bool; LANES]]) -> Vec<F> {
+fn dls_step(p: &Point, damping: F, held: &[[bool; LANES]], dq: &mut [F]) {
     let zero = [[F::ZERO; 3]; 3];
     let (mut a, mut b, mut c) = (zero, zero, zero);
     for i in 0..3 {
@@ -222,20 +214,16 @@ fn dls_step(p: &Point, damping: F, held: &[[bool; LANES]]) -> Vec<F> {
     let schur: M3 = array(|i| array(|k| c[i][k] - dot(&bt[i], &col_of(&ai_b, k))));
     let yv = mat_vec(&inverse3(&schur), &sub(&p.ev, &mat_vec(&bt, &mat_vec(&ai, &p.ew))));
     let yw = mat_vec(&ai, &sub(&p.ew, &mat_vec(&b, &yv)));
-    p.columns
-        .iter()
-        .zip(held)
-        .map(|(col, h)| {
-            let col = live(col, h);
-            dot(&[col[0], col[1], col[2]], &yw) + dot(&[col[3], col[4], col[5]], &yv)
-        })
-        .collect()
+    for ((d, col), h) in dq.iter_mut().zip(&p.columns).zip(held) {
+        let col = live(col, h);
+        *d = dot(&[col[0], col[1], col[2]], &yw) + dot(&[col[3], col[4], col[5]], &yv);
+    }
 }
 
 /// A column with the lanes that hold its joint zeroed.
 #[inline(always)]
 fn live(col: &[F; 6], held: &[bool; LANES]) -> [F; 6] {
-    col.map(|x| F::select(held, F::ZERO, x))
+    array(|e| F::select(held, F::ZERO, col[e]))
 }
 
 #[inline(always)]
@@ -250,7 +238,7 @@ fn inverse3(m: &M3) -> M3 {
     let (c0, c1, c2) = (col_of(m, 0), col_of(m, 1), col_of(m, 2));
     let inv_det = dot(&c0, &cross(&c1, &c2)).map(|d| 1.0 / d);
     let rows = [cross(&c1, &c2), cross(&c2, &c0), cross(&c0, &c1)];
-    rows.map(|r| r.map(|x| x * inv_det))
+    array(|i| array(|k| rows[i][k] * inv_det))
 }
 
 /// What the lanes chase: the target pose, the tolerances, which lanes belong to one target
@@ -277,7 +265,13 @@ fn iterate(
 ) -> (Vec<F>, [usize; LANES], F, F) {
     let n = chain.dof();
     let (goal_r, goal_p) = (&goal.r, &goal.p);
-    let mut point = evaluate(chain, goal_r, goal_p, q0);
+    // Every buffer is made once: the trial point, the step, the locked joints.
+    let mut point = Point { q: q0, ew: [F::ZERO; 3], ev: [F::ZERO; 3], columns: vec![[F::ZERO; 6]; n] };
+    evaluate(chain, goal_r, goal_p, &mut point);
+    let mut trial = point.clone();
+    let free = vec![[false; LANES]; n];
+    let mut held = free.clone();
+    let mut dq = vec![F::ZERO; n];
     let mut damping = F::splat(damping0);
     let mut iterations = [0usize; LANES];
     for _ in 0..max_iterations {
@@ -293,19 +287,16 @@ fn iterate(
         for l in 0..LANES {
             iterations[l] += usize::from(!done[l]);
         }
-        let free = vec![[false; LANES]; n];
-        let mut dq = dls_step(&point, damping, &free);
+        dls_step(&point, damping, &free, &mut dq);
         // Joints held at a limit that the step would push past are locked for this step.
-        let held: Vec<[bool; LANES]> = (0..n)
-            .map(|k| {
-                array(|l| {
-                    let (q, d) = (point.q[k].0[l], dq[k].0[l]);
-                    (q <= limits.lower[k] && d < 0.0) || (q >= limits.upper[k] && d > 0.0)
-                })
-            })
-            .collect();
+        for (k, h) in held.iter_mut().enumerate() {
+            *h = array(|l| {
+                let (q, d) = (point.q[k].0[l], dq[k].0[l]);
+                (q <= limits.lower[k] && d < 0.0) || (q >= limits.upper[k] && d > 0.0)
+            });
+        }
         if held.iter().any(|h| h.iter().any(|&x| x)) {
-            dq = dls_step(&point, damping, &held);
+            dls_step(&point, damping, &held, &mut dq);
         }
         // A trust region per lane, then the clamp.
         let mut largest = F::ZERO;
@@ -313,13 +304,14 @@ fn iterate(
             largest = F(array(|l| largest.0[l].max(d.0[l].abs())));
         }
         let scale = largest.map(|x| if x > MAX_STEP as f32 { MAX_STEP as f32 / x } else { 1.0 });
-        let trial_q: Vec<F> =
-            (0..n).map(|k| clamp(point.q[k] + dq[k] * scale, limits.lower[k], limits.upper[k])).collect();
-        let trial = evaluate(chain, goal_r, goal_p, trial_q);
+        for (k, t) in trial.q.iter_mut().enumerate() {
+            *t = clamp(point.q[k] + dq[k] * scale, limits.lower[k], limits.upper[k]);
+        }
+        evaluate(chain, goal_r, goal_p, &mut trial);
         let (e_old, e_new) = (error_norm(&point), error_norm(&trial));
         let better: [bool; LANES] = array(|l| !done[l] && e_new.0[l] < e_old.0[l]);
         let worse: [bool; LANES] = array(|l| !done[l] && !better[l]);
-        point = blend(&better, &trial, &point);
+        point.take(&better, &trial);
         damping = F::select(&better, damping.map(|d| (d / 3.0).max(1e-12)), damping);
         damping = F::select(&worse, damping.map(|d| (d * 4.0).min(1e6)), damping);
     }
@@ -332,18 +324,17 @@ fn error_norm(p: &Point) -> F {
     (dot(&p.ew, &p.ew) + dot(&p.ev, &p.ev)).map(f32::sqrt)
 }
 
-/// Lane by lane, `if take { a } else { b }`.
-#[inline(always)]
-fn blend(take: &[bool; LANES], a: &Point, b: &Point) -> Point {
-    Point {
-        q: a.q.iter().zip(&b.q).map(|(x, y)| F::select(take, *x, *y)).collect(),
-        ew: array(|i| F::select(take, a.ew[i], b.ew[i])),
-        ev: array(|i| F::select(take, a.ev[i], b.ev[i])),
-        columns: a
-            .columns
-            .iter()
-            .zip(&b.columns)
-            .map(|(x, y)| array(|e| F::select(take, x[e], y[e])))
-            .collect(),
+impl Point {
+    /// Lane by lane, `other` where `take` is set.
+    #[inline(always)]
+    fn take(&mut self, take: &[bool; LANES], other: &Point) {
+        for (x, y) in self.q.iter_mut().zip(&other.q) {
+            *x = F::select(take, *y, *x);
+        }
+        self.ew = array(|i| F::select(take, other.ew[i], self.ew[i]));
+        self.ev = array(|i| F::select(take, other.ev[i], self.ev[i]));
+        for (x, y) in self.columns.iter_mut().zip(&other.columns) {
+            *x = array(|e| F::select(take, y[e], x[e]));
+        }
     }
 }

@@ -317,6 +317,74 @@ pub fn sincos(x: F) -> (F, F) {
     (s, c)
 }
 
+/// Below this θ² the series of `exp` and `log` take over (prelude_f32.wgsl's `TAYLOR_THETA_SQ`).
+pub const TAYLOR_THETA_SQ: f32 = 1e-2;
+
+// Cephes' atanf: the argument reduced to [0, tan(π/8)] through π/4 and π/2, then its odd
+// polynomial; within 4 ulp (the reductions round), tested.
+const TAN_PI_8: f32 = 0.414_213_57;
+const TAN_3PI_8: f32 = 2.414_213_6;
+const ATAN_P: [f32; 4] = [8.053_744_5e-2, -1.387_768_6e-1, 1.997_771_1e-1, -3.333_295e-1];
+
+/// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), without branches.
+#[inline(always)]
+pub fn atan2_upper(y: F, x: F) -> F {
+    let mut out = F::ZERO;
+    for l in 0..LANES {
+        let (y, x) = (y.0[l], x.0[l]);
+        // a = atan(y / |x|) in [0, π/2] from t = y / |x| reduced to [0, tan(π/8)]: near π/2 by
+        // −|x| / y, near π/4 by (y − |x|) / (y + |x|), so that no quotient overflows.
+        let ax = x.abs();
+        let (num, den, base) = if y > TAN_3PI_8 * ax {
+            (-ax, y, std::f32::consts::FRAC_PI_2)
+        } else if y > TAN_PI_8 * ax {
+            (y - ax, y + ax, std::f32::consts::FRAC_PI_4)
+        } else {
+            (y, ax, 0.0)
+        };
+        // y = x = 0 gives 0, as atan2 does.
+        let t = if den > 0.0 { num / den } else { 0.0 };
+        let z = t * t;
+        let a = base + (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z * t + t;
+        out.0[l] = if x < 0.0 { std::f32::consts::PI - a } else { a };
+    }
+    out
+}
+
+/// The rotation vector `θ ω̂` of rotations `r` (by rows), as `so3_log` in
+/// `shaders/common/lie.wgsl` and [`crate::lie::so3::log`]: `θ / sin θ` times the skew part's
+/// `sin θ ω̂`, with its series near 0; where `cos θ ≤ −0.9` the axis from the symmetric part
+/// `(R + Rᵀ)/2 = cos θ 1 + (1 − cos θ) ω̂ω̂ᵀ` (its column of the largest diagonal), signed by the
+/// skew part. Both are computed in every lane, and each lane keeps its own.
+#[inline(always)]
+pub fn so3_log(r: &M3) -> V3 {
+    let axis_sin = [(r[2][1] - r[1][2]) * 0.5, (r[0][2] - r[2][0]) * 0.5, (r[1][0] - r[0][1]) * 0.5];
+    let s = dot(&axis_sin, &axis_sin).map(f32::sqrt);
+    let c = ((r[0][0] + r[1][1] + r[2][2] - 1.0) * 0.5).map(|x| x.clamp(-1.0, 1.0));
+    let theta = atan2_upper(s, c);
+    let t2 = theta * theta;
+    let series = F::splat(1.0) + t2 * (1.0 / 6.0) + t2 * t2 * (7.0 / 360.0);
+    let scale = F::select(&t2.lt(F::splat(TAYLOR_THETA_SQ)), series, theta / s);
+    // Near π: column k of ω̂ω̂ᵀ = ((R + Rᵀ)/2 − c 1)/(1 − c) is ω̂ ω̂_k, ±ω̂ once normalised.
+    let k = (F::splat(1.0) - c).map(|x| 1.0 / x);
+    let outer: M3 = array(|i| {
+        array(|j| {
+            let sym = (r[i][j] + r[j][i]) * 0.5;
+            if i == j { (sym - c) * k } else { sym * k }
+        })
+    });
+    let (mut col, mut d) = ([outer[0][0], outer[1][0], outer[2][0]], outer[0][0]);
+    for m in 1..3 {
+        let larger = d.lt(outer[m][m]);
+        col = array(|i| F::select(&larger, outer[i][m], col[i]));
+        d = F::select(&larger, outer[m][m], d);
+    }
+    let inv_norm = dot(&col, &col).map(|x| 1.0 / x.sqrt());
+    let sign = dot(&col, &axis_sin).map(|x| if x < 0.0 { -1.0 } else { 1.0 });
+    let near_pi: [bool; LANES] = array(|l| c.0[l] <= -0.9);
+    array(|i| F::select(&near_pi, col[i] * inv_norm * sign * theta, axis_sin[i] * scale))
+}
+
 /// The factored product of exponentials over the block ([`crate::kinematics::ZFactors`]), with
 /// `column(j, h)` called with `h = exp(S_1 θ_1) ··· exp(S_{j−1} θ_{j−1}) G_j`, just before joint
 /// j's factor joins it.
@@ -537,4 +605,75 @@ pub fn with_best_simd<R>(f: impl FnOnce() -> R) -> R {
         }
     }
     f()
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Matrix3, Vector3};
+    use proptest::prelude::*;
+
+    use super::{F, LANES, M3, array, atan2_upper, so3_log};
+    use crate::lie::so3;
+
+    /// Units in the last place of `x` as an f32.
+    fn ulp(x: f64) -> f64 {
+        let x = (x as f32).abs();
+        f64::from(f32::from_bits(x.to_bits() + 1) - x)
+    }
+
+    proptest! {
+        /// Within 4 ulp of the f64 `atan2` of the same f32 arguments, over the whole upper
+        /// half-plane: both axes, the origin, and magnitudes from 1e-30 to 1e30.
+        #[test]
+        fn atan2_upper_is_within_4_ulp(
+            pairs in prop::collection::vec(
+                (prop_oneof![Just(0.0f32), 1e-30f32..1e30, 0.0f32..2.0], prop_oneof![Just(0.0f32), -2.0f32..2.0, -1e30f32..1e30]),
+                LANES,
+            )
+        ) {
+            let y = F(array(|l| pairs[l].0));
+            let x = F(array(|l| pairs[l].1));
+            let a = atan2_upper(y, x);
+            for l in 0..LANES {
+                let exact = f64::from(pairs[l].0).atan2(f64::from(pairs[l].1));
+                let err = (f64::from(a.0[l]) - exact).abs();
+                prop_assert!(err <= 4.0 * ulp(exact), "atan2({}, {}) = {} against {exact}: {err:e}", pairs[l].0, pairs[l].1, a.0[l]);
+            }
+        }
+
+        /// The log of f32 rotations against the reference's log of the same entries: θ from 0 to
+        /// π, near 0 (the series) and near π (the axis from the symmetric part), 2e-6 rad. Within
+        /// 1e-5 of π, where ±ω are both logs and rounding picks one, either sign.
+        #[test]
+        fn so3_log_follows_the_reference(
+            rotations in prop::collection::vec(
+                (
+                    (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+                    prop_oneof![0.0..std::f64::consts::PI, 0.0..1e-3, Just(0.0), (0.0..1e-3).prop_map(|d| std::f64::consts::PI - d), Just(std::f64::consts::PI)],
+                ),
+                LANES,
+            )
+        ) {
+            let mats: Vec<Matrix3<f64>> = rotations
+                .iter()
+                .map(|&((x, y, z), theta)| {
+                    let axis = Vector3::new(x, y, z);
+                    let axis = if axis.norm() > 1e-3 { axis.normalize() } else { Vector3::z() };
+                    so3::exp(&(axis * theta)).map(|v| f64::from(v as f32))
+                })
+                .collect();
+            let r: M3 = array(|i| array(|k| F(array(|l| mats[l][(i, k)] as f32))));
+            let w = so3_log(&r);
+            for (l, m) in mats.iter().enumerate() {
+                let expected = so3::log(m);
+                let got = Vector3::new(f64::from(w[0].0[l]), f64::from(w[1].0[l]), f64::from(w[2].0[l]));
+                let err = if std::f64::consts::PI - expected.norm() < 1e-5 {
+                    (got - expected).norm().min((got + expected).norm())
+                } else {
+                    (got - expected).norm()
+                };
+                prop_assert!(err <= 2e-6, "θ = {}: {got} against {expected}: {err:e}", expected.norm());
+            }
+        }
+    }
 }
