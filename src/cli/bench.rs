@@ -156,9 +156,11 @@ fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Rec
         Backend::Cpu => 0,
         Backend::Gpu => 1,
     };
+    // A mark of its own for every kernel.
+    const _: () = assert!(Marker::SHAPES.len() >= Kernel::ALL.len());
     for r in records {
         let x = r.batch as f64;
-        let (c, m) = (colour(r.backend), Marker::SHAPES[r.kernel as usize % Marker::SHAPES.len()]);
+        let (c, m) = (colour(r.backend), Marker::SHAPES[r.kernel as usize]);
         add(format!("{} {}", r.kernel.name(), r.backend.name()), c, m, false, (x, r.throughput_per_s));
         if let (Backend::Gpu, Some(k)) = (r.backend, r.kernel_throughput_per_s) {
             add(format!("{} gpu kernel-only", r.kernel.name()), c, m, true, (x, k));

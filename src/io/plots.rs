@@ -173,11 +173,24 @@ pub enum Marker {
     Diamond,
     Cross,
     Plus,
+    /// A triangle on its point.
+    TriangleDown,
+    /// A circle's outline.
+    Ring,
 }
 
 impl Marker {
-    pub const SHAPES: [Marker; 6] =
-        [Marker::Circle, Marker::Square, Marker::Triangle, Marker::Diamond, Marker::Cross, Marker::Plus];
+    /// One per kernel of the bench (eight), each told apart in black and white too.
+    pub const SHAPES: [Marker; 8] = [
+        Marker::Circle,
+        Marker::Square,
+        Marker::Triangle,
+        Marker::Diamond,
+        Marker::Cross,
+        Marker::Plus,
+        Marker::TriangleDown,
+        Marker::Ring,
+    ];
 }
 
 impl Series {
@@ -218,6 +231,10 @@ fn mark<DB: DrawingBackend>(
             area.draw(&PathElement::new(vec![(x - 5, y), (x + 5, y)], style))?;
             area.draw(&PathElement::new(vec![(x, y - 5), (x, y + 5)], style))
         }
+        Marker::TriangleDown => {
+            area.draw(&Polygon::new(vec![(x, y + 5), (x - 5, y - 4), (x + 5, y - 4)], filled))
+        }
+        Marker::Ring => area.draw(&Circle::new((x, y), 4, style.stroke_width(2))),
     }
 }
 
