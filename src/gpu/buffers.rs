@@ -109,7 +109,8 @@ impl GpuContext {
         if launch.group > 0 && chunk >= launch.group { chunk - chunk % launch.group } else { chunk }
     }
 
-    fn take_buffer(&self, label: &str, usage: wgpu::BufferUsages, size: u64) -> wgpu::Buffer {
+    /// A buffer of `usage` and at least `size` bytes: one from the pool, or a new one.
+    pub(crate) fn take_buffer(&self, label: &str, usage: wgpu::BufferUsages, size: u64) -> wgpu::Buffer {
         let mut pool = self.pool.lock().unwrap();
         if let Some(i) = pool.iter().position(|(u, b)| *u == usage && b.size() >= size) {
             return pool.swap_remove(i).1;
@@ -123,7 +124,8 @@ impl GpuContext {
         })
     }
 
-    fn give_back(&self, buffers: impl IntoIterator<Item = wgpu::Buffer>) {
+    /// Buffers back to the pool, for the next launch.
+    pub(crate) fn give_back(&self, buffers: impl IntoIterator<Item = wgpu::Buffer>) {
         let mut pool = self.pool.lock().unwrap();
         for b in buffers {
             pool.push((b.usage(), b));

@@ -2,6 +2,7 @@
 //! sample indices in chunks and reads back only the reductions (and the samples on request).
 
 use bytemuck::{Pod, Zeroable};
+use rayon::prelude::*;
 use wgpu::util::DeviceExt;
 
 use super::Precision;
@@ -56,31 +57,51 @@ pub(crate) struct Request<'a> {
     pub checkpoints: [u64; 3],
 }
 
-fn read_u32(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u32>> {
-    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("read-back"),
-        size: buffer.size(),
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
+/// The first `size` bytes of `buffer` as u32s, given to `decode` straight from the mapped
+/// staging buffer (a pooled one: the grid is tens of MiB, and fresh host memory costs its page
+/// faults on every run).
+fn read_u32<T>(
+    ctx: &GpuContext,
+    buffer: &wgpu::Buffer,
+    size: u64,
+    decode: impl FnOnce(&[u32]) -> T,
+) -> Result<T> {
+    let staging =
+        ctx.take_buffer("read-back", wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, size);
+    let out = read_into(ctx, buffer, &staging, size, decode);
+    ctx.give_back([staging]);
+    out
+}
+
+fn read_into<T>(
+    ctx: &GpuContext,
+    buffer: &wgpu::Buffer,
+    staging: &wgpu::Buffer,
+    size: u64,
+    decode: impl FnOnce(&[u32]) -> T,
+) -> Result<T> {
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
+    encoder.copy_buffer_to_buffer(buffer, 0, staging, 0, size);
     ctx.queue.submit([encoder.finish()]);
     let (tx, rx) = std::sync::mpsc::channel();
-    staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+    staging.slice(..size).map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
     ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::DeviceLost(e.to_string()))?;
     rx.recv()
         .map_err(|_| Error::DeviceLost("read-back dropped".into()))?
         .map_err(|e| Error::Gpu(e.to_string()))?;
-    let data = bytemuck::cast_slice::<u8, u32>(
-        &staging.slice(..).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?,
-    )
-    .to_vec();
+    let out = decode(bytemuck::cast_slice::<u8, u32>(
+        &staging.slice(..size).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?,
+    ));
     staging.unmap();
     ctx.check()?;
-    Ok(data)
+    Ok(out)
+}
+
+/// One field of every voxel of the grid `v`.
+fn field<T: Send>(v: &[u32], get: impl Fn(&[u32]) -> T + Sync + Send) -> Vec<T> {
+    v.par_chunks_exact(VOXEL_FIELDS).map(get).collect()
 }
 
 /// Runs the study's samples through the fused kernel.
@@ -118,12 +139,9 @@ pub(crate) fn reduce(
     let init = |label, contents: &[u8], usage| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
     };
-    let voxels = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("voxels"),
-        size: voxel_bytes,
-        usage: U::STORAGE | U::COPY_SRC,
-        mapped_at_creation: false,
-    });
+    // From the pool, cleared by the first dispatch's encoder.
+    let voxels = ctx.take_buffer("voxels", U::STORAGE | U::COPY_SRC | U::COPY_DST, voxel_bytes);
+    let mut cleared = false;
     let mut stats0 = vec![0u32; STAT_HIST + req.hist_bins];
     for i in [0, 1, 2, 6] {
         stats0[i] = u32::MAX;
@@ -217,6 +235,10 @@ pub(crate) fn reduce(
             ctx.queue.write_buffer(&ws, 0, bytemuck::bytes_of(&w));
             let mut encoder =
                 device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("workspace") });
+            if !cleared {
+                encoder.clear_buffer(&voxels, 0, Some(voxel_bytes));
+                cleared = true;
+            }
             {
                 let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("workspace"),
@@ -262,19 +284,29 @@ pub(crate) fn reduce(
         }
     }
 
-    let s = read_u32(ctx, &stats)?;
-    let snaps = read_u32(ctx, &snapshots)?;
-    let v = read_u32(ctx, &voxels)?;
+    let s = read_u32(ctx, &stats, stats.size(), <[u32]>::to_vec)?;
+    let snaps = read_u32(ctx, &snapshots, snapshots.size(), <[u32]>::to_vec)?;
     let scale = sum_scale(req.hist_max);
-    let f = |i: usize| f64::from(f32::from_bits(i as u32));
+    let f = |u: u32| f64::from(f32::from_bits(u));
+    // The four fields, each decoded on every core straight from the mapped grid.
+    let fields = read_u32(ctx, &voxels, voxel_bytes, |v| {
+        rayon::join(
+            || rayon::join(|| field(v, |c| u64::from(c[0])), || field(v, |c| f(c[1]))),
+            || {
+                rayon::join(
+                    || field(v, |c| ((u64::from(c[3]) << 32) | u64::from(c[2])) as f64 / scale),
+                    || field(v, |c| f(c[4])),
+                )
+            },
+        )
+    });
+    ctx.give_back([voxels]);
+    let ((counts, max_manipulability), (sum_manipulability, max_inverse_condition)) = fields?;
     let red = Reduction {
-        counts: v.chunks_exact(VOXEL_FIELDS).map(|c| u64::from(c[0])).collect(),
-        max_manipulability: v.chunks_exact(VOXEL_FIELDS).map(|c| f(c[1] as usize)).collect(),
-        sum_manipulability: v
-            .chunks_exact(VOXEL_FIELDS)
-            .map(|c| ((u64::from(c[3]) << 32) | u64::from(c[2])) as f64 / scale)
-            .collect(),
-        max_inverse_condition: v.chunks_exact(VOXEL_FIELDS).map(|c| f(c[4] as usize)).collect(),
+        counts,
+        max_manipulability,
+        sum_manipulability,
+        max_inverse_condition,
         histogram: s[STAT_HIST..].iter().map(|&c| u64::from(c)).collect(),
         hist_max: req.hist_max,
         bbox_min: [unordered(s[0]), unordered(s[1]), unordered(s[2])],
