@@ -374,10 +374,10 @@ pub fn so3_log(r: &M3) -> V3 {
         })
     });
     let (mut col, mut d) = ([outer[0][0], outer[1][0], outer[2][0]], outer[0][0]);
-    for m in 1..3 {
-        let larger = d.lt(outer[m][m]);
+    for (m, row) in outer.iter().enumerate().skip(1) {
+        let larger = d.lt(row[m]);
         col = array(|i| F::select(&larger, outer[i][m], col[i]));
-        d = F::select(&larger, outer[m][m], d);
+        d = F::select(&larger, row[m], d);
     }
     let inv_norm = dot(&col, &col).map(|x| 1.0 / x.sqrt());
     let sign = dot(&col, &axis_sin).map(|x| if x < 0.0 { -1.0 } else { 1.0 });
@@ -634,10 +634,10 @@ mod tests {
             let y = F(array(|l| pairs[l].0));
             let x = F(array(|l| pairs[l].1));
             let a = atan2_upper(y, x);
-            for l in 0..LANES {
-                let exact = f64::from(pairs[l].0).atan2(f64::from(pairs[l].1));
-                let err = (f64::from(a.0[l]) - exact).abs();
-                prop_assert!(err <= 4.0 * ulp(exact), "atan2({}, {}) = {} against {exact}: {err:e}", pairs[l].0, pairs[l].1, a.0[l]);
+            for (&(yl, xl), al) in pairs.iter().zip(a.0) {
+                let exact = f64::from(yl).atan2(f64::from(xl));
+                let err = (f64::from(al) - exact).abs();
+                prop_assert!(err <= 4.0 * ulp(exact), "atan2({yl}, {xl}) = {al} against {exact}: {err:e}");
             }
         }
 
