@@ -284,6 +284,8 @@ fn workspace(
     let mut options = ws::Options::new(n as u64);
     options.seed = plan.seed;
     let mut adapter = String::new();
+    // The GPU's kernel-only time: its dispatches' timestamps, summed per run.
+    let mut kernel_s = Vec::new();
     let (median, repeats) = median_of(plan.budget, || {
         let start = Instant::now();
         let w = match (backend, ctx) {
@@ -292,10 +294,15 @@ fn workspace(
             _ => ws::run_cpu(chain, &options, |_| {})?,
         };
         adapter = w.adapter;
+        kernel_s.extend(w.kernel_s.filter(|&s| s > 0.0));
         Ok(start.elapsed())
     })?;
     let precision = if backend == Backend::CpuRef { "f64" } else { "f32" };
-    Ok(record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, None))
+    kernel_s.sort_by(f64::total_cmp);
+    let kernel_time = kernel_s.get(kernel_s.len() / 2).map(|&s| Duration::from_secs_f64(s));
+    let mut r = record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, kernel_time);
+    r.kernel_timer = kernel_time.map(|_| "timestamp-query");
+    Ok(r)
 }
 
 /// A dynamics kernel on random states (q within limits, q̇ and q̈ or τ in ±1): the reference
@@ -381,6 +388,7 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
         rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: BODY_STEPS, record_every: 0 };
     let zero = vec![crate::lie::Wrench::zero(); n];
     let g = nalgebra::Vector3::zeros();
+    let mut kernel_time = None;
     let (median, repeats, adapter, precision) = match (backend, ctx) {
         (Backend::Gpu, Some(ctx)) => {
             let (m, r) = median_of(plan.budget, || {
@@ -396,6 +404,8 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
                 )?);
                 Ok(start.elapsed())
             })?;
+            let resident = gpu::bodies::resident(ctx, plan.precision, &bodies, &states, &zero, &g, &steps)?;
+            kernel_time = Some(kernel_only(ctx, &resident, plan)?);
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
         (Backend::Cpu, _) => {
@@ -425,8 +435,11 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
             (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
         }
     };
-    let mut r = record(Kernel::Bodies, backend, adapter, precision, n, repeats, median, None);
+    let mut r =
+        record(Kernel::Bodies, backend, adapter, precision, n, repeats, median, kernel_time.map(|k| k.0));
+    r.kernel_timer = kernel_time.map(|k| k.1);
     r.throughput_per_s *= BODY_STEPS as f64;
+    r.kernel_throughput_per_s = r.kernel_throughput_per_s.map(|x| x * BODY_STEPS as f64);
     Ok(r)
 }
 
@@ -446,6 +459,7 @@ fn ik(
     // The seeds must not be the configurations that made the targets (the same counter-based
     // draws at seed 0): with one seed per target every solve would start at its answer.
     let seed = plan.seed ^ 0x9e37_79b9_7f4a_7c15;
+    let mut kernel_time = None;
     let (median, repeats, adapter, precision) = match (backend, ctx, gpu_chain) {
         (Backend::Gpu, Some(ctx), Some(gc)) => {
             let options = gpu::ik::GpuIkOptions::for_precision(plan.precision);
@@ -454,6 +468,8 @@ fn ik(
                 std::hint::black_box(gpu::ik::solve_batch(ctx, gc, &targets, plan.ik_seeds, seed, &options)?);
                 Ok(start.elapsed())
             })?;
+            let resident = gpu::ik::resident(ctx, gc, &targets, plan.ik_seeds, seed, &options)?;
+            kernel_time = Some(kernel_only(ctx, &resident, plan)?);
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
         (Backend::Cpu, ..) => {
@@ -485,7 +501,8 @@ fn ik(
             (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")
         }
     };
-    let mut r = record(Kernel::Ik, backend, adapter, precision, n, repeats, median, None);
+    let mut r = record(Kernel::Ik, backend, adapter, precision, n, repeats, median, kernel_time.map(|k| k.0));
+    r.kernel_timer = kernel_time.map(|k| k.1);
     r.seeds = Some(plan.ik_seeds);
     Ok(r)
 }

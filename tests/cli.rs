@@ -206,10 +206,10 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 assert!(r["median_s"].as_f64().unwrap() > 0.0);
                 assert!(r["throughput_per_s"].as_f64().unwrap() > 0.0);
                 assert!(r["adapter"].is_string());
-                // Kernel-only times: the GPU's resident batches, and the fast path's FK and
+                // Kernel-only times: the GPU's resident batches (the workspace study's
+                // dispatches by lavapipe's timestamp queries), and the fast path's FK and
                 // Jacobian into a reused buffer.
-                let gpu_kernel =
-                    backend == "gpu" && ["fk", "jacobian", "rnea", "crba", "aba"].contains(&kernel);
+                let gpu_kernel = backend == "gpu";
                 if gpu_kernel || (backend == "cpu" && ["fk", "jacobian"].contains(&kernel)) {
                     assert!(r["kernel_median_s"].as_f64().unwrap() > 0.0, "{kernel} {backend}");
                 }

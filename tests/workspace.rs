@@ -98,6 +98,13 @@ fn gpu_and_cpu_agree_on_the_same_samples() {
         let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
         let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
         assert_agree(&format!("gpu {robot} {sampler:?}"), &chain, &g, &c, 20_011);
+        // The kernels' own time, where the adapter has timestamps: within the wall time.
+        match (ctx.adapter().timestamp_query, g.kernel_s) {
+            (true, Some(k)) => assert!(k > 0.0 && k < g.wall_s, "{k} s of {} s", g.wall_s),
+            (false, None) => {}
+            (has, k) => panic!("timestamps {has}, kernel time {k:?}"),
+        }
+        assert_eq!(c.kernel_s, None);
     }
 }
 

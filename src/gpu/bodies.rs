@@ -7,10 +7,11 @@ use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
 use super::kernels::{pose_from_flat, pose_to_flat, twist_from_flat};
+use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 pub use crate::dynamics::rigid::Steps;
-use crate::dynamics::rigid::{BodyState, Integrator, Principal, from_principal, prepare};
-use crate::error::Result;
+use crate::dynamics::rigid::{BodyState, Integrator, Principal, PrincipalBody, from_principal, prepare};
+use crate::error::{Error, Result};
 use crate::lie::{SpatialInertia, Wrench};
 
 /// Steps per dispatch: llvmpipe stops an invocation after 65535 loop iterations (nested ones
@@ -30,14 +31,7 @@ pub fn simulate(
 ) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
     steps.check()?;
     let prepared = prepare(bodies, states, body_wrenches)?;
-    let mut input: Vec<f64> = Vec::with_capacity(28 * bodies.len());
-    for b in &prepared {
-        input.extend(pose_to_flat(&b.state.pose));
-        input.extend(b.state.twist.to_vector().iter());
-        input.extend(b.principal.moments.iter());
-        input.push(b.principal.mass);
-        input.extend(b.wrench.to_vector().iter());
-    }
+    let mut input = body_rows(&prepared);
     ctx.require(precision)?;
     let records = steps.records();
     let n = bodies.len();
@@ -49,34 +43,8 @@ pub fn simulate(
             0 => 0,
             m => (done + seg) / m - done / m,
         };
-        let constants = [
-            steps.dt,
-            gravity.x,
-            gravity.y,
-            gravity.z,
-            seg as f64,
-            steps.record_every as f64,
-            done as f64,
-            seg_records as f64,
-        ];
-        let constants = Constants::new(ctx, "bodies constants", &constants, precision)?;
-        let out = ctx.run(&Launch {
-            file: ShaderFile::Bodies,
-            entry: match steps.integrator {
-                Integrator::LieEuler => "bodies_lie_euler",
-                Integrator::Rkmk4 => "bodies_rkmk4",
-                Integrator::Midpoint => "bodies_midpoint",
-            },
-            precision,
-            chain: Some(&constants),
-            dof: 0,
-            frame: 0,
-            input: &input,
-            in_stride: 28,
-            out_stride: 18 * (seg_records + 1),
-            vec4_rows: false,
-            group: 0,
-        })?;
+        let constants = segment(ctx, precision, steps, gravity, done, seg, seg_records)?;
+        let out = ctx.run(&launch(steps, precision, &constants, &input, seg_records))?;
         for (i, body) in out.chunks_exact(18 * (seg_records + 1)).enumerate() {
             recorded_flat[i].extend_from_slice(&body[..18 * seg_records]);
             input[28 * i..28 * i + 18].copy_from_slice(&body[18 * seg_records..]);
@@ -93,4 +61,91 @@ pub fn simulate(
         .map(|(b, r)| r.chunks_exact(18).map(|x| state(&b.principal, x)).collect())
         .collect();
     Ok((finals, recorded))
+}
+
+/// A run of `steps` kept on the device, for timing the kernel alone ([`ResidentKernel`]): one
+/// segment, without records.
+pub fn resident(
+    ctx: &GpuContext,
+    precision: Precision,
+    bodies: &[SpatialInertia],
+    states: &[BodyState],
+    body_wrenches: &[Wrench],
+    gravity: &Vector3<f64>,
+    steps: &Steps,
+) -> Result<ResidentKernel> {
+    steps.check()?;
+    if steps.record_every != 0 || steps.steps > SEGMENT {
+        return Err(Error::Unsupported(format!(
+            "a resident run of the bodies is one segment without records (up to {SEGMENT} steps), not {} steps recording every {}",
+            steps.steps, steps.record_every
+        )));
+    }
+    ctx.require(precision)?;
+    let input = body_rows(&prepare(bodies, states, body_wrenches)?);
+    let constants = segment(ctx, precision, steps, gravity, 0, steps.steps, 0)?;
+    ResidentKernel::new(ctx, &launch(steps, precision, &constants, &input, 0))
+}
+
+/// The kernel's input: per body in its principal frame, the pose, the twist, the principal
+/// moments, the mass and the wrench (28 scalars).
+fn body_rows(prepared: &[PrincipalBody]) -> Vec<f64> {
+    let mut input: Vec<f64> = Vec::with_capacity(28 * prepared.len());
+    for b in prepared {
+        input.extend(pose_to_flat(&b.state.pose));
+        input.extend(b.state.twist.to_vector().iter());
+        input.extend(b.principal.moments.iter());
+        input.push(b.principal.mass);
+        input.extend(b.wrench.to_vector().iter());
+    }
+    input
+}
+
+/// The constants of a segment of `seg` steps after `done` that writes `records` records.
+fn segment(
+    ctx: &GpuContext,
+    precision: Precision,
+    steps: &Steps,
+    gravity: &Vector3<f64>,
+    done: usize,
+    seg: usize,
+    records: usize,
+) -> Result<Constants> {
+    let constants = [
+        steps.dt,
+        gravity.x,
+        gravity.y,
+        gravity.z,
+        seg as f64,
+        steps.record_every as f64,
+        done as f64,
+        records as f64,
+    ];
+    Constants::new(ctx, "bodies constants", &constants, precision)
+}
+
+fn launch<'a>(
+    steps: &Steps,
+    precision: Precision,
+    constants: &'a Constants,
+    input: &'a [f64],
+    records: usize,
+) -> Launch<'a> {
+    Launch {
+        file: ShaderFile::Bodies,
+        entry: match steps.integrator {
+            Integrator::LieEuler => "bodies_lie_euler",
+            Integrator::Rkmk4 => "bodies_rkmk4",
+            Integrator::Midpoint => "bodies_midpoint",
+        },
+        precision,
+        chain: Some(constants),
+        dof: 0,
+        frame: 0,
+        input,
+        in_stride: 28,
+        out_stride: 18 * (records + 1),
+        vec4_rows: false,
+        group: 0,
+    }
 }

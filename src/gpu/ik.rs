@@ -6,6 +6,7 @@ use super::Precision;
 use super::buffers::Launch;
 use super::context::GpuContext;
 use super::kernels::{GpuChain, pose_to_flat};
+use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::error::Result;
 use crate::kinematics::ik::{IkSolution, check_targets, first_converged, seeds};
@@ -58,34 +59,10 @@ fn solve_pairs(
     options: &GpuIkOptions,
     stop_at_first: bool,
 ) -> Result<Vec<IkSolution>> {
-    let c = chain.chain();
-    let n = c.dof();
-    check_targets(targets)?;
-    let (lower, upper): (Vec<f64>, Vec<f64>) = c.bounds().into_iter().unzip();
-    let mut input = Vec::with_capacity(targets.len() * count * (14 + 3 * n));
-    for (t, target) in targets.iter().enumerate() {
-        let flat = pose_to_flat(target);
-        for s in seeds(c, seed, t, count) {
-            input.extend_from_slice(&flat);
-            input.extend_from_slice(&[options.position_tolerance, options.orientation_tolerance]);
-            input.extend_from_slice(&s);
-            input.extend_from_slice(&lower);
-            input.extend_from_slice(&upper);
-        }
-    }
-    let out = ctx.run(&Launch {
-        file: ShaderFile::Ik,
-        entry: "ik",
-        precision: chain.precision(),
-        chain: Some(chain.constants()),
-        dof: n as u32,
-        frame: options.max_iterations,
-        input: &input,
-        in_stride: 14 + 3 * n,
-        out_stride: n + 4,
-        vec4_rows: false,
-        group: if stop_at_first { count } else { 0 },
-    })?;
+    let n = chain.chain().dof();
+    let input = pair_rows(chain, targets, count, seed, options)?;
+    let out = ctx.run(&launch(chain, &input, count, options, stop_at_first))?;
+    let (lower, upper): (Vec<f64>, Vec<f64>) = chain.chain().bounds().into_iter().unzip();
     // The limits went to the device rounded to its precision: clamp to the f64 ones.
     let clamp = |x: &[f64]| -> Vec<f64> {
         x.iter().zip(lower.iter().zip(&upper)).map(|(v, (l, u))| v.clamp(*l, *u)).collect()
@@ -100,6 +77,70 @@ fn solve_pairs(
             orientation_error: x[n + 3],
         })
         .collect())
+}
+
+/// The kernel's input: per (target, seed) pair, target by target, the target pose, the
+/// tolerances, the seed and the limits. Refuses a target that is not finite.
+fn pair_rows(
+    chain: &GpuChain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &GpuIkOptions,
+) -> Result<Vec<f64>> {
+    let c = chain.chain();
+    check_targets(targets)?;
+    let (lower, upper): (Vec<f64>, Vec<f64>) = c.bounds().into_iter().unzip();
+    let mut input = Vec::with_capacity(targets.len() * count * (14 + 3 * c.dof()));
+    for (t, target) in targets.iter().enumerate() {
+        let flat = pose_to_flat(target);
+        for s in seeds(c, seed, t, count) {
+            input.extend_from_slice(&flat);
+            input.extend_from_slice(&[options.position_tolerance, options.orientation_tolerance]);
+            input.extend_from_slice(&s);
+            input.extend_from_slice(&lower);
+            input.extend_from_slice(&upper);
+        }
+    }
+    Ok(input)
+}
+
+fn launch<'a>(
+    chain: &'a GpuChain,
+    input: &'a [f64],
+    count: usize,
+    options: &GpuIkOptions,
+    stop_at_first: bool,
+) -> Launch<'a> {
+    let n = chain.chain().dof();
+    Launch {
+        file: ShaderFile::Ik,
+        entry: "ik",
+        precision: chain.precision(),
+        chain: Some(chain.constants()),
+        dof: n as u32,
+        frame: options.max_iterations,
+        input,
+        in_stride: 14 + 3 * n,
+        out_stride: n + 4,
+        vec4_rows: false,
+        group: if stop_at_first { count } else { 0 },
+    }
+}
+
+/// The pairs of [`solve_batch`] kept on the device, for timing the kernel alone
+/// ([`ResidentKernel`]): the seeds stop at the first convergence, as there.
+pub fn resident(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &GpuIkOptions,
+) -> Result<ResidentKernel> {
+    let count = count.max(1);
+    let input = pair_rows(chain, targets, count, seed, options)?;
+    ResidentKernel::new(ctx, &launch(chain, &input, count, options, true))
 }
 
 /// The best solution per target: seeds stop once one has converged, and of those that converged

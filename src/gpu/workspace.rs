@@ -104,13 +104,21 @@ fn field<T: Send>(v: &[u32], get: impl Fn(&[u32]) -> T + Sync + Send) -> Vec<T> 
     v.par_chunks_exact(VOXEL_FIELDS).map(get).collect()
 }
 
+/// What [`reduce`] gives back.
+pub(crate) struct Reduced {
+    pub reduction: Reduction,
+    pub samples: Option<Vec<f64>>,
+    /// The dispatches' own time, by timestamp queries where the adapter has them.
+    pub kernel_s: Option<f64>,
+}
+
 /// Runs the study's samples through the fused kernel.
 pub(crate) fn reduce(
     ctx: &GpuContext,
     chain: &GpuChain,
     req: &Request,
     mut progress: impl FnMut(u64),
-) -> Result<(Reduction, Option<Vec<f64>>)> {
+) -> Result<Reduced> {
     if chain.precision() != Precision::F32 {
         return Err(Error::Unsupported("the workspace kernel runs in f32 only".into()));
     }
@@ -211,6 +219,28 @@ pub(crate) fn reduce(
     });
 
     let mut saved = req.save_samples.then(|| Vec::with_capacity(req.samples as usize * stride));
+    // A pair of timestamps per dispatch (one per chunk between checkpoints).
+    let mut dispatches = 0u64;
+    let mut at = 0u64;
+    for &stop in &req.checkpoints {
+        dispatches += (stop - at).div_ceil(max_chunk as u64);
+        at = at.max(stop);
+    }
+    let timestamps = (ctx.adapter().timestamp_query && dispatches > 0).then(|| {
+        let set = device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("workspace kernel time"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2 * dispatches as u32,
+        });
+        let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("workspace timestamps"),
+            size: 16 * dispatches,
+            usage: U::QUERY_RESOLVE | U::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        (set, resolve)
+    });
+    let mut dispatch = 0u32;
     let mut done = 0u64;
     for (k, &stop) in req.checkpoints.iter().enumerate() {
         while done < stop {
@@ -240,9 +270,15 @@ pub(crate) fn reduce(
                 cleared = true;
             }
             {
+                let timestamp_writes = timestamps.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
+                    query_set: set,
+                    beginning_of_pass_write_index: Some(2 * dispatch),
+                    end_of_pass_write_index: Some(2 * dispatch + 1),
+                });
+                dispatch += 1;
                 let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("workspace"),
-                    timestamp_writes: None,
+                    timestamp_writes,
                 });
                 pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &group0, &[]);
@@ -284,6 +320,20 @@ pub(crate) fn reduce(
         }
     }
 
+    let kernel_s = match &timestamps {
+        None => None,
+        Some((set, resolve)) => {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            encoder.resolve_query_set(set, 0..2 * dispatch, resolve, 0);
+            ctx.queue.submit([encoder.finish()]);
+            // Each timestamp is a little-endian u64: two u32s, low first.
+            let ticks = read_u32(ctx, resolve, 8 * u64::from(2 * dispatch), |t| {
+                let stamp = |k: usize| u64::from(t[2 * k]) | (u64::from(t[2 * k + 1]) << 32);
+                (0..dispatch as usize).map(|d| stamp(2 * d + 1).saturating_sub(stamp(2 * d))).sum::<u64>()
+            })?;
+            Some(ticks as f64 * f64::from(ctx.queue.get_timestamp_period()) * 1e-9)
+        }
+    };
     let s = read_u32(ctx, &stats, stats.size(), <[u32]>::to_vec)?;
     let snaps = read_u32(ctx, &snapshots, snapshots.size(), <[u32]>::to_vec)?;
     let scale = sum_scale(req.hist_max);
@@ -317,5 +367,5 @@ pub(crate) fn reduce(
         outside: u64::from(s[10]),
         occupied_at: req.checkpoints.iter().zip(&snaps).map(|(&n, &o)| (n, u64::from(o))).collect(),
     };
-    Ok((red, saved))
+    Ok(Reduced { reduction: red, samples: saved, kernel_s })
 }

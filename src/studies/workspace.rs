@@ -290,6 +290,9 @@ pub struct Workspace {
     /// The GPU adapter, or the CPU's threads.
     pub adapter: String,
     pub wall_s: f64,
+    /// The GPU's own time in the study's kernels, by timestamp queries where the adapter has
+    /// them; `None` on the CPU.
+    pub kernel_s: Option<f64>,
 }
 
 /// Sample counts at which the occupied volume is read: N/4, N/2, N.
@@ -386,6 +389,7 @@ fn on_cpu(
         backend: backend.into(),
         adapter,
         wall_s: start.elapsed().as_secs_f64(),
+        kernel_s: None,
     })
 }
 
@@ -439,14 +443,15 @@ pub fn run_gpu(
         save_samples: options.save_samples,
         checkpoints: checkpoints(options.samples),
     };
-    let (reduction, samples) = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, progress)?;
+    let reduced = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, progress)?;
     Ok(Workspace {
         grid,
-        reduction,
-        samples,
+        reduction: reduced.reduction,
+        samples: reduced.samples,
         backend: "gpu".into(),
         adapter: ctx.adapter().name.clone(),
         wall_s: start.elapsed().as_secs_f64(),
+        kernel_s: reduced.kernel_s,
     })
 }
 
