@@ -3,13 +3,27 @@
 // e = (log(R_t Rᵀ), p_t − p): Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e, joints held at a limit that the step
 // would push past locked for the step, steps capped at MAX_STEP per joint, then clamped.
 //
-// Input per pair (14 + 3 dof): the target pose (12), position and orientation tolerances, the
-// seed q, the lower limits, the upper limits. Output (dof + 4): q, converged (0 or 1), the
-// iterations, the position error (m), the orientation error (rad).
-// params.frame: the most iterations. params.flags: 0, or the seeds per target (consecutive
-// pairs), which then stop once one of them in the workgroup has converged.
+// Input per pair (12): the target pose. The constants after the chain's (at CHAIN_SCALARS): the
+// position and orientation tolerances, the seed in two 16-bit halves (exact in f32), then per
+// joint the limits kept (lower, upper) and those the seeds are drawn in (lower, upper). Output
+// (dof + 4): q, converged (0 or 1), the iterations, the position error (m), the orientation
+// error (rad). params.frame: the most iterations. params.flags: 0, or the seeds per target
+// (consecutive pairs), which then stop once one of them in the workgroup has converged.
 
 const MAX_STEP: real = 0.3;
+
+fn ik_at(k: u32) -> real {
+    return chain_at(CHAIN_SCALARS + k);
+}
+
+// Seed `index` (the batch index of the pair, target × seeds + k), joint j: uniform in the joint's
+// sampling limits, the twin of kinematics::ik::seeds.
+fn seed_joint(index: u32, j: u32) -> real {
+    let seed = u32(ik_at(2u)) | (u32(ik_at(3u)) << 16u);
+    let lo = ik_at(4u + 4u * j + 2u);
+    let hi = ik_at(4u + 4u * j + 3u);
+    return lo + (hi - lo) * real(unit_of(random_bits(seed, index, j)));
+}
 
 fn ik_error(h: Pose, goal: Pose) -> array<real, 6> {
     let w = so3_log(goal.r * transpose(h.r));
@@ -77,19 +91,18 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) grou
     let seeds = max(params.flags, 1u);
     let stop_at_first = params.flags > 0u;
     let slot = item / seeds - (64u * group.x) / seeds;
-    let at = (14u + 3u * DOF) * item;
-    let goal = load_pose_input(at);
-    let tol_p = input[at + 12u];
-    let tol_r = input[at + 13u];
-    // The limits read once: on lavapipe every storage read at a per-item offset is a loop over
-    // the lanes, and the iterations below read each limit several times.
+    let goal = load_pose_input(12u * item);
+    let tol_p = ik_at(0u);
+    let tol_r = ik_at(1u);
+    // The limits from the uniform constants, at offsets the same for every lane: lavapipe loads
+    // them once for all lanes.
     var lower: array<real, DOF>;
     var upper: array<real, DOF>;
     var q: array<real, DOF>;
     for (var j = 0u; j < DOF; j++) {
-        lower[j] = input[at + 14u + DOF + j];
-        upper[j] = input[at + 14u + 2u * DOF + j];
-        q[j] = clamp(input[at + 14u + j], lower[j], upper[j]);
+        lower[j] = ik_at(4u + 4u * j);
+        upper[j] = ik_at(4u + 4u * j + 1u);
+        q[j] = clamp(seed_joint(params.first + item, j), lower[j], upper[j]);
     }
     var jac: Rows;
     var e = ik_error(tip_and_world_jacobian(&q, &jac), goal);

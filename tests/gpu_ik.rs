@@ -137,3 +137,34 @@ fn seeds_that_stop_at_the_first_convergence_choose_as_if_all_ran_on() {
         }
     }
 }
+
+/// With no iterations the kernel returns its seeds: they must be `seeds`, drawn on the device
+/// from each pair's batch index, across chunks (999 pairs, so the second chunk starts inside a
+/// target's seeds when they are not grouped), in f64 to rounding, in f32 to 1e-6 rad (a few ulp
+/// of a 6 rad range).
+#[test]
+fn the_device_draws_the_seeds_of_the_reference() {
+    let Some(mut ctx) = common::gpu::new_context() else { return };
+    ctx.set_max_chunk_items(Some(999));
+    let mut rng = Rng::fresh("gpu_ik_seeds");
+    let chain = model::load("panda", None).unwrap();
+    let targets: Vec<_> = (0..211).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+    let count = 7;
+    let seed = rng.next_u64();
+    for (precision, tolerance) in [(Precision::F32, 1e-6), (Precision::F64, 1e-14)] {
+        if precision == Precision::F64 && !ctx.supports_f64() {
+            continue;
+        }
+        let gc = GpuChain::new(&ctx, &chain, precision).unwrap();
+        let options = GpuIkOptions { max_iterations: 0, ..GpuIkOptions::for_precision(precision) };
+        let all = solve_all(&ctx, &gc, &targets, count, seed, &options).unwrap();
+        assert_eq!(all.len(), targets.len() * count);
+        for (t, runs) in all.chunks(count).enumerate() {
+            for (k, (run, expected)) in runs.iter().zip(seeds(&chain, seed, t, count)).enumerate() {
+                assert_eq!(run.iterations, 0);
+                let d = common::max_abs_diff(&run.q, &expected);
+                assert!(d <= tolerance, "{precision:?} target {t} seed {k}: {d:e}");
+            }
+        }
+    }
+}

@@ -8,6 +8,9 @@ fn chain_factor(j: u32) -> Pose {
     return load_pose_chain(14u * j);
 }
 
+// The chain's scalars: a kernel's own constants follow them (ik.wgsl).
+const CHAIN_SCALARS: u32 = 26u * DOF + 12u;
+
 // G_j⁻¹ M_j: joint j's frame from the running product just after its factor.
 fn chain_link_offset(j: u32) -> Pose {
     return load_pose_chain(14u * DOF + 12u + 12u * j);

@@ -9,8 +9,8 @@
 
 struct Params {
     count: u32,  // items in this chunk
-    dof: u32,    // joints of the chain (0 for chainless kernels)
-    frame: u32,  // Jacobian frame: 0 space, 1 body, 2 world-aligned
+    first: u32,  // the batch index of the chunk's first item
+    frame: u32,  // a kernel's own setting (IK: the most iterations)
     flags: u32,
 }
 

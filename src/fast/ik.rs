@@ -41,9 +41,11 @@ fn solve_pairs(
 ) -> Result<Vec<IkSolution>> {
     let (fast, limits) = prepare(chain, targets)?;
     let pairs: Vec<Pair> = targets
-        .iter()
+        .par_iter()
         .enumerate()
-        .flat_map(|(t, target)| ik::seeds(chain, seed, t, count).into_iter().map(move |s| (t, target, s)))
+        .flat_map_iter(|(t, target)| {
+            ik::seeds(chain, seed, t, count).into_iter().map(move |s| (t, target, s))
+        })
         .collect();
     Ok(pairs
         .par_chunks(TASK * LANES)
@@ -66,7 +68,7 @@ pub fn solve_batch(
     let count = count.max(1);
     if count <= LANES {
         let all = solve_pairs(chain, targets, count, seed, options, true)?;
-        return Ok(all.chunks(count).map(|runs| ik::first_converged(runs).clone()).collect());
+        return Ok(all.par_chunks(count).map(|runs| ik::first_converged(runs).clone()).collect());
     }
     let (fast, limits) = prepare(chain, targets)?;
     Ok(targets

@@ -19,7 +19,8 @@ pub(crate) const WORKGROUP: usize = 64;
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub(crate) struct Params {
     pub count: u32,
-    pub dof: u32,
+    /// The batch index of the chunk's first item.
+    pub first: u32,
     pub frame: u32,
     pub flags: u32,
 }
@@ -56,9 +57,9 @@ impl Launch<'_> {
         if self.vec4_rows { self.out_stride.next_multiple_of(4) } else { self.out_stride }
     }
 
-    /// The uniform block of a chunk of `items`.
-    pub(crate) fn params(&self, items: usize) -> Params {
-        Params { count: items as u32, dof: self.dof, frame: self.frame, flags: self.group as u32 }
+    /// The uniform block of the chunk of `items` from batch index `first`.
+    pub(crate) fn params(&self, first: usize, items: usize) -> Params {
+        Params { count: items as u32, first: first as u32, frame: self.frame, flags: self.group as u32 }
     }
 
     /// Uploads `rows` (whole input rows) into `buffer`, padded as the kernel reads them.
@@ -163,8 +164,7 @@ impl GpuContext {
             for (c, start) in (0..n).step_by(chunk).enumerate() {
                 let items = chunk.min(n - start);
                 let slot = c % slots.len();
-                let input = &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
-                let next = self.submit(launch, &pipeline, &slots[slot], slot, input, items)?;
+                let next = self.submit(launch, &pipeline, &slots[slot], slot, start, items)?;
                 if let Some(prev) = pending.replace(next) {
                     self.read(&slots[prev.slot], prev, launch, &mut result)?;
                 }
@@ -184,10 +184,11 @@ impl GpuContext {
         pipeline: &wgpu::ComputePipeline,
         slot: &Slot,
         index: usize,
-        input: &[f64],
+        first: usize,
         items: usize,
     ) -> Result<InFlight> {
-        let params = launch.params(items);
+        let input = &launch.input[first * launch.in_stride..(first + items) * launch.in_stride];
+        let params = launch.params(first, items);
         self.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
         launch.write_input(&self.queue, &slot.input, input);
         let out_len = items * launch.device_out_stride();

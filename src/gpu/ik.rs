@@ -2,14 +2,16 @@
 //! seeds those of [`crate::kinematics::ik::seeds`], the best per target chosen here. For the best
 //! per target, a target's seeds stop once one of them has converged, as on the fast path.
 
+use rayon::prelude::*;
+
 use super::Precision;
-use super::buffers::Launch;
+use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
 use super::kernels::{GpuChain, pose_to_flat};
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::error::Result;
-use crate::kinematics::ik::{IkSolution, check_targets, first_converged, seeds};
+use crate::kinematics::ik::{IkSolution, check_targets, first_converged, seed_word};
 use crate::lie::Pose;
 
 /// Tolerances and iterations of a GPU solve.
@@ -60,15 +62,15 @@ fn solve_pairs(
     stop_at_first: bool,
 ) -> Result<Vec<IkSolution>> {
     let n = chain.chain().dof();
-    let input = pair_rows(chain, targets, count, seed, options)?;
-    let out = ctx.run(&launch(chain, &input, count, options, stop_at_first))?;
+    let (input, constants) = prepare(ctx, chain, targets, count, seed, options)?;
+    let out = ctx.run(&launch(chain, &constants, &input, count, options, stop_at_first))?;
     let (lower, upper): (Vec<f64>, Vec<f64>) = chain.chain().bounds().into_iter().unzip();
     // The limits went to the device rounded to its precision: clamp to the f64 ones.
     let clamp = |x: &[f64]| -> Vec<f64> {
         x.iter().zip(lower.iter().zip(&upper)).map(|(v, (l, u))| v.clamp(*l, *u)).collect()
     };
     Ok(out
-        .chunks_exact(n + 4)
+        .par_chunks_exact(n + 4)
         .map(|x| IkSolution {
             q: clamp(&x[..n]),
             converged: x[n] > 0.5,
@@ -79,34 +81,46 @@ fn solve_pairs(
         .collect())
 }
 
-/// The kernel's input: per (target, seed) pair, target by target, the target pose, the
-/// tolerances, the seed and the limits. Refuses a target that is not finite.
-fn pair_rows(
+/// The kernel's input and constants. Input: per (target, seed) pair, target by target, the
+/// target pose; the kernel draws each seed itself, as [`crate::kinematics::ik::seeds`] does, from the pair's index.
+/// Constants: the chain's, then the tolerances, the seed in two 16-bit halves (exact in f32),
+/// and per joint the limits kept and those the seeds are drawn in. Refuses a target that is not
+/// finite.
+fn prepare(
+    ctx: &GpuContext,
     chain: &GpuChain,
     targets: &[Pose],
     count: usize,
     seed: u64,
     options: &GpuIkOptions,
-) -> Result<Vec<f64>> {
+) -> Result<(Vec<f64>, Constants)> {
     let c = chain.chain();
     check_targets(targets)?;
-    let (lower, upper): (Vec<f64>, Vec<f64>) = c.bounds().into_iter().unzip();
-    let mut input = Vec::with_capacity(targets.len() * count * (14 + 3 * c.dof()));
-    for (t, target) in targets.iter().enumerate() {
+    let s = seed_word(seed);
+    let mut constants = chain.scalars().to_vec();
+    constants.extend([
+        options.position_tolerance,
+        options.orientation_tolerance,
+        f64::from(s & 0xffff),
+        f64::from(s >> 16),
+    ]);
+    for ((lower, upper), sampled) in c.bounds().into_iter().zip(c.sampling_limits()) {
+        constants.extend([lower, upper, sampled.lower, sampled.upper]);
+    }
+    let constants = Constants::new(ctx, "ik constants", &constants, chain.precision())?;
+    let mut input = Vec::with_capacity(targets.len() * count * 12);
+    for target in targets {
         let flat = pose_to_flat(target);
-        for s in seeds(c, seed, t, count) {
+        for _ in 0..count {
             input.extend_from_slice(&flat);
-            input.extend_from_slice(&[options.position_tolerance, options.orientation_tolerance]);
-            input.extend_from_slice(&s);
-            input.extend_from_slice(&lower);
-            input.extend_from_slice(&upper);
         }
     }
-    Ok(input)
+    Ok((input, constants))
 }
 
 fn launch<'a>(
-    chain: &'a GpuChain,
+    chain: &GpuChain,
+    constants: &'a Constants,
     input: &'a [f64],
     count: usize,
     options: &GpuIkOptions,
@@ -117,11 +131,11 @@ fn launch<'a>(
         file: ShaderFile::Ik,
         entry: "ik",
         precision: chain.precision(),
-        chain: Some(chain.constants()),
+        chain: Some(constants),
         dof: n as u32,
         frame: options.max_iterations,
         input,
-        in_stride: 14 + 3 * n,
+        in_stride: 12,
         out_stride: n + 4,
         vec4_rows: false,
         group: if stop_at_first { count } else { 0 },
@@ -139,8 +153,8 @@ pub fn resident(
     options: &GpuIkOptions,
 ) -> Result<ResidentKernel> {
     let count = count.max(1);
-    let input = pair_rows(chain, targets, count, seed, options)?;
-    ResidentKernel::new(ctx, &launch(chain, &input, count, options, true))
+    let (input, constants) = prepare(ctx, chain, targets, count, seed, options)?;
+    ResidentKernel::new(ctx, &launch(chain, &constants, &input, count, options, true))
 }
 
 /// The best solution per target: seeds stop once one has converged, and of those that converged
@@ -156,5 +170,5 @@ pub fn solve_batch(
 ) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
     let all = solve_pairs(ctx, chain, targets, count, seed, options, true)?;
-    Ok(all.chunks(count).map(|runs| first_converged(runs).clone()).collect())
+    Ok(all.par_chunks(count).map(|runs| first_converged(runs).clone()).collect())
 }

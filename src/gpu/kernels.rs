@@ -18,6 +18,8 @@ use crate::model::Chain;
 pub struct GpuChain {
     chain: Chain,
     precision: Precision,
+    /// The uploaded constants, kept for kernels that append their own (IK).
+    scalars: Vec<f64>,
     constants: Constants,
 }
 
@@ -39,7 +41,7 @@ impl GpuChain {
             data.extend_from_slice(&pose_to_flat(b));
         }
         let constants = Constants::new(ctx, "chain", &data, precision)?;
-        Ok(Self { chain: chain.clone(), precision, constants })
+        Ok(Self { chain: chain.clone(), precision, scalars: data, constants })
     }
 
     pub fn chain(&self) -> &Chain {
@@ -50,6 +52,10 @@ impl GpuChain {
     }
     pub(crate) fn constants(&self) -> &Constants {
         &self.constants
+    }
+    /// The chain's constants as uploaded, in f64: `26 dof + 12` scalars (`CHAIN_SCALARS`).
+    pub(crate) fn scalars(&self) -> &[f64] {
+        &self.scalars
     }
 
     /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.

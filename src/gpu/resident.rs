@@ -30,7 +30,7 @@ impl ResidentKernel {
         use wgpu::BufferUsages as U;
         for start in (0..n).step_by(chunk.max(1)) {
             let items = chunk.min(n - start);
-            let params = launch.params(items);
+            let params = launch.params(start, items);
             let params = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("params"),
                 contents: bytemuck::bytes_of(&params),

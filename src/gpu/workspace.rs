@@ -245,8 +245,12 @@ pub(crate) fn reduce(
     for (k, &stop) in req.checkpoints.iter().enumerate() {
         while done < stop {
             let count = (stop - done).min(max_chunk as u64) as usize;
-            let p =
-                Params { count: count as u32, dof: dof as u32, frame: 0, flags: u32::from(req.save_samples) };
+            let p = Params {
+                count: count as u32,
+                first: done as u32,
+                frame: 0,
+                flags: u32::from(req.save_samples),
+            };
             let w = WsParams {
                 origin: grid.origin.map(|x| x as f32),
                 voxel: grid.voxel as f32,
