@@ -444,7 +444,8 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
 }
 
 /// Targets reached from the tip poses of `q`, `plan.ik_seeds` seeds each: the reference on every
-/// core (it stops at the first seed that converges), the GPU on every seed. Targets per second.
+/// core (it stops at the first seed that converges), the fast path and the GPU stopping a
+/// target's seeds once one converges; for the GPU also kernel-only. Targets per second.
 fn ik(
     chain: &Chain,
     backend: Backend,
