@@ -2,6 +2,7 @@
 //! per body. States are moved to each body's principal frame here, in f64, and back.
 
 use nalgebra::Vector3;
+use rayon::prelude::*;
 
 use super::Precision;
 use super::buffers::{Constants, Launch};
@@ -45,18 +46,23 @@ pub fn simulate(
         };
         let constants = segment(ctx, precision, steps, gravity, done, seg, seg_records)?;
         let out = ctx.run(&launch(steps, precision, &constants, &input, seg_records))?;
-        for (i, body) in out.chunks_exact(18 * (seg_records + 1)).enumerate() {
-            recorded_flat[i].extend_from_slice(&body[..18 * seg_records]);
-            input[28 * i..28 * i + 18].copy_from_slice(&body[18 * seg_records..]);
-        }
+        recorded_flat
+            .par_iter_mut()
+            .zip(input.par_chunks_exact_mut(28))
+            .zip(out.par_chunks_exact(18 * (seg_records + 1)))
+            .for_each(|((recorded, row), body)| {
+                recorded.extend_from_slice(&body[..18 * seg_records]);
+                row[..18].copy_from_slice(&body[18 * seg_records..]);
+            });
         done += seg;
     }
     let state = |p: &Principal, x: &[f64]| {
         from_principal(p, &BodyState { pose: pose_from_flat(&x[..12]), twist: twist_from_flat(&x[12..18]) })
     };
-    let finals = prepared.iter().zip(input.chunks_exact(28)).map(|(b, x)| state(&b.principal, x)).collect();
+    let finals =
+        prepared.par_iter().zip(input.par_chunks_exact(28)).map(|(b, x)| state(&b.principal, x)).collect();
     let recorded = prepared
-        .iter()
+        .par_iter()
         .zip(&recorded_flat)
         .map(|(b, r)| r.chunks_exact(18).map(|x| state(&b.principal, x)).collect())
         .collect();
@@ -90,14 +96,14 @@ pub fn resident(
 /// The kernel's input: per body in its principal frame, the pose, the twist, the principal
 /// moments, the mass and the wrench (28 scalars).
 fn body_rows(prepared: &[PrincipalBody]) -> Vec<f64> {
-    let mut input: Vec<f64> = Vec::with_capacity(28 * prepared.len());
-    for b in prepared {
-        input.extend(pose_to_flat(&b.state.pose));
-        input.extend(b.state.twist.to_vector().iter());
-        input.extend(b.principal.moments.iter());
-        input.push(b.principal.mass);
-        input.extend(b.wrench.to_vector().iter());
-    }
+    let mut input = vec![0.0; 28 * prepared.len()];
+    input.par_chunks_exact_mut(28).zip(prepared).for_each(|(row, b)| {
+        row[..12].copy_from_slice(&pose_to_flat(&b.state.pose));
+        row[12..18].copy_from_slice(b.state.twist.to_vector().as_slice());
+        row[18..21].copy_from_slice(b.principal.moments.as_slice());
+        row[21] = b.principal.mass;
+        row[22..].copy_from_slice(b.wrench.to_vector().as_slice());
+    });
     input
 }
 
