@@ -16,7 +16,7 @@ pub struct ResidentKernel {
     pipeline: std::sync::Arc<wgpu::ComputePipeline>,
     chunks: Vec<(wgpu::BindGroup, usize)>,
     _buffers: Vec<wgpu::Buffer>,
-    timestamps: Option<(wgpu::QuerySet, wgpu::Buffer, wgpu::Buffer)>,
+    timestamps: Option<PassTimer>,
     items: usize,
 }
 
@@ -51,26 +51,7 @@ impl ResidentKernel {
             chunks.push((ctx.bind_group(launch, &params, &input, &output), items));
             buffers.extend([params, input, output]);
         }
-        let timestamps = ctx.adapter().timestamp_query.then(|| {
-            let set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("kernel time"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2,
-            });
-            let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("resolve"),
-                size: 16,
-                usage: U::QUERY_RESOLVE | U::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let read = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("timestamps"),
-                size: 16,
-                usage: U::MAP_READ | U::COPY_DST,
-                mapped_at_creation: false,
-            });
-            (set, resolve, read)
-        });
+        let timestamps = PassTimer::new(ctx, 1);
         ctx.check()?;
         Ok(Self { pipeline, chunks, _buffers: buffers, timestamps, items: n })
     }
@@ -91,12 +72,7 @@ impl ResidentKernel {
         let mut encoder =
             ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("resident") });
         {
-            let timestamp_writes =
-                self.timestamps.as_ref().map(|(set, _, _)| wgpu::ComputePassTimestampWrites {
-                    query_set: set,
-                    beginning_of_pass_write_index: Some(0),
-                    end_of_pass_write_index: Some(1),
-                });
+            let timestamp_writes = self.timestamps.as_ref().map(|t| t.writes(0));
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("resident"),
                 timestamp_writes,
@@ -107,9 +83,8 @@ impl ResidentKernel {
                 pass.dispatch_workgroups(items.div_ceil(WORKGROUP) as u32, 1, 1);
             }
         }
-        if let Some((set, resolve, read)) = &self.timestamps {
-            encoder.resolve_query_set(set, 0..2, resolve, 0);
-            encoder.copy_buffer_to_buffer(resolve, 0, read, 0, 16);
+        if let Some(t) = &self.timestamps {
+            t.resolve(&mut encoder);
         }
         let submission = ctx.queue.submit([encoder.finish()]);
         ctx.device
@@ -117,31 +92,81 @@ impl ResidentKernel {
             .map_err(|e| Error::DeviceLost(e.to_string()))?;
         let wall = start.elapsed();
         ctx.check()?;
-        let gpu = match &self.timestamps {
-            None => None,
-            Some((_, _, read)) => {
-                let (tx, rx) = std::sync::mpsc::channel();
-                read.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-                    let _ = tx.send(r);
-                });
-                ctx.device
-                    .poll(wgpu::PollType::wait_indefinitely())
-                    .map_err(|e| Error::DeviceLost(e.to_string()))?;
-                rx.recv()
-                    .map_err(|_| Error::DeviceLost("timestamp read-back dropped".into()))?
-                    .map_err(|e| Error::Gpu(e.to_string()))?;
-                let ticks: [u64; 2] = {
-                    let view = read.slice(..).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
-                    let t: &[u64] = bytemuck::cast_slice(&view);
-                    [t[0], t[1]]
-                };
-                read.unmap();
-                let ns =
-                    ticks[1].saturating_sub(ticks[0]) as f64 * f64::from(ctx.queue.get_timestamp_period());
-                Some(Duration::from_secs_f64(ns * 1e-9))
-            }
-        };
+        let gpu = self.timestamps.as_ref().map(|t| t.total(ctx)).transpose()?;
         Ok((wall, gpu))
+    }
+}
+
+/// Timestamp queries at the start and end of each of `passes` compute passes, where the adapter
+/// has them: the kernels' own time, without the submission and the wait.
+pub(crate) struct PassTimer {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+    passes: u32,
+}
+
+impl PassTimer {
+    /// `None` where the adapter has no timestamp queries, or for no passes.
+    pub(crate) fn new(ctx: &GpuContext, passes: u32) -> Option<Self> {
+        if !ctx.adapter().timestamp_query || passes == 0 {
+            return None;
+        }
+        let buffer = |label, usage| {
+            ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 16 * u64::from(passes),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        Some(Self {
+            set: ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("kernel time"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2 * passes,
+            }),
+            resolve: buffer("resolve", U::QUERY_RESOLVE | U::COPY_SRC),
+            read: buffer("timestamps", U::MAP_READ | U::COPY_DST),
+            passes,
+        })
+    }
+
+    /// The timestamp writes of pass `pass` (of `0..passes`).
+    pub(crate) fn writes(&self, pass: u32) -> wgpu::ComputePassTimestampWrites<'_> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(2 * pass),
+            end_of_pass_write_index: Some(2 * pass + 1),
+        }
+    }
+
+    /// Resolves every pass's timestamps into the read-back buffer, after the passes in `encoder`.
+    pub(crate) fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.set, 0..2 * self.passes, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16 * u64::from(self.passes));
+    }
+
+    /// The passes' summed time, once the submission with [`Self::resolve`] is done.
+    pub(crate) fn total(&self, ctx: &GpuContext) -> Result<Duration> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.read.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::DeviceLost(e.to_string()))?;
+        rx.recv()
+            .map_err(|_| Error::DeviceLost("timestamp read-back dropped".into()))?
+            .map_err(|e| Error::Gpu(e.to_string()))?;
+        let ticks: u64 = {
+            let view = self.read.slice(..).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
+            // Little-endian u64s, read as bytes: the mapping need not be 8-aligned.
+            let stamp = |k: usize| u64::from_le_bytes(view[8 * k..8 * k + 8].try_into().unwrap());
+            (0..self.passes as usize).map(|p| stamp(2 * p + 1).saturating_sub(stamp(2 * p))).sum()
+        };
+        self.read.unmap();
+        let ns = ticks as f64 * f64::from(ctx.queue.get_timestamp_period());
+        Ok(Duration::from_secs_f64(ns * 1e-9))
     }
 }
 

@@ -9,6 +9,7 @@ use super::Precision;
 use super::buffers::{Params, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
+use super::resident::PassTimer;
 use super::shaders::{ShaderFile, Shape};
 use crate::error::{Error, Result};
 use crate::studies::workspace::{Grid, Plan, Reduction};
@@ -147,9 +148,11 @@ pub(crate) fn reduce(
     let init = |label, contents: &[u8], usage| {
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
     };
-    // From the pool, cleared by the first dispatch's encoder.
+    // From the pool, so cleared first (the queue runs it before the dispatches).
     let voxels = ctx.take_buffer("voxels", U::STORAGE | U::COPY_SRC | U::COPY_DST, voxel_bytes);
-    let mut cleared = false;
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.clear_buffer(&voxels, 0, Some(voxel_bytes));
+    ctx.queue.submit([encoder.finish()]);
     let mut stats0 = vec![0u32; STAT_HIST + req.hist_bins];
     for i in [0, 1, 2, 6] {
         stats0[i] = u32::MAX;
@@ -219,123 +222,89 @@ pub(crate) fn reduce(
     });
 
     let mut saved = req.save_samples.then(|| Vec::with_capacity(req.samples as usize * stride));
-    // A pair of timestamps per dispatch (one per chunk between checkpoints).
-    let mut dispatches = 0u64;
-    let mut at = 0u64;
-    for &stop in &req.checkpoints {
-        dispatches += (stop - at).div_ceil(max_chunk as u64);
-        at = at.max(stop);
-    }
-    let timestamps = (ctx.adapter().timestamp_query && dispatches > 0).then(|| {
-        let set = device.create_query_set(&wgpu::QuerySetDescriptor {
-            label: Some("workspace kernel time"),
-            ty: wgpu::QueryType::Timestamp,
-            count: 2 * dispatches as u32,
-        });
-        let resolve = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("workspace timestamps"),
-            size: 16 * dispatches,
-            usage: U::QUERY_RESOLVE | U::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        (set, resolve)
-    });
-    let mut dispatch = 0u32;
+    // The dispatches: chunks of at most `max_chunk` samples, none across a checkpoint, each
+    // with its checkpoint.
+    let mut dispatches = Vec::new();
     let mut done = 0u64;
     for (k, &stop) in req.checkpoints.iter().enumerate() {
         while done < stop {
             let count = (stop - done).min(max_chunk as u64) as usize;
-            let p = Params {
-                count: count as u32,
-                first: done as u32,
-                frame: 0,
-                flags: u32::from(req.save_samples),
-            };
-            let w = WsParams {
-                origin: grid.origin.map(|x| x as f32),
-                voxel: grid.voxel as f32,
-                dims: grid.dims.map(|d| d as u32),
-                offset: done as u32,
-                seed: req.plan.seed,
-                sampler: req.plan.sampler.code(),
-                hist_bins: req.hist_bins as u32,
-                flags: 0,
-                hist_max: req.hist_max as f32,
-                sigma_threshold: req.sigma_threshold as f32,
-                sum_scale: sum_scale(req.hist_max) as f32,
-                pad: 0.0,
-            };
-            ctx.queue.write_buffer(&params, 0, bytemuck::bytes_of(&p));
-            ctx.queue.write_buffer(&ws, 0, bytemuck::bytes_of(&w));
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("workspace") });
-            if !cleared {
-                encoder.clear_buffer(&voxels, 0, Some(voxel_bytes));
-                cleared = true;
-            }
-            {
-                let timestamp_writes = timestamps.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
-                    query_set: set,
-                    beginning_of_pass_write_index: Some(2 * dispatch),
-                    end_of_pass_write_index: Some(2 * dispatch + 1),
-                });
-                dispatch += 1;
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("workspace"),
-                    timestamp_writes,
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &group0, &[]);
-                pass.set_bind_group(1, &group1, &[]);
-                pass.dispatch_workgroups(count.div_ceil(WORKGROUP) as u32, 1, 1);
-            }
+            dispatches.push((k, done, count));
             done += count as u64;
-            if done == stop {
-                encoder.copy_buffer_to_buffer(&stats, 9 * 4, &snapshots, (4 * k) as u64, 4);
-            }
-            let bytes = (count * stride * 4) as u64;
-            if let Some(staging) = &staging {
-                encoder.copy_buffer_to_buffer(&samples_out, 0, staging, 0, bytes);
-            }
-            let submission = ctx.queue.submit([encoder.finish()]);
-            device
-                .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
-                .map_err(|e| Error::DeviceLost(e.to_string()))?;
-            ctx.check()?;
-            if let (Some(staging), Some(out)) = (&staging, saved.as_mut()) {
-                let (tx, rx) = std::sync::mpsc::channel();
-                staging.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
-                    let _ = tx.send(r);
-                });
-                device
-                    .poll(wgpu::PollType::wait_indefinitely())
-                    .map_err(|e| Error::DeviceLost(e.to_string()))?;
-                rx.recv()
-                    .map_err(|_| Error::DeviceLost("read-back dropped".into()))?
-                    .map_err(|e| Error::Gpu(e.to_string()))?;
-                {
-                    let view =
-                        staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
-                    out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)));
-                }
-                staging.unmap();
-            }
-            progress(done);
         }
     }
+    let timer = PassTimer::new(ctx, dispatches.len() as u32);
+    for (d, &(k, done, count)) in dispatches.iter().enumerate() {
+        let p =
+            Params { count: count as u32, first: done as u32, frame: 0, flags: u32::from(req.save_samples) };
+        let w = WsParams {
+            origin: grid.origin.map(|x| x as f32),
+            voxel: grid.voxel as f32,
+            dims: grid.dims.map(|d| d as u32),
+            offset: done as u32,
+            seed: req.plan.seed,
+            sampler: req.plan.sampler.code(),
+            hist_bins: req.hist_bins as u32,
+            flags: 0,
+            hist_max: req.hist_max as f32,
+            sigma_threshold: req.sigma_threshold as f32,
+            sum_scale: sum_scale(req.hist_max) as f32,
+            pad: 0.0,
+        };
+        ctx.queue.write_buffer(&params, 0, bytemuck::bytes_of(&p));
+        ctx.queue.write_buffer(&ws, 0, bytemuck::bytes_of(&w));
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("workspace") });
+        {
+            let timestamp_writes = timer.as_ref().map(|t| t.writes(d as u32));
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("workspace"),
+                timestamp_writes,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &group0, &[]);
+            pass.set_bind_group(1, &group1, &[]);
+            pass.dispatch_workgroups(count.div_ceil(WORKGROUP) as u32, 1, 1);
+        }
+        let end = done + count as u64;
+        if end == req.checkpoints[k] {
+            encoder.copy_buffer_to_buffer(&stats, 9 * 4, &snapshots, (4 * k) as u64, 4);
+        }
+        let bytes = (count * stride * 4) as u64;
+        if let Some(staging) = &staging {
+            encoder.copy_buffer_to_buffer(&samples_out, 0, staging, 0, bytes);
+        }
+        let submission = ctx.queue.submit([encoder.finish()]);
+        device
+            .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
+            .map_err(|e| Error::DeviceLost(e.to_string()))?;
+        ctx.check()?;
+        if let (Some(staging), Some(out)) = (&staging, saved.as_mut()) {
+            let (tx, rx) = std::sync::mpsc::channel();
+            staging.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+            device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::DeviceLost(e.to_string()))?;
+            rx.recv()
+                .map_err(|_| Error::DeviceLost("read-back dropped".into()))?
+                .map_err(|e| Error::Gpu(e.to_string()))?;
+            {
+                let view =
+                    staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
+                out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)));
+            }
+            staging.unmap();
+        }
+        progress(end);
+    }
 
-    let kernel_s = match &timestamps {
+    let kernel_s = match &timer {
         None => None,
-        Some((set, resolve)) => {
+        Some(t) => {
             let mut encoder = device.create_command_encoder(&Default::default());
-            encoder.resolve_query_set(set, 0..2 * dispatch, resolve, 0);
+            t.resolve(&mut encoder);
             ctx.queue.submit([encoder.finish()]);
-            // Each timestamp is a little-endian u64: two u32s, low first.
-            let ticks = read_u32(ctx, resolve, 8 * u64::from(2 * dispatch), |t| {
-                let stamp = |k: usize| u64::from(t[2 * k]) | (u64::from(t[2 * k + 1]) << 32);
-                (0..dispatch as usize).map(|d| stamp(2 * d + 1).saturating_sub(stamp(2 * d))).sum::<u64>()
-            })?;
-            Some(ticks as f64 * f64::from(ctx.queue.get_timestamp_period()) * 1e-9)
+            Some(t.total(ctx)?.as_secs_f64())
         }
     };
     let s = read_u32(ctx, &stats, stats.size(), <[u32]>::to_vec)?;
