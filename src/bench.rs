@@ -299,10 +299,9 @@ fn workspace(
     })?;
     let precision = if backend == Backend::CpuRef { "f64" } else { "f32" };
     kernel_s.sort_by(f64::total_cmp);
-    let kernel_time = kernel_s.get(kernel_s.len() / 2).map(|&s| Duration::from_secs_f64(s));
-    let mut r = record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, kernel_time);
-    r.kernel_timer = kernel_time.map(|_| "timestamp-query");
-    Ok(r)
+    let kernel_time =
+        kernel_s.get(kernel_s.len() / 2).map(|&s| (Duration::from_secs_f64(s), "timestamp-query"));
+    Ok(record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, kernel_time))
 }
 
 /// A dynamics kernel on random states (q within limits, q̇ and q̈ or τ in ±1): the reference
@@ -374,9 +373,7 @@ fn dynamics(
             (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
         }
     };
-    let mut r = record(kernel, backend, adapter, precision, n, repeats, median, kernel_time.map(|k| k.0));
-    r.kernel_timer = kernel_time.map(|k| k.1);
-    Ok(r)
+    Ok(record(kernel, backend, adapter, precision, n, repeats, median, kernel_time))
 }
 
 /// `n` random bodies, [`BODY_STEPS`] midpoint steps each: the reference body after body on one
@@ -435,9 +432,7 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
             (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
         }
     };
-    let mut r =
-        record(Kernel::Bodies, backend, adapter, precision, n, repeats, median, kernel_time.map(|k| k.0));
-    r.kernel_timer = kernel_time.map(|k| k.1);
+    let mut r = record(Kernel::Bodies, backend, adapter, precision, n, repeats, median, kernel_time);
     r.throughput_per_s *= BODY_STEPS as f64;
     r.kernel_throughput_per_s = r.kernel_throughput_per_s.map(|x| x * BODY_STEPS as f64);
     Ok(r)
@@ -502,8 +497,7 @@ fn ik(
             (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")
         }
     };
-    let mut r = record(Kernel::Ik, backend, adapter, precision, n, repeats, median, kernel_time.map(|k| k.0));
-    r.kernel_timer = kernel_time.map(|k| k.1);
+    let mut r = record(Kernel::Ik, backend, adapter, precision, n, repeats, median, kernel_time);
     r.seeds = Some(plan.ik_seeds);
     Ok(r)
 }
@@ -531,10 +525,8 @@ fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize,
     let (median, repeats) = median_of(budget, || Ok(timed(end_to_end))).expect("the CPU path does not fail");
     let (kernel_time, _) =
         median_of(budget, || Ok(timed(|| kernel_only(&mut reused)))).expect("the CPU path does not fail");
-    let mut r =
-        record(kernel, Backend::Cpu, crate::fast::describe(), "f32", n, repeats, median, Some(kernel_time));
-    r.kernel_timer = Some("resident-f32");
-    r
+    let kernel_time = Some((kernel_time, "resident-f32"));
+    record(kernel, Backend::Cpu, crate::fast::describe(), "f32", n, repeats, median, kernel_time)
 }
 
 fn on_gpu(
@@ -559,8 +551,8 @@ fn on_gpu(
         Kernel::Jacobian => gpu::resident_jacobian(ctx, chain, q, Frame::WorldAligned)?,
         _ => unreachable!("measured by workspace() or dynamics()"),
     };
-    let (kernel_time, timer) = kernel_only(ctx, &resident, plan)?;
-    let mut r = record(
+    let kernel_time = Some(kernel_only(ctx, &resident, plan)?);
+    Ok(record(
         kernel,
         Backend::Gpu,
         ctx.adapter().name.clone(),
@@ -568,10 +560,8 @@ fn on_gpu(
         n,
         repeats,
         median,
-        Some(kernel_time),
-    );
-    r.kernel_timer = Some(timer);
-    Ok(r)
+        kernel_time,
+    ))
 }
 
 /// The median time of a resident batch's kernel, by the adapter's timestamps where it has
@@ -599,7 +589,7 @@ fn record(
     batch: usize,
     repeats: usize,
     median: Duration,
-    kernel_time: Option<Duration>,
+    kernel_time: Option<(Duration, &'static str)>,
 ) -> Record {
     let per_s = |d: Duration| batch as f64 / d.as_secs_f64().max(1e-12);
     let m = Machine::here();
@@ -613,9 +603,9 @@ fn record(
         repeats,
         median_s: median.as_secs_f64(),
         throughput_per_s: per_s(median),
-        kernel_median_s: kernel_time.map(|d| d.as_secs_f64()),
-        kernel_throughput_per_s: kernel_time.map(per_s),
-        kernel_timer: None,
+        kernel_median_s: kernel_time.map(|(d, _)| d.as_secs_f64()),
+        kernel_throughput_per_s: kernel_time.map(|(d, _)| per_s(d)),
+        kernel_timer: kernel_time.map(|(_, timer)| timer),
         seeds: None,
     }
 }
