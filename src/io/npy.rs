@@ -1,4 +1,5 @@
-//! NPY arrays through the `npyz` crate: float64 or float32 in, float64 out, C order.
+//! NPY arrays through the `npyz` crate: float64 or float32 in, either byte order, C or Fortran
+//! order; float64 out, C order.
 
 use std::path::Path;
 
@@ -7,11 +8,19 @@ use npyz::WriterBuilder;
 use super::write_atomic;
 use crate::error::{Error, Result};
 
-/// A dense C-order array of f64.
+/// The scalar type a file held.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dtype {
+    F32,
+    F64,
+}
+
+/// A dense C-order array of f64, and the dtype it was read from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Array {
     pub shape: Vec<usize>,
     pub data: Vec<f64>,
+    pub dtype: Dtype,
 }
 
 impl Array {
@@ -31,26 +40,50 @@ impl Array {
     }
 }
 
-/// Reads a float64 or float32 NPY file in C order.
+/// Reads a float64 or float32 NPY file, little- or big-endian, in C or Fortran order (as
+/// NumPy's `q.T` or `q[:, perm]` give); the data comes back in C order.
 pub fn read(path: &Path) -> Result<Array> {
     let bad = |message: String| Error::Format { path: path.into(), message };
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not an NPY file: {e}")))?;
-    if npy.order() != npyz::Order::C {
-        return Err(bad("Fortran-order arrays are not supported; save with np.ascontiguousarray".into()));
-    }
+    let fortran = npy.order() == npyz::Order::Fortran;
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
-    let dtype = npy.dtype().descr();
-    let data: Vec<f64> = match dtype.as_str() {
-        "'<f8'" | "'>f8'" => npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?,
-        "'<f4'" | "'>f4'" => {
-            npy.into_vec::<f32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
-        }
-        other => {
-            return Err(bad(format!("dtype {other} is not supported: use float64 or float32")));
-        }
+    let descr = npy.dtype().descr();
+    let (data, dtype): (Vec<f64>, Dtype) = match descr.trim_matches('\'').trim_start_matches(['<', '>', '=']) {
+        "f8" => (npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?, Dtype::F64),
+        "f4" => (
+            npy.into_vec::<f32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect(),
+            Dtype::F32,
+        ),
+        _ => return Err(bad(format!("dtype {descr} is not supported: use float64 or float32"))),
     };
-    Ok(Array { shape, data })
+    let data = if fortran { fortran_to_c(&shape, &data) } else { data };
+    Ok(Array { shape, data, dtype })
+}
+
+/// Reorders column-major (Fortran) data of `shape` into row-major (C) order.
+fn fortran_to_c(shape: &[usize], data: &[f64]) -> Vec<f64> {
+    if shape.len() < 2 {
+        return data.to_vec();
+    }
+    // C strides of each axis; walk the Fortran order, axis 0 fastest.
+    let mut strides = vec![1; shape.len()];
+    for k in (0..shape.len() - 1).rev() {
+        strides[k] = strides[k + 1] * shape[k + 1];
+    }
+    let mut out = vec![0.0; data.len()];
+    let mut index = vec![0; shape.len()];
+    for &x in data {
+        out[index.iter().zip(&strides).map(|(i, s)| i * s).sum::<usize>()] = x;
+        for (i, &d) in index.iter_mut().zip(shape) {
+            *i += 1;
+            if *i < d {
+                break;
+            }
+            *i = 0;
+        }
+    }
+    out
 }
 
 /// Writes a float64 NPY file of the given shape, atomically.
