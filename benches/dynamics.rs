@@ -19,8 +19,8 @@ fn cpu_reference(c: &mut Criterion) {
     let chain = screwbatch::model::load("panda", None).unwrap();
     let model = Model::new(&chain);
     let g = Vector3::from(STANDARD_GRAVITY);
-    let q = Counter::new(1).configurations(&chain, 1024);
-    let v = Counter::new(2).configurations(&chain, 1024);
+    let q = Counter::new(1).configurations(&chain, 1024).unwrap();
+    let v = Counter::new(2).configurations(&chain, 1024).unwrap();
     let mut group = c.benchmark_group("cpu-ref panda (per call)");
     group.throughput(Throughput::Elements(1));
     let mut i = 0;
@@ -50,7 +50,7 @@ fn cpu_reference(c: &mut Criterion) {
         });
     }
     let target = fk_space(&chain, &q[..7]);
-    let s = seeds(&chain, 9, 0, 64);
+    let s = seeds(&chain, 9, 0, 64).unwrap();
     let mut k = 0;
     group.bench_function("ik solve (one seed)", |b| {
         b.iter(|| {
@@ -74,8 +74,8 @@ fn batches(c: &mut Criterion, name: &str, chain: &Chain, backend: &Backend) {
     let mut group = c.benchmark_group(name);
     group.sample_size(10);
     for n in [1_000usize, 10_000, 100_000] {
-        let q = Counter::new(3).configurations(chain, n);
-        let v = Counter::new(4).configurations(chain, n);
+        let q = Counter::new(3).configurations(chain, n).unwrap();
+        let v = Counter::new(4).configurations(chain, n).unwrap();
         let batch = Batch { q: &q, qd: &v, x: &v };
         group.throughput(Throughput::Elements(n as u64));
         for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
@@ -90,7 +90,7 @@ fn batches(c: &mut Criterion, name: &str, chain: &Chain, backend: &Backend) {
             b.iter(|| (backend.bodies)(&bodies, &states, &zero, &steps))
         });
     }
-    let q = Counter::new(5).configurations(chain, 1000);
+    let q = Counter::new(5).configurations(chain, 1000).unwrap();
     let targets: Vec<_> = q.chunks_exact(7).map(|qi| fk_space(chain, qi)).collect();
     group.throughput(Throughput::Elements(1000));
     group.bench_function("ik 1000 targets x16 seeds", |b| b.iter(|| (backend.ik)(&targets)));

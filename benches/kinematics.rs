@@ -12,7 +12,7 @@ use screwbatch::studies::sampling::Counter;
 
 fn cpu_reference(c: &mut Criterion) {
     let chain = screwbatch::model::load("panda", None).unwrap();
-    let q = Counter::new(1).configurations(&chain, 1024);
+    let q = Counter::new(1).configurations(&chain, 1024).unwrap();
     let mut group = c.benchmark_group("cpu-ref panda (per configuration)");
     group.throughput(Throughput::Elements(1));
     let mut i = 0;
@@ -39,7 +39,7 @@ fn cpu_fast_batches(c: &mut Criterion) {
     let mut group = c.benchmark_group("cpu fast panda f32 (reused output)");
     group.sample_size(10);
     for n in [1_000usize, 10_000, 100_000, 1_000_000] {
-        let q = Counter::new(3).configurations(&chain, n);
+        let q = Counter::new(3).configurations(&chain, n).unwrap();
         group.throughput(Throughput::Elements(n as u64));
         let mut out = vec![0.0; n * 12];
         group.bench_function(BenchmarkId::new("fk", n), |b| {
@@ -60,7 +60,7 @@ fn gpu_batches(c: &mut Criterion) {
     let mut group = c.benchmark_group(format!("gpu panda f32 ({})", ctx.adapter().name));
     group.sample_size(10);
     for n in [1_000usize, 10_000, 100_000, 1_000_000] {
-        let q = Counter::new(2).configurations(&chain, n);
+        let q = Counter::new(2).configurations(&chain, n).unwrap();
         group.throughput(Throughput::Elements(n as u64));
         group.bench_with_input(BenchmarkId::new("fk end-to-end", n), &q, |b, q| {
             b.iter(|| gpu::fk(&ctx, &gc, q).unwrap())

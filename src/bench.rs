@@ -209,10 +209,11 @@ pub fn run(
         (None, true) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
         _ => None,
     };
+    chain.require_uncoupled("the bench")?;
     let fast_chain = crate::fast::FastChain::new(chain);
     let mut rng = crate::studies::sampling::Counter::new(plan.seed);
     for &size in &plan.sizes {
-        let q = rng.configurations(chain, size);
+        let q = rng.configurations(chain, size)?;
         for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
             for &backend in &plan.backends {
                 let record = match backend {
@@ -491,7 +492,8 @@ fn ik(
                         plan.ik_seeds,
                         seed,
                         &IkOptions::f64(),
-                    ));
+                    ))
+                    .expect("the bench's built-in chains have limits");
                 }))
             })?;
             (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")

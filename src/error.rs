@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use crate::lie::inertia::InertiaError;
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -17,10 +16,6 @@ pub enum Error {
         "{source_name}: joint '{joint}' is of type {kind}, which screwbatch does not support (only revolute, continuous, prismatic and fixed joints)"
     )]
     UnsupportedJoint { source_name: String, joint: String, kind: String },
-    #[error(
-        "{source_name}: joint '{joint}' mimics '{mimicked}': mimic joints on the chain are not supported"
-    )]
-    MimicJoint { source_name: String, joint: String, mimicked: String },
     #[error("{source_name}: joint '{joint}' names {role} link '{link}', which does not exist")]
     MissingLink { source_name: String, joint: String, role: &'static str, link: String },
     #[error("{source_name}: link '{link}' is the child of both '{first}' and '{second}'")]
@@ -33,8 +28,12 @@ pub enum Error {
     AmbiguousTip { source_name: String, leaves: String },
     #[error("{source_name}: joint '{joint}': {message}")]
     BadJoint { source_name: String, joint: String, message: String },
-    #[error("{source_name}: link '{link}' has an invalid inertia: {source}")]
-    Inertia { source_name: String, link: String, source: InertiaError },
+    #[error("{source_name}: link '{link}': {problem}{}", if *strict { " (a non-physical inertia, refused by the strict inertia check)" } else { ": the dynamics cannot use this inertia" })]
+    Inertia { source_name: String, link: String, problem: String, strict: bool },
+    #[error("'{chain}': {what} does not yet support a coordinate that drives several joints, or one scaled ({mimics}); use the reference backend (cpu-ref)")]
+    Coupled { what: String, chain: String, mimics: String },
+    #[error("joint '{joint}' is prismatic without limits: there is no range to sample it in; give it a <limit>")]
+    Unsampleable { joint: String },
     #[error("{source_name}: the chain from '{base}' to '{tip}' has no moving joint")]
     NoJoints { source_name: String, base: String, tip: String },
 

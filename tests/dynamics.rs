@@ -34,12 +34,7 @@ fn pendulum(m: f64, l: f64, j_yy: f64) -> Chain {
         "pendulum".into(),
         "base".into(),
         "rod".into(),
-        vec![Joint {
-            name: "hinge".into(),
-            kind: JointKind::Revolute,
-            limits: None,
-            child_link: "rod".into(),
-        }],
+        vec![Joint::new("hinge", JointKind::Revolute, None, "rod")],
         vec![Twist::revolute(&Vector3::y(), &Vector3::zeros())],
         vec![Pose::identity()],
         Pose::from_translation(Vector3::new(0.0, 0.0, -2.0 * l)),
@@ -232,9 +227,16 @@ fn everything_that_moves_is_counted() {
     for name in model::builtin::NAMES {
         let chain = model::load(name, None).unwrap();
         let text = model::builtin::urdf_source(name).unwrap();
-        let robot = urdf_rs::read_from_string(text).unwrap();
-        let total: f64 = robot.links.iter().map(|l| l.inertial.mass.value).sum();
-        let base = robot.links.iter().find(|l| l.name == chain.base_link()).unwrap().inertial.mass.value;
+        // The masses as the XML has them, read apart from the loader.
+        let doc = roxmltree::Document::parse(text).unwrap();
+        let mass = |link: roxmltree::Node| -> f64 {
+            link.descendants()
+                .find(|n| n.has_tag_name("mass"))
+                .map_or(0.0, |m| m.attribute("value").unwrap().parse().unwrap())
+        };
+        let links: Vec<roxmltree::Node> = doc.root_element().children().filter(|n| n.has_tag_name("link")).collect();
+        let total: f64 = links.iter().map(|&l| mass(l)).sum();
+        let base = mass(*links.iter().find(|l| l.attribute("name") == Some(chain.base_link())).unwrap());
         let counted: f64 = Model::new(&chain).bodies.iter().map(|b| b.mass).sum();
         assert!((counted - (total - base)).abs() < 1e-12, "{name}: {counted} vs {}", total - base);
     }

@@ -33,7 +33,7 @@ fn check(chain: &Chain, q: &[f64], pose_tol: f64, jac_tol: f64) {
 }
 
 fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
-    let limits = chain.sampling_limits();
+    let limits = chain.sampling_limits().unwrap();
     let edges = [
         vec![0.0; chain.dof()],
         limits.iter().map(|l| l.lower).collect(),

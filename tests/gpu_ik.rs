@@ -73,7 +73,7 @@ fn gpu_f64_follows_the_reference_seed_by_seed() {
     let all = solve_all(ctx, &gc, &targets, 5, seed, &GpuIkOptions::for_precision(Precision::F64)).unwrap();
     let (mut same, mut gpu_converged, mut cpu_converged) = (0, 0, 0);
     for (t, target) in targets.iter().enumerate() {
-        for (k, s) in seeds(&chain, seed, t, 5).iter().enumerate() {
+        for (k, s) in seeds(&chain, seed, t, 5).unwrap().iter().enumerate() {
             let cpu = solve(&chain, target, s, &IkOptions::f64());
             let gpu = &all[t * 5 + k];
             cpu_converged += cpu.converged as usize;
@@ -160,7 +160,7 @@ fn the_device_draws_the_seeds_of_the_reference() {
         let all = solve_all(&ctx, &gc, &targets, count, seed, &options).unwrap();
         assert_eq!(all.len(), targets.len() * count);
         for (t, runs) in all.chunks(count).enumerate() {
-            for (k, (run, expected)) in runs.iter().zip(seeds(&chain, seed, t, count)).enumerate() {
+            for (k, (run, expected)) in runs.iter().zip(seeds(&chain, seed, t, count).unwrap()).enumerate() {
                 assert_eq!(run.iterations, 0);
                 let d = common::max_abs_diff(&run.q, &expected);
                 assert!(d <= tolerance, "{precision:?} target {t} seed {k}: {d:e}");

@@ -34,7 +34,7 @@ fn precisions() -> Vec<(Precision, f64, f64)> {
 /// `n` configurations: the zero configuration, every joint at its lower and at its upper limit,
 /// then uniform within limits.
 fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
-    let limits = chain.sampling_limits();
+    let limits = chain.sampling_limits().unwrap();
     let edges = [
         vec![0.0; chain.dof()],
         limits.iter().map(|l| l.lower).collect(),

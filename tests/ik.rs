@@ -22,7 +22,7 @@ fn reachable_targets_are_reached_within_limits() {
         let chain = model::load(name, None).unwrap();
         let n = 1000;
         let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
-        let solutions = solve_batch(&chain, &targets, 32, rng.next_u64(), &IkOptions::f64());
+        let solutions = solve_batch(&chain, &targets, 32, rng.next_u64(), &IkOptions::f64()).unwrap();
         let mut converged = 0;
         for (s, t) in solutions.iter().zip(&targets) {
             for (x, j) in s.q.iter().zip(chain.joints()) {

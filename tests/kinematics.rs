@@ -3,46 +3,13 @@
 mod common;
 
 use common::{Rng, random_chain};
-use nalgebra::{DMatrix, Rotation3, Unit, Vector3};
+use nalgebra::{DMatrix, Vector3};
 use screwbatch::kinematics::{Frame, fk_body, fk_links, fk_links_body, fk_space, jacobian};
 use screwbatch::lie::Twist;
 use screwbatch::model::{self, urdf};
 
-/// An independent FK: the plain product of URDF joint transforms, `origin · motion(q)`, read
-/// straight from the file with urdf-rs and nalgebra's own rotations.
-fn urdf_product_fk(text: &str, tip: &str, q: &[f64]) -> nalgebra::Matrix4<f64> {
-    let robot = urdf_rs::read_from_string(text).unwrap();
-    let mut path = Vec::new();
-    let mut at = tip.to_string();
-    while let Some(j) = robot.joints.iter().find(|j| j.child.link == at) {
-        path.push(j);
-        at = j.parent.link.clone();
-    }
-    path.reverse();
-    let mut h = nalgebra::Matrix4::identity();
-    let mut k = 0;
-    for j in path {
-        let [r, p, y] = j.origin.rpy.0;
-        let origin = nalgebra::Isometry3::from_parts(
-            nalgebra::Translation3::from(Vector3::from(j.origin.xyz.0)),
-            nalgebra::UnitQuaternion::from_euler_angles(r, p, y),
-        );
-        h *= origin.to_homogeneous();
-        let axis = Unit::new_normalize(Vector3::from(j.axis.xyz.0));
-        use urdf_rs::JointType as T;
-        match j.joint_type {
-            T::Revolute | T::Continuous => {
-                h *= Rotation3::from_axis_angle(&axis, q[k]).to_homogeneous();
-                k += 1;
-            }
-            T::Prismatic => {
-                h *= nalgebra::Translation3::from(axis.into_inner() * q[k]).to_homogeneous();
-                k += 1;
-            }
-            _ => {}
-        }
-    }
-    h
+fn urdf_product_fk(text: &str, tip: &str, chain: &screwbatch::Chain, q: &[f64]) -> nalgebra::Matrix4<f64> {
+    common::urdf_product::fk(text, tip, &common::urdf_product::values(chain, q))
 }
 
 #[test]
@@ -63,7 +30,7 @@ fn fk_space_body_and_urdf_product_agree() {
             let q = rng.configuration(&chain);
             let space = fk_space(&chain, &q).to_matrix();
             let body = fk_body(&chain, &q).to_matrix();
-            let plain = urdf_product_fk(text, tip, &q);
+            let plain = urdf_product_fk(text, tip, &chain, &q);
             assert!((space - body).abs().max() < 1e-12, "{tip}: space vs body at {q:?}");
             assert!((space - plain).abs().max() < 1e-12, "{tip}: space vs URDF product at {q:?}");
             let links = fk_links(&chain, &q);
@@ -127,7 +94,7 @@ fn link_frames_follow_the_urdf() {
     let q = rng.configuration(&chain);
     let links = fk_links(&chain, &q);
     for (i, joint) in chain.joints().iter().enumerate() {
-        let expected = urdf_product_fk(text, &joint.child_link, &q[..=i]);
+        let expected = urdf_product_fk(text, &joint.child_link, &chain, &q);
         assert!((links[i].to_matrix() - expected).abs().max() < 1e-12, "{}", joint.child_link);
     }
 }

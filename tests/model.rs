@@ -94,27 +94,30 @@ fn each_error_names_its_joint_or_link() {
         (urdf_with(&joint("jf", "floating", "a", "b", "")), None, "jf"),
         (urdf_with(&joint("jp", "planar", "a", "b", "")), None, "jp"),
         (urdf_with(&joint("js", "spherical", "a", "b", "")), None, "js"),
+        (urdf_with(&joint("jw", "weird", "a", "b", "")), None, "jw"),
         (
             urdf_with(
                 &(joint("j1", "revolute", "a", "b", "")
-                    + &joint("jm", "revolute", "b", "c", r#"<mimic joint="j1"/>"#)),
+                    + &joint("jm", "revolute", "b", "c", r#"<mimic joint="j1" multiplier="x"/>"#)),
             ),
             Some("c"),
             "jm",
         ),
-        (urdf_with(&joint("j1", "revolute", "a", "nowhere", "")), None, "nowhere"),
+        (urdf_with(&joint("j1", "revolute", "nowhere", "b", "")), Some("b"), "nowhere"),
+        // A non-finite or malformed number in a used attribute names the joint, the element, the line.
+        (urdf_with(&joint("jn", "revolute", "a", "b", "").replace("0 0 0.2", "nan 0 0")), None, "jn"),
+        (urdf_with(&joint("ji", "revolute", "a", "b", "").replace("0 0 0.2", "0 inf 0")), None, "<origin"),
+        (urdf_with(&joint("jx", "revolute", "a", "b", "").replace("0 1 0", "0 1")), None, "<axis"),
+        (urdf_with(&joint("jz", "revolute", "a", "b", "").replace("0 1 0", "0 0 0")), None, "jz"),
+        (urdf_with(&joint("jl", "revolute", "a", "b", "").replace(r#"lower="-1""#, r#"lower="one""#)), None, "line 1"),
         (
             urdf_with(&(joint("j1", "revolute", "b", "c", "") + &joint("j2", "revolute", "c", "b", ""))),
             Some("c"),
             "cycle",
         ),
         (urdf_with(&joint("j1", "revolute", "a", "b", "")), Some("zz"), "zz"),
-        (
-            urdf_with(&joint("jl", "revolute", "a", "b", "").replace(r#"lower="-1""#, r#"lower="2""#)),
-            Some("b"),
-            "jl",
-        ),
         ("<robot name='t'><link name='a'>".to_string(), None, "malformed"),
+        ("<robot name='t'><link/></robot>".to_string(), None, "without a name"),
     ];
     for (text, tip, needle) in cases {
         let err = load(&text, tip).expect_err(needle).to_string();
@@ -123,15 +126,95 @@ fn each_error_names_its_joint_or_link() {
     }
 }
 
+/// Inertias are taken as given, as Pinocchio takes them: a non-physical one is a warning that
+/// names the link, a broken one an error only where the dynamics use it, and a link that no
+/// joint of the chain moves is not looked at.
 #[test]
-fn unphysical_inertia_names_the_link() {
-    let bad = r#"<inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
-    let text = format!(
-        r#"<robot name="t"><link name="a"/><link name="heavy">{bad}</link>{}</robot>"#,
-        joint("j", "revolute", "a", "heavy", "")
+fn inertias_are_used_as_given_and_checked_where_used() {
+    let inertial = |mass: &str, ixx: &str| {
+        format!(r#"<inertial><mass value="{mass}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#)
+    };
+    let robot = |base: &str, moved: &str| {
+        format!(
+            r#"<robot name="t"><link name="a">{base}</link><link name="heavy">{moved}</link>{}</robot>"#,
+            joint("j", "revolute", "a", "heavy", "")
+        )
+    };
+    let good = inertial("1", "0.1");
+    // Moments (1, 0.1, 0.1) break the triangle inequality: a warning, used as given.
+    let c = load(&robot("", &inertial("1", "1")), None).unwrap();
+    assert_eq!(c.inertia_notes().len(), 1);
+    let note = &c.inertia_notes()[0];
+    assert!(note.link == "heavy" && note.problem.contains("triangle") && !note.fatal, "{note:?}");
+    assert_eq!(c.link_inertias()[0].inertia_com[(0, 0)], 1.0, "used as given");
+    assert_eq!(c.check_inertias(false).unwrap().len(), 1);
+    let err = c.check_inertias(true).unwrap_err().to_string();
+    assert!(err.contains("heavy") && err.contains("strict"), "{err}");
+    // Zero mass with inertia, and a zero moment: warnings too.
+    for bad in [inertial("0", "0.1"), inertial("1", "0")] {
+        let c = load(&robot("", &bad), None).unwrap();
+        assert!(c.inertia_notes().len() == 1 && !c.inertia_notes()[0].fatal, "{:?}", c.inertia_notes());
+    }
+    // A negative mass, a non-finite number or a missing element: fine for kinematics, an error for
+    // the dynamics, naming the link.
+    for bad in [inertial("-1", "0.1"), inertial("1", "nan"), r#"<inertial><mass value="1"/></inertial>"#.into()] {
+        let c = load(&robot("", &bad), None).unwrap();
+        assert!(c.inertia_notes()[0].fatal, "{bad}: {:?}", c.inertia_notes());
+        let err = c.check_inertias(false).unwrap_err().to_string();
+        assert!(err.contains("heavy") && err.contains("cannot use"), "{err}");
+    }
+    // The base link's inertia is not used: not even looked at.
+    let c = load(&robot(&inertial("-1", "nan"), &good), None).unwrap();
+    assert!(c.inertia_notes().is_empty() && c.check_inertias(true).is_ok());
+    // A broken origin on a joint off the chain is used only to place the inertia it carries.
+    let text = urdf_with(
+        &(joint("j1", "revolute", "a", "b", "") + &joint("j2", "revolute", "b", "c", "").replace("0 0 0.2", "0 nan 0")),
     );
-    let err = load(&text, None).unwrap_err().to_string();
-    assert!(err.contains("heavy") && err.contains("triangle"), "{err}");
+    let c = load(&text.replace("</robot>", r#"<link name="d"/><joint name="j3" type="revolute"><parent link="a"/><child link="d"/></joint></robot>"#), Some("b"));
+    let c = c.unwrap();
+    assert!(c.inertia_notes().iter().any(|n| n.link == "c" && n.fatal && n.problem.contains("nan")), "{:?}", c.inertia_notes());
+}
+
+/// Elements that are never read cannot make a file fail, whatever they hold.
+#[test]
+fn unused_elements_never_fail() {
+    let junk = r#"<visual><geometry><mesh/></geometry><material name="m"><texture/><color rgba="x"/></material></visual>
+        <collision><geometry><box size="what"/></geometry></collision><sensor name="s" type="camera"><nonsense/></sensor>"#;
+    let text = urdf_with(&(joint("j1", "revolute", "a", "b", "") + &joint("j2", "revolute", "b", "c", "")))
+        .replace("<link name=\"b\">", &format!("<link name=\"b\">{junk}"))
+        .replace(
+            "</robot>",
+            r#"<material name="top"><texture/></material><gazebo reference="b"><mu1>lots</mu1></gazebo>
+               <transmission name="t"><type>?</type><joint name="j1"/></transmission><unknown a="b"/></robot>"#,
+        );
+    let c = load(&text, Some("c")).unwrap();
+    assert_eq!(c.dof(), 2);
+    assert!(c.warnings().is_empty() && c.inertia_notes().is_empty());
+}
+
+/// Missing, empty or inverted limits leave a revolute joint unlimited, and say why; a prismatic
+/// joint without limits is checked as unlimited, and cannot be sampled.
+#[test]
+fn missing_empty_or_inverted_limits_are_unlimited() {
+    let no_limit = |j: String| j.replace(r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#, "");
+    let text = urdf_with(
+        &(no_limit(joint("j1", "revolute", "a", "b", ""))
+            + &joint("j2", "revolute", "b", "c", "").replace(r#"lower="-1" upper="1""#, r#"lower="0" upper="0""#)
+            + &joint("j3", "revolute", "c", "d", "").replace(r#"lower="-1""#, r#"lower="2""#)),
+    );
+    let c = load(&text, None).unwrap();
+    let why: Vec<&str> = c.joints().iter().map(|j| j.unlimited.as_deref().unwrap()).collect();
+    assert_eq!(why, ["no <limit> element", "empty limits [0, 0] in the file", "inverted limits [2, 1] in the file"]);
+    assert_eq!(c.joints()[2].file_limits, Some([2.0, 1.0]));
+    assert!(c.joints().iter().all(|j| j.limits.is_none()));
+    assert!(c.check_configuration(&[10.0, -10.0, 100.0], "q", 0, true).is_ok());
+    assert!(c.sampling_limits().unwrap().iter().all(|l| l.upper - l.lower == 2.0 * PI));
+
+    let slide = urdf_with(&no_limit(joint("slide", "prismatic", "a", "b", "")));
+    let c = load(&slide, None).unwrap();
+    assert!(c.check_configuration(&[5.0], "q", 0, true).is_ok());
+    let err = c.sampling_limits().unwrap_err().to_string();
+    assert!(err.contains("slide") && err.contains("prismatic"), "{err}");
 }
 
 #[test]
@@ -161,7 +244,7 @@ fn wrong_joint_count_and_bad_values_name_row_and_joint() {
 #[test]
 fn batch_checks_name_the_first_bad_row_and_pass_good_batches() {
     let panda = model::load("panda", None).unwrap();
-    let mid: Vec<f64> = panda.sampling_limits().iter().map(|l| 0.5 * (l.lower + l.upper)).collect();
+    let mid: Vec<f64> = panda.sampling_limits().unwrap().iter().map(|l| 0.5 * (l.lower + l.upper)).collect();
     let mut rows: Vec<f64> = mid.iter().cycle().take(7 * 200).copied().collect();
     assert!(panda.check_rows(&rows, "Q.npy", true).is_ok());
     for (at, bad) in [(7 * 150 + 2, f64::NAN), (7 * 3 + 6, f64::INFINITY), (7 * 199, f64::NEG_INFINITY)] {

@@ -18,6 +18,7 @@ fn self_motion_samples_reach_the_target_in_order() {
         // spread checked below is a property of the arm, not of every pose.
         let q0: Vec<f64> = chain
             .sampling_limits()
+                .unwrap()
             .iter()
             .map(|l| {
                 let (mid, half) = (0.5 * (l.lower + l.upper), 0.25 * (l.upper - l.lower));
@@ -26,7 +27,7 @@ fn self_motion_samples_reach_the_target_in_order() {
             .collect();
         let target = fk_space(&chain, &q0);
         let options = Options { seed: rng.next_u64(), ..Options::new(400) };
-        let found = redundancy::solve_seeds_cpu(&chain, &target, &options);
+        let found = redundancy::solve_seeds_cpu(&chain, &target, &options).unwrap();
         let study = redundancy::from_solutions(&chain, &target, &found, &options).unwrap();
         assert!(study.branches >= 1 && study.samples.len() > 10, "{name}: {} samples", study.samples.len());
         let mut psi = Vec::new();

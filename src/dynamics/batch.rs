@@ -105,11 +105,49 @@ pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<
     Ok(flat)
 }
 
+/// A batch of a chain whose mimic joints are coupled (`θ = G q`), on any backend: `joints` runs
+/// an algorithm on the joints' values ([`Chain::joint_chain`]), and this reduces to the
+/// coordinates, `τ = Gᵀ τ_θ`, `M = Gᵀ M_θ G`; forward dynamics solves `M q̈ = τ − Gᵀ h_θ` with
+/// `h_θ` the joints' RNEA at `θ̈ = 0`, by Cholesky in f64.
+pub fn run_coupled(
+    chain: &Chain,
+    algo: Algorithm,
+    batch: &Batch,
+    joints: impl Fn(Algorithm, &Batch) -> Result<Vec<f64>>,
+) -> Result<Vec<f64>> {
+    let n = batch.check(chain, algo)?;
+    let (dof, links) = (chain.dof(), chain.chain_joints().len());
+    let g = chain.coupling_matrix();
+    let expand = |d: &[f64]| chain.joint_rows(d).into_owned();
+    let (q, qd) = (expand(batch.q), expand(batch.qd));
+    let mass = |q: &[f64]| -> Result<Vec<nalgebra::DMatrix<f64>>> {
+        let m = joints(Algorithm::Crba, &Batch { q, qd: &[], x: &[] })?;
+        Ok(m.chunks_exact(links * links).map(|m| g.transpose() * nalgebra::DMatrix::from_row_slice(links, links, m) * &g).collect())
+    };
+    let forces = |x: &[f64]| -> Result<Vec<f64>> {
+        let tau = joints(Algorithm::Rnea, &Batch { q: &q, qd: &qd, x })?;
+        Ok(tau.chunks_exact(links).flat_map(|t| chain.gather_columns(t, 1)).collect())
+    };
+    Ok(match algo {
+        Algorithm::Rnea => forces(&expand(batch.x))?,
+        Algorithm::Crba => mass(&q)?.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect(),
+        Algorithm::Aba => {
+            let h = forces(&vec![0.0; n * links])?;
+            let mut out = Vec::with_capacity(n * dof);
+            for ((m, h), tau) in mass(&q)?.into_iter().zip(h.chunks_exact(dof)).zip(batch.x.chunks_exact(dof)) {
+                let rhs = nalgebra::DVector::from_iterator(dof, tau.iter().zip(h).map(|(t, h)| t - h));
+                out.extend(m.cholesky().ok_or_else(|| massless(chain))?.solve(&rhs).iter());
+            }
+            out
+        }
+    })
+}
+
 /// ABA divides by each joint's articulated inertia about its axis; it is zero when nothing with
 /// mass moves with the joint.
 pub(crate) fn massless(chain: &Chain) -> Error {
     let names: Vec<&str> = chain
-        .joints()
+        .chain_joints()
         .iter()
         .zip(chain.link_inertias())
         .rev()

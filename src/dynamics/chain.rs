@@ -8,7 +8,7 @@
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 use crate::lie::{Pose, SpatialInertia, Twist};
-use crate::model::Chain;
+use crate::model::{Chain, Coupling};
 
 /// 9.81 m/s² along the base's −z.
 pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -16,6 +16,10 @@ pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 /// What the algorithms need of a chain, computed once: per link, the joint's unit twist `A_i`
 /// in its own frame, the pose `B_i = M_{i−1}⁻¹ M_i` of frame `i` in frame `i − 1` at zero, and
 /// the link's 6x6 spatial inertia.
+///
+/// The algorithms take and give values per coordinate ([`Chain::joints`]). Where mimic joints
+/// follow a coordinate (`θ = G q`, [`Chain::coupling_matrix`]), they run on the joints and
+/// reduce: `τ = Gᵀ τ_θ`, `M = Gᵀ M_θ G`, and forward dynamics solves `M q̈ = τ − Gᵀ h_θ`.
 #[derive(Clone, Debug)]
 pub struct Model {
     pub axes: Vec<Twist>,
@@ -23,6 +27,8 @@ pub struct Model {
     pub inertias: Vec<Matrix6<f64>>,
     /// The same links as mass, centre of mass and rotational inertia.
     pub bodies: Vec<SpatialInertia>,
+    /// Per link, the coordinate that drives it, when the chain is coupled.
+    coupling: Option<(Vec<Coupling>, usize)>,
 }
 
 impl Model {
@@ -38,11 +44,41 @@ impl Model {
             parent_from_link,
             inertias: li.iter().map(|b| b.matrix()).collect(),
             bodies: li.to_vec(),
+            coupling: chain.is_coupled().then(|| (chain.coupling().to_vec(), chain.dof())),
         }
     }
 
+    /// The number of coordinates: the length of `q`, `q̇`, `τ`.
     pub fn dof(&self) -> usize {
+        self.coupling.as_ref().map_or(self.axes.len(), |c| c.1)
+    }
+
+    /// The number of links (joints on the chain).
+    fn links(&self) -> usize {
         self.axes.len()
+    }
+
+    /// `θ = G q`.
+    fn expand(&self, q: &[f64]) -> Vec<f64> {
+        assert_eq!(q.len(), self.dof(), "one value per coordinate");
+        match &self.coupling {
+            None => q.to_vec(),
+            Some((c, _)) => c.iter().map(|c| c.multiplier * q[c.coordinate]).collect(),
+        }
+    }
+
+    /// `Gᵀ x` for per-link values `x`.
+    fn reduce(&self, x: DVector<f64>) -> DVector<f64> {
+        match &self.coupling {
+            None => x,
+            Some((c, dof)) => {
+                let mut out = DVector::zeros(*dof);
+                for (i, c) in c.iter().enumerate() {
+                    out[c.coordinate] += c.multiplier * x[i];
+                }
+                out
+            }
+        }
     }
 
     /// `H_i^{i−1}(q_i) = B_i exp(A_i q_i)`: frame `i` in frame `i − 1`.
@@ -69,8 +105,9 @@ struct Pass {
     c: Vec<Vector6<f64>>,
 }
 
+/// `q`, `q̇` per link (joint values `θ`).
 fn forward(model: &Model, q: &[f64], qd: &[f64]) -> Pass {
-    let n = model.dof();
+    let n = model.links();
     assert!(q.len() == n && qd.len() == n, "q and q̇ have one entry per joint");
     let mut pass = Pass { x: Vec::with_capacity(n), a: Vec::with_capacity(n), t: Vec::new(), c: Vec::new() };
     let mut parent = Vector6::zeros();
@@ -96,9 +133,15 @@ fn base_acceleration(gravity: &Vector3<f64>) -> Vector6<f64> {
 /// Inverse dynamics, the recursive Newton–Euler algorithm: `τ = M q̈ + C q̇ + g`. Outward,
 /// `Ṫ_i = X_i Ṫ_{i−1} + A_i q̈_i + c_i`; inward, each link's wrench by (1.40),
 /// `W_i = I_i Ṫ_i − ad_{T_i}ᵀ I_i T_i + X_{i+1}ᵀ W_{i+1}`, and `τ_i = A_iᵀ W_i`.
+#[doc(alias = "InverseDynamics")]
 pub fn rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vector3<f64>) -> DVector<f64> {
-    let n = model.dof();
-    assert_eq!(qdd.len(), n, "q̈ has one entry per joint");
+    let (q, qd, qdd) = (model.expand(q), model.expand(qd), model.expand(qdd));
+    model.reduce(rnea_links(model, &q, &qd, &qdd, gravity))
+}
+
+/// RNEA on joint values.
+fn rnea_links(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vector3<f64>) -> DVector<f64> {
+    let n = model.links();
     let p = forward(model, q, qd);
     let mut wrenches = vec![Vector6::zeros(); n];
     let mut acc = base_acceleration(gravity);
@@ -121,8 +164,27 @@ pub fn rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vector3
 /// The joint-space mass matrix, the composite-rigid-body algorithm: the composite inertia
 /// `I^c_i = I_i + X_{i+1}ᵀ I^c_{i+1} X_{i+1}` (section 1.6.2's change of frame), then
 /// `M_ij = A_jᵀ X_{j+1}ᵀ ··· X_iᵀ I^c_i A_i` for `j ≤ i`. Symmetric positive definite.
+#[doc(alias = "MassMatrix")]
 pub fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
-    let n = model.dof();
+    let m = crba_links(model, &model.expand(q));
+    match &model.coupling {
+        None => m,
+        Some((c, dof)) => {
+            // Gᵀ M G, one entry a_i per row of G.
+            let mut out = DMatrix::zeros(*dof, *dof);
+            for (i, ci) in c.iter().enumerate() {
+                for (j, cj) in c.iter().enumerate() {
+                    out[(ci.coordinate, cj.coordinate)] += ci.multiplier * cj.multiplier * m[(i, j)];
+                }
+            }
+            out
+        }
+    }
+}
+
+/// CRBA on joint values.
+fn crba_links(model: &Model, q: &[f64]) -> DMatrix<f64> {
+    let n = model.links();
     let p = forward(model, q, &vec![0.0; n]);
     let mut composite = model.inertias.clone();
     for i in (1..n).rev() {
@@ -146,6 +208,10 @@ pub fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
 /// Inward, each link's articulated inertia `I^A_{i−1} += X_iᵀ P_i I^A_i X_i` with the projector
 /// `P_i = 1 − I^A_i A_i (A_iᵀ I^A_i A_i)⁻¹ A_iᵀ` of (2.16)–(2.17), and its bias wrench likewise
 /// (2.22–2.23); outward, the accelerations. `None` if a link on a joint has no inertia.
+///
+/// A coupled chain (mimic joints) has no articulated-body recursion in its coordinates: there it
+/// solves `M q̈ = τ − h` with CRBA's `M` and RNEA's `h` (`q̈ = 0`), by Cholesky.
+#[doc(alias = "ForwardDynamics")]
 pub fn aba(
     model: &Model,
     q: &[f64],
@@ -153,8 +219,18 @@ pub fn aba(
     tau: &[f64],
     gravity: &Vector3<f64>,
 ) -> Option<DVector<f64>> {
-    let n = model.dof();
-    assert_eq!(tau.len(), n, "τ has one entry per joint");
+    assert_eq!(tau.len(), model.dof(), "τ has one entry per coordinate");
+    if model.coupling.is_some() {
+        let h = rnea(model, q, qd, &vec![0.0; model.dof()], gravity);
+        let rhs = DVector::from_column_slice(tau) - h;
+        return crba(model, q).cholesky().map(|m| m.solve(&rhs));
+    }
+    aba_links(model, q, qd, tau, gravity)
+}
+
+/// ABA on joint values.
+fn aba_links(model: &Model, q: &[f64], qd: &[f64], tau: &[f64], gravity: &Vector3<f64>) -> Option<DVector<f64>> {
+    let n = model.links();
     let p = forward(model, q, qd);
     let mut inertia = model.inertias.clone();
     // Bias wrenches: what each link needs, beyond its inertia, to keep its velocity (1.40).
@@ -191,14 +267,15 @@ pub fn aba(
 
 /// The kinetic energy `Σ ½ T_iᵀ I_i T_i` of the links' body twists (1.35).
 pub fn kinetic_energy(model: &Model, q: &[f64], qd: &[f64]) -> f64 {
-    let p = forward(model, q, qd);
+    let p = forward(model, &model.expand(q), &model.expand(qd));
     p.t.iter().zip(&model.inertias).map(|(t, i)| 0.5 * t.dot(&(i * t))).sum()
 }
 
 /// The potential energy `−Σ m_i gᵀ c_i` of the links' centres of mass `c_i` in the base frame.
 pub fn potential_energy(model: &Model, q: &[f64], gravity: &Vector3<f64>) -> f64 {
+    let q = model.expand(q);
     let mut pose = Pose::identity();
-    (0..model.dof())
+    (0..model.links())
         .map(|i| {
             pose = pose * model.link_in_parent(i, q[i]);
             let b = &model.bodies[i];

@@ -175,7 +175,10 @@ impl Spatial {
 }
 
 impl FastModel {
+    /// The chain's joints as its coordinates ([`Chain::joint_chain`]); a chain whose mimic joints
+    /// are coupled runs through [`crate::dynamics::batch::run_coupled`].
     pub fn new(chain: &Chain, gravity: &Vector3<f64>) -> Self {
+        let chain = &*chain.joint_chain();
         let factors = ZFactors::new(chain);
         let links = (0..chain.dof())
             .map(|j| {

@@ -40,11 +40,13 @@ fn solve_pairs(
     first_converged: bool,
 ) -> Result<Vec<IkSolution>> {
     let (fast, limits) = prepare(chain, targets)?;
+    chain.sampling_limits()?;
     let pairs: Vec<Pair> = targets
         .par_iter()
         .enumerate()
         .flat_map_iter(|(t, target)| {
-            ik::seeds(chain, seed, t, count).into_iter().map(move |s| (t, target, s))
+            let seeds = ik::seeds(chain, seed, t, count).expect("the limits were checked");
+            seeds.into_iter().map(move |s| (t, target, s))
         })
         .collect();
     Ok(pairs
@@ -71,11 +73,12 @@ pub fn solve_batch(
         return Ok(all.par_chunks(count).map(|runs| ik::first_converged(runs).clone()).collect());
     }
     let (fast, limits) = prepare(chain, targets)?;
+    chain.sampling_limits()?;
     Ok(targets
         .par_iter()
         .enumerate()
         .map(|(t, target)| {
-            let seeds = ik::seeds(chain, seed, t, count);
+            let seeds = ik::seeds(chain, seed, t, count).expect("the limits were checked");
             let mut runs = Vec::with_capacity(count);
             for chunk in seeds.chunks(LANES) {
                 let block: Vec<Pair> = chunk.iter().map(|s| (t, target, s.clone())).collect();
@@ -92,6 +95,7 @@ pub fn solve_batch(
 /// The chain's f32 constants and limits; refuses a target that is not finite.
 fn prepare(chain: &Chain, targets: &[Pose]) -> Result<(FastChain, Limits)> {
     ik::check_targets(targets)?;
+    chain.require_uncoupled("inverse kinematics on the fast path")?;
     let exact = chain.bounds();
     let limits = Limits {
         lower: exact.iter().map(|l| l.0 as f32).collect(),

@@ -38,12 +38,14 @@ pub struct FastChain {
 }
 
 impl FastChain {
+    /// The chain's joints as its coordinates ([`Chain::joint_chain`]): for a chain whose mimic
+    /// joints are coupled, the kernels take the joint values of [`Chain::joint_rows`].
     pub fn new(chain: &Chain) -> Self {
         let factors = ZFactors::new(chain);
         let links =
             factors.links.iter().map(|a| crate::gpu::kernels::pose_to_flat(a).map(|x| x as f32)).collect();
         let pitch = factors.pitch.iter().map(|h| h.map(|h| h as f32)).collect();
-        Self { dof: chain.dof(), links, pitch }
+        Self { dof: chain.chain_joints().len(), links, pitch }
     }
 
     pub fn dof(&self) -> usize {

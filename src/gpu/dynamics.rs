@@ -31,6 +31,9 @@ impl GpuDynamics {
         precision: Precision,
     ) -> Result<Self> {
         ctx.require(precision)?;
+        // The chain's joints as its coordinates; a coupled chain runs through
+        // `dynamics::batch::run_coupled`.
+        let chain = &*chain.joint_chain();
         let model = Model::new(chain);
         let mut data = vec![gravity.x, gravity.y, gravity.z, 0.0];
         for ((a, b), body) in model.axes.iter().zip(&model.parent_from_link).zip(&model.bodies) {

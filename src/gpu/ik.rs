@@ -96,6 +96,7 @@ fn prepare(
 ) -> Result<(Vec<f64>, Constants)> {
     let c = chain.chain();
     check_targets(targets)?;
+    chain.require_uncoupled("inverse kinematics on the GPU")?;
     let s = seed_word(seed);
     let mut constants = chain.scalars().to_vec();
     constants.extend([
@@ -104,7 +105,7 @@ fn prepare(
         f64::from(s & 0xffff),
         f64::from(s >> 16),
     ]);
-    for ((lower, upper), sampled) in c.bounds().into_iter().zip(c.sampling_limits()) {
+    for ((lower, upper), sampled) in c.bounds().into_iter().zip(c.sampling_limits()?) {
         constants.extend([lower, upper, sampled.lower, sampled.upper]);
     }
     let constants = Constants::new(ctx, "ik constants", &constants, chain.precision())?;

@@ -16,7 +16,10 @@ use crate::model::Chain;
 
 /// A chain uploaded once, as constants (a uniform buffer), in one precision.
 pub struct GpuChain {
+    /// The chain's joints as its coordinates ([`Chain::joint_chain`]).
     chain: Chain,
+    /// Whether the chain it was made from is coupled, for the kernels that need it not to be.
+    coupled: Option<Chain>,
     precision: Precision,
     /// The uploaded constants, kept for kernels that append their own (IK).
     scalars: Vec<f64>,
@@ -25,9 +28,13 @@ pub struct GpuChain {
 
 impl GpuChain {
     /// Uploads `chain` in its factored form ([`ZFactors`]): per joint `A_j`, turn and slide;
-    /// then `A_{n+1}`; then the link offsets `G_j⁻¹ M_j` (shaders/common/io.wgsl).
+    /// then `A_{n+1}`; then the link offsets `G_j⁻¹ M_j` (shaders/common/io.wgsl). The kernels
+    /// run on the chain's joints ([`Chain::joint_chain`]): for a chain whose mimic joints are
+    /// coupled, they take the joint values of [`Chain::joint_rows`].
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
+        let coupled = chain.is_coupled().then(|| chain.clone());
+        let chain = &*chain.joint_chain();
         let factors = ZFactors::new(chain);
         let mut data = Vec::with_capacity(26 * chain.dof() + 12);
         for (j, a) in factors.links.iter().enumerate() {
@@ -41,11 +48,15 @@ impl GpuChain {
             data.extend_from_slice(&pose_to_flat(b));
         }
         let constants = Constants::new(ctx, "chain", &data, precision)?;
-        Ok(Self { chain: chain.clone(), precision, scalars: data, constants })
+        Ok(Self { chain: chain.clone(), coupled, precision, scalars: data, constants })
     }
 
     pub fn chain(&self) -> &Chain {
         &self.chain
+    }
+    /// An error where the chain this was made from is coupled and `what` needs it not to be.
+    pub(crate) fn require_uncoupled(&self, what: &str) -> Result<()> {
+        self.coupled.as_ref().map_or(Ok(()), |c| c.require_uncoupled(what))
     }
     pub fn precision(&self) -> Precision {
         self.precision

@@ -8,21 +8,24 @@ use crate::model::Chain;
 /// The tip pose by the space form of eq. (2.3):
 /// `H_n^0(θ) = exp(S_1 θ_1) ··· exp(S_n θ_n) H_n^0(0)`.
 ///
-/// `q` must have `chain.dof()` entries (see [`Chain::check_configuration`]).
+/// `q` must have `chain.dof()` entries (see [`Chain::check_configuration`]); mimic joints turn
+/// by [`Chain::joint_values`].
 #[doc(alias = "FKinSpace")]
 pub fn fk_space(chain: &Chain, q: &[f64]) -> Pose {
-    product_of_exponentials(chain.space_screws(), q) * *chain.home()
+    product_of_exponentials(chain.space_screws(), &chain.joint_values(q)) * *chain.home()
 }
 
 /// The tip pose by the body form: `H_n^0(θ) = H_n^0(0) exp(B_1 θ_1) ··· exp(B_n θ_n)`, with
 /// `B_i = Ad_{M⁻¹} S_i` the joint axes in the tool frame.
 #[doc(alias = "FKinBody")]
 pub fn fk_body(chain: &Chain, q: &[f64]) -> Pose {
-    *chain.home() * product_of_exponentials(chain.body_screws(), q)
+    *chain.home() * product_of_exponentials(chain.body_screws(), &chain.joint_values(q))
 }
 
-/// Every joint frame's pose, `exp(S_1 θ_1) ··· exp(S_i θ_i) M_i`, then the tip's last.
+/// Every joint frame's pose, `exp(S_1 θ_1) ··· exp(S_i θ_i) M_i`, then the tip's last: one per
+/// joint on the chain ([`Chain::chain_joints`]).
 pub fn fk_links(chain: &Chain, q: &[f64]) -> Vec<Pose> {
+    let q = &*chain.joint_values(q);
     let mut prefix = Pose::identity();
     let mut poses: Vec<Pose> = chain
         .space_screws()
@@ -41,6 +44,7 @@ pub fn fk_links(chain: &Chain, q: &[f64]) -> Vec<Pose> {
 /// Every joint frame's pose by the body form, `M_i exp(B^i_1 θ_1) ··· exp(B^i_i θ_i)` with
 /// `B^i_k = Ad_{M_i⁻¹} S_k` the axes in joint frame i at zero; then the tip's, by [`fk_body`].
 pub fn fk_links_body(chain: &Chain, q: &[f64]) -> Vec<Pose> {
+    let theta = chain.joint_values(q);
     let mut poses: Vec<Pose> = chain
         .link_homes()
         .iter()
@@ -48,7 +52,7 @@ pub fn fk_links_body(chain: &Chain, q: &[f64]) -> Vec<Pose> {
         .map(|(i, home)| {
             let inv = home.inverse();
             let axes: Vec<Twist> = chain.space_screws()[..=i].iter().map(|s| inv.act_twist(s)).collect();
-            *home * product_of_exponentials(&axes, &q[..=i])
+            *home * product_of_exponentials(&axes, &theta[..=i])
         })
         .collect();
     poses.push(fk_body(chain, q));
@@ -82,12 +86,14 @@ pub struct ZFactors {
 }
 
 impl ZFactors {
-    /// The factors of a chain whose screws have unit axes (as every [`Chain`] has).
+    /// The factors of a chain whose screws have unit axes (as every [`Chain`] has), one per
+    /// joint on the chain: they take the joint values `θ` ([`Chain::joint_values`]).
     pub fn new(chain: &Chain) -> Self {
+        let n = chain.chain_joints().len();
         let mut previous = Pose::identity();
-        let mut links = Vec::with_capacity(chain.dof() + 1);
-        let mut pitch = Vec::with_capacity(chain.dof());
-        let mut link_offsets = Vec::with_capacity(chain.dof());
+        let mut links = Vec::with_capacity(n + 1);
+        let mut pitch = Vec::with_capacity(n);
+        let mut link_offsets = Vec::with_capacity(n);
         for (s, m) in chain.space_screws().iter().zip(chain.link_homes()) {
             let (g, h) = axis_frame(s, m);
             links.push(previous.inverse() * g);

@@ -70,11 +70,10 @@ pub fn pose_error(h: &Pose, target: &Pose) -> Vector6<f64> {
     Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z)
 }
 
-fn clamp_to_limits(chain: &Chain, q: &mut [f64]) {
-    for (x, joint) in q.iter_mut().zip(chain.joints()) {
-        if let Some(l) = joint.limits {
-            *x = x.clamp(l.lower, l.upper);
-        }
+/// Into [`Chain::bounds`]: each coordinate's limits and those of the mimic joints it drives.
+fn clamp_to_limits(bounds: &[(f64, f64)], q: &mut [f64]) {
+    for (x, &(lower, upper)) in q.iter_mut().zip(bounds) {
+        *x = x.clamp(lower, upper);
     }
 }
 
@@ -90,8 +89,9 @@ pub fn dls_step(j: &DMatrix<f64>, e: &Vector6<f64>, damping: f64) -> DVector<f64
 
 /// Solves for `target` from `seed` (clamped into the limits first).
 pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) -> IkSolution {
+    let bounds = chain.bounds();
     let mut q = seed.to_vec();
-    clamp_to_limits(chain, &mut q);
+    clamp_to_limits(&bounds, &mut q);
     let mut e = pose_error(&fk_space(chain, &q), target);
     let mut damping = options.damping;
     let done = |e: &Vector6<f64>| {
@@ -106,10 +106,8 @@ pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) ->
         // Joints held at a limit that the step would push past are locked for this step: their
         // columns leave the solve, so the others take up the task instead of stalling.
         let mut locked = false;
-        for (k, joint) in chain.joints().iter().enumerate() {
-            if let Some(l) = joint.limits
-                && ((q[k] <= l.lower && dq[k] < 0.0) || (q[k] >= l.upper && dq[k] > 0.0))
-            {
+        for (k, &(lower, upper)) in bounds.iter().enumerate() {
+            if (q[k] <= lower && dq[k] < 0.0) || (q[k] >= upper && dq[k] > 0.0) {
                 j.column_mut(k).fill(0.0);
                 locked = true;
             }
@@ -123,7 +121,7 @@ pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) ->
             dq *= MAX_STEP / norm;
         }
         let mut trial: Vec<f64> = q.iter().zip(dq.iter()).map(|(a, b)| a + b).collect();
-        clamp_to_limits(chain, &mut trial);
+        clamp_to_limits(&bounds, &mut trial);
         let e_trial = pose_error(&fk_space(chain, &trial), target);
         if e_trial.norm() < e.norm() {
             q = trial;
@@ -175,11 +173,12 @@ pub fn seed_word(seed: u64) -> u32 {
 /// The seeds of target `t`: `seeds` configurations uniform within the limits, a pure function
 /// of `(seed, t, k)`. The GPU draws the same ones itself (`seed_joint` in `shaders/ik.wgsl`),
 /// in f32 to within its rounding.
-pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Vec<Vec<f64>> {
+/// A prismatic joint without limits has no range to draw from: an error that names it.
+pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Result<Vec<Vec<f64>>> {
     use crate::studies::sampling::{random_bits, unit};
     let s = seed_word(seed);
-    let limits = chain.sampling_limits();
-    (0..count)
+    let limits = chain.sampling_limits()?;
+    Ok((0..count)
         .map(|k| {
             let index = (target * count + k) as u32;
             limits
@@ -188,7 +187,7 @@ pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Vec<Vec<f
                 .map(|(j, l)| l.lower + (l.upper - l.lower) * unit(random_bits(s, index, j as u32)))
                 .collect()
         })
-        .collect()
+        .collect())
 }
 
 /// Per target, the first of `count` seeded solves that converges (or else the best), on every
@@ -199,14 +198,15 @@ pub fn solve_batch(
     count: usize,
     seed: u64,
     options: &IkOptions,
-) -> Vec<IkSolution> {
+) -> Result<Vec<IkSolution>> {
     use rayon::prelude::*;
-    targets
+    chain.sampling_limits()?;
+    Ok(targets
         .par_iter()
         .enumerate()
         .map(|(t, target)| {
             let mut runs = Vec::new();
-            for s in seeds(chain, seed, t, count.max(1)) {
+            for s in seeds(chain, seed, t, count.max(1)).expect("the limits were checked") {
                 runs.push(solve(chain, target, &s, options));
                 if runs.last().is_some_and(|r| r.converged) {
                     break;
@@ -214,5 +214,5 @@ pub fn solve_batch(
             }
             best(&runs).clone()
         })
-        .collect()
+        .collect())
 }

@@ -33,19 +33,25 @@ impl Frame {
     }
 }
 
-/// The 6×n Jacobian of `chain` at `q` in `frame`, rows `(ω, v)`.
+/// The 6×dof Jacobian of `chain` at `q` in `frame`, rows `(ω, v)`. Where mimic joints follow a
+/// coordinate, its column gathers theirs: `J_q = J_θ G` ([`Chain::gather_columns`]).
 #[doc(alias = "JacobianSpace")]
 #[doc(alias = "JacobianBody")]
 pub fn jacobian(chain: &Chain, q: &[f64], frame: Frame) -> DMatrix<f64> {
-    match frame {
-        Frame::Space => space(chain, q),
-        Frame::Body => body(chain, q),
+    let theta = &*chain.joint_values(q);
+    let per_joint = match frame {
+        Frame::Space => space(chain, theta),
+        Frame::Body => body(chain, theta),
         Frame::WorldAligned => {
             // The body twist's two parts, each rotated to base axes: Ad of (R, 0).
             let rotation = Pose::new(fk_space(chain, q).r, Default::default());
-            map_columns(&body(chain, q), |t| rotation.act_twist(t))
+            map_columns(&body(chain, theta), |t| rotation.act_twist(t))
         }
+    };
+    if !chain.is_coupled() {
+        return per_joint;
     }
+    DMatrix::from_column_slice(6, chain.dof(), &chain.gather_columns(per_joint.as_slice(), 6))
 }
 
 /// Space Jacobian, eq. (2.7): column i is `Ad_{exp(S_1 θ_1)···exp(S_{i−1} θ_{i−1})} S_i`.
@@ -67,7 +73,7 @@ fn space(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
 /// Body Jacobian, built from the tool-frame axes: column i is
 /// `Ad_{(exp(B_{i+1} θ_{i+1})···exp(B_n θ_n))⁻¹} B_i`.
 fn body(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
-    let n = chain.dof();
+    let n = q.len();
     let mut suffix_inv = Pose::identity();
     let mut columns = vec![Twist::zero(); n];
     for i in (0..n).rev() {
@@ -76,6 +82,23 @@ fn body(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
         suffix_inv = suffix_inv * Pose::exp(&(b * -q[i]));
     }
     from_columns(&columns)
+}
+
+/// The batched kernels' items (a pose, 12 scalars, then a Jacobian column of 6 per joint on
+/// the chain: [`crate::gpu::kernels`]'s layout) into items per coordinate, each coordinate's
+/// column gathering those of the joints it drives, `J_q = J_θ G`. The items themselves where
+/// nothing is coupled.
+pub fn gather_items<'a>(chain: &Chain, items: &'a [f64]) -> std::borrow::Cow<'a, [f64]> {
+    if !chain.is_coupled() {
+        return items.into();
+    }
+    let joints = chain.chain_joints().len();
+    let mut out = Vec::with_capacity(items.len() / (12 + 6 * joints) * (12 + 6 * chain.dof()));
+    for item in items.chunks_exact(12 + 6 * joints) {
+        out.extend_from_slice(&item[..12]);
+        out.extend(chain.gather_columns(&item[12..], 6));
+    }
+    out.into()
 }
 
 fn from_columns(columns: &[Twist]) -> DMatrix<f64> {

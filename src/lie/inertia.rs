@@ -12,6 +12,8 @@ use super::wrench::Wrench;
 pub enum InertiaError {
     #[error("mass {0} is not positive and finite")]
     Mass(f64),
+    #[error("the centre of mass or the rotational inertia is not finite")]
+    NonFinite,
     #[error("rotational inertia is not symmetric")]
     NotSymmetric,
     #[error("rotational inertia is not positive definite (principal moments {0:?})")]
@@ -22,6 +24,14 @@ pub enum InertiaError {
     Triangle([f64; 3]),
     #[error("mass is zero but the rotational inertia is not")]
     MasslessWithInertia,
+}
+
+impl InertiaError {
+    /// A negative or non-finite mass, or a non-finite number: no algorithm can use it. The
+    /// others are non-physical but usable as given, as Pinocchio uses them.
+    pub fn is_fatal(&self) -> bool {
+        matches!(self, InertiaError::Mass(_) | InertiaError::NonFinite | InertiaError::NotSymmetric)
+    }
 }
 
 /// The spatial inertia of a rigid body in some frame: mass `m`, centre of mass `c` and rotational
@@ -40,11 +50,36 @@ pub struct SpatialInertia {
 impl SpatialInertia {
     /// Checks that `m > 0` and that `J_c` is a physical inertia: symmetric, positive definite,
     /// with principal moments obeying the triangle inequality.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::SpatialInertia;
+    /// let rod = SpatialInertia::new(2.0, Vector3::new(0.0, 0.0, 0.5), Matrix3::from_diagonal(&Vector3::new(0.1, 0.1, 0.01)));
+    /// assert!(rod.is_ok());
+    /// // Moments (1, 0.1, 0.1) break the triangle inequality: 1 > 0.1 + 0.1.
+    /// assert!(SpatialInertia::new(1.0, Vector3::zeros(), Matrix3::from_diagonal(&Vector3::new(1.0, 0.1, 0.1))).is_err());
+    /// ```
     pub fn new(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Result<Self, InertiaError> {
-        if mass == 0.0 && inertia_com.iter().all(|&x| x == 0.0) && com.iter().all(|x| x.is_finite()) {
-            return Ok(Self::zero());
+        let body = Self::from_parts(mass, com, inertia_com);
+        body.check().map(|()| body)
+    }
+
+    /// A body as given, physical or not (URDF files hold both); [`SpatialInertia::check`] says
+    /// which.
+    pub fn from_parts(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
+        Self { mass, com, inertia_com }
+    }
+
+    /// `Ok` for a physical body (or no mass at all), else what is wrong with it.
+    pub fn check(&self) -> Result<(), InertiaError> {
+        let Self { mass, com, inertia_com } = *self;
+        if !(mass.is_finite() && com.iter().all(|x| x.is_finite()) && inertia_com.iter().all(|x| x.is_finite())) {
+            return Err(if mass.is_finite() { InertiaError::NonFinite } else { InertiaError::Mass(mass) });
         }
-        if !(mass.is_finite() && mass > 0.0) {
+        if mass == 0.0 && inertia_com.iter().all(|&x| x == 0.0) {
+            return Ok(());
+        }
+        if !(mass > 0.0) {
             return Err(if mass == 0.0 {
                 InertiaError::MasslessWithInertia
             } else {
@@ -52,9 +87,7 @@ impl SpatialInertia {
             });
         }
         let scale = inertia_com.abs().max().max(f64::MIN_POSITIVE);
-        if !inertia_com.iter().all(|x| x.is_finite())
-            || (inertia_com - inertia_com.transpose()).abs().max() > 1e-9 * scale
-        {
+        if (inertia_com - inertia_com.transpose()).abs().max() > 1e-9 * scale {
             return Err(InertiaError::NotSymmetric);
         }
         let eig = SymmetricEigen::new(inertia_com).eigenvalues;
@@ -67,7 +100,7 @@ impl SpatialInertia {
         if moments.iter().any(|&l| 2.0 * l > sum * (1.0 + 1e-9)) {
             return Err(InertiaError::Triangle(moments));
         }
-        Ok(Self { mass, com, inertia_com })
+        Ok(())
     }
 
     /// No mass at all.
@@ -106,7 +139,8 @@ impl SpatialInertia {
     pub fn combined(&self, other: &Self) -> Self {
         let mass = self.mass + other.mass;
         if mass == 0.0 {
-            return Self::zero();
+            // Massless bodies may still have rotational inertia (a rotor): it adds as it is.
+            return Self { mass, com: Vector3::zeros(), inertia_com: self.inertia_com + other.inertia_com };
         }
         let com = (self.com * self.mass + other.com * other.mass) / mass;
         // Parallel axis: each J_c moved to the common centre of mass.

@@ -4,7 +4,7 @@ pub mod builtin;
 pub mod chain;
 pub mod urdf;
 
-pub use chain::{Chain, Joint, JointKind, Limits};
+pub use chain::{Chain, ChainParts, Coupling, InertiaNote, Joint, JointKind, Limits, Mimic};
 
 use crate::error::{Error, Result};
 

@@ -1,16 +1,28 @@
-//! URDF → [`Chain`], through the `urdf-rs` crate.
+//! URDF → [`Chain`], read from the XML tree (`roxmltree`), tolerant where Pinocchio is.
 //!
 //! The chain runs from the root link to a chosen tip. Continuous joints become revolute joints
 //! without limits; fixed joints fold into the next transform. Everything rigidly attached to a
 //! moving link (fixed children, and branches off the chain with their joints held at zero, like
-//! the Panda's fingers) folds its inertia into that link. Meshes are never read.
+//! the Panda's fingers) folds its inertia into that link. Mimic joints on the chain follow their
+//! master (`θ = multiplier · θ_master + offset`), which becomes one of the chain's coordinates
+//! wherever it is in the file.
+//!
+//! Only what a command uses can fail:
+//! - elements that are never read (visual, collision, material, texture, gazebo, transmission,
+//!   sensor, unknown tags) are skipped whatever they hold;
+//! - the tree (every joint's name, parent and child) and the joints on the chain (origin, axis,
+//!   limits, mimic) must be well formed and finite, and an error names the element and its line;
+//! - inertias are taken as given: a non-physical one is a warning on its link, and a broken or
+//!   non-finite one an error only for the commands that use it ([`Chain::check_inertias`]).
+//!   Links that no joint of the chain moves are not used at all.
 
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
+use roxmltree::Node;
 
-use super::chain::{Chain, Joint, JointKind, Limits};
+use super::chain::{Chain, ChainParts, InertiaNote, Joint, JointKind, Limits, Mimic};
 use crate::error::{Error, Result};
 use crate::lie::{Pose, SpatialInertia, Twist};
 
@@ -22,221 +34,507 @@ pub fn chain_from_file(path: &Path, tip: Option<&str>) -> Result<Chain> {
 
 /// Parses URDF text; `source_name` names it in errors.
 pub fn chain_from_str(text: &str, source_name: &str, tip: Option<&str>) -> Result<Chain> {
-    let robot = urdf_rs::read_from_string(text)
+    let options = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
+    let doc = roxmltree::Document::parse_with_options(text, options)
         .map_err(|e| Error::Urdf { source_name: source_name.into(), message: e.to_string() })?;
-    Tree::new(&robot, source_name)?.chain(tip)
+    let file = File::read(&doc, source_name)?;
+    Tree::new(&file)?.chain(tip)
 }
 
-fn origin_pose(o: &urdf_rs::Pose) -> Pose {
-    Pose::from_xyz_rpy(o.xyz.0, o.rpy.0)
+/// What went wrong with one element, before it is known whether the element is used.
+#[derive(Clone, Debug)]
+struct Flaw {
+    line: u32,
+    element: String,
+    message: String,
 }
 
-/// The link tree of a URDF, checked: every named link exists, each link has one parent at most,
-/// and there is one root and no cycle.
-struct Tree<'a> {
-    robot: &'a urdf_rs::Robot,
+impl Flaw {
+    fn new(node: Node, element: String, message: String) -> Self {
+        let line = node.document().text_pos_at(node.range().start).row;
+        Self { line, element, message }
+    }
+}
+
+impl std::fmt::Display for Flaw {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}: {}: {}", self.line, self.element, self.message)
+    }
+}
+
+type Parsed<T> = std::result::Result<T, Flaw>;
+
+/// `count` finite numbers in attribute `attr` of `node`, or `default` when it is absent.
+fn numbers<const N: usize>(node: Node, attr: &str, default: [f64; N]) -> Parsed<[f64; N]> {
+    let Some(text) = node.attribute(attr) else { return Ok(default) };
+    let flaw = |message: String| Flaw::new(node, format!("<{} {attr}=\"{text}\">", node.tag_name().name()), message);
+    let parts: Vec<&str> = text.split_whitespace().collect();
+    if parts.len() != N {
+        return Err(flaw(format!("{} numbers, expected {N}", parts.len())));
+    }
+    let mut out = [0.0; N];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = p.parse::<f64>().map_err(|_| flaw(format!("'{p}' is not a number")))?;
+        if !o.is_finite() {
+            return Err(flaw(format!("{p} is not finite")));
+        }
+    }
+    Ok(out)
+}
+
+fn number(node: Node, attr: &str, default: f64) -> Parsed<f64> {
+    numbers::<1>(node, attr, [default]).map(|[x]| x)
+}
+
+fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    node.children().find(|c| c.has_tag_name(tag))
+}
+
+/// `<origin xyz rpy>`: the identity when absent.
+fn origin(parent: Node) -> Parsed<Pose> {
+    match child(parent, "origin") {
+        None => Ok(Pose::identity()),
+        Some(o) => Ok(Pose::from_xyz_rpy(numbers(o, "xyz", [0.0; 3])?, numbers(o, "rpy", [0.0; 3])?)),
+    }
+}
+
+/// A link's `<inertial>` in the link frame; `None` without one.
+fn inertial(link: Node) -> Parsed<Option<SpatialInertia>> {
+    let Some(node) = child(link, "inertial") else { return Ok(None) };
+    let o = origin(node)?;
+    let missing = |tag: &str| Flaw::new(node, "<inertial>".into(), format!("no <{tag}> element"));
+    let m = child(node, "mass").ok_or_else(|| missing("mass"))?;
+    if m.attribute("value").is_none() {
+        return Err(Flaw::new(m, "<mass>".into(), "no value attribute".into()));
+    }
+    let mass = number(m, "value", 0.0)?;
+    let i = child(node, "inertia").ok_or_else(|| missing("inertia"))?;
+    let get = |a: &str| number(i, a, 0.0);
+    let (xx, xy, xz, yy, yz, zz) = (get("ixx")?, get("ixy")?, get("ixz")?, get("iyy")?, get("iyz")?, get("izz")?);
+    let local = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    Ok(Some(SpatialInertia::from_parts(mass, o.p, o.r * local * o.r.transpose())))
+}
+
+/// The joint types of URDF.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum JointType {
+    Revolute,
+    Continuous,
+    Prismatic,
+    Fixed,
+    Other,
+}
+
+/// One `<joint>`: its place in the tree, always read, and the rest, read when it is used.
+struct UrdfJoint<'a, 'i> {
+    node: Node<'a, 'i>,
+    name: &'a str,
+    type_name: &'a str,
+    kind: JointType,
+    parent: &'a str,
+    child: &'a str,
+}
+
+impl UrdfJoint<'_, '_> {
+    fn flaw(&self, element: &str, message: String) -> Flaw {
+        Flaw::new(self.node, element.into(), message)
+    }
+
+    fn origin(&self) -> Parsed<Pose> {
+        origin(self.node)
+    }
+
+    /// The unit axis; URDF's default is x.
+    fn axis(&self) -> Parsed<Vector3<f64>> {
+        let xyz = match child(self.node, "axis") {
+            None => [1.0, 0.0, 0.0],
+            Some(a) => numbers(a, "xyz", [1.0, 0.0, 0.0])?,
+        };
+        let axis = Vector3::from(xyz);
+        if axis.norm() < 1e-9 {
+            return Err(self.flaw("<axis>", format!("{xyz:?} is not a direction")));
+        }
+        Ok(axis.normalize())
+    }
+
+    /// `<limit lower upper>` as written (URDF's defaults are 0), `None` without the element.
+    fn file_limits(&self) -> Parsed<Option<[f64; 2]>> {
+        match child(self.node, "limit") {
+            None => Ok(None),
+            Some(l) => Ok(Some([number(l, "lower", 0.0)?, number(l, "upper", 0.0)?])),
+        }
+    }
+
+    /// The limits the chain checks, and why there are none when there are none. Missing, empty
+    /// or inverted limits leave the joint unlimited, as Pinocchio leaves them.
+    fn limits(&self) -> Parsed<(Option<Limits>, Option<[f64; 2]>, Option<String>)> {
+        let file = self.file_limits()?;
+        if self.kind == JointType::Continuous {
+            return Ok((None, file, Some("continuous".into())));
+        }
+        Ok(match file {
+            None => (None, None, Some("no <limit> element".into())),
+            Some([lower, upper]) if lower < upper => (Some(Limits { lower, upper }), file, None),
+            Some([lower, upper]) if lower == upper => {
+                (None, file, Some(format!("empty limits [{lower}, {upper}] in the file")))
+            }
+            Some([lower, upper]) => (None, file, Some(format!("inverted limits [{lower}, {upper}] in the file"))),
+        })
+    }
+
+    /// `<mimic joint multiplier offset>`; URDF's defaults are 1 and 0.
+    fn mimic(&self) -> Parsed<Option<Mimic>> {
+        let Some(m) = child(self.node, "mimic") else { return Ok(None) };
+        let joint = m
+            .attribute("joint")
+            .ok_or_else(|| Flaw::new(m, "<mimic>".into(), "no joint attribute".into()))?;
+        Ok(Some(Mimic {
+            joint: joint.to_string(),
+            multiplier: number(m, "multiplier", 1.0)?,
+            offset: number(m, "offset", 0.0)?,
+        }))
+    }
+
+    fn moving_kind(&self) -> Option<JointKind> {
+        match self.kind {
+            JointType::Revolute | JointType::Continuous => Some(JointKind::Revolute),
+            JointType::Prismatic => Some(JointKind::Prismatic),
+            _ => None,
+        }
+    }
+}
+
+/// The links and joints of a file, with their names, nothing else read yet.
+struct File<'a, 'i> {
     src: &'a str,
-    parent_joint: HashMap<&'a str, &'a urdf_rs::Joint>,
-    root: &'a str,
+    name: String,
+    links: Vec<Node<'a, 'i>>,
+    link_names: Vec<&'a str>,
+    joints: Vec<UrdfJoint<'a, 'i>>,
 }
 
-impl<'a> Tree<'a> {
-    fn new(robot: &'a urdf_rs::Robot, src: &'a str) -> Result<Self> {
-        let names: HashSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-        let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
-        for j in &robot.joints {
-            for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
-                if !names.contains(link.as_str()) {
+impl<'a, 'i> File<'a, 'i> {
+    fn read(doc: &'a roxmltree::Document<'i>, src: &'a str) -> Result<Self> {
+        let root = doc.root_element();
+        let urdf = |message: String| Error::Urdf { source_name: src.into(), message };
+        if !root.has_tag_name("robot") {
+            return Err(urdf(format!("the root element is <{}>, not <robot>", root.tag_name().name())));
+        }
+        let at = |n: Node| doc.text_pos_at(n.range().start).row;
+        let name_of = |n: Node<'a, 'i>, what: &str| {
+            n.attribute("name").ok_or_else(|| urdf(format!("line {}: a <{what}> without a name", at(n))))
+        };
+        // The elements named `tag`, each with its name, which must be unique.
+        let named = |tag: &str| -> Result<Vec<(Node<'a, 'i>, &'a str)>> {
+            let mut seen = HashSet::new();
+            root.children()
+                .filter(|n| n.has_tag_name(tag))
+                .map(|n| {
+                    let name = name_of(n, tag)?;
+                    if !seen.insert(name) {
+                        return Err(urdf(format!("line {}: a second {tag} named '{name}'", at(n))));
+                    }
+                    Ok((n, name))
+                })
+                .collect()
+        };
+        let (links, link_names) = named("link")?.into_iter().unzip();
+        let mut joints = Vec::new();
+        for (n, name) in named("joint")? {
+            let bad = |message: String| Error::BadJoint {
+                source_name: src.into(),
+                joint: name.into(),
+                message: format!("line {}: {message}", at(n)),
+            };
+            let link = |tag: &str| -> Result<&'a str> {
+                let c = child(n, tag).ok_or_else(|| bad(format!("no <{tag}> element")))?;
+                c.attribute("link").ok_or_else(|| bad(format!("<{tag}> has no link attribute")))
+            };
+            let type_name = n.attribute("type").ok_or_else(|| bad("no type attribute".into()))?;
+            let kind = match type_name {
+                "revolute" => JointType::Revolute,
+                "continuous" => JointType::Continuous,
+                "prismatic" => JointType::Prismatic,
+                "fixed" => JointType::Fixed,
+                "floating" | "planar" | "spherical" => JointType::Other,
+                other => return Err(bad(format!("unknown joint type '{other}'"))),
+            };
+            joints.push(UrdfJoint { node: n, name, type_name, kind, parent: link("parent")?, child: link("child")? });
+        }
+        Ok(Self { src, name: root.attribute("name").unwrap_or("robot").to_string(), links, link_names, joints })
+    }
+}
+
+/// The link tree of a URDF, checked: every parent link exists, each link has one parent at most,
+/// and there is no cycle. A joint to a child link that does not exist holds nothing
+/// and is left out, with a warning.
+struct Tree<'f, 'a, 'i> {
+    file: &'f File<'a, 'i>,
+    parent_joint: HashMap<&'a str, &'f UrdfJoint<'a, 'i>>,
+    /// The links without a parent: one, unless the file holds several trees.
+    roots: Vec<&'a str>,
+    warnings: std::cell::RefCell<Vec<String>>,
+}
+
+impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
+    fn new(file: &'f File<'a, 'i>) -> Result<Self> {
+        let src = file.src;
+        let names: HashSet<&str> = file.link_names.iter().copied().collect();
+        let mut parent_joint: HashMap<&str, &UrdfJoint> = HashMap::new();
+        let mut warnings = Vec::new();
+        for j in &file.joints {
+            if !names.contains(j.child) && names.contains(j.parent) {
+                warnings.push(format!(
+                    "joint '{}' names child link '{}', which does not exist: the joint is left out",
+                    j.name, j.child
+                ));
+                continue;
+            }
+            for (role, link) in [("parent", j.parent), ("child", j.child)] {
+                if !names.contains(link) {
                     return Err(Error::MissingLink {
                         source_name: src.into(),
-                        joint: j.name.clone(),
+                        joint: j.name.into(),
                         role,
-                        link: link.clone(),
+                        link: link.into(),
                     });
                 }
             }
-            if let Some(first) = parent_joint.insert(&j.child.link, j) {
+            if let Some(first) = parent_joint.insert(j.child, j) {
                 return Err(Error::TwoParents {
                     source_name: src.into(),
-                    link: j.child.link.clone(),
-                    first: first.name.clone(),
-                    second: j.name.clone(),
+                    link: j.child.into(),
+                    first: first.name.into(),
+                    second: j.name.into(),
                 });
             }
         }
         // Walking up from any link must end at a root within as many steps as there are links.
-        for link in &robot.links {
-            let mut at = link.name.as_str();
-            for _ in 0..=robot.links.len() {
+        for &link in &file.link_names {
+            let mut at = link;
+            for _ in 0..=file.link_names.len() {
                 match parent_joint.get(at) {
-                    Some(j) => at = &j.parent.link,
+                    Some(j) => at = j.parent,
                     None => break,
                 }
             }
             if parent_joint.contains_key(at) {
-                return Err(Error::Cycle { source_name: src.into(), link: link.name.clone() });
+                return Err(Error::Cycle { source_name: src.into(), link: link.into() });
             }
         }
-        let roots: Vec<&str> =
-            robot.links.iter().map(|l| l.name.as_str()).filter(|l| !parent_joint.contains_key(l)).collect();
-        match roots.as_slice() {
-            [root] => Ok(Self { robot, src, parent_joint, root }),
-            [] => Err(Error::Urdf { source_name: src.into(), message: "no links".into() }),
-            many => Err(Error::Urdf {
-                source_name: src.into(),
-                message: format!("the links form several trees, with roots {}", many.join(", ")),
-            }),
+        let roots: Vec<&str> = file.link_names.iter().copied().filter(|l| !parent_joint.contains_key(l)).collect();
+        if roots.is_empty() {
+            return Err(Error::Urdf { source_name: src.into(), message: "no links".into() });
         }
+        Ok(Self { file, parent_joint, roots, warnings: warnings.into() })
+    }
+
+    /// The root of the tree that holds `link`. Where the file holds several trees, the others
+    /// are left out, with a warning.
+    fn root_of(&self, link: &'a str) -> &'a str {
+        let mut at = link;
+        while let Some(j) = self.parent_joint.get(at) {
+            at = j.parent;
+        }
+        if self.roots.len() > 1 {
+            let others: Vec<&str> = self.roots.iter().copied().filter(|r| *r != at).collect();
+            self.warnings.borrow_mut().push(format!(
+                "the links form {} trees: the chain is in the tree of '{at}', and the trees of {} are left out",
+                self.roots.len(),
+                others.iter().map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", ")
+            ));
+        }
+        at
+    }
+
+    fn src(&self) -> &'a str {
+        self.file.src
+    }
+
+    fn bad(&self, j: &UrdfJoint, flaw: Flaw) -> Error {
+        Error::BadJoint { source_name: self.src().into(), joint: j.name.into(), message: flaw.to_string() }
     }
 
     /// The joints from the root down to `link`.
-    fn path_to(&self, link: &str) -> Vec<&'a urdf_rs::Joint> {
+    fn path_to(&self, link: &str) -> Vec<&'f UrdfJoint<'a, 'i>> {
         let mut path = Vec::new();
         let mut at = link;
         while let Some(j) = self.parent_joint.get(at) {
             path.push(*j);
-            at = &j.parent.link;
+            at = j.parent;
         }
         path.reverse();
         path
     }
 
     /// The pose of a link in the root frame with every joint at zero.
-    fn zero_pose(&self, link: &str) -> Pose {
-        self.path_to(link).iter().fold(Pose::identity(), |h, j| h * origin_pose(&j.origin))
+    fn zero_pose(&self, link: &str) -> Parsed<Pose> {
+        self.path_to(link).iter().try_fold(Pose::identity(), |h, j| Ok(h * j.origin()?))
     }
 
     fn choose_tip(&self, tip: Option<&str>) -> Result<&'a str> {
-        let links = &self.robot.links;
+        let links = &self.file.link_names;
         if let Some(tip) = tip {
-            return links.iter().find(|l| l.name == tip).map(|l| l.name.as_str()).ok_or_else(|| {
-                Error::UnknownTip {
-                    source_name: self.src.into(),
-                    tip: tip.into(),
-                    links: links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", "),
-                }
+            return links.iter().find(|l| **l == tip).copied().ok_or_else(|| Error::UnknownTip {
+                source_name: self.src().into(),
+                tip: tip.into(),
+                links: links.join(", "),
             });
         }
-        let parents: HashSet<&str> = self.robot.joints.iter().map(|j| j.parent.link.as_str()).collect();
-        let leaves: Vec<&str> =
-            links.iter().map(|l| l.name.as_str()).filter(|l| !parents.contains(l)).collect();
+        let parents: HashSet<&str> = self.parent_joint.values().map(|j| j.parent).collect();
+        let leaves: Vec<&str> = links.iter().copied().filter(|l| !parents.contains(l)).collect();
         match leaves.as_slice() {
             [leaf] => Ok(leaf),
-            _ => Err(Error::AmbiguousTip { source_name: self.src.into(), leaves: leaves.join(", ") }),
+            _ => Err(Error::AmbiguousTip { source_name: self.src().into(), leaves: leaves.join(", ") }),
         }
+    }
+
+    /// A moving joint as the chain lists it: name, kind, limits, mimic.
+    fn joint(&self, j: &UrdfJoint, kind: JointKind) -> Result<Joint> {
+        let (limits, file_limits, unlimited) = j.limits().map_err(|f| self.bad(j, f))?;
+        Ok(Joint {
+            name: j.name.into(),
+            kind,
+            limits,
+            file_limits,
+            unlimited,
+            child_link: j.child.into(),
+            mimic: j.mimic().map_err(|f| self.bad(j, f))?,
+        })
+    }
+
+    /// Follows `<mimic>` up to the joint that moves freely: `(master, multiplier, offset)` with
+    /// `θ_j = multiplier · θ_master + offset`.
+    fn master_of(&self, j: &'f UrdfJoint<'a, 'i>) -> Result<(&'f UrdfJoint<'a, 'i>, f64, f64)> {
+        let (mut at, mut a, mut b) = (j, 1.0, 0.0);
+        for _ in 0..=self.file.joints.len() {
+            let Some(m) = at.mimic().map_err(|f| self.bad(at, f))? else { return Ok((at, a, b)) };
+            let Some(master) = self.file.joints.iter().find(|k| k.name == m.joint) else {
+                // As Pinocchio without mimic support: the joint moves on its own.
+                self.warnings.borrow_mut().push(format!(
+                    "joint '{}' mimics '{}', which is not a joint of the file: it moves as a joint of its own",
+                    at.name, m.joint
+                ));
+                return Ok((at, a, b));
+            };
+            if master.moving_kind().is_none() {
+                return Err(Error::BadJoint {
+                    source_name: self.src().into(),
+                    joint: at.name.into(),
+                    message: format!("it mimics '{}', a {} joint", master.name, master.type_name),
+                });
+            }
+            // θ_at = m θ_master + o, and θ_j = a θ_at + b.
+            (a, b) = (a * m.multiplier, a * m.offset + b);
+            at = master;
+        }
+        Err(Error::BadJoint {
+            source_name: self.src().into(),
+            joint: j.name.into(),
+            message: "its <mimic> elements form a cycle".into(),
+        })
     }
 
     fn chain(&self, tip: Option<&str>) -> Result<Chain> {
         let tip = self.choose_tip(tip)?;
+        let root = self.root_of(tip);
         let path = self.path_to(tip);
-        let bad = |j: &urdf_rs::Joint, message: String| Error::BadJoint {
-            source_name: self.src.into(),
-            joint: j.name.clone(),
-            message,
-        };
-
-        let (mut joints, mut screws, mut homes) = (Vec::new(), Vec::new(), Vec::new());
+        let mut coordinates: Vec<Joint> = Vec::new();
+        let mut chain_joints = Vec::new();
+        // Per joint on the chain: its coordinate, and θ = a q + b.
+        let mut coupling: Vec<(usize, f64, f64)> = Vec::new();
+        let (mut screws, mut homes) = (Vec::new(), Vec::new());
         // The segment of each link on the path: the index of the last moving joint above it.
-        let mut segment: HashMap<&str, Option<usize>> = HashMap::from([(self.root, None)]);
+        let mut segment: HashMap<&str, Option<usize>> = HashMap::from([(root, None)]);
+        let mut h = Pose::identity();
         for j in &path {
-            use urdf_rs::JointType as T;
-            let kind = match j.joint_type {
-                T::Revolute | T::Continuous => Some(JointKind::Revolute),
-                T::Prismatic => Some(JointKind::Prismatic),
-                T::Fixed => None,
-                ref other => {
+            h = h * j.origin().map_err(|f| self.bad(j, f))?;
+            let Some(kind) = j.moving_kind() else {
+                if j.kind == JointType::Other {
                     return Err(Error::UnsupportedJoint {
-                        source_name: self.src.into(),
-                        joint: j.name.clone(),
-                        kind: format!("{other:?}").to_lowercase(),
+                        source_name: self.src().into(),
+                        joint: j.name.into(),
+                        kind: j.type_name.into(),
                     });
                 }
-            };
-            if let Some(m) = &j.mimic {
-                return Err(Error::MimicJoint {
-                    source_name: self.src.into(),
-                    joint: j.name.clone(),
-                    mimicked: m.joint.clone(),
-                });
-            }
-            let Some(kind) = kind else {
-                let above = segment[j.parent.link.as_str()];
-                segment.insert(&j.child.link, above);
+                let above = segment[j.parent];
+                segment.insert(j.child, above);
                 continue;
             };
-            let axis = Vector3::from(j.axis.xyz.0);
-            if !(axis.norm() > 1e-9 && axis.iter().all(|x| x.is_finite())) {
-                return Err(bad(j, format!("axis {:?} is not a direction", j.axis.xyz.0)));
-            }
-            let limits = if j.joint_type == urdf_rs::JointType::Continuous {
-                None
-            } else {
-                let (lower, upper) = (j.limit.lower, j.limit.upper);
-                if lower.is_infinite() && upper.is_infinite() && kind == JointKind::Revolute {
-                    None
-                } else if !(lower < upper) || lower.is_nan() || upper.is_nan() {
-                    return Err(bad(j, format!("limits [{lower}, {upper}] are empty or missing")));
-                } else {
-                    Some(Limits { lower, upper })
+            let axis = j.axis().map_err(|f| self.bad(j, f))?;
+            let (master, a, b) = self.master_of(j)?;
+            let index = match coordinates.iter().position(|c| c.name == master.name) {
+                Some(i) => i,
+                None => {
+                    let kind = master.moving_kind().expect("a master moves as its mimic does");
+                    coordinates.push(Joint { mimic: None, ..self.joint(master, kind)? });
+                    coordinates.len() - 1
                 }
             };
-            let home = self.zero_pose(&j.child.link);
+            let mut joint = self.joint(j, kind)?;
+            joint.mimic = None;
+            if j.name != master.name {
+                joint.mimic = Some(Mimic { joint: master.name.into(), multiplier: a, offset: b });
+            }
             let unit = match kind {
                 JointKind::Revolute => Twist::revolute(&axis, &Vector3::zeros()),
                 JointKind::Prismatic => Twist::prismatic(&axis),
             };
-            screws.push(home.act_twist(&unit));
-            homes.push(home);
-            segment.insert(&j.child.link, Some(joints.len()));
-            joints.push(Joint { name: j.name.clone(), kind, limits, child_link: j.child.link.clone() });
+            screws.push(h.act_twist(&unit));
+            homes.push(h);
+            coupling.push((index, a, b));
+            segment.insert(j.child, Some(chain_joints.len()));
+            chain_joints.push(joint);
         }
-        if joints.is_empty() {
-            return Err(Error::NoJoints {
-                source_name: self.src.into(),
-                base: self.root.into(),
-                tip: tip.into(),
-            });
+        if chain_joints.is_empty() {
+            return Err(Error::NoJoints { source_name: self.src().into(), base: root.into(), tip: tip.into() });
         }
 
-        // Fold every link's inertia into the segment that carries it rigidly.
-        let mut inertias = vec![SpatialInertia::zero(); joints.len()];
-        for link in &self.robot.links {
-            let seg = self.segment_of(&link.name, &segment);
-            let inertial = &link.inertial;
-            let o = origin_pose(&inertial.origin);
-            let i = &inertial.inertia;
-            let j_local = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
-            let body =
-                SpatialInertia::new(inertial.mass.value, o.p, o.r * j_local * o.r.transpose()).map_err(
-                    |source| Error::Inertia { source_name: self.src.into(), link: link.name.clone(), source },
-                )?;
-            if let Some(s) = seg {
-                let in_joint_frame = homes[s].inverse() * self.zero_pose(&link.name);
-                inertias[s] = inertias[s].combined(&body.transformed(&in_joint_frame));
+        // Fold every link's inertia into the segment that carries it rigidly, as given.
+        let mut inertias = vec![SpatialInertia::zero(); chain_joints.len()];
+        let mut notes = Vec::new();
+        for (&link, &node) in self.file.link_names.iter().zip(&self.file.links) {
+            let Some(seg) = self.segment_of(link, &segment) else { continue };
+            let placed = inertial(node).and_then(|b| Ok((b, self.zero_pose(link)?)));
+            match placed {
+                Ok((None, _)) => {}
+                Ok((Some(body), pose)) => {
+                    if let Err(problem) = body.check() {
+                        notes.push(InertiaNote::new(link, problem.to_string(), problem.is_fatal()));
+                    }
+                    let in_joint_frame = homes[seg].inverse() * pose;
+                    inertias[seg] = inertias[seg].combined(&body.transformed(&in_joint_frame));
+                }
+                Err(flaw) => notes.push(InertiaNote::new(link, flaw.to_string(), true)),
             }
         }
 
-        Ok(Chain::new(
-            self.robot.name.clone(),
-            self.root.to_string(),
-            tip.to_string(),
-            joints,
-            screws,
-            homes,
-            self.zero_pose(tip),
-            inertias,
-        ))
+        Ok(Chain::from_parts(ChainParts {
+            name: self.file.name.clone(),
+            base_link: root.to_string(),
+            tip_link: tip.to_string(),
+            coordinates,
+            chain_joints,
+            coupling,
+            space_screws: screws,
+            link_homes: homes,
+            home: h,
+            link_inertias: inertias,
+            inertia_notes: notes,
+            warnings: self.warnings.take(),
+        }))
     }
 
     /// The segment of any link: its own if it is on the path, else that of its nearest ancestor
-    /// on the path (off-path branches are held at zero and ride on that link).
+    /// on the path (off-path branches are held at zero and ride on that link); `None` for a link
+    /// of another tree.
     fn segment_of(&self, link: &str, on_path: &HashMap<&str, Option<usize>>) -> Option<usize> {
         let mut at = link;
         loop {
             if let Some(&s) = on_path.get(at) {
                 return s;
             }
-            at = &self.parent_joint[at].parent.link;
+            at = self.parent_joint.get(at)?.parent;
         }
     }
 }

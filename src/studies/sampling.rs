@@ -126,9 +126,10 @@ pub fn unit(bits: u32) -> f64 {
 }
 
 /// The configuration of sample `index`: uniform within the joint limits (±π where there are
-/// none), `q = lower + (upper − lower) u`.
-pub fn configuration(chain: &Chain, seed: u32, index: u32, out: &mut [f64]) {
-    configuration_with(Sampler::Random, &[], &chain.sampling_limits(), seed, index, out)
+/// none), `q = lower + (upper − lower) u`. A prismatic joint without limits is an error.
+pub fn configuration(chain: &Chain, seed: u32, index: u32, out: &mut [f64]) -> crate::Result<()> {
+    configuration_with(Sampler::Random, &[], &chain.sampling_limits()?, seed, index, out);
+    Ok(())
 }
 
 /// [`configuration`] by any sampler (`directions` from [`sobol_directions`] for Sobol).
@@ -157,14 +158,16 @@ impl Counter {
         Self { seed: (seed ^ (seed >> 32)) as u32, next: 0 }
     }
 
-    /// The next `n` configurations, `dof` values each.
-    pub fn configurations(&mut self, chain: &Chain, n: usize) -> Vec<f64> {
+    /// The next `n` configurations, `dof` values each. A prismatic joint without limits is an
+    /// error.
+    pub fn configurations(&mut self, chain: &Chain, n: usize) -> crate::Result<Vec<f64>> {
         let dof = chain.dof();
+        let limits = chain.sampling_limits()?;
         let mut q = vec![0.0; n * dof];
         for (k, row) in q.chunks_exact_mut(dof.max(1)).enumerate() {
-            configuration(chain, self.seed, self.next.wrapping_add(k as u32), row);
+            configuration_with(Sampler::Random, &[], &limits, self.seed, self.next.wrapping_add(k as u32), row);
         }
         self.next = self.next.wrapping_add(n as u32);
-        q
+        Ok(q)
     }
 }

@@ -73,19 +73,22 @@ pub struct Grid {
 
 /// A bound on the tip's distance from the base: the path through every joint origin at zero,
 /// plus every prismatic joint's travel.
-pub fn reach_bound(chain: &Chain) -> f64 {
+pub fn reach_bound(chain: &Chain) -> Result<f64> {
     let mut points: Vec<nalgebra::Vector3<f64>> = chain.link_homes().iter().map(|h| h.p).collect();
     points.push(chain.home().p);
     let mut r = points[0].norm();
     for w in points.windows(2) {
         r += (w[1] - w[0]).norm();
     }
-    for (j, l) in chain.joints().iter().zip(chain.sampling_limits()) {
+    for (k, (j, l)) in chain.joints().iter().zip(chain.sampling_limits()?).enumerate() {
         if j.kind == JointKind::Prismatic {
-            r += l.lower.abs().max(l.upper.abs());
+            // A coordinate moves every joint it drives, each by |a| times its travel.
+            let scale: f64 =
+                chain.coupling().iter().filter(|c| c.coordinate == k).map(|c| c.multiplier.abs()).sum();
+            r += scale * l.lower.abs().max(l.upper.abs());
         }
     }
-    r
+    Ok(r)
 }
 
 impl Grid {
@@ -95,7 +98,7 @@ impl Grid {
                 "--voxel {voxel}: the voxel size must be a positive length in metres"
             )));
         }
-        let half = reach_bound(chain) + voxel;
+        let half = reach_bound(chain)? + voxel;
         let side = (2.0 * half / voxel).ceil();
         if side > 1e5 {
             return Err(Error::Unsupported(format!(
@@ -256,7 +259,7 @@ impl Plan {
             }
             Sampler::Sobol => sampling::sobol_directions(chain.dof()),
         };
-        Ok(Self { sampler, directions, limits: chain.sampling_limits(), seed: (seed ^ (seed >> 32)) as u32 })
+        Ok(Self { sampler, directions, limits: chain.sampling_limits()?, seed: (seed ^ (seed >> 32)) as u32 })
     }
 
     /// Configuration `index`, rounded to f32 as on the device, so that every backend sees one
@@ -404,6 +407,7 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
 /// The study on the fast CPU path: the same samples; FK, the world-aligned Jacobian and the
 /// measures (by one-sided Jacobi) fused in f32 SIMD across configurations, on every core.
 pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
+    chain.require_uncoupled("the workspace study on the fast path")?;
     let fc = crate::fast::FastChain::new(chain);
     let dof = chain.dof();
     let adapter = crate::fast::describe();
@@ -429,6 +433,7 @@ pub fn run_gpu(
     progress: impl FnMut(u64),
 ) -> Result<Workspace> {
     check(options, chain.dof())?;
+    chain.require_uncoupled("the workspace study on the GPU")?;
     let start = Instant::now();
     let grid = Grid::around(chain, options.voxel)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;

@@ -5,6 +5,7 @@ pub mod bodies;
 pub mod dynamics;
 pub mod gpu;
 pub mod strategies;
+pub mod urdf_product;
 
 use nalgebra::Vector3;
 use screwbatch::lie::{Pose, SpatialInertia, Twist};
@@ -68,7 +69,7 @@ impl Rng {
     }
     /// A configuration uniformly within the chain's limits (±π where there are none).
     pub fn configuration(&mut self, chain: &Chain) -> Vec<f64> {
-        chain.sampling_limits().iter().map(|l| self.uniform(l.lower, l.upper)).collect()
+        chain.sampling_limits().unwrap().iter().map(|l| self.uniform(l.lower, l.upper)).collect()
     }
 }
 
@@ -88,7 +89,7 @@ pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
         } else {
             (JointKind::Revolute, Twist::revolute(&axis, &point), Limits { lower: -3.1, upper: 3.1 })
         };
-        joints.push(Joint { name: format!("j{i}"), kind, limits: Some(limits), child_link: format!("l{i}") });
+        joints.push(Joint::new(&format!("j{i}"), kind, Some(limits), &format!("l{i}")));
         screws.push(screw);
         homes.push(Pose::new(rng.pose(0.1).r, point));
     }
