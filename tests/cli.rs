@@ -515,3 +515,177 @@ fn redundancy_writes_its_study() {
         screwbatch(&["redundancy", "--target", "0.5 0 0.5 2 0 0 0", "--out", s(&out), "--backend", "cpu"]);
     assert!(!ok && err.contains("quaternion"), "{err}");
 }
+
+/// An NPY file written byte by byte: any dtype descriptor, C or Fortran order.
+fn raw_npy(path: &Path, descr: &str, fortran: bool, shape: &[usize], payload: &[u8]) {
+    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+    let mut header = format!(
+        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': ({},), }}",
+        if fortran { "True" } else { "False" },
+        dims.join(", ")
+    );
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    bytes.extend(payload);
+    std::fs::write(path, bytes).unwrap();
+}
+
+/// Fortran order (NumPy's `q.T`, `q[:, perm]`) and big-endian files read as the same array;
+/// their dtype sets the default precision, and any dtype but float32 and float64 is named.
+#[test]
+fn npy_in_either_order_and_byte_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let (n, dof) = (3, 7);
+    let q: Vec<f64> = (0..n * dof).map(|k| [0.1, 0.2, 0.3, -1.0, 0.5, 1.0, 0.0][k % dof] + 0.01 * (k / dof) as f64).collect();
+    let c = dir.path().join("c.npy");
+    npy::write(&c, &[n, dof], &q).unwrap();
+    let column_major: Vec<f64> = (0..dof).flat_map(|j| (0..n).map(move |i| (i, j))).map(|(i, j)| q[i * dof + j]).collect();
+    let cases = [
+        ("f_le.npy", "<f8", true, column_major.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>()),
+        ("c_be.npy", ">f8", false, q.iter().flat_map(|x| x.to_be_bytes()).collect()),
+        ("f_be.npy", ">f8", true, column_major.iter().flat_map(|x| x.to_be_bytes()).collect()),
+    ];
+    let expected = npy::read(&c).unwrap();
+    for (name, descr, fortran, payload) in cases {
+        let path = dir.path().join(name);
+        raw_npy(&path, descr, fortran, &[n, dof], &payload);
+        let a = npy::read(&path).unwrap();
+        assert_eq!((a.shape.clone(), a.dtype), (vec![n, dof], npy::Dtype::F64), "{name}");
+        assert_eq!(a.data, expected.data, "{name}");
+        let out = dir.path().join(format!("p_{name}"));
+        let (ok, _, err) = screwbatch(&["fk", "--q", s(&path), "--out", s(&out)]);
+        assert!(ok, "{name}: {err}");
+    }
+    let f4 = dir.path().join("be_f4.npy");
+    raw_npy(&f4, ">f4", true, &[n, dof], &column_major.iter().flat_map(|&x| (x as f32).to_be_bytes()).collect::<Vec<u8>>());
+    let a = npy::read(&f4).unwrap();
+    assert_eq!(a.dtype, npy::Dtype::F32);
+    assert!(a.data.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7));
+    let half = dir.path().join("half.npy");
+    raw_npy(&half, "<f2", false, &[1, 1], &[0, 0]);
+    let (ok, _, err) = screwbatch(&["fk", "--q", s(&half), "--out", s(&dir.path().join("x.npy"))]);
+    assert!(!ok && err.contains("half.npy") && err.contains("<f2"), "{err}");
+}
+
+/// `--precision` holds on every backend: a float64 input is computed in f64 on the CPU by
+/// default (the f32 fast path would be ~1e-7 away), and f32 only when asked for.
+#[test]
+fn precision_is_what_was_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = common::Rng::fresh("cli_precision");
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let q: Vec<f64> = (0..50).flat_map(|_| rng.configuration(&chain)).collect();
+    let qf = dir.path().join("q.npy");
+    npy::write(&qf, &[50, 7], &q).unwrap();
+    let run = |backend: &str, extra: &[&str]| {
+        let (out, jac) = (dir.path().join("p.npy"), dir.path().join("j.npy"));
+        let mut args = vec!["fk", "--q", s(&qf), "--out", s(&out), "--jacobian", "body", "--jacobian-out", s(&jac)];
+        args.extend_from_slice(&["--backend", backend]);
+        args.extend_from_slice(extra);
+        let (ok, _, err) = screwbatch(&args);
+        assert!(ok, "{err}");
+        let (p, j) = (npy::read(&out).unwrap().data, npy::read(&jac).unwrap().data);
+        p.into_iter().chain(j).collect::<Vec<f64>>()
+    };
+    let reference = run("cpu-ref", &[]);
+    let diff = |a: &[f64]| a.iter().zip(&reference).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(diff(&run("cpu", &[])) < 1e-14, "float64 in, f64 on the CPU by default");
+    assert!(diff(&run("cpu", &["--precision", "f64"])) < 1e-14);
+    let f32_err = diff(&run("cpu", &["--precision", "f32"]));
+    assert!(f32_err > 1e-9 && f32_err < 1e-5, "f32 asked for: {f32_err:e}");
+    if common::gpu::context().is_some_and(|c| c.supports_f64()) {
+        let gpu = diff(&run("gpu", &[]));
+        assert!(gpu < 1e-12, "float64 in, f64 on the GPU by default: {gpu:e}");
+    }
+}
+
+/// The corpus' PR2: its gripper's mimic on the chain, FK and Jacobians on every backend agree;
+/// its non-physical inertias are warnings in `info` (text and JSON) and, once, in `dynamics`,
+/// and errors with `--strict-inertia`.
+#[test]
+fn real_files_with_mimics_and_odd_inertias() {
+    let dir = tempfile::tempdir().unwrap();
+    let pr2 = format!("{}/tests/data/urdf/pr2.urdf", env!("CARGO_MANIFEST_DIR"));
+    let tip = "r_gripper_l_finger_tip_link";
+    let (ok, text, err) = screwbatch(&["info", "--robot", &pr2, "--tip", tip]);
+    assert!(ok, "{err}");
+    assert!(text.contains("r_gripper_l_finger_tip_joint") && text.contains("follows r_gripper_l_finger_joint"), "{text}");
+    assert!(text.contains("warning: link 'sensor_mount_link'") && text.contains("triangle"), "{text}");
+    assert!(text.contains("unlimited: continuous"), "{text}");
+    let (ok, json, _) = screwbatch(&["info", "--robot", &pr2, "--tip", tip, "--json"]);
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["dof"], 9);
+    assert_eq!(v["chain_joints"].as_array().unwrap().len(), 10);
+    assert_eq!(v["chain_joints"][9]["mimic"]["joint"], "r_gripper_l_finger_joint");
+    assert!(v["inertia_warnings"].as_array().unwrap().iter().any(|w| w["link"] == "sensor_mount_link"));
+
+    let chain = screwbatch::model::urdf::chain_from_file(Path::new(&pr2), Some(tip)).unwrap();
+    let mut rng = common::Rng::fresh("cli_pr2");
+    let q: Vec<f64> = (0..20).flat_map(|_| rng.configuration(&chain)).collect();
+    let qf = dir.path().join("q.npy");
+    npy::write(&qf, &[20, 9], &q).unwrap();
+    let gpu = common::gpu::context().is_some();
+    let mut results = Vec::new();
+    for backend in ["cpu-ref", "cpu", "gpu"].into_iter().filter(|b| gpu || *b != "gpu") {
+        let (out, jac) = (dir.path().join("p.npy"), dir.path().join("j.npy"));
+        let (ok, _, err) = screwbatch(&[
+            "fk", "--robot", &pr2, "--tip", tip, "--q", s(&qf), "--out", s(&out), "--jacobian", "space",
+            "--jacobian-out", s(&jac), "--backend", backend, "--precision", "f32",
+        ]);
+        assert!(ok, "{backend}: {err}");
+        let j = npy::read(&jac).unwrap();
+        assert_eq!(j.shape, vec![20, 6, 9]);
+        results.push(npy::read(&out).unwrap().data.into_iter().chain(j.data).collect::<Vec<f64>>());
+    }
+    for r in &results[1..] {
+        let d = r.iter().zip(&results[0]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(d < 1e-5, "backends differ by {d:e}");
+    }
+
+    let tau = dir.path().join("tau.npy");
+    let (ok, _, err) = screwbatch(&["dynamics", "--robot", &pr2, "--tip", tip, "--algo", "crba", "--q", s(&qf), "--out", s(&tau)]);
+    assert!(ok, "{err}");
+    assert_eq!(err.matches("sensor_mount_link").count(), 1, "the warning once: {err}");
+    assert_eq!(npy::read(&tau).unwrap().shape, vec![20, 9, 9]);
+    let (ok, _, err) = screwbatch(&[
+        "dynamics", "--robot", &pr2, "--tip", tip, "--algo", "crba", "--q", s(&qf), "--out", s(&tau), "--strict-inertia",
+    ]);
+    assert!(!ok && err.contains("strict"), "{err}");
+    // Kinematics ignore inertias altogether.
+    let (_, _, err) = screwbatch(&["fk", "--robot", &pr2, "--tip", tip, "--q", s(&qf), "--out", s(&tau)]);
+    assert!(!err.contains("inertia"), "{err}");
+}
+
+/// A machine without a display prints nothing but what we print (Mesa's device-select layer
+/// would add `error: XDG_RUNTIME_DIR is invalid ...` per Vulkan instance).
+#[test]
+fn no_stray_lines_on_a_headless_machine() {
+    if common::gpu::context().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let qf = dir.path().join("q.npy");
+    npy::write(&qf, &[1, 7], &[0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0]).unwrap();
+    for args in [
+        vec!["fk", "--q", s(&qf), "--out", s(&dir.path().join("p.npy")), "--backend", "gpu", "--fallback"],
+        vec!["info", "--adapters"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_screwbatch"))
+            .args(&args)
+            .env_remove("XDG_RUNTIME_DIR")
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("DISPLAY")
+            .env_remove("NODEVICE_SELECT")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{err}");
+        assert!(err.lines().all(|l| l.starts_with("adapter: ")), "stray lines on stderr: {err}");
+    }
+}

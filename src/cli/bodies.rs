@@ -139,6 +139,8 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     let gravity = parse_gravity(&args.gravity)?;
     let backend = match args.backend {
         super::Backend::CpuRef => Backend::CpuRef,
+        // f64 on the CPU is the reference: never the f32 fast path.
+        super::Backend::Cpu if matches!(args.gpu.precision, Some(super::PrecisionArg::F64)) => Backend::CpuRef,
         super::Backend::Cpu => Backend::Cpu,
         super::Backend::Gpu => Backend::Gpu(args.gpu.context()?, args.gpu.precision()),
     };

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use super::{Backend, GpuArgs, RobotArgs, parse_gravity};
+use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_gravity};
 use screwbatch::dynamics::{self, Algorithm, Batch};
 use screwbatch::gpu::{self, GpuDynamics};
 use screwbatch::io::npy;
@@ -42,6 +42,8 @@ pub struct DynamicsArgs {
     gravity: String,
     #[command(flatten)]
     gpu: GpuArgs,
+    #[command(flatten)]
+    inertia: InertiaArgs,
     /// Accept configurations outside the joint limits.
     #[arg(long)]
     ignore_limits: bool,
@@ -52,6 +54,17 @@ enum Algo {
     Rnea,
     Crba,
     Aba,
+}
+
+/// A batched backend, which runs on the chain's joints: directly, or through the coupling of
+/// its mimic joints.
+fn on_joints(
+    chain: &screwbatch::Chain,
+    algo: Algorithm,
+    batch: &Batch,
+    run: impl Fn(Algorithm, &Batch) -> Result<Vec<f64>>,
+) -> Result<Vec<f64>> {
+    if chain.is_coupled() { dynamics::batch::run_coupled(chain, algo, batch, run) } else { run(algo, batch) }
 }
 
 /// An (N, dof) input, or zeros when it is not given.
@@ -70,6 +83,7 @@ fn read_rows(path: Option<&Path>, what: &str, n: usize, dof: usize) -> Result<Ve
 
 pub fn run(args: DynamicsArgs) -> Result<()> {
     let chain = args.robot.load()?;
+    args.inertia.check(&chain)?;
     let gravity = parse_gravity(&args.gravity)?;
     let algo = match args.algo {
         Algo::Rnea => Algorithm::Rnea,
@@ -88,7 +102,8 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     }
     let dof = chain.dof();
     let input = npy::read(&args.q)?;
-    let (n, _) = input.expect_2d(&args.q, "configurations", Some(dof))?;
+    let what = format!("configurations ({dof} joints, in `info`'s order)");
+    let (n, _) = input.expect_2d(&args.q, &what, Some(dof))?;
     let name = args.q.display().to_string();
     chain.check_rows(&input.data, &name, !args.ignore_limits)?;
     let qd = read_rows(args.qd.as_deref(), "joint velocities", n, dof)?;
@@ -104,17 +119,19 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
         }
     }
     let batch = Batch { q: &input.data, qd: &qd, x: &x };
+    let f64_asked = args.gpu.precision_for(input.dtype) == gpu::Precision::F64;
     let out = match args.backend {
+        // f64 on the CPU is the reference on every core: never the f32 fast path.
         Backend::CpuRef => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
-        Backend::Cpu => screwbatch::fast::dynamics::run(
-            &screwbatch::fast::dynamics::FastModel::new(&chain, &gravity),
-            algo,
-            &batch,
-        )?,
+        Backend::Cpu if f64_asked => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
+        Backend::Cpu => {
+            let model = screwbatch::fast::dynamics::FastModel::new(&chain, &gravity);
+            on_joints(&chain, algo, &batch, |a, b| screwbatch::fast::dynamics::run(&model, a, b))?
+        }
         Backend::Gpu => {
             let ctx = args.gpu.context()?;
-            let gd = GpuDynamics::new(&ctx, &chain, &gravity, args.gpu.precision())?;
-            gpu::dynamics::run(&ctx, &gd, algo, &batch)?
+            let gd = GpuDynamics::new(&ctx, &chain, &gravity, args.gpu.gpu_precision(&ctx, input.dtype))?;
+            on_joints(&chain, algo, &batch, |a, b| gpu::dynamics::run(&ctx, &gd, a, b))?
         }
     };
     match algo {

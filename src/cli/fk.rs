@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 
 use super::{Backend, GpuArgs, RobotArgs};
 use screwbatch::Result;
-use screwbatch::gpu::{self, GpuChain};
+use screwbatch::gpu::{self, GpuChain, Precision};
 use screwbatch::io::npy;
 use screwbatch::kinematics::{self, Frame};
 
@@ -26,6 +26,8 @@ pub struct FkArgs {
     /// Jacobians out: float64 (N, 6, dof), rows (ω, v).
     #[arg(long, requires = "jacobian")]
     jacobian_out: Option<PathBuf>,
+    /// cpu: the fast f32 SIMD path on every core (in f64, the reference on every core);
+    /// cpu-ref: the f64 reference; gpu: the WGSL kernels.
     #[arg(long, value_enum, default_value = "cpu")]
     backend: Backend,
     #[command(flatten)]
@@ -55,16 +57,18 @@ impl From<JacobianFrame> for Frame {
 pub fn run(args: FkArgs) -> Result<()> {
     let chain = args.robot.load()?;
     let input = npy::read(&args.q)?;
-    let (n, dof) = input.expect_2d(&args.q, "configurations", None)?;
+    let what = format!("configurations ({} joints, in `info`'s order)", chain.dof());
+    let (n, _) = input.expect_2d(&args.q, &what, Some(chain.dof()))?;
     let name = args.q.display().to_string();
-    for (row, q) in input.data.chunks_exact(dof.max(1)).enumerate().take(n) {
-        chain.check_configuration(q, &name, row, !args.ignore_limits)?;
-    }
+    chain.check_rows(&input.data, &name, !args.ignore_limits)?;
     let frame = args.jacobian.map(Frame::from);
+    let f64_asked = args.gpu.precision_for(input.dtype) == Precision::F64;
     let (poses, jacobians) = match args.backend {
-        Backend::CpuRef => cpu_reference(&chain, &input.data, n, frame),
+        // f64 on the CPU is the reference on every core: never the f32 fast path.
+        Backend::CpuRef => cpu_reference(&chain, &input.data, frame),
+        Backend::Cpu if f64_asked => cpu_reference(&chain, &input.data, frame),
         Backend::Cpu => cpu_fast(&chain, &input.data, frame),
-        Backend::Gpu => on_gpu(&args.gpu, &chain, &input.data, frame)?,
+        Backend::Gpu => on_gpu(&args.gpu, &chain, &input, frame)?,
     };
     npy::write(&args.out, &[n, 4, 4], &poses)?;
     if let (Some(path), Some(j)) = (&args.jacobian_out, jacobians) {
@@ -77,23 +81,25 @@ pub fn run(args: FkArgs) -> Result<()> {
 fn on_gpu(
     args: &GpuArgs,
     chain: &screwbatch::Chain,
-    q: &[f64],
+    input: &npy::Array,
     frame: Option<Frame>,
 ) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
     let ctx = args.context()?;
-    let gc = GpuChain::new(&ctx, chain, args.precision())?;
+    let gc = GpuChain::new(&ctx, chain, args.gpu_precision(&ctx, input.dtype))?;
+    let theta = chain.joint_rows(&input.data);
     Ok(match frame {
-        None => (gpu::fk(&ctx, &gc, q)?.chunks_exact(12).flat_map(homogeneous).collect(), None),
-        Some(frame) => split_flat(&gpu::jacobian(&ctx, &gc, q, frame)?, chain.dof()),
+        None => (gpu::fk(&ctx, &gc, &theta)?.chunks_exact(12).flat_map(homogeneous).collect(), None),
+        Some(frame) => split_flat(chain, &gpu::jacobian(&ctx, &gc, &theta, frame)?),
     })
 }
 
 /// The fast f32 CPU path, widened to f64 in the same layouts as the GPU's.
 fn cpu_fast(chain: &screwbatch::Chain, q: &[f64], frame: Option<Frame>) -> (Vec<f64>, Option<Vec<f64>>) {
     let fc = screwbatch::fast::FastChain::new(chain);
+    let theta = chain.joint_rows(q);
     match frame {
-        None => (screwbatch::fast::fk(&fc, q).chunks_exact(12).flat_map(homogeneous).collect(), None),
-        Some(frame) => split_flat(&screwbatch::fast::jacobian(&fc, q, frame), chain.dof()),
+        None => (screwbatch::fast::fk(&fc, &theta).chunks_exact(12).flat_map(homogeneous).collect(), None),
+        Some(frame) => split_flat(chain, &screwbatch::fast::jacobian(&fc, &theta, frame)),
     }
 }
 
@@ -103,10 +109,12 @@ fn homogeneous(flat: &[f64]) -> Vec<f64> {
     m.transpose().iter().copied().collect()
 }
 
-/// Flat pose-and-Jacobian items into row-major 4x4 poses and row-major 6×dof Jacobians.
-fn split_flat(out: &[f64], dof: usize) -> (Vec<f64>, Option<Vec<f64>>) {
+/// Flat pose-and-Jacobian items of the chain's joints into row-major 4x4 poses and row-major
+/// 6×dof Jacobians, each coordinate's column gathering its joints' ([`kinematics::gather_items`]).
+fn split_flat(chain: &screwbatch::Chain, out: &[f64]) -> (Vec<f64>, Option<Vec<f64>>) {
+    let dof = chain.dof();
     let (mut poses, mut jac) = (Vec::new(), Vec::new());
-    for item in out.chunks_exact(12 + 6 * dof) {
+    for item in kinematics::gather_items(chain, out).chunks_exact(12 + 6 * dof) {
         let (pose, j) = gpu::kernels::split_pose_jacobian(item, dof);
         poses.extend(homogeneous(&gpu::kernels::pose_to_flat(&pose)));
         jac.extend(j.transpose().iter());
@@ -114,22 +122,19 @@ fn split_flat(out: &[f64], dof: usize) -> (Vec<f64>, Option<Vec<f64>>) {
     (poses, Some(jac))
 }
 
-/// Row-major 4x4 poses and 6×dof Jacobians from the f64 reference.
-fn cpu_reference(
-    chain: &screwbatch::Chain,
-    q: &[f64],
-    n: usize,
-    frame: Option<Frame>,
-) -> (Vec<f64>, Option<Vec<f64>>) {
+/// Row-major 4x4 poses and 6×dof Jacobians from the f64 reference, on every core.
+fn cpu_reference(chain: &screwbatch::Chain, q: &[f64], frame: Option<Frame>) -> (Vec<f64>, Option<Vec<f64>>) {
+    use rayon::prelude::*;
     let dof = chain.dof();
-    let mut poses = Vec::with_capacity(n * 16);
-    let mut jac = frame.map(|_| Vec::with_capacity(n * 6 * dof));
-    for qi in q.chunks_exact(dof) {
-        let m = kinematics::fk_space(chain, qi).to_matrix();
-        poses.extend(m.transpose().iter()); // nalgebra is column-major: transpose to rows
-        if let (Some(frame), Some(out)) = (frame, jac.as_mut()) {
-            out.extend(kinematics::jacobian(chain, qi, frame).transpose().iter());
-        }
-    }
-    (poses, jac)
+    let items: Vec<(Vec<f64>, Vec<f64>)> = q
+        .par_chunks_exact(dof)
+        .map(|qi| {
+            // nalgebra is column-major: transpose to rows.
+            let pose = kinematics::fk_space(chain, qi).to_matrix().transpose().as_slice().to_vec();
+            let j = frame.map_or(Vec::new(), |f| kinematics::jacobian(chain, qi, f).transpose().as_slice().to_vec());
+            (pose, j)
+        })
+        .collect();
+    let (poses, jac): (Vec<Vec<f64>>, Vec<Vec<f64>>) = items.into_iter().unzip();
+    (poses.concat(), frame.map(|_| jac.concat()))
 }

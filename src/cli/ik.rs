@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{Backend, GpuArgs, RobotArgs};
-use screwbatch::gpu::GpuChain;
+use screwbatch::gpu::{GpuChain, Precision};
 use screwbatch::gpu::ik::{GpuIkOptions, solve_batch as gpu_solve};
 use screwbatch::io::npy;
 use screwbatch::kinematics::ik::{IkOptions, IkSolution, better, solve, solve_batch};
@@ -41,8 +41,8 @@ pub struct IkArgs {
     gpu: GpuArgs,
 }
 
-/// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform.
-fn read_targets(path: &std::path::Path) -> Result<Vec<Pose>> {
+/// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype.
+fn read_targets(path: &std::path::Path) -> Result<(Vec<Pose>, npy::Dtype)> {
     let a = npy::read(path)?;
     let bad = |message: String| Error::Shape { input: path.display().to_string(), message };
     if a.shape.len() != 3 || a.shape[1] != 4 || a.shape[2] != 4 {
@@ -68,7 +68,8 @@ fn read_targets(path: &std::path::Path) -> Result<Vec<Pose>> {
             }
             Ok(Pose::from_matrix(&h))
         })
-        .collect()
+        .collect::<Result<Vec<Pose>>>()
+        .map(|t| (t, a.dtype))
 }
 
 pub fn run(args: IkArgs) -> Result<()> {
@@ -76,23 +77,23 @@ pub fn run(args: IkArgs) -> Result<()> {
     if args.seeds == 0 {
         return Err(Error::Unsupported("--seeds 0: give at least one seed per target".into()));
     }
-    let targets = read_targets(&args.targets)?;
+    let (targets, dtype) = read_targets(&args.targets)?;
+    let f64_asked = args.gpu.precision_for(dtype) == Precision::F64;
+    if args.backend != Backend::CpuRef && !(args.backend == Backend::Cpu && f64_asked) {
+        chain.require_uncoupled("inverse kinematics on the fast path and the GPU")?;
+    }
     let found: Vec<IkSolution> = match args.backend {
-        Backend::CpuRef => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64()),
+        // f64 on the CPU is the reference on every core: never the f32 fast path.
+        Backend::CpuRef => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64())?,
+        Backend::Cpu if f64_asked => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64())?,
         Backend::Cpu => {
             screwbatch::fast::ik::solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f32())?
         }
         Backend::Gpu => {
             let ctx = args.gpu.context()?;
-            let gc = GpuChain::new(&ctx, &chain, args.gpu.precision())?;
-            gpu_solve(
-                &ctx,
-                &gc,
-                &targets,
-                args.seeds,
-                args.seed,
-                &GpuIkOptions::for_precision(args.gpu.precision()),
-            )?
+            let precision = args.gpu.gpu_precision(&ctx, dtype);
+            let gc = GpuChain::new(&ctx, &chain, precision)?;
+            gpu_solve(&ctx, &gc, &targets, args.seeds, args.seed, &GpuIkOptions::for_precision(precision))?
         }
     };
     let solutions: Vec<IkSolution> = if args.refine && args.backend != Backend::CpuRef {

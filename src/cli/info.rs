@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::RobotArgs;
 use screwbatch::gpu::GpuContext;
-use screwbatch::model::{Joint, builtin};
+use screwbatch::model::{InertiaNote, Joint, builtin};
 use screwbatch::{Chain, Result, Twist};
 
 #[derive(Args)]
@@ -28,14 +28,32 @@ struct Report<'a> {
     robot: &'a str,
     base: &'a str,
     tip: &'a str,
+    /// The coordinates: the joints that move freely, with the masters that mimics follow.
     dof: usize,
     joints: &'a [Joint],
-    /// Joint unit twists (ω, v) in the base frame at the zero configuration.
+    /// The moving joints on the chain, each with the coordinate that drives it (θ = a q; a
+    /// mimic's offset folded into the frames, so that q = 0 is θ = offset).
+    chain_joints: Vec<ChainJoint<'a>>,
+    /// Links whose inertia is non-physical (used as given by the dynamics) or unusable
+    /// (`fatal`: the dynamics refuse it); kinematics ignore both.
+    inertia_warnings: &'a [InertiaNote],
+    /// What the loader tolerated in the file.
+    warnings: &'a [String],
+    /// Joint unit twists (ω, v) in the base frame at the zero configuration, one per joint on
+    /// the chain.
     space_screws: Vec<[f64; 6]>,
     /// The same axes in the tool frame.
     body_screws: Vec<[f64; 6]>,
     /// The tip pose at the zero configuration, row-major 4x4.
     home: [[f64; 4]; 4],
+}
+
+#[derive(Serialize)]
+struct ChainJoint<'a> {
+    #[serde(flatten)]
+    joint: &'a Joint,
+    coordinate: usize,
+    multiplier: f64,
 }
 
 fn six(t: &Twist) -> [f64; 6] {
@@ -82,6 +100,14 @@ fn report(chain: &Chain) -> Report<'_> {
         tip: chain.tip_link(),
         dof: chain.dof(),
         joints: chain.joints(),
+        chain_joints: chain
+            .chain_joints()
+            .iter()
+            .zip(chain.coupling())
+            .map(|(joint, c)| ChainJoint { joint, coordinate: c.coordinate, multiplier: c.multiplier })
+            .collect(),
+        inertia_warnings: chain.inertia_notes(),
+        warnings: chain.warnings(),
         space_screws: chain.space_screws().iter().map(six).collect(),
         body_screws: chain.body_screws().iter().map(six).collect(),
         home: std::array::from_fn(|r| std::array::from_fn(|c| h[(r, c)])),
@@ -96,7 +122,30 @@ fn print_text(r: &Report) {
             .limits
             .map_or(("-".into(), "-".into()), |l| (format!("{:.4}", l.lower), format!("{:.4}", l.upper)));
         let kind = format!("{:?}", j.kind).to_lowercase();
-        println!("  {:<2} {:<24} {:<10} {:>9} {:>9}", i + 1, j.name, kind, lo, hi);
+        let why = j.unlimited.as_ref().map_or(String::new(), |w| format!("  unlimited: {w}"));
+        println!("  {:<2} {:<24} {:<10} {:>9} {:>9}{why}", i + 1, j.name, kind, lo, hi);
+    }
+    let mimics: Vec<&ChainJoint> = r.chain_joints.iter().filter(|c| c.joint.mimic.is_some()).collect();
+    if !mimics.is_empty() {
+        println!("\nmimic joints on the chain (θ = multiplier · q + offset):");
+        for c in mimics {
+            let m = c.joint.mimic.as_ref().expect("filtered");
+            let limits = c.joint.limits.map_or("unlimited".into(), |l| format!("[{:.4}, {:.4}]", l.lower, l.upper));
+            println!(
+                "  {:<24} follows {} (#{}) × {} + {}, limits {limits}",
+                c.joint.name,
+                m.joint,
+                c.coordinate + 1,
+                m.multiplier,
+                m.offset
+            );
+        }
+    }
+    if !r.inertia_warnings.is_empty() {
+        println!("\ninertias (kinematics ignore them; the dynamics use the non-physical ones as given):");
+        for n in r.inertia_warnings {
+            println!("  {} {n}", if n.fatal { "unusable:" } else { "warning:" });
+        }
     }
     let axes = |title: &str, screws: &[[f64; 6]]| {
         println!("\n{title}, (ω, v):");

@@ -12,6 +12,7 @@ mod workspace;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use screwbatch::Result;
+use screwbatch::io::npy::Dtype;
 
 #[derive(Parser)]
 #[command(
@@ -63,8 +64,31 @@ impl RobotArgs {
             .map_or(self.robot.clone(), |s| s.to_string_lossy().into_owned())
     }
 
+    /// Loads the chain, and shows on stderr what the loader tolerated in the file.
     pub fn load(&self) -> Result<screwbatch::Chain> {
-        screwbatch::model::load(&self.robot, self.tip.as_deref())
+        let chain = screwbatch::model::load(&self.robot, self.tip.as_deref())?;
+        for w in chain.warnings() {
+            eprintln!("warning: {}: {w}", self.robot);
+        }
+        Ok(chain)
+    }
+}
+
+/// How the commands that use inertias treat the file's.
+#[derive(Args, Clone)]
+pub struct InertiaArgs {
+    /// Refuse non-physical link inertias (which are otherwise used as given, with a warning).
+    #[arg(long)]
+    pub strict_inertia: bool,
+}
+
+impl InertiaArgs {
+    /// Checks the chain's inertias for the dynamics, printing each warning once on stderr.
+    pub fn check(&self, chain: &screwbatch::Chain) -> Result<()> {
+        for note in chain.check_inertias(self.strict_inertia)? {
+            eprintln!("warning: {}: {note} (used as given; --strict-inertia refuses it)", chain.name());
+        }
+        Ok(())
     }
 }
 
@@ -77,9 +101,10 @@ pub struct GpuArgs {
     /// Use a software adapter (lavapipe) even where a real GPU is present.
     #[arg(long)]
     pub fallback: bool,
-    /// The GPU kernels' scalar type; f64 needs an adapter with SHADER_F64.
-    #[arg(long, value_enum, default_value = "f32")]
-    pub precision: PrecisionArg,
+    /// The scalar type, on every backend: f32, or f64 (on `cpu` the f64 reference on every
+    /// core; on `gpu` an adapter with SHADER_F64). By default the input file's dtype.
+    #[arg(long, value_enum)]
+    pub precision: Option<PrecisionArg>,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug)]
@@ -89,11 +114,32 @@ pub enum PrecisionArg {
 }
 
 impl GpuArgs {
+    /// The precision asked for, or f32 where a command has no input file to take it from.
     pub fn precision(&self) -> screwbatch::gpu::Precision {
-        match self.precision {
-            PrecisionArg::F32 => screwbatch::gpu::Precision::F32,
-            PrecisionArg::F64 => screwbatch::gpu::Precision::F64,
+        self.precision_for(Dtype::F32)
+    }
+
+    /// The precision asked for: the flag, else the input's dtype.
+    pub fn precision_for(&self, input: Dtype) -> screwbatch::gpu::Precision {
+        match (self.precision, input) {
+            (Some(PrecisionArg::F32), _) | (None, Dtype::F32) => screwbatch::gpu::Precision::F32,
+            (Some(PrecisionArg::F64), _) | (None, Dtype::F64) => screwbatch::gpu::Precision::F64,
         }
+    }
+
+    /// The precision to run on `ctx`: an explicit f64 on an adapter without SHADER_F64 is the
+    /// kernels' error (it suggests `--precision f32`); f64 taken from the input's dtype runs in
+    /// f32 there, and says so.
+    pub fn gpu_precision(&self, ctx: &screwbatch::gpu::GpuContext, input: Dtype) -> screwbatch::gpu::Precision {
+        let asked = self.precision_for(input);
+        if asked == screwbatch::gpu::Precision::F64 && self.precision.is_none() && !ctx.supports_f64() {
+            eprintln!(
+                "note: the input is float64, but the adapter '{}' lacks SHADER_F64: computing in f32 (pass --precision f32 to silence this, or --backend cpu for f64)",
+                ctx.adapter().name
+            );
+            return screwbatch::gpu::Precision::F32;
+        }
+        asked
     }
 
     /// Opens the chosen adapter and says which it is, on stderr.

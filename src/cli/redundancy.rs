@@ -95,7 +95,7 @@ pub fn run(args: RedundancyArgs) -> Result<()> {
         Ok(polished(found))
     };
     let (found, backend) = match args.backend {
-        Some(Backend::CpuRef) => (redundancy::solve_seeds_cpu(&chain, &target, &options), "cpu-ref"),
+        Some(Backend::CpuRef) => (redundancy::solve_seeds_cpu(&chain, &target, &options)?, "cpu-ref"),
         Some(Backend::Cpu) => (on_cpu()?, "cpu"),
         Some(Backend::Gpu) => (on_gpu(&args.gpu.context()?)?, "gpu"),
         None => match args.gpu.context() {

@@ -81,7 +81,22 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     }
     let bar = progress_bar(options.samples, args.quiet);
     let tick = |done: u64| bar.set_position(done);
-    let ws = match args.backend {
+    let f64_asked = matches!(args.gpu.precision, Some(super::PrecisionArg::F64));
+    let backend = match (args.backend, f64_asked) {
+        (Some(WsBackend::Gpu), true) => {
+            return Err(Error::Unsupported(
+                "--precision f64: the GPU workspace kernel runs in f32; use --backend cpu-ref for f64".into(),
+            ));
+        }
+        // f64 on the CPU is the reference; so is a chain whose mimics only the reference couples.
+        (None | Some(WsBackend::Cpu), true) => Some(WsBackend::CpuRef),
+        (None, false) if chain.is_coupled() => {
+            eprintln!("note: the chain's mimic joints are coupled: running on the f64 reference (cpu-ref)");
+            Some(WsBackend::CpuRef)
+        }
+        (b, _) => b,
+    };
+    let ws = match backend {
         Some(WsBackend::Cpu) => workspace::run_fast(&chain, &options, tick)?,
         Some(WsBackend::CpuRef) => workspace::run_cpu(&chain, &options, tick)?,
         Some(WsBackend::Gpu) => workspace::run_gpu(&args.gpu.context()?, &chain, &options, tick)?,
