@@ -1,0 +1,357 @@
+//! Real robot files (`tests/data/urdf`, see its README): every leaf link as the tip.
+//!
+//! - FK against an independent product of the URDF's own transforms (`common::urdf_product`);
+//! - the three Jacobians against central differences of that product;
+//! - mimic chains against the same file with the `<mimic>` elements taken out and the mimic
+//!   written out as an explicit function of its master;
+//! - the dynamics' identities in the independent coordinates;
+//! - the fast path and the GPU against the reference.
+//!
+//! Tolerances: the reference is f64, 1e-12 on poses (a few roundings per joint on ~1 m); central
+//! differences with h = 1e-6 have a truncation error of h²/6 |H'''| ≈ 1e-12 and a rounding
+//! error of ε/h ≈ 1e-10 per entry: 1e-7. The fast path and the GPU in f32 are held to the
+//! tolerances of `gpu_kernels.rs` (poses 5e-6, Jacobians 1e-5), the dynamics to those of
+//! `fast.rs` and `gpu_dynamics.rs` (relative 2e-4 of the largest entry).
+
+mod common;
+
+use std::collections::HashMap;
+
+use common::urdf_product;
+use nalgebra::{DMatrix, DVector, Matrix4, Vector3};
+use screwbatch::Chain;
+use screwbatch::dynamics::{self, Algorithm, Batch, Model};
+use screwbatch::kinematics::{self, Frame, fk_space, jacobian};
+use screwbatch::lie::{Pose, Twist};
+use screwbatch::model::urdf;
+
+fn corpus() -> Vec<(&'static str, String)> {
+    ["pr2", "baxter", "romeo_laas_small", "quadruped", "double_pendulum"]
+        .into_iter()
+        .map(|n| {
+            let path = format!("{}/tests/data/urdf/{n}.urdf", env!("CARGO_MANIFEST_DIR"));
+            (n, std::fs::read_to_string(path).unwrap())
+        })
+        .collect()
+}
+
+/// The leaf links, read from the XML apart from the loader.
+fn leaves(text: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let tags = |t: &'static str| doc.root_element().children().filter(move |n| n.has_tag_name(t));
+    let parents: Vec<&str> = tags("joint")
+        .map(|j| j.children().find(|c| c.has_tag_name("parent")).unwrap().attribute("link").unwrap())
+        .collect();
+    tags("link").map(|l| l.attribute("name").unwrap()).filter(|l| !parents.contains(l)).map(String::from).collect()
+}
+
+/// Every (file, leaf) pair whose chain has a moving joint, loaded.
+fn chains() -> Vec<(&'static str, String, Chain)> {
+    let mut out = Vec::new();
+    for (name, text) in corpus() {
+        for tip in leaves(&text) {
+            match urdf::chain_from_str(&text, name, Some(&tip)) {
+                Ok(c) => out.push((name, text.clone(), c)),
+                Err(screwbatch::Error::NoJoints { .. }) => {}
+                Err(e) => panic!("{name}, tip {tip}: {e}"),
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_leaf_with_a_moving_joint_loads() {
+    let all = chains();
+    let per_file = |f: &str| all.iter().filter(|c| c.0 == f).count();
+    // Counted by hand from the files: the leaves not fixed to the root.
+    assert_eq!(per_file("double_pendulum"), 1);
+    assert_eq!(per_file("quadruped"), 4);
+    assert!(per_file("pr2") > 20 && per_file("baxter") > 20 && per_file("romeo_laas_small") > 40);
+    // What each file is here for.
+    let find = |f: &str, tip: &str| &all.iter().find(|c| c.0 == f && c.2.tip_link() == tip).unwrap().2;
+    let pendulum = find("double_pendulum", "link2");
+    assert!(pendulum.joints().iter().all(|j| j.limits.is_none() && j.file_limits == Some([0.0, 0.0])));
+    assert!(find("quadruped", "FL_contact").joints().iter().any(|j| j.unlimited.is_some()));
+    let pr2 = find("pr2", "r_gripper_l_finger_tip_link");
+    assert!(pr2.is_coupled() && pr2.chain_joints().len() == pr2.dof() + 1);
+    assert!(pr2.joints().iter().any(|j| j.kind == screwbatch::model::JointKind::Prismatic));
+    assert!(pr2.joints().iter().any(|j| j.unlimited.as_deref() == Some("continuous")));
+    assert!(!pr2.inertia_notes().is_empty() && pr2.inertia_notes().iter().all(|n| !n.fatal));
+    // Baxter's right finger mirrors the left (multiplier −1): folded into the screw, uncoupled.
+    let baxter = find("baxter", "l_gripper_r_finger_tip");
+    assert!(!baxter.is_coupled() && baxter.chain_joints()[7].mimic.is_some());
+    assert!(baxter.inertia_notes().iter().any(|n| n.link == "left_gripper"));
+    // Romeo's materials hold <texture/> without a file.
+    assert!(corpus()[2].1.contains("<texture />"));
+}
+
+/// Central differences of `f` at `q`, as the twist of `frame`: `Ḣ H⁻¹`, `H⁻¹ Ḣ`, or the tool
+/// origin's `(ω, ṗ)` in base axes.
+fn fd_jacobian(f: impl Fn(&[f64]) -> Matrix4<f64>, q: &[f64], frame: Frame) -> DMatrix<f64> {
+    let h = 1e-6;
+    let pose = Pose::from_matrix(&f(q));
+    DMatrix::from_fn(6, q.len(), |r, c| {
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+        qp[c] += h;
+        qm[c] -= h;
+        let dh = (f(&qp) - f(&qm)) / (2.0 * h);
+        let (dr, dp) = (dh.fixed_view::<3, 3>(0, 0).into_owned(), dh.fixed_view::<3, 1>(0, 3).into_owned());
+        let (w, v) = match frame {
+            Frame::Space => {
+                let w = dr * pose.r.transpose();
+                (w, dp - w * pose.p)
+            }
+            Frame::Body => (pose.r.transpose() * dr, pose.r.transpose() * dp),
+            Frame::WorldAligned => (dr * pose.r.transpose(), dp),
+        };
+        Twist::new(Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]), v).to_vector()[r]
+    })
+}
+
+#[test]
+fn fk_and_jacobians_against_the_urdfs_own_product() {
+    let mut rng = common::Rng::fresh("urdf_corpus_fk");
+    let products: HashMap<&str, urdf_product::Product> =
+        corpus().iter().map(|(n, t)| (*n, urdf_product::Product::new(t))).collect();
+    for (file, _, chain) in chains() {
+        let tip = chain.tip_link().to_string();
+        let product = |q: &[f64]| products[file].fk(&tip, &urdf_product::values(&chain, q));
+        for _ in 0..3 {
+            let q = rng.configuration(&chain);
+            let err = (fk_space(&chain, &q).to_matrix() - product(&q)).abs().max();
+            assert!(err < 1e-12, "{file} {tip}: FK {err:e}");
+            for frame in Frame::ALL {
+                let err = (jacobian(&chain, &q, frame) - fd_jacobian(product, &q, frame)).abs().max();
+                assert!(err < 1e-7, "{file} {tip}: {} Jacobian vs differences {err:e}", frame.name());
+            }
+        }
+    }
+}
+
+/// The file with its `<mimic>` elements taken out: every joint then moves on its own.
+fn without_mimics(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(at) = rest.find("<mimic") {
+        out.push_str(&rest[..at]);
+        rest = &rest[at + rest[at..].find("/>").unwrap() + 2..];
+    }
+    out + rest
+}
+
+/// A chain with a mimic that scales and offsets: j2 follows j1 as 0.5 q + 0.3, both on the
+/// chain, and j4 follows j1 too, off the chain's order.
+fn scaled_mimic() -> String {
+    let link = |n: &str| {
+        format!(
+            r#"<link name="{n}"><inertial><origin xyz="0.05 0 0.1"/><mass value="1"/><inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial></link>"#
+        )
+    };
+    let joint = |n: &str, kind: &str, p: &str, c: &str, axis: &str, extra: &str| {
+        format!(
+            r#"<joint name="{n}" type="{kind}"><parent link="{p}"/><child link="{c}"/><origin xyz="0.1 0 0.2" rpy="0.3 0 0"/><axis xyz="{axis}"/><limit lower="-2" upper="2"/>{extra}</joint>"#
+        )
+    };
+    format!(
+        r#"<robot name="scaled"><link name="base"/>{}{}{}{}{}{}{}{}</robot>"#,
+        link("l1"),
+        link("l2"),
+        link("l3"),
+        link("l4"),
+        joint("j1", "revolute", "base", "l1", "0 0 1", ""),
+        joint("j2", "revolute", "l1", "l2", "0 1 0", r#"<mimic joint="j1" multiplier="0.5" offset="0.3"/>"#),
+        joint("j3", "prismatic", "l2", "l3", "1 0 0", ""),
+        joint("j4", "revolute", "l3", "l4", "1 0 1", r#"<mimic joint="j3" multiplier="-2" offset="0.1"/>"#),
+    )
+}
+
+#[test]
+fn mimics_equal_the_chain_with_the_mimic_written_out() {
+    let gravity = Vector3::new(0.0, 0.0, -9.81);
+    let mut rng = common::Rng::fresh("urdf_corpus_mimic");
+    let cases = [
+        ("pr2", "r_gripper_l_finger_tip_link"),
+        ("pr2", "l_gripper_r_finger_tip_link"),
+        ("baxter", "r_gripper_r_finger_tip"),
+        ("scaled", "l4"),
+    ];
+    let files: HashMap<&str, String> = corpus().into_iter().chain([("scaled", scaled_mimic())]).collect();
+    for (file, tip) in cases {
+        let text = &files[file];
+        let coupled = urdf::chain_from_str(text, file, Some(tip)).unwrap();
+        let free = urdf::chain_from_str(&without_mimics(text), file, Some(tip)).unwrap();
+        assert!(coupled.dof() < free.dof() || file == "baxter", "{file} {tip}");
+        let (model, free_model) = (Model::new(&coupled), Model::new(&free));
+        for _ in 0..5 {
+            let q = rng.configuration(&coupled);
+            let qd = rng.configuration(&coupled);
+            let qdd = rng.configuration(&coupled);
+            // The mimic as an explicit function of its master, by name.
+            let explicit = |q: &[f64], rate: bool| -> Vec<f64> {
+                free.joints()
+                    .iter()
+                    .map(|f| {
+                        let at = |name: &str| q[coupled.joints().iter().position(|c| c.name == name).unwrap()];
+                        match coupled.chain_joints().iter().find(|j| j.name == f.name).and_then(|j| j.mimic.as_ref())
+                        {
+                            Some(m) => m.multiplier * at(&m.joint) + if rate { 0.0 } else { m.offset },
+                            None => at(&f.name),
+                        }
+                    })
+                    .collect()
+            };
+            let (qf, qdf, qddf) = (explicit(&q, false), explicit(&qd, true), explicit(&qdd, true));
+            let err = (fk_space(&coupled, &q).to_matrix() - fk_space(&free, &qf).to_matrix()).abs().max();
+            assert!(err < 1e-12, "{file} {tip}: FK {err:e}");
+            // J_q = J_θ G, M = Gᵀ M_θ G, τ = Gᵀ τ_θ, with G = ∂θ/∂q by differences of `explicit`.
+            let g = DMatrix::from_fn(free.dof(), coupled.dof(), |r, c| {
+                let mut e = vec![0.0; coupled.dof()];
+                e[c] = 1.0;
+                explicit(&e, true)[r]
+            });
+            for frame in Frame::ALL {
+                let err = (jacobian(&coupled, &q, frame) - jacobian(&free, &qf, frame) * &g).abs().max();
+                assert!(err < 1e-12, "{file} {tip}: {} Jacobian {err:e}", frame.name());
+            }
+            let m = dynamics::crba(&model, &q);
+            let m_free = g.transpose() * dynamics::crba(&free_model, &qf) * &g;
+            assert!((&m - m_free).abs().max() < 1e-12 * m.abs().max().max(1.0), "{file} {tip}: M");
+            let tau = dynamics::rnea(&model, &q, &qd, &qdd, &gravity);
+            let tau_free = g.transpose() * dynamics::rnea(&free_model, &qf, &qdf, &qddf, &gravity);
+            assert!((&tau - tau_free).abs().max() < 1e-10 * tau.abs().max().max(1.0), "{file} {tip}: τ");
+        }
+    }
+}
+
+/// The chains of (file, tip) pairs of the corpus, or of [`scaled_mimic`] ("scaled").
+fn load(pairs: &[(&str, &str)]) -> Vec<Chain> {
+    let files: HashMap<&str, String> = corpus().into_iter().chain([("scaled", scaled_mimic())]).collect();
+    pairs.iter().map(|(file, tip)| urdf::chain_from_str(&files[file], file, Some(tip)).unwrap()).collect()
+}
+
+#[test]
+fn dynamics_identities_in_the_independent_coordinates() {
+    let gravity = Vector3::new(0.0, 0.0, -9.81);
+    let mut rng = common::Rng::fresh("urdf_corpus_dynamics");
+    let cases = load(&[
+        ("scaled", "l4"),
+        ("pr2", "r_gripper_l_finger_tip_link"),
+        ("baxter", "l_gripper_r_finger_tip"),
+        ("double_pendulum", "link2"),
+    ]);
+    for chain in &cases {
+        let model = Model::new(chain);
+        for _ in 0..5 {
+            let (q, qd, qdd) = (rng.configuration(chain), rng.configuration(chain), rng.configuration(chain));
+            let m = dynamics::crba(&model, &q);
+            let qdv = DVector::from_column_slice(&qd);
+            let scale = m.abs().max().max(1.0);
+            // ½ q̇ᵀ M q̇ is the kinetic energy of the links' twists.
+            let ke = dynamics::kinetic_energy(&model, &q, &qd);
+            assert!((0.5 * qdv.dot(&(&m * &qdv)) - ke).abs() < 1e-10 * ke.max(1.0), "{}: energy", chain.name());
+            // τ = M q̈ + h, and ABA inverts RNEA.
+            let tau = dynamics::rnea(&model, &q, &qd, &qdd, &gravity);
+            let h = dynamics::rnea(&model, &q, &qd, &vec![0.0; chain.dof()], &gravity);
+            let err = (&tau - (&m * DVector::from_column_slice(&qdd) + &h)).abs().max();
+            assert!(err < 1e-9 * scale, "{}: M q̈ + h vs RNEA {err:e}", chain.name());
+            let back = dynamics::aba(&model, &q, &qd, tau.as_slice(), &gravity).unwrap();
+            let err = (back - DVector::from_column_slice(&qdd)).abs().max();
+            assert!(err < 1e-6, "{}: ABA after RNEA {err:e}", chain.name());
+            // Power: d/dt (T + V) = q̇ᵀ τ along (q, q̇, q̈), by central differences in time.
+            let energy = |t: f64| {
+                let qt: Vec<f64> = (0..q.len()).map(|i| q[i] + t * qd[i] + 0.5 * t * t * qdd[i]).collect();
+                let vt: Vec<f64> = (0..q.len()).map(|i| qd[i] + t * qdd[i]).collect();
+                dynamics::kinetic_energy(&model, &qt, &vt) + dynamics::potential_energy(&model, &qt, &gravity)
+            };
+            let dt = 1e-5;
+            let power = (energy(dt) - energy(-dt)) / (2.0 * dt);
+            let err = (power - qdv.dot(&tau)).abs();
+            assert!(err < 1e-5 * qdv.dot(&tau).abs().max(1.0), "{}: power {power} vs {}", chain.name(), qdv.dot(&tau));
+        }
+    }
+}
+
+/// The largest entry of `a − b` over the largest of `b` (and 1).
+fn relative(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+}
+
+#[test]
+fn every_backend_agrees_with_the_reference_on_real_files() {
+    let gravity = Vector3::new(0.0, 0.0, -9.81);
+    let mut rng = common::Rng::fresh("urdf_corpus_backends");
+    let cases = load(&[
+        ("scaled", "l4"),
+        ("pr2", "r_gripper_l_finger_tip_link"),
+        ("baxter", "l_gripper_r_finger_tip"),
+        ("quadruped", "FL_contact"),
+        ("romeo_laas_small", "l_gripper"),
+    ]);
+    let ctx = common::gpu::context();
+    for chain in &cases {
+        let n = 37; // not a multiple of a workgroup or of the lanes
+        let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
+        let qd: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
+        let qdd: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
+        let theta = chain.joint_rows(&q);
+        for frame in Frame::ALL {
+            let reference: Vec<f64> = q
+                .chunks_exact(chain.dof())
+                .flat_map(|qi| {
+                    let pose = screwbatch::gpu::kernels::pose_to_flat(&fk_space(chain, qi));
+                    let j = jacobian(chain, qi, frame);
+                    pose.into_iter().chain(j.as_slice().to_vec())
+                })
+                .collect();
+            let fast = screwbatch::fast::jacobian(&screwbatch::fast::FastChain::new(chain), &theta, frame);
+            let err = relative(&kinematics::gather_items(chain, &fast), &reference);
+            assert!(err < 1e-5, "{}: fast {} Jacobian {err:e}", chain.name(), frame.name());
+            if let Some(ctx) = ctx {
+                for precision in [screwbatch::gpu::Precision::F32, screwbatch::gpu::Precision::F64] {
+                    if precision == screwbatch::gpu::Precision::F64 && !ctx.supports_f64() {
+                        continue;
+                    }
+                    let gc = screwbatch::gpu::GpuChain::new(ctx, chain, precision).unwrap();
+                    let out = screwbatch::gpu::jacobian(ctx, &gc, &theta, frame).unwrap();
+                    let tol = if precision == screwbatch::gpu::Precision::F32 { 1e-5 } else { 1e-12 };
+                    let err = relative(&kinematics::gather_items(chain, &out), &reference);
+                    assert!(err < tol, "{}: GPU {} {} Jacobian {err:e}", chain.name(), precision.name(), frame.name());
+                }
+            }
+        }
+        for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
+            let x = if algo == Algorithm::Aba {
+                dynamics::run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &qdd }, &gravity).unwrap()
+            } else {
+                qdd.clone()
+            };
+            let batch = Batch { q: &q, qd: &qd, x: &x };
+            let on_joints = |run: &dyn Fn(Algorithm, &Batch) -> screwbatch::Result<Vec<f64>>| {
+                if chain.is_coupled() { dynamics::batch::run_coupled(chain, algo, &batch, run) } else { run(algo, &batch) }
+            };
+            let model = screwbatch::fast::dynamics::FastModel::new(chain, &gravity);
+            let fast = on_joints(&|a, b| screwbatch::fast::dynamics::run(&model, a, b));
+            let reference = match dynamics::run_cpu(chain, algo, &batch, &gravity) {
+                Ok(r) => r,
+                Err(e) => {
+                    // Romeo's gripper link has no mass: no backend has a forward dynamics there.
+                    assert!(fast.is_err() && e.to_string().contains("mass"), "{}: {e}", chain.name());
+                    continue;
+                }
+            };
+            let fast = fast.unwrap();
+            // ABA's q̈ is as ill-conditioned as M: a light finger on a heavy arm.
+            let tol = if algo == Algorithm::Aba { 2e-2 } else { 2e-4 };
+            let err = relative(&fast, &reference);
+            assert!(err < tol, "{}: fast {} {err:e}", chain.name(), algo.name());
+            if let Some(ctx) = ctx {
+                let gd = screwbatch::gpu::GpuDynamics::new(ctx, chain, &gravity, screwbatch::gpu::Precision::F32).unwrap();
+                let out = on_joints(&|a, b| screwbatch::gpu::dynamics::run(ctx, &gd, a, b)).unwrap();
+                let err = relative(&out, &reference);
+                assert!(err < tol, "{}: GPU {} {err:e}", chain.name(), algo.name());
+            }
+        }
+    }
+}
