@@ -305,8 +305,9 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
                     pose.into_iter().chain(j.as_slice().to_vec())
                 })
                 .collect();
-            let fast = screwbatch::fast::jacobian(&screwbatch::fast::FastChain::new(chain), &theta, frame);
-            let err = relative(&kinematics::gather_items(chain, &fast), &reference);
+            // The fast path takes the coordinates; the GPU runs on the joints, gathered after.
+            let fast = screwbatch::fast::jacobian(&screwbatch::fast::FastChain::new(chain), &q, frame);
+            let err = relative(&fast, &reference);
             assert!(err < 1e-5, "{}: fast {} Jacobian {err:e}", chain.name(), frame.name());
             if let Some(ctx) = ctx {
                 for precision in [screwbatch::gpu::Precision::F32, screwbatch::gpu::Precision::F64] {
@@ -353,5 +354,32 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
                 assert!(err < tol, "{}: GPU {} {err:e}", chain.name(), algo.name());
             }
         }
+    }
+}
+
+/// Inverse kinematics in the independent coordinates of coupled chains: the fast path's
+/// solutions reach their targets as the reference measures them, within the limits of the
+/// coordinates and of the mimics.
+#[test]
+fn fast_ik_on_coupled_chains() {
+    use screwbatch::kinematics::ik::{IkOptions, pose_error};
+    let mut rng = common::Rng::fresh("urdf_corpus_ik");
+    for chain in load(&[("scaled", "l4"), ("pr2", "r_gripper_l_finger_tip_link")]) {
+        assert!(chain.is_coupled());
+        let targets: Vec<Pose> = (0..61).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+        let found = screwbatch::fast::ik::solve_batch(&chain, &targets, 16, rng.next_u64(), &IkOptions::f32()).unwrap();
+        let mut converged = 0;
+        for (s, t) in found.iter().zip(&targets) {
+            chain.check_configuration(&s.q, "solution", 0, true).unwrap();
+            let e = pose_error(&fk_space(&chain, &s.q), t);
+            let (p, o) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
+            assert!((p - s.position_error).abs() <= 2e-6 && (o - s.orientation_error).abs() <= 2e-5, "{}", chain.name());
+            if s.converged {
+                converged += 1;
+                assert!(p <= 1e-5 && o <= 1e-4, "{}: {p:e} m, {o:e} rad", chain.name());
+            }
+        }
+        let rate = converged as f64 / targets.len() as f64;
+        assert!(rate >= 0.9, "{}: {converged}/{} reached", chain.name(), targets.len());
     }
 }

@@ -86,20 +86,22 @@ fn on_gpu(
 ) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
     let ctx = args.context()?;
     let gc = GpuChain::new(&ctx, chain, args.gpu_precision(&ctx, input.dtype))?;
+    // The GPU kernels run on the joints: the coupling of mimic joints is applied around them.
     let theta = chain.joint_rows(&input.data);
     Ok(match frame {
         None => (gpu::fk(&ctx, &gc, &theta)?.chunks_exact(12).flat_map(homogeneous).collect(), None),
-        Some(frame) => split_flat(chain, &gpu::jacobian(&ctx, &gc, &theta, frame)?),
+        Some(frame) => {
+            split_flat(chain.dof(), &kinematics::gather_items(chain, &gpu::jacobian(&ctx, &gc, &theta, frame)?))
+        }
     })
 }
 
 /// The fast f32 CPU path, widened to f64 in the same layouts as the GPU's.
 fn cpu_fast(chain: &screwbatch::Chain, q: &[f64], frame: Option<Frame>) -> (Vec<f64>, Option<Vec<f64>>) {
     let fc = screwbatch::fast::FastChain::new(chain);
-    let theta = chain.joint_rows(q);
     match frame {
-        None => (screwbatch::fast::fk(&fc, &theta).chunks_exact(12).flat_map(homogeneous).collect(), None),
-        Some(frame) => split_flat(chain, &screwbatch::fast::jacobian(&fc, &theta, frame)),
+        None => (screwbatch::fast::fk(&fc, q).chunks_exact(12).flat_map(homogeneous).collect(), None),
+        Some(frame) => split_flat(chain.dof(), &screwbatch::fast::jacobian(&fc, q, frame)),
     }
 }
 
@@ -109,12 +111,10 @@ fn homogeneous(flat: &[f64]) -> Vec<f64> {
     m.transpose().iter().copied().collect()
 }
 
-/// Flat pose-and-Jacobian items of the chain's joints into row-major 4x4 poses and row-major
-/// 6×dof Jacobians, each coordinate's column gathering its joints' ([`kinematics::gather_items`]).
-fn split_flat(chain: &screwbatch::Chain, out: &[f64]) -> (Vec<f64>, Option<Vec<f64>>) {
-    let dof = chain.dof();
+/// Flat pose-and-Jacobian items into row-major 4x4 poses and row-major 6×dof Jacobians.
+fn split_flat(dof: usize, out: &[f64]) -> (Vec<f64>, Option<Vec<f64>>) {
     let (mut poses, mut jac) = (Vec::new(), Vec::new());
-    for item in kinematics::gather_items(chain, out).chunks_exact(12 + 6 * dof) {
+    for item in out.chunks_exact(12 + 6 * dof) {
         let (pose, j) = gpu::kernels::split_pose_jacobian(item, dof);
         poses.extend(homogeneous(&gpu::kernels::pose_to_flat(&pose)));
         jac.extend(j.transpose().iter());

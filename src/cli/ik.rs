@@ -79,9 +79,6 @@ pub fn run(args: IkArgs) -> Result<()> {
     }
     let (targets, dtype) = read_targets(&args.targets)?;
     let f64_asked = args.gpu.precision_for(dtype) == Precision::F64;
-    if args.backend != Backend::CpuRef && !(args.backend == Backend::Cpu && f64_asked) {
-        chain.require_uncoupled("inverse kinematics on the fast path and the GPU")?;
-    }
     let found: Vec<IkSolution> = match args.backend {
         // f64 on the CPU is the reference on every core: never the f32 fast path.
         Backend::CpuRef => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64())?,

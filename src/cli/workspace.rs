@@ -88,11 +88,11 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
                 "--precision f64: the GPU workspace kernel runs in f32; use --backend cpu-ref for f64".into(),
             ));
         }
-        // f64 on the CPU is the reference; so is a chain whose mimics only the reference couples.
+        // f64 on the CPU is the reference.
         (None | Some(WsBackend::Cpu), true) => Some(WsBackend::CpuRef),
         (None, false) if chain.is_coupled() => {
-            eprintln!("note: the chain's mimic joints are coupled: running on the f64 reference (cpu-ref)");
-            Some(WsBackend::CpuRef)
+            eprintln!("note: the chain's mimic joints are coupled, which the GPU kernel does not yet take: running on the fast CPU path");
+            Some(WsBackend::Cpu)
         }
         (b, _) => b,
     };

@@ -7,7 +7,8 @@ use rayon::prelude::*;
 
 use super::FastChain;
 use super::lanes::{
-    F, LANES, M3, V3, array, change_frame, cross, dot, mat_mul, mat_vec, so3_log, space_jacobian, sub,
+    F, LANES, M3, V3, array, change_frame, cross, dot, joint_values, mat_mul, mat_vec, so3_log, space_jacobian,
+    sub,
     with_best_simd,
 };
 use crate::error::Result;
@@ -95,7 +96,6 @@ pub fn solve_batch(
 /// The chain's f32 constants and limits; refuses a target that is not finite.
 fn prepare(chain: &Chain, targets: &[Pose]) -> Result<(FastChain, Limits)> {
     ik::check_targets(targets)?;
-    chain.require_uncoupled("inverse kinematics on the fast path")?;
     let exact = chain.bounds();
     let limits = Limits {
         lower: exact.iter().map(|l| l.0 as f32).collect(),
@@ -120,6 +120,8 @@ type Pair<'a> = (usize, &'a Pose, Vec<f64>);
 #[derive(Clone)]
 struct Point {
     q: Vec<F>,
+    /// The joint values of a coupled chain.
+    joints: Vec<F>,
     ew: V3,
     ev: V3,
     columns: Vec<[F; 6]>,
@@ -178,7 +180,7 @@ fn clamp(x: F, lo: f32, hi: f32) -> F {
 /// The tip error and world-aligned Jacobian at `p.q`, into `p`.
 #[inline(always)]
 fn evaluate(chain: &FastChain, goal_r: &M3, goal_p: &V3, p: &mut Point) {
-    let h = space_jacobian(chain, &p.q, &mut p.columns);
+    let h = space_jacobian(chain, joint_values(chain, &p.q, &mut p.joints), &mut p.columns);
     for col in &mut p.columns {
         change_frame(col, &h, crate::kinematics::Frame::WorldAligned);
     }
@@ -272,7 +274,8 @@ fn iterate(
     let n = chain.dof();
     let (goal_r, goal_p) = (&goal.r, &goal.p);
     // Every buffer is made once: the trial point, the step, the locked joints.
-    let mut point = Point { q: q0, ew: [F::ZERO; 3], ev: [F::ZERO; 3], columns: vec![[F::ZERO; 6]; n] };
+    let joints = vec![F::ZERO; chain.joint_count()];
+    let mut point = Point { q: q0, joints, ew: [F::ZERO; 3], ev: [F::ZERO; 3], columns: vec![[F::ZERO; 6]; n] };
     evaluate(chain, goal_r, goal_p, &mut point);
     let mut trial = point.clone();
     let free = vec![[false; LANES]; n];

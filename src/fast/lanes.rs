@@ -275,15 +275,33 @@ impl Poses {
     }
 }
 
-/// Scratch for one block: joint values, and Jacobian columns until the tip pose is known.
+/// Scratch for one block: the coordinates, the joint values of a coupled chain, and Jacobian
+/// columns (one per coordinate) until the tip pose is known.
 pub struct Block {
     theta: Vec<F>,
+    joints: Vec<F>,
     columns: Vec<[F; 6]>,
 }
 
 impl Block {
-    pub fn new(dof: usize) -> Self {
-        Self { theta: vec![F::ZERO; dof], columns: vec![[F::ZERO; 6]; dof] }
+    pub fn new(chain: &FastChain) -> Self {
+        let joints = if chain.coupling.is_some() { chain.pitch.len() } else { 0 };
+        Self { theta: vec![F::ZERO; chain.dof], joints: vec![F::ZERO; joints], columns: vec![[F::ZERO; 6]; chain.dof] }
+    }
+}
+
+/// The joint values of the coordinates `q`: `θ_j = a_j q[c_j]` into `joints` for a coupled
+/// chain ([`crate::model::Chain::joint_values`]), `q` itself otherwise.
+#[inline(always)]
+pub(super) fn joint_values<'a>(chain: &FastChain, q: &'a [F], joints: &'a mut [F]) -> &'a [F] {
+    match &chain.coupling {
+        None => q,
+        Some(coupling) => {
+            for (t, &(c, a)) in joints.iter_mut().zip(coupling) {
+                *t = q[c] * a;
+            }
+            joints
+        }
     }
 }
 
@@ -436,7 +454,7 @@ pub(super) fn fk_block<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], c
     gather(block, q, chain.dof, count);
     let h = poe(
         chain,
-        &block.theta,
+        joint_values(chain, &block.theta, &mut block.joints),
         #[inline(always)]
         |_, _| {},
     );
@@ -454,7 +472,7 @@ pub(super) fn jacobian_block<T: Real>(
 ) {
     gather(block, q, chain.dof, count);
     let mut columns = std::mem::take(&mut block.columns);
-    let h = space_jacobian(chain, &block.theta, &mut columns);
+    let h = space_jacobian(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
     let stride = 12 + 6 * chain.dof;
     store_pose(&h, out, stride, count);
     for (j, col) in columns.iter_mut().enumerate() {
@@ -469,25 +487,45 @@ pub(super) fn jacobian_block<T: Real>(
     block.columns = columns;
 }
 
-/// The tip pose at `thetas`, and the space Jacobian's columns (2.7) in `columns`:
-/// `Ad_{prefix G_j} Z_j`, from the z axis and origin of `h = prefix G_j`.
+/// The tip pose at the joint values `thetas`, and the space Jacobian's columns (2.7), one per
+/// coordinate, in `columns`: `Ad_{prefix G_j} Z_j`, from the z axis and origin of
+/// `h = prefix G_j`; a coordinate's column gathers `a_j` times those of the joints it drives.
 #[inline(always)]
 pub(super) fn space_jacobian(chain: &FastChain, thetas: &[F], columns: &mut [[F; 6]]) -> Poses {
-    poe(
-        chain,
-        thetas,
-        #[inline(always)]
-        |j, h| {
-            let z = h.z();
-            columns[j] = match chain.pitch[j] {
-                Some(pitch) => {
-                    let v = cross(&h.p, &z);
-                    [z[0], z[1], z[2], v[0] + z[0] * pitch, v[1] + z[1] * pitch, v[2] + z[2] * pitch]
-                }
-                None => [F::ZERO, F::ZERO, F::ZERO, z[0], z[1], z[2]],
-            };
-        },
-    )
+    match &chain.coupling {
+        None => poe(
+            chain,
+            thetas,
+            #[inline(always)]
+            |j, h| columns[j] = space_column(chain, j, h),
+        ),
+        Some(coupling) => {
+            columns.fill([F::ZERO; 6]);
+            poe(
+                chain,
+                thetas,
+                #[inline(always)]
+                |j, h| {
+                    let (c, a) = coupling[j];
+                    let col = space_column(chain, j, h);
+                    columns[c] = array(|e| columns[c][e] + col[e] * a);
+                },
+            )
+        }
+    }
+}
+
+/// Joint j's space column from `h = prefix G_j`: `(ẑ, p × ẑ + pitch ẑ)`, or `(0, ẑ)`.
+#[inline(always)]
+fn space_column(chain: &FastChain, j: usize, h: &Poses) -> [F; 6] {
+    let z = h.z();
+    match chain.pitch[j] {
+        Some(pitch) => {
+            let v = cross(&h.p, &z);
+            [z[0], z[1], z[2], v[0] + z[0] * pitch, v[1] + z[1] * pitch, v[2] + z[2] * pitch]
+        }
+        None => [F::ZERO, F::ZERO, F::ZERO, z[0], z[1], z[2]],
+    }
 }
 
 /// A space column in `frame`, once the tip pose `h` is known.
@@ -527,7 +565,7 @@ pub(super) fn world_jacobian_rows(
 ) -> Poses {
     gather(block, q, chain.dof, count);
     let mut columns = std::mem::take(&mut block.columns);
-    let h = space_jacobian(chain, &block.theta, &mut columns);
+    let h = space_jacobian(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
     for (j, col) in columns.iter_mut().enumerate() {
         change_frame(col, &h, Frame::WorldAligned);
         for (a, x) in col.iter().enumerate() {

@@ -130,7 +130,7 @@ pub fn tip_and_measures(chain: &FastChain, q: &[f64]) -> Vec<(Pose, Measures)> {
     let dof = n.max(1);
     q.par_chunks(TASK * dof)
         .flat_map_iter(|task| {
-            let mut block = Block::new(n);
+            let mut block = Block::new(chain);
             let (mut rows, mut copy) = (vec![F::ZERO; 6 * n], vec![F::ZERO; 6 * n]);
             let mut out = Vec::with_capacity(task.len() / dof);
             for qb in task.chunks(LANES * dof) {

@@ -30,7 +30,10 @@ const TASK: usize = 64 * LANES;
 
 /// A chain's constants in f32, for the fast path: the factors of [`ZFactors`].
 pub struct FastChain {
+    /// The coordinates per configuration ([`Chain::dof`]).
     dof: usize,
+    /// Per joint on the chain, `(c_j, a_j)` of `θ_j = a_j q[c_j]`, for a coupled chain.
+    coupling: Option<Vec<(usize, lanes::F)>>,
     /// `A_1 … A_{n+1}`, 12 scalars each (`R` row-major, `p`).
     links: Vec<[f32; 12]>,
     /// Per joint: `Some(pitch)` for a revolute joint, `None` for a prismatic one.
@@ -38,18 +41,26 @@ pub struct FastChain {
 }
 
 impl FastChain {
-    /// The chain's joints as its coordinates ([`Chain::joint_chain`]): for a chain whose mimic
-    /// joints are coupled, the kernels take the joint values of [`Chain::joint_rows`].
+    /// The kernels take the chain's coordinates ([`Chain::dof`] per configuration) and give a
+    /// Jacobian column per coordinate, mimic joints coupled as [`Chain::coupling`] says.
     pub fn new(chain: &Chain) -> Self {
         let factors = ZFactors::new(chain);
         let links =
             factors.links.iter().map(|a| crate::gpu::kernels::pose_to_flat(a).map(|x| x as f32)).collect();
         let pitch = factors.pitch.iter().map(|h| h.map(|h| h as f32)).collect();
-        Self { dof: chain.chain_joints().len(), links, pitch }
+        let coupling = chain.is_coupled().then(|| {
+            chain.coupling().iter().map(|c| (c.coordinate, lanes::F::splat(c.multiplier as f32))).collect()
+        });
+        Self { dof: chain.dof(), coupling, links, pitch }
     }
 
     pub fn dof(&self) -> usize {
         self.dof
+    }
+
+    /// The joints on the chain: [`FastChain::dof`] where nothing is coupled.
+    pub(crate) fn joint_count(&self) -> usize {
+        self.pitch.len()
     }
 }
 
@@ -132,7 +143,7 @@ fn run<T: Real>(
     let dof = chain.dof.max(1);
     assert_eq!(out.len(), q.len() / dof * out_stride, "output buffer size");
     q.par_chunks(TASK * dof).zip(out.par_chunks_mut(TASK * out_stride)).for_each(|(q, out)| {
-        let mut scratch = Block::new(chain.dof);
+        let mut scratch = Block::new(chain);
         for (qb, ob) in q.chunks(LANES * dof).zip(out.chunks_mut(LANES * out_stride)) {
             block(&mut scratch, qb, qb.len() / dof, ob);
         }
