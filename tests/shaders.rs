@@ -1,7 +1,9 @@
 //! Every WGSL kernel parses and validates with naga, in both precisions, without an adapter: as
 //! written, and as the pipelines build it for a chain (DOF fixed, its loops unrolled).
 
-use screwbatch::gpu::shaders::{ShaderFile, Shape, UNROLL_MAX_DOF, precisions, source, source_for};
+use screwbatch::gpu::shaders::{
+    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, UNROLL_MAX_DOF, precisions, source, source_for,
+};
 
 fn validate(text: &str, what: &str) {
     let module =
@@ -25,11 +27,11 @@ fn every_shader_validates_as_built_for_a_chain() {
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
             for dof in [1, 6, 7, UNROLL_MAX_DOF, UNROLL_MAX_DOF + 1] {
-                let shape = Shape { dof, chain_vec4s: 9 * dof + 4 };
+                let shape = Shape { dof, chain_vec4s: 9 * dof + 4, coupling: None };
                 let text = source_for(file, precision, shape);
                 validate(&text, &format!("{} ({}, {dof} joints)", file.name(), precision.name()));
                 // The joint loops are gone where the chain is short enough, and kept where not.
-                let joint_loops = text.matches("< DOF;").count();
+                let joint_loops = text.matches("< DOF;").count() + text.matches("< JOINTS;").count();
                 if dof <= UNROLL_MAX_DOF {
                     assert_eq!(
                         joint_loops,
@@ -40,6 +42,25 @@ fn every_shader_validates_as_built_for_a_chain() {
                 } else if matches!(file, ShaderFile::Fk | ShaderFile::Dynamics) {
                     assert!(joint_loops > 0, "{} ({dof} joints) unrolled past its limit", file.name());
                 }
+            }
+        }
+    }
+}
+
+/// A chain with mimic joints coupled: more joints than coordinates, the map built in, every
+/// kernel still valid, and the joint loops unrolled.
+#[test]
+fn every_shader_validates_as_built_for_a_coupled_chain() {
+    let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
+    coordinate_of[..10].copy_from_slice(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 8]);
+    let shape = Shape { dof: 9, chain_vec4s: 9 * 10 + 4, coupling: Some(CouplingMap { joints: 10, coordinate_of }) };
+    for file in ShaderFile::ALL {
+        for &precision in precisions(file) {
+            let text = source_for(file, precision, shape);
+            validate(&text, &format!("{} ({}, coupled)", file.name(), precision.name()));
+            if file == ShaderFile::Jacobian {
+                assert!(text.contains("const COUPLED: bool = true;") && text.contains("8u, 8u"), "the map is built in");
+                assert_eq!(text.matches("< JOINTS;").count() + text.matches("< DOF;").count(), 0);
             }
         }
     }

@@ -21,7 +21,7 @@ use common::urdf_product;
 use nalgebra::{DMatrix, DVector, Matrix4, Vector3};
 use screwbatch::Chain;
 use screwbatch::dynamics::{self, Algorithm, Batch, Model};
-use screwbatch::kinematics::{self, Frame, fk_space, jacobian};
+use screwbatch::kinematics::{Frame, fk_space, jacobian};
 use screwbatch::lie::{Pose, Twist};
 use screwbatch::model::urdf;
 
@@ -295,7 +295,6 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
         let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
         let qd: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
         let qdd: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
-        let theta = chain.joint_rows(&q);
         for frame in Frame::ALL {
             let reference: Vec<f64> = q
                 .chunks_exact(chain.dof())
@@ -305,7 +304,6 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
                     pose.into_iter().chain(j.as_slice().to_vec())
                 })
                 .collect();
-            // The fast path takes the coordinates; the GPU runs on the joints, gathered after.
             let fast = screwbatch::fast::jacobian(&screwbatch::fast::FastChain::new(chain), &q, frame);
             let err = relative(&fast, &reference);
             assert!(err < 1e-5, "{}: fast {} Jacobian {err:e}", chain.name(), frame.name());
@@ -315,9 +313,9 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
                         continue;
                     }
                     let gc = screwbatch::gpu::GpuChain::new(ctx, chain, precision).unwrap();
-                    let out = screwbatch::gpu::jacobian(ctx, &gc, &theta, frame).unwrap();
+                    let out = screwbatch::gpu::jacobian(ctx, &gc, &q, frame).unwrap();
                     let tol = if precision == screwbatch::gpu::Precision::F32 { 1e-5 } else { 1e-12 };
-                    let err = relative(&kinematics::gather_items(chain, &out), &reference);
+                    let err = relative(&out, &reference);
                     assert!(err < tol, "{}: GPU {} {} Jacobian {err:e}", chain.name(), precision.name(), frame.name());
                 }
             }
@@ -357,29 +355,43 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
     }
 }
 
-/// Inverse kinematics in the independent coordinates of coupled chains: the fast path's
-/// solutions reach their targets as the reference measures them, within the limits of the
+/// Inverse kinematics in the independent coordinates of coupled chains: the fast path's and the
+/// GPU's solutions reach their targets as the reference measures them, within the limits of the
 /// coordinates and of the mimics.
 #[test]
-fn fast_ik_on_coupled_chains() {
+fn ik_on_coupled_chains() {
+    use screwbatch::gpu::ik::GpuIkOptions;
     use screwbatch::kinematics::ik::{IkOptions, pose_error};
     let mut rng = common::Rng::fresh("urdf_corpus_ik");
-    for chain in load(&[("scaled", "l4"), ("pr2", "r_gripper_l_finger_tip_link")]) {
+    let ctx = common::gpu::context();
+    for (chain, backend) in load(&[("scaled", "l4"), ("pr2", "r_gripper_l_finger_tip_link")])
+        .into_iter()
+        .flat_map(|c| [(c.clone(), "cpu"), (c, "gpu")])
+        .filter(|(_, b)| *b == "cpu" || ctx.is_some())
+    {
         assert!(chain.is_coupled());
         let targets: Vec<Pose> = (0..61).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
-        let found = screwbatch::fast::ik::solve_batch(&chain, &targets, 16, rng.next_u64(), &IkOptions::f32()).unwrap();
+        let seed = rng.next_u64();
+        let found = match (backend, ctx) {
+            ("gpu", Some(ctx)) => {
+                let gc = screwbatch::gpu::GpuChain::new(ctx, &chain, screwbatch::gpu::Precision::F32).unwrap();
+                let options = GpuIkOptions::for_precision(screwbatch::gpu::Precision::F32);
+                screwbatch::gpu::ik::solve_batch(ctx, &gc, &targets, 16, seed, &options).unwrap()
+            }
+            _ => screwbatch::fast::ik::solve_batch(&chain, &targets, 16, seed, &IkOptions::f32()).unwrap(),
+        };
         let mut converged = 0;
         for (s, t) in found.iter().zip(&targets) {
             chain.check_configuration(&s.q, "solution", 0, true).unwrap();
             let e = pose_error(&fk_space(&chain, &s.q), t);
             let (p, o) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
-            assert!((p - s.position_error).abs() <= 2e-6 && (o - s.orientation_error).abs() <= 2e-5, "{}", chain.name());
+            assert!((p - s.position_error).abs() <= 2e-6 && (o - s.orientation_error).abs() <= 2e-5, "{} {backend}", chain.name());
             if s.converged {
                 converged += 1;
-                assert!(p <= 1e-5 && o <= 1e-4, "{}: {p:e} m, {o:e} rad", chain.name());
+                assert!(p <= 1e-5 && o <= 1e-4, "{} {backend}: {p:e} m, {o:e} rad", chain.name());
             }
         }
         let rate = converged as f64 / targets.len() as f64;
-        assert!(rate >= 0.9, "{}: {converged}/{} reached", chain.name(), targets.len());
+        assert!(rate >= 0.9, "{} {backend}: {converged}/{} reached", chain.name(), targets.len());
     }
 }

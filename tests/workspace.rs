@@ -122,20 +122,21 @@ fn fast_cpu_path_and_reference_agree_on_the_same_samples() {
 }
 
 /// A chain whose mimic joint is coupled (the PR2's gripper: one coordinate drives the finger and
-/// its tip) on the fast path; the GPU refuses it, naming the mimic.
+/// its tip), on the fast path and the GPU, against the reference on the same samples.
 #[test]
-fn coupled_mimic_chains_on_the_fast_path() {
+fn coupled_mimic_chains_on_every_backend() {
     let path = format!("{}/tests/data/urdf/pr2.urdf", env!("CARGO_MANIFEST_DIR"));
     let chain = urdf::chain_from_file(std::path::Path::new(&path), Some("r_gripper_l_finger_tip_link")).unwrap();
     assert!(chain.is_coupled());
     let seed = common::Rng::fresh("ws_coupled").next_u64();
-    let o = options(4_099, Sampler::Random, seed);
+    // The torso's travel and the long arm make a wide grid: 5 cm voxels keep it small.
+    let o = Options { voxel: 0.05, ..options(4_099, Sampler::Random, seed) };
     let f = workspace::run_fast(&chain, &o, |_| {}).unwrap();
     let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
     assert_agree("cpu pr2 gripper", &chain, &f, &c, 4_099);
     if let Some(ctx) = common::gpu::context() {
-        let err = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap_err().to_string();
-        assert!(err.contains("r_gripper_l_finger_tip_joint"), "{err}");
+        let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
+        assert_agree("gpu pr2 gripper", &chain, &g, &c, 4_099);
     }
 }
 

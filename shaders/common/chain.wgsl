@@ -9,11 +9,11 @@ fn chain_factor(j: u32) -> Pose {
 }
 
 // The chain's scalars: a kernel's own constants follow them (ik.wgsl).
-const CHAIN_SCALARS: u32 = 26u * DOF + 12u;
+const CHAIN_SCALARS: u32 = 26u * JOINTS + 12u;
 
 // G_j⁻¹ M_j: joint j's frame from the running product just after its factor.
 fn chain_link_offset(j: u32) -> Pose {
-    return load_pose_chain(14u * DOF + 12u + 12u * j);
+    return load_pose_chain(14u * JOINTS + 12u + 12u * j);
 }
 
 // exp(Z_j θ) as (sin, cos) of the turn, then the slide.
@@ -21,11 +21,11 @@ fn joint_motion(j: u32, theta: real) -> vec3<real> {
     return vec3<real>(sincos(chain_at(14u * j + 12u) * theta), chain_at(14u * j + 13u) * theta);
 }
 
-// The motions of every joint at q: computed before the product, which is a chain of dependent
-// steps, so that the sines of all joints are in flight together.
-fn joint_motions(q: ptr<function, array<real, DOF>>) -> array<vec3<real>, DOF> {
-    var m: array<vec3<real>, DOF>;
-    for (var j = 0u; j < DOF; j++) { m[j] = joint_motion(j, (*q)[j]); }
+// The motions of every joint at the coordinates q: computed before the product, which is a
+// chain of dependent steps, so that the sines of all joints are in flight together.
+fn joint_motions(q: ptr<function, array<real, DOF>>) -> array<vec3<real>, JOINTS> {
+    var m: array<vec3<real>, JOINTS>;
+    for (var j = 0u; j < JOINTS; j++) { m[j] = joint_motion(j, (*q)[coordinate_of(j)]); }
     return m;
 }
 
@@ -38,9 +38,9 @@ fn then_joint(h: Pose, m: vec3<real>) -> Pose {
 }
 
 // The product of common/chain.wgsl from the joints' motions, up to the tip.
-fn tip(m: ptr<function, array<vec3<real>, DOF>>) -> Pose {
+fn tip(m: ptr<function, array<vec3<real>, JOINTS>>) -> Pose {
     var h = chain_factor(0u);
-    for (var j = 0u; j < DOF; j++) { h = pose_mul(then_joint(h, (*m)[j]), chain_factor(j + 1u)); }
+    for (var j = 0u; j < JOINTS; j++) { h = pose_mul(then_joint(h, (*m)[j]), chain_factor(j + 1u)); }
     return h;
 }
 
@@ -52,12 +52,22 @@ fn joint_column(h: Pose, j: u32) -> Twist {
     return Twist(z * turn, cross(h.p, z) * turn + z * chain_at(14u * j + 13u));
 }
 
-// The tip pose at q, and the space Jacobian's columns (2.7) in columns.
+// The tip pose at q, and the space Jacobian's columns (2.7) in columns, one per coordinate: a
+// coupled coordinate's gathers those of the joints it drives (each already times its a_j).
 fn tip_and_space_columns(q: ptr<function, array<real, DOF>>, columns: ptr<function, array<Twist, DOF>>) -> Pose {
     let m = joint_motions(q);
+    if (COUPLED) {
+        for (var k = 0u; k < DOF; k++) { (*columns)[k] = Twist(vec3<real>(0.0), vec3<real>(0.0)); }
+    }
     var h = chain_factor(0u);
-    for (var j = 0u; j < DOF; j++) {
-        (*columns)[j] = joint_column(h, j);
+    for (var j = 0u; j < JOINTS; j++) {
+        let c = joint_column(h, j);
+        let k = coordinate_of(j);
+        if (COUPLED) {
+            (*columns)[k] = Twist((*columns)[k].w + c.w, (*columns)[k].v + c.v);
+        } else {
+            (*columns)[k] = c;
+        }
         h = pose_mul(then_joint(h, m[j]), chain_factor(j + 1u));
     }
     return h;

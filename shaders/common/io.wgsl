@@ -21,6 +21,13 @@ struct Params {
 const DOF: u32 = 32u;
 // The vec4s that hold DOF scalars, fixed with it.
 const DOF4: u32 = 8u;
+// DOF counts the chain's coordinates (the length of q); JOINTS its joints. They differ, and
+// COUPLED is true, where mimic joints follow a coordinate (model::Chain::coupling): joint j then
+// turns by θ_j = a_j q[coordinate_of(j)], a_j folded into its turn and slide. GpuContext builds
+// such a chain's kernels with its own map in place of these three lines (src/gpu/shaders.rs).
+const JOINTS: u32 = DOF;
+const COUPLED: bool = false;
+fn coordinate_of(j: u32) -> u32 { return j; }
 
 // The chain's constants are a uniform block, not storage: every invocation reads the same ones,
 // and lavapipe loads a uniform at a constant offset once for all lanes, where storage read in a

@@ -72,6 +72,7 @@ impl Launch<'_> {
         Shape {
             dof: if self.chain.is_some() { self.dof } else { 0 },
             chain_vec4s: self.chain.map_or(1, |c| c.vec4s),
+            coupling: self.chain.and_then(|c| c.coupling),
         }
     }
 }
@@ -280,6 +281,8 @@ pub(crate) struct Constants {
     pub buffer: wgpu::Buffer,
     /// Its length in vec4s, which the pipeline is built for.
     pub vec4s: u32,
+    /// A coupled chain's map from joints to coordinates, which the pipeline is built for too.
+    pub coupling: Option<super::shaders::CouplingMap>,
 }
 
 impl Constants {
@@ -303,7 +306,7 @@ impl Constants {
             mapped_at_creation: false,
         });
         write_scalars(&ctx.queue, &buffer, data, precision);
-        Ok(Self { buffer, vec4s: vec4s as u32 })
+        Ok(Self { buffer, vec4s: vec4s as u32, coupling: None })
     }
 }
 

@@ -96,7 +96,6 @@ fn prepare(
 ) -> Result<(Vec<f64>, Constants)> {
     let c = chain.chain();
     check_targets(targets)?;
-    chain.require_uncoupled("inverse kinematics on the GPU")?;
     let s = seed_word(seed);
     let mut constants = chain.scalars().to_vec();
     constants.extend([
@@ -108,7 +107,9 @@ fn prepare(
     for ((lower, upper), sampled) in c.bounds().into_iter().zip(c.sampling_limits()?) {
         constants.extend([lower, upper, sampled.lower, sampled.upper]);
     }
-    let constants = Constants::new(ctx, "ik constants", &constants, chain.precision())?;
+    let mut constants = Constants::new(ctx, "ik constants", &constants, chain.precision())?;
+    // The chain's scalars lead them: so does its coupling.
+    constants.coupling = chain.constants().coupling;
     let mut input = Vec::with_capacity(targets.len() * count * 12);
     for target in targets {
         let flat = pose_to_flat(target);

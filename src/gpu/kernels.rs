@@ -8,7 +8,7 @@ use nalgebra::DMatrix;
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
-use super::shaders::ShaderFile;
+use super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile};
 use crate::error::{Error, Result};
 use crate::kinematics::{Frame, ZFactors};
 use crate::lie::{Pose, Twist};
@@ -16,10 +16,7 @@ use crate::model::Chain;
 
 /// A chain uploaded once, as constants (a uniform buffer), in one precision.
 pub struct GpuChain {
-    /// The chain's joints as its coordinates ([`Chain::joint_chain`]).
     chain: Chain,
-    /// Whether the chain it was made from is coupled, for the kernels that need it not to be.
-    coupled: Option<Chain>,
     precision: Precision,
     /// The uploaded constants, kept for kernels that append their own (IK).
     scalars: Vec<f64>,
@@ -29,35 +26,45 @@ pub struct GpuChain {
 impl GpuChain {
     /// Uploads `chain` in its factored form ([`ZFactors`]): per joint `A_j`, turn and slide;
     /// then `A_{n+1}`; then the link offsets `G_j⁻¹ M_j` (shaders/common/io.wgsl). The kernels
-    /// run on the chain's joints ([`Chain::joint_chain`]): for a chain whose mimic joints are
-    /// coupled, they take the joint values of [`Chain::joint_rows`].
+    /// take the chain's coordinates; where mimic joints are coupled (`θ_j = a_j q[c_j]`), `a_j`
+    /// scales joint j's turn and slide, and the pipelines are built with the map `j → c_j`.
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
-        let coupled = chain.is_coupled().then(|| chain.clone());
-        let chain = &*chain.joint_chain();
         let factors = ZFactors::new(chain);
-        let mut data = Vec::with_capacity(26 * chain.dof() + 12);
+        let joints = chain.chain_joints().len();
+        let mut data = Vec::with_capacity(26 * joints + 12);
         for (j, a) in factors.links.iter().enumerate() {
             data.extend_from_slice(&pose_to_flat(a));
-            if j < chain.dof() {
+            if j < joints {
                 let (turn, slide) = factors.turn_and_slide(j);
-                data.extend_from_slice(&[turn, slide]);
+                let a = chain.coupling()[j].multiplier;
+                data.extend_from_slice(&[turn * a, slide * a]);
             }
         }
         for b in &factors.link_offsets {
             data.extend_from_slice(&pose_to_flat(b));
         }
-        let constants = Constants::new(ctx, "chain", &data, precision)?;
-        Ok(Self { chain: chain.clone(), coupled, precision, scalars: data, constants })
+        let mut constants = Constants::new(ctx, "chain", &data, precision)?;
+        if chain.is_coupled() {
+            if joints > MAX_COUPLED_JOINTS {
+                return Err(Error::Unsupported(format!(
+                    "'{}': a coupled chain of {joints} joints; the GPU kernels take {MAX_COUPLED_JOINTS} at most",
+                    chain.name()
+                )));
+            }
+            let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
+            for (k, c) in coordinate_of.iter_mut().zip(chain.coupling()) {
+                *k = c.coordinate as u8;
+            }
+            constants.coupling = Some(CouplingMap { joints: joints as u32, coordinate_of });
+        }
+        Ok(Self { chain: chain.clone(), precision, scalars: data, constants })
     }
 
     pub fn chain(&self) -> &Chain {
         &self.chain
     }
-    /// An error where the chain this was made from is coupled and `what` needs it not to be.
-    pub(crate) fn require_uncoupled(&self, what: &str) -> Result<()> {
-        self.coupled.as_ref().map_or(Ok(()), |c| c.require_uncoupled(what))
-    }
+
     pub fn precision(&self) -> Precision {
         self.precision
     }
@@ -113,11 +120,12 @@ pub fn fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
     ctx.run(&chain.launch("fk_tip", ShaderFile::Fk, q, 12, 0))
 }
 
-/// Every joint frame and then the tip: `12 (dof + 1)` scalars per configuration.
+/// Every joint frame (one per joint on the chain) and then the tip: `12 (joints + 1)` scalars
+/// per configuration.
 pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
     chain.check(q)?;
-    let dof = chain.chain.dof();
-    ctx.run(&chain.launch("fk_links", ShaderFile::Fk, q, 12 * (dof + 1), 0))
+    let joints = chain.chain.chain_joints().len();
+    ctx.run(&chain.launch("fk_links", ShaderFile::Fk, q, 12 * (joints + 1), 0))
 }
 
 /// Tip poses and Jacobians in `frame`, in one pass: per configuration a pose (12) then the

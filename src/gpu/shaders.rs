@@ -92,13 +92,29 @@ pub const UNROLL_MAX_DOF: u32 = 32;
 /// Loops of more iterations than this stay loops.
 const UNROLL_MAX_TRIPS: u32 = 32;
 
+/// The lines of `io.wgsl` that say the chain is not coupled.
+const COUPLING_LINES: &str =
+    "const JOINTS: u32 = DOF;\nconst COUPLED: bool = false;\nfn coordinate_of(j: u32) -> u32 { return j; }";
+
+/// The most joints a coupled chain may have on the GPU.
+pub const MAX_COUPLED_JOINTS: usize = 64;
+
+/// Which coordinate drives each joint of a coupled chain (`model::Chain::coupling`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct CouplingMap {
+    pub joints: u32,
+    pub coordinate_of: [u8; MAX_COUPLED_JOINTS],
+}
+
 /// What a pipeline is built for, beyond its file and precision.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Shape {
-    /// The chain's joints (0 for kernels without a chain).
+    /// The chain's coordinates (0 for kernels without a chain).
     pub dof: u32,
     /// The length of the chain's constants in vec4s: a uniform array's length is fixed.
     pub chain_vec4s: u32,
+    /// Where mimic joints are coupled: the map from joints to coordinates.
+    pub coupling: Option<CouplingMap>,
 }
 
 /// The source built for `shape`: `DOF` and the constants' length fixed, and the constant loops
@@ -114,8 +130,22 @@ pub fn source_for(file: ShaderFile, precision: Precision, shape: Shape) -> Strin
         s = s.replacen(DOF_LINE, &format!("const DOF: u32 = {dof}u;"), 1);
         s = s.replacen(DOF4_LINE, &format!("const DOF4: u32 = {dof4}u;"), 1);
     }
-    let constants: &[(&str, u32)] =
-        if dof != 0 && dof <= UNROLL_MAX_DOF { &[("DOF", dof), ("DOF4", dof4)] } else { &[] };
+    let mut joints = dof;
+    if let Some(c) = shape.coupling {
+        joints = c.joints;
+        let map: Vec<String> =
+            c.coordinate_of[..joints as usize].iter().map(|k| format!("{k}u")).collect();
+        let lines = format!(
+            "const JOINTS: u32 = {joints}u;\nconst COUPLED: bool = true;\nconst COORDINATE_OF = array<u32, {joints}>({});\nfn coordinate_of(j: u32) -> u32 {{ return COORDINATE_OF[j]; }}",
+            map.join(", ")
+        );
+        s = s.replacen(COUPLING_LINES, &lines, 1);
+    }
+    let constants: &[(&str, u32)] = if dof != 0 && joints <= UNROLL_MAX_DOF {
+        &[("DOF", dof), ("DOF4", dof4), ("JOINTS", joints)]
+    } else {
+        &[]
+    };
     super::unroll::unroll(&s, constants, UNROLL_MAX_TRIPS)
 }
 

@@ -84,23 +84,6 @@ fn body(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
     from_columns(&columns)
 }
 
-/// The batched kernels' items (a pose, 12 scalars, then a Jacobian column of 6 per joint on
-/// the chain: [`crate::gpu::kernels`]'s layout) into items per coordinate, each coordinate's
-/// column gathering those of the joints it drives, `J_q = J_θ G`. The items themselves where
-/// nothing is coupled.
-pub fn gather_items<'a>(chain: &Chain, items: &'a [f64]) -> std::borrow::Cow<'a, [f64]> {
-    if !chain.is_coupled() {
-        return items.into();
-    }
-    let joints = chain.chain_joints().len();
-    let mut out = Vec::with_capacity(items.len() / (12 + 6 * joints) * (12 + 6 * chain.dof()));
-    for item in items.chunks_exact(12 + 6 * joints) {
-        out.extend_from_slice(&item[..12]);
-        out.extend(chain.gather_columns(&item[12..], 6));
-    }
-    out.into()
-}
-
 fn from_columns(columns: &[Twist]) -> DMatrix<f64> {
     DMatrix::from_fn(6, columns.len(), |r, c| columns[c].to_vector()[r])
 }

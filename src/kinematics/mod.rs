@@ -8,5 +8,5 @@ pub mod measures;
 pub mod redundancy;
 
 pub use fk::{ZFactors, fk_body, fk_links, fk_links_body, fk_space};
-pub use jacobian::{Frame, gather_items, jacobian};
+pub use jacobian::{Frame, jacobian};
 pub use measures::{Measures, measures};
