@@ -86,13 +86,10 @@ fn on_gpu(
 ) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
     let ctx = args.context()?;
     let gc = GpuChain::new(&ctx, chain, args.gpu_precision(&ctx, input.dtype))?;
-    // The GPU kernels run on the joints: the coupling of mimic joints is applied around them.
-    let theta = chain.joint_rows(&input.data);
+    let q = &input.data;
     Ok(match frame {
-        None => (gpu::fk(&ctx, &gc, &theta)?.chunks_exact(12).flat_map(homogeneous).collect(), None),
-        Some(frame) => {
-            split_flat(chain.dof(), &kinematics::gather_items(chain, &gpu::jacobian(&ctx, &gc, &theta, frame)?))
-        }
+        None => (gpu::fk(&ctx, &gc, q)?.chunks_exact(12).flat_map(homogeneous).collect(), None),
+        Some(frame) => split_flat(chain.dof(), &gpu::jacobian(&ctx, &gc, q, frame)?),
     })
 }
 
