@@ -90,10 +90,6 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         }
         // f64 on the CPU is the reference.
         (None | Some(WsBackend::Cpu), true) => Some(WsBackend::CpuRef),
-        (None, false) if chain.is_coupled() => {
-            eprintln!("note: the chain's mimic joints are coupled, which the GPU kernel does not yet take: running on the fast CPU path");
-            Some(WsBackend::Cpu)
-        }
         (b, _) => b,
     };
     let ws = match backend {

@@ -407,7 +407,6 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
 /// The study on the fast CPU path: the same samples; FK, the world-aligned Jacobian and the
 /// measures (by one-sided Jacobi) fused in f32 SIMD across configurations, on every core.
 pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
-    chain.require_uncoupled("the workspace study on the fast path")?;
     let fc = crate::fast::FastChain::new(chain);
     let dof = chain.dof();
     let adapter = crate::fast::describe();
@@ -433,7 +432,6 @@ pub fn run_gpu(
     progress: impl FnMut(u64),
 ) -> Result<Workspace> {
     check(options, chain.dof())?;
-    chain.require_uncoupled("the workspace study on the GPU")?;
     let start = Instant::now();
     let grid = Grid::around(chain, options.voxel)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
