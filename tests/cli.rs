@@ -689,3 +689,31 @@ fn no_stray_lines_on_a_headless_machine() {
         assert!(err.lines().all(|l| l.starts_with("adapter: ")), "stray lines on stderr: {err}");
     }
 }
+
+/// On an adapter without SHADER_F64 (Mesa's GL driver), an explicit `--precision f64` is an error
+/// that suggests f32, and the f64 a float64 input asks for runs in f32 and says so.
+#[test]
+fn f64_on_an_adapter_without_it() {
+    let gl = Command::new(env!("CARGO_BIN_EXE_screwbatch")).args(["info", "--adapters"]).env("WGPU_BACKEND", "gl").output().unwrap();
+    let listing = String::from_utf8_lossy(&gl.stdout);
+    if !listing.contains("f64: no") {
+        eprintln!("SKIPPED: no adapter without f64 ({listing})");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let qf = dir.path().join("q.npy");
+    npy::write(&qf, &[1, 7], &[0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0]).unwrap();
+    let out = dir.path().join("p.npy");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["fk", "--q", s(&qf), "--out", s(&out), "--backend", "gpu"];
+        args.extend_from_slice(extra);
+        let o = Command::new(env!("CARGO_BIN_EXE_screwbatch")).args(&args).env("WGPU_BACKEND", "gl").output().unwrap();
+        (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (ok, err) = run(&["--precision", "f64"]);
+    assert!(!ok && err.contains("SHADER_F64") && err.contains("--precision f32"), "{err}");
+    let (ok, err) = run(&[]);
+    assert!(ok && err.contains("lacks SHADER_F64: computing in f32"), "{err}");
+    let (ok, err) = run(&["--precision", "f32"]);
+    assert!(ok && !err.contains("SHADER_F64"), "{err}");
+}

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
-use super::{Backend, GpuArgs, RobotArgs, parse_numbers};
+use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_numbers};
 use screwbatch::gpu::GpuChain;
 use screwbatch::gpu::ik::{GpuIkOptions, solve_all};
 use screwbatch::io::plots::{self, LinePlot, Series};
@@ -38,6 +38,8 @@ pub struct RedundancyArgs {
     backend: Option<Backend>,
     #[command(flatten)]
     gpu: GpuArgs,
+    #[command(flatten)]
+    inertia: InertiaArgs,
 }
 
 fn target_pose(chain: &Chain, args: &RedundancyArgs) -> Result<Pose> {
@@ -60,6 +62,8 @@ fn target_pose(chain: &Chain, args: &RedundancyArgs) -> Result<Pose> {
 
 pub fn run(args: RedundancyArgs) -> Result<()> {
     let chain = args.robot.load()?;
+    // The study weighs joint velocities by the mass matrix: it uses the inertias.
+    args.inertia.check(&chain)?;
     if chain.dof() <= 6 {
         return Err(Error::Unsupported(format!(
             "'{}' has {} joints: a self-motion needs more than 6",
