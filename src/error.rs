@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 #[derive(Debug, thiserror::Error)]
@@ -30,9 +29,13 @@ pub enum Error {
     BadJoint { source_name: String, joint: String, message: String },
     #[error("{source_name}: link '{link}': {problem}{}", if *strict { " (a non-physical inertia, refused by the strict inertia check)" } else { ": the dynamics cannot use this inertia" })]
     Inertia { source_name: String, link: String, problem: String, strict: bool },
-    #[error("'{chain}': {what} does not take a coordinate that drives several joints, or one scaled ({mimics})")]
+    #[error(
+        "'{chain}': {what} does not take a coordinate that drives several joints, or one scaled ({mimics})"
+    )]
     Coupled { what: String, chain: String, mimics: String },
-    #[error("joint '{joint}' is prismatic without limits: there is no range to sample it in; give it a <limit>")]
+    #[error(
+        "joint '{joint}' is prismatic without limits: there is no range to sample it in; give it a <limit>"
+    )]
     Unsampleable { joint: String },
     #[error("{source_name}: the chain from '{base}' to '{tip}' has no moving joint")]
     NoJoints { source_name: String, base: String, tip: String },

@@ -541,10 +541,13 @@ fn raw_npy(path: &Path, descr: &str, fortran: bool, shape: &[usize], payload: &[
 fn npy_in_either_order_and_byte_order() {
     let dir = tempfile::tempdir().unwrap();
     let (n, dof) = (3, 7);
-    let q: Vec<f64> = (0..n * dof).map(|k| [0.1, 0.2, 0.3, -1.0, 0.5, 1.0, 0.0][k % dof] + 0.01 * (k / dof) as f64).collect();
+    let q: Vec<f64> = (0..n * dof)
+        .map(|k| [0.1, 0.2, 0.3, -1.0, 0.5, 1.0, 0.0][k % dof] + 0.01 * (k / dof) as f64)
+        .collect();
     let c = dir.path().join("c.npy");
     npy::write(&c, &[n, dof], &q).unwrap();
-    let column_major: Vec<f64> = (0..dof).flat_map(|j| (0..n).map(move |i| (i, j))).map(|(i, j)| q[i * dof + j]).collect();
+    let column_major: Vec<f64> =
+        (0..dof).flat_map(|j| (0..n).map(move |i| (i, j))).map(|(i, j)| q[i * dof + j]).collect();
     let cases = [
         ("f_le.npy", "<f8", true, column_major.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>()),
         ("c_be.npy", ">f8", false, q.iter().flat_map(|x| x.to_be_bytes()).collect()),
@@ -562,7 +565,13 @@ fn npy_in_either_order_and_byte_order() {
         assert!(ok, "{name}: {err}");
     }
     let f4 = dir.path().join("be_f4.npy");
-    raw_npy(&f4, ">f4", true, &[n, dof], &column_major.iter().flat_map(|&x| (x as f32).to_be_bytes()).collect::<Vec<u8>>());
+    raw_npy(
+        &f4,
+        ">f4",
+        true,
+        &[n, dof],
+        &column_major.iter().flat_map(|&x| (x as f32).to_be_bytes()).collect::<Vec<u8>>(),
+    );
     let a = npy::read(&f4).unwrap();
     assert_eq!(a.dtype, npy::Dtype::F32);
     assert!(a.data.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7));
@@ -584,7 +593,8 @@ fn precision_is_what_was_asked_for() {
     npy::write(&qf, &[50, 7], &q).unwrap();
     let run = |backend: &str, extra: &[&str]| {
         let (out, jac) = (dir.path().join("p.npy"), dir.path().join("j.npy"));
-        let mut args = vec!["fk", "--q", s(&qf), "--out", s(&out), "--jacobian", "body", "--jacobian-out", s(&jac)];
+        let mut args =
+            vec!["fk", "--q", s(&qf), "--out", s(&out), "--jacobian", "body", "--jacobian-out", s(&jac)];
         args.extend_from_slice(&["--backend", backend]);
         args.extend_from_slice(extra);
         let (ok, _, err) = screwbatch(&args);
@@ -614,7 +624,10 @@ fn real_files_with_mimics_and_odd_inertias() {
     let tip = "r_gripper_l_finger_tip_link";
     let (ok, text, err) = screwbatch(&["info", "--robot", &pr2, "--tip", tip]);
     assert!(ok, "{err}");
-    assert!(text.contains("r_gripper_l_finger_tip_joint") && text.contains("follows r_gripper_l_finger_joint"), "{text}");
+    assert!(
+        text.contains("r_gripper_l_finger_tip_joint") && text.contains("follows r_gripper_l_finger_joint"),
+        "{text}"
+    );
     assert!(text.contains("warning: link 'sensor_mount_link'") && text.contains("triangle"), "{text}");
     assert!(text.contains("unlimited: continuous"), "{text}");
     let (ok, json, _) = screwbatch(&["info", "--robot", &pr2, "--tip", tip, "--json"]);
@@ -635,8 +648,23 @@ fn real_files_with_mimics_and_odd_inertias() {
     for backend in ["cpu-ref", "cpu", "gpu"].into_iter().filter(|b| gpu || *b != "gpu") {
         let (out, jac) = (dir.path().join("p.npy"), dir.path().join("j.npy"));
         let (ok, _, err) = screwbatch(&[
-            "fk", "--robot", &pr2, "--tip", tip, "--q", s(&qf), "--out", s(&out), "--jacobian", "space",
-            "--jacobian-out", s(&jac), "--backend", backend, "--precision", "f32",
+            "fk",
+            "--robot",
+            &pr2,
+            "--tip",
+            tip,
+            "--q",
+            s(&qf),
+            "--out",
+            s(&out),
+            "--jacobian",
+            "space",
+            "--jacobian-out",
+            s(&jac),
+            "--backend",
+            backend,
+            "--precision",
+            "f32",
         ]);
         assert!(ok, "{backend}: {err}");
         let j = npy::read(&jac).unwrap();
@@ -649,12 +677,35 @@ fn real_files_with_mimics_and_odd_inertias() {
     }
 
     let tau = dir.path().join("tau.npy");
-    let (ok, _, err) = screwbatch(&["dynamics", "--robot", &pr2, "--tip", tip, "--algo", "crba", "--q", s(&qf), "--out", s(&tau)]);
+    let (ok, _, err) = screwbatch(&[
+        "dynamics",
+        "--robot",
+        &pr2,
+        "--tip",
+        tip,
+        "--algo",
+        "crba",
+        "--q",
+        s(&qf),
+        "--out",
+        s(&tau),
+    ]);
     assert!(ok, "{err}");
     assert_eq!(err.matches("sensor_mount_link").count(), 1, "the warning once: {err}");
     assert_eq!(npy::read(&tau).unwrap().shape, vec![20, 9, 9]);
     let (ok, _, err) = screwbatch(&[
-        "dynamics", "--robot", &pr2, "--tip", tip, "--algo", "crba", "--q", s(&qf), "--out", s(&tau), "--strict-inertia",
+        "dynamics",
+        "--robot",
+        &pr2,
+        "--tip",
+        tip,
+        "--algo",
+        "crba",
+        "--q",
+        s(&qf),
+        "--out",
+        s(&tau),
+        "--strict-inertia",
     ]);
     assert!(!ok && err.contains("strict"), "{err}");
     // Kinematics ignore inertias altogether.
@@ -694,7 +745,11 @@ fn no_stray_lines_on_a_headless_machine() {
 /// that suggests f32, and the f64 a float64 input asks for runs in f32 and says so.
 #[test]
 fn f64_on_an_adapter_without_it() {
-    let gl = Command::new(env!("CARGO_BIN_EXE_screwbatch")).args(["info", "--adapters"]).env("WGPU_BACKEND", "gl").output().unwrap();
+    let gl = Command::new(env!("CARGO_BIN_EXE_screwbatch"))
+        .args(["info", "--adapters"])
+        .env("WGPU_BACKEND", "gl")
+        .output()
+        .unwrap();
     let listing = String::from_utf8_lossy(&gl.stdout);
     if !listing.contains("f64: no") {
         eprintln!("SKIPPED: no adapter without f64 ({listing})");
@@ -707,7 +762,11 @@ fn f64_on_an_adapter_without_it() {
     let run = |extra: &[&str]| {
         let mut args = vec!["fk", "--q", s(&qf), "--out", s(&out), "--backend", "gpu"];
         args.extend_from_slice(extra);
-        let o = Command::new(env!("CARGO_BIN_EXE_screwbatch")).args(&args).env("WGPU_BACKEND", "gl").output().unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_screwbatch"))
+            .args(&args)
+            .env("WGPU_BACKEND", "gl")
+            .output()
+            .unwrap();
         (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
     let (ok, err) = run(&["--precision", "f64"]);

@@ -234,7 +234,8 @@ fn everything_that_moves_is_counted() {
                 .find(|n| n.has_tag_name("mass"))
                 .map_or(0.0, |m| m.attribute("value").unwrap().parse().unwrap())
         };
-        let links: Vec<roxmltree::Node> = doc.root_element().children().filter(|n| n.has_tag_name("link")).collect();
+        let links: Vec<roxmltree::Node> =
+            doc.root_element().children().filter(|n| n.has_tag_name("link")).collect();
         let total: f64 = links.iter().map(|&l| mass(l)).sum();
         let base = mass(*links.iter().find(|l| l.attribute("name") == Some(chain.base_link())).unwrap());
         let counted: f64 = Model::new(&chain).bodies.iter().map(|b| b.mass).sum();

@@ -109,7 +109,11 @@ fn each_error_names_its_joint_or_link() {
         (urdf_with(&joint("ji", "revolute", "a", "b", "").replace("0 0 0.2", "0 inf 0")), None, "<origin"),
         (urdf_with(&joint("jx", "revolute", "a", "b", "").replace("0 1 0", "0 1")), None, "<axis"),
         (urdf_with(&joint("jz", "revolute", "a", "b", "").replace("0 1 0", "0 0 0")), None, "jz"),
-        (urdf_with(&joint("jl", "revolute", "a", "b", "").replace(r#"lower="-1""#, r#"lower="one""#)), None, "line 1"),
+        (
+            urdf_with(&joint("jl", "revolute", "a", "b", "").replace(r#"lower="-1""#, r#"lower="one""#)),
+            None,
+            "line 1",
+        ),
         (
             urdf_with(&(joint("j1", "revolute", "b", "c", "") + &joint("j2", "revolute", "c", "b", ""))),
             Some("c"),
@@ -132,7 +136,9 @@ fn each_error_names_its_joint_or_link() {
 #[test]
 fn inertias_are_used_as_given_and_checked_where_used() {
     let inertial = |mass: &str, ixx: &str| {
-        format!(r#"<inertial><mass value="{mass}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#)
+        format!(
+            r#"<inertial><mass value="{mass}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#
+        )
     };
     let robot = |base: &str, moved: &str| {
         format!(
@@ -157,7 +163,9 @@ fn inertias_are_used_as_given_and_checked_where_used() {
     }
     // A negative mass, a non-finite number or a missing element: fine for kinematics, an error for
     // the dynamics, naming the link.
-    for bad in [inertial("-1", "0.1"), inertial("1", "nan"), r#"<inertial><mass value="1"/></inertial>"#.into()] {
+    for bad in
+        [inertial("-1", "0.1"), inertial("1", "nan"), r#"<inertial><mass value="1"/></inertial>"#.into()]
+    {
         let c = load(&robot("", &bad), None).unwrap();
         assert!(c.inertia_notes()[0].fatal, "{bad}: {:?}", c.inertia_notes());
         let err = c.check_inertias(false).unwrap_err().to_string();
@@ -168,11 +176,16 @@ fn inertias_are_used_as_given_and_checked_where_used() {
     assert!(c.inertia_notes().is_empty() && c.check_inertias(true).is_ok());
     // A broken origin on a joint off the chain is used only to place the inertia it carries.
     let text = urdf_with(
-        &(joint("j1", "revolute", "a", "b", "") + &joint("j2", "revolute", "b", "c", "").replace("0 0 0.2", "0 nan 0")),
+        &(joint("j1", "revolute", "a", "b", "")
+            + &joint("j2", "revolute", "b", "c", "").replace("0 0 0.2", "0 nan 0")),
     );
     let c = load(&text.replace("</robot>", r#"<link name="d"/><joint name="j3" type="revolute"><parent link="a"/><child link="d"/></joint></robot>"#), Some("b"));
     let c = c.unwrap();
-    assert!(c.inertia_notes().iter().any(|n| n.link == "c" && n.fatal && n.problem.contains("nan")), "{:?}", c.inertia_notes());
+    assert!(
+        c.inertia_notes().iter().any(|n| n.link == "c" && n.fatal && n.problem.contains("nan")),
+        "{:?}",
+        c.inertia_notes()
+    );
 }
 
 /// Elements that are never read cannot make a file fail, whatever they hold.
@@ -199,12 +212,16 @@ fn missing_empty_or_inverted_limits_are_unlimited() {
     let no_limit = |j: String| j.replace(r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#, "");
     let text = urdf_with(
         &(no_limit(joint("j1", "revolute", "a", "b", ""))
-            + &joint("j2", "revolute", "b", "c", "").replace(r#"lower="-1" upper="1""#, r#"lower="0" upper="0""#)
+            + &joint("j2", "revolute", "b", "c", "")
+                .replace(r#"lower="-1" upper="1""#, r#"lower="0" upper="0""#)
             + &joint("j3", "revolute", "c", "d", "").replace(r#"lower="-1""#, r#"lower="2""#)),
     );
     let c = load(&text, None).unwrap();
     let why: Vec<&str> = c.joints().iter().map(|j| j.unlimited.as_deref().unwrap()).collect();
-    assert_eq!(why, ["no <limit> element", "empty limits [0, 0] in the file", "inverted limits [2, 1] in the file"]);
+    assert_eq!(
+        why,
+        ["no <limit> element", "empty limits [0, 0] in the file", "inverted limits [2, 1] in the file"]
+    );
     assert_eq!(c.joints()[2].file_limits, Some([2.0, 1.0]));
     assert!(c.joints().iter().all(|j| j.limits.is_none()));
     assert!(c.check_configuration(&[10.0, -10.0, 100.0], "q", 0, true).is_ok());

@@ -18,7 +18,7 @@ fn self_motion_samples_reach_the_target_in_order() {
         // spread checked below is a property of the arm, not of every pose.
         let q0: Vec<f64> = chain
             .sampling_limits()
-                .unwrap()
+            .unwrap()
             .iter()
             .map(|l| {
                 let (mid, half) = (0.5 * (l.lower + l.upper), 0.25 * (l.upper - l.lower));

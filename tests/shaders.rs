@@ -53,13 +53,17 @@ fn every_shader_validates_as_built_for_a_chain() {
 fn every_shader_validates_as_built_for_a_coupled_chain() {
     let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
     coordinate_of[..10].copy_from_slice(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 8]);
-    let shape = Shape { dof: 9, chain_vec4s: 9 * 10 + 4, coupling: Some(CouplingMap { joints: 10, coordinate_of }) };
+    let shape =
+        Shape { dof: 9, chain_vec4s: 9 * 10 + 4, coupling: Some(CouplingMap { joints: 10, coordinate_of }) };
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
             let text = source_for(file, precision, shape);
             validate(&text, &format!("{} ({}, coupled)", file.name(), precision.name()));
             if file == ShaderFile::Jacobian {
-                assert!(text.contains("const COUPLED: bool = true;") && text.contains("8u, 8u"), "the map is built in");
+                assert!(
+                    text.contains("const COUPLED: bool = true;") && text.contains("8u, 8u"),
+                    "the map is built in"
+                );
                 assert_eq!(text.matches("< JOINTS;").count() + text.matches("< DOF;").count(), 0);
             }
         }

@@ -42,7 +42,11 @@ fn leaves(text: &str) -> Vec<String> {
     let parents: Vec<&str> = tags("joint")
         .map(|j| j.children().find(|c| c.has_tag_name("parent")).unwrap().attribute("link").unwrap())
         .collect();
-    tags("link").map(|l| l.attribute("name").unwrap()).filter(|l| !parents.contains(l)).map(String::from).collect()
+    tags("link")
+        .map(|l| l.attribute("name").unwrap())
+        .filter(|l| !parents.contains(l))
+        .map(String::from)
+        .collect()
 }
 
 /// Every (file, leaf) pair whose chain has a moving joint, loaded.
@@ -192,8 +196,13 @@ fn mimics_equal_the_chain_with_the_mimic_written_out() {
                 free.joints()
                     .iter()
                     .map(|f| {
-                        let at = |name: &str| q[coupled.joints().iter().position(|c| c.name == name).unwrap()];
-                        match coupled.chain_joints().iter().find(|j| j.name == f.name).and_then(|j| j.mimic.as_ref())
+                        let at =
+                            |name: &str| q[coupled.joints().iter().position(|c| c.name == name).unwrap()];
+                        match coupled
+                            .chain_joints()
+                            .iter()
+                            .find(|j| j.name == f.name)
+                            .and_then(|j| j.mimic.as_ref())
                         {
                             Some(m) => m.multiplier * at(&m.joint) + if rate { 0.0 } else { m.offset },
                             None => at(&f.name),
@@ -249,7 +258,11 @@ fn dynamics_identities_in_the_independent_coordinates() {
             let scale = m.abs().max().max(1.0);
             // ½ q̇ᵀ M q̇ is the kinetic energy of the links' twists.
             let ke = dynamics::kinetic_energy(&model, &q, &qd);
-            assert!((0.5 * qdv.dot(&(&m * &qdv)) - ke).abs() < 1e-10 * ke.max(1.0), "{}: energy", chain.name());
+            assert!(
+                (0.5 * qdv.dot(&(&m * &qdv)) - ke).abs() < 1e-10 * ke.max(1.0),
+                "{}: energy",
+                chain.name()
+            );
             // τ = M q̈ + h, and ABA inverts RNEA.
             let tau = dynamics::rnea(&model, &q, &qd, &qdd, &gravity);
             let h = dynamics::rnea(&model, &q, &qd, &vec![0.0; chain.dof()], &gravity);
@@ -267,7 +280,12 @@ fn dynamics_identities_in_the_independent_coordinates() {
             let dt = 1e-5;
             let power = (energy(dt) - energy(-dt)) / (2.0 * dt);
             let err = (power - qdv.dot(&tau)).abs();
-            assert!(err < 1e-5 * qdv.dot(&tau).abs().max(1.0), "{}: power {power} vs {}", chain.name(), qdv.dot(&tau));
+            assert!(
+                err < 1e-5 * qdv.dot(&tau).abs().max(1.0),
+                "{}: power {power} vs {}",
+                chain.name(),
+                qdv.dot(&tau)
+            );
         }
     }
 }
@@ -316,19 +334,30 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
                     let out = screwbatch::gpu::jacobian(ctx, &gc, &q, frame).unwrap();
                     let tol = if precision == screwbatch::gpu::Precision::F32 { 1e-5 } else { 1e-12 };
                     let err = relative(&out, &reference);
-                    assert!(err < tol, "{}: GPU {} {} Jacobian {err:e}", chain.name(), precision.name(), frame.name());
+                    assert!(
+                        err < tol,
+                        "{}: GPU {} {} Jacobian {err:e}",
+                        chain.name(),
+                        precision.name(),
+                        frame.name()
+                    );
                 }
             }
         }
         for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
             let x = if algo == Algorithm::Aba {
-                dynamics::run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &qdd }, &gravity).unwrap()
+                dynamics::run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &qdd }, &gravity)
+                    .unwrap()
             } else {
                 qdd.clone()
             };
             let batch = Batch { q: &q, qd: &qd, x: &x };
             let on_joints = |run: &dyn Fn(Algorithm, &Batch) -> screwbatch::Result<Vec<f64>>| {
-                if chain.is_coupled() { dynamics::batch::run_coupled(chain, algo, &batch, run) } else { run(algo, &batch) }
+                if chain.is_coupled() {
+                    dynamics::batch::run_coupled(chain, algo, &batch, run)
+                } else {
+                    run(algo, &batch)
+                }
             };
             let model = screwbatch::fast::dynamics::FastModel::new(chain, &gravity);
             let fast = on_joints(&|a, b| screwbatch::fast::dynamics::run(&model, a, b));
@@ -346,7 +375,9 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
             let err = relative(&fast, &reference);
             assert!(err < tol, "{}: fast {} {err:e}", chain.name(), algo.name());
             if let Some(ctx) = ctx {
-                let gd = screwbatch::gpu::GpuDynamics::new(ctx, chain, &gravity, screwbatch::gpu::Precision::F32).unwrap();
+                let gd =
+                    screwbatch::gpu::GpuDynamics::new(ctx, chain, &gravity, screwbatch::gpu::Precision::F32)
+                        .unwrap();
                 let out = on_joints(&|a, b| screwbatch::gpu::dynamics::run(ctx, &gd, a, b)).unwrap();
                 let err = relative(&out, &reference);
                 assert!(err < tol, "{}: GPU {} {err:e}", chain.name(), algo.name());
@@ -374,7 +405,8 @@ fn ik_on_coupled_chains() {
         let seed = rng.next_u64();
         let found = match (backend, ctx) {
             ("gpu", Some(ctx)) => {
-                let gc = screwbatch::gpu::GpuChain::new(ctx, &chain, screwbatch::gpu::Precision::F32).unwrap();
+                let gc =
+                    screwbatch::gpu::GpuChain::new(ctx, &chain, screwbatch::gpu::Precision::F32).unwrap();
                 let options = GpuIkOptions::for_precision(screwbatch::gpu::Precision::F32);
                 screwbatch::gpu::ik::solve_batch(ctx, &gc, &targets, 16, seed, &options).unwrap()
             }
@@ -385,7 +417,11 @@ fn ik_on_coupled_chains() {
             chain.check_configuration(&s.q, "solution", 0, true).unwrap();
             let e = pose_error(&fk_space(&chain, &s.q), t);
             let (p, o) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
-            assert!((p - s.position_error).abs() <= 2e-6 && (o - s.orientation_error).abs() <= 2e-5, "{} {backend}", chain.name());
+            assert!(
+                (p - s.position_error).abs() <= 2e-6 && (o - s.orientation_error).abs() <= 2e-5,
+                "{} {backend}",
+                chain.name()
+            );
             if s.converged {
                 converged += 1;
                 assert!(p <= 1e-5 && o <= 1e-4, "{} {backend}: {p:e} m, {o:e} rad", chain.name());

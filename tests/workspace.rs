@@ -126,7 +126,8 @@ fn fast_cpu_path_and_reference_agree_on_the_same_samples() {
 #[test]
 fn coupled_mimic_chains_on_every_backend() {
     let path = format!("{}/tests/data/urdf/pr2.urdf", env!("CARGO_MANIFEST_DIR"));
-    let chain = urdf::chain_from_file(std::path::Path::new(&path), Some("r_gripper_l_finger_tip_link")).unwrap();
+    let chain =
+        urdf::chain_from_file(std::path::Path::new(&path), Some("r_gripper_l_finger_tip_link")).unwrap();
     assert!(chain.is_coupled());
     let seed = common::Rng::fresh("ws_coupled").next_u64();
     // The torso's travel and the long arm make a wide grid: 5 cm voxels keep it small.

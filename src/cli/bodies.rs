@@ -140,7 +140,9 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     let backend = match args.backend {
         super::Backend::CpuRef => Backend::CpuRef,
         // f64 on the CPU is the reference: never the f32 fast path.
-        super::Backend::Cpu if matches!(args.gpu.precision, Some(super::PrecisionArg::F64)) => Backend::CpuRef,
+        super::Backend::Cpu if matches!(args.gpu.precision, Some(super::PrecisionArg::F64)) => {
+            Backend::CpuRef
+        }
         super::Backend::Cpu => Backend::Cpu,
         super::Backend::Gpu => Backend::Gpu(args.gpu.context()?, args.gpu.precision()),
     };

@@ -128,7 +128,8 @@ fn cpu_reference(chain: &screwbatch::Chain, q: &[f64], frame: Option<Frame>) -> 
         .map(|qi| {
             // nalgebra is column-major: transpose to rows.
             let pose = kinematics::fk_space(chain, qi).to_matrix().transpose().as_slice().to_vec();
-            let j = frame.map_or(Vec::new(), |f| kinematics::jacobian(chain, qi, f).transpose().as_slice().to_vec());
+            let j = frame
+                .map_or(Vec::new(), |f| kinematics::jacobian(chain, qi, f).transpose().as_slice().to_vec());
             (pose, j)
         })
         .collect();

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{Backend, GpuArgs, RobotArgs};
-use screwbatch::gpu::{GpuChain, Precision};
 use screwbatch::gpu::ik::{GpuIkOptions, solve_batch as gpu_solve};
+use screwbatch::gpu::{GpuChain, Precision};
 use screwbatch::io::npy;
 use screwbatch::kinematics::ik::{IkOptions, IkSolution, better, solve, solve_batch};
 use screwbatch::lie::Pose;

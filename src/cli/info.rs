@@ -130,7 +130,8 @@ fn print_text(r: &Report) {
         println!("\nmimic joints on the chain (θ = multiplier · q + offset):");
         for c in mimics {
             let m = c.joint.mimic.as_ref().expect("filtered");
-            let limits = c.joint.limits.map_or("unlimited".into(), |l| format!("[{:.4}, {:.4}]", l.lower, l.upper));
+            let limits =
+                c.joint.limits.map_or("unlimited".into(), |l| format!("[{:.4}, {:.4}]", l.lower, l.upper));
             println!(
                 "  {:<24} follows {} (#{}) × {} + {}, limits {limits}",
                 c.joint.name,

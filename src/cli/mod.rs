@@ -130,7 +130,11 @@ impl GpuArgs {
     /// The precision to run on `ctx`: an explicit f64 on an adapter without SHADER_F64 is the
     /// kernels' error (it suggests `--precision f32`); f64 taken from the input's dtype runs in
     /// f32 there, and says so.
-    pub fn gpu_precision(&self, ctx: &screwbatch::gpu::GpuContext, input: Dtype) -> screwbatch::gpu::Precision {
+    pub fn gpu_precision(
+        &self,
+        ctx: &screwbatch::gpu::GpuContext,
+        input: Dtype,
+    ) -> screwbatch::gpu::Precision {
         let asked = self.precision_for(input);
         if asked == screwbatch::gpu::Precision::F64 && self.precision.is_none() && !ctx.supports_f64() {
             eprintln!(

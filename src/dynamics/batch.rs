@@ -122,7 +122,9 @@ pub fn run_coupled(
     let (q, qd) = (expand(batch.q), expand(batch.qd));
     let mass = |q: &[f64]| -> Result<Vec<nalgebra::DMatrix<f64>>> {
         let m = joints(Algorithm::Crba, &Batch { q, qd: &[], x: &[] })?;
-        Ok(m.chunks_exact(links * links).map(|m| g.transpose() * nalgebra::DMatrix::from_row_slice(links, links, m) * &g).collect())
+        Ok(m.chunks_exact(links * links)
+            .map(|m| g.transpose() * nalgebra::DMatrix::from_row_slice(links, links, m) * &g)
+            .collect())
     };
     let forces = |x: &[f64]| -> Result<Vec<f64>> {
         let tau = joints(Algorithm::Rnea, &Batch { q: &q, qd: &qd, x })?;
@@ -134,7 +136,8 @@ pub fn run_coupled(
         Algorithm::Aba => {
             let h = forces(&vec![0.0; n * links])?;
             let mut out = Vec::with_capacity(n * dof);
-            for ((m, h), tau) in mass(&q)?.into_iter().zip(h.chunks_exact(dof)).zip(batch.x.chunks_exact(dof)) {
+            for ((m, h), tau) in mass(&q)?.into_iter().zip(h.chunks_exact(dof)).zip(batch.x.chunks_exact(dof))
+            {
                 let rhs = nalgebra::DVector::from_iterator(dof, tau.iter().zip(h).map(|(t, h)| t - h));
                 out.extend(m.cholesky().ok_or_else(|| massless(chain))?.solve(&rhs).iter());
             }

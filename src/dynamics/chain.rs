@@ -229,7 +229,13 @@ pub fn aba(
 }
 
 /// ABA on joint values.
-fn aba_links(model: &Model, q: &[f64], qd: &[f64], tau: &[f64], gravity: &Vector3<f64>) -> Option<DVector<f64>> {
+fn aba_links(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) -> Option<DVector<f64>> {
     let n = model.links();
     let p = forward(model, q, qd);
     let mut inertia = model.inertias.clone();

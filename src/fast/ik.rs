@@ -7,9 +7,8 @@ use rayon::prelude::*;
 
 use super::FastChain;
 use super::lanes::{
-    F, LANES, M3, V3, array, change_frame, cross, dot, joint_values, mat_mul, mat_vec, so3_log, space_jacobian,
-    sub,
-    with_best_simd,
+    F, LANES, M3, V3, array, change_frame, cross, dot, joint_values, mat_mul, mat_vec, so3_log,
+    space_jacobian, sub, with_best_simd,
 };
 use crate::error::Result;
 use crate::kinematics::ik::{self, IkOptions, IkSolution, MAX_STEP};
@@ -275,7 +274,8 @@ fn iterate(
     let (goal_r, goal_p) = (&goal.r, &goal.p);
     // Every buffer is made once: the trial point, the step, the locked joints.
     let joints = vec![F::ZERO; chain.joint_count()];
-    let mut point = Point { q: q0, joints, ew: [F::ZERO; 3], ev: [F::ZERO; 3], columns: vec![[F::ZERO; 6]; n] };
+    let mut point =
+        Point { q: q0, joints, ew: [F::ZERO; 3], ev: [F::ZERO; 3], columns: vec![[F::ZERO; 6]; n] };
     evaluate(chain, goal_r, goal_p, &mut point);
     let mut trial = point.clone();
     let free = vec![[false; LANES]; n];

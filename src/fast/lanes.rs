@@ -286,7 +286,11 @@ pub struct Block {
 impl Block {
     pub fn new(chain: &FastChain) -> Self {
         let joints = if chain.coupling.is_some() { chain.pitch.len() } else { 0 };
-        Self { theta: vec![F::ZERO; chain.dof], joints: vec![F::ZERO; joints], columns: vec![[F::ZERO; 6]; chain.dof] }
+        Self {
+            theta: vec![F::ZERO; chain.dof],
+            joints: vec![F::ZERO; joints],
+            columns: vec![[F::ZERO; 6]; chain.dof],
+        }
     }
 }
 

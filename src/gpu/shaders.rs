@@ -133,8 +133,7 @@ pub fn source_for(file: ShaderFile, precision: Precision, shape: Shape) -> Strin
     let mut joints = dof;
     if let Some(c) = shape.coupling {
         joints = c.joints;
-        let map: Vec<String> =
-            c.coordinate_of[..joints as usize].iter().map(|k| format!("{k}u")).collect();
+        let map: Vec<String> = c.coordinate_of[..joints as usize].iter().map(|k| format!("{k}u")).collect();
         let lines = format!(
             "const JOINTS: u32 = {joints}u;\nconst COUPLED: bool = true;\nconst COORDINATE_OF = array<u32, {joints}>({});\nfn coordinate_of(j: u32) -> u32 {{ return COORDINATE_OF[j]; }}",
             map.join(", ")

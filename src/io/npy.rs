@@ -49,7 +49,8 @@ pub fn read(path: &Path) -> Result<Array> {
     let fortran = npy.order() == npyz::Order::Fortran;
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
     let descr = npy.dtype().descr();
-    let (data, dtype): (Vec<f64>, Dtype) = match descr.trim_matches('\'').trim_start_matches(['<', '>', '=']) {
+    let (data, dtype): (Vec<f64>, Dtype) = match descr.trim_matches('\'').trim_start_matches(['<', '>', '='])
+    {
         "f8" => (npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?, Dtype::F64),
         "f4" => (
             npy.into_vec::<f32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect(),

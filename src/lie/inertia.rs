@@ -73,7 +73,10 @@ impl SpatialInertia {
     /// `Ok` for a physical body (or no mass at all), else what is wrong with it.
     pub fn check(&self) -> Result<(), InertiaError> {
         let Self { mass, com, inertia_com } = *self;
-        if !(mass.is_finite() && com.iter().all(|x| x.is_finite()) && inertia_com.iter().all(|x| x.is_finite())) {
+        if !(mass.is_finite()
+            && com.iter().all(|x| x.is_finite())
+            && inertia_com.iter().all(|x| x.is_finite()))
+        {
             return Err(if mass.is_finite() { InertiaError::NonFinite } else { InertiaError::Mass(mass) });
         }
         if mass == 0.0 && inertia_com.iter().all(|&x| x == 0.0) {

@@ -358,7 +358,10 @@ impl Chain {
             return q.into();
         }
         let dof = self.dof().max(1);
-        q.chunks_exact(dof).flat_map(|row| self.coupling.iter().map(|c| c.multiplier * row[c.coordinate])).collect::<Vec<_>>().into()
+        q.chunks_exact(dof)
+            .flat_map(|row| self.coupling.iter().map(|c| c.multiplier * row[c.coordinate]))
+            .collect::<Vec<_>>()
+            .into()
     }
 
     /// The chain with its joints as its coordinates, each driven by its own value: the chain
@@ -408,7 +411,9 @@ impl Chain {
         let mimics: Vec<String> = self
             .chain_joints
             .iter()
-            .filter_map(|j| j.mimic.as_ref().map(|m| format!("'{}' follows '{}' ×{}", j.name, m.joint, m.multiplier)))
+            .filter_map(|j| {
+                j.mimic.as_ref().map(|m| format!("'{}' follows '{}' ×{}", j.name, m.joint, m.multiplier))
+            })
             .collect();
         Err(Error::Coupled { what: what.into(), chain: self.name.clone(), mimics: mimics.join(", ") })
     }

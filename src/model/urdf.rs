@@ -67,7 +67,8 @@ type Parsed<T> = std::result::Result<T, Flaw>;
 /// `count` finite numbers in attribute `attr` of `node`, or `default` when it is absent.
 fn numbers<const N: usize>(node: Node, attr: &str, default: [f64; N]) -> Parsed<[f64; N]> {
     let Some(text) = node.attribute(attr) else { return Ok(default) };
-    let flaw = |message: String| Flaw::new(node, format!("<{} {attr}=\"{text}\">", node.tag_name().name()), message);
+    let flaw =
+        |message: String| Flaw::new(node, format!("<{} {attr}=\"{text}\">", node.tag_name().name()), message);
     let parts: Vec<&str> = text.split_whitespace().collect();
     if parts.len() != N {
         return Err(flaw(format!("{} numbers, expected {N}", parts.len())));
@@ -110,10 +111,14 @@ fn inertial(link: Node) -> Parsed<Option<SpatialInertia>> {
     let mass = number(m, "value", 0.0)?;
     let i = child(node, "inertia").ok_or_else(|| missing("inertia"))?;
     let get = |a: &str| number(i, a, 0.0);
-    let (xx, xy, xz, yy, yz, zz) = (get("ixx")?, get("ixy")?, get("ixz")?, get("iyy")?, get("iyz")?, get("izz")?);
+    let (xx, xy, xz, yy, yz, zz) =
+        (get("ixx")?, get("ixy")?, get("ixz")?, get("iyy")?, get("iyz")?, get("izz")?);
     let local = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
     Ok(Some(SpatialInertia::from_parts(mass, o.p, o.r * local * o.r.transpose())))
 }
+
+/// A joint's limits as checked, as the file writes them, and why it is unlimited where it is.
+type LimitsRead = (Option<Limits>, Option<[f64; 2]>, Option<String>);
 
 /// The joint types of URDF.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -167,7 +172,7 @@ impl UrdfJoint<'_, '_> {
 
     /// The limits the chain checks, and why there are none when there are none. Missing, empty
     /// or inverted limits leave the joint unlimited, as Pinocchio leaves them.
-    fn limits(&self) -> Parsed<(Option<Limits>, Option<[f64; 2]>, Option<String>)> {
+    fn limits(&self) -> Parsed<LimitsRead> {
         let file = self.file_limits()?;
         if self.kind == JointType::Continuous {
             return Ok((None, file, Some("continuous".into())));
@@ -178,7 +183,9 @@ impl UrdfJoint<'_, '_> {
             Some([lower, upper]) if lower == upper => {
                 (None, file, Some(format!("empty limits [{lower}, {upper}] in the file")))
             }
-            Some([lower, upper]) => (None, file, Some(format!("inverted limits [{lower}, {upper}] in the file"))),
+            Some([lower, upper]) => {
+                (None, file, Some(format!("inverted limits [{lower}, {upper}] in the file")))
+            }
         })
     }
 
@@ -259,9 +266,22 @@ impl<'a, 'i> File<'a, 'i> {
                 "floating" | "planar" | "spherical" => JointType::Other,
                 other => return Err(bad(format!("unknown joint type '{other}'"))),
             };
-            joints.push(UrdfJoint { node: n, name, type_name, kind, parent: link("parent")?, child: link("child")? });
+            joints.push(UrdfJoint {
+                node: n,
+                name,
+                type_name,
+                kind,
+                parent: link("parent")?,
+                child: link("child")?,
+            });
         }
-        Ok(Self { src, name: root.attribute("name").unwrap_or("robot").to_string(), links, link_names, joints })
+        Ok(Self {
+            src,
+            name: root.attribute("name").unwrap_or("robot").to_string(),
+            links,
+            link_names,
+            joints,
+        })
     }
 }
 
@@ -322,7 +342,8 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
                 return Err(Error::Cycle { source_name: src.into(), link: link.into() });
             }
         }
-        let roots: Vec<&str> = file.link_names.iter().copied().filter(|l| !parent_joint.contains_key(l)).collect();
+        let roots: Vec<&str> =
+            file.link_names.iter().copied().filter(|l| !parent_joint.contains_key(l)).collect();
         if roots.is_empty() {
             return Err(Error::Urdf { source_name: src.into(), message: "no links".into() });
         }
@@ -487,7 +508,11 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
             chain_joints.push(joint);
         }
         if chain_joints.is_empty() {
-            return Err(Error::NoJoints { source_name: self.src().into(), base: root.into(), tip: tip.into() });
+            return Err(Error::NoJoints {
+                source_name: self.src().into(),
+                base: root.into(),
+                tip: tip.into(),
+            });
         }
 
         // Fold every link's inertia into the segment that carries it rigidly, as given.

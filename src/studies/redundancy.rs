@@ -240,7 +240,10 @@ pub fn from_solutions(
 
 /// Every seed's solve on the CPU reference, on every core.
 pub fn solve_seeds_cpu(chain: &Chain, target: &Pose, options: &Options) -> Result<Vec<IkSolution>> {
-    Ok(seeds(chain, options.seed, 0, options.seeds)?.par_iter().map(|s| solve(chain, target, s, &IkOptions::f64())).collect())
+    Ok(seeds(chain, options.seed, 0, options.seeds)?
+        .par_iter()
+        .map(|s| solve(chain, target, s, &IkOptions::f64()))
+        .collect())
 }
 
 /// The columns of `samples.npy` after the joints: branch, arm angle, the measures

@@ -165,7 +165,14 @@ impl Counter {
         let limits = chain.sampling_limits()?;
         let mut q = vec![0.0; n * dof];
         for (k, row) in q.chunks_exact_mut(dof.max(1)).enumerate() {
-            configuration_with(Sampler::Random, &[], &limits, self.seed, self.next.wrapping_add(k as u32), row);
+            configuration_with(
+                Sampler::Random,
+                &[],
+                &limits,
+                self.seed,
+                self.next.wrapping_add(k as u32),
+                row,
+            );
         }
         self.next = self.next.wrapping_add(n as u32);
         Ok(q)

@@ -62,7 +62,11 @@ impl Product {
                     parent: link("parent"),
                     child: link("child"),
                     origin: origin.to_homogeneous(),
-                    axis: Unit::new_normalize(Vector3::from(numbers(child(j, "axis"), "xyz", [1.0, 0.0, 0.0]))),
+                    axis: Unit::new_normalize(Vector3::from(numbers(
+                        child(j, "axis"),
+                        "xyz",
+                        [1.0, 0.0, 0.0],
+                    ))),
                     mimic,
                 }
             })
