@@ -296,6 +296,32 @@ fn relative(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
 }
 
+/// The largest `|M (q̈ − q̈_ref)|` over `1 + max(|τ|, |b|)` per configuration, `b = rnea(q, q̇, 0)`.
+fn torque_space_error(
+    chain: &Chain,
+    (q, qd): (&[f64], &[f64]),
+    qdd: &[f64],
+    reference: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) -> f64 {
+    let n = chain.dof();
+    let model = Model::new(chain);
+    (0..q.len() / n)
+        .map(|i| {
+            let r = i * n..(i + 1) * n;
+            let m = dynamics::crba(&model, &q[r.clone()]);
+            let delta = DVector::from_iterator(
+                n,
+                qdd[r.clone()].iter().zip(&reference[r.clone()]).map(|(a, b)| a - b),
+            );
+            let b = dynamics::rnea(&model, &q[r.clone()], &qd[r.clone()], &vec![0.0; n], gravity);
+            let scale = 1.0 + tau[r].iter().chain(b.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
+            (m * delta).amax() / scale
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn every_backend_agrees_with_the_reference_on_real_files() {
     let gravity = Vector3::new(0.0, 0.0, -9.81);
@@ -370,16 +396,22 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
                 }
             };
             let fast = fast.unwrap();
-            // ABA's q̈ is as ill-conditioned as M: a light finger on a heavy arm.
-            let tol = if algo == Algorithm::Aba { 2e-2 } else { 2e-4 };
-            let err = relative(&fast, &reference);
+            // ABA's q̈ errs by up to cond(M) times its torque-space error (a light finger on a heavy
+            // arm): it is held in torque space, |M Δq̈| against the torques in play, as in
+            // tests/common/dynamics.rs; RNEA and CRBA relative to their largest entry.
+            let error = |out: &[f64]| match algo {
+                Algorithm::Aba => torque_space_error(chain, (&q, &qd), out, &reference, &x, &gravity),
+                _ => relative(out, &reference),
+            };
+            let tol = if algo == Algorithm::Aba { 3e-5 * (chain.dof() as f64 / 7.0).max(1.0) } else { 2e-4 };
+            let err = error(&fast);
             assert!(err < tol, "{}: fast {} {err:e}", chain.name(), algo.name());
             if let Some(ctx) = ctx {
                 let gd =
                     screwbatch::gpu::GpuDynamics::new(ctx, chain, &gravity, screwbatch::gpu::Precision::F32)
                         .unwrap();
                 let out = on_joints(&|a, b| screwbatch::gpu::dynamics::run(ctx, &gd, a, b)).unwrap();
-                let err = relative(&out, &reference);
+                let err = error(&out);
                 assert!(err < tol, "{}: GPU {} {err:e}", chain.name(), algo.name());
             }
         }
