@@ -6,7 +6,7 @@ mod common;
 
 use common::{Rng, max_abs_diff, random_chain};
 use screwbatch::fast::{self, FastChain};
-use screwbatch::gpu::kernels::pose_to_flat;
+use screwbatch::layout::pose_to_flat;
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
 use screwbatch::{Chain, model};
 
@@ -121,7 +121,7 @@ fn fused_workspace_measures_match_the_unfused_ones_to_the_bit() {
             for (k, ((pose, m), (row, u))) in
                 fused.iter().zip(out.chunks_exact(stride).zip(unfused)).enumerate()
             {
-                let flat = screwbatch::gpu::kernels::pose_to_flat(pose);
+                let flat = screwbatch::layout::pose_to_flat(pose);
                 assert_eq!(flat.as_slice(), &row[..12], "{dof} joints, configuration {k}: pose");
                 assert_eq!(m.to_array(), u.to_array(), "{dof} joints, configuration {k}: measures");
             }

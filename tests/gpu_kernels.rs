@@ -12,7 +12,7 @@ mod common;
 use common::gpu::{context, new_context};
 use common::{Rng, max_abs_diff, random_chain};
 use nalgebra::Vector3;
-use screwbatch::gpu::kernels::{pose_to_flat, split_pose_jacobian};
+use screwbatch::layout::{pose_to_flat, split_pose_jacobian};
 use screwbatch::gpu::{self, GpuChain, Precision};
 use screwbatch::kinematics::{Frame, fk_links, fk_space, jacobian};
 use screwbatch::lie::{Pose, Twist};
@@ -209,7 +209,7 @@ fn se3_exp_and_log_against_reference() {
             // log: compared as exp(log(H)) = H, since at θ = π the axis sign is free.
             let logs = gpu::se3_log(ctx, precision, &flat_poses).unwrap();
             for (i, (l, h)) in logs.chunks_exact(6).zip(&poses).enumerate() {
-                let back = Pose::exp(&screwbatch::gpu::kernels::twist_from_flat(l));
+                let back = Pose::exp(&screwbatch::layout::twist_from_flat(l));
                 let err = max_abs_diff(&pose_to_flat(&back), &pose_to_flat(h));
                 // log loses precision near π in f32 (the axis from a 1 − cos θ ≈ 2 division).
                 let tol = if precision == Precision::F32 { 2e-5 } else { 1e-11 };

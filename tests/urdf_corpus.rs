@@ -343,7 +343,7 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
             let reference: Vec<f64> = q
                 .chunks_exact(chain.dof())
                 .flat_map(|qi| {
-                    let pose = screwbatch::gpu::kernels::pose_to_flat(&fk_space(chain, qi));
+                    let pose = screwbatch::layout::pose_to_flat(&fk_space(chain, qi));
                     let j = jacobian(chain, qi, frame);
                     pose.into_iter().chain(j.as_slice().to_vec())
                 })

@@ -104,7 +104,7 @@ fn cpu_fast(chain: &screwbatch::Chain, q: &[f64], frame: Option<Frame>) -> (Vec<
 
 /// A flat pose (12) as a row-major 4x4.
 fn homogeneous(flat: &[f64]) -> Vec<f64> {
-    let m = gpu::kernels::pose_from_flat(flat).to_matrix();
+    let m = screwbatch::layout::pose_from_flat(flat).to_matrix();
     m.transpose().iter().copied().collect()
 }
 
@@ -112,8 +112,8 @@ fn homogeneous(flat: &[f64]) -> Vec<f64> {
 fn split_flat(dof: usize, out: &[f64]) -> (Vec<f64>, Option<Vec<f64>>) {
     let (mut poses, mut jac) = (Vec::new(), Vec::new());
     for item in out.chunks_exact(12 + 6 * dof) {
-        let (pose, j) = gpu::kernels::split_pose_jacobian(item, dof);
-        poses.extend(homogeneous(&gpu::kernels::pose_to_flat(&pose)));
+        let (pose, j) = screwbatch::layout::split_pose_jacobian(item, dof);
+        poses.extend(homogeneous(&screwbatch::layout::pose_to_flat(&pose)));
         jac.extend(j.transpose().iter());
     }
     (poses, Some(jac))

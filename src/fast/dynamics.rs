@@ -186,7 +186,7 @@ impl FastModel {
                 let body = chain.link_inertias()[j].transformed(&factors.link_offsets[j]);
                 let (jo, mc) = (body.inertia_origin(), body.com * body.mass);
                 Link {
-                    a: crate::gpu::kernels::pose_to_flat(&factors.links[j]).map(|x| x as f32),
+                    a: crate::layout::pose_to_flat(&factors.links[j]).map(|x| x as f32),
                     turn: turn as f32,
                     slide: slide as f32,
                     body: Rigid {

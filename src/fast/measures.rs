@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::lanes::{Block, F, array, store_pose, with_best_simd, world_jacobian_rows};
 use super::{FastChain, TASK};
-use crate::gpu::kernels::pose_from_flat;
+use crate::layout::pose_from_flat;
 use crate::kinematics::Measures;
 use crate::kinematics::measures::from_singular_values;
 use crate::lie::Pose;

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
-use super::kernels::{pose_from_flat, pose_to_flat, twist_from_flat};
+use crate::layout::{pose_from_flat, pose_to_flat, twist_from_flat};
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 pub use crate::dynamics::rigid::Steps;

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
-use super::kernels::pose_to_flat;
+use crate::layout::pose_to_flat;
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::dynamics::{Algorithm, Batch, Model};

@@ -3,7 +3,6 @@
 //! - a twist is 6: `(ω, v)`;
 //! - a Jacobian is `6 × dof`, column by column (each column a twist).
 
-use nalgebra::DMatrix;
 
 use super::Precision;
 use super::buffers::{Constants, Launch};
@@ -11,7 +10,7 @@ use super::context::GpuContext;
 use super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile};
 use crate::error::{Error, Result};
 use crate::kinematics::{Frame, ZFactors};
-use crate::lie::{Pose, Twist};
+use crate::layout::pose_to_flat;
 use crate::model::Chain;
 
 /// A chain uploaded once, as constants (a uniform buffer), in one precision.
@@ -129,7 +128,7 @@ pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64
 }
 
 /// Tip poses and Jacobians in `frame`, in one pass: per configuration a pose (12) then the
-/// Jacobian's columns (`6 dof`). Split it with [`split_pose_jacobian`].
+/// Jacobian's columns (`6 dof`). Split it with [`crate::layout::split_pose_jacobian`].
 pub fn jacobian(ctx: &GpuContext, chain: &GpuChain, q: &[f64], frame: Frame) -> Result<Vec<f64>> {
     chain.check(q)?;
     let dof = chain.chain.dof();
@@ -199,38 +198,4 @@ fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
         }),
         None => Ok(()),
     }
-}
-
-/// A pose as 12 scalars: `R` row-major, then `p`.
-pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
-    let r = &h.r;
-    [
-        r[(0, 0)],
-        r[(0, 1)],
-        r[(0, 2)],
-        r[(1, 0)],
-        r[(1, 1)],
-        r[(1, 2)],
-        r[(2, 0)],
-        r[(2, 1)],
-        r[(2, 2)],
-        h.p.x,
-        h.p.y,
-        h.p.z,
-    ]
-}
-
-/// The pose of 12 scalars.
-pub fn pose_from_flat(x: &[f64]) -> Pose {
-    Pose::new(nalgebra::Matrix3::from_row_slice(&x[..9]), nalgebra::Vector3::new(x[9], x[10], x[11]))
-}
-
-/// The twist of 6 scalars.
-pub fn twist_from_flat(x: &[f64]) -> Twist {
-    Twist::new(nalgebra::Vector3::new(x[0], x[1], x[2]), nalgebra::Vector3::new(x[3], x[4], x[5]))
-}
-
-/// Splits one configuration's [`jacobian`] output into its pose and its 6×dof matrix.
-pub fn split_pose_jacobian(x: &[f64], dof: usize) -> (Pose, DMatrix<f64>) {
-    (pose_from_flat(&x[..12]), DMatrix::from_column_slice(6, dof, &x[12..12 + 6 * dof]))
 }

@@ -1,6 +1,7 @@
 //! Files in and out: NPY arrays, written whole or not at all.
 
 pub mod npy;
+#[cfg(feature = "cli")]
 pub mod plots;
 
 use std::io::Write;

@@ -425,6 +425,7 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
 }
 
 /// The study on the GPU: the fused kernel, reductions on the device.
+#[cfg(feature = "gpu")]
 pub fn run_gpu(
     ctx: &crate::gpu::GpuContext,
     chain: &Chain,

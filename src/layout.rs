@@ -1,0 +1,50 @@
+//! The flat layouts of batched results, shared by every backend: a pose is 12 scalars (`R`
+//! row-major, then `p`), a twist 6 (`(ω, v)`), and a pose-and-Jacobian item a pose followed by
+//! the Jacobian's columns, each a twist.
+//!
+//! ```
+//! use screwbatch::layout::{pose_from_flat, pose_to_flat};
+//! use screwbatch::Pose;
+//! let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+//! let flat = pose_to_flat(&h);
+//! assert!((flat[1] + 1.0).abs() < 1e-15 && flat[9] == 0.1); // R[0][1] = −sin(π/2), then p
+//! assert_eq!(pose_from_flat(&flat), h);
+//! ```
+
+use nalgebra::DMatrix;
+
+use crate::lie::{Pose, Twist};
+
+/// A pose as 12 scalars: `R` row-major, then `p`.
+pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
+    let r = &h.r;
+    [
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+        h.p.x,
+        h.p.y,
+        h.p.z,
+    ]
+}
+
+/// The pose of 12 scalars.
+pub fn pose_from_flat(x: &[f64]) -> Pose {
+    Pose::new(nalgebra::Matrix3::from_row_slice(&x[..9]), nalgebra::Vector3::new(x[9], x[10], x[11]))
+}
+
+/// The twist of 6 scalars.
+pub fn twist_from_flat(x: &[f64]) -> Twist {
+    Twist::new(nalgebra::Vector3::new(x[0], x[1], x[2]), nalgebra::Vector3::new(x[3], x[4], x[5]))
+}
+
+/// Splits one configuration's pose-and-Jacobian item into its pose and its 6×dof matrix.
+pub fn split_pose_jacobian(x: &[f64], dof: usize) -> (Pose, DMatrix<f64>) {
+    (pose_from_flat(&x[..12]), DMatrix::from_column_slice(6, dof, &x[12..12 + 6 * dof]))
+}
