@@ -677,36 +677,17 @@ fn real_files_with_mimics_and_odd_inertias() {
     }
 
     let tau = dir.path().join("tau.npy");
-    let (ok, _, err) = screwbatch(&[
-        "dynamics",
-        "--robot",
-        &pr2,
-        "--tip",
-        tip,
-        "--algo",
-        "crba",
-        "--q",
-        s(&qf),
-        "--out",
-        s(&tau),
-    ]);
+    let crba = |extra: &[&str]| {
+        let mut args = vec!["dynamics", "--robot", &pr2, "--tip", tip, "--algo", "crba", "--q", s(&qf)];
+        args.extend_from_slice(&["--out", s(&tau)]);
+        args.extend_from_slice(extra);
+        screwbatch(&args)
+    };
+    let (ok, _, err) = crba(&[]);
     assert!(ok, "{err}");
     assert_eq!(err.matches("sensor_mount_link").count(), 1, "the warning once: {err}");
     assert_eq!(npy::read(&tau).unwrap().shape, vec![20, 9, 9]);
-    let (ok, _, err) = screwbatch(&[
-        "dynamics",
-        "--robot",
-        &pr2,
-        "--tip",
-        tip,
-        "--algo",
-        "crba",
-        "--q",
-        s(&qf),
-        "--out",
-        s(&tau),
-        "--strict-inertia",
-    ]);
+    let (ok, _, err) = crba(&["--strict-inertia"]);
     assert!(!ok && err.contains("strict"), "{err}");
     // Kinematics ignore inertias altogether.
     let (_, _, err) = screwbatch(&["fk", "--robot", &pr2, "--tip", tip, "--q", s(&qf), "--out", s(&tau)]);

@@ -6,8 +6,8 @@ mod common;
 
 use common::{Rng, max_abs_diff, random_chain};
 use screwbatch::fast::{self, FastChain};
-use screwbatch::layout::pose_to_flat;
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
+use screwbatch::layout::pose_to_flat;
 use screwbatch::{Chain, model};
 
 fn check(chain: &Chain, q: &[f64], pose_tol: f64, jac_tol: f64) {

@@ -6,9 +6,9 @@ use rayon::prelude::*;
 
 use super::lanes::{Block, F, array, store_pose, with_best_simd, world_jacobian_rows};
 use super::{FastChain, TASK};
-use crate::layout::pose_from_flat;
 use crate::kinematics::Measures;
 use crate::kinematics::measures::from_singular_values;
+use crate::layout::pose_from_flat;
 use crate::lie::Pose;
 
 /// Configurations per lane group in [`measures_lanes`].

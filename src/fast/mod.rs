@@ -45,8 +45,7 @@ impl FastChain {
     /// Jacobian column per coordinate, mimic joints coupled as [`Chain::coupling`] says.
     pub fn new(chain: &Chain) -> Self {
         let factors = ZFactors::new(chain);
-        let links =
-            factors.links.iter().map(|a| crate::layout::pose_to_flat(a).map(|x| x as f32)).collect();
+        let links = factors.links.iter().map(|a| crate::layout::pose_to_flat(a).map(|x| x as f32)).collect();
         let pitch = factors.pitch.iter().map(|h| h.map(|h| h as f32)).collect();
         let coupling = chain.is_coupled().then(|| {
             chain.coupling().iter().map(|c| (c.coordinate, lanes::F::splat(c.multiplier as f32))).collect()

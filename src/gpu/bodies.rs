@@ -7,12 +7,12 @@ use rayon::prelude::*;
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
-use crate::layout::{pose_from_flat, pose_to_flat, twist_from_flat};
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 pub use crate::dynamics::rigid::Steps;
 use crate::dynamics::rigid::{BodyState, Integrator, Principal, PrincipalBody, from_principal, prepare};
 use crate::error::{Error, Result};
+use crate::layout::{pose_from_flat, pose_to_flat, twist_from_flat};
 use crate::lie::{SpatialInertia, Wrench};
 
 /// Steps per dispatch: llvmpipe stops an invocation after 65535 loop iterations (nested ones

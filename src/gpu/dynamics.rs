@@ -8,11 +8,11 @@ use rayon::prelude::*;
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
-use crate::layout::pose_to_flat;
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::dynamics::{Algorithm, Batch, Model};
 use crate::error::Result;
+use crate::layout::pose_to_flat;
 use crate::model::Chain;
 
 /// A chain's dynamics model and gravity, uploaded once: gravity (4), then per link `A_i` (6),

@@ -8,11 +8,11 @@ use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
-use crate::layout::pose_to_flat;
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::error::Result;
 use crate::kinematics::ik::{IkSolution, check_targets, first_converged, seed_word};
+use crate::layout::pose_to_flat;
 use crate::lie::Pose;
 
 /// Tolerances and iterations of a GPU solve.

@@ -3,7 +3,6 @@
 //! - a twist is 6: `(ω, v)`;
 //! - a Jacobian is `6 × dof`, column by column (each column a twist).
 
-
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;

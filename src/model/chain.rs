@@ -365,8 +365,9 @@ impl Chain {
     }
 
     /// The chain with its joints as its coordinates, each driven by its own value: the chain
-    /// that the batched kernels run, on the values of [`Chain::joint_rows`]. Itself when nothing
-    /// is coupled.
+    /// that the batched chain dynamics run (fast path and GPU), on the values of
+    /// [`Chain::joint_rows`], before [`crate::dynamics::batch::run_coupled`] reduces them. Itself
+    /// when nothing is coupled.
     pub fn joint_chain(&self) -> std::borrow::Cow<'_, Chain> {
         if !self.is_coupled() {
             return std::borrow::Cow::Borrowed(self);
