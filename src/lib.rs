@@ -6,6 +6,7 @@ pub mod kinematics;
 pub mod layout;
 pub mod lie;
 pub mod model;
+pub mod sampling;
 
 pub use error::{Error, Result};
 pub use kinematics::Frame;

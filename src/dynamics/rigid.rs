@@ -330,8 +330,8 @@ pub fn prepare(
 /// the triangle inequality holds), rotated at random; posed within 1 m, spinning at up to
 /// 5 rad/s about a random axis and moving at up to 1 m/s.
 pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState>) {
-    use crate::studies::sampling::{random_bits, unit};
-    let seed = (seed ^ (seed >> 32)) as u32;
+    use crate::sampling::{random_bits, seed_word, unit};
+    let seed = seed_word(seed);
     let mut bodies = Vec::with_capacity(n);
     let mut states = Vec::with_capacity(n);
     for i in 0..n {

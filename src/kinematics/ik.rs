@@ -165,17 +165,14 @@ pub fn first_converged(runs: &[IkSolution]) -> &IkSolution {
     }
 }
 
-/// The 32-bit word that the seeds' hash takes from a 64-bit seed.
-pub fn seed_word(seed: u64) -> u32 {
-    (seed ^ (seed >> 32)) as u32
-}
+pub use crate::sampling::seed_word;
 
 /// The seeds of target `t`: `seeds` configurations uniform within the limits, a pure function
 /// of `(seed, t, k)`. The GPU draws the same ones itself (`seed_joint` in `shaders/ik.wgsl`),
 /// in f32 to within its rounding.
 /// A prismatic joint without limits has no range to draw from: an error that names it.
 pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Result<Vec<Vec<f64>>> {
-    use crate::studies::sampling::{random_bits, unit};
+    use crate::sampling::{random_bits, unit};
     let s = seed_word(seed);
     let limits = chain.sampling_limits()?;
     Ok((0..count)

@@ -366,7 +366,7 @@ impl Chain {
 
     /// The chain with its joints as its coordinates, each driven by its own value: the chain
     /// that the batched chain dynamics run (fast path and GPU), on the values of
-    /// [`Chain::joint_rows`], before [`crate::dynamics::batch::run_coupled`] reduces them. Itself
+    /// [`Chain::joint_rows`], before `dynamics::batch::run_coupled` reduces them. Itself
     /// when nothing is coupled.
     pub fn joint_chain(&self) -> std::borrow::Cow<'_, Chain> {
         if !self.is_coupled() {

@@ -1,129 +1,9 @@
-//! Counter-based sampling: each sample is a pure function of `(seed, index)`, so that the CPU
-//! and the GPU (`shaders/common/rng.wgsl`) draw the same configurations without sharing state,
-//! and a chunk of a stream can start anywhere.
+//! Configurations of a chain from the counter-based samplers of [`crate::sampling`] (re-exported
+//! here): each a pure function of `(seed, index)`, as on the GPU.
 
 use crate::model::Chain;
 
-/// The PCG output hash of one 32-bit word (O'Neill; Jarzynski & Olano 2020, "Hash functions for
-/// GPU rendering"). The WGSL twin is `pcg_hash` in `rng.wgsl`.
-pub fn pcg_hash(x: u32) -> u32 {
-    let state = x.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
-    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277_803_737);
-    (word >> 22) ^ word
-}
-
-/// 32 random bits for `(seed, index, dim)`: chained hashes of the three words.
-pub fn random_bits(seed: u32, index: u32, dim: u32) -> u32 {
-    pcg_hash(pcg_hash(pcg_hash(seed ^ 0x9E37_79B9).wrapping_add(index)) ^ dim.wrapping_mul(0x85EB_CA6B))
-}
-
-/// Which sequence a study samples.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Sampler {
-    /// Independent uniform samples from the counter-based hash.
-    Random,
-    /// Sobol's sequence (Joe–Kuo direction numbers), Owen-scrambled per dimension by Burley's
-    /// hash (2020), so that every seed gives a different, equally stratified net.
-    Sobol,
-}
-
-impl Sampler {
-    pub fn code(self) -> u32 {
-        match self {
-            Sampler::Random => 0,
-            Sampler::Sobol => 1,
-        }
-    }
-}
-
-/// Joe and Kuo's primitive polynomials and initial direction numbers (new-joe-kuo-6.21201) for
-/// dimensions 2 to 16: `(s, a, m_1 … m_s)`. Dimension 1 is the van der Corput sequence.
-const JOE_KUO: [(u32, u32, &[u32]); 15] = [
-    (1, 0, &[1]),
-    (2, 1, &[1, 3]),
-    (3, 1, &[1, 3, 1]),
-    (3, 2, &[1, 1, 1]),
-    (4, 1, &[1, 1, 3, 3]),
-    (4, 4, &[1, 3, 5, 13]),
-    (5, 2, &[1, 1, 5, 5, 17]),
-    (5, 4, &[1, 1, 5, 5, 5]),
-    (5, 7, &[1, 1, 7, 11, 19]),
-    (5, 11, &[1, 1, 5, 1, 1]),
-    (5, 13, &[1, 1, 1, 3, 11]),
-    (5, 14, &[1, 3, 5, 5, 31]),
-    (6, 1, &[1, 3, 3, 9, 7, 49]),
-    (6, 13, &[1, 1, 1, 15, 21, 21]),
-    (6, 16, &[1, 3, 1, 13, 27, 49]),
-];
-
-/// The most dimensions (joints) the Sobol sampler has direction numbers for.
-pub const SOBOL_MAX_DIMS: usize = JOE_KUO.len() + 1;
-
-/// The 32 direction numbers `V_k = m_k 2^(32−k)` of each dimension, for `dims` dimensions.
-pub fn sobol_directions(dims: usize) -> Vec<[u32; 32]> {
-    assert!(dims <= SOBOL_MAX_DIMS, "Sobol directions exist for {SOBOL_MAX_DIMS} dimensions");
-    (0..dims)
-        .map(|d| {
-            let mut v = [0u32; 32];
-            if d == 0 {
-                for (k, vk) in v.iter_mut().enumerate() {
-                    *vk = 1 << (31 - k);
-                }
-                return v;
-            }
-            let (s, a, m) = JOE_KUO[d - 1];
-            let s = s as usize;
-            for k in 0..32 {
-                v[k] = if k < s {
-                    m[k] << (31 - k)
-                } else {
-                    // V_k = V_{k−s} ⊕ (V_{k−s} >> s) ⊕ ⊕_{i=1}^{s−1} a_i V_{k−i}.
-                    let mut x = v[k - s] ^ (v[k - s] >> s);
-                    for i in 1..s {
-                        if (a >> (s - 1 - i)) & 1 == 1 {
-                            x ^= v[k - i];
-                        }
-                    }
-                    x
-                };
-            }
-            v
-        })
-        .collect()
-}
-
-/// The `index`-th Sobol point's coordinate in one dimension, as 32 bits.
-pub fn sobol_bits(directions: &[u32; 32], index: u32) -> u32 {
-    (0..32).filter(|k| (index >> k) & 1 == 1).fold(0, |x, k| x ^ directions[k])
-}
-
-/// Burley's hash-based Owen scrambling (2020): a nested uniform scramble of the bits, keyed by
-/// `seed`. The WGSL twin is `owen_scramble` in `rng.wgsl`.
-pub fn owen_scramble(bits: u32, seed: u32) -> u32 {
-    let mut x = bits.reverse_bits();
-    x = x.wrapping_add(seed);
-    x ^= x.wrapping_mul(0x6c50_b47c);
-    x ^= x.wrapping_mul(0xb82f_1e52);
-    x ^= x.wrapping_mul(0xc7af_e638);
-    x ^= x.wrapping_mul(0x8d22_f6e6);
-    x.reverse_bits()
-}
-
-/// 32 bits of sample `index` in dimension `dim`, by the chosen sampler.
-pub fn sample_bits(sampler: Sampler, directions: &[[u32; 32]], seed: u32, index: u32, dim: u32) -> u32 {
-    match sampler {
-        Sampler::Random => random_bits(seed, index, dim),
-        Sampler::Sobol => {
-            owen_scramble(sobol_bits(&directions[dim as usize], index), pcg_hash(seed ^ pcg_hash(dim)))
-        }
-    }
-}
-
-/// A uniform number in [0, 1) with 24 bits, exact in f32 as in f64.
-pub fn unit(bits: u32) -> f64 {
-    f64::from(bits >> 8) * (1.0 / 16_777_216.0)
-}
+pub use crate::sampling::*;
 
 /// The configuration of sample `index`: uniform within the joint limits (±π where there are
 /// none), `q = lower + (upper − lower) u`. A prismatic joint without limits is an error.
@@ -155,7 +35,7 @@ pub struct Counter {
 
 impl Counter {
     pub fn new(seed: u64) -> Self {
-        Self { seed: (seed ^ (seed >> 32)) as u32, next: 0 }
+        Self { seed: seed_word(seed), next: 0 }
     }
 
     /// The next `n` configurations, `dof` values each. A prismatic joint without limits is an

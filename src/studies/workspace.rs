@@ -259,7 +259,7 @@ impl Plan {
             }
             Sampler::Sobol => sampling::sobol_directions(chain.dof()),
         };
-        Ok(Self { sampler, directions, limits: chain.sampling_limits()?, seed: (seed ^ (seed >> 32)) as u32 })
+        Ok(Self { sampler, directions, limits: chain.sampling_limits()?, seed: sampling::seed_word(seed) })
     }
 
     /// Configuration `index`, rounded to f32 as on the device, so that every backend sees one
