@@ -379,11 +379,7 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
             };
             let batch = Batch { q: &q, qd: &qd, x: &x };
             let on_joints = |run: &dyn Fn(Algorithm, &Batch) -> screwbatch::Result<Vec<f64>>| {
-                if chain.is_coupled() {
-                    dynamics::batch::run_coupled(chain, algo, &batch, run)
-                } else {
-                    run(algo, &batch)
-                }
+                dynamics::batch::run_coupled(chain, algo, &batch, run)
             };
             let model = screwbatch::fast::dynamics::FastModel::new(chain, &gravity);
             let fast = on_joints(&|a, b| screwbatch::fast::dynamics::run(&model, a, b));

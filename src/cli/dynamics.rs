@@ -56,17 +56,6 @@ enum Algo {
     Aba,
 }
 
-/// A batched backend, which runs on the chain's joints: directly, or through the coupling of
-/// its mimic joints.
-fn on_joints(
-    chain: &screwbatch::Chain,
-    algo: Algorithm,
-    batch: &Batch,
-    run: impl Fn(Algorithm, &Batch) -> Result<Vec<f64>>,
-) -> Result<Vec<f64>> {
-    if chain.is_coupled() { dynamics::batch::run_coupled(chain, algo, batch, run) } else { run(algo, batch) }
-}
-
 /// An (N, dof) input, or zeros when it is not given.
 fn read_rows(path: Option<&Path>, what: &str, n: usize, dof: usize) -> Result<Vec<f64>> {
     let Some(path) = path else { return Ok(vec![0.0; n * dof]) };
@@ -126,12 +115,14 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
         Backend::Cpu if f64_asked => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
         Backend::Cpu => {
             let model = screwbatch::fast::dynamics::FastModel::new(&chain, &gravity);
-            on_joints(&chain, algo, &batch, |a, b| screwbatch::fast::dynamics::run(&model, a, b))?
+            dynamics::batch::run_coupled(&chain, algo, &batch, |a, b| {
+                screwbatch::fast::dynamics::run(&model, a, b)
+            })?
         }
         Backend::Gpu => {
             let ctx = args.gpu.context()?;
             let gd = GpuDynamics::new(&ctx, &chain, &gravity, args.gpu.gpu_precision(&ctx, input.dtype))?;
-            on_joints(&chain, algo, &batch, |a, b| gpu::dynamics::run(&ctx, &gd, a, b))?
+            dynamics::batch::run_coupled(&chain, algo, &batch, |a, b| gpu::dynamics::run(&ctx, &gd, a, b))?
         }
     };
     match algo {

@@ -108,13 +108,17 @@ pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<
 /// A batch of a chain whose mimic joints are coupled (`θ = G q`), on any backend: `joints` runs
 /// an algorithm on the joints' values ([`Chain::joint_chain`]), and this reduces to the
 /// coordinates, `τ = Gᵀ τ_θ`, `M = Gᵀ M_θ G`; forward dynamics solves `M q̈ = τ − Gᵀ h_θ` with
-/// `h_θ` the joints' RNEA at `θ̈ = 0`, by Cholesky in f64.
+/// `h_θ` the joints' RNEA at `θ̈ = 0`, by Cholesky in f64. A chain that is not coupled runs
+/// `joints` on the batch as it is.
 pub fn run_coupled(
     chain: &Chain,
     algo: Algorithm,
     batch: &Batch,
     joints: impl Fn(Algorithm, &Batch) -> Result<Vec<f64>>,
 ) -> Result<Vec<f64>> {
+    if !chain.is_coupled() {
+        return joints(algo, batch);
+    }
     let n = batch.check(chain, algo)?;
     let (dof, links) = (chain.dof(), chain.chain_joints().len());
     let g = chain.coupling_matrix();
