@@ -13,7 +13,7 @@ use screwbatch::gpu::{self, GpuChain, GpuDynamics, Precision};
 use screwbatch::kinematics::fk_space;
 use screwbatch::kinematics::ik::{IkOptions, seeds, solve};
 use screwbatch::lie::{Pose, SpatialInertia, Wrench};
-use screwbatch::studies::sampling::Counter;
+use screwbatch::model::configurations::Counter;
 
 fn cpu_reference(c: &mut Criterion) {
     let chain = screwbatch::model::load("panda", None).unwrap();

@@ -8,7 +8,7 @@ mod common;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use screwbatch::gpu::{self, GpuChain, Precision};
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
-use screwbatch::studies::sampling::Counter;
+use screwbatch::model::configurations::Counter;
 
 fn cpu_reference(c: &mut Criterion) {
     let chain = screwbatch::model::load("panda", None).unwrap();

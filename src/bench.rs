@@ -211,7 +211,7 @@ pub fn run(
     };
     chain.require_uncoupled("the bench")?;
     let fast_chain = crate::fast::FastChain::new(chain);
-    let mut rng = crate::studies::sampling::Counter::new(plan.seed);
+    let mut rng = crate::model::configurations::Counter::new(plan.seed);
     for &size in &plan.sizes {
         let q = rng.configurations(chain, size)?;
         for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
@@ -318,7 +318,7 @@ fn dynamics(
     use crate::dynamics::{self as dynamics, Algorithm, Batch};
     let algo = kernel.algorithm().expect("a dynamics kernel");
     let (n, dof) = (q.len() / chain.dof(), chain.dof());
-    use crate::studies::sampling::{random_bits, unit};
+    use crate::sampling::{random_bits, unit};
     let seed = (plan.seed as u32) ^ 0x5eed;
     let draw = |dim: u32| -> Vec<f64> {
         (0..n * dof).map(|k| 2.0 * unit(random_bits(seed, k as u32, dim)) - 1.0).collect()

@@ -9,6 +9,8 @@ pub enum Error {
     // --- robot models -------------------------------------------------------------------------
     #[error("{source_name}: malformed URDF: {message}")]
     Urdf { source_name: String, message: String },
+    #[error("unknown built-in robot '{name}': the built-ins are {known}")]
+    UnknownBuiltin { name: String, known: String },
     #[error("unknown robot '{name}': not a built-in ({known}) and no such file")]
     UnknownRobot { name: String, known: String },
     #[error(

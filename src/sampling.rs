@@ -1,7 +1,7 @@
 //! Counter-based samplers: each sample is a pure function of `(seed, index, dimension)`, so
 //! that the CPU and the GPU (`shaders/common/rng.wgsl`) draw the same numbers without sharing
 //! state, and a chunk of a stream can start anywhere. The bottom layer: the studies, the IK
-//! seeds and the random rigid bodies all draw from here (`studies::sampling` turns the
+//! seeds and the random rigid bodies all draw from here (`model::configurations` turns the
 //! numbers into configurations of a chain).
 //!
 //! ```

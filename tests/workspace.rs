@@ -11,7 +11,7 @@ mod common;
 use std::f64::consts::PI;
 
 use screwbatch::model::urdf;
-use screwbatch::studies::sampling::{self, Sampler};
+use screwbatch::sampling::{self, Sampler};
 use screwbatch::studies::workspace::{self, Options, Plan, SAMPLE_TAIL};
 
 fn options(samples: u64, sampler: Sampler, seed: u64) -> Options {

@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 
 use super::{GpuArgs, RobotArgs};
 use screwbatch::io::{npy, plots, write_atomic};
-use screwbatch::studies::sampling::Sampler;
+use screwbatch::sampling::Sampler;
 use screwbatch::studies::workspace::{self, Options, Workspace};
 use screwbatch::{Chain, Error, Result};
 

@@ -12,7 +12,7 @@ use super::kernels::GpuChain;
 use super::resident::PassTimer;
 use super::shaders::{ShaderFile, Shape};
 use crate::error::{Error, Result};
-use crate::studies::workspace::{Grid, Plan, Reduction};
+use crate::kinematics::reach::{Grid, Plan, Reduction};
 
 /// The `Workspace` uniform of the kernel.
 #[repr(C)]

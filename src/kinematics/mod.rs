@@ -5,6 +5,7 @@ pub mod fk;
 pub mod ik;
 pub mod jacobian;
 pub mod measures;
+pub mod reach;
 pub mod redundancy;
 
 pub use fk::{ZFactors, fk_body, fk_links, fk_links_body, fk_space};

@@ -1,5 +1,4 @@
 //! Studies over many configurations: sampling plans, reductions and summaries.
 
 pub mod redundancy;
-pub mod sampling;
 pub mod workspace;

@@ -1,9 +1,8 @@
-//! Configurations of a chain from the counter-based samplers of [`crate::sampling`] (re-exported
-//! here): each a pure function of `(seed, index)`, as on the GPU.
+//! Configurations of a chain from the counter-based samplers of [`crate::sampling`]: each a pure
+//! function of `(seed, index)`, as on the GPU.
 
-use crate::model::Chain;
-
-pub use crate::sampling::*;
+use super::Chain;
+use crate::sampling::{Sampler, sample_bits, seed_word, unit};
 
 /// The configuration of sample `index`: uniform within the joint limits (±π where there are
 /// none), `q = lower + (upper − lower) u`. A prismatic joint without limits is an error.

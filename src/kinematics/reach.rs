@@ -1,0 +1,237 @@
+//! The workspace study's data: the voxel grid around the arm, the sampling plan every backend
+//! follows, and the reduction over the samples. Below the backends, so that the fused GPU and
+//! fast-path kernels and the study that runs them (`studies::workspace`) share them without
+//! importing each other.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::kinematics::{self, Frame, Measures};
+use crate::lie::Pose;
+use crate::model::{Chain, JointKind, Limits};
+use crate::sampling::{self, Sampler};
+
+/// A cubic grid centred on the base, wide enough for any reach of the chain.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Grid {
+    pub origin: [f64; 3],
+    pub voxel: f64,
+    pub dims: [usize; 3],
+}
+
+/// A bound on the tip's distance from the base: the path through every joint origin at zero,
+/// plus every prismatic joint's travel.
+pub fn reach_bound(chain: &Chain) -> Result<f64> {
+    let mut points: Vec<nalgebra::Vector3<f64>> = chain.link_homes().iter().map(|h| h.p).collect();
+    points.push(chain.home().p);
+    let mut r = points[0].norm();
+    for w in points.windows(2) {
+        r += (w[1] - w[0]).norm();
+    }
+    for (k, (j, l)) in chain.joints().iter().zip(chain.sampling_limits()?).enumerate() {
+        if j.kind == JointKind::Prismatic {
+            // A coordinate moves every joint it drives, each by |a| times its travel.
+            let scale: f64 =
+                chain.coupling().iter().filter(|c| c.coordinate == k).map(|c| c.multiplier.abs()).sum();
+            r += scale * l.lower.abs().max(l.upper.abs());
+        }
+    }
+    Ok(r)
+}
+
+impl Grid {
+    pub fn around(chain: &Chain, voxel: f64) -> Result<Self> {
+        if !(voxel.is_finite() && voxel > 0.0) {
+            return Err(Error::Unsupported(format!(
+                "--voxel {voxel}: the voxel size must be a positive length in metres"
+            )));
+        }
+        let half = reach_bound(chain)? + voxel;
+        let side = (2.0 * half / voxel).ceil();
+        if side > 1e5 {
+            return Err(Error::Unsupported(format!(
+                "--voxel {voxel}: a grid of {side}³ voxels is too large"
+            )));
+        }
+        let n = side as usize;
+        Ok(Self { origin: [-half; 3], voxel, dims: [n; 3] })
+    }
+
+    pub fn len(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The voxel of a point, if inside.
+    pub fn cell(&self, p: &[f64; 3]) -> Option<usize> {
+        let mut idx = [0usize; 3];
+        for a in 0..3 {
+            let c = ((p[a] - self.origin[a]) / self.voxel).floor();
+            if !(c >= 0.0 && c < self.dims[a] as f64) {
+                return None;
+            }
+            idx[a] = c as usize;
+        }
+        Some(idx[0] + self.dims[0] * (idx[1] + self.dims[1] * idx[2]))
+    }
+
+    /// The integer coordinates and the centre of a voxel.
+    pub fn centre(&self, index: usize) -> ([usize; 3], [f64; 3]) {
+        let ix = [
+            index % self.dims[0],
+            (index / self.dims[0]) % self.dims[1],
+            index / (self.dims[0] * self.dims[1]),
+        ];
+        (ix, std::array::from_fn(|a| self.origin[a] + (ix[a] as f64 + 0.5) * self.voxel))
+    }
+
+    /// The distance of a point to the nearest voxel face.
+    pub fn face_distance(&self, p: &[f64; 3]) -> f64 {
+        (0..3)
+            .map(|a| {
+                let u = (p[a] - self.origin[a]) / self.voxel;
+                (u - u.round()).abs() * self.voxel
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The reduction over all samples: per voxel, and overall.
+#[derive(Clone, Debug)]
+pub struct Reduction {
+    pub counts: Vec<u64>,
+    pub max_manipulability: Vec<f64>,
+    pub sum_manipulability: Vec<f64>,
+    pub max_inverse_condition: Vec<f64>,
+    /// Manipulability histogram over `[0, hist_max)`; the last bin takes what lies above.
+    pub histogram: Vec<u64>,
+    pub hist_max: f64,
+    pub bbox_min: [f64; 3],
+    pub bbox_max: [f64; 3],
+    pub reach_min: f64,
+    pub reach_max: f64,
+    pub near_singular: u64,
+    pub outside: u64,
+    /// (samples so far, occupied voxels) at N/4, N/2 and N.
+    pub occupied_at: Vec<(u64, u64)>,
+}
+
+impl Reduction {
+    pub(crate) fn new(grid: &Grid, bins: usize, hist_max: f64) -> Self {
+        let n = grid.len();
+        Self {
+            counts: vec![0; n],
+            max_manipulability: vec![0.0; n],
+            sum_manipulability: vec![0.0; n],
+            max_inverse_condition: vec![0.0; n],
+            histogram: vec![0; bins],
+            hist_max,
+            bbox_min: [f64::INFINITY; 3],
+            bbox_max: [f64::NEG_INFINITY; 3],
+            reach_min: f64::INFINITY,
+            reach_max: 0.0,
+            near_singular: 0,
+            outside: 0,
+            occupied_at: Vec::new(),
+        }
+    }
+
+    /// The histogram bin of a manipulability.
+    pub fn bin(&self, w: f64) -> usize {
+        let bins = self.histogram.len();
+        (((w / self.hist_max).max(0.0) * bins as f64) as usize).min(bins - 1)
+    }
+
+    pub(crate) fn add(&mut self, grid: &Grid, s: &Sample, sigma_threshold: f64) {
+        let p = [s.pose.p.x, s.pose.p.y, s.pose.p.z];
+        for a in 0..3 {
+            self.bbox_min[a] = self.bbox_min[a].min(p[a]);
+            self.bbox_max[a] = self.bbox_max[a].max(p[a]);
+        }
+        let reach = s.pose.p.norm();
+        self.reach_min = self.reach_min.min(reach);
+        self.reach_max = self.reach_max.max(reach);
+        let m = &s.measures;
+        if m.sigma_min < sigma_threshold {
+            self.near_singular += 1;
+        }
+        let bin = self.bin(m.manipulability);
+        self.histogram[bin] += 1;
+        match grid.cell(&p) {
+            None => self.outside += 1,
+            Some(v) => {
+                self.counts[v] += 1;
+                self.max_manipulability[v] = self.max_manipulability[v].max(m.manipulability);
+                self.sum_manipulability[v] += m.manipulability;
+                self.max_inverse_condition[v] = self.max_inverse_condition[v].max(m.inverse_condition);
+            }
+        }
+    }
+
+    pub fn occupied(&self) -> u64 {
+        self.counts.iter().filter(|&&c| c > 0).count() as u64
+    }
+}
+
+/// One sample by the f64 reference: its configuration, tip pose and measures.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    pub q: Vec<f64>,
+    pub pose: Pose,
+    pub measures: Measures,
+}
+
+/// The sampling plan that both backends follow.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub sampler: Sampler,
+    pub directions: Vec<[u32; 32]>,
+    pub limits: Vec<Limits>,
+    pub seed: u32,
+}
+
+impl Plan {
+    pub fn new(chain: &Chain, sampler: Sampler, seed: u64) -> Result<Self> {
+        let directions = match sampler {
+            Sampler::Random => Vec::new(),
+            Sampler::Sobol if chain.dof() > sampling::SOBOL_MAX_DIMS => {
+                return Err(Error::Unsupported(format!(
+                    "--sampler sobol has direction numbers for {} joints; '{}' has {}: use --sampler random",
+                    sampling::SOBOL_MAX_DIMS,
+                    chain.name(),
+                    chain.dof()
+                )));
+            }
+            Sampler::Sobol => sampling::sobol_directions(chain.dof()),
+        };
+        Ok(Self { sampler, directions, limits: chain.sampling_limits()?, seed: sampling::seed_word(seed) })
+    }
+
+    /// Configuration `index`, rounded to f32 as on the device, so that every backend sees one
+    /// configuration.
+    pub fn configuration(&self, index: u32, q: &mut [f64]) {
+        crate::model::configurations::configuration_with(
+            self.sampler,
+            &self.directions,
+            &self.limits,
+            self.seed,
+            index,
+            q,
+        );
+        for x in q.iter_mut() {
+            *x = *x as f32 as f64;
+        }
+    }
+
+    /// Sample `index` by the reference: q, then FK, the world-aligned Jacobian and its measures.
+    pub fn sample(&self, chain: &Chain, index: u32) -> Sample {
+        let mut q = vec![0.0; chain.dof()];
+        self.configuration(index, &mut q);
+        let pose = kinematics::fk_space(chain, &q);
+        let measures = kinematics::measures(&kinematics::jacobian(chain, &q, Frame::WorldAligned));
+        Sample { q, pose, measures }
+    }
+}
