@@ -48,3 +48,27 @@ pub fn twist_from_flat(x: &[f64]) -> Twist {
 pub fn split_pose_jacobian(x: &[f64], dof: usize) -> (Pose, DMatrix<f64>) {
     (pose_from_flat(&x[..12]), DMatrix::from_column_slice(6, dof, &x[12..12 + 6 * dof]))
 }
+
+/// The scalar type a kernel computes in: f64 for the reference, f32 for the fast path, either
+/// on the GPU (f64 where the adapter has `SHADER_F64`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+impl Precision {
+    /// Bytes per scalar.
+    pub fn size(self) -> usize {
+        match self {
+            Precision::F32 => 4,
+            Precision::F64 => 8,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}

@@ -460,7 +460,7 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
     npy::write(&t, &[n, 4, 4], &bad).unwrap();
     let out = dir.path().join("never.npy");
     let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
-    assert!(!ok && err.contains("target 5") && err.contains("rotation"), "{err}");
+    assert!(!ok && err.contains("pose 5") && err.contains("rotation"), "{err}");
     npy::write(&t, &[n, 16], &poses).unwrap();
     let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
     assert!(!ok && err.contains("(N, 4, 4)"), "{err}");

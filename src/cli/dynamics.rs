@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 
 use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_gravity};
-use screwbatch::dynamics::{self, Algorithm, Batch};
-use screwbatch::gpu::{self, GpuDynamics};
+use screwbatch::batch::{Joints, Robot};
+use screwbatch::dynamics::Algorithm;
 use screwbatch::io::npy;
 use screwbatch::{Error, Result};
 
@@ -107,26 +107,18 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
             chain.check_rows(data, &path.display().to_string(), false)?;
         }
     }
-    let batch = Batch { q: &input.data, qd: &qd, x: &x };
-    let f64_asked = args.gpu.precision_for(input.dtype) == gpu::Precision::F64;
-    let out = match args.backend {
-        // f64 on the CPU is the reference on every core: never the f32 fast path.
-        Backend::CpuRef => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
-        Backend::Cpu if f64_asked => dynamics::run_cpu(&chain, algo, &batch, &gravity)?,
-        Backend::Cpu => {
-            let model = screwbatch::fast::dynamics::FastModel::new(&chain, &gravity);
-            dynamics::batch::run_coupled(&chain, algo, &batch, |a, b| {
-                screwbatch::fast::dynamics::run(&model, a, b)
-            })?
-        }
-        Backend::Gpu => {
-            let ctx = args.gpu.context()?;
-            let gd = GpuDynamics::new(&ctx, &chain, &gravity, args.gpu.gpu_precision(&ctx, input.dtype))?;
-            dynamics::batch::run_coupled(&chain, algo, &batch, |a, b| gpu::dynamics::run(&ctx, &gd, a, b))?
-        }
-    };
+    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype)?)?;
+    let (q, qd) = (Joints::new(input.data, dof)?, Joints::new(qd, dof)?);
     match algo {
-        Algorithm::Crba => npy::write(&args.out, &[n, dof, dof], &out),
-        _ => npy::write(&args.out, &[n, dof], &out),
+        Algorithm::Rnea => write(&args.out, robot.rnea(&q, &qd, &Joints::new(x, dof)?, &gravity)?),
+        Algorithm::Aba => write(&args.out, robot.aba(&q, &qd, &Joints::new(x, dof)?, &gravity)?),
+        Algorithm::Crba => {
+            let m = robot.crba(&q)?;
+            npy::write(&args.out, &m.shape(), m.as_slice())
+        }
     }
+}
+
+fn write(path: &Path, x: Joints) -> Result<()> {
+    npy::write(path, &x.shape(), x.as_slice())
 }

@@ -4,12 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::{Backend, GpuArgs, RobotArgs};
-use screwbatch::gpu::ik::{GpuIkOptions, solve_batch as gpu_solve};
-use screwbatch::gpu::{GpuChain, Precision};
+use super::{GpuArgs, RobotArgs};
+use screwbatch::batch::{IkRequest, Poses, Robot};
 use screwbatch::io::npy;
-use screwbatch::kinematics::ik::{IkOptions, IkSolution, better, solve, solve_batch};
-use screwbatch::lie::Pose;
 use screwbatch::{Error, Result};
 
 #[derive(Args)]
@@ -42,34 +39,16 @@ pub struct IkArgs {
 }
 
 /// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype.
-fn read_targets(path: &std::path::Path) -> Result<(Vec<Pose>, npy::Dtype)> {
+fn read_targets(path: &std::path::Path) -> Result<(Poses, npy::Dtype)> {
     let a = npy::read(path)?;
-    let bad = |message: String| Error::Shape { input: path.display().to_string(), message };
+    let name = path.display().to_string();
     if a.shape.len() != 3 || a.shape[1] != 4 || a.shape[2] != 4 {
-        return Err(bad(format!("shape {:?}, expected (N, 4, 4) target poses", a.shape)));
+        let message = format!("shape {:?}, expected (N, 4, 4) target poses", a.shape);
+        return Err(Error::Shape { input: name, message });
     }
-    a.data
-        .chunks_exact(16)
-        .enumerate()
-        .map(|(i, m)| {
-            if let Some(k) = m.iter().position(|x| !x.is_finite()) {
-                return Err(bad(format!("target {i}: entry ({}, {}) is {}, not finite", k / 4, k % 4, m[k])));
-            }
-            let h = nalgebra::Matrix4::from_row_slice(m);
-            let r = h.fixed_view::<3, 3>(0, 0).into_owned();
-            let last = [m[12], m[13], m[14], m[15]];
-            if !screwbatch::lie::so3::is_rotation(&r, 1e-6) {
-                return Err(bad(format!(
-                    "target {i}: the rotation block is not a rotation (RᵀR ≠ 1 or det R ≠ 1)"
-                )));
-            }
-            if last.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > 1e-9) {
-                return Err(bad(format!("target {i}: the last row is {last:?}, not [0, 0, 0, 1]")));
-            }
-            Ok(Pose::from_matrix(&h))
-        })
-        .collect::<Result<Vec<Pose>>>()
-        .map(|t| (t, a.dtype))
+    let poses = Poses::new(a.data)?;
+    poses.check_rigid(&name)?;
+    Ok((poses, a.dtype))
 }
 
 pub fn run(args: IkArgs) -> Result<()> {
@@ -78,46 +57,21 @@ pub fn run(args: IkArgs) -> Result<()> {
         return Err(Error::Unsupported("--seeds 0: give at least one seed per target".into()));
     }
     let (targets, dtype) = read_targets(&args.targets)?;
-    let f64_asked = args.gpu.precision_for(dtype) == Precision::F64;
-    let found: Vec<IkSolution> = match args.backend {
-        // f64 on the CPU is the reference on every core: never the f32 fast path.
-        Backend::CpuRef => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64())?,
-        Backend::Cpu if f64_asked => solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f64())?,
-        Backend::Cpu => {
-            screwbatch::fast::ik::solve_batch(&chain, &targets, args.seeds, args.seed, &IkOptions::f32())?
-        }
-        Backend::Gpu => {
-            let ctx = args.gpu.context()?;
-            let precision = args.gpu.gpu_precision(&ctx, dtype);
-            let gc = GpuChain::new(&ctx, &chain, precision)?;
-            gpu_solve(&ctx, &gc, &targets, args.seeds, args.seed, &GpuIkOptions::for_precision(precision))?
-        }
-    };
-    let solutions: Vec<IkSolution> = if args.refine && args.backend != Backend::CpuRef {
-        use rayon::prelude::*;
-        found
-            .par_iter()
-            .zip(&targets)
-            .map(|(s, t)| {
-                let polished = solve(&chain, t, &s.q, &IkOptions::f64());
-                better(s, &polished).clone()
-            })
-            .collect()
-    } else {
-        found
-    };
-    let dof = chain.dof();
+    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, dtype)?)?;
+    let request = IkRequest { seeds: args.seeds, seed: args.seed, options: None, polish: args.refine };
+    let solutions = robot.ik(&targets, &request)?;
     let n = targets.len();
-    let q: Vec<f64> = solutions.iter().flat_map(|s| s.q.iter().copied()).collect();
-    npy::write(&args.out, &[n, dof], &q)?;
+    npy::write(&args.out, &solutions.q.shape(), solutions.q.as_slice())?;
     if let Some(path) = &args.status_out {
-        let status: Vec<f64> = solutions
-            .iter()
-            .flat_map(|s| [if s.converged { 1.0 } else { 0.0 }, s.position_error, s.orientation_error])
+        let status: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let c = if solutions.converged[i] { 1.0 } else { 0.0 };
+                [c, solutions.position_error[i], solutions.orientation_error[i]]
+            })
             .collect();
         npy::write(path, &[n, 3], &status)?;
     }
-    let converged = solutions.iter().filter(|s| s.converged).count();
+    let converged = solutions.converged.iter().filter(|&&c| c).count();
     println!("{converged}/{n} targets reached with {} seeds each", args.seeds);
     Ok(())
 }

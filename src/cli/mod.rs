@@ -188,6 +188,25 @@ pub enum Backend {
     Gpu,
 }
 
+impl Backend {
+    /// The library's backend for this choice, the one policy of every command: f64 (asked for,
+    /// or the input's dtype) on `cpu` is the reference on every core, never the f32 fast path;
+    /// on `gpu`, the chosen adapter in [`GpuArgs::gpu_precision`].
+    pub fn open(self, gpu: &GpuArgs, input: Dtype) -> Result<screwbatch::Backend> {
+        let f64_asked = gpu.precision_for(input) == screwbatch::gpu::Precision::F64;
+        Ok(match self {
+            Backend::CpuRef => screwbatch::Backend::Reference,
+            Backend::Cpu if f64_asked => screwbatch::Backend::Reference,
+            Backend::Cpu => screwbatch::Backend::Fast,
+            Backend::Gpu => {
+                let context = gpu.context()?;
+                let precision = gpu.gpu_precision(&context, input);
+                screwbatch::Backend::Gpu { context: std::sync::Arc::new(context), precision }
+            }
+        })
+    }
+}
+
 pub fn run() -> Result<()> {
     match Cli::parse().command {
         Command::Info(args) => info::run(args),

@@ -9,7 +9,7 @@
 //! between constant poses, and each space Jacobian column the z axis and origin of the running
 //! product. Its sine and cosine are those of `shaders/common/trig.wgsl`. It is checked against the f64
 //! reference with the GPU's f32 tolerances. Outputs use the GPU's flat layouts
-//! ([`crate::gpu::kernels`]): a pose is 12 scalars (`R` row-major, `p`), a Jacobian follows its
+//! ([`crate::layout`]): a pose is 12 scalars (`R` row-major, `p`), a Jacobian follows its
 //! pose column by column.
 
 pub mod bodies;

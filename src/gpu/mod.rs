@@ -20,25 +20,5 @@ pub use dynamics::GpuDynamics;
 pub use kernels::{GpuChain, fk, fk_links, jacobian, se3_exp, se3_log};
 pub use resident::{ResidentKernel, resident_fk, resident_jacobian};
 
-/// The scalar type a kernel computes in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Precision {
-    F32,
-    F64,
-}
-
-impl Precision {
-    /// Bytes per scalar.
-    pub fn size(self) -> usize {
-        match self {
-            Precision::F32 => 4,
-            Precision::F64 => 8,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
-    }
-}
+/// The scalar type a kernel computes in (it lives in [`crate::layout`], below every backend).
+pub use crate::layout::Precision;

@@ -1,0 +1,286 @@
+//! One batched API over the three backends: a [`Robot`] is a chain on a [`Backend`], and each
+//! operation (forward kinematics, Jacobians, RNEA, CRBA, ABA, inverse kinematics) is one method
+//! that takes and gives typed batches ([`Joints`], [`Poses`], [`Jacobians`], [`Matrices`]),
+//! whichever backend runs it.
+//!
+//! - [`Backend::Reference`]: the f64 nalgebra reference ([`crate::kinematics`],
+//!   [`crate::dynamics`]) on every core;
+//! - [`Backend::Fast`]: the f32 SIMD path ([`crate::fast`]) on every core;
+//! - [`Backend::Gpu`]: the WGSL kernels ([`crate::gpu`]), in f32 or f64.
+//!
+//! [`Robot`] checks the inputs once (shapes, and finite values, naming the input, the row and
+//! the joint), then calls the backend's [`Kernels`]. Gravity is an argument of every dynamics
+//! call, on every backend.
+//!
+//! ```
+//! use screwbatch::batch::{Backend, Joints, Robot};
+//! use screwbatch::{Chain, Frame};
+//! let chain = Chain::builtin("panda")?;
+//! let robot = Robot::new(&chain, &Backend::Reference)?;
+//! let q = Joints::zeros(3, chain.dof());
+//! let poses = robot.fk(&q)?;
+//! assert_eq!(poses.shape(), [3, 4, 4]);
+//! // The Panda's hand at the zero configuration: x = 0.0825 − 0.0825 + 0.088 m, and
+//! // z = 0.333 + 0.316 + 0.384 − 0.107 m (the flange points down).
+//! let p = poses.item(0).p;
+//! assert!((p.x - 0.088).abs() < 1e-12 && (p.z - 0.926).abs() < 1e-12);
+//! let (_, j) = robot.jacobian(&q, Frame::Space)?;
+//! assert_eq!(j.shape(), [3, 6, 7]);
+//! let tau = robot.rnea(&q, &Joints::zeros(3, 7), &Joints::zeros(3, 7), &[0.0, 0.0, -9.81].into())?;
+//! assert_eq!(tau.shape(), [3, 7]);
+//! # Ok::<(), screwbatch::Error>(())
+//! ```
+
+mod reference;
+mod simd;
+mod types;
+#[cfg(feature = "gpu")]
+mod wgpu;
+
+use nalgebra::Vector3;
+
+use crate::dynamics::{Algorithm, Batch};
+use crate::error::{Error, Result};
+use crate::kinematics::Frame;
+use crate::kinematics::ik::{IkOptions, IkSolution};
+use crate::layout::Precision;
+use crate::model::Chain;
+pub use reference::Reference;
+pub use simd::Fast;
+pub use types::{IkSolutions, Jacobians, Joints, Matrices, Poses};
+#[cfg(feature = "gpu")]
+pub use wgpu::Gpu;
+
+/// Where a batch runs.
+#[derive(Clone)]
+pub enum Backend {
+    /// The f64 nalgebra reference, on every core.
+    Reference,
+    /// The fast CPU path: f32, SIMD across configurations, on every core.
+    Fast,
+    /// The WGSL kernels on a GPU, in `precision` (f64 needs an adapter with `SHADER_F64`).
+    #[cfg(feature = "gpu")]
+    Gpu { context: std::sync::Arc<crate::gpu::GpuContext>, precision: Precision },
+}
+
+impl Backend {
+    /// The backend's kernels for `chain`: the constants derived and, on the GPU, uploaded once.
+    pub fn kernels(&self, chain: &Chain) -> Result<Box<dyn Kernels>> {
+        Ok(match self {
+            Backend::Reference => Box::new(Reference::new(chain)),
+            Backend::Fast => Box::new(Fast::new(chain)),
+            #[cfg(feature = "gpu")]
+            Backend::Gpu { context, precision } => Box::new(Gpu::new(context.clone(), chain, *precision)?),
+        })
+    }
+
+    /// The scalar type the backend computes in.
+    pub fn precision(&self) -> Precision {
+        match self {
+            Backend::Reference => Precision::F64,
+            Backend::Fast => Precision::F32,
+            #[cfg(feature = "gpu")]
+            Backend::Gpu { precision, .. } => *precision,
+        }
+    }
+}
+
+/// The batched operations, implemented by [`Reference`], [`Fast`] and [`Gpu`]. Their inputs
+/// have been checked by [`Robot`]: `dof` values per row (the chain's coordinates), as many rows
+/// in each input, every value finite.
+pub trait Kernels: Send + Sync {
+    /// Which backend, in which precision, on what: "cpu-ref (f64, 2 threads)".
+    fn describe(&self) -> String;
+    fn precision(&self) -> Precision;
+    /// Tip poses by the product of exponentials (2.3).
+    fn fk(&self, q: &Joints) -> Result<Poses>;
+    /// Tip poses and Jacobians in `frame`.
+    fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)>;
+    /// A chain algorithm on flat rows ([`crate::dynamics::run_cpu`]'s layout): the backend's one
+    /// entry for the three below.
+    fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>>;
+    /// Inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)`.
+    fn rnea(&self, q: &Joints, qd: &Joints, qdd: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: qdd.as_slice() };
+        Joints::new(self.dynamics(Algorithm::Rnea, &batch, gravity)?, q.dof())
+    }
+    /// The joint-space mass matrix `M(q)`.
+    fn crba(&self, q: &Joints) -> Result<Matrices> {
+        let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
+        Matrices::new(self.dynamics(Algorithm::Crba, &batch, &Vector3::zeros())?, q.dof())
+    }
+    /// Forward dynamics: `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`.
+    fn aba(&self, q: &Joints, qd: &Joints, tau: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: tau.as_slice() };
+        Joints::new(self.dynamics(Algorithm::Aba, &batch, gravity)?, q.dof())
+    }
+    /// Per target, the first of `seeds` seeded damped-least-squares solves that converges, or
+    /// else the best ([`crate::kinematics::ik::first_converged`]); the seeds are
+    /// [`crate::kinematics::ik::seeds`]`(chain, seed, target, seeds)` on every backend.
+    fn ik(
+        &self,
+        targets: &[crate::lie::Pose],
+        seeds: usize,
+        seed: u64,
+        options: &IkOptions,
+    ) -> Result<Vec<IkSolution>>;
+}
+
+/// How an inverse-kinematics batch is solved.
+#[derive(Clone, Copy, Debug)]
+pub struct IkRequest {
+    /// Seeded solves per target (at least 1).
+    pub seeds: usize,
+    /// The seeds' stream: the same `seed` gives the same seeds on every backend.
+    pub seed: u64,
+    /// Tolerances, iterations and damping; by default what the backend's precision can reach
+    /// ([`IkOptions::f64`], [`IkOptions::f32`]).
+    pub options: Option<IkOptions>,
+    /// Polish an f32 backend's solutions in f64 on the CPU, to the reference's tolerances.
+    pub polish: bool,
+}
+
+impl Default for IkRequest {
+    fn default() -> Self {
+        Self { seeds: 32, seed: 0, options: None, polish: false }
+    }
+}
+
+/// A chain on a backend: the batched kernels, with their inputs checked.
+pub struct Robot {
+    chain: Chain,
+    kernels: Box<dyn Kernels>,
+}
+
+impl Robot {
+    pub fn new(chain: &Chain, backend: &Backend) -> Result<Self> {
+        Ok(Self { chain: chain.clone(), kernels: backend.kernels(chain)? })
+    }
+
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+    /// The backend, precision and device: "gpu (f32, NVIDIA H100 80GB HBM3)".
+    pub fn describe(&self) -> String {
+        self.kernels.describe()
+    }
+    pub fn precision(&self) -> Precision {
+        self.kernels.precision()
+    }
+
+    /// Tip poses, `(n, 4, 4)`, of `n` configurations `(n, dof)`.
+    #[doc(alias = "FKinSpace")]
+    pub fn fk(&self, q: &Joints) -> Result<Poses> {
+        self.check(q, "q", None)?;
+        self.kernels.fk(q)
+    }
+
+    /// Tip poses `(n, 4, 4)` and Jacobians `(n, 6, dof)` in `frame`.
+    #[doc(alias = "JacobianSpace")]
+    #[doc(alias = "JacobianBody")]
+    pub fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
+        self.check(q, "q", None)?;
+        self.kernels.jacobian(q, frame)
+    }
+
+    /// Joint torques `(n, dof)` (forces at prismatic joints) from `(q, q̇, q̈)`; `gravity` in
+    /// the base frame, m/s².
+    #[doc(alias = "InverseDynamics")]
+    pub fn rnea(&self, q: &Joints, qd: &Joints, qdd: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+        self.check_state(q, &[(qd, "qd"), (qdd, "qdd")], gravity)?;
+        self.kernels.rnea(q, qd, qdd, gravity)
+    }
+
+    /// Mass matrices `(n, dof, dof)`.
+    #[doc(alias = "MassMatrix")]
+    pub fn crba(&self, q: &Joints) -> Result<Matrices> {
+        self.check(q, "q", None)?;
+        self.kernels.crba(q)
+    }
+
+    /// Joint accelerations `(n, dof)` from `(q, q̇, τ)`; `gravity` in the base frame, m/s².
+    #[doc(alias = "ForwardDynamics")]
+    pub fn aba(&self, q: &Joints, qd: &Joints, tau: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+        self.check_state(q, &[(qd, "qd"), (tau, "tau")], gravity)?;
+        self.kernels.aba(q, qd, tau, gravity)
+    }
+
+    /// Inverse kinematics of each target pose: the best of `request.seeds` seeded solves.
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, IkRequest, Joints, Robot};
+    /// let chain = screwbatch::Chain::builtin("ur5e")?;
+    /// let robot = Robot::new(&chain, &Backend::Reference)?;
+    /// let goal = Joints::new(vec![0.3, -1.2, 1.4, -0.6, 1.1, 0.2], 6)?;
+    /// let targets = robot.fk(&goal)?;
+    /// let found = robot.ik(&targets, &IkRequest { seeds: 8, ..Default::default() })?;
+    /// assert!(found.converged[0] && found.position_error[0] < 1e-10);
+    /// let reached = robot.fk(&found.q)?.item(0);
+    /// assert!((reached.p - targets.item(0).p).norm() < 1e-9);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    #[doc(alias = "IKinSpace")]
+    pub fn ik(&self, targets: &Poses, request: &IkRequest) -> Result<IkSolutions> {
+        if request.seeds == 0 {
+            return Err(Error::Unsupported(
+                "inverse kinematics: seeds is 0; give at least one seed per target".into(),
+            ));
+        }
+        targets.check_rigid("targets")?;
+        let targets: Vec<crate::lie::Pose> = targets.iter().collect();
+        let precision = self.kernels.precision();
+        let options = request.options.unwrap_or(match precision {
+            Precision::F64 => IkOptions::f64(),
+            Precision::F32 => IkOptions::f32(),
+        });
+        let found = self.kernels.ik(&targets, request.seeds, request.seed, &options)?;
+        let solutions = if request.polish && precision != Precision::F64 {
+            use crate::kinematics::ik::{better, solve};
+            use rayon::prelude::*;
+            found
+                .par_iter()
+                .zip(&targets)
+                .map(|(s, t)| better(s, &solve(&self.chain, t, &s.q, &IkOptions::f64())).clone())
+                .collect()
+        } else {
+            found
+        };
+        Ok(IkSolutions::from_solutions(&solutions, self.chain.dof()))
+    }
+
+    /// `x` has the chain's `dof` values per row (and `rows` rows, if given), all finite.
+    fn check(&self, x: &Joints, input: &str, rows: Option<usize>) -> Result<()> {
+        let dof = self.chain.dof();
+        if x.dof() != dof {
+            return Err(Error::Shape {
+                input: input.into(),
+                message: format!(
+                    "{} values per row, but '{}' has {dof} coordinates",
+                    x.dof(),
+                    self.chain.name()
+                ),
+            });
+        }
+        if let Some(n) = rows.filter(|&n| n != x.len()) {
+            return Err(Error::Shape {
+                input: input.into(),
+                message: format!("{} rows, but q has {n}", x.len()),
+            });
+        }
+        self.chain.check_rows(x.as_slice(), input, false)
+    }
+
+    fn check_state(&self, q: &Joints, others: &[(&Joints, &str)], gravity: &Vector3<f64>) -> Result<()> {
+        self.check(q, "q", None)?;
+        for (x, input) in others {
+            self.check(x, input, Some(q.len()))?;
+        }
+        if !gravity.iter().all(|g| g.is_finite()) {
+            return Err(Error::Shape {
+                input: "gravity".into(),
+                message: format!("{gravity:?} is not finite"),
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,346 @@
+//! Typed batches: what goes into the batched kernels and what comes out. Each holds f64 scalars
+//! row-major in the shape it names (that of its NPY file and its NumPy array), and gives each
+//! item as nalgebra.
+
+use nalgebra::{DMatrix, DVector, Matrix4};
+
+use crate::error::{Error, Result};
+use crate::layout::split_pose_jacobian;
+use crate::lie::Pose;
+
+fn shape_error(input: &str, message: String) -> Error {
+    Error::Shape { input: input.into(), message }
+}
+
+/// `n` joint vectors (configurations, velocities, accelerations, torques): shape `(n, dof)`,
+/// row-major.
+///
+/// ```
+/// use screwbatch::batch::Joints;
+/// let q = Joints::new(vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6], 3)?;
+/// assert_eq!(q.shape(), [2, 3]);
+/// assert_eq!(q.row(1), &[0.4, 0.5, 0.6]);
+/// assert_eq!(q.item(0)[2], 0.3);
+/// assert!(Joints::new(vec![0.0; 5], 3).is_err()); // not whole rows
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joints {
+    dof: usize,
+    data: Vec<f64>,
+}
+
+impl Joints {
+    /// Rows of `dof` values; refuses `dof = 0` and a length that is not whole rows.
+    pub fn new(data: Vec<f64>, dof: usize) -> Result<Self> {
+        if dof == 0 || !data.len().is_multiple_of(dof) {
+            return Err(shape_error(
+                "joint vectors",
+                format!("{} values is not a whole number of rows of {dof}", data.len()),
+            ));
+        }
+        Ok(Self { dof, data })
+    }
+
+    /// `n` rows of zeros.
+    pub fn zeros(n: usize, dof: usize) -> Self {
+        Self { dof: dof.max(1), data: vec![0.0; n * dof.max(1)] }
+    }
+
+    /// One row per slice; refuses rows of different lengths.
+    pub fn from_rows<R: AsRef<[f64]>>(rows: &[R]) -> Result<Self> {
+        let dof = rows.first().map_or(1, |r| r.as_ref().len());
+        if let Some(i) = rows.iter().position(|r| r.as_ref().len() != dof) {
+            return Err(shape_error(
+                "joint vectors",
+                format!("row {i} has {} values, row 0 has {dof}", rows[i].as_ref().len()),
+            ));
+        }
+        Self::new(rows.iter().flat_map(|r| r.as_ref().iter().copied()).collect(), dof)
+    }
+
+    /// Items in the batch.
+    pub fn len(&self) -> usize {
+        self.data.len() / self.dof
+    }
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// `[n, dof]`.
+    pub fn shape(&self) -> [usize; 2] {
+        [self.len(), self.dof]
+    }
+    /// Every value, row-major.
+    pub fn as_slice(&self) -> &[f64] {
+        &self.data
+    }
+    pub fn into_vec(self) -> Vec<f64> {
+        self.data
+    }
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.data[i * self.dof..(i + 1) * self.dof]
+    }
+    pub fn rows(&self) -> std::slice::ChunksExact<'_, f64> {
+        self.data.chunks_exact(self.dof)
+    }
+    /// Row `i` as a vector.
+    pub fn item(&self, i: usize) -> DVector<f64> {
+        DVector::from_column_slice(self.row(i))
+    }
+}
+
+/// `n` poses: shape `(n, 4, 4)`, each a row-major homogeneous matrix `[[R, p], [0, 1]]`.
+///
+/// ```
+/// use screwbatch::batch::Poses;
+/// use screwbatch::Pose;
+/// let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+/// let poses = Poses::from_poses(&[Pose::identity(), h.clone()]);
+/// assert_eq!(poses.shape(), [2, 4, 4]);
+/// assert_eq!(poses.as_slice()[16 + 3], 0.1); // row 0, column 3 of item 1: p_x
+/// assert!((poses.item(1).r - h.r).norm() < 1e-15);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Poses {
+    data: Vec<f64>,
+}
+
+impl Poses {
+    /// Row-major 4x4 matrices, 16 values each. The values are not checked here: the kernels
+    /// that read poses check them (finite, a rotation, the last row `[0, 0, 0, 1]`).
+    pub fn new(data: Vec<f64>) -> Result<Self> {
+        if !data.len().is_multiple_of(16) {
+            return Err(shape_error(
+                "poses",
+                format!("{} values is not a whole number of 4x4 matrices", data.len()),
+            ));
+        }
+        Ok(Self { data })
+    }
+
+    pub fn from_poses(poses: &[Pose]) -> Self {
+        Self { data: poses.iter().flat_map(|h| h.to_matrix().transpose().as_slice().to_vec()).collect() }
+    }
+
+    /// From the kernels' flat layout, 12 scalars per pose ([`crate::layout::pose_to_flat`]).
+    pub(crate) fn from_flat(flat: &[f64]) -> Self {
+        let mut data = Vec::with_capacity(flat.len() / 12 * 16);
+        for x in flat.chunks_exact(12) {
+            data.extend_from_slice(&[x[0], x[1], x[2], x[9], x[3], x[4], x[5], x[10]]);
+            data.extend_from_slice(&[x[6], x[7], x[8], x[11], 0.0, 0.0, 0.0, 1.0]);
+        }
+        Self { data }
+    }
+
+    pub fn len(&self) -> usize {
+        self.data.len() / 16
+    }
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+    /// `[n, 4, 4]`.
+    pub fn shape(&self) -> [usize; 3] {
+        [self.len(), 4, 4]
+    }
+    pub fn as_slice(&self) -> &[f64] {
+        &self.data
+    }
+    pub fn into_vec(self) -> Vec<f64> {
+        self.data
+    }
+    /// Item `i` as a 4x4 matrix.
+    pub fn matrix(&self, i: usize) -> Matrix4<f64> {
+        Matrix4::from_row_slice(&self.data[16 * i..16 * (i + 1)])
+    }
+    /// Item `i` as a pose.
+    pub fn item(&self, i: usize) -> Pose {
+        Pose::from_matrix(&self.matrix(i))
+    }
+    pub fn iter(&self) -> impl Iterator<Item = Pose> + '_ {
+        (0..self.len()).map(|i| self.item(i))
+    }
+
+    /// Refuses an item that is not a rigid transform (not finite, a rotation block with
+    /// `|RᵀR − 1|` or `|det R − 1|` above 1e-6, or a last row other than `[0, 0, 0, 1]`),
+    /// naming `input` and the item.
+    pub fn check_rigid(&self, input: &str) -> Result<()> {
+        for i in 0..self.len() {
+            let m = self.matrix(i);
+            let bad = |message: String| shape_error(input, format!("pose {i}: {message}"));
+            if let Some(k) = self.data[16 * i..16 * (i + 1)].iter().position(|x| !x.is_finite()) {
+                return Err(bad(format!(
+                    "entry ({}, {}) is {}, not finite",
+                    k / 4,
+                    k % 4,
+                    m[(k / 4, k % 4)]
+                )));
+            }
+            let r = m.fixed_view::<3, 3>(0, 0).into_owned();
+            if !crate::lie::so3::is_rotation(&r, 1e-6) {
+                return Err(bad("the rotation block is not a rotation (RᵀR ≠ 1 or det R ≠ 1)".into()));
+            }
+            let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
+            if last.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > 1e-9) {
+                return Err(bad(format!("the last row is {last:?}, not [0, 0, 0, 1]")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `n` Jacobians: shape `(n, 6, dof)`, row-major, rows `(ω, v)` ([`crate::Frame`] says in which
+/// frame), a column per coordinate of the chain.
+///
+/// ```
+/// use screwbatch::batch::Jacobians;
+/// let j = Jacobians::new((0..12).map(f64::from).collect(), 2)?; // one 6x2 Jacobian
+/// assert_eq!(j.shape(), [1, 6, 2]);
+/// assert_eq!(j.item(0)[(2, 1)], 5.0); // row 2 (ω_z), column 1
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Jacobians {
+    dof: usize,
+    data: Vec<f64>,
+}
+
+impl Jacobians {
+    pub fn new(data: Vec<f64>, dof: usize) -> Result<Self> {
+        if dof == 0 || !data.len().is_multiple_of(6 * dof) {
+            return Err(shape_error(
+                "Jacobians",
+                format!("{} values is not a whole number of 6x{dof} matrices", data.len()),
+            ));
+        }
+        Ok(Self { dof, data })
+    }
+
+    pub fn len(&self) -> usize {
+        self.data.len() / (6 * self.dof)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// `[n, 6, dof]`.
+    pub fn shape(&self) -> [usize; 3] {
+        [self.len(), 6, self.dof]
+    }
+    pub fn as_slice(&self) -> &[f64] {
+        &self.data
+    }
+    pub fn into_vec(self) -> Vec<f64> {
+        self.data
+    }
+    /// Item `i`, 6 × dof.
+    pub fn item(&self, i: usize) -> DMatrix<f64> {
+        let k = 6 * self.dof;
+        DMatrix::from_row_slice(6, self.dof, &self.data[k * i..k * (i + 1)])
+    }
+}
+
+/// Poses and Jacobians from the kernels' flat pose-and-Jacobian items
+/// ([`crate::layout::split_pose_jacobian`]).
+pub(crate) fn split_flat(flat: &[f64], dof: usize) -> (Poses, Jacobians) {
+    let item = 12 + 6 * dof;
+    let n = flat.len() / item;
+    let (mut poses, mut jacobians) = (Vec::with_capacity(12 * n), Vec::with_capacity(6 * dof * n));
+    for x in flat.chunks_exact(item) {
+        poses.extend_from_slice(&x[..12]);
+        let (_, j) = split_pose_jacobian(x, dof);
+        jacobians.extend(j.transpose().iter());
+    }
+    (Poses::from_flat(&poses), Jacobians { dof, data: jacobians })
+}
+
+/// `n` square joint-space matrices (mass matrices): shape `(n, dof, dof)`, row-major.
+///
+/// ```
+/// use screwbatch::batch::Matrices;
+/// let m = Matrices::new(vec![2.0, 0.5, 0.5, 1.0], 2)?;
+/// assert_eq!(m.shape(), [1, 2, 2]);
+/// assert_eq!(m.item(0).determinant(), 1.75);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Matrices {
+    dof: usize,
+    data: Vec<f64>,
+}
+
+impl Matrices {
+    pub fn new(data: Vec<f64>, dof: usize) -> Result<Self> {
+        if dof == 0 || !data.len().is_multiple_of(dof * dof) {
+            return Err(shape_error(
+                "matrices",
+                format!("{} values is not a whole number of {dof}x{dof} matrices", data.len()),
+            ));
+        }
+        Ok(Self { dof, data })
+    }
+
+    pub fn len(&self) -> usize {
+        self.data.len() / (self.dof * self.dof)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// `[n, dof, dof]`.
+    pub fn shape(&self) -> [usize; 3] {
+        [self.len(), self.dof, self.dof]
+    }
+    pub fn as_slice(&self) -> &[f64] {
+        &self.data
+    }
+    pub fn into_vec(self) -> Vec<f64> {
+        self.data
+    }
+    /// Item `i`, dof × dof.
+    pub fn item(&self, i: usize) -> DMatrix<f64> {
+        let k = self.dof * self.dof;
+        DMatrix::from_row_slice(self.dof, self.dof, &self.data[k * i..k * (i + 1)])
+    }
+}
+
+/// The outcome of a batch of inverse-kinematics solves: per target, the best solution and how
+/// well it meets the target.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkSolutions {
+    /// The best configuration per target, `(n, dof)`.
+    pub q: Joints,
+    pub converged: Vec<bool>,
+    pub iterations: Vec<usize>,
+    /// `|p_t − p|`, metres.
+    pub position_error: Vec<f64>,
+    /// `|log(R_t Rᵀ)|`, radians.
+    pub orientation_error: Vec<f64>,
+}
+
+impl IkSolutions {
+    pub(crate) fn from_solutions(solutions: &[crate::kinematics::ik::IkSolution], dof: usize) -> Self {
+        Self {
+            q: Joints { dof, data: solutions.iter().flat_map(|s| s.q.iter().copied()).collect() },
+            converged: solutions.iter().map(|s| s.converged).collect(),
+            iterations: solutions.iter().map(|s| s.iterations).collect(),
+            position_error: solutions.iter().map(|s| s.position_error).collect(),
+            orientation_error: solutions.iter().map(|s| s.orientation_error).collect(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.converged.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.converged.is_empty()
+    }
+}

@@ -1,0 +1,237 @@
+//! The one batched API (`screwbatch::batch`): every backend through `Robot`, item by item against
+//! the f64 reference functions (`kinematics`, `dynamics`), on plain and coupled chains, at sizes
+//! that divide neither the fast path's 16 lanes nor a GPU workgroup; and its input checks.
+//!
+//! The tolerances are those the backends' own tests justify (tests/fast.rs, tests/gpu_*.rs):
+//! f32 poses 5e-6 m, Jacobians 1e-5, RNEA and CRBA 1e-5 relative to each row's largest entry,
+//! forward dynamics in torque space ([`common::dynamics::TOL_F32_ABA`]); f64 1e-10 (the GPU's
+//! f64 sine is its own, `trig64.wgsl`, good to a few ulps). What this file adds is the API's
+//! own layer: the typed batches' layouts (a transposed Jacobian or a pose with `p` in the wrong
+//! column fails by whole units), per-call gravity, and the checks.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::{Rng, max_abs_diff};
+use nalgebra::{DMatrix, DVector, Vector3};
+use screwbatch::batch::{Backend, IkRequest, Joints, Poses, Robot};
+use screwbatch::dynamics::{self, Model};
+use screwbatch::kinematics::{self, Frame};
+use screwbatch::layout::Precision;
+use screwbatch::{Chain, Error};
+
+/// The backends this machine has: the reference, the fast path, and the test adapter in f32 and,
+/// where it has SHADER_F64, f64.
+fn backends() -> Vec<Backend> {
+    let mut out = vec![Backend::Reference, Backend::Fast];
+    if let Some(ctx) = common::gpu::new_context() {
+        let context = Arc::new(ctx);
+        out.push(Backend::Gpu { context: context.clone(), precision: Precision::F32 });
+        if context.supports_f64() {
+            out.push(Backend::Gpu { context, precision: Precision::F64 });
+        }
+    }
+    out
+}
+
+struct Tolerances {
+    pose: f64,
+    jacobian: f64,
+    dynamics: f64,
+    aba: f64,
+}
+
+fn tolerances(p: Precision, dof: usize) -> Tolerances {
+    match p {
+        Precision::F64 => Tolerances { pose: 1e-10, jacobian: 1e-10, dynamics: 1e-10, aba: 1e-10 },
+        Precision::F32 => Tolerances {
+            pose: 5e-6,
+            jacobian: 1e-5,
+            dynamics: common::dynamics::TOL_F32,
+            aba: common::dynamics::TOL_F32_ABA * (dof as f64 / 7.0).max(1.0),
+        },
+    }
+}
+
+/// `n` configurations: the zero configuration and the limits first (the edges), then uniform.
+fn configurations(rng: &mut Rng, chain: &Chain, n: usize) -> Joints {
+    let limits = chain.sampling_limits().unwrap();
+    let edges = [
+        vec![0.0; chain.dof()],
+        limits.iter().map(|l| l.lower).collect(),
+        limits.iter().map(|l| l.upper).collect(),
+    ];
+    let rows: Vec<Vec<f64>> =
+        edges.into_iter().chain(std::iter::repeat_with(|| rng.configuration(chain))).take(n).collect();
+    Joints::from_rows(&rows).unwrap()
+}
+
+fn uniform(rng: &mut Rng, n: usize, dof: usize, scale: f64) -> Joints {
+    Joints::new((0..n * dof).map(|_| rng.uniform(-scale, scale)).collect(), dof).unwrap()
+}
+
+/// `max |a − b| / (1 + max |b|)`.
+fn relative(a: &[f64], b: &[f64]) -> f64 {
+    max_abs_diff(a, b) / (1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs())))
+}
+
+fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
+    let robot = Robot::new(chain, backend).unwrap();
+    let (dof, who) = (chain.dof(), format!("{} on {}, n={n}", chain.name(), robot.describe()));
+    eprintln!("{who}");
+    let tol = tolerances(robot.precision(), dof);
+    let q = configurations(rng, chain, n);
+
+    let poses = robot.fk(&q).unwrap();
+    assert_eq!(poses.shape(), [n, 4, 4], "{who}");
+    for (i, qi) in q.rows().enumerate() {
+        let want = kinematics::fk_space(chain, qi).to_matrix();
+        let err = (poses.matrix(i) - want).abs().max();
+        assert!(err <= tol.pose, "{who}: fk item {i}: {err:e}");
+    }
+    for frame in Frame::ALL {
+        let (p, j) = robot.jacobian(&q, frame).unwrap();
+        assert_eq!((p.shape(), j.shape()), ([n, 4, 4], [n, 6, dof]), "{who}");
+        assert!(max_abs_diff(p.as_slice(), poses.as_slice()) <= 2.0 * tol.pose, "{who}: {frame:?} poses");
+        for (i, qi) in q.rows().enumerate() {
+            let err = (j.item(i) - kinematics::jacobian(chain, qi, frame)).abs().max();
+            assert!(err <= tol.jacobian, "{who}: {frame:?} Jacobian item {i}: {err:e}");
+        }
+    }
+
+    // Two gravities through the same Robot: each call uses its own.
+    let (qd, qdd, tau) = (uniform(rng, n, dof, 2.0), uniform(rng, n, dof, 5.0), uniform(rng, n, dof, 20.0));
+    let model = Model::new(chain);
+    for g in [Vector3::new(0.0, 0.0, -9.81), Vector3::new(3.0, -4.0, 1.0)] {
+        let got = robot.rnea(&q, &qd, &qdd, &g).unwrap();
+        let got_aba = robot.aba(&q, &qd, &tau, &g).unwrap();
+        assert_eq!((got.shape(), got_aba.shape()), ([n, dof], [n, dof]), "{who}");
+        for i in 0..n {
+            let (qi, qdi) = (q.row(i), qd.row(i));
+            let want = dynamics::rnea(&model, qi, qdi, qdd.row(i), &g);
+            let err = relative(got.row(i), want.as_slice());
+            assert!(err <= tol.dynamics, "{who}: rnea item {i}, g={g:?}: {err:e}");
+            // Forward dynamics in torque space: |M (q̈_got − q̈_ref)| / (1 + max(|τ|, |b|)).
+            let m = dynamics::crba(&model, qi);
+            let bias = dynamics::rnea(&model, qi, qdi, &vec![0.0; dof], &g);
+            let want = dynamics::aba(&model, qi, qdi, tau.row(i), &g).unwrap();
+            let residual = &m * (DVector::from_row_slice(got_aba.row(i)) - &want);
+            let scale = 1.0 + tau.row(i).iter().chain(bias.iter()).fold(0.0f64, |a, x| a.max(x.abs()));
+            let err = residual.amax() / scale;
+            assert!(err <= tol.aba, "{who}: aba item {i}, g={g:?}: {err:e}");
+        }
+    }
+    let m = robot.crba(&q).unwrap();
+    assert_eq!(m.shape(), [n, dof, dof], "{who}");
+    for (i, qi) in q.rows().enumerate() {
+        let want: DMatrix<f64> = dynamics::crba(&model, qi);
+        let err = relative(m.item(i).as_slice(), want.as_slice());
+        assert!(err <= tol.dynamics, "{who}: crba item {i}: {err:e}");
+    }
+}
+
+#[test]
+fn every_backend_matches_the_reference_item_by_item() {
+    let mut rng = Rng::fresh("batch_every_backend");
+    let pr2 =
+        Chain::from_urdf_file(common::shared("urdf/pr2.urdf"), Some("r_gripper_l_finger_tip_link")).unwrap();
+    assert!(pr2.is_coupled(), "the PR2's gripper drives several joints from one coordinate");
+    let chains = [Chain::builtin("panda").unwrap(), Chain::builtin("ur5e").unwrap(), pr2];
+    for backend in backends() {
+        for chain in &chains {
+            for n in [1, 37] {
+                check_backend(chain, &backend, n, &mut rng);
+            }
+        }
+    }
+}
+
+#[test]
+fn inverse_kinematics_reaches_targets_on_every_backend() {
+    let mut rng = Rng::fresh("batch_ik");
+    let chain = Chain::builtin("iiwa14").unwrap();
+    let reference = Robot::new(&chain, &Backend::Reference).unwrap();
+    let n = 19;
+    let goals = configurations(&mut rng, &chain, n + 3);
+    // Skip the edges: the zero configuration and the limits are singular or at a limit.
+    let goals = Joints::from_rows(&goals.rows().skip(3).collect::<Vec<_>>()).unwrap();
+    let targets = reference.fk(&goals).unwrap();
+    for backend in backends() {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        for polish in [false, true] {
+            let found = robot.ik(&targets, &IkRequest { seeds: 16, seed: 7, options: None, polish }).unwrap();
+            let who = format!("{} polish={polish}", robot.describe());
+            assert_eq!((found.len(), found.q.shape()), (n, [n, 7]), "{who}");
+            // What each precision reaches (kinematics::ik::IkOptions), checked in f64 here.
+            let (p_tol, r_tol) =
+                if polish || robot.precision() == Precision::F64 { (1e-9, 1e-9) } else { (1e-5, 1e-4) };
+            let reached = reference.fk(&found.q).unwrap();
+            for i in 0..n {
+                assert!(found.converged[i], "{who}: target {i} not reached");
+                let (h, t) = (reached.item(i), targets.item(i));
+                let p = (h.p - t.p).norm();
+                let r = screwbatch::lie::so3::log(&(t.r * h.r.transpose())).norm();
+                assert!(p <= p_tol && r <= r_tol, "{who}: target {i}: {p:e} m, {r:e} rad");
+                assert!(
+                    (found.position_error[i] - p).abs() <= 1e-6,
+                    "{who}: the reported error is the error"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_batches_are_refused_by_name_on_every_backend() {
+    let chain = Chain::builtin("panda").unwrap();
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    for backend in backends() {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        let who = robot.describe();
+        let message = |e: Error| e.to_string();
+
+        let six = Joints::zeros(2, 6);
+        let e = message(robot.fk(&six).unwrap_err());
+        assert!(
+            e.contains("q:") && e.contains("6 values per row") && e.contains("7 coordinates"),
+            "{who}: {e}"
+        );
+
+        let mut bad = vec![0.0; 14];
+        bad[7 + 3] = f64::NAN;
+        let e = message(robot.jacobian(&Joints::new(bad, 7).unwrap(), Frame::Body).unwrap_err());
+        assert!(e.contains("row 1") && e.contains("panda_joint4") && e.contains("NaN"), "{who}: {e}");
+
+        let (q, short) = (Joints::zeros(3, 7), Joints::zeros(2, 7));
+        let e = message(robot.rnea(&q, &short, &q, &g).unwrap_err());
+        assert!(e.contains("qd:") && e.contains("2 rows, but q has 3"), "{who}: {e}");
+        let e = message(robot.aba(&q, &q, &q, &Vector3::new(0.0, f64::INFINITY, 0.0)).unwrap_err());
+        assert!(e.contains("gravity"), "{who}: {e}");
+
+        let mut skew = Poses::from_poses(&[screwbatch::Pose::identity(); 2]).into_vec();
+        skew[16] = 2.0; // item 1's R[0][0]
+        let e = message(robot.ik(&Poses::new(skew).unwrap(), &IkRequest::default()).unwrap_err());
+        assert!(e.contains("targets: pose 1") && e.contains("not a rotation"), "{who}: {e}");
+        let e = message(
+            robot.ik(&robot.fk(&q).unwrap(), &IkRequest { seeds: 0, ..Default::default() }).unwrap_err(),
+        );
+        assert!(e.contains("seeds is 0"), "{who}: {e}");
+
+        // Empty batches are empty results, not errors.
+        let none = Joints::zeros(0, 7);
+        assert_eq!(robot.fk(&none).unwrap().shape(), [0, 4, 4], "{who}");
+        assert_eq!(robot.crba(&none).unwrap().shape(), [0, 7, 7], "{who}");
+    }
+}
+
+#[test]
+fn typed_batches_refuse_ragged_data() {
+    assert!(Joints::new(vec![0.0; 7], 0).is_err());
+    assert!(
+        Joints::from_rows(&[vec![0.0; 3], vec![0.0; 2]]).unwrap_err().to_string().contains("row 1 has 2")
+    );
+    assert!(Poses::new(vec![0.0; 15]).is_err());
+    assert!(screwbatch::batch::Jacobians::new(vec![0.0; 13], 2).is_err());
+    assert!(screwbatch::batch::Matrices::new(vec![0.0; 5], 2).is_err());
+}
