@@ -18,12 +18,14 @@ impl Rng {
     pub fn new(seed: u64) -> Self {
         Self(seed)
     }
-    /// A generator seeded from the clock, with the seed printed for replay.
+    /// A generator with a fixed seed per test (the FNV-1a hash of its name), or
+    /// `SCREWBATCH_TEST_SEED` to draw other batches; the seed is printed for replay. Fixed, so
+    /// that a run that fails fails again, and CI is not a lottery.
     pub fn fresh(test: &str) -> Self {
-        let seed =
-            std::env::var("SCREWBATCH_TEST_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
-                std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().as_nanos() as u64
-            });
+        let named = test
+            .bytes()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
+        let seed = std::env::var("SCREWBATCH_TEST_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(named);
         eprintln!("{test}: seed {seed} (replay with SCREWBATCH_TEST_SEED={seed})");
         Self(seed)
     }
