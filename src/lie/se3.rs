@@ -85,6 +85,16 @@ impl Pose {
 
     /// The exponential of a twist (1.51): `R = exp(ω̃)`, `p = V v` with
     /// `V = 1 + B ω̃ + C ω̃²`; a pure translation gives `p = v` (1.46).
+    ///
+    /// The example of Modern Robotics' `MatrixExp6` (its `se3mat` is this twist's hat), with
+    /// its published result:
+    /// ```
+    /// use nalgebra::{Matrix4, Vector3};
+    /// use screwbatch::{Pose, Twist};
+    /// let t = Twist::new(Vector3::new(1.5708, 0.0, 0.0), Vector3::new(0.0, 2.3562, 2.3562));
+    /// let want = Matrix4::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 3.0, 0.0, 0.0, 0.0, 1.0);
+    /// assert!((Pose::exp(&t).to_matrix() - want).abs().max() < 1e-4); // MR prints 4 decimals of π/2
+    /// ```
     #[doc(alias = "MatrixExp6")]
     pub fn exp(t: &Twist) -> Self {
         let (a, b, c) = so3::exp_coefficients(t.w.norm_squared());
@@ -97,6 +107,17 @@ impl Pose {
     /// The logarithm: the twist `T` with `exp(T) = H` and `|ω| ∈ [0, π]`.
     ///
     /// `v = V⁻¹ p` with `V⁻¹ = 1 − ½ ω̃ + D ω̃²`, `D = (1 − (θ/2) cot(θ/2))/θ²`.
+    ///
+    /// The example of Modern Robotics' `MatrixLog6`, with its published result (ω = (1.5708, 0,
+    /// 0), v = (0, 2.3562, 2.3562)):
+    /// ```
+    /// use nalgebra::Matrix4;
+    /// use screwbatch::Pose;
+    /// let h = Pose::from_matrix(&Matrix4::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 3.0, 0.0, 0.0, 0.0, 1.0));
+    /// let t = h.log().to_vector();
+    /// let want = [1.5708, 0.0, 0.0, 0.0, 2.3562, 2.3562];
+    /// assert!(t.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-4));
+    /// ```
     #[doc(alias = "MatrixLog6")]
     pub fn log(&self) -> Twist {
         let w = so3::log(&self.r);
