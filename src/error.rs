@@ -52,6 +52,11 @@ pub enum Error {
     )]
     OutOfLimits { input: String, row: usize, joint: String, value: f64, lower: f64, upper: f64 },
 
+    #[error(
+        "{input}: row {row}, joint '{joint}': {value} is beyond what the f32 kernels reduce exactly (|x| ≤ {bound:e}): reduce angles modulo 2π first, or compute in f64"
+    )]
+    BeyondF32 { input: String, row: usize, joint: String, value: f64, bound: f64 },
+
     // --- files --------------------------------------------------------------------------------
     #[error("{path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },

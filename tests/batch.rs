@@ -55,7 +55,7 @@ fn tolerances(p: Precision, dof: usize) -> Tolerances {
 }
 
 /// `n` configurations: the zero configuration and the limits first (the edges), then uniform.
-fn configurations(rng: &mut Rng, chain: &Chain, n: usize) -> Joints {
+fn configurations(rng: &mut Rng, chain: &Chain, n: usize) -> Joints<'static> {
     let limits = chain.sampling_limits().unwrap();
     let edges = [
         vec![0.0; chain.dof()],
@@ -67,7 +67,7 @@ fn configurations(rng: &mut Rng, chain: &Chain, n: usize) -> Joints {
     Joints::from_rows(&rows).unwrap()
 }
 
-fn uniform(rng: &mut Rng, n: usize, dof: usize, scale: f64) -> Joints {
+fn uniform(rng: &mut Rng, n: usize, dof: usize, scale: f64) -> Joints<'static> {
     Joints::new((0..n * dof).map(|_| rng.uniform(-scale, scale)).collect(), dof).unwrap()
 }
 
@@ -202,6 +202,22 @@ fn bad_batches_are_refused_by_name_on_every_backend() {
         bad[7 + 3] = f64::NAN;
         let e = message(robot.jacobian(&Joints::new(bad, 7).unwrap(), Frame::Body).unwrap_err());
         assert!(e.contains("row 1") && e.contains("panda_joint4") && e.contains("NaN"), "{who}: {e}");
+
+        // Beyond the f32 kernels' exact range reduction: an error there, computed in f64.
+        let mut far = vec![0.0; 14];
+        far[7 + 5] = 2e5;
+        let far = Joints::new(far, 7).unwrap();
+        match robot.precision() {
+            Precision::F32 => {
+                let e = message(robot.fk(&far).unwrap_err());
+                assert!(
+                    e.contains("row 1") && e.contains("panda_joint6") && e.contains("modulo 2π"),
+                    "{who}: {e}"
+                );
+            }
+            Precision::F64 => assert!(robot.fk(&far).is_ok(), "{who}"),
+        }
+        assert!(robot.fk(&Joints::new(vec![-1e5; 7], 7).unwrap()).is_ok(), "{who}: 1e5 rad is within range");
 
         let (q, short) = (Joints::zeros(3, 7), Joints::zeros(2, 7));
         let e = message(robot.rnea(&q, &short, &q, &g).unwrap_err());

@@ -100,7 +100,7 @@ pub trait Kernels: Send + Sync {
     /// entry for the three below.
     fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>>;
     /// Inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)`.
-    fn rnea(&self, q: &Joints, qd: &Joints, qdd: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+    fn rnea(&self, q: &Joints, qd: &Joints, qdd: &Joints, gravity: &Vector3<f64>) -> Result<Joints<'static>> {
         let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: qdd.as_slice() };
         Joints::new(self.dynamics(Algorithm::Rnea, &batch, gravity)?, q.dof())
     }
@@ -110,7 +110,7 @@ pub trait Kernels: Send + Sync {
         Matrices::new(self.dynamics(Algorithm::Crba, &batch, &Vector3::zeros())?, q.dof())
     }
     /// Forward dynamics: `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`.
-    fn aba(&self, q: &Joints, qd: &Joints, tau: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+    fn aba(&self, q: &Joints, qd: &Joints, tau: &Joints, gravity: &Vector3<f64>) -> Result<Joints<'static>> {
         let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: tau.as_slice() };
         Joints::new(self.dynamics(Algorithm::Aba, &batch, gravity)?, q.dof())
     }
@@ -125,6 +125,12 @@ pub trait Kernels: Send + Sync {
         options: &IkOptions,
     ) -> Result<Vec<IkSolution>>;
 }
+
+/// The largest joint value the f32 kernels take: their sine and cosine reduce `x = k π/2 + r`
+/// exactly up to here (measured: the Panda's poses at 1e5 rad agree with the f64 reference at
+/// the same f32 value to 7e-7; at 1e6 they are off by 0.05). Beyond it they would return
+/// nonsense, or NaN, so it is an error.
+pub const F32_RANGE: f64 = 1e5;
 
 /// How an inverse-kinematics batch is solved.
 #[derive(Clone, Copy, Debug)]
@@ -186,7 +192,13 @@ impl Robot {
     /// Joint torques `(n, dof)` (forces at prismatic joints) from `(q, q̇, q̈)`; `gravity` in
     /// the base frame, m/s².
     #[doc(alias = "InverseDynamics")]
-    pub fn rnea(&self, q: &Joints, qd: &Joints, qdd: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+    pub fn rnea(
+        &self,
+        q: &Joints,
+        qd: &Joints,
+        qdd: &Joints,
+        gravity: &Vector3<f64>,
+    ) -> Result<Joints<'static>> {
         self.check_state(q, &[(qd, "qd"), (qdd, "qdd")], gravity)?;
         self.kernels.rnea(q, qd, qdd, gravity)
     }
@@ -200,7 +212,13 @@ impl Robot {
 
     /// Joint accelerations `(n, dof)` from `(q, q̇, τ)`; `gravity` in the base frame, m/s².
     #[doc(alias = "ForwardDynamics")]
-    pub fn aba(&self, q: &Joints, qd: &Joints, tau: &Joints, gravity: &Vector3<f64>) -> Result<Joints> {
+    pub fn aba(
+        &self,
+        q: &Joints,
+        qd: &Joints,
+        tau: &Joints,
+        gravity: &Vector3<f64>,
+    ) -> Result<Joints<'static>> {
         self.check_state(q, &[(qd, "qd"), (tau, "tau")], gravity)?;
         self.kernels.aba(q, qd, tau, gravity)
     }
@@ -267,7 +285,19 @@ impl Robot {
                 message: format!("{} rows, but q has {n}", x.len()),
             });
         }
-        self.chain.check_rows(x.as_slice(), input, false)
+        self.chain.check_rows(x.as_slice(), input, false)?;
+        if self.kernels.precision() == Precision::F32
+            && let Some(i) = x.as_slice().iter().position(|v| v.abs() > F32_RANGE)
+        {
+            return Err(Error::BeyondF32 {
+                input: input.into(),
+                row: i / dof,
+                joint: self.chain.joints()[i % dof].name.clone(),
+                value: x.as_slice()[i],
+                bound: F32_RANGE,
+            });
+        }
+        Ok(())
     }
 
     fn check_state(&self, q: &Joints, others: &[(&Joints, &str)], gravity: &Vector3<f64>) -> Result<()> {

@@ -2,6 +2,8 @@
 //! row-major in the shape it names (that of its NPY file and its NumPy array), and gives each
 //! item as nalgebra.
 
+use std::borrow::Cow;
+
 use nalgebra::{DMatrix, DVector, Matrix4};
 
 use crate::error::{Error, Result};
@@ -13,7 +15,8 @@ fn shape_error(input: &str, message: String) -> Error {
 }
 
 /// `n` joint vectors (configurations, velocities, accelerations, torques): shape `(n, dof)`,
-/// row-major.
+/// row-major. It owns its values or borrows them ([`Joints::borrowed`]: a NumPy array or a
+/// memory-mapped file is read without a copy).
 ///
 /// ```
 /// use screwbatch::batch::Joints;
@@ -25,26 +28,21 @@ fn shape_error(input: &str, message: String) -> Error {
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-pub struct Joints {
+pub struct Joints<'a> {
     dof: usize,
-    data: Vec<f64>,
+    data: Cow<'a, [f64]>,
 }
 
-impl Joints {
+impl Joints<'static> {
     /// Rows of `dof` values; refuses `dof = 0` and a length that is not whole rows.
     pub fn new(data: Vec<f64>, dof: usize) -> Result<Self> {
-        if dof == 0 || !data.len().is_multiple_of(dof) {
-            return Err(shape_error(
-                "joint vectors",
-                format!("{} values is not a whole number of rows of {dof}", data.len()),
-            ));
-        }
-        Ok(Self { dof, data })
+        Self::check(data.len(), dof)?;
+        Ok(Self { dof, data: Cow::Owned(data) })
     }
 
     /// `n` rows of zeros.
     pub fn zeros(n: usize, dof: usize) -> Self {
-        Self { dof: dof.max(1), data: vec![0.0; n * dof.max(1)] }
+        Self { dof: dof.max(1), data: Cow::Owned(vec![0.0; n * dof.max(1)]) }
     }
 
     /// One row per slice; refuses rows of different lengths.
@@ -57,6 +55,24 @@ impl Joints {
             ));
         }
         Self::new(rows.iter().flat_map(|r| r.as_ref().iter().copied()).collect(), dof)
+    }
+}
+
+impl<'a> Joints<'a> {
+    /// Rows of `dof` values borrowed from `data`, without a copy.
+    pub fn borrowed(data: &'a [f64], dof: usize) -> Result<Self> {
+        Self::check(data.len(), dof)?;
+        Ok(Self { dof, data: Cow::Borrowed(data) })
+    }
+
+    fn check(len: usize, dof: usize) -> Result<()> {
+        if dof == 0 || !len.is_multiple_of(dof) {
+            return Err(shape_error(
+                "joint vectors",
+                format!("{len} values is not a whole number of rows of {dof}"),
+            ));
+        }
+        Ok(())
     }
 
     /// Items in the batch.
@@ -78,7 +94,7 @@ impl Joints {
         &self.data
     }
     pub fn into_vec(self) -> Vec<f64> {
-        self.data
+        self.data.into_owned()
     }
     /// Row `i`.
     pub fn row(&self, i: usize) -> &[f64] {
@@ -317,7 +333,7 @@ impl Matrices {
 #[derive(Clone, Debug, PartialEq)]
 pub struct IkSolutions {
     /// The best configuration per target, `(n, dof)`.
-    pub q: Joints,
+    pub q: Joints<'static>,
     pub converged: Vec<bool>,
     pub iterations: Vec<usize>,
     /// `|p_t − p|`, metres.
@@ -329,7 +345,7 @@ pub struct IkSolutions {
 impl IkSolutions {
     pub(crate) fn from_solutions(solutions: &[crate::kinematics::ik::IkSolution], dof: usize) -> Self {
         Self {
-            q: Joints { dof, data: solutions.iter().flat_map(|s| s.q.iter().copied()).collect() },
+            q: Joints { dof, data: Cow::Owned(solutions.iter().flat_map(|s| s.q.iter().copied()).collect()) },
             converged: solutions.iter().map(|s| s.converged).collect(),
             iterations: solutions.iter().map(|s| s.iterations).collect(),
             position_error: solutions.iter().map(|s| s.position_error).collect(),
