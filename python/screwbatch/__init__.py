@@ -1,0 +1,195 @@
+"""Batched screw-theory kernels: forward kinematics, Jacobians, chain dynamics and inverse
+kinematics of robot arms, over batches of configurations, on the f64 reference, the fast f32
+CPU path or any GPU (WGSL through wgpu). NumPy in, NumPy out.
+
+Conventions (the project's CONVENTIONS.md): poses are 4x4 ``[[R, p], [0, 1]]`` in the base
+frame; twists and Jacobian rows are ``(ω, v)``, angular first; joints are in ``joint_names``
+order; SI units.
+
+>>> import numpy as np, screwbatch as sb
+>>> arm = sb.Robot("panda")
+>>> arm.dof, arm.tip
+(7, 'panda_hand')
+>>> T = arm.fk(np.zeros(7))
+>>> T.shape, (np.round(T[:3, 3], 3) + 0.0).tolist()
+((4, 4), [0.088, 0.0, 0.926])
+>>> T, J = arm.fk(np.zeros((5, 7)), jacobian="world-aligned")
+>>> T.shape, J.shape
+((5, 4, 4), (5, 6, 7))
+
+Every computing method takes ``backend="cpu-ref" | "cpu" | "gpu"`` (or a ``Gpu``) and
+``precision="f32" | "f64" | None``, as the command line does: by default the input's dtype,
+f64 on ``"cpu"`` being the reference on every core and f32 the SIMD path. Results come back in
+the input's dtype.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _screwbatch
+from ._screwbatch import Gpu, adapters, builtins
+
+__all__ = ["Robot", "Gpu", "adapters", "builtins"]
+
+_STANDARD_GRAVITY = (0.0, 0.0, -9.81)
+
+
+def _prepare(x, name, item_ndim):
+    """``x`` as a C-contiguous float64 array with a leading batch axis (added for a single
+    item), whether it was float32, and whether it was a single item. A C-contiguous float64
+    array passes through without a copy; anything else is converted once."""
+    a = np.asarray(x)
+    if a.dtype == np.float32:
+        f32 = True
+    elif a.dtype == np.float64 or a.dtype.kind in "iub":
+        f32 = False
+    else:
+        raise ValueError(f"{name}: dtype {a.dtype}, expected float32 or float64")
+    single = a.ndim == item_ndim
+    if single:
+        a = a[np.newaxis]
+    return np.ascontiguousarray(a, dtype=np.float64), f32, single
+
+
+def _backend(backend):
+    if isinstance(backend, Gpu):
+        return "gpu", backend
+    if not isinstance(backend, str):
+        raise ValueError(f"backend={backend!r}: give 'cpu-ref', 'cpu', 'gpu' or a screwbatch.Gpu")
+    return backend, None
+
+
+class Robot:
+    """A serial chain from a base link to a tip link: a built-in (``Robot("panda")``, see
+    ``builtins()``) or a URDF file (``Robot.from_urdf(path, tip=...)``).
+
+    What the loader tolerated in the file (a mimic of a missing joint, several trees) is issued
+    as a ``UserWarning``, as the command line prints it; non-physical inertias are warned about
+    at the first dynamics call, and refused with ``strict_inertia=True``.
+
+    >>> import screwbatch as sb
+    >>> arm = sb.Robot("ur5e")
+    >>> arm.joint_names[:2]
+    ['shoulder_pan_joint', 'shoulder_lift_joint']
+    >>> arm.lower.shape, arm.home.shape
+    ((6,), (4, 4))
+    """
+
+    def __init__(self, name="panda", tip=None, *, strict_inertia=False):
+        self._init(_screwbatch.Robot(name, tip), strict_inertia)
+
+    def _init(self, inner, strict_inertia):
+        self._r = inner
+        self._strict = bool(strict_inertia)
+
+    @classmethod
+    def from_urdf(cls, path, tip=None, *, strict_inertia=False):
+        """A URDF file, cut at ``tip`` (by default the file's single leaf link)."""
+        robot = cls.__new__(cls)
+        robot._init(_screwbatch.Robot.from_urdf(str(path), tip), strict_inertia)
+        return robot
+
+    @classmethod
+    def from_urdf_string(cls, text, tip=None, *, name="urdf", strict_inertia=False):
+        """URDF text, cut at ``tip``; ``name`` names it in errors and warnings."""
+        robot = cls.__new__(cls)
+        robot._init(_screwbatch.Robot.from_urdf_string(text, tip, name), strict_inertia)
+        return robot
+
+    name = property(lambda self: self._r.name, doc="The robot's name (the URDF's <robot name>).")
+    base = property(lambda self: self._r.base, doc="The base link.")
+    tip = property(lambda self: self._r.tip, doc="The tip link.")
+    dof = property(lambda self: self._r.dof, doc="The number of coordinates (joints that move freely).")
+    joint_names = property(lambda self: self._r.joint_names, doc="The coordinates' joints, in the order of q.")
+    lower = property(lambda self: self._r.lower, doc="Lower joint limits, (dof,); -inf where there are none.")
+    upper = property(lambda self: self._r.upper, doc="Upper joint limits, (dof,); +inf where there are none.")
+    home = property(lambda self: self._r.home, doc="The tip pose at q = 0, 4x4 (Modern Robotics' M).")
+    warnings = property(lambda self: self._r.warnings, doc="What the loader tolerated in the file.")
+    is_coupled = property(lambda self: self._r.is_coupled, doc="Whether mimic joints couple the coordinates.")
+
+    def __repr__(self):
+        return repr(self._r)
+
+    def backend(self, backend="cpu", precision=None, dtype=np.float64):
+        """What a call with these arguments runs on, e.g. ``'cpu (f32 avx2, 16 threads)'``."""
+        name, gpu = _backend(backend)
+        return self._r.describe(name, gpu, precision, np.dtype(dtype) == np.float32)
+
+    def fk(self, q, jacobian=None, *, backend="cpu", precision=None):
+        """Tip poses of configurations ``q``, ``(N, dof)`` → ``(N, 4, 4)`` (``(dof,)`` → ``(4, 4)``),
+        by the space product of exponentials.
+
+        With ``jacobian="space" | "body" | "world-aligned"``, also the Jacobians in that frame:
+        returns ``(T, J)`` with ``J`` of shape ``(N, 6, dof)``, rows ``(ω, v)``.
+
+        >>> import numpy as np, screwbatch as sb
+        >>> arm = sb.Robot("panda")
+        >>> T, J = arm.fk(np.zeros(7), jacobian="space")
+        >>> J.shape, J[:, 0].tolist()   # joint 1 turns about the base z axis
+        ((6, 7), [0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+        """
+        q, f32, single = _prepare(q, "q", 1)
+        name, gpu = _backend(backend)
+        if jacobian is None:
+            out = self._r.fk(q, name, gpu, precision, f32)
+            return out[0] if single else out
+        t, j = self._r.jacobian(q, jacobian, name, gpu, precision, f32)
+        return (t[0], j[0]) if single else (t, j)
+
+    def _dynamics(self, algo, q, qd, x, gravity, backend, precision, x_name):
+        q, f32, single = _prepare(q, "q", 1)
+        qd = np.zeros_like(q) if qd is None else _prepare(qd, "qd", 1)[0]
+        x = np.zeros_like(q) if x is None else _prepare(x, x_name, 1)[0]
+        g = [float(v) for v in gravity]
+        if len(g) != 3:
+            raise ValueError(f"gravity: {len(g)} values, expected 3 (gx, gy, gz)")
+        name, gpu = _backend(backend)
+        out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, f32, self._strict)
+        return out[0] if single else out
+
+    def rnea(self, q, qd=None, qdd=None, *, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
+        """Inverse dynamics: joint torques (forces at prismatic joints)
+        ``τ = M(q) q̈ + C(q, q̇) q̇ + g(q)``, ``(N, dof)``; ``qd`` and ``qdd`` default to zero,
+        ``gravity`` is in the base frame (m/s²).
+
+        >>> import numpy as np, screwbatch as sb
+        >>> arm = sb.Robot("ur5e")
+        >>> tau = arm.rnea(np.zeros(6), gravity=(0, 0, 0))
+        >>> float(np.abs(tau).max())  # at rest without gravity, nothing to hold
+        0.0
+        """
+        return self._dynamics("rnea", q, qd, qdd, gravity, backend, precision, "qdd")
+
+    def crba(self, q, *, backend="cpu", precision=None):
+        """The joint-space mass matrices ``M(q)``, ``(N, dof, dof)``, symmetric positive definite."""
+        return self._dynamics("crba", q, None, None, _STANDARD_GRAVITY, backend, precision, "qdd")
+
+    def aba(self, q, qd=None, tau=None, *, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
+        """Forward dynamics: joint accelerations ``q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))``,
+        ``(N, dof)``; ``qd`` and ``tau`` default to zero."""
+        return self._dynamics("aba", q, qd, tau, gravity, backend, precision, "tau")
+
+    def ik(self, targets, seeds=32, *, seed=0, polish=False, backend="cpu", precision=None):
+        """Inverse kinematics of target poses ``(N, 4, 4)`` (or one ``(4, 4)``): per target, the
+        first of ``seeds`` damped-least-squares solves from seeds uniform within the limits that
+        converges (else the best). The same ``seed`` gives the same seeds on every backend.
+        f32 reaches 5e-6 m and 5e-5 rad, f64 1e-10; ``polish=True`` refines f32 solutions in f64.
+
+        Returns ``(q, status)``: ``q`` ``(N, dof)``, and ``status`` a dict of arrays
+        ``converged``, ``iterations``, ``position_error`` (m), ``orientation_error`` (rad).
+
+        >>> import numpy as np, screwbatch as sb
+        >>> arm = sb.Robot("ur5e")
+        >>> goal = np.array([0.3, -1.2, 1.4, -0.6, 1.1, 0.2])
+        >>> q, status = arm.ik(arm.fk(goal), seeds=8)
+        >>> bool(status["converged"]), bool(np.allclose(arm.fk(q), arm.fk(goal), atol=1e-9))
+        (True, True)
+        """
+        t, f32, single = _prepare(targets, "targets", 2)
+        name, gpu = _backend(backend)
+        out = self._r.ik(t, int(seeds), int(seed), bool(polish), name, gpu, precision, f32)
+        q = out.pop("q")
+        if single:
+            return q[0], {k: v[0] for k, v in out.items()}
+        return q, out

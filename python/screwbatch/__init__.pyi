@@ -1,0 +1,102 @@
+"""Type stubs of screwbatch: batched screw-theory kernels, NumPy in and out."""
+
+from os import PathLike
+from typing import Literal, Sequence, TypedDict, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+Frame = Literal["space", "body", "world-aligned"]
+BackendName = Literal["cpu-ref", "cpu", "gpu"]
+PrecisionName = Literal["f32", "f64"]
+Array = npt.NDArray[np.floating]
+
+class Gpu:
+    """A GPU adapter and its device, with compiled pipelines: made once, shared by every call
+    that passes it as ``backend=``. ``fallback=True`` picks a software adapter (lavapipe)."""
+
+    def __init__(self, adapter: str | None = None, fallback: bool = False) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def supports_f64(self) -> bool: ...
+
+Backend = Union[BackendName, Gpu]
+
+class IkStatus(TypedDict):
+    converged: npt.NDArray[np.bool_]
+    iterations: npt.NDArray[np.uint32]
+    position_error: npt.NDArray[np.float64]
+    orientation_error: npt.NDArray[np.float64]
+
+class Robot:
+    """A serial chain from a base link to a tip link: a built-in or a URDF file."""
+
+    def __init__(self, name: str = "panda", tip: str | None = None, *, strict_inertia: bool = False) -> None: ...
+    @classmethod
+    def from_urdf(cls, path: str | PathLike[str], tip: str | None = None, *, strict_inertia: bool = False) -> Robot: ...
+    @classmethod
+    def from_urdf_string(
+        cls, text: str, tip: str | None = None, *, name: str = "urdf", strict_inertia: bool = False
+    ) -> Robot: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def base(self) -> str: ...
+    @property
+    def tip(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def lower(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def upper(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def home(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    @property
+    def is_coupled(self) -> bool: ...
+    def backend(self, backend: Backend = "cpu", precision: PrecisionName | None = None, dtype: npt.DTypeLike = ...) -> str: ...
+    @overload
+    def fk(self, q: npt.ArrayLike, jacobian: None = None, *, backend: Backend = "cpu", precision: PrecisionName | None = None) -> Array: ...
+    @overload
+    def fk(
+        self, q: npt.ArrayLike, jacobian: Frame, *, backend: Backend = "cpu", precision: PrecisionName | None = None
+    ) -> tuple[Array, Array]: ...
+    def rnea(
+        self,
+        q: npt.ArrayLike,
+        qd: npt.ArrayLike | None = None,
+        qdd: npt.ArrayLike | None = None,
+        *,
+        gravity: Sequence[float] = (0.0, 0.0, -9.81),
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
+    ) -> Array: ...
+    def crba(self, q: npt.ArrayLike, *, backend: Backend = "cpu", precision: PrecisionName | None = None) -> Array: ...
+    def aba(
+        self,
+        q: npt.ArrayLike,
+        qd: npt.ArrayLike | None = None,
+        tau: npt.ArrayLike | None = None,
+        *,
+        gravity: Sequence[float] = (0.0, 0.0, -9.81),
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
+    ) -> Array: ...
+    def ik(
+        self,
+        targets: npt.ArrayLike,
+        seeds: int = 32,
+        *,
+        seed: int = 0,
+        polish: bool = False,
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
+    ) -> tuple[Array, IkStatus]: ...
+
+def adapters() -> list[dict[str, object]]: ...
+def builtins() -> list[str]: ...

@@ -1,0 +1,487 @@
+//! The Python module `screwbatch._screwbatch`: a thin layer over the batched API
+//! (`screwbatch::batch`). It takes C-contiguous float64 arrays (the Python package,
+//! `screwbatch/__init__.py`, converts whatever it is given once), reads them without a copy,
+//! releases the GIL while the kernels run, and hands the results to NumPy without a copy (float32
+//! results are narrowed once).
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use screwbatch::batch::{Backend, IkRequest, Joints, Poses, Robot as Batched};
+use screwbatch::gpu::{GpuContext, GpuOptions};
+use screwbatch::layout::Precision;
+use screwbatch::{Chain, Error, Frame};
+
+/// Bad input is a `ValueError`, a missing adapter or a lost device a `RuntimeError`, a file
+/// that cannot be read an `OSError`; the message is the CLI's.
+fn err(e: Error) -> PyErr {
+    let message = e.to_string();
+    match e {
+        Error::NoAdapter { .. } | Error::MissingFeature { .. } | Error::DeviceLost(_) | Error::Gpu(_) => {
+            PyRuntimeError::new_err(message)
+        }
+        Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(message)
+        }
+        Error::Io { .. } => PyOSError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
+}
+
+/// A GPU: the adapter and its device, with the compiled pipelines, made once and shared by every
+/// call that names it.
+#[pyclass(frozen, module = "screwbatch._screwbatch")]
+struct Gpu {
+    context: Arc<GpuContext>,
+}
+
+#[pymethods]
+impl Gpu {
+    #[new]
+    #[pyo3(signature = (adapter=None, fallback=false))]
+    fn new(py: Python<'_>, adapter: Option<String>, fallback: bool) -> PyResult<Self> {
+        let mut options = GpuOptions::from_env();
+        if adapter.is_some() {
+            options.adapter = adapter;
+        }
+        options.fallback = fallback;
+        let context = py.detach(|| GpuContext::new(&options)).map_err(err)?;
+        Ok(Self { context: Arc::new(context) })
+    }
+
+    /// The adapter's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.context.adapter().name.clone()
+    }
+
+    /// Whether the adapter computes in f64 (SHADER_F64).
+    #[getter]
+    fn supports_f64(&self) -> bool {
+        self.context.supports_f64()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Gpu({})", self.context.adapter().line())
+    }
+}
+
+/// The GPU that `backend="gpu"` means without a `Gpu` object: the environment's choice
+/// (`WGPU_ADAPTER_NAME`, `WGPU_BACKEND`), opened at the first call that needs it.
+fn default_gpu(py: Python<'_>) -> PyResult<Arc<GpuContext>> {
+    static DEFAULT: OnceLock<Arc<GpuContext>> = OnceLock::new();
+    if let Some(c) = DEFAULT.get() {
+        return Ok(c.clone());
+    }
+    let context = py.detach(|| GpuContext::new(&GpuOptions::from_env())).map_err(err)?;
+    Ok(DEFAULT.get_or_init(|| Arc::new(context)).clone())
+}
+
+/// Which backend a call asked for, as the key of a robot's cache.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum Kind {
+    Reference,
+    Fast,
+    /// The context's address: one cache entry per `Gpu`.
+    Gpu(usize, Precision),
+}
+
+/// A chain, and its kernels on each backend it has been called on (the GPU's with the chain
+/// uploaded once).
+#[pyclass(frozen, module = "screwbatch._screwbatch")]
+struct Robot {
+    chain: Chain,
+    backends: Mutex<HashMap<Kind, Arc<Batched>>>,
+    /// The inertia warnings, shown once at the first dynamics call.
+    inertia_checked: OnceLock<()>,
+}
+
+fn as_slice<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
+    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: expected a C-contiguous float64 array")))
+}
+
+fn joints<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>, name: &str, dof: usize) -> PyResult<Joints<'a>> {
+    let shape = a.shape();
+    if shape.len() != 2 {
+        return Err(PyValueError::new_err(format!(
+            "{name}: shape {shape:?}, expected (N, {dof}) or ({dof},)"
+        )));
+    }
+    if shape[1] != dof {
+        return Err(PyValueError::new_err(format!(
+            "{name}: shape {shape:?}, but the robot has {dof} coordinates: expected (N, {dof})"
+        )));
+    }
+    Joints::borrowed(as_slice(a, name)?, dof).map_err(err)
+}
+
+/// A new NumPy array of `shape`, from `data` without a copy, or narrowed once to float32.
+fn array<'py>(
+    py: Python<'py>,
+    data: Vec<f64>,
+    shape: &[usize],
+    f32_out: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    if f32_out {
+        let narrow: Vec<f32> = data.iter().map(|&x| x as f32).collect();
+        Ok(PyArray1::from_vec(py, narrow).reshape(shape)?.into_any())
+    } else {
+        Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
+    }
+}
+
+fn frame(name: &str) -> PyResult<Frame> {
+    match name {
+        "space" => Ok(Frame::Space),
+        "body" => Ok(Frame::Body),
+        "world-aligned" | "world_aligned" => Ok(Frame::WorldAligned),
+        other => Err(PyValueError::new_err(format!(
+            "jacobian='{other}': the frames are 'space', 'body' and 'world-aligned'"
+        ))),
+    }
+}
+
+impl Robot {
+    fn from_chain(py: Python<'_>, chain: Chain) -> PyResult<Self> {
+        warn_all(py, chain.name(), chain.warnings().iter().map(|w| w.to_string()))?;
+        Ok(Self { chain, backends: Mutex::new(HashMap::new()), inertia_checked: OnceLock::new() })
+    }
+
+    /// The kernels for `backend` ("cpu-ref", "cpu", "gpu"), `gpu` (a `Gpu`, for "gpu") and
+    /// `precision` ("f32", "f64", or None: the input's dtype), by the CLI's policy: f64 on "cpu"
+    /// is the reference on every core; an f64 taken from the input on an adapter without f64 runs
+    /// in f32, with a warning; an explicit f64 there is an error.
+    fn kernels(
+        &self,
+        py: Python<'_>,
+        backend: &str,
+        gpu: Option<&Gpu>,
+        precision: Option<&str>,
+        input_f32: bool,
+    ) -> PyResult<Arc<Batched>> {
+        let asked = match precision {
+            None if input_f32 => Precision::F32,
+            None => Precision::F64,
+            Some("f32") => Precision::F32,
+            Some("f64") => Precision::F64,
+            Some(other) => {
+                return Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None")));
+            }
+        };
+        let (kind, made) = match backend {
+            "cpu-ref" => (Kind::Reference, None),
+            "cpu" if asked == Precision::F64 => (Kind::Reference, None),
+            "cpu" => (Kind::Fast, None),
+            "gpu" => {
+                let context = match gpu {
+                    Some(g) => g.context.clone(),
+                    None => default_gpu(py)?,
+                };
+                let mut p = asked;
+                if p == Precision::F64 && precision.is_none() && !context.supports_f64() {
+                    let message = format!(
+                        "the input is float64, but the adapter '{}' lacks SHADER_F64: computing in f32 (pass precision='f32' to silence this, or backend='cpu' for f64)",
+                        context.adapter().name
+                    );
+                    warn_all(py, "screwbatch", [message])?;
+                    p = Precision::F32;
+                }
+                (Kind::Gpu(Arc::as_ptr(&context) as usize, p), Some(Backend::Gpu { context, precision: p }))
+            }
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "backend='{other}': the backends are 'cpu-ref', 'cpu' and 'gpu'"
+                )));
+            }
+        };
+        if let Some(robot) = self.backends.lock().unwrap().get(&kind) {
+            return Ok(robot.clone());
+        }
+        let backend =
+            made.unwrap_or(if kind == Kind::Reference { Backend::Reference } else { Backend::Fast });
+        let robot = Arc::new(py.detach(|| Batched::new(&self.chain, &backend)).map_err(err)?);
+        Ok(self.backends.lock().unwrap().entry(kind).or_insert(robot).clone())
+    }
+
+    /// [`Chain::bounds`], with ±inf where there are no limits (the chain's ±1e30 are for the
+    /// f32 solvers' clamps).
+    fn bounds(&self) -> impl Iterator<Item = (f64, f64)> {
+        let open = |x: f64| if x.abs() >= 1e30 { x.signum() * f64::INFINITY } else { x };
+        self.chain.bounds().into_iter().map(move |(lo, hi)| (open(lo), open(hi)))
+    }
+
+    /// The inertia warnings, once; with `strict`, a non-physical inertia is an error.
+    fn check_inertias(&self, py: Python<'_>, strict: bool) -> PyResult<()> {
+        let notes = self.chain.check_inertias(strict).map_err(err)?;
+        if self.inertia_checked.set(()).is_ok() {
+            let lines = notes.iter().map(|n| format!("{n} (used as given; strict_inertia=True refuses it)"));
+            warn_all(py, self.chain.name(), lines)?;
+        }
+        Ok(())
+    }
+}
+
+/// `warnings.warn` for each line, as the CLI prints them on stderr.
+fn warn_all(py: Python<'_>, source: &str, lines: impl IntoIterator<Item = String>) -> PyResult<()> {
+    let warnings = py.import("warnings")?;
+    for line in lines {
+        warnings.call_method1(
+            "warn",
+            (format!("{source}: {line}"), py.get_type::<pyo3::exceptions::PyUserWarning>(), 3),
+        )?;
+    }
+    Ok(())
+}
+
+#[pymethods]
+impl Robot {
+    /// A built-in robot, cut at `tip` (by default its tool link).
+    #[new]
+    #[pyo3(signature = (name, tip=None))]
+    fn new(py: Python<'_>, name: &str, tip: Option<&str>) -> PyResult<Self> {
+        let chain = match tip {
+            None => Chain::builtin(name),
+            Some(tip) => match screwbatch::model::builtin::urdf_source(name) {
+                Some(text) => Chain::from_urdf_str(text, name, Some(tip)),
+                None => Chain::builtin(name),
+            },
+        };
+        Self::from_chain(py, chain.map_err(err)?)
+    }
+
+    /// A URDF file, cut at `tip` (by default the file's single leaf).
+    #[staticmethod]
+    #[pyo3(signature = (path, tip=None))]
+    fn from_urdf(py: Python<'_>, path: std::path::PathBuf, tip: Option<&str>) -> PyResult<Self> {
+        Self::from_chain(py, Chain::from_urdf_file(&path, tip).map_err(err)?)
+    }
+
+    /// URDF text, cut at `tip`.
+    #[staticmethod]
+    #[pyo3(signature = (text, tip=None, name="urdf"))]
+    fn from_urdf_string(py: Python<'_>, text: &str, tip: Option<&str>, name: &str) -> PyResult<Self> {
+        Self::from_chain(py, Chain::from_urdf_str(text, name, tip).map_err(err)?)
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.chain.name().to_string()
+    }
+    #[getter]
+    fn base(&self) -> String {
+        self.chain.base_link().to_string()
+    }
+    #[getter]
+    fn tip(&self) -> String {
+        self.chain.tip_link().to_string()
+    }
+    #[getter]
+    fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.chain.joints().iter().map(|j| j.name.clone()).collect()
+    }
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.bounds().map(|b| b.0).collect())
+    }
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.bounds().map(|b| b.1).collect())
+    }
+    #[getter]
+    fn home<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.chain.home().to_matrix().transpose();
+        array(py, m.as_slice().to_vec(), &[4, 4], false)
+    }
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.chain.warnings().to_vec()
+    }
+    #[getter]
+    fn is_coupled(&self) -> bool {
+        self.chain.is_coupled()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Robot('{}', {} → {}, dof={})",
+            self.chain.name(),
+            self.chain.base_link(),
+            self.chain.tip_link(),
+            self.chain.dof()
+        )
+    }
+
+    #[pyo3(signature = (q, backend, gpu, precision, f32_in))]
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArrayDyn<'py, f64>,
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        f32_in: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
+        let q = joints(&q, "q", self.chain.dof())?;
+        let poses = py.detach(|| robot.fk(&q)).map_err(err)?;
+        array(py, poses.into_vec(), &[q.len(), 4, 4], f32_in)
+    }
+
+    #[pyo3(signature = (q, frame, backend, gpu, precision, f32_in))]
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArrayDyn<'py, f64>,
+        frame: &str,
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        f32_in: bool,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let frame = self::frame(frame)?;
+        let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
+        let q = joints(&q, "q", self.chain.dof())?;
+        let (poses, j) = py.detach(|| robot.jacobian(&q, frame)).map_err(err)?;
+        let shape = j.shape();
+        Ok((array(py, poses.into_vec(), &[q.len(), 4, 4], f32_in)?, array(py, j.into_vec(), &shape, f32_in)?))
+    }
+
+    /// `algo` is "rnea" (x = q̈), "aba" (x = τ) or "crba" (qd and x unused).
+    #[pyo3(signature = (algo, q, qd, x, gravity, backend, gpu, precision, f32_in, strict_inertia))]
+    #[allow(clippy::too_many_arguments)]
+    fn dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        algo: &str,
+        q: PyReadonlyArrayDyn<'py, f64>,
+        qd: PyReadonlyArrayDyn<'py, f64>,
+        x: PyReadonlyArrayDyn<'py, f64>,
+        gravity: [f64; 3],
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        f32_in: bool,
+        strict_inertia: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.check_inertias(py, strict_inertia)?;
+        let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
+        let dof = self.chain.dof();
+        let q = joints(&q, "q", dof)?;
+        let g = nalgebra::Vector3::from(gravity);
+        let (data, shape) = match algo {
+            "crba" => {
+                let m = py.detach(|| robot.crba(&q)).map_err(err)?;
+                let shape = m.shape().to_vec();
+                (m.into_vec(), shape)
+            }
+            "rnea" | "aba" => {
+                let qd = joints(&qd, "qd", dof)?;
+                let x = joints(&x, if algo == "rnea" { "qdd" } else { "tau" }, dof)?;
+                let out = py
+                    .detach(|| {
+                        if algo == "rnea" { robot.rnea(&q, &qd, &x, &g) } else { robot.aba(&q, &qd, &x, &g) }
+                    })
+                    .map_err(err)?;
+                let shape = out.shape().to_vec();
+                (out.into_vec(), shape)
+            }
+            other => return Err(PyValueError::new_err(format!("unknown algorithm '{other}'"))),
+        };
+        array(py, data, &shape, f32_in)
+    }
+
+    /// Targets `(N, 4, 4)`; returns `(q, converged, iterations, position_error,
+    /// orientation_error)`.
+    #[pyo3(signature = (targets, seeds, seed, polish, backend, gpu, precision, f32_in))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        targets: PyReadonlyArrayDyn<'py, f64>,
+        seeds: usize,
+        seed: u64,
+        polish: bool,
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        f32_in: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let shape = targets.shape();
+        if shape.len() != 3 || shape[1] != 4 || shape[2] != 4 {
+            return Err(PyValueError::new_err(format!(
+                "targets: shape {shape:?}, expected (N, 4, 4) or (4, 4)"
+            )));
+        }
+        let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
+        let targets = Poses::new(as_slice(&targets, "targets")?.to_vec()).map_err(err)?;
+        let request = IkRequest { seeds, seed, options: None, polish };
+        let found = py.detach(|| robot.ik(&targets, &request)).map_err(err)?;
+        let out = PyDict::new(py);
+        let shape = found.q.shape();
+        out.set_item("q", array(py, found.q.into_vec(), &shape, f32_in)?)?;
+        out.set_item("converged", PyArray1::from_vec(py, found.converged))?;
+        out.set_item(
+            "iterations",
+            PyArray1::from_vec(py, found.iterations.iter().map(|&i| i as u32).collect()),
+        )?;
+        out.set_item("position_error", PyArray1::from_vec(py, found.position_error))?;
+        out.set_item("orientation_error", PyArray1::from_vec(py, found.orientation_error))?;
+        Ok(out)
+    }
+
+    /// Which backend a call with these arguments runs on: "cpu (f32 avx2, 16 threads)".
+    #[pyo3(signature = (backend, gpu, precision, f32_in))]
+    fn describe<'py>(
+        &self,
+        py: Python<'py>,
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        f32_in: bool,
+    ) -> PyResult<String> {
+        Ok(self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?.describe())
+    }
+}
+
+/// Every adapter wgpu finds, as dicts.
+#[pyfunction]
+fn adapters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    py.detach(GpuContext::adapters)
+        .into_iter()
+        .map(|a| {
+            let d = PyDict::new(py);
+            d.set_item("name", a.name)?;
+            d.set_item("backend", a.backend)?;
+            d.set_item("device_type", a.device_type)?;
+            d.set_item("driver", a.driver)?;
+            d.set_item("shader_f64", a.shader_f64)?;
+            d.set_item("timestamp_query", a.timestamp_query)?;
+            d.set_item("max_storage_buffer_binding_size", a.max_storage_buffer_binding_size)?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// The built-in robots' names.
+#[pyfunction]
+fn builtins() -> Vec<&'static str> {
+    screwbatch::model::builtin::NAMES.to_vec()
+}
+
+#[pymodule]
+fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Robot>()?;
+    m.add_class::<Gpu>()?;
+    m.add_function(wrap_pyfunction!(adapters, m)?)?;
+    m.add_function(wrap_pyfunction!(builtins, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,249 @@
+"""The Python package against the Rust reference (backend="cpu-ref", f64) and identities, on
+every backend this machine has, with the edge cases of its boundary: single items, Fortran
+order, float32, wrong shapes, NaN, threads.
+
+Tolerances: f64 1e-10 (the reference and the GPU's f64 agree to ~1e-14 in Rust's tests); f32
+poses 5e-6 m and Jacobians 1e-5 (tests/fast.rs), dynamics 1e-5 relative to the row's largest
+entry (tests/common/dynamics.rs). Finite differences of fk by central differences at h = 1e-6:
+truncation ~h² and rounding ~1e-16/h, so 1e-8.
+"""
+
+import os
+import pathlib
+import threading
+import warnings
+
+import numpy as np
+import pytest
+
+import screwbatch as sb
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SEED = int(os.environ.get("SCREWBATCH_TEST_SEED", "20261216"))
+
+
+def rng():
+    print(f"seed {SEED} (replay with SCREWBATCH_TEST_SEED={SEED})")
+    return np.random.default_rng(SEED)
+
+
+def configurations(arm, n, r):
+    lo = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
+    hi = np.where(np.isfinite(arm.upper), arm.upper, np.pi)
+    return lo + (hi - lo) * r.random((n, arm.dof))
+
+
+def gpu_or_skip():
+    try:
+        return sb.Gpu(fallback=not os.environ.get("SCREWBATCH_TEST_ADAPTER"),
+                      adapter=os.environ.get("SCREWBATCH_TEST_ADAPTER") or None)
+    except RuntimeError as e:
+        if os.environ.get("CI") == "true":
+            raise
+        pytest.skip(f"no GPU adapter: {e}")
+
+
+def backends():
+    """(backend, dtype, pose tolerance) for each backend and precision."""
+    out = [("cpu-ref", np.float64, 1e-10), ("cpu", np.float32, 5e-6), ("cpu", np.float64, 1e-10)]
+    gpu = gpu_or_skip()
+    out.append((gpu, np.float32, 5e-6))
+    if gpu.supports_f64:
+        out.append((gpu, np.float64, 1e-10))
+    return out
+
+
+ROBOTS = ["panda", "ur5e", "iiwa14"]
+
+
+@pytest.fixture(scope="module")
+def pr2():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return sb.Robot.from_urdf(ROOT / "tests/data/urdf/pr2.urdf", tip="r_gripper_l_finger_tip_link")
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_every_backend_matches_the_reference(name):
+    arm = sb.Robot(name)
+    r = rng()
+    q = configurations(arm, 37, r)  # 37: divides neither 16 lanes nor a workgroup
+    T_ref, J_ref = arm.fk(q, jacobian="body", backend="cpu-ref")
+    M_ref = arm.crba(q, backend="cpu-ref")
+    for backend, dtype, tol in backends():
+        qx = q.astype(dtype)
+        T, J = arm.fk(qx, jacobian="body", backend=backend)
+        assert T.dtype == dtype and J.dtype == dtype, "results come back in the input's dtype"
+        assert T.shape == (37, 4, 4) and J.shape == (37, 6, arm.dof)
+        # f32 inputs are rounded: compare with the reference at the rounded configurations.
+        T_want, J_want = arm.fk(qx.astype(np.float64), jacobian="body", backend="cpu-ref")
+        assert np.abs(T - T_want).max() <= tol, backend
+        assert np.abs(J - J_want).max() <= 2 * tol, backend
+        assert np.abs(arm.fk(qx, backend=backend) - T_want).max() <= tol
+        M = arm.crba(qx, backend=backend)
+        M_want = arm.crba(qx.astype(np.float64), backend="cpu-ref")
+        assert np.abs(M - M_want).max() <= 2 * tol * (1 + np.abs(M_want).max())
+    assert np.abs(T_ref - arm.fk(q, backend="cpu")).max() == 0.0, "f64 on cpu is the reference"
+    assert np.allclose(M_ref, np.swapaxes(M_ref, 1, 2))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_jacobian_is_the_derivative_of_fk(name):
+    """The space Jacobian's columns are the twists ``(ω, v)`` of ``Ḣ H⁻¹`` per joint rate:
+    ``ω̃ = Ṙ Rᵀ``, ``v = ṗ − ω × p``, from central differences of fk."""
+    arm = sb.Robot(name)
+    q = configurations(arm, 5, rng())
+    T, J = arm.fk(q, jacobian="space", backend="cpu-ref")
+    h = 1e-6
+    for k in range(arm.dof):
+        dq = np.zeros(arm.dof)
+        dq[k] = h
+        dT = (arm.fk(q + dq, backend="cpu-ref") - arm.fk(q - dq, backend="cpu-ref")) / (2 * h)
+        R, p = T[:, :3, :3], T[:, :3, 3]
+        W = dT[:, :3, :3] @ np.swapaxes(R, 1, 2)
+        w = np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1)
+        v = dT[:, :3, 3] - np.cross(w, p)
+        assert np.abs(J[:, :3, k] - w).max() < 1e-8
+        assert np.abs(J[:, 3:, k] - v).max() < 1e-8
+
+
+@pytest.mark.parametrize("backend,dtype,tol", [b for b in [("cpu-ref", np.float64, 1e-10), ("cpu", np.float32, 1e-5)]])
+def test_dynamics_identities(backend, dtype, tol):
+    """``M q̈ + h = rnea(q, q̇, q̈)`` with ``h = rnea(q, q̇, 0)``, and ``aba`` inverts ``rnea``."""
+    arm = sb.Robot("iiwa14")
+    r = rng()
+    n = 19
+    q = configurations(arm, n, r).astype(dtype)
+    qd = r.uniform(-2, 2, (n, arm.dof)).astype(dtype)
+    qdd = r.uniform(-5, 5, (n, arm.dof)).astype(dtype)
+    g = (0.0, 0.0, -9.81)
+    tau = arm.rnea(q, qd, qdd, gravity=g, backend=backend).astype(np.float64)
+    h = arm.rnea(q, qd, None, gravity=g, backend=backend).astype(np.float64)
+    M = arm.crba(q, backend=backend).astype(np.float64)
+    scale = 1 + np.abs(tau).max()
+    assert np.abs(np.einsum("nij,nj->ni", M, qdd.astype(np.float64)) + h - tau).max() <= tol * scale
+    back = arm.aba(q, qd, tau.astype(dtype), gravity=g, backend=backend).astype(np.float64)
+    # In torque space, since q̈ errs by cond(M) times the torque error.
+    assert np.abs(np.einsum("nij,nj->ni", M, back - qdd)).max() <= 3 * tol * scale
+
+
+def test_gravity_is_per_call():
+    arm = sb.Robot("ur5e")
+    q = np.zeros(6)
+    down = arm.rnea(q, backend="cpu")
+    up = arm.rnea(q, gravity=(0, 0, 9.81), backend="cpu")
+    assert np.abs(down).max() > 1 and np.allclose(up, -down, atol=1e-4)
+
+
+def test_gpu_dynamics_and_ik_match_the_reference():
+    gpu = gpu_or_skip()
+    arm = sb.Robot("panda")
+    r = rng()
+    q = configurations(arm, 21, r).astype(np.float32)
+    qd = r.uniform(-2, 2, q.shape).astype(np.float32)
+    for algo in ("rnea", "aba"):
+        got = getattr(arm, algo)(q, qd, None, backend=gpu)
+        want = getattr(arm, algo)(q.astype(np.float64), qd.astype(np.float64), None, backend="cpu-ref")
+        if algo == "rnea":
+            assert np.abs(got - want).max() <= 1e-5 * (1 + np.abs(want).max())
+        else:
+            M = arm.crba(q.astype(np.float64), backend="cpu-ref")
+            h = arm.rnea(q.astype(np.float64), qd.astype(np.float64), backend="cpu-ref")
+            err = np.abs(np.einsum("nij,nj->ni", M, got - want)).max()
+            assert err <= 3e-5 * (1 + np.abs(h).max())
+    goals = configurations(arm, 6, r)
+    targets = arm.fk(goals, backend="cpu-ref")
+    sol, status = arm.ik(targets, seeds=16, backend=gpu, polish=True, precision="f32")
+    assert status["converged"].all()
+    assert np.abs(arm.fk(sol, backend="cpu-ref") - targets).max() < 1e-8
+
+
+def test_coupled_chain(pr2):
+    assert pr2.is_coupled and pr2.dof == 9  # torso, 7 arm joints, the gripper
+    q = configurations(pr2, 9, rng())
+    T, J = pr2.fk(q, jacobian="world-aligned", backend="cpu-ref")
+    T32, J32 = pr2.fk(q.astype(np.float32), jacobian="world-aligned", backend="cpu")
+    T_want, J_want = pr2.fk(q.astype(np.float32).astype(np.float64), jacobian="world-aligned", backend="cpu-ref")
+    assert np.abs(T32 - T_want).max() < 5e-6 and np.abs(J32 - J_want).max() < 1e-5
+    assert J.shape == (9, 6, 9)
+
+
+def test_single_items_fortran_order_and_integer_inputs():
+    arm = sb.Robot("panda")
+    q = configurations(arm, 4, rng())
+    T = arm.fk(q, backend="cpu-ref")
+    assert arm.fk(q[2], backend="cpu-ref").shape == (4, 4)
+    assert np.array_equal(arm.fk(q[2], backend="cpu-ref"), T[2])
+    assert np.array_equal(arm.fk(np.asfortranarray(q), backend="cpu-ref"), T)
+    assert np.array_equal(arm.fk(q[:, ::1][::2], backend="cpu-ref"), T[::2]), "strided rows"
+    assert arm.fk(np.zeros(7, dtype=int)).dtype == np.float64
+    t, j = arm.fk(q[0], jacobian="body")
+    assert t.shape == (4, 4) and j.shape == (6, 7)
+    assert arm.rnea(q[0]).shape == (7,) and arm.crba(q[0]).shape == (7, 7)
+    sol, status = arm.ik(T[0], seeds=4, backend="cpu-ref")
+    assert sol.shape == (7,) and set(status) == {"converged", "iterations", "position_error", "orientation_error"}
+    assert arm.fk(np.zeros((0, 7))).shape == (0, 4, 4)
+
+
+def test_bad_inputs_raise_value_errors_that_name_them():
+    arm = sb.Robot("panda")
+    with pytest.raises(ValueError, match=r"q: shape \[2, 6\], but the robot has 7 coordinates"):
+        arm.fk(np.zeros((2, 6)))
+    with pytest.raises(ValueError, match="expected"):
+        arm.fk(np.zeros((2, 3, 7)))
+    q = np.zeros((3, 7))
+    q[1, 3] = np.nan
+    with pytest.raises(ValueError, match=r"row 1, joint 'panda_joint4'.*NaN"):
+        arm.fk(q)
+    with pytest.raises(ValueError, match="2 rows, but q has 3"):
+        arm.rnea(np.zeros((3, 7)), np.zeros((2, 7)))
+    with pytest.raises(ValueError, match="complex128"):
+        arm.fk(np.zeros(7, dtype=complex))
+    with pytest.raises(ValueError, match="frames are"):
+        arm.fk(np.zeros(7), jacobian="tool")
+    with pytest.raises(ValueError, match="backends are"):
+        arm.fk(np.zeros(7), backend="tpu")
+    with pytest.raises(ValueError, match="not a rotation"):
+        arm.ik(2 * np.eye(4))
+    with pytest.raises(ValueError, match="unknown built-in robot 'ur10'"):
+        sb.Robot("ur10")
+    with pytest.raises(FileNotFoundError):
+        sb.Robot.from_urdf("/nonexistent/robot.urdf")
+    with pytest.raises(RuntimeError, match="no GPU adapter"):
+        sb.Gpu(adapter="no such adapter anywhere")
+
+
+def test_loader_warnings_are_python_warnings():
+    urdf = """<robot name="w">
+      <link name="a"/><link name="b"/>
+      <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="ghost"/></joint>
+    </robot>"""
+    with pytest.warns(UserWarning, match="ghost"):
+        arm = sb.Robot.from_urdf_string(urdf, name="w.urdf")
+    assert arm.dof == 1 and any("ghost" in w for w in arm.warnings)
+
+
+def test_two_threads_share_one_robot():
+    arm = sb.Robot("iiwa14")
+    r = rng()
+    qs = [configurations(arm, 2000, r) for _ in range(4)]
+    want = [arm.fk(q, jacobian="world-aligned", backend="cpu-ref") for q in qs]
+    got = [None] * len(qs)
+
+    def run(i):
+        got[i] = arm.fk(qs[i], jacobian="world-aligned", backend="cpu-ref")
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(len(qs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for (t, j), (tw, jw) in zip(got, want):
+        assert np.array_equal(t, tw) and np.array_equal(j, jw)
+
+
+def test_adapters_and_builtins():
+    assert sb.builtins() == ["panda", "ur5e", "iiwa14"]
+    for a in sb.adapters():
+        assert {"name", "backend", "shader_f64"} <= set(a)
