@@ -28,7 +28,7 @@ fn backends() -> Vec<Backend> {
     if let Some(ctx) = common::gpu::new_context() {
         let context = Arc::new(ctx);
         out.push(Backend::Gpu { context: context.clone(), precision: Precision::F32 });
-        if context.supports_f64() {
+        if common::gpu::has_f64(&context) {
             out.push(Backend::Gpu { context, precision: Precision::F64 });
         }
     }

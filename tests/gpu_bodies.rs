@@ -18,7 +18,7 @@ fn gpu_integrators_follow_the_reference() {
     let gravity = Vector3::new(0.0, 0.0, -9.81);
     // f32 rounding (6e-8 per operation) accumulates over the steps; relative to each state's size.
     // Measured: about 4e-6 after 300 steps in f32, 1.2e-15 in f64 (README).
-    let precisions: &[(Precision, f64)] = if ctx.supports_f64() {
+    let precisions: &[(Precision, f64)] = if common::gpu::has_f64(ctx) {
         &[(Precision::F32, 2e-5), (Precision::F64, 1e-11)]
     } else {
         &[(Precision::F32, 2e-5)]
@@ -93,7 +93,7 @@ fn runs_longer_than_one_dispatch_segment() {
     // 7000 steps go in three dispatches (llvmpipe's loop limit); records every 1000 steps cross
     // the segment boundaries. In f64 the GPU must follow the reference to rounding.
     let Some(ctx) = common::gpu::context() else { return };
-    if !ctx.supports_f64() {
+    if !common::gpu::has_f64(ctx) {
         return;
     }
     let mut rng = Rng::fresh("gpu_bodies_segments");

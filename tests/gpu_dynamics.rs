@@ -39,7 +39,7 @@ fn builtins_at_awkward_sizes() {
         for n in [1, 63, 65, 1000] {
             check(ctx, &chain, n, &mut rng, Precision::F32);
         }
-        if ctx.supports_f64() {
+        if common::gpu::has_f64(ctx) {
             check(ctx, &chain, 129, &mut rng, Precision::F64);
         }
     }
@@ -56,7 +56,7 @@ fn random_chains_of_1_to_32_joints() {
         let start = std::time::Instant::now();
         check(ctx, &chain, 130, &mut rng, Precision::F32);
         eprintln!("{dof} joints: {:.1} s with compilation", start.elapsed().as_secs_f64());
-        if ctx.supports_f64() && dof <= 9 {
+        if common::gpu::has_f64(ctx) && dof <= 9 {
             check(ctx, &chain, 67, &mut rng, Precision::F64);
         }
     }

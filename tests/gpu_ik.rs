@@ -62,7 +62,7 @@ fn gpu_solutions_reach_their_targets() {
 #[test]
 fn gpu_f64_follows_the_reference_seed_by_seed() {
     let Some(ctx) = common::gpu::context() else { return };
-    if !ctx.supports_f64() {
+    if !common::gpu::has_f64(ctx) {
         return;
     }
     let mut rng = Rng::fresh("gpu_ik_f64");
@@ -152,7 +152,7 @@ fn the_device_draws_the_seeds_of_the_reference() {
     let count = 7;
     let seed = rng.next_u64();
     for (precision, tolerance) in [(Precision::F32, 1e-6), (Precision::F64, 1e-14)] {
-        if precision == Precision::F64 && !ctx.supports_f64() {
+        if precision == Precision::F64 && !common::gpu::has_f64(&ctx) {
             continue;
         }
         let gc = GpuChain::new(&ctx, &chain, precision).unwrap();

@@ -25,7 +25,7 @@ const TOL_F64: f64 = 1e-12;
 
 fn precisions() -> Vec<(Precision, f64, f64)> {
     let mut p = vec![(Precision::F32, POSE_TOL_F32, JAC_TOL_F32)];
-    if context().is_some_and(|c| c.supports_f64()) {
+    if context().is_some_and(|c| common::gpu::has_f64(c)) {
         p.push((Precision::F64, TOL_F64, TOL_F64));
     }
     p
@@ -243,7 +243,17 @@ fn batches_larger_than_a_chunk_are_streamed() {
     assert!(max_abs_diff(&got, &want) <= POSE_TOL_F32);
     let got = gpu::jacobian(&ctx, &gc, &q, Frame::Body).unwrap();
     assert_eq!(got.len(), 4_321 * (12 + 42));
-    assert!(got.iter().all(|x| x.is_finite()));
+    // Every chunk's items in place: a chunk written at the wrong offset, or not at all (NaN
+    // from the poison), fails here.
+    let want: Vec<f64> = q
+        .chunks_exact(7)
+        .flat_map(|qi| {
+            let mut item = pose_to_flat(&fk_space(&chain, qi)).to_vec();
+            item.extend_from_slice(screwbatch::kinematics::jacobian(&chain, qi, Frame::Body).as_slice());
+            item
+        })
+        .collect();
+    assert!(max_abs_diff(&got, &want) <= JAC_TOL_F32, "{:e}", max_abs_diff(&got, &want));
 }
 
 #[test]

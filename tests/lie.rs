@@ -86,10 +86,13 @@ proptest! {
     #[test]
     fn chasles_axis_is_fixed_by_the_motion(t in twist(PI)) {
         // Points on the screw axis move only along it (section 1.3.2).
-        if let Screw::Finite { axis, pitch, magnitude } = Screw::of_twist(&t) {
-            let r = axis.closest_point_to_origin();
-            let velocity = t.v + t.w.cross(&r);
-            prop_assert!((velocity - axis.direction * pitch * magnitude).norm() < 1e-10);
+        match Screw::of_twist(&t) {
+            Screw::Finite { axis, pitch, magnitude } => {
+                let r = axis.closest_point_to_origin();
+                let velocity = t.v + t.w.cross(&r);
+                prop_assert!((velocity - axis.direction * pitch * magnitude).norm() < 1e-10);
+            }
+            other => prop_assert!(t.w.norm() == 0.0, "a twist with ω = {:?} gave {other:?}", t.w),
         }
     }
 
@@ -195,11 +198,10 @@ fn pure_rotation_and_couple() {
     let t = Twist::revolute(&Vector3::z(), &point);
     let s = Screw::of_twist(&t);
     assert!(s.is_pure_rotation(1e-15), "{s:?}");
-    if let Screw::Finite { axis, .. } = s {
-        // The axis passes through the point, and its Plücker moment is point × direction.
-        assert_relative_eq!(axis.moment, point.cross(&Vector3::z()), epsilon = 1e-15);
-        assert_relative_eq!(axis.closest_point_to_origin(), Vector3::new(0.1, 0.2, 0.0), epsilon = 1e-15);
-    }
+    let Screw::Finite { axis, .. } = s else { panic!("a revolute twist is a finite screw, got {s:?}") };
+    // The axis passes through the point, and its Plücker moment is point × direction.
+    assert_relative_eq!(axis.moment, point.cross(&Vector3::z()), epsilon = 1e-15);
+    assert_relative_eq!(axis.closest_point_to_origin(), Vector3::new(0.1, 0.2, 0.0), epsilon = 1e-15);
     let couple = Wrench::new(Vector3::new(0.0, 0.0, 2.0), Vector3::zeros());
     assert!(matches!(Screw::of_wrench(&couple), Screw::Infinite { magnitude, .. } if magnitude == 2.0));
 }

@@ -353,7 +353,7 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
             assert!(err < 1e-5, "{}: fast {} Jacobian {err:e}", chain.name(), frame.name());
             if let Some(ctx) = ctx {
                 for precision in [screwbatch::gpu::Precision::F32, screwbatch::gpu::Precision::F64] {
-                    if precision == screwbatch::gpu::Precision::F64 && !ctx.supports_f64() {
+                    if precision == screwbatch::gpu::Precision::F64 && !common::gpu::has_f64(ctx) {
                         continue;
                     }
                     let gc = screwbatch::gpu::GpuChain::new(ctx, chain, precision).unwrap();

@@ -39,3 +39,19 @@ pub fn context() -> Option<&'static GpuContext> {
     })
     .as_ref()
 }
+
+/// Whether `ctx` computes in f64, for a test that checks f64 where it can. Without SHADER_F64
+/// the f64 part is skipped, and says so; with CI=true it fails instead (CI's lavapipe has f64).
+pub fn has_f64(ctx: &GpuContext) -> bool {
+    if ctx.supports_f64() {
+        return true;
+    }
+    if std::env::var("CI").as_deref() == Ok("true") {
+        panic!(
+            "CI=true and the adapter '{}' lacks SHADER_F64: the f64 checks cannot run",
+            ctx.adapter().name
+        );
+    }
+    eprintln!("SKIPPED (f64): the adapter '{}' lacks SHADER_F64", ctx.adapter().name);
+    false
+}
