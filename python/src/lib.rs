@@ -11,7 +11,7 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods}
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use screwbatch::batch::{Backend, IkRequest, Joints, Poses, Robot as Batched};
+use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched};
 use screwbatch::gpu::{GpuContext, GpuOptions};
 use screwbatch::layout::Precision;
 use screwbatch::{Chain, Error, Frame};
@@ -72,12 +72,12 @@ impl Gpu {
 
 /// The GPU that `backend="gpu"` means without a `Gpu` object: the environment's choice
 /// (`WGPU_ADAPTER_NAME`, `WGPU_BACKEND`), opened at the first call that needs it.
-fn default_gpu(py: Python<'_>) -> PyResult<Arc<GpuContext>> {
+fn default_gpu(py: Python<'_>) -> screwbatch::Result<Arc<GpuContext>> {
     static DEFAULT: OnceLock<Arc<GpuContext>> = OnceLock::new();
     if let Some(c) = DEFAULT.get() {
         return Ok(c.clone());
     }
-    let context = py.detach(|| GpuContext::new(&GpuOptions::from_env())).map_err(err)?;
+    let context = py.detach(|| GpuContext::new(&GpuOptions::from_env()))?;
     Ok(DEFAULT.get_or_init(|| Arc::new(context)).clone())
 }
 
@@ -152,9 +152,8 @@ impl Robot {
     }
 
     /// The kernels for `backend` ("cpu-ref", "cpu", "gpu"), `gpu` (a `Gpu`, for "gpu") and
-    /// `precision` ("f32", "f64", or None: the input's dtype), by the CLI's policy: f64 on "cpu"
-    /// is the reference on every core; an f64 taken from the input on an adapter without f64 runs
-    /// in f32, with a warning; an explicit f64 there is an error.
+    /// `precision` ("f32", "f64", or None: the input's dtype), by the library's one policy, the
+    /// CLI's too (`Backend::choose`); its note is a `UserWarning`. Cached per backend.
     fn kernels(
         &self,
         py: Python<'_>,
@@ -164,45 +163,44 @@ impl Robot {
         input_f32: bool,
     ) -> PyResult<Arc<Batched>> {
         let asked = match precision {
-            None if input_f32 => Precision::F32,
-            None => Precision::F64,
-            Some("f32") => Precision::F32,
-            Some("f64") => Precision::F64,
+            None => None,
+            Some("f32") => Some(Precision::F32),
+            Some("f64") => Some(Precision::F64),
             Some(other) => {
                 return Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None")));
             }
         };
-        let (kind, made) = match backend {
-            "cpu-ref" => (Kind::Reference, None),
-            "cpu" if asked == Precision::F64 => (Kind::Reference, None),
-            "cpu" => (Kind::Fast, None),
-            "gpu" => {
-                let context = match gpu {
-                    Some(g) => g.context.clone(),
-                    None => default_gpu(py)?,
-                };
-                let mut p = asked;
-                if p == Precision::F64 && precision.is_none() && !context.supports_f64() {
-                    let message = format!(
-                        "the input is float64, but the adapter '{}' lacks SHADER_F64: computing in f32 (pass precision='f32' to silence this, or backend='cpu' for f64)",
-                        context.adapter().name
-                    );
-                    warn_all(py, "screwbatch", [message])?;
-                    p = Precision::F32;
-                }
-                (Kind::Gpu(Arc::as_ptr(&context) as usize, p), Some(Backend::Gpu { context, precision: p }))
-            }
+        let name = match backend {
+            "cpu-ref" => BackendName::Reference,
+            "cpu" => BackendName::Cpu,
+            "gpu" => BackendName::Gpu,
             other => {
                 return Err(PyValueError::new_err(format!(
                     "backend='{other}': the backends are 'cpu-ref', 'cpu' and 'gpu'"
                 )));
             }
         };
+        let input = if input_f32 { Precision::F32 } else { Precision::F64 };
+        let context = || match gpu {
+            Some(g) => Ok(g.context.clone()),
+            None => default_gpu(py),
+        };
+        let (backend, note) = Backend::choose(name, asked, input, context).map_err(err)?;
+        if let Some(note) = note {
+            warn_all(
+                py,
+                "screwbatch",
+                [format!("{note} (pass precision='f32' to silence this, or backend='cpu' for f64)")],
+            )?;
+        }
+        let kind = match &backend {
+            Backend::Reference => Kind::Reference,
+            Backend::Fast => Kind::Fast,
+            Backend::Gpu { context, precision } => Kind::Gpu(Arc::as_ptr(context) as usize, *precision),
+        };
         if let Some(robot) = self.backends.lock().unwrap().get(&kind) {
             return Ok(robot.clone());
         }
-        let backend =
-            made.unwrap_or(if kind == Kind::Reference { Backend::Reference } else { Backend::Fast });
         let robot = Arc::new(py.detach(|| Batched::new(&self.chain, &backend)).map_err(err)?);
         Ok(self.backends.lock().unwrap().entry(kind).or_insert(robot).clone())
     }

@@ -51,6 +51,13 @@ pub use types::{IkSolutions, Jacobians, Joints, Matrices, Poses};
 #[cfg(feature = "gpu")]
 pub use wgpu::Gpu;
 
+/// A shared GPU context, as [`Backend::Gpu`] holds it.
+#[cfg(feature = "gpu")]
+pub type GpuHandle = std::sync::Arc<crate::gpu::GpuContext>;
+/// Without the `gpu` feature there is no GPU context.
+#[cfg(not(feature = "gpu"))]
+pub type GpuHandle = std::convert::Infallible;
+
 /// Where a batch runs.
 #[derive(Clone)]
 pub enum Backend {
@@ -60,10 +67,74 @@ pub enum Backend {
     Fast,
     /// The WGSL kernels on a GPU, in `precision` (f64 needs an adapter with `SHADER_F64`).
     #[cfg(feature = "gpu")]
-    Gpu { context: std::sync::Arc<crate::gpu::GpuContext>, precision: Precision },
+    Gpu { context: GpuHandle, precision: Precision },
+}
+
+/// A backend as a user names it: the command line's `--backend`, Python's `backend=`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendName {
+    /// "cpu-ref": the f64 reference.
+    Reference,
+    /// "cpu": the CPU, in the precision asked for.
+    Cpu,
+    /// "gpu".
+    Gpu,
 }
 
 impl Backend {
+    /// The one policy of which backend a name means, for the command line and Python alike.
+    /// `precision` is what was asked for, else the input's (`input`). On the CPU, f64 is the
+    /// reference on every core, never the f32 fast path. On the GPU (`context` opens it), an f64
+    /// taken from the input runs in f32 where the adapter lacks `SHADER_F64`, and the note (the
+    /// second value) says so; an f64 asked for there is the kernels' error, when they are built.
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, BackendName};
+    /// use screwbatch::layout::Precision;
+    /// let no_gpu = || unreachable!("the CPU needs no adapter");
+    /// let (b, _) = Backend::choose(BackendName::Cpu, None, Precision::F64, no_gpu)?;
+    /// assert!(matches!(b, Backend::Reference));
+    /// let (b, _) = Backend::choose(BackendName::Cpu, None, Precision::F32, no_gpu)?;
+    /// assert!(matches!(b, Backend::Fast));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn choose<C>(
+        name: BackendName,
+        precision: Option<Precision>,
+        input: Precision,
+        context: C,
+    ) -> Result<(Backend, Option<String>)>
+    where
+        C: FnOnce() -> Result<GpuHandle>,
+    {
+        let asked = precision.unwrap_or(input);
+        Ok(match name {
+            BackendName::Reference => (Backend::Reference, None),
+            BackendName::Cpu if asked == Precision::F64 => (Backend::Reference, None),
+            BackendName::Cpu => (Backend::Fast, None),
+            #[cfg(feature = "gpu")]
+            BackendName::Gpu => {
+                let context = context()?;
+                if asked == Precision::F64 && precision.is_none() && !context.supports_f64() {
+                    let note = format!(
+                        "the input is float64, but the adapter '{}' lacks SHADER_F64: computing in f32",
+                        context.adapter().name
+                    );
+                    (Backend::Gpu { context, precision: Precision::F32 }, Some(note))
+                } else {
+                    (Backend::Gpu { context, precision: asked }, None)
+                }
+            }
+            #[cfg(not(feature = "gpu"))]
+            BackendName::Gpu => {
+                let _ = context;
+                return Err(Error::Unsupported(
+                    "the GPU backend: screwbatch was built without its gpu feature".into(),
+                ));
+            }
+        })
+    }
+
     /// The backend's kernels for `chain`: the constants derived and, on the GPU, uploaded once.
     pub fn kernels(&self, chain: &Chain) -> Result<Box<dyn Kernels>> {
         Ok(match self {

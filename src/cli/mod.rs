@@ -127,25 +127,6 @@ impl GpuArgs {
         }
     }
 
-    /// The precision to run on `ctx`: an explicit f64 on an adapter without SHADER_F64 is the
-    /// kernels' error (it suggests `--precision f32`); f64 taken from the input's dtype runs in
-    /// f32 there, and says so.
-    pub fn gpu_precision(
-        &self,
-        ctx: &screwbatch::gpu::GpuContext,
-        input: Dtype,
-    ) -> screwbatch::gpu::Precision {
-        let asked = self.precision_for(input);
-        if asked == screwbatch::gpu::Precision::F64 && self.precision.is_none() && !ctx.supports_f64() {
-            eprintln!(
-                "note: the input is float64, but the adapter '{}' lacks SHADER_F64: computing in f32 (pass --precision f32 to silence this, or --backend cpu for f64)",
-                ctx.adapter().name
-            );
-            return screwbatch::gpu::Precision::F32;
-        }
-        asked
-    }
-
     /// Opens the chosen adapter and says which it is, on stderr.
     pub fn context(&self) -> Result<screwbatch::gpu::GpuContext> {
         let mut options = screwbatch::gpu::GpuOptions::from_env();
@@ -189,21 +170,31 @@ pub enum Backend {
 }
 
 impl Backend {
-    /// The library's backend for this choice, the one policy of every command: f64 (asked for,
-    /// or the input's dtype) on `cpu` is the reference on every core, never the f32 fast path;
-    /// on `gpu`, the chosen adapter in [`GpuArgs::gpu_precision`].
+    /// The library's backend for this choice, by the library's one policy
+    /// ([`screwbatch::Backend::choose`]): f64 (asked for, or the input's dtype) on `cpu` is the
+    /// reference on every core; on `gpu`, f64 from the input on an adapter without it runs in
+    /// f32, and says so on stderr.
     pub fn open(self, gpu: &GpuArgs, input: Dtype) -> Result<screwbatch::Backend> {
-        let f64_asked = gpu.precision_for(input) == screwbatch::gpu::Precision::F64;
-        Ok(match self {
-            Backend::CpuRef => screwbatch::Backend::Reference,
-            Backend::Cpu if f64_asked => screwbatch::Backend::Reference,
-            Backend::Cpu => screwbatch::Backend::Fast,
-            Backend::Gpu => {
-                let context = gpu.context()?;
-                let precision = gpu.gpu_precision(&context, input);
-                screwbatch::Backend::Gpu { context: std::sync::Arc::new(context), precision }
-            }
-        })
+        use screwbatch::batch::BackendName;
+        let name = match self {
+            Backend::CpuRef => BackendName::Reference,
+            Backend::Cpu => BackendName::Cpu,
+            Backend::Gpu => BackendName::Gpu,
+        };
+        let asked = gpu.precision.map(|p| match p {
+            PrecisionArg::F32 => screwbatch::gpu::Precision::F32,
+            PrecisionArg::F64 => screwbatch::gpu::Precision::F64,
+        });
+        let input = match input {
+            Dtype::F32 => screwbatch::gpu::Precision::F32,
+            Dtype::F64 => screwbatch::gpu::Precision::F64,
+        };
+        let (backend, note) =
+            screwbatch::Backend::choose(name, asked, input, || gpu.context().map(std::sync::Arc::new))?;
+        if let Some(note) = note {
+            eprintln!("note: {note} (pass --precision f32 to silence this, or --backend cpu for f64)");
+        }
+        Ok(backend)
     }
 }
 
