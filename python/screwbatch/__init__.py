@@ -30,7 +30,7 @@ import numpy as np
 from . import _screwbatch
 from ._screwbatch import Gpu, adapters, builtins
 
-__all__ = ["Robot", "Gpu", "adapters", "builtins"]
+__all__ = ["Robot", "Gpu", "adapters", "builtins", "workspace"]
 
 _STANDARD_GRAVITY = (0.0, 0.0, -9.81)
 
@@ -193,3 +193,42 @@ class Robot:
         if single:
             return q[0], {k: v[0] for k, v in out.items()}
         return q, out
+
+
+def workspace(
+    robot,
+    samples=1_000_000,
+    voxel=0.02,
+    *,
+    seed=0,
+    sampler="random",
+    sigma_threshold=1e-2,
+    save_samples=False,
+    backend=None,
+    precision=None,
+):
+    """The workspace study of ``screwbatch workspace``: ``samples`` configurations uniform
+    within the limits (``sampler="random"`` or ``"sobol"``), their tips binned in cubic voxels
+    of ``voxel`` metres, with the manipulability of the world-aligned Jacobian per voxel.
+
+    ``backend=None`` is the command line's default: the GPU, else the fast CPU path (with a
+    warning); ``precision="f64"`` runs the f64 reference on the CPU.
+
+    Returns a dict: ``summary`` (the CLI's summary.json: volume and its convergence, bounding
+    box, reach, manipulability percentiles, near-singular fraction, wall time), ``voxels`` (one
+    row per occupied voxel, columns ``voxel_columns``), the grid (``origin``, ``voxel``,
+    ``dims``), and the maps ``counts`` and ``max_manipulability`` of shape ``dims``, indexed
+    ``[ix, iy, iz]``; with ``save_samples=True`` also ``samples`` (columns ``sample_columns``).
+
+    >>> import screwbatch as sb
+    >>> ws = sb.workspace(sb.Robot("ur5e"), samples=20_000, voxel=0.1, backend="cpu")
+    >>> ws["summary"]["samples"], ws["counts"].shape == tuple(ws["dims"])
+    (20000, True)
+    >>> int(ws["counts"].sum()) + ws["summary"]["samples_outside_grid"]
+    20000
+    """
+    name, gpu = (None, None) if backend is None else _backend(backend)
+    return _screwbatch.workspace(
+        robot._r, int(samples), float(voxel), int(seed), sampler, float(sigma_threshold),
+        bool(save_samples), name, gpu, precision,
+    )

@@ -98,5 +98,17 @@ class Robot:
         precision: PrecisionName | None = None,
     ) -> tuple[Array, IkStatus]: ...
 
+def workspace(
+    robot: Robot,
+    samples: int = 1_000_000,
+    voxel: float = 0.02,
+    *,
+    seed: int = 0,
+    sampler: Literal["random", "sobol"] = "random",
+    sigma_threshold: float = 1e-2,
+    save_samples: bool = False,
+    backend: Backend | None = None,
+    precision: PrecisionName | None = None,
+) -> dict[str, object]: ...
 def adapters() -> list[dict[str, object]]: ...
 def builtins() -> list[str]: ...

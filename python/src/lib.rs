@@ -469,6 +469,117 @@ fn adapters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         .collect()
 }
 
+/// The workspace study (`screwbatch workspace`): `samples` configurations, their tips binned in
+/// voxels of `voxel` metres. `backend` None is the CLI's default: the GPU, else the fast CPU
+/// path with a warning. Returns a dict: `summary` (the CLI's summary.json), `voxels` (one row per
+/// occupied voxel, columns `voxel_columns`), the grid (`origin`, `voxel`, `dims`), and the maps
+/// `counts` and `max_manipulability` of shape `dims`, indexed `[ix, iy, iz]`; with
+/// `save_samples`, `samples` (one row per sample, columns `sample_columns`).
+#[pyfunction]
+#[pyo3(signature = (robot, samples, voxel, seed, sampler, sigma_threshold, save_samples, backend, gpu, precision))]
+#[allow(clippy::too_many_arguments)]
+fn workspace<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    samples: u64,
+    voxel: f64,
+    seed: u64,
+    sampler: &str,
+    sigma_threshold: f64,
+    save_samples: bool,
+    backend: Option<&str>,
+    gpu: Option<PyRef<'py, Gpu>>,
+    precision: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use screwbatch::sampling::Sampler;
+    use screwbatch::studies::workspace::{self as ws, Options, SAMPLE_TAIL, Workspace};
+    let chain = &robot.chain;
+    if samples == 0 {
+        return Err(PyValueError::new_err("samples=0: a study needs at least one sample"));
+    }
+    let sampler = match sampler {
+        "random" => Sampler::Random,
+        "sobol" => Sampler::Sobol,
+        other => return Err(PyValueError::new_err(format!("sampler='{other}': give 'random' or 'sobol'"))),
+    };
+    let options = Options { samples, voxel, seed, sampler, save_samples, sigma_threshold, hist_bins: 256 };
+    let context = || match &gpu {
+        Some(g) => Ok(g.context.clone()),
+        None => default_gpu(py),
+    };
+    let f64_asked = match precision {
+        None | Some("f32") => false,
+        Some("f64") => true,
+        Some(other) => {
+            return Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None")));
+        }
+    };
+    let run = |on_gpu: Option<Arc<GpuContext>>| -> screwbatch::Result<Workspace> {
+        py.detach(|| match on_gpu {
+            Some(ctx) => ws::run_gpu(&ctx, chain, &options, |_| {}),
+            None if f64_asked => ws::run_cpu(chain, &options, |_| {}),
+            None => ws::run_fast(chain, &options, |_| {}),
+        })
+    };
+    let study = match backend {
+        Some("gpu") if f64_asked => {
+            return Err(PyValueError::new_err(
+                "precision='f64': the GPU workspace kernel runs in f32; use backend='cpu-ref' for f64",
+            ));
+        }
+        Some("gpu") => run(Some(context().map_err(err)?)),
+        Some("cpu") => run(None),
+        Some("cpu-ref") => py.detach(|| ws::run_cpu(chain, &options, |_| {})),
+        None if f64_asked => run(None),
+        None => match context() {
+            Ok(ctx) => run(Some(ctx)),
+            Err(e) => {
+                warn_all(py, "screwbatch", [format!("{e}; running on the CPU")])?;
+                run(None)
+            }
+        },
+        Some(other) => {
+            return Err(PyValueError::new_err(format!(
+                "backend='{other}': the backends are 'cpu-ref', 'cpu' and 'gpu'"
+            )));
+        }
+    }
+    .map_err(err)?;
+    let out = PyDict::new(py);
+    let summary = serde_json::to_string(&study.summary(chain, &options))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    out.set_item("summary", py.import("json")?.call_method1("loads", (summary,))?)?;
+    let table = study.voxel_table();
+    let columns = Workspace::VOXEL_COLUMNS.len();
+    out.set_item("voxels", array(py, table, &[study.reduction.occupied() as usize, columns], false)?)?;
+    out.set_item("voxel_columns", Workspace::VOXEL_COLUMNS.to_vec())?;
+    let g = &study.grid;
+    out.set_item("origin", g.origin.to_vec())?;
+    out.set_item("voxel", g.voxel)?;
+    out.set_item("dims", g.dims.to_vec())?;
+    // Voxel v = ix + nx (iy + ny iz): C order (nz, ny, nx), then transposed to [ix, iy, iz].
+    let [nx, ny, nz] = g.dims;
+    let grid = |values: Vec<f64>| -> PyResult<Bound<'py, PyAny>> {
+        array(py, values, &[nz, ny, nx], false)?.call_method1("transpose", ((2, 1, 0),))
+    };
+    out.set_item("counts", grid(study.reduction.counts.iter().map(|&c| c as f64).collect())?)?;
+    out.set_item("max_manipulability", grid(study.reduction.max_manipulability.clone())?)?;
+    if let Some(rows) = study.samples {
+        let width = chain.dof() + SAMPLE_TAIL.len();
+        let names: Vec<String> = robot
+            .chain
+            .joints()
+            .iter()
+            .map(|j| j.name.clone())
+            .chain(SAMPLE_TAIL.iter().map(|s| s.to_string()))
+            .collect();
+        let n = rows.len() / width;
+        out.set_item("samples", array(py, rows, &[n, width], false)?)?;
+        out.set_item("sample_columns", names)?;
+    }
+    Ok(out)
+}
+
 /// The built-in robots' names.
 #[pyfunction]
 fn builtins() -> Vec<&'static str> {
@@ -481,5 +592,6 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Gpu>()?;
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
+    m.add_function(wrap_pyfunction!(workspace, m)?)?;
     Ok(())
 }

@@ -247,3 +247,29 @@ def test_adapters_and_builtins():
     assert sb.builtins() == ["panda", "ur5e", "iiwa14"]
     for a in sb.adapters():
         assert {"name", "backend", "shader_f64"} <= set(a)
+
+
+def test_workspace_study_agrees_across_backends():
+    arm = sb.Robot("panda")
+    gpu = gpu_or_skip()
+    runs = {b: sb.workspace(arm, samples=30_000, voxel=0.1, seed=3, backend=b)
+            for b in ("cpu-ref", "cpu", gpu)}
+    ref = runs["cpu-ref"]
+    assert ref["summary"]["samples"] == 30_000 and ref["summary"]["backend"] == "cpu-ref"
+    assert ref["voxels"].shape[1] == len(ref["voxel_columns"]) == 10
+    assert ref["counts"].sum() + ref["summary"]["samples_outside_grid"] == 30_000
+    # The voxel table and the maps are one reduction: the table's counts are the map's entries.
+    ix = ref["voxels"][:, :3].astype(int)
+    assert np.array_equal(ref["counts"][ix[:, 0], ix[:, 1], ix[:, 2]], ref["voxels"][:, 6])
+    for b, run in runs.items():
+        # The same samples (the plan's configurations are f32 on every backend); a tip within
+        # f32 rounding of a voxel face may fall on either side.
+        assert abs(run["summary"]["occupied_voxels"] - ref["summary"]["occupied_voxels"]) <= 3, b
+        assert np.abs(run["counts"] - ref["counts"]).sum() <= 6, b
+    saved = sb.workspace(arm, samples=100, voxel=0.1, backend="cpu", save_samples=True)
+    assert saved["samples"].shape == (100, len(saved["sample_columns"])) == (100, 7 + 14)
+    assert saved["sample_columns"][:2] == ["panda_joint1", "panda_joint2"]
+    with pytest.raises(ValueError, match="samples=0"):
+        sb.workspace(arm, samples=0)
+    with pytest.raises(ValueError, match="GPU workspace kernel runs in f32"):
+        sb.workspace(arm, samples=10, backend=gpu, precision="f64")
