@@ -251,3 +251,31 @@ fn typed_batches_refuse_ragged_data() {
     assert!(screwbatch::batch::Jacobians::new(vec![0.0; 13], 2).is_err());
     assert!(screwbatch::batch::Matrices::new(vec![0.0; 5], 2).is_err());
 }
+
+/// Free bodies through `Backend::simulate`, the one signature of the three backends, against the
+/// single-body reference: f32 2e-5 of each state's size after 300 steps (tests/gpu_bodies.rs
+/// measured 4e-6), f64 1e-11. A batch of 37 bodies with a wrench on every other one.
+#[test]
+fn free_bodies_on_every_backend() {
+    use screwbatch::dynamics::rigid::{Integrator, Steps};
+    let mut rng = Rng::fresh("batch_bodies");
+    let run = common::bodies::random(&mut rng, 37);
+    let gravity = Vector3::new(0.0, 0.0, -9.81);
+    for backend in backends() {
+        let tol = if backend.precision() == Precision::F64 { 1e-11 } else { 2e-5 };
+        for integrator in Integrator::ALL {
+            let steps = Steps { integrator, dt: 1e-3, steps: 300, record_every: 100 };
+            let got = backend.simulate(&run.0, &run.1, &run.2, &gravity, &steps).unwrap();
+            let worst = common::bodies::worst_error(&run, &gravity, &steps, &got);
+            assert!(worst <= tol, "{} {}: {worst:e} > {tol:e}", backend.describe(), integrator.name());
+        }
+        // No wrenches is no wrenches; a wrench count that is neither 0 nor one per body is an error.
+        let steps = Steps { integrator: Integrator::Rkmk4, dt: 1e-3, steps: 10, record_every: 0 };
+        let zero = vec![screwbatch::Wrench::zero(); 37];
+        let (a, _) = backend.simulate(&run.0, &run.1, &[], &gravity, &steps).unwrap();
+        let (b, _) = backend.simulate(&run.0, &run.1, &zero, &gravity, &steps).unwrap();
+        assert!(a.iter().zip(&b).all(|(a, b)| common::bodies::error(a, b) == 0.0), "{}", backend.describe());
+        let e = backend.simulate(&run.0, &run.1, &zero[..3], &gravity, &steps).unwrap_err().to_string();
+        assert!(e.contains("37 bodies, 37 states and 3 body wrenches"), "{}: {e}", backend.describe());
+    }
+}

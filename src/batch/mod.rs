@@ -145,6 +145,61 @@ impl Backend {
         })
     }
 
+    /// The backend as the command line names it: "cpu-ref", "cpu" or "gpu".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Backend::Reference => "cpu-ref",
+            Backend::Fast => "cpu",
+            #[cfg(feature = "gpu")]
+            Backend::Gpu { .. } => "gpu",
+        }
+    }
+
+    /// What runs, for people: "cpu-ref (f64 reference, 2 threads)", "cpu (f32 avx2, 16
+    /// threads)", "gpu (f32, NVIDIA H100 80GB HBM3)".
+    pub fn describe(&self) -> String {
+        match self {
+            Backend::Reference => {
+                format!("cpu-ref (f64 reference, {} threads)", rayon::current_num_threads())
+            }
+            Backend::Fast => crate::fast::describe(),
+            #[cfg(feature = "gpu")]
+            Backend::Gpu { context, precision } => {
+                format!("gpu ({}, {})", precision.name(), context.adapter().name)
+            }
+        }
+    }
+
+    /// Free rigid bodies under the Euler equations (1.40): `steps` of each body from its state,
+    /// with a constant body wrench per body (or none) and `gravity` in the inertial frame. Returns
+    /// each body's final state and, per body, a state every `steps.record_every` steps. Not tied
+    /// to a chain, so a method of the backend itself.
+    pub fn simulate(
+        &self,
+        bodies: &[crate::lie::SpatialInertia],
+        states: &[crate::dynamics::rigid::BodyState],
+        body_wrenches: &[crate::lie::Wrench],
+        gravity: &Vector3<f64>,
+        steps: &crate::dynamics::rigid::Steps,
+    ) -> Result<(Vec<crate::dynamics::rigid::BodyState>, Vec<Vec<crate::dynamics::rigid::BodyState>>)> {
+        match self {
+            Backend::Reference => {
+                crate::dynamics::rigid::simulate_batch(bodies, states, body_wrenches, gravity, steps)
+            }
+            Backend::Fast => crate::fast::bodies::simulate(bodies, states, body_wrenches, gravity, steps),
+            #[cfg(feature = "gpu")]
+            Backend::Gpu { context, precision } => crate::gpu::bodies::simulate(
+                context,
+                *precision,
+                bodies,
+                states,
+                body_wrenches,
+                gravity,
+                steps,
+            ),
+        }
+    }
+
     /// The scalar type the backend computes in.
     pub fn precision(&self) -> Precision {
         match self {

@@ -26,7 +26,7 @@ impl Reference {
 
 impl Kernels for Reference {
     fn describe(&self) -> String {
-        format!("cpu-ref (f64 reference, {} threads)", rayon::current_num_threads())
+        super::Backend::Reference.describe()
     }
     fn precision(&self) -> Precision {
         Precision::F64

@@ -29,7 +29,7 @@ impl Fast {
 
 impl Kernels for Fast {
     fn describe(&self) -> String {
-        fast::describe()
+        super::Backend::Fast.describe()
     }
     fn precision(&self) -> Precision {
         Precision::F32

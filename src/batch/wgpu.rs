@@ -34,7 +34,7 @@ impl Gpu {
 
 impl Kernels for Gpu {
     fn describe(&self) -> String {
-        format!("gpu ({}, {})", self.chain.precision().name(), self.context.adapter().name)
+        super::Backend::Gpu { context: self.context.clone(), precision: self.chain.precision() }.describe()
     }
     fn precision(&self) -> Precision {
         self.chain.precision()

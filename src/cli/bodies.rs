@@ -9,11 +9,10 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::{GpuArgs, parse_gravity};
-use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Loads};
-use screwbatch::gpu::bodies::{self as gpu_bodies, Steps};
+use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Steps};
 use screwbatch::io::plots::{self, LinePlot, Series};
 use screwbatch::io::write_atomic;
-use screwbatch::lie::{Pose, SpatialInertia, Twist, Wrench};
+use screwbatch::lie::{Pose, SpatialInertia, Twist};
 use screwbatch::{Error, Result};
 
 #[derive(Args)]
@@ -93,66 +92,15 @@ fn median(mut x: Vec<f64>) -> f64 {
     if x.is_empty() { 0.0 } else { x[x.len() / 2] }
 }
 
-/// Runs one integrator on the chosen backend.
-fn step_all(
-    backend: &Backend,
-    bodies: &[SpatialInertia],
-    states: &[BodyState],
-    gravity: &Vector3<f64>,
-    steps: &Steps,
-) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
-    match backend {
-        Backend::Cpu => {
-            let zero = vec![Wrench::zero(); bodies.len()];
-            screwbatch::fast::bodies::simulate(bodies, states, &zero, gravity, steps)
-        }
-        Backend::CpuRef => {
-            let loads = Loads { body_wrench: Wrench::zero(), gravity: *gravity };
-            rigid::simulate_batch(
-                bodies,
-                states,
-                &loads,
-                steps.integrator,
-                steps.dt,
-                steps.steps,
-                steps.record_every,
-            )
-        }
-        Backend::Gpu(ctx, precision) => {
-            let zero = vec![Wrench::zero(); bodies.len()];
-            gpu_bodies::simulate(ctx, *precision, bodies, states, &zero, gravity, steps)
-        }
-    }
-}
-
-enum Backend {
-    CpuRef,
-    Cpu,
-    Gpu(screwbatch::gpu::GpuContext, screwbatch::gpu::Precision),
-}
-
 pub fn run(args: BodiesArgs) -> Result<()> {
     let integrators = match args.integrator.as_str() {
         "all" => Integrator::ALL.to_vec(),
         s => vec![Integrator::parse(s)?],
     };
     let gravity = parse_gravity(&args.gravity)?;
-    let backend = match args.backend {
-        super::Backend::CpuRef => Backend::CpuRef,
-        // f64 on the CPU is the reference: never the f32 fast path.
-        super::Backend::Cpu if matches!(args.gpu.precision, Some(super::PrecisionArg::F64)) => {
-            Backend::CpuRef
-        }
-        super::Backend::Cpu => Backend::Cpu,
-        super::Backend::Gpu => Backend::Gpu(args.gpu.context()?, args.gpu.precision()),
-    };
-    let (adapter, precision, backend_name) = match &backend {
-        Backend::CpuRef => {
-            (format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64", "cpu-ref")
-        }
-        Backend::Cpu => (screwbatch::fast::describe(), "f32", "cpu"),
-        Backend::Gpu(ctx, p) => (ctx.adapter().name.clone(), p.name(), "gpu"),
-    };
+    // No input file has a dtype here: f32 unless --precision f64 (on `cpu`, the reference).
+    let backend = args.backend.open(&args.gpu, screwbatch::io::npy::Dtype::F32)?;
+    let (adapter, precision, backend_name) = (backend.describe(), backend.precision().name(), backend.name());
     if args.demo == Some(Demo::Dzhanibekov) {
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("dzhanibekov"));
         return dzhanibekov(&out, &backend, &args);
@@ -174,7 +122,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         let steps = Steps { integrator, dt: args.dt, steps: n_steps, record_every: 0 };
         steps.check()?;
         let start = Instant::now();
-        let (finals, _) = step_all(&backend, &bodies, &states, &gravity, &steps)?;
+        let (finals, _) = backend.simulate(&bodies, &states, &[], &gravity, &steps)?;
         let wall_s = start.elapsed().as_secs_f64();
         let drifts: Vec<(f64, f64)> = bodies
             .iter()
@@ -208,7 +156,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         let traced = n_bodies.min(TRACED);
         let every = (n_steps / POINTS).max(1);
         let steps = Steps { record_every: every, ..steps };
-        let (_, records) = step_all(&backend, &bodies[..traced], &states[..traced], &gravity, &steps)?;
+        let (_, records) = backend.simulate(&bodies[..traced], &states[..traced], &[], &gravity, &steps)?;
         let points: Vec<(f64, f64)> = (0..steps.records())
             .map(|r| {
                 let worst = (0..traced)
@@ -284,7 +232,7 @@ fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
 
 /// J = diag(1, 2, 3) kg m², spinning at 5 rad/s about the intermediate axis, nudged by 0.01 rad/s
 /// about the others.
-fn dzhanibekov(out: &Path, backend: &Backend, args: &BodiesArgs) -> Result<()> {
+fn dzhanibekov(out: &Path, backend: &screwbatch::Backend, args: &BodiesArgs) -> Result<()> {
     screwbatch::io::writable_folder(out)?;
     let body = SpatialInertia::new(
         1.0,
@@ -301,7 +249,7 @@ fn dzhanibekov(out: &Path, backend: &Backend, args: &BodiesArgs) -> Result<()> {
     let steps = args.steps.unwrap_or(20_000);
     let run = Steps { integrator, dt: args.dt, steps, record_every: (steps / 2000).max(1) };
     run.check()?;
-    let (_, records) = step_all(backend, &[body], &[state], &Vector3::zeros(), &run)?;
+    let (_, records) = backend.simulate(&[body], &[state], &[], &Vector3::zeros(), &run)?;
     let t = |r: usize| (r + 1) as f64 * run.record_every as f64 * run.dt;
     let series: Vec<Series> = ["ω1", "ω2 (intermediate)", "ω3"]
         .iter()

@@ -298,16 +298,13 @@ pub fn prepare(
     body_wrenches: &[Wrench],
 ) -> Result<Vec<PrincipalBody>> {
     use rayon::prelude::*;
-    assert!(
-        bodies.len() == states.len() && bodies.len() == body_wrenches.len(),
-        "one state and wrench per body"
-    );
+    check_batch(bodies, states, body_wrenches)?;
     bodies
         .par_iter()
         .zip(states)
-        .zip(body_wrenches)
         .enumerate()
-        .map(|(i, ((b, s), w))| {
+        .map(|(i, (b, s))| {
+            let w = &body_wrenches.get(i).copied().unwrap_or_else(Wrench::zero);
             let principal = Principal::of(b)
                 .map_err(|e| Error::Shape { input: "bodies".into(), message: format!("body {i}: {e}") })?;
             let state = to_principal(&principal, s);
@@ -355,21 +352,35 @@ pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState
     (bodies, states)
 }
 
-/// [`simulate`] for every body, on every core.
+/// [`simulate`] for every body, on every core: `body_wrenches` one per body (or none, for no
+/// body wrenches), `gravity` in the inertial frame; the batched signature of the fast path and
+/// the GPU.
 pub fn simulate_batch(
     bodies: &[SpatialInertia],
     states: &[BodyState],
-    loads: &Loads,
-    integrator: Integrator,
-    dt: f64,
-    steps: usize,
-    record_every: usize,
+    body_wrenches: &[Wrench],
+    gravity: &Vector3<f64>,
+    steps: &Steps,
 ) -> Result<(Vec<BodyState>, Vec<Vec<BodyState>>)> {
     use rayon::prelude::*;
-    let runs: Vec<Result<(BodyState, Vec<BodyState>)>> = bodies
-        .par_iter()
-        .zip(states)
-        .map(|(b, s)| simulate(b, s, loads, integrator, dt, steps, record_every))
+    steps.check()?;
+    // The checks of the batched paths (a state per body, finite, positive mass), by name.
+    prepare(bodies, states, body_wrenches)?;
+    let runs: Vec<Result<(BodyState, Vec<BodyState>)>> = (0..bodies.len())
+        .into_par_iter()
+        .map(|i| {
+            let body_wrench = body_wrenches.get(i).copied().unwrap_or_else(Wrench::zero);
+            let loads = Loads { body_wrench, gravity: *gravity };
+            simulate(
+                &bodies[i],
+                &states[i],
+                &loads,
+                steps.integrator,
+                steps.dt,
+                steps.steps,
+                steps.record_every,
+            )
+        })
         .collect();
     let mut finals = Vec::with_capacity(runs.len());
     let mut records = Vec::with_capacity(runs.len());
@@ -379,6 +390,26 @@ pub fn simulate_batch(
         records.push(rec);
     }
     Ok((finals, records))
+}
+
+/// A state per body, and a body wrench per body or none.
+pub(crate) fn check_batch(
+    bodies: &[SpatialInertia],
+    states: &[BodyState],
+    body_wrenches: &[Wrench],
+) -> Result<()> {
+    if states.len() != bodies.len() || !(body_wrenches.is_empty() || body_wrenches.len() == bodies.len()) {
+        return Err(Error::Shape {
+            input: "bodies".into(),
+            message: format!(
+                "{} bodies, {} states and {} body wrenches: give a state per body, and a wrench per body or none",
+                bodies.len(),
+                states.len(),
+                body_wrenches.len()
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Relative drifts from `s0` to `s1`: of the energy, `|E1 − E0| / |E0|`, and of the momentum
