@@ -25,7 +25,7 @@ pub enum Error {
     Cycle { source_name: String, link: String },
     #[error("{source_name}: no tip link '{tip}'; links are: {links}")]
     UnknownTip { source_name: String, tip: String, links: String },
-    #[error("{source_name}: the tree has several leaves, choose one with --tip: {leaves}")]
+    #[error("{source_name}: the tree has several leaves, choose one as the tip: {leaves}")]
     AmbiguousTip { source_name: String, leaves: String },
     #[error("{source_name}: joint '{joint}': {message}")]
     BadJoint { source_name: String, joint: String, message: String },
@@ -47,9 +47,7 @@ pub enum Error {
     Shape { input: String, message: String },
     #[error("{input}: row {row}, joint '{joint}': value is {value}, not finite")]
     NonFinite { input: String, row: usize, joint: String, value: f64 },
-    #[error(
-        "{input}: row {row}, joint '{joint}': {value} is outside the limits [{lower}, {upper}] (pass --ignore-limits to allow it)"
-    )]
+    #[error("{input}: row {row}, joint '{joint}': {value} is outside the limits [{lower}, {upper}]")]
     OutOfLimits { input: String, row: usize, joint: String, value: f64, lower: f64, upper: f64 },
 
     #[error(
@@ -76,11 +74,20 @@ pub enum Error {
     DeviceLost(String),
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// A parameter out of its range, named as the library's argument (`voxel`, `dt`, `samples`):
+    /// the command line shows its flag instead (`--voxel`).
+    #[error("{name} = {value}: {message}")]
+    Parameter { name: &'static str, value: String, message: String },
     #[error("{0}")]
     Unsupported(String),
 }
 
 impl Error {
+    /// A [`Error::Parameter`].
+    pub fn parameter(name: &'static str, value: impl std::fmt::Display, message: impl Into<String>) -> Self {
+        Error::Parameter { name, value: value.to_string(), message: message.into() }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }
     }

@@ -126,6 +126,7 @@ fn fk_errors_name_the_input_and_write_nothing() {
     npy::write(&zeros, &[2, 7], &[0.0; 14]).unwrap();
     let (ok, _, err) = run(&zeros, &[]);
     assert!(!ok && err.contains("row 0") && err.contains("panda_joint4") && err.contains("limits"), "{err}");
+    assert!(err.contains("pass --ignore-limits"), "the CLI names the flag that allows it: {err}");
     let (ok, _, err) = run(&zeros, &["--ignore-limits"]);
     assert!(ok, "{err}");
     std::fs::remove_file(&out).unwrap();
@@ -369,7 +370,10 @@ fn bodies_summary_plot_and_demo() {
         screwbatch(&["bodies", "--integrator", "euler", "--backend", "cpu", "--out", s(&demo)]);
     assert!(!ok && err.contains("lie-euler"), "{err}");
     let (ok, _, err) = screwbatch(&["bodies", "--dt", "0", "--backend", "cpu", "--out", s(&demo)]);
-    assert!(!ok && err.contains("--dt"), "{err}");
+    assert!(!ok && err.contains("--dt 0: the time step"), "the library's dt is the CLI's --dt: {err}");
+    let (ok, _, err) =
+        screwbatch(&["workspace", "--voxel", "0", "--backend", "cpu", "--samples", "10", "--out", s(&demo)]);
+    assert!(!ok && err.contains("--voxel 0: the voxel size"), "{err}");
     // Bodies from a file: mass, com, J_com (xx yy zz xy xz yz), R, p, ω, v.
     let row = |mass: f64, jxx: f64| -> Vec<f64> {
         let mut r = vec![mass, 0.01, 0.0, 0.02, jxx, 0.02, 0.03, 0.0, 0.0, 0.0];

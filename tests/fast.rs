@@ -250,7 +250,7 @@ fn rigid_bodies_midpoint_keeps_energy_and_refuses_bad_runs() {
     assert!(e.to_string().contains("body 2"), "{e}");
     let e = fast::bodies::simulate(&bodies[..3], &states[..3], &zero[..3], &g, &Steps { dt: 0.0, ..steps })
         .unwrap_err();
-    assert!(e.to_string().contains("--dt"), "{e}");
+    assert!(e.to_string().contains("dt = 0"), "{e}");
     let (f, r) = fast::bodies::simulate(&[], &[], &[], &g, &steps).unwrap();
     assert!(f.is_empty() && r.is_empty());
 }

@@ -85,7 +85,7 @@ fn bad_runs_are_refused() {
         &Steps { dt: -1.0, ..steps },
     )
     .unwrap_err();
-    assert!(e.to_string().contains("--dt"), "{e}");
+    assert!(e.to_string().contains("dt = -1"), "{e}");
 }
 
 #[test]

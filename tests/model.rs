@@ -254,7 +254,7 @@ fn wrong_joint_count_and_bad_values_name_row_and_joint() {
     let mut q = vec![0.0; 7];
     q[3] = 0.0; // joint 4's range is [−3.07, −0.07]: zero is outside
     let err = panda.check_configuration(&q, "Q.npy", 0, true).unwrap_err().to_string();
-    assert!(err.contains("panda_joint4") && err.contains("--ignore-limits"), "{err}");
+    assert!(err.contains("panda_joint4") && err.contains("outside the limits"), "{err}");
     assert!(panda.check_configuration(&q, "Q.npy", 0, false).is_ok());
 }
 

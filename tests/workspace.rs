@@ -265,14 +265,14 @@ fn samples_are_pure_functions_of_seed_and_index() {
 fn bad_inputs_are_refused() {
     let chain = screwbatch::model::load("panda", None).unwrap();
     let err = workspace::run_cpu(&chain, &Options::new(0), |_| {}).unwrap_err().to_string();
-    assert!(err.contains("--samples 0"), "{err}");
+    assert!(err.contains("samples = 0"), "{err}");
     let mut o = Options::new(10);
     o.voxel = -1.0;
-    assert!(workspace::run_cpu(&chain, &o, |_| {}).unwrap_err().to_string().contains("--voxel"));
+    assert!(workspace::run_cpu(&chain, &o, |_| {}).unwrap_err().to_string().contains("voxel = -1"));
     if let Some(ctx) = common::gpu::context() {
         let mut o = Options::new(10);
         o.voxel = 0.002;
         let err = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap_err().to_string();
-        assert!(err.contains("--voxel") && err.contains("MiB"), "{err}");
+        assert!(err.contains("voxel = 0.002") && err.contains("MiB"), "{err}");
     }
 }

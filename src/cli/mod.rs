@@ -198,6 +198,26 @@ impl Backend {
     }
 }
 
+/// The library's error as the command line says it: a parameter by its flag, and the flag that
+/// would change the outcome.
+pub fn explain(e: &screwbatch::Error) -> String {
+    use screwbatch::Error;
+    match e {
+        Error::Parameter { name, value, message } => {
+            let flag = name.replace('_', "-");
+            if value == "true" {
+                format!("--{flag}: {message}")
+            } else {
+                format!("--{flag} {value}: {message}")
+            }
+        }
+        Error::OutOfLimits { .. } => format!("{e} (pass --ignore-limits to allow it)"),
+        Error::AmbiguousTip { .. } => format!("{e} (--tip LINK)"),
+        Error::MissingFeature { .. } => format!("{e} (--precision f32)"),
+        _ => e.to_string(),
+    }
+}
+
 pub fn run() -> Result<()> {
     match Cli::parse().command {
         Command::Info(args) => info::run(args),

@@ -269,13 +269,10 @@ impl Steps {
 
     pub fn check(&self) -> Result<()> {
         if !(self.dt > 0.0 && self.dt.is_finite()) {
-            return Err(Error::Unsupported(format!(
-                "--dt {}: the time step must be positive and finite",
-                self.dt
-            )));
+            return Err(Error::parameter("dt", self.dt, "the time step must be positive and finite"));
         }
         if self.steps == 0 || self.steps > 1 << 24 {
-            return Err(Error::Unsupported(format!("--steps {}: give 1 to 16,777,216 steps", self.steps)));
+            return Err(Error::parameter("steps", self.steps, "give 1 to 16,777,216 steps"));
         }
         Ok(())
     }

@@ -245,7 +245,7 @@ impl GpuContext {
             return Err(Error::MissingFeature {
                 adapter: self.report.name.clone(),
                 feature: "SHADER_F64",
-                hint: ": use --precision f32, or an adapter with f64 (lavapipe and NVIDIA have it)",
+                hint: ": compute in f32, or use an adapter with f64 (lavapipe and NVIDIA have it)",
             });
         }
         Ok(())

@@ -136,13 +136,16 @@ pub(crate) fn reduce(
     let voxel_bytes = (grid.len() * VOXEL_FIELDS * 4) as u64;
     let limit = ctx.adapter().max_storage_buffer_binding_size.min(ctx.adapter().max_buffer_size);
     if voxel_bytes > limit {
-        return Err(Error::Unsupported(format!(
-            "--voxel {}: the grid of {} voxels needs {} MiB on the device, more than its {} MiB per buffer; use a larger --voxel",
+        return Err(Error::parameter(
+            "voxel",
             grid.voxel,
-            grid.len(),
-            voxel_bytes >> 20,
-            limit >> 20
-        )));
+            format!(
+                "the grid of {} voxels needs {} MiB on the device, more than its {} MiB per buffer; use larger voxels",
+                grid.len(),
+                voxel_bytes >> 20,
+                limit >> 20
+            ),
+        ));
     }
     use wgpu::BufferUsages as U;
     let device = &ctx.device;

@@ -42,16 +42,16 @@ pub fn reach_bound(chain: &Chain) -> Result<f64> {
 impl Grid {
     pub fn around(chain: &Chain, voxel: f64) -> Result<Self> {
         if !(voxel.is_finite() && voxel > 0.0) {
-            return Err(Error::Unsupported(format!(
-                "--voxel {voxel}: the voxel size must be a positive length in metres"
-            )));
+            return Err(Error::parameter(
+                "voxel",
+                voxel,
+                "the voxel size must be a positive length in metres",
+            ));
         }
         let half = reach_bound(chain)? + voxel;
         let side = (2.0 * half / voxel).ceil();
         if side > 1e5 {
-            return Err(Error::Unsupported(format!(
-                "--voxel {voxel}: a grid of {side}³ voxels is too large"
-            )));
+            return Err(Error::parameter("voxel", voxel, format!("a grid of {side}³ voxels is too large")));
         }
         let n = side as usize;
         Ok(Self { origin: [-half; 3], voxel, dims: [n; 3] })
@@ -198,12 +198,16 @@ impl Plan {
         let directions = match sampler {
             Sampler::Random => Vec::new(),
             Sampler::Sobol if chain.dof() > sampling::SOBOL_MAX_DIMS => {
-                return Err(Error::Unsupported(format!(
-                    "--sampler sobol has direction numbers for {} joints; '{}' has {}: use --sampler random",
-                    sampling::SOBOL_MAX_DIMS,
-                    chain.name(),
-                    chain.dof()
-                )));
+                return Err(Error::parameter(
+                    "sampler",
+                    "sobol",
+                    format!(
+                        "its direction numbers are for {} joints; '{}' has {}: use the random sampler",
+                        sampling::SOBOL_MAX_DIMS,
+                        chain.name(),
+                        chain.dof()
+                    ),
+                ));
             }
             Sampler::Sobol => sampling::sobol_directions(chain.dof()),
         };

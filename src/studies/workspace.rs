@@ -101,21 +101,22 @@ pub const MAX_SAVED_BYTES: u64 = 8 << 30;
 fn check(options: &Options, dof: usize) -> Result<()> {
     let saved = options.samples.saturating_mul((dof + SAMPLE_TAIL.len()) as u64 * 8);
     if options.save_samples && saved > MAX_SAVED_BYTES {
-        return Err(Error::Unsupported(format!(
-            "--save-samples with --samples {} would hold {} GiB of samples; save at most {} GiB (fewer samples), or run without it",
-            options.samples,
-            saved >> 30,
-            MAX_SAVED_BYTES >> 30
-        )));
+        return Err(Error::parameter(
+            "save_samples",
+            true,
+            format!(
+                "{} samples would hold {} GiB; save at most {} GiB (fewer samples), or run without it",
+                options.samples,
+                saved >> 30,
+                MAX_SAVED_BYTES >> 30
+            ),
+        ));
     }
     if options.samples == 0 {
-        return Err(Error::Unsupported("--samples 0: a study needs at least one sample".into()));
+        return Err(Error::parameter("samples", 0, "a study needs at least one sample"));
     }
     if options.samples > MAX_SAMPLES {
-        return Err(Error::Unsupported(format!(
-            "--samples {}: at most {MAX_SAMPLES} per study",
-            options.samples
-        )));
+        return Err(Error::parameter("samples", options.samples, format!("at most {MAX_SAMPLES} per study")));
     }
     Ok(())
 }
