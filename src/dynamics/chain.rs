@@ -164,6 +164,35 @@ fn rnea_links(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vecto
 /// The joint-space mass matrix, the composite-rigid-body algorithm: the composite inertia
 /// `I^c_i = I_i + X_{i+1}ᵀ I^c_{i+1} X_{i+1}` (section 1.6.2's change of frame), then
 /// `M_ij = A_jᵀ X_{j+1}ᵀ ··· X_iᵀ I^c_i A_i` for `j ≤ i`. Symmetric positive definite.
+///
+/// Against Modern Robotics' `MassMatrix` example (the UR5-like arm of its code library: links'
+/// centre-of-mass frames `M_i`, inertias `G_i`, at θ = (0.1, 0.1, 0.1)), written as URDF. Its
+/// first screw axis is `(1, 0, 1, 0, 1, 0)`, not a unit revolute axis, which URDF cannot say;
+/// the block of joints 2 and 3 does not depend on it (the arm beyond joint 1 moves rigidly with
+/// it), and matches the published digits:
+/// ```
+/// use screwbatch::dynamics::{Model, crba};
+/// let urdf = r#"<robot name="mr_ur5"><link name="base"/>
+///   <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+///   <link name="l1"><inertial><origin xyz="0 0 0.089159"/><mass value="3.7"/>
+///     <inertia ixx="0.010267" iyy="0.010267" izz="0.00666" ixy="0" ixz="0" iyz="0"/></inertial></link>
+///   <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.089"/><axis xyz="0 1 0"/></joint>
+///   <link name="l2"><inertial><origin xyz="0.28 0.13585 0.000159" rpy="0 1.5707963267948966 0"/><mass value="8.393"/>
+///     <inertia ixx="0.22689" iyy="0.22689" izz="0.0151074" ixy="0" ixz="0" iyz="0"/></inertial></link>
+///   <joint name="j3" type="continuous"><parent link="l2"/><child link="l3"/><origin xyz="0.425 0 0"/><axis xyz="0 1 0"/></joint>
+///   <link name="l3"><inertial><origin xyz="0.25 0.01615 0.000159" rpy="0 1.5707963267948966 0"/><mass value="2.275"/>
+///     <inertia ixx="0.0494433" iyy="0.0494433" izz="0.004095" ixy="0" ixz="0" iyz="0"/></inertial></link>
+/// </robot>"#;
+/// let chain = screwbatch::Chain::from_urdf_str(urdf, "mr_ur5", None)?;
+/// let m = crba(&Model::new(&chain), &[0.1, 0.1, 0.1]);
+/// let published = [[1.96850717, 0.432157368], [0.432157368, 0.191630858]];
+/// for i in 0..2 {
+///     for j in 0..2 {
+///         assert!((m[(i + 1, j + 1)] - published[i][j]).abs() < 1e-8, "M[{i}][{j}] = {}", m[(i + 1, j + 1)]);
+///     }
+/// }
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 #[doc(alias = "MassMatrix")]
 pub fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
     let m = crba_links(model, &model.expand(q));
