@@ -93,6 +93,12 @@ struct InFlight {
 }
 
 impl GpuContext {
+    /// The pipeline of a launch, compiled on first use. (Here, not in `context.rs`, so that
+    /// the context knows nothing of launches and the two modules do not import each other.)
+    pub(crate) fn pipeline_for(&self, launch: &Launch) -> Result<std::sync::Arc<wgpu::ComputePipeline>> {
+        self.pipeline(launch.file, launch.entry, launch.precision, launch.shape())
+    }
+
     /// Items per chunk: within the storage-binding and buffer limits, and within 65535
     /// workgroups in one dimension.
     pub(crate) fn chunk_items(&self, bytes_per_item: usize) -> usize {

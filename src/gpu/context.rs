@@ -4,7 +4,6 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use super::Precision;
-use super::buffers::Launch;
 use super::shaders::{self, ShaderFile, Shape};
 use crate::error::{Error, Result};
 
@@ -249,11 +248,6 @@ impl GpuContext {
             });
         }
         Ok(())
-    }
-
-    /// The pipeline of a launch, compiled on first use.
-    pub(crate) fn pipeline_for(&self, launch: &Launch) -> Result<Arc<wgpu::ComputePipeline>> {
-        self.pipeline(launch.file, launch.entry, launch.precision, launch.shape())
     }
 
     /// The pipeline of an entry point built for `shape` (see [`shaders::source_for`]).

@@ -5,7 +5,6 @@ use std::ops::{Add, Mul, Neg, Sub};
 use nalgebra::{Matrix4, Matrix6, Vector3, Vector6};
 
 use super::so3;
-use super::wrench::Wrench;
 
 /// A twist `T = (ω, v)`, angular part first (`CONVENTIONS.md`).
 ///
@@ -76,11 +75,6 @@ impl Twist {
     /// The Lie bracket `[T1, T2] = ad_{T1} T2 = (ω1 × ω2, v1 × ω2 + ω1 × v2)` (1.31).
     pub fn bracket(&self, other: &Twist) -> Twist {
         Twist::new(self.w.cross(&other.w), self.v.cross(&other.w) + self.w.cross(&other.v))
-    }
-
-    /// The power `W·T = m·ω + f·v` of a wrench on this twist.
-    pub fn power(&self, wrench: &Wrench) -> f64 {
-        wrench.m.dot(&self.w) + wrench.f.dot(&self.v)
     }
 
     pub fn is_finite(&self) -> bool {

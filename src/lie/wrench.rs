@@ -31,9 +31,10 @@ impl Wrench {
         Vector6::new(self.m.x, self.m.y, self.m.z, self.f.x, self.f.y, self.f.z)
     }
 
-    /// The power `W·T = m·ω + f·v`, the same in every frame.
+    /// The power `W·T = m·ω + f·v`, the same in every frame: a wrench is a co-vector on
+    /// twists, so the pairing lives here and twists need not know wrenches.
     pub fn power(&self, twist: &Twist) -> f64 {
-        twist.power(self)
+        self.m.dot(&twist.w) + self.f.dot(&twist.v)
     }
 }
 
