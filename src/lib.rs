@@ -16,9 +16,7 @@ pub mod batch;
 pub mod fast;
 #[cfg(feature = "gpu")]
 pub mod gpu;
-// 4: studies written on the backends; 5: files, the bench.
-#[cfg(feature = "cli")]
-pub mod bench;
+// 4: studies written on the backends; 5: files (the command line and its bench are the binary's).
 pub mod io;
 pub mod studies;
 

@@ -5,8 +5,8 @@ use std::time::Duration;
 
 use clap::Args;
 
+use super::benchmarks::{self as bench, Backend, Kernel, Machine, Plan, Record};
 use super::{GpuArgs, RobotArgs};
-use screwbatch::bench::{self, Backend, Kernel, Machine, Plan, Record};
 use screwbatch::{Error, Result};
 
 #[derive(Args)]

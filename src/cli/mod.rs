@@ -1,6 +1,7 @@
 //! Argument parsing and one file per subcommand. No mathematics here.
 
 mod bench;
+mod benchmarks;
 mod bodies;
 mod dynamics;
 mod fk;

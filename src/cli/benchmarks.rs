@@ -10,10 +10,10 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use crate::error::{Error, Result};
-use crate::gpu::{self, GpuChain, GpuContext, Precision};
-use crate::kinematics::{self, Frame};
-use crate::model::Chain;
+use screwbatch::error::{Error, Result};
+use screwbatch::gpu::{self, GpuChain, GpuContext, Precision};
+use screwbatch::kinematics::{self, Frame};
+use screwbatch::model::Chain;
 
 /// A benchmarked kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -78,8 +78,8 @@ impl Kernel {
     }
 
     /// The chain algorithm of a dynamics kernel.
-    fn algorithm(self) -> Option<crate::dynamics::Algorithm> {
-        use crate::dynamics::Algorithm;
+    fn algorithm(self) -> Option<screwbatch::dynamics::Algorithm> {
+        use screwbatch::dynamics::Algorithm;
         match self {
             Kernel::Rnea => Some(Algorithm::Rnea),
             Kernel::Crba => Some(Algorithm::Crba),
@@ -210,8 +210,8 @@ pub fn run(
         _ => None,
     };
     chain.require_uncoupled("the bench")?;
-    let fast_chain = crate::fast::FastChain::new(chain);
-    let mut rng = crate::model::configurations::Counter::new(plan.seed);
+    let fast_chain = screwbatch::fast::FastChain::new(chain);
+    let mut rng = screwbatch::model::configurations::Counter::new(plan.seed);
     for &size in &plan.sizes {
         let q = rng.configurations(chain, size)?;
         for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
@@ -281,7 +281,7 @@ fn workspace(
     n: usize,
     plan: &Plan,
 ) -> Result<Record> {
-    use crate::studies::workspace as ws;
+    use screwbatch::studies::workspace as ws;
     let mut options = ws::Options::new(n as u64);
     options.seed = plan.seed;
     let mut adapter = String::new();
@@ -315,10 +315,10 @@ fn dynamics(
     q: &[f64],
     plan: &Plan,
 ) -> Result<Record> {
-    use crate::dynamics::{self as dynamics, Algorithm, Batch};
+    use screwbatch::dynamics::{self as dynamics, Algorithm, Batch};
     let algo = kernel.algorithm().expect("a dynamics kernel");
     let (n, dof) = (q.len() / chain.dof(), chain.dof());
-    use crate::sampling::{random_bits, unit};
+    use screwbatch::sampling::{random_bits, unit};
     let seed = (plan.seed as u32) ^ 0x5eed;
     let draw = |dim: u32| -> Vec<f64> {
         (0..n * dof).map(|k| 2.0 * unit(random_bits(seed, k as u32, dim)) - 1.0).collect()
@@ -339,11 +339,13 @@ fn dynamics(
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
         (Backend::Cpu, _) => {
-            let model = crate::fast::dynamics::FastModel::new(chain, &g);
+            let model = screwbatch::fast::dynamics::FastModel::new(chain, &g);
             let (m, r) = median_of(plan.budget, || {
-                Ok(timed(|| drop(std::hint::black_box(crate::fast::dynamics::run(&model, algo, &batch)))))
+                Ok(timed(|| {
+                    drop(std::hint::black_box(screwbatch::fast::dynamics::run(&model, algo, &batch)))
+                }))
             })?;
-            (m, r, crate::fast::describe(), "f32")
+            (m, r, screwbatch::fast::describe(), "f32")
         }
         _ => {
             let model = dynamics::Model::new(chain);
@@ -380,11 +382,11 @@ fn dynamics(
 /// `n` random bodies, [`BODY_STEPS`] midpoint steps each: the reference body after body on one
 /// thread, the GPU in one run. The "batch" is the number of bodies; throughput is body-steps/s.
 fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> Result<Record> {
-    use crate::dynamics::rigid::{self, Integrator, Loads};
+    use screwbatch::dynamics::rigid::{self, Integrator, Loads};
     let (bodies, states) = rigid::random_bodies(n, plan.seed);
     let steps =
         rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: BODY_STEPS, record_every: 0 };
-    let zero = vec![crate::lie::Wrench::zero(); n];
+    let zero = vec![screwbatch::lie::Wrench::zero(); n];
     let g = nalgebra::Vector3::zeros();
     let mut kernel_time = None;
     let (median, repeats, adapter, precision) = match (backend, ctx) {
@@ -409,10 +411,12 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
         (Backend::Cpu, _) => {
             let (m, r) = median_of(plan.budget, || {
                 let start = Instant::now();
-                std::hint::black_box(crate::fast::bodies::simulate(&bodies, &states, &zero, &g, &steps)?);
+                std::hint::black_box(screwbatch::fast::bodies::simulate(
+                    &bodies, &states, &zero, &g, &steps,
+                )?);
                 Ok(start.elapsed())
             })?;
-            (m, r, crate::fast::describe(), "f32")
+            (m, r, screwbatch::fast::describe(), "f32")
         }
         _ => {
             let (m, r) = median_of(plan.budget, || {
@@ -450,7 +454,7 @@ fn ik(
     q: &[f64],
     plan: &Plan,
 ) -> Result<Record> {
-    use crate::kinematics::ik::{self as ik, IkOptions};
+    use screwbatch::kinematics::ik::{self as ik, IkOptions};
     let targets: Vec<_> = q.chunks_exact(chain.dof()).map(|qi| kinematics::fk_space(chain, qi)).collect();
     let n = targets.len();
     // The seeds must not be the configurations that made the targets (the same counter-based
@@ -472,7 +476,7 @@ fn ik(
         (Backend::Cpu, ..) => {
             let (m, r) = median_of(plan.budget, || {
                 let start = Instant::now();
-                std::hint::black_box(crate::fast::ik::solve_batch(
+                std::hint::black_box(screwbatch::fast::ik::solve_batch(
                     chain,
                     &targets,
                     plan.ik_seeds,
@@ -481,7 +485,7 @@ fn ik(
                 )?);
                 Ok(start.elapsed())
             })?;
-            (m, r, crate::fast::describe(), "f32")
+            (m, r, screwbatch::fast::describe(), "f32")
         }
         _ => {
             let (m, r) = median_of(plan.budget, || {
@@ -504,7 +508,13 @@ fn ik(
     Ok(r)
 }
 
-fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {
+fn cpu_fast(
+    chain: &screwbatch::fast::FastChain,
+    kernel: Kernel,
+    q: &[f64],
+    n: usize,
+    budget: Duration,
+) -> Record {
     let stride = match kernel {
         Kernel::Fk => 12,
         Kernel::Jacobian => 12 + 6 * chain.dof(),
@@ -515,20 +525,22 @@ fn cpu_fast(chain: &crate::fast::FastChain, kernel: Kernel, q: &[f64], n: usize,
     let resident: Vec<f32> = q.iter().map(|&x| x as f32).collect();
     let mut reused = vec![0.0f32; n * stride];
     let end_to_end = || match kernel {
-        Kernel::Fk => drop(std::hint::black_box(crate::fast::fk(chain, q))),
-        Kernel::Jacobian => drop(std::hint::black_box(crate::fast::jacobian(chain, q, Frame::WorldAligned))),
+        Kernel::Fk => drop(std::hint::black_box(screwbatch::fast::fk(chain, q))),
+        Kernel::Jacobian => {
+            drop(std::hint::black_box(screwbatch::fast::jacobian(chain, q, Frame::WorldAligned)))
+        }
         _ => unreachable!("the fast path has only fk and jacobian"),
     };
     let kernel_only = |out: &mut [f32]| match kernel {
-        Kernel::Fk => crate::fast::fk_into(chain, &resident, out),
-        Kernel::Jacobian => crate::fast::jacobian_into(chain, &resident, Frame::WorldAligned, out),
+        Kernel::Fk => screwbatch::fast::fk_into(chain, &resident, out),
+        Kernel::Jacobian => screwbatch::fast::jacobian_into(chain, &resident, Frame::WorldAligned, out),
         _ => unreachable!("the fast path has only fk and jacobian"),
     };
     let (median, repeats) = median_of(budget, || Ok(timed(end_to_end))).expect("the CPU path does not fail");
     let (kernel_time, _) =
         median_of(budget, || Ok(timed(|| kernel_only(&mut reused)))).expect("the CPU path does not fail");
     let kernel_time = Some((kernel_time, "resident-f32"));
-    record(kernel, Backend::Cpu, crate::fast::describe(), "f32", n, repeats, median, kernel_time)
+    record(kernel, Backend::Cpu, screwbatch::fast::describe(), "f32", n, repeats, median, kernel_time)
 }
 
 fn on_gpu(
