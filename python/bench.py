@@ -71,7 +71,10 @@ def main():
         data = model.createData()
         frame = model.getFrameId(arm.tip)
         m = min(args.pinocchio_n, args.n)
-        qs = q[:m].astype(np.float64)
+        # Pinocchio's model holds every joint of the file (the fingers too): place ours in it.
+        idx = [model.joints[model.getJointId(name)].idx_q for name in arm.joint_names]
+        qs = np.zeros((m, model.nq))
+        qs[:, idx] = q[:m]
 
         def loop(jacobian):
             for qi in qs:
