@@ -7,7 +7,6 @@ use std::borrow::Cow;
 use nalgebra::{DMatrix, DVector, Matrix4};
 
 use crate::error::{Error, Result};
-use crate::layout::split_pose_jacobian;
 use crate::lie::Pose;
 
 fn shape_error(input: &str, message: String) -> Error {
@@ -143,13 +142,16 @@ impl Poses {
         Self { data: poses.iter().flat_map(|h| h.to_matrix().transpose().as_slice().to_vec()).collect() }
     }
 
-    /// From the kernels' flat layout, 12 scalars per pose ([`crate::layout::pose_to_flat`]).
+    /// From the kernels' flat layout, 12 scalars per pose ([`crate::layout::pose_to_flat`]), on
+    /// every core.
     pub(crate) fn from_flat(flat: &[f64]) -> Self {
-        let mut data = Vec::with_capacity(flat.len() / 12 * 16);
-        for x in flat.chunks_exact(12) {
-            data.extend_from_slice(&[x[0], x[1], x[2], x[9], x[3], x[4], x[5], x[10]]);
-            data.extend_from_slice(&[x[6], x[7], x[8], x[11], 0.0, 0.0, 0.0, 1.0]);
-        }
+        use rayon::prelude::*;
+        let mut data = vec![0.0; flat.len() / 12 * 16];
+        data.par_chunks_exact_mut(16).zip(flat.par_chunks_exact(12)).for_each(|(h, x)| {
+            h.copy_from_slice(&[
+                x[0], x[1], x[2], x[9], x[3], x[4], x[5], x[10], x[6], x[7], x[8], x[11], 0.0, 0.0, 0.0, 1.0,
+            ]);
+        });
         Self { data }
     }
 
@@ -262,17 +264,28 @@ impl Jacobians {
     }
 }
 
-/// Poses and Jacobians from the kernels' flat pose-and-Jacobian items
-/// ([`crate::layout::split_pose_jacobian`]).
+/// Poses and Jacobians from the kernels' flat pose-and-Jacobian items (a pose, then the
+/// Jacobian column by column: [`crate::layout::split_pose_jacobian`]), on every core, without a
+/// matrix per item.
 pub(crate) fn split_flat(flat: &[f64], dof: usize) -> (Poses, Jacobians) {
+    use rayon::prelude::*;
     let item = 12 + 6 * dof;
     let n = flat.len() / item;
-    let (mut poses, mut jacobians) = (Vec::with_capacity(12 * n), Vec::with_capacity(6 * dof * n));
-    for x in flat.chunks_exact(item) {
-        poses.extend_from_slice(&x[..12]);
-        let (_, j) = split_pose_jacobian(x, dof);
-        jacobians.extend(j.transpose().iter());
-    }
+    let mut poses = vec![0.0; 12 * n];
+    let mut jacobians = vec![0.0; 6 * dof * n];
+    poses
+        .par_chunks_exact_mut(12)
+        .zip(jacobians.par_chunks_exact_mut(6 * dof))
+        .zip(flat.par_chunks_exact(item))
+        .for_each(|((p, j), x)| {
+            p.copy_from_slice(&x[..12]);
+            // Row r, column c of the row-major 6 × dof is entry r of column c.
+            for (c, column) in x[12..].chunks_exact(6).enumerate() {
+                for (r, &v) in column.iter().enumerate() {
+                    j[r * dof + c] = v;
+                }
+            }
+        });
     (Poses::from_flat(&poses), Jacobians { dof, data: jacobians })
 }
 
