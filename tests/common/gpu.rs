@@ -41,12 +41,15 @@ pub fn context() -> Option<&'static GpuContext> {
 }
 
 /// Whether `ctx` computes in f64, for a test that checks f64 where it can. Without SHADER_F64
-/// the f64 part is skipped, and says so; with CI=true it fails instead (CI's lavapipe has f64).
+/// the f64 part is skipped, and says so; with CI=true it fails instead (CI's lavapipe has f64),
+/// unless SCREWBATCH_TEST_F64_OPTIONAL=1 says that this run's adapter is known to lack it (CI's
+/// second pass on Mesa's GL driver).
 pub fn has_f64(ctx: &GpuContext) -> bool {
     if ctx.supports_f64() {
         return true;
     }
-    if std::env::var("CI").as_deref() == Ok("true") {
+    let optional = std::env::var("SCREWBATCH_TEST_F64_OPTIONAL").as_deref() == Ok("1");
+    if std::env::var("CI").as_deref() == Ok("true") && !optional {
         panic!(
             "CI=true and the adapter '{}' lacks SHADER_F64: the f64 checks cannot run",
             ctx.adapter().name
