@@ -72,3 +72,63 @@ impl Precision {
         }
     }
 }
+
+/// The scalars of a batch in memory: f64, or f32 for half the memory traffic (a resident batch
+/// like the GPU's, a float32 NumPy array). The fast path computes in f32 either way.
+pub trait Real: Copy + Default + PartialEq + std::fmt::Debug + Send + Sync + 'static {
+    fn to_f32(self) -> f32;
+    fn from_f32(x: f32) -> Self;
+    fn to_f64(self) -> f64;
+    fn from_f64(x: f64) -> Self;
+    /// The precision a kernel that computes in this type has.
+    const PRECISION: Precision;
+    /// `n` zeros, allocated zeroed (the pages are touched by whoever writes them first, such
+    /// as a kernel on every core).
+    fn zeros(n: usize) -> Vec<Self>;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self as f32
+    }
+    #[inline(always)]
+    fn from_f32(x: f32) -> Self {
+        f64::from(x)
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    const PRECISION: Precision = Precision::F64;
+    fn zeros(n: usize) -> Vec<Self> {
+        vec![0.0; n]
+    }
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self
+    }
+    #[inline(always)]
+    fn from_f32(x: f32) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    #[inline(always)]
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    const PRECISION: Precision = Precision::F32;
+    fn zeros(n: usize) -> Vec<Self> {
+        vec![0.0; n]
+    }
+}

@@ -29,6 +29,32 @@ fn check(chain: &Chain, q: &[f64], pose_tol: f64, jac_tol: f64) {
             .collect();
         let err = max_abs_diff(&got, &want);
         assert!(err <= jac_tol, "{} {frame:?}, n={}: {err:e}", chain.name(), q.len() / dof);
+        check_matrix_layouts(&fc, q, frame, &got);
+    }
+}
+
+/// The matrix layouts (the batched API's `Poses` and `Jacobians`) hold the flat layout's values
+/// to the bit, rearranged: a 4x4 `[[R, p], [0, 1]]` per pose, a row-major 6 × dof per Jacobian.
+/// The buffers are poisoned with NaN first, so that an entry left unwritten fails.
+fn check_matrix_layouts(fc: &FastChain, q: &[f64], frame: Frame, flat: &[f64]) {
+    let (dof, n) = (fc.dof(), q.len() / fc.dof());
+    let mut poses = vec![f64::NAN; 16 * n];
+    let mut jacobians = vec![f64::NAN; 6 * dof * n];
+    fast::jacobian_matrices_into(fc, q, frame, &mut poses, &mut jacobians);
+    let mut fk_poses = vec![f64::NAN; 16 * n];
+    fast::fk_matrices_into(fc, q, &mut fk_poses);
+    for i in 0..n {
+        let x = &flat[i * (12 + 6 * dof)..(i + 1) * (12 + 6 * dof)];
+        let want =
+            [x[0], x[1], x[2], x[9], x[3], x[4], x[5], x[10], x[6], x[7], x[8], x[11], 0.0, 0.0, 0.0, 1.0];
+        assert_eq!(&poses[16 * i..16 * (i + 1)], &want, "pose {i} of {n}, {frame:?}");
+        assert_eq!(&fk_poses[16 * i..16 * (i + 1)], &want, "fk pose {i} of {n}");
+        for r in 0..6 {
+            for c in 0..dof {
+                let got = jacobians[6 * dof * i + r * dof + c];
+                assert_eq!(got.to_bits(), x[12 + 6 * c + r].to_bits(), "J[{r}][{c}] of item {i}, {frame:?}");
+            }
+        }
     }
 }
 

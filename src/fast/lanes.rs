@@ -455,14 +455,39 @@ pub(super) fn store_pose<T: Real>(h: &Poses, out: &mut [T], stride: usize, count
 
 #[inline(always)]
 pub(super) fn fk_block<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], count: usize, out: &mut [T]) {
+    let h = block_pose(chain, block, q, count);
+    store_pose(&h, out, 12, count);
+}
+
+/// The tip poses of a block.
+#[inline(always)]
+fn block_pose<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], count: usize) -> Poses {
     gather(block, q, chain.dof, count);
-    let h = poe(
+    poe(
         chain,
         joint_values(chain, &block.theta, &mut block.joints),
         #[inline(always)]
         |_, _| {},
-    );
-    store_pose(&h, out, 12, count);
+    )
+}
+
+/// The tip poses of a block, and its Jacobian columns in `frame`, left in `block.columns`.
+#[inline(always)]
+fn block_jacobian<T: Real>(
+    chain: &FastChain,
+    block: &mut Block,
+    q: &[T],
+    count: usize,
+    frame: Frame,
+) -> Poses {
+    gather(block, q, chain.dof, count);
+    let mut columns = std::mem::take(&mut block.columns);
+    let h = space_jacobian(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
+    for col in columns.iter_mut() {
+        change_frame(col, &h, frame);
+    }
+    block.columns = columns;
+    h
 }
 
 #[inline(always)]
@@ -474,13 +499,10 @@ pub(super) fn jacobian_block<T: Real>(
     out: &mut [T],
     frame: Frame,
 ) {
-    gather(block, q, chain.dof, count);
-    let mut columns = std::mem::take(&mut block.columns);
-    let h = space_jacobian(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
+    let h = block_jacobian(chain, block, q, count, frame);
     let stride = 12 + 6 * chain.dof;
     store_pose(&h, out, stride, count);
-    for (j, col) in columns.iter_mut().enumerate() {
-        change_frame(col, &h, frame);
+    for (j, col) in block.columns.iter().enumerate() {
         for l in 0..count {
             let o = &mut out[l * stride + 12 + 6 * j..l * stride + 18 + 6 * j];
             for e in 0..6 {
@@ -488,7 +510,59 @@ pub(super) fn jacobian_block<T: Real>(
             }
         }
     }
-    block.columns = columns;
+}
+
+/// The first `count` lanes' poses as row-major 4x4 matrices `[[R, p], [0, 1]]`, 16 scalars each.
+#[inline(always)]
+fn store_matrix<T: Real>(h: &Poses, out: &mut [T], count: usize) {
+    for l in 0..count {
+        let o = &mut out[16 * l..16 * (l + 1)];
+        for r in 0..3 {
+            for c in 0..3 {
+                o[4 * r + c] = T::from_f32(h.r[3 * r + c].0[l]);
+            }
+            o[4 * r + 3] = T::from_f32(h.p[r].0[l]);
+        }
+        o[12..].copy_from_slice(&[T::default(), T::default(), T::default(), T::from_f32(1.0)]);
+    }
+}
+
+/// [`fk_block`] in the matrix layout.
+#[inline(always)]
+pub(super) fn fk_matrix_block<T: Real>(
+    chain: &FastChain,
+    block: &mut Block,
+    q: &[T],
+    count: usize,
+    out: &mut [T],
+) {
+    let h = block_pose(chain, block, q, count);
+    store_matrix(&h, out, count);
+}
+
+/// [`jacobian_block`] in the matrix layouts: poses as 4x4 matrices in `poses`, Jacobians as
+/// row-major 6 × dof matrices (rows `(ω, v)`) in `jacobians`.
+#[inline(always)]
+pub(super) fn jacobian_matrix_block<T: Real>(
+    chain: &FastChain,
+    block: &mut Block,
+    q: &[T],
+    count: usize,
+    poses: &mut [T],
+    jacobians: &mut [T],
+    frame: Frame,
+) {
+    let h = block_jacobian(chain, block, q, count, frame);
+    store_matrix(&h, poses, count);
+    let dof = chain.dof;
+    for l in 0..count {
+        let o = &mut jacobians[6 * dof * l..6 * dof * (l + 1)];
+        for (c, col) in block.columns.iter().enumerate() {
+            for r in 0..6 {
+                o[r * dof + c] = T::from_f32(col[r].0[l]);
+            }
+        }
+    }
 }
 
 /// The tip pose at the joint values `thetas`, and the space Jacobian's columns (2.7), one per
@@ -567,16 +641,12 @@ pub(super) fn world_jacobian_rows(
     count: usize,
     rows: &mut [F],
 ) -> Poses {
-    gather(block, q, chain.dof, count);
-    let mut columns = std::mem::take(&mut block.columns);
-    let h = space_jacobian(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
-    for (j, col) in columns.iter_mut().enumerate() {
-        change_frame(col, &h, Frame::WorldAligned);
+    let h = block_jacobian(chain, block, q, count, Frame::WorldAligned);
+    for (j, col) in block.columns.iter().enumerate() {
         for (a, x) in col.iter().enumerate() {
             rows[a * chain.dof + j] = *x;
         }
     }
-    block.columns = columns;
     h
 }
 

@@ -21,6 +21,7 @@ pub mod measures;
 use rayon::prelude::*;
 
 use crate::kinematics::{Frame, ZFactors};
+pub use crate::layout::Real;
 use crate::model::Chain;
 pub use lanes::Simd;
 use lanes::{Block, LANES, with_best_simd};
@@ -68,35 +69,6 @@ pub fn describe() -> String {
     format!("cpu (f32 {}, {} threads)", Simd::chosen().name(), rayon::current_num_threads())
 }
 
-/// The scalars of a batch in memory: f64 for the library's users, f32 for a resident batch
-/// like the GPU's (half the memory traffic). The arithmetic is f32 either way.
-pub trait Real: Copy + Default + Send + Sync {
-    fn to_f32(self) -> f32;
-    fn from_f32(x: f32) -> Self;
-}
-
-impl Real for f64 {
-    #[inline(always)]
-    fn to_f32(self) -> f32 {
-        self as f32
-    }
-    #[inline(always)]
-    fn from_f32(x: f32) -> Self {
-        f64::from(x)
-    }
-}
-
-impl Real for f32 {
-    #[inline(always)]
-    fn to_f32(self) -> f32 {
-        self
-    }
-    #[inline(always)]
-    fn from_f32(x: f32) -> Self {
-        x
-    }
-}
-
 /// Tip poses, 12 scalars per configuration; `q` holds `dof` values per configuration.
 pub fn fk<T: Real>(chain: &FastChain, q: &[T]) -> Vec<T> {
     let mut out = vec![T::default(); q.len() / chain.dof.max(1) * 12];
@@ -130,6 +102,47 @@ pub fn jacobian_into<T: Real>(chain: &FastChain, q: &[T], frame: Frame, out: &mu
             || lanes::jacobian_block(chain, b, q, count, out, frame),
         )
     })
+}
+
+/// [`fk_into`] in the layout of [`crate::batch::Poses`]: a row-major 4x4 matrix (16 scalars)
+/// per configuration.
+pub fn fk_matrices_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
+    run(chain, q, out, 16, |b, q, count, out| {
+        with_best_simd(
+            #[inline(always)]
+            || lanes::fk_matrix_block(chain, b, q, count, out),
+        )
+    })
+}
+
+/// [`jacobian_into`] in the layouts of [`crate::batch::Poses`] and [`crate::batch::Jacobians`]:
+/// per configuration a row-major 4x4 matrix into `poses` and a row-major `6 × dof` Jacobian
+/// (rows `(ω, v)`) into `jacobians`.
+pub fn jacobian_matrices_into<T: Real>(
+    chain: &FastChain,
+    q: &[T],
+    frame: Frame,
+    poses: &mut [T],
+    jacobians: &mut [T],
+) {
+    let dof = chain.dof.max(1);
+    let n = q.len() / dof;
+    assert!(poses.len() == 16 * n && jacobians.len() == 6 * chain.dof * n, "output buffer sizes");
+    let jac = 6 * chain.dof;
+    q.par_chunks(TASK * dof)
+        .zip(poses.par_chunks_mut(TASK * 16))
+        .zip(jacobians.par_chunks_mut((TASK * jac).max(1)))
+        .for_each(|((q, poses), jacobians)| {
+            let mut b = Block::new(chain);
+            for ((qb, pb), jb) in
+                q.chunks(LANES * dof).zip(poses.chunks_mut(LANES * 16)).zip(jacobians.chunks_mut(LANES * jac))
+            {
+                with_best_simd(
+                    #[inline(always)]
+                    || lanes::jacobian_matrix_block(chain, &mut b, qb, qb.len() / dof, pb, jb, frame),
+                )
+            }
+        });
 }
 
 fn run<T: Real>(
