@@ -100,6 +100,22 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
         }
     }
 
+    // A float32 batch: read and written as f32 (by the f32 kernels without a widened copy, by
+    // an f64 backend widened and rounded once), against the reference at the same f32 inputs.
+    let q32 = q.convert::<f32>();
+    let f32_tol = tolerances(Precision::F32, dof);
+    let poses32 = robot.fk(&q32).unwrap();
+    let (p32, j32) = robot.jacobian(&q32, Frame::WorldAligned).unwrap();
+    assert_eq!((poses32.shape(), p32.shape(), j32.shape()), ([n, 4, 4], [n, 4, 4], [n, 6, dof]), "{who}");
+    for i in 0..n {
+        let qi = q32.item(i);
+        let want = kinematics::fk_space(chain, qi.as_slice()).to_matrix();
+        let err = (poses32.matrix(i) - want).abs().max().max((p32.matrix(i) - want).abs().max());
+        assert!(err <= f32_tol.pose, "{who}: f32 fk item {i}: {err:e}");
+        let err = (j32.item(i) - kinematics::jacobian(chain, qi.as_slice(), Frame::WorldAligned)).abs().max();
+        assert!(err <= f32_tol.jacobian, "{who}: f32 Jacobian item {i}: {err:e}");
+    }
+
     // Two gravities through the same Robot: each call uses its own.
     let (qd, qdd, tau) = (uniform(rng, n, dof, 2.0), uniform(rng, n, dof, 5.0), uniform(rng, n, dof, 20.0));
     let model = Model::new(chain);
@@ -200,8 +216,13 @@ fn bad_batches_are_refused_by_name_on_every_backend() {
 
         let mut bad = vec![0.0; 14];
         bad[7 + 3] = f64::NAN;
-        let e = message(robot.jacobian(&Joints::new(bad, 7).unwrap(), Frame::Body).unwrap_err());
+        let e = message(robot.jacobian(&Joints::new(bad.clone(), 7).unwrap(), Frame::Body).unwrap_err());
         assert!(e.contains("row 1") && e.contains("panda_joint4") && e.contains("NaN"), "{who}: {e}");
+        let bad32 = Joints::new(bad.iter().map(|&x| x as f32).collect(), 7).unwrap();
+        let e = message(robot.fk(&bad32).unwrap_err());
+        assert!(e.contains("row 1") && e.contains("panda_joint4") && e.contains("NaN"), "{who}, f32: {e}");
+        let e = message(robot.fk(&Joints::<f32>::new(vec![0.0; 12], 6).unwrap()).unwrap_err());
+        assert!(e.contains("6 values per row"), "{who}, f32: {e}");
 
         // Beyond the f32 kernels' exact range reduction: an error there, computed in f64.
         let mut far = vec![0.0; 14];
@@ -218,6 +239,10 @@ fn bad_batches_are_refused_by_name_on_every_backend() {
             Precision::F64 => assert!(robot.fk(&far).is_ok(), "{who}"),
         }
         assert!(robot.fk(&Joints::new(vec![-1e5; 7], 7).unwrap()).is_ok(), "{who}: 1e5 rad is within range");
+        if robot.precision() == Precision::F32 {
+            let e = message(robot.fk(&far.convert::<f32>()).unwrap_err());
+            assert!(e.contains("row 1") && e.contains("panda_joint6"), "{who}, f32: {e}");
+        }
 
         let (q, short) = (Joints::zeros(3, 7), Joints::zeros(2, 7));
         let e = message(robot.rnea(&q, &short, &q, &g).unwrap_err());

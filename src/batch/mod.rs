@@ -43,7 +43,7 @@ use crate::dynamics::{Algorithm, Batch};
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
 use crate::kinematics::ik::{IkOptions, IkSolution};
-use crate::layout::Precision;
+use crate::layout::{Precision, Real};
 use crate::model::Chain;
 pub use reference::Reference;
 pub use simd::Fast;
@@ -222,6 +222,17 @@ pub trait Kernels: Send + Sync {
     fn fk(&self, q: &Joints) -> Result<Poses>;
     /// Tip poses and Jacobians in `frame`.
     fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)>;
+    /// [`Kernels::fk`] of an f32 batch; by default widened to f64 and the results narrowed
+    /// (a backend that computes in f64 gives f64 results rounded once). The fast path
+    /// overrides it to read and write f32.
+    fn fk_f32(&self, q: &Joints<f32>) -> Result<Poses<f32>> {
+        Ok(self.fk(&q.convert())?.convert())
+    }
+    /// [`Kernels::jacobian`] of an f32 batch, as [`Kernels::fk_f32`].
+    fn jacobian_f32(&self, q: &Joints<f32>, frame: Frame) -> Result<(Poses<f32>, Jacobians<f32>)> {
+        let (poses, jacobians) = self.jacobian(&q.convert(), frame)?;
+        Ok((poses.convert(), jacobians.convert()))
+    }
     /// A chain algorithm on flat rows ([`crate::dynamics::run_cpu`]'s layout): the backend's one
     /// entry for the three below.
     fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>>;
@@ -257,6 +268,42 @@ pub trait Kernels: Send + Sync {
 /// the same f32 value to 7e-7; at 1e6 they are off by 0.05). Beyond it they would return
 /// nonsense, or NaN, so it is an error.
 pub const F32_RANGE: f64 = 1e5;
+
+/// The scalars a batch of configurations may hold for [`Robot::fk`] and [`Robot::jacobian`]:
+/// f64, or f32 for half the memory traffic (read and written as f32 by the f32 kernels, without a
+/// widened copy).
+pub trait Scalar: Real {
+    #[doc(hidden)]
+    fn fk(kernels: &dyn Kernels, q: &Joints<Self>) -> Result<Poses<Self>>;
+    #[doc(hidden)]
+    fn jacobian(
+        kernels: &dyn Kernels,
+        q: &Joints<Self>,
+        frame: Frame,
+    ) -> Result<(Poses<Self>, Jacobians<Self>)>;
+}
+
+impl Scalar for f64 {
+    fn fk(kernels: &dyn Kernels, q: &Joints) -> Result<Poses> {
+        kernels.fk(q)
+    }
+    fn jacobian(kernels: &dyn Kernels, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
+        kernels.jacobian(q, frame)
+    }
+}
+
+impl Scalar for f32 {
+    fn fk(kernels: &dyn Kernels, q: &Joints<f32>) -> Result<Poses<f32>> {
+        kernels.fk_f32(q)
+    }
+    fn jacobian(
+        kernels: &dyn Kernels,
+        q: &Joints<f32>,
+        frame: Frame,
+    ) -> Result<(Poses<f32>, Jacobians<f32>)> {
+        kernels.jacobian_f32(q, frame)
+    }
+}
 
 /// How an inverse-kinematics batch is solved.
 #[derive(Clone, Copy, Debug)]
@@ -302,17 +349,17 @@ impl Robot {
 
     /// Tip poses, `(n, 4, 4)`, of `n` configurations `(n, dof)`.
     #[doc(alias = "FKinSpace")]
-    pub fn fk(&self, q: &Joints) -> Result<Poses> {
+    pub fn fk<T: Scalar>(&self, q: &Joints<T>) -> Result<Poses<T>> {
         self.check(q, "q", None)?;
-        self.kernels.fk(q)
+        T::fk(&*self.kernels, q)
     }
 
     /// Tip poses `(n, 4, 4)` and Jacobians `(n, 6, dof)` in `frame`.
     #[doc(alias = "JacobianSpace")]
     #[doc(alias = "JacobianBody")]
-    pub fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
+    pub fn jacobian<T: Scalar>(&self, q: &Joints<T>, frame: Frame) -> Result<(Poses<T>, Jacobians<T>)> {
         self.check(q, "q", None)?;
-        self.kernels.jacobian(q, frame)
+        T::jacobian(&*self.kernels, q, frame)
     }
 
     /// Joint torques `(n, dof)` (forces at prismatic joints) from `(q, q̇, q̈)`; `gravity` in
@@ -393,7 +440,7 @@ impl Robot {
     }
 
     /// `x` has the chain's `dof` values per row (and `rows` rows, if given), all finite.
-    fn check(&self, x: &Joints, input: &str, rows: Option<usize>) -> Result<()> {
+    fn check<T: Real>(&self, x: &Joints<T>, input: &str, rows: Option<usize>) -> Result<()> {
         let dof = self.chain.dof();
         if x.dof() != dof {
             return Err(Error::Shape {
@@ -413,13 +460,13 @@ impl Robot {
         }
         self.chain.check_rows(x.as_slice(), input, false)?;
         if self.kernels.precision() == Precision::F32
-            && let Some(i) = x.as_slice().iter().position(|v| v.abs() > F32_RANGE)
+            && let Some(i) = x.as_slice().iter().position(|v| v.to_f64().abs() > F32_RANGE)
         {
             return Err(Error::BeyondF32 {
                 input: input.into(),
                 row: i / dof,
                 joint: self.chain.joints()[i % dof].name.clone(),
-                value: x.as_slice()[i],
+                value: x.as_slice()[i].to_f64(),
                 bound: F32_RANGE,
             });
         }

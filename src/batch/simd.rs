@@ -2,7 +2,6 @@
 
 use nalgebra::Vector3;
 
-use super::types::split_flat;
 use super::{Jacobians, Joints, Kernels, Poses};
 use crate::dynamics::batch::run_coupled;
 use crate::dynamics::{Algorithm, Batch};
@@ -10,7 +9,7 @@ use crate::error::Result;
 use crate::fast::{self, FastChain, dynamics::FastModel};
 use crate::kinematics::Frame;
 use crate::kinematics::ik::{IkOptions, IkSolution};
-use crate::layout::Precision;
+use crate::layout::{Precision, Real};
 use crate::lie::Pose;
 use crate::model::Chain;
 
@@ -24,6 +23,22 @@ pub struct Fast {
 impl Fast {
     pub fn new(chain: &Chain) -> Self {
         Self { chain: chain.clone(), kinematics: FastChain::new(chain) }
+    }
+}
+
+impl Fast {
+    /// The kernels write the typed batches' layouts directly, in the batch's scalar type.
+    fn fk_in<T: Real>(&self, q: &Joints<T>) -> Result<Poses<T>> {
+        let mut poses = T::zeros(16 * q.len());
+        fast::fk_matrices_into(&self.kinematics, q.as_slice(), &mut poses);
+        Poses::new(poses)
+    }
+
+    fn jacobian_in<T: Real>(&self, q: &Joints<T>, frame: Frame) -> Result<(Poses<T>, Jacobians<T>)> {
+        let mut poses = T::zeros(16 * q.len());
+        let mut jacobians = T::zeros(6 * q.dof() * q.len());
+        fast::jacobian_matrices_into(&self.kinematics, q.as_slice(), frame, &mut poses, &mut jacobians);
+        Ok((Poses::new(poses)?, Jacobians::new(jacobians, q.dof())?))
     }
 }
 
@@ -43,11 +58,16 @@ impl Kernels for Fast {
     }
 
     fn fk(&self, q: &Joints) -> Result<Poses> {
-        Ok(Poses::from_flat(&fast::fk(&self.kinematics, q.as_slice())))
+        self.fk_in(q)
     }
-
     fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
-        Ok(split_flat(&fast::jacobian(&self.kinematics, q.as_slice(), frame), q.dof()))
+        self.jacobian_in(q, frame)
+    }
+    fn fk_f32(&self, q: &Joints<f32>) -> Result<Poses<f32>> {
+        self.fk_in(q)
+    }
+    fn jacobian_f32(&self, q: &Joints<f32>, frame: Frame) -> Result<(Poses<f32>, Jacobians<f32>)> {
+        self.jacobian_in(q, frame)
     }
 
     fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {

@@ -1,12 +1,14 @@
-//! Typed batches: what goes into the batched kernels and what comes out. Each holds f64 scalars
+//! Typed batches: what goes into the batched kernels and what comes out. Each holds scalars
 //! row-major in the shape it names (that of its NPY file and its NumPy array), and gives each
-//! item as nalgebra.
+//! item as nalgebra in f64. Joint vectors, poses and Jacobians hold f64 or f32 ([`Real`]): a
+//! float32 batch goes through the f32 kernels without being widened.
 
 use std::borrow::Cow;
 
 use nalgebra::{DMatrix, DVector, Matrix4};
 
 use crate::error::{Error, Result};
+use crate::layout::Real;
 use crate::lie::Pose;
 
 fn shape_error(input: &str, message: String) -> Error {
@@ -27,18 +29,20 @@ fn shape_error(input: &str, message: String) -> Error {
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-pub struct Joints<'a> {
+pub struct Joints<'a, T: Real = f64> {
     dof: usize,
-    data: Cow<'a, [f64]>,
+    data: Cow<'a, [T]>,
 }
 
-impl Joints<'static> {
+impl<T: Real> Joints<'static, T> {
     /// Rows of `dof` values; refuses `dof = 0` and a length that is not whole rows.
-    pub fn new(data: Vec<f64>, dof: usize) -> Result<Self> {
+    pub fn new(data: Vec<T>, dof: usize) -> Result<Self> {
         Self::check(data.len(), dof)?;
         Ok(Self { dof, data: Cow::Owned(data) })
     }
+}
 
+impl Joints<'static> {
     /// `n` rows of zeros.
     pub fn zeros(n: usize, dof: usize) -> Self {
         Self { dof: dof.max(1), data: Cow::Owned(vec![0.0; n * dof.max(1)]) }
@@ -57,9 +61,9 @@ impl Joints<'static> {
     }
 }
 
-impl<'a> Joints<'a> {
+impl<'a, T: Real> Joints<'a, T> {
     /// Rows of `dof` values borrowed from `data`, without a copy.
-    pub fn borrowed(data: &'a [f64], dof: usize) -> Result<Self> {
+    pub fn borrowed(data: &'a [T], dof: usize) -> Result<Self> {
         Self::check(data.len(), dof)?;
         Ok(Self { dof, data: Cow::Borrowed(data) })
     }
@@ -89,23 +93,33 @@ impl<'a> Joints<'a> {
         [self.len(), self.dof]
     }
     /// Every value, row-major.
-    pub fn as_slice(&self) -> &[f64] {
+    pub fn as_slice(&self) -> &[T] {
         &self.data
     }
-    pub fn into_vec(self) -> Vec<f64> {
+    pub fn into_vec(self) -> Vec<T> {
         self.data.into_owned()
     }
     /// Row `i`.
-    pub fn row(&self, i: usize) -> &[f64] {
+    pub fn row(&self, i: usize) -> &[T] {
         &self.data[i * self.dof..(i + 1) * self.dof]
     }
-    pub fn rows(&self) -> std::slice::ChunksExact<'_, f64> {
+    pub fn rows(&self) -> std::slice::ChunksExact<'_, T> {
         self.data.chunks_exact(self.dof)
     }
-    /// Row `i` as a vector.
+    /// Row `i` as an f64 vector.
     pub fn item(&self, i: usize) -> DVector<f64> {
-        DVector::from_column_slice(self.row(i))
+        DVector::from_iterator(self.dof, self.row(i).iter().map(|x| x.to_f64()))
     }
+    /// The batch in the other scalar type `U`, converted once.
+    pub fn convert<U: Real>(&self) -> Joints<'static, U> {
+        Joints { dof: self.dof, data: Cow::Owned(convert(&self.data)) }
+    }
+}
+
+/// Every value as `U`, on every core.
+pub(crate) fn convert<T: Real, U: Real>(x: &[T]) -> Vec<U> {
+    use rayon::prelude::*;
+    x.par_iter().map(|&v| U::from_f64(v.to_f64())).collect()
 }
 
 /// `n` poses: shape `(n, 4, 4)`, each a row-major homogeneous matrix `[[R, p], [0, 1]]`.
@@ -121,14 +135,20 @@ impl<'a> Joints<'a> {
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-pub struct Poses {
-    data: Vec<f64>,
+pub struct Poses<T: Real = f64> {
+    data: Vec<T>,
 }
 
 impl Poses {
+    pub fn from_poses(poses: &[Pose]) -> Self {
+        Self { data: poses.iter().flat_map(|h| h.to_matrix().transpose().as_slice().to_vec()).collect() }
+    }
+}
+
+impl<T: Real> Poses<T> {
     /// Row-major 4x4 matrices, 16 values each. The values are not checked here: the kernels
     /// that read poses check them (finite, a rotation, the last row `[0, 0, 0, 1]`).
-    pub fn new(data: Vec<f64>) -> Result<Self> {
+    pub fn new(data: Vec<T>) -> Result<Self> {
         if !data.len().is_multiple_of(16) {
             return Err(shape_error(
                 "poses",
@@ -138,19 +158,17 @@ impl Poses {
         Ok(Self { data })
     }
 
-    pub fn from_poses(poses: &[Pose]) -> Self {
-        Self { data: poses.iter().flat_map(|h| h.to_matrix().transpose().as_slice().to_vec()).collect() }
-    }
-
     /// From the kernels' flat layout, 12 scalars per pose ([`crate::layout::pose_to_flat`]), on
     /// every core.
     pub(crate) fn from_flat(flat: &[f64]) -> Self {
         use rayon::prelude::*;
-        let mut data = vec![0.0; flat.len() / 12 * 16];
+        let mut data = vec![T::default(); flat.len() / 12 * 16];
         data.par_chunks_exact_mut(16).zip(flat.par_chunks_exact(12)).for_each(|(h, x)| {
-            h.copy_from_slice(&[
-                x[0], x[1], x[2], x[9], x[3], x[4], x[5], x[10], x[6], x[7], x[8], x[11], 0.0, 0.0, 0.0, 1.0,
-            ]);
+            let order = [0, 1, 2, 9, 3, 4, 5, 10, 6, 7, 8, 11];
+            for (o, &k) in h.iter_mut().zip(&order) {
+                *o = T::from_f64(x[k]);
+            }
+            h[12..].copy_from_slice(&[T::default(), T::default(), T::default(), T::from_f64(1.0)]);
         });
         Self { data }
     }
@@ -165,15 +183,19 @@ impl Poses {
     pub fn shape(&self) -> [usize; 3] {
         [self.len(), 4, 4]
     }
-    pub fn as_slice(&self) -> &[f64] {
+    pub fn as_slice(&self) -> &[T] {
         &self.data
     }
-    pub fn into_vec(self) -> Vec<f64> {
+    pub fn into_vec(self) -> Vec<T> {
         self.data
     }
-    /// Item `i` as a 4x4 matrix.
+    /// The batch in the other scalar type `U`, converted once.
+    pub fn convert<U: Real>(&self) -> Poses<U> {
+        Poses { data: convert(&self.data) }
+    }
+    /// Item `i` as an f64 4x4 matrix.
     pub fn matrix(&self, i: usize) -> Matrix4<f64> {
-        Matrix4::from_row_slice(&self.data[16 * i..16 * (i + 1)])
+        Matrix4::from_row_iterator(self.data[16 * i..16 * (i + 1)].iter().map(|x| x.to_f64()))
     }
     /// Item `i` as a pose.
     pub fn item(&self, i: usize) -> Pose {
@@ -190,7 +212,7 @@ impl Poses {
         for i in 0..self.len() {
             let m = self.matrix(i);
             let bad = |message: String| shape_error(input, format!("pose {i}: {message}"));
-            if let Some(k) = self.data[16 * i..16 * (i + 1)].iter().position(|x| !x.is_finite()) {
+            if let Some(k) = self.data[16 * i..16 * (i + 1)].iter().position(|x| !x.to_f64().is_finite()) {
                 return Err(bad(format!(
                     "entry ({}, {}) is {}, not finite",
                     k / 4,
@@ -222,13 +244,13 @@ impl Poses {
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-pub struct Jacobians {
+pub struct Jacobians<T: Real = f64> {
     dof: usize,
-    data: Vec<f64>,
+    data: Vec<T>,
 }
 
-impl Jacobians {
-    pub fn new(data: Vec<f64>, dof: usize) -> Result<Self> {
+impl<T: Real> Jacobians<T> {
+    pub fn new(data: Vec<T>, dof: usize) -> Result<Self> {
         if dof == 0 || !data.len().is_multiple_of(6 * dof) {
             return Err(shape_error(
                 "Jacobians",
@@ -251,22 +273,27 @@ impl Jacobians {
     pub fn shape(&self) -> [usize; 3] {
         [self.len(), 6, self.dof]
     }
-    pub fn as_slice(&self) -> &[f64] {
+    pub fn as_slice(&self) -> &[T] {
         &self.data
     }
-    pub fn into_vec(self) -> Vec<f64> {
+    pub fn into_vec(self) -> Vec<T> {
         self.data
     }
-    /// Item `i`, 6 × dof.
+    /// The batch in the other scalar type `U`, converted once.
+    pub fn convert<U: Real>(&self) -> Jacobians<U> {
+        Jacobians { dof: self.dof, data: convert(&self.data) }
+    }
+    /// Item `i`, 6 × dof, in f64.
     pub fn item(&self, i: usize) -> DMatrix<f64> {
         let k = 6 * self.dof;
-        DMatrix::from_row_slice(6, self.dof, &self.data[k * i..k * (i + 1)])
+        DMatrix::from_row_iterator(6, self.dof, self.data[k * i..k * (i + 1)].iter().map(|x| x.to_f64()))
     }
 }
 
 /// Poses and Jacobians from the kernels' flat pose-and-Jacobian items (a pose, then the
 /// Jacobian column by column: [`crate::layout::split_pose_jacobian`]), on every core, without a
 /// matrix per item.
+#[cfg(feature = "gpu")]
 pub(crate) fn split_flat(flat: &[f64], dof: usize) -> (Poses, Jacobians) {
     use rayon::prelude::*;
     let item = 12 + 6 * dof;

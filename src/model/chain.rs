@@ -495,22 +495,27 @@ impl Chain {
     /// Checks rows of `dof` values as [`Chain::check_configuration`] does, the first bad row
     /// named. `rows.len()` must be a multiple of `dof`. A batch of finite values within limits
     /// costs one vectorised pass.
-    pub fn check_rows(&self, rows: &[f64], input: &str, check_limits: bool) -> Result<()> {
+    pub fn check_rows<T: crate::layout::Real>(
+        &self,
+        rows: &[T],
+        input: &str,
+        check_limits: bool,
+    ) -> Result<()> {
         let dof = self.dof().max(1);
         let fine = if check_limits {
             let bounds = self.bounds();
-            rows.chunks_exact(dof).all(|q| q.iter().zip(&bounds).all(|(x, &(lo, hi))| *x >= lo && *x <= hi))
+            rows.chunks_exact(dof)
+                .all(|q| q.iter().zip(&bounds).all(|(x, &(lo, hi))| x.to_f64() >= lo && x.to_f64() <= hi))
         } else {
-            // Not finite: every exponent bit set. Or-ed over blocks, which vectorises.
-            const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
-            rows.chunks(64)
-                .all(|c| !c.iter().fold(false, |bad, x| bad | (x.to_bits() & EXPONENT == EXPONENT)))
+            // Or-ed over blocks, which vectorises.
+            rows.chunks(64).all(|c| !c.iter().fold(false, |bad, x| bad | !x.to_f64().is_finite()))
         };
         if fine {
             return Ok(());
         }
         for (row, q) in rows.chunks_exact(dof).enumerate() {
-            self.check_configuration(q, input, row, check_limits)?;
+            let q: Vec<f64> = q.iter().map(|x| x.to_f64()).collect();
+            self.check_configuration(&q, input, row, check_limits)?;
         }
         Ok(())
     }
