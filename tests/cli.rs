@@ -616,6 +616,41 @@ fn precision_is_what_was_asked_for() {
         let gpu = diff(&run("gpu", &[]));
         assert!(gpu < 1e-12, "float64 in, f64 on the GPU by default: {gpu:e}");
     }
+    // The workspace study's GPU kernel is f32 only: f64 there is refused before any adapter is
+    // opened, naming the flag; f64 on the CPU is the reference.
+    let out = dir.path().join("ws");
+    let (ok, _, err) = screwbatch(&[
+        "workspace",
+        "--robot",
+        "ur5e",
+        "--samples",
+        "1000",
+        "--backend",
+        "gpu",
+        "--precision",
+        "f64",
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert!(!ok && err.contains("--precision f64") && err.contains("cpu-ref"), "{err}");
+    let (ok, text, err) = screwbatch(&[
+        "workspace",
+        "--robot",
+        "ur5e",
+        "--samples",
+        "1000",
+        "--voxel",
+        "0.1",
+        "--backend",
+        "cpu",
+        "--precision",
+        "f64",
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert!(ok && text.contains("f64 reference"), "{text}{err}");
 }
 
 /// The corpus' PR2: its gripper's mimic on the chain, FK and Jacobians on every backend agree;

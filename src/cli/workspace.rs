@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 
 use super::{GpuArgs, RobotArgs};
+use screwbatch::batch::BackendName;
 use screwbatch::io::{npy, plots, write_atomic};
+use screwbatch::layout::Precision;
 use screwbatch::sampling::Sampler;
 use screwbatch::studies::workspace::{self, Options, Workspace};
 use screwbatch::{Chain, Error, Result};
@@ -81,29 +83,20 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     }
     let bar = progress_bar(options.samples, args.quiet);
     let tick = |done: u64| bar.set_position(done);
-    let f64_asked = matches!(args.gpu.precision, Some(super::PrecisionArg::F64));
-    let backend = match (args.backend, f64_asked) {
-        (Some(WsBackend::Gpu), true) => {
-            return Err(Error::Unsupported(
-                "--precision f64: the GPU workspace kernel runs in f32; use --backend cpu-ref for f64".into(),
-            ));
-        }
-        // f64 on the CPU is the reference.
-        (None | Some(WsBackend::Cpu), true) => Some(WsBackend::CpuRef),
-        (b, _) => b,
-    };
-    let ws = match backend {
-        Some(WsBackend::Cpu) => workspace::run_fast(&chain, &options, tick)?,
-        Some(WsBackend::CpuRef) => workspace::run_cpu(&chain, &options, tick)?,
-        Some(WsBackend::Gpu) => workspace::run_gpu(&args.gpu.context()?, &chain, &options, tick)?,
-        None => match args.gpu.context() {
-            Ok(ctx) => workspace::run_gpu(&ctx, &chain, &options, tick)?,
-            Err(e) => {
-                eprintln!("warning: {e}\nwarning: running on the CPU");
-                workspace::run_fast(&chain, &options, tick)?
-            }
-        },
-    };
+    let name = args.backend.map(|b| match b {
+        WsBackend::Gpu => BackendName::Gpu,
+        WsBackend::Cpu => BackendName::Cpu,
+        WsBackend::CpuRef => BackendName::Reference,
+    });
+    let precision = args.gpu.precision.map(|p| match p {
+        super::PrecisionArg::F32 => Precision::F32,
+        super::PrecisionArg::F64 => Precision::F64,
+    });
+    let context = || args.gpu.context().map(std::sync::Arc::new);
+    let (ws, note) = workspace::run(&chain, &options, name, precision, context, tick)?;
+    if let Some(note) = note {
+        bar.suspend(|| eprintln!("warning: {note}"));
+    }
     bar.finish_and_clear();
     write_outputs(&out, &chain, &options, &ws)?;
     let s = ws.summary(&chain, &options);

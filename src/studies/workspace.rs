@@ -10,9 +10,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::batch::{BackendName, GpuHandle};
 use crate::error::{Error, Result};
 use crate::kinematics::Measures;
 pub use crate::kinematics::reach::{Grid, Plan, Reduction, Sample, reach_bound};
+use crate::layout::Precision;
 use crate::model::Chain;
 use crate::sampling::Sampler;
 
@@ -176,6 +178,81 @@ fn on_cpu(
         adapter,
         wall_s: start.elapsed().as_secs_f64(),
         kernel_s: None,
+    })
+}
+
+/// The study on the backend `name` names, with the library's one policy ([`Backend::choose`]),
+/// the CLI's and the Python package's: f64 on the CPU is the reference (`cpu-ref`); the GPU's
+/// fused kernel is f32 only, so f64 there is refused; without a name, the GPU where `context`
+/// opens one, else the fast CPU path, with a note that says why.
+///
+/// [`Backend::choose`]: crate::batch::Backend::choose
+///
+/// ```
+/// use screwbatch::batch::BackendName;
+/// use screwbatch::layout::Precision;
+/// use screwbatch::studies::workspace::{self, Options};
+/// let chain = screwbatch::Chain::builtin("ur5e")?;
+/// let options = Options {
+///     samples: 4096,
+///     voxel: 0.1,
+///     seed: 0,
+///     sampler: screwbatch::sampling::Sampler::Random,
+///     save_samples: false,
+///     sigma_threshold: workspace::DEFAULT_SIGMA_THRESHOLD,
+///     hist_bins: 256,
+/// };
+/// let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter here".into()));
+/// let (ws, note) = workspace::run(&chain, &options, Some(BackendName::Cpu), Some(Precision::F64), no_gpu, |_| {})?;
+/// assert_eq!((ws.backend.as_str(), note), ("cpu-ref", None)); // f64 on the CPU: the reference
+/// let (ws, note) = workspace::run(&chain, &options, None, None, no_gpu, |_| {})?;
+/// assert_eq!(ws.backend, "cpu");
+/// assert!(note.unwrap().contains("no adapter here"));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn run<C>(
+    chain: &Chain,
+    options: &Options,
+    name: Option<BackendName>,
+    precision: Option<Precision>,
+    context: C,
+    progress: impl FnMut(u64),
+) -> Result<(Workspace, Option<String>)>
+where
+    C: FnOnce() -> Result<GpuHandle>,
+{
+    let f64_asked = precision == Some(Precision::F64);
+    Ok(match (name, f64_asked) {
+        (Some(BackendName::Gpu), true) => {
+            return Err(Error::parameter(
+                "precision",
+                "f64",
+                "the GPU workspace kernel runs in f32; use the cpu-ref backend for f64",
+            ));
+        }
+        (Some(BackendName::Reference), _) | (None | Some(BackendName::Cpu), true) => {
+            (run_cpu(chain, options, progress)?, None)
+        }
+        (Some(BackendName::Cpu), false) => (run_fast(chain, options, progress)?, None),
+        #[cfg(feature = "gpu")]
+        (Some(BackendName::Gpu), false) => (run_gpu(&*context()?, chain, options, progress)?, None),
+        #[cfg(feature = "gpu")]
+        (None, false) => match context() {
+            Ok(ctx) => (run_gpu(&ctx, chain, options, progress)?, None),
+            Err(e) => (run_fast(chain, options, progress)?, Some(format!("{e}; running on the CPU"))),
+        },
+        #[cfg(not(feature = "gpu"))]
+        (Some(BackendName::Gpu), false) => {
+            let _ = context;
+            return Err(Error::Unsupported(
+                "the GPU backend: screwbatch was built without its gpu feature".into(),
+            ));
+        }
+        #[cfg(not(feature = "gpu"))]
+        (None, false) => {
+            let _ = context;
+            (run_fast(chain, options, progress)?, None)
+        }
     })
 }
 
