@@ -9,6 +9,7 @@ Record the figures, with the machine and the date, in BENCHMARKS.md.
 """
 
 import argparse
+import json
 import os
 import pathlib
 import shutil
@@ -38,6 +39,8 @@ def main():
     p.add_argument("--robot", default="panda")
     p.add_argument("--backend", default="cpu", help="cpu-ref, cpu or gpu")
     p.add_argument("--dtype", default="float32", choices=["float32", "float64"])
+    p.add_argument("--precision", default=None, choices=["f32", "f64"],
+                   help="as the package's precision=; f32 on float64 input is the Rust bench's end-to-end path")
     p.add_argument("--pinocchio-n", type=int, default=100_000, help="configurations for the Python loop")
     args = p.parse_args()
 
@@ -46,16 +49,28 @@ def main():
     lo = np.where(np.isfinite(arm.lower), arm.lower, -np.pi)
     hi = np.where(np.isfinite(arm.upper), arm.upper, np.pi)
     q = (lo + (hi - lo) * rng.random((args.n, arm.dof))).astype(args.dtype)
-    print(f"{args.robot}, {args.n} configurations ({args.dtype}), {arm.backend(args.backend, dtype=q.dtype)}")
+    print(f"{args.robot}, {args.n} configurations ({args.dtype}), "
+          f"{arm.backend(args.backend, precision=args.precision, dtype=q.dtype)}")
     rows = []
-    t = timed(lambda: arm.fk(q, backend=args.backend))
+    t = timed(lambda: arm.fk(q, backend=args.backend, precision=args.precision))
     rows.append(("screwbatch fk", t))
-    t = timed(lambda: arm.fk(q, jacobian="world-aligned", backend=args.backend))
+    t = timed(lambda: arm.fk(q, jacobian="world-aligned", backend=args.backend, precision=args.precision))
     rows.append(("screwbatch fk + world-aligned Jacobian", t))
 
     exe = shutil.which("screwbatch") or ROOT / "target/release/screwbatch"
     if pathlib.Path(exe).exists():
         with tempfile.TemporaryDirectory() as d:
+            # The Rust bench on the same batch, in the same run: the binding's overhead is
+            # measured against its end-to-end figure.
+            jpath = os.path.join(d, "bench.json")
+            cmd = [str(exe), "bench", "--robot", args.robot, "--kernels", "fk,jacobian", "--sizes", str(args.n),
+                   "--backends", args.backend, "--seconds", "2", "--json", jpath]
+            subprocess.run(cmd, check=True, capture_output=True)
+            for r in json.load(open(jpath)):
+                what = "fk" if r["kernel"] == "fk" else "fk + world-aligned Jacobian"
+                rows.append((f"Rust bench {what}, end to end", r["median_s"]))
+                if r.get("kernel_median_s"):
+                    rows.append((f"Rust bench {what}, kernel only", r["kernel_median_s"]))
             qpath = os.path.join(d, "q.npy")
             np.save(qpath, q)
             for extra, label in [([], "CLI fk via NPY"), (["--jacobian", "world-aligned", "--jacobian-out", os.path.join(d, "j.npy")], "CLI fk + Jacobian via NPY")]:

@@ -35,10 +35,11 @@ __all__ = ["Robot", "Gpu", "adapters", "builtins", "workspace"]
 _STANDARD_GRAVITY = (0.0, 0.0, -9.81)
 
 
-def _prepare(x, name, item_ndim):
-    """``x`` as a C-contiguous float64 array with a leading batch axis (added for a single
-    item), whether it was float32, and whether it was a single item. A C-contiguous float64
-    array passes through without a copy; anything else is converted once."""
+def _prepare(x, name, item_ndim, keep_float32=False):
+    """``x`` as a C-contiguous float64 array (float32 kept as float32 with ``keep_float32``)
+    with a leading batch axis (added for a single item), whether it was float32, and whether it
+    was a single item. A C-contiguous array of the dtype it is computed in passes through
+    without a copy; anything else is converted once."""
     a = np.asarray(x)
     if a.dtype == np.float32:
         f32 = True
@@ -49,7 +50,8 @@ def _prepare(x, name, item_ndim):
     single = a.ndim == item_ndim
     if single:
         a = a[np.newaxis]
-    return np.ascontiguousarray(a, dtype=np.float64), f32, single
+    dtype = np.float32 if (f32 and keep_float32) else np.float64
+    return np.ascontiguousarray(a, dtype=dtype), f32, single
 
 
 def _backend(backend):
@@ -129,12 +131,12 @@ class Robot:
         >>> J.shape, J[:, 0].tolist()   # joint 1 turns about the base z axis
         ((6, 7), [0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
         """
-        q, f32, single = _prepare(q, "q", 1)
+        q, _, single = _prepare(q, "q", 1, keep_float32=True)
         name, gpu = _backend(backend)
         if jacobian is None:
-            out = self._r.fk(q, name, gpu, precision, f32)
+            out = self._r.fk(q, name, gpu, precision)
             return out[0] if single else out
-        t, j = self._r.jacobian(q, jacobian, name, gpu, precision, f32)
+        t, j = self._r.jacobian(q, jacobian, name, gpu, precision)
         return (t[0], j[0]) if single else (t, j)
 
     def _dynamics(self, algo, q, qd, x, gravity, backend, precision, x_name):

@@ -1,8 +1,9 @@
 //! The Python module `screwbatch._screwbatch`: a thin layer over the batched API
-//! (`screwbatch::batch`). It takes C-contiguous float64 arrays (the Python package,
-//! `screwbatch/__init__.py`, converts whatever it is given once), reads them without a copy,
-//! releases the GIL while the kernels run, and hands the results to NumPy without a copy (float32
-//! results are narrowed once).
+//! (`screwbatch::batch`). It takes C-contiguous float64 arrays, and float32 ones for forward
+//! kinematics and Jacobians (the Python package, `screwbatch/__init__.py`, converts whatever
+//! it is given once), reads them without a copy, releases the GIL while the kernels run, and
+//! hands the results to NumPy without a copy (float32 results of the f64-only calls are
+//! narrowed once).
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -11,9 +12,9 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods}
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched};
+use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched, Scalar};
 use screwbatch::gpu::{GpuContext, GpuOptions};
-use screwbatch::layout::Precision;
+use screwbatch::layout::{Precision, Real};
 use screwbatch::{Chain, Error, Frame};
 
 /// Bad input is a `ValueError`, a missing adapter or a lost device a `RuntimeError`, a file
@@ -73,11 +74,16 @@ impl Gpu {
 /// The GPU that `backend="gpu"` means without a `Gpu` object: the environment's choice
 /// (`WGPU_ADAPTER_NAME`, `WGPU_BACKEND`), opened at the first call that needs it.
 fn default_gpu(py: Python<'_>) -> screwbatch::Result<Arc<GpuContext>> {
+    py.detach(default_gpu_detached)
+}
+
+/// [`default_gpu`], for a caller that has released the GIL.
+fn default_gpu_detached() -> screwbatch::Result<Arc<GpuContext>> {
     static DEFAULT: OnceLock<Arc<GpuContext>> = OnceLock::new();
     if let Some(c) = DEFAULT.get() {
         return Ok(c.clone());
     }
-    let context = py.detach(|| GpuContext::new(&GpuOptions::from_env()))?;
+    let context = GpuContext::new(&GpuOptions::from_env())?;
     Ok(DEFAULT.get_or_init(|| Arc::new(context)).clone())
 }
 
@@ -100,11 +106,15 @@ struct Robot {
     inertia_checked: OnceLock<()>,
 }
 
-fn as_slice<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: expected a C-contiguous float64 array")))
+fn as_slice<'a, T: numpy::Element>(a: &'a PyReadonlyArrayDyn<'_, T>, name: &str) -> PyResult<&'a [T]> {
+    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: expected a C-contiguous float array")))
 }
 
-fn joints<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>, name: &str, dof: usize) -> PyResult<Joints<'a>> {
+fn joints<'a, T: numpy::Element + Real>(
+    a: &'a PyReadonlyArrayDyn<'_, T>,
+    name: &str,
+    dof: usize,
+) -> PyResult<Joints<'a, T>> {
     let shape = a.shape();
     if shape.len() != 2 {
         return Err(PyValueError::new_err(format!(
@@ -131,6 +141,17 @@ fn array<'py>(
         Ok(PyArray1::from_vec(py, narrow).reshape(shape)?.into_any())
     } else {
         Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
+    }
+}
+
+fn backend_name(backend: &str) -> PyResult<BackendName> {
+    match backend {
+        "cpu-ref" => Ok(BackendName::Reference),
+        "cpu" => Ok(BackendName::Cpu),
+        "gpu" => Ok(BackendName::Gpu),
+        other => Err(PyValueError::new_err(format!(
+            "backend='{other}': the backends are 'cpu-ref', 'cpu' and 'gpu'"
+        ))),
     }
 }
 
@@ -170,16 +191,7 @@ impl Robot {
                 return Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None")));
             }
         };
-        let name = match backend {
-            "cpu-ref" => BackendName::Reference,
-            "cpu" => BackendName::Cpu,
-            "gpu" => BackendName::Gpu,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "backend='{other}': the backends are 'cpu-ref', 'cpu' and 'gpu'"
-                )));
-            }
-        };
+        let name = backend_name(backend)?;
         let input = if input_f32 { Precision::F32 } else { Precision::F64 };
         let context = || match gpu {
             Some(g) => Ok(g.context.clone()),
@@ -317,40 +329,69 @@ impl Robot {
         )
     }
 
-    #[pyo3(signature = (q, backend, gpu, precision, f32_in))]
+    /// `q`: a C-contiguous float32 or float64 array `(N, dof)`; the poses come back in its
+    /// dtype, computed as the backend computes (an f32 batch on the fast path is read and
+    /// written as f32).
+    #[pyo3(signature = (q, backend, gpu, precision))]
     fn fk<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArrayDyn<'py, f64>,
+        q: &Bound<'py, PyAny>,
         backend: &str,
         gpu: Option<PyRef<'py, Gpu>>,
         precision: Option<&str>,
-        f32_in: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
+        fn run<'py, T: numpy::Element + Scalar>(
+            this: &Robot,
+            robot: &Batched,
+            q: &PyReadonlyArrayDyn<'py, T>,
+        ) -> PyResult<Bound<'py, PyAny>> {
+            let py = q.py();
+            let q = joints(q, "q", this.chain.dof())?;
+            let poses = py.detach(|| robot.fk(&q)).map_err(err)?;
+            Ok(PyArray1::from_vec(py, poses.into_vec()).reshape([q.len(), 4, 4])?.into_any())
+        }
+        let f32_in = q.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
-        let q = joints(&q, "q", self.chain.dof())?;
-        let poses = py.detach(|| robot.fk(&q)).map_err(err)?;
-        array(py, poses.into_vec(), &[q.len(), 4, 4], f32_in)
+        match q.extract::<PyReadonlyArrayDyn<'py, f32>>() {
+            Ok(q32) => run(self, &robot, &q32),
+            Err(_) => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?),
+        }
     }
 
-    #[pyo3(signature = (q, frame, backend, gpu, precision, f32_in))]
-    #[allow(clippy::too_many_arguments)]
+    /// As [`Robot::fk`], with the Jacobians in `frame`.
+    #[pyo3(signature = (q, frame, backend, gpu, precision))]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArrayDyn<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: &str,
         backend: &str,
         gpu: Option<PyRef<'py, Gpu>>,
         precision: Option<&str>,
-        f32_in: bool,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        fn run<'py, T: numpy::Element + Scalar>(
+            this: &Robot,
+            robot: &Batched,
+            q: &PyReadonlyArrayDyn<'py, T>,
+            frame: Frame,
+        ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+            let py = q.py();
+            let q = joints(q, "q", this.chain.dof())?;
+            let (poses, j) = py.detach(|| robot.jacobian(&q, frame)).map_err(err)?;
+            let shape = j.shape();
+            Ok((
+                PyArray1::from_vec(py, poses.into_vec()).reshape([q.len(), 4, 4])?.into_any(),
+                PyArray1::from_vec(py, j.into_vec()).reshape(shape)?.into_any(),
+            ))
+        }
         let frame = self::frame(frame)?;
+        let f32_in = q.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
-        let q = joints(&q, "q", self.chain.dof())?;
-        let (poses, j) = py.detach(|| robot.jacobian(&q, frame)).map_err(err)?;
-        let shape = j.shape();
-        Ok((array(py, poses.into_vec(), &[q.len(), 4, 4], f32_in)?, array(py, j.into_vec(), &shape, f32_in)?))
+        match q.extract::<PyReadonlyArrayDyn<'py, f32>>() {
+            Ok(q32) => run(self, &robot, &q32, frame),
+            Err(_) => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?, frame),
+        }
     }
 
     /// `algo` is "rnea" (x = q̈), "aba" (x = τ) or "crba" (qd and x unused).
@@ -503,48 +544,25 @@ fn workspace<'py>(
         other => return Err(PyValueError::new_err(format!("sampler='{other}': give 'random' or 'sobol'"))),
     };
     let options = Options { samples, voxel, seed, sampler, save_samples, sigma_threshold, hist_bins: 256 };
-    let context = || match &gpu {
-        Some(g) => Ok(g.context.clone()),
-        None => default_gpu(py),
+    let held = gpu.as_ref().map(|g| g.context.clone());
+    let context = || match held {
+        Some(c) => Ok(c),
+        None => default_gpu_detached(),
     };
-    let f64_asked = match precision {
-        None | Some("f32") => false,
-        Some("f64") => true,
+    let precision = match precision {
+        None => None,
+        Some("f32") => Some(Precision::F32),
+        Some("f64") => Some(Precision::F64),
         Some(other) => {
             return Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None")));
         }
     };
-    let run = |on_gpu: Option<Arc<GpuContext>>| -> screwbatch::Result<Workspace> {
-        py.detach(|| match on_gpu {
-            Some(ctx) => ws::run_gpu(&ctx, chain, &options, |_| {}),
-            None if f64_asked => ws::run_cpu(chain, &options, |_| {}),
-            None => ws::run_fast(chain, &options, |_| {}),
-        })
-    };
-    let study = match backend {
-        Some("gpu") if f64_asked => {
-            return Err(PyValueError::new_err(
-                "precision='f64': the GPU workspace kernel runs in f32; use backend='cpu-ref' for f64",
-            ));
-        }
-        Some("gpu") => run(Some(context().map_err(err)?)),
-        Some("cpu") => run(None),
-        Some("cpu-ref") => py.detach(|| ws::run_cpu(chain, &options, |_| {})),
-        None if f64_asked => run(None),
-        None => match context() {
-            Ok(ctx) => run(Some(ctx)),
-            Err(e) => {
-                warn_all(py, "screwbatch", [format!("{e}; running on the CPU")])?;
-                run(None)
-            }
-        },
-        Some(other) => {
-            return Err(PyValueError::new_err(format!(
-                "backend='{other}': the backends are 'cpu-ref', 'cpu' and 'gpu'"
-            )));
-        }
+    let name = backend.map(backend_name).transpose()?;
+    let (study, note) =
+        py.detach(|| ws::run(chain, &options, name, precision, context, |_| {})).map_err(err)?;
+    if let Some(note) = note {
+        warn_all(py, "screwbatch", [note])?;
     }
-    .map_err(err)?;
     let out = PyDict::new(py);
     let summary = serde_json::to_string(&study.summary(chain, &options))
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;

@@ -45,7 +45,9 @@ def gpu_or_skip():
 
 def backends():
     """(backend, dtype, pose tolerance) for each backend and precision."""
-    out = [("cpu-ref", np.float64, 1e-10), ("cpu", np.float32, 5e-6), ("cpu", np.float64, 1e-10)]
+    # cpu-ref on float32: computed in f64, rounded once to float32 (an ulp of 1 m is 6e-8).
+    out = [("cpu-ref", np.float64, 1e-10), ("cpu-ref", np.float32, 1e-6)]
+    out += [("cpu", np.float32, 5e-6), ("cpu", np.float64, 1e-10)]
     gpu = gpu_or_skip()
     out.append((gpu, np.float32, 5e-6))
     if gpu.supports_f64:
@@ -177,6 +179,12 @@ def test_single_items_fortran_order_and_integer_inputs():
     assert np.array_equal(arm.fk(np.asfortranarray(q), backend="cpu-ref"), T)
     assert np.array_equal(arm.fk(q[:, ::1][::2], backend="cpu-ref"), T[::2]), "strided rows"
     assert arm.fk(np.zeros(7, dtype=int)).dtype == np.float64
+    q32 = q.astype(np.float32)
+    T32 = arm.fk(q32)
+    assert T32.dtype == np.float32 and np.array_equal(arm.fk(np.asfortranarray(q32)), T32)
+    assert np.array_equal(arm.fk(q32[::2]), T32[::2]), "strided float32 rows"
+    assert sb._prepare(q32, "q", 1, keep_float32=True)[0] is q32, "C-contiguous float32 is not copied"
+    assert sb._prepare(q, "q", 1)[0] is q, "C-contiguous float64 is not copied"
     t, j = arm.fk(q[0], jacobian="body")
     assert t.shape == (4, 4) and j.shape == (6, 7)
     assert arm.rnea(q[0]).shape == (7,) and arm.crba(q[0]).shape == (7, 7)

@@ -211,6 +211,7 @@ pub fn run(
     };
     chain.require_uncoupled("the bench")?;
     let fast_chain = screwbatch::fast::FastChain::new(chain);
+    let fast_robot = screwbatch::batch::Robot::new(chain, &screwbatch::batch::Backend::Fast)?;
     let mut rng = screwbatch::model::configurations::Counter::new(plan.seed);
     for &size in &plan.sizes {
         let q = rng.configurations(chain, size)?;
@@ -222,7 +223,7 @@ pub fn run(
                     _ if kernel == Kernel::Bodies => bodies(backend, ctx, size, plan)?,
                     _ if kernel == Kernel::Ik => ik(chain, backend, ctx, gpu_chain.as_ref(), &q, plan)?,
                     Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
-                    Backend::Cpu => cpu_fast(&fast_chain, kernel, &q, size, plan.budget),
+                    Backend::Cpu => cpu_fast(&fast_robot, &fast_chain, kernel, &q, size, plan.budget)?,
                     Backend::Gpu => {
                         on_gpu(ctx.unwrap(), gpu_chain.as_ref().unwrap(), kernel, &q, size, plan)?
                     }
@@ -509,38 +510,44 @@ fn ik(
 }
 
 fn cpu_fast(
+    robot: &screwbatch::batch::Robot,
     chain: &screwbatch::fast::FastChain,
     kernel: Kernel,
     q: &[f64],
     n: usize,
     budget: Duration,
-) -> Record {
+) -> Result<Record> {
     let stride = match kernel {
         Kernel::Fk => 12,
         Kernel::Jacobian => 12 + 6 * chain.dof(),
         _ => unreachable!("the fast path has only fk and jacobian"),
     };
-    // End to end takes f64 and allocates the result, as a caller gets it. Kernel-only runs on a
-    // resident f32 batch into one reused buffer, as the GPU's kernel-only time does.
+    // End to end is the batched API as a Rust caller (and the Python package) calls it: f64
+    // in, checked, the typed f64 batches (4x4 poses, 6 × dof Jacobians) allocated and written.
+    // Kernel-only runs on a resident f32 batch into one reused buffer in the flat layout, as
+    // the GPU's kernel-only time does.
     let resident: Vec<f32> = q.iter().map(|&x| x as f32).collect();
     let mut reused = vec![0.0f32; n * stride];
-    let end_to_end = || match kernel {
-        Kernel::Fk => drop(std::hint::black_box(screwbatch::fast::fk(chain, q))),
-        Kernel::Jacobian => {
-            drop(std::hint::black_box(screwbatch::fast::jacobian(chain, q, Frame::WorldAligned)))
+    let q = screwbatch::batch::Joints::borrowed(q, chain.dof())?;
+    let end_to_end = || -> Result<Duration> {
+        let start = Instant::now();
+        match kernel {
+            Kernel::Fk => drop(std::hint::black_box(robot.fk(&q)?)),
+            Kernel::Jacobian => drop(std::hint::black_box(robot.jacobian(&q, Frame::WorldAligned)?)),
+            _ => unreachable!("the fast path has only fk and jacobian"),
         }
-        _ => unreachable!("the fast path has only fk and jacobian"),
+        Ok(start.elapsed())
     };
     let kernel_only = |out: &mut [f32]| match kernel {
         Kernel::Fk => screwbatch::fast::fk_into(chain, &resident, out),
         Kernel::Jacobian => screwbatch::fast::jacobian_into(chain, &resident, Frame::WorldAligned, out),
         _ => unreachable!("the fast path has only fk and jacobian"),
     };
-    let (median, repeats) = median_of(budget, || Ok(timed(end_to_end))).expect("the CPU path does not fail");
+    let (median, repeats) = median_of(budget, end_to_end)?;
     let (kernel_time, _) =
         median_of(budget, || Ok(timed(|| kernel_only(&mut reused)))).expect("the CPU path does not fail");
     let kernel_time = Some((kernel_time, "resident-f32"));
-    record(kernel, Backend::Cpu, screwbatch::fast::describe(), "f32", n, repeats, median, kernel_time)
+    Ok(record(kernel, Backend::Cpu, screwbatch::fast::describe(), "f32", n, repeats, median, kernel_time))
 }
 
 fn on_gpu(
