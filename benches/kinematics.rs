@@ -87,7 +87,8 @@ fn workspace(c: &mut Criterion) {
     let mut group = c.benchmark_group("workspace panda (samples)");
     group.sample_size(10);
     for n in [10_000u64, 100_000, 1_000_000] {
-        let options = Options::new(n);
+        // The fused uniform study, without the boundary refinement.
+        let options = Options { refine: None, ..Options::new(n) };
         group.throughput(Throughput::Elements(n));
         if n <= 100_000 {
             group.bench_function(BenchmarkId::new("cpu-ref", n), |b| {

@@ -619,37 +619,10 @@ fn precision_is_what_was_asked_for() {
     // The workspace study's GPU kernel is f32 only: f64 there is refused before any adapter is
     // opened, naming the flag; f64 on the CPU is the reference.
     let out = dir.path().join("ws");
-    let (ok, _, err) = screwbatch(&[
-        "workspace",
-        "--robot",
-        "ur5e",
-        "--samples",
-        "1000",
-        "--backend",
-        "gpu",
-        "--precision",
-        "f64",
-        "--out",
-        s(&out),
-        "--quiet",
-    ]);
+    let (ok, _, err) = small_workspace(&out, &["--backend", "gpu", "--precision", "f64"]);
     assert!(!ok && err.contains("--precision f64") && err.contains("cpu-ref"), "{err}");
-    let (ok, text, err) = screwbatch(&[
-        "workspace",
-        "--robot",
-        "ur5e",
-        "--samples",
-        "1000",
-        "--voxel",
-        "0.1",
-        "--backend",
-        "cpu",
-        "--precision",
-        "f64",
-        "--out",
-        s(&out),
-        "--quiet",
-    ]);
+    let (ok, text, err) =
+        small_workspace(&out, &["--voxel", "0.1", "--backend", "cpu", "--precision", "f64"]);
     assert!(ok && text.contains("f64 reference"), "{text}{err}");
 }
 
@@ -795,4 +768,46 @@ fn f64_on_an_adapter_without_it() {
     assert!(ok && err.contains("lacks SHADER_F64: computing in f32"), "{err}");
     let (ok, err) = run(&["--precision", "f32"]);
     assert!(ok && !err.contains("SHADER_F64"), "{err}");
+}
+
+/// The workspace study refines its boundary by default: the summary says how (the uniform-only
+/// volume, the rounds, whether it converged), the voxel table has the voxels refinement found;
+/// `--no-refine` is the uniform study, whose volume is the refined one's uniform figure.
+#[test]
+fn workspace_refines_by_default_and_no_refine_is_uniform() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["workspace", "--robot", "ur5e", "--samples", "20000", "--voxel", "0.1"];
+        args.extend_from_slice(&["--backend", "cpu", "--quiet", "--out", s(&out)]);
+        args.extend_from_slice(extra);
+        let (ok, text, err) = screwbatch(&args);
+        assert!(ok, "{err}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        (text, summary, npy::read(&out.join("voxels.npy")).unwrap())
+    };
+    let (text, refined, voxels) = run("refined", &[]);
+    let r = &refined["refinement"];
+    assert!(text.contains("refined in") && text.contains("uniform samples alone"), "{text}");
+    assert!(r["rounds"].as_array().is_some_and(|a| !a.is_empty()) && r["converged"].is_boolean(), "{r}");
+    assert!(r["note"].as_str().unwrap().contains("uniform samples alone"));
+    assert_eq!(voxels.shape, vec![refined["occupied_voxels"].as_u64().unwrap() as usize, 11]);
+    let (text, uniform, _) = run("uniform", &["--no-refine"]);
+    assert!(text.contains("--no-refine") && uniform.get("refinement").is_none(), "{text}");
+    assert_eq!(uniform["reachable_volume_m3"], r["uniform_volume_m3"]);
+    assert!(refined["reachable_volume_m3"].as_f64() > uniform["reachable_volume_m3"].as_f64());
+    for (flag, value) in [("--tolerance", "0"), ("--max-samples", "100")] {
+        let out = dir.path().join("bad");
+        let (ok, _, err) = small_workspace(&out, &["--backend", "cpu", flag, value]);
+        assert!(!ok && err.contains(&format!("{flag} {value}")), "{err}");
+        assert!(!out.join("summary.json").exists(), "nothing written on an error");
+    }
+}
+
+/// `screwbatch workspace` on the UR5e with 1000 samples into `out`, quiet, with `extra`.
+fn small_workspace(out: &Path, extra: &[&str]) -> (bool, String, String) {
+    let mut args = vec!["workspace", "--robot", "ur5e", "--samples", "1000", "--quiet", "--out", s(out)];
+    args.extend_from_slice(extra);
+    screwbatch(&args)
 }

@@ -12,10 +12,12 @@ use std::f64::consts::PI;
 
 use screwbatch::model::urdf;
 use screwbatch::sampling::{self, Sampler};
+use screwbatch::studies::refine::Refine;
 use screwbatch::studies::workspace::{self, Options, Plan, SAMPLE_TAIL};
 
+/// A uniform study (no refinement), every sample kept.
 fn options(samples: u64, sampler: Sampler, seed: u64) -> Options {
-    Options { sampler, seed, save_samples: true, ..Options::new(samples) }
+    Options { sampler, seed, save_samples: true, refine: None, ..Options::new(samples) }
 }
 
 /// `a` (f32: the GPU or the fast CPU path) against the reference `c` on the same samples.
@@ -189,6 +191,7 @@ fn shell_volume_converges() {
     let voxel = 0.04;
     let mut o = Options::new(400_000);
     o.voxel = voxel;
+    o.refine = None;
     let ws = match common::gpu::context() {
         Some(ctx) => workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap(),
         None => workspace::run_cpu(&chain, &o, |_| {}).unwrap(),
@@ -207,6 +210,81 @@ fn shell_volume_converges() {
     assert!(err.abs() <= band, "estimate {} vs exact {exact}", s.reachable_volume_m3);
     assert!((v[2] - exact).abs() < (v[1] - exact).abs(), "more samples bring the estimate closer: {v:?}");
     assert!((s.reach_max_m - outer).abs() < 1e-3 && (s.reach_min_m - inner).abs() < 1e-2);
+}
+
+/// Whether each voxel of `grid` meets the solid shell `inner ≤ |p| ≤ outer`, to within `slack`:
+/// the shell arm's reachable voxels.
+fn shell_voxels(grid: &workspace::Grid, inner: f64, outer: f64, slack: f64) -> Vec<bool> {
+    (0..grid.len())
+        .map(|v| {
+            let (ix, _) = grid.centre(v);
+            let (mut near, mut far) = (0.0f64, 0.0f64);
+            for a in 0..3 {
+                let lo = grid.origin[a] + ix[a] as f64 * grid.voxel;
+                let hi = lo + grid.voxel;
+                near += (0.0f64.clamp(lo, hi)).powi(2);
+                far += lo.abs().max(hi.abs()).powi(2);
+            }
+            near.sqrt() <= outer + slack && far.sqrt() >= inner - slack
+        })
+        .collect()
+}
+
+/// The shell arm (a yaw, then a planar 2R) reaches the solid shell between |l1 − l2| and
+/// l1 + l2. From a pilot too small to cover it, boundary refinement reaches within 1% of the
+/// shell's voxel count, adds no voxel the shell does not meet (every refinement sample is a
+/// real configuration within the limits), and leaves the uniform samples' counts, histogram and
+/// near-singular count as they were.
+#[test]
+fn refinement_converges_on_the_shell_arm_and_adds_only_reachable_voxels() {
+    let (l1, l2) = (0.7, 0.4);
+    let chain = planar_2r(l1, l2, true);
+    let refine = Refine { tolerance: 0.0002, max_samples: 4_000_000 };
+    let pilot = 40_000;
+    type Run = fn(&screwbatch::Chain, &Options, fn(u64)) -> screwbatch::Result<workspace::Workspace>;
+    let runs: [(&str, Run); 2] =
+        [("cpu", |c, o, p| workspace::run_fast(c, o, p)), ("cpu-ref", |c, o, p| workspace::run_cpu(c, o, p))];
+    for (name, run) in runs {
+        let uniform = Options { voxel: 0.05, seed: 11, refine: None, ..Options::new(pilot) };
+        let refined = Options { refine: Some(refine), ..uniform.clone() };
+        let (u, r) = (run(&chain, &uniform, |_| {}).unwrap(), run(&chain, &refined, |_| {}).unwrap());
+        let reachable = shell_voxels(&r.grid, l1 - l2, l1 + l2, 1e-5);
+        let exact = reachable.iter().filter(|&&x| x).count() as f64;
+        let stray = (0..r.grid.len()).filter(|&v| r.reduction.is_occupied(v) && !reachable[v]).count();
+        assert_eq!(stray, 0, "{name}: voxels the shell does not meet");
+        let (before, after) = (u.reduction.occupied() as f64, r.reduction.occupied() as f64);
+        let summary = r.summary(&chain, &refined);
+        let rounds = &summary.refinement.as_ref().unwrap().rounds;
+        eprintln!(
+            "{name}: exact {exact} voxels, uniform {before}, refined {after} in {} rounds",
+            rounds.len()
+        );
+        assert!(before < 0.9 * exact, "{name}: the pilot alone should leave the shell unfinished");
+        assert!((after - exact).abs() <= 0.01 * exact, "{name}: refined {after} voxels of {exact}");
+        assert!(summary.refinement.as_ref().unwrap().converged, "{name}");
+        assert_eq!(u.reduction.counts, r.reduction.counts, "{name}: the uniform counts are untouched");
+        assert_eq!(u.reduction.histogram, r.reduction.histogram, "{name}");
+        assert_eq!(u.reduction.near_singular, r.reduction.near_singular, "{name}");
+        assert_eq!(
+            summary.refinement.as_ref().unwrap().uniform_volume_m3,
+            u.summary(&chain, &uniform).reachable_volume_m3
+        );
+    }
+}
+
+/// A refined study is a pure function of its options: the same on one thread as on all.
+#[test]
+fn refinement_does_not_depend_on_the_threads() {
+    let chain = screwbatch::model::load("ur5e", None).unwrap();
+    let o = Options { voxel: 0.1, seed: 5, ..Options::new(20_000) };
+    let all = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let one = pool.install(|| workspace::run_fast(&chain, &o, |_| {}).unwrap());
+    assert_eq!(all.reduction.refined, one.reduction.refined);
+    assert_eq!(all.reduction.max_manipulability, one.reduction.max_manipulability);
+    let rounds = |w: &workspace::Workspace| serde_json::to_string(&w.refinement).unwrap();
+    assert_eq!(rounds(&all), rounds(&one));
+    assert!(all.refinement.as_ref().unwrap().refinement_samples > 0);
 }
 
 #[test]

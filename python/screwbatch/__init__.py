@@ -208,10 +208,20 @@ def workspace(
     save_samples=False,
     backend=None,
     precision=None,
+    refine=True,
+    tolerance=0.005,
+    max_samples=None,
 ):
     """The workspace study of ``screwbatch workspace``: ``samples`` configurations uniform
     within the limits (``sampler="random"`` or ``"sobol"``), their tips binned in cubic voxels
     of ``voxel`` metres, with the manipulability of the world-aligned Jacobian per voxel.
+
+    With ``refine=True`` (the default) the boundary is then refined: configurations near those
+    whose tip landed in a boundary voxel, perturbed within the limits, in rounds until the volume
+    changes by less than ``tolerance`` between rounds or ``max_samples`` (default twice
+    ``samples``) are spent. Refinement samples feed only the occupancy and the per-voxel maxima;
+    counts, densities and percentiles stay the uniform samples'. ``summary["refinement"]`` holds
+    the uniform-only volume, the rounds and whether it converged.
 
     ``backend=None`` is the command line's default: the GPU, else the fast CPU path (with a
     warning); ``precision="f64"`` runs the f64 reference on the CPU.
@@ -226,11 +236,15 @@ def workspace(
     >>> ws = sb.workspace(sb.Robot("ur5e"), samples=20_000, voxel=0.1, backend="cpu")
     >>> ws["summary"]["samples"], ws["counts"].shape == tuple(ws["dims"])
     (20000, True)
+    >>> r = ws["summary"]["refinement"]
+    >>> ws["summary"]["reachable_volume_m3"] >= r["uniform_volume_m3"], r["converged"]
+    (True, True)
     >>> int(ws["counts"].sum()) + ws["summary"]["samples_outside_grid"]
     20000
     """
     name, gpu = (None, None) if backend is None else _backend(backend)
     return _screwbatch.workspace(
         robot._r, int(samples), float(voxel), int(seed), sampler, float(sigma_threshold),
-        bool(save_samples), name, gpu, precision,
+        bool(save_samples), name, gpu, precision, bool(refine), float(tolerance),
+        None if max_samples is None else int(max_samples),
     )

@@ -109,6 +109,9 @@ def workspace(
     save_samples: bool = False,
     backend: Backend | None = None,
     precision: PrecisionName | None = None,
+    refine: bool = True,
+    tolerance: float = 0.005,
+    max_samples: int | None = None,
 ) -> dict[str, object]: ...
 def adapters() -> list[dict[str, object]]: ...
 def builtins() -> list[str]: ...

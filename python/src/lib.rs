@@ -517,7 +517,7 @@ fn adapters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
 /// `counts` and `max_manipulability` of shape `dims`, indexed `[ix, iy, iz]`; with
 /// `save_samples`, `samples` (one row per sample, columns `sample_columns`).
 #[pyfunction]
-#[pyo3(signature = (robot, samples, voxel, seed, sampler, sigma_threshold, save_samples, backend, gpu, precision))]
+#[pyo3(signature = (robot, samples, voxel, seed, sampler, sigma_threshold, save_samples, backend, gpu, precision, refine, tolerance, max_samples))]
 #[allow(clippy::too_many_arguments)]
 fn workspace<'py>(
     py: Python<'py>,
@@ -531,6 +531,9 @@ fn workspace<'py>(
     backend: Option<&str>,
     gpu: Option<PyRef<'py, Gpu>>,
     precision: Option<&str>,
+    refine: bool,
+    tolerance: f64,
+    max_samples: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use screwbatch::sampling::Sampler;
     use screwbatch::studies::workspace::{self as ws, Options, SAMPLE_TAIL, Workspace};
@@ -543,7 +546,15 @@ fn workspace<'py>(
         "sobol" => Sampler::Sobol,
         other => return Err(PyValueError::new_err(format!("sampler='{other}': give 'random' or 'sobol'"))),
     };
-    let options = Options { samples, voxel, seed, sampler, save_samples, sigma_threshold, hist_bins: 256 };
+    let refine = match (refine, tolerance, max_samples) {
+        (false, _, _) => None,
+        (true, tolerance, max_samples) => Some(screwbatch::studies::refine::Refine {
+            tolerance,
+            max_samples: max_samples.unwrap_or(Options::default_refine(samples).max_samples),
+        }),
+    };
+    let options =
+        Options { samples, voxel, seed, sampler, save_samples, sigma_threshold, hist_bins: 256, refine };
     let held = gpu.as_ref().map(|g| g.context.clone());
     let context = || match held {
         Some(c) => Ok(c),

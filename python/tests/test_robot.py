@@ -260,11 +260,12 @@ def test_adapters_and_builtins():
 def test_workspace_study_agrees_across_backends():
     arm = sb.Robot("panda")
     gpu = gpu_or_skip()
-    runs = {b: sb.workspace(arm, samples=30_000, voxel=0.1, seed=3, backend=b)
+    runs = {b: sb.workspace(arm, samples=30_000, voxel=0.1, seed=3, backend=b, refine=False)
             for b in ("cpu-ref", "cpu", gpu)}
     ref = runs["cpu-ref"]
     assert ref["summary"]["samples"] == 30_000 and ref["summary"]["backend"] == "cpu-ref"
-    assert ref["voxels"].shape[1] == len(ref["voxel_columns"]) == 10
+    assert ref["voxels"].shape[1] == len(ref["voxel_columns"]) == 11
+    assert "refinement" not in ref["summary"]
     assert ref["counts"].sum() + ref["summary"]["samples_outside_grid"] == 30_000
     # The voxel table and the maps are one reduction: the table's counts are the map's entries.
     ix = ref["voxels"][:, :3].astype(int)
@@ -277,6 +278,15 @@ def test_workspace_study_agrees_across_backends():
     saved = sb.workspace(arm, samples=100, voxel=0.1, backend="cpu", save_samples=True)
     assert saved["samples"].shape == (100, len(saved["sample_columns"])) == (100, 7 + 14)
     assert saved["sample_columns"][:2] == ["panda_joint1", "panda_joint2"]
+    # Refinement adds voxels that the uniform samples missed, and leaves their counts alone.
+    refined = sb.workspace(arm, samples=30_000, voxel=0.1, seed=3, backend="cpu", max_samples=200_000)
+    r = refined["summary"]["refinement"]
+    assert r["uniform_volume_m3"] == runs["cpu"]["summary"]["reachable_volume_m3"]
+    assert refined["summary"]["reachable_volume_m3"] > r["uniform_volume_m3"]
+    assert np.array_equal(refined["counts"], runs["cpu"]["counts"])
+    assert r["rounds"][-1]["samples"] <= 200_000 and r["refinement_samples"] > 0
+    with pytest.raises(ValueError, match="max_samples"):
+        sb.workspace(arm, samples=1000, max_samples=10)
     with pytest.raises(ValueError, match="samples=0"):
         sb.workspace(arm, samples=0)
     with pytest.raises(ValueError, match="GPU workspace kernel runs in f32"):

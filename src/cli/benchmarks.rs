@@ -285,6 +285,8 @@ fn workspace(
     use screwbatch::studies::workspace as ws;
     let mut options = ws::Options::new(n as u64);
     options.seed = plan.seed;
+    // The fused uniform study: its throughput is the kernel's (refinement is a study choice).
+    options.refine = None;
     let mut adapter = String::new();
     // The GPU's kernel-only time: its dispatches' timestamps, summed per run.
     let mut kernel_s = Vec::new();

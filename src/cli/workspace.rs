@@ -11,6 +11,7 @@ use screwbatch::batch::BackendName;
 use screwbatch::io::{npy, plots, write_atomic};
 use screwbatch::layout::Precision;
 use screwbatch::sampling::Sampler;
+use screwbatch::studies::refine::Refine;
 use screwbatch::studies::workspace::{self, Options, Workspace};
 use screwbatch::{Chain, Error, Result};
 
@@ -40,6 +41,16 @@ pub struct WorkspaceArgs {
     /// Near-singular means σ_min(J) below this.
     #[arg(long, default_value_t = workspace::DEFAULT_SIGMA_THRESHOLD)]
     sigma_threshold: f64,
+    /// The uniform study alone: no boundary refinement after it.
+    #[arg(long)]
+    no_refine: bool,
+    /// Refine the boundary in rounds until the volume changes by less than this fraction from
+    /// one round to the next.
+    #[arg(long, default_value_t = screwbatch::studies::refine::DEFAULT_TOLERANCE)]
+    tolerance: f64,
+    /// The most samples of the study, uniform and refinement together (default: twice --samples).
+    #[arg(long)]
+    max_samples: Option<u64>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -77,11 +88,18 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         save_samples: args.save_samples,
         sigma_threshold: args.sigma_threshold,
         hist_bins: 256,
+        refine: (!args.no_refine).then(|| Refine {
+            tolerance: args.tolerance,
+            max_samples: args.max_samples.unwrap_or(Options::default_refine(args.samples).max_samples),
+        }),
     };
     if options.samples == 0 {
         return Err(Error::Unsupported("--samples 0: a study needs at least one sample".into()));
     }
-    let bar = progress_bar(options.samples, args.quiet);
+    let bar = progress_bar(
+        options.refine.map_or(options.samples, |r| r.max_samples.max(options.samples)),
+        args.quiet,
+    );
     let tick = |done: u64| bar.set_position(done);
     let name = args.backend.map(|b| match b {
         WsBackend::Gpu => BackendName::Gpu,
@@ -100,17 +118,38 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     bar.finish_and_clear();
     write_outputs(&out, &chain, &options, &ws)?;
     let s = ws.summary(&chain, &options);
+    let samples = s.refinement.as_ref().map_or(options.samples, |r| options.samples + r.refinement_samples);
     println!(
-        "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})\nreachable volume {:.4} m³ ({} voxels of {} m); reach {:.3}–{:.3} m; median manipulability {:.4}; near-singular {:.2}%\nwrote {}",
+        "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
         chain.name(),
-        options.samples,
+        samples,
         s.wall_s,
-        s.throughput_per_s,
+        samples as f64 / s.wall_s.max(1e-9),
         s.backend,
-        s.adapter,
-        s.reachable_volume_m3,
-        s.occupied_voxels,
-        options.voxel,
+        s.adapter
+    );
+    match &s.refinement {
+        Some(r) => println!(
+            "reachable volume {:.4} m³ ({} voxels of {} m), refined in {} round{} ({}; uniform samples alone: {:.4} m³)",
+            s.reachable_volume_m3,
+            s.occupied_voxels,
+            options.voxel,
+            r.rounds.len(),
+            if r.rounds.len() == 1 { "" } else { "s" },
+            if r.converged {
+                format!("converged to {}%", 100.0 * r.tolerance)
+            } else {
+                format!("not converged within --max-samples {}", r.max_samples)
+            },
+            r.uniform_volume_m3
+        ),
+        None => println!(
+            "reachable volume {:.4} m³ ({} voxels of {} m), uniform samples alone (--no-refine)",
+            s.reachable_volume_m3, s.occupied_voxels, options.voxel
+        ),
+    }
+    println!(
+        "reach {:.3}–{:.3} m; median manipulability {:.4}; near-singular {:.2}%\nwrote {}",
         s.reach_min_m,
         s.reach_max_m,
         s.manipulability.p50,
@@ -157,18 +196,21 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
     let r = &ws.reduction;
     let axes = ["x", "y", "z"];
     for (a, b) in [(0, 1), (0, 2), (1, 2)] {
-        // Project along the third axis onto the (a, b) plane: counts add, maxima take the max.
+        // Project along the third axis onto the (a, b) plane: counts (the uniform samples') add,
+        // maxima (the refinement's too) take the max.
         let (na, nb) = (g.dims[a], g.dims[b]);
         let mut density = vec![0.0; na * nb];
         let mut best = vec![0.0f64; na * nb];
-        for (v, &count) in r.counts.iter().enumerate().filter(|(_, c)| **c > 0) {
+        let mut reached = vec![false; na * nb];
+        for v in (0..r.counts.len()).filter(|&v| r.is_occupied(v)) {
             let (ix, _) = g.centre(v);
             let k = ix[a] + na * ix[b];
-            density[k] += count as f64;
+            density[k] += r.counts[v] as f64;
             best[k] = best[k].max(r.max_manipulability[v]);
+            reached[k] = true;
         }
         // Crop to the occupied cells, one voxel of margin around them.
-        let occupied: Vec<usize> = (0..na * nb).filter(|&k| density[k] > 0.0).collect();
+        let occupied: Vec<usize> = (0..na * nb).filter(|&k| reached[k]).collect();
         let (mut a0, mut a1, mut b0, mut b1) = (na, 0, nb, 0);
         for &k in &occupied {
             (a0, a1, b0, b1) = (a0.min(k % na), a1.max(k % na), b0.min(k / na), b1.max(k / na));
@@ -180,7 +222,7 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
             (0..ca * cb)
                 .map(|k| {
                     let src = (a0 + k % ca) + na * (b0 + k / ca);
-                    (density[src] > 0.0).then_some(x[src])
+                    reached[src].then_some(x[src])
                 })
                 .collect()
         };

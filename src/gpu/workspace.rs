@@ -330,6 +330,7 @@ pub(crate) fn reduce(
     ctx.give_back([voxels]);
     let ((counts, max_manipulability), (sum_manipulability, max_inverse_condition)) = fields?;
     let red = Reduction {
+        refined: vec![0; counts.len()],
         counts,
         max_manipulability,
         sum_manipulability,

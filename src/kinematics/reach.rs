@@ -117,6 +117,9 @@ pub struct Reduction {
     pub outside: u64,
     /// (samples so far, occupied voxels) at N/4, N/2 and N.
     pub occupied_at: Vec<(u64, u64)>,
+    /// Per voxel, the boundary refinement's samples in it (`studies::refine`): they make a
+    /// voxel occupied and raise its maxima, and count nowhere else.
+    pub refined: Vec<u32>,
 }
 
 impl Reduction {
@@ -136,6 +139,7 @@ impl Reduction {
             near_singular: 0,
             outside: 0,
             occupied_at: Vec::new(),
+            refined: vec![0; n],
         }
     }
 
@@ -171,8 +175,23 @@ impl Reduction {
         }
     }
 
+    /// Voxels reached by a uniform or a refinement sample.
     pub fn occupied(&self) -> u64 {
-        self.counts.iter().filter(|&&c| c > 0).count() as u64
+        (0..self.counts.len()).filter(|&v| self.is_occupied(v)).count() as u64
+    }
+
+    pub fn is_occupied(&self, v: usize) -> bool {
+        self.counts[v] > 0 || self.refined.get(v).is_some_and(|&r| r > 0)
+    }
+
+    /// A refinement sample: its voxel's occupancy and maxima, nothing else. Returns its voxel
+    /// (none outside the grid).
+    pub fn add_refined(&mut self, grid: &Grid, pose: &Pose, m: &Measures) -> Option<usize> {
+        let v = grid.cell(&[pose.p.x, pose.p.y, pose.p.z])?;
+        self.refined[v] = self.refined[v].saturating_add(1);
+        self.max_manipulability[v] = self.max_manipulability[v].max(m.manipulability);
+        self.max_inverse_condition[v] = self.max_inverse_condition[v].max(m.inverse_condition);
+        Some(v)
     }
 }
 

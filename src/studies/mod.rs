@@ -1,4 +1,5 @@
 //! Studies over many configurations: sampling plans, reductions and summaries.
 
 pub mod redundancy;
+pub mod refine;
 pub mod workspace;

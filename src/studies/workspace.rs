@@ -17,6 +17,7 @@ pub use crate::kinematics::reach::{Grid, Plan, Reduction, Sample, reach_bound};
 use crate::layout::Precision;
 use crate::model::Chain;
 use crate::sampling::Sampler;
+use crate::studies::refine::{self, Evaluator, Refine, Refinement};
 
 /// What to sample and how to reduce it.
 #[derive(Clone, Debug)]
@@ -31,9 +32,13 @@ pub struct Options {
     /// A sample is near-singular when the smallest singular value of its Jacobian is below this.
     pub sigma_threshold: f64,
     pub hist_bins: usize,
+    /// After the `samples` uniform ones, refine the boundary ([`crate::studies::refine`]);
+    /// `None` is the uniform study alone.
+    pub refine: Option<Refine>,
 }
 
 impl Options {
+    /// `samples` uniform samples in 2 cm voxels, refined by default ([`Options::default_refine`]).
     pub fn new(samples: u64) -> Self {
         Self {
             samples,
@@ -43,9 +48,22 @@ impl Options {
             save_samples: false,
             sigma_threshold: DEFAULT_SIGMA_THRESHOLD,
             hist_bins: 256,
+            refine: Some(Self::default_refine(samples)),
+        }
+    }
+
+    /// Refinement to [`refine::DEFAULT_TOLERANCE`] within [`REFINE_BUDGET`] times the uniform
+    /// samples in all.
+    pub fn default_refine(samples: u64) -> Refine {
+        Refine {
+            tolerance: refine::DEFAULT_TOLERANCE,
+            max_samples: samples.saturating_mul(REFINE_BUDGET).min(MAX_SAMPLES),
         }
     }
 }
+
+/// The default budget of a refined study: this many times its uniform samples, in all.
+pub const REFINE_BUDGET: u64 = 2;
 
 /// The default near-singular threshold on σ_min(J).
 pub const DEFAULT_SIGMA_THRESHOLD: f64 = 1e-2;
@@ -80,6 +98,8 @@ pub struct Workspace {
     /// The GPU's own time in the study's kernels, by timestamp queries where the adapter has
     /// them; `None` on the CPU.
     pub kernel_s: Option<f64>,
+    /// What the boundary refinement did, where it ran.
+    pub refinement: Option<Refinement>,
 }
 
 /// Sample counts at which the occupied volume is read: N/4, N/2, N.
@@ -120,6 +140,25 @@ fn check(options: &Options, dof: usize) -> Result<()> {
     if options.samples > MAX_SAMPLES {
         return Err(Error::parameter("samples", options.samples, format!("at most {MAX_SAMPLES} per study")));
     }
+    if let Some(r) = &options.refine {
+        if !(r.tolerance > 0.0 && r.tolerance < 1.0) {
+            return Err(Error::parameter(
+                "tolerance",
+                r.tolerance,
+                "a fraction of the volume in (0, 1), such as 0.005",
+            ));
+        }
+        if r.max_samples < options.samples || r.max_samples > MAX_SAMPLES {
+            return Err(Error::parameter(
+                "max_samples",
+                r.max_samples,
+                format!(
+                    "the study's whole budget: at least its {} uniform samples, at most {MAX_SAMPLES}",
+                    options.samples
+                ),
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -132,6 +171,7 @@ fn on_cpu(
     backend: &str,
     adapter: String,
     evaluate: impl Fn(&Plan, u64, u64) -> Vec<Sample> + Sync,
+    evaluator: Evaluator,
 ) -> Result<Workspace> {
     check(options, chain.dof())?;
     let start = Instant::now();
@@ -170,7 +210,12 @@ fn on_cpu(
             red.occupied_at.push((end, red.occupied()));
         }
     }
+    let refinement = options
+        .refine
+        .as_ref()
+        .map(|r| refine::refine(&grid, &plan, &mut red, options.samples, r, &evaluator, &mut progress));
     Ok(Workspace {
+        refinement,
         grid,
         reduction: red,
         samples: saved,
@@ -201,6 +246,7 @@ fn on_cpu(
 ///     save_samples: false,
 ///     sigma_threshold: workspace::DEFAULT_SIGMA_THRESHOLD,
 ///     hist_bins: 256,
+///     refine: None,
 /// };
 /// let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter here".into()));
 /// let (ws, note) = workspace::run(&chain, &options, Some(BackendName::Cpu), Some(Precision::F64), no_gpu, |_| {})?;
@@ -259,9 +305,15 @@ where
 /// The study on the CPU, by the f64 reference on every core. `progress` hears the samples done.
 pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
     let adapter = format!("cpu (f64 reference, {} threads)", rayon::current_num_threads());
-    on_cpu(chain, options, progress, "cpu-ref", adapter, |plan, start, end| {
-        (start..end).into_par_iter().map(|i| plan.sample(chain, i as u32)).collect()
-    })
+    on_cpu(
+        chain,
+        options,
+        progress,
+        "cpu-ref",
+        adapter,
+        |plan, start, end| (start..end).into_par_iter().map(|i| plan.sample(chain, i as u32)).collect(),
+        Evaluator::Reference(chain),
+    )
 }
 
 /// The study on the fast CPU path: the same samples; FK, the world-aligned Jacobian and the
@@ -270,7 +322,7 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
     let fc = crate::fast::FastChain::new(chain);
     let dof = chain.dof();
     let adapter = crate::fast::describe();
-    on_cpu(chain, options, progress, "cpu", adapter, |plan, start, end| {
+    let samples = |plan: &Plan, start: u64, end: u64| {
         let count = (end - start) as usize;
         let mut q = vec![0.0; count * dof];
         q.par_chunks_exact_mut(dof.max(1))
@@ -281,7 +333,16 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
             .zip(tips)
             .map(|(qi, (pose, measures))| Sample { q: qi.to_vec(), pose, measures })
             .collect()
-    })
+    };
+    on_cpu(
+        chain,
+        options,
+        progress,
+        "cpu",
+        adapter,
+        samples,
+        Evaluator::Fast(chain, crate::fast::FastChain::new(chain)),
+    )
 }
 
 /// The study on the GPU: the fused kernel, reductions on the device.
@@ -307,8 +368,16 @@ pub fn run_gpu(
         save_samples: options.save_samples,
         checkpoints: checkpoints(options.samples),
     };
-    let reduced = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, progress)?;
+    let mut progress = progress;
+    let mut reduced = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, &mut progress)?;
+    // The refinement rounds run on the fast CPU path (f32, as the kernel is): they are a few
+    // boundary voxels' worth of samples, where the uniform study is millions.
+    let refinement = options.refine.as_ref().map(|r| {
+        let evaluator = Evaluator::Fast(chain, crate::fast::FastChain::new(chain));
+        refine::refine(&grid, &plan, &mut reduced.reduction, options.samples, r, &evaluator, &mut progress)
+    });
     Ok(Workspace {
+        refinement,
         grid,
         reduction: reduced.reduction,
         samples: reduced.samples,
@@ -343,9 +412,14 @@ pub struct Summary {
     pub seed: u64,
     pub voxel_m: f64,
     pub occupied_voxels: u64,
+    /// The estimate: the uniform samples' occupancy, and the refinement's where it ran.
     pub reachable_volume_m3: f64,
-    /// The volume estimate at N/4, N/2 and N samples.
+    /// The uniform samples' volume estimate at N/4, N/2 and N.
     pub volume_convergence: Vec<VolumeAt>,
+    /// The boundary refinement: the uniform-only volume, the rounds (samples and volume after
+    /// each), whether it converged; absent for a uniform study (`--no-refine`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<Refinement>,
     pub bounding_box: BoundingBox,
     pub reach_min_m: f64,
     pub reach_max_m: f64,
@@ -424,6 +498,7 @@ impl Workspace {
             voxel_m: self.grid.voxel,
             occupied_voxels: occupied,
             reachable_volume_m3: volume(occupied),
+            refinement: self.refinement.clone(),
             volume_convergence: r
                 .occupied_at
                 .iter()
@@ -456,7 +531,7 @@ impl Workspace {
     }
 
     /// Column names of [`Workspace::voxel_table`].
-    pub const VOXEL_COLUMNS: [&'static str; 10] = [
+    pub const VOXEL_COLUMNS: [&'static str; 11] = [
         "ix",
         "iy",
         "iz",
@@ -467,21 +542,22 @@ impl Workspace {
         "max_manipulability",
         "mean_manipulability",
         "max_inverse_condition",
+        "refinement_count",
     ];
 
-    /// One row per occupied voxel: integer coordinates, centre (m), count, max and mean
-    /// manipulability, max inverse condition number.
+    /// One row per occupied voxel: integer coordinates, centre (m), the uniform samples' count,
+    /// max manipulability, the uniform samples' mean manipulability (NaN in a voxel that only
+    /// refinement reached: no uniform sample to average), max inverse condition number, and the
+    /// refinement's samples in it.
     pub fn voxel_table(&self) -> Vec<f64> {
         let r = &self.reduction;
         let mut rows = Vec::new();
-        for (v, &count) in r.counts.iter().enumerate().filter(|(_, c)| **c > 0) {
+        for v in (0..r.counts.len()).filter(|&v| r.is_occupied(v)) {
             let (ix, c) = self.grid.centre(v);
+            let count = r.counts[v];
+            let mean = if count > 0 { r.sum_manipulability[v] / count as f64 } else { f64::NAN };
             rows.extend([ix[0] as f64, ix[1] as f64, ix[2] as f64, c[0], c[1], c[2], count as f64]);
-            rows.extend([
-                r.max_manipulability[v],
-                r.sum_manipulability[v] / count as f64,
-                r.max_inverse_condition[v],
-            ]);
+            rows.extend([r.max_manipulability[v], mean, r.max_inverse_condition[v], f64::from(r.refined[v])]);
         }
         rows
     }

@@ -1,0 +1,301 @@
+//! Boundary refinement of the workspace study. Plain Monte Carlo reaches the boundary voxels
+//! last, because few configurations put the tip there: after the uniform samples, refinement
+//! draws configurations near those whose tip landed in a boundary voxel (an occupied voxel with
+//! an empty face neighbour), perturbed in joint space and clamped to the limits, in rounds,
+//! until the occupied volume changes by less than a tolerance from one round to the next or
+//! the sample budget is spent.
+//!
+//! Every refinement sample is a real evaluation of forward kinematics (and the measures) at a
+//! configuration within the limits, so refinement never adds a voxel that no configuration
+//! reaches. Its samples are biased towards the boundary, so they feed only the occupancy and
+//! the per-voxel maxima ([`Reduction::add_refined`]); the densities, the histogram and the
+//! percentiles stay those of the uniform samples.
+//!
+//! Each round is a pure function of the study's seed and of what the earlier rounds found (the
+//! frontier is walked in voxel order and reduced in sample order), so a study gives the same
+//! result on any number of threads.
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::fast::FastChain;
+use crate::kinematics::reach::{Grid, Plan, Reduction};
+use crate::kinematics::{self, Frame, Measures};
+use crate::lie::Pose;
+use crate::model::Chain;
+use crate::sampling::{pcg_hash, random_bits, unit};
+
+/// The default `tolerance`: 0.5% change of volume between rounds.
+pub const DEFAULT_TOLERANCE: f64 = 0.005;
+
+/// Perturbed configurations drawn per frontier voxel per round.
+pub const PER_VOXEL: u64 = 4;
+
+/// The perturbation's scale, as a fraction of each joint's range: log-uniform between these,
+/// so that each round probes both the next voxel and a few voxels away.
+const SCALE: (f64, f64) = (0.002, 0.05);
+
+/// The perturbation after a step towards an empty neighbour: smaller, around the step.
+const DIRECTED_SCALE: (f64, f64) = (0.0002, 0.01);
+
+/// How far to refine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refine {
+    /// Stop when the volume changes by less than this fraction from one round to the next.
+    pub tolerance: f64,
+    /// The most samples of the whole study, the uniform ones included.
+    pub max_samples: u64,
+}
+
+/// One round: the samples of the study so far (uniform included) and the volume after it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Round {
+    pub samples: u64,
+    pub frontier_voxels: u64,
+    pub reachable_volume_m3: f64,
+}
+
+/// What refinement did, for the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct Refinement {
+    /// The volume of the uniform samples alone.
+    pub uniform_volume_m3: f64,
+    pub rounds: Vec<Round>,
+    /// Whether the last round changed the volume by less than `tolerance` (or left no frontier);
+    /// false when the sample budget ran out first.
+    pub converged: bool,
+    pub tolerance: f64,
+    pub max_samples: u64,
+    pub refinement_samples: u64,
+    pub note: &'static str,
+}
+
+/// The note every refined summary carries.
+pub const NOTE: &str = "refinement samples are biased towards the boundary: they feed only the occupancy \
+     (the volume) and the per-voxel maxima; densities, counts, the histogram, the percentiles and the \
+     near-singular fraction are those of the uniform samples alone";
+
+/// How refinement evaluates its configurations: the reference in f64, or the fast path in f32
+/// (for the fast CPU study and the GPU's, whose kernel is f32 too). The steps towards empty
+/// neighbours take the reference's Jacobian either way (one per frontier voxel).
+pub enum Evaluator<'a> {
+    Reference(&'a Chain),
+    Fast(&'a Chain, FastChain),
+}
+
+impl Evaluator<'_> {
+    fn chain(&self) -> &Chain {
+        match self {
+            Evaluator::Reference(chain) | Evaluator::Fast(chain, _) => chain,
+        }
+    }
+
+    /// Tip positions of `q` (rows of `dof`): forward kinematics alone.
+    fn tips(&self, q: &[f64], dof: usize) -> Vec<[f64; 3]> {
+        match self {
+            Evaluator::Reference(chain) => q
+                .par_chunks_exact(dof)
+                .map(|qi| {
+                    let p = kinematics::fk_space(chain, qi).p;
+                    [p.x, p.y, p.z]
+                })
+                .collect(),
+            Evaluator::Fast(_, fc) => {
+                crate::fast::fk(fc, q).chunks_exact(12).map(|x| [x[9], x[10], x[11]]).collect()
+            }
+        }
+    }
+
+    /// Tip poses and measures of `q`.
+    fn evaluate(&self, q: &[f64], dof: usize) -> Vec<(Pose, Measures)> {
+        match self {
+            Evaluator::Reference(chain) => q
+                .par_chunks_exact(dof)
+                .map(|qi| {
+                    let j = kinematics::jacobian(chain, qi, Frame::WorldAligned);
+                    (kinematics::fk_space(chain, qi), kinematics::measures(&j))
+                })
+                .collect(),
+            Evaluator::Fast(_, fc) => crate::fast::measures::tip_and_measures(fc, q),
+        }
+    }
+}
+
+/// Whether voxel `v` is occupied and has a face neighbour that is not (or the grid's edge).
+fn on_boundary(grid: &Grid, red: &Reduction, v: usize) -> bool {
+    red.is_occupied(v) && !empty_neighbours(grid, red, v).is_empty()
+}
+
+/// The unit directions from voxel `v` to its empty face neighbours (the grid's edge counts as
+/// empty).
+fn empty_neighbours(grid: &Grid, red: &Reduction, v: usize) -> Vec<[f64; 3]> {
+    let [nx, ny, nz] = grid.dims;
+    let at = [v % nx, (v / nx) % ny, v / (nx * ny)];
+    let (stride, size) = ([1, nx, nx * ny], [nx, ny, nz]);
+    let mut out = Vec::new();
+    for a in 0..3 {
+        let mut d = [0.0; 3];
+        if at[a] == 0 || !red.is_occupied(v - stride[a]) {
+            d[a] = -1.0;
+            out.push(d);
+        }
+        if at[a] + 1 == size[a] || !red.is_occupied(v + stride[a]) {
+            d[a] = 1.0;
+            out.push(d);
+        }
+    }
+    out
+}
+
+/// Refines `red` (the uniform study of `uniform` samples by `plan`) in rounds. `progress`
+/// hears the study's samples so far.
+pub fn refine(
+    grid: &Grid,
+    plan: &Plan,
+    red: &mut Reduction,
+    uniform: u64,
+    refine: &Refine,
+    evaluator: &Evaluator,
+    mut progress: impl FnMut(u64),
+) -> Refinement {
+    let dof = plan.limits.len();
+    let cell = grid.voxel.powi(3);
+    let uniform_volume_m3 = red.occupied() as f64 * cell;
+
+    // One representative configuration per boundary voxel: the first uniform sample in it, by a
+    // pass of forward kinematics alone over the uniform samples (they are pure functions of the
+    // index).
+    let mut reps: HashMap<usize, Vec<f64>> = HashMap::new();
+    let chunk = 1u64 << 16;
+    let mut start = 0;
+    while start < uniform {
+        let end = (start + chunk).min(uniform);
+        let mut q = vec![0.0; (end - start) as usize * dof];
+        q.par_chunks_exact_mut(dof)
+            .enumerate()
+            .for_each(|(k, row)| plan.configuration((start + k as u64) as u32, row));
+        for (k, p) in evaluator.tips(&q, dof).iter().enumerate() {
+            if let Some(v) = grid.cell(p)
+                && !reps.contains_key(&v)
+                && on_boundary(grid, red, v)
+            {
+                reps.insert(v, q[k * dof..(k + 1) * dof].to_vec());
+            }
+        }
+        start = end;
+    }
+
+    let mut total = uniform;
+    let mut rounds = Vec::new();
+    let mut converged = false;
+    let mut previous = red.occupied();
+    for round in 0u32.. {
+        let mut frontier: Vec<usize> = reps.keys().copied().filter(|&v| on_boundary(grid, red, v)).collect();
+        frontier.sort_unstable();
+        // Voxels no longer on the boundary need no representative.
+        reps.retain(|v, _| frontier.binary_search(v).is_ok());
+        let budget = refine.max_samples.saturating_sub(total) / PER_VOXEL;
+        if frontier.is_empty() {
+            converged = true;
+            break;
+        }
+        if budget == 0 {
+            break;
+        }
+        if (frontier.len() as u64) > budget {
+            // The last round's budget, spread evenly over the frontier rather than spent on the
+            // lowest voxel indices (the bottom of the grid).
+            let (len, keep) = (frontier.len(), budget as usize);
+            frontier = (0..keep).map(|i| frontier[i * len / keep]).collect();
+        }
+        let n = frontier.len() * PER_VOXEL as usize;
+        let seed = pcg_hash(plan.seed ^ pcg_hash(round.wrapping_add(0x5EED)));
+        // Per frontier voxel: half its draws step the tip towards an empty neighbour by the
+        // damped least-squares inverse of the Jacobian at its representative, then a small
+        // perturbation; the other half perturb it alone.
+        let steps: Vec<Vec<Vec<f64>>> = frontier
+            .par_iter()
+            .map(|&v| {
+                let base = &reps[&v];
+                let j = kinematics::jacobian(evaluator.chain(), base, Frame::WorldAligned);
+                empty_neighbours(grid, red, v)
+                    .iter()
+                    .map(|d| towards(&j, &(nalgebra::Vector3::from(*d) * grid.voxel)))
+                    .collect()
+            })
+            .collect();
+        let mut q = vec![0.0; n * dof];
+        q.par_chunks_exact_mut(dof).enumerate().for_each(|(k, row)| {
+            let (i, draw) = (k / PER_VOXEL as usize, k % PER_VOXEL as usize);
+            let base = &reps[&frontier[i]];
+            let directed = draw % 2 == 0 && !steps[i].is_empty();
+            let start: Vec<f64> = if directed {
+                let step = &steps[i][(draw / 2 + round as usize) % steps[i].len()];
+                base.iter().zip(step).map(|(b, s)| b + s).collect()
+            } else {
+                base.clone()
+            };
+            perturb(plan, seed, k as u32, &start, if directed { DIRECTED_SCALE } else { SCALE }, row);
+        });
+        for (k, (pose, m)) in evaluator.evaluate(&q, dof).iter().enumerate() {
+            // The voxel's representative becomes its latest sample: the next round walks on
+            // from there rather than from the same configuration again.
+            if let Some(v) = red.add_refined(grid, pose, m) {
+                reps.insert(v, q[k * dof..(k + 1) * dof].to_vec());
+            }
+        }
+        total += n as u64;
+        progress(total);
+        let occupied = red.occupied();
+        rounds.push(Round {
+            samples: total,
+            frontier_voxels: frontier.len() as u64,
+            reachable_volume_m3: occupied as f64 * cell,
+        });
+        let change = (occupied - previous) as f64 / occupied.max(1) as f64;
+        previous = occupied;
+        if change < refine.tolerance {
+            converged = true;
+            break;
+        }
+    }
+    Refinement {
+        uniform_volume_m3,
+        rounds,
+        converged,
+        tolerance: refine.tolerance,
+        max_samples: refine.max_samples,
+        refinement_samples: total - uniform,
+        note: NOTE,
+    }
+}
+
+/// The joint step that moves the tip by `dp` to first order: the damped least-squares inverse
+/// of the Jacobian's linear rows (world-aligned `v`, rows 3..6), `Jᵥᵀ (Jᵥ Jᵥᵀ + λ² 1)⁻¹ dp`,
+/// damped with λ = 0.05 m so that a singular arm at its boundary takes a bounded step.
+fn towards(j: &nalgebra::DMatrix<f64>, dp: &nalgebra::Vector3<f64>) -> Vec<f64> {
+    let jv = j.rows(3, 3);
+    let a = &jv * jv.transpose() + nalgebra::Matrix3::identity() * 0.05f64.powi(2);
+    match a.try_inverse() {
+        Some(inv) => (jv.transpose() * (inv * dp)).iter().copied().collect(),
+        None => vec![0.0; j.ncols()],
+    }
+}
+
+/// `base` perturbed by a normal step of a log-uniform scale in `scale` times each joint's range,
+/// clamped to the limits, and rounded to f32 as the uniform samples are: a pure function of
+/// `(seed, k)`.
+fn perturb(plan: &Plan, seed: u32, k: u32, base: &[f64], scale: (f64, f64), out: &mut [f64]) {
+    let u = |dim: u32| unit(random_bits(seed, k, dim));
+    let scale = scale.0 * (scale.1 / scale.0).powf(u(0));
+    for (j, ((x, &b), l)) in out.iter_mut().zip(base).zip(&plan.limits).enumerate() {
+        // Box–Muller: a standard normal from two uniforms (the first kept away from 0).
+        let (u1, u2) = (1.0 - u(1 + 2 * j as u32), u(2 + 2 * j as u32));
+        let z = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+        *x = (b + scale * (l.upper - l.lower) * z).clamp(l.lower, l.upper) as f32 as f64;
+        // Rounding may leave the limit by half an ulp of f32: the limit wins.
+        *x = x.clamp(l.lower, l.upper);
+    }
+}
