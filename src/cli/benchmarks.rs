@@ -249,6 +249,15 @@ fn median_of(budget: Duration, mut f: impl FnMut() -> Result<Duration>) -> Resul
     Ok((times[times.len() / 2], times.len()))
 }
 
+/// [`median_of`] the time of calls to `f`, each result kept from the optimiser and dropped.
+fn median_of_calls<T>(budget: Duration, mut f: impl FnMut() -> Result<T>) -> Result<(Duration, usize)> {
+    median_of(budget, || {
+        let start = Instant::now();
+        drop(std::hint::black_box(f()?));
+        Ok(start.elapsed())
+    })
+}
+
 fn timed(f: impl FnOnce()) -> Duration {
     let start = Instant::now();
     f();
@@ -333,11 +342,7 @@ fn dynamics(
     let (median, repeats, adapter, precision) = match (backend, ctx) {
         (Backend::Gpu, Some(ctx)) => {
             let gd = gpu::GpuDynamics::new(ctx, chain, &g, plan.precision)?;
-            let (m, r) = median_of(plan.budget, || {
-                let start = Instant::now();
-                std::hint::black_box(gpu::dynamics::run(ctx, &gd, algo, &batch)?);
-                Ok(start.elapsed())
-            })?;
+            let (m, r) = median_of_calls(plan.budget, || gpu::dynamics::run(ctx, &gd, algo, &batch))?;
             kernel_time = Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?);
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
@@ -394,30 +399,16 @@ fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> 
     let mut kernel_time = None;
     let (median, repeats, adapter, precision) = match (backend, ctx) {
         (Backend::Gpu, Some(ctx)) => {
-            let (m, r) = median_of(plan.budget, || {
-                let start = Instant::now();
-                std::hint::black_box(gpu::bodies::simulate(
-                    ctx,
-                    plan.precision,
-                    &bodies,
-                    &states,
-                    &zero,
-                    &g,
-                    &steps,
-                )?);
-                Ok(start.elapsed())
+            let (m, r) = median_of_calls(plan.budget, || {
+                gpu::bodies::simulate(ctx, plan.precision, &bodies, &states, &zero, &g, &steps)
             })?;
             let resident = gpu::bodies::resident(ctx, plan.precision, &bodies, &states, &zero, &g, &steps)?;
             kernel_time = Some(kernel_only(ctx, &resident, plan)?);
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
         (Backend::Cpu, _) => {
-            let (m, r) = median_of(plan.budget, || {
-                let start = Instant::now();
-                std::hint::black_box(screwbatch::fast::bodies::simulate(
-                    &bodies, &states, &zero, &g, &steps,
-                )?);
-                Ok(start.elapsed())
+            let (m, r) = median_of_calls(plan.budget, || {
+                screwbatch::fast::bodies::simulate(&bodies, &states, &zero, &g, &steps)
             })?;
             (m, r, screwbatch::fast::describe(), "f32")
         }
@@ -467,26 +458,16 @@ fn ik(
     let (median, repeats, adapter, precision) = match (backend, ctx, gpu_chain) {
         (Backend::Gpu, Some(ctx), Some(gc)) => {
             let options = gpu::ik::GpuIkOptions::for_precision(plan.precision);
-            let (m, r) = median_of(plan.budget, || {
-                let start = Instant::now();
-                std::hint::black_box(gpu::ik::solve_batch(ctx, gc, &targets, plan.ik_seeds, seed, &options)?);
-                Ok(start.elapsed())
+            let (m, r) = median_of_calls(plan.budget, || {
+                gpu::ik::solve_batch(ctx, gc, &targets, plan.ik_seeds, seed, &options)
             })?;
             let resident = gpu::ik::resident(ctx, gc, &targets, plan.ik_seeds, seed, &options)?;
             kernel_time = Some(kernel_only(ctx, &resident, plan)?);
             (m, r, ctx.adapter().name.clone(), plan.precision.name())
         }
         (Backend::Cpu, ..) => {
-            let (m, r) = median_of(plan.budget, || {
-                let start = Instant::now();
-                std::hint::black_box(screwbatch::fast::ik::solve_batch(
-                    chain,
-                    &targets,
-                    plan.ik_seeds,
-                    seed,
-                    &IkOptions::f32(),
-                )?);
-                Ok(start.elapsed())
+            let (m, r) = median_of_calls(plan.budget, || {
+                screwbatch::fast::ik::solve_batch(chain, &targets, plan.ik_seeds, seed, &IkOptions::f32())
             })?;
             (m, r, screwbatch::fast::describe(), "f32")
         }
@@ -531,21 +512,17 @@ fn cpu_fast(
     let resident: Vec<f32> = q.iter().map(|&x| x as f32).collect();
     let mut reused = vec![0.0f32; n * stride];
     let q = screwbatch::batch::Joints::borrowed(q, chain.dof())?;
-    let end_to_end = || -> Result<Duration> {
-        let start = Instant::now();
-        match kernel {
-            Kernel::Fk => drop(std::hint::black_box(robot.fk(&q)?)),
-            Kernel::Jacobian => drop(std::hint::black_box(robot.jacobian(&q, Frame::WorldAligned)?)),
-            _ => unreachable!("the fast path has only fk and jacobian"),
-        }
-        Ok(start.elapsed())
+    let end_to_end = || match kernel {
+        Kernel::Fk => robot.fk(&q).map(drop),
+        Kernel::Jacobian => robot.jacobian(&q, Frame::WorldAligned).map(drop),
+        _ => unreachable!("the fast path has only fk and jacobian"),
     };
     let kernel_only = |out: &mut [f32]| match kernel {
         Kernel::Fk => screwbatch::fast::fk_into(chain, &resident, out),
         Kernel::Jacobian => screwbatch::fast::jacobian_into(chain, &resident, Frame::WorldAligned, out),
         _ => unreachable!("the fast path has only fk and jacobian"),
     };
-    let (median, repeats) = median_of(budget, end_to_end)?;
+    let (median, repeats) = median_of_calls(budget, end_to_end)?;
     let (kernel_time, _) =
         median_of(budget, || Ok(timed(|| kernel_only(&mut reused)))).expect("the CPU path does not fail");
     let kernel_time = Some((kernel_time, "resident-f32"));
@@ -560,14 +537,10 @@ fn on_gpu(
     n: usize,
     plan: &Plan,
 ) -> Result<Record> {
-    let (median, repeats) = median_of(plan.budget, || {
-        let start = Instant::now();
-        match kernel {
-            Kernel::Fk => std::hint::black_box(gpu::fk(ctx, chain, q)?),
-            Kernel::Jacobian => std::hint::black_box(gpu::jacobian(ctx, chain, q, Frame::WorldAligned)?),
-            _ => unreachable!("measured by workspace() or dynamics()"),
-        };
-        Ok(start.elapsed())
+    let (median, repeats) = median_of_calls(plan.budget, || match kernel {
+        Kernel::Fk => gpu::fk(ctx, chain, q),
+        Kernel::Jacobian => gpu::jacobian(ctx, chain, q, Frame::WorldAligned),
+        _ => unreachable!("measured by workspace() or dynamics()"),
     })?;
     let resident = match kernel {
         Kernel::Fk => gpu::resident_fk(ctx, chain, q)?,
