@@ -144,6 +144,16 @@ fn array<'py>(
     }
 }
 
+/// `precision=`: "f32", "f64", or None (the input's dtype).
+fn precision_name(precision: Option<&str>) -> PyResult<Option<Precision>> {
+    match precision {
+        None => Ok(None),
+        Some("f32") => Ok(Some(Precision::F32)),
+        Some("f64") => Ok(Some(Precision::F64)),
+        Some(other) => Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None"))),
+    }
+}
+
 fn backend_name(backend: &str) -> PyResult<BackendName> {
     match backend {
         "cpu-ref" => Ok(BackendName::Reference),
@@ -183,14 +193,7 @@ impl Robot {
         precision: Option<&str>,
         input_f32: bool,
     ) -> PyResult<Arc<Batched>> {
-        let asked = match precision {
-            None => None,
-            Some("f32") => Some(Precision::F32),
-            Some("f64") => Some(Precision::F64),
-            Some(other) => {
-                return Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None")));
-            }
-        };
+        let asked = precision_name(precision)?;
         let name = backend_name(backend)?;
         let input = if input_f32 { Precision::F32 } else { Precision::F64 };
         let context = || match gpu {
@@ -560,14 +563,7 @@ fn workspace<'py>(
         Some(c) => Ok(c),
         None => default_gpu_detached(),
     };
-    let precision = match precision {
-        None => None,
-        Some("f32") => Some(Precision::F32),
-        Some("f64") => Some(Precision::F64),
-        Some(other) => {
-            return Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None")));
-        }
-    };
+    let precision = precision_name(precision)?;
     let name = backend.map(backend_name).transpose()?;
     let (study, note) =
         py.detach(|| ws::run(chain, &options, name, precision, context, |_| {})).map_err(err)?;
