@@ -257,7 +257,7 @@ fn bad_batches_are_refused_by_name_on_every_backend() {
         let e = message(
             robot.ik(&robot.fk(&q).unwrap(), &IkRequest { seeds: 0, ..Default::default() }).unwrap_err(),
         );
-        assert!(e.contains("seeds is 0"), "{who}: {e}");
+        assert!(e.contains("seeds = 0") && e.contains("at least one seed"), "{who}: {e}");
 
         // Empty batches are empty results, not errors.
         let none = Joints::zeros(0, 7);

@@ -413,8 +413,10 @@ impl Robot {
     #[doc(alias = "IKinSpace")]
     pub fn ik(&self, targets: &Poses, request: &IkRequest) -> Result<IkSolutions> {
         if request.seeds == 0 {
-            return Err(Error::Unsupported(
-                "inverse kinematics: seeds is 0; give at least one seed per target".into(),
+            return Err(Error::parameter(
+                "seeds",
+                0,
+                "inverse kinematics needs at least one seed per target",
             ));
         }
         targets.check_rigid("targets")?;
