@@ -354,11 +354,11 @@ impl Robot {
             let poses = py.detach(|| robot.fk(&q)).map_err(err)?;
             Ok(PyArray1::from_vec(py, poses.into_vec()).reshape([q.len(), 4, 4])?.into_any())
         }
-        let f32_in = q.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
-        let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
-        match q.extract::<PyReadonlyArrayDyn<'py, f32>>() {
-            Ok(q32) => run(self, &robot, &q32),
-            Err(_) => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?),
+        let q32 = q.extract::<PyReadonlyArrayDyn<'py, f32>>().ok();
+        let robot = self.kernels(py, backend, gpu.as_deref(), precision, q32.is_some())?;
+        match q32 {
+            Some(q32) => run(self, &robot, &q32),
+            None => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?),
         }
     }
 
@@ -389,11 +389,11 @@ impl Robot {
             ))
         }
         let frame = self::frame(frame)?;
-        let f32_in = q.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
-        let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
-        match q.extract::<PyReadonlyArrayDyn<'py, f32>>() {
-            Ok(q32) => run(self, &robot, &q32, frame),
-            Err(_) => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?, frame),
+        let q32 = q.extract::<PyReadonlyArrayDyn<'py, f32>>().ok();
+        let robot = self.kernels(py, backend, gpu.as_deref(), precision, q32.is_some())?;
+        match q32 {
+            Some(q32) => run(self, &robot, &q32, frame),
+            None => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?, frame),
         }
     }
 
