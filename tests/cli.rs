@@ -811,3 +811,59 @@ fn small_workspace(out: &Path, extra: &[&str]) -> (bool, String, String) {
     args.extend_from_slice(extra);
     screwbatch(&args)
 }
+
+/// `capability` writes a whole map, and `reach` answers from it: the study's own samples are
+/// reached with their voxel's D, a pose off the map is (0, 0). Bad flags are named.
+#[test]
+fn capability_writes_a_map_that_reach_queries() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("map");
+    let args = ["capability", "--robot", "ur5e", "--samples", "20000", "--max-samples", "20000"];
+    let more =
+        ["--orientations", "48x6", "--voxel", "0.1", "--backend", "cpu-ref", "--quiet", "--out", s(&map)];
+    let (ok, text, err) = screwbatch(&[&args[..], &more[..]].concat());
+    assert!(ok, "{err}");
+    assert!(text.contains("mean D") && text.contains("not converged"), "{text}");
+    for f in
+        ["summary.json", "reachability.npy", "bitsets.npy", "index_xz.png", "index_yz.png", "index_xy.png"]
+    {
+        assert!(map.join(f).exists(), "{f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(map.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["orientations"]["cells"], 288);
+    assert_eq!(summary["convergence"].as_array().unwrap().len(), 3);
+    let table = npy::read(&map.join("reachability.npy")).unwrap();
+    assert_eq!(table.shape, vec![summary["reached_voxels"].as_u64().unwrap() as usize, 10]);
+
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let plan =
+        screwbatch::studies::workspace::Plan::new(&chain, screwbatch::sampling::Sampler::Random, 0).unwrap();
+    let mut poses = Vec::new();
+    let mut q = vec![0.0; 6];
+    for i in 0..10 {
+        plan.configuration(i, &mut q);
+        let h = screwbatch::kinematics::fk_space(&chain, &q);
+        for r in 0..3 {
+            poses.extend([h.r[(r, 0)], h.r[(r, 1)], h.r[(r, 2)], h.p[r]]);
+        }
+        poses.extend([0.0, 0.0, 0.0, 1.0]);
+    }
+    poses.extend([1.0, 0.0, 0.0, 9.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+    let (pp, rp) = (dir.path().join("P.npy"), dir.path().join("R.npy"));
+    npy::write(&pp, &[11, 4, 4], &poses).unwrap();
+    let (ok, text, err) = screwbatch(&["reach", "--map", s(&map), "--poses", s(&pp), "--out", s(&rp)]);
+    assert!(ok, "{err}");
+    assert!(text.contains("10/11 poses"), "{text}");
+    let r = npy::read(&rp).unwrap();
+    assert_eq!(r.shape, vec![11, 2]);
+    for row in r.data.chunks_exact(2).take(10) {
+        assert!(row[0] == 1.0 && row[1] > 0.0 && row[1] <= 1.0, "{row:?}");
+    }
+    assert_eq!(&r.data[20..], &[0.0, 0.0]);
+
+    let (ok, _, err) = screwbatch(&["reach", "--map", s(dir.path()), "--poses", s(&pp), "--out", s(&rp)]);
+    assert!(!ok && err.contains("summary.json"), "{err}");
+    let (ok, _, err) = screwbatch(&["capability", "--orientations", "100x12", "--out", s(&map)]);
+    assert!(!ok && err.contains("--orientations 100x12"), "{err}");
+}

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{GpuArgs, RobotArgs};
-use screwbatch::batch::{IkRequest, Poses, Robot};
+use screwbatch::batch::{IkRequest, Robot};
 use screwbatch::io::npy;
 use screwbatch::{Error, Result};
 
@@ -38,25 +38,12 @@ pub struct IkArgs {
     gpu: GpuArgs,
 }
 
-/// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype.
-fn read_targets(path: &std::path::Path) -> Result<(Poses, npy::Dtype)> {
-    let a = npy::read(path)?;
-    let name = path.display().to_string();
-    if a.shape.len() != 3 || a.shape[1] != 4 || a.shape[2] != 4 {
-        let message = format!("shape {:?}, expected (N, 4, 4) target poses", a.shape);
-        return Err(Error::Shape { input: name, message });
-    }
-    let poses = Poses::new(a.data)?;
-    poses.check_rigid(&name)?;
-    Ok((poses, a.dtype))
-}
-
 pub fn run(args: IkArgs) -> Result<()> {
     let chain = args.robot.load()?;
     if args.seeds == 0 {
         return Err(Error::Unsupported("--seeds 0: give at least one seed per target".into()));
     }
-    let (targets, dtype) = read_targets(&args.targets)?;
+    let (targets, dtype) = super::read_poses(&args.targets)?;
     let robot = Robot::new(&chain, &args.backend.open(&args.gpu, dtype)?)?;
     let request = IkRequest { seeds: args.seeds, seed: args.seed, options: None, polish: args.refine };
     let solutions = robot.ik(&targets, &request)?;

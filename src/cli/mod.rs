@@ -3,6 +3,7 @@
 mod bench;
 mod benchmarks;
 mod bodies;
+mod capability;
 mod dynamics;
 mod fk;
 mod ik;
@@ -44,6 +45,10 @@ enum Command {
     Ik(ik::IkArgs),
     /// The self-motion of a redundant arm at one target: branches, arm angle, dexterity.
     Redundancy(redundancy::RedundancyArgs),
+    /// The capability map: per voxel, which tool orientations the arm reaches, and D.
+    Capability(capability::CapabilityArgs),
+    /// Query a capability map: whether each pose's orientation cell was reached, and D.
+    Reach(capability::ReachArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -141,6 +146,19 @@ impl GpuArgs {
     }
 }
 
+/// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype.
+pub fn read_poses(path: &std::path::Path) -> Result<(screwbatch::batch::Poses, Dtype)> {
+    let a = screwbatch::io::npy::read(path)?;
+    let name = path.display().to_string();
+    if a.shape.len() != 3 || a.shape[1] != 4 || a.shape[2] != 4 {
+        let message = format!("shape {:?}, expected (N, 4, 4) poses", a.shape);
+        return Err(screwbatch::Error::Shape { input: name, message });
+    }
+    let poses = screwbatch::batch::Poses::new(a.data)?;
+    poses.check_rigid(&name)?;
+    Ok((poses, a.dtype))
+}
+
 /// `count` finite numbers from a flag's value, separated by spaces or commas ("gx gy gz").
 pub fn parse_numbers(flag: &str, s: &str, count: usize) -> Result<Vec<f64>> {
     let parts: Vec<&str> = s.split([' ', ',']).filter(|p| !p.is_empty()).collect();
@@ -229,5 +247,7 @@ pub fn run() -> Result<()> {
         Command::Bodies(args) => bodies::run(args),
         Command::Ik(args) => ik::run(args),
         Command::Redundancy(args) => redundancy::run(args),
+        Command::Capability(args) => capability::run(args),
+        Command::Reach(args) => capability::run_reach(args),
     }
 }

@@ -123,10 +123,10 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
         chain.name(),
         samples,
-        s.wall_s,
-        samples as f64 / s.wall_s.max(1e-9),
-        s.backend,
-        s.adapter
+        s.run.wall_s,
+        samples as f64 / s.run.wall_s.max(1e-9),
+        s.run.backend,
+        s.run.adapter
     );
     match &s.refinement {
         Some(r) => println!(
@@ -159,7 +159,7 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     Ok(())
 }
 
-fn progress_bar(samples: u64, quiet: bool) -> indicatif::ProgressBar {
+pub(super) fn progress_bar(samples: u64, quiet: bool) -> indicatif::ProgressBar {
     if quiet || !std::io::stdout().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }

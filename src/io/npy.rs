@@ -89,6 +89,15 @@ fn fortran_to_c(shape: &[usize], data: &[f64]) -> Vec<f64> {
 
 /// Writes a float64 NPY file of the given shape, atomically.
 pub fn write(path: &Path, shape: &[usize], data: &[f64]) -> Result<()> {
+    write_as(path, shape, data)
+}
+
+/// Writes a uint32 NPY file of the given shape, atomically (the bitsets of a capability map).
+pub fn write_u32(path: &Path, shape: &[usize], data: &[u32]) -> Result<()> {
+    write_as(path, shape, data)
+}
+
+fn write_as<T: npyz::AutoSerialize + Copy>(path: &Path, shape: &[usize], data: &[T]) -> Result<()> {
     assert_eq!(shape.iter().product::<usize>(), data.len(), "shape does not match data");
     let shape: Vec<u64> = shape.iter().map(|&d| d as u64).collect();
     write_atomic(path, |w| {
@@ -96,4 +105,20 @@ pub fn write(path: &Path, shape: &[usize], data: &[f64]) -> Result<()> {
         writer.extend(data.iter().copied())?;
         writer.finish()
     })
+}
+
+/// Reads a little-endian uint32 NPY file in C order: its shape and data.
+pub fn read_u32(path: &Path) -> Result<(Vec<usize>, Vec<u32>)> {
+    let bad = |message: String| Error::Format { path: path.into(), message };
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not an NPY file: {e}")))?;
+    if npy.order() == npyz::Order::Fortran {
+        return Err(bad("a bitset file is written in C order; this one is in Fortran order".into()));
+    }
+    let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
+    let descr = npy.dtype().descr();
+    if descr.trim_matches('\'') != "<u4" {
+        return Err(bad(format!("dtype {descr}: a bitset file is little-endian uint32")));
+    }
+    Ok((shape, npy.into_vec::<u32>().map_err(|e| bad(e.to_string()))?))
 }

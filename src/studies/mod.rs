@@ -1,5 +1,6 @@
 //! Studies over many configurations: sampling plans, reductions and summaries.
 
+pub mod capability;
 pub mod redundancy;
 pub mod refine;
 pub mod workspace;

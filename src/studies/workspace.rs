@@ -401,9 +401,9 @@ pub fn sample_row(s: &Sample) -> Vec<f64> {
     row
 }
 
-/// What `summary.json` holds.
+/// What every study's summary opens with: the arm, the samples and the voxel.
 #[derive(Serialize)]
-pub struct Summary {
+pub struct Study {
     pub robot: String,
     pub tip: String,
     pub dof: usize,
@@ -411,6 +411,27 @@ pub struct Summary {
     pub sampler: Sampler,
     pub seed: u64,
     pub voxel_m: f64,
+}
+
+impl Study {
+    pub fn new(chain: &Chain, samples: u64, sampler: Sampler, seed: u64, voxel: f64) -> Self {
+        Self {
+            robot: chain.name().into(),
+            tip: chain.tip_link().into(),
+            dof: chain.dof(),
+            samples,
+            sampler,
+            seed,
+            voxel_m: voxel,
+        }
+    }
+}
+
+/// What `summary.json` holds.
+#[derive(Serialize)]
+pub struct Summary {
+    #[serde(flatten)]
+    pub study: Study,
     pub occupied_voxels: u64,
     /// The estimate: the uniform samples' occupancy, and the refinement's where it ran.
     pub reachable_volume_m3: f64,
@@ -426,10 +447,24 @@ pub struct Summary {
     pub manipulability: Percentiles,
     pub near_singular: NearSingular,
     pub samples_outside_grid: u64,
+    #[serde(flatten)]
+    pub run: Run,
+}
+
+/// What every study's summary closes with: where it ran and how fast.
+#[derive(Serialize)]
+pub struct Run {
     pub backend: String,
     pub adapter: String,
     pub wall_s: f64,
     pub throughput_per_s: f64,
+}
+
+impl Run {
+    pub fn new(backend: &str, adapter: &str, samples: u64, wall_s: f64) -> Self {
+        let throughput_per_s = samples as f64 / wall_s.max(1e-9);
+        Self { backend: backend.into(), adapter: adapter.into(), wall_s, throughput_per_s }
+    }
 }
 
 #[derive(Serialize)]
@@ -489,13 +524,7 @@ impl Workspace {
         let occupied = r.occupied();
         let max = r.max_manipulability.iter().copied().fold(0.0, f64::max);
         Summary {
-            robot: chain.name().into(),
-            tip: chain.tip_link().into(),
-            dof: chain.dof(),
-            samples: options.samples,
-            sampler: options.sampler,
-            seed: options.seed,
-            voxel_m: self.grid.voxel,
+            study: Study::new(chain, options.samples, options.sampler, options.seed, self.grid.voxel),
             occupied_voxels: occupied,
             reachable_volume_m3: volume(occupied),
             refinement: self.refinement.clone(),
@@ -523,10 +552,7 @@ impl Workspace {
                 fraction: r.near_singular as f64 / options.samples as f64,
             },
             samples_outside_grid: r.outside,
-            backend: self.backend.clone(),
-            adapter: self.adapter.clone(),
-            wall_s: self.wall_s,
-            throughput_per_s: options.samples as f64 / self.wall_s.max(1e-9),
+            run: Run::new(&self.backend, &self.adapter, options.samples, self.wall_s),
         }
     }
 

@@ -1,0 +1,234 @@
+//! `screwbatch capability`: the orientation-resolved reachability map of an arm, and
+//! `screwbatch reach`: the query of a map for a batch of poses.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use super::RobotArgs;
+use screwbatch::batch::BackendName;
+use screwbatch::io::{npy, plots, write_atomic};
+use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+use screwbatch::kinematics::reach::Grid;
+use screwbatch::layout::Precision;
+use screwbatch::studies::capability::{self, Capability, Options};
+use screwbatch::{Chain, Error, Result};
+
+#[derive(Args)]
+pub struct CapabilityArgs {
+    #[command(flatten)]
+    robot: RobotArgs,
+    /// Samples of the first pass; D is read at a quarter, half and all of them, then the study
+    /// doubles them until D converges (--tolerance) or --max-samples is spent.
+    #[arg(long, default_value_t = 100_000_000)]
+    samples: u64,
+    /// The most samples of the study (default: 16 times --samples).
+    #[arg(long)]
+    max_samples: Option<u64>,
+    /// Converged when the mean |ΔD| over the reached voxels is below this as the samples double.
+    #[arg(long, default_value_t = capability::DEFAULT_TOLERANCE)]
+    tolerance: f64,
+    /// Voxel edge, metres.
+    #[arg(long, default_value_t = capability::DEFAULT_VOXEL)]
+    voxel: f64,
+    /// Orientation cells per voxel: HEALPix approach directions (12 nside²) times rolls.
+    #[arg(long, default_value = capability::DEFAULT_ORIENTATIONS)]
+    orientations: String,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// cpu: f32 forward kinematics on the fast path (SIMD, every core); cpu-ref: the f64
+    /// reference. The map has no GPU kernel yet.
+    #[arg(long, value_enum, default_value = "cpu")]
+    backend: super::Backend,
+    /// Output folder (default capability-<robot>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+pub fn run(args: CapabilityArgs) -> Result<()> {
+    let chain = args.robot.load()?;
+    let out =
+        args.out.clone().unwrap_or_else(|| PathBuf::from(format!("capability-{}", args.robot.robot_stem())));
+    let options = Options {
+        max_samples: args.max_samples.unwrap_or(Options::new(args.samples).max_samples),
+        tolerance: args.tolerance,
+        voxel: args.voxel,
+        orientations: Orientations::parse(&args.orientations)?,
+        seed: args.seed,
+        ..Options::new(args.samples)
+    };
+    screwbatch::io::writable_folder(&out)?;
+    let bar = super::workspace::progress_bar(options.max_samples, args.quiet);
+    let name = match args.backend {
+        super::Backend::CpuRef => BackendName::Reference,
+        super::Backend::Cpu => BackendName::Cpu,
+        super::Backend::Gpu => BackendName::Gpu,
+    };
+    let map =
+        capability::run(&chain, &options, Some(name), None::<Precision>, |done| bar.set_position(done))?;
+    bar.finish_and_clear();
+    let s = map.summary(&chain, &options);
+    write_outputs(&out, &chain, &s, &map)?;
+    println!(
+        "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
+        chain.name(),
+        s.study.samples,
+        s.run.wall_s,
+        s.run.throughput_per_s,
+        s.run.backend,
+        s.run.adapter
+    );
+    let last = s.convergence.last().expect("a study has checkpoints");
+    println!(
+        "{} voxels of {} m reached ({:.4} m³); mean D {:.4} over {} cells ({}x{}), direction coverage {:.4}; {}\nwrote {}",
+        s.reached_voxels,
+        options.voxel,
+        s.reachable_volume_m3,
+        s.mean_index,
+        s.orientations.cells,
+        s.orientations.directions,
+        s.orientations.rolls,
+        s.mean_direction_coverage,
+        if s.converged {
+            format!(
+                "converged: mean |ΔD| {:.4} < {} at the last doubling",
+                last.mean_change, options.tolerance
+            )
+        } else {
+            format!(
+                "not converged: mean |ΔD| {:.4} at the last doubling, --max-samples {} spent",
+                last.mean_change, options.max_samples
+            )
+        },
+        out.display()
+    );
+    Ok(())
+}
+
+fn write_outputs(out: &Path, chain: &Chain, summary: &capability::Summary, map: &Capability) -> Result<()> {
+    let mut json = serde_json::to_value(summary).expect("serialisable");
+    json["columns"] = serde_json::json!(Capability::COLUMNS);
+    json["files"] = serde_json::json!({
+        "reachability.npy": "float64 (V, 10): one row per reached voxel, in grid order (columns)",
+        "bitsets.npy": "uint32 (V, words_per_voxel): row k is the orientation cells reached in row k's voxel",
+    });
+    let m = &map.map;
+    let table = map.table();
+    let cols = Capability::COLUMNS.len();
+    npy::write(&out.join("reachability.npy"), &[table.len() / cols, cols], &table)?;
+    npy::write_u32(&out.join("bitsets.npy"), &[m.len(), m.orientations.words()], &map.bitsets())?;
+    // Slices of D through the base (the voxel layer that holds the base's origin), one per plane.
+    let g = &m.grid;
+    let axes = ["x", "y", "z"];
+    for (a, b, c) in [(0, 2, 1), (1, 2, 0), (0, 1, 2)] {
+        let layer = ((0.0 - g.origin[c]) / g.voxel).floor() as usize;
+        let (na, nb) = (g.dims[a], g.dims[b]);
+        let mut values = vec![None; na * nb];
+        for v in m.voxels() {
+            let (ix, _) = g.centre(v as usize);
+            if ix[c] == layer {
+                values[ix[a] + na * ix[b]] = Some(m.index(v));
+            }
+        }
+        let at = |axis: usize, i: usize| g.origin[axis] + i as f64 * g.voxel;
+        let plane = format!("{}{}", axes[a], axes[b]);
+        plots::heatmap(
+            &out.join(format!("index_{plane}.png")),
+            &plots::Heatmap {
+                title: &format!(
+                    "{}: reachability index D, {} = 0 slice ({} cells)",
+                    chain.name(),
+                    axes[c],
+                    m.orientations.cells()
+                ),
+                x_label: &format!("{} (m)", axes[a]),
+                y_label: &format!("{} (m)", axes[b]),
+                colorbar_label: "D",
+                extent: (at(a, 0), at(a, na), at(b, 0), at(b, nb)),
+                nx: na,
+                ny: nb,
+                values: &values,
+            },
+        )?;
+    }
+    let text = serde_json::to_string_pretty(&json).expect("serialisable");
+    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))
+}
+
+#[derive(Args)]
+pub struct ReachArgs {
+    /// A map's folder, as `screwbatch capability` writes it.
+    #[arg(long)]
+    map: PathBuf,
+    /// Tool poses, (N, 4, 4), float64 or float32.
+    #[arg(long)]
+    poses: PathBuf,
+    /// Per pose, float64 (N, 2): whether its orientation cell was reached (0 or 1), and D of its
+    /// voxel (0 outside the map).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run_reach(args: ReachArgs) -> Result<()> {
+    let map = read_map(&args.map)?;
+    let (poses, _) = super::read_poses(&args.poses)?;
+    let poses: Vec<_> = (0..poses.len()).map(|i| poses.item(i)).collect();
+    let answers = capability::query(&map, &poses);
+    let flat: Vec<f64> = answers.iter().flatten().copied().collect();
+    npy::write(&args.out, &[poses.len(), 2], &flat)?;
+    let reached = answers.iter().filter(|a| a[0] == 1.0).count();
+    println!("{reached}/{} poses in a reached orientation cell; wrote {}", poses.len(), args.out.display());
+    Ok(())
+}
+
+/// Reads a map back from its folder: the grid and cells from `summary.json`, the voxels and
+/// counts from `reachability.npy`, the bits from `bitsets.npy`.
+pub fn read_map(dir: &Path) -> Result<CapabilityMap> {
+    let path = dir.join("summary.json");
+    let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
+    let text = std::fs::read_to_string(&path).map_err(|e| bad(&path, format!("cannot read: {e}")))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| bad(&path, format!("not JSON: {e}")))?;
+    let number = |keys: &[&str]| -> Result<f64> {
+        keys.iter().try_fold(&json, |v, k| v.get(k)).and_then(|v| v.as_f64()).ok_or_else(|| {
+            bad(&path, format!("no number at {}: not a capability map's summary", keys.join(".")))
+        })
+    };
+    let array3 = |key: &str| -> Result<[f64; 3]> {
+        let mut out = [0.0; 3];
+        for (k, x) in out.iter_mut().enumerate() {
+            *x = json["grid"][key]
+                .get(k)
+                .and_then(|v| v.as_f64())
+                .ok_or_else(|| bad(&path, format!("no grid.{key}[{k}]: not a capability map's summary")))?;
+        }
+        Ok(out)
+    };
+    let dims = array3("dims")?.map(|d| d as usize);
+    let grid = Grid { origin: array3("origin")?, voxel: number(&["grid", "voxel"])?, dims };
+    let orientations = Orientations::new(
+        number(&["orientations", "directions"])? as u32,
+        number(&["orientations", "rolls"])? as u32,
+    )?;
+    let table_path = dir.join("reachability.npy");
+    let table = npy::read(&table_path)?;
+    let (rows, _) = table.expect_2d(&table_path, "a voxel table", Some(Capability::COLUMNS.len()))?;
+    let cols = Capability::COLUMNS.len();
+    let voxels: Vec<u32> = (0..rows).map(|k| table.data[k * cols] as u32).collect();
+    let counts: Vec<u64> = (0..rows).map(|k| table.data[k * cols + cols - 1] as u64).collect();
+    let bits_path = dir.join("bitsets.npy");
+    let (shape, bits) = npy::read_u32(&bits_path)?;
+    if shape != [rows, orientations.words()] {
+        return Err(bad(
+            &bits_path,
+            format!(
+                "shape {shape:?}, expected ({rows}, {}) for the map's voxels and cells",
+                orientations.words()
+            ),
+        ));
+    }
+    CapabilityMap::from_parts(grid, orientations, &voxels, &bits, &counts)
+}

@@ -1,0 +1,421 @@
+//! The capability-map study: sample configurations uniformly within the limits, and record per
+//! voxel which orientation cells of the tool ([`Orientations`]) the samples reached; the
+//! reachability index D of a voxel is the fraction of its cells reached (Zacharias et al.
+//! 2007). D is read at N/4, N/2 and N samples, and the study goes on doubling the samples until
+//! D changes by less than a tolerance from one checkpoint to the next, or the budget is spent.
+//!
+//! The samples are those of the workspace study ([`Plan`]: a pure function of the seed and the
+//! sample's index), so a map can be split into index ranges and merged.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::kinematics::capability::{CapabilityMap, Key, Orientations, RollSweep};
+use crate::kinematics::reach::{Grid, Plan};
+use crate::layout::pose_from_flat;
+use crate::model::Chain;
+use crate::sampling::Sampler;
+use crate::studies::workspace::{MAX_SAMPLES, Run, Study};
+
+/// The default voxel edge of a map, metres: 5 cm, as in the capability-map literature.
+pub const DEFAULT_VOXEL: f64 = 0.05;
+
+/// The default orientation cells: 192 approach directions (HEALPix nside 4) × 12 rolls.
+pub const DEFAULT_ORIENTATIONS: &str = "192x12";
+
+/// The default tolerance: the mean |ΔD| over the voxels when the samples double.
+pub const DEFAULT_TOLERANCE: f64 = 0.01;
+
+/// What to sample.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The samples of the first pass; D is read at a quarter, half and all of them.
+    pub samples: u64,
+    /// The most samples: the study doubles past `samples` until D converges, up to this.
+    pub max_samples: u64,
+    /// Converged when the mean |ΔD| over the reached voxels, from one checkpoint to the next
+    /// (the samples doubled), is below this.
+    pub tolerance: f64,
+    pub voxel: f64,
+    pub orientations: Orientations,
+    pub seed: u64,
+    pub sampler: Sampler,
+    /// Sweep the last joint's roll exactly where it turns the tool about its own z
+    /// ([`RollSweep`]): each sample then reaches the arc of rolls that joint's range covers.
+    pub sweep: bool,
+}
+
+impl Options {
+    /// `samples` in 5 cm voxels and 192 × 12 cells, doubling up to 16 times as many.
+    ///
+    /// ```
+    /// let o = screwbatch::studies::capability::Options::new(1 << 20);
+    /// assert_eq!((o.voxel, o.orientations.cells(), o.max_samples), (0.05, 2304, 1 << 24));
+    /// ```
+    pub fn new(samples: u64) -> Self {
+        Self {
+            samples,
+            max_samples: samples.saturating_mul(16).min(MAX_SAMPLES),
+            tolerance: DEFAULT_TOLERANCE,
+            voxel: DEFAULT_VOXEL,
+            orientations: Orientations::parse(DEFAULT_ORIENTATIONS).expect("a valid default"),
+            seed: 0,
+            sampler: Sampler::Random,
+            sweep: true,
+        }
+    }
+
+    /// The roll sweep this study takes on `chain`, if any.
+    pub fn sweep(&self, chain: &Chain) -> Result<Option<RollSweep>> {
+        if self.sweep { RollSweep::of(chain) } else { Ok(None) }
+    }
+
+    fn check(&self) -> Result<()> {
+        if self.samples < 4 || self.samples > MAX_SAMPLES {
+            return Err(Error::parameter(
+                "samples",
+                self.samples,
+                format!("a map needs 4 to {MAX_SAMPLES} samples (D is read at N/4, N/2 and N)"),
+            ));
+        }
+        if self.max_samples < self.samples || self.max_samples > MAX_SAMPLES {
+            return Err(Error::parameter(
+                "max_samples",
+                self.max_samples,
+                format!("at least the {} samples of the first pass, at most {MAX_SAMPLES}", self.samples),
+            ));
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return Err(Error::parameter(
+                "tolerance",
+                self.tolerance,
+                "a change of D in (0, 1), such as 0.01",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// D read after `samples`: over the voxels reached then.
+#[derive(Clone, Debug, Serialize)]
+pub struct Checkpoint {
+    pub samples: u64,
+    pub voxels: u64,
+    pub mean_index: f64,
+    /// The mean and the largest |D − D at the previous checkpoint| over the voxels reached now
+    /// (D was 0 where nothing had reached); NaN at the first.
+    pub mean_change: f64,
+    pub max_change: f64,
+}
+
+/// The result of a study.
+#[derive(Debug)]
+pub struct Capability {
+    pub map: CapabilityMap,
+    pub checkpoints: Vec<Checkpoint>,
+    /// Whether the last checkpoint changed D by less than the tolerance.
+    pub converged: bool,
+    /// "cpu" (the fast path) or "cpu-ref".
+    pub backend: String,
+    pub adapter: String,
+    pub wall_s: f64,
+}
+
+impl Capability {
+    /// All the samples the study took.
+    pub fn samples(&self) -> u64 {
+        self.checkpoints.last().map_or(0, |c| c.samples)
+    }
+}
+
+/// The map on the CPU by the f64 reference's forward kinematics, on every core.
+pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Capability> {
+    let adapter = format!("cpu (f64 reference, {} threads)", rayon::current_num_threads());
+    let grid = Grid::around(chain, options.voxel)?;
+    let o = &options.orientations;
+    let sweep = options.sweep(chain)?;
+    let c = sweep.map_or(0, |s| s.coordinate);
+    let keys = |plan: &Plan, start: u64, end: u64| {
+        (start..end)
+            .into_par_iter()
+            .map_init(
+                || vec![0.0; chain.dof()],
+                |q, i| {
+                    plan.configuration(i as u32, q);
+                    CapabilityMap::key(
+                        &grid,
+                        o,
+                        &crate::kinematics::fk_space(chain, q),
+                        arc(&sweep, q.get(c).copied().unwrap_or(0.0)),
+                    )
+                },
+            )
+            .collect()
+    };
+    sweep_samples(chain, options, grid, "cpu-ref", adapter, keys, progress)
+}
+
+/// The map on the fast CPU path: f32 forward kinematics in SIMD across configurations, then each
+/// tip's key by the one definition of a cell ([`CapabilityMap::key`], in f64).
+pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Capability> {
+    let fc = crate::fast::FastChain::new(chain);
+    let dof = chain.dof().max(1);
+    let grid = Grid::around(chain, options.voxel)?;
+    let o = &options.orientations;
+    let sweep = options.sweep(chain)?;
+    let c = sweep.map_or(0, |s| s.coordinate);
+    let keys = |plan: &Plan, start: u64, end: u64| {
+        let count = (end - start) as usize;
+        let mut q = vec![0.0f32; count * dof];
+        q.par_chunks_exact_mut(dof).enumerate().for_each_init(
+            || vec![0.0; dof],
+            |row64, (k, row)| {
+                plan.configuration(start as u32 + k as u32, row64);
+                for (x, &y) in row.iter_mut().zip(row64.iter()) {
+                    *x = y as f32;
+                }
+            },
+        );
+        let poses = crate::fast::fk(&fc, &q);
+        poses
+            .par_chunks_exact(12)
+            .zip(q.par_chunks_exact(dof))
+            .map(|(x, qi)| {
+                let flat: [f64; 12] = std::array::from_fn(|k| f64::from(x[k]));
+                CapabilityMap::key(&grid, o, &pose_from_flat(&flat), arc(&sweep, f64::from(qi[c])))
+            })
+            .collect()
+    };
+    sweep_samples(chain, options, grid, "cpu", crate::fast::describe(), keys, progress)
+}
+
+/// The study on the backend named: `Some("cpu-ref")` or f64 is the reference; otherwise the
+/// fast path. The map has no GPU kernel yet: the GPU is refused by name.
+pub fn run(
+    chain: &Chain,
+    options: &Options,
+    name: Option<crate::batch::BackendName>,
+    precision: Option<crate::layout::Precision>,
+    progress: impl FnMut(u64),
+) -> Result<Capability> {
+    use crate::batch::BackendName;
+    match (name, precision) {
+        (Some(BackendName::Gpu), _) => Err(Error::Unsupported(
+            "the capability map on the GPU: its kernel is not written yet; use the cpu backend".into(),
+        )),
+        (Some(BackendName::Reference), _) | (_, Some(crate::layout::Precision::F64)) => {
+            run_cpu(chain, options, progress)
+        }
+        _ => run_fast(chain, options, progress),
+    }
+}
+
+/// The arc of rolls a sample reaches: the sweep's, or its own roll alone.
+fn arc(sweep: &Option<RollSweep>, q: f64) -> (f64, f64) {
+    sweep.map_or((0.0, 0.0), |s| s.arc(q))
+}
+
+/// Samples in chunks of this many: big enough to fill every core, small enough to pipeline.
+const CHUNK: u64 = 1 << 18;
+
+/// The loop of the CPU studies: `keys` gives the keys of samples `start..end`, which this thread
+/// adds to the map in index order while the pool evaluates the next chunk.
+fn sweep_samples(
+    chain: &Chain,
+    options: &Options,
+    grid: Grid,
+    backend: &str,
+    adapter: String,
+    keys: impl Fn(&Plan, u64, u64) -> Vec<Key> + Sync,
+    mut progress: impl FnMut(u64),
+) -> Result<Capability> {
+    options.check()?;
+    let start = Instant::now();
+    let plan = Plan::new(chain, options.sampler, options.seed)?;
+    let mut map = CapabilityMap::new(grid, options.orientations.clone());
+    let mut checkpoints: Vec<Checkpoint> = Vec::new();
+    let mut before: Vec<u32> = Vec::new();
+    let n = options.samples;
+    let mut stop = n / 4;
+    let mut done = 0u64;
+    let converged = loop {
+        let mut pending = Some(keys(&plan, done, (done + CHUNK).min(stop)));
+        while done < stop {
+            let end = (done + CHUNK).min(stop);
+            let batch = pending.take().unwrap_or_default();
+            let next = (end < stop).then(|| (end, (end + CHUNK).min(stop)));
+            ((), pending) = rayon::join(
+                || batch.iter().for_each(|&k| map.add(k)),
+                || next.map(|(a, b)| keys(&plan, a, b)),
+            );
+            done = end;
+            progress(done);
+        }
+        let c = checkpoint(&map, done, &mut before);
+        let change = c.mean_change;
+        checkpoints.push(c);
+        if done >= n && change < options.tolerance {
+            break true;
+        }
+        let next = if done < n / 2 {
+            n / 2
+        } else if done < n {
+            n
+        } else {
+            done.saturating_mul(2)
+        };
+        if next > options.max_samples {
+            break false;
+        }
+        stop = next;
+    };
+    Ok(Capability {
+        map,
+        checkpoints,
+        converged,
+        backend: backend.into(),
+        adapter,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// D over the voxels reached after `samples`, and its change since the cells counted in `before`
+/// (per voxel of the grid, updated).
+fn checkpoint(map: &CapabilityMap, samples: u64, before: &mut Vec<u32>) -> Checkpoint {
+    let cells = f64::from(map.orientations.cells());
+    let first = before.is_empty();
+    before.resize(map.grid.len(), 0);
+    let (mut sum, mut sum_change, mut max_change) = (0.0, 0.0, 0.0f64);
+    let voxels = map.voxels();
+    for &v in &voxels {
+        let now = map.cells_reached(v);
+        let change = f64::from(now - before[v as usize]) / cells;
+        sum += f64::from(now) / cells;
+        sum_change += change;
+        max_change = max_change.max(change);
+        before[v as usize] = now;
+    }
+    let count = voxels.len().max(1) as f64;
+    Checkpoint {
+        samples,
+        voxels: voxels.len() as u64,
+        mean_index: sum / count,
+        mean_change: if first { f64::NAN } else { sum_change / count },
+        max_change: if first { f64::NAN } else { max_change },
+    }
+}
+
+/// The query of a map: for each pose, whether its orientation cell was reached (0 or 1) and D
+/// of its voxel (0 off the map), by the map's own definition of a cell.
+pub fn query(map: &CapabilityMap, poses: &[crate::lie::Pose]) -> Vec<[f64; 2]> {
+    poses
+        .par_iter()
+        .map(|pose| match map.grid.cell(&[pose.p.x, pose.p.y, pose.p.z]) {
+            None => [0.0, 0.0],
+            Some(v) => {
+                let v = v as u32;
+                [f64::from(u8::from(map.reached(v, map.orientations.cell(&pose.r)))), map.index(v)]
+            }
+        })
+        .collect()
+}
+
+/// What `summary.json` holds.
+#[derive(Serialize)]
+pub struct Summary {
+    #[serde(flatten)]
+    pub study: Study,
+    pub grid: Grid,
+    pub orientations: OrientationCells,
+    pub reached_voxels: u64,
+    pub reachable_volume_m3: f64,
+    /// D over the reached voxels: its mean and its largest.
+    pub mean_index: f64,
+    pub max_index: f64,
+    /// The mean over the reached voxels of the fraction of approach directions reached.
+    pub mean_direction_coverage: f64,
+    /// D at N/4, N/2, N and each doubling after.
+    pub convergence: Vec<Checkpoint>,
+    pub converged: bool,
+    pub tolerance: f64,
+    pub max_samples: u64,
+    pub samples_outside_grid: u64,
+    #[serde(flatten)]
+    pub run: Run,
+}
+
+/// How the orientation cells are defined, for a reader of the files.
+#[derive(Serialize)]
+pub struct OrientationCells {
+    pub directions: u32,
+    pub rolls: u32,
+    pub cells: u32,
+    pub healpix_nside: u32,
+    pub words_per_voxel: usize,
+    pub definition: &'static str,
+}
+
+/// The definition every summary carries.
+pub const CELL_DEFINITION: &str = "cell = pixel * rolls + roll: pixel is the HEALPix ring-scheme pixel \
+     (nside) of the tool's z axis in the base frame; roll is the angle of the tool's x, projected on the \
+     plane normal to the pixel's centre direction c, from e_theta towards e_phi at c, binned in rolls \
+     equal bins from -pi; bit (cell % 32) of word (cell / 32) of a voxel's bitset";
+
+impl Capability {
+    pub fn summary(&self, chain: &Chain, options: &Options) -> Summary {
+        let m = &self.map;
+        let o = &m.orientations;
+        let voxels = m.voxels();
+        let count = voxels.len().max(1) as f64;
+        let samples = self.samples();
+        Summary {
+            study: Study::new(chain, samples, options.sampler, options.seed, m.grid.voxel),
+            grid: m.grid,
+            orientations: OrientationCells {
+                directions: o.directions(),
+                rolls: o.rolls(),
+                cells: o.cells(),
+                healpix_nside: o.nside(),
+                words_per_voxel: o.words(),
+                definition: CELL_DEFINITION,
+            },
+            reached_voxels: voxels.len() as u64,
+            reachable_volume_m3: voxels.len() as f64 * m.grid.voxel.powi(3),
+            mean_index: voxels.iter().map(|&v| m.index(v)).sum::<f64>() / count,
+            max_index: voxels.iter().map(|&v| m.index(v)).fold(0.0, f64::max),
+            mean_direction_coverage: voxels.iter().map(|&v| m.direction_coverage(v)).sum::<f64>() / count,
+            convergence: self.checkpoints.clone(),
+            converged: self.converged,
+            tolerance: options.tolerance,
+            max_samples: options.max_samples,
+            samples_outside_grid: m.outside,
+            run: Run::new(&self.backend, &self.adapter, samples, self.wall_s),
+        }
+    }
+
+    /// Column names of [`Capability::table`].
+    pub const COLUMNS: [&'static str; 10] =
+        ["voxel", "ix", "iy", "iz", "x", "y", "z", "index", "direction_coverage", "count"];
+
+    /// One row per reached voxel, in grid order: its grid index, integer coordinates, centre (m),
+    /// D, the fraction of approach directions reached, and its samples. Row k's bitset is row k
+    /// of [`Capability::bitsets`].
+    pub fn table(&self) -> Vec<f64> {
+        let m = &self.map;
+        let mut rows = Vec::new();
+        for v in m.voxels() {
+            let (ix, c) = m.grid.centre(v as usize);
+            rows.extend([f64::from(v), ix[0] as f64, ix[1] as f64, ix[2] as f64, c[0], c[1], c[2]]);
+            rows.extend([m.index(v), m.direction_coverage(v), m.count(v) as f64]);
+        }
+        rows
+    }
+
+    /// The bitsets of the reached voxels, in grid order: `words` u32 per voxel.
+    pub fn bitsets(&self) -> Vec<u32> {
+        self.map.voxels().iter().flat_map(|&v| self.map.bitset(v).iter().copied()).collect()
+    }
+}

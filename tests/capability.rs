@@ -1,0 +1,326 @@
+//! The capability map: the HEALPix partition against its closed forms and its equal areas, the
+//! roll and its sweep against brute force, the analytic orientation set of a spherical wrist,
+//! the fast path against the reference on the same samples, the query, and the errors.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::f64::consts::PI;
+
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+use screwbatch::kinematics::capability::{
+    CapabilityMap, Orientations, RollSweep, ang2pix_ring, pix2ang_ring,
+};
+use screwbatch::kinematics::fk_space;
+use screwbatch::lie::Pose;
+use screwbatch::model::urdf;
+use screwbatch::studies::capability::{self, Options};
+use screwbatch::studies::workspace::Plan;
+
+/// Every pixel's centre maps back to the pixel, and the centres run from the north pole south,
+/// ring by ring, east within a ring (the ring scheme's order), for several resolutions.
+#[test]
+fn healpix_centres_round_trip_in_ring_order() {
+    for nside in [1, 2, 3, 4, 8, 13] {
+        let npix = 12 * nside * nside;
+        let mut last = (2.0, -1.0);
+        for p in 0..npix {
+            let (z, phi) = pix2ang_ring(nside, p);
+            assert_eq!(ang2pix_ring(nside, z, phi), p, "nside {nside}: pixel {p} at z {z}, φ {phi}");
+            assert!((-1.0..=1.0).contains(&z) && (0.0..2.0 * PI).contains(&phi));
+            // Within a ring z is constant and φ grows; the next ring is further south.
+            assert!(z < last.0 || (z == last.0 && phi > last.1), "nside {nside}: pixel {p} out of order");
+            last = (z, phi);
+        }
+        // The closed forms' rings: 4i pixels in polar ring i, 4 nside in each of the 2 nside − 1
+        // belt rings, and the poles' first pixels.
+        assert_eq!(ang2pix_ring(nside, 1.0, 0.0), 0);
+        assert_eq!(ang2pix_ring(nside, -1.0, 0.0), npix - 4);
+    }
+}
+
+/// Uniform directions fall into the 192 pixels of nside 4 in equal numbers, to within five
+/// standard deviations of the binomial count: the partition is equal-area.
+#[test]
+fn healpix_pixels_have_equal_areas() {
+    let mut rng = common::Rng::fresh("healpix_area");
+    let o = Orientations::new(192, 1).unwrap();
+    let n = 960_000;
+    let mut counts = vec![0u32; 192];
+    for _ in 0..n {
+        counts[o.direction(&rng.unit_vector()) as usize] += 1;
+    }
+    let p = 1.0 / 192.0;
+    let (mean, sd) = (n as f64 * p, (n as f64 * p * (1.0 - p)).sqrt());
+    for (pixel, &c) in counts.iter().enumerate() {
+        assert!(
+            (f64::from(c) - mean).abs() < 5.0 * sd,
+            "pixel {pixel}: {c} directions, expected {mean} ± {sd}"
+        );
+    }
+}
+
+fn turn(r: &Matrix3<f64>, axis: Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    r * Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle).into_inner()
+}
+
+/// A turn of the tool about its own z by α moves its roll by α exactly (the roll is measured
+/// from the pixel's frame carried onto the tool's z), and leaves its pixel alone.
+#[test]
+fn turning_the_tool_about_its_z_adds_to_its_roll() {
+    let mut rng = common::Rng::fresh("roll_turn");
+    let o = Orientations::parse("192x12").unwrap();
+    for _ in 0..2000 {
+        let r = rng.pose(1.0).r;
+        let alpha = rng.uniform(-PI, PI);
+        let (p0, roll0) = o.pixel_and_roll(&r);
+        let (p1, roll1) = o.pixel_and_roll(&turn(&r, Vector3::z(), alpha));
+        assert_eq!(p0, p1);
+        let d = (roll1 - roll0 - alpha).rem_euclid(2.0 * PI);
+        assert!(d.min(2.0 * PI - d) < 1e-12, "roll {roll0} turned by {alpha} gave {roll1}");
+    }
+    // At a pixel's centre the carried frame is the centre's own: x along e_θ is roll 0, the
+    // middle of the range, and so bin rolls / 2.
+    let c = o.centre(57);
+    let e_theta =
+        Vector3::new(c.z * c.y.atan2(c.x).cos(), c.z * c.y.atan2(c.x).sin(), -(1.0 - c.z * c.z).sqrt());
+    let r = Matrix3::from_columns(&[e_theta, c.cross(&e_theta), c]);
+    assert_eq!(o.cell(&r), 57 * 12 + 6);
+}
+
+/// The built-in arms' flanges turn the tool about its own z; a chain whose last joint does not
+/// has no sweep.
+#[test]
+fn roll_sweeps_of_the_builtins_and_a_chain_without_one() {
+    for name in ["panda", "ur5e", "iiwa14"] {
+        let chain = screwbatch::Chain::builtin(name).unwrap();
+        let sweep = RollSweep::of(&chain).unwrap().unwrap_or_else(|| panic!("{name}: no sweep"));
+        assert_eq!(sweep.coordinate, chain.dof() - 1);
+        assert_eq!(sweep.gain.abs(), 1.0);
+    }
+    let chain = wrist(1.2, "0.05 0 0");
+    assert_eq!(RollSweep::of(&chain).unwrap(), None, "the tool is off the last axis");
+}
+
+/// The sweep is exact: the cells of one swept Panda sample are those of the same sample with
+/// its last coordinate stepped across its whole range (4001 values, the limits included, far
+/// finer than a roll bin), no more and no fewer.
+#[test]
+fn a_swept_sample_reaches_what_its_last_joint_reaches() {
+    let chain = screwbatch::Chain::builtin("panda").unwrap();
+    let sweep = RollSweep::of(&chain).unwrap().unwrap();
+    let mut rng = common::Rng::fresh("sweep_exact");
+    let grid = screwbatch::kinematics::reach::Grid::around(&chain, 0.05).unwrap();
+    let o = Orientations::parse("192x12").unwrap();
+    for _ in 0..200 {
+        let mut q = rng.configuration(&chain);
+        let key = CapabilityMap::key(&grid, &o, &fk_space(&chain, &q), sweep.arc(q[6]));
+        let swept: BTreeSet<u32> = (0..key.span).map(|k| key.pixel * 12 + (key.roll + k) % 12).collect();
+        let mut stepped = BTreeSet::new();
+        for k in 0..=4000 {
+            q[6] = sweep.lower + (sweep.upper - sweep.lower) * f64::from(k) / 4000.0;
+            let pose = fk_space(&chain, &q);
+            assert_eq!(grid.cell(&[pose.p.x, pose.p.y, pose.p.z]), Some(key.voxel as usize));
+            stepped.insert(o.cell(&pose.r));
+        }
+        assert_eq!(swept, stepped, "q = {q:?}");
+    }
+}
+
+/// A spherical wrist at a point: Rz(a) Ry(b) Rz(c), with `b` in [0, beta] and the others a full
+/// turn. The tool's `origin` is its offset from the wrist centre, after the last joint.
+fn wrist(beta: f64, origin: &str) -> screwbatch::Chain {
+    let text = format!(
+        r#"<robot name="wrist"><link name="base"/><link name="w"/><link name="a"/><link name="b"/><link name="c"/><link name="tool"/>
+        <joint name="at" type="fixed"><parent link="base"/><child link="w"/><origin xyz="0.013 0.007 0.011"/></joint>
+        <joint name="j1" type="revolute"><parent link="w"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+        <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/><limit lower="0" upper="{beta}" effort="1" velocity="1"/></joint>
+        <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/><limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+        <joint name="f" type="fixed"><parent link="c"/><child link="tool"/><origin xyz="{origin}"/></joint></robot>"#
+    );
+    urdf::chain_from_str(&text, "wrist", None).unwrap()
+}
+
+/// The spherical wrist reaches, in its one voxel, the approach directions of the cap θ ≤ β at
+/// every roll, and nothing else: every pixel wholly inside the cap is reached at all 12 rolls,
+/// none wholly outside it is reached (a pixel's extent is measured, not assumed). With the
+/// sweep off, the same samples reach a subset of the swept cells, and nearly all of them.
+#[test]
+fn the_spherical_wrist_reaches_its_analytic_cap_at_every_roll() {
+    let beta = 1.2;
+    let chain = wrist(beta, "0 0 0");
+    let o = Orientations::parse("192x12").unwrap();
+    // The largest angle from a pixel's centre to a direction in it.
+    let mut rng = common::Rng::fresh("wrist_cap");
+    let radius = (0..200_000)
+        .map(|_| {
+            let d = rng.unit_vector();
+            d.angle(&o.centre(o.direction(&d)))
+        })
+        .fold(0.0, f64::max);
+    let options = Options { max_samples: 400_000, ..Options::new(400_000) };
+    let swept = capability::run_cpu(&chain, &options, |_| {}).unwrap();
+    let plain = capability::run_fast(&chain, &Options { sweep: false, ..options.clone() }, |_| {}).unwrap();
+    let voxels = swept.map.voxels();
+    assert_eq!(voxels.len(), 1, "the tip stays at the wrist centre");
+    let v = voxels[0];
+    let (mut inside, mut outside) = (0, 0);
+    for pixel in 0..192 {
+        let theta = o.centre(pixel).z.acos();
+        let rolls = (0..12).filter(|&r| swept.map.reached(v, pixel * 12 + r)).count();
+        if theta + radius < beta {
+            assert_eq!(rolls, 12, "pixel {pixel} (θ {theta:.3}) lies inside the cap");
+            inside += 1;
+        } else if theta - radius > beta {
+            assert_eq!(rolls, 0, "pixel {pixel} (θ {theta:.3}) lies outside the cap");
+            outside += 1;
+        } else {
+            assert!(rolls == 0 || rolls == 12, "the wrist's last joint turns a full turn");
+        }
+    }
+    assert!(inside >= 20 && outside >= 100, "{inside} pixels inside, {outside} outside");
+    for (a, b) in plain.map.bitset(v).iter().zip(swept.map.bitset(v)) {
+        assert_eq!(a & !b, 0, "a plain sample's cell lies in its swept arc");
+    }
+    // Plain samples, as many, reach nearly all of the same cells: the sweep adds none that
+    // sampling the last joint would not reach.
+    let (a, b) = (plain.map.cells_reached(v), swept.map.cells_reached(v));
+    assert!(f64::from(a) >= 0.95 * f64::from(b), "plain {a} cells, swept {b}");
+    assert_eq!(swept.map.count(v), swept.samples());
+}
+
+/// The fast path (f32 forward kinematics) against the reference on the same Panda samples:
+/// their f32 and f64 tips differ by ~1e-6 m and rad, so a sample changes cell only within
+/// ~1e-6 of a voxel face or a cell edge (voxels of 5 cm, cells ~0.3 rad wide): a few in 1e4.
+/// The two maps may differ in at most 1e-3 of their bits, and D in no voxel by more than 0.01.
+#[test]
+fn the_fast_map_matches_the_reference_on_the_same_samples() {
+    let chain = screwbatch::Chain::builtin("panda").unwrap();
+    let options = Options { max_samples: 300_000, ..Options::new(300_000) };
+    let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
+    let reference = capability::run_cpu(&chain, &options, |_| {}).unwrap();
+    assert_eq!(fast.samples(), reference.samples());
+    let (mut differ, mut set) = (0u64, 0u64);
+    let mut voxels = fast.map.voxels();
+    voxels.extend(reference.map.voxels());
+    voxels.sort_unstable();
+    voxels.dedup();
+    let mut worst = 0.0f64;
+    for &v in &voxels {
+        let (a, b) = (fast.map.bitset(v), reference.map.bitset(v));
+        let words = a.len().max(b.len());
+        for w in 0..words {
+            let (x, y) = (a.get(w).copied().unwrap_or(0), b.get(w).copied().unwrap_or(0));
+            differ += u64::from((x ^ y).count_ones());
+            set += u64::from(y.count_ones());
+        }
+        worst = worst.max((fast.map.index(v) - reference.map.index(v)).abs());
+    }
+    eprintln!("fast vs reference: {differ} of {set} bits differ; worst |ΔD| {worst:e}");
+    assert!(set > 1_000_000, "{set} bits: too few samples to compare");
+    assert!((differ as f64) < 1e-3 * set as f64, "{differ} of {set} bits differ");
+    assert!(worst <= 0.01, "D differs by {worst}");
+}
+
+/// The map is a function of the samples, not of the threads that took them.
+#[test]
+fn the_map_is_the_same_on_one_thread() {
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let options = Options { max_samples: 600_000, ..Options::new(600_000) };
+    let two = capability::run_fast(&chain, &options, |_| {}).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let one = pool.install(|| capability::run_fast(&chain, &options, |_| {}).unwrap());
+    assert_eq!(one.map.voxels(), two.map.voxels());
+    for v in one.map.voxels() {
+        assert_eq!(one.map.bitset(v), two.map.bitset(v));
+        assert_eq!(one.map.count(v), two.map.count(v));
+    }
+}
+
+/// Study maps merge: two halves' maps, merged, are the map of the whole.
+#[test]
+fn maps_of_halves_merge_into_the_whole() {
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let grid = screwbatch::kinematics::reach::Grid::around(&chain, 0.05).unwrap();
+    let o = Orientations::parse("48x6").unwrap();
+    let plan = Plan::new(&chain, screwbatch::sampling::Sampler::Random, 3).unwrap();
+    let sweep = RollSweep::of(&chain).unwrap().unwrap();
+    let mut q = vec![0.0; 6];
+    let mut key = |i: u32| {
+        plan.configuration(i, &mut q);
+        CapabilityMap::key(&grid, &o, &fk_space(&chain, &q), sweep.arc(q[5]))
+    };
+    let (mut whole, mut first, mut second) = (
+        CapabilityMap::new(grid, o.clone()),
+        CapabilityMap::new(grid, o.clone()),
+        CapabilityMap::new(grid, o.clone()),
+    );
+    for i in 0..20_000 {
+        let k = key(i);
+        whole.add(k);
+        if i % 3 == 0 { first.add(k) } else { second.add(k) }
+    }
+    first.merge(&second).unwrap();
+    assert_eq!(first.voxels(), whole.voxels());
+    for v in whole.voxels() {
+        assert_eq!((first.bitset(v), first.count(v)), (whole.bitset(v), whole.count(v)));
+    }
+    let other = CapabilityMap::new(grid, Orientations::parse("48x12").unwrap());
+    assert!(first.merge(&other).is_err(), "maps of other cells do not merge");
+}
+
+/// The query of a map: the reference's own samples are reached with their voxel's D; a pose
+/// off the map is (0, 0); the wrist's tool pointing down, outside its cap, is (0, D).
+#[test]
+fn the_query_answers_from_the_map() {
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let options = Options { max_samples: 20_000, ..Options::new(20_000) };
+    let map = capability::run_cpu(&chain, &options, |_| {}).unwrap().map;
+    let plan = Plan::new(&chain, options.sampler, options.seed).unwrap();
+    let mut q = vec![0.0; 6];
+    let poses: Vec<Pose> = (0..500)
+        .map(|i| {
+            plan.configuration(i, &mut q);
+            fk_space(&chain, &q)
+        })
+        .collect();
+    for (pose, answer) in poses.iter().zip(capability::query(&map, &poses)) {
+        let v = map.grid.cell(&[pose.p.x, pose.p.y, pose.p.z]).unwrap() as u32;
+        assert_eq!(answer, [1.0, map.index(v)]);
+        assert!(answer[1] > 0.0);
+    }
+    let far = Pose { r: Matrix3::identity(), p: Vector3::new(50.0, 0.0, 0.0) };
+    assert_eq!(capability::query(&map, &[far]), vec![[0.0, 0.0]]);
+
+    let chain = wrist(1.2, "0 0 0");
+    let map = capability::run_cpu(&chain, &Options { max_samples: 4_000, ..Options::new(4_000) }, |_| {})
+        .unwrap()
+        .map;
+    let down = Pose { r: turn(&Matrix3::identity(), Vector3::x(), PI), p: Vector3::new(0.013, 0.007, 0.011) };
+    let [reached, d] = capability::query(&map, &[down])[0];
+    assert_eq!(reached, 0.0);
+    assert!(d > 0.0 && d < 0.5, "D {d}");
+}
+
+/// Bad options are errors that name them.
+#[test]
+fn bad_options_are_named() {
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    for text in ["100x12", "192x0", "192", "ax12", "192x400"] {
+        let e = Orientations::parse(text).unwrap_err().to_string();
+        assert!(e.contains("orientations"), "{text}: {e}");
+    }
+    let cases: [(Options, &str); 4] = [
+        (Options::new(2), "samples"),
+        (Options { max_samples: 10, ..Options::new(100) }, "max_samples"),
+        (Options { tolerance: 0.0, ..Options::new(100) }, "tolerance"),
+        (Options { voxel: -1.0, ..Options::new(100) }, "voxel"),
+    ];
+    for (options, name) in cases {
+        let e = capability::run_fast(&chain, &options, |_| {}).unwrap_err();
+        assert!(matches!(&e, screwbatch::Error::Parameter { name: n, .. } if *n == name), "{name}: {e}");
+    }
+    let e =
+        capability::run(&chain, &Options::new(100), Some(screwbatch::batch::BackendName::Gpu), None, |_| {});
+    assert!(e.unwrap_err().to_string().contains("GPU"));
+}
