@@ -16,11 +16,26 @@ struct Workspace {
     sigma_threshold: f32,
     sum_scale: f32,      // fixed-point scale of the manipulability sums
     pad: f32,
+    // The capability map's (the `capability` entry point): HEALPix nside, roll bins, hash-table
+    // slots, bitset words per voxel; the last joint's roll sweep (src/kinematics/capability.rs);
+    // where the pixel frames start in `limits`.
+    nside: u32,
+    rolls: u32,
+    capacity: u32,
+    words: u32,
+    sweep: u32,
+    sweep_coordinate: u32,
+    sweep_gain: f32,
+    sweep_lower: f32,
+    sweep_upper: f32,
+    frames_at: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 @group(1) @binding(0) var<uniform> ws: Workspace;
 @group(1) @binding(1) var<storage, read> directions: array<u32>;  // Sobol, 32 per joint
-@group(1) @binding(2) var<storage, read> limits: array<f32>;      // lower, upper per joint
+@group(1) @binding(2) var<storage, read> limits: array<f32>;      // lower, upper per joint; pixel frames
 @group(1) @binding(3) var<storage, read_write> voxels: array<atomic<u32>>;
 @group(1) @binding(4) var<storage, read_write> stats: array<atomic<u32>>;
 
@@ -151,4 +166,120 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     let old = atomicAdd(&voxels[v + 2u], add);
     if (old + add < old) { atomicAdd(&voxels[v + 3u], 1u); }
     atomicMax(&voxels[v + 4u], bitcast<u32>(full.z));
+}
+
+// The capability map, the WGSL twin of src/kinematics/capability.rs: (seed, index) → q → tip
+// pose → (voxel, HEALPix pixel of the tool's z, arc of roll bins) → bits of the voxel's bitset,
+// OR-ed on the device. The voxels are sparse: `voxels` opens with an open-addressing hash table
+// of `capacity` keys (voxel + 1; 0 is empty), then per slot its count and `words` bitset words.
+// stats[0]: samples outside the grid; stats[1]: samples dropped because the table was full.
+
+const TAU: f32 = 6.283185307179586;
+
+fn modulo(a: i32, m: i32) -> i32 {
+    return ((a % m) + m) % m;
+}
+
+// ang2pix_ring of the HEALPix library (Górski et al. 2005).
+fn ang2pix_ring(nside: u32, z: f32, phi: f32) -> u32 {
+    let n = i32(nside);
+    let za = min(abs(z), 1.0);
+    var p = phi % TAU;
+    if (p < 0.0) { p += TAU; }
+    let tt = p / (0.25 * TAU);
+    if (za <= 2.0 / 3.0) {
+        let t1 = f32(n) * (0.5 + tt);
+        let t2 = f32(n) * z * 0.75;
+        let jp = i32(floor(t1 - t2));
+        let jm = i32(floor(t1 + t2));
+        let ir = n + 1 + jp - jm;
+        let kshift = 1 - (ir & 1);
+        let ip = modulo((jp + jm - n + kshift + 1) >> 1u, 4 * n);
+        return u32(2 * n * (n - 1) + (ir - 1) * 4 * n + ip);
+    }
+    let tp = tt - floor(tt);
+    let tmp = f32(n) * sqrt(3.0 * (1.0 - za));
+    let jp = i32(floor(tp * tmp));
+    let jm = i32(floor((1.0 - tp) * tmp));
+    let ir = min(jp + jm + 1, n);
+    let ip = modulo(i32(floor(tt * f32(ir))), 4 * ir);
+    if (z > 0.0) { return u32(2 * ir * (ir - 1) + ip); }
+    return u32(12 * n * n - 2 * ir * (ir + 1) + ip);
+}
+
+fn frame_vector(pixel: u32, k: u32) -> vec3<f32> {
+    let at = ws.frames_at + 9u * pixel + 3u * k;
+    return vec3<f32>(limits[at], limits[at + 1u], limits[at + 2u]);
+}
+
+// The slot of voxel v in the hash table, inserting it where it is new; 0xffffffff if full.
+fn slot_of(v: u32) -> u32 {
+    let key = v + 1u;
+    var h = pcg_hash(v) % ws.capacity;
+    for (var probe = 0u; probe < ws.capacity; probe++) {
+        loop {
+            let r = atomicCompareExchangeWeak(&voxels[h], 0u, key);
+            if (r.exchanged || r.old_value == key) { return h; }
+            if (r.old_value != 0u) { break; }
+            // A spurious failure on an empty key: try it again.
+        }
+        h = (h + 1u) % ws.capacity;
+    }
+    return 0xffffffffu;
+}
+
+@compute @workgroup_size(64)
+fn capability(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (!in_batch(gid)) { return; }
+    let index = ws.offset + batch_item(gid);
+    var q: array<real, DOF>;
+    for (var j = 0u; j < DOF; j++) {
+        q[j] = joint_value(index, j);
+    }
+    var m = joint_motions(&q);
+    let h = tip(&m);
+    let cell = floor((h.p - ws.origin) / ws.voxel);
+    if (any(cell < vec3<f32>(0.0)) || any(cell >= vec3<f32>(ws.dims))) {
+        atomicAdd(&stats[0], 1u);
+        return;
+    }
+    let c = vec3<u32>(cell);
+    let v = c.x + ws.dims.x * (c.y + ws.dims.y * c.z);
+
+    // The pixel of the tool's z, and the roll of its x from the pixel's frame carried onto z.
+    let zt = h.r[2];
+    let pixel = ang2pix_ring(ws.nside, zt.z / length(zt), atan2(zt.y, zt.x));
+    let d = normalize(zt);
+    let x = h.r[0];
+    let e_theta = frame_vector(pixel, 0u);
+    let e_phi = frame_vector(pixel, 1u);
+    let centre = frame_vector(pixel, 2u);
+    let k = dot(x, centre) / (1.0 + dot(centre, d));
+    let roll = atan2(dot(x, e_phi) - k * dot(e_phi, d), dot(x, e_theta) - k * dot(e_theta, d));
+    var lo = roll;
+    var hi = roll;
+    if (ws.sweep == 1u) {
+        let qc = q[ws.sweep_coordinate];
+        let a = ws.sweep_gain * (ws.sweep_lower - qc);
+        let b = ws.sweep_gain * (ws.sweep_upper - qc);
+        lo = roll + min(min(a, b), 0.0);
+        hi = roll + max(max(a, b), 0.0);
+    }
+    let rolls = i32(ws.rolls);
+    let first = floor((lo + 0.5 * TAU) / TAU * f32(rolls));
+    let last = floor((hi + 0.5 * TAU) / TAU * f32(rolls));
+    let span = u32(clamp(i32(last - first) + 1, 1, rolls));
+    let start = u32(modulo(i32(first), rolls));
+
+    let slot = slot_of(v);
+    if (slot == 0xffffffffu) {
+        atomicAdd(&stats[1], 1u);
+        return;
+    }
+    let at = ws.capacity + slot * (ws.words + 1u);
+    atomicAdd(&voxels[at], 1u);
+    for (var s = 0u; s < span; s++) {
+        let bit = pixel * ws.rolls + (start + s) % ws.rolls;
+        atomicOr(&voxels[at + 1u + bit / 32u], 1u << (bit % 32u));
+    }
 }

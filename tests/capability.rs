@@ -222,6 +222,48 @@ fn the_fast_map_matches_the_reference_on_the_same_samples() {
     assert!(worst <= 0.01, "D differs by {worst}");
 }
 
+/// The GPU's fused kernel against the fast path on the same samples, at 5 cm and 192 × 12
+/// cells, sizes that no chunk divides: both take f32 forward kinematics (the kernels' roundings
+/// differ by ~1e-6), so the maps may differ only where a tip lies within that of a voxel face or
+/// a cell edge, and every other sample OR-s the same bits. Allowed: 1e-4 of the bits, and the
+/// voxels' counts to within as many samples.
+#[test]
+fn the_gpu_map_matches_the_fast_path_on_the_same_samples() {
+    let Some(ctx) = common::gpu::context() else {
+        eprintln!("no GPU adapter: skipped");
+        return;
+    };
+    for (name, samples) in [("panda", 300_001), ("ur5e", 99_999)] {
+        let chain = screwbatch::Chain::builtin(name).unwrap();
+        let options = Options { max_samples: samples, ..Options::new(samples) };
+        let gpu = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
+        let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
+        assert_eq!(gpu.samples(), samples);
+        let (mut differ, mut set, mut counts) = (0u64, 0u64, 0u64);
+        let mut voxels = gpu.map.voxels();
+        voxels.extend(fast.map.voxels());
+        voxels.sort_unstable();
+        voxels.dedup();
+        for &v in &voxels {
+            let (a, b) = (gpu.map.bitset(v), fast.map.bitset(v));
+            for w in 0..a.len().max(b.len()) {
+                let (x, y) = (a.get(w).copied().unwrap_or(0), b.get(w).copied().unwrap_or(0));
+                differ += u64::from((x ^ y).count_ones());
+                set += u64::from(y.count_ones());
+            }
+            counts += gpu.map.count(v).abs_diff(fast.map.count(v));
+        }
+        eprintln!("{name}: gpu vs fast: {differ} of {set} bits differ, counts by {counts} samples");
+        assert!((differ as f64) <= 1e-4 * set as f64, "{name}: {differ} of {set} bits differ");
+        assert!((counts as f64) <= 1e-4 * samples as f64, "{name}: counts differ by {counts}");
+        assert_eq!((gpu.map.outside, gpu.checkpoints.len()), (0, 3));
+        for (a, b) in gpu.checkpoints.iter().zip(&fast.checkpoints) {
+            assert_eq!(a.samples, b.samples);
+            assert!((a.mean_index - b.mean_index).abs() < 1e-3, "{a:?} vs {b:?}");
+        }
+    }
+}
+
 /// The map is a function of the samples, not of the threads that took them.
 #[test]
 fn the_map_is_the_same_on_one_thread() {
@@ -320,7 +362,9 @@ fn bad_options_are_named() {
         let e = capability::run_fast(&chain, &options, |_| {}).unwrap_err();
         assert!(matches!(&e, screwbatch::Error::Parameter { name: n, .. } if *n == name), "{name}: {e}");
     }
-    let e =
-        capability::run(&chain, &Options::new(100), Some(screwbatch::batch::BackendName::Gpu), None, |_| {});
-    assert!(e.unwrap_err().to_string().contains("GPU"));
+    let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter".into()));
+    let gpu = Some(screwbatch::batch::BackendName::Gpu);
+    let f64 = Some(screwbatch::layout::Precision::F64);
+    let e = capability::run(&chain, &Options::new(100), gpu, f64, no_gpu, |_| {}).unwrap_err();
+    assert!(matches!(&e, screwbatch::Error::Parameter { name: "precision", .. }), "{e}");
 }

@@ -36,16 +36,19 @@ pub struct CapabilityArgs {
     orientations: String,
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// cpu: f32 forward kinematics on the fast path (SIMD, every core); cpu-ref: the f64
-    /// reference. The map has no GPU kernel yet.
-    #[arg(long, value_enum, default_value = "cpu")]
-    backend: super::Backend,
+    /// gpu: the fused kernel (bitsets OR-ed on the device); cpu: f32 forward kinematics on the
+    /// fast path (SIMD, every core); cpu-ref: the f64 reference. Without it, gpu where an
+    /// adapter opens, else cpu.
+    #[arg(long, value_enum)]
+    backend: Option<super::Backend>,
     /// Output folder (default capability-<robot>/).
     #[arg(long)]
     out: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    gpu: super::GpuArgs,
 }
 
 pub fn run(args: CapabilityArgs) -> Result<()> {
@@ -62,13 +65,21 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
     };
     screwbatch::io::writable_folder(&out)?;
     let bar = super::workspace::progress_bar(options.max_samples, args.quiet);
-    let name = match args.backend {
+    let name = args.backend.map(|b| match b {
         super::Backend::CpuRef => BackendName::Reference,
         super::Backend::Cpu => BackendName::Cpu,
         super::Backend::Gpu => BackendName::Gpu,
-    };
-    let map =
-        capability::run(&chain, &options, Some(name), None::<Precision>, |done| bar.set_position(done))?;
+    });
+    let precision = args.gpu.precision.map(|p| match p {
+        super::PrecisionArg::F32 => Precision::F32,
+        super::PrecisionArg::F64 => Precision::F64,
+    });
+    let context = || args.gpu.context().map(std::sync::Arc::new);
+    let (map, note) =
+        capability::run(&chain, &options, name, precision, context, |done| bar.set_position(done))?;
+    if let Some(note) = note {
+        bar.suspend(|| eprintln!("warning: {note}"));
+    }
     bar.finish_and_clear();
     let s = map.summary(&chain, &options);
     write_outputs(&out, &chain, &s, &map)?;

@@ -6,6 +6,7 @@
 
 pub mod bodies;
 mod buffers;
+pub(crate) mod capability;
 pub mod context;
 pub mod dynamics;
 pub mod ik;

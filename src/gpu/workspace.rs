@@ -17,21 +17,40 @@ use crate::kinematics::reach::{Grid, Plan, Reduction};
 /// The `Workspace` uniform of the kernel.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-struct WsParams {
-    origin: [f32; 3],
-    voxel: f32,
-    dims: [u32; 3],
-    offset: u32,
-    seed: u32,
-    sampler: u32,
-    hist_bins: u32,
-    flags: u32,
-    hist_max: f32,
-    sigma_threshold: f32,
-    sum_scale: f32,
-    pad: f32,
+pub(crate) struct WsParams {
+    pub(crate) origin: [f32; 3],
+    pub(crate) voxel: f32,
+    pub(crate) dims: [u32; 3],
+    pub(crate) offset: u32,
+    pub(crate) seed: u32,
+    pub(crate) sampler: u32,
+    pub(crate) hist_bins: u32,
+    pub(crate) flags: u32,
+    pub(crate) hist_max: f32,
+    pub(crate) sigma_threshold: f32,
+    pub(crate) sum_scale: f32,
+    pub(crate) pad: f32,
+    /// The capability map's fields (`shaders/workspace.wgsl`).
+    pub(crate) map: MapParams,
 }
-const _: () = assert!(std::mem::size_of::<WsParams>() == 64);
+const _: () = assert!(std::mem::size_of::<WsParams>() == 112);
+
+/// The capability map's part of the `Workspace` uniform.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable, Default)]
+pub(crate) struct MapParams {
+    pub nside: u32,
+    pub rolls: u32,
+    pub capacity: u32,
+    pub words: u32,
+    pub sweep: u32,
+    pub sweep_coordinate: u32,
+    pub sweep_gain: f32,
+    pub sweep_lower: f32,
+    pub sweep_upper: f32,
+    pub frames_at: u32,
+    pub pad: [u32; 2],
+}
 
 const VOXEL_FIELDS: usize = 5;
 const STAT_HIST: usize = 16;
@@ -61,7 +80,7 @@ pub(crate) struct Request<'a> {
 /// The first `size` bytes of `buffer` as u32s, given to `decode` straight from the mapped
 /// staging buffer (a pooled one: the grid is tens of MiB, and fresh host memory costs its page
 /// faults on every run).
-fn read_u32<T>(
+pub(crate) fn read_u32<T>(
     ctx: &GpuContext,
     buffer: &wgpu::Buffer,
     size: u64,
@@ -181,7 +200,7 @@ pub(crate) fn reduce(
     });
     let ws = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("workspace"),
-        size: 64,
+        size: std::mem::size_of::<WsParams>() as u64,
         usage: U::UNIFORM | U::COPY_DST,
         mapped_at_creation: false,
     });
@@ -254,6 +273,7 @@ pub(crate) fn reduce(
             sigma_threshold: req.sigma_threshold as f32,
             sum_scale: sum_scale(req.hist_max) as f32,
             pad: 0.0,
+            map: MapParams::default(),
         };
         ctx.queue.write_buffer(&params, 0, bytemuck::bytes_of(&p));
         ctx.queue.write_buffer(&ws, 0, bytemuck::bytes_of(&w));

@@ -182,6 +182,16 @@ impl Orientations {
         self.cells().div_ceil(32) as usize
     }
 
+    /// Per pixel, 9 numbers: `e_θ`, `e_φ` and the centre direction `c` (the GPU's table).
+    pub fn frames(&self) -> Vec<f64> {
+        self.frames
+            .iter()
+            .zip(&self.centres)
+            .flat_map(|([a, b], c)| [a, b, c].map(|v| [v.x, v.y, v.z]))
+            .flatten()
+            .collect()
+    }
+
     /// The unit direction of a pixel's centre.
     pub fn centre(&self, pixel: u32) -> Vector3<f64> {
         self.centres[pixel as usize]
@@ -351,10 +361,11 @@ impl CapabilityMap {
         let (pixel, roll) = o.pixel_and_roll(&pose.r);
         let (lo, hi) = (roll + arc.0, roll + arc.1);
         // Bins unwrapped, so that an arc of any length spans the bins between its ends.
-        let width = TAU / f64::from(o.rolls());
-        let (first, last) = (((lo + PI) / width).floor(), ((hi + PI) / width).floor());
+        let rolls = f64::from(o.rolls());
+        let (first, last) = (((lo + PI) / TAU * rolls).floor(), ((hi + PI) / TAU * rolls).floor());
         let span = ((last - first) as i64 + 1).clamp(1, i64::from(o.rolls())) as u32;
-        Key { voxel: voxel as u32, pixel, roll: o.roll_bin(lo), span }
+        let roll = (first as i64).rem_euclid(i64::from(o.rolls())) as u32;
+        Key { voxel: voxel as u32, pixel, roll, span }
     }
 
     /// Adds one sample by its key.

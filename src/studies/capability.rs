@@ -192,25 +192,29 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
     sweep_samples(chain, options, grid, "cpu", crate::fast::describe(), keys, progress)
 }
 
-/// The study on the backend named: `Some("cpu-ref")` or f64 is the reference; otherwise the
-/// fast path. The map has no GPU kernel yet: the GPU is refused by name.
-pub fn run(
+/// The study on the backend `name` names, by the studies' one policy ([`runner`]).
+///
+/// [`runner`]: crate::studies::runner
+pub fn run<C>(
     chain: &Chain,
     options: &Options,
     name: Option<crate::batch::BackendName>,
     precision: Option<crate::layout::Precision>,
+    context: C,
     progress: impl FnMut(u64),
-) -> Result<Capability> {
-    use crate::batch::BackendName;
-    match (name, precision) {
-        (Some(BackendName::Gpu), _) => Err(Error::Unsupported(
-            "the capability map on the GPU: its kernel is not written yet; use the cpu backend".into(),
-        )),
-        (Some(BackendName::Reference), _) | (_, Some(crate::layout::Precision::F64)) => {
-            run_cpu(chain, options, progress)
-        }
-        _ => run_fast(chain, options, progress),
-    }
+) -> Result<(Capability, Option<String>)>
+where
+    C: FnOnce() -> Result<crate::batch::GpuHandle>,
+{
+    use crate::studies::Runner;
+    let (runner, note) = crate::studies::runner("capability", name, precision, context)?;
+    let map = match runner {
+        Runner::Reference => run_cpu(chain, options, progress)?,
+        Runner::Fast => run_fast(chain, options, progress)?,
+        #[cfg(feature = "gpu")]
+        Runner::Gpu(ctx) => run_gpu(&ctx, chain, options, progress)?,
+    };
+    Ok((map, note))
 }
 
 /// The arc of rolls a sample reaches: the sweep's, or its own roll alone.
@@ -221,8 +225,72 @@ fn arc(sweep: &Option<RollSweep>, q: f64) -> (f64, f64) {
 /// Samples in chunks of this many: big enough to fill every core, small enough to pipeline.
 const CHUNK: u64 = 1 << 18;
 
-/// The loop of the CPU studies: `keys` gives the keys of samples `start..end`, which this thread
-/// adds to the map in index order while the pool evaluates the next chunk.
+/// What takes a study's samples, on one backend.
+trait Mapper {
+    /// Adds samples `from..to`.
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()>;
+    /// The map so far.
+    fn map(&mut self) -> Result<&CapabilityMap>;
+    fn into_map(self) -> Result<CapabilityMap>;
+}
+
+/// The CPU's: `keys` gives the keys of samples `start..end`, which this thread adds to the map
+/// in index order while the pool evaluates the next chunk.
+struct OnCpu<'a, K> {
+    plan: &'a Plan,
+    map: CapabilityMap,
+    keys: K,
+}
+
+impl<K: Fn(&Plan, u64, u64) -> Vec<Key> + Sync> Mapper for OnCpu<'_, K> {
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()> {
+        let (plan, keys, map) = (self.plan, &self.keys, &mut self.map);
+        let mut pending = Some(keys(plan, from, (from + CHUNK).min(to)));
+        let mut done = from;
+        while done < to {
+            let end = (done + CHUNK).min(to);
+            let batch = pending.take().unwrap_or_default();
+            let next = (end < to).then(|| (end, (end + CHUNK).min(to)));
+            ((), pending) = rayon::join(
+                || batch.iter().for_each(|&k| map.add(k)),
+                || next.map(|(a, b)| keys(plan, a, b)),
+            );
+            done = end;
+            progress(done);
+        }
+        Ok(())
+    }
+
+    fn map(&mut self) -> Result<&CapabilityMap> {
+        Ok(&self.map)
+    }
+
+    fn into_map(self) -> Result<CapabilityMap> {
+        Ok(self.map)
+    }
+}
+
+#[cfg(feature = "gpu")]
+impl Mapper for (crate::gpu::capability::GpuMap<'_>, Option<CapabilityMap>) {
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()> {
+        self.1 = None;
+        self.0.advance(from, to, progress)
+    }
+
+    fn map(&mut self) -> Result<&CapabilityMap> {
+        if self.1.is_none() {
+            self.1 = Some(self.0.read()?);
+        }
+        Ok(self.1.as_ref().expect("just read"))
+    }
+
+    fn into_map(mut self) -> Result<CapabilityMap> {
+        self.map()?;
+        Ok(self.1.take().expect("just read"))
+    }
+}
+
+/// The CPU studies: [`OnCpu`] over `keys`.
 fn sweep_samples(
     chain: &Chain,
     options: &Options,
@@ -230,31 +298,33 @@ fn sweep_samples(
     backend: &str,
     adapter: String,
     keys: impl Fn(&Plan, u64, u64) -> Vec<Key> + Sync,
-    mut progress: impl FnMut(u64),
+    progress: impl FnMut(u64),
 ) -> Result<Capability> {
     options.check()?;
     let start = Instant::now();
     let plan = Plan::new(chain, options.sampler, options.seed)?;
-    let mut map = CapabilityMap::new(grid, options.orientations.clone());
+    let map = CapabilityMap::new(grid, options.orientations.clone());
+    converge(options, OnCpu { plan: &plan, map, keys }, backend, adapter, start, progress)
+}
+
+/// The study's rounds: D read at N/4, N/2 and N, then the samples doubled until its mean change
+/// is below the tolerance or the next doubling would pass `max_samples`.
+fn converge(
+    options: &Options,
+    mut mapper: impl Mapper,
+    backend: &str,
+    adapter: String,
+    start: Instant,
+    mut progress: impl FnMut(u64),
+) -> Result<Capability> {
     let mut checkpoints: Vec<Checkpoint> = Vec::new();
     let mut before: Vec<u32> = Vec::new();
     let n = options.samples;
-    let mut stop = n / 4;
-    let mut done = 0u64;
+    let (mut done, mut stop) = (0u64, n / 4);
     let converged = loop {
-        let mut pending = Some(keys(&plan, done, (done + CHUNK).min(stop)));
-        while done < stop {
-            let end = (done + CHUNK).min(stop);
-            let batch = pending.take().unwrap_or_default();
-            let next = (end < stop).then(|| (end, (end + CHUNK).min(stop)));
-            ((), pending) = rayon::join(
-                || batch.iter().for_each(|&k| map.add(k)),
-                || next.map(|(a, b)| keys(&plan, a, b)),
-            );
-            done = end;
-            progress(done);
-        }
-        let c = checkpoint(&map, done, &mut before);
+        mapper.advance(done, stop, &mut progress)?;
+        done = stop;
+        let c = checkpoint(mapper.map()?, done, &mut before);
         let change = c.mean_change;
         checkpoints.push(c);
         if done >= n && change < options.tolerance {
@@ -273,13 +343,38 @@ fn sweep_samples(
         stop = next;
     };
     Ok(Capability {
-        map,
+        map: mapper.into_map()?,
         checkpoints,
         converged,
         backend: backend.into(),
         adapter,
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The map on the GPU: the fused kernel (f32 forward kinematics, the key, the bits OR-ed on the
+/// device into a table sparse over the reached voxels), read back at each checkpoint.
+#[cfg(feature = "gpu")]
+pub fn run_gpu(
+    ctx: &crate::gpu::GpuContext,
+    chain: &Chain,
+    options: &Options,
+    progress: impl FnMut(u64),
+) -> Result<Capability> {
+    options.check()?;
+    let start = Instant::now();
+    let grid = Grid::around(chain, options.voxel)?;
+    let plan = Plan::new(chain, options.sampler, options.seed)?;
+    let gpu_chain = crate::gpu::GpuChain::new(ctx, chain, crate::gpu::Precision::F32)?;
+    let map = crate::gpu::capability::GpuMap::new(
+        ctx,
+        &gpu_chain,
+        &grid,
+        &plan,
+        &options.orientations,
+        options.sweep(chain)?,
+    )?;
+    converge(options, (map, None), "gpu", ctx.adapter().name.clone(), start, progress)
 }
 
 /// D over the voxels reached after `samples`, and its change since the cells counted in `before`

@@ -4,3 +4,78 @@ pub mod capability;
 pub mod redundancy;
 pub mod refine;
 pub mod workspace;
+
+use crate::batch::{BackendName, GpuHandle};
+use crate::error::{Error, Result};
+use crate::layout::Precision;
+
+/// Where a study's fused kernel runs.
+pub enum Runner {
+    /// The f64 reference, on every core.
+    Reference,
+    /// The fast f32 path, on every core.
+    Fast,
+    /// The GPU's fused kernel, in f32.
+    #[cfg(feature = "gpu")]
+    Gpu(GpuHandle),
+}
+
+/// The studies' one policy, the CLI's and the Python package's: f64 (asked for) or `cpu-ref` is
+/// the reference; `cpu` the fast path; `gpu` the fused kernel, which is f32 only, so f64 there
+/// is refused; without a name, the GPU where `context` opens one, else the fast path, with a
+/// note that says why.
+///
+/// ```
+/// use screwbatch::batch::BackendName;
+/// use screwbatch::layout::Precision;
+/// use screwbatch::studies::{Runner, runner};
+/// let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter here".into()));
+/// let (r, _) = runner("workspace", Some(BackendName::Cpu), Some(Precision::F64), no_gpu)?;
+/// assert!(matches!(r, Runner::Reference));
+/// let (r, note) = runner("workspace", None, None, no_gpu)?;
+/// assert!(matches!(r, Runner::Fast) && note.unwrap().contains("no adapter here"));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn runner<C>(
+    study: &str,
+    name: Option<BackendName>,
+    precision: Option<Precision>,
+    context: C,
+) -> Result<(Runner, Option<String>)>
+where
+    C: FnOnce() -> Result<GpuHandle>,
+{
+    let f64_asked = precision == Some(Precision::F64);
+    Ok(match (name, f64_asked) {
+        (Some(BackendName::Gpu), true) => {
+            return Err(Error::parameter(
+                "precision",
+                "f64",
+                format!("the GPU {study} kernel runs in f32; use the cpu-ref backend for f64"),
+            ));
+        }
+        (Some(BackendName::Reference), _) | (None | Some(BackendName::Cpu), true) => {
+            (Runner::Reference, None)
+        }
+        (Some(BackendName::Cpu), false) => (Runner::Fast, None),
+        #[cfg(feature = "gpu")]
+        (Some(BackendName::Gpu), false) => (Runner::Gpu(context()?), None),
+        #[cfg(feature = "gpu")]
+        (None, false) => match context() {
+            Ok(ctx) => (Runner::Gpu(ctx), None),
+            Err(e) => (Runner::Fast, Some(format!("{e}; running on the CPU"))),
+        },
+        #[cfg(not(feature = "gpu"))]
+        (Some(BackendName::Gpu), false) => {
+            let _ = context;
+            return Err(Error::Unsupported(
+                "the GPU backend: screwbatch was built without its gpu feature".into(),
+            ));
+        }
+        #[cfg(not(feature = "gpu"))]
+        (None, false) => {
+            let _ = context;
+            (Runner::Fast, None)
+        }
+    })
+}

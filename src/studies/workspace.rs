@@ -226,12 +226,12 @@ fn on_cpu(
     })
 }
 
-/// The study on the backend `name` names, with the library's one policy ([`Backend::choose`]),
-/// the CLI's and the Python package's: f64 on the CPU is the reference (`cpu-ref`); the GPU's
-/// fused kernel is f32 only, so f64 there is refused; without a name, the GPU where `context`
-/// opens one, else the fast CPU path, with a note that says why.
+/// The study on the backend `name` names, by the studies' one policy ([`runner`]): f64 on the
+/// CPU is the reference (`cpu-ref`); the GPU's fused kernel is f32 only, so f64 there is
+/// refused; without a name, the GPU where `context` opens one, else the fast CPU path, with a
+/// note that says why.
 ///
-/// [`Backend::choose`]: crate::batch::Backend::choose
+/// [`runner`]: crate::studies::runner
 ///
 /// ```
 /// use screwbatch::batch::BackendName;
@@ -267,39 +267,15 @@ pub fn run<C>(
 where
     C: FnOnce() -> Result<GpuHandle>,
 {
-    let f64_asked = precision == Some(Precision::F64);
-    Ok(match (name, f64_asked) {
-        (Some(BackendName::Gpu), true) => {
-            return Err(Error::parameter(
-                "precision",
-                "f64",
-                "the GPU workspace kernel runs in f32; use the cpu-ref backend for f64",
-            ));
-        }
-        (Some(BackendName::Reference), _) | (None | Some(BackendName::Cpu), true) => {
-            (run_cpu(chain, options, progress)?, None)
-        }
-        (Some(BackendName::Cpu), false) => (run_fast(chain, options, progress)?, None),
+    use crate::studies::Runner;
+    let (runner, note) = crate::studies::runner("workspace", name, precision, context)?;
+    let ws = match runner {
+        Runner::Reference => run_cpu(chain, options, progress)?,
+        Runner::Fast => run_fast(chain, options, progress)?,
         #[cfg(feature = "gpu")]
-        (Some(BackendName::Gpu), false) => (run_gpu(&*context()?, chain, options, progress)?, None),
-        #[cfg(feature = "gpu")]
-        (None, false) => match context() {
-            Ok(ctx) => (run_gpu(&ctx, chain, options, progress)?, None),
-            Err(e) => (run_fast(chain, options, progress)?, Some(format!("{e}; running on the CPU"))),
-        },
-        #[cfg(not(feature = "gpu"))]
-        (Some(BackendName::Gpu), false) => {
-            let _ = context;
-            return Err(Error::Unsupported(
-                "the GPU backend: screwbatch was built without its gpu feature".into(),
-            ));
-        }
-        #[cfg(not(feature = "gpu"))]
-        (None, false) => {
-            let _ = context;
-            (run_fast(chain, options, progress)?, None)
-        }
-    })
+        Runner::Gpu(ctx) => run_gpu(&ctx, chain, options, progress)?,
+    };
+    Ok((ws, note))
 }
 
 /// The study on the CPU, by the f64 reference on every core. `progress` hears the samples done.
