@@ -30,7 +30,7 @@ import numpy as np
 from . import _screwbatch
 from ._screwbatch import Gpu, adapters, builtins
 
-__all__ = ["Robot", "Gpu", "adapters", "builtins", "workspace"]
+__all__ = ["Robot", "Gpu", "adapters", "builtins", "capability", "workspace"]
 
 _STANDARD_GRAVITY = (0.0, 0.0, -9.81)
 
@@ -247,4 +247,48 @@ def workspace(
         robot._r, int(samples), float(voxel), int(seed), sampler, float(sigma_threshold),
         bool(save_samples), name, gpu, precision, bool(refine), float(tolerance),
         None if max_samples is None else int(max_samples),
+    )
+
+
+def capability(
+    robot,
+    samples=100_000_000,
+    voxel=0.05,
+    orientations="192x12",
+    *,
+    max_samples=None,
+    tolerance=0.01,
+    seed=0,
+    backend=None,
+    precision=None,
+):
+    """The capability map of ``screwbatch capability``: per voxel of ``voxel`` metres, which
+    orientation cells the tool reaches, from uniform samples within the limits. A cell is the
+    tool's z in a HEALPix pixel (``orientations="DIRSxROLLS"``: 12 nside² directions) times
+    the roll of its x about it; D, the reachability index of a voxel, is the fraction of its
+    cells reached. Where the last joint turns the tool about its own z (the Panda's, UR's, iiwa's
+    flanges), each sample reaches the whole arc of rolls that joint sweeps. D is read at N/4,
+    N/2 and N samples, then the samples double until its mean change is below ``tolerance`` or
+    ``max_samples`` (default 16 N) would be passed.
+
+    ``backend=None`` is the command line's default: the GPU, else the fast CPU path (with a
+    warning); ``precision="f64"`` runs the f64 reference on the CPU.
+
+    Returns a dict: ``summary`` (the CLI's summary.json: the grid, the cell definition, D and
+    its convergence, wall time), ``reachability`` (one row per reached voxel, columns
+    ``columns``: grid index, ``ix, iy, iz``, centre, D, direction coverage, samples),
+    ``bitsets`` (uint32, row k the cells reached in row k's voxel), and ``index`` (D on the
+    grid, shape ``dims``, indexed ``[ix, iy, iz]``).
+
+    >>> import screwbatch as sb
+    >>> m = sb.capability(sb.Robot("ur5e"), samples=40_000, max_samples=40_000, voxel=0.1, backend="cpu")
+    >>> m["summary"]["orientations"]["cells"], m["bitsets"].shape[1]
+    (2304, 72)
+    >>> len(m["summary"]["convergence"]), 0 < m["summary"]["mean_index"] < 1
+    (3, True)
+    """
+    name, gpu = (None, None) if backend is None else _backend(backend)
+    return _screwbatch.capability(
+        robot._r, int(samples), None if max_samples is None else int(max_samples), float(tolerance),
+        float(voxel), str(orientations), int(seed), name, gpu, precision,
     )

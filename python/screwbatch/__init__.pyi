@@ -113,5 +113,17 @@ def workspace(
     tolerance: float = 0.005,
     max_samples: int | None = None,
 ) -> dict[str, object]: ...
+def capability(
+    robot: Robot,
+    samples: int = 100_000_000,
+    voxel: float = 0.05,
+    orientations: str = "192x12",
+    *,
+    max_samples: int | None = None,
+    tolerance: float = 0.01,
+    seed: int = 0,
+    backend: Backend | None = None,
+    precision: PrecisionName | None = None,
+) -> dict[str, object]: ...
 def adapters() -> list[dict[str, object]]: ...
 def builtins() -> list[str]: ...

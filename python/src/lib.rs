@@ -513,6 +513,45 @@ fn adapters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         .collect()
 }
 
+/// The GPU a study may take: the one held, else the default (opened once, and only if asked).
+type StudyContext = Box<dyn FnOnce() -> screwbatch::Result<Arc<GpuContext>> + Send>;
+
+/// Runs a study by the package's backend policy (the library's, `studies::runner`), the GIL
+/// released; its note becomes a warning.
+fn run_study<R: Send>(
+    py: Python<'_>,
+    gpu: Option<PyRef<'_, Gpu>>,
+    backend: Option<&str>,
+    precision: Option<&str>,
+    run: impl FnOnce(
+        Option<BackendName>,
+        Option<Precision>,
+        StudyContext,
+    ) -> screwbatch::Result<(R, Option<String>)>
+    + Send,
+) -> PyResult<R> {
+    let held = gpu.as_ref().map(|g| g.context.clone());
+    let context: StudyContext = Box::new(move || match held {
+        Some(c) => Ok(c),
+        None => default_gpu_detached(),
+    });
+    let precision = precision_name(precision)?;
+    let name = backend.map(backend_name).transpose()?;
+    let (study, note) = py.detach(|| run(name, precision, context)).map_err(err)?;
+    if let Some(note) = note {
+        warn_all(py, "screwbatch", [note])?;
+    }
+    Ok(study)
+}
+
+/// A dict whose `summary` is a study's summary (serialised), as the CLI's summary.json holds it.
+fn summary_dict(py: Python<'_>, summary: serde_json::Result<String>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    let summary = summary.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    out.set_item("summary", py.import("json")?.call_method1("loads", (summary,))?)?;
+    Ok(out)
+}
+
 /// The workspace study (`screwbatch workspace`): `samples` configurations, their tips binned in
 /// voxels of `voxel` metres. `backend` None is the CLI's default: the GPU, else the fast CPU
 /// path with a warning. Returns a dict: `summary` (the CLI's summary.json), `voxels` (one row per
@@ -558,22 +597,10 @@ fn workspace<'py>(
     };
     let options =
         Options { samples, voxel, seed, sampler, save_samples, sigma_threshold, hist_bins: 256, refine };
-    let held = gpu.as_ref().map(|g| g.context.clone());
-    let context = || match held {
-        Some(c) => Ok(c),
-        None => default_gpu_detached(),
-    };
-    let precision = precision_name(precision)?;
-    let name = backend.map(backend_name).transpose()?;
-    let (study, note) =
-        py.detach(|| ws::run(chain, &options, name, precision, context, |_| {})).map_err(err)?;
-    if let Some(note) = note {
-        warn_all(py, "screwbatch", [note])?;
-    }
-    let out = PyDict::new(py);
-    let summary = serde_json::to_string(&study.summary(chain, &options))
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    out.set_item("summary", py.import("json")?.call_method1("loads", (summary,))?)?;
+    let study = run_study(py, gpu, backend, precision, |name, precision, context| {
+        ws::run(chain, &options, name, precision, context, |_| {})
+    })?;
+    let out = summary_dict(py, serde_json::to_string(&study.summary(chain, &options)))?;
     let table = study.voxel_table();
     let columns = Workspace::VOXEL_COLUMNS.len();
     out.set_item("voxels", array(py, table, &[study.reduction.occupied() as usize, columns], false)?)?;
@@ -605,6 +632,61 @@ fn workspace<'py>(
     Ok(out)
 }
 
+/// The capability map (`screwbatch capability`): per voxel of `voxel` metres, which of the
+/// `orientations` cells ("DIRSxROLLS") the tool reaches, from `samples` uniform samples doubled
+/// until D converges to `tolerance` or `max_samples`. Returns a dict: `summary` (the CLI's
+/// summary.json), `reachability` (one row per reached voxel, columns `columns`), `bitsets`
+/// (uint32, one row per reached voxel), and `index` (D on the grid, shape `dims`, indexed
+/// `[ix, iy, iz]`).
+#[pyfunction]
+#[pyo3(signature = (robot, samples, max_samples, tolerance, voxel, orientations, seed, backend, gpu, precision))]
+#[allow(clippy::too_many_arguments)]
+fn capability<'py>(
+    py: Python<'py>,
+    robot: &Robot,
+    samples: u64,
+    max_samples: Option<u64>,
+    tolerance: f64,
+    voxel: f64,
+    orientations: &str,
+    seed: u64,
+    backend: Option<&str>,
+    gpu: Option<PyRef<'py, Gpu>>,
+    precision: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use screwbatch::studies::capability::{self as cap, Capability, Options};
+    let chain = &robot.chain;
+    let options = Options {
+        max_samples: max_samples.unwrap_or(Options::new(samples).max_samples),
+        tolerance,
+        voxel,
+        orientations: screwbatch::kinematics::capability::Orientations::parse(orientations).map_err(err)?,
+        seed,
+        ..Options::new(samples)
+    };
+    let map = run_study(py, gpu, backend, precision, |name, precision, context| {
+        cap::run(chain, &options, name, precision, context, |_| {})
+    })?;
+    let out = summary_dict(py, serde_json::to_string(&map.summary(chain, &options)))?;
+    let m = &map.map;
+    let columns = Capability::COLUMNS.len();
+    out.set_item("reachability", array(py, map.table(), &[m.len(), columns], false)?)?;
+    out.set_item("columns", Capability::COLUMNS.to_vec())?;
+    let bitsets = numpy::PyArray1::from_vec(py, map.bitsets()).reshape([m.len(), m.orientations.words()])?;
+    out.set_item("bitsets", bitsets)?;
+    let g = &m.grid;
+    let [nx, ny, nz] = g.dims;
+    let mut index = vec![0.0; g.len()];
+    for v in m.voxels() {
+        index[v as usize] = m.index(v);
+    }
+    out.set_item("index", array(py, index, &[nz, ny, nx], false)?.call_method1("transpose", ((2, 1, 0),))?)?;
+    out.set_item("origin", g.origin.to_vec())?;
+    out.set_item("voxel", g.voxel)?;
+    out.set_item("dims", g.dims.to_vec())?;
+    Ok(out)
+}
+
 /// The built-in robots' names.
 #[pyfunction]
 fn builtins() -> Vec<&'static str> {
@@ -618,5 +700,6 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
     m.add_function(wrap_pyfunction!(workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(capability, m)?)?;
     Ok(())
 }

@@ -291,3 +291,27 @@ def test_workspace_study_agrees_across_backends():
         sb.workspace(arm, samples=0)
     with pytest.raises(ValueError, match="GPU workspace kernel runs in f32"):
         sb.workspace(arm, samples=10, backend=gpu, precision="f64")
+
+
+def test_capability_map_on_the_cpu_and_the_gpu():
+    arm = sb.Robot("ur5e")
+    gpu = gpu_or_skip()
+    runs = {b: sb.capability(arm, samples=40_000, max_samples=40_000, voxel=0.1, orientations="48x6", backend=b)
+            for b in ("cpu-ref", "cpu", gpu)}
+    ref = runs["cpu-ref"]
+    s = ref["summary"]
+    assert s["samples"] == 40_000 and s["backend"] == "cpu-ref" and not s["converged"]
+    assert s["orientations"]["cells"] == 288 and len(s["convergence"]) == 3
+    table, bits = ref["reachability"], ref["bitsets"]
+    assert table.shape == (s["reached_voxels"], len(ref["columns"])) and bits.dtype == np.uint32
+    # D of each voxel is its bitset's population over the cells, and the grid's index agrees.
+    popcount = np.unpackbits(bits.view(np.uint8), axis=1).sum(axis=1)
+    assert np.allclose(table[:, 7], popcount / 288)
+    ix = table[:, 1:4].astype(int)
+    assert np.array_equal(ref["index"][ix[:, 0], ix[:, 1], ix[:, 2]], table[:, 7])
+    assert table[:, 9].sum() + s["samples_outside_grid"] == 40_000
+    for b, run in runs.items():
+        # f32 and f64 tips change cell only within rounding of an edge.
+        assert abs(run["summary"]["mean_index"] - s["mean_index"]) < 1e-3, b
+    with pytest.raises(ValueError, match="orientations"):
+        sb.capability(arm, samples=100, orientations="100x12", backend="cpu")
