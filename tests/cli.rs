@@ -867,3 +867,68 @@ fn capability_writes_a_map_that_reach_queries() {
     let (ok, _, err) = screwbatch(&["capability", "--orientations", "100x12", "--out", s(&map)]);
     assert!(!ok && err.contains("--orientations 100x12"), "{err}");
 }
+
+/// Shards of one map, run as three processes at once and merged, are the single run's map,
+/// exactly: the same voxel table (counts included) and the same bitsets. A merge refuses a
+/// shard given twice, a missing shard, and a folder that is not a shard.
+#[test]
+fn shards_run_in_parallel_merge_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name);
+    let common = ["--robot", "ur5e", "--samples", "30001", "--voxel", "0.1", "--orientations", "48x6"];
+    let single =
+        [&["capability"][..], &common, &["--max-samples", "30001", "--backend", "cpu", "--quiet"]].concat();
+    let (ok, _, err) = screwbatch(&[&single[..], &["--out", s(&d("single"))]].concat());
+    assert!(ok, "{err}");
+    let shards: Vec<_> = (1..=3)
+        .map(|k| {
+            let shard = format!("{k}/3");
+            let out = d(&format!("shard{k}"));
+            Command::new(env!("CARGO_BIN_EXE_screwbatch"))
+                .args(&single)
+                .args(["--shard", &shard, "--out", s(&out)])
+                .output_async()
+        })
+        .collect();
+    for child in shards {
+        let out = child.wait_with_output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let (ok, text, err) =
+        screwbatch(&["merge", "--out", s(&d("merged")), s(&d("shard2")), s(&d("shard1")), s(&d("shard3"))]);
+    assert!(ok, "{err}");
+    assert!(text.contains("merged from 3 shards"), "{text}");
+    for f in ["reachability.npy", "bitsets.npy"] {
+        let (a, b) =
+            (std::fs::read(d("single").join(f)).unwrap(), std::fs::read(d("merged").join(f)).unwrap());
+        assert!(a == b, "{f}: the merge differs from the single run");
+    }
+    let summary = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap()).unwrap()
+    };
+    let (one, merged) = (summary(&d("single")), summary(&d("merged")));
+    for k in ["samples", "reached_voxels", "mean_index", "max_index", "mean_direction_coverage", "grid"] {
+        assert_eq!(one[k], merged[k], "{k}");
+    }
+    assert_eq!(merged["merged_from"].as_array().unwrap().len(), 3);
+
+    let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m2")), s(&d("shard1")), s(&d("shard1"))]);
+    assert!(!ok && err.contains("twice"), "{err}");
+    let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m3")), s(&d("shard1")), s(&d("shard3"))]);
+    assert!(!ok && err.contains("[2]") && err.contains("missing"), "{err}");
+    let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m4")), s(&d("single"))]);
+    assert!(!ok && err.contains("not a shard"), "{err}");
+    let (ok, _, err) = screwbatch(&[&single[..], &["--shard", "4/3", "--out", s(&d("bad"))]].concat());
+    assert!(!ok && err.contains("--shard 4/3"), "{err}");
+}
+
+trait Spawn {
+    fn output_async(&mut self) -> std::process::Child;
+}
+
+impl Spawn for Command {
+    /// Starts the command with its output captured, to be waited on later.
+    fn output_async(&mut self) -> std::process::Child {
+        self.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap()
+    }
+}

@@ -654,7 +654,8 @@ fn capability<'py>(
     gpu: Option<PyRef<'py, Gpu>>,
     precision: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use screwbatch::studies::capability::{self as cap, Capability, Options};
+    use screwbatch::kinematics::capability::CapabilityMap;
+    use screwbatch::studies::capability::{self as cap, Options};
     let chain = &robot.chain;
     let options = Options {
         max_samples: max_samples.unwrap_or(Options::new(samples).max_samples),
@@ -669,10 +670,11 @@ fn capability<'py>(
     })?;
     let out = summary_dict(py, serde_json::to_string(&map.summary(chain, &options)))?;
     let m = &map.map;
-    let columns = Capability::COLUMNS.len();
-    out.set_item("reachability", array(py, map.table(), &[m.len(), columns], false)?)?;
-    out.set_item("columns", Capability::COLUMNS.to_vec())?;
-    let bitsets = numpy::PyArray1::from_vec(py, map.bitsets()).reshape([m.len(), m.orientations.words()])?;
+    let columns = CapabilityMap::COLUMNS.len();
+    out.set_item("reachability", array(py, map.map.table(), &[m.len(), columns], false)?)?;
+    out.set_item("columns", CapabilityMap::COLUMNS.to_vec())?;
+    let bitsets =
+        numpy::PyArray1::from_vec(py, map.map.bitsets()).reshape([m.len(), m.orientations.words()])?;
     out.set_item("bitsets", bitsets)?;
     let g = &m.grid;
     let [nx, ny, nz] = g.dims;

@@ -11,8 +11,8 @@ use screwbatch::io::{npy, plots, write_atomic};
 use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
 use screwbatch::kinematics::reach::Grid;
 use screwbatch::layout::Precision;
-use screwbatch::studies::capability::{self, Capability, Options};
-use screwbatch::{Chain, Error, Result};
+use screwbatch::studies::capability::{self, Options};
+use screwbatch::{Error, Result};
 
 #[derive(Args)]
 pub struct CapabilityArgs {
@@ -36,6 +36,10 @@ pub struct CapabilityArgs {
     orientations: String,
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Run the K-th (1 to N) of N equal ranges of the --samples alone, without doubling, for
+    /// `screwbatch merge` to join: the samples are pure functions of the seed and the index.
+    #[arg(long)]
+    shard: Option<String>,
     /// gpu: the fused kernel (bitsets OR-ed on the device); cpu: f32 forward kinematics on the
     /// fast path (SIMD, every core); cpu-ref: the f64 reference. Without it, gpu where an
     /// adapter opens, else cpu.
@@ -61,6 +65,7 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
         voxel: args.voxel,
         orientations: Orientations::parse(&args.orientations)?,
         seed: args.seed,
+        shard: args.shard.as_deref().map(capability::Shard::parse).transpose()?,
         ..Options::new(args.samples)
     };
     screwbatch::io::writable_folder(&out)?;
@@ -82,7 +87,7 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     let s = map.summary(&chain, &options);
-    write_outputs(&out, &chain, &s, &map)?;
+    write_outputs(&out, chain.name(), serde_json::to_value(&s).expect("serialisable"), &map.map)?;
     println!(
         "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
         chain.name(),
@@ -93,44 +98,58 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
         s.run.adapter
     );
     let last = s.convergence.last().expect("a study has checkpoints");
-    println!(
-        "{} voxels of {} m reached ({:.4} m³); mean D {:.4} over {} cells ({}x{}), direction coverage {:.4}; {}\nwrote {}",
-        s.reached_voxels,
-        options.voxel,
-        s.reachable_volume_m3,
-        s.mean_index,
-        s.orientations.cells,
-        s.orientations.directions,
-        s.orientations.rolls,
-        s.mean_direction_coverage,
-        if s.converged {
+    let state = match (&s.shard, s.converged) {
+        (Some(r), _) => format!(
+            "shard {}/{}: samples {}..{} of {}; merge the shards' folders with `screwbatch merge`",
+            r.index, r.count, r.first, r.end, r.of_samples
+        ),
+        (None, true) => {
             format!(
                 "converged: mean |ΔD| {:.4} < {} at the last doubling",
                 last.mean_change, options.tolerance
             )
-        } else {
-            format!(
-                "not converged: mean |ΔD| {:.4} at the last doubling, --max-samples {} spent",
-                last.mean_change, options.max_samples
-            )
-        },
-        out.display()
-    );
+        }
+        (None, false) => format!(
+            "not converged: mean |ΔD| {:.4} at the last doubling, --max-samples {} spent",
+            last.mean_change, options.max_samples
+        ),
+    };
+    print_map(&s.measures, &s.orientations, options.voxel, &state, &out);
     Ok(())
 }
 
-fn write_outputs(out: &Path, chain: &Chain, summary: &capability::Summary, map: &Capability) -> Result<()> {
-    let mut json = serde_json::to_value(summary).expect("serialisable");
-    json["columns"] = serde_json::json!(Capability::COLUMNS);
+fn print_map(
+    m: &capability::MapMeasures,
+    o: &capability::OrientationCells,
+    voxel: f64,
+    state: &str,
+    out: &Path,
+) {
+    println!(
+        "{} voxels of {voxel} m reached ({:.4} m³); mean D {:.4} over {} cells ({}x{}), direction coverage {:.4}; {state}\nwrote {}",
+        m.reached_voxels,
+        m.reachable_volume_m3,
+        m.mean_index,
+        o.cells,
+        o.directions,
+        o.rolls,
+        m.mean_direction_coverage,
+        out.display()
+    );
+}
+
+/// The map's files, each whole or not at all: the voxel table, the bitsets, the slices of D
+/// and `summary` (with the files' columns added).
+fn write_outputs(out: &Path, robot: &str, mut json: serde_json::Value, m: &CapabilityMap) -> Result<()> {
+    json["columns"] = serde_json::json!(CapabilityMap::COLUMNS);
     json["files"] = serde_json::json!({
         "reachability.npy": "float64 (V, 10): one row per reached voxel, in grid order (columns)",
         "bitsets.npy": "uint32 (V, words_per_voxel): row k is the orientation cells reached in row k's voxel",
     });
-    let m = &map.map;
-    let table = map.table();
-    let cols = Capability::COLUMNS.len();
+    let table = m.table();
+    let cols = CapabilityMap::COLUMNS.len();
     npy::write(&out.join("reachability.npy"), &[table.len() / cols, cols], &table)?;
-    npy::write_u32(&out.join("bitsets.npy"), &[m.len(), m.orientations.words()], &map.bitsets())?;
+    npy::write_u32(&out.join("bitsets.npy"), &[m.len(), m.orientations.words()], &m.bitsets())?;
     // Slices of D through the base (the voxel layer that holds the base's origin), one per plane.
     let g = &m.grid;
     let axes = ["x", "y", "z"];
@@ -150,8 +169,7 @@ fn write_outputs(out: &Path, chain: &Chain, summary: &capability::Summary, map: 
             &out.join(format!("index_{plane}.png")),
             &plots::Heatmap {
                 title: &format!(
-                    "{}: reachability index D, {} = 0 slice ({} cells)",
-                    chain.name(),
+                    "{robot}: reachability index D, {} = 0 slice ({} cells)",
                     axes[c],
                     m.orientations.cells()
                 ),
@@ -170,6 +188,94 @@ fn write_outputs(out: &Path, chain: &Chain, summary: &capability::Summary, map: 
 }
 
 #[derive(Args)]
+pub struct MergeArgs {
+    /// The merged map's folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// The shards' folders, as `screwbatch capability --shard K/N` wrote them: every K of one N,
+    /// once each.
+    #[arg(required = true)]
+    maps: Vec<PathBuf>,
+}
+
+/// Merges the shards of one study: counts add, bitsets are OR-ed, and the summary's measures are
+/// recomputed from the merged map.
+pub fn run_merge(args: MergeArgs) -> Result<()> {
+    let bad = |dir: &Path, message: String| Error::Format { path: dir.join("summary.json"), message };
+    let mut merged: Option<(CapabilityMap, serde_json::Value)> = None;
+    let mut shards = Vec::new();
+    let mut seen = Vec::new();
+    for dir in &args.maps {
+        let (map, json) = read_map(dir)?;
+        let shard = json.get("shard").cloned().ok_or_else(|| {
+            bad(dir, "not a shard: merge the folders of `screwbatch capability --shard K/N`".into())
+        })?;
+        let key = |j: &serde_json::Value| {
+            ["robot", "tip", "seed", "sampler", "grid", "orientations"].map(|k| j[k].to_string()).join(" ")
+                + &j["shard"]["count"].to_string()
+                + &j["shard"]["of_samples"].to_string()
+        };
+        let index = shard["index"].as_u64().unwrap_or(0);
+        if let Some((first, head)) = merged.as_mut() {
+            if key(head) != key(&json) {
+                return Err(bad(dir, format!("a shard of another study than {}'s", args.maps[0].display())));
+            }
+            if seen.contains(&index) {
+                return Err(bad(dir, format!("shard {index} is given twice")));
+            }
+            first.merge(&map)?;
+        } else {
+            merged = Some((map, json.clone()));
+        }
+        seen.push(index);
+        shards.push(serde_json::json!({
+            "folder": dir.display().to_string(),
+            "shard": shard,
+            "backend": json["backend"],
+            "adapter": json["adapter"],
+            "wall_s": json["wall_s"],
+        }));
+    }
+    let (map, mut json) = merged.expect("clap requires a folder");
+    let count = json["shard"]["count"].as_u64().unwrap_or(0);
+    let missing: Vec<u64> = (1..=count).filter(|k| !seen.contains(k)).collect();
+    if !missing.is_empty() {
+        return Err(Error::parameter(
+            "maps",
+            format!("{} folders", args.maps.len()),
+            format!("shards {missing:?} of {count} are missing: a merge takes every shard of the study"),
+        ));
+    }
+    screwbatch::io::writable_folder(&args.out)?;
+    let measures = capability::MapMeasures::of(&map);
+    for (k, v) in serde_json::to_value(measures).expect("serialisable").as_object().expect("a struct") {
+        json[k] = v.clone();
+    }
+    let of_samples = json["shard"]["of_samples"].clone();
+    let object = json.as_object_mut().expect("a summary");
+    for k in ["shard", "convergence", "converged", "throughput_per_s", "wall_s"] {
+        object.remove(k);
+    }
+    object.insert("samples".into(), of_samples);
+    object.insert("samples_outside_grid".into(), map.outside.into());
+    object.insert("backend".into(), "merged".into());
+    object.insert("adapter".into(), format!("{} shards", shards.len()).into());
+    object.insert("merged_from".into(), shards.into());
+    let voxel = map.grid.voxel;
+    let robot = json["robot"].as_str().unwrap_or("robot").to_string();
+    let o = &map.orientations;
+    write_outputs(&args.out, &robot, json, &map)?;
+    print_map(
+        &measures,
+        &capability::OrientationCells::of(o),
+        voxel,
+        &format!("merged from {} shards", args.maps.len()),
+        &args.out,
+    );
+    Ok(())
+}
+
+#[derive(Args)]
 pub struct ReachArgs {
     /// A map's folder, as `screwbatch capability` writes it.
     #[arg(long)]
@@ -184,7 +290,7 @@ pub struct ReachArgs {
 }
 
 pub fn run_reach(args: ReachArgs) -> Result<()> {
-    let map = read_map(&args.map)?;
+    let (map, _) = read_map(&args.map)?;
     let (poses, _) = super::read_poses(&args.poses)?;
     let poses: Vec<_> = (0..poses.len()).map(|i| poses.item(i)).collect();
     let answers = capability::query(&map, &poses);
@@ -197,7 +303,7 @@ pub fn run_reach(args: ReachArgs) -> Result<()> {
 
 /// Reads a map back from its folder: the grid and cells from `summary.json`, the voxels and
 /// counts from `reachability.npy`, the bits from `bitsets.npy`.
-pub fn read_map(dir: &Path) -> Result<CapabilityMap> {
+pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
     let path = dir.join("summary.json");
     let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
     let text = std::fs::read_to_string(&path).map_err(|e| bad(&path, format!("cannot read: {e}")))?;
@@ -226,8 +332,8 @@ pub fn read_map(dir: &Path) -> Result<CapabilityMap> {
     )?;
     let table_path = dir.join("reachability.npy");
     let table = npy::read(&table_path)?;
-    let (rows, _) = table.expect_2d(&table_path, "a voxel table", Some(Capability::COLUMNS.len()))?;
-    let cols = Capability::COLUMNS.len();
+    let (rows, _) = table.expect_2d(&table_path, "a voxel table", Some(CapabilityMap::COLUMNS.len()))?;
+    let cols = CapabilityMap::COLUMNS.len();
     let voxels: Vec<u32> = (0..rows).map(|k| table.data[k * cols] as u32).collect();
     let counts: Vec<u64> = (0..rows).map(|k| table.data[k * cols + cols - 1] as u64).collect();
     let bits_path = dir.join("bitsets.npy");
@@ -241,5 +347,7 @@ pub fn read_map(dir: &Path) -> Result<CapabilityMap> {
             ),
         ));
     }
-    CapabilityMap::from_parts(grid, orientations, &voxels, &bits, &counts)
+    let mut map = CapabilityMap::from_parts(grid, orientations, &voxels, &bits, &counts)?;
+    map.outside = number(&["samples_outside_grid"])? as u64;
+    Ok((map, json))
 }

@@ -49,6 +49,8 @@ enum Command {
     Capability(capability::CapabilityArgs),
     /// Query a capability map: whether each pose's orientation cell was reached, and D.
     Reach(capability::ReachArgs),
+    /// Merge the shards of a capability map (`capability --shard K/N`) into one map.
+    Merge(capability::MergeArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -249,5 +251,6 @@ pub fn run() -> Result<()> {
         Command::Redundancy(args) => redundancy::run(args),
         Command::Capability(args) => capability::run(args),
         Command::Reach(args) => capability::run_reach(args),
+        Command::Merge(args) => capability::run_merge(args),
     }
 }

@@ -483,6 +483,29 @@ impl CapabilityMap {
         seen.iter().filter(|&&s| s).count() as f64 / f64::from(dirs)
     }
 
+    /// Column names of [`CapabilityMap::table`].
+    pub const COLUMNS: [&'static str; 10] =
+        ["voxel", "ix", "iy", "iz", "x", "y", "z", "index", "direction_coverage", "count"];
+
+    /// One row per reached voxel, in grid order: its grid index, integer coordinates, centre (m),
+    /// D, the fraction of approach directions reached, and its samples. Row k's bitset is row k
+    /// of [`CapabilityMap::bitsets`].
+    pub fn table(&self) -> Vec<f64> {
+        let m = self;
+        let mut rows = Vec::new();
+        for v in m.voxels() {
+            let (ix, c) = m.grid.centre(v as usize);
+            rows.extend([f64::from(v), ix[0] as f64, ix[1] as f64, ix[2] as f64, c[0], c[1], c[2]]);
+            rows.extend([m.index(v), m.direction_coverage(v), m.count(v) as f64]);
+        }
+        rows
+    }
+
+    /// The bitsets of the reached voxels, in grid order: `words` u32 per voxel.
+    pub fn bitsets(&self) -> Vec<u32> {
+        self.voxels().iter().flat_map(|&v| self.bitset(v).iter().copied()).collect()
+    }
+
     /// Builds a map from its parts, as [`CapabilityMap::voxels`] and [`CapabilityMap::bitset`]
     /// give them (a map read back from its files).
     pub fn from_parts(

@@ -46,6 +46,46 @@ pub struct Options {
     /// Sweep the last joint's roll exactly where it turns the tool about its own z
     /// ([`RollSweep`]): each sample then reaches the arc of rolls that joint's range covers.
     pub sweep: bool,
+    /// Run only this shard's range of the `samples`, without doubling: shards of one study,
+    /// merged ([`CapabilityMap::merge`]), are the study's map.
+    pub shard: Option<Shard>,
+}
+
+/// The `index`-th (from 1) of `count` equal ranges of a study's sample indices, as `--shard K/N`
+/// names it: the samplers are pure functions of the seed and the index, so the shards of a study
+/// run anywhere, in any order.
+///
+/// ```
+/// use screwbatch::studies::capability::Shard;
+/// let s = Shard::parse("2/3")?;
+/// assert_eq!(s.range(10), (3, 6));
+/// assert_eq!(Shard::parse("3/3")?.range(10), (6, 10));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Shard {
+    pub index: u32,
+    pub count: u32,
+}
+
+impl Shard {
+    pub fn parse(text: &str) -> Result<Self> {
+        let bad =
+            || Error::parameter("shard", text, "K/N: the K-th (1 to N) of N equal ranges of the samples");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count): (u32, u32) =
+            (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+
+    /// Its sample indices of a study of `samples`: `[first, end)`.
+    pub fn range(&self, samples: u64) -> (u64, u64) {
+        let at = |k: u32| (u128::from(samples) * u128::from(k) / u128::from(self.count)) as u64;
+        (at(self.index - 1), at(self.index))
+    }
 }
 
 impl Options {
@@ -65,6 +105,7 @@ impl Options {
             seed: 0,
             sampler: Sampler::Random,
             sweep: true,
+            shard: None,
         }
     }
 
@@ -87,6 +128,20 @@ impl Options {
                 self.max_samples,
                 format!("at least the {} samples of the first pass, at most {MAX_SAMPLES}", self.samples),
             ));
+        }
+        if let Some(shard) = self.shard {
+            let (first, end) = shard.range(self.samples);
+            if end - first < 4 {
+                return Err(Error::parameter(
+                    "shard",
+                    format!("{}/{}", shard.index, shard.count),
+                    format!(
+                        "its range of the {} samples holds {} of them; a map needs 4",
+                        self.samples,
+                        end - first
+                    ),
+                ));
+            }
         }
         if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
             return Err(Error::parameter(
@@ -319,25 +374,27 @@ fn converge(
 ) -> Result<Capability> {
     let mut checkpoints: Vec<Checkpoint> = Vec::new();
     let mut before: Vec<u32> = Vec::new();
-    let n = options.samples;
-    let (mut done, mut stop) = (0u64, n / 4);
+    // A shard takes its range of the first pass alone; a study starts at 0 and may double.
+    let (first, n) = options.shard.map_or((0, options.samples), |s| s.range(options.samples));
+    let len = n - first;
+    let (mut done, mut stop) = (first, first + len / 4);
     let converged = loop {
         mapper.advance(done, stop, &mut progress)?;
         done = stop;
-        let c = checkpoint(mapper.map()?, done, &mut before);
+        let c = checkpoint(mapper.map()?, done - first, &mut before);
         let change = c.mean_change;
         checkpoints.push(c);
         if done >= n && change < options.tolerance {
             break true;
         }
-        let next = if done < n / 2 {
-            n / 2
+        let next = if done < first + len / 2 {
+            first + len / 2
         } else if done < n {
             n
         } else {
             done.saturating_mul(2)
         };
-        if next > options.max_samples {
+        if next > options.max_samples || (options.shard.is_some() && done >= n) {
             break false;
         }
         stop = next;
@@ -425,21 +482,55 @@ pub struct Summary {
     pub study: Study,
     pub grid: Grid,
     pub orientations: OrientationCells,
-    pub reached_voxels: u64,
-    pub reachable_volume_m3: f64,
-    /// D over the reached voxels: its mean and its largest.
-    pub mean_index: f64,
-    pub max_index: f64,
-    /// The mean over the reached voxels of the fraction of approach directions reached.
-    pub mean_direction_coverage: f64,
+    #[serde(flatten)]
+    pub measures: MapMeasures,
     /// D at N/4, N/2, N and each doubling after.
     pub convergence: Vec<Checkpoint>,
     pub converged: bool,
+    /// The shard's range of the samples `[first, end)`, where the study was one shard of many.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<ShardRange>,
     pub tolerance: f64,
     pub max_samples: u64,
     pub samples_outside_grid: u64,
     #[serde(flatten)]
     pub run: Run,
+}
+
+/// What a map says as a whole: the reached voxels and their volume, D's mean and largest, the
+/// mean direction coverage (each over the reached voxels).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MapMeasures {
+    pub reached_voxels: u64,
+    pub reachable_volume_m3: f64,
+    pub mean_index: f64,
+    pub max_index: f64,
+    pub mean_direction_coverage: f64,
+}
+
+impl MapMeasures {
+    pub fn of(m: &CapabilityMap) -> Self {
+        let voxels = m.voxels();
+        let count = voxels.len().max(1) as f64;
+        Self {
+            reached_voxels: voxels.len() as u64,
+            reachable_volume_m3: voxels.len() as f64 * m.grid.voxel.powi(3),
+            mean_index: voxels.iter().map(|&v| m.index(v)).sum::<f64>() / count,
+            max_index: voxels.iter().map(|&v| m.index(v)).fold(0.0, f64::max),
+            mean_direction_coverage: voxels.iter().map(|&v| m.direction_coverage(v)).sum::<f64>() / count,
+        }
+    }
+}
+
+/// A shard and its sample indices.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ShardRange {
+    pub index: u32,
+    pub count: u32,
+    /// The study's samples, of which the shard took `[first, end)`.
+    pub of_samples: u64,
+    pub first: u64,
+    pub end: u64,
 }
 
 /// How the orientation cells are defined, for a reader of the files.
@@ -453,6 +544,19 @@ pub struct OrientationCells {
     pub definition: &'static str,
 }
 
+impl OrientationCells {
+    pub fn of(o: &Orientations) -> Self {
+        Self {
+            directions: o.directions(),
+            rolls: o.rolls(),
+            cells: o.cells(),
+            healpix_nside: o.nside(),
+            words_per_voxel: o.words(),
+            definition: CELL_DEFINITION,
+        }
+    }
+}
+
 /// The definition every summary carries.
 pub const CELL_DEFINITION: &str = "cell = pixel * rolls + roll: pixel is the HEALPix ring-scheme pixel \
      (nside) of the tool's z axis in the base frame; roll is the angle of the tool's x, projected on the \
@@ -462,55 +566,22 @@ pub const CELL_DEFINITION: &str = "cell = pixel * rolls + roll: pixel is the HEA
 impl Capability {
     pub fn summary(&self, chain: &Chain, options: &Options) -> Summary {
         let m = &self.map;
-        let o = &m.orientations;
-        let voxels = m.voxels();
-        let count = voxels.len().max(1) as f64;
         let samples = self.samples();
         Summary {
             study: Study::new(chain, samples, options.sampler, options.seed, m.grid.voxel),
             grid: m.grid,
-            orientations: OrientationCells {
-                directions: o.directions(),
-                rolls: o.rolls(),
-                cells: o.cells(),
-                healpix_nside: o.nside(),
-                words_per_voxel: o.words(),
-                definition: CELL_DEFINITION,
-            },
-            reached_voxels: voxels.len() as u64,
-            reachable_volume_m3: voxels.len() as f64 * m.grid.voxel.powi(3),
-            mean_index: voxels.iter().map(|&v| m.index(v)).sum::<f64>() / count,
-            max_index: voxels.iter().map(|&v| m.index(v)).fold(0.0, f64::max),
-            mean_direction_coverage: voxels.iter().map(|&v| m.direction_coverage(v)).sum::<f64>() / count,
+            orientations: OrientationCells::of(&m.orientations),
+            measures: MapMeasures::of(m),
             convergence: self.checkpoints.clone(),
             converged: self.converged,
+            shard: options.shard.map(|s| {
+                let (first, end) = s.range(options.samples);
+                ShardRange { index: s.index, count: s.count, of_samples: options.samples, first, end }
+            }),
             tolerance: options.tolerance,
             max_samples: options.max_samples,
             samples_outside_grid: m.outside,
             run: Run::new(&self.backend, &self.adapter, samples, self.wall_s),
         }
-    }
-
-    /// Column names of [`Capability::table`].
-    pub const COLUMNS: [&'static str; 10] =
-        ["voxel", "ix", "iy", "iz", "x", "y", "z", "index", "direction_coverage", "count"];
-
-    /// One row per reached voxel, in grid order: its grid index, integer coordinates, centre (m),
-    /// D, the fraction of approach directions reached, and its samples. Row k's bitset is row k
-    /// of [`Capability::bitsets`].
-    pub fn table(&self) -> Vec<f64> {
-        let m = &self.map;
-        let mut rows = Vec::new();
-        for v in m.voxels() {
-            let (ix, c) = m.grid.centre(v as usize);
-            rows.extend([f64::from(v), ix[0] as f64, ix[1] as f64, ix[2] as f64, c[0], c[1], c[2]]);
-            rows.extend([m.index(v), m.direction_coverage(v), m.count(v) as f64]);
-        }
-        rows
-    }
-
-    /// The bitsets of the reached voxels, in grid order: `words` u32 per voxel.
-    pub fn bitsets(&self) -> Vec<u32> {
-        self.map.voxels().iter().flat_map(|&v| self.map.bitset(v).iter().copied()).collect()
     }
 }
