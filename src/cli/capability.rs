@@ -156,14 +156,16 @@ fn write_outputs(out: &Path, robot: &str, mut json: serde_json::Value, m: &Capab
     for (a, b, c) in [(0, 2, 1), (1, 2, 0), (0, 1, 2)] {
         let layer = ((0.0 - g.origin[c]) / g.voxel).floor() as usize;
         let (na, nb) = (g.dims[a], g.dims[b]);
-        let mut values = vec![None; na * nb];
+        let (mut index, mut reached) = (vec![0.0; na * nb], vec![false; na * nb]);
         for v in m.voxels() {
             let (ix, _) = g.centre(v as usize);
             if ix[c] == layer {
-                values[ix[a] + na * ix[b]] = Some(m.index(v));
+                index[ix[a] + na * ix[b]] = m.index(v);
+                reached[ix[a] + na * ix[b]] = true;
             }
         }
-        let at = |axis: usize, i: usize| g.origin[axis] + i as f64 * g.voxel;
+        let crop = plots::Crop::around(na, nb, &reached);
+        let values = crop.cells(&reached, &index);
         let plane = format!("{}{}", axes[a], axes[b]);
         plots::heatmap(
             &out.join(format!("index_{plane}.png")),
@@ -176,9 +178,9 @@ fn write_outputs(out: &Path, robot: &str, mut json: serde_json::Value, m: &Capab
                 x_label: &format!("{} (m)", axes[a]),
                 y_label: &format!("{} (m)", axes[b]),
                 colorbar_label: "D",
-                extent: (at(a, 0), at(a, na), at(b, 0), at(b, nb)),
-                nx: na,
-                ny: nb,
+                extent: crop.extent((g.origin[a], g.origin[b]), g.voxel),
+                nx: crop.nx,
+                ny: crop.ny,
                 values: &values,
             },
         )?;

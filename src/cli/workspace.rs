@@ -210,27 +210,11 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
             reached[k] = true;
         }
         // Crop to the occupied cells, one voxel of margin around them.
-        let occupied: Vec<usize> = (0..na * nb).filter(|&k| reached[k]).collect();
-        let (mut a0, mut a1, mut b0, mut b1) = (na, 0, nb, 0);
-        for &k in &occupied {
-            (a0, a1, b0, b1) = (a0.min(k % na), a1.max(k % na), b0.min(k / na), b1.max(k / na));
-        }
-        let (a0, b0) = (a0.saturating_sub(1), b0.saturating_sub(1));
-        let (a1, b1) = ((a1 + 2).min(na), (b1 + 2).min(nb));
-        let (ca, cb) = (a1.saturating_sub(a0).max(1), b1.saturating_sub(b0).max(1));
-        let crop = |x: &Vec<f64>| -> Vec<Option<f64>> {
-            (0..ca * cb)
-                .map(|k| {
-                    let src = (a0 + k % ca) + na * (b0 + k / ca);
-                    reached[src].then_some(x[src])
-                })
-                .collect()
-        };
-        let at = |axis: usize, i: usize| g.origin[axis] + i as f64 * g.voxel;
-        let extent = (at(a, a0), at(a, a0 + ca), at(b, b0), at(b, b0 + cb));
+        let crop = plots::Crop::around(na, nb, &reached);
+        let extent = crop.extent((g.origin[a], g.origin[b]), g.voxel);
         let plane = format!("{}{}", axes[a], axes[b]);
-        let (density_cells, best_cells) = (crop(&density), crop(&best));
-        let (na, nb) = (ca, cb);
+        let (density_cells, best_cells) = (crop.cells(&reached, &density), crop.cells(&reached, &best));
+        let (na, nb) = (crop.nx, crop.ny);
         let (xl, yl) = (format!("{} (m)", axes[a]), format!("{} (m)", axes[b]));
         plots::heatmap(
             &out.join(format!("reach_{plane}.png")),

@@ -361,3 +361,43 @@ pub fn lines(path: &Path, plot: &LinePlot) -> Result<()> {
         Ok(())
     })
 }
+
+/// A window on a plane of `na × nb` voxel cells (cell `a + na b`): the cells `reached`, with one
+/// cell of margin, so that a picture shows the arm's reach and not the grid around it.
+pub struct Crop {
+    a0: usize,
+    b0: usize,
+    na: usize,
+    /// The window's cells along a and b.
+    pub nx: usize,
+    pub ny: usize,
+}
+
+impl Crop {
+    pub fn around(na: usize, nb: usize, reached: &[bool]) -> Self {
+        let (mut a0, mut a1, mut b0, mut b1) = (na, 0, nb, 0);
+        for k in (0..na * nb).filter(|&k| reached[k]) {
+            (a0, a1, b0, b1) = (a0.min(k % na), a1.max(k % na), b0.min(k / na), b1.max(k / na));
+        }
+        let (a0, b0) =
+            (a0.saturating_sub(1).min(na.saturating_sub(1)), b0.saturating_sub(1).min(nb.saturating_sub(1)));
+        let (a1, b1) = ((a1 + 2).min(na), (b1 + 2).min(nb));
+        Self { a0, b0, na, nx: a1.saturating_sub(a0).max(1), ny: b1.saturating_sub(b0).max(1) }
+    }
+
+    /// The window's cells: `values` where reached, else `None` (white).
+    pub fn cells(&self, reached: &[bool], values: &[f64]) -> Vec<Option<f64>> {
+        (0..self.nx * self.ny)
+            .map(|k| {
+                let src = (self.a0 + k % self.nx) + self.na * (self.b0 + k / self.nx);
+                reached[src].then_some(values[src])
+            })
+            .collect()
+    }
+
+    /// The window in metres, the plane's cells starting at `origin` along a and b, `voxel` wide.
+    pub fn extent(&self, origin: (f64, f64), voxel: f64) -> (f64, f64, f64, f64) {
+        let (a, b) = (origin.0 + self.a0 as f64 * voxel, origin.1 + self.b0 as f64 * voxel);
+        (a, a + self.nx as f64 * voxel, b, b + self.ny as f64 * voxel)
+    }
+}
