@@ -212,11 +212,16 @@ fn frame_vector(pixel: u32, k: u32) -> vec3<f32> {
     return vec3<f32>(limits[at], limits[at + 1u], limits[at + 2u]);
 }
 
+// Linear probes before a voxel counts as not stored. At the loads the maps see (a fifth of the
+// table for the Panda at 5 cm, 0.4 at 2.5 cm on a 128 MiB binding) a probe sequence is a few
+// slots long; a full table must not make every later sample walk all of it.
+const MAX_PROBES: u32 = 1024u;
+
 // The slot of voxel v in the hash table, inserting it where it is new; 0xffffffff if full.
 fn slot_of(v: u32) -> u32 {
     let key = v + 1u;
     var h = pcg_hash(v) % ws.capacity;
-    for (var probe = 0u; probe < ws.capacity; probe++) {
+    for (var probe = 0u; probe < min(ws.capacity, MAX_PROBES); probe++) {
         loop {
             let r = atomicCompareExchangeWeak(&voxels[h], 0u, key);
             if (r.exchanged || r.old_value == key) { return h; }

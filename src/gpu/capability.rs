@@ -220,7 +220,7 @@ impl<'a> GpuMap<'a> {
                 "voxel",
                 self.grid.voxel,
                 format!(
-                    "the map reached more voxels than the {} slots of the device's table hold: use larger voxels or fewer orientation cells",
+                    "the map reached more voxels than the device's table of {} slots holds (or crowded it past 1024 probes): use larger voxels or fewer orientation cells",
                     self.capacity
                 ),
             ));
