@@ -649,6 +649,13 @@ fn real_files_with_mimics_and_odd_inertias() {
     assert_eq!(v["chain_joints"].as_array().unwrap().len(), 10);
     assert_eq!(v["chain_joints"][9]["mimic"]["joint"], "r_gripper_l_finger_joint");
     assert!(v["inertia_warnings"].as_array().unwrap().iter().any(|w| w["link"] == "sensor_mount_link"));
+    // The right finger mimics the left one's joint from off the chain: a branch of the dynamics.
+    let branches = v["branches"].as_array().unwrap();
+    assert_eq!(branches.len(), 4);
+    assert!(branches.iter().any(|b| b["link"] == "r_gripper_r_finger_link"
+        && b["joints"][0]["name"] == "r_gripper_r_finger_joint"
+        && b["joints"][0]["coordinate"] == 8));
+    assert!(text.contains("links off the chain that its coordinates move"), "{text}");
 
     let chain = screwbatch::model::urdf::chain_from_file(Path::new(&pr2), Some(tip)).unwrap();
     let mut rng = common::Rng::fresh("cli_pr2");

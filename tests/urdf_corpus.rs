@@ -144,6 +144,51 @@ fn without_mimics(text: &str) -> String {
     out + rest
 }
 
+/// The links of the chain's branches ([`Chain::branches`]): each branch's last link and every
+/// link below it, read from the XML apart from the loader.
+fn moved_off_the_chain(text: &str, chain: &Chain) -> Vec<String> {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let edges: Vec<(&str, &str)> = doc
+        .root_element()
+        .children()
+        .filter(|n| n.has_tag_name("joint"))
+        .map(|j| {
+            let link = |t: &str| j.children().find(|c| c.has_tag_name(t)).unwrap().attribute("link").unwrap();
+            (link("parent"), link("child"))
+        })
+        .collect();
+    let mut out: Vec<String> = chain.branches().iter().map(|b| b.tip_link().to_string()).collect();
+    let mut i = 0;
+    while i < out.len() {
+        let below: Vec<String> = edges
+            .iter()
+            .filter(|e| e.0 == out[i])
+            .map(|e| e.1.to_string())
+            .filter(|l| !out.contains(l))
+            .collect();
+        out.extend(below);
+        i += 1;
+    }
+    out
+}
+
+/// The file with the `<inertial>` elements of `links` taken out.
+fn without_inertials(text: &str, links: &[String]) -> String {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let mut cuts: Vec<std::ops::Range<usize>> = doc
+        .root_element()
+        .children()
+        .filter(|n| n.has_tag_name("link") && links.iter().any(|l| Some(l.as_str()) == n.attribute("name")))
+        .filter_map(|l| l.children().find(|c| c.has_tag_name("inertial")).map(|i| i.range()))
+        .collect();
+    cuts.sort_by_key(|r| std::cmp::Reverse(r.start));
+    let mut out = text.to_string();
+    for r in cuts {
+        out.replace_range(r, "");
+    }
+    out
+}
+
 /// A chain with a mimic that scales and offsets: j2 follows j1 as 0.5 q + 0.3, both on the
 /// chain, and j4 follows j1 too, off the chain's order.
 fn scaled_mimic() -> String {
@@ -184,9 +229,11 @@ fn mimics_equal_the_chain_with_the_mimic_written_out() {
     for (file, tip) in cases {
         let text = &files[file];
         let coupled = urdf::chain_from_str(text, file, Some(tip)).unwrap();
-        let free = urdf::chain_from_str(&without_mimics(text), file, Some(tip)).unwrap();
+        let free = without_mimics(&without_inertials(text, &moved_off_the_chain(text, &coupled)));
+        let free = urdf::chain_from_str(&free, file, Some(tip)).unwrap();
         assert!(coupled.dof() < free.dof() || file == "baxter", "{file} {tip}");
         let (model, free_model) = (Model::new(&coupled), Model::new(&free));
+        let branches: Vec<Model> = coupled.branches().iter().map(Model::new).collect();
         for _ in 0..5 {
             let q = rng.configuration(&coupled);
             let qd = rng.configuration(&coupled);
@@ -223,19 +270,26 @@ fn mimics_equal_the_chain_with_the_mimic_written_out() {
                 let err = (jacobian(&coupled, &q, frame) - jacobian(&free, &qf, frame) * &g).abs().max();
                 assert!(err < 1e-12, "{file} {tip}: {} Jacobian {err:e}", frame.name());
             }
-            let m = dynamics::crba(&model, &q);
+            // The chain's own links: less its branches, which the free file holds without mass
+            // (`branches_off_the_chain_move_with_their_coordinates` checks them).
+            let m = branches.iter().fold(dynamics::crba(&model, &q), |m, b| m - dynamics::crba(b, &q));
             let m_free = g.transpose() * dynamics::crba(&free_model, &qf) * &g;
             assert!((&m - m_free).abs().max() < 1e-12 * m.abs().max().max(1.0), "{file} {tip}: M");
-            let tau = dynamics::rnea(&model, &q, &qd, &qdd, &gravity);
+            let tau = branches.iter().fold(dynamics::rnea(&model, &q, &qd, &qdd, &gravity), |t, b| {
+                t - dynamics::rnea(b, &q, &qd, &qdd, &gravity)
+            });
             let tau_free = g.transpose() * dynamics::rnea(&free_model, &qf, &qdf, &qddf, &gravity);
             assert!((&tau - tau_free).abs().max() < 1e-10 * tau.abs().max().max(1.0), "{file} {tip}: τ");
         }
     }
 }
 
-/// The chains of (file, tip) pairs of the corpus, or of [`scaled_mimic`] ("scaled").
+/// The chains of (file, tip) pairs of the corpus, of [`scaled_mimic`] ("scaled"), or of the
+/// built-in Panda's file ("panda").
 fn load(pairs: &[(&str, &str)]) -> Vec<Chain> {
-    let files: HashMap<&str, String> = corpus().into_iter().chain([("scaled", scaled_mimic())]).collect();
+    let panda = screwbatch::model::builtin::urdf_source("panda").unwrap().to_string();
+    let files: HashMap<&str, String> =
+        corpus().into_iter().chain([("scaled", scaled_mimic()), ("panda", panda)]).collect();
     pairs.iter().map(|(file, tip)| urdf::chain_from_str(&files[file], file, Some(tip)).unwrap()).collect()
 }
 
@@ -248,6 +302,7 @@ fn dynamics_identities_in_the_independent_coordinates() {
         ("pr2", "r_gripper_l_finger_tip_link"),
         ("baxter", "l_gripper_r_finger_tip"),
         ("double_pendulum", "link2"),
+        ("panda", "panda_rightfinger"),
     ]);
     for chain in &cases {
         let model = Model::new(chain);
@@ -285,6 +340,113 @@ fn dynamics_identities_in_the_independent_coordinates() {
                 "{}: power {power} vs {}",
                 chain.name(),
                 qdv.dot(&tau)
+            );
+        }
+    }
+}
+
+/// The kinetic and potential energy of every link of the file at `(q, q̇)`, from the file's own
+/// poses (`urdf_product`, joints off the chain moving as their `<mimic>` says, or held at zero)
+/// and its own `<inertial>`s: `½ m |ċ|² + ½ ωᵀ R I Rᵀ ω` and `−m gᵀ c`, with the centre's
+/// velocity `ċ` and `ω` (from `Ṙ Rᵀ`) by central differences in time.
+fn tree_energy(
+    product: &urdf_product::Product,
+    chain: &Chain,
+    q: &[f64],
+    qd: &[f64],
+    gravity: &Vector3<f64>,
+) -> (f64, f64) {
+    let h = 1e-6;
+    let at = |t: f64| -> HashMap<String, f64> {
+        let qt: Vec<f64> = q.iter().zip(qd).map(|(x, v)| x + t * v).collect();
+        product.all_values(chain, &qt)
+    };
+    let (now, plus, minus) = (at(0.0), at(h), at(-h));
+    let (mut kinetic, mut potential) = (0.0, 0.0);
+    for b in &product.inertials {
+        let [h0, hp, hm] = [&now, &plus, &minus].map(|v| product.fk(&b.link, v));
+        let centre = |m: &Matrix4<f64>| (m * b.com.push(1.0)).xyz();
+        let rot = |m: &Matrix4<f64>| m.fixed_view::<3, 3>(0, 0).into_owned();
+        let cdot = (centre(&hp) - centre(&hm)) / (2.0 * h);
+        let w = (rot(&hp) - rot(&hm)) / (2.0 * h) * rot(&h0).transpose();
+        let omega = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+        let r = rot(&h0);
+        kinetic +=
+            0.5 * b.mass * cdot.norm_squared() + 0.5 * omega.dot(&(r * b.inertia * r.transpose() * omega));
+        potential -= b.mass * gravity.dot(&centre(&h0));
+    }
+    (kinetic, potential)
+}
+
+/// Tree dynamics: where a joint off the chain follows a coordinate (the other finger of a
+/// mimic gripper), its links move with `q`, and the chain's `M` and `τ` hold them, as
+/// Pinocchio's do. Against the file's own energies (`tree_energy`), apart from the chain code:
+/// `½ q̇ᵀ M q̇ = T`, and the gravity torques `rnea(q, 0, 0) = ∂V/∂q`; then the reference's
+/// power identity `q̇ᵀ τ = d(T + V)/dt` along a motion, with the file's energies. A chain whose
+/// fingers no coordinate drives (the Panda's hand) and one without branches hold the same.
+///
+/// Tolerances: the energies' differences in time (h = 1e-6) err by ~ε/h ≈ 2e-10 of the speeds,
+/// so 1e-7 of the energy; the gravity torques by differences of V (h = 1e-6), 1e-6 of the
+/// largest; the power by differences of the energy in time (dt = 1e-4, itself from differences):
+/// 1e-4 of the largest of |q̇ᵀτ| and 1.
+#[test]
+fn branches_off_the_chain_move_with_their_coordinates() {
+    let gravity = Vector3::new(0.0, 0.0, -9.81);
+    let mut rng = common::Rng::fresh("urdf_corpus_branches");
+    let panda = screwbatch::model::builtin::urdf_source("panda").unwrap().to_string();
+    let files: HashMap<&str, String> = corpus().into_iter().chain([("panda", panda)]).collect();
+    let cases = [
+        ("panda", "panda_leftfinger", 1),
+        ("panda", "panda_rightfinger", 1),
+        ("panda", "panda_hand", 0),
+        ("pr2", "r_gripper_l_finger_tip_link", 4),
+        ("baxter", "l_gripper_r_finger_tip", 1),
+        ("double_pendulum", "link2", 0),
+    ];
+    for (file, tip, branches) in cases {
+        let text = &files[file];
+        let chain = urdf::chain_from_str(text, file, Some(tip)).unwrap();
+        assert_eq!(chain.branches().len(), branches, "{file} {tip}: branches");
+        let (product, model) = (urdf_product::Product::new(text), Model::new(&chain));
+        for _ in 0..4 {
+            let (q, qd, qdd) =
+                (rng.configuration(&chain), rng.configuration(&chain), rng.configuration(&chain));
+            let (kinetic, _) = tree_energy(&product, &chain, &q, &qd, &gravity);
+            let m = dynamics::crba(&model, &q);
+            let qdv = DVector::from_column_slice(&qd);
+            let quadratic = 0.5 * qdv.dot(&(&m * &qdv));
+            assert!(
+                (quadratic - kinetic).abs() < 1e-7 * kinetic.max(1e-3),
+                "{file} {tip}: ½ q̇ᵀ M q̇ = {quadratic}, the file's links' kinetic energy {kinetic}"
+            );
+            let zero = vec![0.0; chain.dof()];
+            let g = dynamics::rnea(&model, &q, &zero, &zero, &gravity);
+            let dv = DVector::from_fn(chain.dof(), |i, _| {
+                let h = 1e-6;
+                let mut e = vec![0.0; chain.dof()];
+                e[i] = 1.0;
+                let v = |s: f64| {
+                    let qs: Vec<f64> = q.iter().zip(&e).map(|(x, d)| x + s * d).collect();
+                    tree_energy(&product, &chain, &qs, &zero, &gravity).1
+                };
+                (v(h) - v(-h)) / (2.0 * h)
+            });
+            let scale = g.abs().max().max(1.0);
+            assert!((&g - &dv).abs().max() < 1e-6 * scale, "{file} {tip}: gravity torques {g} vs ∂V/∂q {dv}");
+            // The power identity, the energies the file's own.
+            let tau = dynamics::rnea(&model, &q, &qd, &qdd, &gravity);
+            let energy = |t: f64| {
+                let qt: Vec<f64> = (0..q.len()).map(|i| q[i] + t * qd[i] + 0.5 * t * t * qdd[i]).collect();
+                let vt: Vec<f64> = (0..q.len()).map(|i| qd[i] + t * qdd[i]).collect();
+                let (k, v) = tree_energy(&product, &chain, &qt, &vt, &gravity);
+                k + v
+            };
+            let dt = 1e-4;
+            let power = (energy(dt) - energy(-dt)) / (2.0 * dt);
+            let expected = qdv.dot(&tau);
+            assert!(
+                (power - expected).abs() < 1e-4 * expected.abs().max(1.0),
+                "{file} {tip}: d(T + V)/dt = {power}, q̇ᵀτ = {expected}"
             );
         }
     }
@@ -332,6 +494,7 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
         ("baxter", "l_gripper_r_finger_tip"),
         ("quadruped", "FL_contact"),
         ("romeo_laas_small", "l_gripper"),
+        ("panda", "panda_leftfinger"),
     ]);
     let ctx = common::gpu::context();
     for chain in &cases {
@@ -378,11 +541,16 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
                 qdd.clone()
             };
             let batch = Batch { q: &q, qd: &qd, x: &x };
-            let on_joints = |run: &dyn Fn(Algorithm, &Batch) -> screwbatch::Result<Vec<f64>>| {
+            let on_joints = |run: &dyn Fn(&Chain, Algorithm, &Batch) -> screwbatch::Result<Vec<f64>>| {
                 dynamics::batch::run_coupled(chain, algo, &batch, run)
             };
-            let model = screwbatch::fast::dynamics::FastModel::new(chain, &gravity);
-            let fast = on_joints(&|a, b| screwbatch::fast::dynamics::run(&model, a, b));
+            let fast = on_joints(&|part, a, b| {
+                screwbatch::fast::dynamics::run(
+                    &screwbatch::fast::dynamics::FastModel::new(part, &gravity),
+                    a,
+                    b,
+                )
+            });
             let reference = match dynamics::run_cpu(chain, algo, &batch, &gravity) {
                 Ok(r) => r,
                 Err(e) => {
@@ -402,13 +570,21 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
             let tol = if algo == Algorithm::Aba { 3e-5 * (chain.dof() as f64 / 7.0).max(1.0) } else { 2e-4 };
             let err = error(&fast);
             assert!(err < tol, "{}: fast {} {err:e}", chain.name(), algo.name());
-            if let Some(ctx) = ctx {
-                let gd =
-                    screwbatch::gpu::GpuDynamics::new(ctx, chain, &gravity, screwbatch::gpu::Precision::F32)
-                        .unwrap();
-                let out = on_joints(&|a, b| screwbatch::gpu::dynamics::run(ctx, &gd, a, b)).unwrap();
+            // The GPU in f32, and in f64 where the adapter has it (1e-9: the reference's own
+            // arithmetic, with `tests/common/dynamics.rs`'s margin for the host's reduction).
+            for precision in [screwbatch::gpu::Precision::F32, screwbatch::gpu::Precision::F64] {
+                let Some(ctx) = ctx else { break };
+                if precision == screwbatch::gpu::Precision::F64 && !common::gpu::has_f64(ctx) {
+                    continue;
+                }
+                let out = on_joints(&|part, a, b| {
+                    let gd = screwbatch::gpu::GpuDynamics::new(ctx, part, &gravity, precision)?;
+                    screwbatch::gpu::dynamics::run(ctx, &gd, a, b)
+                })
+                .unwrap();
+                let tol = if precision == screwbatch::gpu::Precision::F64 { 1e-9 } else { tol };
                 let err = error(&out);
-                assert!(err < tol, "{}: GPU {} {err:e}", chain.name(), algo.name());
+                assert!(err < tol, "{}: GPU {} {} {err:e}", chain.name(), precision.name(), algo.name());
             }
         }
     }

@@ -14,7 +14,8 @@ use crate::lie::Pose;
 use crate::model::Chain;
 
 /// The fast CPU path: f32, SIMD across configurations, on every core. A coupled chain's dynamics
-/// run on its joints, reduced to the coordinates in f64 ([`run_coupled`]).
+/// run on its joints (and those of its branches), reduced to the coordinates in f64
+/// ([`run_coupled`]).
 pub struct Fast {
     chain: Chain,
     kinematics: FastChain,
@@ -50,11 +51,12 @@ impl Kernels for Fast {
         Precision::F32
     }
 
-    /// The dynamics model is built per call, for the call's gravity (its constants are a few
-    /// hundred scalars).
+    /// The dynamics model is built per call and per serial part (the chain, its branches), for
+    /// the call's gravity (its constants are a few hundred scalars).
     fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>> {
-        let model = FastModel::new(&self.chain, gravity);
-        run_coupled(&self.chain, algo, batch, |a, b| fast::dynamics::run(&model, a, b))
+        run_coupled(&self.chain, algo, batch, |part, a, b| {
+            fast::dynamics::run(&FastModel::new(part, gravity), a, b)
+        })
     }
 
     fn fk(&self, q: &Joints) -> Result<Poses> {

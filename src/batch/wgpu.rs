@@ -17,8 +17,8 @@ use crate::lie::Pose;
 use crate::model::Chain;
 
 /// The GPU: the chain uploaded once; the dynamics constants uploaded per call, for the call's
-/// gravity. A coupled chain's dynamics run on its joints, reduced to the coordinates in f64 on
-/// the host ([`run_coupled`]).
+/// gravity. A coupled chain's dynamics run on its joints (and those of its branches), reduced to
+/// the coordinates in f64 on the host ([`run_coupled`]).
 pub struct Gpu {
     context: Arc<GpuContext>,
     chain: GpuChain,
@@ -41,9 +41,10 @@ impl Kernels for Gpu {
     }
 
     fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>> {
-        let (ctx, chain) = (&*self.context, self.chain.chain());
-        let model = GpuDynamics::new(ctx, chain, gravity, self.chain.precision())?;
-        run_coupled(chain, algo, batch, |a, b| gpu::dynamics::run(ctx, &model, a, b))
+        let (ctx, chain, precision) = (&*self.context, self.chain.chain(), self.chain.precision());
+        run_coupled(chain, algo, batch, |part, a, b| {
+            gpu::dynamics::run(ctx, &GpuDynamics::new(ctx, part, gravity, precision)?, a, b)
+        })
     }
 
     fn fk(&self, q: &Joints) -> Result<Poses> {

@@ -34,6 +34,9 @@ struct Report<'a> {
     /// The moving joints on the chain, each with the coordinate that drives it (θ = a q; a
     /// mimic's offset folded into the frames, so that q = 0 is θ = offset).
     chain_joints: Vec<ChainJoint<'a>>,
+    /// The links off the chain that its coordinates move (a mimic gripper's other finger): the
+    /// dynamics hold them, kinematics do not need them.
+    branches: Vec<Branch<'a>>,
     /// Links whose inertia is non-physical (used as given by the dynamics) or unusable
     /// (`fatal`: the dynamics refuse it); kinematics ignore both.
     inertia_warnings: &'a [InertiaNote],
@@ -54,6 +57,16 @@ struct ChainJoint<'a> {
     joint: &'a Joint,
     coordinate: usize,
     multiplier: f64,
+}
+
+#[derive(Serialize)]
+struct Branch<'a> {
+    /// The branch's last link, below its last moving joint.
+    link: &'a str,
+    /// The moving joints off the chain, from where the branch leaves it.
+    joints: Vec<ChainJoint<'a>>,
+    /// The mass on that last link (with what is rigidly attached to it), kg.
+    mass: f64,
 }
 
 fn six(t: &Twist) -> [f64; 6] {
@@ -106,6 +119,25 @@ fn report(chain: &Chain) -> Report<'_> {
             .zip(chain.coupling())
             .map(|(joint, c)| ChainJoint { joint, coordinate: c.coordinate, multiplier: c.multiplier })
             .collect(),
+        branches: chain
+            .branches()
+            .iter()
+            .map(|b| Branch {
+                link: b.tip_link(),
+                joints: b
+                    .chain_joints()
+                    .iter()
+                    .zip(b.coupling())
+                    .filter(|(j, _)| chain.chain_joints().iter().all(|c| c.name != j.name))
+                    .map(|(joint, c)| ChainJoint {
+                        joint,
+                        coordinate: c.coordinate,
+                        multiplier: c.multiplier,
+                    })
+                    .collect(),
+                mass: b.link_inertias().last().map_or(0.0, |i| i.mass),
+            })
+            .collect(),
         inertia_warnings: chain.inertia_notes(),
         warnings: chain.warnings(),
         space_screws: chain.space_screws().iter().map(six).collect(),
@@ -140,6 +172,26 @@ fn print_text(r: &Report) {
                 m.multiplier,
                 m.offset
             );
+        }
+    }
+    if !r.branches.is_empty() {
+        println!("\nlinks off the chain that its coordinates move (the dynamics hold them):");
+        for b in &r.branches {
+            let joints: Vec<String> = b
+                .joints
+                .iter()
+                .map(|c| match &c.joint.mimic {
+                    Some(m) => format!(
+                        "{} follows {} (#{}) × {}",
+                        c.joint.name,
+                        m.joint,
+                        c.coordinate + 1,
+                        m.multiplier
+                    ),
+                    None => format!("{} is #{}", c.joint.name, c.coordinate + 1),
+                })
+                .collect();
+            println!("  {:<24} {:.4} kg, through {}", b.link, b.mass, joints.join(", then "));
         }
     }
     if !r.inertia_warnings.is_empty() {

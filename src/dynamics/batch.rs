@@ -105,43 +105,67 @@ pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<
     Ok(flat)
 }
 
-/// A batch of a chain whose mimic joints are coupled (`θ = G q`), on any backend: `joints` runs
-/// an algorithm on the joints' values ([`Chain::joint_chain`]), and this reduces to the
-/// coordinates, `τ = Gᵀ τ_θ`, `M = Gᵀ M_θ G`; forward dynamics solves `M q̈ = τ − Gᵀ h_θ` with
-/// `h_θ` the joints' RNEA at `θ̈ = 0`, by Cholesky in f64. A chain that is not coupled runs
+/// A batch of a chain whose mimic joints are coupled (`θ = G q`), or that has branches
+/// ([`Chain::branches`]), on any backend: `joints(part, algo, batch)` runs an algorithm on the
+/// joints' values of one serial part (the chain or a branch, as [`Chain::joint_chain`]), and this
+/// reduces each part to the coordinates, `τ = Gᵀ τ_θ`, `M = Gᵀ M_θ G`, and sums the parts:
+/// `M = M_chain + Σ M_b`, `τ = τ_chain + Σ τ_b`. Forward dynamics then solves `M q̈ = τ − h`
+/// with `h` the RNEA at `q̈ = 0`, by Cholesky in f64. A plain chain without branches runs
 /// `joints` on the batch as it is.
 pub fn run_coupled(
     chain: &Chain,
     algo: Algorithm,
     batch: &Batch,
-    joints: impl Fn(Algorithm, &Batch) -> Result<Vec<f64>>,
+    joints: impl Fn(&Chain, Algorithm, &Batch) -> Result<Vec<f64>>,
 ) -> Result<Vec<f64>> {
-    if !chain.is_coupled() {
-        return joints(algo, batch);
+    if !chain.is_coupled() && chain.branches().is_empty() {
+        return joints(chain, algo, batch);
     }
     let n = batch.check(chain, algo)?;
-    let (dof, links) = (chain.dof(), chain.chain_joints().len());
-    let g = chain.coupling_matrix();
-    let expand = |d: &[f64]| chain.joint_rows(d).into_owned();
-    let (q, qd) = (expand(batch.q), expand(batch.qd));
-    let mass = |q: &[f64]| -> Result<Vec<nalgebra::DMatrix<f64>>> {
-        let m = joints(Algorithm::Crba, &Batch { q, qd: &[], x: &[] })?;
+    let dof = chain.dof();
+    let parts: Vec<&Chain> = std::iter::once(chain).chain(chain.branches()).collect();
+    // One part in the coordinates: `M` as dof x dof matrices, or `τ` as n x dof rows.
+    let mass_of = |part: &Chain, q: &[f64]| -> Result<Vec<nalgebra::DMatrix<f64>>> {
+        let links = part.chain_joints().len();
+        let g = part.coupling_matrix();
+        let m = joints(part, Algorithm::Crba, &Batch { q: &part.joint_rows(q), qd: &[], x: &[] })?;
+        let coupled = part.is_coupled();
         Ok(m.chunks_exact(links * links)
-            .map(|m| g.transpose() * nalgebra::DMatrix::from_row_slice(links, links, m) * &g)
+            .map(|m| {
+                let m = nalgebra::DMatrix::from_row_slice(links, links, m);
+                if coupled { g.transpose() * m * &g } else { m }
+            })
             .collect())
     };
+    let forces_of = |part: &Chain, x: &[f64]| -> Result<Vec<f64>> {
+        let links = part.chain_joints().len();
+        let (q, qd, x) = (part.joint_rows(batch.q), part.joint_rows(batch.qd), part.joint_rows(x));
+        let tau = joints(part, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &x })?;
+        Ok(tau.chunks_exact(links).flat_map(|t| part.gather_columns(t, 1)).collect())
+    };
+    let mass = || -> Result<Vec<nalgebra::DMatrix<f64>>> {
+        let mut total = mass_of(parts[0], batch.q)?;
+        for part in &parts[1..] {
+            for (t, m) in total.iter_mut().zip(mass_of(part, batch.q)?) {
+                *t += m;
+            }
+        }
+        Ok(total)
+    };
     let forces = |x: &[f64]| -> Result<Vec<f64>> {
-        let tau = joints(Algorithm::Rnea, &Batch { q: &q, qd: &qd, x })?;
-        Ok(tau.chunks_exact(links).flat_map(|t| chain.gather_columns(t, 1)).collect())
+        let mut total = forces_of(parts[0], x)?;
+        for part in &parts[1..] {
+            total.iter_mut().zip(forces_of(part, x)?).for_each(|(t, f)| *t += f);
+        }
+        Ok(total)
     };
     Ok(match algo {
-        Algorithm::Rnea => forces(&expand(batch.x))?,
-        Algorithm::Crba => mass(&q)?.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect(),
+        Algorithm::Rnea => forces(batch.x)?,
+        Algorithm::Crba => mass()?.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect(),
         Algorithm::Aba => {
-            let h = forces(&vec![0.0; n * links])?;
+            let h = forces(&vec![0.0; n * dof])?;
             let mut out = Vec::with_capacity(n * dof);
-            for ((m, h), tau) in mass(&q)?.into_iter().zip(h.chunks_exact(dof)).zip(batch.x.chunks_exact(dof))
-            {
+            for ((m, h), tau) in mass()?.into_iter().zip(h.chunks_exact(dof)).zip(batch.x.chunks_exact(dof)) {
                 let rhs = nalgebra::DVector::from_iterator(dof, tau.iter().zip(h).map(|(t, h)| t - h));
                 out.extend(m.cholesky().ok_or_else(|| massless(chain))?.solve(&rhs).iter());
             }

@@ -3,7 +3,9 @@
 //! articulated-body algorithm. `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)`.
 //!
 //! Link `i` is everything that joint `i` moves and joint `i + 1` does not (fixed links and
-//! side branches folded in when the chain was built), in joint frame `i`.
+//! side branches held at zero folded in when the chain was built), in joint frame `i`. The links
+//! that a joint off the chain moves with a coordinate are the chain's branches
+//! ([`Chain::branches`]), each a serial chain of its own, whose dynamics add to the chain's.
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
@@ -29,6 +31,8 @@ pub struct Model {
     pub bodies: Vec<SpatialInertia>,
     /// Per link, the coordinate that drives it, when the chain is coupled.
     coupling: Option<(Vec<Coupling>, usize)>,
+    /// The models of the chain's branches ([`Chain::branches`]), whose dynamics add to its own.
+    branches: Vec<Model>,
 }
 
 impl Model {
@@ -45,6 +49,7 @@ impl Model {
             inertias: li.iter().map(|b| b.matrix()).collect(),
             bodies: li.to_vec(),
             coupling: chain.is_coupled().then(|| (chain.coupling().to_vec(), chain.dof())),
+            branches: chain.branches().iter().map(Model::new).collect(),
         }
     }
 
@@ -134,9 +139,12 @@ fn base_acceleration(gravity: &Vector3<f64>) -> Vector6<f64> {
 /// `Ṫ_i = X_i Ṫ_{i−1} + A_i q̈_i + c_i`; inward, each link's wrench by (1.40),
 /// `W_i = I_i Ṫ_i − ad_{T_i}ᵀ I_i T_i + X_{i+1}ᵀ W_{i+1}`, and `τ_i = A_iᵀ W_i`.
 #[doc(alias = "InverseDynamics")]
+///
+/// A chain with branches ([`Chain::branches`]) adds theirs: `τ = τ_chain + Σ τ_b`.
 pub fn rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vector3<f64>) -> DVector<f64> {
-    let (q, qd, qdd) = (model.expand(q), model.expand(qd), model.expand(qdd));
-    model.reduce(rnea_links(model, &q, &qd, &qdd, gravity))
+    let (qj, qdj, qddj) = (model.expand(q), model.expand(qd), model.expand(qdd));
+    let own = model.reduce(rnea_links(model, &qj, &qdj, &qddj, gravity));
+    model.branches.iter().fold(own, |tau, b| tau + rnea(b, q, qd, qdd, gravity))
 }
 
 /// RNEA on joint values.
@@ -194,7 +202,14 @@ fn rnea_links(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vecto
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 #[doc(alias = "MassMatrix")]
+///
+/// A chain with branches ([`Chain::branches`]) adds theirs: `M = M_chain + Σ M_b`.
 pub fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
+    model.branches.iter().fold(crba_own(model, q), |m, b| m + crba(b, q))
+}
+
+/// CRBA of the chain's own links, in its coordinates.
+fn crba_own(model: &Model, q: &[f64]) -> DMatrix<f64> {
     let m = crba_links(model, &model.expand(q));
     match &model.coupling {
         None => m,
@@ -238,8 +253,9 @@ fn crba_links(model: &Model, q: &[f64]) -> DMatrix<f64> {
 /// `P_i = 1 − I^A_i A_i (A_iᵀ I^A_i A_i)⁻¹ A_iᵀ` of (2.16)–(2.17), and its bias wrench likewise
 /// (2.22–2.23); outward, the accelerations. `None` if a link on a joint has no inertia.
 ///
-/// A coupled chain (mimic joints) has no articulated-body recursion in its coordinates: there it
-/// solves `M q̈ = τ − h` with CRBA's `M` and RNEA's `h` (`q̈ = 0`), by Cholesky.
+/// A coupled chain (mimic joints), or one with branches, has no articulated-body recursion in
+/// its coordinates: there it solves `M q̈ = τ − h` with CRBA's `M` and RNEA's `h` (`q̈ = 0`), by
+/// Cholesky.
 #[doc(alias = "ForwardDynamics")]
 pub fn aba(
     model: &Model,
@@ -249,7 +265,7 @@ pub fn aba(
     gravity: &Vector3<f64>,
 ) -> Option<DVector<f64>> {
     assert_eq!(tau.len(), model.dof(), "τ has one entry per coordinate");
-    if model.coupling.is_some() {
+    if model.coupling.is_some() || !model.branches.is_empty() {
         let h = rnea(model, q, qd, &vec![0.0; model.dof()], gravity);
         let rhs = DVector::from_column_slice(tau) - h;
         return crba(model, q).cholesky().map(|m| m.solve(&rhs));
@@ -300,21 +316,24 @@ fn aba_links(
     Some(qdd)
 }
 
-/// The kinetic energy `Σ ½ T_iᵀ I_i T_i` of the links' body twists (1.35).
+/// The kinetic energy `Σ ½ T_iᵀ I_i T_i` of the links' body twists (1.35), branches included.
 pub fn kinetic_energy(model: &Model, q: &[f64], qd: &[f64]) -> f64 {
     let p = forward(model, &model.expand(q), &model.expand(qd));
-    p.t.iter().zip(&model.inertias).map(|(t, i)| 0.5 * t.dot(&(i * t))).sum()
+    let own: f64 = p.t.iter().zip(&model.inertias).map(|(t, i)| 0.5 * t.dot(&(i * t))).sum();
+    own + model.branches.iter().map(|b| kinetic_energy(b, q, qd)).sum::<f64>()
 }
 
-/// The potential energy `−Σ m_i gᵀ c_i` of the links' centres of mass `c_i` in the base frame.
+/// The potential energy `−Σ m_i gᵀ c_i` of the links' centres of mass `c_i` in the base frame,
+/// branches included.
 pub fn potential_energy(model: &Model, q: &[f64], gravity: &Vector3<f64>) -> f64 {
-    let q = model.expand(q);
+    let theta = model.expand(q);
     let mut pose = Pose::identity();
-    (0..model.links())
+    let own: f64 = (0..model.links())
         .map(|i| {
-            pose = pose * model.link_in_parent(i, q[i]);
+            pose = pose * model.link_in_parent(i, theta[i]);
             let b = &model.bodies[i];
             -b.mass * gravity.dot(&pose.transform_point(&b.com))
         })
-        .sum()
+        .sum();
+    own + model.branches.iter().map(|b| potential_energy(b, q, gravity)).sum::<f64>()
 }

@@ -117,6 +117,8 @@ pub struct ChainParts {
     pub inertia_notes: Vec<InertiaNote>,
     /// What the loader tolerated, for every command to show.
     pub warnings: Vec<String>,
+    /// The bodies off the chain that its coordinates move ([`Chain::branches`]).
+    pub branches: Vec<Chain>,
 }
 
 /// A serial chain of revolute or prismatic joints, from a base link to a tip link.
@@ -146,6 +148,7 @@ pub struct Chain {
     link_inertias: Vec<SpatialInertia>,
     inertia_notes: Vec<InertiaNote>,
     warnings: Vec<String>,
+    branches: Vec<Chain>,
 }
 
 impl Chain {
@@ -178,6 +181,7 @@ impl Chain {
             link_inertias,
             inertia_notes: Vec::new(),
             warnings: Vec::new(),
+            branches: Vec::new(),
         })
     }
 
@@ -230,6 +234,7 @@ impl Chain {
             link_inertias: parts.link_inertias,
             inertia_notes: parts.inertia_notes,
             warnings: parts.warnings,
+            branches: parts.branches,
         }
     }
 
@@ -264,6 +269,32 @@ impl Chain {
     pub fn is_coupled(&self) -> bool {
         self.chain_joints.len() != self.joints.len()
             || self.coupling.iter().enumerate().any(|(i, c)| c.coordinate != i || c.multiplier != 1.0)
+    }
+    /// The bodies off the chain that its coordinates move, for the dynamics: where a joint off
+    /// the chain follows a coordinate (the Panda's right finger mimics `panda_finger_joint1`,
+    /// on the chain to the left finger), the links below it move with `q` too. Each branch is a
+    /// chain of the same coordinates, from the base along this chain's joints to where the
+    /// branch leaves it, then through the moving joints off the chain to the last one, with
+    /// mass on that last link alone. The dynamics of the tree are the sums over the chain and
+    /// its branches (every body's wrench depends only on the joints above it):
+    /// `M = M_chain + Σ M_b` and `τ = τ_chain + Σ τ_b`. Kinematics never read them. Joints off
+    /// the chain that no coordinate drives are held at zero, their links riding rigidly on the
+    /// link above them.
+    ///
+    /// ```
+    /// let panda = screwbatch::model::load("panda", Some("panda_leftfinger"))?;
+    /// let right = &panda.branches()[0];
+    /// assert_eq!((right.tip_link(), right.dof()), ("panda_rightfinger", 8));
+    /// // The arm's seven joints, then the right finger's, which follows coordinate 8.
+    /// assert_eq!(right.chain_joints()[7].name, "panda_finger_joint2");
+    /// assert_eq!(right.coupling()[7].coordinate, 7);
+    /// assert_eq!(right.link_inertias()[7].mass, 0.015);
+    /// // At the hand, no coordinate drives the fingers: they ride on the hand.
+    /// assert!(screwbatch::Chain::builtin("panda")?.branches().is_empty());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn branches(&self) -> &[Chain] {
+        &self.branches
     }
     /// What the loader tolerated in the file (a mimic of a joint that is not there, a joint to a
     /// link that is not there).
@@ -378,6 +409,7 @@ impl Chain {
         plain.chain_joints = plain.joints.clone();
         plain.coupling = (0..n).map(|coordinate| Coupling { coordinate, multiplier: 1.0 }).collect();
         plain.offsets = vec![0.0; n];
+        plain.branches = Vec::new();
         std::borrow::Cow::Owned(plain)
     }
 

@@ -1,11 +1,12 @@
 //! URDF → [`Chain`], read from the XML tree (`roxmltree`), tolerant where Pinocchio is.
 //!
 //! The chain runs from the root link to a chosen tip. Continuous joints become revolute joints
-//! without limits; fixed joints fold into the next transform. Everything rigidly attached to a
-//! moving link (fixed children, and branches off the chain with their joints held at zero, like
-//! the Panda's fingers) folds its inertia into that link. Mimic joints on the chain follow their
-//! master (`θ = multiplier · θ_master + offset`), which becomes one of the chain's coordinates
-//! wherever it is in the file.
+//! without limits; fixed joints fold into the next transform. Mimic joints on the chain follow
+//! their master (`θ = multiplier · θ_master + offset`), which becomes one of the chain's
+//! coordinates wherever it is in the file. Everything rigidly attached to a moving link (fixed
+//! children, and branches off the chain whose joints no coordinate drives, held at zero) folds
+//! its inertia into that link; the links below a joint off the chain that a coordinate drives
+//! (the Panda's other finger) move with it, as the chain's branches ([`Chain::branches`]).
 //!
 //! Only what a command uses can fail:
 //! - elements that are never read (visual, collision, material, texture, gazebo, transmission,
@@ -285,6 +286,30 @@ impl<'a, 'i> File<'a, 'i> {
     }
 }
 
+/// A joint's unit twist in its own frame.
+fn unit_twist(kind: JointKind, axis: &Vector3<f64>) -> Twist {
+    match kind {
+        JointKind::Revolute => Twist::revolute(axis, &Vector3::zeros()),
+        JointKind::Prismatic => Twist::prismatic(axis),
+    }
+}
+
+/// A joint off the chain that a coordinate drives: `θ = a q[c] + b`.
+struct Mover {
+    joint: Joint,
+    coupling: (usize, f64, f64),
+    unit: Twist,
+}
+
+/// The chain's joints as the loader builds them, for its branches to start from.
+struct Prefix<'p, 'a> {
+    joints: &'p [Joint],
+    coupling: &'p [(usize, f64, f64)],
+    screws: &'p [Twist],
+    homes: &'p [Pose],
+    segment: &'p HashMap<&'a str, Option<usize>>,
+}
+
 /// The link tree of a URDF, checked: every parent link exists, each link has one parent at most,
 /// and there is no cycle. A joint to a child link that does not exist holds nothing
 /// and is left out, with a warning.
@@ -426,16 +451,18 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
 
     /// Follows `<mimic>` up to the joint that moves freely: `(master, multiplier, offset)` with
     /// `θ_j = multiplier · θ_master + offset`.
-    fn master_of(&self, j: &'f UrdfJoint<'a, 'i>) -> Result<(&'f UrdfJoint<'a, 'i>, f64, f64)> {
+    fn master_of(&self, j: &'f UrdfJoint<'a, 'i>, warn: bool) -> Result<(&'f UrdfJoint<'a, 'i>, f64, f64)> {
         let (mut at, mut a, mut b) = (j, 1.0, 0.0);
         for _ in 0..=self.file.joints.len() {
             let Some(m) = at.mimic().map_err(|f| self.bad(at, f))? else { return Ok((at, a, b)) };
             let Some(master) = self.file.joints.iter().find(|k| k.name == m.joint) else {
                 // As Pinocchio without mimic support: the joint moves on its own.
-                self.warnings.borrow_mut().push(format!(
-                    "joint '{}' mimics '{}', which is not a joint of the file: it moves as a joint of its own",
-                    at.name, m.joint
-                ));
+                if warn {
+                    self.warnings.borrow_mut().push(format!(
+                        "joint '{}' mimics '{}', which is not a joint of the file: it moves as a joint of its own",
+                        at.name, m.joint
+                    ));
+                }
                 return Ok((at, a, b));
             };
             if master.moving_kind().is_none() {
@@ -483,7 +510,7 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
                 continue;
             };
             let axis = j.axis().map_err(|f| self.bad(j, f))?;
-            let (master, a, b) = self.master_of(j)?;
+            let (master, a, b) = self.master_of(j, true)?;
             let index = match coordinates.iter().position(|c| c.name == master.name) {
                 Some(i) => i,
                 None => {
@@ -497,11 +524,7 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
             if j.name != master.name {
                 joint.mimic = Some(Mimic { joint: master.name.into(), multiplier: a, offset: b });
             }
-            let unit = match kind {
-                JointKind::Revolute => Twist::revolute(&axis, &Vector3::zeros()),
-                JointKind::Prismatic => Twist::prismatic(&axis),
-            };
-            screws.push(h.act_twist(&unit));
+            screws.push(h.act_twist(&unit_twist(kind, &axis)));
             homes.push(h);
             coupling.push((index, a, b));
             segment.insert(j.child, Some(chain_joints.len()));
@@ -515,24 +538,69 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
             });
         }
 
-        // Fold every link's inertia into the segment that carries it rigidly, as given.
+        // The joints off the chain that a coordinate drives, by name: the branches' joints.
+        let on_path: HashSet<&str> = path.iter().map(|j| j.name).collect();
+        let mut movers: HashMap<&str, Mover> = HashMap::new();
+        for j in self.file.joints.iter().filter(|j| !on_path.contains(j.name)) {
+            if let Some(m) = self.mover(j, &coordinates) {
+                movers.insert(j.name, m);
+            }
+        }
+
+        // Fold every link's inertia into the segment that carries it rigidly, as given; a link
+        // below a joint off the chain that a coordinate drives goes to that joint's branch.
         let mut inertias = vec![SpatialInertia::zero(); chain_joints.len()];
         let mut notes = Vec::new();
+        // Per branch (its last moving joint, in the file's order of links): the bodies on it.
+        let mut branch_bodies: Vec<(&str, Vec<(SpatialInertia, Pose)>)> = Vec::new();
         for (&link, &node) in self.file.link_names.iter().zip(&self.file.links) {
-            let Some(seg) = self.segment_of(link, &segment) else { continue };
+            let joints = self.path_to(link);
+            if joints.first().map_or(link, |j| j.parent) != root {
+                continue; // another tree
+            }
+            let split = joints.iter().take_while(|j| on_path.contains(j.name)).count();
+            let seg = if split == 0 { None } else { segment[joints[split - 1].child] };
+            let mover = joints[split..].iter().rev().find(|j| movers.contains_key(j.name));
+            if seg.is_none() && mover.is_none() {
+                continue; // fixed to the base
+            }
             let placed = inertial(node).and_then(|b| Ok((b, self.zero_pose(link)?)));
-            match placed {
-                Ok((None, _)) => {}
-                Ok((Some(body), pose)) => {
-                    if let Err(problem) = body.check() {
-                        notes.push(InertiaNote::new(link, problem.to_string(), problem.is_fatal()));
-                    }
+            let (body, pose) = match placed {
+                Ok((None, _)) => continue,
+                Ok((Some(body), pose)) => (body, pose),
+                Err(flaw) => {
+                    notes.push(InertiaNote::new(link, flaw.to_string(), true));
+                    continue;
+                }
+            };
+            if let Err(problem) = body.check() {
+                notes.push(InertiaNote::new(link, problem.to_string(), problem.is_fatal()));
+            }
+            match (mover, seg) {
+                (Some(m), _) => match branch_bodies.iter_mut().find(|b| b.0 == m.name) {
+                    Some(b) => b.1.push((body, pose)),
+                    None => branch_bodies.push((m.name, vec![(body, pose)])),
+                },
+                (None, Some(seg)) => {
                     let in_joint_frame = homes[seg].inverse() * pose;
                     inertias[seg] = inertias[seg].combined(&body.transformed(&in_joint_frame));
                 }
-                Err(flaw) => notes.push(InertiaNote::new(link, flaw.to_string(), true)),
+                (None, None) => unreachable!("skipped above"),
             }
         }
+        let branches = branch_bodies
+            .into_iter()
+            .map(|(last, bodies)| {
+                let prefix = Prefix {
+                    joints: &chain_joints,
+                    coupling: &coupling,
+                    screws: &screws,
+                    homes: &homes,
+                    segment: &segment,
+                };
+                self.branch(last, &bodies, &movers, &prefix, &coordinates, root)
+            })
+            .collect();
 
         Ok(Chain::from_parts(ChainParts {
             name: self.file.name.clone(),
@@ -547,19 +615,77 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
             link_inertias: inertias,
             inertia_notes: notes,
             warnings: self.warnings.take(),
+            branches,
         }))
     }
 
-    /// The segment of any link: its own if it is on the path, else that of its nearest ancestor
-    /// on the path (off-path branches are held at zero and ride on that link); `None` for a link
-    /// of another tree.
-    fn segment_of(&self, link: &str, on_path: &HashMap<&str, Option<usize>>) -> Option<usize> {
-        let mut at = link;
-        loop {
-            if let Some(&s) = on_path.get(at) {
-                return s;
+    /// How a joint off the chain moves: with the coordinate its master is (directly, or
+    /// through `<mimic>`), or not at all (`None`: held at zero, as is a joint whose mimic or
+    /// axis cannot be read; kinematics never use it, and it is not an error).
+    fn mover(&self, j: &'f UrdfJoint<'a, 'i>, coordinates: &[Joint]) -> Option<Mover> {
+        let kind = j.moving_kind()?;
+        let (master, a, b) = self.master_of(j, false).ok()?;
+        let c = coordinates.iter().position(|c| c.name == master.name)?;
+        let axis = j.axis().ok()?;
+        let mut joint = self.joint(j, kind).ok()?;
+        joint.mimic =
+            (j.name != master.name).then(|| Mimic { joint: master.name.into(), multiplier: a, offset: b });
+        Some(Mover { joint, coupling: (c, a, b), unit: unit_twist(kind, &axis) })
+    }
+
+    /// The branch whose last moving joint is `last`: the chain's joints down to where the
+    /// branch leaves it, then the moving joints off the chain down to `last`, the branch's
+    /// `bodies` (with their poses at zero) on its last link and no mass elsewhere.
+    fn branch(
+        &self,
+        last: &str,
+        bodies: &[(SpatialInertia, Pose)],
+        movers: &HashMap<&str, Mover>,
+        prefix: &Prefix,
+        coordinates: &[Joint],
+        root: &str,
+    ) -> Chain {
+        let end = &movers[last].joint.child_link;
+        let path = self.path_to(end);
+        let split = path.iter().take_while(|j| prefix.segment.contains_key(j.child)).count();
+        let (attach, k) = match split {
+            0 => (root, 0),
+            _ => (path[split - 1].child, prefix.segment[path[split - 1].child].map_or(0, |s| s + 1)),
+        };
+        let mut joints = prefix.joints[..k].to_vec();
+        let mut coupling = prefix.coupling[..k].to_vec();
+        let mut screws = prefix.screws[..k].to_vec();
+        let mut homes = prefix.homes[..k].to_vec();
+        let mut h = self.zero_pose(attach).expect("the chain's own links are placed");
+        for j in &path[split..] {
+            h = h * j.origin().expect("a link with an inertia is placed");
+            if let Some(m) = movers.get(j.name) {
+                screws.push(h.act_twist(&m.unit));
+                homes.push(h);
+                coupling.push(m.coupling);
+                joints.push(m.joint.clone());
             }
-            at = self.parent_joint.get(at)?.parent;
         }
+        let last_home = *homes.last().expect("a branch ends on a moving joint");
+        let mut inertias = vec![SpatialInertia::zero(); joints.len()];
+        for (body, pose) in bodies {
+            let at = inertias.len() - 1;
+            inertias[at] = inertias[at].combined(&body.transformed(&(last_home.inverse() * *pose)));
+        }
+        Chain::from_parts(ChainParts {
+            name: format!("{} (branch to '{end}')", self.file.name),
+            base_link: root.into(),
+            tip_link: end.clone(),
+            coordinates: coordinates.to_vec(),
+            chain_joints: joints,
+            coupling,
+            space_screws: screws,
+            link_homes: homes,
+            home: last_home,
+            link_inertias: inertias,
+            inertia_notes: Vec::new(),
+            warnings: Vec::new(),
+            branches: Vec::new(),
+        })
     }
 }

@@ -17,9 +17,18 @@ struct UrdfJoint {
     mimic: Option<(String, f64, f64)>,
 }
 
-/// A URDF's joints, read once.
+/// A link's `<inertial>` in the link frame: mass, centre of mass, rotational inertia about it.
+pub struct Inertial {
+    pub link: String,
+    pub mass: f64,
+    pub com: Vector3<f64>,
+    pub inertia: nalgebra::Matrix3<f64>,
+}
+
+/// A URDF's joints and inertials, read once.
 pub struct Product {
     joints: Vec<UrdfJoint>,
+    pub inertials: Vec<Inertial>,
 }
 
 fn numbers(node: Option<roxmltree::Node>, attr: &str, default: [f64; 3]) -> [f64; 3] {
@@ -71,7 +80,38 @@ impl Product {
                 }
             })
             .collect();
-        Self { joints }
+        let inertials = doc
+            .root_element()
+            .children()
+            .filter(|n| n.has_tag_name("link"))
+            .filter_map(|l| {
+                let i = child(l, "inertial")?;
+                let o = child(i, "origin");
+                let [r, p, y] = numbers(o, "rpy", [0.0; 3]);
+                let rot = Rotation3::from_euler_angles(r, p, y);
+                let m = child(i, "inertia").unwrap();
+                let get = |a: &str| m.attribute(a).map_or(0.0, |s| s.trim().parse::<f64>().unwrap());
+                let (xx, xy, xz, yy, yz, zz) =
+                    (get("ixx"), get("ixy"), get("ixz"), get("iyy"), get("iyz"), get("izz"));
+                let local = nalgebra::Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+                Some(Inertial {
+                    link: l.attribute("name").unwrap().into(),
+                    mass: child(i, "mass").unwrap().attribute("value").unwrap().trim().parse().unwrap(),
+                    com: Vector3::from(numbers(o, "xyz", [0.0; 3])),
+                    inertia: rot.matrix() * local * rot.matrix().transpose(),
+                })
+            })
+            .collect();
+        Self { joints, inertials }
+    }
+
+    /// The values by name of every joint that moves freely: the chain's coordinates at `q`,
+    /// every other joint of the file (not a mimic) at zero.
+    pub fn all_values(&self, chain: &screwbatch::Chain, q: &[f64]) -> HashMap<String, f64> {
+        let mut v: HashMap<String, f64> =
+            self.joints.iter().filter(|j| j.mimic.is_none()).map(|j| (j.name.clone(), 0.0)).collect();
+        v.extend(values(chain, q));
+        v
     }
 
     /// The value of joint `name`: its own, or its master's through `<mimic>`.
