@@ -145,6 +145,30 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
         let err = relative(m.item(i).as_slice(), want.as_slice());
         assert!(err <= tol.dynamics, "{who}: crba item {i}: {err:e}");
     }
+    // The dynamics of a float32 batch, read and written as f32 (the fast path on a plain chain),
+    // or widened and rounded once: against the reference at the same f32 inputs; its RNEA and
+    // CRBA to the f32 tolerances, its ABA, as above, in torque space.
+    let (qd32, qdd32, tau32) = (qd.convert::<f32>(), qdd.convert::<f32>(), tau.convert::<f32>());
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    let rnea32 = robot.rnea(&q32, &qd32, &qdd32, &g).unwrap();
+    let aba32 = robot.aba(&q32, &qd32, &tau32, &g).unwrap();
+    let m32 = robot.crba(&q32).unwrap();
+    assert_eq!((rnea32.shape(), aba32.shape(), m32.shape()), ([n, dof], [n, dof], [n, dof, dof]), "{who}");
+    for i in 0..n {
+        let wide = |x: &Joints<f32>| x.item(i).as_slice().to_vec();
+        let (qi, qdi, qddi, taui) = (wide(&q32), wide(&qd32), wide(&qdd32), wide(&tau32));
+        let want = dynamics::rnea(&model, &qi, &qdi, &qddi, &g);
+        let err = relative(&wide(&rnea32), want.as_slice());
+        assert!(err <= f32_tol.dynamics, "{who}: f32 rnea item {i}: {err:e}");
+        let m = dynamics::crba(&model, &qi);
+        let err = relative(m32.item(i).as_slice(), m.as_slice());
+        assert!(err <= f32_tol.dynamics, "{who}: f32 crba item {i}: {err:e}");
+        let want = dynamics::aba(&model, &qi, &qdi, &taui, &g).unwrap();
+        let bias = dynamics::rnea(&model, &qi, &qdi, &vec![0.0; dof], &g);
+        let residual = &m * (DVector::from_row_slice(&wide(&aba32)) - &want);
+        let scale = 1.0 + taui.iter().chain(bias.iter()).fold(0.0f64, |a, x| a.max(x.abs()));
+        assert!(residual.amax() / scale <= f32_tol.aba, "{who}: f32 aba item {i}");
+    }
 }
 
 #[test]

@@ -205,7 +205,7 @@ fn dynamics_refuses_bad_batches_and_massless_chains() {
     let g = nalgebra::Vector3::from(screwbatch::dynamics::STANDARD_GRAVITY);
     let chain = model::load("panda", None).unwrap();
     let model = fast::dynamics::FastModel::new(&chain, &g);
-    let empty = Batch { q: &[], qd: &[], x: &[] };
+    let empty: Batch = Batch { q: &[], qd: &[], x: &[] };
     assert!(fast::dynamics::run(&model, Algorithm::Rnea, &empty).unwrap().is_empty());
     let q = vec![0.1; 14];
     let mut qd = vec![0.0; 14];

@@ -68,7 +68,7 @@ fn bad_batches_are_refused_and_empty_ones_are_empty() {
     let chain = model::load("panda", None).unwrap();
     let g = Vector3::from(STANDARD_GRAVITY);
     let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F32).unwrap();
-    let empty = Batch { q: &[], qd: &[], x: &[] };
+    let empty: Batch = Batch { q: &[], qd: &[], x: &[] };
     assert!(gpu::dynamics::run(ctx, &gd, Algorithm::Rnea, &empty).unwrap().is_empty());
     let q = vec![0.1; 14];
     let mut qd = vec![0.0; 14];

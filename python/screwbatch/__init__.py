@@ -140,14 +140,21 @@ class Robot:
         return (t[0], j[0]) if single else (t, j)
 
     def _dynamics(self, algo, q, qd, x, gravity, backend, precision, x_name):
-        q, f32, single = _prepare(q, "q", 1)
-        qd = np.zeros_like(q) if qd is None else _prepare(qd, "qd", 1)[0]
-        x = np.zeros_like(q) if x is None else _prepare(x, x_name, 1)[0]
+        # Every input in q's dtype: float32 stays float32 (read and written as f32 where the
+        # backend computes in f32), anything else is float64.
+        q, _, single = _prepare(q, "q", 1, keep_float32=True)
+
+        def like_q(v, name):
+            if v is None:
+                return np.zeros_like(q)
+            return np.ascontiguousarray(_prepare(v, name, 1, keep_float32=True)[0], dtype=q.dtype)
+
+        qd, x = like_q(qd, "qd"), like_q(x, x_name)
         g = [float(v) for v in gravity]
         if len(g) != 3:
             raise ValueError(f"gravity: {len(g)} values, expected 3 (gx, gy, gz)")
         name, gpu = _backend(backend)
-        out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, f32, self._strict)
+        out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, self._strict)
         return out[0] if single else out
 
     def rnea(self, q, qd=None, qdd=None, *, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
@@ -188,9 +195,9 @@ class Robot:
         >>> bool(status["converged"]), bool(np.allclose(arm.fk(q), arm.fk(goal), atol=1e-9))
         (True, True)
         """
-        t, f32, single = _prepare(targets, "targets", 2)
+        t, _, single = _prepare(targets, "targets", 2, keep_float32=True)
         name, gpu = _backend(backend)
-        out = self._r.ik(t, int(seeds), int(seed), bool(polish), name, gpu, precision, f32)
+        out = self._r.ik(t, int(seeds), int(seed), bool(polish), name, gpu, precision)
         q = out.pop("q")
         if single:
             return q[0], {k: v[0] for k, v in out.items()}

@@ -129,19 +129,9 @@ fn joints<'a, T: numpy::Element + Real>(
     Joints::borrowed(as_slice(a, name)?, dof).map_err(err)
 }
 
-/// A new NumPy array of `shape`, from `data` without a copy, or narrowed once to float32.
-fn array<'py>(
-    py: Python<'py>,
-    data: Vec<f64>,
-    shape: &[usize],
-    f32_out: bool,
-) -> PyResult<Bound<'py, PyAny>> {
-    if f32_out {
-        let narrow: Vec<f32> = data.iter().map(|&x| x as f32).collect();
-        Ok(PyArray1::from_vec(py, narrow).reshape(shape)?.into_any())
-    } else {
-        Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
-    }
+/// A new NumPy array of `shape`, from `data` without a copy.
+fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
 }
 
 /// `precision=`: "f32", "f64", or None (the input's dtype).
@@ -311,7 +301,7 @@ impl Robot {
     #[getter]
     fn home<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let m = self.chain.home().to_matrix().transpose();
-        array(py, m.as_slice().to_vec(), &[4, 4], false)
+        array(py, m.as_slice().to_vec(), &[4, 4])
     }
     #[getter]
     fn warnings(&self) -> Vec<String> {
@@ -397,87 +387,122 @@ impl Robot {
         }
     }
 
-    /// `algo` is "rnea" (x = q̈), "aba" (x = τ) or "crba" (qd and x unused).
-    #[pyo3(signature = (algo, q, qd, x, gravity, backend, gpu, precision, f32_in, strict_inertia))]
+    /// `algo` is "rnea" (x = q̈), "aba" (x = τ) or "crba" (qd and x unused). `q`, `qd` and
+    /// `x`: C-contiguous arrays `(N, dof)`, all float32 or all float64; the result comes back in
+    /// that dtype (a float32 batch on the fast path is read and written as f32).
+    #[pyo3(signature = (algo, q, qd, x, gravity, backend, gpu, precision, strict_inertia))]
     #[allow(clippy::too_many_arguments)]
     fn dynamics<'py>(
         &self,
         py: Python<'py>,
         algo: &str,
-        q: PyReadonlyArrayDyn<'py, f64>,
-        qd: PyReadonlyArrayDyn<'py, f64>,
-        x: PyReadonlyArrayDyn<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        x: &Bound<'py, PyAny>,
         gravity: [f64; 3],
         backend: &str,
         gpu: Option<PyRef<'py, Gpu>>,
         precision: Option<&str>,
-        f32_in: bool,
         strict_inertia: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
+        #[allow(clippy::too_many_arguments)]
+        fn run<'py, T: numpy::Element + Scalar>(
+            this: &Robot,
+            robot: &Batched,
+            algo: &str,
+            q: &Bound<'py, PyAny>,
+            qd: &Bound<'py, PyAny>,
+            x: &Bound<'py, PyAny>,
+            gravity: [f64; 3],
+        ) -> PyResult<Bound<'py, PyAny>> {
+            let py = q.py();
+            let dof = this.chain.dof();
+            let read = |a: &Bound<'py, PyAny>| a.extract::<PyReadonlyArrayDyn<'py, T>>();
+            let q = read(q)?;
+            let q = joints(&q, "q", dof)?;
+            let g = nalgebra::Vector3::from(gravity);
+            let (data, shape) = match algo {
+                "crba" => {
+                    let m = py.detach(|| robot.crba(&q)).map_err(err)?;
+                    let shape = m.shape().to_vec();
+                    (m.into_vec(), shape)
+                }
+                "rnea" | "aba" => {
+                    let (qd, x) = (read(qd)?, read(x)?);
+                    let qd = joints(&qd, "qd", dof)?;
+                    let x = joints(&x, if algo == "rnea" { "qdd" } else { "tau" }, dof)?;
+                    let out = py
+                        .detach(|| {
+                            if algo == "rnea" {
+                                robot.rnea(&q, &qd, &x, &g)
+                            } else {
+                                robot.aba(&q, &qd, &x, &g)
+                            }
+                        })
+                        .map_err(err)?;
+                    let shape = out.shape().to_vec();
+                    (out.into_vec(), shape)
+                }
+                other => return Err(PyValueError::new_err(format!("unknown algorithm '{other}'"))),
+            };
+            Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
+        }
         self.check_inertias(py, strict_inertia)?;
+        let f32_in = q.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
-        let dof = self.chain.dof();
-        let q = joints(&q, "q", dof)?;
-        let g = nalgebra::Vector3::from(gravity);
-        let (data, shape) = match algo {
-            "crba" => {
-                let m = py.detach(|| robot.crba(&q)).map_err(err)?;
-                let shape = m.shape().to_vec();
-                (m.into_vec(), shape)
-            }
-            "rnea" | "aba" => {
-                let qd = joints(&qd, "qd", dof)?;
-                let x = joints(&x, if algo == "rnea" { "qdd" } else { "tau" }, dof)?;
-                let out = py
-                    .detach(|| {
-                        if algo == "rnea" { robot.rnea(&q, &qd, &x, &g) } else { robot.aba(&q, &qd, &x, &g) }
-                    })
-                    .map_err(err)?;
-                let shape = out.shape().to_vec();
-                (out.into_vec(), shape)
-            }
-            other => return Err(PyValueError::new_err(format!("unknown algorithm '{other}'"))),
-        };
-        array(py, data, &shape, f32_in)
+        if f32_in {
+            run::<f32>(self, &robot, algo, q, qd, x, gravity)
+        } else {
+            run::<f64>(self, &robot, algo, q, qd, x, gravity)
+        }
     }
 
-    /// Targets `(N, 4, 4)`; returns `(q, converged, iterations, position_error,
-    /// orientation_error)`.
-    #[pyo3(signature = (targets, seeds, seed, polish, backend, gpu, precision, f32_in))]
+    /// Targets `(N, 4, 4)`, C-contiguous float32 or float64; returns `(q, converged,
+    /// iterations, position_error, orientation_error)`, `q` in the targets' dtype.
+    #[pyo3(signature = (targets, seeds, seed, polish, backend, gpu, precision))]
     #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
         &self,
         py: Python<'py>,
-        targets: PyReadonlyArrayDyn<'py, f64>,
+        targets: &Bound<'py, PyAny>,
         seeds: usize,
         seed: u64,
         polish: bool,
         backend: &str,
         gpu: Option<PyRef<'py, Gpu>>,
         precision: Option<&str>,
-        f32_in: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let shape = targets.shape();
-        if shape.len() != 3 || shape[1] != 4 || shape[2] != 4 {
-            return Err(PyValueError::new_err(format!(
-                "targets: shape {shape:?}, expected (N, 4, 4) or (4, 4)"
-            )));
+        fn run<'py, T: numpy::Element + Real>(
+            robot: &Batched,
+            targets: &Bound<'py, PyAny>,
+            request: &IkRequest,
+        ) -> PyResult<Bound<'py, PyDict>> {
+            let py = targets.py();
+            let targets = targets.extract::<PyReadonlyArrayDyn<'py, T>>()?;
+            let shape = targets.shape();
+            if shape.len() != 3 || shape[1] != 4 || shape[2] != 4 {
+                return Err(PyValueError::new_err(format!(
+                    "targets: shape {shape:?}, expected (N, 4, 4) or (4, 4)"
+                )));
+            }
+            let targets = Poses::new(as_slice(&targets, "targets")?.to_vec()).map_err(err)?;
+            let found = py.detach(|| robot.ik(&targets, request)).map_err(err)?;
+            let out = PyDict::new(py);
+            let shape = found.q.shape();
+            out.set_item("q", PyArray1::from_vec(py, found.q.into_vec()).reshape(shape)?)?;
+            out.set_item("converged", PyArray1::from_vec(py, found.converged))?;
+            out.set_item(
+                "iterations",
+                PyArray1::from_vec(py, found.iterations.iter().map(|&i| i as u32).collect()),
+            )?;
+            out.set_item("position_error", PyArray1::from_vec(py, found.position_error))?;
+            out.set_item("orientation_error", PyArray1::from_vec(py, found.orientation_error))?;
+            Ok(out)
         }
+        let f32_in = targets.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
-        let targets = Poses::new(as_slice(&targets, "targets")?.to_vec()).map_err(err)?;
         let request = IkRequest { seeds, seed, options: None, polish };
-        let found = py.detach(|| robot.ik(&targets, &request)).map_err(err)?;
-        let out = PyDict::new(py);
-        let shape = found.q.shape();
-        out.set_item("q", array(py, found.q.into_vec(), &shape, f32_in)?)?;
-        out.set_item("converged", PyArray1::from_vec(py, found.converged))?;
-        out.set_item(
-            "iterations",
-            PyArray1::from_vec(py, found.iterations.iter().map(|&i| i as u32).collect()),
-        )?;
-        out.set_item("position_error", PyArray1::from_vec(py, found.position_error))?;
-        out.set_item("orientation_error", PyArray1::from_vec(py, found.orientation_error))?;
-        Ok(out)
+        if f32_in { run::<f32>(&robot, targets, &request) } else { run::<f64>(&robot, targets, &request) }
     }
 
     /// Which backend a call with these arguments runs on: "cpu (f32 avx2, 16 threads)".
@@ -603,7 +628,7 @@ fn workspace<'py>(
     let out = summary_dict(py, serde_json::to_string(&study.summary(chain, &options)))?;
     let table = study.voxel_table();
     let columns = Workspace::VOXEL_COLUMNS.len();
-    out.set_item("voxels", array(py, table, &[study.reduction.occupied() as usize, columns], false)?)?;
+    out.set_item("voxels", array(py, table, &[study.reduction.occupied() as usize, columns])?)?;
     out.set_item("voxel_columns", Workspace::VOXEL_COLUMNS.to_vec())?;
     let g = &study.grid;
     out.set_item("origin", g.origin.to_vec())?;
@@ -612,7 +637,7 @@ fn workspace<'py>(
     // Voxel v = ix + nx (iy + ny iz): C order (nz, ny, nx), then transposed to [ix, iy, iz].
     let [nx, ny, nz] = g.dims;
     let grid = |values: Vec<f64>| -> PyResult<Bound<'py, PyAny>> {
-        array(py, values, &[nz, ny, nx], false)?.call_method1("transpose", ((2, 1, 0),))
+        array(py, values, &[nz, ny, nx])?.call_method1("transpose", ((2, 1, 0),))
     };
     out.set_item("counts", grid(study.reduction.counts.iter().map(|&c| c as f64).collect())?)?;
     out.set_item("max_manipulability", grid(study.reduction.max_manipulability.clone())?)?;
@@ -626,7 +651,7 @@ fn workspace<'py>(
             .chain(SAMPLE_TAIL.iter().map(|s| s.to_string()))
             .collect();
         let n = rows.len() / width;
-        out.set_item("samples", array(py, rows, &[n, width], false)?)?;
+        out.set_item("samples", array(py, rows, &[n, width])?)?;
         out.set_item("sample_columns", names)?;
     }
     Ok(out)
@@ -671,7 +696,7 @@ fn capability<'py>(
     let out = summary_dict(py, serde_json::to_string(&map.summary(chain, &options)))?;
     let m = &map.map;
     let columns = CapabilityMap::COLUMNS.len();
-    out.set_item("reachability", array(py, map.map.table(), &[m.len(), columns], false)?)?;
+    out.set_item("reachability", array(py, map.map.table(), &[m.len(), columns])?)?;
     out.set_item("columns", CapabilityMap::COLUMNS.to_vec())?;
     let bitsets =
         numpy::PyArray1::from_vec(py, map.map.bitsets()).reshape([m.len(), m.orientations.words()])?;
@@ -682,7 +707,7 @@ fn capability<'py>(
     for v in m.voxels() {
         index[v as usize] = m.index(v);
     }
-    out.set_item("index", array(py, index, &[nz, ny, nx], false)?.call_method1("transpose", ((2, 1, 0),))?)?;
+    out.set_item("index", array(py, index, &[nz, ny, nx])?.call_method1("transpose", ((2, 1, 0),))?)?;
     out.set_item("origin", g.origin.to_vec())?;
     out.set_item("voxel", g.voxel)?;
     out.set_item("dims", g.dims.to_vec())?;

@@ -129,6 +129,37 @@ def test_dynamics_identities(backend, dtype, tol):
     assert np.abs(np.einsum("nij,nj->ni", M, back - qdd)).max() <= 3 * tol * scale
 
 
+def test_float32_dynamics_stay_float32():
+    """float32 in, float32 out: the fast path reads and writes f32, so the result is bit for bit
+    the f32 computation of the same values given as float64; a chain with mimic branches (the
+    Panda to its left finger: the right one follows it) is reduced in f64 and rounded once.
+    Tolerances: the branches' result against the f32 computation given as float64, both f64
+    reductions of the same f32 parts, differ only by the last rounding: 1e-6."""
+    for robot, tip in (("iiwa14", None), ("panda", "panda_leftfinger")):
+        arm = sb.Robot(robot, tip)
+        r = rng()
+        q = configurations(arm, 13, r).astype(np.float32)
+        qd = r.uniform(-2, 2, q.shape).astype(np.float32)
+        qdd = r.uniform(-5, 5, q.shape).astype(np.float32)
+        for algo, args in (("rnea", (q, qd, qdd)), ("aba", (q, qd, qdd)), ("crba", (q,))):
+            got = getattr(arm, algo)(*args, backend="cpu")
+            assert got.dtype == np.float32, (robot, algo)
+            wide = getattr(arm, algo)(*(a.astype(np.float64) for a in args), backend="cpu", precision="f32")
+            assert wide.dtype == np.float64
+            if tip is None:
+                assert np.array_equal(got, wide.astype(np.float32)), (robot, algo)
+            else:
+                assert np.allclose(got, wide, rtol=1e-6, atol=1e-6 * np.abs(wide).max()), (robot, algo)
+        # A float64 qd beside a float32 q is read in q's dtype.
+        assert arm.rnea(q, qd.astype(np.float64), qdd).dtype == np.float32
+    # Inverse kinematics of float32 targets: float32 solutions, rounded once as they are gathered.
+    arm = sb.Robot("ur5e")
+    targets = arm.fk(configurations(arm, 5, rng()), backend="cpu-ref").astype(np.float32)
+    q, status = arm.ik(targets, seeds=16, backend="cpu")
+    assert q.dtype == np.float32 and status["converged"].all()
+    assert np.abs(arm.fk(q.astype(np.float64), backend="cpu-ref") - targets).max() < 1e-4
+
+
 def test_gravity_is_per_call():
     arm = sb.Robot("ur5e")
     q = np.zeros(6)

@@ -233,23 +233,13 @@ pub trait Kernels: Send + Sync {
         let (poses, jacobians) = self.jacobian(&q.convert(), frame)?;
         Ok((poses.convert(), jacobians.convert()))
     }
-    /// A chain algorithm on flat rows ([`crate::dynamics::run_cpu`]'s layout): the backend's one
-    /// entry for the three below.
+    /// A chain algorithm (RNEA, CRBA, ABA) on flat rows ([`crate::dynamics::run_cpu`]'s
+    /// layout): the backend's one entry for the dynamics.
     fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>>;
-    /// Inverse dynamics: `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)`.
-    fn rnea(&self, q: &Joints, qd: &Joints, qdd: &Joints, gravity: &Vector3<f64>) -> Result<Joints<'static>> {
-        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: qdd.as_slice() };
-        Joints::new(self.dynamics(Algorithm::Rnea, &batch, gravity)?, q.dof())
-    }
-    /// The joint-space mass matrix `M(q)`.
-    fn crba(&self, q: &Joints) -> Result<Matrices> {
-        let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
-        Matrices::new(self.dynamics(Algorithm::Crba, &batch, &Vector3::zeros())?, q.dof())
-    }
-    /// Forward dynamics: `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`.
-    fn aba(&self, q: &Joints, qd: &Joints, tau: &Joints, gravity: &Vector3<f64>) -> Result<Joints<'static>> {
-        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: tau.as_slice() };
-        Joints::new(self.dynamics(Algorithm::Aba, &batch, gravity)?, q.dof())
+    /// [`Kernels::dynamics`] of an f32 batch; by default widened to f64 and the results narrowed
+    /// ([`widened_dynamics`]). The fast path overrides it to read and write f32.
+    fn dynamics_f32(&self, algo: Algorithm, batch: &Batch<f32>, gravity: &Vector3<f64>) -> Result<Vec<f32>> {
+        widened_dynamics(self, algo, batch, gravity)
     }
     /// Per target, the first of `seeds` seeded damped-least-squares solves that converges, or
     /// else the best ([`crate::kinematics::ik::first_converged`]); the seeds are
@@ -263,18 +253,38 @@ pub trait Kernels: Send + Sync {
     ) -> Result<Vec<IkSolution>>;
 }
 
+/// [`Kernels::dynamics`] of an f32 batch through its f64 entry: the inputs widened once, the
+/// results narrowed once.
+pub fn widened_dynamics<K: Kernels + ?Sized>(
+    kernels: &K,
+    algo: Algorithm,
+    batch: &Batch<f32>,
+    gravity: &Vector3<f64>,
+) -> Result<Vec<f32>> {
+    let [q, qd, x] = batch.widened();
+    let out = kernels.dynamics(algo, &Batch { q: &q, qd: &qd, x: &x }, gravity)?;
+    Ok(out.into_iter().map(|v| v as f32).collect())
+}
+
 /// The largest joint value the f32 kernels take: their sine and cosine reduce `x = k π/2 + r`
 /// exactly up to here (measured: the Panda's poses at 1e5 rad agree with the f64 reference at
 /// the same f32 value to 7e-7; at 1e6 they are off by 0.05). Beyond it they would return
 /// nonsense, or NaN, so it is an error.
 pub const F32_RANGE: f64 = 1e5;
 
-/// The scalars a batch of configurations may hold for [`Robot::fk`] and [`Robot::jacobian`]:
-/// f64, or f32 for half the memory traffic (read and written as f32 by the f32 kernels, without a
+/// The scalars a batch of configurations may hold for [`Robot`]'s kinematics and dynamics: f64,
+/// or f32 for half the memory traffic (read and written as f32 by the f32 kernels, without a
 /// widened copy).
 pub trait Scalar: Real {
     #[doc(hidden)]
     fn fk(kernels: &dyn Kernels, q: &Joints<Self>) -> Result<Poses<Self>>;
+    #[doc(hidden)]
+    fn dynamics(
+        kernels: &dyn Kernels,
+        algo: Algorithm,
+        batch: &Batch<Self>,
+        gravity: &Vector3<f64>,
+    ) -> Result<Vec<Self>>;
     #[doc(hidden)]
     fn jacobian(
         kernels: &dyn Kernels,
@@ -287,6 +297,14 @@ impl Scalar for f64 {
     fn fk(kernels: &dyn Kernels, q: &Joints) -> Result<Poses> {
         kernels.fk(q)
     }
+    fn dynamics(
+        kernels: &dyn Kernels,
+        algo: Algorithm,
+        batch: &Batch,
+        gravity: &Vector3<f64>,
+    ) -> Result<Vec<f64>> {
+        kernels.dynamics(algo, batch, gravity)
+    }
     fn jacobian(kernels: &dyn Kernels, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
         kernels.jacobian(q, frame)
     }
@@ -295,6 +313,14 @@ impl Scalar for f64 {
 impl Scalar for f32 {
     fn fk(kernels: &dyn Kernels, q: &Joints<f32>) -> Result<Poses<f32>> {
         kernels.fk_f32(q)
+    }
+    fn dynamics(
+        kernels: &dyn Kernels,
+        algo: Algorithm,
+        batch: &Batch<f32>,
+        gravity: &Vector3<f64>,
+    ) -> Result<Vec<f32>> {
+        kernels.dynamics_f32(algo, batch, gravity)
     }
     fn jacobian(
         kernels: &dyn Kernels,
@@ -362,38 +388,42 @@ impl Robot {
         T::jacobian(&*self.kernels, q, frame)
     }
 
-    /// Joint torques `(n, dof)` (forces at prismatic joints) from `(q, q̇, q̈)`; `gravity` in
-    /// the base frame, m/s².
+    /// Joint torques `(n, dof)` (forces at prismatic joints) from `(q, q̇, q̈)`, the inverse
+    /// dynamics `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)`; `gravity` in the base frame, m/s².
     #[doc(alias = "InverseDynamics")]
-    pub fn rnea(
+    pub fn rnea<T: Scalar>(
         &self,
-        q: &Joints,
-        qd: &Joints,
-        qdd: &Joints,
+        q: &Joints<T>,
+        qd: &Joints<T>,
+        qdd: &Joints<T>,
         gravity: &Vector3<f64>,
-    ) -> Result<Joints<'static>> {
+    ) -> Result<Joints<'static, T>> {
         self.check_state(q, &[(qd, "qd"), (qdd, "qdd")], gravity)?;
-        self.kernels.rnea(q, qd, qdd, gravity)
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: qdd.as_slice() };
+        Joints::new(T::dynamics(&*self.kernels, Algorithm::Rnea, &batch, gravity)?, q.dof())
     }
 
-    /// Mass matrices `(n, dof, dof)`.
+    /// Mass matrices `M(q)`, `(n, dof, dof)`.
     #[doc(alias = "MassMatrix")]
-    pub fn crba(&self, q: &Joints) -> Result<Matrices> {
+    pub fn crba<T: Scalar>(&self, q: &Joints<T>) -> Result<Matrices<T>> {
         self.check(q, "q", None)?;
-        self.kernels.crba(q)
+        let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
+        Matrices::new(T::dynamics(&*self.kernels, Algorithm::Crba, &batch, &Vector3::zeros())?, q.dof())
     }
 
-    /// Joint accelerations `(n, dof)` from `(q, q̇, τ)`; `gravity` in the base frame, m/s².
+    /// Joint accelerations `(n, dof)` from `(q, q̇, τ)`, the forward dynamics
+    /// `q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`; `gravity` in the base frame, m/s².
     #[doc(alias = "ForwardDynamics")]
-    pub fn aba(
+    pub fn aba<T: Scalar>(
         &self,
-        q: &Joints,
-        qd: &Joints,
-        tau: &Joints,
+        q: &Joints<T>,
+        qd: &Joints<T>,
+        tau: &Joints<T>,
         gravity: &Vector3<f64>,
-    ) -> Result<Joints<'static>> {
+    ) -> Result<Joints<'static, T>> {
         self.check_state(q, &[(qd, "qd"), (tau, "tau")], gravity)?;
-        self.kernels.aba(q, qd, tau, gravity)
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: tau.as_slice() };
+        Joints::new(T::dynamics(&*self.kernels, Algorithm::Aba, &batch, gravity)?, q.dof())
     }
 
     /// Inverse kinematics of each target pose: the best of `request.seeds` seeded solves.
@@ -410,8 +440,10 @@ impl Robot {
     /// assert!((reached.p - targets.item(0).p).norm() < 1e-9);
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
+    ///
+    /// Targets in f32 give their solutions in f32 (rounded once as they are gathered).
     #[doc(alias = "IKinSpace")]
-    pub fn ik(&self, targets: &Poses, request: &IkRequest) -> Result<IkSolutions> {
+    pub fn ik<T: Real>(&self, targets: &Poses<T>, request: &IkRequest) -> Result<IkSolutions<T>> {
         if request.seeds == 0 {
             return Err(Error::parameter(
                 "seeds",
@@ -475,7 +507,12 @@ impl Robot {
         Ok(())
     }
 
-    fn check_state(&self, q: &Joints, others: &[(&Joints, &str)], gravity: &Vector3<f64>) -> Result<()> {
+    fn check_state<T: Real>(
+        &self,
+        q: &Joints<T>,
+        others: &[(&Joints<T>, &str)],
+        gravity: &Vector3<f64>,
+    ) -> Result<()> {
         self.check(q, "q", None)?;
         for (x, input) in others {
             self.check(x, input, Some(q.len()))?;

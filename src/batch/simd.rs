@@ -59,6 +59,15 @@ impl Kernels for Fast {
         })
     }
 
+    /// f32 in and out on a plain chain; a coupled chain, or one with branches, is reduced in
+    /// f64 on the host, so it goes through [`Kernels::dynamics`] ([`super::widened_dynamics`]).
+    fn dynamics_f32(&self, algo: Algorithm, batch: &Batch<f32>, gravity: &Vector3<f64>) -> Result<Vec<f32>> {
+        if self.chain.is_coupled() || !self.chain.branches().is_empty() {
+            return super::widened_dynamics(self, algo, batch, gravity);
+        }
+        fast::dynamics::run(&FastModel::new(&self.chain, gravity), algo, batch)
+    }
+
     fn fk(&self, q: &Joints) -> Result<Poses> {
         self.fk_in(q)
     }

@@ -326,13 +326,13 @@ pub(crate) fn split_flat(flat: &[f64], dof: usize) -> (Poses, Jacobians) {
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-pub struct Matrices {
+pub struct Matrices<T: Real = f64> {
     dof: usize,
-    data: Vec<f64>,
+    data: Vec<T>,
 }
 
-impl Matrices {
-    pub fn new(data: Vec<f64>, dof: usize) -> Result<Self> {
+impl<T: Real> Matrices<T> {
+    pub fn new(data: Vec<T>, dof: usize) -> Result<Self> {
         if dof == 0 || !data.len().is_multiple_of(dof * dof) {
             return Err(shape_error(
                 "matrices",
@@ -355,25 +355,29 @@ impl Matrices {
     pub fn shape(&self) -> [usize; 3] {
         [self.len(), self.dof, self.dof]
     }
-    pub fn as_slice(&self) -> &[f64] {
+    pub fn as_slice(&self) -> &[T] {
         &self.data
     }
-    pub fn into_vec(self) -> Vec<f64> {
+    pub fn into_vec(self) -> Vec<T> {
         self.data
     }
-    /// Item `i`, dof × dof.
+    /// Item `i`, dof × dof, in f64.
     pub fn item(&self, i: usize) -> DMatrix<f64> {
         let k = self.dof * self.dof;
-        DMatrix::from_row_slice(self.dof, self.dof, &self.data[k * i..k * (i + 1)])
+        DMatrix::from_row_iterator(
+            self.dof,
+            self.dof,
+            self.data[k * i..k * (i + 1)].iter().map(|x| x.to_f64()),
+        )
     }
 }
 
-/// The outcome of a batch of inverse-kinematics solves: per target, the best solution and how
-/// well it meets the target.
+/// The outcome of a batch of inverse-kinematics solves: per target, the best solution (in the
+/// targets' scalar type) and how well it meets the target.
 #[derive(Clone, Debug, PartialEq)]
-pub struct IkSolutions {
+pub struct IkSolutions<T: Real = f64> {
     /// The best configuration per target, `(n, dof)`.
-    pub q: Joints<'static>,
+    pub q: Joints<'static, T>,
     pub converged: Vec<bool>,
     pub iterations: Vec<usize>,
     /// `|p_t − p|`, metres.
@@ -382,10 +386,12 @@ pub struct IkSolutions {
     pub orientation_error: Vec<f64>,
 }
 
-impl IkSolutions {
+impl<T: Real> IkSolutions<T> {
+    /// The solutions gathered once into the batch (and rounded there to `T`).
     pub(crate) fn from_solutions(solutions: &[crate::kinematics::ik::IkSolution], dof: usize) -> Self {
+        let q = solutions.iter().flat_map(|s| s.q.iter().map(|&x| T::from_f64(x))).collect();
         Self {
-            q: Joints { dof, data: Cow::Owned(solutions.iter().flat_map(|s| s.q.iter().copied()).collect()) },
+            q: Joints { dof, data: Cow::Owned(q) },
             converged: solutions.iter().map(|s| s.converged).collect(),
             iterations: solutions.iter().map(|s| s.iterations).collect(),
             position_error: solutions.iter().map(|s| s.position_error).collect(),

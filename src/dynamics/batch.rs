@@ -6,6 +6,7 @@ use rayon::prelude::*;
 
 use super::chain::{Model, aba, crba, rnea};
 use crate::error::{Error, Result};
+use crate::layout::Real;
 use crate::model::Chain;
 
 /// Which chain algorithm.
@@ -38,14 +39,14 @@ impl Algorithm {
 }
 
 /// One batch: `n × dof` values in each of `q`, `qd` and `x` (`q̈` for RNEA, `τ` for ABA; CRBA
-/// reads `q` alone and `qd`, `x` may be empty).
-pub struct Batch<'a> {
-    pub q: &'a [f64],
-    pub qd: &'a [f64],
-    pub x: &'a [f64],
+/// reads `q` alone and `qd`, `x` may be empty), in f64 or (for the f32 kernels) f32.
+pub struct Batch<'a, T: Real = f64> {
+    pub q: &'a [T],
+    pub qd: &'a [T],
+    pub x: &'a [T],
 }
 
-impl Batch<'_> {
+impl<T: Real> Batch<'_, T> {
     /// Refuses ragged, NaN or infinite inputs, naming the input, the row and the joint.
     /// Returns the number of configurations.
     pub fn check(&self, chain: &Chain, algo: Algorithm) -> Result<usize> {
@@ -70,6 +71,11 @@ impl Batch<'_> {
             chain.check_rows(data, name, false)?;
         }
         Ok(n)
+    }
+
+    /// The batch in f64, copied once ([`Real::to_f64`]).
+    pub fn widened(&self) -> [Vec<f64>; 3] {
+        [self.q, self.qd, self.x].map(|d| d.iter().map(|x| x.to_f64()).collect())
     }
 }
 

@@ -18,6 +18,7 @@ use super::lanes::{
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
 use crate::kinematics::ZFactors;
+use crate::layout::Real;
 use crate::model::Chain;
 
 /// Configurations per rayon task.
@@ -207,17 +208,18 @@ impl FastModel {
 }
 
 /// The batch on the fast path: `n × algo.out_len(dof)` values, row-major, as
-/// [`crate::dynamics::run_cpu`] gives them (and with its checks of the inputs).
-pub fn run(model: &FastModel, algo: Algorithm, batch: &Batch) -> Result<Vec<f64>> {
+/// [`crate::dynamics::run_cpu`] gives them (and with its checks of the inputs), read and written
+/// in the batch's scalar type (f32 or f64; the arithmetic is f32).
+pub fn run<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>) -> Result<Vec<T>> {
     let n = batch.check(&model.chain, algo)?;
     let dof = model.links.len();
     let out_len = algo.out_len(dof);
     // NaN until written, so that a missed element cannot pass for a result.
-    let mut out = vec![f64::NAN; n * out_len];
+    let mut out = vec![T::from_f32(f32::NAN); n * out_len];
     let massless = std::sync::atomic::AtomicBool::new(false);
     // CRBA reads q alone; its q̇ and x are not checked, and not read.
     let (qd, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (batch.qd, batch.x) };
-    fn rows(d: &[f64], dof: usize, at: usize, count: usize) -> &[f64] {
+    fn rows<T>(d: &[T], dof: usize, at: usize, count: usize) -> &[T] {
         if d.is_empty() { d } else { &d[at * dof..(at + count) * dof] }
     }
     out.par_chunks_mut(TASK * out_len).enumerate().for_each(|(task, out)| {
@@ -292,12 +294,12 @@ impl Scratch {
 
     /// Lanes past `count` get zeros (a valid state: their outputs are not written).
     #[inline(always)]
-    fn gather(&mut self, q: &[f64], qd: &[f64], x: &[f64], count: usize) {
+    fn gather<T: Real>(&mut self, q: &[T], qd: &[T], x: &[T], count: usize) {
         let dof = self.q.len();
         for (dst, src) in [(&mut self.q, q), (&mut self.qd, qd), (&mut self.x, x)] {
             for (j, lanes) in dst.iter_mut().enumerate() {
                 for (l, v) in lanes.0.iter_mut().enumerate() {
-                    *v = if l < count && !src.is_empty() { src[l * dof + j] as f32 } else { 0.0 };
+                    *v = if l < count && !src.is_empty() { src[l * dof + j].to_f32() } else { 0.0 };
                 }
             }
         }
@@ -364,7 +366,7 @@ impl Link {
 
 /// One block; `false` if forward dynamics met a joint with no inertia about its axis.
 #[inline(always)]
-fn block(model: &FastModel, algo: Algorithm, s: &mut Scratch, out: &mut [f64], count: usize) -> bool {
+fn block<T: Real>(model: &FastModel, algo: Algorithm, s: &mut Scratch, out: &mut [T], count: usize) -> bool {
     let dof = model.links.len();
     let ok = match algo {
         Algorithm::Rnea => {
@@ -380,7 +382,7 @@ fn block(model: &FastModel, algo: Algorithm, s: &mut Scratch, out: &mut [f64], c
     let stride = algo.out_len(dof);
     for l in 0..count {
         for (o, v) in out[l * stride..(l + 1) * stride].iter_mut().zip(&s.out) {
-            *o = f64::from(v.0[l]);
+            *o = T::from_f32(v.0[l]);
         }
     }
     ok
