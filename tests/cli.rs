@@ -887,32 +887,12 @@ fn shards_run_in_parallel_merge_into_the_single_run() {
         [&["capability"][..], &common, &["--max-samples", "30001", "--backend", "cpu", "--quiet"]].concat();
     let (ok, _, err) = screwbatch(&[&single[..], &["--out", s(&d("single"))]].concat());
     assert!(ok, "{err}");
-    let shards: Vec<_> = (1..=3)
-        .map(|k| {
-            let shard = format!("{k}/3");
-            let out = d(&format!("shard{k}"));
-            Command::new(env!("CARGO_BIN_EXE_screwbatch"))
-                .args(&single)
-                .args(["--shard", &shard, "--out", s(&out)])
-                .output_async()
-        })
-        .collect();
-    for child in shards {
-        let out = child.wait_with_output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    }
+    run_shards(&single, 3, dir.path());
     let (ok, text, err) =
         screwbatch(&["merge", "--out", s(&d("merged")), s(&d("shard2")), s(&d("shard1")), s(&d("shard3"))]);
     assert!(ok, "{err}");
     assert!(text.contains("merged from 3 shards"), "{text}");
-    for f in ["reachability.npy", "bitsets.npy"] {
-        let (a, b) =
-            (std::fs::read(d("single").join(f)).unwrap(), std::fs::read(d("merged").join(f)).unwrap());
-        assert!(a == b, "{f}: the merge differs from the single run");
-    }
-    let summary = |p: &Path| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap()).unwrap()
-    };
+    same_files(&d("single"), &d("merged"), &["reachability.npy", "bitsets.npy"]);
     let (one, merged) = (summary(&d("single")), summary(&d("merged")));
     for k in ["samples", "reached_voxels", "mean_index", "max_index", "mean_direction_coverage", "grid"] {
         assert_eq!(one[k], merged[k], "{k}");
@@ -927,6 +907,107 @@ fn shards_run_in_parallel_merge_into_the_single_run() {
     assert!(!ok && err.contains("not a shard"), "{err}");
     let (ok, _, err) = screwbatch(&[&single[..], &["--shard", "4/3", "--out", s(&d("bad"))]].concat());
     assert!(!ok && err.contains("--shard 4/3"), "{err}");
+}
+
+/// Shards of a uniform workspace study, run as four processes at once and merged, are the
+/// single run, exactly: the same voxel table, fixed-point voxel sums and histogram, byte for
+/// byte, and the same measures; the volume read after each shard meets the single run's at N/4,
+/// N/2 and N. A shard of a refined study is refused, and so is a merge of a study that is not
+/// a shard.
+#[test]
+fn workspace_shards_merge_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name);
+    let single = [
+        "workspace",
+        "--robot",
+        "ur5e",
+        "--samples",
+        "40001",
+        "--voxel",
+        "0.1",
+        "--backend",
+        "cpu",
+        "--no-refine",
+        "--quiet",
+    ];
+    let (ok, _, err) = screwbatch(&[&single[..], &["--out", s(&d("single"))]].concat());
+    assert!(ok, "{err}");
+    run_shards(&single, 4, dir.path());
+    let (merged_dir, parts) = (d("merged"), [d("shard3"), d("shard1"), d("shard4"), d("shard2")]);
+    let mut args = vec!["merge", "--out", s(&merged_dir)];
+    args.extend(parts.iter().map(|p| s(p)));
+    let (ok, text, err) = screwbatch(&args);
+    assert!(ok, "{err}");
+    assert!(text.contains("merged 4 shards"), "{text}");
+    same_files(&d("single"), &d("merged"), &["voxels.npy", "voxel_sums.npy", "histogram.npy"]);
+    let (one, merged) = (summary(&d("single")), summary(&d("merged")));
+    for k in [
+        "samples",
+        "grid",
+        "occupied_voxels",
+        "reachable_volume_m3",
+        "bounding_box",
+        "reach_min_m",
+        "reach_max_m",
+        "manipulability",
+        "near_singular",
+        "samples_outside_grid",
+    ] {
+        assert_eq!(one[k], merged[k], "{k}");
+    }
+    let at = |j: &serde_json::Value| -> Vec<(u64, f64)> {
+        j["volume_convergence"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| (v["samples"].as_u64().unwrap(), v["reachable_volume_m3"].as_f64().unwrap()))
+            .collect()
+    };
+    let (one_at, merged_at) = (at(&one), at(&merged));
+    assert_eq!(merged_at.len(), 4);
+    for point in &one_at {
+        assert!(merged_at.contains(point), "{point:?} of the single run, not among {merged_at:?}");
+    }
+    assert_eq!(merged["merged_from"].as_array().unwrap().len(), 4);
+    assert!(merged.get("shard").is_none());
+
+    let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m2")), s(&d("shard1")), s(&d("shard2"))]);
+    assert!(!ok && err.contains("[3, 4]") && err.contains("missing"), "{err}");
+    let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m3")), s(&d("single"))]);
+    assert!(!ok && err.contains("not a shard"), "{err}");
+    let refined = ["workspace", "--robot", "ur5e", "--samples", "4000", "--backend", "cpu", "--shard", "1/2"];
+    let (ok, _, err) = screwbatch(&[&refined[..], &["--out", s(&d("refined"))]].concat());
+    assert!(!ok && err.contains("--no-refine"), "{err}");
+}
+
+/// Runs `args` as shards `1/n` to `n/n` in `n` processes at once, into `dir/shard<k>`.
+fn run_shards(args: &[&str], n: u32, dir: &Path) {
+    let children: Vec<_> = (1..=n)
+        .map(|k| {
+            let (shard, out) = (format!("{k}/{n}"), dir.join(format!("shard{k}")));
+            Command::new(env!("CARGO_BIN_EXE_screwbatch"))
+                .args(args)
+                .args(["--shard", &shard, "--out", s(&out)])
+                .output_async()
+        })
+        .collect();
+    for child in children {
+        let out = child.wait_with_output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+}
+
+/// The files of folder `a` and folder `b` are the same, byte for byte.
+fn same_files(a: &Path, b: &Path, files: &[&str]) {
+    for f in files {
+        let same = std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap();
+        assert!(same, "{f}: the merge differs from the single run");
+    }
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 trait Spawn {

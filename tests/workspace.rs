@@ -110,6 +110,49 @@ fn gpu_and_cpu_agree_on_the_same_samples() {
     }
 }
 
+/// Shards of a uniform study merge into the single run's reduction exactly, on every backend:
+/// counts, fixed-point voxel sums, histogram, maxima and extremes (integers and extremes do not
+/// depend on the order of the adds; the GPU's atomics sum in the same fixed point). Three
+/// shards of 30,011 samples, so that no range divides the workgroup or the lanes.
+#[test]
+fn shards_merge_into_the_single_run_on_every_backend() {
+    use screwbatch::studies::Shard;
+    let chain = &screwbatch::model::load("panda", None).unwrap();
+    let seed = common::Rng::fresh("ws_shards").next_u64();
+    let o = Options { save_samples: false, ..options(30_011, Sampler::Random, seed) };
+    type Run<'a> = Box<dyn Fn(&Options) -> workspace::Workspace + 'a>;
+    let mut backends: Vec<(&str, Run)> = vec![
+        ("cpu-ref", Box::new(|o: &Options| workspace::run_cpu(chain, o, |_| {}).unwrap())),
+        ("cpu", Box::new(|o: &Options| workspace::run_fast(chain, o, |_| {}).unwrap())),
+    ];
+    if let Some(ctx) = common::gpu::context() {
+        backends
+            .push(("gpu", Box::new(move |o: &Options| workspace::run_gpu(ctx, chain, o, |_| {}).unwrap())));
+    }
+    for (name, run) in &backends {
+        let single = run(&o).reduction;
+        let mut merged: Option<workspace::Reduction> = None;
+        for k in 1..=3 {
+            let part = run(&Options { shard: Some(Shard { index: k, count: 3 }), ..o.clone() }).reduction;
+            assert_eq!(part.occupied_at.len(), 1, "{name}: one reading, at the shard's end");
+            match merged.as_mut() {
+                Some(m) => m.merge(&part).unwrap(),
+                None => merged = Some(part),
+            }
+        }
+        let m = merged.unwrap();
+        assert_eq!(m.counts, single.counts, "{name}: counts");
+        assert_eq!(m.sum_fixed, single.sum_fixed, "{name}: voxel sums");
+        assert_eq!(m.histogram, single.histogram, "{name}: histogram");
+        assert_eq!(m.max_manipulability, single.max_manipulability, "{name}: maxima");
+        assert_eq!(m.max_inverse_condition, single.max_inverse_condition, "{name}: maxima");
+        assert_eq!((m.bbox_min, m.bbox_max), (single.bbox_min, single.bbox_max), "{name}: bounding box");
+        assert_eq!((m.reach_min, m.reach_max), (single.reach_min, single.reach_max), "{name}: reach");
+        assert_eq!((m.near_singular, m.outside), (single.near_singular, single.outside), "{name}");
+        assert!(single.counts.iter().sum::<u64>() + single.outside == 30_011, "{name}: every sample counted");
+    }
+}
+
 #[test]
 fn fast_cpu_path_and_reference_agree_on_the_same_samples() {
     for (robot, sampler) in CASES {
@@ -197,19 +240,19 @@ fn shell_volume_converges() {
         None => workspace::run_cpu(&chain, &o, |_| {}).unwrap(),
     };
     let s = ws.summary(&chain, &o);
-    let v: Vec<f64> = s.volume_convergence.iter().map(|c| c.reachable_volume_m3).collect();
+    let v: Vec<f64> = s.measures.volume_convergence.iter().map(|c| c.reachable_volume_m3).collect();
     assert!(v[0] <= v[1] && v[1] <= v[2], "the estimate grows with samples: {v:?}");
     // Voxels that a boundary cuts count whole: the estimate may exceed the volume by at most the
     // boundary band, the surfaces' area times one voxel diagonal.
     let band = 4.0 * PI * (outer * outer + inner * inner) * voxel * 3f64.sqrt();
-    let err = s.reachable_volume_m3 - exact;
+    let err = s.measures.reachable_volume_m3 - exact;
     eprintln!(
         "shell: estimate {:.4} m³ (N/4 {:.4}, N/2 {:.4}), exact {exact:.4} m³, band {band:.4}",
         v[2], v[0], v[1]
     );
-    assert!(err.abs() <= band, "estimate {} vs exact {exact}", s.reachable_volume_m3);
+    assert!(err.abs() <= band, "estimate {} vs exact {exact}", s.measures.reachable_volume_m3);
     assert!((v[2] - exact).abs() < (v[1] - exact).abs(), "more samples bring the estimate closer: {v:?}");
-    assert!((s.reach_max_m - outer).abs() < 1e-3 && (s.reach_min_m - inner).abs() < 1e-2);
+    assert!((s.measures.reach_max_m - outer).abs() < 1e-3 && (s.measures.reach_min_m - inner).abs() < 1e-2);
 }
 
 /// Whether each voxel of `grid` meets the solid shell `inner ≤ |p| ≤ outer`, to within `slack`:
@@ -267,7 +310,7 @@ fn refinement_converges_on_the_shell_arm_and_adds_only_reachable_voxels() {
         assert_eq!(u.reduction.near_singular, r.reduction.near_singular, "{name}");
         assert_eq!(
             summary.refinement.as_ref().unwrap().uniform_volume_m3,
-            u.summary(&chain, &uniform).reachable_volume_m3
+            u.summary(&chain, &uniform).measures.reachable_volume_m3
         );
     }
 }

@@ -620,8 +620,17 @@ fn workspace<'py>(
             max_samples: max_samples.unwrap_or(Options::default_refine(samples).max_samples),
         }),
     };
-    let options =
-        Options { samples, voxel, seed, sampler, save_samples, sigma_threshold, hist_bins: 256, refine };
+    let options = Options {
+        samples,
+        voxel,
+        seed,
+        sampler,
+        save_samples,
+        sigma_threshold,
+        hist_bins: 256,
+        refine,
+        shard: None,
+    };
     let study = run_study(py, gpu, backend, precision, |name, precision, context| {
         ws::run(chain, &options, name, precision, context, |_| {})
     })?;

@@ -9,7 +9,6 @@ use super::RobotArgs;
 use screwbatch::batch::BackendName;
 use screwbatch::io::{npy, plots, write_atomic};
 use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
-use screwbatch::kinematics::reach::Grid;
 use screwbatch::layout::Precision;
 use screwbatch::studies::capability::{self, Options};
 use screwbatch::{Error, Result};
@@ -194,15 +193,20 @@ pub struct MergeArgs {
     /// The merged map's folder.
     #[arg(long)]
     out: PathBuf,
-    /// The shards' folders, as `screwbatch capability --shard K/N` wrote them: every K of one N,
-    /// once each.
+    /// The shards' folders, as `screwbatch capability --shard K/N` or `screwbatch workspace
+    /// --shard K/N --no-refine` wrote them: every K of one N, once each.
     #[arg(required = true)]
     maps: Vec<PathBuf>,
 }
 
-/// Merges the shards of one study: counts add, bitsets are OR-ed, and the summary's measures are
-/// recomputed from the merged map.
+/// Merges the shards of one study: a capability map's (counts add, bitsets are OR-ed, and the
+/// summary's measures are recomputed from the merged map), or a workspace study's
+/// ([`super::workspace::run_merge`]), as the first folder's summary says.
 pub fn run_merge(args: MergeArgs) -> Result<()> {
+    let first = std::fs::read_to_string(args.maps[0].join("summary.json")).unwrap_or_default();
+    if serde_json::from_str::<serde_json::Value>(&first).is_ok_and(|j| j.get("voxel_sums").is_some()) {
+        return super::workspace::run_merge(&args.out, &args.maps);
+    }
     let bad = |dir: &Path, message: String| Error::Format { path: dir.join("summary.json"), message };
     let mut merged: Option<(CapabilityMap, serde_json::Value)> = None;
     let mut shards = Vec::new();
@@ -306,28 +310,12 @@ pub fn run_reach(args: ReachArgs) -> Result<()> {
 /// Reads a map back from its folder: the grid and cells from `summary.json`, the voxels and
 /// counts from `reachability.npy`, the bits from `bitsets.npy`.
 pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
-    let path = dir.join("summary.json");
-    let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
-    let text = std::fs::read_to_string(&path).map_err(|e| bad(&path, format!("cannot read: {e}")))?;
-    let json: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| bad(&path, format!("not JSON: {e}")))?;
-    let number = |keys: &[&str]| -> Result<f64> {
-        keys.iter().try_fold(&json, |v, k| v.get(k)).and_then(|v| v.as_f64()).ok_or_else(|| {
-            bad(&path, format!("no number at {}: not a capability map's summary", keys.join(".")))
-        })
-    };
-    let array3 = |key: &str| -> Result<[f64; 3]> {
-        let mut out = [0.0; 3];
-        for (k, x) in out.iter_mut().enumerate() {
-            *x = json["grid"][key]
-                .get(k)
-                .and_then(|v| v.as_f64())
-                .ok_or_else(|| bad(&path, format!("no grid.{key}[{k}]: not a capability map's summary")))?;
-        }
-        Ok(out)
-    };
-    let dims = array3("dims")?.map(|d| d as usize);
-    let grid = Grid { origin: array3("origin")?, voxel: number(&["grid", "voxel"])?, dims };
+    let file = super::SummaryFile::read(dir, "a capability map's")?;
+    let (number, bad) = (
+        |keys: &[&str]| file.number(keys),
+        |path: &Path, message: String| Error::Format { path: path.into(), message },
+    );
+    let grid = file.grid()?;
     let orientations = Orientations::new(
         number(&["orientations", "directions"])? as u32,
         number(&["orientations", "rolls"])? as u32,
@@ -351,5 +339,5 @@ pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
     }
     let mut map = CapabilityMap::from_parts(grid, orientations, &voxels, &bits, &counts)?;
     map.outside = number(&["samples_outside_grid"])? as u64;
-    Ok((map, json))
+    Ok((map, file.json))
 }

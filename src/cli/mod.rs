@@ -148,6 +148,61 @@ impl GpuArgs {
     }
 }
 
+/// A study's `summary.json` read back (by `merge` and `reach`), with lookups whose errors name
+/// the file, the key and what it should have been.
+pub struct SummaryFile {
+    pub path: std::path::PathBuf,
+    pub json: serde_json::Value,
+    /// "a capability map's", "a workspace study's".
+    what: &'static str,
+}
+
+impl SummaryFile {
+    pub fn read(dir: &std::path::Path, what: &'static str) -> Result<Self> {
+        let path = dir.join("summary.json");
+        let bad = |message: String| screwbatch::Error::Format { path: path.clone(), message };
+        let text = std::fs::read_to_string(&path).map_err(|e| bad(format!("cannot read: {e}")))?;
+        let json = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        Ok(Self { path, json, what })
+    }
+
+    pub fn bad(&self, message: String) -> screwbatch::Error {
+        screwbatch::Error::Format { path: self.path.clone(), message }
+    }
+
+    fn at(&self, keys: &[&str]) -> Option<&serde_json::Value> {
+        keys.iter().try_fold(&self.json, |v, k| v.get(k))
+    }
+
+    /// The number at `keys`, a path into the JSON.
+    pub fn number(&self, keys: &[&str]) -> Result<f64> {
+        self.at(keys)
+            .and_then(|v| v.as_f64())
+            .ok_or_else(|| self.bad(format!("no number at {}: not {} summary", keys.join("."), self.what)))
+    }
+
+    /// The three numbers at `keys`.
+    pub fn three(&self, keys: &[&str]) -> Result<[f64; 3]> {
+        let mut out = [0.0; 3];
+        for (k, x) in out.iter_mut().enumerate() {
+            *x =
+                self.at(keys).and_then(|v| v.get(k)).and_then(|v| v.as_f64()).ok_or_else(|| {
+                    self.bad(format!("no {}[{k}]: not {} summary", keys.join("."), self.what))
+                })?;
+        }
+        Ok(out)
+    }
+
+    /// The study's voxel grid (`grid`: origin, voxel, dims).
+    pub fn grid(&self) -> Result<screwbatch::kinematics::reach::Grid> {
+        Ok(screwbatch::kinematics::reach::Grid {
+            origin: self.three(&["grid", "origin"])?,
+            voxel: self.number(&["grid", "voxel"])?,
+            dims: self.three(&["grid", "dims"])?.map(|d| d as usize),
+        })
+    }
+}
+
 /// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype.
 pub fn read_poses(path: &std::path::Path) -> Result<(screwbatch::batch::Poses, Dtype)> {
     let a = screwbatch::io::npy::read(path)?;

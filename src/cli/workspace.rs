@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 use super::{GpuArgs, RobotArgs};
 use screwbatch::batch::BackendName;
 use screwbatch::io::{npy, plots, write_atomic};
+use screwbatch::kinematics::reach::{Grid, Reduction};
 use screwbatch::layout::Precision;
 use screwbatch::sampling::Sampler;
 use screwbatch::studies::refine::Refine;
@@ -51,6 +52,11 @@ pub struct WorkspaceArgs {
     /// The most samples of the study, uniform and refinement together (default: twice --samples).
     #[arg(long)]
     max_samples: Option<u64>,
+    /// Run the K-th of N equal ranges of the --samples indices (1-based), for `screwbatch merge`
+    /// to join: the samples are pure functions of the seed and the index. A uniform study only
+    /// (with --no-refine).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -92,14 +98,21 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
             tolerance: args.tolerance,
             max_samples: args.max_samples.unwrap_or(Options::default_refine(args.samples).max_samples),
         }),
+        shard: args.shard.as_deref().map(screwbatch::studies::Shard::parse).transpose()?,
     };
+    if options.shard.is_some() && options.refine.is_some() {
+        return Err(Error::parameter(
+            "shard",
+            args.shard.as_deref().unwrap_or_default(),
+            "a shard runs the uniform study: add --no-refine (refined shards do not merge yet)",
+        ));
+    }
     if options.samples == 0 {
         return Err(Error::Unsupported("--samples 0: a study needs at least one sample".into()));
     }
-    let bar = progress_bar(
-        options.refine.map_or(options.samples, |r| r.max_samples.max(options.samples)),
-        args.quiet,
-    );
+    let (first, end) = options.range();
+    let bar = progress_bar(options.refine.map_or(end, |r| r.max_samples.max(options.samples)), args.quiet);
+    bar.set_position(first);
     let tick = |done: u64| bar.set_position(done);
     let name = args.backend.map(|b| match b {
         WsBackend::Gpu => BackendName::Gpu,
@@ -118,7 +131,13 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     bar.finish_and_clear();
     write_outputs(&out, &chain, &options, &ws)?;
     let s = ws.summary(&chain, &options);
-    let samples = s.refinement.as_ref().map_or(options.samples, |r| options.samples + r.refinement_samples);
+    if let Some(r) = &s.shard {
+        println!(
+            "shard {}/{}: samples {}..{} of {}; merge the shards' folders with `screwbatch merge`",
+            r.index, r.count, r.first, r.end, r.of_samples
+        );
+    }
+    let samples = s.refinement.as_ref().map_or(end - first, |r| options.samples + r.refinement_samples);
     println!(
         "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
         chain.name(),
@@ -131,8 +150,8 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     match &s.refinement {
         Some(r) => println!(
             "reachable volume {:.4} m³ ({} voxels of {} m), refined in {} round{} ({}; uniform samples alone: {:.4} m³)",
-            s.reachable_volume_m3,
-            s.occupied_voxels,
+            s.measures.reachable_volume_m3,
+            s.measures.occupied_voxels,
             options.voxel,
             r.rounds.len(),
             if r.rounds.len() == 1 { "" } else { "s" },
@@ -145,15 +164,15 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         ),
         None => println!(
             "reachable volume {:.4} m³ ({} voxels of {} m), uniform samples alone (--no-refine)",
-            s.reachable_volume_m3, s.occupied_voxels, options.voxel
+            s.measures.reachable_volume_m3, s.measures.occupied_voxels, options.voxel
         ),
     }
     println!(
         "reach {:.3}–{:.3} m; median manipulability {:.4}; near-singular {:.2}%\nwrote {}",
-        s.reach_min_m,
-        s.reach_max_m,
-        s.manipulability.p50,
-        100.0 * s.near_singular.fraction,
+        s.measures.reach_min_m,
+        s.measures.reach_max_m,
+        s.measures.manipulability.p50,
+        100.0 * s.measures.near_singular.fraction,
         out.display()
     );
     Ok(())
@@ -175,25 +194,177 @@ pub(super) fn progress_bar(samples: u64, quiet: bool) -> indicatif::ProgressBar 
 fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -> Result<()> {
     let summary = ws.summary(chain, options);
     let mut json = serde_json::to_value(&summary).expect("serialisable");
-    json["voxel_columns"] = serde_json::json!(Workspace::VOXEL_COLUMNS);
     if options.save_samples {
         let mut columns: Vec<String> = chain.joints().iter().map(|j| j.name.clone()).collect();
         columns.extend(workspace::SAMPLE_TAIL.iter().map(|s| s.to_string()));
         json["sample_columns"] = serde_json::json!(columns);
     }
-    let text = serde_json::to_string_pretty(&json).expect("serialisable");
-    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
-
-    let table = ws.voxel_table();
-    let cols = Workspace::VOXEL_COLUMNS.len();
-    npy::write(&out.join("voxels.npy"), &[table.len() / cols, cols], &table)?;
     if let Some(samples) = &ws.samples {
         let cols = chain.dof() + workspace::SAMPLE_TAIL.len();
         npy::write(&out.join("samples.npy"), &[samples.len() / cols, cols], samples)?;
     }
+    let (first, end) = options.range();
+    write_study(out, chain.name(), json, ws, end - first)
+}
+
+/// Reads a uniform study's shard back from its folder: the grid, histogram range and scalars
+/// from `summary.json`, the voxels from `voxels.npy` and `voxel_sums.npy`, the histogram from
+/// `histogram.npy`.
+fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
+    let file = super::SummaryFile::read(dir, "a workspace study's")?;
+    let (number, three) = (|keys: &[&str]| file.number(keys), |keys: &[&str]| file.three(keys));
+    let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
+    let grid = file.grid()?;
+    let (_, histogram) = npy::read_u64(&dir.join("histogram.npy"))?;
+    let mut r = Reduction::new(&grid, histogram.len(), number(&["manipulability", "histogram_max"])?);
+    r.histogram = histogram;
+    let table_path = dir.join("voxels.npy");
+    let table = npy::read(&table_path)?;
+    let cols = Workspace::VOXEL_COLUMNS.len();
+    let (rows, _) = table.expect_2d(&table_path, "a voxel table", Some(cols))?;
+    let sums_path = dir.join("voxel_sums.npy");
+    let (shape, sums) = npy::read_u64(&sums_path)?;
+    if shape != [rows] {
+        return Err(bad(
+            &sums_path,
+            format!("shape {shape:?}, expected ({rows},): one sum per row of voxels.npy"),
+        ));
+    }
+    for (row, sum) in table.data.chunks_exact(cols).zip(sums) {
+        let v = grid
+            .cell(&[row[3], row[4], row[5]])
+            .ok_or_else(|| bad(&table_path, format!("a voxel centre {:?} outside the grid", &row[3..6])))?;
+        (r.counts[v], r.max_manipulability[v], r.sum_fixed[v]) = (row[6] as u64, row[7], sum);
+        (r.max_inverse_condition[v], r.refined[v]) = (row[9], row[10] as u32);
+    }
+    (r.bbox_min, r.bbox_max) = (three(&["bounding_box", "min"])?, three(&["bounding_box", "max"])?);
+    (r.reach_min, r.reach_max) = (number(&["reach_min_m"])?, number(&["reach_max_m"])?);
+    r.near_singular = number(&["near_singular", "count"])? as u64;
+    r.outside = number(&["samples_outside_grid"])? as u64;
+    Ok((r, grid, file.json))
+}
+
+/// Merges the shards of one uniform study (`--shard K/N --no-refine`): counts, fixed-point sums
+/// and the histogram add, maxima and the bounding box take the extremes, and the measures are
+/// read again from the merged reduction, so that every shard merged is the single run, bit for
+/// bit. The volume is read after each shard, in order.
+pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
+    let mut shards = Vec::new();
+    for dir in dirs {
+        let (r, grid, json) = read_study(dir)?;
+        let bad = |message: String| Error::Format { path: dir.join("summary.json"), message };
+        if json.get("refinement").is_some() || json.get("shard").is_none() {
+            return Err(bad("not a shard of a uniform study: merge the folders of `screwbatch workspace --shard K/N --no-refine`".into()));
+        }
+        shards.push((dir, r, grid, json));
+    }
+    let key = |j: &serde_json::Value| {
+        ["robot", "tip", "dof", "samples", "sampler", "seed", "grid"].map(|k| j[k].to_string()).join(" ")
+            + &j["shard"]["count"].to_string()
+            + &j["near_singular"]["sigma_min_below"].to_string()
+    };
+    shards.sort_by_key(|s| s.3["shard"]["index"].as_u64().unwrap_or(0));
+    let count = shards[0].3["shard"]["count"].as_u64().unwrap_or(0);
+    for (k, (dir, _, _, json)) in shards.iter().enumerate() {
+        let bad = |message: String| Error::Format { path: dir.join("summary.json"), message };
+        if key(json) != key(&shards[0].3) {
+            return Err(bad(format!("a shard of another study than {}'s", shards[0].0.display())));
+        }
+        if k > 0 && json["shard"]["index"] == shards[k - 1].3["shard"]["index"] {
+            return Err(bad(format!("shard {} is given twice", json["shard"]["index"])));
+        }
+    }
+    if shards.len() as u64 != count {
+        let seen: Vec<u64> = shards.iter().filter_map(|s| s.3["shard"]["index"].as_u64()).collect();
+        let missing: Vec<u64> = (1..=count).filter(|k| !seen.contains(k)).collect();
+        return Err(Error::parameter(
+            "maps",
+            format!("{} folders", dirs.len()),
+            format!("shards {missing:?} of {count} are missing: a merge takes every shard of the study"),
+        ));
+    }
+    screwbatch::io::writable_folder(out)?;
+    let entry = |dir: &Path, j: &serde_json::Value| {
+        serde_json::json!({
+            "folder": dir.display().to_string(),
+            "shard": j["shard"],
+            "backend": j["backend"],
+            "adapter": j["adapter"],
+            "wall_s": j["wall_s"],
+        })
+    };
+    let end = |j: &serde_json::Value| j["shard"]["end"].as_u64().unwrap_or(0);
+    let mut shards = shards.into_iter();
+    let (first_dir, mut merged, grid, mut json) = shards.next().expect("clap requires a folder");
+    merged.occupied_at = vec![(end(&json), merged.occupied())];
+    let mut from = vec![entry(first_dir, &json)];
+    for (dir, r, _, shard) in shards {
+        merged.merge(&r)?;
+        merged.occupied_at.push((end(&shard), merged.occupied()));
+        from.push(entry(dir, &shard));
+    }
+    let samples = json["samples"].as_u64().unwrap_or(0);
+    let sigma =
+        json["near_singular"]["sigma_min_below"].as_f64().unwrap_or(workspace::DEFAULT_SIGMA_THRESHOLD);
+    let measures = workspace::StudyMeasures::of(&grid, &merged, samples, sigma);
+    for (k, v) in serde_json::to_value(&measures).expect("serialisable").as_object().expect("a struct") {
+        json[k] = v.clone();
+    }
+    let object = json.as_object_mut().expect("a summary");
+    for k in ["shard", "throughput_per_s", "wall_s"] {
+        object.remove(k);
+    }
+    object.insert("backend".into(), "merged".into());
+    object.insert("adapter".into(), format!("{count} shards").into());
+    object.insert("merged_from".into(), from.into());
+    let robot = json["robot"].as_str().unwrap_or("robot").to_string();
+    let ws = Workspace {
+        grid,
+        reduction: merged,
+        samples: None,
+        backend: "merged".into(),
+        adapter: format!("{count} shards"),
+        wall_s: 0.0,
+        kernel_s: None,
+        refinement: None,
+    };
+    write_study(out, &robot, json, &ws, samples)?;
+    println!(
+        "merged {count} shards of {samples} samples: reachable volume {:.4} m³ ({} voxels); wrote {}",
+        measures.reachable_volume_m3,
+        measures.occupied_voxels,
+        out.display()
+    );
+    Ok(())
+}
+
+/// The study's files but its samples: `summary.json` (with the voxel table's columns),
+/// `voxels.npy`, `voxel_sums.npy` (each voxel's manipulability summed in fixed point, uint64,
+/// for `screwbatch merge`), `histogram.npy` (uint64 counts of the manipulability histogram) and
+/// the pictures.
+fn write_study(
+    out: &Path,
+    robot: &str,
+    mut json: serde_json::Value,
+    ws: &Workspace,
+    samples: u64,
+) -> Result<()> {
+    json["voxel_columns"] = serde_json::json!(Workspace::VOXEL_COLUMNS);
+    json["voxel_sums"] = serde_json::json!({
+        "file": "voxel_sums.npy",
+        "units_per_manipulability": ws.reduction.sum_scale,
+    });
+    let text = serde_json::to_string_pretty(&json).expect("serialisable");
+    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
+    let table = ws.voxel_table();
+    let cols = Workspace::VOXEL_COLUMNS.len();
+    npy::write(&out.join("voxels.npy"), &[table.len() / cols, cols], &table)?;
+    let r = &ws.reduction;
+    let sums: Vec<u64> = (0..r.counts.len()).filter(|&v| r.is_occupied(v)).map(|v| r.sum_fixed[v]).collect();
+    npy::write_u64(&out.join("voxel_sums.npy"), &[sums.len()], &sums)?;
+    npy::write_u64(&out.join("histogram.npy"), &[r.histogram.len()], &r.histogram)?;
 
     let g = &ws.grid;
-    let r = &ws.reduction;
     let axes = ["x", "y", "z"];
     for (a, b) in [(0, 1), (0, 2), (1, 2)] {
         // Project along the third axis onto the (a, b) plane: counts (the uniform samples') add,
@@ -219,7 +390,7 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
         plots::heatmap(
             &out.join(format!("reach_{plane}.png")),
             &plots::Heatmap {
-                title: &format!("{}: reach density, projected on {plane}", chain.name()),
+                title: &format!("{robot}: reach density, projected on {plane}"),
                 x_label: &xl,
                 y_label: &yl,
                 colorbar_label: "samples",
@@ -232,7 +403,7 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
         plots::heatmap(
             &out.join(format!("manipulability_{plane}.png")),
             &plots::Heatmap {
-                title: &format!("{}: max manipulability, projected on {plane}", chain.name()),
+                title: &format!("{robot}: max manipulability, projected on {plane}"),
                 x_label: &xl,
                 y_label: &yl,
                 colorbar_label: "sqrt(det(J Jᵀ))",
@@ -245,7 +416,7 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
     }
     plots::histogram(
         &out.join("manipulability_hist.png"),
-        &format!("{}: manipulability over {} samples", chain.name(), options.samples),
+        &format!("{robot}: manipulability over {samples} samples"),
         "sqrt(det(J Jᵀ))",
         &r.histogram,
         r.hist_max,

@@ -12,7 +12,7 @@ use super::kernels::GpuChain;
 use super::resident::PassTimer;
 use super::shaders::{ShaderFile, Shape};
 use crate::error::{Error, Result};
-use crate::kinematics::reach::{Grid, Plan, Reduction};
+use crate::kinematics::reach::{Grid, Plan, Reduction, sum_scale};
 
 /// The `Workspace` uniform of the kernel.
 #[repr(C)]
@@ -60,15 +60,11 @@ fn unordered(u: u32) -> f64 {
     f64::from(if u & 0x8000_0000 != 0 { f32::from_bits(u ^ 0x8000_0000) } else { f32::from_bits(!u) })
 }
 
-/// The fixed-point scale of the voxel sums: a manipulability of up to 2 × `hist_max` fits one
-/// 32-bit add.
-fn sum_scale(hist_max: f64) -> f64 {
-    2f64.powi(31) / hist_max
-}
-
 pub(crate) struct Request<'a> {
     pub grid: &'a Grid,
     pub plan: &'a Plan,
+    /// The first sample index, and how many from it (a shard's range, or the whole study).
+    pub first: u64,
     pub samples: u64,
     pub hist_bins: usize,
     pub hist_max: f64,
@@ -248,7 +244,7 @@ pub(crate) fn reduce(
     // The dispatches: chunks of at most `max_chunk` samples, none across a checkpoint, each
     // with its checkpoint.
     let mut dispatches = Vec::new();
-    let mut done = 0u64;
+    let mut done = req.first;
     for (k, &stop) in req.checkpoints.iter().enumerate() {
         while done < stop {
             let count = (stop - done).min(max_chunk as u64) as usize;
@@ -333,7 +329,6 @@ pub(crate) fn reduce(
     };
     let s = read_u32(ctx, &stats, stats.size(), <[u32]>::to_vec)?;
     let snaps = read_u32(ctx, &snapshots, snapshots.size(), <[u32]>::to_vec)?;
-    let scale = sum_scale(req.hist_max);
     let f = |u: u32| f64::from(f32::from_bits(u));
     // The four fields, each decoded on every core straight from the mapped grid.
     let fields = read_u32(ctx, &voxels, voxel_bytes, |v| {
@@ -341,19 +336,20 @@ pub(crate) fn reduce(
             || rayon::join(|| field(v, |c| u64::from(c[0])), || field(v, |c| f(c[1]))),
             || {
                 rayon::join(
-                    || field(v, |c| ((u64::from(c[3]) << 32) | u64::from(c[2])) as f64 / scale),
+                    || field(v, |c| (u64::from(c[3]) << 32) | u64::from(c[2])),
                     || field(v, |c| f(c[4])),
                 )
             },
         )
     });
     ctx.give_back([voxels]);
-    let ((counts, max_manipulability), (sum_manipulability, max_inverse_condition)) = fields?;
+    let ((counts, max_manipulability), (sum_fixed, max_inverse_condition)) = fields?;
     let red = Reduction {
         refined: vec![0; counts.len()],
         counts,
         max_manipulability,
-        sum_manipulability,
+        sum_fixed,
+        sum_scale: sum_scale(req.hist_max),
         max_inverse_condition,
         histogram: s[STAT_HIST..].iter().map(|&c| u64::from(c)).collect(),
         hist_max: req.hist_max,

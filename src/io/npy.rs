@@ -107,18 +107,34 @@ fn write_as<T: npyz::AutoSerialize + Copy>(path: &Path, shape: &[usize], data: &
     })
 }
 
-/// Reads a little-endian uint32 NPY file in C order: its shape and data.
+/// Writes a uint64 NPY file of the given shape, atomically (a workspace study's histogram and
+/// fixed-point voxel sums).
+pub fn write_u64(path: &Path, shape: &[usize], data: &[u64]) -> Result<()> {
+    write_as(path, shape, data)
+}
+
+/// Reads a little-endian uint32 NPY file in C order (the files that [`write_u32`] writes): its
+/// shape and data.
 pub fn read_u32(path: &Path) -> Result<(Vec<usize>, Vec<u32>)> {
+    read_as(path, "<u4", "uint32")
+}
+
+/// Reads a little-endian uint64 NPY file in C order (the files that [`write_u64`] writes).
+pub fn read_u64(path: &Path) -> Result<(Vec<usize>, Vec<u64>)> {
+    read_as(path, "<u8", "uint64")
+}
+
+fn read_as<T: npyz::Deserialize>(path: &Path, descr: &str, name: &str) -> Result<(Vec<usize>, Vec<T>)> {
     let bad = |message: String| Error::Format { path: path.into(), message };
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not an NPY file: {e}")))?;
     if npy.order() == npyz::Order::Fortran {
-        return Err(bad("a bitset file is written in C order; this one is in Fortran order".into()));
+        return Err(bad(format!("a {name} file of ours is in C order; this one is in Fortran order")));
     }
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
-    let descr = npy.dtype().descr();
-    if descr.trim_matches('\'') != "<u4" {
-        return Err(bad(format!("dtype {descr}: a bitset file is little-endian uint32")));
+    let found = npy.dtype().descr();
+    if found.trim_matches('\'') != descr {
+        return Err(bad(format!("dtype {found}: expected little-endian {name}")));
     }
-    Ok((shape, npy.into_vec::<u32>().map_err(|e| bad(e.to_string()))?))
+    Ok((shape, npy.into_vec::<T>().map_err(|e| bad(e.to_string()))?))
 }

@@ -99,12 +99,29 @@ impl Grid {
     }
 }
 
+/// The fixed-point scale of the voxel sums: `2³¹ / hist_max`, rounded to f32 (as the GPU's
+/// uniform holds it), so that a manipulability of up to twice the histogram's range is one
+/// 32-bit add, and a voxel holds 2³² such adds.
+pub fn sum_scale(hist_max: f64) -> f64 {
+    f64::from((2f64.powi(31) / hist_max) as f32)
+}
+
+/// One sample's share of a fixed-point sum, truncated as the GPU's `u32(min(w · scale, ·))`.
+pub(crate) fn fixed(w: f64, scale: f64) -> u64 {
+    (w * scale).clamp(0.0, 4_294_967_040.0) as u64
+}
+
 /// The reduction over all samples: per voxel, and overall.
 #[derive(Clone, Debug)]
 pub struct Reduction {
     pub counts: Vec<u64>,
     pub max_manipulability: Vec<f64>,
-    pub sum_manipulability: Vec<f64>,
+    /// Per voxel, the manipulability summed in fixed point, units of `1 / sum_scale`
+    /// ([`sum_scale`]): integers add exactly in any order, so that shards of a study merge into
+    /// the single run's sums, bit for bit, and the GPU's atomics sum the same way.
+    pub sum_fixed: Vec<u64>,
+    /// Fixed-point units per unit of manipulability.
+    pub sum_scale: f64,
     pub max_inverse_condition: Vec<f64>,
     /// Manipulability histogram over `[0, hist_max)`; the last bin takes what lies above.
     pub histogram: Vec<u64>,
@@ -123,12 +140,14 @@ pub struct Reduction {
 }
 
 impl Reduction {
-    pub(crate) fn new(grid: &Grid, bins: usize, hist_max: f64) -> Self {
+    /// An empty reduction on `grid`, its histogram of `bins` over `[0, hist_max)`.
+    pub fn new(grid: &Grid, bins: usize, hist_max: f64) -> Self {
         let n = grid.len();
         Self {
             counts: vec![0; n],
             max_manipulability: vec![0.0; n],
-            sum_manipulability: vec![0.0; n],
+            sum_fixed: vec![0; n],
+            sum_scale: sum_scale(hist_max),
             max_inverse_condition: vec![0.0; n],
             histogram: vec![0; bins],
             hist_max,
@@ -169,10 +188,62 @@ impl Reduction {
             Some(v) => {
                 self.counts[v] += 1;
                 self.max_manipulability[v] = self.max_manipulability[v].max(m.manipulability);
-                self.sum_manipulability[v] += m.manipulability;
+                self.sum_fixed[v] += fixed(m.manipulability, self.sum_scale);
                 self.max_inverse_condition[v] = self.max_inverse_condition[v].max(m.inverse_condition);
             }
         }
+    }
+
+    /// The manipulability below which a fraction `f` of the uniform samples lie, from the
+    /// histogram (linear within the bin).
+    pub fn percentile(&self, f: f64) -> f64 {
+        let h = &self.histogram;
+        let total: u64 = h.iter().sum();
+        let width = self.hist_max / h.len() as f64;
+        let target = f * total as f64;
+        let mut below = 0.0;
+        for (i, &c) in h.iter().enumerate() {
+            if below + c as f64 >= target && c > 0 {
+                return width * (i as f64 + (target - below) / c as f64);
+            }
+            below += c as f64;
+        }
+        self.hist_max
+    }
+
+    /// Adds another reduction of the same study on the same grid (another shard's samples):
+    /// counts, fixed-point sums and the histogram add, maxima and the bounding box take the
+    /// extremes. Integers and extremes do not depend on the order, so shards merge into the
+    /// single run's reduction exactly. `occupied_at` is the caller's.
+    pub fn merge(&mut self, o: &Reduction) -> crate::error::Result<()> {
+        if o.counts.len() != self.counts.len()
+            || o.histogram.len() != self.histogram.len()
+            || o.hist_max != self.hist_max
+            || o.sum_scale != self.sum_scale
+        {
+            return Err(crate::error::Error::parameter(
+                "shards",
+                "reductions",
+                "of another grid or histogram: a merge takes the shards of one study",
+            ));
+        }
+        let add = |a: &mut [u64], b: &[u64]| a.iter_mut().zip(b).for_each(|(a, b)| *a += b);
+        let max = |a: &mut [f64], b: &[f64]| a.iter_mut().zip(b).for_each(|(a, b)| *a = a.max(*b));
+        add(&mut self.counts, &o.counts);
+        add(&mut self.sum_fixed, &o.sum_fixed);
+        add(&mut self.histogram, &o.histogram);
+        max(&mut self.max_manipulability, &o.max_manipulability);
+        max(&mut self.max_inverse_condition, &o.max_inverse_condition);
+        self.refined.iter_mut().zip(&o.refined).for_each(|(a, b)| *a += b);
+        for k in 0..3 {
+            self.bbox_min[k] = self.bbox_min[k].min(o.bbox_min[k]);
+            self.bbox_max[k] = self.bbox_max[k].max(o.bbox_max[k]);
+        }
+        self.reach_min = self.reach_min.min(o.reach_min);
+        self.reach_max = self.reach_max.max(o.reach_max);
+        self.near_singular += o.near_singular;
+        self.outside += o.outside;
+        Ok(())
     }
 
     /// Voxels reached by a uniform or a refinement sample.

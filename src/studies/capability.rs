@@ -19,6 +19,7 @@ use crate::layout::pose_from_flat;
 use crate::model::Chain;
 use crate::sampling::Sampler;
 use crate::studies::workspace::{MAX_SAMPLES, Run, Study};
+pub use crate::studies::{Shard, ShardRange};
 
 /// The default voxel edge of a map, metres: 5 cm, as in the capability-map literature.
 pub const DEFAULT_VOXEL: f64 = 0.05;
@@ -49,43 +50,6 @@ pub struct Options {
     /// Run only this shard's range of the `samples`, without doubling: shards of one study,
     /// merged ([`CapabilityMap::merge`]), are the study's map.
     pub shard: Option<Shard>,
-}
-
-/// The `index`-th (from 1) of `count` equal ranges of a study's sample indices, as `--shard K/N`
-/// names it: the samplers are pure functions of the seed and the index, so the shards of a study
-/// run anywhere, in any order.
-///
-/// ```
-/// use screwbatch::studies::capability::Shard;
-/// let s = Shard::parse("2/3")?;
-/// assert_eq!(s.range(10), (3, 6));
-/// assert_eq!(Shard::parse("3/3")?.range(10), (6, 10));
-/// # Ok::<(), screwbatch::Error>(())
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub struct Shard {
-    pub index: u32,
-    pub count: u32,
-}
-
-impl Shard {
-    pub fn parse(text: &str) -> Result<Self> {
-        let bad =
-            || Error::parameter("shard", text, "K/N: the K-th (1 to N) of N equal ranges of the samples");
-        let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count): (u32, u32) =
-            (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
-        if index == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Self { index, count })
-    }
-
-    /// Its sample indices of a study of `samples`: `[first, end)`.
-    pub fn range(&self, samples: u64) -> (u64, u64) {
-        let at = |k: u32| (u128::from(samples) * u128::from(k) / u128::from(self.count)) as u64;
-        (at(self.index - 1), at(self.index))
-    }
 }
 
 impl Options {
@@ -522,17 +486,6 @@ impl MapMeasures {
     }
 }
 
-/// A shard and its sample indices.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct ShardRange {
-    pub index: u32,
-    pub count: u32,
-    /// The study's samples, of which the shard took `[first, end)`.
-    pub of_samples: u64,
-    pub first: u64,
-    pub end: u64,
-}
-
 /// How the orientation cells are defined, for a reader of the files.
 #[derive(Serialize)]
 pub struct OrientationCells {
@@ -574,10 +527,7 @@ impl Capability {
             measures: MapMeasures::of(m),
             convergence: self.checkpoints.clone(),
             converged: self.converged,
-            shard: options.shard.map(|s| {
-                let (first, end) = s.range(options.samples);
-                ShardRange { index: s.index, count: s.count, of_samples: options.samples, first, end }
-            }),
+            shard: options.shard.map(|s| ShardRange::of(s, options.samples)),
             tolerance: options.tolerance,
             max_samples: options.max_samples,
             samples_outside_grid: m.outside,

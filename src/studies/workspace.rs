@@ -18,6 +18,7 @@ use crate::layout::Precision;
 use crate::model::Chain;
 use crate::sampling::Sampler;
 use crate::studies::refine::{self, Evaluator, Refine, Refinement};
+use crate::studies::{Shard, ShardRange};
 
 /// What to sample and how to reduce it.
 #[derive(Clone, Debug)]
@@ -35,6 +36,9 @@ pub struct Options {
     /// After the `samples` uniform ones, refine the boundary ([`crate::studies::refine`]);
     /// `None` is the uniform study alone.
     pub refine: Option<Refine>,
+    /// Run only this range of the `samples` indices, for `screwbatch merge` to join
+    /// ([`crate::studies::Shard`]); a uniform study only (`refine: None`).
+    pub shard: Option<Shard>,
 }
 
 impl Options {
@@ -49,6 +53,20 @@ impl Options {
             sigma_threshold: DEFAULT_SIGMA_THRESHOLD,
             hist_bins: 256,
             refine: Some(Self::default_refine(samples)),
+            shard: None,
+        }
+    }
+
+    /// The sample indices this run takes: `[0, samples)`, or its shard's range.
+    pub fn range(&self) -> (u64, u64) {
+        self.shard.map_or((0, self.samples), |s| s.range(self.samples))
+    }
+
+    /// Where the occupied volume is read: N/4, N/2 and N, or a shard's end.
+    fn checkpoints(&self) -> Vec<u64> {
+        match self.shard {
+            Some(_) => vec![self.range().1],
+            None => checkpoints(self.samples).to_vec(),
         }
     }
 
@@ -140,6 +158,13 @@ fn check(options: &Options, dof: usize) -> Result<()> {
     if options.samples > MAX_SAMPLES {
         return Err(Error::parameter("samples", options.samples, format!("at most {MAX_SAMPLES} per study")));
     }
+    if options.shard.is_some() && options.refine.is_some() {
+        return Err(Error::parameter(
+            "shard",
+            "with refinement",
+            "a shard runs a uniform study (no refinement): refined shards do not merge yet",
+        ));
+    }
     if let Some(r) = &options.refine {
         if !(r.tolerance > 0.0 && r.tolerance < 1.0) {
             return Err(Error::parameter(
@@ -181,8 +206,8 @@ fn on_cpu(
     let mut saved = options.save_samples.then(Vec::new);
     // Chunks of samples, none across a checkpoint: (start, end, whether end is a checkpoint).
     let mut chunks = Vec::new();
-    let mut done = 0u64;
-    for stop in checkpoints(options.samples) {
+    let mut done = options.range().0;
+    for stop in options.checkpoints() {
         while done < stop {
             let end = (done + 65_536).min(stop);
             chunks.push((done, end, end == stop));
@@ -247,6 +272,7 @@ fn on_cpu(
 ///     sigma_threshold: workspace::DEFAULT_SIGMA_THRESHOLD,
 ///     hist_bins: 256,
 ///     refine: None,
+///     shard: None,
 /// };
 /// let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter here".into()));
 /// let (ws, note) = workspace::run(&chain, &options, Some(BackendName::Cpu), Some(Precision::F64), no_gpu, |_| {})?;
@@ -337,15 +363,21 @@ pub fn run_gpu(
     let request = crate::gpu::workspace::Request {
         grid: &grid,
         plan: &plan,
-        samples: options.samples,
+        first: options.range().0,
+        samples: options.range().1 - options.range().0,
         hist_bins: options.hist_bins,
         hist_max: histogram_max(chain, &plan, options.samples),
         sigma_threshold: options.sigma_threshold,
         save_samples: options.save_samples,
-        checkpoints: checkpoints(options.samples),
+        checkpoints: match options.shard {
+            // One reading at the shard's end (the other two read the same).
+            Some(_) => [options.range().1; 3],
+            None => checkpoints(options.samples),
+        },
     };
     let mut progress = progress;
     let mut reduced = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, &mut progress)?;
+    reduced.reduction.occupied_at.truncate(options.checkpoints().len());
     // The refinement rounds run on the fast CPU path (f32, as the kernel is): they are a few
     // boundary voxels' worth of samples, where the uniform study is millions.
     let refinement = options.refine.as_ref().map(|r| {
@@ -408,23 +440,76 @@ impl Study {
 pub struct Summary {
     #[serde(flatten)]
     pub study: Study,
-    pub occupied_voxels: u64,
-    /// The estimate: the uniform samples' occupancy, and the refinement's where it ran.
-    pub reachable_volume_m3: f64,
-    /// The uniform samples' volume estimate at N/4, N/2 and N.
-    pub volume_convergence: Vec<VolumeAt>,
+    /// The voxel grid: `voxels.npy`'s `ix, iy, iz` index it.
+    pub grid: Grid,
+    /// Where the run is one shard of the study (`--shard K/N`): its range of sample indices.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<ShardRange>,
+    #[serde(flatten)]
+    pub measures: StudyMeasures,
     /// The boundary refinement: the uniform-only volume, the rounds (samples and volume after
     /// each), whether it converged; absent for a uniform study (`--no-refine`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refinement: Option<Refinement>,
+    #[serde(flatten)]
+    pub run: Run,
+}
+
+/// What a study measured, read from its reduction alone (so that `screwbatch merge` computes it
+/// again from merged shards).
+#[derive(Serialize)]
+pub struct StudyMeasures {
+    pub occupied_voxels: u64,
+    /// The estimate: the uniform samples' occupancy, and the refinement's where it ran.
+    pub reachable_volume_m3: f64,
+    /// The uniform samples' volume estimate at N/4, N/2 and N (a shard: at its end; merged
+    /// shards: after each shard, in order).
+    pub volume_convergence: Vec<VolumeAt>,
     pub bounding_box: BoundingBox,
     pub reach_min_m: f64,
     pub reach_max_m: f64,
     pub manipulability: Percentiles,
     pub near_singular: NearSingular,
     pub samples_outside_grid: u64,
-    #[serde(flatten)]
-    pub run: Run,
+}
+
+impl StudyMeasures {
+    /// The measures of `reduction` over `samples` uniform samples on `grid`.
+    pub fn of(grid: &Grid, r: &Reduction, samples: u64, sigma_threshold: f64) -> Self {
+        let volume = |occupied: u64| occupied as f64 * grid.voxel.powi(3);
+        let occupied = r.occupied();
+        let max = r.max_manipulability.iter().copied().fold(0.0, f64::max);
+        Self {
+            occupied_voxels: occupied,
+            reachable_volume_m3: volume(occupied),
+            volume_convergence: r
+                .occupied_at
+                .iter()
+                .map(|&(samples, occ)| VolumeAt { samples, reachable_volume_m3: volume(occ) })
+                .collect(),
+            bounding_box: BoundingBox { min: r.bbox_min, max: r.bbox_max },
+            reach_min_m: r.reach_min,
+            reach_max_m: r.reach_max,
+            manipulability: Percentiles {
+                p1: r.percentile(0.01),
+                p5: r.percentile(0.05),
+                p25: r.percentile(0.25),
+                p50: r.percentile(0.5),
+                p75: r.percentile(0.75),
+                p95: r.percentile(0.95),
+                p99: r.percentile(0.99),
+                max,
+                bin_width: r.hist_max / r.histogram.len() as f64,
+                histogram_max: r.hist_max,
+            },
+            near_singular: NearSingular {
+                sigma_min_below: sigma_threshold,
+                fraction: r.near_singular as f64 / samples as f64,
+                count: r.near_singular,
+            },
+            samples_outside_grid: r.outside,
+        }
+    }
 }
 
 /// What every study's summary closes with: where it ran and how fast.
@@ -467,6 +552,9 @@ pub struct Percentiles {
     pub p99: f64,
     pub max: f64,
     pub bin_width: f64,
+    /// The histogram's range, `[0, histogram_max)` in `histogram.npy`'s bins (the last takes
+    /// what lies above).
+    pub histogram_max: f64,
 }
 
 #[derive(Serialize)]
@@ -474,61 +562,19 @@ pub struct NearSingular {
     /// Near-singular means σ_min(J) below this (J world-aligned, rows (ω, v)).
     pub sigma_min_below: f64,
     pub fraction: f64,
+    pub count: u64,
 }
 
 impl Workspace {
-    /// The manipulability below which a fraction `f` of the samples lie, from the histogram
-    /// (linear within the bin).
-    pub fn percentile(&self, f: f64) -> f64 {
-        let h = &self.reduction.histogram;
-        let total: u64 = h.iter().sum();
-        let width = self.reduction.hist_max / h.len() as f64;
-        let target = f * total as f64;
-        let mut below = 0.0;
-        for (i, &c) in h.iter().enumerate() {
-            if below + c as f64 >= target && c > 0 {
-                return width * (i as f64 + (target - below) / c as f64);
-            }
-            below += c as f64;
-        }
-        self.reduction.hist_max
-    }
-
     pub fn summary(&self, chain: &Chain, options: &Options) -> Summary {
-        let r = &self.reduction;
-        let volume = |occupied: u64| occupied as f64 * self.grid.voxel.powi(3);
-        let occupied = r.occupied();
-        let max = r.max_manipulability.iter().copied().fold(0.0, f64::max);
+        let (first, end) = options.range();
         Summary {
             study: Study::new(chain, options.samples, options.sampler, options.seed, self.grid.voxel),
-            occupied_voxels: occupied,
-            reachable_volume_m3: volume(occupied),
+            grid: self.grid,
+            shard: options.shard.map(|s| ShardRange::of(s, options.samples)),
+            measures: StudyMeasures::of(&self.grid, &self.reduction, end - first, options.sigma_threshold),
             refinement: self.refinement.clone(),
-            volume_convergence: r
-                .occupied_at
-                .iter()
-                .map(|&(samples, occ)| VolumeAt { samples, reachable_volume_m3: volume(occ) })
-                .collect(),
-            bounding_box: BoundingBox { min: r.bbox_min, max: r.bbox_max },
-            reach_min_m: r.reach_min,
-            reach_max_m: r.reach_max,
-            manipulability: Percentiles {
-                p1: self.percentile(0.01),
-                p5: self.percentile(0.05),
-                p25: self.percentile(0.25),
-                p50: self.percentile(0.5),
-                p75: self.percentile(0.75),
-                p95: self.percentile(0.95),
-                p99: self.percentile(0.99),
-                max,
-                bin_width: r.hist_max / r.histogram.len() as f64,
-            },
-            near_singular: NearSingular {
-                sigma_min_below: options.sigma_threshold,
-                fraction: r.near_singular as f64 / options.samples as f64,
-            },
-            samples_outside_grid: r.outside,
-            run: Run::new(&self.backend, &self.adapter, options.samples, self.wall_s),
+            run: Run::new(&self.backend, &self.adapter, end - first, self.wall_s),
         }
     }
 
@@ -557,7 +603,7 @@ impl Workspace {
         for v in (0..r.counts.len()).filter(|&v| r.is_occupied(v)) {
             let (ix, c) = self.grid.centre(v);
             let count = r.counts[v];
-            let mean = if count > 0 { r.sum_manipulability[v] / count as f64 } else { f64::NAN };
+            let mean = if count > 0 { r.sum_fixed[v] as f64 / r.sum_scale / count as f64 } else { f64::NAN };
             rows.extend([ix[0] as f64, ix[1] as f64, ix[2] as f64, c[0], c[1], c[2], count as f64]);
             rows.extend([r.max_manipulability[v], mean, r.max_inverse_condition[v], f64::from(r.refined[v])]);
         }
