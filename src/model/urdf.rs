@@ -588,18 +588,16 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
                 (None, None) => unreachable!("skipped above"),
             }
         }
+        let prefix = Prefix {
+            joints: &chain_joints,
+            coupling: &coupling,
+            screws: &screws,
+            homes: &homes,
+            segment: &segment,
+        };
         let branches = branch_bodies
             .into_iter()
-            .map(|(last, bodies)| {
-                let prefix = Prefix {
-                    joints: &chain_joints,
-                    coupling: &coupling,
-                    screws: &screws,
-                    homes: &homes,
-                    segment: &segment,
-                };
-                self.branch(last, &bodies, &movers, &prefix, &coordinates, root)
-            })
+            .map(|(last, bodies)| self.branch(last, &bodies, &movers, &prefix, &coordinates, root))
             .collect();
 
         Ok(Chain::from_parts(ChainParts {
