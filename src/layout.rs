@@ -75,7 +75,7 @@ impl Precision {
 
 /// The scalars of a batch in memory: f64, or f32 for half the memory traffic (a resident batch
 /// like the GPU's, a float32 NumPy array). The fast path computes in f32 either way.
-pub trait Real: Copy + Default + PartialEq + std::fmt::Debug + Send + Sync + 'static {
+pub trait Real: bytemuck::Pod + Default + PartialEq + std::fmt::Debug + Send + Sync + 'static {
     fn to_f32(self) -> f32;
     fn from_f32(x: f32) -> Self;
     fn to_f64(self) -> f64;

@@ -169,6 +169,28 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
         let scale = 1.0 + taui.iter().chain(bias.iter()).fold(0.0f64, |a, x| a.max(x.abs()));
         assert!(residual.amax() / scale <= f32_tol.aba, "{who}: f32 aba item {i}");
     }
+
+    // Bit for bit: a float32 batch gives what the same values given as f64 give, rounded once.
+    // (An f32 kernel reads the same f32s either way, and f32 results survive the round trip
+    // through f64; an f64 kernel computes the same values in f64.) This holds the f32 upload
+    // and read-back paths, padded rows included, to the f64 ones.
+    let wide = |x: &Joints<f32>| x.convert::<f64>();
+    let narrow = |x: &[f64]| x.iter().map(|&v| v as f32).collect::<Vec<f32>>();
+    let (w_q, w_qd, w_qdd, w_tau) = (wide(&q32), wide(&qd32), wide(&qdd32), wide(&tau32));
+    let (w_p, w_j) = robot.jacobian(&w_q, Frame::WorldAligned).unwrap();
+    let pairs: [(&str, &[f32], Vec<f32>); 6] = [
+        ("fk", poses32.as_slice(), narrow(robot.fk(&w_q).unwrap().as_slice())),
+        ("jacobian poses", p32.as_slice(), narrow(w_p.as_slice())),
+        ("jacobian", j32.as_slice(), narrow(w_j.as_slice())),
+        ("rnea", rnea32.as_slice(), narrow(robot.rnea(&w_q, &w_qd, &w_qdd, &g).unwrap().as_slice())),
+        ("aba", aba32.as_slice(), narrow(robot.aba(&w_q, &w_qd, &w_tau, &g).unwrap().as_slice())),
+        ("crba", m32.as_slice(), narrow(robot.crba(&w_q).unwrap().as_slice())),
+    ];
+    for (what, got, want) in pairs {
+        assert_eq!(got.len(), want.len(), "{who}: f32 {what}");
+        let differs = got.iter().zip(&want).position(|(a, b)| a.to_bits() != b.to_bits());
+        assert!(differs.is_none(), "{who}: f32 {what} differs from f64-in, rounded, at {differs:?}");
+    }
 }
 
 #[test]

@@ -261,7 +261,7 @@ fn empty_and_bad_batches() {
     let Some(ctx) = context() else { return };
     let chain = model::load("panda", None).unwrap();
     let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
-    assert!(gpu::fk(ctx, &gc, &[]).unwrap().is_empty());
+    assert!(gpu::fk::<f64>(ctx, &gc, &[]).unwrap().is_empty());
     assert!(gpu::se3_exp(ctx, Precision::F32, &[]).unwrap().is_empty());
     let mut q = vec![0.1; 7 * 5];
     q[3 * 7 + 2] = f64::NAN;

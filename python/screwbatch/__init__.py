@@ -35,11 +35,11 @@ __all__ = ["Robot", "Gpu", "adapters", "builtins", "capability", "workspace"]
 _STANDARD_GRAVITY = (0.0, 0.0, -9.81)
 
 
-def _prepare(x, name, item_ndim, keep_float32=False):
-    """``x`` as a C-contiguous float64 array (float32 kept as float32 with ``keep_float32``)
-    with a leading batch axis (added for a single item), whether it was float32, and whether it
-    was a single item. A C-contiguous array of the dtype it is computed in passes through
-    without a copy; anything else is converted once."""
+def _prepare(x, name, item_ndim, keep_float32=False, dtype=None):
+    """``x`` as a C-contiguous float64 array (float32 kept as float32 with ``keep_float32``, or
+    of ``dtype`` where given) with a leading batch axis (added for a single item), whether it
+    was float32, and whether it was a single item. A C-contiguous array of the dtype it is
+    computed in passes through without a copy; anything else is converted once."""
     a = np.asarray(x)
     if a.dtype == np.float32:
         f32 = True
@@ -50,7 +50,8 @@ def _prepare(x, name, item_ndim, keep_float32=False):
     single = a.ndim == item_ndim
     if single:
         a = a[np.newaxis]
-    dtype = np.float32 if (f32 and keep_float32) else np.float64
+    if dtype is None:
+        dtype = np.float32 if (f32 and keep_float32) else np.float64
     return np.ascontiguousarray(a, dtype=dtype), f32, single
 
 
@@ -147,7 +148,7 @@ class Robot:
         def like_q(v, name):
             if v is None:
                 return np.zeros_like(q)
-            return np.ascontiguousarray(_prepare(v, name, 1, keep_float32=True)[0], dtype=q.dtype)
+            return _prepare(v, name, 1, dtype=q.dtype)[0]
 
         qd, x = like_q(qd, "qd"), like_q(x, x_name)
         g = [float(v) for v in gravity]

@@ -129,18 +129,27 @@ def test_dynamics_identities(backend, dtype, tol):
     assert np.abs(np.einsum("nij,nj->ni", M, back - qdd)).max() <= 3 * tol * scale
 
 
+# A plain chain, and one with a mimic branch (the Panda to its left finger: the right follows).
+FLOAT32_ARMS = (("iiwa14", None), ("panda", "panda_leftfinger"))
+
+
+def float32_inputs(arm, n):
+    """q within the limits, q̇ in [-2, 2], q̈ in [-5, 5], as float32."""
+    r = rng()
+    q = configurations(arm, n, r)
+    qd, qdd = r.uniform(-2, 2, q.shape), r.uniform(-5, 5, q.shape)
+    return (a.astype(np.float32) for a in (q, qd, qdd))
+
+
 def test_float32_dynamics_stay_float32():
     """float32 in, float32 out: the fast path reads and writes f32, so the result is bit for bit
     the f32 computation of the same values given as float64; a chain with mimic branches (the
     Panda to its left finger: the right one follows it) is reduced in f64 and rounded once.
     Tolerances: the branches' result against the f32 computation given as float64, both f64
     reductions of the same f32 parts, differ only by the last rounding: 1e-6."""
-    for robot, tip in (("iiwa14", None), ("panda", "panda_leftfinger")):
+    for robot, tip in FLOAT32_ARMS:
         arm = sb.Robot(robot, tip)
-        r = rng()
-        q = configurations(arm, 13, r).astype(np.float32)
-        qd = r.uniform(-2, 2, q.shape).astype(np.float32)
-        qdd = r.uniform(-5, 5, q.shape).astype(np.float32)
+        q, qd, qdd = float32_inputs(arm, 13)
         for algo, args in (("rnea", (q, qd, qdd)), ("aba", (q, qd, qdd)), ("crba", (q,))):
             got = getattr(arm, algo)(*args, backend="cpu")
             assert got.dtype == np.float32, (robot, algo)
@@ -158,6 +167,36 @@ def test_float32_dynamics_stay_float32():
     q, status = arm.ik(targets, seeds=16, backend="cpu")
     assert q.dtype == np.float32 and status["converged"].all()
     assert np.abs(arm.fk(q.astype(np.float64), backend="cpu-ref") - targets).max() < 1e-4
+
+
+def test_float32_stays_float32_on_the_gpu():
+    """float32 goes up to the GPU and comes back as float32 (converted on the way where the
+    kernel computes in f64): bit for bit what the same values given as float64 give, rounded
+    once; the Panda to its left finger (a branch, reduced in f64 on the host) within 1e-6 as
+    above. A float64 Fortran-order qd beside float32 q is read as float32 q's values."""
+    gpu = gpu_or_skip()
+    precisions = ["f32"] + (["f64"] if gpu.supports_f64 else [])
+    for robot, tip in FLOAT32_ARMS:
+        arm = sb.Robot(robot, tip)
+        q, qd, qdd = float32_inputs(arm, 70)
+        calls = {
+            "fk": lambda *a, **k: arm.fk(*a, **k),
+            "jacobian": lambda *a, **k: arm.fk(*a, jacobian="world-aligned", **k)[1],
+            "rnea": arm.rnea, "aba": arm.aba, "crba": arm.crba,
+        }
+        for precision in precisions:
+            for algo, call in calls.items():
+                args = (q,) if algo in ("fk", "jacobian", "crba") else (q, qd, qdd)
+                got = call(*args, backend=gpu, precision=precision)
+                assert got.dtype == np.float32, (robot, algo, precision)
+                wide = call(*(a.astype(np.float64) for a in args), backend=gpu, precision=precision)
+                assert wide.dtype == np.float64
+                if tip is None or algo in ("fk", "jacobian"):
+                    assert np.array_equal(got, wide.astype(np.float32)), (robot, algo, precision)
+                else:
+                    assert np.allclose(got, wide, rtol=1e-6, atol=1e-6 * np.abs(wide).max()), (robot, algo)
+        mixed = arm.rnea(q, np.asfortranarray(qd.astype(np.float64)), qdd, backend=gpu)
+        assert mixed.dtype == np.float32 and np.array_equal(mixed, arm.rnea(q, qd, qdd, backend=gpu))
 
 
 def test_gravity_is_per_call():

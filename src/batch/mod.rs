@@ -223,8 +223,8 @@ pub trait Kernels: Send + Sync {
     /// Tip poses and Jacobians in `frame`.
     fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)>;
     /// [`Kernels::fk`] of an f32 batch; by default widened to f64 and the results narrowed
-    /// (a backend that computes in f64 gives f64 results rounded once). The fast path
-    /// overrides it to read and write f32.
+    /// (a backend that computes in f64 gives f64 results rounded once). The fast path and the
+    /// GPU override it to read and write f32.
     fn fk_f32(&self, q: &Joints<f32>) -> Result<Poses<f32>> {
         Ok(self.fk(&q.convert())?.convert())
     }
@@ -237,7 +237,8 @@ pub trait Kernels: Send + Sync {
     /// layout): the backend's one entry for the dynamics.
     fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>>;
     /// [`Kernels::dynamics`] of an f32 batch; by default widened to f64 and the results narrowed
-    /// ([`widened_dynamics`]). The fast path overrides it to read and write f32.
+    /// ([`widened_dynamics`]). The fast path and the GPU override it to read and write f32 on a
+    /// plain chain.
     fn dynamics_f32(&self, algo: Algorithm, batch: &Batch<f32>, gravity: &Vector3<f64>) -> Result<Vec<f32>> {
         widened_dynamics(self, algo, batch, gravity)
     }

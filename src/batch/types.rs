@@ -159,17 +159,11 @@ impl<T: Real> Poses<T> {
     }
 
     /// From the kernels' flat layout, 12 scalars per pose ([`crate::layout::pose_to_flat`]), on
-    /// every core.
-    pub(crate) fn from_flat(flat: &[f64]) -> Self {
+    /// every core, each scalar converted once.
+    pub(crate) fn from_flat<S: Real>(flat: &[S]) -> Self {
         use rayon::prelude::*;
         let mut data = vec![T::default(); flat.len() / 12 * 16];
-        data.par_chunks_exact_mut(16).zip(flat.par_chunks_exact(12)).for_each(|(h, x)| {
-            let order = [0, 1, 2, 9, 3, 4, 5, 10, 6, 7, 8, 11];
-            for (o, &k) in h.iter_mut().zip(&order) {
-                *o = T::from_f64(x[k]);
-            }
-            h[12..].copy_from_slice(&[T::default(), T::default(), T::default(), T::from_f64(1.0)]);
-        });
+        data.par_chunks_exact_mut(16).zip(flat.par_chunks_exact(12)).for_each(|(h, x)| unflatten(h, x));
         Self { data }
     }
 
@@ -294,26 +288,35 @@ impl<T: Real> Jacobians<T> {
 /// Jacobian column by column: [`crate::layout::split_pose_jacobian`]), on every core, without a
 /// matrix per item.
 #[cfg(feature = "gpu")]
-pub(crate) fn split_flat(flat: &[f64], dof: usize) -> (Poses, Jacobians) {
+pub(crate) fn split_flat<S: Real, T: Real>(flat: &[S], dof: usize) -> (Poses<T>, Jacobians<T>) {
     use rayon::prelude::*;
     let item = 12 + 6 * dof;
     let n = flat.len() / item;
-    let mut poses = vec![0.0; 12 * n];
-    let mut jacobians = vec![0.0; 6 * dof * n];
+    let mut poses = vec![T::default(); 16 * n];
+    let mut jacobians = vec![T::default(); 6 * dof * n];
     poses
-        .par_chunks_exact_mut(12)
+        .par_chunks_exact_mut(16)
         .zip(jacobians.par_chunks_exact_mut(6 * dof))
         .zip(flat.par_chunks_exact(item))
-        .for_each(|((p, j), x)| {
-            p.copy_from_slice(&x[..12]);
+        .for_each(|((h, j), x)| {
+            unflatten(h, &x[..12]);
             // Row r, column c of the row-major 6 × dof is entry r of column c.
             for (c, column) in x[12..].chunks_exact(6).enumerate() {
                 for (r, &v) in column.iter().enumerate() {
-                    j[r * dof + c] = v;
+                    j[r * dof + c] = T::from_f64(v.to_f64());
                 }
             }
         });
-    (Poses::from_flat(&poses), Jacobians { dof, data: jacobians })
+    (Poses { data: poses }, Jacobians { dof, data: jacobians })
+}
+
+/// One pose from the kernels' 12 scalars (`R` row-major, then `p`) into a row-major 4x4.
+fn unflatten<S: Real, T: Real>(h: &mut [T], x: &[S]) {
+    let order = [0, 1, 2, 9, 3, 4, 5, 10, 6, 7, 8, 11];
+    for (o, &k) in h.iter_mut().zip(&order) {
+        *o = T::from_f64(x[k].to_f64());
+    }
+    h[12..].copy_from_slice(&[T::default(), T::default(), T::default(), T::from_f64(1.0)]);
 }
 
 /// `n` square joint-space matrices (mass matrices): shape `(n, dof, dof)`, row-major.

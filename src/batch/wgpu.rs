@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::gpu::{self, GpuChain, GpuContext, GpuDynamics, ik::GpuIkOptions};
 use crate::kinematics::Frame;
 use crate::kinematics::ik::{IkOptions, IkSolution};
-use crate::layout::Precision;
+use crate::layout::{Precision, Real};
 use crate::lie::Pose;
 use crate::model::Chain;
 
@@ -32,6 +32,18 @@ impl Gpu {
     }
 }
 
+impl Gpu {
+    /// The batch's scalars go up and come back in their own type, converted on the way where
+    /// the kernel computes in the other.
+    fn fk_in<T: Real>(&self, q: &Joints<T>) -> Result<Poses<T>> {
+        Ok(Poses::from_flat(&gpu::fk(&self.context, &self.chain, q.as_slice())?))
+    }
+
+    fn jacobian_in<T: Real>(&self, q: &Joints<T>, frame: Frame) -> Result<(Poses<T>, Jacobians<T>)> {
+        Ok(split_flat(&gpu::jacobian(&self.context, &self.chain, q.as_slice(), frame)?, q.dof()))
+    }
+}
+
 impl Kernels for Gpu {
     fn describe(&self) -> String {
         super::Backend::Gpu { context: self.context.clone(), precision: self.chain.precision() }.describe()
@@ -47,12 +59,28 @@ impl Kernels for Gpu {
         })
     }
 
-    fn fk(&self, q: &Joints) -> Result<Poses> {
-        Ok(Poses::from_flat(&gpu::fk(&self.context, &self.chain, q.as_slice())?))
+    /// f32 uploaded and read back as it is on a plain chain (converted on the way where the
+    /// kernel computes in f64); a coupled chain, or one with branches, is reduced in f64 on the
+    /// host, so it goes through [`Kernels::dynamics`] ([`super::widened_dynamics`]).
+    fn dynamics_f32(&self, algo: Algorithm, batch: &Batch<f32>, gravity: &Vector3<f64>) -> Result<Vec<f32>> {
+        let (ctx, chain, precision) = (&*self.context, self.chain.chain(), self.chain.precision());
+        if chain.is_coupled() || !chain.branches().is_empty() {
+            return super::widened_dynamics(self, algo, batch, gravity);
+        }
+        gpu::dynamics::run(ctx, &GpuDynamics::new(ctx, chain, gravity, precision)?, algo, batch)
     }
 
+    fn fk(&self, q: &Joints) -> Result<Poses> {
+        self.fk_in(q)
+    }
     fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
-        Ok(split_flat(&gpu::jacobian(&self.context, &self.chain, q.as_slice(), frame)?, q.dof()))
+        self.jacobian_in(q, frame)
+    }
+    fn fk_f32(&self, q: &Joints<f32>) -> Result<Poses<f32>> {
+        self.fk_in(q)
+    }
+    fn jacobian_f32(&self, q: &Joints<f32>, frame: Frame) -> Result<(Poses<f32>, Jacobians<f32>)> {
+        self.jacobian_in(q, frame)
     }
 
     /// The WGSL solve starts its damping at 1e-3 (`shaders/ik.wgsl`): other starting dampings

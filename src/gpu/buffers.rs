@@ -11,6 +11,7 @@ use super::Precision;
 use super::context::GpuContext;
 use super::shaders::{ShaderFile, Shape};
 use crate::error::{Error, Result};
+use crate::layout::Real;
 
 pub(crate) const WORKGROUP: usize = 64;
 
@@ -27,15 +28,16 @@ pub(crate) struct Params {
 const _: () = assert!(std::mem::size_of::<Params>() == 16);
 
 /// One kernel over a batch: `input` holds `in_stride` scalars per item, the result
-/// `out_stride`.
-pub(crate) struct Launch<'a> {
+/// `out_stride`. The host's scalars `T` are converted to the kernel's precision as they are
+/// uploaded and back as they are read (nothing is copied where the two are the same type).
+pub(crate) struct Launch<'a, T: Real = f64> {
     pub file: ShaderFile,
     pub entry: &'static str,
     pub precision: Precision,
     pub chain: Option<&'a Constants>,
     pub dof: u32,
     pub frame: u32,
-    pub input: &'a [f64],
+    pub input: &'a [T],
     pub in_stride: usize,
     pub out_stride: usize,
     /// The kernel reads and writes its rows as whole vec4s (`input4`, `output4`, io.wgsl): on
@@ -46,7 +48,7 @@ pub(crate) struct Launch<'a> {
     pub group: usize,
 }
 
-impl Launch<'_> {
+impl<T: Real> Launch<'_, T> {
     /// Scalars per input row on the device.
     pub fn device_in_stride(&self) -> usize {
         if self.vec4_rows { self.in_stride.next_multiple_of(4) } else { self.in_stride }
@@ -63,7 +65,7 @@ impl Launch<'_> {
     }
 
     /// Uploads `rows` (whole input rows) into `buffer`, padded as the kernel reads them.
-    pub(crate) fn write_input(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, rows: &[f64]) {
+    pub(crate) fn write_input(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, rows: &[T]) {
         write_rows(queue, buffer, rows, self.in_stride, self.device_in_stride(), self.precision);
     }
 
@@ -95,7 +97,10 @@ struct InFlight {
 impl GpuContext {
     /// The pipeline of a launch, compiled on first use. (Here, not in `context.rs`, so that
     /// the context knows nothing of launches and the two modules do not import each other.)
-    pub(crate) fn pipeline_for(&self, launch: &Launch) -> Result<std::sync::Arc<wgpu::ComputePipeline>> {
+    pub(crate) fn pipeline_for<T: Real>(
+        &self,
+        launch: &Launch<T>,
+    ) -> Result<std::sync::Arc<wgpu::ComputePipeline>> {
         self.pipeline(launch.file, launch.entry, launch.precision, launch.shape())
     }
 
@@ -111,7 +116,7 @@ impl GpuContext {
     }
 
     /// Items per chunk of `launch`: [`Self::chunk_items`], in whole groups where it has them.
-    pub(crate) fn launch_chunk(&self, launch: &Launch) -> usize {
+    pub(crate) fn launch_chunk<T: Real>(&self, launch: &Launch<T>) -> usize {
         let chunk = self
             .chunk_items(launch.device_in_stride().max(launch.device_out_stride()) * launch.precision.size());
         if launch.group > 0 && chunk >= launch.group { chunk - chunk % launch.group } else { chunk }
@@ -143,8 +148,9 @@ impl GpuContext {
         pool.truncate(16);
     }
 
-    /// Runs `launch` over its whole batch and returns `n × out_stride` results in f64.
-    pub(crate) fn run(&self, launch: &Launch) -> Result<Vec<f64>> {
+    /// Runs `launch` over its whole batch and returns `n × out_stride` results in the host's
+    /// scalar type.
+    pub(crate) fn run<T: Real>(&self, launch: &Launch<T>) -> Result<Vec<T>> {
         let n = launch.input.len() / launch.in_stride.max(1);
         if n == 0 {
             return Ok(Vec::new());
@@ -185,9 +191,9 @@ impl GpuContext {
         outcome.map(|()| result)
     }
 
-    fn submit(
+    fn submit<T: Real>(
         &self,
-        launch: &Launch,
+        launch: &Launch<T>,
         pipeline: &wgpu::ComputePipeline,
         slot: &Slot,
         index: usize,
@@ -225,9 +231,9 @@ impl GpuContext {
     }
 
     /// The bind group of the one layout: params, chain (or the dummy), input, output.
-    pub(crate) fn bind_group(
+    pub(crate) fn bind_group<T: Real>(
         &self,
-        launch: &Launch,
+        launch: &Launch<T>,
         params: &wgpu::Buffer,
         input: &wgpu::Buffer,
         output: &wgpu::Buffer,
@@ -245,7 +251,13 @@ impl GpuContext {
         })
     }
 
-    fn read(&self, slot: &Slot, chunk: InFlight, launch: &Launch, out: &mut Vec<f64>) -> Result<()> {
+    fn read<T: Real>(
+        &self,
+        slot: &Slot,
+        chunk: InFlight,
+        launch: &Launch<T>,
+        out: &mut Vec<T>,
+    ) -> Result<()> {
         self.device
             .poll(wgpu::PollType::Wait { submission_index: Some(chunk.submission), timeout: None })
             .map_err(|e| Error::DeviceLost(e.to_string()))?;
@@ -264,15 +276,11 @@ impl GpuContext {
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
             match launch.precision {
-                Precision::F32 => read_rows(
-                    bytemuck::cast_slice::<u8, f32>(&view),
-                    stride,
-                    launch.out_stride,
-                    f64::from,
-                    out,
-                ),
+                Precision::F32 => {
+                    read_rows(bytemuck::cast_slice::<u8, f32>(&view), stride, launch.out_stride, out)
+                }
                 Precision::F64 => {
-                    read_rows(bytemuck::cast_slice::<u8, f64>(&view), stride, launch.out_stride, |x| x, out)
+                    read_rows(bytemuck::cast_slice::<u8, f64>(&view), stride, launch.out_stride, out)
                 }
             }
         }
@@ -324,33 +332,33 @@ pub(crate) fn write_scalars(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[
 /// Rows per rayon task when the host converts rows to and from the kernel's precision.
 const ROWS_PER_TASK: usize = 4096;
 
-/// Appends rows of `stride` scalars to `out` in f64, each without its padding past `row`.
-fn read_rows<T: Pod + Sync>(
-    values: &[T],
-    stride: usize,
-    row: usize,
-    to: impl Fn(T) -> f64 + Sync,
-    out: &mut Vec<f64>,
-) {
+/// Appends rows of `stride` device scalars `D` to `out` as `T`, each without its padding past
+/// `row`.
+fn read_rows<D: Real, T: Real>(values: &[D], stride: usize, row: usize, out: &mut Vec<T>) {
     let start = out.len();
-    out.resize(start + values.len() / stride * row, 0.0);
+    if D::PRECISION == T::PRECISION && stride == row {
+        // The same type, unpadded: one copy from the mapping.
+        out.extend_from_slice(bytemuck::cast_slice(values));
+        return;
+    }
+    out.resize(start + values.len() / stride * row, T::default());
     out[start..].par_chunks_mut(row * ROWS_PER_TASK).zip(values.par_chunks(stride * ROWS_PER_TASK)).for_each(
         |(out, values)| {
             for (dst, padded) in out.chunks_exact_mut(row).zip(values.chunks_exact(stride)) {
                 for (d, &x) in dst.iter_mut().zip(padded) {
-                    *d = to(x);
+                    *d = T::from_f64(x.to_f64());
                 }
             }
         },
     );
 }
 
-/// Uploads rows of `row` f64 scalars in the kernel's precision, each padded with zeros to
+/// Uploads rows of `row` host scalars in the kernel's precision, each padded with zeros to
 /// `stride` scalars.
-fn write_rows(
+fn write_rows<T: Real>(
     queue: &wgpu::Queue,
     buffer: &wgpu::Buffer,
-    data: &[f64],
+    data: &[T],
     row: usize,
     stride: usize,
     precision: Precision,
@@ -358,31 +366,28 @@ fn write_rows(
     if data.is_empty() {
         return;
     }
-    fn convert<T: Pod + Default + Send>(
-        data: &[f64],
-        row: usize,
-        stride: usize,
-        to: impl Fn(f64) -> T + Sync,
-    ) -> Vec<T> {
-        let mut out = vec![T::default(); data.len() / row * stride];
+    fn convert<T: Real, D: Real>(data: &[T], row: usize, stride: usize) -> Vec<D> {
+        let mut out = vec![D::default(); data.len() / row * stride];
         out.par_chunks_mut(stride * ROWS_PER_TASK).zip(data.par_chunks(row * ROWS_PER_TASK)).for_each(
             |(out, data)| {
                 for (dst, src) in out.chunks_exact_mut(stride).zip(data.chunks_exact(row)) {
                     for (d, &x) in dst.iter_mut().zip(src) {
-                        *d = to(x);
+                        *d = D::from_f64(x.to_f64());
                     }
                 }
             },
         );
         out
     }
+    if precision == T::PRECISION && row == stride {
+        return queue.write_buffer(buffer, 0, bytemuck::cast_slice(data));
+    }
     match precision {
-        Precision::F64 if row == stride => queue.write_buffer(buffer, 0, bytemuck::cast_slice(data)),
         Precision::F64 => {
-            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert(data, row, stride, |x| x)))
+            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert::<T, f64>(data, row, stride)))
         }
         Precision::F32 => {
-            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert(data, row, stride, |x| x as f32)))
+            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert::<T, f32>(data, row, stride)))
         }
     }
 }

@@ -12,7 +12,7 @@ use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::dynamics::{Algorithm, Batch, Model};
 use crate::error::Result;
-use crate::layout::pose_to_flat;
+use crate::layout::{Real, pose_to_flat};
 use crate::model::Chain;
 
 /// A chain's dynamics model and gravity, uploaded once: gravity (4), then per link `A_i` (6),
@@ -52,8 +52,14 @@ impl GpuDynamics {
     }
 }
 
-/// The batch on the GPU: `n × algo.out_len(dof)` values, row-major, as [`crate::dynamics::run_cpu`].
-pub fn run(ctx: &GpuContext, dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch) -> Result<Vec<f64>> {
+/// The batch on the GPU: `n × algo.out_len(dof)` values, row-major, as [`crate::dynamics::run_cpu`],
+/// in the batch's scalar type (converted to the kernel's precision on the way up and back).
+pub fn run<T: Real>(
+    ctx: &GpuContext,
+    dynamics: &GpuDynamics,
+    algo: Algorithm,
+    batch: &Batch<T>,
+) -> Result<Vec<T>> {
     let rows = rows(dynamics, algo, batch)?;
     ctx.run(&launch(dynamics, algo, &rows))
 }
@@ -71,7 +77,7 @@ pub fn resident(
 
 /// The checked batch as the kernel reads it: rows of q (CRBA), or of q, q̇ and q̈ or τ side by
 /// side.
-fn rows<'a>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a>) -> Result<Cow<'a, [f64]>> {
+fn rows<'a, T: Real>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a, T>) -> Result<Cow<'a, [T]>> {
     let chain = &dynamics.chain;
     let n = batch.check(chain, algo)?;
     if algo == Algorithm::Aba && chain.link_inertias().last().is_some_and(|b| b.mass == 0.0) {
@@ -81,7 +87,7 @@ fn rows<'a>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a>) -> Resul
     Ok(match algo {
         Algorithm::Crba => batch.q.into(),
         _ => {
-            let mut rows = vec![0.0; n * 3 * dof];
+            let mut rows = vec![T::default(); n * 3 * dof];
             rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
                 for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
                     row[k * dof..(k + 1) * dof].copy_from_slice(&part[i * dof..(i + 1) * dof]);
@@ -92,7 +98,7 @@ fn rows<'a>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a>) -> Resul
     })
 }
 
-fn launch<'a>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [f64]) -> Launch<'a> {
+fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]) -> Launch<'a, T> {
     let dof = dynamics.chain.dof();
     Launch {
         file: ShaderFile::Dynamics,

@@ -9,7 +9,7 @@ use super::context::GpuContext;
 use super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile};
 use crate::error::{Error, Result};
 use crate::kinematics::{Frame, ZFactors};
-use crate::layout::pose_to_flat;
+use crate::layout::{Real, pose_to_flat};
 use crate::model::Chain;
 
 /// A chain uploaded once, as constants (a uniform buffer), in one precision.
@@ -75,7 +75,7 @@ impl GpuChain {
     }
 
     /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.
-    pub(crate) fn check(&self, q: &[f64]) -> Result<usize> {
+    pub(crate) fn check<T: Real>(&self, q: &[T]) -> Result<usize> {
         let dof = self.chain.dof();
         if !q.len().is_multiple_of(dof) {
             return Err(Error::Shape {
@@ -87,14 +87,14 @@ impl GpuChain {
         Ok(q.len() / dof)
     }
 
-    pub(crate) fn launch<'a>(
+    pub(crate) fn launch<'a, T: Real>(
         &'a self,
         entry: &'static str,
         file: ShaderFile,
-        q: &'a [f64],
+        q: &'a [T],
         out_stride: usize,
         frame: u32,
-    ) -> Launch<'a> {
+    ) -> Launch<'a, T> {
         Launch {
             file,
             entry,
@@ -112,8 +112,8 @@ impl GpuChain {
 }
 
 /// Tip poses by the space product of exponentials (2.3), 12 scalars per configuration.
-/// `q` holds `dof` joint values per configuration.
-pub fn fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
+/// `q` holds `dof` joint values per configuration, in f64 or f32 (the results in the same).
+pub fn fk<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T]) -> Result<Vec<T>> {
     chain.check(q)?;
     ctx.run(&chain.launch("fk_tip", ShaderFile::Fk, q, 12, 0))
 }
@@ -128,7 +128,7 @@ pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64
 
 /// Tip poses and Jacobians in `frame`, in one pass: per configuration a pose (12) then the
 /// Jacobian's columns (`6 dof`). Split it with [`crate::layout::split_pose_jacobian`].
-pub fn jacobian(ctx: &GpuContext, chain: &GpuChain, q: &[f64], frame: Frame) -> Result<Vec<f64>> {
+pub fn jacobian<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T], frame: Frame) -> Result<Vec<T>> {
     chain.check(q)?;
     let dof = chain.chain.dof();
     ctx.run(&chain.launch(jacobian_entry(frame), ShaderFile::Jacobian, q, 12 + 6 * dof, 0))

@@ -21,7 +21,7 @@ pub struct ResidentKernel {
 }
 
 impl ResidentKernel {
-    pub(crate) fn new(ctx: &GpuContext, launch: &Launch) -> Result<Self> {
+    pub(crate) fn new<T: crate::layout::Real>(ctx: &GpuContext, launch: &Launch<T>) -> Result<Self> {
         let pipeline = ctx.pipeline_for(launch)?;
         let n = launch.input.len() / launch.in_stride.max(1);
         let elem = launch.precision.size();
