@@ -88,6 +88,29 @@ impl Error {
         Error::Parameter { name, value: value.to_string(), message: message.into() }
     }
 
+    /// An error about a row of a block that starts at row `first` of a larger batch, named as
+    /// the batch's row (`first + row`); any other error as it is.
+    ///
+    /// ```
+    /// use screwbatch::Error;
+    /// let e = Error::NonFinite { input: "q.npy".into(), row: 2, joint: "j1".into(), value: f64::NAN };
+    /// assert!(e.in_batch_from(1000).to_string().starts_with("q.npy: row 1002, joint 'j1'"));
+    /// ```
+    pub fn in_batch_from(self, first: usize) -> Self {
+        match self {
+            Error::NonFinite { input, row, joint, value } => {
+                Error::NonFinite { input, row: first + row, joint, value }
+            }
+            Error::OutOfLimits { input, row, joint, value, lower, upper } => {
+                Error::OutOfLimits { input, row: first + row, joint, value, lower, upper }
+            }
+            Error::BeyondF32 { input, row, joint, value, bound } => {
+                Error::BeyondF32 { input, row: first + row, joint, value, bound }
+            }
+            other => other,
+        }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }
     }

@@ -585,6 +585,144 @@ fn npy_in_either_order_and_byte_order() {
     assert!(!ok && err.contains("half.npy") && err.contains("<f2"), "{err}");
 }
 
+/// The file commands stream: blocks of any size (one row, sizes that divide nothing, the
+/// default of one block) give the same bytes as each other, and the same values as the whole
+/// batch through the library; a Fortran-order big-endian input streams as its C twin does; an
+/// error in a later block names the row in the file, and leaves no file behind.
+#[test]
+fn file_commands_stream_in_blocks() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name);
+    let mut rng = common::Rng::fresh("cli_stream");
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let (n, dof) = (1001, 7);
+    let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(&chain)).collect();
+    let qd: Vec<f64> = (0..n * dof).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let qdd: Vec<f64> = (0..n * dof).map(|_| rng.uniform(-3.0, 3.0)).collect();
+    npy::write(&path("q.npy"), &[n, dof], &q).unwrap();
+    npy::write(&path("qdd.npy"), &[n, dof], &qdd).unwrap();
+    // q̇ in Fortran order, big-endian: read a column segment per block.
+    let column_major: Vec<u8> =
+        (0..dof).flat_map(|j| (0..n).map(move |i| i * dof + j)).flat_map(|k| qd[k].to_be_bytes()).collect();
+    raw_npy(&path("qd_f.npy"), ">f8", true, &[n, dof], &column_major);
+
+    let run = |args: &[&str]| {
+        let (ok, _, err) = screwbatch(args);
+        assert!(ok, "{args:?}: {err}");
+    };
+    let bytes = |p: &Path| std::fs::read(p).unwrap();
+    let mut first: Option<[Vec<u8>; 4]> = None;
+    for block in ["1", "7", "333", "1001", "default"] {
+        let b = |name: &str| path(&format!("{name}_{block}.npy"));
+        let mut extra = vec![];
+        if block != "default" {
+            extra = vec!["--block-rows", block];
+        }
+        let with = |mut args: Vec<&str>| {
+            args.extend_from_slice(&extra);
+            run(&args)
+        };
+        let (p, j, tau, m) = (b("p"), b("j"), b("tau"), b("m"));
+        with(vec![
+            "fk",
+            "--backend",
+            "cpu-ref",
+            "--q",
+            s(&path("q.npy")),
+            "--out",
+            s(&p),
+            "--jacobian",
+            "space",
+            "--jacobian-out",
+            s(&j),
+        ]);
+        let (qp, qdp, qddp) = (path("q.npy"), path("qd_f.npy"), path("qdd.npy"));
+        with(vec![
+            "dynamics",
+            "--algo",
+            "rnea",
+            "--backend",
+            "cpu-ref",
+            "--q",
+            s(&qp),
+            "--qd",
+            s(&qdp),
+            "--qdd",
+            s(&qddp),
+            "--out",
+            s(&tau),
+        ]);
+        with(vec!["dynamics", "--algo", "crba", "--backend", "cpu-ref", "--q", s(&qp), "--out", s(&m)]);
+        let files = [bytes(&p), bytes(&j), bytes(&tau), bytes(&m)];
+        match &first {
+            None => first = Some(files),
+            Some(want) => {
+                for (k, (a, w)) in files.iter().zip(want).enumerate() {
+                    assert!(a == w, "block {block}: file {k} differs from one row at a time");
+                }
+            }
+        }
+    }
+    // The same values as the whole batch through the library (the reference, f64).
+    let robot = screwbatch::batch::Robot::new(&chain, &screwbatch::batch::Backend::Reference).unwrap();
+    let rows = |x: &[f64]| screwbatch::batch::Joints::new(x.to_vec(), dof).unwrap();
+    let (poses, jac) = robot.jacobian(&rows(&q), screwbatch::Frame::Space).unwrap();
+    assert_eq!(npy::read(&path("p_7.npy")).unwrap().data, poses.as_slice());
+    assert_eq!(npy::read(&path("j_7.npy")).unwrap().data, jac.as_slice());
+    let g = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+    let tau = robot.rnea(&rows(&q), &rows(&qd), &rows(&qdd), &g).unwrap();
+    assert_eq!(npy::read(&path("tau_7.npy")).unwrap().data, tau.as_slice());
+    assert_eq!(npy::read(&path("m_7.npy")).unwrap().data, robot.crba(&rows(&q)).unwrap().as_slice());
+
+    // A bad value in a later block is named by its row in the file; nothing is left behind.
+    let dir2 = tempfile::tempdir().unwrap();
+    let mut bad = qd.clone();
+    bad[dof * 500 + 3] = f64::NAN;
+    let bad_path = dir2.path().join("bad_qd.npy");
+    npy::write(&bad_path, &[n, dof], &bad).unwrap();
+    let mut q_bad = q.clone();
+    q_bad[dof * 998 + 1] = 10.0;
+    let q_bad_path = dir2.path().join("far_q.npy");
+    npy::write(&q_bad_path, &[n, dof], &q_bad).unwrap();
+    let out = dir2.path().join("out.npy");
+    let (jout, qp) = (dir2.path().join("j.npy"), path("q.npy"));
+    let (ok, _, err) = screwbatch(&[
+        "dynamics",
+        "--algo",
+        "aba",
+        "--q",
+        s(&qp),
+        "--qd",
+        s(&bad_path),
+        "--out",
+        s(&out),
+        "--block-rows",
+        "64",
+    ]);
+    assert!(!ok && err.contains("bad_qd.npy: row 500, joint 'panda_joint4'"), "{err}");
+    let (ok, _, err) = screwbatch(&[
+        "fk",
+        "--q",
+        s(&q_bad_path),
+        "--out",
+        s(&out),
+        "--jacobian",
+        "body",
+        "--jacobian-out",
+        s(&jout),
+        "--block-rows",
+        "100",
+    ]);
+    assert!(
+        !ok && err.contains("far_q.npy: row 998, joint 'panda_joint2'") && err.contains("limits"),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(dir2.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 2, "only the two inputs: {left:?}");
+    let (ok, _, err) = screwbatch(&["fk", "--q", s(&qp), "--out", s(&out), "--block-rows", "0"]);
+    assert!(!ok && err.contains("--block-rows"), "{err}");
+}
+
 /// `--precision` holds on every backend: a float64 input is computed in f64 on the CPU by
 /// default (the f32 fast path would be ~1e-7 away), and f32 only when asked for.
 #[test]

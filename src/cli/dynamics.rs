@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
+use super::stream::{self, BlockArgs};
 use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_gravity};
 use screwbatch::batch::{Joints, Robot};
 use screwbatch::dynamics::Algorithm;
@@ -47,6 +48,8 @@ pub struct DynamicsArgs {
     /// Accept configurations outside the joint limits.
     #[arg(long)]
     ignore_limits: bool,
+    #[command(flatten)]
+    block: BlockArgs,
 }
 
 #[derive(ValueEnum, Clone, Copy)]
@@ -56,18 +59,36 @@ enum Algo {
     Aba,
 }
 
-/// An (N, dof) input, or zeros when it is not given.
-fn read_rows(path: Option<&Path>, what: &str, n: usize, dof: usize) -> Result<Vec<f64>> {
-    let Some(path) = path else { return Ok(vec![0.0; n * dof]) };
-    let a = npy::read(path)?;
-    let (rows, _) = a.expect_2d(path, what, Some(dof))?;
+/// An (N, dof) input file, checked against the configurations' N, or none when it is not given
+/// (zeros).
+fn open_rows(path: Option<&Path>, what: &str, n: usize, dof: usize) -> Result<Option<npy::RowReader>> {
+    let Some(path) = path else { return Ok(None) };
+    let reader = npy::RowReader::open(path)?;
+    let (rows, _) = reader.expect_2d(what, Some(dof))?;
     if rows != n {
         return Err(Error::Shape {
             input: path.display().to_string(),
             message: format!("{rows} rows of {what}, but the configurations have {n}"),
         });
     }
-    Ok(a.data)
+    Ok(Some(reader))
+}
+
+/// The next `rows` rows of `input` (zeros without a file), checked finite and named by its file.
+fn next_rows(
+    input: &mut Option<npy::RowReader>,
+    path: Option<&Path>,
+    chain: &screwbatch::Chain,
+    rows: usize,
+) -> Result<Vec<f64>> {
+    match (input, path) {
+        (Some(input), Some(path)) => {
+            let data = input.read(rows)?;
+            chain.check_rows(&data, &path.display().to_string(), false)?;
+            Ok(data)
+        }
+        _ => Ok(vec![0.0; rows * chain.dof()]),
+    }
 }
 
 pub fn run(args: DynamicsArgs) -> Result<()> {
@@ -90,35 +111,49 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
         return Err(Error::Unsupported(format!("--algo {}: {flag} does not apply", algo.name())));
     }
     let dof = chain.dof();
-    let input = npy::read(&args.q)?;
+    let mut input = npy::RowReader::open(&args.q)?;
     let what = format!("configurations ({dof} joints, in `info`'s order)");
-    let (n, _) = input.expect_2d(&args.q, &what, Some(dof))?;
+    let (n, _) = input.expect_2d(&what, Some(dof))?;
     let name = args.q.display().to_string();
-    chain.check_rows(&input.data, &name, !args.ignore_limits)?;
-    let qd = read_rows(args.qd.as_deref(), "joint velocities", n, dof)?;
-    let x = match algo {
-        Algorithm::Rnea => read_rows(args.qdd.as_deref(), "joint accelerations", n, dof)?,
-        Algorithm::Aba => read_rows(args.tau.as_deref(), "joint torques", n, dof)?,
-        Algorithm::Crba => Vec::new(),
+    let x_path = match algo {
+        Algorithm::Rnea => args.qdd.as_deref(),
+        Algorithm::Aba => args.tau.as_deref(),
+        Algorithm::Crba => None,
     };
-    // Name the files, not the quantities, in errors about rows.
-    for (path, data) in [(&args.qd, &qd), (if algo == Algorithm::Aba { &args.tau } else { &args.qdd }, &x)] {
-        if let Some(path) = path {
-            chain.check_rows(data, &path.display().to_string(), false)?;
-        }
-    }
-    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype)?)?;
-    let (q, qd) = (Joints::new(input.data, dof)?, Joints::new(qd, dof)?);
-    match algo {
-        Algorithm::Rnea => write(&args.out, robot.rnea(&q, &qd, &Joints::new(x, dof)?, &gravity)?),
-        Algorithm::Aba => write(&args.out, robot.aba(&q, &qd, &Joints::new(x, dof)?, &gravity)?),
-        Algorithm::Crba => {
-            let m = robot.crba(&q)?;
-            npy::write(&args.out, &m.shape(), m.as_slice())
-        }
-    }
-}
-
-fn write(path: &Path, x: Joints) -> Result<()> {
-    npy::write(path, &x.shape(), x.as_slice())
+    let x_what = if algo == Algorithm::Aba { "joint torques" } else { "joint accelerations" };
+    let mut qd_in = open_rows(args.qd.as_deref(), "joint velocities", n, dof)?;
+    let mut x_in = open_rows(x_path, x_what, n, dof)?;
+    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype())?)?;
+    let out_shape = match algo {
+        Algorithm::Crba => vec![n, dof, dof],
+        _ => vec![n, dof],
+    };
+    let mut out = npy::Writer::<f64>::create(&args.out, &out_shape)?;
+    let per_row = 3 * dof + algo.out_len(dof);
+    let block = args.block.rows(per_row);
+    stream::blocks(
+        n,
+        block,
+        |first| {
+            let at = |e: Error| e.in_batch_from(first);
+            let q = input.read(block)?;
+            chain.check_rows(&q, &name, !args.ignore_limits).map_err(at)?;
+            let rows = q.len() / dof;
+            let q = Joints::new(q, dof)?;
+            if algo == Algorithm::Crba {
+                return Ok(robot.crba(&q).map_err(at)?.into_vec());
+            }
+            // Rows of the other files are named by their files, not the quantities.
+            let qd = next_rows(&mut qd_in, args.qd.as_deref(), &chain, rows).map_err(at)?;
+            let x = next_rows(&mut x_in, x_path, &chain, rows).map_err(at)?;
+            let (qd, x) = (Joints::new(qd, dof)?, Joints::new(x, dof)?);
+            let result = match algo {
+                Algorithm::Rnea => robot.rnea(&q, &qd, &x, &gravity),
+                _ => robot.aba(&q, &qd, &x, &gravity),
+            };
+            Ok(result.map_err(at)?.into_vec())
+        },
+        |block| out.write(&block),
+    )?;
+    out.finish()
 }

@@ -4,11 +4,12 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
+use super::stream::{self, BlockArgs};
 use super::{Backend, GpuArgs, RobotArgs};
-use screwbatch::Result;
 use screwbatch::batch::{Joints, Robot};
 use screwbatch::io::npy;
 use screwbatch::kinematics::Frame;
+use screwbatch::{Error, Result};
 
 #[derive(Args)]
 pub struct FkArgs {
@@ -35,6 +36,8 @@ pub struct FkArgs {
     /// Accept configurations outside the joint limits.
     #[arg(long)]
     ignore_limits: bool,
+    #[command(flatten)]
+    block: BlockArgs,
 }
 
 #[derive(ValueEnum, Clone, Copy)]
@@ -54,22 +57,48 @@ impl From<JacobianFrame> for Frame {
     }
 }
 
+/// Streams the file through the kernels a block at a time ([`super::stream`]).
 pub fn run(args: FkArgs) -> Result<()> {
     let chain = args.robot.load()?;
-    let input = npy::read(&args.q)?;
-    let what = format!("configurations ({} joints, in `info`'s order)", chain.dof());
-    input.expect_2d(&args.q, &what, Some(chain.dof()))?;
+    let dof = chain.dof();
+    let mut input = npy::RowReader::open(&args.q)?;
+    let what = format!("configurations ({dof} joints, in `info`'s order)");
+    let (n, _) = input.expect_2d(&what, Some(dof))?;
     let name = args.q.display().to_string();
-    chain.check_rows(&input.data, &name, !args.ignore_limits)?;
-    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype)?)?;
-    let q = Joints::new(input.data, chain.dof())?;
-    let poses = match (args.jacobian, &args.jacobian_out) {
-        (Some(frame), Some(path)) => {
-            let (poses, j) = robot.jacobian(&q, frame.into())?;
-            npy::write(path, &j.shape(), j.as_slice())?;
-            poses
-        }
-        _ => robot.fk(&q)?,
+    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype())?)?;
+    let frame = args.jacobian.map(Frame::from);
+    let mut poses_out = npy::Writer::<f64>::create(&args.out, &[n, 4, 4])?;
+    let mut jacobians_out = match (frame, &args.jacobian_out) {
+        (Some(_), Some(path)) => Some(npy::Writer::<f64>::create(path, &[n, 6, dof])?),
+        _ => None,
     };
-    npy::write(&args.out, &poses.shape(), poses.as_slice())
+    let per_row = dof + 16 + if frame.is_some() { 6 * dof } else { 0 };
+    stream::blocks(
+        n,
+        args.block.rows(per_row),
+        |first| {
+            let rows = input.read(args.block.rows(per_row))?;
+            let at = |e: Error| e.in_batch_from(first);
+            chain.check_rows(&rows, &name, !args.ignore_limits).map_err(at)?;
+            let q = Joints::new(rows, dof)?;
+            Ok(match frame {
+                Some(frame) => {
+                    let (poses, jacobians) = robot.jacobian(&q, frame).map_err(at)?;
+                    (poses, Some(jacobians))
+                }
+                None => (robot.fk(&q).map_err(at)?, None),
+            })
+        },
+        |(poses, jacobians)| {
+            if let (Some(out), Some(j)) = (&mut jacobians_out, jacobians) {
+                out.write(j.as_slice())?;
+            }
+            poses_out.write(poses.as_slice())
+        },
+    )?;
+    // Both files, or (on an error above, when the writers are dropped) neither.
+    if let Some(out) = jacobians_out {
+        out.finish()?;
+    }
+    poses_out.finish()
 }

@@ -9,6 +9,7 @@ mod fk;
 mod ik;
 mod info;
 mod redundancy;
+mod stream;
 mod workspace;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};

@@ -1,11 +1,12 @@
 //! NPY arrays through the `npyz` crate: float64 or float32 in, either byte order, C or Fortran
 //! order; float64 out, C order.
 
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufReader, BufWriter};
+use std::path::{Path, PathBuf};
 
 use npyz::WriterBuilder;
 
-use super::write_atomic;
 use crate::error::{Error, Result};
 
 /// The scalar type a file held.
@@ -26,17 +27,30 @@ pub struct Array {
 impl Array {
     /// The rows of a 2-D array, checking that it is 2-D with `columns` columns (if given).
     pub fn expect_2d(&self, path: &Path, what: &str, columns: Option<usize>) -> Result<(usize, usize)> {
-        match (self.shape.as_slice(), columns) {
-            ([n, c], None) => Ok((*n, *c)),
-            ([n, c], Some(want)) if *c == want => Ok((*n, *c)),
-            (shape, want) => Err(Error::Shape {
-                input: path.display().to_string(),
-                message: format!(
-                    "expected {what} of shape (N, {}), got {shape:?}",
-                    want.map_or("dof".to_string(), |w| w.to_string())
-                ),
-            }),
-        }
+        expect_2d(&self.shape, path, what, columns)
+    }
+}
+
+fn expect_2d(shape: &[usize], path: &Path, what: &str, columns: Option<usize>) -> Result<(usize, usize)> {
+    match (shape, columns) {
+        ([n, c], None) => Ok((*n, *c)),
+        ([n, c], Some(want)) if *c == want => Ok((*n, *c)),
+        (shape, want) => Err(Error::Shape {
+            input: path.display().to_string(),
+            message: format!(
+                "expected {what} of shape (N, {}), got {shape:?}",
+                want.map_or("dof".to_string(), |w| w.to_string())
+            ),
+        }),
+    }
+}
+
+/// The dtype of a float64 or float32 file, from its `descr`, or why not.
+fn dtype_of(descr: &str) -> std::result::Result<Dtype, String> {
+    match descr.trim_matches('\'').trim_start_matches(['<', '>', '=']) {
+        "f8" => Ok(Dtype::F64),
+        "f4" => Ok(Dtype::F32),
+        _ => Err(format!("dtype {descr} is not supported: use float64 or float32")),
     }
 }
 
@@ -48,15 +62,12 @@ pub fn read(path: &Path) -> Result<Array> {
     let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not an NPY file: {e}")))?;
     let fortran = npy.order() == npyz::Order::Fortran;
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
-    let descr = npy.dtype().descr();
-    let (data, dtype): (Vec<f64>, Dtype) = match descr.trim_matches('\'').trim_start_matches(['<', '>', '='])
-    {
-        "f8" => (npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?, Dtype::F64),
-        "f4" => (
-            npy.into_vec::<f32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect(),
-            Dtype::F32,
-        ),
-        _ => return Err(bad(format!("dtype {descr} is not supported: use float64 or float32"))),
+    let dtype = dtype_of(&npy.dtype().descr()).map_err(bad)?;
+    let data = match dtype {
+        Dtype::F64 => npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?,
+        Dtype::F32 => {
+            npy.into_vec::<f32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
+        }
     };
     let data = if fortran { fortran_to_c(&shape, &data) } else { data };
     Ok(Array { shape, data, dtype })
@@ -99,12 +110,9 @@ pub fn write_u32(path: &Path, shape: &[usize], data: &[u32]) -> Result<()> {
 
 fn write_as<T: npyz::AutoSerialize + Copy>(path: &Path, shape: &[usize], data: &[T]) -> Result<()> {
     assert_eq!(shape.iter().product::<usize>(), data.len(), "shape does not match data");
-    let shape: Vec<u64> = shape.iter().map(|&d| d as u64).collect();
-    write_atomic(path, |w| {
-        let mut writer = npyz::WriteOptions::new().default_dtype().shape(&shape).writer(w).begin_nd()?;
-        writer.extend(data.iter().copied())?;
-        writer.finish()
-    })
+    let mut out = Writer::create(path, shape)?;
+    out.write(data)?;
+    out.finish()
 }
 
 /// Writes a uint64 NPY file of the given shape, atomically (a workspace study's histogram and
@@ -137,4 +145,168 @@ fn read_as<T: npyz::Deserialize>(path: &Path, descr: &str, name: &str) -> Result
         return Err(bad(format!("dtype {found}: expected little-endian {name}")));
     }
     Ok((shape, npy.into_vec::<T>().map_err(|e| bad(e.to_string()))?))
+}
+
+/// An `(N, columns)` float64 or float32 NPY file read a block of rows at a time, in C or
+/// Fortran order, so that memory stays bounded at any N (the rows come back in C order, as
+/// f64, as [`read`] gives them).
+///
+/// ```
+/// # let dir = tempfile::tempdir()?;
+/// use screwbatch::io::npy;
+/// let path = dir.path().join("q.npy");
+/// npy::write(&path, &[3, 2], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0])?;
+/// let mut rows = npy::RowReader::open(&path)?;
+/// assert_eq!(rows.expect_2d("pairs", Some(2))?, (3, 2));
+/// assert_eq!(rows.read(2)?, [1.0, 2.0, 3.0, 4.0]);
+/// assert_eq!(rows.read(2)?, [5.0, 6.0]); // what is left
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct RowReader {
+    path: PathBuf,
+    data: Scalars,
+    shape: Vec<usize>,
+    dtype: Dtype,
+    fortran: bool,
+    /// The next row to read.
+    next: usize,
+}
+
+enum Scalars {
+    F64(npyz::NpyReader<f64, BufReader<File>>),
+    F32(npyz::NpyReader<f32, BufReader<File>>),
+}
+
+impl RowReader {
+    /// Reads the header; the data is read by [`RowReader::read`].
+    pub fn open(path: &Path) -> Result<Self> {
+        let bad = |message: String| Error::Format { path: path.into(), message };
+        let file = File::open(path).map_err(|e| Error::io(path, e))?;
+        let npy = npyz::NpyFile::new(BufReader::with_capacity(1 << 20, file))
+            .map_err(|e| bad(format!("not an NPY file: {e}")))?;
+        let fortran = npy.order() == npyz::Order::Fortran;
+        let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
+        let dtype = dtype_of(&npy.dtype().descr()).map_err(bad)?;
+        let data = match dtype {
+            Dtype::F64 => Scalars::F64(npy.data::<f64>().map_err(|e| bad(e.to_string()))?),
+            Dtype::F32 => Scalars::F32(npy.data::<f32>().map_err(|e| bad(e.to_string()))?),
+        };
+        Ok(Self { path: path.into(), data, shape, dtype, fortran, next: 0 })
+    }
+
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+
+    pub fn dtype(&self) -> Dtype {
+        self.dtype
+    }
+
+    /// Its rows and columns, checking that it is 2-D with `columns` columns (if given).
+    pub fn expect_2d(&self, what: &str, columns: Option<usize>) -> Result<(usize, usize)> {
+        expect_2d(&self.shape, &self.path, what, columns)
+    }
+
+    /// The next `count` rows (fewer at the end of the file, none past it), in C order. The file
+    /// must be 2-D ([`RowReader::expect_2d`]).
+    pub fn read(&mut self, count: usize) -> Result<Vec<f64>> {
+        let &[n, columns] = self.shape.as_slice() else {
+            return Err(expect_2d(&self.shape, &self.path, "rows", None).unwrap_err());
+        };
+        let count = count.min(n - self.next);
+        let mut out = vec![0.0; count * columns];
+        let path = &self.path;
+        let failed = |e: std::io::Error| Error::Format { path: path.clone(), message: e.to_string() };
+        if self.fortran {
+            // Column k of rows [next, next + count) is items k n + next .. in the file.
+            for k in 0..columns {
+                let at = (k * n + self.next) as u64;
+                let column = out.iter_mut().skip(k).step_by(columns.max(1));
+                self.data.read_into(at, column).map_err(failed)?;
+            }
+        } else {
+            let at = (self.next * columns) as u64;
+            self.data.read_into(at, out.iter_mut()).map_err(failed)?;
+        }
+        self.next += count;
+        Ok(out)
+    }
+}
+
+impl Scalars {
+    /// Reads from item `at` (in the file's order) into each of `out` in turn.
+    fn read_into<'a>(&mut self, at: u64, out: impl Iterator<Item = &'a mut f64>) -> std::io::Result<()> {
+        fn go<'a, T: npyz::Deserialize + Into<f64>>(
+            r: &mut npyz::NpyReader<T, BufReader<File>>,
+            at: u64,
+            out: impl Iterator<Item = &'a mut f64>,
+        ) -> std::io::Result<()> {
+            r.seek_to(at)?;
+            for o in out {
+                *o = r.next().ok_or(std::io::ErrorKind::UnexpectedEof)??.into();
+            }
+            Ok(())
+        }
+        match self {
+            Scalars::F64(r) => go(r, at, out),
+            Scalars::F32(r) => go(r, at, out),
+        }
+    }
+}
+
+/// An NPY file of a known shape written a block at a time: into a temporary file beside it,
+/// which becomes it at [`Writer::finish`]. A failure, or a writer dropped unfinished, leaves
+/// nothing behind; finishing with fewer or more values than the shape holds is an error.
+///
+/// ```
+/// # let dir = tempfile::tempdir()?;
+/// use screwbatch::io::npy;
+/// let path = dir.path().join("x.npy");
+/// let mut out = npy::Writer::<f64>::create(&path, &[2, 2])?;
+/// out.write(&[1.0, 2.0])?;
+/// assert!(!path.exists()); // not yet
+/// out.write(&[3.0, 4.0])?;
+/// out.finish()?;
+/// assert_eq!(npy::read(&path)?.data, [1.0, 2.0, 3.0, 4.0]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Writer<T: npyz::AutoSerialize> {
+    path: PathBuf,
+    // Declared before `file`, so that it is dropped (and flushes) before the file is removed.
+    writer: npyz::NpyWriter<T, BufWriter<File>>,
+    file: tempfile::TempPath,
+}
+
+impl<T: npyz::AutoSerialize + Copy> Writer<T> {
+    pub fn create(path: &Path, shape: &[usize]) -> Result<Self> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let tmp = super::readable(&mut tempfile::Builder::new())
+            .tempfile_in(dir)
+            .map_err(|e| Error::io(path, e))?;
+        let (file, tmp) = tmp.into_parts();
+        let shape: Vec<u64> = shape.iter().map(|&d| d as u64).collect();
+        let writer = npyz::WriteOptions::new()
+            .default_dtype()
+            .shape(&shape)
+            .writer(BufWriter::with_capacity(1 << 20, file))
+            .begin_nd()
+            .map_err(|e| Error::io(path, e))?;
+        Ok(Self { path: path.into(), writer, file: tmp })
+    }
+
+    /// Appends values in C order.
+    pub fn write(&mut self, data: &[T]) -> Result<()> {
+        self.writer.extend(data.iter().copied()).map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// Checks that the shape is full, flushes, and puts the file in its place.
+    pub fn finish(self) -> Result<()> {
+        let Self { path, writer, file } = self;
+        writer.finish().map_err(|e| Error::io(&path, e))?;
+        file.persist(&path).map_err(|e| Error::io(&path, e.error))?;
+        Ok(())
+    }
 }
