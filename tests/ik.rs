@@ -120,8 +120,18 @@ proptest! {
             prop_assert!((&n * &n - &n).amax() < 1e-9);
         }
         // Damping bounds the inverse near a singularity.
-        let damped = min_norm_inverse(&j, 0.1).unwrap();
+        let damped = min_norm_inverse(&j, 0.01).unwrap();
         prop_assert!(damped.norm() <= pinv.norm() + 1e-12);
+        // One damping convention: the IK's step is the damped inverse applied to the error, and
+        // λ enters as J Jᵀ + λ 1 (each singular value σ of J becomes σ / (σ² + λ) in J⁺).
+        let e = nalgebra::Vector6::from_iterator((0..6).map(|_| rng.uniform(-1.0, 1.0)));
+        let step = screwbatch::kinematics::ik::dls_step(&j, &e, 0.01);
+        let applied = &damped * DVector::from_column_slice(e.as_slice());
+        prop_assert!((&step - &applied).amax() < 1e-9 * (1.0 + applied.amax()));
+        let sigma = nalgebra::SVD::new(j.clone(), false, false).singular_values;
+        let want = sigma.iter().map(|&s| s / (s * s + 0.01)).fold(0.0, f64::max);
+        let got = damped.clone().svd(false, false).singular_values.max();
+        prop_assert!((got - want).abs() < 1e-9 * want, "largest singular value of J⁺: {got} != {want}");
     }
 }
 
@@ -136,7 +146,7 @@ fn batched_resolution_matches_one_by_one() {
     let model = Model::new(&chain);
     for resolution in [
         Resolution::MinimumNorm { damping: 0.0 },
-        Resolution::MinimumNorm { damping: 0.05 },
+        Resolution::MinimumNorm { damping: 0.0025 },
         Resolution::InertiaWeighted,
     ] {
         let (qd, projectors) = resolve_batch(&chain, &q, &twists, resolution).unwrap();

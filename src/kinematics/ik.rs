@@ -77,10 +77,11 @@ fn clamp_to_limits(bounds: &[(f64, f64)], q: &mut [f64]) {
     }
 }
 
-/// The damped least-squares step `Jᵀ (J Jᵀ + λ 1)⁻¹ e`.
+/// The damped least-squares step `Jᵀ (J Jᵀ + λ 1)⁻¹ e`: the damped minimum-norm inverse
+/// ([`crate::kinematics::redundancy::min_norm_inverse`], the same convention for `λ`) applied
+/// to `e`, by a solve rather than an inverse.
 pub fn dls_step(j: &DMatrix<f64>, e: &Vector6<f64>, damping: f64) -> DVector<f64> {
-    let g = j * j.transpose() + DMatrix::identity(6, 6) * damping;
-    let y = g
+    let y = super::redundancy::damped_gram(j, damping)
         .cholesky()
         .expect("J Jᵀ + λ 1 is positive definite for λ > 0")
         .solve(&DVector::from_column_slice(e.as_slice()));

@@ -3,14 +3,34 @@
 
 use nalgebra::DMatrix;
 
-/// The minimum-norm inverse `J⁺ = Jᵀ (J Jᵀ + λ² 1)⁻¹`; `λ = 0` is the exact one of
+/// The minimum-norm inverse `J⁺ = Jᵀ (J Jᵀ + λ 1)⁻¹`; `λ = 0` is the exact one of
 /// `CONVENTIONS.md` (the text's eq. 2.8 prints the left inverse, for tall matrices), `λ > 0`
 /// the damped least-squares inverse that stays bounded near singularities. `None` if `J Jᵀ`
 /// is singular and `λ = 0`.
+///
+/// The damping `λ` is added to `J Jᵀ` as it is (m² and rad², Levenberg–Marquardt's form and
+/// Pinocchio's `damp`), here and in the inverse kinematics' step
+/// ([`crate::kinematics::ik::dls_step`]): one convention. Some texts write `λ²` for the same
+/// term; their `λ = 0.1` is our `0.01`.
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use screwbatch::kinematics::redundancy::min_norm_inverse;
+/// let j = DMatrix::from_row_slice(1, 2, &[3.0, 4.0]); // |J|² = 25
+/// let exact = min_norm_inverse(&j, 0.0).unwrap();
+/// assert!((exact[(0, 0)] - 3.0 / 25.0).abs() < 1e-15 && (exact[(1, 0)] - 4.0 / 25.0).abs() < 1e-15);
+/// let damped = min_norm_inverse(&j, 25.0).unwrap(); // Jᵀ / (25 + λ): half the exact inverse
+/// assert!((damped[(0, 0)] - 3.0 / 50.0).abs() < 1e-15);
+/// ```
 pub fn min_norm_inverse(j: &DMatrix<f64>, damping: f64) -> Option<DMatrix<f64>> {
+    Some(j.transpose() * damped_gram(j, damping).cholesky()?.inverse())
+}
+
+/// `J Jᵀ + λ 1`, the damped Gram matrix of the minimum-norm inverse and of the damped
+/// least-squares step.
+pub(crate) fn damped_gram(j: &DMatrix<f64>, damping: f64) -> DMatrix<f64> {
     let rows = j.nrows();
-    let g = j * j.transpose() + DMatrix::identity(rows, rows) * (damping * damping);
-    Some(j.transpose() * g.cholesky()?.inverse())
+    j * j.transpose() + DMatrix::identity(rows, rows) * damping
 }
 
 /// The inertia-weighted inverse `J# = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹` (2.24): of all joint velocities
@@ -30,7 +50,7 @@ pub fn null_space_projector(j: &DMatrix<f64>, inverse: &DMatrix<f64>) -> DMatrix
 /// Which generalised inverse resolves a task twist.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Resolution {
-    /// `J⁺ = Jᵀ (J Jᵀ + λ² 1)⁻¹`, damped by `λ`.
+    /// `J⁺ = Jᵀ (J Jᵀ + λ 1)⁻¹`, damped by `λ` (m², rad²: [`min_norm_inverse`]).
     MinimumNorm { damping: f64 },
     /// `J# = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹` (2.24), `M` by CRBA.
     InertiaWeighted,

@@ -183,7 +183,7 @@ fn sample(chain: &Chain, model: &Model, branch: usize, q: &[f64], task: &DVector
     // The exact minimum-norm inverse, damped only where J Jᵀ is singular: a damped J⁺ misses the
     // task a little, and could then undercut J#'s kinetic energy.
     let e = min_norm_inverse(&j, 0.0)
-        .or_else(|| min_norm_inverse(&j, 1e-6))
+        .or_else(|| min_norm_inverse(&j, 1e-12))
         .map(|p| p * task)
         .unwrap_or_else(|| DVector::from_element(q.len(), f64::NAN));
     let w = weighted_inverse(&j, &m)
