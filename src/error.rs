@@ -78,8 +78,31 @@ pub enum Error {
     /// the command line shows its flag instead (`--voxel`).
     #[error("{name} = {value}: {message}")]
     Parameter { name: &'static str, value: String, message: String },
+
+    // --- what a computation cannot do ---------------------------------------------------------
+    /// A kernel's own limit (its joints, its constants, its precision), named with the kernel.
+    #[error("{kernel}: {message}")]
+    KernelLimit { kernel: &'static str, message: String },
+    /// A backend that this build of the crate lacks.
+    #[error("the {backend} backend: screwbatch was built without its `{feature}` feature")]
+    NotBuilt { backend: &'static str, feature: &'static str },
+    /// Forward dynamics where nothing with mass moves with the last joints: `M` is singular.
+    #[error(
+        "'{chain}': forward dynamics needs mass beyond every joint, but nothing with mass moves with joint(s) {joints}: give the URDF links <inertial> elements"
+    )]
+    Massless { chain: String, joints: String },
+    /// An exact generalised inverse where `J Jᵀ` (or `J M⁻¹ Jᵀ`) is singular.
+    #[error("{input}: row {row}: J Jᵀ is singular here; resolve with damping")]
+    Singular { input: String, row: usize },
+    /// A study of self-motion on a chain without redundancy.
+    #[error("'{chain}' has {dof} joints: a self-motion needs more than 6")]
+    NotRedundant { chain: String, dof: usize },
+    /// No inverse-kinematics solve reached the target.
+    #[error("no IK solution reached the target from {seeds} seeds: is it within reach (and the limits)?")]
+    Unreached { seeds: usize },
+    /// A command-line argument that cannot be used: the command line's own checks, in its words.
     #[error("{0}")]
-    Unsupported(String),
+    Usage(String),
 }
 
 impl Error {

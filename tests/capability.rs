@@ -362,7 +362,7 @@ fn bad_options_are_named() {
         let e = capability::run_fast(&chain, &options, |_| {}).unwrap_err();
         assert!(matches!(&e, screwbatch::Error::Parameter { name: n, .. } if *n == name), "{name}: {e}");
     }
-    let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter".into()));
+    let no_gpu = || Err(screwbatch::Error::NoAdapter { detail: String::new() });
     let gpu = Some(screwbatch::batch::BackendName::Gpu);
     let f64 = Some(screwbatch::layout::Precision::F64);
     let e = capability::run(&chain, &Options::new(100), gpu, f64, no_gpu, |_| {}).unwrap_err();

@@ -22,9 +22,11 @@ use screwbatch::{Chain, Error, Frame};
 fn err(e: Error) -> PyErr {
     let message = e.to_string();
     match e {
-        Error::NoAdapter { .. } | Error::MissingFeature { .. } | Error::DeviceLost(_) | Error::Gpu(_) => {
-            PyRuntimeError::new_err(message)
-        }
+        Error::NoAdapter { .. }
+        | Error::MissingFeature { .. }
+        | Error::DeviceLost(_)
+        | Error::Gpu(_)
+        | Error::NotBuilt { .. } => PyRuntimeError::new_err(message),
         Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(message)
         }

@@ -128,9 +128,7 @@ impl Backend {
             #[cfg(not(feature = "gpu"))]
             BackendName::Gpu => {
                 let _ = context;
-                return Err(Error::Unsupported(
-                    "the GPU backend: screwbatch was built without its gpu feature".into(),
-                ));
+                return Err(Error::NotBuilt { backend: "GPU", feature: "gpu" });
             }
         })
     }

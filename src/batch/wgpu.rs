@@ -87,10 +87,13 @@ impl Kernels for Gpu {
     /// are refused rather than ignored.
     fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {
         if options.damping != GPU_DAMPING {
-            return Err(Error::Unsupported(format!(
-                "inverse kinematics on the GPU: the starting damping is {GPU_DAMPING:e} in the kernel, not {:e}",
-                options.damping
-            )));
+            return Err(Error::KernelLimit {
+                kernel: "inverse kinematics on the GPU",
+                message: format!(
+                    "the starting damping is {GPU_DAMPING:e} in the kernel, not {:e}",
+                    options.damping
+                ),
+            });
         }
         let gpu_options = GpuIkOptions {
             position_tolerance: options.position_tolerance,

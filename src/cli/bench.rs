@@ -50,7 +50,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         vec![1_000, 10_000, 100_000, 1_000_000]
     });
     if sizes.contains(&0) {
-        return Err(Error::Unsupported("--sizes: a batch of 0 measures nothing".into()));
+        return Err(Error::Usage("--sizes: a batch of 0 measures nothing".into()));
     }
     let asked = args.backends.is_some();
     let mut backends = match &args.backends {

@@ -90,7 +90,7 @@ impl Kernel {
 
     pub fn parse(s: &str) -> Result<Self> {
         Self::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
-            Error::Unsupported(format!(
+            Error::Usage(format!(
                 "unknown kernel '{s}': the bench has {} so far",
                 Self::ALL.map(|k| k.name()).join(", ")
             ))
@@ -126,7 +126,7 @@ impl Backend {
             "cpu-ref" => Ok(Backend::CpuRef),
             "cpu" => Ok(Backend::Cpu),
             "gpu" => Ok(Backend::Gpu),
-            other => Err(Error::Unsupported(format!("unknown backend '{other}': use cpu-ref, cpu or gpu"))),
+            other => Err(Error::Usage(format!("unknown backend '{other}': use cpu-ref, cpu or gpu"))),
         }
     }
 }

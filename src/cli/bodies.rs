@@ -110,7 +110,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         None => rigid::random_bodies(args.bodies, args.seed),
     };
     if bodies.is_empty() {
-        return Err(Error::Unsupported("no bodies: give --bodies 1 or more, or a non-empty --input".into()));
+        return Err(Error::Usage("no bodies: give --bodies 1 or more, or a non-empty --input".into()));
     }
     let n_bodies = bodies.len();
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("bodies"));

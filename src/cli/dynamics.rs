@@ -108,7 +108,7 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
             .find_map(|(p, n)| p.as_ref().map(|_| n)),
     };
     if let Some(flag) = misplaced {
-        return Err(Error::Unsupported(format!("--algo {}: {flag} does not apply", algo.name())));
+        return Err(Error::Usage(format!("--algo {}: {flag} does not apply", algo.name())));
     }
     let dof = chain.dof();
     let mut input = npy::RowReader::open(&args.q)?;

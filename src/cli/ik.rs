@@ -41,7 +41,7 @@ pub struct IkArgs {
 pub fn run(args: IkArgs) -> Result<()> {
     let chain = args.robot.load()?;
     if args.seeds == 0 {
-        return Err(Error::Unsupported("--seeds 0: give at least one seed per target".into()));
+        return Err(Error::Usage("--seeds 0: give at least one seed per target".into()));
     }
     let (targets, dtype) = super::read_poses(&args.targets)?;
     let robot = Robot::new(&chain, &args.backend.open(&args.gpu, dtype)?)?;

@@ -223,7 +223,7 @@ pub fn parse_numbers(flag: &str, s: &str, count: usize) -> Result<Vec<f64>> {
     let values: Vec<f64> =
         parts.iter().filter_map(|p| p.parse().ok()).filter(|x: &f64| x.is_finite()).collect();
     if parts.len() != count || values.len() != count {
-        return Err(screwbatch::Error::Unsupported(format!("{flag} '{s}': give {count} finite numbers")));
+        return Err(screwbatch::Error::Usage(format!("{flag} '{s}': give {count} finite numbers")));
     }
     Ok(values)
 }

@@ -51,10 +51,7 @@ fn target_pose(chain: &Chain, args: &RedundancyArgs) -> Result<Pose> {
     let v = parse_numbers("--target", args.target.as_deref().unwrap_or(""), 7)?;
     let quat = Quaternion::new(v[3], v[4], v[5], v[6]);
     if (quat.norm() - 1.0).abs() > 1e-3 {
-        return Err(Error::Unsupported(format!(
-            "--target: the quaternion has norm {:.4}, not 1",
-            quat.norm()
-        )));
+        return Err(Error::Usage(format!("--target: the quaternion has norm {:.4}, not 1", quat.norm())));
     }
     let r = UnitQuaternion::from_quaternion(quat).to_rotation_matrix().into_inner();
     Ok(Pose::new(r, Vector3::new(v[0], v[1], v[2])))
@@ -65,14 +62,10 @@ pub fn run(args: RedundancyArgs) -> Result<()> {
     // The study weighs joint velocities by the mass matrix: it uses the inertias.
     args.inertia.check(&chain)?;
     if chain.dof() <= 6 {
-        return Err(Error::Unsupported(format!(
-            "'{}' has {} joints: a self-motion needs more than 6",
-            chain.name(),
-            chain.dof()
-        )));
+        return Err(Error::NotRedundant { chain: chain.name().to_string(), dof: chain.dof() });
     }
     if args.seeds == 0 {
-        return Err(Error::Unsupported("--seeds 0: give at least one seed".into()));
+        return Err(Error::Usage("--seeds 0: give at least one seed".into()));
     }
     let target = target_pose(&chain, &args)?;
     let out =

@@ -108,7 +108,7 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         ));
     }
     if options.samples == 0 {
-        return Err(Error::Unsupported("--samples 0: a study needs at least one sample".into()));
+        return Err(Error::Usage("--samples 0: a study needs at least one sample".into()));
     }
     let (first, end) = options.range();
     let bar = progress_bar(options.refine.map_or(end, |r| r.max_samples.max(options.samples)), args.quiet);

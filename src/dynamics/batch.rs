@@ -191,9 +191,5 @@ pub(crate) fn massless(chain: &Chain) -> Error {
         .take_while(|(_, b)| b.mass == 0.0)
         .map(|(j, _)| j.name.as_str())
         .collect();
-    Error::Unsupported(format!(
-        "'{}': forward dynamics needs mass beyond every joint, but nothing with mass moves with joint(s) {}: give the URDF links <inertial> elements",
-        chain.name(),
-        names.join(", ")
-    ))
+    Error::Massless { chain: chain.name().to_string(), joints: names.join(", ") }
 }

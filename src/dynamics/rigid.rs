@@ -37,10 +37,11 @@ impl Integrator {
 
     pub fn parse(s: &str) -> Result<Self> {
         Self::ALL.into_iter().find(|i| i.name() == s).ok_or_else(|| {
-            Error::Unsupported(format!(
-                "unknown integrator '{s}': use {}",
-                Self::ALL.map(|i| i.name()).join(", ")
-            ))
+            Error::parameter(
+                "integrator",
+                s,
+                format!("unknown integrator: use {}", Self::ALL.map(|i| i.name()).join(", ")),
+            )
         })
     }
 }
@@ -58,10 +59,7 @@ pub struct Principal {
 impl Principal {
     pub fn of(inertia: &SpatialInertia) -> Result<Self> {
         if !(inertia.mass > 0.0) {
-            return Err(Error::Unsupported(format!(
-                "a free body needs a positive mass, not {}",
-                inertia.mass
-            )));
+            return Err(Error::parameter("mass", inertia.mass, "a free body needs a positive mass"));
         }
         let eig = SymmetricEigen::new(inertia.inertia_com);
         let mut r = eig.eigenvectors;

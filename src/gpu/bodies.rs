@@ -82,10 +82,13 @@ pub fn resident(
 ) -> Result<ResidentKernel> {
     steps.check()?;
     if steps.record_every != 0 || steps.steps > SEGMENT {
-        return Err(Error::Unsupported(format!(
-            "a resident run of the bodies is one segment without records (up to {SEGMENT} steps), not {} steps recording every {}",
-            steps.steps, steps.record_every
-        )));
+        return Err(Error::KernelLimit {
+            kernel: "the bodies kernel, resident",
+            message: format!(
+                "one segment without records (up to {SEGMENT} steps), not {} steps recording every {}",
+                steps.steps, steps.record_every
+            ),
+        });
     }
     ctx.require(precision)?;
     let input = body_rows(&prepare(bodies, states, body_wrenches)?);

@@ -306,11 +306,14 @@ impl Constants {
         let bytes = vec4s * 4 * precision.size();
         let limit = ctx.adapter().max_uniform_buffer_binding_size;
         if bytes as u64 > limit {
-            return Err(Error::Unsupported(format!(
-                "the {label} needs {bytes} bytes of constants in {}, more than the {limit} of a uniform buffer on {}",
-                precision.name(),
-                ctx.adapter().name
-            )));
+            return Err(Error::KernelLimit {
+                kernel: "a GPU kernel's constants",
+                message: format!(
+                    "the {label} needs {bytes} bytes in {}, more than the {limit} of a uniform buffer on {}",
+                    precision.name(),
+                    ctx.adapter().name
+                ),
+            });
         }
         // A new buffer reads as zeros past `data`.
         let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {

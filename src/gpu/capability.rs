@@ -48,9 +48,10 @@ impl<'a> GpuMap<'a> {
     ) -> Result<Self> {
         let dof = chain.chain().dof();
         if chain.precision() != Precision::F32 || dof > 32 {
-            return Err(Error::Unsupported(format!(
-                "the capability kernel runs in f32 on chains of up to 32 joints ({dof} here)"
-            )));
+            return Err(Error::KernelLimit {
+                kernel: "the capability kernel",
+                message: format!("it runs in f32 on chains of up to 32 joints ({dof} here)"),
+            });
         }
         let shape = Shape {
             dof: dof as u32,

@@ -45,10 +45,13 @@ impl GpuChain {
         let mut constants = Constants::new(ctx, "chain", &data, precision)?;
         if chain.is_coupled() {
             if joints > MAX_COUPLED_JOINTS {
-                return Err(Error::Unsupported(format!(
-                    "'{}': a coupled chain of {joints} joints; the GPU kernels take {MAX_COUPLED_JOINTS} at most",
-                    chain.name()
-                )));
+                return Err(Error::KernelLimit {
+                    kernel: "the GPU kernels",
+                    message: format!(
+                        "'{}' is a coupled chain of {joints} joints; they take {MAX_COUPLED_JOINTS} at most",
+                        chain.name()
+                    ),
+                });
             }
             let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
             for (k, c) in coordinate_of.iter_mut().zip(chain.coupling()) {

@@ -136,13 +136,17 @@ pub(crate) fn reduce(
     mut progress: impl FnMut(u64),
 ) -> Result<Reduced> {
     if chain.precision() != Precision::F32 {
-        return Err(Error::Unsupported("the workspace kernel runs in f32 only".into()));
+        return Err(Error::KernelLimit {
+            kernel: "the workspace kernel",
+            message: "it runs in f32 only".into(),
+        });
     }
     let dof = chain.chain().dof();
     if dof > 32 {
-        return Err(Error::Unsupported(format!(
-            "the workspace kernel takes chains of up to 32 joints, not {dof}"
-        )));
+        return Err(Error::KernelLimit {
+            kernel: "the workspace kernel",
+            message: format!("it takes chains of up to 32 joints, not {dof}"),
+        });
     }
     let shape =
         Shape { dof: dof as u32, chain_vec4s: chain.constants().vec4s, coupling: chain.constants().coupling };

@@ -91,9 +91,7 @@ pub fn resolve_batch(
                 Resolution::MinimumNorm { damping } => min_norm_inverse(&j, damping),
                 Resolution::InertiaWeighted => weighted_inverse(&j, &crate::dynamics::crba(&model, qi)),
             }
-            .ok_or_else(|| {
-                crate::Error::Unsupported(format!("row {row}: J Jᵀ is singular here; resolve with damping"))
-            })?;
+            .ok_or_else(|| crate::Error::Singular { input: "configurations".into(), row })?;
             let qd = &inverse * nalgebra::DVector::from_column_slice(t);
             let projector = null_space_projector(&j, &inverse);
             Ok((qd.as_slice().to_vec(), projector.transpose().as_slice().to_vec()))

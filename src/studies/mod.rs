@@ -85,11 +85,11 @@ pub enum Runner {
 /// use screwbatch::batch::BackendName;
 /// use screwbatch::layout::Precision;
 /// use screwbatch::studies::{Runner, runner};
-/// let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter here".into()));
+/// let no_gpu = || Err(screwbatch::Error::NoAdapter { detail: " here".into() });
 /// let (r, _) = runner("workspace", Some(BackendName::Cpu), Some(Precision::F64), no_gpu)?;
 /// assert!(matches!(r, Runner::Reference));
 /// let (r, note) = runner("workspace", None, None, no_gpu)?;
-/// assert!(matches!(r, Runner::Fast) && note.unwrap().contains("no adapter here"));
+/// assert!(matches!(r, Runner::Fast) && note.unwrap().contains("no GPU adapter found here"));
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 pub fn runner<C>(
@@ -124,9 +124,7 @@ where
         #[cfg(not(feature = "gpu"))]
         (Some(BackendName::Gpu), false) => {
             let _ = context;
-            return Err(Error::Unsupported(
-                "the GPU backend: screwbatch was built without its gpu feature".into(),
-            ));
+            return Err(Error::NotBuilt { backend: "GPU", feature: "gpu" });
         }
         #[cfg(not(feature = "gpu"))]
         (None, false) => {

@@ -211,10 +211,7 @@ pub fn from_solutions(
 ) -> Result<Study> {
     let converged: Vec<Vec<f64>> = found.iter().filter(|s| s.converged).map(|s| s.q.clone()).collect();
     if converged.is_empty() {
-        return Err(Error::Unsupported(format!(
-            "no IK solution reached the target from {} seeds: is it within reach (and the limits)?",
-            found.len()
-        )));
+        return Err(Error::Unreached { seeds: found.len() });
     }
     // Branches from at most 3000 solutions.
     let stride = converged.len().div_ceil(3000);

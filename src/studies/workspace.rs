@@ -274,12 +274,12 @@ fn on_cpu(
 ///     refine: None,
 ///     shard: None,
 /// };
-/// let no_gpu = || Err(screwbatch::Error::Unsupported("no adapter here".into()));
+/// let no_gpu = || Err(screwbatch::Error::NoAdapter { detail: " here".into() });
 /// let (ws, note) = workspace::run(&chain, &options, Some(BackendName::Cpu), Some(Precision::F64), no_gpu, |_| {})?;
 /// assert_eq!((ws.backend.as_str(), note), ("cpu-ref", None)); // f64 on the CPU: the reference
 /// let (ws, note) = workspace::run(&chain, &options, None, None, no_gpu, |_| {})?;
 /// assert_eq!(ws.backend, "cpu");
-/// assert!(note.unwrap().contains("no adapter here"));
+/// assert!(note.unwrap().contains("no GPU adapter found here"));
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 pub fn run<C>(
