@@ -138,9 +138,55 @@ fn base_acceleration(gravity: &Vector3<f64>) -> Vector6<f64> {
 /// Inverse dynamics, the recursive Newton–Euler algorithm: `τ = M q̈ + C q̇ + g`. Outward,
 /// `Ṫ_i = X_i Ṫ_{i−1} + A_i q̈_i + c_i`; inward, each link's wrench by (1.40),
 /// `W_i = I_i Ṫ_i − ad_{T_i}ᵀ I_i T_i + X_{i+1}ᵀ W_{i+1}`, and `τ_i = A_iᵀ W_i`.
-#[doc(alias = "InverseDynamics")]
 ///
 /// A chain with branches ([`Chain::branches`]) adds theirs: `τ = τ_chain + Σ τ_b`.
+///
+/// The 3-link arm of Modern Robotics' code library (its `GravityForces`, `VelQuadraticForces`
+/// and `MassMatrix` examples), built from its own link frames `M_{i−1,i}`, inertias `G_i` at
+/// the links' centres of mass and screw axes `S_i` (the first, `(1, 0, 1, 0, 1, 0)`, as
+/// published: not a unit axis, which the reference takes as it is), against its published
+/// digits (8 significant: within 1e-7):
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::dynamics::{Model, crba, rnea};
+/// use screwbatch::model::{Joint, JointKind};
+/// use screwbatch::{Chain, Pose, SpatialInertia, Twist};
+/// let frame = |r: [f64; 9], p: [f64; 3]| Pose::new(Matrix3::from_row_slice(&r), Vector3::from(p));
+/// let id = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+/// let m01 = frame(id, [0.0, 0.0, 0.089159]);
+/// let m12 = frame([0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0], [0.28, 0.13585, 0.0]);
+/// let (m23, m34) = (frame(id, [0.0, -0.1197, 0.395]), frame(id, [0.0, 0.0, 0.14225]));
+/// let homes = vec![m01, m01 * m12, m01 * m12 * m23];
+/// let body = |m: f64, j: [f64; 3]| {
+///     SpatialInertia::from_parts(m, Vector3::zeros(), Matrix3::from_diagonal(&Vector3::from(j)))
+/// };
+/// let bodies = vec![
+///     body(3.7, [0.010267, 0.010267, 0.00666]),
+///     body(8.393, [0.22689, 0.22689, 0.0151074]),
+///     body(2.275, [0.0494433, 0.0494433, 0.004095]),
+/// ];
+/// let s = |x: [f64; 6]| Twist::new(Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+/// let screws =
+///     vec![s([1.0, 0.0, 1.0, 0.0, 1.0, 0.0]), s([0.0, 1.0, 0.0, -0.089, 0.0, 0.0]), s([0.0, 1.0, 0.0, -0.089, 0.0, 0.425])];
+/// let joints = (1..=3).map(|i| Joint::new(&format!("j{i}"), JointKind::Revolute, None, &format!("l{i}"))).collect();
+/// let tip = homes[2] * m34;
+/// let chain = Chain::new("mr".into(), "base".into(), "l3".into(), joints, screws, homes, tip, bodies);
+/// let model = Model::new(&chain);
+/// let (q, zero) = ([0.1, 0.1, 0.1], [0.0; 3]);
+/// let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-7);
+/// let g = rnea(&model, &q, &zero, &zero, &Vector3::new(0.0, 0.0, -9.8)); // GravityForces
+/// assert!(close(g.as_slice(), &[28.40331262, -37.64094817, -5.4415892]), "{g}");
+/// let c = rnea(&model, &q, &[0.1, 0.2, 0.3], &zero, &Vector3::zeros()); // VelQuadraticForces
+/// assert!(close(c.as_slice(), &[0.26453118, -0.05505157, -0.00689132]), "{c}");
+/// let m = crba(&model, &q); // MassMatrix (symmetric)
+/// let published = [
+///     [22.5433380, -0.307146754, -0.00718426391],
+///     [-0.307146754, 1.96850717, 0.432157368],
+///     [-0.00718426391, 0.432157368, 0.191630858],
+/// ];
+/// assert!(close(m.as_slice(), published.as_flattened()), "{m}");
+/// ```
+#[doc(alias = "InverseDynamics")]
 pub fn rnea(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], gravity: &Vector3<f64>) -> DVector<f64> {
     let (qj, qdj, qddj) = (model.expand(q), model.expand(qd), model.expand(qdd));
     let own = model.reduce(rnea_links(model, &qj, &qdj, &qddj, gravity));

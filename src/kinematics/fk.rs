@@ -10,6 +10,27 @@ use crate::model::Chain;
 ///
 /// `q` must have `chain.dof()` entries (see [`Chain::check_configuration`]); mimic joints turn
 /// by [`Chain::joint_values`].
+///
+/// The example of Modern Robotics' `FKinSpace`, with its published result (its third axis is a
+/// screw of pitch 0.1, which the reference takes as it is):
+/// ```
+/// use nalgebra::{Matrix3, Matrix4, Vector3};
+/// use screwbatch::kinematics::fk_space;
+/// use screwbatch::model::{Joint, JointKind};
+/// use screwbatch::{Chain, Pose, SpatialInertia, Twist};
+/// use std::f64::consts::{FRAC_PI_2, PI};
+/// let s = |x: [f64; 6]| Twist::new(Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+/// let screws = vec![s([0.0, 0.0, 1.0, 4.0, 0.0, 0.0]), s([0.0, 0.0, 0.0, 0.0, 1.0, 0.0]), s([0.0, 0.0, -1.0, -6.0, 0.0, -0.1])];
+/// let kinds = [JointKind::Revolute, JointKind::Prismatic, JointKind::Revolute];
+/// let joints = kinds.iter().enumerate().map(|(i, &k)| Joint::new(&format!("j{i}"), k, None, &format!("l{i}"))).collect();
+/// let m = Matrix4::new(-1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 6.0, 0.0, 0.0, -1.0, 2.0, 0.0, 0.0, 0.0, 1.0);
+/// let none = SpatialInertia::from_parts(0.0, Vector3::zeros(), Matrix3::zeros());
+/// let homes = vec![Pose::identity(); 3]; // the links' frames: only the dynamics read them
+/// let chain = Chain::new("mr".into(), "base".into(), "l2".into(), joints, screws, homes, Pose::from_matrix(&m), vec![none; 3]);
+/// let h = fk_space(&chain, &[FRAC_PI_2, 3.0, PI]).to_matrix();
+/// let want = Matrix4::new(0.0, 1.0, 0.0, -5.0, 1.0, 0.0, 0.0, 4.0, 0.0, 0.0, -1.0, 1.68584073, 0.0, 0.0, 0.0, 1.0);
+/// assert!((h - want).abs().max() < 1e-8, "{h}");
+/// ```
 #[doc(alias = "FKinSpace")]
 pub fn fk_space(chain: &Chain, q: &[f64]) -> Pose {
     product_of_exponentials(chain.space_screws(), &chain.joint_values(q)) * *chain.home()

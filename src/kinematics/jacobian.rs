@@ -35,6 +35,48 @@ impl Frame {
 
 /// The 6×dof Jacobian of `chain` at `q` in `frame`, rows `(ω, v)`. Where mimic joints follow a
 /// coordinate, its column gathers theirs: `J_q = J_θ G` ([`Chain::gather_columns`]).
+///
+/// The examples of Modern Robotics' `JacobianSpace` and `JacobianBody` (the same four screw
+/// axes, as `S_i` and as `B_i`: with the tool's home at the base frame, `B_i = S_i`), with their
+/// published results:
+/// ```
+/// use nalgebra::{DMatrix, Matrix3, Vector3};
+/// use screwbatch::kinematics::{Frame, jacobian};
+/// use screwbatch::model::{Joint, JointKind};
+/// use screwbatch::{Chain, Pose, SpatialInertia, Twist};
+/// let s = |x: [f64; 6]| Twist::new(Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+/// let screws = vec![
+///     s([0.0, 0.0, 1.0, 0.0, 0.2, 0.2]),
+///     s([1.0, 0.0, 0.0, 2.0, 0.0, 3.0]),
+///     s([0.0, 1.0, 0.0, 0.0, 2.0, 1.0]),
+///     s([1.0, 0.0, 0.0, 0.2, 0.3, 0.4]),
+/// ];
+/// let joints = (0..4).map(|i| Joint::new(&format!("j{i}"), JointKind::Revolute, None, &format!("l{i}"))).collect();
+/// let none = SpatialInertia::from_parts(0.0, Vector3::zeros(), Matrix3::zeros());
+/// let (homes, inertias) = (vec![Pose::identity(); 4], vec![none; 4]);
+/// let chain = Chain::new("mr".into(), "base".into(), "l3".into(), joints, screws, homes, Pose::identity(), inertias);
+/// let q = [0.2, 1.1, 0.1, 1.2];
+/// #[rustfmt::skip]
+/// let space = DMatrix::from_row_slice(6, 4, &[
+///     0.0, 0.98006658, -0.09011564, 0.95749426,
+///     0.0, 0.19866933, 0.4445544, 0.28487557,
+///     1.0, 0.0, 0.89120736, -0.04528405,
+///     0.0, 1.95218638, -2.21635216, -0.51161537,
+///     0.2, 0.43654132, -2.43712573, 2.77535713,
+///     0.2, 2.96026613, 3.23573065, 2.22512443,
+/// ]);
+/// #[rustfmt::skip]
+/// let body = DMatrix::from_row_slice(6, 4, &[
+///     -0.04528405, 0.99500417, 0.0, 1.0,
+///     0.74359313, 0.09304865, 0.36235775, 0.0,
+///     -0.66709716, 0.03617541, -0.93203909, 0.0,
+///     2.32586047, 1.66809, 0.56410831, 0.2,
+///     -1.44321167, 2.94561275, 1.43306521, 0.3,
+///     -2.06639565, 1.82881722, -1.58868628, 0.4,
+/// ]);
+/// assert!((jacobian(&chain, &q, Frame::Space) - space).amax() < 1e-7);
+/// assert!((jacobian(&chain, &q, Frame::Body) - body).amax() < 1e-7);
+/// ```
 #[doc(alias = "JacobianSpace")]
 #[doc(alias = "JacobianBody")]
 pub fn jacobian(chain: &Chain, q: &[f64], frame: Frame) -> DMatrix<f64> {
