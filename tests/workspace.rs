@@ -151,6 +151,51 @@ fn shards_merge_into_the_single_run_on_every_backend() {
         assert_eq!((m.near_singular, m.outside), (single.near_singular, single.outside), "{name}");
         assert!(single.counts.iter().sum::<u64>() + single.outside == 30_011, "{name}: every sample counted");
     }
+
+    // merge_shards: any order, every shard once; the table that a study writes reads back as
+    // its reduction (the per-voxel fields; the extremes are the summary's).
+    let (_, run) = &backends[1];
+    let shard = |k| Options { shard: Some(Shard { index: k, count: 3 }), ..o.clone() };
+    let parts: Vec<_> = [3, 1, 2]
+        .map(|k| {
+            let w = run(&shard(k));
+            let r = w.reduction.clone();
+            let table = w.voxel_table();
+            let sums: Vec<u64> =
+                (0..r.counts.len()).filter(|&v| r.is_occupied(v)).map(|v| r.sum_fixed[v]).collect();
+            let mut back = workspace::Workspace::reduction_from_table(
+                &w.grid,
+                &table,
+                &sums,
+                r.histogram.clone(),
+                r.hist_max,
+                "voxels",
+            )
+            .unwrap();
+            assert_eq!((&back.counts, &back.sum_fixed, &back.refined), (&r.counts, &r.sum_fixed, &r.refined));
+            assert_eq!((&back.max_manipulability, &back.histogram), (&r.max_manipulability, &r.histogram));
+            (back.bbox_min, back.bbox_max, back.reach_min, back.reach_max) =
+                (r.bbox_min, r.bbox_max, r.reach_min, r.reach_max);
+            (back.near_singular, back.outside) = (r.near_singular, r.outside);
+            (screwbatch::studies::ShardRange::of(Shard { index: k, count: 3 }, 30_011), back)
+        })
+        .into();
+    let single = run(&o).reduction;
+    let m = workspace::merge_shards(parts.clone()).unwrap();
+    assert_eq!(
+        (&m.counts, &m.sum_fixed, &m.histogram),
+        (&single.counts, &single.sum_fixed, &single.histogram)
+    );
+    assert_eq!(m.occupied_at.iter().map(|p| p.0).collect::<Vec<_>>(), [10_003, 20_007, 30_011]);
+    assert_eq!(m.occupied_at.last().unwrap().1, single.occupied());
+    let missing = workspace::merge_shards(parts[..2].to_vec()).unwrap_err().to_string();
+    assert!(missing.contains("shards [2] of 3 are missing"), "{missing}");
+    let twice =
+        workspace::merge_shards(vec![parts[0].clone(), parts[0].clone(), parts[1].clone()]).unwrap_err();
+    assert!(twice.to_string().contains("shard 3 is given twice"), "{twice}");
+    let bad =
+        workspace::Workspace::reduction_from_table(&run(&o).grid, &[0.0; 10], &[0], vec![0; 4], 1.0, "v.npy");
+    assert!(bad.unwrap_err().to_string().starts_with("v.npy: 10 values and 1 sums"));
 }
 
 #[test]

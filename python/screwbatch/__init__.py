@@ -30,7 +30,7 @@ import numpy as np
 from . import _screwbatch
 from ._screwbatch import Gpu, adapters, builtins
 
-__all__ = ["Robot", "Gpu", "adapters", "builtins", "capability", "workspace"]
+__all__ = ["Robot", "Gpu", "adapters", "builtins", "capability", "merge_workspace", "workspace"]
 
 _STANDARD_GRAVITY = (0.0, 0.0, -9.81)
 
@@ -219,6 +219,7 @@ def workspace(
     refine=True,
     tolerance=0.005,
     max_samples=None,
+    shard=None,
 ):
     """The workspace study of ``screwbatch workspace``: ``samples`` configurations uniform
     within the limits (``sampler="random"`` or ``"sobol"``), their tips binned in cubic voxels
@@ -233,6 +234,10 @@ def workspace(
 
     ``backend=None`` is the command line's default: the GPU, else the fast CPU path (with a
     warning); ``precision="f64"`` runs the f64 reference on the CPU.
+
+    ``shard=(k, n)`` (with ``refine=False``) runs the k-th of n equal ranges of the samples, as
+    ``screwbatch workspace --shard k/n``: on n workers (processes, machines, Ray tasks), whose
+    results ``merge_workspace`` joins into the single run's, bit for bit.
 
     Returns a dict: ``summary`` (the CLI's summary.json: volume and its convergence, bounding
     box, reach, manipulability percentiles, near-singular fraction, wall time), ``voxels`` (one
@@ -251,11 +256,87 @@ def workspace(
     20000
     """
     name, gpu = (None, None) if backend is None else _backend(backend)
+    if shard is not None:
+        try:
+            k, n = (int(v) for v in shard)
+        except (TypeError, ValueError):
+            raise ValueError(f"shard={shard!r}: give (k, n), the k-th (1 to n) of n ranges") from None
+        shard = (k, n)
     return _screwbatch.workspace(
         robot._r, int(samples), float(voxel), int(seed), sampler, float(sigma_threshold),
         bool(save_samples), name, gpu, precision, bool(refine), float(tolerance),
-        None if max_samples is None else int(max_samples),
+        None if max_samples is None else int(max_samples), shard,
     )
+
+
+# What a shard's summary must share with the others' to be of the same study.
+_STUDY_KEYS = ("robot", "tip", "dof", "samples", "sampler", "seed", "grid")
+
+
+def merge_workspace(parts):
+    """The shards of one uniform workspace study (``workspace(..., refine=False, shard=(k, n))``
+    for k = 1..n) merged into the single run, as ``screwbatch merge`` does: counts, fixed-point
+    manipulability sums and the histogram add, maxima and the bounding box take the extremes,
+    and the measures are read again, so that the result is ``workspace(..., refine=False)``'s
+    bit for bit (but ``wall_s``: the summary says ``backend: "merged"`` and lists the shards in
+    ``merged_from``). The shards may come in any order; each must be there once.
+
+    The parts are plain dicts of NumPy arrays and JSON values, so that they travel between
+    processes as they are (pickled by ``multiprocessing``, Ray or Dask).
+
+    >>> import screwbatch as sb
+    >>> arm = sb.Robot("ur5e")
+    >>> run = lambda **k: sb.workspace(arm, samples=9_000, voxel=0.1, backend="cpu", refine=False, **k)
+    >>> merged = sb.merge_workspace([run(shard=(k, 3)) for k in (3, 1, 2)])
+    >>> single = run()
+    >>> bool((merged["voxels"] == single["voxels"]).all()), merged["summary"]["reachable_volume_m3"] == single["summary"]["reachable_volume_m3"]
+    (True, True)
+    """
+    parts = list(parts)
+    if not parts:
+        raise ValueError("merge_workspace: no parts; give every shard of one study")
+    summaries = []
+    for i, p in enumerate(parts):
+        s = p.get("summary", {}) if isinstance(p, dict) else {}
+        if "voxel_sums" not in p or s.get("shard") is None or s.get("refinement") is not None:
+            raise ValueError(
+                f"part {i}: not a shard of a uniform study: merge the results of "
+                "workspace(..., refine=False, shard=(k, n))"
+            )
+        summaries.append(s)
+    first = summaries[0]
+
+    def key(s):
+        return ([s.get(k) for k in _STUDY_KEYS], s["shard"]["count"],
+                s["near_singular"]["sigma_min_below"], s["manipulability"]["histogram_max"])
+
+    for i, s in enumerate(summaries):
+        if key(s) != key(first):
+            raise ValueError(f"part {i} (shard {s['shard']['index']}): a shard of another study than part 0's")
+    g = first["grid"]
+    shards = []
+    for p, s in zip(parts, summaries):
+        r, box = s["shard"], s["bounding_box"]
+        voxels = np.ascontiguousarray(p["voxels"], dtype=np.float64)
+        sums = np.ascontiguousarray(p["voxel_sums"], dtype=np.uint64)
+        histogram = np.ascontiguousarray(p["histogram"], dtype=np.uint64)
+        extremes = (box["min"], box["max"], s["reach_min_m"], s["reach_max_m"],
+                    s["near_singular"]["count"], s["samples_outside_grid"])
+        shards.append(((r["index"], r["count"], r["of_samples"], r["first"], r["end"]), voxels, sums,
+                       histogram, extremes))
+    out = _screwbatch.merge_workspace(
+        (g["origin"], g["voxel"], g["dims"]), first["manipulability"]["histogram_max"], first["samples"],
+        first["near_singular"]["sigma_min_below"], shards,
+    )
+    summary = dict(first)
+    summary.update(out.pop("measures"))
+    for k in ("shard", "throughput_per_s", "wall_s"):
+        summary.pop(k, None)
+    ordered = sorted(summaries, key=lambda s: s["shard"]["index"])
+    summary["backend"], summary["adapter"] = "merged", f"{len(parts)} shards"
+    summary["merged_from"] = [{k: s.get(k) for k in ("shard", "backend", "adapter", "wall_s")} for s in ordered]
+    out["summary"] = summary
+    return out
 
 
 def capability(

@@ -112,7 +112,9 @@ def workspace(
     refine: bool = True,
     tolerance: float = 0.005,
     max_samples: int | None = None,
+    shard: tuple[int, int] | None = None,
 ) -> dict[str, object]: ...
+def merge_workspace(parts: Sequence[dict[str, object]]) -> dict[str, object]: ...
 def capability(
     robot: Robot,
     samples: int = 100_000_000,

@@ -586,7 +586,7 @@ fn summary_dict(py: Python<'_>, summary: serde_json::Result<String>) -> PyResult
 /// `counts` and `max_manipulability` of shape `dims`, indexed `[ix, iy, iz]`; with
 /// `save_samples`, `samples` (one row per sample, columns `sample_columns`).
 #[pyfunction]
-#[pyo3(signature = (robot, samples, voxel, seed, sampler, sigma_threshold, save_samples, backend, gpu, precision, refine, tolerance, max_samples))]
+#[pyo3(signature = (robot, samples, voxel, seed, sampler, sigma_threshold, save_samples, backend, gpu, precision, refine, tolerance, max_samples, shard))]
 #[allow(clippy::too_many_arguments)]
 fn workspace<'py>(
     py: Python<'py>,
@@ -603,9 +603,10 @@ fn workspace<'py>(
     refine: bool,
     tolerance: f64,
     max_samples: Option<u64>,
+    shard: Option<(u32, u32)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use screwbatch::sampling::Sampler;
-    use screwbatch::studies::workspace::{self as ws, Options, SAMPLE_TAIL, Workspace};
+    use screwbatch::studies::workspace::{self as ws, Options, SAMPLE_TAIL};
     let chain = &robot.chain;
     if samples == 0 {
         return Err(PyValueError::new_err("samples=0: a study needs at least one sample"));
@@ -631,27 +632,19 @@ fn workspace<'py>(
         sigma_threshold,
         hist_bins: 256,
         refine,
-        shard: None,
+        shard: match shard {
+            None => None,
+            Some((index, count)) => Some(
+                screwbatch::studies::Shard::parse(&format!("{index}/{count}"))
+                    .map_err(|e| PyValueError::new_err(format!("shard=({index}, {count}): {e}")))?,
+            ),
+        },
     };
     let study = run_study(py, gpu, backend, precision, |name, precision, context| {
         ws::run(chain, &options, name, precision, context, |_| {})
     })?;
     let out = summary_dict(py, serde_json::to_string(&study.summary(chain, &options)))?;
-    let table = study.voxel_table();
-    let columns = Workspace::VOXEL_COLUMNS.len();
-    out.set_item("voxels", array(py, table, &[study.reduction.occupied() as usize, columns])?)?;
-    out.set_item("voxel_columns", Workspace::VOXEL_COLUMNS.to_vec())?;
-    let g = &study.grid;
-    out.set_item("origin", g.origin.to_vec())?;
-    out.set_item("voxel", g.voxel)?;
-    out.set_item("dims", g.dims.to_vec())?;
-    // Voxel v = ix + nx (iy + ny iz): C order (nz, ny, nx), then transposed to [ix, iy, iz].
-    let [nx, ny, nz] = g.dims;
-    let grid = |values: Vec<f64>| -> PyResult<Bound<'py, PyAny>> {
-        array(py, values, &[nz, ny, nx])?.call_method1("transpose", ((2, 1, 0),))
-    };
-    out.set_item("counts", grid(study.reduction.counts.iter().map(|&c| c as f64).collect())?)?;
-    out.set_item("max_manipulability", grid(study.reduction.max_manipulability.clone())?)?;
+    study_arrays(&out, &study)?;
     if let Some(rows) = study.samples {
         let width = chain.dof() + SAMPLE_TAIL.len();
         let names: Vec<String> = robot
@@ -665,6 +658,90 @@ fn workspace<'py>(
         out.set_item("samples", array(py, rows, &[n, width])?)?;
         out.set_item("sample_columns", names)?;
     }
+    Ok(out)
+}
+
+/// A workspace study's arrays into `out`: `voxels` (one row per occupied voxel, columns
+/// `voxel_columns`), `voxel_sums` and `histogram` (uint64: what a merge of shards adds), the grid
+/// (`origin`, `voxel`, `dims`), and the maps `counts` and `max_manipulability` of shape `dims`,
+/// indexed `[ix, iy, iz]`.
+fn study_arrays<'py>(
+    out: &Bound<'py, PyDict>,
+    study: &screwbatch::studies::workspace::Workspace,
+) -> PyResult<()> {
+    use screwbatch::studies::workspace::Workspace;
+    let py = out.py();
+    let table = study.voxel_table();
+    let columns = Workspace::VOXEL_COLUMNS.len();
+    let r = &study.reduction;
+    out.set_item("voxels", array(py, table, &[r.occupied() as usize, columns])?)?;
+    out.set_item("voxel_columns", Workspace::VOXEL_COLUMNS.to_vec())?;
+    let sums: Vec<u64> = (0..r.counts.len()).filter(|&v| r.is_occupied(v)).map(|v| r.sum_fixed[v]).collect();
+    out.set_item("voxel_sums", PyArray1::from_vec(py, sums))?;
+    out.set_item("histogram", PyArray1::from_vec(py, r.histogram.clone()))?;
+    let g = &study.grid;
+    out.set_item("origin", g.origin.to_vec())?;
+    out.set_item("voxel", g.voxel)?;
+    out.set_item("dims", g.dims.to_vec())?;
+    // Voxel v = ix + nx (iy + ny iz): C order (nz, ny, nx), then transposed to [ix, iy, iz].
+    let [nx, ny, nz] = g.dims;
+    let grid = |values: Vec<f64>| -> PyResult<Bound<'py, PyAny>> {
+        array(py, values, &[nz, ny, nx])?.call_method1("transpose", ((2, 1, 0),))
+    };
+    out.set_item("counts", grid(r.counts.iter().map(|&c| c as f64).collect())?)?;
+    out.set_item("max_manipulability", grid(r.max_manipulability.clone())?)?;
+    Ok(())
+}
+
+/// One shard of a uniform workspace study as Python holds it: its range (index, count,
+/// of_samples, first, end), its `voxels`, `voxel_sums` and `histogram`, and the extremes its
+/// summary holds (bounding box min and max, reach min and max, near-singular and outside
+/// counts).
+type ShardArrays<'py> = (
+    (u32, u32, u64, u64, u64),
+    numpy::PyReadonlyArray2<'py, f64>,
+    numpy::PyReadonlyArray1<'py, u64>,
+    numpy::PyReadonlyArray1<'py, u64>,
+    ([f64; 3], [f64; 3], f64, f64, u64, u64),
+);
+
+/// The shards of one uniform study merged into the single run, bit for bit
+/// (`studies::workspace::merge_shards`): a dict of `measures` (the summary's measures, read
+/// again from the merged reduction) and the study's arrays ([`study_arrays`]). The caller
+/// (`screwbatch.merge_workspace`) has checked that the shards are of one study.
+#[pyfunction]
+fn merge_workspace<'py>(
+    py: Python<'py>,
+    grid: ([f64; 3], f64, [usize; 3]),
+    histogram_max: f64,
+    samples: u64,
+    sigma_threshold: f64,
+    shards: Vec<ShardArrays<'py>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use screwbatch::studies::ShardRange;
+    use screwbatch::studies::workspace::{self as ws, Grid, StudyMeasures, Workspace};
+    let grid = Grid { origin: grid.0, voxel: grid.1, dims: grid.2 };
+    let count = shards.len();
+    let mut parts = Vec::with_capacity(count);
+    for (k, (range, voxels, sums, histogram, extremes)) in shards.into_iter().enumerate() {
+        let (index, count, of_samples, first, end) = range;
+        let what = format!("shard {index} (list item {k}): voxels");
+        let table = voxels.as_slice().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
+        let sums = sums.as_slice().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
+        let histogram = histogram.as_slice().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
+        let mut r =
+            Workspace::reduction_from_table(&grid, table, sums, histogram.to_vec(), histogram_max, &what)
+                .map_err(err)?;
+        (r.bbox_min, r.bbox_max, r.reach_min, r.reach_max) = (extremes.0, extremes.1, extremes.2, extremes.3);
+        (r.near_singular, r.outside) = (extremes.4, extremes.5);
+        parts.push((ShardRange { index, count, of_samples, first, end }, r));
+    }
+    let reduction = py.detach(|| ws::merge_shards(parts)).map_err(err)?;
+    let measures = StudyMeasures::of(&grid, &reduction, samples, sigma_threshold);
+    let out = PyDict::new(py);
+    let text = serde_json::to_string(&measures).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    out.set_item("measures", py.import("json")?.call_method1("loads", (text,))?)?;
+    study_arrays(&out, &Workspace::merged(grid, reduction, count))?;
     Ok(out)
 }
 
@@ -738,6 +815,7 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
     m.add_function(wrap_pyfunction!(workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(merge_workspace, m)?)?;
     m.add_function(wrap_pyfunction!(capability, m)?)?;
     Ok(())
 }

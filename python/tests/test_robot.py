@@ -363,6 +363,53 @@ def test_workspace_study_agrees_across_backends():
         sb.workspace(arm, samples=10, backend=gpu, precision="f64")
 
 
+def _workspace_shard(k):
+    # A worker of its own: a process that loads the robot and runs one shard (module level, so
+    # that a spawned process can import it).
+    import screwbatch as sb
+    return sb.workspace(sb.Robot("panda"), samples=20_011, voxel=0.05, seed=7, backend="cpu",
+                        refine=False, shard=(k, 3))
+
+
+def test_workspace_shards_from_other_processes_merge_into_the_single_run():
+    """Three shards, each in a spawned process (its result pickled back, as Ray or Dask would),
+    merged in any order: every array and measure of the single run, bit for bit; the volume's
+    convergence holds the single run's points. A missing, doubled or foreign part is refused."""
+    import concurrent.futures
+    import multiprocessing
+
+    arm = sb.Robot("panda")
+    single = sb.workspace(arm, samples=20_011, voxel=0.05, seed=7, backend="cpu", refine=False)
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(2, mp_context=context) as pool:
+        parts = list(pool.map(_workspace_shard, (3, 1, 2)))
+    merged = sb.merge_workspace(parts)
+    for k in ("voxels", "voxel_sums", "histogram", "counts", "max_manipulability"):
+        assert merged[k].dtype == single[k].dtype and np.array_equal(merged[k], single[k], equal_nan=True), k
+    assert merged["voxel_sums"].dtype == np.uint64
+    skip = {"backend", "adapter", "wall_s", "throughput_per_s", "volume_convergence", "merged_from"}
+    for k, v in single["summary"].items():
+        if k not in skip:
+            assert merged["summary"][k] == v, k
+    assert merged["summary"]["backend"] == "merged" and len(merged["summary"]["merged_from"]) == 3
+    # The volume read after each shard in order: at the shards' ends, the last the single run's.
+    convergence = merged["summary"]["volume_convergence"]
+    ends = sorted(p["summary"]["shard"]["end"] for p in parts)
+    assert [c["samples"] for c in convergence] == ends
+    assert convergence[-1] == single["summary"]["volume_convergence"][-1]
+    with pytest.raises(ValueError, match=r"\[2\] of 3 are missing"):
+        sb.merge_workspace([parts[0], parts[1]])
+    with pytest.raises(ValueError, match="twice"):
+        sb.merge_workspace([parts[0], parts[0], parts[1]])
+    with pytest.raises(ValueError, match="not a shard"):
+        sb.merge_workspace([single])
+    other = sb.workspace(arm, samples=20_011, voxel=0.05, seed=8, backend="cpu", refine=False, shard=(2, 3))
+    with pytest.raises(ValueError, match="another study"):
+        sb.merge_workspace([parts[0], parts[1], other])
+    with pytest.raises(ValueError, match="shard"):
+        sb.workspace(arm, samples=100, backend="cpu", refine=False, shard=(4, 3))
+
+
 def test_capability_map_on_the_cpu_and_the_gpu():
     arm = sb.Robot("ur5e")
     gpu = gpu_or_skip()

@@ -12,6 +12,7 @@ use screwbatch::io::{npy, plots, write_atomic};
 use screwbatch::kinematics::reach::{Grid, Reduction};
 use screwbatch::layout::Precision;
 use screwbatch::sampling::Sampler;
+use screwbatch::studies::ShardRange;
 use screwbatch::studies::refine::Refine;
 use screwbatch::studies::workspace::{self, Options, Workspace};
 use screwbatch::{Chain, Error, Result};
@@ -216,8 +217,6 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
     let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
     let grid = file.grid()?;
     let (_, histogram) = npy::read_u64(&dir.join("histogram.npy"))?;
-    let mut r = Reduction::new(&grid, histogram.len(), number(&["manipulability", "histogram_max"])?);
-    r.histogram = histogram;
     let table_path = dir.join("voxels.npy");
     let table = npy::read(&table_path)?;
     let cols = Workspace::VOXEL_COLUMNS.len();
@@ -230,13 +229,9 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
             format!("shape {shape:?}, expected ({rows},): one sum per row of voxels.npy"),
         ));
     }
-    for (row, sum) in table.data.chunks_exact(cols).zip(sums) {
-        let v = grid
-            .cell(&[row[3], row[4], row[5]])
-            .ok_or_else(|| bad(&table_path, format!("a voxel centre {:?} outside the grid", &row[3..6])))?;
-        (r.counts[v], r.max_manipulability[v], r.sum_fixed[v]) = (row[6] as u64, row[7], sum);
-        (r.max_inverse_condition[v], r.refined[v]) = (row[9], row[10] as u32);
-    }
+    let hist_max = number(&["manipulability", "histogram_max"])?;
+    let what = table_path.display().to_string();
+    let mut r = Workspace::reduction_from_table(&grid, &table.data, &sums, histogram, hist_max, &what)?;
     (r.bbox_min, r.bbox_max) = (three(&["bounding_box", "min"])?, three(&["bounding_box", "max"])?);
     (r.reach_min, r.reach_max) = (number(&["reach_min_m"])?, number(&["reach_max_m"])?);
     r.near_singular = number(&["near_singular", "count"])? as u64;
@@ -265,44 +260,37 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
     };
     shards.sort_by_key(|s| s.3["shard"]["index"].as_u64().unwrap_or(0));
     let count = shards[0].3["shard"]["count"].as_u64().unwrap_or(0);
-    for (k, (dir, _, _, json)) in shards.iter().enumerate() {
+    let mut parts = Vec::new();
+    for (dir, r, _, json) in &shards {
         let bad = |message: String| Error::Format { path: dir.join("summary.json"), message };
         if key(json) != key(&shards[0].3) {
             return Err(bad(format!("a shard of another study than {}'s", shards[0].0.display())));
         }
-        if k > 0 && json["shard"]["index"] == shards[k - 1].3["shard"]["index"] {
-            return Err(bad(format!("shard {} is given twice", json["shard"]["index"])));
-        }
+        let field = |k: &str| json["shard"][k].as_u64().ok_or_else(|| bad(format!("no shard.{k}")));
+        let range = ShardRange {
+            index: field("index")? as u32,
+            count: field("count")? as u32,
+            of_samples: field("of_samples")?,
+            first: field("first")?,
+            end: field("end")?,
+        };
+        parts.push((range, r.clone()));
     }
-    if shards.len() as u64 != count {
-        let seen: Vec<u64> = shards.iter().filter_map(|s| s.3["shard"]["index"].as_u64()).collect();
-        let missing: Vec<u64> = (1..=count).filter(|k| !seen.contains(k)).collect();
-        return Err(Error::parameter(
-            "maps",
-            format!("{} folders", dirs.len()),
-            format!("shards {missing:?} of {count} are missing: a merge takes every shard of the study"),
-        ));
-    }
+    let merged = workspace::merge_shards(parts)?;
     screwbatch::io::writable_folder(out)?;
-    let entry = |dir: &Path, j: &serde_json::Value| {
-        serde_json::json!({
-            "folder": dir.display().to_string(),
-            "shard": j["shard"],
-            "backend": j["backend"],
-            "adapter": j["adapter"],
-            "wall_s": j["wall_s"],
+    let from: Vec<serde_json::Value> = shards
+        .iter()
+        .map(|(dir, _, _, j)| {
+            serde_json::json!({
+                "folder": dir.display().to_string(),
+                "shard": j["shard"],
+                "backend": j["backend"],
+                "adapter": j["adapter"],
+                "wall_s": j["wall_s"],
+            })
         })
-    };
-    let end = |j: &serde_json::Value| j["shard"]["end"].as_u64().unwrap_or(0);
-    let mut shards = shards.into_iter();
-    let (first_dir, mut merged, grid, mut json) = shards.next().expect("clap requires a folder");
-    merged.occupied_at = vec![(end(&json), merged.occupied())];
-    let mut from = vec![entry(first_dir, &json)];
-    for (dir, r, _, shard) in shards {
-        merged.merge(&r)?;
-        merged.occupied_at.push((end(&shard), merged.occupied()));
-        from.push(entry(dir, &shard));
-    }
+        .collect();
+    let (_, _, grid, mut json) = shards.swap_remove(0);
     let samples = json["samples"].as_u64().unwrap_or(0);
     let sigma =
         json["near_singular"]["sigma_min_below"].as_f64().unwrap_or(workspace::DEFAULT_SIGMA_THRESHOLD);
@@ -318,16 +306,7 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
     object.insert("adapter".into(), format!("{count} shards").into());
     object.insert("merged_from".into(), from.into());
     let robot = json["robot"].as_str().unwrap_or("robot").to_string();
-    let ws = Workspace {
-        grid,
-        reduction: merged,
-        samples: None,
-        backend: "merged".into(),
-        adapter: format!("{count} shards"),
-        wall_s: 0.0,
-        kernel_s: None,
-        refinement: None,
-    };
+    let ws = Workspace::merged(grid, merged, count as usize);
     write_study(out, &robot, json, &ws, samples)?;
     println!(
         "merged {count} shards of {samples} samples: reachable volume {:.4} m³ ({} voxels); wrote {}",
