@@ -29,6 +29,12 @@ pub enum InertiaError {
 impl InertiaError {
     /// A negative or non-finite mass, or a non-finite number: no algorithm can use it. The
     /// others are non-physical but usable as given, as Pinocchio uses them.
+    ///
+    /// ```
+    /// use screwbatch::lie::inertia::InertiaError;
+    /// assert!(InertiaError::Mass(-1.0).is_fatal());
+    /// assert!(!InertiaError::Triangle([1.0, 0.1, 0.1]).is_fatal()); // usable, as Pinocchio uses it
+    /// ```
     pub fn is_fatal(&self) -> bool {
         matches!(self, InertiaError::Mass(_) | InertiaError::NonFinite | InertiaError::NotSymmetric)
     }
@@ -66,11 +72,28 @@ impl SpatialInertia {
 
     /// A body as given, physical or not (URDF files hold both); [`SpatialInertia::check`] says
     /// which.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::SpatialInertia;
+    /// let odd = SpatialInertia::from_parts(1.0, Vector3::zeros(), Matrix3::from_diagonal(&Vector3::new(1.0, 0.1, 0.1)));
+    /// assert!(odd.check().is_err() && odd.mass == 1.0); // kept as given
+    /// ```
     pub fn from_parts(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
         Self { mass, com, inertia_com }
     }
 
     /// `Ok` for a physical body (or no mass at all), else what is wrong with it.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::SpatialInertia;
+    /// use screwbatch::lie::inertia::InertiaError;
+    /// let j = Matrix3::from_diagonal(&Vector3::new(0.1, 0.1, 0.1));
+    /// assert_eq!(SpatialInertia::from_parts(1.0, Vector3::zeros(), j).check(), Ok(()));
+    /// assert_eq!(SpatialInertia::from_parts(-1.0, Vector3::zeros(), j).check(), Err(InertiaError::Mass(-1.0)));
+    /// assert_eq!(SpatialInertia::zero().check(), Ok(())); // no mass at all is fine
+    /// ```
     pub fn check(&self) -> Result<(), InertiaError> {
         let Self { mass, com, inertia_com } = *self;
         if !(mass.is_finite()
@@ -107,17 +130,39 @@ impl SpatialInertia {
     }
 
     /// No mass at all.
+    ///
+    /// ```
+    /// assert_eq!(screwbatch::SpatialInertia::zero().matrix(), nalgebra::Matrix6::zeros());
+    /// ```
     pub fn zero() -> Self {
         Self { mass: 0.0, com: Vector3::zeros(), inertia_com: Matrix3::zeros() }
     }
 
     /// `J_o = J_c + m c̃ᵀ c̃`, the rotational inertia about the frame's origin.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::SpatialInertia;
+    /// // A point mass of 2 at (0, 0, 0.5): 2 · 0.5² = 0.5 about x and y, nothing about z.
+    /// let b = SpatialInertia::from_parts(2.0, Vector3::new(0.0, 0.0, 0.5), Matrix3::zeros());
+    /// assert_eq!(b.inertia_origin(), Matrix3::from_diagonal(&Vector3::new(0.5, 0.5, 0.0)));
+    /// ```
     pub fn inertia_origin(&self) -> Matrix3<f64> {
         let c = so3::hat(&self.com);
         self.inertia_com + c.transpose() * c * self.mass
     }
 
     /// The 6x6 matrix `[[J_o, m c̃], [m c̃ᵀ, m 1]]`.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::SpatialInertia;
+    /// let b = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::identity() * 0.01)?;
+    /// let m = b.matrix();
+    /// assert_eq!(m, m.transpose()); // symmetric
+    /// assert_eq!((m[(3, 3)], m[(1, 5)]), (2.0, -0.2)); // m 1, and m c̃: row y, column f_z is −m c_x
+    /// # Ok::<(), screwbatch::lie::inertia::InertiaError>(())
+    /// ```
     pub fn matrix(&self) -> Matrix6<f64> {
         let c = so3::hat(&self.com) * self.mass;
         let mut m = Matrix6::zeros();
@@ -130,6 +175,16 @@ impl SpatialInertia {
 
     /// The same body's inertia in frame k, for `h = H_i^k` and `self` in frame i.
     /// Equal to `Ad_{H_k^i}ᵀ I^i Ad_{H_k^i}` (section 1.6.2).
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::{Pose, SpatialInertia};
+    /// let b = SpatialInertia::new(2.0, Vector3::new(0.1, 0.2, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+    /// let h = Pose::from_xyz_rpy([0.3, -0.1, 0.2], [0.5, 0.1, -0.7]); // H_i^k
+    /// let a = h.inverse().adjoint(); // Ad_{H_k^i}
+    /// assert!((b.transformed(&h).matrix() - a.transpose() * b.matrix() * a).amax() < 1e-14);
+    /// # Ok::<(), screwbatch::lie::inertia::InertiaError>(())
+    /// ```
     pub fn transformed(&self, h: &Pose) -> Self {
         Self {
             mass: self.mass,
@@ -139,6 +194,17 @@ impl SpatialInertia {
     }
 
     /// Two bodies rigidly joined, both given in the same frame.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::SpatialInertia;
+    /// let j = Matrix3::identity() * 0.01;
+    /// let (a, b) = (SpatialInertia::new(1.0, Vector3::x(), j)?, SpatialInertia::new(3.0, -Vector3::x(), j)?);
+    /// let ab = a.combined(&b);
+    /// assert_eq!((ab.mass, ab.com), (4.0, Vector3::new(-0.5, 0.0, 0.0)));
+    /// assert!((ab.matrix() - (a.matrix() + b.matrix())).amax() < 1e-15); // inertias add in one frame
+    /// # Ok::<(), screwbatch::lie::inertia::InertiaError>(())
+    /// ```
     pub fn combined(&self, other: &Self) -> Self {
         let mass = self.mass + other.mass;
         if mass == 0.0 {
@@ -155,11 +221,31 @@ impl SpatialInertia {
     }
 
     /// The momentum `N = I T`, a wrench-like co-vector `(N_ω, N_v)`.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::{SpatialInertia, Twist};
+    /// // A mass of 2 at the origin moving at 3 m/s along x: linear momentum (6, 0, 0).
+    /// let b = SpatialInertia::new(2.0, Vector3::zeros(), Matrix3::identity() * 0.1)?;
+    /// let n = b.momentum(&Twist::new(Vector3::zeros(), Vector3::new(3.0, 0.0, 0.0)));
+    /// assert_eq!((n.m, n.f), (Vector3::zeros(), Vector3::new(6.0, 0.0, 0.0)));
+    /// # Ok::<(), screwbatch::lie::inertia::InertiaError>(())
+    /// ```
     pub fn momentum(&self, t: &Twist) -> Wrench {
         Wrench::from_vector(&(self.matrix() * t.to_vector()))
     }
 
     /// The kinetic co-energy `½ Tᵀ I T` (1.35).
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::{SpatialInertia, Twist};
+    /// // ½ m v² + ½ ωᵀ J ω: 2 kg at 3 m/s, and 1 rad/s about z with J_zz = 0.1.
+    /// let b = SpatialInertia::new(2.0, Vector3::zeros(), Matrix3::identity() * 0.1)?;
+    /// let e = b.co_energy(&Twist::new(Vector3::z(), Vector3::new(3.0, 0.0, 0.0)));
+    /// assert!((e - (9.0 + 0.05)).abs() < 1e-15);
+    /// # Ok::<(), screwbatch::lie::inertia::InertiaError>(())
+    /// ```
     pub fn co_energy(&self, t: &Twist) -> f64 {
         0.5 * self.momentum(t).power(t)
     }

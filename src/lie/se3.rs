@@ -20,15 +20,30 @@ impl Pose {
         Self { r, p }
     }
 
+    /// ```
+    /// assert_eq!(screwbatch::Pose::identity().to_matrix(), nalgebra::Matrix4::identity());
+    /// ```
     pub fn identity() -> Self {
         Self::new(Matrix3::identity(), Vector3::zeros())
     }
 
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let h = screwbatch::Pose::from_translation(Vector3::new(1.0, 2.0, 3.0));
+    /// assert_eq!(h.transform_point(&Vector3::zeros()), Vector3::new(1.0, 2.0, 3.0));
+    /// ```
     pub fn from_translation(p: Vector3<f64>) -> Self {
         Self::new(Matrix3::identity(), p)
     }
 
     /// The pose of a URDF `<origin xyz rpy>`: `R = Rz(yaw) Ry(pitch) Rx(roll)`, fixed axes.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// // Yaw a quarter turn: the frame's x axis points along the parent's y.
+    /// let h = screwbatch::Pose::from_xyz_rpy([0.0, 0.0, 0.1], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+    /// assert!((h.r * Vector3::x() - Vector3::y()).norm() < 1e-15 && h.p.z == 0.1);
+    /// ```
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
         let rot = |axis: Vector3<f64>, angle: f64| so3::exp(&(axis * angle));
         let r = rot(Vector3::z(), rpy[2]) * rot(Vector3::y(), rpy[1]) * rot(Vector3::x(), rpy[0]);
@@ -36,6 +51,12 @@ impl Pose {
     }
 
     /// The 4x4 homogeneous matrix.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let m = screwbatch::Pose::from_translation(Vector3::new(1.0, 2.0, 3.0)).to_matrix();
+    /// assert_eq!((m[(0, 3)], m[(2, 3)], m[(3, 3)], m[(3, 0)]), (1.0, 3.0, 1.0, 0.0));
+    /// ```
     pub fn to_matrix(&self) -> Matrix4<f64> {
         let mut m = Matrix4::identity();
         m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.r);
@@ -44,11 +65,24 @@ impl Pose {
     }
 
     /// The pose of a 4x4 homogeneous matrix; the bottom row is not read.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [0.4, -0.5, 0.6]);
+    /// assert_eq!(Pose::from_matrix(&h.to_matrix()), h);
+    /// ```
     pub fn from_matrix(m: &Matrix4<f64>) -> Self {
         Self::new(m.fixed_view::<3, 3>(0, 0).into(), m.fixed_view::<3, 1>(0, 3).into())
     }
 
     /// `H⁻¹ = [[Rᵀ, −Rᵀp], [0, 1]]`.
+    ///
+    /// ```
+    /// use screwbatch::Pose;
+    /// let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [0.4, -0.5, 0.6]);
+    /// assert!(((h * h.inverse()).to_matrix() - nalgebra::Matrix4::identity()).amax() < 1e-15);
+    /// ```
     #[doc(alias = "TransInv")]
     pub fn inverse(&self) -> Self {
         let rt = self.r.transpose();
@@ -56,11 +90,28 @@ impl Pose {
     }
 
     /// The image of a point: `R x + p`.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// let h = Pose::from_xyz_rpy([1.0, 0.0, 0.0], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+    /// assert!((h.transform_point(&Vector3::x()) - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-15);
+    /// ```
     pub fn transform_point(&self, x: &Vector3<f64>) -> Vector3<f64> {
         self.r * x + self.p
     }
 
     /// `Ad_H = [[R, 0], [p̃ R, R]]` (1.30).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::{Pose, Twist};
+    /// let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [0.4, -0.5, 0.6]);
+    /// let t = Twist::new(Vector3::new(1.0, 0.0, 2.0), Vector3::new(0.0, 3.0, -1.0));
+    /// assert!((h.adjoint() * t.to_vector() - h.act_twist(&t).to_vector()).amax() < 1e-15);
+    /// // Ad_{H⁻¹} = (Ad_H)⁻¹.
+    /// assert!((h.inverse().adjoint() * h.adjoint() - nalgebra::Matrix6::identity()).amax() < 1e-14);
+    /// ```
     #[doc(alias = "Adjoint")]
     pub fn adjoint(&self) -> Matrix6<f64> {
         let mut m = Matrix6::zeros();
@@ -71,6 +122,16 @@ impl Pose {
     }
 
     /// A twist's change of coordinates `T^j = Ad_{H_i^j} T^i`, without forming the 6x6 matrix.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::{Pose, Twist};
+    /// // The rotation about the z axis of a frame at (1, 0, 0), in base coordinates: about the
+    /// // line x = 1, so v = q × ω = (0, −1, 0).
+    /// let h = Pose::from_translation(Vector3::new(1.0, 0.0, 0.0));
+    /// let t = h.act_twist(&Twist::new(Vector3::z(), Vector3::zeros()));
+    /// assert_eq!((t.w, t.v), (Vector3::z(), Vector3::new(0.0, -1.0, 0.0)));
+    /// ```
     pub fn act_twist(&self, t: &Twist) -> Twist {
         let w = self.r * t.w;
         Twist::new(w, self.p.cross(&w) + self.r * t.v)
@@ -78,6 +139,15 @@ impl Pose {
 
     /// A wrench's change of coordinates from frame i to frame j, for `self = H_i^j`:
     /// `W^j = Ad_{H_j^i}ᵀ W^i`, i.e. `f^j = R f`, `m^j = R m + p × R f` (section 1.5).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::{Pose, Wrench};
+    /// // A force along y at the point (1, 0, 0) of the base: a moment of 1 about z there.
+    /// let h = Pose::from_translation(Vector3::new(1.0, 0.0, 0.0)); // H_i^j, the point frame i in the base j
+    /// let w = h.act_wrench(&Wrench::new(Vector3::zeros(), Vector3::y()));
+    /// assert_eq!((w.m, w.f), (Vector3::z(), Vector3::y()));
+    /// ```
     pub fn act_wrench(&self, w: &Wrench) -> Wrench {
         let f = self.r * w.f;
         Wrench::new(self.r * w.m + self.p.cross(&f), f)
@@ -133,6 +203,13 @@ impl Pose {
     }
 
     /// Whether every entry is finite.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// assert!(Pose::identity().is_finite());
+    /// assert!(!Pose::from_translation(Vector3::new(0.0, f64::INFINITY, 0.0)).is_finite());
+    /// ```
     pub fn is_finite(&self) -> bool {
         self.r.iter().chain(self.p.iter()).all(|x| x.is_finite())
     }

@@ -5,18 +5,41 @@ use nalgebra::{Matrix3, Vector3};
 use super::TAYLOR_THETA_SQ_F64;
 
 /// The skew matrix `x̃` of eq. (1.1), with `x̃ y = x × y`.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::lie::so3::hat;
+/// let (x, y) = (Vector3::new(1.0, 2.0, 3.0), Vector3::new(-1.0, 0.5, 2.0));
+/// assert_eq!(hat(&x) * y, x.cross(&y));
+/// assert_eq!(hat(&x).transpose(), -hat(&x)); // skew
+/// ```
 #[doc(alias = "VecToso3")]
 pub fn hat(x: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
 }
 
 /// The vector of a skew matrix, inverse of [`hat`]. Only the skew part of `m` is read.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::lie::so3::{hat, vee};
+/// let x = Vector3::new(0.3, -0.2, 0.1);
+/// assert_eq!(vee(&hat(&x)), x);
+/// ```
 #[doc(alias = "so3ToVec")]
 pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(0.5 * (m[(2, 1)] - m[(1, 2)]), 0.5 * (m[(0, 2)] - m[(2, 0)]), 0.5 * (m[(1, 0)] - m[(0, 1)]))
 }
 
 /// Whether `r` is a rotation to within `tol`: `RᵀR = 1` entry by entry, and `det R = 1`.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::lie::so3::{exp, is_rotation};
+/// assert!(is_rotation(&exp(&Vector3::new(0.4, -1.0, 2.0)), 1e-12));
+/// assert!(!is_rotation(&(Matrix3::identity() * 1.01), 1e-6)); // scaled
+/// assert!(!is_rotation(&Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0)), 1e-6)); // a reflection
+/// ```
 pub fn is_rotation(r: &Matrix3<f64>, tol: f64) -> bool {
     (r.transpose() * r - Matrix3::identity()).amax() <= tol && (r.determinant() - 1.0).abs() <= tol
 }
@@ -26,6 +49,15 @@ pub fn is_rotation(r: &Matrix3<f64>, tol: f64) -> bool {
 ///
 /// `B` is computed as `2 sin²(θ/2)/θ²`, which has no cancellation. Below
 /// [`TAYLOR_THETA_SQ_F64`] all three use their Taylor series.
+///
+/// ```
+/// use screwbatch::lie::so3::exp_coefficients;
+/// let t = 0.5f64;
+/// let (a, b, c) = exp_coefficients(t * t);
+/// assert!((a - t.sin() / t).abs() < 1e-15 && (b - (1.0 - t.cos()) / (t * t)).abs() < 1e-15);
+/// assert!((c - (t - t.sin()) / t.powi(3)).abs() < 1e-14);
+/// assert_eq!(exp_coefficients(0.0), (1.0, 0.5, 1.0 / 6.0)); // the limits at θ = 0
+/// ```
 pub fn exp_coefficients(theta_sq: f64) -> (f64, f64, f64) {
     if theta_sq < TAYLOR_THETA_SQ_F64 {
         let t2 = theta_sq;
@@ -45,6 +77,14 @@ pub fn exp_coefficients(theta_sq: f64) -> (f64, f64, f64) {
 }
 
 /// Rodrigues' formula (1.44): `R = 1 + A ω̃ + B ω̃²` for the rotation vector `ω = θ ω̂`.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::lie::so3::exp;
+/// // A quarter turn about z takes x to y.
+/// let r = exp(&Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+/// assert!((r * Vector3::x() - Vector3::y()).norm() < 1e-15);
+/// ```
 #[doc(alias = "MatrixExp3")]
 pub fn exp(omega: &Vector3<f64>) -> Matrix3<f64> {
     let (a, b, _) = exp_coefficients(omega.norm_squared());
@@ -57,6 +97,14 @@ pub fn exp(omega: &Vector3<f64>) -> Matrix3<f64> {
 /// Near θ = π the axis comes from the symmetric part `(R + Rᵀ)/2 = cos θ 1 + (1 − cos θ) ω̂ω̂ᵀ`,
 /// read from its largest diagonal term, and only its sign from the skew part. This keeps the
 /// axis accurate where `sin θ` vanishes.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::lie::so3::{exp, log};
+/// for w in [Vector3::new(0.1, -0.2, 0.3), Vector3::new(0.0, 0.0, std::f64::consts::PI - 1e-9)] {
+///     assert!((log(&exp(&w)) - w).norm() < 1e-8); // and near π, where sin θ vanishes
+/// }
+/// ```
 #[doc(alias = "MatrixLog3")]
 pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
     let axis_sin = vee(r); // sin θ · ω̂
