@@ -38,6 +38,15 @@ pub fn fk_space(chain: &Chain, q: &[f64]) -> Pose {
 
 /// The tip pose by the body form: `H_n^0(θ) = H_n^0(0) exp(B_1 θ_1) ··· exp(B_n θ_n)`, with
 /// `B_i = Ad_{M⁻¹} S_i` the joint axes in the tool frame.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::{fk_body, fk_space};
+/// let panda = Chain::builtin("panda")?;
+/// let q = [0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5];
+/// assert!((fk_body(&panda, &q).to_matrix() - fk_space(&panda, &q).to_matrix()).amax() < 1e-14);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 #[doc(alias = "FKinBody")]
 pub fn fk_body(chain: &Chain, q: &[f64]) -> Pose {
     *chain.home() * product_of_exponentials(chain.body_screws(), &chain.joint_values(q))
@@ -45,6 +54,19 @@ pub fn fk_body(chain: &Chain, q: &[f64]) -> Pose {
 
 /// Every joint frame's pose, `exp(S_1 θ_1) ··· exp(S_i θ_i) M_i`, then the tip's last: one per
 /// joint on the chain ([`Chain::chain_joints`]).
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::{fk_links, fk_space};
+/// let ur5e = Chain::builtin("ur5e")?;
+/// let q = [0.3, -1.2, 1.4, -0.6, 1.1, 0.2];
+/// let frames = fk_links(&ur5e, &q);
+/// assert_eq!(frames.len(), 6 + 1); // each joint's frame, then the tip
+/// assert_eq!(*frames.last().unwrap(), fk_space(&ur5e, &q));
+/// // At zero, every frame is its home.
+/// assert!(fk_links(&ur5e, &[0.0; 6])[..6].iter().zip(ur5e.link_homes()).all(|(a, b)| a == b));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn fk_links(chain: &Chain, q: &[f64]) -> Vec<Pose> {
     let q = &*chain.joint_values(q);
     let mut prefix = Pose::identity();
@@ -64,6 +86,17 @@ pub fn fk_links(chain: &Chain, q: &[f64]) -> Vec<Pose> {
 
 /// Every joint frame's pose by the body form, `M_i exp(B^i_1 θ_1) ··· exp(B^i_i θ_i)` with
 /// `B^i_k = Ad_{M_i⁻¹} S_k` the axes in joint frame i at zero; then the tip's, by [`fk_body`].
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::{fk_links, fk_links_body};
+/// let iiwa = Chain::builtin("iiwa14")?;
+/// let q = [0.5, -0.3, 0.2, 1.1, -0.4, 0.9, 0.1];
+/// for (a, b) in fk_links_body(&iiwa, &q).iter().zip(fk_links(&iiwa, &q)) {
+///     assert!((a.to_matrix() - b.to_matrix()).amax() < 1e-14); // the body form agrees
+/// }
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn fk_links_body(chain: &Chain, q: &[f64]) -> Vec<Pose> {
     let theta = chain.joint_values(q);
     let mut poses: Vec<Pose> = chain
@@ -109,6 +142,18 @@ pub struct ZFactors {
 impl ZFactors {
     /// The factors of a chain whose screws have unit axes (as every [`Chain`] has), one per
     /// joint on the chain: they take the joint values `θ` ([`Chain::joint_values`]).
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::{ZFactors, fk_space};
+    /// let panda = Chain::builtin("panda")?;
+    /// let z = ZFactors::new(&panda);
+    /// assert_eq!((z.links.len(), z.pitch.len()), (8, 7)); // A_1 … A_8, and every joint revolute:
+    /// assert!(z.pitch.iter().all(|h| *h == Some(0.0)));
+    /// let q = [0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5];
+    /// assert!((z.tip(&q).to_matrix() - fk_space(&panda, &q).to_matrix()).amax() < 1e-14);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn new(chain: &Chain) -> Self {
         let n = chain.chain_joints().len();
         let mut previous = Pose::identity();
@@ -128,17 +173,46 @@ impl ZFactors {
 
     /// Joint j's factor as `exp(Z_j θ) = Rot(z, turn θ) Trans(z, slide θ)`: `(1, h)` for a
     /// revolute joint of pitch h, `(0, 1)` for a prismatic one.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::ZFactors;
+    /// let z = ZFactors::new(&Chain::builtin("panda")?);
+    /// assert_eq!(z.turn_and_slide(0), (1.0, 0.0)); // a revolute joint of pitch 0: a pure turn
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn turn_and_slide(&self, j: usize) -> (f64, f64) {
         self.pitch[j].map_or((0.0, 1.0), |h| (1.0, h))
     }
 
     /// `exp(Z_j θ)`.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::ZFactors;
+    /// let z = ZFactors::new(&Chain::builtin("panda")?);
+    /// let h = z.joint(0, std::f64::consts::FRAC_PI_2); // a quarter turn about z
+    /// assert!((h.r * Vector3::x() - Vector3::y()).norm() < 1e-15 && h.p == Vector3::zeros());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn joint(&self, j: usize, theta: f64) -> Pose {
         let (turn, slide) = self.turn_and_slide(j);
         Pose::exp(&Twist::new(Vector3::z() * (turn * theta), Vector3::z() * (slide * theta)))
     }
 
     /// Every joint frame, then the tip, from the factors (as [`fk_links`]).
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::{ZFactors, fk_links};
+    /// let ur5e = Chain::builtin("ur5e")?;
+    /// let q = [0.3, -1.2, 1.4, -0.6, 1.1, 0.2];
+    /// for (a, b) in ZFactors::new(&ur5e).links(&q).iter().zip(fk_links(&ur5e, &q)) {
+    ///     assert!((a.to_matrix() - b.to_matrix()).amax() < 1e-14);
+    /// }
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn links(&self, q: &[f64]) -> Vec<Pose> {
         assert_eq!(self.pitch.len(), q.len(), "configuration length must equal the chain's dof");
         let mut h = self.links[0];
@@ -153,6 +227,15 @@ impl ZFactors {
     }
 
     /// `H(θ)` from the factors, in f64: the identity that the batched kernels rely on.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::{ZFactors, fk_space};
+    /// let ur5e = Chain::builtin("ur5e")?;
+    /// let at_zero = ZFactors::new(&ur5e).tip(&[0.0; 6]); // the home pose, to rounding
+/// assert!((at_zero.to_matrix() - ur5e.home().to_matrix()).amax() < 1e-15);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn tip(&self, q: &[f64]) -> Pose {
         *self.links(q).last().expect("the tip is always there")
     }

@@ -30,18 +30,36 @@ pub struct IkOptions {
 
 impl IkOptions {
     /// The f64 reference: 1e-10 m and rad.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::ik::IkOptions;
+    /// assert_eq!((IkOptions::f64().position_tolerance, IkOptions::f64().damping), (1e-10, 1e-3));
+    /// ```
     pub fn f64() -> Self {
         Self { position_tolerance: 1e-10, orientation_tolerance: 1e-10, max_iterations: 100, damping: 1e-3 }
     }
 
     /// What f32 can reach, for the fast CPU path: 5e-6 m and 5e-5 rad, as the GPU's
     /// (`GpuIkOptions::for_precision(F32)`), half the redundancy issue's 1e-5 m and 1e-4 rad.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::ik::IkOptions;
+    /// assert_eq!((IkOptions::f32().position_tolerance, IkOptions::f32().orientation_tolerance), (5e-6, 5e-5));
+    /// ```
     pub fn f32() -> Self {
         Self { position_tolerance: 5e-6, orientation_tolerance: 5e-5, max_iterations: 100, damping: 1e-3 }
     }
 }
 
 /// Refuses a batch of targets with one that is not finite, naming it.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::Pose;
+/// use screwbatch::kinematics::ik::check_targets;
+/// let bad = [Pose::identity(), Pose::from_translation(Vector3::new(f64::NAN, 0.0, 0.0))];
+/// assert_eq!(check_targets(&bad).unwrap_err().to_string(), "targets: target 1 is not finite");
+/// ```
 pub fn check_targets(targets: &[Pose]) -> Result<()> {
     match targets.iter().position(|t| !t.is_finite()) {
         Some(t) => {
@@ -64,6 +82,16 @@ pub struct IkSolution {
 }
 
 /// `e = (log(R_t Rᵀ), p_t − p)`.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::Pose;
+/// use screwbatch::kinematics::ik::pose_error;
+/// let h = Pose::identity();
+/// let target = Pose::from_xyz_rpy([0.1, 0.0, 0.0], [0.0, 0.0, 0.2]); // 10 cm along x, 0.2 rad about z
+/// let e = pose_error(&h, &target);
+/// assert!((e - nalgebra::Vector6::new(0.0, 0.0, 0.2, 0.1, 0.0, 0.0)).amax() < 1e-15); // (ω, v)
+/// ```
 pub fn pose_error(h: &Pose, target: &Pose) -> Vector6<f64> {
     let w = so3::log(&(target.r * h.r.transpose()));
     let v = target.p - h.p;
@@ -80,6 +108,15 @@ fn clamp_to_limits(bounds: &[(f64, f64)], q: &mut [f64]) {
 /// The damped least-squares step `Jᵀ (J Jᵀ + λ 1)⁻¹ e`: the damped minimum-norm inverse
 /// ([`crate::kinematics::redundancy::min_norm_inverse`], the same convention for `λ`) applied
 /// to `e`, by a solve rather than an inverse.
+///
+/// ```
+/// use nalgebra::{DMatrix, Vector6};
+/// use screwbatch::kinematics::ik::dls_step;
+/// // One joint that moves the tip along x: the step asks for e_x / (1 + λ) of it.
+/// let j = DMatrix::from_column_slice(6, 1, &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+/// let e = Vector6::new(0.0, 0.0, 0.0, 0.5, 0.0, 0.0);
+/// assert!((dls_step(&j, &e, 0.25)[0] - 0.5 / 1.25).abs() < 1e-15);
+/// ```
 pub fn dls_step(j: &DMatrix<f64>, e: &Vector6<f64>, damping: f64) -> DVector<f64> {
     let y = super::redundancy::damped_gram(j, damping)
         .cholesky()
@@ -89,6 +126,17 @@ pub fn dls_step(j: &DMatrix<f64>, e: &Vector6<f64>, damping: f64) -> DVector<f64
 }
 
 /// Solves for `target` from `seed` (clamped into the limits first).
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::fk_space;
+/// use screwbatch::kinematics::ik::{IkOptions, solve};
+/// let ur5e = Chain::builtin("ur5e")?;
+/// let goal = [0.3, -1.2, 1.4, -0.6, 1.1, 0.2];
+/// let s = solve(&ur5e, &fk_space(&ur5e, &goal), &[0.2, -1.0, 1.2, -0.5, 1.0, 0.0], &IkOptions::f64());
+/// assert!(s.converged && s.position_error < 1e-10 && s.orientation_error < 1e-10);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) -> IkSolution {
     let bounds = chain.bounds();
     let mut q = seed.to_vec();
@@ -142,12 +190,25 @@ pub fn solve(chain: &Chain, target: &Pose, seed: &[f64], options: &IkOptions) ->
 }
 
 /// The better of two solutions: converged first, then the smaller combined error.
+///
+/// ```
+/// use screwbatch::kinematics::ik::{IkSolution, better};
+/// let run = |converged, position_error| IkSolution { q: vec![], converged, iterations: 5, position_error, orientation_error: 0.0 };
+/// let (a, b) = (run(true, 1e-9), run(false, 1e-12));
+/// assert!(std::ptr::eq(better(&a, &b), &a)); // converged first, whatever the error
+/// ```
 pub fn better<'a>(a: &'a IkSolution, b: &'a IkSolution) -> &'a IkSolution {
     let key = |s: &IkSolution| (!s.converged, s.position_error + s.orientation_error);
     if (b.converged && !a.converged) || (key(b).0 == key(a).0 && key(b).1 < key(a).1) { b } else { a }
 }
 
 /// The best of several solutions of one target, by [`better`]; the first of equals.
+///
+/// ```
+/// use screwbatch::kinematics::ik::{IkSolution, best};
+/// let run = |position_error| IkSolution { q: vec![], converged: false, iterations: 100, position_error, orientation_error: 0.0 };
+/// assert_eq!(best(&[run(0.3), run(0.1), run(0.2)]).position_error, 0.1);
+/// ```
 pub fn best(runs: &[IkSolution]) -> &IkSolution {
     runs.iter().reduce(|a, b| better(a, b)).expect("at least one solution")
 }
@@ -156,6 +217,14 @@ pub fn best(runs: &[IkSolution]) -> &IkSolution {
 /// the GPU): of the converged ones, those of the fewest iterations, the best of them by
 /// [`better`]; else the best. Seeds that ran on after the first convergence (on a GPU, one that
 /// had not yet seen it) cannot change the choice, so it does not depend on the device's order.
+///
+/// ```
+/// use screwbatch::kinematics::ik::{IkSolution, first_converged};
+/// let run = |converged, iterations, position_error| IkSolution { q: vec![], converged, iterations, position_error, orientation_error: 0.0 };
+/// // The one that converged first wins over one that converged later with a smaller error.
+/// let runs = [run(false, 100, 0.5), run(true, 12, 1e-9), run(true, 30, 1e-12)];
+/// assert_eq!(first_converged(&runs).iterations, 12);
+/// ```
 pub fn first_converged(runs: &[IkSolution]) -> &IkSolution {
     let fewest = runs.iter().filter(|r| r.converged).map(|r| r.iterations).min();
     match fewest {
@@ -172,6 +241,18 @@ pub use crate::sampling::seed_word;
 /// of `(seed, t, k)`. The GPU draws the same ones itself (`seed_joint` in `shaders/ik.wgsl`),
 /// in f32 to within its rounding.
 /// A prismatic joint without limits has no range to draw from: an error that names it.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::ik::seeds;
+/// let panda = Chain::builtin("panda")?;
+/// let s = seeds(&panda, 7, 0, 4)?;
+/// assert_eq!((s.len(), s[0].len()), (4, 7));
+/// assert_eq!(s, seeds(&panda, 7, 0, 4)?); // a pure function of (seed, target, k)
+/// assert_ne!(s, seeds(&panda, 7, 1, 4)?); // another target, other seeds
+/// assert!(s.iter().flatten().zip(panda.bounds().iter().cycle()).all(|(x, (lo, hi))| lo <= x && x <= hi));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Result<Vec<Vec<f64>>> {
     use crate::sampling::{random_bits, unit};
     let s = seed_word(seed);
@@ -190,6 +271,18 @@ pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Result<Ve
 
 /// Per target, the first of `count` seeded solves that converges (or else the best), on every
 /// core.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::fk_space;
+/// use screwbatch::kinematics::ik::{IkOptions, solve_batch};
+/// let panda = Chain::builtin("panda")?;
+/// let goals = [[0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5], [-0.5, 0.2, 0.1, -1.5, 0.4, 1.2, -0.3]];
+/// let targets: Vec<_> = goals.iter().map(|q| fk_space(&panda, q)).collect();
+/// let solutions = solve_batch(&panda, &targets, 16, 0, &IkOptions::f64())?;
+/// assert!(solutions.iter().all(|s| s.converged && s.position_error < 1e-10));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn solve_batch(
     chain: &Chain,
     targets: &[Pose],

@@ -24,6 +24,11 @@ impl Frame {
     pub const ALL: [Frame; 3] = [Frame::Space, Frame::Body, Frame::WorldAligned];
 
     /// The name used on the command line and in files.
+    ///
+    /// ```
+    /// use screwbatch::Frame;
+    /// assert_eq!(Frame::ALL.map(Frame::name), ["space", "body", "world-aligned"]);
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             Frame::Space => "space",

@@ -39,6 +39,12 @@ impl Measures {
         "inverse_condition_translation",
     ];
 
+    /// ```
+    /// use screwbatch::kinematics::measures::{Measures, from_singular_values};
+    /// let m = from_singular_values(&[2.0, 1.0], &[1.0], &[2.0]);
+    /// assert_eq!(m.to_array()[..2], [2.0, 2.0]); // in the order of Measures::NAMES
+    /// assert_eq!(Measures::NAMES[..2], ["manipulability", "manipulability_translation"]);
+    /// ```
     pub fn to_array(&self) -> [f64; 7] {
         [
             self.manipulability,
@@ -53,6 +59,13 @@ impl Measures {
 }
 
 /// The `min(rows, cols)` singular values, largest first, by nalgebra's SVD.
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use screwbatch::kinematics::measures::singular_values;
+/// let j = DMatrix::from_row_slice(2, 3, &[3.0, 0.0, 0.0, 0.0, -4.0, 0.0]);
+/// assert_eq!(singular_values(&j), [4.0, 3.0]); // min(rows, cols) of them, largest first
+/// ```
 pub fn singular_values(j: &DMatrix<f64>) -> Vec<f64> {
     let k = j.nrows().min(j.ncols());
     let mut s: Vec<f64> = j.clone().svd(false, false).singular_values.iter().copied().collect();
@@ -73,6 +86,24 @@ fn inverse_condition(s: &[f64]) -> f64 {
 }
 
 /// All measures of a 6×n Jacobian.
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use screwbatch::kinematics::measures;
+/// // A planar 2R arm (links l1 = 1, l2 = 0.5, about z) at θ2 = 0.6: its translational rows have
+/// // manipulability l1 l2 |sin θ2| (section 2.2.2).
+/// let (l1, l2, t1, t2) = (1.0f64, 0.5, 0.3f64, 0.6f64);
+/// let (s1, c1, s12, c12) = (t1.sin(), t1.cos(), (t1 + t2).sin(), (t1 + t2).cos());
+/// #[rustfmt::skip]
+/// let j = DMatrix::from_row_slice(6, 2, &[
+///     0.0, 0.0, 0.0, 0.0, 1.0, 1.0, // ω: both about z
+///     -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12, 0.0, 0.0, // v of the tip
+/// ]);
+/// let m = measures(&j);
+/// assert!((m.manipulability_translation - l1 * l2 * t2.sin()).abs() < 1e-15);
+/// // Both joints turn about z: the rotational rows have rank 1, so that measure is 0.
+/// assert!(m.manipulability_rotation.abs() < 1e-15 && m.manipulability > 0.0);
+/// ```
 pub fn measures(j: &DMatrix<f64>) -> Measures {
     let full = singular_values(j);
     let rot = singular_values(&j.rows(0, 3).into_owned());
