@@ -21,6 +21,10 @@ pub enum Algorithm {
 }
 
 impl Algorithm {
+    /// ```
+    /// use screwbatch::dynamics::Algorithm;
+    /// assert_eq!([Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba].map(Algorithm::name), ["rnea", "crba", "aba"]);
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::Rnea => "rnea",
@@ -30,6 +34,11 @@ impl Algorithm {
     }
 
     /// Scalars out per configuration.
+    ///
+    /// ```
+    /// use screwbatch::dynamics::Algorithm;
+    /// assert_eq!((Algorithm::Crba.out_len(7), Algorithm::Rnea.out_len(7)), (49, 7)); // M is dof × dof
+    /// ```
     pub fn out_len(self, dof: usize) -> usize {
         match self {
             Algorithm::Crba => dof * dof,
@@ -80,6 +89,18 @@ impl<T: Real> Batch<'_, T> {
 }
 
 /// The batch on the f64 reference, on every core: `n × algo.out_len(dof)` values, row-major.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::Chain;
+/// use screwbatch::dynamics::{Algorithm, Batch, Model, crba, run_cpu};
+/// let ur5e = Chain::builtin("ur5e")?;
+/// let q = [0.3, -1.2, 1.4, -0.6, 1.1, 0.2, 0.0, 0.5, -0.5, 1.0, 0.1, 0.2]; // two configurations
+/// let m = run_cpu(&ur5e, Algorithm::Crba, &Batch { q: &q, qd: &[], x: &[] }, &Vector3::zeros())?;
+/// assert_eq!(m.len(), 2 * 36); // row-major 6 × 6 per configuration
+/// assert_eq!(m[36..], *crba(&Model::new(&ur5e), &q[6..]).transpose().as_slice());
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>> {
     let n = batch.check(chain, algo)?;
     let dof = chain.dof();

@@ -36,6 +36,12 @@ pub struct Model {
 }
 
 impl Model {
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::dynamics::Model;
+    /// assert_eq!(Model::new(&Chain::builtin("panda")?).dof(), 7);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn new(chain: &Chain) -> Self {
         let homes = chain.link_homes();
         let axes = chain.space_screws().iter().zip(homes).map(|(s, m)| m.inverse().act_twist(s)).collect();
@@ -54,6 +60,13 @@ impl Model {
     }
 
     /// The number of coordinates: the length of `q`, `q̇`, `τ`.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::dynamics::Model;
+    /// assert_eq!(Model::new(&Chain::builtin("ur5e")?).dof(), 6);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn dof(&self) -> usize {
         self.coupling.as_ref().map_or(self.axes.len(), |c| c.1)
     }
@@ -302,6 +315,19 @@ fn crba_links(model: &Model, q: &[f64]) -> DMatrix<f64> {
 /// A coupled chain (mimic joints), or one with branches, has no articulated-body recursion in
 /// its coordinates: there it solves `M q̈ = τ − h` with CRBA's `M` and RNEA's `h` (`q̈ = 0`), by
 /// Cholesky.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::Chain;
+/// use screwbatch::dynamics::{Model, aba, rnea};
+/// let model = Model::new(&Chain::builtin("iiwa14")?);
+/// let (q, qd, qdd) = ([0.5, -0.3, 0.2, 1.1, -0.4, 0.9, 0.1], [0.2; 7], [1.0, -0.5, 0.3, 0.0, 2.0, -1.0, 0.4]);
+/// let g = Vector3::new(0.0, 0.0, -9.81);
+/// let tau = rnea(&model, &q, &qd, &qdd, &g);
+/// let back = aba(&model, &q, &qd, tau.as_slice(), &g).unwrap(); // forward dynamics inverts inverse
+/// assert!(back.iter().zip(qdd).all(|(a, b)| (a - b).abs() < 1e-9));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 #[doc(alias = "ForwardDynamics")]
 pub fn aba(
     model: &Model,
@@ -363,6 +389,16 @@ fn aba_links(
 }
 
 /// The kinetic energy `Σ ½ T_iᵀ I_i T_i` of the links' body twists (1.35), branches included.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::dynamics::{Model, crba, kinetic_energy};
+/// let model = Model::new(&Chain::builtin("ur5e")?);
+/// let (q, qd) = ([0.3, -1.2, 1.4, -0.6, 1.1, 0.2], nalgebra::DVector::from_vec(vec![0.5, -0.2, 0.1, 0.3, -0.4, 0.6]));
+/// let half_qmq = 0.5 * qd.dot(&(crba(&model, &q) * &qd)); // ½ q̇ᵀ M q̇
+/// assert!((kinetic_energy(&model, &q, qd.as_slice()) - half_qmq).abs() < 1e-12);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn kinetic_energy(model: &Model, q: &[f64], qd: &[f64]) -> f64 {
     let p = forward(model, &model.expand(q), &model.expand(qd));
     let own: f64 = p.t.iter().zip(&model.inertias).map(|(t, i)| 0.5 * t.dot(&(i * t))).sum();
@@ -371,6 +407,24 @@ pub fn kinetic_energy(model: &Model, q: &[f64], qd: &[f64]) -> f64 {
 
 /// The potential energy `−Σ m_i gᵀ c_i` of the links' centres of mass `c_i` in the base frame,
 /// branches included.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::Chain;
+/// use screwbatch::dynamics::{Model, potential_energy, rnea};
+/// // The gravity torques are the potential's gradient: check joint 2 by central differences.
+/// let model = Model::new(&Chain::builtin("ur5e")?);
+/// let g = Vector3::new(0.0, 0.0, -9.81);
+/// let mut q = [0.3, -1.2, 1.4, -0.6, 1.1, 0.2];
+/// let tau = rnea(&model, &q, &[0.0; 6], &[0.0; 6], &g);
+/// let h = 1e-6;
+/// q[1] += h;
+/// let up = potential_energy(&model, &q, &g);
+/// q[1] -= 2.0 * h;
+/// let down = potential_energy(&model, &q, &g);
+/// assert!(((up - down) / (2.0 * h) - tau[1]).abs() < 1e-6);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn potential_energy(model: &Model, q: &[f64], gravity: &Vector3<f64>) -> f64 {
     let theta = model.expand(q);
     let mut pose = Pose::identity();

@@ -233,7 +233,7 @@ impl ZFactors {
     /// use screwbatch::kinematics::{ZFactors, fk_space};
     /// let ur5e = Chain::builtin("ur5e")?;
     /// let at_zero = ZFactors::new(&ur5e).tip(&[0.0; 6]); // the home pose, to rounding
-/// assert!((at_zero.to_matrix() - ur5e.home().to_matrix()).amax() < 1e-15);
+    /// assert!((at_zero.to_matrix() - ur5e.home().to_matrix()).amax() < 1e-15);
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn tip(&self, q: &[f64]) -> Pose {

@@ -113,6 +113,13 @@ pub fn measures(j: &DMatrix<f64>) -> Measures {
 
 /// The measures from the singular values, largest first, of `J`, of its rotational rows and of
 /// its translational rows (`min(6, n)`, `min(3, n)`, `min(3, n)` of them).
+///
+/// ```
+/// use screwbatch::kinematics::measures::from_singular_values;
+/// let m = from_singular_values(&[3.0, 2.0, 0.5], &[3.0, 2.0], &[2.0, 0.5]);
+/// assert_eq!((m.manipulability, m.sigma_min, m.inverse_condition), (3.0, 0.5, 0.5 / 3.0));
+/// assert_eq!((m.manipulability_translation, m.inverse_condition_translation), (1.0, 0.25));
+/// ```
 pub fn from_singular_values(full: &[f64], rot: &[f64], lin: &[f64]) -> Measures {
     Measures {
         manipulability: product(full),

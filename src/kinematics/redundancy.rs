@@ -35,6 +35,19 @@ pub(crate) fn damped_gram(j: &DMatrix<f64>, damping: f64) -> DMatrix<f64> {
 
 /// The inertia-weighted inverse `J# = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹` (2.24): of all joint velocities
 /// that give the task twist, the one of least kinetic energy `½ q̇ᵀ M q̇`. `M` from CRBA.
+///
+/// ```
+/// use nalgebra::{DMatrix, DVector};
+/// use screwbatch::kinematics::redundancy::{min_norm_inverse, weighted_inverse};
+/// // One task row, two joints: J = (1, 1). With M = diag(1, 3) the cheaper joint moves more.
+/// let j = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+/// let m = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 3.0]));
+/// let w = weighted_inverse(&j, &m).unwrap();
+/// assert!((w[(0, 0)] - 0.75).abs() < 1e-15 && (w[(1, 0)] - 0.25).abs() < 1e-15);
+/// // With M = 1 it is the minimum-norm inverse.
+/// let unweighted = weighted_inverse(&j, &DMatrix::identity(2, 2)).unwrap();
+/// assert!((unweighted - min_norm_inverse(&j, 0.0).unwrap()).amax() < 1e-15);
+/// ```
 pub fn weighted_inverse(j: &DMatrix<f64>, m: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let m_inv = m.clone().cholesky()?.inverse();
     let g = j * &m_inv * j.transpose();
@@ -43,6 +56,16 @@ pub fn weighted_inverse(j: &DMatrix<f64>, m: &DMatrix<f64>) -> Option<DMatrix<f6
 
 /// The null-space projector `1 − J# J` of a generalised inverse `J#` (either of the above):
 /// joint motions `(1 − J# J) z` move no part of the task.
+///
+/// ```
+/// use nalgebra::{DMatrix, DVector};
+/// use screwbatch::kinematics::redundancy::{min_norm_inverse, null_space_projector};
+/// let j = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+/// let n = null_space_projector(&j, &min_norm_inverse(&j, 0.0).unwrap());
+/// // Moving the two joints against each other leaves the task still: (1, −1) passes, (1, 1) does not.
+/// assert!((&n * DVector::from_vec(vec![1.0, -1.0]) - DVector::from_vec(vec![1.0, -1.0])).amax() < 1e-15);
+/// assert!((&n * DVector::from_vec(vec![1.0, 1.0])).amax() < 1e-15);
+/// ```
 pub fn null_space_projector(j: &DMatrix<f64>, inverse: &DMatrix<f64>) -> DMatrix<f64> {
     DMatrix::identity(j.ncols(), j.ncols()) - inverse * j
 }
@@ -60,6 +83,21 @@ pub enum Resolution {
 /// joint velocity `J# T` and the null-space projector `1 − J# J` (row-major `dof × dof`), with the
 /// world-aligned Jacobian, on every core. A configuration where the inverse does not exist is an
 /// error that names its row.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::{Frame, jacobian};
+/// use screwbatch::kinematics::redundancy::{Resolution, resolve_batch};
+/// let panda = Chain::builtin("panda")?;
+/// let q = [0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5];
+/// let twist = [0.0, 0.0, 0.1, 0.05, 0.0, 0.0]; // (ω, v), world-aligned
+/// let (qd, projectors) = resolve_batch(&panda, &q, &twist, Resolution::InertiaWeighted)?;
+/// let j = jacobian(&panda, &q, Frame::WorldAligned);
+/// let achieved = &j * nalgebra::DVector::from_column_slice(&qd);
+/// assert!(achieved.iter().zip(twist).all(|(a, b)| (a - b).abs() < 1e-12)); // J q̇ = T
+/// assert_eq!(projectors.len(), 49);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn resolve_batch(
     chain: &crate::model::Chain,
     q: &[f64],
