@@ -21,6 +21,17 @@ pub struct Grid {
 
 /// A bound on the tip's distance from the base: the path through every joint origin at zero,
 /// plus every prismatic joint's travel.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::fk_space;
+/// use screwbatch::kinematics::reach::reach_bound;
+/// let ur5e = Chain::builtin("ur5e")?;
+/// let bound = reach_bound(&ur5e)?;
+/// assert!((bound - 1.201).abs() < 1e-3); // the path through the joint origins, and the tool
+/// assert!(fk_space(&ur5e, &[0.3, -1.2, 1.4, -0.6, 1.1, 0.2]).p.norm() <= bound);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn reach_bound(chain: &Chain) -> Result<f64> {
     let mut points: Vec<nalgebra::Vector3<f64>> = chain.link_homes().iter().map(|h| h.p).collect();
     points.push(chain.home().p);
@@ -40,6 +51,16 @@ pub fn reach_bound(chain: &Chain) -> Result<f64> {
 }
 
 impl Grid {
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::reach::{Grid, reach_bound};
+    /// let ur5e = Chain::builtin("ur5e")?;
+    /// let g = Grid::around(&ur5e, 0.1)?;
+    /// let half = reach_bound(&ur5e)? + 0.1; // one voxel of margin
+    /// assert_eq!((g.origin, g.dims), ([-half; 3], [27; 3])); // ceil(2 · 1.301 / 0.1)
+    /// assert!(Grid::around(&ur5e, 0.0).is_err());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn around(chain: &Chain, voxel: f64) -> Result<Self> {
         if !(voxel.is_finite() && voxel > 0.0) {
             return Err(Error::parameter(
@@ -57,15 +78,29 @@ impl Grid {
         Ok(Self { origin: [-half; 3], voxel, dims: [n; 3] })
     }
 
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    /// assert_eq!(g.len(), 24);
+    /// ```
     pub fn len(&self) -> usize {
         self.dims.iter().product()
     }
 
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    /// assert!(!g.is_empty());
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
     /// The voxel of a point, if inside.
+    ///
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    /// assert_eq!(g.cell(&[0.7, 0.2, 1.9]), Some(1 + 2 * (0 + 3 * 3))); // ix + nx (iy + ny iz)
+    /// assert_eq!(g.cell(&[-0.1, 0.2, 0.3]), None); // outside
+    /// ```
     pub fn cell(&self, p: &[f64; 3]) -> Option<usize> {
         let mut idx = [0usize; 3];
         for a in 0..3 {
@@ -79,6 +114,11 @@ impl Grid {
     }
 
     /// The integer coordinates and the centre of a voxel.
+    ///
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    /// assert_eq!(g.centre(19), ([1, 0, 3], [0.75, 0.25, 1.75]));
+    /// ```
     pub fn centre(&self, index: usize) -> ([usize; 3], [f64; 3]) {
         let ix = [
             index % self.dims[0],
@@ -89,6 +129,11 @@ impl Grid {
     }
 
     /// The distance of a point to the nearest voxel face.
+    ///
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    /// assert!((g.face_distance(&[0.6, 0.25, 0.25]) - 0.1).abs() < 1e-15); // 0.1 from the face x = 0.5
+    /// ```
     pub fn face_distance(&self, p: &[f64; 3]) -> f64 {
         (0..3)
             .map(|a| {
@@ -102,6 +147,11 @@ impl Grid {
 /// The fixed-point scale of the voxel sums: `2³¹ / hist_max`, rounded to f32 (as the GPU's
 /// uniform holds it), so that a manipulability of up to twice the histogram's range is one
 /// 32-bit add, and a voxel holds 2³² such adds.
+///
+/// ```
+/// use screwbatch::kinematics::reach::sum_scale;
+/// assert_eq!(sum_scale(0.25), 2f64.powi(33)); // 2³¹ / 0.25, exact in f32
+/// ```
 pub fn sum_scale(hist_max: f64) -> f64 {
     f64::from((2f64.powi(31) / hist_max) as f32)
 }
@@ -141,6 +191,13 @@ pub struct Reduction {
 
 impl Reduction {
     /// An empty reduction on `grid`, its histogram of `bins` over `[0, hist_max)`.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let r = Reduction::new(&g, 10, 0.2);
+    /// assert_eq!((r.counts.len(), r.histogram.len(), r.occupied()), (8, 10, 0));
+    /// ```
     pub fn new(grid: &Grid, bins: usize, hist_max: f64) -> Self {
         let n = grid.len();
         Self {
@@ -163,6 +220,13 @@ impl Reduction {
     }
 
     /// The histogram bin of a manipulability.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let r = Reduction::new(&g, 10, 0.2); // bins of 0.02
+    /// assert_eq!((r.bin(0.0), r.bin(0.05), r.bin(0.5)), (0, 2, 9)); // the last bin takes what lies above
+    /// ```
     pub fn bin(&self, w: f64) -> usize {
         let bins = self.histogram.len();
         (((w / self.hist_max).max(0.0) * bins as f64) as usize).min(bins - 1)
@@ -196,6 +260,15 @@ impl Reduction {
 
     /// The manipulability below which a fraction `f` of the uniform samples lie, from the
     /// histogram (linear within the bin).
+    ///
+    /// ```
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let mut r = Reduction::new(&g, 4, 0.4); // bins of 0.1
+    /// r.histogram = vec![1, 1, 2, 0];
+    /// assert!((r.percentile(0.5) - 0.2).abs() < 1e-15); // two of four samples lie below 0.2
+    /// assert!((r.percentile(0.75) - 0.25).abs() < 1e-15); // halfway through the third bin
+    /// ```
     pub fn percentile(&self, f: f64) -> f64 {
         let h = &self.histogram;
         let total: u64 = h.iter().sum();
@@ -215,6 +288,17 @@ impl Reduction {
     /// counts, fixed-point sums and the histogram add, maxima and the bounding box take the
     /// extremes. Integers and extremes do not depend on the order, so shards merge into the
     /// single run's reduction exactly. `occupied_at` is the caller's.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let (mut a, mut b) = (Reduction::new(&g, 4, 0.4), Reduction::new(&g, 4, 0.4));
+    /// (a.counts[3], a.max_manipulability[3], b.counts[3], b.max_manipulability[3]) = (2, 0.1, 5, 0.3);
+    /// a.merge(&b)?;
+    /// assert_eq!((a.counts[3], a.max_manipulability[3]), (7, 0.3)); // counts add, maxima take the max
+    /// assert!(a.merge(&Reduction::new(&g, 8, 0.4)).is_err()); // another histogram
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn merge(&mut self, o: &Reduction) -> crate::error::Result<()> {
         if o.counts.len() != self.counts.len()
             || o.histogram.len() != self.histogram.len()
@@ -247,16 +331,43 @@ impl Reduction {
     }
 
     /// Voxels reached by a uniform or a refinement sample.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let mut r = Reduction::new(&g, 4, 0.4);
+    /// (r.counts[1], r.refined[5]) = (3, 1); // a uniform sample's voxel and a refinement's
+    /// assert_eq!(r.occupied(), 2);
+    /// ```
     pub fn occupied(&self) -> u64 {
         (0..self.counts.len()).filter(|&v| self.is_occupied(v)).count() as u64
     }
 
+    /// ```
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let mut r = Reduction::new(&g, 4, 0.4);
+    /// r.refined[5] = 1;
+    /// assert!(r.is_occupied(5) && !r.is_occupied(4));
+    /// ```
     pub fn is_occupied(&self, v: usize) -> bool {
         self.counts[v] > 0 || self.refined.get(v).is_some_and(|&r| r > 0)
     }
 
     /// A refinement sample: its voxel's occupancy and maxima, nothing else. Returns its voxel
     /// (none outside the grid).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::Measures;
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let mut r = Reduction::new(&g, 4, 0.4);
+    /// let m = Measures { manipulability: 0.3, ..Default::default() };
+    /// assert_eq!(r.add_refined(&g, &Pose::from_translation(Vector3::new(0.7, 0.2, 0.1)), &m), Some(1));
+    /// assert_eq!((r.refined[1], r.counts[1], r.max_manipulability[1]), (1, 0, 0.3)); // occupancy and maxima only
+    /// ```
     pub fn add_refined(&mut self, grid: &Grid, pose: &Pose, m: &Measures) -> Option<usize> {
         let v = grid.cell(&[pose.p.x, pose.p.y, pose.p.z])?;
         self.refined[v] = self.refined[v].saturating_add(1);
@@ -284,6 +395,14 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::reach::Plan;
+    /// use screwbatch::sampling::Sampler;
+    /// let plan = Plan::new(&Chain::builtin("panda")?, Sampler::Sobol, 0)?;
+    /// assert_eq!((plan.directions.len(), plan.limits.len()), (7, 7)); // Sobol direction numbers per joint
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn new(chain: &Chain, sampler: Sampler, seed: u64) -> Result<Self> {
         let directions = match sampler {
             Sampler::Random => Vec::new(),
@@ -306,6 +425,21 @@ impl Plan {
 
     /// Configuration `index`, rounded to f32 as on the device, so that every backend sees one
     /// configuration.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::reach::Plan;
+    /// use screwbatch::sampling::Sampler;
+    /// let panda = Chain::builtin("panda")?;
+    /// let plan = Plan::new(&panda, Sampler::Random, 0)?;
+    /// let (mut a, mut b) = (vec![0.0; 7], vec![0.0; 7]);
+    /// plan.configuration(41, &mut a);
+    /// plan.configuration(41, &mut b);
+    /// assert_eq!(a, b); // a pure function of (seed, index)
+    /// assert!(a.iter().all(|&x| x as f32 as f64 == x)); // rounded to f32, as on the device
+    /// assert!(a.iter().zip(panda.bounds()).all(|(x, (lo, hi))| lo <= *x && *x <= hi));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn configuration(&self, index: u32, q: &mut [f64]) {
         crate::model::configurations::configuration_with(
             self.sampler,
@@ -321,6 +455,18 @@ impl Plan {
     }
 
     /// Sample `index` by the reference: q, then FK, the world-aligned Jacobian and its measures.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::fk_space;
+    /// use screwbatch::kinematics::reach::Plan;
+    /// use screwbatch::sampling::Sampler;
+    /// let panda = Chain::builtin("panda")?;
+    /// let s = Plan::new(&panda, Sampler::Random, 0)?.sample(&panda, 41);
+    /// assert_eq!(s.pose, fk_space(&panda, &s.q));
+    /// assert!(s.measures.manipulability > 0.0);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn sample(&self, chain: &Chain, index: u32) -> Sample {
         let mut q = vec![0.0; chain.dof()];
         self.configuration(index, &mut q);
