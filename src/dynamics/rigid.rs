@@ -27,6 +27,10 @@ pub enum Integrator {
 impl Integrator {
     pub const ALL: [Integrator; 3] = [Integrator::LieEuler, Integrator::Rkmk4, Integrator::Midpoint];
 
+    /// ```
+    /// use screwbatch::dynamics::rigid::Integrator;
+    /// assert_eq!(Integrator::ALL.map(Integrator::name), ["lie-euler", "rkmk4", "midpoint"]);
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             Integrator::LieEuler => "lie-euler",
@@ -35,6 +39,12 @@ impl Integrator {
         }
     }
 
+    /// ```
+    /// use screwbatch::dynamics::rigid::Integrator;
+    /// assert_eq!(Integrator::parse("rkmk4")?, Integrator::Rkmk4);
+    /// assert!(Integrator::parse("euler").unwrap_err().to_string().contains("lie-euler, rkmk4, midpoint"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn parse(s: &str) -> Result<Self> {
         Self::ALL.into_iter().find(|i| i.name() == s).ok_or_else(|| {
             Error::parameter(
@@ -57,6 +67,16 @@ pub struct Principal {
 }
 
 impl Principal {
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::{Pose, SpatialInertia, Twist};
+    /// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+    /// use screwbatch::dynamics::rigid::Principal;
+    /// let p = Principal::of(&body)?;
+    /// assert_eq!((p.mass, p.frame.p), (2.0, Vector3::new(0.1, 0.0, 0.0))); // at the centre of mass
+    /// assert!((p.moments.sum() - 0.09).abs() < 1e-15); // the trace is kept
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn of(inertia: &SpatialInertia) -> Result<Self> {
         if !(inertia.mass > 0.0) {
             return Err(Error::parameter("mass", inertia.mass, "a free body needs a positive mass"));
@@ -86,21 +106,64 @@ pub struct Loads {
 }
 
 impl Loads {
+    /// ```
+    /// let loads = screwbatch::dynamics::rigid::Loads::none();
+    /// assert_eq!((loads.body_wrench, loads.gravity), (screwbatch::Wrench::zero(), nalgebra::Vector3::zeros()));
+    /// ```
     pub fn none() -> Self {
         Self { body_wrench: Wrench::zero(), gravity: Vector3::zeros() }
     }
 }
 
 /// The state in the principal frame: `H_c = H H_c^b`, `T_c = Ad_{(H_c^b)⁻¹} T`.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::dynamics::rigid::{BodyState, Principal, from_principal, to_principal};
+/// let p = Principal::of(&body)?;
+/// let s = BodyState { pose: Pose::from_xyz_rpy([1.0, 0.0, 0.5], [0.1, 0.2, 0.3]), twist: Twist::new(Vector3::z(), Vector3::x()) };
+/// let c = to_principal(&p, &s);
+/// assert!((c.pose.p - s.pose.transform_point(&body.com)).norm() < 1e-15); // the centre of mass
+/// let back = from_principal(&p, &c);
+/// assert!((back.twist.to_vector() - s.twist.to_vector()).amax() < 1e-15);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn to_principal(p: &Principal, s: &BodyState) -> BodyState {
     BodyState { pose: s.pose * p.frame, twist: p.frame.inverse().act_twist(&s.twist) }
 }
 
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::dynamics::rigid::{BodyState, Principal, from_principal, to_principal};
+/// let p = Principal::of(&body)?;
+/// let s = BodyState { pose: Pose::identity(), twist: Twist::new(Vector3::x(), Vector3::zeros()) };
+/// assert!((from_principal(&p, &to_principal(&p, &s)).pose.to_matrix() - s.pose.to_matrix()).amax() < 1e-15);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn from_principal(p: &Principal, s: &BodyState) -> BodyState {
     BodyState { pose: s.pose * p.frame.inverse(), twist: p.frame.act_twist(&s.twist) }
 }
 
 /// The body wrench in principal coordinates: `W_c = Ad_{H_c^b}ᵀ W_b`.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::Wrench;
+/// use screwbatch::dynamics::rigid::{Principal, principal_wrench};
+/// // A force along y at the body origin is, at the centre of mass (0.1, 0, 0), that force and a
+/// // moment −0.1 about z; the power on any twist is the same in both frames.
+/// let p = Principal::of(&body)?;
+/// let w = Wrench::new(Vector3::zeros(), Vector3::y());
+/// let wc = principal_wrench(&p, &w);
+/// assert!((wc.f.norm() - 1.0).abs() < 1e-15 && (wc.m.norm() - 0.1).abs() < 1e-15);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn principal_wrench(p: &Principal, w: &Wrench) -> Wrench {
     p.frame.inverse().act_wrench(w)
 }
@@ -115,6 +178,15 @@ fn acceleration(p: &Principal, s: &BodyState, w: &Wrench, g: &Vector3<f64>) -> T
 }
 
 /// The Cayley map `(1 − x̃/2)⁻¹ (1 + x̃/2) = 1 + 4/(4 + |x|²) (x̃ + x̃²/2)`: a rotation.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::dynamics::rigid::cayley;
+/// use screwbatch::lie::so3::{exp, is_rotation};
+/// let x = Vector3::new(0.02, -0.01, 0.03);
+/// assert!(is_rotation(&cayley(&x), 1e-15));
+/// assert!((cayley(&x) - exp(&x)).amax() < 1e-5); // the exponential to third order in |x|
+/// ```
 pub fn cayley(x: &Vector3<f64>) -> Matrix3<f64> {
     let h = so3::hat(x);
     Matrix3::identity() + (h + h * h * 0.5) * (4.0 / (4.0 + x.norm_squared()))
@@ -123,11 +195,37 @@ pub fn cayley(x: &Vector3<f64>) -> Matrix3<f64> {
 /// One Newton step towards the nearest rotation (the polar factor), `R ← R (3 − RᵀR)/2`: it
 /// squares the distance from orthogonality. The midpoint scheme carries `v` through the inertial
 /// frame every step, where a drifting `RᵀR` would add up.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::dynamics::rigid::reorthonormalise;
+/// use screwbatch::lie::so3::exp;
+/// let r = exp(&Vector3::new(0.3, 0.2, -0.1)) * 1.000001; // off by 1e-6
+/// let fixed = reorthonormalise(&r);
+/// assert!((fixed.transpose() * fixed - Matrix3::identity()).amax() < 1e-11); // squared: ~1e-12
+/// ```
 pub fn reorthonormalise(r: &Matrix3<f64>) -> Matrix3<f64> {
     r * (Matrix3::identity() * 3.0 - r.transpose() * r) * 0.5
 }
 
 /// One step in the principal frame; `w` is the principal body wrench.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::Wrench;
+/// use screwbatch::dynamics::rigid::{BodyState, Integrator, Principal, step};
+/// // Free fall from rest for 0.1 s: v = g t, whatever the scheme.
+/// let p = Principal::of(&body)?;
+/// let rest = BodyState { pose: Pose::identity(), twist: Twist::zero() };
+/// let g = Vector3::new(0.0, 0.0, -9.81);
+/// for integrator in Integrator::ALL {
+///     let s = step(integrator, &p, &rest, &Wrench::zero(), &g, 0.1);
+///     assert!((s.pose.r * s.twist.v - g * 0.1).norm() < 1e-12, "{integrator:?}");
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn step(
     integrator: Integrator,
     p: &Principal,
@@ -209,17 +307,53 @@ fn midpoint(p: &Principal, s: &BodyState, w: &Wrench, g: &Vector3<f64>, dt: f64)
 }
 
 /// Kinetic plus potential energy, `½ Tᵀ I T − m gᵀ c`.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::dynamics::rigid::{BodyState, energy};
+/// // At rest, 1 m up: m g h = 2 · 9.81 · 1 (the centre of mass is at z = 1 too).
+/// let s = BodyState { pose: Pose::from_translation(Vector3::new(0.0, 0.0, 1.0)), twist: Twist::zero() };
+/// assert!((energy(&body, &s, &Vector3::new(0.0, 0.0, -9.81)) - 19.62).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn energy(inertia: &SpatialInertia, s: &BodyState, gravity: &Vector3<f64>) -> f64 {
     inertia.co_energy(&s.twist) - inertia.mass * gravity.dot(&s.pose.transform_point(&inertia.com))
 }
 
 /// The momentum in the inertial frame, `N_s = Ad_{H⁻¹}ᵀ I T` (moment about the origin, force).
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::dynamics::rigid::{BodyState, world_momentum};
+/// // Moving at 3 m/s along x without turning: linear momentum m v = (6, 0, 0).
+/// let s = BodyState { pose: Pose::identity(), twist: Twist::new(Vector3::zeros(), Vector3::new(3.0, 0.0, 0.0)) };
+/// assert!((world_momentum(&body, &s).f - Vector3::new(6.0, 0.0, 0.0)).norm() < 1e-15);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn world_momentum(inertia: &SpatialInertia, s: &BodyState) -> Wrench {
     s.pose.act_wrench(&inertia.momentum(&s.twist))
 }
 
 /// `steps` steps of `dt` from `state`; with `record_every = M > 0` also the state after every
 /// M steps. Returns the final state and the records.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::dynamics::rigid::{BodyState, Integrator, Loads, drift, simulate};
+/// // Torque-free tumbling for 1 s: the midpoint scheme keeps the energy and the momentum.
+/// let s0 = BodyState { pose: Pose::identity(), twist: Twist::new(Vector3::new(0.1, 5.0, 0.2), Vector3::zeros()) };
+/// let (s1, records) = simulate(&body, &s0, &Loads::none(), Integrator::Midpoint, 1e-3, 1000, 250)?;
+/// assert_eq!(records.len(), 4);
+/// let (energy, momentum) = drift(&body, &s0, &s1, &Vector3::zeros());
+/// assert!(energy < 1e-12 && momentum < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn simulate(
     inertia: &SpatialInertia,
     state: &BodyState,
@@ -409,6 +543,16 @@ pub(crate) fn check_batch(
 
 /// Relative drifts from `s0` to `s1`: of the energy, `|E1 − E0| / |E0|`, and of the momentum
 /// in the inertial frame, `|N1 − N0| / |N0|` (conserved only without loads).
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::{Pose, SpatialInertia, Twist};
+/// let body = SpatialInertia::new(2.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)))?;
+/// use screwbatch::dynamics::rigid::{BodyState, drift};
+/// let s = BodyState { pose: Pose::identity(), twist: Twist::new(Vector3::z(), Vector3::x()) };
+/// assert_eq!(drift(&body, &s, &s, &Vector3::zeros()), (0.0, 0.0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn drift(body: &SpatialInertia, s0: &BodyState, s1: &BodyState, gravity: &Vector3<f64>) -> (f64, f64) {
     let (e0, e1) = (energy(body, s0, gravity), energy(body, s1, gravity));
     let (n0, n1) = (world_momentum(body, s0).to_vector(), world_momentum(body, s1).to_vector());
