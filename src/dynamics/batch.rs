@@ -58,6 +58,18 @@ pub struct Batch<'a, T: Real = f64> {
 impl<T: Real> Batch<'_, T> {
     /// Refuses ragged, NaN or infinite inputs, naming the input, the row and the joint.
     /// Returns the number of configurations.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::dynamics::{Algorithm, Batch};
+    /// let ur5e = Chain::builtin("ur5e")?;
+    /// let (q, mut qd) = (vec![0.1; 12], vec![0.0; 12]);
+    /// assert_eq!(Batch { q: &q, qd: &qd, x: &qd }.check(&ur5e, Algorithm::Rnea)?, 2);
+    /// qd[8] = f64::NAN;
+    /// let e = Batch { q: &q, qd: &qd, x: &q }.check(&ur5e, Algorithm::Aba).unwrap_err().to_string();
+    /// assert!(e.contains("row 1") && e.contains("elbow_joint"), "{e}"); // entry 8: row 1, joint 2
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn check(&self, chain: &Chain, algo: Algorithm) -> Result<usize> {
         let dof = chain.dof();
         let n = self.q.len() / dof;
@@ -83,6 +95,13 @@ impl<T: Real> Batch<'_, T> {
     }
 
     /// The batch in f64, copied once ([`Real::to_f64`]).
+    ///
+    /// ```
+    /// use screwbatch::dynamics::Batch;
+    /// let (q, qd) = ([0.5f32, 0.25], [1.0f32, -1.0]);
+    /// let [q64, qd64, x64] = Batch { q: &q, qd: &qd, x: &[] }.widened();
+    /// assert_eq!((q64, qd64, x64), (vec![0.5, 0.25], vec![1.0, -1.0], vec![]));
+    /// ```
     pub fn widened(&self) -> [Vec<f64>; 3] {
         [self.q, self.qd, self.x].map(|d| d.iter().map(|x| x.to_f64()).collect())
     }
@@ -139,6 +158,23 @@ pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<
 /// `M = M_chain + Σ M_b`, `τ = τ_chain + Σ τ_b`. Forward dynamics then solves `M q̈ = τ − h`
 /// with `h` the RNEA at `q̈ = 0`, by Cholesky in f64. A plain chain without branches runs
 /// `joints` on the batch as it is.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::dynamics::batch::run_coupled;
+/// use screwbatch::dynamics::{Algorithm, Batch, Model, crba, run_cpu};
+/// // The Panda to its left finger: the right finger (a branch) follows the same coordinate.
+/// let arm = screwbatch::model::load("panda", Some("panda_leftfinger"))?;
+/// assert_eq!(arm.branches().len(), 1);
+/// let q = [0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5, 0.02];
+/// let batch = Batch { q: &q, qd: &[], x: &[] };
+/// // Each serial part by the reference, reduced and summed: the tree's M.
+/// let serial = |part: &screwbatch::Chain, algo, b: &Batch| run_cpu(&part.joint_chain(), algo, b, &Vector3::zeros());
+/// let m = run_coupled(&arm, Algorithm::Crba, &batch, serial)?;
+/// let want = crba(&Model::new(&arm), &q);
+/// assert!(m.iter().zip(want.transpose().iter()).all(|(a, b)| (a - b).abs() < 1e-12));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn run_coupled(
     chain: &Chain,
     algo: Algorithm,

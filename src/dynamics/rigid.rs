@@ -395,10 +395,22 @@ pub struct Steps {
 }
 
 impl Steps {
+    /// ```
+    /// use screwbatch::dynamics::rigid::{Integrator, Steps};
+    /// let s = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 1000, record_every: 300 };
+    /// assert_eq!(s.records(), 3); // after steps 300, 600, 900
+    /// assert_eq!(Steps { record_every: 0, ..s }.records(), 0);
+    /// ```
     pub fn records(&self) -> usize {
         self.steps.checked_div(self.record_every).unwrap_or(0)
     }
 
+    /// ```
+    /// use screwbatch::dynamics::rigid::{Integrator, Steps};
+    /// let s = Steps { integrator: Integrator::Rkmk4, dt: 1e-3, steps: 10, record_every: 0 };
+    /// assert!(s.check().is_ok());
+    /// assert!(Steps { dt: -1.0, ..s }.check().unwrap_err().to_string().starts_with("dt = -1"));
+    /// ```
     pub fn check(&self) -> Result<()> {
         if !(self.dt > 0.0 && self.dt.is_finite()) {
             return Err(Error::parameter("dt", self.dt, "the time step must be positive and finite"));
@@ -421,6 +433,18 @@ pub struct PrincipalBody {
 
 /// Each body in its principal frame, on every core; an error names the body that has no positive mass or a
 /// state or wrench that is not finite.
+///
+/// ```
+/// use screwbatch::dynamics::rigid::{prepare, random_bodies};
+/// let (bodies, states) = random_bodies(3, 0);
+/// let ready = prepare(&bodies, &states, &[])?; // no body wrenches
+/// assert_eq!(ready.len(), 3);
+/// assert!(ready.iter().zip(&bodies).all(|(p, b)| p.principal.mass == b.mass));
+/// let mut bad = states.clone();
+/// bad[2].twist.w.x = f64::NAN;
+/// assert!(prepare(&bodies, &bad, &[]).unwrap_err().to_string().contains("body 2"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn prepare(
     bodies: &[SpatialInertia],
     states: &[BodyState],
@@ -455,6 +479,14 @@ pub fn prepare(
 /// of the body origin, principal moments from the second moments of a mass distribution (so
 /// the triangle inequality holds), rotated at random; posed within 1 m, spinning at up to
 /// 5 rad/s about a random axis and moving at up to 1 m/s.
+///
+/// ```
+/// use screwbatch::dynamics::rigid::random_bodies;
+/// let (bodies, states) = random_bodies(100, 7);
+/// assert_eq!((bodies.len(), states.len()), (100, 100));
+/// assert!(bodies.iter().all(|b| (0.2..=3.0).contains(&b.mass) && b.check().is_ok()));
+/// assert_eq!(random_bodies(100, 7).0[42], bodies[42]); // a pure function of (seed, index)
+/// ```
 pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState>) {
     use crate::sampling::{random_bits, seed_word, unit};
     let seed = seed_word(seed);
@@ -484,6 +516,20 @@ pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState
 /// [`simulate`] for every body, on every core: `body_wrenches` one per body (or none, for no
 /// body wrenches), `gravity` in the inertial frame; the batched signature of the fast path and
 /// the GPU.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::dynamics::rigid::{Integrator, Loads, Steps, random_bodies, simulate, simulate_batch};
+/// let (bodies, states) = random_bodies(4, 1);
+/// let steps = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 200, record_every: 100 };
+/// let g = Vector3::new(0.0, 0.0, -9.81);
+/// let (finals, records) = simulate_batch(&bodies, &states, &[], &g, &steps)?;
+/// assert_eq!((finals.len(), records[0].len()), (4, 2));
+/// let loads = Loads { gravity: g, ..Loads::none() };
+/// let (one, _) = simulate(&bodies[3], &states[3], &loads, Integrator::Midpoint, 1e-3, 200, 0)?;
+/// assert_eq!(finals[3], one); // body by body, the single-body integrator
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn simulate_batch(
     bodies: &[SpatialInertia],
     states: &[BodyState],

@@ -124,6 +124,14 @@ pub struct Orientations {
 
 impl Orientations {
     /// The directions must be `12 nside²` (12, 48, 192, 768, 3072, ...).
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert_eq!((o.nside(), o.cells()), (2, 384));
+    /// assert!(Orientations::new(50, 8).is_err()); // not 12 nside²
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn new(directions: u32, rolls: u32) -> Result<Self> {
         let nside = ((f64::from(directions) / 12.0).sqrt().round() as u32).max(1);
         if 12 * nside * nside != directions || nside > 64 {
@@ -152,6 +160,13 @@ impl Orientations {
     }
 
     /// `DIRSxROLLS`, as `--orientations` takes it: "192x12".
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// assert_eq!(Orientations::parse("48x8")?, Orientations::new(48, 8)?);
+    /// assert!(Orientations::parse("48").is_err());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn parse(text: &str) -> Result<Self> {
         let bad =
             || Error::parameter("orientations", text, "DIRSxROLLS: directions times rolls, such as 192x12");
@@ -159,30 +174,73 @@ impl Orientations {
         Self::new(d.trim().parse().map_err(|_| bad())?, r.trim().parse().map_err(|_| bad())?)
     }
 
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert_eq!(o.nside(), 2); // 12 · 2² = 48 pixels
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn nside(&self) -> u32 {
         self.nside
     }
 
     /// The approach directions: `12 nside²`.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert_eq!(o.directions(), 48);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn directions(&self) -> u32 {
         12 * self.nside * self.nside
     }
 
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert_eq!(o.rolls(), 8);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn rolls(&self) -> u32 {
         self.rolls
     }
 
     /// Orientation cells per voxel.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert_eq!(o.cells(), 48 * 8);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn cells(&self) -> u32 {
         self.directions() * self.rolls
     }
 
     /// 32-bit words of one voxel's bitset.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert_eq!(o.words(), 12); // 384 bits
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn words(&self) -> usize {
         self.cells().div_ceil(32) as usize
     }
 
     /// Per pixel, 9 numbers: `e_θ`, `e_φ` and the centre direction `c` (the GPU's table).
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// let f = o.frames();
+    /// assert_eq!(f.len(), 48 * 9);
+    /// let c = nalgebra::Vector3::new(f[6], f[7], f[8]); // pixel 0's centre
+    /// assert!((c.norm() - 1.0).abs() < 1e-15 && c == o.centre(0));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn frames(&self) -> Vec<f64> {
         self.frames
             .iter()
@@ -193,17 +251,47 @@ impl Orientations {
     }
 
     /// The unit direction of a pixel's centre.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// // Every pixel's centre lies in that pixel.
+    /// assert!((0..48).all(|p| o.direction(&o.centre(p)) == p));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn centre(&self, pixel: u32) -> Vector3<f64> {
         self.centres[pixel as usize]
     }
 
     /// The pixel of a direction (any length but zero).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert!(o.direction(&Vector3::z()) < 4); // a north-cap pixel
+    /// assert_eq!(o.direction(&Vector3::new(0.0, 0.0, 5.0)), o.direction(&Vector3::z())); // any length
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn direction(&self, d: &Vector3<f64>) -> u32 {
         ang2pix_ring(self.nside, d.z / d.norm(), d.y.atan2(d.x))
     }
 
     /// The cell of a tool orientation `r` (columns: the tool's x, y, z in the base frame):
     /// `pixel(z) · rolls + roll bin of x`.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::lie::so3::exp;
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// let (pixel, _) = o.pixel_and_roll(&Matrix3::identity());
+    /// assert_eq!(o.cell(&Matrix3::identity()) / 8, pixel); // pixel · rolls + roll bin
+    /// // Half a turn about the tool's z moves the roll by 4 of 8 bins, and keeps the pixel.
+    /// let turned = exp(&Vector3::new(0.0, 0.0, std::f64::consts::PI));
+    /// assert_eq!((o.cell(&turned) % 8 + 8 - o.cell(&Matrix3::identity()) % 8) % 8, 4);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn cell(&self, r: &Matrix3<f64>) -> u32 {
         let (pixel, roll) = self.pixel_and_roll(r);
         pixel * self.rolls + self.roll_bin(roll)
@@ -214,6 +302,19 @@ impl Orientations {
     /// the tool's z `d` by the shortest rotation. For `v ⊥ c` that rotation gives
     /// `v − (v·d)/(1 + c·d) (c + d)`, so a turn of the tool about its z by α adds exactly α to
     /// the roll.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::lie::so3::exp;
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// let r = exp(&Vector3::new(0.3, -0.5, 0.2));
+    /// let (p0, roll0) = o.pixel_and_roll(&r);
+    /// let (p1, roll1) = o.pixel_and_roll(&(r * exp(&Vector3::new(0.0, 0.0, 0.25)))); // turn 0.25 about the tool's z
+    /// assert_eq!(p0, p1);
+    /// assert!((roll1 - roll0 - 0.25).abs() < 1e-12); // exactly that much more roll
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn pixel_and_roll(&self, r: &Matrix3<f64>) -> (u32, f64) {
         let d = r.column(2).into_owned();
         let pixel = self.direction(&d);
@@ -228,12 +329,28 @@ impl Orientations {
     }
 
     /// The bin of a roll angle (any real; taken modulo 2π).
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// // Bins of π/4 from −π: 0 is the start of bin 4, and angles wrap.
+    /// assert_eq!((o.roll_bin(0.0), o.roll_bin(-3.0), o.roll_bin(0.1 + std::f64::consts::TAU)), (4, 0, 4));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn roll_bin(&self, roll: f64) -> u32 {
         let bin = ((roll + PI) / TAU * f64::from(self.rolls)).floor() as i64;
         bin.rem_euclid(i64::from(self.rolls)) as u32
     }
 
     /// The centre of a roll bin, radians in (−π, π).
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::Orientations;
+    /// let o = Orientations::new(48, 8)?;
+    /// assert!((o.roll_centre(4) - std::f64::consts::PI / 8.0).abs() < 1e-15);
+    /// assert_eq!(o.roll_bin(o.roll_centre(7)), 7);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn roll_centre(&self, bin: u32) -> f64 {
         -PI + (f64::from(bin) + 0.5) * TAU / f64::from(self.rolls)
     }
@@ -332,6 +449,14 @@ impl RollSweep {
     /// The arc of rolls, relative to the sample's, that the coordinate sweeps from its value
     /// `q` across its range: `(min, max)` of `gain · (limit − q)`, and of 0 (the sample's own
     /// roll, where rounding put `q` a hair outside its limits).
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::RollSweep;
+    /// let sweep = RollSweep::of(&screwbatch::Chain::builtin("panda")?)?.unwrap();
+    /// let (lo, hi) = sweep.arc(0.0);
+    /// assert!((lo - sweep.gain * sweep.lower).abs() < 1e-15 && (hi - sweep.gain * sweep.upper).abs() < 1e-15);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn arc(&self, q: f64) -> (f64, f64) {
         let (a, b) = (self.gain * (self.lower - q), self.gain * (self.upper - q));
         (a.min(b).min(0.0), a.max(b).max(0.0))
@@ -339,6 +464,21 @@ impl RollSweep {
 }
 
 impl CapabilityMap {
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!((map.len(), map.voxels(), map.count(1), map.cells_reached(1)), (2, vec![0, 1], 2, 2));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn new(grid: Grid, orientations: Orientations) -> Self {
         let slot = vec![u32::MAX; grid.len()];
         Self {
@@ -354,6 +494,24 @@ impl CapabilityMap {
 
     /// The key of a sample whose tip is at `pose`: the rolls from `roll + arc.0` to
     /// `roll + arc.1` ([`RollSweep::arc`], or `(0, 0)` for the sample's one cell).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// let key = CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, std::f64::consts::PI)); // half a turn of roll
+    /// assert_eq!((key.voxel, key.span), (1, 5)); // the bins from its roll to half a turn on
+    /// assert_eq!(CapabilityMap::key(&grid, &o, &at(5.0, 0.0), (0.0, 0.0)).span, 0); // outside the grid
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn key(grid: &Grid, o: &Orientations, pose: &Pose, arc: (f64, f64)) -> Key {
         let Some(voxel) = grid.cell(&[pose.p.x, pose.p.y, pose.p.z]) else {
             return Key { voxel: OUTSIDE, pixel: 0, roll: 0, span: 0 };
@@ -369,6 +527,24 @@ impl CapabilityMap {
     }
 
     /// Adds one sample by its key.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// let k = CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0));
+    /// map.add(k);
+    /// assert_eq!((map.count(1), map.cells_reached(1)), (3, 2)); // the same cell again: one more sample
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn add(&mut self, key: Key) {
         if key.voxel == OUTSIDE {
             self.outside += 1;
@@ -397,6 +573,25 @@ impl CapabilityMap {
     }
 
     /// Merges another map of the same grid and cells: counts add, bitsets are OR-ed.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// let mut other = CapabilityMap::new(grid, o.clone());
+    /// other.add(CapabilityMap::key(&grid, &o, &at(0.7, 1.5), (0.0, 0.0)));
+    /// map.merge(&other)?;
+    /// assert_eq!((map.count(1), map.cells_reached(1)), (3, 3)); // counts add, bitsets are OR-ed
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn merge(&mut self, other: &CapabilityMap) -> Result<()> {
         if other.grid.dims != self.grid.dims
             || other.grid.origin != self.grid.origin
@@ -422,6 +617,22 @@ impl CapabilityMap {
     }
 
     /// The reached voxels, in grid order.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!(map.voxels(), [0, 1]); // in grid order, not the order reached
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn voxels(&self) -> Vec<u32> {
         let mut v = self.voxels.clone();
         v.sort_unstable();
@@ -429,15 +640,63 @@ impl CapabilityMap {
     }
 
     /// Reached voxels.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!(map.len(), 2);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn len(&self) -> usize {
         self.voxels.len()
     }
 
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert!(!map.is_empty() && CapabilityMap::new(grid, o).is_empty());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn is_empty(&self) -> bool {
         self.voxels.is_empty()
     }
 
     /// The bitset of a grid voxel (all zero where nothing reached it).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!(map.bitset(1).iter().map(|w| w.count_ones()).sum::<u32>(), 2);
+    /// assert!(map.bitset(7).iter().all(|&w| w == 0)); // nothing reached voxel 7
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn bitset(&self, voxel: u32) -> &[u32] {
         let words = self.orientations.words();
         match self.slot.get(voxel as usize) {
@@ -447,6 +706,22 @@ impl CapabilityMap {
     }
 
     /// The samples in a grid voxel.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!((map.count(0), map.count(1), map.count(7)), (1, 2, 0));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn count(&self, voxel: u32) -> u64 {
         match self.slot.get(voxel as usize) {
             Some(&s) if s != u32::MAX => self.counts[s as usize],
@@ -455,21 +730,86 @@ impl CapabilityMap {
     }
 
     /// Whether orientation cell `cell` of `voxel` was reached.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// let cell = o.cell(&at(0.7, 0.0).r);
+    /// assert!(map.reached(1, cell) && !map.reached(7, cell));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn reached(&self, voxel: u32, cell: u32) -> bool {
         self.bitset(voxel).get((cell / 32) as usize).is_some_and(|w| w >> (cell % 32) & 1 == 1)
     }
 
     /// The orientation cells reached in a voxel.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!(map.cells_reached(1), 2);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn cells_reached(&self, voxel: u32) -> u32 {
         self.bitset(voxel).iter().map(|w| w.count_ones()).sum()
     }
 
     /// The reachability index D of a voxel: the fraction of its orientation cells reached.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!(map.index(1), 2.0 / 384.0); // D: 2 of 48 × 8 cells
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn index(&self, voxel: u32) -> f64 {
         f64::from(self.cells_reached(voxel)) / f64::from(self.orientations.cells())
     }
 
     /// The fraction of approach directions reached in a voxel, at any roll.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!(map.direction_coverage(1), 1.0 / 48.0); // one approach direction, at two rolls
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn direction_coverage(&self, voxel: u32) -> f64 {
         let (rolls, dirs) = (self.orientations.rolls(), self.orientations.directions());
         let mut seen = vec![false; dirs as usize];
@@ -490,6 +830,24 @@ impl CapabilityMap {
     /// One row per reached voxel, in grid order: its grid index, integer coordinates, centre (m),
     /// D, the fraction of approach directions reached, and its samples. Row k's bitset is row k
     /// of [`CapabilityMap::bitsets`].
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// let t = map.table();
+    /// assert_eq!(t.len(), 2 * CapabilityMap::COLUMNS.len());
+    /// assert_eq!(&t[10..14], &[1.0, 1.0, 0.0, 0.0]); // row 2: voxel 1, at ix = (1, 0, 0)
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn table(&self) -> Vec<f64> {
         let m = self;
         let mut rows = Vec::new();
@@ -502,12 +860,46 @@ impl CapabilityMap {
     }
 
     /// The bitsets of the reached voxels, in grid order: `words` u32 per voxel.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// assert_eq!(map.bitsets().len(), 2 * o.words());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn bitsets(&self) -> Vec<u32> {
         self.voxels().iter().flat_map(|&v| self.bitset(v).iter().copied()).collect()
     }
 
     /// Builds a map from its parts, as [`CapabilityMap::voxels`] and [`CapabilityMap::bitset`]
     /// give them (a map read back from its files).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = |x: f64, rz: f64| Pose::new(screwbatch::lie::so3::exp(&Vector3::new(0.0, 0.0, rz)), Vector3::new(x, 0.2, 0.2));
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 0.0), (0.0, 0.0))); // voxel 1
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.7, 3.0), (0.0, 0.0))); // voxel 1, another roll
+    /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
+    /// let counts: Vec<u64> = map.voxels().iter().map(|&v| map.count(v)).collect();
+    /// let back = CapabilityMap::from_parts(grid, o.clone(), &map.voxels(), &map.bitsets(), &counts)?;
+    /// assert_eq!((back.table(), back.bitsets()), (map.table(), map.bitsets()));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn from_parts(
         grid: Grid,
         orientations: Orientations,

@@ -395,13 +395,16 @@ impl Chain {
             .into()
     }
 
-    /// The chain with its joints as its coordinates, each driven by its own value: the chain
-    /// that the batched chain dynamics run (fast path and GPU), on the values of
-    /// [`Chain::joint_rows`], before `dynamics::batch::run_coupled` reduces them. Itself
-    /// when nothing is coupled.
+    /// The chain with its joints as its coordinates, each driven by its own value, and without
+    /// its branches: the serial chain that the batched chain dynamics run (fast path and GPU),
+    /// on the values of [`Chain::joint_rows`], before `dynamics::batch::run_coupled` reduces
+    /// them and adds the branches. Itself when nothing is coupled and nothing branches off.
     pub fn joint_chain(&self) -> std::borrow::Cow<'_, Chain> {
-        if !self.is_coupled() {
+        if !self.is_coupled() && self.branches.is_empty() {
             return std::borrow::Cow::Borrowed(self);
+        }
+        if !self.is_coupled() {
+            return std::borrow::Cow::Owned(Chain { branches: Vec::new(), ..self.clone() });
         }
         let n = self.chain_joints.len();
         let mut plain = self.clone();
