@@ -72,12 +72,12 @@ pub fn run(args: FkArgs) -> Result<()> {
         (Some(_), Some(path)) => Some(npy::Writer::<f64>::create(path, &[n, 6, dof])?),
         _ => None,
     };
-    let per_row = dof + 16 + if frame.is_some() { 6 * dof } else { 0 };
+    let block = args.block.rows(dof + 16 + if frame.is_some() { 6 * dof } else { 0 });
     stream::blocks(
         n,
-        args.block.rows(per_row),
+        block,
         |first| {
-            let rows = input.read(args.block.rows(per_row))?;
+            let rows = input.read(block)?;
             let at = |e: Error| e.in_batch_from(first);
             chain.check_rows(&rows, &name, !args.ignore_limits).map_err(at)?;
             let q = Joints::new(rows, dof)?;

@@ -12,11 +12,7 @@ use crate::error::{Error, Result};
 /// Writes a file atomically: into a temporary file beside it, then renamed over it, so that a
 /// failure leaves nothing half-written.
 pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = readable(&mut tempfile::Builder::new()).tempfile_in(dir).map_err(|e| Error::io(path, e))?;
+    let mut tmp = temporary_beside(path)?;
     {
         let mut buffered = std::io::BufWriter::new(tmp.as_file_mut());
         write(&mut buffered).map_err(|e| Error::io(path, e))?;
@@ -24,6 +20,16 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::
     }
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
+}
+
+/// A temporary file in the folder of `path` (the current one for a bare name), readable as an
+/// output is, to be renamed over `path` once whole.
+pub(crate) fn temporary_beside(path: &Path) -> Result<tempfile::NamedTempFile> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    readable(&mut tempfile::Builder::new()).tempfile_in(dir).map_err(|e| Error::io(path, e))
 }
 
 /// Temporary files are private (0600); the files they become are ordinary outputs (0644).

@@ -279,14 +279,7 @@ pub struct Writer<T: npyz::AutoSerialize> {
 
 impl<T: npyz::AutoSerialize + Copy> Writer<T> {
     pub fn create(path: &Path, shape: &[usize]) -> Result<Self> {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        let tmp = super::readable(&mut tempfile::Builder::new())
-            .tempfile_in(dir)
-            .map_err(|e| Error::io(path, e))?;
-        let (file, tmp) = tmp.into_parts();
+        let (file, tmp) = super::temporary_beside(path)?.into_parts();
         let shape: Vec<u64> = shape.iter().map(|&d| d as u64).collect();
         let writer = npyz::WriteOptions::new()
             .default_dtype()
