@@ -62,7 +62,10 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
         let j = DOF - 1u - k;
         let tau = power(w[j], dyn_axis(j));
         if (live) { output[DOF * item + j] = tau; }
-        if (j > 0u) { w[j - 1u] = wrench_add(w[j - 1u], wrench_pull(g[j], w[j])); }
+        // The joint before j. At j = 0 the branch is dead, but once the loop is unrolled its
+        // index is a constant, and GLSL refuses a constant one out of range (0u - 1u).
+        let before = max(j, 1u) - 1u;
+        if (j > 0u) { w[before] = wrench_add(w[before], wrench_pull(g[j], w[j])); }
     }
 }
 
@@ -130,11 +133,12 @@ fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
         u[j] = inertia_apply(ia[j], a);
         d[j] = power(u[j], a);
         torque[j] = input[at + 2u * DOF + j] - power(bias[j], a);
+        let before = max(j, 1u) - 1u; // as in rnea: a valid constant once unrolled
         if (j > 0u) {
             let projected = inertia_project(ia[j], u[j], d[j]);
             let wrench = wrench_add(wrench_add(bias[j], inertia_apply(projected, c[j])), wrench_scale(u[j], torque[j] / d[j]));
-            ia[j - 1u] = inertia_add(ia[j - 1u], inertia_pull(projected, g[j]));
-            bias[j - 1u] = wrench_add(bias[j - 1u], wrench_pull(g[j], wrench));
+            ia[before] = inertia_add(ia[before], inertia_pull(projected, g[j]));
+            bias[before] = wrench_add(bias[before], wrench_pull(g[j], wrench));
         }
     }
     var acc = base_acceleration();

@@ -258,10 +258,7 @@ impl GpuContext {
         launch: &Launch<T>,
         out: &mut Vec<T>,
     ) -> Result<()> {
-        self.device
-            .poll(wgpu::PollType::Wait { submission_index: Some(chunk.submission), timeout: None })
-            .map_err(|e| Error::DeviceLost(e.to_string()))?;
-        self.check()?;
+        self.wait(Some(chunk.submission))?;
         chunk
             .mapped
             .recv()

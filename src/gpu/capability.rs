@@ -202,11 +202,7 @@ impl<'a> GpuMap<'a> {
                 pass.dispatch_workgroups((count as usize).div_ceil(WORKGROUP) as u32, 1, 1);
             }
             let submission = ctx.queue.submit([encoder.finish()]);
-            ctx.check()?;
-            device
-                .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
-                .map_err(|e| Error::DeviceLost(e.to_string()))?;
-            ctx.check()?;
+            ctx.wait(Some(submission))?;
             done += count;
             progress(done);
         }

@@ -287,6 +287,27 @@ impl GpuContext {
         Ok(pipeline)
     }
 
+    /// Waits for `submission` (everything submitted, if `None`), then reports the first error
+    /// the device raised. An error raised by the submission itself (a shader the driver could
+    /// not build, say) is what a failed wait means, so it is reported rather than the wait's.
+    pub(crate) fn wait(&self, submission: Option<wgpu::SubmissionIndex>) -> Result<()> {
+        let waited = self.device.poll(wgpu::PollType::Wait { submission_index: submission, timeout: None });
+        self.check()?;
+        waited.map(drop).map_err(|e| Error::DeviceLost(e.to_string()))
+    }
+
+    /// Maps `slice` for reading and waits until it is: the synchronous read-back.
+    pub(crate) fn map_read(&self, slice: wgpu::BufferSlice<'_>) -> Result<()> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait(None)?;
+        rx.recv()
+            .map_err(|_| Error::DeviceLost("the read-back was dropped".into()))?
+            .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))
+    }
+
     /// The first error that the device reported since the last check.
     pub(crate) fn check(&self) -> Result<()> {
         match self.failure.lock().unwrap().take() {

@@ -87,11 +87,8 @@ impl ResidentKernel {
             t.resolve(&mut encoder);
         }
         let submission = ctx.queue.submit([encoder.finish()]);
-        ctx.device
-            .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
-            .map_err(|e| Error::DeviceLost(e.to_string()))?;
+        ctx.wait(Some(submission))?;
         let wall = start.elapsed();
-        ctx.check()?;
         let gpu = self.timestamps.as_ref().map(|t| t.total(ctx)).transpose()?;
         Ok((wall, gpu))
     }
@@ -150,14 +147,7 @@ impl PassTimer {
 
     /// The passes' summed time, once the submission with [`Self::resolve`] is done.
     pub(crate) fn total(&self, ctx: &GpuContext) -> Result<Duration> {
-        let (tx, rx) = std::sync::mpsc::channel();
-        self.read.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::DeviceLost(e.to_string()))?;
-        rx.recv()
-            .map_err(|_| Error::DeviceLost("timestamp read-back dropped".into()))?
-            .map_err(|e| Error::Gpu(e.to_string()))?;
+        ctx.map_read(self.read.slice(..))?;
         let ticks: u64 = {
             let view = self.read.slice(..).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
             // Little-endian u64s, read as bytes: the mapping need not be 8-aligned.

@@ -99,14 +99,7 @@ fn read_into<T>(
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     encoder.copy_buffer_to_buffer(buffer, 0, staging, 0, size);
     ctx.queue.submit([encoder.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    staging.slice(..size).map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    ctx.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::DeviceLost(e.to_string()))?;
-    rx.recv()
-        .map_err(|_| Error::DeviceLost("read-back dropped".into()))?
-        .map_err(|e| Error::Gpu(e.to_string()))?;
+    ctx.map_read(staging.slice(..size))?;
     let out = decode(bytemuck::cast_slice::<u8, u32>(
         &staging.slice(..size).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?,
     ));
@@ -299,19 +292,9 @@ pub(crate) fn reduce(
             encoder.copy_buffer_to_buffer(&samples_out, 0, staging, 0, bytes);
         }
         let submission = ctx.queue.submit([encoder.finish()]);
-        device
-            .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
-            .map_err(|e| Error::DeviceLost(e.to_string()))?;
-        ctx.check()?;
+        ctx.wait(Some(submission))?;
         if let (Some(staging), Some(out)) = (&staging, saved.as_mut()) {
-            let (tx, rx) = std::sync::mpsc::channel();
-            staging.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
-                let _ = tx.send(r);
-            });
-            device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::DeviceLost(e.to_string()))?;
-            rx.recv()
-                .map_err(|_| Error::DeviceLost("read-back dropped".into()))?
-                .map_err(|e| Error::Gpu(e.to_string()))?;
+            ctx.map_read(staging.slice(..bytes))?;
             {
                 let view =
                     staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
