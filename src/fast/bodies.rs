@@ -7,8 +7,8 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, TAYLOR_THETA_SQ, V3, add, array, cross, dot, mat_mul, mat_t_vec, mat_vec, scale, sincos,
-    skew, sub, transpose, with_best_simd,
+    F, LANES, M3, V3, add, array, cayley, cross, dot, identity, mat_mul, mat_t_vec, mat_vec, scale, se3_exp,
+    sub, transpose, with_best_simd,
 };
 use crate::dynamics::rigid::{self, BodyState, Integrator, MIDPOINT_ITERATIONS, PrincipalBody, Steps};
 use crate::error::Result;
@@ -171,65 +171,6 @@ fn acceleration(b: &Bodies, r: &M3, w: &V3, v: &V3) -> (V3, V3) {
     )
 }
 
-#[inline(always)]
-fn identity() -> M3 {
-    array(
-        #[inline(always)]
-        |i| {
-            array(
-                #[inline(always)]
-                |k| if i == k { F::splat(1.0) } else { F::ZERO },
-            )
-        },
-    )
-}
-
-/// `1 + a X + b X²` for `X = x̃`, `X² = x xᵀ − |x|² 1`.
-#[inline(always)]
-fn rodrigues(x: &V3, a: F, b: F) -> M3 {
-    let xx = dot(x, x);
-    let k = skew(x);
-    array(
-        #[inline(always)]
-        |i| {
-            array(
-                #[inline(always)]
-                |c| {
-                    let id = if i == c { F::splat(1.0) } else { F::ZERO };
-                    let sq = x[i] * x[c] - if i == c { xx } else { F::ZERO };
-                    id + k[i][c] * a + sq * b
-                },
-            )
-        },
-    )
-}
-
-/// `exp` of a twist `(ω, v)` (1.51): `R = 1 + A ω̃ + B ω̃²`, `p = v + B ω × v + C ω × (ω × v)`,
-/// with `A, B, C` as `exp_coefficients` in `shaders/common/lie.wgsl`.
-#[inline(always)]
-fn exp(w: &V3, v: &V3) -> (M3, V3) {
-    let t2 = dot(w, w);
-    let taylor = t2.lt(F::splat(TAYLOR_THETA_SQ));
-    let theta = t2.map(|x| x.max(TAYLOR_THETA_SQ).sqrt());
-    let (sh, ch) = sincos(theta * 0.5);
-    let s = sh * ch * 2.0;
-    let half = sh * theta.map(|x| 1.0 / x);
-    let a = F::select(
-        &taylor,
-        F::splat(1.0) - t2 * (1.0 / 6.0) + t2 * t2 * (1.0 / 120.0),
-        s * theta.map(|x| 1.0 / x),
-    );
-    let b =
-        F::select(&taylor, F::splat(0.5) - t2 * (1.0 / 24.0) + t2 * t2 * (1.0 / 720.0), half * half * 2.0);
-    let c = F::select(
-        &taylor,
-        F::splat(1.0 / 6.0) - t2 * (1.0 / 120.0) + t2 * t2 * (1.0 / 5040.0),
-        (theta - s) * (t2 * theta).map(|x| 1.0 / x),
-    );
-    let wxv = cross(w, v);
-    (rodrigues(w, a, b), add(&add(v, &scale(&wxv, b)), &scale(&cross(w, &wxv), c)))
-}
-
 /// `[X, Y]` of twists, `ad_X Y = (ω × ω', ω × v' + v × ω')`.
 #[inline(always)]
 fn bracket(x: &(V3, V3), y: &(V3, V3)) -> (V3, V3) {
@@ -244,7 +185,7 @@ fn axpy(x: &(V3, V3), a: F, y: &(V3, V3)) -> (V3, V3) {
 /// `H ← H exp(u)`.
 #[inline(always)]
 fn moved(s: &State, u: &(V3, V3)) -> (M3, V3) {
-    let (e, q) = exp(&u.0, &u.1);
+    let (e, q) = se3_exp(&u.0, &u.1);
     (mat_mul(&s.r, &e), add(&s.p, &mat_vec(&s.r, &q)))
 }
 
@@ -286,13 +227,6 @@ fn rkmk4(b: &Bodies, s: &State, dt: f32) -> State {
 #[inline(always)]
 fn add6(a: &(V3, V3), b: &(V3, V3)) -> (V3, V3) {
     (add(&a.0, &b.0), add(&a.1, &b.1))
-}
-
-/// `(1 − x̃/2)⁻¹ (1 + x̃/2) = 1 + 4/(4 + |x|²) (x̃ + x̃²/2)`.
-#[inline(always)]
-fn cayley(x: &V3) -> M3 {
-    let k = (F::splat(4.0) + dot(x, x)).map(|d| 4.0 / d);
-    rodrigues(x, k, k * 0.5)
 }
 
 /// `R (3 − RᵀR)/2`, one Newton step towards the nearest rotation.

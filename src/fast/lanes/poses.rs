@@ -1,0 +1,108 @@
+//! Poses over the lanes, and the scratch of one block.
+
+use super::{F, V3, array};
+use crate::fast::FastChain;
+
+/// A pose over the lanes: `R` row-major, then `p`.
+#[derive(Clone, Copy)]
+pub struct Poses {
+    pub r: [F; 9],
+    pub p: V3,
+}
+
+impl Poses {
+    /// The same constant pose (12 scalars, `R` row-major then `p`) in every lane.
+    #[inline(always)]
+    pub(in crate::fast) fn splat(m: &[f32; 12]) -> Poses {
+        Poses {
+            r: array(
+                #[inline(always)]
+                |i| F::splat(m[i]),
+            ),
+            p: array(
+                #[inline(always)]
+                |a| F::splat(m[9 + a]),
+            ),
+        }
+    }
+
+    /// The z axis, `R ẑ`.
+    #[inline(always)]
+    pub(in crate::fast) fn z(&self) -> V3 {
+        [self.r[2], self.r[5], self.r[8]]
+    }
+
+    /// `Rᵀ x`.
+    #[inline(always)]
+    pub(in crate::fast) fn rotate_back(&self, x: &V3) -> V3 {
+        array(
+            #[inline(always)]
+            |a| self.r[a] * x[0] + self.r[3 + a] * x[1] + self.r[6 + a] * x[2],
+        )
+    }
+
+    /// `self · M` for a constant pose.
+    #[inline(always)]
+    pub(in crate::fast) fn then_constant(&mut self, m: &[f32; 12]) {
+        let h = *self;
+        for a in 0..3 {
+            let row = [h.r[3 * a], h.r[3 * a + 1], h.r[3 * a + 2]];
+            for b in 0..3 {
+                self.r[3 * a + b] = row[0] * m[b] + row[1] * m[3 + b] + row[2] * m[6 + b];
+            }
+            self.p[a] = h.p[a] + row[0] * m[9] + row[1] * m[10] + row[2] * m[11];
+        }
+    }
+
+    /// `self · Rot(z, θ)`, given `sin θ` and `cos θ`: only the first two columns change.
+    #[inline(always)]
+    pub(in crate::fast) fn then_turn(&mut self, s: F, c: F) {
+        for a in 0..3 {
+            let (x, y) = (self.r[3 * a], self.r[3 * a + 1]);
+            self.r[3 * a] = x * c + y * s;
+            self.r[3 * a + 1] = y * c - x * s;
+        }
+    }
+
+    /// `self · Trans(z, d)`.
+    #[inline(always)]
+    pub(in crate::fast) fn then_slide(&mut self, d: F) {
+        for a in 0..3 {
+            self.p[a] = self.p[a] + self.r[3 * a + 2] * d;
+        }
+    }
+}
+
+/// Scratch for one block: the coordinates, the joint values of a coupled chain, and Jacobian
+/// columns (one per coordinate) until the tip pose is known.
+pub struct Block {
+    pub(super) theta: Vec<F>,
+    pub(super) joints: Vec<F>,
+    pub(super) columns: Vec<[F; 6]>,
+}
+
+impl Block {
+    pub fn new(chain: &FastChain) -> Self {
+        let joints = if chain.coupling.is_some() { chain.pitch.len() } else { 0 };
+        Self {
+            theta: vec![F::ZERO; chain.dof],
+            joints: vec![F::ZERO; joints],
+            columns: vec![[F::ZERO; 6]; chain.dof],
+        }
+    }
+}
+
+/// The joint values of the coordinates `q`: `θ_j = a_j q[c_j]` into `joints` for a coupled
+/// chain ([`crate::model::Chain::joint_values`]), `q` itself otherwise.
+#[inline(always)]
+pub(in crate::fast) fn joint_values<'a>(chain: &FastChain, q: &'a [F], joints: &'a mut [F]) -> &'a [F] {
+    match &chain.coupling {
+        None => q,
+        Some(coupling) => {
+            for (t, &(c, a)) in joints.iter_mut().zip(coupling) {
+                *t = q[c] * a;
+            }
+            joints
+        }
+    }
+}
