@@ -370,8 +370,10 @@ fn aba_links(
         }
         torque[i] = tau[i] - p.a[i].dot(&bias[i]);
         if i > 0 {
-            // (2.16)–(2.19): what link i shows its parent with its joint free.
-            let projected = inertia[i] - u[i] * u[i].transpose() / d[i];
+            // (2.16)–(2.19): what link i shows its parent with its joint free, `P_i I^A_i`
+            // (here `I^A_i − u uᵀ / d`).
+            let axis = DMatrix::from_column_slice(6, 1, p.a[i].as_slice());
+            let projected = super::articulated::projector(&inertia[i], &axis)? * inertia[i];
             let wrench = bias[i] + projected * p.c[i] + u[i] * (torque[i] / d[i]);
             let (moved, wrench) = (p.x[i].transpose() * projected * p.x[i], p.x[i].transpose() * wrench);
             inertia[i - 1] += moved;
