@@ -502,9 +502,10 @@ pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState
         let m = u(0.2, 3.0);
         let (a, b, c) = (u(0.001, 0.02), u(0.001, 0.02), u(0.001, 0.02));
         let r = so3::exp(&vector(2.0, &mut u));
-        let j = r * Matrix3::from_diagonal(&Vector3::new(b + c, a + c, a + b)) * m * r.transpose();
         let com = vector(0.1, &mut u);
-        bodies.push(SpatialInertia::new(m, com, j).expect("physical by construction"));
+        bodies.push(
+            SpatialInertia::from_second_moments(m, com, [a, b, c], &r).expect("physical by construction"),
+        );
         let pose = Pose::new(so3::exp(&vector(2.0, &mut u)), vector(1.0, &mut u));
         let axis = vector(1.0, &mut u);
         let w = axis.try_normalize(1e-9).unwrap_or(Vector3::z()) * u(0.0, 5.0);

@@ -83,6 +83,30 @@ impl SpatialInertia {
         Self { mass, com, inertia_com }
     }
 
+    /// The body of mass `m > 0` whose mass distribution has second moments `m a`, `m b`, `m c`
+    /// (`a, b, c > 0`, in m²) along the columns of the rotation `r`, centred at `com`: principal
+    /// moments `J_c = m r diag(b + c, a + c, a + b) rᵀ`, which obey the triangle inequality, so
+    /// the body is physical for any such `a, b, c`. How the samplers and tests draw inertias.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::SpatialInertia;
+    /// // A uniform box of sides 0.1, 0.2, 0.3 m: second moments s²/12 per unit mass.
+    /// let [a, b, c] = [0.1f64, 0.2, 0.3].map(|s| s * s / 12.0);
+    /// let body = SpatialInertia::from_second_moments(1.5, Vector3::zeros(), [a, b, c], &Matrix3::identity())?;
+    /// assert!((body.inertia_com[(0, 0)] - 1.5 * (0.04 + 0.09) / 12.0).abs() < 1e-15); // m (h² + d²) / 12
+    /// # Ok::<(), screwbatch::lie::inertia::InertiaError>(())
+    /// ```
+    pub fn from_second_moments(
+        mass: f64,
+        com: Vector3<f64>,
+        [a, b, c]: [f64; 3],
+        r: &Matrix3<f64>,
+    ) -> Result<Self, InertiaError> {
+        let principal = Matrix3::from_diagonal(&Vector3::new(b + c, a + c, a + b)) * mass;
+        Self::new(mass, com, r * principal * r.transpose())
+    }
+
     /// `Ok` for a physical body (or no mass at all), else what is wrong with it.
     ///
     /// ```

@@ -66,8 +66,7 @@ impl Rng {
         let m = self.uniform(0.2, 3.0);
         let [a, b, d] = [self.uniform(0.001, 0.02), self.uniform(0.001, 0.02), self.uniform(0.001, 0.02)];
         let r = self.pose(0.0).r;
-        let diag = nalgebra::Matrix3::from_diagonal(&Vector3::new(b + d, a + d, a + b)) * m;
-        SpatialInertia::new(m, self.vector(0.1), r * diag * r.transpose()).expect("physical")
+        SpatialInertia::from_second_moments(m, self.vector(0.1), [a, b, d], &r).expect("physical")
     }
     /// A configuration uniformly within the chain's limits (±π where there are none).
     pub fn configuration(&mut self, chain: &Chain) -> Vec<f64> {

@@ -1,6 +1,6 @@
 //! proptest strategies for the Lie-group objects, in one place (as nalgebra does).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use proptest::prelude::*;
 use screwbatch::lie::{Pose, SpatialInertia, Twist, Wrench};
 
@@ -40,8 +40,7 @@ pub fn inertia() -> impl Strategy<Value = SpatialInertia> {
     (0.1..10.0f64, vector3(0.3), [0.01..1.0f64, 0.01..1.0, 0.01..1.0], pose()).prop_map(
         |(m, c, [a, b, d], h)| {
             // Principal moments from a mass distribution's second moments: always physical.
-            let diag = Matrix3::from_diagonal(&Vector3::new(b + d, a + d, a + b)) * m * 0.1;
-            SpatialInertia::new(m, c, h.r * diag * h.r.transpose()).unwrap()
+            SpatialInertia::from_second_moments(m, c, [a, b, d].map(|x| 0.1 * x), &h.r).unwrap()
         },
     )
 }
