@@ -2,9 +2,9 @@
 //! array over the lanes whose operations loop over the lanes innermost, so that the compiler
 //! vectorises them.
 //!
-//! This file holds the lane type and the choice of instruction set; [`algebra`] the 3×3 lane
-//! algebra, [`trig`] the sine, cosine and arctangent, [`lie`] the exponentials and logs of
-//! SO(3) and SE(3), [`poses`] the poses and the per-block scratch, [`kernels`] the forward
+//! This file holds the lane type and the choice of instruction set; `algebra` the 3×3 lane
+//! algebra, `trig` the sine, cosine and arctangent, `lie` the exponentials and logs of
+//! SO(3) and SE(3), `poses` the poses and the per-block scratch, `kernels` the forward
 //! kinematics and Jacobian kernels.
 
 mod algebra;

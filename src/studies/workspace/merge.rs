@@ -1,0 +1,97 @@
+//! Shards of one study put back together.
+
+use super::Workspace;
+use crate::error::{Error, Result};
+use crate::kinematics::reach::{Grid, Reduction};
+use crate::studies::ShardRange;
+
+impl Workspace {
+    /// The study that `count` shards merged into ([`merge_shards`]): no samples, no time of its
+    /// own, `backend` "merged".
+    pub fn merged(grid: Grid, reduction: Reduction, count: usize) -> Self {
+        Workspace {
+            grid,
+            reduction,
+            samples: None,
+            backend: "merged".into(),
+            adapter: format!("{count} shards"),
+            wall_s: 0.0,
+            kernel_s: None,
+            refinement: None,
+        }
+    }
+
+    /// The reduction that a study's voxel table ([`Workspace::voxel_table`]), its fixed-point sums
+    /// (one per row) and its histogram describe: what a merge reads back from a study's files or
+    /// arrays. The voxels are placed by their integer coordinates. The extremes that the table
+    /// does not hold (bounding box, reach, the near-singular and outside counts) are the
+    /// caller's to set; `what` names the table in errors.
+    pub fn reduction_from_table(
+        grid: &Grid,
+        table: &[f64],
+        sums: &[u64],
+        histogram: Vec<u64>,
+        histogram_max: f64,
+        what: &str,
+    ) -> Result<Reduction> {
+        let bad = |message: String| Error::Shape { input: what.into(), message };
+        let cols = Self::VOXEL_COLUMNS.len();
+        if !table.len().is_multiple_of(cols) || table.len() / cols != sums.len() {
+            return Err(bad(format!(
+                "{} values and {} sums: expected rows of {cols} ({}) and one sum per row",
+                table.len(),
+                sums.len(),
+                Self::VOXEL_COLUMNS.join(", ")
+            )));
+        }
+        let mut r = Reduction::new(grid, histogram.len(), histogram_max);
+        r.histogram = histogram;
+        let [nx, ny, nz] = grid.dims;
+        for (row, &sum) in table.chunks_exact(cols).zip(sums) {
+            let ix = [row[0], row[1], row[2]];
+            let inside =
+                ix.iter().zip([nx, ny, nz]).all(|(&i, n)| i >= 0.0 && i.fract() == 0.0 && i < n as f64);
+            if !inside {
+                return Err(bad(format!("a voxel at {ix:?}, outside the grid of {:?} voxels", grid.dims)));
+            }
+            let v = ix[0] as usize + nx * (ix[1] as usize + ny * ix[2] as usize);
+            (r.counts[v], r.max_manipulability[v], r.sum_fixed[v]) = (row[6] as u64, row[7], sum);
+            (r.max_inverse_condition[v], r.refined[v]) = (row[9], row[10] as u32);
+        }
+        Ok(r)
+    }
+}
+
+/// The shards of one uniform study (`shard`, `refine: None`) merged into the single run, bit for
+/// bit: counts, fixed-point sums and the histogram add, maxima and the bounding box take the
+/// extremes. Every shard `1..=count` must be there once; they are merged in their order, and the
+/// occupied voxels read after each (`occupied_at`, for the volume's convergence). Whether the
+/// shards are of the same study (robot, samples, seed, grid) is the caller's to check.
+pub fn merge_shards(mut shards: Vec<(ShardRange, Reduction)>) -> Result<Reduction> {
+    let bad = |message: String| Error::Shape { input: "shards".into(), message };
+    shards.sort_by_key(|s| s.0.index);
+    let count =
+        shards.first().ok_or_else(|| bad("none given: a merge takes every shard of a study".into()))?.0.count;
+    for w in shards.windows(2) {
+        if w[0].0.index == w[1].0.index {
+            return Err(bad(format!("shard {} is given twice", w[0].0.index)));
+        }
+    }
+    if let Some(s) = shards.iter().find(|s| s.0.count != count) {
+        return Err(bad(format!("shard {} of {}, beside shards of {count}", s.0.index, s.0.count)));
+    }
+    if shards.len() as u32 != count {
+        let missing: Vec<u32> = (1..=count).filter(|k| shards.iter().all(|s| s.0.index != *k)).collect();
+        return Err(bad(format!(
+            "shards {missing:?} of {count} are missing: a merge takes every shard of the study"
+        )));
+    }
+    let mut shards = shards.into_iter();
+    let (first, mut merged) = shards.next().expect("one at least");
+    merged.occupied_at = vec![(first.end, merged.occupied())];
+    for (range, r) in shards {
+        merged.merge(&r)?;
+        merged.occupied_at.push((range.end, merged.occupied()));
+    }
+    Ok(merged)
+}

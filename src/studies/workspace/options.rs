@@ -1,0 +1,145 @@
+//! What a workspace study samples, and the checks on it.
+
+use crate::error::{Error, Result};
+use crate::kinematics::Measures;
+use crate::sampling::Sampler;
+use crate::studies::Shard;
+use crate::studies::refine::{self, Refine};
+
+/// What to sample and how to reduce it.
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub samples: u64,
+    /// Voxel edge, metres.
+    pub voxel: f64,
+    pub seed: u64,
+    pub sampler: Sampler,
+    /// Keep every sample (q, tip position, quaternion, measures).
+    pub save_samples: bool,
+    /// A sample is near-singular when the smallest singular value of its Jacobian is below this.
+    pub sigma_threshold: f64,
+    pub hist_bins: usize,
+    /// After the `samples` uniform ones, refine the boundary ([`crate::studies::refine`]);
+    /// `None` is the uniform study alone.
+    pub refine: Option<Refine>,
+    /// Run only this range of the `samples` indices, for `screwbatch merge` to join
+    /// ([`crate::studies::Shard`]); a uniform study only (`refine: None`).
+    pub shard: Option<Shard>,
+}
+
+impl Options {
+    /// `samples` uniform samples in 2 cm voxels, refined by default ([`Options::default_refine`]).
+    pub fn new(samples: u64) -> Self {
+        Self {
+            samples,
+            voxel: 0.02,
+            seed: 0,
+            sampler: Sampler::Random,
+            save_samples: false,
+            sigma_threshold: DEFAULT_SIGMA_THRESHOLD,
+            hist_bins: 256,
+            refine: Some(Self::default_refine(samples)),
+            shard: None,
+        }
+    }
+
+    /// The sample indices this run takes: `[0, samples)`, or its shard's range.
+    pub fn range(&self) -> (u64, u64) {
+        self.shard.map_or((0, self.samples), |s| s.range(self.samples))
+    }
+
+    /// Where the occupied volume is read: N/4, N/2 and N, or a shard's end.
+    pub(super) fn checkpoints(&self) -> Vec<u64> {
+        match self.shard {
+            Some(_) => vec![self.range().1],
+            None => checkpoints(self.samples).to_vec(),
+        }
+    }
+
+    /// Refinement to [`refine::DEFAULT_TOLERANCE`] within [`REFINE_BUDGET`] times the uniform
+    /// samples in all.
+    pub fn default_refine(samples: u64) -> Refine {
+        Refine {
+            tolerance: refine::DEFAULT_TOLERANCE,
+            max_samples: samples.saturating_mul(REFINE_BUDGET).min(MAX_SAMPLES),
+        }
+    }
+}
+
+/// The default budget of a refined study: this many times its uniform samples, in all.
+pub const REFINE_BUDGET: u64 = 2;
+
+/// The default near-singular threshold on σ_min(J).
+pub const DEFAULT_SIGMA_THRESHOLD: f64 = 1e-2;
+
+/// The most samples one study takes: sample indices are 32-bit on the device.
+pub const MAX_SAMPLES: u64 = u32::MAX as u64;
+
+/// Columns of each saved sample after its `dof` joint values.
+pub const SAMPLE_TAIL: [&str; 14] = {
+    // The tip position and orientation, then the measures under their own names.
+    let mut tail = ["x", "y", "z", "qw", "qx", "qy", "qz", "", "", "", "", "", "", ""];
+    let mut k = 0;
+    while k < Measures::NAMES.len() {
+        tail[7 + k] = Measures::NAMES[k];
+        k += 1;
+    }
+    tail
+};
+
+/// `--save-samples` keeps every sample in memory until it is written: at most this many bytes.
+pub const MAX_SAVED_BYTES: u64 = 8 << 30;
+
+pub(super) fn check(options: &Options, dof: usize) -> Result<()> {
+    let saved = options.samples.saturating_mul((dof + SAMPLE_TAIL.len()) as u64 * 8);
+    if options.save_samples && saved > MAX_SAVED_BYTES {
+        return Err(Error::parameter(
+            "save_samples",
+            true,
+            format!(
+                "{} samples would hold {} GiB; save at most {} GiB (fewer samples), or run without it",
+                options.samples,
+                saved >> 30,
+                MAX_SAVED_BYTES >> 30
+            ),
+        ));
+    }
+    if options.samples == 0 {
+        return Err(Error::parameter("samples", 0, "a study needs at least one sample"));
+    }
+    if options.samples > MAX_SAMPLES {
+        return Err(Error::parameter("samples", options.samples, format!("at most {MAX_SAMPLES} per study")));
+    }
+    if options.shard.is_some() && options.refine.is_some() {
+        return Err(Error::parameter(
+            "shard",
+            "with refinement",
+            "a shard runs a uniform study (no refinement): refined shards do not merge yet",
+        ));
+    }
+    if let Some(r) = &options.refine {
+        if !(r.tolerance > 0.0 && r.tolerance < 1.0) {
+            return Err(Error::parameter(
+                "tolerance",
+                r.tolerance,
+                "a fraction of the volume in (0, 1), such as 0.005",
+            ));
+        }
+        if r.max_samples < options.samples || r.max_samples > MAX_SAMPLES {
+            return Err(Error::parameter(
+                "max_samples",
+                r.max_samples,
+                format!(
+                    "the study's whole budget: at least its {} uniform samples, at most {MAX_SAMPLES}",
+                    options.samples
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Sample counts at which the occupied volume is read: N/4, N/2, N.
+pub(super) fn checkpoints(n: u64) -> [u64; 3] {
+    [n / 4, n / 2, n]
+}
