@@ -7,7 +7,7 @@
 // position and orientation tolerances, the seed in two 16-bit halves (exact in f32), then per
 // joint the limits kept (lower, upper) and those the seeds are drawn in (lower, upper). Output
 // (dof + 4): q, converged (0 or 1), the iterations, the position error (m), the orientation
-// error (rad). params.frame: the most iterations. params.flags: 0, or the seeds per target
+// error (rad). params.iterations: the most iterations. params.group: 0, or the seeds per target
 // (consecutive pairs), which then stop once one of them in the workgroup has converged.
 
 const MAX_STEP: real = 0.3;
@@ -88,8 +88,8 @@ var<workgroup> first_converged: array<atomic<u32>, 65>;
 fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) group: vec3<u32>) {
     let item = batch_item(gid);
     let live = in_batch(gid);
-    let seeds = max(params.flags, 1u);
-    let stop_at_first = params.flags > 0u;
+    let seeds = max(params.group, 1u);
+    let stop_at_first = params.group > 0u;
     let slot = item / seeds - (64u * group.x) / seeds;
     let goal = load_pose_input(12u * item);
     let tol_p = ik_at(0u);
@@ -111,7 +111,7 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) grou
     loop {
         let converged = position_error(e) <= tol_p && orientation_error(e) <= tol_r;
         if (stop_at_first && converged) { atomicMax(&first_converged[slot], ~it); }
-        if (converged || it >= params.frame || (stop_at_first && ~atomicLoad(&first_converged[slot]) <= it)) { break; }
+        if (converged || it >= params.iterations || (stop_at_first && ~atomicLoad(&first_converged[slot]) <= it)) { break; }
         it++;
         var dq = dls_step(&jac, e, damping);
         var held = jac;

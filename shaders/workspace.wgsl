@@ -1,6 +1,6 @@
 // The fused workspace kernel: (seed, index) → q → tip pose → world-aligned Jacobian → its
 // singular values → dexterity measures → voxel grid and statistics, reduced on the device with
-// atomics. Nothing per sample leaves the device unless params.flags asks (bit 0: samples).
+// atomics. Nothing per sample leaves the device unless ws.save_samples asks.
 // f32 only.
 
 struct Workspace {
@@ -11,7 +11,7 @@ struct Workspace {
     seed: u32,
     sampler: u32,        // 0 random, 1 Sobol
     hist_bins: u32,
-    flags: u32,
+    save_samples: u32,   // 1: write each sample's row (q, pose, measures)
     hist_max: f32,
     sigma_threshold: f32,
     sum_scale: f32,      // fixed-point scale of the manipulability sums
@@ -106,7 +106,7 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     let live = in_batch(gid);
     let index = ws.offset + local;
 
-    let save = (params.flags & 1u) != 0u;
+    let save = ws.save_samples != 0u;
     let stride = DOF + 14u;
     var q: array<real, DOF>;
     for (var j = 0u; j < DOF; j++) {

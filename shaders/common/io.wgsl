@@ -10,8 +10,8 @@
 struct Params {
     count: u32,  // items in this chunk
     first: u32,  // the batch index of the chunk's first item
-    frame: u32,  // a kernel's own setting (IK: the most iterations)
-    flags: u32,
+    iterations: u32,  // the most iterations of an iterative kernel (IK); 0 for the others
+    group: u32,       // consecutive items that form one group (IK: a target's seeds), or 0
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

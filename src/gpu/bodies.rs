@@ -150,7 +150,7 @@ fn launch<'a>(
         precision,
         chain: Some(constants),
         dof: 0,
-        frame: 0,
+        iterations: 0,
         input,
         in_stride: 28,
         out_stride: 18 * (records + 1),

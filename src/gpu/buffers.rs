@@ -19,11 +19,14 @@ pub(crate) const WORKGROUP: usize = 64;
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub(crate) struct Params {
+    /// Items in this chunk.
     pub count: u32,
     /// The batch index of the chunk's first item.
     pub first: u32,
-    pub frame: u32,
-    pub flags: u32,
+    /// The most iterations of an iterative kernel (IK); 0 for the others.
+    pub iterations: u32,
+    /// Consecutive items that form one group (IK: the seeds of one target), or 0.
+    pub group: u32,
 }
 const _: () = assert!(std::mem::size_of::<Params>() == 16);
 
@@ -36,7 +39,8 @@ pub(crate) struct Launch<'a, T: Real = f64> {
     pub precision: Precision,
     pub chain: Option<&'a Constants>,
     pub dof: u32,
-    pub frame: u32,
+    /// The most iterations of an iterative kernel, as `Params::iterations`; 0 for the others.
+    pub iterations: u32,
     pub input: &'a [T],
     pub in_stride: usize,
     pub out_stride: usize,
@@ -44,7 +48,7 @@ pub(crate) struct Launch<'a, T: Real = f64> {
     /// the device each row is padded to a multiple of 4 scalars.
     pub vec4_rows: bool,
     /// Items that belong together in runs of this many (the IK's seeds of one target), or 0:
-    /// the kernel gets it as `Params.flags`, and chunks hold whole runs.
+    /// the kernel gets it as `Params::group`, and chunks hold whole runs.
     pub group: usize,
 }
 
@@ -61,7 +65,12 @@ impl<T: Real> Launch<'_, T> {
 
     /// The uniform block of the chunk of `items` from batch index `first`.
     pub(crate) fn params(&self, first: usize, items: usize) -> Params {
-        Params { count: items as u32, first: first as u32, frame: self.frame, flags: self.group as u32 }
+        Params {
+            count: items as u32,
+            first: first as u32,
+            iterations: self.iterations,
+            group: self.group as u32,
+        }
     }
 
     /// Uploads `rows` (whole input rows) into `buffer`, padded as the kernel reads them.

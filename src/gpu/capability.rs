@@ -143,7 +143,7 @@ impl<'a> GpuMap<'a> {
             seed: plan.seed,
             sampler: plan.sampler.code(),
             hist_bins: 0,
-            flags: 0,
+            save_samples: 0,
             hist_max: 0.0,
             sigma_threshold: 0.0,
             sum_scale: 0.0,
@@ -185,7 +185,7 @@ impl<'a> GpuMap<'a> {
         let mut done = from;
         while done < to {
             let count = (to - done).min(CHUNK);
-            let p = Params { count: count as u32, first: done as u32, frame: 0, flags: 0 };
+            let p = Params { count: count as u32, first: done as u32, iterations: 0, group: 0 };
             let w = WsParams { offset: done as u32, ..self.base };
             ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
             ctx.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&w));

@@ -136,7 +136,7 @@ fn launch<'a>(
         precision: chain.precision(),
         chain: Some(constants),
         dof: n as u32,
-        frame: options.max_iterations,
+        iterations: options.max_iterations,
         input,
         in_stride: 12,
         out_stride: n + 4,

@@ -96,7 +96,6 @@ impl GpuChain {
         file: ShaderFile,
         q: &'a [T],
         out_stride: usize,
-        frame: u32,
     ) -> Launch<'a, T> {
         Launch {
             file,
@@ -104,7 +103,7 @@ impl GpuChain {
             precision: self.precision,
             chain: Some(&self.constants),
             dof: self.chain.dof() as u32,
-            frame,
+            iterations: 0,
             input: q,
             in_stride: self.chain.dof(),
             out_stride,
@@ -118,7 +117,7 @@ impl GpuChain {
 /// `q` holds `dof` joint values per configuration, in f64 or f32 (the results in the same).
 pub fn fk<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T]) -> Result<Vec<T>> {
     chain.check(q)?;
-    ctx.run(&chain.launch("fk_tip", ShaderFile::Fk, q, 12, 0))
+    ctx.run(&chain.launch("fk_tip", ShaderFile::Fk, q, 12))
 }
 
 /// Every joint frame (one per joint on the chain) and then the tip: `12 (joints + 1)` scalars
@@ -126,7 +125,7 @@ pub fn fk<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T]) -> Result<Vec<T>
 pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
     chain.check(q)?;
     let joints = chain.chain.chain_joints().len();
-    ctx.run(&chain.launch("fk_links", ShaderFile::Fk, q, 12 * (joints + 1), 0))
+    ctx.run(&chain.launch("fk_links", ShaderFile::Fk, q, 12 * (joints + 1)))
 }
 
 /// Tip poses and Jacobians in `frame`, in one pass: per configuration a pose (12) then the
@@ -134,7 +133,7 @@ pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64
 pub fn jacobian<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T], frame: Frame) -> Result<Vec<T>> {
     chain.check(q)?;
     let dof = chain.chain.dof();
-    ctx.run(&chain.launch(jacobian_entry(frame), ShaderFile::Jacobian, q, 12 + 6 * dof, 0))
+    ctx.run(&chain.launch(jacobian_entry(frame), ShaderFile::Jacobian, q, 12 + 6 * dof))
 }
 
 /// The entry point of `shaders/jacobian.wgsl` for `frame`.
@@ -177,7 +176,7 @@ fn chainless<'a>(
         precision,
         chain: None,
         dof: 0,
-        frame: 0,
+        iterations: 0,
         input,
         in_stride,
         out_stride,

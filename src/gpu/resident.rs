@@ -163,7 +163,7 @@ impl PassTimer {
 /// Forward kinematics on a resident batch (outputs stay on the device).
 pub fn resident_fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<ResidentKernel> {
     chain.check(q)?;
-    ResidentKernel::new(ctx, &chain.launch("fk_tip", super::shaders::ShaderFile::Fk, q, 12, 0))
+    ResidentKernel::new(ctx, &chain.launch("fk_tip", super::shaders::ShaderFile::Fk, q, 12))
 }
 
 /// Pose and Jacobian on a resident batch.
@@ -182,7 +182,6 @@ pub fn resident_jacobian(
             super::shaders::ShaderFile::Jacobian,
             q,
             12 + 6 * dof,
-            0,
         ),
     )
 }

@@ -25,7 +25,8 @@ pub(crate) struct WsParams {
     pub(crate) seed: u32,
     pub(crate) sampler: u32,
     pub(crate) hist_bins: u32,
-    pub(crate) flags: u32,
+    /// 1: write each sample's row to the output (`--save-samples`).
+    pub(crate) save_samples: u32,
     pub(crate) hist_max: f32,
     pub(crate) sigma_threshold: f32,
     pub(crate) sum_scale: f32,
@@ -251,8 +252,7 @@ pub(crate) fn reduce(
     }
     let timer = PassTimer::new(ctx, dispatches.len() as u32);
     for (d, &(k, done, count)) in dispatches.iter().enumerate() {
-        let p =
-            Params { count: count as u32, first: done as u32, frame: 0, flags: u32::from(req.save_samples) };
+        let p = Params { count: count as u32, first: done as u32, iterations: 0, group: 0 };
         let w = WsParams {
             origin: grid.origin.map(|x| x as f32),
             voxel: grid.voxel as f32,
@@ -261,7 +261,7 @@ pub(crate) fn reduce(
             seed: req.plan.seed,
             sampler: req.plan.sampler.code(),
             hist_bins: req.hist_bins as u32,
-            flags: 0,
+            save_samples: u32::from(req.save_samples),
             hist_max: req.hist_max as f32,
             sigma_threshold: req.sigma_threshold as f32,
             sum_scale: sum_scale(req.hist_max) as f32,
