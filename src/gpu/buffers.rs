@@ -117,8 +117,7 @@ impl GpuContext {
     /// workgroups in one dimension.
     pub(crate) fn chunk_items(&self, bytes_per_item: usize) -> usize {
         let r = self.adapter();
-        let by_binding =
-            r.max_storage_buffer_binding_size.min(r.max_buffer_size) as usize / bytes_per_item.max(1);
+        let by_binding = r.max_binding_bytes() as usize / bytes_per_item.max(1);
         let by_dispatch = r.max_compute_workgroups_per_dimension as usize * WORKGROUP;
         let cap = self.max_chunk_items.unwrap_or(usize::MAX);
         by_binding.min(by_dispatch).min(cap).max(1)

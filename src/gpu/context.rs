@@ -45,6 +45,11 @@ pub struct AdapterReport {
 }
 
 impl AdapterReport {
+    /// The most bytes one storage binding may hold: within the binding and the buffer limits.
+    pub fn max_binding_bytes(&self) -> u64 {
+        self.max_storage_buffer_binding_size.min(self.max_buffer_size)
+    }
+
     fn of(adapter: &wgpu::Adapter) -> Self {
         let info = adapter.get_info();
         let limits = adapter.limits();
