@@ -3,12 +3,13 @@
 // e = (log(R_t Rᵀ), p_t − p): Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e, joints held at a limit that the step
 // would push past locked for the step, steps capped at MAX_STEP per joint, then clamped.
 //
-// Input per pair (12): the target pose. The constants after the chain's (at CHAIN_SCALARS): the
-// position and orientation tolerances, the seed in two 16-bit halves (exact in f32), then per
-// joint the limits kept (lower, upper) and those the seeds are drawn in (lower, upper). Output
-// (dof + 4): q, converged (0 or 1), the iterations, the position error (m), the orientation
-// error (rad). params.iterations: the most iterations. params.group: 0, or the seeds per target
-// (consecutive pairs), which then stop once one of them in the workgroup has converged.
+// Input per pair (12): the target pose. The constants after the chain's (at CHAIN_SCALARS), kept
+// on the device with the chain (GpuChain::extended): the position and orientation tolerances,
+// then per joint the limits kept (lower, upper) and those the seeds are drawn in (lower, upper).
+// Output (dof + 4): q, converged (0 or 1), the iterations, the position error (m), the
+// orientation error (rad). params.seed: the seed the seeds are drawn from. params.iterations:
+// the most iterations. params.group: 0, or the seeds per target (consecutive pairs), which then
+// stop once one of them in the workgroup has converged.
 
 const MAX_STEP: real = 0.3;
 
@@ -19,9 +20,9 @@ fn ik_at(k: u32) -> real {
 // Seed `index` (the batch index of the pair, target × seeds + k), joint j: uniform in the joint's
 // sampling limits, the twin of kinematics::ik::seeds.
 fn seed_joint(index: u32, j: u32) -> real {
-    let seed = u32(ik_at(2u)) | (u32(ik_at(3u)) << 16u);
-    let lo = ik_at(4u + 4u * j + 2u);
-    let hi = ik_at(4u + 4u * j + 3u);
+    let seed = params.seed;
+    let lo = ik_at(2u + 4u * j + 2u);
+    let hi = ik_at(2u + 4u * j + 3u);
     return lo + (hi - lo) * real(unit_of(random_bits(seed, index, j)));
 }
 
@@ -100,8 +101,8 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) grou
     var upper: array<real, DOF>;
     var q: array<real, DOF>;
     for (var j = 0u; j < DOF; j++) {
-        lower[j] = ik_at(4u + 4u * j);
-        upper[j] = ik_at(4u + 4u * j + 1u);
+        lower[j] = ik_at(2u + 4u * j);
+        upper[j] = ik_at(2u + 4u * j + 1u);
         q[j] = clamp(seed_joint(params.first + item, j), lower[j], upper[j]);
     }
     var jac: Rows;

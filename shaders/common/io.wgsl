@@ -12,6 +12,10 @@ struct Params {
     first: u32,  // the batch index of the chunk's first item
     iterations: u32,  // the most iterations of an iterative kernel (IK); 0 for the others
     group: u32,       // consecutive items that form one group (IK: a target's seeds), or 0
+    seed: u32,        // the seed of a kernel that draws its own random numbers (IK), or 0
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

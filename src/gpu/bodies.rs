@@ -151,6 +151,7 @@ fn launch<'a>(
         chain: Some(constants),
         dof: 0,
         iterations: 0,
+        seed: 0,
         input,
         in_stride: 28,
         out_stride: 18 * (records + 1),

@@ -27,8 +27,21 @@ pub(crate) struct Params {
     pub iterations: u32,
     /// Consecutive items that form one group (IK: the seeds of one target), or 0.
     pub group: u32,
+    /// The seed of a kernel that draws its own random numbers (IK's seeds), or 0.
+    pub seed: u32,
+    pub pad: [u32; 3],
 }
-const _: () = assert!(std::mem::size_of::<Params>() == 16);
+const _: () = assert!(std::mem::size_of::<Params>() == PARAMS_BYTES as usize);
+
+/// The size of [`Params`], which WGSL pads to a multiple of 16 bytes.
+pub(crate) const PARAMS_BYTES: u64 = 32;
+
+impl Params {
+    /// The chunk of `count` items from batch index `first`, for a kernel with no settings.
+    pub(crate) fn chunk(first: usize, count: usize) -> Self {
+        Params { count: count as u32, first: first as u32, iterations: 0, group: 0, seed: 0, pad: [0; 3] }
+    }
+}
 
 /// One kernel over a batch: `input` holds `in_stride` scalars per item, the result
 /// `out_stride`. The host's scalars `T` are converted to the kernel's precision as they are
@@ -41,6 +54,8 @@ pub(crate) struct Launch<'a, T: Real = f64> {
     pub dof: u32,
     /// The most iterations of an iterative kernel, as `Params::iterations`; 0 for the others.
     pub iterations: u32,
+    /// The seed of a kernel that draws its own random numbers, as `Params::seed`; 0 for the others.
+    pub seed: u32,
     pub input: &'a [T],
     pub in_stride: usize,
     pub out_stride: usize,
@@ -66,10 +81,10 @@ impl<T: Real> Launch<'_, T> {
     /// The uniform block of the chunk of `items` from batch index `first`.
     pub(crate) fn params(&self, first: usize, items: usize) -> Params {
         Params {
-            count: items as u32,
-            first: first as u32,
             iterations: self.iterations,
             group: self.group as u32,
+            seed: self.seed,
+            ..Params::chunk(first, items)
         }
     }
 
@@ -172,7 +187,7 @@ impl GpuContext {
         use wgpu::BufferUsages as U;
         let slots: Vec<Slot> = (0..2.min(n.div_ceil(chunk)))
             .map(|_| Slot {
-                params: self.take_buffer("params", U::UNIFORM | U::COPY_DST, 16),
+                params: self.take_buffer("params", U::UNIFORM | U::COPY_DST, PARAMS_BYTES),
                 input: self.take_buffer("input", U::STORAGE | U::COPY_DST, in_bytes.max(16)),
                 output: self.take_buffer("output", U::STORAGE | U::COPY_SRC | U::COPY_DST, out_bytes.max(16)),
                 staging: self.take_buffer("staging", U::MAP_READ | U::COPY_DST, out_bytes.max(16)),
@@ -397,5 +412,46 @@ fn write_rows<T: Real>(
         Precision::F32 => {
             queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert::<T, f32>(data, row, stride)))
         }
+    }
+}
+
+/// The host's uniform structs against the WGSL structs they fill, member by member, as naga lays
+/// the WGSL out: a field added, dropped or moved on one side only fails here.
+#[cfg(test)]
+pub(crate) mod layout_tests {
+    use std::mem::offset_of;
+
+    use super::super::shaders::{ShaderFile, source};
+    use super::{PARAMS_BYTES, Params};
+    use crate::layout::Precision;
+
+    /// The struct `name` of `file` (f32): its members' names and byte offsets, and its size.
+    pub(crate) fn wgsl_struct(file: ShaderFile, name: &str) -> (Vec<(String, u32)>, u32) {
+        let module = naga::front::wgsl::parse_str(&source(file, Precision::F32)).unwrap();
+        let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).expect(name).1;
+        match &ty.inner {
+            naga::TypeInner::Struct { members, span } => {
+                (members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset)).collect(), *span)
+            }
+            other => panic!("{name} is not a struct: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn params_match_io_wgsl() {
+        let (members, span) = wgsl_struct(ShaderFile::Fk, "Params");
+        assert_eq!(u64::from(span), PARAMS_BYTES);
+        let host = [
+            ("count", offset_of!(Params, count)),
+            ("first", offset_of!(Params, first)),
+            ("iterations", offset_of!(Params, iterations)),
+            ("group", offset_of!(Params, group)),
+            ("seed", offset_of!(Params, seed)),
+            ("pad0", offset_of!(Params, pad)),
+            ("pad1", offset_of!(Params, pad) + 4),
+            ("pad2", offset_of!(Params, pad) + 8),
+        ];
+        let host: Vec<(String, u32)> = host.iter().map(|&(n, o)| (n.to_string(), o as u32)).collect();
+        assert_eq!(members, host);
     }
 }

@@ -5,7 +5,7 @@
 use wgpu::util::DeviceExt;
 
 use super::Precision;
-use super::buffers::{Params, WORKGROUP};
+use super::buffers::{PARAMS_BYTES, Params, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use super::shaders::{ShaderFile, Shape};
@@ -96,7 +96,7 @@ impl<'a> GpuMap<'a> {
         let limits = init("limits and pixel frames", bytemuck::cast_slice(&limits), U::STORAGE);
         let params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("params"),
-            size: 16,
+            size: PARAMS_BYTES,
             usage: U::UNIFORM | U::COPY_DST,
             mapped_at_creation: false,
         });
@@ -185,7 +185,7 @@ impl<'a> GpuMap<'a> {
         let mut done = from;
         while done < to {
             let count = (to - done).min(CHUNK);
-            let p = Params { count: count as u32, first: done as u32, iterations: 0, group: 0 };
+            let p = Params::chunk(done as usize, count as usize);
             let w = WsParams { offset: done as u32, ..self.base };
             ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
             ctx.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&w));

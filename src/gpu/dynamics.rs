@@ -107,6 +107,7 @@ fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]
         chain: Some(&dynamics.constants),
         dof: dof as u32,
         iterations: 0,
+        seed: 0,
         input: rows,
         in_stride: if algo == Algorithm::Crba { dof } else { 3 * dof },
         out_stride: algo.out_len(dof),

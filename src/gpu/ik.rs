@@ -2,6 +2,8 @@
 //! seeds those of [`crate::kinematics::ik::seeds`], the best per target chosen here. For the best
 //! per target, a target's seeds stop once one of them has converged, as on the fast path.
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use super::Precision;
@@ -63,8 +65,8 @@ fn solve_pairs(
     stop_at_first: bool,
 ) -> Result<Vec<IkSolution>> {
     let n = chain.chain().dof();
-    let (input, constants) = prepare(ctx, chain, targets, count, seed, options)?;
-    let out = ctx.run(&launch(chain, &constants, &input, count, options, stop_at_first))?;
+    let (input, constants) = prepare(ctx, chain, targets, count, options)?;
+    let out = ctx.run(&launch(chain, &constants, &input, count, seed, options, stop_at_first))?;
     let (lower, upper): (Vec<f64>, Vec<f64>) = chain.chain().bounds().into_iter().unzip();
     // The limits went to the device rounded to its precision: clamp to the f64 ones.
     let clamp = |x: &[f64]| -> Vec<f64> {
@@ -83,34 +85,27 @@ fn solve_pairs(
 }
 
 /// The kernel's input and constants. Input: per (target, seed) pair, target by target, the
-/// target pose; the kernel draws each seed itself, as [`crate::kinematics::ik::seeds`] does, from the pair's index.
-/// Constants: the chain's, then the tolerances, the seed in two 16-bit halves (exact in f32),
-/// and per joint the limits kept and those the seeds are drawn in. Refuses a target that is not
-/// finite.
+/// target pose; the kernel draws each seed itself, as [`crate::kinematics::ik::seeds`] does, from
+/// the pair's index and the seed (`Params::seed`). Constants: the chain's, then the tolerances
+/// and per joint the limits kept and those the seeds are drawn in, uploaded once per chain and
+/// tolerances ([`GpuChain::extended`]). Refuses a target that is not finite.
 fn prepare(
     ctx: &GpuContext,
     chain: &GpuChain,
     targets: &[Pose],
     count: usize,
-    seed: u64,
     options: &GpuIkOptions,
-) -> Result<(Vec<f64>, Constants)> {
+) -> Result<(Vec<f64>, Arc<Constants>)> {
     let c = chain.chain();
     check_targets(targets)?;
-    let s = seed_word(seed);
-    let mut constants = chain.scalars().to_vec();
-    constants.extend([
-        options.position_tolerance,
-        options.orientation_tolerance,
-        f64::from(s & 0xffff),
-        f64::from(s >> 16),
-    ]);
-    for ((lower, upper), sampled) in c.bounds().into_iter().zip(c.sampling_limits()?) {
-        constants.extend([lower, upper, sampled.lower, sampled.upper]);
-    }
-    let mut constants = Constants::new(ctx, "ik constants", &constants, chain.precision())?;
-    // The chain's scalars lead them: so does its coupling.
-    constants.coupling = chain.constants().coupling;
+    let (tol_p, tol_r) = (options.position_tolerance, options.orientation_tolerance);
+    let constants = chain.extended(ctx, ("ik constants", [tol_p.to_bits(), tol_r.to_bits()]), || {
+        let mut own = vec![tol_p, tol_r];
+        for ((lower, upper), sampled) in c.bounds().into_iter().zip(c.sampling_limits()?) {
+            own.extend([lower, upper, sampled.lower, sampled.upper]);
+        }
+        Ok(own)
+    })?;
     let mut input = Vec::with_capacity(targets.len() * count * 12);
     for target in targets {
         let flat = pose_to_flat(target);
@@ -126,6 +121,7 @@ fn launch<'a>(
     constants: &'a Constants,
     input: &'a [f64],
     count: usize,
+    seed: u64,
     options: &GpuIkOptions,
     stop_at_first: bool,
 ) -> Launch<'a> {
@@ -137,6 +133,7 @@ fn launch<'a>(
         chain: Some(constants),
         dof: n as u32,
         iterations: options.max_iterations,
+        seed: seed_word(seed),
         input,
         in_stride: 12,
         out_stride: n + 4,
@@ -156,8 +153,8 @@ pub fn resident(
     options: &GpuIkOptions,
 ) -> Result<ResidentKernel> {
     let count = count.max(1);
-    let (input, constants) = prepare(ctx, chain, targets, count, seed, options)?;
-    ResidentKernel::new(ctx, &launch(chain, &constants, &input, count, options, true))
+    let (input, constants) = prepare(ctx, chain, targets, count, options)?;
+    ResidentKernel::new(ctx, &launch(chain, &constants, &input, count, seed, options, true))
 }
 
 /// The best solution per target: seeds stop once one has converged, and of those that converged

@@ -3,6 +3,8 @@
 //! - a twist is 6: `(ω, v)`;
 //! - a Jacobian is `6 × dof`, column by column (each column a twist).
 
+use std::sync::{Arc, Mutex};
+
 use super::Precision;
 use super::buffers::{Constants, Launch};
 use super::context::GpuContext;
@@ -19,7 +21,17 @@ pub struct GpuChain {
     /// The uploaded constants, kept for kernels that append their own (IK).
     scalars: Vec<f64>,
     constants: Constants,
+    /// The chain's constants extended by a kernel's own, uploaded once per key ([`Self::extended`]).
+    extended: Mutex<Vec<(Extension, Arc<Constants>)>>,
 }
+
+/// What a kernel appends to the chain's constants: its name and the bits of the values that
+/// decide them (IK: its two tolerances).
+pub(crate) type Extension = (&'static str, [u64; 2]);
+
+/// Extended constants kept per chain: a caller that changes its tolerances on every call uploads
+/// again once this many are kept.
+const EXTENSIONS_KEPT: usize = 8;
 
 impl GpuChain {
     /// Uploads `chain` in its factored form ([`ZFactors`]): per joint `A_j`, turn and slide;
@@ -59,7 +71,33 @@ impl GpuChain {
             }
             constants.coupling = Some(CouplingMap { joints: joints as u32, coordinate_of });
         }
-        Ok(Self { chain: chain.clone(), precision, scalars: data, constants })
+        Ok(Self { chain: chain.clone(), precision, scalars: data, constants, extended: Mutex::default() })
+    }
+
+    /// The chain's constants followed by a kernel's own (`own()`, computed and uploaded the
+    /// first time `key` is asked for, then kept): IK's tolerances and joint limits, so that a
+    /// solve does not upload the chain again.
+    pub(crate) fn extended(
+        &self,
+        ctx: &GpuContext,
+        key: Extension,
+        own: impl FnOnce() -> Result<Vec<f64>>,
+    ) -> Result<Arc<Constants>> {
+        let mut kept = self.extended.lock().unwrap();
+        if let Some((_, c)) = kept.iter().find(|(k, _)| *k == key) {
+            return Ok(c.clone());
+        }
+        let mut data = self.scalars.clone();
+        data.extend(own()?);
+        let mut constants = Constants::new(ctx, key.0, &data, self.precision)?;
+        // The chain's scalars lead them: so does its coupling.
+        constants.coupling = self.constants.coupling;
+        let constants = Arc::new(constants);
+        if kept.len() == EXTENSIONS_KEPT {
+            kept.remove(0);
+        }
+        kept.push((key, constants.clone()));
+        Ok(constants)
     }
 
     pub fn chain(&self) -> &Chain {
@@ -71,10 +109,6 @@ impl GpuChain {
     }
     pub(crate) fn constants(&self) -> &Constants {
         &self.constants
-    }
-    /// The chain's constants as uploaded, in f64: `26 dof + 12` scalars (`CHAIN_SCALARS`).
-    pub(crate) fn scalars(&self) -> &[f64] {
-        &self.scalars
     }
 
     /// Refuses NaN or infinite joint values before dispatch, naming the row and the joint.
@@ -104,6 +138,7 @@ impl GpuChain {
             chain: Some(&self.constants),
             dof: self.chain.dof() as u32,
             iterations: 0,
+            seed: 0,
             input: q,
             in_stride: self.chain.dof(),
             out_stride,
@@ -177,6 +212,7 @@ fn chainless<'a>(
         chain: None,
         dof: 0,
         iterations: 0,
+        seed: 0,
         input,
         in_stride,
         out_stride,

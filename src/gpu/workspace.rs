@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use wgpu::util::DeviceExt;
 
 use super::Precision;
-use super::buffers::{Params, WORKGROUP};
+use super::buffers::{PARAMS_BYTES, Params, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use super::resident::PassTimer;
@@ -188,7 +188,7 @@ pub(crate) fn reduce(
     });
     let params = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("params"),
-        size: 16,
+        size: PARAMS_BYTES,
         usage: U::UNIFORM | U::COPY_DST,
         mapped_at_creation: false,
     });
@@ -252,7 +252,7 @@ pub(crate) fn reduce(
     }
     let timer = PassTimer::new(ctx, dispatches.len() as u32);
     for (d, &(k, done, count)) in dispatches.iter().enumerate() {
-        let p = Params { count: count as u32, first: done as u32, iterations: 0, group: 0 };
+        let p = Params::chunk(done as usize, count);
         let w = WsParams {
             origin: grid.origin.map(|x| x as f32),
             voxel: grid.voxel as f32,
@@ -349,4 +349,49 @@ pub(crate) fn reduce(
         occupied_at: req.checkpoints.iter().zip(&snaps).map(|(&n, &o)| (n, u64::from(o))).collect(),
     };
     Ok(Reduced { reduction: red, samples: saved, kernel_s })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::mem::offset_of;
+
+    use super::{MapParams, WsParams};
+    use crate::gpu::buffers::layout_tests::wgsl_struct;
+    use crate::gpu::shaders::ShaderFile;
+
+    /// `WsParams` (with its `MapParams`) against `struct Workspace` of shaders/workspace.wgsl.
+    #[test]
+    fn workspace_uniform_matches_the_wgsl() {
+        let (members, span) = wgsl_struct(ShaderFile::Workspace, "Workspace");
+        assert_eq!(span as usize, std::mem::size_of::<WsParams>());
+        let map = offset_of!(WsParams, map);
+        let host = [
+            ("origin", offset_of!(WsParams, origin)),
+            ("voxel", offset_of!(WsParams, voxel)),
+            ("dims", offset_of!(WsParams, dims)),
+            ("offset", offset_of!(WsParams, offset)),
+            ("seed", offset_of!(WsParams, seed)),
+            ("sampler", offset_of!(WsParams, sampler)),
+            ("hist_bins", offset_of!(WsParams, hist_bins)),
+            ("save_samples", offset_of!(WsParams, save_samples)),
+            ("hist_max", offset_of!(WsParams, hist_max)),
+            ("sigma_threshold", offset_of!(WsParams, sigma_threshold)),
+            ("sum_scale", offset_of!(WsParams, sum_scale)),
+            ("pad", offset_of!(WsParams, pad)),
+            ("nside", map + offset_of!(MapParams, nside)),
+            ("rolls", map + offset_of!(MapParams, rolls)),
+            ("capacity", map + offset_of!(MapParams, capacity)),
+            ("words", map + offset_of!(MapParams, words)),
+            ("sweep", map + offset_of!(MapParams, sweep)),
+            ("sweep_coordinate", map + offset_of!(MapParams, sweep_coordinate)),
+            ("sweep_gain", map + offset_of!(MapParams, sweep_gain)),
+            ("sweep_lower", map + offset_of!(MapParams, sweep_lower)),
+            ("sweep_upper", map + offset_of!(MapParams, sweep_upper)),
+            ("frames_at", map + offset_of!(MapParams, frames_at)),
+            ("pad1", map + offset_of!(MapParams, pad)),
+            ("pad2", map + offset_of!(MapParams, pad) + 4),
+        ];
+        let host: Vec<(String, u32)> = host.iter().map(|&(n, o)| (n.to_string(), o as u32)).collect();
+        assert_eq!(members, host);
+    }
 }
