@@ -219,6 +219,64 @@ fn bench_quick_writes_every_kernel_and_backend() {
     }
 }
 
+/// `bench --compare-pinocchio BIN` with a stand-in for benches/pinocchio's binary (a script
+/// that checks its arguments and prints figures in its format): the figures reach the table, the
+/// JSON (one flat record per size) and the plot; a model of other coordinates, a failing
+/// binary and a missing one are refused, naming the flag.
+#[test]
+fn bench_puts_pinocchio_beside_ours() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let script = |name: &str, body: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+        path
+    };
+    // The URDF it is given exists and is the Panda's, and the tip is the chain's.
+    let fake = script(
+        "pinbench",
+        r#"grep -q panda_joint7 "$1" && [ "$2" = panda_hand ] || { echo "bad arguments: $*" >&2; exit 3; }
+echo '{"kernel": "fk", "ns_per_call": 250.0, "calls": 1000, "nq": 7, "build": "Pinocchio stand-in"}'
+echo '{"kernel": "crba", "ns_per_call": 400.0, "calls": 1000, "nq": 7, "build": "Pinocchio stand-in"}'"#,
+    );
+    let json = dir.path().join("bench.json");
+    let png = dir.path().join("bench.png");
+    let base =
+        ["bench", "--kernels", "fk,crba", "--backends", "cpu", "--sizes", "100,300", "--seconds", "0.01"];
+    let mut args = base.to_vec();
+    args.extend(["--json", s(&json), "--plot", s(&png), "--compare-pinocchio", s(&fake)]);
+    let (ok, out, err) = screwbatch(&args);
+    assert!(ok, "{err}");
+    assert!(out.contains("Pinocchio stand-in") && out.contains("250.0") && out.contains("4.000e6"), "{out}");
+    let records: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for (kernel, per_s) in [("fk", 4e6), ("crba", 2.5e6)] {
+        for batch in [100, 300] {
+            let r = records
+                .iter()
+                .find(|r| r["kernel"] == kernel && r["backend"] == "pinocchio" && r["batch"] == batch)
+                .unwrap_or_else(|| panic!("no pinocchio record for {kernel} {batch}"));
+            assert!(r["adapter"].as_str().unwrap().contains("Pinocchio stand-in"), "{r}");
+            let got = r["throughput_per_s"].as_f64().unwrap();
+            assert!((got - per_s).abs() < 1e-6 * per_s, "{kernel} {batch}: {got}");
+        }
+    }
+    assert!(std::fs::read(&png).unwrap().len() > 1000);
+
+    let other = script("other", r#"echo '{"kernel": "fk", "ns_per_call": 250.0, "calls": 1000, "nq": 9}'"#);
+    let failing = script("failing", "echo 'no such frame' >&2; exit 1");
+    let missing = dir.path().join("missing");
+    for (bin, says) in
+        [(&other, "9 coordinates"), (&failing, "no such frame"), (&missing, "could not run it")]
+    {
+        let mut args = base.to_vec();
+        args.extend(["--compare-pinocchio", s(bin)]);
+        let (ok, _, err) = screwbatch(&args);
+        assert!(!ok && err.contains("--compare-pinocchio") && err.contains(says), "{}: {err}", bin.display());
+    }
+}
+
 #[test]
 fn dynamics_files_round_trip_and_errors_name_the_file() {
     let dir = tempfile::tempdir().unwrap();

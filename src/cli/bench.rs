@@ -37,6 +37,11 @@ pub struct BenchArgs {
     /// Seconds of repeats per measurement, after a warm-up.
     #[arg(long)]
     seconds: Option<f64>,
+    /// Run Pinocchio's benchmark on the same robot (BIN: benches/pinocchio's, built by its
+    /// build.sh) and show its per-call figures, one thread, beside ours in the table, the JSON
+    /// and the plot.
+    #[arg(long, value_name = "BIN")]
+    compare_pinocchio: Option<PathBuf>,
     #[command(flatten)]
     gpu: GpuArgs,
 }
@@ -127,6 +132,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
         );
         reference.push(r.clone());
     })?;
+    let mut records = records;
+    if let Some(bin) = &args.compare_pinocchio {
+        let seconds = budget.as_secs_f64().max(0.2);
+        let figures = super::pinocchio::run(bin, &args.robot.robot, &chain, seconds)?;
+        compare(&figures, &records);
+        records.extend(super::pinocchio::records(&figures, &plan.kernels, &plan.sizes));
+    }
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&records).expect("serialisable");
         screwbatch::io::write_atomic(path, |w| w.write_all(text.as_bytes()))?;
@@ -137,6 +149,35 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// Pinocchio's per-call figures, and the fast path's and the GPU's best throughput beside them.
+fn compare(figures: &[super::pinocchio::Figure], records: &[Record]) {
+    let build = figures.first().map_or("", |f| f.build.as_str());
+    println!("\n{build} (C++, one thread, per call) beside our best batch:");
+    println!(
+        "{:<9} {:>12} {:>12} {:>22} {:>22}",
+        "kernel", "ns/call", "calls/s", "cpu: best/s (x)", "gpu: best/s (x)"
+    );
+    for f in figures {
+        let theirs = 1e9 / f.ns_per_call;
+        let best = |b: Backend| {
+            records
+                .iter()
+                .filter(|r| r.kernel == f.kernel && r.backend == b)
+                .map(|r| r.throughput_per_s)
+                .max_by(f64::total_cmp)
+                .map_or("-".to_string(), |x| format!("{x:.3e} ({:.1}x)", x / theirs))
+        };
+        println!(
+            "{:<9} {:>12.1} {:>12.3e} {:>22} {:>22}",
+            f.kernel.name(),
+            f.ns_per_call,
+            theirs,
+            best(Backend::Cpu),
+            best(Backend::Gpu)
+        );
+    }
 }
 
 /// Throughput against batch size: one colour per backend, one mark per kernel; solid end to
@@ -155,6 +196,7 @@ fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Rec
         Backend::CpuRef => 6,
         Backend::Cpu => 0,
         Backend::Gpu => 1,
+        Backend::Pinocchio => 3,
     };
     // A mark of its own for every kernel.
     const _: () = assert!(Marker::SHAPES.len() >= Kernel::ALL.len());

@@ -110,6 +110,10 @@ pub enum Backend {
     /// The GPU through wgpu.
     #[serde(rename = "gpu")]
     Gpu,
+    /// Pinocchio's C++, one thread, per call (`bench --compare-pinocchio`, benches/pinocchio):
+    /// not ours to run, only to measure beside.
+    #[serde(rename = "pinocchio")]
+    Pinocchio,
 }
 
 impl Backend {
@@ -118,6 +122,7 @@ impl Backend {
             Backend::CpuRef => "cpu-ref",
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
+            Backend::Pinocchio => "pinocchio",
         }
     }
 
@@ -218,6 +223,8 @@ pub fn run(
         for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
             for &backend in &plan.backends {
                 let record = match backend {
+                    // Its figures come from its own binary (`bench --compare-pinocchio`).
+                    Backend::Pinocchio => continue,
                     _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,
                     _ if kernel.algorithm().is_some() => dynamics(chain, kernel, backend, ctx, &q, plan)?,
                     _ if kernel == Kernel::Bodies => bodies(backend, ctx, size, plan)?,
@@ -577,7 +584,7 @@ fn kernel_only(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn record(
+pub fn record(
     kernel: Kernel,
     backend: Backend,
     adapter: String,

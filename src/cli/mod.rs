@@ -8,6 +8,7 @@ mod dynamics;
 mod fk;
 mod ik;
 mod info;
+mod pinocchio;
 mod redundancy;
 mod stream;
 mod workspace;
