@@ -6,7 +6,7 @@
 //! [`crate::kinematics::ZFactors`]: link j's frame is `A_1 exp(Z_1 θ_1) ··· A_j exp(Z_j θ_j)`, so
 //! its joint's twist is the constant `Z_j = (turn ẑ, slide ẑ)` and frame j sits in frame j − 1 at
 //! `A_j exp(Z_j θ_j)`, a turn and a slide along z. Spatial inertias are kept as their three 3x3
-//! blocks ([`Spatial`]).
+//! blocks (`Spatial`).
 
 use nalgebra::Vector3;
 use rayon::prelude::*;

@@ -1,7 +1,7 @@
 //! Inverse kinematics on the fast path: the damped least squares of [`crate::kinematics::ik`]
 //! in f32, [`LANES`] (target, seed) pairs per block, every core, each lane iterating until it
 //! converges, with its own damping. The seeds are those of [`ik::seeds`]; the orientation error
-//! is [`so3_log`] over the lanes.
+//! is `so3_log` over the lanes (`fast::lanes`).
 
 use rayon::prelude::*;
 

@@ -118,7 +118,7 @@ pub struct Shape {
 }
 
 /// The source built for `shape`: `DOF` and the constants' length fixed, and the constant loops
-/// unrolled ([`unroll`](super::unroll::unroll)).
+/// unrolled (`unroll::unroll`).
 pub fn source_for(file: ShaderFile, precision: Precision, shape: Shape) -> String {
     let mut s = source(file, precision).replacen(
         CHAIN_VEC4S_LINE,

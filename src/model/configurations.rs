@@ -11,7 +11,7 @@ pub fn configuration(chain: &Chain, seed: u32, index: u32, out: &mut [f64]) -> c
     Ok(())
 }
 
-/// [`configuration`] by any sampler (`directions` from [`sobol_directions`] for Sobol).
+/// [`configuration`] by any sampler (`directions` from [`crate::sampling::sobol_directions`] for Sobol).
 pub fn configuration_with(
     sampler: Sampler,
     directions: &[[u32; 32]],

@@ -232,7 +232,7 @@ pub fn run_gpu(
     })
 }
 
-/// One saved sample: q, then [`SAMPLE_TAIL`]; the quaternion `(w, x, y, z)` with `w ≥ 0`.
+/// One saved sample: q, then [`SAMPLE_TAIL`](super::SAMPLE_TAIL); the quaternion `(w, x, y, z)` with `w ≥ 0`.
 pub fn sample_row(s: &Sample) -> Vec<f64> {
     let rotation = nalgebra::Rotation3::from_matrix_unchecked(s.pose.r);
     let mut quat = nalgebra::UnitQuaternion::from_rotation_matrix(&rotation).into_inner();
