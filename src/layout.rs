@@ -73,9 +73,21 @@ impl Precision {
     }
 }
 
+/// What copying a scalar type to and from the GPU needs of it: plain old data
+/// (`bytemuck::Pod`) with the `gpu` feature, and `Copy` alone without it (the mathematics alone
+/// does not depend on bytemuck).
+#[cfg(feature = "gpu")]
+pub trait PlainData: bytemuck::Pod {}
+#[cfg(feature = "gpu")]
+impl<T: bytemuck::Pod> PlainData for T {}
+#[cfg(not(feature = "gpu"))]
+pub trait PlainData: Copy {}
+#[cfg(not(feature = "gpu"))]
+impl<T: Copy> PlainData for T {}
+
 /// The scalars of a batch in memory: f64, or f32 for half the memory traffic (a resident batch
 /// like the GPU's, a float32 NumPy array). The fast path computes in f32 either way.
-pub trait Real: bytemuck::Pod + Default + PartialEq + std::fmt::Debug + Send + Sync + 'static {
+pub trait Real: PlainData + Default + PartialEq + std::fmt::Debug + Send + Sync + 'static {
     fn to_f32(self) -> f32;
     fn from_f32(x: f32) -> Self;
     fn to_f64(self) -> f64;

@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::options::{check, checkpoints};
+use super::options::check;
 use super::{Options, Workspace};
 use crate::batch::{BackendName, GpuHandle};
 use crate::error::Result;
@@ -208,7 +208,7 @@ pub fn run_gpu(
         checkpoints: match options.shard {
             // One reading at the shard's end (the other two read the same).
             Some(_) => [options.range().1; 3],
-            None => checkpoints(options.samples),
+            None => super::options::checkpoints(options.samples),
         },
     };
     let mut progress = progress;
