@@ -30,8 +30,23 @@ struct State {
     t: Twist,
 }
 
+// A segment of steps (gpu::bodies::segment): counts as reals, exact up to 2^24 in f32.
+// The host's twin is gpu::bodies::BodiesConstants.
+struct BodiesConstants {
+    gravity: vec3<real>,
+    dt: real,
+    // The steps of this segment, the steps between records, the steps done before it, and the
+    // records it writes.
+    steps: real,
+    record_every: real,
+    done: real,
+    records: real,
+}
+
+@group(0) @binding(1) var<uniform> constants: BodiesConstants;
+
 fn gravity() -> vec3<real> {
-    return vec3<real>(chain_at(1), chain_at(2), chain_at(3));
+    return constants.gravity;
 }
 
 // Ṫ of (1.40) in the principal frame, gravity turned into body coordinates.
@@ -121,11 +136,11 @@ fn integrate(gid: vec3<u32>, integrator: u32) {
     let item = batch_item(gid);
     let live = in_batch(gid);
     let at = 28u * item;
-    let dt = chain_at(0);
-    let steps = u32(chain_at(4));
-    let every = u32(chain_at(5));
-    let offset = u32(chain_at(6));
-    let records = u32(chain_at(7));
+    let dt = constants.dt;
+    let steps = u32(constants.steps);
+    let every = u32(constants.record_every);
+    let offset = u32(constants.done);
+    let records = u32(constants.records);
     var s = State(load_pose_input(at), load_twist_input(at + 12u));
     let j = vec3<real>(input[at + 18u], input[at + 19u], input[at + 20u]);
     let mass = input[at + 21u];

@@ -2,35 +2,55 @@
 // matrix), ABA (forward dynamics), the twins of src/dynamics/chain.rs. Every link works in its
 // own joint frame; gravity is the base's acceleration (0, −g).
 //
-// The chain binding holds the dynamics layout (src/gpu/dynamics.rs): gravity (4: g, pad), then
-// per link 28 scalars: A_i (twist, 6), B_i (pose, 12), mass, com (3), J_com (xx, yy, zz, xy,
-// xz, yz). Input rows: q, q̇, then q̈ (rnea) or τ (aba), dof each; crba reads q alone.
+// Input rows: q, q̇, then q̈ (rnea) or τ (aba), dof each; crba reads q alone.
 
-const LINK_STRIDE: u32 = 28u;
+// Link i of the dynamics model (dynamics::Model), in its joint frame. The host's twin is
+// gpu::dynamics::DynamicsLink.
+struct DynamicsLink {
+    // A_i = (ω, v): the joint's screw.
+    axis_w: vec3<real>,
+    pad0: real,
+    axis_v: vec3<real>,
+    pad1: real,
+    // B_i = M_{i−1}⁻¹ M_i: link i's frame at q_i = 0 in its parent's (Model::parent_from_link).
+    parent_from_link: PackedPose,
+    com: vec3<real>,
+    mass: real,
+    // J about the centre of mass: (xx, yy, zz), then (xy, xz, yz).
+    inertia_diagonal: vec3<real>,
+    pad2: real,
+    inertia_products: vec3<real>,
+    pad3: real,
+}
+
+struct DynamicsConstants {
+    gravity: vec3<real>,
+    pad: real,
+    links: array<DynamicsLink, DOF>,
+}
+
+@group(0) @binding(1) var<uniform> constants: DynamicsConstants;
 
 fn dyn_gravity() -> vec3<real> {
-    return vec3<real>(chain_at(0), chain_at(1), chain_at(2));
+    return constants.gravity;
 }
 
 fn dyn_axis(j: u32) -> Twist {
-    let at = 4u + LINK_STRIDE * j;
-    return Twist(vec3<real>(chain_at(at), chain_at(at + 1u), chain_at(at + 2u)),
-                 vec3<real>(chain_at(at + 3u), chain_at(at + 4u), chain_at(at + 5u)));
+    return Twist(constants.links[j].axis_w, constants.links[j].axis_v);
 }
 
 fn dyn_inertia(j: u32) -> Inertia {
-    let at = 4u + LINK_STRIDE * j + 18u;
-    let jc = mat3x3<real>(
-        vec3<real>(chain_at(at + 4u), chain_at(at + 7u), chain_at(at + 8u)),
-        vec3<real>(chain_at(at + 7u), chain_at(at + 5u), chain_at(at + 9u)),
-        vec3<real>(chain_at(at + 8u), chain_at(at + 9u), chain_at(at + 6u)));
-    return inertia_rigid(chain_at(at), vec3<real>(chain_at(at + 1u), chain_at(at + 2u), chain_at(at + 3u)), jc);
+    let l = constants.links[j];
+    let d = l.inertia_diagonal;
+    let o = l.inertia_products;
+    let jc = mat3x3<real>(vec3<real>(d.x, o.x, o.y), vec3<real>(o.x, d.y, o.z), vec3<real>(o.y, o.z, d.z));
+    return inertia_rigid(l.mass, l.com, jc);
 }
 
 // G_j = H_{j−1}^j(q_j) = (B_j exp(A_j q_j))⁻¹: link j − 1's frame in link j's. Ad_{G_j} takes
 // twists from frame j − 1 to frame j.
 fn dyn_parent_in_link(j: u32, qj: real) -> Pose {
-    let b = load_pose_chain(4u + LINK_STRIDE * j + 6u);
+    let b = unpack_pose(constants.links[j].parent_from_link);
     return pose_inverse(pose_mul(b, se3_exp(twist_scale(dyn_axis(j), qj))));
 }
 

@@ -2,6 +2,11 @@
 // common/chain.wgsl. fk_tip: q (dof) → tip pose (12). fk_links: q → every joint frame, then the
 // tip (12 (joints + 1)).
 
+// The chain's constants alone (common/chain.wgsl).
+struct KernelConstants {
+    chain: ChainConstants,
+}
+
 @compute @workgroup_size(64)
 fn fk_tip(@builtin(global_invocation_id) gid: vec3<u32>) {
     var q = load_configuration(batch_item(gid));

@@ -3,9 +3,9 @@
 // e = (log(R_t Rᵀ), p_t − p): Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e, joints held at a limit that the step
 // would push past locked for the step, steps capped at MAX_STEP per joint, then clamped.
 //
-// Input per pair (12): the target pose. The constants after the chain's (at CHAIN_SCALARS), kept
-// on the device with the chain (GpuChain::extended): the position and orientation tolerances,
-// then per joint the limits kept (lower, upper) and those the seeds are drawn in (lower, upper).
+// Input per pair (12): the target pose. The constants (KernelConstants), kept on the device with
+// the chain (GpuChain::extended): the chain's, the tolerances, then per coordinate the limits kept
+// and those the seeds are drawn in.
 // Output (dof + 4): q, converged (0 or 1), the iterations, the position error (m), the
 // orientation error (rad). params.seed: the seed the seeds are drawn from. params.iterations:
 // the most iterations. params.group: 0, or the seeds per target (consecutive pairs), which then
@@ -13,17 +13,35 @@
 
 const MAX_STEP: real = 0.3;
 
-fn ik_at(k: u32) -> real {
-    return chain_at(CHAIN_SCALARS + k);
+struct IkTolerances {
+    position: real,     // m
+    orientation: real,  // rad
+    pad0: real,
+    pad1: real,
+}
+
+struct IkLimits {
+    lower: real,
+    upper: real,
+    // The interval the seeds are drawn in.
+    sample_lower: real,
+    sample_upper: real,
+}
+
+// The host's twin is gpu::ik::ik_constants.
+struct KernelConstants {
+    chain: ChainConstants,
+    tolerances: IkTolerances,
+    limits: array<IkLimits, DOF>,
 }
 
 // Seed `index` (the batch index of the pair, target × seeds + k), joint j: uniform in the joint's
 // sampling limits, the twin of kinematics::ik::seeds.
 fn seed_joint(index: u32, j: u32) -> real {
     let seed = params.seed;
-    let lo = ik_at(2u + 4u * j + 2u);
-    let hi = ik_at(2u + 4u * j + 3u);
-    return lo + (hi - lo) * real(unit_of(random_bits(seed, index, j)));
+    let limits = constants.limits[j];
+    let lo = limits.sample_lower;
+    return lo + (limits.sample_upper - lo) * real(unit_of(random_bits(seed, index, j)));
 }
 
 fn ik_error(h: Pose, goal: Pose) -> array<real, 6> {
@@ -93,16 +111,16 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) grou
     let stop_at_first = params.group > 0u;
     let slot = item / seeds - (64u * group.x) / seeds;
     let goal = load_pose_input(12u * item);
-    let tol_p = ik_at(0u);
-    let tol_r = ik_at(1u);
+    let tol_p = constants.tolerances.position;
+    let tol_r = constants.tolerances.orientation;
     // The limits from the uniform constants, at offsets the same for every lane: lavapipe loads
     // them once for all lanes.
     var lower: array<real, DOF>;
     var upper: array<real, DOF>;
     var q: array<real, DOF>;
     for (var j = 0u; j < DOF; j++) {
-        lower[j] = ik_at(2u + 4u * j);
-        upper[j] = ik_at(2u + 4u * j + 1u);
+        lower[j] = constants.limits[j].lower;
+        upper[j] = constants.limits[j].upper;
         q[j] = clamp(seed_joint(params.first + item, j), lower[j], upper[j]);
     }
     var jac: Rows;

@@ -7,6 +7,11 @@
 // One entry point per frame: llvmpipe runs every branch of an if, masked, so a frame chosen at run
 // time cost every column all the changes of frame.
 
+// The chain's constants alone (common/chain.wgsl).
+struct KernelConstants {
+    chain: ChainConstants,
+}
+
 const SPACE: u32 = 0u;
 const BODY: u32 = 1u;
 const WORLD_ALIGNED: u32 = 2u;

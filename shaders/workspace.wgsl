@@ -3,6 +3,11 @@
 // atomics. Nothing per sample leaves the device unless ws.save_samples asks.
 // f32 only.
 
+// The chain's constants alone (common/chain.wgsl).
+struct KernelConstants {
+    chain: ChainConstants,
+}
+
 struct Workspace {
     origin: vec3<f32>,
     voxel: f32,

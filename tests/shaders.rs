@@ -27,7 +27,7 @@ fn every_shader_validates_as_built_for_a_chain() {
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
             for dof in [1, 6, 7, UNROLL_MAX_DOF, UNROLL_MAX_DOF + 1] {
-                let shape = Shape { dof, chain_vec4s: 9 * dof + 4, coupling: None };
+                let shape = Shape { dof, coupling: None };
                 let text = source_for(file, precision, shape);
                 validate(&text, &format!("{} ({}, {dof} joints)", file.name(), precision.name()));
                 // The joint loops are gone where the chain is short enough, and kept where not.
@@ -53,8 +53,7 @@ fn every_shader_validates_as_built_for_a_chain() {
 fn every_shader_validates_as_built_for_a_coupled_chain() {
     let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
     coordinate_of[..10].copy_from_slice(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 8]);
-    let shape =
-        Shape { dof: 9, chain_vec4s: 9 * 10 + 4, coupling: Some(CouplingMap { joints: 10, coordinate_of }) };
+    let shape = Shape { dof: 9, coupling: Some(CouplingMap { joints: 10, coordinate_of }) };
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
             let text = source_for(file, precision, shape);

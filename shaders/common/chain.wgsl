@@ -1,24 +1,45 @@
-// The chain in storage, in the factored product of exponentials of kinematics::ZFactors:
+// The chain's constants, in the factored product of exponentials of kinematics::ZFactors:
 //   H(θ) = A_1 exp(Z_1 θ_1) A_2 exp(Z_2 θ_2) ··· A_n exp(Z_n θ_n) A_{n+1},
 // each exp(Z_j θ) = Rot(z, turn_j θ) Trans(z, slide_j θ) (a revolute joint: turn 1, slide its
-// pitch; a prismatic one: turn 0, slide 1). Layout in io.wgsl.
+// pitch; a prismatic one: turn 0, slide 1). The host's twin is gpu::kernels::chain_constants.
+
+// Joint j's exp(Z_j θ) per unit θ.
+struct JointRates {
+    turn: real,
+    slide: real,
+    pad0: real,
+    pad1: real,
+}
+
+struct ChainConstants {
+    // A_1 … A_{n+1}, A_{n+1} the tip's.
+    factors: array<PackedPose, JOINTS + 1u>,
+    rates: array<JointRates, JOINTS>,
+    // G_j⁻¹ M_j: joint j's frame from the running product just after its factor.
+    link_offsets: array<PackedPose, JOINTS>,
+}
+
+// Every file that includes this one defines KernelConstants: the chain's constants as its member
+// `chain`, then its own (ik.wgsl). They are a uniform block, not storage: every invocation reads
+// the same ones, and lavapipe loads a uniform at a constant offset once for all lanes, where
+// storage read in a loop costs it a loop over the lanes (with the joint loops unrolled, every
+// offset here is constant).
+@group(0) @binding(1) var<uniform> constants: KernelConstants;
 
 // A_{j+1}, for j in 0..=n (A_{n+1} the tip's).
 fn chain_factor(j: u32) -> Pose {
-    return load_pose_chain(14u * j);
+    return unpack_pose(constants.chain.factors[j]);
 }
 
-// The chain's scalars: a kernel's own constants follow them (ik.wgsl).
-const CHAIN_SCALARS: u32 = 26u * JOINTS + 12u;
-
-// G_j⁻¹ M_j: joint j's frame from the running product just after its factor.
+// G_j⁻¹ M_j.
 fn chain_link_offset(j: u32) -> Pose {
-    return load_pose_chain(14u * JOINTS + 12u + 12u * j);
+    return unpack_pose(constants.chain.link_offsets[j]);
 }
 
 // exp(Z_j θ) as (sin, cos) of the turn, then the slide.
 fn joint_motion(j: u32, theta: real) -> vec3<real> {
-    return vec3<real>(sincos(chain_at(14u * j + 12u) * theta), chain_at(14u * j + 13u) * theta);
+    let r = constants.chain.rates[j];
+    return vec3<real>(sincos(r.turn * theta), r.slide * theta);
 }
 
 // The motions of every joint at the coordinates q: computed before the product, which is a
@@ -48,8 +69,8 @@ fn tip(m: ptr<function, array<vec3<real>, JOINTS>>) -> Pose {
 // (turn z, turn p × z + slide z), z and p the z axis and origin of h.
 fn joint_column(h: Pose, j: u32) -> Twist {
     let z = h.r[2];
-    let turn = chain_at(14u * j + 12u);
-    return Twist(z * turn, cross(h.p, z) * turn + z * chain_at(14u * j + 13u));
+    let r = constants.chain.rates[j];
+    return Twist(z * r.turn, cross(h.p, z) * r.turn + z * r.slide);
 }
 
 // The tip pose at q, and the space Jacobian's columns (2.7) in columns, one per coordinate: a

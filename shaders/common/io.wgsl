@@ -1,11 +1,11 @@
 // The one binding layout of every kernel, and typed loads and stores on it.
 //
-// Layouts (flat arrays of `real`, so no vec3 padding):
+// Layouts of the flat inputs and outputs (arrays of `real`, so no vec3 padding):
 //   pose:  12 — R row-major (9), then p (3)
 //   twist:  6 — (ω, v)
-//   chain: per joint, A_j (pose, 12), turn_j, slide_j; then A_{n+1} (pose, 12); then the link
-//          offsets G_j⁻¹ M_j (pose, 12 each). See chain.wgsl. Other kernels put their own
-//          constants there (dynamics.wgsl, bodies.wgsl).
+// A kernel's constants (binding 1) are a uniform struct of its own, matched member by member by
+// a repr(C) struct of the host (gpu::buffers::layout_tests): the chain's in chain.wgsl, the
+// dynamics' in dynamics.wgsl, the bodies' in bodies.wgsl.
 
 struct Params {
     count: u32,  // items in this chunk
@@ -33,13 +33,6 @@ const JOINTS: u32 = DOF;
 const COUPLED: bool = false;
 fn coordinate_of(j: u32) -> u32 { return j; }
 
-// The chain's constants are a uniform block, not storage: every invocation reads the same ones,
-// and lavapipe loads a uniform at a constant offset once for all lanes, where storage read in a
-// loop costs it a loop over the lanes (with the joint loops unrolled, every offset here is
-// constant). A uniform array has a fixed length, in vec4s (its stride must be 16 bytes);
-// GpuContext builds each pipeline with the length of its chain's constants in place of this line's.
-const CHAIN_VEC4S: u32 = 1u;
-@group(0) @binding(1) var<uniform> chain: array<vec4<real>, CHAIN_VEC4S>;
 @group(0) @binding(2) var<storage, read> input: array<real>;
 @group(0) @binding(3) var<storage, read_write> output: array<real>;
 // The same buffers as vec4s, for kernels whose rows are whole vec4s (the host pads input rows:
@@ -61,18 +54,17 @@ fn in_batch(gid: vec3<u32>) -> bool {
     return gid.x < params.count;
 }
 
-// The chain's scalar k.
-fn chain_at(k: u32) -> real {
-    return chain[k / 4u][k % 4u];
+// A pose in three vec4s, as the host's PackedPose: R row-major, then p
+// (r00 r01 r02 r10 | r11 r12 r20 r21 | r22 px py pz), so that a uniform holds it without padding.
+struct PackedPose {
+    rows: array<vec4<real>, 3>,
 }
 
-fn load_pose_chain(at: u32) -> Pose {
-    return Pose(
-        transpose(mat3x3<real>(
-            vec3<real>(chain_at(at), chain_at(at + 1u), chain_at(at + 2u)),
-            vec3<real>(chain_at(at + 3u), chain_at(at + 4u), chain_at(at + 5u)),
-            vec3<real>(chain_at(at + 6u), chain_at(at + 7u), chain_at(at + 8u)))),
-        vec3<real>(chain_at(at + 9u), chain_at(at + 10u), chain_at(at + 11u)));
+fn unpack_pose(k: PackedPose) -> Pose {
+    let a = k.rows[0];
+    let b = k.rows[1];
+    let c = k.rows[2];
+    return Pose(transpose(mat3x3<real>(a.xyz, vec3<real>(a.w, b.xy), vec3<real>(b.zw, c.x))), c.yzw);
 }
 
 // Item i's joint values, where the input is one configuration per item, in DOF4 vec4s.

@@ -5,7 +5,9 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::Precision;
-use super::buffers::{Constants, Launch};
+use bytemuck::{Pod, Zeroable};
+
+use super::buffers::{Constants, HostStruct, Launch};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
@@ -110,6 +112,23 @@ fn body_rows(prepared: &[PrincipalBody]) -> Vec<f64> {
     input
 }
 
+/// `BodiesConstants` of shaders/bodies.wgsl: a segment of steps, counts as reals (exact to 2^24
+/// in f32).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct BodiesConstants {
+    pub gravity: [f64; 3],
+    pub dt: f64,
+    /// The steps of this segment.
+    pub steps: f64,
+    pub record_every: f64,
+    /// The steps done before this segment.
+    pub done: f64,
+    /// The records this segment writes.
+    pub records: f64,
+}
+const _: () = assert!(std::mem::size_of::<BodiesConstants>() == 8 * 8);
+
 /// The constants of a segment of `seg` steps after `done` that writes `records` records.
 fn segment(
     ctx: &GpuContext,
@@ -120,17 +139,17 @@ fn segment(
     seg: usize,
     records: usize,
 ) -> Result<Constants> {
-    let constants = [
-        steps.dt,
-        gravity.x,
-        gravity.y,
-        gravity.z,
-        seg as f64,
-        steps.record_every as f64,
-        done as f64,
-        records as f64,
-    ];
-    Constants::new(ctx, "bodies constants", &constants, precision)
+    let constants = BodiesConstants {
+        gravity: (*gravity).into(),
+        dt: steps.dt,
+        steps: seg as f64,
+        record_every: steps.record_every as f64,
+        done: done as f64,
+        records: records as f64,
+    };
+    let mut host = HostStruct::default();
+    host.push("constants", &[constants]);
+    Constants::new(ctx, "bodies constants", &host, precision)
 }
 
 fn launch<'a>(
@@ -148,7 +167,7 @@ fn launch<'a>(
             Integrator::Midpoint => "bodies_midpoint",
         },
         precision,
-        chain: Some(constants),
+        constants: Some(constants),
         dof: 0,
         iterations: 0,
         seed: 0,
@@ -157,5 +176,20 @@ fn launch<'a>(
         out_stride: 18 * (records + 1),
         vec4_rows: false,
         group: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::buffers::layout_tests::{assert_matches, host_members};
+    use super::super::shaders::{ShaderFile, Shape};
+    use super::BodiesConstants;
+
+    #[test]
+    fn bodies_constants_match_bodies_wgsl() {
+        let host = host_members!(BodiesConstants; gravity, dt, steps, record_every, done, records);
+        let shape = Shape { dof: 0, coupling: None };
+        let size = std::mem::size_of::<BodiesConstants>();
+        assert_matches(ShaderFile::Bodies, shape, "BodiesConstants", &host, size);
     }
 }

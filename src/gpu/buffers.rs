@@ -11,7 +11,7 @@ use super::Precision;
 use super::context::GpuContext;
 use super::shaders::{ShaderFile, Shape};
 use crate::error::{Error, Result};
-use crate::layout::Real;
+use crate::layout::{Real, pose_to_flat};
 
 pub(crate) const WORKGROUP: usize = 64;
 
@@ -50,7 +50,8 @@ pub(crate) struct Launch<'a, T: Real = f64> {
     pub file: ShaderFile,
     pub entry: &'static str,
     pub precision: Precision,
-    pub chain: Option<&'a Constants>,
+    /// The kernel's constants (binding 1), or none.
+    pub constants: Option<&'a Constants>,
     pub dof: u32,
     /// The most iterations of an iterative kernel, as `Params::iterations`; 0 for the others.
     pub iterations: u32,
@@ -96,9 +97,8 @@ impl<T: Real> Launch<'_, T> {
     /// What its pipeline is built for.
     pub fn shape(&self) -> Shape {
         Shape {
-            dof: if self.chain.is_some() { self.dof } else { 0 },
-            chain_vec4s: self.chain.map_or(1, |c| c.vec4s),
-            coupling: self.chain.and_then(|c| c.coupling),
+            dof: if self.constants.is_some() { self.dof } else { 0 },
+            coupling: self.constants.and_then(|c| c.coupling),
         }
     }
 }
@@ -253,7 +253,7 @@ impl GpuContext {
         Ok(InFlight { slot: index, items, submission, mapped: rx })
     }
 
-    /// The bind group of the one layout: params, chain (or the dummy), input, output.
+    /// The bind group of the one layout: params, constants (or the dummy), input, output.
     pub(crate) fn bind_group<T: Real>(
         &self,
         launch: &Launch<T>,
@@ -261,8 +261,8 @@ impl GpuContext {
         input: &wgpu::Buffer,
         output: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
-        let chain = launch.chain.map_or(&self.dummy, |c| &c.buffer);
-        let entries: Vec<wgpu::BindGroupEntry> = [params, chain, input, output]
+        let constants = launch.constants.map_or(&self.dummy, |c| &c.buffer);
+        let entries: Vec<wgpu::BindGroupEntry> = [params, constants, input, output]
             .iter()
             .enumerate()
             .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
@@ -309,21 +309,53 @@ impl GpuContext {
     }
 }
 
-/// A kernel's constants (a chain, the integrator's settings) as the uniform array `chain` of
-/// `shaders/common/io.wgsl`, uploaded once.
+/// A pose as three vec4s, `R` row-major then `p`: `PackedPose` of shaders/common/io.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct PackedPose {
+    pub rows: [[f64; 4]; 3],
+}
+const _: () = assert!(std::mem::size_of::<PackedPose>() == 12 * 8);
+
+impl PackedPose {
+    pub fn new(h: &crate::lie::Pose) -> Self {
+        let f = pose_to_flat(h);
+        Self { rows: [[f[0], f[1], f[2], f[3]], [f[4], f[5], f[6], f[7]], [f[8], f[9], f[10], f[11]]] }
+    }
+}
+
+/// A kernel's constants as the host lays them out: the members of its WGSL struct, in order, each
+/// a slice of `repr(C)` structs of f64. This is the f64 image. The f32 image converts each
+/// scalar, which halves every offset: every member is made of reals, aligned as WGSL aligns them
+/// in both precisions (`layout_tests` checks each struct against naga's reading of the WGSL).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct HostStruct {
+    pub data: Vec<f64>,
+    /// Each member's name and byte offset in the f64 image.
+    pub members: Vec<(&'static str, usize)>,
+}
+
+impl HostStruct {
+    pub fn push<T: Pod>(&mut self, name: &'static str, items: &[T]) -> &mut Self {
+        self.members.push((name, 8 * self.data.len()));
+        self.data.extend_from_slice(bytemuck::cast_slice(items));
+        self
+    }
+}
+
+/// A kernel's constants (a chain, the integrator's settings): the uniform struct at binding 1 of
+/// its file, uploaded once.
 pub(crate) struct Constants {
     pub buffer: wgpu::Buffer,
-    /// Its length in vec4s, which the pipeline is built for.
-    pub vec4s: u32,
     /// A coupled chain's map from joints to coordinates, which the pipeline is built for too.
     pub coupling: Option<super::shaders::CouplingMap>,
 }
 
 impl Constants {
-    /// Pads `data` to whole vec4s; refuses more than the adapter's uniform binding holds.
-    pub fn new(ctx: &GpuContext, label: &str, data: &[f64], precision: Precision) -> Result<Self> {
-        let vec4s = data.len().div_ceil(4).max(1);
-        let bytes = vec4s * 4 * precision.size();
+    /// Uploads `host` in `precision`; refuses more than the adapter's uniform binding holds.
+    pub fn new(ctx: &GpuContext, label: &str, host: &HostStruct, precision: Precision) -> Result<Self> {
+        // WGSL sizes a uniform struct to a multiple of 16 bytes in f32 (32 in f64).
+        let bytes = host.data.len().div_ceil(4).max(1) * 4 * precision.size();
         let limit = ctx.adapter().max_uniform_buffer_binding_size;
         if bytes as u64 > limit {
             return Err(Error::KernelLimit {
@@ -342,8 +374,8 @@ impl Constants {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        write_scalars(&ctx.queue, &buffer, data, precision);
-        Ok(Self { buffer, vec4s: vec4s as u32, coupling: None })
+        write_scalars(&ctx.queue, &buffer, &host.data, precision);
+        Ok(Self { buffer, coupling: None })
     }
 }
 
@@ -421,19 +453,60 @@ fn write_rows<T: Real>(
 pub(crate) mod layout_tests {
     use std::mem::offset_of;
 
-    use super::super::shaders::{ShaderFile, source};
-    use super::{PARAMS_BYTES, Params};
+    use super::super::shaders::{ShaderFile, Shape, precisions, source, source_for};
+    use super::{PARAMS_BYTES, PackedPose, Params};
     use crate::layout::Precision;
 
-    /// The struct `name` of `file` (f32): its members' names and byte offsets, and its size.
-    pub(crate) fn wgsl_struct(file: ShaderFile, name: &str) -> (Vec<(String, u32)>, u32) {
-        let module = naga::front::wgsl::parse_str(&source(file, Precision::F32)).unwrap();
+    /// The struct `name` as naga reads `source`: its members' names and byte offsets, and its
+    /// size.
+    pub(crate) fn wgsl_struct_in(source: &str, name: &str) -> (Vec<(String, u32)>, u32) {
+        let module =
+            naga::front::wgsl::parse_str(source).unwrap_or_else(|e| panic!("{}", e.emit_to_string(source)));
         let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).expect(name).1;
         match &ty.inner {
             naga::TypeInner::Struct { members, span } => {
                 (members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset)).collect(), *span)
             }
             other => panic!("{name} is not a struct: {other:?}"),
+        }
+    }
+
+    /// The struct `name` of `file` (f32).
+    pub(crate) fn wgsl_struct(file: ShaderFile, name: &str) -> (Vec<(String, u32)>, u32) {
+        wgsl_struct_in(&source(file, Precision::F32), name)
+    }
+
+    /// A `repr(C)` struct's fields and their offsets.
+    macro_rules! host_members {
+        ($t:ty; $($f:ident),* $(,)?) => {
+            vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*]
+        };
+    }
+    pub(crate) use host_members;
+
+    /// The WGSL struct `name` of `file`, built for `shape` in each precision the file is built
+    /// in, has the host's members at the host's f64 offsets in f64, and at half of them in f32;
+    /// its size is the host's `size` rounded up to whole vec4s.
+    pub(crate) fn assert_matches(
+        file: ShaderFile,
+        shape: Shape,
+        name: &str,
+        host: &[(&str, usize)],
+        size: usize,
+    ) {
+        for &precision in precisions(file) {
+            let scale = 8 / precision.size();
+            let (members, span) = wgsl_struct_in(&source_for(file, precision, shape), name);
+            let host: Vec<(String, u32)> =
+                host.iter().map(|&(n, o)| (n.to_string(), (o / scale) as u32)).collect();
+            assert_eq!(members, host, "{name} in {}", precision.name());
+            let vec4 = 32 / scale;
+            assert_eq!(
+                span as usize,
+                (size / scale).next_multiple_of(vec4),
+                "{name}'s size in {}",
+                precision.name()
+            );
         }
     }
 
@@ -453,5 +526,20 @@ pub(crate) mod layout_tests {
         ];
         let host: Vec<(String, u32)> = host.iter().map(|&(n, o)| (n.to_string(), o as u32)).collect();
         assert_eq!(members, host);
+    }
+
+    #[test]
+    fn packed_pose_matches_io_wgsl() {
+        let shape = Shape { dof: 7, coupling: None };
+        let host = host_members!(PackedPose; rows);
+        assert_matches(ShaderFile::Fk, shape, "PackedPose", &host, std::mem::size_of::<PackedPose>());
+    }
+
+    /// A layout mismatch the test must catch: a pose member one scalar off.
+    #[test]
+    #[should_panic(expected = "PackedPose")]
+    fn a_mismatch_fails() {
+        let shape = Shape { dof: 7, coupling: None };
+        assert_matches(ShaderFile::Fk, shape, "PackedPose", &[("rows", 8)], 96);
     }
 }

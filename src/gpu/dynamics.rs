@@ -6,17 +6,66 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::Precision;
-use super::buffers::{Constants, Launch};
+use bytemuck::{Pod, Zeroable};
+
+use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::dynamics::{Algorithm, Batch, Model};
 use crate::error::Result;
-use crate::layout::{Real, pose_to_flat};
+use crate::layout::Real;
 use crate::model::Chain;
 
-/// A chain's dynamics model and gravity, uploaded once: gravity (4), then per link `A_i` (6),
-/// `B_i` (12), mass, centre of mass (3) and `J_com` (xx, yy, zz, xy, xz, yz).
+/// Link i of the dynamics model ([`Model`]) in its joint frame: `DynamicsLink` of
+/// shaders/dynamics.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct DynamicsLink {
+    /// `A_i = (ω, v)`, the joint's screw.
+    pub axis_w: [f64; 3],
+    pub pad0: f64,
+    pub axis_v: [f64; 3],
+    pub pad1: f64,
+    /// `B_i`, as [`Model::parent_from_link`].
+    pub parent_from_link: PackedPose,
+    pub com: [f64; 3],
+    pub mass: f64,
+    /// `J` about the centre of mass: (xx, yy, zz), then (xy, xz, yz).
+    pub inertia_diagonal: [f64; 3],
+    pub pad2: f64,
+    pub inertia_products: [f64; 3],
+    pub pad3: f64,
+}
+const _: () = assert!(std::mem::size_of::<DynamicsLink>() == 32 * 8);
+
+/// `DynamicsConstants` of shaders/dynamics.wgsl: gravity, then the links of `chain`'s joint chain.
+pub(crate) fn dynamics_constants(chain: &Chain, gravity: &Vector3<f64>) -> HostStruct {
+    let model = Model::new(chain);
+    let links: Vec<DynamicsLink> = (model.axes.iter().zip(&model.parent_from_link).zip(&model.bodies))
+        .map(|((a, b), body)| {
+            let j = &body.inertia_com;
+            DynamicsLink {
+                axis_w: a.w.into(),
+                pad0: 0.0,
+                axis_v: a.v.into(),
+                pad1: 0.0,
+                parent_from_link: PackedPose::new(b),
+                com: body.com.into(),
+                mass: body.mass,
+                inertia_diagonal: [j[(0, 0)], j[(1, 1)], j[(2, 2)]],
+                pad2: 0.0,
+                inertia_products: [j[(0, 1)], j[(0, 2)], j[(1, 2)]],
+                pad3: 0.0,
+            }
+        })
+        .collect();
+    let mut host = HostStruct::default();
+    host.push("gravity", &[gravity.x, gravity.y, gravity.z]).push("pad", &[0.0]).push("links", &links);
+    host
+}
+
+/// A chain's dynamics model and gravity, uploaded once ([`dynamics_constants`]).
 pub struct GpuDynamics {
     chain: Chain,
     precision: Precision,
@@ -34,15 +83,7 @@ impl GpuDynamics {
         // The chain's joints as its coordinates; a coupled chain runs through
         // `dynamics::batch::run_coupled`.
         let chain = &*chain.joint_chain();
-        let model = Model::new(chain);
-        let mut data = vec![gravity.x, gravity.y, gravity.z, 0.0];
-        for ((a, b), body) in model.axes.iter().zip(&model.parent_from_link).zip(&model.bodies) {
-            data.extend_from_slice(a.to_vector().as_slice());
-            data.extend_from_slice(&pose_to_flat(b));
-            let j = &body.inertia_com;
-            data.extend_from_slice(&[body.mass, body.com.x, body.com.y, body.com.z]);
-            data.extend_from_slice(&[j[(0, 0)], j[(1, 1)], j[(2, 2)], j[(0, 1)], j[(0, 2)], j[(1, 2)]]);
-        }
+        let data = dynamics_constants(chain, gravity);
         let constants = Constants::new(ctx, "dynamics chain", &data, precision)?;
         Ok(Self { chain: chain.clone(), precision, constants })
     }
@@ -104,7 +145,7 @@ fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]
         file: ShaderFile::Dynamics,
         entry: algo.name(),
         precision: dynamics.precision,
-        chain: Some(&dynamics.constants),
+        constants: Some(&dynamics.constants),
         dof: dof as u32,
         iterations: 0,
         seed: 0,
@@ -113,5 +154,24 @@ fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]
         out_stride: algo.out_len(dof),
         vec4_rows: false,
         group: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::buffers::layout_tests::{assert_matches, host_members};
+    use super::super::shaders::{ShaderFile, Shape};
+    use super::*;
+
+    #[test]
+    fn dynamics_constants_match_dynamics_wgsl() {
+        let panda = Chain::builtin("panda").unwrap();
+        let host = dynamics_constants(&panda, &Vector3::new(0.0, 0.0, -9.81));
+        let shape = Shape { dof: 7, coupling: None };
+        let link = host_members!(DynamicsLink; axis_w, pad0, axis_v, pad1, parent_from_link, com, mass,
+            inertia_diagonal, pad2, inertia_products, pad3);
+        let file = ShaderFile::Dynamics;
+        assert_matches(file, shape, "DynamicsLink", &link, std::mem::size_of::<DynamicsLink>());
+        assert_matches(file, shape, "DynamicsConstants", &host.members, 8 * host.data.len());
     }
 }

@@ -7,7 +7,9 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::Precision;
-use super::buffers::{Constants, Launch};
+use bytemuck::{Pod, Zeroable};
+
+use super::buffers::{Constants, HostStruct, Launch};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use super::resident::ResidentKernel;
@@ -16,6 +18,7 @@ use crate::error::Result;
 use crate::kinematics::ik::{IkSolution, check_targets, first_converged, seed_word};
 use crate::layout::pose_to_flat;
 use crate::lie::Pose;
+use crate::model::Chain;
 
 /// Tolerances and iterations of a GPU solve.
 #[derive(Clone, Copy, Debug)]
@@ -84,11 +87,56 @@ fn solve_pairs(
         .collect())
 }
 
+/// `IkTolerances` of shaders/ik.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct IkTolerances {
+    /// m
+    pub position: f64,
+    /// rad
+    pub orientation: f64,
+    pub pad0: f64,
+    pub pad1: f64,
+}
+
+/// `IkLimits` of shaders/ik.wgsl: a coordinate's limits, and the interval its seeds are drawn in.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct IkLimits {
+    pub lower: f64,
+    pub upper: f64,
+    pub sample_lower: f64,
+    pub sample_upper: f64,
+}
+
+/// `KernelConstants` of shaders/ik.wgsl: the chain's constants (`chain_host`), the tolerances and
+/// per coordinate its limits.
+pub(crate) fn ik_constants(
+    chain_host: &HostStruct,
+    chain: &Chain,
+    options: &GpuIkOptions,
+) -> Result<HostStruct> {
+    let tolerances = IkTolerances {
+        position: options.position_tolerance,
+        orientation: options.orientation_tolerance,
+        pad0: 0.0,
+        pad1: 0.0,
+    };
+    let limits: Vec<IkLimits> = chain
+        .bounds()
+        .into_iter()
+        .zip(chain.sampling_limits()?)
+        .map(|((lower, upper), s)| IkLimits { lower, upper, sample_lower: s.lower, sample_upper: s.upper })
+        .collect();
+    let mut host = HostStruct::default();
+    host.push("chain", &chain_host.data).push("tolerances", &[tolerances]).push("limits", &limits);
+    Ok(host)
+}
+
 /// The kernel's input and constants. Input: per (target, seed) pair, target by target, the
 /// target pose; the kernel draws each seed itself, as [`crate::kinematics::ik::seeds`] does, from
-/// the pair's index and the seed (`Params::seed`). Constants: the chain's, then the tolerances
-/// and per joint the limits kept and those the seeds are drawn in, uploaded once per chain and
-/// tolerances ([`GpuChain::extended`]). Refuses a target that is not finite.
+/// the pair's index and the seed (`Params::seed`). Constants: [`ik_constants`], uploaded once per
+/// chain and tolerances ([`GpuChain::extended`]). Refuses a target that is not finite.
 fn prepare(
     ctx: &GpuContext,
     chain: &GpuChain,
@@ -99,13 +147,8 @@ fn prepare(
     let c = chain.chain();
     check_targets(targets)?;
     let (tol_p, tol_r) = (options.position_tolerance, options.orientation_tolerance);
-    let constants = chain.extended(ctx, ("ik constants", [tol_p.to_bits(), tol_r.to_bits()]), || {
-        let mut own = vec![tol_p, tol_r];
-        for ((lower, upper), sampled) in c.bounds().into_iter().zip(c.sampling_limits()?) {
-            own.extend([lower, upper, sampled.lower, sampled.upper]);
-        }
-        Ok(own)
-    })?;
+    let key = ("ik constants", [tol_p.to_bits(), tol_r.to_bits()]);
+    let constants = chain.extended(ctx, key, |host| ik_constants(host, c, options))?;
     let mut input = Vec::with_capacity(targets.len() * count * 12);
     for target in targets {
         let flat = pose_to_flat(target);
@@ -130,7 +173,7 @@ fn launch<'a>(
         file: ShaderFile::Ik,
         entry: "ik",
         precision: chain.precision(),
-        chain: Some(constants),
+        constants: Some(constants),
         dof: n as u32,
         iterations: options.max_iterations,
         seed: seed_word(seed),
@@ -171,4 +214,26 @@ pub fn solve_batch(
     let count = count.max(1);
     let all = solve_pairs(ctx, chain, targets, count, seed, options, true)?;
     Ok(all.par_chunks(count).map(|runs| first_converged(runs).clone()).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::buffers::layout_tests::{assert_matches, host_members};
+    use super::super::kernels::chain_constants;
+    use super::super::shaders::{ShaderFile, Shape};
+    use super::*;
+
+    #[test]
+    fn ik_constants_match_ik_wgsl() {
+        let panda = Chain::builtin("panda").unwrap();
+        let options = GpuIkOptions::for_precision(Precision::F32);
+        let host = ik_constants(&chain_constants(&panda), &panda, &options).unwrap();
+        let shape = Shape { dof: 7, coupling: None };
+        let file = ShaderFile::Ik;
+        let tolerances = host_members!(IkTolerances; position, orientation, pad0, pad1);
+        assert_matches(file, shape, "IkTolerances", &tolerances, std::mem::size_of::<IkTolerances>());
+        let limits = host_members!(IkLimits; lower, upper, sample_lower, sample_upper);
+        assert_matches(file, shape, "IkLimits", &limits, std::mem::size_of::<IkLimits>());
+        assert_matches(file, shape, "KernelConstants", &host.members, 8 * host.data.len());
+    }
 }

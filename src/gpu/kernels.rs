@@ -6,20 +6,53 @@
 use std::sync::{Arc, Mutex};
 
 use super::Precision;
-use super::buffers::{Constants, Launch};
+use bytemuck::{Pod, Zeroable};
+
+use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile};
 use crate::error::{Error, Result};
 use crate::kinematics::{Frame, ZFactors};
-use crate::layout::{Real, pose_to_flat};
+use crate::layout::Real;
 use crate::model::Chain;
+
+/// Joint j's `exp(Z_j θ)` per unit θ: `JointRates` of shaders/common/chain.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct JointRates {
+    pub turn: f64,
+    pub slide: f64,
+    pub pad0: f64,
+    pub pad1: f64,
+}
+const _: () = assert!(std::mem::size_of::<JointRates>() == 4 * 8);
+
+/// `ChainConstants` of shaders/common/chain.wgsl: `A_1 … A_{n+1}` (the factors of
+/// [`ZFactors`]), each joint's turn and slide, and the link offsets `G_j⁻¹ M_j`. Where mimic
+/// joints are coupled (`θ_j = a_j q[c_j]`), `a_j` scales joint j's turn and slide.
+pub(crate) fn chain_constants(chain: &Chain) -> HostStruct {
+    let factors = ZFactors::new(chain);
+    let rates: Vec<JointRates> = (0..chain.chain_joints().len())
+        .map(|j| {
+            let (turn, slide) = factors.turn_and_slide(j);
+            let a = chain.coupling()[j].multiplier;
+            JointRates { turn: turn * a, slide: slide * a, pad0: 0.0, pad1: 0.0 }
+        })
+        .collect();
+    let packed = |poses: &[crate::lie::Pose]| poses.iter().map(PackedPose::new).collect::<Vec<_>>();
+    let mut host = HostStruct::default();
+    host.push("factors", &packed(&factors.links))
+        .push("rates", &rates)
+        .push("link_offsets", &packed(&factors.link_offsets));
+    host
+}
 
 /// A chain uploaded once, as constants (a uniform buffer), in one precision.
 pub struct GpuChain {
     chain: Chain,
     precision: Precision,
-    /// The uploaded constants, kept for kernels that append their own (IK).
-    scalars: Vec<f64>,
+    /// The uploaded constants, kept for kernels that put their own after them (IK).
+    host: HostStruct,
     constants: Constants,
     /// The chain's constants extended by a kernel's own, uploaded once per key ([`Self::extended`]).
     extended: Mutex<Vec<(Extension, Arc<Constants>)>>,
@@ -34,27 +67,14 @@ pub(crate) type Extension = (&'static str, [u64; 2]);
 const EXTENSIONS_KEPT: usize = 8;
 
 impl GpuChain {
-    /// Uploads `chain` in its factored form ([`ZFactors`]): per joint `A_j`, turn and slide;
-    /// then `A_{n+1}`; then the link offsets `G_j⁻¹ M_j` (shaders/common/io.wgsl). The kernels
-    /// take the chain's coordinates; where mimic joints are coupled (`θ_j = a_j q[c_j]`), `a_j`
-    /// scales joint j's turn and slide, and the pipelines are built with the map `j → c_j`.
+    /// Uploads `chain` in its factored form ([`chain_constants`]). The kernels take the chain's
+    /// coordinates; where mimic joints are coupled, the pipelines are built with the map
+    /// `j → c_j`.
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
-        let factors = ZFactors::new(chain);
         let joints = chain.chain_joints().len();
-        let mut data = Vec::with_capacity(26 * joints + 12);
-        for (j, a) in factors.links.iter().enumerate() {
-            data.extend_from_slice(&pose_to_flat(a));
-            if j < joints {
-                let (turn, slide) = factors.turn_and_slide(j);
-                let a = chain.coupling()[j].multiplier;
-                data.extend_from_slice(&[turn * a, slide * a]);
-            }
-        }
-        for b in &factors.link_offsets {
-            data.extend_from_slice(&pose_to_flat(b));
-        }
-        let mut constants = Constants::new(ctx, "chain", &data, precision)?;
+        let host = chain_constants(chain);
+        let mut constants = Constants::new(ctx, "chain", &host, precision)?;
         if chain.is_coupled() {
             if joints > MAX_COUPLED_JOINTS {
                 return Err(Error::KernelLimit {
@@ -71,26 +91,24 @@ impl GpuChain {
             }
             constants.coupling = Some(CouplingMap { joints: joints as u32, coordinate_of });
         }
-        Ok(Self { chain: chain.clone(), precision, scalars: data, constants, extended: Mutex::default() })
+        Ok(Self { chain: chain.clone(), precision, host, constants, extended: Mutex::default() })
     }
 
-    /// The chain's constants followed by a kernel's own (`own()`, computed and uploaded the
-    /// first time `key` is asked for, then kept): IK's tolerances and joint limits, so that a
-    /// solve does not upload the chain again.
+    /// A kernel's constants that hold the chain's as their first member (`own(chain)`, computed
+    /// and uploaded the first time `key` is asked for, then kept): IK's tolerances and joint
+    /// limits, so that a solve does not upload the chain again.
     pub(crate) fn extended(
         &self,
         ctx: &GpuContext,
         key: Extension,
-        own: impl FnOnce() -> Result<Vec<f64>>,
+        own: impl FnOnce(&HostStruct) -> Result<HostStruct>,
     ) -> Result<Arc<Constants>> {
         let mut kept = self.extended.lock().unwrap();
         if let Some((_, c)) = kept.iter().find(|(k, _)| *k == key) {
             return Ok(c.clone());
         }
-        let mut data = self.scalars.clone();
-        data.extend(own()?);
-        let mut constants = Constants::new(ctx, key.0, &data, self.precision)?;
-        // The chain's scalars lead them: so does its coupling.
+        let mut constants = Constants::new(ctx, key.0, &own(&self.host)?, self.precision)?;
+        // The chain leads them: so does its coupling.
         constants.coupling = self.constants.coupling;
         let constants = Arc::new(constants);
         if kept.len() == EXTENSIONS_KEPT {
@@ -135,7 +153,7 @@ impl GpuChain {
             file,
             entry,
             precision: self.precision,
-            chain: Some(&self.constants),
+            constants: Some(&self.constants),
             dof: self.chain.dof() as u32,
             iterations: 0,
             seed: 0,
@@ -209,7 +227,7 @@ fn chainless<'a>(
         file: ShaderFile::Se3,
         entry,
         precision,
-        chain: None,
+        constants: None,
         dof: 0,
         iterations: 0,
         seed: 0,
@@ -234,5 +252,58 @@ fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
             message: format!("row {}, entry {}: value is {}, not finite", i / stride, i % stride, data[i]),
         }),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::buffers::layout_tests::{assert_matches, host_members};
+    use super::super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape};
+    use super::{JointRates, chain_constants};
+    use crate::model::Chain;
+
+    #[test]
+    fn chain_constants_match_chain_wgsl() {
+        let panda = Chain::builtin("panda").unwrap();
+        let host = chain_constants(&panda);
+        // Panda: A_1 … A_8, 7 rates and 7 offsets, 12 + 4 + 12 scalars per joint, then the tip.
+        assert_eq!(host.data.len(), 28 * 7 + 12);
+        let shape = Shape { dof: 7, coupling: None };
+        let size = std::mem::size_of::<JointRates>();
+        assert_matches(
+            ShaderFile::Fk,
+            shape,
+            "JointRates",
+            &host_members!(JointRates; turn, slide, pad0, pad1),
+            size,
+        );
+        for file in [ShaderFile::Fk, ShaderFile::Jacobian, ShaderFile::Workspace, ShaderFile::Ik] {
+            assert_matches(file, shape, "ChainConstants", &host.members, 8 * host.data.len());
+        }
+    }
+
+    /// A coupled chain's arrays are sized by its joints, not its coordinates.
+    #[test]
+    fn coupled_chain_constants_match_chain_wgsl() {
+        let gripper = Chain::from_urdf_str(
+            r#"<robot name="g">
+              <link name="base"/><link name="a"/><link name="b"/>
+              <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+                <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+              <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.1"/>
+                <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+                <mimic joint="j1" multiplier="2"/></joint>
+            </robot>"#,
+            "gripper.urdf",
+            Some("b"),
+        )
+        .unwrap();
+        assert!(gripper.is_coupled());
+        let host = chain_constants(&gripper);
+        assert_eq!(host.data.len(), 28 * 2 + 12);
+        let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
+        coordinate_of[1] = 0;
+        let shape = Shape { dof: 1, coupling: Some(CouplingMap { joints: 2, coordinate_of }) };
+        assert_matches(ShaderFile::Fk, shape, "ChainConstants", &host.members, 8 * host.data.len());
     }
 }

@@ -6,15 +6,17 @@ use super::Precision;
 const PRELUDE_F32: &str = include_str!("../../shaders/common/prelude_f32.wgsl");
 const PRELUDE_F64: &str = include_str!("../../shaders/common/prelude_f64.wgsl");
 /// The shared functions, in dependency order.
-const COMMON: [&str; 7] = [
+const COMMON: [&str; 6] = [
     include_str!("../../shaders/common/trig.wgsl"),
     include_str!("../../shaders/common/lie.wgsl"),
     include_str!("../../shaders/common/io.wgsl"),
-    include_str!("../../shaders/common/chain.wgsl"),
     include_str!("../../shaders/common/rng.wgsl"),
     include_str!("../../shaders/common/linalg.wgsl"),
     include_str!("../../shaders/common/dynamics.wgsl"),
 ];
+/// The chain's constants and product, for the files that take a chain ([`ShaderFile::has_chain`]):
+/// they define its uniform's struct.
+const CHAIN: &str = include_str!("../../shaders/common/chain.wgsl");
 
 /// A kernel source file under `shaders/`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -59,6 +61,12 @@ impl ShaderFile {
         }
     }
 
+    /// Whether the kernel computes on a chain, and so takes common/chain.wgsl and defines its
+    /// `KernelConstants`. The others bind their own constants.
+    pub fn has_chain(self) -> bool {
+        matches!(self, ShaderFile::Fk | ShaderFile::Jacobian | ShaderFile::Workspace | ShaderFile::Ik)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             ShaderFile::Se3 => "se3.wgsl",
@@ -84,8 +92,6 @@ pub fn precisions(file: ShaderFile) -> &'static [Precision] {
 /// The lines of `io.wgsl` that fix the chain's joint count, and the vec4s that hold it.
 const DOF_LINE: &str = "const DOF: u32 = 32u;";
 const DOF4_LINE: &str = "const DOF4: u32 = 8u;";
-/// The line of `io.wgsl` that sizes the chain's uniform array.
-const CHAIN_VEC4S_LINE: &str = "const CHAIN_VEC4S: u32 = 1u;";
 /// Loops to `DOF` are unrolled for chains of up to this many joints; longer chains keep them, so
 /// that the code and its compile time stay bounded.
 pub const UNROLL_MAX_DOF: u32 = 32;
@@ -111,20 +117,14 @@ pub struct CouplingMap {
 pub struct Shape {
     /// The chain's coordinates (0 for kernels without a chain).
     pub dof: u32,
-    /// The length of the chain's constants in vec4s: a uniform array's length is fixed.
-    pub chain_vec4s: u32,
     /// Where mimic joints are coupled: the map from joints to coordinates.
     pub coupling: Option<CouplingMap>,
 }
 
-/// The source built for `shape`: `DOF` and the constants' length fixed, and the constant loops
-/// unrolled (`unroll::unroll`).
+/// The source built for `shape`: `DOF` (and with it the constants' arrays) fixed, and the
+/// constant loops unrolled (`unroll::unroll`).
 pub fn source_for(file: ShaderFile, precision: Precision, shape: Shape) -> String {
-    let mut s = source(file, precision).replacen(
-        CHAIN_VEC4S_LINE,
-        &format!("const CHAIN_VEC4S: u32 = {}u;", shape.chain_vec4s.max(1)),
-        1,
-    );
+    let mut s = source(file, precision);
     let (dof, dof4) = (shape.dof, shape.dof.div_ceil(4));
     if dof != 0 {
         s = s.replacen(DOF_LINE, &format!("const DOF: u32 = {dof}u;"), 1);
@@ -155,7 +155,8 @@ pub fn source(file: ShaderFile, precision: Precision) -> String {
         Precision::F64 => PRELUDE_F64,
     };
     let mut s = String::from(prelude);
-    for part in COMMON.iter().chain([&file.body()]) {
+    let chain: &[&str] = if file.has_chain() { &[CHAIN] } else { &[] };
+    for part in COMMON.iter().chain(chain).chain([&file.body()]) {
         s.push('\n');
         s.push_str(part);
     }
