@@ -244,6 +244,44 @@ fn inverse_kinematics_reaches_targets_on_every_backend() {
     }
 }
 
+/// `ik_every_seed` keeps every seed's solve: `targets × seeds` rows, target by target. On the
+/// reference, each target's first converged row is the solve `ik` returns (it stops there), to
+/// the bit; on every backend the polished converged rows reach their own target to 1e-9.
+#[test]
+fn every_seed_is_kept_on_every_backend() {
+    let mut rng = Rng::fresh("batch_ik_every_seed");
+    let chain = Chain::builtin("panda").unwrap();
+    let reference = Robot::new(&chain, &Backend::Reference).unwrap();
+    let (n, seeds) = (3, 21);
+    let goals = configurations(&mut rng, &chain, n + 3);
+    let goals = Joints::from_rows(&goals.rows().skip(3).collect::<Vec<_>>()).unwrap();
+    let targets = reference.fk(&goals).unwrap();
+    let request = IkRequest { seeds, seed: 11, options: None, polish: true };
+    let best = reference.ik(&targets, &request).unwrap();
+    for backend in backends() {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        let who = robot.describe();
+        let all = robot.ik_every_seed(&targets, &request).unwrap();
+        assert_eq!(all.q.shape(), [n * seeds, 7], "{who}");
+        let reached = reference.fk(&all.q).unwrap();
+        for t in 0..n {
+            let rows = t * seeds..(t + 1) * seeds;
+            assert!(rows.clone().any(|k| all.converged[k]), "{who}: target {t}: no seed converged");
+            for k in rows.clone().filter(|&k| all.converged[k]) {
+                let (h, g) = (reached.item(k), targets.item(t));
+                let p = (h.p - g.p).norm();
+                let r = screwbatch::lie::so3::log(&(g.r * h.r.transpose())).norm();
+                assert!(p <= 1e-9 && r <= 1e-9, "{who}: row {k} misses target {t}: {p:e} m, {r:e} rad");
+            }
+            if matches!(backend, Backend::Reference) {
+                let first = rows.clone().find(|&k| all.converged[k]).unwrap();
+                let row = |j: &Joints, i: usize| j.as_slice()[7 * i..7 * (i + 1)].to_vec();
+                assert_eq!(row(&all.q, first), row(&best.q, t), "target {t}");
+            }
+        }
+    }
+}
+
 #[test]
 fn bad_batches_are_refused_by_name_on_every_backend() {
     let chain = Chain::builtin("panda").unwrap();

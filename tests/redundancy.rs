@@ -3,6 +3,7 @@
 mod common;
 
 use common::Rng;
+use screwbatch::batch::{Backend, Robot};
 use screwbatch::kinematics::fk_space;
 use screwbatch::kinematics::ik::pose_error;
 use screwbatch::model;
@@ -27,8 +28,8 @@ fn self_motion_samples_reach_the_target_in_order() {
             .collect();
         let target = fk_space(&chain, &q0);
         let options = Options { seed: rng.next_u64(), ..Options::new(400) };
-        let found = redundancy::solve_seeds_cpu(&chain, &target, &options).unwrap();
-        let study = redundancy::from_solutions(&chain, &target, &found, &options).unwrap();
+        let robot = Robot::new(&chain, &Backend::Reference).unwrap();
+        let study = redundancy::run(&robot, &target, &options).unwrap();
         assert!(study.branches >= 1 && study.samples.len() > 10, "{name}: {} samples", study.samples.len());
         let mut psi = Vec::new();
         for (k, s) in study.samples.iter().enumerate() {

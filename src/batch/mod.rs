@@ -250,6 +250,16 @@ pub trait Kernels: Send + Sync {
         seed: u64,
         options: &IkOptions,
     ) -> Result<Vec<IkSolution>>;
+    /// Every one of `seeds` seeded solves of each target, target by target (`targets.len() ×
+    /// seeds`), none stopped early (a self-motion study wants them all); the seeds as in
+    /// [`Kernels::ik`].
+    fn ik_every_seed(
+        &self,
+        targets: &[crate::lie::Pose],
+        seeds: usize,
+        seed: u64,
+        options: &IkOptions,
+    ) -> Result<Vec<IkSolution>>;
 }
 
 /// [`Kernels::dynamics`] of an f32 batch through its f64 entry: the inputs widened once, the
@@ -443,6 +453,42 @@ impl Robot {
     /// Targets in f32 give their solutions in f32 (rounded once as they are gathered).
     #[doc(alias = "IKinSpace")]
     pub fn ik<T: Real>(&self, targets: &Poses<T>, request: &IkRequest) -> Result<IkSolutions<T>> {
+        let (targets, options) = self.ik_inputs(targets, request)?;
+        let found = self.kernels.ik(&targets, request.seeds, request.seed, &options)?;
+        let polish = request.polish && self.precision() != Precision::F64;
+        self.ik_polished(found, &targets, 1, |_| polish)
+    }
+
+    /// Every seed's solution of each target, none stopped early: `targets × seeds` rows, target
+    /// by target, as a self-motion study wants them (`studies::redundancy`). With
+    /// `request.polish`, the converged ones of an f32 backend are polished in f64; the others
+    /// are left as they ended.
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, IkRequest, Joints, Robot};
+    /// let chain = screwbatch::Chain::builtin("panda")?;
+    /// let robot = Robot::new(&chain, &Backend::Fast)?;
+    /// let goal = Joints::new(vec![0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5], 7)?;
+    /// let request = IkRequest { seeds: 16, polish: true, ..Default::default() };
+    /// let all = robot.ik_every_seed(&robot.fk(&goal)?, &request)?;
+    /// assert_eq!(all.len(), 16);
+    /// assert!((0..16).filter(|&k| all.converged[k]).all(|k| all.position_error[k] < 1e-10));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn ik_every_seed<T: Real>(&self, targets: &Poses<T>, request: &IkRequest) -> Result<IkSolutions<T>> {
+        let (targets, options) = self.ik_inputs(targets, request)?;
+        let found = self.kernels.ik_every_seed(&targets, request.seeds, request.seed, &options)?;
+        let polish = request.polish && self.precision() != Precision::F64;
+        self.ik_polished(found, &targets, request.seeds, |s| polish && s.converged)
+    }
+
+    /// The checked targets and the request's options (by default what the backend's precision
+    /// can reach).
+    fn ik_inputs<T: Real>(
+        &self,
+        targets: &Poses<T>,
+        request: &IkRequest,
+    ) -> Result<(Vec<crate::lie::Pose>, IkOptions)> {
         if request.seeds == 0 {
             return Err(Error::parameter(
                 "seeds",
@@ -451,24 +497,35 @@ impl Robot {
             ));
         }
         targets.check_rigid("targets")?;
-        let targets: Vec<crate::lie::Pose> = targets.iter().collect();
-        let precision = self.kernels.precision();
-        let options = request.options.unwrap_or(match precision {
+        let options = request.options.unwrap_or(match self.precision() {
             Precision::F64 => IkOptions::f64(),
             Precision::F32 => IkOptions::f32(),
         });
-        let found = self.kernels.ik(&targets, request.seeds, request.seed, &options)?;
-        let solutions = if request.polish && precision != Precision::F64 {
-            use crate::kinematics::ik::{better, solve};
-            use rayon::prelude::*;
-            found
-                .par_iter()
-                .zip(&targets)
-                .map(|(s, t)| better(s, &solve(&self.chain, t, &s.q, &IkOptions::f64())).clone())
-                .collect()
-        } else {
-            found
-        };
+        Ok((targets.iter().collect(), options))
+    }
+
+    /// `found` (`per_target` rows per target), each row that `polish` picks solved again in f64
+    /// from where it ended, the better of the two kept.
+    fn ik_polished<T: Real>(
+        &self,
+        found: Vec<IkSolution>,
+        targets: &[crate::lie::Pose],
+        per_target: usize,
+        polish: impl Fn(&IkSolution) -> bool + Sync,
+    ) -> Result<IkSolutions<T>> {
+        use crate::kinematics::ik::{better, solve};
+        use rayon::prelude::*;
+        let solutions: Vec<IkSolution> = found
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                if !polish(&s) {
+                    return s;
+                }
+                let again = solve(&self.chain, &targets[i / per_target], &s.q, &IkOptions::f64());
+                better(&s, &again).clone()
+            })
+            .collect();
         Ok(IkSolutions::from_solutions(&solutions, self.chain.dof()))
     }
 

@@ -66,4 +66,14 @@ impl Kernels for Reference {
     fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {
         ik::solve_batch(&self.chain, targets, seeds, seed, options)
     }
+
+    fn ik_every_seed(
+        &self,
+        targets: &[Pose],
+        seeds: usize,
+        seed: u64,
+        options: &IkOptions,
+    ) -> Result<Vec<IkSolution>> {
+        ik::solve_all(&self.chain, targets, seeds, seed, options)
+    }
 }

@@ -84,4 +84,14 @@ impl Kernels for Fast {
     fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {
         fast::ik::solve_batch(&self.chain, targets, seeds, seed, options)
     }
+
+    fn ik_every_seed(
+        &self,
+        targets: &[Pose],
+        seeds: usize,
+        seed: u64,
+        options: &IkOptions,
+    ) -> Result<Vec<IkSolution>> {
+        fast::ik::solve_all(&self.chain, targets, seeds, seed, options)
+    }
 }

@@ -83,25 +83,38 @@ impl Kernels for Gpu {
         self.jacobian_in(q, frame)
     }
 
-    /// The WGSL solve starts its damping at 1e-3 (`shaders/ik.wgsl`): other starting dampings
-    /// are refused rather than ignored.
     fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {
-        if options.damping != GPU_DAMPING {
-            return Err(Error::KernelLimit {
-                kernel: "inverse kinematics on the GPU",
-                message: format!(
-                    "the starting damping is {GPU_DAMPING:e} in the kernel, not {:e}",
-                    options.damping
-                ),
-            });
-        }
-        let gpu_options = GpuIkOptions {
-            position_tolerance: options.position_tolerance,
-            orientation_tolerance: options.orientation_tolerance,
-            max_iterations: options.max_iterations as u32,
-        };
-        gpu::ik::solve_batch(&self.context, &self.chain, targets, seeds, seed, &gpu_options)
+        gpu::ik::solve_batch(&self.context, &self.chain, targets, seeds, seed, &gpu_ik_options(options)?)
     }
+
+    fn ik_every_seed(
+        &self,
+        targets: &[Pose],
+        seeds: usize,
+        seed: u64,
+        options: &IkOptions,
+    ) -> Result<Vec<IkSolution>> {
+        gpu::ik::solve_all(&self.context, &self.chain, targets, seeds, seed, &gpu_ik_options(options)?)
+    }
+}
+
+/// The kernel's options: the WGSL solve starts its damping at 1e-3 (`shaders/ik.wgsl`), so
+/// other starting dampings are refused rather than ignored.
+fn gpu_ik_options(options: &IkOptions) -> Result<GpuIkOptions> {
+    if options.damping != GPU_DAMPING {
+        return Err(Error::KernelLimit {
+            kernel: "inverse kinematics on the GPU",
+            message: format!(
+                "the starting damping is {GPU_DAMPING:e} in the kernel, not {:e}",
+                options.damping
+            ),
+        });
+    }
+    Ok(GpuIkOptions {
+        position_tolerance: options.position_tolerance,
+        orientation_tolerance: options.orientation_tolerance,
+        max_iterations: options.max_iterations as u32,
+    })
 }
 
 /// The starting damping of `shaders/ik.wgsl`.

@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::RobotArgs;
-use screwbatch::batch::BackendName;
 use screwbatch::io::{npy, plots, write_atomic};
 use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
-use screwbatch::layout::Precision;
 use screwbatch::studies::capability::{self, Options};
 use screwbatch::{Error, Result};
 
@@ -69,15 +67,7 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
     };
     screwbatch::io::writable_folder(&out)?;
     let bar = super::workspace::progress_bar(options.max_samples, args.quiet);
-    let name = args.backend.map(|b| match b {
-        super::Backend::CpuRef => BackendName::Reference,
-        super::Backend::Cpu => BackendName::Cpu,
-        super::Backend::Gpu => BackendName::Gpu,
-    });
-    let precision = args.gpu.precision.map(|p| match p {
-        super::PrecisionArg::F32 => Precision::F32,
-        super::PrecisionArg::F64 => Precision::F64,
-    });
+    let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
     let (map, note) =
         capability::run(&chain, &options, name, precision, context, |done| bar.set_position(done))?;

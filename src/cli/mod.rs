@@ -124,6 +124,14 @@ pub enum PrecisionArg {
 }
 
 impl GpuArgs {
+    /// The precision `--precision` asks for, if it does.
+    pub fn asked(&self) -> Option<screwbatch::gpu::Precision> {
+        self.precision.map(|p| match p {
+            PrecisionArg::F32 => screwbatch::gpu::Precision::F32,
+            PrecisionArg::F64 => screwbatch::gpu::Precision::F64,
+        })
+    }
+
     /// The precision asked for, or f32 where a command has no input file to take it from.
     pub fn precision(&self) -> screwbatch::gpu::Precision {
         self.precision_for(Dtype::F32)
@@ -248,21 +256,22 @@ pub enum Backend {
 }
 
 impl Backend {
+    /// The library's name of this choice.
+    pub fn library_name(self) -> screwbatch::batch::BackendName {
+        use screwbatch::batch::BackendName;
+        match self {
+            Backend::CpuRef => BackendName::Reference,
+            Backend::Cpu => BackendName::Cpu,
+            Backend::Gpu => BackendName::Gpu,
+        }
+    }
+
     /// The library's backend for this choice, by the library's one policy
     /// ([`screwbatch::Backend::choose`]): f64 (asked for, or the input's dtype) on `cpu` is the
     /// reference on every core; on `gpu`, f64 from the input on an adapter without it runs in
     /// f32, and says so on stderr.
     pub fn open(self, gpu: &GpuArgs, input: Dtype) -> Result<screwbatch::Backend> {
-        use screwbatch::batch::BackendName;
-        let name = match self {
-            Backend::CpuRef => BackendName::Reference,
-            Backend::Cpu => BackendName::Cpu,
-            Backend::Gpu => BackendName::Gpu,
-        };
-        let asked = gpu.precision.map(|p| match p {
-            PrecisionArg::F32 => screwbatch::gpu::Precision::F32,
-            PrecisionArg::F64 => screwbatch::gpu::Precision::F64,
-        });
+        let (name, asked) = (self.library_name(), gpu.asked());
         let input = match input {
             Dtype::F32 => screwbatch::gpu::Precision::F32,
             Dtype::F64 => screwbatch::gpu::Precision::F64,
@@ -273,6 +282,24 @@ impl Backend {
             eprintln!("note: {note} (pass --precision f32 to silence this, or --backend cpu for f64)");
         }
         Ok(backend)
+    }
+}
+
+impl Backend {
+    /// [`Backend::open`] of the backend asked for; without one, the GPU where an adapter opens,
+    /// else the CPU, with a warning that says why (the studies' policy, [`screwbatch::studies::runner`]).
+    pub fn open_or_fall_back(
+        asked: Option<Backend>,
+        gpu: &GpuArgs,
+        input: Dtype,
+    ) -> Result<screwbatch::Backend> {
+        match asked {
+            Some(b) => b.open(gpu, input),
+            None => Backend::Gpu.open(gpu, input).or_else(|e| {
+                eprintln!("warning: {e}; running on the CPU");
+                Backend::Cpu.open(gpu, input)
+            }),
+        }
     }
 }
 

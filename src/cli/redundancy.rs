@@ -6,11 +6,9 @@ use clap::Args;
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
 use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_numbers};
-use screwbatch::gpu::GpuChain;
-use screwbatch::gpu::ik::{GpuIkOptions, solve_all};
+use screwbatch::batch::Robot;
 use screwbatch::io::plots::{self, LinePlot, Series};
 use screwbatch::io::{npy, write_atomic};
-use screwbatch::kinematics::ik::{IkOptions, IkSolution, solve};
 use screwbatch::lie::Pose;
 use screwbatch::studies::redundancy::{self, Options, Study, sample_columns};
 use screwbatch::{Chain, Error, Result};
@@ -32,8 +30,9 @@ pub struct RedundancyArgs {
     /// Output folder (default redundancy-<robot>/).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Where the seeds are solved: gpu or cpu (the fast f32 path), each then polished in f64, or
-    /// cpu-ref (the f64 reference). Default: gpu where an adapter opens, else cpu.
+    /// Where the seeds are solved: gpu or cpu (the fast f32 path), the converged ones then
+    /// polished in f64, or cpu-ref (the f64 reference). Default: gpu where an adapter opens,
+    /// else cpu.
     #[arg(long, value_enum)]
     backend: Option<Backend>,
     #[command(flatten)]
@@ -72,38 +71,9 @@ pub fn run(args: RedundancyArgs) -> Result<()> {
         args.out.clone().unwrap_or_else(|| PathBuf::from(format!("redundancy-{}", args.robot.robot_stem())));
     screwbatch::io::writable_folder(&out)?;
     let options = Options { seed: args.seed, ..Options::new(args.seeds) };
-    // f32 solutions are polished in f64, so that every sample reaches the target to 1e-10.
-    let polished = |found: Vec<IkSolution>| -> Vec<IkSolution> {
-        use rayon::prelude::*;
-        found
-            .par_iter()
-            .filter(|s| s.converged)
-            .map(|s| solve(&chain, &target, &s.q, &IkOptions::f64()))
-            .collect()
-    };
-    let on_gpu = |ctx: &screwbatch::gpu::GpuContext| -> Result<Vec<IkSolution>> {
-        let gc = GpuChain::new(ctx, &chain, args.gpu.precision())?;
-        let options = GpuIkOptions::for_precision(args.gpu.precision());
-        Ok(polished(solve_all(ctx, &gc, &[target], args.seeds, args.seed, &options)?))
-    };
-    let on_cpu = || -> Result<Vec<IkSolution>> {
-        let found =
-            screwbatch::fast::ik::solve_all(&chain, &[target], args.seeds, args.seed, &IkOptions::f32())?;
-        Ok(polished(found))
-    };
-    let (found, backend) = match args.backend {
-        Some(Backend::CpuRef) => (redundancy::solve_seeds_cpu(&chain, &target, &options)?, "cpu-ref"),
-        Some(Backend::Cpu) => (on_cpu()?, "cpu"),
-        Some(Backend::Gpu) => (on_gpu(&args.gpu.context()?)?, "gpu"),
-        None => match args.gpu.context() {
-            Ok(ctx) => (on_gpu(&ctx)?, "gpu"),
-            Err(e) => {
-                eprintln!("warning: {e}\nwarning: solving on the CPU");
-                (on_cpu()?, "cpu")
-            }
-        },
-    };
-    let study = redundancy::from_solutions(&chain, &target, &found, &options)?;
+    let backend = super::Backend::open_or_fall_back(args.backend, &args.gpu, npy::Dtype::F32)?;
+    let study = redundancy::run(&Robot::new(&chain, &backend)?, &target, &options)?;
+    let backend = backend.name();
     write_outputs(&out, &chain, &args, &options, &study, backend)?;
     Ok(())
 }

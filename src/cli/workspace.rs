@@ -7,10 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 
 use super::{GpuArgs, RobotArgs};
-use screwbatch::batch::BackendName;
 use screwbatch::io::{npy, plots, write_atomic};
 use screwbatch::kinematics::reach::{Grid, Reduction};
-use screwbatch::layout::Precision;
 use screwbatch::sampling::Sampler;
 use screwbatch::studies::ShardRange;
 use screwbatch::studies::refine::Refine;
@@ -33,7 +31,7 @@ pub struct WorkspaceArgs {
     /// gpu: the fused kernel; cpu: the fast f32 path (SIMD, every core); cpu-ref: the f64
     /// reference on every core. Without it, gpu where an adapter opens, else cpu.
     #[arg(long, value_enum)]
-    backend: Option<WsBackend>,
+    backend: Option<super::Backend>,
     /// Output folder (default workspace-<robot>/).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -69,14 +67,6 @@ pub struct WorkspaceArgs {
 enum SamplerArg {
     Random,
     Sobol,
-}
-
-#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
-enum WsBackend {
-    Gpu,
-    Cpu,
-    #[value(name = "cpu-ref")]
-    CpuRef,
 }
 
 pub fn run(args: WorkspaceArgs) -> Result<()> {
@@ -115,15 +105,7 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     let bar = progress_bar(options.refine.map_or(end, |r| r.max_samples.max(options.samples)), args.quiet);
     bar.set_position(first);
     let tick = |done: u64| bar.set_position(done);
-    let name = args.backend.map(|b| match b {
-        WsBackend::Gpu => BackendName::Gpu,
-        WsBackend::Cpu => BackendName::Cpu,
-        WsBackend::CpuRef => BackendName::Reference,
-    });
-    let precision = args.gpu.precision.map(|p| match p {
-        super::PrecisionArg::F32 => Precision::F32,
-        super::PrecisionArg::F64 => Precision::F64,
-    });
+    let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
     let (ws, note) = workspace::run(&chain, &options, name, precision, context, tick)?;
     if let Some(note) = note {

@@ -269,6 +269,37 @@ pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Result<Ve
         .collect())
 }
 
+/// Every (target, seed) pair's solve, target by target (`targets.len() × count`), none stopped
+/// early, on every core: the reference twin of `fast::ik::solve_all` and `gpu::ik::solve_all`.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::fk_space;
+/// use screwbatch::kinematics::ik::{IkOptions, solve_all};
+/// let panda = Chain::builtin("panda")?;
+/// let target = fk_space(&panda, &[0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5]);
+/// let all = solve_all(&panda, &[target], 6, 0, &IkOptions::f64())?;
+/// assert_eq!(all.len(), 6);
+/// assert!(all.iter().filter(|s| s.converged).all(|s| s.position_error < 1e-10));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn solve_all(
+    chain: &Chain,
+    targets: &[Pose],
+    count: usize,
+    seed: u64,
+    options: &IkOptions,
+) -> Result<Vec<IkSolution>> {
+    use rayon::prelude::*;
+    let pairs: Vec<(usize, Vec<f64>)> = (0..targets.len())
+        .map(|t| Ok(seeds(chain, seed, t, count)?.into_iter().map(move |s| (t, s))))
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .flatten()
+        .collect();
+    Ok(pairs.par_iter().map(|(t, s)| solve(chain, &targets[*t], s, options)).collect())
+}
+
 /// Per target, the first of `count` seeded solves that converges (or else the best), on every
 /// core.
 ///

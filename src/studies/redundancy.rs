@@ -6,9 +6,10 @@
 use nalgebra::{DVector, Vector3};
 use rayon::prelude::*;
 
+use crate::batch::{IkRequest, IkSolutions, Poses, Robot};
 use crate::dynamics::{Model, crba};
 use crate::error::{Error, Result};
-use crate::kinematics::ik::{IkOptions, IkSolution, seeds, solve};
+use crate::kinematics::ik::{IkOptions, solve};
 use crate::kinematics::redundancy::{min_norm_inverse, null_space_projector, weighted_inverse};
 use crate::kinematics::{Frame, fk_links, jacobian, measures};
 use crate::lie::Pose;
@@ -202,14 +203,21 @@ fn sample(chain: &Chain, model: &Model, branch: usize, q: &[f64], task: &DVector
     }
 }
 
-/// The study from IK solutions already found (each of `solutions` reaches `target`).
-pub fn from_solutions(
-    chain: &Chain,
-    target: &Pose,
-    found: &[IkSolution],
-    options: &Options,
-) -> Result<Study> {
-    let converged: Vec<Vec<f64>> = found.iter().filter(|s| s.converged).map(|s| s.q.clone()).collect();
+/// The study on a backend: every seed's solve of `target` through the batched API
+/// ([`Robot::ik_every_seed`]), an f32 backend's converged solutions polished in f64, so that every
+/// sample reaches the target to the reference's 1e-10.
+pub fn run(robot: &Robot, target: &Pose, options: &Options) -> Result<Study> {
+    let request = IkRequest { seeds: options.seeds, seed: options.seed, options: None, polish: true };
+    let found = robot.ik_every_seed(&Poses::from_poses(std::slice::from_ref(target)), &request)?;
+    from_solutions(robot.chain(), target, &found, options)
+}
+
+/// The study from IK solutions already found (the converged ones reach `target`).
+pub fn from_solutions(chain: &Chain, target: &Pose, found: &IkSolutions, options: &Options) -> Result<Study> {
+    let converged: Vec<Vec<f64>> = (found.q.as_slice().chunks_exact(chain.dof()).zip(&found.converged))
+        .filter(|(_, c)| **c)
+        .map(|(q, _)| q.to_vec())
+        .collect();
     if converged.is_empty() {
         return Err(Error::Unreached { seeds: found.len() });
     }
@@ -233,14 +241,6 @@ pub fn from_solutions(
         branches: count,
         samples,
     })
-}
-
-/// Every seed's solve on the CPU reference, on every core.
-pub fn solve_seeds_cpu(chain: &Chain, target: &Pose, options: &Options) -> Result<Vec<IkSolution>> {
-    Ok(seeds(chain, options.seed, 0, options.seeds)?
-        .par_iter()
-        .map(|s| solve(chain, target, s, &IkOptions::f64()))
-        .collect())
 }
 
 /// The columns of `samples.npy` after the joints: branch, arm angle, the measures
