@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::{GpuArgs, RobotArgs};
+use screwbatch::Result;
 use screwbatch::batch::{IkRequest, Robot};
 use screwbatch::io::npy;
-use screwbatch::{Error, Result};
 
 #[derive(Args)]
 pub struct IkArgs {
@@ -40,9 +40,6 @@ pub struct IkArgs {
 
 pub fn run(args: IkArgs) -> Result<()> {
     let chain = args.robot.load()?;
-    if args.seeds == 0 {
-        return Err(Error::Usage("--seeds 0: give at least one seed per target".into()));
-    }
     let (targets, dtype) = super::read_poses(&args.targets)?;
     let robot = Robot::new(&chain, &args.backend.open(&args.gpu, dtype)?)?;
     let request = IkRequest { seeds: args.seeds, seed: args.seed, options: None, polish: args.refine };

@@ -60,17 +60,12 @@ pub fn run(args: RedundancyArgs) -> Result<()> {
     let chain = args.robot.load()?;
     // The study weighs joint velocities by the mass matrix: it uses the inertias.
     args.inertia.check(&chain)?;
-    if chain.dof() <= 6 {
-        return Err(Error::NotRedundant { chain: chain.name().to_string(), dof: chain.dof() });
-    }
-    if args.seeds == 0 {
-        return Err(Error::Usage("--seeds 0: give at least one seed".into()));
-    }
+    let options = Options { seed: args.seed, ..Options::new(args.seeds) };
+    options.check(&chain)?;
     let target = target_pose(&chain, &args)?;
     let out =
         args.out.clone().unwrap_or_else(|| PathBuf::from(format!("redundancy-{}", args.robot.robot_stem())));
     screwbatch::io::writable_folder(&out)?;
-    let options = Options { seed: args.seed, ..Options::new(args.seeds) };
     let backend = super::Backend::open_or_fall_back(args.backend, &args.gpu, npy::Dtype::F32)?;
     let study = redundancy::run(&Robot::new(&chain, &backend)?, &target, &options)?;
     let backend = backend.name();

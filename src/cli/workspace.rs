@@ -98,9 +98,6 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
             "a shard runs the uniform study: add --no-refine (refined shards do not merge yet)",
         ));
     }
-    if options.samples == 0 {
-        return Err(Error::Usage("--samples 0: a study needs at least one sample".into()));
-    }
     let (first, end) = options.range();
     let bar = progress_bar(options.refine.map_or(end, |r| r.max_samples.max(options.samples)), args.quiet);
     bar.set_position(first);

@@ -82,6 +82,28 @@ impl Options {
             task: [0.0, 0.0, 0.0, 0.1, 0.0, 0.0],
         }
     }
+
+    /// Refuses a study that cannot run on `chain`: one that is not redundant (6 coordinates or
+    /// fewer), or no seeds. [`run`] checks it; a caller that writes files checks it first.
+    ///
+    /// ```
+    /// use screwbatch::studies::redundancy::Options;
+    /// let ur5e = screwbatch::Chain::builtin("ur5e")?;
+    /// assert!(Options::new(100).check(&ur5e).is_err()); // six joints: no self-motion
+    /// let panda = screwbatch::Chain::builtin("panda")?;
+    /// assert!(Options::new(100).check(&panda).is_ok());
+    /// assert!(Options::new(0).check(&panda).is_err());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn check(&self, chain: &Chain) -> Result<()> {
+        if chain.dof() <= 6 {
+            return Err(Error::NotRedundant { chain: chain.name().to_string(), dof: chain.dof() });
+        }
+        if self.seeds == 0 {
+            return Err(Error::parameter("seeds", 0, "a self-motion study needs at least one seed"));
+        }
+        Ok(())
+    }
 }
 
 /// The study's outcome.
@@ -207,6 +229,7 @@ fn sample(chain: &Chain, model: &Model, branch: usize, q: &[f64], task: &DVector
 /// ([`Robot::ik_every_seed`]), an f32 backend's converged solutions polished in f64, so that every
 /// sample reaches the target to the reference's 1e-10.
 pub fn run(robot: &Robot, target: &Pose, options: &Options) -> Result<Study> {
+    options.check(robot.chain())?;
     let request = IkRequest { seeds: options.seeds, seed: options.seed, options: None, polish: true };
     let found = robot.ik_every_seed(&Poses::from_poses(std::slice::from_ref(target)), &request)?;
     from_solutions(robot.chain(), target, &found, options)
