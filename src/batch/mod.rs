@@ -158,7 +158,8 @@ impl Backend {
     pub fn describe(&self) -> String {
         match self {
             Backend::Reference => {
-                format!("cpu-ref (f64 reference, {} threads)", rayon::current_num_threads())
+                let n = rayon::current_num_threads();
+                format!("cpu-ref (f64 reference, {n} thread{})", if n == 1 { "" } else { "s" })
             }
             Backend::Fast => crate::fast::describe(),
             #[cfg(feature = "gpu")]

@@ -73,7 +73,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     let ctx = if backends.contains(&Backend::Gpu) {
         match args.gpu.context() {
-            Ok(ctx) => Some(ctx),
+            Ok(ctx) => Some(std::sync::Arc::new(ctx)),
             Err(e) if !asked => {
                 eprintln!("warning: {e}\nwarning: measuring the CPU only");
                 backends.retain(|b| *b != Backend::Gpu);

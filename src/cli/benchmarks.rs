@@ -6,13 +6,16 @@
 //! kernel-only time on a resident batch (timestamp queries where the adapter has them, else the
 //! wall time of submit-and-wait).
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use screwbatch::batch::{IkRequest, Joints, Robot};
 use screwbatch::error::{Error, Result};
+use screwbatch::fast::FastChain;
 use screwbatch::gpu::{self, GpuChain, GpuContext, Precision};
-use screwbatch::kinematics::{self, Frame};
+use screwbatch::kinematics::Frame;
 use screwbatch::model::Chain;
 
 /// A benchmarked kernel.
@@ -74,17 +77,6 @@ impl Kernel {
             Kernel::Aba => "aba",
             Kernel::Bodies => "bodies",
             Kernel::Ik => "ik",
-        }
-    }
-
-    /// The chain algorithm of a dynamics kernel.
-    fn algorithm(self) -> Option<screwbatch::dynamics::Algorithm> {
-        use screwbatch::dynamics::Algorithm;
-        match self {
-            Kernel::Rnea => Some(Algorithm::Rnea),
-            Kernel::Crba => Some(Algorithm::Crba),
-            Kernel::Aba => Some(Algorithm::Aba),
-            _ => None,
         }
     }
 
@@ -200,40 +192,95 @@ impl Machine {
     }
 }
 
+/// One backend of the plan: the batched API on it ([`Robot`], the same calls a Rust program or
+/// the Python package makes), and what its kernel-only times need.
+struct Subject {
+    backend: Backend,
+    library: screwbatch::Backend,
+    robot: Robot,
+    /// The reference's pool of one thread: it runs one call after another, as Pinocchio's figures
+    /// are taken (but IK and the workspace study, on every core).
+    one_thread: Option<rayon::ThreadPool>,
+    /// The GPU's context and chain, for its resident batches.
+    gpu: Option<(Arc<GpuContext>, GpuChain)>,
+    /// The fast path's chain, for its reused output buffer.
+    fast: Option<FastChain>,
+}
+
+impl Subject {
+    fn new(
+        chain: &Chain,
+        backend: Backend,
+        ctx: Option<&Arc<GpuContext>>,
+        precision: Precision,
+    ) -> Result<Self> {
+        let library = match (backend, ctx) {
+            (Backend::CpuRef, _) => screwbatch::Backend::Reference,
+            (Backend::Cpu, _) => screwbatch::Backend::Fast,
+            (Backend::Gpu, Some(ctx)) => screwbatch::Backend::Gpu { context: ctx.clone(), precision },
+            (Backend::Gpu, None) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
+            (Backend::Pinocchio, _) => unreachable!("Pinocchio's figures come from its own binary"),
+        };
+        let one_thread = (backend == Backend::CpuRef)
+            .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool of one thread"));
+        let gpu = match (backend, ctx) {
+            (Backend::Gpu, Some(ctx)) => Some((ctx.clone(), GpuChain::new(ctx, chain, precision)?)),
+            _ => None,
+        };
+        let fast = (backend == Backend::Cpu).then(|| FastChain::new(chain));
+        Ok(Self { backend, robot: Robot::new(chain, &library)?, library, one_thread, gpu, fast })
+    }
+
+    /// `f` where `kernel` runs on this backend: the reference's on one thread, but IK's and the
+    /// workspace study's.
+    fn call<T: Send>(&self, kernel: Kernel, f: impl FnOnce() -> T + Send) -> T {
+        match &self.one_thread {
+            Some(pool) if !matches!(kernel, Kernel::Ik | Kernel::Workspace) => pool.install(f),
+            _ => f(),
+        }
+    }
+
+    fn record(&self, kernel: Kernel, n: usize, timing: Timing) -> Record {
+        let adapter = self.call(kernel, || self.library.describe());
+        let precision = self.robot.precision().name();
+        record(kernel, self.backend, adapter, precision, n, timing.repeats, timing.median, timing.kernel)
+    }
+}
+
+/// A measurement: the end-to-end median and its repeats, and the kernel-only median where the
+/// backend has one.
+struct Timing {
+    median: Duration,
+    repeats: usize,
+    kernel: Option<(Duration, &'static str)>,
+}
+
 /// Runs the plan; `progress` hears of each record as it is made. Sizes that
 /// [`measures_size`] refuses are left out.
 pub fn run(
     chain: &Chain,
     plan: &Plan,
-    ctx: Option<&GpuContext>,
+    ctx: Option<&Arc<GpuContext>>,
     mut progress: impl FnMut(&Record),
 ) -> Result<Vec<Record>> {
-    let mut records = Vec::new();
-    let gpu_chain = match (ctx, plan.backends.contains(&Backend::Gpu)) {
-        (Some(ctx), true) => Some(GpuChain::new(ctx, chain, plan.precision)?),
-        (None, true) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
-        _ => None,
-    };
     chain.require_uncoupled("the bench")?;
-    let fast_chain = screwbatch::fast::FastChain::new(chain);
-    let fast_robot = screwbatch::batch::Robot::new(chain, &screwbatch::batch::Backend::Fast)?;
+    let subjects = (plan.backends.iter().filter(|&&b| b != Backend::Pinocchio))
+        .map(|&b| Subject::new(chain, b, ctx, plan.precision))
+        .collect::<Result<Vec<_>>>()?;
+    let reference = Robot::new(chain, &screwbatch::Backend::Reference)?;
+    let mut records = Vec::new();
     let mut rng = screwbatch::model::configurations::Counter::new(plan.seed);
     for &size in &plan.sizes {
-        let q = rng.configurations(chain, size)?;
+        let q = Joints::new(rng.configurations(chain, size)?, chain.dof())?;
+        let state = State::random(&q, plan.seed);
         for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
-            for &backend in &plan.backends {
-                let record = match backend {
-                    // Its figures come from its own binary (`bench --compare-pinocchio`).
-                    Backend::Pinocchio => continue,
-                    _ if kernel == Kernel::Workspace => workspace(chain, backend, ctx, size, plan)?,
-                    _ if kernel.algorithm().is_some() => dynamics(chain, kernel, backend, ctx, &q, plan)?,
-                    _ if kernel == Kernel::Bodies => bodies(backend, ctx, size, plan)?,
-                    _ if kernel == Kernel::Ik => ik(chain, backend, ctx, gpu_chain.as_ref(), &q, plan)?,
-                    Backend::CpuRef => cpu_ref(chain, kernel, &q, size, plan.budget),
-                    Backend::Cpu => cpu_fast(&fast_robot, &fast_chain, kernel, &q, size, plan.budget)?,
-                    Backend::Gpu => {
-                        on_gpu(ctx.unwrap(), gpu_chain.as_ref().unwrap(), kernel, &q, size, plan)?
-                    }
+            for s in &subjects {
+                let record = match kernel {
+                    Kernel::Fk | Kernel::Jacobian => kinematics(s, kernel, &q, plan)?,
+                    Kernel::Rnea | Kernel::Crba | Kernel::Aba => dynamics(s, kernel, &state, plan)?,
+                    Kernel::Workspace => workspace(s, chain, size, plan)?,
+                    Kernel::Bodies => bodies(s, size, plan)?,
+                    Kernel::Ik => ik(s, &reference.fk(&q)?, plan)?,
                 };
                 progress(&record);
                 records.push(record);
@@ -271,300 +318,169 @@ fn timed(f: impl FnOnce()) -> Duration {
     start.elapsed()
 }
 
-fn cpu_ref(chain: &Chain, kernel: Kernel, q: &[f64], n: usize, budget: Duration) -> Record {
-    let dof = chain.dof();
-    let (median, repeats) = median_of(budget, || {
-        Ok(timed(|| match kernel {
-            Kernel::Fk => q.chunks_exact(dof).for_each(|qi| {
-                std::hint::black_box(kinematics::fk_space(chain, qi));
-            }),
-            Kernel::Jacobian => q.chunks_exact(dof).for_each(|qi| {
-                std::hint::black_box(kinematics::fk_space(chain, qi));
-                std::hint::black_box(kinematics::jacobian(chain, qi, Frame::WorldAligned));
-            }),
-            _ => unreachable!("measured by workspace() or dynamics()"),
-        }))
-    })
-    .expect("the CPU reference does not fail");
-    record(kernel, Backend::CpuRef, "cpu (f64 reference, 1 thread)".into(), "f64", n, repeats, median, None)
+/// The tip pose, or the tip pose and the world-aligned Jacobian. End to end is the batched API as
+/// a Rust caller (and the Python package) calls it: f64 in, checked, the typed f64 batches (4x4
+/// poses, 6 × dof Jacobians) allocated and written. Kernel-only: on the GPU a resident batch; on
+/// the fast path a resident f32 batch into one reused buffer in the flat layout.
+fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Record> {
+    let frame = Frame::WorldAligned;
+    let (median, repeats) = median_of_calls(plan.budget, || {
+        s.call(kernel, || match kernel {
+            Kernel::Fk => s.robot.fk(q).map(drop),
+            _ => s.robot.jacobian(q, frame).map(drop),
+        })
+    })?;
+    let kernel_time = if let Some(fc) = &s.fast {
+        let stride = if kernel == Kernel::Fk { 12 } else { 12 + 6 * fc.dof() };
+        let resident: Vec<f32> = q.as_slice().iter().map(|&x| x as f32).collect();
+        let mut out = vec![0.0f32; q.len() * stride];
+        let (t, _) = median_of(plan.budget, || {
+            Ok(timed(|| match kernel {
+                Kernel::Fk => screwbatch::fast::fk_into(fc, &resident, &mut out),
+                _ => screwbatch::fast::jacobian_into(fc, &resident, frame, &mut out),
+            }))
+        })?;
+        Some((t, "resident-f32"))
+    } else if let Some((ctx, gc)) = &s.gpu {
+        let resident = match kernel {
+            Kernel::Fk => gpu::resident_fk(ctx, gc, q.as_slice())?,
+            _ => gpu::resident_jacobian(ctx, gc, q.as_slice(), frame)?,
+        };
+        Some(kernel_only(ctx, &resident, plan)?)
+    } else {
+        None
+    };
+    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time }))
 }
 
-/// The workspace study of `n` samples (sampled in the kernel, so `q` is not used), end to end:
-/// only the reduction comes back, so there is no separate kernel-only time.
-fn workspace(
-    chain: &Chain,
-    backend: Backend,
-    ctx: Option<&GpuContext>,
-    n: usize,
-    plan: &Plan,
-) -> Result<Record> {
+/// A random state of the dynamics: q from the batch, q̇ and q̈ or τ in ±1.
+struct State {
+    q: Joints<'static>,
+    qd: Joints<'static>,
+    x: Joints<'static>,
+}
+
+impl State {
+    fn random(q: &Joints, seed: u64) -> Self {
+        use screwbatch::sampling::{random_bits, unit};
+        let seed = (seed as u32) ^ 0x5eed;
+        let draw = |dim: u32| -> Joints<'static> {
+            let v =
+                (0..q.as_slice().len()).map(|k| 2.0 * unit(random_bits(seed, k as u32, dim)) - 1.0).collect();
+            Joints::new(v, q.dof()).expect("whole rows")
+        };
+        Self { q: Joints::new(q.as_slice().to_vec(), q.dof()).expect("whole rows"), qd: draw(0), x: draw(1) }
+    }
+}
+
+/// A dynamics kernel with gravity, through the batched API; on the GPU also a resident batch.
+fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<Record> {
+    use screwbatch::dynamics::{Algorithm, Batch, STANDARD_GRAVITY};
+    let g = nalgebra::Vector3::from(STANDARD_GRAVITY);
+    let State { q, qd, x } = state;
+    let (median, repeats) = median_of_calls(plan.budget, || {
+        s.call(kernel, || match kernel {
+            Kernel::Rnea => s.robot.rnea(q, qd, x, &g).map(drop),
+            Kernel::Crba => s.robot.crba(q).map(drop),
+            _ => s.robot.aba(q, qd, x, &g).map(drop),
+        })
+    })?;
+    let kernel_time = match &s.gpu {
+        Some((ctx, gc)) => {
+            let algo = match kernel {
+                Kernel::Rnea => Algorithm::Rnea,
+                Kernel::Crba => Algorithm::Crba,
+                _ => Algorithm::Aba,
+            };
+            let gd = gpu::GpuDynamics::new(ctx, gc.chain(), &g, gc.precision())?;
+            let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: x.as_slice() };
+            Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?)
+        }
+        None => None,
+    };
+    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time }))
+}
+
+/// The workspace study of `n` samples (sampled in the kernel), end to end by the library's one
+/// dispatch: only the reduction comes back, so the GPU's kernel-only time is its dispatches'
+/// timestamps, summed per run.
+fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record> {
+    use screwbatch::batch::BackendName;
     use screwbatch::studies::workspace as ws;
     let mut options = ws::Options::new(n as u64);
     options.seed = plan.seed;
     // The fused uniform study: its throughput is the kernel's (refinement is a study choice).
     options.refine = None;
+    let name = match s.backend {
+        Backend::CpuRef => BackendName::Reference,
+        Backend::Cpu => BackendName::Cpu,
+        _ => BackendName::Gpu,
+    };
+    let context =
+        || s.gpu.as_ref().map(|(ctx, _)| ctx.clone()).ok_or(Error::NoAdapter { detail: String::new() });
     let mut adapter = String::new();
-    // The GPU's kernel-only time: its dispatches' timestamps, summed per run.
     let mut kernel_s = Vec::new();
     let (median, repeats) = median_of(plan.budget, || {
         let start = Instant::now();
-        let w = match (backend, ctx) {
-            (Backend::Gpu, Some(ctx)) => ws::run_gpu(ctx, chain, &options, |_| {})?,
-            (Backend::Cpu, _) => ws::run_fast(chain, &options, |_| {})?,
-            _ => ws::run_cpu(chain, &options, |_| {})?,
-        };
+        let (w, _) = ws::run(chain, &options, Some(name), None, context, |_| {})?;
         adapter = w.adapter;
-        kernel_s.extend(w.kernel_s.filter(|&s| s > 0.0));
+        kernel_s.extend(w.kernel_s.filter(|&t| t > 0.0));
         Ok(start.elapsed())
     })?;
-    let precision = if backend == Backend::CpuRef { "f64" } else { "f32" };
+    let precision = if s.backend == Backend::CpuRef { "f64" } else { "f32" };
     kernel_s.sort_by(f64::total_cmp);
     let kernel_time =
-        kernel_s.get(kernel_s.len() / 2).map(|&s| (Duration::from_secs_f64(s), "timestamp-query"));
-    Ok(record(Kernel::Workspace, backend, adapter, precision, n, repeats, median, kernel_time))
+        kernel_s.get(kernel_s.len() / 2).map(|&t| (Duration::from_secs_f64(t), "timestamp-query"));
+    Ok(record(Kernel::Workspace, s.backend, adapter, precision, n, repeats, median, kernel_time))
 }
 
-/// A dynamics kernel on random states (q within limits, q̇ and q̈ or τ in ±1): the reference
-/// one call after another on one thread, as Pinocchio's figures are taken; the GPU end to end.
-fn dynamics(
-    chain: &Chain,
-    kernel: Kernel,
-    backend: Backend,
-    ctx: Option<&GpuContext>,
-    q: &[f64],
-    plan: &Plan,
-) -> Result<Record> {
-    use screwbatch::dynamics::{self as dynamics, Algorithm, Batch};
-    let algo = kernel.algorithm().expect("a dynamics kernel");
-    let (n, dof) = (q.len() / chain.dof(), chain.dof());
-    use screwbatch::sampling::{random_bits, unit};
-    let seed = (plan.seed as u32) ^ 0x5eed;
-    let draw = |dim: u32| -> Vec<f64> {
-        (0..n * dof).map(|k| 2.0 * unit(random_bits(seed, k as u32, dim)) - 1.0).collect()
-    };
-    let (qd, x) = (draw(0), draw(1));
-    let g = nalgebra::Vector3::from(dynamics::STANDARD_GRAVITY);
-    let batch = Batch { q, qd: &qd, x: &x };
-    let mut kernel_time = None;
-    let (median, repeats, adapter, precision) = match (backend, ctx) {
-        (Backend::Gpu, Some(ctx)) => {
-            let gd = gpu::GpuDynamics::new(ctx, chain, &g, plan.precision)?;
-            let (m, r) = median_of_calls(plan.budget, || gpu::dynamics::run(ctx, &gd, algo, &batch))?;
-            kernel_time = Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?);
-            (m, r, ctx.adapter().name.clone(), plan.precision.name())
-        }
-        (Backend::Cpu, _) => {
-            let model = screwbatch::fast::dynamics::FastModel::new(chain, &g);
-            let (m, r) = median_of(plan.budget, || {
-                Ok(timed(|| {
-                    drop(std::hint::black_box(screwbatch::fast::dynamics::run(&model, algo, &batch)))
-                }))
-            })?;
-            (m, r, screwbatch::fast::describe(), "f32")
-        }
-        _ => {
-            let model = dynamics::Model::new(chain);
-            let (m, r) = median_of(plan.budget, || {
-                Ok(timed(|| {
-                    for i in 0..n {
-                        let r = i * dof..(i + 1) * dof;
-                        match algo {
-                            Algorithm::Rnea => drop(std::hint::black_box(dynamics::rnea(
-                                &model,
-                                &q[r.clone()],
-                                &qd[r.clone()],
-                                &x[r],
-                                &g,
-                            ))),
-                            Algorithm::Crba => drop(std::hint::black_box(dynamics::crba(&model, &q[r]))),
-                            Algorithm::Aba => drop(std::hint::black_box(dynamics::aba(
-                                &model,
-                                &q[r.clone()],
-                                &qd[r.clone()],
-                                &x[r],
-                                &g,
-                            ))),
-                        }
-                    }
-                }))
-            })?;
-            (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
-        }
-    };
-    Ok(record(kernel, backend, adapter, precision, n, repeats, median, kernel_time))
-}
-
-/// `n` random bodies, [`BODY_STEPS`] midpoint steps each: the reference body after body on one
-/// thread, the GPU in one run. The "batch" is the number of bodies; throughput is body-steps/s.
-fn bodies(backend: Backend, ctx: Option<&GpuContext>, n: usize, plan: &Plan) -> Result<Record> {
-    use screwbatch::dynamics::rigid::{self, Integrator, Loads};
+/// `n` random bodies, [`BODY_STEPS`] midpoint steps each, by the backend's `simulate`; on the GPU
+/// also resident. The "batch" is the number of bodies; throughput is body-steps/s.
+fn bodies(s: &Subject, n: usize, plan: &Plan) -> Result<Record> {
+    use screwbatch::dynamics::rigid::{self, Integrator};
     let (bodies, states) = rigid::random_bodies(n, plan.seed);
     let steps =
         rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: BODY_STEPS, record_every: 0 };
-    let zero = vec![screwbatch::lie::Wrench::zero(); n];
     let g = nalgebra::Vector3::zeros();
-    let mut kernel_time = None;
-    let (median, repeats, adapter, precision) = match (backend, ctx) {
-        (Backend::Gpu, Some(ctx)) => {
-            let (m, r) = median_of_calls(plan.budget, || {
-                gpu::bodies::simulate(ctx, plan.precision, &bodies, &states, &zero, &g, &steps)
-            })?;
-            let resident = gpu::bodies::resident(ctx, plan.precision, &bodies, &states, &zero, &g, &steps)?;
-            kernel_time = Some(kernel_only(ctx, &resident, plan)?);
-            (m, r, ctx.adapter().name.clone(), plan.precision.name())
+    let (median, repeats) = median_of_calls(plan.budget, || {
+        s.call(Kernel::Bodies, || s.library.simulate(&bodies, &states, &[], &g, &steps))
+    })?;
+    let kernel_time = match &s.gpu {
+        Some((ctx, gc)) => {
+            let zero = vec![screwbatch::lie::Wrench::zero(); n];
+            let resident = gpu::bodies::resident(ctx, gc.precision(), &bodies, &states, &zero, &g, &steps)?;
+            Some(kernel_only(ctx, &resident, plan)?)
         }
-        (Backend::Cpu, _) => {
-            let (m, r) = median_of_calls(plan.budget, || {
-                screwbatch::fast::bodies::simulate(&bodies, &states, &zero, &g, &steps)
-            })?;
-            (m, r, screwbatch::fast::describe(), "f32")
-        }
-        _ => {
-            let (m, r) = median_of(plan.budget, || {
-                let start = Instant::now();
-                for (b, s) in bodies.iter().zip(&states) {
-                    std::hint::black_box(rigid::simulate(
-                        b,
-                        s,
-                        &Loads::none(),
-                        Integrator::Midpoint,
-                        1e-3,
-                        BODY_STEPS,
-                        0,
-                    )?);
-                }
-                Ok(start.elapsed())
-            })?;
-            (m, r, "cpu (f64 reference, 1 thread)".to_string(), "f64")
-        }
+        None => None,
     };
-    let mut r = record(Kernel::Bodies, backend, adapter, precision, n, repeats, median, kernel_time);
+    let mut r = s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time });
     r.throughput_per_s *= BODY_STEPS as f64;
     r.kernel_throughput_per_s = r.kernel_throughput_per_s.map(|x| x * BODY_STEPS as f64);
     Ok(r)
 }
 
-/// Targets reached from the tip poses of `q`, `plan.ik_seeds` seeds each: the reference on every
-/// core (it stops at the first seed that converges), the fast path and the GPU stopping a
-/// target's seeds once one converges; for the GPU also kernel-only. Targets per second.
-fn ik(
-    chain: &Chain,
-    backend: Backend,
-    ctx: Option<&GpuContext>,
-    gpu_chain: Option<&GpuChain>,
-    q: &[f64],
-    plan: &Plan,
-) -> Result<Record> {
-    use screwbatch::kinematics::ik::{self as ik, IkOptions};
-    let targets: Vec<_> = q.chunks_exact(chain.dof()).map(|qi| kinematics::fk_space(chain, qi)).collect();
-    let n = targets.len();
+/// The targets, [`Plan::ik_seeds`] seeds each, by the batched API (the first seed that converges
+/// per target: the reference stops there, the fast path and the GPU stop a target's seeds once
+/// one converges); on the GPU also resident. Targets per second.
+fn ik(s: &Subject, targets: &screwbatch::batch::Poses, plan: &Plan) -> Result<Record> {
     // The seeds must not be the configurations that made the targets (the same counter-based
     // draws at seed 0): with one seed per target every solve would start at its answer.
     let seed = plan.seed ^ 0x9e37_79b9_7f4a_7c15;
-    let mut kernel_time = None;
-    let (median, repeats, adapter, precision) = match (backend, ctx, gpu_chain) {
-        (Backend::Gpu, Some(ctx), Some(gc)) => {
-            let options = gpu::ik::GpuIkOptions::for_precision(plan.precision);
-            let (m, r) = median_of_calls(plan.budget, || {
-                gpu::ik::solve_batch(ctx, gc, &targets, plan.ik_seeds, seed, &options)
-            })?;
-            let resident = gpu::ik::resident(ctx, gc, &targets, plan.ik_seeds, seed, &options)?;
-            kernel_time = Some(kernel_only(ctx, &resident, plan)?);
-            (m, r, ctx.adapter().name.clone(), plan.precision.name())
+    let request = IkRequest { seeds: plan.ik_seeds, seed, options: None, polish: false };
+    let (median, repeats) =
+        median_of_calls(plan.budget, || s.call(Kernel::Ik, || s.robot.ik(targets, &request)))?;
+    let kernel_time = match &s.gpu {
+        Some((ctx, gc)) => {
+            let options = gpu::ik::GpuIkOptions::for_precision(gc.precision());
+            let poses: Vec<_> = targets.iter().collect();
+            let resident = gpu::ik::resident(ctx, gc, &poses, plan.ik_seeds, seed, &options)?;
+            Some(kernel_only(ctx, &resident, plan)?)
         }
-        (Backend::Cpu, ..) => {
-            let (m, r) = median_of_calls(plan.budget, || {
-                screwbatch::fast::ik::solve_batch(chain, &targets, plan.ik_seeds, seed, &IkOptions::f32())
-            })?;
-            (m, r, screwbatch::fast::describe(), "f32")
-        }
-        _ => {
-            let (m, r) = median_of(plan.budget, || {
-                Ok(timed(|| {
-                    std::hint::black_box(ik::solve_batch(
-                        chain,
-                        &targets,
-                        plan.ik_seeds,
-                        seed,
-                        &IkOptions::f64(),
-                    ))
-                    .expect("the bench's built-in chains have limits");
-                }))
-            })?;
-            (m, r, format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()), "f64")
-        }
+        None => None,
     };
-    let mut r = record(Kernel::Ik, backend, adapter, precision, n, repeats, median, kernel_time);
+    let mut r = s.record(Kernel::Ik, targets.len(), Timing { median, repeats, kernel: kernel_time });
     r.seeds = Some(plan.ik_seeds);
     Ok(r)
-}
-
-fn cpu_fast(
-    robot: &screwbatch::batch::Robot,
-    chain: &screwbatch::fast::FastChain,
-    kernel: Kernel,
-    q: &[f64],
-    n: usize,
-    budget: Duration,
-) -> Result<Record> {
-    let stride = match kernel {
-        Kernel::Fk => 12,
-        Kernel::Jacobian => 12 + 6 * chain.dof(),
-        _ => unreachable!("the fast path has only fk and jacobian"),
-    };
-    // End to end is the batched API as a Rust caller (and the Python package) calls it: f64
-    // in, checked, the typed f64 batches (4x4 poses, 6 × dof Jacobians) allocated and written.
-    // Kernel-only runs on a resident f32 batch into one reused buffer in the flat layout, as
-    // the GPU's kernel-only time does.
-    let resident: Vec<f32> = q.iter().map(|&x| x as f32).collect();
-    let mut reused = vec![0.0f32; n * stride];
-    let q = screwbatch::batch::Joints::borrowed(q, chain.dof())?;
-    let end_to_end = || match kernel {
-        Kernel::Fk => robot.fk(&q).map(drop),
-        Kernel::Jacobian => robot.jacobian(&q, Frame::WorldAligned).map(drop),
-        _ => unreachable!("the fast path has only fk and jacobian"),
-    };
-    let kernel_only = |out: &mut [f32]| match kernel {
-        Kernel::Fk => screwbatch::fast::fk_into(chain, &resident, out),
-        Kernel::Jacobian => screwbatch::fast::jacobian_into(chain, &resident, Frame::WorldAligned, out),
-        _ => unreachable!("the fast path has only fk and jacobian"),
-    };
-    let (median, repeats) = median_of_calls(budget, end_to_end)?;
-    let (kernel_time, _) =
-        median_of(budget, || Ok(timed(|| kernel_only(&mut reused)))).expect("the CPU path does not fail");
-    let kernel_time = Some((kernel_time, "resident-f32"));
-    Ok(record(kernel, Backend::Cpu, screwbatch::fast::describe(), "f32", n, repeats, median, kernel_time))
-}
-
-fn on_gpu(
-    ctx: &GpuContext,
-    chain: &GpuChain,
-    kernel: Kernel,
-    q: &[f64],
-    n: usize,
-    plan: &Plan,
-) -> Result<Record> {
-    let (median, repeats) = median_of_calls(plan.budget, || match kernel {
-        Kernel::Fk => gpu::fk(ctx, chain, q),
-        Kernel::Jacobian => gpu::jacobian(ctx, chain, q, Frame::WorldAligned),
-        _ => unreachable!("measured by workspace() or dynamics()"),
-    })?;
-    let resident = match kernel {
-        Kernel::Fk => gpu::resident_fk(ctx, chain, q)?,
-        Kernel::Jacobian => gpu::resident_jacobian(ctx, chain, q, Frame::WorldAligned)?,
-        _ => unreachable!("measured by workspace() or dynamics()"),
-    };
-    let kernel_time = Some(kernel_only(ctx, &resident, plan)?);
-    Ok(record(
-        kernel,
-        Backend::Gpu,
-        ctx.adapter().name.clone(),
-        plan.precision.name(),
-        n,
-        repeats,
-        median,
-        kernel_time,
-    ))
 }
 
 /// The median time of a resident batch's kernel, by the adapter's timestamps where it has
