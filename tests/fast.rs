@@ -169,8 +169,12 @@ fn f32_batches_match_f64_batches() {
 fn check_dynamics(chain: &Chain, n: usize, rng: &mut Rng) {
     let g = nalgebra::Vector3::from(screwbatch::dynamics::STANDARD_GRAVITY);
     let model = fast::dynamics::FastModel::new(chain, &g);
+    // Into a buffer poisoned with NaN, so that an element the kernel misses fails the comparison
+    // (`run` itself hands out a zeroed buffer).
     let errors = common::dynamics::errors(chain, n, rng, |algo, batch| {
-        fast::dynamics::run(&model, algo, batch).unwrap()
+        let mut out = vec![f64::NAN; batch.q.len() / chain.dof() * algo.out_len(chain.dof())];
+        fast::dynamics::run_into(&model, algo, batch, &mut out).unwrap();
+        out
     });
     for (algo, err) in errors {
         let tol = common::dynamics::tolerance_f32(algo, chain.dof());

@@ -282,6 +282,15 @@ pub fn widened_dynamics<K: Kernels + ?Sized>(
 /// nonsense, or NaN, so it is an error.
 pub const F32_RANGE: f64 = 1e5;
 
+/// Whether a value of `x` lies beyond [`F32_RANGE`]: Or-ed over blocks, which vectorises, the
+/// blocks on every core.
+fn beyond_f32<T: Real>(x: &[T]) -> bool {
+    use rayon::prelude::*;
+    x.par_chunks(1 << 16).any(|part| {
+        part.chunks(64).any(|c| c.iter().fold(false, |out, v| out | (v.to_f64().abs() > F32_RANGE)))
+    })
+}
+
 /// The scalars a batch of configurations may hold for [`Robot`]'s kinematics and dynamics: f64,
 /// or f32 for half the memory traffic (read and written as f32 by the f32 kernels, without a
 /// widened copy).
@@ -551,6 +560,7 @@ impl Robot {
         }
         self.chain.check_rows(x.as_slice(), input, false)?;
         if self.kernels.precision() == Precision::F32
+            && beyond_f32(x.as_slice())
             && let Some(i) = x.as_slice().iter().position(|v| v.to_f64().abs() > F32_RANGE)
         {
             return Err(Error::BeyondF32 {

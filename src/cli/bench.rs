@@ -5,7 +5,8 @@ use std::time::Duration;
 
 use clap::Args;
 
-use super::benchmarks::{self as bench, Backend, Kernel, Machine, Plan, Record};
+use super::Backend;
+use super::benchmarks::{self as bench, Kernel, Machine, Plan, Record, Source};
 use super::{GpuArgs, RobotArgs};
 use screwbatch::{Error, Result};
 
@@ -20,8 +21,8 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     sizes: Option<Vec<usize>>,
     /// Comma-separated backends (cpu-ref, cpu, gpu). Without it, gpu is skipped where no adapter is.
-    #[arg(long, value_delimiter = ',')]
-    backends: Option<Vec<String>>,
+    #[arg(long, value_enum, value_delimiter = ',')]
+    backends: Option<Vec<Backend>>,
     /// Write every record as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -59,7 +60,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     let asked = args.backends.is_some();
     let mut backends = match &args.backends {
-        Some(list) => list.iter().map(|b| Backend::parse(b)).collect::<Result<Vec<_>>>()?,
+        Some(list) => list.clone(),
         None => vec![Backend::CpuRef, Backend::Cpu, Backend::Gpu],
     };
     for &k in &kernels {
@@ -115,7 +116,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let records = bench::run(&chain, &plan, ctx.as_ref(), |r| {
         let base = reference
             .iter()
-            .find(|b| b.kernel == r.kernel && b.batch == r.batch && b.backend == Backend::CpuRef)
+            .find(|b| {
+                b.kernel == r.kernel && b.batch == r.batch && b.backend == Source::Ours(Backend::CpuRef)
+            })
             .map(|b| b.throughput_per_s);
         let ratio = |x: f64| base.map_or("-".to_string(), |b| format!("{:.1}x", x / b));
         let kernel_only = r.kernel_throughput_per_s.map_or("-".to_string(), |k| format!("{k:.3e}"));
@@ -164,7 +167,7 @@ fn compare(figures: &[super::pinocchio::Figure], records: &[Record]) {
         let best = |b: Backend| {
             records
                 .iter()
-                .filter(|r| r.kernel == f.kernel && r.backend == b)
+                .filter(|r| r.kernel == f.kernel && r.backend == Source::Ours(b))
                 .map(|r| r.throughput_per_s)
                 .max_by(f64::total_cmp)
                 .map_or("-".to_string(), |x| format!("{x:.3e} ({:.1}x)", x / theirs))
@@ -192,11 +195,11 @@ fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Rec
         Some(s) => s.points.push(point),
         None => series.push(Series { dashed, marker, ..Series::new(name, vec![point], colour) }),
     };
-    let colour = |b: Backend| match b {
-        Backend::CpuRef => 6,
-        Backend::Cpu => 0,
-        Backend::Gpu => 1,
-        Backend::Pinocchio => 3,
+    let colour = |b: Source| match b {
+        Source::Ours(Backend::CpuRef) => 6,
+        Source::Ours(Backend::Cpu) => 0,
+        Source::Ours(Backend::Gpu) => 1,
+        Source::Pinocchio => 3,
     };
     // A mark of its own for every kernel.
     const _: () = assert!(Marker::SHAPES.len() >= Kernel::ALL.len());
@@ -204,7 +207,7 @@ fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Rec
         let x = r.batch as f64;
         let (c, m) = (colour(r.backend), Marker::SHAPES[r.kernel as usize]);
         add(format!("{} {}", r.kernel.name(), r.backend.name()), c, m, false, (x, r.throughput_per_s));
-        if let (Backend::Gpu, Some(k)) = (r.backend, r.kernel_throughput_per_s) {
+        if let (Source::Ours(Backend::Gpu), Some(k)) = (r.backend, r.kernel_throughput_per_s) {
             add(format!("{} gpu kernel-only", r.kernel.name()), c, m, true, (x, k));
         }
     }

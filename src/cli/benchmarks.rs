@@ -11,6 +11,8 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use super::Backend;
+
 use screwbatch::batch::{IkRequest, Joints, Robot};
 use screwbatch::error::{Error, Result};
 use screwbatch::fast::FastChain;
@@ -90,41 +92,28 @@ impl Kernel {
     }
 }
 
-/// A backend of the bench.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum Backend {
-    /// The f64 nalgebra reference, one thread.
-    #[serde(rename = "cpu-ref")]
-    CpuRef,
-    /// The fast path: f32, SIMD across configurations, every core.
-    #[serde(rename = "cpu")]
-    Cpu,
-    /// The GPU through wgpu.
-    #[serde(rename = "gpu")]
-    Gpu,
-    /// Pinocchio's C++, one thread, per call (`bench --compare-pinocchio`, benches/pinocchio):
-    /// not ours to run, only to measure beside.
-    #[serde(rename = "pinocchio")]
+/// Who a record measures: one of our backends (the command line's one [`Backend`] enum), or
+/// Pinocchio's C++ beside them, one thread, per call (`bench --compare-pinocchio`,
+/// benches/pinocchio), which is not ours to run, only to measure beside.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    Ours(Backend),
     Pinocchio,
 }
 
-impl Backend {
+impl Source {
+    /// "cpu-ref", "cpu", "gpu" or "pinocchio".
     pub fn name(self) -> &'static str {
         match self {
-            Backend::CpuRef => "cpu-ref",
-            Backend::Cpu => "cpu",
-            Backend::Gpu => "gpu",
-            Backend::Pinocchio => "pinocchio",
+            Source::Ours(b) => b.name(),
+            Source::Pinocchio => "pinocchio",
         }
     }
+}
 
-    pub fn parse(s: &str) -> Result<Self> {
-        match s {
-            "cpu-ref" => Ok(Backend::CpuRef),
-            "cpu" => Ok(Backend::Cpu),
-            "gpu" => Ok(Backend::Gpu),
-            other => Err(Error::Usage(format!("unknown backend '{other}': use cpu-ref, cpu or gpu"))),
-        }
+impl Serialize for Source {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }
 
@@ -134,7 +123,7 @@ pub struct Record {
     /// The CPU model and core count of the machine that ran it.
     pub machine: String,
     pub kernel: Kernel,
-    pub backend: Backend,
+    pub backend: Source,
     pub adapter: String,
     pub precision: &'static str,
     pub batch: usize,
@@ -219,7 +208,6 @@ impl Subject {
             (Backend::Cpu, _) => screwbatch::Backend::Fast,
             (Backend::Gpu, Some(ctx)) => screwbatch::Backend::Gpu { context: ctx.clone(), precision },
             (Backend::Gpu, None) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
-            (Backend::Pinocchio, _) => unreachable!("Pinocchio's figures come from its own binary"),
         };
         let one_thread = (backend == Backend::CpuRef)
             .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool of one thread"));
@@ -243,7 +231,8 @@ impl Subject {
     fn record(&self, kernel: Kernel, n: usize, timing: Timing) -> Record {
         let adapter = self.call(kernel, || self.library.describe());
         let precision = self.robot.precision().name();
-        record(kernel, self.backend, adapter, precision, n, timing.repeats, timing.median, timing.kernel)
+        let source = Source::Ours(self.backend);
+        record(kernel, source, adapter, precision, n, timing.repeats, timing.median, timing.kernel)
     }
 }
 
@@ -264,7 +253,7 @@ pub fn run(
     mut progress: impl FnMut(&Record),
 ) -> Result<Vec<Record>> {
     chain.require_uncoupled("the bench")?;
-    let subjects = (plan.backends.iter().filter(|&&b| b != Backend::Pinocchio))
+    let subjects = (plan.backends.iter())
         .map(|&b| Subject::new(chain, b, ctx, plan.precision))
         .collect::<Result<Vec<_>>>()?;
     let reference = Robot::new(chain, &screwbatch::Backend::Reference)?;
@@ -373,7 +362,8 @@ impl State {
     }
 }
 
-/// A dynamics kernel with gravity, through the batched API; on the GPU also a resident batch.
+/// A dynamics kernel with gravity, through the batched API; kernel-only, on the GPU a resident
+/// batch, on the fast path a resident f32 batch into one reused buffer.
 fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<Record> {
     use screwbatch::dynamics::{Algorithm, Batch, STANDARD_GRAVITY};
     let g = nalgebra::Vector3::from(STANDARD_GRAVITY);
@@ -385,18 +375,30 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
             _ => s.robot.aba(q, qd, x, &g).map(drop),
         })
     })?;
-    let kernel_time = match &s.gpu {
-        Some((ctx, gc)) => {
-            let algo = match kernel {
-                Kernel::Rnea => Algorithm::Rnea,
-                Kernel::Crba => Algorithm::Crba,
-                _ => Algorithm::Aba,
-            };
-            let gd = gpu::GpuDynamics::new(ctx, gc.chain(), &g, gc.precision())?;
-            let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: x.as_slice() };
-            Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?)
-        }
-        None => None,
+    let algo = match kernel {
+        Kernel::Rnea => Algorithm::Rnea,
+        Kernel::Crba => Algorithm::Crba,
+        _ => Algorithm::Aba,
+    };
+    let kernel_time = if s.fast.is_some() {
+        use screwbatch::fast::dynamics::{FastModel, run_into};
+        let model = FastModel::new(s.robot.chain(), &g);
+        let f32s = |j: &Joints| j.as_slice().iter().map(|&v| v as f32).collect::<Vec<f32>>();
+        let (q, qd, x) = (f32s(q), f32s(qd), f32s(x));
+        let batch = Batch { q: &q, qd: &qd, x: &x };
+        let mut out = vec![0.0f32; q.len() / s.robot.chain().dof() * algo.out_len(s.robot.chain().dof())];
+        let (t, _) = median_of(plan.budget, || {
+            let start = Instant::now();
+            run_into(&model, algo, &batch, &mut out)?;
+            Ok(start.elapsed())
+        })?;
+        Some((t, "resident-f32"))
+    } else if let Some((ctx, gc)) = &s.gpu {
+        let gd = gpu::GpuDynamics::new(ctx, gc.chain(), &g, gc.precision())?;
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: x.as_slice() };
+        Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?)
+    } else {
+        None
     };
     Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time }))
 }
@@ -405,17 +407,12 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
 /// dispatch: only the reduction comes back, so the GPU's kernel-only time is its dispatches'
 /// timestamps, summed per run.
 fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record> {
-    use screwbatch::batch::BackendName;
     use screwbatch::studies::workspace as ws;
     let mut options = ws::Options::new(n as u64);
     options.seed = plan.seed;
     // The fused uniform study: its throughput is the kernel's (refinement is a study choice).
     options.refine = None;
-    let name = match s.backend {
-        Backend::CpuRef => BackendName::Reference,
-        Backend::Cpu => BackendName::Cpu,
-        _ => BackendName::Gpu,
-    };
+    let name = s.backend.library_name();
     let context =
         || s.gpu.as_ref().map(|(ctx, _)| ctx.clone()).ok_or(Error::NoAdapter { detail: String::new() });
     let mut adapter = String::new();
@@ -431,7 +428,16 @@ fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record
     kernel_s.sort_by(f64::total_cmp);
     let kernel_time =
         kernel_s.get(kernel_s.len() / 2).map(|&t| (Duration::from_secs_f64(t), "timestamp-query"));
-    Ok(record(Kernel::Workspace, s.backend, adapter, precision, n, repeats, median, kernel_time))
+    Ok(record(
+        Kernel::Workspace,
+        Source::Ours(s.backend),
+        adapter,
+        precision,
+        n,
+        repeats,
+        median,
+        kernel_time,
+    ))
 }
 
 /// `n` random bodies, [`BODY_STEPS`] midpoint steps each, by the backend's `simulate`; on the GPU
@@ -502,7 +508,7 @@ fn kernel_only(
 #[allow(clippy::too_many_arguments)]
 pub fn record(
     kernel: Kernel,
-    backend: Backend,
+    backend: Source,
     adapter: String,
     precision: &'static str,
     batch: usize,

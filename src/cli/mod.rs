@@ -256,6 +256,15 @@ pub enum Backend {
 }
 
 impl Backend {
+    /// As the command line spells it: "cpu-ref", "cpu" or "gpu".
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::CpuRef => "cpu-ref",
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+        }
+    }
+
     /// The library's name of this choice.
     pub fn library_name(self) -> screwbatch::batch::BackendName {
         use screwbatch::batch::BackendName;

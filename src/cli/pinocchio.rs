@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use super::benchmarks::{Backend, Kernel, Record, record};
+use super::benchmarks::{Kernel, Record, Source, record};
 use screwbatch::model::{Chain, builtin};
 use screwbatch::{Error, Result};
 
@@ -84,7 +84,7 @@ pub fn records(figures: &[Figure], kernels: &[Kernel], sizes: &[usize]) -> Vec<R
         for &n in sizes {
             let median = Duration::from_secs_f64(f.ns_per_call * 1e-9 * n as f64);
             let adapter = format!("{} (C++, 1 thread)", f.build);
-            out.push(record(f.kernel, Backend::Pinocchio, adapter, "f64", n, f.calls as usize, median, None));
+            out.push(record(f.kernel, Source::Pinocchio, adapter, "f64", n, f.calls as usize, median, None));
         }
     }
     out

@@ -68,21 +68,33 @@ impl Inertia for Rigid<F> {
     fn apply(&self, w: &V3, v: &V3) -> (V3, V3) {
         let j = &self.j;
         let jw = [
-            j[0] * w[0] + j[3] * w[1] + j[4] * w[2],
-            j[3] * w[0] + j[1] * w[1] + j[5] * w[2],
-            j[4] * w[0] + j[5] * w[1] + j[2] * w[2],
+            j[4].mul_add(w[2], j[3].mul_add(w[1], j[0] * w[0])),
+            j[5].mul_add(w[2], j[1].mul_add(w[1], j[3] * w[0])),
+            j[2].mul_add(w[2], j[5].mul_add(w[1], j[4] * w[0])),
         ];
         let cw = cross(&self.mc, w);
-        (add(&jw, &cross(&self.mc, v)), array(|a| self.m * v[a] - cw[a]))
+        (
+            add(&jw, &cross(&self.mc, v)),
+            array(
+                #[inline(always)]
+                |a| self.m * v[a] - cw[a],
+            ),
+        )
     }
 }
+
+/// The entries of a symmetric 3x3 matrix in the order of [`Rigid::j`]: xx, yy, zz, xy, xz, yz.
+const SYMMETRIC: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
 
 impl Rigid<F> {
     #[inline(always)]
     fn add(&mut self, o: &Self) {
         self.m = self.m + o.m;
         self.mc = add(&self.mc, &o.mc);
-        self.j = array(|k| self.j[k] + o.j[k]);
+        self.j = array(
+            #[inline(always)]
+            |k| self.j[k] + o.j[k],
+        );
     }
 
     /// The same body in frame j − 1 (`x' = R x + p`): `m c' = R m c + m p` and
@@ -93,15 +105,15 @@ impl Rigid<F> {
         let d = link.to_parent(*s, *c, &self.mc);
         let rot = conjugated(link, at, &self.rotational());
         let (pp, dp) = (dot(p, p), dot(&d, p));
-        let entry = |a: usize, k: usize| {
-            let diag = if a == k { self.m * pp + dp + dp } else { F::ZERO };
-            rot[a][k] + diag - self.m * p[a] * p[k] - (p[a] * d[k] + d[a] * p[k])
-        };
-        Rigid {
-            m: self.m,
-            mc: add(&d, &scale(p, self.m)),
-            j: [entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2)],
-        }
+        let j = array(
+            #[inline(always)]
+            |e| {
+                let (a, k) = SYMMETRIC[e];
+                let diag = if a == k { self.m * pp + dp + dp } else { F::ZERO };
+                rot[a][k] + diag - self.m * p[a] * p[k] - (p[a] * d[k] + d[a] * p[k])
+            },
+        );
+        Rigid { m: self.m, mc: add(&d, &scale(p, self.m)), j }
     }
 
     /// `J_o` as a matrix.
@@ -123,8 +135,14 @@ impl Rigid<F> {
 /// column.
 #[inline(always)]
 fn conjugated(link: &Link, (s, c, _): &(F, F, V3), x: &M3) -> M3 {
-    let y: M3 = array(|i| link.to_parent(*s, *c, &x[i]));
-    let cols: M3 = array(|k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]));
+    let y: M3 = array(
+        #[inline(always)]
+        |i| link.to_parent(*s, *c, &x[i]),
+    );
+    let cols: M3 = array(
+        #[inline(always)]
+        |k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]),
+    );
     transpose(&cols)
 }
 
@@ -168,8 +186,19 @@ impl Spatial {
         let bp = transpose(&skew_mul(p, &transpose(&b))).map(|row| row.map(|x| -x));
         let pcp = transpose(&skew_mul(p, &transpose(&pc))).map(|row| row.map(|x| -x));
         Spatial {
-            a: array(|i| array(|k| a[i][k] - bp[i][k] + pbt[i][k] - pcp[i][k])),
-            b: array(|i| add(&b[i], &pc[i])),
+            a: array(
+                #[inline(always)]
+                |i| {
+                    array(
+                        #[inline(always)]
+                        |k| a[i][k] - bp[i][k] + pbt[i][k] - pcp[i][k],
+                    )
+                },
+            ),
+            b: array(
+                #[inline(always)]
+                |i| add(&b[i], &pc[i]),
+            ),
             c: cc,
         }
     }
@@ -211,22 +240,52 @@ impl FastModel {
 /// [`crate::dynamics::run_cpu`] gives them (and with its checks of the inputs), read and written
 /// in the batch's scalar type (f32 or f64; the arithmetic is f32).
 pub fn run<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>) -> Result<Vec<T>> {
+    // run_into checks the batch (a ragged one before it reads `out`'s length).
+    let n = batch.q.len() / model.links.len().max(1);
+    // Zeroed, not poisoned: the allocator's zero pages cost no pass of their own, where a NaN
+    // poison cost CRBA's 49 values per row a second pass over memory. The tests poison the
+    // buffers they give `run_into` instead (tests/fast.rs).
+    let mut out = vec![T::default(); n * algo.out_len(model.links.len())];
+    run_into(model, algo, batch, &mut out)?;
+    Ok(out)
+}
+
+/// [`run`] into `out`, which holds `n × algo.out_len(dof)` values: a caller that keeps its
+/// buffer (the bench's kernel-only time) allocates nothing per call.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::dynamics::{Algorithm, Batch};
+/// use screwbatch::fast::dynamics::{FastModel, run_into};
+/// let panda = screwbatch::Chain::builtin("panda")?;
+/// let model = FastModel::new(&panda, &Vector3::new(0.0, 0.0, -9.81));
+/// let q = [0.0f32, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8];
+/// let mut m = [0.0f32; 49];
+/// run_into(&model, Algorithm::Crba, &Batch { q: &q, qd: &[], x: &[] }, &mut m)?;
+/// assert!((0..7).all(|i| m[8 * i] > 0.0 && (0..7).all(|j| m[7 * i + j] == m[7 * j + i])));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, out: &mut [T]) -> Result<()> {
     let n = batch.check(&model.chain, algo)?;
     let dof = model.links.len();
     let out_len = algo.out_len(dof);
-    // NaN until written, so that a missed element cannot pass for a result.
-    let mut out = vec![T::from_f32(f32::NAN); n * out_len];
+    if out.len() != n * out_len {
+        return Err(crate::error::Error::Shape {
+            input: "out".into(),
+            message: format!("{} values for {n} rows of {out_len}", out.len()),
+        });
+    }
     let massless = std::sync::atomic::AtomicBool::new(false);
     // CRBA reads q alone; its q̇ and x are not checked, and not read.
     let (qd, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (batch.qd, batch.x) };
     fn rows<T>(d: &[T], dof: usize, at: usize, count: usize) -> &[T] {
         if d.is_empty() { d } else { &d[at * dof..(at + count) * dof] }
     }
-    out.par_chunks_mut(TASK * out_len).enumerate().for_each(|(task, out)| {
+    out.par_chunks_mut(TASK * out_len.max(1)).enumerate().for_each(|(task, out)| {
         let mut scratch = Scratch::new(dof);
-        for (b, out) in out.chunks_mut(LANES * out_len).enumerate() {
+        for (b, out) in out.chunks_mut(LANES * out_len.max(1)).enumerate() {
             let at = task * TASK + b * LANES;
-            let count = out.len() / out_len;
+            let count = out.len() / out_len.max(1);
             let ok = with_best_simd(
                 #[inline(always)]
                 || {
@@ -247,7 +306,7 @@ pub fn run<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>) -> Res
     if massless.into_inner() {
         return Err(crate::dynamics::batch::massless(&model.chain));
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Per block: the inputs over the lanes, and what the passes keep per link.
@@ -317,16 +376,22 @@ impl Link {
     #[inline(always)]
     fn to_child(&self, s: F, c: F, x: &V3) -> V3 {
         let a = &self.a;
-        let u: V3 = array(|i| x[0] * a[i] + x[1] * a[3 + i] + x[2] * a[6 + i]);
-        [u[0] * c + u[1] * s, u[1] * c - u[0] * s, u[2]]
+        let u: V3 = array(
+            #[inline(always)]
+            |i| x[2].mul_add(F::splat(a[6 + i]), x[1].mul_add(F::splat(a[3 + i]), x[0] * a[i])),
+        );
+        [u[0].mul_add(c, u[1] * s), u[1].mul_add(c, -(u[0] * s)), u[2]]
     }
 
     /// `R_j x`.
     #[inline(always)]
     fn to_parent(&self, s: F, c: F, x: &V3) -> V3 {
         let a = &self.a;
-        let u = [x[0] * c - x[1] * s, x[0] * s + x[1] * c, x[2]];
-        array(|i| u[0] * a[3 * i] + u[1] * a[3 * i + 1] + u[2] * a[3 * i + 2])
+        let u = [x[0].mul_add(c, -(x[1] * s)), x[0].mul_add(s, x[1] * c), x[2]];
+        array(
+            #[inline(always)]
+            |i| u[2].mul_add(F::splat(a[3 * i + 2]), u[1].mul_add(F::splat(a[3 * i + 1]), u[0] * a[3 * i])),
+        )
     }
 
     /// A twist of frame j − 1 in frame j, `Ad_{H⁻¹} (ω, v) = (Rᵀ ω, Rᵀ (v − p × ω))`.
@@ -519,8 +584,14 @@ fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
             let (cw, cv) = s.bias_acceleration[j];
             let (am, af) = ia.apply(&cw, &cv);
             let ud = torque * inv;
-            let pm: V3 = array(|a| s.wrench[j].0[a] + am[a] + um[a] * ud);
-            let pf: V3 = array(|a| s.wrench[j].1[a] + af[a] + uf[a] * ud);
+            let pm: V3 = array(
+                #[inline(always)]
+                |a| s.wrench[j].0[a] + am[a] + um[a] * ud,
+            );
+            let pf: V3 = array(
+                #[inline(always)]
+                |a| s.wrench[j].1[a] + af[a] + uf[a] * ud,
+            );
             let moved = ia.moved_to_parent(link, &s.placement[j]);
             s.inertia[j - 1].add(&moved);
             let (wm, wf) = link.wrench_to_parent(&s.placement[j], &pm, &pf);

@@ -536,14 +536,19 @@ impl Chain {
         input: &str,
         check_limits: bool,
     ) -> Result<()> {
+        use rayon::prelude::*;
         let dof = self.dof().max(1);
         let fine = if check_limits {
             let bounds = self.bounds();
-            rows.chunks_exact(dof)
-                .all(|q| q.iter().zip(&bounds).all(|(x, &(lo, hi))| x.to_f64() >= lo && x.to_f64() <= hi))
+            rows.par_chunks(dof * 4096).all(|rows| {
+                rows.chunks_exact(dof)
+                    .all(|q| q.iter().zip(&bounds).all(|(x, &(lo, hi))| x.to_f64() >= lo && x.to_f64() <= hi))
+            })
         } else {
-            // Or-ed over blocks, which vectorises.
-            rows.chunks(64).all(|c| !c.iter().fold(false, |bad, x| bad | !x.to_f64().is_finite()))
+            // Or-ed over blocks, which vectorises; blocks on every core.
+            rows.par_chunks(1 << 16).all(|part| {
+                part.chunks(64).all(|c| !c.iter().fold(false, |bad, x| bad | !x.to_f64().is_finite()))
+            })
         };
         if fine {
             return Ok(());

@@ -59,6 +59,17 @@ pub fn errors(
         let cpu = run_cpu(chain, algo, &batch, &g).unwrap();
         let got = run(algo, &batch);
         assert_eq!(got.len(), cpu.len());
+        // The error measures below use f64::max, which passes over NaN: an element the kernel
+        // left poisoned (or made NaN) must fail here.
+        if let Some(k) = got.iter().position(|v| !v.is_finite()) {
+            panic!(
+                "{} row {}: element {} is {}",
+                algo.name(),
+                k / algo.out_len(dof),
+                k % algo.out_len(dof),
+                got[k]
+            );
+        }
         let err = if algo == Algorithm::Aba {
             // In torque space, M (q̈_got − q̈_cpu) against τ: f32 can promise that whatever the
             // conditioning of M; q̈ itself errs by up to cond(M) times more.

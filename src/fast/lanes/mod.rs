@@ -39,9 +39,10 @@ impl Default for F {
 /// `[f(0), …, f(N − 1)]`, always inlined. `std::array::from_fn` is only `#[inline]`: in the
 /// largest SIMD functions (the rigid-body integrators) LLVM left its calls out of line, where
 /// they ran in the baseline instruction set outside [`with_best_simd`], every value through
-/// memory, at half the speed of the whole step. The closures given to it here and in the
-/// integrators are `#[inline(always)]` too (the bodies ran 2.6x faster so); in the chain
-/// dynamics and IK that made ABA and CRBA slower, so there LLVM decides.
+/// memory, at half the speed of the whole step. The closures given to it in the integrators and
+/// the chain dynamics are `#[inline(always)]` too: the bodies ran 2.6x faster so, and the chain
+/// dynamics, where `perf` showed their closures out of line, faster with the FMA of their
+/// rotations (BENCHMARKS.md, 2026-12-17 day). In IK LLVM still decides.
 #[inline(always)]
 pub fn array<T: Copy + Default, const N: usize>(f: impl Fn(usize) -> T) -> [T; N] {
     let mut out = [T::default(); N];
@@ -84,9 +85,11 @@ macro_rules! lane_op {
         }
         impl $trait<f32> for F {
             type Output = F;
+            // Lane by lane with a splat, not through `map`'s closure, which LLVM may leave out
+            // of line, outside `with_best_simd`'s instruction set.
             #[inline(always)]
             fn $f(self, o: f32) -> F {
-                self.map(|x| x $op o)
+                self $op F::splat(o)
             }
         }
     };
@@ -105,6 +108,17 @@ impl Neg for F {
 }
 
 impl F {
+    /// `self · b + c` in one rounding, lane by lane: one FMA instruction where
+    /// [`with_best_simd`] runs with FMA (AVX2, AVX-512), a library call per lane in the baseline.
+    #[inline(always)]
+    pub fn mul_add(self, b: F, c: F) -> F {
+        let mut out = self;
+        for l in 0..LANES {
+            out.0[l] = self.0[l].mul_add(b.0[l], c.0[l]);
+        }
+        out
+    }
+
     /// Lane by lane, `if mask { a } else { b }`.
     #[inline(always)]
     pub fn select(mask: &[bool; LANES], a: F, b: F) -> F {
