@@ -133,6 +133,47 @@ impl Backend {
         })
     }
 
+    /// [`Backend::choose`] where a name may be missing: without one, the GPU where `context`
+    /// opens one, else the CPU, with a note that says why. The one fallback policy, of the
+    /// command line, the Python package and the studies ([`crate::studies::runner`]).
+    ///
+    /// ```
+    /// use screwbatch::batch::Backend;
+    /// use screwbatch::layout::Precision;
+    /// let no_gpu = || Err(screwbatch::Error::NoAdapter { detail: " here".into() });
+    /// let (b, note) = Backend::choose_or_fall_back(None, None, Precision::F32, no_gpu)?;
+    /// assert!(matches!(b, Backend::Fast));
+    /// # #[cfg(feature = "gpu")]
+    /// # #[cfg(feature = "gpu")]
+    /// assert!(note.is_some_and(|n| n.contains("no GPU adapter found here") && n.ends_with("running on the CPU")));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn choose_or_fall_back<C>(
+        name: Option<BackendName>,
+        precision: Option<Precision>,
+        input: Precision,
+        context: C,
+    ) -> Result<(Backend, Option<String>)>
+    where
+        C: FnOnce() -> Result<GpuHandle>,
+    {
+        let cpu =
+            || Self::choose(BackendName::Cpu, precision, input, || unreachable!("the CPU needs no adapter"));
+        match name {
+            Some(name) => Self::choose(name, precision, input, context),
+            #[cfg(feature = "gpu")]
+            None => match context() {
+                Ok(ctx) => Self::choose(BackendName::Gpu, precision, input, || Ok(ctx)),
+                Err(e) => Ok((cpu()?.0, Some(format!("{e}; running on the CPU")))),
+            },
+            #[cfg(not(feature = "gpu"))]
+            None => {
+                let _ = context;
+                cpu()
+            }
+        }
+    }
+
     /// The backend's kernels for `chain`: the constants derived and, on the GPU, uploaded once.
     pub fn kernels(&self, chain: &Chain) -> Result<Box<dyn Kernels>> {
         Ok(match self {

@@ -292,23 +292,25 @@ impl Backend {
         }
         Ok(backend)
     }
-}
 
-impl Backend {
-    /// [`Backend::open`] of the backend asked for; without one, the GPU where an adapter opens,
-    /// else the CPU, with a warning that says why (the studies' policy, [`screwbatch::studies::runner`]).
+    /// The backend asked for, or without one the GPU where an adapter opens, else the CPU, with
+    /// a warning that says why: the library's one policy ([`screwbatch::Backend::choose_or_fall_back`]).
     pub fn open_or_fall_back(
         asked: Option<Backend>,
         gpu: &GpuArgs,
         input: Dtype,
     ) -> Result<screwbatch::Backend> {
-        match asked {
-            Some(b) => b.open(gpu, input),
-            None => Backend::Gpu.open(gpu, input).or_else(|e| {
-                eprintln!("warning: {e}; running on the CPU");
-                Backend::Cpu.open(gpu, input)
-            }),
+        let input = match input {
+            Dtype::F32 => screwbatch::gpu::Precision::F32,
+            Dtype::F64 => screwbatch::gpu::Precision::F64,
+        };
+        let name = asked.map(Backend::library_name);
+        let context = || gpu.context().map(std::sync::Arc::new);
+        let (backend, note) = screwbatch::Backend::choose_or_fall_back(name, gpu.asked(), input, context)?;
+        if let Some(note) = note {
+            eprintln!("warning: {note}");
         }
+        Ok(backend)
     }
 }
 

@@ -117,10 +117,12 @@ where
         #[cfg(feature = "gpu")]
         (Some(BackendName::Gpu), false) => (Runner::Gpu(context()?), None),
         #[cfg(feature = "gpu")]
-        (None, false) => match context() {
-            Ok(ctx) => (Runner::Gpu(ctx), None),
-            Err(e) => (Runner::Fast, Some(format!("{e}; running on the CPU"))),
-        },
+        (None, false) => {
+            match crate::batch::Backend::choose_or_fall_back(None, None, Precision::F32, context)? {
+                (crate::batch::Backend::Gpu { context, .. }, note) => (Runner::Gpu(context), note),
+                (_, note) => (Runner::Fast, note),
+            }
+        }
         #[cfg(not(feature = "gpu"))]
         (Some(BackendName::Gpu), false) => {
             let _ = context;
