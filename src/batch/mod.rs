@@ -134,8 +134,9 @@ impl Backend {
     }
 
     /// [`Backend::choose`] where a name may be missing: without one, the GPU where `context`
-    /// opens one, else the CPU, with a note that says why. The one fallback policy, of the
-    /// command line, the Python package and the studies ([`crate::studies::runner`]).
+    /// opens one, else the CPU, with a note that says why. The one fallback policy: the command
+    /// line's, and the studies' (their `runner` calls it, for the command line and the Python
+    /// package alike).
     ///
     /// ```
     /// use screwbatch::batch::Backend;

@@ -65,7 +65,7 @@ pub(crate) fn dynamics_constants(chain: &Chain, gravity: &Vector3<f64>) -> HostS
     host
 }
 
-/// A chain's dynamics model and gravity, uploaded once ([`dynamics_constants`]).
+/// A chain's dynamics model and gravity, uploaded once (`dynamics_constants`).
 pub struct GpuDynamics {
     chain: Chain,
     precision: Precision,

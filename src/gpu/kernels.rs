@@ -67,7 +67,7 @@ pub(crate) type Extension = (&'static str, [u64; 2]);
 const EXTENSIONS_KEPT: usize = 8;
 
 impl GpuChain {
-    /// Uploads `chain` in its factored form ([`chain_constants`]). The kernels take the chain's
+    /// Uploads `chain` in its factored form (`chain_constants`). The kernels take the chain's
     /// coordinates; where mimic joints are coupled, the pipelines are built with the map
     /// `j → c_j`.
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
