@@ -85,6 +85,20 @@ pub trait PlainData: Copy {}
 #[cfg(not(feature = "gpu"))]
 impl<T: Copy> PlainData for T {}
 
+/// Whether `bad` holds for any value of `x`: Or-ed over blocks of 64, which vectorises (no
+/// early exit within a block), the blocks of 65,536 on every core. The batch checks' one scan.
+///
+/// ```
+/// use screwbatch::layout::any_value;
+/// assert!(any_value(&[1.0, f64::NAN, 3.0], |v| !v.is_finite()));
+/// assert!(!any_value(&[1.0f32, 2.0], |v| v.abs() > 10.0));
+/// ```
+pub fn any_value<T: Real>(x: &[T], bad: impl Fn(f64) -> bool + Sync) -> bool {
+    use rayon::prelude::*;
+    x.par_chunks(1 << 16)
+        .any(|part| part.chunks(64).any(|c| c.iter().fold(false, |out, v| out | bad(v.to_f64()))))
+}
+
 /// The scalars of a batch in memory: f64, or f32 for half the memory traffic (a resident batch
 /// like the GPU's, a float32 NumPy array). The fast path computes in f32 either way.
 pub trait Real: PlainData + Default + PartialEq + std::fmt::Debug + Send + Sync + 'static {

@@ -145,7 +145,6 @@ impl Backend {
     /// let (b, note) = Backend::choose_or_fall_back(None, None, Precision::F32, no_gpu)?;
     /// assert!(matches!(b, Backend::Fast));
     /// # #[cfg(feature = "gpu")]
-    /// # #[cfg(feature = "gpu")]
     /// assert!(note.is_some_and(|n| n.contains("no GPU adapter found here") && n.ends_with("running on the CPU")));
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
@@ -323,15 +322,6 @@ pub fn widened_dynamics<K: Kernels + ?Sized>(
 /// the same f32 value to 7e-7; at 1e6 they are off by 0.05). Beyond it they would return
 /// nonsense, or NaN, so it is an error.
 pub const F32_RANGE: f64 = 1e5;
-
-/// Whether a value of `x` lies beyond [`F32_RANGE`]: Or-ed over blocks, which vectorises, the
-/// blocks on every core.
-fn beyond_f32<T: Real>(x: &[T]) -> bool {
-    use rayon::prelude::*;
-    x.par_chunks(1 << 16).any(|part| {
-        part.chunks(64).any(|c| c.iter().fold(false, |out, v| out | (v.to_f64().abs() > F32_RANGE)))
-    })
-}
 
 /// The scalars a batch of configurations may hold for [`Robot`]'s kinematics and dynamics: f64,
 /// or f32 for half the memory traffic (read and written as f32 by the f32 kernels, without a
@@ -602,7 +592,7 @@ impl Robot {
         }
         self.chain.check_rows(x.as_slice(), input, false)?;
         if self.kernels.precision() == Precision::F32
-            && beyond_f32(x.as_slice())
+            && crate::layout::any_value(x.as_slice(), |v| v.abs() > F32_RANGE)
             && let Some(i) = x.as_slice().iter().position(|v| v.to_f64().abs() > F32_RANGE)
         {
             return Err(Error::BeyondF32 {

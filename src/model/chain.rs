@@ -545,10 +545,7 @@ impl Chain {
                     .all(|q| q.iter().zip(&bounds).all(|(x, &(lo, hi))| x.to_f64() >= lo && x.to_f64() <= hi))
             })
         } else {
-            // Or-ed over blocks, which vectorises; blocks on every core.
-            rows.par_chunks(1 << 16).all(|part| {
-                part.chunks(64).all(|c| !c.iter().fold(false, |bad, x| bad | !x.to_f64().is_finite()))
-            })
+            !crate::layout::any_value(rows, |x| !x.is_finite())
         };
         if fine {
             return Ok(());
