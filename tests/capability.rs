@@ -222,6 +222,26 @@ fn the_fast_map_matches_the_reference_on_the_same_samples() {
     assert!(worst <= 0.01, "D differs by {worst}");
 }
 
+/// The bits in which maps `a` and `b` differ, the bits `b` sets, and the samples by which their
+/// voxels' counts differ.
+fn bits_apart(a: &CapabilityMap, b: &CapabilityMap) -> (u64, u64, u64) {
+    let (mut differ, mut set, mut counts) = (0u64, 0u64, 0u64);
+    let mut voxels = a.voxels();
+    voxels.extend(b.voxels());
+    voxels.sort_unstable();
+    voxels.dedup();
+    for &v in &voxels {
+        let (x, y) = (a.bitset(v), b.bitset(v));
+        for w in 0..x.len().max(y.len()) {
+            let (p, q) = (x.get(w).copied().unwrap_or(0), y.get(w).copied().unwrap_or(0));
+            differ += u64::from((p ^ q).count_ones());
+            set += u64::from(q.count_ones());
+        }
+        counts += a.count(v).abs_diff(b.count(v));
+    }
+    (differ, set, counts)
+}
+
 /// The GPU's fused kernel against the fast path on the same samples, at 5 cm and 192 × 12
 /// cells, sizes that no chunk divides: both take f32 forward kinematics (the kernels' roundings
 /// differ by ~1e-6), so the maps may differ only where a tip lies within that of a voxel face or
@@ -239,20 +259,7 @@ fn the_gpu_map_matches_the_fast_path_on_the_same_samples() {
         let gpu = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
         let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
         assert_eq!(gpu.samples(), samples);
-        let (mut differ, mut set, mut counts) = (0u64, 0u64, 0u64);
-        let mut voxels = gpu.map.voxels();
-        voxels.extend(fast.map.voxels());
-        voxels.sort_unstable();
-        voxels.dedup();
-        for &v in &voxels {
-            let (a, b) = (gpu.map.bitset(v), fast.map.bitset(v));
-            for w in 0..a.len().max(b.len()) {
-                let (x, y) = (a.get(w).copied().unwrap_or(0), b.get(w).copied().unwrap_or(0));
-                differ += u64::from((x ^ y).count_ones());
-                set += u64::from(y.count_ones());
-            }
-            counts += gpu.map.count(v).abs_diff(fast.map.count(v));
-        }
+        let (differ, set, counts) = bits_apart(&gpu.map, &fast.map);
         eprintln!("{name}: gpu vs fast: {differ} of {set} bits differ, counts by {counts} samples");
         assert!((differ as f64) <= 1e-4 * set as f64, "{name}: {differ} of {set} bits differ");
         assert!((counts as f64) <= 1e-4 * samples as f64, "{name}: counts differ by {counts}");
@@ -261,6 +268,33 @@ fn the_gpu_map_matches_the_fast_path_on_the_same_samples() {
             assert_eq!(a.samples, b.samples);
             assert!((a.mean_index - b.mean_index).abs() < 1e-3, "{a:?} vs {b:?}");
         }
+    }
+}
+
+/// A map split over every adapter (`--adapters all`; lavapipe and GL's llvmpipe here), each
+/// taking its part of every range the study runs, is the one-adapter map: the same bits but
+/// where a tip lies within f32 rounding of a face or an edge (as the GPU against the fast path:
+/// at most 1e-4 of them), the same checkpoints and samples; and the very same map where the
+/// adapters round alike.
+#[test]
+fn a_map_split_over_every_adapter_is_the_one_adapter_map() {
+    let Some(ctx) = common::gpu::context() else {
+        eprintln!("no GPU adapter: skipped");
+        return;
+    };
+    let contexts = screwbatch::gpu::GpuContext::open_all().unwrap();
+    eprintln!("split over {} adapters", contexts.len());
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let options = Options { max_samples: 99_999, ..Options::new(99_999) };
+    let split = capability::run_gpus(&contexts, &chain, &options, |_| {}).unwrap();
+    let one = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
+    assert_eq!(split.samples(), 99_999);
+    let (differ, set, counts) = bits_apart(&split.map, &one.map);
+    eprintln!("split vs one adapter: {differ} of {set} bits differ, counts by {counts} samples");
+    assert!((differ as f64) <= 1e-4 * set as f64, "{differ} of {set} bits differ");
+    assert_eq!(split.checkpoints.iter().map(|c| c.samples).collect::<Vec<_>>(), [24_999, 49_999, 99_999]);
+    if differ == 0 {
+        assert_eq!(split.map.table(), one.map.table());
     }
 }
 

@@ -1108,8 +1108,12 @@ fn shards_run_in_parallel_merge_into_the_single_run() {
 /// Shards of a uniform workspace study, run as four processes at once and merged, are the
 /// single run, exactly: the same voxel table, fixed-point voxel sums and histogram, byte for
 /// byte, and the same measures; the volume read after each shard meets the single run's at N/4,
-/// N/2 and N. A shard of a refined study is refused, and so is a merge of a study that is not
-/// a shard.
+/// N/2 and N. A merge of a study that is not a shard is refused.
+///
+/// Refined shards (four processes at once) merge too: the merged histogram is the uniform
+/// single run's byte for byte and so are the uniform counts of every voxel (the refinement feeds
+/// only occupancy and maxima), the volume is at least every shard's and the uniform run's, and
+/// the summary lists each shard's rounds. A refined shard beside uniform ones is refused.
 #[test]
 fn workspace_shards_merge_into_the_single_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -1172,9 +1176,57 @@ fn workspace_shards_merge_into_the_single_run() {
     assert!(!ok && err.contains("[3, 4]") && err.contains("missing"), "{err}");
     let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m3")), s(&d("single"))]);
     assert!(!ok && err.contains("not a shard"), "{err}");
-    let refined = ["workspace", "--robot", "ur5e", "--samples", "4000", "--backend", "cpu", "--shard", "1/2"];
-    let (ok, _, err) = screwbatch(&[&refined[..], &["--out", s(&d("refined"))]].concat());
-    assert!(!ok && err.contains("--no-refine"), "{err}");
+
+    let refined_dir = d("refined");
+    std::fs::create_dir(&refined_dir).unwrap();
+    let refined: Vec<&str> = single.iter().copied().filter(|a| *a != "--no-refine").collect();
+    run_shards(&refined, 4, &refined_dir);
+    let r = |name: &str| refined_dir.join(name);
+    let (ok, text, err) = screwbatch(&[
+        "merge",
+        "--out",
+        s(&r("merged")),
+        s(&r("shard2")),
+        s(&r("shard4")),
+        s(&r("shard1")),
+        s(&r("shard3")),
+    ]);
+    assert!(ok, "{err}");
+    assert!(text.contains("merged 4 shards") && text.contains("refined"), "{text}");
+    same_files(&d("single"), &r("merged"), &["histogram.npy"]);
+    let merged = summary(&r("merged"));
+    let refinement = &merged["refinement"];
+    let shards = refinement["shards"].as_array().unwrap();
+    assert_eq!(shards.iter().map(|x| x["index"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 2, 3, 4]);
+    let volume = merged["reachable_volume_m3"].as_f64().unwrap();
+    for (k, shard) in shards.iter().enumerate() {
+        let own = summary(&r(&format!("shard{}", k + 1)));
+        assert_eq!(shard["rounds"], own["refinement"]["rounds"]);
+        assert!(volume >= own["reachable_volume_m3"].as_f64().unwrap());
+        assert!(!shard["rounds"].as_array().unwrap().is_empty(), "shard {}: no refinement round", k + 1);
+    }
+    assert_eq!(refinement["uniform_volume_m3"], one["reachable_volume_m3"]);
+    assert!(volume > one["reachable_volume_m3"].as_f64().unwrap(), "refinement found no voxel");
+    let spent: u64 = shards.iter().map(|x| x["refinement_samples"].as_u64().unwrap()).sum();
+    assert_eq!(refinement["refinement_samples"].as_u64(), Some(spent));
+    assert_eq!(refinement["max_samples"].as_u64(), Some(80_002), "the shards' budgets add up to the study's");
+    // The uniform counts and means of every voxel are the uniform single run's.
+    let counts = |dir: &Path| -> Vec<[u64; 5]> {
+        let table = npy::read(&dir.join("voxels.npy")).unwrap().data;
+        let mut rows: Vec<[u64; 5]> = table
+            .chunks_exact(11)
+            .filter(|row| row[6] > 0.0)
+            .map(|row| [row[0] as u64, row[1] as u64, row[2] as u64, row[6] as u64, row[8].to_bits()])
+            .collect();
+        rows.sort_unstable();
+        rows
+    };
+    assert_eq!(counts(&d("single")), counts(&r("merged")));
+    let (m4, mixed) = (d("m4"), [r("shard1"), d("shard2"), d("shard3"), d("shard4")]);
+    let mut args = vec!["merge", "--out", s(&m4)];
+    args.extend(mixed.iter().map(|p| s(p)));
+    let (ok, _, err) = screwbatch(&args);
+    assert!(!ok && err.contains("shard 2 is uniform"), "{err}");
 }
 
 /// Runs `args` as shards `1/n` to `n/n` in `n` processes at once, into `dir/shard<k>`.
@@ -1214,5 +1266,53 @@ impl Spawn for Command {
     /// Starts the command with its output captured, to be waited on later.
     fn output_async(&mut self) -> std::process::Child {
         self.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap()
+    }
+}
+
+/// `--adapters all` splits a study over every adapter (lavapipe and GL's llvmpipe here) and says
+/// which in its summary; the uniform workspace study gives the one-adapter study's volume at
+/// every checkpoint (the voxels of its tips), and the capability map its reached voxels. Another
+/// backend, f64, or a named adapter beside it is refused.
+#[test]
+fn studies_split_over_every_adapter() {
+    if common::gpu::context().is_none() {
+        eprintln!("no GPU adapter: skipped");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name);
+    let ws =
+        ["workspace", "--robot", "ur5e", "--samples", "20011", "--voxel", "0.1", "--no-refine", "--quiet"];
+    let (ok, _, err) = screwbatch(&[&ws[..], &["--adapters", "all", "--out", s(&d("split"))]].concat());
+    assert!(ok, "{err}");
+    let adapters = err.lines().filter(|l| l.starts_with("adapter: ")).count();
+    assert!(adapters >= 1, "{err}");
+    let (ok, _, err) = screwbatch(&[&ws[..], &["--backend", "gpu", "--out", s(&d("one"))]].concat());
+    assert!(ok, "{err}");
+    let (split, one) = (summary(&d("split")), summary(&d("one")));
+    assert_eq!(split["backend"], "gpu");
+    assert_eq!(
+        split["adapter"].as_str().unwrap().matches(" + ").count(),
+        adapters - 1,
+        "{}",
+        split["adapter"]
+    );
+    assert_eq!(split["volume_convergence"].as_array().unwrap().len(), 3);
+    assert_eq!(split["volume_convergence"], one["volume_convergence"]);
+    assert_eq!(split["samples_outside_grid"], one["samples_outside_grid"]);
+
+    let cap = ["capability", "--robot", "ur5e", "--samples", "40000", "--max-samples", "40000", "--quiet"];
+    let (ok, _, err) = screwbatch(&[&cap[..], &["--adapters", "all", "--out", s(&d("cap"))]].concat());
+    assert!(ok, "{err}");
+    let (ok, _, err) = screwbatch(&[&cap[..], &["--backend", "gpu", "--out", s(&d("cap1"))]].concat());
+    assert!(ok, "{err}");
+    let (split, one) = (summary(&d("cap")), summary(&d("cap1")));
+    assert_eq!(split["reached_voxels"].as_u64().unwrap(), one["reached_voxels"].as_u64().unwrap());
+    assert_eq!(split["convergence"][2]["samples"].as_u64(), Some(40_000));
+
+    for bad in [&["--backend", "cpu"][..], &["--precision", "f64"], &["--adapter", "llvmpipe"]] {
+        let (ok, _, err) =
+            screwbatch(&[&ws[..], &["--adapters", "all", "--out", s(&d("bad"))], bad].concat());
+        assert!(!ok && err.contains("adapter"), "{bad:?}: {err}");
     }
 }

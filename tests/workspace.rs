@@ -110,6 +110,55 @@ fn gpu_and_cpu_agree_on_the_same_samples() {
     }
 }
 
+/// A study split over every adapter (`--adapters all`; lavapipe and GL's llvmpipe here) is the
+/// one-adapter study: its samples, in index order, agree with the reference within the f32
+/// tolerances (each adapter took its own part of each checkpoint's range: 30,011 samples, which
+/// no part divides evenly), the volume is read at N/4, N/2 and N; where the adapters computed
+/// every sample alike the reductions are the one-adapter study's to the bit, and where they
+/// placed every tip alike so are the occupancy and the refined study after it.
+#[test]
+fn a_study_split_over_every_adapter_is_the_one_adapter_study() {
+    let Some(ctx) = common::gpu::context() else { return };
+    let contexts = screwbatch::gpu::GpuContext::open_all().unwrap();
+    let names: Vec<String> = contexts.iter().map(|c| c.adapter().line()).collect();
+    eprintln!("split over {} adapters: {names:?}", contexts.len());
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let seed = common::Rng::fresh("ws_split").next_u64();
+    let o = options(30_011, Sampler::Random, seed);
+    let split = workspace::run_gpus(&contexts, &chain, &o, |_| {}).unwrap();
+    let reference = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+    assert_agree("split over the adapters", &chain, &split, &reference, 30_011);
+    let at: Vec<u64> = split.reduction.occupied_at.iter().map(|p| p.0).collect();
+    assert_eq!(at, [7_502, 15_005, 30_011]);
+    assert!(split.adapter.contains(&contexts[0].adapter().name), "{}", split.adapter);
+    let one = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
+    let (a, b) = (&split.reduction, &one.reduction);
+    if split.samples == one.samples {
+        assert_eq!((&a.counts, &a.sum_fixed, &a.histogram), (&b.counts, &b.sum_fixed, &b.histogram));
+        assert_eq!((&a.max_manipulability, a.near_singular), (&b.max_manipulability, b.near_singular));
+    }
+    // The occupancy is a function of the tips alone, and the refinement (on the CPU) of the
+    // occupancy: where the adapters placed every tip in the same voxel, both are the same.
+    if a.counts == b.counts {
+        assert_eq!(a.occupied_at, b.occupied_at);
+        let refined = Options { save_samples: false, ..Options::new(30_011) };
+        let (s, w) = (
+            workspace::run_gpus(&contexts, &chain, &refined, |_| {}).unwrap(),
+            workspace::run_gpu(ctx, &chain, &refined, |_| {}).unwrap(),
+        );
+        if s.reduction.counts == w.reduction.counts {
+            assert_eq!(s.reduction.refined, w.reduction.refined);
+            let json = |w: &workspace::Workspace| serde_json::to_string(&w.refinement).unwrap();
+            assert_eq!(json(&s), json(&w));
+            assert!(s.refinement.as_ref().unwrap().refinement_samples > 0);
+        }
+    } else {
+        eprintln!("the adapters placed some tips in other voxels: compared within tolerance only");
+    }
+    let cpu = workspace::run_gpus(&[], &chain, &o, |_| {}).unwrap_err();
+    assert!(cpu.to_string().contains("adapter"), "{cpu}");
+}
+
 /// Shards of a uniform study merge into the single run's reduction exactly, on every backend:
 /// counts, fixed-point voxel sums, histogram, maxima and extremes (integers and extremes do not
 /// depend on the order of the adds; the GPU's atomics sum in the same fixed point). Three
@@ -358,6 +407,81 @@ fn refinement_converges_on_the_shell_arm_and_adds_only_reachable_voxels() {
             u.summary(&chain, &uniform).measures.reachable_volume_m3
         );
     }
+}
+
+/// Refined shards merge: on the shell arm, three shards of the 40,000-sample pilot, each refined
+/// on its own boundary within its share of the budget, merge into a map within 1% of the
+/// shell's exact voxel count, with no voxel the shell does not meet, the uniform counts and
+/// histogram of the uniform single run exactly, and each shard's rounds in the merged
+/// refinement. A study of one shard (1/1) is the unsharded study, to the bit.
+#[test]
+fn refined_shards_merge_on_the_shell_arm() {
+    use screwbatch::studies::{Shard, ShardRange};
+    let (l1, l2) = (0.7, 0.4);
+    let chain = planar_2r(l1, l2, true);
+    let refine = Refine { tolerance: 0.0002, max_samples: 4_000_000 };
+    let uniform = Options { voxel: 0.05, seed: 11, refine: None, ..Options::new(40_000) };
+    let refined = Options { refine: Some(refine), ..uniform.clone() };
+    let shard = |index, count| Options { shard: Some(Shard { index, count }), ..refined.clone() };
+    type Run = fn(&screwbatch::Chain, &Options, fn(u64)) -> screwbatch::Result<workspace::Workspace>;
+    let runs: [(&str, Run); 2] =
+        [("cpu", |c, o, p| workspace::run_fast(c, o, p)), ("cpu-ref", |c, o, p| workspace::run_cpu(c, o, p))];
+    for (name, run) in runs {
+        let single = run(&chain, &refined, |_| {}).unwrap();
+        let one = run(&chain, &shard(1, 1), |_| {}).unwrap();
+        assert_eq!(one.reduction.refined, single.reduction.refined, "{name}: shard 1/1");
+        let json = |w: &workspace::Workspace| serde_json::to_string(&w.refinement).unwrap();
+        assert_eq!(json(&one), json(&single), "{name}: shard 1/1");
+
+        let u = run(&chain, &uniform, |_| {}).unwrap();
+        let parts: Vec<_> = (1..=3).map(|k| (k, run(&chain, &shard(k, 3), |_| {}).unwrap())).collect();
+        let merged = workspace::merge_shards(
+            parts
+                .iter()
+                .map(|(k, w)| (ShardRange::of(Shard { index: *k, count: 3 }, 40_000), w.reduction.clone()))
+                .collect(),
+        )
+        .unwrap();
+        let refinement = workspace::merge_refinements(
+            &u.grid,
+            &merged,
+            parts.iter().map(|(k, w)| (*k, w.refinement.clone())).collect(),
+        )
+        .unwrap()
+        .unwrap();
+        assert_eq!(merged.counts, u.reduction.counts, "{name}: the uniform counts");
+        assert_eq!(merged.histogram, u.reduction.histogram, "{name}: the uniform histogram");
+        let reachable = shell_voxels(&u.grid, l1 - l2, l1 + l2, 1e-5);
+        let exact = reachable.iter().filter(|&&x| x).count() as f64;
+        let stray = (0..u.grid.len()).filter(|&v| merged.is_occupied(v) && !reachable[v]).count();
+        assert_eq!(stray, 0, "{name}: voxels the shell does not meet");
+        let occupied = merged.occupied() as f64;
+        eprintln!("{name}: exact {exact} voxels, three refined shards merged {occupied}");
+        assert!((occupied - exact).abs() <= 0.01 * exact, "{name}: merged {occupied} voxels of {exact}");
+        for (k, w) in &parts {
+            assert!(merged.occupied() >= w.reduction.occupied(), "{name}: shard {k}");
+            let own = w.refinement.as_ref().unwrap();
+            let listed = &refinement.shards[*k as usize - 1];
+            assert_eq!((listed.index, listed.refinement_samples), (*k, own.refinement_samples));
+            assert!(own.max_samples <= 4_000_000 / 3 + 1, "{name}: shard {k}'s share of the budget");
+        }
+        assert_eq!(refinement.max_samples, 4_000_000, "{name}: the shares add up to the budget");
+        assert!(refinement.rounds.is_empty() && refinement.converged, "{name}");
+        assert_eq!(refinement.uniform_volume_m3, u.summary(&chain, &uniform).measures.reachable_volume_m3);
+        // The shards drew different perturbations: their rounds are not one another's.
+        assert_ne!(json(&parts[0].1), json(&parts[1].1), "{name}");
+    }
+    // A uniform shard beside refined ones is another study.
+    let u2 = workspace::run_fast(
+        &chain,
+        &Options { shard: Some(Shard { index: 2, count: 2 }), ..uniform.clone() },
+        |_| {},
+    )
+    .unwrap();
+    let r1 = workspace::run_fast(&chain, &shard(1, 2), |_| {}).unwrap();
+    let err = workspace::merge_refinements(&u2.grid, &u2.reduction, vec![(1, r1.refinement), (2, None)])
+        .unwrap_err();
+    assert!(err.to_string().contains("shard 2 is uniform"), "{err}");
 }
 
 /// A refined study is a pure function of its options: the same on one thread as on all.

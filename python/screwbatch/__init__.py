@@ -25,6 +25,8 @@ the input's dtype.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from . import _screwbatch
@@ -235,9 +237,10 @@ def workspace(
     ``backend=None`` is the command line's default: the GPU, else the fast CPU path (with a
     warning); ``precision="f64"`` runs the f64 reference on the CPU.
 
-    ``shard=(k, n)`` (with ``refine=False``) runs the k-th of n equal ranges of the samples, as
-    ``screwbatch workspace --shard k/n``: on n workers (processes, machines, Ray tasks), whose
-    results ``merge_workspace`` joins into the single run's, bit for bit.
+    ``shard=(k, n)`` runs the k-th of n equal ranges of the samples, as ``screwbatch workspace
+    --shard k/n``: on n workers (processes, machines, Ray tasks), whose results
+    ``merge_workspace`` joins; with ``refine=False`` into the single run's, bit for bit. A
+    refined shard refines its own samples' boundary within its share of ``max_samples``.
 
     Returns a dict: ``summary`` (the CLI's summary.json: volume and its convergence, bounding
     box, reach, manipulability percentiles, near-singular fraction, wall time), ``voxels`` (one
@@ -274,12 +277,14 @@ _STUDY_KEYS = ("robot", "tip", "dof", "samples", "sampler", "seed", "grid")
 
 
 def merge_workspace(parts):
-    """The shards of one uniform workspace study (``workspace(..., refine=False, shard=(k, n))``
-    for k = 1..n) merged into the single run, as ``screwbatch merge`` does: counts, fixed-point
-    manipulability sums and the histogram add, maxima and the bounding box take the extremes,
-    and the measures are read again, so that the result is ``workspace(..., refine=False)``'s
-    bit for bit (but ``wall_s``: the summary says ``backend: "merged"`` and lists the shards in
-    ``merged_from``). The shards may come in any order; each must be there once.
+    """The shards of one workspace study (``workspace(..., shard=(k, n))`` for k = 1..n) merged,
+    as ``screwbatch merge`` does: counts, fixed-point manipulability sums and the histogram add,
+    maxima and the bounding box take the extremes, and the measures are read again, so that the
+    shards of a uniform study (``refine=False``) merge into ``workspace(..., refine=False)``'s
+    result bit for bit (but ``wall_s``: the summary says ``backend: "merged"`` and lists the
+    shards in ``merged_from``). Refined shards' occupancy is the union of theirs, and
+    ``summary["refinement"]["shards"]`` holds each shard's rounds. The shards may come in any
+    order; each must be there once.
 
     The parts are plain dicts of NumPy arrays and JSON values, so that they travel between
     processes as they are (pickled by ``multiprocessing``, Ray or Dask).
@@ -298,11 +303,8 @@ def merge_workspace(parts):
     summaries = []
     for i, p in enumerate(parts):
         s = p.get("summary", {}) if isinstance(p, dict) else {}
-        if "voxel_sums" not in p or s.get("shard") is None or s.get("refinement") is not None:
-            raise ValueError(
-                f"part {i}: not a shard of a uniform study: merge the results of "
-                "workspace(..., refine=False, shard=(k, n))"
-            )
+        if "voxel_sums" not in p or s.get("shard") is None:
+            raise ValueError(f"part {i}: not a shard: merge the results of workspace(..., shard=(k, n))")
         summaries.append(s)
     first = summaries[0]
 
@@ -322,14 +324,20 @@ def merge_workspace(parts):
         histogram = np.ascontiguousarray(p["histogram"], dtype=np.uint64)
         extremes = (box["min"], box["max"], s["reach_min_m"], s["reach_max_m"],
                     s["near_singular"]["count"], s["samples_outside_grid"])
+        refinement = None if s.get("refinement") is None else json.dumps(s["refinement"])
         shards.append(((r["index"], r["count"], r["of_samples"], r["first"], r["end"]), voxels, sums,
-                       histogram, extremes))
+                       histogram, extremes, refinement))
     out = _screwbatch.merge_workspace(
         (g["origin"], g["voxel"], g["dims"]), first["manipulability"]["histogram_max"], first["samples"],
         first["near_singular"]["sigma_min_below"], shards,
     )
     summary = dict(first)
     summary.update(out.pop("measures"))
+    refinement = out.pop("refinement")
+    if refinement is None:
+        summary.pop("refinement", None)
+    else:
+        summary["refinement"] = refinement
     for k in ("shard", "throughput_per_s", "wall_s"):
         summary.pop(k, None)
     ordered = sorted(summaries, key=lambda s: s["shard"]["index"])

@@ -693,22 +693,24 @@ fn study_arrays<'py>(
     Ok(())
 }
 
-/// One shard of a uniform workspace study as Python holds it: its range (index, count,
-/// of_samples, first, end), its `voxels`, `voxel_sums` and `histogram`, and the extremes its
-/// summary holds (bounding box min and max, reach min and max, near-singular and outside
-/// counts).
+/// One shard of a workspace study as Python holds it: its range (index, count, of_samples,
+/// first, end), its `voxels`, `voxel_sums` and `histogram`, the extremes its summary holds
+/// (bounding box min and max, reach min and max, near-singular and outside counts), and its
+/// summary's `refinement` as JSON text (None for a uniform study).
 type ShardArrays<'py> = (
     (u32, u32, u64, u64, u64),
     numpy::PyReadonlyArray2<'py, f64>,
     numpy::PyReadonlyArray1<'py, u64>,
     numpy::PyReadonlyArray1<'py, u64>,
     ([f64; 3], [f64; 3], f64, f64, u64, u64),
+    Option<String>,
 );
 
-/// The shards of one uniform study merged into the single run, bit for bit
-/// (`studies::workspace::merge_shards`): a dict of `measures` (the summary's measures, read
-/// again from the merged reduction) and the study's arrays ([`study_arrays`]). The caller
-/// (`screwbatch.merge_workspace`) has checked that the shards are of one study.
+/// The shards of one study merged (`studies::workspace::merge_shards` and `merge_refinements`),
+/// a uniform study's into the single run bit for bit: a dict of `measures` (the summary's
+/// measures, read again from the merged reduction), `refinement` (None for a uniform study) and
+/// the study's arrays ([`study_arrays`]). The caller (`screwbatch.merge_workspace`) has checked
+/// that the shards are of one study.
 #[pyfunction]
 fn merge_workspace<'py>(
     py: Python<'py>,
@@ -723,7 +725,8 @@ fn merge_workspace<'py>(
     let grid = Grid { origin: grid.0, voxel: grid.1, dims: grid.2 };
     let count = shards.len();
     let mut parts = Vec::with_capacity(count);
-    for (k, (range, voxels, sums, histogram, extremes)) in shards.into_iter().enumerate() {
+    let mut refinements = Vec::with_capacity(count);
+    for (k, (range, voxels, sums, histogram, extremes, refinement)) in shards.into_iter().enumerate() {
         let (index, count, of_samples, first, end) = range;
         let what = format!("shard {index} (list item {k}): voxels");
         let table = voxels.as_slice().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
@@ -735,13 +738,23 @@ fn merge_workspace<'py>(
         (r.bbox_min, r.bbox_max, r.reach_min, r.reach_max) = (extremes.0, extremes.1, extremes.2, extremes.3);
         (r.near_singular, r.outside) = (extremes.4, extremes.5);
         parts.push((ShardRange { index, count, of_samples, first, end }, r));
+        let refinement = refinement
+            .map(|text| serde_json::from_str(&text))
+            .transpose()
+            .map_err(|e| PyValueError::new_err(format!("shard {index} (list item {k}): refinement: {e}")))?;
+        refinements.push((index, refinement));
     }
     let reduction = py.detach(|| ws::merge_shards(parts)).map_err(err)?;
+    let refinement = ws::merge_refinements(&grid, &reduction, refinements).map_err(err)?;
     let measures = StudyMeasures::of(&grid, &reduction, samples, sigma_threshold);
     let out = PyDict::new(py);
-    let text = serde_json::to_string(&measures).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    out.set_item("measures", py.import("json")?.call_method1("loads", (text,))?)?;
-    study_arrays(&out, &Workspace::merged(grid, reduction, count))?;
+    let json = |text: serde_json::Result<String>| -> PyResult<Bound<'py, PyAny>> {
+        let text = text.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        py.import("json")?.call_method1("loads", (text,))
+    };
+    out.set_item("measures", json(serde_json::to_string(&measures))?)?;
+    out.set_item("refinement", json(serde_json::to_string(&refinement))?)?;
+    study_arrays(&out, &Workspace::merged(grid, reduction, refinement, count))?;
     Ok(out)
 }
 

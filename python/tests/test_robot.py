@@ -410,6 +410,28 @@ def test_workspace_shards_from_other_processes_merge_into_the_single_run():
         sb.workspace(arm, samples=100, backend="cpu", refine=False, shard=(4, 3))
 
 
+def test_refined_workspace_shards_merge():
+    """Refined shards: the merge keeps the uniform single run's counts and histogram exactly, its
+    volume is at least every shard's, and its refinement lists each shard's rounds. A uniform
+    part beside refined ones is refused."""
+    arm = sb.Robot("ur5e")
+    run = lambda **k: sb.workspace(arm, samples=12_001, voxel=0.1, seed=4, backend="cpu", **k)
+    uniform = run(refine=False)
+    parts = [run(shard=(k, 3)) for k in (2, 3, 1)]
+    merged = sb.merge_workspace(parts)
+    assert np.array_equal(merged["counts"], uniform["counts"])
+    assert np.array_equal(merged["histogram"], uniform["histogram"])
+    r = merged["summary"]["refinement"]
+    assert [s["index"] for s in r["shards"]] == [1, 2, 3]
+    assert r["uniform_volume_m3"] == uniform["summary"]["reachable_volume_m3"]
+    assert r["max_samples"] == 24_002 and r["rounds"] == []
+    for p in parts:
+        assert merged["summary"]["reachable_volume_m3"] >= p["summary"]["reachable_volume_m3"]
+    assert merged["summary"]["reachable_volume_m3"] > uniform["summary"]["reachable_volume_m3"]
+    with pytest.raises(ValueError, match="shard 3 is uniform"):
+        sb.merge_workspace([parts[0], parts[2], run(refine=False, shard=(3, 3))])
+
+
 def test_capability_map_on_the_cpu_and_the_gpu():
     arm = sb.Robot("ur5e")
     gpu = gpu_or_skip()

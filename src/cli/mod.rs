@@ -158,6 +158,54 @@ impl GpuArgs {
     }
 }
 
+/// `--adapters all`: a study split over several adapters at once.
+#[derive(Args)]
+pub struct SplitArgs {
+    /// Split the study over every adapter at once, in equal parts: the real GPUs, or where
+    /// there are none every software adapter (lavapipe, GL's llvmpipe); `info --adapters` lists
+    /// them. The GPU backend, f32.
+    #[arg(long, value_enum, conflicts_with_all = ["adapter", "fallback"])]
+    pub adapters: Option<AdaptersArg>,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum AdaptersArg {
+    All,
+}
+
+impl SplitArgs {
+    /// The adapters to split over, opened (each said on stderr), or `None` without
+    /// `--adapters`. The split runs the GPU kernels in f32: another backend or f64 is refused.
+    pub fn contexts(
+        &self,
+        backend: Option<Backend>,
+        gpu: &GpuArgs,
+    ) -> Result<Option<Vec<screwbatch::gpu::GpuContext>>> {
+        if self.adapters.is_none() {
+            return Ok(None);
+        }
+        if let Some(b) = backend.filter(|&b| b != Backend::Gpu) {
+            return Err(screwbatch::Error::parameter(
+                "adapters",
+                "all",
+                format!("splits the study over GPU adapters; it does not run on --backend {}", b.name()),
+            ));
+        }
+        if gpu.asked() == Some(screwbatch::gpu::Precision::F64) {
+            return Err(screwbatch::Error::parameter(
+                "adapters",
+                "all",
+                "the GPU study kernels run in f32; use --backend cpu-ref for f64",
+            ));
+        }
+        let contexts = screwbatch::gpu::GpuContext::open_all()?;
+        for c in &contexts {
+            eprintln!("adapter: {}", c.adapter().line());
+        }
+        Ok(Some(contexts))
+    }
+}
+
 /// A study's `summary.json` read back (by `merge` and `reach`), with lookups whose errors name
 /// the file, the key and what it should have been.
 pub struct SummaryFile {

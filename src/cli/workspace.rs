@@ -52,8 +52,8 @@ pub struct WorkspaceArgs {
     #[arg(long)]
     max_samples: Option<u64>,
     /// Run the K-th of N equal ranges of the --samples indices (1-based), for `screwbatch merge`
-    /// to join: the samples are pure functions of the seed and the index. A uniform study only
-    /// (with --no-refine).
+    /// to join: the samples are pure functions of the seed and the index. A refined shard refines
+    /// its own samples' boundary within its share of --max-samples.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
     /// No progress bar.
@@ -61,6 +61,8 @@ pub struct WorkspaceArgs {
     quiet: bool,
     #[command(flatten)]
     gpu: GpuArgs,
+    #[command(flatten)]
+    split: super::SplitArgs,
 }
 
 #[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
@@ -91,20 +93,19 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         }),
         shard: args.shard.as_deref().map(screwbatch::studies::Shard::parse).transpose()?,
     };
-    if options.shard.is_some() && options.refine.is_some() {
-        return Err(Error::parameter(
-            "shard",
-            args.shard.as_deref().unwrap_or_default(),
-            "a shard runs the uniform study: add --no-refine (refined shards do not merge yet)",
-        ));
-    }
     let (first, end) = options.range();
-    let bar = progress_bar(options.refine.map_or(end, |r| r.max_samples.max(options.samples)), args.quiet);
+    let bar = progress_bar(
+        options.refinement().map_or(end, |r| first + r.max_samples.max(end - first)),
+        args.quiet,
+    );
     bar.set_position(first);
     let tick = |done: u64| bar.set_position(done);
     let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
-    let (ws, note) = workspace::run(&chain, &options, name, precision, context, tick)?;
+    let (ws, note) = match args.split.contexts(args.backend, &args.gpu)? {
+        Some(contexts) => (workspace::run_gpus(&contexts, &chain, &options, tick)?, None),
+        None => workspace::run(&chain, &options, name, precision, context, tick)?,
+    };
     if let Some(note) = note {
         bar.suspend(|| eprintln!("warning: {note}"));
     }
@@ -117,7 +118,7 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
             r.index, r.count, r.first, r.end, r.of_samples
         );
     }
-    let samples = s.refinement.as_ref().map_or(end - first, |r| options.samples + r.refinement_samples);
+    let samples = end - first + s.refinement.as_ref().map_or(0, |r| r.refinement_samples);
     println!(
         "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
         chain.name(),
@@ -187,7 +188,7 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
     write_study(out, chain.name(), json, ws, end - first)
 }
 
-/// Reads a uniform study's shard back from its folder: the grid, histogram range and scalars
+/// Reads a study's shard back from its folder: the grid, histogram range and scalars
 /// from `summary.json`, the voxels from `voxels.npy` and `voxel_sums.npy`, the histogram from
 /// `histogram.npy`.
 fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
@@ -218,17 +219,18 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
     Ok((r, grid, file.json))
 }
 
-/// Merges the shards of one uniform study (`--shard K/N --no-refine`): counts, fixed-point sums
-/// and the histogram add, maxima and the bounding box take the extremes, and the measures are
-/// read again from the merged reduction, so that every shard merged is the single run, bit for
-/// bit. The volume is read after each shard, in order.
+/// Merges the shards of one study (`--shard K/N`): counts, fixed-point sums and the histogram
+/// add, maxima and the bounding box take the extremes, and the measures are read again from the
+/// merged reduction, so that the shards of a uniform study (`--no-refine`) merge into the single
+/// run, bit for bit. Refined shards' occupancy is the union of theirs, and the summary's
+/// `refinement` lists each shard's rounds. The volume is read after each shard, in order.
 pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
     let mut shards = Vec::new();
     for dir in dirs {
         let (r, grid, json) = read_study(dir)?;
         let bad = |message: String| Error::Format { path: dir.join("summary.json"), message };
-        if json.get("refinement").is_some() || json.get("shard").is_none() {
-            return Err(bad("not a shard of a uniform study: merge the folders of `screwbatch workspace --shard K/N --no-refine`".into()));
+        if json.get("shard").is_none() {
+            return Err(bad("not a shard: merge the folders of `screwbatch workspace --shard K/N`".into()));
         }
         shards.push((dir, r, grid, json));
     }
@@ -255,7 +257,19 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
         };
         parts.push((range, r.clone()));
     }
+    let mut refinements = Vec::new();
+    for (dir, _, _, json) in &shards {
+        let refinement: Option<screwbatch::studies::refine::Refinement> = match json.get("refinement") {
+            None => None,
+            Some(r) => Some(serde_json::from_value(r.clone()).map_err(|e| Error::Format {
+                path: dir.join("summary.json"),
+                message: format!("refinement: {e}"),
+            })?),
+        };
+        refinements.push((json["shard"]["index"].as_u64().unwrap_or(0) as u32, refinement));
+    }
     let merged = workspace::merge_shards(parts)?;
+    let refinement = workspace::merge_refinements(&shards[0].2, &merged, refinements)?;
     screwbatch::io::writable_folder(out)?;
     let from: Vec<serde_json::Value> = shards
         .iter()
@@ -277,6 +291,9 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
     for (k, v) in serde_json::to_value(&measures).expect("serialisable").as_object().expect("a struct") {
         json[k] = v.clone();
     }
+    if let Some(r) = &refinement {
+        json["refinement"] = serde_json::to_value(r).expect("serialisable");
+    }
     let object = json.as_object_mut().expect("a summary");
     for k in ["shard", "throughput_per_s", "wall_s"] {
         object.remove(k);
@@ -285,10 +302,18 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
     object.insert("adapter".into(), format!("{count} shards").into());
     object.insert("merged_from".into(), from.into());
     let robot = json["robot"].as_str().unwrap_or("robot").to_string();
-    let ws = Workspace::merged(grid, merged, count as usize);
+    let refined = refinement.as_ref().map_or(String::new(), |r| {
+        format!(
+            ", refined ({} samples more; uniform samples alone: {:.4} m³; {})",
+            r.refinement_samples,
+            r.uniform_volume_m3,
+            if r.converged { "every shard converged" } else { "not every shard converged" }
+        )
+    });
+    let ws = Workspace::merged(grid, merged, refinement, count as usize);
     write_study(out, &robot, json, &ws, samples)?;
     println!(
-        "merged {count} shards of {samples} samples: reachable volume {:.4} m³ ({} voxels); wrote {}",
+        "merged {count} shards of {samples} samples: reachable volume {:.4} m³ ({} voxels){refined}; wrote {}",
         measures.reachable_volume_m3,
         measures.occupied_voxels,
         out.display()

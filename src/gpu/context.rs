@@ -138,8 +138,32 @@ impl GpuContext {
 
     /// Chooses an adapter and opens its device. A real GPU is preferred unless `fallback`.
     pub fn new(options: &GpuOptions) -> Result<Self> {
-        let adapters = enumerate();
-        let adapter = choose(adapters, options)?;
+        Self::open(choose(enumerate(), options)?)
+    }
+
+    /// Every adapter, opened, for a study split over them (`--adapters all`): the real GPUs of
+    /// the native APIs (Vulkan, Metal, DX12) where there are any (GL would list them again),
+    /// else every adapter of every backend (the software ones: lavapipe, and GL's llvmpipe, a
+    /// second driver on the same cores). `WGPU_BACKEND` narrows the backends.
+    pub fn open_all() -> Result<Vec<Self>> {
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+        let adapters = pollster::block_on(instance(backends).enumerate_adapters(backends));
+        let real: Vec<wgpu::Adapter> = adapters
+            .iter()
+            .filter(|a| {
+                a.get_info().backend != wgpu::Backend::Gl && a.get_info().device_type != wgpu::DeviceType::Cpu
+            })
+            .cloned()
+            .collect();
+        let chosen = if real.is_empty() { adapters } else { real };
+        if chosen.is_empty() {
+            return Err(Error::NoAdapter { detail: String::new() });
+        }
+        chosen.into_iter().map(Self::open).collect()
+    }
+
+    /// Opens `adapter`'s device, with f64 and timestamps where it has them.
+    fn open(adapter: wgpu::Adapter) -> Result<Self> {
         let report = AdapterReport::of(&adapter);
         let mut features = wgpu::Features::empty();
         for f in [wgpu::Features::SHADER_F64, wgpu::Features::TIMESTAMP_QUERY] {

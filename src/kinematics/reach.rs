@@ -343,6 +343,19 @@ impl Reduction {
         (0..self.counts.len()).filter(|&v| self.is_occupied(v)).count() as u64
     }
 
+    /// Voxels reached by a uniform sample: the occupancy without refinement.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::reach::{Grid, Reduction};
+    /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let mut r = Reduction::new(&g, 4, 0.4);
+    /// (r.counts[1], r.refined[5]) = (3, 1);
+    /// assert_eq!((r.occupied(), r.occupied_uniformly()), (2, 1));
+    /// ```
+    pub fn occupied_uniformly(&self) -> u64 {
+        self.counts.iter().filter(|&&c| c > 0).count() as u64
+    }
+
     /// ```
     /// use screwbatch::kinematics::reach::{Grid, Reduction};
     /// let g = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };

@@ -309,6 +309,57 @@ impl Mapper for (crate::gpu::capability::GpuMap<'_>, Option<CapabilityMap>) {
     }
 }
 
+/// Several adapters' maps of one study (`--adapters all`): each range of samples in equal parts,
+/// one per adapter, at once; the map read is their OR ([`CapabilityMap::merge`]), which does not
+/// depend on which adapter took which samples.
+#[cfg(feature = "gpu")]
+struct Split<'a> {
+    maps: Vec<crate::gpu::capability::GpuMap<'a>>,
+    merged: Option<CapabilityMap>,
+}
+
+#[cfg(feature = "gpu")]
+impl Mapper for Split<'_> {
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        self.merged = None;
+        let parts = self.maps.len() as u64;
+        let jobs: Vec<_> = self
+            .maps
+            .iter_mut()
+            .enumerate()
+            .map(|(a, map)| {
+                let a = a as u64;
+                let (lo, hi) = (from + (to - from) * a / parts, from + (to - from) * (a + 1) / parts);
+                move |done: &AtomicU64| {
+                    let mut last = lo;
+                    map.advance(lo, hi, &mut |at| {
+                        done.fetch_add(at - last, Ordering::Relaxed);
+                        last = at;
+                    })
+                }
+            })
+            .collect();
+        crate::studies::on_threads(jobs, from, progress).map(drop)
+    }
+
+    fn map(&mut self) -> Result<&CapabilityMap> {
+        if self.merged.is_none() {
+            let mut merged = self.maps[0].read()?;
+            for map in &self.maps[1..] {
+                merged.merge(&map.read()?)?;
+            }
+            self.merged = Some(merged);
+        }
+        Ok(self.merged.as_ref().expect("just read"))
+    }
+
+    fn into_map(mut self) -> Result<CapabilityMap> {
+        self.map()?;
+        Ok(self.merged.take().expect("just read"))
+    }
+}
+
 /// The CPU studies: [`OnCpu`] over `keys`.
 fn sweep_samples(
     chain: &Chain,
@@ -396,6 +447,42 @@ pub fn run_gpu(
         options.sweep(chain)?,
     )?;
     converge(options, (map, None), "gpu", ctx.adapter().name.clone(), start, progress)
+}
+
+/// The map on several GPUs at once (`--adapters all`): every range of samples the study takes
+/// (its checkpoints, its doublings) in equal parts, one per adapter, their maps OR-ed at each
+/// checkpoint. OR does not depend on the order, so where the adapters place every sample alike
+/// this is the one-adapter map, bit for bit. The parts are equal, so the slowest adapter sets
+/// the pace.
+#[cfg(feature = "gpu")]
+pub fn run_gpus(
+    contexts: &[crate::gpu::GpuContext],
+    chain: &Chain,
+    options: &Options,
+    progress: impl FnMut(u64),
+) -> Result<Capability> {
+    options.check()?;
+    if contexts.is_empty() {
+        return Err(Error::NoAdapter { detail: " to split the map over".into() });
+    }
+    let start = Instant::now();
+    let grid = Grid::around(chain, options.voxel)?;
+    let plan = Plan::new(chain, options.sampler, options.seed)?;
+    let sweep = options.sweep(chain)?;
+    let chains = contexts
+        .iter()
+        .map(|ctx| crate::gpu::GpuChain::new(ctx, chain, crate::gpu::Precision::F32))
+        .collect::<Result<Vec<_>>>()?;
+    let maps = contexts
+        .iter()
+        .zip(&chains)
+        .map(|(ctx, c)| {
+            crate::gpu::capability::GpuMap::new(ctx, c, &grid, &plan, &options.orientations, sweep)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let names: Vec<String> =
+        contexts.iter().map(|c| format!("{} ({})", c.adapter().name, c.adapter().backend)).collect();
+    converge(options, Split { maps, merged: None }, "gpu", names.join(" + "), start, progress)
 }
 
 /// D over the voxels reached after `samples`, and its change since the cells counted in `before`

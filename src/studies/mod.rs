@@ -65,6 +65,31 @@ impl ShardRange {
     }
 }
 
+/// Runs `jobs` (one per adapter of a split study) each on a thread of its own and gives back
+/// their results in order; each job adds the samples it has done to the counter it is given,
+/// and `progress` hears that counter, from `start`, on this thread until every job is done.
+#[cfg(feature = "gpu")]
+pub(crate) fn on_threads<T: Send, J>(
+    jobs: Vec<J>,
+    start: u64,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Vec<T>>
+where
+    J: FnOnce(&std::sync::atomic::AtomicU64) -> Result<T> + Send,
+{
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let done = AtomicU64::new(start);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs.into_iter().map(|job| scope.spawn(|| job(&done))).collect();
+        while !handles.iter().all(|h| h.is_finished()) {
+            progress(done.load(Ordering::Relaxed));
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        progress(done.load(Ordering::Relaxed));
+        handles.into_iter().map(|h| h.join().expect("an adapter's thread panicked")).collect()
+    })
+}
+
 /// Where a study's fused kernel runs.
 pub enum Runner {
     /// The f64 reference, on every core.

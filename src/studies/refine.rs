@@ -16,10 +16,12 @@
 //! result on any number of threads.
 
 use std::collections::HashMap;
+use std::ops::Range;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
 use crate::fast::FastChain;
 use crate::kinematics::reach::{Grid, Plan, Reduction};
 use crate::kinematics::{self, Frame, Measures};
@@ -49,8 +51,9 @@ pub struct Refine {
     pub max_samples: u64,
 }
 
-/// One round: the samples of the study so far (uniform included) and the volume after it.
-#[derive(Clone, Debug, Serialize)]
+/// One round: the samples of the study (or of its shard) so far, uniform included, and the
+/// volume after it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Round {
     pub samples: u64,
     pub frontier_voxels: u64,
@@ -58,18 +61,101 @@ pub struct Round {
 }
 
 /// What refinement did, for the summary.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Refinement {
     /// The volume of the uniform samples alone.
     pub uniform_volume_m3: f64,
+    /// The rounds; empty for merged shards (each refined its own boundary: see `shards`).
     pub rounds: Vec<Round>,
     /// Whether the last round changed the volume by less than `tolerance` (or left no frontier);
-    /// false when the sample budget ran out first.
+    /// false when the sample budget ran out first. Merged shards: whether every shard converged.
     pub converged: bool,
     pub tolerance: f64,
+    /// The budget, uniform samples included: a shard's is its share of the study's
+    /// ([`Shard::range`](crate::studies::Shard::range) of the study's `max_samples`), merged
+    /// shards' their sum.
     pub max_samples: u64,
     pub refinement_samples: u64,
+    #[serde(skip_deserializing, default = "note")]
     pub note: &'static str,
+    /// Merged shards: what each shard's own refinement did, in shard order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shards: Vec<ShardRefinement>,
+}
+
+/// One shard's refinement, in the summary of merged shards.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ShardRefinement {
+    pub index: u32,
+    /// The shard's uniform samples alone, and after its refinement.
+    pub uniform_volume_m3: f64,
+    pub reachable_volume_m3: f64,
+    pub rounds: Vec<Round>,
+    pub converged: bool,
+    pub refinement_samples: u64,
+}
+
+fn note() -> &'static str {
+    NOTE
+}
+
+impl Refinement {
+    /// The refinement of merged shards (`parts`: each shard's index and refinement), whose
+    /// uniform samples together reach `uniform_volume_m3`. Each shard refined the boundary of its
+    /// own uniform samples, so the merged occupancy is the union of theirs: every voxel in it a
+    /// real configuration's, and at least as many as any shard found. Its `rounds` are empty and
+    /// each shard's are in `shards`; it converged where every shard did. The shards must share
+    /// one tolerance.
+    ///
+    /// ```
+    /// use screwbatch::studies::refine::{Refinement, Round};
+    /// let part = |volume: f64, converged| Refinement {
+    ///     uniform_volume_m3: 1.0,
+    ///     rounds: vec![Round { samples: 150, frontier_voxels: 10, reachable_volume_m3: volume }],
+    ///     converged,
+    ///     tolerance: 0.005,
+    ///     max_samples: 200,
+    ///     refinement_samples: 50,
+    ///     note: screwbatch::studies::refine::NOTE,
+    ///     shards: vec![],
+    /// };
+    /// let m = Refinement::merged(&[(2, part(1.2, false)), (1, part(1.1, true))], 1.05)?;
+    /// assert_eq!((m.max_samples, m.refinement_samples, m.converged), (400, 100, false));
+    /// assert_eq!(m.shards.iter().map(|s| (s.index, s.reachable_volume_m3)).collect::<Vec<_>>(), [(1, 1.1), (2, 1.2)]);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn merged(parts: &[(u32, Refinement)], uniform_volume_m3: f64) -> Result<Refinement> {
+        let bad = |message: String| Error::Shape { input: "shards".into(), message };
+        let first = &parts.first().ok_or_else(|| bad("no refined shard to merge".into()))?.1;
+        if let Some((index, r)) = parts.iter().find(|(_, r)| r.tolerance != first.tolerance) {
+            return Err(bad(format!(
+                "shard {index} refined to a tolerance of {}, beside {}: shards of another study",
+                r.tolerance, first.tolerance
+            )));
+        }
+        let mut shards: Vec<ShardRefinement> = parts
+            .iter()
+            .map(|(index, r)| ShardRefinement {
+                index: *index,
+                uniform_volume_m3: r.uniform_volume_m3,
+                reachable_volume_m3: r.rounds.last().map_or(r.uniform_volume_m3, |x| x.reachable_volume_m3),
+                rounds: r.rounds.clone(),
+                converged: r.converged,
+                refinement_samples: r.refinement_samples,
+            })
+            .collect();
+        shards.sort_by_key(|s| s.index);
+        Ok(Refinement {
+            uniform_volume_m3,
+            rounds: Vec::new(),
+            converged: parts.iter().all(|(_, r)| r.converged),
+            tolerance: first.tolerance,
+            max_samples: parts.iter().map(|(_, r)| r.max_samples).sum(),
+            refinement_samples: parts.iter().map(|(_, r)| r.refinement_samples).sum(),
+            note: NOTE,
+            shards,
+        })
+    }
 }
 
 /// The note every refined summary carries.
@@ -149,13 +235,16 @@ fn empty_neighbours(grid: &Grid, red: &Reduction, v: usize) -> Vec<[f64; 3]> {
     out
 }
 
-/// Refines `red` (the uniform study of `uniform` samples by `plan`) in rounds. `progress`
-/// hears the study's samples so far.
+/// Refines `red` (the uniform samples `uniform` of `plan`: the study's, or a shard's) in rounds,
+/// within `refine.max_samples` samples in all (the shard's share of the study's, for a shard).
+/// A shard's rounds draw their own perturbations (the round's seed mixes in `uniform.start`;
+/// the whole study, from 0, draws as ever). `progress` hears the sample index reached,
+/// `uniform.start` plus the run's samples so far.
 pub fn refine(
     grid: &Grid,
     plan: &Plan,
     red: &mut Reduction,
-    uniform: u64,
+    uniform: Range<u64>,
     refine: &Refine,
     evaluator: &Evaluator,
     mut progress: impl FnMut(u64),
@@ -169,9 +258,9 @@ pub fn refine(
     // index).
     let mut reps: HashMap<usize, Vec<f64>> = HashMap::new();
     let chunk = 1u64 << 16;
-    let mut start = 0;
-    while start < uniform {
-        let end = (start + chunk).min(uniform);
+    let mut start = uniform.start;
+    while start < uniform.end {
+        let end = (start + chunk).min(uniform.end);
         let mut q = vec![0.0; (end - start) as usize * dof];
         q.par_chunks_exact_mut(dof)
             .enumerate()
@@ -187,7 +276,11 @@ pub fn refine(
         start = end;
     }
 
-    let mut total = uniform;
+    let mut total = uniform.end - uniform.start;
+    let stream = match uniform.start {
+        0 => 0,
+        first => pcg_hash(first as u32 ^ pcg_hash((first >> 32) as u32)),
+    };
     let mut rounds = Vec::new();
     let mut converged = false;
     let mut previous = red.occupied();
@@ -211,7 +304,7 @@ pub fn refine(
             frontier = (0..keep).map(|i| frontier[i * len / keep]).collect();
         }
         let n = frontier.len() * PER_VOXEL as usize;
-        let seed = pcg_hash(plan.seed ^ pcg_hash(round.wrapping_add(0x5EED)));
+        let seed = pcg_hash(plan.seed ^ pcg_hash(round.wrapping_add(0x5EED) ^ stream));
         // Per frontier voxel: half its draws step the tip towards an empty neighbour by the
         // damped least-squares inverse of the Jacobian at its representative, then a small
         // perturbation; the other half perturb it alone.
@@ -247,7 +340,7 @@ pub fn refine(
             }
         }
         total += n as u64;
-        progress(total);
+        progress(uniform.start + total);
         let occupied = red.occupied();
         rounds.push(Round {
             samples: total,
@@ -267,8 +360,9 @@ pub fn refine(
         converged,
         tolerance: refine.tolerance,
         max_samples: refine.max_samples,
-        refinement_samples: total - uniform,
+        refinement_samples: total - (uniform.end - uniform.start),
         note: NOTE,
+        shards: Vec::new(),
     }
 }
 

@@ -4,11 +4,12 @@ use super::Workspace;
 use crate::error::{Error, Result};
 use crate::kinematics::reach::{Grid, Reduction};
 use crate::studies::ShardRange;
+use crate::studies::refine::Refinement;
 
 impl Workspace {
-    /// The study that `count` shards merged into ([`merge_shards`]): no samples, no time of its
-    /// own, `backend` "merged".
-    pub fn merged(grid: Grid, reduction: Reduction, count: usize) -> Self {
+    /// The study that `count` shards merged into ([`merge_shards`], [`merge_refinements`]): no
+    /// samples, no time of its own, `backend` "merged".
+    pub fn merged(grid: Grid, reduction: Reduction, refinement: Option<Refinement>, count: usize) -> Self {
         Workspace {
             grid,
             reduction,
@@ -17,7 +18,7 @@ impl Workspace {
             adapter: format!("{count} shards"),
             wall_s: 0.0,
             kernel_s: None,
-            refinement: None,
+            refinement,
         }
     }
 
@@ -62,11 +63,13 @@ impl Workspace {
     }
 }
 
-/// The shards of one uniform study (`shard`, `refine: None`) merged into the single run, bit for
-/// bit: counts, fixed-point sums and the histogram add, maxima and the bounding box take the
-/// extremes. Every shard `1..=count` must be there once; they are merged in their order, and the
-/// occupied voxels read after each (`occupied_at`, for the volume's convergence). Whether the
-/// shards are of the same study (robot, samples, seed, grid) is the caller's to check.
+/// The shards of one study merged: counts, fixed-point sums and the histogram add, maxima and
+/// the bounding box take the extremes, so that the shards of a uniform study (`refine: None`)
+/// merge into the single run bit for bit. Refined shards' refinement counts add too, and their
+/// occupancy is the union of theirs ([`merge_refinements`] says what that refinement did).
+/// Every shard `1..=count` must be there once; they are merged in their order, and the voxels
+/// their uniform samples reach read after each (`occupied_at`, for the volume's convergence).
+/// Whether the shards are of the same study (robot, samples, seed, grid) is the caller's to check.
 pub fn merge_shards(mut shards: Vec<(ShardRange, Reduction)>) -> Result<Reduction> {
     let bad = |message: String| Error::Shape { input: "shards".into(), message };
     shards.sort_by_key(|s| s.0.index);
@@ -88,10 +91,33 @@ pub fn merge_shards(mut shards: Vec<(ShardRange, Reduction)>) -> Result<Reductio
     }
     let mut shards = shards.into_iter();
     let (first, mut merged) = shards.next().expect("one at least");
-    merged.occupied_at = vec![(first.end, merged.occupied())];
+    merged.occupied_at = vec![(first.end, merged.occupied_uniformly())];
     for (range, r) in shards {
         merged.merge(&r)?;
-        merged.occupied_at.push((range.end, merged.occupied()));
+        merged.occupied_at.push((range.end, merged.occupied_uniformly()));
     }
     Ok(merged)
+}
+
+/// What the refinement of merged shards did ([`Refinement::merged`]), from each shard's index
+/// and refinement, on `grid` and the shards' `merged` reduction ([`merge_shards`]): `None` for
+/// the shards of a uniform study, an error where some shards were refined and some not.
+pub fn merge_refinements(
+    grid: &Grid,
+    merged: &Reduction,
+    parts: Vec<(u32, Option<Refinement>)>,
+) -> Result<Option<Refinement>> {
+    let refined: Vec<(u32, Refinement)> = parts.iter().filter_map(|(k, r)| Some((*k, r.clone()?))).collect();
+    if refined.is_empty() {
+        return Ok(None);
+    }
+    if let Some((k, _)) = parts.iter().find(|(_, r)| r.is_none()) {
+        return Err(Error::Shape {
+            input: "shards".into(),
+            message: format!(
+                "shard {k} is uniform (no refinement) beside refined shards: shards of another study"
+            ),
+        });
+    }
+    Refinement::merged(&refined, merged.occupied_uniformly() as f64 * grid.voxel.powi(3)).map(Some)
 }

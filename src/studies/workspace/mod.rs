@@ -14,13 +14,13 @@ mod options;
 mod run;
 mod summary;
 
-pub use merge::merge_shards;
+pub use merge::{merge_refinements, merge_shards};
 pub use options::{
     DEFAULT_SIGMA_THRESHOLD, MAX_SAMPLES, MAX_SAVED_BYTES, Options, REFINE_BUDGET, SAMPLE_TAIL,
 };
-#[cfg(feature = "gpu")]
-pub use run::run_gpu;
 pub use run::{histogram_max, run, run_cpu, run_fast, sample_row};
+#[cfg(feature = "gpu")]
+pub use run::{run_gpu, run_gpus};
 pub use summary::{BoundingBox, NearSingular, Percentiles, Run, Study, StudyMeasures, Summary, VolumeAt};
 
 pub use crate::kinematics::reach::{Grid, Plan, Reduction, Sample, reach_bound};
@@ -39,7 +39,7 @@ pub struct Workspace {
     pub adapter: String,
     pub wall_s: f64,
     /// The GPU's own time in the study's kernels, by timestamp queries where the adapter has
-    /// them; `None` on the CPU.
+    /// them (summed over the adapters of a split study); `None` on the CPU.
     pub kernel_s: Option<f64>,
     /// What the boundary refinement did, where it ran.
     pub refinement: Option<Refinement>,

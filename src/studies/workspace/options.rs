@@ -23,7 +23,8 @@ pub struct Options {
     /// `None` is the uniform study alone.
     pub refine: Option<Refine>,
     /// Run only this range of the `samples` indices, for `screwbatch merge` to join
-    /// ([`crate::studies::Shard`]); a uniform study only (`refine: None`).
+    /// ([`crate::studies::Shard`]). A refined shard refines the boundary of its own uniform
+    /// samples, within its share of `max_samples` ([`Options::refinement`]).
     pub shard: Option<Shard>,
 }
 
@@ -46,6 +47,29 @@ impl Options {
     /// The sample indices this run takes: `[0, samples)`, or its shard's range.
     pub fn range(&self) -> (u64, u64) {
         self.shard.map_or((0, self.samples), |s| s.range(self.samples))
+    }
+
+    /// The refinement this run makes: `refine`, or for a shard its share of the budget (the
+    /// shard's range of `max_samples`, so that the shards' budgets add up to the study's).
+    ///
+    /// ```
+    /// use screwbatch::studies::Shard;
+    /// use screwbatch::studies::workspace::Options;
+    /// let study = Options::new(1000); // refined within 2000 samples in all
+    /// let shard = |index| Options { shard: Some(Shard { index, count: 3 }), ..study.clone() };
+    /// let budgets: Vec<u64> = (1..=3).map(|k| shard(k).refinement().unwrap().max_samples).collect();
+    /// assert_eq!(budgets, [666, 667, 667]);
+    /// assert_eq!(study.refinement().unwrap().max_samples, 2000);
+    /// ```
+    pub fn refinement(&self) -> Option<Refine> {
+        let r = self.refine?;
+        Some(match self.shard {
+            Some(s) => {
+                let (first, end) = s.range(r.max_samples);
+                Refine { max_samples: end - first, ..r }
+            }
+            None => r,
+        })
     }
 
     /// Where the occupied volume is read: N/4, N/2 and N, or a shard's end.
@@ -109,13 +133,6 @@ pub(super) fn check(options: &Options, dof: usize) -> Result<()> {
     }
     if options.samples > MAX_SAMPLES {
         return Err(Error::parameter("samples", options.samples, format!("at most {MAX_SAMPLES} per study")));
-    }
-    if options.shard.is_some() && options.refine.is_some() {
-        return Err(Error::parameter(
-            "shard",
-            "with refinement",
-            "a shard runs a uniform study (no refinement): refined shards do not merge yet",
-        ));
     }
     if let Some(r) = &options.refine {
         if !(r.tolerance > 0.0 && r.tolerance < 1.0) {

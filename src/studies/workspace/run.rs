@@ -71,10 +71,10 @@ fn on_cpu(
             red.occupied_at.push((end, red.occupied()));
         }
     }
+    let (first, end) = options.range();
     let refinement = options
-        .refine
-        .as_ref()
-        .map(|r| refine::refine(&grid, &plan, &mut red, options.samples, r, &evaluator, &mut progress));
+        .refinement()
+        .map(|r| refine::refine(&grid, &plan, &mut red, first..end, &r, &evaluator, &mut progress));
     Ok(Workspace {
         refinement,
         grid,
@@ -214,22 +214,130 @@ pub fn run_gpu(
     let mut progress = progress;
     let mut reduced = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, &mut progress)?;
     reduced.reduction.occupied_at.truncate(options.checkpoints().len());
-    // The refinement rounds run on the fast CPU path (f32, as the kernel is): they are a few
-    // boundary voxels' worth of samples, where the uniform study is millions.
-    let refinement = options.refine.as_ref().map(|r| {
+    let adapter = ctx.adapter().name.clone();
+    Ok(refined_on_cpu(chain, options, grid, plan, reduced, adapter, start, progress))
+}
+
+/// The GPU study's end: the refinement rounds on the fast CPU path (f32, as the kernel is: they
+/// are a few boundary voxels' worth of samples, where the uniform study is millions).
+#[cfg(feature = "gpu")]
+#[allow(clippy::too_many_arguments)]
+fn refined_on_cpu(
+    chain: &Chain,
+    options: &Options,
+    grid: Grid,
+    plan: Plan,
+    mut reduced: crate::gpu::workspace::Reduced,
+    adapter: String,
+    start: Instant,
+    mut progress: impl FnMut(u64),
+) -> Workspace {
+    let refinement = options.refinement().map(|r| {
         let evaluator = Evaluator::Fast(chain, crate::fast::FastChain::new(chain));
-        refine::refine(&grid, &plan, &mut reduced.reduction, options.samples, r, &evaluator, &mut progress)
+        let (first, end) = options.range();
+        refine::refine(&grid, &plan, &mut reduced.reduction, first..end, &r, &evaluator, &mut progress)
     });
-    Ok(Workspace {
+    Workspace {
         refinement,
         grid,
         reduction: reduced.reduction,
         samples: reduced.samples,
         backend: "gpu".into(),
-        adapter: ctx.adapter().name.clone(),
+        adapter,
         wall_s: start.elapsed().as_secs_f64(),
         kernel_s: reduced.kernel_s,
-    })
+    }
+}
+
+/// The study on the GPU, split over several adapters at once (`--adapters all`): each range
+/// between checkpoints (N/4, N/2, N; a shard's range) in equal parts, one per adapter. Their
+/// reductions merge exactly (counts, fixed-point sums and the histogram add, maxima take the
+/// extremes), the occupancy is read at each checkpoint, and the refinement follows on the fast
+/// CPU path as for one adapter. Where the adapters place every sample alike, this is the
+/// one-adapter study, bit for bit. The parts are equal, so the slowest adapter sets the pace.
+#[cfg(feature = "gpu")]
+pub fn run_gpus(
+    contexts: &[crate::gpu::GpuContext],
+    chain: &Chain,
+    options: &Options,
+    mut progress: impl FnMut(u64),
+) -> Result<Workspace> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    check(options, chain.dof())?;
+    if contexts.is_empty() {
+        return Err(crate::error::Error::NoAdapter { detail: " to split the study over".into() });
+    }
+    let start = Instant::now();
+    let grid = Grid::around(chain, options.voxel)?;
+    let plan = Plan::new(chain, options.sampler, options.seed)?;
+    let hist_max = histogram_max(chain, &plan, options.samples);
+    let (first, stops) = (options.range().0, options.checkpoints());
+    let parts = contexts.len() as u64;
+    // Adapter `a`'s part of the range `lo..stop`.
+    let part =
+        |lo: u64, stop: u64, a: u64| (lo + (stop - lo) * a / parts, lo + (stop - lo) * (a + 1) / parts);
+    let (grid_ref, plan_ref, stops_ref) = (&grid, &plan, &stops);
+    let jobs: Vec<_> = contexts
+        .iter()
+        .enumerate()
+        .map(|(a, ctx)| {
+            move |done: &AtomicU64| -> Result<Vec<crate::gpu::workspace::Reduced>> {
+                let gpu_chain = crate::gpu::GpuChain::new(ctx, chain, crate::gpu::Precision::F32)?;
+                let mut lo = first;
+                let mut out = Vec::new();
+                for &stop in stops_ref {
+                    let (from, to) = part(lo, stop, a as u64);
+                    lo = stop;
+                    if from == to {
+                        let reduction = Reduction::new(grid_ref, options.hist_bins, hist_max);
+                        let samples = options.save_samples.then(Vec::new);
+                        out.push(crate::gpu::workspace::Reduced { reduction, samples, kernel_s: None });
+                        continue;
+                    }
+                    let request = crate::gpu::workspace::Request {
+                        grid: grid_ref,
+                        plan: plan_ref,
+                        first: from,
+                        samples: to - from,
+                        hist_bins: options.hist_bins,
+                        hist_max,
+                        sigma_threshold: options.sigma_threshold,
+                        save_samples: options.save_samples,
+                        checkpoints: [to; 3],
+                    };
+                    let mut last = from;
+                    out.push(crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, |at| {
+                        done.fetch_add(at - last, Ordering::Relaxed);
+                        last = at;
+                    })?);
+                }
+                Ok(out)
+            }
+        })
+        .collect();
+    let mut runs = crate::studies::on_threads(jobs, first, &mut progress)?;
+    // Checkpoint by checkpoint, each adapter's part in index order.
+    let mut merged = crate::gpu::workspace::Reduced {
+        reduction: Reduction::new(&grid, options.hist_bins, hist_max),
+        samples: options.save_samples.then(Vec::new),
+        kernel_s: None,
+    };
+    for (k, &stop) in stops.iter().enumerate() {
+        for run in runs.iter_mut() {
+            let part = &mut run[k];
+            merged.reduction.merge(&part.reduction)?;
+            if let (Some(all), Some(own)) = (merged.samples.as_mut(), part.samples.take()) {
+                all.extend(own);
+            }
+            if let Some(s) = part.kernel_s {
+                merged.kernel_s = Some(merged.kernel_s.unwrap_or(0.0) + s);
+            }
+        }
+        merged.reduction.occupied_at.push((stop, merged.reduction.occupied()));
+    }
+    let names: Vec<String> =
+        contexts.iter().map(|c| format!("{} ({})", c.adapter().name, c.adapter().backend)).collect();
+    Ok(refined_on_cpu(chain, options, grid, plan, merged, names.join(" + "), start, progress))
 }
 
 /// One saved sample: q, then [`SAMPLE_TAIL`](super::SAMPLE_TAIL); the quaternion `(w, x, y, z)` with `w ≥ 0`.
