@@ -1,9 +1,16 @@
 //! Boundary refinement of the workspace study. Plain Monte Carlo reaches the boundary voxels
 //! last, because few configurations put the tip there: after the uniform samples, refinement
 //! draws configurations near those whose tip landed in a boundary voxel (an occupied voxel with
-//! an empty face neighbour), perturbed in joint space and clamped to the limits, in rounds,
-//! until the occupied volume changes by less than a tolerance from one round to the next or
-//! the sample budget is spent.
+//! an empty face neighbour), moved in joint space towards an empty neighbour and perturbed,
+//! clamped to the limits, in rounds, until the occupied volume changes by less than a tolerance
+//! from one round to the next or the sample budget is spent.
+//!
+//! A round draws [`PER_VOXEL`] configurations per frontier voxel on average: up to [`ACTIVE`]
+//! for a voxel that is new or whose draws found a new voxel in the round before, the rest
+//! spread over the others (late on, mostly the outer surface, which no configuration passes).
+//! Each voxel's draws take three starts in turn from its representative (its latest sample):
+//! Newton (damped least-squares) steps of the tip towards an empty neighbour's centre, the
+//! first-order step of one voxel towards it, each perturbed a little; and a wider perturbation.
 //!
 //! Every refinement sample is a real evaluation of forward kinematics (and the measures) at a
 //! configuration within the limits, so refinement never adds a voxel that no configuration
@@ -32,15 +39,23 @@ use crate::sampling::{pcg_hash, random_bits, unit};
 /// The default `tolerance`: 0.5% change of volume between rounds.
 pub const DEFAULT_TOLERANCE: f64 = 0.005;
 
-/// Perturbed configurations drawn per frontier voxel per round.
-pub const PER_VOXEL: u64 = 4;
+/// Draws per frontier voxel and round, on average.
+pub const PER_VOXEL: u64 = 8;
 
-/// The perturbation's scale, as a fraction of each joint's range: log-uniform between these,
-/// so that each round probes both the next voxel and a few voxels away.
-const SCALE: (f64, f64) = (0.002, 0.05);
+/// The most draws of an active voxel in a round: one that is new or whose draws reached a new
+/// voxel in the round before. The other voxels (most of them, late on: the outer surface, whose
+/// empty neighbours no configuration reaches) share the rest of the round, one draw at least.
+pub const ACTIVE: u64 = 16;
 
-/// The perturbation after a step towards an empty neighbour: smaller, around the step.
-const DIRECTED_SCALE: (f64, f64) = (0.0002, 0.01);
+/// Damped least-squares steps of the tip towards an empty neighbour's centre, per draw's start.
+const NEWTON_STEPS: usize = 2;
+
+/// The perturbation after the steps, as a fraction of each joint's range: log-uniform between
+/// these.
+const SCALE: (f64, f64) = (0.0002, 0.01);
+
+/// The exploring draws' perturbation: wider, to probe both the next voxel and a few voxels away.
+const WIDE: (f64, f64) = (0.002, 0.05);
 
 /// How far to refine.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -284,59 +299,104 @@ pub fn refine(
     let mut rounds = Vec::new();
     let mut converged = false;
     let mut previous = red.occupied();
+    // The voxels whose draws found a new voxel in the last round, and the voxels found.
+    let mut active = std::collections::HashSet::new();
     for round in 0u32.. {
         let mut frontier: Vec<usize> = reps.keys().copied().filter(|&v| on_boundary(grid, red, v)).collect();
         frontier.sort_unstable();
         // Voxels no longer on the boundary need no representative.
         reps.retain(|v, _| frontier.binary_search(v).is_ok());
-        let budget = refine.max_samples.saturating_sub(total) / PER_VOXEL;
         if frontier.is_empty() {
             converged = true;
             break;
         }
-        if budget == 0 {
-            break;
+        let left = refine.max_samples.saturating_sub(total);
+        let (idle, busy) = frontier
+            .iter()
+            .fold((0, 0), |(i, b), v| if active.contains(v) { (i, b + 1) } else { (i + 1, b) });
+        // A round draws PER_VOXEL per frontier voxel (fewer while that would take more than
+        // half of what is left, so that a large frontier leaves rounds to come): up to ACTIVE
+        // of them per active voxel (none in the first round), the rest spread over the others.
+        let count = frontier.len() as u64;
+        let mut size = PER_VOXEL * count;
+        while size > count && size > left / 2 {
+            size = (size / 2).max(count);
         }
-        if (frontier.len() as u64) > budget {
+        let per_active = if busy == 0 { 0 } else { ACTIVE.min(size.saturating_sub(idle) / busy).max(1) };
+        let per_idle = if idle == 0 { 0 } else { (size.saturating_sub(busy * per_active) / idle).max(1) };
+        let draws_of = |v: &usize| if active.contains(v) { per_active } else { per_idle };
+        let mut wanted: u64 = frontier.iter().map(draws_of).sum();
+        let thinned = wanted > left;
+        while wanted > left && !frontier.is_empty() {
             // The last round's budget, spread evenly over the frontier rather than spent on the
             // lowest voxel indices (the bottom of the grid).
-            let (len, keep) = (frontier.len(), budget as usize);
+            let len = frontier.len();
+            let keep = ((len as u64 * left / wanted) as usize).min(len - 1);
             frontier = (0..keep).map(|i| frontier[i * len / keep]).collect();
+            wanted = frontier.iter().map(draws_of).sum();
         }
-        let n = frontier.len() * PER_VOXEL as usize;
+        if frontier.is_empty() {
+            break;
+        }
+        // Frontier voxel i draws samples offsets[i]..offsets[i + 1].
+        let mut offsets = vec![0usize];
+        offsets.extend(frontier.iter().scan(0usize, |at, v| {
+            *at += draws_of(v) as usize;
+            Some(*at)
+        }));
+        let n = wanted as usize;
         let seed = pcg_hash(plan.seed ^ pcg_hash(round.wrapping_add(0x5EED) ^ stream));
-        // Per frontier voxel: half its draws step the tip towards an empty neighbour by the
-        // damped least-squares inverse of the Jacobian at its representative, then a small
-        // perturbation; the other half perturb it alone.
-        let steps: Vec<Vec<Vec<f64>>> = frontier
+        // Per frontier voxel and empty neighbour, two starts: where its representative goes by
+        // damped least-squares (Newton) steps of the tip towards that neighbour's centre, within
+        // the limits, and by the first-order step of one voxel towards it.
+        let steps: Vec<Vec<(Vec<f64>, Vec<f64>)>> = frontier
             .par_iter()
             .map(|&v| {
+                let (_, centre) = grid.centre(v);
                 let base = &reps[&v];
                 let j = kinematics::jacobian(evaluator.chain(), base, Frame::WorldAligned);
                 empty_neighbours(grid, red, v)
                     .iter()
-                    .map(|d| towards(&j, &(nalgebra::Vector3::from(*d) * grid.voxel)))
+                    .map(|d| {
+                        let target =
+                            nalgebra::Vector3::from(centre) + nalgebra::Vector3::from(*d) * grid.voxel;
+                        let axis: Vec<f64> = base
+                            .iter()
+                            .zip(towards(&j, &(nalgebra::Vector3::from(*d) * grid.voxel)))
+                            .map(|(b, s)| b + s)
+                            .collect();
+                        (newton(evaluator.chain(), plan, base, &target), axis)
+                    })
                     .collect()
             })
             .collect();
         let mut q = vec![0.0; n * dof];
+        let source = |k: usize| offsets.partition_point(|&o| o <= k) - 1;
+        // Each voxel's draws (counted on from one round to the next) take in turn: the Newton
+        // steps towards one of its empty neighbours (in turn), the first-order step of one
+        // voxel towards it, each then perturbed a little; and a wider perturbation of the
+        // representative, to explore.
         q.par_chunks_exact_mut(dof).enumerate().for_each(|(k, row)| {
-            let (i, draw) = (k / PER_VOXEL as usize, k % PER_VOXEL as usize);
-            let base = &reps[&frontier[i]];
-            let directed = draw % 2 == 0 && !steps[i].is_empty();
-            let start: Vec<f64> = if directed {
-                let step = &steps[i][(draw / 2 + round as usize) % steps[i].len()];
-                base.iter().zip(step).map(|(b, s)| b + s).collect()
-            } else {
-                base.clone()
-            };
-            perturb(plan, seed, k as u32, &start, if directed { DIRECTED_SCALE } else { SCALE }, row);
+            let i = source(k);
+            let draw = k - offsets[i] + round as usize;
+            let (newton, step) = &steps[i][draw % steps[i].len()];
+            match draw % 3 {
+                0 => perturb(plan, seed, k as u32, newton, SCALE, row),
+                1 => perturb(plan, seed, k as u32, step, SCALE, row),
+                _ => perturb(plan, seed, k as u32, &reps[&frontier[i]], WIDE, row),
+            }
         });
+        active.clear();
         for (k, (pose, m)) in evaluator.evaluate(&q, dof).iter().enumerate() {
+            let new = grid.cell(&[pose.p.x, pose.p.y, pose.p.z]).is_some_and(|v| !red.is_occupied(v));
             // The voxel's representative becomes its latest sample: the next round walks on
             // from there rather than from the same configuration again.
             if let Some(v) = red.add_refined(grid, pose, m) {
                 reps.insert(v, q[k * dof..(k + 1) * dof].to_vec());
+                if new {
+                    active.insert(v);
+                    active.insert(frontier[source(k)]);
+                }
             }
         }
         total += n as u64;
@@ -349,6 +409,10 @@ pub fn refine(
         });
         let change = (occupied - previous) as f64 / occupied.max(1) as f64;
         previous = occupied;
+        if thinned {
+            // The budget is spent, and a thinned round says nothing of convergence.
+            break;
+        }
         if change < refine.tolerance {
             converged = true;
             break;
@@ -364,6 +428,20 @@ pub fn refine(
         note: NOTE,
         shards: Vec::new(),
     }
+}
+
+/// `q` moved towards putting the tip at `target`: [`NEWTON_STEPS`] damped least-squares steps
+/// ([`towards`]), each clamped to the limits.
+fn newton(chain: &Chain, plan: &Plan, q: &[f64], target: &nalgebra::Vector3<f64>) -> Vec<f64> {
+    let mut q = q.to_vec();
+    for _ in 0..NEWTON_STEPS {
+        let p = kinematics::fk_space(chain, &q).p;
+        let step = towards(&kinematics::jacobian(chain, &q, Frame::WorldAligned), &(target - p));
+        for ((x, s), l) in q.iter_mut().zip(&step).zip(&plan.limits) {
+            *x = (*x + s).clamp(l.lower, l.upper);
+        }
+    }
+    q
 }
 
 /// The joint step that moves the tip by `dp` to first order: the damped least-squares inverse
