@@ -12,8 +12,8 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, V3, add, array, cross, dot, mat_t_vec, mat_vec, scale, sincos, skew, skew_mul, sub,
-    transpose, with_best_simd,
+    F, LANES, M3, Simd, V3, add, array, cross, dot, mat_t_vec, mat_vec, scale, sincos, skew, skew_mul, sub,
+    transpose, with_simd_up_to,
 };
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
@@ -286,7 +286,11 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
         for (b, out) in out.chunks_mut(LANES * out_len.max(1)).enumerate() {
             let at = task * TASK + b * LANES;
             let count = out.len() / out_len.max(1);
-            let ok = with_best_simd(
+            // CRBA compiled for AVX-512 ran at half its AVX2 speed on the same AMD EPYC
+            // (BENCHMARKS.md, 2026-12-21): it takes AVX2 there.
+            let cap = if algo == Algorithm::Crba { Simd::Avx2 } else { Simd::Avx512 };
+            let ok = with_simd_up_to(
+                cap,
                 #[inline(always)]
                 || {
                     scratch.gather(

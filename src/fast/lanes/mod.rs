@@ -188,6 +188,13 @@ impl Simd {
 /// that all of it is inlined into, and compiled for, that instruction set.
 #[inline(always)]
 pub fn with_best_simd<R>(f: impl FnOnce() -> R) -> R {
+    with_simd_up_to(Simd::Avx512, f)
+}
+
+/// [`with_best_simd`], at most at `cap`: for a kernel that runs faster compiled for a narrower
+/// instruction set (CRBA: AVX2 on a machine with AVX-512).
+#[inline(always)]
+pub fn with_simd_up_to<R>(cap: Simd, f: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx512f")]
@@ -198,13 +205,17 @@ pub fn with_best_simd<R>(f: impl FnOnce() -> R) -> R {
         fn avx2<R>(f: impl FnOnce() -> R) -> R {
             f()
         }
-        match Simd::chosen() {
+        match Simd::chosen().min(cap) {
             // SAFETY: Simd::chosen found AVX-512F on this CPU.
             Simd::Avx512 => return unsafe { avx512(f) },
-            // SAFETY: Simd::chosen found AVX2 and FMA on this CPU.
-            Simd::Avx2 => return unsafe { avx2(f) },
-            Simd::Baseline => {}
+            // SAFETY: Simd::chosen found AVX2 and FMA on this CPU (AVX-512 implies neither, so
+            // a capped AVX-512 machine is checked for them too).
+            Simd::Avx2 if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") => {
+                return unsafe { avx2(f) };
+            }
+            _ => {}
         }
     }
+    let _ = cap;
     f()
 }
