@@ -329,8 +329,9 @@ impl Mapper for Split<'_> {
             .iter_mut()
             .enumerate()
             .map(|(a, map)| {
-                let a = a as u64;
-                let (lo, hi) = (from + (to - from) * a / parts, from + (to - from) * (a + 1) / parts);
+                // The (a + 1)-th of `parts` shards of the range.
+                let (lo, hi) = Shard { index: a as u32 + 1, count: parts as u32 }.range(to - from);
+                let (lo, hi) = (from + lo, from + hi);
                 move |done: &AtomicU64| {
                     let mut last = lo;
                     map.advance(lo, hi, &mut |at| {

@@ -196,26 +196,43 @@ pub fn run_gpu(
     let grid = Grid::around(chain, options.voxel)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let gpu_chain = crate::gpu::GpuChain::new(ctx, chain, crate::gpu::Precision::F32)?;
-    let request = crate::gpu::workspace::Request {
-        grid: &grid,
-        plan: &plan,
-        first: options.range().0,
-        samples: options.range().1 - options.range().0,
-        hist_bins: options.hist_bins,
-        hist_max: histogram_max(chain, &plan, options.samples),
-        sigma_threshold: options.sigma_threshold,
-        save_samples: options.save_samples,
-        checkpoints: match options.shard {
-            // One reading at the shard's end (the other two read the same).
-            Some(_) => [options.range().1; 3],
-            None => super::options::checkpoints(options.samples),
-        },
+    let (first, end) = options.range();
+    let checkpoints = match options.shard {
+        // One reading at the shard's end (the other two read the same).
+        Some(_) => [end; 3],
+        None => super::options::checkpoints(options.samples),
     };
+    let hist_max = histogram_max(chain, &plan, options.samples);
+    let request = gpu_request(options, &grid, &plan, hist_max, first..end, checkpoints);
     let mut progress = progress;
     let mut reduced = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, &mut progress)?;
     reduced.reduction.occupied_at.truncate(options.checkpoints().len());
     let adapter = ctx.adapter().name.clone();
     Ok(refined_on_cpu(chain, options, grid, plan, reduced, adapter, start, progress))
+}
+
+/// What the fused kernel takes for the samples `range` of a study, the occupancy read at
+/// `checkpoints`.
+#[cfg(feature = "gpu")]
+fn gpu_request<'a>(
+    options: &Options,
+    grid: &'a Grid,
+    plan: &'a Plan,
+    hist_max: f64,
+    range: std::ops::Range<u64>,
+    checkpoints: [u64; 3],
+) -> crate::gpu::workspace::Request<'a> {
+    crate::gpu::workspace::Request {
+        grid,
+        plan,
+        first: range.start,
+        samples: range.end - range.start,
+        hist_bins: options.hist_bins,
+        hist_max,
+        sigma_threshold: options.sigma_threshold,
+        save_samples: options.save_samples,
+        checkpoints,
+    }
 }
 
 /// The GPU study's end: the refinement rounds on the fast CPU path (f32, as the kernel is: they
@@ -273,9 +290,11 @@ pub fn run_gpus(
     let hist_max = histogram_max(chain, &plan, options.samples);
     let (first, stops) = (options.range().0, options.checkpoints());
     let parts = contexts.len() as u64;
-    // Adapter `a`'s part of the range `lo..stop`.
-    let part =
-        |lo: u64, stop: u64, a: u64| (lo + (stop - lo) * a / parts, lo + (stop - lo) * (a + 1) / parts);
+    // Adapter `a`'s part of the range `lo..stop`: the (a + 1)-th of `parts` shards of it.
+    let part = |lo: u64, stop: u64, a: u64| {
+        let (from, to) = crate::studies::Shard { index: a as u32 + 1, count: parts as u32 }.range(stop - lo);
+        (lo + from, lo + to)
+    };
     let (grid_ref, plan_ref, stops_ref) = (&grid, &plan, &stops);
     let jobs: Vec<_> = contexts
         .iter()
@@ -294,17 +313,7 @@ pub fn run_gpus(
                         out.push(crate::gpu::workspace::Reduced { reduction, samples, kernel_s: None });
                         continue;
                     }
-                    let request = crate::gpu::workspace::Request {
-                        grid: grid_ref,
-                        plan: plan_ref,
-                        first: from,
-                        samples: to - from,
-                        hist_bins: options.hist_bins,
-                        hist_max,
-                        sigma_threshold: options.sigma_threshold,
-                        save_samples: options.save_samples,
-                        checkpoints: [to; 3],
-                    };
+                    let request = gpu_request(options, grid_ref, plan_ref, hist_max, from..to, [to; 3]);
                     let mut last = from;
                     out.push(crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, |at| {
                         done.fetch_add(at - last, Ordering::Relaxed);
