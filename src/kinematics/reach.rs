@@ -436,8 +436,9 @@ impl Plan {
         Ok(Self { sampler, directions, limits: chain.sampling_limits()?, seed: sampling::seed_word(seed) })
     }
 
-    /// Configuration `index`, rounded to f32 as on the device, so that every backend sees one
-    /// configuration.
+    /// Configuration `index` as the device computes it: `lower + (upper − lower) u` in f32 from
+    /// the f32 limits (`joint_value` in `shaders/workspace.wgsl`), so that every backend sees
+    /// one configuration to the bit.
     ///
     /// ```
     /// use screwbatch::Chain;
@@ -445,26 +446,44 @@ impl Plan {
     /// use screwbatch::sampling::Sampler;
     /// let panda = Chain::builtin("panda")?;
     /// let plan = Plan::new(&panda, Sampler::Random, 0)?;
-    /// let (mut a, mut b) = (vec![0.0; 7], vec![0.0; 7]);
+    /// let (mut a, mut b) = (vec![0.0; 7], vec![0.0f32; 7]);
     /// plan.configuration(41, &mut a);
-    /// plan.configuration(41, &mut b);
-    /// assert_eq!(a, b); // a pure function of (seed, index)
-    /// assert!(a.iter().all(|&x| x as f32 as f64 == x)); // rounded to f32, as on the device
-    /// assert!(a.iter().zip(panda.bounds()).all(|(x, (lo, hi))| lo <= *x && *x <= hi));
+    /// plan.configuration_f32(41, &mut b);
+    /// assert!(a.iter().zip(&b).all(|(x, y)| *x == f64::from(*y))); // the device's f32s, widened
+    /// assert!(a.iter().zip(panda.bounds()).all(|(x, (lo, hi))| lo - 1e-6 <= *x && *x <= hi + 1e-6));
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn configuration(&self, index: u32, q: &mut [f64]) {
-        crate::model::configurations::configuration_with(
-            self.sampler,
-            &self.directions,
-            &self.limits,
-            self.seed,
-            index,
-            q,
-        );
-        for x in q.iter_mut() {
-            *x = *x as f32 as f64;
+        for (j, x) in q.iter_mut().enumerate().take(self.limits.len()) {
+            *x = f64::from(self.joint_value(index, j));
         }
+    }
+
+    /// [`Self::configuration`] in f32, a pure function of `(seed, index)`.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::reach::Plan;
+    /// use screwbatch::sampling::Sampler;
+    /// let plan = Plan::new(&Chain::builtin("panda")?, Sampler::Sobol, 3)?;
+    /// let (mut a, mut b) = ([0.0f32; 7], [0.0f32; 7]);
+    /// plan.configuration_f32(41, &mut a);
+    /// plan.configuration_f32(41, &mut b);
+    /// assert_eq!(a, b);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn configuration_f32(&self, index: u32, q: &mut [f32]) {
+        for (j, x) in q.iter_mut().enumerate().take(self.limits.len()) {
+            *x = self.joint_value(index, j);
+        }
+    }
+
+    /// Coordinate `j` of configuration `index`, in f32 as on the device.
+    fn joint_value(&self, index: u32, j: usize) -> f32 {
+        let u =
+            sampling::unit(sampling::sample_bits(self.sampler, &self.directions, self.seed, index, j as u32));
+        let (lo, hi) = (self.limits[j].lower as f32, self.limits[j].upper as f32);
+        lo + (hi - lo) * u as f32
     }
 
     /// Sample `index` by the reference: q, then FK, the world-aligned Jacobian and its measures.
