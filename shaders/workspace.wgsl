@@ -212,6 +212,11 @@ fn ang2pix_ring(nside: u32, z: f32, phi: f32) -> u32 {
     return u32(12 * n * n - 2 * ir * (ir + 1) + ip);
 }
 
+// a · b, summed x first.
+fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
 fn frame_vector(pixel: u32, k: u32) -> vec3<f32> {
     let at = ws.frames_at + 9u * pixel + 3u * k;
     return vec3<f32>(limits[at], limits[at + 1u], limits[at + 2u]);
@@ -257,15 +262,18 @@ fn capability(@builtin(global_invocation_id) gid: vec3<u32>) {
     let v = c.x + ws.dims.x * (c.y + ws.dims.y * c.z);
 
     // The pixel of the tool's z, and the roll of its x from the pixel's frame carried onto z.
+    // Every sum is written out and every arctangent is ours (common/trig.wgsl), so that the
+    // fast path's twin (src/fast/capability.rs) computes each operation alike.
     let zt = h.r[2];
-    let pixel = ang2pix_ring(ws.nside, zt.z / length(zt), atan2(zt.y, zt.x));
-    let d = normalize(zt);
+    let norm = sqrt(dot3(zt, zt));
+    let pixel = ang2pix_ring(ws.nside, zt.z / norm, atan2_f32(zt.y, zt.x));
+    let d = zt / norm;
     let x = h.r[0];
     let e_theta = frame_vector(pixel, 0u);
     let e_phi = frame_vector(pixel, 1u);
     let centre = frame_vector(pixel, 2u);
-    let k = dot(x, centre) / (1.0 + dot(centre, d));
-    let roll = atan2(dot(x, e_phi) - k * dot(e_phi, d), dot(x, e_theta) - k * dot(e_theta, d));
+    let k = dot3(x, centre) / (1.0 + dot3(centre, d));
+    let roll = atan2_f32(dot3(x, e_phi) - k * dot3(e_phi, d), dot3(x, e_theta) - k * dot3(e_theta, d));
     var lo = roll;
     var hi = roll;
     if (ws.sweep == 1u) {

@@ -14,6 +14,7 @@ use screwbatch::kinematics::capability::{
 use screwbatch::kinematics::fk_space;
 use screwbatch::lie::Pose;
 use screwbatch::model::urdf;
+use screwbatch::sampling::Sampler;
 use screwbatch::studies::capability::{self, Options};
 use screwbatch::studies::workspace::Plan;
 
@@ -243,39 +244,65 @@ fn bits_apart(a: &CapabilityMap, b: &CapabilityMap) -> (u64, u64, u64) {
 }
 
 /// The GPU's fused kernel against the fast path on the same samples, at 5 cm and 192 × 12
-/// cells, sizes that no chunk divides: both take f32 forward kinematics (the kernels' roundings
-/// differ by ~1e-6), so the maps may differ only where a tip lies within that of a voxel face or
-/// a cell edge, and every other sample OR-s the same bits. Allowed: 1e-4 of the bits, and the
-/// voxels' counts to within as many samples.
+/// cells, sizes that no chunk divides: the Panda (its roll sweep) and the UR5e by Sobol, the
+/// PR2's gripper (a prismatic torso, a coupled mimic joint, no sweep) at random. The fast path
+/// is the kernel's twin operation for operation (`src/fast/capability.rs`), so where the driver
+/// rounds each f32 operation as written (lavapipe and GL's llvmpipe:
+/// `common::gpu::rounds_as_written`) the maps are the same to the bit: every bit, every count,
+/// every checkpoint. A driver that contracts a·b + c into one rounding (SPIR-V allows it) may
+/// differ where a tip lies within f32 rounding of a voxel face or a cell edge: there 1e-4 of
+/// the bits, and the counts within as many samples.
 #[test]
-fn the_gpu_map_matches_the_fast_path_on_the_same_samples() {
+fn the_gpu_map_is_the_fast_paths_to_the_bit_on_the_same_samples() {
     let Some(ctx) = common::gpu::context() else {
         eprintln!("no GPU adapter: skipped");
         return;
     };
-    for (name, samples) in [("panda", 300_001), ("ur5e", 99_999)] {
-        let chain = screwbatch::Chain::builtin(name).unwrap();
-        let options = Options { max_samples: samples, ..Options::new(samples) };
+    let exact = common::gpu::rounds_as_written(ctx);
+    let pr2 = format!("{}/tests/data/urdf/pr2.urdf", env!("CARGO_MANIFEST_DIR"));
+    let gripper =
+        urdf::chain_from_file(std::path::Path::new(&pr2), Some("r_gripper_l_finger_tip_link")).unwrap();
+    assert!(gripper.is_coupled());
+    let cases = [
+        (screwbatch::Chain::builtin("panda").unwrap(), 300_001, Sampler::Sobol),
+        (screwbatch::Chain::builtin("ur5e").unwrap(), 99_999, Sampler::Sobol),
+        (gripper, 60_013, Sampler::Random),
+    ];
+    for (chain, samples, sampler) in cases {
+        let name = chain.name().to_string();
+        let seed = common::Rng::fresh(&format!("capability gpu {name}")).next_u64();
+        let options = Options { max_samples: samples, sampler, seed, ..Options::new(samples) };
         let gpu = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
         let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
         assert_eq!(gpu.samples(), samples);
         let (differ, set, counts) = bits_apart(&gpu.map, &fast.map);
         eprintln!("{name}: gpu vs fast: {differ} of {set} bits differ, counts by {counts} samples");
-        assert!((differ as f64) <= 1e-4 * set as f64, "{name}: {differ} of {set} bits differ");
-        assert!((counts as f64) <= 1e-4 * samples as f64, "{name}: counts differ by {counts}");
-        assert_eq!((gpu.map.outside, gpu.checkpoints.len()), (0, 3));
-        for (a, b) in gpu.checkpoints.iter().zip(&fast.checkpoints) {
-            assert_eq!(a.samples, b.samples);
-            assert!((a.mean_index - b.mean_index).abs() < 1e-3, "{a:?} vs {b:?}");
+        assert!(set > 50_000, "{name}: {set} bits: too few to compare");
+        assert_eq!((gpu.map.outside, fast.map.outside, gpu.checkpoints.len()), (0, 0, 3));
+        if exact {
+            assert_eq!(
+                (differ, counts),
+                (0, 0),
+                "{name}: the maps differ on an adapter that rounds as written"
+            );
+            assert_eq!(gpu.map.table(), fast.map.table(), "{name}");
+            assert_eq!(format!("{:?}", gpu.checkpoints), format!("{:?}", fast.checkpoints), "{name}");
+        } else {
+            assert!((differ as f64) <= 1e-4 * set as f64, "{name}: {differ} of {set} bits differ");
+            assert!((counts as f64) <= 1e-4 * samples as f64, "{name}: counts differ by {counts}");
+            for (a, b) in gpu.checkpoints.iter().zip(&fast.checkpoints) {
+                assert_eq!(a.samples, b.samples);
+                assert!((a.mean_index - b.mean_index).abs() < 1e-3, "{a:?} vs {b:?}");
+            }
         }
     }
 }
 
 /// A map split over every adapter (`--adapters all`; lavapipe and GL's llvmpipe here), each
-/// taking its part of every range the study runs, is the one-adapter map: the same bits but
+/// taking its part of every range the study runs, is the one-adapter map: the very same map
+/// where the adapters round as written (both software adapters do); elsewhere the same bits but
 /// where a tip lies within f32 rounding of a face or an edge (as the GPU against the fast path:
-/// at most 1e-4 of them), the same checkpoints and samples; and the very same map where the
-/// adapters round alike.
+/// at most 1e-4 of them); the same checkpoints' samples always.
 #[test]
 fn a_map_split_over_every_adapter_is_the_one_adapter_map() {
     let Some(ctx) = common::gpu::context() else {
@@ -291,14 +318,15 @@ fn a_map_split_over_every_adapter_is_the_one_adapter_map() {
     assert_eq!(split.samples(), 99_999);
     let (differ, set, counts) = bits_apart(&split.map, &one.map);
     eprintln!("split vs one adapter: {differ} of {set} bits differ, counts by {counts} samples");
-    assert!((differ as f64) <= 1e-4 * set as f64, "{differ} of {set} bits differ");
     assert_eq!(split.checkpoints.iter().map(|c| c.samples).collect::<Vec<_>>(), [24_999, 49_999, 99_999]);
-    if differ == 0 {
+    if std::iter::once(ctx).chain(&contexts).all(common::gpu::rounds_as_written) {
+        assert_eq!((differ, counts), (0, 0));
         assert_eq!(split.map.table(), one.map.table());
+    } else {
+        assert!((differ as f64) <= 1e-4 * set as f64, "{differ} of {set} bits differ");
     }
 }
 
-/// The map is a function of the samples, not of the threads that took them.
 #[test]
 fn the_map_is_the_same_on_one_thread() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();

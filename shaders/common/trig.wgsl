@@ -1,4 +1,5 @@
-// Our own sine and cosine, in `real` precision, so that accuracy does not depend on the driver.
+// Our own sine, cosine and arctangent, in `real` precision, so that accuracy does not depend on
+// the driver.
 // (f64 sin/cos are not in GLSL.std.450: lavapipe compiles them and returns 0. The WGSL spec
 // promises only 2^-11 absolute error for f32 sin/cos on [−π, π].)
 //
@@ -39,10 +40,52 @@ fn sincos(x: real) -> vec2<real> {
                       select(cos_part, -cos_part, ((quadrant + 1) & 2) == 2));
 }
 
-// atan2(y, x): the f32 builtin as a seed, then Newton steps on y cos θ − x sin θ = 0 with our
-// own sincos (ATAN_NEWTON_STEPS, from the prelude: 0 in f32, 2 in f64).
+// Cephes' atanf in f32, the twin of atan2_upper_one in src/fast/lanes/trig.rs operation for
+// operation (and its constants the same f32s), so that a CPU and a driver that rounds each
+// operation alike agree to the bit: atan2(y, x) for y ≥ 0, the argument reduced to
+// [0, tan(π/8)] through π/4 and π/2 (so that no quotient overflows), then its odd polynomial.
+const TAN_PI_8: f32 = 0.41421356237309503;
+const TAN_3PI_8: f32 = 2.414213562373095;
+const ATAN_P0: f32 = 8.05374449538e-2;
+const ATAN_P1: f32 = -1.38776856032e-1;
+const ATAN_P2: f32 = 1.99777106478e-1;
+const ATAN_P3: f32 = -3.33329491539e-1;
+const FRAC_PI_2_F32: f32 = 1.5707963267948966;
+const FRAC_PI_4_F32: f32 = 0.7853981633974483;
+const PI_F32: f32 = 3.141592653589793;
+
+fn atan2_upper_f32(y: f32, x: f32) -> f32 {
+    let ax = abs(x);
+    var num = y;
+    var den = ax;
+    var base = 0.0;
+    if (y > TAN_3PI_8 * ax) {
+        num = -ax;
+        den = y;
+        base = FRAC_PI_2_F32;
+    } else if (y > TAN_PI_8 * ax) {
+        num = y - ax;
+        den = y + ax;
+        base = FRAC_PI_4_F32;
+    }
+    // y = x = 0 gives 0, as atan2 does.
+    let t = select(0.0, num / den, den > 0.0);
+    let z = t * t;
+    let a = base + (((ATAN_P0 * z + ATAN_P1) * z + ATAN_P2) * z + ATAN_P3) * z * t + t;
+    return select(a, PI_F32 - a, x < 0.0);
+}
+
+// atan2(y, x) over the whole plane, within 4 ulp: atan2_upper_f32 of |y|, negated below the x
+// axis (atan2_one in src/fast/lanes/trig.rs).
+fn atan2_f32(y: f32, x: f32) -> f32 {
+    let a = atan2_upper_f32(abs(y), x);
+    return select(a, -a, y < 0.0);
+}
+
+// atan2(y, x) in `real`: atan2_f32 as a seed, then Newton steps on y cos θ − x sin θ = 0 with
+// our own sincos (ATAN_NEWTON_STEPS, from the prelude: 0 in f32, 2 in f64).
 fn atan2_real(y: real, x: real) -> real {
-    var theta = real(atan2(f32(y), f32(x)));
+    var theta = real(atan2_f32(f32(y), f32(x)));
     for (var step = 0u; step < ATAN_NEWTON_STEPS; step++) {
         let sc = sincos(theta);
         theta += (y * sc.y - x * sc.x) / (y * sc.x + x * sc.y);

@@ -13,6 +13,7 @@
 //! pose column by column.
 
 pub mod bodies;
+pub mod capability;
 pub mod dynamics;
 pub mod ik;
 mod lanes;

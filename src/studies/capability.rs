@@ -15,7 +15,6 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::kinematics::capability::{CapabilityMap, Key, Orientations, RollSweep};
 use crate::kinematics::reach::{Grid, Plan};
-use crate::layout::pose_from_flat;
 use crate::model::Chain;
 use crate::sampling::Sampler;
 use crate::studies::workspace::{MAX_SAMPLES, Run, Study};
@@ -177,36 +176,23 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
     sweep_samples(chain, options, grid, "cpu-ref", adapter, keys, progress)
 }
 
-/// The map on the fast CPU path: f32 forward kinematics in SIMD across configurations, then each
-/// tip's key by the one definition of a cell ([`CapabilityMap::key`], in f64).
+/// The map on the fast CPU path: the device's f32 configurations, f32 forward kinematics in SIMD
+/// across configurations, then each tip's key by the f32 twin of the kernel's
+/// ([`crate::fast::capability::Cells`]), so that it is the GPU's map to the bit where the driver
+/// rounds as written.
 pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Capability> {
     let fc = crate::fast::FastChain::new(chain);
     let dof = chain.dof().max(1);
     let grid = Grid::around(chain, options.voxel)?;
-    let o = &options.orientations;
-    let sweep = options.sweep(chain)?;
-    let c = sweep.map_or(0, |s| s.coordinate);
+    let cells = crate::fast::capability::Cells::new(&grid, &options.orientations, options.sweep(chain)?);
     let keys = |plan: &Plan, start: u64, end: u64| {
         let count = (end - start) as usize;
         let mut q = vec![0.0f32; count * dof];
-        q.par_chunks_exact_mut(dof).enumerate().for_each_init(
-            || vec![0.0; dof],
-            |row64, (k, row)| {
-                plan.configuration(start as u32 + k as u32, row64);
-                for (x, &y) in row.iter_mut().zip(row64.iter()) {
-                    *x = y as f32;
-                }
-            },
-        );
+        q.par_chunks_exact_mut(dof)
+            .enumerate()
+            .for_each(|(k, row)| plan.configuration_f32(start as u32 + k as u32, row));
         let poses = crate::fast::fk(&fc, &q);
-        poses
-            .par_chunks_exact(12)
-            .zip(q.par_chunks_exact(dof))
-            .map(|(x, qi)| {
-                let flat: [f64; 12] = std::array::from_fn(|k| f64::from(x[k]));
-                CapabilityMap::key(&grid, o, &pose_from_flat(&flat), arc(&sweep, f64::from(qi[c])))
-            })
-            .collect()
+        poses.par_chunks_exact(12).zip(q.par_chunks_exact(dof)).map(|(x, qi)| cells.key(x, qi)).collect()
     };
     sweep_samples(chain, options, grid, "cpu", crate::fast::describe(), keys, progress)
 }

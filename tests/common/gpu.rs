@@ -58,3 +58,12 @@ pub fn has_f64(ctx: &GpuContext) -> bool {
     eprintln!("SKIPPED (f64): the adapter '{}' lacks SHADER_F64", ctx.adapter().name);
     false
 }
+
+/// Whether `ctx`'s driver rounds each f32 operation as the shader writes it, never contracting
+/// a·b + c into one rounding: the software adapters, lavapipe and GL's llvmpipe (on Mesa 22.3
+/// a·b + c, and even WGSL's `fma`, round twice; division and `sqrt` round correctly). There the
+/// fast path's twins of a kernel (`src/fast/capability.rs`) compute the same bits.
+#[allow(dead_code)]
+pub fn rounds_as_written(ctx: &GpuContext) -> bool {
+    ctx.adapter().device_type == "Cpu"
+}

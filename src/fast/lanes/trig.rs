@@ -4,13 +4,27 @@ use super::{F, LANES};
 
 // The sine and cosine of shaders/common/trig.wgsl: three-part Cody–Waite reduction to
 // [−π/4, π/4], then fdlibm's kernels, the quadrant chosen without branches.
+// The constants are the shader's literals rounded to f32 as the shader compiler rounds them
+// (the nearest f32 to the f64 literal), so that the two kernels compute alike bit for bit.
 const PIO2_A: f32 = 1.5703125;
-const PIO2_B: f32 = 4.837_513e-4;
-const PIO2_C: f32 = 7.549_79e-8;
-const S: [f32; 6] =
-    [-1.666_666_7e-1, 8.333_333e-3, -1.984_127e-4, 2.755_731_4e-6, -2.505_076e-8, 1.589_691e-10];
-const C: [f32; 6] =
-    [4.166_666_8e-2, -1.388_888_9e-3, 2.480_158_7e-5, -2.755_731_4e-7, 2.087_572_3e-9, -1.135_964_8e-11];
+const PIO2_B: f32 = 4.837512969970703125e-4_f64 as f32;
+const PIO2_C: f32 = 7.54978995489188216e-8_f64 as f32;
+const S: [f32; 6] = [
+    -1.66666666666666324348e-01_f64 as f32,
+    8.33333333332248946124e-03_f64 as f32,
+    -1.98412698298579493134e-04_f64 as f32,
+    2.75573137070700676789e-06_f64 as f32,
+    -2.50507602534068634195e-08_f64 as f32,
+    1.58969099521155010221e-10_f64 as f32,
+];
+const C: [f32; 6] = [
+    4.16666666666666019037e-02_f64 as f32,
+    -1.38888888888741095749e-03_f64 as f32,
+    2.48015872894767294178e-05_f64 as f32,
+    -2.75573143513906633035e-07_f64 as f32,
+    2.08757232129817482790e-09_f64 as f32,
+    -1.13596475577881948265e-11_f64 as f32,
+];
 
 #[inline(always)]
 pub fn sincos(x: F) -> (F, F) {
@@ -37,33 +51,56 @@ pub const TAYLOR_THETA_SQ: f32 = 1e-2;
 
 // Cephes' atanf: the argument reduced to [0, tan(π/8)] through π/4 and π/2, then its odd
 // polynomial; within 4 ulp (the reductions round), tested.
-const TAN_PI_8: f32 = 0.414_213_57;
-const TAN_3PI_8: f32 = 2.414_213_6;
-const ATAN_P: [f32; 4] = [8.053_744_5e-2, -1.387_768_6e-1, 1.997_771_1e-1, -3.333_295e-1];
+// (f64 literals rounded to f32, as the shader's are.)
+const TAN_PI_8: f32 = 0.41421356237309503_f64 as f32;
+const TAN_3PI_8: f32 = 2.414213562373095_f64 as f32;
+const ATAN_P: [f32; 4] = [
+    8.05374449538e-2_f64 as f32,
+    -1.38776856032e-1_f64 as f32,
+    1.99777106478e-1_f64 as f32,
+    -3.33329491539e-1_f64 as f32,
+];
+const FRAC_PI_2: f32 = std::f64::consts::FRAC_PI_2 as f32;
+const FRAC_PI_4: f32 = std::f64::consts::FRAC_PI_4 as f32;
+const PI: f32 = std::f64::consts::PI as f32;
 
-/// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), without branches.
+/// `atan2(y, x)` for `y ≥ 0` (an angle in `[0, π]`), one value, without branches: the twin of
+/// `atan2_upper_f32` in `shaders/common/trig.wgsl`, operation for operation. Within 4 ulp
+/// (tested below); `atan2_upper_one(0, 0) = 0`.
+#[inline(always)]
+pub fn atan2_upper_one(y: f32, x: f32) -> f32 {
+    // a = atan(y / |x|) in [0, π/2] from t = y / |x| reduced to [0, tan(π/8)]: near π/2 by
+    // −|x| / y, near π/4 by (y − |x|) / (y + |x|), so that no quotient overflows.
+    let ax = x.abs();
+    let (num, den, base) = if y > TAN_3PI_8 * ax {
+        (-ax, y, FRAC_PI_2)
+    } else if y > TAN_PI_8 * ax {
+        (y - ax, y + ax, FRAC_PI_4)
+    } else {
+        (y, ax, 0.0)
+    };
+    // y = x = 0 gives 0, as atan2 does.
+    let t = if den > 0.0 { num / den } else { 0.0 };
+    let z = t * t;
+    let a = base + (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z * t + t;
+    if x < 0.0 { PI - a } else { a }
+}
+
+/// `atan2(y, x)` over the whole plane, one value: [`atan2_upper_one`] of `|y|`, negated below
+/// the x axis (`atan2_f32` in `shaders/common/trig.wgsl`): `atan2_one(−1, −1) ≈ −3π/4`.
+#[inline(always)]
+pub fn atan2_one(y: f32, x: f32) -> f32 {
+    let a = atan2_upper_one(y.abs(), x);
+    if y < 0.0 { -a } else { a }
+}
+
+/// [`atan2_upper_one`] over the lanes.
 #[inline(always)]
 pub fn atan2_upper(y: F, x: F) -> F {
-    let mut out = F::ZERO;
-    for l in 0..LANES {
-        let (y, x) = (y.0[l], x.0[l]);
-        // a = atan(y / |x|) in [0, π/2] from t = y / |x| reduced to [0, tan(π/8)]: near π/2 by
-        // −|x| / y, near π/4 by (y − |x|) / (y + |x|), so that no quotient overflows.
-        let ax = x.abs();
-        let (num, den, base) = if y > TAN_3PI_8 * ax {
-            (-ax, y, std::f32::consts::FRAC_PI_2)
-        } else if y > TAN_PI_8 * ax {
-            (y - ax, y + ax, std::f32::consts::FRAC_PI_4)
-        } else {
-            (y, ax, 0.0)
-        };
-        // y = x = 0 gives 0, as atan2 does.
-        let t = if den > 0.0 { num / den } else { 0.0 };
-        let z = t * t;
-        let a = base + (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z * t + t;
-        out.0[l] = if x < 0.0 { std::f32::consts::PI - a } else { a };
-    }
-    out
+    F(super::array(
+        #[inline(always)]
+        |l| atan2_upper_one(y.0[l], x.0[l]),
+    ))
 }
 
 #[cfg(test)]
