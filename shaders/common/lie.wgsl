@@ -24,18 +24,18 @@ fn skew(x: vec3<real>) -> mat3x3<real> {
     return mat3x3<real>(vec3<real>(0.0, x.z, -x.y), vec3<real>(-x.z, 0.0, x.x), vec3<real>(x.y, -x.x, 0.0));
 }
 
-// R x with its sums written out in one order, x's first term first: the driver's own matrix
-// product may sum in another (lavapipe sums from the last), and the fast CPU path
-// (src/fast/lanes/poses.rs) sums in this one, so that the two agree to the bit where the
-// driver rounds each operation as written.
+// R x with its sums written out in one order, x's last term first: the order in which lavapipe
+// sums its own matrix products (and as fast there), and that of the fast CPU path
+// (src/fast/lanes/poses.rs), so that the two agree to the bit where the driver rounds each
+// operation as written.
 fn rotate(r: mat3x3<real>, x: vec3<real>) -> vec3<real> {
-    return r[0] * x.x + r[1] * x.y + r[2] * x.z;
+    return (r[2] * x.z + r[1] * x.y) + r[0] * x.x;
 }
 
-// H_a H_b, the chain rule (1.11): (R_a R_b, p_a + R_a p_b), p_a first (as the fast path).
+// H_a H_b, the chain rule (1.11): (R_a R_b, R_a p_b + p_a), summed as `rotate`.
 fn pose_mul(a: Pose, b: Pose) -> Pose {
     let r = mat3x3<real>(rotate(a.r, b.r[0]), rotate(a.r, b.r[1]), rotate(a.r, b.r[2]));
-    return Pose(r, ((a.p + a.r[0] * b.p.x) + a.r[1] * b.p.y) + a.r[2] * b.p.z);
+    return Pose(r, rotate(a.r, b.p) + a.p);
 }
 
 fn pose_inverse(h: Pose) -> Pose {

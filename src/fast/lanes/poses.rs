@@ -41,16 +41,17 @@ impl Poses {
         )
     }
 
-    /// `self · M` for a constant pose.
+    /// `self · M` for a constant pose, each sum from its last term, as `pose_mul` in
+    /// `shaders/common/lie.wgsl` (so that the two round alike, operation for operation).
     #[inline(always)]
     pub(in crate::fast) fn then_constant(&mut self, m: &[f32; 12]) {
         let h = *self;
         for a in 0..3 {
             let row = [h.r[3 * a], h.r[3 * a + 1], h.r[3 * a + 2]];
             for b in 0..3 {
-                self.r[3 * a + b] = row[0] * m[b] + row[1] * m[3 + b] + row[2] * m[6 + b];
+                self.r[3 * a + b] = (row[2] * m[6 + b] + row[1] * m[3 + b]) + row[0] * m[b];
             }
-            self.p[a] = h.p[a] + row[0] * m[9] + row[1] * m[10] + row[2] * m[11];
+            self.p[a] = ((row[2] * m[11] + row[1] * m[10]) + row[0] * m[9]) + h.p[a];
         }
     }
 
