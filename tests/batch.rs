@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use common::{Rng, max_abs_diff};
 use nalgebra::{DMatrix, DVector, Vector3};
-use screwbatch::batch::{Backend, IkRequest, Joints, Poses, Robot};
+use screwbatch::batch::{Backend, IkRequest, Jacobians, Joints, Matrices, Poses, Robot};
 use screwbatch::dynamics::{self, Model};
 use screwbatch::kinematics::{self, Frame};
 use screwbatch::layout::Precision;
@@ -279,6 +279,88 @@ fn every_seed_is_kept_on_every_backend() {
                 assert_eq!(row(&all.q, first), row(&best.q, t), "target {t}");
             }
         }
+    }
+}
+
+/// `fk_into`, `jacobian_into`, `rnea_into`, `crba_into` and `aba_into` write the allocating
+/// calls' very values, in f64 and f32, into batches poisoned with NaN and then again into the
+/// same (now full) ones, on every backend, at a size no block divides; an output of the wrong
+/// size or width is refused by name.
+#[test]
+fn outputs_into_reused_batches_are_the_allocating_calls_values() {
+    let chain = Chain::builtin("panda").unwrap();
+    let mut rng = Rng::fresh("into_reused");
+    let n = 1_037;
+    let q = configurations(&mut rng, &chain, n);
+    let q2 = configurations(&mut rng, &chain, n);
+    for backend in backends() {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        let who = robot.describe();
+        let mut poses = Poses::new(vec![f64::NAN; 16 * n]).unwrap();
+        let mut jacobians = Jacobians::new(vec![f64::NAN; 6 * 7 * n], 7).unwrap();
+        for q in [&q, &q2] {
+            robot.fk_into(q, &mut poses).unwrap();
+            assert_eq!(poses, robot.fk(q).unwrap(), "{who}: fk_into");
+            robot.jacobian_into(q, Frame::Body, &mut poses, &mut jacobians).unwrap();
+            assert_eq!(
+                (&poses, &jacobians),
+                (&robot.fk(q).unwrap(), &robot.jacobian(q, Frame::Body).unwrap().1),
+                "{who}: jacobian_into"
+            );
+        }
+        let q32 = q.convert::<f32>();
+        let mut p32 = Poses::new(vec![f32::NAN; 16 * n]).unwrap();
+        let mut j32 = Jacobians::new(vec![f32::NAN; 6 * 7 * n], 7).unwrap();
+        robot.fk_into(&q32, &mut p32).unwrap();
+        assert_eq!(p32, robot.fk(&q32).unwrap(), "{who}: f32 fk_into");
+        robot.jacobian_into(&q32, Frame::WorldAligned, &mut p32, &mut j32).unwrap();
+        assert_eq!(
+            (p32, j32),
+            robot.jacobian(&q32, Frame::WorldAligned).unwrap(),
+            "{who}: f32 jacobian_into"
+        );
+
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let (qd, x) = (uniform(&mut rng, n, 7, 1.0), uniform(&mut rng, n, 7, 1.0));
+        let mut out = Joints::new(vec![f64::NAN; 7 * n], 7).unwrap();
+        let mut m = Matrices::new(vec![f64::NAN; 49 * n], 7).unwrap();
+        for _ in 0..2 {
+            robot.rnea_into(&q, &qd, &x, &g, &mut out).unwrap();
+            assert_eq!(out, robot.rnea(&q, &qd, &x, &g).unwrap(), "{who}: rnea_into");
+            robot.crba_into(&q, &mut m).unwrap();
+            assert_eq!(m, robot.crba(&q).unwrap(), "{who}: crba_into");
+            robot.aba_into(&q, &qd, &x, &g, &mut out).unwrap();
+            assert_eq!(out, robot.aba(&q, &qd, &x, &g).unwrap(), "{who}: aba_into");
+        }
+        let (qd32, x32) = (qd.convert::<f32>(), x.convert::<f32>());
+        let mut out32 = Joints::new(vec![f32::NAN; 7 * n], 7).unwrap();
+        let mut m32 = Matrices::new(vec![f32::NAN; 49 * n], 7).unwrap();
+        robot.rnea_into(&q32, &qd32, &x32, &g, &mut out32).unwrap();
+        assert_eq!(out32, robot.rnea(&q32, &qd32, &x32, &g).unwrap(), "{who}: f32 rnea_into");
+        robot.crba_into(&q32, &mut m32).unwrap();
+        assert_eq!(m32, robot.crba(&q32).unwrap(), "{who}: f32 crba_into");
+        robot.aba_into(&q32, &qd32, &x32, &g, &mut out32).unwrap();
+        assert_eq!(out32, robot.aba(&q32, &qd32, &x32, &g).unwrap(), "{who}: f32 aba_into");
+        let e = robot.crba_into(&q, &mut Matrices::zeros(n, 6).unwrap()).unwrap_err().to_string();
+        assert!(e.contains("out") && e.contains("sized for 6 coordinates"), "{who}: {e}");
+        let e = robot.aba_into(&q, &qd, &x, &g, &mut Joints::zeros(n + 1, 7)).unwrap_err().to_string();
+        assert!(
+            e.contains("out") && e.contains(&format!("{} items for {n} configurations", n + 1)),
+            "{who}: {e}"
+        );
+
+        let e = robot.fk_into(&q, &mut Poses::zeros(n - 1)).unwrap_err().to_string();
+        assert!(
+            e.contains("out") && e.contains(&format!("{} items for {n} configurations", n - 1)),
+            "{who}: {e}"
+        );
+        let e =
+            robot.jacobian_into(&q, Frame::Space, &mut Poses::zeros(n), &mut Jacobians::zeros(n, 6).unwrap());
+        let e = e.unwrap_err().to_string();
+        assert!(
+            e.contains("jacobians") && e.contains("sized for 6 coordinates, where q has 7"),
+            "{who}: {e}"
+        );
     }
 }
 

@@ -273,6 +273,44 @@ pub trait Kernels: Send + Sync {
         let (poses, jacobians) = self.jacobian(&q.convert(), frame)?;
         Ok((poses.convert(), jacobians.convert()))
     }
+    /// [`Kernels::fk`] into `out`, a batch of as many poses that the caller reuses; by default
+    /// computed by [`Kernels::fk`] and copied in. The fast path overrides it to write `out`
+    /// directly.
+    fn fk_into(&self, q: &Joints, out: &mut Poses) -> Result<()> {
+        out.as_mut_slice().copy_from_slice(self.fk(q)?.as_slice());
+        Ok(())
+    }
+    /// [`Kernels::fk_into`] of an f32 batch.
+    fn fk_f32_into(&self, q: &Joints<f32>, out: &mut Poses<f32>) -> Result<()> {
+        out.as_mut_slice().copy_from_slice(self.fk_f32(q)?.as_slice());
+        Ok(())
+    }
+    /// [`Kernels::jacobian`] into the caller's batches, as [`Kernels::fk_into`].
+    fn jacobian_into(
+        &self,
+        q: &Joints,
+        frame: Frame,
+        poses: &mut Poses,
+        jacobians: &mut Jacobians,
+    ) -> Result<()> {
+        let (p, j) = self.jacobian(q, frame)?;
+        poses.as_mut_slice().copy_from_slice(p.as_slice());
+        jacobians.as_mut_slice().copy_from_slice(j.as_slice());
+        Ok(())
+    }
+    /// [`Kernels::jacobian_into`] of an f32 batch.
+    fn jacobian_f32_into(
+        &self,
+        q: &Joints<f32>,
+        frame: Frame,
+        poses: &mut Poses<f32>,
+        jacobians: &mut Jacobians<f32>,
+    ) -> Result<()> {
+        let (p, j) = self.jacobian_f32(q, frame)?;
+        poses.as_mut_slice().copy_from_slice(p.as_slice());
+        jacobians.as_mut_slice().copy_from_slice(j.as_slice());
+        Ok(())
+    }
     /// A chain algorithm (RNEA, CRBA, ABA) on flat rows ([`crate::dynamics::run_cpu`]'s
     /// layout): the backend's one entry for the dynamics.
     fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>>;
@@ -281,6 +319,29 @@ pub trait Kernels: Send + Sync {
     /// plain chain.
     fn dynamics_f32(&self, algo: Algorithm, batch: &Batch<f32>, gravity: &Vector3<f64>) -> Result<Vec<f32>> {
         widened_dynamics(self, algo, batch, gravity)
+    }
+    /// [`Kernels::dynamics`] into `out`, the caller's buffer of as many values; by default
+    /// computed and copied in. The fast path writes a plain chain's directly.
+    fn dynamics_into(
+        &self,
+        algo: Algorithm,
+        batch: &Batch,
+        gravity: &Vector3<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        out.copy_from_slice(&self.dynamics(algo, batch, gravity)?);
+        Ok(())
+    }
+    /// [`Kernels::dynamics_into`] of an f32 batch.
+    fn dynamics_f32_into(
+        &self,
+        algo: Algorithm,
+        batch: &Batch<f32>,
+        gravity: &Vector3<f64>,
+        out: &mut [f32],
+    ) -> Result<()> {
+        out.copy_from_slice(&self.dynamics_f32(algo, batch, gravity)?);
+        Ok(())
     }
     /// Per target, the first of `seeds` seeded damped-least-squares solves that converges, or
     /// else the best ([`crate::kinematics::ik::first_converged`]); the seeds are
@@ -330,12 +391,30 @@ pub trait Scalar: Real {
     #[doc(hidden)]
     fn fk(kernels: &dyn Kernels, q: &Joints<Self>) -> Result<Poses<Self>>;
     #[doc(hidden)]
+    fn fk_into(kernels: &dyn Kernels, q: &Joints<Self>, out: &mut Poses<Self>) -> Result<()>;
+    #[doc(hidden)]
+    fn jacobian_into(
+        kernels: &dyn Kernels,
+        q: &Joints<Self>,
+        frame: Frame,
+        poses: &mut Poses<Self>,
+        jacobians: &mut Jacobians<Self>,
+    ) -> Result<()>;
+    #[doc(hidden)]
     fn dynamics(
         kernels: &dyn Kernels,
         algo: Algorithm,
         batch: &Batch<Self>,
         gravity: &Vector3<f64>,
     ) -> Result<Vec<Self>>;
+    #[doc(hidden)]
+    fn dynamics_into(
+        kernels: &dyn Kernels,
+        algo: Algorithm,
+        batch: &Batch<Self>,
+        gravity: &Vector3<f64>,
+        out: &mut [Self],
+    ) -> Result<()>;
     #[doc(hidden)]
     fn jacobian(
         kernels: &dyn Kernels,
@@ -348,6 +427,18 @@ impl Scalar for f64 {
     fn fk(kernels: &dyn Kernels, q: &Joints) -> Result<Poses> {
         kernels.fk(q)
     }
+    fn fk_into(kernels: &dyn Kernels, q: &Joints, out: &mut Poses) -> Result<()> {
+        kernels.fk_into(q, out)
+    }
+    fn jacobian_into(
+        kernels: &dyn Kernels,
+        q: &Joints,
+        frame: Frame,
+        poses: &mut Poses,
+        jacobians: &mut Jacobians,
+    ) -> Result<()> {
+        kernels.jacobian_into(q, frame, poses, jacobians)
+    }
     fn dynamics(
         kernels: &dyn Kernels,
         algo: Algorithm,
@@ -355,6 +446,15 @@ impl Scalar for f64 {
         gravity: &Vector3<f64>,
     ) -> Result<Vec<f64>> {
         kernels.dynamics(algo, batch, gravity)
+    }
+    fn dynamics_into(
+        kernels: &dyn Kernels,
+        algo: Algorithm,
+        batch: &Batch,
+        gravity: &Vector3<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        kernels.dynamics_into(algo, batch, gravity, out)
     }
     fn jacobian(kernels: &dyn Kernels, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
         kernels.jacobian(q, frame)
@@ -365,6 +465,18 @@ impl Scalar for f32 {
     fn fk(kernels: &dyn Kernels, q: &Joints<f32>) -> Result<Poses<f32>> {
         kernels.fk_f32(q)
     }
+    fn fk_into(kernels: &dyn Kernels, q: &Joints<f32>, out: &mut Poses<f32>) -> Result<()> {
+        kernels.fk_f32_into(q, out)
+    }
+    fn jacobian_into(
+        kernels: &dyn Kernels,
+        q: &Joints<f32>,
+        frame: Frame,
+        poses: &mut Poses<f32>,
+        jacobians: &mut Jacobians<f32>,
+    ) -> Result<()> {
+        kernels.jacobian_f32_into(q, frame, poses, jacobians)
+    }
     fn dynamics(
         kernels: &dyn Kernels,
         algo: Algorithm,
@@ -373,6 +485,15 @@ impl Scalar for f32 {
     ) -> Result<Vec<f32>> {
         kernels.dynamics_f32(algo, batch, gravity)
     }
+    fn dynamics_into(
+        kernels: &dyn Kernels,
+        algo: Algorithm,
+        batch: &Batch<f32>,
+        gravity: &Vector3<f64>,
+        out: &mut [f32],
+    ) -> Result<()> {
+        kernels.dynamics_f32_into(algo, batch, gravity, out)
+    }
     fn jacobian(
         kernels: &dyn Kernels,
         q: &Joints<f32>,
@@ -380,6 +501,24 @@ impl Scalar for f32 {
     ) -> Result<(Poses<f32>, Jacobians<f32>)> {
         kernels.jacobian_f32(q, frame)
     }
+}
+
+/// An output batch of `got` items where the input has `want` rows: an error that names it.
+fn check_output(name: &str, got: usize, want: usize) -> Result<()> {
+    if got == want {
+        return Ok(());
+    }
+    Err(Error::Shape { input: name.into(), message: format!("{got} items for {want} configurations") })
+}
+
+/// An output batch of `(rows, width)` where the input `q` has `(n, dof)`: an error that names it.
+fn check_rows<T: Real>(name: &str, (rows, width): (usize, usize), q: &Joints<T>) -> Result<()> {
+    check_output(name, rows, q.len())?;
+    if width != q.dof() {
+        let message = format!("sized for {width} coordinates, where q has {}", q.dof());
+        return Err(Error::Shape { input: name.into(), message });
+    }
+    Ok(())
 }
 
 /// How an inverse-kinematics batch is solved.
@@ -431,6 +570,52 @@ impl Robot {
         T::fk(&*self.kernels, q)
     }
 
+    /// [`Self::fk`] into `out`, a caller's batch of as many poses, reused from call to call.
+    /// On the fast path the kernel writes `out` directly: a loop then allocates nothing, and
+    /// pays none of the page faults that a fresh output's first writes take (at 1e6 Panda poses
+    /// those cost the fast path more than half of [`Self::fk`]'s time, BENCHMARKS.md).
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, Joints, Poses, Robot};
+    /// let robot = Robot::new(&screwbatch::Chain::builtin("panda")?, &Backend::Fast)?;
+    /// let q = Joints::new(vec![0.0f32; 2 * 7], 7)?;
+    /// let mut out = Poses::zeros(2);
+    /// robot.fk_into(&q, &mut out)?; // and again, into the same memory
+    /// assert_eq!(out, robot.fk(&q)?);
+    /// assert!(robot.fk_into(&q, &mut Poses::zeros(3)).is_err()); // 3 poses for 2 configurations
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn fk_into<T: Scalar>(&self, q: &Joints<T>, out: &mut Poses<T>) -> Result<()> {
+        self.check(q, "q", None)?;
+        check_output("out", out.len(), q.len())?;
+        T::fk_into(&*self.kernels, q, out)
+    }
+
+    /// [`Self::jacobian`] into the caller's batches, as [`Self::fk_into`].
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, Jacobians, Joints, Poses, Robot};
+    /// use screwbatch::kinematics::Frame;
+    /// let robot = Robot::new(&screwbatch::Chain::builtin("ur5e")?, &Backend::Fast)?;
+    /// let q = Joints::new(vec![0.3; 6], 6)?;
+    /// let (mut poses, mut jacobians) = (Poses::zeros(1), Jacobians::zeros(1, 6)?);
+    /// robot.jacobian_into(&q, Frame::Space, &mut poses, &mut jacobians)?;
+    /// assert_eq!((poses, jacobians), robot.jacobian(&q, Frame::Space)?);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn jacobian_into<T: Scalar>(
+        &self,
+        q: &Joints<T>,
+        frame: Frame,
+        poses: &mut Poses<T>,
+        jacobians: &mut Jacobians<T>,
+    ) -> Result<()> {
+        self.check(q, "q", None)?;
+        check_output("poses", poses.len(), q.len())?;
+        check_rows("jacobians", (jacobians.len(), jacobians.dof()), q)?;
+        T::jacobian_into(&*self.kernels, q, frame, poses, jacobians)
+    }
+
     /// Tip poses `(n, 4, 4)` and Jacobians `(n, 6, dof)` in `frame`.
     #[doc(alias = "JacobianSpace")]
     #[doc(alias = "JacobianBody")]
@@ -460,6 +645,81 @@ impl Robot {
         self.check(q, "q", None)?;
         let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
         Matrices::new(T::dynamics(&*self.kernels, Algorithm::Crba, &batch, &Vector3::zeros())?, q.dof())
+    }
+
+    /// [`Self::rnea`] into `out`, a caller's `(n, dof)` batch reused from call to call (as
+    /// [`Self::fk_into`]).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::batch::{Backend, Joints, Robot};
+    /// let robot = Robot::new(&screwbatch::Chain::builtin("panda")?, &Backend::Fast)?;
+    /// let (q, zero) = (Joints::new(vec![0.1f32; 7], 7)?, Joints::new(vec![0.0f32; 7], 7)?);
+    /// let g = Vector3::new(0.0, 0.0, -9.81);
+    /// let mut tau = Joints::new(vec![f32::NAN; 7], 7)?;
+    /// robot.rnea_into(&q, &zero, &zero, &g, &mut tau)?;
+    /// assert_eq!(tau, robot.rnea(&q, &zero, &zero, &g)?); // the gravity torques
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn rnea_into<T: Scalar>(
+        &self,
+        q: &Joints<T>,
+        qd: &Joints<T>,
+        qdd: &Joints<T>,
+        gravity: &Vector3<f64>,
+        out: &mut Joints<'static, T>,
+    ) -> Result<()> {
+        self.check_state(q, &[(qd, "qd"), (qdd, "qdd")], gravity)?;
+        check_rows("out", (out.len(), out.dof()), q)?;
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: qdd.as_slice() };
+        T::dynamics_into(&*self.kernels, Algorithm::Rnea, &batch, gravity, out.as_mut_slice())
+    }
+
+    /// [`Self::crba`] into `out`, a caller's `(n, dof, dof)` batch reused from call to call (as
+    /// [`Self::fk_into`]): the form Pinocchio's figures are taken in, its data reused.
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, Joints, Matrices, Robot};
+    /// let robot = Robot::new(&screwbatch::Chain::builtin("panda")?, &Backend::Fast)?;
+    /// let q = Joints::new(vec![0.2f32; 3 * 7], 7)?;
+    /// let mut m = Matrices::zeros(3, 7)?;
+    /// robot.crba_into(&q, &mut m)?;
+    /// assert_eq!(m, robot.crba(&q)?);
+    /// assert!(robot.crba_into(&q, &mut Matrices::zeros(3, 6)?).is_err()); // 6x6 for 7 coordinates
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn crba_into<T: Scalar>(&self, q: &Joints<T>, out: &mut Matrices<T>) -> Result<()> {
+        self.check(q, "q", None)?;
+        check_rows("out", (out.len(), out.dof()), q)?;
+        let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
+        T::dynamics_into(&*self.kernels, Algorithm::Crba, &batch, &Vector3::zeros(), out.as_mut_slice())
+    }
+
+    /// [`Self::aba`] into `out`, a caller's `(n, dof)` batch reused from call to call (as
+    /// [`Self::fk_into`]).
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::batch::{Backend, Joints, Robot};
+    /// let robot = Robot::new(&screwbatch::Chain::builtin("ur5e")?, &Backend::Reference)?;
+    /// let (q, zero) = (Joints::new(vec![0.3; 6], 6)?, Joints::zeros(1, 6));
+    /// let mut qdd = Joints::zeros(1, 6);
+    /// robot.aba_into(&q, &zero, &zero, &Vector3::new(0.0, 0.0, -9.81), &mut qdd)?; // falling
+    /// assert_eq!(qdd, robot.aba(&q, &zero, &zero, &Vector3::new(0.0, 0.0, -9.81))?);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn aba_into<T: Scalar>(
+        &self,
+        q: &Joints<T>,
+        qd: &Joints<T>,
+        tau: &Joints<T>,
+        gravity: &Vector3<f64>,
+        out: &mut Joints<'static, T>,
+    ) -> Result<()> {
+        self.check_state(q, &[(qd, "qd"), (tau, "tau")], gravity)?;
+        check_rows("out", (out.len(), out.dof()), q)?;
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: tau.as_slice() };
+        T::dynamics_into(&*self.kernels, Algorithm::Aba, &batch, gravity, out.as_mut_slice())
     }
 
     /// Joint accelerations `(n, dof)` from `(q, q̇, τ)`, the forward dynamics

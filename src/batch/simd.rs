@@ -30,16 +30,48 @@ impl Fast {
 impl Fast {
     /// The kernels write the typed batches' layouts directly, in the batch's scalar type.
     fn fk_in<T: Real>(&self, q: &Joints<T>) -> Result<Poses<T>> {
-        let mut poses = T::zeros(16 * q.len());
-        fast::fk_matrices_into(&self.kinematics, q.as_slice(), &mut poses);
-        Poses::new(poses)
+        let mut poses = Poses::zeros(q.len());
+        self.fk_write(q, &mut poses);
+        Ok(poses)
+    }
+
+    fn fk_write<T: Real>(&self, q: &Joints<T>, out: &mut Poses<T>) {
+        fast::fk_matrices_into(&self.kinematics, q.as_slice(), out.as_mut_slice());
     }
 
     fn jacobian_in<T: Real>(&self, q: &Joints<T>, frame: Frame) -> Result<(Poses<T>, Jacobians<T>)> {
-        let mut poses = T::zeros(16 * q.len());
-        let mut jacobians = T::zeros(6 * q.dof() * q.len());
-        fast::jacobian_matrices_into(&self.kinematics, q.as_slice(), frame, &mut poses, &mut jacobians);
-        Ok((Poses::new(poses)?, Jacobians::new(jacobians, q.dof())?))
+        let mut poses = Poses::zeros(q.len());
+        let mut jacobians = Jacobians::zeros(q.len(), q.dof())?;
+        self.jacobian_write(q, frame, &mut poses, &mut jacobians);
+        Ok((poses, jacobians))
+    }
+
+    /// A plain chain's dynamics written into `out` by the kernel; a coupled or branched one's by
+    /// `allocating` (its per-part reduction), copied in.
+    fn dynamics_write<T: Real>(
+        &self,
+        algo: Algorithm,
+        batch: &Batch<T>,
+        gravity: &Vector3<f64>,
+        out: &mut [T],
+        allocating: impl FnOnce() -> Result<Vec<T>>,
+    ) -> Result<()> {
+        if self.chain.is_coupled() || !self.chain.branches().is_empty() {
+            out.copy_from_slice(&allocating()?);
+            return Ok(());
+        }
+        fast::dynamics::run_into(&FastModel::new(&self.chain, gravity), algo, batch, out)
+    }
+
+    fn jacobian_write<T: Real>(
+        &self,
+        q: &Joints<T>,
+        frame: Frame,
+        poses: &mut Poses<T>,
+        jacobians: &mut Jacobians<T>,
+    ) {
+        let k = &self.kinematics;
+        fast::jacobian_matrices_into(k, q.as_slice(), frame, poses.as_mut_slice(), jacobians.as_mut_slice());
     }
 }
 
@@ -68,6 +100,26 @@ impl Kernels for Fast {
         fast::dynamics::run(&FastModel::new(&self.chain, gravity), algo, batch)
     }
 
+    fn dynamics_into(
+        &self,
+        algo: Algorithm,
+        batch: &Batch,
+        gravity: &Vector3<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.dynamics_write(algo, batch, gravity, out, || self.dynamics(algo, batch, gravity))
+    }
+
+    fn dynamics_f32_into(
+        &self,
+        algo: Algorithm,
+        batch: &Batch<f32>,
+        gravity: &Vector3<f64>,
+        out: &mut [f32],
+    ) -> Result<()> {
+        self.dynamics_write(algo, batch, gravity, out, || self.dynamics_f32(algo, batch, gravity))
+    }
+
     fn fk(&self, q: &Joints) -> Result<Poses> {
         self.fk_in(q)
     }
@@ -79,6 +131,34 @@ impl Kernels for Fast {
     }
     fn jacobian_f32(&self, q: &Joints<f32>, frame: Frame) -> Result<(Poses<f32>, Jacobians<f32>)> {
         self.jacobian_in(q, frame)
+    }
+    fn fk_into(&self, q: &Joints, out: &mut Poses) -> Result<()> {
+        self.fk_write(q, out);
+        Ok(())
+    }
+    fn fk_f32_into(&self, q: &Joints<f32>, out: &mut Poses<f32>) -> Result<()> {
+        self.fk_write(q, out);
+        Ok(())
+    }
+    fn jacobian_into(
+        &self,
+        q: &Joints,
+        frame: Frame,
+        poses: &mut Poses,
+        jacobians: &mut Jacobians,
+    ) -> Result<()> {
+        self.jacobian_write(q, frame, poses, jacobians);
+        Ok(())
+    }
+    fn jacobian_f32_into(
+        &self,
+        q: &Joints<f32>,
+        frame: Frame,
+        poses: &mut Poses<f32>,
+        jacobians: &mut Jacobians<f32>,
+    ) -> Result<()> {
+        self.jacobian_write(q, frame, poses, jacobians);
+        Ok(())
     }
 
     fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {

@@ -42,6 +42,13 @@ impl<T: Real> Joints<'static, T> {
     }
 }
 
+impl<T: Real> Joints<'static, T> {
+    /// The values to write, owned (a borrowed batch is copied first).
+    pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
+        self.data.to_mut()
+    }
+}
+
 impl Joints<'static> {
     /// `n` rows of zeros.
     pub fn zeros(n: usize, dof: usize) -> Self {
@@ -167,6 +174,21 @@ impl<T: Real> Poses<T> {
         Self { data }
     }
 
+    /// `n` poses of zeros: an output batch for [`crate::batch::Robot::fk_into`], reused from
+    /// call to call.
+    ///
+    /// ```
+    /// let out = screwbatch::batch::Poses::<f32>::zeros(3);
+    /// assert_eq!((out.shape(), out.as_slice()[15]), ([3, 4, 4], 0.0)); // written by the kernels
+    /// ```
+    pub fn zeros(n: usize) -> Self {
+        Self { data: vec![T::default(); 16 * n] }
+    }
+
+    pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
+        &mut self.data
+    }
+
     pub fn len(&self) -> usize {
         self.data.len() / 16
     }
@@ -252,6 +274,22 @@ impl<T: Real> Jacobians<T> {
             ));
         }
         Ok(Self { dof, data })
+    }
+
+    /// `n` Jacobians of zeros, `6 × dof` each: an output batch for
+    /// [`crate::batch::Robot::jacobian_into`].
+    ///
+    /// ```
+    /// let out = screwbatch::batch::Jacobians::<f64>::zeros(2, 7)?;
+    /// assert_eq!(out.shape(), [2, 6, 7]);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn zeros(n: usize, dof: usize) -> Result<Self> {
+        Self::new(vec![T::default(); 6 * dof * n], dof)
+    }
+
+    pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
+        &mut self.data
     }
 
     pub fn len(&self) -> usize {
@@ -343,6 +381,22 @@ impl<T: Real> Matrices<T> {
             ));
         }
         Ok(Self { dof, data })
+    }
+
+    /// `n` matrices of zeros, `dof × dof` each: an output batch for
+    /// [`crate::batch::Robot::crba_into`].
+    ///
+    /// ```
+    /// let out = screwbatch::batch::Matrices::<f32>::zeros(4, 7)?;
+    /// assert_eq!(out.shape(), [4, 7, 7]);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn zeros(n: usize, dof: usize) -> Result<Self> {
+        Self::new(vec![T::default(); dof * dof * n], dof)
+    }
+
+    pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
+        &mut self.data
     }
 
     pub fn len(&self) -> usize {
