@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::Backend;
 
-use screwbatch::batch::{IkRequest, Joints, Robot};
+use screwbatch::batch::{IkRequest, Jacobians, Joints, Matrices, Poses, Robot};
 use screwbatch::error::{Error, Result};
 use screwbatch::fast::FastChain;
 use screwbatch::gpu::{self, GpuChain, GpuContext, Precision};
@@ -137,6 +137,13 @@ pub struct Record {
     pub kernel_throughput_per_s: Option<f64>,
     /// How the kernel-only time was taken: "timestamp-query", "submit-wait" or "resident-f32".
     pub kernel_timer: Option<&'static str>,
+    /// Median end-to-end seconds into an output batch reused from call to call
+    /// (`Robot::fk_into`, `jacobian_into`, `rnea_into`, `crba_into`, `aba_into`): no allocation,
+    /// no fresh pages to fault in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reused_median_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reused_throughput_per_s: Option<f64>,
     /// Seeds per target, for `ik`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub seeds: Option<usize>,
@@ -232,7 +239,11 @@ impl Subject {
         let adapter = self.call(kernel, || self.library.describe());
         let precision = self.robot.precision().name();
         let source = Source::Ours(self.backend);
-        record(kernel, source, adapter, precision, n, timing.repeats, timing.median, timing.kernel)
+        let mut r =
+            record(kernel, source, adapter, precision, n, timing.repeats, timing.median, timing.kernel);
+        r.reused_median_s = timing.reused.map(|d| d.as_secs_f64());
+        r.reused_throughput_per_s = timing.reused.map(|d| n as f64 / d.as_secs_f64().max(1e-12));
+        r
     }
 }
 
@@ -242,6 +253,8 @@ struct Timing {
     median: Duration,
     repeats: usize,
     kernel: Option<(Duration, &'static str)>,
+    /// End to end into a reused output batch.
+    reused: Option<Duration>,
 }
 
 /// Runs the plan; `progress` hears of each record as it is made. Sizes that
@@ -319,6 +332,14 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
             _ => s.robot.jacobian(q, frame).map(drop),
         })
     })?;
+    let jacobian_rows = if kernel == Kernel::Fk { 0 } else { q.len() };
+    let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(jacobian_rows, q.dof())?);
+    let (reused, _) = median_of_calls(plan.budget, || {
+        s.call(kernel, || match kernel {
+            Kernel::Fk => s.robot.fk_into(q, &mut poses),
+            _ => s.robot.jacobian_into(q, frame, &mut poses, &mut jacobians),
+        })
+    })?;
     let kernel_time = if let Some(fc) = &s.fast {
         let stride = if kernel == Kernel::Fk { 12 } else { 12 + 6 * fc.dof() };
         let resident: Vec<f32> = q.as_slice().iter().map(|&x| x as f32).collect();
@@ -339,7 +360,7 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
     } else {
         None
     };
-    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time }))
+    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused: Some(reused) }))
 }
 
 /// A random state of the dynamics: q from the batch, q̇ and q̈ or τ in ±1.
@@ -375,6 +396,15 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
             _ => s.robot.aba(q, qd, x, &g).map(drop),
         })
     })?;
+    let matrices = if kernel == Kernel::Crba { q.len() } else { 0 };
+    let (mut out, mut m) = (Joints::zeros(q.len(), q.dof()), Matrices::zeros(matrices, q.dof())?);
+    let (reused, _) = median_of_calls(plan.budget, || {
+        s.call(kernel, || match kernel {
+            Kernel::Rnea => s.robot.rnea_into(q, qd, x, &g, &mut out),
+            Kernel::Crba => s.robot.crba_into(q, &mut m),
+            _ => s.robot.aba_into(q, qd, x, &g, &mut out),
+        })
+    })?;
     let algo = match kernel {
         Kernel::Rnea => Algorithm::Rnea,
         Kernel::Crba => Algorithm::Crba,
@@ -400,7 +430,7 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
     } else {
         None
     };
-    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time }))
+    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused: Some(reused) }))
 }
 
 /// The workspace study of `n` samples (sampled in the kernel), end to end by the library's one
@@ -459,7 +489,7 @@ fn bodies(s: &Subject, n: usize, plan: &Plan) -> Result<Record> {
         }
         None => None,
     };
-    let mut r = s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time });
+    let mut r = s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time, reused: None });
     r.throughput_per_s *= BODY_STEPS as f64;
     r.kernel_throughput_per_s = r.kernel_throughput_per_s.map(|x| x * BODY_STEPS as f64);
     Ok(r)
@@ -484,7 +514,8 @@ fn ik(s: &Subject, targets: &screwbatch::batch::Poses, plan: &Plan) -> Result<Re
         }
         None => None,
     };
-    let mut r = s.record(Kernel::Ik, targets.len(), Timing { median, repeats, kernel: kernel_time });
+    let mut r =
+        s.record(Kernel::Ik, targets.len(), Timing { median, repeats, kernel: kernel_time, reused: None });
     r.seeds = Some(plan.ik_seeds);
     Ok(r)
 }
@@ -531,6 +562,8 @@ pub fn record(
         kernel_median_s: kernel_time.map(|(d, _)| d.as_secs_f64()),
         kernel_throughput_per_s: kernel_time.map(|(d, _)| per_s(d)),
         kernel_timer: kernel_time.map(|(_, timer)| timer),
+        reused_median_s: None,
+        reused_throughput_per_s: None,
         seeds: None,
     }
 }

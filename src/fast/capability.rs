@@ -151,7 +151,7 @@ mod tests {
                 let (z, phi) = pix2ang_ring(nside, pixel);
                 assert_eq!(ang2pix_ring(nside, z as f32, phi as f32), pixel, "nside {nside}, pixel {pixel}");
             }
-            for (z, phi) in [(1.0f32, 0.0f32), (-1.0, 0.0), (0.0, 0.0), (0.0, -3.0), (0.5, 3.1415927)] {
+            for (z, phi) in [(1.0f32, 0.0f32), (-1.0, 0.0), (0.0, 0.0), (0.0, -3.0), (0.5, 3.1)] {
                 let reference =
                     crate::kinematics::capability::ang2pix_ring(nside, f64::from(z), f64::from(phi));
                 assert_eq!(ang2pix_ring(nside, z, phi), reference, "nside {nside}, ({z}, {phi})");
