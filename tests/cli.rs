@@ -262,6 +262,11 @@ echo '{"kernel": "crba", "ns_per_call": 400.0, "calls": 1000, "nq": 7, "build": 
             assert!((got - per_s).abs() < 1e-6 * per_s, "{kernel} {batch}: {got}");
         }
     }
+    // Ours carry the end-to-end time into kept batches beside the allocating one.
+    for kernel in ["fk", "crba"] {
+        let r = records.iter().find(|r| r["kernel"] == kernel && r["backend"] == "cpu").unwrap();
+        assert!(r["reused_throughput_per_s"].as_f64().is_some_and(|x| x > 0.0), "{r}");
+    }
     assert!(std::fs::read(&png).unwrap().len() > 1000);
 
     let other = script("other", r#"echo '{"kernel": "fk", "ns_per_call": 250.0, "calls": 1000, "nq": 9}'"#);
