@@ -249,6 +249,7 @@ echo '{"kernel": "crba", "ns_per_call": 400.0, "calls": 1000, "nq": 7, "build": 
     let (ok, out, err) = screwbatch(&args);
     assert!(ok, "{err}");
     assert!(out.contains("Pinocchio stand-in") && out.contains("250.0") && out.contains("4.000e6"), "{out}");
+    assert!(out.contains("cpu kept: best/s"), "{out}");
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     for (kernel, per_s) in [("fk", 4e6), ("crba", 2.5e6)] {

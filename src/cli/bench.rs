@@ -155,31 +155,34 @@ pub fn run(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// Pinocchio's per-call figures, and the fast path's and the GPU's best throughput beside them.
+/// Pinocchio's per-call figures, and the fast path's and the GPU's best throughput beside them:
+/// end to end, and for the fast path also into kept batches (`reused/s`), the form Pinocchio's
+/// own figures take (its `Data` reused from call to call).
 fn compare(figures: &[super::pinocchio::Figure], records: &[Record]) {
     let build = figures.first().map_or("", |f| f.build.as_str());
     println!("\n{build} (C++, one thread, per call) beside our best batch:");
     println!(
-        "{:<9} {:>12} {:>12} {:>22} {:>22}",
-        "kernel", "ns/call", "calls/s", "cpu: best/s (x)", "gpu: best/s (x)"
+        "{:<9} {:>12} {:>12} {:>22} {:>22} {:>22}",
+        "kernel", "ns/call", "calls/s", "cpu: best/s (x)", "cpu kept: best/s (x)", "gpu: best/s (x)"
     );
     for f in figures {
         let theirs = 1e9 / f.ns_per_call;
-        let best = |b: Backend| {
+        let best = |b: Backend, figure: fn(&Record) -> Option<f64>| {
             records
                 .iter()
                 .filter(|r| r.kernel == f.kernel && r.backend == Source::Ours(b))
-                .map(|r| r.throughput_per_s)
+                .filter_map(figure)
                 .max_by(f64::total_cmp)
                 .map_or("-".to_string(), |x| format!("{x:.3e} ({:.1}x)", x / theirs))
         };
         println!(
-            "{:<9} {:>12.1} {:>12.3e} {:>22} {:>22}",
+            "{:<9} {:>12.1} {:>12.3e} {:>22} {:>22} {:>22}",
             f.kernel.name(),
             f.ns_per_call,
             theirs,
-            best(Backend::Cpu),
-            best(Backend::Gpu)
+            best(Backend::Cpu, |r| Some(r.throughput_per_s)),
+            best(Backend::Cpu, |r| r.reused_throughput_per_s),
+            best(Backend::Gpu, |r| Some(r.throughput_per_s))
         );
     }
 }
