@@ -332,14 +332,21 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
             _ => s.robot.jacobian(q, frame).map(drop),
         })
     })?;
-    let jacobian_rows = if kernel == Kernel::Fk { 0 } else { q.len() };
-    let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(jacobian_rows, q.dof())?);
-    let (reused, _) = median_of_calls(plan.budget, || {
-        s.call(kernel, || match kernel {
-            Kernel::Fk => s.robot.fk_into(q, &mut poses),
-            _ => s.robot.jacobian_into(q, frame, &mut poses, &mut jacobians),
-        })
-    })?;
+    // Into kept batches on the fast path, which writes them directly (the other backends
+    // compute and copy in: their figure would be the allocating one's and a copy).
+    let reused = if s.fast.is_some() {
+        let jacobian_rows = if kernel == Kernel::Fk { 0 } else { q.len() };
+        let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(jacobian_rows, q.dof())?);
+        let (t, _) = median_of_calls(plan.budget, || {
+            s.call(kernel, || match kernel {
+                Kernel::Fk => s.robot.fk_into(q, &mut poses),
+                _ => s.robot.jacobian_into(q, frame, &mut poses, &mut jacobians),
+            })
+        })?;
+        Some(t)
+    } else {
+        None
+    };
     let kernel_time = if let Some(fc) = &s.fast {
         let stride = if kernel == Kernel::Fk { 12 } else { 12 + 6 * fc.dof() };
         let resident: Vec<f32> = q.as_slice().iter().map(|&x| x as f32).collect();
@@ -360,7 +367,7 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
     } else {
         None
     };
-    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused: Some(reused) }))
+    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused }))
 }
 
 /// A random state of the dynamics: q from the batch, q̇ and q̈ or τ in ±1.
@@ -396,15 +403,21 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
             _ => s.robot.aba(q, qd, x, &g).map(drop),
         })
     })?;
-    let matrices = if kernel == Kernel::Crba { q.len() } else { 0 };
-    let (mut out, mut m) = (Joints::zeros(q.len(), q.dof()), Matrices::zeros(matrices, q.dof())?);
-    let (reused, _) = median_of_calls(plan.budget, || {
-        s.call(kernel, || match kernel {
-            Kernel::Rnea => s.robot.rnea_into(q, qd, x, &g, &mut out),
-            Kernel::Crba => s.robot.crba_into(q, &mut m),
-            _ => s.robot.aba_into(q, qd, x, &g, &mut out),
-        })
-    })?;
+    // Into kept batches on the fast path alone, as for the kinematics.
+    let reused = if s.fast.is_some() {
+        let matrices = if kernel == Kernel::Crba { q.len() } else { 0 };
+        let (mut out, mut m) = (Joints::zeros(q.len(), q.dof()), Matrices::zeros(matrices, q.dof())?);
+        let (t, _) = median_of_calls(plan.budget, || {
+            s.call(kernel, || match kernel {
+                Kernel::Rnea => s.robot.rnea_into(q, qd, x, &g, &mut out),
+                Kernel::Crba => s.robot.crba_into(q, &mut m),
+                _ => s.robot.aba_into(q, qd, x, &g, &mut out),
+            })
+        })?;
+        Some(t)
+    } else {
+        None
+    };
     let algo = match kernel {
         Kernel::Rnea => Algorithm::Rnea,
         Kernel::Crba => Algorithm::Crba,
@@ -430,7 +443,7 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
     } else {
         None
     };
-    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused: Some(reused) }))
+    Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused }))
 }
 
 /// The workspace study of `n` samples (sampled in the kernel), end to end by the library's one
