@@ -3,12 +3,18 @@
 //! forward dynamics by the articulated-body algorithm.
 //!
 //! The formulas are those of [`crate::dynamics`], in the frames of
-//! [`crate::kinematics::ZFactors`]: link j's frame is `A_1 exp(Z_1 θ_1) ··· A_j exp(Z_j θ_j)`, so
-//! its joint's twist is the constant `Z_j = (turn ẑ, slide ẑ)` and frame j sits in frame j − 1 at
-//! `A_j exp(Z_j θ_j)`, a turn and a slide along z. Spatial inertias are kept as their three 3x3
-//! blocks (`Spatial`).
+//! [`crate::kinematics::ZFactors`] turned about their z axes: link j's frame is `A_1 exp(Z_1 θ_1)
+//! ··· A_j exp(Z_j θ_j)` there, so its joint's twist is the constant `Z_j = (turn ẑ, slide ẑ)`.
+//! Each `A_j`'s rotation is `Rot(z, α_j) Rot(x, β_j) Rot(z, γ_j)` (z-x-z Euler angles); a turn
+//! about z commutes with the joint's own turn and slide, so `Rot(z, α_j)` joins frame j − 1 and
+//! `Rot(z, γ_j)` the joint's angle, and frame j sits in frame j − 1 at `Trans(p_j) Rot(x, β_j)
+//! Rot(z, turn θ_j + δ_j) Trans(z, slide θ_j)`: a modified Denavit–Hartenberg step with a general
+//! offset `p_j`. Rotating a vector between neighbours then takes two plane turns (8 operations,
+//! not 13 for a general 3x3), a symmetric inertia 32 (not 78), and the joint's twist and the
+//! outputs (τ, M, q̈) are the same in the turned frames. Spatial inertias are kept as their three
+//! 3x3 blocks (`Spatial`).
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{
@@ -19,6 +25,7 @@ use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
 use crate::kinematics::ZFactors;
 use crate::layout::Real;
+use crate::lie::Pose;
 use crate::model::Chain;
 
 /// Configurations per rayon task.
@@ -33,8 +40,12 @@ pub struct FastModel {
 
 #[derive(Clone, Copy)]
 struct Link {
-    /// `A_j`, frame j at `θ_j = 0` in frame j − 1: `R` row-major, then `p`.
-    a: [f32; 12],
+    /// `p_j`, frame j's origin in frame j − 1 at `θ_j = 0`.
+    p: [f32; 3],
+    /// `cos β_j`, `sin β_j`, `cos 2β_j`, `sin 2β_j` of the constant turn about x.
+    beta: [f32; 4],
+    /// `δ_j`: the turn about z is `turn θ_j + δ_j`.
+    offset: f32,
     turn: f32,
     slide: f32,
     body: Rigid<f32>,
@@ -60,6 +71,10 @@ impl Rigid<f32> {
 /// What an inertia does to a twist: `I T`.
 trait Inertia {
     fn apply(&self, w: &V3, v: &V3) -> (V3, V3);
+
+    /// `I Z` for a joint's twist `Z = (turn ẑ, slide ẑ)`: `turn` times the third column of the
+    /// top half plus `slide` times that of the bottom half, without multiplying the zeros.
+    fn apply_z(&self, link: &Link) -> (V3, V3);
 }
 
 impl Inertia for Rigid<F> {
@@ -79,6 +94,17 @@ impl Inertia for Rigid<F> {
                 #[inline(always)]
                 |a| self.m * v[a] - cw[a],
             ),
+        )
+    }
+
+    /// `(t J_o ẑ + s m c × ẑ, s m ẑ − t m c × ẑ)`, `m c × ẑ = (m c_y, −m c_x, 0)`.
+    #[inline(always)]
+    fn apply_z(&self, link: &Link) -> (V3, V3) {
+        let (t, s) = (F::splat(link.turn), F::splat(link.slide));
+        let (j, mc) = (&self.j, &self.mc);
+        (
+            [j[4].mul_add(t, mc[1] * s), j[5].mul_add(t, -(mc[0] * s)), j[2] * t],
+            [-(mc[1] * t), mc[0] * t, self.m * s],
         )
     }
 }
@@ -103,14 +129,14 @@ impl Rigid<F> {
     fn moved_to_parent(&self, link: &Link, at: &(F, F, V3)) -> Self {
         let (s, c, p) = at;
         let d = link.to_parent(*s, *c, &self.mc);
-        let rot = conjugated(link, at, &self.rotational());
+        let rot = link.conjugate_symmetric(*s, *c, &self.j);
         let (pp, dp) = (dot(p, p), dot(&d, p));
         let j = array(
             #[inline(always)]
             |e| {
                 let (a, k) = SYMMETRIC[e];
                 let diag = if a == k { self.m * pp + dp + dp } else { F::ZERO };
-                rot[a][k] + diag - self.m * p[a] * p[k] - (p[a] * d[k] + d[a] * p[k])
+                rot[e] + diag - self.m * p[a] * p[k] - (p[a] * d[k] + d[a] * p[k])
             },
         );
         Rigid { m: self.m, mc: add(&d, &scale(p, self.m)), j }
@@ -161,6 +187,22 @@ impl Inertia for Spatial {
     fn apply(&self, w: &V3, v: &V3) -> (V3, V3) {
         (add(&mat_vec(&self.a, w), &mat_vec(&self.b, v)), add(&mat_t_vec(&self.b, w), &mat_vec(&self.c, v)))
     }
+
+    /// `(t A ẑ + s B ẑ, t Bᵀ ẑ + s C ẑ)`.
+    #[inline(always)]
+    fn apply_z(&self, link: &Link) -> (V3, V3) {
+        let (t, s) = (F::splat(link.turn), F::splat(link.slide));
+        (
+            array(
+                #[inline(always)]
+                |r| self.a[r][2].mul_add(t, self.b[r][2] * s),
+            ),
+            array(
+                #[inline(always)]
+                |r| self.b[2][r].mul_add(t, self.c[r][2] * s),
+            ),
+        )
+    }
 }
 
 impl Spatial {
@@ -210,13 +252,23 @@ impl FastModel {
     pub fn new(chain: &Chain, gravity: &Vector3<f64>) -> Self {
         let chain = &*chain.joint_chain();
         let factors = ZFactors::new(chain);
-        let links = (0..chain.dof())
+        let n = chain.dof();
+        let euler: Vec<[f64; 3]> = (0..n).map(|j| zxz(&factors.links[j].r)).collect();
+        // Frame j is ZFactors' frame j turned by Rot(z, α_{j+1}); the base by Rot(z, α_1).
+        let alpha = |j: usize| euler.get(j).map_or(0.0, |e| e[0]);
+        let turn_z = |a: f64| *Rotation3::from_axis_angle(&Vector3::z_axis(), a).matrix();
+        let links = (0..n)
             .map(|j| {
+                let [a, beta, gamma] = euler[j];
                 let (turn, slide) = factors.turn_and_slide(j);
-                let body = chain.link_inertias()[j].transformed(&factors.link_offsets[j]);
+                let offsets = Pose::new(turn_z(-alpha(j + 1)), Vector3::zeros()) * factors.link_offsets[j];
+                let body = chain.link_inertias()[j].transformed(&offsets);
                 let (jo, mc) = (body.inertia_origin(), body.com * body.mass);
+                let p = turn_z(-a) * factors.links[j].p;
                 Link {
-                    a: crate::layout::pose_to_flat(&factors.links[j]).map(|x| x as f32),
+                    p: [p.x, p.y, p.z].map(|x| x as f32),
+                    beta: [beta.cos(), beta.sin(), (2.0 * beta).cos(), (2.0 * beta).sin()].map(|x| x as f32),
+                    offset: (gamma + alpha(j + 1)) as f32,
                     turn: turn as f32,
                     slide: slide as f32,
                     body: Rigid {
@@ -228,7 +280,8 @@ impl FastModel {
                 }
             })
             .collect();
-        Self { chain: chain.clone(), links, gravity: [gravity.x, gravity.y, gravity.z].map(|x| x as f32) }
+        let g = turn_z(-alpha(0)) * gravity;
+        Self { chain: chain.clone(), links, gravity: [g.x, g.y, g.z].map(|x| x as f32) }
     }
 
     pub fn chain(&self) -> &Chain {
@@ -375,27 +428,61 @@ fn cross_z(x: &V3, s: F) -> V3 {
     [x[1] * s, -(x[0] * s), F::ZERO]
 }
 
+/// `R = Rot(z, α) Rot(x, β) Rot(z, γ)`: `[α, β, γ]`, of the two solutions the one with the
+/// smaller turns about z (a URDF's quarter turn about x stays `[0, ±π/2, 0]`); `γ = 0` where β is 0
+/// or π and only `α + γ` is defined.
+///
+/// R's third column is `(sin α sin β, −cos α sin β, cos β)`, its third row `(sin β sin γ,
+/// sin β cos γ, cos β)`.
+fn zxz(r: &Matrix3<f64>) -> [f64; 3] {
+    let h = r[(0, 2)].hypot(r[(1, 2)]);
+    if h < 1e-12 {
+        return [r[(1, 0)].atan2(r[(0, 0)]), if r[(2, 2)] > 0.0 { 0.0 } else { std::f64::consts::PI }, 0.0];
+    }
+    let solution = |sign: f64| {
+        let alpha = (sign * r[(0, 2)]).atan2(-sign * r[(1, 2)]);
+        [alpha, (sign * h).atan2(r[(2, 2)]), (sign * r[(2, 0)]).atan2(sign * r[(2, 1)])]
+    };
+    let (a, b) = (solution(1.0), solution(-1.0));
+    if a[0].abs() + a[2].abs() <= b[0].abs() + b[2].abs() { a } else { b }
+}
+
 impl Link {
-    /// `R_jᵀ x`, `R_j = A_R Rot(z, φ)`: `Rot(z, φ)ᵀ (A_Rᵀ x)`.
+    /// `R_jᵀ x`, `R_j = Rot(x, β) Rot(z, φ)`: `Rot(z, −φ) (Rot(x, −β) x)`.
     #[inline(always)]
     fn to_child(&self, s: F, c: F, x: &V3) -> V3 {
-        let a = &self.a;
-        let u: V3 = array(
-            #[inline(always)]
-            |i| x[2].mul_add(F::splat(a[6 + i]), x[1].mul_add(F::splat(a[3 + i]), x[0] * a[i])),
-        );
+        let [cb, sb, ..] = self.beta.map(F::splat);
+        let u = [x[0], x[1].mul_add(cb, x[2] * sb), x[2].mul_add(cb, -(x[1] * sb))];
         [u[0].mul_add(c, u[1] * s), u[1].mul_add(c, -(u[0] * s)), u[2]]
     }
 
-    /// `R_j x`.
+    /// `R_j x`: `Rot(x, β) (Rot(z, φ) x)`.
     #[inline(always)]
     fn to_parent(&self, s: F, c: F, x: &V3) -> V3 {
-        let a = &self.a;
+        let [cb, sb, ..] = self.beta.map(F::splat);
         let u = [x[0].mul_add(c, -(x[1] * s)), x[0].mul_add(s, x[1] * c), x[2]];
-        array(
-            #[inline(always)]
-            |i| u[2].mul_add(F::splat(a[3 * i + 2]), u[1].mul_add(F::splat(a[3 * i + 1]), u[0] * a[3 * i])),
-        )
+        [u[0], u[1].mul_add(cb, -(u[2] * sb)), u[1].mul_add(sb, u[2] * cb)]
+    }
+
+    /// `R_j J R_jᵀ` for a symmetric J in [`Rigid::j`]'s order, one plane turn at a time. A turn by
+    /// φ in the (x, y) plane gives `J'_xx = h + t`, `J'_yy = h − t`, `J'_xy = sin 2φ k + cos 2φ J_xy`
+    /// with `h, k = (J_xx ± J_yy) / 2` and `t = cos 2φ k − sin 2φ J_xy`, turns `(J_xz, J_yz)` as a
+    /// vector and keeps `J_zz`; the turn by β about x is the same in the (y, z) plane.
+    #[inline(always)]
+    fn conjugate_symmetric(&self, s: F, c: F, j: &[F; 6]) -> [F; 6] {
+        #[inline(always)]
+        fn plane(c2: F, s2: F, xx: F, yy: F, xy: F) -> (F, F, F) {
+            let (h, k) = ((xx + yy) * 0.5, (xx - yy) * 0.5);
+            let t = c2.mul_add(k, -(s2 * xy));
+            (h + t, h - t, s2.mul_add(k, c2 * xy))
+        }
+        let [xx, yy, zz, xy, xz, yz] = *j;
+        let (xx, yy, xy) = plane(c.mul_add(c, -(s * s)), (c + c) * s, xx, yy, xy);
+        let (xz, yz) = (xz.mul_add(c, -(yz * s)), xz.mul_add(s, yz * c));
+        let [cb, sb, c2b, s2b] = self.beta.map(F::splat);
+        let (yy, zz, yz) = plane(c2b, s2b, yy, zz, yz);
+        let (xy, xz) = (xy.mul_add(cb, -(xz * sb)), xy.mul_add(sb, xz * cb));
+        [xx, yy, zz, xy, xz, yz]
     }
 
     /// A twist of frame j − 1 in frame j, `Ad_{H⁻¹} (ω, v) = (Rᵀ ω, Rᵀ (v − p × ω))`.
@@ -411,25 +498,28 @@ impl Link {
         (add(&self.to_parent(*s, *c, m), &cross(p, &rf)), rf)
     }
 
-    /// `Z_j = (turn ẑ, slide ẑ)`.
-    #[inline(always)]
-    fn z_twist(&self) -> (V3, V3) {
-        ([F::ZERO, F::ZERO, F::splat(self.turn)], [F::ZERO, F::ZERO, F::splat(self.slide)])
-    }
-
     /// `Z_jᵀ W`: the joint's share of a wrench.
     #[inline(always)]
     fn project(&self, m: &V3, f: &V3) -> F {
         m[2] * self.turn + f[2] * self.slide
     }
 
-    /// `sin`, `cos` of the turn at θ, and frame j's origin in frame j − 1.
+    /// `sin`, `cos` of the turn at θ, and frame j's origin in frame j − 1: `p_j` and the slide
+    /// along `Rot(x, β) ẑ = (0, −sin β, cos β)`.
     #[inline(always)]
     fn placement(&self, theta: F) -> (F, F, V3) {
-        let (s, c) = sincos(theta * self.turn);
+        let (s, c) = sincos(theta.mul_add(F::splat(self.turn), F::splat(self.offset)));
         let d = theta * self.slide;
-        let a = &self.a;
-        (s, c, [F::splat(a[9]) + d * a[2], F::splat(a[10]) + d * a[5], F::splat(a[11]) + d * a[8]])
+        let p = &self.p;
+        (
+            s,
+            c,
+            [
+                F::splat(p[0]),
+                d.mul_add(F::splat(-self.beta[1]), F::splat(p[1])),
+                d.mul_add(F::splat(self.beta[0]), F::splat(p[2])),
+            ],
+        )
     }
 }
 
@@ -534,7 +624,7 @@ fn crba(model: &FastModel, s: &mut Scratch) {
     // M_ij = Z_jᵀ X_{j+1}ᵀ ··· X_iᵀ I^c_i Z_i, j ≤ i.
     for i in 0..n {
         let link = &model.links[i];
-        let (mut m, mut f) = s.composite[i].apply(&link.z_twist().0, &link.z_twist().1);
+        let (mut m, mut f) = s.composite[i].apply_z(link);
         s.out[i * n + i] = link.project(&m, &f);
         for j in (0..i).rev() {
             (m, f) = model.links[j + 1].wrench_to_parent(&s.placement[j + 1], &m, &f);
@@ -560,8 +650,7 @@ fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
     let mut ok = true;
     for j in (0..n).rev() {
         let link = &model.links[j];
-        let (zw, zv) = link.z_twist();
-        let (um, uf) = s.inertia[j].apply(&zw, &zv);
+        let (um, uf) = s.inertia[j].apply_z(link);
         let d = link.project(&um, &uf);
         for l in 0..count {
             ok &= d.0[l] > 0.0;
@@ -616,4 +705,50 @@ fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
         av[2] = av[2] + qdd * link.slide;
     }
     ok
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    fn turn(axis: nalgebra::Unit<Vector3<f64>>, angle: f64) -> Matrix3<f64> {
+        *Rotation3::from_axis_angle(&axis, angle).matrix()
+    }
+
+    fn rebuilt([a, b, g]: [f64; 3]) -> Matrix3<f64> {
+        turn(Vector3::z_axis(), a) * turn(Vector3::x_axis(), b) * turn(Vector3::z_axis(), g)
+    }
+
+    /// `Rot(z, α) Rot(x, β) Rot(z, γ)` gives back R to 1e-12 (a few ulp of f64's arctangents) on
+    /// random rotations and at the ends of β, where only `α + γ` is defined.
+    #[test]
+    fn zxz_angles_rebuild_the_rotation() {
+        let mut seed = 7u64;
+        let mut uniform = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut cases = vec![
+            Matrix3::identity(),
+            turn(Vector3::z_axis(), 0.3),
+            turn(Vector3::x_axis(), PI) * turn(Vector3::z_axis(), -2.0),
+            turn(Vector3::x_axis(), 1e-13) * turn(Vector3::z_axis(), 0.4),
+            turn(Vector3::x_axis(), 1e-11) * turn(Vector3::z_axis(), 0.4),
+            turn(Vector3::y_axis(), FRAC_PI_2),
+        ];
+        for _ in 0..1000 {
+            let axis = Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+            cases.push(turn(nalgebra::Unit::new_normalize(axis), (2.0 * uniform() - 1.0) * PI));
+        }
+        for r in cases {
+            let e = zxz(&r);
+            assert!((rebuilt(e) - r).amax() < 1e-12, "{r} from {e:?}");
+        }
+        // A URDF's quarter turns about x stay quarter turns about x, without turns about z.
+        for b in [FRAC_PI_2, -FRAC_PI_2] {
+            let [a, beta, g] = zxz(&turn(Vector3::x_axis(), b));
+            assert!(a.abs() < 1e-15 && (beta - b).abs() < 1e-15 && g.abs() < 1e-15, "{a} {beta} {g}");
+        }
+    }
 }
