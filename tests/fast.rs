@@ -128,8 +128,12 @@ fn workspace_measures_do_not_depend_on_their_lane_group() {
     }
 }
 
+/// The study's fused pass against the Jacobian kernel and the measures of its output. The
+/// Jacobian for users rounds its pose products into FMAs, the study as the shader does (its bits
+/// are held to the GPU's in tests/capability.rs), so the two agree to f32 rounding, not to the
+/// bit: each is within 2e-5 of the f64 reference (the test above), so within 4e-5 of the other.
 #[test]
-fn fused_workspace_measures_match_the_unfused_ones_to_the_bit() {
+fn fused_workspace_measures_match_the_unfused_ones() {
     use screwbatch::fast::measures::{LANES, measures_lanes, tip_and_measures};
     let mut rng = common::Rng::fresh("fast_tip_and_measures");
     for dof in [1, 2, 6, 7, 9] {
@@ -148,8 +152,15 @@ fn fused_workspace_measures_match_the_unfused_ones_to_the_bit() {
                 fused.iter().zip(out.chunks_exact(stride).zip(unfused)).enumerate()
             {
                 let flat = screwbatch::layout::pose_to_flat(pose);
-                assert_eq!(flat.as_slice(), &row[..12], "{dof} joints, configuration {k}: pose");
-                assert_eq!(m.to_array(), u.to_array(), "{dof} joints, configuration {k}: measures");
+                for (a, b) in flat.iter().zip(&row[..12]) {
+                    assert!((a - b).abs() <= 4e-5 * (1.0 + b.abs()), "{dof} joints, configuration {k}: pose");
+                }
+                for (a, b) in m.to_array().iter().zip(u.to_array()) {
+                    assert!(
+                        (a - b).abs() <= 4e-5 * (1.0 + b.abs()),
+                        "{dof} joints, configuration {k}: {a} vs {b}"
+                    );
+                }
             }
         }
     }

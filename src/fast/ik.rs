@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use super::FastChain;
 use super::lanes::{
-    F, LANES, M3, V3, array, change_frame, cross, dot, joint_values, mat_mul, mat_vec, so3_log,
+    F, LANES, M3, SHADER, V3, array, change_frame, cross, dot, joint_values, mat_mul, mat_vec, so3_log,
     space_jacobian, sub, with_best_simd,
 };
 use crate::error::Result;
@@ -179,7 +179,7 @@ fn clamp(x: F, lo: f32, hi: f32) -> F {
 /// The tip error and world-aligned Jacobian at `p.q`, into `p`.
 #[inline(always)]
 fn evaluate(chain: &FastChain, goal_r: &M3, goal_p: &V3, p: &mut Point) {
-    let h = space_jacobian(chain, joint_values(chain, &p.q, &mut p.joints), &mut p.columns);
+    let h = space_jacobian::<SHADER>(chain, joint_values(chain, &p.q, &mut p.joints), &mut p.columns);
     for col in &mut p.columns {
         change_frame(col, &h, crate::kinematics::Frame::WorldAligned);
     }

@@ -4,11 +4,18 @@ use super::*;
 use crate::fast::{FastChain, Real};
 use crate::kinematics::Frame;
 
+/// How a kernel rounds its pose products: as the shader does, product by product (the workspace
+/// and capability studies, whose fast path is the GPU kernel's twin to the bit), or fused into
+/// FMAs (forward kinematics and Jacobians for the user, which the reference holds to f32
+/// tolerances, not to the shader's bits).
+pub(in crate::fast) const SHADER: bool = false;
+pub(in crate::fast) const FUSED: bool = true;
+
 /// The factored product of exponentials over the block ([`crate::kinematics::ZFactors`]), with
 /// `column(j, h)` called with `h = exp(S_1 θ_1) ··· exp(S_{j−1} θ_{j−1}) G_j`, just before joint
-/// j's factor joins it.
+/// j's factor joins it; its products rounded as `R` says ([`SHADER`] or [`FUSED`]).
 #[inline(always)]
-fn poe(chain: &FastChain, thetas: &[F], mut column: impl FnMut(usize, &Poses)) -> Poses {
+fn poe<const R: bool>(chain: &FastChain, thetas: &[F], mut column: impl FnMut(usize, &Poses)) -> Poses {
     let mut h = Poses::splat(&chain.links[0]);
     for (j, (pitch, theta)) in chain.pitch.iter().zip(thetas).enumerate() {
         column(j, &h);
@@ -16,13 +23,13 @@ fn poe(chain: &FastChain, thetas: &[F], mut column: impl FnMut(usize, &Poses)) -
             Some(pitch) => {
                 let (s, c) = sincos(*theta);
                 if *pitch != 0.0 {
-                    h.then_slide(*theta * *pitch);
+                    h.then_slide::<R>(*theta * *pitch);
                 }
-                h.then_turn(s, c);
+                h.then_turn::<R>(s, c);
             }
-            None => h.then_slide(*theta),
+            None => h.then_slide::<R>(*theta),
         }
-        h.then_constant(&chain.links[j + 1]);
+        h.then_constant::<R>(&chain.links[j + 1]);
     }
     h
 }
@@ -66,7 +73,7 @@ pub(in crate::fast) fn fk_block<T: Real>(
 #[inline(always)]
 fn block_pose<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], count: usize) -> Poses {
     gather(block, q, chain.dof, count);
-    poe(
+    poe::<FUSED>(
         chain,
         joint_values(chain, &block.theta, &mut block.joints),
         #[inline(always)]
@@ -76,7 +83,7 @@ fn block_pose<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], count: usi
 
 /// The tip poses of a block, and its Jacobian columns in `frame`, left in `block.columns`.
 #[inline(always)]
-fn block_jacobian<T: Real>(
+fn block_jacobian<const R: bool, T: Real>(
     chain: &FastChain,
     block: &mut Block,
     q: &[T],
@@ -85,7 +92,7 @@ fn block_jacobian<T: Real>(
 ) -> Poses {
     gather(block, q, chain.dof, count);
     let mut columns = std::mem::take(&mut block.columns);
-    let h = space_jacobian(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
+    let h = space_jacobian::<R>(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
     for col in columns.iter_mut() {
         change_frame(col, &h, frame);
     }
@@ -102,7 +109,7 @@ pub(in crate::fast) fn jacobian_block<T: Real>(
     out: &mut [T],
     frame: Frame,
 ) {
-    let h = block_jacobian(chain, block, q, count, frame);
+    let h = block_jacobian::<FUSED, T>(chain, block, q, count, frame);
     let stride = 12 + 6 * chain.dof;
     store_pose(&h, out, stride, count);
     for (j, col) in block.columns.iter().enumerate() {
@@ -155,7 +162,7 @@ pub(in crate::fast) fn jacobian_matrix_block<T: Real>(
     jacobians: &mut [T],
     frame: Frame,
 ) {
-    let h = block_jacobian(chain, block, q, count, frame);
+    let h = block_jacobian::<FUSED, T>(chain, block, q, count, frame);
     store_matrix(&h, poses, count);
     let dof = chain.dof;
     for l in 0..count {
@@ -172,9 +179,13 @@ pub(in crate::fast) fn jacobian_matrix_block<T: Real>(
 /// coordinate, in `columns`: `Ad_{prefix G_j} Z_j`, from the z axis and origin of
 /// `h = prefix G_j`; a coordinate's column gathers `a_j` times those of the joints it drives.
 #[inline(always)]
-pub(in crate::fast) fn space_jacobian(chain: &FastChain, thetas: &[F], columns: &mut [[F; 6]]) -> Poses {
+pub(in crate::fast) fn space_jacobian<const R: bool>(
+    chain: &FastChain,
+    thetas: &[F],
+    columns: &mut [[F; 6]],
+) -> Poses {
     match &chain.coupling {
-        None => poe(
+        None => poe::<R>(
             chain,
             thetas,
             #[inline(always)]
@@ -182,7 +193,7 @@ pub(in crate::fast) fn space_jacobian(chain: &FastChain, thetas: &[F], columns: 
         ),
         Some(coupling) => {
             columns.fill([F::ZERO; 6]);
-            poe(
+            poe::<R>(
                 chain,
                 thetas,
                 #[inline(always)]
@@ -244,7 +255,7 @@ pub(in crate::fast) fn world_jacobian_rows(
     count: usize,
     rows: &mut [F],
 ) -> Poses {
-    let h = block_jacobian(chain, block, q, count, Frame::WorldAligned);
+    let h = block_jacobian::<SHADER, f64>(chain, block, q, count, Frame::WorldAligned);
     for (j, col) in block.columns.iter().enumerate() {
         for (a, x) in col.iter().enumerate() {
             rows[a * chain.dof + j] = *x;

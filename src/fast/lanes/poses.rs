@@ -42,34 +42,56 @@ impl Poses {
     }
 
     /// `self · M` for a constant pose, each sum from its last term, as `pose_mul` in
-    /// `shaders/common/lie.wgsl` (so that the two round alike, operation for operation).
+    /// `shaders/common/lie.wgsl` (so that the two round alike, operation for operation). `FUSED`
+    /// rounds each product into its sum (FMA) instead: the user-facing kernels, which need not
+    /// be the shader's twin.
     #[inline(always)]
-    pub(in crate::fast) fn then_constant(&mut self, m: &[f32; 12]) {
+    pub(in crate::fast) fn then_constant<const FUSED: bool>(&mut self, m: &[f32; 12]) {
         let h = *self;
         for a in 0..3 {
             let row = [h.r[3 * a], h.r[3 * a + 1], h.r[3 * a + 2]];
             for b in 0..3 {
-                self.r[3 * a + b] = (row[2] * m[6 + b] + row[1] * m[3 + b]) + row[0] * m[b];
+                self.r[3 * a + b] = if FUSED {
+                    row[0].mul_add(F::splat(m[b]), row[1].mul_add(F::splat(m[3 + b]), row[2] * m[6 + b]))
+                } else {
+                    (row[2] * m[6 + b] + row[1] * m[3 + b]) + row[0] * m[b]
+                };
             }
-            self.p[a] = ((row[2] * m[11] + row[1] * m[10]) + row[0] * m[9]) + h.p[a];
+            self.p[a] = if FUSED {
+                row[0].mul_add(
+                    F::splat(m[9]),
+                    row[1].mul_add(F::splat(m[10]), row[2].mul_add(F::splat(m[11]), h.p[a])),
+                )
+            } else {
+                ((row[2] * m[11] + row[1] * m[10]) + row[0] * m[9]) + h.p[a]
+            };
         }
     }
 
     /// `self · Rot(z, θ)`, given `sin θ` and `cos θ`: only the first two columns change.
     #[inline(always)]
-    pub(in crate::fast) fn then_turn(&mut self, s: F, c: F) {
+    pub(in crate::fast) fn then_turn<const FUSED: bool>(&mut self, s: F, c: F) {
         for a in 0..3 {
             let (x, y) = (self.r[3 * a], self.r[3 * a + 1]);
-            self.r[3 * a] = x * c + y * s;
-            self.r[3 * a + 1] = y * c - x * s;
+            if FUSED {
+                self.r[3 * a] = x.mul_add(c, y * s);
+                self.r[3 * a + 1] = y.mul_add(c, -(x * s));
+            } else {
+                self.r[3 * a] = x * c + y * s;
+                self.r[3 * a + 1] = y * c - x * s;
+            }
         }
     }
 
     /// `self · Trans(z, d)`.
     #[inline(always)]
-    pub(in crate::fast) fn then_slide(&mut self, d: F) {
+    pub(in crate::fast) fn then_slide<const FUSED: bool>(&mut self, d: F) {
         for a in 0..3 {
-            self.p[a] = self.p[a] + self.r[3 * a + 2] * d;
+            self.p[a] = if FUSED {
+                self.r[3 * a + 2].mul_add(d, self.p[a])
+            } else {
+                self.p[a] + self.r[3 * a + 2] * d
+            };
         }
     }
 }
