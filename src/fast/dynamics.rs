@@ -14,7 +14,7 @@
 //! outputs (τ, M, q̈) are the same in the turned frames. Spatial inertias are kept as their three
 //! 3x3 blocks (`Spatial`).
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{
@@ -44,7 +44,8 @@ struct Link {
     p: [f32; 3],
     /// `cos β_j`, `sin β_j`, `cos 2β_j`, `sin 2β_j` of the constant turn about x.
     beta: [f32; 4],
-    /// `δ_j`: the turn about z is `turn θ_j + δ_j`.
+    /// `δ_j`: the turn about z is `turn θ_j + δ_j`. [`zxz_chain`] makes it 0 where it can: where
+    /// it was π, the f32 sum's rounding had tripled RNEA's error on the iiwa14.
     offset: f32,
     turn: f32,
     slide: f32,
@@ -253,10 +254,14 @@ impl FastModel {
         let chain = &*chain.joint_chain();
         let factors = ZFactors::new(chain);
         let n = chain.dof();
-        let euler: Vec<[f64; 3]> = (0..n).map(|j| zxz(&factors.links[j].r)).collect();
-        // Frame j is ZFactors' frame j turned by Rot(z, α_{j+1}); the base by Rot(z, α_1).
-        let alpha = |j: usize| euler.get(j).map_or(0.0, |e| e[0]);
-        let turn_z = |a: f64| *Rotation3::from_axis_angle(&Vector3::z_axis(), a).matrix();
+        let euler = zxz_chain(&factors.links[..n].iter().map(|a| a.r).collect::<Vec<_>>());
+        // Frame j is ZFactors' frame j turned by Rot(z, α_{j+1}); the base by Rot(z, α_1); the last
+        // frame by −γ_n, so that its δ is 0.
+        let alpha = |j: usize| euler.get(j).map_or(-euler[n - 1][2], |e| e[0]);
+        let turn_z = |a: f64| {
+            let (s, c) = (snapped(a.sin()), snapped(a.cos()));
+            Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+        };
         let links = (0..n)
             .map(|j| {
                 let [a, beta, gamma] = euler[j];
@@ -267,8 +272,14 @@ impl FastModel {
                 let p = turn_z(-a) * factors.links[j].p;
                 Link {
                     p: [p.x, p.y, p.z].map(|x| x as f32),
-                    beta: [beta.cos(), beta.sin(), (2.0 * beta).cos(), (2.0 * beta).sin()].map(|x| x as f32),
-                    offset: (gamma + alpha(j + 1)) as f32,
+                    beta: [beta.cos(), beta.sin(), (2.0 * beta).cos(), (2.0 * beta).sin()]
+                        .map(|x| snapped(x) as f32),
+                    offset: {
+                        let delta = (gamma + alpha(j + 1) + std::f64::consts::PI)
+                            .rem_euclid(std::f64::consts::TAU)
+                            - std::f64::consts::PI;
+                        if delta.abs() > 1e-12 { delta as f32 } else { 0.0 }
+                    },
                     turn: turn as f32,
                     slide: slide as f32,
                     body: Rigid {
@@ -328,31 +339,91 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
             message: format!("{} values for {n} rows of {out_len}", out.len()),
         });
     }
-    let massless = std::sync::atomic::AtomicBool::new(false);
     // CRBA reads q alone; its q̇ and x are not checked, and not read.
-    let (qd, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (batch.qd, batch.x) };
+    let (q, qd, x) = (batch.q, batch.qd, batch.x);
+    // One instantiation of the block loop per algorithm (a match inside it let LLVM compile all
+    // three into one body, RNEA and ABA at two thirds of their speed). CRBA compiled for AVX-512
+    // ran at half its AVX2 speed on the same AMD EPYC (BENCHMARKS.md, 2026-12-21): it takes AVX2.
+    let ok = match algo {
+        Algorithm::Rnea => blocks(
+            model,
+            [q, qd, x],
+            out,
+            out_len,
+            Simd::Avx512,
+            #[inline(always)]
+            |s, _| {
+                rnea(model, s);
+                true
+            },
+        ),
+        Algorithm::Crba => blocks(
+            model,
+            [q, &[], &[]],
+            out,
+            out_len,
+            Simd::Avx2,
+            #[inline(always)]
+            |s, _| {
+                crba(model, s);
+                true
+            },
+        ),
+        Algorithm::Aba => blocks(
+            model,
+            [q, qd, x],
+            out,
+            out_len,
+            Simd::Avx512,
+            #[inline(always)]
+            |s, count| aba(model, s, count),
+        ),
+    };
+    if !ok {
+        return Err(crate::dynamics::batch::massless(&model.chain));
+    }
+    Ok(())
+}
+
+/// The blocks of a batch over the cores, each gathered into the lanes, run through `kernel`
+/// compiled for the best instruction set up to `cap`, and stored; `false` if `kernel` said so of
+/// any block (ABA's joint without inertia).
+#[inline(always)]
+fn blocks<T: Real>(
+    model: &FastModel,
+    [q, qd, x]: [&[T]; 3],
+    out: &mut [T],
+    out_len: usize,
+    cap: Simd,
+    kernel: impl Fn(&mut Scratch, usize) -> bool + Sync,
+) -> bool {
+    let dof = model.links.len();
     fn rows<T>(d: &[T], dof: usize, at: usize, count: usize) -> &[T] {
         if d.is_empty() { d } else { &d[at * dof..(at + count) * dof] }
     }
+    let massless = std::sync::atomic::AtomicBool::new(false);
     out.par_chunks_mut(TASK * out_len.max(1)).enumerate().for_each(|(task, out)| {
         let mut scratch = Scratch::new(dof);
         for (b, out) in out.chunks_mut(LANES * out_len.max(1)).enumerate() {
             let at = task * TASK + b * LANES;
             let count = out.len() / out_len.max(1);
-            // CRBA compiled for AVX-512 ran at half its AVX2 speed on the same AMD EPYC
-            // (BENCHMARKS.md, 2026-12-21): it takes AVX2 there.
-            let cap = if algo == Algorithm::Crba { Simd::Avx2 } else { Simd::Avx512 };
             let ok = with_simd_up_to(
                 cap,
                 #[inline(always)]
                 || {
                     scratch.gather(
-                        rows(batch.q, dof, at, count),
+                        rows(q, dof, at, count),
                         rows(qd, dof, at, count),
                         rows(x, dof, at, count),
                         count,
                     );
-                    block(model, algo, &mut scratch, out, count)
+                    let ok = kernel(&mut scratch, count);
+                    for l in 0..count {
+                        for (o, v) in out[l * out_len..(l + 1) * out_len].iter_mut().zip(&scratch.out) {
+                            *o = T::from_f32(v.0[l]);
+                        }
+                    }
+                    ok
                 },
             );
             if !ok {
@@ -360,10 +431,7 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
             }
         }
     });
-    if massless.into_inner() {
-        return Err(crate::dynamics::batch::massless(&model.chain));
-    }
-    Ok(())
+    !massless.into_inner()
 }
 
 /// Per block: the inputs over the lanes, and what the passes keep per link.
@@ -428,23 +496,71 @@ fn cross_z(x: &V3, s: F) -> V3 {
     [x[1] * s, -(x[0] * s), F::ZERO]
 }
 
-/// `R = Rot(z, α) Rot(x, β) Rot(z, γ)`: `[α, β, γ]`, of the two solutions the one with the
-/// smaller turns about z (a URDF's quarter turn about x stays `[0, ±π/2, 0]`); `γ = 0` where β is 0
-/// or π and only `α + γ` is defined.
+/// A sine or cosine of a quarter turn as exactly 0 or ±1 (within 1e-12): `cos(π/2)` is 6e-17 in
+/// f64, and products of such constants in the kernels fell below f32's smallest normal number,
+/// where the CPU's arithmetic on subnormals ran RNEA at two thirds of its speed.
+fn snapped(x: f64) -> f64 {
+    if x.abs() < 1e-12 {
+        0.0
+    } else if (x.abs() - 1.0).abs() < 1e-12 {
+        x.signum()
+    } else {
+        x
+    }
+}
+
+/// `R = Rot(z, α) Rot(x, β) Rot(z, γ)`: both solutions `[α, β, γ]` and `[α + π, −β, γ + π]`,
+/// or, where β is 0 or π and only `α ± γ` is defined, `None` and that β and `atan2(r₁₀, r₀₀)`.
 ///
 /// R's third column is `(sin α sin β, −cos α sin β, cos β)`, its third row `(sin β sin γ,
 /// sin β cos γ, cos β)`.
-fn zxz(r: &Matrix3<f64>) -> [f64; 3] {
+fn zxz(r: &Matrix3<f64>) -> Result<[[f64; 3]; 2], (f64, f64)> {
     let h = r[(0, 2)].hypot(r[(1, 2)]);
     if h < 1e-12 {
-        return [r[(1, 0)].atan2(r[(0, 0)]), if r[(2, 2)] > 0.0 { 0.0 } else { std::f64::consts::PI }, 0.0];
+        return Err((if r[(2, 2)] > 0.0 { 0.0 } else { std::f64::consts::PI }, r[(1, 0)].atan2(r[(0, 0)])));
     }
     let solution = |sign: f64| {
         let alpha = (sign * r[(0, 2)]).atan2(-sign * r[(1, 2)]);
         [alpha, (sign * h).atan2(r[(2, 2)]), (sign * r[(2, 0)]).atan2(sign * r[(2, 1)])]
     };
-    let (a, b) = (solution(1.0), solution(-1.0));
-    if a[0].abs() + a[2].abs() <= b[0].abs() + b[2].abs() { a } else { b }
+    Ok([solution(1.0), solution(-1.0)])
+}
+
+/// The z-x-z angles of a chain's `A_j`, each solution chosen so that the turn between links,
+/// `δ_j = γ_j + α_{j+1}`, is 0 where it can be (URDF's quarter and half turns mostly give 0 or π,
+/// and the other solution of `A_{j+1}` turns π the other way); the first link's solution with
+/// the smaller turns about z.
+fn zxz_chain(rotations: &[Matrix3<f64>]) -> Vec<[f64; 3]> {
+    let wrapped =
+        |x: f64| (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    let mut out: Vec<[f64; 3]> = Vec::with_capacity(rotations.len());
+    for r in rotations {
+        let previous = out.last().map(|e| e[2]);
+        let angles = match (zxz(r), previous) {
+            (Ok([a, b]), None) => {
+                if a[0].abs() + a[2].abs() <= b[0].abs() + b[2].abs() {
+                    a
+                } else {
+                    b
+                }
+            }
+            (Ok([a, b]), Some(g)) => {
+                if wrapped(g + a[0]).abs() <= wrapped(g + b[0]).abs() {
+                    a
+                } else {
+                    b
+                }
+            }
+            // Rot(z, α) Rot(x, 0) Rot(z, γ) = Rot(z, α + γ); Rot(z, α) Rot(x, π) Rot(z, γ) =
+            // Rot(z, α − γ) Rot(x, π): α cancels the previous γ, and γ takes the rest.
+            (Err((beta, phi)), g) => {
+                let a = -g.unwrap_or(0.0);
+                [a, beta, if beta == 0.0 { phi - a } else { a - phi }]
+            }
+        };
+        out.push(angles);
+    }
+    out
 }
 
 impl Link {
@@ -521,30 +637,6 @@ impl Link {
             ],
         )
     }
-}
-
-/// One block; `false` if forward dynamics met a joint with no inertia about its axis.
-#[inline(always)]
-fn block<T: Real>(model: &FastModel, algo: Algorithm, s: &mut Scratch, out: &mut [T], count: usize) -> bool {
-    let dof = model.links.len();
-    let ok = match algo {
-        Algorithm::Rnea => {
-            rnea(model, s);
-            true
-        }
-        Algorithm::Crba => {
-            crba(model, s);
-            true
-        }
-        Algorithm::Aba => aba(model, s, count),
-    };
-    let stride = algo.out_len(dof);
-    for l in 0..count {
-        for (o, v) in out[l * stride..(l + 1) * stride].iter_mut().zip(&s.out) {
-            *o = T::from_f32(v.0[l]);
-        }
-    }
-    ok
 }
 
 /// The outward pass shared by the three algorithms, as [`crate::dynamics`]'s: per link its
@@ -713,11 +805,15 @@ mod tests {
     use std::f64::consts::{FRAC_PI_2, PI};
 
     fn turn(axis: nalgebra::Unit<Vector3<f64>>, angle: f64) -> Matrix3<f64> {
-        *Rotation3::from_axis_angle(&axis, angle).matrix()
+        *nalgebra::Rotation3::from_axis_angle(&axis, angle).matrix()
     }
 
     fn rebuilt([a, b, g]: [f64; 3]) -> Matrix3<f64> {
         turn(Vector3::z_axis(), a) * turn(Vector3::x_axis(), b) * turn(Vector3::z_axis(), g)
+    }
+
+    fn wrapped(x: f64) -> f64 {
+        (x + PI).rem_euclid(2.0 * PI) - PI
     }
 
     /// `Rot(z, α) Rot(x, β) Rot(z, γ)` gives back R to 1e-12 (a few ulp of f64's arctangents) on
@@ -741,13 +837,42 @@ mod tests {
             let axis = Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
             cases.push(turn(nalgebra::Unit::new_normalize(axis), (2.0 * uniform() - 1.0) * PI));
         }
-        for r in cases {
-            let e = zxz(&r);
-            assert!((rebuilt(e) - r).amax() < 1e-12, "{r} from {e:?}");
+        for r in &cases {
+            match zxz(r) {
+                Ok(solutions) => {
+                    for e in solutions {
+                        assert!((rebuilt(e) - r).amax() < 1e-12, "{r} from {e:?}");
+                    }
+                }
+                Err((beta, phi)) => {
+                    let e = [0.3, beta, if beta == 0.0 { phi - 0.3 } else { 0.3 - phi }];
+                    assert!((rebuilt(e) - r).amax() < 1e-12, "{r} from {e:?}");
+                }
+            }
         }
-        // A URDF's quarter turns about x stay quarter turns about x, without turns about z.
+        // Along a chain every rotation is rebuilt, and a URDF's quarter and half turns about x and
+        // z leave no turn between links: δ_j = γ_j + α_{j+1} is 0 (mod 2π).
+        let chain = zxz_chain(&cases);
+        for (e, r) in chain.iter().zip(&cases) {
+            assert!((rebuilt(*e) - r).amax() < 1e-12, "{r} from {e:?}");
+        }
+        let urdf = [
+            turn(Vector3::x_axis(), FRAC_PI_2) * turn(Vector3::z_axis(), PI),
+            turn(Vector3::z_axis(), PI) * turn(Vector3::x_axis(), -FRAC_PI_2),
+            turn(Vector3::x_axis(), -FRAC_PI_2),
+            Matrix3::identity(),
+            turn(Vector3::z_axis(), PI) * turn(Vector3::x_axis(), FRAC_PI_2),
+        ];
+        let chain = zxz_chain(&urdf);
+        for (j, (e, r)) in chain.iter().zip(&urdf).enumerate() {
+            assert!((rebuilt(*e) - r).amax() < 1e-12, "{r} from {e:?}");
+            if j > 0 {
+                assert!(wrapped(chain[j - 1][2] + e[0]).abs() < 1e-12, "link {j}: {chain:?}");
+            }
+        }
+        // A quarter turn about x stays one, without turns about z.
         for b in [FRAC_PI_2, -FRAC_PI_2] {
-            let [a, beta, g] = zxz(&turn(Vector3::x_axis(), b));
+            let [a, beta, g] = zxz_chain(&[turn(Vector3::x_axis(), b)])[0];
             assert!(a.abs() < 1e-15 && (beta - b).abs() < 1e-15 && g.abs() < 1e-15, "{a} {beta} {g}");
         }
     }
