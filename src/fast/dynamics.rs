@@ -275,9 +275,7 @@ impl FastModel {
                     beta: [beta.cos(), beta.sin(), (2.0 * beta).cos(), (2.0 * beta).sin()]
                         .map(|x| snapped(x) as f32),
                     offset: {
-                        let delta = (gamma + alpha(j + 1) + std::f64::consts::PI)
-                            .rem_euclid(std::f64::consts::TAU)
-                            - std::f64::consts::PI;
+                        let delta = wrapped(gamma + alpha(j + 1));
                         if delta.abs() > 1e-12 { delta as f32 } else { 0.0 }
                     },
                     turn: turn as f32,
@@ -341,8 +339,8 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
     }
     // CRBA reads q alone; its q̇ and x are not checked, and not read.
     let (q, qd, x) = (batch.q, batch.qd, batch.x);
-    // One instantiation of the block loop per algorithm (a match inside it let LLVM compile all
-    // three into one body, RNEA and ABA at two thirds of their speed). CRBA compiled for AVX-512
+    // One instantiation of the block loop per algorithm (with a match inside it LLVM compiled
+    // the three into one body, and RNEA ran at 60% of its speed). CRBA compiled for AVX-512
     // ran at half its AVX2 speed on the same AMD EPYC (BENCHMARKS.md, 2026-12-21): it takes AVX2.
     let ok = match algo {
         Algorithm::Rnea => blocks(
@@ -497,8 +495,8 @@ fn cross_z(x: &V3, s: F) -> V3 {
 }
 
 /// A sine or cosine of a quarter turn as exactly 0 or ±1 (within 1e-12): `cos(π/2)` is 6e-17 in
-/// f64, and products of such constants in the kernels fell below f32's smallest normal number,
-/// where the CPU's arithmetic on subnormals ran RNEA at two thirds of its speed.
+/// f64, and as an f32 constant it would leave 1e-17-sized terms (and their products, down to
+/// subnormals) where the rotation has none.
 fn snapped(x: f64) -> f64 {
     if x.abs() < 1e-12 {
         0.0
@@ -510,7 +508,7 @@ fn snapped(x: f64) -> f64 {
 }
 
 /// `R = Rot(z, α) Rot(x, β) Rot(z, γ)`: both solutions `[α, β, γ]` and `[α + π, −β, γ + π]`,
-/// or, where β is 0 or π and only `α ± γ` is defined, `None` and that β and `atan2(r₁₀, r₀₀)`.
+/// or, where β is 0 or π and only `α ± γ` is defined, `Err((β, atan2(r₁₀, r₀₀)))`.
 ///
 /// R's third column is `(sin α sin β, −cos α sin β, cos β)`, its third row `(sin β sin γ,
 /// sin β cos γ, cos β)`.
@@ -526,13 +524,16 @@ fn zxz(r: &Matrix3<f64>) -> Result<[[f64; 3]; 2], (f64, f64)> {
     Ok([solution(1.0), solution(-1.0)])
 }
 
+/// An angle in `[−π, π)`.
+fn wrapped(x: f64) -> f64 {
+    (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
 /// The z-x-z angles of a chain's `A_j`, each solution chosen so that the turn between links,
 /// `δ_j = γ_j + α_{j+1}`, is 0 where it can be (URDF's quarter and half turns mostly give 0 or π,
 /// and the other solution of `A_{j+1}` turns π the other way); the first link's solution with
 /// the smaller turns about z.
 fn zxz_chain(rotations: &[Matrix3<f64>]) -> Vec<[f64; 3]> {
-    let wrapped =
-        |x: f64| (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
     let mut out: Vec<[f64; 3]> = Vec::with_capacity(rotations.len());
     for r in rotations {
         let previous = out.last().map(|e| e[2]);
@@ -810,10 +811,6 @@ mod tests {
 
     fn rebuilt([a, b, g]: [f64; 3]) -> Matrix3<f64> {
         turn(Vector3::z_axis(), a) * turn(Vector3::x_axis(), b) * turn(Vector3::z_axis(), g)
-    }
-
-    fn wrapped(x: f64) -> f64 {
-        (x + PI).rem_euclid(2.0 * PI) - PI
     }
 
     /// `Rot(z, α) Rot(x, β) Rot(z, γ)` gives back R to 1e-12 (a few ulp of f64's arctangents) on
