@@ -22,7 +22,10 @@ def numbers(values):
 
 
 def main(urdf, tip, out):
-    full = pin.buildModelFromUrdf(urdf)
+    try:
+        full = pin.buildModelFromUrdf(urdf)
+    except ValueError as e:
+        sys.exit(f"error: Pinocchio cannot load {urdf}: {e}")
     if not full.existFrame(tip):
         sys.exit(f"error: {urdf} has no frame '{tip}'")
     support = list(full.supports[full.frames[full.getFrameId(tip)].parentJoint])
