@@ -257,7 +257,7 @@ impl FastModel {
         let euler = zxz_chain(&factors.links[..n].iter().map(|a| a.r).collect::<Vec<_>>());
         // Frame j is ZFactors' frame j turned by Rot(z, α_{j+1}); the base by Rot(z, α_1); the last
         // frame by −γ_n, so that its δ is 0.
-        let alpha = |j: usize| euler.get(j).map_or(-euler[n - 1][2], |e| e[0]);
+        let alpha = |j: usize| euler.get(j).map_or_else(|| euler.last().map_or(0.0, |e| -e[2]), |e| e[0]);
         let turn_z = |a: f64| {
             let (s, c) = (snapped(a.sin()), snapped(a.cos()));
             Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
@@ -337,7 +337,6 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
             message: format!("{} values for {n} rows of {out_len}", out.len()),
         });
     }
-    // CRBA reads q alone; its q̇ and x are not checked, and not read.
     let (q, qd, x) = (batch.q, batch.qd, batch.x);
     // One instantiation of the block loop per algorithm (with a match inside it LLVM compiled
     // the three into one body, and RNEA ran at 60% of its speed). CRBA compiled for AVX-512
@@ -355,6 +354,7 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
                 true
             },
         ),
+        // CRBA reads q alone; its q̇ and x are not checked, and not read.
         Algorithm::Crba => blocks(
             model,
             [q, &[], &[]],
