@@ -47,15 +47,15 @@ fn jacobian_in(gid: vec3<u32>, frame: u32) {
             first = c;
         } else {
             let k = at + 3u + 3u * (j / 2u);
-            output4[k] = vec4<real>(first.w, first.v.x);
-            output4[k + 1u] = vec4<real>(first.v.yz, c.w.xy);
-            output4[k + 2u] = vec4<real>(c.w.z, c.v);
+            store4(k, vec4<real>(first.w, first.v.x));
+            store4(k + 1u, vec4<real>(first.v.yz, c.w.xy));
+            store4(k + 2u, vec4<real>(c.w.z, c.v));
         }
     }
     if (DOF % 2u == 1u) {
         let k = at + 3u + 3u * (DOF / 2u);
-        output4[k] = vec4<real>(first.w, first.v.x);
-        output4[k + 1u] = vec4<real>(first.v.yz, real(0.0), real(0.0));
+        store4(k, vec4<real>(first.w, first.v.x));
+        store4(k + 1u, vec4<real>(first.v.yz, real(0.0), real(0.0)));
     }
 }
 

@@ -1,6 +1,8 @@
 //! Every WGSL kernel parses and validates with naga, in both precisions, without an adapter: as
-//! written, and as the pipelines build it for a chain (DOF fixed, its loops unrolled).
+//! written, and as the pipelines build it for a chain (DOF fixed, its loops unrolled), with and
+//! without the u64-paired stores.
 
+use screwbatch::gpu::Precision;
 use screwbatch::gpu::shaders::{
     CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, UNROLL_MAX_DOF, precisions, source, source_for,
 };
@@ -27,8 +29,13 @@ fn every_shader_validates_as_built_for_a_chain() {
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
             for dof in [1, 6, 7, UNROLL_MAX_DOF, UNROLL_MAX_DOF + 1] {
-                let shape = Shape { dof, coupling: None };
-                let text = source_for(file, precision, shape);
+                let shape = Shape { dof, ..Shape::default() };
+                let paired = source_for(file, precision, &shape, true);
+                validate(
+                    &paired,
+                    &format!("{} ({}, {dof} joints, paired stores)", file.name(), precision.name()),
+                );
+                let text = source_for(file, precision, &shape, false);
                 validate(&text, &format!("{} ({}, {dof} joints)", file.name(), precision.name()));
                 // The joint loops are gone where the chain is short enough, and kept where not.
                 let joint_loops = text.matches("< DOF;").count() + text.matches("< JOINTS;").count();
@@ -53,10 +60,10 @@ fn every_shader_validates_as_built_for_a_chain() {
 fn every_shader_validates_as_built_for_a_coupled_chain() {
     let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
     coordinate_of[..10].copy_from_slice(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 8]);
-    let shape = Shape { dof: 9, coupling: Some(CouplingMap { joints: 10, coordinate_of }) };
+    let shape = Shape { dof: 9, coupling: Some(CouplingMap { joints: 10, coordinate_of }), baked: None };
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
-            let text = source_for(file, precision, shape);
+            let text = source_for(file, precision, &shape, false);
             validate(&text, &format!("{} ({}, coupled)", file.name(), precision.name()));
             if file == ShaderFile::Jacobian {
                 assert!(
@@ -66,5 +73,20 @@ fn every_shader_validates_as_built_for_a_coupled_chain() {
                 assert_eq!(text.matches("< JOINTS;").count() + text.matches("< DOF;").count(), 0);
             }
         }
+    }
+}
+
+/// The paired stores replace the one line that writes a vec4, in f32 only, and every vec4 row of
+/// the output goes through it: an entry point that wrote `output4` directly beside `output_pairs`
+/// would bind one binding twice, which naga refuses (and the experiment that found it did).
+#[test]
+fn paired_stores_replace_the_vec4_store_in_f32_only() {
+    let shape = Shape { dof: 7, ..Shape::default() };
+    for file in [ShaderFile::Fk, ShaderFile::Jacobian] {
+        let f32 = source_for(file, Precision::F32, &shape, true);
+        assert!(f32.contains("output_pairs[k] = vec2<u64>"), "{}: f32 stores are paired", file.name());
+        let f64 = source_for(file, Precision::F64, &shape, true);
+        assert_eq!(f64, source_for(file, Precision::F64, &shape, false), "{}: f64 is unchanged", file.name());
+        assert_eq!(f32.matches("output4[").count(), 0, "{}: a vec4 written past store4", file.name());
     }
 }

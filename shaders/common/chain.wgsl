@@ -26,19 +26,26 @@ struct ChainConstants {
 // offset here is constant).
 @group(0) @binding(1) var<uniform> constants: KernelConstants;
 
+// Joint j's constants, as the uniform holds them. A pipeline built for one chain has these three
+// lines replaced by functions that return its numbers (src/gpu/shaders.rs, Shape::baked), so that
+// the compiler sees them.
+fn chain_factor_at(j: u32) -> PackedPose { return constants.chain.factors[j]; }
+fn chain_rates_at(j: u32) -> JointRates { return constants.chain.rates[j]; }
+fn chain_link_offset_at(j: u32) -> PackedPose { return constants.chain.link_offsets[j]; }
+
 // A_{j+1}, for j in 0..=n (A_{n+1} the tip's).
 fn chain_factor(j: u32) -> Pose {
-    return unpack_pose(constants.chain.factors[j]);
+    return unpack_pose(chain_factor_at(j));
 }
 
 // G_j⁻¹ M_j.
 fn chain_link_offset(j: u32) -> Pose {
-    return unpack_pose(constants.chain.link_offsets[j]);
+    return unpack_pose(chain_link_offset_at(j));
 }
 
 // exp(Z_j θ) as (sin, cos) of the turn, then the slide.
 fn joint_motion(j: u32, theta: real) -> vec3<real> {
-    let r = constants.chain.rates[j];
+    let r = chain_rates_at(j);
     return vec3<real>(sincos(r.turn * theta), r.slide * theta);
 }
 
@@ -69,7 +76,7 @@ fn tip(m: ptr<function, array<vec3<real>, JOINTS>>) -> Pose {
 // (turn z, turn p × z + slide z), z and p the z axis and origin of h.
 fn joint_column(h: Pose, j: u32) -> Twist {
     let z = h.r[2];
-    let r = constants.chain.rates[j];
+    let r = chain_rates_at(j);
     return Twist(z * r.turn, cross(h.p, z) * r.turn + z * r.slide);
 }
 

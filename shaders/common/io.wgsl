@@ -101,12 +101,18 @@ fn store_pose(at: u32, h: Pose) {
     output[at + 11u] = h.p.z;
 }
 
+// x at vec4 k of the output. The f32 build for a CPU adapter with 64-bit integers replaces this
+// line with one that writes the vec4 as two u64 (src/gpu/shaders.rs: lavapipe stores one
+// component of one lane at a time, so that halves its stores). A kernel that writes through
+// store4 writes nothing through output4 itself: one entry point binds one view.
+fn store4(k: u32, x: vec4<real>) { output4[k] = x; }
+
 // A pose at vec4 k of the output, as three vec4s: R row-major, then p.
 fn store_pose4(k: u32, h: Pose) {
     let r = transpose(h.r);
-    output4[k] = vec4<real>(r[0], r[1].x);
-    output4[k + 1u] = vec4<real>(r[1].yz, r[2].xy);
-    output4[k + 2u] = vec4<real>(r[2].z, h.p);
+    store4(k, vec4<real>(r[0], r[1].x));
+    store4(k + 1u, vec4<real>(r[1].yz, r[2].xy));
+    store4(k + 2u, vec4<real>(r[2].z, h.p));
 }
 
 fn store_twist(at: u32, t: Twist) {

@@ -24,6 +24,7 @@ use super::lanes::{
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
 use crate::kinematics::ZFactors;
+use crate::kinematics::fk::snapped;
 use crate::layout::Real;
 use crate::lie::Pose;
 use crate::model::Chain;
@@ -492,19 +493,6 @@ impl Scratch {
 #[inline(always)]
 fn cross_z(x: &V3, s: F) -> V3 {
     [x[1] * s, -(x[0] * s), F::ZERO]
-}
-
-/// A sine or cosine of a quarter turn as exactly 0 or ±1 (within 1e-12): `cos(π/2)` is 6e-17 in
-/// f64, and as an f32 constant it would leave 1e-17-sized terms (and their products, down to
-/// subnormals) where the rotation has none.
-fn snapped(x: f64) -> f64 {
-    if x.abs() < 1e-12 {
-        0.0
-    } else if (x.abs() - 1.0).abs() < 1e-12 {
-        x.signum()
-    } else {
-        x
-    }
 }
 
 /// `R = Rot(z, α) Rot(x, β) Rot(z, γ)`: both solutions `[α, β, γ]` and `[α + π, −β, γ + π]`,

@@ -188,8 +188,8 @@ mod tests {
     #[test]
     fn bodies_constants_match_bodies_wgsl() {
         let host = host_members!(BodiesConstants; gravity, dt, steps, record_every, done, records);
-        let shape = Shape { dof: 0, coupling: None };
+        let shape = Shape::default();
         let size = std::mem::size_of::<BodiesConstants>();
-        assert_matches(ShaderFile::Bodies, shape, "BodiesConstants", &host, size);
+        assert_matches(ShaderFile::Bodies, &shape, "BodiesConstants", &host, size);
     }
 }

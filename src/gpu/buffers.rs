@@ -99,6 +99,7 @@ impl<T: Real> Launch<'_, T> {
         Shape {
             dof: if self.constants.is_some() { self.dof } else { 0 },
             coupling: self.constants.and_then(|c| c.coupling),
+            baked: self.constants.and_then(|c| c.baked.clone()),
         }
     }
 }
@@ -125,7 +126,7 @@ impl GpuContext {
         &self,
         launch: &Launch<T>,
     ) -> Result<std::sync::Arc<wgpu::ComputePipeline>> {
-        self.pipeline(launch.file, launch.entry, launch.precision, launch.shape())
+        self.pipeline(launch.file, launch.entry, launch.precision, &launch.shape())
     }
 
     /// Items per chunk: within the storage-binding and buffer limits, and within 65535
@@ -349,6 +350,8 @@ pub(crate) struct Constants {
     pub buffer: wgpu::Buffer,
     /// A coupled chain's map from joints to coordinates, which the pipeline is built for too.
     pub coupling: Option<super::shaders::CouplingMap>,
+    /// The same constants as WGSL, for pipelines built for this chain alone (`Shape::baked`).
+    pub baked: Option<std::sync::Arc<str>>,
 }
 
 impl Constants {
@@ -375,7 +378,7 @@ impl Constants {
             mapped_at_creation: false,
         });
         write_scalars(&ctx.queue, &buffer, &host.data, precision);
-        Ok(Self { buffer, coupling: None })
+        Ok(Self { buffer, coupling: None, baked: None })
     }
 }
 
@@ -489,14 +492,14 @@ pub(crate) mod layout_tests {
     /// its size is the host's `size` rounded up to whole vec4s.
     pub(crate) fn assert_matches(
         file: ShaderFile,
-        shape: Shape,
+        shape: &Shape,
         name: &str,
         host: &[(&str, usize)],
         size: usize,
     ) {
         for &precision in precisions(file) {
             let scale = 8 / precision.size();
-            let (members, span) = wgsl_struct_in(&source_for(file, precision, shape), name);
+            let (members, span) = wgsl_struct_in(&source_for(file, precision, shape, false), name);
             let host: Vec<(String, u32)> =
                 host.iter().map(|&(n, o)| (n.to_string(), (o / scale) as u32)).collect();
             assert_eq!(members, host, "{name} in {}", precision.name());
@@ -530,16 +533,16 @@ pub(crate) mod layout_tests {
 
     #[test]
     fn packed_pose_matches_io_wgsl() {
-        let shape = Shape { dof: 7, coupling: None };
+        let shape = Shape { dof: 7, ..Shape::default() };
         let host = host_members!(PackedPose; rows);
-        assert_matches(ShaderFile::Fk, shape, "PackedPose", &host, std::mem::size_of::<PackedPose>());
+        assert_matches(ShaderFile::Fk, &shape, "PackedPose", &host, std::mem::size_of::<PackedPose>());
     }
 
     /// A layout mismatch the test must catch: a pose member one scalar off.
     #[test]
     #[should_panic(expected = "PackedPose")]
     fn a_mismatch_fails() {
-        let shape = Shape { dof: 7, coupling: None };
-        assert_matches(ShaderFile::Fk, shape, "PackedPose", &[("rows", 8)], 96);
+        let shape = Shape { dof: 7, ..Shape::default() };
+        assert_matches(ShaderFile::Fk, &shape, "PackedPose", &[("rows", 8)], 96);
     }
 }

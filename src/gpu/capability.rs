@@ -53,8 +53,8 @@ impl<'a> GpuMap<'a> {
                 message: format!("it runs in f32 on chains of up to 32 joints ({dof} here)"),
             });
         }
-        let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling };
-        let pipeline = ctx.pipeline(ShaderFile::Workspace, "capability", Precision::F32, shape)?;
+        let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling, baked: None };
+        let pipeline = ctx.pipeline(ShaderFile::Workspace, "capability", Precision::F32, &shape)?;
         let words = orientations.words() as u64;
         let limit = ctx.adapter().max_binding_bytes();
         // Per slot: its key, its count and its words.

@@ -37,6 +37,10 @@ pub struct AdapterReport {
     pub driver: String,
     pub shader_f64: bool,
     pub timestamp_query: bool,
+    /// Whether the f32 kernels write their vec4 rows as pairs of u64 (`shaders::source_for`):
+    /// on a CPU adapter with 64-bit integers (lavapipe), which stores lane by lane, one loop
+    /// over the lanes per component.
+    pub paired_stores: bool,
     pub max_storage_buffer_binding_size: u64,
     pub max_uniform_buffer_binding_size: u64,
     pub max_buffer_size: u64,
@@ -54,6 +58,7 @@ impl AdapterReport {
         let info = adapter.get_info();
         let limits = adapter.limits();
         let features = adapter.features();
+        let paired_stores = paired_stores(&info, features);
         Self {
             name: info.name,
             backend: format!("{:?}", info.backend),
@@ -61,6 +66,7 @@ impl AdapterReport {
             driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
             shader_f64: features.contains(wgpu::Features::SHADER_F64),
             timestamp_query: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            paired_stores,
             max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
             max_uniform_buffer_binding_size: limits.max_uniform_buffer_binding_size,
             max_buffer_size: limits.max_buffer_size,
@@ -71,18 +77,37 @@ impl AdapterReport {
 
     /// One line for humans.
     pub fn line(&self) -> String {
+        let yes = |b: bool| if b { "yes" } else { "no" };
         format!(
-            "{} ({}, {}) f64: {}, timestamps: {}, max storage binding {} MiB, max workgroups/dim {}",
+            "{} ({}, {}) f64: {}, timestamps: {}, u64-paired stores: {}, max storage binding {} MiB, max workgroups/dim {}",
             self.name,
             self.backend,
             self.device_type,
-            if self.shader_f64 { "yes" } else { "no" },
-            if self.timestamp_query { "yes" } else { "no" },
+            yes(self.shader_f64),
+            yes(self.timestamp_query),
+            yes(self.paired_stores),
             self.max_storage_buffer_binding_size >> 20,
             self.max_compute_workgroups_per_dimension
         )
     }
 }
+
+/// Whether kernels on this adapter write their f32 vec4 rows as u64 pairs. Lavapipe (Mesa 22.3)
+/// stores each component of each lane in turn, about ten instructions apiece, and a pair of f32
+/// in one u64 halves those loops: the Panda's Jacobian ran 7–13% faster so at 1e5–1e6 (FK 2–6%,
+/// BENCHMARKS.md). A real GPU writes a vec4 in one instruction and would gain nothing: the pairs
+/// are for CPU adapters only. The u64 holds the two f32 in memory order only on a little-endian
+/// host.
+fn paired_stores(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
+    info.device_type == wgpu::DeviceType::Cpu
+        && features.contains(wgpu::Features::SHADER_INT64)
+        && cfg!(target_endian = "little")
+}
+
+/// Pipelines built for one chain (`Shape::baked`) kept at most, all chains together: those of a
+/// few chains in both precisions (the Panda's are 5 entry points a precision). Reaching it drops
+/// them all; each is built again when next asked for.
+const BAKED_PIPELINES_KEPT: usize = 64;
 
 /// The GPU: chosen once, with its pipelines compiled once and its buffers reused.
 pub struct GpuContext {
@@ -94,13 +119,15 @@ pub struct GpuContext {
     /// Group 1 of the workspace kernel: its uniform, two tables, voxels and statistics.
     pub(crate) workspace_layout: wgpu::BindGroupLayout,
     workspace_pipeline_layout: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision, Shape), Arc<wgpu::ComputePipeline>>>,
+    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision, Shape, bool), Arc<wgpu::ComputePipeline>>>,
     pub(crate) pool: Mutex<Vec<(wgpu::BufferUsages, wgpu::Buffer)>>,
     pub(crate) dummy: wgpu::Buffer,
     /// The first uncaptured error or device loss, reported by the next call.
     failure: Arc<Mutex<Option<Error>>>,
     /// Fill output buffers with NaN before each dispatch, so that unwritten entries show.
     pub(crate) poison_outputs: bool,
+    /// Build the f32 kernels with u64-paired stores (the adapter's `paired_stores` unless set).
+    paired_stores: bool,
     /// A cap on items per chunk (tests use it to exercise streaming on small batches).
     pub(crate) max_chunk_items: Option<usize>,
 }
@@ -171,6 +198,9 @@ impl GpuContext {
                 features |= f;
             }
         }
+        if report.paired_stores {
+            features |= wgpu::Features::SHADER_INT64;
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("screwbatch"),
             required_features: features,
@@ -231,6 +261,7 @@ impl GpuContext {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
+        let paired_stores = report.paired_stores;
         Ok(Self {
             device,
             queue,
@@ -244,6 +275,7 @@ impl GpuContext {
             dummy,
             failure,
             poison_outputs: false,
+            paired_stores,
             max_chunk_items: None,
         })
     }
@@ -261,6 +293,13 @@ impl GpuContext {
     /// fails to write then fails the comparison).
     pub fn set_poison_outputs(&mut self, on: bool) {
         self.poison_outputs = on;
+    }
+
+    /// Build the kernels from now on with the u64-paired stores or without them (for tests and
+    /// measurements of both; they are on by default where the adapter has them). An adapter
+    /// without them keeps the vec4 stores whatever is asked.
+    pub fn set_paired_stores(&mut self, on: bool) {
+        self.paired_stores = on && self.report.paired_stores;
     }
 
     /// Cap the items per chunk, to exercise the streaming of large batches on small ones.
@@ -285,17 +324,19 @@ impl GpuContext {
         file: ShaderFile,
         entry: &'static str,
         precision: Precision,
-        shape: Shape,
+        shape: &Shape,
     ) -> Result<Arc<wgpu::ComputePipeline>> {
         self.require(precision)?;
-        let key = (file, entry, precision, shape);
+        let key = (file, entry, precision, shape.clone(), self.paired_stores);
         if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
             return Ok(p.clone());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(file.name()),
-            source: wgpu::ShaderSource::Wgsl(shaders::source_for(file, precision, shape).into()),
+            source: wgpu::ShaderSource::Wgsl(
+                shaders::source_for(file, precision, shape, self.paired_stores).into(),
+            ),
         });
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),
@@ -312,7 +353,15 @@ impl GpuContext {
             return Err(Error::Gpu(format!("{} ({}) failed to compile: {e}", file.name(), precision.name())));
         }
         let pipeline = Arc::new(pipeline);
-        self.pipelines.lock().unwrap().insert(key, pipeline.clone());
+        let mut kept = self.pipelines.lock().unwrap();
+        // Pipelines built for one chain are kept for the latest chains only: a caller that
+        // loads robot after robot would otherwise keep every one's compiled code.
+        if shape.baked.is_some()
+            && kept.keys().filter(|k| k.3.baked.is_some()).count() >= BAKED_PIPELINES_KEPT
+        {
+            kept.retain(|k, _| k.3.baked.is_none());
+        }
+        kept.insert(key, pipeline.clone());
         Ok(pipeline)
     }
 

@@ -167,11 +167,11 @@ mod tests {
     fn dynamics_constants_match_dynamics_wgsl() {
         let panda = Chain::builtin("panda").unwrap();
         let host = dynamics_constants(&panda, &Vector3::new(0.0, 0.0, -9.81));
-        let shape = Shape { dof: 7, coupling: None };
+        let shape = Shape { dof: 7, ..Shape::default() };
         let link = host_members!(DynamicsLink; axis_w, pad0, axis_v, pad1, parent_from_link, com, mass,
             inertia_diagonal, pad2, inertia_products, pad3);
         let file = ShaderFile::Dynamics;
-        assert_matches(file, shape, "DynamicsLink", &link, std::mem::size_of::<DynamicsLink>());
-        assert_matches(file, shape, "DynamicsConstants", &host.members, 8 * host.data.len());
+        assert_matches(file, &shape, "DynamicsLink", &link, std::mem::size_of::<DynamicsLink>());
+        assert_matches(file, &shape, "DynamicsConstants", &host.members, 8 * host.data.len());
     }
 }

@@ -228,12 +228,12 @@ mod tests {
         let panda = Chain::builtin("panda").unwrap();
         let options = GpuIkOptions::for_precision(Precision::F32);
         let host = ik_constants(&chain_constants(&panda), &panda, &options).unwrap();
-        let shape = Shape { dof: 7, coupling: None };
+        let shape = Shape { dof: 7, ..Shape::default() };
         let file = ShaderFile::Ik;
         let tolerances = host_members!(IkTolerances; position, orientation, pad0, pad1);
-        assert_matches(file, shape, "IkTolerances", &tolerances, std::mem::size_of::<IkTolerances>());
+        assert_matches(file, &shape, "IkTolerances", &tolerances, std::mem::size_of::<IkTolerances>());
         let limits = host_members!(IkLimits; lower, upper, sample_lower, sample_upper);
-        assert_matches(file, shape, "IkLimits", &limits, std::mem::size_of::<IkLimits>());
-        assert_matches(file, shape, "KernelConstants", &host.members, 8 * host.data.len());
+        assert_matches(file, &shape, "IkLimits", &limits, std::mem::size_of::<IkLimits>());
+        assert_matches(file, &shape, "KernelConstants", &host.members, 8 * host.data.len());
     }
 }

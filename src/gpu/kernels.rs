@@ -10,8 +10,9 @@ use bytemuck::{Pod, Zeroable};
 
 use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
-use super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile};
+use super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, UNROLL_MAX_DOF};
 use crate::error::{Error, Result};
+use crate::kinematics::fk::snapped;
 use crate::kinematics::{Frame, ZFactors};
 use crate::layout::Real;
 use crate::model::Chain;
@@ -47,6 +48,59 @@ pub(crate) fn chain_constants(chain: &Chain) -> HostStruct {
     host
 }
 
+/// The chain's constants ([`chain_constants`]) as WGSL, for pipelines built for this chain alone
+/// ([`Shape::baked`](super::shaders::Shape::baked)): the accessors of `chain.wgsl`
+/// ([`CHAIN_ACCESSORS`](super::shaders::CHAIN_ACCESSORS)) reading `const` arrays. The joint
+/// loops are unrolled, so every call has a literal `j` and the compiler sees one entry. (A
+/// `switch` over the joints, each case returning its numbers, left lavapipe's kernels as slow as
+/// with the uniform: its compiler did not fold the cases away.) Each scalar is [`snapped`] to 0 or ±1 where
+/// it is within 1e-12 of one, then written in `precision`, as the uniform's f32 image converts
+/// it: the two hold the same numbers but for the snapping. Rust's shortest round-trip form of a
+/// float is a WGSL literal that names it. The Panda's `A_2 = [[1, 0, 0, 0], [0, 0, 1, 0], [0,
+/// −1, 0, 0]]` is `PackedPose(array<vec4<real>, 3>(vec4<real>(1.0, 0.0, 0.0, 0.0),
+/// vec4<real>(0.0, 1.0, 0.0, -1.0), vec4<real>(0.0, 0.0, 0.0, 0.0)))` there, where its uniform
+/// holds 1.1e-16 for two of the zeros.
+pub(crate) fn baked_chain(host: &HostStruct, precision: Precision) -> String {
+    let literal = |x: f64| {
+        let x = snapped(x);
+        match precision {
+            Precision::F32 => format!("{:?}", x as f32),
+            Precision::F64 => format!("{x:?}"),
+        }
+    };
+    let list = |v: &[f64]| v.iter().map(|&x| literal(x)).collect::<Vec<_>>().join(", ");
+    let pose = |p: &[f64]| {
+        let rows: Vec<String> = p.chunks_exact(4).map(|v| format!("vec4<real>({})", list(v))).collect();
+        format!("PackedPose(array<vec4<real>, 3>({}))", rows.join(", "))
+    };
+    let member = |name: &str| {
+        let at = host.members.iter().position(|(m, _)| *m == name).expect("a member of ChainConstants");
+        let start = host.members[at].1 / 8;
+        let end = host.members.get(at + 1).map_or(host.data.len(), |(_, o)| o / 8);
+        &host.data[start..end]
+    };
+    // const NAME_VALUES = array<TYPE, N>(...); fn NAME(j: u32) -> TYPE { return NAME_VALUES[j]; }
+    let accessor = |name: &str, ty: &str, entries: Vec<String>| {
+        if entries.is_empty() {
+            return format!("fn {name}(j: u32) -> {ty} {{ return {ty}(); }}\n"); // a chain without joints
+        }
+        let values = name.to_uppercase() + "_VALUES";
+        format!(
+            "const {values} = array<{ty}, {}>({});\nfn {name}(j: u32) -> {ty} {{ return {values}[j]; }}\n",
+            entries.len(),
+            entries.join(", ")
+        )
+    };
+    let poses = |name: &str| member(name).chunks_exact(12).map(pose).collect::<Vec<_>>();
+    let rates = member("rates").chunks_exact(4).map(|r| format!("JointRates({})", list(r))).collect();
+    [
+        accessor("chain_factor_at", "PackedPose", poses("factors")),
+        accessor("chain_rates_at", "JointRates", rates),
+        accessor("chain_link_offset_at", "PackedPose", poses("link_offsets")),
+    ]
+    .concat()
+}
+
 /// A chain uploaded once, as constants (a uniform buffer), in one precision.
 pub struct GpuChain {
     chain: Chain,
@@ -69,7 +123,8 @@ const EXTENSIONS_KEPT: usize = 8;
 impl GpuChain {
     /// Uploads `chain` in its factored form (`chain_constants`). The kernels take the chain's
     /// coordinates; where mimic joints are coupled, the pipelines are built with the map
-    /// `j → c_j`.
+    /// `j → c_j`. Forward kinematics and the Jacobian are built for this chain alone, its
+    /// constants in their source ([`baked_chain`]), up to [`UNROLL_MAX_DOF`] joints.
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
         let joints = chain.chain_joints().len();
@@ -90,6 +145,11 @@ impl GpuChain {
                 *k = c.coordinate as u8;
             }
             constants.coupling = Some(CouplingMap { joints: joints as u32, coordinate_of });
+        }
+        // Baked where the joint loops are unrolled: an array constant is indexed there by
+        // literals alone, and the compiler sees each entry.
+        if joints <= UNROLL_MAX_DOF as usize {
+            constants.baked = Some(baked_chain(&host, precision).into());
         }
         Ok(Self { chain: chain.clone(), precision, host, constants, extended: Mutex::default() })
     }
@@ -258,9 +318,57 @@ fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::super::buffers::layout_tests::{assert_matches, host_members};
-    use super::super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape};
-    use super::{JointRates, chain_constants};
+    use super::super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, source_for};
+    use super::{JointRates, baked_chain, chain_constants};
+    use crate::kinematics::fk::snapped;
+    use crate::layout::Precision;
     use crate::model::Chain;
+
+    /// The baked constants hold the uniform's numbers in its order (but for the snapping), in
+    /// each precision, and the kernels built with them validate and read no uniform constant.
+    #[test]
+    fn a_baked_chain_holds_the_uniforms_numbers_and_validates() {
+        for name in crate::model::builtin::NAMES {
+            let chain = Chain::builtin(name).unwrap();
+            let host = chain_constants(&chain);
+            for precision in [Precision::F32, Precision::F64] {
+                let baked = baked_chain(&host, precision);
+                let literals: Vec<f64> = baked
+                    .split(|c: char| c == '(' || c == ')' || c == ',')
+                    .filter_map(|t| match precision {
+                        // An f32 literal names the f32 nearest it, as WGSL converts it.
+                        Precision::F32 => t.trim().parse::<f32>().ok().map(f64::from),
+                        Precision::F64 => t.trim().parse::<f64>().ok(),
+                    })
+                    .collect();
+                let expected: Vec<f64> = host
+                    .data
+                    .iter()
+                    .map(|&x| match precision {
+                        Precision::F32 => f64::from(snapped(x) as f32),
+                        Precision::F64 => snapped(x),
+                    })
+                    .collect();
+                assert_eq!(literals, expected, "{name} ({})", precision.name());
+                let shape = Shape { dof: chain.dof() as u32, coupling: None, baked: Some(baked.into()) };
+                for file in [ShaderFile::Fk, ShaderFile::Jacobian] {
+                    let text = source_for(file, precision, &shape, precision == Precision::F32);
+                    assert!(!text.contains("constants.chain."), "{name}: {} reads the uniform", file.name());
+                    let module = naga::front::wgsl::parse_str(&text)
+                        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&text)));
+                    naga::valid::Validator::new(
+                        naga::valid::ValidationFlags::all(),
+                        naga::valid::Capabilities::all(),
+                    )
+                    .validate(&module)
+                    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&text)));
+                }
+            }
+        }
+        // The Panda's quarter turns are exact: no 1e-16 is left of cos(π/2).
+        let panda = baked_chain(&chain_constants(&Chain::builtin("panda").unwrap()), Precision::F64);
+        assert!(!panda.contains("e-1") && !panda.contains("e-3"), "{panda}");
+    }
 
     #[test]
     fn chain_constants_match_chain_wgsl() {
@@ -268,17 +376,17 @@ mod tests {
         let host = chain_constants(&panda);
         // Panda: A_1 … A_8, 7 rates and 7 offsets, 12 + 4 + 12 scalars per joint, then the tip.
         assert_eq!(host.data.len(), 28 * 7 + 12);
-        let shape = Shape { dof: 7, coupling: None };
+        let shape = Shape { dof: 7, ..Shape::default() };
         let size = std::mem::size_of::<JointRates>();
         assert_matches(
             ShaderFile::Fk,
-            shape,
+            &shape,
             "JointRates",
             &host_members!(JointRates; turn, slide, pad0, pad1),
             size,
         );
         for file in [ShaderFile::Fk, ShaderFile::Jacobian, ShaderFile::Workspace, ShaderFile::Ik] {
-            assert_matches(file, shape, "ChainConstants", &host.members, 8 * host.data.len());
+            assert_matches(file, &shape, "ChainConstants", &host.members, 8 * host.data.len());
         }
     }
 
@@ -303,7 +411,7 @@ mod tests {
         assert_eq!(host.data.len(), 28 * 2 + 12);
         let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
         coordinate_of[1] = 0;
-        let shape = Shape { dof: 1, coupling: Some(CouplingMap { joints: 2, coordinate_of }) };
-        assert_matches(ShaderFile::Fk, shape, "ChainConstants", &host.members, 8 * host.data.len());
+        let shape = Shape { dof: 1, coupling: Some(CouplingMap { joints: 2, coordinate_of }), baked: None };
+        assert_matches(ShaderFile::Fk, &shape, "ChainConstants", &host.members, 8 * host.data.len());
     }
 }

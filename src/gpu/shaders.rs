@@ -113,18 +113,48 @@ pub struct CouplingMap {
 }
 
 /// What a pipeline is built for, beyond its file and precision.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Default)]
 pub struct Shape {
     /// The chain's coordinates (0 for kernels without a chain).
     pub dof: u32,
     /// Where mimic joints are coupled: the map from joints to coordinates.
     pub coupling: Option<CouplingMap>,
+    /// The chain's constants as WGSL functions in place of [`CHAIN_ACCESSORS`], where the
+    /// pipeline is built for one chain: the compiler then folds its zeros and ones, which a
+    /// uniform hides (a URDF's quarter turns make most of a factor's entries 0 or ±1). Lavapipe
+    /// ran the Panda's Jacobian 1.5x as fast so at 1e5–1e6 (BENCHMARKS.md).
+    pub baked: Option<std::sync::Arc<str>>,
 }
 
-/// The source built for `shape`: `DOF` (and with it the constants' arrays) fixed, and the
-/// constant loops unrolled (`unroll::unroll`).
-pub fn source_for(file: ShaderFile, precision: Precision, shape: Shape) -> String {
+/// The line of `io.wgsl` that writes a vec4 of the output, and its replacement that writes it as
+/// two u64, each holding two f32 bit for bit (the low half first, as a little-endian host reads
+/// them back).
+const STORE4_LINE: &str = "fn store4(k: u32, x: vec4<real>) { output4[k] = x; }";
+const STORE4_PAIRED: &str = "@group(0) @binding(3) var<storage, read_write> output_pairs: array<vec2<u64>>;
+fn store4(k: u32, x: vec4<real>) {
+    let b = vec4<u64>(bitcast<vec4<u32>>(x));
+    output_pairs[k] = vec2<u64>(b.x | (b.y << 32u), b.z | (b.w << 32u));
+}";
+
+/// The lines of `chain.wgsl` that read joint j's constants from the uniform, which a baked
+/// chain's functions replace ([`Shape::baked`]).
+pub const CHAIN_ACCESSORS: &str =
+    "fn chain_factor_at(j: u32) -> PackedPose { return constants.chain.factors[j]; }
+fn chain_rates_at(j: u32) -> JointRates { return constants.chain.rates[j]; }
+fn chain_link_offset_at(j: u32) -> PackedPose { return constants.chain.link_offsets[j]; }";
+
+/// The source built for `shape`: `DOF` (and with it the constants' arrays) fixed, the
+/// constant loops unrolled (`unroll::unroll`), a baked chain's constants read from the source
+/// instead of the uniform, and, where `paired` and in f32, the output's vec4s written as u64
+/// pairs (it needs `SHADER_INT64`; see `context::paired_stores`).
+pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired: bool) -> String {
     let mut s = source(file, precision);
+    if let Some(baked) = &shape.baked {
+        s = s.replacen(CHAIN_ACCESSORS, baked, 1);
+    }
+    if paired && precision == Precision::F32 {
+        s = s.replacen(STORE4_LINE, STORE4_PAIRED, 1);
+    }
     let (dof, dof4) = (shape.dof, shape.dof.div_ceil(4));
     if dof != 0 {
         s = s.replacen(DOF_LINE, &format!("const DOF: u32 = {dof}u;"), 1);

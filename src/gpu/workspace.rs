@@ -142,8 +142,8 @@ pub(crate) fn reduce(
             message: format!("it takes chains of up to 32 joints, not {dof}"),
         });
     }
-    let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling };
-    let pipeline = ctx.pipeline(ShaderFile::Workspace, "workspace", Precision::F32, shape)?;
+    let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling, baked: None };
+    let pipeline = ctx.pipeline(ShaderFile::Workspace, "workspace", Precision::F32, &shape)?;
     let grid = req.grid;
     let voxel_bytes = (grid.len() * VOXEL_FIELDS * 4) as u64;
     let limit = ctx.adapter().max_binding_bytes();

@@ -139,6 +139,20 @@ pub struct ZFactors {
     pub link_offsets: Vec<Pose>,
 }
 
+/// `x` as exactly 0 or ±1 where it is within 1e-12 of one: `cos(π/2)` is 6e-17 in f64, and as a
+/// constant of an f32 kernel it would leave 1e-17-sized terms (and their products, down to
+/// subnormals) where a URDF's quarter turn has none, and keep a compiler from dropping them.
+/// For example `cos(π/2)` → 0, `−1 + 1e-16` → −1, 0.333 stays (tested below).
+pub(crate) fn snapped(x: f64) -> f64 {
+    if x.abs() < 1e-12 {
+        0.0
+    } else if (x.abs() - 1.0).abs() < 1e-12 {
+        x.signum()
+    } else {
+        x
+    }
+}
+
 impl ZFactors {
     /// The factors of a chain whose screws have unit axes (as every [`Chain`] has), one per
     /// joint on the chain: they take the joint values `θ` ([`Chain::joint_values`]).
@@ -260,5 +274,21 @@ fn axis_frame(s: &Twist, m: &Pose) -> (Pose, Option<f64>) {
         (Pose::new(r, origin), Some(z.dot(&s.v)))
     } else {
         (Pose::new(r, m.p), None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::snapped;
+
+    #[test]
+    fn snapped_makes_quarter_turns_exact_and_leaves_the_rest() {
+        assert_eq!(snapped(std::f64::consts::FRAC_PI_2.cos()), 0.0); // 6.1e-17
+        assert_eq!(snapped(-std::f64::consts::FRAC_PI_2.cos()), 0.0);
+        assert_eq!(snapped(-1.0 + 1e-16), -1.0);
+        assert_eq!(snapped(1.0 - 2e-16), 1.0);
+        for x in [0.333, -0.0825, 1e-11, 1.0 - 1e-11, std::f64::consts::FRAC_1_SQRT_2] {
+            assert_eq!(snapped(x), x);
+        }
     }
 }
