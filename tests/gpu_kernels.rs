@@ -12,7 +12,7 @@ mod common;
 use common::gpu::{context, new_context};
 use common::{Rng, max_abs_diff, random_chain};
 use nalgebra::Vector3;
-use screwbatch::gpu::{self, GpuChain, Precision};
+use screwbatch::gpu::{self, GpuChain, GpuContext, Precision};
 use screwbatch::kinematics::{Frame, fk_links, fk_space, jacobian};
 use screwbatch::layout::{pose_to_flat, split_pose_jacobian};
 use screwbatch::lie::{Pose, Twist};
@@ -254,6 +254,38 @@ fn batches_larger_than_a_chunk_are_streamed() {
         })
         .collect();
     assert!(max_abs_diff(&got, &want) <= JAC_TOL_F32, "{:e}", max_abs_diff(&got, &want));
+}
+
+/// The u64-paired stores (on lavapipe) write the bits that the vec4 stores write, for FK and
+/// every Jacobian frame, at a size that leaves a part-filled workgroup; elsewhere both calls take
+/// the vec4 stores and agree trivially, so the test says which it compared.
+#[test]
+fn paired_stores_write_the_vec4_stores_bits() {
+    let Some(mut ctx) = new_context() else { return };
+    if !ctx.adapter().paired_stores {
+        eprintln!("{}: no paired stores to compare", ctx.adapter().name);
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_paired_stores");
+    let chain = model::load("panda", None).unwrap();
+    let n = 1_000 + rng.below(64);
+    let q = batch(&mut rng, &chain, n);
+    let run = |ctx: &GpuContext| {
+        let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+        let mut out = vec![gpu::fk(ctx, &gc, &q).unwrap()];
+        for frame in Frame::ALL {
+            out.push(gpu::jacobian(ctx, &gc, &q, frame).unwrap());
+        }
+        out
+    };
+    let paired = run(&ctx);
+    ctx.set_paired_stores(false);
+    let vec4 = run(&ctx);
+    for (a, b) in paired.iter().zip(&vec4) {
+        assert!(a.iter().all(|x| x.is_finite()), "every entry written");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(a), bits(b));
+    }
 }
 
 #[test]
