@@ -35,12 +35,17 @@ fn dyn_gravity() -> vec3<real> {
     return constants.gravity;
 }
 
+// Link j's constants, as the uniform holds them. A pipeline built for one chain has this line
+// replaced by a function that returns its numbers (src/gpu/shaders.rs, Shape::baked).
+fn dyn_link(j: u32) -> DynamicsLink { return constants.links[j]; }
+
 fn dyn_axis(j: u32) -> Twist {
-    return Twist(constants.links[j].axis_w, constants.links[j].axis_v);
+    let l = dyn_link(j);
+    return Twist(l.axis_w, l.axis_v);
 }
 
 fn dyn_inertia(j: u32) -> Inertia {
-    let l = constants.links[j];
+    let l = dyn_link(j);
     let d = l.inertia_diagonal;
     let o = l.inertia_products;
     let jc = mat3x3<real>(vec3<real>(d.x, o.x, o.y), vec3<real>(o.x, d.y, o.z), vec3<real>(o.y, o.z, d.z));
@@ -50,7 +55,7 @@ fn dyn_inertia(j: u32) -> Inertia {
 // G_j = H_{j−1}^j(q_j) = (B_j exp(A_j q_j))⁻¹: link j − 1's frame in link j's. Ad_{G_j} takes
 // twists from frame j − 1 to frame j.
 fn dyn_parent_in_link(j: u32, qj: real) -> Pose {
-    let b = unpack_pose(constants.links[j].parent_from_link);
+    let b = unpack_pose(dyn_link(j).parent_from_link);
     return pose_inverse(pose_mul(b, se3_exp(twist_scale(dyn_axis(j), qj))));
 }
 

@@ -342,6 +342,14 @@ impl HostStruct {
         self.data.extend_from_slice(bytemuck::cast_slice(items));
         self
     }
+
+    /// The scalars of member `name`, up to the next member's offset.
+    pub fn member(&self, name: &str) -> &[f64] {
+        let at = self.members.iter().position(|(m, _)| *m == name).expect("a member of the struct");
+        let start = self.members[at].1 / 8;
+        let end = self.members.get(at + 1).map_or(self.data.len(), |(_, o)| o / 8);
+        &self.data[start..end]
+    }
 }
 
 /// A kernel's constants (a chain, the integrator's settings): the uniform struct at binding 1 of
@@ -486,6 +494,43 @@ pub(crate) mod layout_tests {
         };
     }
     pub(crate) use host_members;
+
+    /// A baked file (`Shape::baked`, `baked` built from `host` in `precision`) holds the host's
+    /// scalars in the host's order, snapped and in `precision`, reads none of them from the
+    /// uniform (`uniform_reads`, the text that reads it), and validates.
+    pub(crate) fn assert_baked(
+        file: ShaderFile,
+        precision: Precision,
+        dof: u32,
+        host: &[f64],
+        baked: &str,
+        uniform_reads: &str,
+    ) {
+        let literals: Vec<f64> = baked
+            .split(|c: char| c == '(' || c == ')' || c == ',')
+            .filter_map(|t| match precision {
+                // An f32 literal names the f32 nearest it, as WGSL converts it.
+                Precision::F32 => t.trim().parse::<f32>().ok().map(f64::from),
+                Precision::F64 => t.trim().parse::<f64>().ok(),
+            })
+            .collect();
+        let expected: Vec<f64> = host
+            .iter()
+            .map(|&x| match precision {
+                Precision::F32 => f64::from(crate::kinematics::fk::snapped(x) as f32),
+                Precision::F64 => crate::kinematics::fk::snapped(x),
+            })
+            .collect();
+        assert_eq!(literals, expected, "{} ({})", file.name(), precision.name());
+        let shape = Shape { dof, coupling: None, baked: Some(baked.into()) };
+        let text = source_for(file, precision, &shape, precision == Precision::F32);
+        assert!(!text.contains(uniform_reads), "{} reads the uniform", file.name());
+        let module =
+            naga::front::wgsl::parse_str(&text).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&text)));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&text)));
+    }
 
     /// The WGSL struct `name` of `file`, built for `shape` in each precision the file is built
     /// in, has the host's members at the host's f64 offsets in f64, and at half of them in f32;

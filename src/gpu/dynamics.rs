@@ -11,7 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
-use super::shaders::ShaderFile;
+use super::shaders::{ShaderFile, UNROLL_MAX_DOF, const_accessor, constructor, literal, packed_pose};
 use crate::dynamics::{Algorithm, Batch, Model};
 use crate::error::Result;
 use crate::layout::Real;
@@ -84,7 +84,10 @@ impl GpuDynamics {
         // `dynamics::batch::run_coupled`.
         let chain = &*chain.joint_chain();
         let data = dynamics_constants(chain, gravity);
-        let constants = Constants::new(ctx, "dynamics chain", &data, precision)?;
+        let mut constants = Constants::new(ctx, "dynamics chain", &data, precision)?;
+        if chain.dof() <= UNROLL_MAX_DOF as usize {
+            constants.baked = Some(baked_links(&data, precision).into());
+        }
         Ok(Self { chain: chain.clone(), precision, constants })
     }
 
@@ -139,6 +142,39 @@ fn rows<'a, T: Real>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a, 
     })
 }
 
+/// The links of [`dynamics_constants`] as WGSL, for pipelines built for this chain alone
+/// ([`Shape::baked`](super::shaders::Shape::baked)): `dyn_link` of dynamics.wgsl
+/// ([`DYNAMICS_ACCESSOR`](super::shaders::DYNAMICS_ACCESSOR)) reading an array of the links
+/// ([`const_accessor`]), each scalar
+/// a [`literal`](super::shaders::literal) (snapped to 0 or ±1 within 1e-12). Gravity stays in the
+/// uniform. A URDF joint about its own z axis has the screw `(0, 0, 1, 0, 0, 0)` there, and
+/// `se3_exp` of it folds to a turn about z.
+pub(crate) fn baked_links(host: &HostStruct, precision: Precision) -> String {
+    let v3 = |x: &[f64]| constructor("vec3<real>", x, precision);
+    let s = |x: f64| literal(x, precision);
+    let links: Vec<String> = host
+        .member("links")
+        .chunks_exact(32)
+        .map(|l| {
+            format!(
+                "DynamicsLink({}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
+                v3(&l[0..3]),
+                s(l[3]),
+                v3(&l[4..7]),
+                s(l[7]),
+                packed_pose(&l[8..20], precision),
+                v3(&l[20..23]),
+                s(l[23]),
+                v3(&l[24..27]),
+                s(l[27]),
+                v3(&l[28..31]),
+                s(l[31])
+            )
+        })
+        .collect();
+    const_accessor("dyn_link", "DynamicsLink", &links)
+}
+
 fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]) -> Launch<'a, T> {
     let dof = dynamics.chain.dof();
     Launch {
@@ -159,7 +195,7 @@ fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]
 
 #[cfg(test)]
 mod tests {
-    use super::super::buffers::layout_tests::{assert_matches, host_members};
+    use super::super::buffers::layout_tests::{assert_baked, assert_matches, host_members};
     use super::super::shaders::{ShaderFile, Shape};
     use super::*;
 
@@ -173,5 +209,27 @@ mod tests {
         let file = ShaderFile::Dynamics;
         assert_matches(file, &shape, "DynamicsLink", &link, std::mem::size_of::<DynamicsLink>());
         assert_matches(file, &shape, "DynamicsConstants", &host.members, 8 * host.data.len());
+    }
+
+    /// The baked links hold the uniform's numbers in its order (but for the snapping), and the
+    /// dynamics built with them validate and read no link from the uniform.
+    #[test]
+    fn baked_links_hold_the_uniforms_numbers_and_validate() {
+        for name in crate::model::builtin::NAMES {
+            let chain = Chain::builtin(name).unwrap();
+            let host = dynamics_constants(&chain, &Vector3::new(0.0, 0.0, -9.81));
+            for precision in [Precision::F32, Precision::F64] {
+                let baked = baked_links(&host, precision);
+                let links = host.member("links");
+                assert_baked(
+                    ShaderFile::Dynamics,
+                    precision,
+                    chain.dof() as u32,
+                    links,
+                    &baked,
+                    "constants.links",
+                );
+            }
+        }
     }
 }

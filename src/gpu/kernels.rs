@@ -10,9 +10,10 @@ use bytemuck::{Pod, Zeroable};
 
 use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
-use super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, UNROLL_MAX_DOF};
+use super::shaders::{
+    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, UNROLL_MAX_DOF, const_accessor, constructor, packed_pose,
+};
 use crate::error::{Error, Result};
-use crate::kinematics::fk::snapped;
 use crate::kinematics::{Frame, ZFactors};
 use crate::layout::Real;
 use crate::model::Chain;
@@ -50,53 +51,24 @@ pub(crate) fn chain_constants(chain: &Chain) -> HostStruct {
 
 /// The chain's constants ([`chain_constants`]) as WGSL, for pipelines built for this chain alone
 /// ([`Shape::baked`](super::shaders::Shape::baked)): the accessors of `chain.wgsl`
-/// ([`CHAIN_ACCESSORS`](super::shaders::CHAIN_ACCESSORS)) reading `const` arrays. The joint
-/// loops are unrolled, so every call has a literal `j` and the compiler sees one entry. (A
-/// `switch` over the joints, each case returning its numbers, left lavapipe's kernels as slow as
-/// with the uniform: its compiler did not fold the cases away.) Each scalar is [`snapped`] to 0 or ±1 where
-/// it is within 1e-12 of one, then written in `precision`, as the uniform's f32 image converts
-/// it: the two hold the same numbers but for the snapping. Rust's shortest round-trip form of a
-/// float is a WGSL literal that names it. The Panda's `A_2 = [[1, 0, 0, 0], [0, 0, 1, 0], [0,
+/// ([`CHAIN_ACCESSORS`](super::shaders::CHAIN_ACCESSORS)) reading arrays of the chain's numbers
+/// ([`const_accessor`]). (A `switch` over the joints, each case returning its numbers, left lavapipe's kernels as slow as
+/// with the uniform: its compiler did not fold the cases away.) Each scalar is a
+/// [`literal`](super::shaders::literal): snapped to 0 or ±1 within 1e-12, so that the baked and
+/// the uniform constants hold the same numbers but for the snapping. The Panda's `A_2 = [[1, 0, 0, 0], [0, 0, 1, 0], [0,
 /// −1, 0, 0]]` is `PackedPose(array<vec4<real>, 3>(vec4<real>(1.0, 0.0, 0.0, 0.0),
 /// vec4<real>(0.0, 1.0, 0.0, -1.0), vec4<real>(0.0, 0.0, 0.0, 0.0)))` there, where its uniform
 /// holds 1.1e-16 for two of the zeros.
 pub(crate) fn baked_chain(host: &HostStruct, precision: Precision) -> String {
-    let literal = |x: f64| {
-        let x = snapped(x);
-        match precision {
-            Precision::F32 => format!("{:?}", x as f32),
-            Precision::F64 => format!("{x:?}"),
-        }
+    let poses = |name: &str| -> Vec<String> {
+        host.member(name).chunks_exact(12).map(|p| packed_pose(p, precision)).collect()
     };
-    let list = |v: &[f64]| v.iter().map(|&x| literal(x)).collect::<Vec<_>>().join(", ");
-    let pose = |p: &[f64]| {
-        let rows: Vec<String> = p.chunks_exact(4).map(|v| format!("vec4<real>({})", list(v))).collect();
-        format!("PackedPose(array<vec4<real>, 3>({}))", rows.join(", "))
-    };
-    let member = |name: &str| {
-        let at = host.members.iter().position(|(m, _)| *m == name).expect("a member of ChainConstants");
-        let start = host.members[at].1 / 8;
-        let end = host.members.get(at + 1).map_or(host.data.len(), |(_, o)| o / 8);
-        &host.data[start..end]
-    };
-    // const NAME_VALUES = array<TYPE, N>(...); fn NAME(j: u32) -> TYPE { return NAME_VALUES[j]; }
-    let accessor = |name: &str, ty: &str, entries: Vec<String>| {
-        if entries.is_empty() {
-            return format!("fn {name}(j: u32) -> {ty} {{ return {ty}(); }}\n"); // a chain without joints
-        }
-        let values = name.to_uppercase() + "_VALUES";
-        format!(
-            "const {values} = array<{ty}, {}>({});\nfn {name}(j: u32) -> {ty} {{ return {values}[j]; }}\n",
-            entries.len(),
-            entries.join(", ")
-        )
-    };
-    let poses = |name: &str| member(name).chunks_exact(12).map(pose).collect::<Vec<_>>();
-    let rates = member("rates").chunks_exact(4).map(|r| format!("JointRates({})", list(r))).collect();
+    let rates: Vec<String> =
+        host.member("rates").chunks_exact(4).map(|r| constructor("JointRates", r, precision)).collect();
     [
-        accessor("chain_factor_at", "PackedPose", poses("factors")),
-        accessor("chain_rates_at", "JointRates", rates),
-        accessor("chain_link_offset_at", "PackedPose", poses("link_offsets")),
+        const_accessor("chain_factor_at", "PackedPose", &poses("factors")),
+        const_accessor("chain_rates_at", "JointRates", &rates),
+        const_accessor("chain_link_offset_at", "PackedPose", &poses("link_offsets")),
     ]
     .concat()
 }
@@ -317,10 +289,9 @@ fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::buffers::layout_tests::{assert_matches, host_members};
-    use super::super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, source_for};
+    use super::super::buffers::layout_tests::{assert_baked, assert_matches, host_members};
+    use super::super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape};
     use super::{JointRates, baked_chain, chain_constants};
-    use crate::kinematics::fk::snapped;
     use crate::layout::Precision;
     use crate::model::Chain;
 
@@ -333,35 +304,8 @@ mod tests {
             let host = chain_constants(&chain);
             for precision in [Precision::F32, Precision::F64] {
                 let baked = baked_chain(&host, precision);
-                let literals: Vec<f64> = baked
-                    .split(|c: char| c == '(' || c == ')' || c == ',')
-                    .filter_map(|t| match precision {
-                        // An f32 literal names the f32 nearest it, as WGSL converts it.
-                        Precision::F32 => t.trim().parse::<f32>().ok().map(f64::from),
-                        Precision::F64 => t.trim().parse::<f64>().ok(),
-                    })
-                    .collect();
-                let expected: Vec<f64> = host
-                    .data
-                    .iter()
-                    .map(|&x| match precision {
-                        Precision::F32 => f64::from(snapped(x) as f32),
-                        Precision::F64 => snapped(x),
-                    })
-                    .collect();
-                assert_eq!(literals, expected, "{name} ({})", precision.name());
-                let shape = Shape { dof: chain.dof() as u32, coupling: None, baked: Some(baked.into()) };
                 for file in [ShaderFile::Fk, ShaderFile::Jacobian] {
-                    let text = source_for(file, precision, &shape, precision == Precision::F32);
-                    assert!(!text.contains("constants.chain."), "{name}: {} reads the uniform", file.name());
-                    let module = naga::front::wgsl::parse_str(&text)
-                        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&text)));
-                    naga::valid::Validator::new(
-                        naga::valid::ValidationFlags::all(),
-                        naga::valid::Capabilities::all(),
-                    )
-                    .validate(&module)
-                    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&text)));
+                    assert_baked(file, precision, chain.dof() as u32, &host.data, &baked, "constants.chain.");
                 }
             }
         }

@@ -119,7 +119,8 @@ pub struct Shape {
     pub dof: u32,
     /// Where mimic joints are coupled: the map from joints to coordinates.
     pub coupling: Option<CouplingMap>,
-    /// The chain's constants as WGSL functions in place of [`CHAIN_ACCESSORS`], where the
+    /// The chain's constants as WGSL functions in place of [`CHAIN_ACCESSORS`] (or the
+    /// dynamics' [`DYNAMICS_ACCESSOR`]), where the
     /// pipeline is built for one chain: the compiler then folds its zeros and ones, which a
     /// uniform hides (a URDF's quarter turns make most of a factor's entries 0 or ±1). Lavapipe
     /// ran the Panda's Jacobian 1.5x as fast so at 1e5–1e6 (BENCHMARKS.md).
@@ -143,6 +144,50 @@ pub const CHAIN_ACCESSORS: &str =
 fn chain_rates_at(j: u32) -> JointRates { return constants.chain.rates[j]; }
 fn chain_link_offset_at(j: u32) -> PackedPose { return constants.chain.link_offsets[j]; }";
 
+/// The line of `dynamics.wgsl` that reads link j's constants from the uniform, which a baked
+/// chain's function replaces.
+pub const DYNAMICS_ACCESSOR: &str = "fn dyn_link(j: u32) -> DynamicsLink { return constants.links[j]; }";
+
+/// A baked constant as a WGSL literal: [`snapped`](crate::kinematics::fk::snapped) to 0 or ±1
+/// where it is within 1e-12 of one, then written in `precision`, as the uniform's f32 image
+/// converts it (Rust's shortest round-trip form of a float is a WGSL literal that names it).
+/// For example 6.1e-17 (`cos(π/2)`) is `0.0`, and 0.333 is `0.333` in either precision.
+pub(crate) fn literal(x: f64, precision: Precision) -> String {
+    let x = crate::kinematics::fk::snapped(x);
+    match precision {
+        Precision::F32 => format!("{:?}", x as f32),
+        Precision::F64 => format!("{x:?}"),
+    }
+}
+
+/// `ty(a, b, …)` of literals.
+pub(crate) fn constructor(ty: &str, values: &[f64], precision: Precision) -> String {
+    let values: Vec<String> = values.iter().map(|&x| literal(x, precision)).collect();
+    format!("{ty}({})", values.join(", "))
+}
+
+/// A `PackedPose` (io.wgsl) of 12 scalars, as a literal.
+pub(crate) fn packed_pose(p: &[f64], precision: Precision) -> String {
+    let rows: Vec<String> = p.chunks_exact(4).map(|v| constructor("vec4<real>", v, precision)).collect();
+    format!("PackedPose(array<vec4<real>, 3>({}))", rows.join(", "))
+}
+
+/// A baked accessor: `fn name(j: u32) -> ty` returning entry j of a private array initialised
+/// with `entries`, which nothing writes. The joint loops are unrolled, so every call has a literal
+/// `j` and the compiler sees one entry. (A `const` array instead was copied whole into a local
+/// variable at every call, its index being the function's parameter: lavapipe compiled the
+/// 12-joint CRBA in 4.4 s so, against 0.9 s now and 1.5 s with the uniform.)
+pub(crate) fn const_accessor(name: &str, ty: &str, entries: &[String]) -> String {
+    if entries.is_empty() {
+        return format!("fn {name}(j: u32) -> {ty} {{ return {ty}(); }}\n"); // a chain without joints
+    }
+    let values = name.to_uppercase() + "_VALUES";
+    let (n, list) = (entries.len(), entries.join(", "));
+    format!(
+        "var<private> {values}: array<{ty}, {n}> = array<{ty}, {n}>({list});\nfn {name}(j: u32) -> {ty} {{ return {values}[j]; }}\n"
+    )
+}
+
 /// The source built for `shape`: `DOF` (and with it the constants' arrays) fixed, the
 /// constant loops unrolled (`unroll::unroll`), a baked chain's constants read from the source
 /// instead of the uniform, and, where `paired` and in f32, the output's vec4s written as u64
@@ -150,7 +195,7 @@ fn chain_link_offset_at(j: u32) -> PackedPose { return constants.chain.link_offs
 pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired: bool) -> String {
     let mut s = source(file, precision);
     if let Some(baked) = &shape.baked {
-        s = s.replacen(CHAIN_ACCESSORS, baked, 1);
+        s = s.replacen(CHAIN_ACCESSORS, baked, 1).replacen(DYNAMICS_ACCESSOR, baked, 1);
     }
     if paired && precision == Precision::F32 {
         s = s.replacen(STORE4_LINE, STORE4_PAIRED, 1);
