@@ -507,7 +507,7 @@ pub(crate) mod layout_tests {
         uniform_reads: &str,
     ) {
         let literals: Vec<f64> = baked
-            .split(|c: char| c == '(' || c == ')' || c == ',')
+            .split(['(', ')', ','])
             .filter_map(|t| match precision {
                 // An f32 literal names the f32 nearest it, as WGSL converts it.
                 Precision::F32 => t.trim().parse::<f32>().ok().map(f64::from),

@@ -109,6 +109,9 @@ fn paired_stores(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
 /// them all; each is built again when next asked for.
 const BAKED_PIPELINES_KEPT: usize = 64;
 
+/// A pipeline's file, entry point, precision, shape, and whether its stores are paired.
+type PipelineKey = (ShaderFile, &'static str, Precision, Shape, bool);
+
 /// The GPU: chosen once, with its pipelines compiled once and its buffers reused.
 pub struct GpuContext {
     pub(crate) device: wgpu::Device,
@@ -119,7 +122,7 @@ pub struct GpuContext {
     /// Group 1 of the workspace kernel: its uniform, two tables, voxels and statistics.
     pub(crate) workspace_layout: wgpu::BindGroupLayout,
     workspace_pipeline_layout: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<(ShaderFile, &'static str, Precision, Shape, bool), Arc<wgpu::ComputePipeline>>>,
+    pipelines: Mutex<HashMap<PipelineKey, Arc<wgpu::ComputePipeline>>>,
     pub(crate) pool: Mutex<Vec<(wgpu::BufferUsages, wgpu::Buffer)>>,
     pub(crate) dummy: wgpu::Buffer,
     /// The first uncaptured error or device loss, reported by the next call.

@@ -96,7 +96,7 @@ impl GpuChain {
     /// Uploads `chain` in its factored form (`chain_constants`). The kernels take the chain's
     /// coordinates; where mimic joints are coupled, the pipelines are built with the map
     /// `j → c_j`. Forward kinematics and the Jacobian are built for this chain alone, its
-    /// constants in their source ([`baked_chain`]), up to [`UNROLL_MAX_DOF`] joints.
+    /// constants in their source (`baked_chain`), up to [`UNROLL_MAX_DOF`] joints.
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
         let joints = chain.chain_joints().len();
