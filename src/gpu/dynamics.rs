@@ -11,7 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
-use super::shaders::{ShaderFile, UNROLL_MAX_DOF, const_accessor, constructor, literal, packed_pose};
+use super::shaders::{ShaderFile, UNROLL_MAX_DOF, baked_accessor, constructor, literal, packed_pose};
 use crate::dynamics::{Algorithm, Batch, Model};
 use crate::error::Result;
 use crate::layout::Real;
@@ -145,7 +145,7 @@ fn rows<'a, T: Real>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a, 
 /// The links of [`dynamics_constants`] as WGSL, for pipelines built for this chain alone
 /// ([`Shape::baked`](super::shaders::Shape::baked)): `dyn_link` of dynamics.wgsl
 /// ([`DYNAMICS_ACCESSOR`](super::shaders::DYNAMICS_ACCESSOR)) reading an array of the links
-/// ([`const_accessor`]), each scalar
+/// ([`baked_accessor`]), each scalar
 /// a [`literal`](super::shaders::literal) (snapped to 0 or ±1 within 1e-12). Gravity stays in the
 /// uniform. A URDF joint about its own z axis has the screw `(0, 0, 1, 0, 0, 0)` there, and
 /// `se3_exp` of it folds to a turn about z.
@@ -172,7 +172,7 @@ pub(crate) fn baked_links(host: &HostStruct, precision: Precision) -> String {
             )
         })
         .collect();
-    const_accessor("dyn_link", "DynamicsLink", &links)
+    baked_accessor("dyn_link", "DynamicsLink", &links)
 }
 
 fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]) -> Launch<'a, T> {

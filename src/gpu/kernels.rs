@@ -11,7 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::shaders::{
-    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, UNROLL_MAX_DOF, const_accessor, constructor, packed_pose,
+    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, UNROLL_MAX_DOF, baked_accessor, constructor, packed_pose,
 };
 use crate::error::{Error, Result};
 use crate::kinematics::{Frame, ZFactors};
@@ -52,13 +52,13 @@ pub(crate) fn chain_constants(chain: &Chain) -> HostStruct {
 /// The chain's constants ([`chain_constants`]) as WGSL, for pipelines built for this chain alone
 /// ([`Shape::baked`](super::shaders::Shape::baked)): the accessors of `chain.wgsl`
 /// ([`CHAIN_ACCESSORS`](super::shaders::CHAIN_ACCESSORS)) reading arrays of the chain's numbers
-/// ([`const_accessor`]). (A `switch` over the joints, each case returning its numbers, left lavapipe's kernels as slow as
-/// with the uniform: its compiler did not fold the cases away.) Each scalar is a
-/// [`literal`](super::shaders::literal): snapped to 0 or ±1 within 1e-12, so that the baked and
-/// the uniform constants hold the same numbers but for the snapping. The Panda's `A_2 = [[1, 0, 0, 0], [0, 0, 1, 0], [0,
-/// −1, 0, 0]]` is `PackedPose(array<vec4<real>, 3>(vec4<real>(1.0, 0.0, 0.0, 0.0),
-/// vec4<real>(0.0, 1.0, 0.0, -1.0), vec4<real>(0.0, 0.0, 0.0, 0.0)))` there, where its uniform
-/// holds 1.1e-16 for two of the zeros.
+/// ([`baked_accessor`]). (A `switch` over the joints, each case returning its numbers, left
+/// lavapipe's kernels as slow as with the uniform: its compiler did not fold the cases away.)
+/// Each scalar is a [`literal`](super::shaders::literal): snapped to 0 or ±1 within 1e-12, so
+/// that the baked and the uniform constants hold the same numbers but for the snapping. The
+/// Panda's `A_2 = [[1, 0, 0, 0], [0, 0, 1, 0], [0, −1, 0, 0]]` is `PackedPose(array<vec4<real>,
+/// 3>(vec4<real>(1.0, 0.0, 0.0, 0.0), vec4<real>(0.0, 1.0, 0.0, -1.0), vec4<real>(0.0, 0.0, 0.0,
+/// 0.0)))` there, where its uniform holds 1.1e-16 for two of the zeros.
 pub(crate) fn baked_chain(host: &HostStruct, precision: Precision) -> String {
     let poses = |name: &str| -> Vec<String> {
         host.member(name).chunks_exact(12).map(|p| packed_pose(p, precision)).collect()
@@ -66,9 +66,9 @@ pub(crate) fn baked_chain(host: &HostStruct, precision: Precision) -> String {
     let rates: Vec<String> =
         host.member("rates").chunks_exact(4).map(|r| constructor("JointRates", r, precision)).collect();
     [
-        const_accessor("chain_factor_at", "PackedPose", &poses("factors")),
-        const_accessor("chain_rates_at", "JointRates", &rates),
-        const_accessor("chain_link_offset_at", "PackedPose", &poses("link_offsets")),
+        baked_accessor("chain_factor_at", "PackedPose", &poses("factors")),
+        baked_accessor("chain_rates_at", "JointRates", &rates),
+        baked_accessor("chain_link_offset_at", "PackedPose", &poses("link_offsets")),
     ]
     .concat()
 }

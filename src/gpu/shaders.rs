@@ -120,10 +120,10 @@ pub struct Shape {
     /// Where mimic joints are coupled: the map from joints to coordinates.
     pub coupling: Option<CouplingMap>,
     /// The chain's constants as WGSL functions in place of [`CHAIN_ACCESSORS`] (or the
-    /// dynamics' [`DYNAMICS_ACCESSOR`]), where the
-    /// pipeline is built for one chain: the compiler then folds its zeros and ones, which a
-    /// uniform hides (a URDF's quarter turns make most of a factor's entries 0 or ±1). Lavapipe
-    /// ran the Panda's Jacobian 1.5x as fast so at 1e5–1e6 (BENCHMARKS.md).
+    /// dynamics' [`DYNAMICS_ACCESSOR`]), where the pipeline is built for one chain: the compiler
+    /// then folds its zeros and ones, which a uniform hides (a URDF's quarter turns make most of
+    /// a factor's entries 0 or ±1). Lavapipe ran the Panda's Jacobian 1.5x as fast so at 1e5–1e6,
+    /// and its dynamics 2–2.8x (BENCHMARKS.md).
     pub baked: Option<std::sync::Arc<str>>,
 }
 
@@ -177,7 +177,7 @@ pub(crate) fn packed_pose(p: &[f64], precision: Precision) -> String {
 /// `j` and the compiler sees one entry. (A `const` array instead was copied whole into a local
 /// variable at every call, its index being the function's parameter: lavapipe compiled the
 /// 12-joint CRBA in 4.4 s so, against 0.9 s now and 1.5 s with the uniform.)
-pub(crate) fn const_accessor(name: &str, ty: &str, entries: &[String]) -> String {
+pub(crate) fn baked_accessor(name: &str, ty: &str, entries: &[String]) -> String {
     if entries.is_empty() {
         return format!("fn {name}(j: u32) -> {ty} {{ return {ty}(); }}\n"); // a chain without joints
     }
