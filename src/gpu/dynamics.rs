@@ -11,7 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
-use super::shaders::{ShaderFile, UNROLL_MAX_DOF, baked_accessor, constructor, literal, packed_pose};
+use super::shaders::{ShaderFile, baked_accessor, constructor, literal, packed_pose, unrolls};
 use crate::dynamics::{Algorithm, Batch, Model};
 use crate::error::Result;
 use crate::layout::Real;
@@ -85,7 +85,7 @@ impl GpuDynamics {
         let chain = &*chain.joint_chain();
         let data = dynamics_constants(chain, gravity);
         let mut constants = Constants::new(ctx, "dynamics chain", &data, precision)?;
-        if chain.dof() <= UNROLL_MAX_DOF as usize {
+        if unrolls(chain.dof()) {
             constants.baked = Some(baked_links(&data, precision).into());
         }
         Ok(Self { chain: chain.clone(), precision, constants })
@@ -145,9 +145,9 @@ fn rows<'a, T: Real>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a, 
 /// The links of [`dynamics_constants`] as WGSL, for pipelines built for this chain alone
 /// ([`Shape::baked`](super::shaders::Shape::baked)): `dyn_link` of dynamics.wgsl
 /// ([`DYNAMICS_ACCESSOR`](super::shaders::DYNAMICS_ACCESSOR)) reading an array of the links
-/// ([`baked_accessor`]), each scalar
-/// a [`literal`](super::shaders::literal) (snapped to 0 or ±1 within 1e-12). Gravity stays in the
-/// uniform. A URDF joint about its own z axis has the screw `(0, 0, 1, 0, 0, 0)` there, and
+/// ([`baked_accessor`]), each scalar a [`literal`](super::shaders::literal) (snapped to 0 or ±1
+/// within 1e-12), up to [`UNROLL_MAX_DOF`](super::shaders::UNROLL_MAX_DOF) joints ([`unrolls`]).
+/// Gravity stays in the uniform. A URDF joint about its own z axis has the screw `(0, 0, 1, 0, 0, 0)` there, and
 /// `se3_exp` of it folds to a turn about z.
 pub(crate) fn baked_links(host: &HostStruct, precision: Precision) -> String {
     let v3 = |x: &[f64]| constructor("vec3<real>", x, precision);

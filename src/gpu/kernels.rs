@@ -11,7 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use super::buffers::{Constants, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::shaders::{
-    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, UNROLL_MAX_DOF, baked_accessor, constructor, packed_pose,
+    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, baked_accessor, constructor, packed_pose, unrolls,
 };
 use crate::error::{Error, Result};
 use crate::kinematics::{Frame, ZFactors};
@@ -96,7 +96,7 @@ impl GpuChain {
     /// Uploads `chain` in its factored form (`chain_constants`). The kernels take the chain's
     /// coordinates; where mimic joints are coupled, the pipelines are built with the map
     /// `j → c_j`. Forward kinematics and the Jacobian are built for this chain alone, its
-    /// constants in their source (`baked_chain`), up to [`UNROLL_MAX_DOF`] joints.
+    /// constants in their source (`baked_chain`), up to [`UNROLL_MAX_DOF`](super::shaders::UNROLL_MAX_DOF) joints.
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
         let joints = chain.chain_joints().len();
@@ -118,9 +118,9 @@ impl GpuChain {
             }
             constants.coupling = Some(CouplingMap { joints: joints as u32, coordinate_of });
         }
-        // Baked where the joint loops are unrolled: an array constant is indexed there by
+        // Baked where the joint loops are unrolled: the accessors are called there with
         // literals alone, and the compiler sees each entry.
-        if joints <= UNROLL_MAX_DOF as usize {
+        if unrolls(joints) {
             constants.baked = Some(baked_chain(&host, precision).into());
         }
         Ok(Self { chain: chain.clone(), precision, host, constants, extended: Mutex::default() })

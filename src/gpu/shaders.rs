@@ -127,6 +127,12 @@ pub struct Shape {
     pub baked: Option<std::sync::Arc<str>>,
 }
 
+/// Whether a chain of `joints` joints has its joint loops unrolled ([`UNROLL_MAX_DOF`]), and so
+/// may be baked: every accessor call then has a literal `j`.
+pub fn unrolls(joints: usize) -> bool {
+    joints <= UNROLL_MAX_DOF as usize
+}
+
 /// The line of `io.wgsl` that writes a vec4 of the output, and its replacement that writes it as
 /// two u64, each holding two f32 bit for bit (the low half first, as a little-endian host reads
 /// them back).
@@ -215,7 +221,7 @@ pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired:
         );
         s = s.replacen(COUPLING_LINES, &lines, 1);
     }
-    let constants: &[(&str, u32)] = if dof != 0 && joints <= UNROLL_MAX_DOF {
+    let constants: &[(&str, u32)] = if dof != 0 && unrolls(joints as usize) {
         &[("DOF", dof), ("DOF4", dof4), ("JOINTS", joints)]
     } else {
         &[]
