@@ -26,19 +26,34 @@ const C: [f32; 6] = [
     -1.13596475577881948265e-11_f64 as f32,
 ];
 
+/// 1.5·2²³: `x + ROUNDER − ROUNDER` rounds `x` to the nearest integer (ties to even, as WGSL's
+/// `round`) for `|x| < 2²²`, and `x + ROUNDER` holds that integer in its low mantissa bits.
+const ROUNDER: f32 = 12_582_912.0;
+
+/// `i32(k) & 3` of the shader for `k = shifted − ROUNDER`, read from the bits of `shifted`
+/// (whose mantissa is `2²² + k`, and 2²² ≡ 0 mod 4) instead of by a conversion: Rust's
+/// saturating `k as i32` did not vectorise (a compare, a convert and two moves per lane on
+/// AVX-512). Equal for `|k| < 2²²`, that is `|x| < 2²² π/2 ≈ 6.6e6` rad; beyond, where the
+/// reduction has lost all precision anyway, the two may differ. `quadrant(ROUNDER − 1) = 3`.
+#[inline(always)]
+fn quadrant(shifted: f32) -> i32 {
+    (shifted.to_bits() & 3) as i32
+}
+
 #[inline(always)]
 pub fn sincos(x: F) -> (F, F) {
     let (mut s, mut c) = (F::ZERO, F::ZERO);
     for i in 0..LANES {
         let x = x.0[i];
         // Round to nearest by the 1.5·2²³ trick, which vectorises on every x86 level.
-        let k = (x * std::f32::consts::FRAC_2_PI + 12_582_912.0) - 12_582_912.0;
+        let shifted = x * std::f32::consts::FRAC_2_PI + ROUNDER;
+        let k = shifted - ROUNDER;
         let r = ((x - k * PIO2_A) - k * PIO2_B) - k * PIO2_C;
         let z = r * r;
         let ps = r + r * z * (S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5])))));
         let pc =
             1.0 - 0.5 * z + z * z * (C[0] + z * (C[1] + z * (C[2] + z * (C[3] + z * (C[4] + z * C[5])))));
-        let quadrant = (k as i32) & 3;
+        let quadrant = quadrant(shifted);
         let (a, b) = if quadrant & 1 != 0 { (pc, ps) } else { (ps, pc) };
         s.0[i] = if quadrant & 2 != 0 { -a } else { a };
         c.0[i] = if (quadrant + 1) & 2 != 0 { -b } else { b };
@@ -114,6 +129,19 @@ mod tests {
     fn ulp(x: f64) -> f64 {
         let x = (x as f32).abs();
         f64::from(f32::from_bits(x.to_bits() + 1) - x)
+    }
+
+    /// The quadrant from the bits is the shader's `i32(round(k)) & 3`, for `k` of either sign,
+    /// at and between the integers, up to the range the doc comment states.
+    #[test]
+    fn quadrant_from_bits_is_the_rounded_integers() {
+        let mut ks: Vec<f32> = (-40..40).map(|i| i as f32 * 0.25).collect();
+        ks.extend([4_194_303.0, -4_194_303.0, 4_194_302.5, 1_000_001.0, -1_000_001.0, 1e-30, -1e-30]);
+        for k in ks {
+            let shifted = k + ROUNDER;
+            assert_eq!(shifted - ROUNDER, k.round_ties_even(), "{k}");
+            assert_eq!(quadrant(shifted), (k.round_ties_even() as i32) & 3, "{k}");
+        }
     }
 
     proptest! {
