@@ -66,7 +66,7 @@ struct Rigid<T> {
 impl Rigid<f32> {
     #[inline(always)]
     fn splat(&self) -> Rigid<F> {
-        Rigid { m: F::splat(self.m), mc: self.mc.map(F::splat), j: self.j.map(F::splat) }
+        Rigid { m: F::splat(self.m), mc: splat_all(&self.mc), j: splat_all(&self.j) }
     }
 }
 
@@ -224,18 +224,20 @@ impl Spatial {
         let p = &at.2;
         let (a, b, cc) =
             (conjugated(link, at, &self.a), conjugated(link, at, &self.b), conjugated(link, at, &self.c));
-        // X p̃ = −(p̃ Xᵀ)ᵀ, since p̃ᵀ = −p̃.
+        // X p̃ = −(p̃ Xᵀ)ᵀ, since p̃ᵀ = −p̃: `minus_bp` = −B p̃, `minus_pcp` = −p̃ C p̃ (added where
+        // the formula subtracts, the same to the bit; not negated by `[T; N]::map`, as
+        // [`splat_all`] says).
         let pc = skew_mul(p, &cc);
         let pbt = skew_mul(p, &transpose(&b));
-        let bp = transpose(&skew_mul(p, &transpose(&b))).map(|row| row.map(|x| -x));
-        let pcp = transpose(&skew_mul(p, &transpose(&pc))).map(|row| row.map(|x| -x));
+        let minus_bp = transpose(&skew_mul(p, &transpose(&b)));
+        let minus_pcp = transpose(&skew_mul(p, &transpose(&pc)));
         Spatial {
             a: array(
                 #[inline(always)]
                 |i| {
                     array(
                         #[inline(always)]
-                        |k| a[i][k] - bp[i][k] + pbt[i][k] - pcp[i][k],
+                        |k| a[i][k] + minus_bp[i][k] + pbt[i][k] + minus_pcp[i][k],
                     )
                 },
             ),
@@ -552,11 +554,28 @@ fn zxz_chain(rotations: &[Matrix3<f64>]) -> Vec<[f64; 3]> {
     out
 }
 
+/// `[f(x[0]), …]` of a small array, always inlined: `[T; N]::map` is not, and LLVM has left it
+/// out of line in some builds (with a copy of its output) where ABA then ran at half speed, end
+/// to end (BENCHMARKS, 2026-12-22).
+#[inline(always)]
+fn splat_all<const N: usize>(x: &[f32; N]) -> [F; N] {
+    array(
+        #[inline(always)]
+        |i| F::splat(x[i]),
+    )
+}
+
 impl Link {
+    /// `[cos β, sin β, cos 2β, sin 2β]` in every lane.
+    #[inline(always)]
+    fn beta_lanes(&self) -> [F; 4] {
+        splat_all(&self.beta)
+    }
+
     /// `R_jᵀ x`, `R_j = Rot(x, β) Rot(z, φ)`: `Rot(z, −φ) (Rot(x, −β) x)`.
     #[inline(always)]
     fn to_child(&self, s: F, c: F, x: &V3) -> V3 {
-        let [cb, sb, ..] = self.beta.map(F::splat);
+        let [cb, sb, ..] = self.beta_lanes();
         let u = [x[0], x[1].mul_add(cb, x[2] * sb), x[2].mul_add(cb, -(x[1] * sb))];
         [u[0].mul_add(c, u[1] * s), u[1].mul_add(c, -(u[0] * s)), u[2]]
     }
@@ -564,7 +583,7 @@ impl Link {
     /// `R_j x`: `Rot(x, β) (Rot(z, φ) x)`.
     #[inline(always)]
     fn to_parent(&self, s: F, c: F, x: &V3) -> V3 {
-        let [cb, sb, ..] = self.beta.map(F::splat);
+        let [cb, sb, ..] = self.beta_lanes();
         let u = [x[0].mul_add(c, -(x[1] * s)), x[0].mul_add(s, x[1] * c), x[2]];
         [u[0], u[1].mul_add(cb, -(u[2] * sb)), u[1].mul_add(sb, u[2] * cb)]
     }
@@ -584,7 +603,7 @@ impl Link {
         let [xx, yy, zz, xy, xz, yz] = *j;
         let (xx, yy, xy) = plane(c.mul_add(c, -(s * s)), (c + c) * s, xx, yy, xy);
         let (xz, yz) = (xz.mul_add(c, -(yz * s)), xz.mul_add(s, yz * c));
-        let [cb, sb, c2b, s2b] = self.beta.map(F::splat);
+        let [cb, sb, c2b, s2b] = self.beta_lanes();
         let (yy, zz, yz) = plane(c2b, s2b, yy, zz, yz);
         let (xy, xz) = (xy.mul_add(cb, -(xz * sb)), xy.mul_add(sb, xz * cb));
         [xx, yy, zz, xy, xz, yz]
@@ -657,7 +676,7 @@ fn gyroscopic(inertia: &impl Inertia, w: &V3, v: &V3) -> (V3, V3) {
 /// The base's acceleration, `(0, −g)`: gravity as a fictitious upward acceleration.
 #[inline(always)]
 fn base_acceleration(model: &FastModel) -> (V3, V3) {
-    ([F::ZERO; 3], model.gravity.map(|g| F::splat(-g)))
+    ([F::ZERO; 3], splat_all(&model.gravity.map(|g| -g)))
 }
 
 /// Inverse dynamics, as [`crate::dynamics::rnea`]: `τ = M q̈ + C q̇ + g` into `s.out`.
@@ -747,7 +766,8 @@ fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
             // I^a = I^A − U Uᵀ / D (the projector of (2.16)–(2.17) applied), and the wrench it
             // shows its parent: p^A + I^a c + U u / D.
             let mut ia = s.inertia[j];
-            let (uw, uv) = (um.map(|x| x * inv), uf.map(|x| x * inv));
+            // `scale`, not `um.map(..)` (as [`splat_all`] says).
+            let (uw, uv) = (scale(&um, inv), scale(&uf, inv));
             for r in 0..3 {
                 for k in 0..3 {
                     ia.a[r][k] = ia.a[r][k] - um[r] * uw[k];
