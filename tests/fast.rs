@@ -177,6 +177,50 @@ fn f32_batches_match_f64_batches() {
     assert!(wide.iter().zip(&narrow).all(|(a, b)| *a == f64::from(*b)));
 }
 
+/// Outputs beyond the last-level cache go out by streaming stores (`fast::STREAM_ABOVE`): the
+/// same bits as the same configurations in batches small enough to be written plainly, in f64
+/// and f32, in every layout that streams, into buffers poisoned first and starting off a
+/// 16-byte boundary (so that the streamed middle has unaligned ends).
+#[test]
+fn streamed_outputs_equal_the_cached_ones() {
+    let chain = model::load("panda", None).unwrap();
+    let (fc, dof) = (FastChain::new(&chain), chain.dof());
+    // 5e5 matrices of 16 f64 (64 MB), Jacobian rows of 54 f32 (108 MB): both above the bound.
+    let n = 500_003;
+    assert!(n * 16 * 8 > fast::STREAM_ABOVE && n * 54 * 4 > fast::STREAM_ABOVE);
+    let q = batch(&mut Rng::fresh("fast_streamed"), &chain, n);
+    let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+    let small = 10_000;
+
+    let mut big = vec![f64::NAN; 16 * n + 1];
+    fast::fk_matrices_into(&fc, &q, &mut big[1..]);
+    let mut want = vec![f64::NAN; 16 * n];
+    for (qc, wc) in q.chunks(small * dof).zip(want.chunks_mut(small * 16)) {
+        fast::fk_matrices_into(&fc, qc, wc);
+    }
+    assert!(big[1..].iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "fk matrices");
+
+    let (mut poses, mut jac) = (vec![f64::NAN; 16 * n], vec![f64::NAN; 6 * dof * n + 1]);
+    fast::jacobian_matrices_into(&fc, &q, Frame::Body, &mut poses, &mut jac[1..]);
+    let (mut want_poses, mut want_jac) = (vec![f64::NAN; 16 * n], vec![f64::NAN; 6 * dof * n]);
+    for ((qc, pc), jc) in
+        q.chunks(small * dof).zip(want_poses.chunks_mut(small * 16)).zip(want_jac.chunks_mut(small * 6 * dof))
+    {
+        fast::jacobian_matrices_into(&fc, qc, Frame::Body, pc, jc);
+    }
+    assert!(poses.iter().zip(&want_poses).all(|(a, b)| a.to_bits() == b.to_bits()), "jacobian poses");
+    assert!(jac[1..].iter().zip(&want_jac).all(|(a, b)| a.to_bits() == b.to_bits()), "jacobian matrices");
+
+    let stride = 12 + 6 * dof;
+    let mut flat = vec![f32::NAN; stride * n + 3];
+    fast::jacobian_into(&fc, &q32, Frame::WorldAligned, &mut flat[3..]);
+    let mut want = vec![f32::NAN; stride * n];
+    for (qc, wc) in q32.chunks(small * dof).zip(want.chunks_mut(small * stride)) {
+        fast::jacobian_into(&fc, qc, Frame::WorldAligned, wc);
+    }
+    assert!(flat[3..].iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "flat f32 jacobians");
+}
+
 fn check_dynamics(chain: &Chain, n: usize, rng: &mut Rng) {
     let g = nalgebra::Vector3::from(screwbatch::dynamics::STANDARD_GRAVITY);
     let model = fast::dynamics::FastModel::new(chain, &g);

@@ -24,8 +24,8 @@ use rayon::prelude::*;
 use crate::kinematics::{Frame, ZFactors};
 pub use crate::layout::Real;
 use crate::model::Chain;
-pub use lanes::Simd;
 use lanes::{Block, LANES, with_best_simd};
+pub use lanes::{STREAM_ABOVE, Simd};
 
 /// Configurations per rayon task.
 const TASK: usize = 64 * LANES;
@@ -134,7 +134,7 @@ pub fn jacobian_matrices_into<T: Real>(
         .zip(poses.par_chunks_mut(TASK * 16))
         .zip(jacobians.par_chunks_mut((TASK * jac).max(1)))
         .for_each(|((q, poses), jacobians)| {
-            let mut b = Block::new(chain);
+            let mut b = Block::for_output(chain, n * (16 + jac) * std::mem::size_of::<T>());
             for ((qb, pb), jb) in
                 q.chunks(LANES * dof).zip(poses.chunks_mut(LANES * 16)).zip(jacobians.chunks_mut(LANES * jac))
             {
@@ -143,6 +143,7 @@ pub fn jacobian_matrices_into<T: Real>(
                     || lanes::jacobian_matrix_block(chain, &mut b, qb, qb.len() / dof, pb, jb, frame),
                 )
             }
+            b.finish();
         });
 }
 
@@ -155,10 +156,12 @@ fn run<T: Real>(
 ) {
     let dof = chain.dof.max(1);
     assert_eq!(out.len(), q.len() / dof * out_stride, "output buffer size");
+    let out_all = std::mem::size_of_val(out);
     q.par_chunks(TASK * dof).zip(out.par_chunks_mut(TASK * out_stride)).for_each(|(q, out)| {
-        let mut scratch = Block::new(chain);
+        let mut scratch = Block::for_output(chain, out_all);
         for (qb, ob) in q.chunks(LANES * dof).zip(out.chunks_mut(LANES * out_stride)) {
             block(&mut scratch, qb, qb.len() / dof, ob);
         }
+        scratch.finish();
     });
 }

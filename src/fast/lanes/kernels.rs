@@ -36,6 +36,10 @@ fn poe<const R: bool>(chain: &FastChain, thetas: &[F], mut column: impl FnMut(us
 
 #[inline(always)]
 fn gather<T: Real>(block: &mut Block, q: &[T], dof: usize, count: usize) {
+    if count == LANES {
+        load_rows(q, dof, &mut block.theta);
+        return;
+    }
     for (j, theta) in block.theta.iter_mut().enumerate() {
         for (l, t) in theta.0.iter_mut().enumerate() {
             *t = if l < count { q[l * dof + j].to_f32() } else { 0.0 };
@@ -43,9 +47,176 @@ fn gather<T: Real>(block: &mut Block, q: &[T], dof: usize, count: usize) {
     }
 }
 
+/// The 4x4 transpose of `_MM_TRANSPOSE4_PS`: row i of the result is column i of `a, b, c, d`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn transpose4(
+    a: std::arch::x86_64::__m128,
+    b: std::arch::x86_64::__m128,
+    c: std::arch::x86_64::__m128,
+    d: std::arch::x86_64::__m128,
+) -> [[f32; 4]; 4] {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE is in the x86-64 baseline; __m128 and [f32; 4] are the same 16 bytes.
+    unsafe {
+        let (t0, t1) = (_mm_unpacklo_ps(a, b), _mm_unpackhi_ps(a, b));
+        let (t2, t3) = (_mm_unpacklo_ps(c, d), _mm_unpackhi_ps(c, d));
+        std::mem::transmute([
+            _mm_movelh_ps(t0, t2),
+            _mm_movehl_ps(t2, t0),
+            _mm_movelh_ps(t1, t3),
+            _mm_movehl_ps(t3, t1),
+        ])
+    }
+}
+
+/// Reads every lane's `rows.len()` consecutive scalars into `rows`, the inverse of
+/// [`store_rows`]: `rows[m][l] = q[l · stride + m]` for all [`LANES`] lanes, by 4x4 transposes
+/// on x86-64, four scalars and four lanes at a time.
+#[inline(always)]
+fn load_rows<T: Real>(q: &[T], stride: usize, rows: &mut [F]) {
+    let n = rows.len();
+    let q = &q[..(LANES - 1) * stride + n];
+    #[allow(unused_mut)]
+    let mut m = 0;
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        while m + 4 <= n {
+            for k in 0..LANES / 4 {
+                let load = |i: usize| {
+                    let l = 4 * k + i;
+                    let x: &[T; 4] = (&q[l * stride + m..l * stride + m + 4]).try_into().unwrap();
+                    // SAFETY: SSE is in the x86-64 baseline. (Built in registers: four f32 written
+                    // to memory and loaded as one would stall the load on f64 input.)
+                    unsafe { _mm_set_ps(x[3].to_f32(), x[2].to_f32(), x[1].to_f32(), x[0].to_f32()) }
+                };
+                let u = transpose4(load(0), load(1), load(2), load(3));
+                for (i, u) in u.into_iter().enumerate() {
+                    rows[m + i].0[4 * k..4 * k + 4].copy_from_slice(&u);
+                }
+            }
+            m += 4;
+        }
+    }
+    for (r, row) in rows.iter_mut().enumerate().skip(m) {
+        for l in 0..LANES {
+            row.0[l] = q[l * stride + r].to_f32();
+        }
+    }
+}
+
+/// Writes `n` rows (`row(m)`, one scalar per lane each) as every lane's consecutive scalars:
+/// `out[l · stride + m] = row(m)[l]` for all [`LANES`] lanes. On x86-64 by 4x4 transposes in
+/// SSE registers (`_MM_TRANSPOSE4_PS`), four rows and four lanes at a time, then the rest one by
+/// one: LLVM compiled the plain loop into gathers or scalar moves, a fifth of FK's time.
+#[inline(always)]
+pub(in crate::fast) fn store_rows<'a, T: Real>(
+    n: usize,
+    row: impl Fn(usize) -> &'a F,
+    out: &mut [T],
+    stride: usize,
+) {
+    let out = &mut out[..(LANES - 1) * stride + n];
+    #[allow(unused_mut)]
+    let mut m = 0;
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        while m + 4 <= n {
+            for k in 0..LANES / 4 {
+                // SAFETY: each row holds LANES f32, and 4k + 3 < LANES. (Not `[0, 1, 2, 3].map`,
+                // which LLVM left out of line.)
+                let load = |i: usize| unsafe { _mm_loadu_ps(row(m + i).0.as_ptr().add(4 * k)) };
+                let (a, b, c, d) = (load(0), load(1), load(2), load(3));
+                // u[i] holds lane 4k + i's four scalars.
+                let u = transpose4(a, b, c, d);
+                for (i, u) in u.into_iter().enumerate() {
+                    let l = 4 * k + i;
+                    let o: &mut [T; 4] = (&mut out[l * stride + m..l * stride + m + 4]).try_into().unwrap();
+                    for e in 0..4 {
+                        o[e] = T::from_f32(u[e]);
+                    }
+                }
+            }
+            m += 4;
+        }
+    }
+    for r in m..n {
+        let row = row(r);
+        for l in 0..LANES {
+            out[l * stride + r] = T::from_f32(row.0[l]);
+        }
+    }
+}
+
+/// `out` from the start of `staging`, in order: a block's rows written by [`store_rows`] into
+/// the staging rows (in L1), then out in whole cache lines; with `stream`, by non-temporal
+/// stores on x86-64 (see [`Block::stream`]).
+#[inline(always)]
+fn copy_out<T: Real>(staging: &[f32], out: &mut [T], stream: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if stream {
+        return stream_out(staging, out);
+    }
+    let _ = stream;
+    for (o, s) in out.iter_mut().zip(staging) {
+        *o = T::from_f32(*s);
+    }
+}
+
+/// [`copy_out`] by `movntps` / `movntpd` (SSE, SSE2: the x86-64 baseline), 16 aligned bytes at
+/// a time, the unaligned ends by plain stores. The caller fences (`sfence`) before the output
+/// is read by another thread.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn stream_out<T: Real>(staging: &[f32], out: &mut [T]) {
+    use std::arch::x86_64::*;
+    let n = out.len().min(staging.len());
+    let size = std::mem::size_of::<T>();
+    let step = 16 / size;
+    let head = ((16 - out.as_ptr() as usize % 16) % 16 / size).min(n);
+    let body = head + (n - head) / step * step;
+    let plain = |out: &mut [T], range: std::ops::Range<usize>| {
+        for i in range {
+            out[i] = T::from_f32(staging[i]);
+        }
+    };
+    plain(out, 0..head);
+    let f32s = T::PRECISION == crate::layout::Precision::F32;
+    let mut i = head;
+    while i < body {
+        // SAFETY: out[i..i + step] is in bounds and 16-byte aligned (head aligned it, and each
+        // step is 16 bytes); staging holds at least n ≥ i + step f32. T is f32 or f64 (the two
+        // precisions), chosen by PRECISION.
+        unsafe {
+            let o = out.as_mut_ptr().add(i);
+            let x = staging.as_ptr().add(i);
+            if f32s {
+                _mm_stream_ps(o as *mut f32, _mm_loadu_ps(x));
+            } else {
+                let pair = _mm_castsi128_ps(_mm_loadl_epi64(x as *const __m128i));
+                _mm_stream_pd(o as *mut f64, _mm_cvtps_pd(pair));
+            }
+        }
+        i += step;
+    }
+    plain(out, body..n);
+}
+
 /// The first `count` lanes' poses, 12 scalars each (`R` row-major, `p`), `stride` apart.
 #[inline(always)]
 pub(in crate::fast) fn store_pose<T: Real>(h: &Poses, out: &mut [T], stride: usize, count: usize) {
+    if count == LANES {
+        store_rows(
+            12,
+            #[inline(always)]
+            |m| if m < 9 { &h.r[m] } else { &h.p[m - 9] },
+            out,
+            stride,
+        );
+        return;
+    }
     for l in 0..count {
         let o = &mut out[l * stride..l * stride + 12];
         for m in 0..9 {
@@ -111,6 +282,23 @@ pub(in crate::fast) fn jacobian_block<T: Real>(
 ) {
     let h = block_jacobian::<FUSED, T>(chain, block, q, count, frame);
     let stride = 12 + 6 * chain.dof;
+    if count == LANES {
+        // Written into the staging rows, then copied out in order: the transposes' 16-byte
+        // stores straight into the output, four lanes' rows at a time, ran the Jacobian at 1e6
+        // (216 MB) at 0.8x of the plain loop's, in order 1.0x.
+        let staging = &mut block.staging;
+        store_pose(&h, staging, stride, count);
+        let columns = block.columns.as_flattened();
+        store_rows(
+            6 * chain.dof,
+            #[inline(always)]
+            |m| &columns[m],
+            &mut staging[12..],
+            stride,
+        );
+        copy_out(staging, &mut out[..LANES * stride], block.stream);
+        return;
+    }
     store_pose(&h, out, stride, count);
     for (j, col) in block.columns.iter().enumerate() {
         for l in 0..count {
@@ -124,7 +312,24 @@ pub(in crate::fast) fn jacobian_block<T: Real>(
 
 /// The first `count` lanes' poses as row-major 4x4 matrices `[[R, p], [0, 1]]`, 16 scalars each.
 #[inline(always)]
-fn store_matrix<T: Real>(h: &Poses, out: &mut [T], count: usize) {
+fn store_matrix<T: Real>(h: &Poses, out: &mut [T], count: usize, staging: &mut [f32], stream: bool) {
+    if count == LANES {
+        const ONE: F = F::splat(1.0);
+        store_rows(
+            16,
+            #[inline(always)]
+            |m| match (m / 4, m % 4) {
+                (3, 3) => &ONE,
+                (3, _) => &F::ZERO,
+                (r, 3) => &h.p[r],
+                (r, c) => &h.r[3 * r + c],
+            },
+            staging,
+            16,
+        );
+        copy_out(staging, &mut out[..LANES * 16], stream);
+        return;
+    }
     for l in 0..count {
         let o = &mut out[16 * l..16 * (l + 1)];
         for r in 0..3 {
@@ -147,7 +352,7 @@ pub(in crate::fast) fn fk_matrix_block<T: Real>(
     out: &mut [T],
 ) {
     let h = block_pose(chain, block, q, count);
-    store_matrix(&h, out, count);
+    store_matrix(&h, out, count, &mut block.staging, block.stream);
 }
 
 /// [`jacobian_block`] in the matrix layouts: poses as 4x4 matrices in `poses`, Jacobians as
@@ -163,8 +368,27 @@ pub(in crate::fast) fn jacobian_matrix_block<T: Real>(
     frame: Frame,
 ) {
     let h = block_jacobian::<FUSED, T>(chain, block, q, count, frame);
-    store_matrix(&h, poses, count);
+    store_matrix(&h, poses, count, &mut block.staging, block.stream);
     let dof = chain.dof;
+    if count == LANES {
+        // The columns copied into the matrix's row order first, which spares `store_rows` a
+        // division by dof per row; then through the staging rows, as in `jacobian_block`.
+        for (r, row) in block.rows.chunks_exact_mut(dof).enumerate() {
+            for (x, col) in row.iter_mut().zip(&block.columns) {
+                *x = col[r];
+            }
+        }
+        let rows = &block.rows;
+        store_rows(
+            6 * dof,
+            #[inline(always)]
+            |m| &rows[m],
+            &mut block.staging,
+            6 * dof,
+        );
+        copy_out(&block.staging, &mut jacobians[..LANES * 6 * dof], block.stream);
+        return;
+    }
     for l in 0..count {
         let o = &mut jacobians[6 * dof * l..6 * dof * (l + 1)];
         for (c, col) in block.columns.iter().enumerate() {
@@ -262,4 +486,71 @@ pub(in crate::fast) fn world_jacobian_rows(
         }
     }
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lane l's scalar m, distinct for every (l, m).
+    fn value(l: usize, m: usize) -> f32 {
+        (100 * l + m) as f32 + 0.5
+    }
+
+    /// The streaming copy writes what the plain one does, at every alignment of the output's
+    /// start and for lengths around its 16-byte steps, in f32 and f64, and nothing beyond.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn streamed_copy_is_the_plain_copy() {
+        let staging: Vec<f32> = (0..300).map(|i| i as f32 * 0.75 - 7.0).collect();
+        for len in [0, 1, 2, 3, 4, 5, 7, 8, 9, 31, 256, 299] {
+            for skip in 0..4 {
+                let mut a = vec![f32::NAN; len + skip + 2];
+                let mut b = vec![f64::NAN; len + skip + 2];
+                copy_out(&staging, &mut a[skip..skip + len], true);
+                copy_out(&staging, &mut b[skip..skip + len], true);
+                unsafe { std::arch::x86_64::_mm_sfence() };
+                for i in 0..a.len() {
+                    let want = if (skip..skip + len).contains(&i) { Some(staging[i - skip]) } else { None };
+                    match want {
+                        Some(x) => assert!(a[i] == x && b[i] == f64::from(x), "len {len} skip {skip} at {i}"),
+                        None => assert!(a[i].is_nan() && b[i].is_nan(), "len {len} skip {skip}: {i} written"),
+                    }
+                }
+            }
+        }
+    }
+
+    /// `store_rows` and `load_rows` against the plain loops, for every row count around the
+    /// transposes' four (and none), strides from tight to loose, into f32 and f64, with the
+    /// scalars between the lanes' runs left untouched (poisoned first).
+    #[test]
+    fn store_and_load_rows_transpose_every_lane() {
+        for n in (0..=13).chain([16, 42]) {
+            for stride in [n, n + 1, n + 5] {
+                let rows: Vec<F> = (0..n).map(|m| F(array(|l| value(l, m)))).collect();
+                let len = (LANES - 1) * stride + n;
+                let mut out32 = vec![f32::NAN; len + 3];
+                let mut out64 = vec![f64::NAN; len];
+                store_rows(n, |m| &rows[m], &mut out32, stride);
+                store_rows(n, |m| &rows[m], &mut out64, stride);
+                for (i, (&x, &y)) in out32.iter().zip(&out64).enumerate() {
+                    let (l, m) = (i / stride.max(1), i % stride.max(1));
+                    if m < n && l < LANES {
+                        assert_eq!(x, value(l, m), "n {n} stride {stride} lane {l} scalar {m}");
+                        assert_eq!(y, f64::from(value(l, m)));
+                    } else {
+                        assert!(x.is_nan() && y.is_nan(), "n {n} stride {stride}: {i} written");
+                    }
+                }
+                assert!(out32[len..].iter().all(|x| x.is_nan()));
+
+                let mut back = vec![F::splat(f32::NAN); n];
+                load_rows(&out64, stride, &mut back);
+                for (m, row) in back.iter().enumerate() {
+                    assert_eq!(row.0, rows[m].0, "n {n} stride {stride} row {m}");
+                }
+            }
+        }
+    }
 }

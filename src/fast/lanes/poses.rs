@@ -1,6 +1,6 @@
 //! Poses over the lanes, and the scratch of one block.
 
-use super::{F, V3, array};
+use super::{F, LANES, V3, array};
 use crate::fast::FastChain;
 
 /// A pose over the lanes: `R` row-major, then `p`.
@@ -102,6 +102,15 @@ pub struct Block {
     pub(super) theta: Vec<F>,
     pub(super) joints: Vec<F>,
     pub(super) columns: Vec<[F; 6]>,
+    /// A block's output rows in the output layout (a Jacobian's, or the 4x4 poses'), before
+    /// they are copied out in order.
+    pub(super) staging: Vec<f32>,
+    /// The Jacobian's 6 dof rows, in the row-major matrix order.
+    pub(super) rows: Vec<F>,
+    /// Whether the staged outputs go out by non-temporal stores, past the caches: for outputs
+    /// larger than the last-level cache ([`Block::for_output`]), where a plain store first reads
+    /// the line it writes.
+    pub(super) stream: bool,
 }
 
 impl Block {
@@ -111,9 +120,34 @@ impl Block {
             theta: vec![F::ZERO; chain.dof],
             joints: vec![F::ZERO; joints],
             columns: vec![[F::ZERO; 6]; chain.dof],
+            staging: vec![0.0; LANES * (12 + 6 * chain.dof).max(16)],
+            rows: vec![F::ZERO; 6 * chain.dof],
+            stream: false,
+        }
+    }
+
+    /// A block for a call that writes `bytes` of output in all: streaming above
+    /// [`STREAM_ABOVE`].
+    pub fn for_output(chain: &FastChain, bytes: usize) -> Self {
+        Self { stream: bytes > STREAM_ABOVE, ..Self::new(chain) }
+    }
+
+    /// After a task's last block: the fence that orders its streaming stores before the
+    /// output is read elsewhere.
+    #[inline]
+    pub fn finish(&self) {
+        #[cfg(target_arch = "x86_64")]
+        if self.stream {
+            // SAFETY: SSE is in the x86-64 baseline.
+            unsafe { std::arch::x86_64::_mm_sfence() };
         }
     }
 }
+
+/// Outputs above this many bytes go out by streaming stores: 32 MiB, the last-level cache of
+/// the machines measured (BENCHMARKS, 2026-12-22), below which the output would still be in
+/// cache for its reader.
+pub const STREAM_ABOVE: usize = 32 << 20;
 
 /// The joint values of the coordinates `q`: `θ_j = a_j q[c_j]` into `joints` for a coupled
 /// chain ([`crate::model::Chain::joint_values`]), `q` itself otherwise.
