@@ -74,7 +74,7 @@ fn transpose4(
 /// [`store_rows`]: `rows[m][l] = q[l · stride + m]` for all [`LANES`] lanes, by 4x4 transposes
 /// on x86-64, four scalars and four lanes at a time.
 #[inline(always)]
-fn load_rows<T: Real>(q: &[T], stride: usize, rows: &mut [F]) {
+pub(in crate::fast) fn load_rows<T: Real>(q: &[T], stride: usize, rows: &mut [F]) {
     let n = rows.len();
     let q = &q[..(LANES - 1) * stride + n];
     #[allow(unused_mut)]
@@ -545,10 +545,12 @@ mod tests {
                 }
                 assert!(out32[len..].iter().all(|x| x.is_nan()));
 
-                let mut back = vec![F::splat(f32::NAN); n];
+                let (mut back, mut back32) = (vec![F::splat(f32::NAN); n], vec![F::splat(f32::NAN); n]);
                 load_rows(&out64, stride, &mut back);
-                for (m, row) in back.iter().enumerate() {
+                load_rows(&out32, stride, &mut back32);
+                for (m, (row, row32)) in back.iter().zip(&back32).enumerate() {
                     assert_eq!(row.0, rows[m].0, "n {n} stride {stride} row {m}");
+                    assert_eq!(row32.0, rows[m].0, "f32, n {n} stride {stride} row {m}");
                 }
             }
         }
