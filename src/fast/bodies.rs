@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::lanes::{
     F, LANES, M3, V3, add, array, cayley, cross, dot, identity, mat_mul, mat_t_vec, mat_vec, scale, se3_exp,
-    sub, transpose, with_best_simd,
+    splat_all, sub, transpose, with_best_simd,
 };
 use crate::dynamics::rigid::{self, BodyState, Integrator, MIDPOINT_ITERATIONS, PrincipalBody, Steps};
 use crate::error::Result;
@@ -86,7 +86,7 @@ fn run_block(block: &[PrincipalBody], g: &[f32; 3], steps: &Steps) -> (Vec<BodyS
         inv_m: one_if_empty(lane(&|b| b.principal.mass)).map(|x| 1.0 / x),
         tau: v3(&|b| b.wrench.m),
         f: v3(&|b| b.wrench.f),
-        g: g.map(F::splat),
+        g: splat_all(g),
     };
     let mut s = State {
         r: array(

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use super::lanes::{
     F, LANES, M3, Simd, V3, add, array, cross, dot, load_rows, mat_t_vec, mat_vec, scale, sincos, skew,
-    skew_mul, sub, transpose, with_simd_up_to,
+    skew_mul, splat_all, sub, transpose, with_simd_up_to,
 };
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
@@ -556,17 +556,6 @@ fn zxz_chain(rotations: &[Matrix3<f64>]) -> Vec<[f64; 3]> {
         out.push(angles);
     }
     out
-}
-
-/// `[f(x[0]), …]` of a small array, always inlined: `[T; N]::map` is not, and LLVM has left it
-/// out of line in some builds (with a copy of its output) where ABA then ran at half speed, end
-/// to end (BENCHMARKS, 2026-12-22).
-#[inline(always)]
-fn splat_all<const N: usize>(x: &[f32; N]) -> [F; N] {
-    array(
-        #[inline(always)]
-        |i| F::splat(x[i]),
-    )
 }
 
 impl Link {

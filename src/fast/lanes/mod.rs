@@ -52,6 +52,17 @@ pub fn array<T: Copy + Default, const N: usize>(f: impl Fn(usize) -> T) -> [T; N
     out
 }
 
+/// Every scalar of `x` in every lane, `[F::splat(x[0]), …]`, always inlined: `[T; N]::map` is
+/// not, and LLVM has left it out of line in some builds (with a copy of its output), where ABA
+/// then ran at half speed end to end (BENCHMARKS.md, 2026-12-22).
+#[inline(always)]
+pub fn splat_all<const N: usize>(x: &[f32; N]) -> [F; N] {
+    array(
+        #[inline(always)]
+        |i| F::splat(x[i]),
+    )
+}
+
 impl F {
     pub const ZERO: F = F([0.0; LANES]);
 
