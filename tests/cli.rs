@@ -214,6 +214,13 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 if gpu_kernel || (backend == "cpu" && ["fk", "jacobian"].contains(&kernel)) {
                     assert!(r["kernel_median_s"].as_f64().unwrap() > 0.0, "{kernel} {backend}");
                 }
+                // Beside the timestamps, the same resident runs timed from the host: on the
+                // GPU's resident batches only (the study's are its dispatches, the fast path's
+                // the call itself).
+                let resident_gpu = gpu_kernel && kernel != "workspace";
+                let wait = r.get("submit_wait_median_s").and_then(|w| w.as_f64());
+                assert_eq!(wait.is_some(), resident_gpu, "{kernel} {backend}: {r}");
+                assert!(wait.is_none_or(|w| w > 0.0), "{kernel} {backend}: {r}");
             }
         }
     }

@@ -109,8 +109,17 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("adapter: {}", ctx.adapter().line());
     }
     println!(
-        "\n{:<9} {:<8} {:>9} {:>12} {:>14} {:>9} {:>14} {:>14} {:>9}",
-        "kernel", "backend", "batch", "median", "configs/s", "vs ref", "reused/s", "kernel-only/s", "vs ref"
+        "\n{:<9} {:<8} {:>9} {:>12} {:>14} {:>9} {:>14} {:>14} {:>9} {:>14}",
+        "kernel",
+        "backend",
+        "batch",
+        "median",
+        "configs/s",
+        "vs ref",
+        "reused/s",
+        "kernel-only/s",
+        "vs ref",
+        "submit-wait/s"
     );
     let mut reference: Vec<Record> = Vec::new();
     let records = bench::run(&chain, &plan, ctx.as_ref(), |r| {
@@ -121,18 +130,19 @@ pub fn run(args: BenchArgs) -> Result<()> {
             })
             .map(|b| b.throughput_per_s);
         let ratio = |x: f64| base.map_or("-".to_string(), |b| format!("{:.1}x", x / b));
-        let kernel_only = r.kernel_throughput_per_s.map_or("-".to_string(), |k| format!("{k:.3e}"));
+        let figure = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
         println!(
-            "{:<9} {:<8} {:>9} {:>10.3}ms {:>14.3e} {:>9} {:>14} {:>14} {:>9}",
+            "{:<9} {:<8} {:>9} {:>10.3}ms {:>14.3e} {:>9} {:>14} {:>14} {:>9} {:>14}",
             r.kernel.name(),
             r.backend.name(),
             r.batch,
             r.median_s * 1e3,
             r.throughput_per_s,
             ratio(r.throughput_per_s),
-            r.reused_throughput_per_s.map_or("-".to_string(), |x| format!("{x:.3e}")),
-            kernel_only,
-            r.kernel_throughput_per_s.map_or("-".to_string(), ratio)
+            figure(r.reused_throughput_per_s),
+            figure(r.kernel_throughput_per_s),
+            r.kernel_throughput_per_s.map_or("-".to_string(), ratio),
+            figure(r.submit_wait_throughput_per_s)
         );
         reference.push(r.clone());
     })?;

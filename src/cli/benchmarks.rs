@@ -137,6 +137,13 @@ pub struct Record {
     pub kernel_throughput_per_s: Option<f64>,
     /// How the kernel-only time was taken: "timestamp-query", "submit-wait" or "resident-f32".
     pub kernel_timer: Option<&'static str>,
+    /// On the GPU, the resident batch's median submission and wait, whatever `kernel_timer` is:
+    /// the kernel-only figure with the launch's fixed cost in it. On a software adapter the two
+    /// timers run on the same cores as everything else, and they have disagreed (lavapipe at 1e6).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub submit_wait_median_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub submit_wait_throughput_per_s: Option<f64>,
     /// Median end-to-end seconds into an output batch reused from call to call
     /// (`Robot::fk_into`, `jacobian_into`, `rnea_into`, `crba_into`, `aba_into`): no allocation,
     /// no fresh pages to fault in.
@@ -239,10 +246,14 @@ impl Subject {
         let adapter = self.call(kernel, || self.library.describe());
         let precision = self.robot.precision().name();
         let source = Source::Ours(self.backend);
-        let mut r =
-            record(kernel, source, adapter, precision, n, timing.repeats, timing.median, timing.kernel);
+        let kernel_time = timing.kernel.map(|k| (k.median, k.timer));
+        let mut r = record(kernel, source, adapter, precision, n, timing.repeats, timing.median, kernel_time);
+        let per_s = |d: Duration| n as f64 / d.as_secs_f64().max(1e-12);
         r.reused_median_s = timing.reused.map(|d| d.as_secs_f64());
-        r.reused_throughput_per_s = timing.reused.map(|d| n as f64 / d.as_secs_f64().max(1e-12));
+        r.reused_throughput_per_s = timing.reused.map(per_s);
+        let wait = timing.kernel.and_then(|k| k.submit_wait);
+        r.submit_wait_median_s = wait.map(|d| d.as_secs_f64());
+        r.submit_wait_throughput_per_s = wait.map(per_s);
         r
     }
 }
@@ -252,9 +263,17 @@ impl Subject {
 struct Timing {
     median: Duration,
     repeats: usize,
-    kernel: Option<(Duration, &'static str)>,
+    kernel: Option<KernelOnly>,
     /// End to end into a reused output batch.
     reused: Option<Duration>,
+}
+
+/// A kernel-only median, how it was taken, and on the GPU the same runs' submit-and-wait median.
+#[derive(Clone, Copy)]
+struct KernelOnly {
+    median: Duration,
+    timer: &'static str,
+    submit_wait: Option<Duration>,
 }
 
 /// Runs the plan; `progress` hears of each record as it is made. Sizes that
@@ -357,7 +376,7 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
                 _ => screwbatch::fast::jacobian_into(fc, &resident, frame, &mut out),
             }))
         })?;
-        Some((t, "resident-f32"))
+        Some(KernelOnly { median: t, timer: "resident-f32", submit_wait: None })
     } else if let Some((ctx, gc)) = &s.gpu {
         let resident = match kernel {
             Kernel::Fk => gpu::resident_fk(ctx, gc, q.as_slice())?,
@@ -435,7 +454,7 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
             run_into(&model, algo, &batch, &mut out)?;
             Ok(start.elapsed())
         })?;
-        Some((t, "resident-f32"))
+        Some(KernelOnly { median: t, timer: "resident-f32", submit_wait: None })
     } else if let Some((ctx, gc)) = &s.gpu {
         let gd = gpu::GpuDynamics::new(ctx, gc.chain(), &g, gc.precision())?;
         let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: x.as_slice() };
@@ -534,19 +553,21 @@ fn ik(s: &Subject, targets: &screwbatch::batch::Poses, plan: &Plan) -> Result<Re
 }
 
 /// The median time of a resident batch's kernel, by the adapter's timestamps where it has
-/// them, else by submit-and-wait; and which of the two it was.
-fn kernel_only(
-    ctx: &GpuContext,
-    resident: &gpu::ResidentKernel,
-    plan: &Plan,
-) -> Result<(Duration, &'static str)> {
+/// them, else by submit-and-wait; which of the two it was; and the same runs' submit-and-wait
+/// median (the warm-up run left out, as [`median_of`] leaves it out).
+fn kernel_only(ctx: &GpuContext, resident: &gpu::ResidentKernel, plan: &Plan) -> Result<KernelOnly> {
     let mut used_timestamps = true;
-    let (kernel_time, _) = median_of(plan.budget, || {
+    let mut waits = Vec::new();
+    let (median, _) = median_of(plan.budget, || {
         let (wall, stamped) = resident.run(ctx)?;
         used_timestamps &= stamped.is_some_and(|d| d > Duration::ZERO);
+        waits.push(wall);
         Ok(stamped.filter(|d| *d > Duration::ZERO).unwrap_or(wall))
     })?;
-    Ok((kernel_time, if used_timestamps { "timestamp-query" } else { "submit-wait" }))
+    let mut waits = waits.split_off(1);
+    waits.sort();
+    let timer = if used_timestamps { "timestamp-query" } else { "submit-wait" };
+    Ok(KernelOnly { median, timer, submit_wait: waits.get(waits.len() / 2).copied() })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -577,6 +598,8 @@ pub fn record(
         kernel_timer: kernel_time.map(|(_, timer)| timer),
         reused_median_s: None,
         reused_throughput_per_s: None,
+        submit_wait_median_s: None,
+        submit_wait_throughput_per_s: None,
         seeds: None,
     }
 }

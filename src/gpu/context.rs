@@ -75,14 +75,16 @@ impl AdapterReport {
         }
     }
 
-    /// One line for humans.
+    /// One line for humans. The driver is in it: two Mesas give their lavapipe the same name
+    /// (`llvmpipe (LLVM 15.0.6, 256 bits)`), and ran the same kernels up to 2x apart.
     pub fn line(&self) -> String {
         let yes = |b: bool| if b { "yes" } else { "no" };
         format!(
-            "{} ({}, {}) f64: {}, timestamps: {}, u64-paired stores: {}, max storage binding {} MiB, max workgroups/dim {}",
+            "{} ({}, {}; {}) f64: {}, timestamps: {}, u64-paired stores: {}, max storage binding {} MiB, max workgroups/dim {}",
             self.name,
             self.backend,
             self.device_type,
+            self.driver,
             yes(self.shader_f64),
             yes(self.timestamp_query),
             yes(self.paired_stores),
