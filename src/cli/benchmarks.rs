@@ -320,8 +320,13 @@ fn median_of(budget: Duration, mut f: impl FnMut() -> Result<Duration>) -> Resul
     while times.len() < 3 || (start.elapsed() < budget && times.len() < 50) {
         times.push(f()?);
     }
+    Ok((middle(&mut times), times.len()))
+}
+
+/// The median (the upper one of an even count) of at least one time.
+fn middle(times: &mut [Duration]) -> Duration {
     times.sort();
-    Ok((times[times.len() / 2], times.len()))
+    times[times.len() / 2]
 }
 
 /// [`median_of`] the time of calls to `f`, each result kept from the optimiser and dropped.
@@ -564,10 +569,8 @@ fn kernel_only(ctx: &GpuContext, resident: &gpu::ResidentKernel, plan: &Plan) ->
         waits.push(wall);
         Ok(stamped.filter(|d| *d > Duration::ZERO).unwrap_or(wall))
     })?;
-    let mut waits = waits.split_off(1);
-    waits.sort();
     let timer = if used_timestamps { "timestamp-query" } else { "submit-wait" };
-    Ok(KernelOnly { median, timer, submit_wait: waits.get(waits.len() / 2).copied() })
+    Ok(KernelOnly { median, timer, submit_wait: Some(middle(&mut waits[1..])) })
 }
 
 #[allow(clippy::too_many_arguments)]
