@@ -248,7 +248,7 @@ impl Subject {
         let source = Source::Ours(self.backend);
         let kernel_time = timing.kernel.map(|k| (k.median, k.timer));
         let mut r = record(kernel, source, adapter, precision, n, timing.repeats, timing.median, kernel_time);
-        let per_s = |d: Duration| n as f64 / d.as_secs_f64().max(1e-12);
+        let per_s = |d: Duration| throughput(n, d);
         r.reused_median_s = timing.reused.map(|d| d.as_secs_f64());
         r.reused_throughput_per_s = timing.reused.map(per_s);
         let wait = timing.kernel.and_then(|k| k.submit_wait);
@@ -321,6 +321,11 @@ fn median_of(budget: Duration, mut f: impl FnMut() -> Result<Duration>) -> Resul
         times.push(f()?);
     }
     Ok((middle(&mut times), times.len()))
+}
+
+/// Items a second: `n` items in `d` (a zero duration counted as a picosecond).
+fn throughput(n: usize, d: Duration) -> f64 {
+    n as f64 / d.as_secs_f64().max(1e-12)
 }
 
 /// The median (the upper one of an even count) of at least one time.
@@ -559,18 +564,19 @@ fn ik(s: &Subject, targets: &screwbatch::batch::Poses, plan: &Plan) -> Result<Re
 
 /// The median time of a resident batch's kernel, by the adapter's timestamps where it has
 /// them, else by submit-and-wait; which of the two it was; and the same runs' submit-and-wait
-/// median (the warm-up run left out, as [`median_of`] leaves it out).
+/// median over the same measured runs (the warm-up left out).
 fn kernel_only(ctx: &GpuContext, resident: &gpu::ResidentKernel, plan: &Plan) -> Result<KernelOnly> {
     let mut used_timestamps = true;
     let mut waits = Vec::new();
-    let (median, _) = median_of(plan.budget, || {
+    let (median, measured) = median_of(plan.budget, || {
         let (wall, stamped) = resident.run(ctx)?;
         used_timestamps &= stamped.is_some_and(|d| d > Duration::ZERO);
         waits.push(wall);
         Ok(stamped.filter(|d| *d > Duration::ZERO).unwrap_or(wall))
     })?;
     let timer = if used_timestamps { "timestamp-query" } else { "submit-wait" };
-    Ok(KernelOnly { median, timer, submit_wait: Some(middle(&mut waits[1..])) })
+    let warm_up = waits.len() - measured;
+    Ok(KernelOnly { median, timer, submit_wait: Some(middle(&mut waits[warm_up..])) })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -584,7 +590,7 @@ pub fn record(
     median: Duration,
     kernel_time: Option<(Duration, &'static str)>,
 ) -> Record {
-    let per_s = |d: Duration| batch as f64 / d.as_secs_f64().max(1e-12);
+    let per_s = |d: Duration| throughput(batch, d);
     let m = Machine::here();
     Record {
         machine: format!("{} ({} cores, {})", m.cpu, m.cores, m.os),

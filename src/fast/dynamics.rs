@@ -18,7 +18,7 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{
-    F, LANES, M3, Simd, V3, add, array, cross, dot, load_rows, mat_t_vec, mat_vec, scale, sincos, skew,
+    F, LANES, M3, Simd, V3, add, array, cross, dot, gather_rows, mat_t_vec, mat_vec, scale, sincos, skew,
     skew_mul, splat_all, sub, transpose, with_simd_up_to,
 };
 use crate::dynamics::{Algorithm, Batch};
@@ -482,15 +482,7 @@ impl Scratch {
     fn gather<T: Real>(&mut self, q: &[T], qd: &[T], x: &[T], count: usize) {
         let dof = self.q.len();
         for (dst, src) in [(&mut self.q, q), (&mut self.qd, qd), (&mut self.x, x)] {
-            if count == LANES && !src.is_empty() {
-                load_rows(src, dof, dst);
-                continue;
-            }
-            for (j, lanes) in dst.iter_mut().enumerate() {
-                for (l, v) in lanes.0.iter_mut().enumerate() {
-                    *v = if l < count && !src.is_empty() { src[l * dof + j].to_f32() } else { 0.0 };
-                }
-            }
+            gather_rows(src, dof, count, dst);
         }
     }
 }

@@ -34,19 +34,6 @@ fn poe<const R: bool>(chain: &FastChain, thetas: &[F], mut column: impl FnMut(us
     h
 }
 
-#[inline(always)]
-fn gather<T: Real>(block: &mut Block, q: &[T], dof: usize, count: usize) {
-    if count == LANES {
-        load_rows(q, dof, &mut block.theta);
-        return;
-    }
-    for (j, theta) in block.theta.iter_mut().enumerate() {
-        for (l, t) in theta.0.iter_mut().enumerate() {
-            *t = if l < count { q[l * dof + j].to_f32() } else { 0.0 };
-        }
-    }
-}
-
 /// The 4x4 transpose of `_MM_TRANSPOSE4_PS`: row i of the result is column i of `a, b, c, d`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
@@ -102,6 +89,24 @@ pub(in crate::fast) fn load_rows<T: Real>(q: &[T], stride: usize, rows: &mut [F]
     for (r, row) in rows.iter_mut().enumerate().skip(m) {
         for l in 0..LANES {
             row.0[l] = q[l * stride + r].to_f32();
+        }
+    }
+}
+
+/// The first `count` lanes' rows as [`load_rows`] reads them, and zeros in the lanes past
+/// `count` (a valid input to every kernel: their outputs are not written) and in every lane
+/// where `q` is empty (an argument that a kernel takes as zero, such as RNEA's absent `q̈`).
+#[inline(always)]
+pub(in crate::fast) fn gather_rows<T: Real>(q: &[T], stride: usize, count: usize, rows: &mut [F]) {
+    if q.is_empty() {
+        rows.iter_mut().for_each(|row| *row = F::ZERO);
+    } else if count == LANES {
+        load_rows(q, stride, rows);
+    } else {
+        for (m, row) in rows.iter_mut().enumerate() {
+            for (l, v) in row.0.iter_mut().enumerate() {
+                *v = if l < count { q[l * stride + m].to_f32() } else { 0.0 };
+            }
         }
     }
 }
@@ -243,7 +248,7 @@ pub(in crate::fast) fn fk_block<T: Real>(
 /// The tip poses of a block.
 #[inline(always)]
 fn block_pose<T: Real>(chain: &FastChain, block: &mut Block, q: &[T], count: usize) -> Poses {
-    gather(block, q, chain.dof, count);
+    gather_rows(q, chain.dof, count, &mut block.theta);
     poe::<FUSED>(
         chain,
         joint_values(chain, &block.theta, &mut block.joints),
@@ -261,7 +266,7 @@ fn block_jacobian<const R: bool, T: Real>(
     count: usize,
     frame: Frame,
 ) -> Poses {
-    gather(block, q, chain.dof, count);
+    gather_rows(q, chain.dof, count, &mut block.theta);
     let mut columns = std::mem::take(&mut block.columns);
     let h = space_jacobian::<R>(chain, joint_values(chain, &block.theta, &mut block.joints), &mut columns);
     for col in columns.iter_mut() {
