@@ -209,6 +209,55 @@ fn every_backend_matches_the_reference_item_by_item() {
     }
 }
 
+/// On the GPU the batched API writes each chunk's poses and Jacobians straight from the
+/// read-back mapping into the caller's batches: with chunks of 1000 items, a batch of 4321 has
+/// five, the last part-filled, and every item lands in its place (a chunk written at another
+/// item's offset, or not at all, fails against the reference; the kept batches start as NaN),
+/// in f32 and, where the adapter has it, f64, from f64 and f32 inputs.
+#[test]
+fn gpu_batches_larger_than_a_chunk_land_in_place() {
+    let Some(mut ctx) = common::gpu::new_context() else { return };
+    ctx.set_max_chunk_items(Some(1000));
+    let context = Arc::new(ctx);
+    let chain = Chain::builtin("panda").unwrap();
+    let mut rng = Rng::fresh("batch_gpu_chunks");
+    let n = 4_321;
+    let q = configurations(&mut rng, &chain, n);
+    let mut precisions = vec![Precision::F32];
+    if common::gpu::has_f64(&context) {
+        precisions.push(Precision::F64);
+    }
+    for precision in precisions {
+        let robot = Robot::new(&chain, &Backend::Gpu { context: context.clone(), precision }).unwrap();
+        let who = robot.describe();
+        let tol = tolerances(precision, 7);
+        let mut poses = Poses::new(vec![f64::NAN; 16 * n]).unwrap();
+        let mut jacobians = Jacobians::new(vec![f64::NAN; 6 * 7 * n], 7).unwrap();
+        robot.jacobian_into(&q, Frame::Body, &mut poses, &mut jacobians).unwrap();
+        let mut fk = Poses::new(vec![f64::NAN; 16 * n]).unwrap();
+        robot.fk_into(&q, &mut fk).unwrap();
+        // Bit for bit the same (compared without printing the batches).
+        assert!(poses == fk, "{who}: jacobian_into's poses against fk_into's");
+        assert!(jacobians == robot.jacobian(&q, Frame::Body).unwrap().1, "{who}: into and allocating");
+        for (i, qi) in q.rows().enumerate() {
+            let err = (poses.matrix(i) - kinematics::fk_space(&chain, qi).to_matrix()).abs().max();
+            assert!(err <= tol.pose, "{who}: fk item {i}: {err:e}");
+            let err = (jacobians.item(i) - kinematics::jacobian(&chain, qi, Frame::Body)).abs().max();
+            assert!(err <= tol.jacobian, "{who}: Jacobian item {i}: {err:e}");
+        }
+        let q32 = q.convert::<f32>();
+        let (p32, j32) = robot.jacobian(&q32, Frame::Body).unwrap();
+        let f32_tol = tolerances(Precision::F32, 7);
+        for i in 0..n {
+            let qi = q32.item(i);
+            let err = (p32.matrix(i) - kinematics::fk_space(&chain, qi.as_slice()).to_matrix()).abs().max();
+            assert!(err <= f32_tol.pose, "{who}: f32 fk item {i}: {err:e}");
+            let err = (j32.item(i) - kinematics::jacobian(&chain, qi.as_slice(), Frame::Body)).abs().max();
+            assert!(err <= f32_tol.jacobian, "{who}: f32 Jacobian item {i}: {err:e}");
+        }
+    }
+}
+
 #[test]
 fn inverse_kinematics_reaches_targets_on_every_backend() {
     let mut rng = Rng::fresh("batch_ik");

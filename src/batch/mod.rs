@@ -274,8 +274,8 @@ pub trait Kernels: Send + Sync {
         Ok((poses.convert(), jacobians.convert()))
     }
     /// [`Kernels::fk`] into `out`, a batch of as many poses that the caller reuses; by default
-    /// computed by [`Kernels::fk`] and copied in. The fast path overrides it to write `out`
-    /// directly.
+    /// computed by [`Kernels::fk`] and copied in. The fast path and the GPU override it to
+    /// write `out` directly (the GPU from its read-back mapping).
     fn fk_into(&self, q: &Joints, out: &mut Poses) -> Result<()> {
         out.as_mut_slice().copy_from_slice(self.fk(q)?.as_slice());
         Ok(())
@@ -571,9 +571,10 @@ impl Robot {
     }
 
     /// [`Self::fk`] into `out`, a caller's batch of as many poses, reused from call to call.
-    /// On the fast path the kernel writes `out` directly: a loop then allocates nothing, and
-    /// pays none of the page faults that a fresh output's first writes take (at 1e6 Panda poses
-    /// those cost the fast path more than half of [`Self::fk`]'s time, BENCHMARKS.md).
+    /// On the fast path the kernel writes `out` directly, and on the GPU the read-back does: a
+    /// loop then allocates nothing, and pays none of the page faults that a fresh output's first
+    /// writes take (at 1e6 Panda poses those cost the fast path more than half of
+    /// [`Self::fk`]'s time, BENCHMARKS.md).
     ///
     /// ```
     /// use screwbatch::batch::{Backend, Joints, Poses, Robot};

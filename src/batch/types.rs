@@ -168,10 +168,21 @@ impl<T: Real> Poses<T> {
     /// From the kernels' flat layout, 12 scalars per pose ([`crate::layout::pose_to_flat`]), on
     /// every core, each scalar converted once.
     pub(crate) fn from_flat<S: Real>(flat: &[S]) -> Self {
+        let mut poses = Self::zeros(flat.len() / 12);
+        poses.write_flat(0, flat, 12);
+        poses
+    }
+
+    /// Poses `first, first + 1, …` from rows of `stride` scalars that each start with a pose in
+    /// the flat layout (a kernel's output rows, their padding or the rest of the row skipped),
+    /// on every core.
+    pub(crate) fn write_flat<S: Real>(&mut self, first: usize, rows: &[S], stride: usize) {
         use rayon::prelude::*;
-        let mut data = vec![T::default(); flat.len() / 12 * 16];
-        data.par_chunks_exact_mut(16).zip(flat.par_chunks_exact(12)).for_each(|(h, x)| unflatten(h, x));
-        Self { data }
+        let n = rows.len() / stride;
+        self.data[16 * first..16 * (first + n)]
+            .par_chunks_exact_mut(16)
+            .zip(rows.par_chunks_exact(stride))
+            .for_each(|(h, x)| unflatten(h, &x[..12]));
     }
 
     /// `n` poses of zeros: an output batch for [`crate::batch::Robot::fk_into`], reused from
@@ -322,30 +333,34 @@ impl<T: Real> Jacobians<T> {
     }
 }
 
-/// Poses and Jacobians from the kernels' flat pose-and-Jacobian items (a pose, then the
-/// Jacobian column by column: [`crate::layout::split_pose_jacobian`]), on every core, without a
-/// matrix per item.
+/// Poses and Jacobians `first, first + 1, …` from the kernels' pose-and-Jacobian rows of
+/// `stride` scalars (a pose, then the Jacobian column by column:
+/// [`crate::layout::split_pose_jacobian`]; padding past them skipped), on every core, each scalar
+/// converted once, without a matrix per item.
 #[cfg(feature = "gpu")]
-pub(crate) fn split_flat<S: Real, T: Real>(flat: &[S], dof: usize) -> (Poses<T>, Jacobians<T>) {
+pub(crate) fn write_pose_jacobian_rows<S: Real, T: Real>(
+    poses: &mut Poses<T>,
+    jacobians: &mut Jacobians<T>,
+    first: usize,
+    rows: &[S],
+    stride: usize,
+) {
     use rayon::prelude::*;
-    let item = 12 + 6 * dof;
-    let n = flat.len() / item;
-    let mut poses = vec![T::default(); 16 * n];
-    let mut jacobians = vec![T::default(); 6 * dof * n];
-    poses
+    let dof = jacobians.dof;
+    let n = rows.len() / stride;
+    poses.data[16 * first..16 * (first + n)]
         .par_chunks_exact_mut(16)
-        .zip(jacobians.par_chunks_exact_mut(6 * dof))
-        .zip(flat.par_chunks_exact(item))
+        .zip(jacobians.data[6 * dof * first..6 * dof * (first + n)].par_chunks_exact_mut(6 * dof))
+        .zip(rows.par_chunks_exact(stride))
         .for_each(|((h, j), x)| {
             unflatten(h, &x[..12]);
             // Row r, column c of the row-major 6 × dof is entry r of column c.
-            for (c, column) in x[12..].chunks_exact(6).enumerate() {
+            for (c, column) in x[12..12 + 6 * dof].chunks_exact(6).enumerate() {
                 for (r, &v) in column.iter().enumerate() {
                     j[r * dof + c] = T::from_f64(v.to_f64());
                 }
             }
         });
-    (Poses { data: poses }, Jacobians { dof, data: jacobians })
 }
 
 /// One pose from the kernels' 12 scalars (`R` row-major, then `p`) into a row-major 4x4.

@@ -4,12 +4,12 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 
-use super::types::split_flat;
+use super::types::write_pose_jacobian_rows;
 use super::{Jacobians, Joints, Kernels, Poses};
 use crate::dynamics::batch::run_coupled;
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::{Error, Result};
-use crate::gpu::{self, GpuChain, GpuContext, GpuDynamics, ik::GpuIkOptions};
+use crate::gpu::{self, DeviceValues, GpuChain, GpuContext, GpuDynamics, ik::GpuIkOptions};
 use crate::kinematics::Frame;
 use crate::kinematics::ik::{IkOptions, IkSolution};
 use crate::layout::{Precision, Real};
@@ -34,13 +34,37 @@ impl Gpu {
 
 impl Gpu {
     /// The batch's scalars go up and come back in their own type, converted on the way where
-    /// the kernel computes in the other.
+    /// the kernel computes in the other: from the read-back mapping straight into `out`.
+    fn fk_into_in<T: Real>(&self, q: &Joints<T>, out: &mut Poses<T>) -> Result<()> {
+        gpu::fk_with(&self.context, &self.chain, q.as_slice(), |rows| match rows.values {
+            DeviceValues::F32(v) => out.write_flat(rows.first, v, rows.stride),
+            DeviceValues::F64(v) => out.write_flat(rows.first, v, rows.stride),
+        })
+    }
+
+    fn jacobian_into_in<T: Real>(
+        &self,
+        q: &Joints<T>,
+        frame: Frame,
+        poses: &mut Poses<T>,
+        jacobians: &mut Jacobians<T>,
+    ) -> Result<()> {
+        gpu::jacobian_with(&self.context, &self.chain, q.as_slice(), frame, |rows| match rows.values {
+            DeviceValues::F32(v) => write_pose_jacobian_rows(poses, jacobians, rows.first, v, rows.stride),
+            DeviceValues::F64(v) => write_pose_jacobian_rows(poses, jacobians, rows.first, v, rows.stride),
+        })
+    }
+
     fn fk_in<T: Real>(&self, q: &Joints<T>) -> Result<Poses<T>> {
-        Ok(Poses::from_flat(&gpu::fk(&self.context, &self.chain, q.as_slice())?))
+        let mut out = Poses::zeros(q.len());
+        self.fk_into_in(q, &mut out)?;
+        Ok(out)
     }
 
     fn jacobian_in<T: Real>(&self, q: &Joints<T>, frame: Frame) -> Result<(Poses<T>, Jacobians<T>)> {
-        Ok(split_flat(&gpu::jacobian(&self.context, &self.chain, q.as_slice(), frame)?, q.dof()))
+        let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(q.len(), q.dof())?);
+        self.jacobian_into_in(q, frame, &mut poses, &mut jacobians)?;
+        Ok((poses, jacobians))
     }
 }
 
@@ -81,6 +105,30 @@ impl Kernels for Gpu {
     }
     fn jacobian_f32(&self, q: &Joints<f32>, frame: Frame) -> Result<(Poses<f32>, Jacobians<f32>)> {
         self.jacobian_in(q, frame)
+    }
+    fn fk_into(&self, q: &Joints, out: &mut Poses) -> Result<()> {
+        self.fk_into_in(q, out)
+    }
+    fn fk_f32_into(&self, q: &Joints<f32>, out: &mut Poses<f32>) -> Result<()> {
+        self.fk_into_in(q, out)
+    }
+    fn jacobian_into(
+        &self,
+        q: &Joints,
+        frame: Frame,
+        poses: &mut Poses,
+        jacobians: &mut Jacobians,
+    ) -> Result<()> {
+        self.jacobian_into_in(q, frame, poses, jacobians)
+    }
+    fn jacobian_f32_into(
+        &self,
+        q: &Joints<f32>,
+        frame: Frame,
+        poses: &mut Poses<f32>,
+        jacobians: &mut Jacobians<f32>,
+    ) -> Result<()> {
+        self.jacobian_into_in(q, frame, poses, jacobians)
     }
 
     fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {

@@ -361,9 +361,9 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
             _ => s.robot.jacobian(q, frame).map(drop),
         })
     })?;
-    // Into kept batches on the fast path, which writes them directly (the other backends
-    // compute and copy in: their figure would be the allocating one's and a copy).
-    let reused = if s.fast.is_some() {
+    // Into kept batches on the fast path and the GPU, which write them directly (the reference
+    // computes and copies in: its figure would be the allocating one's and a copy).
+    let reused = if s.fast.is_some() || s.gpu.is_some() {
         let jacobian_rows = if kernel == Kernel::Fk { 0 } else { q.len() };
         let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(jacobian_rows, q.dof())?);
         let (t, _) = median_of_calls(plan.budget, || {

@@ -111,9 +111,24 @@ struct Slot {
     staging: wgpu::Buffer,
 }
 
-/// A chunk in flight: which slot, how many items, and its map signal.
+/// One chunk's results as the device wrote them: the rows of the items from batch index
+/// `first` on, `stride` scalars each (a row's padding included, [`Launch::device_out_stride`]).
+pub(crate) struct DeviceRows<'a> {
+    pub first: usize,
+    pub stride: usize,
+    pub values: DeviceValues<'a>,
+}
+
+/// A chunk's scalars in the kernel's precision.
+pub(crate) enum DeviceValues<'a> {
+    F32(&'a [f32]),
+    F64(&'a [f64]),
+}
+
+/// A chunk in flight: which slot, its first item and how many, and its map signal.
 struct InFlight {
     slot: usize,
+    first: usize,
     items: usize,
     submission: wgpu::SubmissionIndex,
     mapped: mpsc::Receiver<std::result::Result<(), wgpu::BufferAsyncError>>,
@@ -176,8 +191,26 @@ impl GpuContext {
     /// scalar type.
     pub(crate) fn run<T: Real>(&self, launch: &Launch<T>) -> Result<Vec<T>> {
         let n = launch.input.len() / launch.in_stride.max(1);
+        let mut result = Vec::with_capacity(n * launch.out_stride);
+        self.run_with(launch, |rows| match rows.values {
+            DeviceValues::F32(v) => read_rows(v, rows.stride, launch.out_stride, &mut result),
+            DeviceValues::F64(v) => read_rows(v, rows.stride, launch.out_stride, &mut result),
+        })?;
+        Ok(result)
+    }
+
+    /// Runs `launch` over its whole batch, handing `sink` each chunk's results as the device
+    /// wrote them, in order, straight from the read-back mapping: a caller that lays them out
+    /// its own way (the batched API's poses and Jacobians) converts them once, into its own
+    /// memory, with no intermediate copy.
+    pub(crate) fn run_with<T: Real>(
+        &self,
+        launch: &Launch<T>,
+        mut sink: impl FnMut(DeviceRows),
+    ) -> Result<()> {
+        let n = launch.input.len() / launch.in_stride.max(1);
         if n == 0 {
-            return Ok(Vec::new());
+            return Ok(());
         }
         self.check()?;
         let pipeline = self.pipeline_for(launch)?;
@@ -195,7 +228,6 @@ impl GpuContext {
             })
             .collect();
 
-        let mut result = Vec::with_capacity(n * launch.out_stride);
         let mut pending: Option<InFlight> = None;
         let outcome = (|| {
             for (c, start) in (0..n).step_by(chunk).enumerate() {
@@ -203,16 +235,16 @@ impl GpuContext {
                 let slot = c % slots.len();
                 let next = self.submit(launch, &pipeline, &slots[slot], slot, start, items)?;
                 if let Some(prev) = pending.replace(next) {
-                    self.read(&slots[prev.slot], prev, launch, &mut result)?;
+                    self.read(&slots[prev.slot], prev, launch, &mut sink)?;
                 }
             }
             if let Some(last) = pending.take() {
-                self.read(&slots[last.slot], last, launch, &mut result)?;
+                self.read(&slots[last.slot], last, launch, &mut sink)?;
             }
             self.check()
         })();
         self.give_back(slots.into_iter().flat_map(|s| [s.params, s.input, s.output, s.staging]));
-        outcome.map(|()| result)
+        outcome
     }
 
     fn submit<T: Real>(
@@ -251,7 +283,7 @@ impl GpuContext {
         slot.staging.slice(..out_size).map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
-        Ok(InFlight { slot: index, items, submission, mapped: rx })
+        Ok(InFlight { slot: index, first, items, submission, mapped: rx })
     }
 
     /// The bind group of the one layout: params, constants (or the dummy), input, output.
@@ -280,7 +312,7 @@ impl GpuContext {
         slot: &Slot,
         chunk: InFlight,
         launch: &Launch<T>,
-        out: &mut Vec<T>,
+        sink: &mut impl FnMut(DeviceRows),
     ) -> Result<()> {
         self.wait(Some(chunk.submission))?;
         chunk
@@ -296,14 +328,11 @@ impl GpuContext {
                 .slice(..size)
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("read-back failed: {e}")))?;
-            match launch.precision {
-                Precision::F32 => {
-                    read_rows(bytemuck::cast_slice::<u8, f32>(&view), stride, launch.out_stride, out)
-                }
-                Precision::F64 => {
-                    read_rows(bytemuck::cast_slice::<u8, f64>(&view), stride, launch.out_stride, out)
-                }
-            }
+            let values = match launch.precision {
+                Precision::F32 => DeviceValues::F32(bytemuck::cast_slice(&view)),
+                Precision::F64 => DeviceValues::F64(bytemuck::cast_slice(&view)),
+            };
+            sink(DeviceRows { first: chunk.first, stride, values });
         }
         slot.staging.unmap();
         Ok(())

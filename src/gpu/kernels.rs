@@ -8,7 +8,7 @@ use std::sync::{Arc, Mutex};
 use super::Precision;
 use bytemuck::{Pod, Zeroable};
 
-use super::buffers::{Constants, HostStruct, Launch, PackedPose};
+use super::buffers::{Constants, DeviceRows, HostStruct, Launch, PackedPose};
 use super::context::GpuContext;
 use super::shaders::{
     CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, baked_accessor, constructor, packed_pose, unrolls,
@@ -202,7 +202,22 @@ impl GpuChain {
 /// `q` holds `dof` joint values per configuration, in f64 or f32 (the results in the same).
 pub fn fk<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T]) -> Result<Vec<T>> {
     chain.check(q)?;
-    ctx.run(&chain.launch("fk_tip", ShaderFile::Fk, q, 12))
+    ctx.run(&fk_launch(chain, q))
+}
+
+/// [`fk`], each chunk's poses handed to `sink` as the device wrote them.
+pub(crate) fn fk_with<T: Real>(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    q: &[T],
+    sink: impl FnMut(DeviceRows),
+) -> Result<()> {
+    chain.check(q)?;
+    ctx.run_with(&fk_launch(chain, q), sink)
+}
+
+fn fk_launch<'a, T: Real>(chain: &'a GpuChain, q: &'a [T]) -> Launch<'a, T> {
+    chain.launch("fk_tip", ShaderFile::Fk, q, 12)
 }
 
 /// Every joint frame (one per joint on the chain) and then the tip: `12 (joints + 1)` scalars
@@ -217,8 +232,23 @@ pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64
 /// Jacobian's columns (`6 dof`). Split it with [`crate::layout::split_pose_jacobian`].
 pub fn jacobian<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T], frame: Frame) -> Result<Vec<T>> {
     chain.check(q)?;
-    let dof = chain.chain.dof();
-    ctx.run(&chain.launch(jacobian_entry(frame), ShaderFile::Jacobian, q, 12 + 6 * dof))
+    ctx.run(&jacobian_launch(chain, q, frame))
+}
+
+/// [`jacobian`], each chunk's rows handed to `sink` as the device wrote them.
+pub(crate) fn jacobian_with<T: Real>(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    q: &[T],
+    frame: Frame,
+    sink: impl FnMut(DeviceRows),
+) -> Result<()> {
+    chain.check(q)?;
+    ctx.run_with(&jacobian_launch(chain, q, frame), sink)
+}
+
+fn jacobian_launch<'a, T: Real>(chain: &'a GpuChain, q: &'a [T], frame: Frame) -> Launch<'a, T> {
+    chain.launch(jacobian_entry(frame), ShaderFile::Jacobian, q, 12 + 6 * chain.chain.dof())
 }
 
 /// The entry point of `shaders/jacobian.wgsl` for `frame`.
