@@ -209,14 +209,15 @@ fn every_backend_matches_the_reference_item_by_item() {
     }
 }
 
-/// On the GPU the batched API writes each chunk's poses and Jacobians straight from the
-/// read-back mapping into the caller's batches: with chunks of 1000 items, a batch of 4321 has
-/// five, the last part-filled, and every item lands in its place (a chunk written at another
-/// item's offset, or not at all, fails against the reference; the kept batches start as NaN),
-/// in f32 and, where the adapter has it, f64, from f64 and f32 inputs.
+/// On the GPU the batched API writes each chunk's results straight from the read-back mapping
+/// into the caller's batches: with chunks of 1000 items, a batch of 4321 has five, the last
+/// part-filled, and every item lands in its place (a chunk written at another item's offset, or
+/// not at all, fails against the reference, or against the same kernels in one chunk; the kept
+/// batches start as NaN), in f32 and, where the adapter has it, f64, from f64 and f32 inputs.
 #[test]
 fn gpu_batches_larger_than_a_chunk_land_in_place() {
     let Some(mut ctx) = common::gpu::new_context() else { return };
+    let whole = Arc::new(common::gpu::new_context().unwrap());
     ctx.set_max_chunk_items(Some(1000));
     let context = Arc::new(ctx);
     let chain = Chain::builtin("panda").unwrap();
@@ -255,6 +256,22 @@ fn gpu_batches_larger_than_a_chunk_land_in_place() {
             let err = (j32.item(i) - kinematics::jacobian(&chain, qi.as_slice(), Frame::Body)).abs().max();
             assert!(err <= f32_tol.jacobian, "{who}: f32 Jacobian item {i}: {err:e}");
         }
+        // The dynamics, bit for bit those of one chunk (which tests/gpu_dynamics.rs holds
+        // against the reference).
+        let one = Robot::new(&chain, &Backend::Gpu { context: whole.clone(), precision }).unwrap();
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let (qd, x) = (uniform(&mut rng, n, 7, 1.0), uniform(&mut rng, n, 7, 5.0));
+        let mut out = Joints::new(vec![f64::NAN; 7 * n], 7).unwrap();
+        robot.rnea_into(&q, &qd, &x, &g, &mut out).unwrap();
+        assert!(out == one.rnea(&q, &qd, &x, &g).unwrap(), "{who}: rnea in chunks");
+        robot.aba_into(&q, &qd, &x, &g, &mut out).unwrap();
+        assert!(out == one.aba(&q, &qd, &x, &g).unwrap(), "{who}: aba in chunks");
+        let mut m = Matrices::new(vec![f64::NAN; 49 * n], 7).unwrap();
+        robot.crba_into(&q, &mut m).unwrap();
+        assert!(m == one.crba(&q).unwrap(), "{who}: crba in chunks");
+        let mut m32 = Matrices::new(vec![f32::NAN; 49 * n], 7).unwrap();
+        robot.crba_into(&q32, &mut m32).unwrap();
+        assert!(m32 == one.crba(&q32).unwrap(), "{who}: f32 crba in chunks");
     }
 }
 

@@ -222,12 +222,9 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 assert_eq!(wait.is_some(), resident_gpu, "{kernel} {backend}: {r}");
                 assert!(wait.is_none_or(|w| w > 0.0), "{kernel} {backend}: {r}");
                 // End to end into kept batches, where the backend writes them directly: the
-                // fast path's kinematics and dynamics, the GPU's kinematics.
-                let direct = match backend {
-                    "cpu" => ["fk", "jacobian", "rnea", "crba", "aba"].contains(&kernel),
-                    "gpu" => ["fk", "jacobian"].contains(&kernel),
-                    _ => false,
-                };
+                // fast path's and the GPU's kinematics and dynamics.
+                let direct = ["cpu", "gpu"].contains(&backend)
+                    && ["fk", "jacobian", "rnea", "crba", "aba"].contains(&kernel);
                 let reused = r.get("reused_throughput_per_s").and_then(|x| x.as_f64());
                 assert_eq!(reused.is_some(), direct, "{kernel} {backend}: {r}");
                 assert!(reused.is_none_or(|x| x > 0.0), "{kernel} {backend}: {r}");

@@ -55,6 +55,31 @@ impl Gpu {
         })
     }
 
+    /// A chain whose joints are its coordinates and that has no branches: its dynamics run in
+    /// one kernel, with no reduction on the host.
+    fn plain(&self) -> bool {
+        let chain = self.chain.chain();
+        !chain.is_coupled() && chain.branches().is_empty()
+    }
+
+    /// A plain chain's dynamics written into `out` from the read-back mapping; a coupled or
+    /// branched one's by `allocating` (its per-part reduction on the host), copied in.
+    fn dynamics_write<T: Real>(
+        &self,
+        algo: Algorithm,
+        batch: &Batch<T>,
+        gravity: &Vector3<f64>,
+        out: &mut [T],
+        allocating: impl FnOnce() -> Result<Vec<T>>,
+    ) -> Result<()> {
+        if !self.plain() {
+            out.copy_from_slice(&allocating()?);
+            return Ok(());
+        }
+        let (ctx, chain, precision) = (&*self.context, self.chain.chain(), self.chain.precision());
+        gpu::dynamics::run_into(ctx, &GpuDynamics::new(ctx, chain, gravity, precision)?, algo, batch, out)
+    }
+
     fn fk_in<T: Real>(&self, q: &Joints<T>) -> Result<Poses<T>> {
         let mut out = Poses::zeros(q.len());
         self.fk_into_in(q, &mut out)?;
@@ -87,11 +112,31 @@ impl Kernels for Gpu {
     /// kernel computes in f64); a coupled chain, or one with branches, is reduced in f64 on the
     /// host, so it goes through [`Kernels::dynamics`] ([`super::widened_dynamics`]).
     fn dynamics_f32(&self, algo: Algorithm, batch: &Batch<f32>, gravity: &Vector3<f64>) -> Result<Vec<f32>> {
-        let (ctx, chain, precision) = (&*self.context, self.chain.chain(), self.chain.precision());
-        if chain.is_coupled() || !chain.branches().is_empty() {
+        if !self.plain() {
             return super::widened_dynamics(self, algo, batch, gravity);
         }
+        let (ctx, chain, precision) = (&*self.context, self.chain.chain(), self.chain.precision());
         gpu::dynamics::run(ctx, &GpuDynamics::new(ctx, chain, gravity, precision)?, algo, batch)
+    }
+
+    fn dynamics_into(
+        &self,
+        algo: Algorithm,
+        batch: &Batch,
+        gravity: &Vector3<f64>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.dynamics_write(algo, batch, gravity, out, || self.dynamics(algo, batch, gravity))
+    }
+
+    fn dynamics_f32_into(
+        &self,
+        algo: Algorithm,
+        batch: &Batch<f32>,
+        gravity: &Vector3<f64>,
+        out: &mut [f32],
+    ) -> Result<()> {
+        self.dynamics_write(algo, batch, gravity, out, || self.dynamics_f32(algo, batch, gravity))
     }
 
     fn fk(&self, q: &Joints) -> Result<Poses> {

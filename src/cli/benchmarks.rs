@@ -432,8 +432,8 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
             _ => s.robot.aba(q, qd, x, &g).map(drop),
         })
     })?;
-    // Into kept batches on the fast path alone, as for the kinematics.
-    let reused = if s.fast.is_some() {
+    // Into kept batches on the fast path and the GPU, as for the kinematics.
+    let reused = if s.fast.is_some() || s.gpu.is_some() {
         let matrices = if kernel == Kernel::Crba { q.len() } else { 0 };
         let (mut out, mut m) = (Joints::zeros(q.len(), q.dof()), Matrices::zeros(matrices, q.dof())?);
         let (t, _) = median_of_calls(plan.budget, || {

@@ -437,7 +437,17 @@ fn read_rows<D: Real, T: Real>(values: &[D], stride: usize, row: usize, out: &mu
         return;
     }
     out.resize(start + values.len() / stride * row, T::default());
-    out[start..].par_chunks_mut(row * ROWS_PER_TASK).zip(values.par_chunks(stride * ROWS_PER_TASK)).for_each(
+    copy_rows(values, stride, row, &mut out[start..]);
+}
+
+/// Rows of `stride` device scalars `D` into `out` as `T`, `row` scalars each (the padding past
+/// them skipped), on every core: `out` holds the rows' first `row` scalars, in order.
+pub(crate) fn copy_rows<D: Real, T: Real>(values: &[D], stride: usize, row: usize, out: &mut [T]) {
+    let out = &mut out[..values.len() / stride * row];
+    if D::PRECISION == T::PRECISION && stride == row {
+        return out.copy_from_slice(bytemuck::cast_slice(values));
+    }
+    out.par_chunks_mut(row * ROWS_PER_TASK).zip(values.par_chunks(stride * ROWS_PER_TASK)).for_each(
         |(out, values)| {
             for (dst, padded) in out.chunks_exact_mut(row).zip(values.chunks_exact(stride)) {
                 for (d, &x) in dst.iter_mut().zip(padded) {

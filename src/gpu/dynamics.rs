@@ -8,12 +8,12 @@ use rayon::prelude::*;
 use super::Precision;
 use bytemuck::{Pod, Zeroable};
 
-use super::buffers::{Constants, HostStruct, Launch, PackedPose};
+use super::buffers::{Constants, DeviceValues, HostStruct, Launch, PackedPose, copy_rows};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
 use super::shaders::{ShaderFile, baked_accessor, constructor, literal, packed_pose, unrolls};
 use crate::dynamics::{Algorithm, Batch, Model};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::layout::Real;
 use crate::model::Chain;
 
@@ -104,8 +104,46 @@ pub fn run<T: Real>(
     algo: Algorithm,
     batch: &Batch<T>,
 ) -> Result<Vec<T>> {
-    let rows = rows(dynamics, algo, batch)?;
-    ctx.run(&launch(dynamics, algo, &rows))
+    let (n, rows) = rows(dynamics, algo, batch)?;
+    let mut out = vec![T::default(); n * algo.out_len(dynamics.chain.dof())];
+    run_rows_into(ctx, dynamics, algo, &rows, &mut out)?;
+    Ok(out)
+}
+
+/// [`run`] into `out`, the caller's `n × algo.out_len(dof)` values, written from the read-back
+/// mapping directly.
+pub fn run_into<T: Real>(
+    ctx: &GpuContext,
+    dynamics: &GpuDynamics,
+    algo: Algorithm,
+    batch: &Batch<T>,
+    out: &mut [T],
+) -> Result<()> {
+    let (n, rows) = rows(dynamics, algo, batch)?;
+    let out_len = algo.out_len(dynamics.chain.dof());
+    if out.len() != n * out_len {
+        return Err(Error::Shape {
+            input: "out".into(),
+            message: format!("{} values for {n} rows of {out_len} ({})", out.len(), algo.name()),
+        });
+    }
+    run_rows_into(ctx, dynamics, algo, &rows, out)
+}
+
+/// The checked rows through the kernel, each chunk's results copied from the mapping into its
+/// place in `out`.
+fn run_rows_into<T: Real>(
+    ctx: &GpuContext,
+    dynamics: &GpuDynamics,
+    algo: Algorithm,
+    rows: &[T],
+    out: &mut [T],
+) -> Result<()> {
+    let out_len = algo.out_len(dynamics.chain.dof());
+    ctx.run_with(&launch(dynamics, algo, rows), |r| match r.values {
+        DeviceValues::F32(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
+        DeviceValues::F64(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
+    })
 }
 
 /// The batch kept on the device, for timing the kernel alone ([`ResidentKernel`]).
@@ -115,31 +153,38 @@ pub fn resident(
     algo: Algorithm,
     batch: &Batch,
 ) -> Result<ResidentKernel> {
-    let rows = rows(dynamics, algo, batch)?;
+    let (_, rows) = rows(dynamics, algo, batch)?;
     ResidentKernel::new(ctx, &launch(dynamics, algo, &rows))
 }
 
-/// The checked batch as the kernel reads it: rows of q (CRBA), or of q, q̇ and q̈ or τ side by
-/// side.
-fn rows<'a, T: Real>(dynamics: &GpuDynamics, algo: Algorithm, batch: &Batch<'a, T>) -> Result<Cow<'a, [T]>> {
+/// The checked batch's size, and the batch as the kernel reads it: rows of q (CRBA), or of q,
+/// q̇ and q̈ or τ side by side.
+fn rows<'a, T: Real>(
+    dynamics: &GpuDynamics,
+    algo: Algorithm,
+    batch: &Batch<'a, T>,
+) -> Result<(usize, Cow<'a, [T]>)> {
     let chain = &dynamics.chain;
     let n = batch.check(chain, algo)?;
     if algo == Algorithm::Aba && chain.link_inertias().last().is_some_and(|b| b.mass == 0.0) {
         return Err(crate::dynamics::batch::massless(chain));
     }
     let dof = chain.dof();
-    Ok(match algo {
-        Algorithm::Crba => batch.q.into(),
-        _ => {
-            let mut rows = vec![T::default(); n * 3 * dof];
-            rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
-                for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
-                    row[k * dof..(k + 1) * dof].copy_from_slice(&part[i * dof..(i + 1) * dof]);
-                }
-            });
-            rows.into()
-        }
-    })
+    Ok((
+        n,
+        match algo {
+            Algorithm::Crba => batch.q.into(),
+            _ => {
+                let mut rows = vec![T::default(); n * 3 * dof];
+                rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
+                    for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
+                        row[k * dof..(k + 1) * dof].copy_from_slice(&part[i * dof..(i + 1) * dof]);
+                    }
+                });
+                rows.into()
+            }
+        },
+    ))
 }
 
 /// The links of [`dynamics_constants`] as WGSL, for pipelines built for this chain alone

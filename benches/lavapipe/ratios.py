@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""Lavapipe's kernels over the fast path's, per run, for issue 18's lavapipe goal.
+
+Runs `screwbatch bench --backends cpu,gpu` RUNS times per Mesa, alternating the system's Mesa
+and each `--mesa DIR` unpacked by `.ci/mesa-backports DIR` (its `env` sourced for that run), so
+that the machine's minute-to-minute speed falls on both alike. Each run's lavapipe kernel-only
+figure is divided by the same run's fast path kernel-only figure (measured seconds apart); the
+table gives, per Mesa, kernel and batch, the median and the range of those ratios, by the
+timestamps and by submit-and-wait. Only ratios are printed: absolute figures move up to 2x
+between minutes on a shared 2-core machine.
+
+    python3 benches/lavapipe/ratios.py --bin target/release/screwbatch \\
+        --mesa target/mesa-backports --runs 6 [--json ratios.json]
+
+The system's Mesa needs `apt-get install -y mesa-vulkan-drivers`; no GPU is used.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+
+def mesa_env(directory):
+    """The environment that `source DIR/env` gives: its exported variables, expanded."""
+    script = f'set -e; source "{directory}/env"; env -0'
+    out = subprocess.run(["bash", "-c", script], check=True, capture_output=True).stdout
+    return dict(item.split("=", 1) for item in out.decode().split("\0") if "=" in item)
+
+
+def one_run(binary, env, kernels, sizes, seconds):
+    """The bench's records of one run."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "bench.json")
+        command = [binary, "bench", "--kernels", kernels, "--backends", "cpu,gpu",
+                   "--sizes", sizes, "--seconds", str(seconds), "--json", path]
+        done = subprocess.run(command, env=env, capture_output=True, text=True)
+        if done.returncode != 0:
+            sys.exit(f"{' '.join(command)} failed:\n{done.stderr}")
+        with open(path) as f:
+            return json.load(f)
+
+
+def ratios(records):
+    """Per (kernel, batch): lavapipe's kernel-only figures over the fast path's, and the adapter."""
+    ours = {(r["kernel"], r["batch"], r["backend"]): r for r in records}
+    out = {}
+    for (kernel, batch, backend), gpu in ours.items():
+        cpu = ours.get((kernel, batch, "cpu"))
+        if backend != "gpu" or cpu is None or not cpu.get("kernel_throughput_per_s"):
+            continue
+        fast = cpu["kernel_throughput_per_s"]
+        stamps = gpu.get("kernel_throughput_per_s")
+        wait = gpu.get("submit_wait_throughput_per_s")
+        out[(kernel, batch)] = (stamps and stamps / fast, wait and wait / fast, gpu["adapter"])
+    return out
+
+
+def spread(values):
+    values = [v for v in values if v is not None]
+    if not values:
+        return "-"
+    return f"{100 * statistics.median(values):.0f}% ({100 * min(values):.0f}-{100 * max(values):.0f})"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--bin", default="target/release/screwbatch")
+    p.add_argument("--mesa", action="append", default=[], help="a DIR of .ci/mesa-backports (repeatable)")
+    p.add_argument("--runs", type=int, default=6, help="runs per Mesa")
+    p.add_argument("--kernels", default="fk,jacobian,rnea,crba,aba")
+    p.add_argument("--sizes", default="10000,100000,1000000")
+    p.add_argument("--seconds", type=float, default=0.3)
+    p.add_argument("--json", help="write every run's ratios here")
+    a = p.parse_args()
+
+    system = dict(os.environ)
+    for key in ("VK_ICD_FILENAMES", "LD_LIBRARY_PATH"):
+        system.pop(key, None)
+    mesas = [("system", system)] + [(d, {**system, **mesa_env(d)}) for d in a.mesa]
+    runs = {name: [] for name, _ in mesas}
+    adapters = {}
+    for i in range(a.runs):
+        for name, env in mesas:
+            got = ratios(one_run(a.bin, env, a.kernels, a.sizes, a.seconds))
+            if not got:
+                sys.exit(f"run {i + 1} ({name}): no GPU records; is lavapipe installed?")
+            runs[name].append(got)
+            adapters[name] = next(iter(got.values()))[2]
+            print(f"run {i + 1}/{a.runs} ({name}) done", file=sys.stderr)
+
+    print(f"lavapipe kernel-only over the fast path's, median (range) of {a.runs} runs per Mesa")
+    for name, _ in mesas:
+        print(f"\n{name}: {adapters[name]}")
+        print(f"{'kernel':<10}{'batch':>9}  {'timestamps':<18}{'submit-wait':<18}")
+        for key in sorted(runs[name][0], key=lambda k: (a.kernels.split(",").index(k[0]), k[1])):
+            stamps = [r[key][0] for r in runs[name] if key in r]
+            waits = [r[key][1] for r in runs[name] if key in r]
+            print(f"{key[0]:<10}{key[1]:>9}  {spread(stamps):<18}{spread(waits):<18}")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({name: [{f"{k} {b}": v[:2] for (k, b), v in r.items()} for r in rs]
+                       for name, rs in runs.items()}, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
