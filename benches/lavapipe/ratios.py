@@ -31,6 +31,15 @@ def mesa_env(directory):
     return dict(item.split("=", 1) for item in out.decode().split("\0") if "=" in item)
 
 
+def driver(binary, env):
+    """The Vulkan adapter's line of `screwbatch info --adapters` (it names the Mesa)."""
+    done = subprocess.run([binary, "info", "--adapters"], env=env, capture_output=True, text=True)
+    lines = [line for line in done.stdout.splitlines() if "(Vulkan, Cpu;" in line]
+    if not lines:
+        sys.exit(f"no Vulkan CPU adapter (lavapipe) under this environment:\n{done.stdout}{done.stderr}")
+    return lines[0].split(" f64:")[0]
+
+
 def one_run(binary, env, kernels, sizes, seconds):
     """The bench's records of one run."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -45,7 +54,7 @@ def one_run(binary, env, kernels, sizes, seconds):
 
 
 def ratios(records):
-    """Per (kernel, batch): lavapipe's kernel-only figures over the fast path's, and the adapter."""
+    """Per (kernel, batch): lavapipe's kernel-only figures over the fast path's."""
     ours = {(r["kernel"], r["batch"], r["backend"]): r for r in records}
     out = {}
     for (kernel, batch, backend), gpu in ours.items():
@@ -55,8 +64,19 @@ def ratios(records):
         fast = cpu["kernel_throughput_per_s"]
         stamps = gpu.get("kernel_throughput_per_s")
         wait = gpu.get("submit_wait_throughput_per_s")
-        out[(kernel, batch)] = (stamps and stamps / fast, wait and wait / fast, gpu["adapter"])
+        out[(kernel, batch)] = (stamps and stamps / fast, wait and wait / fast)
     return out
+
+
+def machine():
+    """The CPU's model name and whether it has AVX-512 (the fast path's width)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            info = f.read()
+    except OSError:
+        return "unknown"
+    model = next((l.split(":", 1)[1].strip() for l in info.splitlines() if l.startswith("model name")), "?")
+    return f"{model}, {os.cpu_count()} cores, {'AVX-512' if 'avx512f' in info else 'no AVX-512'}"
 
 
 def spread(values):
@@ -80,19 +100,21 @@ def main():
     system = dict(os.environ)
     for key in ("VK_ICD_FILENAMES", "LD_LIBRARY_PATH"):
         system.pop(key, None)
+    # Vulkan alone: the GL backend's llvmpipe is another adapter of the same name.
+    system["WGPU_BACKEND"] = "vulkan"
     mesas = [("system", system)] + [(d, {**system, **mesa_env(d)}) for d in a.mesa]
     runs = {name: [] for name, _ in mesas}
-    adapters = {}
+    adapters = {name: driver(a.bin, env) for name, env in mesas}
     for i in range(a.runs):
         for name, env in mesas:
             got = ratios(one_run(a.bin, env, a.kernels, a.sizes, a.seconds))
             if not got:
                 sys.exit(f"run {i + 1} ({name}): no GPU records; is lavapipe installed?")
             runs[name].append(got)
-            adapters[name] = next(iter(got.values()))[2]
             print(f"run {i + 1}/{a.runs} ({name}) done", file=sys.stderr)
 
     print(f"lavapipe kernel-only over the fast path's, median (range) of {a.runs} runs per Mesa")
+    print(f"machine: {machine()}")
     for name, _ in mesas:
         print(f"\n{name}: {adapters[name]}")
         print(f"{'kernel':<10}{'batch':>9}  {'timestamps':<18}{'submit-wait':<18}")
@@ -102,7 +124,7 @@ def main():
             print(f"{key[0]:<10}{key[1]:>9}  {spread(stamps):<18}{spread(waits):<18}")
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({name: [{f"{k} {b}": v[:2] for (k, b), v in r.items()} for r in rs]
+            json.dump({adapters[name]: [{f"{k} {b}": v for (k, b), v in r.items()} for r in rs]
                        for name, rs in runs.items()}, f, indent=1)
 
 
