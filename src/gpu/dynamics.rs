@@ -1,7 +1,5 @@
 //! RNEA, CRBA and ABA on the GPU (`shaders/dynamics.wgsl`): one invocation per configuration.
 
-use std::borrow::Cow;
-
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -106,7 +104,7 @@ pub fn run<T: Real>(
 ) -> Result<Vec<T>> {
     let (n, rows) = rows(dynamics, algo, batch)?;
     let mut out = vec![T::default(); n * algo.out_len(dynamics.chain.dof())];
-    run_rows_into(ctx, dynamics, algo, &rows, &mut out)?;
+    rows_into(ctx, dynamics, algo, &rows, &mut out)?;
     Ok(out)
 }
 
@@ -127,23 +125,7 @@ pub fn run_into<T: Real>(
             message: format!("{} values for {n} rows of {out_len} ({})", out.len(), algo.name()),
         });
     }
-    run_rows_into(ctx, dynamics, algo, &rows, out)
-}
-
-/// The checked rows through the kernel, each chunk's results copied from the mapping into its
-/// place in `out`.
-fn run_rows_into<T: Real>(
-    ctx: &GpuContext,
-    dynamics: &GpuDynamics,
-    algo: Algorithm,
-    rows: &[T],
-    out: &mut [T],
-) -> Result<()> {
-    let out_len = algo.out_len(dynamics.chain.dof());
-    ctx.run_with(&launch(dynamics, algo, rows), |r| match r.values {
-        DeviceValues::F32(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
-        DeviceValues::F64(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
-    })
+    rows_into(ctx, dynamics, algo, &rows, out)
 }
 
 /// The batch kept on the device, for timing the kernel alone ([`ResidentKernel`]).
@@ -153,17 +135,29 @@ pub fn resident(
     algo: Algorithm,
     batch: &Batch,
 ) -> Result<ResidentKernel> {
-    let (_, rows) = rows(dynamics, algo, batch)?;
-    ResidentKernel::new(ctx, &launch(dynamics, algo, &rows))
+    match rows(dynamics, algo, batch)?.1 {
+        Rows::Q(q) => ResidentKernel::new(ctx, &launch(dynamics, algo, q)),
+        Rows::F32(r) => ResidentKernel::new(ctx, &launch(dynamics, algo, &r)),
+        Rows::F64(r) => ResidentKernel::new(ctx, &launch(dynamics, algo, &r)),
+    }
 }
 
-/// The checked batch's size, and the batch as the kernel reads it: rows of q (CRBA), or of q,
-/// q̇ and q̈ or τ side by side.
+/// The batch as the kernel reads it: CRBA's rows of q as the caller holds them (converted on
+/// the way up where the kernel computes in the other type); the others' rows of q, q̇ and q̈ or
+/// τ side by side, interleaved straight into the kernel's precision (one copy, where an f64
+/// interleaving and then its f32 conversion were two).
+enum Rows<'a, T> {
+    Q(&'a [T]),
+    F32(Vec<f32>),
+    F64(Vec<f64>),
+}
+
+/// The checked batch's size, and its [`Rows`].
 fn rows<'a, T: Real>(
     dynamics: &GpuDynamics,
     algo: Algorithm,
     batch: &Batch<'a, T>,
-) -> Result<(usize, Cow<'a, [T]>)> {
+) -> Result<(usize, Rows<'a, T>)> {
     let chain = &dynamics.chain;
     let n = batch.check(chain, algo)?;
     if algo == Algorithm::Aba && chain.link_inertias().last().is_some_and(|b| b.mass == 0.0) {
@@ -172,19 +166,46 @@ fn rows<'a, T: Real>(
     let dof = chain.dof();
     Ok((
         n,
-        match algo {
-            Algorithm::Crba => batch.q.into(),
-            _ => {
-                let mut rows = vec![T::default(); n * 3 * dof];
-                rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
-                    for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
-                        row[k * dof..(k + 1) * dof].copy_from_slice(&part[i * dof..(i + 1) * dof]);
-                    }
-                });
-                rows.into()
-            }
+        match (algo, dynamics.precision) {
+            (Algorithm::Crba, _) => Rows::Q(batch.q),
+            (_, Precision::F32) => Rows::F32(interleaved(batch, n, dof)),
+            (_, Precision::F64) => Rows::F64(interleaved(batch, n, dof)),
         },
     ))
+}
+
+/// Row i: `q_i`, `q̇_i`, then `q̈_i` or `τ_i`, in `D`, on every core.
+fn interleaved<D: Real, T: Real>(batch: &Batch<T>, n: usize, dof: usize) -> Vec<D> {
+    let mut rows = vec![D::default(); n * 3 * dof];
+    rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
+        for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
+            for (d, &x) in row[k * dof..(k + 1) * dof].iter_mut().zip(&part[i * dof..(i + 1) * dof]) {
+                *d = D::from_f64(x.to_f64());
+            }
+        }
+    });
+    rows
+}
+
+/// The rows through the kernel, each chunk's results copied from the mapping into its place in
+/// `out`.
+fn rows_into<T: Real>(
+    ctx: &GpuContext,
+    dynamics: &GpuDynamics,
+    algo: Algorithm,
+    rows: &Rows<T>,
+    out: &mut [T],
+) -> Result<()> {
+    let out_len = algo.out_len(dynamics.chain.dof());
+    let sink = |r: super::buffers::DeviceRows| match r.values {
+        DeviceValues::F32(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
+        DeviceValues::F64(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
+    };
+    match rows {
+        Rows::Q(q) => ctx.run_with(&launch(dynamics, algo, q), sink),
+        Rows::F32(r) => ctx.run_with(&launch(dynamics, algo, r), sink),
+        Rows::F64(r) => ctx.run_with(&launch(dynamics, algo, r), sink),
+    }
 }
 
 /// The links of [`dynamics_constants`] as WGSL, for pipelines built for this chain alone
