@@ -15,6 +15,21 @@ use nalgebra::DMatrix;
 
 use crate::lie::{Pose, Twist};
 
+/// `madvise(MADV_HUGEPAGE)` over the 2 MiB-aligned extents inside `v`: the only ones a huge page
+/// can back, and page-aligned for every page size up to 2 MiB.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages<T>(v: &[T]) {
+    const HUGE: usize = 2 << 20;
+    let (first, past) = (v.as_ptr() as usize, v.as_ptr() as usize + std::mem::size_of_val(v));
+    let (start, end) = (first.next_multiple_of(HUGE), past / HUGE * HUGE);
+    if end > start {
+        // SAFETY: [start, end) lies inside `v`'s allocation, which is ours; MADV_HUGEPAGE only
+        // changes how the kernel backs those pages, never their contents. Its result is advice's
+        // too: an error (a kernel without transparent huge pages) leaves the pages as they were.
+        unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
+    }
+}
+
 /// A pose as 12 scalars: `R` row-major, then `p`.
 pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
     let r = &h.r;
@@ -108,9 +123,26 @@ pub trait Real: PlainData + Default + PartialEq + std::fmt::Debug + Send + Sync 
     fn from_f64(x: f64) -> Self;
     /// The precision a kernel that computes in this type has.
     const PRECISION: Precision;
-    /// `n` zeros, allocated zeroed (the pages are touched by whoever writes them first, such
-    /// as a kernel on every core).
-    fn zeros(n: usize) -> Vec<Self>;
+    /// `n` zeros for a batch's results, allocated zeroed (for floats, the allocator's zero
+    /// pages: whoever writes them first touches them, such as a kernel on every core), and
+    /// advised on Linux as transparent huge pages over every whole 2 MiB (`madvise(2)`,
+    /// `MADV_HUGEPAGE`; numpy does the same for its large arrays). A fresh batch's first write
+    /// faults its pages in: at 4 KiB a page that fault was most of the fast path's allocating
+    /// time from 1e5 configurations up on a 2-core VM, and at 2 MiB it is 512 times rarer
+    /// (BENCHMARKS.md, 2026-12-22 (Zen 3)). The advice changes no value; where the kernel
+    /// refuses it nothing changes at all.
+    ///
+    /// ```
+    /// use screwbatch::layout::Real;
+    /// let poses = f32::zeros(12 * 1_000_000); // a million poses' worth, in 2 MiB pages
+    /// assert!(poses.len() == 12_000_000 && poses.iter().all(|&x| x == 0.0));
+    /// ```
+    fn zeros(n: usize) -> Vec<Self> {
+        let v = vec![Self::default(); n];
+        #[cfg(target_os = "linux")]
+        advise_huge_pages(&v);
+        v
+    }
 }
 
 impl Real for f64 {
@@ -131,9 +163,6 @@ impl Real for f64 {
         x
     }
     const PRECISION: Precision = Precision::F64;
-    fn zeros(n: usize) -> Vec<Self> {
-        vec![0.0; n]
-    }
 }
 
 impl Real for f32 {
@@ -154,7 +183,46 @@ impl Real for f32 {
         x as f32
     }
     const PRECISION: Precision = Precision::F32;
-    fn zeros(n: usize) -> Vec<Self> {
-        vec![0.0; n]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    #[test]
+    fn zeros_are_zeros_of_the_length_asked() {
+        for len in [0, 1, 1000, (2 << 20) / 8 + 3, 3 << 20] {
+            let v = f64::zeros(len);
+            assert_eq!(v.len(), len);
+            assert!(v.iter().all(|&x| x.to_bits() == 0), "{len}: not +0.0 everywhere");
+        }
+    }
+
+    /// The advice took: the mapping that holds a 64 MiB batch's first whole 2 MiB carries
+    /// `hg` (huge-page advised) in /proc/self/smaps. Skipped on a kernel without transparent
+    /// huge pages, where madvise refuses it.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn zeros_advise_huge_pages_on_linux() {
+        if !std::path::Path::new("/sys/kernel/mm/transparent_hugepage").exists() {
+            eprintln!("skipped: this kernel has no transparent huge pages");
+            return;
+        }
+        let v = f32::zeros(16 << 20);
+        let at = (v.as_ptr() as usize).next_multiple_of(2 << 20);
+        let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap();
+        let mut inside = false;
+        for line in smaps.lines() {
+            let range = line.split_whitespace().next().and_then(|r| r.split_once('-'));
+            if let Some((lo, hi)) = range.and_then(|(a, b)| {
+                Some((usize::from_str_radix(a, 16).ok()?, usize::from_str_radix(b, 16).ok()?))
+            }) {
+                inside = (lo..hi).contains(&at);
+            } else if inside && line.starts_with("VmFlags:") {
+                assert!(line.split_whitespace().any(|f| f == "hg"), "no huge-page advice: {line}");
+                return;
+            }
+        }
+        panic!("no mapping in /proc/self/smaps holds {at:#x}");
     }
 }

@@ -52,7 +52,7 @@ impl<T: Real> Joints<'static, T> {
 impl Joints<'static> {
     /// `n` rows of zeros.
     pub fn zeros(n: usize, dof: usize) -> Self {
-        Self { dof: dof.max(1), data: Cow::Owned(vec![0.0; n * dof.max(1)]) }
+        Self { dof: dof.max(1), data: Cow::Owned(Real::zeros(n * dof.max(1))) }
     }
 
     /// One row per slice; refuses rows of different lengths.
@@ -193,7 +193,7 @@ impl<T: Real> Poses<T> {
     /// assert_eq!((out.shape(), out.as_slice()[15]), ([3, 4, 4], 0.0)); // written by the kernels
     /// ```
     pub fn zeros(n: usize) -> Self {
-        Self { data: vec![T::default(); 16 * n] }
+        Self { data: T::zeros(16 * n) }
     }
 
     pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
@@ -296,7 +296,7 @@ impl<T: Real> Jacobians<T> {
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn zeros(n: usize, dof: usize) -> Result<Self> {
-        Self::new(vec![T::default(); 6 * dof * n], dof)
+        Self::new(T::zeros(6 * dof * n), dof)
     }
 
     pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
@@ -407,7 +407,7 @@ impl<T: Real> Matrices<T> {
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn zeros(n: usize, dof: usize) -> Result<Self> {
-        Self::new(vec![T::default(); dof * dof * n], dof)
+        Self::new(T::zeros(dof * dof * n), dof)
     }
 
     pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {

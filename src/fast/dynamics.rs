@@ -310,7 +310,7 @@ pub fn run<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>) -> Res
     // Zeroed, not poisoned: the allocator's zero pages cost no pass of their own, where a NaN
     // poison cost CRBA's 49 values per row a second pass over memory. The tests poison the
     // buffers they give `run_into` instead (tests/fast.rs).
-    let mut out = vec![T::default(); n * algo.out_len(model.links.len())];
+    let mut out = T::zeros(n * algo.out_len(model.links.len()));
     run_into(model, algo, batch, &mut out)?;
     Ok(out)
 }

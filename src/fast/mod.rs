@@ -72,7 +72,7 @@ pub fn describe() -> String {
 
 /// Tip poses, 12 scalars per configuration; `q` holds `dof` values per configuration.
 pub fn fk<T: Real>(chain: &FastChain, q: &[T]) -> Vec<T> {
-    let mut out = vec![T::default(); q.len() / chain.dof.max(1) * 12];
+    let mut out = T::zeros(q.len() / chain.dof.max(1) * 12);
     fk_into(chain, q, &mut out);
     out
 }
@@ -89,7 +89,7 @@ pub fn fk_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
 
 /// Tip poses and Jacobians in `frame`: `12 + 6 dof` scalars per configuration.
 pub fn jacobian<T: Real>(chain: &FastChain, q: &[T], frame: Frame) -> Vec<T> {
-    let mut out = vec![T::default(); q.len() / chain.dof.max(1) * (12 + 6 * chain.dof)];
+    let mut out = T::zeros(q.len() / chain.dof.max(1) * (12 + 6 * chain.dof));
     jacobian_into(chain, q, frame, &mut out);
     out
 }

@@ -103,7 +103,7 @@ pub fn run<T: Real>(
     batch: &Batch<T>,
 ) -> Result<Vec<T>> {
     let (n, rows) = rows(dynamics, algo, batch)?;
-    let mut out = vec![T::default(); n * algo.out_len(dynamics.chain.dof())];
+    let mut out = T::zeros(n * algo.out_len(dynamics.chain.dof()));
     rows_into(ctx, dynamics, algo, &rows, &mut out)?;
     Ok(out)
 }
@@ -176,7 +176,7 @@ fn rows<'a, T: Real>(
 
 /// Row i: `q_i`, `q̇_i`, then `q̈_i` or `τ_i`, in `D`, on every core.
 fn interleaved<D: Real, T: Real>(batch: &Batch<T>, n: usize, dof: usize) -> Vec<D> {
-    let mut rows = vec![D::default(); n * 3 * dof];
+    let mut rows = D::zeros(n * 3 * dof);
     rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
         for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
             for (d, &x) in row[k * dof..(k + 1) * dof].iter_mut().zip(&part[i * dof..(i + 1) * dof]) {
