@@ -459,7 +459,9 @@ pub(crate) fn copy_rows<D: Real, T: Real>(values: &[D], stride: usize, row: usiz
 }
 
 /// Uploads rows of `row` host scalars in the kernel's precision, each padded with zeros to
-/// `stride` scalars.
+/// `stride` scalars: converted on every core straight into wgpu's staging memory
+/// (`write_buffer_with`), where a converted copy and then `write_buffer`'s own copy of it were
+/// two passes over fresh pages.
 fn write_rows<T: Real>(
     queue: &wgpu::Queue,
     buffer: &wgpu::Buffer,
@@ -471,30 +473,54 @@ fn write_rows<T: Real>(
     if data.is_empty() {
         return;
     }
-    fn convert<T: Real, D: Real>(data: &[T], row: usize, stride: usize) -> Vec<D> {
-        let mut out = vec![D::default(); data.len() / row * stride];
-        out.par_chunks_mut(stride * ROWS_PER_TASK).zip(data.par_chunks(row * ROWS_PER_TASK)).for_each(
-            |(out, data)| {
-                for (dst, src) in out.chunks_exact_mut(stride).zip(data.chunks_exact(row)) {
-                    for (d, &x) in dst.iter_mut().zip(src) {
-                        *d = D::from_f64(x.to_f64());
-                    }
-                }
-            },
-        );
-        out
-    }
     if precision == T::PRECISION && row == stride {
         return queue.write_buffer(buffer, 0, bytemuck::cast_slice(data));
     }
+    let bytes = (data.len() / row * stride * precision.size()) as u64;
+    // None: wgpu has reported the invalid write to the device's error handler, as write_buffer does.
+    let Some(mut view) =
+        wgpu::BufferSize::new(bytes).and_then(|size| queue.write_buffer_with(buffer, 0, size))
+    else {
+        return;
+    };
+    let staging = view.slice(..);
     match precision {
-        Precision::F64 => {
-            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert::<T, f64>(data, row, stride)))
-        }
         Precision::F32 => {
-            queue.write_buffer(buffer, 0, bytemuck::cast_slice(&convert::<T, f32>(data, row, stride)))
+            convert_into(staging.into_chunks().0, data, row, stride, |x| (x as f32).to_ne_bytes())
         }
+        Precision::F64 => convert_into(staging.into_chunks().0, data, row, stride, f64::to_ne_bytes),
     }
+}
+
+/// A disjoint part of a staging view, sent to a rayon task.
+struct Part<'a, const N: usize>(wgpu::WriteOnly<'a, [[u8; N]]>);
+
+// SAFETY: a `WriteOnly<[E]>` is an exclusive, write-only `&mut [E]` (wgpu-types' own comment on
+// its `Send`), and `&mut [[u8; N]]` is `Send`; wgpu 30 implements `Send` for sized `T` only.
+// Each `Part` comes from `split_at`, so no two overlap.
+unsafe impl<const N: usize> Send for Part<'_, N> {}
+
+/// Each row of `data` into `out` as the bytes of `N`-byte device scalars, zeros past `row`
+/// (staging memory is not zeroed), [`ROWS_PER_TASK`] rows to a rayon task.
+fn convert_into<T: Real, const N: usize>(
+    out: wgpu::WriteOnly<[[u8; N]]>,
+    data: &[T],
+    row: usize,
+    stride: usize,
+    bytes: impl Fn(f64) -> [u8; N] + Sync,
+) {
+    let (mut rest, mut parts) = (out, Vec::new());
+    while rest.len() > stride * ROWS_PER_TASK {
+        let (part, tail) = rest.split_at(stride * ROWS_PER_TASK);
+        parts.push(Part(part));
+        rest = tail;
+    }
+    parts.push(Part(rest));
+    parts.into_par_iter().zip(data.par_chunks(row * ROWS_PER_TASK)).for_each(|(Part(part), data)| {
+        part.write_iter(data.chunks_exact(row).flat_map(|src| {
+            src.iter().map(|x| bytes(x.to_f64())).chain(std::iter::repeat_n([0; N], stride - row))
+        }))
+    });
 }
 
 /// The host's uniform structs against the WGSL structs they fill, member by member, as naga lays
