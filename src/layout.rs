@@ -15,21 +15,6 @@ use nalgebra::DMatrix;
 
 use crate::lie::{Pose, Twist};
 
-/// `madvise(MADV_HUGEPAGE)` over the 2 MiB-aligned extents inside `v`: the only ones a huge page
-/// can back, and page-aligned for every page size up to 2 MiB.
-#[cfg(target_os = "linux")]
-fn advise_huge_pages<T>(v: &[T]) {
-    const HUGE: usize = 2 << 20;
-    let (first, past) = (v.as_ptr() as usize, v.as_ptr() as usize + std::mem::size_of_val(v));
-    let (start, end) = (first.next_multiple_of(HUGE), past / HUGE * HUGE);
-    if end > start {
-        // SAFETY: [start, end) lies inside `v`'s allocation, which is ours; MADV_HUGEPAGE only
-        // changes how the kernel backs those pages, never their contents. Its result is advice's
-        // too: an error (a kernel without transparent huge pages) leaves the pages as they were.
-        unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
-    }
-}
-
 /// A pose as 12 scalars: `R` row-major, then `p`.
 pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
     let r = &h.r;
@@ -183,6 +168,21 @@ impl Real for f32 {
         x as f32
     }
     const PRECISION: Precision = Precision::F32;
+}
+
+/// `madvise(MADV_HUGEPAGE)` over the 2 MiB-aligned extents inside `v`: the only ones a huge page
+/// can back, and page-aligned for every page size up to 2 MiB.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages<T>(v: &[T]) {
+    const HUGE: usize = 2 << 20;
+    let (first, past) = (v.as_ptr() as usize, v.as_ptr() as usize + std::mem::size_of_val(v));
+    let (start, end) = (first.next_multiple_of(HUGE), past / HUGE * HUGE);
+    if end > start {
+        // SAFETY: [start, end) lies inside `v`'s allocation, which is ours; MADV_HUGEPAGE only
+        // changes how the kernel backs those pages, never their contents. Its result is advice's
+        // too: an error (a kernel without transparent huge pages) leaves the pages as they were.
+        unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
+    }
 }
 
 #[cfg(test)]
