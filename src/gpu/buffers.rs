@@ -473,7 +473,9 @@ fn write_rows<T: Real>(
     if data.is_empty() {
         return;
     }
-    if precision == T::PRECISION && row == stride {
+    // The same type, unpadded, and no more than one task's rows: write_buffer's one copy. More
+    // are copied on every core below (write_buffer copies on one).
+    if precision == T::PRECISION && row == stride && data.len() <= row * ROWS_PER_TASK {
         return queue.write_buffer(buffer, 0, bytemuck::cast_slice(data));
     }
     let bytes = (data.len() / row * stride * precision.size()) as u64;
