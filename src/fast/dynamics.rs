@@ -2,31 +2,23 @@
 //! the recursive Newton–Euler algorithm, the mass matrix by the composite-rigid-body algorithm,
 //! forward dynamics by the articulated-body algorithm.
 //!
-//! The formulas are those of [`crate::dynamics`], in the frames of
-//! [`crate::kinematics::ZFactors`] turned about their z axes: link j's frame is `A_1 exp(Z_1 θ_1)
-//! ··· A_j exp(Z_j θ_j)` there, so its joint's twist is the constant `Z_j = (turn ẑ, slide ẑ)`.
-//! Each `A_j`'s rotation is `Rot(z, α_j) Rot(x, β_j) Rot(z, γ_j)` (z-x-z Euler angles); a turn
-//! about z commutes with the joint's own turn and slide, so `Rot(z, α_j)` joins frame j − 1 and
-//! `Rot(z, γ_j)` the joint's angle, and frame j sits in frame j − 1 at `Trans(p_j) Rot(x, β_j)
-//! Rot(z, turn θ_j + δ_j) Trans(z, slide θ_j)`: a modified Denavit–Hartenberg step with a general
-//! offset `p_j`. Rotating a vector between neighbours then takes two plane turns (8 operations,
-//! not 13 for a general 3x3), a symmetric inertia 32 (not 78), and the joint's twist and the
-//! outputs (τ, M, q̈) are the same in the turned frames. Spatial inertias are kept as their three
-//! 3x3 blocks (`Spatial`).
+//! The formulas are those of [`crate::dynamics`], in the frames of the chain's modified
+//! Denavit–Hartenberg steps (`dynamics::steps`, whose constants the GPU's kernels share): each
+//! link's joint twist is the constant `Z_j = (turn ẑ, slide ẑ)`, and a vector goes between
+//! neighbours by two plane turns. Spatial inertias are kept as their three 3x3 blocks
+//! (`Spatial`).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::lanes::{
     F, LANES, M3, Simd, V3, add, array, cross, dot, gather_rows, mat_t_vec, mat_vec, scale, sincos, skew,
     skew_mul, splat_all, sub, transpose, with_simd_up_to,
 };
+use crate::dynamics::steps::Steps;
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
-use crate::kinematics::ZFactors;
-use crate::kinematics::fk::snapped;
 use crate::layout::Real;
-use crate::lie::Pose;
 use crate::model::Chain;
 
 /// Configurations per rayon task.
@@ -45,8 +37,7 @@ struct Link {
     p: [f32; 3],
     /// `cos β_j`, `sin β_j`, `cos 2β_j`, `sin 2β_j` of the constant turn about x.
     beta: [f32; 4],
-    /// `δ_j`: the turn about z is `turn θ_j + δ_j`. [`zxz_chain`] makes it 0 where it can: where
-    /// it was π, the f32 sum's rounding had tripled RNEA's error on the iiwa14.
+    /// `δ_j`: the turn about z is `turn θ_j + δ_j` (`Step::offset`).
     offset: f32,
     turn: f32,
     slide: f32,
@@ -255,45 +246,20 @@ impl FastModel {
     /// are coupled runs through [`crate::dynamics::batch::run_coupled`].
     pub fn new(chain: &Chain, gravity: &Vector3<f64>) -> Self {
         let chain = &*chain.joint_chain();
-        let factors = ZFactors::new(chain);
-        let n = chain.dof();
-        let euler = zxz_chain(&factors.links[..n].iter().map(|a| a.r).collect::<Vec<_>>());
-        // Frame j is ZFactors' frame j turned by Rot(z, α_{j+1}); the base by Rot(z, α_1); the last
-        // frame by −γ_n, so that its δ is 0.
-        let alpha = |j: usize| euler.get(j).map_or_else(|| euler.last().map_or(0.0, |e| -e[2]), |e| e[0]);
-        let turn_z = |a: f64| {
-            let (s, c) = (snapped(a.sin()), snapped(a.cos()));
-            Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
-        };
-        let links = (0..n)
-            .map(|j| {
-                let [a, beta, gamma] = euler[j];
-                let (turn, slide) = factors.turn_and_slide(j);
-                let offsets = Pose::new(turn_z(-alpha(j + 1)), Vector3::zeros()) * factors.link_offsets[j];
-                let body = chain.link_inertias()[j].transformed(&offsets);
-                let (jo, mc) = (body.inertia_origin(), body.com * body.mass);
-                let p = turn_z(-a) * factors.links[j].p;
-                Link {
-                    p: [p.x, p.y, p.z].map(|x| x as f32),
-                    beta: [beta.cos(), beta.sin(), (2.0 * beta).cos(), (2.0 * beta).sin()]
-                        .map(|x| snapped(x) as f32),
-                    offset: {
-                        let delta = wrapped(gamma + alpha(j + 1));
-                        if delta.abs() > 1e-12 { delta as f32 } else { 0.0 }
-                    },
-                    turn: turn as f32,
-                    slide: slide as f32,
-                    body: Rigid {
-                        m: body.mass as f32,
-                        mc: [mc.x, mc.y, mc.z].map(|x| x as f32),
-                        j: [jo[(0, 0)], jo[(1, 1)], jo[(2, 2)], jo[(0, 1)], jo[(0, 2)], jo[(1, 2)]]
-                            .map(|x| x as f32),
-                    },
-                }
+        let steps = Steps::new(chain, gravity);
+        let links = steps
+            .links
+            .iter()
+            .map(|l| Link {
+                p: l.p.map(|x| x as f32),
+                beta: l.beta.map(|x| x as f32),
+                offset: l.offset as f32,
+                turn: l.turn as f32,
+                slide: l.slide as f32,
+                body: Rigid { m: l.mass as f32, mc: l.mc.map(|x| x as f32), j: l.j.map(|x| x as f32) },
             })
             .collect();
-        let g = turn_z(-alpha(0)) * gravity;
-        Self { chain: chain.clone(), links, gravity: [g.x, g.y, g.z].map(|x| x as f32) }
+        Self { chain: chain.clone(), links, gravity: steps.gravity.map(|x| x as f32) }
     }
 
     pub fn chain(&self) -> &Chain {
@@ -491,63 +457,6 @@ impl Scratch {
 #[inline(always)]
 fn cross_z(x: &V3, s: F) -> V3 {
     [x[1] * s, -(x[0] * s), F::ZERO]
-}
-
-/// `R = Rot(z, α) Rot(x, β) Rot(z, γ)`: both solutions `[α, β, γ]` and `[α + π, −β, γ + π]`,
-/// or, where β is 0 or π and only `α ± γ` is defined, `Err((β, atan2(r₁₀, r₀₀)))`.
-///
-/// R's third column is `(sin α sin β, −cos α sin β, cos β)`, its third row `(sin β sin γ,
-/// sin β cos γ, cos β)`.
-fn zxz(r: &Matrix3<f64>) -> Result<[[f64; 3]; 2], (f64, f64)> {
-    let h = r[(0, 2)].hypot(r[(1, 2)]);
-    if h < 1e-12 {
-        return Err((if r[(2, 2)] > 0.0 { 0.0 } else { std::f64::consts::PI }, r[(1, 0)].atan2(r[(0, 0)])));
-    }
-    let solution = |sign: f64| {
-        let alpha = (sign * r[(0, 2)]).atan2(-sign * r[(1, 2)]);
-        [alpha, (sign * h).atan2(r[(2, 2)]), (sign * r[(2, 0)]).atan2(sign * r[(2, 1)])]
-    };
-    Ok([solution(1.0), solution(-1.0)])
-}
-
-/// An angle in `[−π, π)`.
-fn wrapped(x: f64) -> f64 {
-    (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-}
-
-/// The z-x-z angles of a chain's `A_j`, each solution chosen so that the turn between links,
-/// `δ_j = γ_j + α_{j+1}`, is 0 where it can be (URDF's quarter and half turns mostly give 0 or π,
-/// and the other solution of `A_{j+1}` turns π the other way); the first link's solution with
-/// the smaller turns about z.
-fn zxz_chain(rotations: &[Matrix3<f64>]) -> Vec<[f64; 3]> {
-    let mut out: Vec<[f64; 3]> = Vec::with_capacity(rotations.len());
-    for r in rotations {
-        let previous = out.last().map(|e| e[2]);
-        let angles = match (zxz(r), previous) {
-            (Ok([a, b]), None) => {
-                if a[0].abs() + a[2].abs() <= b[0].abs() + b[2].abs() {
-                    a
-                } else {
-                    b
-                }
-            }
-            (Ok([a, b]), Some(g)) => {
-                if wrapped(g + a[0]).abs() <= wrapped(g + b[0]).abs() {
-                    a
-                } else {
-                    b
-                }
-            }
-            // Rot(z, α) Rot(x, 0) Rot(z, γ) = Rot(z, α + γ); Rot(z, α) Rot(x, π) Rot(z, γ) =
-            // Rot(z, α − γ) Rot(x, π): α cancels the previous γ, and γ takes the rest.
-            (Err((beta, phi)), g) => {
-                let a = -g.unwrap_or(0.0);
-                [a, beta, if beta == 0.0 { phi - a } else { a - phi }]
-            }
-        };
-        out.push(angles);
-    }
-    out
 }
 
 impl Link {
@@ -791,79 +700,4 @@ fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
         av[2] = av[2] + qdd * link.slide;
     }
     ok
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::f64::consts::{FRAC_PI_2, PI};
-
-    fn turn(axis: nalgebra::Unit<Vector3<f64>>, angle: f64) -> Matrix3<f64> {
-        *nalgebra::Rotation3::from_axis_angle(&axis, angle).matrix()
-    }
-
-    fn rebuilt([a, b, g]: [f64; 3]) -> Matrix3<f64> {
-        turn(Vector3::z_axis(), a) * turn(Vector3::x_axis(), b) * turn(Vector3::z_axis(), g)
-    }
-
-    /// `Rot(z, α) Rot(x, β) Rot(z, γ)` gives back R to 1e-12 (a few ulp of f64's arctangents) on
-    /// random rotations and at the ends of β, where only `α + γ` is defined.
-    #[test]
-    fn zxz_angles_rebuild_the_rotation() {
-        let mut seed = 7u64;
-        let mut uniform = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut cases = vec![
-            Matrix3::identity(),
-            turn(Vector3::z_axis(), 0.3),
-            turn(Vector3::x_axis(), PI) * turn(Vector3::z_axis(), -2.0),
-            turn(Vector3::x_axis(), 1e-13) * turn(Vector3::z_axis(), 0.4),
-            turn(Vector3::x_axis(), 1e-11) * turn(Vector3::z_axis(), 0.4),
-            turn(Vector3::y_axis(), FRAC_PI_2),
-        ];
-        for _ in 0..1000 {
-            let axis = Vector3::new(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
-            cases.push(turn(nalgebra::Unit::new_normalize(axis), (2.0 * uniform() - 1.0) * PI));
-        }
-        for r in &cases {
-            match zxz(r) {
-                Ok(solutions) => {
-                    for e in solutions {
-                        assert!((rebuilt(e) - r).amax() < 1e-12, "{r} from {e:?}");
-                    }
-                }
-                Err((beta, phi)) => {
-                    let e = [0.3, beta, if beta == 0.0 { phi - 0.3 } else { 0.3 - phi }];
-                    assert!((rebuilt(e) - r).amax() < 1e-12, "{r} from {e:?}");
-                }
-            }
-        }
-        // Along a chain every rotation is rebuilt, and a URDF's quarter and half turns about x and
-        // z leave no turn between links: δ_j = γ_j + α_{j+1} is 0 (mod 2π).
-        let chain = zxz_chain(&cases);
-        for (e, r) in chain.iter().zip(&cases) {
-            assert!((rebuilt(*e) - r).amax() < 1e-12, "{r} from {e:?}");
-        }
-        let urdf = [
-            turn(Vector3::x_axis(), FRAC_PI_2) * turn(Vector3::z_axis(), PI),
-            turn(Vector3::z_axis(), PI) * turn(Vector3::x_axis(), -FRAC_PI_2),
-            turn(Vector3::x_axis(), -FRAC_PI_2),
-            Matrix3::identity(),
-            turn(Vector3::z_axis(), PI) * turn(Vector3::x_axis(), FRAC_PI_2),
-        ];
-        let chain = zxz_chain(&urdf);
-        for (j, (e, r)) in chain.iter().zip(&urdf).enumerate() {
-            assert!((rebuilt(*e) - r).amax() < 1e-12, "{r} from {e:?}");
-            if j > 0 {
-                assert!(wrapped(chain[j - 1][2] + e[0]).abs() < 1e-12, "link {j}: {chain:?}");
-            }
-        }
-        // A quarter turn about x stays one, without turns about z.
-        for b in [FRAC_PI_2, -FRAC_PI_2] {
-            let [a, beta, g] = zxz_chain(&[turn(Vector3::x_axis(), b)])[0];
-            assert!(a.abs() < 1e-15 && (beta - b).abs() < 1e-15 && g.abs() < 1e-15, "{a} {beta} {g}");
-        }
-    }
 }

@@ -6,60 +6,69 @@ use rayon::prelude::*;
 use super::Precision;
 use bytemuck::{Pod, Zeroable};
 
-use super::buffers::{Constants, DeviceValues, HostStruct, Launch, PackedPose, copy_rows};
+use super::buffers::{Constants, DeviceValues, HostStruct, Launch, copy_rows};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
-use super::shaders::{ShaderFile, baked_accessor, constructor, literal, packed_pose, unrolls};
-use crate::dynamics::{Algorithm, Batch, Model};
+use super::shaders::{ShaderFile, baked_accessor, constructor, literal, unrolls};
+use crate::dynamics::steps::{Step, Steps};
+use crate::dynamics::{Algorithm, Batch};
 use crate::error::{Error, Result};
 use crate::layout::Real;
 use crate::model::Chain;
 
-/// Link i of the dynamics model ([`Model`]) in its joint frame: `DynamicsLink` of
+/// Link j's modified Denavit–Hartenberg step and body ([`Step`]): `DynamicsLink` of
 /// shaders/dynamics.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct DynamicsLink {
-    /// `A_i = (ω, v)`, the joint's screw.
-    pub axis_w: [f64; 3],
-    pub pad0: f64,
-    pub axis_v: [f64; 3],
-    pub pad1: f64,
-    /// `B_i`, as [`Model::parent_from_link`].
-    pub parent_from_link: PackedPose,
-    pub com: [f64; 3],
+    /// `p_j`, then `δ_j`.
+    pub p: [f64; 3],
+    pub offset: f64,
+    /// `cos β_j`, `sin β_j`, `cos 2β_j`, `sin 2β_j`.
+    pub beta: [f64; 4],
+    pub turn: f64,
+    pub slide: f64,
     pub mass: f64,
-    /// `J` about the centre of mass: (xx, yy, zz), then (xy, xz, yz).
-    pub inertia_diagonal: [f64; 3],
+    pub pad0: f64,
+    /// `m c`.
+    pub mc: [f64; 3],
+    pub pad1: f64,
+    /// `J_o`: (xx, yy, zz), then (xy, xz, yz).
+    pub j_diagonal: [f64; 3],
     pub pad2: f64,
-    pub inertia_products: [f64; 3],
+    pub j_products: [f64; 3],
     pub pad3: f64,
 }
-const _: () = assert!(std::mem::size_of::<DynamicsLink>() == 32 * 8);
+const _: () = assert!(std::mem::size_of::<DynamicsLink>() == 24 * 8);
 
-/// `DynamicsConstants` of shaders/dynamics.wgsl: gravity, then the links of `chain`'s joint chain.
+impl From<&Step> for DynamicsLink {
+    fn from(l: &Step) -> Self {
+        let [xx, yy, zz, xy, xz, yz] = l.j;
+        DynamicsLink {
+            p: l.p,
+            offset: l.offset,
+            beta: l.beta,
+            turn: l.turn,
+            slide: l.slide,
+            mass: l.mass,
+            pad0: 0.0,
+            mc: l.mc,
+            pad1: 0.0,
+            j_diagonal: [xx, yy, zz],
+            pad2: 0.0,
+            j_products: [xy, xz, yz],
+            pad3: 0.0,
+        }
+    }
+}
+
+/// `DynamicsConstants` of shaders/dynamics.wgsl: gravity in the steps' base frame, then the
+/// steps of `chain` (a chain whose joints are its coordinates, [`Chain::joint_chain`]).
 pub(crate) fn dynamics_constants(chain: &Chain, gravity: &Vector3<f64>) -> HostStruct {
-    let model = Model::new(chain);
-    let links: Vec<DynamicsLink> = (model.axes.iter().zip(&model.parent_from_link).zip(&model.bodies))
-        .map(|((a, b), body)| {
-            let j = &body.inertia_com;
-            DynamicsLink {
-                axis_w: a.w.into(),
-                pad0: 0.0,
-                axis_v: a.v.into(),
-                pad1: 0.0,
-                parent_from_link: PackedPose::new(b),
-                com: body.com.into(),
-                mass: body.mass,
-                inertia_diagonal: [j[(0, 0)], j[(1, 1)], j[(2, 2)]],
-                pad2: 0.0,
-                inertia_products: [j[(0, 1)], j[(0, 2)], j[(1, 2)]],
-                pad3: 0.0,
-            }
-        })
-        .collect();
+    let steps = Steps::new(chain, gravity);
+    let links: Vec<DynamicsLink> = steps.links.iter().map(DynamicsLink::from).collect();
     let mut host = HostStruct::default();
-    host.push("gravity", &[gravity.x, gravity.y, gravity.z]).push("pad", &[0.0]).push("links", &links);
+    host.push("gravity", &steps.gravity).push("pad", &[0.0]).push("links", &links);
     host
 }
 
@@ -213,28 +222,31 @@ fn rows_into<T: Real>(
 /// ([`DYNAMICS_ACCESSOR`](super::shaders::DYNAMICS_ACCESSOR)) reading an array of the links
 /// ([`baked_accessor`]), each scalar a [`literal`](super::shaders::literal) (snapped to 0 or ±1
 /// within 1e-12), up to [`UNROLL_MAX_DOF`](super::shaders::UNROLL_MAX_DOF) joints ([`unrolls`]).
-/// Gravity stays in the uniform. A URDF joint about its own z axis has the screw `(0, 0, 1, 0, 0, 0)` there, and
-/// `se3_exp` of it folds to a turn about z.
+/// Gravity stays in the uniform. A URDF's quarter turns make most of `β_j`'s cosines and sines
+/// 0 or ±1, and a revolute joint's slide 0: the compiler then drops those terms of each step.
 pub(crate) fn baked_links(host: &HostStruct, precision: Precision) -> String {
     let v3 = |x: &[f64]| constructor("vec3<real>", x, precision);
+    let v4 = |x: &[f64]| constructor("vec4<real>", x, precision);
     let s = |x: f64| literal(x, precision);
     let links: Vec<String> = host
         .member("links")
-        .chunks_exact(32)
+        .chunks_exact(24)
         .map(|l| {
             format!(
-                "DynamicsLink({}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
+                "DynamicsLink({}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
                 v3(&l[0..3]),
                 s(l[3]),
-                v3(&l[4..7]),
-                s(l[7]),
-                packed_pose(&l[8..20], precision),
+                v4(&l[4..8]),
+                s(l[8]),
+                s(l[9]),
+                s(l[10]),
+                s(l[11]),
+                v3(&l[12..15]),
+                s(l[15]),
+                v3(&l[16..19]),
+                s(l[19]),
                 v3(&l[20..23]),
-                s(l[23]),
-                v3(&l[24..27]),
-                s(l[27]),
-                v3(&l[28..31]),
-                s(l[31])
+                s(l[23])
             )
         })
         .collect();
@@ -270,8 +282,8 @@ mod tests {
         let panda = Chain::builtin("panda").unwrap();
         let host = dynamics_constants(&panda, &Vector3::new(0.0, 0.0, -9.81));
         let shape = Shape { dof: 7, ..Shape::default() };
-        let link = host_members!(DynamicsLink; axis_w, pad0, axis_v, pad1, parent_from_link, com, mass,
-            inertia_diagonal, pad2, inertia_products, pad3);
+        let link = host_members!(DynamicsLink; p, offset, beta, turn, slide, mass, pad0, mc, pad1,
+            j_diagonal, pad2, j_products, pad3);
         let file = ShaderFile::Dynamics;
         assert_matches(file, &shape, "DynamicsLink", &link, std::mem::size_of::<DynamicsLink>());
         assert_matches(file, &shape, "DynamicsConstants", &host.members, 8 * host.data.len());
