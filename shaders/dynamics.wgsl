@@ -5,7 +5,13 @@
 // is the constant Z_j = (turn ẑ, slide ẑ) and a vector goes between neighbours by two plane
 // turns. Gravity is the base's acceleration (0, −g).
 //
-// Input rows: q, q̇, then q̈ (rnea) or τ (aba), dof each; crba reads q alone.
+// Input rows: q, q̇, then q̈ (rnea) or τ (aba), dof each; crba reads q alone. Output rows: τ
+// (rnea), q̈ (aba), M row-major (crba), each of M's rows padded to DOF4 vec4s as τ's is, the
+// host stripping the padding (gpu::dynamics::launch). They are written in whole vec4s:
+// lavapipe stores lane by lane, one loop over the lanes per instruction, so a vec4 costs it one
+// loop where four scalars cost four (io.wgsl). The inputs stay scalars, in rows as the host
+// holds them: read as vec4s they cost a padded row's bytes on the way up, and ABA ran up to a
+// fifth slower on Mesa 22.3 with its row held through the kernel (BENCHMARKS.md).
 
 // Link j's step and body (dynamics::steps::Step). The host's twin is gpu::dynamics::DynamicsLink.
 struct DynamicsLink {
@@ -222,12 +228,18 @@ fn inertia_to_parent(j: u32, at: Placement, i: Inertia) -> Inertia {
     return Inertia(a - b * px + px * transpose(b) - pc * px, b + pc, c);
 }
 
+// DOF values (τ, q̈, or a row of M) as DOF4 vec4s from vec4 `at` of the output.
+fn store_values(at: u32, v: array<real, 4u * DOF4>) {
+    for (var k = 0u; k < DOF4; k++) {
+        store4(at + k, vec4<real>(v[4u * k], v[4u * k + 1u], v[4u * k + 2u], v[4u * k + 3u]));
+    }
+}
+
 // τ = M q̈ + C q̇ + g: outward T_j = X_j T_{j−1} + Z_j q̇_j, Ṫ_j = X_j Ṫ_{j−1} + c_j + Z_j q̈_j and
 // the link wrench W_j = I_j Ṫ_j − ad_{T_j}ᵀ I_j T_j (1.40); inward W_{j−1} += X_jᵀ W_j, τ_j = Z_jᵀ W_j.
 @compute @workgroup_size(64)
 fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
-    let live = in_batch(gid);
     let at = 3u * DOF * item;
     var place: array<Placement, DOF>;
     var w: array<Wrench, DOF>;
@@ -242,15 +254,17 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
         let body = dyn_rigid(j);
         w[j] = wrench_add(rigid_apply(body, acc), gyroscopic(rigid_apply(body, t), t));
     }
+    var tau: array<real, 4u * DOF4>;
     for (var k = 0u; k < DOF; k++) {
         let j = DOF - 1u - k;
-        let tau = project(j, w[j]);
-        if (live) { output[DOF * item + j] = tau; }
+        tau[j] = project(j, w[j]);
         // The joint before j. At j = 0 the branch is dead, but once the loop is unrolled its
         // index is a constant, and GLSL refuses a constant one out of range (0u - 1u).
         let before = max(j, 1u) - 1u;
         if (j > 0u) { w[before] = wrench_add(w[before], wrench_to_parent(j, place[j], w[j])); }
     }
+    if (!in_batch(gid)) { return; }
+    store_values(DOF4 * item, tau);
 }
 
 // M(q) by composite inertias: I^c_{j−1} += X_jᵀ I^c_j X_j, then M_ij = Z_jᵀ X_{j+1}ᵀ ··· X_iᵀ
@@ -258,7 +272,6 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
-    let live = in_batch(gid);
     let at = DOF * item;
     var place: array<Placement, DOF>;
     var ic: array<Rigid, DOF>;
@@ -270,21 +283,22 @@ fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
         let j = DOF - 1u - k;
         ic[j - 1u] = rigid_add(ic[j - 1u], rigid_to_parent(j, place[j], ic[j]));
     }
-    let out = DOF * DOF * item;
+    // M by rows, each padded to DOF4 vec4s (loops of up to 32 trips are unrolled, so every index
+    // here is a constant and M stays in registers).
+    var m: array<array<real, 4u * DOF4>, DOF>;
     for (var i = 0u; i < DOF; i++) {
         var f = rigid_apply_z(ic[i], i);
-        let mii = project(i, f);
-        if (live) { output[out + DOF * i + i] = mii; }
+        m[i][i] = project(i, f);
         for (var k = 0u; k < i; k++) {
             let j = i - 1u - k;
             f = wrench_to_parent(j + 1u, place[j + 1u], f);
             let mij = project(j, f);
-            if (live) {
-                output[out + DOF * i + j] = mij;
-                output[out + DOF * j + i] = mij;
-            }
+            m[i][j] = mij;
+            m[j][i] = mij;
         }
     }
+    if (!in_batch(gid)) { return; }
+    for (var i = 0u; i < DOF; i++) { store_values(DOF4 * (DOF * item + i), m[i]); }
 }
 
 // q̈ = M⁻¹ (τ − C q̇ − g) in O(n): inward the articulated inertias I^A_{j−1} += X_jᵀ P_j I^A_j X_j
@@ -293,7 +307,6 @@ fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
-    let live = in_batch(gid);
     let at = 3u * DOF * item;
     var place: array<Placement, DOF>;
     var c: array<Twist, DOF>;
@@ -327,10 +340,12 @@ fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     var acc = base_acceleration();
+    var qdd: array<real, 4u * DOF4>;
     for (var j = 0u; j < DOF; j++) {
         acc = twist_add(twist_to_child(j, place[j], acc), c[j]);
-        let qdd = (torque[j] - power(u[j], acc)) / d[j];
-        if (live) { output[DOF * item + j] = qdd; }
-        acc = plus_joint(j, acc, qdd);
+        qdd[j] = (torque[j] - power(u[j], acc)) / d[j];
+        acc = plus_joint(j, acc, qdd[j]);
     }
+    if (!in_batch(gid)) { return; }
+    store_values(DOF4 * item, qdd);
 }

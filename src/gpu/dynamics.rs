@@ -205,10 +205,14 @@ fn rows_into<T: Real>(
     rows: &Rows<T>,
     out: &mut [T],
 ) -> Result<()> {
-    let out_len = algo.out_len(dynamics.chain.dof());
+    let dof = dynamics.chain.dof();
+    let out_len = algo.out_len(dof);
+    // The device's rows of dof values, each padded to whole vec4s ([`launch`]): one per item,
+    // or (CRBA) one per row of M.
+    let padded = padded_values(dof);
     let sink = |r: super::buffers::DeviceRows| match r.values {
-        DeviceValues::F32(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
-        DeviceValues::F64(v) => copy_rows(v, r.stride, out_len, &mut out[r.first * out_len..]),
+        DeviceValues::F32(v) => copy_rows(v, padded, dof, &mut out[r.first * out_len..]),
+        DeviceValues::F64(v) => copy_rows(v, padded, dof, &mut out[r.first * out_len..]),
     };
     match rows {
         Rows::Q(q) => ctx.run_with(&launch(dynamics, algo, q), sink),
@@ -253,6 +257,13 @@ pub(crate) fn baked_links(host: &HostStruct, precision: Precision) -> String {
     baked_accessor("dyn_link", "DynamicsLink", &links)
 }
 
+/// Scalars of dof values padded to whole vec4s: `4 DOF4` of dynamics.wgsl.
+fn padded_values(dof: usize) -> usize {
+    dof.next_multiple_of(4)
+}
+
+/// The kernel's launch: its input rows as they are (read as scalars), its output rows of dof
+/// values (τ, q̈, or each of M's rows) each padded to whole vec4s, as dynamics.wgsl writes them.
 fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]) -> Launch<'a, T> {
     let dof = dynamics.chain.dof();
     Launch {
@@ -265,7 +276,7 @@ fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]
         seed: 0,
         input: rows,
         in_stride: if algo == Algorithm::Crba { dof } else { 3 * dof },
-        out_stride: algo.out_len(dof),
+        out_stride: algo.out_len(dof) / dof.max(1) * padded_values(dof),
         vec4_rows: false,
         group: 0,
     }
