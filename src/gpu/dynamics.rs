@@ -234,7 +234,7 @@ pub(crate) fn baked_links(host: &HostStruct, precision: Precision) -> String {
     let s = |x: f64| literal(x, precision);
     let links: Vec<String> = host
         .member("links")
-        .chunks_exact(24)
+        .chunks_exact(std::mem::size_of::<DynamicsLink>() / 8)
         .map(|l| {
             format!(
                 "DynamicsLink({}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
