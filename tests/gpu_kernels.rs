@@ -256,17 +256,17 @@ fn batches_larger_than_a_chunk_are_streamed() {
     assert!(max_abs_diff(&got, &want) <= JAC_TOL_F32, "{:e}", max_abs_diff(&got, &want));
 }
 
-/// The u64-paired stores (on lavapipe) write the bits that the vec4 stores write, for FK and
-/// every Jacobian frame, at a size that leaves a part-filled workgroup; elsewhere both calls take
-/// the vec4 stores and agree trivially, so the test says which it compared.
+/// The u64-paired loads and stores (on lavapipe) give the bits that the vec4 loads and stores
+/// give, for FK and every Jacobian frame, at a size that leaves a part-filled workgroup; elsewhere
+/// both calls take the vec4s and agree trivially, so the test says which it compared.
 #[test]
-fn paired_stores_write_the_vec4_stores_bits() {
+fn u64_pairs_give_the_vec4s_bits() {
     let Some(mut ctx) = new_context() else { return };
-    if !ctx.adapter().paired_stores {
-        eprintln!("{}: no paired stores to compare", ctx.adapter().name);
+    if !ctx.adapter().u64_pairs {
+        eprintln!("{}: no u64 pairs to compare", ctx.adapter().name);
         return;
     }
-    let mut rng = Rng::fresh("gpu_paired_stores");
+    let mut rng = Rng::fresh("gpu_u64_pairs");
     let chain = model::load("panda", None).unwrap();
     let n = 1_000 + rng.below(64);
     let q = batch(&mut rng, &chain, n);
@@ -279,7 +279,7 @@ fn paired_stores_write_the_vec4_stores_bits() {
         out
     };
     let paired = run(&ctx);
-    ctx.set_paired_stores(false);
+    ctx.set_u64_pairs(false);
     let vec4 = run(&ctx);
     for (a, b) in paired.iter().zip(&vec4) {
         assert!(a.iter().all(|x| x.is_finite()), "every entry written");

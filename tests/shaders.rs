@@ -1,6 +1,6 @@
 //! Every WGSL kernel parses and validates with naga, in both precisions, without an adapter: as
 //! written, and as the pipelines build it for a chain (DOF fixed, its loops unrolled), with and
-//! without the u64-paired stores.
+//! without the u64-paired loads and stores.
 
 use screwbatch::gpu::Precision;
 use screwbatch::gpu::shaders::{
@@ -33,7 +33,7 @@ fn every_shader_validates_as_built_for_a_chain() {
                 let paired = source_for(file, precision, &shape, true);
                 validate(
                     &paired,
-                    &format!("{} ({}, {dof} joints, paired stores)", file.name(), precision.name()),
+                    &format!("{} ({}, {dof} joints, u64 pairs)", file.name(), precision.name()),
                 );
                 let text = source_for(file, precision, &shape, false);
                 validate(&text, &format!("{} ({}, {dof} joints)", file.name(), precision.name()));
@@ -76,17 +76,20 @@ fn every_shader_validates_as_built_for_a_coupled_chain() {
     }
 }
 
-/// The paired stores replace the one line that writes a vec4, in f32 only, and every vec4 row of
-/// the output goes through it: an entry point that wrote `output4` directly beside `output_pairs`
-/// would bind one binding twice, which naga refuses (and the experiment that found it did).
+/// The u64 pairs replace the one line that writes a vec4 and the one that reads one, in f32 only,
+/// and every vec4 row of the output and the input goes through them: an entry point that wrote
+/// `output4` directly beside `output_pairs` would bind one binding twice, which naga refuses (and
+/// the experiment that found it did).
 #[test]
-fn paired_stores_replace_the_vec4_store_in_f32_only() {
+fn u64_pairs_replace_the_vec4_load_and_store_in_f32_only() {
     let shape = Shape { dof: 7, ..Shape::default() };
     for file in [ShaderFile::Fk, ShaderFile::Jacobian] {
         let f32 = source_for(file, Precision::F32, &shape, true);
         assert!(f32.contains("output_pairs[k] = vec2<u64>"), "{}: f32 stores are paired", file.name());
         let f64 = source_for(file, Precision::F64, &shape, true);
         assert_eq!(f64, source_for(file, Precision::F64, &shape, false), "{}: f64 is unchanged", file.name());
+        assert!(f32.contains("let b = input_pairs[k];"), "{}: f32 loads are paired", file.name());
         assert_eq!(f32.matches("output4[").count(), 0, "{}: a vec4 written past store4", file.name());
+        assert_eq!(f32.matches("input4[").count(), 0, "{}: a vec4 read past load4", file.name());
     }
 }

@@ -67,10 +67,15 @@ fn unpack_pose(k: PackedPose) -> Pose {
     return Pose(transpose(mat3x3<real>(a.xyz, vec3<real>(a.w, b.xy), vec3<real>(b.zw, c.x))), c.yzw);
 }
 
+// The vec4 at k of the input. The f32 build for a CPU adapter with 64-bit integers replaces this
+// line with one that reads the vec4 as two u64, store4's twin (src/gpu/shaders.rs). A kernel that
+// reads through load4 reads nothing through input4 itself.
+fn load4(k: u32) -> vec4<real> { return input4[k]; }
+
 // Item i's joint values, where the input is one configuration per item, in DOF4 vec4s.
 fn load_configuration(i: u32) -> array<real, DOF> {
     var quads: array<vec4<real>, DOF4>;
-    for (var k = 0u; k < DOF4; k++) { quads[k] = input4[DOF4 * i + k]; }
+    for (var k = 0u; k < DOF4; k++) { quads[k] = load4(DOF4 * i + k); }
     var q: array<real, DOF>;
     for (var j = 0u; j < DOF; j++) { q[j] = quads[j / 4u][j % 4u]; }
     return q;

@@ -37,10 +37,10 @@ pub struct AdapterReport {
     pub driver: String,
     pub shader_f64: bool,
     pub timestamp_query: bool,
-    /// Whether the f32 kernels write their vec4 rows as pairs of u64 (`shaders::source_for`):
-    /// on a CPU adapter with 64-bit integers (lavapipe), which stores lane by lane, one loop
-    /// over the lanes per component.
-    pub paired_stores: bool,
+    /// Whether the f32 kernels read and write their vec4 rows as pairs of u64
+    /// (`shaders::source_for`): on a CPU adapter with 64-bit integers (lavapipe), which loads and
+    /// stores lane by lane, one loop over the lanes per component.
+    pub u64_pairs: bool,
     pub max_storage_buffer_binding_size: u64,
     pub max_uniform_buffer_binding_size: u64,
     pub max_buffer_size: u64,
@@ -58,7 +58,7 @@ impl AdapterReport {
         let info = adapter.get_info();
         let limits = adapter.limits();
         let features = adapter.features();
-        let paired_stores = paired_stores(&info, features);
+        let u64_pairs = u64_pairs(&info, features);
         Self {
             name: info.name,
             backend: format!("{:?}", info.backend),
@@ -66,7 +66,7 @@ impl AdapterReport {
             driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
             shader_f64: features.contains(wgpu::Features::SHADER_F64),
             timestamp_query: features.contains(wgpu::Features::TIMESTAMP_QUERY),
-            paired_stores,
+            u64_pairs,
             max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
             max_uniform_buffer_binding_size: limits.max_uniform_buffer_binding_size,
             max_buffer_size: limits.max_buffer_size,
@@ -80,27 +80,27 @@ impl AdapterReport {
     pub fn line(&self) -> String {
         let yes = |b: bool| if b { "yes" } else { "no" };
         format!(
-            "{} ({}, {}; {}) f64: {}, timestamps: {}, u64-paired stores: {}, max storage binding {} MiB, max workgroups/dim {}",
+            "{} ({}, {}; {}) f64: {}, timestamps: {}, u64 pairs: {}, max storage binding {} MiB, max workgroups/dim {}",
             self.name,
             self.backend,
             self.device_type,
             self.driver,
             yes(self.shader_f64),
             yes(self.timestamp_query),
-            yes(self.paired_stores),
+            yes(self.u64_pairs),
             self.max_storage_buffer_binding_size >> 20,
             self.max_compute_workgroups_per_dimension
         )
     }
 }
 
-/// Whether kernels on this adapter write their f32 vec4 rows as u64 pairs. Lavapipe (Mesa 22.3)
-/// stores each component of each lane in turn, about ten instructions apiece, and a pair of f32
-/// in one u64 halves those loops: the Panda's Jacobian ran 7–13% faster so at 1e5–1e6 (FK 2–6%,
-/// BENCHMARKS.md). A real GPU writes a vec4 in one instruction and would gain nothing: the pairs
-/// are for CPU adapters only. The u64 holds the two f32 in memory order only on a little-endian
-/// host.
-fn paired_stores(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
+/// Whether kernels on this adapter read and write their f32 vec4 rows as u64 pairs. Lavapipe
+/// (Mesa 22.3) loads and stores each component of each lane in turn, about ten instructions
+/// apiece, and a pair of f32 in one u64 halves those loops: the Panda's Jacobian ran 7–13% faster
+/// at 1e5–1e6 with its stores paired, and FK 1.3–1.4x with its loads paired too (BENCHMARKS.md).
+/// A real GPU moves a vec4 in one instruction and would gain nothing: the pairs are for CPU
+/// adapters only. The u64 holds the two f32 in memory order only on a little-endian host.
+fn u64_pairs(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
     info.device_type == wgpu::DeviceType::Cpu
         && features.contains(wgpu::Features::SHADER_INT64)
         && cfg!(target_endian = "little")
@@ -111,7 +111,7 @@ fn paired_stores(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
 /// them all; each is built again when next asked for.
 const BAKED_PIPELINES_KEPT: usize = 64;
 
-/// A pipeline's file, entry point, precision, shape, and whether its stores are paired.
+/// A pipeline's file, entry point, precision, shape, and whether its loads and stores are paired.
 type PipelineKey = (ShaderFile, &'static str, Precision, Shape, bool);
 
 /// The GPU: chosen once, with its pipelines compiled once and its buffers reused.
@@ -131,8 +131,9 @@ pub struct GpuContext {
     failure: Arc<Mutex<Option<Error>>>,
     /// Fill output buffers with NaN before each dispatch, so that unwritten entries show.
     pub(crate) poison_outputs: bool,
-    /// Build the f32 kernels with u64-paired stores (the adapter's `paired_stores` unless set).
-    paired_stores: bool,
+    /// Build the f32 kernels with u64-paired loads and stores (the adapter's `u64_pairs` unless
+    /// set).
+    u64_pairs: bool,
     /// A cap on items per chunk (tests use it to exercise streaming on small batches).
     pub(crate) max_chunk_items: Option<usize>,
 }
@@ -203,7 +204,7 @@ impl GpuContext {
                 features |= f;
             }
         }
-        if report.paired_stores {
+        if report.u64_pairs {
             features |= wgpu::Features::SHADER_INT64;
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -266,7 +267,7 @@ impl GpuContext {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        let paired_stores = report.paired_stores;
+        let u64_pairs = report.u64_pairs;
         Ok(Self {
             device,
             queue,
@@ -280,7 +281,7 @@ impl GpuContext {
             dummy,
             failure,
             poison_outputs: false,
-            paired_stores,
+            u64_pairs,
             max_chunk_items: None,
         })
     }
@@ -300,11 +301,11 @@ impl GpuContext {
         self.poison_outputs = on;
     }
 
-    /// Build the kernels from now on with the u64-paired stores or without them (for tests and
-    /// measurements of both; they are on by default where the adapter has them). An adapter
-    /// without them keeps the vec4 stores whatever is asked.
-    pub fn set_paired_stores(&mut self, on: bool) {
-        self.paired_stores = on && self.report.paired_stores;
+    /// Build the kernels from now on with the u64-paired loads and stores or without them (for
+    /// tests and measurements of both; they are on by default where the adapter has them). An
+    /// adapter without them keeps the vec4 loads and stores whatever is asked.
+    pub fn set_u64_pairs(&mut self, on: bool) {
+        self.u64_pairs = on && self.report.u64_pairs;
     }
 
     /// Cap the items per chunk, to exercise the streaming of large batches on small ones.
@@ -332,7 +333,7 @@ impl GpuContext {
         shape: &Shape,
     ) -> Result<Arc<wgpu::ComputePipeline>> {
         self.require(precision)?;
-        let key = (file, entry, precision, shape.clone(), self.paired_stores);
+        let key = (file, entry, precision, shape.clone(), self.u64_pairs);
         if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
             return Ok(p.clone());
         }
@@ -340,7 +341,7 @@ impl GpuContext {
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(file.name()),
             source: wgpu::ShaderSource::Wgsl(
-                shaders::source_for(file, precision, shape, self.paired_stores).into(),
+                shaders::source_for(file, precision, shape, self.u64_pairs).into(),
             ),
         });
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -133,6 +133,15 @@ pub fn unrolls(joints: usize) -> bool {
     joints <= UNROLL_MAX_DOF as usize
 }
 
+/// The line of `io.wgsl` that reads a vec4 of the input, and its replacement that reads it as
+/// two u64, the twin of [`STORE4_PAIRED`].
+const LOAD4_LINE: &str = "fn load4(k: u32) -> vec4<real> { return input4[k]; }";
+const LOAD4_PAIRED: &str = "@group(0) @binding(2) var<storage, read> input_pairs: array<vec2<u64>>;
+fn load4(k: u32) -> vec4<real> {
+    let b = input_pairs[k];
+    return bitcast<vec4<f32>>(vec4<u32>(u32(b.x & 0xfffffffflu), u32(b.x >> 32u), u32(b.y & 0xfffffffflu), u32(b.y >> 32u)));
+}";
+
 /// The line of `io.wgsl` that writes a vec4 of the output, and its replacement that writes it as
 /// two u64, each holding two f32 bit for bit (the low half first, as a little-endian host reads
 /// them back).
@@ -196,15 +205,15 @@ pub(crate) fn baked_accessor(name: &str, ty: &str, entries: &[String]) -> String
 
 /// The source built for `shape`: `DOF` (and with it the constants' arrays) fixed, the
 /// constant loops unrolled (`unroll::unroll`), a baked chain's constants read from the source
-/// instead of the uniform, and, where `paired` and in f32, the output's vec4s written as u64
-/// pairs (it needs `SHADER_INT64`; see `context::paired_stores`).
+/// instead of the uniform, and, where `paired` and in f32, the input's and the output's vec4s
+/// read and written as u64 pairs (it needs `SHADER_INT64`; see `context::u64_pairs`).
 pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired: bool) -> String {
     let mut s = source(file, precision);
     if let Some(baked) = &shape.baked {
         s = s.replacen(CHAIN_ACCESSORS, baked, 1).replacen(DYNAMICS_ACCESSOR, baked, 1);
     }
     if paired && precision == Precision::F32 {
-        s = s.replacen(STORE4_LINE, STORE4_PAIRED, 1);
+        s = s.replacen(STORE4_LINE, STORE4_PAIRED, 1).replacen(LOAD4_LINE, LOAD4_PAIRED, 1);
     }
     let (dof, dof4) = (shape.dof, shape.dof.div_ceil(4));
     if dof != 0 {
