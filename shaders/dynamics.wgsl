@@ -241,16 +241,18 @@ fn store_values(at: u32, v: array<real, 4u * DOF4>) {
 fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     let at = 3u * DOF * item;
+    var q = load_scalars(at);
+    var qd = load_scalars(at + DOF);
+    var qdd = load_scalars(at + 2u * DOF);
     var place: array<Placement, DOF>;
     var w: array<Wrench, DOF>;
     var t = Twist(vec3<real>(0.0), vec3<real>(0.0));
     var acc = base_acceleration();
     for (var j = 0u; j < DOF; j++) {
-        place[j] = placement(j, input[at + j]);
-        let qd = input[at + DOF + j];
-        t = plus_joint(j, twist_to_child(j, place[j], t), qd);
-        let c = bias_acceleration(j, t, qd);
-        acc = plus_joint(j, twist_add(twist_to_child(j, place[j], acc), c), input[at + 2u * DOF + j]);
+        place[j] = placement(j, q[j]);
+        t = plus_joint(j, twist_to_child(j, place[j], t), qd[j]);
+        let c = bias_acceleration(j, t, qd[j]);
+        acc = plus_joint(j, twist_add(twist_to_child(j, place[j], acc), c), qdd[j]);
         let body = dyn_rigid(j);
         w[j] = wrench_add(rigid_apply(body, acc), gyroscopic(rigid_apply(body, t), t));
     }
@@ -272,11 +274,11 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
-    let at = DOF * item;
+    var q = load_scalars(DOF * item);
     var place: array<Placement, DOF>;
     var ic: array<Rigid, DOF>;
     for (var j = 0u; j < DOF; j++) {
-        place[j] = placement(j, input[at + j]);
+        place[j] = placement(j, q[j]);
         ic[j] = dyn_rigid(j);
     }
     for (var k = 0u; k < DOF - 1u; k++) {
@@ -308,6 +310,9 @@ fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     let at = 3u * DOF * item;
+    var q = load_scalars(at);
+    var qd = load_scalars(at + DOF);
+    var tau = load_scalars(at + 2u * DOF);
     var place: array<Placement, DOF>;
     var c: array<Twist, DOF>;
     var ia: array<Inertia, DOF>;
@@ -317,10 +322,9 @@ fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
     var torque: array<real, DOF>;
     var t = Twist(vec3<real>(0.0), vec3<real>(0.0));
     for (var j = 0u; j < DOF; j++) {
-        place[j] = placement(j, input[at + j]);
-        let qd = input[at + DOF + j];
-        t = plus_joint(j, twist_to_child(j, place[j], t), qd);
-        c[j] = bias_acceleration(j, t, qd);
+        place[j] = placement(j, q[j]);
+        t = plus_joint(j, twist_to_child(j, place[j], t), qd[j]);
+        c[j] = bias_acceleration(j, t, qd[j]);
         let body = dyn_rigid(j);
         ia[j] = rigid_spatial(body);
         bias[j] = gyroscopic(rigid_apply(body, t), t);
@@ -329,7 +333,7 @@ fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
         let j = DOF - 1u - k;
         u[j] = inertia_apply_z(ia[j], j);
         d[j] = project(j, u[j]);
-        torque[j] = input[at + 2u * DOF + j] - project(j, bias[j]);
+        torque[j] = tau[j] - project(j, bias[j]);
         let before = max(j, 1u) - 1u; // as in rnea: a valid constant once unrolled
         if (j > 0u) {
             // I^a = I^A − U Uᵀ / D, and the wrench it shows its parent: p^A + I^a c + U u / D.

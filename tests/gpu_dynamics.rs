@@ -80,3 +80,34 @@ fn bad_batches_are_refused_and_empty_ones_are_empty() {
         .unwrap_err();
     assert!(e.to_string().contains("τ"), "{e}");
 }
+
+/// The u64-paired loads (on lavapipe) give the bits that the scalar loads give, for RNEA, CRBA
+/// and ABA, over items whose rows start at odd and at even scalars and a batch that ends on a
+/// part-filled workgroup; elsewhere both calls take the scalar loads and agree trivially, so the
+/// test says which it compared.
+#[test]
+fn u64_pairs_give_the_scalar_loads_bits() {
+    let Some(mut ctx) = common::gpu::new_context() else { return };
+    if !ctx.adapter().u64_pairs {
+        eprintln!("{}: no u64 pairs to compare", ctx.adapter().name);
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_dynamics_u64_pairs");
+    let chain = model::load("panda", None).unwrap();
+    let n = 1_000 + rng.below(64);
+    let (q, qd, qdd, tau) = dynamics::states(&mut rng, &chain, n);
+    let g = Vector3::from(STANDARD_GRAVITY);
+    let run = |ctx: &screwbatch::gpu::GpuContext| {
+        let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F32).unwrap();
+        [(Algorithm::Rnea, &qdd), (Algorithm::Crba, &qdd), (Algorithm::Aba, &tau)]
+            .map(|(algo, x)| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, x }).unwrap())
+    };
+    let paired = run(&ctx);
+    ctx.set_u64_pairs(false);
+    let scalars = run(&ctx);
+    for (a, b) in paired.iter().zip(&scalars) {
+        assert!(a.iter().all(|x| x.is_finite()), "every entry written");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(a), bits(b));
+    }
+}

@@ -76,20 +76,45 @@ fn every_shader_validates_as_built_for_a_coupled_chain() {
     }
 }
 
-/// The u64 pairs replace the one line that writes a vec4 and the one that reads one, in f32 only,
-/// and every vec4 row of the output and the input goes through them: an entry point that wrote
-/// `output4` directly beside `output_pairs` would bind one binding twice, which naga refuses (and
-/// the experiment that found it did).
+/// The buffers that each entry point of `text` uses, by name.
+fn buffers_used(text: &str) -> Vec<(String, Vec<String>)> {
+    let module = naga::front::wgsl::parse_str(text).unwrap();
+    let info =
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&module)
+            .unwrap();
+    let names = |i: usize| {
+        let used = info.get_entry_point(i);
+        module
+            .global_variables
+            .iter()
+            .filter(|(h, g)| g.space != naga::AddressSpace::Uniform && !used[*h].is_empty())
+            .filter_map(|(_, g)| g.name.clone())
+            .collect()
+    };
+    module.entry_points.iter().enumerate().map(|(i, e)| (e.name.clone(), names(i))).collect()
+}
+
+/// The u64 pairs replace the line that writes a vec4 and those that read a vec4 or an aligned
+/// pair of scalars, in f32 only, and every row of the input and the output goes through them:
+/// each entry point of FK, the Jacobian and the dynamics binds the input and the output through
+/// their u64 views alone (one binding bound twice in an entry point is refused by naga, as the
+/// experiment that wrote `output4` beside `output_pairs` found).
 #[test]
-fn u64_pairs_replace_the_vec4_load_and_store_in_f32_only() {
+fn u64_pairs_carry_every_row_in_f32_only() {
     let shape = Shape { dof: 7, ..Shape::default() };
-    for file in [ShaderFile::Fk, ShaderFile::Jacobian] {
-        let f32 = source_for(file, Precision::F32, &shape, true);
-        assert!(f32.contains("output_pairs[k] = vec2<u64>"), "{}: f32 stores are paired", file.name());
+    for (file, input, plain_input) in [
+        (ShaderFile::Fk, "input_pairs", "input4"),
+        (ShaderFile::Jacobian, "input_pairs", "input4"),
+        (ShaderFile::Dynamics, "input_u64", "input"),
+    ] {
+        for (entry, used) in buffers_used(&source_for(file, Precision::F32, &shape, true)) {
+            assert_eq!(used, [input, "output_pairs"], "{} {entry}: paired", file.name());
+        }
+        for (entry, used) in buffers_used(&source_for(file, Precision::F32, &shape, false)) {
+            assert_eq!(used, [plain_input, "output4"], "{} {entry}: unpaired", file.name());
+        }
         let f64 = source_for(file, Precision::F64, &shape, true);
         assert_eq!(f64, source_for(file, Precision::F64, &shape, false), "{}: f64 is unchanged", file.name());
-        assert!(f32.contains("let b = input_pairs[k];"), "{}: f32 loads are paired", file.name());
-        assert_eq!(f32.matches("output4[").count(), 0, "{}: a vec4 written past store4", file.name());
-        assert_eq!(f32.matches("input4[").count(), 0, "{}: a vec4 read past load4", file.name());
     }
 }

@@ -25,6 +25,8 @@ struct Params {
 const DOF: u32 = 32u;
 // The vec4s that hold DOF scalars, fixed with it.
 const DOF4: u32 = 8u;
+// The aligned pairs of scalars that hold DOF scalars from any scalar on (load_scalars).
+const DOF_PAIRS: u32 = DOF / 2u + 1u;
 // DOF counts the chain's coordinates (the length of q); JOINTS its joints. They differ, and
 // COUPLED is true, where mimic joints follow a coordinate (model::Chain::coupling): joint j then
 // turns by θ_j = a_j q[coordinate_of(j)], a_j folded into its turn and slide. GpuContext builds
@@ -71,6 +73,28 @@ fn unpack_pose(k: PackedPose) -> Pose {
 // line with one that reads the vec4 as two u64, store4's twin (src/gpu/shaders.rs). A kernel that
 // reads through load4 reads nothing through input4 itself.
 fn load4(k: u32) -> vec4<real> { return input4[k]; }
+
+// Scalars 2k and 2k + 1 of the input. The f32 build for a CPU adapter with 64-bit integers
+// replaces this line with one that reads them as one u64, load4's twin (src/gpu/shaders.rs). A
+// kernel that reads through load2 reads nothing through input itself.
+fn load2(k: u32) -> vec2<real> { return vec2<real>(input[2u * k], input[2u * k + 1u]); }
+
+// DOF scalars of the input from scalar `at` on, read as DOF_PAIRS aligned pairs (load2): the
+// dynamics' rows (q, q̇, q̈ of DOF scalars each) start at an odd scalar for every other item,
+// and each scalar is then the other half of a pair, chosen lane by lane. The last pair may lie
+// past the row, and past the batch's last row by up to two scalars, which the host allocates
+// (buffers::INPUT_SLACK).
+fn load_scalars(at: u32) -> array<real, DOF> {
+    let base = at / 2u;
+    let odd = at % 2u == 1u;
+    var pairs: array<vec2<real>, DOF_PAIRS>;
+    for (var k = 0u; k < DOF_PAIRS; k++) { pairs[k] = load2(base + k); }
+    var x: array<real, DOF>;
+    for (var j = 0u; j < DOF; j++) {
+        x[j] = select(pairs[j / 2u][j % 2u], pairs[(j + 1u) / 2u][(j + 1u) % 2u], odd);
+    }
+    return x;
+}
 
 // Item i's joint values, where the input is one configuration per item, in DOF4 vec4s.
 fn load_configuration(i: u32) -> array<real, DOF> {

@@ -15,6 +15,10 @@ use crate::layout::{Real, pose_to_flat};
 
 pub(crate) const WORKGROUP: usize = 64;
 
+/// Scalars past a chunk's last input row that every input buffer holds: `load_scalars` in
+/// io.wgsl reads whole aligned pairs, up to two scalars past the row.
+pub(crate) const INPUT_SLACK: usize = 2;
+
 /// The uniform block of `shaders/common/io.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -144,11 +148,12 @@ impl GpuContext {
         self.pipeline(launch.file, launch.entry, launch.precision, &launch.shape())
     }
 
-    /// Items per chunk: within the storage-binding and buffer limits, and within 65535
-    /// workgroups in one dimension.
+    /// Items per chunk: within the storage-binding and buffer limits (with room for the input's
+    /// [`INPUT_SLACK`]), and within 65535 workgroups in one dimension.
     pub(crate) fn chunk_items(&self, bytes_per_item: usize) -> usize {
         let r = self.adapter();
-        let by_binding = r.max_binding_bytes() as usize / bytes_per_item.max(1);
+        let slack = (INPUT_SLACK * Precision::F64.size()) as u64;
+        let by_binding = r.max_binding_bytes().saturating_sub(slack) as usize / bytes_per_item.max(1);
         let by_dispatch = r.max_compute_workgroups_per_dimension as usize * WORKGROUP;
         let cap = self.max_chunk_items.unwrap_or(usize::MAX);
         by_binding.min(by_dispatch).min(cap).max(1)
@@ -216,8 +221,10 @@ impl GpuContext {
         let pipeline = self.pipeline_for(launch)?;
         let elem = launch.precision.size();
         let (in_stride, out_stride) = (launch.device_in_stride(), launch.device_out_stride());
-        let chunk = self.launch_chunk(launch);
-        let (in_bytes, out_bytes) = ((chunk * in_stride * elem) as u64, (chunk * out_stride * elem) as u64);
+        // A small batch takes buffers of its own size, not of a whole chunk.
+        let chunk = self.launch_chunk(launch).min(n);
+        let (in_bytes, out_bytes) =
+            (((chunk * in_stride + INPUT_SLACK) * elem) as u64, (chunk * out_stride * elem) as u64);
         use wgpu::BufferUsages as U;
         let slots: Vec<Slot> = (0..2.min(n.div_ceil(chunk)))
             .map(|_| Slot {

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use wgpu::util::DeviceExt;
 
-use super::buffers::{Launch, WORKGROUP};
+use super::buffers::{INPUT_SLACK, Launch, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use crate::error::{Error, Result};
@@ -44,7 +44,8 @@ impl ResidentKernel {
                     mapped_at_creation: false,
                 })
             };
-            let input = buffer("input", items * launch.device_in_stride(), U::STORAGE | U::COPY_DST);
+            let input =
+                buffer("input", items * launch.device_in_stride() + INPUT_SLACK, U::STORAGE | U::COPY_DST);
             let output = buffer("output", items * launch.device_out_stride(), U::STORAGE);
             let slice = &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
             launch.write_input(&ctx.queue, &input, slice);

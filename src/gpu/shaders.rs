@@ -142,6 +142,16 @@ fn load4(k: u32) -> vec4<real> {
     return bitcast<vec4<f32>>(vec4<u32>(u32(b.x & 0xfffffffflu), u32(b.x >> 32u), u32(b.y & 0xfffffffflu), u32(b.y >> 32u)));
 }";
 
+/// The line of `io.wgsl` that reads an aligned pair of input scalars, and its replacement that
+/// reads it as one u64.
+const LOAD2_LINE: &str =
+    "fn load2(k: u32) -> vec2<real> { return vec2<real>(input[2u * k], input[2u * k + 1u]); }";
+const LOAD2_PAIRED: &str = "@group(0) @binding(2) var<storage, read> input_u64: array<u64>;
+fn load2(k: u32) -> vec2<real> {
+    let b = input_u64[k];
+    return bitcast<vec2<f32>>(vec2<u32>(u32(b & 0xfffffffflu), u32(b >> 32u)));
+}";
+
 /// The line of `io.wgsl` that writes a vec4 of the output, and its replacement that writes it as
 /// two u64, each holding two f32 bit for bit (the low half first, as a little-endian host reads
 /// them back).
@@ -213,7 +223,11 @@ pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired:
         s = s.replacen(CHAIN_ACCESSORS, baked, 1).replacen(DYNAMICS_ACCESSOR, baked, 1);
     }
     if paired && precision == Precision::F32 {
-        s = s.replacen(STORE4_LINE, STORE4_PAIRED, 1).replacen(LOAD4_LINE, LOAD4_PAIRED, 1);
+        s = s.replacen(STORE4_LINE, STORE4_PAIRED, 1).replacen(LOAD4_LINE, LOAD4_PAIRED, 1).replacen(
+            LOAD2_LINE,
+            LOAD2_PAIRED,
+            1,
+        );
     }
     let (dof, dof4) = (shape.dof, shape.dof.div_ceil(4));
     if dof != 0 {
@@ -231,7 +245,7 @@ pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired:
         s = s.replacen(COUPLING_LINES, &lines, 1);
     }
     let constants: &[(&str, u32)] = if dof != 0 && unrolls(joints as usize) {
-        &[("DOF", dof), ("DOF4", dof4), ("JOINTS", joints)]
+        &[("DOF", dof), ("DOF4", dof4), ("DOF_PAIRS", dof / 2 + 1), ("JOINTS", joints)]
     } else {
         &[]
     };
