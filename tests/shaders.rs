@@ -38,7 +38,10 @@ fn every_shader_validates_as_built_for_a_chain() {
                 let text = source_for(file, precision, &shape, false);
                 validate(&text, &format!("{} ({}, {dof} joints)", file.name(), precision.name()));
                 // The joint loops are gone where the chain is short enough, and kept where not.
-                let joint_loops = text.matches("< DOF;").count() + text.matches("< JOINTS;").count();
+                let joint_loops = ["< DOF;", "< JOINTS;", "< DOF_PAIRS;"]
+                    .iter()
+                    .map(|l| text.matches(l).count())
+                    .sum::<usize>();
                 if dof <= UNROLL_MAX_DOF {
                     assert_eq!(
                         joint_loops,
