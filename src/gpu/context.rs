@@ -37,9 +37,10 @@ pub struct AdapterReport {
     pub driver: String,
     pub shader_f64: bool,
     pub timestamp_query: bool,
-    /// Whether the f32 kernels read and write their vec4 rows as pairs of u64
-    /// (`shaders::source_for`): on a CPU adapter with 64-bit integers (lavapipe), which loads and
-    /// stores lane by lane, one loop over the lanes per component.
+    /// Whether the f32 kernels read and write their vec4 rows as pairs of u64, and the dynamics
+    /// read each aligned pair of input scalars as one (`shaders::source_for`): on a CPU adapter
+    /// with 64-bit integers (lavapipe), which loads and stores lane by lane, one loop over the
+    /// lanes per component.
     pub u64_pairs: bool,
     pub max_storage_buffer_binding_size: u64,
     pub max_uniform_buffer_binding_size: u64,
@@ -94,10 +95,11 @@ impl AdapterReport {
     }
 }
 
-/// Whether kernels on this adapter read and write their f32 vec4 rows as u64 pairs. Lavapipe
-/// (Mesa 22.3) loads and stores each component of each lane in turn, about ten instructions
-/// apiece, and a pair of f32 in one u64 halves those loops: the Panda's Jacobian ran 7–13% faster
-/// at 1e5–1e6 with its stores paired, and FK 1.3–1.4x with its loads paired too (BENCHMARKS.md).
+/// Whether kernels on this adapter read and write their f32 rows as u64 pairs. Lavapipe (Mesa
+/// 22.3) loads and stores each component of each lane in turn, about ten instructions apiece, and
+/// a pair of f32 in one u64 halves those loops: the Panda's Jacobian ran 7–13% faster at 1e5–1e6
+/// with its stores paired, FK 1.4–1.5x with its loads paired too, and RNEA 1.4x with its scalar
+/// rows read as pairs (BENCHMARKS.md).
 /// A real GPU moves a vec4 in one instruction and would gain nothing: the pairs are for CPU
 /// adapters only. The u64 holds the two f32 in memory order only on a little-endian host.
 fn u64_pairs(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {

@@ -216,18 +216,19 @@ pub(crate) fn baked_accessor(name: &str, ty: &str, entries: &[String]) -> String
 /// The source built for `shape`: `DOF` (and with it the constants' arrays) fixed, the
 /// constant loops unrolled (`unroll::unroll`), a baked chain's constants read from the source
 /// instead of the uniform, and, where `paired` and in f32, the input's and the output's vec4s
-/// read and written as u64 pairs (it needs `SHADER_INT64`; see `context::u64_pairs`).
+/// read and written as two u64 and the input's aligned pairs of scalars read as one (it needs
+/// `SHADER_INT64`; see `context::u64_pairs`).
 pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired: bool) -> String {
     let mut s = source(file, precision);
     if let Some(baked) = &shape.baked {
         s = s.replacen(CHAIN_ACCESSORS, baked, 1).replacen(DYNAMICS_ACCESSOR, baked, 1);
     }
     if paired && precision == Precision::F32 {
-        s = s.replacen(STORE4_LINE, STORE4_PAIRED, 1).replacen(LOAD4_LINE, LOAD4_PAIRED, 1).replacen(
-            LOAD2_LINE,
-            LOAD2_PAIRED,
-            1,
-        );
+        for (line, pairs) in
+            [(LOAD4_LINE, LOAD4_PAIRED), (LOAD2_LINE, LOAD2_PAIRED), (STORE4_LINE, STORE4_PAIRED)]
+        {
+            s = s.replacen(line, pairs, 1);
+        }
     }
     let (dof, dof4) = (shape.dof, shape.dof.div_ceil(4));
     if dof != 0 {
