@@ -12,6 +12,15 @@ between minutes on a shared 2-core machine.
     python3 benches/lavapipe/ratios.py --bin target/release/screwbatch \\
         --mesa target/mesa-backports --runs 6 [--json ratios.json]
 
+Two builds (or one build under two environments) against each other: name each with `--variant
+NAME=BINARY[,VAR=VALUE...]`, repeated. Every round then runs each variant under each Mesa in
+turn, and the table gives each variant's median and range, then the best of its runs' lavapipe
+figures and that over the best of its fast-path figures (a single run on a shared machine
+misleads by up to 1.5x; the best of five or more has held up).
+
+    python3 benches/lavapipe/ratios.py --variant before=/tmp/before/screwbatch \\
+        --variant after=target/release/screwbatch --mesa target/mesa-backports --runs 5
+
 The system's Mesa needs `apt-get install -y mesa-vulkan-drivers`; no GPU is used.
 """
 
@@ -54,7 +63,8 @@ def one_run(binary, env, kernels, sizes, seconds):
 
 
 def ratios(records):
-    """Per (kernel, batch): lavapipe's kernel-only figures over the fast path's."""
+    """Per (kernel, batch): lavapipe's kernel-only figures over the fast path's, by timestamps and
+    by submit-and-wait, then lavapipe's and the fast path's own figures."""
     ours = {(r["kernel"], r["batch"], r["backend"]): r for r in records}
     out = {}
     for (kernel, batch, backend), gpu in ours.items():
@@ -64,7 +74,7 @@ def ratios(records):
         fast = cpu["kernel_throughput_per_s"]
         stamps = gpu.get("kernel_throughput_per_s")
         wait = gpu.get("submit_wait_throughput_per_s")
-        out[(kernel, batch)] = (stamps and stamps / fast, wait and wait / fast)
+        out[(kernel, batch)] = (stamps and stamps / fast, wait and wait / fast, stamps, fast)
     return out
 
 
@@ -86,11 +96,31 @@ def spread(values):
     return f"{100 * statistics.median(values):.0f}% ({100 * min(values):.0f}-{100 * max(values):.0f})"
 
 
+def variant(spec):
+    """NAME=BINARY[,VAR=VALUE...] → (name, binary, environment additions)."""
+    name, _, rest = spec.partition("=")
+    binary, *assignments = rest.split(",")
+    if not name or not binary or any("=" not in x for x in assignments):
+        raise argparse.ArgumentTypeError(f"{spec!r}: expected NAME=BINARY[,VAR=VALUE...]")
+    return name, binary, dict(x.split("=", 1) for x in assignments)
+
+
+def best(runs, key):
+    """The best lavapipe figure of the runs, and it over the best fast-path figure."""
+    stamps = [r[key][2] for r in runs if key in r and r[key][2]]
+    fast = [r[key][3] for r in runs if key in r and r[key][3]]
+    if not stamps or not fast:
+        return "-"
+    return f"{max(stamps):.3g} ({100 * max(stamps) / max(fast):.0f}%)"
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--bin", default="target/release/screwbatch")
+    p.add_argument("--variant", action="append", type=variant, default=[],
+                   help="NAME=BINARY[,VAR=VALUE...] (repeatable; replaces --bin)")
     p.add_argument("--mesa", action="append", default=[], help="a DIR of .ci/mesa-backports (repeatable)")
-    p.add_argument("--runs", type=int, default=6, help="runs per Mesa")
+    p.add_argument("--runs", type=int, default=6, help="runs per Mesa (and variant)")
     p.add_argument("--kernels", default="fk,jacobian,rnea,crba,aba")
     p.add_argument("--sizes", default="10000,100000,1000000")
     p.add_argument("--seconds", type=float, default=0.3)
@@ -103,29 +133,41 @@ def main():
     # Vulkan alone: the GL backend's llvmpipe is another adapter of the same name.
     system["WGPU_BACKEND"] = "vulkan"
     mesas = [("system", system)] + [(d, {**system, **mesa_env(d)}) for d in a.mesa]
-    runs = {name: [] for name, _ in mesas}
-    adapters = {name: driver(a.bin, env) for name, env in mesas}
+    variants = a.variant or [("build", a.bin, {})]
+    runs = {(m, v): [] for m, _ in mesas for v, _, _ in variants}
+    adapters = {name: driver(variants[0][1], env) for name, env in mesas}
     for i in range(a.runs):
-        for name, env in mesas:
-            got = ratios(one_run(a.bin, env, a.kernels, a.sizes, a.seconds))
-            if not got:
-                sys.exit(f"run {i + 1} ({name}): no GPU records; is lavapipe installed?")
-            runs[name].append(got)
-            print(f"run {i + 1}/{a.runs} ({name}) done", file=sys.stderr)
+        for v, binary, extra in variants:
+            for m, env in mesas:
+                got = ratios(one_run(binary, {**env, **extra}, a.kernels, a.sizes, a.seconds))
+                if not got:
+                    sys.exit(f"run {i + 1} ({v}, {m}): no GPU records; is lavapipe installed?")
+                runs[(m, v)].append(got)
+                print(f"run {i + 1}/{a.runs} ({v}, {m}) done", file=sys.stderr)
 
     print(f"lavapipe kernel-only over the fast path's, median (range) of {a.runs} runs per Mesa")
     print(f"machine: {machine()}")
-    for name, _ in mesas:
-        print(f"\n{name}: {adapters[name]}")
-        print(f"{'kernel':<10}{'batch':>9}  {'timestamps':<18}{'submit-wait':<18}")
-        for key in sorted(runs[name][0], key=lambda k: (a.kernels.split(",").index(k[0]), k[1])):
-            stamps = [r[key][0] for r in runs[name] if key in r]
-            waits = [r[key][1] for r in runs[name] if key in r]
-            print(f"{key[0]:<10}{key[1]:>9}  {spread(stamps):<18}{spread(waits):<18}")
+    order = lambda k: (a.kernels.split(",").index(k[0]), k[1])
+    for m, _ in mesas:
+        print(f"\n{m}: {adapters[m]}")
+        if len(variants) == 1:
+            print(f"{'kernel':<10}{'batch':>9}  {'timestamps':<18}{'submit-wait':<18}{'best of runs':<18}")
+        else:
+            print(f"{'kernel':<10}{'batch':>9}  " + "".join(f"{v + ', timestamps':<18}{'best':<18}" for v, _, _ in variants))
+        keys = sorted({k for v, _, _ in variants for r in runs[(m, v)] for k in r}, key=order)
+        for key in keys:
+            line = f"{key[0]:<10}{key[1]:>9}  "
+            for v, _, _ in variants:
+                rs = runs[(m, v)]
+                line += f"{spread([r[key][0] for r in rs if key in r]):<18}"
+                if len(variants) == 1:
+                    line += f"{spread([r[key][1] for r in rs if key in r]):<18}"
+                line += f"{best(rs, key):<18}"
+            print(line)
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({adapters[name]: [{f"{k} {b}": v for (k, b), v in r.items()} for r in rs]
-                       for name, rs in runs.items()}, f, indent=1)
+            json.dump({f"{adapters[m]} | {v}": [{f"{k} {b}": x for (k, b), x in r.items()} for r in rs]
+                       for (m, v), rs in runs.items()}, f, indent=1)
 
 
 if __name__ == "__main__":
