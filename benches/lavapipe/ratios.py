@@ -120,11 +120,12 @@ def main():
     p.add_argument("--variant", action="append", type=variant, default=[],
                    help="NAME=BINARY[,VAR=VALUE...] (repeatable; replaces --bin)")
     p.add_argument("--mesa", action="append", default=[], help="a DIR of .ci/mesa-backports (repeatable)")
+    p.add_argument("--no-system", action="store_true", help="only the --mesa DIRs, not the system's Mesa")
     p.add_argument("--runs", type=int, default=6, help="runs per Mesa (and variant)")
     p.add_argument("--kernels", default="fk,jacobian,rnea,crba,aba")
     p.add_argument("--sizes", default="10000,100000,1000000")
     p.add_argument("--seconds", type=float, default=0.3)
-    p.add_argument("--json", help="write every run's ratios here")
+    p.add_argument("--json", help="write every run's ratios and the bench's records here")
     a = p.parse_args()
 
     system = dict(os.environ)
@@ -132,14 +133,19 @@ def main():
         system.pop(key, None)
     # Vulkan alone: the GL backend's llvmpipe is another adapter of the same name.
     system["WGPU_BACKEND"] = "vulkan"
-    mesas = [("system", system)] + [(d, {**system, **mesa_env(d)}) for d in a.mesa]
+    mesas = ([] if a.no_system else [("system", system)]) + [(d, {**system, **mesa_env(d)}) for d in a.mesa]
+    if not mesas:
+        sys.exit("--no-system needs a --mesa DIR")
     variants = a.variant or [("build", a.bin, {})]
     runs = {(m, v): [] for m, _ in mesas for v, _, _ in variants}
+    records = {(m, v): [] for m, _ in mesas for v, _, _ in variants}
     adapters = {name: driver(variants[0][1], env) for name, env in mesas}
     for i in range(a.runs):
         for v, binary, extra in variants:
             for m, env in mesas:
-                got = ratios(one_run(binary, {**env, **extra}, a.kernels, a.sizes, a.seconds))
+                recs = one_run(binary, {**env, **extra}, a.kernels, a.sizes, a.seconds)
+                records[(m, v)].append(recs)
+                got = ratios(recs)
                 if not got:
                     sys.exit(f"run {i + 1} ({v}, {m}): no GPU records; is lavapipe installed?")
                 runs[(m, v)].append(got)
@@ -153,20 +159,21 @@ def main():
         if len(variants) == 1:
             print(f"{'kernel':<10}{'batch':>9}  {'timestamps':<18}{'submit-wait':<18}{'best of runs':<18}")
         else:
-            print(f"{'kernel':<10}{'batch':>9}  " + "".join(f"{v + ', timestamps':<18}{'best':<18}" for v, _, _ in variants))
+            print(f"{'kernel':<10}{'batch':>9}  " + "".join(f"{v + ', timestamps':<20}{'best':<18}" for v, _, _ in variants))
         keys = sorted({k for v, _, _ in variants for r in runs[(m, v)] for k in r}, key=order)
         for key in keys:
             line = f"{key[0]:<10}{key[1]:>9}  "
             for v, _, _ in variants:
                 rs = runs[(m, v)]
-                line += f"{spread([r[key][0] for r in rs if key in r]):<18}"
+                line += f"{spread([r[key][0] for r in rs if key in r]):<{18 if len(variants) == 1 else 20}}"
                 if len(variants) == 1:
                     line += f"{spread([r[key][1] for r in rs if key in r]):<18}"
                 line += f"{best(rs, key):<18}"
             print(line)
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({f"{adapters[m]} | {v}": [{f"{k} {b}": x for (k, b), x in r.items()} for r in rs]
+            json.dump({f"{adapters[m]} | {v}": {"ratios": [{f"{k} {b}": x for (k, b), x in r.items()} for r in rs],
+                                                 "records": records[(m, v)]}
                        for (m, v), rs in runs.items()}, f, indent=1)
 
 
