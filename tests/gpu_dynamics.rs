@@ -81,15 +81,16 @@ fn bad_batches_are_refused_and_empty_ones_are_empty() {
     assert!(e.to_string().contains("τ"), "{e}");
 }
 
-/// The u64-paired loads (on lavapipe) give the bits that the scalar loads give, for RNEA, CRBA
-/// and ABA, over items whose rows start at odd and at even scalars and a batch that ends on a
-/// part-filled workgroup; elsewhere both calls take the scalar loads and agree trivially, so the
-/// test says which it compared.
+/// The input read as texels and the u64-paired loads (on lavapipe) give the bits that the
+/// scalar loads give, for RNEA, CRBA and ABA, over items whose rows start at odd and at even
+/// scalars and a batch that ends on a part-filled workgroup: the adapter's own modes, then
+/// without texels, then without pairs. Where the adapter has neither, the calls agree
+/// trivially, so the test says so.
 #[test]
-fn u64_pairs_give_the_scalar_loads_bits() {
+fn texels_and_u64_pairs_give_the_scalar_loads_bits() {
     let Some(mut ctx) = common::gpu::new_context() else { return };
-    if !ctx.adapter().u64_pairs {
-        eprintln!("{}: no u64 pairs to compare", ctx.adapter().name);
+    if !ctx.adapter().u64_pairs && !ctx.adapter().texel_loads {
+        eprintln!("{}: neither texels nor u64 pairs to compare", ctx.adapter().name);
         return;
     }
     let mut rng = Rng::fresh("gpu_dynamics_u64_pairs");
@@ -102,10 +103,12 @@ fn u64_pairs_give_the_scalar_loads_bits() {
         [(Algorithm::Rnea, &qdd), (Algorithm::Crba, &qdd), (Algorithm::Aba, &tau)]
             .map(|(algo, x)| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, x }).unwrap())
     };
+    let own = run(&ctx);
+    ctx.set_texel_loads(false);
     let paired = run(&ctx);
     ctx.set_u64_pairs(false);
-    let scalars = run(&ctx);
-    for (a, b) in paired.iter().zip(&scalars) {
+    let plain = run(&ctx);
+    for (a, b) in own.iter().chain(&paired).zip(plain.iter().chain(&plain)) {
         assert!(a.iter().all(|x| x.is_finite()), "every entry written");
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(a), bits(b));

@@ -256,14 +256,15 @@ fn batches_larger_than_a_chunk_are_streamed() {
     assert!(max_abs_diff(&got, &want) <= JAC_TOL_F32, "{:e}", max_abs_diff(&got, &want));
 }
 
-/// The u64-paired loads and stores (on lavapipe) give the bits that the vec4 loads and stores
-/// give, for FK and every Jacobian frame, at a size that leaves a part-filled workgroup; elsewhere
-/// both calls take the vec4s and agree trivially, so the test says which it compared.
+/// The input read as texels and the u64-paired loads and stores (on lavapipe) give the bits
+/// that the vec4 loads and stores give, for FK and every Jacobian frame, at a size that leaves a
+/// part-filled workgroup: the adapter's own modes, then without texels, then without pairs.
+/// Where the adapter has neither, the calls agree trivially, so the test says so.
 #[test]
-fn u64_pairs_give_the_vec4s_bits() {
+fn texels_and_u64_pairs_give_the_vec4s_bits() {
     let Some(mut ctx) = new_context() else { return };
-    if !ctx.adapter().u64_pairs {
-        eprintln!("{}: no u64 pairs to compare", ctx.adapter().name);
+    if !ctx.adapter().u64_pairs && !ctx.adapter().texel_loads {
+        eprintln!("{}: neither texels nor u64 pairs to compare", ctx.adapter().name);
         return;
     }
     let mut rng = Rng::fresh("gpu_u64_pairs");
@@ -278,10 +279,12 @@ fn u64_pairs_give_the_vec4s_bits() {
         }
         out
     };
+    let own = run(&ctx);
+    ctx.set_texel_loads(false);
     let paired = run(&ctx);
     ctx.set_u64_pairs(false);
-    let vec4 = run(&ctx);
-    for (a, b) in paired.iter().zip(&vec4) {
+    let plain = run(&ctx);
+    for (a, b) in own.iter().chain(&paired).zip(plain.iter().chain(&plain)) {
         assert!(a.iter().all(|x| x.is_finite()), "every entry written");
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(a), bits(b));

@@ -1,10 +1,11 @@
 //! Every WGSL kernel parses and validates with naga, in both precisions, without an adapter: as
 //! written, and as the pipelines build it for a chain (DOF fixed, its loops unrolled), with and
-//! without the u64-paired loads and stores.
+//! without the u64-paired loads and stores, and with and without the input read as texels.
 
 use screwbatch::gpu::Precision;
 use screwbatch::gpu::shaders::{
-    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, UNROLL_MAX_DOF, precisions, source, source_for,
+    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, UNROLL_MAX_DOF, input_texel_scalars, precisions,
+    source, source_for,
 };
 
 fn validate(text: &str, what: &str) {
@@ -30,12 +31,17 @@ fn every_shader_validates_as_built_for_a_chain() {
         for &precision in precisions(file) {
             for dof in [1, 6, 7, UNROLL_MAX_DOF, UNROLL_MAX_DOF + 1] {
                 let shape = Shape { dof, ..Shape::default() };
-                let paired = source_for(file, precision, &shape, true);
-                validate(
-                    &paired,
-                    &format!("{} ({}, {dof} joints, u64 pairs)", file.name(), precision.name()),
-                );
-                let text = source_for(file, precision, &shape, false);
+                for (paired, texels) in [(true, false), (true, true), (false, true)] {
+                    validate(
+                        &source_for(file, precision, &shape, paired, texels),
+                        &format!(
+                            "{} ({}, {dof} joints, u64 pairs {paired}, texels {texels})",
+                            file.name(),
+                            precision.name()
+                        ),
+                    );
+                }
+                let text = source_for(file, precision, &shape, false, false);
                 validate(&text, &format!("{} ({}, {dof} joints)", file.name(), precision.name()));
                 // The joint loops are gone where the chain is short enough, and kept where not.
                 let joint_loops = ["< DOF;", "< JOINTS;", "< DOF_PAIRS;"]
@@ -66,7 +72,7 @@ fn every_shader_validates_as_built_for_a_coupled_chain() {
     let shape = Shape { dof: 9, coupling: Some(CouplingMap { joints: 10, coordinate_of }), baked: None };
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
-            let text = source_for(file, precision, &shape, false);
+            let text = source_for(file, precision, &shape, false, false);
             validate(&text, &format!("{} ({}, coupled)", file.name(), precision.name()));
             if file == ShaderFile::Jacobian {
                 assert!(
@@ -79,7 +85,7 @@ fn every_shader_validates_as_built_for_a_coupled_chain() {
     }
 }
 
-/// The buffers that each entry point of `text` uses, by name.
+/// The buffers and textures that each entry point of `text` uses, by name.
 fn buffers_used(text: &str) -> Vec<(String, Vec<String>)> {
     let module = naga::front::wgsl::parse_str(text).unwrap();
     let info =
@@ -111,13 +117,55 @@ fn u64_pairs_carry_every_row_in_f32_only() {
         (ShaderFile::Jacobian, "input_pairs", "input4"),
         (ShaderFile::Dynamics, "input_u64", "input"),
     ] {
-        for (entry, used) in buffers_used(&source_for(file, Precision::F32, &shape, true)) {
+        for (entry, used) in buffers_used(&source_for(file, Precision::F32, &shape, true, false)) {
             assert_eq!(used, [input, "output_pairs"], "{} {entry}: paired", file.name());
         }
-        for (entry, used) in buffers_used(&source_for(file, Precision::F32, &shape, false)) {
+        for (entry, used) in buffers_used(&source_for(file, Precision::F32, &shape, false, false)) {
             assert_eq!(used, [plain_input, "output4"], "{} {entry}: unpaired", file.name());
         }
-        let f64 = source_for(file, Precision::F64, &shape, true);
-        assert_eq!(f64, source_for(file, Precision::F64, &shape, false), "{}: f64 is unchanged", file.name());
+        let f64 = source_for(file, Precision::F64, &shape, true, false);
+        assert_eq!(
+            f64,
+            source_for(file, Precision::F64, &shape, false, false),
+            "{}: f64 is unchanged",
+            file.name()
+        );
+    }
+}
+
+/// Where the input is read as texels, every entry point of FK, the Jacobian and the dynamics
+/// reads its whole input through the texture of as many scalars a texel as the host copies into
+/// it (`input_texel_scalars`, which the host's texel format follows), paired output or not; the
+/// other files and f64 are unchanged.
+#[test]
+fn texels_carry_every_input_row_in_f32_only() {
+    let shape = Shape { dof: 7, ..Shape::default() };
+    for file in ShaderFile::ALL {
+        for paired in [true, false] {
+            let output = if paired { "output_pairs" } else { "output4" };
+            let text = source_for(file, Precision::F32, &shape, paired, true);
+            match input_texel_scalars(file) {
+                Some(n) => {
+                    for (entry, mut used) in buffers_used(&text) {
+                        let texture = format!("input_texels{n}");
+                        used.sort();
+                        assert_eq!(used, [texture.as_str(), output], "{} {entry}", file.name());
+                    }
+                }
+                None => assert!(
+                    text == source_for(file, Precision::F32, &shape, paired, false),
+                    "{}",
+                    file.name()
+                ),
+            }
+            if precisions(file).contains(&Precision::F64) {
+                let f64 = source_for(file, Precision::F64, &shape, paired, true);
+                assert!(
+                    f64 == source_for(file, Precision::F64, &shape, paired, false),
+                    "{}: f64",
+                    file.name()
+                );
+            }
+        }
     }
 }

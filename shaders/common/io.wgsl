@@ -70,13 +70,16 @@ fn unpack_pose(k: PackedPose) -> Pose {
 }
 
 // The vec4 at k of the input. The f32 build for a CPU adapter with 64-bit integers replaces this
-// line with one that reads the vec4 as two u64, store4's twin (src/gpu/shaders.rs). A kernel that
-// reads through load4 reads nothing through input4 itself.
+// line with one that reads the vec4 as two u64, store4's twin, and the one for llvmpipe before
+// Mesa 25 with a fetch of texel k of an rgba32float texture that holds the same bytes (its
+// texel fetches are gathers; src/gpu/shaders.rs). A kernel that reads through load4 reads
+// nothing through input4 itself.
 fn load4(k: u32) -> vec4<real> { return input4[k]; }
 
 // Scalars 2k and 2k + 1 of the input. The f32 build for a CPU adapter with 64-bit integers
-// replaces this line with one that reads them as one u64, load4's twin (src/gpu/shaders.rs). A
-// kernel that reads through load2 reads nothing through input itself.
+// replaces this line with one that reads them as one u64, load4's twin, and the one for
+// llvmpipe before Mesa 25 with a fetch of texel k of an rg32float texture (src/gpu/shaders.rs).
+// A kernel that reads through load2 reads nothing through input itself.
 fn load2(k: u32) -> vec2<real> { return vec2<real>(input[2u * k], input[2u * k + 1u]); }
 
 // DOF scalars of the input from scalar `at` on, read as DOF_PAIRS aligned pairs (load2): the

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::Precision;
 use super::context::GpuContext;
-use super::shaders::{ShaderFile, Shape};
+use super::shaders::{ShaderFile, Shape, TEXELS_WIDE};
 use crate::error::{Error, Result};
 use crate::layout::{Real, pose_to_flat};
 
@@ -111,8 +111,84 @@ impl<T: Real> Launch<'_, T> {
 struct Slot {
     params: wgpu::Buffer,
     input: wgpu::Buffer,
+    /// The input as texels, where the kernel reads them (`GpuContext::input_texels`): copied
+    /// from `input` before each dispatch.
+    texels: Option<InputTexels>,
     output: wgpu::Buffer,
     staging: wgpu::Buffer,
+}
+
+/// A kernel's input as a texture [`TEXELS_WIDE`] texels wide, in the texel format that the
+/// kernel reads (`GpuContext::input_texels`), which holds an input buffer's bytes as they are:
+/// texel `k` the buffer's bytes from `k` times the texel's size on.
+pub(crate) struct InputTexels {
+    pub texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+}
+
+impl InputTexels {
+    /// The bytes of one row of texels of `format`.
+    pub(crate) fn row_bytes(format: wgpu::TextureFormat) -> u64 {
+        u64::from(TEXELS_WIDE) * u64::from(format.block_copy_size(None).unwrap_or(16))
+    }
+
+    /// A texture of `format` with the rows that hold `bytes`: one from the context's pool, or
+    /// a new one (on lavapipe a new one's memory is fresh pages, faulted in by the first copy,
+    /// which is why buffers are pooled too).
+    pub(crate) fn take(ctx: &GpuContext, format: wgpu::TextureFormat, bytes: u64) -> Self {
+        let rows = bytes.div_ceil(Self::row_bytes(format)).max(1) as u32;
+        let mut pool = ctx.texel_pool.lock().unwrap();
+        if let Some(i) = pool.iter().position(|t| t.format() == format && t.height() >= rows) {
+            let texture = pool.swap_remove(i);
+            let view = texture.create_view(&Default::default());
+            return Self { texture, view };
+        }
+        drop(pool);
+        Self::new(ctx, format, rows)
+    }
+
+    /// Textures back to the context's pool, which keeps the largest few.
+    pub(crate) fn give_back(ctx: &GpuContext, texels: impl IntoIterator<Item = Self>) {
+        let mut pool = ctx.texel_pool.lock().unwrap();
+        pool.extend(texels.into_iter().map(|t| t.texture));
+        pool.sort_by_key(|t| std::cmp::Reverse(t.height()));
+        pool.truncate(4);
+    }
+
+    /// A new texture of `format` and `rows` rows.
+    pub(crate) fn new(ctx: &GpuContext, format: wgpu::TextureFormat, rows: u32) -> Self {
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("input texels"),
+            size: wgpu::Extent3d { width: TEXELS_WIDE, height: rows, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        Self { texture, view }
+    }
+
+    /// Copies the rows of texels that hold the first `bytes` of `input` (a buffer of whole rows,
+    /// [`GpuContext::input_bytes`]) into the texture.
+    pub(crate) fn copy_from(&self, encoder: &mut wgpu::CommandEncoder, input: &wgpu::Buffer, bytes: u64) {
+        let row = Self::row_bytes(self.texture.format());
+        let rows = (bytes.div_ceil(row).max(1) as u32).min(self.texture.height());
+        encoder.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo {
+                buffer: input,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row as u32),
+                    rows_per_image: None,
+                },
+            },
+            self.texture.as_image_copy(),
+            wgpu::Extent3d { width: TEXELS_WIDE, height: rows, depth_or_array_layers: 1 },
+        );
+    }
 }
 
 /// One chunk's results as the device wrote them: the rows of the items from batch index
@@ -159,11 +235,32 @@ impl GpuContext {
         by_binding.min(by_dispatch).min(cap).max(1)
     }
 
-    /// Items per chunk of `launch`: [`Self::chunk_items`], in whole groups where it has them.
+    /// Items per chunk of `launch`: [`Self::chunk_items`], in whole groups where it has them,
+    /// and within the rows of a texture where it reads texels.
     pub(crate) fn launch_chunk<T: Real>(&self, launch: &Launch<T>) -> usize {
-        let chunk = self
-            .chunk_items(launch.device_in_stride().max(launch.device_out_stride()) * launch.precision.size());
+        let elem = launch.precision.size();
+        let mut chunk = self.chunk_items(launch.device_in_stride().max(launch.device_out_stride()) * elem);
+        if let Some(format) = self.input_texels(launch.file, launch.precision) {
+            let bytes = InputTexels::row_bytes(format) * u64::from(self.adapter().max_texture_dimension_2d);
+            let by_rows =
+                (bytes as usize / elem).saturating_sub(INPUT_SLACK) / launch.device_in_stride().max(1);
+            chunk = chunk.min(by_rows.max(1));
+        }
         if launch.group > 0 && chunk >= launch.group { chunk - chunk % launch.group } else { chunk }
+    }
+
+    /// The bytes of an input buffer for `items` items of `launch` (their rows and the
+    /// [`INPUT_SLACK`]), and its usage: a storage buffer, or where the kernel reads texels, a
+    /// copy source of whole rows of texels.
+    pub(crate) fn input_bytes<T: Real>(&self, launch: &Launch<T>, items: usize) -> (u64, wgpu::BufferUsages) {
+        use wgpu::BufferUsages as U;
+        let bytes = ((items * launch.device_in_stride() + INPUT_SLACK) * launch.precision.size()) as u64;
+        match self.input_texels(launch.file, launch.precision) {
+            Some(format) => {
+                (bytes.next_multiple_of(InputTexels::row_bytes(format)), U::COPY_SRC | U::COPY_DST)
+            }
+            None => (bytes.max(16), U::STORAGE | U::COPY_DST),
+        }
     }
 
     /// A buffer of `usage` and at least `size` bytes: one from the pool, or a new one.
@@ -220,16 +317,18 @@ impl GpuContext {
         self.check()?;
         let pipeline = self.pipeline_for(launch)?;
         let elem = launch.precision.size();
-        let (in_stride, out_stride) = (launch.device_in_stride(), launch.device_out_stride());
+        let out_stride = launch.device_out_stride();
         // A small batch takes buffers of its own size, not of a whole chunk.
         let chunk = self.launch_chunk(launch).min(n);
-        let (in_bytes, out_bytes) =
-            (((chunk * in_stride + INPUT_SLACK) * elem) as u64, (chunk * out_stride * elem) as u64);
+        let ((in_bytes, in_usage), out_bytes) =
+            (self.input_bytes(launch, chunk), (chunk * out_stride * elem) as u64);
+        let texels = self.input_texels(launch.file, launch.precision);
         use wgpu::BufferUsages as U;
         let slots: Vec<Slot> = (0..2.min(n.div_ceil(chunk)))
             .map(|_| Slot {
                 params: self.take_buffer("params", U::UNIFORM | U::COPY_DST, PARAMS_BYTES),
-                input: self.take_buffer("input", U::STORAGE | U::COPY_DST, in_bytes.max(16)),
+                input: self.take_buffer("input", in_usage, in_bytes),
+                texels: texels.map(|format| InputTexels::take(self, format, in_bytes)),
                 output: self.take_buffer("output", U::STORAGE | U::COPY_SRC | U::COPY_DST, out_bytes.max(16)),
                 staging: self.take_buffer("staging", U::MAP_READ | U::COPY_DST, out_bytes.max(16)),
             })
@@ -250,7 +349,12 @@ impl GpuContext {
             }
             self.check()
         })();
-        self.give_back(slots.into_iter().flat_map(|s| [s.params, s.input, s.output, s.staging]));
+        let mut textures = Vec::new();
+        self.give_back(slots.into_iter().flat_map(|s| {
+            textures.extend(s.texels);
+            [s.params, s.input, s.output, s.staging]
+        }));
+        InputTexels::give_back(self, textures);
         outcome
     }
 
@@ -272,9 +376,16 @@ impl GpuContext {
             write_scalars(&self.queue, &slot.output, &vec![f64::NAN; out_len], launch.precision);
         }
         let out_size = (out_len * launch.precision.size()) as u64;
-        let bind = self.bind_group(launch, &slot.params, &slot.input, &slot.output);
+        let input = match &slot.texels {
+            Some(t) => wgpu::BindingResource::TextureView(&t.view),
+            None => slot.input.as_entire_binding(),
+        };
+        let bind = self.bind_group(launch, &slot.params, input, &slot.output);
         let mut encoder =
             self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(launch.entry) });
+        if let Some(t) = &slot.texels {
+            t.copy_from(&mut encoder, &slot.input, self.input_bytes(launch, items).0);
+        }
         {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(launch.entry),
@@ -293,23 +404,27 @@ impl GpuContext {
         Ok(InFlight { slot: index, first, items, submission, mapped: rx })
     }
 
-    /// The bind group of the one layout: params, constants (or the dummy), input, output.
+    /// The bind group of the one layout: params, constants (or the dummy), input (a buffer,
+    /// or the texels' view where the kernel reads texels), output.
     pub(crate) fn bind_group<T: Real>(
         &self,
         launch: &Launch<T>,
         params: &wgpu::Buffer,
-        input: &wgpu::Buffer,
+        input: wgpu::BindingResource,
         output: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
         let constants = launch.constants.map_or(&self.dummy, |c| &c.buffer);
-        let entries: Vec<wgpu::BindGroupEntry> = [params, constants, input, output]
-            .iter()
+        let resources =
+            [params.as_entire_binding(), constants.as_entire_binding(), input, output.as_entire_binding()];
+        let entries: Vec<wgpu::BindGroupEntry> = resources
+            .into_iter()
             .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+            .map(|(i, resource)| wgpu::BindGroupEntry { binding: i as u32, resource })
             .collect();
+        let texels = self.input_texels(launch.file, launch.precision).is_some();
         self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(launch.entry),
-            layout: &self.layout,
+            layout: if texels { &self.texel_layout } else { &self.layout },
             entries: &entries,
         })
     }
@@ -597,7 +712,7 @@ pub(crate) mod layout_tests {
             .collect();
         assert_eq!(literals, expected, "{} ({})", file.name(), precision.name());
         let shape = Shape { dof, coupling: None, baked: Some(baked.into()) };
-        let text = source_for(file, precision, &shape, precision == Precision::F32);
+        let text = source_for(file, precision, &shape, precision == Precision::F32, false);
         assert!(!text.contains(uniform_reads), "{} reads the uniform", file.name());
         let module =
             naga::front::wgsl::parse_str(&text).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&text)));
@@ -618,7 +733,7 @@ pub(crate) mod layout_tests {
     ) {
         for &precision in precisions(file) {
             let scale = 8 / precision.size();
-            let (members, span) = wgsl_struct_in(&source_for(file, precision, shape, false), name);
+            let (members, span) = wgsl_struct_in(&source_for(file, precision, shape, false, false), name);
             let host: Vec<(String, u32)> =
                 host.iter().map(|&(n, o)| (n.to_string(), (o / scale) as u32)).collect();
             assert_eq!(members, host, "{name} in {}", precision.name());

@@ -40,13 +40,20 @@ pub struct AdapterReport {
     /// Whether the f32 kernels read and write their vec4 rows as pairs of u64, and the dynamics
     /// read each aligned pair of input scalars as one (`shaders::source_for`): on a CPU adapter
     /// with 64-bit integers (lavapipe), which loads and stores lane by lane, one loop over the
-    /// lanes per component.
+    /// lanes per component. Where the adapter reads texels too ([`Self::texel_loads`]), the
+    /// inputs come from those and only the outputs are paired.
     pub u64_pairs: bool,
+    /// Whether the f32 kernels that read rows of joint values (FK, the Jacobian, the dynamics)
+    /// read them as texels of a texture instead of from a storage buffer
+    /// (`shaders::source_for`): on llvmpipe before Mesa 25, whose texel fetches are gathers
+    /// where its storage loads go lane by lane (`context::texel_loads`).
+    pub texel_loads: bool,
     pub max_storage_buffer_binding_size: u64,
     pub max_uniform_buffer_binding_size: u64,
     pub max_buffer_size: u64,
     pub max_compute_workgroups_per_dimension: u32,
     pub max_compute_invocations_per_workgroup: u32,
+    pub max_texture_dimension_2d: u32,
 }
 
 impl AdapterReport {
@@ -59,7 +66,7 @@ impl AdapterReport {
         let info = adapter.get_info();
         let limits = adapter.limits();
         let features = adapter.features();
-        let u64_pairs = u64_pairs(&info, features);
+        let (u64_pairs, texel_loads) = (u64_pairs(&info, features), texel_loads(&info));
         Self {
             name: info.name,
             backend: format!("{:?}", info.backend),
@@ -68,11 +75,13 @@ impl AdapterReport {
             shader_f64: features.contains(wgpu::Features::SHADER_F64),
             timestamp_query: features.contains(wgpu::Features::TIMESTAMP_QUERY),
             u64_pairs,
+            texel_loads,
             max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
             max_uniform_buffer_binding_size: limits.max_uniform_buffer_binding_size,
             max_buffer_size: limits.max_buffer_size,
             max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
             max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+            max_texture_dimension_2d: limits.max_texture_dimension_2d,
         }
     }
 
@@ -81,7 +90,7 @@ impl AdapterReport {
     pub fn line(&self) -> String {
         let yes = |b: bool| if b { "yes" } else { "no" };
         format!(
-            "{} ({}, {}; {}) f64: {}, timestamps: {}, u64 pairs: {}, max storage binding {} MiB, max workgroups/dim {}",
+            "{} ({}, {}; {}) f64: {}, timestamps: {}, u64 pairs: {}, texel loads: {}, max storage binding {} MiB, max workgroups/dim {}",
             self.name,
             self.backend,
             self.device_type,
@@ -89,6 +98,7 @@ impl AdapterReport {
             yes(self.shader_f64),
             yes(self.timestamp_query),
             yes(self.u64_pairs),
+            yes(self.texel_loads),
             self.max_storage_buffer_binding_size >> 20,
             self.max_compute_workgroups_per_dimension
         )
@@ -108,13 +118,32 @@ fn u64_pairs(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
         && cfg!(target_endian = "little")
 }
 
+/// Whether kernels on this adapter read their f32 rows of joint values as texels: on a CPU
+/// adapter of Mesa before 25. Mesa 22.3's llvmpipe loads a storage buffer one component of one
+/// lane at a time, each through memory, where a texel fetch is a gather for all lanes at once:
+/// on the Panda, kernel-only, FK ran 1.8–1.9x, the Jacobian 1.4x, RNEA 2.0x, CRBA 1.3x and ABA
+/// 1.6x with their rows read as texels (Vulkan; on GL's llvmpipe 1.7–3.2x). Mesa 25.0 loads
+/// storage well enough that texels lost there, 0–15% (RNEA the most; BENCHMARKS.md, 2026-12-22,
+/// stop 35); the Mesas between were not measured. A real GPU reads storage at full speed.
+fn texel_loads(info: &wgpu::AdapterInfo) -> bool {
+    info.device_type == wgpu::DeviceType::Cpu && mesa_major(&info.driver_info).is_some_and(|v| v < 25)
+}
+
+/// The major version of a Mesa driver from its driver line ("Mesa 22.3.6 (LLVM 15.0.6)" on
+/// Vulkan, "4.5 (Core Profile) Mesa 22.3.6" on GL), or `None` for another driver.
+fn mesa_major(driver_info: &str) -> Option<u32> {
+    let (_, after) = driver_info.split_once("Mesa ")?;
+    after.split('.').next()?.parse().ok()
+}
+
 /// Pipelines built for one chain (`Shape::baked`) kept at most, all chains together: those of a
 /// few chains in both precisions (the Panda's are 5 entry points a precision). Reaching it drops
 /// them all; each is built again when next asked for.
 const BAKED_PIPELINES_KEPT: usize = 64;
 
-/// A pipeline's file, entry point, precision, shape, and whether its loads and stores are paired.
-type PipelineKey = (ShaderFile, &'static str, Precision, Shape, bool);
+/// A pipeline's file, entry point, precision, shape, whether its loads and stores are paired,
+/// and whether it reads texels.
+type PipelineKey = (ShaderFile, &'static str, Precision, Shape, bool, bool);
 
 /// The GPU: chosen once, with its pipelines compiled once and its buffers reused.
 pub struct GpuContext {
@@ -123,11 +152,16 @@ pub struct GpuContext {
     report: AdapterReport,
     pub(crate) layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
+    /// The one layout with the input (binding 2) a texture, for kernels that read texels.
+    pub(crate) texel_layout: wgpu::BindGroupLayout,
+    texel_pipeline_layout: wgpu::PipelineLayout,
     /// Group 1 of the workspace kernel: its uniform, two tables, voxels and statistics.
     pub(crate) workspace_layout: wgpu::BindGroupLayout,
     workspace_pipeline_layout: wgpu::PipelineLayout,
     pipelines: Mutex<HashMap<PipelineKey, Arc<wgpu::ComputePipeline>>>,
     pub(crate) pool: Mutex<Vec<(wgpu::BufferUsages, wgpu::Buffer)>>,
+    /// Input textures for reuse, as `pool` keeps buffers.
+    pub(crate) texel_pool: Mutex<Vec<wgpu::Texture>>,
     pub(crate) dummy: wgpu::Buffer,
     /// The first uncaptured error or device loss, reported by the next call.
     failure: Arc<Mutex<Option<Error>>>,
@@ -136,6 +170,9 @@ pub struct GpuContext {
     /// Build the f32 kernels with u64-paired loads and stores (the adapter's `u64_pairs` unless
     /// set).
     u64_pairs: bool,
+    /// Read the rows of joint values as texels (the adapter's `texel_loads` unless a test
+    /// turned it off).
+    texel_loads: bool,
     /// A cap on items per chunk (tests use it to exercise streaming on small batches).
     pub(crate) max_chunk_items: Option<usize>,
 }
@@ -269,21 +306,48 @@ impl GpuContext {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        let u64_pairs = report.u64_pairs;
+        let texel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("params, chain, input texels, output"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, wgpu::BufferBindingType::Uniform),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                entry(3, storage(false)),
+            ],
+        });
+        let texel_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("screwbatch, input texels"),
+            bind_group_layouts: &[Some(&texel_layout)],
+            immediate_size: 0,
+        });
+        let (u64_pairs, texel_loads) = (report.u64_pairs, report.texel_loads);
         Ok(Self {
             device,
             queue,
             report,
             layout,
             pipeline_layout,
+            texel_layout,
+            texel_pipeline_layout,
             workspace_layout,
             workspace_pipeline_layout,
             pipelines: Mutex::default(),
             pool: Mutex::default(),
+            texel_pool: Mutex::default(),
             dummy,
             failure,
             poison_outputs: false,
             u64_pairs,
+            texel_loads,
             max_chunk_items: None,
         })
     }
@@ -308,6 +372,26 @@ impl GpuContext {
     /// adapter without them keeps the vec4 loads and stores whatever is asked.
     pub fn set_u64_pairs(&mut self, on: bool) {
         self.u64_pairs = on && self.report.u64_pairs;
+    }
+
+    /// Build the kernels from now on reading their rows of joint values as texels or from
+    /// storage (for tests and measurements of both; texels are on by default where the adapter
+    /// reads them faster). An adapter without them keeps storage whatever is asked.
+    pub fn set_texel_loads(&mut self, on: bool) {
+        self.texel_loads = on && self.report.texel_loads;
+    }
+
+    /// The format of the texels that a kernel of `file` in `precision` reads its input from,
+    /// or `None` where it reads storage: f32 only, 4 or 2 scalars a texel as the file reads them
+    /// ([`shaders::input_texel_scalars`]).
+    pub(crate) fn input_texels(&self, file: ShaderFile, precision: Precision) -> Option<wgpu::TextureFormat> {
+        if !self.texel_loads || precision != Precision::F32 {
+            return None;
+        }
+        match shaders::input_texel_scalars(file)? {
+            4 => Some(wgpu::TextureFormat::Rgba32Float),
+            _ => Some(wgpu::TextureFormat::Rg32Float),
+        }
     }
 
     /// Cap the items per chunk, to exercise the streaming of large batches on small ones.
@@ -335,7 +419,8 @@ impl GpuContext {
         shape: &Shape,
     ) -> Result<Arc<wgpu::ComputePipeline>> {
         self.require(precision)?;
-        let key = (file, entry, precision, shape.clone(), self.u64_pairs);
+        let texels = self.input_texels(file, precision);
+        let key = (file, entry, precision, shape.clone(), self.u64_pairs, texels.is_some());
         if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
             return Ok(p.clone());
         }
@@ -343,13 +428,14 @@ impl GpuContext {
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(file.name()),
             source: wgpu::ShaderSource::Wgsl(
-                shaders::source_for(file, precision, shape, self.u64_pairs).into(),
+                shaders::source_for(file, precision, shape, self.u64_pairs, texels.is_some()).into(),
             ),
         });
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),
             layout: Some(match file {
                 ShaderFile::Workspace => &self.workspace_pipeline_layout,
+                _ if texels.is_some() => &self.texel_pipeline_layout,
                 _ => &self.pipeline_layout,
             }),
             module: &module,
@@ -441,4 +527,21 @@ fn choose(adapters: Vec<wgpu::Adapter>, options: &GpuOptions) -> Result<wgpu::Ad
         },
     })?;
     Ok(best.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mesa_major;
+
+    /// The driver lines of the adapters measured (Vulkan's and GL's llvmpipe, a backport's
+    /// version), and others that name no Mesa.
+    #[test]
+    fn mesa_versions_from_driver_lines() {
+        assert_eq!(mesa_major("Mesa 22.3.6 (LLVM 15.0.6)"), Some(22));
+        assert_eq!(mesa_major("4.5 (Core Profile) Mesa 22.3.6"), Some(22));
+        assert_eq!(mesa_major("Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"), Some(25));
+        assert_eq!(mesa_major("535.104.05"), None);
+        assert_eq!(mesa_major(""), None);
+        assert_eq!(mesa_major("Mesa devel"), None);
+    }
 }

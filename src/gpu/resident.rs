@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use wgpu::util::DeviceExt;
 
-use super::buffers::{INPUT_SLACK, Launch, WORKGROUP};
+use super::buffers::{InputTexels, Launch, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use crate::error::{Error, Result};
@@ -16,6 +16,7 @@ pub struct ResidentKernel {
     pipeline: std::sync::Arc<wgpu::ComputePipeline>,
     chunks: Vec<(wgpu::BindGroup, usize)>,
     _buffers: Vec<wgpu::Buffer>,
+    _texels: Vec<InputTexels>,
     timestamps: Option<PassTimer>,
     items: usize,
 }
@@ -26,7 +27,7 @@ impl ResidentKernel {
         let n = launch.input.len() / launch.in_stride.max(1);
         let elem = launch.precision.size();
         let chunk = ctx.launch_chunk(launch);
-        let (mut chunks, mut buffers) = (Vec::new(), Vec::new());
+        let (mut chunks, mut buffers, mut textures) = (Vec::new(), Vec::new(), Vec::new());
         use wgpu::BufferUsages as U;
         for start in (0..n).step_by(chunk.max(1)) {
             let items = chunk.min(n - start);
@@ -36,25 +37,39 @@ impl ResidentKernel {
                 contents: bytemuck::bytes_of(&params),
                 usage: U::UNIFORM,
             });
-            let buffer = |label, size: usize, usage| {
+            let buffer = |label, size: u64, usage| {
                 ctx.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
-                    size: (size * elem).max(16) as u64,
+                    size: size.max(16),
                     usage,
                     mapped_at_creation: false,
                 })
             };
-            let input =
-                buffer("input", items * launch.device_in_stride() + INPUT_SLACK, U::STORAGE | U::COPY_DST);
-            let output = buffer("output", items * launch.device_out_stride(), U::STORAGE);
+            let (in_bytes, in_usage) = ctx.input_bytes(launch, items);
+            let input = buffer("input", in_bytes, in_usage);
+            let output = buffer("output", (items * launch.device_out_stride() * elem) as u64, U::STORAGE);
             let slice = &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
             launch.write_input(&ctx.queue, &input, slice);
-            chunks.push((ctx.bind_group(launch, &params, &input, &output), items));
+            // Where the kernel reads texels, they are copied once, here.
+            let texels = ctx.input_texels(launch.file, launch.precision).map(|format| {
+                let rows = in_bytes.div_ceil(InputTexels::row_bytes(format)) as u32;
+                let t = InputTexels::new(ctx, format, rows);
+                let mut encoder = ctx.device.create_command_encoder(&Default::default());
+                t.copy_from(&mut encoder, &input, in_bytes);
+                ctx.queue.submit([encoder.finish()]);
+                t
+            });
+            let resource = match &texels {
+                Some(t) => wgpu::BindingResource::TextureView(&t.view),
+                None => input.as_entire_binding(),
+            };
+            chunks.push((ctx.bind_group(launch, &params, resource, &output), items));
             buffers.extend([params, input, output]);
+            textures.extend(texels);
         }
         let timestamps = PassTimer::new(ctx, 1);
         ctx.check()?;
-        Ok(Self { pipeline, chunks, _buffers: buffers, timestamps, items: n })
+        Ok(Self { pipeline, chunks, _buffers: buffers, _texels: textures, timestamps, items: n })
     }
 
     /// Items in the batch.

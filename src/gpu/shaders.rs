@@ -152,6 +152,46 @@ fn load2(k: u32) -> vec2<real> {
     return bitcast<vec2<f32>>(vec2<u32>(u32(b & 0xfffffffflu), u32(b >> 32u)));
 }";
 
+/// The width of an input texture, in texels: texel `k` lies at `(k % TEXELS_WIDE, k /
+/// TEXELS_WIDE)`. Within every adapter's 2D limit (WebGPU's least is 8192), and its rows are
+/// whole multiples of the 256 bytes that a copy from a buffer needs.
+pub(crate) const TEXELS_WIDE: u32 = 4096;
+
+/// `load4` (vec4 `k` of the input) and `load2` (aligned pair `k`) as texel fetches, for
+/// adapters that fetch texels faster than they load storage (`context::texel_loads`): texel `k`
+/// of an rgba32float texture holds vec4 `k`, of an rg32float one pair `k`; the host copies the
+/// input buffer's bytes into the texture as they are, and chooses the format by which of the
+/// two a file reads through (`GpuContext::input_texels`).
+fn texel_loads() -> [(&'static str, String); 2] {
+    let at = format!("vec2<u32>(k % {TEXELS_WIDE}u, k / {TEXELS_WIDE}u)");
+    [
+        (
+            LOAD4_LINE,
+            format!(
+                "@group(0) @binding(2) var input_texels4: texture_2d<f32>;\nfn load4(k: u32) -> vec4<real> {{ return textureLoad(input_texels4, {at}, 0); }}"
+            ),
+        ),
+        (
+            LOAD2_LINE,
+            format!(
+                "@group(0) @binding(2) var input_texels2: texture_2d<f32>;\nfn load2(k: u32) -> vec2<real> {{ return textureLoad(input_texels2, {at}, 0).xy; }}"
+            ),
+        ),
+    ]
+}
+
+/// The scalars per texel that a file's kernels read their input through where they read texels
+/// (`texel_loads`): 4 for those that read whole vec4s (`load4`: FK, the Jacobian; the
+/// texture rgba32float, bound as `input_texels4`), 2 for those that read aligned pairs (`load2`:
+/// the dynamics; rg32float, `input_texels2`); `None` for the files that read storage only.
+pub fn input_texel_scalars(file: ShaderFile) -> Option<u32> {
+    match file {
+        ShaderFile::Fk | ShaderFile::Jacobian => Some(4),
+        ShaderFile::Dynamics => Some(2),
+        _ => None,
+    }
+}
+
 /// The line of `io.wgsl` that writes a vec4 of the output, and its replacement that writes it as
 /// two u64, each holding two f32 bit for bit (the low half first, as a little-endian host reads
 /// them back).
@@ -217,11 +257,25 @@ pub(crate) fn baked_accessor(name: &str, ty: &str, entries: &[String]) -> String
 /// constant loops unrolled (`unroll::unroll`), a baked chain's constants read from the source
 /// instead of the uniform, and, where `paired` and in f32, the input's and the output's vec4s
 /// read and written as two u64 and the input's aligned pairs of scalars read as one (it needs
-/// `SHADER_INT64`; see `context::u64_pairs`).
-pub fn source_for(file: ShaderFile, precision: Precision, shape: &Shape, paired: bool) -> String {
+/// `SHADER_INT64`; see `context::u64_pairs`). Where `texels`, in f32 and in a file that reads
+/// its input through them ([`input_texel_scalars`]), the input's vec4s and pairs are read from a
+/// texture instead (`texel_loads`; see `context::texel_loads`), whether or not the output is
+/// paired.
+pub fn source_for(
+    file: ShaderFile,
+    precision: Precision,
+    shape: &Shape,
+    paired: bool,
+    texels: bool,
+) -> String {
     let mut s = source(file, precision);
     if let Some(baked) = &shape.baked {
         s = s.replacen(CHAIN_ACCESSORS, baked, 1).replacen(DYNAMICS_ACCESSOR, baked, 1);
+    }
+    if texels && precision == Precision::F32 && input_texel_scalars(file).is_some() {
+        for (line, fetch) in texel_loads() {
+            s = s.replacen(line, &fetch, 1);
+        }
     }
     if paired && precision == Precision::F32 {
         for (line, pairs) in
