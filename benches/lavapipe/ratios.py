@@ -170,6 +170,20 @@ def main():
                     line += f"{spread([r[key][1] for r in rs if key in r]):<18}"
                 line += f"{best(rs, key):<18}"
             print(line)
+    # Issue 18's goal: lavapipe at least half of the fast path, kernel-only, from 1e4 up.
+    print("\nat least half of the fast path at every batch (the median by timestamps):")
+    for m, _ in mesas:
+        for v, _, _ in variants:
+            rs = runs[(m, v)]
+            kernels = sorted({k for r in rs for k, _ in r}, key=a.kernels.split(",").index)
+            verdict = []
+            for kernel in kernels:
+                medians = [statistics.median(x) for x in (
+                    [r[key][0] for r in rs if key in r and r[key][0] is not None]
+                    for key in sorted({k for r in rs for k in r if k[0] == kernel})) if x]
+                verdict.append(f"{kernel} {'yes' if medians and min(medians) >= 0.5 else 'no'}")
+            name = m if len(variants) == 1 else f"{m}, {v}"
+            print(f"  {name}: {', '.join(verdict)}")
     if a.json:
         with open(a.json, "w") as f:
             json.dump({f"{adapters[m]} | {v}": {"ratios": [{f"{k} {b}": x for (k, b), x in r.items()} for r in rs],
