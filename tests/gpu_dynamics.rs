@@ -45,6 +45,47 @@ fn builtins_at_awkward_sizes() {
     }
 }
 
+/// In f64, the GPU's forward dynamics solves the GPU's own equation of motion, `M q̈ + b = τ`
+/// with `M` from its CRBA and `b = rnea(q, q̇, 0)` from its RNEA, on every built-in: the residual
+/// of each row against the terms it sums (`|τ| + |b| + Σ |M_jk q̈_k|`, whose rounding bounds both
+/// the kernels' and this check's) within 1e-13, some 450 f64 roundings (2.2e-16) of them
+/// (measured ≤ 1.9e-15; the unprojected inertia in place of I^a in the wrench a link shows its
+/// parent gives 2.8e-2). Against the reference's `M` and `b` the same q̈ leaves 2.3e-12 of the
+/// torques on the UR5e: the two `M`s differ by 5e-15 (rounding in two formulations), and random
+/// torques on its light wrist drive q̈ to 2e5 rad/s², which multiplies that difference
+/// (2026-12-22, stop 35).
+#[test]
+fn f64_aba_solves_its_own_crba_and_rnea() {
+    let Some(ctx) = common::gpu::context() else { return };
+    if !common::gpu::has_f64(ctx) {
+        return;
+    }
+    let mut rng = Rng::fresh("gpu_dynamics_own_equation");
+    let g = Vector3::from(STANDARD_GRAVITY);
+    for name in model::builtin::NAMES {
+        let chain = model::load(name, None).unwrap();
+        let (dof, n) = (chain.dof(), 129);
+        let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F64).unwrap();
+        let (q, qd, _, tau) = dynamics::states(&mut rng, &chain, n);
+        let zero = vec![0.0; q.len()];
+        let run = |algo, x: &[f64]| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, x }).unwrap();
+        let (qdd, m, bias) =
+            (run(Algorithm::Aba, &tau), run(Algorithm::Crba, &zero), run(Algorithm::Rnea, &zero));
+        let mut worst = 0.0f64;
+        for i in 0..n {
+            let (m, qdd) = (&m[i * dof * dof..(i + 1) * dof * dof], &qdd[i * dof..(i + 1) * dof]);
+            for j in 0..dof {
+                let terms = (0..dof).map(|k| m[j * dof + k] * qdd[k]);
+                let (sum, size) = terms.fold((0.0, 0.0), |(s, a), x: f64| (s + x, a + x.abs()));
+                let (t, b) = (tau[i * dof + j], bias[i * dof + j]);
+                worst = worst.max((sum + b - t).abs() / (1.0 + t.abs() + b.abs() + size));
+            }
+        }
+        eprintln!("{name}: |M q̈ + b − τ| over the terms in play = {worst:.1e} in f64 (tolerance 1e-13)");
+        assert!(worst <= 1e-13, "{name}: {worst:e}");
+    }
+}
+
 #[test]
 fn random_chains_of_1_to_32_joints() {
     let Some(ctx) = common::gpu::context() else { return };
