@@ -534,6 +534,8 @@ fn adapters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
             d.set_item("driver", a.driver)?;
             d.set_item("shader_f64", a.shader_f64)?;
             d.set_item("timestamp_query", a.timestamp_query)?;
+            d.set_item("u64_pairs", a.u64_pairs)?;
+            d.set_item("texel_loads", a.texel_loads)?;
             d.set_item("max_storage_buffer_binding_size", a.max_storage_buffer_binding_size)?;
             Ok(d)
         })

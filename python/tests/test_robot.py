@@ -324,7 +324,7 @@ def test_two_threads_share_one_robot():
 def test_adapters_and_builtins():
     assert sb.builtins() == ["panda", "ur5e", "iiwa14"]
     for a in sb.adapters():
-        assert {"name", "backend", "shader_f64"} <= set(a)
+        assert {"name", "backend", "shader_f64", "u64_pairs", "texel_loads"} <= set(a)
 
 
 def test_workspace_study_agrees_across_backends():
