@@ -124,34 +124,19 @@ fn bad_batches_are_refused_and_empty_ones_are_empty() {
 
 /// The input read as texels and the u64-paired loads (on lavapipe) give the bits that the
 /// scalar loads give, for RNEA, CRBA and ABA, over items whose rows start at odd and at even
-/// scalars and a batch that ends on a part-filled workgroup: the adapter's own modes, then
-/// without texels, then without pairs. Where the adapter has neither, the calls agree
-/// trivially, so the test says so.
+/// scalars and a batch that ends on a part-filled workgroup (`modes_give_the_plain_bits`).
 #[test]
 fn texels_and_u64_pairs_give_the_scalar_loads_bits() {
     let Some(mut ctx) = common::gpu::new_context() else { return };
-    if !ctx.adapter().u64_pairs && !ctx.adapter().texel_loads {
-        eprintln!("{}: neither texels nor u64 pairs to compare", ctx.adapter().name);
-        return;
-    }
     let mut rng = Rng::fresh("gpu_dynamics_u64_pairs");
     let chain = model::load("panda", None).unwrap();
     let n = 1_000 + rng.below(64);
     let (q, qd, qdd, tau) = dynamics::states(&mut rng, &chain, n);
     let g = Vector3::from(STANDARD_GRAVITY);
-    let run = |ctx: &screwbatch::gpu::GpuContext| {
+    common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx: &screwbatch::gpu::GpuContext| {
         let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F32).unwrap();
         [(Algorithm::Rnea, &qdd), (Algorithm::Crba, &qdd), (Algorithm::Aba, &tau)]
             .map(|(algo, x)| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, x }).unwrap())
-    };
-    let own = run(&ctx);
-    ctx.set_texel_loads(false);
-    let paired = run(&ctx);
-    ctx.set_u64_pairs(false);
-    let plain = run(&ctx);
-    for (a, b) in own.iter().chain(&paired).zip(plain.iter().chain(&plain)) {
-        assert!(a.iter().all(|x| x.is_finite()), "every entry written");
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(a), bits(b));
-    }
+            .to_vec()
+    });
 }

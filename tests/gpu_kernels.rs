@@ -258,37 +258,22 @@ fn batches_larger_than_a_chunk_are_streamed() {
 
 /// The input read as texels and the u64-paired loads and stores (on lavapipe) give the bits
 /// that the vec4 loads and stores give, for FK and every Jacobian frame, at a size that leaves a
-/// part-filled workgroup: the adapter's own modes, then without texels, then without pairs.
-/// Where the adapter has neither, the calls agree trivially, so the test says so.
+/// part-filled workgroup (`modes_give_the_plain_bits`).
 #[test]
 fn texels_and_u64_pairs_give_the_vec4s_bits() {
     let Some(mut ctx) = new_context() else { return };
-    if !ctx.adapter().u64_pairs && !ctx.adapter().texel_loads {
-        eprintln!("{}: neither texels nor u64 pairs to compare", ctx.adapter().name);
-        return;
-    }
     let mut rng = Rng::fresh("gpu_u64_pairs");
     let chain = model::load("panda", None).unwrap();
     let n = 1_000 + rng.below(64);
     let q = batch(&mut rng, &chain, n);
-    let run = |ctx: &GpuContext| {
+    common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx: &GpuContext| {
         let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
         let mut out = vec![gpu::fk(ctx, &gc, &q).unwrap()];
         for frame in Frame::ALL {
             out.push(gpu::jacobian(ctx, &gc, &q, frame).unwrap());
         }
         out
-    };
-    let own = run(&ctx);
-    ctx.set_texel_loads(false);
-    let paired = run(&ctx);
-    ctx.set_u64_pairs(false);
-    let plain = run(&ctx);
-    for (a, b) in own.iter().chain(&paired).zip(plain.iter().chain(&plain)) {
-        assert!(a.iter().all(|x| x.is_finite()), "every entry written");
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(a), bits(b));
-    }
+    });
 }
 
 #[test]

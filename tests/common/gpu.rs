@@ -67,3 +67,26 @@ pub fn has_f64(ctx: &GpuContext) -> bool {
 pub fn rounds_as_written(ctx: &GpuContext) -> bool {
     ctx.adapter().device_type == "Cpu"
 }
+
+/// The read and write modes of the adapter (`AdapterReport::texel_loads`, `u64_pairs`) give the
+/// bits of the plain vec4 and scalar loads and stores: `run`'s results in the adapter's own
+/// modes, then without texels, then without pairs, each against the last, every entry written.
+/// Where the adapter has neither mode, the three calls agree trivially, so this says so and runs
+/// nothing.
+#[allow(dead_code)]
+pub fn modes_give_the_plain_bits<R: AsRef<[f64]>>(ctx: &mut GpuContext, run: impl Fn(&GpuContext) -> Vec<R>) {
+    if !ctx.adapter().u64_pairs && !ctx.adapter().texel_loads {
+        eprintln!("{}: neither texels nor u64 pairs to compare", ctx.adapter().name);
+        return;
+    }
+    let own = run(ctx);
+    ctx.set_texel_loads(false);
+    let paired = run(ctx);
+    ctx.set_u64_pairs(false);
+    let plain = run(ctx);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (a, b) in own.iter().chain(&paired).zip(plain.iter().chain(&plain)) {
+        assert!(a.as_ref().iter().all(|x| x.is_finite()), "every entry written");
+        assert_eq!(bits(a.as_ref()), bits(b.as_ref()));
+    }
+}
