@@ -132,11 +132,16 @@ impl InputTexels {
         u64::from(TEXELS_WIDE) * u64::from(format.block_copy_size(None).unwrap_or(16))
     }
 
+    /// The rows of texels of `format` that hold `bytes`.
+    fn rows(format: wgpu::TextureFormat, bytes: u64) -> u32 {
+        bytes.div_ceil(Self::row_bytes(format)).max(1) as u32
+    }
+
     /// A texture of `format` with the rows that hold `bytes`: one from the context's pool, or
     /// a new one (on lavapipe a new one's memory is fresh pages, faulted in by the first copy,
     /// which is why buffers are pooled too).
     pub(crate) fn take(ctx: &GpuContext, format: wgpu::TextureFormat, bytes: u64) -> Self {
-        let rows = bytes.div_ceil(Self::row_bytes(format)).max(1) as u32;
+        let rows = Self::rows(format, bytes);
         let mut pool = ctx.texel_pool.lock().unwrap();
         if let Some(i) = pool.iter().position(|t| t.format() == format && t.height() >= rows) {
             let texture = pool.swap_remove(i);
@@ -144,7 +149,7 @@ impl InputTexels {
             return Self { texture, view };
         }
         drop(pool);
-        Self::new(ctx, format, rows)
+        Self::new(ctx, format, bytes)
     }
 
     /// Textures back to the context's pool, which keeps the largest few.
@@ -155,8 +160,9 @@ impl InputTexels {
         pool.truncate(4);
     }
 
-    /// A new texture of `format` and `rows` rows.
-    pub(crate) fn new(ctx: &GpuContext, format: wgpu::TextureFormat, rows: u32) -> Self {
+    /// A new texture of `format` with the rows that hold `bytes`.
+    pub(crate) fn new(ctx: &GpuContext, format: wgpu::TextureFormat, bytes: u64) -> Self {
+        let rows = Self::rows(format, bytes);
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("input texels"),
             size: wgpu::Extent3d { width: TEXELS_WIDE, height: rows, depth_or_array_layers: 1 },
@@ -171,11 +177,22 @@ impl InputTexels {
         Self { texture, view }
     }
 
+    /// What a kernel binds as its input: `texels`' view where it reads texels, else `input`.
+    pub(crate) fn binding<'a>(
+        texels: Option<&'a Self>,
+        input: &'a wgpu::Buffer,
+    ) -> wgpu::BindingResource<'a> {
+        match texels {
+            Some(t) => wgpu::BindingResource::TextureView(&t.view),
+            None => input.as_entire_binding(),
+        }
+    }
+
     /// Copies the rows of texels that hold the first `bytes` of `input` (a buffer of whole rows,
     /// [`GpuContext::input_bytes`]) into the texture.
     pub(crate) fn copy_from(&self, encoder: &mut wgpu::CommandEncoder, input: &wgpu::Buffer, bytes: u64) {
         let row = Self::row_bytes(self.texture.format());
-        let rows = (bytes.div_ceil(row).max(1) as u32).min(self.texture.height());
+        let rows = Self::rows(self.texture.format(), bytes).min(self.texture.height());
         encoder.copy_buffer_to_texture(
             wgpu::TexelCopyBufferInfo {
                 buffer: input,
@@ -376,10 +393,7 @@ impl GpuContext {
             write_scalars(&self.queue, &slot.output, &vec![f64::NAN; out_len], launch.precision);
         }
         let out_size = (out_len * launch.precision.size()) as u64;
-        let input = match &slot.texels {
-            Some(t) => wgpu::BindingResource::TextureView(&t.view),
-            None => slot.input.as_entire_binding(),
-        };
+        let input = InputTexels::binding(slot.texels.as_ref(), &slot.input);
         let bind = self.bind_group(launch, &slot.params, input, &slot.output);
         let mut encoder =
             self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(launch.entry) });

@@ -52,17 +52,13 @@ impl ResidentKernel {
             launch.write_input(&ctx.queue, &input, slice);
             // Where the kernel reads texels, they are copied once, here.
             let texels = ctx.input_texels(launch.file, launch.precision).map(|format| {
-                let rows = in_bytes.div_ceil(InputTexels::row_bytes(format)) as u32;
-                let t = InputTexels::new(ctx, format, rows);
+                let t = InputTexels::new(ctx, format, in_bytes);
                 let mut encoder = ctx.device.create_command_encoder(&Default::default());
                 t.copy_from(&mut encoder, &input, in_bytes);
                 ctx.queue.submit([encoder.finish()]);
                 t
             });
-            let resource = match &texels {
-                Some(t) => wgpu::BindingResource::TextureView(&t.view),
-                None => input.as_entire_binding(),
-            };
+            let resource = InputTexels::binding(texels.as_ref(), &input);
             chunks.push((ctx.bind_group(launch, &params, resource, &output), items));
             buffers.extend([params, input, output]);
             textures.extend(texels);
