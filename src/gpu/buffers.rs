@@ -428,6 +428,7 @@ impl GpuContext {
         output: &wgpu::Buffer,
     ) -> wgpu::BindGroup {
         let constants = launch.constants.map_or(&self.dummy, |c| &c.buffer);
+        let texels = matches!(input, wgpu::BindingResource::TextureView(_));
         let resources =
             [params.as_entire_binding(), constants.as_entire_binding(), input, output.as_entire_binding()];
         let entries: Vec<wgpu::BindGroupEntry> = resources
@@ -435,7 +436,6 @@ impl GpuContext {
             .enumerate()
             .map(|(i, resource)| wgpu::BindGroupEntry { binding: i as u32, resource })
             .collect();
-        let texels = self.input_texels(launch.file, launch.precision).is_some();
         self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(launch.entry),
             layout: if texels { &self.texel_layout } else { &self.layout },

@@ -264,27 +264,51 @@ impl GpuContext {
             slot.lock().unwrap().get_or_insert(Error::Gpu(e.to_string()));
         }));
 
-        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+        let binding = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+            ty,
             count: None,
         };
+        let entry = |at, ty| {
+            binding(at, wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None })
+        };
         let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("params, chain, input, output"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, wgpu::BufferBindingType::Uniform),
-                entry(2, storage(true)),
-                entry(3, storage(false)),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("screwbatch"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
+        // The one layout (params, constants, input, output), with the input a storage buffer or,
+        // for kernels that read texels, a texture.
+        let one_layout = |label, input| {
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries: &[
+                    entry(0, wgpu::BufferBindingType::Uniform),
+                    entry(1, wgpu::BufferBindingType::Uniform),
+                    binding(2, input),
+                    entry(3, storage(false)),
+                ],
+            });
+            let pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            (layout, pipeline)
+        };
+        let (layout, pipeline_layout) = one_layout(
+            "params, chain, input, output",
+            wgpu::BindingType::Buffer {
+                ty: storage(true),
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+        );
+        let (texel_layout, texel_pipeline_layout) = one_layout(
+            "params, chain, input texels, output",
+            wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+        );
         let workspace_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("workspace: params, directions, limits, voxels, stats"),
             entries: &[
@@ -305,29 +329,6 @@ impl GpuContext {
             size: 64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
-        });
-        let texel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("params, chain, input texels, output"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, wgpu::BufferBindingType::Uniform),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                entry(3, storage(false)),
-            ],
-        });
-        let texel_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("screwbatch, input texels"),
-            bind_group_layouts: &[Some(&texel_layout)],
-            immediate_size: 0,
         });
         let (u64_pairs, texel_loads) = (report.u64_pairs, report.texel_loads);
         Ok(Self {
