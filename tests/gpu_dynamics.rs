@@ -103,6 +103,18 @@ fn random_chains_of_1_to_32_joints() {
     }
 }
 
+/// q, q̇ and q̈ or τ are put side by side only on their way into the upload, by tasks of 4096
+/// rows (`write_rows`, gpu/buffers.rs) within chunks, here of 5000 items: a batch of more than
+/// two tasks, whose chunk and task boundaries fall apart, against the reference.
+#[test]
+fn rows_put_side_by_side_across_tasks_and_chunks() {
+    let Some(mut ctx) = common::gpu::new_context() else { return };
+    ctx.set_max_chunk_items(Some(5_000));
+    let mut rng = Rng::fresh("gpu_dynamics_side_by_side");
+    let chain = model::load("panda", None).unwrap();
+    check(&ctx, &chain, 2 * 4096 + 1 + rng.below(64), &mut rng, Precision::F32);
+}
+
 #[test]
 fn bad_batches_are_refused_and_empty_ones_are_empty() {
     let Some(ctx) = common::gpu::context() else { return };

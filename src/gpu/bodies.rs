@@ -171,7 +171,7 @@ fn launch<'a>(
         dof: 0,
         iterations: 0,
         seed: 0,
-        input,
+        input: input.into(),
         in_stride: 28,
         out_stride: 18 * (records + 1),
         vec4_rows: false,

@@ -47,6 +47,49 @@ impl Params {
     }
 }
 
+/// A launch's input rows: row i is row i of each part in turn, every part of the same width
+/// (`in_stride` over the parts). One part is the rows as they are; the dynamics' q, q̇ and q̈
+/// or τ are three, put side by side only as they are uploaded ([`write_rows`]), so that no
+/// interleaved copy of the batch is made on the host.
+#[derive(Clone, Copy)]
+pub(crate) struct Input<'a, T> {
+    parts: [&'a [T]; 3],
+    count: usize,
+}
+
+impl<'a, T> Input<'a, T> {
+    /// Rows of `q`, `q̇` and `x` (`q̈` or `τ`) side by side, each as long as the others.
+    pub(crate) fn side_by_side(parts: [&'a [T]; 3]) -> Self {
+        debug_assert!(parts.iter().all(|p| p.len() == parts[0].len()));
+        Input { parts, count: 3 }
+    }
+
+    pub(crate) fn parts(&self) -> &[&'a [T]] {
+        &self.parts[..self.count]
+    }
+
+    /// Scalars in all.
+    pub(crate) fn len(&self) -> usize {
+        self.parts().iter().map(|p| p.len()).sum()
+    }
+
+    /// Rows `first..first + items` of `row` scalars in all.
+    pub(crate) fn rows(&self, first: usize, items: usize, row: usize) -> Self {
+        let width = row / self.count;
+        let mut parts = self.parts;
+        for p in &mut parts[..self.count] {
+            *p = &p[first * width..(first + items) * width];
+        }
+        Input { parts, count: self.count }
+    }
+}
+
+impl<'a, T> From<&'a [T]> for Input<'a, T> {
+    fn from(rows: &'a [T]) -> Self {
+        Input { parts: [rows, &[], &[]], count: 1 }
+    }
+}
+
 /// One kernel over a batch: `input` holds `in_stride` scalars per item, the result
 /// `out_stride`. The host's scalars `T` are converted to the kernel's precision as they are
 /// uploaded and back as they are read (nothing is copied where the two are the same type).
@@ -61,7 +104,7 @@ pub(crate) struct Launch<'a, T: Real = f64> {
     pub iterations: u32,
     /// The seed of a kernel that draws its own random numbers, as `Params::seed`; 0 for the others.
     pub seed: u32,
-    pub input: &'a [T],
+    pub input: Input<'a, T>,
     pub in_stride: usize,
     pub out_stride: usize,
     /// The kernel reads and writes its rows as whole vec4s (`input4`, `output4`, io.wgsl): on
@@ -93,8 +136,14 @@ impl<T: Real> Launch<'_, T> {
         }
     }
 
-    /// Uploads `rows` (whole input rows) into `buffer`, padded as the kernel reads them.
-    pub(crate) fn write_input(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, rows: &[T]) {
+    /// Items in the batch.
+    pub(crate) fn items(&self) -> usize {
+        self.input.len() / self.in_stride.max(1)
+    }
+
+    /// Uploads input rows `first..first + items` into `buffer`, padded as the kernel reads them.
+    pub(crate) fn write_input(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, first: usize, items: usize) {
+        let rows = self.input.rows(first, items, self.in_stride);
         write_rows(queue, buffer, rows, self.in_stride, self.device_in_stride(), self.precision);
     }
 
@@ -309,7 +358,7 @@ impl GpuContext {
     /// Runs `launch` over its whole batch and returns `n × out_stride` results in the host's
     /// scalar type.
     pub(crate) fn run<T: Real>(&self, launch: &Launch<T>) -> Result<Vec<T>> {
-        let n = launch.input.len() / launch.in_stride.max(1);
+        let n = launch.items();
         let mut result = Vec::with_capacity(n * launch.out_stride);
         self.run_with(launch, |rows| match rows.values {
             DeviceValues::F32(v) => read_rows(v, rows.stride, launch.out_stride, &mut result),
@@ -327,7 +376,7 @@ impl GpuContext {
         launch: &Launch<T>,
         mut sink: impl FnMut(DeviceRows),
     ) -> Result<()> {
-        let n = launch.input.len() / launch.in_stride.max(1);
+        let n = launch.items();
         if n == 0 {
             return Ok(());
         }
@@ -384,10 +433,9 @@ impl GpuContext {
         first: usize,
         items: usize,
     ) -> Result<InFlight> {
-        let input = &launch.input[first * launch.in_stride..(first + items) * launch.in_stride];
         let params = launch.params(first, items);
         self.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
-        launch.write_input(&self.queue, &slot.input, input);
+        launch.write_input(&self.queue, &slot.input, first, items);
         let out_len = items * launch.device_out_stride();
         if self.poison_outputs {
             write_scalars(&self.queue, &slot.output, &vec![f64::NAN; out_len], launch.precision);
@@ -557,7 +605,7 @@ impl Constants {
 
 /// Uploads f64 scalars in the kernel's precision.
 pub(crate) fn write_scalars(queue: &wgpu::Queue, buffer: &wgpu::Buffer, data: &[f64], precision: Precision) {
-    write_rows(queue, buffer, data, 1, 1, precision);
+    write_rows(queue, buffer, data.into(), 1, 1, precision);
 }
 
 /// Rows per rayon task when the host converts rows to and from the kernel's precision.
@@ -595,26 +643,31 @@ pub(crate) fn copy_rows<D: Real, T: Real>(values: &[D], stride: usize, row: usiz
 }
 
 /// Uploads rows of `row` host scalars in the kernel's precision, each padded with zeros to
-/// `stride` scalars: converted on every core straight into wgpu's staging memory
-/// (`write_buffer_with`), where a converted copy and then `write_buffer`'s own copy of it were
-/// two passes over fresh pages.
+/// `stride` scalars: converted (and the parts put side by side) on every core straight into
+/// wgpu's staging memory (`write_buffer_with`), where a converted copy and then
+/// `write_buffer`'s own copy of it were two passes over fresh pages.
 fn write_rows<T: Real>(
     queue: &wgpu::Queue,
     buffer: &wgpu::Buffer,
-    data: &[T],
+    input: Input<T>,
     row: usize,
     stride: usize,
     precision: Precision,
 ) {
-    if data.is_empty() {
+    let items = input.len() / row.max(1);
+    if items == 0 {
         return;
     }
-    // The same type, unpadded, and no more than one task's rows: write_buffer's one copy. More
-    // are copied on every core below (write_buffer copies on one).
-    if precision == T::PRECISION && row == stride && data.len() <= row * ROWS_PER_TASK {
+    // One part in the same type, unpadded, and no more than one task's rows: write_buffer's
+    // one copy. More are copied on every core below (write_buffer copies on one).
+    if let [data] = input.parts()
+        && precision == T::PRECISION
+        && row == stride
+        && items <= ROWS_PER_TASK
+    {
         return queue.write_buffer(buffer, 0, bytemuck::cast_slice(data));
     }
-    let bytes = (data.len() / row * stride * precision.size()) as u64;
+    let bytes = (items * stride * precision.size()) as u64;
     // None: wgpu has reported the invalid write to the device's error handler, as write_buffer does.
     let Some(mut view) =
         wgpu::BufferSize::new(bytes).and_then(|size| queue.write_buffer_with(buffer, 0, size))
@@ -624,9 +677,9 @@ fn write_rows<T: Real>(
     let staging = view.slice(..);
     match precision {
         Precision::F32 => {
-            convert_into(staging.into_chunks().0, data, row, stride, |x| (x as f32).to_ne_bytes())
+            convert_into(staging.into_chunks().0, input, row, stride, |x| (x as f32).to_ne_bytes())
         }
-        Precision::F64 => convert_into(staging.into_chunks().0, data, row, stride, f64::to_ne_bytes),
+        Precision::F64 => convert_into(staging.into_chunks().0, input, row, stride, f64::to_ne_bytes),
     }
 }
 
@@ -638,11 +691,11 @@ struct Part<'a, const N: usize>(wgpu::WriteOnly<'a, [[u8; N]]>);
 // Each `Part` comes from `split_at`, so no two overlap.
 unsafe impl<const N: usize> Send for Part<'_, N> {}
 
-/// Each row of `data` into `out` as the bytes of `N`-byte device scalars, zeros past `row`
+/// Each row of `input` into `out` as the bytes of `N`-byte device scalars, zeros past `row`
 /// (staging memory is not zeroed), [`ROWS_PER_TASK`] rows to a rayon task.
 fn convert_into<T: Real, const N: usize>(
     out: wgpu::WriteOnly<[[u8; N]]>,
-    data: &[T],
+    input: Input<T>,
     row: usize,
     stride: usize,
     bytes: impl Fn(f64) -> [u8; N] + Sync,
@@ -654,11 +707,29 @@ fn convert_into<T: Real, const N: usize>(
         rest = tail;
     }
     parts.push(Part(rest));
-    parts.into_par_iter().zip(data.par_chunks(row * ROWS_PER_TASK)).for_each(|(Part(part), data)| {
-        part.write_iter(data.chunks_exact(row).flat_map(|src| {
-            src.iter().map(|x| bytes(x.to_f64())).chain(std::iter::repeat_n([0; N], stride - row))
-        }))
+    let pad = stride - row;
+    parts.into_par_iter().enumerate().for_each(|(t, Part(part))| {
+        let items = part.len() / stride;
+        let rows = input.rows(t * ROWS_PER_TASK, items, row);
+        match rows.parts() {
+            [data] => part.write_iter(data.chunks_exact(row).flat_map(|r| padded(r.iter(), &bytes, pad))),
+            sides => {
+                let width = row / sides.len();
+                part.write_iter((0..items).flat_map(|i| {
+                    padded(sides.iter().flat_map(move |p| &p[i * width..(i + 1) * width]), &bytes, pad)
+                }))
+            }
+        }
     });
+}
+
+/// One row's scalars as device bytes, then `pad` zeros.
+fn padded<'s, T: Real, const N: usize>(
+    row: impl Iterator<Item = &'s T>,
+    bytes: &impl Fn(f64) -> [u8; N],
+    pad: usize,
+) -> impl Iterator<Item = [u8; N]> {
+    row.map(|x| bytes(x.to_f64())).chain(std::iter::repeat_n([0; N], pad))
 }
 
 /// The host's uniform structs against the WGSL structs they fill, member by member, as naga lays

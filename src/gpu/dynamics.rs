@@ -1,12 +1,11 @@
 //! RNEA, CRBA and ABA on the GPU (`shaders/dynamics.wgsl`): one invocation per configuration.
 
 use nalgebra::Vector3;
-use rayon::prelude::*;
 
 use super::Precision;
 use bytemuck::{Pod, Zeroable};
 
-use super::buffers::{Constants, DeviceValues, HostStruct, Launch, copy_rows};
+use super::buffers::{Constants, DeviceValues, HostStruct, Input, Launch, copy_rows};
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
 use super::shaders::{ShaderFile, baked_accessor, constructor, literal, unrolls};
@@ -113,7 +112,7 @@ pub fn run<T: Real>(
 ) -> Result<Vec<T>> {
     let (n, rows) = rows(dynamics, algo, batch)?;
     let mut out = T::zeros(n * algo.out_len(dynamics.chain.dof()));
-    rows_into(ctx, dynamics, algo, &rows, &mut out)?;
+    rows_into(ctx, dynamics, algo, rows, &mut out)?;
     Ok(out)
 }
 
@@ -134,7 +133,7 @@ pub fn run_into<T: Real>(
             message: format!("{} values for {n} rows of {out_len} ({})", out.len(), algo.name()),
         });
     }
-    rows_into(ctx, dynamics, algo, &rows, out)
+    rows_into(ctx, dynamics, algo, rows, out)
 }
 
 /// The batch kept on the device, for timing the kernel alone ([`ResidentKernel`]).
@@ -144,56 +143,30 @@ pub fn resident(
     algo: Algorithm,
     batch: &Batch,
 ) -> Result<ResidentKernel> {
-    match rows(dynamics, algo, batch)?.1 {
-        Rows::Q(q) => ResidentKernel::new(ctx, &launch(dynamics, algo, q)),
-        Rows::F32(r) => ResidentKernel::new(ctx, &launch(dynamics, algo, &r)),
-        Rows::F64(r) => ResidentKernel::new(ctx, &launch(dynamics, algo, &r)),
-    }
+    let (_, input) = rows(dynamics, algo, batch)?;
+    ResidentKernel::new(ctx, &launch(dynamics, algo, input))
 }
 
-/// The batch as the kernel reads it: CRBA's rows of q as the caller holds them (converted on
-/// the way up where the kernel computes in the other type); the others' rows of q, q̇ and q̈ or
-/// τ side by side, interleaved straight into the kernel's precision (one copy, where an f64
-/// interleaving and then its f32 conversion were two).
-enum Rows<'a, T> {
-    Q(&'a [T]),
-    F32(Vec<f32>),
-    F64(Vec<f64>),
-}
-
-/// The checked batch's size, and its [`Rows`].
+/// The checked batch's size, and its rows as the kernel reads them: CRBA's rows of q, the
+/// others' rows of q, q̇ and q̈ or τ side by side, put together (and converted to the kernel's
+/// precision) only as they are uploaded.
 fn rows<'a, T: Real>(
     dynamics: &GpuDynamics,
     algo: Algorithm,
     batch: &Batch<'a, T>,
-) -> Result<(usize, Rows<'a, T>)> {
+) -> Result<(usize, Input<'a, T>)> {
     let chain = &dynamics.chain;
     let n = batch.check(chain, algo)?;
     if algo == Algorithm::Aba && chain.link_inertias().last().is_some_and(|b| b.mass == 0.0) {
         return Err(crate::dynamics::batch::massless(chain));
     }
-    let dof = chain.dof();
     Ok((
         n,
-        match (algo, dynamics.precision) {
-            (Algorithm::Crba, _) => Rows::Q(batch.q),
-            (_, Precision::F32) => Rows::F32(interleaved(batch, n, dof)),
-            (_, Precision::F64) => Rows::F64(interleaved(batch, n, dof)),
+        match algo {
+            Algorithm::Crba => batch.q.into(),
+            _ => Input::side_by_side([batch.q, batch.qd, batch.x]),
         },
     ))
-}
-
-/// Row i: `q_i`, `q̇_i`, then `q̈_i` or `τ_i`, in `D`, on every core.
-fn interleaved<D: Real, T: Real>(batch: &Batch<T>, n: usize, dof: usize) -> Vec<D> {
-    let mut rows = D::zeros(n * 3 * dof);
-    rows.par_chunks_mut(3 * dof).enumerate().for_each(|(i, row)| {
-        for (k, part) in [batch.q, batch.qd, batch.x].iter().enumerate() {
-            for (d, &x) in row[k * dof..(k + 1) * dof].iter_mut().zip(&part[i * dof..(i + 1) * dof]) {
-                *d = D::from_f64(x.to_f64());
-            }
-        }
-    });
-    rows
 }
 
 /// The rows through the kernel, each chunk's results copied from the mapping into its place in
@@ -202,7 +175,7 @@ fn rows_into<T: Real>(
     ctx: &GpuContext,
     dynamics: &GpuDynamics,
     algo: Algorithm,
-    rows: &Rows<T>,
+    input: Input<T>,
     out: &mut [T],
 ) -> Result<()> {
     let dof = dynamics.chain.dof();
@@ -210,15 +183,10 @@ fn rows_into<T: Real>(
     // The device's rows of dof values, each padded to whole vec4s ([`launch`]): one per item,
     // or (CRBA) one per row of M.
     let padded = padded_values(dof);
-    let sink = |r: super::buffers::DeviceRows| match r.values {
+    ctx.run_with(&launch(dynamics, algo, input), |r| match r.values {
         DeviceValues::F32(v) => copy_rows(v, padded, dof, &mut out[r.first * out_len..]),
         DeviceValues::F64(v) => copy_rows(v, padded, dof, &mut out[r.first * out_len..]),
-    };
-    match rows {
-        Rows::Q(q) => ctx.run_with(&launch(dynamics, algo, q), sink),
-        Rows::F32(r) => ctx.run_with(&launch(dynamics, algo, r), sink),
-        Rows::F64(r) => ctx.run_with(&launch(dynamics, algo, r), sink),
-    }
+    })
 }
 
 /// The links of [`dynamics_constants`] as WGSL, for pipelines built for this chain alone
@@ -264,7 +232,7 @@ fn padded_values(dof: usize) -> usize {
 
 /// The kernel's launch: its input rows as they are (read as scalars), its output rows of dof
 /// values (τ, q̈, or each of M's rows) each padded to whole vec4s, as dynamics.wgsl writes them.
-fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]) -> Launch<'a, T> {
+fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, input: Input<'a, T>) -> Launch<'a, T> {
     let dof = dynamics.chain.dof();
     Launch {
         file: ShaderFile::Dynamics,
@@ -274,7 +242,7 @@ fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, rows: &'a [T]
         dof: dof as u32,
         iterations: 0,
         seed: 0,
-        input: rows,
+        input,
         in_stride: if algo == Algorithm::Crba { dof } else { 3 * dof },
         out_stride: algo.out_len(dof) / dof.max(1) * padded_values(dof),
         vec4_rows: false,

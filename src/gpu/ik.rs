@@ -177,7 +177,7 @@ fn launch<'a>(
         dof: n as u32,
         iterations: options.max_iterations,
         seed: seed_word(seed),
-        input,
+        input: input.into(),
         in_stride: 12,
         out_stride: n + 4,
         vec4_rows: false,

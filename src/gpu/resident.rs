@@ -24,7 +24,7 @@ pub struct ResidentKernel {
 impl ResidentKernel {
     pub(crate) fn new<T: crate::layout::Real>(ctx: &GpuContext, launch: &Launch<T>) -> Result<Self> {
         let pipeline = ctx.pipeline_for(launch)?;
-        let n = launch.input.len() / launch.in_stride.max(1);
+        let n = launch.items();
         let elem = launch.precision.size();
         let chunk = ctx.launch_chunk(launch);
         let (mut chunks, mut buffers, mut textures) = (Vec::new(), Vec::new(), Vec::new());
@@ -48,8 +48,7 @@ impl ResidentKernel {
             let (in_bytes, in_usage) = ctx.input_bytes(launch, items);
             let input = buffer("input", in_bytes, in_usage);
             let output = buffer("output", (items * launch.device_out_stride() * elem) as u64, U::STORAGE);
-            let slice = &launch.input[start * launch.in_stride..(start + items) * launch.in_stride];
-            launch.write_input(&ctx.queue, &input, slice);
+            launch.write_input(&ctx.queue, &input, start, items);
             // Where the kernel reads texels, they are copied once, here.
             let texels = ctx.input_texels(launch.file, launch.precision).map(|format| {
                 let t = InputTexels::new(ctx, format, in_bytes);
