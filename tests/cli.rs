@@ -828,7 +828,7 @@ fn precision_is_what_was_asked_for() {
     assert!(diff(&run("cpu", &["--precision", "f64"])) < 1e-14);
     let f32_err = diff(&run("cpu", &["--precision", "f32"]));
     assert!(f32_err > 1e-9 && f32_err < 1e-5, "f32 asked for: {f32_err:e}");
-    if common::gpu::context().is_some_and(|c| common::gpu::has_f64(c)) {
+    if common::gpu::context().is_some_and(common::gpu::has_f64) {
         let gpu = diff(&run("gpu", &[]));
         assert!(gpu < 1e-12, "float64 in, f64 on the GPU by default: {gpu:e}");
     }

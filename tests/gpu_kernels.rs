@@ -25,7 +25,7 @@ const TOL_F64: f64 = 1e-12;
 
 fn precisions() -> Vec<(Precision, f64, f64)> {
     let mut p = vec![(Precision::F32, POSE_TOL_F32, JAC_TOL_F32)];
-    if context().is_some_and(|c| common::gpu::has_f64(c)) {
+    if context().is_some_and(common::gpu::has_f64) {
         p.push((Precision::F64, TOL_F64, TOL_F64));
     }
     p

@@ -58,7 +58,7 @@ impl Kernels for Reference {
                 )
             })
             .collect();
-        let poses: Vec<Pose> = items.iter().map(|(h, _)| h.clone()).collect();
+        let poses: Vec<Pose> = items.iter().map(|(h, _)| *h).collect();
         let j = items.into_iter().flat_map(|(_, j)| j).collect();
         Ok((Poses::from_poses(&poses), Jacobians::new(j, dof)?))
     }

@@ -449,7 +449,7 @@ fn newton(chain: &Chain, plan: &Plan, q: &[f64], target: &nalgebra::Vector3<f64>
 /// damped with λ = 0.05 m so that a singular arm at its boundary takes a bounded step.
 fn towards(j: &nalgebra::DMatrix<f64>, dp: &nalgebra::Vector3<f64>) -> Vec<f64> {
     let jv = j.rows(3, 3);
-    let a = &jv * jv.transpose() + nalgebra::Matrix3::identity() * 0.05f64.powi(2);
+    let a = jv * jv.transpose() + nalgebra::Matrix3::identity() * 0.05f64.powi(2);
     match a.try_inverse() {
         Some(inv) => (jv.transpose() * (inv * dp)).iter().copied().collect(),
         None => vec![0.0; j.ncols()],
