@@ -16,7 +16,8 @@ Two builds (or one build under two environments) against each other: name each w
 NAME=BINARY[,VAR=VALUE...]`, repeated. Every round then runs each variant under each Mesa in
 turn, and the table gives each variant's median and range, then the best of its runs' lavapipe
 figures and that over the best of its fast-path figures (a single run on a shared machine
-misleads by up to 1.5x; the best of five or more has held up).
+misleads by up to 1.5x; the best of five or more has held up), and then lavapipe's host share
+(end to end less the resident submit-and-wait: what a change on the host's side moves).
 
     python3 benches/lavapipe/ratios.py --variant before=/tmp/before/screwbatch \\
         --variant after=target/release/screwbatch --mesa target/mesa-backports --runs 5
@@ -114,6 +115,30 @@ def best(runs, key):
     return f"{max(stamps):.3g} ({100 * max(stamps) / max(fast):.0f}%)"
 
 
+def host_shares(mesas, variants, records, order):
+    """Per variant: lavapipe's end to end less its resident submit-and-wait, the host's share (the
+    conversions, the upload's and the read-back's copies), which a change to the host's side
+    moves and the kernel-only ratios do not show."""
+    print("\nlavapipe's host share (end to end less submit-and-wait), ms, median (range)")
+    for m, _ in mesas:
+        shares = {}
+        for v, _, _ in variants:
+            for recs in records[(m, v)]:
+                for r in recs:
+                    if r["backend"] == "gpu" and r.get("submit_wait_median_s"):
+                        key = (r["kernel"], r["batch"])
+                        ms = 1e3 * (r["median_s"] - r["submit_wait_median_s"])
+                        shares.setdefault(key, {}).setdefault(v, []).append(ms)
+        print(f"{m}:")
+        for key in sorted(shares, key=order):
+            line = f"{key[0]:<10}{key[1]:>9}  "
+            for v, _, _ in variants:
+                xs = shares[key].get(v, [])
+                cell = f"{statistics.median(xs):.3g} ({min(xs):.3g}-{max(xs):.3g})" if xs else "-"
+                line += f"{v + ' ' + cell:<34}"
+            print(line)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--bin", default="target/release/screwbatch")
@@ -170,6 +195,8 @@ def main():
                     line += f"{spread([r[key][1] for r in rs if key in r]):<18}"
                 line += f"{best(rs, key):<18}"
             print(line)
+    if len(variants) > 1:
+        host_shares(mesas, variants, records, order)
     # Issue 18's goal: lavapipe at least half of the fast path, kernel-only, from 1e4 up.
     print("\nat least half of the fast path at every batch (the median by timestamps):")
     for m, _ in mesas:
