@@ -711,25 +711,12 @@ fn convert_into<T: Real, const N: usize>(
     parts.into_par_iter().enumerate().for_each(|(t, Part(part))| {
         let items = part.len() / stride;
         let rows = input.rows(t * ROWS_PER_TASK, items, row);
-        match rows.parts() {
-            [data] => part.write_iter(data.chunks_exact(row).flat_map(|r| padded(r.iter(), &bytes, pad))),
-            sides => {
-                let width = row / sides.len();
-                part.write_iter((0..items).flat_map(|i| {
-                    padded(sides.iter().flat_map(move |p| &p[i * width..(i + 1) * width]), &bytes, pad)
-                }))
-            }
-        }
+        let (sides, width) = (rows.parts(), row / rows.parts().len());
+        part.write_iter((0..items).flat_map(|i| {
+            let scalars = sides.iter().flat_map(move |p| &p[i * width..(i + 1) * width]);
+            scalars.map(|x| bytes(x.to_f64())).chain(std::iter::repeat_n([0; N], pad))
+        }))
     });
-}
-
-/// One row's scalars as device bytes, then `pad` zeros.
-fn padded<'s, T: Real, const N: usize>(
-    row: impl Iterator<Item = &'s T>,
-    bytes: &impl Fn(f64) -> [u8; N],
-    pad: usize,
-) -> impl Iterator<Item = [u8; N]> {
-    row.map(|x| bytes(x.to_f64())).chain(std::iter::repeat_n([0; N], pad))
 }
 
 /// The host's uniform structs against the WGSL structs they fill, member by member, as naga lays
