@@ -5,9 +5,9 @@
 //! The tolerances are those the backends' own tests justify (tests/fast.rs, tests/gpu_*.rs):
 //! f32 poses 5e-6 m, Jacobians 1e-5, RNEA and CRBA 1e-5 relative to each row's largest entry,
 //! forward dynamics in torque space ([`common::dynamics::TOL_F32_ABA`]); f64 1e-10 (the GPU's
-//! f64 sine is its own, `trig64.wgsl`, good to a few ulps). What this file adds is the API's
-//! own layer: the typed batches' layouts (a transposed Jacobian or a pose with `p` in the wrong
-//! column fails by whole units), per-call gravity, and the checks.
+//! f64 sine is its own, `shaders/common/trig.wgsl` in f64, good to a few ulps). What this file
+//! adds is the API's own layer: the typed batches' layouts (a transposed Jacobian or a pose with
+//! `p` in the wrong column fails by whole units), per-call gravity, and the checks.
 
 mod common;
 

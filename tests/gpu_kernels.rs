@@ -295,13 +295,18 @@ fn empty_and_bad_batches() {
 }
 
 /// Our sine and cosine against f64 `std`, beside the driver's own f32 builtins (measured and
-/// printed; the WGSL spec promises 2^-11 absolute for those on [−π, π]).
+/// printed; the WGSL spec promises 2^-11 absolute for those on [−π, π]). Beside the angles of
+/// a joint with limits, those of a continuous joint that has turned many times, up to ±1000
+/// rad (k up to 637 quarter turns, each residue of k mod 4 on both sides of zero; the
+/// reduction's products stay exact there in both precisions).
 #[test]
 fn our_sincos_is_accurate_whatever_the_driver() {
     let Some(ctx) = context() else { return };
     let mut rng = Rng::fresh("gpu_sincos");
     let mut x: Vec<f64> = (0..100_003).map(|_| rng.uniform(-4.0 * PI, 4.0 * PI)).collect();
     x.extend([0.0, 1e-8, PI / 4.0, PI / 2.0, PI, -PI, 2.0 * PI, 3.0 * PI / 4.0]);
+    x.extend((0..4_000).map(|_| rng.uniform(-1000.0, 1000.0)));
+    x.extend((-404..=404).filter(|k: &i32| k.abs() >= 400).map(|k| f64::from(k) * PI / 2.0 + 0.3));
     for (precision, tol, _) in precisions() {
         let out = gpu::kernels::sincos(ctx, precision, &x).unwrap();
         let (mut ours, mut driver) = (0.0f64, 0.0f64);

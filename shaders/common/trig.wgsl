@@ -31,13 +31,17 @@ fn sincos(x: real) -> vec2<real> {
     let c = real(1.0) - real(0.5) * z + z * z * (real(COS_C1) + z * (real(COS_C2) + z * (real(COS_C3)
         + z * (real(COS_C4) + z * (real(COS_C5) + z * real(COS_C6))))));
     // The quadrant picks and signs by select, not by a switch: a branch per lane would make the
-    // rest of the kernel divergent on a SIMD driver such as lavapipe.
-    let quadrant = i32(k) & 3;
-    let odd = (quadrant & 1) == 1;
+    // rest of the kernel divergent on a SIMD driver such as lavapipe. The quadrant is k mod 4 in
+    // `real`, exact for |k| < 2²⁴ (every step is an integer or a power-of-two scaling of one),
+    // not `i32(k) & 3`: WGSL's conversion saturates, and Mesa 25's lavapipe does that one lane at
+    // a time (a convert, two compares and two moves per lane and joint, a fifth of FK's code).
+    // The fast path reads the same quadrant from its rounder's bits (src/fast/lanes/trig.rs).
+    let quadrant = k - real(4.0) * floor(k * real(0.25));
+    let odd = abs(quadrant - real(2.0)) == real(1.0);  // 1 or 3
     let sin_part = select(s, c, odd);
     let cos_part = select(c, s, odd);
-    return vec2<real>(select(sin_part, -sin_part, (quadrant & 2) == 2),
-                      select(cos_part, -cos_part, ((quadrant + 1) & 2) == 2));
+    return vec2<real>(select(sin_part, -sin_part, quadrant >= real(2.0)),  // 2 or 3
+                      select(cos_part, -cos_part, abs(quadrant - real(1.5)) < real(1.0)));  // 1 or 2
 }
 
 // Cephes' atanf in f32, the twin of atan2_upper_one in src/fast/lanes/trig.rs operation for

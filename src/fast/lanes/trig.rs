@@ -30,7 +30,7 @@ const C: [f32; 6] = [
 /// `round`) for `|x| < 2²²`, and `x + ROUNDER` holds that integer in its low mantissa bits.
 const ROUNDER: f32 = 12_582_912.0;
 
-/// `i32(k) & 3` of the shader for `k = shifted − ROUNDER`, read from the bits of `shifted`
+/// The shader's quadrant, `k mod 4` for `k = shifted − ROUNDER`, read from the bits of `shifted`
 /// (whose mantissa is `2²² + k`, and 2²² ≡ 0 mod 4) instead of by a conversion: Rust's
 /// saturating `k as i32` did not vectorise (a compare, a convert and two moves per lane on
 /// AVX-512). Equal for `|k| < 2²²`, that is `|x| < 2²² π/2 ≈ 6.6e6` rad; beyond, where the
@@ -131,7 +131,7 @@ mod tests {
         f64::from(f32::from_bits(x.to_bits() + 1) - x)
     }
 
-    /// The quadrant from the bits is the shader's `i32(round(k)) & 3`, for `k` of either sign,
+    /// The quadrant from the bits is the shader's `round(k) mod 4`, for `k` of either sign,
     /// at and between the integers, up to the range the doc comment states.
     #[test]
     fn quadrant_from_bits_is_the_rounded_integers() {
