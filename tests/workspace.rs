@@ -81,9 +81,32 @@ fn assert_agree(
         a.reduction.near_singular,
         c.reduction.near_singular
     );
-    for (x, y) in a.reduction.bbox_max.iter().zip(&c.reduction.bbox_max) {
-        assert!((x - y).abs() < 5e-6);
+    // The bounds of the reach: `a`'s are the extremes of its own samples (the same f32 tips, to
+    // the bit for the box; the reach is |p| in f32, within a few of its ulps of the f64 norm of
+    // those tips), and within the tips' tolerance of the reference's.
+    let tips = || gs.chunks_exact(cols).map(|s| [s[dof], s[dof + 1], s[dof + 2]]);
+    let norm = |p: [f64; 3]| p.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for k in 0..3 {
+        let lo = tips().map(|p| p[k]).fold(f64::INFINITY, f64::min);
+        let hi = tips().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!((a.reduction.bbox_min[k], a.reduction.bbox_max[k]), (lo, hi), "{what}: box, axis {k}");
+        assert!((a.reduction.bbox_min[k] - c.reduction.bbox_min[k]).abs() < 5e-6, "{what}: box min {k}");
+        assert!((a.reduction.bbox_max[k] - c.reduction.bbox_max[k]).abs() < 5e-6, "{what}: box max {k}");
     }
+    let near = tips().map(norm).fold(f64::INFINITY, f64::min);
+    let far = tips().map(norm).fold(0.0, f64::max);
+    assert!(
+        (a.reduction.reach_min - near).abs() <= 1e-6 * far,
+        "{what}: reach min {} vs {near}",
+        a.reduction.reach_min
+    );
+    assert!(
+        (a.reduction.reach_max - far).abs() <= 1e-6 * far,
+        "{what}: reach max {} vs {far}",
+        a.reduction.reach_max
+    );
+    assert!((a.reduction.reach_min - c.reduction.reach_min).abs() < 5e-6, "{what}: reach min");
+    assert!((a.reduction.reach_max - c.reduction.reach_max).abs() < 5e-6, "{what}: reach max");
     assert!(!a.voxel_table().is_empty() && !c.voxel_table().is_empty());
 }
 
