@@ -70,6 +70,12 @@ fn assert_agree(
         "{what}: {mismatched} voxel counts differ, {near_face} samples near faces"
     );
     assert_eq!(a.reduction.histogram.iter().sum::<u64>(), n);
+    assert_eq!(
+        a.reduction.counts.iter().sum::<u64>() + a.reduction.outside,
+        n,
+        "{what}: every sample counted once"
+    );
+    assert_reduction_agrees(what, a, c, dof);
     // Near-singular counts agree but for samples whose σ_min lies within the f32 tolerance of the
     // threshold (column sigma_min of SAMPLE_TAIL).
     let sigma = dof + SAMPLE_TAIL.iter().position(|c| *c == "sigma_min").unwrap();
@@ -108,6 +114,60 @@ fn assert_agree(
     assert!((a.reduction.reach_min - c.reduction.reach_min).abs() < 5e-6, "{what}: reach min");
     assert!((a.reduction.reach_max - c.reduction.reach_max).abs() < 5e-6, "{what}: reach max");
     assert!(!a.voxel_table().is_empty() && !c.voxel_table().is_empty());
+}
+
+/// The per-voxel measures of `a` against the reference `c`, and its histogram against its own
+/// samples. Each sample's manipulability and inverse condition agree within `MEASURE` (the
+/// measures' column tolerance in [`assert_agree`]), so a voxel's maxima do too, and its
+/// fixed-point sum within that and one unit of truncation per sample. Voxels left out: those
+/// whose counts differ, and those where a reference sample lies within 1e-5 m of a face (a tip
+/// that may have crossed it, into or out of the voxel, with another crossing back).
+fn assert_reduction_agrees(what: &str, a: &workspace::Workspace, c: &workspace::Workspace, dof: usize) {
+    const MEASURE: f64 = 2e-5;
+    let cols = dof + SAMPLE_TAIL.len();
+    let column = |name: &str| dof + SAMPLE_TAIL.iter().position(|c| *c == name).unwrap();
+    let w = column("manipulability");
+    let cs = c.samples.as_ref().unwrap();
+    let (ra, rc) = (&a.reduction, &c.reduction);
+    let mut unsure = vec![false; ra.counts.len()];
+    for s in cs.chunks_exact(cols) {
+        let p = [s[dof], s[dof + 1], s[dof + 2]];
+        if let Some(v) = c.grid.cell(&p).filter(|_| c.grid.face_distance(&p) < 1e-5) {
+            unsure[v] = true;
+        }
+    }
+    let sum = |r: &workspace::Reduction, v: usize| r.sum_fixed[v] as f64 / r.sum_scale;
+    let mut compared = 0;
+    for v in (0..ra.counts.len()).filter(|&v| ra.counts[v] > 0 && ra.counts[v] == rc.counts[v] && !unsure[v])
+    {
+        compared += 1;
+        let (x, y) = (ra.max_manipulability[v], rc.max_manipulability[v]);
+        assert!((x - y).abs() <= MEASURE, "{what}: voxel {v}: maximum manipulability {x} vs {y}");
+        let (x, y) = (ra.max_inverse_condition[v], rc.max_inverse_condition[v]);
+        assert!((x - y).abs() <= MEASURE, "{what}: voxel {v}: maximum inverse condition {x} vs {y}");
+        let (x, y, k) = (sum(ra, v), sum(rc, v), ra.counts[v] as f64);
+        let tol = k * (MEASURE + 1.0 / ra.sum_scale);
+        assert!((x - y).abs() <= tol, "{what}: voxel {v}: manipulability sum {x} vs {y} ({k} samples)");
+    }
+    let occupied = ra.counts.iter().filter(|&&k| k > 0).count();
+    assert!(2 * compared > occupied, "{what}: {compared} of {occupied} voxels compared");
+
+    // The histogram: `a`'s bins are those of its own samples' manipulabilities (checked against
+    // the reference's above), but for a sample within 1e-6 of a bin's edge (in units of bins:
+    // the kernel's f32 division, a few ulps), which may have gone to either side.
+    let bins = ra.histogram.len();
+    let width = ra.hist_max / bins as f64;
+    let (mut own, mut near_edge) = (vec![0u64; bins], 0u64);
+    for s in a.samples.as_ref().unwrap().chunks_exact(cols) {
+        own[ra.bin(s[w])] += 1;
+        let x = s[w] / width;
+        near_edge += u64::from((x - x.round()).abs() < 1e-6 * x.max(1.0));
+    }
+    let moved: u64 = ra.histogram.iter().zip(&own).map(|(x, y)| x.abs_diff(*y)).sum();
+    assert!(
+        moved <= 2 * near_edge,
+        "{what}: histogram: {moved} bin counts differ from its samples', {near_edge} samples near edges"
+    );
 }
 
 const CASES: [(&str, Sampler); 3] =
