@@ -103,43 +103,59 @@ fn roll_sweeps_of_the_builtins_and_a_chain_without_one() {
     assert_eq!(RollSweep::of(&chain).unwrap(), None, "the tool is off the last axis");
 }
 
-/// The sweep is exact: the cells of one swept Panda sample are those of the same sample with
-/// its last coordinate stepped across its whole range (4001 values, the limits included, far
-/// finer than a roll bin), no more and no fewer.
+/// The sweep is exact: the cells of one swept sample (the Panda's, and the reversed wrist's, of
+/// gain −1) are those of the same sample with its last coordinate stepped across its whole range
+/// (4001 values, the limits included, far finer than a roll bin), no more and no fewer.
 #[test]
 fn a_swept_sample_reaches_what_its_last_joint_reaches() {
-    let chain = screwbatch::Chain::builtin("panda").unwrap();
-    let sweep = RollSweep::of(&chain).unwrap().unwrap();
-    let mut rng = common::Rng::fresh("sweep_exact");
-    let grid = screwbatch::kinematics::reach::Grid::around(&chain, 0.05).unwrap();
-    let o = Orientations::parse("192x12").unwrap();
-    for _ in 0..200 {
-        let mut q = rng.configuration(&chain);
-        let key = CapabilityMap::key(&grid, &o, &fk_space(&chain, &q), sweep.arc(q[6]));
-        let swept: BTreeSet<u32> = (0..key.span).map(|k| key.pixel * 12 + (key.roll + k) % 12).collect();
-        let mut stepped = BTreeSet::new();
-        for k in 0..=4000 {
-            q[6] = sweep.lower + (sweep.upper - sweep.lower) * f64::from(k) / 4000.0;
-            let pose = fk_space(&chain, &q);
-            assert_eq!(grid.cell(&[pose.p.x, pose.p.y, pose.p.z]), Some(key.voxel as usize));
-            stepped.insert(o.cell(&pose.r));
+    for (chain, gain) in [(screwbatch::Chain::builtin("panda").unwrap(), 1.0), (reversed_wrist(), -1.0)] {
+        let sweep = RollSweep::of(&chain).unwrap().unwrap();
+        assert_eq!(sweep.gain, gain, "{}", chain.name());
+        let last = chain.dof() - 1;
+        let mut rng = common::Rng::fresh(&format!("sweep_exact {}", chain.name()));
+        let grid = screwbatch::kinematics::reach::Grid::around(&chain, 0.05).unwrap();
+        let o = Orientations::parse("192x12").unwrap();
+        for _ in 0..200 {
+            let mut q = rng.configuration(&chain);
+            let key = CapabilityMap::key(&grid, &o, &fk_space(&chain, &q), sweep.arc(q[last]));
+            let swept: BTreeSet<u32> = (0..key.span).map(|k| key.pixel * 12 + (key.roll + k) % 12).collect();
+            let mut stepped = BTreeSet::new();
+            for k in 0..=4000 {
+                q[last] = sweep.lower + (sweep.upper - sweep.lower) * f64::from(k) / 4000.0;
+                let pose = fk_space(&chain, &q);
+                assert_eq!(grid.cell(&[pose.p.x, pose.p.y, pose.p.z]), Some(key.voxel as usize));
+                stepped.insert(o.cell(&pose.r));
+            }
+            assert_eq!(swept, stepped, "{}: q = {q:?}", chain.name());
         }
-        assert_eq!(swept, stepped, "q = {q:?}");
     }
 }
 
 /// A spherical wrist at a point: Rz(a) Ry(b) Rz(c), with `b` in [0, beta] and the others a full
 /// turn. The tool's `origin` is its offset from the wrist centre, after the last joint.
 fn wrist(beta: f64, origin: &str) -> screwbatch::Chain {
+    wrist_with_last(beta, origin, "0 0 1", (-3.14159, 3.14159))
+}
+
+/// [`wrist`] with the last joint about `axis` within `limits`.
+fn wrist_with_last(beta: f64, origin: &str, axis: &str, limits: (f64, f64)) -> screwbatch::Chain {
+    let (lower, upper) = limits;
     let text = format!(
         r#"<robot name="wrist"><link name="base"/><link name="w"/><link name="a"/><link name="b"/><link name="c"/><link name="tool"/>
         <joint name="at" type="fixed"><parent link="base"/><child link="w"/><origin xyz="0.013 0.007 0.011"/></joint>
         <joint name="j1" type="revolute"><parent link="w"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
         <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/><limit lower="0" upper="{beta}" effort="1" velocity="1"/></joint>
-        <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/><limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+        <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><axis xyz="{axis}"/><limit lower="{lower}" upper="{upper}" effort="1" velocity="1"/></joint>
         <joint name="f" type="fixed"><parent link="c"/><child link="tool"/><origin xyz="{origin}"/></joint></robot>"#
     );
     urdf::chain_from_str(&text, "wrist", None).unwrap()
+}
+
+/// A wrist whose last joint turns the tool backwards about its z (the roll's gain −1) within
+/// limits that are not symmetric, its tool 12 cm out along that axis, so that the tip sweeps
+/// a cap of voxels: the sweep's arc runs from `q − upper` to `q − lower`.
+fn reversed_wrist() -> screwbatch::Chain {
+    wrist_with_last(1.2, "0 0 0.12", "0 0 -1", (-0.7, 1.9))
 }
 
 /// The spherical wrist reaches, in its one voxel, the approach directions of the cap θ ≤ β at
@@ -245,7 +261,8 @@ fn bits_apart(a: &CapabilityMap, b: &CapabilityMap) -> (u64, u64, u64) {
 
 /// The GPU's fused kernel against the fast path on the same samples, at 5 cm and 192 × 12
 /// cells, sizes that no chunk divides: the Panda (its roll sweep) and the UR5e by Sobol, the
-/// PR2's gripper (a prismatic torso, a coupled mimic joint, no sweep) at random. The fast path
+/// PR2's gripper (a prismatic torso, a coupled mimic joint, no sweep) and the reversed wrist (a
+/// sweep of gain −1) at random. The fast path
 /// is the kernel's twin operation for operation (`src/fast/capability.rs`), so where the driver
 /// rounds each f32 operation as written (lavapipe and GL's llvmpipe:
 /// `common::gpu::rounds_as_written`) the maps are the same to the bit: every bit, every count,
@@ -263,12 +280,14 @@ fn the_gpu_map_is_the_fast_paths_to_the_bit_on_the_same_samples() {
     let gripper =
         urdf::chain_from_file(std::path::Path::new(&pr2), Some("r_gripper_l_finger_tip_link")).unwrap();
     assert!(gripper.is_coupled());
+    // Each case with the bits it sets at least, so that the comparison says something.
     let cases = [
-        (screwbatch::Chain::builtin("panda").unwrap(), 300_001, Sampler::Sobol),
-        (screwbatch::Chain::builtin("ur5e").unwrap(), 99_999, Sampler::Sobol),
-        (gripper, 60_013, Sampler::Random),
+        (screwbatch::Chain::builtin("panda").unwrap(), 300_001, Sampler::Sobol, 50_000),
+        (screwbatch::Chain::builtin("ur5e").unwrap(), 99_999, Sampler::Sobol, 50_000),
+        (gripper, 60_013, Sampler::Random, 50_000),
+        (reversed_wrist(), 20_011, Sampler::Random, 1_000),
     ];
-    for (chain, samples, sampler) in cases {
+    for (chain, samples, sampler, bits) in cases {
         let name = chain.name().to_string();
         let seed = common::Rng::fresh(&format!("capability gpu {name}")).next_u64();
         let options = Options { max_samples: samples, sampler, seed, ..Options::new(samples) };
@@ -277,7 +296,7 @@ fn the_gpu_map_is_the_fast_paths_to_the_bit_on_the_same_samples() {
         assert_eq!(gpu.samples(), samples);
         let (differ, set, counts) = bits_apart(&gpu.map, &fast.map);
         eprintln!("{name}: gpu vs fast: {differ} of {set} bits differ, counts by {counts} samples");
-        assert!(set > 50_000, "{name}: {set} bits: too few to compare");
+        assert!(set > bits, "{name}: {set} bits: too few to compare");
         assert_eq!((gpu.map.outside, fast.map.outside, gpu.checkpoints.len()), (0, 0, 3));
         if exact {
             assert_eq!(
