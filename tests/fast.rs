@@ -327,8 +327,11 @@ fn rigid_bodies_midpoint_keeps_energy_and_refuses_bad_runs() {
     let (finals, _) = fast::bodies::simulate(&bodies, &states, &zero, &g, &steps).unwrap();
     let worst = (0..130).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0).fold(0.0, f64::max);
     eprintln!("midpoint f32, 2000 steps: relative energy drift {worst:.2e}");
-    // The GPU's bound (f32 rounding alone, tests/gpu_bodies.rs).
+    // The GPU's bounds (f32 rounding alone, tests/gpu_bodies.rs).
     assert!(worst < 2e-4, "{worst}");
+    let skew = common::bodies::worst_skew(&finals);
+    eprintln!("midpoint f32, 2000 steps: max |RᵀR − 1| {skew:.2e}");
+    assert!(skew < 1e-6, "{skew}");
     let mut bad = states[..3].to_vec();
     bad[2].twist.v.y = f64::NAN;
     let e = fast::bodies::simulate(&bodies[..3], &bad, &zero[..3], &g, &steps).unwrap_err();

@@ -60,6 +60,9 @@ fn gpu_midpoint_keeps_energy_in_f32() {
     // 2000 steps. Before the centre's velocity was carried in the inertial frame and R
     // re-orthonormalised, it drifted 0.15.
     assert!(worst < 2e-4, "{worst}");
+    let skew = bodies::worst_skew(&finals);
+    eprintln!("midpoint f32, 2000 steps: max |RᵀR − 1| {skew:.2e}");
+    assert!(skew < 1e-6, "{skew}");
 }
 
 #[test]

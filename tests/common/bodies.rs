@@ -57,3 +57,11 @@ pub fn worst_error(
     }
     worst
 }
+
+/// The largest |RᵀR − 1| of the states' orientations. The midpoint step's Newton iteration
+/// towards the nearest rotation holds it at f32's rounding of the last step (measured 2e-7 after
+/// 2000 steps on lavapipe); without it the steps' rounding adds up (7e-5 there).
+pub fn worst_skew(states: &[BodyState]) -> f64 {
+    let one = nalgebra::Matrix3::identity();
+    states.iter().map(|s| (s.pose.r.transpose() * s.pose.r - one).amax()).fold(0.0, f64::max)
+}
