@@ -115,7 +115,11 @@ fn step_midpoint(b: Body, s: State, dt: real) -> State {
     let r1 = reorthonormalise(s.h.r * cayley(dt * wbar));
     let rhalf = s.h.r * cayley((0.5 * dt) * wbar);
     let vw1 = s.t.v + dt * (rhalf * b.f * b.inv_m + gravity());
-    return State(Pose(r1, s.h.p + (0.5 * dt) * (s.t.v + vw1)), Twist(m1 * b.inv_j, vw1));
+    // ω = m1 / J divided, not multiplied by 1/J: the next step takes m back as J ω, and 1/J's
+    // rounding, the same every step, would scale m by the same 1 + δ each time, a drift of up to
+    // 2δ of the energy a step (1e-4 after 2000 steps in f32); divided, the roundings do not add
+    // up (5e-6, tests/gpu_bodies.rs).
+    return State(Pose(r1, s.h.p + (0.5 * dt) * (s.t.v + vw1)), Twist(m1 / b.j, vw1));
 }
 
 const LIE_EULER: u32 = 0u;

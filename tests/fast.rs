@@ -328,7 +328,7 @@ fn rigid_bodies_midpoint_keeps_energy_and_refuses_bad_runs() {
     let worst = (0..130).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0).fold(0.0, f64::max);
     eprintln!("midpoint f32, 2000 steps: relative energy drift {worst:.2e}");
     // The GPU's bounds (f32 rounding alone, tests/gpu_bodies.rs).
-    assert!(worst < 2e-4, "{worst}");
+    assert!(worst < 2e-5, "{worst}");
     let skew = common::bodies::worst_skew(&finals);
     eprintln!("midpoint f32, 2000 steps: max |RᵀR − 1| {skew:.2e}");
     assert!(skew < 1e-6, "{skew}");

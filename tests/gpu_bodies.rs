@@ -56,10 +56,11 @@ fn gpu_midpoint_keeps_energy_in_f32() {
     let g = Vector3::zeros();
     let worst = (0..n).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0).fold(0.0, f64::max);
     eprintln!("midpoint f32, 2000 steps: relative energy drift {worst:.2e}");
-    // f32 rounding alone: measured 3e-6 to 5e-5 (worst of 130 bodies, over fresh seeds) after
-    // 2000 steps. Before the centre's velocity was carried in the inertial frame and R
-    // re-orthonormalised, it drifted 0.15.
-    assert!(worst < 2e-4, "{worst}");
+    // f32 rounding alone: measured 1.8e-6 to 6.2e-6 (worst of 130 bodies, twelve seeds) after
+    // 2000 steps. With ω taken as m times a rounded 1/J (its error the same every step), 5e-5 to
+    // 1.6e-4; before the centre's velocity was carried in the inertial frame and R
+    // re-orthonormalised, 0.15.
+    assert!(worst < 2e-5, "{worst}");
     let skew = bodies::worst_skew(&finals);
     eprintln!("midpoint f32, 2000 steps: max |RᵀR − 1| {skew:.2e}");
     assert!(skew < 1e-6, "{skew}");

@@ -290,9 +290,11 @@ fn midpoint_step(b: &Bodies, s: &State, dt: f32) -> State {
     State {
         r: r1,
         p: add(&s.p, &scale(&add(&s.v, &vw1), F::splat(0.5 * dt))),
+        // Divided, not multiplied by 1/J: the next step takes m back as J ω, and 1/J's rounding,
+        // the same every step, would scale m by the same 1 + δ each time (bodies.wgsl).
         w: array(
             #[inline(always)]
-            |a| m1[a] * b.inv_j[a],
+            |a| m1[a] / b.j[a],
         ),
         v: vw1,
     }
