@@ -134,11 +134,11 @@ fn a_swept_sample_reaches_what_its_last_joint_reaches() {
 /// A spherical wrist at a point: Rz(a) Ry(b) Rz(c), with `b` in [0, beta] and the others a full
 /// turn. The tool's `origin` is its offset from the wrist centre, after the last joint.
 fn wrist(beta: f64, origin: &str) -> screwbatch::Chain {
-    wrist_with_last(beta, origin, "0 0 1", (-3.14159, 3.14159))
+    wrist_with_last(beta, origin, "0 0 1", ("-3.14159", "3.14159"))
 }
 
 /// [`wrist`] with the last joint about `axis` within `limits`.
-fn wrist_with_last(beta: f64, origin: &str, axis: &str, limits: (f64, f64)) -> screwbatch::Chain {
+fn wrist_with_last(beta: f64, origin: &str, axis: &str, limits: (&str, &str)) -> screwbatch::Chain {
     let (lower, upper) = limits;
     let text = format!(
         r#"<robot name="wrist"><link name="base"/><link name="w"/><link name="a"/><link name="b"/><link name="c"/><link name="tool"/>
@@ -155,7 +155,7 @@ fn wrist_with_last(beta: f64, origin: &str, axis: &str, limits: (f64, f64)) -> s
 /// limits that are not symmetric, its tool 12 cm out along that axis, so that the tip sweeps
 /// a cap of voxels: the sweep's arc runs from `q − upper` to `q − lower`.
 fn reversed_wrist() -> screwbatch::Chain {
-    wrist_with_last(1.2, "0 0 0.12", "0 0 -1", (-0.7, 1.9))
+    wrist_with_last(1.2, "0 0 0.12", "0 0 -1", ("-0.7", "1.9"))
 }
 
 /// The spherical wrist reaches, in its one voxel, the approach directions of the cap θ ≤ β at
