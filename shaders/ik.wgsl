@@ -3,9 +3,9 @@
 // e = (log(R_t Rᵀ), p_t − p): Δq = Jᵀ (J Jᵀ + λ 1)⁻¹ e, joints held at a limit that the step
 // would push past locked for the step, steps capped at MAX_STEP per joint, then clamped.
 //
-// Input per pair (12): the target pose. The constants (KernelConstants), kept on the device with
-// the chain (GpuChain::extended): the chain's, the tolerances, then per coordinate the limits kept
-// and those the seeds are drawn in.
+// Input per target (12): its pose, read by its params.per_row consecutive pairs (its seeds).
+// The constants (KernelConstants), kept on the device with the chain (GpuChain::extended): the
+// chain's, the tolerances, then per coordinate the limits kept and those the seeds are drawn in.
 // Output (dof + 4): q, converged (0 or 1), the iterations, the position error (m), the
 // orientation error (rad). params.seed: the seed the seeds are drawn from. params.iterations:
 // the most iterations. params.group: 0, or the seeds per target (consecutive pairs), which then
@@ -110,7 +110,9 @@ fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) grou
     let seeds = max(params.group, 1u);
     let stop_at_first = params.group > 0u;
     let slot = item / seeds - (64u * group.x) / seeds;
-    let goal = load_pose_input(12u * item);
+    // The target's row, wherever the chunk starts: the chunk's rows begin at the first item's.
+    let per_row = max(params.per_row, 1u);
+    let goal = load_pose_input(12u * ((params.first + item) / per_row - params.first / per_row));
     let tol_p = constants.tolerances.position;
     let tol_r = constants.tolerances.orientation;
     // The limits from the uniform constants, at offsets the same for every lane: lavapipe loads

@@ -103,16 +103,21 @@ fn gpu_f64_follows_the_reference_seed_by_seed() {
 /// one that `first_converged` makes when every seed runs on, to the bit: seeds that stop early
 /// cannot change it, and seeds of other targets must not stop them. 16 seeds fill a workgroup of
 /// 64 with four targets; 5 leave targets straddling workgroups; 100 span two. A second context
-/// splits the batches into chunks of 999 pairs, which the launch rounds down to whole targets.
+/// splits the batches into chunks of 999 pairs, which the launch rounds down to whole targets
+/// for the best per target (for every pair, a chunk starts inside a target's seeds, which then
+/// read its pose from the chunk's first row); a third into chunks of 50, less than 100 seeds, so
+/// that one target's seeds run in two dispatches and are chosen from across two read-backs.
 #[test]
 fn seeds_that_stop_at_the_first_convergence_choose_as_if_all_ran_on() {
     let Some(shared) = common::gpu::context() else { return };
     let Some(mut chunked) = common::gpu::new_context() else { return };
     chunked.set_max_chunk_items(Some(999));
+    let Some(mut split) = common::gpu::new_context() else { return };
+    split.set_max_chunk_items(Some(50));
     let mut rng = Rng::fresh("gpu_ik_first");
     let chain = model::load("panda", None).unwrap();
     let options = GpuIkOptions::for_precision(Precision::F32);
-    for ctx in [shared, &chunked] {
+    for ctx in [shared, &chunked, &split] {
         let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
         for (n, count) in [(37, 16), (41, 5), (13, 100)] {
             let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();

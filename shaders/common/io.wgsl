@@ -13,9 +13,9 @@ struct Params {
     iterations: u32,  // the most iterations of an iterative kernel (IK); 0 for the others
     group: u32,       // consecutive items that form one group (IK: a target's seeds), or 0
     seed: u32,        // the seed of a kernel that draws its own random numbers (IK), or 0
+    per_row: u32,     // consecutive items that read one input row (IK: a target's seeds); 1 for the others
     pad0: u32,
     pad1: u32,
-    pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

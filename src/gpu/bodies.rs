@@ -176,6 +176,7 @@ fn launch<'a>(
         out_stride: 18 * (records + 1),
         vec4_rows: false,
         group: 0,
+        per_row: 1,
     }
 }
 

@@ -33,7 +33,9 @@ pub(crate) struct Params {
     pub group: u32,
     /// The seed of a kernel that draws its own random numbers (IK's seeds), or 0.
     pub seed: u32,
-    pub pad: [u32; 3],
+    /// Consecutive items that read one input row (IK: a target's seeds); 1 for the others.
+    pub per_row: u32,
+    pub pad: [u32; 2],
 }
 const _: () = assert!(std::mem::size_of::<Params>() == PARAMS_BYTES as usize);
 
@@ -43,7 +45,15 @@ pub(crate) const PARAMS_BYTES: u64 = 32;
 impl Params {
     /// The chunk of `count` items from batch index `first`, for a kernel with no settings.
     pub(crate) fn chunk(first: usize, count: usize) -> Self {
-        Params { count: count as u32, first: first as u32, iterations: 0, group: 0, seed: 0, pad: [0; 3] }
+        Params {
+            count: count as u32,
+            first: first as u32,
+            iterations: 0,
+            group: 0,
+            seed: 0,
+            per_row: 1,
+            pad: [0; 2],
+        }
     }
 }
 
@@ -90,9 +100,10 @@ impl<'a, T> From<&'a [T]> for Input<'a, T> {
     }
 }
 
-/// One kernel over a batch: `input` holds `in_stride` scalars per item, the result
-/// `out_stride`. The host's scalars `T` are converted to the kernel's precision as they are
-/// uploaded and back as they are read (nothing is copied where the two are the same type).
+/// One kernel over a batch: `input` holds `in_stride` scalars per item (per `per_row` items), the
+/// result `out_stride` per item. The host's scalars `T` are converted to the kernel's precision
+/// as they are uploaded and back as they are read (nothing is copied where the two are the same
+/// type).
 pub(crate) struct Launch<'a, T: Real = f64> {
     pub file: ShaderFile,
     pub entry: &'static str,
@@ -113,6 +124,10 @@ pub(crate) struct Launch<'a, T: Real = f64> {
     /// Items that belong together in runs of this many (the IK's seeds of one target), or 0:
     /// the kernel gets it as `Params::group`, and chunks hold whole runs.
     pub group: usize,
+    /// Consecutive items that read one input row (IK: a target's seeds, so that the host does
+    /// not copy the target once per seed), as `Params::per_row`; 1 for the others. Item i reads
+    /// row i / per_row of the batch.
+    pub per_row: usize,
 }
 
 impl<T: Real> Launch<'_, T> {
@@ -132,18 +147,30 @@ impl<T: Real> Launch<'_, T> {
             iterations: self.iterations,
             group: self.group as u32,
             seed: self.seed,
+            per_row: self.per_row as u32,
             ..Params::chunk(first, items)
         }
     }
 
     /// Items in the batch.
     pub(crate) fn items(&self) -> usize {
-        self.input.len() / self.in_stride.max(1)
+        self.input.len() / self.in_stride.max(1) * self.per_row.max(1)
     }
 
-    /// Uploads input rows `first..first + items` into `buffer`, padded as the kernel reads them.
+    /// The input rows that items `first..first + items` read: `(first row, rows)`.
+    pub(crate) fn input_rows(&self, first: usize, items: usize) -> (usize, usize) {
+        let p = self.per_row.max(1);
+        if items == 0 {
+            return (first / p, 0);
+        }
+        (first / p, (first + items - 1) / p - first / p + 1)
+    }
+
+    /// Uploads the input rows of items `first..first + items` into `buffer`, padded as the
+    /// kernel reads them.
     pub(crate) fn write_input(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, first: usize, items: usize) {
-        let rows = self.input.rows(first, items, self.in_stride);
+        let (row, rows) = self.input_rows(first, items);
+        let rows = self.input.rows(row, rows, self.in_stride);
         write_rows(queue, buffer, rows, self.in_stride, self.device_in_stride(), self.precision);
     }
 
@@ -320,7 +347,9 @@ impl GpuContext {
     /// copy source of whole rows of texels.
     pub(crate) fn input_bytes<T: Real>(&self, launch: &Launch<T>, items: usize) -> (u64, wgpu::BufferUsages) {
         use wgpu::BufferUsages as U;
-        let bytes = ((items * launch.device_in_stride() + INPUT_SLACK) * launch.precision.size()) as u64;
+        // The most rows that `items` consecutive items read, wherever they start.
+        let rows = if launch.per_row > 1 { items / launch.per_row + 2 } else { items };
+        let bytes = ((rows * launch.device_in_stride() + INPUT_SLACK) * launch.precision.size()) as u64;
         match self.input_texels(launch.file, launch.precision) {
             Some(format) => {
                 (bytes.next_multiple_of(InputTexels::row_bytes(format)), U::COPY_SRC | U::COPY_DST)
@@ -829,9 +858,9 @@ pub(crate) mod layout_tests {
             ("iterations", offset_of!(Params, iterations)),
             ("group", offset_of!(Params, group)),
             ("seed", offset_of!(Params, seed)),
+            ("per_row", offset_of!(Params, per_row)),
             ("pad0", offset_of!(Params, pad)),
             ("pad1", offset_of!(Params, pad) + 4),
-            ("pad2", offset_of!(Params, pad) + 8),
         ];
         let host: Vec<(String, u32)> = host.iter().map(|&(n, o)| (n.to_string(), o as u32)).collect();
         assert_eq!(members, host);

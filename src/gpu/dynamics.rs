@@ -247,6 +247,7 @@ fn launch<'a, T: Real>(dynamics: &'a GpuDynamics, algo: Algorithm, input: Input<
         out_stride: algo.out_len(dof) / dof.max(1) * padded_values(dof),
         vec4_rows: false,
         group: 0,
+        per_row: 1,
     }
 }
 

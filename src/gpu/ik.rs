@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use super::Precision;
 use bytemuck::{Pod, Zeroable};
 
-use super::buffers::{Constants, HostStruct, Launch};
+use super::buffers::{Constants, DeviceValues, HostStruct, Launch, copy_rows};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use super::resident::ResidentKernel;
@@ -52,39 +52,39 @@ pub fn solve_all(
     seed: u64,
     options: &GpuIkOptions,
 ) -> Result<Vec<IkSolution>> {
-    solve_pairs(ctx, chain, targets, count, seed, options, false)
+    let (input, constants) = prepare(ctx, chain, targets, options)?;
+    if count == 0 {
+        return Ok(Vec::new());
+    }
+    let out = ctx.run(&launch(chain, &constants, &input, count, seed, options, false))?;
+    let (n, clamp) = (chain.chain().dof(), Clamp::of(chain.chain()));
+    Ok(out.par_chunks_exact(n + 4).map(|x| pair(x, clamp.q(&x[..n]))).collect())
 }
 
-/// The pairs of [`solve_all`]; with `stop_at_first`, a target's seeds within one workgroup stop
-/// once one of them has converged, at as many iterations as it took (the others keep the error
-/// they had then).
-fn solve_pairs(
-    ctx: &GpuContext,
-    chain: &GpuChain,
-    targets: &[Pose],
-    count: usize,
-    seed: u64,
-    options: &GpuIkOptions,
-    stop_at_first: bool,
-) -> Result<Vec<IkSolution>> {
-    let n = chain.chain().dof();
-    let (input, constants) = prepare(ctx, chain, targets, count, options)?;
-    let out = ctx.run(&launch(chain, &constants, &input, count, seed, options, stop_at_first))?;
-    let (lower, upper): (Vec<f64>, Vec<f64>) = chain.chain().bounds().into_iter().unzip();
-    // The limits went to the device rounded to its precision: clamp to the f64 ones.
-    let clamp = |x: &[f64]| -> Vec<f64> {
-        x.iter().zip(lower.iter().zip(&upper)).map(|(v, (l, u))| v.clamp(*l, *u)).collect()
-    };
-    Ok(out
-        .par_chunks_exact(n + 4)
-        .map(|x| IkSolution {
-            q: clamp(&x[..n]),
-            converged: x[n] > 0.5,
-            iterations: x[n + 1] as usize,
-            position_error: x[n + 2],
-            orientation_error: x[n + 3],
-        })
-        .collect())
+/// A pair's solution from its row of the kernel's output (q, converged, iterations, the two
+/// errors), with `q` given: the row's clamped, or none while a winner is chosen.
+fn pair(x: &[f64], q: Vec<f64>) -> IkSolution {
+    let n = x.len() - 4;
+    IkSolution {
+        q,
+        converged: x[n] > 0.5,
+        iterations: x[n + 1] as usize,
+        position_error: x[n + 2],
+        orientation_error: x[n + 3],
+    }
+}
+
+/// The limits went to the device rounded to its precision: its q is clamped to the f64 ones.
+struct Clamp(Vec<(f64, f64)>);
+
+impl Clamp {
+    fn of(chain: &Chain) -> Self {
+        Self(chain.bounds())
+    }
+
+    fn q(&self, x: &[f64]) -> Vec<f64> {
+        x.iter().zip(&self.0).map(|(v, (l, u))| v.clamp(*l, *u)).collect()
+    }
 }
 
 /// `IkTolerances` of shaders/ik.wgsl.
@@ -133,15 +133,15 @@ pub(crate) fn ik_constants(
     Ok(host)
 }
 
-/// The kernel's input and constants. Input: per (target, seed) pair, target by target, the
-/// target pose; the kernel draws each seed itself, as [`crate::kinematics::ik::seeds`] does, from
-/// the pair's index and the seed (`Params::seed`). Constants: [`ik_constants`], uploaded once per
-/// chain and tolerances ([`GpuChain::extended`]). Refuses a target that is not finite.
+/// The kernel's input and constants. Input: per target its pose, which its pairs (its seeds, one
+/// after another) read (`Launch::per_row`); the kernel draws each seed itself, as
+/// [`crate::kinematics::ik::seeds`] does, from the pair's index and the seed (`Params::seed`).
+/// Constants: [`ik_constants`], uploaded once per chain and tolerances
+/// ([`GpuChain::extended`]). Refuses a target that is not finite.
 fn prepare(
     ctx: &GpuContext,
     chain: &GpuChain,
     targets: &[Pose],
-    count: usize,
     options: &GpuIkOptions,
 ) -> Result<(Vec<f64>, Arc<Constants>)> {
     let c = chain.chain();
@@ -149,16 +149,13 @@ fn prepare(
     let (tol_p, tol_r) = (options.position_tolerance, options.orientation_tolerance);
     let key = ("ik constants", [tol_p.to_bits(), tol_r.to_bits()]);
     let constants = chain.extended(ctx, key, |host| ik_constants(host, c, options))?;
-    let mut input = Vec::with_capacity(targets.len() * count * 12);
-    for target in targets {
-        let flat = pose_to_flat(target);
-        for _ in 0..count {
-            input.extend_from_slice(&flat);
-        }
-    }
+    let input = targets.iter().flat_map(pose_to_flat).collect();
     Ok((input, constants))
 }
 
+/// The kernel over every (target, seed) pair; with `stop_at_first`, a target's seeds within one
+/// workgroup stop once one of them has converged, at as many iterations as it took (the others
+/// keep the error they had then).
 fn launch<'a>(
     chain: &GpuChain,
     constants: &'a Constants,
@@ -182,6 +179,7 @@ fn launch<'a>(
         out_stride: n + 4,
         vec4_rows: false,
         group: if stop_at_first { count } else { 0 },
+        per_row: count,
     }
 }
 
@@ -196,13 +194,14 @@ pub fn resident(
     options: &GpuIkOptions,
 ) -> Result<ResidentKernel> {
     let count = count.max(1);
-    let (input, constants) = prepare(ctx, chain, targets, count, options)?;
+    let (input, constants) = prepare(ctx, chain, targets, options)?;
     ResidentKernel::new(ctx, &launch(chain, &constants, &input, count, seed, options, true))
 }
 
 /// The best solution per target: seeds stop once one has converged, and of those that converged
 /// in the fewest iterations the one with the smallest error wins ([`first_converged`]), whatever
-/// the order in which the device ran them.
+/// the order in which the device ran them. Each chunk's rows are chosen from as they are read
+/// back: the pairs' rows never make a batch of their own, and only the winners' q a `Vec`.
 pub fn solve_batch(
     ctx: &GpuContext,
     chain: &GpuChain,
@@ -212,8 +211,35 @@ pub fn solve_batch(
     options: &GpuIkOptions,
 ) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
-    let all = solve_pairs(ctx, chain, targets, count, seed, options, true)?;
-    Ok(all.par_chunks(count).map(|runs| first_converged(runs).clone()).collect())
+    let (input, constants) = prepare(ctx, chain, targets, options)?;
+    let (n, clamp) = (chain.chain().dof(), Clamp::of(chain.chain()));
+    let run = count * (n + 4);
+    let choose = |runs: &[f64]| {
+        let pairs: Vec<IkSolution> = runs.chunks_exact(n + 4).map(|x| pair(x, Vec::new())).collect();
+        let best = first_converged(&pairs);
+        let k = pairs.iter().position(|p| std::ptr::eq(p, best)).unwrap_or(0);
+        IkSolution { q: clamp.q(&runs[k * (n + 4)..][..n]), ..best.clone() }
+    };
+    // Chunks hold whole targets (`Launch::group`); what a chunk leaves of a target waits for
+    // the next one all the same.
+    let (mut best, mut rows) = (Vec::with_capacity(targets.len()), Vec::new());
+    ctx.run_with(&launch(chain, &constants, &input, count, seed, options, true), |r| {
+        let start = rows.len();
+        match r.values {
+            DeviceValues::F32(v) => {
+                rows.resize(start + v.len() / r.stride * (n + 4), 0.0);
+                copy_rows(v, r.stride, n + 4, &mut rows[start..]);
+            }
+            DeviceValues::F64(v) => {
+                rows.resize(start + v.len() / r.stride * (n + 4), 0.0);
+                copy_rows(v, r.stride, n + 4, &mut rows[start..]);
+            }
+        }
+        let whole = rows.len() - rows.len() % run;
+        best.par_extend(rows[..whole].par_chunks_exact(run).map(choose));
+        rows.drain(..whole);
+    })?;
+    Ok(best)
 }
 
 #[cfg(test)]

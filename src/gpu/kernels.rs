@@ -194,6 +194,7 @@ impl GpuChain {
             out_stride,
             vec4_rows: true,
             group: 0,
+            per_row: 1,
         }
     }
 }
@@ -298,6 +299,7 @@ fn chainless<'a>(
         out_stride,
         vec4_rows: false,
         group: 0,
+        per_row: 1,
     }
 }
 
