@@ -642,7 +642,7 @@ const ROWS_PER_TASK: usize = 4096;
 
 /// Appends rows of `stride` device scalars `D` to `out` as `T`, each without its padding past
 /// `row`.
-fn read_rows<D: Real, T: Real>(values: &[D], stride: usize, row: usize, out: &mut Vec<T>) {
+pub(crate) fn read_rows<D: Real, T: Real>(values: &[D], stride: usize, row: usize, out: &mut Vec<T>) {
     let start = out.len();
     if D::PRECISION == T::PRECISION && stride == row {
         // The same type, unpadded: one copy from the mapping.

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use super::Precision;
 use bytemuck::{Pod, Zeroable};
 
-use super::buffers::{Constants, DeviceValues, HostStruct, Launch, copy_rows};
+use super::buffers::{Constants, DeviceValues, HostStruct, Launch, read_rows};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use super::resident::ResidentKernel;
@@ -217,23 +217,16 @@ pub fn solve_batch(
     let choose = |runs: &[f64]| {
         let pairs: Vec<IkSolution> = runs.chunks_exact(n + 4).map(|x| pair(x, Vec::new())).collect();
         let best = first_converged(&pairs);
-        let k = pairs.iter().position(|p| std::ptr::eq(p, best)).unwrap_or(0);
+        let k = pairs.iter().position(|p| std::ptr::eq(p, best)).expect("the best is one of the pairs");
         IkSolution { q: clamp.q(&runs[k * (n + 4)..][..n]), ..best.clone() }
     };
     // Chunks hold whole targets (`Launch::group`); what a chunk leaves of a target waits for
     // the next one all the same.
     let (mut best, mut rows) = (Vec::with_capacity(targets.len()), Vec::new());
     ctx.run_with(&launch(chain, &constants, &input, count, seed, options, true), |r| {
-        let start = rows.len();
         match r.values {
-            DeviceValues::F32(v) => {
-                rows.resize(start + v.len() / r.stride * (n + 4), 0.0);
-                copy_rows(v, r.stride, n + 4, &mut rows[start..]);
-            }
-            DeviceValues::F64(v) => {
-                rows.resize(start + v.len() / r.stride * (n + 4), 0.0);
-                copy_rows(v, r.stride, n + 4, &mut rows[start..]);
-            }
+            DeviceValues::F32(v) => read_rows(v, r.stride, n + 4, &mut rows),
+            DeviceValues::F64(v) => read_rows(v, r.stride, n + 4, &mut rows),
         }
         let whole = rows.len() - rows.len() % run;
         best.par_extend(rows[..whole].par_chunks_exact(run).map(choose));
