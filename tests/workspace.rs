@@ -152,9 +152,9 @@ fn assert_reduction_agrees(what: &str, a: &workspace::Workspace, c: &workspace::
     let occupied = ra.counts.iter().filter(|&&k| k > 0).count();
     assert!(2 * compared > occupied, "{what}: {compared} of {occupied} voxels compared");
 
-    // The histogram: `a`'s bins are those of its own samples' manipulabilities (checked against
-    // the reference's above), but for a sample within 1e-6 of a bin's edge (in units of bins:
-    // the kernel's f32 division, a few ulps), which may have gone to either side.
+    // The histogram: `a`'s bins are those of its own samples' manipulabilities (each within
+    // 2e-5 of the reference's, in assert_agree), but for a sample within 1e-6 of a bin's edge
+    // (in units of bins: the kernel's f32 division, a few ulps), which may have gone either way.
     let bins = ra.histogram.len();
     let width = ra.hist_max / bins as f64;
     let (mut own, mut near_edge) = (vec![0u64; bins], 0u64);
