@@ -91,3 +91,33 @@ fn the_arm_angle_ignores_the_base_yaw() {
     }
     assert!(arm_angle(&model::load("ur5e", None).unwrap(), &[0.0; 6]).is_none());
 }
+
+/// The arm angle's value, by the arms' mirror symmetry. At q = 0 the Panda and the iiwa lie in
+/// the base's xz plane, their joints 1, 3, 5, 7 turning about axes in it and 2, 4, 6 about axes
+/// normal to it: so (−q1, q2, −q3, q4, −q5, q6, −q7) is the mirror image of q through that plane,
+/// and its arm angle is −ψ. With q1 = q3 = q5 = q7 = 0 the elbow lies in the plane of the
+/// shoulder–wrist line and the vertical: ψ is 0 or π.
+#[test]
+fn the_arm_angle_is_odd_under_the_mirror_and_0_or_pi_in_the_plane() {
+    let mut rng = Rng::fresh("redundancy_arm_angle_mirror");
+    for name in ["panda", "iiwa14"] {
+        let chain = model::load(name, None).unwrap();
+        let (mut odd, mut planar) = (0, 0);
+        for _ in 0..200 {
+            let q = rng.configuration(&chain);
+            let mirror: Vec<f64> =
+                q.iter().enumerate().map(|(k, &x)| if k % 2 == 0 { -x } else { x }).collect();
+            if let (Some(a), Some(b)) = (arm_angle(&chain, &q), arm_angle(&chain, &mirror)) {
+                assert!((a + b).sin().abs() < 1e-9 && (a + b).cos() > 0.0, "{name}: ψ {a}, mirrored {b}");
+                odd += 1;
+            }
+            let flat: Vec<f64> =
+                q.iter().enumerate().map(|(k, &x)| if k % 2 == 0 { 0.0 } else { x }).collect();
+            if let Some(psi) = arm_angle(&chain, &flat) {
+                assert!(psi.sin().abs() < 1e-9, "{name}: ψ = {psi} in the plane, q = {flat:?}");
+                planar += 1;
+            }
+        }
+        assert!(odd > 150 && planar > 150, "{name}: {odd} mirrored, {planar} planar");
+    }
+}
