@@ -99,6 +99,31 @@ fn gpu_f64_follows_the_reference_seed_by_seed() {
     assert!(gpu_converged.abs_diff(cpu_converged) <= 6, "GPU {gpu_converged} vs CPU {cpu_converged}");
 }
 
+/// The fast path and the GPU, both in f32, are one algorithm written twice: on the same pairs
+/// they take the same steps but where rounding tips an accept/reject decision (the fast path's
+/// lanes and the driver's code round the same operations in other orders), and in f32 that is
+/// often: measured 102 to 120 of 205 pairs alike (nine seeds; lavapipe on Mesa 22.3 and 25.0,
+/// GL's llvmpipe). A fast path without the locking of joints held at a limit gave 22, with the
+/// damping divided by 2 instead of 3 on success 43: the bound, 80, tells those apart.
+#[test]
+fn gpu_f32_and_the_fast_path_step_alike() {
+    let Some(ctx) = common::gpu::context() else { return };
+    let mut rng = Rng::fresh("gpu_ik_fast");
+    let chain = model::load("panda", None).unwrap();
+    let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+    let targets: Vec<_> = (0..41).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+    let seed = rng.next_u64();
+    let gpu = solve_all(ctx, &gc, &targets, 5, seed, &GpuIkOptions::for_precision(Precision::F32)).unwrap();
+    let fast = screwbatch::fast::ik::solve_all(&chain, &targets, 5, seed, &IkOptions::f32()).unwrap();
+    let same = gpu
+        .iter()
+        .zip(&fast)
+        .filter(|(g, f)| g.iterations == f.iterations && common::max_abs_diff(&g.q, &f.q) < 1e-4)
+        .count();
+    eprintln!("{same}/{} pairs step for step alike, GPU f32 and the fast path", gpu.len());
+    assert!(same >= 80, "{same}/{}", gpu.len());
+}
+
 /// For the best per target, a target's seeds stop once one has converged. The choice must be the
 /// one that `first_converged` makes when every seed runs on, to the bit: seeds that stop early
 /// cannot change it, and seeds of other targets must not stop them. 16 seeds fill a workgroup of
