@@ -59,18 +59,30 @@ fn gpu_solutions_reach_their_targets() {
     }
 }
 
+/// `n` Panda targets from random configurations (drawn from the test's `name`), the seed of
+/// their seeds, and the GPU's solution of every (target, seed) pair, 5 seeds each, in `precision`.
+fn panda_pairs(
+    ctx: &screwbatch::gpu::GpuContext,
+    name: &str,
+    precision: Precision,
+    n: usize,
+) -> (screwbatch::Chain, Vec<screwbatch::lie::Pose>, u64, Vec<screwbatch::kinematics::ik::IkSolution>) {
+    let mut rng = Rng::fresh(name);
+    let chain = model::load("panda", None).unwrap();
+    let gc = GpuChain::new(ctx, &chain, precision).unwrap();
+    let targets: Vec<_> = (0..n).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+    let seed = rng.next_u64();
+    let all = solve_all(ctx, &gc, &targets, 5, seed, &GpuIkOptions::for_precision(precision)).unwrap();
+    (chain, targets, seed, all)
+}
+
 #[test]
 fn gpu_f64_follows_the_reference_seed_by_seed() {
     let Some(ctx) = common::gpu::context() else { return };
     if !common::gpu::has_f64(ctx) {
         return;
     }
-    let mut rng = Rng::fresh("gpu_ik_f64");
-    let chain = model::load("panda", None).unwrap();
-    let gc = GpuChain::new(ctx, &chain, Precision::F64).unwrap();
-    let targets: Vec<_> = (0..13).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
-    let seed = rng.next_u64();
-    let all = solve_all(ctx, &gc, &targets, 5, seed, &GpuIkOptions::for_precision(Precision::F64)).unwrap();
+    let (chain, targets, seed, all) = panda_pairs(ctx, "gpu_ik_f64", Precision::F64, 13);
     let (mut same, mut gpu_converged, mut cpu_converged) = (0, 0, 0);
     for (t, target) in targets.iter().enumerate() {
         for (k, s) in seeds(&chain, seed, t, 5).unwrap().iter().enumerate() {
@@ -108,12 +120,7 @@ fn gpu_f64_follows_the_reference_seed_by_seed() {
 #[test]
 fn gpu_f32_and_the_fast_path_step_alike() {
     let Some(ctx) = common::gpu::context() else { return };
-    let mut rng = Rng::fresh("gpu_ik_fast");
-    let chain = model::load("panda", None).unwrap();
-    let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
-    let targets: Vec<_> = (0..41).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
-    let seed = rng.next_u64();
-    let gpu = solve_all(ctx, &gc, &targets, 5, seed, &GpuIkOptions::for_precision(Precision::F32)).unwrap();
+    let (chain, targets, seed, gpu) = panda_pairs(ctx, "gpu_ik_fast", Precision::F32, 41);
     let fast = screwbatch::fast::ik::solve_all(&chain, &targets, 5, seed, &IkOptions::f32()).unwrap();
     let same = gpu
         .iter()
