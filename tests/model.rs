@@ -234,6 +234,29 @@ fn missing_empty_or_inverted_limits_are_unlimited() {
     assert!(err.contains("slide") && err.contains("prismatic"), "{err}");
 }
 
+/// Which coordinates live on a circle (`q` and `q + 2π` one state): unlimited revolute ones,
+/// and only where every joint that follows them is revolute, unlimited and turns a whole multiple.
+#[test]
+fn only_unlimited_revolute_coordinates_are_periodic() {
+    assert_eq!(load(&chain3(), None).unwrap().periodic(), [false, true, false]);
+    let unlimited = |j: String| j.replace(r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#, "");
+    let followed = |kind: &str, multiplier: &str, limited: bool| {
+        let mimic = format!(r#"<mimic joint="j1" multiplier="{multiplier}"/>"#);
+        let follower = joint("jm", kind, "b", "c", &mimic);
+        let text = urdf_with(
+            &(joint("j1", "continuous", "a", "b", "")
+                + &if limited { follower } else { unlimited(follower) }
+                + &unlimited(joint("j3", "prismatic", "c", "d", ""))),
+        );
+        load(&text, None).unwrap().periodic()
+    };
+    assert_eq!(followed("continuous", "2", false), [true, false]);
+    assert_eq!(followed("continuous", "-1", false), [true, false]);
+    assert_eq!(followed("continuous", "0.5", false), [false, false], "half a turn of jm per turn of j1");
+    assert_eq!(followed("revolute", "1", true), [false, false], "jm's limits bound j1");
+    assert_eq!(followed("prismatic", "1", false), [false, false], "j1 slides jm");
+}
+
 #[test]
 fn unknown_robot_lists_the_builtins() {
     let err = model::load("nosuchrobot", None).unwrap_err().to_string();

@@ -121,3 +121,76 @@ fn the_arm_angle_is_odd_under_the_mirror_and_0_or_pi_in_the_plane() {
         assert!(odd > 150 && planar > 150, "{name}: {odd} mirrored, {planar} planar");
     }
 }
+
+/// The built-in arm with every revolute joint made continuous: nothing ends its self-motion.
+fn continuous(name: &str) -> screwbatch::Chain {
+    let text =
+        model::builtin::urdf_source(name).unwrap().replace(r#"type="revolute""#, r#"type="continuous""#);
+    let chain = screwbatch::Chain::from_urdf_str(&text, name, model::builtin::default_tip(name)).unwrap();
+    assert!(chain.periodic().iter().all(|&p| p));
+    chain
+}
+
+/// The joint-space distance of two configurations of a continuous arm, the short way round.
+fn round_distance(a: &[f64], b: &[f64]) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    a.iter().zip(b).map(|(x, y)| ((x - y + PI).rem_euclid(TAU) - PI).abs()).fold(0.0, f64::max)
+}
+
+/// Without limits the self-motion of one target is a closed loop, along which the elbow goes
+/// once round the shoulder–wrist line; on the Panda and the iiwa each loop also turns two of the
+/// joints a full turn (24 of 24 tried), so that it closes only on the circle of those joints,
+/// not in ℝ⁷. The continuation must come home and stop there (not walk `max_steps` round and
+/// round, then as far the other way), the study must trace each loop once, and no branch may be
+/// another's loop found again from a solution 2π away.
+#[test]
+fn a_continuous_arms_self_motion_closes_on_itself() {
+    use std::f64::consts::{PI, TAU};
+    let mut rng = Rng::fresh("redundancy_continuous_loops");
+    for name in ["panda", "iiwa14"] {
+        let chain = continuous(name);
+        let options = Options { seed: rng.next_u64(), ..Options::new(200) };
+        let mut turned = 0;
+        for _ in 0..4 {
+            let q0 = rng.configuration(&chain);
+            let target = fk_space(&chain, &q0);
+            let path = redundancy::continuation(&chain, &target, &q0, &options);
+            assert!(path.len() < options.max_steps, "{name}: {} steps, never home", path.len());
+            let (first, last) = (&path[0], &path[path.len() - 1]);
+            assert!(round_distance(first, last) < options.step, "{name}: the loop ends away from its start");
+            turned += usize::from(first.iter().zip(last).any(|(a, b)| (a - b).abs() > PI));
+            // The loop is the whole self-motion: the elbow's angle leaves no gap round the circle.
+            let mut psi: Vec<f64> = path.iter().filter_map(|q| arm_angle(&chain, q)).collect();
+            psi.sort_by(f64::total_cmp);
+            let gap = (psi.windows(2).map(|w| w[1] - w[0])).fold(psi[0] + TAU - psi[psi.len() - 1], f64::max);
+            assert!(gap < 0.1, "{name}: the loop's arm angles leave a gap of {gap} rad");
+            for (k, q) in path.iter().enumerate() {
+                let e = pose_error(&fk_space(&chain, q), &target);
+                assert!(e.norm() < 1e-9, "{name}: step {k} misses the target by {e}");
+            }
+            // And the study through the batched API: its branches are distinct loops.
+            let robot = Robot::new(&chain, &Backend::Reference).unwrap();
+            let study = redundancy::run(&robot, &target, &options).unwrap();
+            let paths: Vec<Vec<&Vec<f64>>> = (0..study.branches)
+                .map(|b| study.samples.iter().filter(|s| s.branch == b).map(|s| &s.q).collect())
+                .collect();
+            for (a, pa) in paths.iter().enumerate() {
+                assert!(pa.len() < options.max_steps, "{name}: branch {a} has {} samples", pa.len());
+                for (b, pb) in paths.iter().enumerate().skip(a + 1) {
+                    let near = pb.iter().map(|q| round_distance(q, pa[0])).fold(f64::INFINITY, f64::min);
+                    assert!(
+                        near > options.branch_radius,
+                        "{name}: branches {a} and {b} are one loop ({near} rad apart)"
+                    );
+                }
+            }
+            eprintln!(
+                "{name}: a loop of {} steps; the study: {} branches, {} samples",
+                path.len(),
+                study.branches,
+                study.samples.len()
+            );
+        }
+        assert!(turned > 0, "{name}: no loop turned a joint round, so nothing tested the wrap");
+    }
+}

@@ -364,6 +364,30 @@ impl Chain {
             .collect()
     }
 
+    /// Per coordinate, whether it lives on a circle: `q` and `q + 2π` in it are the same state of
+    /// the arm. So is a revolute coordinate with no limits (its own or a mimic's, [`Chain::bounds`])
+    /// whose every joint on the chain is revolute and turns by a whole multiple of it. A limited
+    /// one is not, however wide its range: a turn further is nearer a limit (a cable's wind).
+    ///
+    /// ```
+    /// let text = screwbatch::model::builtin::urdf_source("panda").unwrap()
+    ///     .replace(r#"name="panda_joint1" type="revolute""#, r#"name="panda_joint1" type="continuous""#);
+    /// let panda = screwbatch::Chain::from_urdf_str(&text, "panda", Some("panda_hand"))?;
+    /// assert_eq!(panda.periodic(), [true, false, false, false, false, false, false]);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn periodic(&self) -> Vec<bool> {
+        let mut periodic: Vec<bool> = (self.joints.iter().zip(self.bounds()))
+            .map(|(j, (lower, upper))| j.kind == JointKind::Revolute && lower <= -1e30 && upper >= 1e30)
+            .collect();
+        for (j, c) in self.chain_joints.iter().zip(&self.coupling) {
+            if j.kind != JointKind::Revolute || c.multiplier.fract() != 0.0 {
+                periodic[c.coordinate] = false;
+            }
+        }
+        periodic
+    }
+
     /// The joint values `θ_i = a_i q[c_i]` of one configuration: `q` itself when nothing is
     /// coupled.
     ///

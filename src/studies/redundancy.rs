@@ -133,6 +133,7 @@ fn walk(chain: &Chain, target: &Pose, q0: &[f64], sense: f64, options: &Options)
     let mut path = vec![q0.to_vec()];
     let mut dir = DVector::from_element(n, sense);
     let mut q = q0.to_vec();
+    let periodic = chain.periodic();
     for k in 0..options.max_steps {
         let Some(d) = null_direction(chain, &q, &dir) else { break };
         dir = d;
@@ -144,8 +145,7 @@ fn walk(chain: &Chain, target: &Pose, q0: &[f64], sense: f64, options: &Options)
         }
         q = corrected.q;
         path.push(q.clone());
-        let home = q.iter().zip(q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        if k > 10 && home < options.step {
+        if k > 10 && distance(&periodic, &q, q0) < options.step {
             return (path, true); // the branch is a loop
         }
     }
@@ -165,8 +165,18 @@ pub fn continuation(chain: &Chain, target: &Pose, q0: &[f64], options: &Options)
     behind.into_iter().rev().chain(ahead.into_iter().skip(1)).collect()
 }
 
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+/// The largest joint-space difference of two configurations, each coordinate on a circle
+/// ([`Chain::periodic`]) taken the short way round: a self-motion that turns a continuous joint
+/// once comes back to where it started.
+fn distance(periodic: &[bool], a: &[f64], b: &[f64]) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    (a.iter().zip(b).zip(periodic))
+        .map(
+            |((x, y), &circle)| {
+                if circle { ((x - y + PI).rem_euclid(TAU) - PI).abs() } else { (x - y).abs() }
+            },
+        )
+        .fold(0.0, f64::max)
 }
 
 /// Branches by continuation: trace the self-motion from a solution no branch holds yet; every
@@ -180,6 +190,7 @@ pub fn traced_branches(
 ) -> (Vec<usize>, Vec<Vec<Vec<f64>>>) {
     let mut label = vec![usize::MAX; solutions.len()];
     let mut paths = Vec::new();
+    let periodic = chain.periodic();
     while let Some(start) = label.iter().position(|&l| l == usize::MAX) {
         let path = continuation(chain, target, &solutions[start], options);
         let b = paths.len();
@@ -188,7 +199,7 @@ pub fn traced_branches(
             .into_par_iter()
             .filter(|&i| {
                 label[i] == usize::MAX
-                    && path.iter().any(|p| distance(p, &solutions[i]) < options.branch_radius)
+                    && path.iter().any(|p| distance(&periodic, p, &solutions[i]) < options.branch_radius)
             })
             .collect();
         for i in near {
