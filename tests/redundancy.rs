@@ -194,3 +194,39 @@ fn a_continuous_arms_self_motion_closes_on_itself() {
         assert!(turned > 0, "{name}: no loop turned a joint round, so nothing tested the wrap");
     }
 }
+
+/// The arm angle's zero and sense: ψ turns the elbow right-handed about the line from the
+/// shoulder to the wrist, from the half-plane on the side of the base's +z. So turning the
+/// elbow's offset from that line back by ψ about it (Rodrigues, not the atan2 of `arm_angle`)
+/// lands it on that half-plane; and the Panda's ready pose, elbow up, has ψ = 0.
+#[test]
+fn the_arm_angle_turns_right_handed_about_the_shoulder_wrist_line() {
+    use nalgebra::{Rotation3, Unit, Vector3};
+    let mut rng = Rng::fresh("redundancy_arm_angle_sense");
+    for name in ["panda", "iiwa14"] {
+        let chain = model::load(name, None).unwrap();
+        let mut checked = 0;
+        for _ in 0..200 {
+            let q = rng.configuration(&chain);
+            let Some(psi) = arm_angle(&chain, &q) else { continue };
+            let links = screwbatch::kinematics::fk_links(&chain, &q);
+            let (s, e, w) = (links[1].p, links[3].p, links[5].p);
+            let u = Unit::new_normalize(w - s);
+            let back = Rotation3::from_axis_angle(&u, -psi) * (e - s);
+            let (off_line, up) = (back - u.into_inner() * back.dot(&u), Vector3::z() - u.into_inner() * u.z);
+            if off_line.norm() < 1e-3 || up.norm() < 1e-3 {
+                continue; // the angle is ill-conditioned there
+            }
+            let miss = (off_line.normalize() - up.normalize()).norm();
+            assert!(
+                miss < 1e-9,
+                "{name}: ψ = {psi}: turned back by ψ the elbow is {miss} off the +z half-plane"
+            );
+            checked += 1;
+        }
+        assert!(checked > 150, "{name}: {checked} checked");
+    }
+    let panda = model::load("panda", None).unwrap();
+    let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+    assert!(arm_angle(&panda, &ready).unwrap().abs() < 1e-9);
+}

@@ -17,7 +17,8 @@ use crate::model::Chain;
 
 /// The arm (elbow) angle of a 7-joint arm with shoulder, elbow and wrist at joints 2, 4 and 6
 /// (the Panda, the iiwa): the angle about the shoulder–wrist line from the plane through that
-/// line and the base's z axis to the plane of the elbow. `None` for other chains, or when the
+/// line and the base's z axis (its half on the side of +z) to the plane of the elbow,
+/// right-handed about the line from shoulder to wrist. `None` for other chains, or when the
 /// shoulder–wrist line is vertical or the elbow on it.
 pub fn arm_angle(chain: &Chain, q: &[f64]) -> Option<f64> {
     if chain.dof() != 7 {
