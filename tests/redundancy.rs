@@ -230,3 +230,20 @@ fn the_arm_angle_turns_right_handed_about_the_shoulder_wrist_line() {
     let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
     assert!(arm_angle(&panda, &ready).unwrap().abs() < 1e-9);
 }
+
+/// The limit margin counts the limits of the mimic joints a coordinate drives: the Panda to its
+/// right finger, whose joint follows the left finger's coordinate, with the right finger's range
+/// halved to [0, 0.02] m: at 0.015 m the margin is the right finger's 0.005, not the left's
+/// 0.015; an unlimited arm has none.
+#[test]
+fn the_limit_margin_counts_the_mimic_joints_limits() {
+    let text = model::builtin::urdf_source("panda").unwrap();
+    let (at, right) = (text.find(r#"<joint name="panda_finger_joint2""#).unwrap(), r#"upper="0.04""#);
+    let narrowed = format!("{}{}", &text[..at], text[at..].replacen(right, r#"upper="0.02""#, 1));
+    let chain = screwbatch::Chain::from_urdf_str(&narrowed, "panda", Some("panda_rightfinger")).unwrap();
+    let q = [0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0, 0.015];
+    assert!((redundancy::limit_margin(&chain, &q) - 0.005).abs() < 1e-12);
+    let plain = screwbatch::Chain::from_urdf_str(text, "panda", Some("panda_rightfinger")).unwrap();
+    assert!((redundancy::limit_margin(&plain, &q) - 0.015).abs() < 1e-12);
+    assert_eq!(redundancy::limit_margin(&continuous("panda"), &[9.0; 7]), f64::INFINITY);
+}

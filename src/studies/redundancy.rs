@@ -35,11 +35,21 @@ pub fn arm_angle(chain: &Chain, q: &[f64]) -> Option<f64> {
     Some(u.dot(&reference.cross(&elbow)).atan2(reference.dot(&elbow)))
 }
 
-/// The distance to the nearest joint limit (infinite without limits).
+/// The distance in `q` to the nearest joint limit: each coordinate's own and those of the mimic
+/// joints it drives ([`Chain::bounds`]); infinite without limits.
+///
+/// ```
+/// use screwbatch::studies::redundancy::limit_margin;
+/// let panda = screwbatch::Chain::builtin("panda")?;
+/// // Joint 4's limits are [−3.0718, −0.0698]: at −0.1 it is 0.0302 from the upper.
+/// let q = [0.0, 0.0, 0.0, -0.1, 0.0, 1.5, 0.0];
+/// assert!((limit_margin(&panda, &q) - 0.0302).abs() < 1e-12);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
 pub fn limit_margin(chain: &Chain, q: &[f64]) -> f64 {
-    q.iter()
-        .zip(chain.joints())
-        .filter_map(|(x, j)| j.limits.map(|l| (x - l.lower).min(l.upper - x)))
+    let side = |d: f64| if d < 1e29 { d } else { f64::INFINITY }; // ±1e30: no limit on that side
+    (q.iter().zip(chain.bounds()))
+        .map(|(x, (lower, upper))| side(x - lower).min(side(upper - x)))
         .fold(f64::INFINITY, f64::min)
 }
 
