@@ -490,6 +490,10 @@ fn bad_batches_are_refused_by_name_on_every_backend() {
             robot.ik(&robot.fk(&q).unwrap(), &IkRequest { seeds: 0, ..Default::default() }).unwrap_err(),
         );
         assert!(e.contains("seeds = 0") && e.contains("at least one seed"), "{who}: {e}");
+        // 3 targets × 2^31 seeds: past the seeds' 32-bit index, refused before anything is drawn.
+        let many = IkRequest { seeds: 1 << 31, ..Default::default() };
+        let e = message(robot.ik_every_seed(&robot.fk(&q).unwrap(), &many).unwrap_err());
+        assert!(e.contains("3 targets × 2147483648 seeds") && e.contains("would repeat"), "{who}: {e}");
 
         // Empty batches are empty results, not errors.
         let none = Joints::zeros(0, 7);

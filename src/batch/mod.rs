@@ -799,6 +799,7 @@ impl Robot {
                 "inverse kinematics needs at least one seed per target",
             ));
         }
+        crate::kinematics::ik::check_seed_pairs(targets.len() as u64, request.seeds)?;
         targets.check_rigid("targets")?;
         let options = request.options.unwrap_or(match self.precision() {
             Precision::F64 => IkOptions::f64(),

@@ -237,10 +237,30 @@ pub fn first_converged(runs: &[IkSolution]) -> &IkSolution {
 
 pub use crate::sampling::seed_word;
 
+/// The most `(target, seed)` pairs that one stream of seeds tells apart: seed `k` of target `t`
+/// is drawn from the 32-bit index `t · seeds + k`, here and on the GPU (`shaders/ik.wgsl`).
+pub const MAX_SEED_PAIRS: u64 = 1 << 32;
+
+/// Refuses `targets × seeds` past [`MAX_SEED_PAIRS`], where the seeds would repeat.
+pub(crate) fn check_seed_pairs(targets: u64, seeds: usize) -> Result<()> {
+    if targets.saturating_mul(seeds as u64) > MAX_SEED_PAIRS {
+        return Err(Error::parameter(
+            "seeds",
+            seeds,
+            format!(
+                "{targets} targets × {seeds} seeds is past the {MAX_SEED_PAIRS} (target, seed) pairs that \
+                 the seeds' 32-bit index tells apart, after which they would repeat: split the targets"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The seeds of target `t`: `seeds` configurations uniform within the limits, a pure function
 /// of `(seed, t, k)`. The GPU draws the same ones itself (`seed_joint` in `shaders/ik.wgsl`),
 /// in f32 to within its rounding.
-/// A prismatic joint without limits has no range to draw from: an error that names it.
+/// A prismatic joint without limits has no range to draw from: an error that names it. So is a
+/// seed past [`MAX_SEED_PAIRS`], whose index would wrap onto another target's.
 ///
 /// ```
 /// use screwbatch::Chain;
@@ -249,7 +269,9 @@ pub use crate::sampling::seed_word;
 /// let s = seeds(&panda, 7, 0, 4)?;
 /// assert_eq!((s.len(), s[0].len()), (4, 7));
 /// assert_eq!(s, seeds(&panda, 7, 0, 4)?); // a pure function of (seed, target, k)
-/// assert_ne!(s, seeds(&panda, 7, 1, 4)?); // another target, other seeds
+/// // Another target, other seeds: none of target 1's is one of target 0's.
+/// assert!(seeds(&panda, 7, 1, 4)?.iter().all(|x| !s.contains(x)));
+/// assert!(seeds(&panda, 7, 1 << 30, 4).is_err()); // index 2^32: past MAX_SEED_PAIRS
 /// assert!(s.iter().flatten().zip(panda.bounds().iter().cycle()).all(|(x, (lo, hi))| lo <= x && x <= hi));
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
@@ -257,6 +279,7 @@ pub fn seeds(chain: &Chain, seed: u64, target: usize, count: usize) -> Result<Ve
     use crate::sampling::{random_bits, unit};
     let s = seed_word(seed);
     let limits = chain.sampling_limits()?;
+    check_seed_pairs(target as u64 + 1, count)?;
     Ok((0..count)
         .map(|k| {
             let index = (target * count + k) as u32;
