@@ -257,6 +257,19 @@ fn only_unlimited_revolute_coordinates_are_periodic() {
     assert_eq!(followed("prismatic", "1", false), [false, false], "j1 slides jm");
 }
 
+/// A file of two trees (as some exports of a robot and its table are): the chain is cut from
+/// the tip's tree, and a warning names the tree left out.
+#[test]
+fn a_second_tree_is_left_out_with_a_warning() {
+    let text = urdf_with(&(joint("j1", "revolute", "a", "b", "") + &joint("j2", "revolute", "c", "d", "")));
+    let c = load(&text, Some("b")).unwrap();
+    assert_eq!((c.dof(), c.base_link()), (1, "a"));
+    let w = c.warnings().join("\n");
+    assert!(w.contains("2 trees") && w.contains("the trees of 'c' are left out"), "{w}");
+    let single = load(&chain3(), None).unwrap();
+    assert!(single.warnings().iter().all(|w| !w.contains("trees")), "{:?}", single.warnings());
+}
+
 #[test]
 fn unknown_robot_lists_the_builtins() {
     let err = model::load("nosuchrobot", None).unwrap_err().to_string();
