@@ -402,7 +402,8 @@ pub struct Key {
 
 /// The last joint of many arms (a Panda's, a UR's, an iiwa's flange) turns the tool about the
 /// tool's own z axis, through the tool's origin: its body screw is `B_n = (±ẑ, 0)`, so
-/// `T(q) = T(q with θ_n = 0) · Rot_z(±θ_n)` (2.? of the text: `T = … M e^{[B_n] θ_n}`). Its
+/// `T(q) = T(q with θ_n = 0) · Rot_z(±θ_n)` (the body form of (2.3),
+/// `T = M e^{[B_1] θ_1} ··· e^{[B_n] θ_n}` with `B_i = Ad_{M⁻¹} S_i`). Its
 /// coordinate then moves neither the tip's voxel nor its approach pixel, only the roll, by
 /// exactly `gain · Δq` ([`Orientations::pixel_and_roll`]). A sample then reaches the whole arc
 /// of rolls its coordinate's range sweeps: every cell a sample of that coordinate would reach,
@@ -845,7 +846,8 @@ impl CapabilityMap {
     /// map.add(CapabilityMap::key(&grid, &o, &at(0.2, 0.0), (0.0, 0.0))); // voxel 0
     /// let t = map.table();
     /// assert_eq!(t.len(), 2 * CapabilityMap::COLUMNS.len());
-    /// assert_eq!(&t[10..14], &[1.0, 1.0, 0.0, 0.0]); // row 2: voxel 1, at ix = (1, 0, 0)
+    /// // Row 2: voxel 1, at ix = (1, 0, 0), its centre half a voxel in from that corner.
+    /// assert_eq!(&t[10..17], &[1.0, 1.0, 0.0, 0.0, 0.75, 0.25, 0.25]);
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn table(&self) -> Vec<f64> {
