@@ -431,4 +431,12 @@ fn ik_refuses_bad_targets_and_takes_empty_batches() {
     // Every pair of a batch, seed by seed: targets × seeds solutions.
     let t = fk_space(&chain, &[0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.5]);
     assert_eq!(fast::ik::solve_all(&chain, &[t; 3], 5, 7, &IkOptions::f32()).unwrap().len(), 15);
+    // 3 targets × 2^31 seeds: past the seeds' 32-bit index, an error before anything is drawn
+    // (called directly, not only through the batched API).
+    for e in [
+        fast::ik::solve_all(&chain, &[t; 3], 1 << 31, 7, &IkOptions::f32()).unwrap_err(),
+        fast::ik::solve_batch(&chain, &[t; 3], 1 << 31, 7, &IkOptions::f32()).unwrap_err(),
+    ] {
+        assert!(e.to_string().contains("3 targets × 2147483648 seeds"), "{e}");
+    }
 }

@@ -203,5 +203,11 @@ fn the_device_draws_the_seeds_of_the_reference() {
                 assert!(d <= tolerance, "{precision:?} target {t} seed {k}: {d:e}");
             }
         }
+        // 211 targets × 2^25 seeds: past the seeds' 32-bit index, an error before anything is
+        // drawn or uploaded.
+        let e = solve_all(&ctx, &gc, &targets, 1 << 25, seed, &options).unwrap_err();
+        assert!(e.to_string().contains("211 targets × 33554432 seeds"), "{precision:?}: {e}");
+        let e = solve_batch(&ctx, &gc, &targets, 1 << 25, seed, &options).unwrap_err();
+        assert!(e.to_string().contains("would repeat"), "{precision:?}: {e}");
     }
 }

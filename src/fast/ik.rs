@@ -39,7 +39,7 @@ fn solve_pairs(
     options: &IkOptions,
     first_converged: bool,
 ) -> Result<Vec<IkSolution>> {
-    let (fast, limits) = prepare(chain, targets)?;
+    let (fast, limits) = prepare(chain, targets, count)?;
     chain.sampling_limits()?;
     let pairs: Vec<Pair> = targets
         .par_iter()
@@ -72,7 +72,7 @@ pub fn solve_batch(
         let all = solve_pairs(chain, targets, count, seed, options, true)?;
         return Ok(all.par_chunks(count).map(|runs| ik::first_converged(runs).clone()).collect());
     }
-    let (fast, limits) = prepare(chain, targets)?;
+    let (fast, limits) = prepare(chain, targets, count)?;
     chain.sampling_limits()?;
     Ok(targets
         .par_iter()
@@ -92,9 +92,11 @@ pub fn solve_batch(
         .collect())
 }
 
-/// The chain's f32 constants and limits; refuses a target that is not finite.
-fn prepare(chain: &Chain, targets: &[Pose]) -> Result<(FastChain, Limits)> {
+/// The chain's f32 constants and limits; refuses a target that is not finite, and more (target,
+/// seed) pairs than [`ik::MAX_SEED_PAIRS`].
+fn prepare(chain: &Chain, targets: &[Pose], count: usize) -> Result<(FastChain, Limits)> {
     ik::check_targets(targets)?;
+    ik::check_seed_pairs(targets.len() as u64, count)?;
     let exact = chain.bounds();
     let limits = Limits {
         lower: exact.iter().map(|l| l.0 as f32).collect(),

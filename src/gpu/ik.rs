@@ -15,7 +15,7 @@ use super::kernels::GpuChain;
 use super::resident::ResidentKernel;
 use super::shaders::ShaderFile;
 use crate::error::Result;
-use crate::kinematics::ik::{IkSolution, check_targets, first_converged, seed_word};
+use crate::kinematics::ik::{IkSolution, check_seed_pairs, check_targets, first_converged, seed_word};
 use crate::layout::pose_to_flat;
 use crate::lie::Pose;
 use crate::model::Chain;
@@ -52,7 +52,7 @@ pub fn solve_all(
     seed: u64,
     options: &GpuIkOptions,
 ) -> Result<Vec<IkSolution>> {
-    let (input, constants) = prepare(ctx, chain, targets, options)?;
+    let (input, constants) = prepare(ctx, chain, targets, count, options)?;
     if count == 0 {
         return Ok(Vec::new());
     }
@@ -137,15 +137,18 @@ pub(crate) fn ik_constants(
 /// after another) read (`Launch::per_row`); the kernel draws each seed itself, as
 /// [`crate::kinematics::ik::seeds`] does, from the pair's index and the seed (`Params::seed`).
 /// Constants: [`ik_constants`], uploaded once per chain and tolerances
-/// ([`GpuChain::extended`]). Refuses a target that is not finite.
+/// ([`GpuChain::extended`]). Refuses a target that is not finite, and more (target, seed)
+/// pairs than [`crate::kinematics::ik::MAX_SEED_PAIRS`].
 fn prepare(
     ctx: &GpuContext,
     chain: &GpuChain,
     targets: &[Pose],
+    count: usize,
     options: &GpuIkOptions,
 ) -> Result<(Vec<f64>, Arc<Constants>)> {
     let c = chain.chain();
     check_targets(targets)?;
+    check_seed_pairs(targets.len() as u64, count)?;
     let (tol_p, tol_r) = (options.position_tolerance, options.orientation_tolerance);
     let key = ("ik constants", [tol_p.to_bits(), tol_r.to_bits()]);
     let constants = chain.extended(ctx, key, |host| ik_constants(host, c, options))?;
@@ -194,7 +197,7 @@ pub fn resident(
     options: &GpuIkOptions,
 ) -> Result<ResidentKernel> {
     let count = count.max(1);
-    let (input, constants) = prepare(ctx, chain, targets, options)?;
+    let (input, constants) = prepare(ctx, chain, targets, count, options)?;
     ResidentKernel::new(ctx, &launch(chain, &constants, &input, count, seed, options, true))
 }
 
@@ -211,7 +214,7 @@ pub fn solve_batch(
     options: &GpuIkOptions,
 ) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
-    let (input, constants) = prepare(ctx, chain, targets, options)?;
+    let (input, constants) = prepare(ctx, chain, targets, count, options)?;
     let (n, clamp) = (chain.chain().dof(), Clamp::of(chain.chain()));
     let run = count * (n + 4);
     let choose = |runs: &[f64]| {
