@@ -113,6 +113,21 @@ proptest! {
     }
 
     #[test]
+    fn twists_and_wrenches_add_and_scale_as_their_coordinates(
+        a in twist(PI), b in twist(PI), f in wrench(), g in wrench(), s in -3.0..3.0f64,
+    ) {
+        let (x, y) = (a.to_vector(), b.to_vector());
+        prop_assert_eq!((a + b).to_vector(), x + y);
+        prop_assert_eq!((a - b).to_vector(), x - y);
+        prop_assert_eq!((-a).to_vector(), -x);
+        prop_assert_eq!((a * s).to_vector(), x * s);
+        let (x, y) = (f.to_vector(), g.to_vector());
+        prop_assert_eq!((f + g).to_vector(), x + y);
+        prop_assert_eq!((-f).to_vector(), -x);
+        prop_assert_eq!((f * s).to_vector(), x * s);
+    }
+
+    #[test]
     fn momentum_transforms_like_a_wrench(i in inertia(), h in pose(), t in twist(PI)) {
         let moved = i.transformed(&h).momentum(&h.act_twist(&t));
         prop_assert!((moved.to_vector() - h.act_wrench(&i.momentum(&t)).to_vector()).abs().max() < 1e-9);
@@ -135,6 +150,24 @@ fn exp_log_at_edge_angles() {
             // At π the axis sign is free; the rotation angle is not.
             assert_relative_eq!(back.w.norm(), PI, epsilon = 1e-12);
         }
+    }
+}
+
+/// The logarithm of a small turn about x with `p ⊥ x`, against its closed form: the exponential
+/// gives `p = a v + b x̂ × v` (`a = sin θ/θ`, `b = (1 − cos θ)/θ = 2 sin²(θ/2)/θ`, no
+/// cancellation), so `v = (a p − b x̂ × p)/(a² + b²)`. Below the Taylor switch (θ = 0.01) the log
+/// uses the series of `(1 − (θ/2) cot(θ/2))/θ²`: its next term is ~1e-18 of it, so `v` is held to
+/// 1e-15 on either side of the switch (a series term off by its sign moves `v` by ~5e-11).
+#[test]
+fn log_of_a_small_turn_matches_its_closed_form() {
+    let p = Vector3::new(0.0, 1.5, -1.2);
+    for theta in [1e-6f64, 1e-3, 5e-3, 0.0099, 0.0101, 0.02, 0.3] {
+        let (a, b) = (theta.sin() / theta, 2.0 * (0.5 * theta).sin().powi(2) / theta);
+        let want = (p * a - Vector3::x().cross(&p) * b) / (a * a + b * b);
+        let h = Pose::new(so3::exp(&(Vector3::x() * theta)), p);
+        let t = h.log();
+        assert!((t.w - Vector3::x() * theta).norm() < 1e-14 * theta, "θ = {theta}: ω = {:?}", t.w);
+        assert!((t.v - want).abs().max() < 1e-15, "θ = {theta}: {:e}", (t.v - want).abs().max());
     }
 }
 
@@ -226,6 +259,36 @@ fn inertia_rejects_unphysical() {
         Err(InertiaError::MasslessWithInertia)
     ));
     assert!(SpatialInertia::new(0.0, c, Matrix3::zeros()).is_ok());
+}
+
+/// A flat plate lies on the triangle inequality's boundary (`J_zz = J_xx + J_yy` for a lamina):
+/// physical, and accepted however it is turned, its rounding within the check's relative slack.
+#[test]
+fn inertia_accepts_the_triangle_boundary() {
+    let mut rng = common::Rng::fresh("inertia_boundary");
+    for _ in 0..200 {
+        let axis = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+        let r = so3::exp(&(axis * 1.5));
+        let [a, b] = [rng.uniform(0.001, 0.1), rng.uniform(0.001, 0.1)];
+        let body = SpatialInertia::from_second_moments(2.0, Vector3::zeros(), [a, b, 0.0], &r);
+        assert!(body.is_ok(), "a lamina of second moments ({a}, {b}) turned by {axis:?}: {body:?}");
+    }
+    // Just past the boundary is refused: J_zz 1e-6 more than J_xx + J_yy.
+    let past = Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, 0.3 + 1e-6));
+    assert!(matches!(SpatialInertia::new(1.0, Vector3::zeros(), past), Err(InertiaError::Triangle(_))));
+}
+
+/// URDF's `rpy`: fixed-axis roll about x, then pitch about y, then yaw about z,
+/// `R = Rz(y) Ry(p) Rx(r)`, written out by hand.
+#[test]
+fn rpy_is_roll_then_pitch_then_yaw_about_fixed_axes() {
+    let (r, p, y) = (0.3f64, -0.7f64, 1.9f64);
+    let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, r.cos(), -r.sin(), 0.0, r.sin(), r.cos());
+    let ry = Matrix3::new(p.cos(), 0.0, p.sin(), 0.0, 1.0, 0.0, -p.sin(), 0.0, p.cos());
+    let rz = Matrix3::new(y.cos(), -y.sin(), 0.0, y.sin(), y.cos(), 0.0, 0.0, 0.0, 1.0);
+    let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [r, p, y]);
+    assert_relative_eq!(h.r, rz * ry * rx, epsilon = 1e-15);
+    assert_eq!(h.p, Vector3::new(0.1, 0.2, 0.3));
 }
 
 #[test]
