@@ -87,7 +87,7 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
     assert_eq!(poses.shape(), [n, 4, 4], "{who}");
     for (i, qi) in q.rows().enumerate() {
         let want = kinematics::fk_space(chain, qi).to_matrix();
-        let err = (poses.matrix(i) - want).abs().max();
+        let err = common::amax(&(poses.matrix(i) - want));
         assert!(err <= tol.pose, "{who}: fk item {i}: {err:e}");
     }
     for frame in Frame::ALL {
@@ -95,7 +95,7 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
         assert_eq!((p.shape(), j.shape()), ([n, 4, 4], [n, 6, dof]), "{who}");
         assert!(max_abs_diff(p.as_slice(), poses.as_slice()) <= 2.0 * tol.pose, "{who}: {frame:?} poses");
         for (i, qi) in q.rows().enumerate() {
-            let err = (j.item(i) - kinematics::jacobian(chain, qi, frame)).abs().max();
+            let err = common::amax(&(j.item(i) - kinematics::jacobian(chain, qi, frame)));
             assert!(err <= tol.jacobian, "{who}: {frame:?} Jacobian item {i}: {err:e}");
         }
     }
@@ -110,9 +110,10 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
     for i in 0..n {
         let qi = q32.item(i);
         let want = kinematics::fk_space(chain, qi.as_slice()).to_matrix();
-        let err = (poses32.matrix(i) - want).abs().max().max((p32.matrix(i) - want).abs().max());
+        let err = common::amax(&(poses32.matrix(i) - want)).max(common::amax(&(p32.matrix(i) - want)));
         assert!(err <= f32_tol.pose, "{who}: f32 fk item {i}: {err:e}");
-        let err = (j32.item(i) - kinematics::jacobian(chain, qi.as_slice(), Frame::WorldAligned)).abs().max();
+        let err =
+            common::amax(&(j32.item(i) - kinematics::jacobian(chain, qi.as_slice(), Frame::WorldAligned)));
         assert!(err <= f32_tol.jacobian, "{who}: f32 Jacobian item {i}: {err:e}");
     }
 
@@ -134,7 +135,7 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
             let want = dynamics::aba(&model, qi, qdi, tau.row(i), &g).unwrap();
             let residual = &m * (DVector::from_row_slice(got_aba.row(i)) - &want);
             let scale = 1.0 + tau.row(i).iter().chain(bias.iter()).fold(0.0f64, |a, x| a.max(x.abs()));
-            let err = residual.amax() / scale;
+            let err = common::amax(&residual) / scale;
             assert!(err <= tol.aba, "{who}: aba item {i}, g={g:?}: {err:e}");
         }
     }
@@ -167,7 +168,7 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
         let bias = dynamics::rnea(&model, &qi, &qdi, &vec![0.0; dof], &g);
         let residual = &m * (DVector::from_row_slice(&wide(&aba32)) - &want);
         let scale = 1.0 + taui.iter().chain(bias.iter()).fold(0.0f64, |a, x| a.max(x.abs()));
-        assert!(residual.amax() / scale <= f32_tol.aba, "{who}: f32 aba item {i}");
+        assert!(common::amax(&residual) / scale <= f32_tol.aba, "{who}: f32 aba item {i}");
     }
 
     // Bit for bit: a float32 batch gives what the same values given as f64 give, rounded once.
@@ -241,9 +242,9 @@ fn gpu_batches_larger_than_a_chunk_land_in_place() {
         assert!(poses == fk, "{who}: jacobian_into's poses against fk_into's");
         assert!(jacobians == robot.jacobian(&q, Frame::Body).unwrap().1, "{who}: into and allocating");
         for (i, qi) in q.rows().enumerate() {
-            let err = (poses.matrix(i) - kinematics::fk_space(&chain, qi).to_matrix()).abs().max();
+            let err = common::amax(&(poses.matrix(i) - kinematics::fk_space(&chain, qi).to_matrix()));
             assert!(err <= tol.pose, "{who}: fk item {i}: {err:e}");
-            let err = (jacobians.item(i) - kinematics::jacobian(&chain, qi, Frame::Body)).abs().max();
+            let err = common::amax(&(jacobians.item(i) - kinematics::jacobian(&chain, qi, Frame::Body)));
             assert!(err <= tol.jacobian, "{who}: Jacobian item {i}: {err:e}");
         }
         let q32 = q.convert::<f32>();
@@ -251,9 +252,10 @@ fn gpu_batches_larger_than_a_chunk_land_in_place() {
         let f32_tol = tolerances(Precision::F32, 7);
         for i in 0..n {
             let qi = q32.item(i);
-            let err = (p32.matrix(i) - kinematics::fk_space(&chain, qi.as_slice()).to_matrix()).abs().max();
+            let err =
+                common::amax(&(p32.matrix(i) - kinematics::fk_space(&chain, qi.as_slice()).to_matrix()));
             assert!(err <= f32_tol.pose, "{who}: f32 fk item {i}: {err:e}");
-            let err = (j32.item(i) - kinematics::jacobian(&chain, qi.as_slice(), Frame::Body)).abs().max();
+            let err = common::amax(&(j32.item(i) - kinematics::jacobian(&chain, qi.as_slice(), Frame::Body)));
             assert!(err <= f32_tol.jacobian, "{who}: f32 Jacobian item {i}: {err:e}");
         }
         // The dynamics, bit for bit those of one chunk (which tests/gpu_dynamics.rs holds

@@ -823,7 +823,7 @@ fn precision_is_what_was_asked_for() {
         p.into_iter().chain(j).collect::<Vec<f64>>()
     };
     let reference = run("cpu-ref", &[]);
-    let diff = |a: &[f64]| a.iter().zip(&reference).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let diff = |a: &[f64]| common::max_abs_diff(a, &reference);
     assert!(diff(&run("cpu", &[])) < 1e-14, "float64 in, f64 on the CPU by default");
     assert!(diff(&run("cpu", &["--precision", "f64"])) < 1e-14);
     let f32_err = diff(&run("cpu", &["--precision", "f32"]));
@@ -907,7 +907,7 @@ fn real_files_with_mimics_and_odd_inertias() {
         results.push(npy::read(&out).unwrap().data.into_iter().chain(j.data).collect::<Vec<f64>>());
     }
     for r in &results[1..] {
-        let d = r.iter().zip(&results[0]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let d = common::max_abs_diff(r, &results[0]);
         assert!(d < 1e-5, "backends differ by {d:e}");
     }
 

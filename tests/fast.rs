@@ -325,7 +325,7 @@ fn rigid_bodies_midpoint_keeps_energy_and_refuses_bad_runs() {
     let g = nalgebra::Vector3::zeros();
     let steps = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 2000, record_every: 0 };
     let (finals, _) = fast::bodies::simulate(&bodies, &states, &zero, &g, &steps).unwrap();
-    let worst = (0..130).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0).fold(0.0, f64::max);
+    let worst = common::worst((0..130).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0));
     eprintln!("midpoint f32, 2000 steps: relative energy drift {worst:.2e}");
     // The GPU's bounds (f32 rounding alone, tests/gpu_bodies.rs).
     assert!(worst < 2e-5, "{worst}");

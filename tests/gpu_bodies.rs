@@ -54,7 +54,7 @@ fn gpu_midpoint_keeps_energy_in_f32() {
         gpu::bodies::simulate(ctx, Precision::F32, &bodies, &states, &zero, &Vector3::zeros(), &steps)
             .unwrap();
     let g = Vector3::zeros();
-    let worst = (0..n).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0).fold(0.0, f64::max);
+    let worst = common::worst((0..n).map(|i| rigid::drift(&bodies[i], &states[i], &finals[i], &g).0));
     eprintln!("midpoint f32, 2000 steps: relative energy drift {worst:.2e}");
     // f32 rounding alone: measured 1.8e-6 to 6.2e-6 (worst of 130 bodies, twelve seeds) after
     // 2000 steps. With ω taken as m times a rounded 1/J (its error the same every step), 5e-5 to

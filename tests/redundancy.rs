@@ -50,8 +50,7 @@ fn self_motion_samples_reach_the_target_in_order() {
             psi.extend(s.arm_angle);
             // Consecutive samples of a branch are one continuation step apart.
             if k > 0 && study.samples[k - 1].branch == s.branch {
-                let d =
-                    s.q.iter().zip(&study.samples[k - 1].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                let d = common::max_abs_diff(&s.q, &study.samples[k - 1].q);
                 assert!(
                     d < 5.0 * options.step,
                     "{name}: a jump of {d} rad between samples {} and {k}",
@@ -134,7 +133,7 @@ fn continuous(name: &str) -> screwbatch::Chain {
 /// The joint-space distance of two configurations of a continuous arm, the short way round.
 fn round_distance(a: &[f64], b: &[f64]) -> f64 {
     use std::f64::consts::{PI, TAU};
-    a.iter().zip(b).map(|(x, y)| ((x - y + PI).rem_euclid(TAU) - PI).abs()).fold(0.0, f64::max)
+    common::worst(a.iter().zip(b).map(|(x, y)| ((x - y + PI).rem_euclid(TAU) - PI).abs()))
 }
 
 /// Without limits the self-motion of one target is a closed loop, along which the elbow goes

@@ -123,10 +123,10 @@ fn fk_and_jacobians_against_the_urdfs_own_product() {
         let product = |q: &[f64]| products[file].fk(&tip, &urdf_product::values(&chain, q));
         for _ in 0..3 {
             let q = rng.configuration(&chain);
-            let err = (fk_space(&chain, &q).to_matrix() - product(&q)).abs().max();
+            let err = common::amax(&(fk_space(&chain, &q).to_matrix() - product(&q)));
             assert!(err < 1e-12, "{file} {tip}: FK {err:e}");
             for frame in Frame::ALL {
-                let err = (jacobian(&chain, &q, frame) - fd_jacobian(product, &q, frame)).abs().max();
+                let err = common::amax(&(jacobian(&chain, &q, frame) - fd_jacobian(product, &q, frame)));
                 assert!(err < 1e-7, "{file} {tip}: {} Jacobian vs differences {err:e}", frame.name());
             }
         }
@@ -258,7 +258,7 @@ fn mimics_equal_the_chain_with_the_mimic_written_out() {
                     .collect()
             };
             let (qf, qdf, qddf) = (explicit(&q, false), explicit(&qd, true), explicit(&qdd, true));
-            let err = (fk_space(&coupled, &q).to_matrix() - fk_space(&free, &qf).to_matrix()).abs().max();
+            let err = common::amax(&(fk_space(&coupled, &q).to_matrix() - fk_space(&free, &qf).to_matrix()));
             assert!(err < 1e-12, "{file} {tip}: FK {err:e}");
             // J_q = J_θ G, M = Gᵀ M_θ G, τ = Gᵀ τ_θ, with G = ∂θ/∂q by differences of `explicit`.
             let g = DMatrix::from_fn(free.dof(), coupled.dof(), |r, c| {
@@ -267,19 +267,19 @@ fn mimics_equal_the_chain_with_the_mimic_written_out() {
                 explicit(&e, true)[r]
             });
             for frame in Frame::ALL {
-                let err = (jacobian(&coupled, &q, frame) - jacobian(&free, &qf, frame) * &g).abs().max();
+                let err = common::amax(&(jacobian(&coupled, &q, frame) - jacobian(&free, &qf, frame) * &g));
                 assert!(err < 1e-12, "{file} {tip}: {} Jacobian {err:e}", frame.name());
             }
             // The chain's own links: less its branches, which the free file holds without mass
             // (`branches_off_the_chain_move_with_their_coordinates` checks them).
             let m = branches.iter().fold(dynamics::crba(&model, &q), |m, b| m - dynamics::crba(b, &q));
             let m_free = g.transpose() * dynamics::crba(&free_model, &qf) * &g;
-            assert!((&m - m_free).abs().max() < 1e-12 * m.abs().max().max(1.0), "{file} {tip}: M");
+            assert!(common::amax(&(&m - m_free)) < 1e-12 * m.abs().max().max(1.0), "{file} {tip}: M");
             let tau = branches.iter().fold(dynamics::rnea(&model, &q, &qd, &qdd, &gravity), |t, b| {
                 t - dynamics::rnea(b, &q, &qd, &qdd, &gravity)
             });
             let tau_free = g.transpose() * dynamics::rnea(&free_model, &qf, &qdf, &qddf, &gravity);
-            assert!((&tau - tau_free).abs().max() < 1e-10 * tau.abs().max().max(1.0), "{file} {tip}: τ");
+            assert!(common::amax(&(&tau - tau_free)) < 1e-10 * tau.abs().max().max(1.0), "{file} {tip}: τ");
         }
     }
 }
@@ -321,10 +321,10 @@ fn dynamics_identities_in_the_independent_coordinates() {
             // τ = M q̈ + h, and ABA inverts RNEA.
             let tau = dynamics::rnea(&model, &q, &qd, &qdd, &gravity);
             let h = dynamics::rnea(&model, &q, &qd, &vec![0.0; chain.dof()], &gravity);
-            let err = (&tau - (&m * DVector::from_column_slice(&qdd) + &h)).abs().max();
+            let err = common::amax(&(&tau - (&m * DVector::from_column_slice(&qdd) + &h)));
             assert!(err < 1e-9 * scale, "{}: M q̈ + h vs RNEA {err:e}", chain.name());
             let back = dynamics::aba(&model, &q, &qd, tau.as_slice(), &gravity).unwrap();
-            let err = (back - DVector::from_column_slice(&qdd)).abs().max();
+            let err = common::amax(&(back - DVector::from_column_slice(&qdd)));
             assert!(err < 1e-6, "{}: ABA after RNEA {err:e}", chain.name());
             // Power: d/dt (T + V) = q̇ᵀ τ along (q, q̇, q̈), by central differences in time.
             let energy = |t: f64| {
@@ -432,7 +432,10 @@ fn branches_off_the_chain_move_with_their_coordinates() {
                 (v(h) - v(-h)) / (2.0 * h)
             });
             let scale = g.abs().max().max(1.0);
-            assert!((&g - &dv).abs().max() < 1e-6 * scale, "{file} {tip}: gravity torques {g} vs ∂V/∂q {dv}");
+            assert!(
+                common::amax(&(&g - &dv)) < 1e-6 * scale,
+                "{file} {tip}: gravity torques {g} vs ∂V/∂q {dv}"
+            );
             // The power identity, the energies the file's own.
             let tau = dynamics::rnea(&model, &q, &qd, &qdd, &gravity);
             let energy = |t: f64| {
@@ -455,7 +458,7 @@ fn branches_off_the_chain_move_with_their_coordinates() {
 /// The largest entry of `a − b` over the largest of `b` (and 1).
 fn relative(a: &[f64], b: &[f64]) -> f64 {
     let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+    common::max_abs_diff(a, b) / scale
 }
 
 /// The largest `|M (q̈ − q̈_ref)|` over `1 + max(|τ|, |b|)` per configuration, `b = rnea(q, q̇, 0)`.
@@ -469,19 +472,15 @@ fn torque_space_error(
 ) -> f64 {
     let n = chain.dof();
     let model = Model::new(chain);
-    (0..q.len() / n)
-        .map(|i| {
-            let r = i * n..(i + 1) * n;
-            let m = dynamics::crba(&model, &q[r.clone()]);
-            let delta = DVector::from_iterator(
-                n,
-                qdd[r.clone()].iter().zip(&reference[r.clone()]).map(|(a, b)| a - b),
-            );
-            let b = dynamics::rnea(&model, &q[r.clone()], &qd[r.clone()], &vec![0.0; n], gravity);
-            let scale = 1.0 + tau[r].iter().chain(b.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
-            (m * delta).amax() / scale
-        })
-        .fold(0.0, f64::max)
+    common::worst((0..q.len() / n).map(|i| {
+        let r = i * n..(i + 1) * n;
+        let m = dynamics::crba(&model, &q[r.clone()]);
+        let delta =
+            DVector::from_iterator(n, qdd[r.clone()].iter().zip(&reference[r.clone()]).map(|(a, b)| a - b));
+        let b = dynamics::rnea(&model, &q[r.clone()], &qd[r.clone()], &vec![0.0; n], gravity);
+        let scale = 1.0 + tau[r].iter().chain(b.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
+        common::amax(&(m * delta)) / scale
+    }))
 }
 
 #[test]

@@ -42,19 +42,16 @@ fn assert_agree(
         // A quaternion and its negative are one rotation: at qw ≈ 0 (turns near π) the two
         // precisions may pick opposite signs, so quaternions are compared up to sign.
         let quat = dof + 3..dof + 7;
-        let err = gs
-            .chunks_exact(cols)
-            .zip(cs.chunks_exact(cols))
-            .map(|(x, y)| {
-                if quat.contains(&col) {
-                    let same: f64 = quat.clone().map(|k| (x[k] - y[k]).abs()).fold(0.0, f64::max);
-                    let flipped: f64 = quat.clone().map(|k| (x[k] + y[k]).abs()).fold(0.0, f64::max);
-                    if same <= flipped { (x[col] - y[col]).abs() } else { (x[col] + y[col]).abs() }
-                } else {
-                    (x[col] - y[col]).abs()
-                }
-            })
-            .fold(0.0, f64::max);
+        let err = gs.chunks_exact(cols).zip(cs.chunks_exact(cols)).map(|(x, y)| {
+            if quat.contains(&col) {
+                let same: f64 = quat.clone().map(|k| (x[k] - y[k]).abs()).fold(0.0, f64::max);
+                let flipped: f64 = quat.clone().map(|k| (x[k] + y[k]).abs()).fold(0.0, f64::max);
+                if same <= flipped { (x[col] - y[col]).abs() } else { (x[col] + y[col]).abs() }
+            } else {
+                (x[col] - y[col]).abs()
+            }
+        });
+        let err = common::worst(err);
         let name = if col < dof { chain.joints()[col].name.as_str() } else { SAMPLE_TAIL[col - dof] };
         assert!(err <= tol, "{what}: column {name}: max |f32 − reference| = {err:e} > {tol:e}");
     }

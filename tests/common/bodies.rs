@@ -7,8 +7,12 @@ use screwbatch::lie::{SpatialInertia, Twist, Wrench};
 
 use super::Rng;
 
-/// The largest difference of pose and twist, relative to the state's size.
+/// The largest difference of pose and twist, relative to the state's size; infinite where `a`
+/// is not finite (`f64::max` would pass over a NaN).
 pub fn error(a: &BodyState, b: &BodyState) -> f64 {
+    if !(a.pose.is_finite() && a.twist.is_finite()) {
+        return f64::INFINITY;
+    }
     let scale = 1.0 + b.twist.to_vector().amax() + b.pose.p.amax();
     (a.pose.r - b.pose.r)
         .amax()
@@ -63,5 +67,5 @@ pub fn worst_error(
 /// 2000 steps on lavapipe); without it the steps' rounding adds up (7e-5 there).
 pub fn worst_skew(states: &[BodyState]) -> f64 {
     let one = nalgebra::Matrix3::identity();
-    states.iter().map(|s| (s.pose.r.transpose() * s.pose.r - one).amax()).fold(0.0, f64::max)
+    super::worst(states.iter().map(|s| super::amax(&(s.pose.r.transpose() * s.pose.r - one))))
 }

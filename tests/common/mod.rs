@@ -129,15 +129,22 @@ pub fn helical_chain(rng: &mut Rng, n: usize) -> Chain {
     )
 }
 
+/// The largest of some errors, NaN counted as infinite: `f64::max`, and nalgebra's `max` and
+/// `amax` built on it, pass over NaN, so that a NaN result would pass every tolerance.
+pub fn worst(errors: impl IntoIterator<Item = f64>) -> f64 {
+    errors.into_iter().map(|d| if d.is_nan() { f64::INFINITY } else { d }).fold(0.0, f64::max)
+}
+
+/// The largest absolute entry of a matrix (a difference), NaN counted as infinite ([`worst`]).
+pub fn amax<'a>(entries: impl IntoIterator<Item = &'a f64>) -> f64 {
+    worst(entries.into_iter().map(|x| x.abs()))
+}
+
 /// The largest absolute entry of a difference. NaN (an unwritten, poisoned entry) counts as
 /// infinite, so that it fails every tolerance.
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len(), "lengths differ");
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .map(|d| if d.is_nan() { f64::INFINITY } else { d })
-        .fold(0.0, f64::max)
+    worst(a.iter().zip(b).map(|(x, y)| (x - y).abs()))
 }
 
 /// A test data file under `tests/data/` (the shared robots, copied there).
