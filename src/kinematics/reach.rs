@@ -118,6 +118,8 @@ impl Grid {
     /// ```
     /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
     /// assert_eq!(g.centre(19), ([1, 0, 3], [0.75, 0.25, 1.75]));
+    /// // Every voxel's centre lies in that voxel: the inverse of `cell`.
+    /// assert!((0..g.len()).all(|i| g.cell(&g.centre(i).1) == Some(i)));
     /// ```
     pub fn centre(&self, index: usize) -> ([usize; 3], [f64; 3]) {
         let ix = [
