@@ -164,5 +164,11 @@ fn batched_resolution_matches_one_by_one() {
             assert!((&p - null_space_projector(&j, &inverse)).amax() < 1e-12);
         }
     }
-    assert!(resolve_batch(&chain, &q, &twists[..12], Resolution::InertiaWeighted).is_err());
+    // A short twist buffer is refused, and the message counts what was needed.
+    let error =
+        resolve_batch(&chain, &q, &twists[..12], Resolution::InertiaWeighted).unwrap_err().to_string();
+    assert!(
+        error.contains("task twists") && error.contains("37 configurations need 222 twist values, not 12"),
+        "{error}"
+    );
 }

@@ -67,10 +67,9 @@ impl Measures {
 /// assert_eq!(singular_values(&j), [4.0, 3.0]); // min(rows, cols) of them, largest first
 /// ```
 pub fn singular_values(j: &DMatrix<f64>) -> Vec<f64> {
-    let k = j.nrows().min(j.ncols());
+    // nalgebra's SVD gives min(rows, cols) of them; sorted here, not relying on its order.
     let mut s: Vec<f64> = j.clone().svd(false, false).singular_values.iter().copied().collect();
     s.sort_by(|a, b| b.total_cmp(a));
-    s.truncate(k);
     s
 }
 
