@@ -68,6 +68,8 @@ impl<T: Real> Batch<'_, T> {
     /// qd[8] = f64::NAN;
     /// let e = Batch { q: &q, qd: &qd, x: &q }.check(&ur5e, Algorithm::Aba).unwrap_err().to_string();
     /// assert!(e.contains("row 1") && e.contains("elbow_joint"), "{e}"); // entry 8: row 1, joint 2
+    /// let e = Batch { q: &q, qd: &q[..6], x: &q }.check(&ur5e, Algorithm::Rnea).unwrap_err().to_string();
+    /// assert_eq!(e, "q̇ (qd): 6 values, but 2 configurations of 6 joints need 12");
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn check(&self, chain: &Chain, algo: Algorithm) -> Result<usize> {
