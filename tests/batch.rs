@@ -350,6 +350,48 @@ fn every_seed_is_kept_on_every_backend() {
     }
 }
 
+/// A solve has converged when it meets both tolerances, not either: with one out of reach
+/// (1e-30, below any rounding) and the other met from the first step (1 km), no backend calls a
+/// seed converged, in `ik` or `ik_every_seed`, and each runs its full three iterations.
+#[test]
+fn converged_means_both_tolerances_on_every_backend() {
+    use screwbatch::kinematics::ik::IkOptions;
+    let mut rng = Rng::fresh("batch_ik_both_tolerances");
+    let chain = Chain::builtin("panda").unwrap();
+    let targets =
+        Robot::new(&chain, &Backend::Reference).unwrap().fk(&configurations(&mut rng, &chain, 4)).unwrap();
+    for backend in backends() {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        let who = robot.describe();
+        for (p, r) in [(1e3, 1e-30), (1e-30, 1e3)] {
+            let options = IkOptions {
+                position_tolerance: p,
+                orientation_tolerance: r,
+                max_iterations: 3,
+                damping: 1e-3,
+            };
+            let request = IkRequest { seeds: 5, seed: 3, options: Some(options), polish: false };
+            for (call, found) in [
+                ("ik", robot.ik(&targets, &request)),
+                ("ik_every_seed", robot.ik_every_seed(&targets, &request)),
+            ] {
+                let found = found.unwrap();
+                assert_eq!(found.converged.len(), if call == "ik" { 4 } else { 20 }, "{who}: {call}");
+                for k in 0..found.converged.len() {
+                    let (ep, er) = (found.position_error[k], found.orientation_error[k]);
+                    assert!(
+                        !found.converged[k] && found.iterations[k] == 3 && ep <= 1e3 && er <= 1e3,
+                        "{who}: {call}, tolerances ({p:e}, {r:e}), row {k}: converged {} after {} \
+                         iterations at {ep:e} m, {er:e} rad",
+                        found.converged[k],
+                        found.iterations[k]
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// `fk_into`, `jacobian_into`, `rnea_into`, `crba_into` and `aba_into` write the allocating
 /// calls' very values, in f64 and f32, into batches poisoned with NaN and then again into the
 /// same (now full) ones, on every backend, at a size no block divides; an output of the wrong
