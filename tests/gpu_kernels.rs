@@ -180,10 +180,11 @@ fn all_link_poses() {
     }
 }
 
-/// Twists of every kind: random, θ = 0, 1e-8, 1e-4, near and at π, pure translations.
+/// Twists of every kind: random, θ = 0, 1e-8, 1e-4, at and just below the series' switches
+/// (θ² = 1e-4 in f64, 1e-2 in f32), near and at π, pure translations.
 fn edge_twists(rng: &mut Rng, n: usize) -> Vec<Twist> {
     let mut t = Vec::new();
-    for theta in [0.0, 1e-8, 1e-4, 1e-2, 0.1, 1.0, PI - 1e-3, PI - 1e-6, PI] {
+    for theta in [0.0, 1e-8, 1e-4, 0.0099, 1e-2, 0.0999, 0.1, 1.0, PI - 1e-3, PI - 1e-6, PI] {
         t.push(Twist::new(rng.unit_vector() * theta, rng.vector(1.0)));
     }
     t.push(Twist::new(Vector3::zeros(), rng.vector(1.0)));
@@ -222,7 +223,11 @@ fn se3_exp_and_log_against_reference() {
                 let reference = h.log();
                 if twists[i].w.norm() < PI - 1e-3 {
                     let e = max_abs_diff(l, reference.to_vector().as_slice());
-                    let tol = if precision == Precision::F32 { 5e-5 } else { 1e-10 };
+                    // f64: measured at most 9e-16 on lavapipe (a few ulp of v); 1e-13 leaves room
+                    // for a driver's own sqrt and division, and is 40x below the θ⁴ term of θ/sin θ's
+                    // series at its switch (θ = 0.0099 is drawn above; that term's sign flipped
+                    // moves ω by 4e-12 there).
+                    let tol = if precision == Precision::F32 { 5e-5 } else { 1e-13 };
                     assert!(e <= tol, "se3_log ({}) twist at item {i}: {e:e}", precision.name());
                 }
             }
