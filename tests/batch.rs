@@ -347,7 +347,51 @@ fn every_seed_is_kept_on_every_backend() {
                 assert_eq!(row(&all.q, first), row(&best.q, t), "target {t}");
             }
         }
+        // Unpolished, an f32 backend's rows are as its kernel left them: converged within f32's
+        // tolerances (5e-6 m, 5e-5 rad), and not all of them within the 1e-9 of a polish.
+        if robot.precision() == Precision::F32 {
+            let raw = robot.ik_every_seed(&targets, &IkRequest { polish: false, ..request }).unwrap();
+            let converged: Vec<usize> = (0..n * seeds).filter(|&k| raw.converged[k]).collect();
+            assert!(
+                converged.iter().all(|&k| raw.position_error[k] <= 5e-6 && raw.orientation_error[k] <= 5e-5),
+                "{who}: unpolished rows beyond f32's tolerances"
+            );
+            assert!(
+                converged.iter().any(|&k| raw.position_error[k].max(raw.orientation_error[k]) > 1e-9),
+                "{who}: every unpolished row within 1e-9: polished anyway?"
+            );
+        }
     }
+}
+
+/// `Backend::choose` on the GPU: an f64 input runs in f64 where the adapter has SHADER_F64, else
+/// in f32 with a note that says why; f32 asked for, or an f32 input, runs in f32; f64 asked for
+/// stays f64, never quietly less (the kernels refuse it where the adapter lacks it). CI runs this
+/// on lavapipe (with f64) and on GL's llvmpipe (without).
+#[test]
+fn the_gpu_runs_the_precision_asked_for_or_says_why_not() {
+    use screwbatch::batch::BackendName;
+    let Some(ctx) = common::gpu::new_context() else { return };
+    let f64_here = ctx.supports_f64();
+    let ctx = Arc::new(ctx);
+    let pick = |asked: Option<Precision>, input: Precision| {
+        let (backend, note) = Backend::choose(BackendName::Gpu, asked, input, || Ok(ctx.clone())).unwrap();
+        assert!(matches!(backend, Backend::Gpu { .. }), "{}", backend.describe());
+        (backend.precision(), note)
+    };
+    let (precision, note) = pick(None, Precision::F64);
+    if f64_here {
+        assert_eq!((precision, note), (Precision::F64, None));
+    } else {
+        assert_eq!(precision, Precision::F32);
+        assert!(
+            note.as_deref().is_some_and(|n| n.contains("lacks SHADER_F64: computing in f32")),
+            "{note:?}"
+        );
+    }
+    assert_eq!(pick(None, Precision::F32), (Precision::F32, None));
+    assert_eq!(pick(Some(Precision::F32), Precision::F64), (Precision::F32, None));
+    assert_eq!(pick(Some(Precision::F64), Precision::F32), (Precision::F64, None));
 }
 
 /// A solve has converged when it meets both tolerances, not either: with one out of reach
