@@ -55,6 +55,11 @@ fn assert_agree(
         let name = if col < dof { chain.joints()[col].name.as_str() } else { SAMPLE_TAIL[col - dof] };
         assert!(err <= tol, "{what}: column {name}: max |f32 − reference| = {err:e} > {tol:e}");
     }
+    // Both keep the saved quaternion's w ≥ 0 (`sample_row`), f32 to within its 1e-5 where w ≈ 0.
+    for (who, samples, slack) in [(what, gs, 1e-5), ("the reference", cs, 0.0)] {
+        let below = common::worst(samples.chunks_exact(cols).map(|x| -x[dof + 3]));
+        assert!(below <= slack, "{who}: a quaternion with w = {:e} < 0", -below);
+    }
     // Voxel counts agree but for samples within 1e-5 m of a voxel face.
     let near_face = cs
         .chunks_exact(cols)
