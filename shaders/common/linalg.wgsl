@@ -1,5 +1,5 @@
-// Small dense solves: singular values of a 6 x DOF matrix by one-sided Jacobi on its rows, and
-// a 6x6 Cholesky solve.
+// Singular values of a 6 x DOF matrix by one-sided Jacobi on its rows. (The IK's 6x6 solve is
+// by 3x3 blocks, in shaders/ik.wgsl.)
 
 alias Rows = array<array<real, DOF>, 6>;
 
@@ -95,30 +95,4 @@ fn largest_row_norms(a: ptr<function, Rows>, first: u32, m: u32) -> array<real, 
         }
     }
     return sv;
-}
-
-// Solves G y = e for a symmetric positive definite 6x6 G by Cholesky (G = L Lᵀ, L in place).
-fn cholesky_solve6(g: ptr<function, array<array<real, 6>, 6>>, e: array<real, 6>) -> array<real, 6> {
-    for (var j = 0u; j < 6u; j++) {
-        var d = (*g)[j][j];
-        for (var k = 0u; k < j; k++) { d -= (*g)[j][k] * (*g)[j][k]; }
-        let l = sqrt(max(d, real(0.0)));
-        (*g)[j][j] = l;
-        for (var i = j + 1u; i < 6u; i++) {
-            var x = (*g)[i][j];
-            for (var k = 0u; k < j; k++) { x -= (*g)[i][k] * (*g)[j][k]; }
-            (*g)[i][j] = x / l;
-        }
-    }
-    var y = e;
-    for (var i = 0u; i < 6u; i++) {
-        for (var k = 0u; k < i; k++) { y[i] -= (*g)[i][k] * y[k]; }
-        y[i] /= (*g)[i][i];
-    }
-    for (var t = 0u; t < 6u; t++) {
-        let i = 5u - t;
-        for (var k = i + 1u; k < 6u; k++) { y[i] -= (*g)[k][i] * y[k]; }
-        y[i] /= (*g)[i][i];
-    }
-    return y;
 }
