@@ -348,12 +348,14 @@ fn every_seed_is_kept_on_every_backend() {
             }
         }
         // Unpolished, an f32 backend's rows are as its kernel left them: converged within f32's
-        // tolerances (5e-6 m, 5e-5 rad), and not all of them within the 1e-9 of a polish.
+        // tolerances (`IkOptions::f32`), and not all of them within the 1e-9 of a polish.
         if robot.precision() == Precision::F32 {
+            let f32_options = screwbatch::kinematics::ik::IkOptions::f32();
             let raw = robot.ik_every_seed(&targets, &IkRequest { polish: false, ..request }).unwrap();
             let converged: Vec<usize> = (0..n * seeds).filter(|&k| raw.converged[k]).collect();
             assert!(
-                converged.iter().all(|&k| raw.position_error[k] <= 5e-6 && raw.orientation_error[k] <= 5e-5),
+                converged.iter().all(|&k| raw.position_error[k] <= f32_options.position_tolerance
+                    && raw.orientation_error[k] <= f32_options.orientation_tolerance),
                 "{who}: unpolished rows beyond f32's tolerances"
             );
             assert!(
