@@ -346,6 +346,9 @@ fn a_map_split_over_every_adapter_is_the_one_adapter_map() {
     }
 }
 
+/// One thread and two build one map, and every sample lands in it: the voxels' counts and the
+/// samples outside the grid add up to the samples drawn (the last pass, 300,000 to 600,000, is
+/// longer than the fast path's 2^18-sample chunks).
 #[test]
 fn the_map_is_the_same_on_one_thread() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
@@ -358,6 +361,27 @@ fn the_map_is_the_same_on_one_thread() {
         assert_eq!(one.map.bitset(v), two.map.bitset(v));
         assert_eq!(one.map.count(v), two.map.count(v));
     }
+    let counted: u64 = two.map.voxels().iter().map(|&v| two.map.count(v)).sum::<u64>() + two.map.outside;
+    assert_eq!((counted, two.samples()), (600_000, 600_000));
+}
+
+/// A study whose D has settled stops at its first full pass and says it converged (a tolerance
+/// of 0.5: the mean change of D, which lies in [0, 1], from N/2 to N samples is far below it);
+/// its summary's measures are the voxels'.
+#[test]
+fn a_settled_map_stops_at_its_first_pass_and_sums_up_its_voxels() {
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let study =
+        capability::run_fast(&chain, &Options { tolerance: 0.5, ..Options::new(20_000) }, |_| {}).unwrap();
+    let changes: Vec<f64> = study.checkpoints.iter().map(|c| c.mean_change).collect();
+    assert!(study.converged && study.samples() == 20_000, "{} samples, changes {changes:?}", study.samples());
+    let voxels = study.map.voxels();
+    let mean = |f: &dyn Fn(u32) -> f64| voxels.iter().map(|&v| f(v)).sum::<f64>() / voxels.len() as f64;
+    let m = capability::MapMeasures::of(&study.map);
+    assert!(voxels.len() > 100 && m.reached_voxels == voxels.len() as u64, "{m:?}");
+    assert!((m.reachable_volume_m3 - voxels.len() as f64 * study.map.grid.voxel.powi(3)).abs() < 1e-12);
+    assert!((m.mean_index - mean(&|v| study.map.index(v))).abs() < 1e-12, "{m:?}");
+    assert!((m.mean_direction_coverage - mean(&|v| study.map.direction_coverage(v))).abs() < 1e-12, "{m:?}");
 }
 
 /// Study maps merge: two halves' maps, merged, are the map of the whole.
