@@ -217,22 +217,12 @@ fn the_fast_map_matches_the_reference_on_the_same_samples() {
     let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
     let reference = capability::run_cpu(&chain, &options, |_| {}).unwrap();
     assert_eq!(fast.samples(), reference.samples());
-    let (mut differ, mut set) = (0u64, 0u64);
+    let (differ, set, _) = bits_apart(&fast.map, &reference.map);
     let mut voxels = fast.map.voxels();
     voxels.extend(reference.map.voxels());
     voxels.sort_unstable();
     voxels.dedup();
-    let mut worst = 0.0f64;
-    for &v in &voxels {
-        let (a, b) = (fast.map.bitset(v), reference.map.bitset(v));
-        let words = a.len().max(b.len());
-        for w in 0..words {
-            let (x, y) = (a.get(w).copied().unwrap_or(0), b.get(w).copied().unwrap_or(0));
-            differ += u64::from((x ^ y).count_ones());
-            set += u64::from(y.count_ones());
-        }
-        worst = worst.max((fast.map.index(v) - reference.map.index(v)).abs());
-    }
+    let worst = common::worst(voxels.iter().map(|&v| (fast.map.index(v) - reference.map.index(v)).abs()));
     eprintln!("fast vs reference: {differ} of {set} bits differ; worst |ΔD| {worst:e}");
     assert!(set > 1_000_000, "{set} bits: too few samples to compare");
     assert!((differ as f64) < 1e-3 * set as f64, "{differ} of {set} bits differ");

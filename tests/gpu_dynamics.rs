@@ -71,16 +71,17 @@ fn f64_aba_solves_its_own_crba_and_rnea() {
         let run = |algo, x: &[f64]| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, x }).unwrap();
         let (qdd, m, bias) =
             (run(Algorithm::Aba, &tau), run(Algorithm::Crba, &zero), run(Algorithm::Rnea, &zero));
-        let mut worst = 0.0f64;
+        let mut errors = Vec::with_capacity(n * dof);
         for i in 0..n {
             let (m, qdd) = (&m[i * dof * dof..(i + 1) * dof * dof], &qdd[i * dof..(i + 1) * dof]);
             for j in 0..dof {
                 let terms = (0..dof).map(|k| m[j * dof + k] * qdd[k]);
                 let (sum, size) = terms.fold((0.0, 0.0), |(s, a), x: f64| (s + x, a + x.abs()));
                 let (t, b) = (tau[i * dof + j], bias[i * dof + j]);
-                worst = worst.max((sum + b - t).abs() / (1.0 + t.abs() + b.abs() + size));
+                errors.push((sum + b - t).abs() / (1.0 + t.abs() + b.abs() + size));
             }
         }
+        let worst = common::worst(errors);
         eprintln!("{name}: |M q̈ + b − τ| over the terms in play = {worst:.1e} in f64 (tolerance 1e-13)");
         assert!(worst <= 1e-13, "{name}: {worst:e}");
     }
