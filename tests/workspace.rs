@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 
 use screwbatch::model::urdf;
 use screwbatch::sampling::{self, Sampler};
-use screwbatch::studies::refine::Refine;
+use screwbatch::studies::refine::{PER_VOXEL, Refine};
 use screwbatch::studies::workspace::{self, Options, Plan, SAMPLE_TAIL};
 
 /// A uniform study (no refinement), every sample kept.
@@ -484,6 +484,20 @@ fn refinement_converges_on_the_shell_arm_and_adds_only_reachable_voxels() {
         assert!(before < 0.9 * exact, "{name}: the pilot alone should leave the shell unfinished");
         assert!((after - exact).abs() <= 0.01 * exact, "{name}: refined {after} voxels of {exact}");
         assert!(summary.refinement.as_ref().unwrap().converged, "{name}");
+        // The rounds' record: each draws at most PER_VOXEL per frontier voxel, and the last ends
+        // on the study's samples and volume.
+        let mut drawn = pilot;
+        for round in rounds {
+            assert!(round.samples - drawn <= PER_VOXEL * round.frontier_voxels, "{name}: {round:?}");
+            drawn = round.samples;
+        }
+        let refinement_samples = summary.refinement.as_ref().unwrap().refinement_samples;
+        assert_eq!(drawn, pilot + refinement_samples, "{name}");
+        assert_eq!(
+            rounds.last().unwrap().reachable_volume_m3,
+            summary.measures.reachable_volume_m3,
+            "{name}"
+        );
         assert_eq!(u.reduction.counts, r.reduction.counts, "{name}: the uniform counts are untouched");
         assert_eq!(u.reduction.histogram, r.reduction.histogram, "{name}");
         assert_eq!(u.reduction.near_singular, r.reduction.near_singular, "{name}");

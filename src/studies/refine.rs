@@ -314,14 +314,9 @@ pub fn refine(
         let (idle, busy) = frontier
             .iter()
             .fold((0, 0), |(i, b), v| if active.contains(v) { (i, b + 1) } else { (i + 1, b) });
-        // A round draws PER_VOXEL per frontier voxel (fewer while that would take more than
-        // half of what is left, so that a large frontier leaves rounds to come): up to ACTIVE
-        // of them per active voxel (none in the first round), the rest spread over the others.
-        let count = frontier.len() as u64;
-        let mut size = PER_VOXEL * count;
-        while size > count && size > left / 2 {
-            size = (size / 2).max(count);
-        }
+        // A round's draws go up to ACTIVE per active voxel (none in the first round), the rest
+        // spread over the others.
+        let size = round_size(frontier.len() as u64, left);
         let per_active = if busy == 0 { 0 } else { ACTIVE.min(size.saturating_sub(idle) / busy).max(1) };
         let per_idle = if idle == 0 { 0 } else { (size.saturating_sub(busy * per_active) / idle).max(1) };
         let draws_of = |v: &usize| if active.contains(v) { per_active } else { per_idle };
@@ -430,6 +425,22 @@ pub fn refine(
     }
 }
 
+/// How many configurations a round draws for a frontier of `count` voxels with `left` samples
+/// of the budget left: [`PER_VOXEL`] per voxel, halved (but never below one per voxel) while
+/// that would take more than half of what is left, so that a large frontier leaves rounds to
+/// come.
+///
+/// ```text
+/// round_size(100, 10_000) = 800   round_size(100, 1_000) = 400   round_size(100, 50) = 100
+/// ```
+fn round_size(count: u64, left: u64) -> u64 {
+    let mut size = PER_VOXEL * count;
+    while size > count && size > left / 2 {
+        size = (size / 2).max(count);
+    }
+    size
+}
+
 /// `q` moved towards putting the tip at `target`: [`NEWTON_STEPS`] damped least-squares steps
 /// ([`towards`]), each clamped to the limits.
 fn newton(chain: &Chain, plan: &Plan, q: &[f64], target: &nalgebra::Vector3<f64>) -> Vec<f64> {
@@ -469,5 +480,84 @@ fn perturb(plan: &Plan, seed: u32, k: u32, base: &[f64], scale: (f64, f64), out:
         *x = (b + scale * (l.upper - l.lower) * z).clamp(l.lower, l.upper) as f32 as f64;
         // Rounding may leave the limit by half an ulp of f32: the limit wins.
         *x = x.clamp(l.lower, l.upper);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Sampler;
+
+    #[test]
+    fn a_round_draws_per_voxel_halved_to_half_of_what_is_left() {
+        assert_eq!(round_size(100, 10_000), 800);
+        assert_eq!(round_size(100, 1_600), 800); // exactly half of what is left
+        assert_eq!(round_size(100, 1_000), 400);
+        assert_eq!(round_size(100, 500), 200);
+        assert_eq!(round_size(100, 50), 100); // one per voxel at least: the round is thinned later
+        assert_eq!(round_size(3, 11), 3); // 24 → 12 → 6 → 3 (halving floors at the voxel count)
+        assert_eq!(round_size(0, 0), 0);
+    }
+
+    /// The tip of the UR5e, away from its singularities, moved by a voxel (2 cm) in each axis
+    /// direction. The first-order step moves it by the displacement to within 10% (2 mm): the
+    /// damping leaves λ²/(σ² + λ²) of it undone, 4% for λ = 0.05 m and the smallest linear
+    /// singular value here, σ = 0.25 m, and the rest is second order (up to 0.95 mm measured).
+    /// The Newton starts, two such steps from where the last one ended, put the tip within 1%
+    /// of a voxel (0.2 mm; 0.04 mm measured) of the target, within the limits.
+    #[test]
+    fn newton_and_the_first_order_step_take_the_tip_to_an_empty_neighbour() {
+        let chain = Chain::builtin("ur5e").unwrap();
+        let plan = Plan::new(&chain, Sampler::Random, 0).unwrap();
+        let q = [0.3, -1.2, 1.4, -0.9, 1.1, 0.2];
+        let tip = |q: &[f64]| kinematics::fk_space(&chain, q).p;
+        let j = kinematics::jacobian(&chain, &q, Frame::WorldAligned);
+        let sigma = j.rows(3, 3).singular_values();
+        assert!(sigma.min() > 0.2, "a regular configuration: σ(Jᵥ) = {sigma}");
+        for axis in 0..6 {
+            let mut dp = nalgebra::Vector3::zeros();
+            dp[axis % 3] = if axis < 3 { 0.02 } else { -0.02 };
+            let target = tip(&q) + dp;
+            let moved = newton(&chain, &plan, &q, &target);
+            assert!(moved.iter().zip(&plan.limits).all(|(x, l)| l.lower <= *x && *x <= l.upper));
+            let miss = (tip(&moved) - target).norm();
+            assert!(miss < 2e-4, "Newton towards {dp:?} missed by {miss} m");
+            let stepped: Vec<f64> = q.iter().zip(towards(&j, &dp)).map(|(a, s)| a + s).collect();
+            let miss = (tip(&stepped) - target).norm();
+            assert!(miss < 2e-3, "the first-order step towards {dp:?} missed by {miss} m");
+        }
+    }
+
+    /// Perturbations are standard normal steps times a log-uniform scale times each joint's
+    /// range: over 100,000 draws from the middle of the range (so that no clamp acts), half go up,
+    /// and the mean |step| and the mean square step match the scale's moments (E|z| = √(2/π),
+    /// E z² = 1, s log-uniform on (a, b): E s = (b − a)/ln(b/a), E s² = (b² − a²)/(2 ln(b/a))), to
+    /// within 5% (their standard errors are 0.5% and 0.9%). Every value is an f32 within the limits.
+    #[test]
+    fn perturbations_are_normal_steps_of_a_log_uniform_scale() {
+        let chain = Chain::builtin("ur5e").unwrap();
+        let plan = Plan::new(&chain, Sampler::Random, 7).unwrap();
+        let l = plan.limits[1];
+        let base: Vec<f64> = plan.limits.iter().map(|l| 0.5 * (l.lower + l.upper)).collect();
+        let (a, b) = WIDE;
+        let mut out = vec![0.0; base.len()];
+        let (mut up, mut abs, mut square, n) = (0, 0.0, 0.0, 100_000);
+        for k in 0..n {
+            perturb(&plan, 99, k, &base, WIDE, &mut out);
+            assert!(out.iter().zip(&plan.limits).all(|(x, l)| l.lower <= *x && *x <= l.upper));
+            assert!(out.iter().all(|x| *x == f64::from(*x as f32)));
+            let step = (out[1] - base[1]) / (l.upper - l.lower);
+            up += usize::from(step > 0.0);
+            (abs, square) = (abs + step.abs(), square + step * step);
+        }
+        let n = f64::from(n);
+        let ln = (b / a).ln();
+        let (mean_s, mean_s2) = ((b - a) / ln, (b * b - a * a) / (2.0 * ln));
+        let up = up as f64 / n;
+        assert!((up - 0.5).abs() < 0.01, "{up} of the steps go up"); // standard error 0.0016
+        let abs = abs / n / (mean_s * (2.0 / std::f64::consts::PI).sqrt());
+        assert!((abs - 1.0).abs() < 0.05, "mean |step| {abs} of the expected");
+        let square = square / n / mean_s2;
+        assert!((square - 1.0).abs() < 0.05, "mean square step {square} of the expected");
     }
 }
