@@ -665,3 +665,121 @@ fn bad_inputs_are_refused() {
         assert!(err.contains("voxel = 0.002") && err.contains("MiB"), "{err}");
     }
 }
+
+/// The summary's measures are its samples' own: on 20,000 saved UR5e samples (fast path, no
+/// refinement), each manipulability percentile lies within one histogram bin of the samples'
+/// empirical quantile (the histogram interpolates within the bin that holds it), `max` is the
+/// largest sample, the near-singular count and fraction are those of the samples whose σ_min is
+/// below the threshold, the volume is read at N/4, N/2 and N and ends on the occupied voxels,
+/// the bounding box and the reach are the tips' extremes, and the throughput is the samples
+/// over the wall time.
+#[test]
+fn the_summary_reads_its_samples() {
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let o = options(20_000, Sampler::Random, 3);
+    let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let s = w.summary(&chain, &o);
+    let m = &s.measures;
+    assert_eq!(m.samples_outside_grid, 0);
+    let dof = chain.dof();
+    let col = |name: &str| dof + SAMPLE_TAIL.iter().position(|c| *c == name).unwrap();
+    let rows: Vec<&[f64]> = w.samples.as_ref().unwrap().chunks_exact(dof + SAMPLE_TAIL.len()).collect();
+    assert_eq!(rows.len(), 20_000);
+
+    let mut manipulability: Vec<f64> = rows.iter().map(|r| r[col("manipulability")]).collect();
+    manipulability.sort_by(f64::total_cmp);
+    let p = &m.manipulability;
+    assert_eq!(p.bin_width, p.histogram_max / 256.0);
+    for (f, got) in
+        [(0.01, p.p1), (0.05, p.p5), (0.25, p.p25), (0.5, p.p50), (0.75, p.p75), (0.95, p.p95), (0.99, p.p99)]
+    {
+        let exact = manipulability[(f * 20_000.0) as usize];
+        assert!((got - exact).abs() <= p.bin_width, "p{}: {got} against the samples' {exact}", f * 100.0);
+    }
+    assert_eq!(p.max, *manipulability.last().unwrap());
+
+    let near =
+        rows.iter().filter(|r| r[col("sigma_min")] < workspace::DEFAULT_SIGMA_THRESHOLD).count() as u64;
+    assert!(near > 0, "some samples are near-singular");
+    let n = &m.near_singular;
+    assert_eq!((n.count, n.fraction, n.sigma_min_below), (near, near as f64 / 20_000.0, 1e-2));
+
+    let cell = w.grid.voxel.powi(3);
+    let at: Vec<(u64, f64)> =
+        m.volume_convergence.iter().map(|v| (v.samples, v.reachable_volume_m3)).collect();
+    assert_eq!(at.iter().map(|a| a.0).collect::<Vec<_>>(), [5_000, 10_000, 20_000]);
+    assert!(at.windows(2).all(|a| a[0].1 <= a[1].1), "{at:?}");
+    assert_eq!(m.occupied_voxels, w.reduction.occupied());
+    assert_eq!(
+        (at[2].1, m.reachable_volume_m3),
+        (m.occupied_voxels as f64 * cell, m.occupied_voxels as f64 * cell)
+    );
+
+    for a in 0..3 {
+        let tips = || rows.iter().map(|r| r[col(["x", "y", "z"][a])]);
+        assert_eq!(m.bounding_box.min[a], tips().fold(f64::INFINITY, f64::min), "bounding box, axis {a}");
+        assert_eq!(m.bounding_box.max[a], tips().fold(f64::NEG_INFINITY, f64::max), "bounding box, axis {a}");
+    }
+    let reach: Vec<f64> = rows
+        .iter()
+        .map(|r| (r[col("x")].powi(2) + r[col("y")].powi(2) + r[col("z")].powi(2)).sqrt())
+        .collect();
+    let (near_m, far_m) =
+        (reach.iter().copied().fold(f64::INFINITY, f64::min), reach.iter().copied().fold(0.0, f64::max));
+    assert!(
+        (m.reach_min_m - near_m).abs() < 1e-12 && (m.reach_max_m - far_m).abs() < 1e-12,
+        "reach {near_m}..{far_m}"
+    );
+
+    assert_eq!(s.run.throughput_per_s, 20_000.0 / w.wall_s);
+    assert_eq!((s.study.samples, s.study.dof, s.study.voxel_m), (20_000, 6, 0.02));
+}
+
+/// A budget spent before the volume settles: on the shell arm, from the 40,000-sample pilot with
+/// 60,000 samples left for refinement, every round but the last draws at most half of what was
+/// left (so that rounds remain), the last is thinned to what remains, the refinement stops
+/// unconverged within its budget having spent most of it, and every voxel it adds is the shell's.
+#[test]
+fn a_spent_budget_stops_the_refinement_unconverged_and_within_it() {
+    let (l1, l2) = (0.7, 0.4);
+    let chain = planar_2r(l1, l2, true);
+    let (pilot, budget) = (40_000, 100_000);
+    let refine = Refine { tolerance: 0.0002, max_samples: budget };
+    let o = Options { voxel: 0.05, seed: 11, refine: Some(refine), ..Options::new(pilot) };
+    let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let r = w.refinement.as_ref().unwrap();
+    assert!(!r.converged, "{r:?}");
+    let drawn = r.rounds.last().unwrap().samples;
+    assert_eq!(drawn, pilot + r.refinement_samples);
+    assert!(drawn <= budget && drawn > budget - 600, "{drawn} samples of a budget of {budget}");
+    let mut before = pilot;
+    for round in &r.rounds[..r.rounds.len() - 1] {
+        let left = budget - before;
+        assert!(round.samples - before <= (left / 2).max(round.frontier_voxels), "{round:?}, {left} left");
+        before = round.samples;
+    }
+    assert!(r.rounds.len() >= 2, "{:?}", r.rounds);
+    let reachable = shell_voxels(&w.grid, l1 - l2, l1 + l2, 1e-5);
+    assert!((0..w.grid.len()).all(|v| !w.reduction.is_occupied(v) || reachable[v]));
+}
+
+/// The stopping rule: the rounds go on while each changes the occupied volume by at least the
+/// tolerance, as a fraction of the volume after it, and the first round that changes it by less
+/// is the last. On the shell arm at a tolerance of 1%, from the 40,000-sample pilot (46% of the
+/// shell), the rounds' record bears it out, over two rounds at least.
+#[test]
+fn the_first_round_to_change_the_volume_less_than_the_tolerance_is_the_last() {
+    let chain = planar_2r(0.7, 0.4, true);
+    let refine = Refine { tolerance: 0.01, max_samples: 4_000_000 };
+    let o = Options { voxel: 0.05, seed: 11, refine: Some(refine), ..Options::new(40_000) };
+    let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let r = w.refinement.as_ref().unwrap();
+    assert!(r.converged && r.rounds.len() >= 2, "{r:?}");
+    let mut before = r.uniform_volume_m3;
+    for (k, round) in r.rounds.iter().enumerate() {
+        let change = (round.reachable_volume_m3 - before) / round.reachable_volume_m3;
+        let last = k + 1 == r.rounds.len();
+        assert_eq!(change < 0.01, last, "round {k} changed the volume by {change}: {:?}", r.rounds);
+        before = round.reachable_volume_m3;
+    }
+}
