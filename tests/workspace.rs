@@ -330,6 +330,24 @@ fn shards_merge_into_the_single_run_on_every_backend() {
     let bad =
         workspace::Workspace::reduction_from_table(&run(&o).grid, &[0.0; 10], &[0], vec![0; 4], 1.0, "v.npy");
     assert!(bad.unwrap_err().to_string().starts_with("v.npy: 10 values and 1 sums"));
+    // A voxel table's rows are placed by their integer coordinates, each within the grid.
+    let grid = workspace::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    let row = |ix: [f64; 3]| [&ix[..], &[0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0, 0.0]].concat();
+    let table =
+        |ix| workspace::Workspace::reduction_from_table(&grid, &row(ix), &[7], vec![0; 4], 1.0, "v.npy");
+    let placed = table([1.0, 2.0, 3.0]).unwrap();
+    assert_eq!((placed.counts[23], placed.sum_fixed[23], placed.occupied()), (5, 7, 1)); // 1 + 2 (2 + 3·3)
+    for ix in [[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 4.0], [-1.0, 0.0, 0.0], [0.5, 0.0, 0.0]] {
+        let e = table(ix).unwrap_err().to_string();
+        assert!(e.contains(&format!("a voxel at {ix:?}, outside the grid of [2, 3, 4] voxels")), "{e}");
+    }
+    // Shards of another split, or none.
+    let mut other = parts[0].clone(); // shard 3
+    other.0.count = 4;
+    let e = workspace::merge_shards(vec![other, parts[1].clone()]).unwrap_err().to_string();
+    assert!(e.contains("shard 3 of 4, beside shards of 3"), "{e}");
+    let e = workspace::merge_shards(vec![]).unwrap_err().to_string();
+    assert!(e.contains("none given"), "{e}");
 }
 
 #[test]
