@@ -1,5 +1,5 @@
 //! The one batched API (`screwbatch::batch`): every backend through `Robot`, item by item against
-//! the f64 reference functions (`kinematics`, `dynamics`), on plain and coupled chains, at sizes
+//! the f64 reference functions (`kinematics`, `dynamics`), on plain, coupled and branched chains, at sizes
 //! that divide neither the fast path's 16 lanes nor a GPU workgroup; and its input checks.
 //!
 //! The tolerances are those the backends' own tests justify (tests/fast.rs, tests/gpu_*.rs):
@@ -171,6 +171,26 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
         assert!(common::amax(&residual) / scale <= f32_tol.aba, "{who}: f32 aba item {i}");
     }
 
+    // Into the caller's batches, poisoned with NaN: the allocating calls' very values (on the
+    // fast path a coupled or branched chain's dynamics take the per-part reduction, a plain
+    // chain's the kernel's own writer).
+    let mut out = Joints::new(vec![f64::NAN; n * dof], dof).unwrap();
+    robot.rnea_into(&q, &qd, &qdd, &g, &mut out).unwrap();
+    assert!(out == robot.rnea(&q, &qd, &qdd, &g).unwrap(), "{who}: rnea_into");
+    robot.aba_into(&q, &qd, &tau, &g, &mut out).unwrap();
+    assert!(out == robot.aba(&q, &qd, &tau, &g).unwrap(), "{who}: aba_into");
+    let mut into = Matrices::new(vec![f64::NAN; n * dof * dof], dof).unwrap();
+    robot.crba_into(&q, &mut into).unwrap();
+    assert!(into == m, "{who}: crba_into");
+    let mut out32 = Joints::new(vec![f32::NAN; n * dof], dof).unwrap();
+    robot.rnea_into(&q32, &qd32, &qdd32, &g, &mut out32).unwrap();
+    assert!(out32 == rnea32, "{who}: f32 rnea_into");
+    robot.aba_into(&q32, &qd32, &tau32, &g, &mut out32).unwrap();
+    assert!(out32 == aba32, "{who}: f32 aba_into");
+    let mut into32 = Matrices::new(vec![f32::NAN; n * dof * dof], dof).unwrap();
+    robot.crba_into(&q32, &mut into32).unwrap();
+    assert!(into32 == m32, "{who}: f32 crba_into");
+
     // Bit for bit: a float32 batch gives what the same values given as f64 give, rounded once.
     // (An f32 kernel reads the same f32s either way, and f32 results survive the round trip
     // through f64; an f64 kernel computes the same values in f64.) This holds the f32 upload
@@ -200,7 +220,15 @@ fn every_backend_matches_the_reference_item_by_item() {
     let pr2 =
         Chain::from_urdf_file(common::shared("urdf/pr2.urdf"), Some("r_gripper_l_finger_tip_link")).unwrap();
     assert!(pr2.is_coupled(), "the PR2's gripper drives several joints from one coordinate");
-    let chains = [Chain::builtin("panda").unwrap(), Chain::builtin("ur5e").unwrap(), pr2];
+    // The Panda to its left finger: a branch (the right finger mimics it), not coupled.
+    let fingers = screwbatch::model::urdf::chain_from_str(
+        screwbatch::model::builtin::urdf_source("panda").unwrap(),
+        "panda-leftfinger",
+        Some("panda_leftfinger"),
+    )
+    .unwrap();
+    assert!(!fingers.is_coupled() && fingers.branches().len() == 1);
+    let chains = [Chain::builtin("panda").unwrap(), Chain::builtin("ur5e").unwrap(), pr2, fingers];
     for backend in backends() {
         for chain in &chains {
             for n in [1, 37] {
