@@ -686,7 +686,8 @@ fn bad_inputs_are_refused() {
 
 /// The summary's measures are its samples' own: on 20,000 saved UR5e samples (fast path, no
 /// refinement), each manipulability percentile lies within one histogram bin of the samples'
-/// empirical quantile (the histogram interpolates within the bin that holds it), `max` is the
+/// empirical quantile (the histogram interpolates within the bin that holds it; its range is
+/// 1.25 times the largest of the first 2048), `max` is the
 /// largest sample, the near-singular count and fraction are those of the samples whose σ_min is
 /// below the threshold, the volume is read at N/4, N/2 and N and ends on the occupied voxels,
 /// the bounding box and the reach are the tips' extremes, and the throughput is the samples
@@ -708,6 +709,10 @@ fn the_summary_reads_its_samples() {
     manipulability.sort_by(f64::total_cmp);
     let p = &m.manipulability;
     assert_eq!(p.bin_width, p.histogram_max / 256.0);
+    // The histogram spans 1.25 times the largest of the first 2048 samples (the pilot, drawn by
+    // the reference: within the measures' f32 tolerance, 2e-5, of the fast path's).
+    let pilot = rows[..2048].iter().map(|r| r[col("manipulability")]).fold(0.0, f64::max);
+    assert!((p.histogram_max - 1.25 * pilot).abs() <= 1.25 * 2e-5, "{} for {pilot}", p.histogram_max);
     for (f, got) in
         [(0.01, p.p1), (0.05, p.p5), (0.25, p.p25), (0.5, p.p50), (0.75, p.p75), (0.95, p.p95), (0.99, p.p99)]
     {
