@@ -463,3 +463,63 @@ fn bad_options_are_named() {
     let e = capability::run(&chain, &Options::new(100), gpu, f64, no_gpu, |_| {}).unwrap_err();
     assert!(matches!(&e, screwbatch::Error::Parameter { name: "precision", .. }), "{e}");
 }
+
+/// A map that has not settled doubles its samples from the first pass on, until D's mean change
+/// from one checkpoint to the next is below the tolerance or the next doubling would pass
+/// `max_samples`. On the UR5e from 20,000 samples, in 25 cm voxels of 24 cells (so that the map
+/// fills within the doublings: D's mean change falls from 0.15 at N/2 to 0.05 at 8 N), with a
+/// tolerance out of reach (1e-9), the checkpoints are
+/// N/4, N/2, N and each doubling to 160,000, unconverged; at a tolerance between two changes
+/// the study is the same up to the first doubling whose change is below it, and stops there,
+/// converged. Each checkpoint's change is its map's against the one before (mean and largest
+/// over the voxels reached, from the maps after 20,000 and 40,000 samples). A shard takes its
+/// range once: its checkpoints count its own samples, and it does not double.
+#[test]
+fn an_unsettled_map_doubles_its_samples_until_its_change_is_below_the_tolerance() {
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let coarse = |samples| Options {
+        voxel: 0.25,
+        orientations: Orientations::parse("12x2").unwrap(),
+        ..Options::new(samples)
+    };
+    let study = |samples, max_samples, tolerance| {
+        let options = Options { max_samples, tolerance, ..coarse(samples) };
+        capability::run_fast(&chain, &options, |_| {}).unwrap()
+    };
+    let long = study(20_000, 160_000, 1e-9);
+    let at: Vec<u64> = long.checkpoints.iter().map(|c| c.samples).collect();
+    assert_eq!(at, [5_000, 10_000, 20_000, 40_000, 80_000, 160_000]);
+    assert!(!long.converged);
+    let changes: Vec<f64> = long.checkpoints.iter().map(|c| c.mean_change).collect();
+    assert!(changes[0].is_nan() && changes[1..].iter().all(|c| *c > 0.0), "{changes:?}");
+    // The first doubling whose change is below every one before it from N on.
+    let k = (3..changes.len()).find(|&k| changes[k] < changes[2..k].iter().copied().fold(1.0, f64::min));
+    let k = k.unwrap_or_else(|| panic!("D's change never fell: {changes:?}"));
+    let tolerance = 0.5 * (changes[k] + changes[2..k].iter().copied().fold(1.0, f64::min));
+    let short = study(20_000, 160_000, tolerance);
+    assert!(short.converged, "tolerance {tolerance}, changes {changes:?}");
+    assert_eq!(format!("{:?}", short.checkpoints), format!("{:?}", &long.checkpoints[..=k]));
+
+    // The change at 40,000 against the maps themselves.
+    let (before, after) = (study(20_000, 20_000, 1e-9), study(20_000, 40_000, 1e-9));
+    assert_eq!(before.samples(), 20_000);
+    assert_eq!(format!("{:?}", after.checkpoints[3]), format!("{:?}", long.checkpoints[3]));
+    let cells = f64::from(after.map.orientations.cells());
+    let change = |v: u32| f64::from(after.map.cells_reached(v) - before.map.cells_reached(v)) / cells;
+    let voxels = after.map.voxels();
+    let mean = voxels.iter().map(|&v| change(v)).sum::<f64>() / voxels.len() as f64;
+    let max = voxels.iter().map(|&v| change(v)).fold(0.0, f64::max);
+    let c = &after.checkpoints[3];
+    assert!((c.mean_change - mean).abs() < 1e-12 && c.max_change == max, "{c:?}: mean {mean}, max {max}");
+    assert!(c.max_change > c.mean_change, "{c:?}");
+
+    let shard = Options {
+        max_samples: 160_000,
+        tolerance: 1e-9,
+        shard: Some(screwbatch::studies::Shard { index: 2, count: 2 }),
+        ..coarse(20_000)
+    };
+    let shard = capability::run_fast(&chain, &shard, |_| {}).unwrap();
+    let at: Vec<u64> = shard.checkpoints.iter().map(|c| c.samples).collect();
+    assert_eq!((at, shard.converged), (vec![2_500, 5_000, 10_000], false));
+}
