@@ -305,6 +305,37 @@ fn gpu_batches_larger_than_a_chunk_land_in_place() {
     }
 }
 
+/// A batch whose output is larger than one storage binding (lavapipe's and llvmpipe's are
+/// 128 MiB) runs in chunks sized by the larger of an item's input and output rows: Panda
+/// Jacobians in f32 (the pose and the 6×7 Jacobian, over 200 bytes an item on the device,
+/// against 28 of input), one binding's worth and more, each 997th item and the last against the
+/// reference. An adapter whose binding would take more than 2 million of them is not tried.
+#[test]
+fn a_batch_past_one_storage_binding_runs_in_chunks_of_its_largest_rows() {
+    let Some(ctx) = common::gpu::new_context() else { return };
+    let n = (ctx.adapter().max_binding_bytes() / 200) as usize + 1;
+    if n > 2_000_000 {
+        return eprintln!("{}: a binding of {n} Jacobians is too large to try", ctx.adapter().name);
+    }
+    let chain = Chain::builtin("panda").unwrap();
+    let mut rng = Rng::fresh("batch_past_one_binding");
+    let q: Vec<f32> = (0..n).flat_map(|_| rng.configuration(&chain)).map(|x| x as f32).collect();
+    let q = Joints::new(q, 7).unwrap();
+    let robot =
+        Robot::new(&chain, &Backend::Gpu { context: Arc::new(ctx), precision: Precision::F32 }).unwrap();
+    let (poses, jacobians) = robot.jacobian(&q, Frame::WorldAligned).unwrap();
+    let tol = tolerances(Precision::F32, 7);
+    for i in (0..n).step_by(997).chain([n - 1]) {
+        let qi = q.item(i);
+        let want = kinematics::fk_space(&chain, qi.as_slice()).to_matrix();
+        let err = common::amax(&(poses.matrix(i) - want));
+        assert!(err <= tol.pose, "item {i} of {n}: pose {err:e}");
+        let want = kinematics::jacobian(&chain, qi.as_slice(), Frame::WorldAligned);
+        let err = common::amax(&(jacobians.item(i) - want));
+        assert!(err <= tol.jacobian, "item {i} of {n}: Jacobian {err:e}");
+    }
+}
+
 #[test]
 fn inverse_kinematics_reaches_targets_on_every_backend() {
     let mut rng = Rng::fresh("batch_ik");
