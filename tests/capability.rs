@@ -468,10 +468,9 @@ fn bad_options_are_named() {
 /// from one checkpoint to the next is below the tolerance or the next doubling would pass
 /// `max_samples`. On the UR5e from 20,000 samples, in 25 cm voxels of 24 cells (so that the map
 /// fills within the doublings: D's mean change falls from 0.15 at N/2 to 0.05 at 8 N), with a
-/// tolerance out of reach (1e-9), the checkpoints are
-/// N/4, N/2, N and each doubling to 160,000, unconverged; at a tolerance between two changes
-/// the study is the same up to the first doubling whose change is below it, and stops there,
-/// converged. Each checkpoint's change is its map's against the one before (mean and largest
+/// tolerance out of reach (1e-9), the checkpoints are N/4, N/2, N and each doubling to 160,000,
+/// unconverged; at a tolerance between two changes the study is the same up to the first
+/// doubling whose change is below it, and stops there, converged. Each checkpoint's change is its map's against the one before (mean and largest
 /// over the voxels reached, from the maps after 20,000 and 40,000 samples). A shard takes its
 /// range once: its checkpoints count its own samples, and it does not double.
 #[test]
