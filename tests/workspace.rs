@@ -470,6 +470,12 @@ fn shell_voxels(grid: &workspace::Grid, inner: f64, outer: f64, slack: f64) -> V
         .collect()
 }
 
+/// The shell arm's pilot: 40,000 uniform samples in 5 cm voxels (46% of the shell's voxels),
+/// then `refine`.
+fn shell_pilot(refine: Option<Refine>) -> Options {
+    Options { voxel: 0.05, seed: 11, refine, ..Options::new(40_000) }
+}
+
 /// The shell arm (a yaw, then a planar 2R) reaches the solid shell between |l1 − l2| and
 /// l1 + l2. From a pilot too small to cover it, boundary refinement reaches within 1% of the
 /// shell's voxel count, adds no voxel the shell does not meet (every refinement sample is a
@@ -480,12 +486,12 @@ fn refinement_converges_on_the_shell_arm_and_adds_only_reachable_voxels() {
     let (l1, l2) = (0.7, 0.4);
     let chain = planar_2r(l1, l2, true);
     let refine = Refine { tolerance: 0.0002, max_samples: 4_000_000 };
-    let pilot = 40_000;
+    let pilot = shell_pilot(None).samples;
     type Run = fn(&screwbatch::Chain, &Options, fn(u64)) -> screwbatch::Result<workspace::Workspace>;
     let runs: [(&str, Run); 2] =
         [("cpu", |c, o, p| workspace::run_fast(c, o, p)), ("cpu-ref", |c, o, p| workspace::run_cpu(c, o, p))];
     for (name, run) in runs {
-        let uniform = Options { voxel: 0.05, seed: 11, refine: None, ..Options::new(pilot) };
+        let uniform = shell_pilot(None);
         let refined = Options { refine: Some(refine), ..uniform.clone() };
         let (u, r) = (run(&chain, &uniform, |_| {}).unwrap(), run(&chain, &refined, |_| {}).unwrap());
         let reachable = shell_voxels(&r.grid, l1 - l2, l1 + l2, 1e-5);
@@ -537,7 +543,7 @@ fn refined_shards_merge_on_the_shell_arm() {
     let (l1, l2) = (0.7, 0.4);
     let chain = planar_2r(l1, l2, true);
     let refine = Refine { tolerance: 0.0002, max_samples: 4_000_000 };
-    let uniform = Options { voxel: 0.05, seed: 11, refine: None, ..Options::new(40_000) };
+    let uniform = shell_pilot(None);
     let refined = Options { refine: Some(refine), ..uniform.clone() };
     let shard = |index, count| Options { shard: Some(Shard { index, count }), ..refined.clone() };
     type Run = fn(&screwbatch::Chain, &Options, fn(u64)) -> screwbatch::Result<workspace::Workspace>;
@@ -687,11 +693,10 @@ fn bad_inputs_are_refused() {
 /// The summary's measures are its samples' own: on 20,000 saved UR5e samples (fast path, no
 /// refinement), each manipulability percentile lies within one histogram bin of the samples'
 /// empirical quantile (the histogram interpolates within the bin that holds it; its range is
-/// 1.25 times the largest of the first 2048), `max` is the
-/// largest sample, the near-singular count and fraction are those of the samples whose σ_min is
-/// below the threshold, the volume is read at N/4, N/2 and N and ends on the occupied voxels,
-/// the bounding box and the reach are the tips' extremes, and the throughput is the samples
-/// over the wall time.
+/// 1.25 times the largest of the first 2048), `max` is the largest sample, the near-singular
+/// count and fraction are those of the samples whose σ_min is below the threshold, the volume
+/// is read at N/4, N/2 and N and ends on the occupied voxels, the bounding box and the reach
+/// are the tips' extremes, and the throughput is the samples over the wall time.
 #[test]
 fn the_summary_reads_its_samples() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
@@ -766,9 +771,10 @@ fn the_summary_reads_its_samples() {
 fn a_spent_budget_stops_the_refinement_unconverged_and_within_it() {
     let (l1, l2) = (0.7, 0.4);
     let chain = planar_2r(l1, l2, true);
-    let (pilot, budget) = (40_000, 100_000);
+    let pilot = shell_pilot(None).samples;
+    let budget = pilot + 60_000;
     let refine = Refine { tolerance: 0.0002, max_samples: budget };
-    let o = Options { voxel: 0.05, seed: 11, refine: Some(refine), ..Options::new(pilot) };
+    let o = shell_pilot(Some(refine));
     let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
     let r = w.refinement.as_ref().unwrap();
     assert!(!r.converged, "{r:?}");
@@ -794,7 +800,7 @@ fn a_spent_budget_stops_the_refinement_unconverged_and_within_it() {
 fn the_first_round_to_change_the_volume_less_than_the_tolerance_is_the_last() {
     let chain = planar_2r(0.7, 0.4, true);
     let refine = Refine { tolerance: 0.01, max_samples: 4_000_000 };
-    let o = Options { voxel: 0.05, seed: 11, refine: Some(refine), ..Options::new(40_000) };
+    let o = shell_pilot(Some(refine));
     let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
     let r = w.refinement.as_ref().unwrap();
     assert!(r.converged && r.rounds.len() >= 2, "{r:?}");
