@@ -193,7 +193,35 @@ mod tests {
         ] {
             assert_eq!(unroll(src, &[("DOF", 7)], 64), src);
         }
+        for src in [
+            "for (var k = 0u; i < 3u; k++) { x += 1.0; }",
+            "for (var k = 0u; k < 3u; k++) { k--; }",
+            "for (var k = 0u; k < 3u; k++) { k -= 1u; }",
+            "for (var k = 0u; k < D; k++) { x += 1.0; }",
+        ] {
+            assert_eq!(unroll(src, &[("DOF", 2)], 64), src, "{src}");
+        }
         let compare = "for (var k = 0u; k < 2u; k++) { if (k == 1u) { x = 2.0; } }";
         assert_eq!(unroll(compare, &[], 64), "{ if (0u == 1u) { x = 2.0; } }{ if (1u == 1u) { x = 2.0; } }");
+    }
+
+    #[test]
+    fn names_are_whole_words() {
+        // A constant is found by its whole name, a loop variable may hold an underscore, and a
+        // name that only contains the variable's is not the variable.
+        let src = "for (var _j = 0u; _j < DOF; _j++) { q_j[_j] = j_0 + _j; }";
+        let expected = "{ q_j[0u] = j_0 + 0u; }{ q_j[1u] = j_0 + 1u; }";
+        assert_eq!(unroll(src, &[("DOF", 2), ("DOF2", 5)], 64), expected);
+        let src = "for (var j = 0u; j < 2u; j++) { q_j[j] = j_0 + j; }";
+        assert_eq!(unroll(src, &[], 64), "{ q_j[0u] = j_0 + 0u; }{ q_j[1u] = j_0 + 1u; }");
+    }
+
+    #[test]
+    fn comparisons_of_the_variable_are_not_assignments() {
+        let src = "for (var k = 0u; k < 2u; k++) { b = k <= 1u && k >= 0u && k != 3u; }";
+        assert_eq!(
+            unroll(src, &[], 64),
+            "{ b = 0u <= 1u && 0u >= 0u && 0u != 3u; }{ b = 1u <= 1u && 1u >= 0u && 1u != 3u; }"
+        );
     }
 }
