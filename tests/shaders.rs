@@ -135,12 +135,19 @@ fn u64_pairs_carry_every_row_in_f32_only() {
 
 /// Where the input is read as texels, every entry point of FK, the Jacobian and the dynamics
 /// reads its whole input through the texture of as many scalars a texel as the host copies into
-/// it (`input_texel_scalars`, which the host's texel format follows), paired output or not; the
-/// other files and f64 are unchanged.
+/// it (`input_texel_scalars`, which the host's texel format follows: 4 for FK's and the
+/// Jacobian's vec4s, 2 for the dynamics' pairs), paired output or not; the other files and f64
+/// are unchanged.
 #[test]
 fn texels_carry_every_input_row_in_f32_only() {
     let shape = Shape { dof: 7, ..Shape::default() };
     for file in ShaderFile::ALL {
+        let scalars = match file {
+            ShaderFile::Fk | ShaderFile::Jacobian => Some(4),
+            ShaderFile::Dynamics => Some(2),
+            _ => None,
+        };
+        assert_eq!(input_texel_scalars(file), scalars, "{}", file.name());
         for paired in [true, false] {
             let output = if paired { "output_pairs" } else { "output4" };
             let text = source_for(file, Precision::F32, &shape, paired, true);

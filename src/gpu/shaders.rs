@@ -321,3 +321,23 @@ pub fn source(file: ShaderFile, precision: Precision) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Precision, constructor, literal};
+
+    /// A baked constant is written snapped, so that a quarter turn's 6.1e-17 is a 0 the compiler
+    /// folds, and otherwise as the shortest literal that names the precision's value.
+    #[test]
+    fn baked_literals_are_snapped_and_shortest() {
+        let quarter = std::f64::consts::FRAC_PI_2.cos(); // 6.1e-17
+        for p in [Precision::F32, Precision::F64] {
+            assert_eq!(literal(quarter, p), "0.0");
+            assert_eq!(literal(-1.0 + 1e-16, p), "-1.0");
+            assert_eq!(literal(0.333, p), "0.333");
+        }
+        assert_eq!(literal(0.1 + 0.2, Precision::F32), "0.3", "f32(0.30000000000000004)");
+        assert_eq!(literal(0.1 + 0.2, Precision::F64), "0.30000000000000004");
+        assert_eq!(constructor("vec2<real>", &[quarter, 2.5], Precision::F32), "vec2<real>(0.0, 2.5)");
+    }
+}
