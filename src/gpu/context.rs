@@ -220,18 +220,12 @@ impl GpuContext {
     pub fn open_all() -> Result<Vec<Self>> {
         let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
         let adapters = pollster::block_on(instance(backends).enumerate_adapters(backends));
-        let real: Vec<wgpu::Adapter> = adapters
-            .iter()
-            .filter(|a| {
-                a.get_info().backend != wgpu::Backend::Gl && a.get_info().device_type != wgpu::DeviceType::Cpu
-            })
-            .cloned()
-            .collect();
-        let chosen = if real.is_empty() { adapters } else { real };
+        let infos: Vec<wgpu::AdapterInfo> = adapters.iter().map(wgpu::Adapter::get_info).collect();
+        let chosen = spread_over(&infos);
         if chosen.is_empty() {
             return Err(Error::NoAdapter { detail: String::new() });
         }
-        chosen.into_iter().map(Self::open).collect()
+        chosen.into_iter().map(|i| Self::open(adapters[i].clone())).collect()
     }
 
     /// Opens `adapter`'s device, with f64 and timestamps where it has them.
@@ -490,26 +484,41 @@ impl GpuContext {
     }
 }
 
-/// Ranks adapters: by name if asked, software only with `fallback`, else real GPUs first.
+/// The adapters a study is split over (`GpuContext::open_all`), by index: the real GPUs of the
+/// native APIs where there are any, else all of them.
+fn spread_over(infos: &[wgpu::AdapterInfo]) -> Vec<usize> {
+    let real: Vec<usize> = (0..infos.len())
+        .filter(|&i| infos[i].backend != wgpu::Backend::Gl && infos[i].device_type != wgpu::DeviceType::Cpu)
+        .collect();
+    if real.is_empty() { (0..infos.len()).collect() } else { real }
+}
+
+/// The adapter to open.
 fn choose(adapters: Vec<wgpu::Adapter>, options: &GpuOptions) -> Result<wgpu::Adapter> {
+    let infos: Vec<wgpu::AdapterInfo> = adapters.iter().map(wgpu::Adapter::get_info).collect();
+    Ok(adapters[choice(&infos, options)?].clone())
+}
+
+/// Ranks adapters, and gives the index of the best: by name if asked, software only with
+/// `fallback`, else real GPUs first (discrete, or integrated for `LowPower`), and on a tie the
+/// native APIs before GL. For example, of lavapipe, an H100 on GL and the same H100 on Vulkan,
+/// the Vulkan H100 (tested below).
+fn choice(infos: &[wgpu::AdapterInfo], options: &GpuOptions) -> Result<usize> {
     use wgpu::DeviceType as D;
-    let names = || adapters.iter().map(|a| a.get_info().name).collect::<Vec<_>>().join(", ");
-    if adapters.is_empty() {
+    let names = || infos.iter().map(|info| info.name.as_str()).collect::<Vec<_>>().join(", ");
+    if infos.is_empty() {
         return Err(Error::NoAdapter { detail: String::new() });
     }
-    let candidates: Vec<&wgpu::Adapter> = adapters
-        .iter()
-        .filter(|a| {
-            let info = a.get_info();
-            let by_name =
-                options.adapter.as_ref().is_none_or(|n| info.name.to_lowercase().contains(&n.to_lowercase()));
-            let by_kind = !options.fallback || info.device_type == D::Cpu;
-            by_name && by_kind
-        })
-        .collect();
+    let candidates = (0..infos.len()).filter(|&i| {
+        let info = &infos[i];
+        let by_name =
+            options.adapter.as_ref().is_none_or(|n| info.name.to_lowercase().contains(&n.to_lowercase()));
+        let by_kind = !options.fallback || info.device_type == D::Cpu;
+        by_name && by_kind
+    });
     let low_power = options.power == Some(wgpu::PowerPreference::LowPower);
-    let rank = |a: &&wgpu::Adapter| {
-        let info = a.get_info();
+    let rank = |&i: &usize| {
+        let info = &infos[i];
         let kind = match (info.device_type, low_power) {
             (D::DiscreteGpu, false) | (D::IntegratedGpu, true) => 0,
             (D::IntegratedGpu, false) | (D::DiscreteGpu, true) => 1,
@@ -520,19 +529,109 @@ fn choose(adapters: Vec<wgpu::Adapter>, options: &GpuOptions) -> Result<wgpu::Ad
         // Vulkan, Metal and DX12 run compute natively; GL last.
         (kind, info.backend == wgpu::Backend::Gl)
     };
-    let best = candidates.into_iter().min_by_key(rank).ok_or_else(|| Error::NoAdapter {
+    candidates.min_by_key(rank).ok_or_else(|| Error::NoAdapter {
         detail: match (&options.adapter, options.fallback) {
             (Some(n), _) => format!(" matching '{n}' (adapters: {})", names()),
             (None, true) => format!(" of software type (adapters: {})", names()),
             (None, false) => String::new(),
         },
-    })?;
-    Ok(best.clone())
+    })
 }
 
 #[cfg(test)]
 mod tests {
-    use super::mesa_major;
+    use super::{GpuOptions, choice, mesa_major, spread_over, texel_loads, u64_pairs};
+    use wgpu::{Backend, DeviceType as D, Features};
+
+    fn info(name: &str, device_type: D, backend: Backend, driver_info: &str) -> wgpu::AdapterInfo {
+        wgpu::AdapterInfo {
+            name: name.into(),
+            driver_info: driver_info.into(),
+            ..wgpu::AdapterInfo::new(device_type, backend)
+        }
+    }
+
+    /// A machine with every kind of adapter, each kind's best listed after a worse one so that
+    /// the ranking, not the order, picks it: the same H100 on GL before Vulkan.
+    fn machine() -> Vec<wgpu::AdapterInfo> {
+        vec![
+            info("llvmpipe (LLVM 15.0.6, 256 bits)", D::Cpu, Backend::Vulkan, "Mesa 22.3.6 (LLVM 15.0.6)"),
+            info("Other", D::Other, Backend::Vulkan, ""),
+            info("Virtio-GPU", D::VirtualGpu, Backend::Vulkan, ""),
+            info("Intel(R) UHD Graphics 770", D::IntegratedGpu, Backend::Vulkan, "Mesa 24.0"),
+            info("NVIDIA H100 80GB HBM3", D::DiscreteGpu, Backend::Gl, "535.104.05"),
+            info("NVIDIA H100 80GB HBM3", D::DiscreteGpu, Backend::Vulkan, "535.104.05"),
+            info("llvmpipe (LLVM 15.0.6, 256 bits)", D::Cpu, Backend::Gl, "4.5 (Core Profile) Mesa 22.3.6"),
+        ]
+    }
+
+    fn options(adapter: Option<&str>, fallback: bool, power: Option<wgpu::PowerPreference>) -> GpuOptions {
+        GpuOptions { adapter: adapter.map(String::from), fallback, power }
+    }
+
+    #[test]
+    fn the_choice_ranks_real_gpus_first_and_gl_last() {
+        let m = machine();
+        let pick = |o: &GpuOptions, m: &[wgpu::AdapterInfo]| choice(m, o).unwrap();
+        assert_eq!(pick(&options(None, false, None), &m), 5, "the Vulkan H100");
+        let high = Some(wgpu::PowerPreference::HighPerformance);
+        assert_eq!(pick(&options(None, false, high), &m), 5);
+        let low = Some(wgpu::PowerPreference::LowPower);
+        assert_eq!(pick(&options(None, false, low), &m), 3, "low power: the integrated GPU");
+        assert_eq!(pick(&options(None, true, None), &m), 0, "fallback: Vulkan's lavapipe");
+        assert_eq!(pick(&options(Some("LLVMPIPE"), false, None), &m), 0, "by name, any case");
+        // With the real GPUs gone, virtual before other before the CPU; integrated before
+        // discrete only for low power.
+        assert_eq!(pick(&options(None, false, None), &m[..3]), 2);
+        assert_eq!(pick(&options(None, false, None), &m[..2]), 1);
+        assert_eq!(pick(&options(None, false, None), &m[..1]), 0);
+        assert_eq!(pick(&options(None, false, None), &m[3..6]), 2, "discrete over integrated");
+        assert_eq!(pick(&options(None, false, low), &m[4..6]), 1, "low power, no integrated: discrete");
+        assert_eq!(pick(&options(None, false, low), &m[1..4]), 2, "low power: integrated first");
+    }
+
+    #[test]
+    fn no_matching_adapter_is_an_error_that_lists_them() {
+        let m = machine()[3..6].to_vec();
+        let names = "Intel(R) UHD Graphics 770, NVIDIA H100 80GB HBM3, NVIDIA H100 80GB HBM3";
+        let err = |o: GpuOptions, m: &[wgpu::AdapterInfo]| choice(m, &o).unwrap_err().to_string();
+        assert!(
+            err(options(Some("Radeon"), false, None), &m)
+                .contains(&format!(" matching 'Radeon' (adapters: {names})"))
+        );
+        assert!(
+            err(options(None, true, None), &m).contains(&format!(" of software type (adapters: {names})"))
+        );
+        assert!(err(options(Some("h100"), true, None), &m).contains("matching 'h100'"));
+        let none = err(options(None, false, None), &[]);
+        assert!(none.contains("no GPU adapter"), "{none}");
+    }
+
+    #[test]
+    fn a_study_spreads_over_the_native_real_gpus_else_over_every_adapter() {
+        let m = machine();
+        assert_eq!(spread_over(&m), [1, 2, 3, 5], "real GPUs on native APIs (GL lists them again)");
+        assert_eq!(spread_over(&[m[0].clone(), m[6].clone()]), [0, 1], "lavapipe and GL's llvmpipe");
+        assert_eq!(spread_over(&[m[4].clone()]), [0], "a GPU on GL only");
+        assert!(spread_over(&[]).is_empty());
+    }
+
+    /// The pairs are for CPU adapters with 64-bit integers; the texels for CPU adapters of Mesa
+    /// before 25.
+    #[test]
+    fn pairs_and_texels_are_for_cpu_adapters_that_gain() {
+        let m = machine();
+        assert!(u64_pairs(&m[0], Features::SHADER_INT64 | Features::SHADER_F64));
+        assert!(!u64_pairs(&m[0], Features::SHADER_F64), "no 64-bit integers");
+        assert!(!u64_pairs(&m[5], Features::SHADER_INT64), "a real GPU");
+        assert!(texel_loads(&m[0]) && texel_loads(&m[6]), "Mesa 22.3, Vulkan and GL");
+        let mesa25 = info("llvmpipe", D::Cpu, Backend::Vulkan, "Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)");
+        assert!(!texel_loads(&mesa25));
+        let mesa24 = info("llvmpipe", D::Cpu, Backend::Vulkan, "Mesa 24.2.8");
+        assert!(texel_loads(&mesa24));
+        assert!(!texel_loads(&m[3]), "a real GPU of Mesa 24");
+        assert!(!texel_loads(&info("SwiftShader", D::Cpu, Backend::Vulkan, "4.0.0")), "not Mesa");
+    }
 
     /// The driver lines of the adapters measured (Vulkan's and GL's llvmpipe, a backport's
     /// version), and others that name no Mesa.
