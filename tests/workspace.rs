@@ -3,8 +3,10 @@
 //!
 //! Tolerances, GPU (f32) against the f64 reference on the same configurations (both round q to
 //! f32): tip position 5e-6 m, quaternion 1e-5, every measure 2e-5 (measured over 200,000 panda
-//! samples: manipulability 4.4e-7, its rotational part 5.5e-6, σ_min 5.8e-7). The GPU takes
-//! singular values by one-sided Jacobi on J's rows, the CPU by nalgebra's SVD.
+//! samples: manipulability 4.4e-7, its rotational part 5.5e-6, σ_min 5.8e-7), of the measure
+//! where it is above 1 (f32's error is relative: a random 32-joint arm of 26 m reach has a
+//! manipulability of 540, off by 2.2e-6 of it). The GPU takes singular values by one-sided
+//! Jacobi on J's rows, the CPU by nalgebra's SVD.
 
 mod common;
 
@@ -47,6 +49,8 @@ fn assert_agree(
                 let same: f64 = quat.clone().map(|k| (x[k] - y[k]).abs()).fold(0.0, f64::max);
                 let flipped: f64 = quat.clone().map(|k| (x[k] + y[k]).abs()).fold(0.0, f64::max);
                 if same <= flipped { (x[col] - y[col]).abs() } else { (x[col] + y[col]).abs() }
+            } else if col >= dof + 7 {
+                (x[col] - y[col]).abs() / y[col].abs().max(1.0)
             } else {
                 (x[col] - y[col]).abs()
             }
@@ -120,10 +124,11 @@ fn assert_agree(
 
 /// The per-voxel measures of `a` against the reference `c`, and its histogram against its own
 /// samples. Each sample's manipulability and inverse condition agree within `MEASURE` (the
-/// measures' column tolerance in [`assert_agree`]), so a voxel's maxima do too, and its
-/// fixed-point sum within that and one unit of truncation per sample. Voxels left out: those
-/// whose counts differ, and those where a reference sample lies within 1e-5 m of a face (a tip
-/// that may have crossed it, into or out of the voxel, with another crossing back).
+/// measures' column tolerance in [`assert_agree`], of the value above 1), so a voxel's maxima
+/// do too, and its fixed-point sum within that and one unit of truncation per sample. Voxels
+/// left out: those whose counts differ, and those where a reference sample lies within 1e-5 m
+/// of a face (a tip that may have crossed it, into or out of the voxel, with another crossing
+/// back).
 fn assert_reduction_agrees(what: &str, a: &workspace::Workspace, c: &workspace::Workspace, dof: usize) {
     const MEASURE: f64 = 2e-5;
     let cols = dof + SAMPLE_TAIL.len();
@@ -144,11 +149,14 @@ fn assert_reduction_agrees(what: &str, a: &workspace::Workspace, c: &workspace::
     {
         compared += 1;
         let (x, y) = (ra.max_manipulability[v], rc.max_manipulability[v]);
-        assert!((x - y).abs() <= MEASURE, "{what}: voxel {v}: maximum manipulability {x} vs {y}");
+        assert!(
+            (x - y).abs() <= MEASURE * y.max(1.0),
+            "{what}: voxel {v}: maximum manipulability {x} vs {y}"
+        );
         let (x, y) = (ra.max_inverse_condition[v], rc.max_inverse_condition[v]);
         assert!((x - y).abs() <= MEASURE, "{what}: voxel {v}: maximum inverse condition {x} vs {y}");
         let (x, y, k) = (sum(ra, v), sum(rc, v), ra.counts[v] as f64);
-        let tol = k * (MEASURE + 1.0 / ra.sum_scale);
+        let tol = k * (MEASURE * rc.max_manipulability[v].max(1.0) + 1.0 / ra.sum_scale);
         assert!((x - y).abs() <= tol, "{what}: voxel {v}: manipulability sum {x} vs {y} ({k} samples)");
     }
     let occupied = ra.counts.iter().filter(|&&k| k > 0).count();
@@ -672,6 +680,44 @@ fn samples_are_pure_functions_of_seed_and_index() {
     for s in (0..500).map(|i| plan.sample(&chain, i)) {
         chain.check_configuration(&s.q, "sample", 0, true).unwrap();
     }
+}
+
+/// A study in many dispatches is the study in few: with its chunks capped at 999 samples (the
+/// cap stands in for a small adapter's binding, which sizes the chunks of saved samples), the
+/// 20,011 Panda samples run in 23 dispatches, several to each of the checkpoints' ranges (N/4,
+/// N/2, N), and give the same samples, reduction and volume readings, to the bit.
+#[test]
+fn a_study_in_small_chunks_is_the_study_in_large_ones() {
+    let Some(ctx) = common::gpu::context() else { return };
+    let mut chunked = common::gpu::new_context().unwrap();
+    chunked.set_max_chunk_items(Some(999));
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let o = options(20_011, Sampler::Random, common::Rng::fresh("ws_chunks").next_u64());
+    let (one, many) =
+        (workspace::run_gpu(ctx, &chain, &o, |_| {}), workspace::run_gpu(&chunked, &chain, &o, |_| {}));
+    let (one, many) = (one.unwrap(), many.unwrap());
+    assert_eq!(many.samples, one.samples, "the saved samples");
+    assert_eq!(format!("{:?}", many.reduction), format!("{:?}", one.reduction));
+    let readings: Vec<u64> = one.reduction.occupied_at.iter().map(|r| r.0).collect();
+    assert_eq!(readings, [5_002, 10_005, 20_011]);
+}
+
+/// The fused kernel takes chains of up to 32 joints (the most it unrolls and keeps in
+/// registers): a random 32-joint chain's study agrees with the reference on the same samples,
+/// and a 33-joint chain is refused by name, before any sample.
+#[test]
+fn the_gpu_study_takes_32_joints_and_refuses_33() {
+    let Some(ctx) = common::gpu::context() else { return };
+    let mut rng = common::Rng::fresh("ws_32_joints");
+    let chain = common::random_chain(&mut rng, 32);
+    // Its reach bound is 26 m: half-metre voxels keep the grid to 2e5 of them.
+    let o = Options { voxel: 0.5, ..options(2_011, Sampler::Random, rng.next_u64()) };
+    let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
+    let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+    assert_agree("gpu, 32 joints", &chain, &g, &c, 2_011);
+    let long = common::random_chain(&mut rng, 33);
+    let err = workspace::run_gpu(ctx, &long, &o, |_| {}).unwrap_err().to_string();
+    assert!(err.contains("up to 32 joints, not 33"), "{err}");
 }
 
 #[test]
