@@ -307,6 +307,73 @@ fn the_gpu_map_is_the_fast_paths_to_the_bit_on_the_same_samples() {
     }
 }
 
+/// Where one storage binding holds fewer slots than the grid has voxels, the device's table is
+/// sparse over the voxels reached (each slot a key, a count and the bitset's words). With the
+/// binding capped at 1.3 slots per voxel that the UR5e's 20,011 samples reach (the table 77%
+/// full, so that probe sequences run long and wrap), the map is the uncapped table's, to the
+/// bit; with room for half the voxels reached the study fails by name, giving the table's
+/// slots; and a binding too small for one voxel's bitset is refused before any sample.
+#[test]
+fn a_table_smaller_than_the_grid_holds_the_voxels_reached_or_says_it_cannot() {
+    let Some(ctx) = common::gpu::context() else {
+        eprintln!("no GPU adapter: skipped");
+        return;
+    };
+    let mut small = common::gpu::new_context().unwrap();
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let seed = common::Rng::fresh("capability sparse").next_u64();
+    let options = Options { max_samples: 20_011, seed, ..Options::new(20_011) };
+    let full = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
+    let reached = full.map.len() as u64;
+    let slot = (options.orientations.words() as u64 + 2) * 4;
+    let slots = reached * 13 / 10;
+    let grid = full.map.grid.len() as u64;
+    assert!(4 * slots < grid, "{reached} of {grid} voxels reached: the table is not sparse");
+    small.set_max_binding_bytes(Some(slots * slot));
+    let sparse = capability::run_gpu(&small, &chain, &options, |_| {}).unwrap();
+    assert_eq!(sparse.map.voxels(), full.map.voxels());
+    assert_eq!(sparse.map.table(), full.map.table());
+    assert_eq!(format!("{:?}", sparse.checkpoints), format!("{:?}", full.checkpoints));
+
+    small.set_max_binding_bytes(Some(reached / 2 * slot));
+    let e = capability::run_gpu(&small, &chain, &options, |_| {}).unwrap_err().to_string();
+    let table = format!("more voxels than the device's table of {} slots holds", reached / 2);
+    assert!(e.contains("voxel = 0.05") && e.contains(&table), "{e}");
+    small.set_max_binding_bytes(Some(slot - 1));
+    let mut progress = 0;
+    let e = capability::run_gpu(&small, &chain, &options, |n| progress = n).unwrap_err().to_string();
+    assert!(e.contains("orientations = 192x12") && e.contains("one voxel's bitset does not fit"), "{e}");
+    assert_eq!(progress, 0, "refused before any sample");
+}
+
+/// The capability kernel takes chains of up to 32 joints: a random 32-joint chain's map is the
+/// fast path's (to the bit where the adapter rounds as written; else as in
+/// `the_gpu_map_is_the_fast_paths_to_the_bit_on_the_same_samples`), and a 33-joint chain is
+/// refused by name.
+#[test]
+fn the_gpu_map_takes_32_joints_and_refuses_33() {
+    let Some(ctx) = common::gpu::context() else {
+        eprintln!("no GPU adapter: skipped");
+        return;
+    };
+    let mut rng = common::Rng::fresh("capability 32 joints");
+    let chain = common::random_chain(&mut rng, 32);
+    // Its reach bound is 26 m: half-metre voxels keep the grid to 2e5 of them.
+    let options = Options { max_samples: 5_003, voxel: 0.5, seed: rng.next_u64(), ..Options::new(5_003) };
+    let gpu = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
+    let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
+    let (differ, set, counts) = bits_apart(&gpu.map, &fast.map);
+    assert!(set > 4_000, "{set} bits: too few to compare");
+    if common::gpu::rounds_as_written(ctx) {
+        assert_eq!((differ, counts), (0, 0), "the maps differ on an adapter that rounds as written");
+    } else {
+        assert!((differ as f64) <= 1e-4 * set as f64 && (counts as f64) <= 1e-4 * 5_003.0);
+    }
+    let long = common::random_chain(&mut rng, 33);
+    let e = capability::run_gpu(ctx, &long, &options, |_| {}).unwrap_err().to_string();
+    assert!(e.contains("up to 32 joints (33 here)"), "{e}");
+}
+
 /// A map split over every adapter (`--adapters all`; lavapipe and GL's llvmpipe here), each
 /// taking its part of every range the study runs, is the one-adapter map: the very same map
 /// where the adapters round as written (both software adapters do); elsewhere the same bits but

@@ -322,7 +322,7 @@ impl GpuContext {
     pub(crate) fn chunk_items(&self, bytes_per_item: usize) -> usize {
         let r = self.adapter();
         let slack = (INPUT_SLACK * Precision::F64.size()) as u64;
-        let by_binding = r.max_binding_bytes().saturating_sub(slack) as usize / bytes_per_item.max(1);
+        let by_binding = self.binding_bytes().saturating_sub(slack) as usize / bytes_per_item.max(1);
         let by_dispatch = r.max_compute_workgroups_per_dimension as usize * WORKGROUP;
         let cap = self.max_chunk_items.unwrap_or(usize::MAX);
         by_binding.min(by_dispatch).min(cap).max(1)

@@ -56,7 +56,7 @@ impl<'a> GpuMap<'a> {
         let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling, baked: None };
         let pipeline = ctx.pipeline(ShaderFile::Workspace, "capability", Precision::F32, &shape)?;
         let words = orientations.words() as u64;
-        let limit = ctx.adapter().max_binding_bytes();
+        let limit = ctx.binding_bytes();
         // Per slot: its key, its count and its words.
         let fits = limit / 4 / (words + 2);
         let capacity = (grid.len() as u64).min(fits).min(u64::from(u32::MAX - 1)) as u32;

@@ -175,6 +175,9 @@ pub struct GpuContext {
     texel_loads: bool,
     /// A cap on items per chunk (tests use it to exercise streaming on small batches).
     pub(crate) max_chunk_items: Option<usize>,
+    /// A cap on the bytes of one storage binding, below the adapter's (tests use it to reach the
+    /// limits of large grids and maps on small ones).
+    max_binding_bytes: Option<u64>,
 }
 
 fn instance(backends: wgpu::Backends) -> wgpu::Instance {
@@ -344,6 +347,7 @@ impl GpuContext {
             u64_pairs,
             texel_loads,
             max_chunk_items: None,
+            max_binding_bytes: None,
         })
     }
 
@@ -392,6 +396,19 @@ impl GpuContext {
     /// Cap the items per chunk, to exercise the streaming of large batches on small ones.
     pub fn set_max_chunk_items(&mut self, items: Option<usize>) {
         self.max_chunk_items = items;
+    }
+
+    /// Cap the bytes of one storage binding below the adapter's, to reach the limits of a
+    /// large grid or map (a sparse table, one that overflows) on a small one.
+    pub fn set_max_binding_bytes(&mut self, bytes: Option<u64>) {
+        self.max_binding_bytes = bytes;
+    }
+
+    /// The most bytes one storage binding may hold: the adapter's
+    /// ([`AdapterReport::max_binding_bytes`]), or less where a test capped it.
+    pub(crate) fn binding_bytes(&self) -> u64 {
+        let adapter = self.report.max_binding_bytes();
+        self.max_binding_bytes.map_or(adapter, |cap| cap.min(adapter))
     }
 
     pub(crate) fn require(&self, precision: Precision) -> Result<()> {

@@ -146,7 +146,7 @@ pub(crate) fn reduce(
     let pipeline = ctx.pipeline(ShaderFile::Workspace, "workspace", Precision::F32, &shape)?;
     let grid = req.grid;
     let voxel_bytes = (grid.len() * VOXEL_FIELDS * 4) as u64;
-    let limit = ctx.adapter().max_binding_bytes();
+    let limit = ctx.binding_bytes();
     if voxel_bytes > limit {
         return Err(Error::parameter(
             "voxel",
