@@ -552,6 +552,41 @@ impl GpuContext {
     }
 }
 
+/// The first `size` bytes of `buffer` as u32s, given to `decode` straight from the mapped
+/// staging buffer (a pooled one: a workspace grid is tens of MiB, and fresh host memory costs its page
+/// faults on every run).
+pub(crate) fn read_u32<T>(
+    ctx: &GpuContext,
+    buffer: &wgpu::Buffer,
+    size: u64,
+    decode: impl FnOnce(&[u32]) -> T,
+) -> Result<T> {
+    let staging =
+        ctx.take_buffer("read-back", wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, size);
+    let out = read_into(ctx, buffer, &staging, size, decode);
+    ctx.give_back([staging]);
+    out
+}
+
+fn read_into<T>(
+    ctx: &GpuContext,
+    buffer: &wgpu::Buffer,
+    staging: &wgpu::Buffer,
+    size: u64,
+    decode: impl FnOnce(&[u32]) -> T,
+) -> Result<T> {
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, staging, 0, size);
+    ctx.queue.submit([encoder.finish()]);
+    ctx.map_read(staging.slice(..size))?;
+    let out = decode(bytemuck::cast_slice::<u8, u32>(
+        &staging.slice(..size).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?,
+    ));
+    staging.unmap();
+    ctx.check()?;
+    Ok(out)
+}
+
 /// A pose as three vec4s, `R` row-major then `p`: `PackedPose` of shaders/common/io.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]

@@ -5,11 +5,11 @@
 use wgpu::util::DeviceExt;
 
 use super::Precision;
-use super::buffers::{PARAMS_BYTES, Params, WORKGROUP};
+use super::buffers::{PARAMS_BYTES, Params, WORKGROUP, read_u32};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use super::shaders::{ShaderFile, Shape};
-use super::workspace::{MapParams, WsParams, read_u32};
+use super::workspace::{MapParams, WsParams};
 use crate::error::{Error, Result};
 use crate::kinematics::capability::{CapabilityMap, Orientations, RollSweep};
 use crate::kinematics::reach::{Grid, Plan};

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use wgpu::util::DeviceExt;
 
-use super::buffers::{InputTexels, Launch, WORKGROUP};
+use super::buffers::{InputTexels, Launch, WORKGROUP, read_u32};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use crate::error::{Error, Result};
@@ -16,6 +16,10 @@ pub struct ResidentKernel {
     pipeline: std::sync::Arc<wgpu::ComputePipeline>,
     chunks: Vec<(wgpu::BindGroup, usize)>,
     _buffers: Vec<wgpu::Buffer>,
+    /// Each chunk's output, and its bytes.
+    outputs: Vec<(wgpu::Buffer, u64)>,
+    precision: super::Precision,
+    stride: usize,
     _texels: Vec<InputTexels>,
     timestamps: Option<PassTimer>,
     items: usize,
@@ -27,7 +31,8 @@ impl ResidentKernel {
         let n = launch.items();
         let elem = launch.precision.size();
         let chunk = ctx.launch_chunk(launch);
-        let (mut chunks, mut buffers, mut textures) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut chunks, mut buffers, mut textures, mut outputs) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         use wgpu::BufferUsages as U;
         for start in (0..n).step_by(chunk.max(1)) {
             let items = chunk.min(n - start);
@@ -47,7 +52,8 @@ impl ResidentKernel {
             };
             let (in_bytes, in_usage) = ctx.input_bytes(launch, items);
             let input = buffer("input", in_bytes, in_usage);
-            let output = buffer("output", (items * launch.device_out_stride() * elem) as u64, U::STORAGE);
+            let out_bytes = (items * launch.device_out_stride() * elem) as u64;
+            let output = buffer("output", out_bytes, U::STORAGE | U::COPY_SRC);
             launch.write_input(&ctx.queue, &input, start, items);
             // Where the kernel reads texels, they are copied once, here.
             let texels = ctx.input_texels(launch.file, launch.precision).map(|format| {
@@ -59,12 +65,45 @@ impl ResidentKernel {
             });
             let resource = InputTexels::binding(texels.as_ref(), &input);
             chunks.push((ctx.bind_group(launch, &params, resource, &output), items));
-            buffers.extend([params, input, output]);
+            buffers.extend([params, input]);
+            outputs.push((output, out_bytes));
             textures.extend(texels);
         }
         let timestamps = PassTimer::new(ctx, 1);
         ctx.check()?;
-        Ok(Self { pipeline, chunks, _buffers: buffers, _texels: textures, timestamps, items: n })
+        Ok(Self {
+            pipeline,
+            chunks,
+            _buffers: buffers,
+            outputs,
+            precision: launch.precision,
+            stride: launch.device_out_stride(),
+            _texels: textures,
+            timestamps,
+            items: n,
+        })
+    }
+
+    /// Scalars per item in [`Self::outputs`]: the kernel's row, padded as the device keeps it
+    /// (FK 12; the Jacobian `12 + 6 dof` to a multiple of 4).
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// What the last [`Self::run`] left on the device, read back: every item's row as the kernel
+    /// wrote it ([`Self::stride`] scalars each, in its precision, widened to f64). For tests
+    /// and checks that a resident run does the whole batch's work, as a timed one must.
+    pub fn outputs(&self, ctx: &GpuContext) -> Result<Vec<f64>> {
+        let mut out = Vec::with_capacity(self.items * self.stride);
+        for (buffer, bytes) in &self.outputs {
+            read_u32(ctx, buffer, *bytes, |words| match self.precision {
+                super::Precision::F32 => out.extend(words.iter().map(|&w| f64::from(f32::from_bits(w)))),
+                super::Precision::F64 => out.extend(
+                    words.chunks_exact(2).map(|w| f64::from_bits(u64::from(w[0]) | (u64::from(w[1]) << 32))),
+                ),
+            })?;
+        }
+        Ok(out)
     }
 
     /// Items in the batch.

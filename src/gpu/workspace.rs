@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use wgpu::util::DeviceExt;
 
 use super::Precision;
-use super::buffers::{PARAMS_BYTES, Params, WORKGROUP};
+use super::buffers::{PARAMS_BYTES, Params, WORKGROUP, read_u32};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use super::resident::PassTimer;
@@ -72,41 +72,6 @@ pub(crate) struct Request<'a> {
     pub sigma_threshold: f64,
     pub save_samples: bool,
     pub checkpoints: [u64; 3],
-}
-
-/// The first `size` bytes of `buffer` as u32s, given to `decode` straight from the mapped
-/// staging buffer (a pooled one: the grid is tens of MiB, and fresh host memory costs its page
-/// faults on every run).
-pub(crate) fn read_u32<T>(
-    ctx: &GpuContext,
-    buffer: &wgpu::Buffer,
-    size: u64,
-    decode: impl FnOnce(&[u32]) -> T,
-) -> Result<T> {
-    let staging =
-        ctx.take_buffer("read-back", wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, size);
-    let out = read_into(ctx, buffer, &staging, size, decode);
-    ctx.give_back([staging]);
-    out
-}
-
-fn read_into<T>(
-    ctx: &GpuContext,
-    buffer: &wgpu::Buffer,
-    staging: &wgpu::Buffer,
-    size: u64,
-    decode: impl FnOnce(&[u32]) -> T,
-) -> Result<T> {
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    encoder.copy_buffer_to_buffer(buffer, 0, staging, 0, size);
-    ctx.queue.submit([encoder.finish()]);
-    ctx.map_read(staging.slice(..size))?;
-    let out = decode(bytemuck::cast_slice::<u8, u32>(
-        &staging.slice(..size).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?,
-    ));
-    staging.unmap();
-    ctx.check()?;
-    Ok(out)
 }
 
 /// One field of every voxel of the grid `v`.
