@@ -90,12 +90,26 @@ fn bad_runs_are_refused() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("dt = -1"), "{e}");
+    // A resident run (the bench's kernel-only timing) is one dispatch without records: up to
+    // 3000 steps, the segment that llvmpipe's loop limit allows.
+    let s = vec![BodyState { pose: rng.pose(1.0), twist: Twist::new(rng.vector(1.0), Vector3::zeros()) }];
+    let resident = |steps: &Steps| {
+        gpu::bodies::resident(ctx, Precision::F32, &b, &s, &[Wrench::zero()], &Vector3::zeros(), steps)
+    };
+    let one = Steps { steps: 3000, ..steps };
+    resident(&one).unwrap().run(ctx).unwrap();
+    for bad in [Steps { steps: 3001, ..steps }, Steps { record_every: 5, ..steps }] {
+        let e = resident(&bad).err().expect("refused").to_string();
+        assert!(e.contains("resident") && e.contains("up to 3000 steps"), "{e}");
+    }
 }
 
 #[test]
 fn runs_longer_than_one_dispatch_segment() {
-    // 7000 steps go in three dispatches (llvmpipe's loop limit); records every 1000 steps cross
-    // the segment boundaries. In f64 the GPU must follow the reference to rounding.
+    // 7000 steps go in three dispatches of 3000, 3000 and 1000 (llvmpipe's loop limit); records
+    // every 700 steps fall at offsets within them that differ from segment to segment (the
+    // second's first at 500, the third's at 300), and the segments hold 4, 4 and 2 of them. In
+    // f64 the GPU must follow the reference to rounding.
     let Some(ctx) = common::gpu::context() else { return };
     if !common::gpu::has_f64(ctx) {
         return;
@@ -107,14 +121,14 @@ fn runs_longer_than_one_dispatch_segment() {
         .collect();
     let zero = vec![Wrench::zero(); 5];
     for integrator in Integrator::ALL {
-        let steps = Steps { integrator, dt: 1e-3, steps: 7000, record_every: 1000 };
+        let steps = Steps { integrator, dt: 1e-3, steps: 7000, record_every: 700 };
         let (finals, records) =
             gpu::bodies::simulate(ctx, Precision::F64, &bodies, &states, &zero, &Vector3::zeros(), &steps)
                 .unwrap();
         for i in 0..5 {
             let (f, r) =
-                simulate(&bodies[i], &states[i], &Loads::none(), integrator, 1e-3, 7000, 1000).unwrap();
-            assert_eq!(records[i].len(), 7);
+                simulate(&bodies[i], &states[i], &Loads::none(), integrator, 1e-3, 7000, 700).unwrap();
+            assert_eq!((records[i].len(), r.len()), (10, 10));
             let worst = records[i]
                 .iter()
                 .zip(&r)

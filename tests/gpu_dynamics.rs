@@ -116,6 +116,44 @@ fn rows_put_side_by_side_across_tasks_and_chunks() {
     check(&ctx, &chain, 2 * 4096 + 1 + rng.below(64), &mut rng, Precision::F32);
 }
 
+/// `chain` with link `k` made massless.
+fn without_mass(chain: &Chain, k: usize) -> Chain {
+    let mut inertias = chain.link_inertias().to_vec();
+    inertias[k] = screwbatch::lie::SpatialInertia::zero();
+    Chain::new(
+        chain.name().into(),
+        chain.base_link().into(),
+        chain.tip_link().into(),
+        chain.joints().to_vec(),
+        chain.space_screws().to_vec(),
+        chain.link_homes().to_vec(),
+        *chain.home(),
+        inertias,
+    )
+}
+
+/// ABA divides by each joint's articulated inertia: with nothing of mass past the last joint it
+/// is refused, naming that joint, while RNEA and CRBA, which divide by nothing, still run; a
+/// massless first link, with mass beyond it, is solved as the reference solves it.
+#[test]
+fn aba_refuses_a_massless_tip_and_solves_a_massless_root() {
+    let Some(ctx) = common::gpu::context() else { return };
+    let g = Vector3::from(STANDARD_GRAVITY);
+    let mut rng = Rng::fresh("gpu_dynamics_massless");
+    let arm = random_chain(&mut rng, 3);
+    let light_tip = without_mass(&arm, 2);
+    let gd = GpuDynamics::new(ctx, &light_tip, &g, Precision::F32).unwrap();
+    let q = rng.configuration(&light_tip);
+    let batch = Batch { q: &q, qd: &[0.0; 3], x: &[1.0; 3] };
+    let e = gpu::dynamics::run(ctx, &gd, Algorithm::Aba, &batch).unwrap_err().to_string();
+    assert!(e.contains("mass") && e.contains("j2"), "{e}");
+    for algo in [Algorithm::Rnea, Algorithm::Crba] {
+        let out = gpu::dynamics::run(ctx, &gd, algo, &batch).unwrap();
+        assert!(out.iter().all(|x| x.is_finite()), "{}: {out:?}", algo.name());
+    }
+    check(ctx, &without_mass(&arm, 0), 65, &mut rng, Precision::F32);
+}
+
 #[test]
 fn bad_batches_are_refused_and_empty_ones_are_empty() {
     let Some(ctx) = common::gpu::context() else { return };
