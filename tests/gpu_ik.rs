@@ -211,3 +211,35 @@ fn the_device_draws_the_seeds_of_the_reference() {
         assert!(e.to_string().contains("would repeat"), "{precision:?}: {e}");
     }
 }
+
+/// A chain's IK constants hold the tolerances, and are kept per tolerance pair: one solve after
+/// another on the same `GpuChain`, with the default orientation tolerance and then a tighter one
+/// (the position's the same), gives what a fresh chain gives for each; zero seeds mean one, as
+/// on the other backends.
+#[test]
+fn solves_with_other_tolerances_on_one_chain_use_their_own() {
+    let Some(ctx) = common::gpu::context() else { return };
+    let mut rng = Rng::fresh("gpu_ik_tolerances");
+    let chain = model::load("panda", None).unwrap();
+    let targets: Vec<_> = (0..37).map(|_| fk_space(&chain, &rng.configuration(&chain))).collect();
+    let seed = rng.next_u64();
+    // The orientation converges faster than the position, so a looser orientation tolerance
+    // than the default changes nothing; a tighter one (1e-6 rad, near f32's floor) binds.
+    let loose = GpuIkOptions::for_precision(Precision::F32);
+    let tight = GpuIkOptions { orientation_tolerance: 1e-6, ..loose };
+    let key = |s: &screwbatch::kinematics::ik::IkSolution| (s.q.clone(), s.iterations, s.converged);
+    let shared = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+    let mut iterations = Vec::new();
+    for options in [loose, tight] {
+        let fresh = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+        let got = solve_all(ctx, &shared, &targets, 3, seed, &options).unwrap();
+        let want = solve_all(ctx, &fresh, &targets, 3, seed, &options).unwrap();
+        assert_eq!(got.iter().map(key).collect::<Vec<_>>(), want.iter().map(key).collect::<Vec<_>>());
+        iterations.push(got.iter().map(|s| s.iterations).sum::<usize>());
+    }
+    assert!(iterations[0] < iterations[1], "the loose tolerance stops sooner: {iterations:?}");
+
+    let one = solve_batch(ctx, &shared, &targets, 1, seed, &tight).unwrap();
+    let zero = solve_batch(ctx, &shared, &targets, 0, seed, &tight).unwrap();
+    assert_eq!(zero.iter().map(key).collect::<Vec<_>>(), one.iter().map(key).collect::<Vec<_>>());
+}
