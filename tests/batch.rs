@@ -214,6 +214,17 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
     }
 }
 
+/// Three revolute joints in series, the third driven by the second (`q3 = 0.1 − q2 / 2`).
+const COUPLED_SERIAL: &str = r#"<robot name="coupled-serial">
+  <link name="base"/>
+  <link name="a"><inertial><origin xyz="0 0 0.1"/><mass value="1.0"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.1 0 0"/><mass value="0.8"/><inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="c"><inertial><origin xyz="0.05 0 0"/><mass value="0.5"/><inertia ixx="0.005" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.25 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/><mimic joint="j2" multiplier="-0.5" offset="0.1"/></joint>
+</robot>"#;
+
 #[test]
 fn every_backend_matches_the_reference_item_by_item() {
     let mut rng = Rng::fresh("batch_every_backend");
@@ -228,7 +239,11 @@ fn every_backend_matches_the_reference_item_by_item() {
     )
     .unwrap();
     assert!(!fingers.is_coupled() && fingers.branches().len() == 1);
-    let chains = [Chain::builtin("panda").unwrap(), Chain::builtin("ur5e").unwrap(), pr2, fingers];
+    // A serial arm whose last joint mimics the one before it: coupled, without a branch.
+    let serial =
+        screwbatch::model::urdf::chain_from_str(COUPLED_SERIAL, "coupled-serial", Some("c")).unwrap();
+    assert!(serial.is_coupled() && serial.branches().is_empty() && serial.dof() == 2);
+    let chains = [Chain::builtin("panda").unwrap(), Chain::builtin("ur5e").unwrap(), pr2, fingers, serial];
     for backend in backends() {
         for chain in &chains {
             for n in [1, 37] {
@@ -491,6 +506,40 @@ fn converged_means_both_tolerances_on_every_backend() {
                         found.converged[k],
                         found.iterations[k]
                     );
+                }
+            }
+        }
+    }
+}
+
+/// The GPU's IK kernel starts its damping at 1e-3, written into its code: another starting
+/// damping, larger or smaller, is refused there by name rather than run as 1e-3; the CPU
+/// backends take it.
+#[test]
+fn the_gpu_refuses_an_ik_damping_that_its_kernel_does_not_use() {
+    let mut rng = Rng::fresh("batch_gpu_damping");
+    let chain = Chain::builtin("panda").unwrap();
+    let targets =
+        Robot::new(&chain, &Backend::Reference).unwrap().fk(&configurations(&mut rng, &chain, 2)).unwrap();
+    for backend in backends() {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        let gpu = matches!(backend, Backend::Gpu { .. });
+        for damping in [1e-2, 1e-4] {
+            let options = screwbatch::kinematics::ik::IkOptions {
+                damping,
+                ..screwbatch::kinematics::ik::IkOptions::f32()
+            };
+            let request = IkRequest { seeds: 2, seed: 1, options: Some(options), polish: false };
+            match robot.ik(&targets, &request) {
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(
+                        gpu && e.contains("damping is 1e-3") && e.contains(&format!("{damping:e}")),
+                        "{e}"
+                    );
+                }
+                Ok(found) => {
+                    assert!(!gpu && found.converged.len() == 2, "{}: damping {damping}", robot.describe())
                 }
             }
         }
