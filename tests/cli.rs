@@ -197,6 +197,7 @@ fn bench_quick_writes_every_kernel_and_backend() {
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert!(std::fs::read(&png).unwrap().len() > 1000, "the plot is drawn");
+    let mut fastest = (f64::INFINITY, 0);
     for kernel in ["fk", "jacobian", "workspace", "rnea", "crba", "aba", "bodies", "ik"] {
         for backend in backends.split(',') {
             for batch in [100, 130] {
@@ -207,6 +208,24 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 assert!(r["median_s"].as_f64().unwrap() > 0.0);
                 assert!(r["throughput_per_s"].as_f64().unwrap() > 0.0);
                 assert!(r["adapter"].is_string());
+                // Each figure the median of 3 to 50 timed runs (as many as the budget buys), and
+                // each throughput the batch's items over its median: a body's 100 steps each for
+                // `bodies`, a target for `ik`, a configuration for the rest.
+                let repeats = r["repeats"].as_u64().unwrap();
+                assert!((3..=50).contains(&repeats), "{kernel} {backend}: {repeats} repeats");
+                let median = r["median_s"].as_f64().unwrap();
+                fastest = if median < fastest.0 { (median, repeats) } else { fastest };
+                let items = batch as f64 * if kernel == "bodies" { 100.0 } else { 1.0 };
+                for (rate, time) in
+                    [("throughput_per_s", "median_s"), ("kernel_throughput_per_s", "kernel_median_s")]
+                {
+                    if let (Some(x), Some(t)) = (r[rate].as_f64(), r[time].as_f64()) {
+                        assert!(
+                            (x * t - items).abs() <= 1e-9 * items,
+                            "{kernel} {backend}: {rate} {x} × {t} s"
+                        );
+                    }
+                }
                 // Kernel-only times: the GPU's resident batches (the workspace study's
                 // dispatches by lavapipe's timestamp queries), and the fast path's FK and
                 // Jacobian into a reused buffer.
@@ -221,6 +240,11 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 let wait = r.get("submit_wait_median_s").and_then(|w| w.as_f64());
                 assert_eq!(wait.is_some(), resident_gpu, "{kernel} {backend}: {r}");
                 assert!(wait.is_none_or(|w| w > 0.0), "{kernel} {backend}: {r}");
+                // The timestamps time the GPU's part of each of those submit-and-waits.
+                if r["kernel_timer"] == "timestamp-query" && resident_gpu {
+                    let k = r["kernel_median_s"].as_f64().unwrap();
+                    assert!(k < wait.unwrap(), "{kernel} {backend}: kernel {k} s, submit-and-wait {wait:?}");
+                }
                 // End to end into kept batches, where the backend writes them directly: the
                 // fast path's and the GPU's kinematics and dynamics.
                 let direct = ["cpu", "gpu"].contains(&backend)
@@ -231,6 +255,14 @@ fn bench_quick_writes_every_kernel_and_backend() {
             }
         }
     }
+    // The fastest figure (tens of microseconds a run) had room in its 10 ms for more than the
+    // three runs every figure gets; the slowest ones stop at three.
+    assert!(
+        fastest.0 < 1e-3 && fastest.1 > 3,
+        "the fastest figure, {} s, ran {} times",
+        fastest.0,
+        fastest.1
+    );
 }
 
 /// `bench --compare-pinocchio BIN` with a stand-in for benches/pinocchio's binary (a script
