@@ -246,18 +246,6 @@ fn everything_that_moves_is_counted() {
 #[test]
 fn aba_refuses_a_massless_link() {
     let mut rng = Rng::new(1);
-    let mut chain = random_chain(&mut rng, 3);
-    let mut inertias = chain.link_inertias().to_vec();
-    inertias[2] = SpatialInertia::zero();
-    chain = Chain::new(
-        chain.name().into(),
-        chain.base_link().into(),
-        chain.tip_link().into(),
-        chain.joints().to_vec(),
-        chain.space_screws().to_vec(),
-        chain.link_homes().to_vec(),
-        *chain.home(),
-        inertias,
-    );
+    let chain = common::without_mass(&random_chain(&mut rng, 3), 2);
     assert!(aba(&Model::new(&chain), &[0.1; 3], &[0.0; 3], &[0.0; 3], &gravity()).is_none());
 }

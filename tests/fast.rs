@@ -277,19 +277,7 @@ fn dynamics_refuses_bad_batches_and_massless_chains() {
     assert!(e.to_string().contains("τ"), "{e}");
     // Nothing with mass beyond the last joint: M is singular, and forward dynamics says so.
     let mut rng = Rng::fresh("fast_dynamics_massless");
-    let light = random_chain(&mut rng, 3);
-    let mut inertias = light.link_inertias().to_vec();
-    inertias[2] = screwbatch::lie::SpatialInertia::zero();
-    let light = Chain::new(
-        "light".into(),
-        "base".into(),
-        "tip".into(),
-        light.joints().to_vec(),
-        light.space_screws().to_vec(),
-        light.link_homes().to_vec(),
-        *light.home(),
-        inertias,
-    );
+    let light = common::without_mass(&random_chain(&mut rng, 3), 2);
     let model = fast::dynamics::FastModel::new(&light, &g);
     let q = rng.configuration(&light);
     let e = fast::dynamics::run(&model, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 3], x: &[1.0; 3] })

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Rng, dynamics, random_chain};
+use common::{Rng, dynamics, random_chain, without_mass};
 use nalgebra::Vector3;
 use screwbatch::dynamics::{Algorithm, Batch, STANDARD_GRAVITY};
 use screwbatch::gpu::{self, GpuDynamics, Precision};
@@ -114,22 +114,6 @@ fn rows_put_side_by_side_across_tasks_and_chunks() {
     let mut rng = Rng::fresh("gpu_dynamics_side_by_side");
     let chain = model::load("panda", None).unwrap();
     check(&ctx, &chain, 2 * 4096 + 1 + rng.below(64), &mut rng, Precision::F32);
-}
-
-/// `chain` with link `k` made massless.
-fn without_mass(chain: &Chain, k: usize) -> Chain {
-    let mut inertias = chain.link_inertias().to_vec();
-    inertias[k] = screwbatch::lie::SpatialInertia::zero();
-    Chain::new(
-        chain.name().into(),
-        chain.base_link().into(),
-        chain.tip_link().into(),
-        chain.joints().to_vec(),
-        chain.space_screws().to_vec(),
-        chain.link_homes().to_vec(),
-        *chain.home(),
-        inertias,
-    )
 }
 
 /// ABA divides by each joint's articulated inertia: with nothing of mass past the last joint it

@@ -107,6 +107,23 @@ pub fn random_chain(rng: &mut Rng, n: usize) -> Chain {
     )
 }
 
+/// `chain` with link `k` made massless (nothing of mass moves with joint `k` where `k` is the
+/// last, and forward dynamics must refuse it).
+pub fn without_mass(chain: &Chain, k: usize) -> Chain {
+    let mut inertias = chain.link_inertias().to_vec();
+    inertias[k] = SpatialInertia::zero();
+    Chain::new(
+        chain.name().into(),
+        chain.base_link().into(),
+        chain.tip_link().into(),
+        chain.joints().to_vec(),
+        chain.space_screws().to_vec(),
+        chain.link_homes().to_vec(),
+        *chain.home(),
+        inertias,
+    )
+}
+
 /// [`random_chain`] with every revolute joint made helical, of pitch up to ±0.1 m/rad (`v` gains
 /// `h ω`): the kernels' factored form turns and slides at once there, which URDF chains never
 /// ask of it.
