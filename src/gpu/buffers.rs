@@ -553,8 +553,8 @@ impl GpuContext {
 }
 
 /// The first `size` bytes of `buffer` as u32s, given to `decode` straight from the mapped
-/// staging buffer (a pooled one: a workspace grid is tens of MiB, and fresh host memory costs its page
-/// faults on every run).
+/// staging buffer (a pooled one: a workspace grid is tens of MiB, and fresh host memory costs
+/// its page faults on every run).
 pub(crate) fn read_u32<T>(
     ctx: &GpuContext,
     buffer: &wgpu::Buffer,
