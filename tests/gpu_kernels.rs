@@ -332,6 +332,47 @@ fn empty_and_bad_batches() {
     let err =
         gpu::se3_exp(ctx, Precision::F32, &[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0]).unwrap_err().to_string();
     assert!(err.contains("row 0"), "{err}");
+    // Seven numbers are not a whole number of twists, nor eleven of poses.
+    let err = gpu::se3_exp(ctx, Precision::F32, &[0.0; 7]).unwrap_err().to_string();
+    assert!(err.contains("twists") && err.contains("rows of 6"), "{err}");
+    let err = gpu::se3_log(ctx, Precision::F32, &[0.0; 11]).unwrap_err().to_string();
+    assert!(err.contains("poses") && err.contains("rows of 12"), "{err}");
+}
+
+/// The kernels map a coupled chain's joints to its coordinates in a table of 64 entries: a
+/// coupled chain of 65 joints (one coordinate driving them all) is refused by name, not read
+/// past its table; one of 64 runs, and agrees with the reference.
+#[test]
+fn a_coupled_chain_longer_than_the_kernels_map_is_refused() {
+    let Some(ctx) = context() else { return };
+    let coupled = |joints: usize| {
+        let mut urdf = String::from(r#"<robot name="long"><link name="l0"/>"#);
+        for j in 1..=joints {
+            let mimic = if j > 1 { r#"<mimic joint="j1" multiplier="0.01"/>"# } else { "" };
+            urdf += &format!(
+                r#"<link name="l{j}"/><joint name="j{j}" type="revolute"><parent link="l{}"/><child link="l{j}"/>
+                  <origin xyz="0 0 0.01"/><axis xyz="0 {} 1"/><limit lower="-9" upper="9" effort="1" velocity="1"/>{mimic}</joint>"#,
+                j - 1,
+                j % 2
+            );
+        }
+        let chain = screwbatch::model::urdf::chain_from_str(&(urdf + "</robot>"), "long", None).unwrap();
+        assert!(chain.is_coupled() && chain.dof() == 1 && chain.chain_joints().len() == joints);
+        chain
+    };
+    let err = GpuChain::new(ctx, &coupled(65), Precision::F32).err().expect("65 joints refused").to_string();
+    assert!(err.contains("'long'") && err.contains("65 joints") && err.contains("64 at most"), "{err}");
+    let chain = coupled(64);
+    let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+    let q = [0.7, -1.3, 2.9];
+    let poses = gpu::fk(ctx, &gc, &q).unwrap();
+    for (i, &qi) in q.iter().enumerate() {
+        let want = pose_to_flat(&fk_space(&chain, &[qi]));
+        // f32 over 64 factors, each rounding by ~6e-8 of the 0.64 m reach: 4e-6 at worst if
+        // every rounding adds (1e-6 measured).
+        let err = max_abs_diff(&poses[12 * i..12 * i + 12], &want);
+        assert!(err < 1e-5, "item {i}: {err:e}");
+    }
 }
 
 /// Our sine and cosine against f64 `std`, beside the driver's own f32 builtins (measured and
