@@ -214,7 +214,8 @@ fn check_backend(chain: &Chain, backend: &Backend, n: usize, rng: &mut Rng) {
     }
 }
 
-/// Three revolute joints in series, the third driven by the second (`q3 = 0.1 − q2 / 2`).
+/// Three revolute joints in series, the third driven by the second (`q3 = 0.1 − q2 / 2`), then a
+/// slide driven by the first (`d4 = 0.02 + 0.3 q1`): coupling scales a slide as it does a turn.
 const COUPLED_SERIAL: &str = r#"<robot name="coupled-serial">
   <link name="base"/>
   <link name="a"><inertial><origin xyz="0 0 0.1"/><mass value="1.0"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
@@ -223,6 +224,8 @@ const COUPLED_SERIAL: &str = r#"<robot name="coupled-serial">
   <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
   <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
   <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.25 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/><mimic joint="j2" multiplier="-0.5" offset="0.1"/></joint>
+  <link name="d"><inertial><origin xyz="0.02 0 0"/><mass value="0.2"/><inertia ixx="0.001" iyy="0.002" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j4" type="prismatic"><parent link="c"/><child link="d"/><origin xyz="0.1 0 0"/><axis xyz="0.6 0 0.8"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/><mimic joint="j1" multiplier="0.3" offset="0.02"/></joint>
 </robot>"#;
 
 #[test]
@@ -239,9 +242,9 @@ fn every_backend_matches_the_reference_item_by_item() {
     )
     .unwrap();
     assert!(!fingers.is_coupled() && fingers.branches().len() == 1);
-    // A serial arm whose last joint mimics the one before it: coupled, without a branch.
+    // A serial arm whose last joints mimic others on it: coupled, without a branch.
     let serial =
-        screwbatch::model::urdf::chain_from_str(COUPLED_SERIAL, "coupled-serial", Some("c")).unwrap();
+        screwbatch::model::urdf::chain_from_str(COUPLED_SERIAL, "coupled-serial", Some("d")).unwrap();
     assert!(serial.is_coupled() && serial.branches().is_empty() && serial.dof() == 2);
     let chains = [Chain::builtin("panda").unwrap(), Chain::builtin("ur5e").unwrap(), pr2, fingers, serial];
     for backend in backends() {
@@ -354,19 +357,27 @@ fn a_batch_past_one_storage_binding_runs_in_chunks_of_its_largest_rows() {
 #[test]
 fn inverse_kinematics_reaches_targets_on_every_backend() {
     let mut rng = Rng::fresh("batch_ik");
-    let chain = Chain::builtin("iiwa14").unwrap();
-    let reference = Robot::new(&chain, &Backend::Reference).unwrap();
-    let n = 19;
-    let goals = configurations(&mut rng, &chain, n + 3);
+    // The PR2's arm to its gripper: coupled, the IK kernel's constants extend the chain's.
+    let pr2 =
+        Chain::from_urdf_file(common::shared("urdf/pr2.urdf"), Some("r_gripper_l_finger_tip_link")).unwrap();
+    for chain in [Chain::builtin("iiwa14").unwrap(), pr2] {
+        reaches_targets(&chain, &mut rng);
+    }
+}
+
+fn reaches_targets(chain: &Chain, rng: &mut Rng) {
+    let reference = Robot::new(chain, &Backend::Reference).unwrap();
+    let (n, dof) = (19, chain.dof());
+    let goals = configurations(rng, chain, n + 3);
     // Skip the edges: the zero configuration and the limits are singular or at a limit.
     let goals = Joints::from_rows(&goals.rows().skip(3).collect::<Vec<_>>()).unwrap();
     let targets = reference.fk(&goals).unwrap();
     for backend in backends() {
-        let robot = Robot::new(&chain, &backend).unwrap();
+        let robot = Robot::new(chain, &backend).unwrap();
         for polish in [false, true] {
             let found = robot.ik(&targets, &IkRequest { seeds: 16, seed: 7, options: None, polish }).unwrap();
-            let who = format!("{} polish={polish}", robot.describe());
-            assert_eq!((found.len(), found.q.shape()), (n, [n, 7]), "{who}");
+            let who = format!("{} on {} polish={polish}", chain.name(), robot.describe());
+            assert_eq!((found.len(), found.q.shape()), (n, [n, dof]), "{who}");
             // What each precision reaches (kinematics::ik::IkOptions), checked in f64 here.
             let (p_tol, r_tol) =
                 if polish || robot.precision() == Precision::F64 { (1e-9, 1e-9) } else { (1e-5, 1e-4) };
