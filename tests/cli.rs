@@ -358,8 +358,9 @@ fn dynamics_files_round_trip_and_errors_name_the_file() {
         let back = path("back.npy");
         run(&["--algo", "aba", "--q", s(&qp), "--qd", s(&qdp), "--tau", s(&taup), "--out", s(&back)]);
         let back = npy::read(&back).unwrap();
-        // f32 on the fast path and the GPU: q̈ errs by up to cond(M) times the torques' 1e-6.
-        let tol = if *backend == "cpu-ref" { 1e-8 } else { 2e-3 };
+        // The files are float64, so every backend computes in f64 (the fast path by the
+        // reference, the GPU by its f64 kernels): q̈ comes back to rounding (1e-13 measured).
+        let tol = 1e-8;
         let err = common::max_abs_diff(&back.data, &qdd);
         assert!(err < tol, "{backend}: aba(rnea(q̈)) − q̈ = {err}");
         let m = path("m.npy");
@@ -369,6 +370,35 @@ fn dynamics_files_round_trip_and_errors_name_the_file() {
         let still = path("still.npy");
         run(&["--algo", "rnea", "--q", s(&qp), "--gravity", "0 0 0", "--out", s(&still)]);
         assert!(npy::read(&still).unwrap().data.iter().all(|t| t.abs() < 1e-5));
+        // The files hold the library's dynamics in f64, under a gravity with three different
+        // components, to rounding (5e-14 N·m and 3e-15 kg m² measured, on the GPU).
+        let held = path("held.npy");
+        run(&[
+            "--algo",
+            "rnea",
+            "--q",
+            s(&qp),
+            "--qd",
+            s(&qdp),
+            "--gravity",
+            "1.5, -2 -9.81",
+            "--out",
+            s(&held),
+        ]);
+        let held = npy::read(&held).unwrap().data;
+        let m = npy::read(&m).unwrap().data;
+        let model = screwbatch::dynamics::Model::new(&chain);
+        let g = nalgebra::Vector3::new(1.5, -2.0, -9.81);
+        let (tol_tau, tol_m) = (1e-9, 1e-12);
+        for i in 0..n {
+            let (qi, qdi) = (&q[7 * i..7 * i + 7], &qd[7 * i..7 * i + 7]);
+            let want = screwbatch::dynamics::rnea(&model, qi, qdi, &[0.0; 7], &g);
+            let err = common::max_abs_diff(&held[7 * i..7 * i + 7], want.as_slice());
+            assert!(err < tol_tau, "{backend}: rnea row {i}: {err:e}");
+            let want = screwbatch::dynamics::crba(&model, qi);
+            let err = common::max_abs_diff(&m[49 * i..49 * i + 49], want.transpose().as_slice());
+            assert!(err < tol_m, "{backend}: crba row {i}: {err:e}");
+        }
     }
     // Errors name the file, the row and the joint; nothing is written.
     let mut bad = qd.clone();
@@ -621,6 +651,46 @@ fn redundancy_writes_its_study() {
     for png in ["joints_vs_arm_angle.png", "dexterity_vs_arm_angle.png", "resolution_vs_arm_angle.png"] {
         assert!(std::fs::metadata(out.join(png)).unwrap().len() > 1000, "{png}");
     }
+    // A target given as a pose, "x y z qw qx qy qz" (a configuration's tip, all seven numbers
+    // distinct): the study's target is the one given, to the printed digits, and the
+    // self-motion is found there.
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let h = screwbatch::kinematics::fk_space(&chain, &[0.4, -0.5, 0.3, -2.0, 0.2, 1.3, 0.8]);
+    let quat = nalgebra::UnitQuaternion::from_matrix(&h.r);
+    let pose = [h.p.x, h.p.y, h.p.z, quat.w, quat.i, quat.j, quat.k];
+    assert!(
+        pose.iter().all(|x| x.abs() > 0.01) && (h.p.x - h.p.y).abs() * (h.p.y - h.p.z).abs() > 1e-4,
+        "{pose:?}"
+    );
+    let text: Vec<String> = pose.iter().map(|x| format!("{x:.12}")).collect();
+    let by_pose = dir.path().join("red-pose");
+    let (ok, text, err) = screwbatch(&[
+        "redundancy",
+        "--robot",
+        "panda",
+        "--target",
+        &text.join(" "),
+        "--seeds",
+        "300",
+        "--backend",
+        "cpu",
+        "--out",
+        s(&by_pose),
+    ]);
+    assert!(ok && text.contains("branch"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(by_pose.join("summary.json")).unwrap()).unwrap();
+    let target = &summary["target"];
+    let read = |key: &str| -> Vec<f64> {
+        target[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    };
+    assert!(common::max_abs_diff(&read("position"), &pose[..3]) < 1e-11, "{target}");
+    // q and −q are the same rotation.
+    let q = read("quaternion_wxyz");
+    let sign = q[0].signum() * quat.w.signum();
+    let back: Vec<f64> = q.iter().map(|x| sign * x).collect();
+    assert!(common::max_abs_diff(&back, &pose[3..]) < 1e-11, "{target}");
+    assert!(summary["branches"].as_u64().unwrap() >= 1);
     // A 6-joint arm has no self-motion; a quaternion must be a unit one.
     let (ok, _, err) =
         screwbatch(&["redundancy", "--robot", "ur5e", "--target-q", "0 0 0 0 0 0", "--out", s(&out)]);
