@@ -25,6 +25,27 @@ fn info_text_and_json() {
     let (ok, text, _) = screwbatch(&["info", "--robot", "panda"]);
     assert!(ok);
     assert!(text.contains("7 joints") && text.contains("panda_joint4") && text.contains("-3.0718"), "{text}");
+    // Joints and screws are numbered from 1, as in the text; rounding residue prints as 0.
+    for line in [
+        "\n  1  panda_joint1             revolute     -2.8973    2.8973\n",
+        "\n  7    0.0000   0.0000  -1.0000   0.0000   0.0880   0.0000\n",
+        "\n  2    0.7071  -0.7071   0.0000   0.4193   0.4193   0.0880\n",
+        "\n    0.7071  -0.7071   0.0000   0.0000\n",
+    ] {
+        assert!(text.contains(line), "{line:?} in {text}");
+    }
+    assert!(!text.contains("-0.0000"), "{text}");
+    // To the right finger: a mimic joint on the chain, driven by a coordinate off it.
+    let (ok, text, _) = screwbatch(&["info", "--robot", "panda", "--tip", "panda_rightfinger"]);
+    assert!(ok);
+    for line in [
+        "\n  8  panda_finger_joint1      prismatic     0.0000    0.0400\n",
+        "\nmimic joints on the chain (θ = multiplier · q + offset):\n",
+        "\n  panda_finger_joint2      follows panda_finger_joint1 (#8) × 1 + 0, limits [0.0000, 0.0400]\n",
+        "\n  panda_leftfinger         0.0150 kg, through panda_finger_joint1 is #8\n",
+    ] {
+        assert!(text.contains(line), "{line:?} in {text}");
+    }
     let (ok, json, _) = screwbatch(&["info", "--robot", "ur5e", "--json"]);
     assert!(ok);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -974,6 +995,10 @@ fn real_files_with_mimics_and_odd_inertias() {
         && b["joints"][0]["name"] == "r_gripper_r_finger_joint"
         && b["joints"][0]["coordinate"] == 8));
     assert!(text.contains("links off the chain that its coordinates move"), "{text}");
+    assert!(
+        text.contains("through r_gripper_r_parallel_root_joint follows r_gripper_l_finger_joint (#9) × -1\n"),
+        "{text}"
+    );
 
     let chain = screwbatch::model::urdf::chain_from_file(Path::new(&pr2), Some(tip)).unwrap();
     let mut rng = common::Rng::fresh("cli_pr2");
