@@ -626,9 +626,13 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
     let out = dir.path().join("never.npy");
     let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
     assert!(!ok && err.contains("pose 5") && err.contains("rotation"), "{err}");
-    npy::write(&t, &[n, 16], &poses).unwrap();
-    let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
-    assert!(!ok && err.contains("(N, 4, 4)"), "{err}");
+    // Other shapes are refused by their shape, even where the numbers would fill whole poses.
+    for shape in [[n, 16].as_slice(), &[4, 3, 4], &[4, 4, 3]] {
+        let len = shape.iter().product();
+        npy::write(&t, shape, &poses[..len]).unwrap();
+        let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
+        assert!(!ok && err.contains("expected (N, 4, 4)"), "{shape:?}: {err}");
+    }
     assert!(!out.exists());
 }
 
