@@ -506,7 +506,9 @@ fn bodies_summary_plot_and_demo() {
         let integrators = summary["integrators"].as_array().unwrap();
         assert_eq!(integrators.len(), 3);
         for i in integrators {
-            assert!(i["body_steps_per_s"].as_f64().unwrap() > 0.0);
+            // The rate is every body's steps over the wall time.
+            let (rate, wall) = (i["body_steps_per_s"].as_f64().unwrap(), i["wall_s"].as_f64().unwrap());
+            assert!(wall > 0.0 && (rate * wall / (130.0 * 400.0) - 1.0).abs() < 1e-9, "{i}");
             assert!(i["energy_drift_max"].as_f64().unwrap().is_finite());
         }
         // The midpoint scheme keeps the energy best.
@@ -522,10 +524,15 @@ fn bodies_summary_plot_and_demo() {
     let (ok, text, err) =
         screwbatch(&["bodies", "--demo", "dzhanibekov", "--backend", "cpu", "--out", s(&demo)]);
     assert!(ok, "{err}");
-    assert!(text.contains("changed sign"), "{text}");
+    assert!(text.contains("changed sign 4 times in 20.0 s"), "{text}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(demo.join("summary.json")).unwrap()).unwrap();
-    assert!(summary["sign_changes_of_omega2"].as_u64().unwrap() >= 2, "{summary}");
+    // Euler's equations for J = diag(1, 2, 3) from ω = (0.01, 5, 0.01) have the period
+    // T = 4 K(k) / √((J3 − J2)(L² − 2E J1) / (J1 J2 J3)) = 10.05 s (k² = 0.999992; Landau and
+    // Lifshitz §37): ω2 changes sign at about T/4, 3T/4, 5T/4 and 7T/4 (2.5 to 17.6 s), four
+    // times in the demo's 20 s, the nearest crossing 2.4 s from either end.
+    assert_eq!(summary["sign_changes_of_omega2"], 4, "{summary}");
+    assert_eq!(summary["moments"], serde_json::json!([1.0, 2.0, 3.0]));
     assert!(demo.join("dzhanibekov.png").exists());
     let (ok, _, err) =
         screwbatch(&["bodies", "--integrator", "euler", "--backend", "cpu", "--out", s(&demo)]);
@@ -537,21 +544,60 @@ fn bodies_summary_plot_and_demo() {
     assert!(!ok && err.contains("--voxel 0: the voxel size"), "{err}");
     // Bodies from a file: mass, com, J_com (xx yy zz xy xz yz), R, p, ω, v.
     let row = |mass: f64, jxx: f64| -> Vec<f64> {
-        let mut r = vec![mass, 0.01, 0.0, 0.02, jxx, 0.02, 0.03, 0.0, 0.0, 0.0];
-        r.extend([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.1, 0.2, 0.3, 0.5, 2.0, 0.1, 0.0, 0.3, 0.0]);
+        let mut r = vec![mass, 0.01, -0.03, 0.02, jxx, 0.02, 0.03, 0.002, -0.001, 0.003];
+        r.extend([
+            0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.1, 0.2, 0.3, 0.5, 2.0, 0.1, 0.4, 0.3, -0.2,
+        ]);
         r
     };
     let input = dir.path().join("bodies.npy");
-    npy::write(&input, &[2, 28], &[row(1.0, 0.01), row(2.0, 0.02)].concat()).unwrap();
+    npy::write(&input, &[2, 28], &[row(1.0, 0.015), row(2.0, 0.025)].concat()).unwrap();
     let out = dir.path().join("from-file");
-    let (ok, _, err) =
-        screwbatch(&["bodies", "--input", s(&input), "--steps", "100", "--backend", "cpu", "--out", s(&out)]);
+    let (ok, _, err) = screwbatch(&[
+        "bodies",
+        "--input",
+        s(&input),
+        "--steps",
+        "100",
+        "--integrator",
+        "lie-euler",
+        "--gravity",
+        "0.5 -1 -9.81",
+        "--backend",
+        "cpu-ref",
+        "--out",
+        s(&out),
+    ]);
     assert!(ok, "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["bodies"], 2);
+    // The file's bodies, each number in its column: their drifts are the library's on the same
+    // bodies, to rounding.
+    use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Steps};
+    use screwbatch::lie::{Pose, SpatialInertia, Twist};
+    let v = |x: f64, y: f64, z: f64| nalgebra::Vector3::new(x, y, z);
+    let j = |jxx: f64| nalgebra::Matrix3::new(jxx, 0.002, -0.001, 0.002, 0.02, 0.003, -0.001, 0.003, 0.03);
+    let rz = nalgebra::Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    let bodies: Vec<SpatialInertia> = [(1.0, 0.015), (2.0, 0.025)]
+        .map(|(m, jxx)| SpatialInertia::new(m, v(0.01, -0.03, 0.02), j(jxx)).unwrap())
+        .into();
+    let state = BodyState {
+        pose: Pose::new(rz, v(0.1, 0.2, 0.3)),
+        twist: Twist::new(v(0.5, 2.0, 0.1), v(0.4, 0.3, -0.2)),
+    };
+    let g = v(0.5, -1.0, -9.81);
+    let steps = Steps { integrator: Integrator::LieEuler, dt: 1e-3, steps: 100, record_every: 0 };
+    let (finals, _) = rigid::simulate_batch(&bodies, &[state; 2], &[], &g, &steps).unwrap();
+    let (e, n): (Vec<f64>, Vec<f64>) =
+        bodies.iter().zip(&finals).map(|(b, s1)| rigid::drift(b, &state, s1, &g)).unzip();
+    let got = &summary["integrators"][0];
+    for (key, want) in [("energy_drift_max", e[0].max(e[1])), ("momentum_drift_max", n[0].max(n[1]))] {
+        let x = got[key].as_f64().unwrap();
+        assert!(want > 1e-12 && (x / want - 1.0).abs() < 1e-9, "{key}: {x:e}, the library's {want:e}");
+    }
     // J_xx = 0.1 breaks the triangle inequality with 0.02 and 0.03: row 1 is named.
-    npy::write(&input, &[2, 28], &[row(1.0, 0.01), row(2.0, 0.1)].concat()).unwrap();
+    npy::write(&input, &[2, 28], &[row(1.0, 0.015), row(2.0, 0.1)].concat()).unwrap();
     let (ok, _, err) = screwbatch(&["bodies", "--input", s(&input), "--backend", "cpu", "--out", s(&out)]);
     assert!(!ok && err.contains("row 1") && err.contains("triangle"), "{err}");
 }
