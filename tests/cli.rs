@@ -1298,6 +1298,14 @@ fn shards_run_in_parallel_merge_into_the_single_run() {
     assert!(!ok && err.contains("[2]") && err.contains("missing"), "{err}");
     let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m4")), s(&d("single"))]);
     assert!(!ok && err.contains("not a shard"), "{err}");
+    // A shard of another seed's study (its summary says so) is named, beside the first folder.
+    copy_folder(&d("shard2"), &d("other"));
+    let mut other = summary(&d("other"));
+    other["seed"] = serde_json::json!(7);
+    std::fs::write(d("other").join("summary.json"), other.to_string()).unwrap();
+    let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m5")), s(&d("shard1")), s(&d("other"))]);
+    assert!(!ok && err.contains("other/summary.json") && err.contains("another study than"), "{err}");
+    assert!(err.contains(&format!("{}'s", d("shard1").display())), "{err}");
     let (ok, _, err) = screwbatch(&[&single[..], &["--shard", "4/3", "--out", s(&d("bad"))]].concat());
     assert!(!ok && err.contains("--shard 4/3"), "{err}");
 }
@@ -1444,6 +1452,14 @@ fn run_shards(args: &[&str], n: u32, dir: &Path) {
 }
 
 /// The files of folder `a` and folder `b` are the same, byte for byte.
+fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), to.join(entry.file_name())).unwrap();
+    }
+}
+
 fn same_files(a: &Path, b: &Path, files: &[&str]) {
     for f in files {
         let same = std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap();
