@@ -148,14 +148,15 @@ fn write_outputs(out: &Path, robot: &str, mut json: serde_json::Value, m: &Capab
     let g = &m.grid;
     let axes = ["x", "y", "z"];
     for (a, b, c) in [(0, 2, 1), (1, 2, 0), (0, 1, 2)] {
-        let layer = ((0.0 - g.origin[c]) / g.voxel).floor() as usize;
+        // (A grid without the base in it has an empty slice.)
+        let base = g.layer(c, 0.0);
         let (na, nb) = (g.dims[a], g.dims[b]);
         let (mut index, mut reached) = (vec![0.0; na * nb], vec![false; na * nb]);
         for v in m.voxels() {
-            let (ix, _) = g.centre(v as usize);
-            if ix[c] == layer {
-                index[ix[a] + na * ix[b]] = m.index(v);
-                reached[ix[a] + na * ix[b]] = true;
+            let (k, layer) = g.in_plane(v as usize, (a, b));
+            if Some(layer) == base {
+                index[k] = m.index(v);
+                reached[k] = true;
             }
         }
         let crop = plots::Crop::around(na, nb, &reached);

@@ -357,8 +357,7 @@ fn write_study(
         let mut best = vec![0.0f64; na * nb];
         let mut reached = vec![false; na * nb];
         for v in (0..r.counts.len()).filter(|&v| r.is_occupied(v)) {
-            let (ix, _) = g.centre(v);
-            let k = ix[a] + na * ix[b];
+            let (k, _) = g.in_plane(v, (a, b));
             density[k] += r.counts[v] as f64;
             best[k] = best[k].max(r.max_manipulability[v]);
             reached[k] = true;

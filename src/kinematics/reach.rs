@@ -130,6 +130,37 @@ impl Grid {
         (ix, std::array::from_fn(|a| self.origin[a] + (ix[a] as f64 + 0.5) * self.voxel))
     }
 
+    /// Voxel `index` seen along the third axis onto the plane of axes `(a, b)`: its cell there,
+    /// `ix_a + n_a ix_b` (the plots' row-major order, `a` fastest), and its layer along the
+    /// third axis.
+    ///
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    /// // Voxel 19 is [1, 0, 3] (`centre`).
+    /// assert_eq!(g.in_plane(19, (0, 1)), (1, 3)); // xy: 1 + 2 · 0, layer z = 3
+    /// assert_eq!(g.in_plane(19, (0, 2)), (7, 0)); // xz: 1 + 2 · 3, layer y = 0
+    /// assert_eq!(g.in_plane(19, (1, 2)), (9, 1)); // yz: 0 + 3 · 3, layer x = 1
+    /// ```
+    pub fn in_plane(&self, index: usize, (a, b): (usize, usize)) -> (usize, usize) {
+        let (ix, _) = self.centre(index);
+        (ix[a] + self.dims[a] * ix[b], ix[3 - a - b])
+    }
+
+    /// The layer along axis `c` that holds the coordinate `x`, `⌊(x − origin_c) / voxel⌋`, if
+    /// inside.
+    ///
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [-1.0, -1.0, -0.5], voxel: 0.5, dims: [4, 4, 3] };
+    /// assert_eq!(g.layer(2, 0.0), Some(1)); // the base's layer: z from 0 to 0.5
+    /// assert_eq!(g.layer(0, 0.0), Some(2));
+    /// assert_eq!(g.layer(0, 1.0), None); // x = 1 is the far face
+    /// assert_eq!(g.layer(1, -1.2), None);
+    /// ```
+    pub fn layer(&self, c: usize, x: f64) -> Option<usize> {
+        let k = ((x - self.origin[c]) / self.voxel).floor();
+        (k >= 0.0 && k < self.dims[c] as f64).then_some(k as usize)
+    }
+
     /// The distance of a point to the nearest voxel face.
     ///
     /// ```
