@@ -376,9 +376,10 @@ fn a_coupled_chain_longer_than_the_kernels_map_is_refused() {
 }
 
 /// Our sine and cosine against f64 `std`, beside the driver's own f32 builtins (measured and
-/// printed; the WGSL spec promises 2^-11 absolute for those on [−π, π]). Beside the angles of
-/// a joint with limits, those of a continuous joint that has turned many times, up to ±1000
-/// rad (k up to 637 quarter turns, each residue of k mod 4 on both sides of zero; the
+/// printed, and held to the 2^-11 absolute that the WGSL spec promises on [−π, π]: a driver
+/// past it breaks the spec, and a measurement past it measures something else). Beside the
+/// angles of a joint with limits, those of a continuous joint that has turned many times, up to
+/// ±1000 rad (k up to 637 quarter turns, each residue of k mod 4 on both sides of zero; the
 /// reduction's products stay exact there in both precisions).
 #[test]
 fn our_sincos_is_accurate_whatever_the_driver() {
@@ -406,6 +407,11 @@ fn our_sincos_is_accurate_whatever_the_driver() {
         );
         let bound = if precision == Precision::F32 { 1.5e-7 } else { tol * 1e-3 };
         assert!(ours <= bound, "our sincos ({}) error {ours:e} > {bound:e}", precision.name());
+        // The measurement measures the builtins it names: within the spec's bound.
+        assert!(
+            driver <= 2f64.powi(-11),
+            "the driver's f32 sin and cos err by {driver:e}, past WGSL's 2^-11"
+        );
     }
 }
 
