@@ -656,15 +656,60 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
                     &screwbatch::kinematics::fk_space(&chain, &q.data[7 * i..7 * i + 7]),
                     &target,
                 );
+                let (p, r) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
+                assert!(p <= tol_p && r <= tol_r, "{extra:?} target {i}: {e}");
+                // The status holds the errors of the solution written, in its columns: within
+                // the f64 check's view of an f32 solve (the batched API's own 1e-6).
+                let (sp, sr) = (st.data[3 * i + 1], st.data[3 * i + 2]);
                 assert!(
-                    e.fixed_rows::<3>(3).norm() <= tol_p && e.fixed_rows::<3>(0).norm() <= tol_r,
-                    "{extra:?} target {i}: {e}"
+                    (sp - p).abs() <= 1e-6 && (sr - r).abs() <= 1e-6,
+                    "{extra:?} target {i}: {sp:e} {sr:e}"
                 );
             }
         }
         let reached = (0..n).filter(|i| st.data[3 * i] == 1.0).count();
         assert!(reached >= n - 1, "{extra:?}: {reached}/{n}");
     }
+    // --seed draws other seeds, the same ones each time: the 7-joint arm lands elsewhere on its
+    // self-motion.
+    let seeded = |seed: &str| {
+        let sol = dir.path().join(format!("seeded-{seed}.npy"));
+        let (ok, _, err) = screwbatch(&[
+            "ik",
+            "--robot",
+            "panda",
+            "--targets",
+            s(&t),
+            "--seeds",
+            "4",
+            "--seed",
+            seed,
+            "--backend",
+            "cpu-ref",
+            "--out",
+            s(&sol),
+        ]);
+        assert!(ok, "{err}");
+        npy::read(&sol).unwrap().data
+    };
+    let (a, b) = (seeded("3"), seeded("3"));
+    assert_eq!(a, b);
+    assert!(common::max_abs_diff(&a, &seeded("0")) > 0.1);
+    // A target 3 m out of reach: not converged, and its errors, in their columns, are those of
+    // the solution written (metres apart from radians).
+    let mut far = poses[..16].to_vec();
+    far[3] += 3.0;
+    npy::write(&t, &[1, 4, 4], &far).unwrap();
+    let (sol, status) = (dir.path().join("far.npy"), dir.path().join("far-status.npy"));
+    let args = ["ik", "--targets", s(&t), "--seeds", "4", "--backend", "cpu-ref", "--out", s(&sol)];
+    let (ok, text, err) = screwbatch(&[&args[..], &["--status-out", s(&status)]].concat());
+    assert!(ok && text.contains("0/1 targets reached"), "{text} {err}");
+    let (q, st) = (npy::read(&sol).unwrap().data, npy::read(&status).unwrap().data);
+    let target = screwbatch::lie::Pose::from_matrix(&nalgebra::Matrix4::from_row_slice(&far));
+    let e = screwbatch::kinematics::ik::pose_error(&screwbatch::kinematics::fk_space(&chain, &q), &target);
+    let (p, r) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
+    assert!(p > 1.5 && (p - r).abs() > 0.1, "{e}");
+    assert!(st[0] == 0.0 && (st[1] - p).abs() < 1e-9 && (st[2] - r).abs() < 1e-9, "{st:?}: {p} m, {r} rad");
     // A target that is not a rigid transform is named.
     let mut bad = poses.clone();
     bad[16 * 5] = 2.0;
