@@ -56,6 +56,24 @@ fn info_text_and_json() {
     assert!(ok && list.contains("iiwa14"));
 }
 
+/// What the loader tolerates in a file is said on stderr, by the file's name.
+#[test]
+fn info_warns_of_what_the_loader_tolerated() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("ghost.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="ghost"><link name="a"/><link name="b"/>
+          <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+            <limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="nowhere"/></joint>
+        </robot>"#,
+    )
+    .unwrap();
+    let (ok, text, err) = screwbatch(&["info", "--robot", s(&urdf)]);
+    assert!(ok && text.contains("1 joints"), "{err}");
+    assert!(err.contains(&format!("warning: {}: ", urdf.display())) && err.contains("'nowhere'"), "{err}");
+}
+
 #[test]
 fn info_on_a_urdf_file_with_tip() {
     let path = common::shared("robots/panda.urdf");
@@ -814,6 +832,25 @@ fn redundancy_writes_its_study() {
     let (ok, _, err) =
         screwbatch(&["redundancy", "--target", "0.5 0 0.5 2 0 0 0", "--out", s(&out), "--backend", "cpu"]);
     assert!(!ok && err.contains("quaternion"), "{err}");
+    // Without --backend, where the adapter asked for does not open, the study runs on the CPU
+    // and says why.
+    let fell = dir.path().join("red-fallback");
+    let (ok, _, err) = screwbatch(&[
+        "redundancy",
+        "--target-q",
+        "0 -0.5 0 -2.0 0 1.6 0.8",
+        "--seeds",
+        "50",
+        "--adapter",
+        "no-such-adapter",
+        "--out",
+        s(&fell),
+    ]);
+    assert!(ok && err.contains("warning: ") && err.contains("'no-such-adapter'"), "{err}");
+    assert!(err.contains("running on the CPU"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fell.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["backend"], "cpu");
 }
 
 /// An NPY file written byte by byte: any dtype descriptor, C or Fortran order.
@@ -1248,6 +1285,24 @@ fn workspace_refines_by_default_and_no_refine_is_uniform() {
         assert!(!ok && err.contains(&format!("{flag} {value}")), "{err}");
         assert!(!out.join("summary.json").exists(), "nothing written on an error");
     }
+    // A switch is named without a value; --adapters all is the GPU's, on any machine.
+    let out = dir.path().join("bad");
+    let (ok, _, err) = screwbatch(&[
+        "workspace",
+        "--samples",
+        "100000000",
+        "--save-samples",
+        "--backend",
+        "cpu",
+        "--out",
+        s(&out),
+    ]);
+    assert!(!ok && err.contains("--save-samples: 100000000 samples would hold"), "{err}");
+    for backend in ["cpu", "cpu-ref"] {
+        let (ok, _, err) = small_workspace(&out, &["--backend", backend, "--adapters", "all"]);
+        assert!(!ok && err.contains(&format!("does not run on --backend {backend}")), "{err}");
+    }
+    assert!(!out.join("summary.json").exists(), "nothing written on an error");
 }
 
 /// `screwbatch workspace` on the UR5e with 1000 samples into `out`, quiet, with `extra`.
