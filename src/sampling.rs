@@ -136,3 +136,36 @@ pub fn sample_bits(sampler: Sampler, directions: &[[u32; 32]], seed: u32, index:
 pub fn unit(bits: u32) -> f64 {
     f64::from(bits >> 8) * (1.0 / 16_777_216.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{JOE_KUO, SOBOL_MAX_DIMS, sobol_directions};
+
+    /// The direction numbers in Bratley and Fox's form (ACM TOMS 14, 1988), `V_k = m_k 2^(32−k)`
+    /// with `m_k = 2 a_1 m_{k−1} ⊕ 2² a_2 m_{k−2} ⊕ … ⊕ 2^(s−1) a_(s−1) m_(k−s+1) ⊕ 2^s m_(k−s)
+    /// ⊕ m_(k−s)`, `a`'s binary digits `a_1 … a_(s−1)` from the most significant. By hand:
+    /// dimension 3 (`s = 2, a = 1, m = 1, 3`) goes on 3, 9, 29; dimension 6 (`s = 4, a = 1, m
+    /// = 1, 1, 3, 3`: `a_3 = 1`) has `m_5 = 8·1 ⊕ 16 ⊕ 1 = 25`, and dimension 7 (`s = 4, a = 4,
+    /// m = 1, 3, 5, 13`: `a_1 = 1`) `m_5 = 2·13 ⊕ 16 ⊕ 1 = 11`.
+    #[test]
+    fn direction_numbers_follow_bratley_and_fox() {
+        let directions = sobol_directions(SOBOL_MAX_DIMS);
+        let m_of =
+            |d: usize| -> Vec<u64> { (0..32).map(|k| u64::from(directions[d][k] >> (31 - k))).collect() };
+        assert_eq!(m_of(0), vec![1; 32], "van der Corput: V_k = 2^(32−k)");
+        assert_eq!(m_of(2)[..5], [1, 3, 3, 9, 29]);
+        assert_eq!((m_of(5)[4], m_of(6)[4]), (25, 11));
+        for (d, &(s, a, initial)) in JOE_KUO.iter().enumerate() {
+            let s = s as usize;
+            let mut m: Vec<u64> = initial.iter().map(|&x| u64::from(x)).collect();
+            for k in s..32 {
+                let mut x = (m[k - s] << s) ^ m[k - s];
+                for i in (1..s).filter(|i| (a >> (s - 1 - i)) & 1 == 1) {
+                    x ^= m[k - i] << i;
+                }
+                m.push(x);
+            }
+            assert_eq!(m_of(d + 1), m, "dimension {}", d + 2);
+        }
+    }
+}
