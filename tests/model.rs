@@ -234,6 +234,32 @@ fn missing_empty_or_inverted_limits_are_unlimited() {
     assert!(err.contains("slide") && err.contains("prismatic"), "{err}");
 }
 
+/// A coordinate's bounds meet the limits of the mimic joints it drives (`lower ≤ a q + b ≤
+/// upper`, for q, with a negative `a` turning them over), and a revolute range wider than a turn
+/// is sampled over one turn that stays within it.
+#[test]
+fn bounds_meet_the_mimics_limits_and_a_sampled_turn_stays_within() {
+    let limited = |j: String, lower: &str, upper: &str| {
+        j.replace(r#"lower="-1" upper="1""#, &format!(r#"lower="{lower}" upper="{upper}""#))
+    };
+    let mimic = r#"<mimic joint="j1" multiplier="-0.5" offset="0.1"/>"#;
+    let text = urdf_with(
+        &(limited(joint("j1", "revolute", "a", "b", ""), "-2", "2")
+            + &limited(joint("jm", "revolute", "b", "c", mimic), "-0.5", "0.6")
+            + &limited(joint("j3", "revolute", "c", "d", ""), "-4", "3")),
+    );
+    let c = load(&text, None).unwrap();
+    // jm = 0.1 − q1/2 in [−0.5, 0.6]: q1 in [−1, 1.2], inside j1's own [−2, 2].
+    let b = c.bounds();
+    assert_eq!(b.len(), 2);
+    assert!((b[0].0 + 1.0).abs() < 1e-15 && (b[0].1 - 1.2).abs() < 1e-15, "{b:?}");
+    assert_eq!(b[1], (-4.0, 3.0));
+    // j3's 7 rad: the turn nearest [−π, π] that ends at its upper limit.
+    let s = c.sampling_limits().unwrap();
+    assert!((s[0].lower + 1.0).abs() < 1e-15 && (s[0].upper - 1.2).abs() < 1e-15);
+    assert_eq!((s[1].lower, s[1].upper), (3.0 - 2.0 * PI, 3.0 - 2.0 * PI + 2.0 * PI));
+}
+
 /// Which coordinates live on a circle (`q` and `q + 2π` one state): unlimited revolute ones,
 /// and only where every joint that follows them is revolute, unlimited and turns a whole multiple.
 #[test]
