@@ -912,6 +912,16 @@ fn npy_in_either_order_and_byte_order() {
     let a = npy::read(&f4).unwrap();
     assert_eq!(a.dtype, npy::Dtype::F32);
     assert!(a.data.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7));
+    // Three axes in Fortran order (NumPy's `asfortranarray` of poses): element (i, j, k), whose
+    // value here is its C index 16i + 4j + k, at i + 2j + 8k.
+    let c_order: Vec<f64> = (0..32).map(f64::from).collect();
+    let fortran: Vec<f64> = (0..4)
+        .flat_map(|k| (0..4).flat_map(move |j| (0..2).map(move |i| f64::from(16 * i + 4 * j + k))))
+        .collect();
+    let f3 = dir.path().join("f3.npy");
+    raw_npy(&f3, "<f8", true, &[2, 4, 4], &fortran.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
+    let a = npy::read(&f3).unwrap();
+    assert_eq!((a.shape, a.data), (vec![2, 4, 4], c_order));
     let half = dir.path().join("half.npy");
     raw_npy(&half, "<f2", false, &[1, 1], &[0, 0]);
     let (ok, _, err) = screwbatch(&["fk", "--q", s(&half), "--out", s(&dir.path().join("x.npy"))]);
