@@ -208,6 +208,15 @@ mod tests {
                 assert!(wrapped(chain[j - 1][2] + e[0]).abs() < 1e-12, "link {j}: {chain:?}");
             }
         }
+        // Off the quarter turns, each choice is the documented one: the first link's solution has
+        // the smaller |α| + |γ| (3.0 rad against 3.28: not the one whose α alone is smaller), and
+        // the next the smaller turn between links (δ = 0.3 against π − 0.3: not the one whose β
+        // is nearer −γ).
+        let general = [rebuilt([2.9, 0.5, 0.1]), rebuilt([0.2, 0.2, 0.5])];
+        let chain = zxz_chain(&general);
+        for (e, want) in chain.iter().zip([[2.9, 0.5, 0.1], [0.2, 0.2, 0.5]]) {
+            assert!(e.iter().zip(want).all(|(x, y)| (x - y).abs() < 1e-12), "{chain:?}");
+        }
         // A quarter turn about x stays one, without turns about z.
         for b in [FRAC_PI_2, -FRAC_PI_2] {
             let [a, beta, g] = zxz_chain(&[turn(Vector3::x_axis(), b)])[0];
