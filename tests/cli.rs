@@ -20,32 +20,41 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// Each of `lines` (with its newlines) is in `text`, whole.
+fn has_lines(text: &str, lines: &[&str]) {
+    for line in lines {
+        assert!(text.contains(line), "{line:?} in {text}");
+    }
+}
+
 #[test]
 fn info_text_and_json() {
     let (ok, text, _) = screwbatch(&["info", "--robot", "panda"]);
     assert!(ok);
     assert!(text.contains("7 joints") && text.contains("panda_joint4") && text.contains("-3.0718"), "{text}");
     // Joints and screws are numbered from 1, as in the text; rounding residue prints as 0.
-    for line in [
-        "\n  1  panda_joint1             revolute     -2.8973    2.8973\n",
-        "\n  7    0.0000   0.0000  -1.0000   0.0000   0.0880   0.0000\n",
-        "\n  2    0.7071  -0.7071   0.0000   0.4193   0.4193   0.0880\n",
-        "\n    0.7071  -0.7071   0.0000   0.0000\n",
-    ] {
-        assert!(text.contains(line), "{line:?} in {text}");
-    }
+    has_lines(
+        &text,
+        &[
+            "\n  1  panda_joint1             revolute     -2.8973    2.8973\n",
+            "\n  7    0.0000   0.0000  -1.0000   0.0000   0.0880   0.0000\n",
+            "\n  2    0.7071  -0.7071   0.0000   0.4193   0.4193   0.0880\n",
+            "\n    0.7071  -0.7071   0.0000   0.0000\n",
+        ],
+    );
     assert!(!text.contains("-0.0000"), "{text}");
     // To the right finger: a mimic joint on the chain, driven by a coordinate off it.
     let (ok, text, _) = screwbatch(&["info", "--robot", "panda", "--tip", "panda_rightfinger"]);
     assert!(ok);
-    for line in [
-        "\n  8  panda_finger_joint1      prismatic     0.0000    0.0400\n",
-        "\nmimic joints on the chain (θ = multiplier · q + offset):\n",
-        "\n  panda_finger_joint2      follows panda_finger_joint1 (#8) × 1 + 0, limits [0.0000, 0.0400]\n",
-        "\n  panda_leftfinger         0.0150 kg, through panda_finger_joint1 is #8\n",
-    ] {
-        assert!(text.contains(line), "{line:?} in {text}");
-    }
+    has_lines(
+        &text,
+        &[
+            "\n  8  panda_finger_joint1      prismatic     0.0000    0.0400\n",
+            "\nmimic joints on the chain (θ = multiplier · q + offset):\n",
+            "\n  panda_finger_joint2      follows panda_finger_joint1 (#8) × 1 + 0, limits [0.0000, 0.0400]\n",
+            "\n  panda_leftfinger         0.0150 kg, through panda_finger_joint1 is #8\n",
+        ],
+    );
     let (ok, json, _) = screwbatch(&["info", "--robot", "ur5e", "--json"]);
     assert!(ok);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
