@@ -528,8 +528,7 @@ fn bodies_summary_plot_and_demo() {
         ]);
         assert!(ok, "{err}");
         assert!(text.contains("body-steps/s"), "{text}");
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let summary = read_summary(&out);
         let integrators = summary["integrators"].as_array().unwrap();
         assert_eq!(integrators.len(), 3);
         for i in integrators {
@@ -552,8 +551,7 @@ fn bodies_summary_plot_and_demo() {
         screwbatch(&["bodies", "--demo", "dzhanibekov", "--backend", "cpu", "--out", s(&demo)]);
     assert!(ok, "{err}");
     assert!(text.contains("changed sign 4 times in 20.0 s"), "{text}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(demo.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&demo);
     // Euler's equations for J = diag(1, 2, 3) from ω = (0.01, 5, 0.01) have the period
     // T = 4 K(k) / √((J3 − J2)(L² − 2E J1) / (J1 J2 J3)) = 10.05 s (k² = 0.999992; Landau and
     // Lifshitz §37): ω2 changes sign at about T/4, 3T/4, 5T/4 and 7T/4 (2.5 to 17.6 s), four
@@ -596,8 +594,7 @@ fn bodies_summary_plot_and_demo() {
         s(&out),
     ]);
     assert!(ok, "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     assert_eq!(summary["bodies"], 2);
     // The file's bodies, each number in its column: their drifts are the library's on the same
     // bodies, to rounding.
@@ -779,8 +776,7 @@ fn redundancy_writes_its_study() {
     // The reference solves the same seeds and finds the self-motion too.
     let (ok, text_ref, err) = run("cpu-ref", &dir.path().join("red-ref"));
     assert!(ok && text_ref.contains("branch"), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&out);
     assert!(summary["branches"].as_u64().unwrap() >= 1);
     let range = summary["arm_angle_range_rad"].as_array().unwrap();
     assert!(range[1].as_f64().unwrap() > range[0].as_f64().unwrap());
@@ -821,8 +817,7 @@ fn redundancy_writes_its_study() {
         s(&by_pose),
     ]);
     assert!(ok && text.contains("branch"), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(by_pose.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&by_pose);
     let target = &summary["target"];
     let read = |key: &str| -> Vec<f64> {
         target[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
@@ -857,8 +852,7 @@ fn redundancy_writes_its_study() {
     ]);
     assert!(ok && err.contains("warning: ") && err.contains("'no-such-adapter'"), "{err}");
     assert!(err.contains("running on the CPU"), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(fell.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&fell);
     assert_eq!(summary["backend"], "cpu");
 }
 
@@ -1284,8 +1278,7 @@ fn workspace_refines_by_default_and_no_refine_is_uniform() {
         args.extend_from_slice(extra);
         let (ok, text, err) = screwbatch(&args);
         assert!(ok, "{err}");
-        let summary: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let summary = read_summary(&out);
         (text, summary, npy::read(&out.join("voxels.npy")).unwrap())
     };
     let (text, refined, voxels) = run("refined", &[]);
@@ -1348,8 +1341,7 @@ fn capability_writes_a_map_that_reach_queries() {
     {
         assert!(map.join(f).exists(), "{f}");
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(map.join("summary.json")).unwrap()).unwrap();
+    let summary = read_summary(&map);
     assert_eq!(summary["orientations"]["cells"], 288);
     assert_eq!(summary["convergence"].as_array().unwrap().len(), 3);
     let table = npy::read(&map.join("reachability.npy")).unwrap();
@@ -1405,7 +1397,7 @@ fn shards_run_in_parallel_merge_into_the_single_run() {
     assert!(ok, "{err}");
     assert!(text.contains("merged from 3 shards"), "{text}");
     same_files(&d("single"), &d("merged"), &["reachability.npy", "bitsets.npy"]);
-    let (one, merged) = (summary(&d("single")), summary(&d("merged")));
+    let (one, merged) = (read_summary(&d("single")), read_summary(&d("merged")));
     for k in ["samples", "reached_voxels", "mean_index", "max_index", "mean_direction_coverage", "grid"] {
         assert_eq!(one[k], merged[k], "{k}");
     }
@@ -1419,7 +1411,7 @@ fn shards_run_in_parallel_merge_into_the_single_run() {
     assert!(!ok && err.contains("not a shard"), "{err}");
     // A shard of another seed's study (its summary says so) is named, beside the first folder.
     copy_folder(&d("shard2"), &d("other"));
-    let mut other = summary(&d("other"));
+    let mut other = read_summary(&d("other"));
     other["seed"] = serde_json::json!(7);
     std::fs::write(d("other").join("summary.json"), other.to_string()).unwrap();
     let (ok, _, err) = screwbatch(&["merge", "--out", s(&d("m5")), s(&d("shard1")), s(&d("other"))]);
@@ -1465,7 +1457,7 @@ fn workspace_shards_merge_into_the_single_run() {
     assert!(ok, "{err}");
     assert!(text.contains("merged 4 shards"), "{text}");
     same_files(&d("single"), &d("merged"), &["voxels.npy", "voxel_sums.npy", "histogram.npy"]);
-    let (one, merged) = (summary(&d("single")), summary(&d("merged")));
+    let (one, merged) = (read_summary(&d("single")), read_summary(&d("merged")));
     for k in [
         "samples",
         "grid",
@@ -1518,13 +1510,13 @@ fn workspace_shards_merge_into_the_single_run() {
     assert!(ok, "{err}");
     assert!(text.contains("merged 4 shards") && text.contains("refined"), "{text}");
     same_files(&d("single"), &r("merged"), &["histogram.npy"]);
-    let merged = summary(&r("merged"));
+    let merged = read_summary(&r("merged"));
     let refinement = &merged["refinement"];
     let shards = refinement["shards"].as_array().unwrap();
     assert_eq!(shards.iter().map(|x| x["index"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 2, 3, 4]);
     let volume = merged["reachable_volume_m3"].as_f64().unwrap();
     for (k, shard) in shards.iter().enumerate() {
-        let own = summary(&r(&format!("shard{}", k + 1)));
+        let own = read_summary(&r(&format!("shard{}", k + 1)));
         assert_eq!(shard["rounds"], own["refinement"]["rounds"]);
         assert!(volume >= own["reachable_volume_m3"].as_f64().unwrap());
         assert!(!shard["rounds"].as_array().unwrap().is_empty(), "shard {}: no refinement round", k + 1);
@@ -1586,7 +1578,7 @@ fn same_files(a: &Path, b: &Path, files: &[&str]) {
     }
 }
 
-fn summary(dir: &Path) -> serde_json::Value {
+fn read_summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
@@ -1621,7 +1613,7 @@ fn studies_split_over_every_adapter() {
     assert!(adapters >= 1, "{err}");
     let (ok, _, err) = screwbatch(&[&ws[..], &["--backend", "gpu", "--out", s(&d("one"))]].concat());
     assert!(ok, "{err}");
-    let (split, one) = (summary(&d("split")), summary(&d("one")));
+    let (split, one) = (read_summary(&d("split")), read_summary(&d("one")));
     assert_eq!(split["backend"], "gpu");
     assert_eq!(
         split["adapter"].as_str().unwrap().matches(" + ").count(),
@@ -1638,7 +1630,7 @@ fn studies_split_over_every_adapter() {
     assert!(ok, "{err}");
     let (ok, _, err) = screwbatch(&[&cap[..], &["--backend", "gpu", "--out", s(&d("cap1"))]].concat());
     assert!(ok, "{err}");
-    let (split, one) = (summary(&d("cap")), summary(&d("cap1")));
+    let (split, one) = (read_summary(&d("cap")), read_summary(&d("cap1")));
     assert_eq!(split["reached_voxels"].as_u64().unwrap(), one["reached_voxels"].as_u64().unwrap());
     assert_eq!(split["convergence"][2]["samples"].as_u64(), Some(40_000));
 
