@@ -144,6 +144,47 @@ mod tests {
         }
     }
 
+    /// The sine and cosine against f64 `std` at the angles of the GPU test
+    /// (`our_sincos_is_accurate_whatever_the_driver`): a joint's range and a few turns either
+    /// side, on a grid of 2^20 points; a continuous joint turned up to ±1000 rad; and each
+    /// residue of k mod 4 near k = ±400 quarter turns. fdlibm's kernels after an exact reduction
+    /// err by about 1.5 ulp of the result (measured 9.1e-8, where values in [½, 1) have an ulp of
+    /// 6e-8); the bound, 1e-7, is that and a margin, and the GPU's is 1.5e-7 (a driver may
+    /// round the same operations otherwise). The computation is IEEE f32 without contraction,
+    /// the same on every machine. One of the polynomials' terms with its sign turned, a change
+    /// of under one ulp, measured 1.4e-7.
+    #[test]
+    fn sincos_is_within_1e_7_of_f64() {
+        let grid = (0..1 << 20).map(|i| (i as f64 / f64::from(1 << 19) - 1.0) * 4.0 * std::f64::consts::PI);
+        let turned = (0..1 << 14).map(|i| (i as f64 / f64::from(1 << 13) - 1.0) * 1000.0);
+        let near_400 = (-404..=404)
+            .filter(|k: &i32| k.abs() >= 400)
+            .map(|k| f64::from(k) * std::f64::consts::FRAC_PI_2 + 0.3);
+        let special = [
+            0.0,
+            1e-8,
+            -1e-30,
+            std::f64::consts::FRAC_PI_4,
+            std::f64::consts::FRAC_PI_2,
+            std::f64::consts::PI,
+        ];
+        let x: Vec<f32> = grid.chain(turned).chain(near_400).chain(special).map(|x| x as f32).collect();
+        let mut worst = (0.0f64, 0.0f32);
+        for chunk in x.chunks(LANES) {
+            let lanes = F(array(|l| chunk.get(l).copied().unwrap_or(0.0)));
+            let (s, c) = sincos(lanes);
+            for (l, &xl) in chunk.iter().enumerate() {
+                let (es, ec) = f64::from(xl).sin_cos();
+                let err = (f64::from(s.0[l]) - es).abs().max((f64::from(c.0[l]) - ec).abs());
+                if err > worst.0 {
+                    worst = (err, xl);
+                }
+            }
+        }
+        eprintln!("fast sincos: worst error {:e} at x = {}", worst.0, worst.1);
+        assert!(worst.0 <= 1e-7, "sincos({}) errs by {:e}", worst.1, worst.0);
+    }
+
     proptest! {
         /// Within 4 ulp of the f64 `atan2` of the same f32 arguments, over the whole upper
         /// half-plane: both axes, the origin, and magnitudes from 1e-30 to 1e30.
