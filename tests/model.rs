@@ -281,6 +281,22 @@ fn only_unlimited_revolute_coordinates_are_periodic() {
     assert_eq!(followed("continuous", "0.5", false), [false, false], "half a turn of jm per turn of j1");
     assert_eq!(followed("revolute", "1", true), [false, false], "jm's limits bound j1");
     assert_eq!(followed("prismatic", "1", false), [false, false], "j1 slides jm");
+    // The only joint on the chain that its coordinate drives, from a joint off the chain (a
+    // branch from a): its multiplier stays one, not folded into its screw as ±1 is.
+    let lone = |multiplier: &str| {
+        let mimic = format!(r#"<mimic joint="j1" multiplier="{multiplier}"/>"#);
+        let text = urdf_with(
+            &(unlimited(joint("j1", "continuous", "a", "b", ""))
+                + &unlimited(joint("jm", "continuous", "a", "c", &mimic))
+                + &unlimited(joint("j3", "prismatic", "c", "d", ""))),
+        );
+        let chain = load(&text, Some("d")).unwrap();
+        assert_eq!(chain.joints()[0].name, "j1");
+        chain.periodic()
+    };
+    assert_eq!(lone("-1"), [true, false]);
+    assert_eq!(lone("2"), [true, false]);
+    assert_eq!(lone("0.5"), [false, false], "half a turn of jm per turn of j1, off the chain");
 }
 
 /// A file of two trees (as some exports of a robot and its table are): the chain is cut from
