@@ -68,6 +68,27 @@ fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
     edges.into_iter().chain(std::iter::repeat_with(|| rng.configuration(chain))).take(n).flatten().collect()
 }
 
+/// The kernels run in the best instruction set this CPU has, capped by `SCREWBATCH_SIMD`: CI runs
+/// this file a second time with `SCREWBATCH_SIMD=baseline`, the code that a CPU without AVX2
+/// and FMA runs (and the plain loops off x86), so that every test here holds there too.
+#[test]
+fn the_instruction_set_is_the_best_found_or_the_one_asked_for() {
+    let chosen = fast::Simd::chosen();
+    let asked = std::env::var("SCREWBATCH_SIMD").ok();
+    eprintln!("fast path: {} (SCREWBATCH_SIMD={asked:?})", fast::describe());
+    assert!(fast::describe().contains(chosen.name()), "{}", fast::describe());
+    match asked.as_deref() {
+        Some("baseline") => assert_eq!(chosen, fast::Simd::Baseline),
+        Some("avx2") => assert!(chosen <= fast::Simd::Avx2, "{chosen:?}"),
+        _ => {
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                assert!(chosen >= fast::Simd::Avx2, "{chosen:?} on a CPU with AVX2 and FMA");
+            }
+        }
+    }
+}
+
 #[test]
 fn builtins_at_awkward_sizes() {
     let mut rng = Rng::fresh("fast_builtins");
