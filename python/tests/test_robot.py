@@ -283,6 +283,9 @@ def test_bad_inputs_raise_value_errors_that_name_them():
         arm.fk(np.zeros(7), backend="tpu")
     with pytest.raises(ValueError, match="not a rotation"):
         arm.ik(2 * np.eye(4))
+    for shape in [(2, 3, 4), (2, 4, 3)]:
+        with pytest.raises(ValueError, match=r"targets: shape \[2, [34], [34]\], expected \(N, 4, 4\)"):
+            arm.ik(np.zeros(shape))
     with pytest.raises(ValueError, match="unknown built-in robot 'ur10'"):
         sb.Robot("ur10")
     with pytest.raises(FileNotFoundError):
@@ -300,6 +303,17 @@ def test_loader_warnings_are_python_warnings():
     with pytest.warns(UserWarning, match="ghost"):
         arm = sb.Robot.from_urdf_string(urdf, name="w.urdf")
     assert arm.dof == 1 and any("ghost" in w for w in arm.warnings)
+
+
+def test_joints_without_limits_have_infinite_bounds():
+    urdf = """<robot name="u">
+      <link name="a"/><link name="b"/><link name="c"/>
+      <joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+      <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 1 0"/>
+        <limit lower="-1" upper="2" effort="1" velocity="1"/></joint>
+    </robot>"""
+    arm = sb.Robot.from_urdf_string(urdf, name="u.urdf")
+    assert list(arm.lower) == [-np.inf, -1.0] and list(arm.upper) == [np.inf, 2.0]
 
 
 def test_two_threads_share_one_robot():
