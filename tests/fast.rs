@@ -80,13 +80,19 @@ fn the_instruction_set_is_the_best_found_or_the_one_asked_for() {
     match asked.as_deref() {
         Some("baseline") => assert_eq!(chosen, fast::Simd::Baseline),
         Some("avx2") => assert!(chosen <= fast::Simd::Avx2, "{chosen:?}"),
-        _ => {
-            #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                assert!(chosen >= fast::Simd::Avx2, "{chosen:?} on a CPU with AVX2 and FMA");
-            }
-        }
+        _ => assert!(
+            chosen >= fast::Simd::Avx2 || !has_avx2_and_fma(),
+            "{chosen:?} on a CPU with AVX2 and FMA"
+        ),
     }
+}
+
+/// Whether this CPU has AVX2 and FMA (which the fast path then uses, at least).
+fn has_avx2_and_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+    #[allow(unreachable_code)]
+    false
 }
 
 #[test]
