@@ -234,6 +234,8 @@ fn bench_quick_writes_every_kernel_and_backend() {
         "fk,jacobian,workspace,rnea,crba,aba,bodies,ik",
         "--backends",
         backends,
+        "--ik-seeds",
+        "3",
         "--fallback",
         "--json",
         s(&json),
@@ -300,6 +302,36 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 let reused = r.get("reused_throughput_per_s").and_then(|x| x.as_f64());
                 assert_eq!(reused.is_some(), direct, "{kernel} {backend}: {r}");
                 assert!(reused.is_none_or(|x| x > 0.0), "{kernel} {backend}: {r}");
+                assert_eq!(r.get("seeds").and_then(|x| x.as_u64()), (kernel == "ik").then_some(3), "{r}");
+            }
+        }
+    }
+    // The table shows each record: its median in ms, its throughput, and the ratio to the
+    // reference's throughput on the same kernel and batch (end to end, then kernel-only), to the
+    // digits printed.
+    let table = bench_table(&out, "kernel    backend");
+    assert_eq!(table.len(), records.len(), "{out}");
+    let record = |kernel: &str, backend: &str, batch: &str| {
+        records
+            .iter()
+            .find(|r| r["kernel"] == kernel && r["backend"] == backend && r["batch"].to_string() == batch)
+            .unwrap_or_else(|| panic!("no record for the row {kernel} {backend} {batch}"))
+    };
+    for row in &table {
+        let r = record(row[0], row[1], row[2]);
+        let ms: f64 = row[3].strip_suffix("ms").unwrap().parse().unwrap();
+        assert!((ms - r["median_s"].as_f64().unwrap() * 1e3).abs() <= 5e-4 + 1e-9, "{row:?}: {r}");
+        let rate = r["throughput_per_s"].as_f64().unwrap();
+        assert!(close_to_digits(row[4], rate, 4), "{row:?}: {r}");
+        let reference = record(row[0], "cpu-ref", row[2]);
+        for (column, field) in [(5, "throughput_per_s"), (8, "kernel_throughput_per_s")] {
+            match (r[field].as_f64(), row[1]) {
+                (Some(x), "cpu" | "gpu") => {
+                    let ratio: f64 = row[column].strip_suffix('x').unwrap().parse().unwrap();
+                    let want = x / reference["throughput_per_s"].as_f64().unwrap();
+                    assert!((ratio - want).abs() <= 0.05 + 1e-9, "{row:?}: {ratio} against {want}");
+                }
+                _ => assert_eq!(row[column], "-", "{row:?}"),
             }
         }
     }
@@ -311,6 +343,20 @@ fn bench_quick_writes_every_kernel_and_backend() {
         fastest.0,
         fastest.1
     );
+}
+
+/// The rows of one of bench's tables: the lines after its header (the line that starts with
+/// `header`) up to the first blank line, split at whitespace.
+fn bench_table<'a>(out: &'a str, header: &str) -> Vec<Vec<&'a str>> {
+    let mut lines = out.lines().skip_while(|l| !l.starts_with(header));
+    assert!(lines.next().is_some(), "no table headed {header:?} in {out}");
+    lines.take_while(|l| !l.trim().is_empty()).map(|l| l.split_whitespace().collect()).collect()
+}
+
+/// Whether `printed` (as `{:.3e}` prints) is `x` to `digits` significant digits.
+fn close_to_digits(printed: &str, x: f64, digits: i32) -> bool {
+    let p: f64 = printed.parse().unwrap();
+    (p - x).abs() <= 0.5 * 10f64.powi(x.abs().log10().floor() as i32 - digits + 1) * (1.0 + 1e-9)
 }
 
 /// `bench --compare-pinocchio BIN` with a stand-in for benches/pinocchio's binary (a script
@@ -327,10 +373,11 @@ fn bench_puts_pinocchio_beside_ours() {
         std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
         path
     };
-    // The URDF it is given exists and is the Panda's, and the tip is the chain's.
+    // The URDF it is given exists and is the Panda's, the tip is the chain's, and its seconds
+    // per kernel are at least 0.2 (asked for 0.01).
     let fake = script(
         "pinbench",
-        r#"grep -q panda_joint7 "$1" && [ "$2" = panda_hand ] || { echo "bad arguments: $*" >&2; exit 3; }
+        r#"grep -q panda_joint7 "$1" && [ "$2" = panda_hand ] && [ "$3" = 0.2 ] || { echo "bad arguments: $*" >&2; exit 3; }
 echo '{"kernel": "fk", "ns_per_call": 250.0, "calls": 1000, "nq": 7, "build": "Pinocchio stand-in"}'
 echo '{"kernel": "crba", "ns_per_call": 400.0, "calls": 1000, "nq": 7, "build": "Pinocchio stand-in"}'"#,
     );
@@ -357,6 +404,26 @@ echo '{"kernel": "crba", "ns_per_call": 400.0, "calls": 1000, "nq": 7, "build": 
             assert!((got - per_s).abs() < 1e-6 * per_s, "{kernel} {batch}: {got}");
         }
     }
+    // Beside each of its figures, our best of each kind, and how many times theirs.
+    let compare = bench_table(&out, "kernel         ns/call");
+    assert_eq!(compare.iter().map(|row| row[0]).collect::<Vec<_>>(), ["fk", "crba"], "{out}");
+    for (row, theirs) in compare.iter().zip([4e6, 2.5e6]) {
+        let ours = |field: &str| {
+            let kind = records.iter().filter(|r| r["kernel"] == row[0] && r["backend"] == "cpu");
+            kind.map(|r| r[field].as_f64().unwrap()).fold(0.0, f64::max)
+        };
+        for (at, field) in [(3, "throughput_per_s"), (5, "reused_throughput_per_s")] {
+            let best = ours(field);
+            assert!(close_to_digits(row[at], best, 4), "{row:?}: {field} {best}");
+            let times: f64 = row[at + 1].trim_matches(['(', ')', 'x']).parse().unwrap();
+            assert!(
+                (times - best / theirs).abs() <= 0.05 + 1e-9,
+                "{row:?}: {times} against {}",
+                best / theirs
+            );
+        }
+        assert_eq!(row[7], "-", "no GPU was measured: {row:?}");
+    }
     // Ours carry the end-to-end time into kept batches beside the allocating one.
     for kernel in ["fk", "crba"] {
         let r = records.iter().find(|r| r["kernel"] == kernel && r["backend"] == "cpu").unwrap();
@@ -374,6 +441,12 @@ echo '{"kernel": "crba", "ns_per_call": 400.0, "calls": 1000, "nq": 7, "build": 
         args.extend(["--compare-pinocchio", s(bin)]);
         let (ok, _, err) = screwbatch(&args);
         assert!(!ok && err.contains("--compare-pinocchio") && err.contains(says), "{}: {err}", bin.display());
+    }
+    for (flag, says) in [("--sizes", "a batch of 0"), ("--ik-seeds", "at least one seed")] {
+        let mut args = base.to_vec();
+        args.extend([flag, "0"]);
+        let (ok, _, err) = screwbatch(&args);
+        assert!(!ok && err.contains(flag) && err.contains(says), "{flag} 0: {err}");
     }
 }
 

@@ -58,6 +58,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if sizes.contains(&0) {
         return Err(Error::Usage("--sizes: a batch of 0 measures nothing".into()));
     }
+    if args.ik_seeds == 0 {
+        return Err(Error::Usage("--ik-seeds: inverse kinematics needs at least one seed per target".into()));
+    }
     let asked = args.backends.is_some();
     let mut backends = match &args.backends {
         Some(list) => list.clone(),
@@ -93,7 +96,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         precision: args.gpu.precision(),
         budget,
         seed: 0,
-        ik_seeds: args.ik_seeds.max(1),
+        ik_seeds: args.ik_seeds,
     };
 
     let m = Machine::here();
