@@ -258,7 +258,7 @@ fn a_study_split_over_every_adapter_is_the_one_adapter_study() {
 /// shards of 30,011 samples, so that no range divides the workgroup or the lanes.
 #[test]
 fn shards_merge_into_the_single_run_on_every_backend() {
-    use screwbatch::studies::Shard;
+    use screwbatch::studies::{Shard, ShardRange};
     let chain = &screwbatch::model::load("panda", None).unwrap();
     let seed = common::Rng::fresh("ws_shards").next_u64();
     let o = Options { save_samples: false, ..options(30_011, Sampler::Random, seed) };
@@ -302,6 +302,14 @@ fn shards_merge_into_the_single_run_on_every_backend() {
         .map(|k| {
             let w = run(&shard(k));
             let r = w.reduction.clone();
+            // A shard's summary: its own samples, [first, end), not the study's.
+            let (range, summary) =
+                (ShardRange::of(Shard { index: k, count: 3 }, 30_011), w.summary(chain, &shard(k)));
+            let taken = (range.end - range.first) as f64;
+            assert!(range.first > 0 || k == 1, "shard {k}: {range:?}");
+            let singular = &summary.measures.near_singular;
+            assert_eq!(singular.fraction, r.near_singular as f64 / taken, "shard {k}");
+            assert_eq!(summary.run.throughput_per_s, taken / w.wall_s, "shard {k}");
             let table = w.voxel_table();
             let sums: Vec<u64> =
                 (0..r.counts.len()).filter(|&v| r.is_occupied(v)).map(|v| r.sum_fixed[v]).collect();
@@ -319,7 +327,7 @@ fn shards_merge_into_the_single_run_on_every_backend() {
             (back.bbox_min, back.bbox_max, back.reach_min, back.reach_max) =
                 (r.bbox_min, r.bbox_max, r.reach_min, r.reach_max);
             (back.near_singular, back.outside) = (r.near_singular, r.outside);
-            (screwbatch::studies::ShardRange::of(Shard { index: k, count: 3 }, 30_011), back)
+            (range, back)
         })
         .into();
     let single = run(&o).reduction;
@@ -807,6 +815,35 @@ fn the_summary_reads_its_samples() {
 
     assert_eq!(s.run.throughput_per_s, 20_000.0 / w.wall_s);
     assert_eq!((s.study.samples, s.study.dof, s.study.voxel_m), (20_000, 6, 0.02));
+
+    // The voxel table: a row per occupied voxel, its centre, and its samples' count, mean and
+    // largest manipulability, from the samples whose tip the grid places in it (the mean to the
+    // fixed point's 2^-31 of the histogram's range per sample, and f32's 6e-8 of the mean).
+    let mut by_voxel = std::collections::HashMap::new();
+    for r in &rows {
+        let v = w.grid.cell(&[r[col("x")], r[col("y")], r[col("z")]]).expect("inside the grid");
+        let e = by_voxel.entry(v).or_insert((0u64, 0.0, 0.0f64));
+        let m = r[col("manipulability")];
+        *e = (e.0 + 1, e.1 + m, e.2.max(m));
+    }
+    let columns = workspace::Workspace::VOXEL_COLUMNS;
+    let at = |name: &str| columns.iter().position(|c| *c == name).unwrap();
+    let table = w.voxel_table();
+    assert_eq!(table.len(), by_voxel.len() * columns.len());
+    for row in table.chunks_exact(columns.len()) {
+        let centre: [f64; 3] = std::array::from_fn(|a| row[at(["x", "y", "z"][a])]);
+        for a in 0..3 {
+            let want = w.grid.origin[a] + (row[a] + 0.5) * w.grid.voxel;
+            assert!((centre[a] - want).abs() < 1e-12, "{row:?}: axis {a}, {want}");
+        }
+        let (count, sum, max) = by_voxel[&w.grid.cell(&centre).unwrap()];
+        assert_eq!(row[at("count")], count as f64, "{row:?}");
+        let mean = sum / count as f64;
+        let mean_tol = 1e-7 * mean + 2f64.powi(-31) * p.histogram_max;
+        assert!((row[at("mean_manipulability")] - mean).abs() <= mean_tol, "{row:?}: mean {mean}");
+        assert_eq!(row[at("max_manipulability")], max, "{row:?}");
+        assert_eq!(row[at("refinement_count")], 0.0, "{row:?}");
+    }
 }
 
 /// A budget spent before the volume settles: on the shell arm, from the 40,000-sample pilot with
