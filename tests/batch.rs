@@ -684,6 +684,14 @@ fn bad_batches_are_refused_by_name_on_every_backend() {
             let e = message(robot.fk(&far.convert::<f32>()).unwrap_err());
             assert!(e.contains("row 1") && e.contains("panda_joint6"), "{who}, f32: {e}");
         }
+        // Velocities, accelerations and torques go through no sine: 2e5 is taken in f32 too.
+        let (rest, big) = (Joints::zeros(2, 7), Joints::new(vec![2e5; 14], 7).unwrap());
+        for (algo, out) in
+            [("rnea", robot.rnea(&rest, &big, &big, &g)), ("aba", robot.aba(&rest, &big, &big, &g))]
+        {
+            let out = out.unwrap_or_else(|e| panic!("{who}: {algo} of 2e5: {e}")).into_vec();
+            assert!(out.iter().all(|x| x.is_finite()), "{who}: {algo} of 2e5");
+        }
 
         let (q, short) = (Joints::zeros(3, 7), Joints::zeros(2, 7));
         let e = message(robot.rnea(&q, &short, &q, &g).unwrap_err());

@@ -566,7 +566,7 @@ impl Robot {
     /// Tip poses, `(n, 4, 4)`, of `n` configurations `(n, dof)`.
     #[doc(alias = "FKinSpace")]
     pub fn fk<T: Scalar>(&self, q: &Joints<T>) -> Result<Poses<T>> {
-        self.check(q, "q", None)?;
+        self.check(q)?;
         T::fk(&*self.kernels, q)
     }
 
@@ -587,7 +587,7 @@ impl Robot {
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn fk_into<T: Scalar>(&self, q: &Joints<T>, out: &mut Poses<T>) -> Result<()> {
-        self.check(q, "q", None)?;
+        self.check(q)?;
         check_output("out", out.len(), q.len())?;
         T::fk_into(&*self.kernels, q, out)
     }
@@ -611,7 +611,7 @@ impl Robot {
         poses: &mut Poses<T>,
         jacobians: &mut Jacobians<T>,
     ) -> Result<()> {
-        self.check(q, "q", None)?;
+        self.check(q)?;
         check_output("poses", poses.len(), q.len())?;
         check_rows("jacobians", (jacobians.len(), jacobians.dof()), q)?;
         T::jacobian_into(&*self.kernels, q, frame, poses, jacobians)
@@ -621,7 +621,7 @@ impl Robot {
     #[doc(alias = "JacobianSpace")]
     #[doc(alias = "JacobianBody")]
     pub fn jacobian<T: Scalar>(&self, q: &Joints<T>, frame: Frame) -> Result<(Poses<T>, Jacobians<T>)> {
-        self.check(q, "q", None)?;
+        self.check(q)?;
         T::jacobian(&*self.kernels, q, frame)
     }
 
@@ -643,7 +643,7 @@ impl Robot {
     /// Mass matrices `M(q)`, `(n, dof, dof)`.
     #[doc(alias = "MassMatrix")]
     pub fn crba<T: Scalar>(&self, q: &Joints<T>) -> Result<Matrices<T>> {
-        self.check(q, "q", None)?;
+        self.check(q)?;
         let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
         Matrices::new(T::dynamics(&*self.kernels, Algorithm::Crba, &batch, &Vector3::zeros())?, q.dof())
     }
@@ -690,7 +690,7 @@ impl Robot {
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn crba_into<T: Scalar>(&self, q: &Joints<T>, out: &mut Matrices<T>) -> Result<()> {
-        self.check(q, "q", None)?;
+        self.check(q)?;
         check_rows("out", (out.len(), out.dof()), q)?;
         let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
         T::dynamics_into(&*self.kernels, Algorithm::Crba, &batch, &Vector3::zeros(), out.as_mut_slice())
@@ -833,8 +833,29 @@ impl Robot {
         Ok(IkSolutions::from_solutions(&solutions, self.chain.dof()))
     }
 
-    /// `x` has the chain's `dof` values per row (and `rows` rows, if given), all finite.
-    fn check<T: Real>(&self, x: &Joints<T>, input: &str, rows: Option<usize>) -> Result<()> {
+    /// `q` has the chain's `dof` values per row, all finite, and (for the f32 kernels) within
+    /// the range their sine and cosine reduce exactly ([`F32_RANGE`]).
+    fn check<T: Real>(&self, q: &Joints<T>) -> Result<()> {
+        self.check_values(q, "q", None)?;
+        let dof = self.chain.dof();
+        if self.kernels.precision() == Precision::F32
+            && crate::layout::any_value(q.as_slice(), |v| v.abs() > F32_RANGE)
+            && let Some(i) = q.as_slice().iter().position(|v| v.to_f64().abs() > F32_RANGE)
+        {
+            return Err(Error::BeyondF32 {
+                input: "q".into(),
+                row: i / dof,
+                joint: self.chain.joints()[i % dof].name.clone(),
+                value: q.as_slice()[i].to_f64(),
+                bound: F32_RANGE,
+            });
+        }
+        Ok(())
+    }
+
+    /// `x` has the chain's `dof` values per row (and `rows` rows, if given), all finite: the
+    /// velocities, accelerations and torques beside `q`, which no sine takes.
+    fn check_values<T: Real>(&self, x: &Joints<T>, input: &str, rows: Option<usize>) -> Result<()> {
         let dof = self.chain.dof();
         if x.dof() != dof {
             return Err(Error::Shape {
@@ -852,20 +873,7 @@ impl Robot {
                 message: format!("{} rows, but q has {n}", x.len()),
             });
         }
-        self.chain.check_rows(x.as_slice(), input, false)?;
-        if self.kernels.precision() == Precision::F32
-            && crate::layout::any_value(x.as_slice(), |v| v.abs() > F32_RANGE)
-            && let Some(i) = x.as_slice().iter().position(|v| v.to_f64().abs() > F32_RANGE)
-        {
-            return Err(Error::BeyondF32 {
-                input: input.into(),
-                row: i / dof,
-                joint: self.chain.joints()[i % dof].name.clone(),
-                value: x.as_slice()[i].to_f64(),
-                bound: F32_RANGE,
-            });
-        }
-        Ok(())
+        self.chain.check_rows(x.as_slice(), input, false)
     }
 
     fn check_state<T: Real>(
@@ -874,9 +882,9 @@ impl Robot {
         others: &[(&Joints<T>, &str)],
         gravity: &Vector3<f64>,
     ) -> Result<()> {
-        self.check(q, "q", None)?;
+        self.check(q)?;
         for (x, input) in others {
-            self.check(x, input, Some(q.len()))?;
+            self.check_values(x, input, Some(q.len()))?;
         }
         if !gravity.iter().all(|g| g.is_finite()) {
             return Err(Error::Shape {
