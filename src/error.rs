@@ -120,15 +120,31 @@ impl Error {
     /// assert!(e.in_batch_from(1000).to_string().starts_with("q.npy: row 1002, joint 'j1'"));
     /// ```
     pub fn in_batch_from(self, first: usize) -> Self {
+        self.in_file(first, &[])
+    }
+
+    /// [`Error::in_batch_from`], with the batch's inputs named by the files they were read
+    /// from: `files` pairs an input's name in the library (`"q"`, `"qd"`, `"qdd"`, `"tau"`)
+    /// with its file's.
+    ///
+    /// ```
+    /// use screwbatch::Error;
+    /// let e = Error::BeyondF32 { input: "q".into(), row: 2, joint: "j1".into(), value: 2e5, bound: 1e5 };
+    /// let e = e.in_file(1000, &[("q", "far.npy")]);
+    /// assert!(e.to_string().starts_with("far.npy: row 1002, joint 'j1': 200000 is beyond"));
+    /// ```
+    pub fn in_file(self, first: usize, files: &[(&str, &str)]) -> Self {
+        let file =
+            |input: String| files.iter().find(|(name, _)| *name == input).map_or(input, |f| f.1.into());
         match self {
             Error::NonFinite { input, row, joint, value } => {
-                Error::NonFinite { input, row: first + row, joint, value }
+                Error::NonFinite { input: file(input), row: first + row, joint, value }
             }
             Error::OutOfLimits { input, row, joint, value, lower, upper } => {
-                Error::OutOfLimits { input, row: first + row, joint, value, lower, upper }
+                Error::OutOfLimits { input: file(input), row: first + row, joint, value, lower, upper }
             }
             Error::BeyondF32 { input, row, joint, value, bound } => {
-                Error::BeyondF32 { input, row: first + row, joint, value, bound }
+                Error::BeyondF32 { input: file(input), row: first + row, joint, value, bound }
             }
             other => other,
         }

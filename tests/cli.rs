@@ -1100,7 +1100,7 @@ fn file_commands_stream_in_blocks() {
     let bad_path = dir2.path().join("bad_qd.npy");
     npy::write(&bad_path, &[n, dof], &bad).unwrap();
     let mut q_bad = q.clone();
-    q_bad[dof * 998 + 1] = 10.0;
+    q_bad[dof * 998 + 1] = 2e5;
     let q_bad_path = dir2.path().join("far_q.npy");
     npy::write(&q_bad_path, &[n, dof], &q_bad).unwrap();
     let out = dir2.path().join("out.npy");
@@ -1134,6 +1134,26 @@ fn file_commands_stream_in_blocks() {
     ]);
     assert!(
         !ok && err.contains("far_q.npy: row 998, joint 'panda_joint2'") && err.contains("limits"),
+        "{err}"
+    );
+    // Beyond the f32 kernels' range (2e5 rad, past the limits, which are waived): named as the
+    // file's row, not the block's, on the fast path in f32.
+    let (ok, _, err) = screwbatch(&[
+        "fk",
+        "--q",
+        s(&q_bad_path),
+        "--out",
+        s(&out),
+        "--backend",
+        "cpu",
+        "--precision",
+        "f32",
+        "--ignore-limits",
+        "--block-rows",
+        "100",
+    ]);
+    assert!(
+        !ok && err.contains("far_q.npy: row 998, joint 'panda_joint2'") && err.contains("modulo 2π"),
         "{err}"
     );
     let left: Vec<_> = std::fs::read_dir(dir2.path()).unwrap().map(|e| e.unwrap().file_name()).collect();

@@ -129,13 +129,19 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
         _ => vec![n, dof],
     };
     let mut out = npy::Writer::<f64>::create(&args.out, &out_shape)?;
+    // The library names its inputs q, qd, qdd and tau; errors name the files.
+    let x_input = if algo == Algorithm::Aba { "tau" } else { "qdd" };
+    let paths = [("q", Some(args.q.as_path())), ("qd", args.qd.as_deref()), (x_input, x_path)];
+    let files: Vec<(&str, String)> =
+        paths.iter().filter_map(|&(input, p)| Some((input, p?.display().to_string()))).collect();
+    let files: Vec<(&str, &str)> = files.iter().map(|(input, f)| (*input, f.as_str())).collect();
     let per_row = 3 * dof + algo.out_len(dof);
     let block = args.block.rows(per_row);
     stream::blocks(
         n,
         block,
         |first| {
-            let at = |e: Error| e.in_batch_from(first);
+            let at = |e: Error| e.in_file(first, &files);
             let q = input.read(block)?;
             chain.check_rows(&q, &name, !args.ignore_limits).map_err(at)?;
             let rows = q.len() / dof;

@@ -78,7 +78,7 @@ pub fn run(args: FkArgs) -> Result<()> {
         block,
         |first| {
             let rows = input.read(block)?;
-            let at = |e: Error| e.in_batch_from(first);
+            let at = |e: Error| e.in_file(first, &[("q", &name)]);
             chain.check_rows(&rows, &name, !args.ignore_limits).map_err(at)?;
             let q = Joints::new(rows, dof)?;
             Ok(match frame {
