@@ -1138,24 +1138,16 @@ fn file_commands_stream_in_blocks() {
     );
     // Beyond the f32 kernels' range (2e5 rad, past the limits, which are waived): named as the
     // file's row, not the block's, on the fast path in f32.
-    let (ok, _, err) = screwbatch(&[
-        "fk",
-        "--q",
-        s(&q_bad_path),
-        "--out",
-        s(&out),
-        "--backend",
-        "cpu",
-        "--precision",
-        "f32",
-        "--ignore-limits",
-        "--block-rows",
-        "100",
-    ]);
-    assert!(
-        !ok && err.contains("far_q.npy: row 998, joint 'panda_joint2'") && err.contains("modulo 2π"),
-        "{err}"
-    );
+    for command in [&["fk"][..], &["dynamics", "--algo", "crba"]] {
+        let mut args = command.to_vec();
+        args.extend(["--q", s(&q_bad_path), "--out", s(&out), "--backend", "cpu", "--precision", "f32"]);
+        args.extend(["--ignore-limits", "--block-rows", "100"]);
+        let (ok, _, err) = screwbatch(&args);
+        assert!(
+            !ok && err.contains("far_q.npy: row 998, joint 'panda_joint2'") && err.contains("modulo 2π"),
+            "{command:?}: {err}"
+        );
+    }
     let left: Vec<_> = std::fs::read_dir(dir2.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(left.len(), 2, "only the two inputs: {left:?}");
     let (ok, _, err) = screwbatch(&["fk", "--q", s(&qp), "--out", s(&out), "--block-rows", "0"]);
