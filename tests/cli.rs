@@ -312,9 +312,10 @@ fn bench_quick_writes_every_kernel_and_backend() {
     let table = bench_table(&out, "kernel    backend");
     assert_eq!(table.len(), records.len(), "{out}");
     let record = |kernel: &str, backend: &str, batch: &str| {
+        let batch: u64 = batch.parse().unwrap();
         records
             .iter()
-            .find(|r| r["kernel"] == kernel && r["backend"] == backend && r["batch"].to_string() == batch)
+            .find(|r| r["kernel"] == kernel && r["backend"] == backend && r["batch"] == batch)
             .unwrap_or_else(|| panic!("no record for the row {kernel} {backend} {batch}"))
     };
     for row in &table {
