@@ -282,7 +282,7 @@ fn only_unlimited_revolute_coordinates_are_periodic() {
     assert_eq!(followed("revolute", "1", true), [false, false], "jm's limits bound j1");
     assert_eq!(followed("prismatic", "1", false), [false, false], "j1 slides jm");
     // The only joint on the chain that its coordinate drives, from a joint off the chain (a
-    // branch from a): its multiplier stays one, not folded into its screw as ±1 is.
+    // branch from a): a multiplier of ±1 folds into its screw, any other stays the coupling's.
     let lone = |multiplier: &str| {
         let mimic = format!(r#"<mimic joint="j1" multiplier="{multiplier}"/>"#);
         let text = urdf_with(

@@ -131,10 +131,11 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     let mut out = npy::Writer::<f64>::create(&args.out, &out_shape)?;
     // The library names its inputs q, qd, qdd and tau; errors name the files.
     let x_input = if algo == Algorithm::Aba { "tau" } else { "qdd" };
-    let paths = [("q", Some(args.q.as_path())), ("qd", args.qd.as_deref()), (x_input, x_path)];
-    let files: Vec<(&str, String)> =
-        paths.iter().filter_map(|&(input, p)| Some((input, p?.display().to_string()))).collect();
-    let files: Vec<(&str, &str)> = files.iter().map(|(input, f)| (*input, f.as_str())).collect();
+    let (qd_name, x_name) =
+        (args.qd.as_ref().map(|p| p.display().to_string()), x_path.map(|p| p.display().to_string()));
+    let mut files = vec![("q", name.as_str())];
+    files.extend(qd_name.as_deref().map(|f| ("qd", f)));
+    files.extend(x_name.as_deref().map(|f| (x_input, f)));
     let per_row = 3 * dof + algo.out_len(dof);
     let block = args.block.rows(per_row);
     stream::blocks(

@@ -144,9 +144,9 @@ mod tests {
         }
     }
 
-    /// The sine and cosine against f64 `std` at the angles of the GPU test
+    /// The sine and cosine against f64 `std` over the ranges of the GPU test
     /// (`our_sincos_is_accurate_whatever_the_driver`): a joint's range and a few turns either
-    /// side, on a grid of 2^20 points; a continuous joint turned up to ±1000 rad; and each
+    /// side, [−4π, 4π], on a grid of 2^20 points; a continuous joint turned up to ±1000 rad; and each
     /// residue of k mod 4 near k = ±400 quarter turns. fdlibm's kernels after an exact reduction
     /// err by about 1.5 ulp of the result (measured 9.1e-8, where values in [½, 1) have an ulp of
     /// 6e-8); the bound, 1e-7, is that and a margin, and the GPU's is 1.5e-7 (a driver may
