@@ -808,11 +808,15 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
     let (p, r) = (e.fixed_rows::<3>(3).norm(), e.fixed_rows::<3>(0).norm());
     assert!(p > 1.5 && (p - r).abs() > 0.1, "{e}");
     assert!(st[0] == 0.0 && (st[1] - p).abs() < 1e-9 && (st[2] - r).abs() < 1e-9, "{st:?}: {p} m, {r} rad");
+    // A status file that cannot be written: refused by its path, and no solutions file is left.
+    let (out, missing) = (dir.path().join("never.npy"), dir.path().join("no-such-dir/status.npy"));
+    let (ok, _, err) = screwbatch(&[&args[..7], &["--out", s(&out), "--status-out", s(&missing)]].concat());
+    assert!(!ok && err.contains("no-such-dir"), "{err}");
+    assert!(!out.exists());
     // A target that is not a rigid transform is named.
     let mut bad = poses.clone();
     bad[16 * 5] = 2.0;
     npy::write(&t, &[n, 4, 4], &bad).unwrap();
-    let out = dir.path().join("never.npy");
     let (ok, _, err) = screwbatch(&["ik", "--targets", s(&t), "--out", s(&out)]);
     assert!(!ok && err.contains("pose 5") && err.contains("rotation"), "{err}");
     // Other shapes are refused by their shape, even where the numbers would fill whole poses.

@@ -41,20 +41,29 @@ pub struct IkArgs {
 pub fn run(args: IkArgs) -> Result<()> {
     let chain = args.robot.load()?;
     let (targets, dtype) = super::read_poses(&args.targets)?;
+    let n = targets.len();
+    // Both files, or (on an error, when the writers are dropped) neither: a path that cannot be
+    // written is refused before the solve.
+    let mut q_out = npy::Writer::<f64>::create(&args.out, &[n, chain.dof()])?;
+    let status_out = args.status_out.as_deref().map(|path| npy::Writer::<f64>::create(path, &[n, 3]));
+    let mut status_out = status_out.transpose()?;
     let robot = Robot::new(&chain, &args.backend.open(&args.gpu, dtype)?)?;
     let request = IkRequest { seeds: args.seeds, seed: args.seed, options: None, polish: args.refine };
     let solutions = robot.ik(&targets, &request)?;
-    let n = targets.len();
-    npy::write(&args.out, &solutions.q.shape(), solutions.q.as_slice())?;
-    if let Some(path) = &args.status_out {
+    q_out.write(solutions.q.as_slice())?;
+    if let Some(out) = &mut status_out {
         let status: Vec<f64> = (0..n)
             .flat_map(|i| {
                 let c = if solutions.converged[i] { 1.0 } else { 0.0 };
                 [c, solutions.position_error[i], solutions.orientation_error[i]]
             })
             .collect();
-        npy::write(path, &[n, 3], &status)?;
+        out.write(&status)?;
     }
+    if let Some(out) = status_out {
+        out.finish()?;
+    }
+    q_out.finish()?;
     let converged = solutions.converged.iter().filter(|&&c| c).count();
     println!("{converged}/{n} targets reached with {} seeds each", args.seeds);
     Ok(())
