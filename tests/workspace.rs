@@ -818,7 +818,8 @@ fn the_summary_reads_its_samples() {
 
     // The voxel table: a row per occupied voxel, its centre, and its samples' count, mean and
     // largest manipulability, from the samples whose tip the grid places in it (the mean to the
-    // fixed point's 2^-31 of the histogram's range per sample, and f32's 6e-8 of the mean).
+    // fixed point's unit per sample, 1 / sum_scale, 2^-31 of the histogram's range, and f32's
+    // 6e-8 of the mean).
     let mut by_voxel = std::collections::HashMap::new();
     for r in &rows {
         let v = w.grid.cell(&[r[col("x")], r[col("y")], r[col("z")]]).expect("inside the grid");
@@ -839,7 +840,7 @@ fn the_summary_reads_its_samples() {
         let (count, sum, max) = by_voxel[&w.grid.cell(&centre).unwrap()];
         assert_eq!(row[at("count")], count as f64, "{row:?}");
         let mean = sum / count as f64;
-        let mean_tol = 1e-7 * mean + 2f64.powi(-31) * p.histogram_max;
+        let mean_tol = 1e-7 * mean + 1.0 / w.reduction.sum_scale;
         assert!((row[at("mean_manipulability")] - mean).abs() <= mean_tol, "{row:?}: mean {mean}");
         assert_eq!(row[at("max_manipulability")], max, "{row:?}");
         assert_eq!(row[at("refinement_count")], 0.0, "{row:?}");
