@@ -468,3 +468,41 @@ def test_capability_map_on_the_cpu_and_the_gpu():
         assert abs(run["summary"]["mean_index"] - s["mean_index"]) < 1e-3, b
     with pytest.raises(ValueError, match="orientations"):
         sb.capability(arm, samples=100, orientations="100x12", backend="cpu")
+
+
+def test_the_readme_example_runs_as_written(monkeypatch):
+    """README.md's Python example, executed: every name and argument it uses exists, and its
+    comments' shapes and identity hold. Only the studies' sample counts are capped (their
+    defaults take minutes), by wrapping `workspace` and `capability`, which still run with the
+    README's other arguments."""
+    gpu_or_skip()
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("\n## Python\n"):]
+    section = section[: section.index("\n## ", 1)]
+    blocks = section.split("```python\n")[1:]
+    assert len(blocks) == 1, "one Python example in README.md's Python section"
+    calls = {}
+
+    def capped(study, samples, **limits):
+        def run(robot, *args, **kwargs):
+            calls[study.__name__] = kwargs
+            return study(robot, *args, **{**kwargs, "samples": samples, **limits})
+        return run
+
+    monkeypatch.setattr(sb, "workspace", capped(sb.workspace, 20_000, max_samples=40_000))
+    monkeypatch.setattr(sb, "capability", capped(sb.capability, 20_000, max_samples=20_000))
+    ns = {}
+    exec(blocks[0].split("```")[0], ns)
+    n, dof = ns["q"].shape
+    assert (n, dof) == (1000, 7)
+    assert ns["T"].shape == (n, 4, 4) and ns["J"].shape == (n, 6, dof)
+    assert ns["tau"].shape == (n, dof) and ns["M"].shape == (n, dof, dof)
+    # f64 on "cpu": the reference both ways; M's condition on the Panda stays under 1e4, so the
+    # round trip's rounding is ~1e-12.
+    assert np.abs(ns["qdd_back"] - ns["qdd"]).max() < 1e-8
+    # The targets are FK's own poses, so reachable: the GPU's f32 solves nearly all of them.
+    assert ns["q_ik"].shape == (n, dof) and ns["status"]["converged"].mean() > 0.95
+    assert calls["workspace"] == {"samples": 10**6, "voxel": 0.02}
+    assert calls["capability"] == {"voxel": 0.05, "orientations": "192x12"}
+    assert ns["ws"]["summary"]["samples"] == 20_000 and ns["ws"]["voxel"] == 0.02
+    assert ns["cm"]["summary"]["orientations"]["cells"] == 192 * 12
