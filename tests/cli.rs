@@ -1730,3 +1730,72 @@ fn studies_split_over_every_adapter() {
         assert!(!ok && err.contains("adapter"), "{bad:?}: {err}");
     }
 }
+
+/// Words of a shell line, with "double" and 'single' quotes, as the README writes them.
+fn shell_words(line: &str) -> Vec<String> {
+    let (mut words, mut word, mut quote, mut any) = (Vec::new(), String::new(), None, false);
+    for c in line.chars() {
+        match (quote, c) {
+            (None, '"' | '\'') => (quote, any) = (Some(c), true),
+            (Some(q), c) if c == q => quote = None,
+            (None, c) if c.is_whitespace() => {
+                if any {
+                    words.push(std::mem::take(&mut word));
+                }
+                any = false;
+            }
+            (_, c) => {
+                word.push(c);
+                any = true;
+            }
+        }
+    }
+    if any {
+        words.push(word);
+    }
+    words
+}
+
+/// Every command line the README gives, in its shell blocks and its inline code, is one the
+/// command line accepts: its subcommand, flags and their values parse (clap checks each
+/// argument as it reads it, before `--help`, appended, prints the subcommand's help instead of
+/// running it). A flag renamed or removed without the README fails here.
+#[test]
+fn the_readmes_command_lines_parse() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let mut lines = Vec::new();
+    for block in readme.split("```sh\n").skip(1) {
+        let block = block.split("```").next().unwrap();
+        lines.extend(block.lines().map(|l| l.trim().split(" #").next().unwrap().to_string()));
+    }
+    // Inline code, joined across the line breaks of a wrapped paragraph; usage patterns
+    // (`<NAME>`, `[--tip LINK]`, `DIR...`) are not commands.
+    let joined = readme.replace('\n', " ");
+    for span in joined.split('`').skip(1).step_by(2) {
+        if span.starts_with("screwbatch ")
+            && span.contains("--")
+            && !span.contains(['<', '['])
+            && !span.contains("...")
+        {
+            lines.push(span.to_string());
+        }
+    }
+    let mut commands = 0;
+    for line in &lines {
+        let line = line.replace("$SLURM_ARRAY_TASK_ID", "1");
+        let Some(rest) = ["cargo run --release -- ", "screwbatch "].iter().find_map(|p| line.strip_prefix(p))
+        else {
+            continue;
+        };
+        let mut args = shell_words(rest);
+        args.push("--help".into());
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, _, err) = screwbatch(&args);
+        assert!(ok, "README: `{line}` does not parse: {err}");
+        commands += 1;
+    }
+    // The first screen's five (`workspace`, `fk`, `bench --quick`, `redundancy --target-q` with
+    // its quoted vector, `bodies --demo`), the capability section's two, `reach`'s usage, and
+    // the Slurm array's two.
+    assert!(commands >= 10, "{commands} commands found in README.md");
+}
