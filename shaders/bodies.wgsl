@@ -126,13 +126,13 @@ const LIE_EULER: u32 = 0u;
 const RKMK4: u32 = 1u;
 const MIDPOINT: u32 = 2u;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn bodies_lie_euler(@builtin(global_invocation_id) gid: vec3<u32>) { integrate(gid, LIE_EULER); }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn bodies_rkmk4(@builtin(global_invocation_id) gid: vec3<u32>) { integrate(gid, RKMK4); }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn bodies_midpoint(@builtin(global_invocation_id) gid: vec3<u32>) { integrate(gid, MIDPOINT); }
 
 // The integrator is a constant of each entry point, so that the compiler drops the other two.

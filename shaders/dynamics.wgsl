@@ -237,7 +237,7 @@ fn store_values(at: u32, v: array<real, 4u * DOF4>) {
 
 // τ = M q̈ + C q̇ + g: outward T_j = X_j T_{j−1} + Z_j q̇_j, Ṫ_j = X_j Ṫ_{j−1} + c_j + Z_j q̈_j and
 // the link wrench W_j = I_j Ṫ_j − ad_{T_j}ᵀ I_j T_j (1.40); inward W_{j−1} += X_jᵀ W_j, τ_j = Z_jᵀ W_j.
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     let at = 3u * DOF * item;
@@ -271,7 +271,7 @@ fn rnea(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // M(q) by composite inertias: I^c_{j−1} += X_jᵀ I^c_j X_j, then M_ij = Z_jᵀ X_{j+1}ᵀ ··· X_iᵀ
 // I^c_i Z_i. Written row-major, n × n.
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     var q = load_scalars(DOF * item);
@@ -306,7 +306,7 @@ fn crba(@builtin(global_invocation_id) gid: vec3<u32>) {
 // q̈ = M⁻¹ (τ − C q̇ − g) in O(n): inward the articulated inertias I^A_{j−1} += X_jᵀ P_j I^A_j X_j
 // with the projector of (2.16)–(2.17), and the bias wrenches likewise (2.22–2.23); outward the
 // accelerations.
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn aba(@builtin(global_invocation_id) gid: vec3<u32>) {
     let item = batch_item(gid);
     let at = 3u * DOF * item;

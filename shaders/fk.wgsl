@@ -7,7 +7,7 @@ struct KernelConstants {
     chain: ChainConstants,
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn fk_tip(@builtin(global_invocation_id) gid: vec3<u32>) {
     var q = load_configuration(batch_item(gid));
     var m = joint_motions(&q);
@@ -15,7 +15,7 @@ fn fk_tip(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (in_batch(gid)) { store_pose4(3u * batch_item(gid), h); }
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn fk_links(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = batch_item(gid);
     let live = in_batch(gid);

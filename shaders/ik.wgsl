@@ -97,19 +97,19 @@ fn dls_step(jac: ptr<function, Rows>, e: array<real, 6>, damping: real) -> array
     return dq;
 }
 
-// A slot per target of the workgroup (64 pairs touch at most 65): the bitwise complement of the
-// fewest iterations after which one of its seeds converged; 0, as workgroup memory starts, for
-// none yet. A seed stops at as many iterations as that one took, so which seeds converge does
+// A slot per target of the workgroup (its WORKGROUP pairs touch at most WORKGROUP + 1 targets):
+// the bitwise complement of the fewest iterations after which one of its seeds converged; 0, as
+// workgroup memory starts, for none yet. A seed stops at as many iterations as that one took, so which seeds converge does
 // not depend on the order in which the device runs the pairs.
-var<workgroup> first_converged: array<atomic<u32>, 65>;
+var<workgroup> first_converged: array<atomic<u32>, WORKGROUP + 1u>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn ik(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) group: vec3<u32>) {
     let item = batch_item(gid);
     let live = in_batch(gid);
     let seeds = max(params.group, 1u);
     let stop_at_first = params.group > 0u;
-    let slot = item / seeds - (64u * group.x) / seeds;
+    let slot = item / seeds - (WORKGROUP * group.x) / seeds;
     // The target's row, wherever the chunk starts: the chunk's rows begin at the first item's.
     let per_row = max(params.per_row, 1u);
     let goal = load_pose_input(12u * ((params.first + item) / per_row - params.first / per_row));

@@ -16,13 +16,13 @@ const SPACE: u32 = 0u;
 const BODY: u32 = 1u;
 const WORLD_ALIGNED: u32 = 2u;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn jacobian_space(@builtin(global_invocation_id) gid: vec3<u32>) { jacobian_in(gid, SPACE); }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn jacobian_body(@builtin(global_invocation_id) gid: vec3<u32>) { jacobian_in(gid, BODY); }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn jacobian_world_aligned(@builtin(global_invocation_id) gid: vec3<u32>) { jacobian_in(gid, WORLD_ALIGNED); }
 
 // The frame is a constant of each entry point, so that the compiler drops the other changes.

@@ -1,7 +1,7 @@
 // A measurement kernel: x (1) → (our sin, our cos, the driver's f32 sin, the driver's f32 cos),
 // so that tests can state what each driver's builtins give beside our own.
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn sincos_kernel(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= params.count) { return; }

@@ -105,7 +105,7 @@ fn product_min_ratio(sv: array<real, 6>, k: u32) -> vec3<f32> {
     return vec3<f32>(prod, smin, select(0.0, smin / sv[0], sv[0] > 0.0));
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     let local = batch_item(gid);
     let live = in_batch(gid);
@@ -243,7 +243,7 @@ fn slot_of(v: u32) -> u32 {
     return 0xffffffffu;
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn capability(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (!in_batch(gid)) { return; }
     let index = ws.offset + batch_item(gid);

@@ -4,8 +4,8 @@
 
 use screwbatch::gpu::Precision;
 use screwbatch::gpu::shaders::{
-    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, UNROLL_MAX_DOF, input_texel_scalars, precisions,
-    source, source_for,
+    CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape, UNROLL_MAX_DOF, WORKGROUP, input_texel_scalars,
+    precisions, source, source_for,
 };
 
 fn validate(text: &str, what: &str) {
@@ -171,6 +171,30 @@ fn texels_carry_every_input_row_in_f32_only() {
                     f64 == source_for(file, Precision::F64, &shape, paired, false),
                     "{}: f64",
                     file.name()
+                );
+            }
+        }
+    }
+}
+
+/// Every entry point runs `WORKGROUP` invocations a workgroup, the count by which the host
+/// dispatches (and IK sizes its workgroup's slots): one number, in io.wgsl and the host, that a
+/// change to either alone would break (a dispatch short of the batch, or IK's slots overrun).
+#[test]
+fn every_entry_point_has_the_hosts_workgroup_size() {
+    for file in ShaderFile::ALL {
+        for &precision in precisions(file) {
+            let text = source(file, precision);
+            let module = naga::front::wgsl::parse_str(&text).unwrap();
+            assert!(!module.entry_points.is_empty(), "{}", file.name());
+            for entry in &module.entry_points {
+                assert_eq!(
+                    entry.workgroup_size,
+                    [WORKGROUP as u32, 1, 1],
+                    "{} ({}): {}",
+                    file.name(),
+                    precision.name(),
+                    entry.name
                 );
             }
         }

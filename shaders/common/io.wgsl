@@ -19,6 +19,10 @@ struct Params {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
+// Invocations per workgroup: every entry point's @workgroup_size, and the host's
+// gpu::WORKGROUP, by which it counts the workgroups it dispatches (tests/shaders.rs holds the two
+// equal).
+const WORKGROUP: u32 = 64u;
 // The chain's joints. GpuContext builds every kernel with a chain for its chain's count, in place
 // of this line (src/gpu/shaders.rs): it sizes the private arrays, and loops to it are unrolled
 // (src/gpu/unroll.rs). Kernels without a chain keep this line.

@@ -9,11 +9,10 @@ use rayon::prelude::*;
 
 use super::Precision;
 use super::context::GpuContext;
+pub(crate) use super::shaders::WORKGROUP;
 use super::shaders::{ShaderFile, Shape, TEXELS_WIDE};
 use crate::error::{Error, Result};
 use crate::layout::{Real, pose_to_flat};
-
-pub(crate) const WORKGROUP: usize = 64;
 
 /// Scalars past a chunk's last input row that every input buffer holds: `load_scalars` in
 /// io.wgsl reads whole aligned pairs, up to two scalars past the row.

@@ -18,6 +18,11 @@ const COMMON: [&str; 6] = [
 /// they define its uniform's struct.
 const CHAIN: &str = include_str!("../../shaders/common/chain.wgsl");
 
+/// Invocations per workgroup, as every kernel's `@workgroup_size(WORKGROUP)` says (io.wgsl's
+/// `const WORKGROUP`, which `tests/shaders.rs` holds equal to this): a batch of `n` items is
+/// dispatched as `n.div_ceil(WORKGROUP)` workgroups, 157 for 10,000.
+pub const WORKGROUP: usize = 64;
+
 /// A kernel source file under `shaders/`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ShaderFile {
