@@ -506,3 +506,57 @@ def test_the_readme_example_runs_as_written(monkeypatch):
     assert calls["capability"] == {"voxel": 0.05, "orientations": "192x12"}
     assert ns["ws"]["summary"]["samples"] == 20_000 and ns["ws"]["voxel"] == 0.02
     assert ns["cm"]["summary"]["orientations"]["cells"] == 192 * 12
+
+
+def test_the_type_stubs_match_the_package():
+    """`screwbatch/__init__.pyi` against the package: every public name has a stub, and each
+    Python-defined function's stub has its parameters, in order, of the same kind (positional or
+    keyword-only) and, where the stub writes a literal, the same default. Stubs that drift
+    mislead every editor and type checker that reads them."""
+    import ast
+    import inspect
+
+    tree = ast.parse((ROOT / "python" / "screwbatch" / "__init__.pyi").read_text())
+    stubs, classes = {}, {}
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            classes[node.name] = {m.name for m in node.body if isinstance(m, ast.FunctionDef)}
+            stubs.update((f"{node.name}.{m.name}", m) for m in node.body if isinstance(m, ast.FunctionDef))
+        elif isinstance(node, ast.FunctionDef):
+            stubs.setdefault(node.name, node)
+    for name in sb.__all__:
+        assert name in classes or name in stubs, f"{name} has no stub"
+    public = {n for n, _ in inspect.getmembers(sb.Robot) if not n.startswith("_")} | {"__init__"}
+    assert public == classes["Robot"], public ^ classes["Robot"]
+
+    def stub_params(fn):
+        a = fn.args
+        positional = a.posonlyargs + a.args
+        defaults = [None] * (len(positional) - len(a.defaults)) + list(a.defaults)
+        out = [(x.arg, "positional", d) for x, d in zip(positional, defaults)]
+        out += [(x.arg, "keyword", d) for x, d in zip(a.kwonlyargs, a.kw_defaults)]
+        return [p for p in out if p[0] not in ("self", "cls")]
+
+    checked = 0
+    for name, fn in stubs.items():
+        owner, _, attr = name.rpartition(".")
+        runtime = getattr(getattr(sb, owner) if owner else sb, attr)
+        if isinstance(runtime, property) or not inspect.isfunction(getattr(runtime, "__func__", runtime)):
+            continue  # properties, and the extension's own classes (no Python signature)
+        overloaded = any(isinstance(d, ast.Name) and d.id == "overload" for d in fn.decorator_list)
+        got = [(p.name, "keyword" if p.kind == p.KEYWORD_ONLY else "positional", p.default)
+               for p in inspect.signature(runtime).parameters.values() if p.name not in ("self", "cls")]
+        want = stub_params(fn)
+        assert [w[:2] for w in want] == [g[:2] for g in got], f"{name}: stub {want} against {got}"
+        for (pname, _, stub_default), (_, _, default) in zip(want, got):
+            if overloaded or stub_default is None:
+                continue
+            try:
+                value = ast.literal_eval(stub_default)
+            except ValueError:
+                continue  # an expression
+            if value is Ellipsis:
+                continue
+            assert value == default, f"{name}({pname}): stub default {value!r}, package {default!r}"
+        checked += 1
+    assert checked >= 10, checked
