@@ -266,9 +266,12 @@ fn bench_quick_writes_every_kernel_and_backend() {
                 let median = r["median_s"].as_f64().unwrap();
                 fastest = if median < fastest.0 { (median, repeats) } else { fastest };
                 let items = batch as f64 * if kernel == "bodies" { 100.0 } else { 1.0 };
-                for (rate, time) in
-                    [("throughput_per_s", "median_s"), ("kernel_throughput_per_s", "kernel_median_s")]
-                {
+                for (rate, time) in [
+                    ("throughput_per_s", "median_s"),
+                    ("kernel_throughput_per_s", "kernel_median_s"),
+                    ("reused_throughput_per_s", "reused_median_s"),
+                    ("submit_wait_throughput_per_s", "submit_wait_median_s"),
+                ] {
                     if let (Some(x), Some(t)) = (r[rate].as_f64(), r[time].as_f64()) {
                         assert!(
                             (x * t - items).abs() <= 1e-9 * items,
@@ -322,8 +325,18 @@ fn bench_quick_writes_every_kernel_and_backend() {
         let r = record(row[0], row[1], row[2]);
         let ms: f64 = row[3].strip_suffix("ms").unwrap().parse().unwrap();
         assert!((ms - r["median_s"].as_f64().unwrap() * 1e3).abs() <= 5e-4 + 1e-9, "{row:?}: {r}");
-        let rate = r["throughput_per_s"].as_f64().unwrap();
-        assert!(close_to_digits(row[4], rate, 4), "{row:?}: {r}");
+        // The rates, to the four digits printed, or "-" where the record has none.
+        for (column, field) in [
+            (4, "throughput_per_s"),
+            (6, "reused_throughput_per_s"),
+            (7, "kernel_throughput_per_s"),
+            (9, "submit_wait_throughput_per_s"),
+        ] {
+            match r[field].as_f64() {
+                Some(x) => assert!(close_to_digits(row[column], x, 4), "{row:?} column {column}: {r}"),
+                None => assert_eq!(row[column], "-", "{row:?} column {column}"),
+            }
+        }
         let reference = record(row[0], "cpu-ref", row[2]);
         for (column, field) in [(5, "throughput_per_s"), (8, "kernel_throughput_per_s")] {
             match (r[field].as_f64(), row[1]) {

@@ -532,8 +532,11 @@ fn bodies(s: &Subject, n: usize, plan: &Plan) -> Result<Record> {
         None => None,
     };
     let mut r = s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time, reused: None });
+    // Body-steps, in every rate the record has.
     r.throughput_per_s *= BODY_STEPS as f64;
-    r.kernel_throughput_per_s = r.kernel_throughput_per_s.map(|x| x * BODY_STEPS as f64);
+    for rate in [&mut r.kernel_throughput_per_s, &mut r.submit_wait_throughput_per_s] {
+        *rate = rate.map(|x| x * BODY_STEPS as f64);
+    }
     Ok(r)
 }
 
