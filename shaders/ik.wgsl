@@ -99,8 +99,8 @@ fn dls_step(jac: ptr<function, Rows>, e: array<real, 6>, damping: real) -> array
 
 // A slot per target of the workgroup (its WORKGROUP pairs touch at most WORKGROUP + 1 targets):
 // the bitwise complement of the fewest iterations after which one of its seeds converged; 0, as
-// workgroup memory starts, for none yet. A seed stops at as many iterations as that one took, so which seeds converge does
-// not depend on the order in which the device runs the pairs.
+// workgroup memory starts, for none yet. A seed stops at as many iterations as that one took, so
+// which seeds converge does not depend on the order in which the device runs the pairs.
 var<workgroup> first_converged: array<atomic<u32>, WORKGROUP + 1u>;
 
 @compute @workgroup_size(WORKGROUP)

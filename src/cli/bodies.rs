@@ -122,7 +122,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         let steps = Steps { integrator, dt: args.dt, steps: n_steps, record_every: 0 };
         steps.check()?;
         // One body, one step first: on the GPU the integrator's pipeline is compiled at its first
-        // call (lavapipe: 0.02 to 0.2 s), which the wall time and rate are not to include.
+        // call (on lavapipe a tenth of a second), which the wall time and rate are not to include.
         let warm_up = Steps { steps: 1, ..steps };
         backend.simulate(&bodies[..1], &states[..1], &[], &gravity, &warm_up)?;
         let start = Instant::now();
