@@ -82,6 +82,12 @@ impl Kernel {
         }
     }
 
+    /// What a rate counts per item of the batch: a body's [`BODY_STEPS`] steps for `bodies`, one
+    /// configuration (or target, or sample) for the rest.
+    fn work_per_item(self) -> usize {
+        if self == Kernel::Bodies { BODY_STEPS } else { 1 }
+    }
+
     pub fn parse(s: &str) -> Result<Self> {
         Self::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
             Error::Usage(format!(
@@ -248,7 +254,7 @@ impl Subject {
         let source = Source::Ours(self.backend);
         let kernel_time = timing.kernel.map(|k| (k.median, k.timer));
         let mut r = record(kernel, source, adapter, precision, n, timing.repeats, timing.median, kernel_time);
-        let per_s = |d: Duration| throughput(n, d);
+        let per_s = |d: Duration| throughput(n * kernel.work_per_item(), d);
         r.reused_median_s = timing.reused.map(|d| d.as_secs_f64());
         r.reused_throughput_per_s = timing.reused.map(per_s);
         let wait = timing.kernel.and_then(|k| k.submit_wait);
@@ -531,13 +537,7 @@ fn bodies(s: &Subject, n: usize, plan: &Plan) -> Result<Record> {
         }
         None => None,
     };
-    let mut r = s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time, reused: None });
-    // Body-steps, in every rate the record has.
-    r.throughput_per_s *= BODY_STEPS as f64;
-    for rate in [&mut r.kernel_throughput_per_s, &mut r.submit_wait_throughput_per_s] {
-        *rate = rate.map(|x| x * BODY_STEPS as f64);
-    }
-    Ok(r)
+    Ok(s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time, reused: None }))
 }
 
 /// The targets, [`Plan::ik_seeds`] seeds each, by the batched API (the first seed that converges
@@ -593,7 +593,7 @@ pub fn record(
     median: Duration,
     kernel_time: Option<(Duration, &'static str)>,
 ) -> Record {
-    let per_s = |d: Duration| throughput(batch, d);
+    let per_s = |d: Duration| throughput(batch * kernel.work_per_item(), d);
     let m = Machine::here();
     Record {
         machine: format!("{} ({} cores, {})", m.cpu, m.cores, m.os),
