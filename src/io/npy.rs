@@ -9,6 +9,8 @@ use npyz::WriterBuilder;
 
 use crate::error::{Error, Result};
 
+mod header;
+
 /// The scalar type a file held.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dtype {
@@ -31,7 +33,9 @@ impl Array {
     }
 }
 
-fn expect_2d(shape: &[usize], path: &Path, what: &str, columns: Option<usize>) -> Result<(usize, usize)> {
+/// The rows and columns of `shape`, checking that it is 2-D with `columns` columns (if given):
+/// [`Array::expect_2d`] of a shape alone, as [`read_checked`] gives it before the data.
+pub fn expect_2d(shape: &[usize], path: &Path, what: &str, columns: Option<usize>) -> Result<(usize, usize)> {
     match (shape, columns) {
         ([n, c], None) => Ok((*n, *c)),
         ([n, c], Some(want)) if *c == want => Ok((*n, *c)),
@@ -55,35 +59,52 @@ fn dtype_of(descr: &str) -> std::result::Result<Dtype, String> {
 }
 
 /// Reads a float64 or float32 NPY file, little- or big-endian, in C or Fortran order (as
-/// NumPy's `q.T` or `q[:, perm]` give); the data comes back in C order.
+/// NumPy's `q.T` or `q[:, perm]` give); the data comes back in C order. The header is read and
+/// checked first (`header`): a file that is not NPY, or whose length is not what its header
+/// implies, is refused before any memory is allocated for its data.
 pub fn read(path: &Path) -> Result<Array> {
-    let bad = |message: String| Error::Format { path: path.into(), message };
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not an NPY file: {e}")))?;
-    let fortran = npy.order() == npyz::Order::Fortran;
-    let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
-    let dtype = dtype_of(&npy.dtype().descr()).map_err(bad)?;
+    read_checked(path, |_| Ok(()))
+}
+
+/// [`read`], the shape first checked by `check`, from the header, before any data is read.
+///
+/// ```
+/// # let dir = tempfile::tempdir()?;
+/// use screwbatch::io::npy;
+/// let path = dir.path().join("x.npy");
+/// npy::write(&path, &[2, 3], &[0.0; 6])?;
+/// let not_square = |shape: &[usize]| match shape {
+///     [n, m] if n == m => Ok(()),
+///     _ => Err(screwbatch::Error::Usage(format!("{shape:?} is not square"))),
+/// };
+/// assert!(npy::read_checked(&path, not_square).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn read_checked(path: &Path, check: impl FnOnce(&[usize]) -> Result<()>) -> Result<Array> {
+    let mut dtype = Dtype::F64;
+    let opened = header::open(path, |descr| dtype_of(descr).map(|d| dtype = d))?;
+    check(&opened.shape)?;
+    let (fortran, shape) = (opened.header.order() == npyz::Order::Fortran, opened.shape.clone());
     let data = match dtype {
-        Dtype::F64 => npy.into_vec::<f64>().map_err(|e| bad(e.to_string()))?,
-        Dtype::F32 => {
-            npy.into_vec::<f32>().map_err(|e| bad(e.to_string()))?.into_iter().map(f64::from).collect()
-        }
+        Dtype::F64 => header::read_all(path, opened, |x: f64| x)?,
+        Dtype::F32 => header::read_all(path, opened, |x: f32| f64::from(x))?,
     };
-    let data = if fortran { fortran_to_c(&shape, &data) } else { data };
+    let data = if fortran { fortran_to_c(path, &shape, &data)? } else { data };
     Ok(Array { shape, data, dtype })
 }
 
 /// Reorders column-major (Fortran) data of `shape` into row-major (C) order.
-fn fortran_to_c(shape: &[usize], data: &[f64]) -> Vec<f64> {
+fn fortran_to_c(path: &Path, shape: &[usize], data: &[f64]) -> Result<Vec<f64>> {
     if shape.len() < 2 {
-        return data.to_vec();
+        return Ok(data.to_vec());
     }
     // C strides of each axis; walk the Fortran order, axis 0 fastest.
     let mut strides = vec![1; shape.len()];
     for k in (0..shape.len() - 1).rev() {
         strides[k] = strides[k + 1] * shape[k + 1];
     }
-    let mut out = vec![0.0; data.len()];
+    let mut out = header::allocate(path, data.len(), "a Fortran-order array")?;
+    out.resize(data.len(), 0.0);
     let mut index = vec![0; shape.len()];
     for &x in data {
         out[index.iter().zip(&strides).map(|(i, s)| i * s).sum::<usize>()] = x;
@@ -95,7 +116,7 @@ fn fortran_to_c(shape: &[usize], data: &[f64]) -> Vec<f64> {
             *i = 0;
         }
     }
-    out
+    Ok(out)
 }
 
 /// Writes a float64 NPY file of the given shape, atomically.
@@ -133,23 +154,26 @@ pub fn read_u64(path: &Path) -> Result<(Vec<usize>, Vec<u64>)> {
 }
 
 fn read_as<T: npyz::Deserialize>(path: &Path, descr: &str, name: &str) -> Result<(Vec<usize>, Vec<T>)> {
-    let bad = |message: String| Error::Format { path: path.into(), message };
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let npy = npyz::NpyFile::new(&bytes[..]).map_err(|e| bad(format!("not an NPY file: {e}")))?;
-    if npy.order() == npyz::Order::Fortran {
-        return Err(bad(format!("a {name} file of ours is in C order; this one is in Fortran order")));
+    let accept = |found: &str| match found.trim_matches('\'') == descr {
+        true => Ok(()),
+        false => Err(format!("dtype {found}: expected little-endian {name}")),
+    };
+    let opened = header::open(path, accept)?;
+    if opened.header.order() == npyz::Order::Fortran {
+        return Err(Error::Format {
+            path: path.into(),
+            message: format!("a {name} file of ours is in C order; this one is in Fortran order"),
+        });
     }
-    let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
-    let found = npy.dtype().descr();
-    if found.trim_matches('\'') != descr {
-        return Err(bad(format!("dtype {found}: expected little-endian {name}")));
-    }
-    Ok((shape, npy.into_vec::<T>().map_err(|e| bad(e.to_string()))?))
+    let shape = opened.shape.clone();
+    Ok((shape, header::read_all(path, opened, |x: T| x)?))
 }
 
 /// An `(N, columns)` float64 or float32 NPY file read a block of rows at a time, in C or
 /// Fortran order, so that memory stays bounded at any N (the rows come back in C order, as
-/// f64, as [`read`] gives them).
+/// f64, as [`read`] gives them). Its header is checked as [`read`] checks it, when it is
+/// opened. A file of more dimensions, `(N, 4, 4)` poses, is read a block of its first axis at a
+/// time, each row its other axes in C order.
 ///
 /// ```
 /// # let dir = tempfile::tempdir()?;
@@ -167,7 +191,11 @@ pub struct RowReader {
     data: Scalars,
     shape: Vec<usize>,
     dtype: Dtype,
-    fortran: bool,
+    /// In a Fortran-order file, where each of a row's values (in C order) starts, in units of
+    /// the rows: value k of row i is item `i + n · fortran[k]` of the file.
+    fortran: Option<Vec<usize>>,
+    /// `(N, 4, 4) float64`, for messages.
+    what: String,
     /// The next row to read.
     next: usize,
 }
@@ -178,20 +206,43 @@ enum Scalars {
 }
 
 impl RowReader {
-    /// Reads the header; the data is read by [`RowReader::read`].
+    /// Reads and checks the header; the data is read by [`RowReader::read`].
     pub fn open(path: &Path) -> Result<Self> {
         let bad = |message: String| Error::Format { path: path.into(), message };
-        let file = File::open(path).map_err(|e| Error::io(path, e))?;
-        let npy = npyz::NpyFile::new(BufReader::with_capacity(1 << 20, file))
-            .map_err(|e| bad(format!("not an NPY file: {e}")))?;
-        let fortran = npy.order() == npyz::Order::Fortran;
-        let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
-        let dtype = dtype_of(&npy.dtype().descr()).map_err(bad)?;
+        let mut dtype = Dtype::F64;
+        let opened = header::open(path, |descr| dtype_of(descr).map(|d| dtype = d))?;
+        if opened.shape.is_empty() {
+            return Err(bad(format!("a single value ({}), not rows", opened.what)));
+        }
+        let shape = opened.shape.clone();
+        // Value (a, b, …) of a row is at a + d_a (b + d_b (…)) in the file, in units of rows.
+        let fortran = (opened.header.order() == npyz::Order::Fortran).then(|| {
+            let inner = &shape[1..];
+            (0..inner.iter().product())
+                .map(|mut k: usize| {
+                    // The digits of k in C order (the last axis fastest), weighed in Fortran's
+                    // (the first axis fastest).
+                    let mut digits = vec![0; inner.len()];
+                    for (digit, &d) in digits.iter_mut().zip(inner).rev() {
+                        *digit = k % d;
+                        k /= d;
+                    }
+                    let (mut at, mut stride) = (0, 1);
+                    for (digit, &d) in digits.iter().zip(inner) {
+                        at += digit * stride;
+                        stride *= d;
+                    }
+                    at
+                })
+                .collect()
+        });
+        let what = opened.what.clone();
+        let npy = npyz::NpyFile::with_header(opened.header, opened.reader);
         let data = match dtype {
             Dtype::F64 => Scalars::F64(npy.data::<f64>().map_err(|e| bad(e.to_string()))?),
             Dtype::F32 => Scalars::F32(npy.data::<f32>().map_err(|e| bad(e.to_string()))?),
         };
-        Ok(Self { path: path.into(), data, shape, dtype, fortran, next: 0 })
+        Ok(Self { path: path.into(), data, shape, dtype, fortran, what, next: 0 })
     }
 
     pub fn shape(&self) -> &[usize] {
@@ -207,26 +258,45 @@ impl RowReader {
         expect_2d(&self.shape, &self.path, what, columns)
     }
 
-    /// The next `count` rows (fewer at the end of the file, none past it), in C order. The file
-    /// must be 2-D ([`RowReader::expect_2d`]).
+    /// Its rows, checking that each is of shape `item`: `(N, 4, 4)` poses for `item = [4, 4]`.
+    pub fn expect_items(&self, what: &str, item: &[usize]) -> Result<usize> {
+        if self.shape.len() != item.len() + 1 || self.shape[1..] != *item {
+            let want: Vec<String> =
+                std::iter::once("N".to_string()).chain(item.iter().map(|d| d.to_string())).collect();
+            return Err(Error::Shape {
+                input: self.path.display().to_string(),
+                message: format!("shape {:?}, expected ({}) {what}", self.shape, want.join(", ")),
+            });
+        }
+        Ok(self.shape[0])
+    }
+
+    /// The next `count` rows (fewer at the end of the file, none past it), in C order.
     pub fn read(&mut self, count: usize) -> Result<Vec<f64>> {
-        let &[n, columns] = self.shape.as_slice() else {
-            return Err(expect_2d(&self.shape, &self.path, "rows", None).unwrap_err());
-        };
+        let n = self.shape[0];
+        let columns: usize = self.shape[1..].iter().product();
         let count = count.min(n - self.next);
-        let mut out = vec![0.0; count * columns];
-        let path = &self.path;
-        let failed = |e: std::io::Error| Error::Format { path: path.clone(), message: e.to_string() };
-        if self.fortran {
-            // Column k of rows [next, next + count) is items k n + next .. in the file.
-            for k in 0..columns {
-                let at = (k * n + self.next) as u64;
-                let column = out.iter_mut().skip(k).step_by(columns.max(1));
-                self.data.read_into(at, column).map_err(failed)?;
+        let mut out = header::allocate(&self.path, count * columns, &self.what)?;
+        out.resize(count * columns, 0.0);
+        let (path, what) = (&self.path, &self.what);
+        let total = self.shape.iter().product::<usize>() as u64;
+        let failed = |e: std::io::Error, at: u64| match e.kind() {
+            std::io::ErrorKind::UnexpectedEof => header::ended(path, what, at, total),
+            _ => Error::Format { path: path.clone(), message: e.to_string() },
+        };
+        match &self.fortran {
+            Some(offsets) => {
+                // Value k of rows [next, next + count) is items n offsets[k] + next .. in the file.
+                for (k, &offset) in offsets.iter().enumerate() {
+                    let at = (offset * n + self.next) as u64;
+                    let column = out.iter_mut().skip(k).step_by(columns.max(1));
+                    self.data.read_into(at, column).map_err(|(e, at)| failed(e, at))?;
+                }
             }
-        } else {
-            let at = (self.next * columns) as u64;
-            self.data.read_into(at, out.iter_mut()).map_err(failed)?;
+            None => {
+                let at = (self.next * columns) as u64;
+                self.data.read_into(at, out.iter_mut()).map_err(|(e, at)| failed(e, at))?;
+            }
         }
         self.next += count;
         Ok(out)
@@ -234,16 +304,26 @@ impl RowReader {
 }
 
 impl Scalars {
-    /// Reads from item `at` (in the file's order) into each of `out` in turn.
-    fn read_into<'a>(&mut self, at: u64, out: impl Iterator<Item = &'a mut f64>) -> std::io::Result<()> {
+    /// Reads from item `at` (in the file's order) into each of `out` in turn; a failure comes
+    /// with the item it failed at.
+    fn read_into<'a>(
+        &mut self,
+        at: u64,
+        out: impl Iterator<Item = &'a mut f64>,
+    ) -> std::result::Result<(), (std::io::Error, u64)> {
         fn go<'a, T: npyz::Deserialize + Into<f64>>(
             r: &mut npyz::NpyReader<T, BufReader<File>>,
             at: u64,
             out: impl Iterator<Item = &'a mut f64>,
-        ) -> std::io::Result<()> {
-            r.seek_to(at)?;
-            for o in out {
-                *o = r.next().ok_or(std::io::ErrorKind::UnexpectedEof)??.into();
+        ) -> std::result::Result<(), (std::io::Error, u64)> {
+            r.seek_to(at).map_err(|e| (e, at))?;
+            for (k, o) in out.enumerate() {
+                let item = at + k as u64;
+                *o = r
+                    .next()
+                    .ok_or((std::io::ErrorKind::UnexpectedEof.into(), item))?
+                    .map_err(|e| (e, item))?
+                    .into();
             }
             Ok(())
         }
