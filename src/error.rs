@@ -47,13 +47,27 @@ pub enum Error {
     Shape { input: String, message: String },
     #[error("{input}: row {row}, joint '{joint}': value is {value}, not finite")]
     NonFinite { input: String, row: usize, joint: String, value: f64 },
-    #[error("{input}: row {row}, joint '{joint}': {value} is outside the limits [{lower}, {upper}]")]
+    #[error("{input}: row {row}, joint '{joint}': {} is outside the limits [{}, {}]", short(*.value), short(*.lower), short(*.upper))]
     OutOfLimits { input: String, row: usize, joint: String, value: f64, lower: f64, upper: f64 },
 
     #[error(
-        "{input}: row {row}, joint '{joint}': {value} is beyond what the f32 kernels reduce exactly (|x| ≤ {bound:e}): reduce angles modulo 2π first, or compute in f64"
+        "{input}: row {row}, joint '{joint}': {} is beyond what the f32 kernels reduce exactly (|x| ≤ {bound:e}): reduce angles modulo 2π first, or compute in f64",
+        short(*.value)
     )]
     BeyondF32 { input: String, row: usize, joint: String, value: f64, bound: f64 },
+    /// A batch value finite in f64 but beyond what f32 holds, where the kernels compute in f32.
+    #[error(
+        "{input}: row {row}, joint '{joint}': {value:e} is beyond what f32 holds (|x| ≤ {:e}): compute in f64",
+        f32::MAX
+    )]
+    BeyondF32Range { input: String, row: usize, joint: String, value: f64 },
+    /// A number of the robot that the f32 kernels would hold as infinite: `item` names the joint
+    /// or link and the URDF element it comes from.
+    #[error(
+        "'{chain}': {item} is {value:e}, beyond what f32 holds (|x| ≤ {:e}), in which these kernels take the robot: compute in f64",
+        f32::MAX
+    )]
+    ModelBeyondF32 { chain: String, item: String, value: f64 },
 
     // --- files --------------------------------------------------------------------------------
     #[error("{path}: {source}")]
@@ -108,7 +122,14 @@ pub enum Error {
 impl Error {
     /// A [`Error::Parameter`].
     pub fn parameter(name: &'static str, value: impl std::fmt::Display, message: impl Into<String>) -> Self {
-        Error::Parameter { name, value: value.to_string(), message: message.into() }
+        // A number past what 24 digits write (1e300 as Rust writes an f64: 301 of them) is
+        // written short; a whole number of 64 bits is written whole.
+        let value = value.to_string();
+        let value = match value.parse::<f64>() {
+            Ok(x) if value.len() > 24 => short(x),
+            _ => value,
+        };
+        Error::Parameter { name, value, message: message.into() }
     }
 
     /// An error about a row of a block that starts at row `first` of a larger batch, named as
@@ -146,11 +167,31 @@ impl Error {
             Error::BeyondF32 { input, row, joint, value, bound } => {
                 Error::BeyondF32 { input: file(input), row: first + row, joint, value, bound }
             }
+            Error::BeyondF32Range { input, row, joint, value } => {
+                Error::BeyondF32Range { input: file(input), row: first + row, joint, value }
+            }
             other => other,
         }
     }
 
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }
+    }
+}
+
+/// A number as messages print it: as Rust writes it where that is short (`0.025`, `-3.0718`,
+/// `100000`), in scientific notation where it would be long (`1e300`, `2.5e-9`), so that a
+/// hostile value is never printed in hundreds of digits.
+///
+/// ```
+/// use screwbatch::error::short;
+/// assert_eq!([short(0.0), short(-3.0718), short(1e5), short(1e300), short(2.5e-9)], ["0", "-3.0718", "100000", "1e300", "2.5e-9"]);
+/// assert_eq!(short(f64::NAN), "NaN");
+/// ```
+pub fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }

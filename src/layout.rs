@@ -71,6 +71,34 @@ impl Precision {
             Precision::F64 => "f64",
         }
     }
+
+    /// The largest magnitude the scalar type holds: about 3.4e38 for f32.
+    pub fn largest(self) -> f64 {
+        match self {
+            Precision::F32 => f32::MAX as f64,
+            Precision::F64 => f64::MAX,
+        }
+    }
+
+    /// [`Precision::largest`] as messages write it: `3.4028235e38` for f32.
+    pub fn largest_text(self) -> &'static str {
+        match self {
+            Precision::F32 => "3.4028235e38",
+            Precision::F64 => "1.7976931348623157e308",
+        }
+    }
+
+    /// Whether `x` is finite in this type: a finite f64 beyond [`Precision::largest`] is
+    /// infinite once rounded to f32.
+    ///
+    /// ```
+    /// use screwbatch::layout::Precision;
+    /// assert!(Precision::F32.holds(3e38) && !Precision::F32.holds(1e300));
+    /// assert!(Precision::F64.holds(1e300) && !Precision::F64.holds(f64::NAN));
+    /// ```
+    pub fn holds(self, x: f64) -> bool {
+        x.abs() <= self.largest()
+    }
 }
 
 /// What copying a scalar type to and from the GPU needs of it: plain old data

@@ -757,3 +757,68 @@ fn free_bodies_on_every_backend() {
         assert!(e.contains("37 bodies, 37 states and 3 body wrenches"), "{}: {e}", backend.describe());
     }
 }
+
+/// Numbers finite in f64 but beyond f32 are refused by name where the kernels compute in f32
+/// (the fast path and the GPU in f32), and computed where they compute in f64: a robot's frame
+/// (when its kernels are built), an inertia (by the dynamics alone), gravity, the velocities and
+/// torques beside `q`, and the targets of inverse kinematics.
+#[test]
+fn numbers_beyond_f32_are_refused_where_the_kernels_take_f32() {
+    let text = screwbatch::model::builtin::urdf_source("ur5e").unwrap();
+    let far = text.replacen(r#"<origin xyz="0 0 0.1625""#, r#"<origin xyz="1e300 0 0.1625""#, 1);
+    let far = Chain::from_urdf_str(&far, "far.urdf", None).unwrap();
+    let heavy = text.replacen(r#"<mass value="3.761"/>"#, r#"<mass value="1e300"/>"#, 1);
+    let heavy = Chain::from_urdf_str(&heavy, "heavy.urdf", None).unwrap();
+    let ur5e = Chain::builtin("ur5e").unwrap();
+    let q = Joints::new(vec![0.1; 12], 6).unwrap();
+    let zero = Joints::new(vec![0.0; 12], 6).unwrap();
+    let mut fast_qd = vec![0.1; 12];
+    fast_qd[8] = -1e300;
+    let far_qd = Joints::new(fast_qd, 6).unwrap();
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    let far_g = Vector3::new(1e300, 0.0, 0.0);
+    let mut targets = Robot::new(&ur5e, &Backend::Reference).unwrap().fk(&q).unwrap().into_vec();
+    targets[16 + 3] = 1e300;
+    let far_targets = Poses::new(targets).unwrap();
+    for backend in backends() {
+        let f32 = backend.precision() == Precision::F32;
+        let who = backend.describe();
+        let built = Robot::new(&far, &backend);
+        assert_eq!(built.is_err(), f32, "{who}");
+        if let Err(e) = built {
+            let e = e.to_string();
+            assert!(
+                e.contains("joint 'shoulder_pan_joint'") && e.contains("<origin xyz>") && e.contains("1e300"),
+                "{e}"
+            );
+        }
+        let robot = Robot::new(&heavy, &backend).unwrap();
+        robot.fk(&q).unwrap(); // the kinematics do not take the inertias
+        for result in [robot.rnea(&q, &zero, &zero, &g).map(drop), robot.crba(&q).map(drop)] {
+            assert_eq!(result.is_err(), f32, "{who}");
+            if let Err(e) = result {
+                assert!(
+                    e.to_string().contains("link 'shoulder_link': its <inertial> <mass value> is 1e300"),
+                    "{e}"
+                );
+            }
+        }
+        let robot = Robot::new(&ur5e, &backend).unwrap();
+        for (what, result) in [
+            ("gravity = 1e300 0 0", robot.rnea(&q, &zero, &zero, &far_g).map(drop)),
+            ("qd: row 1, joint 'elbow_joint': -1e300", robot.aba(&q, &far_qd, &zero, &g).map(drop)),
+            (
+                "targets: pose 1: entry (0, 3) is 1e300",
+                robot.ik(&far_targets, &IkRequest::default()).map(drop),
+            ),
+        ] {
+            assert_eq!(result.is_err(), f32, "{who}: {what}");
+            if let Err(e) = result {
+                assert!(
+                    e.to_string().starts_with(what) && e.to_string().contains("beyond what f32 holds"),
+                    "{e}"
+                );
+            }
+        }
+    }
+}

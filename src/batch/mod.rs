@@ -175,10 +175,12 @@ impl Backend {
     }
 
     /// The backend's kernels for `chain`: the constants derived and, on the GPU, uploaded once.
+    /// A chain whose kinematic constants the backend's precision cannot hold is refused by name
+    /// ([`Chain::check_precision`]).
     pub fn kernels(&self, chain: &Chain) -> Result<Box<dyn Kernels>> {
         Ok(match self {
             Backend::Reference => Box::new(Reference::new(chain)),
-            Backend::Fast => Box::new(Fast::new(chain)),
+            Backend::Fast => Box::new(Fast::new(chain)?),
             #[cfg(feature = "gpu")]
             Backend::Gpu { context, precision } => Box::new(Gpu::new(context.clone(), chain, *precision)?),
         })
@@ -222,6 +224,14 @@ impl Backend {
         gravity: &Vector3<f64>,
         steps: &crate::dynamics::rigid::Steps,
     ) -> Result<(Vec<crate::dynamics::rigid::BodyState>, Vec<Vec<crate::dynamics::rigid::BodyState>>)> {
+        crate::dynamics::rigid::check_precision(
+            self.precision(),
+            bodies,
+            states,
+            body_wrenches,
+            gravity,
+            steps,
+        )?;
         match self {
             Backend::Reference => {
                 crate::dynamics::rigid::simulate_batch(bodies, states, body_wrenches, gravity, steps)
@@ -644,6 +654,7 @@ impl Robot {
     #[doc(alias = "MassMatrix")]
     pub fn crba<T: Scalar>(&self, q: &Joints<T>) -> Result<Matrices<T>> {
         self.check(q)?;
+        self.chain.check_precision(self.precision(), true)?;
         let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
         Matrices::new(T::dynamics(&*self.kernels, Algorithm::Crba, &batch, &Vector3::zeros())?, q.dof())
     }
@@ -691,6 +702,7 @@ impl Robot {
     /// ```
     pub fn crba_into<T: Scalar>(&self, q: &Joints<T>, out: &mut Matrices<T>) -> Result<()> {
         self.check(q)?;
+        self.chain.check_precision(self.precision(), true)?;
         check_rows("out", (out.len(), out.dof()), q)?;
         let batch = Batch { q: q.as_slice(), qd: &[], x: &[] };
         T::dynamics_into(&*self.kernels, Algorithm::Crba, &batch, &Vector3::zeros(), out.as_mut_slice())
@@ -801,6 +813,23 @@ impl Robot {
         }
         crate::kinematics::ik::check_seed_pairs(targets.len() as u64, request.seeds)?;
         targets.check_rigid("targets")?;
+        let values = targets.as_slice();
+        if self.precision() == Precision::F32
+            && crate::layout::any_value(values, |v| !Precision::F32.holds(v))
+            && let Some(k) = values.iter().position(|v| !Precision::F32.holds(v.to_f64()))
+        {
+            return Err(Error::Shape {
+                input: "targets".into(),
+                message: format!(
+                    "pose {}: entry ({}, {}) is {}, beyond what f32 holds (|x| ≤ {:e}): compute in f64",
+                    k / 16,
+                    k % 16 / 4,
+                    k % 4,
+                    crate::error::short(values[k].to_f64()),
+                    f32::MAX
+                ),
+            });
+        }
         let options = request.options.unwrap_or(match self.precision() {
             Precision::F64 => IkOptions::f64(),
             Precision::F32 => IkOptions::f32(),
@@ -836,6 +865,7 @@ impl Robot {
     /// `q` has the chain's `dof` values per row, all finite, and (for the f32 kernels) within
     /// the range their sine and cosine reduce exactly ([`F32_RANGE`]).
     fn check<T: Real>(&self, q: &Joints<T>) -> Result<()> {
+        // (Within F32_RANGE is within what f32 holds.)
         self.check_values(q, "q", None)?;
         let dof = self.chain.dof();
         if self.kernels.precision() == Precision::F32
@@ -873,7 +903,20 @@ impl Robot {
                 message: format!("{} rows, but q has {n}", x.len()),
             });
         }
-        self.chain.check_rows(x.as_slice(), input, false)
+        self.chain.check_rows(x.as_slice(), input, false)?;
+        // Finite in f64 but beyond f32: infinite once the f32 kernels take it.
+        if self.precision() == Precision::F32
+            && crate::layout::any_value(x.as_slice(), |v| !Precision::F32.holds(v))
+            && let Some(i) = x.as_slice().iter().position(|v| !Precision::F32.holds(v.to_f64()))
+        {
+            return Err(Error::BeyondF32Range {
+                input: input.into(),
+                row: i / dof,
+                joint: self.chain.joints()[i % dof].name.clone(),
+                value: x.as_slice()[i].to_f64(),
+            });
+        }
+        Ok(())
     }
 
     fn check_state<T: Real>(
@@ -892,6 +935,7 @@ impl Robot {
                 message: format!("{gravity:?} is not finite"),
             });
         }
-        Ok(())
+        crate::dynamics::check_gravity(self.precision(), gravity)?;
+        self.chain.check_precision(self.precision(), true)
     }
 }

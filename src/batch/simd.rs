@@ -22,8 +22,9 @@ pub struct Fast {
 }
 
 impl Fast {
-    pub fn new(chain: &Chain) -> Self {
-        Self { chain: chain.clone(), kinematics: FastChain::new(chain) }
+    /// Refuses a chain whose kinematic constants f32 cannot hold ([`Chain::check_precision`]).
+    pub fn new(chain: &Chain) -> Result<Self> {
+        Ok(Self { chain: chain.clone(), kinematics: FastChain::checked(chain)? })
     }
 }
 

@@ -15,3 +15,33 @@ pub(crate) mod steps;
 pub use articulated::{articulated_inertia, projector};
 pub use batch::{Algorithm, Batch, run_cpu};
 pub use chain::{Model, STANDARD_GRAVITY, aba, crba, kinetic_energy, potential_energy, rnea};
+
+/// Refuses a gravity that `precision` cannot hold (finite in f64, beyond f32's 3.4e38), by its
+/// name, as an option is refused.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::layout::Precision;
+/// let far = Vector3::new(1e300, 0.0, 0.0);
+/// assert!(screwbatch::dynamics::check_gravity(Precision::F64, &far).is_ok());
+/// let e = screwbatch::dynamics::check_gravity(Precision::F32, &far).unwrap_err();
+/// assert!(e.to_string().starts_with("gravity = 1e300 0 0: "), "{e}");
+/// ```
+pub fn check_gravity(
+    precision: crate::layout::Precision,
+    gravity: &nalgebra::Vector3<f64>,
+) -> crate::Result<()> {
+    if gravity.iter().all(|&g| precision.holds(g)) {
+        return Ok(());
+    }
+    let value = gravity.iter().map(|&g| crate::error::short(g)).collect::<Vec<_>>().join(" ");
+    Err(crate::Error::parameter(
+        "gravity",
+        value,
+        format!(
+            "beyond what {} holds (|g| ≤ {} m/s²), in which these kernels compute: compute in f64",
+            precision.name(),
+            precision.largest_text()
+        ),
+    ))
+}

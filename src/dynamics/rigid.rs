@@ -588,6 +588,63 @@ pub(crate) fn check_batch(
     Ok(())
 }
 
+/// Refuses what `precision` cannot hold (finite in f64, beyond f32's 3.4e38), by name: the time
+/// step, gravity, and each body's inertia, pose, twist and wrench, the body named by its index.
+pub(crate) fn check_precision(
+    precision: crate::layout::Precision,
+    bodies: &[SpatialInertia],
+    states: &[BodyState],
+    body_wrenches: &[Wrench],
+    gravity: &Vector3<f64>,
+    steps: &Steps,
+) -> Result<()> {
+    use crate::error::short;
+    if precision == crate::layout::Precision::F64 {
+        return Ok(()); // the inputs are f64s
+    }
+    if !precision.holds(steps.dt) {
+        return Err(Error::parameter(
+            "dt",
+            short(steps.dt),
+            format!(
+                "beyond what {} holds (|x| ≤ {}): compute in f64",
+                precision.name(),
+                precision.largest_text()
+            ),
+        ));
+    }
+    crate::dynamics::check_gravity(precision, gravity)?;
+    let fits = |xs: Vec<f64>| xs.into_iter().find(|&x| !precision.holds(x));
+    for (i, body) in bodies.iter().enumerate() {
+        let parts: [(&str, Option<f64>); 6] = [
+            ("mass", fits(vec![body.mass])),
+            ("centre of mass", fits(body.com.iter().copied().collect())),
+            ("inertia", fits(body.inertia_com.iter().copied().collect())),
+            ("pose", states.get(i).and_then(|s| fits(s.pose.p.iter().copied().collect()))),
+            (
+                "twist",
+                states.get(i).and_then(|s| fits(s.twist.w.iter().chain(s.twist.v.iter()).copied().collect())),
+            ),
+            (
+                "body wrench",
+                body_wrenches.get(i).and_then(|w| fits(w.m.iter().chain(w.f.iter()).copied().collect())),
+            ),
+        ];
+        if let Some((what, Some(value))) = parts.into_iter().find(|(_, v)| v.is_some()) {
+            return Err(Error::Shape {
+                input: "bodies".into(),
+                message: format!(
+                    "body {i}: its {what} holds {}, beyond what {} holds (|x| ≤ {}): compute in f64",
+                    short(value),
+                    precision.name(),
+                    precision.largest_text()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Relative drifts from `s0` to `s1`: of the energy, `|E1 − E0| / |E0|`, and of the momentum
 /// in the inertial frame, `|N1 − N0| / |N0|` (conserved only without loads).
 ///

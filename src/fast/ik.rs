@@ -103,7 +103,7 @@ fn prepare(chain: &Chain, targets: &[Pose], count: usize) -> Result<(FastChain, 
         upper: exact.iter().map(|l| l.1 as f32).collect(),
         exact,
     };
-    Ok((FastChain::new(chain), limits))
+    Ok((FastChain::checked(chain)?, limits))
 }
 
 struct Limits {

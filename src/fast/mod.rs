@@ -55,6 +55,13 @@ impl FastChain {
         Self { dof: chain.dof(), coupling, links, pitch }
     }
 
+    /// [`FastChain::new`], once the chain's kinematic constants are known to be finite in f32
+    /// ([`Chain::check_precision`]): the library's fast kernels take their constants from here.
+    pub fn checked(chain: &Chain) -> crate::Result<Self> {
+        chain.check_precision(crate::layout::Precision::F32, false)?;
+        Ok(Self::new(chain))
+    }
+
     pub fn dof(&self) -> usize {
         self.dof
     }

@@ -99,6 +99,8 @@ impl GpuChain {
     /// constants in their source (`baked_chain`), up to [`UNROLL_MAX_DOF`](super::shaders::UNROLL_MAX_DOF) joints.
     pub fn new(ctx: &GpuContext, chain: &Chain, precision: Precision) -> Result<Self> {
         ctx.require(precision)?;
+        // Constants f32 cannot hold would be `inf` in the shader's source, and in the uniform.
+        chain.check_precision(precision, false)?;
         let joints = chain.chain_joints().len();
         let host = chain_constants(chain);
         let mut constants = Constants::new(ctx, "chain", &host, precision)?;

@@ -472,7 +472,9 @@ impl Chain {
             .chain_joints
             .iter()
             .filter_map(|j| {
-                j.mimic.as_ref().map(|m| format!("'{}' follows '{}' ×{}", j.name, m.joint, m.multiplier))
+                j.mimic.as_ref().map(|m| {
+                    format!("'{}' follows '{}' ×{}", j.name, m.joint, crate::error::short(m.multiplier))
+                })
             })
             .collect();
         Err(Error::Coupled { what: what.into(), chain: self.name.clone(), mimics: mimics.join(", ") })
@@ -490,6 +492,74 @@ impl Chain {
             });
         }
         Ok(&self.inertia_notes)
+    }
+
+    /// Checks that the numbers that kernels in `precision` take from the chain are finite in it
+    /// (f32 holds `|x|` up to 3.4e38; f64 all that a chain holds): the mimic multipliers and
+    /// offsets, each joint's frame and screw axis at zero and the tip's pose, and, with
+    /// `dynamics`, each link's inertia (its branches' too). The backends that hold the chain in
+    /// f32 check it once, as they derive their constants from it; an error names the joint or
+    /// link and the URDF element the number comes from.
+    ///
+    /// ```
+    /// use screwbatch::layout::Precision;
+    /// let far = screwbatch::model::builtin::urdf_source("ur5e").unwrap()
+    ///     .replace(r#"<origin xyz="0 0 0.1625""#, r#"<origin xyz="1e300 0 0.1625""#);
+    /// let chain = screwbatch::Chain::from_urdf_str(&far, "far", None)?;
+    /// assert!(chain.check_precision(Precision::F64, true).is_ok());
+    /// let e = chain.check_precision(Precision::F32, false).unwrap_err().to_string();
+    /// assert!(e.contains("joint 'shoulder_pan_joint'") && e.contains("<origin xyz>") && e.contains("1e300"), "{e}");
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn check_precision(&self, precision: crate::layout::Precision, dynamics: bool) -> Result<()> {
+        if precision == crate::layout::Precision::F64 {
+            return Ok(());
+        }
+        let beyond = |item: String, values: Vec<f64>| match values.into_iter().find(|&x| !precision.holds(x))
+        {
+            Some(value) => Err(Error::ModelBeyondF32 { chain: self.name.clone(), item, value }),
+            None => Ok(()),
+        };
+        for (i, joint) in self.chain_joints.iter().enumerate() {
+            let name = &joint.name;
+            if let Some(m) = &joint.mimic {
+                beyond(format!("joint '{name}': its <mimic multiplier>"), vec![m.multiplier])?;
+                beyond(format!("joint '{name}': its <mimic offset>"), vec![m.offset])?;
+            }
+            let (frame, screw) = (&self.link_homes[i], &self.space_screws[i]);
+            beyond(
+                format!(
+                    "joint '{name}': its frame at zero (the <origin xyz> of it and of the fixed joints above it)"
+                ),
+                frame.p.iter().chain(screw.v.iter()).chain(screw.w.iter()).copied().collect(),
+            )?;
+        }
+        beyond(
+            format!(
+                "tip link '{}': its pose at zero (the <origin xyz> of the joints above it)",
+                self.tip_link
+            ),
+            self.home.p.iter().copied().collect(),
+        )?;
+        if !dynamics {
+            return Ok(());
+        }
+        for (joint, body) in self.chain_joints.iter().zip(&self.link_inertias) {
+            let link = &joint.child_link;
+            let (m, c) = (body.mass, body.com);
+            beyond(format!("link '{link}': its <inertial> <mass value>"), vec![m])?;
+            beyond(format!("link '{link}': its <inertial> <origin xyz>"), c.iter().copied().collect())?;
+            beyond(
+                format!("link '{link}': its <inertial> <inertia>"),
+                body.inertia_com.iter().copied().collect(),
+            )?;
+            // What the dynamics hold of it: the first moment, and the inertia about the joint.
+            beyond(
+                format!("link '{link}': its <inertial> mass times the square of its <origin xyz>"),
+                vec![m * c.norm(), m * c.norm_squared()],
+            )?;
+        }
+        self.branches.iter().try_for_each(|b| b.check_precision(precision, dynamics))
     }
 
     /// Checks one configuration: its length, finiteness, and (if `check_limits`) the limits.

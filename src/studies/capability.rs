@@ -181,7 +181,7 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
 /// ([`crate::fast::capability::Cells`]), so that it is the GPU's map to the bit where the driver
 /// rounds as written.
 pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Capability> {
-    let fc = crate::fast::FastChain::new(chain);
+    let fc = crate::fast::FastChain::checked(chain)?;
     let dof = chain.dof().max(1);
     let grid = Grid::around(chain, options.voxel)?;
     let cells = crate::fast::capability::Cells::new(&grid, &options.orientations, options.sweep(chain)?);

@@ -157,7 +157,7 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
 /// The study on the fast CPU path: the same samples; FK, the world-aligned Jacobian and the
 /// measures (by one-sided Jacobi) fused in f32 SIMD across configurations, on every core.
 pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
-    let fc = crate::fast::FastChain::new(chain);
+    let fc = crate::fast::FastChain::checked(chain)?;
     let dof = chain.dof();
     let adapter = crate::fast::describe();
     let samples = |plan: &Plan, start: u64, end: u64| {
