@@ -417,3 +417,80 @@ fn builtins_and_shared_urdfs_load() {
     let ur5 = urdf::chain_from_file(&common::shared("robots/ur5_robot.urdf"), Some("tool0")).unwrap();
     assert_eq!(ur5.dof(), 6);
 }
+
+/// The f32 kernels' check of a chain names the joint or link and the element each number comes
+/// from: an origin, a mimic's multiplier or offset, an inertia (for the dynamics alone); f64
+/// holds them all.
+#[test]
+fn numbers_beyond_f32_are_named_by_joint_link_and_element() {
+    use screwbatch::layout::Precision;
+    let mimic = r#"<mimic joint="j1" multiplier="MULT" offset="OFFSET"/>"#;
+    let file = |origin: &str, mult: &str, offset: &str, mass: &str| {
+        let j2 = joint("j2", "revolute", "b", "c", &mimic.replace("MULT", mult).replace("OFFSET", offset));
+        urdf_with(&format!("{}{j2}", joint("j1", "revolute", "a", "b", "")))
+            .replacen(r#"<origin xyz="0 0 0.2"/>"#, &format!(r#"<origin xyz="{origin}"/>"#), 1)
+            .replacen(r#"<mass value="1"/>"#, &format!(r#"<mass value="{mass}"/>"#), 1)
+    };
+    let fine = load(&file("0 0 0.2", "1", "0", "1"), Some("c")).unwrap();
+    assert!(fine.check_precision(Precision::F32, true).is_ok());
+    for (text, dynamics, fragment) in [
+        (file("1e300 0 0", "1", "0", "1"), false, "'t': joint 'j1': its frame at zero (the <origin xyz>"),
+        (file("0 0 0.2", "-1e39", "0", "1"), false, "'t': joint 'j2': its <mimic multiplier> is -1e39"),
+        (file("0 0 0.2", "2", "1e300", "1"), false, "'t': joint 'j2': its <mimic offset> is 1e300"),
+        (file("0 0 0.2", "1", "0", "1e300"), true, "'t': link 'b': its <inertial> <mass value> is 1e300"),
+        (
+            file("0 0 0.2", "1", "0", "1e30").replacen(
+                r#"<origin xyz="0 0 0.1"/>"#,
+                r#"<origin xyz="0 0 1e5"/>"#,
+                1,
+            ),
+            true,
+            "link 'b': its <inertial> mass times the square of its <origin xyz> is 1e40",
+        ),
+    ] {
+        let chain = load(&text, Some("c")).unwrap();
+        assert!(chain.check_precision(Precision::F64, true).is_ok());
+        let e = chain.check_precision(Precision::F32, dynamics).unwrap_err().to_string();
+        assert!(e.contains(fragment) && e.contains("beyond what f32 holds"), "{e}");
+        if dynamics {
+            assert!(chain.check_precision(Precision::F32, false).is_ok(), "kinematics take no inertia");
+        }
+    }
+}
+
+/// A URDF in ISO-8859-1 that declares it is read; bytes that are not UTF-8 in a file that
+/// declares nothing (or UTF-8, or another encoding) name their line and offset; UTF-16 says so.
+#[test]
+fn urdf_files_in_latin1_are_decoded_and_others_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = |decl: &str| {
+        let mut bytes = decl.as_bytes().to_vec();
+        bytes.extend(b"\n<robot name=\"caf\xe9\">\n");
+        bytes.extend(
+            urdf_with(&joint("j1", "revolute", "a", "b", ""))
+                .trim_start_matches("<robot name=\"t\">")
+                .as_bytes(),
+        );
+        bytes
+    };
+    let latin1 = dir.path().join("latin1.urdf");
+    std::fs::write(&latin1, body(r#"<?xml version="1.0" encoding="ISO-8859-1"?>"#)).unwrap();
+    assert_eq!(model::load(latin1.to_str().unwrap(), None).unwrap().name(), "caf\u{e9}");
+    for (decl, hint) in [
+        ("", "declare its encoding (encoding=\"ISO-8859-1\")"),
+        (r#"<?xml version="1.0" encoding="UTF-8"?>"#, "declare its encoding"),
+        (
+            r#"<?xml version='1.0' encoding='EUC-JP'?>"#,
+            "declares encoding \"EUC-JP\", which is not read here",
+        ),
+    ] {
+        let path = dir.path().join("bad.urdf");
+        let bytes = body(decl);
+        std::fs::write(&path, &bytes).unwrap();
+        let at = bytes.iter().position(|&b| b == 0xe9).unwrap();
+        let e = model::load(path.to_str().unwrap(), None).unwrap_err().to_string();
+        assert!(e.contains(&format!("line 2, byte {at} (0xe9): not UTF-8")) && e.contains(hint), "{e}");
+    }
+    let e = urdf::decode(&[0xff, 0xfe, b'<', 0]).unwrap_err();
+    assert!(e.contains("line 1, byte 0 (0xff)") && e.contains("UTF-16"), "{e}");
+}

@@ -24,13 +24,92 @@ use nalgebra::{Matrix3, Vector3};
 use roxmltree::Node;
 
 use super::chain::{Chain, ChainParts, InertiaNote, Joint, JointKind, Limits, Mimic};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, short};
 use crate::lie::{Pose, SpatialInertia, Twist};
 
-/// Reads a URDF file and cuts its chain at `tip` (or at the single leaf).
+/// The most bytes of a URDF file read: the largest robots' files take a few megabytes (their
+/// meshes are files of their own).
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// Reads a URDF file and cuts its chain at `tip` (or at the single leaf). The file is read up to
+/// [`MAX_FILE_BYTES`], and decoded as [`decode`] says.
 pub fn chain_from_file(path: &Path, tip: Option<&str>) -> Result<Chain> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    chain_from_str(&text, &path.display().to_string(), tip)
+    use std::io::Read;
+    let name = path.display().to_string();
+    let urdf = |message: String| Error::Urdf { source_name: name.clone(), message };
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+    if meta.is_dir() {
+        return Err(urdf("a folder, not a URDF file".into()));
+    }
+    let too_long = |n: Option<u64>| {
+        let what = n.map_or(format!("more than {MAX_FILE_BYTES} bytes"), |n| format!("{n} bytes"));
+        urdf(format!("{what}, past the {MAX_FILE_BYTES} that a URDF file is read up to"))
+    };
+    if meta.is_file() && meta.len() > MAX_FILE_BYTES {
+        return Err(too_long(Some(meta.len())));
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_long(None));
+    }
+    let text = decode(&bytes).map_err(urdf)?;
+    chain_from_str(&text, &name, tip)
+}
+
+/// The text of a URDF file's bytes: UTF-8 (the XML default), or ISO-8859-1 where the XML
+/// declaration says so (`encoding="ISO-8859-1"`, or `latin1`), each byte its own character. A
+/// file that is neither is refused, naming the line and the byte offset of its first byte that
+/// is not UTF-8, and the encoding it declares.
+///
+/// ```
+/// use screwbatch::model::urdf::decode;
+/// let latin1 = b"<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>\n<robot name=\"caf\xe9\"/>";
+/// assert_eq!(decode(latin1)?, "<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>\n<robot name=\"caf\u{e9}\"/>");
+/// let e = decode(b"<robot>\n<link name=\"caf\xe9\"/>").unwrap_err();
+/// assert!(e.starts_with("line 2, byte 23 (0xe9): not UTF-8"), "{e}");
+/// # Ok::<(), String>(())
+/// ```
+pub fn decode(bytes: &[u8]) -> std::result::Result<std::borrow::Cow<'_, str>, String> {
+    let declared = declared_encoding(bytes);
+    let latin1 = declared.as_deref().is_some_and(|e| {
+        ["iso-8859-1", "iso8859-1", "iso_8859-1", "latin1", "latin-1", "l1"]
+            .contains(&e.to_ascii_lowercase().as_str())
+    });
+    if latin1 {
+        return Ok(bytes.iter().map(|&b| char::from(b)).collect::<String>().into());
+    }
+    let e = match std::str::from_utf8(bytes) {
+        Ok(text) => return Ok(text.into()),
+        Err(e) => e,
+    };
+    let at = e.valid_up_to();
+    let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+    let hint = match (bytes, declared) {
+        ([0xff, 0xfe, ..] | [0xfe, 0xff, ..], _) => {
+            "the file is UTF-16 (its byte-order mark): convert it to UTF-8".into()
+        }
+        (_, Some(e)) if !e.eq_ignore_ascii_case("utf-8") && !e.eq_ignore_ascii_case("utf8") => {
+            format!("the file declares encoding \"{e}\", which is not read here: convert it to UTF-8")
+        }
+        _ => "convert the file to UTF-8, or declare its encoding (encoding=\"ISO-8859-1\")".into(),
+    };
+    Err(format!("line {line}, byte {at} (0x{:02x}): not UTF-8; {hint}", bytes[at]))
+}
+
+/// The `encoding` of an XML declaration at the start of `bytes` (`<?xml version="1.0"
+/// encoding="UTF-8"?>`), if it declares one.
+fn declared_encoding(bytes: &[u8]) -> Option<String> {
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    let head = bytes.strip_prefix(b"<?xml")?;
+    let end = head.windows(2).take(512).position(|w| w == b"?>")?;
+    let head = std::str::from_utf8(&head[..end]).ok()?;
+    let rest = &head[head.find("encoding")? + "encoding".len()..];
+    let rest = rest.trim_start().strip_prefix('=')?.trim_start();
+    let quote = rest.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let value = &rest[1..];
+    Some(value[..value.find(quote)?].to_string())
 }
 
 /// Parses URDF text; `source_name` names it in errors.
@@ -182,11 +261,13 @@ impl UrdfJoint<'_, '_> {
             None => (None, None, Some("no <limit> element".into())),
             Some([lower, upper]) if lower < upper => (Some(Limits { lower, upper }), file, None),
             Some([lower, upper]) if lower == upper => {
-                (None, file, Some(format!("empty limits [{lower}, {upper}] in the file")))
+                (None, file, Some(format!("empty limits [{}, {}] in the file", short(lower), short(upper))))
             }
-            Some([lower, upper]) => {
-                (None, file, Some(format!("inverted limits [{lower}, {upper}] in the file")))
-            }
+            Some([lower, upper]) => (
+                None,
+                file,
+                Some(format!("inverted limits [{}, {}] in the file", short(lower), short(upper))),
+            ),
         })
     }
 
