@@ -456,7 +456,7 @@ echo '{"kernel": "crba", "ns_per_call": 400.0, "calls": 1000, "nq": 7, "build": 
         let (ok, _, err) = screwbatch(&args);
         assert!(!ok && err.contains("--compare-pinocchio") && err.contains(says), "{}: {err}", bin.display());
     }
-    for (flag, says) in [("--sizes", "a batch of 0"), ("--ik-seeds", "at least one seed")] {
+    for (flag, says) in [("--sizes", "give 1 to 100000000"), ("--ik-seeds", "give 1 to 4294967296")] {
         let mut args = base.to_vec();
         args.extend([flag, "0"]);
         let (ok, _, err) = screwbatch(&args);
@@ -1793,9 +1793,31 @@ fn the_readmes_command_lines_parse() {
             lines.push(span.to_string());
         }
     }
+    // Inline flags with their values (`--tolerance 0.00001 --max-samples 4e7`), which a paragraph
+    // gives without their command: each must parse under one command at least. Placeholders
+    // (`--tip LINK`, `--shard K/N`) and alternatives (`f32|f64`) are not values.
+    let mut flags = 0;
+    for span in joined.split('`').skip(1).step_by(2) {
+        let words = shell_words(span);
+        let valued = words.iter().any(|w| !w.starts_with("--"));
+        let placeholder = words.iter().any(|w| w.contains('|') || w.chars().any(|c| c.is_ascii_uppercase()));
+        if !span.starts_with("--") || !valued || placeholder {
+            continue;
+        }
+        let commands = ["info", "fk", "bench", "workspace", "dynamics", "bodies", "ik", "redundancy"];
+        let parses = commands.iter().chain(&["capability", "reach", "merge"]).any(|command| {
+            let args: Vec<&str> =
+                std::iter::once(*command).chain(words.iter().map(String::as_str)).chain(["--help"]).collect();
+            screwbatch(&args).0
+        });
+        assert!(parses, "README: `{span}` parses under no command");
+        flags += 1;
+    }
+    assert!(flags >= 5, "{flags} inline flags with values found in README.md");
     let mut commands = 0;
     for line in &lines {
-        let line = line.replace("$SLURM_ARRAY_TASK_ID", "1");
+        // A pipeline's first command (`screwbatch info --json | head -c 10`).
+        let line = line.split(" | ").next().unwrap().replace("$SLURM_ARRAY_TASK_ID", "1");
         let Some(rest) = ["cargo run --release -- ", "screwbatch "].iter().find_map(|p| line.strip_prefix(p))
         else {
             continue;

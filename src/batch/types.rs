@@ -236,9 +236,15 @@ impl<T: Real> Poses<T> {
     /// `|RᵀR − 1|` or `|det R − 1|` above 1e-6, or a last row other than `[0, 0, 0, 1]`),
     /// naming `input` and the item.
     pub fn check_rigid(&self, input: &str) -> Result<()> {
+        self.check_rigid_from(input, 0)
+    }
+
+    /// [`Self::check_rigid`] of a block of a larger batch that starts at its item `first`: an
+    /// item is named by its index in the batch.
+    pub fn check_rigid_from(&self, input: &str, first: usize) -> Result<()> {
         for i in 0..self.len() {
             let m = self.matrix(i);
-            let bad = |message: String| shape_error(input, format!("pose {i}: {message}"));
+            let bad = |message: String| shape_error(input, format!("pose {}: {message}", first + i));
             if let Some(k) = self.data[16 * i..16 * (i + 1)].iter().position(|x| !x.to_f64().is_finite()) {
                 return Err(bad(format!(
                     "entry ({}, {}) is {}, not finite",

@@ -8,7 +8,7 @@ use clap::Args;
 use super::Backend;
 use super::benchmarks::{self as bench, Kernel, Machine, Plan, Record, Source};
 use super::{GpuArgs, RobotArgs};
-use screwbatch::{Error, Result};
+use screwbatch::Result;
 
 #[derive(Args)]
 pub struct BenchArgs {
@@ -17,8 +17,8 @@ pub struct BenchArgs {
     /// Comma-separated kernels: fk, jacobian, workspace, rnea, crba, aba, bodies, ik.
     #[arg(long, default_value = "fk,jacobian,workspace,rnea,crba,aba,bodies,ik", value_delimiter = ',')]
     kernels: Vec<String>,
-    /// Comma-separated batch sizes.
-    #[arg(long, value_delimiter = ',')]
+    /// Comma-separated batch sizes, each 1 to 100000000 (1e8).
+    #[arg(long, allow_negative_numbers = true, value_delimiter = ',', value_parser = super::values::whole_usize(1, 100_000_000))]
     sizes: Option<Vec<usize>>,
     /// Comma-separated backends (cpu-ref, cpu, gpu). Without it, gpu is skipped where no adapter is.
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -32,11 +32,11 @@ pub struct BenchArgs {
     /// Small sizes and short repeats: done within a minute on two cores.
     #[arg(long)]
     quick: bool,
-    /// Seeds per target for the ik kernel.
-    #[arg(long, default_value_t = bench::IK_SEEDS)]
+    /// Seeds per target for the ik kernel: 1 to 4294967296 (2^32), and at most 2^32 in all.
+    #[arg(long, allow_negative_numbers = true, default_value_t = bench::IK_SEEDS, value_parser = super::values::whole_usize(1, 1 << 32))]
     ik_seeds: usize,
-    /// Seconds of repeats per measurement, after a warm-up.
-    #[arg(long)]
+    /// Seconds of repeats per measurement, after a warm-up: above 0, at most 3600.
+    #[arg(long, allow_negative_numbers = true, value_parser = super::values::real_above(0.0, 3600.0))]
     seconds: Option<f64>,
     /// Run Pinocchio's benchmark on the same robot (BIN: benches/pinocchio's, built by its
     /// build.sh) and show its per-call figures, one thread, beside ours in the table, the JSON
@@ -55,12 +55,6 @@ pub fn run(args: BenchArgs) -> Result<()> {
     } else {
         vec![1_000, 10_000, 100_000, 1_000_000]
     });
-    if sizes.contains(&0) {
-        return Err(Error::Usage("--sizes: a batch of 0 measures nothing".into()));
-    }
-    if args.ik_seeds == 0 {
-        return Err(Error::Usage("--ik-seeds: inverse kinematics needs at least one seed per target".into()));
-    }
     let asked = args.backends.is_some();
     let mut backends = match &args.backends {
         Some(list) => list.clone(),

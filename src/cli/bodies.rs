@@ -17,18 +17,18 @@ use screwbatch::{Error, Result};
 
 #[derive(Args)]
 pub struct BodiesArgs {
-    /// Number of random bodies.
-    #[arg(long, default_value_t = 100_000)]
+    /// Number of random bodies: 1 to 4294967296 (2^32: their indices are 32-bit).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 100_000, value_parser = super::values::whole_usize(1, 1 << 32))]
     bodies: usize,
     /// Bodies from a file instead, float64 (N, 28): mass, centre of mass (3), J_com (xx, yy, zz,
     /// xy, xz, yz), R row-major (9), p (3), body twist ω (3), v (3).
     #[arg(long, conflicts_with = "bodies")]
     input: Option<PathBuf>,
-    /// Steps per body (default 1000; 20,000 for the demo).
-    #[arg(long)]
+    /// Steps per body, 1 to 16777216 (default 1000; 20,000 for the demo).
+    #[arg(long, allow_negative_numbers = true, value_parser = super::values::whole_usize(0, u64::MAX))]
     steps: Option<usize>,
-    /// Time step, seconds.
-    #[arg(long, default_value_t = 1e-3)]
+    /// Time step, seconds: positive and finite (in f32 too, on an f32 backend).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1e-3)]
     dt: f64,
     /// lie-euler, rkmk4, midpoint, or all.
     #[arg(long, default_value = "all")]
@@ -36,10 +36,12 @@ pub struct BodiesArgs {
     /// gpu; cpu, the fast f32 SIMD path; cpu-ref, the f64 reference.
     #[arg(long, value_enum, default_value = "gpu")]
     backend: super::Backend,
-    /// Gravity in the inertial frame, m/s², as "gx gy gz" (default none: torque-free bodies).
+    /// Gravity in the inertial frame, m/s², as "gx gy gz": three finite numbers, within f32's
+    /// range (3.4e38) on an f32 backend (default none: torque-free bodies).
     #[arg(long, default_value = "0 0 0", allow_hyphen_values = true)]
     gravity: String,
-    #[arg(long, default_value_t = 0)]
+    /// The random bodies' seed: any whole number from 0 to 2^64 − 1.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
     seed: u64,
     /// Output folder (default bodies/, or dzhanibekov/ for the demo).
     #[arg(long)]

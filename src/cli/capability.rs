@@ -15,23 +15,26 @@ use screwbatch::{Error, Result};
 pub struct CapabilityArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Samples of the first pass; D is read at a quarter, half and all of them, then the study
-    /// doubles them until D converges (--tolerance) or --max-samples is spent.
-    #[arg(long, default_value_t = 100_000_000)]
+    /// Samples of the first pass, 4 to 4294967295; D is read at a quarter, half and all of them,
+    /// then the study doubles them until D converges (--tolerance) or --max-samples is spent.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 100_000_000, value_parser = super::values::any_whole)]
     samples: u64,
-    /// The most samples of the study (default: 16 times --samples).
-    #[arg(long)]
+    /// The most samples of the study: --samples to 4294967295 (default: 16 times --samples).
+    #[arg(long, allow_negative_numbers = true, value_parser = super::values::any_whole)]
     max_samples: Option<u64>,
-    /// Converged when the mean |ΔD| over the reached voxels is below this as the samples double.
-    #[arg(long, default_value_t = capability::DEFAULT_TOLERANCE)]
+    /// Converged when the mean |ΔD| over the reached voxels is below this as the samples double:
+    /// above 0, below 1.
+    #[arg(long, allow_negative_numbers = true, default_value_t = capability::DEFAULT_TOLERANCE)]
     tolerance: f64,
-    /// Voxel edge, metres.
-    #[arg(long, default_value_t = capability::DEFAULT_VOXEL)]
+    /// Voxel edge, metres: above 0, at most 1000 (and a grid that fits in memory).
+    #[arg(long, allow_negative_numbers = true, default_value_t = capability::DEFAULT_VOXEL)]
     voxel: f64,
-    /// Orientation cells per voxel: HEALPix approach directions (12 nside²) times rolls.
+    /// Orientation cells per voxel, DIRSxROLLS: HEALPix approach directions (12 nside², 12 to
+    /// 49152) times rolls (1 to 360).
     #[arg(long, default_value = capability::DEFAULT_ORIENTATIONS)]
     orientations: String,
-    #[arg(long, default_value_t = 0)]
+    /// The samples' seed: any whole number from 0 to 2^64 − 1.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
     seed: u64,
     /// Run the K-th (1 to N) of N equal ranges of the --samples alone, without doubling, for
     /// `screwbatch merge` to join: the samples are pure functions of the seed and the index.
@@ -199,7 +202,7 @@ pub struct MergeArgs {
 /// summary's measures are recomputed from the merged map), or a workspace study's
 /// ([`super::workspace::run_merge`]), as the first folder's summary says.
 pub fn run_merge(args: MergeArgs) -> Result<()> {
-    let first = std::fs::read_to_string(args.maps[0].join("summary.json")).unwrap_or_default();
+    let first = super::read_text(&args.maps[0].join("summary.json"), super::MAX_SUMMARY).unwrap_or_default();
     if serde_json::from_str::<serde_json::Value>(&first).is_ok_and(|j| j.get("voxel_sums").is_some()) {
         return super::workspace::run_merge(&args.out, &args.maps);
     }
@@ -289,17 +292,34 @@ pub struct ReachArgs {
     /// voxel (0 outside the map).
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    block: super::stream::BlockArgs,
 }
 
 pub fn run_reach(args: ReachArgs) -> Result<()> {
     let (map, _) = read_map(&args.map)?;
-    let (poses, _) = super::read_poses(&args.poses)?;
-    let poses: Vec<_> = (0..poses.len()).map(|i| poses.item(i)).collect();
-    let answers = capability::query(&map, &poses);
-    let flat: Vec<f64> = answers.iter().flatten().copied().collect();
-    npy::write(&args.out, &[poses.len(), 2], &flat)?;
-    let reached = answers.iter().filter(|a| a[0] == 1.0).count();
-    println!("{reached}/{} poses in a reached orientation cell; wrote {}", poses.len(), args.out.display());
+    // The poses are streamed a block at a time ([`super::stream`]), as `fk` streams its input.
+    let mut input = npy::RowReader::open(&args.poses)?;
+    let n = input.expect_items("poses", &[4, 4])?;
+    let name = args.poses.display().to_string();
+    let mut out = npy::Writer::<f64>::create(&args.out, &[n, 2])?;
+    let block = args.block.rows(16 + 2);
+    let mut reached = 0;
+    super::stream::blocks(
+        n,
+        block,
+        |first| {
+            let poses = screwbatch::batch::Poses::new(input.read(block)?)?;
+            poses.check_rigid_from(&name, first)?;
+            Ok(capability::query(&map, &poses.iter().collect::<Vec<_>>()))
+        },
+        |answers| {
+            reached += answers.iter().filter(|a| a[0] == 1.0).count();
+            out.write(&answers.concat())
+        },
+    )?;
+    out.finish()?;
+    println!("{reached}/{n} poses in a reached orientation cell; wrote {}", args.out.display());
     Ok(())
 }
 
@@ -307,21 +327,31 @@ pub fn run_reach(args: ReachArgs) -> Result<()> {
 /// counts from `reachability.npy`, the bits from `bitsets.npy`.
 pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
     let file = super::SummaryFile::read(dir, "a capability map's")?;
-    let (number, bad) = (
-        |keys: &[&str]| file.number(keys),
-        |path: &Path, message: String| Error::Format { path: path.into(), message },
-    );
+    let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
     let grid = file.grid()?;
     let orientations = Orientations::new(
-        number(&["orientations", "directions"])? as u32,
-        number(&["orientations", "rolls"])? as u32,
-    )?;
+        file.count(&["orientations", "directions"], u32::MAX.into())? as u32,
+        file.count(&["orientations", "rolls"], u32::MAX.into())? as u32,
+    )
+    .map_err(|e| file.bad(e.to_string()))?;
     let table_path = dir.join("reachability.npy");
-    let table = npy::read(&table_path)?;
-    let (rows, _) = table.expect_2d(&table_path, "a voxel table", Some(CapabilityMap::COLUMNS.len()))?;
     let cols = CapabilityMap::COLUMNS.len();
-    let voxels: Vec<u32> = (0..rows).map(|k| table.data[k * cols] as u32).collect();
-    let counts: Vec<u64> = (0..rows).map(|k| table.data[k * cols + cols - 1] as u64).collect();
+    let table = npy::read_checked(&table_path, |shape| {
+        npy::expect_2d(shape, &table_path, "a voxel table", Some(cols)).map(drop)
+    })?;
+    let rows = table.shape[0];
+    // The voxel indices and counts as the table holds them: whole numbers in range, each
+    // reported as it is where it is not one (never cast into range).
+    let whole = |k: usize, column: usize, max: u64| {
+        let x = table.data[k * cols + column];
+        super::count_of(x, max).map_err(|why| {
+            let name = CapabilityMap::COLUMNS[column];
+            bad(&table_path, format!("row {k}: {name} is {}: {why}", screwbatch::error::short(x)))
+        })
+    };
+    let last = (grid.len() as u64).saturating_sub(1);
+    let voxels: Vec<u32> = (0..rows).map(|k| whole(k, 0, last).map(|v| v as u32)).collect::<Result<_>>()?;
+    let counts: Vec<u64> = (0..rows).map(|k| whole(k, cols - 1, 1 << 53)).collect::<Result<_>>()?;
     let bits_path = dir.join("bitsets.npy");
     let (shape, bits) = npy::read_u32(&bits_path)?;
     if shape != [rows, orientations.words()] {
@@ -334,6 +364,6 @@ pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
         ));
     }
     let mut map = CapabilityMap::from_parts(grid, orientations, &voxels, &bits, &counts)?;
-    map.outside = number(&["samples_outside_grid"])? as u64;
+    map.outside = file.count(&["samples_outside_grid"], 1 << 53)?;
     Ok((map, file.json))
 }

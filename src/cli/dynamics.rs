@@ -38,7 +38,8 @@ pub struct DynamicsArgs {
     /// kernels.
     #[arg(long, value_enum, default_value = "cpu")]
     backend: Backend,
-    /// Gravity in the base frame, m/s², as "gx gy gz".
+    /// Gravity in the base frame, m/s², as "gx gy gz": three finite numbers, within f32's range
+    /// (3.4e38) on an f32 backend.
     #[arg(long, default_value = "0 0 -9.81", allow_hyphen_values = true)]
     gravity: String,
     #[command(flatten)]

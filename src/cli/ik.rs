@@ -16,10 +16,12 @@ pub struct IkArgs {
     /// Target tip poses, (N, 4, 4), float64 or float32.
     #[arg(long)]
     targets: PathBuf,
-    /// Seeds per target, uniform within the joint limits.
-    #[arg(long, default_value_t = 32)]
+    /// Seeds per target, uniform within the joint limits: 1 to 4294967296 (2^32), and at most
+    /// 2^32 in all (targets times seeds).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 32, value_parser = super::values::whole_usize(1, 1 << 32))]
     seeds: usize,
-    #[arg(long, default_value_t = 0)]
+    /// The seeds' seed: any whole number from 0 to 2^64 − 1.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
     seed: u64,
     /// The best solution per target, float64 (N, dof).
     #[arg(long)]

@@ -4,6 +4,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::RobotArgs;
+use screwbatch::error::short;
 use screwbatch::gpu::GpuContext;
 use screwbatch::model::{InertiaNote, Joint, builtin};
 use screwbatch::{Chain, Result, Twist};
@@ -150,9 +151,7 @@ fn print_text(r: &Report) {
     println!("robot {}: {} joints, base '{}', tip '{}'", r.robot, r.dof, r.base, r.tip);
     println!("\n  #  {:<24} {:<10} {:>9} {:>9}", "joint", "type", "lower", "upper");
     for (i, j) in r.joints.iter().enumerate() {
-        let (lo, hi) = j
-            .limits
-            .map_or(("-".into(), "-".into()), |l| (format!("{:.4}", l.lower), format!("{:.4}", l.upper)));
+        let (lo, hi) = j.limits.map_or(("-".into(), "-".into()), |l| (fixed(l.lower), fixed(l.upper)));
         let kind = format!("{:?}", j.kind).to_lowercase();
         let why = j.unlimited.as_ref().map_or(String::new(), |w| format!("  unlimited: {w}"));
         println!("  {:<2} {:<24} {:<10} {:>9} {:>9}{why}", i + 1, j.name, kind, lo, hi);
@@ -162,15 +161,17 @@ fn print_text(r: &Report) {
         println!("\nmimic joints on the chain (θ = multiplier · q + offset):");
         for c in mimics {
             let m = c.joint.mimic.as_ref().expect("filtered");
-            let limits =
-                c.joint.limits.map_or("unlimited".into(), |l| format!("[{:.4}, {:.4}]", l.lower, l.upper));
+            let limits = c
+                .joint
+                .limits
+                .map_or("unlimited".into(), |l| format!("[{}, {}]", fixed(l.lower), fixed(l.upper)));
             println!(
                 "  {:<24} follows {} (#{}) × {} + {}, limits {limits}",
                 c.joint.name,
                 m.joint,
                 c.coordinate + 1,
-                m.multiplier,
-                m.offset
+                short(m.multiplier),
+                short(m.offset)
             );
         }
     }
@@ -186,12 +187,12 @@ fn print_text(r: &Report) {
                         c.joint.name,
                         m.joint,
                         c.coordinate + 1,
-                        m.multiplier
+                        short(m.multiplier)
                     ),
                     None => format!("{} is #{}", c.joint.name, c.coordinate + 1),
                 })
                 .collect();
-            println!("  {:<24} {:.4} kg, through {}", b.link, b.mass, joints.join(", then "));
+            println!("  {:<24} {} kg, through {}", b.link, fixed(b.mass), joints.join(", then "));
         }
     }
     if !r.inertia_warnings.is_empty() {
@@ -219,4 +220,10 @@ fn print_text(r: &Report) {
 /// Rounding residue (1e-17) prints as 0, not -0.0000.
 fn tidy(x: f64) -> f64 {
     if x.abs() < 1e-12 { 0.0 } else { x }
+}
+
+/// `x` to four decimals, as the tables print limits and masses, or short where that would be
+/// long (a hostile file's 1e300 is not printed in 301 digits).
+fn fixed(x: f64) -> String {
+    if x.abs() < 1e7 { format!("{x:.4}") } else { short(x) }
 }

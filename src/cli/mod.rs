@@ -11,6 +11,7 @@ mod info;
 mod pinocchio;
 mod redundancy;
 mod stream;
+mod values;
 mod workspace;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -206,6 +207,34 @@ impl SplitArgs {
     }
 }
 
+/// The most bytes of a study's `summary.json` read back: ours take a few kilobytes, a merge of
+/// many shards a few hundred bytes more per shard.
+pub const MAX_SUMMARY: u64 = 64 << 20;
+
+/// The UTF-8 text of `path`, refused past `limit` bytes before they are read (and, for a FIFO or
+/// a device, once `limit` have been).
+pub fn read_text(path: &std::path::Path, limit: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    let too_long = |n: Option<u64>| {
+        let what = n.map_or(format!("more than {limit} bytes"), |n| format!("{n} bytes"));
+        std::io::Error::new(std::io::ErrorKind::InvalidData, format!("{what}, past the {limit} read here"))
+    };
+    let meta = file.metadata()?;
+    if meta.is_dir() {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, "a folder, not a file"));
+    }
+    if meta.is_file() && meta.len() > limit {
+        return Err(too_long(Some(meta.len())));
+    }
+    let mut text = String::new();
+    file.take(limit + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
+        return Err(too_long(None));
+    }
+    Ok(text)
+}
+
 /// A study's `summary.json` read back (by `merge` and `reach`), with lookups whose errors name
 /// the file, the key and what it should have been.
 pub struct SummaryFile {
@@ -216,10 +245,11 @@ pub struct SummaryFile {
 }
 
 impl SummaryFile {
+    /// The summary in `dir`, read whole if it is at most [`MAX_SUMMARY`] bytes of UTF-8.
     pub fn read(dir: &std::path::Path, what: &'static str) -> Result<Self> {
         let path = dir.join("summary.json");
         let bad = |message: String| screwbatch::Error::Format { path: path.clone(), message };
-        let text = std::fs::read_to_string(&path).map_err(|e| bad(format!("cannot read: {e}")))?;
+        let text = read_text(&path, MAX_SUMMARY).map_err(|e| bad(format!("cannot read: {e}")))?;
         let json = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
         Ok(Self { path, json, what })
     }
@@ -251,27 +281,64 @@ impl SummaryFile {
         Ok(out)
     }
 
-    /// The study's voxel grid (`grid`: origin, voxel, dims).
+    /// A count at `keys`: a whole number from 0 to `max`, reported as it is written where it is
+    /// not one (never cast into range).
+    pub fn count(&self, keys: &[&str], max: u64) -> Result<u64> {
+        let x = self.number(keys)?;
+        count_of(x, max)
+            .map_err(|why| self.bad(format!("{} is {}: {why}", keys.join("."), screwbatch::error::short(x))))
+    }
+
+    /// The study's voxel grid (`grid`: origin, voxel, dims), each dimension a whole number of
+    /// at most [`MAX_GRID_SIDE`] voxels, the voxel positive and the origin finite.
     pub fn grid(&self) -> Result<screwbatch::kinematics::reach::Grid> {
+        let dims = self.three(&["grid", "dims"])?;
+        let mut sides = [0usize; 3];
+        for (k, (side, d)) in sides.iter_mut().zip(dims).enumerate() {
+            *side = count_of(d, MAX_GRID_SIDE).map_err(|why| {
+                self.bad(format!("grid.dims[{k}] is {}: {why}", screwbatch::error::short(d)))
+            })? as usize;
+        }
+        if sides.iter().try_fold(1u64, |n, &d| n.checked_mul(d as u64)).is_none_or(|n| n > u32::MAX as u64) {
+            return Err(
+                self.bad(format!("grid.dims {sides:?}: more voxels than a study's 32-bit indices count"))
+            );
+        }
+        let voxel = self.number(&["grid", "voxel"])?;
+        if !(voxel > 0.0 && voxel.is_finite()) {
+            return Err(self.bad(format!(
+                "grid.voxel is {}: not a voxel edge in metres",
+                screwbatch::error::short(voxel)
+            )));
+        }
         Ok(screwbatch::kinematics::reach::Grid {
             origin: self.three(&["grid", "origin"])?,
-            voxel: self.number(&["grid", "voxel"])?,
-            dims: self.three(&["grid", "dims"])?.map(|d| d as usize),
+            voxel,
+            dims: sides,
         })
     }
 }
 
-/// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype.
+/// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype. The
+/// header (its shape too) is checked before any data is read, into memory for what it declares.
 pub fn read_poses(path: &std::path::Path) -> Result<(screwbatch::batch::Poses, Dtype)> {
-    let a = screwbatch::io::npy::read(path)?;
-    let name = path.display().to_string();
-    if a.shape.len() != 3 || a.shape[1] != 4 || a.shape[2] != 4 {
-        let message = format!("shape {:?}, expected (N, 4, 4) poses", a.shape);
-        return Err(screwbatch::Error::Shape { input: name, message });
+    let mut input = screwbatch::io::npy::RowReader::open(path)?;
+    let n = input.expect_items("poses", &[4, 4])?;
+    let poses = screwbatch::batch::Poses::new(input.read(n)?)?;
+    poses.check_rigid(&path.display().to_string())?;
+    Ok((poses, input.dtype()))
+}
+
+/// The most voxels along a side of a study's grid read back: as many as a study makes
+/// ([`screwbatch::kinematics::reach::Grid::around`] refuses more).
+pub const MAX_GRID_SIDE: u64 = 100_000;
+
+/// `x` as a whole number from 0 to `max`, or why it is not one.
+pub fn count_of(x: f64, max: u64) -> std::result::Result<u64, String> {
+    if !(x >= 0.0 && x.fract() == 0.0 && x <= max as f64) {
+        return Err(format!("not a whole number from 0 to {max}"));
     }
-    let poses = screwbatch::batch::Poses::new(a.data)?;
-    poses.check_rigid(&name)?;
-    Ok((poses, a.dtype))
+    Ok(x as u64)
 }
 
 /// `count` finite numbers from a flag's value, separated by spaces or commas ("gx gy gz").
@@ -378,6 +445,7 @@ pub fn explain(e: &screwbatch::Error) -> String {
         Error::OutOfLimits { .. } => format!("{e} (pass --ignore-limits to allow it)"),
         Error::AmbiguousTip { .. } => format!("{e} (--tip LINK)"),
         Error::MissingFeature { .. } => format!("{e} (--precision f32)"),
+        Error::BeyondF32Range { .. } | Error::ModelBeyondF32 { .. } => format!("{e} (--precision f64)"),
         _ => e.to_string(),
     }
 }

@@ -23,9 +23,11 @@ pub struct RedundancyArgs {
     /// The target pose: "x y z qw qx qy qz" (metres; a unit quaternion).
     #[arg(long, allow_hyphen_values = true)]
     target: Option<String>,
-    #[arg(long, default_value_t = 100_000)]
+    /// IK seeds at the target, uniform within the joint limits: 1 to 4294967296 (2^32).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 100_000, value_parser = super::values::whole_usize(1, 1 << 32))]
     seeds: usize,
-    #[arg(long, default_value_t = 0)]
+    /// The seeds' seed: any whole number from 0 to 2^64 − 1.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
     seed: u64,
     /// Output folder (default redundancy-<robot>/).
     #[arg(long)]

@@ -9,11 +9,15 @@ use screwbatch::Result;
 /// How many rows a block holds.
 #[derive(Args, Clone, Copy)]
 pub struct BlockArgs {
-    /// Rows read, computed and written at a time (default: as many as fit in 128 MiB of f64
-    /// inputs and outputs, at least 4096). Memory stays within about three blocks.
-    #[arg(long, value_name = "ROWS", value_parser = clap::value_parser!(u64).range(1..))]
+    /// Rows read, computed and written at a time, 1 to 16777216 (default: as many as fit in
+    /// 128 MiB of f64 inputs and outputs, at least 4096). Memory stays within about three blocks.
+    #[arg(long, allow_negative_numbers = true, value_name = "ROWS", value_parser = super::values::whole_in(1, MAX_BLOCK_ROWS))]
     block_rows: Option<u64>,
 }
+
+/// The most rows `--block-rows` takes: a block of 2^24 rows of a 7-joint Jacobian (65 scalars in
+/// and out) holds 8.7 GB.
+const MAX_BLOCK_ROWS: u64 = 1 << 24;
 
 /// The default block's inputs and outputs, in bytes.
 const BLOCK_BYTES: usize = 128 << 20;

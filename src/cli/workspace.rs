@@ -19,12 +19,14 @@ use screwbatch::{Chain, Error, Result};
 pub struct WorkspaceArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    #[arg(long, default_value_t = 1_000_000)]
+    /// Uniform samples, 1 to 4294967295 (2^32 − 1: sample indices are 32-bit); 1e6 is 1000000.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1_000_000, value_parser = super::values::any_whole)]
     samples: u64,
-    /// Voxel edge, metres.
-    #[arg(long, default_value_t = 0.02)]
+    /// Voxel edge, metres: above 0, at most 1000 (and a grid that fits in memory).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.02)]
     voxel: f64,
-    #[arg(long, default_value_t = 0)]
+    /// The samples' seed: any whole number from 0 to 2^64 − 1.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
     seed: u64,
     #[arg(long, value_enum, default_value = "random")]
     sampler: SamplerArg,
@@ -38,18 +40,19 @@ pub struct WorkspaceArgs {
     /// Also write samples.npy: q, tip position, quaternion (w, x, y, z) and the measures.
     #[arg(long)]
     save_samples: bool,
-    /// Near-singular means σ_min(J) below this.
-    #[arg(long, default_value_t = workspace::DEFAULT_SIGMA_THRESHOLD)]
+    /// Near-singular means σ_min(J) below this: a finite number, 0 or more.
+    #[arg(long, allow_negative_numbers = true, default_value_t = workspace::DEFAULT_SIGMA_THRESHOLD)]
     sigma_threshold: f64,
     /// The uniform study alone: no boundary refinement after it.
     #[arg(long)]
     no_refine: bool,
     /// Refine the boundary in rounds until the volume changes by less than this fraction from
-    /// one round to the next.
-    #[arg(long, default_value_t = screwbatch::studies::refine::DEFAULT_TOLERANCE)]
+    /// one round to the next: above 0, below 1.
+    #[arg(long, allow_negative_numbers = true, default_value_t = screwbatch::studies::refine::DEFAULT_TOLERANCE)]
     tolerance: f64,
-    /// The most samples of the study, uniform and refinement together (default: twice --samples).
-    #[arg(long)]
+    /// The most samples of the study, uniform and refinement together: --samples to 4294967295
+    /// (default: twice --samples).
+    #[arg(long, allow_negative_numbers = true, value_parser = super::values::any_whole)]
     max_samples: Option<u64>,
     /// Run the K-th of N equal ranges of the --samples indices (1-based), for `screwbatch merge`
     /// to join: the samples are pure functions of the seed and the index. A refined shard refines
@@ -198,9 +201,11 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
     let grid = file.grid()?;
     let (_, histogram) = npy::read_u64(&dir.join("histogram.npy"))?;
     let table_path = dir.join("voxels.npy");
-    let table = npy::read(&table_path)?;
     let cols = Workspace::VOXEL_COLUMNS.len();
-    let (rows, _) = table.expect_2d(&table_path, "a voxel table", Some(cols))?;
+    let table = npy::read_checked(&table_path, |shape| {
+        npy::expect_2d(shape, &table_path, "a voxel table", Some(cols)).map(drop)
+    })?;
+    let rows = table.shape[0];
     let sums_path = dir.join("voxel_sums.npy");
     let (shape, sums) = npy::read_u64(&sums_path)?;
     if shape != [rows] {
@@ -214,8 +219,8 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
     let mut r = Workspace::reduction_from_table(&grid, &table.data, &sums, histogram, hist_max, &what)?;
     (r.bbox_min, r.bbox_max) = (three(&["bounding_box", "min"])?, three(&["bounding_box", "max"])?);
     (r.reach_min, r.reach_max) = (number(&["reach_min_m"])?, number(&["reach_max_m"])?);
-    r.near_singular = number(&["near_singular", "count"])? as u64;
-    r.outside = number(&["samples_outside_grid"])? as u64;
+    r.near_singular = file.count(&["near_singular", "count"], 1 << 53)?;
+    r.outside = file.count(&["samples_outside_grid"], 1 << 53)?;
     Ok((r, grid, file.json))
 }
 
@@ -248,9 +253,14 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
             return Err(bad(format!("a shard of another study than {}'s", shards[0].0.display())));
         }
         let field = |k: &str| json["shard"][k].as_u64().ok_or_else(|| bad(format!("no shard.{k}")));
+        let small = |k: &str| {
+            let x = field(k)?;
+            u32::try_from(x)
+                .map_err(|_| bad(format!("shard.{k} is {x}: a study has at most {} shards", u32::MAX)))
+        };
         let range = ShardRange {
-            index: field("index")? as u32,
-            count: field("count")? as u32,
+            index: small("index")?,
+            count: small("count")?,
             of_samples: field("of_samples")?,
             first: field("first")?,
             end: field("end")?,

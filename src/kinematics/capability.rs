@@ -134,7 +134,7 @@ impl Orientations {
     /// ```
     pub fn new(directions: u32, rolls: u32) -> Result<Self> {
         let nside = ((f64::from(directions) / 12.0).sqrt().round() as u32).max(1);
-        if 12 * nside * nside != directions || nside > 64 {
+        if 12 * u64::from(nside) * u64::from(nside) != u64::from(directions) || nside > 64 {
             return Err(Error::parameter(
                 "orientations",
                 format!("{directions}x{rolls}"),

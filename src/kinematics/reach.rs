@@ -50,6 +50,10 @@ pub fn reach_bound(chain: &Chain) -> Result<f64> {
     Ok(r)
 }
 
+/// The largest voxel edge, metres: a kilometre, past any arm's reach, and a grid whose corner
+/// the f32 kernels hold.
+pub const MAX_VOXEL: f64 = 1000.0;
+
 impl Grid {
     /// ```
     /// use screwbatch::Chain;
@@ -62,11 +66,11 @@ impl Grid {
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn around(chain: &Chain, voxel: f64) -> Result<Self> {
-        if !(voxel.is_finite() && voxel > 0.0) {
+        if !(voxel > 0.0 && voxel <= MAX_VOXEL) {
             return Err(Error::parameter(
                 "voxel",
-                voxel,
-                "the voxel size must be a positive length in metres",
+                crate::error::short(voxel),
+                format!("the voxel size must be a length in metres above 0, at most {MAX_VOXEL}"),
             ));
         }
         let half = reach_bound(chain)? + voxel;

@@ -56,8 +56,18 @@ impl Workspace {
                 return Err(bad(format!("a voxel at {ix:?}, outside the grid of {:?} voxels", grid.dims)));
             }
             let v = ix[0] as usize + nx * (ix[1] as usize + ny * ix[2] as usize);
-            (r.counts[v], r.max_manipulability[v], r.sum_fixed[v]) = (row[6] as u64, row[7], sum);
-            (r.max_inverse_condition[v], r.refined[v]) = (row[9], row[10] as u32);
+            // Counts as the table holds them, never cast into range.
+            let whole = |x: f64, max: f64, column: &str| match x >= 0.0 && x.fract() == 0.0 && x <= max {
+                true => Ok(x),
+                false => Err(bad(format!(
+                    "the voxel at {ix:?} has {column} {}, not a whole number from 0 to {max:e}",
+                    crate::error::short(x)
+                ))),
+            };
+            let count = whole(row[6], (1u64 << 53) as f64, "count")? as u64;
+            let refined = whole(row[10], u32::MAX as f64, "refined")? as u32;
+            (r.counts[v], r.max_manipulability[v], r.sum_fixed[v]) = (count, row[7], sum);
+            (r.max_inverse_condition[v], r.refined[v]) = (row[9], refined);
         }
         Ok(r)
     }
