@@ -92,15 +92,15 @@ fn workspace(c: &mut Criterion) {
         group.throughput(Throughput::Elements(n));
         if n <= 100_000 {
             group.bench_function(BenchmarkId::new("cpu-ref", n), |b| {
-                b.iter(|| run_cpu(&chain, &options, |_| {}).unwrap())
+                b.iter(|| run_cpu(&chain, &options, |_| Ok(())).unwrap())
             });
         }
         group.bench_function(BenchmarkId::new("cpu", n), |b| {
-            b.iter(|| run_fast(&chain, &options, |_| {}).unwrap())
+            b.iter(|| run_fast(&chain, &options, |_| Ok(())).unwrap())
         });
         if let Some(ctx) = &ctx {
             group.bench_function(BenchmarkId::new("gpu", n), |b| {
-                b.iter(|| run_gpu(ctx, &chain, &options, |_| {}).unwrap())
+                b.iter(|| run_gpu(ctx, &chain, &options, |_| Ok(())).unwrap())
             });
         }
     }

@@ -117,6 +117,10 @@ pub enum Error {
     /// A command-line argument that cannot be used: the command line's own checks, in its words.
     #[error("{0}")]
     Usage(String),
+    /// A long call stopped because its caller asked it to: its progress callback said so (the
+    /// Python package's, on Ctrl-C).
+    #[error("interrupted")]
+    Interrupted,
 }
 
 impl Error {

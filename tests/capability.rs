@@ -176,8 +176,9 @@ fn the_spherical_wrist_reaches_its_analytic_cap_at_every_roll() {
         })
         .fold(0.0, f64::max);
     let options = Options { max_samples: 400_000, ..Options::new(400_000) };
-    let swept = capability::run_cpu(&chain, &options, |_| {}).unwrap();
-    let plain = capability::run_fast(&chain, &Options { sweep: false, ..options.clone() }, |_| {}).unwrap();
+    let swept = capability::run_cpu(&chain, &options, |_| Ok(())).unwrap();
+    let plain =
+        capability::run_fast(&chain, &Options { sweep: false, ..options.clone() }, |_| Ok(())).unwrap();
     let voxels = swept.map.voxels();
     assert_eq!(voxels.len(), 1, "the tip stays at the wrist centre");
     let v = voxels[0];
@@ -214,8 +215,8 @@ fn the_spherical_wrist_reaches_its_analytic_cap_at_every_roll() {
 fn the_fast_map_matches_the_reference_on_the_same_samples() {
     let chain = screwbatch::Chain::builtin("panda").unwrap();
     let options = Options { max_samples: 300_000, ..Options::new(300_000) };
-    let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
-    let reference = capability::run_cpu(&chain, &options, |_| {}).unwrap();
+    let fast = capability::run_fast(&chain, &options, |_| Ok(())).unwrap();
+    let reference = capability::run_cpu(&chain, &options, |_| Ok(())).unwrap();
     assert_eq!(fast.samples(), reference.samples());
     let (differ, set, _) = bits_apart(&fast.map, &reference.map);
     let mut voxels = fast.map.voxels();
@@ -281,8 +282,8 @@ fn the_gpu_map_is_the_fast_paths_to_the_bit_on_the_same_samples() {
         let name = chain.name().to_string();
         let seed = common::Rng::fresh(&format!("capability gpu {name}")).next_u64();
         let options = Options { max_samples: samples, sampler, seed, ..Options::new(samples) };
-        let gpu = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
-        let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
+        let gpu = capability::run_gpu(ctx, &chain, &options, |_| Ok(())).unwrap();
+        let fast = capability::run_fast(&chain, &options, |_| Ok(())).unwrap();
         assert_eq!(gpu.samples(), samples);
         let (differ, set, counts) = bits_apart(&gpu.map, &fast.map);
         eprintln!("{name}: gpu vs fast: {differ} of {set} bits differ, counts by {counts} samples");
@@ -323,25 +324,30 @@ fn a_table_smaller_than_the_grid_holds_the_voxels_reached_or_says_it_cannot() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
     let seed = common::Rng::fresh("capability sparse").next_u64();
     let options = Options { max_samples: 20_011, seed, ..Options::new(20_011) };
-    let full = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
+    let full = capability::run_gpu(ctx, &chain, &options, |_| Ok(())).unwrap();
     let reached = full.map.len() as u64;
     let slot = (options.orientations.words() as u64 + 2) * 4;
     let slots = reached * 13 / 10;
     let grid = full.map.grid.len() as u64;
     assert!(4 * slots < grid, "{reached} of {grid} voxels reached: the table is not sparse");
     small.set_max_binding_bytes(Some(slots * slot));
-    let sparse = capability::run_gpu(&small, &chain, &options, |_| {}).unwrap();
+    let sparse = capability::run_gpu(&small, &chain, &options, |_| Ok(())).unwrap();
     assert_eq!(sparse.map.voxels(), full.map.voxels());
     assert_eq!(sparse.map.table(), full.map.table());
     assert_eq!(format!("{:?}", sparse.checkpoints), format!("{:?}", full.checkpoints));
 
     small.set_max_binding_bytes(Some(reached / 2 * slot));
-    let e = capability::run_gpu(&small, &chain, &options, |_| {}).unwrap_err().to_string();
+    let e = capability::run_gpu(&small, &chain, &options, |_| Ok(())).unwrap_err().to_string();
     let table = format!("more voxels than the device's table of {} slots holds", reached / 2);
     assert!(e.contains("voxel = 0.05") && e.contains(&table), "{e}");
     small.set_max_binding_bytes(Some(slot - 1));
     let mut progress = 0;
-    let e = capability::run_gpu(&small, &chain, &options, |n| progress = n).unwrap_err().to_string();
+    let e = capability::run_gpu(&small, &chain, &options, |n| {
+        progress = n;
+        Ok(())
+    })
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("orientations = 192x12") && e.contains("one voxel's bitset does not fit"), "{e}");
     assert_eq!(progress, 0, "refused before any sample");
 }
@@ -360,8 +366,8 @@ fn the_gpu_map_takes_32_joints_and_refuses_33() {
     let chain = common::random_chain(&mut rng, 32);
     // Its reach bound is 26 m: half-metre voxels keep the grid to 2e5 of them.
     let options = Options { max_samples: 5_003, voxel: 0.5, seed: rng.next_u64(), ..Options::new(5_003) };
-    let gpu = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
-    let fast = capability::run_fast(&chain, &options, |_| {}).unwrap();
+    let gpu = capability::run_gpu(ctx, &chain, &options, |_| Ok(())).unwrap();
+    let fast = capability::run_fast(&chain, &options, |_| Ok(())).unwrap();
     let (differ, set, counts) = bits_apart(&gpu.map, &fast.map);
     assert!(set > 4_000, "{set} bits: too few to compare");
     if common::gpu::rounds_as_written(ctx) {
@@ -370,7 +376,7 @@ fn the_gpu_map_takes_32_joints_and_refuses_33() {
         assert!((differ as f64) <= 1e-4 * set as f64 && (counts as f64) <= 1e-4 * 5_003.0);
     }
     let long = common::random_chain(&mut rng, 33);
-    let e = capability::run_gpu(ctx, &long, &options, |_| {}).unwrap_err().to_string();
+    let e = capability::run_gpu(ctx, &long, &options, |_| Ok(())).unwrap_err().to_string();
     assert!(e.contains("up to 32 joints (33 here)"), "{e}");
 }
 
@@ -389,8 +395,8 @@ fn a_map_split_over_every_adapter_is_the_one_adapter_map() {
     eprintln!("split over {} adapters", contexts.len());
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
     let options = Options { max_samples: 99_999, ..Options::new(99_999) };
-    let split = capability::run_gpus(&contexts, &chain, &options, |_| {}).unwrap();
-    let one = capability::run_gpu(ctx, &chain, &options, |_| {}).unwrap();
+    let split = capability::run_gpus(&contexts, &chain, &options, |_| Ok(())).unwrap();
+    let one = capability::run_gpu(ctx, &chain, &options, |_| Ok(())).unwrap();
     assert_eq!(split.samples(), 99_999);
     let (differ, set, counts) = bits_apart(&split.map, &one.map);
     eprintln!("split vs one adapter: {differ} of {set} bits differ, counts by {counts} samples");
@@ -410,9 +416,9 @@ fn a_map_split_over_every_adapter_is_the_one_adapter_map() {
 fn the_map_is_the_same_on_one_thread() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
     let options = Options { max_samples: 600_000, ..Options::new(600_000) };
-    let two = capability::run_fast(&chain, &options, |_| {}).unwrap();
+    let two = capability::run_fast(&chain, &options, |_| Ok(())).unwrap();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let one = pool.install(|| capability::run_fast(&chain, &options, |_| {}).unwrap());
+    let one = pool.install(|| capability::run_fast(&chain, &options, |_| Ok(())).unwrap());
     assert_eq!(one.map.voxels(), two.map.voxels());
     for v in one.map.voxels() {
         assert_eq!(one.map.bitset(v), two.map.bitset(v));
@@ -428,8 +434,8 @@ fn the_map_is_the_same_on_one_thread() {
 #[test]
 fn a_settled_map_stops_at_its_first_pass_and_sums_up_its_voxels() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
-    let study =
-        capability::run_fast(&chain, &Options { tolerance: 0.5, ..Options::new(20_000) }, |_| {}).unwrap();
+    let study = capability::run_fast(&chain, &Options { tolerance: 0.5, ..Options::new(20_000) }, |_| Ok(()))
+        .unwrap();
     let changes: Vec<f64> = study.checkpoints.iter().map(|c| c.mean_change).collect();
     assert!(study.converged && study.samples() == 20_000, "{} samples, changes {changes:?}", study.samples());
     let voxels = study.map.voxels();
@@ -479,7 +485,7 @@ fn maps_of_halves_merge_into_the_whole() {
 fn the_query_answers_from_the_map() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
     let options = Options { max_samples: 20_000, ..Options::new(20_000) };
-    let map = capability::run_cpu(&chain, &options, |_| {}).unwrap().map;
+    let map = capability::run_cpu(&chain, &options, |_| Ok(())).unwrap().map;
     let plan = Plan::new(&chain, options.sampler, options.seed).unwrap();
     let mut q = vec![0.0; 6];
     let poses: Vec<Pose> = (0..500)
@@ -497,7 +503,7 @@ fn the_query_answers_from_the_map() {
     assert_eq!(capability::query(&map, &[far]), vec![[0.0, 0.0]]);
 
     let chain = wrist(1.2, "0 0 0");
-    let map = capability::run_cpu(&chain, &Options { max_samples: 4_000, ..Options::new(4_000) }, |_| {})
+    let map = capability::run_cpu(&chain, &Options { max_samples: 4_000, ..Options::new(4_000) }, |_| Ok(()))
         .unwrap()
         .map;
     let down = Pose { r: turn(&Matrix3::identity(), Vector3::x(), PI), p: Vector3::new(0.013, 0.007, 0.011) };
@@ -521,13 +527,13 @@ fn bad_options_are_named() {
         (Options { voxel: -1.0, ..Options::new(100) }, "voxel"),
     ];
     for (options, name) in cases {
-        let e = capability::run_fast(&chain, &options, |_| {}).unwrap_err();
+        let e = capability::run_fast(&chain, &options, |_| Ok(())).unwrap_err();
         assert!(matches!(&e, screwbatch::Error::Parameter { name: n, .. } if *n == name), "{name}: {e}");
     }
     let no_gpu = || Err(screwbatch::Error::NoAdapter { detail: String::new() });
     let gpu = Some(screwbatch::batch::BackendName::Gpu);
     let f64 = Some(screwbatch::layout::Precision::F64);
-    let e = capability::run(&chain, &Options::new(100), gpu, f64, no_gpu, |_| {}).unwrap_err();
+    let e = capability::run(&chain, &Options::new(100), gpu, f64, no_gpu, |_| Ok(())).unwrap_err();
     assert!(matches!(&e, screwbatch::Error::Parameter { name: "precision", .. }), "{e}");
 }
 
@@ -550,7 +556,7 @@ fn an_unsettled_map_doubles_its_samples_until_its_change_is_below_the_tolerance(
     };
     let study = |samples, max_samples, tolerance| {
         let options = Options { max_samples, tolerance, ..coarse(samples) };
-        capability::run_fast(&chain, &options, |_| {}).unwrap()
+        capability::run_fast(&chain, &options, |_| Ok(())).unwrap()
     };
     let long = study(20_000, 160_000, 1e-9);
     let at: Vec<u64> = long.checkpoints.iter().map(|c| c.samples).collect();
@@ -585,7 +591,49 @@ fn an_unsettled_map_doubles_its_samples_until_its_change_is_below_the_tolerance(
         shard: Some(screwbatch::studies::Shard { index: 2, count: 2 }),
         ..coarse(20_000)
     };
-    let shard = capability::run_fast(&chain, &shard, |_| {}).unwrap();
+    let shard = capability::run_fast(&chain, &shard, |_| Ok(())).unwrap();
     let at: Vec<u64> = shard.checkpoints.iter().map(|c| c.samples).collect();
     assert_eq!((at, shard.converged), (vec![2_500, 5_000, 10_000], false));
+}
+
+/// Every backend's progress: it hears the samples done in order, up to all of them, and an
+/// error from it stops the map at once (the same call is the last it hears), which returns it.
+#[test]
+fn progress_is_heard_as_the_map_goes_and_an_error_from_it_stops_the_map() {
+    use screwbatch::Error;
+    let chain = screwbatch::model::load("ur5e", None).unwrap();
+    let options = Options { voxel: 0.1, max_samples: 2_000_000, ..Options::new(600_000) };
+    type Progress<'a> = &'a mut dyn FnMut(u64) -> screwbatch::Result<()>;
+    type Run<'a> = Box<dyn Fn(&Options, Progress<'_>) -> screwbatch::Result<capability::Capability> + 'a>;
+    let chain = &chain;
+    let contexts;
+    let mut runs: Vec<(&str, Run)> = vec![
+        ("cpu-ref", Box::new(|o, p| capability::run_cpu(chain, o, p))),
+        ("cpu", Box::new(|o, p| capability::run_fast(chain, o, p))),
+    ];
+    if let Some(ctx) = common::gpu::context() {
+        runs.push(("gpu", Box::new(move |o, p| capability::run_gpu(ctx, chain, o, p))));
+        contexts = screwbatch::gpu::GpuContext::open_all().unwrap();
+        let contexts = &contexts;
+        runs.push(("gpus", Box::new(move |o, p| capability::run_gpus(contexts, chain, o, p))));
+    }
+    for (name, run) in &runs {
+        let mut heard = vec![0];
+        let map = run(&options, &mut |n| {
+            heard.push(n);
+            Ok(())
+        })
+        .unwrap();
+        assert!(heard.windows(2).all(|p| p[0] <= p[1]), "{name}: {heard:?}");
+        assert!(heard.len() > 4, "{name}: {heard:?}");
+        assert_eq!(heard.last(), Some(&map.samples()), "{name}");
+
+        let mut calls = 0;
+        let stopped = run(&options, &mut |_| {
+            calls += 1;
+            if calls == 2 { Err(Error::Interrupted) } else { Ok(()) }
+        });
+        assert!(matches!(stopped, Err(Error::Interrupted)), "{name}: {:?}", stopped.map(|_| ()));
+        assert_eq!(calls, 2, "{name}: heard after it said stop");
+    }
 }

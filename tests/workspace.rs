@@ -190,8 +190,8 @@ fn gpu_and_cpu_agree_on_the_same_samples() {
         let chain = screwbatch::model::load(robot, None).unwrap();
         let seed = common::Rng::fresh("ws_agree").next_u64();
         let o = options(20_011, sampler, seed);
-        let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
-        let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+        let g = workspace::run_gpu(ctx, &chain, &o, |_| Ok(())).unwrap();
+        let c = workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap();
         assert_agree(&format!("gpu {robot} {sampler:?}"), &chain, &g, &c, 20_011);
         // The kernels' own time, where the adapter has timestamps: within the wall time.
         match (ctx.adapter().timestamp_query, g.kernel_s) {
@@ -218,13 +218,13 @@ fn a_study_split_over_every_adapter_is_the_one_adapter_study() {
     let chain = screwbatch::model::load("panda", None).unwrap();
     let seed = common::Rng::fresh("ws_split").next_u64();
     let o = options(30_011, Sampler::Random, seed);
-    let split = workspace::run_gpus(&contexts, &chain, &o, |_| {}).unwrap();
-    let reference = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+    let split = workspace::run_gpus(&contexts, &chain, &o, |_| Ok(())).unwrap();
+    let reference = workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap();
     assert_agree("split over the adapters", &chain, &split, &reference, 30_011);
     let at: Vec<u64> = split.reduction.occupied_at.iter().map(|p| p.0).collect();
     assert_eq!(at, [7_502, 15_005, 30_011]);
     assert!(split.adapter.contains(&contexts[0].adapter().name), "{}", split.adapter);
-    let one = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
+    let one = workspace::run_gpu(ctx, &chain, &o, |_| Ok(())).unwrap();
     let (a, b) = (&split.reduction, &one.reduction);
     if split.samples == one.samples {
         assert_eq!((&a.counts, &a.sum_fixed, &a.histogram), (&b.counts, &b.sum_fixed, &b.histogram));
@@ -236,8 +236,8 @@ fn a_study_split_over_every_adapter_is_the_one_adapter_study() {
         assert_eq!(a.occupied_at, b.occupied_at);
         let refined = Options { save_samples: false, ..Options::new(30_011) };
         let (s, w) = (
-            workspace::run_gpus(&contexts, &chain, &refined, |_| {}).unwrap(),
-            workspace::run_gpu(ctx, &chain, &refined, |_| {}).unwrap(),
+            workspace::run_gpus(&contexts, &chain, &refined, |_| Ok(())).unwrap(),
+            workspace::run_gpu(ctx, &chain, &refined, |_| Ok(())).unwrap(),
         );
         if s.reduction.counts == w.reduction.counts {
             assert_eq!(s.reduction.refined, w.reduction.refined);
@@ -248,7 +248,7 @@ fn a_study_split_over_every_adapter_is_the_one_adapter_study() {
     } else {
         eprintln!("the adapters placed some tips in other voxels: compared within tolerance only");
     }
-    let cpu = workspace::run_gpus(&[], &chain, &o, |_| {}).unwrap_err();
+    let cpu = workspace::run_gpus(&[], &chain, &o, |_| Ok(())).unwrap_err();
     assert!(cpu.to_string().contains("adapter"), "{cpu}");
 }
 
@@ -264,12 +264,14 @@ fn shards_merge_into_the_single_run_on_every_backend() {
     let o = Options { save_samples: false, ..options(30_011, Sampler::Random, seed) };
     type Run<'a> = Box<dyn Fn(&Options) -> workspace::Workspace + 'a>;
     let mut backends: Vec<(&str, Run)> = vec![
-        ("cpu-ref", Box::new(|o: &Options| workspace::run_cpu(chain, o, |_| {}).unwrap())),
-        ("cpu", Box::new(|o: &Options| workspace::run_fast(chain, o, |_| {}).unwrap())),
+        ("cpu-ref", Box::new(|o: &Options| workspace::run_cpu(chain, o, |_| Ok(())).unwrap())),
+        ("cpu", Box::new(|o: &Options| workspace::run_fast(chain, o, |_| Ok(())).unwrap())),
     ];
     if let Some(ctx) = common::gpu::context() {
-        backends
-            .push(("gpu", Box::new(move |o: &Options| workspace::run_gpu(ctx, chain, o, |_| {}).unwrap())));
+        backends.push((
+            "gpu",
+            Box::new(move |o: &Options| workspace::run_gpu(ctx, chain, o, |_| Ok(())).unwrap()),
+        ));
     }
     for (name, run) in &backends {
         let single = run(&o).reduction;
@@ -372,8 +374,8 @@ fn fast_cpu_path_and_reference_agree_on_the_same_samples() {
         let chain = screwbatch::model::load(robot, None).unwrap();
         let seed = common::Rng::fresh("ws_fast").next_u64();
         let o = options(20_011, sampler, seed);
-        let f = workspace::run_fast(&chain, &o, |_| {}).unwrap();
-        let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+        let f = workspace::run_fast(&chain, &o, |_| Ok(())).unwrap();
+        let c = workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap();
         assert_eq!(f.backend, "cpu");
         assert_agree(&format!("cpu {robot} {sampler:?}"), &chain, &f, &c, 20_011);
     }
@@ -390,11 +392,11 @@ fn coupled_mimic_chains_on_every_backend() {
     let seed = common::Rng::fresh("ws_coupled").next_u64();
     // The torso's travel and the long arm make a wide grid: 5 cm voxels keep it small.
     let o = Options { voxel: 0.05, ..options(4_099, Sampler::Random, seed) };
-    let f = workspace::run_fast(&chain, &o, |_| {}).unwrap();
-    let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+    let f = workspace::run_fast(&chain, &o, |_| Ok(())).unwrap();
+    let c = workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap();
     assert_agree("cpu pr2 gripper", &chain, &f, &c, 4_099);
     if let Some(ctx) = common::gpu::context() {
-        let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
+        let g = workspace::run_gpu(ctx, &chain, &o, |_| Ok(())).unwrap();
         assert_agree("gpu pr2 gripper", &chain, &g, &c, 4_099);
     }
 }
@@ -421,11 +423,11 @@ fn planar_2r_manipulability_is_l1_l2_sin_theta2() {
     let chain = planar_2r(l1, l2, false);
     let o = options(4_099, Sampler::Random, 7);
     let mut runs = vec![
-        workspace::run_cpu(&chain, &o, |_| {}).unwrap(),
-        workspace::run_fast(&chain, &o, |_| {}).unwrap(),
+        workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap(),
+        workspace::run_fast(&chain, &o, |_| Ok(())).unwrap(),
     ];
     if let Some(ctx) = common::gpu::context() {
-        runs.push(workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap());
+        runs.push(workspace::run_gpu(ctx, &chain, &o, |_| Ok(())).unwrap());
     }
     for ws in runs {
         let tol = if ws.backend == "cpu-ref" { 1e-12 } else { 2e-6 };
@@ -449,8 +451,8 @@ fn shell_volume_converges() {
     o.voxel = voxel;
     o.refine = None;
     let ws = match common::gpu::context() {
-        Some(ctx) => workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap(),
-        None => workspace::run_cpu(&chain, &o, |_| {}).unwrap(),
+        Some(ctx) => workspace::run_gpu(ctx, &chain, &o, |_| Ok(())).unwrap(),
+        None => workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap(),
     };
     let s = ws.summary(&chain, &o);
     let v: Vec<f64> = s.measures.volume_convergence.iter().map(|c| c.reachable_volume_m3).collect();
@@ -503,13 +505,14 @@ fn refinement_converges_on_the_shell_arm_and_adds_only_reachable_voxels() {
     let chain = planar_2r(l1, l2, true);
     let refine = Refine { tolerance: 0.0002, max_samples: 4_000_000 };
     let pilot = shell_pilot(None).samples;
-    type Run = fn(&screwbatch::Chain, &Options, fn(u64)) -> screwbatch::Result<workspace::Workspace>;
+    type Progress = fn(u64) -> screwbatch::Result<()>;
+    type Run = fn(&screwbatch::Chain, &Options, Progress) -> screwbatch::Result<workspace::Workspace>;
     let runs: [(&str, Run); 2] =
         [("cpu", |c, o, p| workspace::run_fast(c, o, p)), ("cpu-ref", |c, o, p| workspace::run_cpu(c, o, p))];
     for (name, run) in runs {
         let uniform = shell_pilot(None);
         let refined = Options { refine: Some(refine), ..uniform.clone() };
-        let (u, r) = (run(&chain, &uniform, |_| {}).unwrap(), run(&chain, &refined, |_| {}).unwrap());
+        let (u, r) = (run(&chain, &uniform, |_| Ok(())).unwrap(), run(&chain, &refined, |_| Ok(())).unwrap());
         let reachable = shell_voxels(&r.grid, l1 - l2, l1 + l2, 1e-5);
         let exact = reachable.iter().filter(|&&x| x).count() as f64;
         let stray = (0..r.grid.len()).filter(|&v| r.reduction.is_occupied(v) && !reachable[v]).count();
@@ -562,18 +565,19 @@ fn refined_shards_merge_on_the_shell_arm() {
     let uniform = shell_pilot(None);
     let refined = Options { refine: Some(refine), ..uniform.clone() };
     let shard = |index, count| Options { shard: Some(Shard { index, count }), ..refined.clone() };
-    type Run = fn(&screwbatch::Chain, &Options, fn(u64)) -> screwbatch::Result<workspace::Workspace>;
+    type Progress = fn(u64) -> screwbatch::Result<()>;
+    type Run = fn(&screwbatch::Chain, &Options, Progress) -> screwbatch::Result<workspace::Workspace>;
     let runs: [(&str, Run); 2] =
         [("cpu", |c, o, p| workspace::run_fast(c, o, p)), ("cpu-ref", |c, o, p| workspace::run_cpu(c, o, p))];
     for (name, run) in runs {
-        let single = run(&chain, &refined, |_| {}).unwrap();
-        let one = run(&chain, &shard(1, 1), |_| {}).unwrap();
+        let single = run(&chain, &refined, |_| Ok(())).unwrap();
+        let one = run(&chain, &shard(1, 1), |_| Ok(())).unwrap();
         assert_eq!(one.reduction.refined, single.reduction.refined, "{name}: shard 1/1");
         let json = |w: &workspace::Workspace| serde_json::to_string(&w.refinement).unwrap();
         assert_eq!(json(&one), json(&single), "{name}: shard 1/1");
 
-        let u = run(&chain, &uniform, |_| {}).unwrap();
-        let parts: Vec<_> = (1..=3).map(|k| (k, run(&chain, &shard(k, 3), |_| {}).unwrap())).collect();
+        let u = run(&chain, &uniform, |_| Ok(())).unwrap();
+        let parts: Vec<_> = (1..=3).map(|k| (k, run(&chain, &shard(k, 3), |_| Ok(())).unwrap())).collect();
         let merged = workspace::merge_shards(
             parts
                 .iter()
@@ -614,10 +618,10 @@ fn refined_shards_merge_on_the_shell_arm() {
     let u2 = workspace::run_fast(
         &chain,
         &Options { shard: Some(Shard { index: 2, count: 2 }), ..uniform.clone() },
-        |_| {},
+        |_| Ok(()),
     )
     .unwrap();
-    let r1 = workspace::run_fast(&chain, &shard(1, 2), |_| {}).unwrap();
+    let r1 = workspace::run_fast(&chain, &shard(1, 2), |_| Ok(())).unwrap();
     let err = workspace::merge_refinements(&u2.grid, &u2.reduction, vec![(1, r1.refinement), (2, None)])
         .unwrap_err();
     assert!(err.to_string().contains("shard 2 is uniform"), "{err}");
@@ -628,9 +632,9 @@ fn refined_shards_merge_on_the_shell_arm() {
 fn refinement_does_not_depend_on_the_threads() {
     let chain = screwbatch::model::load("ur5e", None).unwrap();
     let o = Options { voxel: 0.1, seed: 5, ..Options::new(20_000) };
-    let all = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let all = workspace::run_fast(&chain, &o, |_| Ok(())).unwrap();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let one = pool.install(|| workspace::run_fast(&chain, &o, |_| {}).unwrap());
+    let one = pool.install(|| workspace::run_fast(&chain, &o, |_| Ok(())).unwrap());
     assert_eq!(all.reduction.refined, one.reduction.refined);
     assert_eq!(all.reduction.max_manipulability, one.reduction.max_manipulability);
     let rounds = |w: &workspace::Workspace| serde_json::to_string(&w.refinement).unwrap();
@@ -701,8 +705,10 @@ fn a_study_in_small_chunks_is_the_study_in_large_ones() {
     chunked.set_max_chunk_items(Some(999));
     let chain = screwbatch::model::load("panda", None).unwrap();
     let o = options(20_011, Sampler::Random, common::Rng::fresh("ws_chunks").next_u64());
-    let (one, many) =
-        (workspace::run_gpu(ctx, &chain, &o, |_| {}), workspace::run_gpu(&chunked, &chain, &o, |_| {}));
+    let (one, many) = (
+        workspace::run_gpu(ctx, &chain, &o, |_| Ok(())),
+        workspace::run_gpu(&chunked, &chain, &o, |_| Ok(())),
+    );
     let (one, many) = (one.unwrap(), many.unwrap());
     assert_eq!(many.samples, one.samples, "the saved samples");
     assert_eq!(format!("{:?}", many.reduction), format!("{:?}", one.reduction));
@@ -720,26 +726,26 @@ fn the_gpu_study_takes_32_joints_and_refuses_33() {
     let chain = common::random_chain(&mut rng, 32);
     // Its reach bound is 26 m: half-metre voxels keep the grid to 2e5 of them.
     let o = Options { voxel: 0.5, ..options(2_011, Sampler::Random, rng.next_u64()) };
-    let g = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap();
-    let c = workspace::run_cpu(&chain, &o, |_| {}).unwrap();
+    let g = workspace::run_gpu(ctx, &chain, &o, |_| Ok(())).unwrap();
+    let c = workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap();
     assert_agree("gpu, 32 joints", &chain, &g, &c, 2_011);
     let long = common::random_chain(&mut rng, 33);
-    let err = workspace::run_gpu(ctx, &long, &o, |_| {}).unwrap_err().to_string();
+    let err = workspace::run_gpu(ctx, &long, &o, |_| Ok(())).unwrap_err().to_string();
     assert!(err.contains("up to 32 joints, not 33"), "{err}");
 }
 
 #[test]
 fn bad_inputs_are_refused() {
     let chain = screwbatch::model::load("panda", None).unwrap();
-    let err = workspace::run_cpu(&chain, &Options::new(0), |_| {}).unwrap_err().to_string();
+    let err = workspace::run_cpu(&chain, &Options::new(0), |_| Ok(())).unwrap_err().to_string();
     assert!(err.contains("samples = 0"), "{err}");
     let mut o = Options::new(10);
     o.voxel = -1.0;
-    assert!(workspace::run_cpu(&chain, &o, |_| {}).unwrap_err().to_string().contains("voxel = -1"));
+    assert!(workspace::run_cpu(&chain, &o, |_| Ok(())).unwrap_err().to_string().contains("voxel = -1"));
     if let Some(ctx) = common::gpu::context() {
         let mut o = Options::new(10);
         o.voxel = 0.002;
-        let err = workspace::run_gpu(ctx, &chain, &o, |_| {}).unwrap_err().to_string();
+        let err = workspace::run_gpu(ctx, &chain, &o, |_| Ok(())).unwrap_err().to_string();
         assert!(err.contains("voxel = 0.002") && err.contains("MiB"), "{err}");
     }
 }
@@ -755,7 +761,7 @@ fn bad_inputs_are_refused() {
 fn the_summary_reads_its_samples() {
     let chain = screwbatch::Chain::builtin("ur5e").unwrap();
     let o = options(20_000, Sampler::Random, 3);
-    let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let w = workspace::run_fast(&chain, &o, |_| Ok(())).unwrap();
     let s = w.summary(&chain, &o);
     let m = &s.measures;
     assert_eq!(m.samples_outside_grid, 0);
@@ -859,7 +865,7 @@ fn a_spent_budget_stops_the_refinement_unconverged_and_within_it() {
     let budget = pilot + 60_000;
     let refine = Refine { tolerance: 0.0002, max_samples: budget };
     let o = shell_pilot(Some(refine));
-    let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let w = workspace::run_fast(&chain, &o, |_| Ok(())).unwrap();
     let r = w.refinement.as_ref().unwrap();
     assert!(!r.converged, "{r:?}");
     let drawn = r.rounds.last().unwrap().samples;
@@ -885,7 +891,7 @@ fn the_first_round_to_change_the_volume_less_than_the_tolerance_is_the_last() {
     let chain = planar_2r(0.7, 0.4, true);
     let refine = Refine { tolerance: 0.01, max_samples: 4_000_000 };
     let o = shell_pilot(Some(refine));
-    let w = workspace::run_fast(&chain, &o, |_| {}).unwrap();
+    let w = workspace::run_fast(&chain, &o, |_| Ok(())).unwrap();
     let r = w.refinement.as_ref().unwrap();
     assert!(r.converged && r.rounds.len() >= 2, "{r:?}");
     let mut before = r.uniform_volume_m3;
@@ -894,5 +900,58 @@ fn the_first_round_to_change_the_volume_less_than_the_tolerance_is_the_last() {
         let last = k + 1 == r.rounds.len();
         assert_eq!(change < 0.01, last, "round {k} changed the volume by {change}: {:?}", r.rounds);
         before = round.reachable_volume_m3;
+    }
+}
+
+/// Every backend's progress: it hears the samples done in order, at least every 65,536 of the
+/// uniform ones and through the refinement, up to all of them; and an error from it stops the
+/// study at once (the same call is the last it hears), which returns that error. The split over
+/// every adapter stops too: each adapter's thread at its next dispatch.
+#[test]
+fn progress_is_heard_as_the_study_goes_and_an_error_from_it_stops_the_study() {
+    use screwbatch::Error;
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let o = Options {
+        voxel: 0.1,
+        refine: Some(Refine { tolerance: 0.001, max_samples: 600_000 }),
+        ..Options::new(300_007)
+    };
+    type Progress<'a> = &'a mut dyn FnMut(u64) -> screwbatch::Result<()>;
+    type Run<'a> = Box<dyn Fn(&Options, Progress<'_>) -> screwbatch::Result<workspace::Workspace> + 'a>;
+    let chain = &chain;
+    let contexts;
+    let mut runs: Vec<(&str, Run)> = vec![
+        ("cpu-ref", Box::new(|o, p| workspace::run_cpu(chain, o, p))),
+        ("cpu", Box::new(|o, p| workspace::run_fast(chain, o, p))),
+    ];
+    if let Some(ctx) = common::gpu::context() {
+        runs.push(("gpu", Box::new(move |o, p| workspace::run_gpu(ctx, chain, o, p))));
+        contexts = screwbatch::gpu::GpuContext::open_all().unwrap();
+        let contexts = &contexts;
+        runs.push(("gpus", Box::new(move |o, p| workspace::run_gpus(contexts, chain, o, p))));
+    }
+    for (name, run) in &runs {
+        let mut heard = vec![0];
+        let w = run(&o, &mut |n| {
+            heard.push(n);
+            Ok(())
+        })
+        .unwrap();
+        let total = o.samples + w.refinement.as_ref().unwrap().refinement_samples;
+        assert!(heard.windows(2).all(|p| p[0] <= p[1]), "{name}: {heard:?}");
+        let uniform: Vec<u64> = heard.iter().copied().filter(|&n| n <= o.samples).collect();
+        if name.starts_with("cpu") {
+            // (The GPU's dispatches are paced by time, the split's thread hears every 50 ms.)
+            assert!(uniform.windows(2).all(|p| p[1] - p[0] <= 65_536), "{name}: {uniform:?}");
+        }
+        assert_eq!(heard.last(), Some(&total), "{name}");
+
+        let mut calls = 0;
+        let stopped = run(&o, &mut |_| {
+            calls += 1;
+            if calls == 2 { Err(Error::Interrupted) } else { Ok(()) }
+        });
+        assert!(matches!(stopped, Err(Error::Interrupted)), "{name}: {:?}", stopped.map(|_| ()));
+        assert_eq!(calls, 2, "{name}: heard after it said stop");
     }
 }

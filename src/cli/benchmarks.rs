@@ -497,7 +497,7 @@ fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record
     let mut kernel_s = Vec::new();
     let (median, repeats) = median_of(plan.budget, || {
         let start = Instant::now();
-        let (w, _) = ws::run(chain, &options, Some(name), None, context, |_| {})?;
+        let (w, _) = ws::run(chain, &options, Some(name), None, context, |_| Ok(()))?;
         adapter = w.adapter;
         kernel_s.extend(w.kernel_s.filter(|&t| t > 0.0));
         Ok(start.elapsed())

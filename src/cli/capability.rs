@@ -74,7 +74,10 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
     let bar = super::workspace::progress_bar(options.max_samples, args.quiet);
     let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
-    let tick = |done| bar.set_position(done);
+    let tick = |done| {
+        bar.set_position(done);
+        Ok(())
+    };
     let (map, note) = match args.split.contexts(args.backend, &args.gpu)? {
         Some(contexts) => (capability::run_gpus(&contexts, &chain, &options, tick)?, None),
         None => capability::run(&chain, &options, name, precision, context, tick)?,

@@ -102,7 +102,10 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         args.quiet,
     );
     bar.set_position(first);
-    let tick = |done: u64| bar.set_position(done);
+    let tick = |done: u64| {
+        bar.set_position(done);
+        Ok(())
+    };
     let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
     let (ws, note) = match args.split.contexts(args.backend, &args.gpu)? {

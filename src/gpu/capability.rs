@@ -6,7 +6,7 @@ use wgpu::util::DeviceExt;
 
 use super::Precision;
 use super::buffers::{PARAMS_BYTES, Params, WORKGROUP, read_u32};
-use super::context::GpuContext;
+use super::context::{GpuContext, Pace};
 use super::kernels::GpuChain;
 use super::shaders::{ShaderFile, Shape};
 use super::workspace::{MapParams, WsParams};
@@ -14,8 +14,9 @@ use crate::error::{Error, Result};
 use crate::kinematics::capability::{CapabilityMap, Orientations, RollSweep};
 use crate::kinematics::reach::{Grid, Plan};
 
-/// Samples per dispatch.
+/// The most samples per dispatch, and the fewest (the dispatches are paced between, [`Pace`]).
 const CHUNK: u64 = 1 << 20;
+const PACE_FLOOR: u64 = 16_384;
 
 /// A map being built on the device.
 pub(crate) struct GpuMap<'a> {
@@ -32,6 +33,7 @@ pub(crate) struct GpuMap<'a> {
     orientations: Orientations,
     capacity: u32,
     table_bytes: u64,
+    pace: Pace,
 }
 
 impl<'a> GpuMap<'a> {
@@ -172,15 +174,23 @@ impl<'a> GpuMap<'a> {
             orientations: orientations.clone(),
             capacity,
             table_bytes,
+            pace: Pace::new(PACE_FLOOR, CHUNK),
         })
     }
 
-    /// Adds samples `from..to`, in dispatches of [`CHUNK`].
-    pub(crate) fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()> {
+    /// Adds samples `from..to`, in dispatches of at most [`CHUNK`] paced to a tenth of a second
+    /// or so ([`Pace`]); `progress` hears of each, and an error from it stops the map there.
+    pub(crate) fn advance(
+        &mut self,
+        from: u64,
+        to: u64,
+        progress: &mut dyn FnMut(u64) -> Result<()>,
+    ) -> Result<()> {
         let (ctx, device) = (self.ctx, &self.ctx.device);
         let mut done = from;
         while done < to {
-            let count = (to - done).min(CHUNK);
+            let count = self.pace.next(to - done);
+            let started = std::time::Instant::now();
             let p = Params::chunk(done as usize, count as usize);
             let w = WsParams { offset: done as u32, ..self.base };
             ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
@@ -199,8 +209,9 @@ impl<'a> GpuMap<'a> {
             }
             let submission = ctx.queue.submit([encoder.finish()]);
             ctx.wait(Some(submission))?;
+            self.pace.took(count, started.elapsed());
             done += count;
-            progress(done);
+            progress(done)?;
         }
         Ok(())
     }

@@ -555,9 +555,51 @@ fn choice(infos: &[wgpu::AdapterInfo], options: &GpuOptions) -> Result<usize> {
     })
 }
 
+/// The sizes of a long study's dispatches, paced to about [`Pace::TARGET`] of wall time each:
+/// the host hears of progress (and may stop the study) between submissions only, and a software
+/// adapter (lavapipe) takes seconds over a dispatch that a GPU takes in a millisecond. The first
+/// dispatch is of `floor` items; each next one is scaled by the time the last took, at most eight
+/// times larger, within `floor..=ceiling` and in whole workgroups. The sizes change nothing but
+/// the time: the studies' reductions do not depend on how their samples are dispatched.
+///
+/// ```text
+/// Pace::new(4096, 1 << 20): 4096, then (at 1 ms each) 32768, 262144, 1048576, 1048576, ...
+/// ```
+pub(crate) struct Pace {
+    count: u64,
+    floor: u64,
+    ceiling: u64,
+}
+
+impl Pace {
+    /// The wall time a dispatch is sized for.
+    pub(crate) const TARGET: std::time::Duration = std::time::Duration::from_millis(100);
+
+    pub(crate) fn new(floor: u64, ceiling: u64) -> Self {
+        let floor = floor.clamp(1, ceiling.max(1));
+        Self { count: floor, floor, ceiling: ceiling.max(floor) }
+    }
+
+    /// The next dispatch's items, of `left` still to do.
+    pub(crate) fn next(&self, left: u64) -> u64 {
+        self.count.min(left)
+    }
+
+    /// The last dispatch took `elapsed` over `items`.
+    pub(crate) fn took(&mut self, items: u64, elapsed: std::time::Duration) {
+        let seconds = elapsed.as_secs_f64().max(1e-6);
+        let wanted = items as f64 * Self::TARGET.as_secs_f64() / seconds;
+        let wanted = (wanted.min(8.0 * self.count as f64) as u64) / WORKGROUP_ITEMS * WORKGROUP_ITEMS;
+        self.count = wanted.clamp(self.floor, self.ceiling);
+    }
+}
+
+/// [`Pace`]'s granularity: the kernels' workgroup.
+const WORKGROUP_ITEMS: u64 = shaders::WORKGROUP as u64;
+
 #[cfg(test)]
 mod tests {
-    use super::{GpuOptions, choice, mesa_major, spread_over, texel_loads, u64_pairs};
+    use super::{GpuOptions, Pace, choice, mesa_major, spread_over, texel_loads, u64_pairs};
     use wgpu::{Backend, DeviceType as D, Features};
 
     fn info(name: &str, device_type: D, backend: Backend, driver_info: &str) -> wgpu::AdapterInfo {
@@ -660,5 +702,25 @@ mod tests {
         assert_eq!(mesa_major("535.104.05"), None);
         assert_eq!(mesa_major(""), None);
         assert_eq!(mesa_major("Mesa devel"), None);
+    }
+
+    /// Dispatches grow towards the target from the floor, shrink on a slow adapter, and stay
+    /// within the floor and the ceiling.
+    #[test]
+    fn dispatches_are_paced_to_their_target() {
+        use std::time::Duration;
+        let mut pace = Pace::new(4096, 1 << 20);
+        assert_eq!(pace.next(100), 100);
+        let mut sizes = Vec::new();
+        for _ in 0..5 {
+            let n = pace.next(u64::MAX);
+            sizes.push(n);
+            pace.took(n, Duration::from_millis(1));
+        }
+        assert_eq!(sizes, [4096, 32768, 262144, 1 << 20, 1 << 20]);
+        pace.took(1 << 20, Duration::from_secs(2)); // a software adapter
+        assert_eq!(pace.next(u64::MAX), 52416);
+        pace.took(52416, Duration::from_secs(100));
+        assert_eq!(pace.next(u64::MAX), 4096);
     }
 }

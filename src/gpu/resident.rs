@@ -189,6 +189,12 @@ impl PassTimer {
         }
     }
 
+    /// Only the first `passes` passes ran (a paced study dispatched fewer than it had room for):
+    /// [`Self::resolve`] and [`Self::total`] take those.
+    pub(crate) fn truncate(&mut self, passes: u32) {
+        self.passes = self.passes.min(passes);
+    }
+
     /// Resolves every pass's timestamps into the read-back buffer, after the passes in `encoder`.
     pub(crate) fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.resolve_query_set(&self.set, 0..2 * self.passes, &self.resolve, 0);

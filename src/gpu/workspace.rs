@@ -7,7 +7,7 @@ use wgpu::util::DeviceExt;
 
 use super::Precision;
 use super::buffers::{PARAMS_BYTES, Params, WORKGROUP, read_u32};
-use super::context::GpuContext;
+use super::context::{GpuContext, Pace};
 use super::kernels::GpuChain;
 use super::resident::PassTimer;
 use super::shaders::{ShaderFile, Shape};
@@ -79,6 +79,17 @@ fn field<T: Send>(v: &[u32], get: impl Fn(&[u32]) -> T + Sync + Send) -> Vec<T> 
     v.par_chunks_exact(VOXEL_FIELDS).map(get).collect()
 }
 
+/// The fewest samples a paced dispatch of the workspace kernel takes ([`Pace`]).
+const PACE_FLOOR: u64 = 16_384;
+
+/// The most dispatches of one [`reduce`] that its timestamp queries time (two a pass, of the 4096
+/// of a query set): on a slow adapter a long study's dispatches are at least its samples over
+/// this (but at most [`MAX_CHUNK`]: a study of more than 2³¹ samples goes untimed).
+const MAX_PASSES: u64 = 2000;
+
+/// The most samples of one dispatch.
+const MAX_CHUNK: usize = 1 << 20;
+
 /// What [`reduce`] gives back.
 pub(crate) struct Reduced {
     pub reduction: Reduction,
@@ -92,7 +103,7 @@ pub(crate) fn reduce(
     ctx: &GpuContext,
     chain: &GpuChain,
     req: &Request,
-    mut progress: impl FnMut(u64),
+    mut progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Reduced> {
     if chain.precision() != Precision::F32 {
         return Err(Error::KernelLimit {
@@ -164,8 +175,7 @@ pub(crate) fn reduce(
     });
 
     let stride = dof + 14;
-    let max_chunk =
-        (1usize << 20).min(if req.save_samples { ctx.chunk_items(stride * 4) } else { usize::MAX });
+    let max_chunk = MAX_CHUNK.min(if req.save_samples { ctx.chunk_items(stride * 4) } else { usize::MAX });
     let samples_out = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("samples"),
         size: if req.save_samples { (max_chunk.min(req.samples as usize) * stride * 4) as u64 } else { 16 },
@@ -203,70 +213,80 @@ pub(crate) fn reduce(
     });
 
     let mut saved = req.save_samples.then(|| Vec::with_capacity(req.samples as usize * stride));
-    // The dispatches: chunks of at most `max_chunk` samples, none across a checkpoint, each
-    // with its checkpoint.
-    let mut dispatches = Vec::new();
+    // The dispatches: at most `max_chunk` samples each, paced to a tenth of a second or so
+    // ([`Pace`]: the host hears of progress between them), none across a checkpoint. The timer
+    // has a pass for each of the most dispatches there can be, at the pace's floor.
+    let floor = req.samples.div_ceil(MAX_PASSES).max(PACE_FLOOR).min(max_chunk as u64);
+    let most = req.samples.div_ceil(floor.max(1)) + req.checkpoints.len() as u64;
+    let mut timer = if most <= MAX_PASSES + req.checkpoints.len() as u64 {
+        PassTimer::new(ctx, most as u32)
+    } else {
+        None
+    };
+    let mut pace = Pace::new(floor, max_chunk as u64);
+    let mut d = 0u32;
     let mut done = req.first;
     for (k, &stop) in req.checkpoints.iter().enumerate() {
         while done < stop {
-            let count = (stop - done).min(max_chunk as u64) as usize;
-            dispatches.push((k, done, count));
-            done += count as u64;
+            let count = pace.next(stop - done) as usize;
+            let started = std::time::Instant::now();
+            let p = Params::chunk(done as usize, count);
+            let w = WsParams {
+                origin: grid.origin.map(|x| x as f32),
+                voxel: grid.voxel as f32,
+                dims: grid.dims.map(|d| d as u32),
+                offset: done as u32,
+                seed: req.plan.seed,
+                sampler: req.plan.sampler.code(),
+                hist_bins: req.hist_bins as u32,
+                save_samples: u32::from(req.save_samples),
+                hist_max: req.hist_max as f32,
+                sigma_threshold: req.sigma_threshold as f32,
+                sum_scale: sum_scale(req.hist_max) as f32,
+                pad: 0.0,
+                map: MapParams::default(),
+            };
+            ctx.queue.write_buffer(&params, 0, bytemuck::bytes_of(&p));
+            ctx.queue.write_buffer(&ws, 0, bytemuck::bytes_of(&w));
+            let mut encoder =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("workspace") });
+            {
+                let timestamp_writes = timer.as_ref().map(|t| t.writes(d));
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("workspace"),
+                    timestamp_writes,
+                });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &group0, &[]);
+                pass.set_bind_group(1, &group1, &[]);
+                pass.dispatch_workgroups(count.div_ceil(WORKGROUP) as u32, 1, 1);
+            }
+            let end = done + count as u64;
+            if end == stop {
+                encoder.copy_buffer_to_buffer(&stats, 9 * 4, &snapshots, (4 * k) as u64, 4);
+            }
+            let bytes = (count * stride * 4) as u64;
+            if let Some(staging) = &staging {
+                encoder.copy_buffer_to_buffer(&samples_out, 0, staging, 0, bytes);
+            }
+            let submission = ctx.queue.submit([encoder.finish()]);
+            ctx.wait(Some(submission))?;
+            if let (Some(staging), Some(out)) = (&staging, saved.as_mut()) {
+                ctx.map_read(staging.slice(..bytes))?;
+                {
+                    let view =
+                        staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
+                    out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)));
+                }
+                staging.unmap();
+            }
+            pace.took(count as u64, started.elapsed());
+            (done, d) = (end, d + 1);
+            progress(end)?;
         }
     }
-    let timer = PassTimer::new(ctx, dispatches.len() as u32);
-    for (d, &(k, done, count)) in dispatches.iter().enumerate() {
-        let p = Params::chunk(done as usize, count);
-        let w = WsParams {
-            origin: grid.origin.map(|x| x as f32),
-            voxel: grid.voxel as f32,
-            dims: grid.dims.map(|d| d as u32),
-            offset: done as u32,
-            seed: req.plan.seed,
-            sampler: req.plan.sampler.code(),
-            hist_bins: req.hist_bins as u32,
-            save_samples: u32::from(req.save_samples),
-            hist_max: req.hist_max as f32,
-            sigma_threshold: req.sigma_threshold as f32,
-            sum_scale: sum_scale(req.hist_max) as f32,
-            pad: 0.0,
-            map: MapParams::default(),
-        };
-        ctx.queue.write_buffer(&params, 0, bytemuck::bytes_of(&p));
-        ctx.queue.write_buffer(&ws, 0, bytemuck::bytes_of(&w));
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("workspace") });
-        {
-            let timestamp_writes = timer.as_ref().map(|t| t.writes(d as u32));
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("workspace"),
-                timestamp_writes,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &group0, &[]);
-            pass.set_bind_group(1, &group1, &[]);
-            pass.dispatch_workgroups(count.div_ceil(WORKGROUP) as u32, 1, 1);
-        }
-        let end = done + count as u64;
-        if end == req.checkpoints[k] {
-            encoder.copy_buffer_to_buffer(&stats, 9 * 4, &snapshots, (4 * k) as u64, 4);
-        }
-        let bytes = (count * stride * 4) as u64;
-        if let Some(staging) = &staging {
-            encoder.copy_buffer_to_buffer(&samples_out, 0, staging, 0, bytes);
-        }
-        let submission = ctx.queue.submit([encoder.finish()]);
-        ctx.wait(Some(submission))?;
-        if let (Some(staging), Some(out)) = (&staging, saved.as_mut()) {
-            ctx.map_read(staging.slice(..bytes))?;
-            {
-                let view =
-                    staging.slice(..bytes).get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?;
-                out.extend(bytemuck::cast_slice::<u8, f32>(&view).iter().map(|&x| f64::from(x)));
-            }
-            staging.unmap();
-        }
-        progress(end);
+    if let Some(t) = timer.as_mut() {
+        t.truncate(d);
     }
 
     let kernel_s = match &timer {

@@ -150,7 +150,11 @@ impl Capability {
 }
 
 /// The map on the CPU by the f64 reference's forward kinematics, on every core.
-pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Capability> {
+pub fn run_cpu(
+    chain: &Chain,
+    options: &Options,
+    progress: impl FnMut(u64) -> Result<()>,
+) -> Result<Capability> {
     let adapter = format!("cpu (f64 reference, {} threads)", rayon::current_num_threads());
     let grid = Grid::around(chain, options.voxel)?;
     let o = &options.orientations;
@@ -173,14 +177,18 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
             )
             .collect()
     };
-    sweep_samples(chain, options, grid, "cpu-ref", adapter, keys, progress)
+    sweep_samples(chain, options, grid, CHUNK_REFERENCE, "cpu-ref", adapter, keys, progress)
 }
 
 /// The map on the fast CPU path: the device's f32 configurations, f32 forward kinematics in SIMD
 /// across configurations, then each tip's key by the f32 twin of the kernel's
 /// ([`crate::fast::capability::Cells`]), so that it is the GPU's map to the bit where the driver
 /// rounds as written.
-pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Capability> {
+pub fn run_fast(
+    chain: &Chain,
+    options: &Options,
+    progress: impl FnMut(u64) -> Result<()>,
+) -> Result<Capability> {
     let fc = crate::fast::FastChain::checked(chain)?;
     let dof = chain.dof().max(1);
     let grid = Grid::around(chain, options.voxel)?;
@@ -194,7 +202,7 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
         let poses = crate::fast::fk(&fc, &q);
         poses.par_chunks_exact(12).zip(q.par_chunks_exact(dof)).map(|(x, qi)| cells.key(x, qi)).collect()
     };
-    sweep_samples(chain, options, grid, "cpu", crate::fast::describe(), keys, progress)
+    sweep_samples(chain, options, grid, CHUNK, "cpu", crate::fast::describe(), keys, progress)
 }
 
 /// The study on the backend `name` names, by the studies' one policy ([`runner`]).
@@ -206,7 +214,7 @@ pub fn run<C>(
     name: Option<crate::batch::BackendName>,
     precision: Option<crate::layout::Precision>,
     context: C,
-    progress: impl FnMut(u64),
+    progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<(Capability, Option<String>)>
 where
     C: FnOnce() -> Result<crate::batch::GpuHandle>,
@@ -227,13 +235,16 @@ fn arc(sweep: &Option<RollSweep>, q: f64) -> (f64, f64) {
     sweep.map_or((0.0, 0.0), |s| s.arc(q))
 }
 
-/// Samples in chunks of this many: big enough to fill every core, small enough to pipeline.
+/// Samples in chunks of this many: big enough to fill every core, small enough to pipeline and to
+/// hear of progress every few hundredths of a second on a few cores (the reference's f64
+/// forward kinematics in chunks a quarter the size).
 const CHUNK: u64 = 1 << 18;
+const CHUNK_REFERENCE: u64 = 1 << 16;
 
 /// What takes a study's samples, on one backend.
 trait Mapper {
-    /// Adds samples `from..to`.
-    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()>;
+    /// Adds samples `from..to`; an error from `progress` stops there.
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64) -> Result<()>) -> Result<()>;
     /// The map so far.
     fn map(&mut self) -> Result<&CapabilityMap>;
     fn into_map(self) -> Result<CapabilityMap>;
@@ -245,23 +256,24 @@ struct OnCpu<'a, K> {
     plan: &'a Plan,
     map: CapabilityMap,
     keys: K,
+    chunk: u64,
 }
 
 impl<K: Fn(&Plan, u64, u64) -> Vec<Key> + Sync> Mapper for OnCpu<'_, K> {
-    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()> {
-        let (plan, keys, map) = (self.plan, &self.keys, &mut self.map);
-        let mut pending = Some(keys(plan, from, (from + CHUNK).min(to)));
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64) -> Result<()>) -> Result<()> {
+        let (plan, keys, map, chunk) = (self.plan, &self.keys, &mut self.map, self.chunk);
+        let mut pending = Some(keys(plan, from, (from + chunk).min(to)));
         let mut done = from;
         while done < to {
-            let end = (done + CHUNK).min(to);
+            let end = (done + chunk).min(to);
             let batch = pending.take().unwrap_or_default();
-            let next = (end < to).then(|| (end, (end + CHUNK).min(to)));
+            let next = (end < to).then(|| (end, (end + chunk).min(to)));
             ((), pending) = rayon::join(
                 || batch.iter().for_each(|&k| map.add(k)),
                 || next.map(|(a, b)| keys(plan, a, b)),
             );
             done = end;
-            progress(done);
+            progress(done)?;
         }
         Ok(())
     }
@@ -277,7 +289,7 @@ impl<K: Fn(&Plan, u64, u64) -> Vec<Key> + Sync> Mapper for OnCpu<'_, K> {
 
 #[cfg(feature = "gpu")]
 impl Mapper for (crate::gpu::capability::GpuMap<'_>, Option<CapabilityMap>) {
-    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()> {
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64) -> Result<()>) -> Result<()> {
         self.1 = None;
         self.0.advance(from, to, progress)
     }
@@ -306,8 +318,7 @@ struct Split<'a> {
 
 #[cfg(feature = "gpu")]
 impl Mapper for Split<'_> {
-    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64)) -> Result<()> {
-        use std::sync::atomic::{AtomicU64, Ordering};
+    fn advance(&mut self, from: u64, to: u64, progress: &mut dyn FnMut(u64) -> Result<()>) -> Result<()> {
         self.merged = None;
         let parts = self.maps.len() as u64;
         let jobs: Vec<_> = self
@@ -318,11 +329,12 @@ impl Mapper for Split<'_> {
                 // The (a + 1)-th of `parts` shards of the range.
                 let (lo, hi) = Shard { index: a as u32 + 1, count: parts as u32 }.range(to - from);
                 let (lo, hi) = (from + lo, from + hi);
-                move |done: &AtomicU64| {
+                move |tally: &crate::studies::Tally| {
                     let mut last = lo;
                     map.advance(lo, hi, &mut |at| {
-                        done.fetch_add(at - last, Ordering::Relaxed);
+                        let samples = at - last;
                         last = at;
+                        tally.add(samples)
                     })
                 }
             })
@@ -347,21 +359,23 @@ impl Mapper for Split<'_> {
     }
 }
 
-/// The CPU studies: [`OnCpu`] over `keys`.
+/// The CPU studies: [`OnCpu`] over `keys`, in chunks of `chunk` samples.
+#[allow(clippy::too_many_arguments)]
 fn sweep_samples(
     chain: &Chain,
     options: &Options,
     grid: Grid,
+    chunk: u64,
     backend: &str,
     adapter: String,
     keys: impl Fn(&Plan, u64, u64) -> Vec<Key> + Sync,
-    progress: impl FnMut(u64),
+    progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Capability> {
     options.check()?;
     let start = Instant::now();
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let map = CapabilityMap::new(grid, options.orientations.clone());
-    converge(options, OnCpu { plan: &plan, map, keys }, backend, adapter, start, progress)
+    converge(options, OnCpu { plan: &plan, map, keys, chunk }, backend, adapter, start, progress)
 }
 
 /// The study's rounds: D read at N/4, N/2 and N, then the samples doubled until its mean change
@@ -372,7 +386,7 @@ fn converge(
     backend: &str,
     adapter: String,
     start: Instant,
-    mut progress: impl FnMut(u64),
+    mut progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Capability> {
     let mut checkpoints: Vec<Checkpoint> = Vec::new();
     let mut before: Vec<u32> = Vec::new();
@@ -418,7 +432,7 @@ pub fn run_gpu(
     ctx: &crate::gpu::GpuContext,
     chain: &Chain,
     options: &Options,
-    progress: impl FnMut(u64),
+    progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Capability> {
     options.check()?;
     let start = Instant::now();
@@ -446,7 +460,7 @@ pub fn run_gpus(
     contexts: &[crate::gpu::GpuContext],
     chain: &Chain,
     options: &Options,
-    progress: impl FnMut(u64),
+    progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Capability> {
     options.check()?;
     if contexts.is_empty() {

@@ -65,28 +65,54 @@ impl ShardRange {
     }
 }
 
+/// What the threads of a split study share: the samples done, and whether to stop.
+#[cfg(feature = "gpu")]
+pub(crate) struct Tally {
+    done: std::sync::atomic::AtomicU64,
+    stop: std::sync::atomic::AtomicBool,
+}
+
+#[cfg(feature = "gpu")]
+impl Tally {
+    /// `samples` more done; [`Error::Interrupted`] once the study's caller has asked it to stop.
+    pub(crate) fn add(&self, samples: u64) -> Result<()> {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.done.fetch_add(samples, Relaxed);
+        if self.stop.load(Relaxed) { Err(Error::Interrupted) } else { Ok(()) }
+    }
+}
+
 /// Runs `jobs` (one per adapter of a split study) each on a thread of its own and gives back
-/// their results in order; each job adds the samples it has done to the counter it is given,
-/// and `progress` hears that counter, from `start`, on this thread until every job is done.
+/// their results in order; each job adds the samples it has done to the [`Tally`] it is given,
+/// and `progress` hears the tally, from `start`, on this thread until every job is done. An
+/// error from `progress` tells the jobs to stop (their next [`Tally::add`] fails), and is what
+/// this returns once they have.
 #[cfg(feature = "gpu")]
 pub(crate) fn on_threads<T: Send, J>(
     jobs: Vec<J>,
     start: u64,
-    progress: &mut dyn FnMut(u64),
+    progress: &mut dyn FnMut(u64) -> Result<()>,
 ) -> Result<Vec<T>>
 where
-    J: FnOnce(&std::sync::atomic::AtomicU64) -> Result<T> + Send,
+    J: FnOnce(&Tally) -> Result<T> + Send,
 {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    let done = AtomicU64::new(start);
+    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+    let tally = Tally { done: AtomicU64::new(start), stop: AtomicBool::new(false) };
     std::thread::scope(|scope| {
-        let handles: Vec<_> = jobs.into_iter().map(|job| scope.spawn(|| job(&done))).collect();
+        let handles: Vec<_> = jobs.into_iter().map(|job| scope.spawn(|| job(&tally))).collect();
+        let mut heard = Ok(());
         while !handles.iter().all(|h| h.is_finished()) {
-            progress(done.load(Ordering::Relaxed));
+            if heard.is_ok() {
+                heard = progress(tally.done.load(Ordering::Relaxed));
+                tally.stop.store(heard.is_err(), Ordering::Relaxed);
+            }
             std::thread::sleep(std::time::Duration::from_millis(50));
         }
-        progress(done.load(Ordering::Relaxed));
-        handles.into_iter().map(|h| h.join().expect("an adapter's thread panicked")).collect()
+        let results: Result<Vec<T>> =
+            handles.into_iter().map(|h| h.join().expect("an adapter's thread panicked")).collect();
+        heard?;
+        progress(tally.done.load(Ordering::Relaxed))?;
+        results
     })
 }
 

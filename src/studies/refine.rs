@@ -47,6 +47,12 @@ pub const PER_VOXEL: u64 = 8;
 /// empty neighbours no configuration reaches) share the rest of the round, one draw at least.
 pub const ACTIVE: u64 = 16;
 
+/// Samples per block of refinement work between two calls of its `progress` (forward
+/// kinematics, or the measures too), and frontier voxels per block of Newton steps: a few
+/// hundredths of a second of each on a few cores.
+pub const BLOCK: usize = 1 << 14;
+pub const BLOCK_VOXELS: usize = 1 << 10;
+
 /// Damped least-squares steps of the tip towards an empty neighbour's centre, per draw's start.
 const NEWTON_STEPS: usize = 2;
 
@@ -254,7 +260,9 @@ fn empty_neighbours(grid: &Grid, red: &Reduction, v: usize) -> Vec<[f64; 3]> {
 /// within `refine.max_samples` samples in all (the shard's share of the study's, for a shard).
 /// A shard's rounds draw their own perturbations (the round's seed mixes in `uniform.start`;
 /// the whole study, from 0, draws as ever). `progress` hears the sample index reached,
-/// `uniform.start` plus the run's samples so far.
+/// `uniform.start` plus the run's samples so far, after each block of work of
+/// [`BLOCK`] samples or [`BLOCK_VOXELS`] frontier voxels; an error from it stops the refinement,
+/// which returns it.
 pub fn refine(
     grid: &Grid,
     plan: &Plan,
@@ -262,8 +270,8 @@ pub fn refine(
     uniform: Range<u64>,
     refine: &Refine,
     evaluator: &Evaluator,
-    mut progress: impl FnMut(u64),
-) -> Refinement {
+    mut progress: impl FnMut(u64) -> Result<()>,
+) -> Result<Refinement> {
     let dof = plan.limits.len();
     let cell = grid.voxel.powi(3);
     let uniform_volume_m3 = red.occupied() as f64 * cell;
@@ -272,10 +280,9 @@ pub fn refine(
     // pass of forward kinematics alone over the uniform samples (they are pure functions of the
     // index).
     let mut reps: HashMap<usize, Vec<f64>> = HashMap::new();
-    let chunk = 1u64 << 16;
     let mut start = uniform.start;
     while start < uniform.end {
-        let end = (start + chunk).min(uniform.end);
+        let end = (start + BLOCK as u64).min(uniform.end);
         let mut q = vec![0.0; (end - start) as usize * dof];
         q.par_chunks_exact_mut(dof)
             .enumerate()
@@ -289,6 +296,7 @@ pub fn refine(
             }
         }
         start = end;
+        progress(uniform.end)?;
     }
 
     let mut total = uniform.end - uniform.start;
@@ -344,27 +352,28 @@ pub fn refine(
         // Per frontier voxel and empty neighbour, two starts: where its representative goes by
         // damped least-squares (Newton) steps of the tip towards that neighbour's centre, within
         // the limits, and by the first-order step of one voxel towards it.
-        let steps: Vec<Vec<(Vec<f64>, Vec<f64>)>> = frontier
-            .par_iter()
-            .map(|&v| {
-                let (_, centre) = grid.centre(v);
-                let base = &reps[&v];
-                let j = kinematics::jacobian(evaluator.chain(), base, Frame::WorldAligned);
-                empty_neighbours(grid, red, v)
-                    .iter()
-                    .map(|d| {
-                        let target =
-                            nalgebra::Vector3::from(centre) + nalgebra::Vector3::from(*d) * grid.voxel;
-                        let axis: Vec<f64> = base
-                            .iter()
-                            .zip(towards(&j, &(nalgebra::Vector3::from(*d) * grid.voxel)))
-                            .map(|(b, s)| b + s)
-                            .collect();
-                        (newton(evaluator.chain(), plan, base, &target), axis)
-                    })
-                    .collect()
-            })
-            .collect();
+        let steps_of = |&v: &usize| -> Vec<(Vec<f64>, Vec<f64>)> {
+            let (_, centre) = grid.centre(v);
+            let base = &reps[&v];
+            let j = kinematics::jacobian(evaluator.chain(), base, Frame::WorldAligned);
+            empty_neighbours(grid, red, v)
+                .iter()
+                .map(|d| {
+                    let target = nalgebra::Vector3::from(centre) + nalgebra::Vector3::from(*d) * grid.voxel;
+                    let axis: Vec<f64> = base
+                        .iter()
+                        .zip(towards(&j, &(nalgebra::Vector3::from(*d) * grid.voxel)))
+                        .map(|(b, s)| b + s)
+                        .collect();
+                    (newton(evaluator.chain(), plan, base, &target), axis)
+                })
+                .collect()
+        };
+        let mut steps: Vec<Vec<(Vec<f64>, Vec<f64>)>> = Vec::with_capacity(frontier.len());
+        for block in frontier.chunks(BLOCK_VOXELS) {
+            steps.par_extend(block.par_iter().map(steps_of));
+            progress(uniform.start + total)?;
+        }
         let mut q = vec![0.0; n * dof];
         let source = |k: usize| offsets.partition_point(|&o| o <= k) - 1;
         // Each voxel's draws (counted on from one round to the next) take in turn: the Newton
@@ -381,8 +390,13 @@ pub fn refine(
                 _ => perturb(plan, seed, k as u32, &reps[&frontier[i]], WIDE, row),
             }
         });
+        let mut evaluated = Vec::with_capacity(n);
+        for block in q.chunks(BLOCK * dof) {
+            evaluated.extend(evaluator.evaluate(block, dof));
+            progress(uniform.start + total + evaluated.len() as u64)?;
+        }
         active.clear();
-        for (k, (pose, m)) in evaluator.evaluate(&q, dof).iter().enumerate() {
+        for (k, (pose, m)) in evaluated.iter().enumerate() {
             let new = grid.cell(&[pose.p.x, pose.p.y, pose.p.z]).is_some_and(|v| !red.is_occupied(v));
             // The voxel's representative becomes its latest sample: the next round walks on
             // from there rather than from the same configuration again.
@@ -395,7 +409,7 @@ pub fn refine(
             }
         }
         total += n as u64;
-        progress(uniform.start + total);
+        progress(uniform.start + total)?;
         let occupied = red.occupied();
         rounds.push(Round {
             samples: total,
@@ -413,7 +427,7 @@ pub fn refine(
             break;
         }
     }
-    Refinement {
+    Ok(Refinement {
         uniform_volume_m3,
         rounds,
         converged,
@@ -422,7 +436,7 @@ pub fn refine(
         refinement_samples: total - (uniform.end - uniform.start),
         note: NOTE,
         shards: Vec::new(),
-    }
+    })
 }
 
 /// How many configurations a round draws for a frontier of `count` voxels with `left` samples

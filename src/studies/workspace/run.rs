@@ -23,12 +23,19 @@ pub fn histogram_max(chain: &Chain, plan: &Plan, samples: u64) -> f64 {
     if w > 0.0 { 1.25 * w } else { 1.0 }
 }
 
-/// The chunked loop of the CPU studies: `evaluate` gives the samples of indices `start..end`,
-/// which are reduced in order; the occupied volume is read at N/4, N/2 and N.
+/// Samples per chunk of the CPU studies, between two calls of their `progress`: a few hundredths
+/// of a second on a few cores (the reference's measures cost several times the fast path's).
+const CHUNK_REFERENCE: u64 = 1 << 14;
+const CHUNK_FAST: u64 = 1 << 16;
+
+/// The chunked loop of the CPU studies: `evaluate` gives the samples of indices `start..end`, in
+/// chunks of `chunk`, which are reduced in order; the occupied volume is read at N/4, N/2 and N.
+#[allow(clippy::too_many_arguments)]
 fn on_cpu(
     chain: &Chain,
     options: &Options,
-    mut progress: impl FnMut(u64),
+    chunk: u64,
+    mut progress: impl FnMut(u64) -> Result<()>,
     backend: &str,
     adapter: String,
     evaluate: impl Fn(&Plan, u64, u64) -> Vec<Sample> + Sync,
@@ -45,7 +52,7 @@ fn on_cpu(
     let mut done = options.range().0;
     for stop in options.checkpoints() {
         while done < stop {
-            let end = (done + 65_536).min(stop);
+            let end = (done + chunk).min(stop);
             chunks.push((done, end, end == stop));
             done = end;
         }
@@ -66,7 +73,7 @@ fn on_cpu(
             },
             || next.map(|(start, end)| evaluate(&plan, start, end)),
         );
-        progress(end);
+        progress(end)?;
         if checkpoint {
             red.occupied_at.push((end, red.occupied()));
         }
@@ -74,7 +81,8 @@ fn on_cpu(
     let (first, end) = options.range();
     let refinement = options
         .refinement()
-        .map(|r| refine::refine(&grid, &plan, &mut red, first..end, &r, &evaluator, &mut progress));
+        .map(|r| refine::refine(&grid, &plan, &mut red, first..end, &r, &evaluator, &mut progress))
+        .transpose()?;
     Ok(Workspace {
         refinement,
         grid,
@@ -111,9 +119,9 @@ fn on_cpu(
 ///     shard: None,
 /// };
 /// let no_gpu = || Err(screwbatch::Error::NoAdapter { detail: " here".into() });
-/// let (ws, note) = workspace::run(&chain, &options, Some(BackendName::Cpu), Some(Precision::F64), no_gpu, |_| {})?;
+/// let (ws, note) = workspace::run(&chain, &options, Some(BackendName::Cpu), Some(Precision::F64), no_gpu, |_| Ok(()))?;
 /// assert_eq!((ws.backend.as_str(), note), ("cpu-ref", None)); // f64 on the CPU: the reference
-/// let (ws, note) = workspace::run(&chain, &options, None, None, no_gpu, |_| {})?;
+/// let (ws, note) = workspace::run(&chain, &options, None, None, no_gpu, |_| Ok(()))?;
 /// assert_eq!(ws.backend, "cpu");
 /// assert!(note.unwrap().contains("no GPU adapter found here"));
 /// # Ok::<(), screwbatch::Error>(())
@@ -124,7 +132,7 @@ pub fn run<C>(
     name: Option<BackendName>,
     precision: Option<Precision>,
     context: C,
-    progress: impl FnMut(u64),
+    progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<(Workspace, Option<String>)>
 where
     C: FnOnce() -> Result<GpuHandle>,
@@ -140,12 +148,18 @@ where
     Ok((ws, note))
 }
 
-/// The study on the CPU, by the f64 reference on every core. `progress` hears the samples done.
-pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
+/// The study on the CPU, by the f64 reference on every core. `progress` hears the samples done,
+/// at least every tenth of a second or so; an error from it stops the study, which returns it.
+pub fn run_cpu(
+    chain: &Chain,
+    options: &Options,
+    progress: impl FnMut(u64) -> Result<()>,
+) -> Result<Workspace> {
     let adapter = format!("cpu (f64 reference, {} threads)", rayon::current_num_threads());
     on_cpu(
         chain,
         options,
+        CHUNK_REFERENCE,
         progress,
         "cpu-ref",
         adapter,
@@ -156,7 +170,11 @@ pub fn run_cpu(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> R
 
 /// The study on the fast CPU path: the same samples; FK, the world-aligned Jacobian and the
 /// measures (by one-sided Jacobi) fused in f32 SIMD across configurations, on every core.
-pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> Result<Workspace> {
+pub fn run_fast(
+    chain: &Chain,
+    options: &Options,
+    progress: impl FnMut(u64) -> Result<()>,
+) -> Result<Workspace> {
     let fc = crate::fast::FastChain::checked(chain)?;
     let dof = chain.dof();
     let adapter = crate::fast::describe();
@@ -175,6 +193,7 @@ pub fn run_fast(chain: &Chain, options: &Options, progress: impl FnMut(u64)) -> 
     on_cpu(
         chain,
         options,
+        CHUNK_FAST,
         progress,
         "cpu",
         adapter,
@@ -189,7 +208,7 @@ pub fn run_gpu(
     ctx: &crate::gpu::GpuContext,
     chain: &Chain,
     options: &Options,
-    progress: impl FnMut(u64),
+    progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Workspace> {
     check(options, chain.dof())?;
     let start = Instant::now();
@@ -208,7 +227,7 @@ pub fn run_gpu(
     let mut reduced = crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, &mut progress)?;
     reduced.reduction.occupied_at.truncate(options.checkpoints().len());
     let adapter = ctx.adapter().name.clone();
-    Ok(refined_on_cpu(chain, options, grid, plan, reduced, adapter, start, progress))
+    refined_on_cpu(chain, options, grid, plan, reduced, adapter, start, progress)
 }
 
 /// What the fused kernel takes for the samples `range` of a study, the occupancy read at
@@ -247,14 +266,17 @@ fn refined_on_cpu(
     mut reduced: crate::gpu::workspace::Reduced,
     adapter: String,
     start: Instant,
-    mut progress: impl FnMut(u64),
-) -> Workspace {
-    let refinement = options.refinement().map(|r| {
-        let evaluator = Evaluator::Fast(chain, crate::fast::FastChain::new(chain));
-        let (first, end) = options.range();
-        refine::refine(&grid, &plan, &mut reduced.reduction, first..end, &r, &evaluator, &mut progress)
-    });
-    Workspace {
+    mut progress: impl FnMut(u64) -> Result<()>,
+) -> Result<Workspace> {
+    let refinement = options
+        .refinement()
+        .map(|r| {
+            let evaluator = Evaluator::Fast(chain, crate::fast::FastChain::new(chain));
+            let (first, end) = options.range();
+            refine::refine(&grid, &plan, &mut reduced.reduction, first..end, &r, &evaluator, &mut progress)
+        })
+        .transpose()?;
+    Ok(Workspace {
         refinement,
         grid,
         reduction: reduced.reduction,
@@ -263,7 +285,7 @@ fn refined_on_cpu(
         adapter,
         wall_s: start.elapsed().as_secs_f64(),
         kernel_s: reduced.kernel_s,
-    }
+    })
 }
 
 /// The study on the GPU, split over several adapters at once (`--adapters all`): each range
@@ -277,9 +299,8 @@ pub fn run_gpus(
     contexts: &[crate::gpu::GpuContext],
     chain: &Chain,
     options: &Options,
-    mut progress: impl FnMut(u64),
+    mut progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Workspace> {
-    use std::sync::atomic::{AtomicU64, Ordering};
     check(options, chain.dof())?;
     if contexts.is_empty() {
         return Err(crate::error::Error::NoAdapter { detail: " to split the study over".into() });
@@ -300,7 +321,7 @@ pub fn run_gpus(
         .iter()
         .enumerate()
         .map(|(a, ctx)| {
-            move |done: &AtomicU64| -> Result<Vec<crate::gpu::workspace::Reduced>> {
+            move |tally: &crate::studies::Tally| -> Result<Vec<crate::gpu::workspace::Reduced>> {
                 let gpu_chain = crate::gpu::GpuChain::new(ctx, chain, crate::gpu::Precision::F32)?;
                 let mut lo = first;
                 let mut out = Vec::new();
@@ -316,8 +337,9 @@ pub fn run_gpus(
                     let request = gpu_request(options, grid_ref, plan_ref, hist_max, from..to, [to; 3]);
                     let mut last = from;
                     out.push(crate::gpu::workspace::reduce(ctx, &gpu_chain, &request, |at| {
-                        done.fetch_add(at - last, Ordering::Relaxed);
+                        let samples = at - last;
                         last = at;
+                        tally.add(samples)
                     })?);
                 }
                 Ok(out)
@@ -346,7 +368,7 @@ pub fn run_gpus(
     }
     let names: Vec<String> =
         contexts.iter().map(|c| format!("{} ({})", c.adapter().name, c.adapter().backend)).collect();
-    Ok(refined_on_cpu(chain, options, grid, plan, merged, names.join(" + "), start, progress))
+    refined_on_cpu(chain, options, grid, plan, merged, names.join(" + "), start, progress)
 }
 
 /// One saved sample: q, then [`SAMPLE_TAIL`](super::SAMPLE_TAIL); the quaternion `(w, x, y, z)` with `w ≥ 0`.
