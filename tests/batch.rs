@@ -758,6 +758,48 @@ fn free_bodies_on_every_backend() {
     }
 }
 
+/// `ik_with_progress` solves in blocks, each target with the seeds of its index in the batch:
+/// its solutions are `ik`'s to the bit on every backend (polished or not), its progress hears
+/// the targets solved after each block, from the first block's up to all of them, and an error
+/// from it stops the solve there, which returns it.
+#[test]
+fn ik_in_blocks_is_ik_on_every_backend() {
+    use screwbatch::batch::IK_FIRST_BLOCK;
+    let mut rng = Rng::fresh("batch_ik_blocks");
+    let chain = Chain::builtin("ur5e").unwrap();
+    let reference = Robot::new(&chain, &Backend::Reference).unwrap();
+    let n = 3 * IK_FIRST_BLOCK + 37;
+    let targets = reference.fk(&configurations(&mut rng, &chain, n)).unwrap();
+    for backend in backends() {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        let who = robot.describe();
+        for polish in [false, true] {
+            let request = IkRequest { seeds: 5, seed: 3, options: None, polish };
+            let whole = robot.ik(&targets, &request).unwrap();
+            let mut heard = Vec::new();
+            let blocks = robot
+                .ik_with_progress(&targets, &request, |done| {
+                    heard.push(done);
+                    Ok(())
+                })
+                .unwrap();
+            assert_eq!(blocks.q, whole.q, "{who}, polish {polish}");
+            assert_eq!(blocks.converged, whole.converged, "{who}");
+            assert_eq!(blocks.iterations, whole.iterations, "{who}");
+            assert_eq!(blocks.position_error, whole.position_error, "{who}");
+            assert_eq!(heard[0], IK_FIRST_BLOCK as u64, "{who}");
+            assert!(heard.windows(2).all(|p| p[0] < p[1]) && heard.last() == Some(&(n as u64)), "{heard:?}");
+        }
+        let mut calls = 0;
+        let request = IkRequest { seeds: 5, ..Default::default() };
+        let stopped = robot.ik_with_progress(&targets, &request, |_| {
+            calls += 1;
+            Err(Error::Interrupted)
+        });
+        assert!(matches!(stopped, Err(Error::Interrupted)) && calls == 1, "{who}");
+    }
+}
+
 /// Numbers finite in f64 but beyond f32 are refused by name where the kernels compute in f32
 /// (the fast path and the GPU in f32), and computed where they compute in f64: a robot's frame
 /// (when its kernels are built), an inertia (by the dynamics alone), gravity, the velocities and

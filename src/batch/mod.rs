@@ -355,10 +355,12 @@ pub trait Kernels: Send + Sync {
     }
     /// Per target, the first of `seeds` seeded damped-least-squares solves that converges, or
     /// else the best ([`crate::kinematics::ik::first_converged`]); the seeds are
-    /// [`crate::kinematics::ik::seeds`]`(chain, seed, target, seeds)` on every backend.
+    /// [`crate::kinematics::ik::seeds`]`(chain, seed, first + target, seeds)` on every backend,
+    /// `first` the batch index of `targets[0]` where they are a block of a larger batch.
     fn ik(
         &self,
         targets: &[crate::lie::Pose],
+        first: usize,
         seeds: usize,
         seed: u64,
         options: &IkOptions,
@@ -549,6 +551,22 @@ impl Default for IkRequest {
     fn default() -> Self {
         Self { seeds: 32, seed: 0, options: None, polish: false }
     }
+}
+
+/// The targets of [`Robot::ik_with_progress`]'s first block; each next block is sized by the
+/// time the last one took, to about [`BLOCK_TIME`] (at most eight times the last, in whole
+/// multiples of this).
+pub const IK_FIRST_BLOCK: usize = 64;
+
+/// The wall time a block of a long batch call is sized for: the caller hears of progress (and
+/// may stop the call) between blocks.
+pub const BLOCK_TIME: std::time::Duration = std::time::Duration::from_millis(100);
+
+/// The next block's size after one of `rows` that took `elapsed` (the last `size`).
+fn paced(size: usize, rows: usize, elapsed: std::time::Duration) -> usize {
+    let wanted = rows as f64 * BLOCK_TIME.as_secs_f64() / elapsed.as_secs_f64().max(1e-6);
+    let wanted = wanted.min(8.0 * size as f64) as usize;
+    (wanted / IK_FIRST_BLOCK * IK_FIRST_BLOCK).max(IK_FIRST_BLOCK)
 }
 
 /// A chain on a backend: the batched kernels, with their inputs checked.
@@ -769,9 +787,51 @@ impl Robot {
     #[doc(alias = "IKinSpace")]
     pub fn ik<T: Real>(&self, targets: &Poses<T>, request: &IkRequest) -> Result<IkSolutions<T>> {
         let (targets, options) = self.ik_inputs(targets, request)?;
-        let found = self.kernels.ik(&targets, request.seeds, request.seed, &options)?;
+        let found = self.kernels.ik(&targets, 0, request.seeds, request.seed, &options)?;
         let polish = request.polish && self.precision() != Precision::F64;
         self.ik_polished(found, &targets, 1, |_| polish)
+    }
+
+    /// [`Self::ik`] in blocks of targets of about a tenth of a second each, `progress` hearing
+    /// the targets solved after each block: an error from it stops the solve there, and is what
+    /// this returns (the Python package stops on Ctrl-C so). Each target takes the seeds of its
+    /// index in the batch, whatever block it is in, so the solutions are [`Self::ik`]'s.
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, IkRequest, Joints, Robot};
+    /// let robot = Robot::new(&screwbatch::Chain::builtin("ur5e")?, &Backend::Fast)?;
+    /// let goals = Joints::new([0.3, -1.2, 1.4, -0.6, 1.1, 0.2].repeat(300), 6)?;
+    /// let targets = robot.fk(&goals)?;
+    /// let request = IkRequest { seeds: 4, ..Default::default() };
+    /// let mut heard = Vec::new();
+    /// let found = robot.ik_with_progress(&targets, &request, |done| Ok(heard.push(done)))?;
+    /// assert_eq!(found.q, robot.ik(&targets, &request)?.q);
+    /// assert_eq!((heard[0], heard.last()), (IK_FIRST_BLOCK as u64, Some(&300)));
+    /// let stopped = robot.ik_with_progress(&targets, &request, |_| Err(screwbatch::Error::Interrupted));
+    /// assert!(matches!(stopped, Err(screwbatch::Error::Interrupted)));
+    /// # use screwbatch::batch::IK_FIRST_BLOCK;
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn ik_with_progress<T: Real>(
+        &self,
+        targets: &Poses<T>,
+        request: &IkRequest,
+        mut progress: impl FnMut(u64) -> Result<()>,
+    ) -> Result<IkSolutions<T>> {
+        let (targets, options) = self.ik_inputs(targets, request)?;
+        let polish = request.polish && self.precision() != Precision::F64;
+        let mut solutions = Vec::with_capacity(targets.len());
+        let mut size = IK_FIRST_BLOCK;
+        while solutions.len() < targets.len() {
+            let first = solutions.len();
+            let block = &targets[first..(first + size).min(targets.len())];
+            let started = std::time::Instant::now();
+            let found = self.kernels.ik(block, first, request.seeds, request.seed, &options)?;
+            solutions.extend(self.polished(found, block, 1, |_| polish));
+            size = paced(size, block.len(), started.elapsed());
+            progress(solutions.len() as u64)?;
+        }
+        Ok(IkSolutions::from_solutions(&solutions, self.chain.dof()))
     }
 
     /// Every seed's solution of each target, none stopped early: `targets × seeds` rows, target
@@ -846,9 +906,21 @@ impl Robot {
         per_target: usize,
         polish: impl Fn(&IkSolution) -> bool + Sync,
     ) -> Result<IkSolutions<T>> {
+        let solutions = self.polished(found, targets, per_target, polish);
+        Ok(IkSolutions::from_solutions(&solutions, self.chain.dof()))
+    }
+
+    /// [`Self::ik_polished`]'s solutions, not yet gathered into a batch.
+    fn polished(
+        &self,
+        found: Vec<IkSolution>,
+        targets: &[crate::lie::Pose],
+        per_target: usize,
+        polish: impl Fn(&IkSolution) -> bool + Sync,
+    ) -> Vec<IkSolution> {
         use crate::kinematics::ik::{better, solve};
         use rayon::prelude::*;
-        let solutions: Vec<IkSolution> = found
+        found
             .into_par_iter()
             .enumerate()
             .map(|(i, s)| {
@@ -858,8 +930,7 @@ impl Robot {
                 let again = solve(&self.chain, &targets[i / per_target], &s.q, &IkOptions::f64());
                 better(&s, &again).clone()
             })
-            .collect();
-        Ok(IkSolutions::from_solutions(&solutions, self.chain.dof()))
+            .collect()
     }
 
     /// `q` has the chain's `dof` values per row, all finite, and (for the f32 kernels) within

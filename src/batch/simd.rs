@@ -162,8 +162,15 @@ impl Kernels for Fast {
         Ok(())
     }
 
-    fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {
-        fast::ik::solve_batch(&self.chain, targets, seeds, seed, options)
+    fn ik(
+        &self,
+        targets: &[Pose],
+        first: usize,
+        seeds: usize,
+        seed: u64,
+        options: &IkOptions,
+    ) -> Result<Vec<IkSolution>> {
+        fast::ik::solve_batch_from(&self.chain, targets, first, seeds, seed, options)
     }
 
     fn ik_every_seed(

@@ -176,8 +176,16 @@ impl Kernels for Gpu {
         self.jacobian_into_in(q, frame, poses, jacobians)
     }
 
-    fn ik(&self, targets: &[Pose], seeds: usize, seed: u64, options: &IkOptions) -> Result<Vec<IkSolution>> {
-        gpu::ik::solve_batch(&self.context, &self.chain, targets, seeds, seed, &gpu_ik_options(options)?)
+    fn ik(
+        &self,
+        targets: &[Pose],
+        first: usize,
+        seeds: usize,
+        seed: u64,
+        options: &IkOptions,
+    ) -> Result<Vec<IkSolution>> {
+        let options = gpu_ik_options(options)?;
+        gpu::ik::solve_batch_from(&self.context, &self.chain, targets, first, seeds, seed, &options)
     }
 
     fn ik_every_seed(

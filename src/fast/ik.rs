@@ -26,26 +26,28 @@ pub fn solve_all(
     seed: u64,
     options: &IkOptions,
 ) -> Result<Vec<IkSolution>> {
-    solve_pairs(chain, targets, count, seed, options, false)
+    solve_pairs(chain, targets, 0, count, seed, options, false)
 }
 
-/// The pairs of [`solve_all`]; with `first_converged`, a target's seeds stop once one of them
-/// has converged (the others keep the error they had then).
+/// The pairs of [`solve_all`], of targets from the batch's `first` on; with `first_converged`,
+/// a target's seeds stop once one of them has converged (the others keep the error they had
+/// then).
 fn solve_pairs(
     chain: &Chain,
     targets: &[Pose],
+    first: usize,
     count: usize,
     seed: u64,
     options: &IkOptions,
     first_converged: bool,
 ) -> Result<Vec<IkSolution>> {
-    let (fast, limits) = prepare(chain, targets, count)?;
+    let (fast, limits) = prepare(chain, targets, first, count)?;
     chain.sampling_limits()?;
     let pairs: Vec<Pair> = targets
         .par_iter()
         .enumerate()
         .flat_map_iter(|(t, target)| {
-            let seeds = ik::seeds(chain, seed, t, count).expect("the limits were checked");
+            let seeds = ik::seeds(chain, seed, first + t, count).expect("the limits were checked");
             seeds.into_iter().map(move |s| (t, target, s))
         })
         .collect();
@@ -67,18 +69,32 @@ pub fn solve_batch(
     seed: u64,
     options: &IkOptions,
 ) -> Result<Vec<IkSolution>> {
+    solve_batch_from(chain, targets, 0, count, seed, options)
+}
+
+/// [`solve_batch`] of targets that are a block of a larger batch, from its target `first` on:
+/// each target takes the seeds of its index in the batch, as
+/// [`crate::kinematics::ik::solve_batch_from`].
+pub fn solve_batch_from(
+    chain: &Chain,
+    targets: &[Pose],
+    first: usize,
+    count: usize,
+    seed: u64,
+    options: &IkOptions,
+) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
     if count <= LANES {
-        let all = solve_pairs(chain, targets, count, seed, options, true)?;
+        let all = solve_pairs(chain, targets, first, count, seed, options, true)?;
         return Ok(all.par_chunks(count).map(|runs| ik::first_converged(runs).clone()).collect());
     }
-    let (fast, limits) = prepare(chain, targets, count)?;
+    let (fast, limits) = prepare(chain, targets, first, count)?;
     chain.sampling_limits()?;
     Ok(targets
         .par_iter()
         .enumerate()
         .map(|(t, target)| {
-            let seeds = ik::seeds(chain, seed, t, count).expect("the limits were checked");
+            let seeds = ik::seeds(chain, seed, first + t, count).expect("the limits were checked");
             let mut runs = Vec::with_capacity(count);
             for chunk in seeds.chunks(LANES) {
                 let block: Vec<Pair> = chunk.iter().map(|s| (t, target, s.clone())).collect();
@@ -93,10 +109,10 @@ pub fn solve_batch(
 }
 
 /// The chain's f32 constants and limits; refuses a target that is not finite, and more (target,
-/// seed) pairs than [`ik::MAX_SEED_PAIRS`].
-fn prepare(chain: &Chain, targets: &[Pose], count: usize) -> Result<(FastChain, Limits)> {
+/// seed) pairs than [`ik::MAX_SEED_PAIRS`] (counting the `first` targets before these).
+fn prepare(chain: &Chain, targets: &[Pose], first: usize, count: usize) -> Result<(FastChain, Limits)> {
     ik::check_targets(targets)?;
-    ik::check_seed_pairs(targets.len() as u64, count)?;
+    ik::check_seed_pairs((first + targets.len()) as u64, count)?;
     let exact = chain.bounds();
     let limits = Limits {
         lower: exact.iter().map(|l| l.0 as f32).collect(),

@@ -399,9 +399,19 @@ impl GpuContext {
     /// wrote them, in order, straight from the read-back mapping: a caller that lays them out
     /// its own way (the batched API's poses and Jacobians) converts them once, into its own
     /// memory, with no intermediate copy.
-    pub(crate) fn run_with<T: Real>(
+    pub(crate) fn run_with<T: Real>(&self, launch: &Launch<T>, sink: impl FnMut(DeviceRows)) -> Result<()> {
+        self.run_with_from(launch, 0, sink)
+    }
+
+    /// [`Self::run_with`] of a launch that is a block of a larger batch, whose items start at the
+    /// batch's item `base`: the kernel's `Params::first` counts from there (IK draws its seeds
+    /// from the item's index in the batch), the rows the sink gets from the block's first. A
+    /// kernel that groups items or reads a row for several (IK) takes a `base` that is a multiple
+    /// of both.
+    pub(crate) fn run_with_from<T: Real>(
         &self,
         launch: &Launch<T>,
+        base: usize,
         mut sink: impl FnMut(DeviceRows),
     ) -> Result<()> {
         let n = launch.items();
@@ -433,7 +443,7 @@ impl GpuContext {
             for (c, start) in (0..n).step_by(chunk).enumerate() {
                 let items = chunk.min(n - start);
                 let slot = c % slots.len();
-                let next = self.submit(launch, &pipeline, &slots[slot], slot, start, items)?;
+                let next = self.submit(launch, &pipeline, &slots[slot], slot, (base, start), items)?;
                 if let Some(prev) = pending.replace(next) {
                     self.read(&slots[prev.slot], prev, launch, &mut sink)?;
                 }
@@ -458,10 +468,10 @@ impl GpuContext {
         pipeline: &wgpu::ComputePipeline,
         slot: &Slot,
         index: usize,
-        first: usize,
+        (base, first): (usize, usize),
         items: usize,
     ) -> Result<InFlight> {
-        let params = launch.params(first, items);
+        let params = launch.params(base + first, items);
         self.queue.write_buffer(&slot.params, 0, bytemuck::bytes_of(&params));
         launch.write_input(&self.queue, &slot.input, first, items);
         let out_len = items * launch.device_out_stride();

@@ -213,7 +213,23 @@ pub fn solve_batch(
     seed: u64,
     options: &GpuIkOptions,
 ) -> Result<Vec<IkSolution>> {
+    solve_batch_from(ctx, chain, targets, 0, count, seed, options)
+}
+
+/// [`solve_batch`] of targets that are a block of a larger batch, from its target `first` on:
+/// each target takes the seeds of its index in the batch, as
+/// [`crate::kinematics::ik::solve_batch_from`].
+pub fn solve_batch_from(
+    ctx: &GpuContext,
+    chain: &GpuChain,
+    targets: &[Pose],
+    first: usize,
+    count: usize,
+    seed: u64,
+    options: &GpuIkOptions,
+) -> Result<Vec<IkSolution>> {
     let count = count.max(1);
+    check_seed_pairs((first + targets.len()) as u64, count)?;
     let (input, constants) = prepare(ctx, chain, targets, count, options)?;
     let (n, clamp) = (chain.chain().dof(), Clamp::of(chain.chain()));
     let run = count * (n + 4);
@@ -226,7 +242,7 @@ pub fn solve_batch(
     // Chunks hold whole targets (`Launch::group`); what a chunk leaves of a target waits for
     // the next one all the same.
     let (mut best, mut rows) = (Vec::with_capacity(targets.len()), Vec::new());
-    ctx.run_with(&launch(chain, &constants, &input, count, seed, options, true), |r| {
+    ctx.run_with_from(&launch(chain, &constants, &input, count, seed, options, true), first * count, |r| {
         match r.values {
             DeviceValues::F32(v) => read_rows(v, r.stride, n + 4, &mut rows),
             DeviceValues::F64(v) => read_rows(v, r.stride, n + 4, &mut rows),

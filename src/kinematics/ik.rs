@@ -242,7 +242,7 @@ pub use crate::sampling::seed_word;
 pub const MAX_SEED_PAIRS: u64 = 1 << 32;
 
 /// Refuses `targets × seeds` past [`MAX_SEED_PAIRS`], where the seeds would repeat.
-pub(crate) fn check_seed_pairs(targets: u64, seeds: usize) -> Result<()> {
+pub fn check_seed_pairs(targets: u64, seeds: usize) -> Result<()> {
     if targets.saturating_mul(seeds as u64) > MAX_SEED_PAIRS {
         return Err(Error::parameter(
             "seeds",
@@ -344,14 +344,42 @@ pub fn solve_batch(
     seed: u64,
     options: &IkOptions,
 ) -> Result<Vec<IkSolution>> {
+    solve_batch_from(chain, targets, 0, count, seed, options)
+}
+
+/// [`solve_batch`] of targets that are a block of a larger batch, from its target `first` on:
+/// each target takes the seeds of its index in the batch, so that a batch solved block by block
+/// is the batch solved at once.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::kinematics::fk_space;
+/// use screwbatch::kinematics::ik::{IkOptions, solve_batch, solve_batch_from};
+/// let ur5e = Chain::builtin("ur5e")?;
+/// let goals = [[0.3, -1.2, 1.4, -0.6, 1.1, 0.2], [-0.5, -0.8, 1.1, 0.4, -0.9, 0.7]];
+/// let targets: Vec<_> = goals.iter().map(|q| fk_space(&ur5e, q)).collect();
+/// let whole = solve_batch(&ur5e, &targets, 2, 5, &IkOptions::f64())?;
+/// let second = solve_batch_from(&ur5e, &targets[1..], 1, 2, 5, &IkOptions::f64())?;
+/// assert_eq!(second[0], whole[1]);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn solve_batch_from(
+    chain: &Chain,
+    targets: &[Pose],
+    first: usize,
+    count: usize,
+    seed: u64,
+    options: &IkOptions,
+) -> Result<Vec<IkSolution>> {
     use rayon::prelude::*;
     chain.sampling_limits()?;
+    check_seed_pairs((first + targets.len()) as u64, count.max(1))?;
     Ok(targets
         .par_iter()
         .enumerate()
         .map(|(t, target)| {
             let mut runs = Vec::new();
-            for s in seeds(chain, seed, t, count.max(1)).expect("the limits were checked") {
+            for s in seeds(chain, seed, first + t, count.max(1)).expect("the limits were checked") {
                 runs.push(solve(chain, target, &s, options));
                 if runs.last().is_some_and(|r| r.converged) {
                     break;
