@@ -955,3 +955,25 @@ fn progress_is_heard_as_the_study_goes_and_an_error_from_it_stops_the_study() {
         assert_eq!(calls, 2, "{name}: heard after it said stop");
     }
 }
+
+/// The options out of their range are refused by name, before any sample: a near-singular
+/// threshold that is not a finite number ≥ 0, a histogram of no bins, a shard of no range.
+#[test]
+fn options_out_of_their_range_are_named() {
+    use screwbatch::studies::Shard;
+    let chain = screwbatch::model::load("ur5e", None).unwrap();
+    let o = Options { voxel: 0.2, refine: None, ..Options::new(1_000) };
+    let refused = |o: Options| {
+        workspace::run_fast(&chain, &o, |_| panic!("a sample was taken")).unwrap_err().to_string()
+    };
+    for (sigma, shown) in [(f64::NAN, "NaN"), (-1.0, "-1"), (f64::INFINITY, "inf")] {
+        let e = refused(Options { sigma_threshold: sigma, ..o.clone() });
+        assert!(e.starts_with(&format!("sigma_threshold = {shown}: ")), "{e}");
+    }
+    assert!(refused(Options { hist_bins: 0, ..o.clone() }).starts_with("hist_bins = 0: "));
+    for (index, count) in [(0, 2), (3, 2), (1, 0)] {
+        let e = refused(Options { shard: Some(Shard { index, count }), ..o.clone() });
+        assert!(e.starts_with(&format!("shard = {index}/{count}: ")), "{e}");
+    }
+    assert!(workspace::run_fast(&chain, &Options { sigma_threshold: 0.0, ..o }, |_| Ok(())).is_ok());
+}

@@ -134,6 +134,25 @@ pub(super) fn check(options: &Options, dof: usize) -> Result<()> {
     if options.samples > MAX_SAMPLES {
         return Err(Error::parameter("samples", options.samples, format!("at most {MAX_SAMPLES} per study")));
     }
+    if !(options.sigma_threshold.is_finite() && options.sigma_threshold >= 0.0) {
+        return Err(Error::parameter(
+            "sigma_threshold",
+            options.sigma_threshold,
+            "the smallest singular value of the Jacobian below which a sample is near-singular: a finite number ≥ 0, such as 0.01",
+        ));
+    }
+    if options.hist_bins == 0 {
+        return Err(Error::parameter("hist_bins", 0, "the manipulability histogram needs at least one bin"));
+    }
+    if let Some(s) = options.shard
+        && (s.index == 0 || s.index > s.count)
+    {
+        return Err(Error::parameter(
+            "shard",
+            format!("{}/{}", s.index, s.count),
+            "K/N: the K-th (1 to N) of N equal ranges of the samples",
+        ));
+    }
     if let Some(r) = &options.refine {
         if !(r.tolerance > 0.0 && r.tolerance < 1.0) {
             return Err(Error::parameter(
