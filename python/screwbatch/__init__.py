@@ -21,11 +21,18 @@ Every computing method takes ``backend="cpu-ref" | "cpu" | "gpu"`` (or a ``Gpu``
 ``precision="f32" | "f64" | None``, as the command line does: by default the input's dtype,
 f64 on ``"cpu"`` being the reference on every core and f32 the SIMD path. Results come back in
 the input's dtype.
+
+Arrays may be float32 or float64 of either byte order, in any memory order (or integers, taken
+as float64). A bad argument is a ``ValueError`` that names it; Ctrl-C stops a long call (a study,
+inverse kinematics, a large batch) within a fraction of a second with ``KeyboardInterrupt``.
 """
 
 from __future__ import annotations
 
 import json
+import math
+import numbers
+import operator
 
 import numpy as np
 
@@ -41,11 +48,15 @@ def _prepare(x, name, item_ndim, keep_float32=False, dtype=None):
     """``x`` as a C-contiguous float64 array (float32 kept as float32 with ``keep_float32``, or
     of ``dtype`` where given) with a leading batch axis (added for a single item), whether it
     was float32, and whether it was a single item. A C-contiguous array of the dtype it is
-    computed in passes through without a copy; anything else is converted once."""
-    a = np.asarray(x)
-    if a.dtype == np.float32:
+    computed in, in the machine's byte order, passes through without a copy; anything else (the
+    other byte order, another memory order, integers) is converted once."""
+    try:
+        a = np.asarray(x)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{name}: not an array of numbers ({e})") from None
+    if a.dtype.kind == "f" and a.dtype.itemsize == 4:
         f32 = True
-    elif a.dtype == np.float64 or a.dtype.kind in "iub":
+    elif (a.dtype.kind == "f" and a.dtype.itemsize == 8) or a.dtype.kind in "iub":
         f32 = False
     else:
         raise ValueError(f"{name}: dtype {a.dtype}, expected float32 or float64")
@@ -55,6 +66,84 @@ def _prepare(x, name, item_ndim, keep_float32=False, dtype=None):
     if dtype is None:
         dtype = np.float32 if (f32 and keep_float32) else np.float64
     return np.ascontiguousarray(a, dtype=dtype), f32, single
+
+
+# The largest count the extension takes (a u64), and a shard's parts (u32).
+_U64 = 2**64 - 1
+_U32 = 2**32 - 1
+
+
+def _shown(value):
+    """``value`` as an error message shows it: NumPy's scalars as the Python numbers they hold
+    (``2.5``, not ``np.float64(2.5)``)."""
+    return repr(value.item() if isinstance(value, np.generic) else value)
+
+
+def _count(value, name, maximum=_U64):
+    """``value`` as an int, for an argument that counts (samples, seeds) or indexes (a seed, a
+    shard): a whole number from 0 to ``maximum``, such as ``8``, ``np.int64(8)`` or ``1e6``; else
+    a ``ValueError`` that names the argument (a fraction, a bool, NaN, a negative number, text).
+    Whether the count is in its argument's range is the library's to say, by the same name.
+
+    >>> _count(1e6, "samples"), _count(np.uint8(3), "seeds")
+    (1000000, 3)
+    >>> _count(2.5, "seeds")
+    Traceback (most recent call last):
+    ...
+    ValueError: seeds=2.5: give a whole number from 0 to 18446744073709551615
+    """
+    n = None
+    if not isinstance(value, (bool, np.bool_)):
+        try:
+            n = operator.index(value)
+        except TypeError:
+            if isinstance(value, numbers.Real) and math.isfinite(value) and float(value).is_integer():
+                n = int(value)
+    if n is None or not 0 <= n <= maximum:
+        raise ValueError(f"{name}={_shown(value)}: give a whole number from 0 to {maximum}")
+    return n
+
+
+def _real(value, name):
+    """``value`` as a float, for an argument that is a quantity (voxel, tolerance,
+    sigma_threshold): a finite real number; else a ``ValueError`` that names the argument
+    (NaN, infinity, a bool, text). Whether it is in its argument's range (above 0, below 1) is
+    the library's to say, by the same name.
+
+    >>> _real(np.float32(0.5), "voxel")
+    0.5
+    >>> _real(float("nan"), "sigma_threshold")
+    Traceback (most recent call last):
+    ...
+    ValueError: sigma_threshold=nan: give a finite number
+    """
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and math.isfinite(value):
+        return float(value)
+    raise ValueError(f"{name}={_shown(value)}: give a finite number")
+
+
+def _flag(value, name):
+    """``value`` as a bool: ``True`` or ``False`` (NumPy's too, and 1 or 0); else a
+    ``ValueError`` that names the argument (``"no"`` is true to ``bool``, and not taken here)."""
+    if isinstance(value, (bool, np.bool_)) or (isinstance(value, numbers.Integral) and value in (0, 1)):
+        return bool(value)
+    raise ValueError(f"{name}={_shown(value)}: give True or False")
+
+
+def _text(value, name, optional=False):
+    """``value``, for an argument that is a name (a robot, a sampler, a precision): a str (or
+    None where ``optional``); else a ``ValueError`` that names the argument. Which names are
+    known is the library's to say."""
+    if isinstance(value, str) or (optional and value is None):
+        return value
+    raise ValueError(f"{name}={value!r}: give a str{' or None' if optional else ''}")
+
+
+def _robot(robot):
+    """The extension's robot of ``robot``, a ``screwbatch.Robot``; else a ``ValueError``."""
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot={robot!r}: give a screwbatch.Robot")
+    return robot._r
 
 
 def _backend(backend):
@@ -82,24 +171,31 @@ class Robot:
     """
 
     def __init__(self, name="panda", tip=None, *, strict_inertia=False):
-        self._init(_screwbatch.Robot(name, tip), strict_inertia)
+        strict = _flag(strict_inertia, "strict_inertia")
+        self._init(_screwbatch.Robot(_text(name, "name"), _text(tip, "tip", optional=True)), strict)
 
     def _init(self, inner, strict_inertia):
         self._r = inner
-        self._strict = bool(strict_inertia)
+        self._strict = strict_inertia
 
     @classmethod
     def from_urdf(cls, path, tip=None, *, strict_inertia=False):
         """A URDF file, cut at ``tip`` (by default the file's single leaf link)."""
+        strict = _flag(strict_inertia, "strict_inertia")
+        if not isinstance(path, (str, bytes)) and not hasattr(path, "__fspath__"):
+            raise ValueError(f"path={path!r}: give a file's path")
         robot = cls.__new__(cls)
-        robot._init(_screwbatch.Robot.from_urdf(str(path), tip), strict_inertia)
+        robot._init(_screwbatch.Robot.from_urdf(str(path), _text(tip, "tip", optional=True)), strict)
         return robot
 
     @classmethod
     def from_urdf_string(cls, text, tip=None, *, name="urdf", strict_inertia=False):
         """URDF text, cut at ``tip``; ``name`` names it in errors and warnings."""
+        strict = _flag(strict_inertia, "strict_inertia")
         robot = cls.__new__(cls)
-        robot._init(_screwbatch.Robot.from_urdf_string(text, tip, name), strict_inertia)
+        inner = _screwbatch.Robot.from_urdf_string(
+            _text(text, "text"), _text(tip, "tip", optional=True), _text(name, "name"))
+        robot._init(inner, strict)
         return robot
 
     name = property(lambda self: self._r.name, doc="The robot's name (the URDF's <robot name>).")
@@ -119,7 +215,12 @@ class Robot:
     def backend(self, backend="cpu", precision=None, dtype=np.float64):
         """What a call with these arguments runs on, e.g. ``'cpu (f32 avx2, 16 threads)'``."""
         name, gpu = _backend(backend)
-        return self._r.describe(name, gpu, precision, np.dtype(dtype) == np.float32)
+        try:
+            dtype = np.dtype(dtype)
+        except TypeError:
+            raise ValueError(f"dtype={dtype!r}: not a NumPy dtype") from None
+        f32 = dtype.kind == "f" and dtype.itemsize == 4
+        return self._r.describe(name, gpu, _text(precision, "precision", optional=True), f32)
 
     def fk(self, q, jacobian=None, *, backend="cpu", precision=None):
         """Tip poses of configurations ``q``, ``(N, dof)`` → ``(N, 4, 4)`` (``(dof,)`` → ``(4, 4)``),
@@ -136,10 +237,11 @@ class Robot:
         """
         q, _, single = _prepare(q, "q", 1, keep_float32=True)
         name, gpu = _backend(backend)
+        precision = _text(precision, "precision", optional=True)
         if jacobian is None:
             out = self._r.fk(q, name, gpu, precision)
             return out[0] if single else out
-        t, j = self._r.jacobian(q, jacobian, name, gpu, precision)
+        t, j = self._r.jacobian(q, _text(jacobian, "jacobian"), name, gpu, precision)
         return (t[0], j[0]) if single else (t, j)
 
     def _dynamics(self, algo, q, qd, x, gravity, backend, precision, x_name):
@@ -153,10 +255,15 @@ class Robot:
             return _prepare(v, name, 1, dtype=q.dtype)[0]
 
         qd, x = like_q(qd, "qd"), like_q(x, x_name)
-        g = [float(v) for v in gravity]
-        if len(g) != 3:
-            raise ValueError(f"gravity: {len(g)} values, expected 3 (gx, gy, gz)")
+        try:
+            g = np.asarray(gravity, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"gravity={gravity!r}: give 3 numbers (gx, gy, gz), m/s²") from None
+        if g.shape != (3,):
+            raise ValueError(f"gravity: {g.size} values, expected 3 (gx, gy, gz)")
+        g = [_real(v, "gravity") for v in g.tolist()]
         name, gpu = _backend(backend)
+        precision = _text(precision, "precision", optional=True)
         out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, self._strict)
         return out[0] if single else out
 
@@ -199,8 +306,9 @@ class Robot:
         (True, True)
         """
         t, _, single = _prepare(targets, "targets", 2, keep_float32=True)
+        seeds, seed, polish = _count(seeds, "seeds"), _count(seed, "seed"), _flag(polish, "polish")
         name, gpu = _backend(backend)
-        out = self._r.ik(t, int(seeds), int(seed), bool(polish), name, gpu, precision)
+        out = self._r.ik(t, seeds, seed, polish, name, gpu, _text(precision, "precision", optional=True))
         q = out.pop("q")
         if single:
             return q[0], {k: v[0] for k, v in out.items()}
@@ -261,14 +369,16 @@ def workspace(
     name, gpu = (None, None) if backend is None else _backend(backend)
     if shard is not None:
         try:
-            k, n = (int(v) for v in shard)
+            k, n = shard
         except (TypeError, ValueError):
             raise ValueError(f"shard={shard!r}: give (k, n), the k-th (1 to n) of n ranges") from None
-        shard = (k, n)
+        shard = (_count(k, "shard", _U32), _count(n, "shard", _U32))
     return _screwbatch.workspace(
-        robot._r, int(samples), float(voxel), int(seed), sampler, float(sigma_threshold),
-        bool(save_samples), name, gpu, precision, bool(refine), float(tolerance),
-        None if max_samples is None else int(max_samples), shard,
+        _robot(robot), _count(samples, "samples"), _real(voxel, "voxel"), _count(seed, "seed"),
+        _text(sampler, "sampler"), _real(sigma_threshold, "sigma_threshold"),
+        _flag(save_samples, "save_samples"), name, gpu, _text(precision, "precision", optional=True),
+        _flag(refine, "refine"), _real(tolerance, "tolerance"),
+        None if max_samples is None else _count(max_samples, "max_samples"), shard,
     )
 
 
@@ -386,6 +496,8 @@ def capability(
     """
     name, gpu = (None, None) if backend is None else _backend(backend)
     return _screwbatch.capability(
-        robot._r, int(samples), None if max_samples is None else int(max_samples), float(tolerance),
-        float(voxel), str(orientations), int(seed), name, gpu, precision,
+        _robot(robot), _count(samples, "samples"),
+        None if max_samples is None else _count(max_samples, "max_samples"), _real(tolerance, "tolerance"),
+        _real(voxel, "voxel"), _text(orientations, "orientations"), _count(seed, "seed"), name, gpu,
+        _text(precision, "precision", optional=True),
     )

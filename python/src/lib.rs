@@ -3,13 +3,16 @@
 //! kinematics and Jacobians (the Python package, `screwbatch/__init__.py`, converts whatever
 //! it is given once), reads them without a copy, releases the GIL while the kernels run, and
 //! hands the results to NumPy without a copy (float32 results of the f64-only calls are
-//! narrowed once).
+//! narrowed once). Long calls hear the interpreter's signals as they go ([`Signals`]): Ctrl-C
+//! stops them within a block of work and raises `KeyboardInterrupt`.
 
 use std::collections::HashMap;
+use std::ops::Range;
 use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched, Scalar};
@@ -18,10 +21,12 @@ use screwbatch::layout::{Precision, Real};
 use screwbatch::{Chain, Error, Frame};
 
 /// Bad input is a `ValueError`, a missing adapter or a lost device a `RuntimeError`, a file
-/// that cannot be read an `OSError`; the message is the CLI's.
+/// that cannot be read an `OSError`, a call stopped a `KeyboardInterrupt` (where [`Signals`] has
+/// not kept what the signal's handler raised); the message is the CLI's.
 fn err(e: Error) -> PyErr {
     let message = e.to_string();
     match e {
+        Error::Interrupted => PyKeyboardInterrupt::new_err(message),
         Error::NoAdapter { .. }
         | Error::MissingFeature { .. }
         | Error::DeviceLost(_)
@@ -32,6 +37,102 @@ fn err(e: Error) -> PyErr {
         }
         Error::Io { .. } => PyOSError::new_err(message),
         _ => PyValueError::new_err(message),
+    }
+}
+
+/// How often a long call runs the interpreter's signal handlers, at most.
+const HEAR_EVERY: Duration = Duration::from_millis(100);
+
+/// Ctrl-C in a long call. The calls compute with the GIL released, and the interpreter runs a
+/// signal's Python handler (SIGINT's raises `KeyboardInterrupt`) only when its main thread asks
+/// for it; so a long call asks between its blocks of work (a study's progress callback, a
+/// batch's blocks, [`in_blocks`]), at most every [`HEAR_EVERY`]. An exception from a handler
+/// stops the call ([`Error::Interrupted`]) and is what the call raises.
+struct Signals {
+    last: Instant,
+    raised: Option<PyErr>,
+}
+
+impl Signals {
+    fn new() -> Self {
+        Self { last: Instant::now(), raised: None }
+    }
+
+    /// Runs the handlers of the signals that came, if [`HEAR_EVERY`] has passed since the last
+    /// time; what one raised is kept, and the call is told to stop.
+    fn hear(&mut self) -> screwbatch::Result<()> {
+        if self.raised.is_some() {
+            return Err(Error::Interrupted);
+        }
+        if self.last.elapsed() < HEAR_EVERY {
+            return Ok(());
+        }
+        self.last = Instant::now();
+        Python::attach(|py| py.check_signals()).map_err(|raised| {
+            self.raised = Some(raised);
+            Error::Interrupted
+        })
+    }
+
+    /// The call's error as Python raises it: a stopped call's, what the handler raised.
+    fn error(&mut self, e: Error) -> PyErr {
+        match (e, self.raised.take()) {
+            (Error::Interrupted, Some(raised)) => raised,
+            (e, _) => err(e),
+        }
+    }
+}
+
+/// The rows of a long batch call's first block; each next one is sized by the time the last one
+/// took, to about [`BLOCK_TIME`] (at most eight times the last, in whole multiples of
+/// [`BLOCK_ROWS`]). A small batch is one block.
+const FIRST_BLOCK: usize = 16_384;
+const BLOCK_ROWS: usize = 64;
+const BLOCK_TIME: Duration = Duration::from_millis(100);
+
+/// Runs `call` over the rows `0..n` of a batch in blocks (one, for a batch of up to `first`
+/// rows), the GIL released, hearing the signals between blocks ([`Signals`]); a block's error
+/// about one of its rows names the batch's row.
+fn in_blocks(
+    py: Python<'_>,
+    n: usize,
+    first: usize,
+    mut call: impl FnMut(Range<usize>) -> screwbatch::Result<()> + Send,
+) -> PyResult<()> {
+    py.detach(|| {
+        let mut signals = Signals::new();
+        let mut size = first.max(BLOCK_ROWS);
+        let mut start = 0;
+        let outcome = (|| loop {
+            let end = (start + size).min(n);
+            let started = Instant::now();
+            call(start..end).map_err(|e| e.in_batch_from(start))?;
+            if end == n {
+                return Ok(());
+            }
+            let wanted =
+                (end - start) as f64 * BLOCK_TIME.as_secs_f64() / started.elapsed().as_secs_f64().max(1e-6);
+            size = (wanted.min(8.0 * size as f64) as usize / BLOCK_ROWS * BLOCK_ROWS).max(BLOCK_ROWS);
+            start = end;
+            signals.hear()?;
+        })();
+        outcome.map_err(|e| signals.error(e))
+    })
+}
+
+/// The rows `r` of a batch of `dof` values per row.
+fn rows_of<'a, T: Real>(x: &'a [T], r: &Range<usize>, dof: usize) -> screwbatch::Result<Joints<'a, T>> {
+    Joints::borrowed(&x[r.start * dof..r.end * dof], dof)
+}
+
+/// A block's results after those of the blocks before, of `total` in all: the first block's are
+/// kept as they are (a batch of one block is never copied).
+fn gather<T>(out: &mut Vec<T>, mut block: Vec<T>, total: usize) {
+    if out.is_empty() {
+        *out = block;
+        out.reserve(total.saturating_sub(out.len()));
+    } else {
+        out.append(&mut block);
     }
 }
 
@@ -110,6 +211,16 @@ struct Robot {
 
 fn as_slice<'a, T: numpy::Element>(a: &'a PyReadonlyArrayDyn<'_, T>, name: &str) -> PyResult<&'a [T]> {
     a.as_slice().map_err(|_| PyValueError::new_err(format!("{name}: expected a C-contiguous float array")))
+}
+
+/// `a` as a NumPy array of `T` (the package has converted it: a C-contiguous float32 or float64
+/// array in the machine's byte order), or a `ValueError` that names it.
+fn read<'py, T: numpy::Element>(a: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonlyArrayDyn<'py, T>> {
+    a.extract::<PyReadonlyArrayDyn<'py, T>>().map_err(|e| {
+        PyValueError::new_err(format!(
+            "{name}: {e}: expected a float32 or float64 array of this machine's byte order"
+        ))
+    })
 }
 
 fn joints<'a, T: numpy::Element + Real>(
@@ -341,16 +452,21 @@ impl Robot {
             robot: &Batched,
             q: &PyReadonlyArrayDyn<'py, T>,
         ) -> PyResult<Bound<'py, PyAny>> {
-            let py = q.py();
-            let q = joints(q, "q", this.chain.dof())?;
-            let poses = py.detach(|| robot.fk(&q)).map_err(err)?;
-            Ok(PyArray1::from_vec(py, poses.into_vec()).reshape([q.len(), 4, 4])?.into_any())
+            let (py, dof) = (q.py(), this.chain.dof());
+            let q = joints(q, "q", dof)?;
+            let (n, rows) = (q.len(), q.as_slice());
+            let mut poses = Vec::new();
+            in_blocks(py, n, FIRST_BLOCK, |r| {
+                gather(&mut poses, robot.fk(&rows_of(rows, &r, dof)?)?.into_vec(), 16 * n);
+                Ok(())
+            })?;
+            Ok(PyArray1::from_vec(py, poses).reshape([n, 4, 4])?.into_any())
         }
         let q32 = q.extract::<PyReadonlyArrayDyn<'py, f32>>().ok();
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, q32.is_some())?;
         match q32 {
             Some(q32) => run(self, &robot, &q32),
-            None => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?),
+            None => run(self, &robot, &read::<f64>(q, "q")?),
         }
     }
 
@@ -371,13 +487,19 @@ impl Robot {
             q: &PyReadonlyArrayDyn<'py, T>,
             frame: Frame,
         ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-            let py = q.py();
-            let q = joints(q, "q", this.chain.dof())?;
-            let (poses, j) = py.detach(|| robot.jacobian(&q, frame)).map_err(err)?;
-            let shape = j.shape();
+            let (py, dof) = (q.py(), this.chain.dof());
+            let q = joints(q, "q", dof)?;
+            let (n, rows) = (q.len(), q.as_slice());
+            let (mut poses, mut jacobians) = (Vec::new(), Vec::new());
+            in_blocks(py, n, FIRST_BLOCK, |r| {
+                let (t, j) = robot.jacobian(&rows_of(rows, &r, dof)?, frame)?;
+                gather(&mut poses, t.into_vec(), 16 * n);
+                gather(&mut jacobians, j.into_vec(), 6 * dof * n);
+                Ok(())
+            })?;
             Ok((
-                PyArray1::from_vec(py, poses.into_vec()).reshape([q.len(), 4, 4])?.into_any(),
-                PyArray1::from_vec(py, j.into_vec()).reshape(shape)?.into_any(),
+                PyArray1::from_vec(py, poses).reshape([n, 4, 4])?.into_any(),
+                PyArray1::from_vec(py, jacobians).reshape([n, 6, dof])?.into_any(),
             ))
         }
         let frame = self::frame(frame)?;
@@ -385,7 +507,7 @@ impl Robot {
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, q32.is_some())?;
         match q32 {
             Some(q32) => run(self, &robot, &q32, frame),
-            None => run(self, &robot, &q.extract::<PyReadonlyArrayDyn<'py, f64>>()?, frame),
+            None => run(self, &robot, &read::<f64>(q, "q")?, frame),
         }
     }
 
@@ -417,37 +539,47 @@ impl Robot {
             x: &Bound<'py, PyAny>,
             gravity: [f64; 3],
         ) -> PyResult<Bound<'py, PyAny>> {
-            let py = q.py();
-            let dof = this.chain.dof();
-            let read = |a: &Bound<'py, PyAny>| a.extract::<PyReadonlyArrayDyn<'py, T>>();
-            let q = read(q)?;
+            let (py, dof) = (q.py(), this.chain.dof());
+            let q = read::<T>(q, "q")?;
             let q = joints(&q, "q", dof)?;
+            let (n, rows) = (q.len(), q.as_slice());
             let g = nalgebra::Vector3::from(gravity);
-            let (data, shape) = match algo {
+            let block = |x, r: &Range<usize>| rows_of(x, r, dof);
+            let mut out = Vec::new();
+            let shape = match algo {
                 "crba" => {
-                    let m = py.detach(|| robot.crba(&q)).map_err(err)?;
-                    let shape = m.shape().to_vec();
-                    (m.into_vec(), shape)
+                    in_blocks(py, n, FIRST_BLOCK, |r| {
+                        gather(&mut out, robot.crba(&block(rows, &r)?)?.into_vec(), dof * dof * n);
+                        Ok(())
+                    })?;
+                    vec![n, dof, dof]
                 }
                 "rnea" | "aba" => {
-                    let (qd, x) = (read(qd)?, read(x)?);
-                    let qd = joints(&qd, "qd", dof)?;
-                    let x = joints(&x, if algo == "rnea" { "qdd" } else { "tau" }, dof)?;
-                    let out = py
-                        .detach(|| {
-                            if algo == "rnea" {
-                                robot.rnea(&q, &qd, &x, &g)
-                            } else {
-                                robot.aba(&q, &qd, &x, &g)
-                            }
-                        })
-                        .map_err(err)?;
-                    let shape = out.shape().to_vec();
-                    (out.into_vec(), shape)
+                    let x_name = if algo == "rnea" { "qdd" } else { "tau" };
+                    let (qd, x) = (read::<T>(qd, "qd")?, read::<T>(x, x_name)?);
+                    let (qd, x) = (joints(&qd, "qd", dof)?, joints(&x, x_name, dof)?);
+                    for (input, other) in [("qd", &qd), (x_name, &x)] {
+                        if other.len() != n {
+                            let message = format!("{} rows, but q has {n}", other.len());
+                            return Err(err(Error::Shape { input: input.into(), message }));
+                        }
+                    }
+                    let (qd, x) = (qd.as_slice(), x.as_slice());
+                    in_blocks(py, n, FIRST_BLOCK, |r| {
+                        let (q, qd, x) = (block(rows, &r)?, block(qd, &r)?, block(x, &r)?);
+                        let tau = if algo == "rnea" {
+                            robot.rnea(&q, &qd, &x, &g)
+                        } else {
+                            robot.aba(&q, &qd, &x, &g)
+                        };
+                        gather(&mut out, tau?.into_vec(), dof * n);
+                        Ok(())
+                    })?;
+                    vec![n, dof]
                 }
                 other => return Err(PyValueError::new_err(format!("unknown algorithm '{other}'"))),
             };
-            Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
+            Ok(PyArray1::from_vec(py, out).reshape(shape)?.into_any())
         }
         self.check_inertias(py, strict_inertia)?;
         let f32_in = q.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
@@ -480,7 +612,7 @@ impl Robot {
             request: &IkRequest,
         ) -> PyResult<Bound<'py, PyDict>> {
             let py = targets.py();
-            let targets = targets.extract::<PyReadonlyArrayDyn<'py, T>>()?;
+            let targets = read::<T>(targets, "targets")?;
             let shape = targets.shape();
             if shape.len() != 3 || shape[1] != 4 || shape[2] != 4 {
                 return Err(PyValueError::new_err(format!(
@@ -488,7 +620,10 @@ impl Robot {
                 )));
             }
             let targets = Poses::new(as_slice(&targets, "targets")?.to_vec()).map_err(err)?;
-            let found = py.detach(|| robot.ik(&targets, request)).map_err(err)?;
+            let found = py.detach(|| {
+                let mut signals = Signals::new();
+                robot.ik_with_progress(&targets, request, |_| signals.hear()).map_err(|e| signals.error(e))
+            })?;
             let out = PyDict::new(py);
             let shape = found.q.shape();
             out.set_item("q", PyArray1::from_vec(py, found.q.into_vec()).reshape(shape)?)?;
@@ -546,7 +681,8 @@ fn adapters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
 type StudyContext = Box<dyn FnOnce() -> screwbatch::Result<Arc<GpuContext>> + Send>;
 
 /// Runs a study by the package's backend policy (the library's, `studies::runner`), the GIL
-/// released; its note becomes a warning.
+/// released, its progress callback hearing the signals ([`Signals`]); its note becomes a
+/// warning.
 fn run_study<R: Send>(
     py: Python<'_>,
     gpu: Option<PyRef<'_, Gpu>>,
@@ -556,6 +692,7 @@ fn run_study<R: Send>(
         Option<BackendName>,
         Option<Precision>,
         StudyContext,
+        &mut dyn FnMut(u64) -> screwbatch::Result<()>,
     ) -> screwbatch::Result<(R, Option<String>)>
     + Send,
 ) -> PyResult<R> {
@@ -566,7 +703,10 @@ fn run_study<R: Send>(
     });
     let precision = precision_name(precision)?;
     let name = backend.map(backend_name).transpose()?;
-    let (study, note) = py.detach(|| run(name, precision, context)).map_err(err)?;
+    let (study, note) = py.detach(|| {
+        let mut signals = Signals::new();
+        run(name, precision, context, &mut |_| signals.hear()).map_err(|e| signals.error(e))
+    })?;
     if let Some(note) = note {
         warn_all(py, "screwbatch", [note])?;
     }
@@ -642,8 +782,8 @@ fn workspace<'py>(
             ),
         },
     };
-    let study = run_study(py, gpu, backend, precision, |name, precision, context| {
-        ws::run(chain, &options, name, precision, context, |_| {})
+    let study = run_study(py, gpu, backend, precision, |name, precision, context, progress| {
+        ws::run(chain, &options, name, precision, context, progress)
     })?;
     let out = summary_dict(py, serde_json::to_string(&study.summary(chain, &options)))?;
     study_arrays(&out, &study)?;
@@ -793,8 +933,8 @@ fn capability<'py>(
         seed,
         ..Options::new(samples)
     };
-    let map = run_study(py, gpu, backend, precision, |name, precision, context| {
-        cap::run(chain, &options, name, precision, context, |_| {})
+    let map = run_study(py, gpu, backend, precision, |name, precision, context, progress| {
+        cap::run(chain, &options, name, precision, context, progress)
     })?;
     let out = summary_dict(py, serde_json::to_string(&map.summary(chain, &options)))?;
     let m = &map.map;
