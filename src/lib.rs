@@ -5,6 +5,7 @@
 pub mod error;
 pub mod layout;
 pub mod lie;
+pub mod memory;
 pub mod sampling;
 // 1: the robot model.
 pub mod model;

@@ -232,6 +232,7 @@ impl Backend {
             gravity,
             steps,
         )?;
+        crate::dynamics::rigid::check_memory(bodies.len(), steps)?;
         match self {
             Backend::Reference => {
                 crate::dynamics::rigid::simulate_batch(bodies, states, body_wrenches, gravity, steps)

@@ -522,7 +522,7 @@ fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record
 /// also resident. The "batch" is the number of bodies; throughput is body-steps/s.
 fn bodies(s: &Subject, n: usize, plan: &Plan) -> Result<Record> {
     use screwbatch::dynamics::rigid::{self, Integrator};
-    let (bodies, states) = rigid::random_bodies(n, plan.seed);
+    let (bodies, states) = rigid::random_bodies(n, plan.seed)?;
     let steps =
         rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: BODY_STEPS, record_every: 0 };
     let g = nalgebra::Vector3::zeros();

@@ -109,7 +109,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     }
     let (bodies, states) = match &args.input {
         Some(path) => read_bodies(path)?,
-        None => rigid::random_bodies(args.bodies, args.seed),
+        None => rigid::random_bodies(args.bodies, args.seed)?,
     };
     if bodies.is_empty() {
         return Err(Error::Usage("no bodies: give --bodies 1 or more, or a non-empty --input".into()));

@@ -331,7 +331,8 @@ pub fn run_reach(args: ReachArgs) -> Result<()> {
 pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
     let file = super::SummaryFile::read(dir, "a capability map's")?;
     let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
-    let grid = file.grid()?;
+    // The grid it describes is allocated next: checked first, as a study checks its own.
+    let grid = file.grid()?.checked(CapabilityMap::BYTES_PER_VOXEL).map_err(|e| file.bad(e.to_string()))?;
     let orientations = Orientations::new(
         file.count(&["orientations", "directions"], u32::MAX.into())? as u32,
         file.count(&["orientations", "rolls"], u32::MAX.into())? as u32,

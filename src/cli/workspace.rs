@@ -201,7 +201,8 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
     let file = super::SummaryFile::read(dir, "a workspace study's")?;
     let (number, three) = (|keys: &[&str]| file.number(keys), |keys: &[&str]| file.three(keys));
     let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
-    let grid = file.grid()?;
+    // The grid it describes is allocated next: checked first, as a study checks its own.
+    let grid = file.grid()?.checked(Reduction::BYTES_PER_VOXEL).map_err(|e| file.bad(e.to_string()))?;
     let (_, histogram) = npy::read_u64(&dir.join("histogram.npy"))?;
     let table_path = dir.join("voxels.npy");
     let cols = Workspace::VOXEL_COLUMNS.len();

@@ -436,7 +436,7 @@ pub struct PrincipalBody {
 ///
 /// ```
 /// use screwbatch::dynamics::rigid::{prepare, random_bodies};
-/// let (bodies, states) = random_bodies(3, 0);
+/// let (bodies, states) = random_bodies(3, 0)?;
 /// let ready = prepare(&bodies, &states, &[])?; // no body wrenches
 /// assert_eq!(ready.len(), 3);
 /// assert!(ready.iter().zip(&bodies).all(|(p, b)| p.principal.mass == b.mass));
@@ -482,13 +482,17 @@ pub fn prepare(
 ///
 /// ```
 /// use screwbatch::dynamics::rigid::random_bodies;
-/// let (bodies, states) = random_bodies(100, 7);
+/// let (bodies, states) = random_bodies(100, 7)?;
 /// assert_eq!((bodies.len(), states.len()), (100, 100));
 /// assert!(bodies.iter().all(|b| (0.2..=3.0).contains(&b.mass) && b.check().is_ok()));
-/// assert_eq!(random_bodies(100, 7).0[42], bodies[42]); // a pure function of (seed, index)
+/// assert_eq!(random_bodies(100, 7)?.0[42], bodies[42]); // a pure function of (seed, index)
+/// # Ok::<(), screwbatch::Error>(())
 /// ```
-pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState>) {
+pub fn random_bodies(n: usize, seed: u64) -> Result<(Vec<SpatialInertia>, Vec<BodyState>)> {
     use crate::sampling::{random_bits, seed_word, unit};
+    let each = size_of::<SpatialInertia>() + size_of::<BodyState>();
+    crate::memory::fits(n as u128 * each as u128)
+        .map_err(|why| Error::parameter("bodies", n, format!("{n} random bodies need {why}; take fewer")))?;
     let seed = seed_word(seed);
     let mut bodies = Vec::with_capacity(n);
     let mut states = Vec::with_capacity(n);
@@ -511,7 +515,32 @@ pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState
         let w = axis.try_normalize(1e-9).unwrap_or(Vector3::z()) * u(0.0, 5.0);
         states.push(BodyState { pose, twist: Twist::new(w, vector(0.6, &mut u)) });
     }
-    (bodies, states)
+    Ok((bodies, states))
+}
+
+/// Checks that a simulation's results fit in memory before any is allocated: each body's final
+/// state and its records, and the backends' copies of the bodies and states (at most twice as
+/// large again); an error names `steps` where the records are the most of it, else `bodies`.
+///
+/// ```
+/// use screwbatch::dynamics::rigid::{Integrator, Steps, check_memory};
+/// let s = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 1000, record_every: 10 };
+/// assert!(check_memory(1000, &s).is_ok());
+/// let e = check_memory(1 << 40, &s).unwrap_err().to_string();
+/// assert!(e.starts_with("steps = 1000: 1099511627776 bodies with 100 records each need"), "{e}");
+/// ```
+pub fn check_memory(bodies: usize, steps: &Steps) -> Result<()> {
+    let state = size_of::<BodyState>() as u128;
+    let each = state * (1 + steps.records() as u128) + 2 * (state + size_of::<SpatialInertia>() as u128);
+    crate::memory::fits(bodies as u128 * each).map_err(|why| {
+        let records = steps.records();
+        let what = format!("{bodies} bodies with {records} records each need {why}");
+        if records > 2 {
+            Error::parameter("steps", steps.steps, format!("{what}; record fewer steps, or fewer bodies"))
+        } else {
+            Error::parameter("bodies", bodies, format!("{what}; simulate fewer bodies"))
+        }
+    })
 }
 
 /// [`simulate`] for every body, on every core: `body_wrenches` one per body (or none, for no
@@ -521,7 +550,7 @@ pub fn random_bodies(n: usize, seed: u64) -> (Vec<SpatialInertia>, Vec<BodyState
 /// ```
 /// use nalgebra::Vector3;
 /// use screwbatch::dynamics::rigid::{Integrator, Loads, Steps, random_bodies, simulate, simulate_batch};
-/// let (bodies, states) = random_bodies(4, 1);
+/// let (bodies, states) = random_bodies(4, 1)?;
 /// let steps = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 200, record_every: 100 };
 /// let g = Vector3::new(0.0, 0.0, -9.81);
 /// let (finals, records) = simulate_batch(&bodies, &states, &[], &g, &steps)?;

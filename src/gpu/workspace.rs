@@ -54,6 +54,10 @@ pub(crate) struct MapParams {
 }
 
 const VOXEL_FIELDS: usize = 5;
+
+/// The host's bytes per voxel of a GPU study's grid: the read-back of the device's voxels, and
+/// the reduction they become.
+pub const HOST_BYTES_PER_VOXEL: usize = VOXEL_FIELDS * 4 + Reduction::BYTES_PER_VOXEL;
 const STAT_HIST: usize = 16;
 
 /// Inverse of the kernel's `ordered`.

@@ -480,6 +480,10 @@ impl CapabilityMap {
     /// assert_eq!((map.len(), map.voxels(), map.count(1), map.cells_reached(1)), (2, vec![0, 1], 2, 2));
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
+    /// The bytes a map and its study hold per voxel of the grid, reached or not (a voxel's slot,
+    /// and its cells at the last checkpoint); the bitsets grow with the voxels reached alone.
+    pub const BYTES_PER_VOXEL: usize = 2 * size_of::<u32>();
+
     pub fn new(grid: Grid, orientations: Orientations) -> Self {
         let slot = vec![u32::MAX; grid.len()];
         Self {

@@ -82,6 +82,30 @@ impl Grid {
         Ok(Self { origin: [-half; 3], voxel, dims: [n; 3] })
     }
 
+    /// The grid, if `bytes_per_voxel` of it fit in the memory the process may still take
+    /// ([`crate::memory::fits`]); else an error that names the voxel size, the option to change.
+    ///
+    /// ```
+    /// use screwbatch::Chain;
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let panda = Chain::builtin("panda")?;
+    /// assert!(Grid::around(&panda, 0.02)?.checked(36).is_ok()); // the default: tens of MiB
+    /// let e = Grid::around(&panda, 1e-4)?.checked(36).unwrap_err(); // 0.1 mm: over 10¹³ voxels
+    /// assert!(e.to_string().contains("use larger voxels"), "{e}");
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn checked(self, bytes_per_voxel: usize) -> Result<Self> {
+        let bytes = self.len() as u128 * bytes_per_voxel as u128;
+        crate::memory::fits(bytes).map_err(|why| {
+            Error::parameter(
+                "voxel",
+                self.voxel,
+                format!("the grid of {} voxels needs {why}; use larger voxels", self.len()),
+            )
+        })?;
+        Ok(self)
+    }
+
     /// ```
     /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
     /// assert_eq!(g.len(), 24);
@@ -227,6 +251,9 @@ pub struct Reduction {
 }
 
 impl Reduction {
+    /// The bytes a reduction holds per voxel of its grid (its counts, sums and maxima).
+    pub const BYTES_PER_VOXEL: usize = 4 * size_of::<u64>() + size_of::<u32>();
+
     /// An empty reduction on `grid`, its histogram of `bins` over `[0, hist_max)`.
     ///
     /// ```

@@ -156,7 +156,7 @@ pub fn run_cpu(
     progress: impl FnMut(u64) -> Result<()>,
 ) -> Result<Capability> {
     let adapter = format!("cpu (f64 reference, {} threads)", rayon::current_num_threads());
-    let grid = Grid::around(chain, options.voxel)?;
+    let grid = Grid::around(chain, options.voxel)?.checked(CapabilityMap::BYTES_PER_VOXEL)?;
     let o = &options.orientations;
     let sweep = options.sweep(chain)?;
     let c = sweep.map_or(0, |s| s.coordinate);
@@ -191,7 +191,7 @@ pub fn run_fast(
 ) -> Result<Capability> {
     let fc = crate::fast::FastChain::checked(chain)?;
     let dof = chain.dof().max(1);
-    let grid = Grid::around(chain, options.voxel)?;
+    let grid = Grid::around(chain, options.voxel)?.checked(CapabilityMap::BYTES_PER_VOXEL)?;
     let cells = crate::fast::capability::Cells::new(&grid, &options.orientations, options.sweep(chain)?);
     let keys = |plan: &Plan, start: u64, end: u64| {
         let count = (end - start) as usize;
@@ -436,7 +436,7 @@ pub fn run_gpu(
 ) -> Result<Capability> {
     options.check()?;
     let start = Instant::now();
-    let grid = Grid::around(chain, options.voxel)?;
+    let grid = Grid::around(chain, options.voxel)?.checked(CapabilityMap::BYTES_PER_VOXEL)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let gpu_chain = crate::gpu::GpuChain::new(ctx, chain, crate::gpu::Precision::F32)?;
     let map = crate::gpu::capability::GpuMap::new(
@@ -467,7 +467,7 @@ pub fn run_gpus(
         return Err(Error::NoAdapter { detail: " to split the map over".into() });
     }
     let start = Instant::now();
-    let grid = Grid::around(chain, options.voxel)?;
+    let grid = Grid::around(chain, options.voxel)?.checked(CapabilityMap::BYTES_PER_VOXEL)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let sweep = options.sweep(chain)?;
     let chains = contexts

@@ -128,6 +128,15 @@ pub(super) fn check(options: &Options, dof: usize) -> Result<()> {
             ),
         ));
     }
+    if options.save_samples {
+        crate::memory::fits(saved.into()).map_err(|why| {
+            let message = format!(
+                "{} samples to save need {why}; save fewer samples, or run without it",
+                options.samples
+            );
+            Error::parameter("save_samples", true, message)
+        })?;
+    }
     if options.samples == 0 {
         return Err(Error::parameter("samples", 0, "a study needs at least one sample"));
     }

@@ -43,7 +43,7 @@ fn on_cpu(
 ) -> Result<Workspace> {
     check(options, chain.dof())?;
     let start = Instant::now();
-    let grid = Grid::around(chain, options.voxel)?;
+    let grid = Grid::around(chain, options.voxel)?.checked(Reduction::BYTES_PER_VOXEL)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let mut red = Reduction::new(&grid, options.hist_bins, histogram_max(chain, &plan, options.samples));
     let mut saved = options.save_samples.then(Vec::new);
@@ -212,7 +212,7 @@ pub fn run_gpu(
 ) -> Result<Workspace> {
     check(options, chain.dof())?;
     let start = Instant::now();
-    let grid = Grid::around(chain, options.voxel)?;
+    let grid = Grid::around(chain, options.voxel)?.checked(crate::gpu::workspace::HOST_BYTES_PER_VOXEL)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let gpu_chain = crate::gpu::GpuChain::new(ctx, chain, crate::gpu::Precision::F32)?;
     let (first, end) = options.range();
@@ -306,7 +306,9 @@ pub fn run_gpus(
         return Err(crate::error::Error::NoAdapter { detail: " to split the study over".into() });
     }
     let start = Instant::now();
-    let grid = Grid::around(chain, options.voxel)?;
+    // Each adapter's part, and their merge.
+    let per_voxel = contexts.len() * crate::gpu::workspace::HOST_BYTES_PER_VOXEL + Reduction::BYTES_PER_VOXEL;
+    let grid = Grid::around(chain, options.voxel)?.checked(per_voxel)?;
     let plan = Plan::new(chain, options.sampler, options.seed)?;
     let hist_max = histogram_max(chain, &plan, options.samples);
     let (first, stops) = (options.range().0, options.checkpoints());
