@@ -48,6 +48,9 @@ pub struct BenchArgs {
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
+    let outputs = [("--json", args.json.as_deref()), ("--plot", args.plot.as_deref())];
+    let outputs: Vec<_> = outputs.into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
+    screwbatch::io::output::distinct(&outputs, &[])?;
     let chain = args.robot.load()?;
     let kernels = args.kernels.iter().map(|k| Kernel::parse(k)).collect::<Result<Vec<_>>>()?;
     let sizes = args.sizes.clone().unwrap_or(if args.quick {
@@ -62,18 +65,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
     };
     for &k in &kernels {
         for &n in sizes.iter().filter(|&&n| !bench::measures_size(k, n)) {
-            eprintln!(
-                "note: {} is measured up to {} targets; batch {n} left out",
-                k.name(),
-                bench::IK_MAX_BATCH
-            );
+            tell!("note: {} is measured up to {} targets; batch {n} left out", k.name(), bench::IK_MAX_BATCH);
         }
     }
     let ctx = if backends.contains(&Backend::Gpu) {
         match args.gpu.context() {
             Ok(ctx) => Some(std::sync::Arc::new(ctx)),
             Err(e) if !asked => {
-                eprintln!("warning: {e}\nwarning: measuring the CPU only");
+                tell!("warning: {e}\nwarning: measuring the CPU only");
                 backends.retain(|b| *b != Backend::Gpu);
                 None
             }
@@ -94,18 +93,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
     };
 
     let m = Machine::here();
-    println!(
-        "robot {} ({} joints), machine: {} ({} cores, {})",
-        chain.name(),
-        chain.dof(),
-        m.cpu,
-        m.cores,
-        m.os
-    );
+    say!("robot {} ({} joints), machine: {} ({} cores, {})", chain.name(), chain.dof(), m.cpu, m.cores, m.os);
     if let Some(ctx) = &ctx {
-        println!("adapter: {}", ctx.adapter().line());
+        say!("adapter: {}", ctx.adapter().line());
     }
-    println!(
+    say!(
         "\n{:<9} {:<8} {:>9} {:>12} {:>14} {:>9} {:>14} {:>14} {:>9} {:>14}",
         "kernel",
         "backend",
@@ -128,7 +120,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             .map(|b| b.throughput_per_s);
         let ratio = |x: f64| base.map_or("-".to_string(), |b| format!("{:.1}x", x / b));
         let figure = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
-        println!(
+        say!(
             "{:<9} {:<8} {:>9} {:>10.3}ms {:>14.3e} {:>9} {:>14} {:>14} {:>9} {:>14}",
             r.kernel.name(),
             r.backend.name(),
@@ -152,12 +144,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&records).expect("serialisable");
-        screwbatch::io::write_atomic(path, |w| w.write_all(text.as_bytes()))?;
-        println!("\nwrote {}", path.display());
+        screwbatch::io::write_whole(path, |w| w.write_all(text.as_bytes()))?;
+        say!("\nwrote {}", path.display());
     }
     if let Some(path) = &args.plot {
         plot(path, &chain, &records)?;
-        println!("wrote {}", path.display());
+        say!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -167,10 +159,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
 /// own figures take (its `Data` reused from call to call).
 fn compare(figures: &[super::pinocchio::Figure], records: &[Record]) {
     let build = figures.first().map_or("", |f| f.build.as_str());
-    println!("\n{build} (C++, one thread, per call) beside our best batch:");
-    println!(
+    say!("\n{build} (C++, one thread, per call) beside our best batch:");
+    say!(
         "{:<9} {:>12} {:>12} {:>22} {:>22} {:>22}",
-        "kernel", "ns/call", "calls/s", "cpu: best/s (x)", "cpu kept: best/s (x)", "gpu: best/s (x)"
+        "kernel",
+        "ns/call",
+        "calls/s",
+        "cpu: best/s (x)",
+        "cpu kept: best/s (x)",
+        "gpu: best/s (x)"
     );
     for f in figures {
         let theirs = 1e9 / f.ns_per_call;
@@ -182,7 +179,7 @@ fn compare(figures: &[super::pinocchio::Figure], records: &[Record]) {
                 .max_by(f64::total_cmp)
                 .map_or("-".to_string(), |x| format!("{x:.3e} ({:.1}x)", x / theirs))
         };
-        println!(
+        say!(
             "{:<9} {:>12.1} {:>12.3e} {:>22} {:>22} {:>22}",
             f.kernel.name(),
             f.ns_per_call,

@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::{GpuArgs, parse_gravity};
 use screwbatch::dynamics::rigid::{self, BodyState, Integrator, Steps};
 use screwbatch::io::plots::{self, LinePlot, Series};
-use screwbatch::io::write_atomic;
+use screwbatch::io::write_whole;
 use screwbatch::lie::{Pose, SpatialInertia, Twist};
 use screwbatch::{Error, Result};
 
@@ -117,7 +117,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     let n_bodies = bodies.len();
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("bodies"));
     let n_steps = args.steps.unwrap_or(1000);
-    screwbatch::io::writable_folder(&out)?;
+    let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
     let mut summaries = Vec::new();
     let mut energy_series = Vec::new();
     for (k, &integrator) in integrators.iter().enumerate() {
@@ -146,7 +146,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
             momentum_drift_median: median(n.clone()),
             momentum_drift_max: n.iter().copied().fold(0.0, f64::max),
         };
-        println!(
+        say!(
             "{:<10} {} bodies × {} steps in {:.3} s ({:.3e} body-steps/s); energy drift median {:.2e}, max {:.2e}; momentum drift max {:.2e}",
             s.integrator,
             n_bodies,
@@ -184,10 +184,10 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         precision,
         integrators: summaries,
     };
-    write_json(&out.join("summary.json"), &summary)?;
+    write_json(&folder.path().join("summary.json"), &summary)?;
     let title = format!("relative energy error, worst of {} bodies ({precision})", n_bodies.min(TRACED));
     plots::lines(
-        &out.join("energy_error.png"),
+        &folder.path().join("energy_error.png"),
         &LinePlot {
             title: &title,
             x_label: "time (s)",
@@ -197,7 +197,8 @@ pub fn run(args: BodiesArgs) -> Result<()> {
             series: &energy_series,
         },
     )?;
-    println!("wrote {}", out.display());
+    folder.commit()?;
+    say!("wrote {}", out.display());
     Ok(())
 }
 
@@ -233,13 +234,13 @@ fn read_bodies(path: &Path) -> Result<(Vec<SpatialInertia>, Vec<BodyState>)> {
 
 fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value).expect("serialisable");
-    write_atomic(path, |w| w.write_all(text.as_bytes()))
+    write_whole(path, |w| w.write_all(text.as_bytes()))
 }
 
 /// J = diag(1, 2, 3) kg m², spinning at 5 rad/s about the intermediate axis, nudged by 0.01 rad/s
 /// about the others.
 fn dzhanibekov(out: &Path, backend: &screwbatch::Backend, args: &BodiesArgs) -> Result<()> {
-    screwbatch::io::writable_folder(out)?;
+    let folder = screwbatch::io::folder::StudyFolder::create(out)?;
     let body = SpatialInertia::new(
         1.0,
         Vector3::zeros(),
@@ -268,7 +269,7 @@ fn dzhanibekov(out: &Path, backend: &screwbatch::Backend, args: &BodiesArgs) -> 
     let (energy_drift, momentum_drift) =
         rigid::drift(&body, &state, records[0].last().expect("records"), &Vector3::zeros());
     plots::lines(
-        &out.join("dzhanibekov.png"),
+        &folder.path().join("dzhanibekov.png"),
         &LinePlot {
             title: &format!("Dzhanibekov: J = diag(1, 2, 3), {} , Δt = {} s", integrator.name(), run.dt),
             x_label: "time (s)",
@@ -279,7 +280,7 @@ fn dzhanibekov(out: &Path, backend: &screwbatch::Backend, args: &BodiesArgs) -> 
         },
     )?;
     write_json(
-        &out.join("summary.json"),
+        &folder.path().join("summary.json"),
         &serde_json::json!({
             "demo": "dzhanibekov",
             "moments": [1.0, 2.0, 3.0],
@@ -292,7 +293,8 @@ fn dzhanibekov(out: &Path, backend: &screwbatch::Backend, args: &BodiesArgs) -> 
             "momentum_drift": momentum_drift,
         }),
     )?;
-    println!(
+    folder.commit()?;
+    say!(
         "dzhanibekov: ω2 changed sign {flips} times in {:.1} s; energy drift {energy_drift:.2e}, momentum drift {momentum_drift:.2e}\nwrote {}",
         steps as f64 * run.dt,
         out.display()

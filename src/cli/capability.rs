@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::RobotArgs;
-use screwbatch::io::{npy, plots, write_atomic};
+use screwbatch::io::{npy, plots, write_whole};
 use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
 use screwbatch::studies::capability::{self, Options};
 use screwbatch::{Error, Result};
@@ -70,7 +70,7 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
         shard: args.shard.as_deref().map(capability::Shard::parse).transpose()?,
         ..Options::new(args.samples)
     };
-    screwbatch::io::writable_folder(&out)?;
+    let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
     let bar = super::workspace::progress_bar(options.max_samples, args.quiet);
     let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
@@ -83,12 +83,13 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
         None => capability::run(&chain, &options, name, precision, context, tick)?,
     };
     if let Some(note) = note {
-        bar.suspend(|| eprintln!("warning: {note}"));
+        bar.suspend(|| tell!("warning: {note}"));
     }
     bar.finish_and_clear();
     let s = map.summary(&chain, &options);
-    write_outputs(&out, chain.name(), serde_json::to_value(&s).expect("serialisable"), &map.map)?;
-    println!(
+    write_outputs(folder.path(), chain.name(), serde_json::to_value(&s).expect("serialisable"), &map.map)?;
+    folder.commit()?;
+    say!(
         "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
         chain.name(),
         s.study.samples,
@@ -125,7 +126,7 @@ fn print_map(
     state: &str,
     out: &Path,
 ) {
-    println!(
+    say!(
         "{} voxels of {voxel} m reached ({:.4} m³); mean D {:.4} over {} cells ({}x{}), direction coverage {:.4}; {state}\nwrote {}",
         m.reached_voxels,
         m.reachable_volume_m3,
@@ -187,7 +188,7 @@ fn write_outputs(out: &Path, robot: &str, mut json: serde_json::Value, m: &Capab
         )?;
     }
     let text = serde_json::to_string_pretty(&json).expect("serialisable");
-    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))
+    write_whole(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))
 }
 
 #[derive(Args)]
@@ -205,10 +206,13 @@ pub struct MergeArgs {
 /// summary's measures are recomputed from the merged map), or a workspace study's
 /// ([`super::workspace::run_merge`]), as the first folder's summary says.
 pub fn run_merge(args: MergeArgs) -> Result<()> {
+    let inputs: Vec<_> = args.maps.iter().map(|m| ("the shards", m.as_path())).collect();
+    screwbatch::io::output::distinct(&[("--out", &args.out)], &inputs)?;
     let first = super::read_text(&args.maps[0].join("summary.json"), super::MAX_SUMMARY).unwrap_or_default();
     if serde_json::from_str::<serde_json::Value>(&first).is_ok_and(|j| j.get("voxel_sums").is_some()) {
         return super::workspace::run_merge(&args.out, &args.maps);
     }
+    let folder = screwbatch::io::folder::StudyFolder::create(&args.out)?;
     let bad = |dir: &Path, message: String| Error::Format { path: dir.join("summary.json"), message };
     let mut merged: Option<(CapabilityMap, serde_json::Value)> = None;
     let mut shards = Vec::new();
@@ -254,7 +258,6 @@ pub fn run_merge(args: MergeArgs) -> Result<()> {
             format!("shards {missing:?} of {count} are missing: a merge takes every shard of the study"),
         ));
     }
-    screwbatch::io::writable_folder(&args.out)?;
     let measures = capability::MapMeasures::of(&map);
     for (k, v) in serde_json::to_value(measures).expect("serialisable").as_object().expect("a struct") {
         json[k] = v.clone();
@@ -272,7 +275,8 @@ pub fn run_merge(args: MergeArgs) -> Result<()> {
     let voxel = map.grid.voxel;
     let robot = json["robot"].as_str().unwrap_or("robot").to_string();
     let o = &map.orientations;
-    write_outputs(&args.out, &robot, json, &map)?;
+    write_outputs(folder.path(), &robot, json, &map)?;
+    folder.commit()?;
     print_map(
         &measures,
         &capability::OrientationCells::of(o),
@@ -300,6 +304,8 @@ pub struct ReachArgs {
 }
 
 pub fn run_reach(args: ReachArgs) -> Result<()> {
+    let inputs = [("--poses", args.poses.as_path()), ("--map", args.map.as_path())];
+    screwbatch::io::output::distinct(&[("--out", &args.out)], &inputs)?;
     let (map, _) = read_map(&args.map)?;
     // The poses are streamed a block at a time ([`super::stream`]), as `fk` streams its input.
     let mut input = npy::RowReader::open(&args.poses)?;
@@ -322,7 +328,7 @@ pub fn run_reach(args: ReachArgs) -> Result<()> {
         },
     )?;
     out.finish()?;
-    println!("{reached}/{n} poses in a reached orientation cell; wrote {}", args.out.display());
+    say!("{reached}/{n} poses in a reached orientation cell; wrote {}", args.out.display());
     Ok(())
 }
 

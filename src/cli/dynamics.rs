@@ -93,6 +93,14 @@ fn next_rows(
 }
 
 pub fn run(args: DynamicsArgs) -> Result<()> {
+    let inputs = [
+        ("--q", Some(&args.q)),
+        ("--qd", args.qd.as_ref()),
+        ("--qdd", args.qdd.as_ref()),
+        ("--tau", args.tau.as_ref()),
+    ];
+    let inputs: Vec<_> = inputs.iter().filter_map(|(f, p)| Some((*f, p.as_ref()?.as_path()))).collect();
+    screwbatch::io::output::distinct(&[("--out", &args.out)], &inputs)?;
     let chain = args.robot.load()?;
     args.inertia.check(&chain)?;
     let gravity = parse_gravity(&args.gravity)?;

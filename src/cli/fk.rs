@@ -59,6 +59,9 @@ impl From<JacobianFrame> for Frame {
 
 /// Streams the file through the kernels a block at a time ([`super::stream`]).
 pub fn run(args: FkArgs) -> Result<()> {
+    let mut outputs = vec![("--out", args.out.as_path())];
+    outputs.extend(args.jacobian_out.as_deref().map(|p| ("--jacobian-out", p)));
+    screwbatch::io::output::distinct(&outputs, &[("--q", &args.q)])?;
     let chain = args.robot.load()?;
     let dof = chain.dof();
     let mut input = npy::RowReader::open(&args.q)?;

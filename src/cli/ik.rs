@@ -41,6 +41,9 @@ pub struct IkArgs {
 }
 
 pub fn run(args: IkArgs) -> Result<()> {
+    let mut outputs = vec![("--out", args.out.as_path())];
+    outputs.extend(args.status_out.as_deref().map(|p| ("--status-out", p)));
+    screwbatch::io::output::distinct(&outputs, &[("--targets", &args.targets)])?;
     let chain = args.robot.load()?;
     let (targets, dtype) = super::read_poses(&args.targets)?;
     let n = targets.len();
@@ -67,6 +70,6 @@ pub fn run(args: IkArgs) -> Result<()> {
     }
     q_out.finish()?;
     let converged = solutions.converged.iter().filter(|&&c| c).count();
-    println!("{converged}/{n} targets reached with {} seeds each", args.seeds);
+    say!("{converged}/{n} targets reached with {} seeds each", args.seeds);
     Ok(())
 }

@@ -77,21 +77,21 @@ fn six(t: &Twist) -> [f64; 6] {
 pub fn run(args: InfoArgs) -> Result<()> {
     if args.list {
         for name in builtin::NAMES {
-            println!("{name:8} {}", builtin::describe(name));
+            say!("{name:8} {}", builtin::describe(name));
         }
         return Ok(());
     }
     if args.adapters {
         let adapters = GpuContext::adapters();
         if args.json {
-            println!("{}", serde_json::to_string_pretty(&adapters).expect("serialisable"));
+            say!("{}", serde_json::to_string_pretty(&adapters).expect("serialisable"));
         } else if adapters.is_empty() {
-            println!(
+            say!(
                 "no adapters found: install a Vulkan driver (Debian: apt-get install mesa-vulkan-drivers for lavapipe)"
             );
         } else {
             for a in &adapters {
-                println!("{}", a.line());
+                say!("{}", a.line());
             }
         }
         return Ok(());
@@ -99,7 +99,7 @@ pub fn run(args: InfoArgs) -> Result<()> {
     let chain = args.robot.load()?;
     let report = report(&chain);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).expect("serialisable"));
+        say!("{}", serde_json::to_string_pretty(&report).expect("serialisable"));
     } else {
         print_text(&report);
     }
@@ -148,24 +148,24 @@ fn report(chain: &Chain) -> Report<'_> {
 }
 
 fn print_text(r: &Report) {
-    println!("robot {}: {} joints, base '{}', tip '{}'", r.robot, r.dof, r.base, r.tip);
-    println!("\n  #  {:<24} {:<10} {:>9} {:>9}", "joint", "type", "lower", "upper");
+    say!("robot {}: {} joints, base '{}', tip '{}'", r.robot, r.dof, r.base, r.tip);
+    say!("\n  #  {:<24} {:<10} {:>9} {:>9}", "joint", "type", "lower", "upper");
     for (i, j) in r.joints.iter().enumerate() {
         let (lo, hi) = j.limits.map_or(("-".into(), "-".into()), |l| (fixed(l.lower), fixed(l.upper)));
         let kind = format!("{:?}", j.kind).to_lowercase();
         let why = j.unlimited.as_ref().map_or(String::new(), |w| format!("  unlimited: {w}"));
-        println!("  {:<2} {:<24} {:<10} {:>9} {:>9}{why}", i + 1, j.name, kind, lo, hi);
+        say!("  {:<2} {:<24} {:<10} {:>9} {:>9}{why}", i + 1, j.name, kind, lo, hi);
     }
     let mimics: Vec<&ChainJoint> = r.chain_joints.iter().filter(|c| c.joint.mimic.is_some()).collect();
     if !mimics.is_empty() {
-        println!("\nmimic joints on the chain (θ = multiplier · q + offset):");
+        say!("\nmimic joints on the chain (θ = multiplier · q + offset):");
         for c in mimics {
             let m = c.joint.mimic.as_ref().expect("filtered");
             let limits = c
                 .joint
                 .limits
                 .map_or("unlimited".into(), |l| format!("[{}, {}]", fixed(l.lower), fixed(l.upper)));
-            println!(
+            say!(
                 "  {:<24} follows {} (#{}) × {} + {}, limits {limits}",
                 c.joint.name,
                 m.joint,
@@ -176,7 +176,7 @@ fn print_text(r: &Report) {
         }
     }
     if !r.branches.is_empty() {
-        println!("\nlinks off the chain that its coordinates move (the dynamics hold them):");
+        say!("\nlinks off the chain that its coordinates move (the dynamics hold them):");
         for b in &r.branches {
             let joints: Vec<String> = b
                 .joints
@@ -192,28 +192,28 @@ fn print_text(r: &Report) {
                     None => format!("{} is #{}", c.joint.name, c.coordinate + 1),
                 })
                 .collect();
-            println!("  {:<24} {} kg, through {}", b.link, fixed(b.mass), joints.join(", then "));
+            say!("  {:<24} {} kg, through {}", b.link, fixed(b.mass), joints.join(", then "));
         }
     }
     if !r.inertia_warnings.is_empty() {
-        println!("\ninertias (kinematics ignore them; the dynamics use the non-physical ones as given):");
+        say!("\ninertias (kinematics ignore them; the dynamics use the non-physical ones as given):");
         for n in r.inertia_warnings {
-            println!("  {} {n}", if n.fatal { "unusable:" } else { "warning:" });
+            say!("  {} {n}", if n.fatal { "unusable:" } else { "warning:" });
         }
     }
     let axes = |title: &str, screws: &[[f64; 6]]| {
-        println!("\n{title}, (ω, v):");
+        say!("\n{title}, (ω, v):");
         for (i, s) in screws.iter().enumerate() {
             let cells: Vec<String> = s.iter().map(|x| format!("{:>8.4}", tidy(*x))).collect();
-            println!("  {:<2} {}", i + 1, cells.join(" "));
+            say!("  {:<2} {}", i + 1, cells.join(" "));
         }
     };
     axes("screw axes in the base frame at zero (S_i)", &r.space_screws);
     axes("screw axes in the tool frame (B_i)", &r.body_screws);
-    println!("\nhome pose of the tip (M):");
+    say!("\nhome pose of the tip (M):");
     for row in &r.home {
         let cells: Vec<String> = row.iter().map(|x| format!("{:>8.4}", tidy(*x))).collect();
-        println!("  {}", cells.join(" "));
+        say!("  {}", cells.join(" "));
     }
 }
 

@@ -79,7 +79,7 @@ impl RobotArgs {
     pub fn load(&self) -> Result<screwbatch::Chain> {
         let chain = screwbatch::model::load(&self.robot, self.tip.as_deref())?;
         for w in chain.warnings() {
-            eprintln!("warning: {}: {w}", self.robot);
+            tell!("warning: {}: {w}", self.robot);
         }
         Ok(chain)
     }
@@ -97,7 +97,7 @@ impl InertiaArgs {
     /// Checks the chain's inertias for the dynamics, printing each warning once on stderr.
     pub fn check(&self, chain: &screwbatch::Chain) -> Result<()> {
         for note in chain.check_inertias(self.strict_inertia)? {
-            eprintln!("warning: {}: {note} (used as given; --strict-inertia refuses it)", chain.name());
+            tell!("warning: {}: {note} (used as given; --strict-inertia refuses it)", chain.name());
         }
         Ok(())
     }
@@ -154,7 +154,7 @@ impl GpuArgs {
         }
         options.fallback = self.fallback;
         let ctx = screwbatch::gpu::GpuContext::new(&options)?;
-        eprintln!("adapter: {}", ctx.adapter().line());
+        tell!("adapter: {}", ctx.adapter().line());
         Ok(ctx)
     }
 }
@@ -201,7 +201,7 @@ impl SplitArgs {
         }
         let contexts = screwbatch::gpu::GpuContext::open_all()?;
         for c in &contexts {
-            eprintln!("adapter: {}", c.adapter().line());
+            tell!("adapter: {}", c.adapter().line());
         }
         Ok(Some(contexts))
     }
@@ -403,7 +403,7 @@ impl Backend {
         let (backend, note) =
             screwbatch::Backend::choose(name, asked, input, || gpu.context().map(std::sync::Arc::new))?;
         if let Some(note) = note {
-            eprintln!("note: {note} (pass --precision f32 to silence this, or --backend cpu for f64)");
+            tell!("note: {note} (pass --precision f32 to silence this, or --backend cpu for f64)");
         }
         Ok(backend)
     }
@@ -423,7 +423,7 @@ impl Backend {
         let context = || gpu.context().map(std::sync::Arc::new);
         let (backend, note) = screwbatch::Backend::choose_or_fall_back(name, gpu.asked(), input, context)?;
         if let Some(note) = note {
-            eprintln!("warning: {note}");
+            tell!("warning: {note}");
         }
         Ok(backend)
     }
@@ -448,6 +448,25 @@ pub fn explain(e: &screwbatch::Error) -> String {
         Error::BeyondF32Range { .. } | Error::ModelBeyondF32 { .. } => format!("{e} (--precision f64)"),
         _ => e.to_string(),
     }
+}
+
+/// Writes one line of results to the standard output ([`say!`]).
+pub fn say(line: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(line).and_then(|()| out.write_all(b"\n")) {
+        closed_stdout(e);
+    }
+}
+
+/// The standard output failed: a closed pipe ends the command as `SIGPIPE` ends a pipe's writer
+/// (status 141), quietly; any other failure is said. The temporary files go first.
+pub fn closed_stdout(e: std::io::Error) -> ! {
+    let quiet = e.kind() == std::io::ErrorKind::BrokenPipe;
+    if !quiet {
+        tell!("error: the standard output: {e}");
+    }
+    crate::signals::end(if quiet { Some(libc::SIGPIPE) } else { None })
 }
 
 pub fn run() -> Result<()> {

@@ -25,17 +25,15 @@ pub fn run(bin: &Path, robot: &str, chain: &Chain, seconds: f64) -> Result<Vec<F
     let flag = |message: String| Error::Usage(format!("--compare-pinocchio {}: {message}", bin.display()));
     let builtin_file = match builtin::urdf_source(robot) {
         Some(text) => {
-            let mut file = tempfile::Builder::new()
-                .suffix(".urdf")
-                .tempfile()
+            let (mut file, tracked) = screwbatch::io::temporary::scratch_file(".urdf")
                 .map_err(|e| flag(format!("could not write the built-in URDF: {e}")))?;
             std::io::Write::write_all(&mut file, text.as_bytes())
                 .map_err(|e| flag(format!("could not write the built-in URDF: {e}")))?;
-            Some(file)
+            Some((file, tracked))
         }
         None => None,
     };
-    let urdf = builtin_file.as_ref().map_or(Path::new(robot), |f| f.path());
+    let urdf = builtin_file.as_ref().map_or(Path::new(robot), |(f, _)| f.path());
     let out = Command::new(bin)
         .arg(urdf)
         .arg(chain.tip_link())

@@ -8,7 +8,7 @@ use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_numbers};
 use screwbatch::batch::Robot;
 use screwbatch::io::plots::{self, LinePlot, Series};
-use screwbatch::io::{npy, write_atomic};
+use screwbatch::io::{npy, write_whole};
 use screwbatch::lie::Pose;
 use screwbatch::studies::redundancy::{self, Options, Study, sample_columns};
 use screwbatch::{Chain, Error, Result};
@@ -67,11 +67,12 @@ pub fn run(args: RedundancyArgs) -> Result<()> {
     let target = target_pose(&chain, &args)?;
     let out =
         args.out.clone().unwrap_or_else(|| PathBuf::from(format!("redundancy-{}", args.robot.robot_stem())));
-    screwbatch::io::writable_folder(&out)?;
+    let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
     let backend = super::Backend::open_or_fall_back(args.backend, &args.gpu, npy::Dtype::F32)?;
     let study = redundancy::run(&Robot::new(&chain, &backend)?, &target, &options)?;
     let backend = backend.name();
-    write_outputs(&out, &chain, &args, &options, &study, backend)?;
+    write_outputs(folder.path(), &chain, &args, &options, &study, backend)?;
+    folder.commit()?;
     Ok(())
 }
 
@@ -124,7 +125,7 @@ fn write_outputs(
         "samples_columns": chain.joints().iter().map(|j| j.name.clone()).chain(sample_columns().into_iter().map(String::from)).collect::<Vec<_>>(),
     });
     let text = serde_json::to_string_pretty(&summary).expect("serialisable");
-    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
+    write_whole(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
 
     let psi: Vec<Option<f64>> = s.iter().map(|x| x.arm_angle).collect();
     let against = |f: &dyn Fn(&redundancy::Sample) -> f64| -> Vec<(f64, f64)> {
@@ -165,7 +166,7 @@ fn write_outputs(
         ],
         false,
     )?;
-    println!(
+    say!(
         "{}: {} of {} seeds reached the target; {} branch(es), {} samples along the self-motion\nwrote {}",
         chain.name(),
         study.converged,

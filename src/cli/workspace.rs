@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 
 use super::{GpuArgs, RobotArgs};
-use screwbatch::io::{npy, plots, write_atomic};
+use screwbatch::io::{npy, plots, write_whole};
 use screwbatch::kinematics::reach::{Grid, Reduction};
 use screwbatch::sampling::Sampler;
 use screwbatch::studies::ShardRange;
@@ -78,7 +78,7 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
     let chain = args.robot.load()?;
     let out =
         args.out.clone().unwrap_or_else(|| PathBuf::from(format!("workspace-{}", args.robot.robot_stem())));
-    screwbatch::io::writable_folder(&out)?;
+    let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
     let options = Options {
         samples: args.samples,
         voxel: args.voxel,
@@ -113,19 +113,24 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         None => workspace::run(&chain, &options, name, precision, context, tick)?,
     };
     if let Some(note) = note {
-        bar.suspend(|| eprintln!("warning: {note}"));
+        bar.suspend(|| tell!("warning: {note}"));
     }
     bar.finish_and_clear();
-    write_outputs(&out, &chain, &options, &ws)?;
+    write_outputs(folder.path(), &chain, &options, &ws)?;
+    folder.commit()?;
     let s = ws.summary(&chain, &options);
     if let Some(r) = &s.shard {
-        println!(
+        say!(
             "shard {}/{}: samples {}..{} of {}; merge the shards' folders with `screwbatch merge`",
-            r.index, r.count, r.first, r.end, r.of_samples
+            r.index,
+            r.count,
+            r.first,
+            r.end,
+            r.of_samples
         );
     }
     let samples = end - first + s.refinement.as_ref().map_or(0, |r| r.refinement_samples);
-    println!(
+    say!(
         "{}: {} samples in {:.2} s ({:.3e}/s) on {} ({})",
         chain.name(),
         samples,
@@ -135,7 +140,7 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         s.run.adapter
     );
     match &s.refinement {
-        Some(r) => println!(
+        Some(r) => say!(
             "reachable volume {:.4} m³ ({} voxels of {} m), refined in {} round{} ({}; uniform samples alone: {:.4} m³)",
             s.measures.reachable_volume_m3,
             s.measures.occupied_voxels,
@@ -149,12 +154,14 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
             },
             r.uniform_volume_m3
         ),
-        None => println!(
+        None => say!(
             "reachable volume {:.4} m³ ({} voxels of {} m), uniform samples alone (--no-refine)",
-            s.measures.reachable_volume_m3, s.measures.occupied_voxels, options.voxel
+            s.measures.reachable_volume_m3,
+            s.measures.occupied_voxels,
+            options.voxel
         ),
     }
-    println!(
+    say!(
         "reach {:.3}–{:.3} m; median manipulability {:.4}; near-singular {:.2}%\nwrote {}",
         s.measures.reach_min_m,
         s.measures.reach_max_m,
@@ -234,6 +241,7 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
 /// run, bit for bit. Refined shards' occupancy is the union of theirs, and the summary's
 /// `refinement` lists each shard's rounds. The volume is read after each shard, in order.
 pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
+    let folder = screwbatch::io::folder::StudyFolder::create(out)?;
     let mut shards = Vec::new();
     for dir in dirs {
         let (r, grid, json) = read_study(dir)?;
@@ -284,7 +292,6 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
     }
     let merged = workspace::merge_shards(parts)?;
     let refinement = workspace::merge_refinements(&shards[0].2, &merged, refinements)?;
-    screwbatch::io::writable_folder(out)?;
     let from: Vec<serde_json::Value> = shards
         .iter()
         .map(|(dir, _, _, j)| {
@@ -325,8 +332,9 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
         )
     });
     let ws = Workspace::merged(grid, merged, refinement, count as usize);
-    write_study(out, &robot, json, &ws, samples)?;
-    println!(
+    write_study(folder.path(), &robot, json, &ws, samples)?;
+    folder.commit()?;
+    say!(
         "merged {count} shards of {samples} samples: reachable volume {:.4} m³ ({} voxels){refined}; wrote {}",
         measures.reachable_volume_m3,
         measures.occupied_voxels,
@@ -352,7 +360,7 @@ fn write_study(
         "units_per_manipulability": ws.reduction.sum_scale,
     });
     let text = serde_json::to_string_pretty(&json).expect("serialisable");
-    write_atomic(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
+    write_whole(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))?;
     let table = ws.voxel_table();
     let cols = Workspace::VOXEL_COLUMNS.len();
     npy::write(&out.join("voxels.npy"), &[table.len() / cols, cols], &table)?;

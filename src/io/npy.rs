@@ -119,12 +119,12 @@ fn fortran_to_c(path: &Path, shape: &[usize], data: &[f64]) -> Result<Vec<f64>> 
     Ok(out)
 }
 
-/// Writes a float64 NPY file of the given shape, atomically.
+/// Writes a float64 NPY file of the given shape, whole ([`Writer`]).
 pub fn write(path: &Path, shape: &[usize], data: &[f64]) -> Result<()> {
     write_as(path, shape, data)
 }
 
-/// Writes a uint32 NPY file of the given shape, atomically (the bitsets of a capability map).
+/// Writes a uint32 NPY file of the given shape, whole ([`Writer`]; the bitsets of a capability map).
 pub fn write_u32(path: &Path, shape: &[usize], data: &[u32]) -> Result<()> {
     write_as(path, shape, data)
 }
@@ -136,7 +136,7 @@ fn write_as<T: npyz::AutoSerialize + Copy>(path: &Path, shape: &[usize], data: &
     out.finish()
 }
 
-/// Writes a uint64 NPY file of the given shape, atomically (a workspace study's histogram and
+/// Writes a uint64 NPY file of the given shape, whole ([`Writer`]; a workspace study's histogram and
 /// fixed-point voxel sums).
 pub fn write_u64(path: &Path, shape: &[usize], data: &[u64]) -> Result<()> {
     write_as(path, shape, data)
@@ -335,8 +335,9 @@ impl Scalars {
 }
 
 /// An NPY file of a known shape written a block at a time: into a temporary file beside it,
-/// which becomes it at [`Writer::finish`]. A failure, or a writer dropped unfinished, leaves
-/// nothing behind; finishing with fewer or more values than the shape holds is an error.
+/// which becomes it at [`Writer::finish`] (a FIFO or a device is written in place:
+/// [`super::output`]). A failure, or a writer dropped unfinished, leaves nothing behind;
+/// finishing with fewer or more values than the shape holds is an error.
 ///
 /// ```
 /// # let dir = tempfile::tempdir()?;
@@ -352,14 +353,15 @@ impl Scalars {
 /// ```
 pub struct Writer<T: npyz::AutoSerialize> {
     path: PathBuf,
-    // Declared before `file`, so that it is dropped (and flushes) before the file is removed.
+    // Declared before `output`, so that it is dropped (and flushes) before the file is removed.
     writer: npyz::NpyWriter<T, BufWriter<File>>,
-    file: tempfile::TempPath,
+    output: super::output::Output,
 }
 
 impl<T: npyz::AutoSerialize + Copy> Writer<T> {
     pub fn create(path: &Path, shape: &[usize]) -> Result<Self> {
-        let (file, tmp) = super::temporary_beside(path)?.into_parts();
+        let mut output = super::output::Output::create(path)?;
+        let file = output.file().try_clone().map_err(|e| Error::io(path, e))?;
         let shape: Vec<u64> = shape.iter().map(|&d| d as u64).collect();
         let writer = npyz::WriteOptions::new()
             .default_dtype()
@@ -367,7 +369,7 @@ impl<T: npyz::AutoSerialize + Copy> Writer<T> {
             .writer(BufWriter::with_capacity(1 << 20, file))
             .begin_nd()
             .map_err(|e| Error::io(path, e))?;
-        Ok(Self { path: path.into(), writer, file: tmp })
+        Ok(Self { path: path.into(), writer, output })
     }
 
     /// Appends values in C order.
@@ -377,9 +379,8 @@ impl<T: npyz::AutoSerialize + Copy> Writer<T> {
 
     /// Checks that the shape is full, flushes, and puts the file in its place.
     pub fn finish(self) -> Result<()> {
-        let Self { path, writer, file } = self;
+        let Self { path, writer, output } = self;
         writer.finish().map_err(|e| Error::io(&path, e))?;
-        file.persist(&path).map_err(|e| Error::io(&path, e.error))?;
-        Ok(())
+        output.finish()
     }
 }

@@ -23,28 +23,27 @@ fn draw_err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::Format { path: path.into(), message: format!("could not draw the plot: {e}") }
 }
 
-/// Draws into a temporary PNG beside `path`, then renames it over `path`.
+/// Draws into a temporary PNG, then puts it at `path` whole ([`super::output::Output`]).
 fn atomically(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<()>,
 ) -> Result<()> {
     register_font();
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let tmp = super::readable(tempfile::Builder::new().suffix(".png"))
-        .tempfile_in(dir)
-        .map_err(|e| Error::io(path, e))?;
+    let mut out = super::output::Output::create(path)?;
+    // plotters writes a PNG to a path of its own: a private temporary one, copied into the output.
+    let (tmp, _tracked) =
+        super::temporary::create(false, || tempfile::Builder::new().suffix(".png").tempfile(), |t| t.path())
+            .map_err(|e| Error::io(path, e))?;
     {
         let root = BitMapBackend::new(tmp.path(), size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| draw_err(path, e))?;
         draw(root.clone())?;
         root.present().map_err(|e| draw_err(path, e))?;
     }
-    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
-    Ok(())
+    let mut png = std::fs::File::open(tmp.path()).map_err(|e| Error::io(path, e))?;
+    std::io::copy(&mut png, out.file()).map_err(|e| Error::io(path, e))?;
+    out.finish()
 }
 
 /// A 2-D map of `values` (`nx × ny`, x fastest) over `extent = (x0, x1, y0, y1)`, with a colour
