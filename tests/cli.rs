@@ -806,6 +806,13 @@ fn ik_solves_files_of_targets_on_cpu_and_gpu() {
     let (a, b) = (seeded("3"), seeded("3"));
     assert_eq!(a, b);
     assert!(common::max_abs_diff(&a, &seeded("0")) > 0.1);
+    // The targets stream in blocks (--block-rows): each target keeps the seeds of its index in
+    // the file, so blocks of 3 (70 = 23 · 3 + 1) give the one block's solutions, bit for bit.
+    let blocked = dir.path().join("blocked.npy");
+    let args = ["ik", "--targets", s(&t), "--seeds", "4", "--seed", "3", "--backend", "cpu-ref"];
+    let (ok, _, err) = screwbatch(&[&args[..], &["--block-rows", "3", "--out", s(&blocked)]].concat());
+    assert!(ok, "{err}");
+    assert_eq!(npy::read(&blocked).unwrap().data, a);
     // A target 3 m out of reach: not converged, and its errors, in their columns, are those of
     // the solution written (metres apart from radians).
     let mut far = poses[..16].to_vec();

@@ -787,8 +787,33 @@ impl Robot {
     /// Targets in f32 give their solutions in f32 (rounded once as they are gathered).
     #[doc(alias = "IKinSpace")]
     pub fn ik<T: Real>(&self, targets: &Poses<T>, request: &IkRequest) -> Result<IkSolutions<T>> {
+        self.ik_from(targets, 0, request)
+    }
+
+    /// [`Self::ik`] of a block of a larger batch, whose first target is the batch's `first`:
+    /// each target takes the seeds of its index in the batch, so that a file solved block by
+    /// block (`screwbatch ik`) gives the solutions of one call.
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, IkRequest, Joints, Poses, Robot};
+    /// let robot = Robot::new(&screwbatch::Chain::builtin("ur5e")?, &Backend::Fast)?;
+    /// let goals = Joints::new([0.3, -1.2, 1.4, -0.6, 1.1, 0.2].repeat(5), 6)?;
+    /// let targets = robot.fk(&goals)?;
+    /// let request = IkRequest { seeds: 4, ..Default::default() };
+    /// let whole = robot.ik(&targets, &request)?;
+    /// let last_two = Poses::new(targets.as_slice()[3 * 16..].to_vec())?;
+    /// assert_eq!(robot.ik_from(&last_two, 3, &request)?.q.as_slice(), &whole.q.as_slice()[3 * 6..]);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn ik_from<T: Real>(
+        &self,
+        targets: &Poses<T>,
+        first: usize,
+        request: &IkRequest,
+    ) -> Result<IkSolutions<T>> {
+        crate::kinematics::ik::check_seed_pairs((first + targets.len()) as u64, request.seeds)?;
         let (targets, options) = self.ik_inputs(targets, request)?;
-        let found = self.kernels.ik(&targets, 0, request.seeds, request.seed, &options)?;
+        let found = self.kernels.ik(&targets, first, request.seeds, request.seed, &options)?;
         let polish = request.polish && self.precision() != Precision::F64;
         self.ik_polished(found, &targets, 1, |_| polish)
     }

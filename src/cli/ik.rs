@@ -6,7 +6,7 @@ use clap::Args;
 
 use super::{GpuArgs, RobotArgs};
 use screwbatch::Result;
-use screwbatch::batch::{IkRequest, Robot};
+use screwbatch::batch::{IkRequest, Poses, Robot};
 use screwbatch::io::npy;
 
 #[derive(Args)]
@@ -38,6 +38,8 @@ pub struct IkArgs {
     refine: bool,
     #[command(flatten)]
     gpu: GpuArgs,
+    #[command(flatten)]
+    block: super::stream::BlockArgs,
 }
 
 pub fn run(args: IkArgs) -> Result<()> {
@@ -45,31 +47,48 @@ pub fn run(args: IkArgs) -> Result<()> {
     outputs.extend(args.status_out.as_deref().map(|p| ("--status-out", p)));
     screwbatch::io::output::distinct(&outputs, &[("--targets", &args.targets)])?;
     let chain = args.robot.load()?;
-    let (targets, dtype) = super::read_poses(&args.targets)?;
-    let n = targets.len();
+    // The targets are streamed a block at a time ([`super::stream`]), as `fk` streams its input:
+    // each target's seeds are those of its index in the file, so the blocks change no solution.
+    let mut input = npy::RowReader::open(&args.targets)?;
+    let n = input.expect_items("target poses", &[4, 4])?;
+    let name = args.targets.display().to_string();
+    let dof = chain.dof();
     // Both files, or (on an error, when the writers are dropped) neither: a path that cannot be
     // written is refused before the solve.
-    let mut q_out = npy::Writer::<f64>::create(&args.out, &[n, chain.dof()])?;
+    let mut q_out = npy::Writer::<f64>::create(&args.out, &[n, dof])?;
     let status_out = args.status_out.as_deref().map(|path| npy::Writer::<f64>::create(path, &[n, 3]));
     let mut status_out = status_out.transpose()?;
-    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, dtype)?)?;
+    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype())?)?;
     let request = IkRequest { seeds: args.seeds, seed: args.seed, options: None, polish: args.refine };
-    let solutions = robot.ik(&targets, &request)?;
-    q_out.write(solutions.q.as_slice())?;
-    if let Some(out) = &mut status_out {
-        let status: Vec<f64> = (0..n)
-            .flat_map(|i| {
-                let c = if solutions.converged[i] { 1.0 } else { 0.0 };
-                [c, solutions.position_error[i], solutions.orientation_error[i]]
-            })
-            .collect();
-        out.write(&status)?;
-    }
+    screwbatch::kinematics::ik::check_seed_pairs(n as u64, args.seeds)?;
+    let mut converged = 0;
+    super::stream::blocks(
+        n,
+        args.block.rows(16 + dof + 3),
+        |first| {
+            let targets = Poses::new(input.read(args.block.rows(16 + dof + 3))?)?;
+            targets.check_rigid_from(&name, first)?;
+            robot.ik_from(&targets, first, &request)
+        },
+        |solutions| {
+            converged += solutions.converged.iter().filter(|&&c| c).count();
+            q_out.write(solutions.q.as_slice())?;
+            if let Some(out) = &mut status_out {
+                let status: Vec<f64> = (0..solutions.len())
+                    .flat_map(|i| {
+                        let c = if solutions.converged[i] { 1.0 } else { 0.0 };
+                        [c, solutions.position_error[i], solutions.orientation_error[i]]
+                    })
+                    .collect();
+                out.write(&status)?;
+            }
+            Ok(())
+        },
+    )?;
     if let Some(out) = status_out {
         out.finish()?;
     }
     q_out.finish()?;
-    let converged = solutions.converged.iter().filter(|&&c| c).count();
     say!("{converged}/{n} targets reached with {} seeds each", args.seeds);
     Ok(())
 }

@@ -319,16 +319,6 @@ impl SummaryFile {
     }
 }
 
-/// Reads (N, 4, 4) poses, refusing a row that is not a rigid transform; and their dtype. The
-/// header (its shape too) is checked before any data is read, into memory for what it declares.
-pub fn read_poses(path: &std::path::Path) -> Result<(screwbatch::batch::Poses, Dtype)> {
-    let mut input = screwbatch::io::npy::RowReader::open(path)?;
-    let n = input.expect_items("poses", &[4, 4])?;
-    let poses = screwbatch::batch::Poses::new(input.read(n)?)?;
-    poses.check_rigid(&path.display().to_string())?;
-    Ok((poses, input.dtype()))
-}
-
 /// The most voxels along a side of a study's grid read back: as many as a study makes
 /// ([`screwbatch::kinematics::reach::Grid::around`] refuses more).
 pub const MAX_GRID_SIDE: u64 = 100_000;

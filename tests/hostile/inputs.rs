@@ -215,7 +215,17 @@ fn a_fifo_is_read_header_first_and_bounded() {
     let huge_bodies = raw_npy_bytes("<f8", false, &[1 << 40, 28], &[]);
     let fifo_at = |name: &str| dir.path().join(name);
     let cases: Vec<(Vec<u8>, Vec<&str>, &str)> = vec![
-        (huge_poses.clone(), vec!["ik", "--targets"], "in memory, more than can be allocated here"),
+        // ik streams its targets as fk does: the first block reads past the data's end.
+        (
+            raw_npy_bytes("<f8", false, &[100_000_000, 4, 4], &f64_bytes(&identities(2))),
+            vec!["ik", "--targets"],
+            "truncated: its header ((100000000, 4, 4) float64) declares 1600000000 values, but the data ends after 32",
+        ),
+        (
+            huge_poses.clone(),
+            vec!["ik", "--targets"],
+            "100000000000 targets × 32 seeds is past the 4294967296",
+        ),
         (
             short_poses.clone(),
             vec!["ik", "--targets"],
