@@ -52,8 +52,7 @@ fn builtins_at_awkward_sizes() {
 /// (measured ≤ 1.9e-15; the unprojected inertia in place of I^a in the wrench a link shows its
 /// parent gives 2.8e-2). Against the reference's `M` and `b` the same q̈ leaves 2.3e-12 of the
 /// torques on the UR5e: the two `M`s differ by 5e-15 (rounding in two formulations), and random
-/// torques on its light wrist drive q̈ to 2e5 rad/s², which multiplies that difference
-/// (2026-12-22, stop 35).
+/// torques on its light wrist drive q̈ to 2e5 rad/s², which multiplies that difference.
 #[test]
 fn f64_aba_solves_its_own_crba_and_rnea() {
     let Some(ctx) = common::gpu::context() else { return };

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Lavapipe's kernels over the fast path's, per run, for issue 18's lavapipe goal.
+"""Lavapipe's kernels over the fast path's, per run: the goal is at least half, from 1e4 up.
 
 Runs `screwbatch bench --backends cpu,gpu` RUNS times per Mesa, alternating the system's Mesa
 and each `--mesa DIR` unpacked by `.ci/mesa-backports DIR` (its `env` sourced for that run), so
@@ -197,7 +197,7 @@ def main():
             print(line)
     if len(variants) > 1:
         host_shares(mesas, variants, records, order)
-    # Issue 18's goal: lavapipe at least half of the fast path, kernel-only, from 1e4 up.
+    # The goal: lavapipe at least half of the fast path, kernel-only, from 1e4 up.
     print("\nat least half of the fast path at every batch (the median by timestamps):")
     for m, _ in mesas:
         for v, _, _ in variants:

@@ -42,7 +42,8 @@ impl Default for F {
 /// memory, at half the speed of the whole step. The closures given to it in the integrators and
 /// the chain dynamics are `#[inline(always)]` too: the bodies ran 2.6x faster so, and the chain
 /// dynamics, where `perf` showed their closures out of line, faster with the FMA of their
-/// rotations (BENCHMARKS.md, 2026-12-17 day). In IK LLVM still decides.
+/// rotations (BENCHMARKS.md: the log's entries on `lanes::array` and on the fast path's chain
+/// dynamics). In IK LLVM still decides.
 #[inline(always)]
 pub fn array<T: Copy + Default, const N: usize>(f: impl Fn(usize) -> T) -> [T; N] {
     let mut out = [T::default(); N];
@@ -54,7 +55,7 @@ pub fn array<T: Copy + Default, const N: usize>(f: impl Fn(usize) -> T) -> [T; N
 
 /// Every scalar of `x` in every lane, `[F::splat(x[0]), …]`, always inlined: `[T; N]::map` is
 /// not, and LLVM has left it out of line in some builds (with a copy of its output), where ABA
-/// then ran at half speed end to end (BENCHMARKS.md, 2026-12-22).
+/// then ran at half speed end to end (BENCHMARKS.md: the log's entry on ABA's maps).
 #[inline(always)]
 pub fn splat_all<const N: usize>(x: &[f32; N]) -> [F; N] {
     array(

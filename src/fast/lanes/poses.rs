@@ -145,8 +145,8 @@ impl Block {
 }
 
 /// Outputs above this many bytes go out by streaming stores: 32 MiB, the last-level cache of
-/// the machines measured (BENCHMARKS, 2026-12-22), below which the output would still be in
-/// cache for its reader.
+/// the machines measured (BENCHMARKS.md: the log's entry on the fast path's rows by 4x4
+/// transposes), below which the output would still be in cache for its reader.
 pub const STREAM_ABOVE: usize = 32 << 20;
 
 /// The joint values of the coordinates `q`: `θ_j = a_j q[c_j]` into `joints` for a coupled
