@@ -1,6 +1,6 @@
 // Chain dynamics, one invocation per configuration: RNEA (inverse dynamics), CRBA (the mass
 // matrix), ABA (forward dynamics), the twins of src/fast/dynamics.rs, in the frames of the
-// chain's modified Denavit–Hartenberg steps (src/dynamics/steps.rs): link j sits in link j − 1
+// chain's modified Denavit–Hartenberg steps (src/kinematics/steps.rs): link j sits in link j − 1
 // at Trans(p_j) Rot(x, β_j) Rot(z, turn θ_j + δ_j) Trans(z, slide θ_j), so that its joint's twist
 // is the constant Z_j = (turn ẑ, slide ẑ) and a vector goes between neighbours by two plane
 // turns. Gravity is the base's acceleration (0, −g).
@@ -13,7 +13,7 @@
 // holds them: read as vec4s they cost a padded row's bytes on the way up, and ABA ran up to a
 // fifth slower on Mesa 22.3 with its row held through the kernel (BENCHMARKS.md).
 
-// Link j's step and body (dynamics::steps::Step). The host's twin is gpu::dynamics::DynamicsLink.
+// Link j's step and body (kinematics::steps::Step). The host's twin is gpu::dynamics::DynamicsLink.
 struct DynamicsLink {
     // p_j: frame j's origin in frame j − 1 at θ_j = 0; δ_j, the offset of the turn.
     p: vec3<real>,

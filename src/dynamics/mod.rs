@@ -10,7 +10,6 @@ pub mod articulated;
 pub mod batch;
 pub mod chain;
 pub mod rigid;
-pub(crate) mod steps;
 
 pub use articulated::{articulated_inertia, projector};
 pub use batch::{Algorithm, Batch, run_cpu};

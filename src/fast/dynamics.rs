@@ -3,7 +3,7 @@
 //! forward dynamics by the articulated-body algorithm.
 //!
 //! The formulas are those of [`crate::dynamics`], in the frames of the chain's modified
-//! Denavit–Hartenberg steps (`dynamics::steps`, whose constants the GPU's kernels share): each
+//! Denavit–Hartenberg steps (`kinematics::steps`, whose constants the GPU's kernels share): each
 //! link's joint twist is the constant `Z_j = (turn ẑ, slide ẑ)`, and a vector goes between
 //! neighbours by two plane turns. Spatial inertias are kept as their three 3x3 blocks
 //! (`Spatial`).
@@ -15,9 +15,9 @@ use super::lanes::{
     F, LANES, M3, Simd, V3, add, array, cross, dot, gather_rows, mat_t_vec, mat_vec, scale, sincos, skew,
     skew_mul, splat_all, sub, transpose, with_simd_up_to,
 };
-use crate::dynamics::steps::Steps;
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
+use crate::kinematics::steps::Steps;
 use crate::layout::Real;
 use crate::model::Chain;
 
@@ -309,7 +309,8 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
     let (q, qd, x) = (batch.q, batch.qd, batch.x);
     // One instantiation of the block loop per algorithm (with a match inside it LLVM compiled
     // the three into one body, and RNEA ran at 60% of its speed). CRBA compiled for AVX-512
-    // ran at half its AVX2 speed on the same AMD EPYC (BENCHMARKS.md, 2026-12-21): it takes AVX2.
+    // ran at half its AVX2 speed on an AMD EPYC with AVX-512 (BENCHMARKS.md: the log's entry on
+    // CRBA on AVX-512 at AVX2's width): it takes AVX2.
     let ok = match algo {
         Algorithm::Rnea => blocks(
             model,

@@ -9,9 +9,9 @@ use super::buffers::{Constants, DeviceValues, HostStruct, Input, Launch, copy_ro
 use super::context::GpuContext;
 use super::resident::ResidentKernel;
 use super::shaders::{ShaderFile, baked_accessor, constructor, literal, unrolls};
-use crate::dynamics::steps::{Step, Steps};
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::{Error, Result};
+use crate::kinematics::steps::{Step, Steps};
 use crate::layout::Real;
 use crate::model::Chain;
 

@@ -13,8 +13,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::kinematics::ZFactors;
-use crate::kinematics::fk::snapped;
+use super::ZFactors;
+use super::fk::snapped;
 use crate::lie::Pose;
 use crate::model::Chain;
 
