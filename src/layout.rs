@@ -142,8 +142,8 @@ pub trait Real: PlainData + Default + PartialEq + std::fmt::Debug + Send + Sync 
     /// `MADV_HUGEPAGE`; numpy does the same for its large arrays). A fresh batch's first write
     /// faults its pages in: at 4 KiB a page that fault was most of the fast path's allocating
     /// time from 1e5 configurations up on a 2-core VM, and at 2 MiB it is 512 times rarer
-    /// (BENCHMARKS.md, 2026-12-22 (Zen 3)). The advice changes no value; where the kernel
-    /// refuses it nothing changes at all.
+    /// (BENCHMARKS.md: the log's entry on fresh batches in transparent huge pages). The advice
+    /// changes no value; where the kernel refuses it nothing changes at all.
     ///
     /// ```
     /// use screwbatch::layout::Real;

@@ -123,8 +123,9 @@ fn u64_pairs(info: &wgpu::AdapterInfo, features: wgpu::Features) -> bool {
 /// lane at a time, each through memory, where a texel fetch is a gather for all lanes at once:
 /// on the Panda, kernel-only, FK ran 1.8–1.9x, the Jacobian 1.4x, RNEA 2.0x, CRBA 1.3x and ABA
 /// 1.6x with their rows read as texels (Vulkan; on GL's llvmpipe 1.7–3.2x). Mesa 25.0 loads
-/// storage well enough that texels lost there, 0–15% (RNEA the most; BENCHMARKS.md, 2026-12-22,
-/// stop 35); the Mesas between were not measured. A real GPU reads storage at full speed.
+/// storage well enough that texels lost there, 0–15% (RNEA the most; BENCHMARKS.md: the log's
+/// entry on rows read as texels on Mesa 22.3); the Mesas between were not measured. A real GPU
+/// reads storage at full speed.
 fn texel_loads(info: &wgpu::AdapterInfo) -> bool {
     info.device_type == wgpu::DeviceType::Cpu && mesa_major(&info.driver_info).is_some_and(|v| v < 25)
 }
