@@ -3,7 +3,7 @@
 //! forward dynamics by the articulated-body algorithm.
 //!
 //! The formulas are those of [`crate::dynamics`], in the frames of the chain's modified
-//! Denavit–Hartenberg steps (`dynamics::steps`, whose constants the GPU's kernels share): each
+//! Denavit–Hartenberg steps (`kinematics::steps`, whose constants the GPU's kernels share): each
 //! link's joint twist is the constant `Z_j = (turn ẑ, slide ẑ)`, and a vector goes between
 //! neighbours by two plane turns. Spatial inertias are kept as their three 3x3 blocks
 //! (`Spatial`).
@@ -15,9 +15,9 @@ use super::lanes::{
     F, LANES, M3, Simd, V3, add, array, cross, dot, gather_rows, mat_t_vec, mat_vec, scale, sincos, skew,
     skew_mul, splat_all, sub, transpose, with_simd_up_to,
 };
-use crate::dynamics::steps::Steps;
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
+use crate::kinematics::steps::Steps;
 use crate::layout::Real;
 use crate::model::Chain;
 
