@@ -1350,7 +1350,8 @@ fn f64_on_an_adapter_without_it() {
         .unwrap();
     let listing = String::from_utf8_lossy(&gl.stdout);
     if !listing.contains("f64: no") {
-        eprintln!("SKIPPED: no adapter without f64 ({listing})");
+        let what = format!("no GL adapter, which lacks SHADER_F64 (WGPU_BACKEND=gl lists: {listing:?})");
+        common::gpu::missing(&what, "install libegl-mesa0 and libgl1-mesa-dri for Mesa's GL driver");
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import screwbatch as sb
+from gpu import gpu_or_none
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -324,24 +325,13 @@ except Stop as e:
 """
 
 
-def gpu_available():
-    try:
-        sb.Gpu(fallback=not os.environ.get("SCREWBATCH_TEST_ADAPTER"),
-               adapter=os.environ.get("SCREWBATCH_TEST_ADAPTER") or None)
-        return True
-    except RuntimeError:
-        if os.environ.get("CI") == "true":
-            raise
-        return False
-
-
 def test_ctrl_c_stops_long_calls_within_a_second_or_so():
     """Each long call in a child process of its own, all at once; SIGINT two seconds into the
     calls, and each must end by KeyboardInterrupt within a few seconds (a second or so, alone on
     a machine: the blocks of work and the signals' checks are a tenth of one; the children share
     this machine's cores here). The GPU's IK runs in the blocks of the CPU's."""
     cases = dict(INTERRUPTED)
-    if gpu_available():
+    if gpu_or_none() is not None:
         cases.update(GPU)
     children = {}
     for name, call in cases.items():

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import screwbatch as sb
+from gpu import gpu_or_skip, has_f64
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SEED = int(os.environ.get("SCREWBATCH_TEST_SEED", "20261216"))
@@ -33,16 +34,6 @@ def configurations(arm, n, r):
     return lo + (hi - lo) * r.random((n, arm.dof))
 
 
-def gpu_or_skip():
-    try:
-        return sb.Gpu(fallback=not os.environ.get("SCREWBATCH_TEST_ADAPTER"),
-                      adapter=os.environ.get("SCREWBATCH_TEST_ADAPTER") or None)
-    except RuntimeError as e:
-        if os.environ.get("CI") == "true":
-            raise
-        pytest.skip(f"no GPU adapter: {e}")
-
-
 def backends():
     """(backend, dtype, pose tolerance) for each backend and precision."""
     # cpu-ref on float32: computed in f64, rounded once to float32 (an ulp of 1 m is 6e-8).
@@ -50,7 +41,7 @@ def backends():
     out += [("cpu", np.float32, 5e-6), ("cpu", np.float64, 1e-10)]
     gpu = gpu_or_skip()
     out.append((gpu, np.float32, 5e-6))
-    if gpu.supports_f64:
+    if has_f64(gpu):
         out.append((gpu, np.float64, 1e-10))
     return out
 
@@ -175,7 +166,7 @@ def test_float32_stays_float32_on_the_gpu():
     once; the Panda to its left finger (a branch, reduced in f64 on the host) within 1e-6 as
     above. A float64 Fortran-order qd beside float32 q is read as float32 q's values."""
     gpu = gpu_or_skip()
-    precisions = ["f32"] + (["f64"] if gpu.supports_f64 else [])
+    precisions = ["f32"] + (["f64"] if has_f64(gpu) else [])
     for robot, tip in FLOAT32_ARMS:
         arm = sb.Robot(robot, tip)
         q, qd, qdd = float32_inputs(arm, 70)

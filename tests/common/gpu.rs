@@ -1,5 +1,7 @@
 //! The shared test GPU context: the software adapter unless SCREWBATCH_TEST_ADAPTER names
-//! another, outputs poisoned with NaN. With CI=true a missing adapter fails the test.
+//! another, outputs poisoned with NaN. A missing adapter fails the test, with how to get one
+//! ([`missing`]), unless SCREWBATCH_TEST_SKIP_GPU=1 says to skip the GPU tests; with CI=true it
+//! fails regardless.
 
 use std::sync::OnceLock;
 
@@ -17,14 +19,28 @@ pub fn new_context() -> Option<GpuContext> {
             ctx.set_poison_outputs(true);
             Some(ctx)
         }
-        Err(e) if std::env::var("CI").as_deref() == Ok("true") => {
-            panic!("CI=true and no GPU adapter: {e}")
-        }
         Err(e) => {
-            eprintln!("SKIPPED: no adapter ({e})");
+            missing(&format!("no GPU adapter ({e})"), "install mesa-vulkan-drivers for lavapipe");
             None
         }
     }
+}
+
+/// What a GPU test does without the adapter it needs (`what` says which, and why not): it fails,
+/// saying how to get one (`get`), since a skip that only the captured output records would leave
+/// a run without a GPU looking green; with SCREWBATCH_TEST_SKIP_GPU=1 it returns, for the caller
+/// to skip, and says so; with CI=true (CI's machines have lavapipe) it fails regardless.
+#[allow(dead_code)]
+pub fn missing(what: &str, get: &str) {
+    let ci = std::env::var("CI").as_deref() == Ok("true");
+    let skip = std::env::var("SCREWBATCH_TEST_SKIP_GPU").as_deref() == Ok("1");
+    if ci {
+        panic!("CI=true and {what}: the GPU tests must run here");
+    }
+    if !skip {
+        panic!("{what}: {get}, or set SCREWBATCH_TEST_SKIP_GPU=1 to skip the GPU tests");
+    }
+    eprintln!("SKIPPED (SCREWBATCH_TEST_SKIP_GPU=1): {what}");
 }
 
 /// The context shared by a test binary.
@@ -41,21 +57,20 @@ pub fn context() -> Option<&'static GpuContext> {
 }
 
 /// Whether `ctx` computes in f64, for a test that checks f64 where it can. Without SHADER_F64
-/// the f64 part is skipped, and says so; with CI=true it fails instead (CI's lavapipe has f64),
-/// unless SCREWBATCH_TEST_F64_OPTIONAL=1 says that this run's adapter is known to lack it (CI's
-/// second pass on Mesa's GL driver).
+/// the test fails, as a missing adapter does, unless SCREWBATCH_TEST_F64_OPTIONAL=1 says that
+/// this run's adapter is known to lack it (CI's second pass on Mesa's GL driver, or a GPU
+/// without f64): then the f64 part is skipped, and says so.
 pub fn has_f64(ctx: &GpuContext) -> bool {
     if ctx.supports_f64() {
         return true;
     }
-    let optional = std::env::var("SCREWBATCH_TEST_F64_OPTIONAL").as_deref() == Ok("1");
-    if std::env::var("CI").as_deref() == Ok("true") && !optional {
+    let name = &ctx.adapter().name;
+    if std::env::var("SCREWBATCH_TEST_F64_OPTIONAL").as_deref() != Ok("1") {
         panic!(
-            "CI=true and the adapter '{}' lacks SHADER_F64: the f64 checks cannot run",
-            ctx.adapter().name
+            "the adapter '{name}' lacks SHADER_F64, so the f64 checks cannot run: use lavapipe (mesa-vulkan-drivers), or set SCREWBATCH_TEST_F64_OPTIONAL=1 to skip them"
         );
     }
-    eprintln!("SKIPPED (f64): the adapter '{}' lacks SHADER_F64", ctx.adapter().name);
+    eprintln!("SKIPPED (f64, SCREWBATCH_TEST_F64_OPTIONAL=1): the adapter '{name}' lacks SHADER_F64");
     false
 }
 

@@ -6,6 +6,10 @@
 //! Tests run as root here: no case ever offers a real system device (`/dev/null`) as an output.
 //! A case that needs a device makes its own node (`mknod` in a temporary folder), or a FIFO.
 
+// The GPU tests' rule for a missing adapter, shared with the other test binaries.
+#[path = "../common/gpu.rs"]
+#[allow(dead_code)]
+mod gpu;
 mod harness;
 mod inputs;
 mod outputs;

@@ -47,8 +47,11 @@ fn a_grid_too_large_for_memory_names_the_voxel_on_the_gpu() {
         let out = dir.path().join(command);
         let args = [command, "--backend", "gpu", "--fallback", "--voxel", "0.001", "--samples", "1000"];
         let outcome = screwbatch(args.iter().chain(&["--quiet", "--out", s(&out)])).memory(GPU_MEMORY).run();
-        if outcome.stderr.contains("no GPU adapter") && std::env::var("CI").as_deref() != Ok("true") {
-            eprintln!("SKIPPED: no GPU adapter for the GPU grid case");
+        if outcome.stderr.contains("no GPU adapter") {
+            crate::gpu::missing(
+                "no GPU adapter for the GPU grid case",
+                "install mesa-vulkan-drivers for lavapipe",
+            );
             return;
         }
         outcome.refused("--voxel 0.001: the grid of ").said("use larger voxels");
