@@ -24,7 +24,9 @@ mod cli;
 mod signals;
 
 fn main() -> std::process::ExitCode {
-    quiet_headless_vulkan();
+    // Before any other thread: the library's one rule for Mesa's display-seeking Vulkan layer,
+    // which it would otherwise apply at the first GPU use (its doc says why).
+    screwbatch::gpu::context::quiet_headless_vulkan();
     signals::install();
     match cli::run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -32,18 +34,5 @@ fn main() -> std::process::ExitCode {
             tell!("error: {}", cli::explain(&e));
             std::process::ExitCode::from(2)
         }
-    }
-}
-
-/// Mesa's implicit Vulkan layer `VK_LAYER_MESA_device_select` orders the devices by the display
-/// server's, and on a machine without one prints `error: XDG_RUNTIME_DIR is invalid or not set`
-/// for every instance, which is no error of ours: we choose the adapter ourselves. Where there
-/// is no display and the user has not asked the layer for a device (`MESA_VK_DEVICE_SELECT`),
-/// it is switched off (`NODEVICE_SELECT=1`, the layer's own switch).
-fn quiet_headless_vulkan() {
-    let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
-    if !["WAYLAND_DISPLAY", "DISPLAY", "MESA_VK_DEVICE_SELECT", "NODEVICE_SELECT"].iter().any(|k| set(k)) {
-        // SAFETY: the first thing main does, before any other thread exists.
-        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
 }

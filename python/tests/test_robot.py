@@ -10,6 +10,8 @@ truncation ~h² and rounding ~1e-16/h, so 1e-8.
 
 import os
 import pathlib
+import subprocess
+import sys
 import threading
 import warnings
 
@@ -188,6 +190,27 @@ def test_float32_stays_float32_on_the_gpu():
                     assert np.allclose(got, wide, rtol=1e-6, atol=1e-6 * np.abs(wide).max()), (robot, algo)
         mixed = arm.rnea(q, np.asfortranarray(qd.astype(np.float64)), qdd, backend=gpu)
         assert mixed.dtype == np.float32 and np.array_equal(mixed, arm.rnea(q, qd, qdd, backend=gpu))
+
+
+def test_a_machine_without_a_display_hears_nothing_from_the_gpu():
+    """Importing the package and running fk on the GPU, in a process without a display, prints
+    nothing at all: Mesa's device-select layer would print `error: XDG_RUNTIME_DIR is invalid or
+    not set in the environment.` at each instance, were the library not to switch it off
+    (`gpu::context::quiet_headless_vulkan`)."""
+    gpu_or_skip()
+    away = {"DISPLAY", "WAYLAND_DISPLAY", "XDG_RUNTIME_DIR", "NODEVICE_SELECT", "MESA_VK_DEVICE_SELECT"}
+    env = {k: v for k, v in os.environ.items() if k not in away}
+    code = (
+        "import os, numpy as np, screwbatch as sb\n"
+        "adapter = os.environ.get('SCREWBATCH_TEST_ADAPTER') or None\n"
+        "gpu = sb.Gpu(fallback=adapter is None, adapter=adapter)\n"
+        "print(sb.Robot('panda').fk(np.zeros((3, 7)), backend=gpu).shape)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout == "(3, 4, 4)\n", out.stdout
+    assert out.stderr == "", f"stray lines on stderr: {out.stderr!r}"
 
 
 def test_gravity_is_per_call():

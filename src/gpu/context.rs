@@ -181,7 +181,44 @@ pub struct GpuContext {
     max_binding_bytes: Option<u64>,
 }
 
+/// Keeps Mesa's Vulkan layers from printing on a machine without a display, before the first
+/// instance exists; [`instance`] calls it, so every program that opens a GPU through the library
+/// has it (the command line, the Python package, a Rust program).
+///
+/// Mesa's implicit layer `VK_LAYER_MESA_device_select` orders the devices by the display
+/// server's, and where there is none prints `error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment.` (libwayland's, since wgpu enables the Wayland surface extension on every
+/// instance) for each instance: no error of ours, since we choose the adapter ourselves. Where
+/// there is no display (`WAYLAND_DISPLAY`, `DISPLAY`) and the user has not asked the layer for a
+/// device (`MESA_VK_DEVICE_SELECT`) nor set its switch (`NODEVICE_SELECT`), it is switched off:
+/// `NODEVICE_SELECT=1`, the layer's own switch, read by the Vulkan loader at each instance.
+///
+/// Neither wgpu nor Vulkan offers another way: wgpu's `InstanceFlags` and backend options have
+/// no switch for implicit layers, the loader reads the layers' switches (and its own
+/// `VK_LOADER_LAYERS_DISABLE`) from the environment only, and wgpu always enables the Wayland
+/// surface extension that makes the layer look for a display.
+///
+/// Setting a variable is unsafe where another thread may read the environment at the same
+/// moment through libc (Rust's own readers take std's lock, and are safe). It is done once in
+/// the process (a `Once`), before the first instance, so no thread of wgpu's or of the Vulkan
+/// loader's exists yet; what remains is a foreign thread of the host program calling `getenv`
+/// in that very instant. The command line calls this first thing in `main`, with no other
+/// thread; a program that wants no such moment at all sets `NODEVICE_SELECT` itself before it
+/// starts threads (then this sets nothing).
+pub fn quiet_headless_vulkan() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let set = |k: &str| std::env::var_os(k).is_some_and(|v| !v.is_empty());
+        let chosen = ["WAYLAND_DISPLAY", "DISPLAY", "MESA_VK_DEVICE_SELECT", "NODEVICE_SELECT"];
+        if !chosen.iter().any(|k| set(k)) {
+            // SAFETY: once, before any Vulkan instance, as above.
+            unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+        }
+    });
+}
+
 fn instance(backends: wgpu::Backends) -> wgpu::Instance {
+    quiet_headless_vulkan();
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     desc.backends = backends;
     wgpu::Instance::new(desc)
