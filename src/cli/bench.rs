@@ -20,7 +20,9 @@ pub struct BenchArgs {
     /// Comma-separated batch sizes, each 1 to 100000000 (1e8).
     #[arg(long, allow_negative_numbers = true, value_delimiter = ',', value_parser = super::values::whole_usize(1, 100_000_000))]
     sizes: Option<Vec<usize>>,
-    /// Comma-separated backends (cpu-ref, cpu, gpu). Without it, gpu is skipped where no adapter is.
+    /// Comma-separated backends: cpu-ref (the f64 reference, on one thread but for ik and
+    /// workspace), cpu (the fast f32 SIMD path, every core), gpu (the WGSL kernels, in
+    /// --precision). Without it, gpu is skipped where no adapter is.
     #[arg(long, value_enum, value_delimiter = ',')]
     backends: Option<Vec<Backend>>,
     /// Write every record as JSON.

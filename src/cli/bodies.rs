@@ -33,7 +33,8 @@ pub struct BodiesArgs {
     /// lie-euler, rkmk4, midpoint, or all.
     #[arg(long, default_value = "all")]
     integrator: String,
-    /// gpu; cpu, the fast f32 SIMD path; cpu-ref, the f64 reference.
+    /// gpu; cpu, the fast f32 SIMD path (with --precision f64, the reference on every core);
+    /// cpu-ref, the f64 reference.
     #[arg(long, value_enum, default_value = "gpu")]
     backend: super::Backend,
     /// Gravity in the inertial frame, m/s², as "gx gy gz": three finite numbers, within f32's

@@ -193,11 +193,12 @@ fn write_outputs(out: &Path, robot: &str, mut json: serde_json::Value, m: &Capab
 
 #[derive(Args)]
 pub struct MergeArgs {
-    /// The merged map's folder.
+    /// The merged study's folder.
     #[arg(long)]
     out: PathBuf,
     /// The shards' folders, as `screwbatch capability --shard K/N` or `screwbatch workspace
-    /// --shard K/N --no-refine` wrote them: every K of one N, once each.
+    /// --shard K/N` wrote them: every K of one N, once each (a workspace study's shards all
+    /// refined, or all `--no-refine`).
     #[arg(required = true)]
     maps: Vec<PathBuf>,
 }

@@ -34,8 +34,8 @@ pub struct DynamicsArgs {
     /// Out, float64: τ (N, dof) for rnea, M (N, dof, dof) for crba, q̈ (N, dof) for aba.
     #[arg(long)]
     out: PathBuf,
-    /// cpu: the fast f32 SIMD path on every core; cpu-ref: the f64 reference; gpu: the WGSL
-    /// kernels.
+    /// cpu: the fast f32 SIMD path on every core (in f64, the reference on every core);
+    /// cpu-ref: the f64 reference; gpu: the WGSL kernels.
     #[arg(long, value_enum, default_value = "cpu")]
     backend: Backend,
     /// Gravity in the base frame, m/s², as "gx gy gz": three finite numbers, within f32's range

@@ -29,8 +29,8 @@ pub struct IkArgs {
     /// Per target, float64 (N, 3): converged (0 or 1), position error (m), orientation error (rad).
     #[arg(long)]
     status_out: Option<PathBuf>,
-    /// cpu: the fast f32 SIMD path (5e-6 m, 5e-5 rad); cpu-ref: the f64 reference (1e-10);
-    /// gpu: the WGSL kernel.
+    /// cpu: the fast f32 SIMD path (5e-6 m, 5e-5 rad; in f64, the reference on every core);
+    /// cpu-ref: the f64 reference (1e-10); gpu: the WGSL kernel.
     #[arg(long, value_enum, default_value = "cpu")]
     backend: super::Backend,
     /// Polish the f32 solutions (cpu, gpu) in f64 on the CPU (to 1e-10).

@@ -52,7 +52,7 @@ enum Command {
     Capability(capability::CapabilityArgs),
     /// Query a capability map: whether each pose's orientation cell was reached, and D.
     Reach(capability::ReachArgs),
-    /// Merge the shards of a capability map (`capability --shard K/N`) into one map.
+    /// Merge the shards of a capability map or a workspace study (`--shard K/N`) into one.
     Merge(capability::MergeArgs),
 }
 
@@ -113,7 +113,8 @@ pub struct GpuArgs {
     #[arg(long)]
     pub fallback: bool,
     /// The scalar type, on every backend: f32, or f64 (on `cpu` the f64 reference on every
-    /// core; on `gpu` an adapter with SHADER_F64). By default the input file's dtype.
+    /// core; on `gpu` an adapter with SHADER_F64). By default the input file's dtype (fk,
+    /// dynamics, ik), else f32. The bench takes it for the GPU alone.
     #[arg(long, value_enum)]
     pub precision: Option<PrecisionArg>,
 }
