@@ -23,8 +23,7 @@ fn main() -> Result<()> {
     let (n, dof) = (5_000, chain.dof());
     // Positions within the joint limits; velocities and accelerations of the same size (rad/s,
     // rad/s²), each batch from its own seed.
-    let batch =
-        |seed| Ok::<_, screwbatch::Error>(Joints::new(Counter::new(seed).configurations(&chain, n)?, dof)?);
+    let batch = |seed| -> Result<Joints> { Joints::new(Counter::new(seed).configurations(&chain, n)?, dof) };
     let (q, qd, qdd) = (batch(1)?, batch(2)?, batch(3)?);
     let gravity = Vector3::new(0.0, 0.0, -9.81); // m/s², in the base frame, an argument of every call
 
