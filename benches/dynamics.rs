@@ -41,7 +41,7 @@ fn cpu_reference(c: &mut Criterion) {
             aba(&model, &q[r.clone()], &v[r.clone()], &v[r], &g)
         })
     });
-    let (bodies, states) = rigid::random_bodies(1, 0);
+    let (bodies, states) = rigid::random_bodies(1, 0).expect("one body fits");
     for integrator in Integrator::ALL {
         group.bench_function(format!("body step {}", integrator.name()), |b| {
             b.iter(|| {
@@ -83,7 +83,7 @@ fn batches(c: &mut Criterion, name: &str, chain: &Chain, backend: &Backend) {
                 b.iter(|| (backend.dynamics)(algo, &batch))
             });
         }
-        let (bodies, states) = rigid::random_bodies(n, 0);
+        let (bodies, states) = rigid::random_bodies(n, 0).expect("the bench's bodies fit in memory");
         let zero = vec![Wrench::zero(); n];
         let steps = Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: 10, record_every: 0 };
         group.bench_function(BenchmarkId::new("bodies x10 midpoint steps", n), |b| {
