@@ -1,6 +1,7 @@
 """The programs of python/examples/, run as a reader runs them: each in its own interpreter (this
 one), exiting 0 and printing what its docstring says. With ``--gpu`` each adds the GPU where an
-adapter opens and says so where none does; under CI=true (lavapipe installed) it must open one.
+adapter opens (the GPU tests' rule of gpu.py: a missing adapter fails, unless
+SCREWBATCH_TEST_SKIP_GPU=1), and says why not where none does.
 """
 
 import os
@@ -9,6 +10,8 @@ import subprocess
 import sys
 
 import pytest
+
+from gpu import gpu_or_skip
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
@@ -23,11 +26,11 @@ EXPECTED = {
 }
 
 
-def run(name, *args):
+def run(name, *args, env=None):
     done = subprocess.run([sys.executable, str(EXAMPLES / name), *args], capture_output=True, text=True,
-                          timeout=300, cwd=EXAMPLES.parent)
+                          timeout=300, cwd=EXAMPLES.parent, env=env)
     assert done.returncode == 0, f"{name} {' '.join(args)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
-    return done.stdout
+    return done
 
 
 def test_every_example_is_tested():
@@ -36,17 +39,23 @@ def test_every_example_is_tested():
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_example_runs_on_the_cpu(name):
-    out = run(name)
+    out = run(name).stdout
     for line in EXPECTED[name]:
         assert line in out, f"{name}: {line!r} not in its output:\n{out}"
     assert "gpu" not in out
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_example_runs_with_a_gpu_or_says_why_not(name):
-    out = run(name, "--gpu")
-    opened = "gpu (" in out or " on gpu " in out
-    if os.environ.get("CI") == "true":
-        assert opened, f"{name} --gpu: no GPU under CI=true:\n{out}"
-    # The workspace study falls back with a warning (on stderr); the others print why.
-    assert opened or "no GPU" in out or " on cpu " in out, out
+def test_example_runs_on_the_gpu(name):
+    gpu_or_skip()
+    out = run(name, "--gpu").stdout
+    assert "gpu (" in out, f"{name} --gpu did not run on the GPU:\n{out}"
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_example_says_why_where_no_gpu_opens(name):
+    done = run(name, "--gpu", env=dict(os.environ, WGPU_ADAPTER_NAME="no-such-adapter"))
+    # fk_jacobian and dynamics print why and go on; the workspace study falls back with a warning.
+    assert "no GPU: no GPU adapter found matching 'no-such-adapter'" in done.stdout or (
+        " on cpu " in done.stdout and "no-such-adapter" in done.stderr), done.stdout + done.stderr
+    assert "gpu (" not in done.stdout
