@@ -1777,21 +1777,55 @@ fn shell_words(line: &str) -> Vec<String> {
     words
 }
 
-/// Every command line the README gives, in its shell blocks and its inline code, is one the
-/// command line accepts: its subcommand, flags and their values parse (clap checks each
-/// argument as it reads it, before `--help`, appended, prints the subcommand's help instead of
-/// running it). A flag renamed or removed without the README fails here.
+/// The README and every page of docs/, each with its path from the repository's root.
+fn documentation() -> Vec<(String, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut pages: Vec<_> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .collect();
+    pages.sort();
+    pages.insert(0, root.join("README.md"));
+    pages
+        .iter()
+        .map(|p| (p.strip_prefix(root).unwrap().display().to_string(), std::fs::read_to_string(p).unwrap()))
+        .collect()
+}
+
+/// Every command line that the README and the pages of docs/ give, in their shell blocks and
+/// their inline code, is one the command line accepts: its subcommand, flags and their values
+/// parse (clap checks each argument as it reads it, before `--help`, appended, prints the
+/// subcommand's help instead of running it). A flag renamed or removed without the pages fails
+/// here, naming the page.
 #[test]
 fn the_readmes_command_lines_parse() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let (mut total_flags, mut total_commands) = (0, 0);
+    for (page, text) in documentation() {
+        let (flags, commands) = command_lines_parse(&page, &text);
+        if page == "README.md" {
+            // The first screen's `workspace` and the examples' seven.
+            assert!(commands >= 8, "{commands} commands found in README.md");
+        }
+        total_flags += flags;
+        total_commands += commands;
+    }
+    assert!(total_flags >= 5, "{total_flags} inline flags with values found in README.md and docs/");
+    // The examples', every command's on docs/command-line.md, the studies' and the Slurm array's.
+    assert!(total_commands >= 25, "{total_commands} commands found in README.md and docs/");
+}
+
+/// The inline flags with values, and the commands, of one page that parse (asserting that each
+/// does).
+fn command_lines_parse(page: &str, text: &str) -> (usize, usize) {
     let mut lines = Vec::new();
-    for block in readme.split("```sh\n").skip(1) {
+    for block in text.split("```sh\n").skip(1) {
         let block = block.split("```").next().unwrap();
         lines.extend(block.lines().map(|l| l.trim().split(" #").next().unwrap().to_string()));
     }
     // Inline code, joined across the line breaks of a wrapped paragraph; usage patterns
     // (`<NAME>`, `[--tip LINK]`, `DIR...`) are not commands.
-    let joined = readme.replace('\n', " ");
+    let joined = text.replace('\n', " ");
     for span in joined.split('`').skip(1).step_by(2) {
         if span.starts_with("screwbatch ")
             && span.contains("--")
@@ -1818,10 +1852,9 @@ fn the_readmes_command_lines_parse() {
                 std::iter::once(*command).chain(words.iter().map(String::as_str)).chain(["--help"]).collect();
             screwbatch(&args).0
         });
-        assert!(parses, "README: `{span}` parses under no command");
+        assert!(parses, "{page}: `{span}` parses under no command");
         flags += 1;
     }
-    assert!(flags >= 5, "{flags} inline flags with values found in README.md");
     let mut commands = 0;
     for line in &lines {
         // A pipeline's first command (`screwbatch info --json | head -c 10`).
@@ -1834,11 +1867,9 @@ fn the_readmes_command_lines_parse() {
         args.push("--help".into());
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let (ok, _, err) = screwbatch(&args);
-        assert!(ok, "README: `{line}` does not parse: {err}");
+        assert!(ok, "{page}: `{line}` does not parse: {err}");
         commands += 1;
     }
-    // The first screen's five (`workspace`, `fk`, `bench --quick`, `redundancy --target-q` with
-    // its quoted vector, `bodies --demo`), the capability section's two, `reach`'s usage, and
-    // the Slurm array's two.
-    assert!(commands >= 10, "{commands} commands found in README.md");
+    (flags, commands)
 }
+

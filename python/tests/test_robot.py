@@ -484,17 +484,36 @@ def test_capability_map_on_the_cpu_and_the_gpu():
         sb.capability(arm, samples=100, orientations="100x12", backend="cpu")
 
 
-def test_the_readme_example_runs_as_written(monkeypatch):
-    """README.md's Python example, executed: every name and argument it uses exists, and its
+def python_examples(page):
+    """The ```python blocks of a page of the repository (README.md, docs/python.md), as written."""
+    text = (ROOT / page).read_text()
+    return [block.split("```")[0] for block in text.split("```python\n")[1:]]
+
+
+def test_the_readme_example_runs_as_written():
+    """README.md's one Python example, executed: every name and argument it uses exists, and its
+    comments' shapes hold."""
+    blocks = python_examples("README.md")
+    assert len(blocks) == 1, "one Python example in README.md"
+    ns = {}
+    exec(blocks[0], ns)
+    n, dof = ns["q"].shape
+    assert (n, dof) == (100_000, 7)
+    assert ns["T"].shape == (n, 4, 4) and ns["J"].shape == (n, 6, dof)
+    assert ns["tau"].shape == (n, dof)
+    # The comment's "gravity torques": at rest, RNEA is the gradient of the potential energy,
+    # whose first joint (a turn about the vertical) feels none.
+    assert np.abs(ns["tau"][:, 0]).max() < 1e-8 and np.abs(ns["tau"][:, 1]).max() > 1
+
+
+def test_the_readmes_python_guide_example_runs_as_written(monkeypatch):
+    """docs/python.md's tour, executed: every name and argument it uses exists, and its
     comments' shapes and identity hold. Only the studies' sample counts are capped (their
     defaults take minutes), by wrapping `workspace` and `capability`, which still run with the
-    README's other arguments."""
+    page's other arguments."""
     gpu_or_skip()
-    text = (ROOT / "README.md").read_text()
-    section = text[text.index("\n## Python\n"):]
-    section = section[: section.index("\n## ", 1)]
-    blocks = section.split("```python\n")[1:]
-    assert len(blocks) == 1, "one Python example in README.md's Python section"
+    blocks = python_examples("docs/python.md")
+    assert len(blocks) == 1, "one Python example in docs/python.md"
     calls = {}
 
     def capped(study, samples, **limits):
@@ -506,7 +525,7 @@ def test_the_readme_example_runs_as_written(monkeypatch):
     monkeypatch.setattr(sb, "workspace", capped(sb.workspace, 20_000, max_samples=40_000))
     monkeypatch.setattr(sb, "capability", capped(sb.capability, 20_000, max_samples=20_000))
     ns = {}
-    exec(blocks[0].split("```")[0], ns)
+    exec(blocks[0], ns)
     n, dof = ns["q"].shape
     assert (n, dof) == (1000, 7)
     assert ns["T"].shape == (n, 4, 4) and ns["J"].shape == (n, 6, dof)
