@@ -1873,3 +1873,18 @@ fn command_lines_parse(page: &str, text: &str) -> (usize, usize) {
     (flags, commands)
 }
 
+/// Every page with a Rust example is a doctest: src/lib.rs includes it (as a `#[cfg(doctest)]`
+/// item's doc), so that `cargo test --doc` compiles and runs each of its ```rust blocks.
+#[test]
+fn every_rust_example_in_the_documentation_is_a_doctest() {
+    let lib = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/src/lib.rs")).unwrap();
+    let mut pages = 0;
+    for (page, text) in documentation() {
+        if text.contains("```rust") {
+            let include = format!("#[doc = include_str!(\"../{page}\")]");
+            assert!(lib.contains(&include), "{page} has Rust examples, and src/lib.rs lacks `{include}`");
+            pages += 1;
+        }
+    }
+    assert!(pages >= 2, "{pages} pages with Rust examples");
+}
