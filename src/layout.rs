@@ -58,6 +58,8 @@ pub enum Precision {
 }
 
 impl Precision {
+    pub const ALL: [Precision; 2] = [Precision::F32, Precision::F64];
+
     /// Bytes per scalar.
     pub fn size(self) -> usize {
         match self {
@@ -65,6 +67,14 @@ impl Precision {
             Precision::F64 => 8,
         }
     }
+    /// As the command line, Python and the summaries spell it.
+    ///
+    /// ```
+    /// use screwbatch::layout::Precision;
+    /// assert_eq!(Precision::ALL.map(Precision::name), ["f32", "f64"]);
+    /// assert_eq!("f64".parse::<Precision>()?, Precision::F64);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
     pub fn name(self) -> &'static str {
         match self {
             Precision::F32 => "f32",
@@ -100,6 +110,18 @@ impl Precision {
         x.abs() <= self.largest()
     }
 }
+
+impl crate::error::Named for Precision {
+    const KIND: &'static str = "precisions";
+    const ARGUMENT: &'static str = "precision";
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+    fn name(self) -> &'static str {
+        Precision::name(self)
+    }
+}
+crate::error::named_text!(Precision);
 
 /// What copying a scalar type to and from the GPU needs of it: plain old data
 /// (`bytemuck::Pod`) with the `gpu` feature, and `Copy` alone without it (the mathematics alone

@@ -41,6 +41,23 @@ pub enum Sampler {
 }
 
 impl Sampler {
+    pub const ALL: [Sampler; 2] = [Sampler::Random, Sampler::Sobol];
+
+    /// As the command line, Python and the summaries spell it.
+    ///
+    /// ```
+    /// use screwbatch::sampling::Sampler;
+    /// assert_eq!(Sampler::ALL.map(Sampler::name), ["random", "sobol"]);
+    /// assert_eq!("sobol".parse::<Sampler>()?, Sampler::Sobol);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            Sampler::Random => "random",
+            Sampler::Sobol => "sobol",
+        }
+    }
+
     pub fn code(self) -> u32 {
         match self {
             Sampler::Random => 0,
@@ -48,6 +65,18 @@ impl Sampler {
         }
     }
 }
+
+impl crate::error::Named for Sampler {
+    const KIND: &'static str = "samplers";
+    const ARGUMENT: &'static str = "sampler";
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+    fn name(self) -> &'static str {
+        Sampler::name(self)
+    }
+}
+crate::error::named_text!(Sampler);
 
 /// Joe and Kuo's primitive polynomials and initial direction numbers (new-joe-kuo-6.21201) for
 /// dimensions 2 to 16: `(s, a, m_1 … m_s)`. Dimension 1 is the van der Corput sequence.

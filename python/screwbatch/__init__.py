@@ -41,7 +41,10 @@ from ._screwbatch import Gpu, adapters, builtins
 
 __all__ = ["Robot", "Gpu", "adapters", "builtins", "capability", "merge_workspace", "workspace"]
 
-_STANDARD_GRAVITY = (0.0, 0.0, -9.81)
+# The library's defaults, taken rather than restated (the command line's are the same).
+_DEFAULTS = _screwbatch.DEFAULTS
+_WORKSPACE, _CAPABILITY, _IK = _DEFAULTS["workspace"], _DEFAULTS["capability"], _DEFAULTS["ik"]
+_STANDARD_GRAVITY = tuple(_DEFAULTS["gravity"])
 
 
 def _prepare(x, name, item_ndim, keep_float32=False, dtype=None):
@@ -289,7 +292,7 @@ class Robot:
         ``(N, dof)``; ``qd`` and ``tau`` default to zero."""
         return self._dynamics("aba", q, qd, tau, gravity, backend, precision, "tau")
 
-    def ik(self, targets, seeds=32, *, seed=0, polish=False, backend="cpu", precision=None):
+    def ik(self, targets, seeds=_IK["seeds"], *, seed=_IK["seed"], polish=False, backend="cpu", precision=None):
         """Inverse kinematics of target poses ``(N, 4, 4)`` (or one ``(4, 4)``): per target, the
         first of ``seeds`` damped-least-squares solves from seeds uniform within the limits that
         converges (else the best). The same ``seed`` gives the same seeds on every backend.
@@ -317,17 +320,17 @@ class Robot:
 
 def workspace(
     robot,
-    samples=1_000_000,
-    voxel=0.02,
+    samples=_WORKSPACE["samples"],
+    voxel=_WORKSPACE["voxel"],
     *,
-    seed=0,
-    sampler="random",
-    sigma_threshold=1e-2,
+    seed=_WORKSPACE["seed"],
+    sampler=_WORKSPACE["sampler"],
+    sigma_threshold=_WORKSPACE["sigma_threshold"],
     save_samples=False,
     backend=None,
     precision=None,
     refine=True,
-    tolerance=0.005,
+    tolerance=_WORKSPACE["tolerance"],
     max_samples=None,
     shard=None,
 ):
@@ -382,8 +385,15 @@ def workspace(
     )
 
 
-# What a shard's summary must share with the others' to be of the same study.
-_STUDY_KEYS = ("robot", "tip", "dof", "samples", "sampler", "seed", "grid")
+def _summary_at(summary, name, keys):
+    """The value at ``keys`` (a path into a shard's summary dict), or a ``ValueError`` that
+    names the part and the key."""
+    value = summary
+    for k in keys:
+        if not isinstance(value, dict) or k not in value:
+            raise ValueError(f"{name}: its summary has no {'.'.join(keys)}: not a workspace study's shard")
+        value = value[k]
+    return value
 
 
 def merge_workspace(parts):
@@ -410,62 +420,39 @@ def merge_workspace(parts):
     parts = list(parts)
     if not parts:
         raise ValueError("merge_workspace: no parts; give every shard of one study")
-    summaries = []
+    # The dicts as the library takes its shards; every check of the merge is the library's
+    # (`studies::workspace::merge`), the command line's too.
+    shards = []
     for i, p in enumerate(parts):
+        name = f"part {i}"
         s = p.get("summary", {}) if isinstance(p, dict) else {}
         if "voxel_sums" not in p or s.get("shard") is None:
-            raise ValueError(f"part {i}: not a shard: merge the results of workspace(..., shard=(k, n))")
-        summaries.append(s)
-    first = summaries[0]
-
-    def key(s):
-        return ([s.get(k) for k in _STUDY_KEYS], s["shard"]["count"],
-                s["near_singular"]["sigma_min_below"], s["manipulability"]["histogram_max"])
-
-    for i, s in enumerate(summaries):
-        if key(s) != key(first):
-            raise ValueError(f"part {i} (shard {s['shard']['index']}): a shard of another study than part 0's")
-    g = first["grid"]
-    shards = []
-    for p, s in zip(parts, summaries):
-        r, box = s["shard"], s["bounding_box"]
-        voxels = np.ascontiguousarray(p["voxels"], dtype=np.float64)
-        sums = np.ascontiguousarray(p["voxel_sums"], dtype=np.uint64)
-        histogram = np.ascontiguousarray(p["histogram"], dtype=np.uint64)
-        extremes = (box["min"], box["max"], s["reach_min_m"], s["reach_max_m"],
-                    s["near_singular"]["count"], s["samples_outside_grid"])
+            raise ValueError(f"{name}: not a shard: merge the results of workspace(..., shard=(k, n))")
+        at = lambda *keys: _summary_at(s, name, keys)  # noqa: E731
+        study = (at("robot"), at("tip"), at("dof"), at("sampler"), at("seed"),
+                 (at("grid", "origin"), at("grid", "voxel"), at("grid", "dims")))
+        shard = tuple(at("shard", k) for k in ("index", "count", "of_samples", "first", "end"))
+        arrays = (np.ascontiguousarray(p["voxels"], dtype=np.float64),
+                  np.ascontiguousarray(p["voxel_sums"], dtype=np.uint64),
+                  np.ascontiguousarray(p["histogram"], dtype=np.uint64))
+        extremes = (at("bounding_box", "min"), at("bounding_box", "max"), at("reach_min_m"), at("reach_max_m"),
+                    at("near_singular", "count"), at("samples_outside_grid"))
         refinement = None if s.get("refinement") is None else json.dumps(s["refinement"])
-        shards.append(((r["index"], r["count"], r["of_samples"], r["first"], r["end"]), voxels, sums,
-                       histogram, extremes, refinement))
-    out = _screwbatch.merge_workspace(
-        (g["origin"], g["voxel"], g["dims"]), first["manipulability"]["histogram_max"], first["samples"],
-        first["near_singular"]["sigma_min_below"], shards,
-    )
-    summary = dict(first)
-    summary.update(out.pop("measures"))
-    refinement = out.pop("refinement")
-    if refinement is None:
-        summary.pop("refinement", None)
-    else:
-        summary["refinement"] = refinement
-    for k in ("shard", "throughput_per_s", "wall_s"):
-        summary.pop(k, None)
-    ordered = sorted(summaries, key=lambda s: s["shard"]["index"])
-    summary["backend"], summary["adapter"] = "merged", f"{len(parts)} shards"
-    summary["merged_from"] = [{k: s.get(k) for k in ("shard", "backend", "adapter", "wall_s")} for s in ordered]
-    out["summary"] = summary
-    return out
+        shards.append((name, study, shard, (at("backend"), at("adapter"), at("wall_s")),
+                       (at("near_singular", "sigma_min_below"), at("manipulability", "histogram_max")),
+                       arrays, extremes, refinement))
+    return _screwbatch.merge_workspace(shards)
 
 
 def capability(
     robot,
-    samples=100_000_000,
-    voxel=0.05,
-    orientations="192x12",
+    samples=_CAPABILITY["samples"],
+    voxel=_CAPABILITY["voxel"],
+    orientations=_CAPABILITY["orientations"],
     *,
     max_samples=None,
-    tolerance=0.01,
-    seed=0,
+    tolerance=_CAPABILITY["tolerance"],
+    seed=_CAPABILITY["seed"],
     backend=None,
     precision=None,
 ):

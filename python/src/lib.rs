@@ -16,6 +16,8 @@ use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyRu
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched, Scalar};
+use screwbatch::dynamics::Algorithm;
+use screwbatch::error::Named;
 use screwbatch::gpu::{GpuContext, GpuOptions};
 use screwbatch::layout::{Precision, Real};
 use screwbatch::{Chain, Error, Frame};
@@ -247,36 +249,25 @@ fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Boun
     Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
 }
 
+/// `text`, the value of the argument `argument` (a backend, a frame, a precision, a sampler),
+/// read by the library's one spelling table ([`Named`]); else a `ValueError` that names the
+/// argument and the values: "backend='gpus': the backends are 'cpu-ref', 'cpu' and 'gpu'".
+fn named<T: Named>(argument: &str, text: &str) -> PyResult<T> {
+    T::parse_name(text).map_err(|_| PyValueError::new_err(format!("{argument}='{text}': {}", T::accepted())))
+}
+
 /// `precision=`: "f32", "f64", or None (the input's dtype).
 fn precision_name(precision: Option<&str>) -> PyResult<Option<Precision>> {
-    match precision {
-        None => Ok(None),
-        Some("f32") => Ok(Some(Precision::F32)),
-        Some("f64") => Ok(Some(Precision::F64)),
-        Some(other) => Err(PyValueError::new_err(format!("precision='{other}': give 'f32', 'f64' or None"))),
-    }
-}
-
-fn backend_name(backend: &str) -> PyResult<BackendName> {
-    match backend {
-        "cpu-ref" => Ok(BackendName::Reference),
-        "cpu" => Ok(BackendName::Cpu),
-        "gpu" => Ok(BackendName::Gpu),
-        other => Err(PyValueError::new_err(format!(
-            "backend='{other}': the backends are 'cpu-ref', 'cpu' and 'gpu'"
-        ))),
-    }
-}
-
-fn frame(name: &str) -> PyResult<Frame> {
-    match name {
-        "space" => Ok(Frame::Space),
-        "body" => Ok(Frame::Body),
-        "world-aligned" | "world_aligned" => Ok(Frame::WorldAligned),
-        other => Err(PyValueError::new_err(format!(
-            "jacobian='{other}': the frames are 'space', 'body' and 'world-aligned'"
-        ))),
-    }
+    precision
+        .map(|text| {
+            Precision::parse_name(text).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "precision='{text}': {}, or None (the input's dtype)",
+                    Precision::accepted()
+                ))
+            })
+        })
+        .transpose()
 }
 
 impl Robot {
@@ -297,7 +288,7 @@ impl Robot {
         input_f32: bool,
     ) -> PyResult<Arc<Batched>> {
         let asked = precision_name(precision)?;
-        let name = backend_name(backend)?;
+        let name = named::<BackendName>("backend", backend)?;
         let input = if input_f32 { Precision::F32 } else { Precision::F64 };
         let context = || match gpu {
             Some(g) => Ok(g.context.clone()),
@@ -502,7 +493,7 @@ impl Robot {
                 PyArray1::from_vec(py, jacobians).reshape([n, 6, dof])?.into_any(),
             ))
         }
-        let frame = self::frame(frame)?;
+        let frame = named::<Frame>("jacobian", frame)?;
         let q32 = q.extract::<PyReadonlyArrayDyn<'py, f32>>().ok();
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, q32.is_some())?;
         match q32 {
@@ -533,7 +524,7 @@ impl Robot {
         fn run<'py, T: numpy::Element + Scalar>(
             this: &Robot,
             robot: &Batched,
-            algo: &str,
+            algo: Algorithm,
             q: &Bound<'py, PyAny>,
             qd: &Bound<'py, PyAny>,
             x: &Bound<'py, PyAny>,
@@ -547,15 +538,15 @@ impl Robot {
             let block = |x, r: &Range<usize>| rows_of(x, r, dof);
             let mut out = Vec::new();
             let shape = match algo {
-                "crba" => {
+                Algorithm::Crba => {
                     in_blocks(py, n, FIRST_BLOCK, |r| {
                         gather(&mut out, robot.crba(&block(rows, &r)?)?.into_vec(), dof * dof * n);
                         Ok(())
                     })?;
                     vec![n, dof, dof]
                 }
-                "rnea" | "aba" => {
-                    let x_name = if algo == "rnea" { "qdd" } else { "tau" };
+                Algorithm::Rnea | Algorithm::Aba => {
+                    let x_name = if algo == Algorithm::Rnea { "qdd" } else { "tau" };
                     let (qd, x) = (read::<T>(qd, "qd")?, read::<T>(x, x_name)?);
                     let (qd, x) = (joints(&qd, "qd", dof)?, joints(&x, x_name, dof)?);
                     for (input, other) in [("qd", &qd), (x_name, &x)] {
@@ -567,7 +558,7 @@ impl Robot {
                     let (qd, x) = (qd.as_slice(), x.as_slice());
                     in_blocks(py, n, FIRST_BLOCK, |r| {
                         let (q, qd, x) = (block(rows, &r)?, block(qd, &r)?, block(x, &r)?);
-                        let tau = if algo == "rnea" {
+                        let tau = if algo == Algorithm::Rnea {
                             robot.rnea(&q, &qd, &x, &g)
                         } else {
                             robot.aba(&q, &qd, &x, &g)
@@ -577,10 +568,10 @@ impl Robot {
                     })?;
                     vec![n, dof]
                 }
-                other => return Err(PyValueError::new_err(format!("unknown algorithm '{other}'"))),
             };
             Ok(PyArray1::from_vec(py, out).reshape(shape)?.into_any())
         }
+        let algo = named::<Algorithm>("algo", algo)?;
         self.check_inertias(py, strict_inertia)?;
         let f32_in = q.extract::<PyReadonlyArrayDyn<'py, f32>>().is_ok();
         let robot = self.kernels(py, backend, gpu.as_deref(), precision, f32_in)?;
@@ -702,7 +693,7 @@ fn run_study<R: Send>(
         None => default_gpu_detached(),
     });
     let precision = precision_name(precision)?;
-    let name = backend.map(backend_name).transpose()?;
+    let name = backend.map(|b| named::<BackendName>("backend", b)).transpose()?;
     let (study, note) = py.detach(|| {
         let mut signals = Signals::new();
         run(name, precision, context, &mut |_| signals.hear()).map_err(|e| signals.error(e))
@@ -753,11 +744,7 @@ fn workspace<'py>(
     if samples == 0 {
         return Err(PyValueError::new_err("samples=0: a study needs at least one sample"));
     }
-    let sampler = match sampler {
-        "random" => Sampler::Random,
-        "sobol" => Sampler::Sobol,
-        other => return Err(PyValueError::new_err(format!("sampler='{other}': give 'random' or 'sobol'"))),
-    };
+    let sampler = named::<Sampler>("sampler", sampler)?;
     let refine = match (refine, tolerance, max_samples) {
         (false, _, _) => None,
         (true, tolerance, max_samples) => Some(screwbatch::studies::refine::Refine {
@@ -766,13 +753,11 @@ fn workspace<'py>(
         }),
     };
     let options = Options {
-        samples,
         voxel,
         seed,
         sampler,
         save_samples,
         sigma_threshold,
-        hist_bins: 256,
         refine,
         shard: match shard {
             None => None,
@@ -781,6 +766,7 @@ fn workspace<'py>(
                     .map_err(|e| PyValueError::new_err(format!("shard=({index}, {count}): {e}")))?,
             ),
         },
+        ..Options::new(samples)
     };
     let study = run_study(py, gpu, backend, precision, |name, precision, context, progress| {
         ws::run(chain, &options, name, precision, context, progress)
@@ -835,68 +821,65 @@ fn study_arrays<'py>(
     Ok(())
 }
 
-/// One shard of a workspace study as Python holds it: its range (index, count, of_samples,
-/// first, end), its `voxels`, `voxel_sums` and `histogram`, the extremes its summary holds
-/// (bounding box min and max, reach min and max, near-singular and outside counts), and its
-/// summary's `refinement` as JSON text (None for a uniform study).
+/// One shard of a workspace study as the package passes it (`screwbatch.merge_workspace`
+/// converts each part's dict): how errors name it ("part 2"); what its summary says of the
+/// study (robot, tip, dof, sampler, seed, and the grid's origin, voxel and dims), its range
+/// (index, count, of_samples, first, end) and its run (backend, adapter, wall_s); its
+/// near-singular threshold and histogram range; its `voxels`, `voxel_sums` and `histogram`; the
+/// extremes its summary holds (bounding box min and max, reach min and max, near-singular and
+/// outside counts); and its summary's `refinement` as JSON text (None for a uniform study).
 type ShardArrays<'py> = (
+    String,
+    (String, String, usize, String, u64, ([f64; 3], f64, [usize; 3])),
     (u32, u32, u64, u64, u64),
-    numpy::PyReadonlyArray2<'py, f64>,
-    numpy::PyReadonlyArray1<'py, u64>,
-    numpy::PyReadonlyArray1<'py, u64>,
+    (String, String, f64),
+    (f64, f64),
+    (numpy::PyReadonlyArray2<'py, f64>, numpy::PyReadonlyArray1<'py, u64>, numpy::PyReadonlyArray1<'py, u64>),
     ([f64; 3], [f64; 3], f64, f64, u64, u64),
     Option<String>,
 );
 
-/// The shards of one study merged (`studies::workspace::merge_shards` and `merge_refinements`),
-/// a uniform study's into the single run bit for bit: a dict of `measures` (the summary's
-/// measures, read again from the merged reduction), `refinement` (None for a uniform study) and
-/// the study's arrays ([`study_arrays`]). The caller (`screwbatch.merge_workspace`) has checked
-/// that the shards are of one study.
+/// The shards of one study merged by the library's one merge (`studies::workspace::merge`, the
+/// command line's too), a uniform study's into the single run bit for bit: a dict of `summary`
+/// (the merged summary, as `screwbatch merge` writes it but for the shards' folders) and the
+/// study's arrays ([`study_arrays`]). Every check is the library's: one study, every shard once.
 #[pyfunction]
-fn merge_workspace<'py>(
-    py: Python<'py>,
-    grid: ([f64; 3], f64, [usize; 3]),
-    histogram_max: f64,
-    samples: u64,
-    sigma_threshold: f64,
-    shards: Vec<ShardArrays<'py>>,
-) -> PyResult<Bound<'py, PyDict>> {
+fn merge_workspace<'py>(py: Python<'py>, parts: Vec<ShardArrays<'py>>) -> PyResult<Bound<'py, PyDict>> {
+    use screwbatch::kinematics::reach::Grid;
     use screwbatch::studies::ShardRange;
-    use screwbatch::studies::workspace::{self as ws, Grid, StudyMeasures, Workspace};
-    let grid = Grid { origin: grid.0, voxel: grid.1, dims: grid.2 };
-    let count = shards.len();
-    let mut parts = Vec::with_capacity(count);
-    let mut refinements = Vec::with_capacity(count);
-    for (k, (range, voxels, sums, histogram, extremes, refinement)) in shards.into_iter().enumerate() {
-        let (index, count, of_samples, first, end) = range;
-        let what = format!("shard {index} (list item {k}): voxels");
-        let table = voxels.as_slice().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
-        let sums = sums.as_slice().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
-        let histogram = histogram.as_slice().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
-        let mut r =
-            Workspace::reduction_from_table(&grid, table, sums, histogram.to_vec(), histogram_max, &what)
-                .map_err(err)?;
+    use screwbatch::studies::shards::{Part, ShardRun, StudyOf};
+    use screwbatch::studies::workspace::{self as ws, ShardReduction, Workspace};
+    let mut shards = Vec::with_capacity(parts.len());
+    for (name, study, range, run, (sigma_threshold, histogram_max), arrays, extremes, refinement) in parts {
+        let (robot, tip, dof, sampler, seed, (origin, voxel, dims)) = study;
+        let grid = Grid { origin, voxel, dims };
+        let (voxels, sums, histogram) = arrays;
+        let what = format!("{name}: voxels");
+        let slice_error = |e: numpy::AsSliceError| PyValueError::new_err(format!("{what}: {e}"));
+        let table = voxels.as_slice().map_err(slice_error)?;
+        let sums = sums.as_slice().map_err(slice_error)?;
+        let histogram = histogram.as_slice().map_err(slice_error)?.to_vec();
+        let mut r = Workspace::reduction_from_table(&grid, table, sums, histogram, histogram_max, &what)
+            .map_err(err)?;
         (r.bbox_min, r.bbox_max, r.reach_min, r.reach_max) = (extremes.0, extremes.1, extremes.2, extremes.3);
         (r.near_singular, r.outside) = (extremes.4, extremes.5);
-        parts.push((ShardRange { index, count, of_samples, first, end }, r));
         let refinement = refinement
             .map(|text| serde_json::from_str(&text))
             .transpose()
-            .map_err(|e| PyValueError::new_err(format!("shard {index} (list item {k}): refinement: {e}")))?;
-        refinements.push((index, refinement));
+            .map_err(|e| PyValueError::new_err(format!("{name}: refinement: {e}")))?;
+        let (index, count, of_samples, first, end) = range;
+        shards.push(Part {
+            study: StudyOf { robot, tip, dof, sampler: named("sampler", &sampler)?, seed, grid },
+            range: ShardRange { index, count, of_samples, first, end },
+            run: ShardRun { backend: run.0, adapter: run.1, wall_s: run.2 },
+            data: ShardReduction { reduction: r, sigma_threshold, refinement },
+            folder: None,
+            name,
+        });
     }
-    let reduction = py.detach(|| ws::merge_shards(parts)).map_err(err)?;
-    let refinement = ws::merge_refinements(&grid, &reduction, refinements).map_err(err)?;
-    let measures = StudyMeasures::of(&grid, &reduction, samples, sigma_threshold);
-    let out = PyDict::new(py);
-    let json = |text: serde_json::Result<String>| -> PyResult<Bound<'py, PyAny>> {
-        let text = text.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        py.import("json")?.call_method1("loads", (text,))
-    };
-    out.set_item("measures", json(serde_json::to_string(&measures))?)?;
-    out.set_item("refinement", json(serde_json::to_string(&refinement))?)?;
-    study_arrays(&out, &Workspace::merged(grid, reduction, refinement, count))?;
+    let (study, summary) = py.detach(|| ws::merge(shards)).map_err(err)?;
+    let out = summary_dict(py, serde_json::to_string(&summary))?;
+    study_arrays(&out, &study)?;
     Ok(out)
 }
 
@@ -957,6 +940,37 @@ fn capability<'py>(
     Ok(out)
 }
 
+/// The library's defaults, which the package's signatures take (`screwbatch.workspace`'s
+/// samples, voxel, seed, sampler, threshold and tolerance; `capability`'s; `ik`'s seeds; the
+/// standard gravity) rather than restate: `{"workspace": {...}, "capability": {...}, "ik":
+/// {...}, "gravity": [0, 0, -9.81]}`.
+fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use screwbatch::studies::{capability, refine, workspace};
+    let (w, c, ik) = (workspace::Options::default(), capability::Options::default(), IkRequest::default());
+    let study = PyDict::new(py);
+    study.set_item("samples", w.samples)?;
+    study.set_item("voxel", w.voxel)?;
+    study.set_item("seed", w.seed)?;
+    study.set_item("sampler", w.sampler.name())?;
+    study.set_item("sigma_threshold", w.sigma_threshold)?;
+    study.set_item("tolerance", w.refine.map_or(refine::DEFAULT_TOLERANCE, |r| r.tolerance))?;
+    let map = PyDict::new(py);
+    map.set_item("samples", c.samples)?;
+    map.set_item("voxel", c.voxel)?;
+    map.set_item("orientations", format!("{}x{}", c.orientations.directions(), c.orientations.rolls()))?;
+    map.set_item("tolerance", c.tolerance)?;
+    map.set_item("seed", c.seed)?;
+    let solve = PyDict::new(py);
+    solve.set_item("seeds", ik.seeds)?;
+    solve.set_item("seed", ik.seed)?;
+    let out = PyDict::new(py);
+    out.set_item("workspace", study)?;
+    out.set_item("capability", map)?;
+    out.set_item("ik", solve)?;
+    out.set_item("gravity", screwbatch::dynamics::STANDARD_GRAVITY.to_vec())?;
+    Ok(out)
+}
+
 /// The built-in robots' names.
 #[pyfunction]
 fn builtins() -> Vec<&'static str> {
@@ -972,5 +986,6 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(workspace, m)?)?;
     m.add_function(wrap_pyfunction!(merge_workspace, m)?)?;
     m.add_function(wrap_pyfunction!(capability, m)?)?;
+    m.add("DEFAULTS", defaults(m.py())?)?;
     Ok(())
 }

@@ -81,6 +81,38 @@ pub enum BackendName {
     Gpu,
 }
 
+impl BackendName {
+    pub const ALL: [BackendName; 3] = [BackendName::Reference, BackendName::Cpu, BackendName::Gpu];
+
+    /// As the command line and Python spell it.
+    ///
+    /// ```
+    /// use screwbatch::batch::BackendName;
+    /// assert_eq!(BackendName::ALL.map(BackendName::name), ["cpu-ref", "cpu", "gpu"]);
+    /// assert_eq!("cpu-ref".parse::<BackendName>()?, BackendName::Reference);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendName::Reference => "cpu-ref",
+            BackendName::Cpu => "cpu",
+            BackendName::Gpu => "gpu",
+        }
+    }
+}
+
+impl crate::error::Named for BackendName {
+    const KIND: &'static str = "backends";
+    const ARGUMENT: &'static str = "backend";
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+    fn name(self) -> &'static str {
+        BackendName::name(self)
+    }
+}
+crate::error::named_text!(BackendName);
+
 impl Backend {
     /// The one policy of which backend a name means, for the command line and Python alike.
     /// `precision` is what was asked for, else the input's (`input`). On the CPU, f64 is the

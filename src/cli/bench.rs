@@ -23,7 +23,7 @@ pub struct BenchArgs {
     /// Comma-separated backends: cpu-ref (the f64 reference, on one thread but for ik and
     /// workspace), cpu (the fast f32 SIMD path, every core), gpu (the WGSL kernels, in
     /// --precision). Without it, gpu is skipped where no adapter is.
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = super::values::named::<Backend>(), value_delimiter = ',')]
     backends: Option<Vec<Backend>>,
     /// Write every record as JSON.
     #[arg(long)]
@@ -63,7 +63,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let asked = args.backends.is_some();
     let mut backends = match &args.backends {
         Some(list) => list.clone(),
-        None => vec![Backend::CpuRef, Backend::Cpu, Backend::Gpu],
+        None => vec![Backend::Reference, Backend::Cpu, Backend::Gpu],
     };
     for &k in &kernels {
         for &n in sizes.iter().filter(|&&n| !bench::measures_size(k, n)) {
@@ -117,7 +117,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         let base = reference
             .iter()
             .find(|b| {
-                b.kernel == r.kernel && b.batch == r.batch && b.backend == Source::Ours(Backend::CpuRef)
+                b.kernel == r.kernel && b.batch == r.batch && b.backend == Source::Ours(Backend::Reference)
             })
             .map(|b| b.throughput_per_s);
         let ratio = |x: f64| base.map_or("-".to_string(), |b| format!("{:.1}x", x / b));
@@ -206,7 +206,7 @@ fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Rec
         None => series.push(Series { dashed, marker, ..Series::new(name, vec![point], colour) }),
     };
     let colour = |b: Source| match b {
-        Source::Ours(Backend::CpuRef) => 6,
+        Source::Ours(Backend::Reference) => 6,
         Source::Ours(Backend::Cpu) => 0,
         Source::Ours(Backend::Gpu) => 1,
         Source::Pinocchio => 3,

@@ -224,12 +224,12 @@ impl Subject {
         precision: Precision,
     ) -> Result<Self> {
         let library = match (backend, ctx) {
-            (Backend::CpuRef, _) => screwbatch::Backend::Reference,
+            (Backend::Reference, _) => screwbatch::Backend::Reference,
             (Backend::Cpu, _) => screwbatch::Backend::Fast,
             (Backend::Gpu, Some(ctx)) => screwbatch::Backend::Gpu { context: ctx.clone(), precision },
             (Backend::Gpu, None) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
         };
-        let one_thread = (backend == Backend::CpuRef)
+        let one_thread = (backend == Backend::Reference)
             .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool of one thread"));
         let gpu = match (backend, ctx) {
             (Backend::Gpu, Some(ctx)) => Some((ctx.clone(), GpuChain::new(ctx, chain, precision)?)),
@@ -490,7 +490,7 @@ fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record
     options.seed = plan.seed;
     // The fused uniform study: its throughput is the kernel's (refinement is a study choice).
     options.refine = None;
-    let name = s.backend.library_name();
+    let name = s.backend;
     let context =
         || s.gpu.as_ref().map(|(ctx, _)| ctx.clone()).ok_or(Error::NoAdapter { detail: String::new() });
     let mut adapter = String::new();
@@ -502,7 +502,7 @@ fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record
         kernel_s.extend(w.kernel_s.filter(|&t| t > 0.0));
         Ok(start.elapsed())
     })?;
-    let precision = if s.backend == Backend::CpuRef { "f64" } else { "f32" };
+    let precision = if s.backend == Backend::Reference { Precision::F64 } else { Precision::F32 }.name();
     kernel_s.sort_by(f64::total_cmp);
     let kernel_time =
         kernel_s.get(kernel_s.len() / 2).map(|&t| (Duration::from_secs_f64(t), "timestamp-query"));

@@ -35,7 +35,7 @@ pub struct BodiesArgs {
     integrator: String,
     /// gpu; cpu, the fast f32 SIMD path (with --precision f64, the reference on every core);
     /// cpu-ref, the f64 reference.
-    #[arg(long, value_enum, default_value = "gpu")]
+    #[arg(long, value_parser = super::values::named::<super::Backend>(), default_value = "gpu")]
     backend: super::Backend,
     /// Gravity in the inertial frame, m/s², as "gx gy gz": three finite numbers, within f32's
     /// range (3.4e38) on an f32 backend (default none: torque-free bodies).
@@ -102,7 +102,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     };
     let gravity = parse_gravity(&args.gravity)?;
     // No input file has a dtype here: f32 unless --precision f64 (on `cpu`, the reference).
-    let backend = args.backend.open(&args.gpu, screwbatch::io::npy::Dtype::F32)?;
+    let backend = super::open(args.backend, &args.gpu, screwbatch::io::npy::Dtype::F32)?;
     let (adapter, precision, backend_name) = (backend.describe(), backend.precision().name(), backend.name());
     if args.demo == Some(Demo::Dzhanibekov) {
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("dzhanibekov"));
@@ -203,34 +203,12 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     Ok(())
 }
 
-/// Reads `--input`: each row a body's inertia, pose and body twist, checked.
+/// Reads `--input`: each row a body's inertia, pose and body twist, checked
+/// ([`rigid::bodies_from_rows`], the library's one reader of the format).
 fn read_bodies(path: &Path) -> Result<(Vec<SpatialInertia>, Vec<BodyState>)> {
     let a = screwbatch::io::npy::read(path)?;
-    a.expect_2d(path, "bodies", Some(28))?;
-    let bad = |row: usize, message: String| Error::Shape {
-        input: path.display().to_string(),
-        message: format!("row {row}: {message}"),
-    };
-    let mut bodies = Vec::new();
-    let mut states = Vec::new();
-    for (i, r) in a.data.chunks_exact(28).enumerate() {
-        if let Some(k) = r.iter().position(|x| !x.is_finite()) {
-            return Err(bad(i, format!("column {k} is {}, not finite", r[k])));
-        }
-        let j = nalgebra::Matrix3::new(r[4], r[7], r[8], r[7], r[5], r[9], r[8], r[9], r[6]);
-        let body = SpatialInertia::new(r[0], Vector3::new(r[1], r[2], r[3]), j)
-            .map_err(|e| bad(i, format!("inertia: {e}")))?;
-        let rot = nalgebra::Matrix3::from_row_slice(&r[10..19]);
-        if !screwbatch::lie::so3::is_rotation(&rot, 1e-6) {
-            return Err(bad(i, "R (columns 10–18) is not a rotation".into()));
-        }
-        bodies.push(body);
-        states.push(BodyState {
-            pose: Pose::new(rot, Vector3::new(r[19], r[20], r[21])),
-            twist: Twist::new(Vector3::new(r[22], r[23], r[24]), Vector3::new(r[25], r[26], r[27])),
-        });
-    }
-    Ok((bodies, states))
+    a.expect_2d(path, "bodies", Some(rigid::BODY_COLUMNS.len()))?;
+    rigid::bodies_from_rows(&a.data, &path.display().to_string())
 }
 
 fn write_json(path: &Path, value: &impl Serialize) -> Result<()> {

@@ -9,6 +9,7 @@ use super::RobotArgs;
 use screwbatch::io::{npy, plots, write_whole};
 use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
 use screwbatch::studies::capability::{self, Options};
+use screwbatch::studies::shards::Part;
 use screwbatch::{Error, Result};
 
 #[derive(Args)]
@@ -17,7 +18,7 @@ pub struct CapabilityArgs {
     robot: RobotArgs,
     /// Samples of the first pass, 4 to 4294967295; D is read at a quarter, half and all of them,
     /// then the study doubles them until D converges (--tolerance) or --max-samples is spent.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 100_000_000, value_parser = super::values::any_whole)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Options::default().samples, value_parser = super::values::any_whole)]
     samples: u64,
     /// The most samples of the study: --samples to 4294967295 (default: 16 times --samples).
     #[arg(long, allow_negative_numbers = true, value_parser = super::values::any_whole)]
@@ -34,7 +35,7 @@ pub struct CapabilityArgs {
     #[arg(long, default_value = capability::DEFAULT_ORIENTATIONS)]
     orientations: String,
     /// The samples' seed: any whole number from 0 to 2^64 − 1.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Options::default().seed, value_parser = super::values::any_whole)]
     seed: u64,
     /// Run the K-th (1 to N) of N equal ranges of the --samples alone, without doubling, for
     /// `screwbatch merge` to join: the samples are pure functions of the seed and the index.
@@ -43,7 +44,7 @@ pub struct CapabilityArgs {
     /// gpu: the fused kernel (bitsets OR-ed on the device); cpu: f32 forward kinematics on the
     /// fast path (SIMD, every core); cpu-ref: the f64 reference. Without it, gpu where an
     /// adapter opens, else cpu.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::values::named::<super::Backend>())]
     backend: Option<super::Backend>,
     /// Output folder (default capability-<robot>/).
     #[arg(long)]
@@ -72,7 +73,7 @@ pub fn run(args: CapabilityArgs) -> Result<()> {
     };
     let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
     let bar = super::workspace::progress_bar(options.max_samples, args.quiet);
-    let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
+    let (name, precision) = (args.backend, args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
     let tick = |done| {
         bar.set_position(done);
@@ -203,9 +204,10 @@ pub struct MergeArgs {
     maps: Vec<PathBuf>,
 }
 
-/// Merges the shards of one study: a capability map's (counts add, bitsets are OR-ed, and the
-/// summary's measures are recomputed from the merged map), or a workspace study's
-/// ([`super::workspace::run_merge`]), as the first folder's summary says.
+/// Merges the shards of one study by the library's one merge of its kind: a capability map's
+/// ([`capability::merge`]: counts add, bitsets are OR-ed, and the summary's measures are
+/// recomputed from the merged map), or a workspace study's ([`super::workspace::run_merge`]),
+/// as the first folder's summary says.
 pub fn run_merge(args: MergeArgs) -> Result<()> {
     let inputs: Vec<_> = args.maps.iter().map(|m| ("the shards", m.as_path())).collect();
     screwbatch::io::output::distinct(&[("--out", &args.out)], &inputs)?;
@@ -214,78 +216,42 @@ pub fn run_merge(args: MergeArgs) -> Result<()> {
         return super::workspace::run_merge(&args.out, &args.maps);
     }
     let folder = screwbatch::io::folder::StudyFolder::create(&args.out)?;
-    let bad = |dir: &Path, message: String| Error::Format { path: dir.join("summary.json"), message };
-    let mut merged: Option<(CapabilityMap, serde_json::Value)> = None;
-    let mut shards = Vec::new();
-    let mut seen = Vec::new();
-    for dir in &args.maps {
-        let (map, json) = read_map(dir)?;
-        let shard = json.get("shard").cloned().ok_or_else(|| {
-            bad(dir, "not a shard: merge the folders of `screwbatch capability --shard K/N`".into())
-        })?;
-        let key = |j: &serde_json::Value| {
-            ["robot", "tip", "seed", "sampler", "grid", "orientations"].map(|k| j[k].to_string()).join(" ")
-                + &j["shard"]["count"].to_string()
-                + &j["shard"]["of_samples"].to_string()
-        };
-        let index = shard["index"].as_u64().unwrap_or(0);
-        if let Some((first, head)) = merged.as_mut() {
-            if key(head) != key(&json) {
-                return Err(bad(dir, format!("a shard of another study than {}'s", args.maps[0].display())));
-            }
-            if seen.contains(&index) {
-                return Err(bad(dir, format!("shard {index} is given twice")));
-            }
-            first.merge(&map)?;
-        } else {
-            merged = Some((map, json.clone()));
-        }
-        seen.push(index);
-        shards.push(serde_json::json!({
-            "folder": dir.display().to_string(),
-            "shard": shard,
-            "backend": json["backend"],
-            "adapter": json["adapter"],
-            "wall_s": json["wall_s"],
-        }));
-    }
-    let (map, mut json) = merged.expect("clap requires a folder");
-    let count = json["shard"]["count"].as_u64().unwrap_or(0);
-    let missing: Vec<u64> = (1..=count).filter(|k| !seen.contains(k)).collect();
-    if !missing.is_empty() {
-        return Err(Error::parameter(
-            "maps",
-            format!("{} folders", args.maps.len()),
-            format!("shards {missing:?} of {count} are missing: a merge takes every shard of the study"),
-        ));
-    }
-    let measures = capability::MapMeasures::of(&map);
-    for (k, v) in serde_json::to_value(measures).expect("serialisable").as_object().expect("a struct") {
-        json[k] = v.clone();
-    }
-    let of_samples = json["shard"]["of_samples"].clone();
-    let object = json.as_object_mut().expect("a summary");
-    for k in ["shard", "convergence", "converged", "throughput_per_s", "wall_s"] {
-        object.remove(k);
-    }
-    object.insert("samples".into(), of_samples);
-    object.insert("samples_outside_grid".into(), map.outside.into());
-    object.insert("backend".into(), "merged".into());
-    object.insert("adapter".into(), format!("{} shards", shards.len()).into());
-    object.insert("merged_from".into(), shards.into());
-    let voxel = map.grid.voxel;
-    let robot = json["robot"].as_str().unwrap_or("robot").to_string();
-    let o = &map.orientations;
-    write_outputs(folder.path(), &robot, json, &map)?;
+    let parts = args.maps.iter().map(|dir| read_shard(dir)).collect::<Result<Vec<_>>>()?;
+    let (map, summary) = capability::merge(parts).map_err(|e| super::in_summary(e, &args.maps))?;
+    let (voxel, robot, measures) = (map.grid.voxel, summary.study.robot.clone(), summary.measures);
+    let count = summary.merged_from.len();
+    write_outputs(folder.path(), &robot, serde_json::to_value(&summary).expect("serialisable"), &map)?;
     folder.commit()?;
     print_map(
         &measures,
-        &capability::OrientationCells::of(o),
+        &capability::OrientationCells::of(&map.orientations),
         voxel,
-        &format!("merged from {} shards", args.maps.len()),
+        &format!("merged from {count} shards"),
         &args.out,
     );
     Ok(())
+}
+
+/// Reads a map's shard back from its folder, as a merge takes it ([`capability::merge`]): what
+/// its summary says of the study, its range and its run, and its map ([`read_map`]).
+fn read_shard(dir: &Path) -> Result<Part<capability::ShardMap>> {
+    let (map, file) = read_map(dir)?;
+    if file.json.get("shard").is_none() {
+        return Err(file.bad("not a shard: merge the folders of `screwbatch capability --shard K/N`".into()));
+    }
+    let name = dir.display().to_string();
+    Ok(Part {
+        study: file.study_of(map.grid)?,
+        range: file.shard_range()?,
+        run: file.run()?,
+        data: capability::ShardMap {
+            tolerance: file.number(&["tolerance"])?,
+            max_samples: file.whole(&["max_samples"])?,
+            map,
+        },
+        folder: Some(name.clone()),
+        name,
+    })
 }
 
 #[derive(Args)]
@@ -335,7 +301,7 @@ pub fn run_reach(args: ReachArgs) -> Result<()> {
 
 /// Reads a map back from its folder: the grid and cells from `summary.json`, the voxels and
 /// counts from `reachability.npy`, the bits from `bitsets.npy`.
-pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
+pub fn read_map(dir: &Path) -> Result<(CapabilityMap, super::SummaryFile)> {
     let file = super::SummaryFile::read(dir, "a capability map's")?;
     let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
     // The grid it describes is allocated next: checked first, as a study checks its own.
@@ -376,5 +342,5 @@ pub fn read_map(dir: &Path) -> Result<(CapabilityMap, serde_json::Value)> {
     }
     let mut map = CapabilityMap::from_parts(grid, orientations, &voxels, &bits, &counts)?;
     map.outside = file.count(&["samples_outside_grid"], 1 << 53)?;
-    Ok((map, file.json))
+    Ok((map, file))
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use super::stream::{self, BlockArgs};
 use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_gravity};
@@ -17,8 +17,8 @@ pub struct DynamicsArgs {
     #[command(flatten)]
     robot: RobotArgs,
     /// rnea: τ from (q, q̇, q̈); crba: the mass matrix M(q); aba: q̈ from (q, q̇, τ).
-    #[arg(long, value_enum)]
-    algo: Algo,
+    #[arg(long, value_parser = super::values::named::<Algorithm>())]
+    algo: Algorithm,
     /// Configurations, (N, dof), float64 or float32, joints in `info` order.
     #[arg(long)]
     q: PathBuf,
@@ -36,7 +36,7 @@ pub struct DynamicsArgs {
     out: PathBuf,
     /// cpu: the fast f32 SIMD path on every core (in f64, the reference on every core);
     /// cpu-ref: the f64 reference; gpu: the WGSL kernels.
-    #[arg(long, value_enum, default_value = "cpu")]
+    #[arg(long, value_parser = super::values::named::<Backend>(), default_value = "cpu")]
     backend: Backend,
     /// Gravity in the base frame, m/s², as "gx gy gz": three finite numbers, within f32's range
     /// (3.4e38) on an f32 backend.
@@ -51,13 +51,6 @@ pub struct DynamicsArgs {
     ignore_limits: bool,
     #[command(flatten)]
     block: BlockArgs,
-}
-
-#[derive(ValueEnum, Clone, Copy)]
-enum Algo {
-    Rnea,
-    Crba,
-    Aba,
 }
 
 /// An (N, dof) input file, checked against the configurations' N, or none when it is not given
@@ -104,11 +97,7 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     let chain = args.robot.load()?;
     args.inertia.check(&chain)?;
     let gravity = parse_gravity(&args.gravity)?;
-    let algo = match args.algo {
-        Algo::Rnea => Algorithm::Rnea,
-        Algo::Crba => Algorithm::Crba,
-        Algo::Aba => Algorithm::Aba,
-    };
+    let algo = args.algo;
     let misplaced = match algo {
         Algorithm::Rnea => args.tau.as_ref().map(|_| "--tau (rnea takes --qdd)"),
         Algorithm::Aba => args.qdd.as_ref().map(|_| "--qdd (aba takes --tau)"),
@@ -132,7 +121,7 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     let x_what = if algo == Algorithm::Aba { "joint torques" } else { "joint accelerations" };
     let mut qd_in = open_rows(args.qd.as_deref(), "joint velocities", n, dof)?;
     let mut x_in = open_rows(x_path, x_what, n, dof)?;
-    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype())?)?;
+    let robot = Robot::new(&chain, &super::open(args.backend, &args.gpu, input.dtype())?)?;
     let out_shape = match algo {
         Algorithm::Crba => vec![n, dof, dof],
         _ => vec![n, dof],

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use super::stream::{self, BlockArgs};
 use super::{Backend, GpuArgs, RobotArgs};
@@ -22,14 +22,14 @@ pub struct FkArgs {
     #[arg(long)]
     out: PathBuf,
     /// Also compute the Jacobian in this frame.
-    #[arg(long, value_enum, requires = "jacobian_out")]
-    jacobian: Option<JacobianFrame>,
+    #[arg(long, value_parser = super::values::named::<Frame>(), requires = "jacobian_out")]
+    jacobian: Option<Frame>,
     /// Jacobians out: float64 (N, 6, dof), rows (ω, v).
     #[arg(long, requires = "jacobian")]
     jacobian_out: Option<PathBuf>,
     /// cpu: the fast f32 SIMD path on every core (in f64, the reference on every core);
     /// cpu-ref: the f64 reference; gpu: the WGSL kernels.
-    #[arg(long, value_enum, default_value = "cpu")]
+    #[arg(long, value_parser = super::values::named::<Backend>(), default_value = "cpu")]
     backend: Backend,
     #[command(flatten)]
     gpu: GpuArgs,
@@ -38,23 +38,6 @@ pub struct FkArgs {
     ignore_limits: bool,
     #[command(flatten)]
     block: BlockArgs,
-}
-
-#[derive(ValueEnum, Clone, Copy)]
-enum JacobianFrame {
-    Space,
-    Body,
-    WorldAligned,
-}
-
-impl From<JacobianFrame> for Frame {
-    fn from(f: JacobianFrame) -> Frame {
-        match f {
-            JacobianFrame::Space => Frame::Space,
-            JacobianFrame::Body => Frame::Body,
-            JacobianFrame::WorldAligned => Frame::WorldAligned,
-        }
-    }
 }
 
 /// Streams the file through the kernels a block at a time ([`super::stream`]).
@@ -68,8 +51,8 @@ pub fn run(args: FkArgs) -> Result<()> {
     let what = format!("configurations ({dof} joints, in `info`'s order)");
     let (n, _) = input.expect_2d(&what, Some(dof))?;
     let name = args.q.display().to_string();
-    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype())?)?;
-    let frame = args.jacobian.map(Frame::from);
+    let robot = Robot::new(&chain, &super::open(args.backend, &args.gpu, input.dtype())?)?;
+    let frame = args.jacobian;
     let mut poses_out = npy::Writer::<f64>::create(&args.out, &[n, 4, 4])?;
     let mut jacobians_out = match (frame, &args.jacobian_out) {
         (Some(_), Some(path)) => Some(npy::Writer::<f64>::create(path, &[n, 6, dof])?),

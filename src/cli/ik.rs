@@ -18,10 +18,10 @@ pub struct IkArgs {
     targets: PathBuf,
     /// Seeds per target, uniform within the joint limits: 1 to 4294967296 (2^32), and at most
     /// 2^32 in all (targets times seeds).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 32, value_parser = super::values::whole_usize(1, 1 << 32))]
+    #[arg(long, allow_negative_numbers = true, default_value_t = IkRequest::default().seeds, value_parser = super::values::whole_usize(1, 1 << 32))]
     seeds: usize,
     /// The seeds' seed: any whole number from 0 to 2^64 − 1.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = IkRequest::default().seed, value_parser = super::values::any_whole)]
     seed: u64,
     /// The best solution per target, float64 (N, dof).
     #[arg(long)]
@@ -31,7 +31,7 @@ pub struct IkArgs {
     status_out: Option<PathBuf>,
     /// cpu: the fast f32 SIMD path (5e-6 m, 5e-5 rad; in f64, the reference on every core);
     /// cpu-ref: the f64 reference (1e-10); gpu: the WGSL kernel.
-    #[arg(long, value_enum, default_value = "cpu")]
+    #[arg(long, value_parser = super::values::named::<super::Backend>(), default_value = "cpu")]
     backend: super::Backend,
     /// Polish the f32 solutions (cpu, gpu) in f64 on the CPU (to 1e-10).
     #[arg(long)]
@@ -58,8 +58,9 @@ pub fn run(args: IkArgs) -> Result<()> {
     let mut q_out = npy::Writer::<f64>::create(&args.out, &[n, dof])?;
     let status_out = args.status_out.as_deref().map(|path| npy::Writer::<f64>::create(path, &[n, 3]));
     let mut status_out = status_out.transpose()?;
-    let robot = Robot::new(&chain, &args.backend.open(&args.gpu, input.dtype())?)?;
-    let request = IkRequest { seeds: args.seeds, seed: args.seed, options: None, polish: args.refine };
+    let robot = Robot::new(&chain, &super::open(args.backend, &args.gpu, input.dtype())?)?;
+    let request =
+        IkRequest { seeds: args.seeds, seed: args.seed, polish: args.refine, ..IkRequest::default() };
     screwbatch::kinematics::ik::check_seed_pairs(n as u64, args.seeds)?;
     let mut converged = 0;
     super::stream::blocks(

@@ -18,6 +18,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use screwbatch::Result;
 use screwbatch::io::npy::Dtype;
+use screwbatch::layout::Precision;
 
 #[derive(Parser)]
 #[command(
@@ -115,36 +116,24 @@ pub struct GpuArgs {
     /// The scalar type, on every backend: f32, or f64 (on `cpu` the f64 reference on every
     /// core; on `gpu` an adapter with SHADER_F64). By default the input file's dtype (fk,
     /// dynamics, ik), else f32. The bench takes it for the GPU alone.
-    #[arg(long, value_enum)]
-    pub precision: Option<PrecisionArg>,
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug)]
-pub enum PrecisionArg {
-    F32,
-    F64,
+    #[arg(long, value_parser = values::named::<Precision>())]
+    pub precision: Option<Precision>,
 }
 
 impl GpuArgs {
     /// The precision `--precision` asks for, if it does.
-    pub fn asked(&self) -> Option<screwbatch::gpu::Precision> {
-        self.precision.map(|p| match p {
-            PrecisionArg::F32 => screwbatch::gpu::Precision::F32,
-            PrecisionArg::F64 => screwbatch::gpu::Precision::F64,
-        })
+    pub fn asked(&self) -> Option<Precision> {
+        self.precision
     }
 
     /// The precision asked for, or f32 where a command has no input file to take it from.
-    pub fn precision(&self) -> screwbatch::gpu::Precision {
+    pub fn precision(&self) -> Precision {
         self.precision_for(Dtype::F32)
     }
 
     /// The precision asked for: the flag, else the input's dtype.
-    pub fn precision_for(&self, input: Dtype) -> screwbatch::gpu::Precision {
-        match (self.precision, input) {
-            (Some(PrecisionArg::F32), _) | (None, Dtype::F32) => screwbatch::gpu::Precision::F32,
-            (Some(PrecisionArg::F64), _) | (None, Dtype::F64) => screwbatch::gpu::Precision::F64,
-        }
+    pub fn precision_for(&self, input: Dtype) -> Precision {
+        self.precision.unwrap_or(input.into())
     }
 
     /// Opens the chosen adapter and says which it is, on stderr.
@@ -270,6 +259,71 @@ impl SummaryFile {
             .ok_or_else(|| self.bad(format!("no number at {}: not {} summary", keys.join("."), self.what)))
     }
 
+    /// The text at `keys`.
+    pub fn text(&self, keys: &[&str]) -> Result<String> {
+        self.at(keys)
+            .and_then(|v| v.as_str())
+            .map(String::from)
+            .ok_or_else(|| self.bad(format!("no text at {}: not {} summary", keys.join("."), self.what)))
+    }
+
+    /// The whole number at `keys`, exactly (a seed takes all 64 bits).
+    pub fn whole(&self, keys: &[&str]) -> Result<u64> {
+        self.at(keys).and_then(|v| v.as_u64()).ok_or_else(|| {
+            self.bad(format!(
+                "no whole number from 0 to {} at {}: not {} summary",
+                u64::MAX,
+                keys.join("."),
+                self.what
+            ))
+        })
+    }
+
+    /// What a shard's summary says of the study it is part of, on `grid` (its own, read by
+    /// [`SummaryFile::grid`]).
+    pub fn study_of(
+        &self,
+        grid: screwbatch::kinematics::reach::Grid,
+    ) -> Result<screwbatch::studies::shards::StudyOf> {
+        Ok(screwbatch::studies::shards::StudyOf {
+            robot: self.text(&["robot"])?,
+            tip: self.text(&["tip"])?,
+            dof: self.count(&["dof"], u32::MAX.into())? as usize,
+            sampler: self
+                .text(&["sampler"])?
+                .parse()
+                .map_err(|e: screwbatch::Error| self.bad(e.to_string()))?,
+            seed: self.whole(&["seed"])?,
+            grid,
+        })
+    }
+
+    /// A shard's range of the study's samples (`shard`: index and count of at most
+    /// 4294967295, the samples as whole numbers).
+    pub fn shard_range(&self) -> Result<screwbatch::studies::ShardRange> {
+        let small = |k: &str| {
+            let x = self.whole(&["shard", k])?;
+            u32::try_from(x)
+                .map_err(|_| self.bad(format!("shard.{k} is {x}: a study has at most {} shards", u32::MAX)))
+        };
+        Ok(screwbatch::studies::ShardRange {
+            index: small("index")?,
+            count: small("count")?,
+            of_samples: self.whole(&["shard", "of_samples"])?,
+            first: self.whole(&["shard", "first"])?,
+            end: self.whole(&["shard", "end"])?,
+        })
+    }
+
+    /// Where the study ran (`backend`, `adapter`, `wall_s`).
+    pub fn run(&self) -> Result<screwbatch::studies::shards::ShardRun> {
+        Ok(screwbatch::studies::shards::ShardRun {
+            backend: self.text(&["backend"])?,
+            adapter: self.text(&["adapter"])?,
+            wall_s: self.number(&["wall_s"])?,
+        })
+    }
+
     /// The three numbers at `keys`.
     pub fn three(&self, keys: &[&str]) -> Result<[f64; 3]> {
         let mut out = [0.0; 3];
@@ -320,6 +374,20 @@ impl SummaryFile {
     }
 }
 
+/// A merge's error about one of its shards, which the library names by its folder, as the
+/// command line says it: at the folder's summary, which says what the shard is of.
+pub fn in_summary(e: screwbatch::Error, dirs: &[std::path::PathBuf]) -> screwbatch::Error {
+    match e {
+        screwbatch::Error::Shape { input, message } => {
+            match dirs.iter().find(|d| d.display().to_string() == input) {
+                Some(dir) => screwbatch::Error::Format { path: dir.join("summary.json"), message },
+                None => screwbatch::Error::Shape { input, message },
+            }
+        }
+        e => e,
+    }
+}
+
 /// The most voxels along a side of a study's grid read back: as many as a study makes
 /// ([`screwbatch::kinematics::reach::Grid::around`] refuses more).
 pub const MAX_GRID_SIDE: u64 = 100_000;
@@ -349,75 +417,35 @@ pub fn parse_gravity(s: &str) -> Result<nalgebra::Vector3<f64>> {
     Ok(nalgebra::Vector3::new(v[0], v[1], v[2]))
 }
 
-/// Where a batch runs.
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    /// The f64 nalgebra reference.
-    #[value(name = "cpu-ref")]
-    CpuRef,
-    /// The fast CPU path: f32, SIMD across configurations, every core.
-    Cpu,
-    /// The GPU, through wgpu.
-    Gpu,
+/// Where a batch runs: the library's name of a backend, as it spells them ("cpu-ref", "cpu",
+/// "gpu"; [`values::named`] parses a flag of it). What each value means depends on the command
+/// (f64 on `cpu` is the reference, but in the bench), so each `--backend` says it, and the
+/// values carry no help of their own (clap would list it under every one of them).
+pub use screwbatch::batch::BackendName as Backend;
+
+/// The library's backend for `name`, by the library's one policy
+/// ([`screwbatch::Backend::choose`]): f64 (asked for, or the input's dtype) on `cpu` is the
+/// reference on every core; on `gpu`, f64 from the input on an adapter without it runs in f32,
+/// and says so on stderr.
+pub fn open(name: Backend, gpu: &GpuArgs, input: Dtype) -> Result<screwbatch::Backend> {
+    let context = || gpu.context().map(std::sync::Arc::new);
+    let (backend, note) = screwbatch::Backend::choose(name, gpu.asked(), input.into(), context)?;
+    if let Some(note) = note {
+        tell!("note: {note} (pass --precision f32 to silence this, or --backend cpu for f64)");
+    }
+    Ok(backend)
 }
 
-impl Backend {
-    /// As the command line spells it: "cpu-ref", "cpu" or "gpu".
-    pub fn name(self) -> &'static str {
-        match self {
-            Backend::CpuRef => "cpu-ref",
-            Backend::Cpu => "cpu",
-            Backend::Gpu => "gpu",
-        }
+/// The backend asked for, or without one the GPU where an adapter opens, else the CPU, with a
+/// warning that says why: the library's one policy ([`screwbatch::Backend::choose_or_fall_back`]).
+pub fn open_or_fall_back(asked: Option<Backend>, gpu: &GpuArgs, input: Dtype) -> Result<screwbatch::Backend> {
+    let context = || gpu.context().map(std::sync::Arc::new);
+    let (backend, note) =
+        screwbatch::Backend::choose_or_fall_back(asked, gpu.asked(), input.into(), context)?;
+    if let Some(note) = note {
+        tell!("warning: {note}");
     }
-
-    /// The library's name of this choice.
-    pub fn library_name(self) -> screwbatch::batch::BackendName {
-        use screwbatch::batch::BackendName;
-        match self {
-            Backend::CpuRef => BackendName::Reference,
-            Backend::Cpu => BackendName::Cpu,
-            Backend::Gpu => BackendName::Gpu,
-        }
-    }
-
-    /// The library's backend for this choice, by the library's one policy
-    /// ([`screwbatch::Backend::choose`]): f64 (asked for, or the input's dtype) on `cpu` is the
-    /// reference on every core; on `gpu`, f64 from the input on an adapter without it runs in
-    /// f32, and says so on stderr.
-    pub fn open(self, gpu: &GpuArgs, input: Dtype) -> Result<screwbatch::Backend> {
-        let (name, asked) = (self.library_name(), gpu.asked());
-        let input = match input {
-            Dtype::F32 => screwbatch::gpu::Precision::F32,
-            Dtype::F64 => screwbatch::gpu::Precision::F64,
-        };
-        let (backend, note) =
-            screwbatch::Backend::choose(name, asked, input, || gpu.context().map(std::sync::Arc::new))?;
-        if let Some(note) = note {
-            tell!("note: {note} (pass --precision f32 to silence this, or --backend cpu for f64)");
-        }
-        Ok(backend)
-    }
-
-    /// The backend asked for, or without one the GPU where an adapter opens, else the CPU, with
-    /// a warning that says why: the library's one policy ([`screwbatch::Backend::choose_or_fall_back`]).
-    pub fn open_or_fall_back(
-        asked: Option<Backend>,
-        gpu: &GpuArgs,
-        input: Dtype,
-    ) -> Result<screwbatch::Backend> {
-        let input = match input {
-            Dtype::F32 => screwbatch::gpu::Precision::F32,
-            Dtype::F64 => screwbatch::gpu::Precision::F64,
-        };
-        let name = asked.map(Backend::library_name);
-        let context = || gpu.context().map(std::sync::Arc::new);
-        let (backend, note) = screwbatch::Backend::choose_or_fall_back(name, gpu.asked(), input, context)?;
-        if let Some(note) = note {
-            tell!("warning: {note}");
-        }
-        Ok(backend)
-    }
+    Ok(backend)
 }
 
 /// The library's error as the command line says it: a parameter by its flag, and the flag that

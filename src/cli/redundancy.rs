@@ -35,7 +35,7 @@ pub struct RedundancyArgs {
     /// Where the seeds are solved: gpu or cpu (the fast f32 path), the converged ones then
     /// polished in f64, or cpu-ref (the f64 reference). Default: gpu where an adapter opens,
     /// else cpu.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::values::named::<Backend>())]
     backend: Option<Backend>,
     #[command(flatten)]
     gpu: GpuArgs,
@@ -68,7 +68,7 @@ pub fn run(args: RedundancyArgs) -> Result<()> {
     let out =
         args.out.clone().unwrap_or_else(|| PathBuf::from(format!("redundancy-{}", args.robot.robot_stem())));
     let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
-    let backend = super::Backend::open_or_fall_back(args.backend, &args.gpu, npy::Dtype::F32)?;
+    let backend = super::open_or_fall_back(args.backend, &args.gpu, npy::Dtype::F32)?;
     let study = redundancy::run(&Robot::new(&chain, &backend)?, &target, &options)?;
     let backend = backend.name();
     write_outputs(folder.path(), &chain, &args, &options, &study, backend)?;

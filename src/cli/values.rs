@@ -1,7 +1,9 @@
 //! The command line's one parser of whole numbers (counts, seeds, sizes), as the README writes
 //! them: `1000000`, `1_000_000`, `1e6`, `4e7`; and its parser of real numbers within a range,
 //! for the options that no library type checks. Each refuses what is not in its range with a
-//! message that clap prefixes with the flag.
+//! message that clap prefixes with the flag. And the parser of the library's named choices.
+
+use screwbatch::error::Named;
 
 /// `text` as a whole number, exactly: digits with `_` between them, or a decimal in scientific
 /// notation whose value is whole (`4e7`, `2.5e3`); `4.5`, `1e-3` and `-1` are refused, saying why.
@@ -129,4 +131,13 @@ mod tests {
             assert!(e.contains(why), "{text}: {e}");
         }
     }
+}
+
+/// The value parser of a flag that takes one of the library's named choices (a backend, a
+/// Jacobian's frame, a precision, a sampler, an algorithm): its possible values are the
+/// library's one spelling table ([`Named`]), which clap lists in the help and in its error.
+pub fn named<T: Named + Send + Sync>() -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    let values = T::all().iter().map(|v| PossibleValue::new(v.name()).aliases(v.aliases().iter().copied()));
+    PossibleValuesParser::new(values).map(|name| T::parse_name(&name).expect("clap took one of its names"))
 }

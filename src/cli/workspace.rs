@@ -4,15 +4,14 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use super::{GpuArgs, RobotArgs};
 use screwbatch::io::{npy, plots, write_whole};
-use screwbatch::kinematics::reach::{Grid, Reduction};
 use screwbatch::sampling::Sampler;
-use screwbatch::studies::ShardRange;
 use screwbatch::studies::refine::Refine;
-use screwbatch::studies::workspace::{self, Options, Workspace};
+use screwbatch::studies::shards::Part;
+use screwbatch::studies::workspace::{self, Options, ShardReduction, Workspace};
 use screwbatch::{Chain, Error, Result};
 
 #[derive(Args)]
@@ -20,19 +19,19 @@ pub struct WorkspaceArgs {
     #[command(flatten)]
     robot: RobotArgs,
     /// Uniform samples, 1 to 4294967295 (2^32 − 1: sample indices are 32-bit); 1e6 is 1000000.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 1_000_000, value_parser = super::values::any_whole)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Options::default().samples, value_parser = super::values::any_whole)]
     samples: u64,
     /// Voxel edge, metres: above 0, at most 1000 (and a grid that fits in memory).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.02)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Options::default().voxel)]
     voxel: f64,
     /// The samples' seed: any whole number from 0 to 2^64 − 1.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0, value_parser = super::values::any_whole)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Options::default().seed, value_parser = super::values::any_whole)]
     seed: u64,
-    #[arg(long, value_enum, default_value = "random")]
-    sampler: SamplerArg,
+    #[arg(long, value_parser = super::values::named::<Sampler>(), default_value_t = Options::default().sampler)]
+    sampler: Sampler,
     /// gpu: the fused kernel; cpu: the fast f32 path (SIMD, every core); cpu-ref: the f64
     /// reference on every core. Without it, gpu where an adapter opens, else cpu.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::values::named::<super::Backend>())]
     backend: Option<super::Backend>,
     /// Output folder (default workspace-<robot>/).
     #[arg(long)]
@@ -41,7 +40,7 @@ pub struct WorkspaceArgs {
     #[arg(long)]
     save_samples: bool,
     /// Near-singular means σ_min(J) below this: a finite number, 0 or more.
-    #[arg(long, allow_negative_numbers = true, default_value_t = workspace::DEFAULT_SIGMA_THRESHOLD)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = Options::default().sigma_threshold)]
     sigma_threshold: f64,
     /// The uniform study alone: no boundary refinement after it.
     #[arg(long)]
@@ -68,33 +67,23 @@ pub struct WorkspaceArgs {
     split: super::SplitArgs,
 }
 
-#[derive(ValueEnum, Clone, Copy, PartialEq, Eq)]
-enum SamplerArg {
-    Random,
-    Sobol,
-}
-
 pub fn run(args: WorkspaceArgs) -> Result<()> {
     let chain = args.robot.load()?;
     let out =
         args.out.clone().unwrap_or_else(|| PathBuf::from(format!("workspace-{}", args.robot.robot_stem())));
     let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
     let options = Options {
-        samples: args.samples,
         voxel: args.voxel,
         seed: args.seed,
-        sampler: match args.sampler {
-            SamplerArg::Random => Sampler::Random,
-            SamplerArg::Sobol => Sampler::Sobol,
-        },
+        sampler: args.sampler,
         save_samples: args.save_samples,
         sigma_threshold: args.sigma_threshold,
-        hist_bins: 256,
         refine: (!args.no_refine).then(|| Refine {
             tolerance: args.tolerance,
             max_samples: args.max_samples.unwrap_or(Options::default_refine(args.samples).max_samples),
         }),
         shard: args.shard.as_deref().map(screwbatch::studies::Shard::parse).transpose()?,
+        ..Options::new(args.samples)
     };
     let (first, end) = options.range();
     let bar = progress_bar(
@@ -106,7 +95,7 @@ pub fn run(args: WorkspaceArgs) -> Result<()> {
         bar.set_position(done);
         Ok(())
     };
-    let (name, precision) = (args.backend.map(super::Backend::library_name), args.gpu.asked());
+    let (name, precision) = (args.backend, args.gpu.asked());
     let context = || args.gpu.context().map(std::sync::Arc::new);
     let (ws, note) = match args.split.contexts(args.backend, &args.gpu)? {
         Some(contexts) => (workspace::run_gpus(&contexts, &chain, &options, tick)?, None),
@@ -201,15 +190,18 @@ fn write_outputs(out: &Path, chain: &Chain, options: &Options, ws: &Workspace) -
     write_study(out, chain.name(), json, ws, end - first)
 }
 
-/// Reads a study's shard back from its folder: the grid, histogram range and scalars
-/// from `summary.json`, the voxels from `voxels.npy` and `voxel_sums.npy`, the histogram from
-/// `histogram.npy`.
-fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
+/// Reads a study's shard back from its folder, as a merge takes it ([`workspace::merge`]): what
+/// its summary says of the study, its range of the samples and its run (`summary.json`), and
+/// its reduction: the voxels from `voxels.npy` and `voxel_sums.npy`, the histogram from
+/// `histogram.npy`, the histogram's range and the extremes from the summary.
+fn read_shard(dir: &Path) -> Result<Part<ShardReduction>> {
     let file = super::SummaryFile::read(dir, "a workspace study's")?;
+    if file.json.get("shard").is_none() {
+        return Err(file.bad("not a shard: merge the folders of `screwbatch workspace --shard K/N`".into()));
+    }
     let (number, three) = (|keys: &[&str]| file.number(keys), |keys: &[&str]| file.three(keys));
     let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
-    // The grid it describes is allocated next: checked first, as a study checks its own.
-    let grid = file.grid()?.checked(Reduction::BYTES_PER_VOXEL).map_err(|e| file.bad(e.to_string()))?;
+    let grid = file.grid()?;
     let (_, histogram) = npy::read_u64(&dir.join("histogram.npy"))?;
     let table_path = dir.join("voxels.npy");
     let cols = Workspace::VOXEL_COLUMNS.len();
@@ -227,103 +219,44 @@ fn read_study(dir: &Path) -> Result<(Reduction, Grid, serde_json::Value)> {
     }
     let hist_max = number(&["manipulability", "histogram_max"])?;
     let what = table_path.display().to_string();
+    // The grid it describes is allocated here, once it is known to fit.
     let mut r = Workspace::reduction_from_table(&grid, &table.data, &sums, histogram, hist_max, &what)?;
     (r.bbox_min, r.bbox_max) = (three(&["bounding_box", "min"])?, three(&["bounding_box", "max"])?);
     (r.reach_min, r.reach_max) = (number(&["reach_min_m"])?, number(&["reach_max_m"])?);
     r.near_singular = file.count(&["near_singular", "count"], 1 << 53)?;
     r.outside = file.count(&["samples_outside_grid"], 1 << 53)?;
-    Ok((r, grid, file.json))
+    let refinement = match file.json.get("refinement") {
+        None => None,
+        Some(r) => Some(serde_json::from_value(r.clone()).map_err(|e| file.bad(format!("refinement: {e}")))?),
+    };
+    let name = dir.display().to_string();
+    Ok(Part {
+        study: file.study_of(grid)?,
+        range: file.shard_range()?,
+        run: file.run()?,
+        data: ShardReduction {
+            reduction: r,
+            sigma_threshold: number(&["near_singular", "sigma_min_below"])?,
+            refinement,
+        },
+        folder: Some(name.clone()),
+        name,
+    })
 }
 
-/// Merges the shards of one study (`--shard K/N`): counts, fixed-point sums and the histogram
-/// add, maxima and the bounding box take the extremes, and the measures are read again from the
-/// merged reduction, so that the shards of a uniform study (`--no-refine`) merge into the single
-/// run, bit for bit. Refined shards' occupancy is the union of theirs, and the summary's
+/// Merges the shards of one study (`--shard K/N`), by the library's one merge
+/// ([`workspace::merge`], Python's too): counts, fixed-point sums and the histogram add, maxima
+/// and the bounding box take the extremes, and the measures are read again from the merged
+/// reduction, so that the shards of a uniform study (`--no-refine`) merge into the single run,
+/// bit for bit. Refined shards' occupancy is the union of theirs, and the summary's
 /// `refinement` lists each shard's rounds. The volume is read after each shard, in order.
 pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
     let folder = screwbatch::io::folder::StudyFolder::create(out)?;
-    let mut shards = Vec::new();
-    for dir in dirs {
-        let (r, grid, json) = read_study(dir)?;
-        let bad = |message: String| Error::Format { path: dir.join("summary.json"), message };
-        if json.get("shard").is_none() {
-            return Err(bad("not a shard: merge the folders of `screwbatch workspace --shard K/N`".into()));
-        }
-        shards.push((dir, r, grid, json));
-    }
-    let key = |j: &serde_json::Value| {
-        ["robot", "tip", "dof", "samples", "sampler", "seed", "grid"].map(|k| j[k].to_string()).join(" ")
-            + &j["shard"]["count"].to_string()
-            + &j["near_singular"]["sigma_min_below"].to_string()
-    };
-    shards.sort_by_key(|s| s.3["shard"]["index"].as_u64().unwrap_or(0));
-    let count = shards[0].3["shard"]["count"].as_u64().unwrap_or(0);
-    let mut parts = Vec::new();
-    for (dir, r, _, json) in &shards {
-        let bad = |message: String| Error::Format { path: dir.join("summary.json"), message };
-        if key(json) != key(&shards[0].3) {
-            return Err(bad(format!("a shard of another study than {}'s", shards[0].0.display())));
-        }
-        let field = |k: &str| json["shard"][k].as_u64().ok_or_else(|| bad(format!("no shard.{k}")));
-        let small = |k: &str| {
-            let x = field(k)?;
-            u32::try_from(x)
-                .map_err(|_| bad(format!("shard.{k} is {x}: a study has at most {} shards", u32::MAX)))
-        };
-        let range = ShardRange {
-            index: small("index")?,
-            count: small("count")?,
-            of_samples: field("of_samples")?,
-            first: field("first")?,
-            end: field("end")?,
-        };
-        parts.push((range, r.clone()));
-    }
-    let mut refinements = Vec::new();
-    for (dir, _, _, json) in &shards {
-        let refinement: Option<screwbatch::studies::refine::Refinement> = match json.get("refinement") {
-            None => None,
-            Some(r) => Some(serde_json::from_value(r.clone()).map_err(|e| Error::Format {
-                path: dir.join("summary.json"),
-                message: format!("refinement: {e}"),
-            })?),
-        };
-        refinements.push((json["shard"]["index"].as_u64().unwrap_or(0) as u32, refinement));
-    }
-    let merged = workspace::merge_shards(parts)?;
-    let refinement = workspace::merge_refinements(&shards[0].2, &merged, refinements)?;
-    let from: Vec<serde_json::Value> = shards
-        .iter()
-        .map(|(dir, _, _, j)| {
-            serde_json::json!({
-                "folder": dir.display().to_string(),
-                "shard": j["shard"],
-                "backend": j["backend"],
-                "adapter": j["adapter"],
-                "wall_s": j["wall_s"],
-            })
-        })
-        .collect();
-    let (_, _, grid, mut json) = shards.swap_remove(0);
-    let samples = json["samples"].as_u64().unwrap_or(0);
-    let sigma =
-        json["near_singular"]["sigma_min_below"].as_f64().unwrap_or(workspace::DEFAULT_SIGMA_THRESHOLD);
-    let measures = workspace::StudyMeasures::of(&grid, &merged, samples, sigma);
-    for (k, v) in serde_json::to_value(&measures).expect("serialisable").as_object().expect("a struct") {
-        json[k] = v.clone();
-    }
-    if let Some(r) = &refinement {
-        json["refinement"] = serde_json::to_value(r).expect("serialisable");
-    }
-    let object = json.as_object_mut().expect("a summary");
-    for k in ["shard", "throughput_per_s", "wall_s"] {
-        object.remove(k);
-    }
-    object.insert("backend".into(), "merged".into());
-    object.insert("adapter".into(), format!("{count} shards").into());
-    object.insert("merged_from".into(), from.into());
-    let robot = json["robot"].as_str().unwrap_or("robot").to_string();
-    let refined = refinement.as_ref().map_or(String::new(), |r| {
+    let parts = dirs.iter().map(|dir| read_shard(dir)).collect::<Result<Vec<_>>>()?;
+    let (ws, summary) = workspace::merge(parts).map_err(|e| super::in_summary(e, dirs))?;
+    let (robot, samples, count) =
+        (summary.study.robot.clone(), summary.study.samples, summary.merged_from.len());
+    let refined = summary.refinement.as_ref().map_or(String::new(), |r| {
         format!(
             ", refined ({} samples more; uniform samples alone: {:.4} m³; {})",
             r.refinement_samples,
@@ -331,13 +264,11 @@ pub fn run_merge(out: &Path, dirs: &[PathBuf]) -> Result<()> {
             if r.converged { "every shard converged" } else { "not every shard converged" }
         )
     });
-    let ws = Workspace::merged(grid, merged, refinement, count as usize);
-    write_study(folder.path(), &robot, json, &ws, samples)?;
+    let (volume, voxels) = (summary.measures.reachable_volume_m3, summary.measures.occupied_voxels);
+    write_study(folder.path(), &robot, serde_json::to_value(&summary).expect("serialisable"), &ws, samples)?;
     folder.commit()?;
     say!(
-        "merged {count} shards of {samples} samples: reachable volume {:.4} m³ ({} voxels){refined}; wrote {}",
-        measures.reachable_volume_m3,
-        measures.occupied_voxels,
+        "merged {count} shards of {samples} samples: reachable volume {volume:.4} m³ ({voxels} voxels){refined}; wrote {}",
         out.display()
     );
     Ok(())

@@ -21,9 +21,15 @@ pub enum Algorithm {
 }
 
 impl Algorithm {
+    pub const ALL: [Algorithm; 3] = [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba];
+
+    /// As the command line and Python spell it.
+    ///
     /// ```
     /// use screwbatch::dynamics::Algorithm;
-    /// assert_eq!([Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba].map(Algorithm::name), ["rnea", "crba", "aba"]);
+    /// assert_eq!(Algorithm::ALL.map(Algorithm::name), ["rnea", "crba", "aba"]);
+    /// assert_eq!("aba".parse::<Algorithm>()?, Algorithm::Aba);
+    /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn name(self) -> &'static str {
         match self {
@@ -46,6 +52,18 @@ impl Algorithm {
         }
     }
 }
+
+impl crate::error::Named for Algorithm {
+    const KIND: &'static str = "algorithms";
+    const ARGUMENT: &'static str = "algorithm";
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+    fn name(self) -> &'static str {
+        Algorithm::name(self)
+    }
+}
+crate::error::named_text!(Algorithm);
 
 /// One batch: `n × dof` values in each of `q`, `qd` and `x` (`q̈` for RNEA, `τ` for ABA; CRBA
 /// reads `q` alone and `qd`, `x` may be empty), in f64 or (for the f32 kernels) f32.

@@ -39,22 +39,31 @@ impl Integrator {
         }
     }
 
+    /// The integrator spelled `s` (its `FromStr`).
+    ///
     /// ```
     /// use screwbatch::dynamics::rigid::Integrator;
     /// assert_eq!(Integrator::parse("rkmk4")?, Integrator::Rkmk4);
-    /// assert!(Integrator::parse("euler").unwrap_err().to_string().contains("lie-euler, rkmk4, midpoint"));
+    /// let e = Integrator::parse("euler").unwrap_err().to_string();
+    /// assert_eq!(e, "integrator = euler: the integrators are 'lie-euler', 'rkmk4' and 'midpoint'");
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn parse(s: &str) -> Result<Self> {
-        Self::ALL.into_iter().find(|i| i.name() == s).ok_or_else(|| {
-            Error::parameter(
-                "integrator",
-                s,
-                format!("unknown integrator: use {}", Self::ALL.map(|i| i.name()).join(", ")),
-            )
-        })
+        s.parse()
     }
 }
+
+impl crate::error::Named for Integrator {
+    const KIND: &'static str = "integrators";
+    const ARGUMENT: &'static str = "integrator";
+    fn all() -> &'static [Self] {
+        &Self::ALL
+    }
+    fn name(self) -> &'static str {
+        Integrator::name(self)
+    }
+}
+crate::error::named_text!(Integrator);
 
 /// A body's inertia in its principal frame at the centre of mass.
 #[derive(Clone, Copy, Debug)]
@@ -690,4 +699,91 @@ pub fn drift(body: &SpatialInertia, s0: &BodyState, s1: &BodyState, gravity: &Ve
     let (e0, e1) = (energy(body, s0, gravity), energy(body, s1, gravity));
     let (n0, n1) = (world_momentum(body, s0).to_vector(), world_momentum(body, s1).to_vector());
     ((e1 - e0).abs() / e0.abs().max(f64::MIN_POSITIVE), (n1 - n0).norm() / n0.norm().max(f64::MIN_POSITIVE))
+}
+
+/// The columns of a body's row in the bodies' file format (`screwbatch bodies --input`, an
+/// `(N, 28)` float64 array, one body a row): its inertia, then its state.
+pub const BODY_COLUMNS: [&str; 28] = [
+    "mass", "com_x", "com_y", "com_z", // the centre of mass, in the body frame (m)
+    "j_xx", "j_yy", "j_zz", "j_xy", "j_xz", "j_yz", // J about the centre of mass (kg m²)
+    "r_00", "r_01", "r_02", "r_10", "r_11", "r_12", "r_20", "r_21", "r_22", // R, row-major
+    "p_x", "p_y", "p_z", // the body frame's origin in the inertial frame (m)
+    "w_x", "w_y", "w_z", "v_x", "v_y", "v_z", // the body twist (ω, v), in the body frame
+];
+
+/// The bodies and their states that rows of [`BODY_COLUMNS`] hold (the format of
+/// `screwbatch bodies --input`): per row, the mass, the centre of mass (3), the inertia about
+/// it `J_xx, J_yy, J_zz, J_xy, J_xz, J_yz`, the pose's `R` row-major (9) and `p` (3), and the
+/// body twist `ω` (3), `v` (3). Every value must be finite, the inertia physical
+/// ([`SpatialInertia::new`]) and `R` a rotation (to 1e-6); an error names `input` and the row.
+/// [`rows_of`] writes the rows back.
+///
+/// ```
+/// use screwbatch::dynamics::rigid::{bodies_from_rows, rows_of};
+/// // 2 kg, its centre of mass 0.1 m along x, J = diag(0.02, 0.03, 0.04) kg m², at rest at the
+/// // inertial origin but spinning at 5 rad/s about its own z axis.
+/// let row = [
+///     2.0, 0.1, 0.0, 0.0, //
+///     0.02, 0.03, 0.04, 0.0, 0.0, 0.0, //
+///     1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, //
+///     0.0, 0.0, 0.0, //
+///     0.0, 0.0, 5.0, 0.0, 0.0, 0.0,
+/// ];
+/// let (bodies, states) = bodies_from_rows(&row, "bodies.npy")?;
+/// assert_eq!((bodies[0].mass, bodies[0].inertia_com[(2, 2)], states[0].twist.w.z), (2.0, 0.04, 5.0));
+/// assert_eq!(rows_of(&bodies, &states), row);
+/// let mut bad = row;
+/// bad[10] = 2.0; // R is no longer a rotation
+/// let e = bodies_from_rows(&bad, "bodies.npy").unwrap_err().to_string();
+/// assert_eq!(e, "bodies.npy: row 0: R (columns 10–18) is not a rotation");
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn bodies_from_rows(rows: &[f64], input: &str) -> Result<(Vec<SpatialInertia>, Vec<BodyState>)> {
+    let cols = BODY_COLUMNS.len();
+    let bad = |message: String| Error::Shape { input: input.into(), message };
+    if !rows.len().is_multiple_of(cols) {
+        return Err(bad(format!(
+            "{} values: expected rows of {cols} ({})",
+            rows.len(),
+            BODY_COLUMNS.join(", ")
+        )));
+    }
+    let mut bodies = Vec::with_capacity(rows.len() / cols);
+    let mut states = Vec::with_capacity(rows.len() / cols);
+    for (i, r) in rows.chunks_exact(cols).enumerate() {
+        let bad = |message: String| bad(format!("row {i}: {message}"));
+        if let Some(k) = r.iter().position(|x| !x.is_finite()) {
+            return Err(bad(format!("column {k} is {}, not finite", r[k])));
+        }
+        let j = Matrix3::new(r[4], r[7], r[8], r[7], r[5], r[9], r[8], r[9], r[6]);
+        let body = SpatialInertia::new(r[0], Vector3::new(r[1], r[2], r[3]), j)
+            .map_err(|e| bad(format!("inertia: {e}")))?;
+        let rot = Matrix3::from_row_slice(&r[10..19]);
+        if !so3::is_rotation(&rot, 1e-6) {
+            return Err(bad("R (columns 10–18) is not a rotation".into()));
+        }
+        bodies.push(body);
+        states.push(BodyState {
+            pose: Pose::new(rot, Vector3::new(r[19], r[20], r[21])),
+            twist: Twist::new(Vector3::new(r[22], r[23], r[24]), Vector3::new(r[25], r[26], r[27])),
+        });
+    }
+    Ok((bodies, states))
+}
+
+/// The rows of [`BODY_COLUMNS`] that hold `bodies` and their `states`, pairwise: what
+/// [`bodies_from_rows`] reads (`J` as its upper triangle, which a physical inertia's symmetry
+/// makes whole).
+pub fn rows_of(bodies: &[SpatialInertia], states: &[BodyState]) -> Vec<f64> {
+    let mut rows = Vec::with_capacity(bodies.len().min(states.len()) * BODY_COLUMNS.len());
+    for (b, s) in bodies.iter().zip(states) {
+        let j = &b.inertia_com;
+        rows.push(b.mass);
+        rows.extend(b.com.iter());
+        rows.extend([j[(0, 0)], j[(1, 1)], j[(2, 2)], j[(0, 1)], j[(0, 2)], j[(1, 2)]]);
+        rows.extend(s.pose.r.transpose().iter()); // column-major storage of Rᵀ: R row by row
+        rows.extend(s.pose.p.iter());
+        rows.extend(s.twist.w.iter().chain(s.twist.v.iter()));
+    }
+    rows
 }

@@ -18,6 +18,22 @@ pub enum Dtype {
     F64,
 }
 
+/// The precision a file's dtype asks for, where nothing else is asked.
+///
+/// ```
+/// use screwbatch::io::npy::Dtype;
+/// use screwbatch::layout::Precision;
+/// assert_eq!(Precision::from(Dtype::F32), Precision::F32);
+/// ```
+impl From<Dtype> for crate::layout::Precision {
+    fn from(d: Dtype) -> Self {
+        match d {
+            Dtype::F32 => crate::layout::Precision::F32,
+            Dtype::F64 => crate::layout::Precision::F64,
+        }
+    }
+}
+
 /// A dense C-order array of f64, and the dtype it was read from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Array {

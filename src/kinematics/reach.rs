@@ -12,7 +12,7 @@ use crate::model::{Chain, JointKind, Limits};
 use crate::sampling::{self, Sampler};
 
 /// A cubic grid centred on the base, wide enough for any reach of the chain.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Grid {
     pub origin: [f64; 3],
     pub voxel: f64,
@@ -95,12 +95,15 @@ impl Grid {
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn checked(self, bytes_per_voxel: usize) -> Result<Self> {
-        let bytes = self.len() as u128 * bytes_per_voxel as u128;
+        // In u128, checked: a grid read back (a merge's shards) may have any dimensions.
+        let voxels = self.dims.iter().try_fold(1u128, |n, &d| n.checked_mul(d as u128));
+        let bytes = voxels.and_then(|n| n.checked_mul(bytes_per_voxel as u128)).unwrap_or(u128::MAX);
         crate::memory::fits(bytes).map_err(|why| {
+            let voxels = voxels.map_or(format!("{:?}", self.dims), |n| n.to_string());
             Error::parameter(
                 "voxel",
                 self.voxel,
-                format!("the grid of {} voxels needs {why}; use larger voxels", self.len()),
+                format!("the grid of {voxels} voxels needs {why}; use larger voxels"),
             )
         })?;
         Ok(self)

@@ -17,6 +17,7 @@ use crate::kinematics::capability::{CapabilityMap, Key, Orientations, RollSweep}
 use crate::kinematics::reach::{Grid, Plan};
 use crate::model::Chain;
 use crate::sampling::Sampler;
+use crate::studies::shards::{MergedFrom, Part};
 use crate::studies::workspace::{MAX_SAMPLES, Run, Study};
 pub use crate::studies::{Shard, ShardRange};
 
@@ -28,6 +29,12 @@ pub const DEFAULT_ORIENTATIONS: &str = "192x12";
 
 /// The default tolerance: the mean |ΔD| over the voxels when the samples double.
 pub const DEFAULT_TOLERANCE: f64 = 0.01;
+
+/// The default samples of the first pass.
+pub const DEFAULT_SAMPLES: u64 = 100_000_000;
+
+/// The most samples by default: this many times those of the first pass (four doublings).
+pub const DEFAULT_BUDGET: u64 = 16;
 
 /// What to sample.
 #[derive(Clone, Debug)]
@@ -61,7 +68,7 @@ impl Options {
     pub fn new(samples: u64) -> Self {
         Self {
             samples,
-            max_samples: samples.saturating_mul(16).min(MAX_SAMPLES),
+            max_samples: samples.saturating_mul(DEFAULT_BUDGET).min(MAX_SAMPLES),
             tolerance: DEFAULT_TOLERANCE,
             voxel: DEFAULT_VOXEL,
             orientations: Orientations::parse(DEFAULT_ORIENTATIONS).expect("a valid default"),
@@ -114,6 +121,19 @@ impl Options {
             ));
         }
         Ok(())
+    }
+}
+
+/// The map the command line and Python make without options: [`DEFAULT_SAMPLES`], the rest
+/// [`Options::new`]'s.
+///
+/// ```
+/// let o = screwbatch::studies::capability::Options::default();
+/// assert_eq!((o.samples, o.seed, o.tolerance, o.voxel), (100_000_000, 0, 0.01, 0.05));
+/// ```
+impl Default for Options {
+    fn default() -> Self {
+        Self::new(DEFAULT_SAMPLES)
     }
 }
 
@@ -622,4 +642,68 @@ impl Capability {
             run: Run::new(&self.backend, &self.adapter, samples, self.wall_s),
         }
     }
+}
+
+/// What a merge takes of a capability map's shard beside its [`Part`]'s: its map, and what its
+/// summary says was asked of the study (which a shard, run without doubling, never used): the
+/// tolerance and the budget.
+#[derive(Clone, Debug)]
+pub struct ShardMap {
+    pub map: CapabilityMap,
+    pub tolerance: f64,
+    pub max_samples: u64,
+}
+
+/// What `summary.json` holds for merged shards: the study's, with the map's measures read again
+/// from the merged map, no convergence (no shard doubled its samples), no shard and no time of
+/// its own (`backend` "merged"), and the shards it was merged from.
+#[derive(Serialize)]
+pub struct MergedSummary {
+    #[serde(flatten)]
+    pub study: Study,
+    pub grid: Grid,
+    pub orientations: OrientationCells,
+    #[serde(flatten)]
+    pub measures: MapMeasures,
+    /// The first shard's: what was asked of the study.
+    pub tolerance: f64,
+    pub max_samples: u64,
+    pub samples_outside_grid: u64,
+    pub backend: String,
+    pub adapter: String,
+    /// In the order of the shards' indices.
+    pub merged_from: Vec<MergedFrom>,
+}
+
+/// The shards of one map (`--shard K/N`), merged as `screwbatch merge` merges them: checked
+/// first ([`crate::studies::shards::check`]: one study, the same orientation cells, every shard
+/// once), then their counts add and their bitsets are OR-ed ([`CapabilityMap::merge`]), so that
+/// the shards merge into the single run's map exactly; the measures are read again from it.
+pub fn merge(parts: Vec<Part<ShardMap>>) -> Result<(CapabilityMap, MergedSummary)> {
+    let parts = crate::studies::shards::check(parts, |s| {
+        let o = &s.map.orientations;
+        vec![("orientations", format!("{}x{}", o.directions(), o.rolls()))]
+    })?;
+    let merged_from: Vec<MergedFrom> = parts.iter().map(Part::merged_from).collect();
+    let mut parts = parts.into_iter();
+    let first = parts.next().expect("shards::check refuses none");
+    let (study, samples) = (first.study, first.range.of_samples);
+    let (tolerance, max_samples) = (first.data.tolerance, first.data.max_samples);
+    let mut map = first.data.map;
+    for p in parts {
+        map.merge(&p.data.map).map_err(|e| Error::Shape { input: p.name, message: e.to_string() })?;
+    }
+    let summary = MergedSummary {
+        study: study.study(samples),
+        grid: map.grid,
+        orientations: OrientationCells::of(&map.orientations),
+        measures: MapMeasures::of(&map),
+        tolerance,
+        max_samples,
+        samples_outside_grid: map.outside,
+        backend: "merged".into(),
+        adapter: format!("{} shards", merged_from.len()),
+        merged_from,
+    };
+    Ok((map, summary))
 }

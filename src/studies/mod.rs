@@ -3,67 +3,14 @@
 pub mod capability;
 pub mod redundancy;
 pub mod refine;
+pub mod shards;
 pub mod workspace;
+
+pub use shards::{Shard, ShardRange};
 
 use crate::batch::{BackendName, GpuHandle};
 use crate::error::{Error, Result};
 use crate::layout::Precision;
-use serde::Serialize;
-
-/// The `index`-th (from 1) of `count` equal ranges of a study's sample indices, as `--shard K/N`
-/// names it: the samplers are pure functions of the seed and the index, so the shards of a study
-/// run anywhere, in any order.
-///
-/// ```
-/// use screwbatch::studies::Shard;
-/// let s = Shard::parse("2/3")?;
-/// assert_eq!(s.range(10), (3, 6));
-/// assert_eq!(Shard::parse("3/3")?.range(10), (6, 10));
-/// # Ok::<(), screwbatch::Error>(())
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub struct Shard {
-    pub index: u32,
-    pub count: u32,
-}
-
-impl Shard {
-    pub fn parse(text: &str) -> Result<Self> {
-        let bad =
-            || Error::parameter("shard", text, "K/N: the K-th (1 to N) of N equal ranges of the samples");
-        let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count): (u32, u32) =
-            (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
-        if index == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Self { index, count })
-    }
-
-    /// Its sample indices of a study of `samples`: `[first, end)`.
-    pub fn range(&self, samples: u64) -> (u64, u64) {
-        let at = |k: u32| (u128::from(samples) * u128::from(k) / u128::from(self.count)) as u64;
-        (at(self.index - 1), at(self.index))
-    }
-}
-
-/// A shard and its sample indices.
-#[derive(Clone, Copy, Debug, Serialize)]
-pub struct ShardRange {
-    pub index: u32,
-    pub count: u32,
-    /// The study's samples, of which the shard took `[first, end)`.
-    pub of_samples: u64,
-    pub first: u64,
-    pub end: u64,
-}
-
-impl ShardRange {
-    pub fn of(shard: Shard, samples: u64) -> Self {
-        let (first, end) = shard.range(samples);
-        Self { index: shard.index, count: shard.count, of_samples: samples, first, end }
-    }
-}
 
 /// What the threads of a split study share: the samples done, and whether to stop.
 #[cfg(feature = "gpu")]

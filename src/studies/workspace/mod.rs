@@ -14,9 +14,10 @@ mod options;
 mod run;
 mod summary;
 
-pub use merge::{merge_refinements, merge_shards};
+pub use merge::{MergedSummary, ShardReduction, merge, merge_refinements, merge_shards};
 pub use options::{
-    DEFAULT_SIGMA_THRESHOLD, MAX_SAMPLES, MAX_SAVED_BYTES, Options, REFINE_BUDGET, SAMPLE_TAIL,
+    DEFAULT_HIST_BINS, DEFAULT_SAMPLES, DEFAULT_SIGMA_THRESHOLD, DEFAULT_VOXEL, MAX_SAMPLES, MAX_SAVED_BYTES,
+    Options, REFINE_BUDGET, SAMPLE_TAIL,
 };
 pub use run::{histogram_max, run, run_cpu, run_fast, sample_row};
 #[cfg(feature = "gpu")]

@@ -33,12 +33,12 @@ impl Options {
     pub fn new(samples: u64) -> Self {
         Self {
             samples,
-            voxel: 0.02,
+            voxel: DEFAULT_VOXEL,
             seed: 0,
             sampler: Sampler::Random,
             save_samples: false,
             sigma_threshold: DEFAULT_SIGMA_THRESHOLD,
-            hist_bins: 256,
+            hist_bins: DEFAULT_HIST_BINS,
             refine: Some(Self::default_refine(samples)),
             shard: None,
         }
@@ -89,6 +89,29 @@ impl Options {
         }
     }
 }
+
+/// The study the command line and Python run without options: [`DEFAULT_SAMPLES`] samples,
+/// [`Options::new`]'s in all else.
+///
+/// ```
+/// let o = screwbatch::studies::workspace::Options::default();
+/// assert_eq!((o.samples, o.voxel, o.seed, o.hist_bins), (1_000_000, 0.02, 0, 256));
+/// assert_eq!(o.refine.map(|r| (r.tolerance, r.max_samples)), Some((0.005, 2_000_000)));
+/// ```
+impl Default for Options {
+    fn default() -> Self {
+        Self::new(DEFAULT_SAMPLES)
+    }
+}
+
+/// The default uniform samples of a study.
+pub const DEFAULT_SAMPLES: u64 = 1_000_000;
+
+/// The default voxel edge, metres: 2 cm.
+pub const DEFAULT_VOXEL: f64 = 0.02;
+
+/// The default bins of the manipulability histogram.
+pub const DEFAULT_HIST_BINS: usize = 256;
 
 /// The default budget of a refined study: this many times its uniform samples, in all.
 pub const REFINE_BUDGET: u64 = 2;

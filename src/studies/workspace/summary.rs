@@ -10,7 +10,7 @@ use crate::studies::ShardRange;
 use crate::studies::refine::Refinement;
 
 /// What every study's summary opens with: the arm, the samples and the voxel.
-#[derive(Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Study {
     pub robot: String,
     pub tip: String,
