@@ -158,6 +158,16 @@ pub trait Real: PlainData + Default + PartialEq + std::fmt::Debug + Send + Sync 
     fn from_f64(x: f64) -> Self;
     /// The precision a kernel that computes in this type has.
     const PRECISION: Precision;
+    /// `x` in f64: borrowed as it is where it is f64 already, else copied once. How a kernel
+    /// that computes in f64 (the reference, a coupled chain's reduction) reads either batch.
+    ///
+    /// ```
+    /// use std::borrow::Cow;
+    /// use screwbatch::layout::Real;
+    /// assert!(matches!(f64::widened(&[1.0, 2.0]), Cow::Borrowed(_)));
+    /// assert_eq!(f32::widened(&[0.5, 0.25]).as_ref(), &[0.5, 0.25]);
+    /// ```
+    fn widened(x: &[Self]) -> std::borrow::Cow<'_, [f64]>;
     /// `n` zeros for a batch's results, allocated zeroed (for floats, the allocator's zero
     /// pages: whoever writes them first touches them, such as a kernel on every core), and
     /// advised on Linux as transparent huge pages over every whole 2 MiB (`madvise(2)`,
@@ -197,6 +207,9 @@ impl Real for f64 {
     fn from_f64(x: f64) -> Self {
         x
     }
+    fn widened(x: &[Self]) -> std::borrow::Cow<'_, [f64]> {
+        std::borrow::Cow::Borrowed(x)
+    }
     const PRECISION: Precision = Precision::F64;
 }
 
@@ -216,6 +229,9 @@ impl Real for f32 {
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
         x as f32
+    }
+    fn widened(x: &[Self]) -> std::borrow::Cow<'_, [f64]> {
+        std::borrow::Cow::Owned(x.iter().map(|&v| f64::from(v)).collect())
     }
     const PRECISION: Precision = Precision::F32;
 }

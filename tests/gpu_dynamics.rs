@@ -67,7 +67,7 @@ fn f64_aba_solves_its_own_crba_and_rnea() {
         let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F64).unwrap();
         let (q, qd, _, tau) = dynamics::states(&mut rng, &chain, n);
         let zero = vec![0.0; q.len()];
-        let run = |algo, x: &[f64]| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, x }).unwrap();
+        let run = |algo, x: &[f64]| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, qdd_or_tau: x }).unwrap();
         let (qdd, m, bias) =
             (run(Algorithm::Aba, &tau), run(Algorithm::Crba, &zero), run(Algorithm::Rnea, &zero));
         let mut errors = Vec::with_capacity(n * dof);
@@ -127,7 +127,7 @@ fn aba_refuses_a_massless_tip_and_solves_a_massless_root() {
     let light_tip = without_mass(&arm, 2);
     let gd = GpuDynamics::new(ctx, &light_tip, &g, Precision::F32).unwrap();
     let q = rng.configuration(&light_tip);
-    let batch = Batch { q: &q, qd: &[0.0; 3], x: &[1.0; 3] };
+    let batch = Batch { q: &q, qd: &[0.0; 3], qdd_or_tau: &[1.0; 3] };
     let e = gpu::dynamics::run(ctx, &gd, Algorithm::Aba, &batch).unwrap_err().to_string();
     assert!(e.contains("mass") && e.contains("j2"), "{e}");
     for algo in [Algorithm::Rnea, Algorithm::Crba] {
@@ -143,15 +143,15 @@ fn bad_batches_are_refused_and_empty_ones_are_empty() {
     let chain = model::load("panda", None).unwrap();
     let g = Vector3::from(STANDARD_GRAVITY);
     let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F32).unwrap();
-    let empty: Batch = Batch { q: &[], qd: &[], x: &[] };
+    let empty: Batch = Batch { q: &[], qd: &[], qdd_or_tau: &[] };
     assert!(gpu::dynamics::run(ctx, &gd, Algorithm::Rnea, &empty).unwrap().is_empty());
     let q = vec![0.1; 14];
     let mut qd = vec![0.0; 14];
     qd[9] = f64::NAN;
     let e =
-        gpu::dynamics::run(ctx, &gd, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &[0.0; 14] }).unwrap_err();
+        gpu::dynamics::run(ctx, &gd, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &[0.0; 14] }).unwrap_err();
     assert!(e.to_string().contains("row 1") && e.to_string().contains("panda_joint3"), "{e}");
-    let e = gpu::dynamics::run(ctx, &gd, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 14], x: &[0.0; 7] })
+    let e = gpu::dynamics::run(ctx, &gd, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 14], qdd_or_tau: &[0.0; 7] })
         .unwrap_err();
     assert!(e.to_string().contains("τ"), "{e}");
 }
@@ -170,7 +170,7 @@ fn texels_and_u64_pairs_give_the_scalar_loads_bits() {
     common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx: &screwbatch::gpu::GpuContext| {
         let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F32).unwrap();
         [(Algorithm::Rnea, &qdd), (Algorithm::Crba, &qdd), (Algorithm::Aba, &tau)]
-            .map(|(algo, x)| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, x }).unwrap())
+            .map(|(algo, x)| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, qdd_or_tau: x }).unwrap())
             .to_vec()
     });
 }

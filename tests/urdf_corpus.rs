@@ -534,12 +534,12 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
         }
         for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
             let x = if algo == Algorithm::Aba {
-                dynamics::run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &qdd }, &gravity)
+                dynamics::run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &qdd }, &gravity)
                     .unwrap()
             } else {
                 qdd.clone()
             };
-            let batch = Batch { q: &q, qd: &qd, x: &x };
+            let batch = Batch { q: &q, qd: &qd, qdd_or_tau: &x };
             let on_joints = |run: &dyn Fn(&Chain, Algorithm, &Batch) -> screwbatch::Result<Vec<f64>>| {
                 dynamics::batch::run_coupled(chain, algo, &batch, run)
             };

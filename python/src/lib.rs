@@ -15,7 +15,8 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods}
 use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched, Scalar};
+use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched};
+use screwbatch::layout::Real;
 use screwbatch::dynamics::Algorithm;
 use screwbatch::error::Named;
 use screwbatch::gpu::{GpuContext, GpuOptions};
@@ -438,7 +439,7 @@ impl Robot {
         gpu: Option<PyRef<'py, Gpu>>,
         precision: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        fn run<'py, T: numpy::Element + Scalar>(
+        fn run<'py, T: numpy::Element + Real>(
             this: &Robot,
             robot: &Batched,
             q: &PyReadonlyArrayDyn<'py, T>,
@@ -472,7 +473,7 @@ impl Robot {
         gpu: Option<PyRef<'py, Gpu>>,
         precision: Option<&str>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        fn run<'py, T: numpy::Element + Scalar>(
+        fn run<'py, T: numpy::Element + Real>(
             this: &Robot,
             robot: &Batched,
             q: &PyReadonlyArrayDyn<'py, T>,
@@ -521,7 +522,7 @@ impl Robot {
         strict_inertia: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         #[allow(clippy::too_many_arguments)]
-        fn run<'py, T: numpy::Element + Scalar>(
+        fn run<'py, T: numpy::Element + Real>(
             this: &Robot,
             robot: &Batched,
             algo: Algorithm,

@@ -4,16 +4,17 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::{Jacobians, Joints, Kernels, Poses};
+use super::kernels::{Kernels, in_f64};
+use super::{Jacobians, Joints, Poses};
 use crate::dynamics::{self, Algorithm, Batch};
 use crate::error::Result;
 use crate::kinematics::ik::{self, IkOptions, IkSolution};
 use crate::kinematics::{self as kin, Frame};
-use crate::layout::{Precision, pose_to_flat};
+use crate::layout::{Precision, Real};
 use crate::lie::Pose;
 use crate::model::Chain;
 
-/// The f64 reference on every core.
+/// The f64 reference on every core: a batch in f32 is read in f64 and its results rounded once.
 pub struct Reference {
     chain: Chain,
 }
@@ -21,6 +22,16 @@ pub struct Reference {
 impl Reference {
     pub fn new(chain: &Chain) -> Self {
         Self { chain: chain.clone() }
+    }
+}
+
+/// A pose's 4x4 matrix, row-major, into `out` (16 values).
+fn write_pose<T: Real>(pose: &Pose, out: &mut [T]) {
+    let m = pose.to_matrix();
+    for (r, row) in out.chunks_exact_mut(4).enumerate() {
+        for (c, o) in row.iter_mut().enumerate() {
+            *o = T::from_f64(m[(r, c)]);
+        }
     }
 }
 
@@ -32,35 +43,43 @@ impl Kernels for Reference {
         Precision::F64
     }
 
-    fn dynamics(&self, algo: Algorithm, batch: &Batch, gravity: &Vector3<f64>) -> Result<Vec<f64>> {
-        dynamics::run_cpu(&self.chain, algo, batch, gravity)
-    }
-
-    fn fk(&self, q: &Joints) -> Result<Poses> {
-        let flat: Vec<[f64; 12]> = q
-            .as_slice()
-            .par_chunks_exact(q.dof())
-            .map(|q| pose_to_flat(&kin::fk_space(&self.chain, q)))
-            .collect();
-        Ok(Poses::from_flat(flat.as_flattened()))
-    }
-
-    fn jacobian(&self, q: &Joints, frame: Frame) -> Result<(Poses, Jacobians)> {
+    fn fk<T: Real>(&self, q: &Joints<T>, poses: &mut Poses<T>) -> Result<()> {
         let dof = q.dof();
-        let items: Vec<(Pose, Vec<f64>)> = q
-            .as_slice()
-            .par_chunks_exact(dof)
-            .map(|q| {
-                // nalgebra is column-major: transpose to rows.
-                (
-                    kin::fk_space(&self.chain, q),
-                    kin::jacobian(&self.chain, q, frame).transpose().as_slice().to_vec(),
-                )
-            })
-            .collect();
-        let poses: Vec<Pose> = items.iter().map(|(h, _)| *h).collect();
-        let j = items.into_iter().flat_map(|(_, j)| j).collect();
-        Ok((Poses::from_poses(&poses), Jacobians::new(j, dof)?))
+        poses.as_mut_slice().par_chunks_exact_mut(16).zip(q.as_slice().par_chunks_exact(dof)).for_each(
+            |(out, q)| write_pose(&kin::fk_space(&self.chain, &T::widened(q)), out),
+        );
+        Ok(())
+    }
+
+    fn jacobian<T: Real>(
+        &self,
+        q: &Joints<T>,
+        frame: Frame,
+        poses: &mut Poses<T>,
+        jacobians: &mut Jacobians<T>,
+    ) -> Result<()> {
+        let dof = q.dof();
+        let rows = q.as_slice().par_chunks_exact(dof);
+        let outs = poses.as_mut_slice().par_chunks_exact_mut(16).zip(jacobians.as_mut_slice().par_chunks_exact_mut(6 * dof));
+        outs.zip(rows).for_each(|((pose, jacobian), q)| {
+            let q = T::widened(q);
+            write_pose(&kin::fk_space(&self.chain, &q), pose);
+            let j = kin::jacobian(&self.chain, &q, frame);
+            for (k, o) in jacobian.iter_mut().enumerate() {
+                *o = T::from_f64(j[(k / dof, k % dof)]);
+            }
+        });
+        Ok(())
+    }
+
+    fn dynamics<T: Real>(
+        &self,
+        algo: Algorithm,
+        state: &Batch<T>,
+        gravity: &Vector3<f64>,
+        out: &mut [T],
+    ) -> Result<()> {
+        in_f64(state, out, |state| dynamics::run_cpu(&self.chain, algo, state, gravity))
     }
 
     fn ik(

@@ -43,6 +43,11 @@ impl<T: Real> Joints<'static, T> {
 }
 
 impl<T: Real> Joints<'static, T> {
+    /// `n` rows of zeros in `T` ([`Joints::zeros`] is f64's, which a literal infers).
+    pub fn zeroed(n: usize, dof: usize) -> Self {
+        Self { dof: dof.max(1), data: Cow::Owned(T::zeros(n * dof.max(1))) }
+    }
+
     /// The values to write, owned (a borrowed batch is copied first).
     pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
         self.data.to_mut()
@@ -163,14 +168,6 @@ impl<T: Real> Poses<T> {
             ));
         }
         Ok(Self { data })
-    }
-
-    /// From the kernels' flat layout, 12 scalars per pose ([`crate::layout::pose_to_flat`]), on
-    /// every core, each scalar converted once.
-    pub(crate) fn from_flat<S: Real>(flat: &[S]) -> Self {
-        let mut poses = Self::zeros(flat.len() / 12);
-        poses.write_flat(0, flat, 12);
-        poses
     }
 
     /// Poses `first, first + 1, …` from rows of `stride` scalars that each start with a pose in

@@ -463,7 +463,7 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
         let model = FastModel::new(s.robot.chain(), &g);
         let f32s = |j: &Joints| j.as_slice().iter().map(|&v| v as f32).collect::<Vec<f32>>();
         let (q, qd, x) = (f32s(q), f32s(qd), f32s(x));
-        let batch = Batch { q: &q, qd: &qd, x: &x };
+        let batch = Batch { q: &q, qd: &qd, qdd_or_tau: &x };
         let mut out = vec![0.0f32; q.len() / s.robot.chain().dof() * algo.out_len(s.robot.chain().dof())];
         let (t, _) = median_of(plan.budget, || {
             let start = Instant::now();
@@ -473,7 +473,7 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
         Some(KernelOnly { median: t, timer: "resident-f32", submit_wait: None })
     } else if let Some((ctx, gc)) = &s.gpu {
         let gd = gpu::GpuDynamics::new(ctx, gc.chain(), &g, gc.precision())?;
-        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), x: x.as_slice() };
+        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), qdd_or_tau: x.as_slice() };
         Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?)
     } else {
         None

@@ -65,12 +65,14 @@ impl crate::error::Named for Algorithm {
 }
 crate::error::named_text!(Algorithm);
 
-/// One batch: `n × dof` values in each of `q`, `qd` and `x` (`q̈` for RNEA, `τ` for ABA; CRBA
-/// reads `q` alone and `qd`, `x` may be empty), in f64 or (for the f32 kernels) f32.
+/// One batch of states: `n × dof` values in each of `q`, `qd` and `qdd_or_tau`, in f64 or (for
+/// the f32 kernels) f32. CRBA reads `q` alone (`qd` and `qdd_or_tau` may be empty).
 pub struct Batch<'a, T: Real = f64> {
     pub q: &'a [T],
     pub qd: &'a [T],
-    pub x: &'a [T],
+    /// What drives the algorithm besides the state: the accelerations `q̈` for RNEA, the joint
+    /// forces `τ` for ABA.
+    pub qdd_or_tau: &'a [T],
 }
 
 impl<T: Real> Batch<'_, T> {
@@ -82,11 +84,11 @@ impl<T: Real> Batch<'_, T> {
     /// use screwbatch::dynamics::{Algorithm, Batch};
     /// let ur5e = Chain::builtin("ur5e")?;
     /// let (q, mut qd) = (vec![0.1; 12], vec![0.0; 12]);
-    /// assert_eq!(Batch { q: &q, qd: &qd, x: &qd }.check(&ur5e, Algorithm::Rnea)?, 2);
+    /// assert_eq!(Batch { q: &q, qd: &qd, qdd_or_tau: &qd }.check(&ur5e, Algorithm::Rnea)?, 2);
     /// qd[8] = f64::NAN;
-    /// let e = Batch { q: &q, qd: &qd, x: &q }.check(&ur5e, Algorithm::Aba).unwrap_err().to_string();
+    /// let e = Batch { q: &q, qd: &qd, qdd_or_tau: &q }.check(&ur5e, Algorithm::Aba).unwrap_err().to_string();
     /// assert!(e.contains("row 1") && e.contains("elbow_joint"), "{e}"); // entry 8: row 1, joint 2
-    /// let e = Batch { q: &q, qd: &q[..6], x: &q }.check(&ur5e, Algorithm::Rnea).unwrap_err().to_string();
+    /// let e = Batch { q: &q, qd: &q[..6], qdd_or_tau: &q }.check(&ur5e, Algorithm::Rnea).unwrap_err().to_string();
     /// assert_eq!(e, "q̇ (qd): 6 values, but 2 configurations of 6 joints need 12");
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
@@ -96,7 +98,7 @@ impl<T: Real> Batch<'_, T> {
         let mut inputs = vec![("q", self.q)];
         if algo != Algorithm::Crba {
             inputs.push(("q̇ (qd)", self.qd));
-            inputs.push((if algo == Algorithm::Rnea { "q̈ (qdd)" } else { "τ (tau)" }, self.x));
+            inputs.push((if algo == Algorithm::Rnea { "q̈ (qdd)" } else { "τ (tau)" }, self.qdd_or_tau));
         }
         for (name, data) in inputs {
             if data.len() != n * dof || data.len() % dof != 0 {
@@ -119,11 +121,11 @@ impl<T: Real> Batch<'_, T> {
     /// ```
     /// use screwbatch::dynamics::Batch;
     /// let (q, qd) = ([0.5f32, 0.25], [1.0f32, -1.0]);
-    /// let [q64, qd64, x64] = Batch { q: &q, qd: &qd, x: &[] }.widened();
+    /// let [q64, qd64, x64] = Batch { q: &q, qd: &qd, qdd_or_tau: &[] }.widened();
     /// assert_eq!((q64, qd64, x64), (vec![0.5, 0.25], vec![1.0, -1.0], vec![]));
     /// ```
     pub fn widened(&self) -> [Vec<f64>; 3] {
-        [self.q, self.qd, self.x].map(|d| d.iter().map(|x| x.to_f64()).collect())
+        [self.q, self.qd, self.qdd_or_tau].map(|d| d.iter().map(|x| x.to_f64()).collect())
     }
 }
 
@@ -135,7 +137,7 @@ impl<T: Real> Batch<'_, T> {
 /// use screwbatch::dynamics::{Algorithm, Batch, Model, crba, run_cpu};
 /// let ur5e = Chain::builtin("ur5e")?;
 /// let q = [0.3, -1.2, 1.4, -0.6, 1.1, 0.2, 0.0, 0.5, -0.5, 1.0, 0.1, 0.2]; // two configurations
-/// let m = run_cpu(&ur5e, Algorithm::Crba, &Batch { q: &q, qd: &[], x: &[] }, &Vector3::zeros())?;
+/// let m = run_cpu(&ur5e, Algorithm::Crba, &Batch { q: &q, qd: &[], qdd_or_tau: &[] }, &Vector3::zeros())?;
 /// assert_eq!(m.len(), 2 * 36); // row-major 6 × 6 per configuration
 /// assert_eq!(m[36..], *crba(&Model::new(&ur5e), &q[6..]).transpose().as_slice());
 /// # Ok::<(), screwbatch::Error>(())
@@ -153,11 +155,11 @@ pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<
             let q = &batch.q[i * dof..(i + 1) * dof];
             Ok(match algo {
                 Algorithm::Rnea => {
-                    rnea(&model, q, &rows(batch.qd, i), &rows(batch.x, i), gravity).as_slice().to_vec()
+                    rnea(&model, q, &rows(batch.qd, i), &rows(batch.qdd_or_tau, i), gravity).as_slice().to_vec()
                 }
                 // nalgebra is column-major; M is symmetric, but write rows to be plain.
                 Algorithm::Crba => crba(&model, q).transpose().as_slice().to_vec(),
-                Algorithm::Aba => aba(&model, q, &rows(batch.qd, i), &rows(batch.x, i), gravity)
+                Algorithm::Aba => aba(&model, q, &rows(batch.qd, i), &rows(batch.qdd_or_tau, i), gravity)
                     .ok_or_else(|| massless(chain))?
                     .as_slice()
                     .to_vec(),
@@ -187,7 +189,7 @@ pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<
 /// let arm = screwbatch::model::load("panda", Some("panda_leftfinger"))?;
 /// assert_eq!(arm.branches().len(), 1);
 /// let q = [0.1, -0.4, 0.3, -2.0, 0.2, 1.7, 0.5, 0.02];
-/// let batch = Batch { q: &q, qd: &[], x: &[] };
+/// let batch = Batch { q: &q, qd: &[], qdd_or_tau: &[] };
 /// // Each serial part by the reference, reduced and summed: the tree's M.
 /// let serial = |part: &screwbatch::Chain, algo, b: &Batch| run_cpu(&part.joint_chain(), algo, b, &Vector3::zeros());
 /// let m = run_coupled(&arm, Algorithm::Crba, &batch, serial)?;
@@ -211,7 +213,7 @@ pub fn run_coupled(
     let mass_of = |part: &Chain, q: &[f64]| -> Result<Vec<nalgebra::DMatrix<f64>>> {
         let links = part.chain_joints().len();
         let g = part.coupling_matrix();
-        let m = joints(part, Algorithm::Crba, &Batch { q: &part.joint_rows(q), qd: &[], x: &[] })?;
+        let m = joints(part, Algorithm::Crba, &Batch { q: &part.joint_rows(q), qd: &[], qdd_or_tau: &[] })?;
         let coupled = part.is_coupled();
         Ok(m.chunks_exact(links * links)
             .map(|m| {
@@ -223,7 +225,7 @@ pub fn run_coupled(
     let forces_of = |part: &Chain, x: &[f64]| -> Result<Vec<f64>> {
         let links = part.chain_joints().len();
         let (q, qd, x) = (part.joint_rows(batch.q), part.joint_rows(batch.qd), part.joint_rows(x));
-        let tau = joints(part, Algorithm::Rnea, &Batch { q: &q, qd: &qd, x: &x })?;
+        let tau = joints(part, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &x })?;
         Ok(tau.chunks_exact(links).flat_map(|t| part.gather_columns(t, 1)).collect())
     };
     let mass = || -> Result<Vec<nalgebra::DMatrix<f64>>> {
@@ -243,12 +245,12 @@ pub fn run_coupled(
         Ok(total)
     };
     Ok(match algo {
-        Algorithm::Rnea => forces(batch.x)?,
+        Algorithm::Rnea => forces(batch.qdd_or_tau)?,
         Algorithm::Crba => mass()?.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect(),
         Algorithm::Aba => {
             let h = forces(&vec![0.0; n * dof])?;
             let mut out = Vec::with_capacity(n * dof);
-            for ((m, h), tau) in mass()?.into_iter().zip(h.chunks_exact(dof)).zip(batch.x.chunks_exact(dof)) {
+            for ((m, h), tau) in mass()?.into_iter().zip(h.chunks_exact(dof)).zip(batch.qdd_or_tau.chunks_exact(dof)) {
                 let rhs = nalgebra::DVector::from_iterator(dof, tau.iter().zip(h).map(|(t, h)| t - h));
                 out.extend(m.cholesky().ok_or_else(|| massless(chain))?.solve(&rhs).iter());
             }

@@ -292,7 +292,7 @@ pub fn run<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>) -> Res
 /// let model = FastModel::new(&panda, &Vector3::new(0.0, 0.0, -9.81));
 /// let q = [0.0f32, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8];
 /// let mut m = [0.0f32; 49];
-/// run_into(&model, Algorithm::Crba, &Batch { q: &q, qd: &[], x: &[] }, &mut m)?;
+/// run_into(&model, Algorithm::Crba, &Batch { q: &q, qd: &[], qdd_or_tau: &[] }, &mut m)?;
 /// assert!((0..7).all(|i| m[8 * i] > 0.0 && (0..7).all(|j| m[7 * i + j] == m[7 * j + i])));
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
@@ -306,7 +306,7 @@ pub fn run_into<T: Real>(model: &FastModel, algo: Algorithm, batch: &Batch<T>, o
             message: format!("{} values for {n} rows of {out_len}", out.len()),
         });
     }
-    let (q, qd, x) = (batch.q, batch.qd, batch.x);
+    let (q, qd, x) = (batch.q, batch.qd, batch.qdd_or_tau);
     // One instantiation of the block loop per algorithm (with a match inside it LLVM compiled
     // the three into one body, and RNEA ran at 60% of its speed). CRBA compiled for AVX-512
     // ran at half its AVX2 speed on an AMD EPYC with AVX-512 (BENCHMARKS.md: the log's entry on

@@ -164,7 +164,7 @@ fn rows<'a, T: Real>(
         n,
         match algo {
             Algorithm::Crba => batch.q.into(),
-            _ => Input::side_by_side([batch.q, batch.qd, batch.x]),
+            _ => Input::side_by_side([batch.q, batch.qd, batch.qdd_or_tau]),
         },
     ))
 }

@@ -67,14 +67,14 @@ impl Outcome {
 pub struct Case {
     command: Command,
     memory: u64,
-    stdin: Option<Vec<u8>>,
 }
 
-/// `screwbatch ARGS…` as a case, with the default memory limit and no standard input.
+/// `screwbatch ARGS…` as a case, with the default memory limit and no standard input (the
+/// command line reads no input from it).
 pub fn screwbatch<S: AsRef<std::ffi::OsStr>>(args: impl IntoIterator<Item = S>) -> Case {
     let mut command = Command::new(env!("CARGO_BIN_EXE_screwbatch"));
     command.args(args);
-    Case { command, memory: MEMORY, stdin: None }
+    Case { command, memory: MEMORY }
 }
 
 impl Case {
@@ -90,12 +90,6 @@ impl Case {
         self
     }
 
-    /// Feeds these bytes to its standard input.
-    pub fn stdin(mut self, bytes: &[u8]) -> Self {
-        self.stdin = Some(bytes.to_vec());
-        self
-    }
-
     /// Starts it, bounded, without waiting: for the signal cases. Its standard error is piped.
     pub fn spawn(mut self, stdout: Stdio) -> std::process::Child {
         let memory = self.memory;
@@ -108,22 +102,16 @@ impl Case {
 
     /// Runs it to its end, killing it past [`TIME`] (which fails the case: it hung).
     pub fn run(mut self) -> Outcome {
-        use std::io::{Read, Write};
+        use std::io::Read;
         use std::os::unix::process::ExitStatusExt;
         let memory = self.memory;
         // SAFETY: as in `spawn`.
         unsafe {
             self.command.pre_exec(move || limit_memory(memory));
         }
-        let stdin = if self.stdin.is_some() { Stdio::piped() } else { Stdio::null() };
         let mut child =
-            self.command.stdin(stdin).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+            self.command.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
         let start = Instant::now();
-        let feed = self.stdin.take().map(|bytes| {
-            let mut input = child.stdin.take().unwrap();
-            // A command that refuses its input closes the pipe early: a failed write is fine.
-            std::thread::spawn(move || drop(input.write_all(&bytes)))
-        });
         let (mut out, mut err) = (child.stdout.take().unwrap(), child.stderr.take().unwrap());
         let reader = std::thread::spawn(move || {
             let mut s = Vec::new();
@@ -146,9 +134,6 @@ impl Case {
             std::thread::sleep(Duration::from_millis(5));
         };
         let elapsed = start.elapsed();
-        if let Some(f) = feed {
-            f.join().unwrap();
-        }
         let stdout_bytes = reader.join().unwrap();
         Outcome {
             code: status.code(),
