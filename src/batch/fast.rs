@@ -27,6 +27,16 @@ impl Fast {
     pub fn new(chain: &Chain) -> Result<Self> {
         Ok(Self { chain: chain.clone(), kinematics: FastChain::checked(chain)? })
     }
+
+    /// The kinematic constants the kernels read.
+    pub(crate) fn kinematics(&self) -> &FastChain {
+        &self.kinematics
+    }
+
+    /// The chain's coordinates.
+    pub(crate) fn dof(&self) -> usize {
+        self.chain.dof()
+    }
 }
 
 impl Kernels for Fast {

@@ -31,6 +31,15 @@ impl Gpu {
         let chain = GpuChain::new(&context, chain, precision)?;
         Ok(Self { context, chain })
     }
+
+    pub(crate) fn context(&self) -> &GpuContext {
+        &self.context
+    }
+
+    /// The chain as uploaded.
+    pub(crate) fn chain(&self) -> &GpuChain {
+        &self.chain
+    }
 }
 
 impl Gpu {

@@ -38,6 +38,7 @@ mod fast;
 mod gpu;
 mod kernels;
 mod reference;
+mod resident;
 mod robot;
 mod types;
 
@@ -47,5 +48,6 @@ pub(crate) use fast::Fast;
 #[cfg(feature = "gpu")]
 pub(crate) use gpu::Gpu;
 pub(crate) use reference::Reference;
+pub use resident::{KernelTime, Operation, Resident, Timer};
 pub use robot::{BLOCK_TIME, F32_RANGE, IK_FIRST_BLOCK, IkRequest, Robot};
 pub use types::{IkSolutions, Jacobians, Joints, Matrices, Poses};

@@ -74,7 +74,7 @@ fn paced(size: usize, rows: usize, elapsed: std::time::Duration) -> usize {
 }
 
 /// A backend's kernels for one chain: their constants derived and, on the GPU, uploaded once.
-enum Engine {
+pub(super) enum Engine {
     Reference(Reference),
     Fast(Fast),
     #[cfg(feature = "gpu")]
@@ -96,7 +96,7 @@ macro_rules! on_kernels {
 /// A chain on a backend: the batched kernels, with their inputs checked.
 pub struct Robot {
     chain: Chain,
-    engine: Engine,
+    pub(super) engine: Engine,
 }
 
 impl Robot {
@@ -251,8 +251,7 @@ impl Robot {
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn crba_into<T: Real>(&self, q: &Joints<T>, out: &mut Matrices<T>) -> Result<()> {
-        self.check(q)?;
-        self.chain.check_precision(self.precision(), true)?;
+        self.check_mass(q)?;
         check_rows("out", (out.len(), out.dof()), q)?;
         on_kernels!(&self.engine, k => k.crba(q, out))
     }
@@ -488,12 +487,12 @@ impl Robot {
             .collect()
     }
 
-    /// `q` has the chain's `dof` values per row, all finite, and (for the f32 kernels) within
+    /// `q` has the chain's `nq` values per row, all finite, and (for the f32 kernels) within
     /// the range their sine and cosine reduce exactly ([`F32_RANGE`]).
-    fn check<T: Real>(&self, q: &Joints<T>) -> Result<()> {
+    pub(super) fn check<T: Real>(&self, q: &Joints<T>) -> Result<()> {
         // (Within F32_RANGE is within what f32 holds.)
-        self.check_values(q, "q", None)?;
-        let dof = self.chain.dof();
+        self.check_values(q, "q", self.chain.nq(), None)?;
+        let dof = self.chain.nq();
         if self.precision() == Precision::F32
             && crate::layout::any_value(q.as_slice(), |v| v.abs() > F32_RANGE)
             && let Some(i) = q.as_slice().iter().position(|v| v.to_f64().abs() > F32_RANGE)
@@ -509,10 +508,9 @@ impl Robot {
         Ok(())
     }
 
-    /// `x` has the chain's `dof` values per row (and `rows` rows, if given), all finite: the
-    /// velocities, accelerations and torques beside `q`, which no sine takes.
-    fn check_values<T: Real>(&self, x: &Joints<T>, input: &str, rows: Option<usize>) -> Result<()> {
-        let dof = self.chain.dof();
+    /// `x` has `dof` values per row (and `rows` rows, if given), all finite: `q` (`nq`), or the
+    /// velocities, accelerations and torques beside it (`nv`), which no sine takes.
+    fn check_values<T: Real>(&self, x: &Joints<T>, input: &str, dof: usize, rows: Option<usize>) -> Result<()> {
         if x.dof() != dof {
             return Err(Error::Shape {
                 input: input.into(),
@@ -545,7 +543,13 @@ impl Robot {
         Ok(())
     }
 
-    fn check_state<T: Real>(
+    /// `q` as [`Self::check`] has it, on a chain whose inertias the backend's precision holds.
+    pub(super) fn check_mass<T: Real>(&self, q: &Joints<T>) -> Result<()> {
+        self.check(q)?;
+        self.chain.check_precision(self.precision(), true)
+    }
+
+    pub(super) fn check_state<T: Real>(
         &self,
         q: &Joints<T>,
         others: &[(&Joints<T>, &str)],
@@ -553,7 +557,7 @@ impl Robot {
     ) -> Result<()> {
         self.check(q)?;
         for (x, input) in others {
-            self.check_values(x, input, Some(q.len()))?;
+            self.check_values(x, input, self.chain.nv(), Some(q.len()))?;
         }
         if !gravity.iter().all(|g| g.is_finite()) {
             return Err(Error::Shape {

@@ -13,10 +13,9 @@ use serde::Serialize;
 
 use super::Backend;
 
-use screwbatch::batch::{IkRequest, Jacobians, Joints, Matrices, Poses, Robot};
+use screwbatch::batch::{IkRequest, Jacobians, Joints, Matrices, Operation, Poses, Resident, Robot, Timer};
 use screwbatch::error::{Error, Result};
-use screwbatch::fast::FastChain;
-use screwbatch::gpu::{self, GpuChain, GpuContext, Precision};
+use screwbatch::gpu::{GpuContext, Precision};
 use screwbatch::kinematics::Frame;
 use screwbatch::model::Chain;
 
@@ -202,7 +201,7 @@ impl Machine {
 }
 
 /// One backend of the plan: the batched API on it ([`Robot`], the same calls a Rust program or
-/// the Python package makes), and what its kernel-only times need.
+/// the Python package makes); its kernel-only times are [`Robot::resident`]'s.
 struct Subject {
     backend: Backend,
     library: screwbatch::Backend,
@@ -210,10 +209,6 @@ struct Subject {
     /// The reference's pool of one thread: it runs one call after another, as Pinocchio's figures
     /// are taken (but IK and the workspace study, on every core).
     one_thread: Option<rayon::ThreadPool>,
-    /// The GPU's context and chain, for its resident batches.
-    gpu: Option<(Arc<GpuContext>, GpuChain)>,
-    /// The fast path's chain, for its reused output buffer.
-    fast: Option<FastChain>,
 }
 
 impl Subject {
@@ -231,12 +226,7 @@ impl Subject {
         };
         let one_thread = (backend == Backend::Reference)
             .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool of one thread"));
-        let gpu = match (backend, ctx) {
-            (Backend::Gpu, Some(ctx)) => Some((ctx.clone(), GpuChain::new(ctx, chain, precision)?)),
-            _ => None,
-        };
-        let fast = (backend == Backend::Cpu).then(|| FastChain::new(chain));
-        Ok(Self { backend, robot: Robot::new(chain, &library)?, library, one_thread, gpu, fast })
+        Ok(Self { backend, robot: Robot::new(chain, &library)?, library, one_thread })
     }
 
     /// `f` where `kernel` runs on this backend: the reference's on one thread, but IK's and the
@@ -349,15 +339,9 @@ fn median_of_calls<T>(budget: Duration, mut f: impl FnMut() -> Result<T>) -> Res
     })
 }
 
-fn timed(f: impl FnOnce()) -> Duration {
-    let start = Instant::now();
-    f();
-    start.elapsed()
-}
-
 /// The tip pose, or the tip pose and the world-aligned Jacobian. End to end is the batched API as
 /// a Rust caller (and the Python package) calls it: f64 in, checked, the typed f64 batches (4x4
-/// poses, 6 × dof Jacobians) allocated and written. Kernel-only: on the GPU a resident batch; on
+/// poses, 6 × dof Jacobians) allocated and written. Kernel-only ([`Robot::resident`]): on the GPU a resident batch; on
 /// the fast path a resident f32 batch into one reused buffer in the flat layout.
 fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Record> {
     let frame = Frame::WorldAligned;
@@ -369,7 +353,7 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
     })?;
     // Into kept batches on the fast path and the GPU, which write them directly (the reference
     // computes and copies in: its figure would be the allocating one's and a copy).
-    let reused = if s.fast.is_some() || s.gpu.is_some() {
+    let reused = if s.backend != Backend::Reference {
         let jacobian_rows = if kernel == Kernel::Fk { 0 } else { q.len() };
         let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(jacobian_rows, q.dof())?);
         let (t, _) = median_of_calls(plan.budget, || {
@@ -382,26 +366,8 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
     } else {
         None
     };
-    let kernel_time = if let Some(fc) = &s.fast {
-        let stride = if kernel == Kernel::Fk { 12 } else { 12 + 6 * fc.dof() };
-        let resident: Vec<f32> = q.as_slice().iter().map(|&x| x as f32).collect();
-        let mut out = vec![0.0f32; q.len() * stride];
-        let (t, _) = median_of(plan.budget, || {
-            Ok(timed(|| match kernel {
-                Kernel::Fk => screwbatch::fast::fk_into(fc, &resident, &mut out),
-                _ => screwbatch::fast::jacobian_into(fc, &resident, frame, &mut out),
-            }))
-        })?;
-        Some(KernelOnly { median: t, timer: "resident-f32", submit_wait: None })
-    } else if let Some((ctx, gc)) = &s.gpu {
-        let resident = match kernel {
-            Kernel::Fk => gpu::resident_fk(ctx, gc, q.as_slice())?,
-            _ => gpu::resident_jacobian(ctx, gc, q.as_slice(), frame)?,
-        };
-        Some(kernel_only(ctx, &resident, plan)?)
-    } else {
-        None
-    };
+    let operation = if kernel == Kernel::Fk { Operation::Fk { q } } else { Operation::Jacobian { q, frame } };
+    let kernel_time = kernel_only(s.robot.resident(operation)?, plan)?;
     Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused }))
 }
 
@@ -428,7 +394,7 @@ impl State {
 /// A dynamics kernel with gravity, through the batched API; kernel-only, on the GPU a resident
 /// batch, on the fast path a resident f32 batch into one reused buffer.
 fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<Record> {
-    use screwbatch::dynamics::{Algorithm, Batch, STANDARD_GRAVITY};
+    use screwbatch::dynamics::{Algorithm, STANDARD_GRAVITY};
     let g = nalgebra::Vector3::from(STANDARD_GRAVITY);
     let State { q, qd, x } = state;
     let (median, repeats) = median_of_calls(plan.budget, || {
@@ -439,7 +405,7 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
         })
     })?;
     // Into kept batches on the fast path and the GPU, as for the kinematics.
-    let reused = if s.fast.is_some() || s.gpu.is_some() {
+    let reused = if s.backend != Backend::Reference {
         let matrices = if kernel == Kernel::Crba { q.len() } else { 0 };
         let (mut out, mut m) = (Joints::zeros(q.len(), q.dof()), Matrices::zeros(matrices, q.dof())?);
         let (t, _) = median_of_calls(plan.budget, || {
@@ -458,26 +424,8 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
         Kernel::Crba => Algorithm::Crba,
         _ => Algorithm::Aba,
     };
-    let kernel_time = if s.fast.is_some() {
-        use screwbatch::fast::dynamics::{FastModel, run_into};
-        let model = FastModel::new(s.robot.chain(), &g);
-        let f32s = |j: &Joints| j.as_slice().iter().map(|&v| v as f32).collect::<Vec<f32>>();
-        let (q, qd, x) = (f32s(q), f32s(qd), f32s(x));
-        let batch = Batch { q: &q, qd: &qd, qdd_or_tau: &x };
-        let mut out = vec![0.0f32; q.len() / s.robot.chain().dof() * algo.out_len(s.robot.chain().dof())];
-        let (t, _) = median_of(plan.budget, || {
-            let start = Instant::now();
-            run_into(&model, algo, &batch, &mut out)?;
-            Ok(start.elapsed())
-        })?;
-        Some(KernelOnly { median: t, timer: "resident-f32", submit_wait: None })
-    } else if let Some((ctx, gc)) = &s.gpu {
-        let gd = gpu::GpuDynamics::new(ctx, gc.chain(), &g, gc.precision())?;
-        let batch = Batch { q: q.as_slice(), qd: qd.as_slice(), qdd_or_tau: x.as_slice() };
-        Some(kernel_only(ctx, &gpu::dynamics::resident(ctx, &gd, algo, &batch)?, plan)?)
-    } else {
-        None
-    };
+    let operation = Operation::Dynamics { algo, q, qd, qdd_or_tau: x, gravity: g };
+    let kernel_time = kernel_only(s.robot.resident(operation)?, plan)?;
     Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused }))
 }
 
@@ -491,8 +439,10 @@ fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record
     // The fused uniform study: its throughput is the kernel's (refinement is a study choice).
     options.refine = None;
     let name = s.backend;
-    let context =
-        || s.gpu.as_ref().map(|(ctx, _)| ctx.clone()).ok_or(Error::NoAdapter { detail: String::new() });
+    let context = || match &s.library {
+        screwbatch::Backend::Gpu { context, .. } => Ok(context.clone()),
+        _ => Err(Error::NoAdapter { detail: String::new() }),
+    };
     let mut adapter = String::new();
     let mut kernel_s = Vec::new();
     let (median, repeats) = median_of(plan.budget, || {
@@ -529,14 +479,7 @@ fn bodies(s: &Subject, n: usize, plan: &Plan) -> Result<Record> {
     let (median, repeats) = median_of_calls(plan.budget, || {
         s.call(Kernel::Bodies, || s.library.simulate(&bodies, &states, &[], &g, &steps))
     })?;
-    let kernel_time = match &s.gpu {
-        Some((ctx, gc)) => {
-            let zero = vec![screwbatch::lie::Wrench::zero(); n];
-            let resident = gpu::bodies::resident(ctx, gc.precision(), &bodies, &states, &zero, &g, &steps)?;
-            Some(kernel_only(ctx, &resident, plan)?)
-        }
-        None => None,
-    };
+    let kernel_time = kernel_only(s.library.resident_bodies(&bodies, &states, &g, &steps)?, plan)?;
     Ok(s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time, reused: None }))
 }
 
@@ -550,15 +493,9 @@ fn ik(s: &Subject, targets: &screwbatch::batch::Poses, plan: &Plan) -> Result<Re
     let request = IkRequest { seeds: plan.ik_seeds, seed, options: None, polish: false };
     let (median, repeats) =
         median_of_calls(plan.budget, || s.call(Kernel::Ik, || s.robot.ik(targets, &request)))?;
-    let kernel_time = match &s.gpu {
-        Some((ctx, gc)) => {
-            let options = gpu::ik::GpuIkOptions::for_precision(gc.precision());
-            let poses: Vec<_> = targets.iter().collect();
-            let resident = gpu::ik::resident(ctx, gc, &poses, plan.ik_seeds, seed, &options)?;
-            Some(kernel_only(ctx, &resident, plan)?)
-        }
-        None => None,
-    };
+    let poses: Vec<_> = targets.iter().collect();
+    let operation = Operation::Ik { targets: &poses, seeds: plan.ik_seeds, seed };
+    let kernel_time = kernel_only(s.robot.resident(operation)?, plan)?;
     let mut r =
         s.record(Kernel::Ik, targets.len(), Timing { median, repeats, kernel: kernel_time, reused: None });
     r.seeds = Some(plan.ik_seeds);
@@ -568,18 +505,24 @@ fn ik(s: &Subject, targets: &screwbatch::batch::Poses, plan: &Plan) -> Result<Re
 /// The median time of a resident batch's kernel, by the adapter's timestamps where it has
 /// them, else by submit-and-wait; which of the two it was; and the same runs' submit-and-wait
 /// median over the same measured runs (the warm-up left out).
-fn kernel_only(ctx: &GpuContext, resident: &gpu::ResidentKernel, plan: &Plan) -> Result<KernelOnly> {
-    let mut used_timestamps = true;
+fn kernel_only(resident: Option<Resident>, plan: &Plan) -> Result<Option<KernelOnly>> {
+    let Some(mut resident) = resident else { return Ok(None) };
+    let mut timers = Vec::new();
     let mut waits = Vec::new();
     let (median, measured) = median_of(plan.budget, || {
-        let (wall, stamped) = resident.run(ctx)?;
-        used_timestamps &= stamped.is_some_and(|d| d > Duration::ZERO);
-        waits.push(wall);
-        Ok(stamped.filter(|d| *d > Duration::ZERO).unwrap_or(wall))
+        let time = resident.run()?;
+        timers.push(time.timer);
+        waits.extend(time.submit_wait);
+        Ok(time.elapsed)
     })?;
-    let timer = if used_timestamps { "timestamp-query" } else { "submit-wait" };
-    let warm_up = waits.len() - measured;
-    Ok(KernelOnly { median, timer, submit_wait: Some(middle(&mut waits[warm_up..])) })
+    // A timestamp-query figure only where every run had its timestamps.
+    let timer = match timers.iter().find(|&&t| t != Timer::TimestampQuery) {
+        Some(t) => t.name(),
+        None => Timer::TimestampQuery.name(),
+    };
+    let warm_up = timers.len() - measured;
+    let submit_wait = (!waits.is_empty()).then(|| middle(&mut waits[warm_up..]));
+    Ok(Some(KernelOnly { median, timer, submit_wait }))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -252,6 +252,22 @@ impl Chain {
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
+    /// The configuration's size `nq`: a row of `q`. On a chain of revolute, prismatic and mimic
+    /// joints it is [`Chain::dof`], as is [`Chain::nv`]; a free base's orientation would make it
+    /// one more than `nv` (a unit quaternion for three angular velocities).
+    ///
+    /// ```
+    /// let panda = screwbatch::Chain::builtin("panda")?;
+    /// assert_eq!((panda.nq(), panda.nv(), panda.dof()), (7, 7, 7));
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn nq(&self) -> usize {
+        self.joints.len()
+    }
+    /// The velocity's size `nv`: a row of `q̇`, `q̈` and `τ`, and the columns of a Jacobian.
+    pub fn nv(&self) -> usize {
+        self.joints.len()
+    }
     /// The coordinates, in the order of `q`.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
