@@ -4,8 +4,8 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 
-use super::types::write_pose_jacobian_rows;
 use super::kernels::{Kernels, in_f64};
+use super::types::write_pose_jacobian_rows;
 use super::{Jacobians, Joints, Poses};
 use crate::dynamics::batch::run_coupled;
 use crate::dynamics::{Algorithm, Batch};

@@ -31,7 +31,6 @@
 //! # Ok::<(), screwbatch::Error>(())
 //! ```
 
-
 mod backend;
 mod fast;
 #[cfg(feature = "gpu")]

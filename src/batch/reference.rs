@@ -45,9 +45,11 @@ impl Kernels for Reference {
 
     fn fk<T: Real>(&self, q: &Joints<T>, poses: &mut Poses<T>) -> Result<()> {
         let dof = q.dof();
-        poses.as_mut_slice().par_chunks_exact_mut(16).zip(q.as_slice().par_chunks_exact(dof)).for_each(
-            |(out, q)| write_pose(&kin::fk_space(&self.chain, &T::widened(q)), out),
-        );
+        poses
+            .as_mut_slice()
+            .par_chunks_exact_mut(16)
+            .zip(q.as_slice().par_chunks_exact(dof))
+            .for_each(|(out, q)| write_pose(&kin::fk_space(&self.chain, &T::widened(q)), out));
         Ok(())
     }
 
@@ -60,7 +62,10 @@ impl Kernels for Reference {
     ) -> Result<()> {
         let dof = q.dof();
         let rows = q.as_slice().par_chunks_exact(dof);
-        let outs = poses.as_mut_slice().par_chunks_exact_mut(16).zip(jacobians.as_mut_slice().par_chunks_exact_mut(6 * dof));
+        let outs = poses
+            .as_mut_slice()
+            .par_chunks_exact_mut(16)
+            .zip(jacobians.as_mut_slice().par_chunks_exact_mut(6 * dof));
         outs.zip(rows).for_each(|((pose, jacobian), q)| {
             let q = T::widened(q);
             write_pose(&kin::fk_space(&self.chain, &q), pose);

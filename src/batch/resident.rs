@@ -17,8 +17,13 @@ use crate::lie::Pose;
 /// algorithm on a state (`qdd_or_tau` is `q̈` for RNEA, `τ` for ABA; CRBA reads neither), or
 /// inverse kinematics of targets from `seeds` seeds each.
 pub enum Operation<'a> {
-    Fk { q: &'a Joints<'a> },
-    Jacobian { q: &'a Joints<'a>, frame: Frame },
+    Fk {
+        q: &'a Joints<'a>,
+    },
+    Jacobian {
+        q: &'a Joints<'a>,
+        frame: Frame,
+    },
     Dynamics {
         algo: Algorithm,
         q: &'a Joints<'a>,
@@ -26,7 +31,11 @@ pub enum Operation<'a> {
         qdd_or_tau: &'a Joints<'a>,
         gravity: Vector3<f64>,
     },
-    Ik { targets: &'a [Pose], seeds: usize, seed: u64 },
+    Ik {
+        targets: &'a [Pose],
+        seeds: usize,
+        seed: u64,
+    },
 }
 
 /// How a kernel-only time was taken.
@@ -146,7 +155,9 @@ impl Robot {
                     Operation::Jacobian { q, frame } => {
                         let q = f32s(q);
                         let mut out = vec![0.0f32; q.len() / fast.dof() * (12 + 6 * fast.dof())];
-                        Box::new(move || Ok(crate::fast::jacobian_into(fast.kinematics(), &q, frame, &mut out)))
+                        Box::new(move || {
+                            Ok(crate::fast::jacobian_into(fast.kinematics(), &q, frame, &mut out))
+                        })
                     }
                     Operation::Ik { .. } => unreachable!("no resident IK on the fast path: refused above"),
                     Operation::Dynamics { algo, q, qd, qdd_or_tau, gravity } => {
@@ -171,9 +182,12 @@ impl Robot {
                 let (ctx, chain) = (gpu.context(), gpu.chain());
                 let kernel = match operation {
                     Operation::Fk { q } => gpu::resident_fk(ctx, chain, q.as_slice())?,
-                    Operation::Jacobian { q, frame } => gpu::resident_jacobian(ctx, chain, q.as_slice(), frame)?,
+                    Operation::Jacobian { q, frame } => {
+                        gpu::resident_jacobian(ctx, chain, q.as_slice(), frame)?
+                    }
                     Operation::Dynamics { algo, q, qd, qdd_or_tau, gravity } => {
-                        let dynamics = gpu::GpuDynamics::new(ctx, chain.chain(), &gravity, chain.precision())?;
+                        let dynamics =
+                            gpu::GpuDynamics::new(ctx, chain.chain(), &gravity, chain.precision())?;
                         let state =
                             Batch { q: q.as_slice(), qd: qd.as_slice(), qdd_or_tau: qdd_or_tau.as_slice() };
                         gpu::dynamics::resident(ctx, &dynamics, algo, &state)?

@@ -3,10 +3,10 @@
 
 use nalgebra::Vector3;
 
-use super::kernels::Kernels;
-use super::{Backend, Fast, IkSolutions, Jacobians, Joints, Matrices, Poses, Reference};
 #[cfg(feature = "gpu")]
 use super::Gpu;
+use super::kernels::Kernels;
+use super::{Backend, Fast, IkSolutions, Jacobians, Joints, Matrices, Poses, Reference};
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
 use crate::kinematics::ik::{IkOptions, IkSolution};
@@ -341,7 +341,8 @@ impl Robot {
     ) -> Result<IkSolutions<T>> {
         crate::kinematics::ik::check_seed_pairs((first + targets.len()) as u64, request.seeds)?;
         let (targets, options) = self.ik_inputs(targets, request)?;
-        let found = on_kernels!(&self.engine, k => k.ik(&targets, first, request.seeds, request.seed, &options))?;
+        let found =
+            on_kernels!(&self.engine, k => k.ik(&targets, first, request.seeds, request.seed, &options))?;
         let polish = request.polish && self.precision() != Precision::F64;
         self.ik_polished(found, &targets, 1, |_| polish)
     }
@@ -380,7 +381,8 @@ impl Robot {
             let first = solutions.len();
             let block = &targets[first..(first + size).min(targets.len())];
             let started = std::time::Instant::now();
-            let found = on_kernels!(&self.engine, k => k.ik(block, first, request.seeds, request.seed, &options))?;
+            let found =
+                on_kernels!(&self.engine, k => k.ik(block, first, request.seeds, request.seed, &options))?;
             solutions.extend(self.polished(found, block, 1, |_| polish));
             size = paced(size, block.len(), started.elapsed());
             progress(solutions.len() as u64)?;
@@ -406,7 +408,8 @@ impl Robot {
     /// ```
     pub fn ik_every_seed<T: Real>(&self, targets: &Poses<T>, request: &IkRequest) -> Result<IkSolutions<T>> {
         let (targets, options) = self.ik_inputs(targets, request)?;
-        let found = on_kernels!(&self.engine, k => k.ik_every_seed(&targets, request.seeds, request.seed, &options))?;
+        let found =
+            on_kernels!(&self.engine, k => k.ik_every_seed(&targets, request.seeds, request.seed, &options))?;
         let polish = request.polish && self.precision() != Precision::F64;
         self.ik_polished(found, &targets, request.seeds, |s| polish && s.converged)
     }
@@ -510,7 +513,13 @@ impl Robot {
 
     /// `x` has `dof` values per row (and `rows` rows, if given), all finite: `q` (`nq`), or the
     /// velocities, accelerations and torques beside it (`nv`), which no sine takes.
-    fn check_values<T: Real>(&self, x: &Joints<T>, input: &str, dof: usize, rows: Option<usize>) -> Result<()> {
+    fn check_values<T: Real>(
+        &self,
+        x: &Joints<T>,
+        input: &str,
+        dof: usize,
+        rows: Option<usize>,
+    ) -> Result<()> {
         if x.dof() != dof {
             return Err(Error::Shape {
                 input: input.into(),
@@ -569,4 +578,3 @@ impl Robot {
         self.chain.check_precision(self.precision(), true)
     }
 }
-

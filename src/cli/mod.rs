@@ -1,14 +1,12 @@
 //! Argument parsing and one file per subcommand. No mathematics here.
 
 mod bench;
-mod benchmarks;
 mod bodies;
 mod capability;
 mod dynamics;
 mod fk;
 mod ik;
 mod info;
-mod pinocchio;
 mod redundancy;
 mod stream;
 mod values;

@@ -154,9 +154,9 @@ pub fn run_cpu(chain: &Chain, algo: Algorithm, batch: &Batch, gravity: &Vector3<
         .map(|i| {
             let q = &batch.q[i * dof..(i + 1) * dof];
             Ok(match algo {
-                Algorithm::Rnea => {
-                    rnea(&model, q, &rows(batch.qd, i), &rows(batch.qdd_or_tau, i), gravity).as_slice().to_vec()
-                }
+                Algorithm::Rnea => rnea(&model, q, &rows(batch.qd, i), &rows(batch.qdd_or_tau, i), gravity)
+                    .as_slice()
+                    .to_vec(),
                 // nalgebra is column-major; M is symmetric, but write rows to be plain.
                 Algorithm::Crba => crba(&model, q).transpose().as_slice().to_vec(),
                 Algorithm::Aba => aba(&model, q, &rows(batch.qd, i), &rows(batch.qdd_or_tau, i), gravity)
@@ -250,7 +250,9 @@ pub fn run_coupled(
         Algorithm::Aba => {
             let h = forces(&vec![0.0; n * dof])?;
             let mut out = Vec::with_capacity(n * dof);
-            for ((m, h), tau) in mass()?.into_iter().zip(h.chunks_exact(dof)).zip(batch.qdd_or_tau.chunks_exact(dof)) {
+            for ((m, h), tau) in
+                mass()?.into_iter().zip(h.chunks_exact(dof)).zip(batch.qdd_or_tau.chunks_exact(dof))
+            {
                 let rhs = nalgebra::DVector::from_iterator(dof, tau.iter().zip(h).map(|(t, h)| t - h));
                 out.extend(m.cholesky().ok_or_else(|| massless(chain))?.solve(&rhs).iter());
             }

@@ -76,7 +76,8 @@ pub fn errors(
             let m = run_cpu(chain, Algorithm::Crba, &batch, &g).unwrap();
             // The torques in play: τ and the bias b = rnea(q, q̇, 0) (gravity, Coriolis).
             let zero = vec![0.0; q.len()];
-            let bias = run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &zero }, &g).unwrap();
+            let bias =
+                run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &zero }, &g).unwrap();
             let scale: Vec<f64> = x.iter().zip(&bias).map(|(t, b)| t.abs().max(b.abs())).collect();
             let residual: Vec<f64> = (0..n)
                 .flat_map(|i| {

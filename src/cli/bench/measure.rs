@@ -19,10 +19,11 @@ use screwbatch::gpu::{GpuContext, Precision};
 use screwbatch::kinematics::Frame;
 use screwbatch::model::Chain;
 
-/// A benchmarked kernel.
+/// What a benchmark measures: an operation of the batched API, a study, free bodies or IK, as
+/// `--kernels` names them (and the records' `kernel` field).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Kernel {
+pub enum Workload {
     /// Forward kinematics: the tip pose.
     Fk,
     /// The tip pose and the world-aligned Jacobian.
@@ -52,39 +53,39 @@ pub const BODY_STEPS: usize = 100;
 pub const IK_MAX_BATCH: usize = 10_000;
 
 /// Whether `size` is measured for `kernel`: IK stops at [`IK_MAX_BATCH`].
-pub fn measures_size(kernel: Kernel, size: usize) -> bool {
-    kernel != Kernel::Ik || size <= IK_MAX_BATCH
+pub fn measures_size(kernel: Workload, size: usize) -> bool {
+    kernel != Workload::Ik || size <= IK_MAX_BATCH
 }
 
-impl Kernel {
-    pub const ALL: [Kernel; 8] = [
-        Kernel::Fk,
-        Kernel::Jacobian,
-        Kernel::Workspace,
-        Kernel::Rnea,
-        Kernel::Crba,
-        Kernel::Aba,
-        Kernel::Bodies,
-        Kernel::Ik,
+impl Workload {
+    pub const ALL: [Workload; 8] = [
+        Workload::Fk,
+        Workload::Jacobian,
+        Workload::Workspace,
+        Workload::Rnea,
+        Workload::Crba,
+        Workload::Aba,
+        Workload::Bodies,
+        Workload::Ik,
     ];
 
     pub fn name(self) -> &'static str {
         match self {
-            Kernel::Fk => "fk",
-            Kernel::Jacobian => "jacobian",
-            Kernel::Workspace => "workspace",
-            Kernel::Rnea => "rnea",
-            Kernel::Crba => "crba",
-            Kernel::Aba => "aba",
-            Kernel::Bodies => "bodies",
-            Kernel::Ik => "ik",
+            Workload::Fk => "fk",
+            Workload::Jacobian => "jacobian",
+            Workload::Workspace => "workspace",
+            Workload::Rnea => "rnea",
+            Workload::Crba => "crba",
+            Workload::Aba => "aba",
+            Workload::Bodies => "bodies",
+            Workload::Ik => "ik",
         }
     }
 
     /// What a rate counts per item of the batch: a body's [`BODY_STEPS`] steps for `bodies`, one
     /// configuration (or target, or sample) for the rest.
     fn work_per_item(self) -> usize {
-        if self == Kernel::Bodies { BODY_STEPS } else { 1 }
+        if self == Workload::Bodies { BODY_STEPS } else { 1 }
     }
 
     pub fn parse(s: &str) -> Result<Self> {
@@ -127,7 +128,7 @@ impl Serialize for Source {
 pub struct Record {
     /// The CPU model and core count of the machine that ran it.
     pub machine: String,
-    pub kernel: Kernel,
+    pub kernel: Workload,
     pub backend: Source,
     pub adapter: String,
     pub precision: &'static str,
@@ -163,7 +164,7 @@ pub struct Record {
 
 /// What to measure.
 pub struct Plan {
-    pub kernels: Vec<Kernel>,
+    pub kernels: Vec<Workload>,
     pub sizes: Vec<usize>,
     pub backends: Vec<Backend>,
     pub precision: Precision,
@@ -231,14 +232,14 @@ impl Subject {
 
     /// `f` where `kernel` runs on this backend: the reference's on one thread, but IK's and the
     /// workspace study's.
-    fn call<T: Send>(&self, kernel: Kernel, f: impl FnOnce() -> T + Send) -> T {
+    fn call<T: Send>(&self, kernel: Workload, f: impl FnOnce() -> T + Send) -> T {
         match &self.one_thread {
-            Some(pool) if !matches!(kernel, Kernel::Ik | Kernel::Workspace) => pool.install(f),
+            Some(pool) if !matches!(kernel, Workload::Ik | Workload::Workspace) => pool.install(f),
             _ => f(),
         }
     }
 
-    fn record(&self, kernel: Kernel, n: usize, timing: Timing) -> Record {
+    fn record(&self, kernel: Workload, n: usize, timing: Timing) -> Record {
         let adapter = self.call(kernel, || self.library.describe());
         let precision = self.robot.precision().name();
         let source = Source::Ours(self.backend);
@@ -293,11 +294,11 @@ pub fn run(
         for &kernel in plan.kernels.iter().filter(|&&k| measures_size(k, size)) {
             for s in &subjects {
                 let record = match kernel {
-                    Kernel::Fk | Kernel::Jacobian => kinematics(s, kernel, &q, plan)?,
-                    Kernel::Rnea | Kernel::Crba | Kernel::Aba => dynamics(s, kernel, &state, plan)?,
-                    Kernel::Workspace => workspace(s, chain, size, plan)?,
-                    Kernel::Bodies => bodies(s, size, plan)?,
-                    Kernel::Ik => ik(s, &reference.fk(&q)?, plan)?,
+                    Workload::Fk | Workload::Jacobian => kinematics(s, kernel, &q, plan)?,
+                    Workload::Rnea | Workload::Crba | Workload::Aba => dynamics(s, kernel, &state, plan)?,
+                    Workload::Workspace => workspace(s, chain, size, plan)?,
+                    Workload::Bodies => bodies(s, size, plan)?,
+                    Workload::Ik => ik(s, &reference.fk(&q)?, plan)?,
                 };
                 progress(&record);
                 records.push(record);
@@ -341,24 +342,24 @@ fn median_of_calls<T>(budget: Duration, mut f: impl FnMut() -> Result<T>) -> Res
 
 /// The tip pose, or the tip pose and the world-aligned Jacobian. End to end is the batched API as
 /// a Rust caller (and the Python package) calls it: f64 in, checked, the typed f64 batches (4x4
-/// poses, 6 × dof Jacobians) allocated and written. Kernel-only ([`Robot::resident`]): on the GPU a resident batch; on
+/// poses, 6 × dof Jacobians) allocated and written. Workload-only ([`Robot::resident`]): on the GPU a resident batch; on
 /// the fast path a resident f32 batch into one reused buffer in the flat layout.
-fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Record> {
+fn kinematics(s: &Subject, kernel: Workload, q: &Joints, plan: &Plan) -> Result<Record> {
     let frame = Frame::WorldAligned;
     let (median, repeats) = median_of_calls(plan.budget, || {
         s.call(kernel, || match kernel {
-            Kernel::Fk => s.robot.fk(q).map(drop),
+            Workload::Fk => s.robot.fk(q).map(drop),
             _ => s.robot.jacobian(q, frame).map(drop),
         })
     })?;
     // Into kept batches on the fast path and the GPU, which write them directly (the reference
     // computes and copies in: its figure would be the allocating one's and a copy).
     let reused = if s.backend != Backend::Reference {
-        let jacobian_rows = if kernel == Kernel::Fk { 0 } else { q.len() };
+        let jacobian_rows = if kernel == Workload::Fk { 0 } else { q.len() };
         let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(jacobian_rows, q.dof())?);
         let (t, _) = median_of_calls(plan.budget, || {
             s.call(kernel, || match kernel {
-                Kernel::Fk => s.robot.fk_into(q, &mut poses),
+                Workload::Fk => s.robot.fk_into(q, &mut poses),
                 _ => s.robot.jacobian_into(q, frame, &mut poses, &mut jacobians),
             })
         })?;
@@ -366,7 +367,7 @@ fn kinematics(s: &Subject, kernel: Kernel, q: &Joints, plan: &Plan) -> Result<Re
     } else {
         None
     };
-    let operation = if kernel == Kernel::Fk { Operation::Fk { q } } else { Operation::Jacobian { q, frame } };
+    let operation = if kernel == Workload::Fk { Operation::Fk { q } } else { Operation::Jacobian { q, frame } };
     let kernel_time = kernel_only(s.robot.resident(operation)?, plan)?;
     Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused }))
 }
@@ -393,25 +394,25 @@ impl State {
 
 /// A dynamics kernel with gravity, through the batched API; kernel-only, on the GPU a resident
 /// batch, on the fast path a resident f32 batch into one reused buffer.
-fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<Record> {
+fn dynamics(s: &Subject, kernel: Workload, state: &State, plan: &Plan) -> Result<Record> {
     use screwbatch::dynamics::{Algorithm, STANDARD_GRAVITY};
     let g = nalgebra::Vector3::from(STANDARD_GRAVITY);
     let State { q, qd, x } = state;
     let (median, repeats) = median_of_calls(plan.budget, || {
         s.call(kernel, || match kernel {
-            Kernel::Rnea => s.robot.rnea(q, qd, x, &g).map(drop),
-            Kernel::Crba => s.robot.crba(q).map(drop),
+            Workload::Rnea => s.robot.rnea(q, qd, x, &g).map(drop),
+            Workload::Crba => s.robot.crba(q).map(drop),
             _ => s.robot.aba(q, qd, x, &g).map(drop),
         })
     })?;
     // Into kept batches on the fast path and the GPU, as for the kinematics.
     let reused = if s.backend != Backend::Reference {
-        let matrices = if kernel == Kernel::Crba { q.len() } else { 0 };
+        let matrices = if kernel == Workload::Crba { q.len() } else { 0 };
         let (mut out, mut m) = (Joints::zeros(q.len(), q.dof()), Matrices::zeros(matrices, q.dof())?);
         let (t, _) = median_of_calls(plan.budget, || {
             s.call(kernel, || match kernel {
-                Kernel::Rnea => s.robot.rnea_into(q, qd, x, &g, &mut out),
-                Kernel::Crba => s.robot.crba_into(q, &mut m),
+                Workload::Rnea => s.robot.rnea_into(q, qd, x, &g, &mut out),
+                Workload::Crba => s.robot.crba_into(q, &mut m),
                 _ => s.robot.aba_into(q, qd, x, &g, &mut out),
             })
         })?;
@@ -420,8 +421,8 @@ fn dynamics(s: &Subject, kernel: Kernel, state: &State, plan: &Plan) -> Result<R
         None
     };
     let algo = match kernel {
-        Kernel::Rnea => Algorithm::Rnea,
-        Kernel::Crba => Algorithm::Crba,
+        Workload::Rnea => Algorithm::Rnea,
+        Workload::Crba => Algorithm::Crba,
         _ => Algorithm::Aba,
     };
     let operation = Operation::Dynamics { algo, q, qd, qdd_or_tau: x, gravity: g };
@@ -457,7 +458,7 @@ fn workspace(s: &Subject, chain: &Chain, n: usize, plan: &Plan) -> Result<Record
     let kernel_time =
         kernel_s.get(kernel_s.len() / 2).map(|&t| (Duration::from_secs_f64(t), "timestamp-query"));
     Ok(record(
-        Kernel::Workspace,
+        Workload::Workspace,
         Source::Ours(s.backend),
         adapter,
         precision,
@@ -477,10 +478,10 @@ fn bodies(s: &Subject, n: usize, plan: &Plan) -> Result<Record> {
         rigid::Steps { integrator: Integrator::Midpoint, dt: 1e-3, steps: BODY_STEPS, record_every: 0 };
     let g = nalgebra::Vector3::zeros();
     let (median, repeats) = median_of_calls(plan.budget, || {
-        s.call(Kernel::Bodies, || s.library.simulate(&bodies, &states, &[], &g, &steps))
+        s.call(Workload::Bodies, || s.library.simulate(&bodies, &states, &[], &g, &steps))
     })?;
     let kernel_time = kernel_only(s.library.resident_bodies(&bodies, &states, &g, &steps)?, plan)?;
-    Ok(s.record(Kernel::Bodies, n, Timing { median, repeats, kernel: kernel_time, reused: None }))
+    Ok(s.record(Workload::Bodies, n, Timing { median, repeats, kernel: kernel_time, reused: None }))
 }
 
 /// The targets, [`Plan::ik_seeds`] seeds each, by the batched API (the first seed that converges
@@ -492,12 +493,12 @@ fn ik(s: &Subject, targets: &screwbatch::batch::Poses, plan: &Plan) -> Result<Re
     let seed = plan.seed ^ 0x9e37_79b9_7f4a_7c15;
     let request = IkRequest { seeds: plan.ik_seeds, seed, options: None, polish: false };
     let (median, repeats) =
-        median_of_calls(plan.budget, || s.call(Kernel::Ik, || s.robot.ik(targets, &request)))?;
+        median_of_calls(plan.budget, || s.call(Workload::Ik, || s.robot.ik(targets, &request)))?;
     let poses: Vec<_> = targets.iter().collect();
     let operation = Operation::Ik { targets: &poses, seeds: plan.ik_seeds, seed };
     let kernel_time = kernel_only(s.robot.resident(operation)?, plan)?;
     let mut r =
-        s.record(Kernel::Ik, targets.len(), Timing { median, repeats, kernel: kernel_time, reused: None });
+        s.record(Workload::Ik, targets.len(), Timing { median, repeats, kernel: kernel_time, reused: None });
     r.seeds = Some(plan.ik_seeds);
     Ok(r)
 }
@@ -527,7 +528,7 @@ fn kernel_only(resident: Option<Resident>, plan: &Plan) -> Result<Option<KernelO
 
 #[allow(clippy::too_many_arguments)]
 pub fn record(
-    kernel: Kernel,
+    kernel: Workload,
     backend: Source,
     adapter: String,
     precision: &'static str,

@@ -1,12 +1,15 @@
 //! `screwbatch bench`: throughput against batch size, every backend side by side.
 
+pub mod measure;
+mod pinocchio;
+
 use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::Args;
 
 use super::Backend;
-use super::benchmarks::{self as bench, Kernel, Machine, Plan, Record, Source};
+use measure::{self as bench, Machine, Plan, Record, Source, Workload};
 use super::{GpuArgs, RobotArgs};
 use screwbatch::Result;
 
@@ -54,7 +57,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let outputs: Vec<_> = outputs.into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
     screwbatch::io::output::distinct(&outputs, &[])?;
     let chain = args.robot.load()?;
-    let kernels = args.kernels.iter().map(|k| Kernel::parse(k)).collect::<Result<Vec<_>>>()?;
+    let kernels = args.kernels.iter().map(|k| Workload::parse(k)).collect::<Result<Vec<_>>>()?;
     let sizes = args.sizes.clone().unwrap_or(if args.quick {
         vec![1_000, 10_000]
     } else {
@@ -140,9 +143,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let mut records = records;
     if let Some(bin) = &args.compare_pinocchio {
         let seconds = budget.as_secs_f64().max(0.2);
-        let figures = super::pinocchio::run(bin, &args.robot.robot, &chain, seconds)?;
+        let figures = pinocchio::run(bin, &args.robot.robot, &chain, seconds)?;
         compare(&figures, &records);
-        records.extend(super::pinocchio::records(&figures, &plan.kernels, &plan.sizes));
+        records.extend(pinocchio::records(&figures, &plan.kernels, &plan.sizes));
     }
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&records).expect("serialisable");
@@ -159,7 +162,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
 /// Pinocchio's per-call figures, and the fast path's and the GPU's best throughput beside them:
 /// end to end, and for the fast path also into kept batches (`reused/s`), the form Pinocchio's
 /// own figures take (its `Data` reused from call to call).
-fn compare(figures: &[super::pinocchio::Figure], records: &[Record]) {
+fn compare(figures: &[pinocchio::Figure], records: &[Record]) {
     let build = figures.first().map_or("", |f| f.build.as_str());
     say!("\n{build} (C++, one thread, per call) beside our best batch:");
     say!(
@@ -212,7 +215,7 @@ fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Rec
         Source::Pinocchio => 3,
     };
     // A mark of its own for every kernel.
-    const _: () = assert!(Marker::SHAPES.len() >= Kernel::ALL.len());
+    const _: () = assert!(Marker::SHAPES.len() >= Workload::ALL.len());
     for r in records {
         let x = r.batch as f64;
         let (c, m) = (colour(r.backend), Marker::SHAPES[r.kernel as usize]);

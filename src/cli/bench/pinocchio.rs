@@ -5,14 +5,14 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use super::benchmarks::{Kernel, Record, Source, record};
+use super::measure::{Record, Source, Workload, record};
 use screwbatch::model::{Chain, builtin};
 use screwbatch::{Error, Result};
 
 /// One of Pinocchio's kernels: the median nanoseconds per call over rounds of 1000 calls.
 #[derive(Clone, Debug)]
 pub struct Figure {
-    pub kernel: Kernel,
+    pub kernel: Workload,
     pub ns_per_call: f64,
     pub calls: u64,
     /// How Pinocchio was compiled, as the binary says.
@@ -52,7 +52,7 @@ pub fn run(bin: &Path, robot: &str, chain: &Chain, seconds: f64) -> Result<Vec<F
         let v: serde_json::Value =
             serde_json::from_str(line).map_err(|e| flag(format!("not a JSON line ({e}): {line}")))?;
         let field = |name: &str| v.get(name).ok_or_else(|| flag(format!("no '{name}' in {line}")));
-        let kernel = Kernel::parse(field("kernel")?.as_str().unwrap_or(""))?;
+        let kernel = Workload::parse(field("kernel")?.as_str().unwrap_or(""))?;
         let nq = field("nq")?.as_u64().unwrap_or(0) as usize;
         if nq != chain.dof() {
             return Err(flag(format!(
@@ -76,7 +76,7 @@ pub fn run(bin: &Path, robot: &str, chain: &Chain, seconds: f64) -> Result<Vec<F
 
 /// Pinocchio's figure as a record at each of `sizes`: one call after another, so the same
 /// throughput at every batch (a flat line in the plot).
-pub fn records(figures: &[Figure], kernels: &[Kernel], sizes: &[usize]) -> Vec<Record> {
+pub fn records(figures: &[Figure], kernels: &[Workload], sizes: &[usize]) -> Vec<Record> {
     let mut out = Vec::new();
     for f in figures.iter().filter(|f| kernels.contains(&f.kernel)) {
         for &n in sizes {
