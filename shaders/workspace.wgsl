@@ -22,7 +22,7 @@ struct Workspace {
     sum_scale: f32,      // fixed-point scale of the manipulability sums
     pad: f32,
     // The capability map's (the `capability` entry point): HEALPix nside, roll bins, hash-table
-    // slots, bitset words per voxel; the last joint's roll sweep (src/kinematics/capability.rs);
+    // slots, bitset words per voxel; the last joint's roll sweep (src/kinematics/capability/sweep.rs);
     // where the pixel frames start in `limits`.
     nside: u32,
     rolls: u32,
@@ -173,7 +173,7 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
     atomicMax(&voxels[v + 4u], bitcast<u32>(full.z));
 }
 
-// The capability map, the WGSL twin of src/kinematics/capability.rs: (seed, index) → q → tip
+// The capability map, the WGSL twin of src/kinematics/capability/: (seed, index) → q → tip
 // pose → (voxel, HEALPix pixel of the tool's z, arc of roll bins) → bits of the voxel's bitset,
 // OR-ed on the device. The voxels are sparse: `voxels` opens with an open-addressing hash table
 // of `capacity` keys (voxel + 1; 0 is empty), then per slot its count and `words` bitset words.
