@@ -1,5 +1,5 @@
 // Chain dynamics, one invocation per configuration: RNEA (inverse dynamics), CRBA (the mass
-// matrix), ABA (forward dynamics), the twins of src/fast/dynamics.rs, in the frames of the
+// matrix), ABA (forward dynamics), the twins of src/fast/dynamics/, in the frames of the
 // chain's modified Denavit–Hartenberg steps (src/kinematics/steps.rs): link j sits in link j − 1
 // at Trans(p_j) Rot(x, β_j) Rot(z, turn θ_j + δ_j) Trans(z, slide θ_j), so that its joint's twist
 // is the constant Z_j = (turn ẑ, slide ẑ) and a vector goes between neighbours by two plane
