@@ -104,8 +104,8 @@ fn random_chains_of_1_to_32_joints() {
 }
 
 /// q, q̇ and q̈ or τ are put side by side only on their way into the upload, by tasks of 4096
-/// rows (`write_rows`, gpu/buffers.rs) within chunks, here of 5000 items: a batch of more than
-/// two tasks, whose chunk and task boundaries fall apart, against the reference.
+/// rows (`write_rows`, gpu/buffers/convert.rs) within chunks, here of 5000 items: a batch of
+/// more than two tasks, whose chunk and task boundaries fall apart, against the reference.
 #[test]
 fn rows_put_side_by_side_across_tasks_and_chunks() {
     let Some(mut ctx) = common::gpu::new_context() else { return };
