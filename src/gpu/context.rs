@@ -142,9 +142,19 @@ fn mesa_major(driver_info: &str) -> Option<u32> {
 /// them all; each is built again when next asked for.
 const BAKED_PIPELINES_KEPT: usize = 64;
 
-/// A pipeline's file, entry point, precision, shape, whether its loads and stores are paired,
-/// and whether it reads texels.
-type PipelineKey = (ShaderFile, &'static str, Precision, Shape, bool, bool);
+/// What a cached pipeline was built from: equal keys, the same WGSL and the same layout.
+#[derive(PartialEq, Eq, Hash)]
+struct PipelineKey {
+    file: ShaderFile,
+    entry: &'static str,
+    precision: Precision,
+    shape: Shape,
+    /// Built with its f32 rows loaded and stored as u64 pairs ([`GpuContext::set_u64_pairs`]).
+    u64_pairs: bool,
+    /// Built to read its input as texels, not from a storage buffer
+    /// ([`GpuContext::input_texels`]).
+    texel_input: bool,
+}
 
 /// The GPU: chosen once, with its pipelines compiled once and its buffers reused.
 pub struct GpuContext {
@@ -469,8 +479,15 @@ impl GpuContext {
         shape: &Shape,
     ) -> Result<Arc<wgpu::ComputePipeline>> {
         self.require(precision)?;
-        let texels = self.input_texels(file, precision);
-        let key = (file, entry, precision, shape.clone(), self.u64_pairs, texels.is_some());
+        let texel_input = self.input_texels(file, precision).is_some();
+        let key = PipelineKey {
+            file,
+            entry,
+            precision,
+            shape: shape.clone(),
+            u64_pairs: self.u64_pairs,
+            texel_input,
+        };
         if let Some(p) = self.pipelines.lock().unwrap().get(&key) {
             return Ok(p.clone());
         }
@@ -478,14 +495,14 @@ impl GpuContext {
         let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(file.name()),
             source: wgpu::ShaderSource::Wgsl(
-                shaders::source_for(file, precision, shape, self.u64_pairs, texels.is_some()).into(),
+                shaders::source_for(file, precision, shape, key.u64_pairs, key.texel_input).into(),
             ),
         });
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),
             layout: Some(match file {
                 ShaderFile::Workspace => &self.workspace_pipeline_layout,
-                _ if texels.is_some() => &self.texel_pipeline_layout,
+                _ if texel_input => &self.texel_pipeline_layout,
                 _ => &self.pipeline_layout,
             }),
             module: &module,
@@ -501,9 +518,9 @@ impl GpuContext {
         // Pipelines built for one chain are kept for the latest chains only: a caller that
         // loads robot after robot would otherwise keep every one's compiled code.
         if shape.baked.is_some()
-            && kept.keys().filter(|k| k.3.baked.is_some()).count() >= BAKED_PIPELINES_KEPT
+            && kept.keys().filter(|k| k.shape.baked.is_some()).count() >= BAKED_PIPELINES_KEPT
         {
-            kept.retain(|k, _| k.3.baked.is_none());
+            kept.retain(|k, _| k.shape.baked.is_none());
         }
         kept.insert(key, pipeline.clone());
         Ok(pipeline)
