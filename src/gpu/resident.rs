@@ -11,7 +11,8 @@ use super::kernels::GpuChain;
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
 
-/// A kernel bound to a resident batch.
+/// A batch kept on the device, bound to one kernel's pipeline: its inputs uploaded once, its
+/// outputs left in device memory, one bind group per chunk.
 pub struct ResidentKernel {
     pipeline: std::sync::Arc<wgpu::ComputePipeline>,
     chunks: Vec<(wgpu::BindGroup, usize)>,
