@@ -84,7 +84,7 @@ impl<'r> Resident<'r> {
     /// A resident GPU kernel, timed by the adapter's timestamps where it has them, else by its
     /// submission and wait.
     #[cfg(feature = "gpu")]
-    fn on_gpu(ctx: &'r crate::gpu::GpuContext, kernel: crate::gpu::ResidentKernel) -> Self {
+    fn on_gpu(ctx: &'r crate::gpu::GpuContext, kernel: crate::gpu::ResidentBatch) -> Self {
         Self {
             run: Box::new(move || {
                 let (wall, stamped) = kernel.run(ctx)?;

@@ -9,7 +9,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::buffers::{Constants, HostStruct, Launch};
 use super::context::GpuContext;
-use super::resident::ResidentKernel;
+use super::resident::ResidentBatch;
 use super::shaders::ShaderFile;
 pub use crate::dynamics::rigid::Steps;
 use crate::dynamics::rigid::{BodyState, Integrator, Principal, PrincipalBody, from_principal, prepare};
@@ -71,7 +71,7 @@ pub fn simulate(
     Ok((finals, recorded))
 }
 
-/// A run of `steps` kept on the device, for timing the kernel alone ([`ResidentKernel`]): one
+/// A run of `steps` kept on the device, for timing the kernel alone ([`ResidentBatch`]): one
 /// segment, without records.
 pub fn resident(
     ctx: &GpuContext,
@@ -81,7 +81,7 @@ pub fn resident(
     body_wrenches: &[Wrench],
     gravity: &Vector3<f64>,
     steps: &Steps,
-) -> Result<ResidentKernel> {
+) -> Result<ResidentBatch> {
     steps.check()?;
     if steps.record_every != 0 || steps.steps > SEGMENT {
         return Err(Error::KernelLimit {
@@ -95,7 +95,7 @@ pub fn resident(
     ctx.require(precision)?;
     let input = body_rows(&prepare(bodies, states, body_wrenches)?);
     let constants = segment(ctx, precision, steps, gravity, 0, steps.steps, 0)?;
-    ResidentKernel::new(ctx, &launch(steps, precision, &constants, &input, 0))
+    ResidentBatch::new(ctx, &launch(steps, precision, &constants, &input, 0))
 }
 
 /// The kernel's input: per body in its principal frame, the pose, the twist, the principal

@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::buffers::{Constants, DeviceValues, HostStruct, Input, Launch, copy_rows};
 use super::context::GpuContext;
-use super::resident::ResidentKernel;
+use super::resident::ResidentBatch;
 use super::shaders::{ShaderFile, baked_accessor, constructor, literal, unrolls};
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::{Error, Result};
@@ -136,15 +136,15 @@ pub fn run_into<T: Real>(
     rows_into(ctx, dynamics, algo, rows, out)
 }
 
-/// The batch kept on the device, for timing the kernel alone ([`ResidentKernel`]).
+/// The batch kept on the device, for timing the kernel alone ([`ResidentBatch`]).
 pub fn resident(
     ctx: &GpuContext,
     dynamics: &GpuDynamics,
     algo: Algorithm,
     batch: &Batch,
-) -> Result<ResidentKernel> {
+) -> Result<ResidentBatch> {
     let (_, input) = rows(dynamics, algo, batch)?;
-    ResidentKernel::new(ctx, &launch(dynamics, algo, input))
+    ResidentBatch::new(ctx, &launch(dynamics, algo, input))
 }
 
 /// The checked batch's size, and its rows as the kernel reads them: CRBA's rows of q, the

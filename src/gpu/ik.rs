@@ -12,7 +12,7 @@ use bytemuck::{Pod, Zeroable};
 use super::buffers::{Constants, DeviceValues, HostStruct, Launch, read_rows};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
-use super::resident::ResidentKernel;
+use super::resident::ResidentBatch;
 use super::shaders::ShaderFile;
 use crate::error::Result;
 use crate::kinematics::ik::{IkSolution, check_seed_pairs, check_targets, first_converged, seed_word};
@@ -187,7 +187,7 @@ fn launch<'a>(
 }
 
 /// The pairs of [`solve_batch`] kept on the device, for timing the kernel alone
-/// ([`ResidentKernel`]): the seeds stop at the first convergence, as there.
+/// ([`ResidentBatch`]): the seeds stop at the first convergence, as there.
 pub fn resident(
     ctx: &GpuContext,
     chain: &GpuChain,
@@ -195,10 +195,10 @@ pub fn resident(
     count: usize,
     seed: u64,
     options: &GpuIkOptions,
-) -> Result<ResidentKernel> {
+) -> Result<ResidentBatch> {
     let count = count.max(1);
     let (input, constants) = prepare(ctx, chain, targets, count, options)?;
-    ResidentKernel::new(ctx, &launch(chain, &constants, &input, count, seed, options, true))
+    ResidentBatch::new(ctx, &launch(chain, &constants, &input, count, seed, options, true))
 }
 
 /// The best solution per target: seeds stop once one has converged, and of those that converged

@@ -21,7 +21,7 @@ pub use context::{AdapterReport, GpuContext, GpuOptions};
 pub use dynamics::GpuDynamics;
 pub use kernels::{GpuChain, fk, fk_links, jacobian, se3_exp, se3_log};
 pub(crate) use kernels::{fk_with, jacobian_with};
-pub use resident::{ResidentKernel, resident_fk, resident_jacobian};
+pub use resident::{ResidentBatch, resident_fk, resident_jacobian};
 
 /// The scalar type a kernel computes in (it lives in [`crate::layout`], below every backend).
 pub use crate::layout::Precision;

@@ -13,7 +13,7 @@ use crate::kinematics::Frame;
 
 /// A batch kept on the device, bound to one kernel's pipeline: its inputs uploaded once, its
 /// outputs left in device memory, one bind group per chunk.
-pub struct ResidentKernel {
+pub struct ResidentBatch {
     pipeline: std::sync::Arc<wgpu::ComputePipeline>,
     chunks: Vec<(wgpu::BindGroup, usize)>,
     _buffers: Vec<wgpu::Buffer>,
@@ -26,7 +26,7 @@ pub struct ResidentKernel {
     items: usize,
 }
 
-impl ResidentKernel {
+impl ResidentBatch {
     pub(crate) fn new<T: crate::layout::Real>(ctx: &GpuContext, launch: &Launch<T>) -> Result<Self> {
         let pipeline = ctx.pipeline_for(launch)?;
         let n = launch.items();
@@ -218,9 +218,9 @@ impl PassTimer {
 }
 
 /// Forward kinematics on a resident batch (outputs stay on the device).
-pub fn resident_fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<ResidentKernel> {
+pub fn resident_fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<ResidentBatch> {
     chain.check(q)?;
-    ResidentKernel::new(ctx, &chain.launch("fk_tip", super::shaders::ShaderFile::Fk, q, 12))
+    ResidentBatch::new(ctx, &chain.launch("fk_tip", super::shaders::ShaderFile::Fk, q, 12))
 }
 
 /// Pose and Jacobian on a resident batch.
@@ -229,10 +229,10 @@ pub fn resident_jacobian(
     chain: &GpuChain,
     q: &[f64],
     frame: Frame,
-) -> Result<ResidentKernel> {
+) -> Result<ResidentBatch> {
     chain.check(q)?;
     let dof = chain.chain().dof();
-    ResidentKernel::new(
+    ResidentBatch::new(
         ctx,
         &chain.launch(
             super::kernels::jacobian_entry(frame),
