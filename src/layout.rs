@@ -111,17 +111,7 @@ impl Precision {
     }
 }
 
-impl crate::error::Named for Precision {
-    const KIND: &'static str = "precisions";
-    const ARGUMENT: &'static str = "precision";
-    fn all() -> &'static [Self] {
-        &Self::ALL
-    }
-    fn name(self) -> &'static str {
-        Precision::name(self)
-    }
-}
-crate::error::named_text!(Precision);
+crate::names::named!(Precision, "precisions", "precision");
 
 /// What copying a scalar type to and from the GPU needs of it: plain old data
 /// (`bytemuck::Pod`) with the `gpu` feature, and `Copy` alone without it (the mathematics alone

@@ -50,6 +50,7 @@ pub mod error;
 pub mod layout;
 pub mod lie;
 pub mod memory;
+pub mod names;
 pub mod sampling;
 
 // 1: the robot model.

@@ -66,17 +66,7 @@ impl Sampler {
     }
 }
 
-impl crate::error::Named for Sampler {
-    const KIND: &'static str = "samplers";
-    const ARGUMENT: &'static str = "sampler";
-    fn all() -> &'static [Self] {
-        &Self::ALL
-    }
-    fn name(self) -> &'static str {
-        Sampler::name(self)
-    }
-}
-crate::error::named_text!(Sampler);
+crate::names::named!(Sampler, "samplers", "sampler");
 
 /// Joe and Kuo's primitive polynomials and initial direction numbers (new-joe-kuo-6.21201) for
 /// dimensions 2 to 16: `(s, a, m_1 … m_s)`. Dimension 1 is the van der Corput sequence.

@@ -5,8 +5,8 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use screwbatch::batch::Joints;
-use screwbatch::error::Named;
 use screwbatch::layout::{Precision, Real};
+use screwbatch::names::Named;
 
 pub(crate) fn as_slice<'a, T: numpy::Element>(
     a: &'a PyReadonlyArrayDyn<'_, T>,

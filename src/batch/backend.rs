@@ -56,17 +56,7 @@ impl BackendName {
     }
 }
 
-impl crate::error::Named for BackendName {
-    const KIND: &'static str = "backends";
-    const ARGUMENT: &'static str = "backend";
-    fn all() -> &'static [Self] {
-        &Self::ALL
-    }
-    fn name(self) -> &'static str {
-        BackendName::name(self)
-    }
-}
-crate::error::named_text!(BackendName);
+crate::names::named!(BackendName, "backends", "backend");
 
 impl Backend {
     /// The one policy of which backend a name means, for the command line and Python alike.

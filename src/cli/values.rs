@@ -3,7 +3,7 @@
 //! for the options that no library type checks. Each refuses what is not in its range with a
 //! message that clap prefixes with the flag. And the parser of the library's named choices.
 
-use screwbatch::error::Named;
+use screwbatch::names::Named;
 
 /// `text` as a whole number, exactly: digits with `_` between them, or a decimal in scientific
 /// notation whose value is whole (`4e7`, `2.5e3`); `4.5`, `1e-3` and `-1` are refused, saying why.

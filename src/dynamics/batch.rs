@@ -53,17 +53,7 @@ impl Algorithm {
     }
 }
 
-impl crate::error::Named for Algorithm {
-    const KIND: &'static str = "algorithms";
-    const ARGUMENT: &'static str = "algorithm";
-    fn all() -> &'static [Self] {
-        &Self::ALL
-    }
-    fn name(self) -> &'static str {
-        Algorithm::name(self)
-    }
-}
-crate::error::named_text!(Algorithm);
+crate::names::named!(Algorithm, "algorithms", "algorithm");
 
 /// One batch of states: `n × dof` values in each of `q`, `qd` and `qdd_or_tau`, in f64 or (for
 /// the f32 kernels) f32. CRBA reads `q` alone (`qd` and `qdd_or_tau` may be empty).

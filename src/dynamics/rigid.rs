@@ -53,17 +53,7 @@ impl Integrator {
     }
 }
 
-impl crate::error::Named for Integrator {
-    const KIND: &'static str = "integrators";
-    const ARGUMENT: &'static str = "integrator";
-    fn all() -> &'static [Self] {
-        &Self::ALL
-    }
-    fn name(self) -> &'static str {
-        Integrator::name(self)
-    }
-}
-crate::error::named_text!(Integrator);
+crate::names::named!(Integrator, "integrators", "integrator");
 
 /// A body's inertia in its principal frame at the centre of mass.
 #[derive(Clone, Copy, Debug)]

@@ -38,15 +38,8 @@ impl Frame {
     }
 }
 
-impl crate::error::Named for Frame {
-    const KIND: &'static str = "frames";
-    const ARGUMENT: &'static str = "frame";
-    fn all() -> &'static [Self] {
-        &Self::ALL
-    }
-    fn name(self) -> &'static str {
-        Frame::name(self)
-    }
+crate::names::named!(Frame, "frames", "frame", aliases = Frame::aliases);
+impl Frame {
     /// Python took "world_aligned" (a keyword's spelling) too.
     fn aliases(self) -> &'static [&'static str] {
         match self {
@@ -55,7 +48,6 @@ impl crate::error::Named for Frame {
         }
     }
 }
-crate::error::named_text!(Frame);
 
 /// The 6×dof Jacobian of `chain` at `q` in `frame`, rows `(ω, v)`. Where mimic joints follow a
 /// coordinate, its column gathers theirs: `J_q = J_θ G` ([`Chain::gather_columns`]).
