@@ -38,17 +38,21 @@ fn a_fifo_is_written_in_place() {
     let (dir, q) = with_q();
     let pipe = dir.path().join("poses.fifo");
     fifo(&pipe);
-    let reader = {
+    // The reader blocks until a writer opens the FIFO: if the command replaced it instead, no
+    // writer ever comes, so the test waits a bounded time and says so.
+    let (sent, read) = std::sync::mpsc::channel();
+    {
         let pipe = pipe.clone();
-        std::thread::spawn(move || std::fs::read(pipe).unwrap())
-    };
+        std::thread::spawn(move || sent.send(std::fs::read(pipe).unwrap()));
+    }
     screwbatch(["fk", "--q", s(&q), "--out", s(&pipe)]).run().ok();
-    let bytes = reader.join().unwrap();
+    assert_eq!(kind(&std::fs::symlink_metadata(&pipe).unwrap()), "fifo", "the FIFO was replaced");
+    let bytes =
+        read.recv_timeout(std::time::Duration::from_secs(60)).expect("nothing was written to the FIFO");
     let got = dir.path().join("got.npy");
     std::fs::write(&got, &bytes).unwrap();
     let poses = npy::read(&got).unwrap();
     assert_eq!(poses.shape, [5, 4, 4]);
-    assert_eq!(kind(&std::fs::symlink_metadata(&pipe).unwrap()), "fifo");
     no_temporaries(dir.path());
 }
 
