@@ -76,7 +76,7 @@ fn batches(c: &mut Criterion, name: &str, chain: &Chain, backend: &Backend) {
     for n in [1_000usize, 10_000, 100_000] {
         let q = Counter::new(3).configurations(chain, n).unwrap();
         let v = Counter::new(4).configurations(chain, n).unwrap();
-        let batch = Batch { q: &q, qd: &v, x: &v };
+        let batch = Batch { q: &q, qd: &v, qdd_or_tau: &v };
         group.throughput(Throughput::Elements(n as u64));
         for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
             group.bench_function(BenchmarkId::new(algo.name(), n), |b| {
