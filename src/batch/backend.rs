@@ -115,7 +115,7 @@ impl Backend {
             #[cfg(not(feature = "gpu"))]
             BackendName::Gpu => {
                 let _ = context;
-                return Err(Error::NotBuilt { backend: "GPU", feature: "gpu" });
+                return Err(crate::error::Error::NotBuilt { backend: "GPU", feature: "gpu" });
             }
         })
     }

@@ -173,6 +173,7 @@ impl<T: Real> Poses<T> {
     /// Poses `first, first + 1, …` from rows of `stride` scalars that each start with a pose in
     /// the flat layout (a kernel's output rows, their padding or the rest of the row skipped),
     /// on every core.
+    #[cfg(feature = "gpu")]
     pub(crate) fn write_flat<S: Real>(&mut self, first: usize, rows: &[S], stride: usize) {
         use rayon::prelude::*;
         let n = rows.len() / stride;
@@ -367,6 +368,7 @@ pub(crate) fn write_pose_jacobian_rows<S: Real, T: Real>(
 }
 
 /// One pose from the kernels' 12 scalars (`R` row-major, then `p`) into a row-major 4x4.
+#[cfg(feature = "gpu")]
 fn unflatten<S: Real, T: Real>(h: &mut [T], x: &[S]) {
     let order = [0, 1, 2, 9, 3, 4, 5, 10, 6, 7, 8, 11];
     for (o, &k) in h.iter_mut().zip(&order) {
