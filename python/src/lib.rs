@@ -16,7 +16,6 @@ use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyRu
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use screwbatch::batch::{Backend, BackendName, IkRequest, Joints, Poses, Robot as Batched};
-use screwbatch::layout::Real;
 use screwbatch::dynamics::Algorithm;
 use screwbatch::error::Named;
 use screwbatch::gpu::{GpuContext, GpuOptions};
