@@ -253,7 +253,17 @@ fn advise_huge_pages<T>(v: &[T]) {
 
 #[cfg(test)]
 mod tests {
-    use super::Real;
+    use super::{Real, pose_from_flat, pose_to_flat};
+    use crate::lie::Pose;
+
+    /// The flat pose is `R` row-major, then `p`, and reads back to the same pose.
+    #[test]
+    fn a_flat_pose_is_r_row_major_then_p() {
+        let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
+        let flat = pose_to_flat(&h);
+        assert!((flat[1] + 1.0).abs() < 1e-15 && flat[9] == 0.1); // R[0][1] = −sin(π/2), then p
+        assert_eq!(pose_from_flat(&flat), h);
+    }
 
     #[test]
     fn zeros_are_zeros_of_the_length_asked() {

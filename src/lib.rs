@@ -73,6 +73,10 @@ pub mod studies;
 // 5: files (the command line and its bench are the binary's, the Python package is python/).
 pub mod io;
 
+// What the crate's own tests of its private kernels share.
+#[cfg(test)]
+mod testing;
+
 pub use batch::{Backend, Robot};
 pub use error::{Error, Result};
 pub use kinematics::Frame;

@@ -140,7 +140,20 @@ fn ang2pix_ring(nside: u32, z: f32, phi: f32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::capability::pix2ang_ring;
+    use crate::kinematics::capability::{CapabilityMap, pix2ang_ring};
+
+    /// The identity at (0.7, 0.2, 0.2), a flat pose: voxel 1, and the f64 definition's cell.
+    #[test]
+    fn a_key_is_the_f64_definitions_cell() {
+        let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+        let o = Orientations::new(48, 8).unwrap();
+        let cells = Cells::new(&grid, &o, None);
+        let pose = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.7, 0.2, 0.2];
+        let reference =
+            CapabilityMap::key(&grid, &o, &crate::layout::pose_from_flat(&pose.map(f64::from)), (0.0, 0.0));
+        assert_eq!(cells.key(&pose, &[]), reference);
+        assert_eq!(reference.voxel, 1);
+    }
 
     /// The f32 twin gives the f64 definition's pixel at every pixel's centre (far from its
     /// edges), at the poles and on the equator.

@@ -172,3 +172,132 @@ fn run<T: Real>(
         scratch.finish();
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{
+        FastChain, STREAM_ABOVE, fk, fk_into, fk_matrices_into, jacobian, jacobian_into,
+        jacobian_matrices_into,
+    };
+    use crate::kinematics::Frame;
+    use crate::model::{self, Chain};
+    use crate::testing::{Rng, batch, helical_chain, random_chain};
+
+    /// The matrix layouts (the batched API's `Poses` and `Jacobians`) hold the flat layout's
+    /// values to the bit, rearranged: a 4x4 `[[R, p], [0, 1]]` per pose, a row-major 6 × dof per
+    /// Jacobian. The buffers are poisoned with NaN first, so that an entry left unwritten fails;
+    /// the flat FK is the flat Jacobian's pose, to the bit.
+    fn check_matrix_layouts(chain: &Chain, q: &[f64]) {
+        let fc = FastChain::new(chain);
+        let (dof, n) = (fc.dof(), q.len() / fc.dof());
+        let flat_fk = fk(&fc, q);
+        let mut fk_poses = vec![f64::NAN; 16 * n];
+        fk_matrices_into(&fc, q, &mut fk_poses);
+        for frame in Frame::ALL {
+            let flat = jacobian(&fc, q, frame);
+            assert_eq!(flat.len(), n * (12 + 6 * dof));
+            let mut poses = vec![f64::NAN; 16 * n];
+            let mut jacobians = vec![f64::NAN; 6 * dof * n];
+            jacobian_matrices_into(&fc, q, frame, &mut poses, &mut jacobians);
+            for i in 0..n {
+                let x = &flat[i * (12 + 6 * dof)..(i + 1) * (12 + 6 * dof)];
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&flat_fk[12 * i..12 * (i + 1)]),
+                    bits(&x[..12]),
+                    "flat fk {i} of {n}, {frame:?}"
+                );
+                let want = [
+                    x[0], x[1], x[2], x[9], x[3], x[4], x[5], x[10], x[6], x[7], x[8], x[11], 0.0, 0.0, 0.0,
+                    1.0,
+                ];
+                assert_eq!(&poses[16 * i..16 * (i + 1)], &want, "pose {i} of {n}, {frame:?}");
+                assert_eq!(&fk_poses[16 * i..16 * (i + 1)], &want, "fk pose {i} of {n}");
+                for r in 0..6 {
+                    for c in 0..dof {
+                        let got = jacobians[6 * dof * i + r * dof + c];
+                        assert_eq!(
+                            got.to_bits(),
+                            x[12 + 6 * c + r].to_bits(),
+                            "J[{r}][{c}] of item {i}, {frame:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn matrix_layouts_are_the_flat_layouts_rearranged() {
+        let mut rng = Rng::fresh("fast_layouts");
+        for name in model::builtin::NAMES {
+            let chain = model::load(name, None).unwrap();
+            for n in [0, 1, 15, 16, 17, 1023, 1025] {
+                check_matrix_layouts(&chain, &batch(&mut rng, &chain, n));
+            }
+        }
+        let chains = [1, 2, 3, 6, 9, 17, 32].map(|n| random_chain(&mut rng, n));
+        let helical = [3, 7].map(|n| helical_chain(&mut rng, n));
+        for chain in chains.iter().chain(&helical) {
+            let size = 33 + rng.below(200);
+            check_matrix_layouts(chain, &batch(&mut rng, chain, size));
+        }
+    }
+
+    /// Outputs beyond the last-level cache go out by streaming stores ([`STREAM_ABOVE`]): the
+    /// same bits as the same configurations in batches small enough to be written plainly, in
+    /// f64 and f32, in every layout that streams (the flat ones among them), into buffers
+    /// poisoned first and starting off a 16-byte boundary (so that the streamed middle has
+    /// unaligned ends).
+    #[test]
+    fn streamed_outputs_equal_the_cached_ones() {
+        let chain = model::load("panda", None).unwrap();
+        let (fc, dof) = (FastChain::new(&chain), chain.dof());
+        // 5e5 matrices of 16 f64 (64 MB), Jacobian rows of 54 f32 (108 MB): both above the bound.
+        let n = 500_003;
+        assert!(n * 16 * 8 > STREAM_ABOVE && n * 54 * 4 > STREAM_ABOVE);
+        let q = batch(&mut Rng::fresh("fast_streamed"), &chain, n);
+        let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+        let small = 10_000;
+
+        let mut big = vec![f64::NAN; 16 * n + 1];
+        fk_matrices_into(&fc, &q, &mut big[1..]);
+        let mut want = vec![f64::NAN; 16 * n];
+        for (qc, wc) in q.chunks(small * dof).zip(want.chunks_mut(small * 16)) {
+            fk_matrices_into(&fc, qc, wc);
+        }
+        assert!(big[1..].iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "fk matrices");
+
+        let (mut poses, mut jac) = (vec![f64::NAN; 16 * n], vec![f64::NAN; 6 * dof * n + 1]);
+        jacobian_matrices_into(&fc, &q, Frame::Body, &mut poses, &mut jac[1..]);
+        let (mut want_poses, mut want_jac) = (vec![f64::NAN; 16 * n], vec![f64::NAN; 6 * dof * n]);
+        for ((qc, pc), jc) in q
+            .chunks(small * dof)
+            .zip(want_poses.chunks_mut(small * 16))
+            .zip(want_jac.chunks_mut(small * 6 * dof))
+        {
+            jacobian_matrices_into(&fc, qc, Frame::Body, pc, jc);
+        }
+        assert!(poses.iter().zip(&want_poses).all(|(a, b)| a.to_bits() == b.to_bits()), "jacobian poses");
+        assert!(jac[1..].iter().zip(&want_jac).all(|(a, b)| a.to_bits() == b.to_bits()), "jacobian matrices");
+
+        let stride = 12 + 6 * dof;
+        let mut flat = vec![f32::NAN; stride * n + 3];
+        jacobian_into(&fc, &q32, Frame::WorldAligned, &mut flat[3..]);
+        let mut want = vec![f32::NAN; stride * n];
+        for (qc, wc) in q32.chunks(small * dof).zip(want.chunks_mut(small * stride)) {
+            jacobian_into(&fc, qc, Frame::WorldAligned, wc);
+        }
+        assert!(flat[3..].iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "flat f32 jacobians");
+
+        // Flat f64 poses, 12 per configuration: 48 MB, above the bound too.
+        assert!(n * 12 * 8 > STREAM_ABOVE);
+        let mut flat = vec![f64::NAN; 12 * n + 1];
+        fk_into(&fc, &q, &mut flat[1..]);
+        let mut want = vec![f64::NAN; 12 * n];
+        for (qc, wc) in q.chunks(small * dof).zip(want.chunks_mut(small * 12)) {
+            fk_into(&fc, qc, wc);
+        }
+        assert!(flat[1..].iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "flat f64 poses");
+    }
+}

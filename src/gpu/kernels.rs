@@ -323,11 +323,160 @@ fn check_finite(data: &[f64], stride: usize, input: &str) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::PI;
+
+    use nalgebra::Vector3;
+
     use super::super::buffers::layout_tests::{assert_baked, assert_matches, host_members};
     use super::super::shaders::{CouplingMap, MAX_COUPLED_JOINTS, ShaderFile, Shape};
-    use super::{JointRates, baked_chain, chain_constants};
-    use crate::layout::Precision;
-    use crate::model::Chain;
+    use super::{
+        GpuChain, JointRates, baked_chain, chain_constants, fk, fk_links, jacobian, se3_exp, se3_log,
+    };
+    use crate::kinematics::{Frame, fk_links as reference_links, fk_space};
+    use crate::layout::{Precision, pose_to_flat, twist_from_flat};
+    use crate::lie::{Pose, Twist};
+    use crate::model::{self, Chain};
+    use crate::testing::gpu::{context, precisions};
+    use crate::testing::{Rng, batch, max_abs_diff, random_chain};
+
+    /// Every joint frame and the tip (12 scalars each, `(joints + 1)` per configuration) against
+    /// the reference's `fk_links`: the kernel that the batched API does not expose.
+    #[test]
+    fn all_link_poses() {
+        let Some(ctx) = context() else { return };
+        let mut rng = Rng::fresh("gpu_links");
+        for chain in [model::load("panda", None).unwrap(), random_chain(&mut rng, 11)] {
+            for (precision, tol, _) in precisions(ctx) {
+                let gc = GpuChain::new(ctx, &chain, precision).unwrap();
+                let q = batch(&mut rng, &chain, if chain.dof() == 7 { 100_003 } else { 129 });
+                let got = fk_links(ctx, &gc, &q).unwrap();
+                let want: Vec<f64> = q
+                    .chunks_exact(chain.dof())
+                    .flat_map(|qi| {
+                        reference_links(&chain, qi).iter().flat_map(pose_to_flat).collect::<Vec<_>>()
+                    })
+                    .collect();
+                let err = max_abs_diff(&got, &want);
+                assert!(err <= tol, "{} links ({}): {err:e}", chain.name(), precision.name());
+            }
+        }
+    }
+
+    /// Twists of every kind: random, θ = 0, 1e-8, 1e-4, at and just below the series' switches
+    /// (θ² = 1e-4 in f64, 1e-2 in f32), near and at π, pure translations.
+    fn edge_twists(rng: &mut Rng, n: usize) -> Vec<Twist> {
+        let mut t = Vec::new();
+        for theta in [0.0, 1e-8, 1e-4, 0.0099, 1e-2, 0.0999, 0.1, 1.0, PI - 1e-3, PI - 1e-6, PI] {
+            t.push(Twist::new(rng.unit_vector() * theta, rng.vector(1.0)));
+        }
+        t.push(Twist::new(Vector3::zeros(), rng.vector(1.0)));
+        while t.len() < n {
+            t.push(Twist::new(rng.unit_vector() * rng.uniform(0.0, PI), rng.vector(1.0)));
+        }
+        t
+    }
+
+    /// The SE(3) exponential and logarithm of `shaders/se3.wgsl` (flat twists in, flat poses
+    /// out, and back) against the reference's, at every kind of angle.
+    #[test]
+    fn se3_exp_and_log_against_reference() {
+        let Some(ctx) = context() else { return };
+        let mut rng = Rng::fresh("gpu_se3");
+        for n in [1, 63, 64, 65, 100_003] {
+            let twists = edge_twists(&mut rng, n.max(10));
+            let flat: Vec<f64> = twists.iter().flat_map(|t| t.to_vector().as_slice().to_vec()).collect();
+            let poses: Vec<Pose> = twists.iter().map(Pose::exp).collect();
+            let flat_poses: Vec<f64> = poses.iter().flat_map(pose_to_flat).collect();
+            for (precision, tol, _) in precisions(ctx) {
+                let got = se3_exp(ctx, precision, &flat).unwrap();
+                let err = max_abs_diff(&got, &flat_poses);
+                assert!(err <= tol, "se3_exp ({}): {err:e}", precision.name());
+                // log: compared as exp(log(H)) = H, since at θ = π the axis sign is free.
+                let logs = se3_log(ctx, precision, &flat_poses).unwrap();
+                for (i, (l, h)) in logs.chunks_exact(6).zip(&poses).enumerate() {
+                    let back = Pose::exp(&twist_from_flat(l));
+                    let err = max_abs_diff(&pose_to_flat(&back), &pose_to_flat(h));
+                    // log loses precision near π in f32 (the axis from a 1 − cos θ ≈ 2 division).
+                    let tol = if precision == Precision::F32 { 2e-5 } else { 1e-11 };
+                    assert!(
+                        err <= tol,
+                        "se3_log ({}) at item {i} θ = {}: {err:e}",
+                        precision.name(),
+                        twists[i].w.norm()
+                    );
+                    let reference = h.log();
+                    if twists[i].w.norm() < PI - 1e-3 {
+                        let e = max_abs_diff(l, reference.to_vector().as_slice());
+                        // f64: measured at most 9e-16 on lavapipe (a few ulp of v); 1e-13 leaves
+                        // room for a driver's own sqrt and division, and is 40x below the θ⁴ term
+                        // of θ/sin θ's series at its switch (θ = 0.0099 is drawn above; that
+                        // term's sign flipped moves ω by 4e-12 there).
+                        let tol = if precision == Precision::F32 { 5e-5 } else { 1e-13 };
+                        assert!(e <= tol, "se3_log ({}) twist at item {i}: {e:e}", precision.name());
+                    }
+                }
+            }
+        }
+    }
+
+    /// The flat kernels check their own inputs (the batched API checks before them, so only
+    /// here are these checks reached): an empty batch is empty, a NaN joint is refused by row
+    /// and joint, a batch that is not whole rows by the joints per row, and the chainless
+    /// kernels refuse what is not finite, or not whole twists or poses.
+    #[test]
+    fn empty_and_bad_flat_batches() {
+        let Some(ctx) = context() else { return };
+        let chain = model::load("panda", None).unwrap();
+        let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+        assert!(fk::<f64>(ctx, &gc, &[]).unwrap().is_empty());
+        assert!(jacobian::<f64>(ctx, &gc, &[], Frame::Space).unwrap().is_empty());
+        assert!(se3_exp(ctx, Precision::F32, &[]).unwrap().is_empty());
+        let mut q = vec![0.1; 7 * 5];
+        q[3 * 7 + 2] = f64::NAN;
+        let err = fk(ctx, &gc, &q).unwrap_err().to_string();
+        assert!(err.contains("row 3") && err.contains("panda_joint3"), "{err}");
+        let err = jacobian(ctx, &gc, &q, Frame::Body).unwrap_err().to_string();
+        assert!(err.contains("row 3") && err.contains("panda_joint3"), "{err}");
+        let err = fk(ctx, &gc, &q[..10]).unwrap_err().to_string();
+        assert!(err.contains("7-joint"), "{err}");
+        let err =
+            se3_exp(ctx, Precision::F32, &[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0]).unwrap_err().to_string();
+        assert!(err.contains("row 0"), "{err}");
+        // Seven numbers are not a whole number of twists, nor eleven of poses.
+        let err = se3_exp(ctx, Precision::F32, &[0.0; 7]).unwrap_err().to_string();
+        assert!(err.contains("twists") && err.contains("rows of 6"), "{err}");
+        let err = se3_log(ctx, Precision::F32, &[0.0; 11]).unwrap_err().to_string();
+        assert!(err.contains("poses") && err.contains("rows of 12"), "{err}");
+    }
+
+    /// The flat FK and Jacobian rows, at a size that fills no workgroup evenly, are the
+    /// reference's, the Jacobian column by column after its pose.
+    #[test]
+    fn flat_rows_are_the_references_pose_then_columns() {
+        let Some(ctx) = context() else { return };
+        let mut rng = Rng::fresh("gpu_flat_rows");
+        let chain = model::load("iiwa14", None).unwrap();
+        let q = batch(&mut rng, &chain, 65);
+        for (precision, pose_tol, jac_tol) in precisions(ctx) {
+            let gc = GpuChain::new(ctx, &chain, precision).unwrap();
+            let want: Vec<f64> =
+                q.chunks_exact(7).flat_map(|qi| pose_to_flat(&fk_space(&chain, qi))).collect();
+            let err = max_abs_diff(&fk(ctx, &gc, &q).unwrap(), &want);
+            assert!(err <= pose_tol, "fk ({}): {err:e}", precision.name());
+            for frame in Frame::ALL {
+                let want: Vec<f64> = q
+                    .chunks_exact(7)
+                    .flat_map(|qi| {
+                        let mut item = pose_to_flat(&fk_space(&chain, qi)).to_vec();
+                        item.extend_from_slice(crate::kinematics::jacobian(&chain, qi, frame).as_slice());
+                        item
+                    })
+                    .collect();
+                let err = max_abs_diff(&jacobian(ctx, &gc, &q, frame).unwrap(), &want);
+                assert!(err <= pose_tol.max(jac_tol), "{frame:?} ({}): {err:e}", precision.name());
+            }
+        }
+    }
 
     /// The baked constants hold the uniform's numbers in its order (but for the snapping), in
     /// each precision, and the kernels built with them validate and read no uniform constant.

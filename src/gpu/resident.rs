@@ -241,3 +241,49 @@ pub fn resident_jacobian(
         ),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{resident_fk, resident_jacobian};
+    use crate::gpu::kernels::{GpuChain, fk, jacobian};
+    use crate::kinematics::Frame;
+    use crate::model;
+    use crate::testing::gpu::{new_context, precisions};
+    use crate::testing::{Rng, batch};
+
+    /// A resident batch (the kernel-only timings of `screwbatch bench` and
+    /// [`crate::batch::Robot::resident`]) does the whole batch's work, as a timed one must: what
+    /// its run leaves on the device is, row for row (the device's padding stripped), what a plain
+    /// run of the same batch reads back, to the bit. 2,500 Panda configurations, not a whole
+    /// number of workgroups, in chunks of 999, so that one pass runs three dispatches; FK and the
+    /// Jacobian, in each precision the adapter has.
+    #[test]
+    fn a_resident_run_computes_what_a_plain_run_reads_back() {
+        let Some(mut ctx) = new_context() else { return };
+        ctx.set_max_chunk_items(Some(999));
+        let mut rng = Rng::fresh("resident");
+        let chain = model::load("panda", None).unwrap();
+        let q = batch(&mut rng, &chain, 2_500);
+        for (precision, _, _) in precisions(&ctx) {
+            let gc = GpuChain::new(&ctx, &chain, precision).unwrap();
+            let cases = [
+                ("fk", resident_fk(&ctx, &gc, &q).unwrap(), fk(&ctx, &gc, &q).unwrap(), 12usize),
+                (
+                    "jacobian",
+                    resident_jacobian(&ctx, &gc, &q, Frame::Space).unwrap(),
+                    jacobian(&ctx, &gc, &q, Frame::Space).unwrap(),
+                    12 + 42,
+                ),
+            ];
+            for (name, resident, plain, row) in cases {
+                assert_eq!((resident.len(), resident.stride()), (2_500, row.next_multiple_of(4)), "{name}");
+                resident.run(&ctx).unwrap();
+                let out = resident.outputs(&ctx).unwrap();
+                assert_eq!(out.len(), 2_500 * resident.stride(), "{name}");
+                let rows: Vec<f64> =
+                    out.chunks_exact(resident.stride()).flat_map(|r| r[..row].to_vec()).collect();
+                assert!(rows == plain, "{name} ({}): the resident rows differ", precision.name());
+            }
+        }
+    }
+}
