@@ -1,60 +1,46 @@
 //! The fast f32 CPU path against the f64 reference, with the GPU's f32 tolerances: the
 //! built-ins, random chains, and batch sizes that do not divide the block of 16 lanes or a task;
-//! kinematics, workspace measures and chain dynamics.
+//! kinematics (through the batched API, `Robot` on `Backend::Fast`), workspace measures and chain
+//! dynamics. The kernels' flat rows, and that the typed batches hold their values to the bit, are
+//! checked in the crate (`cargo test --lib fast::`).
 
 mod common;
 
 use common::{Rng, max_abs_diff, random_chain};
+use screwbatch::batch::{Backend, Jacobians, Joints, Poses, Robot};
 use screwbatch::fast::{self, FastChain};
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
-use screwbatch::layout::pose_to_flat;
 use screwbatch::{Chain, model};
 
-fn check(chain: &Chain, q: &[f64], pose_tol: f64, jac_tol: f64) {
-    let fc = FastChain::new(chain);
-    let dof = chain.dof();
-    let want: Vec<f64> = q.chunks_exact(dof).flat_map(|qi| pose_to_flat(&fk_space(chain, qi))).collect();
-    let got = fast::fk(&fc, q);
-    let err = max_abs_diff(&got, &want);
-    assert!(err <= pose_tol, "{} fk, n={}: {err:e}", chain.name(), q.len() / dof);
-    for frame in Frame::ALL {
-        let got = fast::jacobian(&fc, q, frame);
-        let want: Vec<f64> = q
-            .chunks_exact(dof)
-            .flat_map(|qi| {
-                let mut v = pose_to_flat(&fk_space(chain, qi)).to_vec();
-                v.extend_from_slice(jacobian(chain, qi, frame).as_slice());
-                v
-            })
-            .collect();
-        let err = max_abs_diff(&got, &want);
-        assert!(err <= jac_tol, "{} {frame:?}, n={}: {err:e}", chain.name(), q.len() / dof);
-        check_matrix_layouts(&fc, q, frame, &got);
-    }
+fn fast_robot(chain: &Chain) -> Robot {
+    Robot::new(chain, &Backend::Fast).unwrap()
 }
 
-/// The matrix layouts (the batched API's `Poses` and `Jacobians`) hold the flat layout's values
-/// to the bit, rearranged: a 4x4 `[[R, p], [0, 1]]` per pose, a row-major 6 × dof per Jacobian.
-/// The buffers are poisoned with NaN first, so that an entry left unwritten fails.
-fn check_matrix_layouts(fc: &FastChain, q: &[f64], frame: Frame, flat: &[f64]) {
-    let (dof, n) = (fc.dof(), q.len() / fc.dof());
-    let mut poses = vec![f64::NAN; 16 * n];
-    let mut jacobians = vec![f64::NAN; 6 * dof * n];
-    fast::jacobian_matrices_into(fc, q, frame, &mut poses, &mut jacobians);
-    let mut fk_poses = vec![f64::NAN; 16 * n];
-    fast::fk_matrices_into(fc, q, &mut fk_poses);
-    for i in 0..n {
-        let x = &flat[i * (12 + 6 * dof)..(i + 1) * (12 + 6 * dof)];
-        let want =
-            [x[0], x[1], x[2], x[9], x[3], x[4], x[5], x[10], x[6], x[7], x[8], x[11], 0.0, 0.0, 0.0, 1.0];
-        assert_eq!(&poses[16 * i..16 * (i + 1)], &want, "pose {i} of {n}, {frame:?}");
-        assert_eq!(&fk_poses[16 * i..16 * (i + 1)], &want, "fk pose {i} of {n}");
-        for r in 0..6 {
-            for c in 0..dof {
-                let got = jacobians[6 * dof * i + r * dof + c];
-                assert_eq!(got.to_bits(), x[12 + 6 * c + r].to_bits(), "J[{r}][{c}] of item {i}, {frame:?}");
-            }
-        }
+/// Output batches of `n` items, every entry NaN: an entry the call leaves unwritten fails.
+fn poisoned(n: usize, dof: usize) -> (Poses, Jacobians) {
+    (Poses::new(vec![f64::NAN; 16 * n]).unwrap(), Jacobians::new(vec![f64::NAN; 6 * dof * n], dof).unwrap())
+}
+
+fn check(chain: &Chain, q: &[f64], pose_tol: f64, jac_tol: f64) {
+    let robot = fast_robot(chain);
+    let dof = chain.dof();
+    let n = q.len() / dof;
+    let joints = Joints::borrowed(q, dof).unwrap();
+    let reference: Vec<_> = q.chunks_exact(dof).map(|qi| fk_space(chain, qi)).collect();
+    let want = Poses::from_poses(&reference).into_vec();
+    let (mut got, _) = poisoned(n, dof);
+    robot.fk_into(&joints, &mut got).unwrap();
+    let err = max_abs_diff(got.as_slice(), &want);
+    assert!(err <= pose_tol, "{} fk, n={n}: {err:e}", chain.name());
+    for frame in Frame::ALL {
+        let (mut poses, mut jacobians) = poisoned(n, dof);
+        robot.jacobian_into(&joints, frame, &mut poses, &mut jacobians).unwrap();
+        let want_j: Vec<f64> = q
+            .chunks_exact(dof)
+            .flat_map(|qi| jacobian(chain, qi, frame).transpose().as_slice().to_vec())
+            .collect();
+        let err = max_abs_diff(poses.as_slice(), &want).max(max_abs_diff(jacobians.as_slice(), &want_j));
+        assert!(err <= jac_tol, "{} {frame:?}, n={n}: {err:e}", chain.name());
     }
 }
 
@@ -123,8 +109,21 @@ fn random_chains() {
 
 #[test]
 fn empty_batch() {
-    let fc = FastChain::new(&model::load("panda", None).unwrap());
-    assert!(fast::fk::<f64>(&fc, &[]).is_empty());
+    let robot = fast_robot(&model::load("panda", None).unwrap());
+    for empty in [Joints::new(Vec::<f64>::new(), 7).unwrap(), Joints::borrowed(&[], 7).unwrap()] {
+        assert!(robot.fk(&empty).unwrap().is_empty());
+        let (poses, jacobians) = robot.jacobian(&empty, Frame::WorldAligned).unwrap();
+        assert!(poses.is_empty() && jacobians.is_empty());
+    }
+    assert!(robot.fk(&Joints::new(Vec::<f32>::new(), 7).unwrap()).unwrap().is_empty());
+}
+
+/// The Jacobians of `q` in the world-aligned frame, column by column (as the measures read
+/// them): each item's 6 × dof in nalgebra's column-major order.
+fn world_aligned_columns(chain: &Chain, q: &[f64]) -> Vec<Vec<f64>> {
+    let (_, j) =
+        fast_robot(chain).jacobian(&Joints::borrowed(q, chain.dof()).unwrap(), Frame::WorldAligned).unwrap();
+    (0..j.len()).map(|i| j.item(i).as_slice().to_vec()).collect()
 }
 
 #[test]
@@ -133,12 +132,10 @@ fn workspace_measures_do_not_depend_on_their_lane_group() {
     let mut rng = common::Rng::fresh("fast_measures_lanes");
     for dof in [1, 2, 3, 6, 7, 9] {
         let chain = common::random_chain(&mut rng, dof);
-        let fc = screwbatch::fast::FastChain::new(&chain);
         for count in [1, 5, LANES] {
             let q: Vec<f64> = (0..count).flat_map(|_| rng.configuration(&chain)).collect();
-            let out = screwbatch::fast::jacobian(&fc, &q, screwbatch::Frame::WorldAligned);
-            let stride = 12 + 6 * dof;
-            let columns: Vec<&[f64]> = out.chunks_exact(stride).map(|x| &x[12..]).collect();
+            let out = world_aligned_columns(&chain, &q);
+            let columns: Vec<&[f64]> = out.iter().map(Vec::as_slice).collect();
             let lanes = measures_lanes(&columns, dof);
             assert_eq!(lanes.len(), count);
             // Alone, or among others in a group of 8, a configuration gets the same measures to
@@ -165,21 +162,20 @@ fn fused_workspace_measures_match_the_unfused_ones() {
     let mut rng = common::Rng::fresh("fast_tip_and_measures");
     for dof in [1, 2, 6, 7, 9] {
         let chain = common::random_chain(&mut rng, dof);
-        let fc = screwbatch::fast::FastChain::new(&chain);
+        let fc = FastChain::new(&chain);
         // Sizes that leave a short last block, and one past a rayon task (64 blocks).
         for count in [1, LANES + 3, 64 * LANES + 5] {
             let q: Vec<f64> = (0..count).flat_map(|_| rng.configuration(&chain)).collect();
             let fused = tip_and_measures(&fc, &q);
             assert_eq!(fused.len(), count);
-            let out = screwbatch::fast::jacobian(&fc, &q, screwbatch::Frame::WorldAligned);
-            let stride = 12 + 6 * dof;
-            let columns: Vec<&[f64]> = out.chunks_exact(stride).map(|x| &x[12..]).collect();
+            let joints = Joints::borrowed(&q, dof).unwrap();
+            let (poses, j) = fast_robot(&chain).jacobian(&joints, screwbatch::Frame::WorldAligned).unwrap();
+            let out: Vec<Vec<f64>> = (0..j.len()).map(|i| j.item(i).as_slice().to_vec()).collect();
+            let columns: Vec<&[f64]> = out.iter().map(Vec::as_slice).collect();
             let unfused = columns.chunks(LANES).flat_map(|group| measures_lanes(group, dof));
-            for (k, ((pose, m), (row, u))) in
-                fused.iter().zip(out.chunks_exact(stride).zip(unfused)).enumerate()
-            {
-                let flat = screwbatch::layout::pose_to_flat(pose);
-                for (a, b) in flat.iter().zip(&row[..12]) {
+            for (k, ((pose, m), (tip, u))) in fused.iter().zip(poses.iter().zip(unfused)).enumerate() {
+                // R and p, entry by entry (the last rows are [0, 0, 0, 1] in both).
+                for (a, b) in pose.to_matrix().iter().zip(tip.to_matrix().iter()) {
                     assert!((a - b).abs() <= 4e-5 * (1.0 + b.abs()), "{dof} joints, configuration {k}: pose");
                 }
                 for (a, b) in m.to_array().iter().zip(u.to_array()) {
@@ -196,56 +192,58 @@ fn fused_workspace_measures_match_the_unfused_ones() {
 #[test]
 fn f32_batches_match_f64_batches() {
     let chain = model::load("panda", None).unwrap();
-    let fc = FastChain::new(&chain);
+    let robot = fast_robot(&chain);
     let q = batch(&mut Rng::fresh("fast_f32_io"), &chain, 37);
     let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
-    let (wide, narrow) = (fast::jacobian(&fc, &q, Frame::Body), fast::jacobian(&fc, &q32, Frame::Body));
+    let (wide, narrow) = (Joints::new(q, 7).unwrap(), Joints::new(q32, 7).unwrap());
     // The arithmetic is f32 either way, from the same f32 inputs: the same bits.
-    assert!(wide.iter().zip(&narrow).all(|(a, b)| *a == f64::from(*b)));
+    let same = |a: &[f64], b: &[f32]| a.len() == b.len() && a.iter().zip(b).all(|(a, b)| *a == f64::from(*b));
+    let ((wp, wj), (np, nj)) =
+        (robot.jacobian(&wide, Frame::Body).unwrap(), robot.jacobian(&narrow, Frame::Body).unwrap());
+    assert!(same(wp.as_slice(), np.as_slice()) && same(wj.as_slice(), nj.as_slice()), "jacobian");
+    assert!(same(robot.fk(&wide).unwrap().as_slice(), robot.fk(&narrow).unwrap().as_slice()), "fk");
 }
 
-/// Outputs beyond the last-level cache go out by streaming stores (`fast::STREAM_ABOVE`): the
-/// same bits as the same configurations in batches small enough to be written plainly, in f64
-/// and f32, in every layout that streams, into buffers poisoned first and starting off a
-/// 16-byte boundary (so that the streamed middle has unaligned ends).
+/// Outputs beyond the last-level cache go out by streaming stores (`fast::STREAM_ABOVE`): into
+/// the caller's batches (poisoned first), the same bits as the same configurations in batches
+/// small enough to be written plainly, in f64 and f32. (Into buffers that start off a 16-byte
+/// boundary, and in the kernels' flat rows, in the crate: `fast::tests`.)
 #[test]
 fn streamed_outputs_equal_the_cached_ones() {
     let chain = model::load("panda", None).unwrap();
-    let (fc, dof) = (FastChain::new(&chain), chain.dof());
-    // 5e5 matrices of 16 f64 (64 MB), Jacobian rows of 54 f32 (108 MB): both above the bound.
+    let (robot, dof) = (fast_robot(&chain), chain.dof());
+    // 5e5 matrices of 16 f64 (64 MB), Jacobians of 42 f32 (84 MB): both above the bound.
     let n = 500_003;
-    assert!(n * 16 * 8 > fast::STREAM_ABOVE && n * 54 * 4 > fast::STREAM_ABOVE);
+    assert!(n * 16 * 8 > fast::STREAM_ABOVE && n * 42 * 4 > fast::STREAM_ABOVE);
     let q = batch(&mut Rng::fresh("fast_streamed"), &chain, n);
-    let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
     let small = 10_000;
+    let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+    let bits =
+        |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
 
-    let mut big = vec![f64::NAN; 16 * n + 1];
-    fast::fk_matrices_into(&fc, &q, &mut big[1..]);
-    let mut want = vec![f64::NAN; 16 * n];
-    for (qc, wc) in q.chunks(small * dof).zip(want.chunks_mut(small * 16)) {
-        fast::fk_matrices_into(&fc, qc, wc);
+    let (mut big, _) = poisoned(n, dof);
+    robot.fk_into(&Joints::borrowed(&q, dof).unwrap(), &mut big).unwrap();
+    let mut want = Vec::with_capacity(16 * n);
+    for qc in q.chunks(small * dof) {
+        want.extend(robot.fk(&Joints::borrowed(qc, dof).unwrap()).unwrap().into_vec());
     }
-    assert!(big[1..].iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "fk matrices");
+    assert!(bits(big.as_slice(), &want), "fk");
 
-    let (mut poses, mut jac) = (vec![f64::NAN; 16 * n], vec![f64::NAN; 6 * dof * n + 1]);
-    fast::jacobian_matrices_into(&fc, &q, Frame::Body, &mut poses, &mut jac[1..]);
-    let (mut want_poses, mut want_jac) = (vec![f64::NAN; 16 * n], vec![f64::NAN; 6 * dof * n]);
-    for ((qc, pc), jc) in
-        q.chunks(small * dof).zip(want_poses.chunks_mut(small * 16)).zip(want_jac.chunks_mut(small * 6 * dof))
-    {
-        fast::jacobian_matrices_into(&fc, qc, Frame::Body, pc, jc);
+    let mut poses = Poses::<f32>::new(vec![f32::NAN; 16 * n]).unwrap();
+    let mut jacobians = Jacobians::<f32>::new(vec![f32::NAN; 6 * dof * n], dof).unwrap();
+    robot
+        .jacobian_into(&Joints::borrowed(&q32, dof).unwrap(), Frame::Body, &mut poses, &mut jacobians)
+        .unwrap();
+    let (mut want_poses, mut want_jac) = (Vec::with_capacity(16 * n), Vec::with_capacity(6 * dof * n));
+    for qc in q32.chunks(small * dof) {
+        let (p, j) = robot.jacobian(&Joints::borrowed(qc, dof).unwrap(), Frame::Body).unwrap();
+        want_poses.extend(p.into_vec());
+        want_jac.extend(j.into_vec());
     }
-    assert!(poses.iter().zip(&want_poses).all(|(a, b)| a.to_bits() == b.to_bits()), "jacobian poses");
-    assert!(jac[1..].iter().zip(&want_jac).all(|(a, b)| a.to_bits() == b.to_bits()), "jacobian matrices");
-
-    let stride = 12 + 6 * dof;
-    let mut flat = vec![f32::NAN; stride * n + 3];
-    fast::jacobian_into(&fc, &q32, Frame::WorldAligned, &mut flat[3..]);
-    let mut want = vec![f32::NAN; stride * n];
-    for (qc, wc) in q32.chunks(small * dof).zip(want.chunks_mut(small * stride)) {
-        fast::jacobian_into(&fc, qc, Frame::WorldAligned, wc);
-    }
-    assert!(flat[3..].iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()), "flat f32 jacobians");
+    let bits32 =
+        |a: &[f32], b: &[f32]| a.len() == b.len() && a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+    assert!(bits32(poses.as_slice(), &want_poses), "jacobian poses");
+    assert!(bits32(jacobians.as_slice(), &want_jac), "jacobian matrices");
 }
 
 fn check_dynamics(chain: &Chain, n: usize, rng: &mut Rng) {

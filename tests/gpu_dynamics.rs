@@ -161,13 +161,14 @@ fn bad_batches_are_refused_and_empty_ones_are_empty() {
 /// scalars and a batch that ends on a part-filled workgroup (`modes_give_the_plain_bits`).
 #[test]
 fn texels_and_u64_pairs_give_the_scalar_loads_bits() {
-    let Some(mut ctx) = common::gpu::new_context() else { return };
+    let Some(ctx) = common::gpu::new_context() else { return };
+    let mut ctx = std::sync::Arc::new(ctx);
     let mut rng = Rng::fresh("gpu_dynamics_u64_pairs");
     let chain = model::load("panda", None).unwrap();
     let n = 1_000 + rng.below(64);
     let (q, qd, qdd, tau) = dynamics::states(&mut rng, &chain, n);
     let g = Vector3::from(STANDARD_GRAVITY);
-    common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx: &screwbatch::gpu::GpuContext| {
+    common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx| {
         let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F32).unwrap();
         [(Algorithm::Rnea, &qdd), (Algorithm::Crba, &qdd), (Algorithm::Aba, &tau)]
             .map(|(algo, x)| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, qdd_or_tau: x }).unwrap())

@@ -1,5 +1,8 @@
-//! Every GPU kernel against the f64 CPU reference, on fresh random inputs (the seed is printed),
-//! awkward batch sizes, poisoned outputs, the built-in robots and random chains.
+//! Every GPU kernel against the f64 CPU reference, through the batched API (`Robot` on
+//! `Backend::Gpu`), on fresh random inputs (the seed is printed), awkward batch sizes, outputs
+//! poisoned with NaN (on the device, and the caller's batches), the built-in robots and random
+//! chains. The kernels' flat rows, the link poses, SE(3)'s exp and log and the resident batches
+//! are checked beside them in the crate (`cargo test --lib gpu::`).
 //!
 //! Tolerances (metres and radians; the arms reach about 1 m):
 //! - f32: poses 5e-6, Jacobians 1e-5. A 7-joint product accumulates about 7 × 2 roundings of
@@ -9,13 +12,13 @@
 
 mod common;
 
-use common::gpu::{context, new_context};
+use std::sync::Arc;
+
+use common::gpu::{context, new_context, shared};
 use common::{Rng, max_abs_diff, random_chain};
-use nalgebra::Vector3;
-use screwbatch::gpu::{self, GpuChain, GpuContext, Precision};
-use screwbatch::kinematics::{Frame, fk_links, fk_space, jacobian};
-use screwbatch::layout::{pose_to_flat, split_pose_jacobian};
-use screwbatch::lie::{Pose, Twist};
+use screwbatch::batch::{Backend, Jacobians, Joints, Operation, Poses, Robot, Timer};
+use screwbatch::gpu::{GpuChain, GpuContext, Precision};
+use screwbatch::kinematics::{Frame, fk_space, jacobian};
 use screwbatch::{Chain, model};
 use std::f64::consts::PI;
 
@@ -43,36 +46,54 @@ fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
     edges.into_iter().chain(std::iter::repeat_with(|| rng.configuration(chain))).take(n).flatten().collect()
 }
 
+/// `chain` on the GPU of `context`, in `precision`.
+fn on_gpu(context: &Arc<GpuContext>, chain: &Chain, precision: Precision) -> Robot {
+    Robot::new(chain, &Backend::Gpu { context: context.clone(), precision }).unwrap()
+}
+
+/// Output batches of `n` items, every entry NaN: an entry the call leaves unwritten fails.
+fn poisoned(n: usize, dof: usize) -> (Poses, Jacobians) {
+    (Poses::new(vec![f64::NAN; 16 * n]).unwrap(), Jacobians::new(vec![f64::NAN; 6 * dof * n], dof).unwrap())
+}
+
+/// The reference's tip poses, laid out as `Poses` (row-major 4x4s).
+fn reference_poses(chain: &Chain, q: &[f64]) -> Vec<f64> {
+    let poses: Vec<_> = q.chunks_exact(chain.dof()).map(|qi| fk_space(chain, qi)).collect();
+    Poses::from_poses(&poses).into_vec()
+}
+
+/// The reference's Jacobians in `frame`, laid out as `Jacobians` (row-major 6 × dof).
+fn reference_jacobians(chain: &Chain, q: &[f64], frame: Frame) -> Vec<f64> {
+    q.chunks_exact(chain.dof())
+        .flat_map(|qi| jacobian(chain, qi, frame).transpose().as_slice().to_vec())
+        .collect()
+}
+
 fn check_fk(chain: &Chain, q: &[f64], precision: Precision, tol: f64) -> f64 {
-    let ctx = context().unwrap();
-    let gc = GpuChain::new(ctx, chain, precision).unwrap();
-    let got = gpu::fk(ctx, &gc, q).unwrap();
-    let want: Vec<f64> =
-        q.chunks_exact(chain.dof()).flat_map(|qi| pose_to_flat(&fk_space(chain, qi))).collect();
-    let err = max_abs_diff(&got, &want);
+    let robot = on_gpu(shared().unwrap(), chain, precision);
+    let n = q.len() / chain.dof();
+    let (mut got, _) = poisoned(n, chain.dof());
+    robot.fk_into(&Joints::borrowed(q, chain.dof()).unwrap(), &mut got).unwrap();
+    let err = max_abs_diff(got.as_slice(), &reference_poses(chain, q));
     assert!(
         err <= tol,
-        "{} fk ({}), {} configs: max |GPU − CPU| = {err:e} > {tol:e}",
+        "{} fk ({}), {n} configs: max |GPU − CPU| = {err:e} > {tol:e}",
         chain.name(),
         precision.name(),
-        q.len() / chain.dof()
     );
     err
 }
 
 fn check_jacobian(chain: &Chain, q: &[f64], precision: Precision, pose_tol: f64, jac_tol: f64) {
-    let ctx = context().unwrap();
-    let gc = GpuChain::new(ctx, chain, precision).unwrap();
+    let robot = on_gpu(shared().unwrap(), chain, precision);
     let dof = chain.dof();
+    let n = q.len() / dof;
+    let want_poses = reference_poses(chain, q);
     for frame in Frame::ALL {
-        let got = gpu::jacobian(ctx, &gc, q, frame).unwrap();
-        let (mut pose_err, mut jac_err) = (0.0f64, 0.0f64);
-        for (qi, out) in q.chunks_exact(dof).zip(got.chunks_exact(12 + 6 * dof)) {
-            let (_, j) = split_pose_jacobian(out, dof);
-            pose_err = pose_err.max(max_abs_diff(&out[..12], &pose_to_flat(&fk_space(chain, qi))));
-            jac_err = jac_err.max(max_abs_diff(j.as_slice(), jacobian(chain, qi, frame).as_slice()));
-        }
-        let n = q.len() / dof;
+        let (mut poses, mut jacobians) = poisoned(n, dof);
+        robot.jacobian_into(&Joints::borrowed(q, dof).unwrap(), frame, &mut poses, &mut jacobians).unwrap();
+        let pose_err = max_abs_diff(poses.as_slice(), &want_poses);
+        let jac_err = max_abs_diff(jacobians.as_slice(), &reference_jacobians(chain, q, frame));
         if n >= 100_000 {
             eprintln!(
                 "{} jacobian {frame:?} {}: max |GPU − CPU| = {jac_err:e} over {n}",
@@ -159,139 +180,49 @@ fn random_chains_of_1_to_40_joints() {
 }
 
 #[test]
-fn all_link_poses() {
-    if context().is_none() {
-        return;
-    }
-    let ctx = context().unwrap();
-    let mut rng = Rng::fresh("gpu_links");
-    for chain in [model::load("panda", None).unwrap(), random_chain(&mut rng, 11)] {
-        for (precision, tol, _) in precisions() {
-            let gc = GpuChain::new(ctx, &chain, precision).unwrap();
-            let q = batch(&mut rng, &chain, if chain.dof() == 7 { 100_003 } else { 129 });
-            let got = gpu::fk_links(ctx, &gc, &q).unwrap();
-            let want: Vec<f64> = q
-                .chunks_exact(chain.dof())
-                .flat_map(|qi| fk_links(&chain, qi).iter().flat_map(pose_to_flat).collect::<Vec<_>>())
-                .collect();
-            let err = max_abs_diff(&got, &want);
-            assert!(err <= tol, "{} links ({}): {err:e}", chain.name(), precision.name());
-        }
-    }
-}
-
-/// Twists of every kind: random, θ = 0, 1e-8, 1e-4, at and just below the series' switches
-/// (θ² = 1e-4 in f64, 1e-2 in f32), near and at π, pure translations.
-fn edge_twists(rng: &mut Rng, n: usize) -> Vec<Twist> {
-    let mut t = Vec::new();
-    for theta in [0.0, 1e-8, 1e-4, 0.0099, 1e-2, 0.0999, 0.1, 1.0, PI - 1e-3, PI - 1e-6, PI] {
-        t.push(Twist::new(rng.unit_vector() * theta, rng.vector(1.0)));
-    }
-    t.push(Twist::new(Vector3::zeros(), rng.vector(1.0)));
-    while t.len() < n {
-        t.push(Twist::new(rng.unit_vector() * rng.uniform(0.0, PI), rng.vector(1.0)));
-    }
-    t
-}
-
-#[test]
-fn se3_exp_and_log_against_reference() {
-    let Some(ctx) = context() else { return };
-    let mut rng = Rng::fresh("gpu_se3");
-    for n in [1, 63, 64, 65, 100_003] {
-        let twists = edge_twists(&mut rng, n.max(10));
-        let flat: Vec<f64> = twists.iter().flat_map(|t| t.to_vector().as_slice().to_vec()).collect();
-        let poses: Vec<Pose> = twists.iter().map(Pose::exp).collect();
-        let flat_poses: Vec<f64> = poses.iter().flat_map(pose_to_flat).collect();
-        for (precision, tol, _) in precisions() {
-            let got = gpu::se3_exp(ctx, precision, &flat).unwrap();
-            let err = max_abs_diff(&got, &flat_poses);
-            assert!(err <= tol, "se3_exp ({}): {err:e}", precision.name());
-            // log: compared as exp(log(H)) = H, since at θ = π the axis sign is free.
-            let logs = gpu::se3_log(ctx, precision, &flat_poses).unwrap();
-            for (i, (l, h)) in logs.chunks_exact(6).zip(&poses).enumerate() {
-                let back = Pose::exp(&screwbatch::layout::twist_from_flat(l));
-                let err = max_abs_diff(&pose_to_flat(&back), &pose_to_flat(h));
-                // log loses precision near π in f32 (the axis from a 1 − cos θ ≈ 2 division).
-                let tol = if precision == Precision::F32 { 2e-5 } else { 1e-11 };
-                assert!(
-                    err <= tol,
-                    "se3_log ({}) at item {i} θ = {}: {err:e}",
-                    precision.name(),
-                    twists[i].w.norm()
-                );
-                let reference = h.log();
-                if twists[i].w.norm() < PI - 1e-3 {
-                    let e = max_abs_diff(l, reference.to_vector().as_slice());
-                    // f64: measured at most 9e-16 on lavapipe (a few ulp of v); 1e-13 leaves room
-                    // for a driver's own sqrt and division, and is 40x below the θ⁴ term of θ/sin θ's
-                    // series at its switch (θ = 0.0099 is drawn above; that term's sign flipped
-                    // moves ω by 4e-12 there).
-                    let tol = if precision == Precision::F32 { 5e-5 } else { 1e-13 };
-                    assert!(e <= tol, "se3_log ({}) twist at item {i}: {e:e}", precision.name());
-                }
-            }
-        }
-    }
-}
-
-#[test]
 fn batches_larger_than_a_chunk_are_streamed() {
     let Some(mut ctx) = new_context() else { return };
     ctx.set_max_chunk_items(Some(1000));
+    let ctx = Arc::new(ctx);
     let mut rng = Rng::fresh("gpu_chunks");
     let chain = model::load("iiwa14", None).unwrap();
     let q = batch(&mut rng, &chain, 4_321);
-    let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
-    let got = gpu::fk(&ctx, &gc, &q).unwrap();
-    let want: Vec<f64> = q.chunks_exact(7).flat_map(|qi| pose_to_flat(&fk_space(&chain, qi))).collect();
-    assert!(max_abs_diff(&got, &want) <= POSE_TOL_F32);
-    let got = gpu::jacobian(&ctx, &gc, &q, Frame::Body).unwrap();
-    assert_eq!(got.len(), 4_321 * (12 + 42));
+    let robot = on_gpu(&ctx, &chain, Precision::F32);
+    let joints = Joints::borrowed(&q, 7).unwrap();
+    let (mut got, _) = poisoned(4_321, 7);
+    robot.fk_into(&joints, &mut got).unwrap();
+    assert!(max_abs_diff(got.as_slice(), &reference_poses(&chain, &q)) <= POSE_TOL_F32);
+    let (mut poses, mut jacobians) = poisoned(4_321, 7);
+    robot.jacobian_into(&joints, Frame::Body, &mut poses, &mut jacobians).unwrap();
+    assert_eq!((poses.shape(), jacobians.shape()), ([4_321, 4, 4], [4_321, 6, 7]));
     // Every chunk's items in place: a chunk written at the wrong offset, or not at all (NaN
-    // from the poison), fails here.
-    let want: Vec<f64> = q
-        .chunks_exact(7)
-        .flat_map(|qi| {
-            let mut item = pose_to_flat(&fk_space(&chain, qi)).to_vec();
-            item.extend_from_slice(screwbatch::kinematics::jacobian(&chain, qi, Frame::Body).as_slice());
-            item
-        })
-        .collect();
-    assert!(max_abs_diff(&got, &want) <= JAC_TOL_F32, "{:e}", max_abs_diff(&got, &want));
+    // from the poison, on the device or in the batches), fails here.
+    let err = max_abs_diff(poses.as_slice(), &reference_poses(&chain, &q))
+        .max(max_abs_diff(jacobians.as_slice(), &reference_jacobians(&chain, &q, Frame::Body)));
+    assert!(err <= JAC_TOL_F32, "{err:e}");
 }
 
-/// A resident batch (the kernel-only timings of `screwbatch bench`) does the whole batch's
-/// work, as a timed one must: what its run leaves on the device is, row for row (the device's
-/// padding stripped), what a plain run of the same batch reads back, to the bit. 2,500 Panda
-/// configurations, not a whole number of workgroups, in chunks of 999, so that one pass runs
-/// three dispatches; FK and the Jacobian, in each precision the adapter has.
+/// `Robot::resident`, which the bench's kernel-only figures time, runs on the GPU's resident
+/// batches and says how it was timed: by the adapter's timestamps where it has them, else by
+/// the submission and wait. (That a resident run does the whole batch's work, row for row, is
+/// held in the crate: `gpu::resident::tests`.)
 #[test]
-fn a_resident_run_computes_what_a_plain_run_reads_back() {
-    let Some(mut ctx) = new_context() else { return };
-    ctx.set_max_chunk_items(Some(999));
-    let mut rng = Rng::fresh("resident");
+fn a_resident_operation_runs_on_the_gpu_and_says_how_it_was_timed() {
+    let Some(ctx) = shared() else { return };
     let chain = model::load("panda", None).unwrap();
-    let q = batch(&mut rng, &chain, 2_500);
-    for (precision, _, _) in precisions() {
-        let gc = GpuChain::new(&ctx, &chain, precision).unwrap();
-        let cases = [
-            ("fk", gpu::resident_fk(&ctx, &gc, &q).unwrap(), gpu::fk(&ctx, &gc, &q).unwrap(), 12usize),
-            (
-                "jacobian",
-                gpu::resident_jacobian(&ctx, &gc, &q, Frame::Space).unwrap(),
-                gpu::jacobian(&ctx, &gc, &q, Frame::Space).unwrap(),
-                12 + 42,
-            ),
-        ];
-        for (name, resident, plain, row) in cases {
-            assert_eq!((resident.len(), resident.stride()), (2_500, row.next_multiple_of(4)), "{name}");
-            resident.run(&ctx).unwrap();
-            let out = resident.outputs(&ctx).unwrap();
-            assert_eq!(out.len(), 2_500 * resident.stride(), "{name}");
-            let rows: Vec<f64> =
-                out.chunks_exact(resident.stride()).flat_map(|r| r[..row].to_vec()).collect();
-            assert!(rows == plain, "{name} ({}): the resident rows differ", precision.name());
+    let q = Joints::new(batch(&mut Rng::fresh("gpu_resident_api"), &chain, 2_500), 7).unwrap();
+    let robot = on_gpu(ctx, &chain, Precision::F32);
+    for operation in [Operation::Fk { q: &q }, Operation::Jacobian { q: &q, frame: Frame::WorldAligned }] {
+        let mut resident = robot.resident(operation).unwrap().expect("a GPU kernel alone");
+        for _ in 0..2 {
+            let time = resident.run().unwrap();
+            let stamped = ctx.adapter().timestamp_query;
+            assert!(
+                matches!((time.timer, stamped), (Timer::TimestampQuery, true) | (Timer::SubmitWait, _)),
+                "{:?} on an adapter with timestamps {stamped}",
+                time.timer
+            );
+            assert!(time.submit_wait.is_some());
         }
     }
 }
@@ -301,42 +232,49 @@ fn a_resident_run_computes_what_a_plain_run_reads_back() {
 /// part-filled workgroup (`modes_give_the_plain_bits`).
 #[test]
 fn texels_and_u64_pairs_give_the_vec4s_bits() {
-    let Some(mut ctx) = new_context() else { return };
+    let Some(ctx) = new_context() else { return };
+    let mut ctx = Arc::new(ctx);
     let mut rng = Rng::fresh("gpu_u64_pairs");
     let chain = model::load("panda", None).unwrap();
     let n = 1_000 + rng.below(64);
     let q = batch(&mut rng, &chain, n);
-    common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx: &GpuContext| {
-        let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
-        let mut out = vec![gpu::fk(ctx, &gc, &q).unwrap()];
+    common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx| {
+        let robot = on_gpu(ctx, &chain, Precision::F32);
+        let joints = Joints::borrowed(&q, 7).unwrap();
+        let (mut poses, _) = poisoned(n, 7);
+        robot.fk_into(&joints, &mut poses).unwrap();
+        let mut out = vec![poses.into_vec()];
         for frame in Frame::ALL {
-            out.push(gpu::jacobian(ctx, &gc, &q, frame).unwrap());
+            let (mut poses, mut jacobians) = poisoned(n, 7);
+            robot.jacobian_into(&joints, frame, &mut poses, &mut jacobians).unwrap();
+            out.extend([poses.into_vec(), jacobians.into_vec()]);
         }
         out
     });
 }
 
+/// The batched API on the GPU takes an empty batch, and refuses a NaN joint by row and joint
+/// name and a batch that is not whole rows. (The kernels' own checks, which these calls reach
+/// only after the API's, and those of the chainless SE(3) kernels, are held in the crate:
+/// `gpu::kernels::tests`.)
 #[test]
 fn empty_and_bad_batches() {
-    let Some(ctx) = context() else { return };
+    let Some(ctx) = shared() else { return };
     let chain = model::load("panda", None).unwrap();
-    let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
-    assert!(gpu::fk::<f64>(ctx, &gc, &[]).unwrap().is_empty());
-    assert!(gpu::se3_exp(ctx, Precision::F32, &[]).unwrap().is_empty());
+    let robot = on_gpu(ctx, &chain, Precision::F32);
+    let empty = Joints::new(Vec::<f64>::new(), 7).unwrap();
+    assert!(robot.fk(&empty).unwrap().is_empty());
+    let (poses, jacobians) = robot.jacobian(&empty, Frame::Space).unwrap();
+    assert!(poses.is_empty() && jacobians.is_empty());
     let mut q = vec![0.1; 7 * 5];
     q[3 * 7 + 2] = f64::NAN;
-    let err = gpu::fk(ctx, &gc, &q).unwrap_err().to_string();
+    let joints = Joints::borrowed(&q, 7).unwrap();
+    let err = robot.fk(&joints).unwrap_err().to_string();
     assert!(err.contains("row 3") && err.contains("panda_joint3"), "{err}");
-    let err = gpu::fk(ctx, &gc, &q[..10]).unwrap_err().to_string();
-    assert!(err.contains("7-joint"), "{err}");
-    let err =
-        gpu::se3_exp(ctx, Precision::F32, &[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0]).unwrap_err().to_string();
-    assert!(err.contains("row 0"), "{err}");
-    // Seven numbers are not a whole number of twists, nor eleven of poses.
-    let err = gpu::se3_exp(ctx, Precision::F32, &[0.0; 7]).unwrap_err().to_string();
-    assert!(err.contains("twists") && err.contains("rows of 6"), "{err}");
-    let err = gpu::se3_log(ctx, Precision::F32, &[0.0; 11]).unwrap_err().to_string();
-    assert!(err.contains("poses") && err.contains("rows of 12"), "{err}");
+    let err = robot.jacobian(&joints, Frame::Body).unwrap_err().to_string();
+    assert!(err.contains("row 3") && err.contains("panda_joint3"), "{err}");
+    let err = Joints::borrowed(&q[..10], 7).unwrap_err().to_string();
+    assert!(err.contains("10 values") && err.contains("rows of 7"), "{err}");
 }
 
 /// The kernels map a coupled chain's joints to its coordinates in a table of 64 entries: a
@@ -362,15 +300,24 @@ fn a_coupled_chain_longer_than_the_kernels_map_is_refused() {
     };
     let err = GpuChain::new(ctx, &coupled(65), Precision::F32).err().expect("65 joints refused").to_string();
     assert!(err.contains("'long'") && err.contains("65 joints") && err.contains("64 at most"), "{err}");
+    let err = Robot::new(
+        &coupled(65),
+        &Backend::Gpu { context: shared().unwrap().clone(), precision: Precision::F32 },
+    )
+    .err()
+    .expect("65 joints refused by the batched API")
+    .to_string();
+    assert!(err.contains("'long'") && err.contains("65 joints") && err.contains("64 at most"), "{err}");
     let chain = coupled(64);
-    let gc = GpuChain::new(ctx, &chain, Precision::F32).unwrap();
+    let robot = on_gpu(shared().unwrap(), &chain, Precision::F32);
     let q = [0.7, -1.3, 2.9];
-    let poses = gpu::fk(ctx, &gc, &q).unwrap();
+    let (mut poses, _) = poisoned(3, 1);
+    robot.fk_into(&Joints::borrowed(&q, 1).unwrap(), &mut poses).unwrap();
     for (i, &qi) in q.iter().enumerate() {
-        let want = pose_to_flat(&fk_space(&chain, &[qi]));
+        let want = reference_poses(&chain, &[qi]);
         // f32 over 64 factors, each rounding by ~6e-8 of the 0.64 m reach: 4e-6 at worst if
         // every rounding adds (1e-6 measured).
-        let err = max_abs_diff(&poses[12 * i..12 * i + 12], &want);
+        let err = max_abs_diff(&poses.as_slice()[16 * i..16 * i + 16], &want);
         assert!(err < 1e-5, "item {i}: {err:e}");
     }
 }
@@ -390,7 +337,7 @@ fn our_sincos_is_accurate_whatever_the_driver() {
     x.extend((0..4_000).map(|_| rng.uniform(-1000.0, 1000.0)));
     x.extend((-404..=404).filter(|k: &i32| k.abs() >= 400).map(|k| f64::from(k) * PI / 2.0 + 0.3));
     for (precision, tol, _) in precisions() {
-        let out = gpu::kernels::sincos(ctx, precision, &x).unwrap();
+        let out = screwbatch::gpu::kernels::sincos(ctx, precision, &x).unwrap();
         let (mut ours, mut driver) = (0.0f64, 0.0f64);
         for (xi, o) in x.iter().zip(out.chunks_exact(4)) {
             // The reference takes the angle as the kernel saw it (rounded to f32 in f32).

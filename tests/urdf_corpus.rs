@@ -20,8 +20,10 @@ use std::collections::HashMap;
 use common::urdf_product;
 use nalgebra::{DMatrix, DVector, Matrix4, Vector3};
 use screwbatch::Chain;
+use screwbatch::batch::{Backend, Joints, Poses, Robot};
 use screwbatch::dynamics::{self, Algorithm, Batch, Model};
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
+use screwbatch::layout::Precision;
 use screwbatch::lie::{Pose, Twist};
 use screwbatch::model::urdf;
 
@@ -495,41 +497,55 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
         ("romeo_laas_small", "l_gripper"),
         ("panda", "panda_leftfinger"),
     ]);
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::shared();
     for chain in &cases {
         let n = 37; // not a multiple of a workgroup or of the lanes
         let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
         let qd: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
         let qdd: Vec<f64> = (0..n).flat_map(|_| rng.configuration(chain)).collect();
+        let joints = Joints::borrowed(&q, chain.dof()).unwrap();
+        let fast = Robot::new(chain, &Backend::Fast).unwrap();
+        let gpus: Vec<(Precision, Robot)> = match ctx {
+            Some(ctx) => [Precision::F32, Precision::F64]
+                .into_iter()
+                .filter(|&p| p == Precision::F32 || common::gpu::has_f64(ctx))
+                .map(|p| {
+                    (p, Robot::new(chain, &Backend::Gpu { context: ctx.clone(), precision: p }).unwrap())
+                })
+                .collect(),
+            None => Vec::new(),
+        };
         for frame in Frame::ALL {
+            // Per configuration the pose (a row-major 4x4), then the Jacobian (row-major 6 × dof),
+            // as the batched API lays them out; compared relative to the largest entry.
             let reference: Vec<f64> = q
                 .chunks_exact(chain.dof())
                 .flat_map(|qi| {
-                    let pose = screwbatch::layout::pose_to_flat(&fk_space(chain, qi));
-                    let j = jacobian(chain, qi, frame);
+                    let pose = Poses::from_poses(&[fk_space(chain, qi)]).into_vec();
+                    let j = jacobian(chain, qi, frame).transpose();
                     pose.into_iter().chain(j.as_slice().to_vec())
                 })
                 .collect();
-            let fast = screwbatch::fast::jacobian(&screwbatch::fast::FastChain::new(chain), &q, frame);
-            let err = relative(&fast, &reference);
+            let items = |robot: &Robot| {
+                let (poses, jacobians) = robot.jacobian(&joints, frame).unwrap();
+                let (p, j) = (poses.as_slice(), jacobians.as_slice());
+                let k = 6 * chain.dof();
+                (0..n)
+                    .flat_map(|i| p[16 * i..16 * i + 16].iter().chain(&j[k * i..k * i + k]).copied())
+                    .collect::<Vec<_>>()
+            };
+            let err = relative(&items(&fast), &reference);
             assert!(err < 1e-5, "{}: fast {} Jacobian {err:e}", chain.name(), frame.name());
-            if let Some(ctx) = ctx {
-                for precision in [screwbatch::gpu::Precision::F32, screwbatch::gpu::Precision::F64] {
-                    if precision == screwbatch::gpu::Precision::F64 && !common::gpu::has_f64(ctx) {
-                        continue;
-                    }
-                    let gc = screwbatch::gpu::GpuChain::new(ctx, chain, precision).unwrap();
-                    let out = screwbatch::gpu::jacobian(ctx, &gc, &q, frame).unwrap();
-                    let tol = if precision == screwbatch::gpu::Precision::F32 { 1e-5 } else { 1e-12 };
-                    let err = relative(&out, &reference);
-                    assert!(
-                        err < tol,
-                        "{}: GPU {} {} Jacobian {err:e}",
-                        chain.name(),
-                        precision.name(),
-                        frame.name()
-                    );
-                }
+            for (precision, gpu) in &gpus {
+                let tol = if *precision == Precision::F32 { 1e-5 } else { 1e-12 };
+                let err = relative(&items(gpu), &reference);
+                assert!(
+                    err < tol,
+                    "{}: GPU {} {} Jacobian {err:e}",
+                    chain.name(),
+                    precision.name(),
+                    frame.name()
+                );
             }
         }
         for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {

@@ -3,7 +3,7 @@
 //! ([`missing`]), unless SCREWBATCH_TEST_SKIP_GPU=1 says to skip the GPU tests; with CI=true it
 //! fails regardless.
 
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use screwbatch::gpu::{GpuContext, GpuOptions};
 
@@ -45,13 +45,18 @@ pub fn missing(what: &str, get: &str) {
 
 /// The context shared by a test binary.
 pub fn context() -> Option<&'static GpuContext> {
-    static CTX: OnceLock<Option<GpuContext>> = OnceLock::new();
+    shared().map(|c| &**c)
+}
+
+/// The shared context as a handle, for a `Backend::Gpu`.
+pub fn shared() -> Option<&'static Arc<GpuContext>> {
+    static CTX: OnceLock<Option<Arc<GpuContext>>> = OnceLock::new();
     CTX.get_or_init(|| {
         let ctx = new_context();
         if let Some(c) = &ctx {
             eprintln!("GPU tests on: {}", c.adapter().line());
         }
-        ctx
+        ctx.map(Arc::new)
     })
     .as_ref()
 }
@@ -88,16 +93,23 @@ pub fn rounds_as_written(ctx: &GpuContext) -> bool {
 /// modes, then without texels, then without pairs, each against the last, every entry written.
 /// Where the adapter has neither mode, the three calls agree trivially, so this says so and runs
 /// nothing.
+///
+/// The context is a handle, so that `run` can put a `Backend::Gpu` on it; between the runs this
+/// must be its only one.
 #[allow(dead_code)]
-pub fn modes_give_the_plain_bits<R: AsRef<[f64]>>(ctx: &mut GpuContext, run: impl Fn(&GpuContext) -> Vec<R>) {
+pub fn modes_give_the_plain_bits<R: AsRef<[f64]>>(
+    ctx: &mut Arc<GpuContext>,
+    run: impl Fn(&Arc<GpuContext>) -> Vec<R>,
+) {
     if !ctx.adapter().u64_pairs && !ctx.adapter().texel_loads {
         eprintln!("{}: neither texels nor u64 pairs to compare", ctx.adapter().name);
         return;
     }
+    let only = "the modes change on the context's only handle";
     let own = run(ctx);
-    ctx.set_texel_loads(false);
+    Arc::get_mut(ctx).expect(only).set_texel_loads(false);
     let paired = run(ctx);
-    ctx.set_u64_pairs(false);
+    Arc::get_mut(ctx).expect(only).set_u64_pairs(false);
     let plain = run(ctx);
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for (a, b) in own.iter().chain(&paired).zip(plain.iter().chain(&plain)) {
