@@ -1,12 +1,15 @@
 //! Criterion benches of forward kinematics, Jacobians and the fused workspace study on `panda`:
-//! the f64 CPU reference per call, the fast CPU path and the GPU per batch, end to end (upload
-//! and read-back included) and kernel-only (resident batch). For regression tracking;
-//! `screwbatch bench` gives the side-by-side table.
+//! the f64 CPU reference per call, the fast CPU path and the GPU per batch through the batched
+//! API (`Robot`), end to end (upload and read-back included) and kernel-only
+//! (`Robot::resident`). For regression tracking; `screwbatch bench` gives the side-by-side table.
 
 mod common;
 
+use std::sync::Arc;
+
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use screwbatch::gpu::{self, GpuChain, Precision};
+use screwbatch::batch::{Backend, Jacobians, Joints, Operation, Poses, Robot};
+use screwbatch::gpu::Precision;
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
 use screwbatch::model::configurations::Counter;
 
@@ -33,21 +36,22 @@ fn cpu_reference(c: &mut Criterion) {
     group.finish();
 }
 
+/// The fast path writing the caller's batches, reused from call to call (`Robot::fk_into`,
+/// `Robot::jacobian_into`): f64 in and out, f32 inside, a row-major 4x4 per pose and a
+/// row-major 6 × 7 per Jacobian.
 fn cpu_fast_batches(c: &mut Criterion) {
     let chain = screwbatch::model::load("panda", None).unwrap();
-    let fc = screwbatch::fast::FastChain::new(&chain);
+    let robot = Robot::new(&chain, &Backend::Fast).unwrap();
     let mut group = c.benchmark_group("cpu fast panda f32 (reused output)");
     group.sample_size(10);
     for n in [1_000usize, 10_000, 100_000, 1_000_000] {
-        let q = Counter::new(3).configurations(&chain, n).unwrap();
+        let q = Joints::new(Counter::new(3).configurations(&chain, n).unwrap(), 7).unwrap();
         group.throughput(Throughput::Elements(n as u64));
-        let mut out = vec![0.0; n * 12];
-        group.bench_function(BenchmarkId::new("fk", n), |b| {
-            b.iter(|| screwbatch::fast::fk_into(&fc, &q, &mut out))
-        });
-        let mut out = vec![0.0; n * (12 + 42)];
+        let mut out = Poses::zeros(n);
+        group.bench_function(BenchmarkId::new("fk", n), |b| b.iter(|| robot.fk_into(&q, &mut out).unwrap()));
+        let (mut poses, mut jacobians) = (Poses::zeros(n), Jacobians::zeros(n, 7).unwrap());
         group.bench_function(BenchmarkId::new("jacobian world-aligned", n), |b| {
-            b.iter(|| screwbatch::fast::jacobian_into(&fc, &q, Frame::WorldAligned, &mut out))
+            b.iter(|| robot.jacobian_into(&q, Frame::WorldAligned, &mut poses, &mut jacobians).unwrap())
         });
     }
     group.finish();
@@ -55,25 +59,29 @@ fn cpu_fast_batches(c: &mut Criterion) {
 
 fn gpu_batches(c: &mut Criterion) {
     let Some(ctx) = common::gpu_context() else { return };
+    let ctx = Arc::new(ctx);
     let chain = screwbatch::model::load("panda", None).unwrap();
-    let gc = GpuChain::new(&ctx, &chain, Precision::F32).unwrap();
+    let robot =
+        Robot::new(&chain, &Backend::Gpu { context: ctx.clone(), precision: Precision::F32 }).unwrap();
     let mut group = c.benchmark_group(format!("gpu panda f32 ({})", ctx.adapter().name));
     group.sample_size(10);
     for n in [1_000usize, 10_000, 100_000, 1_000_000] {
-        let q = Counter::new(2).configurations(&chain, n).unwrap();
+        let q = Joints::new(Counter::new(2).configurations(&chain, n).unwrap(), 7).unwrap();
         group.throughput(Throughput::Elements(n as u64));
         group.bench_with_input(BenchmarkId::new("fk end-to-end", n), &q, |b, q| {
-            b.iter(|| gpu::fk(&ctx, &gc, q).unwrap())
+            b.iter(|| robot.fk(q).unwrap())
         });
         group.bench_with_input(BenchmarkId::new("jacobian end-to-end", n), &q, |b, q| {
-            b.iter(|| gpu::jacobian(&ctx, &gc, q, Frame::WorldAligned).unwrap())
+            b.iter(|| robot.jacobian(q, Frame::WorldAligned).unwrap())
         });
-        let fk = gpu::resident_fk(&ctx, &gc, &q).unwrap();
-        group.bench_function(BenchmarkId::new("fk kernel-only", n), |b| b.iter(|| fk.run(&ctx).unwrap()));
-        let jac = gpu::resident_jacobian(&ctx, &gc, &q, Frame::WorldAligned).unwrap();
-        group.bench_function(BenchmarkId::new("jacobian kernel-only", n), |b| {
-            b.iter(|| jac.run(&ctx).unwrap())
-        });
+        // The kernel alone: the batch resident on the device, each run one submission.
+        let mut fk = robot.resident(Operation::Fk { q: &q }).unwrap().expect("a GPU kernel alone");
+        group.bench_function(BenchmarkId::new("fk kernel-only", n), |b| b.iter(|| fk.run().unwrap()));
+        let mut jac = robot
+            .resident(Operation::Jacobian { q: &q, frame: Frame::WorldAligned })
+            .unwrap()
+            .expect("a GPU kernel alone");
+        group.bench_function(BenchmarkId::new("jacobian kernel-only", n), |b| b.iter(|| jac.run().unwrap()));
     }
     group.finish();
 }
