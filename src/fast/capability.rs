@@ -33,20 +33,6 @@ pub struct Cells {
 }
 
 impl Cells {
-    /// ```
-    /// use screwbatch::fast::capability::Cells;
-    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
-    /// use screwbatch::kinematics::reach::Grid;
-    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
-    /// let o = Orientations::new(48, 8)?;
-    /// let cells = Cells::new(&grid, &o, None);
-    /// // The identity at (0.7, 0.2, 0.2): voxel 1, and the f64 definition's cell.
-    /// let pose = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.7, 0.2, 0.2];
-    /// let reference = CapabilityMap::key(&grid, &o, &screwbatch::layout::pose_from_flat(&pose.map(f64::from)), (0.0, 0.0));
-    /// assert_eq!(cells.key(&pose, &[]), reference);
-    /// assert_eq!(reference.voxel, 1);
-    /// # Ok::<(), screwbatch::Error>(())
-    /// ```
     pub fn new(grid: &Grid, orientations: &Orientations, sweep: Option<RollSweep>) -> Self {
         Self {
             origin: grid.origin.map(|x| x as f32),

@@ -8,12 +8,14 @@
 //! [`crate::kinematics::ZFactors`]: each joint a turn about (or a slide along) its own z axis
 //! between constant poses, and each space Jacobian column the z axis and origin of the running
 //! product. Its sine and cosine are those of `shaders/common/trig.wgsl`. It is checked against the f64
-//! reference with the GPU's f32 tolerances. Outputs use the GPU's flat layouts
-//! ([`crate::layout`]): a pose is 12 scalars (`R` row-major, `p`), a Jacobian follows its
-//! pose column by column.
+//! reference with the GPU's f32 tolerances. Callers reach its kinematics through
+//! [`crate::batch::Robot`] on [`crate::batch::Backend::Fast`], in the typed batches' layouts
+//! (a row-major 4x4 per pose, a row-major `6 × dof` per Jacobian). Inside the crate the kernels
+//! also write the GPU's flat rows, which the studies and the kernel-only timings read: a pose as
+//! 12 scalars (`R` row-major, `p`), a Jacobian after its pose, column by column.
 
 pub mod bodies;
-pub mod capability;
+pub(crate) mod capability;
 pub mod dynamics;
 pub mod ik;
 mod lanes;
@@ -78,14 +80,14 @@ pub fn describe() -> String {
 }
 
 /// Tip poses, 12 scalars per configuration; `q` holds `dof` values per configuration.
-pub fn fk<T: Real>(chain: &FastChain, q: &[T]) -> Vec<T> {
+pub(crate) fn fk<T: Real>(chain: &FastChain, q: &[T]) -> Vec<T> {
     let mut out = T::zeros(q.len() / chain.dof.max(1) * 12);
     fk_into(chain, q, &mut out);
     out
 }
 
 /// [`fk`] into a caller's buffer of `12 n` scalars, so that a loop can reuse it.
-pub fn fk_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
+pub(crate) fn fk_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
     run(chain, q, out, 12, |b, q, count, out| {
         with_best_simd(
             #[inline(always)]
@@ -95,14 +97,16 @@ pub fn fk_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
 }
 
 /// Tip poses and Jacobians in `frame`: `12 + 6 dof` scalars per configuration.
-pub fn jacobian<T: Real>(chain: &FastChain, q: &[T], frame: Frame) -> Vec<T> {
+#[cfg(test)]
+pub(crate) fn jacobian<T: Real>(chain: &FastChain, q: &[T], frame: Frame) -> Vec<T> {
     let mut out = T::zeros(q.len() / chain.dof.max(1) * (12 + 6 * chain.dof));
     jacobian_into(chain, q, frame, &mut out);
     out
 }
 
-/// [`jacobian`] into a caller's buffer of `(12 + 6 dof) n` scalars.
-pub fn jacobian_into<T: Real>(chain: &FastChain, q: &[T], frame: Frame, out: &mut [T]) {
+/// The flat pose-and-Jacobian rows (`12 + 6 dof` scalars per configuration) into a caller's
+/// buffer of `(12 + 6 dof) n` scalars.
+pub(crate) fn jacobian_into<T: Real>(chain: &FastChain, q: &[T], frame: Frame, out: &mut [T]) {
     let stride = 12 + 6 * chain.dof;
     run(chain, q, out, stride, |b, q, count, out| {
         with_best_simd(
@@ -114,7 +118,7 @@ pub fn jacobian_into<T: Real>(chain: &FastChain, q: &[T], frame: Frame, out: &mu
 
 /// [`fk_into`] in the layout of [`crate::batch::Poses`]: a row-major 4x4 matrix (16 scalars)
 /// per configuration.
-pub fn fk_matrices_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
+pub(crate) fn fk_matrices_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
     run(chain, q, out, 16, |b, q, count, out| {
         with_best_simd(
             #[inline(always)]
@@ -126,7 +130,7 @@ pub fn fk_matrices_into<T: Real>(chain: &FastChain, q: &[T], out: &mut [T]) {
 /// [`jacobian_into`] in the layouts of [`crate::batch::Poses`] and [`crate::batch::Jacobians`]:
 /// per configuration a row-major 4x4 matrix into `poses` and a row-major `6 × dof` Jacobian
 /// (rows `(ω, v)`) into `jacobians`.
-pub fn jacobian_matrices_into<T: Real>(
+pub(crate) fn jacobian_matrices_into<T: Real>(
     chain: &FastChain,
     q: &[T],
     frame: Frame,

@@ -202,7 +202,7 @@ pub fn run_cpu(
 
 /// The map on the fast CPU path: the device's f32 configurations, f32 forward kinematics in SIMD
 /// across configurations, then each tip's key by the f32 twin of the kernel's
-/// ([`crate::fast::capability::Cells`]), so that it is the GPU's map to the bit where the driver
+/// (`src/fast/capability.rs`), so that it is the GPU's map to the bit where the driver
 /// rounds as written.
 pub fn run_fast(
     chain: &Chain,
