@@ -1,4 +1,6 @@
-//! One small typed wrapper per kernel. Layouts of the flat results:
+//! The chain's constants on the device, and one small wrapper per kinematics kernel. The kernels
+//! write flat rows, which [`crate::batch::Robot`] turns into its typed batches as they are read
+//! back:
 //! - a pose is 12 scalars: `R` row-major, then `p`;
 //! - a twist is 6: `(ω, v)`;
 //! - a Jacobian is `6 × dof`, column by column (each column a twist).
@@ -203,12 +205,14 @@ impl GpuChain {
 
 /// Tip poses by the space product of exponentials (2.3), 12 scalars per configuration.
 /// `q` holds `dof` joint values per configuration, in f64 or f32 (the results in the same).
-pub fn fk<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T]) -> Result<Vec<T>> {
+#[cfg(test)]
+pub(crate) fn fk<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T]) -> Result<Vec<T>> {
     chain.check(q)?;
     ctx.run(&fk_launch(chain, q))
 }
 
-/// [`fk`], each chunk's poses handed to `sink` as the device wrote them.
+/// Tip poses (12 scalars per configuration), each chunk's handed to `sink` as the device wrote
+/// them.
 pub(crate) fn fk_with<T: Real>(
     ctx: &GpuContext,
     chain: &GpuChain,
@@ -225,20 +229,23 @@ fn fk_launch<'a, T: Real>(chain: &'a GpuChain, q: &'a [T]) -> Launch<'a, T> {
 
 /// Every joint frame (one per joint on the chain) and then the tip: `12 (joints + 1)` scalars
 /// per configuration.
-pub fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
+#[cfg(test)]
+pub(crate) fn fk_links(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<Vec<f64>> {
     chain.check(q)?;
     let joints = chain.chain.chain_joints().len();
     ctx.run(&chain.launch("fk_links", ShaderFile::Fk, q, 12 * (joints + 1)))
 }
 
 /// Tip poses and Jacobians in `frame`, in one pass: per configuration a pose (12) then the
-/// Jacobian's columns (`6 dof`). Split it with [`crate::layout::split_pose_jacobian`].
-pub fn jacobian<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T], frame: Frame) -> Result<Vec<T>> {
+/// Jacobian's columns (`6 dof`).
+#[cfg(test)]
+pub(crate) fn jacobian<T: Real>(ctx: &GpuContext, chain: &GpuChain, q: &[T], frame: Frame) -> Result<Vec<T>> {
     chain.check(q)?;
     ctx.run(&jacobian_launch(chain, q, frame))
 }
 
-/// [`jacobian`], each chunk's rows handed to `sink` as the device wrote them.
+/// Tip poses and Jacobians in `frame` (a pose, 12, then the Jacobian's columns, `6 dof`, per
+/// configuration), each chunk's rows handed to `sink` as the device wrote them.
 pub(crate) fn jacobian_with<T: Real>(
     ctx: &GpuContext,
     chain: &GpuChain,
@@ -264,13 +271,15 @@ pub(crate) fn jacobian_entry(frame: Frame) -> &'static str {
 }
 
 /// The SE(3) exponential of each twist (6 scalars in, 12 out).
-pub fn se3_exp(ctx: &GpuContext, precision: Precision, twists: &[f64]) -> Result<Vec<f64>> {
+#[cfg(test)]
+pub(crate) fn se3_exp(ctx: &GpuContext, precision: Precision, twists: &[f64]) -> Result<Vec<f64>> {
     check_finite(twists, 6, "twists")?;
     ctx.run(&chainless("exp_kernel", precision, twists, 6, 12))
 }
 
 /// The SE(3) logarithm of each pose (12 scalars in, 6 out), `|ω| ∈ [0, π]`.
-pub fn se3_log(ctx: &GpuContext, precision: Precision, poses: &[f64]) -> Result<Vec<f64>> {
+#[cfg(test)]
+pub(crate) fn se3_log(ctx: &GpuContext, precision: Precision, poses: &[f64]) -> Result<Vec<f64>> {
     check_finite(poses, 12, "poses")?;
     ctx.run(&chainless("log_kernel", precision, poses, 12, 6))
 }

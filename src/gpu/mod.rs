@@ -19,9 +19,10 @@ pub(crate) mod workspace;
 pub(crate) use buffers::DeviceValues;
 pub use context::{AdapterReport, GpuContext, GpuOptions};
 pub use dynamics::GpuDynamics;
-pub use kernels::{GpuChain, fk, fk_links, jacobian, se3_exp, se3_log};
+pub use kernels::GpuChain;
 pub(crate) use kernels::{fk_with, jacobian_with};
-pub use resident::{ResidentKernel, resident_fk, resident_jacobian};
+pub use resident::ResidentKernel;
+pub(crate) use resident::{resident_fk, resident_jacobian};
 
 /// The scalar type a kernel computes in (it lives in [`crate::layout`], below every backend).
 pub use crate::layout::Precision;

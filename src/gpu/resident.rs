@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use wgpu::util::DeviceExt;
 
-use super::buffers::{InputTexels, Launch, WORKGROUP, read_u32};
+use super::buffers::{InputTexels, Launch, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use crate::error::{Error, Result};
@@ -16,9 +16,13 @@ pub struct ResidentKernel {
     pipeline: std::sync::Arc<wgpu::ComputePipeline>,
     chunks: Vec<(wgpu::BindGroup, usize)>,
     _buffers: Vec<wgpu::Buffer>,
-    /// Each chunk's output, and its bytes.
+    /// Each chunk's output, and its bytes; with the precision and the stride, what the crate's
+    /// tests read back.
+    #[cfg_attr(not(test), allow(dead_code))]
     outputs: Vec<(wgpu::Buffer, u64)>,
+    #[cfg_attr(not(test), allow(dead_code))]
     precision: super::Precision,
+    #[cfg_attr(not(test), allow(dead_code))]
     stride: usize,
     _texels: Vec<InputTexels>,
     timestamps: Option<PassTimer>,
@@ -86,17 +90,19 @@ impl ResidentKernel {
 
     /// Scalars per item in [`Self::outputs`]: the kernel's row, padded as the device keeps it
     /// (FK 12; the Jacobian `12 + 6 dof` to a multiple of 4).
-    pub fn stride(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn stride(&self) -> usize {
         self.stride
     }
 
     /// What the last [`Self::run`] left on the device, read back: every item's row as the kernel
     /// wrote it ([`Self::stride`] scalars each, in its precision, widened to f64). For tests
-    /// and checks that a resident run does the whole batch's work, as a timed one must.
-    pub fn outputs(&self, ctx: &GpuContext) -> Result<Vec<f64>> {
+    /// that a resident run does the whole batch's work, as a timed one must.
+    #[cfg(test)]
+    pub(crate) fn outputs(&self, ctx: &GpuContext) -> Result<Vec<f64>> {
         let mut out = Vec::with_capacity(self.items * self.stride);
         for (buffer, bytes) in &self.outputs {
-            read_u32(ctx, buffer, *bytes, |words| match self.precision {
+            super::buffers::read_u32(ctx, buffer, *bytes, |words| match self.precision {
                 super::Precision::F32 => out.extend(words.iter().map(|&w| f64::from(f32::from_bits(w)))),
                 super::Precision::F64 => out.extend(
                     words.chunks_exact(2).map(|w| f64::from_bits(u64::from(w[0]) | (u64::from(w[1]) << 32))),
@@ -217,13 +223,13 @@ impl PassTimer {
 }
 
 /// Forward kinematics on a resident batch (outputs stay on the device).
-pub fn resident_fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<ResidentKernel> {
+pub(crate) fn resident_fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<ResidentKernel> {
     chain.check(q)?;
     ResidentKernel::new(ctx, &chain.launch("fk_tip", super::shaders::ShaderFile::Fk, q, 12))
 }
 
 /// Pose and Jacobian on a resident batch.
-pub fn resident_jacobian(
+pub(crate) fn resident_jacobian(
     ctx: &GpuContext,
     chain: &GpuChain,
     q: &[f64],
