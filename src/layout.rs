@@ -1,22 +1,14 @@
-//! The flat layouts of batched results, shared by every backend: a pose is 12 scalars (`R`
-//! row-major, then `p`), a twist 6 (`(ω, v)`), and a pose-and-Jacobian item a pose followed by
-//! the Jacobian's columns, each a twist.
-//!
-//! ```
-//! use screwbatch::layout::{pose_from_flat, pose_to_flat};
-//! use screwbatch::Pose;
-//! let h = Pose::from_xyz_rpy([0.1, 0.2, 0.3], [0.0, 0.0, std::f64::consts::FRAC_PI_2]);
-//! let flat = pose_to_flat(&h);
-//! assert!((flat[1] + 1.0).abs() < 1e-15 && flat[9] == 0.1); // R[0][1] = −sin(π/2), then p
-//! assert_eq!(pose_from_flat(&flat), h);
-//! ```
+//! What every backend shares below the batched API: the scalar types a kernel computes in
+//! ([`Precision`], [`Real`]) and the one scan of a batch's values ([`any_value`]). Inside the
+//! crate, the kernels' own flat rows: a pose as 12 scalars (`R` row-major, then `p`), a twist as
+//! 6 (`(ω, v)`). Callers see poses only as [`crate::batch::Poses`], row-major 4x4 matrices.
 
-use nalgebra::DMatrix;
-
-use crate::lie::{Pose, Twist};
+use crate::lie::Pose;
+#[cfg(feature = "gpu")]
+use crate::lie::Twist;
 
 /// A pose as 12 scalars: `R` row-major, then `p`.
-pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
+pub(crate) fn pose_to_flat(h: &Pose) -> [f64; 12] {
     let r = &h.r;
     [
         r[(0, 0)],
@@ -35,18 +27,14 @@ pub fn pose_to_flat(h: &Pose) -> [f64; 12] {
 }
 
 /// The pose of 12 scalars.
-pub fn pose_from_flat(x: &[f64]) -> Pose {
+pub(crate) fn pose_from_flat(x: &[f64]) -> Pose {
     Pose::new(nalgebra::Matrix3::from_row_slice(&x[..9]), nalgebra::Vector3::new(x[9], x[10], x[11]))
 }
 
 /// The twist of 6 scalars.
-pub fn twist_from_flat(x: &[f64]) -> Twist {
+#[cfg(feature = "gpu")]
+pub(crate) fn twist_from_flat(x: &[f64]) -> Twist {
     Twist::new(nalgebra::Vector3::new(x[0], x[1], x[2]), nalgebra::Vector3::new(x[3], x[4], x[5]))
-}
-
-/// Splits one configuration's pose-and-Jacobian item into its pose and its 6×dof matrix.
-pub fn split_pose_jacobian(x: &[f64], dof: usize) -> (Pose, DMatrix<f64>) {
-    (pose_from_flat(&x[..12]), DMatrix::from_column_slice(6, dof, &x[12..12 + 6 * dof]))
 }
 
 /// The scalar type a kernel computes in: f64 for the reference, f32 for the fast path, either

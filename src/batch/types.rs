@@ -338,9 +338,9 @@ impl<T: Real> Jacobians<T> {
 }
 
 /// Poses and Jacobians `first, first + 1, …` from the kernels' pose-and-Jacobian rows of
-/// `stride` scalars (a pose, then the Jacobian column by column:
-/// [`crate::layout::split_pose_jacobian`]; padding past them skipped), on every core, each scalar
-/// converted once, without a matrix per item.
+/// `stride` scalars (a pose in 12, `R` row-major then `p`, then the Jacobian column by column;
+/// padding past them skipped), on every core, each scalar converted once, without a matrix per
+/// item.
 #[cfg(feature = "gpu")]
 pub(crate) fn write_pose_jacobian_rows<S: Real, T: Real>(
     poses: &mut Poses<T>,
