@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use wgpu::util::DeviceExt;
 
-use super::buffers::{InputTexels, Launch, WORKGROUP, read_u32};
+use super::buffers::{InputTexels, Launch, WORKGROUP};
 use super::context::GpuContext;
 use super::kernels::GpuChain;
 use crate::error::{Error, Result};
@@ -17,9 +17,13 @@ pub struct ResidentBatch {
     pipeline: std::sync::Arc<wgpu::ComputePipeline>,
     chunks: Vec<(wgpu::BindGroup, usize)>,
     _buffers: Vec<wgpu::Buffer>,
-    /// Each chunk's output, and its bytes.
+    /// Each chunk's output, and its bytes; with the precision and the stride, what the crate's
+    /// tests read back.
+    #[cfg_attr(not(test), allow(dead_code))]
     outputs: Vec<(wgpu::Buffer, u64)>,
+    #[cfg_attr(not(test), allow(dead_code))]
     precision: super::Precision,
+    #[cfg_attr(not(test), allow(dead_code))]
     stride: usize,
     _texels: Vec<InputTexels>,
     timestamps: Option<PassTimer>,
@@ -87,17 +91,19 @@ impl ResidentBatch {
 
     /// Scalars per item in [`Self::outputs`]: the kernel's row, padded as the device keeps it
     /// (FK 12; the Jacobian `12 + 6 dof` to a multiple of 4).
-    pub fn stride(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn stride(&self) -> usize {
         self.stride
     }
 
     /// What the last [`Self::run`] left on the device, read back: every item's row as the kernel
     /// wrote it ([`Self::stride`] scalars each, in its precision, widened to f64). For tests
-    /// and checks that a resident run does the whole batch's work, as a timed one must.
-    pub fn outputs(&self, ctx: &GpuContext) -> Result<Vec<f64>> {
+    /// that a resident run does the whole batch's work, as a timed one must.
+    #[cfg(test)]
+    pub(crate) fn outputs(&self, ctx: &GpuContext) -> Result<Vec<f64>> {
         let mut out = Vec::with_capacity(self.items * self.stride);
         for (buffer, bytes) in &self.outputs {
-            read_u32(ctx, buffer, *bytes, |words| match self.precision {
+            super::buffers::read_u32(ctx, buffer, *bytes, |words| match self.precision {
                 super::Precision::F32 => out.extend(words.iter().map(|&w| f64::from(f32::from_bits(w)))),
                 super::Precision::F64 => out.extend(
                     words.chunks_exact(2).map(|w| f64::from_bits(u64::from(w[0]) | (u64::from(w[1]) << 32))),
@@ -218,13 +224,13 @@ impl PassTimer {
 }
 
 /// Forward kinematics on a resident batch (outputs stay on the device).
-pub fn resident_fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<ResidentBatch> {
+pub(crate) fn resident_fk(ctx: &GpuContext, chain: &GpuChain, q: &[f64]) -> Result<ResidentBatch> {
     chain.check(q)?;
     ResidentBatch::new(ctx, &chain.launch("fk_tip", super::shaders::ShaderFile::Fk, q, 12))
 }
 
 /// Pose and Jacobian on a resident batch.
-pub fn resident_jacobian(
+pub(crate) fn resident_jacobian(
     ctx: &GpuContext,
     chain: &GpuChain,
     q: &[f64],
@@ -241,4 +247,50 @@ pub fn resident_jacobian(
             12 + 6 * dof,
         ),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{resident_fk, resident_jacobian};
+    use crate::gpu::kernels::{GpuChain, fk, jacobian};
+    use crate::kinematics::Frame;
+    use crate::model;
+    use crate::testing::gpu::{new_context, precisions};
+    use crate::testing::{Rng, batch};
+
+    /// A resident batch (the kernel-only timings of `screwbatch bench` and
+    /// [`crate::batch::Robot::resident`]) does the whole batch's work, as a timed one must: what
+    /// its run leaves on the device is, row for row (the device's padding stripped), what a plain
+    /// run of the same batch reads back, to the bit. 2,500 Panda configurations, not a whole
+    /// number of workgroups, in chunks of 999, so that one pass runs three dispatches; FK and the
+    /// Jacobian, in each precision the adapter has.
+    #[test]
+    fn a_resident_run_computes_what_a_plain_run_reads_back() {
+        let Some(mut ctx) = new_context() else { return };
+        ctx.set_max_chunk_items(Some(999));
+        let mut rng = Rng::fresh("resident");
+        let chain = model::load("panda", None).unwrap();
+        let q = batch(&mut rng, &chain, 2_500);
+        for (precision, _, _) in precisions(&ctx) {
+            let gc = GpuChain::new(&ctx, &chain, precision).unwrap();
+            let cases = [
+                ("fk", resident_fk(&ctx, &gc, &q).unwrap(), fk(&ctx, &gc, &q).unwrap(), 12usize),
+                (
+                    "jacobian",
+                    resident_jacobian(&ctx, &gc, &q, Frame::Space).unwrap(),
+                    jacobian(&ctx, &gc, &q, Frame::Space).unwrap(),
+                    12 + 42,
+                ),
+            ];
+            for (name, resident, plain, row) in cases {
+                assert_eq!((resident.len(), resident.stride()), (2_500, row.next_multiple_of(4)), "{name}");
+                resident.run(&ctx).unwrap();
+                let out = resident.outputs(&ctx).unwrap();
+                assert_eq!(out.len(), 2_500 * resident.stride(), "{name}");
+                let rows: Vec<f64> =
+                    out.chunks_exact(resident.stride()).flat_map(|r| r[..row].to_vec()).collect();
+                assert!(rows == plain, "{name} ({}): the resident rows differ", precision.name());
+            }
+        }
+    }
 }
