@@ -74,8 +74,12 @@ pub mod studies;
 // 5: files (the command line and its bench are the binary's, the Python package is python/).
 pub mod io;
 
-// What the crate's own tests of its private kernels share.
+// What the crate's own tests of its private kernels share: the integration tests' helpers
+// (`tests/common/`), which name the crate `screwbatch` as those tests do.
 #[cfg(test)]
+extern crate self as screwbatch;
+#[cfg(test)]
+#[path = "../tests/common/mod.rs"]
 mod testing;
 
 pub use batch::{Backend, Robot};

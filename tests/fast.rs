@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{Rng, max_abs_diff, random_chain};
+use common::{Rng, batch, max_abs_diff, random_chain};
 use screwbatch::batch::{Backend, Jacobians, Joints, Poses, Robot};
 use screwbatch::fast::{self, FastChain};
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
@@ -42,16 +42,6 @@ fn check(chain: &Chain, q: &[f64], pose_tol: f64, jac_tol: f64) {
         let err = max_abs_diff(poses.as_slice(), &want).max(max_abs_diff(jacobians.as_slice(), &want_j));
         assert!(err <= jac_tol, "{} {frame:?}, n={n}: {err:e}", chain.name());
     }
-}
-
-fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
-    let limits = chain.sampling_limits().unwrap();
-    let edges = [
-        vec![0.0; chain.dof()],
-        limits.iter().map(|l| l.lower).collect(),
-        limits.iter().map(|l| l.upper).collect(),
-    ];
-    edges.into_iter().chain(std::iter::repeat_with(|| rng.configuration(chain))).take(n).flatten().collect()
 }
 
 /// The kernels run in the best instruction set this CPU has, capped by `SCREWBATCH_SIMD`: CI runs

@@ -15,7 +15,7 @@ mod common;
 use std::sync::Arc;
 
 use common::gpu::{context, new_context, shared};
-use common::{Rng, max_abs_diff, random_chain};
+use common::{Rng, batch, max_abs_diff, random_chain};
 use screwbatch::batch::{Backend, Jacobians, Joints, Operation, Poses, Robot, Timer};
 use screwbatch::gpu::{GpuChain, GpuContext, Precision};
 use screwbatch::kinematics::{Frame, fk_space, jacobian};
@@ -32,18 +32,6 @@ fn precisions() -> Vec<(Precision, f64, f64)> {
         p.push((Precision::F64, TOL_F64, TOL_F64));
     }
     p
-}
-
-/// `n` configurations: the zero configuration, every joint at its lower and at its upper limit,
-/// then uniform within limits.
-fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
-    let limits = chain.sampling_limits().unwrap();
-    let edges = [
-        vec![0.0; chain.dof()],
-        limits.iter().map(|l| l.lower).collect(),
-        limits.iter().map(|l| l.upper).collect(),
-    ];
-    edges.into_iter().chain(std::iter::repeat_with(|| rng.configuration(chain))).take(n).flatten().collect()
 }
 
 /// `chain` on the GPU of `context`, in `precision`.

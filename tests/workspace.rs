@@ -362,8 +362,10 @@ fn shards_merge_into_the_single_run_on_every_backend() {
     // Shards of another split, or none.
     let mut other = parts[0].clone(); // shard 3
     other.0.count = 4;
+    let e = workspace::merge_shards(vec![parts[1].clone(), other.clone(), parts[2].clone()]).unwrap_err();
+    assert!(e.to_string().contains("shard 3 of 4, beside shards of 3"), "{e}"); // the odd one out
     let e = workspace::merge_shards(vec![other, parts[1].clone()]).unwrap_err().to_string();
-    assert!(e.contains("shard 3 of 4, beside shards of 3"), "{e}");
+    assert!(e.contains("shard 1 of 3, beside shards of 4"), "{e}"); // at a tie, against the first
     let e = workspace::merge_shards(vec![]).unwrap_err().to_string();
     assert!(e.contains("none given"), "{e}");
 }

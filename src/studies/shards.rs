@@ -232,7 +232,10 @@ pub fn check_ranges(ranges: &[(&str, ShardRange)]) -> Result<Vec<usize>> {
     let (_, first) = ranges
         .first()
         .ok_or_else(|| bad("shards", "none given: a merge takes every shard of a study".into()))?;
-    let count = first.count;
+    // The odd one out is named against the count most of them share (the first's, at a tie).
+    let most = |c: u32| ranges.iter().filter(|(_, r)| r.count == c).count();
+    let count =
+        ranges.iter().map(|(_, r)| r.count).fold(first.count, |m, c| if most(c) > most(m) { c } else { m });
     for (name, r) in ranges {
         if r.count != count {
             return Err(bad(name, format!("shard {} of {}, beside shards of {count}", r.index, r.count)));

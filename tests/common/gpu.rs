@@ -117,3 +117,13 @@ pub fn modes_give_the_plain_bits<R: AsRef<[f64]>>(
         assert_eq!(bits(a.as_ref()), bits(b.as_ref()));
     }
 }
+
+/// The precisions to check on `ctx`, each with its pose and Jacobian tolerances (those of
+/// `tests/gpu_kernels.rs`: f32 5e-6 and 1e-5, f64 1e-12).
+pub fn precisions(ctx: &GpuContext) -> Vec<(screwbatch::layout::Precision, f64, f64)> {
+    let mut p = vec![(screwbatch::layout::Precision::F32, 5e-6, 1e-5)];
+    if has_f64(ctx) {
+        p.push((screwbatch::layout::Precision::F64, 1e-12, 1e-12));
+    }
+    p
+}

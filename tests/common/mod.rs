@@ -1,4 +1,5 @@
-//! Shared test helpers: proptest strategies, a seeded generator, random chains.
+//! Shared test helpers: proptest strategies, a seeded generator, random chains. The crate's own
+//! tests of its private kernels take them too (`crate::testing`, this folder).
 #![allow(dead_code)]
 
 pub mod bodies;
@@ -150,6 +151,18 @@ pub fn helical_chain(rng: &mut Rng, n: usize) -> Chain {
 /// `amax` built on it, pass over NaN, so that a NaN result would pass every tolerance.
 pub fn worst(errors: impl IntoIterator<Item = f64>) -> f64 {
     errors.into_iter().map(|d| if d.is_nan() { f64::INFINITY } else { d }).fold(0.0, f64::max)
+}
+
+/// `n` configurations: the zero configuration, every joint at its lower and at its upper limit,
+/// then uniform within limits.
+pub fn batch(rng: &mut Rng, chain: &Chain, n: usize) -> Vec<f64> {
+    let limits = chain.sampling_limits().unwrap();
+    let edges = [
+        vec![0.0; chain.dof()],
+        limits.iter().map(|l| l.lower).collect(),
+        limits.iter().map(|l| l.upper).collect(),
+    ];
+    edges.into_iter().chain(std::iter::repeat_with(|| rng.configuration(chain))).take(n).flatten().collect()
 }
 
 /// The largest absolute entry of a matrix (a difference), NaN counted as infinite ([`worst`]).
