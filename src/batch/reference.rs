@@ -60,18 +60,18 @@ impl Kernels for Reference {
         poses: &mut Poses<T>,
         jacobians: &mut Jacobians<T>,
     ) -> Result<()> {
-        let dof = q.dof();
-        let rows = q.as_slice().par_chunks_exact(dof);
+        let (nq, nv) = (self.chain.nq(), self.chain.nv());
+        let rows = q.as_slice().par_chunks_exact(nq);
         let outs = poses
             .as_mut_slice()
             .par_chunks_exact_mut(16)
-            .zip(jacobians.as_mut_slice().par_chunks_exact_mut(6 * dof));
+            .zip(jacobians.as_mut_slice().par_chunks_exact_mut(6 * nv));
         outs.zip(rows).for_each(|((pose, jacobian), q)| {
             let q = T::widened(q);
             write_pose(&kin::fk_space(&self.chain, &q), pose);
             let j = kin::jacobian(&self.chain, &q, frame);
             for (k, o) in jacobian.iter_mut().enumerate() {
-                *o = T::from_f64(j[(k / dof, k % dof)]);
+                *o = T::from_f64(j[(k / nv, k % nv)]);
             }
         });
         Ok(())

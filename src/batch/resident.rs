@@ -128,7 +128,9 @@ impl Robot {
     /// `operation` as its kernel alone runs it, for a bench ([`Resident::run`]): on the
     /// fast path an f32 copy of the inputs written into one reused buffer in the kernel's own
     /// layout, on the GPU buffers kept on the device (timed by timestamp queries where the
-    /// adapter has them). `None` on the reference, whose kernel is its call.
+    /// adapter has them). `None` where no one kernel runs the operation alone: on the reference
+    /// (its kernel is its call), for a coupled or branched chain's dynamics (its parts' kernels,
+    /// reduced on the host), and for IK on the fast path (solved target by target).
     ///
     /// ```
     /// use screwbatch::batch::{Backend, Joints, Operation, Robot, Timer};
@@ -142,6 +144,13 @@ impl Robot {
     /// ```
     pub fn resident<'r>(&'r self, operation: Operation) -> Result<Option<Resident<'r>>> {
         self.check_operation(&operation)?;
+        // A coupled or branched chain's dynamics are its parts' kernels, reduced on the host.
+        let chain = self.chain();
+        if matches!(operation, Operation::Dynamics { .. })
+            && (chain.is_coupled() || !chain.branches().is_empty())
+        {
+            return Ok(None);
+        }
         let run: Box<dyn FnMut() -> Result<KernelTime> + 'r> = match (&self.engine, operation) {
             (Engine::Reference(_), _) | (Engine::Fast(_), Operation::Ik { .. }) => return Ok(None),
             (Engine::Fast(fast), operation) => {

@@ -27,11 +27,12 @@ fn check_output(name: &str, got: usize, want: usize) -> Result<()> {
     Err(Error::Shape { input: name.into(), message: format!("{got} items for {want} configurations") })
 }
 
-/// An output batch of `(rows, width)` where the input `q` has `(n, dof)`: an error that names it.
-fn check_rows<T: Real>(name: &str, (rows, width): (usize, usize), q: &Joints<T>) -> Result<()> {
+/// An output batch of `(rows, width)` for `q`'s `n` rows of a chain of `nv` velocities: an error
+/// that names it where it is not `(n, nv)`.
+fn check_rows<T: Real>(name: &str, (rows, width): (usize, usize), q: &Joints<T>, nv: usize) -> Result<()> {
     check_output(name, rows, q.len())?;
-    if width != q.dof() {
-        let message = format!("sized for {width} coordinates, where q has {}", q.dof());
+    if width != nv {
+        let message = format!("sized for {width} coordinates, where q has {nv}");
         return Err(Error::Shape { input: name.into(), message });
     }
     Ok(())
@@ -126,6 +127,7 @@ impl Robot {
     /// Tip poses, `(n, 4, 4)`, of `n` configurations `(n, dof)`.
     #[doc(alias = "FKinSpace")]
     pub fn fk<T: Real>(&self, q: &Joints<T>) -> Result<Poses<T>> {
+        self.check_output_size(q, 16)?;
         let mut poses = Poses::zeros(q.len());
         self.fk_into(q, &mut poses)?;
         Ok(poses)
@@ -174,7 +176,7 @@ impl Robot {
     ) -> Result<()> {
         self.check(q)?;
         check_output("poses", poses.len(), q.len())?;
-        check_rows("jacobians", (jacobians.len(), jacobians.dof()), q)?;
+        check_rows("jacobians", (jacobians.len(), jacobians.dof()), q, self.chain.nv())?;
         on_kernels!(&self.engine, k => k.jacobian(q, frame, poses, jacobians))
     }
 
@@ -182,7 +184,8 @@ impl Robot {
     #[doc(alias = "JacobianSpace")]
     #[doc(alias = "JacobianBody")]
     pub fn jacobian<T: Real>(&self, q: &Joints<T>, frame: Frame) -> Result<(Poses<T>, Jacobians<T>)> {
-        let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(q.len(), q.dof())?);
+        self.check_output_size(q, 16 + 6 * self.chain.nv())?;
+        let (mut poses, mut jacobians) = (Poses::zeros(q.len()), Jacobians::zeros(q.len(), self.chain.nv())?);
         self.jacobian_into(q, frame, &mut poses, &mut jacobians)?;
         Ok((poses, jacobians))
     }
@@ -197,7 +200,8 @@ impl Robot {
         qdd: &Joints<T>,
         gravity: &Vector3<f64>,
     ) -> Result<Joints<'static, T>> {
-        let mut tau = Joints::zeroed(q.len(), q.dof());
+        self.check_output_size(q, self.chain.nv())?;
+        let mut tau = Joints::zeroed(q.len(), self.chain.nv());
         self.rnea_into(q, qd, qdd, gravity, &mut tau)?;
         Ok(tau)
     }
@@ -205,7 +209,8 @@ impl Robot {
     /// Mass matrices `M(q)`, `(n, dof, dof)`.
     #[doc(alias = "MassMatrix")]
     pub fn crba<T: Real>(&self, q: &Joints<T>) -> Result<Matrices<T>> {
-        let mut mass = Matrices::zeros(q.len(), q.dof())?;
+        self.check_output_size(q, self.chain.nv() * self.chain.nv())?;
+        let mut mass = Matrices::zeros(q.len(), self.chain.nv())?;
         self.crba_into(q, &mut mass)?;
         Ok(mass)
     }
@@ -233,7 +238,7 @@ impl Robot {
         out: &mut Joints<'static, T>,
     ) -> Result<()> {
         self.check_state(q, &[(qd, "qd"), (qdd, "qdd")], gravity)?;
-        check_rows("out", (out.len(), out.dof()), q)?;
+        check_rows("out", (out.len(), out.dof()), q, self.chain.nv())?;
         on_kernels!(&self.engine, k => k.rnea(q, qd, qdd, gravity, out))
     }
 
@@ -252,7 +257,7 @@ impl Robot {
     /// ```
     pub fn crba_into<T: Real>(&self, q: &Joints<T>, out: &mut Matrices<T>) -> Result<()> {
         self.check_mass(q)?;
-        check_rows("out", (out.len(), out.dof()), q)?;
+        check_rows("out", (out.len(), out.dof()), q, self.chain.nv())?;
         on_kernels!(&self.engine, k => k.crba(q, out))
     }
 
@@ -278,7 +283,7 @@ impl Robot {
         out: &mut Joints<'static, T>,
     ) -> Result<()> {
         self.check_state(q, &[(qd, "qd"), (tau, "tau")], gravity)?;
-        check_rows("out", (out.len(), out.dof()), q)?;
+        check_rows("out", (out.len(), out.dof()), q, self.chain.nv())?;
         on_kernels!(&self.engine, k => k.aba(q, qd, tau, gravity, out))
     }
 
@@ -292,7 +297,8 @@ impl Robot {
         tau: &Joints<T>,
         gravity: &Vector3<f64>,
     ) -> Result<Joints<'static, T>> {
-        let mut qdd = Joints::zeroed(q.len(), q.dof());
+        self.check_output_size(q, self.chain.nv())?;
+        let mut qdd = Joints::zeroed(q.len(), self.chain.nv());
         self.aba_into(q, qd, tau, gravity, &mut qdd)?;
         Ok(qdd)
     }
@@ -548,6 +554,24 @@ impl Robot {
                 joint: self.chain.joints()[i % dof].name.clone(),
                 value: x.as_slice()[i].to_f64(),
             });
+        }
+        Ok(())
+    }
+
+    /// Before an allocating call sizes its result: `q`'s rows are the chain's `nq` wide (so that
+    /// a mis-shaped batch sizes nothing), and `per_row` scalars for each of them fit in memory (a
+    /// result past it is refused by name, not an abort).
+    fn check_output_size<T: Real>(&self, q: &Joints<T>, per_row: usize) -> Result<()> {
+        if q.dof() != self.chain.nq() {
+            return self.check_values(q, "q", self.chain.nq(), None);
+        }
+        let bytes = q.len() as u128 * per_row as u128 * std::mem::size_of::<T>() as u128;
+        // Reading what is available costs a few microseconds: only a large result asks.
+        if bytes > 1 << 26 {
+            crate::memory::fits(bytes).map_err(|why| Error::Shape {
+                input: "q".into(),
+                message: format!("the results of its {} configurations need {why}", q.len()),
+            })?;
         }
         Ok(())
     }

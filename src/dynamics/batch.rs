@@ -105,18 +105,6 @@ impl<T: Real> Batch<'_, T> {
         }
         Ok(n)
     }
-
-    /// The batch in f64, copied once ([`Real::to_f64`]).
-    ///
-    /// ```
-    /// use screwbatch::dynamics::Batch;
-    /// let (q, qd) = ([0.5f32, 0.25], [1.0f32, -1.0]);
-    /// let [q64, qd64, x64] = Batch { q: &q, qd: &qd, qdd_or_tau: &[] }.widened();
-    /// assert_eq!((q64, qd64, x64), (vec![0.5, 0.25], vec![1.0, -1.0], vec![]));
-    /// ```
-    pub fn widened(&self) -> [Vec<f64>; 3] {
-        [self.q, self.qd, self.qdd_or_tau].map(|d| d.iter().map(|x| x.to_f64()).collect())
-    }
 }
 
 /// The batch on the f64 reference, on every core: `n × algo.out_len(dof)` values, row-major.

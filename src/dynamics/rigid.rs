@@ -721,7 +721,7 @@ pub const BODY_COLUMNS: [&str; 28] = [
 /// ];
 /// let (bodies, states) = bodies_from_rows(&row, "bodies.npy")?;
 /// assert_eq!((bodies[0].mass, bodies[0].inertia_com[(2, 2)], states[0].twist.w.z), (2.0, 0.04, 5.0));
-/// assert_eq!(rows_of(&bodies, &states), row);
+/// assert_eq!(rows_of(&bodies, &states)?, row);
 /// let mut bad = row;
 /// bad[10] = 2.0; // R is no longer a rotation
 /// let e = bodies_from_rows(&bad, "bodies.npy").unwrap_err().to_string();
@@ -763,9 +763,15 @@ pub fn bodies_from_rows(rows: &[f64], input: &str) -> Result<(Vec<SpatialInertia
 
 /// The rows of [`BODY_COLUMNS`] that hold `bodies` and their `states`, pairwise: what
 /// [`bodies_from_rows`] reads (`J` as its upper triangle, which a physical inertia's symmetry
-/// makes whole).
-pub fn rows_of(bodies: &[SpatialInertia], states: &[BodyState]) -> Vec<f64> {
-    let mut rows = Vec::with_capacity(bodies.len().min(states.len()) * BODY_COLUMNS.len());
+/// makes whole); refuses states that are not one per body.
+pub fn rows_of(bodies: &[SpatialInertia], states: &[BodyState]) -> Result<Vec<f64>> {
+    if bodies.len() != states.len() {
+        return Err(Error::Shape {
+            input: "states".into(),
+            message: format!("{} states for {} bodies", states.len(), bodies.len()),
+        });
+    }
+    let mut rows = Vec::with_capacity(bodies.len() * BODY_COLUMNS.len());
     for (b, s) in bodies.iter().zip(states) {
         let j = &b.inertia_com;
         rows.push(b.mass);
@@ -775,5 +781,5 @@ pub fn rows_of(bodies: &[SpatialInertia], states: &[BodyState]) -> Vec<f64> {
         rows.extend(s.pose.p.iter());
         rows.extend(s.twist.w.iter().chain(s.twist.v.iter()));
     }
-    rows
+    Ok(rows)
 }

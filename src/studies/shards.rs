@@ -139,9 +139,10 @@ fn bad(name: &str, message: String) -> Error {
 }
 
 /// The one check of a merge, before any shard is merged: the parts are shards of one study
-/// (the same arm, samples, sampler, seed, grid and shard count, and the same values of the
-/// fields that `alike` adds for the kind of study: its threshold, its histogram, its cells),
-/// each with its index's range of the samples, every index once ([`check_ranges`]). An error
+/// (the same arm, sampler, seed and grid, and the same values of the fields that `alike` adds
+/// for the kind of study: its threshold, its histogram, its cells), of one split of the same
+/// samples, each with its index's range of them, every index once ([`check_ranges`], which
+/// names the odd one out). An error
 /// names the part, and for another study the field that differs from the first part's. `alike`
 /// gives each field as the summary names it, written as it compares. Returns the parts in the
 /// order of their indices.
@@ -168,6 +169,10 @@ fn bad(name: &str, message: String) -> Error {
 /// assert_eq!(e, "part 2: a shard of another study than part 1's: its seed is 8, not 7");
 /// let e = check(vec![part(1, 7)], |_| vec![]).unwrap_err().to_string();
 /// assert!(e.contains("shards [2] of 2 are missing"), "{e}");
+/// // A shard of another split, given first, is the one named: most of them are of 3.
+/// let of = |index, count| Part { range: ShardRange::of(Shard { index, count }, 1000), ..part(index, 7) };
+/// let e = check(vec![of(1, 4), of(1, 3), of(2, 3), of(3, 3)], |_| vec![]).unwrap_err().to_string();
+/// assert_eq!(e, "part 1: shard 1 of 4, beside shards of 3");
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 pub fn check<T>(
@@ -180,13 +185,11 @@ pub fn check<T>(
             ("robot", s.robot.clone()),
             ("tip", s.tip.clone()),
             ("dof", s.dof.to_string()),
-            ("samples", p.range.of_samples.to_string()),
             ("sampler", s.sampler.to_string()),
             ("seed", s.seed.to_string()),
             ("grid.origin", format!("{:?}", g.origin)),
             ("grid.voxel", g.voxel.to_string()),
             ("grid.dims", format!("{:?}", g.dims)),
-            ("shard.count", p.range.count.to_string()),
         ];
         fields.extend(alike(&p.data));
         fields
@@ -229,13 +232,18 @@ pub fn check<T>(
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 pub fn check_ranges(ranges: &[(&str, ShardRange)]) -> Result<Vec<usize>> {
-    let (_, first) = ranges
-        .first()
-        .ok_or_else(|| bad("shards", "none given: a merge takes every shard of a study".into()))?;
-    // The odd one out is named against the count most of them share (the first's, at a tie).
-    let most = |c: u32| ranges.iter().filter(|(_, r)| r.count == c).count();
-    let count =
-        ranges.iter().map(|(_, r)| r.count).fold(first.count, |m, c| if most(c) > most(m) { c } else { m });
+    if ranges.is_empty() {
+        return Err(bad("shards", "none given: a merge takes every shard of a study".into()));
+    }
+    // The odd one out is named against the value most of them share (the first's, at a tie).
+    fn most<V: PartialEq + Copy>(ranges: &[(&str, ShardRange)], of: impl Fn(&ShardRange) -> V) -> V {
+        let share = |v: V| ranges.iter().filter(|(_, r)| of(r) == v).count();
+        ranges
+            .iter()
+            .map(|(_, r)| of(r))
+            .fold(of(&ranges[0].1), |m, v| if share(v) > share(m) { v } else { m })
+    }
+    let (count, samples) = (most(ranges, |r| r.count), most(ranges, |r| r.of_samples));
     for (name, r) in ranges {
         if r.count != count {
             return Err(bad(name, format!("shard {} of {}, beside shards of {count}", r.index, r.count)));
@@ -248,13 +256,10 @@ pub fn check_ranges(ranges: &[(&str, ShardRange)]) -> Result<Vec<usize>> {
                 format!("shard {} of {count}: not a shard's index (1 to {count})", r.index),
             ));
         }
-        if r.of_samples != first.of_samples {
+        if r.of_samples != samples {
             return Err(bad(
                 name,
-                format!(
-                    "shard {} of {} samples, beside shards of {}",
-                    r.index, r.of_samples, first.of_samples
-                ),
+                format!("shard {} of {} samples, beside shards of {samples}", r.index, r.of_samples),
             ));
         }
         let (a, b) = Shard { index: r.index, count }.range(r.of_samples);

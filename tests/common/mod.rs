@@ -4,6 +4,7 @@
 
 pub mod bodies;
 pub mod dynamics;
+#[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod strategies;
 pub mod urdf_product;
