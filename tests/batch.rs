@@ -719,6 +719,30 @@ fn bad_batches_are_refused_by_name_on_every_backend() {
     }
 }
 
+/// An allocating call checks `q`'s width before it sizes its result: one row of 100,000 values
+/// would have asked CRBA for 10^10 scalars (80 GB). Refused at once, on every CPU backend.
+#[test]
+fn a_mis_shaped_batch_sizes_no_result() {
+    let chain = Chain::builtin("panda").unwrap();
+    let q = Joints::new(vec![0.0; 100_000], 100_000).unwrap();
+    for backend in [Backend::Reference, Backend::Fast] {
+        let robot = Robot::new(&chain, &backend).unwrap();
+        let zero = Joints::zeros(1, 100_000);
+        let g = Vector3::zeros();
+        let errors = [
+            robot.crba(&q).unwrap_err(),
+            robot.jacobian(&q, Frame::Body).unwrap_err(),
+            robot.rnea(&q, &zero, &zero, &g).unwrap_err(),
+            robot.aba(&q, &zero, &zero, &g).unwrap_err(),
+            robot.fk(&q).unwrap_err(),
+        ];
+        for e in errors {
+            let e = e.to_string();
+            assert!(e.contains("100000 values per row") && e.contains("7 coordinates"), "{e}");
+        }
+    }
+}
+
 #[test]
 fn typed_batches_refuse_ragged_data() {
     assert!(Joints::new(vec![0.0; 7], 0).is_err());
