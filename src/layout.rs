@@ -1,7 +1,7 @@
 //! What every backend shares below the batched API: the scalar types a kernel computes in
 //! ([`Precision`], [`Real`]) and the one scan of a batch's values ([`any_value`]). Inside the
 //! crate, the kernels' own flat rows: a pose as 12 scalars (`R` row-major, then `p`), a twist as
-//! 6 (`(ω, v)`). Callers see poses only as [`crate::batch::Poses`], row-major 4x4 matrices.
+//! 6 (`(ω, v)`). Callers see poses only as the batched API's typed batches, row-major 4x4 matrices.
 
 use crate::lie::Pose;
 #[cfg(feature = "gpu")]

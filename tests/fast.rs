@@ -284,19 +284,21 @@ fn dynamics_refuses_bad_batches_and_massless_chains() {
     let q = vec![0.1; 14];
     let mut qd = vec![0.0; 14];
     qd[9] = f64::INFINITY;
-    let e =
-        fast::dynamics::run(&model, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &[0.0; 14] }).unwrap_err();
-    assert!(e.to_string().contains("row 1") && e.to_string().contains("panda_joint3"), "{e}");
-    let e = fast::dynamics::run(&model, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 14], qdd_or_tau: &[0.0; 7] })
+    let e = fast::dynamics::run(&model, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &[0.0; 14] })
         .unwrap_err();
+    assert!(e.to_string().contains("row 1") && e.to_string().contains("panda_joint3"), "{e}");
+    let e =
+        fast::dynamics::run(&model, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 14], qdd_or_tau: &[0.0; 7] })
+            .unwrap_err();
     assert!(e.to_string().contains("τ"), "{e}");
     // Nothing with mass beyond the last joint: M is singular, and forward dynamics says so.
     let mut rng = Rng::fresh("fast_dynamics_massless");
     let light = common::without_mass(&random_chain(&mut rng, 3), 2);
     let model = fast::dynamics::FastModel::new(&light, &g);
     let q = rng.configuration(&light);
-    let e = fast::dynamics::run(&model, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 3], qdd_or_tau: &[1.0; 3] })
-        .unwrap_err();
+    let e =
+        fast::dynamics::run(&model, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 3], qdd_or_tau: &[1.0; 3] })
+            .unwrap_err();
     assert!(e.to_string().contains("mass") && e.to_string().contains("j2"), "{e}");
 }
 

@@ -67,7 +67,9 @@ fn f64_aba_solves_its_own_crba_and_rnea() {
         let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F64).unwrap();
         let (q, qd, _, tau) = dynamics::states(&mut rng, &chain, n);
         let zero = vec![0.0; q.len()];
-        let run = |algo, x: &[f64]| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, qdd_or_tau: x }).unwrap();
+        let run = |algo, x: &[f64]| {
+            gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, qdd_or_tau: x }).unwrap()
+        };
         let (qdd, m, bias) =
             (run(Algorithm::Aba, &tau), run(Algorithm::Crba, &zero), run(Algorithm::Rnea, &zero));
         let mut errors = Vec::with_capacity(n * dof);
@@ -148,11 +150,12 @@ fn bad_batches_are_refused_and_empty_ones_are_empty() {
     let q = vec![0.1; 14];
     let mut qd = vec![0.0; 14];
     qd[9] = f64::NAN;
-    let e =
-        gpu::dynamics::run(ctx, &gd, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &[0.0; 14] }).unwrap_err();
-    assert!(e.to_string().contains("row 1") && e.to_string().contains("panda_joint3"), "{e}");
-    let e = gpu::dynamics::run(ctx, &gd, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 14], qdd_or_tau: &[0.0; 7] })
+    let e = gpu::dynamics::run(ctx, &gd, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &[0.0; 14] })
         .unwrap_err();
+    assert!(e.to_string().contains("row 1") && e.to_string().contains("panda_joint3"), "{e}");
+    let e =
+        gpu::dynamics::run(ctx, &gd, Algorithm::Aba, &Batch { q: &q, qd: &[0.0; 14], qdd_or_tau: &[0.0; 7] })
+            .unwrap_err();
     assert!(e.to_string().contains("τ"), "{e}");
 }
 
@@ -171,7 +174,9 @@ fn texels_and_u64_pairs_give_the_scalar_loads_bits() {
     common::gpu::modes_give_the_plain_bits(&mut ctx, |ctx| {
         let gd = GpuDynamics::new(ctx, &chain, &g, Precision::F32).unwrap();
         [(Algorithm::Rnea, &qdd), (Algorithm::Crba, &qdd), (Algorithm::Aba, &tau)]
-            .map(|(algo, x)| gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, qdd_or_tau: x }).unwrap())
+            .map(|(algo, x)| {
+                gpu::dynamics::run(ctx, &gd, algo, &Batch { q: &q, qd: &qd, qdd_or_tau: x }).unwrap()
+            })
             .to_vec()
     });
 }

@@ -550,8 +550,13 @@ fn every_backend_agrees_with_the_reference_on_real_files() {
         }
         for algo in [Algorithm::Rnea, Algorithm::Crba, Algorithm::Aba] {
             let x = if algo == Algorithm::Aba {
-                dynamics::run_cpu(chain, Algorithm::Rnea, &Batch { q: &q, qd: &qd, qdd_or_tau: &qdd }, &gravity)
-                    .unwrap()
+                dynamics::run_cpu(
+                    chain,
+                    Algorithm::Rnea,
+                    &Batch { q: &q, qd: &qd, qdd_or_tau: &qdd },
+                    &gravity,
+                )
+                .unwrap()
             } else {
                 qdd.clone()
             };

@@ -367,7 +367,8 @@ fn kinematics(s: &Subject, kernel: Workload, q: &Joints, plan: &Plan) -> Result<
     } else {
         None
     };
-    let operation = if kernel == Workload::Fk { Operation::Fk { q } } else { Operation::Jacobian { q, frame } };
+    let operation =
+        if kernel == Workload::Fk { Operation::Fk { q } } else { Operation::Jacobian { q, frame } };
     let kernel_time = kernel_only(s.robot.resident(operation)?, plan)?;
     Ok(s.record(kernel, q.len(), Timing { median, repeats, kernel: kernel_time, reused }))
 }

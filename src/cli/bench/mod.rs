@@ -9,8 +9,8 @@ use std::time::Duration;
 use clap::Args;
 
 use super::Backend;
-use measure::{self as bench, Machine, Plan, Record, Source, Workload};
 use super::{GpuArgs, RobotArgs};
+use measure::{self as bench, Machine, Plan, Record, Source, Workload};
 use screwbatch::Result;
 
 #[derive(Args)]
