@@ -5,6 +5,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
+use common::npy::raw_npy;
 use screwbatch::io::npy;
 
 fn screwbatch(args: &[&str]) -> (bool, String, String) {
@@ -954,25 +955,6 @@ fn redundancy_writes_its_study() {
     assert_eq!(summary["backend"], "cpu");
 }
 
-/// An NPY file written byte by byte: any dtype descriptor, C or Fortran order.
-fn raw_npy(path: &Path, descr: &str, fortran: bool, shape: &[usize], payload: &[u8]) {
-    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-    let mut header = format!(
-        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': ({},), }}",
-        if fortran { "True" } else { "False" },
-        dims.join(", ")
-    );
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    bytes.extend((header.len() as u16).to_le_bytes());
-    bytes.extend(header.as_bytes());
-    bytes.extend(payload);
-    std::fs::write(path, bytes).unwrap();
-}
-
 /// Fortran order (NumPy's `q.T`, `q[:, perm]`) and big-endian files read as the same array;
 /// their dtype sets the default precision, and any dtype but float32 and float64 is named.
 #[test]
@@ -994,7 +976,7 @@ fn npy_in_either_order_and_byte_order() {
     let expected = npy::read(&c).unwrap();
     for (name, descr, fortran, payload) in cases {
         let path = dir.path().join(name);
-        raw_npy(&path, descr, fortran, &[n, dof], &payload);
+        raw_npy(&path, descr, fortran, &[n as u64, dof as u64], &payload);
         let a = npy::read(&path).unwrap();
         assert_eq!((a.shape.clone(), a.dtype), (vec![n, dof], npy::Dtype::F64), "{name}");
         assert_eq!(a.data, expected.data, "{name}");
@@ -1007,7 +989,7 @@ fn npy_in_either_order_and_byte_order() {
         &f4,
         ">f4",
         true,
-        &[n, dof],
+        &[n as u64, dof as u64],
         &column_major.iter().flat_map(|&x| (x as f32).to_be_bytes()).collect::<Vec<u8>>(),
     );
     let a = npy::read(&f4).unwrap();
@@ -1048,7 +1030,7 @@ fn file_commands_stream_in_blocks() {
     // q̇ in Fortran order, big-endian: read a column segment per block.
     let column_major: Vec<u8> =
         (0..dof).flat_map(|j| (0..n).map(move |i| i * dof + j)).flat_map(|k| qd[k].to_be_bytes()).collect();
-    raw_npy(&path("qd_f.npy"), ">f8", true, &[n, dof], &column_major);
+    raw_npy(&path("qd_f.npy"), ">f8", true, &[n as u64, dof as u64], &column_major);
 
     let run = |args: &[&str]| {
         let (ok, _, err) = screwbatch(args);

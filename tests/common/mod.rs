@@ -6,6 +6,7 @@ pub mod bodies;
 pub mod dynamics;
 #[cfg(feature = "gpu")]
 pub mod gpu;
+pub mod npy;
 pub mod strategies;
 pub mod urdf_product;
 

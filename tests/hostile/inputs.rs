@@ -3,31 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use super::harness::*;
+use super::npy_files::{raw_npy, raw_npy_bytes};
 use screwbatch::io::npy;
-
-/// An NPY file written byte by byte: any dtype, order and shape in its header, then `payload`.
-fn raw_npy(path: &Path, descr: &str, fortran: bool, shape: &[u64], payload: &[u8]) {
-    std::fs::write(path, raw_npy_bytes(descr, fortran, shape, payload)).unwrap();
-}
-
-fn raw_npy_bytes(descr: &str, fortran: bool, shape: &[u64], payload: &[u8]) -> Vec<u8> {
-    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-    let shape = match dims.as_slice() {
-        [one] => format!("({one},)"),
-        _ => format!("({})", dims.join(", ")),
-    };
-    let order = if fortran { "True" } else { "False" };
-    let mut header = format!("{{'descr': '{descr}', 'fortran_order': {order}, 'shape': {shape}, }}");
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    bytes.extend((header.len() as u16).to_le_bytes());
-    bytes.extend(header.as_bytes());
-    bytes.extend(payload);
-    bytes
-}
 
 fn f64_bytes(x: &[f64]) -> Vec<u8> {
     x.iter().flat_map(|v| v.to_le_bytes()).collect()

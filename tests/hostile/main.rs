@@ -11,7 +11,10 @@
 #[allow(dead_code)]
 mod gpu;
 mod harness;
+// NPY files byte by byte, shared with tests/cli.rs.
 mod inputs;
+#[path = "../common/npy.rs"]
+mod npy_files;
 mod outputs;
 mod signals;
 mod sizes;

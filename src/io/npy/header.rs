@@ -243,3 +243,22 @@ pub(super) fn read_all<T: npyz::Deserialize, U>(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::declared_shape;
+
+    /// NumPy writes `(5,)` and `(5, 7)`; Python also reads `(5, 7,)`, lists, and Python 2's `5L`.
+    #[test]
+    fn declared_shapes_as_python_writes_them() {
+        let shape = |t: &str| declared_shape(&format!("{{'descr': '<f8', 'shape': {t}, }}"));
+        assert_eq!(shape("(5,)"), Some(vec![5]));
+        assert_eq!(shape("(5, 7)"), Some(vec![5, 7]));
+        assert_eq!(shape("(5, 7,)"), Some(vec![5, 7]));
+        assert_eq!(shape("[3, 4]"), Some(vec![3, 4]));
+        assert_eq!(shape("(2L, 3)"), Some(vec![2, 3]));
+        assert_eq!(shape("()"), Some(vec![]));
+        assert_eq!(shape("(-1, 3)"), None);
+        assert_eq!(shape("5"), None);
+    }
+}
