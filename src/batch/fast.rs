@@ -2,16 +2,15 @@
 
 use nalgebra::Vector3;
 
-use super::kernels::{Kernels, in_f64};
+use super::kernels::{IkBatch, Kernels, in_f64};
 use super::{Jacobians, Joints, Poses};
 use crate::dynamics::batch::run_coupled;
 use crate::dynamics::{Algorithm, Batch};
 use crate::error::Result;
 use crate::fast::{self, FastChain, dynamics::FastModel};
 use crate::kinematics::Frame;
-use crate::kinematics::ik::{IkOptions, IkSolution};
+use crate::kinematics::ik::IkSolution;
 use crate::layout::{Precision, Real};
-use crate::lie::Pose;
 use crate::model::Chain;
 
 /// The fast CPU path: f32, SIMD across configurations, on every core, reading and writing the
@@ -84,24 +83,11 @@ impl Kernels for Fast {
         fast::dynamics::run_into(&FastModel::new(&self.chain, gravity), algo, state, out)
     }
 
-    fn ik(
-        &self,
-        targets: &[Pose],
-        first: usize,
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>> {
-        fast::ik::solve_batch_from(&self.chain, targets, first, seeds, seed, options)
+    fn ik(&self, b: &IkBatch, first: usize) -> Result<Vec<IkSolution>> {
+        fast::ik::solve_batch_from(&self.chain, b.targets, first, b.seeds, b.seed, b.options)
     }
 
-    fn ik_every_seed(
-        &self,
-        targets: &[Pose],
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>> {
-        fast::ik::solve_all(&self.chain, targets, seeds, seed, options)
+    fn ik_every_seed(&self, b: &IkBatch) -> Result<Vec<IkSolution>> {
+        fast::ik::solve_all(&self.chain, b.targets, b.seeds, b.seed, b.options)
     }
 }

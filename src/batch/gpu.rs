@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 
-use super::kernels::{Kernels, in_f64};
+use super::kernels::{IkBatch, Kernels, in_f64};
 use super::types::write_pose_jacobian_rows;
 use super::{Jacobians, Joints, Poses};
 use crate::dynamics::batch::run_coupled;
@@ -14,7 +14,6 @@ use crate::gpu::{self, DeviceValues, GpuChain, GpuContext, GpuDynamics, ik::GpuI
 use crate::kinematics::Frame;
 use crate::kinematics::ik::{IkOptions, IkSolution};
 use crate::layout::{Precision, Real};
-use crate::lie::Pose;
 use crate::model::Chain;
 
 /// The GPU: the chain uploaded once; the dynamics constants uploaded per call, for the call's
@@ -102,26 +101,14 @@ impl Kernels for Gpu {
         gpu::dynamics::run_into(ctx, &GpuDynamics::new(ctx, chain, gravity, precision)?, algo, state, out)
     }
 
-    fn ik(
-        &self,
-        targets: &[Pose],
-        first: usize,
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>> {
-        let options = gpu_ik_options(options)?;
-        gpu::ik::solve_batch_from(&self.context, &self.chain, targets, first, seeds, seed, &options)
+    fn ik(&self, b: &IkBatch, first: usize) -> Result<Vec<IkSolution>> {
+        let options = gpu_ik_options(b.options)?;
+        gpu::ik::solve_batch_from(&self.context, &self.chain, b.targets, first, b.seeds, b.seed, &options)
     }
 
-    fn ik_every_seed(
-        &self,
-        targets: &[Pose],
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>> {
-        gpu::ik::solve_all(&self.context, &self.chain, targets, seeds, seed, &gpu_ik_options(options)?)
+    fn ik_every_seed(&self, b: &IkBatch) -> Result<Vec<IkSolution>> {
+        let options = gpu_ik_options(b.options)?;
+        gpu::ik::solve_all(&self.context, &self.chain, b.targets, b.seeds, b.seed, &options)
     }
 }
 

@@ -80,29 +80,25 @@ pub trait Kernels: Send + Sync {
         self.dynamics(Algorithm::Aba, &state, gravity, qdd.as_mut_slice())
     }
 
-    /// Per target, the first of `seeds` seeded damped-least-squares solves that converges, or
-    /// else the best ([`crate::kinematics::ik::first_converged`]); the seeds are
+    /// Per target, the first of `batch.seeds` seeded damped-least-squares solves that converges,
+    /// or else the best ([`crate::kinematics::ik::first_converged`]); the seeds are
     /// [`crate::kinematics::ik::seeds`]`(chain, seed, first + target, seeds)` on every backend,
     /// `first` the batch index of `targets[0]` where they are a block of a larger batch.
-    fn ik(
-        &self,
-        targets: &[Pose],
-        first: usize,
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>>;
+    fn ik(&self, batch: &IkBatch, first: usize) -> Result<Vec<IkSolution>>;
 
-    /// Every one of `seeds` seeded solves of each target, target by target (`targets.len() ×
-    /// seeds`), none stopped early (a self-motion study wants them all); the seeds as in
+    /// Every one of `batch.seeds` seeded solves of each target, target by target (`targets.len()
+    /// × seeds`), none stopped early (a self-motion study wants them all); the seeds as in
     /// [`Kernels::ik`].
-    fn ik_every_seed(
-        &self,
-        targets: &[Pose],
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>>;
+    fn ik_every_seed(&self, batch: &IkBatch) -> Result<Vec<IkSolution>>;
+}
+
+/// Targets and how their solves are seeded, as the kernels take them: `seeds` per target from the
+/// stream `seed`, each solve within `options`.
+pub(crate) struct IkBatch<'a> {
+    pub targets: &'a [Pose],
+    pub seeds: usize,
+    pub seed: u64,
+    pub options: &'a IkOptions,
 }
 
 /// A chain's dynamics that a backend computes in f64 (the reference; a coupled or branched

@@ -4,11 +4,11 @@
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::kernels::{Kernels, in_f64};
+use super::kernels::{IkBatch, Kernels, in_f64};
 use super::{Jacobians, Joints, Poses};
 use crate::dynamics::{self, Algorithm, Batch};
 use crate::error::Result;
-use crate::kinematics::ik::{self, IkOptions, IkSolution};
+use crate::kinematics::ik::{self, IkSolution};
 use crate::kinematics::{self as kin, Frame};
 use crate::layout::{Precision, Real};
 use crate::lie::Pose;
@@ -87,24 +87,11 @@ impl Kernels for Reference {
         in_f64(state, out, |state| dynamics::run_cpu(&self.chain, algo, state, gravity))
     }
 
-    fn ik(
-        &self,
-        targets: &[Pose],
-        first: usize,
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>> {
-        ik::solve_batch_from(&self.chain, targets, first, seeds, seed, options)
+    fn ik(&self, b: &IkBatch, first: usize) -> Result<Vec<IkSolution>> {
+        ik::solve_batch_from(&self.chain, b.targets, first, b.seeds, b.seed, b.options)
     }
 
-    fn ik_every_seed(
-        &self,
-        targets: &[Pose],
-        seeds: usize,
-        seed: u64,
-        options: &IkOptions,
-    ) -> Result<Vec<IkSolution>> {
-        ik::solve_all(&self.chain, targets, seeds, seed, options)
+    fn ik_every_seed(&self, b: &IkBatch) -> Result<Vec<IkSolution>> {
+        ik::solve_all(&self.chain, b.targets, b.seeds, b.seed, b.options)
     }
 }

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 
 #[cfg(feature = "gpu")]
 use super::Gpu;
-use super::kernels::Kernels;
+use super::kernels::{IkBatch, Kernels};
 use super::{Backend, Fast, IkSolutions, Jacobians, Joints, Matrices, Poses, Reference};
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
@@ -347,8 +347,9 @@ impl Robot {
     ) -> Result<IkSolutions<T>> {
         crate::kinematics::ik::check_seed_pairs((first + targets.len()) as u64, request.seeds)?;
         let (targets, options) = self.ik_inputs(targets, request)?;
-        let found =
-            on_kernels!(&self.engine, k => k.ik(&targets, first, request.seeds, request.seed, &options))?;
+        let batch =
+            IkBatch { targets: &targets, seeds: request.seeds, seed: request.seed, options: &options };
+        let found = on_kernels!(&self.engine, k => k.ik(&batch, first))?;
         let polish = request.polish && self.precision() != Precision::F64;
         self.ik_polished(found, &targets, 1, |_| polish)
     }
@@ -387,8 +388,9 @@ impl Robot {
             let first = solutions.len();
             let block = &targets[first..(first + size).min(targets.len())];
             let started = std::time::Instant::now();
-            let found =
-                on_kernels!(&self.engine, k => k.ik(block, first, request.seeds, request.seed, &options))?;
+            let batch =
+                IkBatch { targets: block, seeds: request.seeds, seed: request.seed, options: &options };
+            let found = on_kernels!(&self.engine, k => k.ik(&batch, first))?;
             solutions.extend(self.polished(found, block, 1, |_| polish));
             size = paced(size, block.len(), started.elapsed());
             progress(solutions.len() as u64)?;
@@ -414,8 +416,9 @@ impl Robot {
     /// ```
     pub fn ik_every_seed<T: Real>(&self, targets: &Poses<T>, request: &IkRequest) -> Result<IkSolutions<T>> {
         let (targets, options) = self.ik_inputs(targets, request)?;
-        let found =
-            on_kernels!(&self.engine, k => k.ik_every_seed(&targets, request.seeds, request.seed, &options))?;
+        let batch =
+            IkBatch { targets: &targets, seeds: request.seeds, seed: request.seed, options: &options };
+        let found = on_kernels!(&self.engine, k => k.ik_every_seed(&batch))?;
         let polish = request.polish && self.precision() != Precision::F64;
         self.ik_polished(found, &targets, request.seeds, |s| polish && s.converged)
     }
