@@ -10,6 +10,7 @@ pub mod articulated;
 pub mod batch;
 pub mod chain;
 pub mod rigid;
+pub mod tree;
 
 pub use articulated::{articulated_inertia, projector};
 pub use batch::{Algorithm, Batch, run_cpu};

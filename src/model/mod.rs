@@ -3,9 +3,11 @@
 pub mod builtin;
 pub mod chain;
 pub mod configurations;
+pub mod tree;
 pub mod urdf;
 
 pub use chain::{Chain, ChainParts, Coupling, InertiaNote, Joint, JointKind, Limits, Mimic};
+pub use tree::{Base, Follow, LinkFrame, Motion, ROOT_JOINT, Tree, TreeJoint};
 
 use crate::error::{Error, Result};
 

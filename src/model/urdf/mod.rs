@@ -24,6 +24,9 @@ use nalgebra::{Matrix3, Vector3};
 use roxmltree::Node;
 
 use super::chain::{Chain, ChainParts, InertiaNote, Joint, JointKind, Limits, Mimic};
+use super::tree::{Base, Tree};
+
+mod tree;
 use crate::error::{Error, Result, short};
 use crate::lie::{Pose, SpatialInertia, Twist};
 
@@ -34,6 +37,13 @@ pub const MAX_FILE_BYTES: u64 = 64 << 20;
 /// Reads a URDF file and cuts its chain at `tip` (or at the single leaf). The file is read up to
 /// [`MAX_FILE_BYTES`], and decoded as [`decode`] says.
 pub fn chain_from_file(path: &Path, tip: Option<&str>) -> Result<Chain> {
+    let (text, name) = read_file(path)?;
+    chain_from_str(&text, &name, tip)
+}
+
+/// A URDF file's text and the name that errors give it: read up to [`MAX_FILE_BYTES`], and
+/// decoded as [`decode`] says.
+fn read_file(path: &Path) -> Result<(String, String)> {
     use std::io::Read;
     let name = path.display().to_string();
     let urdf = |message: String| Error::Urdf { source_name: name.clone(), message };
@@ -54,8 +64,8 @@ pub fn chain_from_file(path: &Path, tip: Option<&str>) -> Result<Chain> {
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(too_long(None));
     }
-    let text = decode(&bytes).map_err(urdf)?;
-    chain_from_str(&text, &name, tip)
+    let text = decode(&bytes).map_err(urdf)?.into_owned();
+    Ok((text, name))
 }
 
 /// The text of a URDF file's bytes: UTF-8 (the XML default), or ISO-8859-1 where the XML
@@ -114,11 +124,29 @@ fn declared_encoding(bytes: &[u8]) -> Option<String> {
 
 /// Parses URDF text; `source_name` names it in errors.
 pub fn chain_from_str(text: &str, source_name: &str, tip: Option<&str>) -> Result<Chain> {
-    let options = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
-    let doc = roxmltree::Document::parse_with_options(text, options)
-        .map_err(|e| Error::Urdf { source_name: source_name.into(), message: e.to_string() })?;
+    let doc = parse(text, source_name)?;
     let file = File::read(&doc, source_name)?;
-    Tree::new(&file)?.chain(tip)
+    Links::new(&file)?.chain(tip)
+}
+
+/// Reads a URDF file as the whole tree of its root link, on `base`.
+pub fn tree_from_file(path: &Path, base: Base) -> Result<Tree> {
+    let (text, name) = read_file(path)?;
+    tree_from_str(&text, &name, base)
+}
+
+/// Parses URDF text as the whole tree of its root link, on `base`; `source_name` names it in
+/// errors.
+pub fn tree_from_str(text: &str, source_name: &str, base: Base) -> Result<Tree> {
+    let doc = parse(text, source_name)?;
+    let file = File::read(&doc, source_name)?;
+    Links::new(&file)?.tree(base)
+}
+
+fn parse<'i>(text: &'i str, source_name: &str) -> Result<roxmltree::Document<'i>> {
+    let options = roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() };
+    roxmltree::Document::parse_with_options(text, options)
+        .map_err(|e| Error::Urdf { source_name: source_name.into(), message: e.to_string() })
 }
 
 /// What went wrong with one element, before it is known whether the element is used.
@@ -207,6 +235,11 @@ enum JointType {
     Continuous,
     Prismatic,
     Fixed,
+    /// Six degrees of freedom: a free joint of the tree.
+    Floating,
+    /// Three in the joint frame's xy plane: a planar joint of the tree.
+    Planar,
+    /// `spherical`, which URDF's parsers know and its specification does not.
     Other,
 }
 
@@ -345,7 +378,9 @@ impl<'a, 'i> File<'a, 'i> {
                 "continuous" => JointType::Continuous,
                 "prismatic" => JointType::Prismatic,
                 "fixed" => JointType::Fixed,
-                "floating" | "planar" | "spherical" => JointType::Other,
+                "floating" => JointType::Floating,
+                "planar" => JointType::Planar,
+                "spherical" => JointType::Other,
                 other => return Err(bad(format!("unknown joint type '{other}'"))),
             };
             joints.push(UrdfJoint {
@@ -394,7 +429,7 @@ struct Prefix<'p, 'a> {
 /// The link tree of a URDF, checked: every parent link exists, each link has one parent at most,
 /// and there is no cycle. A joint to a child link that does not exist holds nothing
 /// and is left out, with a warning.
-struct Tree<'f, 'a, 'i> {
+struct Links<'f, 'a, 'i> {
     file: &'f File<'a, 'i>,
     parent_joint: HashMap<&'a str, &'f UrdfJoint<'a, 'i>>,
     /// The links without a parent: one, unless the file holds several trees.
@@ -402,7 +437,7 @@ struct Tree<'f, 'a, 'i> {
     warnings: std::cell::RefCell<Vec<String>>,
 }
 
-impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
+impl<'f, 'a, 'i> Links<'f, 'a, 'i> {
     fn new(file: &'f File<'a, 'i>) -> Result<Self> {
         let src = file.src;
         let names: HashSet<&str> = file.link_names.iter().copied().collect();
@@ -579,7 +614,7 @@ impl<'f, 'a, 'i> Tree<'f, 'a, 'i> {
         for j in &path {
             h = h * j.origin().map_err(|f| self.bad(j, f))?;
             let Some(kind) = j.moving_kind() else {
-                if j.kind == JointType::Other {
+                if matches!(j.kind, JointType::Other | JointType::Floating | JointType::Planar) {
                     return Err(Error::UnsupportedJoint {
                         source_name: self.src().into(),
                         joint: j.name.into(),
