@@ -105,6 +105,11 @@ pub enum Error {
         "'{chain}': forward dynamics needs mass beyond every joint, but nothing with mass moves with joint(s) {joints}: give the URDF links <inertial> elements"
     )]
     Massless { chain: String, joints: String },
+    /// Forward dynamics of a tree whose mass matrix is singular at a configuration.
+    #[error(
+        "'{model}': row {row}: the mass matrix is singular here: some joint moves nothing with mass (on a free base, a massless root link leaves the base's turn about the first joint's axis without inertia of its own); give the URDF links <inertial> elements"
+    )]
+    SingularMass { model: String, row: usize },
     /// An exact generalised inverse where `J Jᵀ` (or `J M⁻¹ Jᵀ`) is singular.
     #[error("{input}: row {row}: J Jᵀ is singular here; resolve with damping")]
     Singular { input: String, row: usize },

@@ -39,6 +39,7 @@ mod kernels;
 mod reference;
 mod resident;
 mod robot;
+mod tree;
 mod types;
 
 pub use backend::{Backend, BackendName, GpuHandle};
@@ -49,4 +50,5 @@ pub(crate) use gpu::Gpu;
 pub(crate) use reference::Reference;
 pub use resident::{KernelTime, Operation, Resident, Timer};
 pub use robot::{BLOCK_TIME, F32_RANGE, IK_FIRST_BLOCK, IkRequest, Robot};
-pub use types::{IkSolutions, Jacobians, Joints, Matrices, Poses};
+pub use tree::TreeRobot;
+pub use types::{FrameJacobians, FramePoses, IkSolutions, Jacobians, Joints, Matrices, Poses};

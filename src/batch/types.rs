@@ -483,3 +483,99 @@ impl<T: Real> IkSolutions<T> {
         self.converged.is_empty()
     }
 }
+
+/// The poses of `frames` link frames of each of `n` configurations: shape `(n, frames, 4, 4)`,
+/// row-major, each a homogeneous matrix `[[R, p], [0, 1]]` in the world.
+///
+/// ```
+/// use screwbatch::batch::FramePoses;
+/// let poses = FramePoses::<f64>::zeros(2, 3);
+/// assert_eq!(poses.shape(), [2, 3, 4, 4]);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct FramePoses<T: Real = f64> {
+    frames: usize,
+    data: Vec<T>,
+}
+
+impl<T: Real> FramePoses<T> {
+    /// `n × frames` poses of zeros, for the kernels to write.
+    pub fn zeros(n: usize, frames: usize) -> Self {
+        Self { frames, data: T::zeros(16 * frames * n) }
+    }
+    pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
+        &mut self.data
+    }
+    pub fn len(&self) -> usize {
+        self.data.len() / (16 * self.frames).max(1)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+    /// `[n, frames, 4, 4]`.
+    pub fn shape(&self) -> [usize; 4] {
+        [self.len(), self.frames, 4, 4]
+    }
+    pub fn as_slice(&self) -> &[T] {
+        &self.data
+    }
+    pub fn into_vec(self) -> Vec<T> {
+        self.data
+    }
+    /// Frame `f` of item `i` as a pose.
+    pub fn item(&self, i: usize, f: usize) -> Pose {
+        let at = 16 * (i * self.frames + f);
+        Pose::from_matrix(&Matrix4::from_row_iterator(self.data[at..at + 16].iter().map(|x| x.to_f64())))
+    }
+}
+
+/// The Jacobians of `frames` link frames of each of `n` configurations: shape `(n, frames, 6,
+/// nv)`, row-major, rows `(ω, v)` ([`crate::Frame`] says in which frame), a column per
+/// velocity of the tree; a joint that does not move a frame has a zero column.
+///
+/// ```
+/// use screwbatch::batch::FrameJacobians;
+/// let j = FrameJacobians::<f32>::zeros(2, 3, 18);
+/// assert_eq!(j.shape(), [2, 3, 6, 18]);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameJacobians<T: Real = f64> {
+    frames: usize,
+    nv: usize,
+    data: Vec<T>,
+}
+
+impl<T: Real> FrameJacobians<T> {
+    /// `n × frames` Jacobians of zeros, `6 × nv` each.
+    pub fn zeros(n: usize, frames: usize, nv: usize) -> Self {
+        Self { frames, nv, data: T::zeros(6 * nv * frames * n) }
+    }
+    pub(crate) fn as_mut_slice(&mut self) -> &mut [T] {
+        &mut self.data
+    }
+    pub fn len(&self) -> usize {
+        self.data.len() / (6 * self.nv * self.frames).max(1)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+    /// `[n, frames, 6, nv]`.
+    pub fn shape(&self) -> [usize; 4] {
+        [self.len(), self.frames, 6, self.nv]
+    }
+    pub fn as_slice(&self) -> &[T] {
+        &self.data
+    }
+    pub fn into_vec(self) -> Vec<T> {
+        self.data
+    }
+    /// Frame `f` of item `i`, `6 × nv`, in f64.
+    pub fn item(&self, i: usize, f: usize) -> DMatrix<f64> {
+        let k = 6 * self.nv;
+        let at = k * (i * self.frames + f);
+        DMatrix::from_row_iterator(6, self.nv, self.data[at..at + k].iter().map(|x| x.to_f64()))
+    }
+}

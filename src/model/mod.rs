@@ -52,3 +52,128 @@ pub fn load(robot: &str, tip: Option<&str>) -> Result<Chain> {
     }
     Err(Error::UnknownRobot { name: robot.to_string(), known: builtin::NAMES.join(", ") })
 }
+
+impl Tree {
+    /// A robot by built-in name or URDF path (the command line's `--robot`, as [`load`] reads
+    /// it), whole, on `base`.
+    pub fn load(robot: &str, base: Base) -> Result<Tree> {
+        if let Some(source) = builtin::urdf_source(robot) {
+            return urdf::tree_from_str(source, robot, base);
+        }
+        let path = std::path::Path::new(robot);
+        if path.exists() {
+            return urdf::tree_from_file(path, base);
+        }
+        Err(Error::UnknownRobot { name: robot.to_string(), known: builtin::NAMES.join(", ") })
+    }
+}
+
+/// A robot as the commands take it: a chain to one tip, or the whole tree.
+#[derive(Clone, Debug)]
+pub enum Loaded {
+    Chain(Chain),
+    Tree(Tree),
+}
+
+/// The one rule for what a robot is loaded as: on a fixed base with a tip (`tip`, a built-in's
+/// tool link, or a file's single leaf), the chain to it, as the arms have always been; on a
+/// free or planar base, or with several leaves and no tip, the whole tree. A tip on a free or
+/// planar base is refused: the chain kernels stand on a fixed base (the tree's frames take the
+/// tip's place).
+///
+/// ```
+/// use screwbatch::model::{Base, Loaded, load_robot};
+/// assert!(matches!(load_robot("panda", None, Base::Fixed)?, Loaded::Chain(_)));
+/// assert!(matches!(load_robot("panda", None, Base::Free)?, Loaded::Tree(_)));
+/// assert!(load_robot("panda", Some("panda_hand"), Base::Free).is_err());
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn load_robot(robot: &str, tip: Option<&str>, base: Base) -> Result<Loaded> {
+    if builtin::urdf_source(robot).is_some() {
+        return load_source(Source::Builtin(robot), tip, base);
+    }
+    let path = std::path::Path::new(robot);
+    if path.exists() {
+        return load_source(Source::File(path), tip, base);
+    }
+    Err(Error::UnknownRobot { name: robot.to_string(), known: builtin::NAMES.join(", ") })
+}
+
+/// Where a robot's URDF comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum Source<'a> {
+    /// A built-in robot, by name ([`builtin::NAMES`]); its tip by default its tool link.
+    Builtin(&'a str),
+    /// A URDF file.
+    File(&'a std::path::Path),
+    /// URDF text, and the name that errors and warnings give it.
+    Text { text: &'a str, name: &'a str },
+}
+
+/// [`load_robot`]'s rule on a robot from `source`.
+///
+/// ```
+/// use screwbatch::model::{Base, Loaded, Source, load_source};
+/// let text = screwbatch::model::builtin::urdf_source("ur5e").unwrap();
+/// let loaded = load_source(Source::Text { text, name: "mine" }, None, Base::Planar)?;
+/// assert!(matches!(loaded, Loaded::Tree(t) if t.nv() == 9));
+/// assert!(load_source(Source::Builtin("ur10"), None, Base::Fixed).is_err());
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn load_source(source: Source, tip: Option<&str>, base: Base) -> Result<Loaded> {
+    match source {
+        Source::Builtin(name) => {
+            let Some(text) = builtin::urdf_source(name) else {
+                return Err(Error::UnknownBuiltin {
+                    name: name.to_string(),
+                    known: builtin::NAMES.join(", "),
+                });
+            };
+            let tip = if base == Base::Fixed { tip.or(builtin::default_tip(name)) } else { tip };
+            choose(tip, base, || urdf::chain_from_str(text, name, tip), || Tree::from_source(source, base))
+        }
+        Source::File(path) => {
+            choose(tip, base, || urdf::chain_from_file(path, tip), || Tree::from_source(source, base))
+        }
+        Source::Text { text, name } => {
+            choose(tip, base, || urdf::chain_from_str(text, name, tip), || Tree::from_source(source, base))
+        }
+    }
+}
+
+impl Tree {
+    /// The whole tree of the robot at `source`, on `base`.
+    pub fn from_source(source: Source, base: Base) -> Result<Tree> {
+        match source {
+            Source::Builtin(name) => Tree::builtin(name, base),
+            Source::File(path) => urdf::tree_from_file(path, base),
+            Source::Text { text, name } => urdf::tree_from_str(text, name, base),
+        }
+    }
+}
+
+fn choose(
+    tip: Option<&str>,
+    base: Base,
+    chain: impl FnOnce() -> Result<Chain>,
+    tree: impl FnOnce() -> Result<Tree>,
+) -> Result<Loaded> {
+    if base != Base::Fixed {
+        if let Some(tip) = tip {
+            return Err(Error::parameter(
+                "tip",
+                tip,
+                format!(
+                    "a tip names a chain on a fixed base, not on a {} base: name the link among the frames instead",
+                    base.name()
+                ),
+            ));
+        }
+        return Ok(Loaded::Tree(tree()?));
+    }
+    match chain() {
+        Ok(chain) => Ok(Loaded::Chain(chain)),
+        Err(Error::AmbiguousTip { .. }) if tip.is_none() => Ok(Loaded::Tree(tree()?)),
+        Err(e) => Err(e),
+    }
+}

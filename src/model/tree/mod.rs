@@ -292,6 +292,45 @@ impl Tree {
         self.frames.iter().position(|f| f.name == name)
     }
 
+    /// The frames that `spec` names: `all` (every link, in [`Tree::frames`]' order) or link
+    /// names separated by commas, in the order given. An unknown name is an error that lists
+    /// the links; a name given twice is one too.
+    ///
+    /// ```
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("panda", Base::Fixed)?;
+    /// assert_eq!(tree.select_frames("all")?.len(), tree.frames().len());
+    /// let two = tree.select_frames("panda_leftfinger, panda_rightfinger")?;
+    /// assert_eq!(tree.frames()[two[1]].name, "panda_rightfinger");
+    /// assert!(tree.select_frames("panda_link9").is_err());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn select_frames(&self, spec: &str) -> Result<Vec<usize>> {
+        if spec.trim() == "all" {
+            return Ok((0..self.frames.len()).collect());
+        }
+        let mut out = Vec::new();
+        for name in spec.split(',').map(str::trim) {
+            let Some(f) = self.frame_index(name) else {
+                let known: Vec<&str> = self.frames.iter().map(|f| f.name.as_str()).collect();
+                return Err(Error::parameter(
+                    "frames",
+                    spec,
+                    format!(
+                        "'{name}' is not a link of '{}' (its links: all, {})",
+                        self.name,
+                        known.join(", ")
+                    ),
+                ));
+            };
+            if out.contains(&f) {
+                return Err(Error::parameter("frames", spec, format!("'{name}' is named twice")));
+            }
+            out.push(f);
+        }
+        Ok(out)
+    }
+
     /// The links that no joint hangs from.
     pub fn leaves(&self) -> Vec<&str> {
         let parents: std::collections::HashSet<&str> =

@@ -228,6 +228,70 @@ impl Tree {
     }
 }
 
+impl Tree {
+    /// Refuses rows of `q` (`nq` values each) that are not configurations of the tree: a value
+    /// that is not finite, a free joint's quaternion off unit norm ([`Tree::check_configuration`])
+    /// and, with `check_limits`, a joint outside its limits (a mimic joint's `θ = a q + b`
+    /// too). The error names `input`, the row and the coordinate.
+    ///
+    /// ```
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("ur5e", Base::Free)?;
+    /// let mut rows = [tree.neutral(), tree.neutral()].concat();
+    /// assert!(tree.check_rows(&rows, "q", true).is_ok());
+    /// rows[13 + 9] = f64::NAN;
+    /// let e = tree.check_rows(&rows, "q", true).unwrap_err().to_string();
+    /// assert_eq!(e, "q: row 1, joint 'elbow_joint': value is NaN, not finite");
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn check_rows<T: crate::layout::Real>(
+        &self,
+        rows: &[T],
+        input: &str,
+        check_limits: bool,
+    ) -> Result<()> {
+        let (names, _) = self.coordinates();
+        // A coordinate of a joint of several is named `joint.component` ("root_joint.qw").
+        let name = |k: usize| match names[k] {
+            (joint, Some(component)) => format!("{joint}.{component}"),
+            (joint, None) => joint.to_string(),
+        };
+        for (row, q) in rows.chunks_exact(self.nq.max(1)).enumerate() {
+            let q: Vec<f64> = q.iter().map(|x| x.to_f64()).collect();
+            if let Some(k) = q.iter().position(|x| !x.is_finite()) {
+                return Err(Error::NonFinite { input: input.into(), row, joint: name(k), value: q[k] });
+            }
+            self.check_configuration(&q).map_err(|message| Error::Shape {
+                input: input.into(),
+                message: format!("row {row}, {message}"),
+            })?;
+            if !check_limits {
+                continue;
+            }
+            for j in &self.joints {
+                let (Some(l), false) = (j.limits, matches!(j.motion, Motion::Free | Motion::Planar)) else {
+                    continue;
+                };
+                let value = match j.mimic {
+                    Some(f) => f.multiplier * q[j.q_index] + f.offset,
+                    None => q[j.q_index],
+                };
+                if !l.contains(value) {
+                    return Err(Error::OutOfLimits {
+                        input: input.into(),
+                        row,
+                        joint: j.name.clone(),
+                        value,
+                        lower: l.lower,
+                        upper: l.upper,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The rotation of the unit quaternion `(qw, qx, qy, qz)`.
 fn quaternion(q: &[f64]) -> UnitQuaternion<f64> {
     UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]))

@@ -1,0 +1,316 @@
+//! A whole tree on a backend: the poses and Jacobians of any frames, computed once per
+//! configuration over the tree, and the tree's dynamics on its base, with their inputs checked.
+
+use nalgebra::{Vector3, Vector6};
+use rayon::prelude::*;
+
+use super::{Backend, FrameJacobians, FramePoses, Joints, Matrices};
+use crate::dynamics::tree as dynamics;
+use crate::error::{Error, Result};
+use crate::kinematics::Frame;
+use crate::kinematics::tree::{frame_jacobian, frame_pose};
+use crate::layout::Real;
+use crate::lie::Wrench;
+use crate::model::Tree;
+
+/// A [`Tree`] on a backend. Its configurations have [`Tree::nq`] values per row and its
+/// velocities, accelerations and forces [`Tree::nv`]; external wrenches are `(n, links, 6)`,
+/// one `(m, f)` per link of [`Tree::frames`] in that link's frame.
+///
+/// The tree's kernels run in the f64 reference on every core; the fast path and the GPU run
+/// chains ([`super::Robot`]), and a tree on them is refused by name.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use screwbatch::batch::{Backend, Joints, TreeRobot};
+/// use screwbatch::model::{Base, Tree};
+/// let tree = Tree::builtin("panda", Base::Free)?;
+/// let robot = TreeRobot::new(&tree, &Backend::Reference)?;
+/// let q = Joints::new([tree.neutral(), tree.random(0, 1)?].concat(), tree.nq())?;
+/// let fingers = tree.select_frames("panda_leftfinger,panda_rightfinger")?;
+/// assert_eq!(robot.fk(&q, &fingers)?.shape(), [2, 2, 4, 4]);
+/// let zero = Joints::zeros(2, tree.nv());
+/// let tau = robot.rnea(&q, &zero, &zero, &Vector3::new(0.0, 0.0, -9.81), None)?;
+/// assert_eq!(tau.shape(), [2, 14]); // the base's wrench (6), then the joints' torques
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub struct TreeRobot {
+    tree: Tree,
+}
+
+impl TreeRobot {
+    /// The tree's kernels on `backend`: the reference's. The fast path and the GPU have none
+    /// yet: an error that says so.
+    pub fn new(tree: &Tree, backend: &Backend) -> Result<Self> {
+        match backend {
+            Backend::Reference => Ok(Self { tree: tree.clone() }),
+            other => Err(Error::KernelLimit {
+                kernel: "the tree kernels",
+                message: format!(
+                    "'{}' is a whole tree, whose kernels run on the f64 reference (--backend cpu-ref, or float64 input on cpu), not on {}; name a --tip for the chain kernels there",
+                    tree.name(),
+                    other.describe()
+                ),
+            }),
+        }
+    }
+
+    pub fn tree(&self) -> &Tree {
+        &self.tree
+    }
+
+    pub fn describe(&self) -> String {
+        Backend::Reference.describe()
+    }
+
+    /// The world poses `(n, frames, 4, 4)` of `frames` (indices into [`Tree::frames`], from
+    /// [`Tree::select_frames`]).
+    pub fn fk<T: Real>(&self, q: &Joints<T>, frames: &[usize]) -> Result<FramePoses<T>> {
+        self.check_q(q)?;
+        self.check_frames(frames)?;
+        self.check_size(q, 16 * frames.len())?;
+        let mut out = FramePoses::zeros(q.len(), frames.len());
+        let tree = &self.tree;
+        out.as_mut_slice()
+            .par_chunks_exact_mut(16 * frames.len().max(1))
+            .zip(q.as_slice().par_chunks_exact(tree.nq()))
+            .for_each(|(o, q)| {
+                let bodies = tree.placements(&widen(q));
+                for (o, &f) in o.chunks_exact_mut(16).zip(frames) {
+                    write_pose(&frame_pose(tree, &bodies, f), o);
+                }
+            });
+        Ok(out)
+    }
+
+    /// The poses of `frames` and their Jacobians `(n, frames, 6, nv)` in `frame`.
+    pub fn jacobian<T: Real>(
+        &self,
+        q: &Joints<T>,
+        frames: &[usize],
+        frame: Frame,
+    ) -> Result<(FramePoses<T>, FrameJacobians<T>)> {
+        self.check_q(q)?;
+        self.check_frames(frames)?;
+        let nv = self.tree.nv();
+        self.check_size(q, frames.len() * (16 + 6 * nv))?;
+        let (mut poses, mut jacobians) =
+            (FramePoses::zeros(q.len(), frames.len()), FrameJacobians::zeros(q.len(), frames.len(), nv));
+        let tree = &self.tree;
+        let f = frames.len().max(1);
+        poses
+            .as_mut_slice()
+            .par_chunks_exact_mut(16 * f)
+            .zip(jacobians.as_mut_slice().par_chunks_exact_mut(6 * nv * f))
+            .zip(q.as_slice().par_chunks_exact(tree.nq()))
+            .for_each(|((p, j), q)| {
+                let bodies = tree.placements(&widen(q));
+                for ((p, j), &at) in p.chunks_exact_mut(16).zip(j.chunks_exact_mut(6 * nv)).zip(frames) {
+                    write_pose(&frame_pose(tree, &bodies, at), p);
+                    let m = frame_jacobian(tree, &bodies, at, frame);
+                    for (r, row) in j.chunks_exact_mut(nv).enumerate() {
+                        for (c, x) in row.iter_mut().enumerate() {
+                            *x = T::from_f64(m[(r, c)]);
+                        }
+                    }
+                }
+            });
+        Ok((poses, jacobians))
+    }
+
+    /// Forces `(n, nv)` from `(q, v, v̇)` and the external wrenches on the links: the inverse
+    /// dynamics `τ = M v̇ + C v + g − Σ Jᵀ W_ext` ([`dynamics::rnea`]). With a free base, the first
+    /// six are the wrench the base needs, in the root frame, `(m, f)`.
+    pub fn rnea<T: Real>(
+        &self,
+        q: &Joints<T>,
+        v: &Joints<T>,
+        a: &Joints<T>,
+        gravity: &Vector3<f64>,
+        fext: Option<&Joints<T>>,
+    ) -> Result<Joints<'static, T>> {
+        self.check_state(q, &[(v, "v"), (a, "a")], gravity, fext)?;
+        let tree = &self.tree;
+        self.rows(q, tree.nv(), |row, q, out| {
+            let tau = dynamics::rnea(
+                tree,
+                q,
+                &widen(v.row(row)),
+                &widen(a.row(row)),
+                gravity,
+                &wrenches(fext, row),
+            );
+            write(tau.as_slice(), out);
+            Ok(())
+        })
+    }
+
+    /// Mass matrices `M(q)`, `(n, nv, nv)` ([`dynamics::crba`]).
+    pub fn crba<T: Real>(&self, q: &Joints<T>) -> Result<Matrices<T>> {
+        self.check_q(q)?;
+        self.tree.check_inertias()?;
+        let tree = &self.tree;
+        let nv = tree.nv();
+        let m = self.rows(q, nv * nv, |_, q, out| {
+            write(dynamics::crba(tree, q).transpose().as_slice(), out);
+            Ok(())
+        })?;
+        Matrices::new(m.into_vec(), nv)
+    }
+
+    /// Accelerations `(n, nv)` from `(q, v, τ)` and the external wrenches: the forward dynamics
+    /// ([`dynamics::aba`]). A configuration whose mass matrix is singular is an error that names
+    /// its row.
+    pub fn aba<T: Real>(
+        &self,
+        q: &Joints<T>,
+        v: &Joints<T>,
+        tau: &Joints<T>,
+        gravity: &Vector3<f64>,
+        fext: Option<&Joints<T>>,
+    ) -> Result<Joints<'static, T>> {
+        self.check_state(q, &[(v, "v"), (tau, "tau")], gravity, fext)?;
+        let tree = &self.tree;
+        self.rows(q, tree.nv(), |row, q, out| {
+            let a = dynamics::aba(
+                tree,
+                q,
+                &widen(v.row(row)),
+                &widen(tau.row(row)),
+                gravity,
+                &wrenches(fext, row),
+            )
+            .ok_or_else(|| Error::SingularMass { model: tree.name().into(), row })?;
+            write(a.as_slice(), out);
+            Ok(())
+        })
+    }
+
+    /// `width` values per row of `q`, each row by `run(row, q in f64, out)`, on every core.
+    fn rows<T: Real>(
+        &self,
+        q: &Joints<T>,
+        width: usize,
+        run: impl Fn(usize, &[f64], &mut [T]) -> Result<()> + Sync,
+    ) -> Result<Joints<'static, T>> {
+        self.check_size(q, width)?;
+        let mut out = Joints::zeroed(q.len(), width);
+        out.as_mut_slice()
+            .par_chunks_exact_mut(width)
+            .zip(q.as_slice().par_chunks_exact(self.tree.nq()))
+            .enumerate()
+            .try_for_each(|(row, (o, q))| run(row, &widen(q), o))?;
+        Ok(out)
+    }
+
+    fn check_q<T: Real>(&self, q: &Joints<T>) -> Result<()> {
+        self.check_width(q, "q", self.tree.nq(), "coordinates", None)?;
+        self.tree.check_rows(q.as_slice(), "q", false)
+    }
+
+    fn check_width<T: Real>(
+        &self,
+        x: &Joints<T>,
+        input: &str,
+        width: usize,
+        what: &str,
+        rows: Option<usize>,
+    ) -> Result<()> {
+        if x.dof() != width {
+            let message =
+                format!("{} values per row, but '{}' has {width} {what}", x.dof(), self.tree.name());
+            return Err(Error::Shape { input: input.into(), message });
+        }
+        if let Some(n) = rows.filter(|&n| n != x.len()) {
+            return Err(Error::Shape {
+                input: input.into(),
+                message: format!("{} rows, but q has {n}", x.len()),
+            });
+        }
+        if let Some(k) = x.as_slice().iter().position(|v| !v.to_f64().is_finite()) {
+            return Err(Error::Shape {
+                input: input.into(),
+                message: format!(
+                    "row {}, column {}: {} is not finite",
+                    k / width,
+                    k % width,
+                    x.as_slice()[k].to_f64()
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    fn check_frames(&self, frames: &[usize]) -> Result<()> {
+        if frames.is_empty() {
+            return Err(Error::parameter("frames", "(none)", "name at least one frame, or all"));
+        }
+        match frames.iter().find(|&&f| f >= self.tree.frames().len()) {
+            Some(f) => Err(Error::parameter(
+                "frames",
+                f,
+                format!("'{}' has {} frames", self.tree.name(), self.tree.frames().len()),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    fn check_state<T: Real>(
+        &self,
+        q: &Joints<T>,
+        others: &[(&Joints<T>, &str)],
+        gravity: &Vector3<f64>,
+        fext: Option<&Joints<T>>,
+    ) -> Result<()> {
+        self.check_q(q)?;
+        for (x, input) in others {
+            self.check_width(x, input, self.tree.nv(), "velocities", Some(q.len()))?;
+        }
+        if let Some(f) = fext {
+            self.check_width(f, "fext", 6 * self.tree.frames().len(), "values (6 per link)", Some(q.len()))?;
+        }
+        if !gravity.iter().all(|g| g.is_finite()) {
+            return Err(Error::Shape {
+                input: "gravity".into(),
+                message: format!("{gravity:?} is not finite"),
+            });
+        }
+        self.tree.check_inertias()
+    }
+
+    /// `per_row` scalars for each row of `q` fit in memory.
+    fn check_size<T: Real>(&self, q: &Joints<T>, per_row: usize) -> Result<()> {
+        let bytes = q.len() as u128 * per_row as u128 * std::mem::size_of::<T>() as u128;
+        if bytes > 1 << 26 {
+            crate::memory::fits(bytes).map_err(|why| Error::Shape {
+                input: "q".into(),
+                message: format!("the results of its {} configurations need {why}", q.len()),
+            })?;
+        }
+        Ok(())
+    }
+}
+
+fn widen<T: Real>(x: &[T]) -> Vec<f64> {
+    x.iter().map(|v| v.to_f64()).collect()
+}
+
+fn write<T: Real>(values: &[f64], out: &mut [T]) {
+    for (o, v) in out.iter_mut().zip(values) {
+        *o = T::from_f64(*v);
+    }
+}
+
+/// A pose's 4x4 matrix, row-major, into `out` (16 values).
+fn write_pose<T: Real>(pose: &crate::lie::Pose, out: &mut [T]) {
+    write(pose.to_matrix().transpose().as_slice(), out);
+}
+
+/// Row `row` of the external wrenches, one per link; none without them.
+fn wrenches<T: Real>(fext: Option<&Joints<T>>, row: usize) -> Vec<Wrench> {
+    let Some(f) = fext else { return Vec::new() };
+    f.row(row)
+        .chunks_exact(6)
+        .map(|w| Wrench::from_vector(&Vector6::from_iterator(w.iter().map(|x| x.to_f64()))))
+        .collect()
+}
