@@ -90,8 +90,18 @@ fn info_on_a_urdf_file_with_tip() {
     let (ok, text, _) = screwbatch(&["info", "--robot", s(&path), "--tip", "panda_link8"]);
     assert!(ok, "{text}");
     assert!(text.contains("tip 'panda_link8'"));
-    let (ok, _, err) = screwbatch(&["info", "--robot", s(&path)]);
+    // Without a tip, a file with several leaves is its whole tree.
+    let (ok, text, err) = screwbatch(&["info", "--robot", s(&path)]);
+    assert!(ok && text.starts_with("robot panda: the whole tree on a fixed base"), "{err}");
+    assert!(text.contains("leaves: panda_leftfinger, panda_rightfinger"), "{text}");
+    // A command of one end effector names the leaves to choose from.
+    let dir = tempfile::tempdir().unwrap();
+    let q = dir.path().join("q.npy");
+    npy::write(&q, &[1, 8], &[0.0; 8]).unwrap();
+    let out = dir.path().join("p.npy");
+    let (ok, _, err) = screwbatch(&["fk", "--robot", s(&path), "--q", s(&q), "--out", s(&out)]);
     assert!(!ok && err.contains("--tip") && err.contains("panda_leftfinger"), "{err}");
+    assert!(!out.exists());
 }
 
 #[test]

@@ -7,9 +7,10 @@ use clap::Args;
 
 use super::stream::{self, BlockArgs};
 use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_gravity};
-use screwbatch::batch::{Joints, Robot};
+use screwbatch::batch::{Joints, Robot, TreeRobot};
 use screwbatch::dynamics::Algorithm;
 use screwbatch::io::npy;
+use screwbatch::model::{Loaded, Tree};
 use screwbatch::{Error, Result};
 
 #[derive(Args)]
@@ -31,9 +32,15 @@ pub struct DynamicsArgs {
     /// Joint torques (forces for prismatic joints) for aba, (N, dof); zero without it.
     #[arg(long)]
     tau: Option<PathBuf>,
-    /// Out, float64: τ (N, dof) for rnea, M (N, dof, dof) for crba, q̈ (N, dof) for aba.
+    /// Out, float64: τ (N, dof) for rnea, M (N, dof, dof) for crba, q̈ (N, dof) for aba. On a
+    /// whole tree, q is (N, nq) and the others (N, nv); with a free base, rnea's first six are
+    /// the wrench the base needs, in the root frame, (m, f).
     #[arg(long)]
     out: PathBuf,
+    /// External wrenches on the links of the whole tree for rnea and aba, (N, links, 6): one
+    /// (m, f) per link of `info`'s frames, in that link's own frame, applied to it.
+    #[arg(long, conflicts_with = "tip")]
+    fext: Option<PathBuf>,
     /// cpu: the fast f32 SIMD path on every core (in f64, the reference on every core);
     /// cpu-ref: the f64 reference; gpu: the WGSL kernels.
     #[arg(long, value_parser = super::values::named::<Backend>(), default_value = "cpu")]
@@ -91,23 +98,18 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
         ("--qd", args.qd.as_ref()),
         ("--qdd", args.qdd.as_ref()),
         ("--tau", args.tau.as_ref()),
+        ("--fext", args.fext.as_ref()),
     ];
     let inputs: Vec<_> = inputs.iter().filter_map(|(f, p)| Some((*f, p.as_ref()?.as_path()))).collect();
     screwbatch::io::output::distinct(&[("--out", &args.out)], &inputs)?;
-    let chain = args.robot.load()?;
-    args.inertia.check(&chain)?;
     let gravity = parse_gravity(&args.gravity)?;
     let algo = args.algo;
-    let misplaced = match algo {
-        Algorithm::Rnea => args.tau.as_ref().map(|_| "--tau (rnea takes --qdd)"),
-        Algorithm::Aba => args.qdd.as_ref().map(|_| "--qdd (aba takes --tau)"),
-        Algorithm::Crba => [(&args.qd, "--qd"), (&args.qdd, "--qdd"), (&args.tau, "--tau")]
-            .into_iter()
-            .find_map(|(p, n)| p.as_ref().map(|_| n)),
+    misplaced(&args)?;
+    let chain = match args.robot.load_model(args.fext.is_some())? {
+        Loaded::Chain(chain) => chain,
+        Loaded::Tree(tree) => return run_tree(&args, &tree, &gravity),
     };
-    if let Some(flag) = misplaced {
-        return Err(Error::Usage(format!("--algo {}: {flag} does not apply", algo.name())));
-    }
+    args.inertia.check(&chain)?;
     let dof = chain.dof();
     let mut input = npy::RowReader::open(&args.q)?;
     let what = format!("configurations ({dof} joints, in `info`'s order)");
@@ -155,6 +157,145 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
             let result = match algo {
                 Algorithm::Rnea => robot.rnea(&q, &qd, &x, &gravity),
                 _ => robot.aba(&q, &qd, &x, &gravity),
+            };
+            Ok(result.map_err(at)?.into_vec())
+        },
+        |block| out.write(&block),
+    )?;
+    out.finish()
+}
+
+/// Refuses a flag that `--algo` does not take.
+fn misplaced(args: &DynamicsArgs) -> Result<()> {
+    let algo = args.algo;
+    let misplaced = match algo {
+        Algorithm::Rnea => args.tau.as_ref().map(|_| "--tau (rnea takes --qdd)"),
+        Algorithm::Aba => args.qdd.as_ref().map(|_| "--qdd (aba takes --tau)"),
+        Algorithm::Crba => [(&args.qd, "--qd"), (&args.qdd, "--qdd"), (&args.tau, "--tau")]
+            .into_iter()
+            .find_map(|(p, n)| p.as_ref().map(|_| n)),
+    };
+    let misplaced = misplaced.or(match (algo, &args.fext) {
+        (Algorithm::Crba, Some(_)) => Some("--fext"),
+        _ => None,
+    });
+    match misplaced {
+        Some(flag) => Err(Error::Usage(format!("--algo {}: {flag} does not apply", algo.name()))),
+        None => Ok(()),
+    }
+}
+
+/// The next rows of `input` (zeros without a file), `width` each, checked finite and named by
+/// its file.
+fn next_values(
+    input: &mut Option<npy::RowReader>,
+    path: Option<&Path>,
+    rows: usize,
+    width: usize,
+) -> Result<Vec<f64>> {
+    match (input, path) {
+        (Some(input), Some(path)) => {
+            let data = input.read(rows)?;
+            if let Some(k) = data.iter().position(|x| !x.is_finite()) {
+                return Err(Error::Shape {
+                    input: path.display().to_string(),
+                    message: format!("row {}, column {}: {} is not finite", k / width, k % width, data[k]),
+                });
+            }
+            Ok(data)
+        }
+        _ => Ok(vec![0.0; rows * width]),
+    }
+}
+
+/// The dynamics of a whole tree on its base, streamed as [`run`] streams a chain's.
+fn run_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) -> Result<()> {
+    let algo = args.algo;
+    if args.inertia.strict_inertia
+        && let Some(n) = tree.inertia_notes().first()
+    {
+        return Err(Error::Inertia {
+            source_name: tree.name().into(),
+            link: n.link.clone(),
+            problem: n.problem.clone(),
+            strict: true,
+        });
+    }
+    for n in tree.inertia_notes().iter().filter(|n| !n.fatal) {
+        tell!("warning: {}: {n} (used as given; --strict-inertia refuses it)", tree.name());
+    }
+    let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
+    let mut input = npy::RowReader::open(&args.q)?;
+    let (n, _) =
+        input.expect_2d(&format!("configurations ({nq} coordinates, in `info`'s order)"), Some(nq))?;
+    let name = args.q.display().to_string();
+    let x_path = match algo {
+        Algorithm::Rnea => args.qdd.as_deref(),
+        Algorithm::Aba => args.tau.as_deref(),
+        Algorithm::Crba => None,
+    };
+    let x_what = if algo == Algorithm::Aba { "forces" } else { "accelerations" };
+    let mut qd_in = open_rows(args.qd.as_deref(), &format!("velocities ({nv})"), n, nv)?;
+    let mut x_in = open_rows(x_path, &format!("{x_what} ({nv})"), n, nv)?;
+    let mut fext_in = match args.fext.as_deref() {
+        None => None,
+        Some(path) => {
+            let reader = npy::RowReader::open(path)?;
+            let rows = reader.expect_items(
+                &format!("external wrenches, (m, f) on each of the {links} links"),
+                &[links, 6],
+            )?;
+            if rows != n {
+                return Err(Error::Shape {
+                    input: path.display().to_string(),
+                    message: format!("{rows} rows of external wrenches, but the configurations have {n}"),
+                });
+            }
+            Some(reader)
+        }
+    };
+    let robot = TreeRobot::new(tree, &super::open(args.backend, &args.gpu, input.dtype())?)?;
+    let out_shape = match algo {
+        Algorithm::Crba => vec![n, nv, nv],
+        _ => vec![n, nv],
+    };
+    let mut out = npy::Writer::<f64>::create(&args.out, &out_shape)?;
+    let x_input = if algo == Algorithm::Aba { "tau" } else { "a" };
+    let names: Vec<(&str, String)> = [
+        ("q", Some(&args.q)),
+        ("v", args.qd.as_ref()),
+        (x_input, x_path.map(|p| p.to_path_buf()).as_ref()),
+        ("fext", args.fext.as_ref()),
+    ]
+    .into_iter()
+    .filter_map(|(k, p)| Some((k, p?.display().to_string())))
+    .collect();
+    let files: Vec<(&str, &str)> = names.iter().map(|(k, p)| (*k, p.as_str())).collect();
+    let block = args.block.rows(nq + 2 * nv + 6 * links + algo.out_len(nv));
+    stream::blocks(
+        n,
+        block,
+        |first| {
+            let at = |e: Error| e.in_file(first, &files);
+            let q = input.read(block)?;
+            tree.check_rows(&q, &name, !args.ignore_limits).map_err(at)?;
+            let rows = q.len() / nq;
+            let q = Joints::new(q, nq)?;
+            if algo == Algorithm::Crba {
+                return Ok(robot.crba(&q).map_err(at)?.into_vec());
+            }
+            let v = Joints::new(next_values(&mut qd_in, args.qd.as_deref(), rows, nv).map_err(at)?, nv)?;
+            let x = Joints::new(next_values(&mut x_in, x_path, rows, nv).map_err(at)?, nv)?;
+            let fext = match &mut fext_in {
+                None => None,
+                some => Some(Joints::new(
+                    next_values(some, args.fext.as_deref(), rows, 6 * links).map_err(at)?,
+                    6 * links,
+                )?),
+            };
+            let result = match algo {
+                Algorithm::Rnea => robot.rnea(&q, &v, &x, gravity, fext.as_ref()),
+                _ => robot.aba(&q, &v, &x, gravity, fext.as_ref()),
             };
             Ok(result.map_err(at)?.into_vec())
         },

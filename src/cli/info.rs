@@ -96,7 +96,13 @@ pub fn run(args: InfoArgs) -> Result<()> {
         }
         return Ok(());
     }
-    let chain = args.robot.load()?;
+    let chain = match args.robot.load_model(false)? {
+        screwbatch::model::Loaded::Chain(chain) => chain,
+        screwbatch::model::Loaded::Tree(tree) => {
+            super::info_tree::show(&tree, args.json);
+            return Ok(());
+        }
+    };
     let report = report(&chain);
     if args.json {
         say!("{}", serde_json::to_string_pretty(&report).expect("serialisable"));

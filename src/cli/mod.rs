@@ -7,6 +7,7 @@ mod dynamics;
 mod fk;
 mod ik;
 mod info;
+mod info_tree;
 mod redundancy;
 mod stream;
 mod values;
@@ -61,9 +62,15 @@ pub struct RobotArgs {
     /// A built-in robot (panda, ur5e, iiwa14) or a URDF file.
     #[arg(long, default_value = "panda")]
     pub robot: String,
-    /// The tip link; by default the built-in's tool link, or the URDF's single leaf.
+    /// The tip link; by default the built-in's tool link, or the URDF's single leaf. A file
+    /// with several leaves and no tip is the whole tree (`info`, `fk --frames`, `dynamics`).
     #[arg(long)]
     pub tip: Option<String>,
+    /// What the root link stands on: fixed (the world), free (a free-flyer joint `root_joint`:
+    /// q starts x y z qw qx qy qz, v starts wx wy wz vx vy vz, the root's body twist) or planar
+    /// (x y theta, and wz vx vy).
+    #[arg(long, value_parser = values::named::<screwbatch::model::Base>(), default_value = "fixed")]
+    pub base: screwbatch::model::Base,
 }
 
 impl RobotArgs {
@@ -74,13 +81,40 @@ impl RobotArgs {
             .map_or(self.robot.clone(), |s| s.to_string_lossy().into_owned())
     }
 
-    /// Loads the chain, and shows on stderr what the loader tolerated in the file.
+    /// Loads the chain, and shows on stderr what the loader tolerated in the file. The
+    /// commands that study one end effector stand it on a fixed base.
     pub fn load(&self) -> Result<screwbatch::Chain> {
+        if self.base != screwbatch::model::Base::Fixed {
+            return Err(screwbatch::Error::Usage(format!(
+                "--base {}: this command studies one end effector of a chain on a fixed base",
+                self.base
+            )));
+        }
         let chain = screwbatch::model::load(&self.robot, self.tip.as_deref())?;
-        for w in chain.warnings() {
+        self.warn(chain.warnings());
+        Ok(chain)
+    }
+
+    /// Loads the chain or the whole tree, by the library's rule ([`screwbatch::model::load_robot`]);
+    /// `tree` asks for the tree whatever the rule says (`fk --frames`).
+    pub fn load_model(&self, tree: bool) -> Result<screwbatch::model::Loaded> {
+        use screwbatch::model::{Loaded, Tree, load_robot};
+        let loaded = if tree {
+            Loaded::Tree(Tree::load(&self.robot, self.base)?)
+        } else {
+            load_robot(&self.robot, self.tip.as_deref(), self.base)?
+        };
+        match &loaded {
+            Loaded::Chain(c) => self.warn(c.warnings()),
+            Loaded::Tree(t) => self.warn(t.warnings()),
+        }
+        Ok(loaded)
+    }
+
+    fn warn(&self, warnings: &[String]) {
+        for w in warnings {
             tell!("warning: {}: {w}", self.robot);
         }
-        Ok(chain)
     }
 }
 
