@@ -33,6 +33,7 @@ import json
 import math
 import numbers
 import operator
+import os
 
 import numpy as np
 
@@ -146,7 +147,20 @@ def _robot(robot):
     """The extension's robot of ``robot``, a ``screwbatch.Robot``; else a ``ValueError``."""
     if not isinstance(robot, Robot):
         raise ValueError(f"robot={robot!r}: give a screwbatch.Robot")
-    return robot._r
+    return robot._chain()
+
+
+def _frames(frames):
+    """``frames=``: ``"all"``, a link's name, or a list of names, as the extension takes them."""
+    if isinstance(frames, str):
+        return frames
+    try:
+        names = list(frames)
+    except TypeError:
+        raise ValueError(f"frames={frames!r}: give 'all', a link's name or a list of them") from None
+    if not names or not all(isinstance(n, str) for n in names):
+        raise ValueError(f"frames={frames!r}: give 'all', a link's name or a list of them")
+    return names
 
 
 def _backend(backend):
@@ -158,8 +172,16 @@ def _backend(backend):
 
 
 class Robot:
-    """A serial chain from a base link to a tip link: a built-in (``Robot("panda")``, see
-    ``builtins()``) or a URDF file (``Robot.from_urdf(path, tip=...)``).
+    """A robot: the serial chain from its base link to a tip link (``Robot("panda")``, see
+    ``builtins()``; ``Robot.from_urdf(path, tip=...)``), and its whole kinematic tree on a
+    ``base`` of ``"fixed"``, ``"free"`` or ``"planar"``.
+
+    On a fixed base with a tip (``tip``, a built-in's tool link, or a file's single leaf), the
+    calls without ``frames`` are the chain's, ``(N, dof)``, as they always were. On a free or
+    planar base, or for a file with several leaves and no tip, the robot is its whole tree:
+    configurations are ``(N, nq)`` (a free base's ``x y z qw qx qy qz`` first), velocities,
+    accelerations and forces ``(N, nv)`` (its body twist ``wx wy wz vx vy vz`` first), and
+    ``fk``/``jacobian`` take ``frames``. A call with ``frames=`` always runs on the tree.
 
     What the loader tolerated in the file (a mimic of a missing joint, several trees) is issued
     as a ``UserWarning``, as the command line prints it; non-physical inertias are warned about
@@ -171,48 +193,121 @@ class Robot:
     ['shoulder_pan_joint', 'shoulder_lift_joint']
     >>> arm.lower.shape, arm.home.shape
     ((6,), (4, 4))
+    >>> free = sb.Robot("panda", base="free")
+    >>> free.nq, free.nv, free.frames[0], free.q_names[3]
+    (15, 14, 'panda_link0', 'root_joint.qw')
     """
 
-    def __init__(self, name="panda", tip=None, *, strict_inertia=False):
+    def __init__(self, name="panda", tip=None, *, base="fixed", strict_inertia=False):
         strict = _flag(strict_inertia, "strict_inertia")
-        self._init(_screwbatch.Robot(_text(name, "name"), _text(tip, "tip", optional=True)), strict)
+        self._load(_text(name, "name"), "builtin", "", tip, base, strict)
 
-    def _init(self, inner, strict_inertia):
-        self._r = inner
+    def _load(self, source, kind, name, tip, base, strict_inertia):
+        self._r, self._t = _screwbatch.load_model(
+            source, kind, name, _text(tip, "tip", optional=True), _text(base, "base"))
         self._strict = strict_inertia
 
     @classmethod
-    def from_urdf(cls, path, tip=None, *, strict_inertia=False):
-        """A URDF file, cut at ``tip`` (by default the file's single leaf link)."""
+    def from_urdf(cls, path, tip=None, *, base="fixed", strict_inertia=False):
+        """A URDF file, cut at ``tip`` (by default the file's single leaf link), or its whole
+        tree (several leaves and no tip, or a free or planar ``base``)."""
         strict = _flag(strict_inertia, "strict_inertia")
         if not isinstance(path, (str, bytes)) and not hasattr(path, "__fspath__"):
             raise ValueError(f"path={path!r}: give a file's path")
         robot = cls.__new__(cls)
-        robot._init(_screwbatch.Robot.from_urdf(str(path), _text(tip, "tip", optional=True)), strict)
+        robot._load(os.fsdecode(path), "file", "", tip, base, strict)
         return robot
 
     @classmethod
-    def from_urdf_string(cls, text, tip=None, *, name="urdf", strict_inertia=False):
+    def from_urdf_string(cls, text, tip=None, *, name="urdf", base="fixed", strict_inertia=False):
         """URDF text, cut at ``tip``; ``name`` names it in errors and warnings."""
         strict = _flag(strict_inertia, "strict_inertia")
         robot = cls.__new__(cls)
-        inner = _screwbatch.Robot.from_urdf_string(
-            _text(text, "text"), _text(tip, "tip", optional=True), _text(name, "name"))
-        robot._init(inner, strict)
+        robot._load(_text(text, "text"), "text", _text(name, "name"), tip, base, strict)
         return robot
 
-    name = property(lambda self: self._r.name, doc="The robot's name (the URDF's <robot name>).")
-    base = property(lambda self: self._r.base, doc="The base link.")
-    tip = property(lambda self: self._r.tip, doc="The tip link.")
-    dof = property(lambda self: self._r.dof, doc="The number of coordinates (joints that move freely).")
-    joint_names = property(lambda self: self._r.joint_names, doc="The coordinates' joints, in the order of q.")
-    lower = property(lambda self: self._r.lower, doc="Lower joint limits, (dof,); -inf where there are none.")
-    upper = property(lambda self: self._r.upper, doc="Upper joint limits, (dof,); +inf where there are none.")
-    home = property(lambda self: self._r.home, doc="The tip pose at q = 0, 4x4 (Modern Robotics' M).")
-    warnings = property(lambda self: self._r.warnings, doc="What the loader tolerated in the file.")
-    is_coupled = property(lambda self: self._r.is_coupled, doc="Whether mimic joints couple the coordinates.")
+    def _chain(self):
+        """The chain's kernels; a ``ValueError`` on a whole tree."""
+        if self._r is None:
+            raise ValueError(
+                f"'{self.name}' is a whole tree on a {self._t.base} base (leaves: "
+                f"{', '.join(self._t.leaves)}): name frames=..., or load it with a tip on a fixed base")
+        return self._r
+
+    is_tree = property(lambda self: self._r is None, doc="Whether the robot is its whole tree (no tip chain).")
+    name = property(lambda self: self._t.name, doc="The robot's name (the URDF's <robot name>).")
+    base = property(lambda self: self._chain().base, doc="The chain's base link.")
+    tip = property(lambda self: self._chain().tip, doc="The chain's tip link.")
+    dof = property(lambda self: self._chain().dof, doc="The chain's coordinates (joints that move freely).")
+    joint_names = property(lambda self: self._chain().joint_names, doc="The chain's coordinates' joints, in the order of q.")
+    lower = property(lambda self: self._chain().lower, doc="Lower joint limits, (dof,); -inf where there are none.")
+    upper = property(lambda self: self._chain().upper, doc="Upper joint limits, (dof,); +inf where there are none.")
+    home = property(lambda self: self._chain().home, doc="The tip pose at q = 0, 4x4 (Modern Robotics' M).")
+    warnings = property(lambda self: (self._r or self._t).warnings, doc="What the loader tolerated in the file.")
+    is_coupled = property(lambda self: self._chain().is_coupled, doc="Whether mimic joints couple the coordinates.")
+    nq = property(lambda self: self._t.nq, doc="The whole tree's configuration size.")
+    nv = property(lambda self: self._t.nv, doc="The whole tree's velocity size (and a frame Jacobian's columns).")
+    frames = property(lambda self: self._t.frames, doc="Every link of the tree, in the order frames='all' gives them.")
+    leaves = property(lambda self: self._t.leaves, doc="The tree's links that no joint hangs from.")
+    q_names = property(lambda self: self._t.q_names, doc="Per coordinate of the tree's q: its joint ('root_joint.qw' for a component).")
+    v_names = property(lambda self: self._t.v_names, doc="Per entry of the tree's v: its joint ('root_joint.wx' for a component).")
+    tree_base = property(lambda self: self._t.base, doc="What the tree stands on: 'fixed', 'free' or 'planar'.")
+
+    def neutral(self):
+        """The tree's neutral configuration, ``(nq,)``: joints at zero, a free base at the
+        identity (``qw = 1``)."""
+        return self._t.neutral()
+
+    def random(self, n, *, seed=0):
+        """``n`` random configurations of the tree, ``(n, nq)``: joints uniform within their
+        limits, a free or planar base within 1 m of the origin, uniformly turned. The same
+        ``seed`` gives the same configurations."""
+        return self._t.random(_count(n, "n"), _count(seed, "seed"))
+
+    def integrate(self, q, v, dt=1.0):
+        """The configurations reached from ``q`` ``(N, nq)`` by the velocities ``v`` ``(N, nv)``
+        held for ``dt``: a free base by the SE(3) exponential of its body twist.
+
+        >>> import numpy as np, screwbatch as sb
+        >>> r = sb.Robot("panda", base="free")
+        >>> v = np.zeros(r.nv); v[3] = 1.0   # 1 m/s along the base's own x
+        >>> r.integrate(r.neutral(), v, 0.5)[:3].tolist()
+        [0.5, 0.0, 0.0]
+        """
+        q, _, single = _prepare(q, "q", 1, dtype=np.float64)
+        v = _prepare(v, "v", 1, dtype=np.float64)[0]
+        out = self._t.integrate(q, v, _real(dt, "dt"))
+        return out[0] if single else out
+
+    def difference(self, q0, q1):
+        """The velocities ``(N, nv)`` that ``integrate`` turns from ``q0`` into ``q1`` in unit
+        time (the shortest turn of a free or planar base)."""
+        q0, _, single = _prepare(q0, "q0", 1, dtype=np.float64)
+        q1 = _prepare(q1, "q1", 1, dtype=np.float64)[0]
+        out = self._t.difference(q0, q1)
+        return out[0] if single else out
+
+    def jacobian(self, q, frames=None, frame="space", *, backend="cpu", precision=None):
+        """Jacobians in ``frame`` (``"space"``, ``"body"`` or ``"world-aligned"``), rows
+        ``(ω, v)``. With ``frames`` (``"all"``, a link's name, or a list), those of the tree's
+        frames at configurations ``(N, nq)``: ``(N, F, 6, nv)``, zero in the columns that do not
+        move a frame. Without, the chain's at its tip: ``(N, 6, dof)``.
+
+        >>> import numpy as np, screwbatch as sb
+        >>> r = sb.Robot("panda", base="free")
+        >>> J = r.jacobian(r.neutral(), frames=["panda_link0"], frame="body")
+        >>> J.shape, bool(np.allclose(J[0, :, :6], np.eye(6)))
+        ((1, 6, 14), True)
+        """
+        if frames is None:
+            return self.fk(q, jacobian=frame, backend=backend, precision=precision)[1]
+        q, _, single = _prepare(q, "q", 1, dtype=np.float64)
+        out = self._t.jacobian(q, _frames(frames), _text(frame, "frame"))
+        return out[0] if single else out
 
     def __repr__(self):
+        if self._r is None:
+            return f"Robot('{self.name}', whole tree on a {self._t.base} base, nq={self.nq}, nv={self.nv})"
         return repr(self._r)
 
     def backend(self, backend="cpu", precision=None, dtype=np.float64):
@@ -223,11 +318,15 @@ class Robot:
         except TypeError:
             raise ValueError(f"dtype={dtype!r}: not a NumPy dtype") from None
         f32 = dtype.kind == "f" and dtype.itemsize == 4
+        if self._r is None:
+            return "cpu-ref (f64 reference: a whole tree's kernels)"
         return self._r.describe(name, gpu, _text(precision, "precision", optional=True), f32)
 
-    def fk(self, q, jacobian=None, *, backend="cpu", precision=None):
+    def fk(self, q, jacobian=None, *, frames=None, backend="cpu", precision=None):
         """Tip poses of configurations ``q``, ``(N, dof)`` → ``(N, 4, 4)`` (``(dof,)`` → ``(4, 4)``),
-        by the space product of exponentials.
+        by the space product of exponentials. With ``frames`` (``"all"``, a link's name or a
+        list of them), the world poses of those frames of the whole tree at configurations
+        ``(N, nq)``: ``(N, F, 4, 4)``, computed once per configuration over the tree.
 
         With ``jacobian="space" | "body" | "world-aligned"``, also the Jacobians in that frame:
         returns ``(T, J)`` with ``J`` of shape ``(N, 6, dof)``, rows ``(ω, v)``.
@@ -238,23 +337,35 @@ class Robot:
         >>> J.shape, J[:, 0].tolist()   # joint 1 turns about the base z axis
         ((6, 7), [0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
         """
+        if frames is not None:
+            if jacobian is not None:
+                raise ValueError("fk(frames=...) gives poses: call jacobian(q, frames=..., frame=...) for the Jacobians")
+            q, _, single = _prepare(q, "q", 1, dtype=np.float64)
+            out = self._t.fk(q, _frames(frames))
+            return out[0] if single else out
         q, _, single = _prepare(q, "q", 1, keep_float32=True)
         name, gpu = _backend(backend)
         precision = _text(precision, "precision", optional=True)
         if jacobian is None:
-            out = self._r.fk(q, name, gpu, precision)
+            out = self._chain().fk(q, name, gpu, precision)
             return out[0] if single else out
-        t, j = self._r.jacobian(q, _text(jacobian, "jacobian"), name, gpu, precision)
+        t, j = self._chain().jacobian(q, _text(jacobian, "jacobian"), name, gpu, precision)
         return (t[0], j[0]) if single else (t, j)
 
-    def _dynamics(self, algo, q, qd, x, gravity, backend, precision, x_name):
-        # Every input in q's dtype: float32 stays float32 (read and written as f32 where the
-        # backend computes in f32), anything else is float64.
-        q, _, single = _prepare(q, "q", 1, keep_float32=True)
+    def _dynamics(self, algo, q, qd, x, gravity, backend, precision, x_name, fext=None):
+        # On the chain, every input in q's dtype: float32 stays float32 (read and written as f32
+        # where the backend computes in f32), anything else is float64. On the tree (a whole
+        # tree, or external wrenches on its links), float64 on the f64 reference.
+        tree = self._r is None or fext is not None
+        if tree:
+            q, _, single = _prepare(q, "q", 1, dtype=np.float64)
+        else:
+            q, _, single = _prepare(q, "q", 1, keep_float32=True)
+        width = self._t.nv if tree else q.shape[1]
 
         def like_q(v, name):
             if v is None:
-                return np.zeros_like(q)
+                return np.zeros((q.shape[0], width), dtype=q.dtype)
             return _prepare(v, name, 1, dtype=q.dtype)[0]
 
         qd, x = like_q(qd, "qd"), like_q(x, x_name)
@@ -267,30 +378,50 @@ class Robot:
         g = [_real(v, "gravity") for v in g.tolist()]
         name, gpu = _backend(backend)
         precision = _text(precision, "precision", optional=True)
-        out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, self._strict)
+        if tree:
+            if name not in ("cpu", "cpu-ref") or precision == "f32":
+                raise ValueError(
+                    f"backend={name!r}, precision={precision!r}: a whole tree's dynamics run on the f64 "
+                    "reference (backend='cpu-ref' or 'cpu', in float64)")
+            if fext is not None:
+                fext = _prepare(fext, "fext", 2, dtype=np.float64)[0]
+                if single:
+                    fext = fext.reshape((1,) + fext.shape[-2:]) if fext.ndim == 2 else fext
+            out = self._t.dynamics(algo, q, qd, x, g, fext)
+        else:
+            out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, self._strict)
         return out[0] if single else out
 
-    def rnea(self, q, qd=None, qdd=None, *, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
+    def rnea(self, q, qd=None, qdd=None, *, fext=None, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
         """Inverse dynamics: joint torques (forces at prismatic joints)
-        ``τ = M(q) q̈ + C(q, q̇) q̇ + g(q)``, ``(N, dof)``; ``qd`` and ``qdd`` default to zero,
-        ``gravity`` is in the base frame (m/s²).
+        ``τ = M(q) q̈ + C(q, q̇) q̇ + g(q) − Σ Jᵀ W_ext``, ``(N, dof)`` on the chain, ``(N, nv)`` on a
+        whole tree (a free base's first six: the wrench it needs, ``(m, f)`` in the root frame);
+        ``qd`` and ``qdd`` default to zero, ``gravity`` is in the base frame (m/s²). ``fext``,
+        ``(N, links, 6)``: a wrench ``(m, f)`` on each link of ``frames``, in its own frame
+        (it runs the whole tree).
 
         >>> import numpy as np, screwbatch as sb
         >>> arm = sb.Robot("ur5e")
         >>> tau = arm.rnea(np.zeros(6), gravity=(0, 0, 0))
         >>> float(np.abs(tau).max())  # at rest without gravity, nothing to hold
         0.0
+        >>> free = sb.Robot("panda", base="free")
+        >>> w = free.rnea(free.neutral())[:6]   # holding the whole robot up: its weight, in f_z
+        >>> round(float(w[5]), 3), bool(np.abs(w[3:5]).max() < 1e-9)
+        (171.203, True)
         """
-        return self._dynamics("rnea", q, qd, qdd, gravity, backend, precision, "qdd")
+        return self._dynamics("rnea", q, qd, qdd, gravity, backend, precision, "qdd", fext)
 
     def crba(self, q, *, backend="cpu", precision=None):
-        """The joint-space mass matrices ``M(q)``, ``(N, dof, dof)``, symmetric positive definite."""
+        """The joint-space mass matrices ``M(q)``, ``(N, dof, dof)`` (``(N, nv, nv)`` on a whole
+        tree), symmetric positive definite."""
         return self._dynamics("crba", q, None, None, _STANDARD_GRAVITY, backend, precision, "qdd")
 
-    def aba(self, q, qd=None, tau=None, *, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
-        """Forward dynamics: joint accelerations ``q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))``,
-        ``(N, dof)``; ``qd`` and ``tau`` default to zero."""
-        return self._dynamics("aba", q, qd, tau, gravity, backend, precision, "tau")
+    def aba(self, q, qd=None, tau=None, *, fext=None, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
+        """Forward dynamics: accelerations ``q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q) + Σ Jᵀ W_ext)``,
+        ``(N, dof)`` on the chain, ``(N, nv)`` on a whole tree; ``qd`` and ``tau`` default to
+        zero; ``fext`` as for ``rnea``."""
+        return self._dynamics("aba", q, qd, tau, gravity, backend, precision, "tau", fext)
 
     def ik(self, targets, seeds=_IK["seeds"], *, seed=_IK["seed"], polish=False, backend="cpu", precision=None):
         """Inverse kinematics of target poses ``(N, 4, 4)`` (or one ``(4, 4)``): per target, the
@@ -311,7 +442,7 @@ class Robot:
         t, _, single = _prepare(targets, "targets", 2, keep_float32=True)
         seeds, seed, polish = _count(seeds, "seeds"), _count(seed, "seed"), _flag(polish, "polish")
         name, gpu = _backend(backend)
-        out = self._r.ik(t, seeds, seed, polish, name, gpu, _text(precision, "precision", optional=True))
+        out = self._chain().ik(t, seeds, seed, polish, name, gpu, _text(precision, "precision", optional=True))
         q = out.pop("q")
         if single:
             return q[0], {k: v[0] for k, v in out.items()}

@@ -9,6 +9,7 @@ import numpy.typing as npt
 Frame = Literal["space", "body", "world-aligned"]
 BackendName = Literal["cpu-ref", "cpu", "gpu"]
 PrecisionName = Literal["f32", "f64"]
+BaseName = Literal["fixed", "free", "planar"]
 Array = npt.NDArray[np.floating]
 
 class Gpu:
@@ -30,15 +31,54 @@ class IkStatus(TypedDict):
     orientation_error: npt.NDArray[np.float64]
 
 class Robot:
-    """A serial chain from a base link to a tip link: a built-in or a URDF file."""
+    """A robot: the chain to a tip link, and its whole tree on a fixed, free or planar base."""
 
-    def __init__(self, name: str = "panda", tip: str | None = None, *, strict_inertia: bool = False) -> None: ...
+    def __init__(
+        self, name: str = "panda", tip: str | None = None, *, base: BaseName = "fixed", strict_inertia: bool = False
+    ) -> None: ...
     @classmethod
-    def from_urdf(cls, path: str | PathLike[str], tip: str | None = None, *, strict_inertia: bool = False) -> Robot: ...
+    def from_urdf(
+        cls, path: str | PathLike[str], tip: str | None = None, *, base: BaseName = "fixed", strict_inertia: bool = False
+    ) -> Robot: ...
     @classmethod
     def from_urdf_string(
-        cls, text: str, tip: str | None = None, *, name: str = "urdf", strict_inertia: bool = False
+        cls,
+        text: str,
+        tip: str | None = None,
+        *,
+        name: str = "urdf",
+        base: BaseName = "fixed",
+        strict_inertia: bool = False,
     ) -> Robot: ...
+    @property
+    def is_tree(self) -> bool: ...
+    @property
+    def nq(self) -> int: ...
+    @property
+    def nv(self) -> int: ...
+    @property
+    def frames(self) -> list[str]: ...
+    @property
+    def leaves(self) -> list[str]: ...
+    @property
+    def q_names(self) -> list[str]: ...
+    @property
+    def v_names(self) -> list[str]: ...
+    @property
+    def tree_base(self) -> BaseName: ...
+    def neutral(self) -> npt.NDArray[np.float64]: ...
+    def random(self, n: int, *, seed: int = 0) -> npt.NDArray[np.float64]: ...
+    def integrate(self, q: npt.ArrayLike, v: npt.ArrayLike, dt: float = 1.0) -> npt.NDArray[np.float64]: ...
+    def difference(self, q0: npt.ArrayLike, q1: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+    def jacobian(
+        self,
+        q: npt.ArrayLike,
+        frames: str | Sequence[str] | None = None,
+        frame: Frame = "space",
+        *,
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
+    ) -> Array: ...
     @property
     def name(self) -> str: ...
     @property
@@ -61,10 +101,24 @@ class Robot:
     def is_coupled(self) -> bool: ...
     def backend(self, backend: Backend = "cpu", precision: PrecisionName | None = None, dtype: npt.DTypeLike = ...) -> str: ...
     @overload
-    def fk(self, q: npt.ArrayLike, jacobian: None = None, *, backend: Backend = "cpu", precision: PrecisionName | None = None) -> Array: ...
+    def fk(
+        self,
+        q: npt.ArrayLike,
+        jacobian: None = None,
+        *,
+        frames: str | Sequence[str] | None = None,
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
+    ) -> Array: ...
     @overload
     def fk(
-        self, q: npt.ArrayLike, jacobian: Frame, *, backend: Backend = "cpu", precision: PrecisionName | None = None
+        self,
+        q: npt.ArrayLike,
+        jacobian: Frame,
+        *,
+        frames: None = None,
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
     ) -> tuple[Array, Array]: ...
     def rnea(
         self,
@@ -72,6 +126,7 @@ class Robot:
         qd: npt.ArrayLike | None = None,
         qdd: npt.ArrayLike | None = None,
         *,
+        fext: npt.ArrayLike | None = None,
         gravity: Sequence[float] = (0.0, 0.0, -9.81),
         backend: Backend = "cpu",
         precision: PrecisionName | None = None,
@@ -83,6 +138,7 @@ class Robot:
         qd: npt.ArrayLike | None = None,
         tau: npt.ArrayLike | None = None,
         *,
+        fext: npt.ArrayLike | None = None,
         gravity: Sequence[float] = (0.0, 0.0, -9.81),
         backend: Backend = "cpu",
         precision: PrecisionName | None = None,

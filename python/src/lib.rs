@@ -13,6 +13,7 @@ mod gpu;
 mod robot;
 mod signals;
 mod studies;
+mod tree;
 
 use pyo3::prelude::*;
 
@@ -29,9 +30,11 @@ fn builtins() -> Vec<&'static str> {
 #[pymodule]
 fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
+    m.add_class::<tree::Tree>()?;
     m.add_class::<Gpu>()?;
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
+    m.add_function(wrap_pyfunction!(tree::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(workspace, m)?)?;
     m.add_function(wrap_pyfunction!(merge_workspace, m)?)?;
     m.add_function(wrap_pyfunction!(capability, m)?)?;

@@ -37,7 +37,7 @@ pub(crate) struct Robot {
 }
 
 impl Robot {
-    fn from_chain(py: Python<'_>, chain: Chain) -> PyResult<Self> {
+    pub(crate) fn from_chain(py: Python<'_>, chain: Chain) -> PyResult<Self> {
         warn_all(py, chain.name(), chain.warnings().iter().map(|w| w.to_string()))?;
         Ok(Self { chain, backends: Mutex::new(HashMap::new()), inertia_checked: OnceLock::new() })
     }

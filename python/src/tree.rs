@@ -1,0 +1,306 @@
+//! The `Tree` class: a robot's whole kinematic tree on its base, and its kernels (the f64
+//! reference's), for the package's `Robot` to call where a call names frames or the robot is
+//! a tree.
+
+use crate::arrays::{array, as_slice, joints, named, read};
+use crate::blocks::{FIRST_BLOCK, gather, in_blocks, rows_of};
+use crate::errors::{err, warn_all};
+use crate::robot::Robot;
+use numpy::PyUntypedArrayMethods;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use screwbatch::batch::{Backend, Joints, TreeRobot};
+use screwbatch::dynamics::Algorithm;
+use screwbatch::model::{Base, Tree as Model};
+use screwbatch::{Error, Frame};
+
+#[pyclass(frozen, module = "screwbatch._screwbatch")]
+pub(crate) struct Tree {
+    robot: TreeRobot,
+}
+
+/// A robot by the library's one rule ([`screwbatch::model::load_source`]): the chain to a tip
+/// on a fixed base, with its tree beside it for the calls that name frames; or the whole tree
+/// alone. `kind` says what `source` is: "builtin" (a name), "file" (a path) or "text" (URDF,
+/// named `name`).
+#[pyfunction]
+#[pyo3(signature = (source, kind, name, tip, base))]
+pub(crate) fn load_model(
+    py: Python<'_>,
+    source: &str,
+    kind: &str,
+    name: &str,
+    tip: Option<&str>,
+    base: &str,
+) -> PyResult<(Option<Robot>, Tree)> {
+    use screwbatch::model::{Loaded, Source, load_source};
+    let base = named::<Base>("base", base)?;
+    let path = std::path::Path::new(source);
+    let source = match kind {
+        "builtin" => Source::Builtin(source),
+        "file" => Source::File(path),
+        _ => Source::Text { text: source, name },
+    };
+    match load_source(source, tip, base).map_err(err)? {
+        Loaded::Tree(tree) => Ok((None, Tree::from_model(py, tree, true)?)),
+        Loaded::Chain(chain) => {
+            // Its tree, on the same fixed base, for the calls that name frames; its warnings are
+            // the chain's, shown once.
+            let tree = Model::from_source(source, Base::Fixed);
+            let tree = Tree::from_model(py, tree.map_err(err)?, false)?;
+            Ok((Some(Robot::from_chain(py, chain)?), tree))
+        }
+    }
+}
+
+impl Tree {
+    fn from_model(py: Python<'_>, tree: Model, warn: bool) -> PyResult<Self> {
+        if warn {
+            warn_all(py, tree.name(), tree.warnings().iter().cloned())?;
+        }
+        Ok(Self { robot: TreeRobot::new(&tree, &Backend::Reference).map_err(err)? })
+    }
+
+    fn model(&self) -> &Model {
+        self.robot.tree()
+    }
+
+    /// `frames`: "all", names separated by commas, or a list of names.
+    fn frames_of(&self, frames: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
+        let spec = match frames.extract::<String>() {
+            Ok(s) => s,
+            Err(_) => frames
+                .extract::<Vec<String>>()
+                .map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "frames={frames}: give 'all', a link's name or a list of them"
+                    ))
+                })?
+                .join(","),
+        };
+        self.model().select_frames(&spec).map_err(err)
+    }
+
+    /// `x` as rows of `width` float64 values.
+    fn rows<'a>(
+        x: &'a numpy::PyReadonlyArrayDyn<'_, f64>,
+        name: &str,
+        width: usize,
+    ) -> PyResult<Joints<'a, f64>> {
+        joints(x, name, width)
+    }
+}
+
+#[pymethods]
+impl Tree {
+    #[getter]
+    fn name(&self) -> String {
+        self.model().name().to_string()
+    }
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.model().warnings().to_vec()
+    }
+    #[getter]
+    fn base(&self) -> &'static str {
+        self.model().base().name()
+    }
+    #[getter]
+    fn nq(&self) -> usize {
+        self.model().nq()
+    }
+    #[getter]
+    fn nv(&self) -> usize {
+        self.model().nv()
+    }
+    #[getter]
+    fn frames(&self) -> Vec<String> {
+        self.model().frames().iter().map(|f| f.name.clone()).collect()
+    }
+    #[getter]
+    fn leaves(&self) -> Vec<String> {
+        self.model().leaves().into_iter().map(String::from).collect()
+    }
+    /// One name per coordinate of q: the joint's, `joint.component` for a free or planar one.
+    #[getter]
+    fn q_names(&self) -> Vec<String> {
+        let (q, _) = self.model().coordinates();
+        q.into_iter().map(|(j, c)| c.map_or(j.to_string(), |c| format!("{j}.{c}"))).collect()
+    }
+    #[getter]
+    fn v_names(&self) -> Vec<String> {
+        let (_, v) = self.model().coordinates();
+        v.into_iter().map(|(j, c)| c.map_or(j.to_string(), |c| format!("{j}.{c}"))).collect()
+    }
+
+    fn neutral<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.model().neutral(), &[self.model().nq()])
+    }
+
+    /// `n` configurations of the stream `seed`: `(n, nq)`.
+    fn random<'py>(&self, py: Python<'py>, n: usize, seed: u64) -> PyResult<Bound<'py, PyAny>> {
+        let tree = self.model();
+        let count =
+            u32::try_from(n).map_err(|_| PyValueError::new_err(format!("n={n}: at most {}", u32::MAX)))?;
+        screwbatch::memory::fits(n as u128 * tree.nq() as u128 * 8)
+            .map_err(|why| PyValueError::new_err(format!("n={n}: {n} configurations need {why}")))?;
+        let mut q = Vec::new();
+        in_blocks(py, count as usize, FIRST_BLOCK, |r| {
+            let mut block = Vec::with_capacity(r.len() * tree.nq());
+            for i in r {
+                block.extend(tree.random(seed, i as u32)?);
+            }
+            gather(&mut q, block, n * tree.nq());
+            Ok(())
+        })?;
+        array(py, q, &[n, tree.nq()])
+    }
+
+    /// `q ⊕ v dt` row by row, `(N, nq)` and `(N, nv)`.
+    fn integrate<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let tree = self.model();
+        let (qa, va) = (read::<f64>(q, "q")?, read::<f64>(v, "v")?);
+        let (q, v) = (Self::rows(&qa, "q", tree.nq())?, Self::rows(&va, "v", tree.nv())?);
+        same_rows(&[("v", v.len())], q.len())?;
+        if !dt.is_finite() {
+            return Err(err(Error::parameter("dt", dt, "give a finite step")));
+        }
+        tree.check_rows(q.as_slice(), "q", false).map_err(err)?;
+        finite(v.as_slice(), "v", tree.nv())?;
+        let out: Vec<f64> = q.rows().zip(v.rows()).flat_map(|(q, v)| tree.integrate(q, v, dt)).collect();
+        array(qa.py(), out, &[q.len(), tree.nq()])
+    }
+
+    /// `q1 ⊖ q0` row by row: `(N, nv)`.
+    fn difference<'py>(&self, q0: &Bound<'py, PyAny>, q1: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let tree = self.model();
+        let (a, b) = (read::<f64>(q0, "q0")?, read::<f64>(q1, "q1")?);
+        let (q0, q1) = (Self::rows(&a, "q0", tree.nq())?, Self::rows(&b, "q1", tree.nq())?);
+        same_rows(&[("q1", q1.len())], q0.len())?;
+        tree.check_rows(q0.as_slice(), "q0", false).map_err(err)?;
+        tree.check_rows(q1.as_slice(), "q1", false).map_err(err)?;
+        let out: Vec<f64> = q0.rows().zip(q1.rows()).flat_map(|(a, b)| tree.difference(a, b)).collect();
+        array(a.py(), out, &[q0.len(), tree.nv()])
+    }
+
+    /// The poses `(N, F, 4, 4)` of `frames`.
+    fn fk<'py>(&self, q: &Bound<'py, PyAny>, frames: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let frames = self.frames_of(frames)?;
+        let qa = read::<f64>(q, "q")?;
+        let nq = self.model().nq();
+        let q = Self::rows(&qa, "q", nq)?;
+        let (n, rows, per) = (q.len(), q.as_slice(), 16 * frames.len());
+        let mut out = Vec::new();
+        in_blocks(qa.py(), n, FIRST_BLOCK, |r| {
+            gather(&mut out, self.robot.fk(&rows_of(rows, &r, nq)?, &frames)?.into_vec(), per * n);
+            Ok(())
+        })?;
+        array(qa.py(), out, &[n, frames.len(), 4, 4])
+    }
+
+    /// The Jacobians `(N, F, 6, nv)` of `frames` in `frame`.
+    fn jacobian<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        frames: &Bound<'py, PyAny>,
+        frame: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let frames = self.frames_of(frames)?;
+        let frame = named::<Frame>("frame", frame)?;
+        let qa = read::<f64>(q, "q")?;
+        let (nq, nv) = (self.model().nq(), self.model().nv());
+        let q = Self::rows(&qa, "q", nq)?;
+        let (n, rows, per) = (q.len(), q.as_slice(), 6 * nv * frames.len());
+        let mut out = Vec::new();
+        in_blocks(qa.py(), n, FIRST_BLOCK, |r| {
+            let (_, j) = self.robot.jacobian(&rows_of(rows, &r, nq)?, &frames, frame)?;
+            gather(&mut out, j.into_vec(), per * n);
+            Ok(())
+        })?;
+        array(qa.py(), out, &[n, frames.len(), 6, nv])
+    }
+
+    /// `algo` "rnea" (x = v̇), "aba" (x = τ) or "crba"; `fext` None or `(N, links, 6)`.
+    #[pyo3(signature = (algo, q, v, x, gravity, fext))]
+    #[allow(clippy::too_many_arguments)]
+    fn dynamics<'py>(
+        &self,
+        algo: &str,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        x: &Bound<'py, PyAny>,
+        gravity: [f64; 3],
+        fext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let algo = named::<Algorithm>("algo", algo)?;
+        let tree = self.model();
+        let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
+        let qa = read::<f64>(q, "q")?;
+        let py = qa.py();
+        let q = Self::rows(&qa, "q", nq)?;
+        let (n, rows) = (q.len(), q.as_slice());
+        let mut out = Vec::new();
+        if algo == Algorithm::Crba {
+            in_blocks(py, n, FIRST_BLOCK, |r| {
+                gather(&mut out, self.robot.crba(&rows_of(rows, &r, nq)?)?.into_vec(), nv * nv * n);
+                Ok(())
+            })?;
+            return array(py, out, &[n, nv, nv]);
+        }
+        let x_name = if algo == Algorithm::Rnea { "a" } else { "tau" };
+        let (va, xa) = (read::<f64>(v, "v")?, read::<f64>(x, x_name)?);
+        let (v, x) = (Self::rows(&va, "v", nv)?, Self::rows(&xa, x_name, nv)?);
+        same_rows(&[("v", v.len()), (x_name, x.len())], n)?;
+        let fa = fext.map(|f| read::<f64>(f, "fext")).transpose()?;
+        let fext = match &fa {
+            None => None,
+            Some(f) => {
+                let shape = f.shape();
+                if shape.len() != 3 || shape[1] != links || shape[2] != 6 {
+                    return Err(PyValueError::new_err(format!(
+                        "fext: shape {shape:?}, expected (N, {links}, 6): one (m, f) per link of robot.frames, in its frame"
+                    )));
+                }
+                same_rows(&[("fext", shape[0])], n)?;
+                Some(as_slice(f, "fext")?)
+            }
+        };
+        let g = nalgebra::Vector3::from(gravity);
+        let (v, x) = (v.as_slice(), x.as_slice());
+        in_blocks(py, n, FIRST_BLOCK, |r| {
+            let (q, v, x) = (rows_of(rows, &r, nq)?, rows_of(v, &r, nv)?, rows_of(x, &r, nv)?);
+            let f = fext.map(|f| rows_of(f, &r, 6 * links)).transpose()?;
+            let result = match algo {
+                Algorithm::Rnea => self.robot.rnea(&q, &v, &x, &g, f.as_ref()),
+                _ => self.robot.aba(&q, &v, &x, &g, f.as_ref()),
+            }?;
+            gather(&mut out, result.into_vec(), nv * n);
+            Ok(())
+        })?;
+        array(py, out, &[n, nv])
+    }
+}
+
+fn same_rows(others: &[(&str, usize)], n: usize) -> PyResult<()> {
+    match others.iter().find(|(_, rows)| *rows != n) {
+        Some((name, rows)) => {
+            Err(err(Error::Shape { input: (*name).into(), message: format!("{rows} rows, but q has {n}") }))
+        }
+        None => Ok(()),
+    }
+}
+
+fn finite(x: &[f64], name: &str, width: usize) -> PyResult<()> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(err(Error::Shape {
+            input: name.into(),
+            message: format!("row {}, column {}: {} is not finite", k / width, k % width, x[k]),
+        })),
+        None => Ok(()),
+    }
+}
