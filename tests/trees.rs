@@ -391,3 +391,29 @@ fn a_free_base_adds_root_joint_and_a_planar_base_moves_in_the_plane() {
     q[3] = 2.0;
     assert!(free.check_configuration(&q).unwrap_err().contains("'root_joint'"));
 }
+
+#[test]
+fn the_fast_paths_frame_poses_match_the_reference() {
+    use screwbatch::batch::{Backend, Joints, TreeRobot};
+    // f32 lanes against f64: each joint's turn rounds to a few ulps of f32 (1.2e-7), and a frame
+    // deep in G1's hand is a dozen joints from the world, within 2 m of it: 1e-5 over the
+    // larger of 1 and the frame's reach holds that with room, as the chains' 5e-6 over their
+    // scale does (tests/fast.rs).
+    for (t, tree) in trees().iter().enumerate() {
+        let (fast, reference) =
+            (TreeRobot::new(tree, &Backend::Fast).unwrap(), TreeRobot::new(tree, &Backend::Reference).unwrap());
+        let all: Vec<usize> = (0..tree.frames().len()).collect();
+        for n in [1usize, 17, 33] {
+            let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(t as u64, i).unwrap()).collect();
+            let q = Joints::new(q, tree.nq()).unwrap();
+            let want = reference.fk(&q, &all).unwrap();
+            let got = fast.fk(&q, &all).unwrap();
+            let scale = want.as_slice().iter().fold(1.0f64, |m, x| m.max(x.abs()));
+            let worst = got.as_slice().iter().zip(want.as_slice()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(worst <= 1e-5 * scale, "{} n = {n}: {worst:e} (scale {scale})", tree.name());
+            let q32 = Joints::new(q.as_slice().iter().map(|&x| x as f32).collect(), tree.nq()).unwrap();
+            assert_eq!(fast.fk(&q32, &all).unwrap().shape(), [n, all.len(), 4, 4]);
+        }
+        assert!(fast.describe().contains("for frame poses"), "{}", fast.describe());
+    }
+}

@@ -6,6 +6,7 @@ use rayon::prelude::*;
 
 use super::{Backend, FrameJacobians, FramePoses, Joints, Matrices};
 use crate::dynamics::tree as dynamics;
+use crate::fast::tree::FastTree;
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
 use crate::kinematics::tree::{frame_jacobian, frame_pose};
@@ -17,8 +18,11 @@ use crate::model::Tree;
 /// velocities, accelerations and forces [`Tree::nv`]; external wrenches are `(n, links, 6)`,
 /// one `(m, f)` per link of [`Tree::frames`] in that link's frame.
 ///
-/// The tree's kernels run in the f64 reference on every core; the fast path and the GPU run
-/// chains ([`super::Robot`]), and a tree on them is refused by name.
+/// On [`Backend::Reference`] every kernel is the f64 reference, on every core. On
+/// [`Backend::Fast`] the frame poses run in f32 across SIMD lanes ([`crate::fast`]), and the
+/// Jacobians and dynamics, which have no fast kernels yet, in the f64 reference (their results
+/// rounded once to the batch's scalar type; [`TreeRobot::describe`] says so). The GPU has no
+/// tree kernels yet: a tree on it is refused by name.
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -36,18 +40,25 @@ use crate::model::Tree;
 /// ```
 pub struct TreeRobot {
     tree: Tree,
+    /// The fast path's constants, on [`Backend::Fast`].
+    fast: Option<FastTree>,
 }
 
 impl TreeRobot {
-    /// The tree's kernels on `backend`: the reference's. The fast path and the GPU have none
-    /// yet: an error that says so.
+    /// The tree's kernels on `backend`. The GPU has none yet: an error that says so. On the
+    /// fast path a tree whose constants f32 cannot hold is refused by name.
     pub fn new(tree: &Tree, backend: &Backend) -> Result<Self> {
         match backend {
-            Backend::Reference => Ok(Self { tree: tree.clone() }),
+            Backend::Reference => Ok(Self { tree: tree.clone(), fast: None }),
+            Backend::Fast => {
+                check_f32(tree)?;
+                Ok(Self { tree: tree.clone(), fast: Some(FastTree::new(tree)) })
+            }
+            #[cfg(feature = "gpu")]
             other => Err(Error::KernelLimit {
                 kernel: "the tree kernels",
                 message: format!(
-                    "'{}' is a whole tree, whose kernels run on the f64 reference (--backend cpu-ref, or float64 input on cpu), not on {}; name a --tip for the chain kernels there",
+                    "'{}' is a whole tree, whose kernels run on the CPU (--backend cpu or cpu-ref), not on {}; name a --tip for the GPU's chain kernels",
                     tree.name(),
                     other.describe()
                 ),
@@ -59,8 +70,17 @@ impl TreeRobot {
         &self.tree
     }
 
+    /// Where each kernel runs: "cpu-ref (f64 reference, 2 threads)", or on the fast path
+    /// "cpu (f32 avx512, 2 threads) for frame poses; cpu-ref (…) for Jacobians and dynamics".
     pub fn describe(&self) -> String {
-        Backend::Reference.describe()
+        match self.fast {
+            None => Backend::Reference.describe(),
+            Some(_) => format!(
+                "{} for frame poses; {} for Jacobians and dynamics",
+                crate::fast::describe(),
+                Backend::Reference.describe()
+            ),
+        }
     }
 
     /// The world poses `(n, frames, 4, 4)` of `frames` (indices into [`Tree::frames`], from
@@ -70,6 +90,11 @@ impl TreeRobot {
         self.check_frames(frames)?;
         self.check_size(q, 16 * frames.len())?;
         let mut out = FramePoses::zeros(q.len(), frames.len());
+        if let Some(fast) = &self.fast {
+            self.check_f32_range(q)?;
+            crate::fast::tree::frame_poses_into(fast, q.as_slice(), frames, out.as_mut_slice());
+            return Ok(out);
+        }
         let tree = &self.tree;
         out.as_mut_slice()
             .par_chunks_exact_mut(16 * frames.len().max(1))
@@ -203,6 +228,26 @@ impl TreeRobot {
         Ok(out)
     }
 
+    /// On the fast path, no coordinate beyond what its f32 sine reduces exactly
+    /// ([`super::F32_RANGE`]), named by its row and coordinate.
+    fn check_f32_range<T: Real>(&self, q: &Joints<T>) -> Result<()> {
+        let nq = self.tree.nq();
+        match q.as_slice().iter().position(|v| v.to_f64().abs() > super::F32_RANGE) {
+            None => Ok(()),
+            Some(i) => {
+                let (names, _) = self.tree.coordinates();
+                let (joint, component) = names[i % nq];
+                Err(Error::BeyondF32 {
+                    input: "q".into(),
+                    row: i / nq,
+                    joint: component.map_or(joint.to_string(), |c| format!("{joint}.{c}")),
+                    value: q.as_slice()[i].to_f64(),
+                    bound: super::F32_RANGE,
+                })
+            }
+        }
+    }
+
     fn check_q<T: Real>(&self, q: &Joints<T>) -> Result<()> {
         self.check_width(q, "q", self.tree.nq(), "coordinates", None)?;
         self.tree.check_rows(q.as_slice(), "q", false)
@@ -288,6 +333,19 @@ impl TreeRobot {
             })?;
         }
         Ok(())
+    }
+}
+
+/// Refuses a tree whose placements f32 cannot hold (beyond 3.4e38), naming the joint or link.
+fn check_f32(tree: &Tree) -> Result<()> {
+    let beyond = |h: &crate::lie::Pose| {
+        h.r.iter().chain(h.p.iter()).copied().find(|x| !crate::layout::Precision::F32.holds(*x))
+    };
+    let joints = tree.joints().iter().map(|j| (format!("joint '{}''s origin", j.name), &j.placement));
+    let links = tree.frames().iter().map(|f| (format!("link '{}''s placement", f.name), &f.placement));
+    match joints.chain(links).find_map(|(item, h)| beyond(h).map(|value| (item, value))) {
+        None => Ok(()),
+        Some((item, value)) => Err(Error::ModelBeyondF32 { chain: tree.name().into(), item, value }),
     }
 }
 

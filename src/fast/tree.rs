@@ -1,0 +1,248 @@
+//! A tree's frame poses on the fast path: f32 across [`LANES`] configurations, every joint once
+//! per configuration, then every asked frame from its joint.
+//!
+//! Each revolute or prismatic joint works in its axis frame `Z_i = H_i A_i` (`A_i` a constant
+//! turn that takes ẑ to the joint's axis), so that its motion is a turn about (or a slide along)
+//! z, as the chain kernels' factors of [`crate::kinematics::ZFactors`]: `Z_i = Z_parent · C_i ·
+//! Rot(z, θ_i)` with the constant `C_i = A_parentᵀ · placement_i · A_i`. A free joint's pose
+//! comes from its quaternion and position, a planar one's from `(x, y, θ)`. A frame on joint
+//! `b` is `Z_b · A_bᵀ · placement`, one constant product.
+
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+
+use super::lanes::{F, LANES, Poses, gather_rows, sincos, store_rows, with_best_simd};
+use crate::layout::{Real, pose_to_flat};
+use crate::lie::Pose;
+use crate::model::{Motion, Tree};
+
+/// Configurations per rayon task.
+const TASK: usize = 16 * LANES;
+
+#[derive(Clone, Copy, Debug)]
+enum Move {
+    Turn,
+    Slide,
+    Free,
+    Planar,
+}
+
+/// One joint in f32: its parent, its constant `C_i` (12 scalars, `R` row-major then `p`), how
+/// it moves, and `θ = a q[at] + b` (`a = 1, b = 0` but for a mimic).
+#[derive(Clone, Debug)]
+struct Joint {
+    parent: Option<usize>,
+    constant: [f32; 12],
+    motion: Move,
+    at: usize,
+    a: f32,
+    b: f32,
+}
+
+/// A tree's constants in f32 for the fast path's frame poses.
+#[derive(Clone, Debug)]
+pub struct FastTree {
+    nq: usize,
+    joints: Vec<Joint>,
+    /// Per link of [`Tree::frames`]: the joint it rides on, and its pose in that joint's axis
+    /// frame (in the world's, for none).
+    frames: Vec<(Option<usize>, [f32; 12])>,
+}
+
+/// A constant turn that takes ẑ to the unit `axis`.
+fn axis_frame(axis: &Vector3<f64>) -> Matrix3<f64> {
+    let z = Vector3::z();
+    let c = z.dot(axis);
+    if c > 1.0 - 1e-12 {
+        return Matrix3::identity();
+    }
+    if c < -1.0 + 1e-12 {
+        return Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0);
+    }
+    let k = z.cross(axis).normalize();
+    crate::lie::so3::exp(&(k * c.clamp(-1.0, 1.0).acos()))
+}
+
+impl FastTree {
+    /// The tree's constants; those that f32 cannot hold are refused by [`crate::batch::TreeRobot`]
+    /// before (its check of the model's precision).
+    pub fn new(tree: &Tree) -> Self {
+        let axes: Vec<Pose> = tree
+            .joints()
+            .iter()
+            .map(|j| match j.motion {
+                Motion::Revolute(a) | Motion::Prismatic(a) => Pose::new(axis_frame(&a), Vector3::zeros()),
+                Motion::Free | Motion::Planar => Pose::identity(),
+            })
+            .collect();
+        let flat = |h: &Pose| pose_to_flat(h).map(|x| x as f32);
+        let joints = tree
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| {
+                let above = j.parent.map_or(Pose::identity(), |p| axes[p].inverse());
+                let motion = match j.motion {
+                    Motion::Revolute(_) => Move::Turn,
+                    Motion::Prismatic(_) => Move::Slide,
+                    Motion::Free => Move::Free,
+                    Motion::Planar => Move::Planar,
+                };
+                let (a, b) = j.mimic.map_or((1.0, 0.0), |f| (f.multiplier as f32, f.offset as f32));
+                Joint { parent: j.parent, constant: flat(&(above * j.placement * axes[i])), motion, at: j.q_index, a, b }
+            })
+            .collect();
+        let frames = tree
+            .frames()
+            .iter()
+            .map(|f| match f.body {
+                Some(b) => (Some(b), flat(&(axes[b].inverse() * f.placement))),
+                None => (None, flat(&f.placement)),
+            })
+            .collect();
+        Self { nq: tree.nq(), joints, frames }
+    }
+}
+
+/// The 4x4 entries of a pose in row-major order, as lanes: `R` and `p`, then the last row.
+const LAST_ROW: [F; 4] = [F::ZERO, F::ZERO, F::ZERO, F::splat(1.0)];
+
+#[inline(always)]
+fn entry(h: &Poses, m: usize) -> &F {
+    match m {
+        12..=15 => &LAST_ROW[m - 12],
+        _ if m % 4 == 3 => &h.p[m / 4],
+        _ => &h.r[3 * (m / 4) + m % 4],
+    }
+}
+
+/// `h · (R, p)` for a pose over the lanes.
+#[inline(always)]
+fn then_pose(h: &mut Poses, r: &[F; 9], p: &[F; 3]) {
+    let g = *h;
+    for a in 0..3 {
+        let row = [g.r[3 * a], g.r[3 * a + 1], g.r[3 * a + 2]];
+        for b in 0..3 {
+            h.r[3 * a + b] = row[0].mul_add(r[b], row[1].mul_add(r[3 + b], row[2] * r[6 + b]));
+        }
+        h.p[a] = row[0].mul_add(p[0], row[1].mul_add(p[1], row[2].mul_add(p[2], g.p[a])));
+    }
+}
+
+/// One block's joint frames `Z_i`, into `bodies`.
+#[inline(always)]
+fn block(tree: &FastTree, q: &[F], bodies: &mut [Poses]) {
+    for (i, j) in tree.joints.iter().enumerate() {
+        let mut h = match j.parent {
+            Some(p) => bodies[p],
+            None => Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+        };
+        h.then_constant::<true>(&j.constant);
+        match j.motion {
+            Move::Turn => {
+                let (s, c) = sincos(q[j.at].mul_add(F::splat(j.a), F::splat(j.b)));
+                h.then_turn::<true>(s, c);
+            }
+            Move::Slide => h.then_slide::<true>(q[j.at].mul_add(F::splat(j.a), F::splat(j.b))),
+            Move::Free => {
+                let [x, y, z, w, i_, j_, k] = std::array::from_fn(|c| q[j.at + c]);
+                let two = F::splat(2.0);
+                let one = F::splat(1.0);
+                // The unit quaternion's rotation (the caller checked its norm).
+                let r = [
+                    one - two * (j_ * j_ + k * k),
+                    two * (i_ * j_ - w * k),
+                    two * (i_ * k + w * j_),
+                    two * (i_ * j_ + w * k),
+                    one - two * (i_ * i_ + k * k),
+                    two * (j_ * k - w * i_),
+                    two * (i_ * k - w * j_),
+                    two * (j_ * k + w * i_),
+                    one - two * (i_ * i_ + j_ * j_),
+                ];
+                then_pose(&mut h, &r, &[x, y, z]);
+            }
+            Move::Planar => {
+                let (x, y) = (q[j.at], q[j.at + 1]);
+                for a in 0..3 {
+                    h.p[a] = h.r[3 * a].mul_add(x, h.r[3 * a + 1].mul_add(y, h.p[a]));
+                }
+                let (s, c) = sincos(q[j.at + 2]);
+                h.then_turn::<true>(s, c);
+            }
+        }
+        bodies[i] = h;
+    }
+}
+
+/// The world poses of `frames` (indices into [`Tree::frames`]) of every configuration of `q`
+/// (`nq` values each), into `out`: per configuration a row-major 4x4 per frame, `16 F` scalars.
+pub(crate) fn frame_poses_into<T: Real>(tree: &FastTree, q: &[T], frames: &[usize], out: &mut [T]) {
+    let (nq, f) = (tree.nq.max(1), frames.len());
+    let stride = 16 * f;
+    assert_eq!(out.len(), q.len() / nq * stride, "output buffer size");
+    q.par_chunks(TASK * nq).zip(out.par_chunks_mut((TASK * stride).max(1))).for_each(|(q, out)| {
+        let mut lanes = vec![F::ZERO; tree.nq];
+        let identity = Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        let mut bodies = vec![identity; tree.joints.len()];
+        for (qb, ob) in q.chunks(LANES * nq).zip(out.chunks_mut(LANES * stride)) {
+            let count = qb.len() / nq;
+            with_best_simd(
+                #[inline(always)]
+                || {
+                    gather_rows(qb, nq, count, &mut lanes);
+                    block(tree, &lanes, &mut bodies);
+                    for (k, &frame) in frames.iter().enumerate() {
+                        let (body, constant) = &tree.frames[frame];
+                        let mut h = match body {
+                            Some(b) => bodies[*b],
+                            None => identity,
+                        };
+                        h.then_constant::<true>(constant);
+                        if count == LANES {
+                            store_rows(
+                                16,
+                                #[inline(always)]
+                                |m| entry(&h, m),
+                                &mut ob[16 * k..],
+                                stride,
+                            );
+                        } else {
+                            for l in 0..count {
+                                for m in 0..16 {
+                                    ob[l * stride + 16 * k + m] = T::from_f32(entry(&h, m).0[l]);
+                                }
+                            }
+                        }
+                    }
+                },
+            )
+        }
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{FastTree, frame_poses_into};
+    use crate::model::{Base, Tree};
+
+    /// Every entry of every asked frame is written, whatever the batch's size against the lanes
+    /// and the tasks: the buffers are poisoned with NaN first, in f32 and f64; and the f32
+    /// input gives the f64 input's values rounded (the arithmetic is f32 in both).
+    #[test]
+    fn every_entry_is_written_at_every_batch_size() {
+        let tree = Tree::builtin("panda", Base::Free).unwrap();
+        let fast = FastTree::new(&tree);
+        let frames = tree.select_frames("panda_hand,panda_link0,panda_rightfinger").unwrap();
+        for n in [0, 1, 15, 16, 17, 255, 256, 257, 1000] {
+            let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(5, i).unwrap()).collect();
+            let mut out = vec![f64::NAN; 16 * frames.len() * n];
+            frame_poses_into(&fast, &q, &frames, &mut out);
+            assert!(out.iter().all(|x| x.is_finite()), "n = {n}");
+            let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+            let mut out32 = vec![f32::NAN; out.len()];
+            frame_poses_into(&fast, &q32, &frames, &mut out32);
+            assert!(out32.iter().zip(&out).all(|(a, b)| *a == *b as f32), "n = {n}: f32 in, f32 out");
+        }
+    }
+}
