@@ -400,8 +400,10 @@ fn the_fast_paths_frame_poses_match_the_reference() {
     // larger of 1 and the frame's reach holds that with room, as the chains' 5e-6 over their
     // scale does (tests/fast.rs).
     for (t, tree) in trees().iter().enumerate() {
-        let (fast, reference) =
-            (TreeRobot::new(tree, &Backend::Fast).unwrap(), TreeRobot::new(tree, &Backend::Reference).unwrap());
+        let (fast, reference) = (
+            TreeRobot::new(tree, &Backend::Fast).unwrap(),
+            TreeRobot::new(tree, &Backend::Reference).unwrap(),
+        );
         let all: Vec<usize> = (0..tree.frames().len()).collect();
         for n in [1usize, 17, 33] {
             let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(t as u64, i).unwrap()).collect();
@@ -409,11 +411,74 @@ fn the_fast_paths_frame_poses_match_the_reference() {
             let want = reference.fk(&q, &all).unwrap();
             let got = fast.fk(&q, &all).unwrap();
             let scale = want.as_slice().iter().fold(1.0f64, |m, x| m.max(x.abs()));
-            let worst = got.as_slice().iter().zip(want.as_slice()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let worst =
+                got.as_slice().iter().zip(want.as_slice()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             assert!(worst <= 1e-5 * scale, "{} n = {n}: {worst:e} (scale {scale})", tree.name());
             let q32 = Joints::new(q.as_slice().iter().map(|&x| x as f32).collect(), tree.nq()).unwrap();
             assert_eq!(fast.fk(&q32, &all).unwrap().shape(), [n, all.len(), 4, 4]);
         }
         assert!(fast.describe().contains("for frame poses"), "{}", fast.describe());
+    }
+}
+
+#[test]
+fn the_fast_paths_tree_dynamics_match_the_reference() {
+    use screwbatch::batch::{Backend, Joints, TreeRobot};
+    // The chains' f32 tolerances (tests/common/dynamics.rs), each row relative to its largest
+    // entry: RNEA and CRBA 1e-5; ABA in torque space, |M (a_fast − a_ref)| / (1 + max |τ|, |h|),
+    // 3e-5 × max(1, nv / 7), which f32 bounds whatever M's conditioning.
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    for (t, tree) in trees().iter().enumerate() {
+        let (fast, reference) = (
+            TreeRobot::new(tree, &Backend::Fast).unwrap(),
+            TreeRobot::new(tree, &Backend::Reference).unwrap(),
+        );
+        let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
+        for n in [1usize, 17, 40] {
+            let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(40 + t as u64, i).unwrap()).collect();
+            let q = Joints::new(q, nq).unwrap();
+            let v = Joints::new(wiggle(1 + n as u64, n * nv).iter().map(|x| 2.0 * x).collect(), nv).unwrap();
+            let a = Joints::new(wiggle(2 + n as u64, n * nv).iter().map(|x| 5.0 * x).collect(), nv).unwrap();
+            let f = Joints::new(
+                wiggle(3 + n as u64, n * 6 * links).iter().map(|x| 10.0 * x).collect(),
+                6 * links,
+            )
+            .unwrap();
+            let row_relative = |got: &[f64], want: &[f64], w: usize| {
+                got.chunks(w)
+                    .zip(want.chunks(w))
+                    .map(|(g, r)| {
+                        let scale = 1.0 + r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                        g.iter().zip(r).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+                    })
+                    .fold(0.0, f64::max)
+            };
+            for fext in [None, Some(&f)] {
+                let (got, want) =
+                    (fast.rnea(&q, &v, &a, &g, fext).unwrap(), reference.rnea(&q, &v, &a, &g, fext).unwrap());
+                let err = row_relative(got.as_slice(), want.as_slice(), nv);
+                assert!(err <= 1e-5, "{} rnea (fext {}) n = {n}: {err:e}", tree.name(), fext.is_some());
+                let tau = want;
+                let back = fast.aba(&q, &v, &tau, &g, fext).unwrap();
+                // M (a_fast − a) in torque space, against the torques' scale.
+                let m = reference.crba(&q).unwrap();
+                let tol = 3e-5 * (nv as f64 / 7.0).max(1.0);
+                for i in 0..n {
+                    let d = DVector::from_iterator(nv, back.row(i).iter().zip(a.row(i)).map(|(x, y)| x - y));
+                    let r = m.item(i) * d;
+                    let scale = 1.0 + tau.row(i).iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    assert!(
+                        r.amax() / scale <= tol,
+                        "{} aba (fext {}) row {i}: {:e}",
+                        tree.name(),
+                        fext.is_some(),
+                        r.amax() / scale
+                    );
+                }
+            }
+            let (got, want) = (fast.crba(&q).unwrap(), reference.crba(&q).unwrap());
+            let err = row_relative(got.as_slice(), want.as_slice(), nv * nv);
+            assert!(err <= 1e-5, "{} crba n = {n}: {err:e}", tree.name());
+        }
     }
 }

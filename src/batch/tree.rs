@@ -5,9 +5,10 @@ use nalgebra::{Vector3, Vector6};
 use rayon::prelude::*;
 
 use super::{Backend, FrameJacobians, FramePoses, Joints, Matrices};
+use crate::dynamics::Algorithm;
 use crate::dynamics::tree as dynamics;
-use crate::fast::tree::FastTree;
 use crate::error::{Error, Result};
+use crate::fast::tree::FastTree;
 use crate::kinematics::Frame;
 use crate::kinematics::tree::{frame_jacobian, frame_pose};
 use crate::layout::Real;
@@ -19,10 +20,11 @@ use crate::model::Tree;
 /// one `(m, f)` per link of [`Tree::frames`] in that link's frame.
 ///
 /// On [`Backend::Reference`] every kernel is the f64 reference, on every core. On
-/// [`Backend::Fast`] the frame poses run in f32 across SIMD lanes ([`crate::fast`]), and the
-/// Jacobians and dynamics, which have no fast kernels yet, in the f64 reference (their results
-/// rounded once to the batch's scalar type; [`TreeRobot::describe`] says so). The GPU has no
-/// tree kernels yet: a tree on it is refused by name.
+/// [`Backend::Fast`] the frame poses and the dynamics run in f32 across SIMD lanes
+/// ([`crate::fast`]); the frame Jacobians, which have no fast kernel yet, and ABA on a tree with
+/// mimic joints (`M v̇ = τ − h`) in the f64 reference, their results rounded once to the batch's
+/// scalar type ([`TreeRobot::describe`] says so). The GPU has no tree kernels yet: a tree on it
+/// is refused by name.
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -71,14 +73,15 @@ impl TreeRobot {
     }
 
     /// Where each kernel runs: "cpu-ref (f64 reference, 2 threads)", or on the fast path
-    /// "cpu (f32 avx512, 2 threads) for frame poses; cpu-ref (…) for Jacobians and dynamics".
+    /// "cpu (f32 avx512, 2 threads) for frame poses and dynamics; cpu-ref (…) for Jacobians".
     pub fn describe(&self) -> String {
-        match self.fast {
+        match &self.fast {
             None => Backend::Reference.describe(),
-            Some(_) => format!(
-                "{} for frame poses; {} for Jacobians and dynamics",
+            Some(fast) => format!(
+                "{} for frame poses and dynamics; {} for frame Jacobians{}",
                 crate::fast::describe(),
-                Backend::Reference.describe()
+                Backend::Reference.describe(),
+                if fast.is_coupled() { " and for ABA (mimic joints: M v̇ = τ − h)" } else { "" }
             ),
         }
     }
@@ -155,6 +158,9 @@ impl TreeRobot {
         fext: Option<&Joints<T>>,
     ) -> Result<Joints<'static, T>> {
         self.check_state(q, &[(v, "v"), (a, "a")], gravity, fext)?;
+        if let Some(out) = self.fast_dynamics(Algorithm::Rnea, q, v, a, gravity, fext)? {
+            return Ok(out);
+        }
         let tree = &self.tree;
         self.rows(q, tree.nv(), |row, q, out| {
             let tau = dynamics::rnea(
@@ -174,8 +180,11 @@ impl TreeRobot {
     pub fn crba<T: Real>(&self, q: &Joints<T>) -> Result<Matrices<T>> {
         self.check_q(q)?;
         self.tree.check_inertias()?;
+        let nv = self.tree.nv();
+        if let Some(m) = self.fast_dynamics(Algorithm::Crba, q, q, q, &Vector3::zeros(), None)? {
+            return Matrices::new(m.into_vec(), nv);
+        }
         let tree = &self.tree;
-        let nv = tree.nv();
         let m = self.rows(q, nv * nv, |_, q, out| {
             write(dynamics::crba(tree, q).transpose().as_slice(), out);
             Ok(())
@@ -195,6 +204,9 @@ impl TreeRobot {
         fext: Option<&Joints<T>>,
     ) -> Result<Joints<'static, T>> {
         self.check_state(q, &[(v, "v"), (tau, "tau")], gravity, fext)?;
+        if let Some(out) = self.fast_dynamics(Algorithm::Aba, q, v, tau, gravity, fext)? {
+            return Ok(out);
+        }
         let tree = &self.tree;
         self.rows(q, tree.nv(), |row, q, out| {
             let a = dynamics::aba(
@@ -209,6 +221,37 @@ impl TreeRobot {
             write(a.as_slice(), out);
             Ok(())
         })
+    }
+
+    /// On the fast path, `algo` in f32 across SIMD lanes (`None` elsewhere, and for ABA on a tree
+    /// with mimic joints, which the reference runs as `M v̇ = τ − h`). A row whose forward
+    /// dynamics are not finite has a singular mass matrix: an error that names it.
+    fn fast_dynamics<T: Real>(
+        &self,
+        algo: Algorithm,
+        q: &Joints<T>,
+        v: &Joints<T>,
+        x: &Joints<T>,
+        gravity: &Vector3<f64>,
+        fext: Option<&Joints<T>>,
+    ) -> Result<Option<Joints<'static, T>>> {
+        let Some(fast) = &self.fast else { return Ok(None) };
+        if algo == Algorithm::Aba && fast.is_coupled() {
+            return Ok(None);
+        }
+        self.check_f32_range(q)?;
+        crate::dynamics::check_gravity(crate::layout::Precision::F32, gravity)?;
+        let nv = self.tree.nv();
+        let width = algo.out_len(nv);
+        self.check_size(q, width)?;
+        let mut out = Joints::zeroed(q.len(), width);
+        let (v, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (v.as_slice(), x.as_slice()) };
+        let fext = fext.map_or(&[][..], |f| f.as_slice());
+        crate::fast::tree::dynamics_into(fast, algo, q.as_slice(), v, x, fext, gravity, out.as_mut_slice());
+        if let Some(k) = out.as_slice().iter().position(|x| !x.to_f64().is_finite()) {
+            return Err(Error::SingularMass { model: self.tree.name().into(), row: k / width });
+        }
+        Ok(Some(out))
     }
 
     /// `width` values per row of `q`, each row by `run(row, q in f64, out)`, on every core.

@@ -1,7 +1,7 @@
 //! The three algorithms over the lanes: inverse dynamics by RNEA, the mass matrix by CRBA and
 //! forward dynamics by ABA, with the outward pass they share.
 
-use super::spatial::{Inertia, cross_z};
+use super::spatial::{Inertia, LinkTurn, cross_z};
 use super::{FastModel, Scratch};
 use crate::fast::lanes::{F, V3, add, array, cross, scale, splat_all};
 
@@ -76,7 +76,8 @@ pub(super) fn crba(model: &FastModel, s: &mut Scratch) {
     }
     // I^c_{j−1} += X_jᵀ I^c_j X_j.
     for j in (1..n).rev() {
-        let moved = s.composite[j].moved_to_parent(&model.links[j], &s.placement[j]);
+        let (sin, cos, p) = &s.placement[j];
+        let moved = s.composite[j].moved_to_parent(&LinkTurn { link: &model.links[j], s: *sin, c: *cos }, p);
         s.composite[j - 1].add(&moved);
     }
     // M_ij = Z_jᵀ X_{j+1}ᵀ ··· X_iᵀ I^c_i Z_i, j ≤ i.
@@ -144,7 +145,8 @@ pub(super) fn aba(model: &FastModel, s: &mut Scratch, count: usize) -> bool {
                 #[inline(always)]
                 |a| s.wrench[j].1[a] + af[a] + uf[a] * ud,
             );
-            let moved = ia.moved_to_parent(link, &s.placement[j]);
+            let (sin, cos, p) = &s.placement[j];
+            let moved = ia.moved_to_parent(&LinkTurn { link, s: *sin, c: *cos }, p);
             s.inertia[j - 1].add(&moved);
             let (wm, wf) = link.wrench_to_parent(&s.placement[j], &pm, &pf);
             s.wrench[j - 1] = (add(&s.wrench[j - 1].0, &wm), add(&s.wrench[j - 1].1, &wf));

@@ -12,7 +12,7 @@
 //! the spatial algebra over the lanes, `algorithms` RNEA, CRBA and ABA.
 
 mod algorithms;
-mod spatial;
+pub(in crate::fast) mod spatial;
 
 use nalgebra::Vector3;
 use rayon::prelude::*;

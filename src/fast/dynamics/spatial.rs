@@ -8,7 +8,7 @@ use crate::fast::lanes::{
 };
 
 #[derive(Clone, Copy)]
-pub(super) struct Link {
+pub(in crate::fast) struct Link {
     /// `p_j`, frame j's origin in frame j − 1 at `θ_j = 0`.
     pub(super) p: [f32; 3],
     /// `cos β_j`, `sin β_j`, `cos 2β_j`, `sin 2β_j` of the constant turn about x.
@@ -102,6 +102,54 @@ impl Link {
     }
 }
 
+/// A rotation `R` of a child frame in its parent's, over the lanes: what the inertias' moves
+/// to the parent need of it. A chain's link turns by two plane turns ([`LinkTurn`]); a tree's
+/// joint by a general rotation matrix.
+pub(in crate::fast) trait Turn {
+    /// `R x`.
+    fn to_parent(&self, x: &V3) -> V3;
+    /// `R J Rᵀ` for a symmetric J in [`Rigid::j`]'s order.
+    fn conjugate_symmetric(&self, j: &[F; 6]) -> [F; 6];
+}
+
+/// A chain link's rotation at its joint's `sin`, `cos`.
+pub(super) struct LinkTurn<'a> {
+    pub(super) link: &'a Link,
+    pub(super) s: F,
+    pub(super) c: F,
+}
+
+impl Turn for LinkTurn<'_> {
+    #[inline(always)]
+    fn to_parent(&self, x: &V3) -> V3 {
+        self.link.to_parent(self.s, self.c, x)
+    }
+    #[inline(always)]
+    fn conjugate_symmetric(&self, j: &[F; 6]) -> [F; 6] {
+        self.link.conjugate_symmetric(self.s, self.c, j)
+    }
+}
+
+/// A general rotation, row-major.
+pub(in crate::fast) struct Matrix<'a>(pub(in crate::fast) &'a [F; 9]);
+
+impl Turn for Matrix<'_> {
+    #[inline(always)]
+    fn to_parent(&self, x: &V3) -> V3 {
+        let r = self.0;
+        array(
+            #[inline(always)]
+            |a| r[3 * a].mul_add(x[0], r[3 * a + 1].mul_add(x[1], r[3 * a + 2] * x[2])),
+        )
+    }
+    #[inline(always)]
+    fn conjugate_symmetric(&self, j: &[F; 6]) -> [F; 6] {
+        let m: M3 = [[j[0], j[3], j[4]], [j[3], j[1], j[5]], [j[4], j[5], j[2]]];
+        let c = conjugated(self, &m);
+        [c[0][0], c[1][1], c[2][2], c[0][1], c[0][2], c[1][2]]
+    }
+}
+
 /// `x × ẑ = (x_y, −x_x, 0)`, scaled.
 #[inline(always)]
 pub(super) fn cross_z(x: &V3, s: F) -> V3 {
@@ -111,22 +159,22 @@ pub(super) fn cross_z(x: &V3, s: F) -> V3 {
 /// A rigid body's inertia in some frame: mass, first moment `m c`, and the rotational inertia
 /// about the frame's origin `J_o` (xx, yy, zz, xy, xz, yz), section 1.6. Ten numbers: RNEA and
 /// CRBA move and apply these, three times cheaper than a general [`Spatial`].
-#[derive(Clone, Copy)]
-pub(super) struct Rigid<T> {
-    pub(super) m: T,
-    pub(super) mc: [T; 3],
-    pub(super) j: [T; 6],
+#[derive(Clone, Copy, Debug)]
+pub(in crate::fast) struct Rigid<T> {
+    pub(in crate::fast) m: T,
+    pub(in crate::fast) mc: [T; 3],
+    pub(in crate::fast) j: [T; 6],
 }
 
 impl Rigid<f32> {
     #[inline(always)]
-    pub(super) fn splat(&self) -> Rigid<F> {
+    pub(in crate::fast) fn splat(&self) -> Rigid<F> {
         Rigid { m: F::splat(self.m), mc: splat_all(&self.mc), j: splat_all(&self.j) }
     }
 }
 
 /// What an inertia does to a twist: `I T`.
-pub(super) trait Inertia {
+pub(in crate::fast) trait Inertia {
     fn apply(&self, w: &V3, v: &V3) -> (V3, V3);
 
     /// `I Z` for a joint's twist `Z = (turn ẑ, slide ẑ)`: `turn` times the third column of the
@@ -171,7 +219,7 @@ const SYMMETRIC: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), 
 
 impl Rigid<F> {
     #[inline(always)]
-    pub(super) fn add(&mut self, o: &Self) {
+    pub(in crate::fast) fn add(&mut self, o: &Self) {
         self.m = self.m + o.m;
         self.mc = add(&self.mc, &o.mc);
         self.j = array(
@@ -183,10 +231,9 @@ impl Rigid<F> {
     /// The same body in frame j − 1 (`x' = R x + p`): `m c' = R m c + m p` and
     /// `J_o' = R J_o Rᵀ + m (|p|² 1 − p pᵀ) + 2 (d · p) 1 − (p dᵀ + d pᵀ)`, `d = R m c`.
     #[inline(always)]
-    pub(super) fn moved_to_parent(&self, link: &Link, at: &(F, F, V3)) -> Self {
-        let (s, c, p) = at;
-        let d = link.to_parent(*s, *c, &self.mc);
-        let rot = link.conjugate_symmetric(*s, *c, &self.j);
+    pub(in crate::fast) fn moved_to_parent(&self, turn: &impl Turn, p: &V3) -> Self {
+        let d = turn.to_parent(&self.mc);
+        let rot = turn.conjugate_symmetric(&self.j);
         let (pp, dp) = (dot(p, p), dot(&d, p));
         let j = array(
             #[inline(always)]
@@ -208,7 +255,7 @@ impl Rigid<F> {
 
     /// The general form, `[[J_o, m c̃], [m c̃ᵀ, m 1]]`.
     #[inline(always)]
-    pub(super) fn spatial(&self) -> Spatial {
+    pub(in crate::fast) fn spatial(&self) -> Spatial {
         let (m, z) = (self.m, F::ZERO);
         Spatial { a: self.rotational(), b: skew(&self.mc), c: [[m, z, z], [z, m, z], [z, z, m]] }
     }
@@ -217,14 +264,14 @@ impl Rigid<F> {
 /// `R X Rᵀ` for frame j in frame j − 1: rows of `X Rᵀ` are `R` (rows of X); then `R` times each
 /// column.
 #[inline(always)]
-fn conjugated(link: &Link, (s, c, _): &(F, F, V3), x: &M3) -> M3 {
+fn conjugated(turn: &impl Turn, x: &M3) -> M3 {
     let y: M3 = array(
         #[inline(always)]
-        |i| link.to_parent(*s, *c, &x[i]),
+        |i| turn.to_parent(&x[i]),
     );
     let cols: M3 = array(
         #[inline(always)]
-        |k| link.to_parent(*s, *c, &[y[0][k], y[1][k], y[2][k]]),
+        |k| turn.to_parent(&[y[0][k], y[1][k], y[2][k]]),
     );
     transpose(&cols)
 }
@@ -232,10 +279,10 @@ fn conjugated(link: &Link, (s, c, _): &(F, F, V3), x: &M3) -> M3 {
 /// A general spatial inertia `[[A, B], [Bᵀ, C]]` in its three 3x3 blocks, rows first: an
 /// articulated body's (ABA).
 #[derive(Clone, Copy)]
-pub(super) struct Spatial {
-    pub(super) a: M3,
-    pub(super) b: M3,
-    pub(super) c: M3,
+pub(in crate::fast) struct Spatial {
+    pub(in crate::fast) a: M3,
+    pub(in crate::fast) b: M3,
+    pub(in crate::fast) c: M3,
 }
 
 impl Inertia for Spatial {
@@ -264,7 +311,7 @@ impl Inertia for Spatial {
 
 impl Spatial {
     #[inline(always)]
-    pub(super) fn add(&mut self, o: &Self) {
+    pub(in crate::fast) fn add(&mut self, o: &Self) {
         for (x, y) in [(&mut self.a, &o.a), (&mut self.b, &o.b), (&mut self.c, &o.c)] {
             for i in 0..3 {
                 x[i] = add(&x[i], &y[i]);
@@ -275,10 +322,8 @@ impl Spatial {
     /// The inertia of frame j in frame j − 1, `X_jᵀ I X_j` with `X_j = Ad_{H⁻¹}`: the blocks
     /// rotated, `R · Rᵀ`, then moved by p, `A' = A − B p̃ + p̃ Bᵀ − p̃ C p̃`, `B' = B + p̃ C`.
     #[inline(always)]
-    pub(super) fn moved_to_parent(&self, link: &Link, at: &(F, F, V3)) -> Self {
-        let p = &at.2;
-        let (a, b, cc) =
-            (conjugated(link, at, &self.a), conjugated(link, at, &self.b), conjugated(link, at, &self.c));
+    pub(in crate::fast) fn moved_to_parent(&self, turn: &impl Turn, p: &V3) -> Self {
+        let (a, b, cc) = (conjugated(turn, &self.a), conjugated(turn, &self.b), conjugated(turn, &self.c));
         // X p̃ = −(p̃ Xᵀ)ᵀ, since p̃ᵀ = −p̃: `minus_bp` = −B p̃, `minus_pcp` = −p̃ C p̃ (added where
         // the formula subtracts, the same to the bit; not negated by `[T; N]::map`, as
         // [`splat_all`] says).

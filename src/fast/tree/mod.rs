@@ -8,6 +8,10 @@
 //! comes from its quaternion and position, a planar one's from `(x, y, θ)`. A frame on joint
 //! `b` is `Z_b · A_bᵀ · placement`, one constant product.
 
+mod dynamics;
+
+pub(crate) use dynamics::run_into as dynamics_into;
+
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -19,7 +23,7 @@ use crate::model::{Motion, Tree};
 /// Configurations per rayon task.
 const TASK: usize = 16 * LANES;
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Move {
     Turn,
     Slide,
@@ -28,13 +32,14 @@ enum Move {
 }
 
 /// One joint in f32: its parent, its constant `C_i` (12 scalars, `R` row-major then `p`), how
-/// it moves, and `θ = a q[at] + b` (`a = 1, b = 0` but for a mimic).
+/// it moves, and `θ = a q[at] + b` (`a = 1, b = 0` but for a mimic), its velocities from `v[v]`.
 #[derive(Clone, Debug)]
 struct Joint {
     parent: Option<usize>,
     constant: [f32; 12],
     motion: Move,
     at: usize,
+    v: usize,
     a: f32,
     b: f32,
 }
@@ -43,7 +48,12 @@ struct Joint {
 #[derive(Clone, Debug)]
 pub struct FastTree {
     nq: usize,
+    nv: usize,
+    /// Whether a mimic joint follows another (ABA then runs as `M v̇ = τ − h`).
+    coupled: bool,
     joints: Vec<Joint>,
+    /// Each joint's body in its axis frame.
+    bodies: Vec<crate::fast::dynamics::spatial::Rigid<f32>>,
     /// Per link of [`Tree::frames`]: the joint it rides on, and its pose in that joint's axis
     /// frame (in the world's, for none).
     frames: Vec<(Option<usize>, [f32; 12])>,
@@ -89,7 +99,15 @@ impl FastTree {
                     Motion::Planar => Move::Planar,
                 };
                 let (a, b) = j.mimic.map_or((1.0, 0.0), |f| (f.multiplier as f32, f.offset as f32));
-                Joint { parent: j.parent, constant: flat(&(above * j.placement * axes[i])), motion, at: j.q_index, a, b }
+                Joint {
+                    parent: j.parent,
+                    constant: flat(&(above * j.placement * axes[i])),
+                    motion,
+                    at: j.q_index,
+                    v: j.v_index,
+                    a,
+                    b,
+                }
             })
             .collect();
         let frames = tree
@@ -100,7 +118,29 @@ impl FastTree {
                 None => (None, flat(&f.placement)),
             })
             .collect();
-        Self { nq: tree.nq(), joints, frames }
+        let bodies = tree
+            .joints()
+            .iter()
+            .zip(&axes)
+            .map(|(j, axis)| {
+                let b = j.inertia.transformed(&axis.inverse());
+                let jo = b.inertia_origin();
+                let f = |x: f64| x as f32;
+                crate::fast::dynamics::spatial::Rigid {
+                    m: f(b.mass),
+                    mc: (b.com * b.mass).map(f).into(),
+                    j: [jo[(0, 0)], jo[(1, 1)], jo[(2, 2)], jo[(0, 1)], jo[(0, 2)], jo[(1, 2)]].map(f),
+                }
+            })
+            .collect();
+        let coupled = tree.joints().iter().any(|j| j.mimic.is_some());
+        Self { nq: tree.nq(), nv: tree.nv(), coupled, joints, bodies, frames }
+    }
+
+    /// Whether ABA runs as `M v̇ = τ − h` (a mimic joint follows another), which the fast path
+    /// leaves to the reference.
+    pub(crate) fn is_coupled(&self) -> bool {
+        self.coupled
     }
 }
 
@@ -129,6 +169,44 @@ fn then_pose(h: &mut Poses, r: &[F; 9], p: &[F; 3]) {
     }
 }
 
+/// `h · M_j(q)`: joint `j`'s motion at the block's coordinates.
+#[inline(always)]
+fn then_motion(h: &mut Poses, j: &Joint, q: &[F]) {
+    match j.motion {
+        Move::Turn => {
+            let (s, c) = sincos(q[j.at].mul_add(F::splat(j.a), F::splat(j.b)));
+            h.then_turn::<true>(s, c);
+        }
+        Move::Slide => h.then_slide::<true>(q[j.at].mul_add(F::splat(j.a), F::splat(j.b))),
+        Move::Free => {
+            let [x, y, z, w, i_, j_, k] = std::array::from_fn(|c| q[j.at + c]);
+            let two = F::splat(2.0);
+            let one = F::splat(1.0);
+            // The unit quaternion's rotation (the caller checked its norm).
+            let r = [
+                one - two * (j_ * j_ + k * k),
+                two * (i_ * j_ - w * k),
+                two * (i_ * k + w * j_),
+                two * (i_ * j_ + w * k),
+                one - two * (i_ * i_ + k * k),
+                two * (j_ * k - w * i_),
+                two * (i_ * k - w * j_),
+                two * (j_ * k + w * i_),
+                one - two * (i_ * i_ + j_ * j_),
+            ];
+            then_pose(h, &r, &[x, y, z]);
+        }
+        Move::Planar => {
+            let (x, y) = (q[j.at], q[j.at + 1]);
+            for a in 0..3 {
+                h.p[a] = h.r[3 * a].mul_add(x, h.r[3 * a + 1].mul_add(y, h.p[a]));
+            }
+            let (s, c) = sincos(q[j.at + 2]);
+            h.then_turn::<true>(s, c);
+        }
+    }
+}
+
 /// One block's joint frames `Z_i`, into `bodies`.
 #[inline(always)]
 fn block(tree: &FastTree, q: &[F], bodies: &mut [Poses]) {
@@ -138,39 +216,7 @@ fn block(tree: &FastTree, q: &[F], bodies: &mut [Poses]) {
             None => Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
         };
         h.then_constant::<true>(&j.constant);
-        match j.motion {
-            Move::Turn => {
-                let (s, c) = sincos(q[j.at].mul_add(F::splat(j.a), F::splat(j.b)));
-                h.then_turn::<true>(s, c);
-            }
-            Move::Slide => h.then_slide::<true>(q[j.at].mul_add(F::splat(j.a), F::splat(j.b))),
-            Move::Free => {
-                let [x, y, z, w, i_, j_, k] = std::array::from_fn(|c| q[j.at + c]);
-                let two = F::splat(2.0);
-                let one = F::splat(1.0);
-                // The unit quaternion's rotation (the caller checked its norm).
-                let r = [
-                    one - two * (j_ * j_ + k * k),
-                    two * (i_ * j_ - w * k),
-                    two * (i_ * k + w * j_),
-                    two * (i_ * j_ + w * k),
-                    one - two * (i_ * i_ + k * k),
-                    two * (j_ * k - w * i_),
-                    two * (i_ * k - w * j_),
-                    two * (j_ * k + w * i_),
-                    one - two * (i_ * i_ + j_ * j_),
-                ];
-                then_pose(&mut h, &r, &[x, y, z]);
-            }
-            Move::Planar => {
-                let (x, y) = (q[j.at], q[j.at + 1]);
-                for a in 0..3 {
-                    h.p[a] = h.r[3 * a].mul_add(x, h.r[3 * a + 1].mul_add(y, h.p[a]));
-                }
-                let (s, c) = sincos(q[j.at + 2]);
-                h.then_turn::<true>(s, c);
-            }
-        }
+        then_motion(&mut h, j, q);
         bodies[i] = h;
     }
 }
