@@ -40,6 +40,7 @@ mod reference;
 mod resident;
 mod robot;
 mod tree;
+mod tree_ik;
 mod types;
 
 pub use backend::{Backend, BackendName, GpuHandle};
@@ -51,4 +52,5 @@ pub(crate) use reference::Reference;
 pub use resident::{KernelTime, Operation, Resident, Timer};
 pub use robot::{BLOCK_TIME, F32_RANGE, IK_FIRST_BLOCK, IkRequest, Robot};
 pub use tree::TreeRobot;
+pub use tree_ik::{TreeIkRequest, TreeIkSolutions};
 pub use types::{FrameJacobians, FramePoses, IkSolutions, Jacobians, Joints, Matrices, Poses};

@@ -10,6 +10,7 @@ pub mod reach;
 pub mod redundancy;
 pub(crate) mod steps;
 pub mod tree;
+pub mod tree_ik;
 
 pub use fk::{ZFactors, fk_body, fk_links, fk_links_body, fk_space};
 pub use jacobian::{Frame, jacobian};
