@@ -251,3 +251,91 @@ fn dynamics_of_a_free_tree_with_external_wrenches_match_the_reference() {
     assert!(!ok && err.contains("short.npy") && err.contains("(N, 17, 6)"), "{err}");
     assert!(!dir.path().join("x.npy").exists());
 }
+
+#[test]
+fn ik_of_several_frames_at_once_reaches_them() {
+    let tree = Tree::from_urdf_file(SOLO, Base::Free).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let n = 3;
+    let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(21, i).unwrap()).collect();
+    npy::write(dir.path().join("q.npy").as_path(), &[n, tree.nq()], &q).unwrap();
+    let feet = "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT";
+    let free = ["--robot", SOLO, "--base", "free"];
+    let run = |args: &[&str]| {
+        let mut all = vec![args[0]];
+        all.extend(free);
+        all.extend(&args[1..]);
+        screwbatch(&all)
+    };
+    let (ok, _, err) = run(&["fk", "--q", &p("q.npy"), "--frames", feet, "--out", &p("targets.npy")]);
+    assert!(ok, "{err}");
+    // The feet's positions only, and the base free: a pose for the legs and the body together.
+    let (ok, text, err) = run(&[
+        "ik",
+        "--targets",
+        &p("targets.npy"),
+        "--frames",
+        feet,
+        "--weights",
+        "1,0 1,0 1,0 1,0",
+        "--seeds",
+        "8",
+        "--out",
+        &p("sol.npy"),
+        "--status-out",
+        &p("status.npy"),
+        "--block-rows",
+        "2",
+    ]);
+    assert!(ok, "{err}");
+    assert!(text.contains("3/3 targets reached with 8 seeds each, 4 frames at once"), "{text}");
+    let sol = npy::read(dir.path().join("sol.npy").as_path()).unwrap();
+    let status = npy::read(dir.path().join("status.npy").as_path()).unwrap();
+    assert_eq!(
+        (sol.shape.as_slice(), status.shape.as_slice()),
+        ([n, tree.nq()].as_slice(), [n, 3].as_slice())
+    );
+    let targets = npy::read(dir.path().join("targets.npy").as_path()).unwrap();
+    let frames = tree.select_frames(feet).unwrap();
+    for i in 0..n {
+        assert_eq!(status.data[3 * i], 1.0);
+        let poses = frame_poses(&tree, &sol.data[i * tree.nq()..(i + 1) * tree.nq()], &frames);
+        for (k, h) in poses.iter().enumerate() {
+            let at = 16 * (4 * i + k);
+            let want = [targets.data[at + 3], targets.data[at + 7], targets.data[at + 11]];
+            let got = [h.p.x, h.p.y, h.p.z];
+            close("a foot's position", &got, &want, 1e-9);
+        }
+    }
+    // Solved in blocks of 2 or in one: the same solutions, each row seeded by its index.
+    let (ok, _, err) = run(&[
+        "ik",
+        "--targets",
+        &p("targets.npy"),
+        "--frames",
+        feet,
+        "--weights",
+        "1,0 1,0 1,0 1,0",
+        "--seeds",
+        "8",
+        "--out",
+        &p("whole.npy"),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(npy::read(dir.path().join("whole.npy").as_path()).unwrap().data, sol.data);
+    // Weights that do not pair with the frames are named.
+    let (ok, _, err) = run(&[
+        "ik",
+        "--targets",
+        &p("targets.npy"),
+        "--frames",
+        feet,
+        "--weights",
+        "1,0",
+        "--out",
+        &p("x.npy"),
+    ]);
+    assert!(!ok && err.contains("--weights '1,0': 1 pairs for 4 frames"), "{err}");
+    assert!(!dir.path().join("x.npy").exists());
+}

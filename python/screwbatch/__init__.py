@@ -423,7 +423,8 @@ class Robot:
         zero; ``fext`` as for ``rnea``."""
         return self._dynamics("aba", q, qd, tau, gravity, backend, precision, "tau", fext)
 
-    def ik(self, targets, seeds=_IK["seeds"], *, seed=_IK["seed"], polish=False, backend="cpu", precision=None):
+    def ik(self, targets, seeds=_IK["seeds"], *, seed=_IK["seed"], frames=None, weights=None, polish=False,
+           backend="cpu", precision=None):
         """Inverse kinematics of target poses ``(N, 4, 4)`` (or one ``(4, 4)``): per target, the
         first of ``seeds`` damped-least-squares solves from seeds uniform within the limits that
         converges (else the best). The same ``seed`` gives the same seeds on every backend.
@@ -432,6 +433,12 @@ class Robot:
         Returns ``(q, status)``: ``q`` ``(N, dof)``, and ``status`` a dict of arrays
         ``converged``, ``iterations``, ``position_error`` (m), ``orientation_error`` (rad).
 
+        With ``frames`` (a list of the tree's links), ``targets`` are ``(N, F, 4, 4)`` (or one
+        ``(F, 4, 4)``), every frame's target of a row solved together on the whole tree (a free
+        base is part of the solution), in the f64 reference: ``q`` is ``(N, nq)``, and the
+        errors the worst over the frames. ``weights``, one ``(position, orientation)`` pair per
+        frame (``(1, 0)``: its position only); by default every frame's whole pose.
+
         >>> import numpy as np, screwbatch as sb
         >>> arm = sb.Robot("ur5e")
         >>> goal = np.array([0.3, -1.2, 1.4, -0.6, 1.1, 0.2])
@@ -439,6 +446,20 @@ class Robot:
         >>> bool(status["converged"]), bool(np.allclose(arm.fk(q), arm.fk(goal), atol=1e-9))
         (True, True)
         """
+        if frames is not None or self._r is None:
+            if frames is None:
+                raise ValueError(f"'{self.name}' is a whole tree: name the frames=[...] to solve for")
+            t, _, single = _prepare(targets, "targets", 3, dtype=np.float64)
+            if weights is not None:
+                try:
+                    weights = [(_real(p, "weights"), _real(o, "weights")) for p, o in weights]
+                except (TypeError, ValueError):
+                    raise ValueError(f"weights={weights!r}: give one (position, orientation) pair per frame") from None
+            out = self._t.ik(t, _frames(frames), _count(seeds, "seeds"), _count(seed, "seed"), weights)
+            q = out.pop("q")
+            if single:
+                return q[0], {k: v[0] for k, v in out.items()}
+            return q, out
         t, _, single = _prepare(targets, "targets", 2, keep_float32=True)
         seeds, seed, polish = _count(seeds, "seeds"), _count(seed, "seed"), _flag(polish, "polish")
         name, gpu = _backend(backend)

@@ -149,6 +149,8 @@ class Robot:
         seeds: int = 32,
         *,
         seed: int = 0,
+        frames: str | Sequence[str] | None = None,
+        weights: Sequence[tuple[float, float]] | None = None,
         polish: bool = False,
         backend: Backend = "cpu",
         precision: PrecisionName | None = None,

@@ -284,6 +284,67 @@ impl Tree {
         })?;
         array(py, out, &[n, nv])
     }
+
+    /// Targets `(N, F, 4, 4)` of `frames`, solved together; returns the dict of the chain's
+    /// `ik` (`q` `(N, nq)`).
+    #[pyo3(signature = (targets, frames, seeds, seed, weights))]
+    fn ik<'py>(
+        &self,
+        targets: &Bound<'py, PyAny>,
+        frames: &Bound<'py, PyAny>,
+        seeds: usize,
+        seed: u64,
+        weights: Option<Vec<(f64, f64)>>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        use numpy::PyArray1;
+        use screwbatch::batch::{Poses, TreeIkRequest};
+        use screwbatch::kinematics::tree_ik::FrameWeight;
+        let frames = self.frames_of(frames)?;
+        let ta = read::<f64>(targets, "targets")?;
+        let py = ta.py();
+        let shape = ta.shape();
+        let f = frames.len();
+        if shape.len() != 4 || shape[1] != f || shape[2] != 4 || shape[3] != 4 {
+            return Err(PyValueError::new_err(format!(
+                "targets: shape {shape:?}, expected (N, {f}, 4, 4): a pose per frame named"
+            )));
+        }
+        let targets = Poses::new(as_slice(&ta, "targets")?.to_vec()).map_err(err)?;
+        let weights = weights
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(position, orientation)| FrameWeight { position, orientation })
+            .collect();
+        let n = shape[0];
+        let nq = self.model().nq();
+        let (mut q, mut converged, mut iterations, mut pe, mut oe) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let all = targets.as_slice();
+        in_blocks(py, n, 256, |r| {
+            let block = Poses::new(all[16 * f * r.start..16 * f * r.end].to_vec())?;
+            let request = TreeIkRequest {
+                seeds,
+                seed,
+                weights: Vec::clone(&weights),
+                first: r.start,
+                ..Default::default()
+            };
+            let found = self.robot.ik(&frames, &block, &request)?;
+            gather(&mut q, found.q.into_vec(), n * nq);
+            converged.extend(found.converged);
+            iterations.extend(found.iterations.iter().map(|&i| i as u32));
+            pe.extend(found.position_error);
+            oe.extend(found.orientation_error);
+            Ok(())
+        })?;
+        let out = pyo3::types::PyDict::new(py);
+        out.set_item("q", array(py, q, &[n, nq])?)?;
+        out.set_item("converged", PyArray1::from_vec(py, converged))?;
+        out.set_item("iterations", PyArray1::from_vec(py, iterations))?;
+        out.set_item("position_error", PyArray1::from_vec(py, pe))?;
+        out.set_item("orientation_error", PyArray1::from_vec(py, oe))?;
+        Ok(out)
+    }
 }
 
 fn same_rows(others: &[(&str, usize)], n: usize) -> PyResult<()> {

@@ -95,7 +95,7 @@ def test_bad_tree_inputs_are_named():
     with pytest.raises(ValueError, match=r"fext: shape \[1, 16, 6\], expected \(N, 17, 6\)"):
         robot.rnea(robot.neutral(), fext=np.zeros((16, 6)))
     with pytest.raises(ValueError, match="is a whole tree on a free base"):
-        robot.ik(np.eye(4))
+        robot.fk(robot.neutral())
     with pytest.raises(ValueError, match="a tip names a chain on a fixed base"):
         sb.Robot("panda", tip="panda_hand", base="free")
     with pytest.raises(ValueError, match="base='floating'"):
@@ -117,3 +117,19 @@ def test_the_package_matches_the_command_line(tmp_path):
                     "--out", tmp_path / "m.npy"], check=True)
     assert np.array_equal(np.load(tmp_path / "p.npy"), robot.fk(q, frames="all"))
     assert np.array_equal(np.load(tmp_path / "m.npy"), robot.crba(q))
+
+
+def test_ik_of_several_frames_solves_them_together():
+    robot = sb.Robot.from_urdf(SOLO, base="free")
+    feet = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
+    goal = robot.random(4, seed=8)
+    targets = robot.fk(goal, frames=feet)
+    q, status = robot.ik(targets, seeds=8, frames=feet, weights=[(1, 0)] * 4)
+    assert q.shape == (4, robot.nq) and status["converged"].all()
+    close(robot.fk(q, frames=feet)[..., :3, 3], targets[..., :3, 3], "the feet's positions")
+    one, s1 = robot.ik(targets[2], seeds=8, frames=feet, weights=[(1, 0)] * 4)
+    assert one.shape == (robot.nq,) and bool(s1["converged"])
+    with pytest.raises(ValueError, match=r"targets: shape \[4, 4, 4, 4\], expected \(N, 2, 4, 4\)"):
+        robot.ik(targets, frames=feet[:2])
+    with pytest.raises(ValueError, match="is a whole tree: name the frames"):
+        robot.ik(targets)

@@ -28,11 +28,15 @@ pub struct TreeIkRequest {
     pub weights: Vec<FrameWeight>,
     /// An initial guess per row of targets, `(n, nq)`: its first seed (clamped into the limits).
     pub initial: Option<Joints<'static, f64>>,
+    /// The batch index of the first row, where the targets are a block of a larger batch (a
+    /// file solved block by block): each row takes the seeds of its index in the batch, so that
+    /// the blocks change no solution.
+    pub first: usize,
 }
 
 impl Default for TreeIkRequest {
     fn default() -> Self {
-        Self { seeds: 32, seed: 0, options: None, weights: Vec::new(), initial: None }
+        Self { seeds: 32, seed: 0, options: None, weights: Vec::new(), initial: None, first: 0 }
     }
 }
 
@@ -108,7 +112,8 @@ impl TreeRobot {
             .into_par_iter()
             .map(|i| {
                 let initial = request.initial.as_ref().map(|q| q.row(i));
-                let s = seeds(tree, request.seed, i, request.seeds, initial).expect("the seeds were checked");
+                let s = seeds(tree, request.seed, request.first + i, request.seeds, initial)
+                    .expect("the seeds were checked");
                 solve_seeds(tree, frames, &poses[i * f..(i + 1) * f], &weights, &s, &options)
             })
             .collect();
