@@ -417,7 +417,21 @@ fn the_fast_paths_frame_poses_match_the_reference() {
             let q32 = Joints::new(q.as_slice().iter().map(|&x| x as f32).collect(), tree.nq()).unwrap();
             assert_eq!(fast.fk(&q32, &all).unwrap().shape(), [n, all.len(), 4, 4]);
         }
-        assert!(fast.describe().contains("for frame poses"), "{}", fast.describe());
+        assert!(fast.describe().starts_with("cpu (f32"), "{}", fast.describe());
+        // The frame Jacobians, in every frame, within the poses' f32 tolerance over the same
+        // scale (a column is a unit twist moved by the frame's pose).
+        let q: Vec<f64> = (0..21u32).flat_map(|i| tree.random(60 + t as u64, i).unwrap()).collect();
+        let q = Joints::new(q, tree.nq()).unwrap();
+        for kind in Frame::ALL {
+            let (fp, fj) = fast.jacobian(&q, &all, kind).unwrap();
+            let (rp, rj) = reference.jacobian(&q, &all, kind).unwrap();
+            let scale = rj.as_slice().iter().chain(rp.as_slice()).fold(1.0f64, |m, x| m.max(x.abs()));
+            let worst =
+                |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(worst(fp.as_slice(), rp.as_slice()) <= 1e-5 * scale, "{} {kind:?} poses", tree.name());
+            let err = worst(fj.as_slice(), rj.as_slice());
+            assert!(err <= 1e-5 * scale, "{} {kind:?} Jacobians: {err:e}", tree.name());
+        }
     }
 }
 

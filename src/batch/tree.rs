@@ -20,11 +20,10 @@ use crate::model::Tree;
 /// one `(m, f)` per link of [`Tree::frames`] in that link's frame.
 ///
 /// On [`Backend::Reference`] every kernel is the f64 reference, on every core. On
-/// [`Backend::Fast`] the frame poses and the dynamics run in f32 across SIMD lanes
-/// ([`crate::fast`]); the frame Jacobians, which have no fast kernel yet, and ABA on a tree with
-/// mimic joints (`M v̇ = τ − h`) in the f64 reference, their results rounded once to the batch's
-/// scalar type ([`TreeRobot::describe`] says so). The GPU has no tree kernels yet: a tree on it
-/// is refused by name.
+/// [`Backend::Fast`] the frame poses, frame Jacobians and dynamics run in f32 across SIMD lanes
+/// ([`crate::fast`]); ABA on a tree with mimic joints (`M v̇ = τ − h`) in the f64 reference, its
+/// results rounded once to the batch's scalar type ([`TreeRobot::describe`] says so). The GPU
+/// has no tree kernels yet: a tree on it is refused by name.
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -72,17 +71,17 @@ impl TreeRobot {
         &self.tree
     }
 
-    /// Where each kernel runs: "cpu-ref (f64 reference, 2 threads)", or on the fast path
-    /// "cpu (f32 avx512, 2 threads) for frame poses and dynamics; cpu-ref (…) for Jacobians".
+    /// Where the kernels run: "cpu-ref (f64 reference, 2 threads)", "cpu (f32 avx512, 2
+    /// threads)", or, on a tree with mimic joints, "cpu (…); ABA on cpu-ref (…)".
     pub fn describe(&self) -> String {
         match &self.fast {
             None => Backend::Reference.describe(),
-            Some(fast) => format!(
-                "{} for frame poses and dynamics; {} for frame Jacobians{}",
+            Some(fast) if fast.is_coupled() => format!(
+                "{}; ABA (mimic joints: M v̇ = τ − h) on {}",
                 crate::fast::describe(),
-                Backend::Reference.describe(),
-                if fast.is_coupled() { " and for ABA (mimic joints: M v̇ = τ − h)" } else { "" }
+                Backend::Reference.describe()
             ),
+            Some(_) => crate::fast::describe(),
         }
     }
 
@@ -124,6 +123,12 @@ impl TreeRobot {
         self.check_size(q, frames.len() * (16 + 6 * nv))?;
         let (mut poses, mut jacobians) =
             (FramePoses::zeros(q.len(), frames.len()), FrameJacobians::zeros(q.len(), frames.len(), nv));
+        if let Some(fast) = &self.fast {
+            self.check_f32_range(q)?;
+            let (p, j) = (poses.as_mut_slice(), jacobians.as_mut_slice());
+            crate::fast::tree::frame_jacobians_into(fast, q.as_slice(), frames, frame, p, j);
+            return Ok((poses, jacobians));
+        }
         let tree = &self.tree;
         let f = frames.len().max(1);
         poses

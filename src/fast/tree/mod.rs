@@ -15,7 +15,8 @@ pub(crate) use dynamics::run_into as dynamics_into;
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
-use super::lanes::{F, LANES, Poses, gather_rows, sincos, store_rows, with_best_simd};
+use super::lanes::{F, LANES, Poses, V3, gather_rows, sincos, store_rows, with_best_simd};
+use crate::kinematics::Frame;
 use crate::layout::{Real, pose_to_flat};
 use crate::lie::Pose;
 use crate::model::{Motion, Tree};
@@ -57,6 +58,10 @@ pub struct FastTree {
     /// Per link of [`Tree::frames`]: the joint it rides on, and its pose in that joint's axis
     /// frame (in the world's, for none).
     frames: Vec<(Option<usize>, [f32; 12])>,
+    /// Per link, the joints from the world down to the one it rides on, and the columns of `v`
+    /// they move (each once: a mimic's is its master's).
+    paths: Vec<Vec<usize>>,
+    touched: Vec<Vec<usize>>,
 }
 
 /// A constant turn that takes ẑ to the unit `axis`.
@@ -134,7 +139,18 @@ impl FastTree {
             })
             .collect();
         let coupled = tree.joints().iter().any(|j| j.mimic.is_some());
-        Self { nq: tree.nq(), nv: tree.nv(), coupled, joints, bodies, frames }
+        let paths: Vec<Vec<usize>> = tree.frames().iter().map(|f| tree.path(f.body)).collect();
+        let touched = paths
+            .iter()
+            .map(|path| {
+                let mut c: Vec<usize> =
+                    path.iter().flat_map(|&j| tree.columns(j).map(|(_, at, _)| at)).collect();
+                c.sort_unstable();
+                c.dedup();
+                c
+            })
+            .collect();
+        Self { nq: tree.nq(), nv: tree.nv(), coupled, joints, bodies, frames, paths, touched }
     }
 
     /// Whether ABA runs as `M v̇ = τ − h` (a mimic joint follows another), which the fast path
@@ -221,6 +237,167 @@ fn block(tree: &FastTree, q: &[F], bodies: &mut [Poses]) {
     }
 }
 
+/// The world pose of frame `frame` from the block's joint frames.
+#[inline(always)]
+fn frame_pose(tree: &FastTree, bodies: &[Poses], frame: usize) -> Poses {
+    let (body, constant) = &tree.frames[frame];
+    let mut h = match body {
+        Some(b) => bodies[*b],
+        None => Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+    };
+    h.then_constant::<true>(constant);
+    h
+}
+
+/// The first `count` lanes' 4x4 poses (16 scalars each, row-major), `stride` apart.
+#[inline(always)]
+fn store_matrix<T: Real>(h: &Poses, out: &mut [T], stride: usize, count: usize) {
+    if count == LANES {
+        store_rows(
+            16,
+            #[inline(always)]
+            |m| entry(h, m),
+            out,
+            stride,
+        );
+        return;
+    }
+    for l in 0..count {
+        for m in 0..16 {
+            out[l * stride + m] = T::from_f32(entry(h, m).0[l]);
+        }
+    }
+}
+
+/// The `6 × nv` Jacobian of a frame at world pose `at` in `kind`, into `columns` (a column of 6
+/// lanes per velocity, zero where the velocity does not move the frame): each velocity of a
+/// joint on the frame's path is its axis frame's unit twist in the world, `Ad_{Z_j} S`, a
+/// mimic's times its multiplier, then moved to the frame's body or world-aligned coordinates,
+/// as [`crate::kinematics::tree::frame_jacobian`].
+#[inline(always)]
+fn frame_columns(
+    tree: &FastTree,
+    bodies: &[Poses],
+    frame: usize,
+    at: &Poses,
+    kind: Frame,
+    columns: &mut [[F; 6]],
+) {
+    use super::lanes::{cross, sub};
+    columns.iter_mut().for_each(|c| *c = [F::ZERO; 6]);
+    for &j in &tree.paths[frame] {
+        let joint = &tree.joints[j];
+        let z = &bodies[j];
+        let col = |k: usize| [z.r[k], z.r[3 + k], z.r[6 + k]];
+        let scale = F::splat(joint.a);
+        let mut add = |c: usize, w: V3, v: V3| {
+            let t = &mut columns[c];
+            for a in 0..3 {
+                t[a] = w[a].mul_add(scale, t[a]);
+                t[3 + a] = v[a].mul_add(scale, t[3 + a]);
+            }
+        };
+        let turn = |axis: V3| (axis, cross(&z.p, &axis));
+        let slide = |axis: V3| ([F::ZERO; 3], axis);
+        match joint.motion {
+            Move::Turn => {
+                let (w, v) = turn(col(2));
+                add(joint.v, w, v);
+            }
+            Move::Slide => {
+                let (w, v) = slide(col(2));
+                add(joint.v, w, v);
+            }
+            Move::Free => {
+                for k in 0..3 {
+                    let (w, v) = turn(col(k));
+                    add(joint.v + k, w, v);
+                    let (w, v) = slide(col(k));
+                    add(joint.v + 3 + k, w, v);
+                }
+            }
+            Move::Planar => {
+                let (w, v) = turn(col(2));
+                add(joint.v, w, v);
+                let (w, v) = slide(col(0));
+                add(joint.v + 1, w, v);
+                let (w, v) = slide(col(1));
+                add(joint.v + 2, w, v);
+            }
+        }
+    }
+    for &c in &tree.touched[frame] {
+        let t = columns[c];
+        let (w, v) = ([t[0], t[1], t[2]], [t[3], t[4], t[5]]);
+        let (w, v) = match kind {
+            Frame::Space => (w, v),
+            Frame::Body => (at.rotate_back(&w), at.rotate_back(&sub(&v, &cross(&at.p, &w)))),
+            Frame::WorldAligned => (w, super::lanes::add(&v, &cross(&w, &at.p))),
+        };
+        columns[c] = [w[0], w[1], w[2], v[0], v[1], v[2]];
+    }
+}
+
+/// The poses of `frames` and their Jacobians in `kind` for every configuration of `q`: per
+/// configuration a row-major 4x4 per frame into `poses` (`16 F`), and a row-major `6 × nv` per
+/// frame into `jacobians` (`6 nv F`).
+pub(crate) fn frame_jacobians_into<T: Real>(
+    tree: &FastTree,
+    q: &[T],
+    frames: &[usize],
+    kind: Frame,
+    poses: &mut [T],
+    jacobians: &mut [T],
+) {
+    let (nq, nv, f) = (tree.nq.max(1), tree.nv, frames.len());
+    let (ps, js) = (16 * f, 6 * nv * f);
+    let n = q.len() / nq;
+    assert!(poses.len() == n * ps && jacobians.len() == n * js, "output buffer sizes");
+    q.par_chunks(TASK * nq)
+        .zip(poses.par_chunks_mut((TASK * ps).max(1)))
+        .zip(jacobians.par_chunks_mut((TASK * js).max(1)))
+        .for_each(|((q, poses), jacobians)| {
+            let mut lanes = vec![F::ZERO; tree.nq];
+            let identity = Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+            let mut bodies = vec![identity; tree.joints.len()];
+            let mut columns = vec![[F::ZERO; 6]; nv];
+            for ((qb, pb), jb) in
+                q.chunks(LANES * nq).zip(poses.chunks_mut(LANES * ps)).zip(jacobians.chunks_mut(LANES * js))
+            {
+                let count = qb.len() / nq;
+                with_best_simd(
+                    #[inline(always)]
+                    || {
+                        gather_rows(qb, nq, count, &mut lanes);
+                        block(tree, &lanes, &mut bodies);
+                        for (k, &frame) in frames.iter().enumerate() {
+                            let h = frame_pose(tree, &bodies, frame);
+                            store_matrix(&h, &mut pb[16 * k..], ps, count);
+                            frame_columns(tree, &bodies, frame, &h, kind, &mut columns);
+                            let out = &mut jb[6 * nv * k..];
+                            // Row r, column c of the row-major 6 × nv is entry r of column c.
+                            if count == LANES {
+                                store_rows(
+                                    6 * nv,
+                                    #[inline(always)]
+                                    |m| &columns[m % nv][m / nv],
+                                    out,
+                                    js,
+                                );
+                            } else {
+                                for l in 0..count {
+                                    for m in 0..6 * nv {
+                                        out[l * js + m] = T::from_f32(columns[m % nv][m / nv].0[l]);
+                                    }
+                                }
+                            }
+                        }
+                    },
+                )
+            }
+        });
+}
+
 /// The world poses of `frames` (indices into [`Tree::frames`]) of every configuration of `q`
 /// (`nq` values each), into `out`: per configuration a row-major 4x4 per frame, `16 F` scalars.
 pub(crate) fn frame_poses_into<T: Real>(tree: &FastTree, q: &[T], frames: &[usize], out: &mut [T]) {
@@ -239,27 +416,8 @@ pub(crate) fn frame_poses_into<T: Real>(tree: &FastTree, q: &[T], frames: &[usiz
                     gather_rows(qb, nq, count, &mut lanes);
                     block(tree, &lanes, &mut bodies);
                     for (k, &frame) in frames.iter().enumerate() {
-                        let (body, constant) = &tree.frames[frame];
-                        let mut h = match body {
-                            Some(b) => bodies[*b],
-                            None => identity,
-                        };
-                        h.then_constant::<true>(constant);
-                        if count == LANES {
-                            store_rows(
-                                16,
-                                #[inline(always)]
-                                |m| entry(&h, m),
-                                &mut ob[16 * k..],
-                                stride,
-                            );
-                        } else {
-                            for l in 0..count {
-                                for m in 0..16 {
-                                    ob[l * stride + 16 * k + m] = T::from_f32(entry(&h, m).0[l]);
-                                }
-                            }
-                        }
+                        let h = frame_pose(tree, &bodies, frame);
+                        store_matrix(&h, &mut ob[16 * k..], stride, count);
                     }
                 },
             )
@@ -289,6 +447,13 @@ mod tests {
             let mut out32 = vec![f32::NAN; out.len()];
             frame_poses_into(&fast, &q32, &frames, &mut out32);
             assert!(out32.iter().zip(&out).all(|(a, b)| *a == *b as f32), "n = {n}: f32 in, f32 out");
+            for kind in crate::kinematics::Frame::ALL {
+                let mut poses = vec![f64::NAN; out.len()];
+                let mut jacobians = vec![f64::NAN; 6 * tree.nv() * frames.len() * n];
+                super::frame_jacobians_into(&fast, &q, &frames, kind, &mut poses, &mut jacobians);
+                assert!(poses == out, "n = {n}: the Jacobians' poses are the poses");
+                assert!(jacobians.iter().all(|x| x.is_finite()), "n = {n}, {kind:?}");
+            }
         }
     }
 }
