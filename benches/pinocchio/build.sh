@@ -28,7 +28,7 @@ if [ "$native" = 1 ]; then
     "$here/bench.cpp" -o "$out.bin"
   cat > "$out" <<EOS
 #!/bin/sh
-# URDF TIP [SECONDS]: Pinocchio's reduced model of URDF, written by export_model.py, timed by
+# URDF TIP [SECONDS] (chains only: --tree is refused): Pinocchio's reduced model of URDF, written by export_model.py, timed by
 # $out.bin (built by benches/pinocchio/build.sh --native).
 set -e
 model="\$(mktemp)"

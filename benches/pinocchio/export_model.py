@@ -1,6 +1,7 @@
 """Writes Pinocchio's model of a URDF, reduced to the chain that carries TIP, as plain numbers,
 for `bench` built with `build.sh --native` (which cannot share the wheel's model type: see
-README.md). Usage: python export_model.py URDF TIP OUT
+README.md). Usage: python export_model.py URDF TIP OUT. Chains only: a whole tree (`--tree`) is
+refused.
 
 The reduction is `bench.cpp`'s: the joints that support TIP's frame, every other joint locked at
 its neutral value. One line per joint, then one for the tip frame:
@@ -57,4 +58,7 @@ def main(urdf, tip, out):
 if __name__ == "__main__":
     if len(sys.argv) != 4:
         sys.exit("usage: export_model.py URDF TIP OUT")
+    if sys.argv[2] == "--tree":
+        sys.exit("error: export_model.py writes a chain's reduced model only: the --native build times "
+                 "chains; build.sh without --native times a whole tree (--tree)")
     main(*sys.argv[1:])

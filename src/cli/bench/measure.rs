@@ -13,11 +13,13 @@ use serde::Serialize;
 
 use super::Backend;
 
-use screwbatch::batch::{IkRequest, Jacobians, Joints, Matrices, Operation, Poses, Resident, Robot, Timer};
+use screwbatch::batch::{
+    IkRequest, Jacobians, Joints, Matrices, Operation, Poses, Resident, Robot, Timer, TreeRobot,
+};
 use screwbatch::error::{Error, Result};
 use screwbatch::gpu::{GpuContext, Precision};
 use screwbatch::kinematics::Frame;
-use screwbatch::model::Chain;
+use screwbatch::model::{Chain, Tree};
 
 /// What a benchmark measures: an operation of the batched API, a study, free bodies or IK, as
 /// `--kernels` names them (and the records' `kernel` field).
@@ -68,6 +70,16 @@ impl Workload {
         Workload::Bodies,
         Workload::Ik,
     ];
+
+    /// What a whole tree has: its frames' poses, its leaves' Jacobians and its dynamics
+    /// ([`run_tree`]). The workspace study, the free bodies and IK are a chain's.
+    pub const TREE: [Workload; 5] =
+        [Workload::Fk, Workload::Jacobian, Workload::Rnea, Workload::Crba, Workload::Aba];
+
+    /// Whether a whole tree has it ([`Workload::TREE`]).
+    pub fn on_trees(self) -> bool {
+        Self::TREE.contains(&self)
+    }
 
     pub fn name(self) -> &'static str {
         match self {
@@ -225,18 +237,13 @@ impl Subject {
             (Backend::Gpu, Some(ctx)) => screwbatch::Backend::Gpu { context: ctx.clone(), precision },
             (Backend::Gpu, None) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
         };
-        let one_thread = (backend == Backend::Reference)
-            .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool of one thread"));
-        Ok(Self { backend, robot: Robot::new(chain, &library)?, library, one_thread })
+        Ok(Self { backend, robot: Robot::new(chain, &library)?, library, one_thread: one_thread(backend) })
     }
 
     /// `f` where `kernel` runs on this backend: the reference's on one thread, but IK's and the
     /// workspace study's.
     fn call<T: Send>(&self, kernel: Workload, f: impl FnOnce() -> T + Send) -> T {
-        match &self.one_thread {
-            Some(pool) if !matches!(kernel, Workload::Ik | Workload::Workspace) => pool.install(f),
-            _ => f(),
-        }
+        on(&self.one_thread, kernel, f)
     }
 
     fn record(&self, kernel: Workload, n: usize, timing: Timing) -> Record {
@@ -252,6 +259,20 @@ impl Subject {
         r.submit_wait_median_s = wait.map(|d| d.as_secs_f64());
         r.submit_wait_throughput_per_s = wait.map(per_s);
         r
+    }
+}
+
+/// The reference's pool of one thread; none for the other backends.
+fn one_thread(backend: Backend) -> Option<rayon::ThreadPool> {
+    (backend == Backend::Reference)
+        .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a pool of one thread"))
+}
+
+/// `f` in `pool` where there is one, but IK's and the workspace study's, which take every core.
+fn on<T: Send>(pool: &Option<rayon::ThreadPool>, kernel: Workload, f: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(pool) if !matches!(kernel, Workload::Ik | Workload::Workspace) => pool.install(f),
+        _ => f(),
     }
 }
 
@@ -382,12 +403,17 @@ struct State {
 
 impl State {
     fn random(q: &Joints, seed: u64) -> Self {
+        Self::random_of(q, q.dof(), seed)
+    }
+
+    /// q̇ and q̈ or τ `width` wide (a tree's `nv`).
+    fn random_of(q: &Joints, width: usize, seed: u64) -> Self {
         use screwbatch::sampling::{random_bits, unit};
         let seed = (seed as u32) ^ 0x5eed;
         let draw = |dim: u32| -> Joints<'static> {
             let v =
-                (0..q.as_slice().len()).map(|k| 2.0 * unit(random_bits(seed, k as u32, dim)) - 1.0).collect();
-            Joints::new(v, q.dof()).expect("whole rows")
+                (0..q.len() * width).map(|k| 2.0 * unit(random_bits(seed, k as u32, dim)) - 1.0).collect();
+            Joints::new(v, width).expect("whole rows")
         };
         Self { q: Joints::new(q.as_slice().to_vec(), q.dof()).expect("whole rows"), qd: draw(0), x: draw(1) }
     }
@@ -525,6 +551,132 @@ fn kernel_only(resident: Option<Resident>, plan: &Plan) -> Result<Option<KernelO
     let warm_up = timers.len() - measured;
     let submit_wait = (!waits.is_empty()).then(|| middle(&mut waits[warm_up..]));
     Ok(Some(KernelOnly { median, timer, submit_wait }))
+}
+
+/// One backend of a tree's plan: [`TreeRobot`] on it, the calls a Rust program makes. Trees have
+/// no resident batches and no into forms yet: end to end, allocating, only.
+struct TreeSubject {
+    backend: Backend,
+    robot: TreeRobot,
+    one_thread: Option<rayon::ThreadPool>,
+}
+
+impl TreeSubject {
+    fn new(tree: &Tree, backend: Backend) -> Result<Self> {
+        let library = match backend {
+            Backend::Reference => screwbatch::Backend::Reference,
+            Backend::Cpu => screwbatch::Backend::Fast,
+            Backend::Gpu => {
+                return Err(Error::Usage(format!(
+                    "--backends gpu: the GPU has no tree kernels yet; '{}' is a whole tree (cpu-ref, cpu)",
+                    tree.name()
+                )));
+            }
+        };
+        Ok(Self { backend, robot: TreeRobot::new(tree, &library)?, one_thread: one_thread(backend) })
+    }
+
+    /// Where each of its kernels runs, as [`TreeRobot::describe`] says it (in the reference's
+    /// pool of one thread, for the reference).
+    fn describe(&self) -> String {
+        on(&self.one_thread, Workload::Fk, || self.robot.describe())
+    }
+}
+
+/// Where each kernel of `tree` runs on `backend` ([`TreeRobot::describe`]), as its records say.
+pub fn describe_tree(tree: &Tree, backend: Backend) -> Result<String> {
+    Ok(TreeSubject::new(tree, backend)?.describe())
+}
+
+/// The precision of `kernel` on a tree's backend that `describe` describes: the part of it
+/// "… for <what>" whose what names the kernel ("ABA"), else its kind (frame poses, Jacobians,
+/// dynamics), else the whole; f64 where that part is the reference's or says f64.
+fn tree_precision(describe: &str, kernel: Workload) -> &'static str {
+    let kind = match kernel {
+        Workload::Fk => "poses",
+        Workload::Jacobian => "Jacobians",
+        _ => "dynamics",
+    };
+    let own = kernel.name().to_uppercase();
+    let part = |key: &str| {
+        (describe.split("; ")).find(|p| p.split_once(" for ").is_some_and(|(_, what)| what.contains(key)))
+    };
+    let part = part(&own).or_else(|| part(kind)).unwrap_or(describe);
+    if part.starts_with("cpu-ref") || part.contains("f64") { "f64" } else { "f32" }
+}
+
+/// The leaves of `tree` ([`Tree::leaves`]), as indices into [`Tree::frames`]: the frames whose
+/// Jacobians the tree's `jacobian` workload computes.
+pub fn leaf_frames(tree: &Tree) -> Vec<usize> {
+    tree.leaves().iter().filter_map(|name| tree.frame_index(name)).collect()
+}
+
+/// Runs the plan on a whole tree, as [`run`] on a chain: `fk` the world poses of every frame,
+/// `jacobian` the poses and world-aligned Jacobians of the leaves ([`leaf_frames`]), `rnea`,
+/// `crba` and `aba` with gravity and no external wrenches; configurations by [`Tree::random`],
+/// velocities and accelerations or torques in ±1. Every figure end to end, allocating: f64 in,
+/// checked, the typed f64 batches out.
+pub fn run_tree(tree: &Tree, plan: &Plan, mut progress: impl FnMut(&Record)) -> Result<Vec<Record>> {
+    use rayon::prelude::*;
+    if let Some(k) = plan.kernels.iter().find(|k| !k.on_trees()) {
+        return Err(Error::Usage(format!(
+            "--kernels {}: a chain's workload, and '{}' is a whole tree",
+            k.name(),
+            tree.name()
+        )));
+    }
+    let subjects = (plan.backends.iter()).map(|&b| TreeSubject::new(tree, b)).collect::<Result<Vec<_>>>()?;
+    let frames = tree.select_frames("all")?;
+    let leaves = leaf_frames(tree);
+    let mut records = Vec::new();
+    for &size in &plan.sizes {
+        let index = |i: usize| {
+            u32::try_from(i)
+                .map_err(|_| Error::Usage(format!("--sizes {size}: at most {} configurations", u32::MAX)))
+        };
+        let rows = (0..size)
+            .into_par_iter()
+            .map(|i| tree.random(plan.seed, index(i)?))
+            .collect::<Result<Vec<_>>>()?;
+        let q = Joints::new(rows.concat(), tree.nq())?;
+        drop(rows);
+        let state = State::random_of(&q, tree.nv(), plan.seed);
+        for &kernel in &plan.kernels {
+            for s in &subjects {
+                let record = tree_kernel(s, kernel, &state, &frames, &leaves, plan)?;
+                progress(&record);
+                records.push(record);
+            }
+        }
+    }
+    Ok(records)
+}
+
+/// One of a tree's workloads on one backend, through [`TreeRobot`]: the reference on one thread.
+fn tree_kernel(
+    s: &TreeSubject,
+    kernel: Workload,
+    state: &State,
+    frames: &[usize],
+    leaves: &[usize],
+    plan: &Plan,
+) -> Result<Record> {
+    use screwbatch::dynamics::STANDARD_GRAVITY;
+    let g = nalgebra::Vector3::from(STANDARD_GRAVITY);
+    let State { q, qd, x } = state;
+    let (median, repeats) = median_of_calls(plan.budget, || {
+        on(&s.one_thread, kernel, || match kernel {
+            Workload::Fk => s.robot.fk(q, frames).map(drop),
+            Workload::Jacobian => s.robot.jacobian(q, leaves, Frame::WorldAligned).map(drop),
+            Workload::Rnea => s.robot.rnea(q, qd, x, &g, None).map(drop),
+            Workload::Crba => s.robot.crba(q).map(drop),
+            Workload::Aba => s.robot.aba(q, qd, x, &g, None).map(drop),
+            other => Err(Error::Usage(format!("--kernels {}: a chain's workload", other.name()))),
+        })
+    })?;
+    let adapter = s.describe();
+    let precision = tree_precision(&adapter, kernel);
+    Ok(record(kernel, Source::Ours(s.backend), adapter, precision, q.len(), repeats, median, None))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -11,21 +11,27 @@ use clap::Args;
 use super::Backend;
 use super::{GpuArgs, RobotArgs};
 use measure::{self as bench, Machine, Plan, Record, Source, Workload};
-use screwbatch::Result;
+use screwbatch::model::{Loaded, Tree};
+use screwbatch::{Error, Result};
 
 #[derive(Args)]
 pub struct BenchArgs {
     #[command(flatten)]
     robot: RobotArgs,
-    /// Comma-separated kernels: fk, jacobian, workspace, rnea, crba, aba, bodies, ik.
-    #[arg(long, default_value = "fk,jacobian,workspace,rnea,crba,aba,bodies,ik", value_delimiter = ',')]
-    kernels: Vec<String>,
-    /// Comma-separated batch sizes, each 1 to 100000000 (1e8).
+    /// Comma-separated kernels: fk, jacobian, workspace, rnea, crba, aba, bodies, ik; all of them
+    /// by default. On a whole tree (`--base free` or `planar`, or a file with several leaves and no
+    /// --tip) fk is every link's pose, jacobian the leaves' poses and Jacobians, and workspace,
+    /// bodies and ik, a chain's, are refused (left out by default).
+    #[arg(long, value_delimiter = ',')]
+    kernels: Option<Vec<String>>,
+    /// Comma-separated batch sizes, each 1 to 100000000 (1e8); by default 1e3 to 1e6, on a
+    /// whole tree 1e3 to 1e5 (with --quick 1e3 and 1e4).
     #[arg(long, allow_negative_numbers = true, value_delimiter = ',', value_parser = super::values::whole_usize(1, 100_000_000))]
     sizes: Option<Vec<usize>>,
     /// Comma-separated backends: cpu-ref (the f64 reference, on one thread but for ik and
     /// workspace), cpu (the fast f32 SIMD path, every core), gpu (the WGSL kernels, in
-    /// --precision). Without it, gpu is skipped where no adapter is.
+    /// --precision). Without it, gpu is skipped where no adapter is. A whole tree runs on cpu-ref
+    /// and cpu (the GPU has no tree kernels yet: skipped, with a note).
     #[arg(long, value_parser = super::values::named::<Backend>(), value_delimiter = ',')]
     backends: Option<Vec<Backend>>,
     /// Write every record as JSON.
@@ -45,7 +51,7 @@ pub struct BenchArgs {
     seconds: Option<f64>,
     /// Run Pinocchio's benchmark on the same robot (BIN: benches/pinocchio's, built by its
     /// build.sh) and show its per-call figures, one thread, beside ours in the table, the JSON
-    /// and the plot.
+    /// and the plot. On a whole tree, the default build (`build.sh --native` times chains only).
     #[arg(long, value_name = "BIN")]
     compare_pinocchio: Option<PathBuf>,
     #[command(flatten)]
@@ -56,8 +62,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let outputs = [("--json", args.json.as_deref()), ("--plot", args.plot.as_deref())];
     let outputs: Vec<_> = outputs.into_iter().filter_map(|(f, p)| Some((f, p?))).collect();
     screwbatch::io::output::distinct(&outputs, &[])?;
-    let chain = args.robot.load()?;
-    let kernels = args.kernels.iter().map(|k| Workload::parse(k)).collect::<Result<Vec<_>>>()?;
+    let chain = match args.robot.load_model(false)? {
+        Loaded::Chain(chain) => chain,
+        Loaded::Tree(tree) => return run_tree(&args, &tree),
+    };
+    let kernels = match &args.kernels {
+        Some(list) => list.iter().map(|k| Workload::parse(k)).collect::<Result<Vec<_>>>()?,
+        None => Workload::ALL.to_vec(),
+    };
     let sizes = args.sizes.clone().unwrap_or(if args.quick {
         vec![1_000, 10_000]
     } else {
@@ -102,6 +114,21 @@ pub fn run(args: BenchArgs) -> Result<()> {
     if let Some(ctx) = &ctx {
         say!("adapter: {}", ctx.adapter().line());
     }
+    table_header();
+    let mut reference: Vec<Record> = Vec::new();
+    let records = bench::run(&chain, &plan, ctx.as_ref(), |r| table_row(&mut reference, r))?;
+    let mut records = records;
+    if let Some(bin) = &args.compare_pinocchio {
+        let seconds = budget.as_secs_f64().max(0.2);
+        let figures = pinocchio::run(bin, &args.robot.robot, &chain, seconds)?;
+        compare(&figures, &records, &CHAIN_COLUMNS);
+        records.extend(pinocchio::records(&figures, &plan.kernels, &plan.sizes));
+    }
+    write_out(&args, chain.name(), &records)
+}
+
+/// The measurements' table: its header.
+fn table_header() {
     say!(
         "\n{:<9} {:<8} {:>9} {:>12} {:>14} {:>9} {:>14} {:>14} {:>9} {:>14}",
         "kernel",
@@ -115,65 +142,204 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "vs ref",
         "submit-wait/s"
     );
-    let mut reference: Vec<Record> = Vec::new();
-    let records = bench::run(&chain, &plan, ctx.as_ref(), |r| {
-        let base = reference
-            .iter()
-            .find(|b| {
-                b.kernel == r.kernel && b.batch == r.batch && b.backend == Source::Ours(Backend::Reference)
-            })
-            .map(|b| b.throughput_per_s);
-        let ratio = |x: f64| base.map_or("-".to_string(), |b| format!("{:.1}x", x / b));
-        let figure = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
-        say!(
-            "{:<9} {:<8} {:>9} {:>10.3}ms {:>14.3e} {:>9} {:>14} {:>14} {:>9} {:>14}",
-            r.kernel.name(),
-            r.backend.name(),
-            r.batch,
-            r.median_s * 1e3,
-            r.throughput_per_s,
-            ratio(r.throughput_per_s),
-            figure(r.reused_throughput_per_s),
-            figure(r.kernel_throughput_per_s),
-            r.kernel_throughput_per_s.map_or("-".to_string(), ratio),
-            figure(r.submit_wait_throughput_per_s)
-        );
-        reference.push(r.clone());
-    })?;
-    let mut records = records;
-    if let Some(bin) = &args.compare_pinocchio {
-        let seconds = budget.as_secs_f64().max(0.2);
-        let figures = pinocchio::run(bin, &args.robot.robot, &chain, seconds)?;
-        compare(&figures, &records);
-        records.extend(pinocchio::records(&figures, &plan.kernels, &plan.sizes));
-    }
+}
+
+/// The table's row of `r`, its throughputs against the reference's on the same kernel and batch
+/// (in `reference`, the records so far, to which it is added).
+fn table_row(reference: &mut Vec<Record>, r: &Record) {
+    let base = reference
+        .iter()
+        .find(|b| b.kernel == r.kernel && b.batch == r.batch && b.backend == Source::Ours(Backend::Reference))
+        .map(|b| b.throughput_per_s);
+    let ratio = |x: f64| base.map_or("-".to_string(), |b| format!("{:.1}x", x / b));
+    let figure = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e}"));
+    say!(
+        "{:<9} {:<8} {:>9} {:>10.3}ms {:>14.3e} {:>9} {:>14} {:>14} {:>9} {:>14}",
+        r.kernel.name(),
+        r.backend.name(),
+        r.batch,
+        r.median_s * 1e3,
+        r.throughput_per_s,
+        ratio(r.throughput_per_s),
+        figure(r.reused_throughput_per_s),
+        figure(r.kernel_throughput_per_s),
+        r.kernel_throughput_per_s.map_or("-".to_string(), ratio),
+        figure(r.submit_wait_throughput_per_s)
+    );
+    reference.push(r.clone());
+}
+
+/// `--json` and `--plot`, where asked for.
+fn write_out(args: &BenchArgs, name: &str, records: &[Record]) -> Result<()> {
     if let Some(path) = &args.json {
-        let text = serde_json::to_string_pretty(&records).expect("serialisable");
+        let text = serde_json::to_string_pretty(records).expect("serialisable");
         screwbatch::io::write_whole(path, |w| w.write_all(text.as_bytes()))?;
         say!("\nwrote {}", path.display());
     }
     if let Some(path) = &args.plot {
-        plot(path, &chain, &records)?;
+        plot(path, name, records)?;
         say!("wrote {}", path.display());
     }
     Ok(())
 }
 
-/// Pinocchio's per-call figures, and the fast path's and the GPU's best throughput beside them:
-/// end to end, and for the fast path also into kept batches (`reused/s`), the form Pinocchio's
-/// own figures take (its `Data` reused from call to call).
-fn compare(figures: &[pinocchio::Figure], records: &[Record]) {
+/// The bench of a whole tree: fk (every link's pose), jacobian (the leaves' poses and
+/// Jacobians), rnea, crba and aba, on cpu-ref and cpu, end to end; Pinocchio's whole-tree figures
+/// beside them.
+fn run_tree(args: &BenchArgs, tree: &Tree) -> Result<()> {
+    let why = if tree.base() == screwbatch::model::Base::Fixed {
+        "several leaves and no --tip".to_string()
+    } else {
+        format!("--base {}", tree.base())
+    };
+    let kernels = match &args.kernels {
+        Some(list) => {
+            let kernels = list.iter().map(|k| Workload::parse(k)).collect::<Result<Vec<_>>>()?;
+            if let Some(k) = kernels.iter().find(|k| !k.on_trees()) {
+                return Err(Error::Usage(format!(
+                    "--kernels {}: a chain's workload, and '{}' is a whole tree ({why}), whose bench has {}; \
+                     name a --tip on a fixed base for workspace, bodies and ik",
+                    k.name(),
+                    tree.name(),
+                    Workload::TREE.map(|k| k.name()).join(", ")
+                )));
+            }
+            kernels
+        }
+        None => {
+            tell!(
+                "note: '{}' is a whole tree ({why}): the kernels {} (workspace, bodies and ik are a chain's: left out)",
+                tree.name(),
+                Workload::TREE.map(|k| k.name()).join(", ")
+            );
+            Workload::TREE.to_vec()
+        }
+    };
+    let sizes = args.sizes.clone().unwrap_or(if args.quick {
+        vec![1_000, 10_000]
+    } else {
+        vec![1_000, 10_000, 100_000]
+    });
+    let mut backends = match &args.backends {
+        Some(list) => list.clone(),
+        None => vec![Backend::Reference, Backend::Cpu, Backend::Gpu],
+    };
+    if backends.contains(&Backend::Gpu) {
+        backends.retain(|b| *b != Backend::Gpu);
+        if backends.is_empty() {
+            return Err(Error::Usage(format!(
+                "--backends gpu: the GPU has no tree kernels yet; '{}' is a whole tree ({why}): --backends cpu-ref,cpu",
+                tree.name()
+            )));
+        }
+        tell!("note: gpu skipped: the GPU has no tree kernels yet");
+    }
+    if let Some(bin) = &args.compare_pinocchio {
+        pinocchio::refuse_native(bin)?;
+    }
+    let budget = Duration::from_secs_f64(args.seconds.unwrap_or(if args.quick { 0.05 } else { 0.5 }));
+    let plan = Plan {
+        kernels,
+        sizes,
+        backends,
+        precision: args.gpu.precision(),
+        budget,
+        seed: 0,
+        ik_seeds: args.ik_seeds,
+    };
+
+    let m = Machine::here();
+    let leaves = bench::leaf_frames(tree);
+    say!(
+        "robot {} (the whole tree on a {} base: nq {}, nv {}, {} links, {} leaves), machine: {} ({} cores, {})",
+        tree.name(),
+        tree.base(),
+        tree.nq(),
+        tree.nv(),
+        tree.frames().len(),
+        leaves.len(),
+        m.cpu,
+        m.cores,
+        m.os
+    );
+    for &b in &plan.backends {
+        say!("{}: {}", b.name(), bench::describe_tree(tree, b)?);
+    }
+    let names: Vec<&str> = leaves.iter().map(|&f| tree.frames()[f].name.as_str()).collect();
+    say!(
+        "fk: the world poses of all {} links; jacobian: the poses and world-aligned Jacobians (6 x {}) of the {} leaves ({}); end to end, allocating",
+        tree.frames().len(),
+        tree.nv(),
+        leaves.len(),
+        names.join(", ")
+    );
+    table_header();
+    let mut reference: Vec<Record> = Vec::new();
+    let mut records = bench::run_tree(tree, &plan, |r| table_row(&mut reference, r))?;
+    if let Some(bin) = &args.compare_pinocchio {
+        let seconds = budget.as_secs_f64().max(0.2);
+        let figures = pinocchio::run_tree(bin, &args.robot.robot, tree, seconds)?;
+        if let Some(f) = figures.first() {
+            let mimic = pinocchio::mimic_joints(tree);
+            let size = |x: Option<usize>| x.map_or("?".to_string(), |x| x.to_string());
+            say!(
+                "\nPinocchio's model: nq {}, nv {}{}, {} links, {} frames (its fk updates them all: links, joints, fixed joints), {} leaves",
+                f.nq,
+                size(f.nv),
+                if mimic > 0 {
+                    format!(" (its {mimic} mimic joints as joints of their own)")
+                } else {
+                    String::new()
+                },
+                size(f.bodies),
+                size(f.frames),
+                size(f.leaves)
+            );
+            if f.leaves != Some(leaves.len()) || f.bodies != Some(tree.frames().len()) {
+                tell!(
+                    "warning: Pinocchio's model has {} links and {} leaves, ours {} and {}",
+                    size(f.bodies),
+                    size(f.leaves),
+                    tree.frames().len(),
+                    leaves.len()
+                );
+            }
+        }
+        compare(&figures, &records, &TREE_COLUMNS);
+        records.extend(pinocchio::records(&figures, &plan.kernels, &plan.sizes));
+    }
+    write_out(args, tree.name(), &records)
+}
+
+/// A column of the comparison with Pinocchio: its heading, and the best of which figure of
+/// which backend.
+type Column = (&'static str, Backend, fn(&Record) -> Option<f64>);
+
+/// A chain's: the fast path end to end and into kept batches, and the GPU.
+const CHAIN_COLUMNS: [Column; 3] = [
+    ("cpu: best/s (x)", Backend::Cpu, |r| Some(r.throughput_per_s)),
+    ("cpu kept: best/s (x)", Backend::Cpu, |r| r.reused_throughput_per_s),
+    ("gpu: best/s (x)", Backend::Gpu, |r| Some(r.throughput_per_s)),
+];
+
+/// A tree's: the reference on one thread and the fast path, end to end.
+const TREE_COLUMNS: [Column; 2] = [
+    ("cpu-ref: best/s (x)", Backend::Reference, |r| Some(r.throughput_per_s)),
+    ("cpu: best/s (x)", Backend::Cpu, |r| Some(r.throughput_per_s)),
+];
+
+/// Pinocchio's per-call figures, and our best throughput beside them in each of `columns`: on a
+/// chain the fast path's and the GPU's end to end, and the fast path's into kept batches
+/// (`reused/s`), the form Pinocchio's own figures take (its `Data` reused from call to call).
+fn compare(figures: &[pinocchio::Figure], records: &[Record], columns: &[Column]) {
+    use std::fmt::Write;
     let build = figures.first().map_or("", |f| f.build.as_str());
     say!("\n{build} (C++, one thread, per call) beside our best batch:");
-    say!(
-        "{:<9} {:>12} {:>12} {:>22} {:>22} {:>22}",
-        "kernel",
-        "ns/call",
-        "calls/s",
-        "cpu: best/s (x)",
-        "cpu kept: best/s (x)",
-        "gpu: best/s (x)"
-    );
+    let mut header = format!("{:<9} {:>12} {:>12}", "kernel", "ns/call", "calls/s");
+    for (heading, _, _) in columns {
+        let _ = write!(header, " {heading:>22}");
+    }
+    say!("{header}");
     for f in figures {
         let theirs = 1e9 / f.ns_per_call;
         let best = |b: Backend, figure: fn(&Record) -> Option<f64>| {
@@ -184,21 +350,17 @@ fn compare(figures: &[pinocchio::Figure], records: &[Record]) {
                 .max_by(f64::total_cmp)
                 .map_or("-".to_string(), |x| format!("{x:.3e} ({:.1}x)", x / theirs))
         };
-        say!(
-            "{:<9} {:>12.1} {:>12.3e} {:>22} {:>22} {:>22}",
-            f.kernel.name(),
-            f.ns_per_call,
-            theirs,
-            best(Backend::Cpu, |r| Some(r.throughput_per_s)),
-            best(Backend::Cpu, |r| r.reused_throughput_per_s),
-            best(Backend::Gpu, |r| Some(r.throughput_per_s))
-        );
+        let mut row = format!("{:<9} {:>12.1} {:>12.3e}", f.kernel.name(), f.ns_per_call, theirs);
+        for &(_, backend, figure) in columns {
+            let _ = write!(row, " {:>22}", best(backend, figure));
+        }
+        say!("{row}");
     }
 }
 
 /// Throughput against batch size: one colour per backend, one mark per kernel; solid end to
 /// end, dashed the GPU's kernel-only time.
-fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Record]) -> Result<()> {
+fn plot(path: &std::path::Path, name: &str, records: &[Record]) -> Result<()> {
     use screwbatch::io::plots::{self, LinePlot, Marker, Series};
     let mut series: Vec<Series> = Vec::new();
     let mut add = |name: String, colour: usize, marker: Marker, dashed: bool, point: (f64, f64)| match series
@@ -227,7 +389,7 @@ fn plot(path: &std::path::Path, chain: &screwbatch::model::Chain, records: &[Rec
     for s in &mut series {
         s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
-    let title = format!("{}: throughput against batch size", chain.name());
+    let title = format!("{name}: throughput against batch size");
     plots::lines(
         path,
         &LinePlot {
