@@ -100,3 +100,6 @@ struct ReadmeDoctests;
 #[cfg(doctest)]
 #[doc = include_str!("../docs/rust.md")]
 struct RustGuideDoctests;
+#[cfg(doctest)]
+#[doc = include_str!("../docs/trees.md")]
+struct TreesGuideDoctests;
