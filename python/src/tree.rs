@@ -16,7 +16,10 @@ use screwbatch::{Error, Frame};
 
 #[pyclass(frozen, module = "screwbatch._screwbatch")]
 pub(crate) struct Tree {
+    /// The f64 reference's kernels.
     robot: TreeRobot,
+    /// The fast path's (f32 SIMD), or why the tree cannot run there (constants beyond f32).
+    fast: std::result::Result<TreeRobot, String>,
 }
 
 /// A robot by the library's one rule ([`screwbatch::model::load_source`]): the chain to a tip
@@ -58,11 +61,21 @@ impl Tree {
         if warn {
             warn_all(py, tree.name(), tree.warnings().iter().cloned())?;
         }
-        Ok(Self { robot: TreeRobot::new(&tree, &Backend::Reference).map_err(err)? })
+        let fast = TreeRobot::new(&tree, &Backend::Fast).map_err(|e| e.to_string());
+        Ok(Self { robot: TreeRobot::new(&tree, &Backend::Reference).map_err(err)?, fast })
     }
 
     fn model(&self) -> &Model {
         self.robot.tree()
+    }
+
+    /// The kernels a call asked for: the fast path's with `fast`, else the reference's.
+    fn kernels(&self, fast: bool) -> PyResult<&TreeRobot> {
+        match (fast, &self.fast) {
+            (false, _) => Ok(&self.robot),
+            (true, Ok(robot)) => Ok(robot),
+            (true, Err(why)) => Err(PyValueError::new_err(why.clone())),
+        }
     }
 
     /// `frames`: "all", names separated by commas, or a list of names.
@@ -93,6 +106,10 @@ impl Tree {
 
 #[pymethods]
 impl Tree {
+    /// Where a call runs: the reference's description, or the fast path's with `fast`.
+    fn describe(&self, fast: bool) -> PyResult<String> {
+        Ok(self.kernels(fast)?.describe())
+    }
     #[getter]
     fn name(&self) -> String {
         self.model().name().to_string()
@@ -189,7 +206,13 @@ impl Tree {
     }
 
     /// The poses `(N, F, 4, 4)` of `frames`.
-    fn fk<'py>(&self, q: &Bound<'py, PyAny>, frames: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn fk<'py>(
+        &self,
+        q: &Bound<'py, PyAny>,
+        frames: &Bound<'py, PyAny>,
+        fast: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = self.kernels(fast)?;
         let frames = self.frames_of(frames)?;
         let qa = read::<f64>(q, "q")?;
         let nq = self.model().nq();
@@ -197,7 +220,7 @@ impl Tree {
         let (n, rows, per) = (q.len(), q.as_slice(), 16 * frames.len());
         let mut out = Vec::new();
         in_blocks(qa.py(), n, FIRST_BLOCK, |r| {
-            gather(&mut out, self.robot.fk(&rows_of(rows, &r, nq)?, &frames)?.into_vec(), per * n);
+            gather(&mut out, robot.fk(&rows_of(rows, &r, nq)?, &frames)?.into_vec(), per * n);
             Ok(())
         })?;
         array(qa.py(), out, &[n, frames.len(), 4, 4])
@@ -209,7 +232,9 @@ impl Tree {
         q: &Bound<'py, PyAny>,
         frames: &Bound<'py, PyAny>,
         frame: &str,
+        fast: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = self.kernels(fast)?;
         let frames = self.frames_of(frames)?;
         let frame = named::<Frame>("frame", frame)?;
         let qa = read::<f64>(q, "q")?;
@@ -218,7 +243,7 @@ impl Tree {
         let (n, rows, per) = (q.len(), q.as_slice(), 6 * nv * frames.len());
         let mut out = Vec::new();
         in_blocks(qa.py(), n, FIRST_BLOCK, |r| {
-            let (_, j) = self.robot.jacobian(&rows_of(rows, &r, nq)?, &frames, frame)?;
+            let (_, j) = robot.jacobian(&rows_of(rows, &r, nq)?, &frames, frame)?;
             gather(&mut out, j.into_vec(), per * n);
             Ok(())
         })?;
@@ -226,7 +251,7 @@ impl Tree {
     }
 
     /// `algo` "rnea" (x = v̇), "aba" (x = τ) or "crba"; `fext` None or `(N, links, 6)`.
-    #[pyo3(signature = (algo, q, v, x, gravity, fext))]
+    #[pyo3(signature = (algo, q, v, x, gravity, fext, fast))]
     #[allow(clippy::too_many_arguments)]
     fn dynamics<'py>(
         &self,
@@ -236,7 +261,9 @@ impl Tree {
         x: &Bound<'py, PyAny>,
         gravity: [f64; 3],
         fext: Option<&Bound<'py, PyAny>>,
+        fast: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = self.kernels(fast)?;
         let algo = named::<Algorithm>("algo", algo)?;
         let tree = self.model();
         let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
@@ -247,7 +274,7 @@ impl Tree {
         let mut out = Vec::new();
         if algo == Algorithm::Crba {
             in_blocks(py, n, FIRST_BLOCK, |r| {
-                gather(&mut out, self.robot.crba(&rows_of(rows, &r, nq)?)?.into_vec(), nv * nv * n);
+                gather(&mut out, robot.crba(&rows_of(rows, &r, nq)?)?.into_vec(), nv * nv * n);
                 Ok(())
             })?;
             return array(py, out, &[n, nv, nv]);
@@ -276,8 +303,8 @@ impl Tree {
             let (q, v, x) = (rows_of(rows, &r, nq)?, rows_of(v, &r, nv)?, rows_of(x, &r, nv)?);
             let f = fext.map(|f| rows_of(f, &r, 6 * links)).transpose()?;
             let result = match algo {
-                Algorithm::Rnea => self.robot.rnea(&q, &v, &x, &g, f.as_ref()),
-                _ => self.robot.aba(&q, &v, &x, &g, f.as_ref()),
+                Algorithm::Rnea => robot.rnea(&q, &v, &x, &g, f.as_ref()),
+                _ => robot.aba(&q, &v, &x, &g, f.as_ref()),
             }?;
             gather(&mut out, result.into_vec(), nv * n);
             Ok(())

@@ -100,8 +100,32 @@ def test_bad_tree_inputs_are_named():
         sb.Robot("panda", tip="panda_hand", base="free")
     with pytest.raises(ValueError, match="base='floating'"):
         sb.Robot("panda", base="floating")
-    with pytest.raises(ValueError, match="whole tree's dynamics run on the f64 reference"):
+    with pytest.raises(ValueError, match="the GPU has no tree kernels yet"):
         robot.rnea(robot.neutral(), backend="gpu")
+    with pytest.raises(ValueError, match="backend='cpu-ref' computes in f64"):
+        robot.fk(robot.neutral(), frames="all", backend="cpu-ref", precision="f32")
+
+
+def test_float32_on_cpu_runs_the_fast_path():
+    """A float32 batch (or precision='f32') on backend='cpu' runs the f32 SIMD kernels and comes
+    back in float32, within the fast path's tolerances of the f64 reference (tests/trees.rs:
+    1e-5 of each result's scale; ABA in torque space there, here within 1e-3 of its scale)."""
+    robot = sb.Robot.from_urdf(SOLO, base="free")
+    assert robot.backend("cpu", dtype=np.float32).startswith("cpu (f32")
+    assert robot.backend("cpu").startswith("cpu-ref")
+    q = robot.random(20, seed=6)
+    for name, call in [
+        ("fk", lambda q, **k: robot.fk(q, frames="all", **k)),
+        ("jacobian", lambda q, **k: robot.jacobian(q, frames="all", frame="body", **k)),
+        ("rnea", lambda q, **k: robot.rnea(q, np.ones((20, robot.nv), q.dtype), **k)),
+        ("crba", lambda q, **k: robot.crba(q, **k)),
+    ]:
+        want = call(q)
+        got = call(q.astype(np.float32))
+        assert got.dtype == np.float32 and want.dtype == np.float64, name
+        scale = max(1.0, float(np.abs(want).max()))
+        assert float(np.abs(got - want).max()) <= 1e-5 * scale, name
+        assert np.array_equal(call(q, precision="f32"), got), name
 
 
 def test_the_package_matches_the_command_line(tmp_path):
@@ -133,3 +157,17 @@ def test_ik_of_several_frames_solves_them_together():
         robot.ik(targets, frames=feet[:2])
     with pytest.raises(ValueError, match="is a whole tree: name the frames"):
         robot.ik(targets)
+
+
+def test_the_trees_guide_example_runs_as_written():
+    """docs/trees.md's Python example, executed: its names and arguments exist, and its
+    comments' shapes hold."""
+    text = (ROOT / "docs" / "trees.md").read_text()
+    blocks = [b.split("```")[0] for b in text.split("```python\n")[1:]]
+    assert len(blocks) == 1, "one Python example in docs/trees.md"
+    ns = {}
+    exec(blocks[0], ns)
+    robot = ns["robot"]
+    assert ns["q"].shape == (100, robot.nq)
+    assert ns["poses"].shape == (100, len(robot.frames), 4, 4)
+    assert ns["J"].shape == (100, 1, 6, robot.nv) and ns["tau"].shape == (100, robot.nv)
