@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use super::{FastTree, Move};
 use crate::dynamics::Algorithm;
 use crate::fast::dynamics::spatial::{Inertia, Matrix, Rigid, Spatial};
-use crate::fast::lanes::{F, LANES, Poses, V3, add, cross, gather_rows, with_best_simd};
+use crate::fast::lanes::{F, LANES, Poses, V3, add, cross, gather_rows, store_rows, with_best_simd};
 use crate::layout::Real;
 
 /// Rows per rayon task.
@@ -301,6 +301,10 @@ fn aba(tree: &FastTree, s: &mut Scratch, gravity: &[f32; 3], external: bool) {
         let cols = columns(j.motion);
         let k = cols.len();
         let ia = s.articulated[i];
+        if k == 1 {
+            one_column(s, i, j, &cols[0], &ia);
+            continue;
+        }
         // U = I^A S, D = Sᵀ U = L Lᵀ, u = τ − Sᵀ p^A.
         let mut u = [[F::ZERO; 6]; 6];
         for (c, u) in cols.iter().zip(u.iter_mut()) {
@@ -367,6 +371,50 @@ fn aba(tree: &FastTree, s: &mut Scratch, gravity: &[f32; 3], external: bool) {
         s.out[j.v..j.v + k].copy_from_slice(&qdd[..k]);
         s.acc[i] = (add(&a_prime.0, &sa.0), add(&a_prime.1, &sa.1));
     }
+}
+
+/// ABA's inward step at a joint of one velocity (a revolute or prismatic one): the general step
+/// with `k = 1`, `D = d` a scalar, written without the `6 × 6` scratch of the general one (whose
+/// zeroing and copying took most of ABA's time on a tree of such joints). It leaves in
+/// `s.solved[i]` what the outward pass reads: `U`'s row, `√d` and `u`.
+#[inline(always)]
+fn one_column(s: &mut Scratch, i: usize, j: &super::Joint, c: &[f32; 6], ia: &Spatial) {
+    let (w, v) = ia.apply(
+        &[F::splat(c[0]), F::splat(c[1]), F::splat(c[2])],
+        &[F::splat(c[3]), F::splat(c[4]), F::splat(c[5])],
+    );
+    let u = [w[0], w[1], w[2], v[0], v[1], v[2]];
+    let (pm, pf) = s.wrench[i];
+    let d = project(c, &w, &v);
+    let small = s.x[j.v] - project(c, &pm, &pf);
+    let root = d.map(f32::sqrt);
+    {
+        let solved = &mut s.solved[i];
+        solved.0[0] = u;
+        solved.1[0][0] = root;
+        solved.2[0] = small;
+    }
+    let Some(p) = j.parent else { return };
+    // I^a = I^A − U Uᵀ / d, p^a = p^A + I^a c + U u / d.
+    let inv = F::splat(1.0) / d;
+    let y: [F; 6] = std::array::from_fn(|r| u[r] * inv);
+    let mut reduced = *ia;
+    for r in 0..3 {
+        for k in 0..3 {
+            reduced.a[r][k] = reduced.a[r][k] - y[r] * u[k];
+            reduced.b[r][k] = reduced.b[r][k] - y[r] * u[3 + k];
+            reduced.c[r][k] = reduced.c[r][k] - y[3 + r] * u[3 + k];
+        }
+    }
+    let (rw, rv) = reduced.apply(&s.acc[i].0, &s.acc[i].1);
+    let pa = (
+        std::array::from_fn(|r| y[r].mul_add(small, pm[r] + rw[r])),
+        std::array::from_fn(|r| y[3 + r].mul_add(small, pf[r] + rv[r])),
+    );
+    let moved = reduced.moved_to_parent(&Matrix(&s.local[i].r), &s.local[i].p);
+    s.articulated[p].add(&moved);
+    let (mm, mf) = wrench_to_parent(&s.local[i], &pa.0, &pa.1);
+    s.wrench[p] = (add(&s.wrench[p].0, &mm), add(&s.wrench[p].1, &mf));
 }
 
 /// The lower Cholesky factor of the leading `k × k` of `d`, lane by lane.
@@ -453,9 +501,11 @@ pub(crate) fn run_into<T: Real>(
     }
     let tasks = n.div_ceil(TASK);
     let (vs, xs, fs) = (rows(v, nv, tasks), rows(x, nv, tasks), rows(fext, 6 * links, tasks));
-    q.par_chunks(TASK * nq).zip(out.par_chunks_mut((TASK * width).max(1))).enumerate().for_each(
-        |(t, (q, out))| {
-            let mut s = Scratch::new(tree, links);
+    // One scratch per rayon job, not per task: a tree's scratch (its joints' poses, twists,
+    // inertias and ABA's factors) is tens of kilobytes to allocate and zero.
+    q.par_chunks(TASK * nq).zip(out.par_chunks_mut((TASK * width).max(1))).enumerate().for_each_init(
+        || Scratch::new(tree, links),
+        |s, (t, (q, out))| {
             for (b, (qb, ob)) in q.chunks(LANES * nq).zip(out.chunks_mut(LANES * width)).enumerate() {
                 let count = qb.len() / nq;
                 fn part<T>(x: &[T], w: usize, b: usize, count: usize) -> &[T] {
@@ -473,13 +523,24 @@ pub(crate) fn run_into<T: Real>(
                             }
                         }
                         match algo {
-                            Algorithm::Rnea => rnea(tree, &mut s, &g, external),
-                            Algorithm::Crba => crba(tree, &mut s),
-                            Algorithm::Aba => aba(tree, &mut s, &g, external),
+                            Algorithm::Rnea => rnea(tree, s, &g, external),
+                            Algorithm::Crba => crba(tree, s),
+                            Algorithm::Aba => aba(tree, s, &g, external),
                         }
-                        for l in 0..count {
-                            for (o, x) in ob[l * width..(l + 1) * width].iter_mut().zip(&s.out) {
-                                *o = T::from_f32(x.0[l]);
+                        // A whole block by 4x4 transposes ([`store_rows`]), the last one lane by lane.
+                        if count == LANES {
+                            store_rows(
+                                width,
+                                #[inline(always)]
+                                |m| &s.out[m],
+                                ob,
+                                width,
+                            );
+                        } else {
+                            for l in 0..count {
+                                for (o, x) in ob[l * width..(l + 1) * width].iter_mut().zip(&s.out) {
+                                    *o = T::from_f32(x.0[l]);
+                                }
                             }
                         }
                     },
