@@ -163,6 +163,25 @@ def _frames(frames):
     return names
 
 
+def _weights(weights):
+    """``weights=``: one ``(position, orientation)`` pair of finite numbers per frame; else a
+    ``ValueError`` that names the pair (whether each is ≥ 0 is the library's to say)."""
+    try:
+        pairs = list(weights)
+    except TypeError:
+        pairs = None
+    if pairs is None or isinstance(weights, (str, bytes)):
+        raise ValueError(f"weights={weights!r}: give one (position, orientation) pair per frame")
+    out = []
+    for k, pair in enumerate(pairs):
+        try:
+            p, o = pair
+        except (TypeError, ValueError):
+            raise ValueError(f"weights[{k}]={pair!r}: give a (position, orientation) pair") from None
+        out.append((_real(p, f"weights[{k}][0]"), _real(o, f"weights[{k}][1]")))
+    return out
+
+
 def _tree_backend(f32_input, backend, precision):
     """Where a whole tree's call runs: ``(fast, f32)``, the fast path for f32 on ``cpu`` (the
     input's dtype, or ``precision='f32'``), else the f64 reference; the GPU has no tree kernels."""
@@ -404,14 +423,30 @@ class Robot:
         precision = _text(precision, "precision", optional=True)
         if tree:
             if fext is not None:
-                fext = _prepare(fext, "fext", 2, dtype=np.float64)[0]
-                if single:
-                    fext = fext.reshape((1,) + fext.shape[-2:]) if fext.ndim == 2 else fext
+                fext = self._wrenches(fext, q.shape[0], single)
             out = self._t.dynamics(algo, q, qd, x, g, fext, fast)
             out = out.astype(np.float32) if f32 else out
         else:
             out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, self._strict)
         return out[0] if single else out
+
+    def _wrenches(self, fext, n, single):
+        """``fext`` as ``(n, links, 6)`` float64: ``(N, links, 6)`` as it is, ``(links, 6)`` for a
+        single configuration; any other shape a ``ValueError`` that gives it as it was passed."""
+        try:
+            a = np.asarray(fext)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"fext: not an array of numbers ({e})") from None
+        links = len(self._t.frames)
+        item = (links, 6)
+        expected = f"(N, {links}, 6): one (m, f) per link of robot.frames, in its frame"
+        if a.ndim not in (2, 3) or a.shape[-2:] != item:
+            raise ValueError(f"fext: shape {a.shape}, expected {expected}")
+        if a.ndim == 2 and not single:
+            raise ValueError(
+                f"fext: shape {a.shape} is one configuration's wrenches, but q has {n} rows: "
+                f"give ({n}, {links}, 6), or np.broadcast_to(fext, ({n}, {links}, 6)) for the same on each")
+        return _prepare(a, "fext", 2, dtype=np.float64)[0]
 
     def rnea(self, q, qd=None, qdd=None, *, fext=None, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
         """Inverse dynamics: joint torques (forces at prismatic joints)
@@ -472,10 +507,7 @@ class Robot:
                 raise ValueError(f"'{self.name}' is a whole tree: name the frames=[...] to solve for")
             t, _, single = _prepare(targets, "targets", 3, dtype=np.float64)
             if weights is not None:
-                try:
-                    weights = [(_real(p, "weights"), _real(o, "weights")) for p, o in weights]
-                except (TypeError, ValueError):
-                    raise ValueError(f"weights={weights!r}: give one (position, orientation) pair per frame") from None
+                weights = _weights(weights)
             out = self._t.ik(t, _frames(frames), _count(seeds, "seeds"), _count(seed, "seed"), weights)
             q = out.pop("q")
             if single:

@@ -78,20 +78,16 @@ impl Tree {
         }
     }
 
-    /// `frames`: "all", names separated by commas, or a list of names.
+    /// `frames`: "all", names separated by commas, or a list of names (each a link's exact
+    /// name: a list has no "all", and its names no commas).
     fn frames_of(&self, frames: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
-        let spec = match frames.extract::<String>() {
-            Ok(s) => s,
-            Err(_) => frames
-                .extract::<Vec<String>>()
-                .map_err(|_| {
-                    PyValueError::new_err(format!(
-                        "frames={frames}: give 'all', a link's name or a list of them"
-                    ))
-                })?
-                .join(","),
-        };
-        self.model().select_frames(&spec).map_err(err)
+        if let Ok(spec) = frames.extract::<String>() {
+            return self.model().select_frames(&spec).map_err(err);
+        }
+        let names = frames.extract::<Vec<String>>().map_err(|_| {
+            PyValueError::new_err(format!("frames={frames}: give 'all', a link's name or a list of them"))
+        })?;
+        self.model().frames_named(&names).map_err(err)
     }
 
     /// `x` as rows of `width` float64 values.
@@ -190,6 +186,7 @@ impl Tree {
         tree.check_rows(q.as_slice(), "q", false).map_err(err)?;
         finite(v.as_slice(), "v", tree.nv())?;
         let out: Vec<f64> = q.rows().zip(v.rows()).flat_map(|(q, v)| tree.integrate(q, v, dt)).collect();
+        results_finite(tree, &out, false, "integrate(q, v, dt)", "v · dt")?;
         array(qa.py(), out, &[q.len(), tree.nq()])
     }
 
@@ -202,6 +199,7 @@ impl Tree {
         tree.check_rows(q0.as_slice(), "q0", false).map_err(err)?;
         tree.check_rows(q1.as_slice(), "q1", false).map_err(err)?;
         let out: Vec<f64> = q0.rows().zip(q1.rows()).flat_map(|(a, b)| tree.difference(a, b)).collect();
+        results_finite(tree, &out, true, "difference(q0, q1)", "q1 − q0")?;
         array(a.py(), out, &[q0.len(), tree.nv()])
     }
 
@@ -218,9 +216,11 @@ impl Tree {
         let nq = self.model().nq();
         let q = Self::rows(&qa, "q", nq)?;
         let (n, rows, per) = (q.len(), q.as_slice(), 16 * frames.len());
+        room(n, per)?;
         let mut out = Vec::new();
         in_blocks(qa.py(), n, FIRST_BLOCK, |r| {
-            gather(&mut out, robot.fk(&rows_of(rows, &r, nq)?, &frames)?.into_vec(), per * n);
+            let poses = robot.fk(&rows_of(rows, &r, nq)?, &frames).map_err(|e| block_row(e, &r))?;
+            gather(&mut out, poses.into_vec(), per * n);
             Ok(())
         })?;
         array(qa.py(), out, &[n, frames.len(), 4, 4])
@@ -241,9 +241,12 @@ impl Tree {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         let q = Self::rows(&qa, "q", nq)?;
         let (n, rows, per) = (q.len(), q.as_slice(), 6 * nv * frames.len());
+        // The Jacobians, and each block's poses beside them.
+        room(n, per)?;
         let mut out = Vec::new();
         in_blocks(qa.py(), n, FIRST_BLOCK, |r| {
-            let (_, j) = robot.jacobian(&rows_of(rows, &r, nq)?, &frames, frame)?;
+            let (_, j) =
+                robot.jacobian(&rows_of(rows, &r, nq)?, &frames, frame).map_err(|e| block_row(e, &r))?;
             gather(&mut out, j.into_vec(), per * n);
             Ok(())
         })?;
@@ -273,8 +276,10 @@ impl Tree {
         let (n, rows) = (q.len(), q.as_slice());
         let mut out = Vec::new();
         if algo == Algorithm::Crba {
+            room(n, nv * nv)?;
             in_blocks(py, n, FIRST_BLOCK, |r| {
-                gather(&mut out, robot.crba(&rows_of(rows, &r, nq)?)?.into_vec(), nv * nv * n);
+                let m = robot.crba(&rows_of(rows, &r, nq)?).map_err(|e| block_row(e, &r))?;
+                gather(&mut out, m.into_vec(), nv * nv * n);
                 Ok(())
             })?;
             return array(py, out, &[n, nv, nv]);
@@ -299,13 +304,15 @@ impl Tree {
         };
         let g = nalgebra::Vector3::from(gravity);
         let (v, x) = (v.as_slice(), x.as_slice());
+        room(n, nv)?;
         in_blocks(py, n, FIRST_BLOCK, |r| {
             let (q, v, x) = (rows_of(rows, &r, nq)?, rows_of(v, &r, nv)?, rows_of(x, &r, nv)?);
             let f = fext.map(|f| rows_of(f, &r, 6 * links)).transpose()?;
             let result = match algo {
                 Algorithm::Rnea => robot.rnea(&q, &v, &x, &g, f.as_ref()),
                 _ => robot.aba(&q, &v, &x, &g, f.as_ref()),
-            }?;
+            }
+            .map_err(|e| block_row(e, &r))?;
             gather(&mut out, result.into_vec(), nv * n);
             Ok(())
         })?;
@@ -344,6 +351,7 @@ impl Tree {
             .collect();
         let n = shape[0];
         let nq = self.model().nq();
+        room(n, nq + 3)?;
         let (mut q, mut converged, mut iterations, mut pe, mut oe) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let all = targets.as_slice();
@@ -356,7 +364,7 @@ impl Tree {
                 first: r.start,
                 ..Default::default()
             };
-            let found = self.robot.ik(&frames, &block, &request)?;
+            let found = self.robot.ik(&frames, &block, &request).map_err(|e| block_row(e, &r))?;
             gather(&mut q, found.q.into_vec(), n * nq);
             converged.extend(found.converged);
             iterations.extend(found.iterations.iter().map(|&i| i as u32));
@@ -391,4 +399,35 @@ fn finite(x: &[f64], name: &str, width: usize) -> PyResult<()> {
         })),
         None => Ok(()),
     }
+}
+
+/// A block's error as the batch's for the tree's errors that [`Error::in_batch_from`] (which
+/// [`in_blocks`] applies) leaves as they are ([`TreeRobot::rows_from`]).
+fn block_row(e: Error, rows: &std::ops::Range<usize>) -> Error {
+    TreeRobot::rows_from(e, rows.start, &[])
+}
+
+/// Room for `n` rows of `per_row` float64 results, refused by name before the first block is
+/// computed (the results of every block are gathered into one array).
+fn room(n: usize, per_row: usize) -> PyResult<()> {
+    screwbatch::memory::fits(n as u128 * per_row as u128 * 8).map_err(|why| {
+        err(Error::Shape { input: "q".into(), message: format!("the results of its {n} rows need {why}") })
+    })
+}
+
+/// Refuses results of `call` that are not finite (inputs of magnitudes that overflow f64),
+/// naming the row and the coordinate (q's, or with `velocities` v's).
+fn results_finite(tree: &Model, out: &[f64], velocities: bool, call: &str, what: &str) -> PyResult<()> {
+    let Some(k) = out.iter().position(|x| !x.is_finite()) else { return Ok(()) };
+    let (q, v) = tree.coordinates();
+    let names = if velocities { v } else { q };
+    let width = names.len();
+    let name = match names[k % width] {
+        (joint, Some(component)) => format!("{joint}.{component}"),
+        (joint, None) => joint.to_string(),
+    };
+    Err(err(Error::Shape {
+        input: call.into(),
+        message: format!("row {}, '{name}': {} is not finite: {what} overflows f64 here", k / width, out[k]),
+    }))
 }

@@ -92,7 +92,7 @@ def test_bad_tree_inputs_are_named():
         robot.fk(q, frames="all")
     with pytest.raises(ValueError, match="'FL_TOE' is not a link of 'solo'"):
         robot.fk(robot.neutral(), frames="FL_TOE")
-    with pytest.raises(ValueError, match=r"fext: shape \[1, 16, 6\], expected \(N, 17, 6\)"):
+    with pytest.raises(ValueError, match=r"fext: shape \(16, 6\), expected \(N, 17, 6\)"):
         robot.rnea(robot.neutral(), fext=np.zeros((16, 6)))
     with pytest.raises(ValueError, match="is a whole tree on a free base"):
         robot.fk(robot.neutral())

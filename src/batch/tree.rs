@@ -93,6 +93,7 @@ impl TreeRobot {
         self.check_size(q, 16 * frames.len())?;
         let mut out = FramePoses::zeros(q.len(), frames.len());
         if let Some(fast) = &self.fast {
+            // Finite: the constants were checked ([`check_f32`]), and q is within F32_RANGE.
             self.check_f32_range(q)?;
             crate::fast::tree::frame_poses_into(fast, q.as_slice(), frames, out.as_mut_slice());
             return Ok(out);
@@ -107,6 +108,7 @@ impl TreeRobot {
                     write_pose(&frame_pose(tree, &bodies, f), o);
                 }
             });
+        self.check_results(out.as_slice(), frames, 16, "pose")?;
         Ok(out)
     }
 
@@ -148,6 +150,8 @@ impl TreeRobot {
                     }
                 }
             });
+        self.check_results(poses.as_slice(), frames, 16, "pose")?;
+        self.check_results(jacobians.as_slice(), frames, 6 * nv, "Jacobian")?;
         Ok((poses, jacobians))
     }
 
@@ -167,7 +171,7 @@ impl TreeRobot {
             return Ok(out);
         }
         let tree = &self.tree;
-        self.rows(q, tree.nv(), |row, q, out| {
+        self.rows(q, tree.nv(), Algorithm::Rnea, |row, q, out| {
             let tau = dynamics::rnea(
                 tree,
                 q,
@@ -190,7 +194,7 @@ impl TreeRobot {
             return Matrices::new(m.into_vec(), nv);
         }
         let tree = &self.tree;
-        let m = self.rows(q, nv * nv, |_, q, out| {
+        let m = self.rows(q, nv * nv, Algorithm::Crba, |_, q, out| {
             write(dynamics::crba(tree, q).transpose().as_slice(), out);
             Ok(())
         })?;
@@ -213,7 +217,7 @@ impl TreeRobot {
             return Ok(out);
         }
         let tree = &self.tree;
-        self.rows(q, tree.nv(), |row, q, out| {
+        self.rows(q, tree.nv(), Algorithm::Aba, |row, q, out| {
             let a = dynamics::aba(
                 tree,
                 q,
@@ -254,16 +258,22 @@ impl TreeRobot {
         let fext = fext.map_or(&[][..], |f| f.as_slice());
         crate::fast::tree::dynamics_into(fast, algo, q.as_slice(), v, x, fext, gravity, out.as_mut_slice());
         if let Some(k) = out.as_slice().iter().position(|x| !x.to_f64().is_finite()) {
-            return Err(Error::SingularMass { model: self.tree.name().into(), row: k / width });
+            if algo == Algorithm::Aba {
+                return Err(Error::SingularMass { model: self.tree.name().into(), row: k / width });
+            }
+            return Err(overflow(k / width, algo, "f32: compute in f64"));
         }
         Ok(Some(out))
     }
 
-    /// `width` values per row of `q`, each row by `run(row, q in f64, out)`, on every core.
+    /// `width` values per row of `q`, each row by `run(row, q in f64, out)`, on every core. A row
+    /// whose results are not finite (inputs of magnitudes that overflow f64) is an error that
+    /// names it.
     fn rows<T: Real>(
         &self,
         q: &Joints<T>,
         width: usize,
+        algo: Algorithm,
         run: impl Fn(usize, &[f64], &mut [T]) -> Result<()> + Sync,
     ) -> Result<Joints<'static, T>> {
         self.check_size(q, width)?;
@@ -273,7 +283,63 @@ impl TreeRobot {
             .zip(q.as_slice().par_chunks_exact(self.tree.nq()))
             .enumerate()
             .try_for_each(|(row, (o, q))| run(row, &widen(q), o))?;
+        if let Some(k) = out.as_slice().iter().position(|x| !x.to_f64().is_finite()) {
+            let precision =
+                if T::PRECISION == crate::layout::Precision::F32 { "f32: compute in f64" } else { "f64" };
+            return Err(overflow(k / width, algo, precision));
+        }
         Ok(out)
+    }
+
+    /// Refuses results that are not finite (a configuration, or the model's origins, of
+    /// magnitudes that overflow the precision computed in), naming the row and the frame:
+    /// `per` values per frame, `frames` per row.
+    fn check_results<T: Real>(&self, values: &[T], frames: &[usize], per: usize, what: &str) -> Result<()> {
+        let Some(k) = values.iter().position(|x| !x.to_f64().is_finite()) else { return Ok(()) };
+        let (row, f) = (k / (per * frames.len()), (k / per) % frames.len());
+        let precision = if T::PRECISION == crate::layout::Precision::F32 { "f32" } else { "f64" };
+        Err(Error::Shape {
+            input: "q".into(),
+            message: format!(
+                "row {row}: the {what} of frame '{}' is not finite: the configuration's values, or the robot's origins, overflow {precision} here",
+                self.tree.frames()[frames[f]].name
+            ),
+        })
+    }
+
+    /// A block's error as the batch's, for the errors of a tree's kernels that
+    /// [`Error::in_file`] leaves as they are: those that give their row at the start of their
+    /// message (`row 3, joint 'root_joint': its quaternion …`, a target that is not rigid, a
+    /// result that is not finite), and a singular mass matrix's. Their row becomes `first +
+    /// row`, and their input its file's name where `files` pairs them (as
+    /// [`Error::in_file`]'s). Apply it after [`Error::in_file`]: the rest is left as it is.
+    ///
+    /// ```
+    /// use screwbatch::Error;
+    /// use screwbatch::batch::TreeRobot;
+    /// let e = Error::Shape { input: "targets".into(), message: "row 2, frame 'hand': not rigid".into() };
+    /// let e = TreeRobot::rows_from(e, 4096, &[("targets", "goals.npy")]);
+    /// assert_eq!(e.to_string(), "goals.npy: row 4098, frame 'hand': not rigid");
+    /// let e = TreeRobot::rows_from(Error::SingularMass { model: "m".into(), row: 1 }, 10, &[]);
+    /// assert!(matches!(e, Error::SingularMass { row: 11, .. }));
+    /// ```
+    pub fn rows_from(e: Error, first: usize, files: &[(&str, &str)]) -> Error {
+        match e {
+            Error::Shape { input, message } => {
+                let input = files.iter().find(|(name, _)| *name == input).map_or(input, |f| f.1.into());
+                let digits = message
+                    .strip_prefix("row ")
+                    .map_or(0, |rest| rest.bytes().take_while(u8::is_ascii_digit).count());
+                let row = (digits > 0).then(|| message[4..4 + digits].parse::<usize>().ok()).flatten();
+                let message = match row {
+                    Some(row) => format!("row {}{}", first + row, &message[4 + digits..]),
+                    None => message,
+                };
+                Error::Shape { input, message }
+            }
+            Error::SingularMass { model, row } => Error::SingularMass { model, row: first + row },
+            other => other,
+        }
     }
 
     /// On the fast path, no coordinate beyond what its f32 sine reduces exactly
@@ -384,6 +450,21 @@ impl TreeRobot {
     }
 }
 
+/// A row of `algo`'s results that is not finite: its inputs' magnitudes overflow `precision`.
+fn overflow(row: usize, algo: Algorithm, precision: &str) -> Error {
+    let (what, inputs) = match algo {
+        Algorithm::Rnea => ("forces are", "q, v, v̇ and the external wrenches"),
+        Algorithm::Crba => ("mass matrix is", "q"),
+        Algorithm::Aba => ("accelerations are", "q, v, τ and the external wrenches"),
+    };
+    Error::Shape {
+        input: "q".into(),
+        message: format!(
+            "row {row}: the {what} not finite: the magnitudes of {inputs} overflow {precision} here"
+        ),
+    }
+}
+
 /// Refuses a tree whose placements f32 cannot hold (beyond 3.4e38), naming the joint or link.
 fn check_f32(tree: &Tree) -> Result<()> {
     let beyond = |h: &crate::lie::Pose| {
@@ -391,9 +472,38 @@ fn check_f32(tree: &Tree) -> Result<()> {
     };
     let joints = tree.joints().iter().map(|j| (format!("joint '{}''s origin", j.name), &j.placement));
     let links = tree.frames().iter().map(|f| (format!("link '{}''s placement", f.name), &f.placement));
-    match joints.chain(links).find_map(|(item, h)| beyond(h).map(|value| (item, value))) {
+    if let Some((item, value)) =
+        joints.chain(links).find_map(|(item, h)| beyond(h).map(|value| (item, value)))
+    {
+        return Err(Error::ModelBeyondF32 { chain: tree.name().into(), item, value });
+    }
+    // Each origin within f32, but their sum along a path too (and a slide or a free base's
+    // position on it, within F32_RANGE), with room for the moments of the Jacobians' axes about
+    // it: a frame's pose and Jacobians stay within f32, and the fast path's results finite.
+    const ROOM: f64 = 4.0;
+    let mut reach: Vec<f64> = Vec::with_capacity(tree.joints().len());
+    for j in tree.joints() {
+        let moves = match (j.motion, j.mimic) {
+            (crate::model::Motion::Revolute(_), _) => 0.0,
+            (_, Some(f)) => super::F32_RANGE * f.multiplier.abs() + f.offset.abs(),
+            _ => super::F32_RANGE,
+        };
+        reach.push(j.parent.map_or(0.0, |p| reach[p]) + j.placement.p.norm() + moves);
+    }
+    let far = tree.frames().iter().find_map(|f| {
+        let r = ROOM * (f.body.map_or(0.0, |b| reach[b]) + f.placement.p.norm());
+        (!crate::layout::Precision::F32.holds(r)).then_some((f, r))
+    });
+    match far {
         None => Ok(()),
-        Some((item, value)) => Err(Error::ModelBeyondF32 { chain: tree.name().into(), item, value }),
+        Some((f, value)) => Err(Error::ModelBeyondF32 {
+            chain: tree.name().into(),
+            item: format!(
+                "the distance of link '{}' from the world (its origins above it summed, with their joints' travel), times {ROOM} for the moments in its Jacobians,",
+                f.name
+            ),
+            value,
+        }),
     }
 }
 

@@ -186,12 +186,14 @@ fn misplaced(args: &DynamicsArgs) -> Result<()> {
 }
 
 /// The next rows of `input` (zeros without a file), `width` each, checked finite and named by
-/// its file.
+/// its file and the row in it (the block's first is the file's row `first`); `column` names a
+/// value of a row.
 fn next_values(
     input: &mut Option<npy::RowReader>,
     path: Option<&Path>,
-    rows: usize,
+    (rows, first): (usize, usize),
     width: usize,
+    column: &dyn Fn(usize) -> String,
 ) -> Result<Vec<f64>> {
     match (input, path) {
         (Some(input), Some(path)) => {
@@ -199,7 +201,12 @@ fn next_values(
             if let Some(k) = data.iter().position(|x| !x.is_finite()) {
                 return Err(Error::Shape {
                     input: path.display().to_string(),
-                    message: format!("row {}, column {}: {} is not finite", k / width, k % width, data[k]),
+                    message: format!(
+                        "row {}, {}: {} is not finite",
+                        first + k / width,
+                        column(k % width),
+                        data[k]
+                    ),
                 });
             }
             Ok(data)
@@ -272,11 +279,23 @@ fn run_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) 
     .collect();
     let files: Vec<(&str, &str)> = names.iter().map(|(k, p)| (*k, p.as_str())).collect();
     let block = args.block.rows(nq + 2 * nv + 6 * links + algo.out_len(nv));
+    // A value of v (or v̇, τ) by its column and joint, one of fext by its link and component.
+    let (_, v_names) = tree.coordinates();
+    let velocity = |c: usize| match v_names[c] {
+        (joint, Some(component)) => format!("column {c} ('{joint}.{component}')"),
+        (joint, None) => format!("column {c} ('{joint}')"),
+    };
+    let wrench = |c: usize| {
+        let part = ["mx", "my", "mz", "fx", "fy", "fz"][c % 6];
+        format!("link '{}' (frame {}), {part}", tree.frames()[c / 6].name, c / 6)
+    };
     stream::blocks(
         n,
         block,
         |first| {
-            let at = |e: Error| e.in_file(first, &files);
+            // Errors name the files' rows: the tree's own (a quaternion, a singular mass matrix,
+            // a result that is not finite) as well as those [`Error::in_file`] places.
+            let at = |e: Error| TreeRobot::rows_from(e.in_file(first, &files), first, &files);
             let q = input.read(block)?;
             tree.check_rows(&q, &name, !args.ignore_limits).map_err(at)?;
             let rows = q.len() / nq;
@@ -284,12 +303,13 @@ fn run_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) 
             if algo == Algorithm::Crba {
                 return Ok(robot.crba(&q).map_err(at)?.into_vec());
             }
-            let v = Joints::new(next_values(&mut qd_in, args.qd.as_deref(), rows, nv).map_err(at)?, nv)?;
-            let x = Joints::new(next_values(&mut x_in, x_path, rows, nv).map_err(at)?, nv)?;
+            let v = next_values(&mut qd_in, args.qd.as_deref(), (rows, first), nv, &velocity)?;
+            let x = next_values(&mut x_in, x_path, (rows, first), nv, &velocity)?;
+            let (v, x) = (Joints::new(v, nv)?, Joints::new(x, nv)?);
             let fext = match &mut fext_in {
                 None => None,
                 some => Some(Joints::new(
-                    next_values(some, args.fext.as_deref(), rows, 6 * links).map_err(at)?,
+                    next_values(some, args.fext.as_deref(), (rows, first), 6 * links, &wrench)?,
                     6 * links,
                 )?),
             };

@@ -129,7 +129,10 @@ fn run_tree(args: &FkArgs, tree: &Tree) -> Result<()> {
         block,
         |first| {
             let rows = input.read(block)?;
-            let at = |e: Error| e.in_file(first, &[("q", &name)]);
+            // Errors name the file's row: the tree's own (a quaternion, a result that is not
+            // finite) as well as those [`Error::in_file`] places.
+            let files = [("q", name.as_str())];
+            let at = |e: Error| TreeRobot::rows_from(e.in_file(first, &files), first, &files);
             tree.check_rows(&rows, &name, !args.ignore_limits).map_err(at)?;
             let q = Joints::new(rows, nq)?;
             Ok(match frame {

@@ -27,7 +27,7 @@ pub struct IkArgs {
     /// With --frames, per frame the weights of its position and orientation, "p,o" pairs
     /// separated by spaces ("1,1 1,0": the first frame's pose, the second's position); by
     /// default every frame's whole pose.
-    #[arg(long, requires = "frames")]
+    #[arg(long, requires = "frames", allow_hyphen_values = true)]
     weights: Option<String>,
     /// Seeds per target, uniform within the joint limits: 1 to 4294967296 (2^32), and at most
     /// 2^32 in all (targets times seeds).
@@ -154,12 +154,16 @@ fn run_tree(args: &IkArgs, tree: &Tree) -> Result<()> {
     let n = input.expect_items(&format!("target poses of {f} frames"), &[f, 4, 4])?;
     let name = args.targets.display().to_string();
     let nq = tree.nq();
+    let robot = TreeRobot::new(tree, &Backend::Reference)?;
+    screwbatch::kinematics::ik::check_seed_pairs(n as u64, args.seeds)?;
+    // The request checked once, before any output is made or target read (whatever N, 0
+    // included): its weights, seeds and frames, on an empty batch.
+    robot.ik(&frames, &Poses::<f64>::new(Vec::new())?, &request)?;
     let mut q_out = npy::Writer::<f64>::create(&args.out, &[n, nq])?;
     let status_out = args.status_out.as_deref().map(|path| npy::Writer::<f64>::create(path, &[n, 3]));
     let mut status_out = status_out.transpose()?;
-    let robot = TreeRobot::new(tree, &Backend::Reference)?;
-    screwbatch::kinematics::ik::check_seed_pairs(n as u64, args.seeds)?;
     let block = args.block.rows(16 * f + nq + 3);
+    let files = [("targets", name.as_str())];
     let mut converged = 0;
     super::stream::blocks(
         n,
@@ -167,7 +171,9 @@ fn run_tree(args: &IkArgs, tree: &Tree) -> Result<()> {
         |first| {
             let targets = Poses::new(input.read(block)?)?;
             let request = TreeIkRequest { first, ..request.clone() };
-            robot.ik(&frames, &targets, &request).map_err(|e| e.in_file(first, &[("targets", &name)]))
+            robot
+                .ik(&frames, &targets, &request)
+                .map_err(|e| TreeRobot::rows_from(e.in_file(first, &files), first, &files))
         },
         |solutions| {
             converged += solutions.converged.iter().filter(|&&c| c).count();

@@ -77,7 +77,8 @@ pub enum Loaded {
 
 /// The one rule for what a robot is loaded as: on a fixed base with a tip (`tip`, a built-in's
 /// tool link, or a file's single leaf), the chain to it, as the arms have always been; on a
-/// free or planar base, or with several leaves and no tip, the whole tree. A tip on a free or
+/// free or planar base, or with several leaves and no tip (or a file's single leaf below a
+/// floating or planar joint, which only the tree takes), the whole tree. A tip on a free or
 /// planar base is refused: the chain kernels stand on a fixed base (the tree's frames take the
 /// tip's place).
 ///
@@ -174,6 +175,22 @@ fn choose(
     match chain() {
         Ok(chain) => Ok(Loaded::Chain(chain)),
         Err(Error::AmbiguousTip { .. }) if tip.is_none() => Ok(Loaded::Tree(tree()?)),
+        // A floating or planar joint in the file: the chain kernels cannot take it, the tree
+        // can. Without a tip the robot is the tree; a tip through it is refused as such.
+        Err(Error::UnsupportedJoint { source_name, joint, kind })
+            if kind == "floating" || kind == "planar" =>
+        {
+            match tip {
+                None => Ok(Loaded::Tree(tree()?)),
+                Some(tip) => Err(Error::BadJoint {
+                    source_name,
+                    joint,
+                    message: format!(
+                        "a {kind} joint, which a chain to a tip ('{tip}') cannot take (only revolute, continuous, prismatic and fixed joints): the whole tree takes it, without a tip (name the link among the frames)"
+                    ),
+                }),
+            }
+        }
         Err(e) => Err(e),
     }
 }

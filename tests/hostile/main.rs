@@ -18,3 +18,4 @@ mod npy_files;
 mod outputs;
 mod signals;
 mod sizes;
+mod trees;

@@ -294,7 +294,8 @@ impl Tree {
 
     /// The frames that `spec` names: `all` (every link, in [`Tree::frames`]' order) or link
     /// names separated by commas, in the order given. An unknown name is an error that lists
-    /// the links; a name given twice is one too.
+    /// the links; a name given twice is one too, and so are an empty name (`""`, `"a,,b"`) and
+    /// `all` among names.
     ///
     /// ```
     /// use screwbatch::model::{Base, Tree};
@@ -303,25 +304,59 @@ impl Tree {
     /// let two = tree.select_frames("panda_leftfinger, panda_rightfinger")?;
     /// assert_eq!(tree.frames()[two[1]].name, "panda_rightfinger");
     /// assert!(tree.select_frames("panda_link9").is_err());
+    /// assert!(tree.select_frames("all,panda_hand").unwrap_err().to_string().contains("cannot be combined"));
     /// # Ok::<(), screwbatch::Error>(())
     /// ```
     pub fn select_frames(&self, spec: &str) -> Result<Vec<usize>> {
         if spec.trim() == "all" {
             return Ok((0..self.frames.len()).collect());
         }
-        let mut out = Vec::new();
-        for name in spec.split(',').map(str::trim) {
+        let names: Vec<&str> = spec.split(',').map(str::trim).collect();
+        self.frames_by_name(&names, spec, true)
+    }
+
+    /// The frames of the links `names`, each a link's exact name, in the order given (a list's
+    /// names, as Python's `frames=[...]` gives them: no `all`, no commas, nothing trimmed). An
+    /// unknown name, a name given twice and an empty list are errors that say so.
+    ///
+    /// ```
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("panda", Base::Fixed)?;
+    /// let two = tree.frames_named(&["panda_hand", "panda_link0"])?;
+    /// assert_eq!(tree.frames()[two[0]].name, "panda_hand");
+    /// assert!(tree.frames_named(&["panda_hand,panda_link0"]).is_err());
+    /// assert!(tree.frames_named::<&str>(&[]).is_err());
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn frames_named<S: AsRef<str>>(&self, names: &[S]) -> Result<Vec<usize>> {
+        let names: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
+        let spec = names.iter().map(|n| format!("'{n}'")).collect::<Vec<_>>().join(", ");
+        self.frames_by_name(&names, &format!("[{spec}]"), false)
+    }
+
+    /// `names` as frames; `spec` is how the caller wrote them, for the errors; `listed`: they
+    /// come from a comma-separated list, where `all` has a meaning of its own.
+    fn frames_by_name(&self, names: &[&str], spec: &str, listed: bool) -> Result<Vec<usize>> {
+        if names.iter().all(|n| n.is_empty()) {
+            return Err(Error::parameter("frames", format!("'{spec}'"), "name at least one frame, or all"));
+        }
+        let mut out = Vec::with_capacity(names.len());
+        for (k, &name) in names.iter().enumerate() {
             let Some(f) = self.frame_index(name) else {
-                let known: Vec<&str> = self.frames.iter().map(|f| f.name.as_str()).collect();
-                return Err(Error::parameter(
-                    "frames",
-                    spec,
+                let message = if name.is_empty() {
+                    format!("name {} is empty: separate link names by single commas", k + 1)
+                } else if listed && name == "all" {
+                    "'all' names every frame: it cannot be combined with link names".to_string()
+                } else {
+                    let known: Vec<&str> = self.frames.iter().map(|f| f.name.as_str()).collect();
+                    let all = if listed { "all, " } else { "" };
                     format!(
-                        "'{name}' is not a link of '{}' (its links: all, {})",
+                        "'{name}' is not a link of '{}' (its links: {all}{})",
                         self.name,
                         known.join(", ")
-                    ),
-                ));
+                    )
+                };
+                return Err(Error::parameter("frames", spec, message));
             };
             if out.contains(&f) {
                 return Err(Error::parameter("frames", spec, format!("'{name}' is named twice")));

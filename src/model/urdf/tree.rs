@@ -63,10 +63,13 @@ impl<'f, 'a, 'i> Links<'f, 'a, 'i> {
                 JointType::Floating => Some(Motion::Free),
                 JointType::Planar => Some(self.planar(j)?),
                 JointType::Other => {
-                    return Err(Error::UnsupportedJoint {
+                    return Err(Error::BadJoint {
                         source_name: self.src().into(),
                         joint: j.name.into(),
-                        kind: j.type_name.into(),
+                        message: format!(
+                            "a {} joint, which the tree does not take (its joints: revolute, continuous, prismatic, fixed, floating and planar)",
+                            j.type_name
+                        ),
                     });
                 }
             };
@@ -100,6 +103,17 @@ impl<'f, 'a, 'i> Links<'f, 'a, 'i> {
                 (joints[i].q_index, joints[i].v_index) = (joints[f.master].q_index, joints[f.master].v_index);
             }
         }
+        if nq == 0 {
+            // Nothing moves: no configuration to compute at (a batch of rows of no values).
+            return Err(Error::parameter(
+                "base",
+                base.name(),
+                format!(
+                    "{}: the tree of '{root}' has no moving joint, so nothing moves on a fixed base: load it on a free or planar base",
+                    self.src()
+                ),
+            ));
+        }
         let notes = self.fold_inertias(&mut joints, &frames);
         Ok(Tree {
             name: self.file.name.clone(),
@@ -125,7 +139,22 @@ impl<'f, 'a, 'i> Links<'f, 'a, 'i> {
             *sizes.entry(at).or_default() += 1;
         }
         let best = self.roots.iter().copied().max_by_key(|r| (sizes[r], std::cmp::Reverse(self.rank(r))));
-        self.root_of(best.expect("a checked file has a root"))
+        let root = best.expect("a checked file has a root");
+        if self.roots.len() > 1 {
+            let others: Vec<String> = self
+                .roots
+                .iter()
+                .filter(|r| **r != root)
+                .map(|r| format!("'{r}' ({} links)", sizes[r]))
+                .collect();
+            self.warnings.borrow_mut().push(format!(
+                "the links form {} trees: the robot is the largest, the tree of '{root}' ({} links), and the trees of {} are left out",
+                self.roots.len(),
+                sizes[root],
+                others.join(", ")
+            ));
+        }
+        root
     }
 
     fn rank(&self, link: &str) -> usize {
