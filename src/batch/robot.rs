@@ -38,6 +38,20 @@ fn check_rows<T: Real>(name: &str, (rows, width): (usize, usize), q: &Joints<T>,
     Ok(())
 }
 
+/// `per_row` scalars of `T` for each of `q`'s rows fit in memory: a result past it is refused by
+/// name, before it is allocated, not an abort.
+pub(super) fn results_fit<T: Real>(q: &Joints<T>, per_row: usize) -> Result<()> {
+    let bytes = q.len() as u128 * per_row as u128 * std::mem::size_of::<T>() as u128;
+    // Reading what is available costs a few microseconds: only a large result asks.
+    if bytes > 1 << 26 {
+        crate::memory::fits(bytes).map_err(|why| Error::Shape {
+            input: "q".into(),
+            message: format!("the results of its {} configurations need {why}", q.len()),
+        })?;
+    }
+    Ok(())
+}
+
 /// How an inverse-kinematics batch is solved.
 #[derive(Clone, Copy, Debug)]
 pub struct IkRequest {
@@ -568,15 +582,7 @@ impl Robot {
         if q.dof() != self.chain.nq() {
             return self.check_values(q, "q", self.chain.nq(), None);
         }
-        let bytes = q.len() as u128 * per_row as u128 * std::mem::size_of::<T>() as u128;
-        // Reading what is available costs a few microseconds: only a large result asks.
-        if bytes > 1 << 26 {
-            crate::memory::fits(bytes).map_err(|why| Error::Shape {
-                input: "q".into(),
-                message: format!("the results of its {} configurations need {why}", q.len()),
-            })?;
-        }
-        Ok(())
+        results_fit(q, per_row)
     }
 
     /// `q` as [`Self::check`] has it, on a chain whose inertias the backend's precision holds.

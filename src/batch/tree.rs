@@ -437,16 +437,9 @@ impl TreeRobot {
         self.tree.check_inertias()
     }
 
-    /// `per_row` scalars for each row of `q` fit in memory.
+    /// `per_row` scalars for each row of `q` fit in memory ([`super::robot::results_fit`]).
     fn check_size<T: Real>(&self, q: &Joints<T>, per_row: usize) -> Result<()> {
-        let bytes = q.len() as u128 * per_row as u128 * std::mem::size_of::<T>() as u128;
-        if bytes > 1 << 26 {
-            crate::memory::fits(bytes).map_err(|why| Error::Shape {
-                input: "q".into(),
-                message: format!("the results of its {} configurations need {why}", q.len()),
-            })?;
-        }
-        Ok(())
+        super::robot::results_fit(q, per_row)
     }
 }
 

@@ -145,28 +145,11 @@ impl TreeRobot {
     fn check_ik_targets<T: Real>(&self, frames: &[usize], targets: &Poses<T>) -> Result<()> {
         let f = frames.len();
         for k in 0..targets.len() {
-            let m = targets.matrix(k);
             let name = &self.tree().frames()[frames[k % f]].name;
-            let bad = |message: String| Error::Shape {
+            targets.rigid(k).map_err(|message| Error::Shape {
                 input: "targets".into(),
                 message: format!("row {}, frame '{name}': {message}", k / f),
-            };
-            if let Some(e) = (0..16).find(|&e| !m[(e / 4, e % 4)].is_finite()) {
-                return Err(bad(format!(
-                    "entry ({}, {}) is {}, not finite",
-                    e / 4,
-                    e % 4,
-                    m[(e / 4, e % 4)]
-                )));
-            }
-            let r = m.fixed_view::<3, 3>(0, 0).into_owned();
-            if !crate::lie::so3::is_rotation(&r, 1e-6) {
-                return Err(bad("the rotation block is not a rotation (RᵀR ≠ 1 or det R ≠ 1)".into()));
-            }
-            let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
-            if last.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > 1e-9) {
-                return Err(bad(format!("the last row is {last:?}, not [0, 0, 0, 1]")));
-            }
+            })?;
         }
         Ok(())
     }

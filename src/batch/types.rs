@@ -241,24 +241,26 @@ impl<T: Real> Poses<T> {
     /// item is named by its index in the batch.
     pub fn check_rigid_from(&self, input: &str, first: usize) -> Result<()> {
         for i in 0..self.len() {
-            let m = self.matrix(i);
-            let bad = |message: String| shape_error(input, format!("pose {}: {message}", first + i));
-            if let Some(k) = self.data[16 * i..16 * (i + 1)].iter().position(|x| !x.to_f64().is_finite()) {
-                return Err(bad(format!(
-                    "entry ({}, {}) is {}, not finite",
-                    k / 4,
-                    k % 4,
-                    m[(k / 4, k % 4)]
-                )));
-            }
-            let r = m.fixed_view::<3, 3>(0, 0).into_owned();
-            if !crate::lie::so3::is_rotation(&r, 1e-6) {
-                return Err(bad("the rotation block is not a rotation (RᵀR ≠ 1 or det R ≠ 1)".into()));
-            }
-            let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
-            if last.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > 1e-9) {
-                return Err(bad(format!("the last row is {last:?}, not [0, 0, 0, 1]")));
-            }
+            self.rigid(i).map_err(|message| shape_error(input, format!("pose {}: {message}", first + i)))?;
+        }
+        Ok(())
+    }
+
+    /// Why item `i` is not a rigid transform, where it is not: the one check of
+    /// [`Self::check_rigid`], which callers that name items otherwise (a tree's targets, by row
+    /// and frame) share.
+    pub(crate) fn rigid(&self, i: usize) -> std::result::Result<(), String> {
+        let m = self.matrix(i);
+        if let Some(k) = self.data[16 * i..16 * (i + 1)].iter().position(|x| !x.to_f64().is_finite()) {
+            return Err(format!("entry ({}, {}) is {}, not finite", k / 4, k % 4, m[(k / 4, k % 4)]));
+        }
+        let r = m.fixed_view::<3, 3>(0, 0).into_owned();
+        if !crate::lie::so3::is_rotation(&r, 1e-6) {
+            return Err("the rotation block is not a rotation (RᵀR ≠ 1 or det R ≠ 1)".into());
+        }
+        let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
+        if last.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > 1e-9) {
+            return Err(format!("the last row is {last:?}, not [0, 0, 0, 1]"));
         }
         Ok(())
     }

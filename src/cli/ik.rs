@@ -91,13 +91,7 @@ pub fn run(args: IkArgs) -> Result<()> {
             converged += solutions.converged.iter().filter(|&&c| c).count();
             q_out.write(solutions.q.as_slice())?;
             if let Some(out) = &mut status_out {
-                let status: Vec<f64> = (0..solutions.len())
-                    .flat_map(|i| {
-                        let c = if solutions.converged[i] { 1.0 } else { 0.0 };
-                        [c, solutions.position_error[i], solutions.orientation_error[i]]
-                    })
-                    .collect();
-                out.write(&status)?;
+                out.write(&status_rows(&solutions))?;
             }
             Ok(())
         },
@@ -179,13 +173,7 @@ fn run_tree(args: &IkArgs, tree: &Tree) -> Result<()> {
             converged += solutions.converged.iter().filter(|&&c| c).count();
             q_out.write(solutions.q.as_slice())?;
             if let Some(out) = &mut status_out {
-                let status: Vec<f64> = (0..solutions.len())
-                    .flat_map(|i| {
-                        let c = if solutions.converged[i] { 1.0 } else { 0.0 };
-                        [c, solutions.position_error[i], solutions.orientation_error[i]]
-                    })
-                    .collect();
-                out.write(&status)?;
+                out.write(&status_rows(&solutions))?;
             }
             Ok(())
         },
@@ -196,4 +184,15 @@ fn run_tree(args: &IkArgs, tree: &Tree) -> Result<()> {
     q_out.finish()?;
     say!("{converged}/{n} targets reached with {} seeds each, {f} frames at once", args.seeds);
     Ok(())
+}
+
+/// `--status-out`'s rows: per target, converged (0 or 1), position error (m), orientation error
+/// (rad).
+fn status_rows<T: screwbatch::layout::Real>(solutions: &screwbatch::batch::IkSolutions<T>) -> Vec<f64> {
+    (0..solutions.len())
+        .flat_map(|i| {
+            let c = if solutions.converged[i] { 1.0 } else { 0.0 };
+            [c, solutions.position_error[i], solutions.orientation_error[i]]
+        })
+        .collect()
 }

@@ -210,7 +210,7 @@ impl State {
 /// Solves for the poses `targets` of `frames` (indices into [`Tree::frames`], distinct), weighted
 /// by `weights` (one per frame), from `seed` (`nq` values; clamped into the [`bounds`] first),
 /// by the damped least squares of the module's description. The inputs are not checked here:
-/// [`crate::batch::TreeRobot::ik`] checks them. The solution's `position_error` and
+/// the batched API that calls it checks them. The solution's `position_error` and
 /// `orientation_error` are the worst over the frames whose part is weighted.
 ///
 /// ```

@@ -119,7 +119,7 @@ impl Scratch {
         let n = tree.joints.len();
         let zero = ([F::ZERO; 3], [F::ZERO; 3]);
         let rigid = Rigid { m: F::ZERO, mc: [F::ZERO; 3], j: [F::ZERO; 6] };
-        let identity = Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        let identity = Poses::splat(&super::IDENTITY_FLAT);
         Self {
             q: vec![F::ZERO; tree.nq],
             v: vec![F::ZERO; tree.nv],

@@ -160,6 +160,9 @@ impl FastTree {
     }
 }
 
+/// The identity pose, 12 scalars (`R` row-major, then `p`): a root joint's parent, the world.
+const IDENTITY_FLAT: [f32; 12] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+
 /// The 4x4 entries of a pose in row-major order, as lanes: `R` and `p`, then the last row.
 const LAST_ROW: [F; 4] = [F::ZERO, F::ZERO, F::ZERO, F::splat(1.0)];
 
@@ -229,7 +232,7 @@ fn block(tree: &FastTree, q: &[F], bodies: &mut [Poses]) {
     for (i, j) in tree.joints.iter().enumerate() {
         let mut h = match j.parent {
             Some(p) => bodies[p],
-            None => Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+            None => Poses::splat(&IDENTITY_FLAT),
         };
         h.then_constant::<true>(&j.constant);
         then_motion(&mut h, j, q);
@@ -243,7 +246,7 @@ fn frame_pose(tree: &FastTree, bodies: &[Poses], frame: usize) -> Poses {
     let (body, constant) = &tree.frames[frame];
     let mut h = match body {
         Some(b) => bodies[*b],
-        None => Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),
+        None => Poses::splat(&IDENTITY_FLAT),
     };
     h.then_constant::<true>(constant);
     h
@@ -358,7 +361,7 @@ pub(crate) fn frame_jacobians_into<T: Real>(
         .zip(jacobians.par_chunks_mut((TASK * js).max(1)))
         .for_each(|((q, poses), jacobians)| {
             let mut lanes = vec![F::ZERO; tree.nq];
-            let identity = Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+            let identity = Poses::splat(&IDENTITY_FLAT);
             let mut bodies = vec![identity; tree.joints.len()];
             let mut columns = vec![[F::ZERO; 6]; nv];
             for ((qb, pb), jb) in
@@ -406,7 +409,7 @@ pub(crate) fn frame_poses_into<T: Real>(tree: &FastTree, q: &[T], frames: &[usiz
     assert_eq!(out.len(), q.len() / nq * stride, "output buffer size");
     q.par_chunks(TASK * nq).zip(out.par_chunks_mut((TASK * stride).max(1))).for_each(|(q, out)| {
         let mut lanes = vec![F::ZERO; tree.nq];
-        let identity = Poses::splat(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        let identity = Poses::splat(&IDENTITY_FLAT);
         let mut bodies = vec![identity; tree.joints.len()];
         for (qb, ob) in q.chunks(LANES * nq).zip(out.chunks_mut(LANES * stride)) {
             let count = qb.len() / nq;
