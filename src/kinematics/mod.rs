@@ -1,6 +1,7 @@
 //! Kinematics of serial chains (chapter 2): product-of-exponentials forward kinematics and the
 //! geometric Jacobians.
 
+pub(crate) mod axes;
 pub mod capability;
 pub mod fk;
 pub mod ik;

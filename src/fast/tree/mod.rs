@@ -1,36 +1,27 @@
 //! A tree's frame poses on the fast path: f32 across [`LANES`] configurations, every joint once
 //! per configuration, then every asked frame from its joint.
 //!
-//! Each revolute or prismatic joint works in its axis frame `Z_i = H_i A_i` (`A_i` a constant
-//! turn that takes ẑ to the joint's axis), so that its motion is a turn about (or a slide along)
-//! z, as the chain kernels' factors of [`crate::kinematics::ZFactors`]: `Z_i = Z_parent · C_i ·
-//! Rot(z, θ_i)` with the constant `C_i = A_parentᵀ · placement_i · A_i`. A free joint's pose
-//! comes from its quaternion and position, a planar one's from `(x, y, θ)`. A frame on joint
-//! `b` is `Z_b · A_bᵀ · placement`, one constant product.
+//! Each joint works in its axis frame ([`crate::kinematics::axes`]), where a revolute or
+//! prismatic joint's motion is a turn about (or a slide along) z.
 
 mod dynamics;
 
 pub(crate) use dynamics::run_into as dynamics_into;
 
-use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use super::lanes::{F, LANES, Poses, V3, gather_rows, sincos, store_rows, with_best_simd};
 use crate::kinematics::Frame;
+use crate::kinematics::axes::AxisTree;
 use crate::layout::{Real, pose_to_flat};
 use crate::lie::Pose;
-use crate::model::{Motion, Tree};
+use crate::model::Tree;
 
 /// Configurations per rayon task.
 const TASK: usize = 16 * LANES;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Move {
-    Turn,
-    Slide,
-    Free,
-    Planar,
-}
+/// How a joint moves in its axis frame.
+pub(crate) use crate::kinematics::axes::AxisMotion as Move;
 
 /// One joint in f32: its parent, its constant `C_i` (12 scalars, `R` row-major then `p`), how
 /// it moves, and `θ = a q[at] + b` (`a = 1, b = 0` but for a mimic), its velocities from `v[v]`.
@@ -64,71 +55,31 @@ pub struct FastTree {
     touched: Vec<Vec<usize>>,
 }
 
-/// A constant turn that takes ẑ to the unit `axis`.
-fn axis_frame(axis: &Vector3<f64>) -> Matrix3<f64> {
-    let z = Vector3::z();
-    let c = z.dot(axis);
-    if c > 1.0 - 1e-12 {
-        return Matrix3::identity();
-    }
-    if c < -1.0 + 1e-12 {
-        return Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0);
-    }
-    let k = z.cross(axis).normalize();
-    crate::lie::so3::exp(&(k * c.clamp(-1.0, 1.0).acos()))
-}
-
 impl FastTree {
     /// The tree's constants; those that f32 cannot hold are refused by [`crate::batch::TreeRobot`]
     /// before (its check of the model's precision).
     pub fn new(tree: &Tree) -> Self {
-        let axes: Vec<Pose> = tree
-            .joints()
-            .iter()
-            .map(|j| match j.motion {
-                Motion::Revolute(a) | Motion::Prismatic(a) => Pose::new(axis_frame(&a), Vector3::zeros()),
-                Motion::Free | Motion::Planar => Pose::identity(),
-            })
-            .collect();
+        let axes = AxisTree::new(tree);
         let flat = |h: &Pose| pose_to_flat(h).map(|x| x as f32);
-        let joints = tree
-            .joints()
+        let joints = axes
+            .joints
             .iter()
-            .enumerate()
-            .map(|(i, j)| {
-                let above = j.parent.map_or(Pose::identity(), |p| axes[p].inverse());
-                let motion = match j.motion {
-                    Motion::Revolute(_) => Move::Turn,
-                    Motion::Prismatic(_) => Move::Slide,
-                    Motion::Free => Move::Free,
-                    Motion::Planar => Move::Planar,
-                };
-                let (a, b) = j.mimic.map_or((1.0, 0.0), |f| (f.multiplier as f32, f.offset as f32));
-                Joint {
-                    parent: j.parent,
-                    constant: flat(&(above * j.placement * axes[i])),
-                    motion,
-                    at: j.q_index,
-                    v: j.v_index,
-                    a,
-                    b,
-                }
+            .map(|j| Joint {
+                parent: j.parent,
+                constant: flat(&j.constant),
+                motion: j.motion,
+                at: j.q,
+                v: j.v,
+                a: j.mimic.0 as f32,
+                b: j.mimic.1 as f32,
             })
             .collect();
-        let frames = tree
-            .frames()
+        let frames = axes.frames.iter().map(|(b, h)| (*b, flat(h))).collect();
+        let bodies = axes
+            .joints
             .iter()
-            .map(|f| match f.body {
-                Some(b) => (Some(b), flat(&(axes[b].inverse() * f.placement))),
-                None => (None, flat(&f.placement)),
-            })
-            .collect();
-        let bodies = tree
-            .joints()
-            .iter()
-            .zip(&axes)
-            .map(|(j, axis)| {
-                let b = j.inertia.transformed(&axis.inverse());
+            .map(|j| {
+                let b = &j.body;
                 let jo = b.inertia_origin();
                 let f = |x: f64| x as f32;
                 crate::fast::dynamics::spatial::Rigid {
@@ -138,7 +89,7 @@ impl FastTree {
                 }
             })
             .collect();
-        let coupled = tree.joints().iter().any(|j| j.mimic.is_some());
+        let coupled = axes.coupled;
         let paths: Vec<Vec<usize>> = tree.frames().iter().map(|f| tree.path(f.body)).collect();
         let touched = paths
             .iter()
