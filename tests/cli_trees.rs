@@ -339,3 +339,62 @@ fn ik_of_several_frames_at_once_reaches_them() {
     assert!(!ok && err.contains("--weights '1,0': 1 pairs for 4 frames"), "{err}");
     assert!(!dir.path().join("x.npy").exists());
 }
+
+/// `--backend gpu` runs a whole tree's kernels on the GPU (lavapipe here) in the precision asked
+/// for: f32's frame poses within 1e-5 of the reference (tests/common/trees.rs), and RNEA with
+/// external wrenches within 1e-5 of each row's scale.
+#[test]
+fn fk_and_dynamics_of_a_tree_run_on_the_gpu() {
+    if std::env::var("SCREWBATCH_TEST_SKIP_GPU").as_deref() == Ok("1")
+        && std::env::var("CI").as_deref() != Ok("true")
+    {
+        eprintln!("SKIPPED (SCREWBATCH_TEST_SKIP_GPU=1): the GPU's tree kernels from the command line");
+        return;
+    }
+    let tree = Tree::from_urdf_file(SOLO, Base::Free).unwrap();
+    let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let n = 70; // past one workgroup of 64
+    let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(11, i).unwrap()).collect();
+    let wave = |k: usize, s: f64| ((k as f64) * s).sin();
+    let v: Vec<f64> = (0..n * nv).map(|k| wave(k, 0.7)).collect();
+    let fext: Vec<f64> = (0..n * links * 6).map(|k| wave(k, 0.37)).collect();
+    npy::write(dir.path().join("q.npy").as_path(), &[n, nq], &q).unwrap();
+    npy::write(dir.path().join("v.npy").as_path(), &[n, nv], &v).unwrap();
+    npy::write(dir.path().join("f.npy").as_path(), &[n, links, 6], &fext).unwrap();
+    let gpu = ["--base", "free", "--backend", "gpu", "--precision", "f32"];
+    let (qp, vp, fp) = (p("q.npy"), p("v.npy"), p("f.npy"));
+    let mut args = vec!["fk", "--robot", SOLO, "--q", &qp];
+    let (out, frames) = (p("poses.npy"), "all");
+    args.extend(gpu);
+    args.extend(["--frames", frames, "--out", &out]);
+    let (ok, _, err) = screwbatch(&args);
+    assert!(ok, "{err} (the GPU tests need an adapter: install mesa-vulkan-drivers for lavapipe)");
+    let poses = npy::read(std::path::Path::new(&out)).unwrap();
+    let all: Vec<usize> = (0..links).collect();
+    let want: Vec<f64> = (0..n)
+        .flat_map(|i| frame_poses(&tree, &q[i * nq..(i + 1) * nq], &all))
+        .flat_map(|h| h.to_matrix().transpose().as_slice().to_vec())
+        .collect();
+    let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    close("the GPU's frame poses", &poses.data, &want, 1e-5 * scale);
+    let mut args = vec!["dynamics", "--robot", SOLO, "--q", &qp];
+    let tau = p("tau.npy");
+    args.extend(gpu);
+    args.extend(["--algo", "rnea", "--qd", &vp, "--qdd", &vp, "--fext", &fp, "--out", &tau]);
+    let (ok, _, err) = screwbatch(&args);
+    assert!(ok, "{err}");
+    let got = npy::read(std::path::Path::new(&tau)).unwrap();
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    for i in 0..n {
+        let f: Vec<Wrench> = fext[i * links * 6..(i + 1) * links * 6]
+            .chunks(6)
+            .map(|w| Wrench::from_vector(&nalgebra::Vector6::from_column_slice(w)))
+            .collect();
+        let (qi, vi) = (&q[i * nq..(i + 1) * nq], &v[i * nv..(i + 1) * nv]);
+        let want = rnea(&tree, qi, vi, vi, &g, &f);
+        let scale = 1.0 + want.amax();
+        close("the GPU's RNEA", &got.data[i * nv..(i + 1) * nv], want.as_slice(), 1e-5 * scale);
+    }
+}

@@ -69,7 +69,8 @@ fn every_shader_validates_as_built_for_a_chain() {
 fn every_shader_validates_as_built_for_a_coupled_chain() {
     let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
     coordinate_of[..10].copy_from_slice(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 8]);
-    let shape = Shape { dof: 9, coupling: Some(CouplingMap { joints: 10, coordinate_of }), baked: None };
+    let shape =
+        Shape { dof: 9, coupling: Some(CouplingMap { joints: 10, coordinate_of }), ..Shape::default() };
     for file in ShaderFile::ALL {
         for &precision in precisions(file) {
             let text = source_for(file, precision, &shape, false, false);

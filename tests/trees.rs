@@ -7,6 +7,8 @@
 //! leaves three orders of magnitude of room over the deepest tree here (G1's 48 coordinates)
 //! and still catches a wrong sign, axis or frame.
 
+mod common;
+
 use nalgebra::{DMatrix, DVector, Matrix4, Vector3, Vector6};
 use screwbatch::dynamics::tree::{aba, crba, kinetic_energy, rnea};
 use screwbatch::kinematics::Frame;
@@ -17,29 +19,10 @@ use serde_json::Value;
 
 const TOL: f64 = 1e-9;
 
-fn fixtures() -> Vec<(String, Value)> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/trees");
-    let mut out: Vec<(String, Value)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .map(|p| {
-            (p.display().to_string(), serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap())
-        })
-        .collect();
-    out.sort_by(|a, b| a.0.cmp(&b.0));
-    assert!(out.len() >= 6, "the fixtures of tests/data/trees are there: {}", out.len());
-    out
-}
+use common::trees::{fixtures, tree_of, trees};
 
 fn numbers(v: &Value) -> Vec<f64> {
     v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
-
-fn tree_of(fixture: &Value) -> Tree {
-    let path = format!("{}/{}", env!("CARGO_MANIFEST_DIR"), fixture["urdf"].as_str().unwrap());
-    let base: Base = fixture["base"].as_str().unwrap().parse().unwrap();
-    Tree::from_urdf_file(&path, base).unwrap()
 }
 
 /// `got` within [`TOL`] of `want`, relative to the largest entry of `want` (and 1).
@@ -183,18 +166,6 @@ fn rnea_crba_and_aba_match_pinocchio_with_and_without_external_wrenches() {
             close(&at("kinetic energy"), &[energy], &[s["kinetic_energy"].as_f64().unwrap()]);
         }
     }
-}
-
-/// The trees of the fixtures and two built-ins, each on every base.
-fn trees() -> Vec<Tree> {
-    let mut out: Vec<Tree> = fixtures().iter().map(|(_, fx)| tree_of(fx)).collect();
-    for name in ["panda", "iiwa14"] {
-        for base in Base::ALL {
-            out.push(Tree::builtin(name, base).unwrap());
-        }
-    }
-    out.push(Tree::builtin("ur5e", Base::Fixed).unwrap());
-    out
 }
 
 /// A deterministic stream of numbers in [−1, 1): the same tests on every run.
@@ -393,106 +364,32 @@ fn a_free_base_adds_root_joint_and_a_planar_base_moves_in_the_plane() {
 }
 
 #[test]
-fn the_fast_paths_frame_poses_match_the_reference() {
-    use screwbatch::batch::{Backend, Joints, TreeRobot};
-    // f32 lanes against f64: each joint's turn rounds to a few ulps of f32 (1.2e-7), and a frame
-    // deep in G1's hand is a dozen joints from the world, within 2 m of it: 1e-5 over the
-    // larger of 1 and the frame's reach holds that with room, as the chains' 5e-6 over their
-    // scale does (tests/fast.rs).
-    for (t, tree) in trees().iter().enumerate() {
-        let (fast, reference) = (
-            TreeRobot::new(tree, &Backend::Fast).unwrap(),
-            TreeRobot::new(tree, &Backend::Reference).unwrap(),
-        );
-        let all: Vec<usize> = (0..tree.frames().len()).collect();
-        for n in [1usize, 17, 33] {
-            let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(t as u64, i).unwrap()).collect();
-            let q = Joints::new(q, tree.nq()).unwrap();
-            let want = reference.fk(&q, &all).unwrap();
-            let got = fast.fk(&q, &all).unwrap();
-            let scale = want.as_slice().iter().fold(1.0f64, |m, x| m.max(x.abs()));
-            let worst =
-                got.as_slice().iter().zip(want.as_slice()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            assert!(worst <= 1e-5 * scale, "{} n = {n}: {worst:e} (scale {scale})", tree.name());
-            let q32 = Joints::new(q.as_slice().iter().map(|&x| x as f32).collect(), tree.nq()).unwrap();
-            assert_eq!(fast.fk(&q32, &all).unwrap().shape(), [n, all.len(), 4, 4]);
-        }
+fn the_fast_paths_frame_poses_and_jacobians_match_the_reference() {
+    use screwbatch::batch::{Backend, TreeRobot};
+    let mut rng = common::Rng::fresh("fast_tree_kinematics");
+    for tree in trees() {
+        let fast = TreeRobot::new(&tree, &Backend::Fast).unwrap();
         assert!(fast.describe().starts_with("cpu (f32"), "{}", fast.describe());
-        // The frame Jacobians, in every frame, within the poses' f32 tolerance over the same
-        // scale (a column is a unit twist moved by the frame's pose).
-        let q: Vec<f64> = (0..21u32).flat_map(|i| tree.random(60 + t as u64, i).unwrap()).collect();
-        let q = Joints::new(q, tree.nq()).unwrap();
-        for kind in Frame::ALL {
-            let (fp, fj) = fast.jacobian(&q, &all, kind).unwrap();
-            let (rp, rj) = reference.jacobian(&q, &all, kind).unwrap();
-            let scale = rj.as_slice().iter().chain(rp.as_slice()).fold(1.0f64, |m, x| m.max(x.abs()));
-            let worst =
-                |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-            assert!(worst(fp.as_slice(), rp.as_slice()) <= 1e-5 * scale, "{} {kind:?} poses", tree.name());
-            let err = worst(fj.as_slice(), rj.as_slice());
-            assert!(err <= 1e-5 * scale, "{} {kind:?} Jacobians: {err:e}", tree.name());
-        }
+        common::trees::check_kinematics(
+            &fast,
+            &mut rng,
+            &[1, 17, 33],
+            common::trees::Tolerances::f32(tree.nv()),
+        );
     }
 }
 
 #[test]
 fn the_fast_paths_tree_dynamics_match_the_reference() {
-    use screwbatch::batch::{Backend, Joints, TreeRobot};
-    // The chains' f32 tolerances (tests/common/dynamics.rs), each row relative to its largest
-    // entry: RNEA and CRBA 1e-5; ABA in torque space, |M (a_fast − a_ref)| / (1 + max |τ|, |h|),
-    // 3e-5 × max(1, nv / 7), which f32 bounds whatever M's conditioning.
-    let g = Vector3::new(0.0, 0.0, -9.81);
-    for (t, tree) in trees().iter().enumerate() {
-        let (fast, reference) = (
-            TreeRobot::new(tree, &Backend::Fast).unwrap(),
-            TreeRobot::new(tree, &Backend::Reference).unwrap(),
+    use screwbatch::batch::{Backend, TreeRobot};
+    let mut rng = common::Rng::fresh("fast_tree_dynamics");
+    for tree in trees() {
+        let fast = TreeRobot::new(&tree, &Backend::Fast).unwrap();
+        common::trees::check_dynamics(
+            &fast,
+            &mut rng,
+            &[1, 17, 40],
+            common::trees::Tolerances::f32(tree.nv()),
         );
-        let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
-        for n in [1usize, 17, 40] {
-            let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(40 + t as u64, i).unwrap()).collect();
-            let q = Joints::new(q, nq).unwrap();
-            let v = Joints::new(wiggle(1 + n as u64, n * nv).iter().map(|x| 2.0 * x).collect(), nv).unwrap();
-            let a = Joints::new(wiggle(2 + n as u64, n * nv).iter().map(|x| 5.0 * x).collect(), nv).unwrap();
-            let f = Joints::new(
-                wiggle(3 + n as u64, n * 6 * links).iter().map(|x| 10.0 * x).collect(),
-                6 * links,
-            )
-            .unwrap();
-            let row_relative = |got: &[f64], want: &[f64], w: usize| {
-                got.chunks(w)
-                    .zip(want.chunks(w))
-                    .map(|(g, r)| {
-                        let scale = 1.0 + r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                        g.iter().zip(r).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
-                    })
-                    .fold(0.0, f64::max)
-            };
-            for fext in [None, Some(&f)] {
-                let (got, want) =
-                    (fast.rnea(&q, &v, &a, &g, fext).unwrap(), reference.rnea(&q, &v, &a, &g, fext).unwrap());
-                let err = row_relative(got.as_slice(), want.as_slice(), nv);
-                assert!(err <= 1e-5, "{} rnea (fext {}) n = {n}: {err:e}", tree.name(), fext.is_some());
-                let tau = want;
-                let back = fast.aba(&q, &v, &tau, &g, fext).unwrap();
-                // M (a_fast − a) in torque space, against the torques' scale.
-                let m = reference.crba(&q).unwrap();
-                let tol = 3e-5 * (nv as f64 / 7.0).max(1.0);
-                for i in 0..n {
-                    let d = DVector::from_iterator(nv, back.row(i).iter().zip(a.row(i)).map(|(x, y)| x - y));
-                    let r = m.item(i) * d;
-                    let scale = 1.0 + tau.row(i).iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                    assert!(
-                        r.amax() / scale <= tol,
-                        "{} aba (fext {}) row {i}: {:e}",
-                        tree.name(),
-                        fext.is_some(),
-                        r.amax() / scale
-                    );
-                }
-            }
-            let (got, want) = (fast.crba(&q).unwrap(), reference.crba(&q).unwrap());
-            let err = row_relative(got.as_slice(), want.as_slice(), nv * nv);
-            assert!(err <= 1e-5, "{} crba n = {n}: {err:e}", tree.name());
-        }
     }
 }

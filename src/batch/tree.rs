@@ -22,8 +22,9 @@ use crate::model::Tree;
 /// On [`Backend::Reference`] every kernel is the f64 reference, on every core. On
 /// [`Backend::Fast`] the frame poses, frame Jacobians and dynamics run in f32 across SIMD lanes
 /// ([`crate::fast`]); ABA on a tree with mimic joints (`M v̇ = τ − h`) in the f64 reference, its
-/// results rounded once to the batch's scalar type ([`TreeRobot::describe`] says so). The GPU
-/// has no tree kernels yet: a tree on it is refused by name.
+/// results rounded once to the batch's scalar type ([`TreeRobot::describe`] says so). On the
+/// GPU they run in WGSL in its precision ([`crate::gpu::tree`]), ABA with mimic joints as `M v̇ =
+/// τ − h` from the GPU's `M` and `h`, solved on the host in f64.
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -43,28 +44,53 @@ pub struct TreeRobot {
     tree: Tree,
     /// The fast path's constants, on [`Backend::Fast`].
     fast: Option<FastTree>,
+    /// The GPU and the tree's constants for it, on [`Backend::Gpu`].
+    #[cfg(feature = "gpu")]
+    gpu: Option<(super::backend::GpuHandle, crate::gpu::tree::GpuTree)>,
 }
 
 impl TreeRobot {
-    /// The tree's kernels on `backend`. The GPU has none yet: an error that says so. On the
-    /// fast path a tree whose constants f32 cannot hold is refused by name.
+    /// The tree's kernels on `backend`. In f32 (the fast path, the GPU in f32) a tree whose
+    /// constants f32 cannot hold is refused by name; on the GPU, a tree larger than its kernels
+    /// hold ([`crate::gpu::tree::MAX_TREE_JOINTS`]).
     pub fn new(tree: &Tree, backend: &Backend) -> Result<Self> {
+        let bare = || Self {
+            tree: tree.clone(),
+            fast: None,
+            #[cfg(feature = "gpu")]
+            gpu: None,
+        };
         match backend {
-            Backend::Reference => Ok(Self { tree: tree.clone(), fast: None }),
+            Backend::Reference => Ok(bare()),
             Backend::Fast => {
                 check_f32(tree)?;
-                Ok(Self { tree: tree.clone(), fast: Some(FastTree::new(tree)) })
+                Ok(Self { fast: Some(FastTree::new(tree)), ..bare() })
             }
             #[cfg(feature = "gpu")]
-            other => Err(Error::KernelLimit {
-                kernel: "the tree kernels",
-                message: format!(
-                    "'{}' is a whole tree, whose kernels run on the CPU (--backend cpu or cpu-ref), not on {}; name a --tip for the GPU's chain kernels",
-                    tree.name(),
-                    other.describe()
-                ),
-            }),
+            Backend::Gpu { context, precision } => {
+                if *precision == crate::layout::Precision::F32 {
+                    check_f32(tree)?;
+                }
+                let gpu = crate::gpu::tree::GpuTree::new(context, tree, *precision)?;
+                Ok(Self { gpu: Some((context.clone(), gpu)), ..bare() })
+            }
         }
+    }
+
+    /// The GPU's context and the tree's constants there, on the GPU.
+    #[cfg(feature = "gpu")]
+    fn on_gpu(&self) -> Option<(&crate::gpu::GpuContext, &crate::gpu::tree::GpuTree)> {
+        self.gpu.as_ref().map(|(c, g)| (&**c, g))
+    }
+
+    /// Whether the kernels compute in f32 (the fast path, or the GPU in f32): their inputs are
+    /// then held within [`super::F32_RANGE`].
+    fn in_f32(&self) -> bool {
+        #[cfg(feature = "gpu")]
+        if let Some((_, g)) = self.on_gpu() {
+            return g.precision() == crate::layout::Precision::F32;
+        }
+        self.fast.is_some()
     }
 
     pub fn tree(&self) -> &Tree {
@@ -74,6 +100,17 @@ impl TreeRobot {
     /// Where the kernels run: "cpu-ref (f64 reference, 2 threads)", "cpu (f32 avx512, 2
     /// threads)", or, on a tree with mimic joints, "cpu (…); ABA on cpu-ref (…)".
     pub fn describe(&self) -> String {
+        #[cfg(feature = "gpu")]
+        if let Some((context, g)) = &self.gpu {
+            let here = Backend::Gpu { context: context.clone(), precision: g.precision() }.describe();
+            if g.is_coupled() {
+                return format!(
+                    "{here}; ABA (mimic joints): M v̇ = τ − h, M and h on the GPU in {}, solved on the CPU",
+                    g.precision().name()
+                );
+            }
+            return here;
+        }
         match &self.fast {
             None => Backend::Reference.describe(),
             Some(fast) if fast.is_coupled() => format!(
@@ -92,10 +129,18 @@ impl TreeRobot {
         self.check_frames(frames)?;
         self.check_size(q, 16 * frames.len())?;
         let mut out = FramePoses::zeros(q.len(), frames.len());
+        if self.in_f32() {
+            self.check_f32_range(q)?;
+        }
         if let Some(fast) = &self.fast {
             // Finite: the constants were checked ([`check_f32`]), and q is within F32_RANGE.
-            self.check_f32_range(q)?;
             crate::fast::tree::frame_poses_into(fast, q.as_slice(), frames, out.as_mut_slice());
+            return Ok(out);
+        }
+        #[cfg(feature = "gpu")]
+        if let Some((ctx, g)) = self.on_gpu() {
+            g.fk(ctx, q.as_slice(), frames, out.as_mut_slice())?;
+            self.check_results(out.as_slice(), frames, 16, "pose")?;
             return Ok(out);
         }
         let tree = &self.tree;
@@ -125,10 +170,19 @@ impl TreeRobot {
         self.check_size(q, frames.len() * (16 + 6 * nv))?;
         let (mut poses, mut jacobians) =
             (FramePoses::zeros(q.len(), frames.len()), FrameJacobians::zeros(q.len(), frames.len(), nv));
-        if let Some(fast) = &self.fast {
+        if self.in_f32() {
             self.check_f32_range(q)?;
+        }
+        if let Some(fast) = &self.fast {
             let (p, j) = (poses.as_mut_slice(), jacobians.as_mut_slice());
             crate::fast::tree::frame_jacobians_into(fast, q.as_slice(), frames, frame, p, j);
+            return Ok((poses, jacobians));
+        }
+        #[cfg(feature = "gpu")]
+        if let Some((ctx, g)) = self.on_gpu() {
+            g.jacobian(ctx, q.as_slice(), frames, frame, poses.as_mut_slice(), jacobians.as_mut_slice())?;
+            self.check_results(poses.as_slice(), frames, 16, "pose")?;
+            self.check_results(jacobians.as_slice(), frames, 6 * nv, "Jacobian")?;
             return Ok((poses, jacobians));
         }
         let tree = &self.tree;
@@ -167,7 +221,7 @@ impl TreeRobot {
         fext: Option<&Joints<T>>,
     ) -> Result<Joints<'static, T>> {
         self.check_state(q, &[(v, "v"), (a, "a")], gravity, fext)?;
-        if let Some(out) = self.fast_dynamics(Algorithm::Rnea, q, v, a, gravity, fext)? {
+        if let Some(out) = self.kernel_dynamics(Algorithm::Rnea, q, v, a, gravity, fext)? {
             return Ok(out);
         }
         let tree = &self.tree;
@@ -190,7 +244,7 @@ impl TreeRobot {
         self.check_q(q)?;
         self.tree.check_inertias()?;
         let nv = self.tree.nv();
-        if let Some(m) = self.fast_dynamics(Algorithm::Crba, q, q, q, &Vector3::zeros(), None)? {
+        if let Some(m) = self.kernel_dynamics(Algorithm::Crba, q, q, q, &Vector3::zeros(), None)? {
             return Matrices::new(m.into_vec(), nv);
         }
         let tree = &self.tree;
@@ -213,7 +267,7 @@ impl TreeRobot {
         fext: Option<&Joints<T>>,
     ) -> Result<Joints<'static, T>> {
         self.check_state(q, &[(v, "v"), (tau, "tau")], gravity, fext)?;
-        if let Some(out) = self.fast_dynamics(Algorithm::Aba, q, v, tau, gravity, fext)? {
+        if let Some(out) = self.kernel_dynamics(Algorithm::Aba, q, v, tau, gravity, fext)? {
             return Ok(out);
         }
         let tree = &self.tree;
@@ -232,10 +286,11 @@ impl TreeRobot {
         })
     }
 
-    /// On the fast path, `algo` in f32 across SIMD lanes (`None` elsewhere, and for ABA on a tree
-    /// with mimic joints, which the reference runs as `M v̇ = τ − h`). A row whose forward
-    /// dynamics are not finite has a singular mass matrix: an error that names it.
-    fn fast_dynamics<T: Real>(
+    /// On the fast path, `algo` in f32 across SIMD lanes (but ABA on a tree with mimic joints,
+    /// which the reference runs as `M v̇ = τ − h`); on the GPU, in its kernels; `None` on the
+    /// reference. A row whose forward dynamics are not finite has a singular mass matrix: an
+    /// error that names it.
+    fn kernel_dynamics<T: Real>(
         &self,
         algo: Algorithm,
         q: &Joints<T>,
@@ -244,24 +299,52 @@ impl TreeRobot {
         gravity: &Vector3<f64>,
         fext: Option<&Joints<T>>,
     ) -> Result<Option<Joints<'static, T>>> {
-        let Some(fast) = &self.fast else { return Ok(None) };
-        if algo == Algorithm::Aba && fast.is_coupled() {
-            return Ok(None);
+        #[cfg(feature = "gpu")]
+        let gpu = self.on_gpu();
+        #[cfg(not(feature = "gpu"))]
+        let gpu: Option<((), ())> = None;
+        match &self.fast {
+            Some(fast) if algo == Algorithm::Aba && fast.is_coupled() => return Ok(None),
+            None if gpu.is_none() => return Ok(None),
+            _ => {}
         }
-        self.check_f32_range(q)?;
-        crate::dynamics::check_gravity(crate::layout::Precision::F32, gravity)?;
+        let precision =
+            if self.in_f32() { crate::layout::Precision::F32 } else { crate::layout::Precision::F64 };
+        if self.in_f32() {
+            self.check_f32_range(q)?;
+        }
+        crate::dynamics::check_gravity(precision, gravity)?;
         let nv = self.tree.nv();
         let width = algo.out_len(nv);
         self.check_size(q, width)?;
         let mut out = Joints::zeroed(q.len(), width);
         let (v, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (v.as_slice(), x.as_slice()) };
         let fext = fext.map_or(&[][..], |f| f.as_slice());
-        crate::fast::tree::dynamics_into(fast, algo, q.as_slice(), v, x, fext, gravity, out.as_mut_slice());
+        match &self.fast {
+            Some(fast) => crate::fast::tree::dynamics_into(
+                fast,
+                algo,
+                q.as_slice(),
+                v,
+                x,
+                fext,
+                gravity,
+                out.as_mut_slice(),
+            ),
+            #[cfg(feature = "gpu")]
+            None => {
+                let (ctx, g) = gpu.expect("on the GPU");
+                g.dynamics(ctx, algo, q.as_slice(), v, x, fext, gravity, out.as_mut_slice())?;
+            }
+            #[cfg(not(feature = "gpu"))]
+            None => unreachable!("the reference returned above"),
+        }
         if let Some(k) = out.as_slice().iter().position(|x| !x.to_f64().is_finite()) {
             if algo == Algorithm::Aba {
                 return Err(Error::SingularMass { model: self.tree.name().into(), row: k / width });
             }
-            return Err(overflow(k / width, algo, "f32: compute in f64"));
+            let note = if precision == crate::layout::Precision::F32 { "f32: compute in f64" } else { "f64" };
+            return Err(overflow(k / width, algo, note));
         }
         Ok(Some(out))
     }
@@ -342,7 +425,7 @@ impl TreeRobot {
         }
     }
 
-    /// On the fast path, no coordinate beyond what its f32 sine reduces exactly
+    /// In f32 (the fast path, the GPU in f32), no coordinate beyond what its f32 sine reduces exactly
     /// ([`super::F32_RANGE`]), named by its row and coordinate.
     fn check_f32_range<T: Real>(&self, q: &Joints<T>) -> Result<()> {
         let nq = self.tree.nq();

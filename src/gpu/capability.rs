@@ -55,7 +55,7 @@ impl<'a> GpuMap<'a> {
                 message: format!("it runs in f32 on chains of up to 32 joints ({dof} here)"),
             });
         }
-        let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling, baked: None };
+        let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling, ..Shape::default() };
         let pipeline = ctx.pipeline(ShaderFile::Workspace, "capability", Precision::F32, &shape)?;
         let words = orientations.words() as u64;
         let limit = ctx.binding_bytes();

@@ -547,7 +547,8 @@ mod tests {
         assert_eq!(host.data.len(), 28 * 2 + 12);
         let mut coordinate_of = [0u8; MAX_COUPLED_JOINTS];
         coordinate_of[1] = 0;
-        let shape = Shape { dof: 1, coupling: Some(CouplingMap { joints: 2, coordinate_of }), baked: None };
+        let shape =
+            Shape { dof: 1, coupling: Some(CouplingMap { joints: 2, coordinate_of }), ..Shape::default() };
         assert_matches(ShaderFile::Fk, &shape, "ChainConstants", &host.members, 8 * host.data.len());
     }
 }

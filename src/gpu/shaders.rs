@@ -39,10 +39,12 @@ pub enum ShaderFile {
     Bodies,
     /// Inverse kinematics, one invocation per (target, seed).
     Ik,
+    /// A whole tree's frame poses, frame Jacobians and dynamics.
+    Tree,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 8] = [
+    pub const ALL: [ShaderFile; 9] = [
         ShaderFile::Se3,
         ShaderFile::Fk,
         ShaderFile::Jacobian,
@@ -51,6 +53,7 @@ impl ShaderFile {
         ShaderFile::Dynamics,
         ShaderFile::Bodies,
         ShaderFile::Ik,
+        ShaderFile::Tree,
     ];
 
     fn body(self) -> &'static str {
@@ -63,6 +66,7 @@ impl ShaderFile {
             ShaderFile::Dynamics => include_str!("../../shaders/dynamics.wgsl"),
             ShaderFile::Bodies => include_str!("../../shaders/bodies.wgsl"),
             ShaderFile::Ik => include_str!("../../shaders/ik.wgsl"),
+            ShaderFile::Tree => include_str!("../../shaders/tree.wgsl"),
         }
     }
 
@@ -82,6 +86,7 @@ impl ShaderFile {
             ShaderFile::Dynamics => "dynamics.wgsl",
             ShaderFile::Bodies => "bodies.wgsl",
             ShaderFile::Ik => "ik.wgsl",
+            ShaderFile::Tree => "tree.wgsl",
         }
     }
 }
@@ -130,7 +135,23 @@ pub struct Shape {
     /// a factor's entries 0 or ±1). Lavapipe ran the Panda's Jacobian 1.5x as fast so at 1e5–1e6,
     /// and its dynamics 2–2.8x (BENCHMARKS.md).
     pub baked: Option<std::sync::Arc<str>>,
+    /// A tree's sizes, for tree.wgsl ([`TREE_LINE`]).
+    pub tree: Option<TreeSizes>,
 }
+
+/// What tree.wgsl is built for: the tree's joints, the frames in its constants, its
+/// coordinates and its velocities.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TreeSizes {
+    pub joints: u32,
+    pub frames: u32,
+    pub nq: u32,
+    pub nv: u32,
+}
+
+/// The line of tree.wgsl that fixes the tree's sizes ([`TreeSizes`]).
+const TREE_LINE: &str =
+    "const TREE_JOINTS: u32 = 1u; const TREE_FRAMES: u32 = 1u; const NQ: u32 = 1u; const NV: u32 = 1u;";
 
 /// Whether a chain of `joints` joints has its joint loops unrolled ([`UNROLL_MAX_DOF`]), and so
 /// may be baked: every accessor call then has a literal `j`.
@@ -288,6 +309,13 @@ pub fn source_for(
         {
             s = s.replacen(line, pairs, 1);
         }
+    }
+    if let Some(t) = shape.tree {
+        let line = format!(
+            "const TREE_JOINTS: u32 = {}u; const TREE_FRAMES: u32 = {}u; const NQ: u32 = {}u; const NV: u32 = {}u;",
+            t.joints, t.frames, t.nq, t.nv
+        );
+        s = s.replacen(TREE_LINE, &line, 1);
     }
     let (dof, dof4) = (shape.dof, shape.dof.div_ceil(4));
     if dof != 0 {

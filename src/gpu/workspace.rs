@@ -122,7 +122,7 @@ pub(crate) fn reduce(
             message: format!("it takes chains of up to 32 joints, not {dof}"),
         });
     }
-    let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling, baked: None };
+    let shape = Shape { dof: dof as u32, coupling: chain.constants().coupling, ..Shape::default() };
     let pipeline = ctx.pipeline(ShaderFile::Workspace, "workspace", Precision::F32, &shape)?;
     let grid = req.grid;
     let voxel_bytes = (grid.len() * VOXEL_FIELDS * 4) as u64;

@@ -8,6 +8,7 @@ pub mod dynamics;
 pub mod gpu;
 pub mod npy;
 pub mod strategies;
+pub mod trees;
 pub mod urdf_product;
 
 use nalgebra::Vector3;

@@ -60,6 +60,8 @@ pub(crate) struct Constants {
     pub coupling: Option<crate::gpu::shaders::CouplingMap>,
     /// The same constants as WGSL, for pipelines built for this chain alone (`Shape::baked`).
     pub baked: Option<std::sync::Arc<str>>,
+    /// A tree's sizes, which the pipeline is built for too (`Shape::tree`).
+    pub tree: Option<crate::gpu::shaders::TreeSizes>,
 }
 
 impl Constants {
@@ -86,7 +88,7 @@ impl Constants {
             mapped_at_creation: false,
         });
         write_scalars(&ctx.queue, &buffer, &host.data, precision);
-        Ok(Self { buffer, coupling: None, baked: None })
+        Ok(Self { buffer, coupling: None, baked: None, tree: None })
     }
 }
 

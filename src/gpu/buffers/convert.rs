@@ -117,9 +117,9 @@ fn convert_into<T: Real, const N: usize>(
     parts.into_par_iter().enumerate().for_each(|(t, Part(part))| {
         let items = part.len() / stride;
         let rows = input.rows(t * ROWS_PER_TASK, items, row);
-        let (sides, width) = (rows.parts(), row / rows.parts().len());
+        let (sides, widths) = (rows.parts(), rows.widths(row));
         part.write_iter((0..items).flat_map(|i| {
-            let scalars = sides.iter().flat_map(move |p| &p[i * width..(i + 1) * width]);
+            let scalars = sides.iter().zip(widths).flat_map(move |(p, w)| &p[i * w..(i + 1) * w]);
             scalars.map(|x| bytes(x.to_f64())).chain(std::iter::repeat_n([0; N], pad))
         }))
     });

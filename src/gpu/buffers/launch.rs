@@ -56,25 +56,43 @@ impl Params {
     }
 }
 
-/// A launch's input rows: row i is row i of each part in turn, every part of the same width
-/// (`in_stride` over the parts). One part is the rows as they are; the dynamics' q, q̇ and q̈
-/// or τ are three, put side by side only as they are uploaded ([`write_rows`]), so that no
-/// interleaved copy of the batch is made on the host.
+/// A launch's input rows: row i is row i of each part in turn. One part is the rows as they
+/// are; the dynamics' q, q̇ and q̈ or τ are three of one width, and a tree's q, v, v̇ or τ and
+/// its external wrenches up to four of their own widths, put side by side only as they are
+/// uploaded ([`write_rows`]), so that no interleaved copy of the batch is made on the host.
 #[derive(Clone, Copy)]
 pub(crate) struct Input<'a, T> {
-    parts: [&'a [T]; 3],
+    parts: [&'a [T]; 4],
     count: usize,
+    /// Each part's scalars per row, where they differ; `None`: the row's scalars split evenly.
+    widths: Option<[usize; 4]>,
 }
 
 impl<'a, T> Input<'a, T> {
     /// Rows of `q`, `q̇` and `x` (`q̈` or `τ`) side by side, each as long as the others.
     pub(crate) fn side_by_side(parts: [&'a [T]; 3]) -> Self {
         debug_assert!(parts.iter().all(|p| p.len() == parts[0].len()));
-        Input { parts, count: 3 }
+        Input { parts: [parts[0], parts[1], parts[2], &[]], count: 3, widths: None }
+    }
+
+    /// Rows of parts of their own widths side by side (`(rows, scalars per row)`, up to four,
+    /// each of as many rows).
+    pub(crate) fn of_widths(parts: &[(&'a [T], usize)]) -> Self {
+        assert!((1..=4).contains(&parts.len()), "one to four parts");
+        let (mut p, mut w) = ([&[][..]; 4], [0; 4]);
+        for (k, (part, width)) in parts.iter().enumerate() {
+            (p[k], w[k]) = (*part, *width);
+        }
+        Input { parts: p, count: parts.len(), widths: Some(w) }
     }
 
     pub(crate) fn parts(&self) -> &[&'a [T]] {
         &self.parts[..self.count]
+    }
+
+    /// Each part's scalars in a row of `row` in all.
+    pub(crate) fn widths(&self, row: usize) -> [usize; 4] {
+        self.widths.unwrap_or([row / self.count; 4])
     }
 
     /// Scalars in all.
@@ -84,18 +102,18 @@ impl<'a, T> Input<'a, T> {
 
     /// Rows `first..first + items` of `row` scalars in all.
     pub(crate) fn rows(&self, first: usize, items: usize, row: usize) -> Self {
-        let width = row / self.count;
+        let widths = self.widths(row);
         let mut parts = self.parts;
-        for p in &mut parts[..self.count] {
+        for (p, width) in parts[..self.count].iter_mut().zip(widths) {
             *p = &p[first * width..(first + items) * width];
         }
-        Input { parts, count: self.count }
+        Input { parts, ..*self }
     }
 }
 
 impl<'a, T> From<&'a [T]> for Input<'a, T> {
     fn from(rows: &'a [T]) -> Self {
-        Input { parts: [rows, &[], &[]], count: 1 }
+        Input { parts: [rows, &[], &[], &[]], count: 1, widths: None }
     }
 }
 
@@ -179,6 +197,7 @@ impl<T: Real> Launch<'_, T> {
             dof: if self.constants.is_some() { self.dof } else { 0 },
             coupling: self.constants.and_then(|c| c.coupling),
             baked: self.constants.and_then(|c| c.baked.clone()),
+            tree: self.constants.and_then(|c| c.tree),
         }
     }
 }

@@ -58,7 +58,7 @@ pub(crate) fn assert_baked(
         })
         .collect();
     assert_eq!(literals, expected, "{} ({})", file.name(), precision.name());
-    let shape = Shape { dof, coupling: None, baked: Some(baked.into()) };
+    let shape = Shape { dof, baked: Some(baked.into()), ..Shape::default() };
     let text = source_for(file, precision, &shape, precision == Precision::F32, false);
     assert!(!text.contains(uniform_reads), "{} reads the uniform", file.name());
     let module =
