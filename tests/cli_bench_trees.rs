@@ -30,10 +30,11 @@ fn script(dir: &Path, name: &str, body: &str) -> std::path::PathBuf {
 }
 
 #[test]
-fn bench_runs_the_whole_tree_on_the_cpu() {
+fn bench_runs_the_whole_tree_on_every_backend() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("bench.json");
-    // No --kernels: the tree's five, the chain's left out; gpu among the defaults, skipped.
+    // No --kernels: the tree's five, the chain's left out; the GPU among the default backends,
+    // where an adapter opens (lavapipe here; without one, the CPU's alone, with a warning).
     let (ok, out, err) = screwbatch(&[
         "bench",
         "--robot",
@@ -49,14 +50,15 @@ fn bench_runs_the_whole_tree_on_the_cpu() {
     ]);
     assert!(ok, "{err}");
     assert!(err.contains("workspace, bodies and ik are a chain's: left out"), "{err}");
-    assert!(err.contains("gpu skipped: the GPU has no tree kernels yet"), "{err}");
     assert!(out.contains("nq 19, nv 18, 17 links, 4 leaves"), "{out}");
     assert!(out.contains("Jacobians (6 x 18) of the 4 leaves (FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT)"), "{out}");
     let records: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    assert_eq!(records.len(), 5 * 2 * 2, "{out}");
+    let gpu = !err.contains("measuring the CPU only");
+    let backends: &[&str] = if gpu { &["cpu-ref", "cpu", "gpu"] } else { &["cpu-ref", "cpu"] };
+    assert_eq!(records.len(), 5 * backends.len() * 2, "{out}");
     for kernel in ["fk", "jacobian", "rnea", "crba", "aba"] {
-        for backend in ["cpu-ref", "cpu"] {
+        for &backend in backends {
             for batch in [7, 20] {
                 let r = records
                     .iter()
@@ -73,6 +75,11 @@ fn bench_runs_the_whole_tree_on_the_cpu() {
                 if backend == "cpu" && kernel == "fk" {
                     assert_eq!(r["precision"], "f32", "{r}");
                 }
+                // The GPU's tree kernels, in f32 by default.
+                if backend == "gpu" {
+                    assert!(adapter.starts_with("gpu (f32, "), "{r}");
+                    assert_eq!(r["precision"], "f32", "{r}");
+                }
                 assert!(r.get("reused_throughput_per_s").is_none() && r["kernel_median_s"].is_null(), "{r}");
             }
         }
@@ -87,7 +94,6 @@ fn bench_refuses_what_a_tree_lacks() {
             "--kernels ik: a chain's workload, and 'solo' is a whole tree (--base free)",
         ),
         (vec!["--kernels", "workspace"], "(several leaves and no --tip)"),
-        (vec!["--base", "free", "--backends", "gpu"], "--backends gpu: the GPU has no tree kernels yet"),
     ] {
         let mut all = vec!["bench", "--robot", SOLO, "--sizes", "3", "--seconds", "0.001"];
         all.extend(args);

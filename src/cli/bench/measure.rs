@@ -231,12 +231,7 @@ impl Subject {
         ctx: Option<&Arc<GpuContext>>,
         precision: Precision,
     ) -> Result<Self> {
-        let library = match (backend, ctx) {
-            (Backend::Reference, _) => screwbatch::Backend::Reference,
-            (Backend::Cpu, _) => screwbatch::Backend::Fast,
-            (Backend::Gpu, Some(ctx)) => screwbatch::Backend::Gpu { context: ctx.clone(), precision },
-            (Backend::Gpu, None) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
-        };
+        let library = library_backend(backend, ctx, precision)?;
         Ok(Self { backend, robot: Robot::new(chain, &library)?, library, one_thread: one_thread(backend) })
     }
 
@@ -562,17 +557,13 @@ struct TreeSubject {
 }
 
 impl TreeSubject {
-    fn new(tree: &Tree, backend: Backend) -> Result<Self> {
-        let library = match backend {
-            Backend::Reference => screwbatch::Backend::Reference,
-            Backend::Cpu => screwbatch::Backend::Fast,
-            Backend::Gpu => {
-                return Err(Error::Usage(format!(
-                    "--backends gpu: the GPU has no tree kernels yet; '{}' is a whole tree (cpu-ref, cpu)",
-                    tree.name()
-                )));
-            }
-        };
+    fn new(
+        tree: &Tree,
+        backend: Backend,
+        ctx: Option<&Arc<GpuContext>>,
+        precision: Precision,
+    ) -> Result<Self> {
+        let library = library_backend(backend, ctx, precision)?;
         Ok(Self { backend, robot: TreeRobot::new(tree, &library)?, one_thread: one_thread(backend) })
     }
 
@@ -584,24 +575,38 @@ impl TreeSubject {
 }
 
 /// Where each kernel of `tree` runs on `backend` ([`TreeRobot::describe`]), as its records say.
-pub fn describe_tree(tree: &Tree, backend: Backend) -> Result<String> {
-    Ok(TreeSubject::new(tree, backend)?.describe())
+pub fn describe_tree(
+    tree: &Tree,
+    backend: Backend,
+    ctx: Option<&Arc<GpuContext>>,
+    precision: Precision,
+) -> Result<String> {
+    Ok(TreeSubject::new(tree, backend, ctx, precision)?.describe())
 }
 
-/// The precision of `kernel` on a tree's backend that `describe` describes: the part of it
-/// "… for <what>" whose what names the kernel ("ABA"), else its kind (frame poses, Jacobians,
-/// dynamics), else the whole; f64 where that part is the reference's or says f64.
+/// The library's backend for a bench's: the GPU's in `precision` with `ctx`.
+fn library_backend(
+    backend: Backend,
+    ctx: Option<&Arc<GpuContext>>,
+    precision: Precision,
+) -> Result<screwbatch::Backend> {
+    Ok(match (backend, ctx) {
+        (Backend::Reference, _) => screwbatch::Backend::Reference,
+        (Backend::Cpu, _) => screwbatch::Backend::Fast,
+        (Backend::Gpu, Some(ctx)) => screwbatch::Backend::Gpu { context: ctx.clone(), precision },
+        (Backend::Gpu, None) => return Err(Error::NoAdapter { detail: " for the gpu backend".into() }),
+    })
+}
+
+/// The precision of `kernel` on a tree's backend that `describe` describes
+/// ([`TreeRobot::describe`]: the backend, then "; " and a part for each kernel that runs
+/// elsewhere, which names it: "ABA (mimic joints: …) on cpu-ref (…)"): the part that names the
+/// kernel, else the first; f64 where that part is the reference's or says f64.
 fn tree_precision(describe: &str, kernel: Workload) -> &'static str {
-    let kind = match kernel {
-        Workload::Fk => "poses",
-        Workload::Jacobian => "Jacobians",
-        _ => "dynamics",
-    };
     let own = kernel.name().to_uppercase();
-    let part = |key: &str| {
-        (describe.split("; ")).find(|p| p.split_once(" for ").is_some_and(|(_, what)| what.contains(key)))
-    };
-    let part = part(&own).or_else(|| part(kind)).unwrap_or(describe);
+    let mut parts = describe.split("; ");
+    let first = parts.next().unwrap_or(describe);
+    let part = parts.find(|p| p.contains(&own)).unwrap_or(first);
     if part.starts_with("cpu-ref") || part.contains("f64") { "f64" } else { "f32" }
 }
 
@@ -616,7 +621,12 @@ pub fn leaf_frames(tree: &Tree) -> Vec<usize> {
 /// `crba` and `aba` with gravity and no external wrenches; configurations by [`Tree::random`],
 /// velocities and accelerations or torques in ±1. Every figure end to end, allocating: f64 in,
 /// checked, the typed f64 batches out.
-pub fn run_tree(tree: &Tree, plan: &Plan, mut progress: impl FnMut(&Record)) -> Result<Vec<Record>> {
+pub fn run_tree(
+    tree: &Tree,
+    plan: &Plan,
+    ctx: Option<&Arc<GpuContext>>,
+    mut progress: impl FnMut(&Record),
+) -> Result<Vec<Record>> {
     use rayon::prelude::*;
     if let Some(k) = plan.kernels.iter().find(|k| !k.on_trees()) {
         return Err(Error::Usage(format!(
@@ -625,7 +635,9 @@ pub fn run_tree(tree: &Tree, plan: &Plan, mut progress: impl FnMut(&Record)) -> 
             tree.name()
         )));
     }
-    let subjects = (plan.backends.iter()).map(|&b| TreeSubject::new(tree, b)).collect::<Result<Vec<_>>>()?;
+    let subjects = (plan.backends.iter())
+        .map(|&b| TreeSubject::new(tree, b, ctx, plan.precision))
+        .collect::<Result<Vec<_>>>()?;
     let frames = tree.select_frames("all")?;
     let leaves = leaf_frames(tree);
     let mut records = Vec::new();
@@ -710,5 +722,21 @@ pub fn record(
         submit_wait_median_s: None,
         submit_wait_throughput_per_s: None,
         seeds: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Workload, tree_precision};
+
+    #[test]
+    fn a_trees_precision_is_that_of_the_part_that_names_the_kernel() {
+        let fast = "cpu (f32 avx2, 2 threads); ABA (mimic joints: M v̇ = τ − h) on cpu-ref (f64 reference, 2 threads)";
+        assert_eq!(tree_precision(fast, Workload::Aba), "f64");
+        assert_eq!(tree_precision(fast, Workload::Crba), "f32");
+        let gpu = "gpu (f64, llvmpipe); ABA (mimic joints): M v̇ = τ − h, M and h on the GPU in f64, solved on the CPU";
+        assert_eq!(tree_precision(gpu, Workload::Fk), "f64");
+        assert_eq!(tree_precision("cpu-ref (f64 reference, 1 thread)", Workload::Rnea), "f64");
+        assert_eq!(tree_precision("gpu (f32, llvmpipe)", Workload::Aba), "f32");
     }
 }

@@ -85,19 +85,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             tell!("note: {} is measured up to {} targets; batch {n} left out", k.name(), bench::IK_MAX_BATCH);
         }
     }
-    let ctx = if backends.contains(&Backend::Gpu) {
-        match args.gpu.context() {
-            Ok(ctx) => Some(std::sync::Arc::new(ctx)),
-            Err(e) if !asked => {
-                tell!("warning: {e}\nwarning: measuring the CPU only");
-                backends.retain(|b| *b != Backend::Gpu);
-                None
-            }
-            Err(e) => return Err(e),
-        }
-    } else {
-        None
-    };
+    let ctx = open_gpu(&args, &mut backends, asked)?;
     let budget = Duration::from_secs_f64(args.seconds.unwrap_or(if args.quick { 0.05 } else { 0.5 }));
     let plan = Plan {
         kernels,
@@ -186,6 +174,27 @@ fn write_out(args: &BenchArgs, name: &str, records: &[Record]) -> Result<()> {
 /// The bench of a whole tree: fk (every link's pose), jacobian (the leaves' poses and
 /// Jacobians), rnea, crba and aba, on cpu-ref and cpu, end to end; Pinocchio's whole-tree figures
 /// beside them.
+/// The GPU where `backends` has it: opened, or where it was not asked for by name and opens
+/// none, left out of `backends` with a warning.
+fn open_gpu(
+    args: &BenchArgs,
+    backends: &mut Vec<Backend>,
+    asked: bool,
+) -> Result<Option<std::sync::Arc<screwbatch::gpu::GpuContext>>> {
+    if !backends.contains(&Backend::Gpu) {
+        return Ok(None);
+    }
+    match args.gpu.context() {
+        Ok(ctx) => Ok(Some(std::sync::Arc::new(ctx))),
+        Err(e) if !asked => {
+            tell!("warning: {e}\nwarning: measuring the CPU only");
+            backends.retain(|b| *b != Backend::Gpu);
+            Ok(None)
+        }
+        Err(e) => Err(e),
+    }
+}
+
 fn run_tree(args: &BenchArgs, tree: &Tree) -> Result<()> {
     let why = if tree.base() == screwbatch::model::Base::Fixed {
         "several leaves and no --tip".to_string()
@@ -220,20 +229,12 @@ fn run_tree(args: &BenchArgs, tree: &Tree) -> Result<()> {
     } else {
         vec![1_000, 10_000, 100_000]
     });
+    let asked = args.backends.is_some();
     let mut backends = match &args.backends {
         Some(list) => list.clone(),
         None => vec![Backend::Reference, Backend::Cpu, Backend::Gpu],
     };
-    if backends.contains(&Backend::Gpu) {
-        backends.retain(|b| *b != Backend::Gpu);
-        if backends.is_empty() {
-            return Err(Error::Usage(format!(
-                "--backends gpu: the GPU has no tree kernels yet; '{}' is a whole tree ({why}): --backends cpu-ref,cpu",
-                tree.name()
-            )));
-        }
-        tell!("note: gpu skipped: the GPU has no tree kernels yet");
-    }
+    let ctx = open_gpu(args, &mut backends, asked)?;
     if let Some(bin) = &args.compare_pinocchio {
         pinocchio::refuse_native(bin)?;
     }
@@ -263,7 +264,7 @@ fn run_tree(args: &BenchArgs, tree: &Tree) -> Result<()> {
         m.os
     );
     for &b in &plan.backends {
-        say!("{}: {}", b.name(), bench::describe_tree(tree, b)?);
+        say!("{}: {}", b.name(), bench::describe_tree(tree, b, ctx.as_ref(), plan.precision)?);
     }
     let names: Vec<&str> = leaves.iter().map(|&f| tree.frames()[f].name.as_str()).collect();
     say!(
@@ -273,9 +274,12 @@ fn run_tree(args: &BenchArgs, tree: &Tree) -> Result<()> {
         leaves.len(),
         names.join(", ")
     );
+    if let Some(ctx) = &ctx {
+        say!("adapter: {}", ctx.adapter().line());
+    }
     table_header();
     let mut reference: Vec<Record> = Vec::new();
-    let mut records = bench::run_tree(tree, &plan, |r| table_row(&mut reference, r))?;
+    let mut records = bench::run_tree(tree, &plan, ctx.as_ref(), |r| table_row(&mut reference, r))?;
     if let Some(bin) = &args.compare_pinocchio {
         let seconds = budget.as_secs_f64().max(0.2);
         let figures = pinocchio::run_tree(bin, &args.robot.robot, tree, seconds)?;
