@@ -182,22 +182,10 @@ def _weights(weights):
     return out
 
 
-def _tree_backend(f32_input, backend, precision):
-    """Where a whole tree's call runs: ``(fast, f32)``, the fast path for f32 on ``cpu`` (the
-    input's dtype, or ``precision='f32'``), else the f64 reference; the GPU has no tree kernels."""
-    name, _ = _backend(backend)
-    precision = _text(precision, "precision", optional=True)
-    if precision not in (None, "f32", "f64"):
-        raise ValueError(f"precision={precision!r}: the precisions are 'f32' and 'f64', or None (the input's dtype)")
-    if name == "gpu":
-        raise ValueError("backend='gpu': a whole tree's kernels run on the CPU (backend='cpu' or 'cpu-ref'); "
-                         "the GPU has no tree kernels yet")
-    if name not in ("cpu", "cpu-ref"):
-        raise ValueError(f"backend={name!r}: the backends are 'cpu-ref', 'cpu' and 'gpu'")
-    f32 = precision == "f32" or (precision is None and f32_input)
-    if name == "cpu-ref" and f32:
-        raise ValueError("backend='cpu-ref' computes in f64: pass backend='cpu' for f32, or precision='f64'")
-    return name == "cpu" and f32, f32
+def _asked(backend, precision, f32_input):
+    """A call's backend as the extension reads it: ``(name, gpu, precision, f32_input)``."""
+    name, gpu = _backend(backend)
+    return name, gpu, _text(precision, "precision", optional=True), f32_input
 
 
 def _backend(backend):
@@ -339,9 +327,7 @@ class Robot:
         if frames is None:
             return self.fk(q, jacobian=frame, backend=backend, precision=precision)[1]
         q, f32_in, single = _prepare(q, "q", 1, dtype=np.float64)
-        fast, f32 = _tree_backend(f32_in, backend, precision)
-        out = self._t.jacobian(q, _frames(frames), _text(frame, "frame"), fast)
-        out = out.astype(np.float32) if f32 else out
+        out = self._t.jacobian(q, _frames(frames), _text(frame, "frame"), *_asked(backend, precision, f32_in))
         return out[0] if single else out
 
     def __repr__(self):
@@ -358,8 +344,7 @@ class Robot:
             raise ValueError(f"dtype={dtype!r}: not a NumPy dtype") from None
         f32 = dtype.kind == "f" and dtype.itemsize == 4
         if self._r is None:
-            fast, _ = _tree_backend(f32, backend, precision)
-            return self._t.describe(fast)
+            return self._t.describe(*_asked(backend, precision, f32))
         return self._r.describe(name, gpu, _text(precision, "precision", optional=True), f32)
 
     def fk(self, q, jacobian=None, *, frames=None, backend="cpu", precision=None):
@@ -381,9 +366,7 @@ class Robot:
             if jacobian is not None:
                 raise ValueError("fk(frames=...) gives poses: call jacobian(q, frames=..., frame=...) for the Jacobians")
             q, f32_in, single = _prepare(q, "q", 1, dtype=np.float64)
-            fast, f32 = _tree_backend(f32_in, backend, precision)
-            out = self._t.fk(q, _frames(frames), fast)
-            out = out.astype(np.float32) if f32 else out
+            out = self._t.fk(q, _frames(frames), *_asked(backend, precision, f32_in))
             return out[0] if single else out
         q, _, single = _prepare(q, "q", 1, keep_float32=True)
         name, gpu = _backend(backend)
@@ -401,7 +384,6 @@ class Robot:
         tree = self._r is None or fext is not None
         if tree:
             q, f32_in, single = _prepare(q, "q", 1, dtype=np.float64)
-            fast, f32 = _tree_backend(f32_in, backend, precision)
         else:
             q, _, single = _prepare(q, "q", 1, keep_float32=True)
         width = self._t.nv if tree else q.shape[1]
@@ -424,8 +406,7 @@ class Robot:
         if tree:
             if fext is not None:
                 fext = self._wrenches(fext, q.shape[0], single)
-            out = self._t.dynamics(algo, q, qd, x, g, fext, fast)
-            out = out.astype(np.float32) if f32 else out
+            out = self._t.dynamics(algo, q, qd, x, g, fext, *_asked(backend, precision, f32_in))
         else:
             out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, self._strict)
         return out[0] if single else out

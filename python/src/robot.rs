@@ -26,6 +26,40 @@ pub(crate) enum Kind {
     Gpu(usize, Precision),
 }
 
+/// The backend a call asked for, by the library's one policy, the CLI's too (`Backend::choose`):
+/// `backend` ("cpu-ref", "cpu", "gpu"), `gpu` (a `Gpu`, for "gpu"), `precision` ("f32", "f64",
+/// or None: the input's dtype, float32 where `input_f32`). Its note is a `UserWarning`. With the
+/// key that caches its kernels.
+pub(crate) fn chosen(
+    py: Python<'_>,
+    backend: &str,
+    gpu: Option<&Gpu>,
+    precision: Option<&str>,
+    input_f32: bool,
+) -> PyResult<(Backend, Kind)> {
+    let asked = precision_name(precision)?;
+    let name = named::<BackendName>("backend", backend)?;
+    let input = if input_f32 { Precision::F32 } else { Precision::F64 };
+    let context = || match gpu {
+        Some(g) => Ok(g.context.clone()),
+        None => default_gpu(py),
+    };
+    let (backend, note) = Backend::choose(name, asked, input, context).map_err(err)?;
+    if let Some(note) = note {
+        warn_all(
+            py,
+            "screwbatch",
+            [format!("{note} (pass precision='f32' to silence this, or backend='cpu' for f64)")],
+        )?;
+    }
+    let kind = match &backend {
+        Backend::Reference => Kind::Reference,
+        Backend::Fast => Kind::Fast,
+        Backend::Gpu { context, precision } => Kind::Gpu(Arc::as_ptr(context) as usize, *precision),
+    };
+    Ok((backend, kind))
+}
+
 /// A chain, and its kernels on each backend it has been called on (the GPU's with the chain
 /// uploaded once).
 #[pyclass(frozen, module = "screwbatch._screwbatch")]
@@ -43,8 +77,7 @@ impl Robot {
     }
 
     /// The kernels for `backend` ("cpu-ref", "cpu", "gpu"), `gpu` (a `Gpu`, for "gpu") and
-    /// `precision` ("f32", "f64", or None: the input's dtype), by the library's one policy, the
-    /// CLI's too (`Backend::choose`); its note is a `UserWarning`. Cached per backend.
+    /// `precision` ("f32", "f64", or None: the input's dtype), by [`chosen`]. Cached per backend.
     fn kernels(
         &self,
         py: Python<'_>,
@@ -53,26 +86,7 @@ impl Robot {
         precision: Option<&str>,
         input_f32: bool,
     ) -> PyResult<Arc<Batched>> {
-        let asked = precision_name(precision)?;
-        let name = named::<BackendName>("backend", backend)?;
-        let input = if input_f32 { Precision::F32 } else { Precision::F64 };
-        let context = || match gpu {
-            Some(g) => Ok(g.context.clone()),
-            None => default_gpu(py),
-        };
-        let (backend, note) = Backend::choose(name, asked, input, context).map_err(err)?;
-        if let Some(note) = note {
-            warn_all(
-                py,
-                "screwbatch",
-                [format!("{note} (pass precision='f32' to silence this, or backend='cpu' for f64)")],
-            )?;
-        }
-        let kind = match &backend {
-            Backend::Reference => Kind::Reference,
-            Backend::Fast => Kind::Fast,
-            Backend::Gpu { context, precision } => Kind::Gpu(Arc::as_ptr(context) as usize, *precision),
-        };
+        let (backend, kind) = chosen(py, backend, gpu, precision, input_f32)?;
         if let Some(robot) = self.backends.lock().unwrap().get(&kind) {
             return Ok(robot.clone());
         }

@@ -1,26 +1,35 @@
-//! The `Tree` class: a robot's whole kinematic tree on its base, and its kernels (the f64
-//! reference's), for the package's `Robot` to call where a call names frames or the robot is
-//! a tree.
+//! The `Tree` class: a robot's whole kinematic tree on its base, and its kernels on each backend
+//! it has been called on, for the package's `Robot` to call where a call names frames or the
+//! robot is a tree.
 
 use crate::arrays::{array, as_slice, joints, named, read};
 use crate::blocks::{FIRST_BLOCK, gather, in_blocks, rows_of};
 use crate::errors::{err, warn_all};
-use crate::robot::Robot;
+use crate::gpu::Gpu;
+use crate::robot::{Kind, Robot, chosen};
 use numpy::PyUntypedArrayMethods;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use screwbatch::batch::{Backend, Joints, TreeRobot};
 use screwbatch::dynamics::Algorithm;
+use screwbatch::layout::Precision;
 use screwbatch::model::{Base, Tree as Model};
 use screwbatch::{Error, Frame};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 #[pyclass(frozen, module = "screwbatch._screwbatch")]
 pub(crate) struct Tree {
     /// The f64 reference's kernels.
     robot: TreeRobot,
-    /// The fast path's (f32 SIMD), or why the tree cannot run there (constants beyond f32).
-    fast: std::result::Result<TreeRobot, String>,
+    /// The kernels on each other backend a call has named.
+    backends: Mutex<HashMap<Kind, Arc<TreeRobot>>>,
 }
+
+/// A call's backend as its arguments give it: `backend` ("cpu-ref", "cpu", "gpu"), `gpu` (a
+/// `Gpu`, for "gpu"), `precision` ("f32", "f64", or None: the input's dtype) and whether the
+/// input was float32.
+type Asked<'a> = (&'a str, Option<PyRef<'a, Gpu>>, Option<&'a str>, bool);
 
 /// A robot by the library's one rule ([`screwbatch::model::load_source`]): the chain to a tip
 /// on a fixed base, with its tree beside it for the calls that name frames; or the whole tree
@@ -61,21 +70,29 @@ impl Tree {
         if warn {
             warn_all(py, tree.name(), tree.warnings().iter().cloned())?;
         }
-        let fast = TreeRobot::new(&tree, &Backend::Fast).map_err(|e| e.to_string());
-        Ok(Self { robot: TreeRobot::new(&tree, &Backend::Reference).map_err(err)?, fast })
+        let robot = TreeRobot::new(&tree, &Backend::Reference).map_err(err)?;
+        Ok(Self { robot, backends: Mutex::new(HashMap::new()) })
     }
 
     fn model(&self) -> &Model {
         self.robot.tree()
     }
 
-    /// The kernels a call asked for: the fast path's with `fast`, else the reference's.
-    fn kernels(&self, fast: bool) -> PyResult<&TreeRobot> {
-        match (fast, &self.fast) {
-            (false, _) => Ok(&self.robot),
-            (true, Ok(robot)) => Ok(robot),
-            (true, Err(why)) => Err(PyValueError::new_err(why.clone())),
+    /// The kernels a call asked for ([`chosen`]), and whether they compute in f32 (the result
+    /// then comes back in float32). Cached per backend.
+    fn kernels(&self, py: Python<'_>, asked: &Asked<'_>) -> PyResult<(Arc<TreeRobot>, bool)> {
+        let (backend, gpu, precision, input_f32) = asked;
+        let (backend, kind) = chosen(py, backend, gpu.as_deref(), *precision, *input_f32)?;
+        let f32 = match &backend {
+            Backend::Reference => false,
+            Backend::Fast => true,
+            Backend::Gpu { precision, .. } => *precision == Precision::F32,
+        };
+        if let Some(robot) = self.backends.lock().unwrap().get(&kind) {
+            return Ok((robot.clone(), f32));
         }
+        let robot = Arc::new(py.detach(|| TreeRobot::new(self.model(), &backend)).map_err(err)?);
+        Ok((self.backends.lock().unwrap().entry(kind).or_insert(robot).clone(), f32))
     }
 
     /// `frames`: "all", names separated by commas, or a list of names (each a link's exact
@@ -102,9 +119,17 @@ impl Tree {
 
 #[pymethods]
 impl Tree {
-    /// Where a call runs: the reference's description, or the fast path's with `fast`.
-    fn describe(&self, fast: bool) -> PyResult<String> {
-        Ok(self.kernels(fast)?.describe())
+    /// Where a call with these arguments runs.
+    #[pyo3(signature = (backend, gpu, precision, input_f32))]
+    fn describe(
+        &self,
+        py: Python<'_>,
+        backend: &str,
+        gpu: Option<PyRef<'_, Gpu>>,
+        precision: Option<&str>,
+        input_f32: bool,
+    ) -> PyResult<String> {
+        Ok(self.kernels(py, &(backend, gpu, precision, input_f32))?.0.describe())
     }
     #[getter]
     fn name(&self) -> String {
@@ -204,13 +229,17 @@ impl Tree {
     }
 
     /// The poses `(N, F, 4, 4)` of `frames`.
+    #[pyo3(signature = (q, frames, backend, gpu, precision, input_f32))]
     fn fk<'py>(
         &self,
         q: &Bound<'py, PyAny>,
         frames: &Bound<'py, PyAny>,
-        fast: bool,
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        input_f32: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let robot = self.kernels(fast)?;
+        let (robot, f32) = self.kernels(q.py(), &(backend, gpu, precision, input_f32))?;
         let frames = self.frames_of(frames)?;
         let qa = read::<f64>(q, "q")?;
         let nq = self.model().nq();
@@ -223,18 +252,23 @@ impl Tree {
             gather(&mut out, poses.into_vec(), per * n);
             Ok(())
         })?;
-        array(qa.py(), out, &[n, frames.len(), 4, 4])
+        in_precision(array(qa.py(), out, &[n, frames.len(), 4, 4])?, f32)
     }
 
     /// The Jacobians `(N, F, 6, nv)` of `frames` in `frame`.
+    #[pyo3(signature = (q, frames, frame, backend, gpu, precision, input_f32))]
+    #[allow(clippy::too_many_arguments)]
     fn jacobian<'py>(
         &self,
         q: &Bound<'py, PyAny>,
         frames: &Bound<'py, PyAny>,
         frame: &str,
-        fast: bool,
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        input_f32: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let robot = self.kernels(fast)?;
+        let (robot, f32) = self.kernels(q.py(), &(backend, gpu, precision, input_f32))?;
         let frames = self.frames_of(frames)?;
         let frame = named::<Frame>("frame", frame)?;
         let qa = read::<f64>(q, "q")?;
@@ -250,11 +284,11 @@ impl Tree {
             gather(&mut out, j.into_vec(), per * n);
             Ok(())
         })?;
-        array(qa.py(), out, &[n, frames.len(), 6, nv])
+        in_precision(array(qa.py(), out, &[n, frames.len(), 6, nv])?, f32)
     }
 
     /// `algo` "rnea" (x = v̇), "aba" (x = τ) or "crba"; `fext` None or `(N, links, 6)`.
-    #[pyo3(signature = (algo, q, v, x, gravity, fext, fast))]
+    #[pyo3(signature = (algo, q, v, x, gravity, fext, backend, gpu, precision, input_f32))]
     #[allow(clippy::too_many_arguments)]
     fn dynamics<'py>(
         &self,
@@ -264,9 +298,12 @@ impl Tree {
         x: &Bound<'py, PyAny>,
         gravity: [f64; 3],
         fext: Option<&Bound<'py, PyAny>>,
-        fast: bool,
+        backend: &str,
+        gpu: Option<PyRef<'py, Gpu>>,
+        precision: Option<&str>,
+        input_f32: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let robot = self.kernels(fast)?;
+        let (robot, f32) = self.kernels(q.py(), &(backend, gpu, precision, input_f32))?;
         let algo = named::<Algorithm>("algo", algo)?;
         let tree = self.model();
         let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
@@ -282,7 +319,7 @@ impl Tree {
                 gather(&mut out, m.into_vec(), nv * nv * n);
                 Ok(())
             })?;
-            return array(py, out, &[n, nv, nv]);
+            return in_precision(array(py, out, &[n, nv, nv])?, f32);
         }
         let x_name = if algo == Algorithm::Rnea { "a" } else { "tau" };
         let (va, xa) = (read::<f64>(v, "v")?, read::<f64>(x, x_name)?);
@@ -316,7 +353,7 @@ impl Tree {
             gather(&mut out, result.into_vec(), nv * n);
             Ok(())
         })?;
-        array(py, out, &[n, nv])
+        in_precision(array(py, out, &[n, nv])?, f32)
     }
 
     /// Targets `(N, F, 4, 4)` of `frames`, solved together; returns the dict of the chain's
@@ -430,4 +467,9 @@ fn results_finite(tree: &Model, out: &[f64], velocities: bool, call: &str, what:
         input: call.into(),
         message: format!("row {}, '{name}': {} is not finite: {what} overflows f64 here", k / width, out[k]),
     }))
+}
+
+/// A result as float32 where its kernels computed in f32, else as it is (float64).
+fn in_precision(a: Bound<'_, PyAny>, f32: bool) -> PyResult<Bound<'_, PyAny>> {
+    if f32 { a.call_method1("astype", ("float32",)) } else { Ok(a) }
 }

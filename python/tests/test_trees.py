@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import screwbatch as sb
+from gpu import gpu_or_skip, has_f64
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FIXTURES = sorted((ROOT / "tests" / "data" / "trees").glob("*.json"))
@@ -100,10 +101,8 @@ def test_bad_tree_inputs_are_named():
         sb.Robot("panda", tip="panda_hand", base="free")
     with pytest.raises(ValueError, match="base='floating'"):
         sb.Robot("panda", base="floating")
-    with pytest.raises(ValueError, match="the GPU has no tree kernels yet"):
-        robot.rnea(robot.neutral(), backend="gpu")
-    with pytest.raises(ValueError, match="backend='cpu-ref' computes in f64"):
-        robot.fk(robot.neutral(), frames="all", backend="cpu-ref", precision="f32")
+    with pytest.raises(ValueError, match="backend='gpus'"):
+        robot.rnea(robot.neutral(), backend="gpus")
 
 
 def test_float32_on_cpu_runs_the_fast_path():
@@ -171,3 +170,30 @@ def test_the_trees_guide_example_runs_as_written():
     assert ns["q"].shape == (100, robot.nq)
     assert ns["poses"].shape == (100, len(robot.frames), 4, 4)
     assert ns["J"].shape == (100, 1, 6, robot.nv) and ns["tau"].shape == (100, robot.nv)
+
+
+def test_the_gpu_runs_a_whole_tree():
+    """backend=Gpu runs a whole tree's kernels on the GPU (lavapipe in CI), in f32 for float32
+    input (or precision='f32'), and the result comes back in float32, within the f32 tolerances
+    of the f64 reference (tests/common/trees.rs: 1e-5 of each result's scale); in f64 where the
+    adapter has it, within 1e-9."""
+    gpu = gpu_or_skip()
+    robot = sb.Robot.from_urdf(SOLO, base="free")
+    assert robot.backend(gpu, dtype=np.float32).startswith("gpu (f32")
+    q = robot.random(70, seed=8)
+    fext = np.sin(np.arange(70 * 17 * 6)).reshape(70, 17, 6)
+    calls = [
+        ("fk", lambda q, **k: robot.fk(q, frames="all", **k)),
+        ("jacobian", lambda q, **k: robot.jacobian(q, frames="all", frame="world-aligned", **k)),
+        ("rnea", lambda q, **k: robot.rnea(q, np.ones((70, robot.nv), q.dtype), fext=fext, **k)),
+        ("crba", lambda q, **k: robot.crba(q, **k)),
+    ]
+    precisions = [("f32", 1e-5)] + ([("f64", 1e-9)] if has_f64(gpu) else [])
+    for name, call in calls:
+        want = call(q)
+        scale = max(1.0, float(np.abs(want).max()))
+        for precision, tol in precisions:
+            got = call(q, backend=gpu, precision=precision)
+            assert got.dtype == (np.float32 if precision == "f32" else np.float64), name
+            assert float(np.abs(got - want).max()) <= tol * scale, (name, precision)
+        assert call(q.astype(np.float32), backend=gpu).dtype == np.float32, name
