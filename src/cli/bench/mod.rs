@@ -30,8 +30,7 @@ pub struct BenchArgs {
     sizes: Option<Vec<usize>>,
     /// Comma-separated backends: cpu-ref (the f64 reference, on one thread but for ik and
     /// workspace), cpu (the fast f32 SIMD path, every core), gpu (the WGSL kernels, in
-    /// --precision). Without it, gpu is skipped where no adapter is. A whole tree runs on cpu-ref
-    /// and cpu (the GPU has no tree kernels yet: skipped, with a note).
+    /// --precision). Without it, gpu is skipped where no adapter is; a whole tree runs on each.
     #[arg(long, value_parser = super::values::named::<Backend>(), value_delimiter = ',')]
     backends: Option<Vec<Backend>>,
     /// Write every record as JSON.
