@@ -582,6 +582,14 @@ def _summary_at(summary, name, keys):
     return value
 
 
+def _shard_array(part, key, dtype, name):
+    """``part[key]`` as a contiguous array of ``dtype``, or a ``ValueError`` that names it."""
+    try:
+        return np.ascontiguousarray(part[key], dtype=dtype)
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"{name}: {key}: not the study's array of {np.dtype(dtype).name} ({e})") from None
+
+
 def merge_workspace(parts):
     """The shards of one workspace study (``workspace(..., shard=(k, n))`` for k = 1..n) merged,
     as ``screwbatch merge`` does: counts, fixed-point manipulability sums and the histogram add,
@@ -603,7 +611,10 @@ def merge_workspace(parts):
     >>> bool((merged["voxels"] == single["voxels"]).all()), merged["summary"]["reachable_volume_m3"] == single["summary"]["reachable_volume_m3"]
     (True, True)
     """
-    parts = list(parts)
+    try:
+        parts = list(parts)
+    except TypeError:
+        raise ValueError(f"merge_workspace: parts={parts!r}: give a list of the study's shards") from None
     if not parts:
         raise ValueError("merge_workspace: no parts; give every shard of one study")
     # The dicts as the library takes its shards; every check of the merge is the library's
@@ -611,16 +622,15 @@ def merge_workspace(parts):
     shards = []
     for i, p in enumerate(parts):
         name = f"part {i}"
-        s = p.get("summary", {}) if isinstance(p, dict) else {}
-        if "voxel_sums" not in p or s.get("shard") is None:
+        s = p.get("summary", {}) if isinstance(p, dict) else None
+        if not isinstance(s, dict) or "voxel_sums" not in p or s.get("shard") is None:
             raise ValueError(f"{name}: not a shard: merge the results of workspace(..., shard=(k, n))")
         at = lambda *keys: _summary_at(s, name, keys)  # noqa: E731
         study = (at("robot"), at("tip"), at("dof"), at("sampler"), at("seed"),
                  (at("grid", "origin"), at("grid", "voxel"), at("grid", "dims")))
         shard = tuple(at("shard", k) for k in ("index", "count", "of_samples", "first", "end"))
-        arrays = (np.ascontiguousarray(p["voxels"], dtype=np.float64),
-                  np.ascontiguousarray(p["voxel_sums"], dtype=np.uint64),
-                  np.ascontiguousarray(p["histogram"], dtype=np.uint64))
+        arrays = (_shard_array(p, "voxels", np.float64, name), _shard_array(p, "voxel_sums", np.uint64, name),
+                  _shard_array(p, "histogram", np.uint64, name))
         extremes = (at("bounding_box", "min"), at("bounding_box", "max"), at("reach_min_m"), at("reach_max_m"),
                     at("near_singular", "count"), at("samples_outside_grid"))
         refinement = None if s.get("refinement") is None else json.dumps(s["refinement"])

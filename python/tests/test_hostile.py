@@ -89,6 +89,21 @@ def test_merge_workspace_takes_shards_whose_arrays_are_big_endian(arm):
     assert np.array_equal(merged["histogram"], single["histogram"])
 
 
+def test_merge_workspace_names_what_is_not_a_shard(arm):
+    """Parts of the wrong types are ValueErrors that name the part and the key, not TypeErrors
+    or AttributeErrors from inside the merge."""
+    shard = sb.workspace(arm, samples=3_000, voxel=0.2, backend="cpu", refine=False, shard=(1, 2))
+    for parts, want in [
+        (5, "parts=5: give a list"),
+        ([5], "part 0: not a shard"),
+        ([dict(shard, summary=[1])], "part 0: not a shard"),
+        ([dict(shard, voxel_sums="x")], "part 0: voxel_sums: not the study's array of uint64"),
+        ([dict(shard, histogram=None)], "part 0: histogram: not the study's array"),
+    ]:
+        with pytest.raises(ValueError, match=want):
+            sb.merge_workspace(parts)
+
+
 @pytest.mark.parametrize("dtype", [np.float16, np.complex128, np.longdouble, object, "U3", "M8[s]"])
 def test_other_dtypes_are_refused_by_name(arm, dtype):
     if np.dtype(dtype) == np.float64:
