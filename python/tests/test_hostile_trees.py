@@ -125,7 +125,7 @@ def test_frames_that_name_nothing_or_twice_are_refused(solo, frames, fragment):
 def test_configurations_are_checked_with_the_quaternions_tolerance(solo):
     q = np.tile(solo.neutral(), (3, 1))
     quaternion = "joint 'root_joint': its quaternion \\(qw qx qy qz\\) has"
-    for value, fragment in [(0.0, f"{quaternion} norm 0, not 1"), (np.nan, "column 3: NaN is not finite"),
+    for value, fragment in [(0.0, f"{quaternion} norm 0, not 1"), (np.nan, "joint 'root_joint.qw': value is NaN, not finite"),
                             (1e300, f"{quaternion} norm inf"), (1 + 2e-6, f"{quaternion} norm 1.000002")]:
         bad = q.copy()
         bad[2, 3] = value
@@ -156,7 +156,7 @@ def test_errors_in_a_later_block_name_the_batchs_row(solo):
         solo.fk(bad, frames="all")
     fext = np.zeros((n, len(solo.frames), 6))
     fext[row, 3, 2] = np.nan
-    with pytest.raises(ValueError, match=f"fext: row {row}, column 20: NaN is not finite"):
+    with pytest.raises(ValueError, match=f"fext: row {row}, link 'FL_LOWER_LEG' \\(frame 3\\), mz: NaN is not finite"):
         solo.rnea(q, fext=fext)
     targets = np.tile(np.eye(4), (600, 2, 1, 1))
     targets[500, 1, :3, :3] *= 2
@@ -181,7 +181,7 @@ def test_external_wrenches_of_one_configuration_or_of_each(solo):
         (np.ones((3, links * 6)), rf"fext: shape \(3, {links * 6}\), expected"),
         (np.ones(6), r"fext: shape \(6,\), expected"),
         (1.0, r"fext: shape \(\), expected"),
-        (np.full((3, links, 6), np.nan), "fext: row 0, column 0: NaN is not finite"),
+        (np.full((3, links, 6), np.nan), "fext: row 0, link 'base_link' \\(frame 0\\), mx: NaN is not finite"),
     ]:
         with pytest.raises(ValueError, match=fragment):
             solo.rnea(q, fext=fext)

@@ -445,8 +445,18 @@ impl TreeRobot {
         }
     }
 
+    /// q's rows: their width here, their values by the model's check (each coordinate named by
+    /// its joint, the quaternions' norms).
     fn check_q<T: Real>(&self, q: &Joints<T>) -> Result<()> {
-        self.check_width(q, "q", self.tree.nq(), "coordinates", None)?;
+        if q.dof() != self.tree.nq() {
+            let message = format!(
+                "{} values per row, but '{}' has {} coordinates",
+                q.dof(),
+                self.tree.name(),
+                self.tree.nq()
+            );
+            return Err(Error::Shape { input: "q".into(), message });
+        }
         self.tree.check_rows(q.as_slice(), "q", false)
     }
 
@@ -473,9 +483,12 @@ impl TreeRobot {
             return Err(Error::Shape {
                 input: input.into(),
                 message: format!(
-                    "row {}, column {}: {} is not finite",
+                    "row {}, {}: {} is not finite",
                     k / width,
-                    k % width,
+                    match what {
+                        "velocities" => self.tree.velocity_name(k % width),
+                        _ => self.tree.wrench_name(k % width),
+                    },
                     x.as_slice()[k].to_f64()
                 ),
             });

@@ -279,16 +279,10 @@ fn run_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) 
     .collect();
     let files: Vec<(&str, &str)> = names.iter().map(|(k, p)| (*k, p.as_str())).collect();
     let block = args.block.rows(nq + 2 * nv + 6 * links + algo.out_len(nv));
-    // A value of v (or v̇, τ) by its column and joint, one of fext by its link and component.
-    let (_, v_names) = tree.coordinates();
-    let velocity = |c: usize| match v_names[c] {
-        (joint, Some(component)) => format!("column {c} ('{joint}.{component}')"),
-        (joint, None) => format!("column {c} ('{joint}')"),
-    };
-    let wrench = |c: usize| {
-        let part = ["mx", "my", "mz", "fx", "fy", "fz"][c % 6];
-        format!("link '{}' (frame {}), {part}", tree.frames()[c / 6].name, c / 6)
-    };
+    // A value of v (or v̇, τ) by its joint, one of fext by its link and component (the model's
+    // names, as the library's checks give them).
+    let velocity = |c: usize| tree.velocity_name(c);
+    let wrench = |c: usize| tree.wrench_name(c);
     stream::blocks(
         n,
         block,

@@ -428,6 +428,37 @@ impl Tree {
         (q, v)
     }
 
+    /// Entry `c` of a velocity (or acceleration, force) row by what it drives: "joint 'FL_KFE'",
+    /// "joint 'root_joint.vx'" for one of a joint's several, as errors name them.
+    ///
+    /// ```
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("panda", Base::Free)?;
+    /// assert_eq!(tree.velocity_name(3), "joint 'root_joint.vx'");
+    /// assert_eq!(tree.velocity_name(6), "joint 'panda_joint1'");
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn velocity_name(&self, c: usize) -> String {
+        match self.coordinates().1[c] {
+            (joint, Some(component)) => format!("joint '{joint}.{component}'"),
+            (joint, None) => format!("joint '{joint}'"),
+        }
+    }
+
+    /// Entry `c` of a row of external wrenches (`(m, f)` per link of [`Tree::frames`]) by its
+    /// link and component: "link 'panda_link0' (frame 0), fz".
+    ///
+    /// ```
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("panda", Base::Fixed)?;
+    /// assert_eq!(tree.wrench_name(5), "link 'panda_link0' (frame 0), fz");
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn wrench_name(&self, c: usize) -> String {
+        let part = ["mx", "my", "mz", "fx", "fy", "fz"][c % 6];
+        format!("link '{}' (frame {}), {part}", self.frames[c / 6].name, c / 6)
+    }
+
     /// The child frame of joint `i` in its parent joint's frame at `q`: `placement · motion(θ)`,
     /// with `θ = a q[master] + b` for a mimic.
     pub fn local(&self, i: usize, q: &[f64]) -> Pose {
