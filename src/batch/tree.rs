@@ -21,10 +21,9 @@ use crate::model::Tree;
 ///
 /// On [`Backend::Reference`] every kernel is the f64 reference, on every core. On
 /// [`Backend::Fast`] the frame poses, frame Jacobians and dynamics run in f32 across SIMD lanes
-/// ([`crate::fast`]); ABA on a tree with mimic joints (`M v̇ = τ − h`) in the f64 reference, its
-/// results rounded once to the batch's scalar type ([`TreeRobot::describe`] says so). On the
-/// GPU they run in WGSL in its precision ([`crate::gpu::tree`]), ABA with mimic joints as `M v̇ =
-/// τ − h` from the GPU's `M` and `h`, solved on the host in f64.
+/// ([`crate::fast`]); on the GPU in WGSL, in its precision ([`crate::gpu::tree`]). ABA on a tree
+/// with mimic joints is `M v̇ = τ − h` there, `M` and `h` from the backend's kernels, solved on
+/// the host in f64 ([`TreeRobot::describe`] says so).
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -98,7 +97,7 @@ impl TreeRobot {
     }
 
     /// Where the kernels run: "cpu-ref (f64 reference, 2 threads)", "cpu (f32 avx512, 2
-    /// threads)", or, on a tree with mimic joints, "cpu (…); ABA on cpu-ref (…)".
+    /// threads)", or, on a tree with mimic joints, "cpu (…); ABA (mimic joints): M v̇ = τ − h, …".
     pub fn describe(&self) -> String {
         #[cfg(feature = "gpu")]
         if let Some((context, g)) = &self.gpu {
@@ -113,11 +112,12 @@ impl TreeRobot {
         }
         match &self.fast {
             None => Backend::Reference.describe(),
-            Some(fast) if fast.is_coupled() => format!(
-                "{}; ABA (mimic joints: M v̇ = τ − h) on {}",
-                crate::fast::describe(),
-                Backend::Reference.describe()
-            ),
+            Some(fast) if fast.is_coupled() => {
+                format!(
+                    "{}; ABA (mimic joints): M v̇ = τ − h, M and h in f32 lanes, solved on the host",
+                    crate::fast::describe()
+                )
+            }
             Some(_) => crate::fast::describe(),
         }
     }
@@ -286,10 +286,10 @@ impl TreeRobot {
         })
     }
 
-    /// On the fast path, `algo` in f32 across SIMD lanes (but ABA on a tree with mimic joints,
-    /// which the reference runs as `M v̇ = τ − h`); on the GPU, in its kernels; `None` on the
-    /// reference. A row whose forward dynamics are not finite has a singular mass matrix: an
-    /// error that names it.
+    /// On the fast path, `algo` in f32 across SIMD lanes; on the GPU, in its kernels; `None` on
+    /// the reference. ABA on a tree with mimic joints is `M v̇ = τ − h`, `M` and `h` from the
+    /// backend, solved in f64 ([`dynamics::aba_by_blocks`]). A row whose forward dynamics are not
+    /// finite, or whose `M` is singular, is an error that names it.
     fn kernel_dynamics<T: Real>(
         &self,
         algo: Algorithm,
@@ -303,10 +303,8 @@ impl TreeRobot {
         let gpu = self.on_gpu();
         #[cfg(not(feature = "gpu"))]
         let gpu: Option<((), ())> = None;
-        match &self.fast {
-            Some(fast) if algo == Algorithm::Aba && fast.is_coupled() => return Ok(None),
-            None if gpu.is_none() => return Ok(None),
-            _ => {}
+        if self.fast.is_none() && gpu.is_none() {
+            return Ok(None);
         }
         let precision =
             if self.in_f32() { crate::layout::Precision::F32 } else { crate::layout::Precision::F64 };
@@ -321,6 +319,23 @@ impl TreeRobot {
         let (v, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (v.as_slice(), x.as_slice()) };
         let fext = fext.map_or(&[][..], |f| f.as_slice());
         match &self.fast {
+            // M v̇ = τ − h: M and h in the lanes, solved in f64 (the GPU's own does likewise).
+            Some(fast) if algo == Algorithm::Aba && fast.is_coupled() => {
+                let (nq, per) = (self.tree.nq(), 6 * self.tree.frames().len());
+                let zero = vec![T::default(); v.len()];
+                let singular = dynamics::aba_by_blocks(nv, x, out.as_mut_slice(), |rows, m, h| {
+                    let q = &q.as_slice()[rows.start * nq..rows.end * nq];
+                    let (v, zero) =
+                        (&v[rows.start * nv..rows.end * nv], &zero[rows.start * nv..rows.end * nv]);
+                    let f = if fext.is_empty() { fext } else { &fext[rows.start * per..rows.end * per] };
+                    crate::fast::tree::dynamics_into(fast, Algorithm::Crba, q, &[], &[], &[], gravity, m);
+                    crate::fast::tree::dynamics_into(fast, Algorithm::Rnea, q, v, zero, f, gravity, h);
+                    Ok::<(), Error>(())
+                })?;
+                if let Some(row) = singular {
+                    return Err(Error::SingularMass { model: self.tree.name().into(), row });
+                }
+            }
             Some(fast) => crate::fast::tree::dynamics_into(
                 fast,
                 algo,

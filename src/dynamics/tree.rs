@@ -200,7 +200,7 @@ pub fn aba(
     if tree.joints().iter().any(|j| j.mimic.is_some()) {
         let h = rnea(tree, q, v, &vec![0.0; tree.nv()], gravity, fext);
         let rhs = DVector::from_column_slice(tau) - h;
-        return spd_inverse(crba(tree, q)).map(|m| m * rhs);
+        return spd_solve(crba(tree, q), &rhs);
     }
     let pass = forward(tree, q, v);
     let n = tree.joints().len();
@@ -253,10 +253,82 @@ pub fn aba(
 /// rounding of f64 sums, times ten thousand). A massless root link on a free base leaves the
 /// base's turn about the first joint's axis without inertia of its own: that is singular.
 fn spd_inverse(a: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    spd_cholesky(a).map(|c| c.inverse())
+}
+
+/// `a⁻¹ b` for a symmetric positive-definite `a` by its Cholesky factor, `None` where `a` is
+/// singular by [`spd_inverse`]'s rule.
+fn spd_solve(a: DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    spd_cholesky(a).map(|c| c.solve(b))
+}
+
+fn spd_cholesky(a: DMatrix<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
     let largest = a.diagonal().amax();
     let cholesky = a.cholesky()?;
     let smallest = cholesky.l_dirty().diagonal().iter().fold(f64::INFINITY, |m, x| m.min(x * x));
-    (smallest > 1e-12 * largest).then(|| cholesky.inverse())
+    (smallest > 1e-12 * largest).then_some(cholesky)
+}
+
+/// Rows per block of [`aba_by_blocks`]: a block's mass matrices are `BLOCK × nv²` scalars, 46 MB
+/// for TALOS's 38 velocities in f64.
+const BLOCK: usize = 4096;
+
+/// The forward dynamics of a tree with mimic joints from its mass matrices and bias forces, as
+/// [`aba`] computes them there, for a backend that computes those: `v̇ = M⁻¹ (τ − h)` in f64
+/// on every core, block by block of rows, with `M` (`nv × nv`, row-major) and `h = rnea(q, v,
+/// 0)` (with any external wrenches) of the block's rows from `mass_and_bias(rows, m, h)`. Returns
+/// the first row whose `M` is singular by [`spd_inverse`]'s rule, if one is.
+///
+/// ```
+/// use screwbatch::dynamics::tree::aba_by_blocks;
+/// // A one-velocity tree, two rows: M = 4, h = 1 and τ = 9 give 2; M = 0 is singular.
+/// let mut out = [0.0; 2];
+/// let singular = aba_by_blocks(1, &[9.0, 9.0], &mut out, |rows, m, h| {
+///     assert_eq!(rows, 0..2);
+///     m.copy_from_slice(&[4.0, 0.0]);
+///     h.fill(1.0);
+///     Ok::<(), screwbatch::Error>(())
+/// })?;
+/// assert_eq!((singular, out[0]), (Some(1), 2.0));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn aba_by_blocks<T: crate::layout::Real, E>(
+    nv: usize,
+    tau: &[T],
+    out: &mut [T],
+    mut mass_and_bias: impl FnMut(std::ops::Range<usize>, &mut [T], &mut [T]) -> std::result::Result<(), E>,
+) -> std::result::Result<Option<usize>, E> {
+    use rayon::prelude::*;
+    let n = out.len() / nv.max(1);
+    let (mut m, mut h) = (Vec::new(), Vec::new());
+    for first in (0..n).step_by(BLOCK) {
+        let rows = first..(first + BLOCK).min(n);
+        m.resize(rows.len() * nv * nv, T::default());
+        h.resize(rows.len() * nv, T::default());
+        mass_and_bias(rows.clone(), &mut m, &mut h)?;
+        let (tau, out) = (&tau[rows.start * nv..rows.end * nv], &mut out[rows.start * nv..rows.end * nv]);
+        let singular = out
+            .par_chunks_exact_mut(nv)
+            .zip(m.par_chunks_exact(nv * nv))
+            .zip(h.par_chunks_exact(nv).zip(tau.par_chunks_exact(nv)))
+            .enumerate()
+            .filter_map(|(row, ((o, m), (h, tau)))| {
+                let m = DMatrix::from_row_iterator(nv, nv, m.iter().map(|x| x.to_f64()));
+                let rhs = DVector::from_iterator(nv, tau.iter().zip(h).map(|(t, h)| t.to_f64() - h.to_f64()));
+                match spd_solve(m, &rhs) {
+                    Some(a) => {
+                        o.iter_mut().zip(a.iter()).for_each(|(o, a)| *o = T::from_f64(*a));
+                        None
+                    }
+                    None => Some(row),
+                }
+            })
+            .min();
+        if let Some(row) = singular {
+            return Ok(Some(first + row));
+        }
+    }
+    Ok(None)
 }
 
 /// A joint's columns as a `6 × k` matrix.

@@ -7,7 +7,7 @@
 //! algorithm, which a mimic joint's coupling does not fit).
 
 use bytemuck::{Pod, Zeroable};
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::Precision;
@@ -281,7 +281,7 @@ impl GpuTree {
     }
 
     /// ABA with mimic joints: `M` (CRBA) and `h = rnea(q, v, 0)` (with the external wrenches)
-    /// on the GPU, then `M v̇ = τ − h` by Cholesky in f64 on every core.
+    /// on the GPU, then `M v̇ = τ − h` in f64 on every core ([`crate::dynamics::tree::solve_rows`]).
     #[allow(clippy::too_many_arguments)]
     fn coupled_aba<T: Real>(
         &self,
@@ -293,31 +293,15 @@ impl GpuTree {
         gravity: &Vector3<f64>,
         out: &mut [T],
     ) -> Result<()> {
-        let nv = self.nv;
-        let n = out.len() / nv.max(1);
-        let mut m = vec![T::default(); n * nv * nv];
-        self.dynamics(ctx, Algorithm::Crba, q, &[], &[], &[], gravity, &mut m)?;
+        let (nq, nv, per) = (self.nq.max(1), self.nv, 6 * self.frames.len());
         let zero = vec![T::default(); v.len()];
-        let mut h = vec![T::default(); n * nv];
-        self.dynamics(ctx, Algorithm::Rnea, q, v, &zero, fext, gravity, &mut h)?;
-        let singular = out
-            .par_chunks_exact_mut(nv)
-            .zip(m.par_chunks_exact(nv * nv))
-            .zip(h.par_chunks_exact(nv).zip(tau.par_chunks_exact(nv)))
-            .enumerate()
-            .find_map_first(|(row, ((o, m), (h, tau)))| {
-                let m = DMatrix::from_iterator(nv, nv, m.iter().map(|x| x.to_f64()));
-                let rhs = DVector::from_iterator(nv, tau.iter().zip(h).map(|(t, h)| t.to_f64() - h.to_f64()));
-                match m.cholesky() {
-                    Some(c) => {
-                        for (o, a) in o.iter_mut().zip(c.solve(&rhs).iter()) {
-                            *o = T::from_f64(*a);
-                        }
-                        None
-                    }
-                    None => Some(row),
-                }
-            });
+        let singular = crate::dynamics::tree::aba_by_blocks(nv, tau, out, |rows, m, h| {
+            let q = &q[rows.start * nq..rows.end * nq];
+            let (v, zero) = (&v[rows.start * nv..rows.end * nv], &zero[rows.start * nv..rows.end * nv]);
+            let fext = if fext.is_empty() { fext } else { &fext[rows.start * per..rows.end * per] };
+            self.dynamics(ctx, Algorithm::Crba, q, &[], &[], &[], gravity, m)?;
+            self.dynamics(ctx, Algorithm::Rnea, q, v, zero, fext, gravity, h)
+        })?;
         match singular {
             Some(row) => Err(Error::SingularMass { model: self.name.clone(), row }),
             None => Ok(()),

@@ -731,9 +731,11 @@ mod tests {
 
     #[test]
     fn a_trees_precision_is_that_of_the_part_that_names_the_kernel() {
-        let fast = "cpu (f32 avx2, 2 threads); ABA (mimic joints: M v̇ = τ − h) on cpu-ref (f64 reference, 2 threads)";
-        assert_eq!(tree_precision(fast, Workload::Aba), "f64");
-        assert_eq!(tree_precision(fast, Workload::Crba), "f32");
+        let fast = "cpu (f32 avx2, 2 threads); ABA (mimic joints): M v̇ = τ − h, M and h in f32 lanes, solved on the host";
+        assert_eq!(tree_precision(fast, Workload::Aba), "f32");
+        let elsewhere = "cpu (f32 avx2, 2 threads); ABA on cpu-ref (f64 reference, 2 threads)";
+        assert_eq!(tree_precision(elsewhere, Workload::Aba), "f64");
+        assert_eq!(tree_precision(elsewhere, Workload::Crba), "f32");
         let gpu = "gpu (f64, llvmpipe); ABA (mimic joints): M v̇ = τ − h, M and h on the GPU in f64, solved on the CPU";
         assert_eq!(tree_precision(gpu, Workload::Fk), "f64");
         assert_eq!(tree_precision("cpu-ref (f64 reference, 1 thread)", Workload::Rnea), "f64");

@@ -6,8 +6,8 @@
 //! rotation).
 //!
 //! ABA runs the articulated-body algorithm on trees without mimic joints; on one with mimic
-//! joints it is `M v̇ = τ − h` ([`crate::dynamics::tree::aba`]), which the caller runs in the
-//! reference.
+//! joints it is `M v̇ = τ − h`, which the caller solves from this CRBA and RNEA
+//! ([`crate::dynamics::tree::aba_by_blocks`]).
 
 use nalgebra::Vector3;
 use rayon::prelude::*;

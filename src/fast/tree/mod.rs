@@ -104,8 +104,8 @@ impl FastTree {
         Self { nq: tree.nq(), nv: tree.nv(), coupled, joints, bodies, frames, paths, touched }
     }
 
-    /// Whether ABA runs as `M v̇ = τ − h` (a mimic joint follows another), which the fast path
-    /// leaves to the reference.
+    /// Whether ABA runs as `M v̇ = τ − h` (a mimic joint follows another), which the caller
+    /// solves from the fast path's CRBA and RNEA.
     pub(crate) fn is_coupled(&self) -> bool {
         self.coupled
     }
