@@ -39,6 +39,7 @@ mod kernels;
 mod reference;
 mod resident;
 mod robot;
+mod springs;
 mod tree;
 mod tree_ik;
 mod types;

@@ -13,6 +13,7 @@ pub mod ik;
 pub mod kernels;
 pub mod resident;
 pub mod shaders;
+pub mod springs;
 pub mod tree;
 mod unroll;
 pub(crate) mod workspace;

@@ -41,10 +41,12 @@ pub enum ShaderFile {
     Ik,
     /// A whole tree's frame poses, frame Jacobians and dynamics.
     Tree,
+    /// A spatial spring's energy and wrench.
+    Springs,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 9] = [
+    pub const ALL: [ShaderFile; 10] = [
         ShaderFile::Se3,
         ShaderFile::Fk,
         ShaderFile::Jacobian,
@@ -54,6 +56,7 @@ impl ShaderFile {
         ShaderFile::Bodies,
         ShaderFile::Ik,
         ShaderFile::Tree,
+        ShaderFile::Springs,
     ];
 
     fn body(self) -> &'static str {
@@ -67,6 +70,7 @@ impl ShaderFile {
             ShaderFile::Bodies => include_str!("../../shaders/bodies.wgsl"),
             ShaderFile::Ik => include_str!("../../shaders/ik.wgsl"),
             ShaderFile::Tree => include_str!("../../shaders/tree.wgsl"),
+            ShaderFile::Springs => include_str!("../../shaders/springs.wgsl"),
         }
     }
 
@@ -87,6 +91,7 @@ impl ShaderFile {
             ShaderFile::Bodies => "bodies.wgsl",
             ShaderFile::Ik => "ik.wgsl",
             ShaderFile::Tree => "tree.wgsl",
+            ShaderFile::Springs => "springs.wgsl",
         }
     }
 }
