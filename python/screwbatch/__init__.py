@@ -40,7 +40,7 @@ import numpy as np
 from . import _screwbatch
 from ._screwbatch import Gpu, adapters, builtins
 
-__all__ = ["Robot", "Gpu", "adapters", "builtins", "capability", "merge_workspace", "workspace"]
+__all__ = ["Robot", "Spring", "Gpu", "adapters", "builtins", "capability", "merge_workspace", "workspace"]
 
 # The library's defaults, taken rather than restated (the command line's are the same).
 _DEFAULTS = _screwbatch.DEFAULTS
@@ -502,6 +502,64 @@ class Robot:
         if single:
             return q[0], {k: v[0] for k, v in out.items()}
         return q, out
+
+
+def _stiffness(k, name):
+    """A 3x3 stiffness as the nine row-major floats the extension takes (a scalar ``k`` is
+    ``k·I``); else a ``ValueError`` that names it."""
+    try:
+        a = np.asarray(k, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{name}: not an array of numbers ({e})") from None
+    if a.ndim == 0:
+        a = a * np.eye(3)
+    if a.shape != (3, 3):
+        raise ValueError(f"{name}: shape {a.shape}, expected (3, 3) or a scalar")
+    return [float(x) for x in a.ravel()]
+
+
+class Spring:
+    """The geometric spatial spring of the text's section 3.3.1 between body i and body j, at
+    rest where their frames coincide: rotational, translational and coupling stiffnesses
+    ``K_o`` (N·m/rad), ``K_t`` (N/m) and ``K_c`` (N/rad), symmetric 3x3s (or scalars, times
+    the identity), the blocks of its 6x6 stiffness at rest. Near rest it stores
+    ``½ (θ, p)ᵀ [[K_o, K_c], [K_c, K_t]] (θ, p)``; a pure ``K_t = k I`` is Hooke's ``½ k |p|²``
+    at any pose, a pure ``K_o = k I`` stores ``k (1 − cos θ)``.
+
+    ``energy(H)`` and ``wrench(H)`` take the relative poses ``H = H_i^j`` of body i in body j,
+    ``(N, 4, 4)`` (or one ``(4, 4)``), and give ``(N,)`` and ``(N, 6)``: the wrench of eq.
+    (3.15) that the spring applies to body i, in frame i, ``(m, f)`` order. ``backend`` and
+    ``precision`` as on ``Robot``; results in the input's dtype.
+
+    >>> import numpy as np, screwbatch as sb
+    >>> s = sb.Spring(K_o=2.0, K_t=100.0, K_c=0.0)
+    >>> H = np.eye(4); H[0, 3] = 0.1                      # body i 10 cm along j's x
+    >>> round(float(s.energy(H)), 9), (np.round(s.wrench(H), 9) + 0.0).tolist()
+    (0.5, [0.0, 0.0, 0.0, -10.0, 0.0, 0.0])
+    """
+
+    def __init__(self, K_o, K_t, K_c=0.0):
+        self._s = _screwbatch.Spring(_stiffness(K_o, "K_o"), _stiffness(K_t, "K_t"), _stiffness(K_c, "K_c"))
+
+    def _evaluate(self, H, backend, precision):
+        h, _, single = _prepare(H, "poses", 2, keep_float32=True)
+        name, gpu = _backend(backend)
+        energy, wrench = self._s.evaluate(h, name, gpu, _text(precision, "precision", optional=True))
+        return (energy[0], wrench[0]) if single else (energy, wrench)
+
+    def energy(self, H, *, backend="cpu", precision=None):
+        """The potential energy ``V(H)`` (J) at each relative pose: ``(N,)``, or a scalar for one
+        ``(4, 4)``."""
+        return self._evaluate(H, backend, precision)[0]
+
+    def wrench(self, H, *, backend="cpu", precision=None):
+        """The wrench (eq. 3.15) on body i, in frame i, ``(m, f)``: ``(N, 6)``, or ``(6,)`` for one
+        ``(4, 4)``."""
+        return self._evaluate(H, backend, precision)[1]
+
+    def evaluate(self, H, *, backend="cpu", precision=None):
+        """``(energy, wrench)`` in one pass."""
+        return self._evaluate(H, backend, precision)
 
 
 def workspace(

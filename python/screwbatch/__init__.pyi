@@ -24,6 +24,16 @@ class Gpu:
 
 Backend = Union[BackendName, Gpu]
 
+class Spring:
+    """A geometric spatial spring (section 3.3.1): stiffnesses K_o, K_t, K_c, 3x3 or scalars."""
+
+    def __init__(self, K_o: float | npt.ArrayLike, K_t: float | npt.ArrayLike, K_c: float | npt.ArrayLike = 0.0) -> None: ...
+    def energy(self, H: npt.ArrayLike, *, backend: Backend = "cpu", precision: PrecisionName | None = None) -> Array: ...
+    def wrench(self, H: npt.ArrayLike, *, backend: Backend = "cpu", precision: PrecisionName | None = None) -> Array: ...
+    def evaluate(
+        self, H: npt.ArrayLike, *, backend: Backend = "cpu", precision: PrecisionName | None = None
+    ) -> tuple[Array, Array]: ...
+
 class IkStatus(TypedDict):
     converged: npt.NDArray[np.bool_]
     iterations: npt.NDArray[np.uint32]

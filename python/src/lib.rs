@@ -12,6 +12,7 @@ mod errors;
 mod gpu;
 mod robot;
 mod signals;
+mod springs;
 mod studies;
 mod tree;
 
@@ -32,6 +33,7 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
     m.add_class::<tree::Tree>()?;
     m.add_class::<Gpu>()?;
+    m.add_class::<springs::Spring>()?;
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
     m.add_function(wrap_pyfunction!(tree::load_model, m)?)?;
