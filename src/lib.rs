@@ -103,3 +103,6 @@ struct RustGuideDoctests;
 #[cfg(doctest)]
 #[doc = include_str!("../docs/trees.md")]
 struct TreesGuideDoctests;
+#[cfg(doctest)]
+#[doc = include_str!("../docs/interaction.md")]
+struct InteractionGuideDoctests;
