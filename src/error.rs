@@ -110,6 +110,10 @@ pub enum Error {
         "'{model}': row {row}: the mass matrix is singular here: some joint moves nothing with mass (on a free base, a massless root link leaves the base's turn about the first joint's axis without inertia of its own); give the URDF links <inertial> elements"
     )]
     SingularMass { model: String, row: usize },
+    /// An ideal contact that cannot be solved at one row of a batch (`input` names the contact's
+    /// wrench bases): dependent wrenches, or a singular arm.
+    #[error("{input}: row {row}: {message}")]
+    Constraint { input: String, row: usize, message: String },
     /// An exact generalised inverse where `J Jᵀ` (or `J M⁻¹ Jᵀ`) is singular.
     #[error("{input}: row {row}: J Jᵀ is singular here; resolve with damping")]
     Singular { input: String, row: usize },
@@ -178,6 +182,9 @@ impl Error {
             }
             Error::BeyondF32Range { input, row, joint, value } => {
                 Error::BeyondF32Range { input: file(input), row: first + row, joint, value }
+            }
+            Error::Constraint { input, row, message } => {
+                Error::Constraint { input: file(input), row: first + row, message }
             }
             other => other,
         }

@@ -32,6 +32,7 @@
 //! ```
 
 mod backend;
+mod constraints;
 mod fast;
 #[cfg(feature = "gpu")]
 mod gpu;
@@ -45,6 +46,7 @@ mod tree_ik;
 mod types;
 
 pub use backend::{Backend, BackendName, GpuHandle};
+pub use constraints::WrenchBases;
 // The backends' kernels are unchecked: [`Robot`] is their one checked entry.
 pub(crate) use fast::Fast;
 #[cfg(feature = "gpu")]

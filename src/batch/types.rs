@@ -440,6 +440,10 @@ impl<T: Real> Matrices<T> {
     pub fn into_vec(self) -> Vec<T> {
         self.data
     }
+    /// The batch in the other scalar type `U`, converted once.
+    pub fn convert<U: Real>(&self) -> Matrices<U> {
+        Matrices { dof: self.dof, data: convert(&self.data) }
+    }
     /// Item `i`, dof × dof, in f64.
     pub fn item(&self, i: usize) -> DMatrix<f64> {
         let k = self.dof * self.dof;

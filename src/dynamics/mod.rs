@@ -1,5 +1,5 @@
-//! Dynamics: free rigid bodies (section 1.6.3) and the chain algorithms of section 2.3 (RNEA,
-//! CRBA, ABA) in the f64 reference.
+//! Dynamics: free rigid bodies (section 1.6.3), the chain algorithms of section 2.3 (RNEA,
+//! CRBA, ABA) and its ideal constraints (2.3.3), in the f64 reference.
 //!
 //! Every link works in its own joint frame. Twists are `(ω, v)`, wrenches `(m, f)`
 //! (`CONVENTIONS.md`); the Euler equation of each link is (1.40), `W = I Ṫ − ad_Tᵀ I T`.
@@ -9,6 +9,7 @@
 pub mod articulated;
 pub mod batch;
 pub mod chain;
+pub mod constraints;
 pub mod rigid;
 pub mod tree;
 

@@ -112,6 +112,43 @@ pub fn jacobian(chain: &Chain, q: &[f64], frame: Frame) -> DMatrix<f64> {
     DMatrix::from_column_slice(6, chain.dof(), &chain.gather_columns(per_joint.as_slice(), 6))
 }
 
+/// The tool's acceleration at `q̈ = 0`, `J̇ q̇` of the world-aligned Jacobian: `(ω̇, p̈)` of the
+/// tool origin in base axes, the term that the constrained dynamics' `A q̈ + Z J̇ q̇ = 0` needs.
+/// From the space twists of the joints, `V_i = S_i(θ) θ̇_i` (2.7): the space twist's derivative
+/// is `Σ_i [V_{<i}, V_i]` (each joint's screw moves with the twist of the joints before it), and
+/// the origin `p` moving at `ṗ = v + ω × p` has `p̈ = v̇ + ω̇ × p + ω × ṗ`.
+///
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use screwbatch::kinematics::jacobian::world_aligned_bias;
+/// use screwbatch::model::{Joint, JointKind};
+/// use screwbatch::{Chain, Pose, SpatialInertia, Twist};
+/// // A planar arm of two unit links about z, straight along x, turning at 1 rad/s in its first
+/// // joint alone: the tip at 2 m feels the centripetal 2 m/s² towards the base.
+/// let screws = vec![Twist::revolute(&Vector3::z(), &Vector3::zeros()), Twist::revolute(&Vector3::z(), &Vector3::x())];
+/// let joints = (0..2).map(|i| Joint::new(&format!("j{i}"), JointKind::Revolute, None, &format!("l{i}"))).collect();
+/// let none = SpatialInertia::from_parts(0.0, Vector3::zeros(), Matrix3::zeros());
+/// let tip = Pose::from_translation(Vector3::new(2.0, 0.0, 0.0));
+/// let chain = Chain::new("planar".into(), "base".into(), "l1".into(), joints, screws, vec![tip; 2], tip, vec![none; 2]);
+/// let a = world_aligned_bias(&chain, &[0.0, 0.0], &[1.0, 0.0]);
+/// assert!((a.v - Vector3::new(-2.0, 0.0, 0.0)).norm() < 1e-12 && a.w.norm() == 0.0);
+/// ```
+pub fn world_aligned_bias(chain: &Chain, q: &[f64], qd: &[f64]) -> Twist {
+    let (theta, theta_d) = (chain.joint_values(q), chain.joint_values(qd));
+    let mut prefix = Pose::identity();
+    // The space twist of the joints so far, and its derivative at θ̈ = 0.
+    let (mut v, mut v_dot) = (Twist::zero(), Twist::zero());
+    for ((s, &t), &t_d) in chain.space_screws().iter().zip(theta.iter()).zip(theta_d.iter()) {
+        let joint = prefix.act_twist(s) * t_d;
+        v_dot = v_dot + v.bracket(&joint);
+        v = v + joint;
+        prefix = prefix * Pose::exp(&(*s * t));
+    }
+    let p = fk_space(chain, q).p;
+    let p_dot = v.v + v.w.cross(&p);
+    Twist::new(v_dot.w, v_dot.v + v_dot.w.cross(&p) + v.w.cross(&p_dot))
+}
+
 /// Space Jacobian, eq. (2.7): column i is `Ad_{exp(S_1 θ_1)···exp(S_{i−1} θ_{i−1})} S_i`.
 fn space(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
     let mut prefix = Pose::identity();
