@@ -604,6 +604,93 @@ fn dynamics_files_round_trip_and_errors_name_the_file() {
 }
 
 #[test]
+fn dynamics_under_a_contact_stream_accelerations_and_multipliers() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name);
+    let mut rng = common::Rng::fresh("cli_constrained");
+    let chain = screwbatch::model::load("panda", None).unwrap();
+    let n = 20;
+    let q: Vec<f64> = (0..n).flat_map(|_| rng.configuration(&chain)).collect();
+    let qd: Vec<f64> = (0..n * 7).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let tau: Vec<f64> = (0..n * 7).map(|_| rng.uniform(-5.0, 5.0)).collect();
+    let z: Vec<f64> = (0..n * 12).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    for (name, data, shape) in [("q", &q, [n, 7]), ("qd", &qd, [n, 7]), ("tau", &tau, [n, 7])] {
+        npy::write(&path(&format!("{name}.npy")), &shape, data).unwrap();
+    }
+    npy::write(&path("z.npy"), &[n, 2, 6], &z).unwrap();
+    npy::write(&path("table.npy"), &[1, 1, 6], &[0.0, 0.0, 0.0, 0.0, 0.0, 1.0]).unwrap();
+    let (qp, qdp, taup, zp) = (path("q.npy"), path("qd.npy"), path("tau.npy"), path("z.npy"));
+    let (out, lambda) = (path("qdd.npy"), path("lambda.npy"));
+    let run = |z: &Path, extra: &[&str]| {
+        let mut all =
+            vec!["dynamics", "--robot", "panda", "--algo", "constrained-aba", "--q", s(&qp), "--qd"];
+        all.extend([s(&qdp), "--tau", s(&taup), "--constraint", s(z), "--out", s(&out)]);
+        all.extend_from_slice(extra);
+        screwbatch(&all)
+    };
+    // Blocks of 7 rows, one contact per row: the library's reference, row for row.
+    let (ok, _, err) = run(&zp, &["--lambda-out", s(&lambda), "--block-rows", "7"]);
+    assert!(ok, "{err}");
+    let robot = screwbatch::batch::Robot::new(&chain, &screwbatch::Backend::Reference).unwrap();
+    let joints = |x: &Vec<f64>| screwbatch::batch::Joints::new(x.clone(), 7).unwrap();
+    let g = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+    let bases = screwbatch::batch::WrenchBases::new(z.clone(), 2).unwrap();
+    let (want_qdd, want_lambda) =
+        robot.constrained_aba(&joints(&q), &joints(&qd), &joints(&tau), &bases, &g).unwrap();
+    let (got_qdd, got_lambda) = (npy::read(&out).unwrap(), npy::read(&lambda).unwrap());
+    assert_eq!((got_qdd.shape.clone(), got_lambda.shape.clone()), (vec![n, 7], vec![n, 2]));
+    assert_eq!(got_qdd.data, want_qdd.into_vec());
+    assert_eq!(got_lambda.data, want_lambda.into_vec());
+    // One contact for every row; λ is not asked for, and not written.
+    std::fs::remove_file(&lambda).unwrap();
+    let (ok, _, err) = run(&path("table.npy"), &[]);
+    assert!(ok && !lambda.exists(), "{err}");
+    // Errors name the file and its row, and leave nothing behind.
+    let never = path("never.npy");
+    let fails = |z: &Path, extra: &[&str]| {
+        let mut all = vec!["dynamics", "--robot", "panda", "--algo", "constrained-aba", "--q", s(&qp)];
+        all.extend([
+            "--constraint",
+            s(z),
+            "--out",
+            s(&never),
+            "--lambda-out",
+            s(&lambda),
+            "--block-rows",
+            "7",
+        ]);
+        all.extend_from_slice(extra);
+        let (ok, _, err) = screwbatch(&all);
+        assert!(!ok && !never.exists() && !lambda.exists(), "{err}");
+        err
+    };
+    let mut bad = z.clone();
+    bad[12 * 13 + 8] = f64::NAN;
+    npy::write(&path("nan.npy"), &[n, 2, 6], &bad).unwrap();
+    let err = fails(&path("nan.npy"), &[]);
+    assert!(err.contains("nan.npy: row 13, wrench 1, entry 2: NaN is not finite"), "{err}");
+    let mut twice = z.clone();
+    let (first, second) = twice[12 * 11..12 * 12].split_at_mut(6);
+    second.copy_from_slice(first);
+    npy::write(&path("twice.npy"), &[n, 2, 6], &twice).unwrap();
+    let err = fails(&path("twice.npy"), &[]);
+    assert!(err.contains("twice.npy: row 11: ") && err.contains("singular"), "{err}");
+    npy::write(&path("flat.npy"), &[n, 12], &z).unwrap();
+    assert!(fails(&path("flat.npy"), &[]).contains("expected (N, k, 6)"));
+    npy::write(&path("three.npy"), &[3, 2, 6], &z[..36]).unwrap();
+    assert!(fails(&path("three.npy"), &[]).contains("3 contacts, but the configurations have 20"));
+    assert!(fails(&zp, &["--qdd", s(&qdp)]).contains("--qdd does not apply"));
+    // The contact belongs to constrained-aba, and constrained-aba needs one.
+    let (ok, _, err) =
+        screwbatch(&["dynamics", "--algo", "aba", "--q", s(&qp), "--constraint", s(&zp), "--out", s(&never)]);
+    assert!(!ok && err.contains("--constraint applies to --algo constrained-aba"), "{err}");
+    let (ok, _, err) =
+        screwbatch(&["dynamics", "--algo", "constrained-aba", "--q", s(&qp), "--out", s(&never)]);
+    assert!(!ok && err.contains("give --constraint Z.npy"), "{err}");
+    assert!(!never.exists());
+}
+
+#[test]
 fn bodies_summary_plot_and_demo() {
     let dir = tempfile::tempdir().unwrap();
     let backends: &[&str] =
