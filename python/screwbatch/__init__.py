@@ -394,13 +394,7 @@ class Robot:
             return _prepare(v, name, 1, dtype=q.dtype)[0]
 
         qd, x = like_q(qd, "qd"), like_q(x, x_name)
-        try:
-            g = np.asarray(gravity, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"gravity={gravity!r}: give 3 numbers (gx, gy, gz), m/s²") from None
-        if g.shape != (3,):
-            raise ValueError(f"gravity: {g.size} values, expected 3 (gx, gy, gz)")
-        g = [_real(v, "gravity") for v in g.tolist()]
+        g = self._gravity(gravity)
         name, gpu = _backend(backend)
         precision = _text(precision, "precision", optional=True)
         if tree:
@@ -410,6 +404,17 @@ class Robot:
         else:
             out = self._r.dynamics(algo, q, qd, x, g, name, gpu, precision, self._strict)
         return out[0] if single else out
+
+    @staticmethod
+    def _gravity(gravity):
+        """``gravity=`` as three finite floats; else a ``ValueError`` that names it."""
+        try:
+            g = np.asarray(gravity, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"gravity={gravity!r}: give 3 numbers (gx, gy, gz), m/s²") from None
+        if g.shape != (3,):
+            raise ValueError(f"gravity: {g.size} values, expected 3 (gx, gy, gz)")
+        return [_real(v, "gravity") for v in g.tolist()]
 
     def _wrenches(self, fext, n, single):
         """``fext`` as ``(n, links, 6)`` float64: ``(N, links, 6)`` as it is, ``(links, 6)`` for a
@@ -459,6 +464,70 @@ class Robot:
         ``(N, dof)`` on the chain, ``(N, nv)`` on a whole tree; ``qd`` and ``tau`` default to
         zero; ``fext`` as for ``rnea``."""
         return self._dynamics("aba", q, qd, tau, gravity, backend, precision, "tau", fext)
+
+    def _contact(self, Z, q, single):
+        """``Z`` as ``(1 or N, k, 6)`` float64 for the batch ``q``: ``(k, 6)`` is one contact for
+        every row, ``(N, k, 6)`` one per row."""
+        z = _prepare(Z, "Z", 2, dtype=np.float64)[0]
+        if single and z.shape[0] != 1:
+            raise ValueError(f"Z: shape {np.shape(Z)}, expected (k, 6) for one configuration")
+        return z
+
+    def constraint_projector(self, q, Z, *, backend="cpu", precision=None):
+        """The tool against an ideal contact (the text's section 2.3.3): ``Z`` is its wrench
+        basis, ``(k, 6)`` for every configuration or ``(N, k, 6)`` one per configuration, ``k ≤
+        6`` wrenches ``(m, f)`` in world-aligned axes at the tool's origin that span its forces;
+        it allows the tool twists ``T`` with ``Z T = 0``. Returns ``(P, forces)``, each ``(N,
+        dof, dof)``: ``P = 1 − M⁻¹ Aᵀ (A M⁻¹ Aᵀ)⁻¹ A`` with ``A = Z J`` takes a joint velocity
+        to the nearest one in kinetic co-energy that keeps the contact (eq. 2.25), and
+        ``forces = 1 − Pᵀ`` takes a joint force to the part the contact takes up. A singular
+        contact (dependent wrenches, or an arm that cannot push on one there) is a ``ValueError``
+        that names its row.
+
+        >>> import numpy as np, screwbatch as sb
+        >>> arm = sb.Robot("panda")
+        >>> q = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8])
+        >>> table = [[0, 0, 0, 0, 0, 1.0]]                   # a frictionless table: no motion along z
+        >>> P, forces = arm.constraint_projector(q, table)
+        >>> J = arm.jacobian(q, frame="world-aligned")
+        >>> bool(abs((J @ P @ np.ones(7))[5]) < 1e-12)
+        True
+        """
+        q, _, single = _prepare(q, "q", 1, keep_float32=True)
+        z = self._contact(Z, q, single)
+        name, gpu = _backend(backend)
+        p, forces = _screwbatch.constraint_projector(
+            self._chain(), q, z, name, gpu, _text(precision, "precision", optional=True))
+        return (p[0], forces[0]) if single else (p, forces)
+
+    def constrained_aba(self, q, qd, tau, Z, *, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
+        """Forward dynamics with the tool against the ideal contact ``Z`` (as for
+        ``constraint_projector``): ``(qdd, lam)``, ``(N, dof)`` and ``(N, k)``, with ``M q̈ + h =
+        τ + Aᵀ λ`` and ``A q̈ + Z J̇ q̇ = 0`` (``A = Z J``). The contact pushes the tool with the
+        wrench ``Zᵀ λ``. ``qd`` and ``tau`` may be None (zero).
+
+        >>> import numpy as np, screwbatch as sb
+        >>> arm = sb.Robot("panda")
+        >>> q = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8])
+        >>> qdd, lam = arm.constrained_aba(q, None, None, [[0, 0, 0, 0, 0, 1.0]])
+        >>> J = arm.jacobian(q, frame="world-aligned")
+        >>> bool(abs((J @ qdd)[5]) < 1e-9), bool(lam[0] > 0)   # on the table, which holds it up
+        (True, True)
+        """
+        q, _, single = _prepare(q, "q", 1, keep_float32=True)
+        z = self._contact(Z, q, single)
+
+        def like_q(v, name):
+            if v is None:
+                return np.zeros_like(q)
+            return _prepare(v, name, 1, dtype=q.dtype)[0]
+
+        qd, tau = like_q(qd, "qd"), like_q(tau, "tau")
+        g = self._gravity(gravity)
+        name, gpu = _backend(backend)
+        qdd, lam = _screwbatch.constrained_aba(
+            self._chain(), q, qd, tau, z, g, name, gpu, _text(precision, "precision", optional=True), self._strict)
+        return (qdd[0], lam[0]) if single else (qdd, lam)
 
     def ik(self, targets, seeds=_IK["seeds"], *, seed=_IK["seed"], frames=None, weights=None, polish=False,
            backend="cpu", precision=None):

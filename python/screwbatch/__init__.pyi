@@ -153,6 +153,20 @@ class Robot:
         backend: Backend = "cpu",
         precision: PrecisionName | None = None,
     ) -> Array: ...
+    def constraint_projector(
+        self, q: npt.ArrayLike, Z: npt.ArrayLike, *, backend: Backend = "cpu", precision: PrecisionName | None = None
+    ) -> tuple[Array, Array]: ...
+    def constrained_aba(
+        self,
+        q: npt.ArrayLike,
+        qd: npt.ArrayLike | None,
+        tau: npt.ArrayLike | None,
+        Z: npt.ArrayLike,
+        *,
+        gravity: Sequence[float] = (0.0, 0.0, -9.81),
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
+    ) -> tuple[Array, Array]: ...
     def ik(
         self,
         targets: npt.ArrayLike,

@@ -47,6 +47,17 @@ pub(crate) fn joints<'a, T: numpy::Element + Real>(
     Joints::borrowed(as_slice(a, name)?, dof).map_err(err)
 }
 
+/// Each of `others` has `n` rows, as `q` has; else a `ValueError` that names it.
+pub(crate) fn same_rows<T: Real>(n: usize, others: &[(&str, &Joints<'_, T>)]) -> PyResult<()> {
+    for (input, other) in others {
+        if other.len() != n {
+            let message = format!("{} rows, but q has {n}", other.len());
+            return Err(err(screwbatch::Error::Shape { input: (*input).into(), message }));
+        }
+    }
+    Ok(())
+}
+
 /// A new NumPy array of `shape`, from `data` without a copy.
 pub(crate) fn array<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
     Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())

@@ -8,6 +8,7 @@
 
 mod arrays;
 mod blocks;
+mod constraints;
 mod errors;
 mod gpu;
 mod robot;
@@ -35,6 +36,8 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Gpu>()?;
     m.add_class::<springs::Spring>()?;
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
+    m.add_function(wrap_pyfunction!(constraints::constraint_projector, m)?)?;
+    m.add_function(wrap_pyfunction!(constraints::constrained_aba, m)?)?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
     m.add_function(wrap_pyfunction!(tree::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(workspace, m)?)?;

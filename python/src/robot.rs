@@ -1,6 +1,6 @@
 //! The `Robot` class: a chain and its kernels on each backend it has been called on.
 
-use crate::arrays::{array, as_slice, joints, named, precision_name, read};
+use crate::arrays::{array, as_slice, joints, named, precision_name, read, same_rows};
 use crate::blocks::{FIRST_BLOCK, gather, in_blocks, rows_of};
 use crate::errors::{err, warn_all};
 use crate::gpu::{Gpu, default_gpu};
@@ -12,7 +12,7 @@ use pyo3::types::PyDict;
 use screwbatch::batch::{Backend, BackendName, IkRequest, Poses, Robot as Batched};
 use screwbatch::dynamics::Algorithm;
 use screwbatch::layout::{Precision, Real};
-use screwbatch::{Chain, Error, Frame};
+use screwbatch::{Chain, Frame};
 use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -78,7 +78,7 @@ impl Robot {
 
     /// The kernels for `backend` ("cpu-ref", "cpu", "gpu"), `gpu` (a `Gpu`, for "gpu") and
     /// `precision` ("f32", "f64", or None: the input's dtype), by [`chosen`]. Cached per backend.
-    fn kernels(
+    pub(crate) fn kernels(
         &self,
         py: Python<'_>,
         backend: &str,
@@ -102,7 +102,7 @@ impl Robot {
     }
 
     /// The inertia warnings, once; with `strict`, a non-physical inertia is an error.
-    fn check_inertias(&self, py: Python<'_>, strict: bool) -> PyResult<()> {
+    pub(crate) fn check_inertias(&self, py: Python<'_>, strict: bool) -> PyResult<()> {
         let notes = self.chain.check_inertias(strict).map_err(err)?;
         if self.inertia_checked.set(()).is_ok() {
             let lines = notes.iter().map(|n| format!("{n} (used as given; strict_inertia=True refuses it)"));
@@ -317,12 +317,7 @@ impl Robot {
                     let x_name = if algo == Algorithm::Rnea { "qdd" } else { "tau" };
                     let (qd, x) = (read::<T>(qd, "qd")?, read::<T>(x, x_name)?);
                     let (qd, x) = (joints(&qd, "qd", dof)?, joints(&x, x_name, dof)?);
-                    for (input, other) in [("qd", &qd), (x_name, &x)] {
-                        if other.len() != n {
-                            let message = format!("{} rows, but q has {n}", other.len());
-                            return Err(err(Error::Shape { input: input.into(), message }));
-                        }
-                    }
+                    same_rows(n, &[("qd", &qd), (x_name, &x)])?;
                     let (qd, x) = (qd.as_slice(), x.as_slice());
                     in_blocks(py, n, FIRST_BLOCK, |r| {
                         let (q, qd, x) = (block(rows, &r)?, block(qd, &r)?, block(x, &r)?);
