@@ -10,6 +10,7 @@ pub mod articulated;
 pub mod batch;
 pub mod chain;
 pub mod constraints;
+pub mod ipc;
 pub mod network;
 pub mod rigid;
 pub mod tree;
