@@ -691,6 +691,103 @@ fn dynamics_under_a_contact_stream_accelerations_and_multipliers() {
 }
 
 #[test]
+fn bodies_with_springs_and_dampers_report_their_energy_balance() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut all =
+            vec!["bodies", "--bodies", "37", "--steps", "500", "--dt", "0.0005", "--gravity", "0 0 -9.81"];
+        all.extend_from_slice(extra);
+        all.extend(["--out", s(&out)]);
+        let (ok, text, err) = screwbatch(&all);
+        assert!(ok, "{err}");
+        assert!(text.contains("networks: 37 bodies × 500 steps"), "{text}");
+        for plot in ["energy_balance.png", "balance_residual.png"] {
+            assert!(std::fs::metadata(out.join(plot)).unwrap().len() > 1000, "{plot}");
+        }
+        read_summary(&out)
+    };
+    // Springs alone keep the energy to the integrator's error, second order in ω Δt: at 0.5 ms,
+    // measured 2.2e-5 of the energy at worst without dampers and 2.8e-4 with them (5.4e-3 at
+    // 2 ms, the lightest random bodies turning fastest on the 2 N·m/rad spring).
+    let kept = run("springs", &["--spring", "2 100"]);
+    assert!(kept["balance_residual_max"].as_f64().unwrap() < 2e-4, "{kept}");
+    assert_eq!(kept["dissipated_median_j"].as_f64().unwrap(), 0.0);
+    assert_eq!(kept["spring"], serde_json::json!([2.0, 100.0]));
+    // With dampers, energy goes into them and the balance still holds.
+    let damped = run("damped", &["--spring", "2 100", "--damper", "0.5,5"]);
+    let (start, end) =
+        (damped["energy_start_median_j"].as_f64().unwrap(), damped["energy_end_median_j"].as_f64().unwrap());
+    assert!(end < start && damped["dissipated_median_j"].as_f64().unwrap() > 0.0, "{damped}");
+    assert!(damped["balance_residual_max"].as_f64().unwrap() < 2e-3, "{damped}");
+    // Bad values are named, and nothing is written.
+    let never = dir.path().join("never");
+    for (flag, value) in [("--spring", "2"), ("--damper", "-1 1"), ("--spring", "1 nan")] {
+        let (ok, _, err) = screwbatch(&["bodies", "--bodies", "3", flag, value, "--out", s(&never)]);
+        assert!(!ok && err.contains(flag), "{flag} {value}: {err}");
+    }
+    assert!(!never.exists());
+}
+
+#[test]
+fn ipc_runs_a_batch_and_says_it_stayed_passive() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ipc");
+    let (ok, text, err) = screwbatch(&[
+        "ipc",
+        "--robot",
+        "panda",
+        "--batch",
+        "3",
+        "--steps",
+        "400",
+        "--dt",
+        "0.002",
+        "--offset",
+        "0.03 0 -0.02",
+        "--sweep",
+        "damping=10..40",
+        "--out",
+        s(&out),
+    ]);
+    assert!(ok, "{err}");
+    assert!(text.contains("passive: every item (3 of 3)"), "{text}");
+    let summary = read_summary(&out);
+    assert_eq!(summary["all_passive"], true);
+    let items = summary["items"].as_array().unwrap();
+    let damping: Vec<f64> = items.iter().map(|i| i["gains"][4].as_f64().unwrap()).collect();
+    assert_eq!(damping, vec![10.0, 25.0, 40.0]);
+    for i in items {
+        // The offset stores energy; the dampers take some of it, and none is made.
+        assert!(
+            i["energy_start_j"].as_f64().unwrap() > 0.0 && i["dissipated_j"].as_f64().unwrap() > 0.0,
+            "{i}"
+        );
+        assert!(i["energy_end_j"].as_f64().unwrap() < i["energy_start_j"].as_f64().unwrap(), "{i}");
+    }
+    let (energy, tips) =
+        (npy::read(&out.join("energy.npy")).unwrap(), npy::read(&out.join("tips.npy")).unwrap());
+    let records = npy::read(&out.join("time.npy")).unwrap().shape[0];
+    assert_eq!((energy.shape.clone(), tips.shape.clone()), (vec![records, 3, 5], vec![records, 3, 1, 3]));
+    assert!(std::fs::metadata(out.join("energy.png")).unwrap().len() > 1000);
+    // Bad input is named, and nothing is written.
+    let never = dir.path().join("never");
+    for (flag, value, named) in [
+        ("--sweep", "stiffness=1..2", "--sweep"),
+        ("--tips", "no_such_link", "no_such_link"),
+        ("--offset", "1 2", "--offset"),
+    ] {
+        let (ok, _, err) =
+            screwbatch(&["ipc", "--batch", "2", "--steps", "5", flag, value, "--out", s(&never)]);
+        assert!(!ok && err.contains(named), "{flag} {value}: {err}");
+    }
+    let (ok, _, err) =
+        screwbatch(&["ipc", "--batch", "2", "--steps", "5", "--mass", "0", "--out", s(&never)]);
+    assert!(!ok && err.contains("mass"), "{err}");
+    assert!(!never.exists());
+}
+
+#[test]
 fn bodies_summary_plot_and_demo() {
     let dir = tempfile::tempdir().unwrap();
     let backends: &[&str] =

@@ -47,6 +47,16 @@ pub struct BodiesArgs {
     /// Output folder (default bodies/, or dzhanibekov/ for the demo).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Tie each body to the inertial frame by chapter 3's spatial spring, "K_ROT K_TRANS"
+    /// (N·m/rad, N/m, each ≥ 0): K_o = K_ROT·1, K_t = K_TRANS·1, at rest where the body's frame
+    /// is the inertial frame. The bodies then run as networks on the f64 reference, and report
+    /// their energy balance.
+    #[arg(long, allow_hyphen_values = true)]
+    spring: Option<String>,
+    /// A damper on each body, "C_ROT C_TRANS" (N·m·s/rad, N·s/m, each ≥ 0), against the inertial
+    /// frame; as --spring, the bodies run as networks.
+    #[arg(long, allow_hyphen_values = true)]
+    damper: Option<String>,
     /// A torque-free body spinning near its intermediate axis: it flips over and back.
     #[arg(long, value_enum)]
     demo: Option<Demo>,
@@ -90,7 +100,8 @@ struct Summary {
     integrators: Vec<IntegratorSummary>,
 }
 
-fn median(mut x: Vec<f64>) -> f64 {
+/// The middle value (0 for none).
+pub(super) fn median(mut x: Vec<f64>) -> f64 {
     x.sort_by(f64::total_cmp);
     if x.is_empty() { 0.0 } else { x[x.len() / 2] }
 }
@@ -114,6 +125,16 @@ pub fn run(args: BodiesArgs) -> Result<()> {
     };
     if bodies.is_empty() {
         return Err(Error::Usage("no bodies: give --bodies 1 or more, or a non-empty --input".into()));
+    }
+    if args.spring.is_some() || args.damper.is_some() {
+        let run = super::network::Run {
+            spring: args.spring.as_deref(),
+            damper: args.damper.as_deref(),
+            dt: args.dt,
+            steps: args.steps.unwrap_or(1000),
+            out: args.out.clone().unwrap_or_else(|| PathBuf::from("bodies")),
+        };
+        return super::network::run(&run, &bodies, &states, &gravity);
     }
     let n_bodies = bodies.len();
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("bodies"));

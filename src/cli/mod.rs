@@ -8,6 +8,8 @@ mod fk;
 mod ik;
 mod info;
 mod info_tree;
+mod ipc;
+mod network;
 mod redundancy;
 mod stream;
 mod values;
@@ -44,6 +46,8 @@ enum Command {
     Dynamics(dynamics::DynamicsArgs),
     /// Step many free rigid bodies with each integrator; energy and momentum drift.
     Bodies(bodies::BodiesArgs),
+    /// The intrinsically passive grasp controller on a robot, over a batch: energies, paths.
+    Ipc(ipc::IpcArgs),
     /// Inverse kinematics of a batch of target poses, many seeds each.
     Ik(ik::IkArgs),
     /// The self-motion of a redundant arm at one target: branches, arm angle, dexterity.
@@ -528,6 +532,7 @@ pub fn run() -> Result<()> {
         Command::Workspace(args) => workspace::run(args),
         Command::Dynamics(args) => dynamics::run(args),
         Command::Bodies(args) => bodies::run(args),
+        Command::Ipc(args) => ipc::run(args),
         Command::Ik(args) => ik::run(args),
         Command::Redundancy(args) => redundancy::run(args),
         Command::Capability(args) => capability::run(args),
