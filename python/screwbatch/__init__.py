@@ -40,7 +40,7 @@ import numpy as np
 from . import _screwbatch
 from ._screwbatch import Gpu, adapters, builtins
 
-__all__ = ["Robot", "Spring", "Gpu", "adapters", "builtins", "capability", "merge_workspace", "workspace"]
+__all__ = ["Robot", "Spring", "Gpu", "ipc", "adapters", "builtins", "capability", "merge_workspace", "workspace"]
 
 # The library's defaults, taken rather than restated (the command line's are the same).
 _DEFAULTS = _screwbatch.DEFAULTS
@@ -629,6 +629,92 @@ class Spring:
     def evaluate(self, H, *, backend="cpu", precision=None):
         """``(energy, wrench)`` in one pass."""
         return self._evaluate(H, backend, precision)
+
+
+def _per_item(value, name, n):
+    """A controller parameter as ``(n,)`` float64: a scalar for every item, or one per item."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r}: give a number or one per item") from None
+    if a.ndim == 0:
+        return np.full(n, float(a))
+    if a.shape != (n,):
+        raise ValueError(f"{name}: shape {a.shape}, expected a number or ({n},), one per item")
+    return a
+
+
+def ipc(robot, q0, *, k_tip=500.0, k_tip_rot=20.0, k_v=200.0, k_v_rot=None, damping=10.0, mass=1.0,
+        joint_damping=0.5, tips=None, squeeze=0.0, x_v=None, x_v_twist=None, steps=2000, dt=1e-3,
+        record_every=1):
+    """The intrinsically passive controller of the text's section 3.3.4 on ``robot`` (a
+    ``screwbatch.Robot`` on a fixed base), for a batch of items: a virtual object of ``mass`` with
+    a damper ``damping`` on it, a spatial spring from it to each fingertip (``k_tip`` N/m,
+    ``k_tip_rot`` N·m/rad), and a spring from it to the supervisor's frame ``x_v`` (``k_v``,
+    ``k_v_rot``, by default ``k_tip_rot``). The springs drive the joints, ``τ = −J_rᵀ w_r``; the
+    robot's weight is taken as compensated, and ``joint_damping`` is friction on every joint.
+
+    ``q0`` is ``(N, dof)`` (a chain's coordinates, or ``(N, nq)`` for a whole tree), each item
+    starting at rest. Every gain is a number or one value per item. ``tips``: the fingertip
+    frames, by default the chain's tip or the tree's leaves. The object starts at the
+    fingertips' centroid, turned as the first; each fingertip's spring rests there, drawn
+    ``squeeze`` of the way (0 to below 1) towards the centre so that the fingers close.
+    ``x_v`` ``(4, 4)`` or ``(N, 4, 4)`` in the world (by default the object's start: the grasp
+    held still), moving at the body twist ``x_v_twist`` ``(6,)`` or ``(N, 6)``.
+
+    Returns a dict: ``time`` ``(R,)`` and, by records and items ``(R, N)``, ``energy`` (the
+    total), ``robot_energy``, ``controller_energy``, ``dissipated`` and ``supervisor_work``, with
+    ``R = steps + 1`` for ``record_every=1``; per item, ``q`` (final), ``tips`` and
+    ``tip_targets`` ``(N, F, 4, 4)`` (where each fingertip is, and where its spring pulls it),
+    ``largest_rise`` (the total energy's largest rise between records, beyond the supervisor's
+    work), ``passive`` (that rise within the integrator's error) and ``settled`` (joints within
+    1e-2 rad/s of rest). Runs on the f64 reference, every core.
+
+    >>> import numpy as np, screwbatch as sb
+    >>> arm = sb.Robot("panda")
+    >>> q0 = np.tile([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8], (3, 1))
+    >>> goal = arm.fk(q0[0]); goal[:3, 3] += [0.05, -0.05, 0.0]           # 7 cm away
+    >>> run = sb.ipc(arm, q0, x_v=goal, damping=[40.0, 80.0, 120.0], steps=3000)
+    >>> run["energy"].shape, bool(run["passive"].all()), bool(run["settled"].all())
+    ((3001, 3), True, True)
+    >>> bool(np.abs(run["tips"][:, 0, :3, 3] - goal[:3, 3]).max() < 1e-3)
+    True
+    """
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot={robot!r}: give a screwbatch.Robot")
+    chain = robot._r is not None
+    q = _prepare(q0, "q0", 1, dtype=np.float64)[0]
+    n = q.shape[0]
+    if chain:
+        names = robot.q_names
+        columns = [names.index(j) for j in robot.joint_names]
+        if q.shape[1] != len(columns):
+            raise ValueError(f"q0: shape {q.shape}, expected (N, {len(columns)}): the chain's coordinates")
+        full = np.tile(robot.neutral(), (n, 1))
+        full[:, columns] = q
+        q = np.ascontiguousarray(full)
+    if tips is None:
+        tips = [robot.tip] if chain else list(robot._t.leaves)
+    elif isinstance(tips, str):
+        tips = [tips]
+    tips = [_text(t, "tips") for t in tips]
+    k_v_rot = k_tip_rot if k_v_rot is None else k_v_rot
+    named = [("k_tip", k_tip), ("k_tip_rot", k_tip_rot), ("k_v", k_v), ("k_v_rot", k_v_rot),
+             ("damping", damping), ("mass", mass), ("joint_damping", joint_damping)]
+    gains = np.ascontiguousarray(np.stack([_per_item(v, k, n) for k, v in named], axis=1))
+    if x_v is not None:
+        x_v = _prepare(x_v, "x_v", 2, dtype=np.float64)[0]
+        x_v = np.ascontiguousarray(np.broadcast_to(x_v, (n, 4, 4)) if x_v.shape[0] == 1 else x_v)
+        if x_v_twist is not None:
+            t = _prepare(x_v_twist, "x_v_twist", 1, dtype=np.float64)[0]
+            x_v_twist = np.ascontiguousarray(np.broadcast_to(t, (n, 6)) if t.shape[0] == 1 else t)
+    elif x_v_twist is not None:
+        raise ValueError("x_v_twist: give x_v, the frame it moves from")
+    out = _screwbatch.ipc(robot._t, tips, q, gains, _real(squeeze, "squeeze"), x_v, x_v_twist,
+                          _real(dt, "dt"), _count(steps, "steps"), _count(record_every, "record_every"))
+    if chain:
+        out["q"] = out["q"][:, columns]
+    return out
 
 
 def workspace(

@@ -211,3 +211,23 @@ def capability(
 ) -> dict[str, object]: ...
 def adapters() -> list[dict[str, object]]: ...
 def builtins() -> list[str]: ...
+
+def ipc(
+    robot: Robot,
+    q0: npt.ArrayLike,
+    *,
+    k_tip: float | npt.ArrayLike = 500.0,
+    k_tip_rot: float | npt.ArrayLike = 20.0,
+    k_v: float | npt.ArrayLike = 200.0,
+    k_v_rot: float | npt.ArrayLike | None = None,
+    damping: float | npt.ArrayLike = 10.0,
+    mass: float | npt.ArrayLike = 1.0,
+    joint_damping: float | npt.ArrayLike = 0.5,
+    tips: str | Sequence[str] | None = None,
+    squeeze: float = 0.0,
+    x_v: npt.ArrayLike | None = None,
+    x_v_twist: npt.ArrayLike | None = None,
+    steps: int = 2000,
+    dt: float = 1e-3,
+    record_every: int = 1,
+) -> dict[str, npt.NDArray[np.generic]]: ...

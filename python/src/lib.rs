@@ -11,6 +11,7 @@ mod blocks;
 mod constraints;
 mod errors;
 mod gpu;
+mod ipc;
 mod robot;
 mod signals;
 mod springs;
@@ -43,6 +44,7 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(workspace, m)?)?;
     m.add_function(wrap_pyfunction!(merge_workspace, m)?)?;
     m.add_function(wrap_pyfunction!(capability, m)?)?;
+    m.add_function(wrap_pyfunction!(ipc::ipc, m)?)?;
     m.add("DEFAULTS", defaults(m.py())?)?;
     Ok(())
 }

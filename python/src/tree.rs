@@ -74,7 +74,7 @@ impl Tree {
         Ok(Self { robot, backends: Mutex::new(HashMap::new()) })
     }
 
-    fn model(&self) -> &Model {
+    pub(crate) fn model(&self) -> &Model {
         self.robot.tree()
     }
 
