@@ -4,9 +4,10 @@
 //! adapter has it, f64 (tests/common/trees.rs states the tolerances). In f32 the trees are
 //! those of the Pinocchio fixtures (a free-floating quadruped and humanoid with mimic fingers, a
 //! hand, a dual arm, a planar base) and built-ins on every base; in f64 Solo-12 (a free base,
-//! whose ABA inverts a 6 × 6 D) and PR2 (a planar base, mimic joints): lavapipe takes some 40 s
-//! to compile one tree's f64 kernels, against a second in f32. The test context poisons its
-//! outputs with NaN first.
+//! whose ABA inverts a 6 × 6 D), the f64 kernels being the f32 ones' WGSL in the other scalar:
+//! lavapipe takes some 30 s to compile each f64 kernel of a tree, against a second in f32, and
+//! two trees in f64 took CI past twenty minutes here. The test context poisons its outputs with
+//! NaN first.
 
 mod common;
 
@@ -20,13 +21,12 @@ fn on_gpu(tree: &Tree, precision: Precision) -> Option<TreeRobot> {
     Some(TreeRobot::new(tree, &Backend::Gpu { context, precision }).unwrap())
 }
 
-/// Each precision with its trees: f32 on all, f64 (where the adapter has it) on two.
+/// Each precision with its trees: f32 on all, f64 (where the adapter has it) on Solo-12.
 fn cases() -> Vec<(Precision, Vec<Tree>)> {
     let mut out = vec![(Precision::F32, trees())];
     if common::gpu::context().is_some_and(common::gpu::has_f64) {
-        let f64_trees =
-            trees().into_iter().filter(|t| ["solo", "pr2"].contains(&t.name())).collect::<Vec<_>>();
-        assert_eq!(f64_trees.len(), 2, "Solo-12 and PR2 are among the fixtures' trees");
+        let f64_trees = trees().into_iter().filter(|t| t.name() == "solo").collect::<Vec<_>>();
+        assert_eq!(f64_trees.len(), 1, "Solo-12 is among the fixtures' trees");
         out.push((Precision::F64, f64_trees));
     }
     out
