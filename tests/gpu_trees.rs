@@ -2,8 +2,8 @@
 //! divide neither the workgroup (64) nor a chunk: every frame's pose and Jacobian (in every
 //! frame kind), RNEA and ABA with and without external wrenches, CRBA, in f32 and, where the
 //! adapter has it, f64 (tests/common/trees.rs states the tolerances). In f32 the trees are
-//! those of the Pinocchio fixtures (a free-floating quadruped and humanoid with mimic fingers, a
-//! hand, a dual arm, a planar base) and built-ins on every base; in f64 Solo-12 (a free base,
+//! those of the Pinocchio fixtures but the humanoid (a free-floating quadruped, a hand, a dual
+//! arm, a planar base with mimic joints) and built-ins on every base; in f64 Solo-12 (a free base,
 //! whose ABA inverts a 6 × 6 D), the f64 kernels being the f32 ones' WGSL in the other scalar:
 //! lavapipe takes some 30 s to compile each f64 kernel of a tree, against a second in f32, and
 //! two trees in f64 took CI past twenty minutes here. The test context poisons its outputs with
@@ -21,9 +21,17 @@ fn on_gpu(tree: &Tree, precision: Precision) -> Option<TreeRobot> {
     Some(TreeRobot::new(tree, &Backend::Gpu { context, precision }).unwrap())
 }
 
-/// Each precision with its trees: f32 on all, f64 (where the adapter has it) on Solo-12.
+/// The most velocities of a tree checked here: G1 with its hands (47) is left to the reference
+/// and the fast path (tests/trees.rs), as lavapipe takes minutes to compile its unrolled kernels
+/// (14 s for its frame poses alone, cold), which took CI past twenty minutes.
+const MOST_VELOCITIES: usize = 32;
+
+/// Each precision with its trees: f32 on all but the largest, f64 (where the adapter has it) on
+/// Solo-12.
 fn cases() -> Vec<(Precision, Vec<Tree>)> {
-    let mut out = vec![(Precision::F32, trees())];
+    let f32_trees: Vec<Tree> = trees().into_iter().filter(|t| t.nv() <= MOST_VELOCITIES).collect();
+    assert!(f32_trees.len() + 1 == trees().len(), "only G1 is past {MOST_VELOCITIES} velocities");
+    let mut out = vec![(Precision::F32, f32_trees)];
     if common::gpu::context().is_some_and(common::gpu::has_f64) {
         let f64_trees = trees().into_iter().filter(|t| t.name() == "solo").collect::<Vec<_>>();
         assert_eq!(f64_trees.len(), 1, "Solo-12 is among the fixtures' trees");
