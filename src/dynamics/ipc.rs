@@ -25,7 +25,7 @@ use super::tree::{aba, crba};
 use crate::error::{Error, Result};
 use crate::kinematics::Frame;
 use crate::kinematics::tree::{frame_jacobian, frame_pose};
-use crate::lie::{Pose, SpatialInertia, Spring, Twist, Wrench};
+use crate::lie::{Damper, Pose, SpatialInertia, Spring, Twist, Wrench};
 use crate::model::Tree;
 
 /// The controller's parameters, one set per item.
@@ -161,7 +161,8 @@ struct Item<'a> {
     ipc: &'a Ipc<'a>,
     gains: IpcGains,
     supervisor: Supervisor,
-    /// The fingertips' rest frames on the object, `H_rest^object`.
+    /// The object's initial pose, and the fingertips' rest frames on it, `H_rest^object`.
+    start: Pose,
     offsets: Vec<Pose>,
     springs: (Spring, Spring),
     object: SpatialInertia,
@@ -172,9 +173,7 @@ struct Item<'a> {
 
 impl<'a> Item<'a> {
     fn tips(&self, q: &[f64]) -> (Vec<Pose>, Vec<Pose>) {
-        let placements = self.ipc.tree.placements(q);
-        let poses = self.ipc.tips.iter().map(|&f| frame_pose(self.ipc.tree, &placements, f)).collect();
-        (placements, poses)
+        self.ipc.tip_poses(q)
     }
 
     /// The springs' energy at time `t`.
@@ -239,20 +238,10 @@ impl<'a> Item<'a> {
         let mut dissipated = 0.0;
         if self.gains.damping > 0.0 {
             let c = self.gains.damping;
-            let r = Matrix6::from_diagonal(&nalgebra::Vector6::new(
-                c * ROTATIONAL,
-                c * ROTATIONAL,
-                c * ROTATIONAL,
-                c,
-                c,
-                c,
-            ));
-            let i = self.object.matrix();
-            let t0 = s.object.twist.to_vector();
-            let t1 = (i + r * (0.5 * h)).lu().solve(&((i - r * (0.5 * h)) * t0)).unwrap_or(t0);
-            let mean = (t0 + t1) * 0.5;
-            dissipated += h * mean.dot(&(r * mean));
-            s.object.twist = Twist::from_vector(&t1);
+            let (twist, taken) =
+                Damper::isotropic(c * ROTATIONAL, c).midpoint(&self.object, &s.object.twist, h);
+            s.object.twist = twist;
+            dissipated += taken;
         }
         if self.gains.joint_damping > 0.0 {
             let b = self.gains.joint_damping;
@@ -291,8 +280,7 @@ impl<'a> Item<'a> {
 
     fn run(&self, q0: &[f64], steps: &super::network::NetworkSteps) -> Result<IpcRun> {
         let tree = self.ipc.tree;
-        let (_, tips0) = self.tips(q0);
-        let start = object_pose(&tips0);
+        let start = self.start;
         let mut s = State {
             q: q0.to_vec(),
             v: DVector::zeros(tree.nv()),
@@ -414,16 +402,19 @@ impl Ipc<'_> {
     /// Where the object starts for the configuration `q0`: at the fingertips' centroid, turned
     /// as the first fingertip ([`object_pose`]).
     pub fn object_start(&self, q0: &[f64]) -> Pose {
-        let placements = self.tree.placements(q0);
-        object_pose(&self.tips.iter().map(|&f| frame_pose(self.tree, &placements, f)).collect::<Vec<_>>())
+        object_pose(&self.tip_poses(q0).1)
+    }
+
+    /// The joint placements at `q`, and the fingertips' poses.
+    fn tip_poses(&self, q: &[f64]) -> (Vec<Pose>, Vec<Pose>) {
+        let placements = self.tree.placements(q);
+        let poses = self.tips.iter().map(|&f| frame_pose(self.tree, &placements, f)).collect();
+        (placements, poses)
     }
 
     fn item(&self, item: &IpcItem) -> Result<Item<'_>> {
         let g = &item.gains;
-        let (_, tips0) = {
-            let placements = self.tree.placements(&item.q0);
-            ((), self.tips.iter().map(|&f| frame_pose(self.tree, &placements, f)).collect::<Vec<_>>())
-        };
+        let (_, tips0) = self.tip_poses(&item.q0);
         let start = object_pose(&tips0);
         let offsets = tips0
             .iter()
@@ -441,6 +432,7 @@ impl Ipc<'_> {
             ipc: self,
             gains: *g,
             supervisor: item.supervisor.unwrap_or(Supervisor::still(start)),
+            start,
             offsets,
             springs: (Spring::isotropic(g.k_tip_rot, g.k_tip), Spring::isotropic(g.k_v_rot, g.k_v)),
             object,

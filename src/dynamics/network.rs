@@ -24,7 +24,7 @@
 //! Without dampers and with the supervisor still, `H` is conserved to the splitting's second
 //! order (`tests/network.rs` measures the slope of its error against `Δt`), and never drifts.
 
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix6, Vector3};
 use rayon::prelude::*;
 
 use super::rigid::{BodyState, Integrator, Principal, from_principal, step, to_principal};
@@ -263,15 +263,10 @@ impl Network {
     fn damp(&self, states: &mut [BodyState], dt: f64) -> f64 {
         let mut dissipated = 0.0;
         for d in &self.dampers {
-            let (body, s) = (&self.bodies[d.body], &mut states[d.body]);
-            let (i, r) = (body.matrix(), d.damper.r);
-            let t0 = s.twist.to_vector();
-            // (I + ½dt R) T₁ = (I − ½dt R) T₀: I T̄ changes by −dt R T̄.
-            let lhs = i + r * (0.5 * dt);
-            let t1: Vector6<f64> = lhs.lu().solve(&((i - r * (0.5 * dt)) * t0)).unwrap_or(t0);
-            let mean = (t0 + t1) * 0.5;
-            dissipated += dt * mean.dot(&(r * mean));
-            s.twist = Twist::from_vector(&t1);
+            let s = &mut states[d.body];
+            let (twist, taken) = d.damper.midpoint(&self.bodies[d.body], &s.twist, dt);
+            s.twist = twist;
+            dissipated += taken;
         }
         dissipated
     }

@@ -76,6 +76,26 @@ impl Damper {
         -Wrench::from_vector(&(self.r * t.to_vector()))
     }
 
+    /// The damper acting alone on a body of inertia `inertia` for `h` seconds, by the implicit
+    /// midpoint `(I + ½h R) T₁ = (I − ½h R) T₀`: the body's new twist, and the energy taken,
+    /// exactly `h T̄ᵀ R T̄ ≥ 0` (`T̄` the mean of `T₀` and `T₁`), its kinetic energy's fall.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use screwbatch::{SpatialInertia, Twist, lie::Damper};
+    /// let body = SpatialInertia::new(2.0, Vector3::zeros(), Matrix3::identity() * 0.1)?;
+    /// let t0 = Twist::new(Vector3::z(), Vector3::x());
+    /// let (t1, taken) = Damper::isotropic(0.5, 4.0).midpoint(&body, &t0, 0.01);
+    /// assert!((body.co_energy(&t0) - body.co_energy(&t1) - taken).abs() < 1e-15 && taken > 0.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn midpoint(&self, inertia: &super::SpatialInertia, t0: &Twist, h: f64) -> (Twist, f64) {
+        let (i, r, v0) = (inertia.matrix(), self.r, t0.to_vector());
+        let v1 = (i + r * (0.5 * h)).lu().solve(&((i - r * (0.5 * h)) * v0)).unwrap_or(v0);
+        let mean = (v0 + v1) * 0.5;
+        (Twist::from_vector(&v1), h * mean.dot(&(r * mean)))
+    }
+
     /// The power it dissipates at twist `t`: `Tᵀ R T`, minus the power of its wrench on the body.
     ///
     /// ```
