@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::RobotArgs;
+use screwbatch::Result;
 use screwbatch::io::{npy, plots, write_whole};
 use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
 use screwbatch::studies::capability::{self, Options};
 use screwbatch::studies::shards::Part;
-use screwbatch::{Error, Result};
 
 #[derive(Args)]
 pub struct CapabilityArgs {
@@ -233,9 +233,9 @@ pub fn run_merge(args: MergeArgs) -> Result<()> {
 }
 
 /// Reads a map's shard back from its folder, as a merge takes it ([`capability::merge`]): what
-/// its summary says of the study, its range and its run, and its map ([`read_map`]).
+/// its summary says of the study, its range and its run, and its map ([`screwbatch::io::maps::read_capability`]).
 fn read_shard(dir: &Path) -> Result<Part<capability::ShardMap>> {
-    let (map, file) = read_map(dir)?;
+    let (map, file) = screwbatch::io::maps::read_capability(dir)?;
     if file.json.get("shard").is_none() {
         return Err(file.bad("not a shard: merge the folders of `screwbatch capability --shard K/N`".into()));
     }
@@ -273,7 +273,7 @@ pub struct ReachArgs {
 pub fn run_reach(args: ReachArgs) -> Result<()> {
     let inputs = [("--poses", args.poses.as_path()), ("--map", args.map.as_path())];
     screwbatch::io::output::distinct(&[("--out", &args.out)], &inputs)?;
-    let (map, _) = read_map(&args.map)?;
+    let (map, _) = screwbatch::io::maps::read_capability(&args.map)?;
     // The poses are streamed a block at a time ([`super::stream`]), as `fk` streams its input.
     let mut input = npy::RowReader::open(&args.poses)?;
     let n = input.expect_items("poses", &[4, 4])?;
@@ -297,50 +297,4 @@ pub fn run_reach(args: ReachArgs) -> Result<()> {
     out.finish()?;
     say!("{reached}/{n} poses in a reached orientation cell; wrote {}", args.out.display());
     Ok(())
-}
-
-/// Reads a map back from its folder: the grid and cells from `summary.json`, the voxels and
-/// counts from `reachability.npy`, the bits from `bitsets.npy`.
-pub fn read_map(dir: &Path) -> Result<(CapabilityMap, super::SummaryFile)> {
-    let file = super::SummaryFile::read(dir, "a capability map's")?;
-    let bad = |path: &Path, message: String| Error::Format { path: path.into(), message };
-    // The grid it describes is allocated next: checked first, as a study checks its own.
-    let grid = file.grid()?.checked(CapabilityMap::BYTES_PER_VOXEL).map_err(|e| file.bad(e.to_string()))?;
-    let orientations = Orientations::new(
-        file.count(&["orientations", "directions"], u32::MAX.into())? as u32,
-        file.count(&["orientations", "rolls"], u32::MAX.into())? as u32,
-    )
-    .map_err(|e| file.bad(e.to_string()))?;
-    let table_path = dir.join("reachability.npy");
-    let cols = CapabilityMap::COLUMNS.len();
-    let table = npy::read_checked(&table_path, |shape| {
-        npy::expect_2d(shape, &table_path, "a voxel table", Some(cols)).map(drop)
-    })?;
-    let rows = table.shape[0];
-    // The voxel indices and counts as the table holds them: whole numbers in range, each
-    // reported as it is where it is not one (never cast into range).
-    let whole = |k: usize, column: usize, max: u64| {
-        let x = table.data[k * cols + column];
-        super::count_of(x, max).map_err(|why| {
-            let name = CapabilityMap::COLUMNS[column];
-            bad(&table_path, format!("row {k}: {name} is {}: {why}", screwbatch::error::short(x)))
-        })
-    };
-    let last = (grid.len() as u64).saturating_sub(1);
-    let voxels: Vec<u32> = (0..rows).map(|k| whole(k, 0, last).map(|v| v as u32)).collect::<Result<_>>()?;
-    let counts: Vec<u64> = (0..rows).map(|k| whole(k, cols - 1, 1 << 53)).collect::<Result<_>>()?;
-    let bits_path = dir.join("bitsets.npy");
-    let (shape, bits) = npy::read_u32(&bits_path)?;
-    if shape != [rows, orientations.words()] {
-        return Err(bad(
-            &bits_path,
-            format!(
-                "shape {shape:?}, expected ({rows}, {}) for the map's voxels and cells",
-                orientations.words()
-            ),
-        ));
-    }
-    let mut map = CapabilityMap::from_parts(grid, orientations, &voxels, &bits, &counts)?;
-    map.outside = file.count(&["samples_outside_grid"], 1 << 53)?;
-    Ok((map, file))
 }

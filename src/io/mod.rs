@@ -1,12 +1,16 @@
 //! Files in and out: NPY arrays, JSON and PNG, each written whole or not at all where it
 //! replaces a file (`output`), a study's files as one folder (`folder`), and what is being
-//! written known by name, so that an interrupted command removes it (`temporary`).
+//! written known by name, so that an interrupted command removes it (`temporary`); a study's
+//! folder read back, its `summary.json` (`summary`) and a capability map's files (`maps`), by
+//! the one set of rules the command line and the Python package share.
 
 pub mod folder;
+pub mod maps;
 pub mod npy;
 pub mod output;
 #[cfg(feature = "cli")]
 pub mod plots;
+pub mod summary;
 pub mod temporary;
 
 pub use output::write_whole;
