@@ -179,44 +179,6 @@ fn workspace(@builtin(global_invocation_id) gid: vec3<u32>) {
 // of `capacity` keys (voxel + 1; 0 is empty), then per slot its count and `words` bitset words.
 // stats[0]: samples outside the grid; stats[1]: samples dropped because the table was full.
 
-const TAU: f32 = 6.283185307179586;
-
-fn modulo(a: i32, m: i32) -> i32 {
-    return ((a % m) + m) % m;
-}
-
-// ang2pix_ring of the HEALPix library (Górski et al. 2005).
-fn ang2pix_ring(nside: u32, z: f32, phi: f32) -> u32 {
-    let n = i32(nside);
-    let za = min(abs(z), 1.0);
-    var p = phi % TAU;
-    if (p < 0.0) { p += TAU; }
-    let tt = p / (0.25 * TAU);
-    if (za <= 2.0 / 3.0) {
-        let t1 = f32(n) * (0.5 + tt);
-        let t2 = f32(n) * z * 0.75;
-        let jp = i32(floor(t1 - t2));
-        let jm = i32(floor(t1 + t2));
-        let ir = n + 1 + jp - jm;
-        let kshift = 1 - (ir & 1);
-        let ip = modulo((jp + jm - n + kshift + 1) >> 1u, 4 * n);
-        return u32(2 * n * (n - 1) + (ir - 1) * 4 * n + ip);
-    }
-    let tp = tt - floor(tt);
-    let tmp = f32(n) * sqrt(3.0 * (1.0 - za));
-    let jp = i32(floor(tp * tmp));
-    let jm = i32(floor((1.0 - tp) * tmp));
-    let ir = min(jp + jm + 1, n);
-    let ip = modulo(i32(floor(tt * f32(ir))), 4 * ir);
-    if (z > 0.0) { return u32(2 * ir * (ir - 1) + ip); }
-    return u32(12 * n * n - 2 * ir * (ir + 1) + ip);
-}
-
-// a · b, summed x first.
-fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
 fn frame_vector(pixel: u32, k: u32) -> vec3<f32> {
     let at = ws.frames_at + 9u * pixel + 3u * k;
     return vec3<f32>(limits[at], limits[at + 1u], limits[at + 2u]);
@@ -267,13 +229,7 @@ fn capability(@builtin(global_invocation_id) gid: vec3<u32>) {
     let zt = h.r[2];
     let norm = sqrt(dot3(zt, zt));
     let pixel = ang2pix_ring(ws.nside, zt.z / norm, atan2_f32(zt.y, zt.x));
-    let d = zt / norm;
-    let x = h.r[0];
-    let e_theta = frame_vector(pixel, 0u);
-    let e_phi = frame_vector(pixel, 1u);
-    let centre = frame_vector(pixel, 2u);
-    let k = dot3(x, centre) / (1.0 + dot3(centre, d));
-    let roll = atan2_f32(dot3(x, e_phi) - k * dot3(e_phi, d), dot3(x, e_theta) - k * dot3(e_theta, d));
+    let roll = roll_about(h.r[0], zt / norm, frame_vector(pixel, 0u), frame_vector(pixel, 1u), frame_vector(pixel, 2u));
     var lo = roll;
     var hi = roll;
     if (ws.sweep == 1u) {

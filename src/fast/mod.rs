@@ -20,6 +20,7 @@ pub mod dynamics;
 pub mod ik;
 mod lanes;
 pub mod measures;
+pub(crate) mod placement;
 pub mod springs;
 pub(crate) mod tree;
 

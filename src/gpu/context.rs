@@ -501,7 +501,7 @@ impl GpuContext {
         let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),
             layout: Some(match file {
-                ShaderFile::Workspace => &self.workspace_pipeline_layout,
+                _ if file.has_group1() => &self.workspace_pipeline_layout,
                 _ if texel_input => &self.texel_pipeline_layout,
                 _ => &self.pipeline_layout,
             }),

@@ -11,6 +11,7 @@ pub mod context;
 pub mod dynamics;
 pub mod ik;
 pub mod kernels;
+pub(crate) mod placement;
 pub mod resident;
 pub mod shaders;
 pub mod springs;

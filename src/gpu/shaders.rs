@@ -17,6 +17,9 @@ const COMMON: [&str; 6] = [
 /// The chain's constants and product, for the files that take a chain ([`ShaderFile::has_chain`]):
 /// they define its uniform's struct.
 const CHAIN: &str = include_str!("../../shaders/common/chain.wgsl");
+/// The capability map's orientation cell in f32, for the files that look cells up
+/// ([`ShaderFile::has_cells`]).
+const CELLS: &str = include_str!("../../shaders/common/cells.wgsl");
 
 /// Invocations per workgroup, as every kernel's `@workgroup_size(WORKGROUP)` says (io.wgsl's
 /// `const WORKGROUP`, which `tests/shaders.rs` holds equal to this): a batch of `n` items is
@@ -43,10 +46,12 @@ pub enum ShaderFile {
     Tree,
     /// A spatial spring's energy and wrench.
     Springs,
+    /// Base placement's lookups in a capability map (f32 only; it binds a second group).
+    Placement,
 }
 
 impl ShaderFile {
-    pub const ALL: [ShaderFile; 10] = [
+    pub const ALL: [ShaderFile; 11] = [
         ShaderFile::Se3,
         ShaderFile::Fk,
         ShaderFile::Jacobian,
@@ -57,6 +62,7 @@ impl ShaderFile {
         ShaderFile::Ik,
         ShaderFile::Tree,
         ShaderFile::Springs,
+        ShaderFile::Placement,
     ];
 
     fn body(self) -> &'static str {
@@ -71,6 +77,7 @@ impl ShaderFile {
             ShaderFile::Ik => include_str!("../../shaders/ik.wgsl"),
             ShaderFile::Tree => include_str!("../../shaders/tree.wgsl"),
             ShaderFile::Springs => include_str!("../../shaders/springs.wgsl"),
+            ShaderFile::Placement => include_str!("../../shaders/placement.wgsl"),
         }
     }
 
@@ -78,6 +85,17 @@ impl ShaderFile {
     /// `KernelConstants`. The others bind their own constants.
     pub fn has_chain(self) -> bool {
         matches!(self, ShaderFile::Fk | ShaderFile::Jacobian | ShaderFile::Workspace | ShaderFile::Ik)
+    }
+
+    /// Whether the kernel finds capability-map cells, and so takes common/cells.wgsl.
+    pub fn has_cells(self) -> bool {
+        matches!(self, ShaderFile::Workspace | ShaderFile::Placement)
+    }
+
+    /// Whether the kernel binds the second group (the workspace layout: a uniform, two read
+    /// and two read-write storage buffers).
+    pub fn has_group1(self) -> bool {
+        matches!(self, ShaderFile::Workspace | ShaderFile::Placement)
     }
 
     pub fn name(self) -> &'static str {
@@ -92,6 +110,7 @@ impl ShaderFile {
             ShaderFile::Ik => "ik.wgsl",
             ShaderFile::Tree => "tree.wgsl",
             ShaderFile::Springs => "springs.wgsl",
+            ShaderFile::Placement => "placement.wgsl",
         }
     }
 }
@@ -99,7 +118,7 @@ impl ShaderFile {
 /// The precisions a kernel file is built in.
 pub fn precisions(file: ShaderFile) -> &'static [Precision] {
     match file {
-        ShaderFile::Workspace => &[Precision::F32],
+        ShaderFile::Workspace | ShaderFile::Placement => &[Precision::F32],
         _ => &[Precision::F32, Precision::F64],
     }
 }
@@ -353,7 +372,8 @@ pub fn source(file: ShaderFile, precision: Precision) -> String {
     };
     let mut s = String::from(prelude);
     let chain: &[&str] = if file.has_chain() { &[CHAIN] } else { &[] };
-    for part in COMMON.iter().chain(chain).chain([&file.body()]) {
+    let cells: &[&str] = if file.has_cells() { &[CELLS] } else { &[] };
+    for part in COMMON.iter().chain(chain).chain(cells).chain([&file.body()]) {
         s.push('\n');
         s.push_str(part);
     }

@@ -535,13 +535,13 @@ fn checkpoint(map: &CapabilityMap, samples: u64, before: &mut Vec<u32>) -> Check
 /// The query of a map: for each pose, whether its orientation cell was reached (0 or 1) and D
 /// of its voxel (0 off the map), by the map's own definition of a cell.
 pub fn query(map: &CapabilityMap, poses: &[crate::lie::Pose]) -> Vec<[f64; 2]> {
+    let cells = f64::from(map.orientations.cells());
     poses
         .par_iter()
-        .map(|pose| match map.grid.cell(&[pose.p.x, pose.p.y, pose.p.z]) {
+        .map(|pose| match map.lookup(pose) {
             None => [0.0, 0.0],
-            Some(v) => {
-                let v = v as u32;
-                [f64::from(u8::from(map.reached(v, map.orientations.cell(&pose.r)))), map.index(v)]
+            Some((reached, reached_cells)) => {
+                [f64::from(u8::from(reached)), f64::from(reached_cells) / cells]
             }
         })
         .collect()

@@ -1,6 +1,7 @@
 //! Studies over many configurations: sampling plans, reductions and summaries.
 
 pub mod capability;
+pub mod placement;
 pub mod redundancy;
 pub mod refine;
 pub mod shards;

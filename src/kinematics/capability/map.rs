@@ -345,6 +345,35 @@ impl CapabilityMap {
         self.bitset(voxel).get((cell / 32) as usize).is_some_and(|w| w >> (cell % 32) & 1 == 1)
     }
 
+    /// Where `pose` (the tool in the base frame) lands: whether its orientation cell was
+    /// reached, and its voxel's reached cells; `None` off the grid. The query that `reach` and
+    /// base placement make.
+    ///
+    /// ```
+    /// use screwbatch::Pose;
+    /// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+    /// use screwbatch::kinematics::reach::Grid;
+    /// let grid = Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 2, 2] };
+    /// let o = Orientations::new(48, 8)?;
+    /// let mut map = CapabilityMap::new(grid, o.clone());
+    /// let at = Pose::from_translation([0.7, 0.2, 0.2].into());
+    /// map.add(CapabilityMap::key(&grid, &o, &at, (0.0, 0.0)));
+    /// assert_eq!(map.lookup(&at), Some((true, 1)));
+    /// assert_eq!(map.lookup(&Pose::from_translation([0.2, 0.2, 0.2].into())), Some((false, 0)));
+    /// assert_eq!(map.lookup(&Pose::from_translation([5.0, 0.2, 0.2].into())), None);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn lookup(&self, pose: &Pose) -> Option<(bool, u32)> {
+        let v = self.grid.cell(&[pose.p.x, pose.p.y, pose.p.z])? as u32;
+        Some((self.reached(v, self.orientations.cell(&pose.r)), self.cells_reached(v)))
+    }
+
+    /// The grid's slots (`u32::MAX` where no sample landed) and the slots' bitsets, as the
+    /// backends' lookup tables take them.
+    pub(crate) fn slots(&self) -> (&[u32], &[u32]) {
+        (&self.slot, &self.bits)
+    }
+
     /// The orientation cells reached in a voxel.
     ///
     /// ```

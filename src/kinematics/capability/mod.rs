@@ -5,11 +5,13 @@
 //! that every backend and the study that runs them share one definition of a cell.
 //!
 //! `healpix` holds the sphere's pixels, `orientations` the orientation cells, `map` the sparse
-//! map and the key by which a sample lands in it, `sweep` the arc of rolls a last joint sweeps.
+//! map and the key by which a sample lands in it, `sweep` the arc of rolls a last joint sweeps, `placement` the map's use: where to put the
+//! robot's base for a set of tasks.
 
 mod healpix;
 mod map;
 mod orientations;
+pub mod placement;
 mod sweep;
 
 pub use healpix::{ang2pix_ring, pix2ang_ring};

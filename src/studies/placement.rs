@@ -1,0 +1,319 @@
+//! Base placement as a study: the candidate bases (a grid in the plane, or poses given), each
+//! scored by the tasks its capability map reaches ([`placement::tally`]), on the backend the
+//! studies' one policy picks ([`super::runner`]), then ranked, best first.
+//!
+//! [`placement::tally`]: crate::kinematics::capability::placement::tally
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::kinematics::capability::CapabilityMap;
+use crate::kinematics::capability::placement::{self, CandidateGrid, MAX_CANDIDATES, Tally};
+use crate::lie::Pose;
+
+/// Where the candidate bases come from.
+#[derive(Clone, Debug)]
+pub enum Candidates {
+    /// A grid in the world's xy plane, at every yaw of the grid.
+    Grid(CandidateGrid),
+    /// Bases given as poses in the world.
+    Poses(Vec<Pose>),
+}
+
+impl Candidates {
+    pub fn len(&self) -> usize {
+        match self {
+            Candidates::Grid(g) => g.len(),
+            Candidates::Poses(p) => p.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn base(&self, k: usize) -> Pose {
+        match self {
+            Candidates::Grid(g) => g.base(k),
+            Candidates::Poses(p) => p[k],
+        }
+    }
+}
+
+/// The most lookups (candidates × tasks) one placement makes: a thousand times the issue's
+/// hundred million, hours on a CPU.
+pub const MAX_LOOKUPS: u128 = 100_000_000_000;
+
+/// The candidates scored, in their order, and where.
+#[derive(Debug)]
+pub struct Placement {
+    pub tallies: Vec<Tally>,
+    pub tasks: usize,
+    /// The map's orientation cells per voxel.
+    pub cells: u32,
+    /// "gpu", "cpu" (the fast path) or "cpu-ref".
+    pub backend: String,
+    pub adapter: String,
+    pub wall_s: f64,
+}
+
+impl Placement {
+    /// Candidate `k`'s scores after its base: the fraction of the tasks reached, the mean and
+    /// the least D ([`Tally::scores`]).
+    pub fn scores(&self, k: usize) -> [f64; 3] {
+        self.tallies[k].scores(self.tasks, self.cells)
+    }
+
+    /// The table of [`placement::COLUMNS`], one row per candidate.
+    pub fn table(&self, candidates: &Candidates) -> Vec<f64> {
+        (0..self.tallies.len())
+            .flat_map(|k| {
+                let b = candidates.base(k);
+                let [r, mean, least] = self.scores(k);
+                [b.p.x, b.p.y, placement::yaw_of(&b), r, mean, least]
+            })
+            .collect()
+    }
+
+    /// The `count` best candidates, best first ([`Tally::rank`]; the earlier of equals first).
+    pub fn best(&self, count: usize) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.tallies.len()).collect();
+        order.sort_by(|&a, &b| self.tallies[b].rank().cmp(&self.tallies[a].rank()).then(a.cmp(&b)));
+        order.truncate(count);
+        order
+    }
+}
+
+/// One candidate in the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct Ranked {
+    pub candidate: usize,
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub yaw: f64,
+    pub reachable: f64,
+    pub mean_index: f64,
+    pub min_index: f64,
+    pub tasks_reached: u32,
+}
+
+impl Placement {
+    /// The `count` best candidates as the summary lists them.
+    pub fn ranked(&self, candidates: &Candidates, count: usize) -> Vec<Ranked> {
+        self.best(count)
+            .into_iter()
+            .map(|k| {
+                let b = candidates.base(k);
+                let [reachable, mean_index, min_index] = self.scores(k);
+                Ranked {
+                    candidate: k,
+                    x: b.p.x,
+                    y: b.p.y,
+                    z: b.p.z,
+                    yaw: placement::yaw_of(&b),
+                    reachable,
+                    mean_index,
+                    min_index,
+                    tasks_reached: self.tallies[k].reached,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Candidates per block between calls of `progress`: about ten million lookups.
+fn block(tasks: usize) -> usize {
+    (10_000_000 / tasks.max(1)).max(1)
+}
+
+/// Refuses an empty or oversized placement, naming what is wrong.
+fn check(candidates: &Candidates, tasks: &[Pose]) -> Result<()> {
+    if candidates.is_empty() {
+        return Err(Error::parameter("candidates", 0, "no candidate bases to score"));
+    }
+    if candidates.len() > MAX_CANDIDATES {
+        return Err(Error::parameter(
+            "candidates",
+            candidates.len(),
+            format!("at most {MAX_CANDIDATES} candidates in one placement"),
+        ));
+    }
+    if tasks.is_empty() {
+        return Err(Error::parameter("tasks", 0, "no task poses to reach"));
+    }
+    if candidates.len() as u128 * tasks.len() as u128 > MAX_LOOKUPS {
+        return Err(Error::parameter(
+            "tasks",
+            tasks.len(),
+            format!(
+                "{} candidates × {} tasks is past the {MAX_LOOKUPS} lookups of one placement: split the candidates",
+                candidates.len(),
+                tasks.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Scores every candidate on the backend `name` names, by the studies' one policy
+/// ([`super::runner`]): the f64 reference, the fast path's f32 twin of the kernel, or the GPU's
+/// kernel. `progress` hears the candidates done, between blocks of about ten million lookups;
+/// an error from it stops the placement. The tasks are rigid poses in the world (the caller
+/// checks them, naming its input).
+///
+/// ```
+/// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+/// use screwbatch::kinematics::capability::placement::{CandidateGrid, base};
+/// use screwbatch::kinematics::reach::Grid;
+/// use screwbatch::studies::placement::{Candidates, run};
+/// let grid = Grid { origin: [-1.0; 3], voxel: 0.5, dims: [4, 4, 4] };
+/// let o = Orientations::new(12, 1)?;
+/// let mut map = CapabilityMap::new(grid, o.clone());
+/// let tool = screwbatch::Pose::from_translation([0.3, 0.2, 0.1].into()); // in the base frame
+/// map.add(CapabilityMap::key(&grid, &o, &tool, (0.0, 0.0)));
+/// let tasks = [base(1.0, 0.0, 0.0, 0.0) * tool]; // reached from a base at x = 1
+/// let candidates = Candidates::Grid(CandidateGrid::new([0.0, 2.0, 0.0, 0.0], 1.0, 1, 0.0)?);
+/// let cpu = Some(screwbatch::batch::BackendName::Reference);
+/// let (p, _) = run(&map, &candidates, &tasks, cpu, None, || unreachable!(), |_| Ok(()))?;
+/// assert_eq!(p.best(1), vec![1]); // the base at x = 1
+/// assert_eq!(p.scores(1)[0], 1.0);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn run<C>(
+    map: &CapabilityMap,
+    candidates: &Candidates,
+    tasks: &[Pose],
+    name: Option<crate::batch::BackendName>,
+    precision: Option<crate::layout::Precision>,
+    context: C,
+    mut progress: impl FnMut(u64) -> Result<()>,
+) -> Result<(Placement, Option<String>)>
+where
+    C: FnOnce() -> Result<crate::batch::GpuHandle>,
+{
+    use super::Runner;
+    check(candidates, tasks)?;
+    let start = Instant::now();
+    let (runner, note) = super::runner("placement", name, precision, context)?;
+    let n = candidates.len();
+    let step = block(tasks.len());
+    let mut tallies = Vec::with_capacity(n);
+    let (backend, adapter) = match runner {
+        Runner::Reference => {
+            ("cpu-ref", format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()))
+        }
+        Runner::Fast => ("cpu", crate::fast::describe()),
+        #[cfg(feature = "gpu")]
+        Runner::Gpu(ref ctx) => ("gpu", ctx.adapter().name.clone()),
+    };
+    #[cfg(feature = "gpu")]
+    let gpu = match &runner {
+        Runner::Gpu(ctx) => Some(crate::gpu::placement::GpuPlacement::new(ctx, map, tasks)?),
+        _ => None,
+    };
+    let fast = crate::fast::placement::Lookup::new(map);
+    let flat_tasks: Vec<f32> = tasks.iter().flat_map(crate::fast::placement::flat).collect();
+    let mut done = 0;
+    while done < n {
+        let end = (done + step).min(n);
+        let bases: Vec<Pose> = (done..end).map(|k| candidates.base(k)).collect();
+        match runner {
+            Runner::Reference => {
+                tallies.par_extend(bases.par_iter().map(|b| placement::tally(map, b, tasks)));
+            }
+            Runner::Fast => tallies.par_extend(
+                bases.par_iter().map(|b| fast.tally(&crate::fast::placement::flat(b), &flat_tasks)),
+            ),
+            #[cfg(feature = "gpu")]
+            Runner::Gpu(_) => tallies.extend(gpu.as_ref().expect("opened above").tallies(&bases)?),
+        }
+        done = end;
+        progress(done as u64)?;
+    }
+    let placement = Placement {
+        tallies,
+        tasks: tasks.len(),
+        cells: map.orientations.cells(),
+        backend: backend.into(),
+        adapter,
+        wall_s: start.elapsed().as_secs_f64(),
+    };
+    Ok((placement, note))
+}
+
+/// The candidate grid as the summary says it.
+#[derive(Clone, Debug, Serialize)]
+pub struct GridSummary {
+    pub area: [f64; 4],
+    pub step: f64,
+    pub yaws: u32,
+    pub z: f64,
+    /// Positions along x and y.
+    pub dims: [usize; 2],
+}
+
+/// What a placement's `summary.json` holds.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// "placement": what the folder is.
+    pub kind: &'static str,
+    pub robot: String,
+    pub tip: String,
+    pub tasks: usize,
+    pub candidates: usize,
+    /// The grid the candidates came from; absent for candidates given as poses.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub candidate_grid: Option<GridSummary>,
+    pub columns: [&'static str; 6],
+    /// The best candidates, best first.
+    pub best: Vec<Ranked>,
+    pub backend: String,
+    pub adapter: String,
+    pub wall_s: f64,
+    pub lookups_per_s: f64,
+}
+
+impl Placement {
+    /// The summary of a placement of `candidates` by the map of `robot`'s `tip`, listing the
+    /// `best` best.
+    pub fn summary(&self, candidates: &Candidates, robot: &str, tip: &str, best: usize) -> Summary {
+        let candidate_grid = match candidates {
+            Candidates::Grid(g) => {
+                let (nx, ny) = g.dims();
+                Some(GridSummary { area: g.area, step: g.step, yaws: g.yaws, z: g.z, dims: [nx, ny] })
+            }
+            Candidates::Poses(_) => None,
+        };
+        Summary {
+            kind: "placement",
+            robot: robot.into(),
+            tip: tip.into(),
+            tasks: self.tasks,
+            candidates: self.tallies.len(),
+            candidate_grid,
+            columns: placement::COLUMNS,
+            best: self.ranked(candidates, best),
+            backend: self.backend.clone(),
+            adapter: self.adapter.clone(),
+            wall_s: self.wall_s,
+            lookups_per_s: (self.tallies.len() * self.tasks) as f64 / self.wall_s.max(1e-9),
+        }
+    }
+
+    /// The best reachable fraction over the yaws at each position of a candidate grid, `nx × ny`
+    /// with x fastest (the heat map's cells); `None` for candidates given as poses.
+    pub fn best_over_yaw(&self, candidates: &Candidates) -> Option<Vec<f64>> {
+        let Candidates::Grid(g) = candidates else { return None };
+        let (nx, ny) = g.dims();
+        let yaws = g.yaws as usize;
+        Some(
+            (0..nx * ny)
+                .map(|k| (0..yaws).map(|y| self.scores(k * yaws + y)[0]).fold(0.0, f64::max))
+                .collect(),
+        )
+    }
+}
