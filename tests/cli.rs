@@ -1666,6 +1666,102 @@ fn capability_writes_a_map_that_reach_queries() {
     assert!(!ok && err.contains("--orientations 100x12"), "{err}");
 }
 
+/// `place` on a small map: the scores of every candidate of the grid (the GPU's the fast
+/// path's, to the bit on a software adapter), the best in the summary, the heat map; candidates
+/// from a file; and the inputs it refuses, named, with nothing written.
+#[test]
+fn place_scores_candidates_and_names_bad_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("map");
+    let args = ["capability", "--robot", "ur5e", "--samples", "100000", "--max-samples", "100000"];
+    let more = ["--orientations", "48x6", "--voxel", "0.1", "--backend", "cpu", "--quiet", "--out", s(&map)];
+    let (ok, _, err) = screwbatch(&[&args[..], &more[..]].concat());
+    assert!(ok, "{err}");
+    // Tasks: the tips of ten configurations as seen from a base at (1, -0.5).
+    let chain = screwbatch::Chain::builtin("ur5e").unwrap();
+    let plan =
+        screwbatch::studies::workspace::Plan::new(&chain, screwbatch::sampling::Sampler::Random, 7).unwrap();
+    let mut q = vec![0.0; 6];
+    let at = screwbatch::kinematics::capability::placement::base(1.0, -0.5, 0.0, 0.0);
+    let tasks: Vec<f64> = (0..10)
+        .flat_map(|i| {
+            plan.configuration(i, &mut q);
+            (at * screwbatch::kinematics::fk_space(&chain, &q)).to_matrix().transpose().as_slice().to_vec()
+        })
+        .collect();
+    let tp = dir.path().join("T.npy");
+    npy::write(&tp, &[10, 4, 4], &tasks).unwrap();
+    let place = |out: &Path, extra: &[&str]| {
+        let base = ["place", "--map", s(&map), "--tasks", s(&tp), "--quiet", "--out", s(out)];
+        screwbatch(&[&base[..], extra].concat())
+    };
+    let (cpu, gpu) = (dir.path().join("cpu"), dir.path().join("gpu"));
+    let grid = ["--step", "0.2", "--yaws", "3"];
+    let (ok, text, err) = place(&cpu, &[&grid[..], &["--backend", "cpu"]].concat());
+    assert!(ok, "{err}");
+    assert!(text.contains("best: x") && text.contains("tasks reached"), "{text}");
+    for f in ["scores.npy", "candidates.npy", "tasks.npy", "summary.json", "placement.png"] {
+        assert!(cpu.join(f).exists(), "{f}");
+    }
+    let summary = read_summary(&cpu);
+    let (nx, ny) = (
+        summary["candidate_grid"]["dims"][0].as_u64().unwrap(),
+        summary["candidate_grid"]["dims"][1].as_u64().unwrap(),
+    );
+    let scores = npy::read(&cpu.join("scores.npy")).unwrap();
+    assert_eq!(scores.shape, vec![(nx * ny * 3) as usize, 6]);
+    assert_eq!(summary["kind"], "placement");
+    assert_eq!(summary["best"].as_array().unwrap().len(), 10);
+    let best = &summary["best"][0];
+    let k = best["candidate"].as_u64().unwrap() as usize;
+    assert_eq!(scores.data[6 * k + 3], best["reachable"].as_f64().unwrap());
+    assert!(scores.data.chunks_exact(6).all(|r| r[3] <= scores.data[6 * k + 3]));
+    assert_eq!(npy::read(&cpu.join("tasks.npy")).unwrap().data, tasks);
+    let (ok, _, err) = place(&gpu, &[&grid[..], &["--backend", "gpu"]].concat());
+    assert!(ok, "{err}");
+    assert_eq!(npy::read(&gpu.join("scores.npy")).unwrap(), scores, "the GPU's scores are the fast path's");
+
+    // Candidates from a file: no grid, no heat map.
+    let cp = dir.path().join("C.npy");
+    let identity = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let mut moved = identity;
+    (moved[3], moved[7]) = (1.0, -0.5);
+    npy::write(&cp, &[2, 4, 4], &[identity, moved].concat()).unwrap();
+    let given = dir.path().join("given");
+    let (ok, _, err) = place(&given, &["--candidates", s(&cp), "--backend", "cpu-ref"]);
+    assert!(ok, "{err}");
+    let scores = npy::read(&given.join("scores.npy")).unwrap();
+    assert_eq!(scores.shape, vec![2, 6]);
+    assert!(scores.data[6 + 3] > scores.data[3], "{:?}", scores.data);
+    assert!(!given.join("placement.png").exists() && read_summary(&given).get("candidate_grid").is_none());
+
+    // Refused, each named, and nothing written.
+    let mut bad = tasks.clone();
+    bad[16] = 2.0; // task 1's rotation scaled
+    let bp = dir.path().join("bad.npy");
+    npy::write(&bp, &[10, 4, 4], &bad).unwrap();
+    npy::write(&dir.path().join("none.npy"), &[0, 4, 4], &[]).unwrap();
+    let refused = dir.path().join("refused");
+    for (extra, said) in [
+        (vec!["--tasks", s(&bp)], "bad.npy: pose 1"),
+        (vec!["--candidates", s(&dir.path().join("none.npy"))], "no candidate bases"),
+        (vec!["--area", "1 0 0 1"], "--area 1 0 0 1"),
+        (vec!["--yaws", "0"], "--yaws 0"),
+        (vec!["--map", s(&cpu)], "a base placement's summary, not a capability map's"),
+    ] {
+        let mut args = vec!["place", "--map", s(&map), "--tasks", s(&tp), "--quiet", "--out", s(&refused)];
+        for pair in extra.chunks(2) {
+            match args.iter().position(|a| *a == pair[0]) {
+                Some(i) => args[i + 1] = pair[1],
+                None => args.extend(pair),
+            }
+        }
+        let (ok, _, err) = screwbatch(&args);
+        assert!(!ok && err.contains(said), "{extra:?}: {err}");
+        assert!(!refused.exists(), "{extra:?} left {}", refused.display());
+    }
+}
+
 /// Shards of one map, run as three processes at once and merged, are the single run's map,
 /// exactly: the same voxel table (counts included) and the same bitsets. A merge refuses a
 /// shard given twice, a missing shard, and a folder that is not a shard.

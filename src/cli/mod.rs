@@ -10,6 +10,7 @@ mod info;
 mod info_tree;
 mod ipc;
 mod network;
+mod place;
 mod redundancy;
 mod stream;
 mod values;
@@ -58,6 +59,8 @@ enum Command {
     Reach(capability::ReachArgs),
     /// Merge the shards of a capability map or a workspace study (`--shard K/N`) into one.
     Merge(capability::MergeArgs),
+    /// Where to put the robot's base for a set of task poses, scored by its capability map.
+    Place(place::PlaceArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -350,5 +353,6 @@ pub fn run() -> Result<()> {
         Command::Capability(args) => capability::run(args),
         Command::Reach(args) => capability::run_reach(args),
         Command::Merge(args) => capability::run_merge(args),
+        Command::Place(args) => place::run(args),
     }
 }

@@ -400,3 +400,14 @@ impl<T: npyz::AutoSerialize + Copy> Writer<T> {
         output.finish()
     }
 }
+
+/// All of a file's `(N, 4, 4)` poses, each checked rigid
+/// ([`crate::batch::Poses::check_rigid`]), an error naming the file and the pose where one is
+/// not. `what` names them in a shape error ("task poses").
+pub fn read_poses(path: &Path, what: &str) -> Result<crate::batch::Poses> {
+    let mut rows = RowReader::open(path)?;
+    let n = rows.expect_items(what, &[4, 4])?;
+    let poses = crate::batch::Poses::new(rows.read(n)?)?;
+    poses.check_rigid(&path.display().to_string())?;
+    Ok(poses)
+}

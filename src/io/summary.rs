@@ -50,6 +50,11 @@ impl SummaryFile {
         Ok(Self { path, json, what })
     }
 
+    /// A summary already parsed, named by `path` in its errors.
+    pub fn of(path: &std::path::Path, json: serde_json::Value, what: &'static str) -> Self {
+        Self { path: path.into(), json, what }
+    }
+
     pub fn bad(&self, message: String) -> crate::Error {
         crate::Error::Format { path: self.path.clone(), message }
     }

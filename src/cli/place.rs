@@ -1,0 +1,174 @@
+//! `screwbatch place`: where to put the robot's base so that its capability map reaches a set of
+//! task poses, every candidate scored (`studies::placement`), the best listed.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use screwbatch::io::{npy, plots, write_whole};
+use screwbatch::kinematics::capability::placement::{self, CandidateGrid};
+use screwbatch::studies::placement::{self as study, Candidates};
+use screwbatch::{Error, Result};
+
+#[derive(Args)]
+pub struct PlaceArgs {
+    /// A capability map's folder, as `screwbatch capability` writes it.
+    #[arg(long)]
+    map: PathBuf,
+    /// Task poses of the tool in the world, (M, 4, 4), float64 or float32.
+    #[arg(long)]
+    tasks: PathBuf,
+    /// Candidate bases on a grid in the world's xy plane, "x0 x1 y0 y1" in metres (default: the
+    /// tasks' box widened by the map's reach on every side).
+    #[arg(long, conflicts_with = "candidates")]
+    area: Option<String>,
+    /// The grid's step, metres (default: the map's voxel).
+    #[arg(long, allow_negative_numbers = true, conflicts_with = "candidates")]
+    step: Option<f64>,
+    /// Yaws per position, evenly from 0 (about the world's z).
+    #[arg(long, default_value_t = 12, conflicts_with = "candidates")]
+    yaws: u32,
+    /// The bases' height, metres.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0, conflicts_with = "candidates")]
+    z: f64,
+    /// Candidate bases as poses in the world, (C, 4, 4), in place of the grid.
+    #[arg(long)]
+    candidates: Option<PathBuf>,
+    /// How many of the best candidates summary.json lists.
+    #[arg(long, default_value_t = 10)]
+    best: usize,
+    /// gpu: the placement kernel; cpu: its f32 twin on every core; cpu-ref: the f64
+    /// reference. Without it, gpu where an adapter opens, else cpu.
+    #[arg(long, value_parser = super::values::named::<super::Backend>())]
+    backend: Option<super::Backend>,
+    /// Output folder (default placement-<robot>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    gpu: super::GpuArgs,
+}
+
+pub fn run(args: PlaceArgs) -> Result<()> {
+    let (map, file) = screwbatch::io::maps::read_capability(&args.map)?;
+    let (robot, tip) = (file.text(&["robot"])?, file.text(&["tip"])?);
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from(format!("placement-{robot}")));
+    let mut inputs = vec![("--map", args.map.as_path()), ("--tasks", args.tasks.as_path())];
+    if let Some(c) = &args.candidates {
+        inputs.push(("--candidates", c.as_path()));
+    }
+    screwbatch::io::output::distinct(&[("--out", &out)], &inputs)?;
+    let tasks: Vec<_> = npy::read_poses(&args.tasks, "task poses")?.iter().collect();
+    let candidates = match &args.candidates {
+        Some(path) => Candidates::Poses(npy::read_poses(path, "candidate bases")?.iter().collect()),
+        None => Candidates::Grid(match &args.area {
+            Some(text) => {
+                let a = super::parse_numbers("--area", text, 4)?;
+                CandidateGrid::new(
+                    [a[0], a[1], a[2], a[3]],
+                    args.step.unwrap_or(map.grid.voxel),
+                    args.yaws,
+                    args.z,
+                )?
+            }
+            None => CandidateGrid::around(&tasks, &map.grid, args.step, args.yaws, args.z)?,
+        }),
+    };
+    let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
+    let bar = super::workspace::progress_bar(candidates.len() as u64, args.quiet);
+    let context = || args.gpu.context().map(std::sync::Arc::new);
+    let tick = |done| {
+        bar.set_position(done);
+        Ok(())
+    };
+    let (placed, note) =
+        study::run(&map, &candidates, &tasks, args.backend, args.gpu.asked(), context, tick)?;
+    if let Some(note) = note {
+        bar.suspend(|| tell!("warning: {note}"));
+    }
+    bar.finish_and_clear();
+    let summary = placed.summary(&candidates, &robot, &tip, args.best);
+    write_outputs(folder.path(), &placed, &candidates, &tasks, &summary)?;
+    folder.commit()?;
+    say!(
+        "{robot}: {} candidates × {} tasks in {:.2} s ({:.3e} lookups/s) on {} ({})",
+        summary.candidates,
+        summary.tasks,
+        summary.wall_s,
+        summary.lookups_per_s,
+        summary.backend,
+        summary.adapter
+    );
+    if let Some(b) = summary.best.first() {
+        say!(
+            "best: x {:.3}, y {:.3}, z {:.3}, yaw {:.3} rad: {}/{} tasks reached, mean D {:.4}, least D {:.4}\nwrote {}",
+            b.x,
+            b.y,
+            b.z,
+            b.yaw,
+            b.tasks_reached,
+            summary.tasks,
+            b.mean_index,
+            b.min_index,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// The placement's files, each whole or not at all: the scores, the candidates' and the tasks'
+/// poses, the heat map (for a grid), and the summary.
+fn write_outputs(
+    out: &std::path::Path,
+    placed: &study::Placement,
+    candidates: &Candidates,
+    tasks: &[screwbatch::Pose],
+    summary: &study::Summary,
+) -> Result<()> {
+    let n = candidates.len();
+    let cols = placement::COLUMNS.len();
+    npy::write(&out.join("scores.npy"), &[n, cols], &placed.table(candidates))?;
+    let matrices = |poses: &mut dyn Iterator<Item = screwbatch::Pose>| -> Vec<f64> {
+        poses.flat_map(|p| p.to_matrix().transpose().as_slice().to_vec()).collect()
+    };
+    npy::write(&out.join("candidates.npy"), &[n, 4, 4], &matrices(&mut (0..n).map(|k| candidates.base(k))))?;
+    npy::write(&out.join("tasks.npy"), &[tasks.len(), 4, 4], &matrices(&mut tasks.iter().copied()))?;
+    let mut json = serde_json::to_value(summary).map_err(|e| Error::Usage(e.to_string()))?;
+    json["files"] = serde_json::json!({
+        "scores.npy": "float64 (C, 6): per candidate x, y, yaw, then the fraction of the tasks reached, the mean D and the least D (columns)",
+        "candidates.npy": "float64 (C, 4, 4): each candidate base's pose in the world",
+        "tasks.npy": "float64 (M, 4, 4): the task poses in the world",
+    });
+    if let (Some(best), Candidates::Grid(g)) = (placed.best_over_yaw(candidates), candidates) {
+        json["files"]["placement.png"] =
+            serde_json::json!("the best fraction of the tasks reached over the yaws, per position");
+        let (nx, ny) = g.dims();
+        let values: Vec<Option<f64>> = best.into_iter().map(Some).collect();
+        let half = g.step / 2.0;
+        plots::heatmap(
+            &out.join("placement.png"),
+            &plots::Heatmap {
+                title: &format!(
+                    "{}: tasks reached, best of {} yaws ({} tasks)",
+                    summary.robot, g.yaws, summary.tasks
+                ),
+                x_label: "base x (m)",
+                y_label: "base y (m)",
+                colorbar_label: "fraction of the tasks reached",
+                extent: (
+                    g.area[0] - half,
+                    g.area[0] + (nx as f64 - 0.5) * g.step,
+                    g.area[2] - half,
+                    g.area[2] + (ny as f64 - 0.5) * g.step,
+                ),
+                nx,
+                ny,
+                values: &values,
+            },
+        )?;
+    }
+    let text = serde_json::to_string_pretty(&json).expect("serialisable");
+    write_whole(&out.join("summary.json"), |w| w.write_all(text.as_bytes()))
+}
