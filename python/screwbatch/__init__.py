@@ -40,7 +40,7 @@ import numpy as np
 from . import _screwbatch
 from ._screwbatch import Gpu, adapters, builtins
 
-__all__ = ["Robot", "Spring", "Gpu", "ipc", "adapters", "builtins", "capability", "merge_workspace", "workspace"]
+__all__ = ["Robot", "Spring", "Gpu", "ipc", "adapters", "builtins", "capability", "merge_workspace", "place", "workspace"]
 
 # The library's defaults, taken rather than restated (the command line's are the same).
 _DEFAULTS = _screwbatch.DEFAULTS
@@ -851,6 +851,60 @@ def merge_workspace(parts):
                        (at("near_singular", "sigma_min_below"), at("manipulability", "histogram_max")),
                        arrays, extremes, refinement))
     return _screwbatch.merge_workspace(shards)
+
+
+def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, best=10, backend=None):
+    """Where to put the robot's base so that its capability map reaches ``tasks``, the tool's
+    poses in the world ``(M, 4, 4)``: ``screwbatch place``. From a candidate base ``B`` a task
+    ``T`` lands in the map at ``B⁻¹ T``, and counts as reached where that pose's orientation
+    cell is (as ``screwbatch reach`` reads it).
+
+    ``map`` is a capability map: its folder (a path), or the dict that ``capability()``
+    returns. The candidates are ``candidates`` (base poses in the world, ``(C, 4, 4)``), or a
+    grid in the world's xy plane: ``area=(x0, x1, y0, y1)`` (default: the tasks' box widened by
+    the map's reach), every ``step`` metres (default: the map's voxel), ``yaws`` turns about z
+    from 0, at height ``z``. ``backend`` as ``capability()``'s: the GPU's kernel, the fast
+    path's f32 twin (``"cpu"``) or the f64 reference (``"cpu-ref"``).
+
+    Returns a dict: ``summary`` (the CLI's summary.json, with the ``best`` candidates),
+    ``scores`` (float64 ``(C, 6)``, columns ``columns``: the base's x, y and yaw, the fraction of
+    the tasks reached, the mean and the least D), ``candidates`` (their poses), ``best`` (their
+    indices, best first) and, for a grid, ``best_over_yaw`` (the best fraction over the yaws at
+    each position, ``(ny, nx)``).
+
+    >>> import numpy as np, screwbatch as sb
+    >>> arm = sb.Robot("ur5e")
+    >>> m = sb.capability(arm, samples=200_000, max_samples=200_000, voxel=0.1, orientations="48x8", backend="cpu")
+    >>> T = arm.fk(np.random.default_rng(1).uniform(-3, 3, (50, 6)))
+    >>> B = np.eye(4); B[:3, 3] = (1.0, 0.5, 0.0)          # the tasks as seen from a base at (1, 0.5)
+    >>> p = sb.place(m, B @ T, candidates=np.stack([B, np.eye(4)]), backend="cpu")
+    >>> p["scores"].shape, p["best"][0], bool(p["scores"][0, 3] > p["scores"][1, 3])
+    ((2, 6), 0, True)
+    """
+    name, gpu = (None, None) if backend is None else _backend(backend)
+    if isinstance(map, dict):
+        try:
+            parts = (json.dumps(map["summary"]), np.ascontiguousarray(map["reachability"], dtype=np.float64),
+                     np.ascontiguousarray(map["bitsets"], dtype=np.uint32))
+        except (KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"map: not the dict of capability() ({e})") from None
+    elif isinstance(map, (str, os.PathLike)):
+        parts = os.fspath(map)
+    else:
+        raise ValueError(f"map={map!r}: give a capability map's folder or the dict of capability()")
+    t, _, _ = _prepare(tasks, "tasks", 2, dtype=np.float64)
+    c = None if candidates is None else _prepare(candidates, "candidates", 2, dtype=np.float64)[0]
+    if area is not None:
+        try:
+            area = tuple(_real(a, "area") for a in area)
+        except TypeError:
+            raise ValueError(f"area={area!r}: give (x0, x1, y0, y1)") from None
+        if len(area) != 4:
+            raise ValueError(f"area={area!r}: give (x0, x1, y0, y1)")
+    return _screwbatch.place(
+        parts, t, area, None if step is None else _real(step, "step"), _count(yaws, "yaws", 2**32 - 1),
+        _real(z, "z"), c, _count(best, "best", 2**63), name, gpu,
+    )
 
 
 def capability(

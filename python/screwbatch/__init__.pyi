@@ -209,6 +209,18 @@ def capability(
     backend: Backend | None = None,
     precision: PrecisionName | None = None,
 ) -> dict[str, object]: ...
+def place(
+    map: str | PathLike[str] | dict[str, object],
+    tasks: npt.ArrayLike,
+    *,
+    area: tuple[float, float, float, float] | None = None,
+    step: float | None = None,
+    yaws: int = 12,
+    z: float = 0.0,
+    candidates: npt.ArrayLike | None = None,
+    best: int = 10,
+    backend: Backend | None = None,
+) -> dict[str, object]: ...
 def adapters() -> list[dict[str, object]]: ...
 def builtins() -> list[str]: ...
 

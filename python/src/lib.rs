@@ -12,6 +12,7 @@ mod constraints;
 mod errors;
 mod gpu;
 mod ipc;
+mod placement;
 mod robot;
 mod signals;
 mod springs;
@@ -45,6 +46,7 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(merge_workspace, m)?)?;
     m.add_function(wrap_pyfunction!(capability, m)?)?;
     m.add_function(wrap_pyfunction!(ipc::ipc, m)?)?;
+    m.add_function(wrap_pyfunction!(placement::place, m)?)?;
     m.add("DEFAULTS", defaults(m.py())?)?;
     Ok(())
 }

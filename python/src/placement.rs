@@ -1,0 +1,104 @@
+//! Base placement (`screwbatch place`): a capability map (its folder, or the parts that
+//! `sb.capability` returns) scores candidate bases by the task poses they reach.
+
+use crate::arrays::{array, as_slice, read};
+use crate::errors::err;
+use crate::gpu::Gpu;
+use crate::studies::{run_study, summary_dict};
+use numpy::{PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use screwbatch::batch::Poses;
+use screwbatch::kinematics::capability::placement::{COLUMNS, CandidateGrid};
+use screwbatch::studies::placement::{self, Candidates};
+
+/// `(N, 4, 4)` float64 poses, each checked rigid, named `name`.
+fn poses(a: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<screwbatch::Pose>> {
+    let a: PyReadonlyArrayDyn<'_, f64> = read(a, name)?;
+    let shape = a.shape();
+    if shape.len() != 3 || shape[1..] != [4, 4] {
+        return Err(PyValueError::new_err(format!("{name}: shape {shape:?}, expected (N, 4, 4)")));
+    }
+    let p = Poses::new(as_slice(&a, name)?.to_vec()).map_err(err)?;
+    p.check_rigid(name).map_err(err)?;
+    Ok(p.iter().collect())
+}
+
+/// The map: a folder's path, or `(summary_json, reachability, bitsets)` as `sb.capability`
+/// returns them (the package has made the arrays float64 and uint32, C-contiguous).
+fn map_of(
+    map: &Bound<'_, PyAny>,
+) -> PyResult<(screwbatch::kinematics::capability::CapabilityMap, String, String)> {
+    if let Ok(dir) = map.extract::<std::path::PathBuf>() {
+        let (m, file) = screwbatch::io::maps::read_capability(&dir).map_err(err)?;
+        let (robot, tip) = (file.text(&["robot"]).map_err(err)?, file.text(&["tip"]).map_err(err)?);
+        return Ok((m, robot, tip));
+    }
+    let (summary, table, bits): (String, Bound<'_, PyAny>, Bound<'_, PyAny>) = map.extract()?;
+    let table: PyReadonlyArrayDyn<'_, f64> = read(&table, "map['reachability']")?;
+    let bits: PyReadonlyArrayDyn<'_, u32> = read(&bits, "map['bitsets']")?;
+    let names = ["map['summary']", "map['reachability']", "map['bitsets']"];
+    let m = screwbatch::io::maps::capability_from_parts(
+        &summary,
+        as_slice(&table, names[1])?,
+        bits.shape(),
+        as_slice(&bits, names[2])?,
+        names,
+    )
+    .map_err(err)?;
+    let json: serde_json::Value =
+        serde_json::from_str(&summary).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let text = |k: &str| json.get(k).and_then(|v| v.as_str()).unwrap_or("").to_string();
+    Ok((m, text("robot"), text("tip")))
+}
+
+/// The placement of `tasks` by `map`: candidates from `candidates` (poses) or the grid
+/// (`area`, `step`, `yaws`, `z`; `area` None is the tasks' box widened by the map's reach).
+/// Returns the dict the package documents (`screwbatch.place`).
+#[pyfunction]
+#[pyo3(signature = (map, tasks, area, step, yaws, z, candidates, best, backend, gpu))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn place<'py>(
+    py: Python<'py>,
+    map: &Bound<'py, PyAny>,
+    tasks: &Bound<'py, PyAny>,
+    area: Option<[f64; 4]>,
+    step: Option<f64>,
+    yaws: u32,
+    z: f64,
+    candidates: Option<&Bound<'py, PyAny>>,
+    best: usize,
+    backend: Option<&str>,
+    gpu: Option<PyRef<'py, Gpu>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (map, robot, tip) = map_of(map)?;
+    let tasks = poses(tasks, "tasks")?;
+    let candidates = match candidates {
+        Some(c) => Candidates::Poses(poses(c, "candidates")?),
+        None => Candidates::Grid(
+            match area {
+                Some(a) => CandidateGrid::new(a, step.unwrap_or(map.grid.voxel), yaws, z),
+                None => CandidateGrid::around(&tasks, &map.grid, step, yaws, z),
+            }
+            .map_err(err)?,
+        ),
+    };
+    let placed = run_study(py, gpu, backend, None, |name, precision, context, progress| {
+        placement::run(&map, &candidates, &tasks, name, precision, context, progress)
+    })?;
+    let summary = placed.summary(&candidates, &robot, &tip, best);
+    let out = summary_dict(py, serde_json::to_string(&summary))?;
+    let n = candidates.len();
+    out.set_item("scores", array(py, placed.table(&candidates), &[n, COLUMNS.len()])?)?;
+    out.set_item("columns", COLUMNS.to_vec())?;
+    let matrices: Vec<f64> =
+        (0..n).flat_map(|k| candidates.base(k).to_matrix().transpose().as_slice().to_vec()).collect();
+    out.set_item("candidates", array(py, matrices, &[n, 4, 4])?)?;
+    out.set_item("best", placed.best(best))?;
+    if let (Some(grid), Candidates::Grid(g)) = (placed.best_over_yaw(&candidates), &candidates) {
+        let (nx, ny) = g.dims();
+        out.set_item("best_over_yaw", array(py, grid, &[ny, nx])?)?;
+    }
+    Ok(out)
+}
