@@ -1721,6 +1721,20 @@ fn place_scores_candidates_and_names_bad_inputs() {
     assert!(ok, "{err}");
     assert_eq!(npy::read(&gpu.join("scores.npy")).unwrap(), scores, "the GPU's scores are the fast path's");
 
+    // Verified by IK: the two best, every task from each.
+    let verified = dir.path().join("verified");
+    let (ok, text, err) =
+        place(&verified, &[&grid[..], &["--backend", "cpu", "--verify", "2", "--seeds", "8"]].concat());
+    assert!(ok, "{err}");
+    assert!(text.contains("verified by IK"), "{text}");
+    assert_eq!(npy::read(&verified.join("ik_solutions.npy")).unwrap().shape, vec![2, 10, 6]);
+    assert_eq!(npy::read(&verified.join("ik_solved.npy")).unwrap().shape, vec![2, 10]);
+    let v = &read_summary(&verified)["verified"];
+    assert_eq!(v["candidates"][0]["candidate"], summary["best"][0]["candidate"]);
+    let counted =
+        ["both", "map_only", "ik_only", "neither"].iter().map(|k| v[k].as_u64().unwrap()).sum::<u64>();
+    assert_eq!(counted, 20);
+
     // Candidates from a file: no grid, no heat map.
     let cp = dir.path().join("C.npy");
     let identity = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
@@ -1748,6 +1762,8 @@ fn place_scores_candidates_and_names_bad_inputs() {
         (vec!["--area", "1 0 0 1"], "--area 1 0 0 1"),
         (vec!["--yaws", "0"], "--yaws 0"),
         (vec!["--map", s(&cpu)], "a base placement's summary, not a capability map's"),
+        (vec!["--verify", "1", "--robot", "panda"], "the map is of ur5e"),
+        (vec!["--verify", "1", "--tolerance", "0 1"], "--tolerance 0: the position tolerance"),
     ] {
         let mut args = vec!["place", "--map", s(&map), "--tasks", s(&tp), "--quiet", "--out", s(&refused)];
         for pair in extra.chunks(2) {

@@ -198,3 +198,66 @@ fn bad_placements_are_named() {
     );
     assert!(matches!(stop, Err(screwbatch::Error::Interrupted)));
 }
+
+/// IK agrees with the map on a built case, the tasks made by forward kinematics from the true
+/// base: the map reaches each, and IK solves each. It disagrees where the map's cells are
+/// coarser than the task's tolerance: a pose in a reached voxel and cell of a 0.5 m map, but
+/// 5 cm past the arm's proven reach ([`reach_bound`]), which the map counts and IK cannot solve.
+///
+/// [`reach_bound`]: screwbatch::kinematics::reach::reach_bound
+#[test]
+fn ik_agrees_with_the_map_on_a_built_case_and_not_where_its_cells_are_coarse() {
+    use screwbatch::batch::IkRequest;
+    use screwbatch::studies::placement::{TaskTolerance, verify};
+    let mut rng = common::Rng::fresh("placement_verified");
+    let chain = Chain::builtin("ur5e").unwrap();
+    let (map, tips) = map_of_samples(&mut rng, 20_000);
+    let truth = base(1.3, -0.4, 0.2, 0.7);
+    let tasks: Vec<Pose> = tips[..24].iter().map(|t| truth * *t).collect();
+    let candidates = Candidates::Poses(vec![truth, base(-8.7, -0.4, 0.2, 0.7)]); // and 10 m away
+    let request = IkRequest { seeds: 16, ..IkRequest::default() };
+    let tolerance = TaskTolerance::default();
+    let v = verify(&chain, &map, &candidates, &[0, 1], &tasks, &request, tolerance, |_| Ok(())).unwrap();
+    let s = v.summary();
+    assert_eq!((s.candidates[0].map_reachable, s.candidates[0].ik_reachable), (1.0, 1.0), "{s:?}");
+    assert_eq!((s.candidates[1].map_reachable, s.candidates[1].ik_reachable), (0.0, 0.0), "{s:?}");
+    assert_eq!((s.both, s.map_only, s.ik_only, s.neither), (24, 0, 0, 24));
+    assert_eq!(v.q.len(), 2 * 24 * 6);
+    // A solved task's solution reaches it, from its candidate.
+    let reached = truth * fk_space(&chain, &v.q[..6]);
+    assert!((reached.p - tasks[0].p).norm() <= tolerance.position_m);
+
+    let coarse_grid = Grid::around(&chain, 0.5).unwrap();
+    let o = Orientations::new(12, 1).unwrap();
+    let mut coarse = CapabilityMap::new(coarse_grid, o.clone());
+    for t in &tips {
+        coarse.add(CapabilityMap::key(&coarse_grid, &o, t, (0.0, 0.0)));
+    }
+    let past = screwbatch::kinematics::reach::reach_bound(&chain).unwrap() + 0.05;
+    let beyond = tips
+        .iter()
+        .map(|t| Pose::new(t.r, t.p * (past / t.p.norm())))
+        .find(|h| coarse.lookup(h).is_some_and(|(reached, _)| reached))
+        .expect("a reached cell of the coarse map past the arm's reach");
+    let v = verify(
+        &chain,
+        &coarse,
+        &Candidates::Poses(vec![Pose::identity()]),
+        &[0],
+        &[beyond],
+        &request,
+        tolerance,
+        |_| Ok(()),
+    )
+    .unwrap();
+    assert_eq!((v.map[0], v.solved[0]), (true, false), "the map counts it, IK cannot reach it");
+    assert!(v.position_error[0] >= 0.05 - 1e-9, "IK's best is {} m off", v.position_error[0]);
+    assert_eq!(v.summary().map_only, 1);
+
+    // Verified with another robot than the map's: refused, naming both.
+    let panda = Chain::builtin("panda").unwrap();
+    let e = screwbatch::studies::placement::check_robot(&panda, "ur5e", chain.tip_link())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("panda") && e.contains("the map is of ur5e"), "{e}");
+}

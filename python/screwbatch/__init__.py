@@ -853,7 +853,8 @@ def merge_workspace(parts):
     return _screwbatch.merge_workspace(shards)
 
 
-def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, best=10, backend=None):
+def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, best=10, backend=None,
+          verify=None, robot=None, seeds=_IK["seeds"], tolerance=(1e-3, 1e-2)):
     """Where to put the robot's base so that its capability map reaches ``tasks``, the tool's
     poses in the world ``(M, 4, 4)``: ``screwbatch place``. From a candidate base ``B`` a task
     ``T`` lands in the map at ``B⁻¹ T``, and counts as reached where that pose's orientation
@@ -871,6 +872,13 @@ def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, 
     the tasks reached, the mean and the least D), ``candidates`` (their poses), ``best`` (their
     indices, best first) and, for a grid, ``best_over_yaw`` (the best fraction over the yaws at
     each position, ``(ny, nx)``).
+
+    ``verify=K`` checks the map by IK, the truth: every task from each of the K best candidates,
+    solved by the f64 reference from ``seeds`` seeds, counts where IK comes within ``tolerance``
+    (metres, radians) of it. ``robot`` is the map's robot (by default the built-in the map names).
+    Then ``summary["verified"]`` gives each candidate's two fractions and how the map and IK
+    agree (``both``, ``map_only``, ``ik_only``, ``neither``), ``ik_solutions`` is IK's best
+    joint solution of each ``(K, M, dof)`` and ``ik_solved`` ``(K, M)`` which came within it.
 
     >>> import numpy as np, screwbatch as sb
     >>> arm = sb.Robot("ur5e")
@@ -901,9 +909,15 @@ def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, 
             raise ValueError(f"area={area!r}: give (x0, x1, y0, y1)") from None
         if len(area) != 4:
             raise ValueError(f"area={area!r}: give (x0, x1, y0, y1)")
+    try:
+        tolerance = (_real(tolerance[0], "tolerance"), _real(tolerance[1], "tolerance"))
+    except (TypeError, IndexError):
+        raise ValueError(f"tolerance={tolerance!r}: give (metres, radians)") from None
     return _screwbatch.place(
         parts, t, area, None if step is None else _real(step, "step"), _count(yaws, "yaws", 2**32 - 1),
         _real(z, "z"), c, _count(best, "best", 2**63), name, gpu,
+        None if verify is None else _count(verify, "verify", 2**20),
+        None if robot is None else _robot(robot), _count(seeds, "seeds", 2**16), tolerance,
     )
 
 

@@ -220,6 +220,10 @@ def place(
     candidates: npt.ArrayLike | None = None,
     best: int = 10,
     backend: Backend | None = None,
+    verify: int | None = None,
+    robot: Robot | None = None,
+    seeds: int = 32,
+    tolerance: tuple[float, float] = (1e-3, 1e-2),
 ) -> dict[str, object]: ...
 def adapters() -> list[dict[str, object]]: ...
 def builtins() -> list[str]: ...

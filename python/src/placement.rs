@@ -57,7 +57,7 @@ fn map_of(
 /// (`area`, `step`, `yaws`, `z`; `area` None is the tasks' box widened by the map's reach).
 /// Returns the dict the package documents (`screwbatch.place`).
 #[pyfunction]
-#[pyo3(signature = (map, tasks, area, step, yaws, z, candidates, best, backend, gpu))]
+#[pyo3(signature = (map, tasks, area, step, yaws, z, candidates, best, backend, gpu, verify, robot, seeds, tolerance))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn place<'py>(
     py: Python<'py>,
@@ -71,8 +71,24 @@ pub(crate) fn place<'py>(
     best: usize,
     backend: Option<&str>,
     gpu: Option<PyRef<'py, Gpu>>,
+    verify: Option<usize>,
+    robot: Option<PyRef<'py, crate::robot::Robot>>,
+    seeds: usize,
+    tolerance: (f64, f64),
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (map, robot, tip) = map_of(map)?;
+    let (map, name, tip) = map_of(map)?;
+    // The verification's robot and tolerance, checked before anything runs.
+    let verifier = match verify {
+        None => None,
+        Some(_) => {
+            let chain = match &robot {
+                Some(r) => r.chain.clone(),
+                None => placement::map_robot(&name, &tip).map_err(err)?,
+            };
+            placement::check_robot(&chain, &name, &tip).map_err(err)?;
+            Some((chain, placement::TaskTolerance::new(tolerance.0, tolerance.1).map_err(err)?))
+        }
+    };
     let tasks = poses(tasks, "tasks")?;
     let candidates = match candidates {
         Some(c) => Candidates::Poses(poses(c, "candidates")?),
@@ -87,8 +103,30 @@ pub(crate) fn place<'py>(
     let placed = run_study(py, gpu, backend, None, |name, precision, context, progress| {
         placement::run(&map, &candidates, &tasks, name, precision, context, progress)
     })?;
-    let summary = placed.summary(&candidates, &robot, &tip, best);
-    let out = summary_dict(py, serde_json::to_string(&summary))?;
+    let summary = placed.summary(&candidates, &name, &tip, best);
+    let verified = match (verifier, verify) {
+        (Some((chain, tolerance)), Some(k)) => {
+            let chosen = placed.best(k);
+            let request = screwbatch::batch::IkRequest { seeds, ..Default::default() };
+            Some(crate::studies::run_study(py, None, Some("cpu-ref"), None, |_, _, _, progress| {
+                placement::verify(&chain, &map, &candidates, &chosen, &tasks, &request, tolerance, progress)
+                    .map(|v| (v, None))
+            })?)
+        }
+        _ => None,
+    };
+    let mut json = serde_json::to_value(&summary).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    if let Some(v) = &verified {
+        json["verified"] =
+            serde_json::to_value(v.summary()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    }
+    let out = summary_dict(py, serde_json::to_string(&json))?;
+    if let Some(v) = verified {
+        let (k, m) = (v.candidates.len(), v.tasks);
+        out.set_item("ik_solutions", array(py, v.q, &[k, m, v.dof])?)?;
+        let solved: Vec<f64> = v.solved.iter().map(|&x| f64::from(u8::from(x))).collect();
+        out.set_item("ik_solved", array(py, solved, &[k, m])?)?;
+    }
     let n = candidates.len();
     out.set_item("scores", array(py, placed.table(&candidates), &[n, COLUMNS.len()])?)?;
     out.set_item("columns", COLUMNS.to_vec())?;

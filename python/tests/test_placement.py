@@ -79,6 +79,27 @@ def test_the_true_base_reaches_every_task_and_the_backends_agree(ur5e_map):
     np.testing.assert_allclose(scores["cpu"], scores["cpu-ref"], atol=0.01)
 
 
+def test_verified_by_ik_as_on_the_command_line(ur5e_map, tmp_path):
+    folder, m = ur5e_map
+    tasks = tasks_from(planar(0.8, -0.3, 0.4), n=12)
+    np.save(tmp_path / "T.npy", tasks)
+    out = tmp_path / "verified"
+    run = screwbatch("place", "--map", folder, "--tasks", tmp_path / "T.npy", "--yaws", 3, "--step", 0.3,
+                     "--backend", "cpu", "--verify", 2, "--seeds", 8, "--quiet", "--out", out)
+    assert run.returncode == 0, run.stderr
+    p = sb.place(folder, tasks, yaws=3, step=0.3, backend="cpu", verify=2, seeds=8)
+    assert p["summary"]["verified"] == json.loads((out / "summary.json").read_text())["verified"]
+    np.testing.assert_array_equal(p["ik_solutions"], np.load(out / "ik_solutions.npy"))
+    assert p["ik_solved"].shape == (2, 12)
+    v = p["summary"]["verified"]
+    assert v["both"] + v["map_only"] + v["ik_only"] + v["neither"] == 24
+    # A solved task's solution reaches it from its candidate.
+    arm = sb.Robot("ur5e")
+    k, j = map(int, np.argwhere(p["ik_solved"] == 1)[0])
+    reached = p["candidates"][p["best"][k]] @ arm.fk(p["ik_solutions"][k, j])
+    assert np.abs(reached[:3, 3] - tasks[j][:3, 3]).max() < 1e-3
+
+
 @pytest.mark.parametrize(
     "call, said",
     [
@@ -90,6 +111,8 @@ def test_the_true_base_reaches_every_task_and_the_backends_agree(ur5e_map):
         (lambda m: sb.place({"summary": {}}, np.eye(4)[None]), "not the dict of capability()"),
         (lambda m: sb.place({**m, "summary": {"kind": "placement"}}, np.eye(4)[None]), "a base placement's summary"),
         (lambda m: sb.place(42, np.eye(4)[None]), "give a capability map's folder"),
+        (lambda m: sb.place(m, np.eye(4)[None], verify=1, robot=sb.Robot("panda")), "the map is of ur5e"),
+        (lambda m: sb.place(m, np.eye(4)[None], verify=1, tolerance=(0, 1)), "tolerance = 0"),
     ],
 )
 def test_bad_placements_are_named(ur5e_map, call, said):

@@ -41,6 +41,23 @@ pub struct PlaceArgs {
     /// reference. Without it, gpu where an adapter opens, else cpu.
     #[arg(long, value_parser = super::values::named::<super::Backend>())]
     backend: Option<super::Backend>,
+    /// Verify the K best candidates by IK: every task from each, solved by the f64 reference
+    /// from --seeds seeds; the summary gives IK's fraction beside the map's.
+    #[arg(long, value_parser = super::values::whole_usize(1, 1 << 20))]
+    verify: Option<usize>,
+    /// The robot to verify with: a built-in or a URDF file (default: the map's robot, where it
+    /// is built in); it must be the map's robot and tip.
+    #[arg(long, requires = "verify")]
+    robot: Option<String>,
+    /// The tip link of --robot (default: the robot's own).
+    #[arg(long, requires = "verify")]
+    tip: Option<String>,
+    /// Seeds per task of the verification's IK.
+    #[arg(long, default_value_t = screwbatch::batch::IkRequest::default().seeds, value_parser = super::values::whole_usize(1, 1 << 16), requires = "verify")]
+    seeds: usize,
+    /// A task counts as solved where IK comes within "METRES RADIANS" of it.
+    #[arg(long, requires = "verify")]
+    tolerance: Option<String>,
     /// Output folder (default placement-<robot>/).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -76,6 +93,25 @@ pub fn run(args: PlaceArgs) -> Result<()> {
             None => CandidateGrid::around(&tasks, &map.grid, args.step, args.yaws, args.z)?,
         }),
     };
+    // The verification's robot and tolerance, checked before anything runs.
+    let verifier = match args.verify {
+        None => None,
+        Some(_) => {
+            let chain = match &args.robot {
+                Some(name) => screwbatch::model::load(name, args.tip.as_deref())?,
+                None => study::map_robot(&robot, &tip)?,
+            };
+            study::check_robot(&chain, &robot, &tip)?;
+            let tolerance = match &args.tolerance {
+                None => study::TaskTolerance::default(),
+                Some(t) => {
+                    let v = super::parse_numbers("--tolerance", t, 2)?;
+                    study::TaskTolerance::new(v[0], v[1])?
+                }
+            };
+            Some((chain, tolerance))
+        }
+    };
     let folder = screwbatch::io::folder::StudyFolder::create(&out)?;
     let bar = super::workspace::progress_bar(candidates.len() as u64, args.quiet);
     let context = || args.gpu.context().map(std::sync::Arc::new);
@@ -90,7 +126,22 @@ pub fn run(args: PlaceArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     let summary = placed.summary(&candidates, &robot, &tip, args.best);
-    write_outputs(folder.path(), &placed, &candidates, &tasks, &summary)?;
+    let verified = match (&verifier, args.verify) {
+        (Some((chain, tolerance)), Some(k)) => {
+            let chosen = placed.best(k);
+            let bar = super::workspace::progress_bar((chosen.len() * tasks.len()) as u64, args.quiet);
+            let request = screwbatch::batch::IkRequest { seeds: args.seeds, ..Default::default() };
+            let tick = |done| {
+                bar.set_position(done);
+                Ok(())
+            };
+            let v = study::verify(chain, &map, &candidates, &chosen, &tasks, &request, *tolerance, tick)?;
+            bar.finish_and_clear();
+            Some(v)
+        }
+        _ => None,
+    };
+    write_outputs(folder.path(), &placed, &candidates, &tasks, &summary, verified.as_ref())?;
     folder.commit()?;
     say!(
         "{robot}: {} candidates × {} tasks in {:.2} s ({:.3e} lookups/s) on {} ({})",
@@ -115,6 +166,18 @@ pub fn run(args: PlaceArgs) -> Result<()> {
             out.display()
         );
     }
+    if let Some(v) = verified.map(|v| v.summary()) {
+        say!(
+            "verified by IK ({}, within {} m and {} rad): {} of the map's reached tasks solved, {} not; {} solved that the map missed; the largest difference of a candidate's fraction {:.4}",
+            v.ik,
+            v.tolerance.position_m,
+            v.tolerance.orientation_rad,
+            v.both,
+            v.map_only,
+            v.ik_only,
+            v.largest_difference
+        );
+    }
     Ok(())
 }
 
@@ -126,6 +189,7 @@ fn write_outputs(
     candidates: &Candidates,
     tasks: &[screwbatch::Pose],
     summary: &study::Summary,
+    verified: Option<&study::Verification>,
 ) -> Result<()> {
     let n = candidates.len();
     let cols = placement::COLUMNS.len();
@@ -141,6 +205,18 @@ fn write_outputs(
         "candidates.npy": "float64 (C, 4, 4): each candidate base's pose in the world",
         "tasks.npy": "float64 (M, 4, 4): the task poses in the world",
     });
+    if let Some(v) = verified {
+        let (k, m) = (v.candidates.len(), v.tasks);
+        npy::write(&out.join("ik_solutions.npy"), &[k, m, v.dof], &v.q)?;
+        let solved: Vec<f64> = v.solved.iter().map(|&s| f64::from(u8::from(s))).collect();
+        npy::write(&out.join("ik_solved.npy"), &[k, m], &solved)?;
+        json["verified"] = serde_json::to_value(v.summary()).map_err(|e| Error::Usage(e.to_string()))?;
+        json["files"]["ik_solutions.npy"] = serde_json::json!(
+            "float64 (K, M, dof): IK's best joint solution of each task from each verified candidate (verified.candidates), solved or not"
+        );
+        json["files"]["ik_solved.npy"] =
+            serde_json::json!("float64 (K, M): 1 where IK came within the tolerance of the task, else 0");
+    }
     if let (Some(best), Candidates::Grid(g)) = (placed.best_over_yaw(candidates), candidates) {
         json["files"]["placement.png"] =
             serde_json::json!("the best fraction of the tasks reached over the yaws, per position");

@@ -317,3 +317,209 @@ impl Placement {
         )
     }
 }
+
+/// How close IK must come to a task for it to count as solved: metres and radians. A
+/// millimetre and a hundredth of a radian by default: a cell of the map is centimetres and
+/// tenths of a radian wide.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TaskTolerance {
+    pub position_m: f64,
+    pub orientation_rad: f64,
+}
+
+impl TaskTolerance {
+    /// ```
+    /// use screwbatch::studies::placement::TaskTolerance;
+    /// assert!(TaskTolerance::new(1e-3, 0.01).is_ok());
+    /// assert!(TaskTolerance::new(0.0, 0.01).unwrap_err().to_string().contains("tolerance = 0"));
+    /// ```
+    pub fn new(position_m: f64, orientation_rad: f64) -> Result<Self> {
+        for (what, t) in [("position", position_m), ("orientation", orientation_rad)] {
+            if !(t > 0.0 && t.is_finite()) {
+                return Err(Error::parameter(
+                    "tolerance",
+                    crate::error::short(t),
+                    format!("the {what} tolerance is a finite number above 0"),
+                ));
+            }
+        }
+        Ok(Self { position_m, orientation_rad })
+    }
+}
+
+impl Default for TaskTolerance {
+    fn default() -> Self {
+        Self { position_m: 1e-3, orientation_rad: 1e-2 }
+    }
+}
+
+/// IK's verdict on some candidates: per candidate and task, whether the map's cell was reached
+/// and whether IK (the f64 reference, many seeds) came within the tolerance, and IK's best
+/// joint solution.
+#[derive(Clone, Debug)]
+pub struct Verification {
+    pub candidates: Vec<usize>,
+    pub tasks: usize,
+    pub dof: usize,
+    /// `(K, M)`: the map's verdict, by the f64 lookup.
+    pub map: Vec<bool>,
+    /// `(K, M)`: IK's.
+    pub solved: Vec<bool>,
+    /// `(K, M, dof)`: IK's best solution of each task from each candidate, solved or not.
+    pub q: Vec<f64>,
+    /// `(K, M)`: its position and orientation errors.
+    pub position_error: Vec<f64>,
+    pub orientation_error: Vec<f64>,
+    pub tolerance: TaskTolerance,
+    pub seeds: usize,
+}
+
+/// One verified candidate in the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct VerifiedCandidate {
+    pub candidate: usize,
+    /// The fraction of the tasks the map says are reached, and the fraction IK solved.
+    pub map_reachable: f64,
+    pub ik_reachable: f64,
+}
+
+/// The verification as the summary says it: each candidate's two scores, and how the map and
+/// IK agree over every (candidate, task).
+#[derive(Clone, Debug, Serialize)]
+pub struct VerificationSummary {
+    pub ik: String,
+    pub tolerance: TaskTolerance,
+    pub candidates: Vec<VerifiedCandidate>,
+    /// Tasks both call reached, the map alone, IK alone, neither.
+    pub both: usize,
+    pub map_only: usize,
+    pub ik_only: usize,
+    pub neither: usize,
+    /// The largest |map − IK| of a candidate's reachable fraction.
+    pub largest_difference: f64,
+}
+
+impl Verification {
+    pub fn summary(&self) -> VerificationSummary {
+        let m = self.tasks;
+        let mut counts = [0usize; 4];
+        for (&a, &b) in self.map.iter().zip(&self.solved) {
+            counts[usize::from(!a) * 2 + usize::from(!b)] += 1;
+        }
+        let fraction = |v: &[bool]| v.iter().filter(|&&x| x).count() as f64 / m as f64;
+        let candidates: Vec<VerifiedCandidate> = self
+            .candidates
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| VerifiedCandidate {
+                candidate: c,
+                map_reachable: fraction(&self.map[k * m..(k + 1) * m]),
+                ik_reachable: fraction(&self.solved[k * m..(k + 1) * m]),
+            })
+            .collect();
+        let largest_difference =
+            candidates.iter().map(|c| (c.map_reachable - c.ik_reachable).abs()).fold(0.0, f64::max);
+        VerificationSummary {
+            ik: format!("f64 reference, {} seeds per task", self.seeds),
+            tolerance: self.tolerance,
+            candidates,
+            both: counts[0],
+            map_only: counts[1],
+            ik_only: counts[2],
+            neither: counts[3],
+            largest_difference,
+        }
+    }
+}
+
+/// The robot a map was made of, where it is built in: its summary's `robot`, cut at its `tip`;
+/// else an error that asks for the robot (a URDF's map names the file's robot, not the file).
+pub fn map_robot(robot: &str, tip: &str) -> Result<crate::Chain> {
+    if !crate::model::builtin::NAMES.contains(&robot) {
+        return Err(Error::Usage(format!(
+            "the map's robot '{robot}' is not built in: give the robot to verify with (its URDF file, and the tip {tip})"
+        )));
+    }
+    crate::model::load(robot, Some(tip))
+}
+
+/// Checks that `chain` is the robot a map was made of (its summary's `robot` and `tip`).
+pub fn check_robot(chain: &crate::Chain, robot: &str, tip: &str) -> Result<()> {
+    if chain.name() != robot || chain.tip_link() != tip {
+        return Err(Error::parameter(
+            "robot",
+            format!("{} to {}", chain.name(), chain.tip_link()),
+            format!("the map is of {robot} to {tip}: verify with the robot and tip it was made of"),
+        ));
+    }
+    Ok(())
+}
+
+/// Verifies `chosen` candidates by IK: every task, as seen from each, solved by the f64
+/// reference from `request.seeds` seeds; solved where IK's best comes within `tolerance`. The
+/// map's verdict on the same tasks is the f64 lookup's. `progress` hears the targets done.
+///
+/// ```
+/// use screwbatch::Chain;
+/// use screwbatch::batch::IkRequest;
+/// use screwbatch::kinematics::capability::{CapabilityMap, Orientations};
+/// use screwbatch::kinematics::reach::Grid;
+/// use screwbatch::studies::placement::{Candidates, TaskTolerance, verify};
+/// let chain = Chain::builtin("ur5e")?;
+/// let grid = Grid::around(&chain, 0.2)?;
+/// let o = Orientations::new(12, 1)?;
+/// let mut map = CapabilityMap::new(grid, o.clone());
+/// let tip = screwbatch::kinematics::fk_space(&chain, &[0.3, -1.2, 1.4, -0.6, 1.1, 0.2]);
+/// map.add(CapabilityMap::key(&grid, &o, &tip, (0.0, 0.0)));
+/// let candidates = Candidates::Poses(vec![screwbatch::Pose::identity()]);
+/// let request = IkRequest { seeds: 8, ..IkRequest::default() };
+/// let v = verify(&chain, &map, &candidates, &[0], &[tip], &request, TaskTolerance::default(), |_| Ok(()))?;
+/// assert_eq!((v.map, v.solved), (vec![true], vec![true]));
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn verify(
+    chain: &crate::Chain,
+    map: &CapabilityMap,
+    candidates: &Candidates,
+    chosen: &[usize],
+    tasks: &[Pose],
+    request: &crate::batch::IkRequest,
+    tolerance: TaskTolerance,
+    progress: impl FnMut(u64) -> Result<()>,
+) -> Result<Verification> {
+    TaskTolerance::new(tolerance.position_m, tolerance.orientation_rad)?;
+    if let Some(&k) = chosen.iter().find(|&&k| k >= candidates.len()) {
+        return Err(Error::parameter("verify", k, format!("there are {} candidates", candidates.len())));
+    }
+    let robot = crate::batch::Robot::new(chain, &crate::batch::Backend::Reference)?;
+    let mut targets = Vec::with_capacity(chosen.len() * tasks.len() * 16);
+    let mut seen = Vec::with_capacity(chosen.len() * tasks.len());
+    for &k in chosen {
+        let inverse = candidates.base(k).inverse();
+        for t in tasks {
+            let h = inverse * *t;
+            seen.push(map.lookup(&h).is_some_and(|(reached, _)| reached));
+            targets.extend_from_slice(h.to_matrix().transpose().as_slice());
+        }
+    }
+    let solutions = robot.ik_with_progress(&crate::batch::Poses::new(targets)?, request, progress)?;
+    let solved = solutions
+        .position_error
+        .iter()
+        .zip(&solutions.orientation_error)
+        .map(|(&p, &o)| p <= tolerance.position_m && o <= tolerance.orientation_rad)
+        .collect();
+    Ok(Verification {
+        candidates: chosen.to_vec(),
+        tasks: tasks.len(),
+        dof: chain.dof(),
+        map: seen,
+        solved,
+        q: solutions.q.as_slice().to_vec(),
+        position_error: solutions.position_error,
+        orientation_error: solutions.orientation_error,
+        tolerance,
+        seeds: request.seeds,
+    })
+}
