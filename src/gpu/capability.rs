@@ -121,17 +121,7 @@ impl<'a> GpuMap<'a> {
                 wgpu::BindGroupEntry { binding: 3, resource: no_output.as_entire_binding() },
             ],
         });
-        let group1 = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("capability group 1"),
-            layout: &ctx.workspace_layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: directions.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: limits.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: table.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: stats.as_entire_binding() },
-            ],
-        });
+        let group1 = ctx.group1("capability group 1", [&uniform, &directions, &limits, &table, &stats]);
         let sweep_of = |f: fn(&RollSweep) -> f32| sweep.as_ref().map_or(0.0, f);
         let base = WsParams {
             origin: grid.origin.map(|x| x as f32),

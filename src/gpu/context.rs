@@ -452,6 +452,21 @@ impl GpuContext {
         self.max_binding_bytes = bytes;
     }
 
+    /// The second bind group of the files that bind one ([`ShaderFile::has_group1`]): a uniform,
+    /// two read-only and two read-write storage buffers, in binding order.
+    pub(crate) fn group1(&self, label: &str, buffers: [&wgpu::Buffer; 5]) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(k, b)| wgpu::BindGroupEntry { binding: k as u32, resource: b.as_entire_binding() })
+            .collect();
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout: &self.workspace_layout,
+            entries: &entries,
+        })
+    }
+
     /// The most bytes one storage binding may hold: the adapter's
     /// ([`AdapterReport::max_binding_bytes`]), or less where a test capped it.
     pub(crate) fn binding_bytes(&self) -> u64 {

@@ -123,17 +123,7 @@ impl<'a> GpuPlacement<'a> {
             usage: U::UNIFORM | U::COPY_DST,
             mapped_at_creation: false,
         });
-        let group1 = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("placement group 1"),
-            layout: &ctx.workspace_layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: tables.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: floats.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: tallies.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: no_stats.as_entire_binding() },
-            ],
-        });
+        let group1 = ctx.group1("placement group 1", [&uniform, &tables, &floats, &tallies, &no_stats]);
         Ok(Self { ctx, pipeline, group1, params, no_output, tallies })
     }
 

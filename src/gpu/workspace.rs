@@ -204,17 +204,7 @@ pub(crate) fn reduce(
             wgpu::BindGroupEntry { binding: 3, resource: samples_out.as_entire_binding() },
         ],
     });
-    let group1 = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("workspace group 1"),
-        layout: &ctx.workspace_layout,
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: ws.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: directions.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: limits.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: voxels.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 4, resource: stats.as_entire_binding() },
-        ],
-    });
+    let group1 = ctx.group1("workspace group 1", [&ws, &directions, &limits, &voxels, &stats]);
 
     let mut saved = req.save_samples.then(|| Vec::with_capacity(req.samples as usize * stride));
     // The dispatches: at most `max_chunk` samples each, paced to a tenth of a second or so
