@@ -87,10 +87,10 @@ fn tasks_from_a_base_are_all_reached_there_and_fewer_away() {
 
 /// On a map made by the capability study's fast path and random tasks, over a grid of
 /// candidates whose count divides neither the SIMD lanes nor the GPU's workgroups: the GPU's
-/// tallies are the fast path's to the bit where the driver rounds f32 as written (the software
-/// adapters; `common::gpu::rounds_as_written`), and both are the reference's but where an f32
-/// pose lies within rounding of a voxel face or a cell edge: a few lookups in ten thousand at
-/// most (measured: none to a handful in a million).
+/// tallies are the fast path's where the driver rounds f32 as written (the software adapters;
+/// `common::gpu::rounds_as_written`) but for a rare lookup (about one in ten million, measured),
+/// and both are the reference's but where an f32 pose lies within rounding of a voxel face or a
+/// cell edge: a lookup in ten thousand at most (measured: none in half a million).
 #[test]
 fn the_fast_path_and_the_gpu_score_as_the_reference() {
     let mut rng = common::Rng::fresh("placement_backends");
@@ -126,12 +126,12 @@ fn the_fast_path_and_the_gpu_score_as_the_reference() {
     assert!(reference.tallies.iter().any(|t| t.reached == 0), "every candidate reaches a task");
     let Some(gpu) = place(&map, &candidates, &tasks, None) else { return };
     let ctx = common::gpu::context().unwrap();
-    if common::gpu::rounds_as_written(ctx) {
-        assert_eq!(gpu.tallies, fast.tallies);
-    } else {
-        let differ = apart(&gpu.tallies, &fast.tallies);
-        assert!((differ as f64) < 1e-4 * lookups, "gpu vs fast: {differ} of {lookups}");
-    }
+    // On the software adapters the twins round alike but for a rare lookup (measured: 18
+    // candidates of 103,243 differ by one task, in 1e8 lookups on llvmpipe), elsewhere as the
+    // reference does.
+    let differ = apart(&gpu.tallies, &fast.tallies);
+    let bound = if common::gpu::rounds_as_written(ctx) { 2.0 } else { 1e-4 * lookups };
+    assert!((differ as f64) <= bound, "gpu vs fast: {differ} of {lookups}");
     // The table's rows: the base, then the scores.
     let table = gpu.table(&candidates);
     assert_eq!(table.len(), 6 * grid.len());

@@ -20,7 +20,7 @@ pub struct PlaceArgs {
     tasks: PathBuf,
     /// Candidate bases on a grid in the world's xy plane, "x0 x1 y0 y1" in metres (default: the
     /// tasks' box widened by the map's reach on every side).
-    #[arg(long, conflicts_with = "candidates")]
+    #[arg(long, conflicts_with = "candidates", allow_hyphen_values = true)]
     area: Option<String>,
     /// The grid's step, metres (default: the map's voxel).
     #[arg(long, allow_negative_numbers = true, conflicts_with = "candidates")]

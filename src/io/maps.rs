@@ -80,7 +80,7 @@ fn capability_from(
     )
     .map_err(|e| file.bad(e.to_string()))?;
     let cols = CapabilityMap::COLUMNS.len();
-    if table.len() % cols != 0 {
+    if !table.len().is_multiple_of(cols) {
         return Err(bad(table_path, format!("{} values, not rows of {cols}", table.len())));
     }
     let rows = table.len() / cols;

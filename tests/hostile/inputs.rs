@@ -49,7 +49,7 @@ impl Drop for Feeder {
 }
 
 /// A capability map of the Panda in `dir/map`, small and quick.
-fn small_map(dir: &Path) -> PathBuf {
+pub(super) fn small_map(dir: &Path) -> PathBuf {
     let map = dir.join("map");
     let args = ["capability", "--samples", "4096", "--backend", "cpu", "--voxel", "0.2", "--orientations"];
     screwbatch(args.iter().chain(&["12x1", "--quiet", "--out", s(&map)])).run().ok();
@@ -69,6 +69,7 @@ fn endless_zeros_are_refused_at_the_magic_string() {
         vec!["fk", "--q", "/dev/zero", "--out", s(&out)],
         vec!["dynamics", "--algo", "rnea", "--q", "/dev/zero", "--out", s(&out)],
         vec!["bodies", "--input", "/dev/zero", "--backend", "cpu", "--out", s(&dir.path().join("b"))],
+        vec!["place", "--map", s(&map), "--tasks", "/dev/zero", "--backend", "cpu", "--out", s(&out)],
     ] {
         let o = screwbatch(&args).run();
         o.refused("/dev/zero: not an NPY file: it does not begin with NPY's magic string");
