@@ -1719,7 +1719,12 @@ fn place_scores_candidates_and_names_bad_inputs() {
     assert_eq!(npy::read(&cpu.join("tasks.npy")).unwrap().data, tasks);
     let (ok, _, err) = place(&gpu, &[&grid[..], &["--backend", "gpu"]].concat());
     assert!(ok, "{err}");
-    assert_eq!(npy::read(&gpu.join("scores.npy")).unwrap(), scores, "the GPU's scores are the fast path's");
+    // The GPU's scores are the fast path's on a software adapter, but for a rare lookup (about
+    // one in ten million: tests/placement.rs).
+    let on_gpu = npy::read(&gpu.join("scores.npy")).unwrap();
+    assert_eq!(on_gpu.shape, scores.shape);
+    let differ = on_gpu.data.chunks_exact(6).zip(scores.data.chunks_exact(6)).filter(|(a, b)| a != b).count();
+    assert!(differ <= 1, "{differ} candidates' scores differ on the GPU");
 
     // Verified by IK: the two best, every task from each.
     let verified = dir.path().join("verified");
@@ -1760,6 +1765,7 @@ fn place_scores_candidates_and_names_bad_inputs() {
         (vec!["--tasks", s(&bp)], "bad.npy: pose 1"),
         (vec!["--candidates", s(&dir.path().join("none.npy"))], "no candidate bases"),
         (vec!["--area", "1 0 0 1"], "--area 1 0 0 1"),
+        (vec!["--area", "-1 -2 0 1"], "--area -1 -2 0 1"),
         (vec!["--yaws", "0"], "--yaws 0"),
         (vec!["--map", s(&cpu)], "a base placement's summary, not a capability map's"),
         (vec!["--verify", "1", "--robot", "panda"], "the map is of ur5e"),
@@ -2135,11 +2141,14 @@ fn command_lines_parse(page: &str, text: &str) -> (usize, usize) {
             continue;
         }
         let commands = ["info", "fk", "bench", "workspace", "dynamics", "bodies", "ik", "redundancy"];
-        let parses = commands.iter().chain(&["capability", "reach", "merge"]).any(|command| {
-            let args: Vec<&str> =
-                std::iter::once(*command).chain(words.iter().map(String::as_str)).chain(["--help"]).collect();
-            screwbatch(&args).0
-        });
+        let parses =
+            commands.iter().chain(&["capability", "reach", "merge", "place", "ipc"]).any(|command| {
+                let args: Vec<&str> = std::iter::once(*command)
+                    .chain(words.iter().map(String::as_str))
+                    .chain(["--help"])
+                    .collect();
+                screwbatch(&args).0
+            });
         assert!(parses, "{page}: `{span}` parses under no command");
         flags += 1;
     }

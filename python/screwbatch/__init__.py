@@ -40,7 +40,7 @@ import numpy as np
 from . import _screwbatch
 from ._screwbatch import Gpu, adapters, builtins
 
-__all__ = ["Robot", "Spring", "Gpu", "ipc", "adapters", "builtins", "capability", "merge_workspace", "place", "workspace"]
+__all__ = ["Robot", "Spring", "Gpu", "View", "ipc", "adapters", "builtins", "capability", "merge_workspace", "place", "view", "workspace"]
 
 # The library's defaults, taken rather than restated (the command line's are the same).
 _DEFAULTS = _screwbatch.DEFAULTS
@@ -869,7 +869,8 @@ def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, 
 
     Returns a dict: ``summary`` (the CLI's summary.json, with the ``best`` candidates),
     ``scores`` (float64 ``(C, 6)``, columns ``columns``: the base's x, y and yaw, the fraction of
-    the tasks reached, the mean and the least D), ``candidates`` (their poses), ``best`` (their
+    the tasks reached, the mean and the least D), ``candidates`` (their poses), ``tasks``,
+    ``best`` (their
     indices, best first) and, for a grid, ``best_over_yaw`` (the best fraction over the yaws at
     each position, ``(ny, nx)``).
 
@@ -919,6 +920,61 @@ def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, 
         None if verify is None else _count(verify, "verify", 2**20),
         None if robot is None else _robot(robot), _count(seeds, "seeds", 2**16), tolerance,
     )
+
+
+class View(str):
+    """A study's 3D page (``view()``): the HTML text itself, which Jupyter shows inline."""
+
+    def _repr_html_(self):
+        import html
+
+        return f'<iframe srcdoc="{html.escape(self, quote=True)}" style="width:100%;height:600px;border:0"></iframe>'
+
+    def save(self, path):
+        """Writes the page to ``path``."""
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(self)
+
+
+def view(result, *, robot=None):
+    """The 3D view of ``screwbatch view``, as one self-contained HTML page (three.js inlined: no
+    network): a workspace study's or a capability map's voxels as cubes coloured by a measure,
+    with a colour bar, a threshold and a slicing plane; the robot's link frames at its home
+    pose; a placement's candidates as arrows coloured by score, and its tasks.
+
+    ``result`` is a study's folder (a path), or what ``workspace()``, ``capability()`` or
+    ``place()`` returned. ``robot`` draws that robot's frames (by default the built-in the study
+    names). Returns a ``View``: the page's text, shown inline in Jupyter; ``.save(path)`` writes
+    it.
+
+    >>> import screwbatch as sb
+    >>> m = sb.capability(sb.Robot("ur5e"), samples=20_000, max_samples=20_000, voxel=0.2, backend="cpu")
+    >>> page = sb.view(m)
+    >>> page.startswith("<!doctype html>"), '"voxel-count"' in page
+    (True, True)
+    """
+    r = None if robot is None else _robot(robot)
+    if isinstance(result, (str, os.PathLike)):
+        return View(_screwbatch.view(os.fspath(result), r))
+    if not isinstance(result, dict) or not isinstance(result.get("summary"), dict):
+        raise ValueError(f"view: result={type(result).__name__}: give a study's folder or the dict of "
+                         "workspace(), capability() or place()")
+    summary = json.dumps(result["summary"])
+    try:
+        if result["summary"].get("kind") == "placement":
+            parts = ("placement", summary, np.ascontiguousarray(result["scores"], dtype=np.float64),
+                     np.ascontiguousarray(result["candidates"], dtype=np.float64),
+                     np.ascontiguousarray(result["tasks"], dtype=np.float64))
+        elif "bitsets" in result:
+            parts = ("capability", summary, np.ascontiguousarray(result["reachability"], dtype=np.float64),
+                     np.ascontiguousarray(result["bitsets"], dtype=np.uint32))
+        elif "voxels" in result:
+            parts = ("workspace", summary, np.ascontiguousarray(result["voxels"], dtype=np.float64))
+        else:
+            raise KeyError("scores, bitsets or voxels")
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"view: not the dict of workspace(), capability() or place() ({e})") from None
+    return View(_screwbatch.view(parts, r))
 
 
 def capability(

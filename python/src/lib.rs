@@ -18,6 +18,7 @@ mod signals;
 mod springs;
 mod studies;
 mod tree;
+mod view;
 
 use pyo3::prelude::*;
 
@@ -47,6 +48,7 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(capability, m)?)?;
     m.add_function(wrap_pyfunction!(ipc::ipc, m)?)?;
     m.add_function(wrap_pyfunction!(placement::place, m)?)?;
+    m.add_function(wrap_pyfunction!(view::view, m)?)?;
     m.add("DEFAULTS", defaults(m.py())?)?;
     Ok(())
 }

@@ -134,6 +134,9 @@ pub(crate) fn place<'py>(
         (0..n).flat_map(|k| candidates.base(k).to_matrix().transpose().as_slice().to_vec()).collect();
     out.set_item("candidates", array(py, matrices, &[n, 4, 4])?)?;
     out.set_item("best", placed.best(best))?;
+    let task_matrices: Vec<f64> =
+        tasks.iter().flat_map(|t| t.to_matrix().transpose().as_slice().to_vec()).collect();
+    out.set_item("tasks", array(py, task_matrices, &[tasks.len(), 4, 4])?)?;
     if let (Some(grid), Candidates::Grid(g)) = (placed.best_over_yaw(&candidates), &candidates) {
         let (nx, ny) = g.dims();
         out.set_item("best_over_yaw", array(py, grid, &[ny, nx])?)?;

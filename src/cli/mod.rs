@@ -14,6 +14,7 @@ mod place;
 mod redundancy;
 mod stream;
 mod values;
+mod view;
 mod workspace;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -61,6 +62,8 @@ enum Command {
     Merge(capability::MergeArgs),
     /// Where to put the robot's base for a set of task poses, scored by its capability map.
     Place(place::PlaceArgs),
+    /// A study's folder in 3D: one self-contained page, DIR/view.html.
+    View(view::ViewArgs),
 }
 
 /// Which robot: a built-in name or a URDF path, cut at a tip link.
@@ -354,5 +357,6 @@ pub fn run() -> Result<()> {
         Command::Reach(args) => capability::run_reach(args),
         Command::Merge(args) => capability::run_merge(args),
         Command::Place(args) => place::run(args),
+        Command::View(args) => view::run(args),
     }
 }

@@ -12,6 +12,7 @@ pub mod output;
 pub mod plots;
 pub mod summary;
 pub mod temporary;
+pub mod view;
 
 pub use output::write_whole;
 

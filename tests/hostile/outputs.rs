@@ -32,6 +32,48 @@ fn a_device_is_written_in_place_never_replaced() {
     }
 }
 
+/// A placement's folder is never a device or a FIFO: refused, and they stay what they were. The
+/// 3D page, a file, is written into a device in place, which stays the device.
+#[test]
+fn a_placement_never_replaces_a_device_and_a_page_is_written_in_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = super::inputs::small_map(dir.path());
+    let tasks = dir.path().join("T.npy");
+    npy::write(
+        &tasks,
+        &[1, 4, 4],
+        &[1.0, 0.0, 0.0, 0.3, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.4, 0.0, 0.0, 0.0, 1.0],
+    )
+    .unwrap();
+    let (node, pipe) = (dir.path().join("null"), dir.path().join("pipe"));
+    null_device(&node);
+    fifo(&pipe);
+    for out in [&node, &pipe] {
+        screwbatch([
+            "place",
+            "--map",
+            s(&map),
+            "--tasks",
+            s(&tasks),
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--out",
+            s(out),
+        ])
+        .run()
+        .refused("is not a folder");
+    }
+    screwbatch(["view", s(&map), "--out", s(&node)]).run().ok();
+    assert_eq!(
+        kind(&std::fs::symlink_metadata(&node).unwrap()),
+        "char device",
+        "the page replaced the device"
+    );
+    assert_eq!(kind(&std::fs::symlink_metadata(&pipe).unwrap()), "fifo");
+    no_temporaries(dir.path());
+}
+
 /// A FIFO given as `--out` receives the whole NPY, and stays a FIFO.
 #[test]
 fn a_fifo_is_written_in_place() {
