@@ -1740,6 +1740,21 @@ fn place_scores_candidates_and_names_bad_inputs() {
         ["both", "map_only", "ik_only", "neither"].iter().map(|k| v[k].as_u64().unwrap()).sum::<u64>();
     assert_eq!(counted, 20);
 
+    // With a workspace study: a seventh column, the mean manipulability at the tasks.
+    let ws = dir.path().join("ws");
+    let args = ["workspace", "--robot", "ur5e", "--samples", "20000", "--voxel", "0.1", "--no-refine"];
+    let (ok, _, err) = screwbatch(&[&args[..], &["--backend", "cpu", "--quiet", "--out", s(&ws)]].concat());
+    assert!(ok, "{err}");
+    let with = dir.path().join("with-ws");
+    let (ok, _, err) = place(&with, &[&grid[..], &["--backend", "cpu", "--workspace", s(&ws)]].concat());
+    assert!(ok, "{err}");
+    let seven = npy::read(&with.join("scores.npy")).unwrap();
+    assert_eq!(seven.shape, vec![scores.shape[0], 7]);
+    assert_eq!(read_summary(&with)["columns"][6], "mean_manipulability");
+    assert!(seven.data.chunks_exact(7).any(|r| r[6] > 0.0));
+    let six: Vec<f64> = seven.data.chunks_exact(7).flat_map(|r| r[..6].to_vec()).collect();
+    assert_eq!(six, scores.data, "the first six columns as without the study");
+
     // Candidates from a file: no grid, no heat map.
     let cp = dir.path().join("C.npy");
     let identity = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
@@ -1769,6 +1784,7 @@ fn place_scores_candidates_and_names_bad_inputs() {
         (vec!["--yaws", "0"], "--yaws 0"),
         (vec!["--map", s(&cpu)], "a base placement's summary, not a capability map's"),
         (vec!["--verify", "1", "--robot", "panda"], "the map is of ur5e"),
+        (vec!["--workspace", s(&map)], "a capability map's summary, not a workspace study's"),
         (vec!["--verify", "1", "--tolerance", "0 1"], "--tolerance 0: the position tolerance"),
     ] {
         let mut args = vec!["place", "--map", s(&map), "--tasks", s(&tp), "--quiet", "--out", s(&refused)];

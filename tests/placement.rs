@@ -261,3 +261,41 @@ fn ik_agrees_with_the_map_on_a_built_case_and_not_where_its_cells_are_coarse() {
         .to_string();
     assert!(e.contains("panda") && e.contains("the map is of ur5e"), "{e}");
 }
+
+/// With a workspace study, each candidate's seventh column is the mean over the tasks of the
+/// largest manipulability in their voxels, seen from the candidate (0 off the study's grid); a
+/// table row off the grid is refused, naming the table and the row.
+#[test]
+fn the_manipulability_column_is_the_studys_at_each_task() {
+    use screwbatch::studies::placement::ManipulabilityMap;
+    use screwbatch::studies::workspace::Workspace;
+    let grid = Grid { origin: [-1.0; 3], voxel: 0.5, dims: [4, 4, 4] };
+    let cols = Workspace::VOXEL_COLUMNS.len();
+    let at = Workspace::VOXEL_COLUMNS.iter().position(|c| *c == "max_manipulability").unwrap();
+    let mut table = Vec::new();
+    for (ix, m) in [([2.0, 2.0, 2.0], 0.03), ([3.0, 2.0, 2.0], 0.05)] {
+        let mut row = vec![0.0; cols];
+        row[..3].copy_from_slice(&ix);
+        row[at] = m;
+        table.extend(row);
+    }
+    let study = ManipulabilityMap::from_table(grid, &table, "voxels.npy").unwrap();
+    // Voxel (2, 2, 2) spans [0, 0.5)³ and (3, 2, 2) x in [0.5, 1): tasks there, and one off.
+    let tasks = [
+        Pose::from_translation([0.2, 0.2, 0.2].into()),
+        Pose::from_translation([0.7, 0.2, 0.2].into()),
+        Pose::from_translation([5.0, 0.2, 0.2].into()),
+    ];
+    let map = CapabilityMap::new(grid, Orientations::new(12, 1).unwrap());
+    let candidates = Candidates::Poses(vec![Pose::identity(), base(0.5, 0.0, 0.0, 0.0)]);
+    let mut p = place(&map, &candidates, &tasks, Some(BackendName::Reference)).unwrap();
+    p.add_manipulability(&study, &candidates, &tasks);
+    let m = p.manipulability.as_ref().unwrap();
+    assert!((m[0] - (0.03 + 0.05) / 3.0).abs() < 1e-15, "{m:?}");
+    assert!((m[1] - 0.03 / 3.0).abs() < 1e-15, "from x = 0.5 the second task alone lands, in (2, 2, 2): {m:?}");
+    assert_eq!(p.columns().last(), Some(&"mean_manipulability"));
+    assert_eq!(p.table(&candidates).len(), 2 * 7);
+    table[0] = 4.0; // ix past the grid's 4
+    let e = ManipulabilityMap::from_table(grid, &table, "voxels.npy").unwrap_err().to_string();
+    assert!(e.contains("voxels.npy") && e.contains("row 0"), "{e}");
+}

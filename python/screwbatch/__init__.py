@@ -854,7 +854,7 @@ def merge_workspace(parts):
 
 
 def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, best=10, backend=None,
-          verify=None, robot=None, seeds=_IK["seeds"], tolerance=(1e-3, 1e-2)):
+          verify=None, robot=None, seeds=_IK["seeds"], tolerance=(1e-3, 1e-2), workspace=None):
     """Where to put the robot's base so that its capability map reaches ``tasks``, the tool's
     poses in the world ``(M, 4, 4)``: ``screwbatch place``. From a candidate base ``B`` a task
     ``T`` lands in the map at ``B⁻¹ T``, and counts as reached where that pose's orientation
@@ -873,6 +873,10 @@ def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, 
     ``best`` (their
     indices, best first) and, for a grid, ``best_over_yaw`` (the best fraction over the yaws at
     each position, ``(ny, nx)``).
+
+    ``workspace`` (a workspace study of the same robot: its folder, or the dict of
+    ``workspace()``) adds a seventh column, ``mean_manipulability``: the mean over the tasks of
+    the largest manipulability in their voxels (0 off the study's).
 
     ``verify=K`` checks the map by IK, the truth: every task from each of the K best candidates,
     solved by the f64 reference from ``seeds`` seeds, counts where IK comes within ``tolerance``
@@ -903,6 +907,13 @@ def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, 
         raise ValueError(f"map={map!r}: give a capability map's folder or the dict of capability()")
     t, _, _ = _prepare(tasks, "tasks", 2, dtype=np.float64)
     c = None if candidates is None else _prepare(candidates, "candidates", 2, dtype=np.float64)[0]
+    if workspace is None or isinstance(workspace, (str, os.PathLike)):
+        w = None if workspace is None else os.fspath(workspace)
+    else:
+        try:
+            w = (json.dumps(workspace["summary"]), np.ascontiguousarray(workspace["voxels"], dtype=np.float64))
+        except (KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"workspace: not the dict of workspace() ({e})") from None
     if area is not None:
         try:
             area = tuple(_real(a, "area") for a in area)
@@ -918,7 +929,7 @@ def place(map, tasks, *, area=None, step=None, yaws=12, z=0.0, candidates=None, 
         parts, t, area, None if step is None else _real(step, "step"), _count(yaws, "yaws", 2**32 - 1),
         _real(z, "z"), c, _count(best, "best", 2**63), name, gpu,
         None if verify is None else _count(verify, "verify", 2**20),
-        None if robot is None else _robot(robot), _count(seeds, "seeds", 2**16), tolerance,
+        None if robot is None else _robot(robot), _count(seeds, "seeds", 2**16), tolerance, w,
     )
 
 

@@ -224,6 +224,7 @@ def place(
     robot: Robot | None = None,
     seeds: int = 32,
     tolerance: tuple[float, float] = (1e-3, 1e-2),
+    workspace: str | PathLike[str] | dict[str, object] | None = None,
 ) -> dict[str, object]: ...
 class View(str):
     def _repr_html_(self) -> str: ...

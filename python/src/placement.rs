@@ -10,7 +10,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use screwbatch::batch::Poses;
-use screwbatch::kinematics::capability::placement::{COLUMNS, CandidateGrid};
+use screwbatch::kinematics::capability::placement::CandidateGrid;
 use screwbatch::studies::placement::{self, Candidates};
 
 /// `(N, 4, 4)` float64 poses, each checked rigid, named `name`.
@@ -53,11 +53,35 @@ fn map_of(
     Ok((m, text("robot"), text("tip")))
 }
 
+/// A workspace study's manipulability: a folder's path, or `(summary_json, voxels)` as
+/// `sb.workspace` returns them.
+fn manipulability_of(w: &Bound<'_, PyAny>) -> PyResult<placement::ManipulabilityMap> {
+    if let Ok(dir) = w.extract::<std::path::PathBuf>() {
+        return screwbatch::io::maps::read_manipulability(&dir).map_err(err);
+    }
+    let (summary, table): (String, Bound<'_, PyAny>) = w.extract()?;
+    let json: serde_json::Value = serde_json::from_str(&summary)
+        .map_err(|e| PyValueError::new_err(format!("workspace['summary']: {e}")))?;
+    let file = screwbatch::io::summary::SummaryFile::of(
+        std::path::Path::new("workspace['summary']"),
+        json,
+        "a workspace study's",
+    );
+    let grid = file.grid().map_err(err)?;
+    let table: PyReadonlyArrayDyn<'_, f64> = read(&table, "workspace['voxels']")?;
+    placement::ManipulabilityMap::from_table(
+        grid,
+        as_slice(&table, "workspace['voxels']")?,
+        "workspace['voxels']",
+    )
+    .map_err(err)
+}
+
 /// The placement of `tasks` by `map`: candidates from `candidates` (poses) or the grid
 /// (`area`, `step`, `yaws`, `z`; `area` None is the tasks' box widened by the map's reach).
 /// Returns the dict the package documents (`screwbatch.place`).
 #[pyfunction]
-#[pyo3(signature = (map, tasks, area, step, yaws, z, candidates, best, backend, gpu, verify, robot, seeds, tolerance))]
+#[pyo3(signature = (map, tasks, area, step, yaws, z, candidates, best, backend, gpu, verify, robot, seeds, tolerance, workspace))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn place<'py>(
     py: Python<'py>,
@@ -75,8 +99,10 @@ pub(crate) fn place<'py>(
     robot: Option<PyRef<'py, crate::robot::Robot>>,
     seeds: usize,
     tolerance: (f64, f64),
+    workspace: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (map, name, tip) = map_of(map)?;
+    let manipulability = workspace.map(manipulability_of).transpose()?;
     // The verification's robot and tolerance, checked before anything runs.
     let verifier = match verify {
         None => None,
@@ -100,9 +126,12 @@ pub(crate) fn place<'py>(
             .map_err(err)?,
         ),
     };
-    let placed = run_study(py, gpu, backend, None, |name, precision, context, progress| {
+    let mut placed = run_study(py, gpu, backend, None, |name, precision, context, progress| {
         placement::run(&map, &candidates, &tasks, name, precision, context, progress)
     })?;
+    if let Some(m) = &manipulability {
+        placed.add_manipulability(m, &candidates, &tasks);
+    }
     let summary = placed.summary(&candidates, &name, &tip, best);
     let verified = match (verifier, verify) {
         (Some((chain, tolerance)), Some(k)) => {
@@ -128,8 +157,8 @@ pub(crate) fn place<'py>(
         out.set_item("ik_solved", array(py, solved, &[k, m])?)?;
     }
     let n = candidates.len();
-    out.set_item("scores", array(py, placed.table(&candidates), &[n, COLUMNS.len()])?)?;
-    out.set_item("columns", COLUMNS.to_vec())?;
+    out.set_item("scores", array(py, placed.table(&candidates), &[n, placed.columns().len()])?)?;
+    out.set_item("columns", placed.columns())?;
     let matrices: Vec<f64> =
         (0..n).flat_map(|k| candidates.base(k).to_matrix().transpose().as_slice().to_vec()).collect();
     out.set_item("candidates", array(py, matrices, &[n, 4, 4])?)?;

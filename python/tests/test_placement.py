@@ -79,6 +79,24 @@ def test_the_true_base_reaches_every_task_and_the_backends_agree(ur5e_map):
     np.testing.assert_allclose(scores["cpu"], scores["cpu-ref"], atol=0.01)
 
 
+def test_a_workspace_study_adds_the_manipulability_column(ur5e_map, tmp_path):
+    folder, m = ur5e_map
+    ws = tmp_path / "ws"
+    run = screwbatch("workspace", "--robot", "ur5e", "--samples", 20_000, "--voxel", 0.1, "--no-refine",
+                     "--backend", "cpu", "--quiet", "--out", ws)
+    assert run.returncode == 0, run.stderr
+    tasks = tasks_from(planar(0.8, -0.3, 0.4), n=20)
+    np.save(tmp_path / "T.npy", tasks)
+    run = screwbatch("place", "--map", folder, "--tasks", tmp_path / "T.npy", "--step", 0.3, "--yaws", 3,
+                     "--backend", "cpu", "--workspace", ws, "--quiet", "--out", tmp_path / "placed")
+    assert run.returncode == 0, run.stderr
+    study = sb.workspace(sb.Robot("ur5e"), samples=20_000, voxel=0.1, refine=False, backend="cpu")
+    for w in (ws, study):
+        p = sb.place(folder, tasks, step=0.3, yaws=3, backend="cpu", workspace=w)
+        assert p["columns"][-1] == "mean_manipulability" and p["scores"].shape[1] == 7
+        np.testing.assert_array_equal(p["scores"], np.load(tmp_path / "placed" / "scores.npy"))
+
+
 def test_verified_by_ik_as_on_the_command_line(ur5e_map, tmp_path):
     folder, m = ur5e_map
     tasks = tasks_from(planar(0.8, -0.3, 0.4), n=12)
@@ -113,6 +131,7 @@ def test_verified_by_ik_as_on_the_command_line(ur5e_map, tmp_path):
         (lambda m: sb.place(42, np.eye(4)[None]), "give a capability map's folder"),
         (lambda m: sb.place(m, np.eye(4)[None], verify=1, robot=sb.Robot("panda")), "the map is of ur5e"),
         (lambda m: sb.place(m, np.eye(4)[None], verify=1, tolerance=(0, 1)), "tolerance = 0"),
+        (lambda m: sb.place(m, np.eye(4)[None], workspace={"summary": {}}), "not the dict of workspace"),
     ],
 )
 def test_bad_placements_are_named(ur5e_map, call, said):

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use screwbatch::io::{npy, plots, write_whole};
-use screwbatch::kinematics::capability::placement::{self, CandidateGrid};
+use screwbatch::kinematics::capability::placement::CandidateGrid;
 use screwbatch::studies::placement::{self as study, Candidates};
 use screwbatch::{Error, Result};
 
@@ -18,6 +18,10 @@ pub struct PlaceArgs {
     /// Task poses of the tool in the world, (M, 4, 4), float64 or float32.
     #[arg(long)]
     tasks: PathBuf,
+    /// A workspace study's folder of the same robot: each candidate also scored by the mean over
+    /// the tasks of the largest manipulability in their voxels (a seventh column).
+    #[arg(long)]
+    workspace: Option<PathBuf>,
     /// Candidate bases on a grid in the world's xy plane, "x0 x1 y0 y1" in metres (default: the
     /// tasks' box widened by the map's reach on every side).
     #[arg(long, conflicts_with = "candidates", allow_hyphen_values = true)]
@@ -76,8 +80,13 @@ pub fn run(args: PlaceArgs) -> Result<()> {
     if let Some(c) = &args.candidates {
         inputs.push(("--candidates", c.as_path()));
     }
+    if let Some(w) = &args.workspace {
+        inputs.push(("--workspace", w.as_path()));
+    }
     screwbatch::io::output::distinct(&[("--out", &out)], &inputs)?;
     let tasks: Vec<_> = npy::read_poses(&args.tasks, "task poses")?.iter().collect();
+    let manipulability =
+        args.workspace.as_deref().map(screwbatch::io::maps::read_manipulability).transpose()?;
     let candidates = match &args.candidates {
         Some(path) => Candidates::Poses(npy::read_poses(path, "candidate bases")?.iter().collect()),
         None => Candidates::Grid(match &args.area {
@@ -119,8 +128,11 @@ pub fn run(args: PlaceArgs) -> Result<()> {
         bar.set_position(done);
         Ok(())
     };
-    let (placed, note) =
+    let (mut placed, note) =
         study::run(&map, &candidates, &tasks, args.backend, args.gpu.asked(), context, tick)?;
+    if let Some(m) = &manipulability {
+        placed.add_manipulability(m, &candidates, &tasks);
+    }
     if let Some(note) = note {
         bar.suspend(|| tell!("warning: {note}"));
     }
@@ -192,7 +204,7 @@ fn write_outputs(
     verified: Option<&study::Verification>,
 ) -> Result<()> {
     let n = candidates.len();
-    let cols = placement::COLUMNS.len();
+    let cols = placed.columns().len();
     npy::write(&out.join("scores.npy"), &[n, cols], &placed.table(candidates))?;
     let matrices = |poses: &mut dyn Iterator<Item = screwbatch::Pose>| -> Vec<f64> {
         poses.flat_map(|p| p.to_matrix().transpose().as_slice().to_vec()).collect()
@@ -201,7 +213,7 @@ fn write_outputs(
     npy::write(&out.join("tasks.npy"), &[tasks.len(), 4, 4], &matrices(&mut tasks.iter().copied()))?;
     let mut json = serde_json::to_value(summary).map_err(|e| Error::Usage(e.to_string()))?;
     json["files"] = serde_json::json!({
-        "scores.npy": "float64 (C, 6): per candidate x, y, yaw, then the fraction of the tasks reached, the mean D and the least D (columns)",
+        "scores.npy": "float64 (C, 6), or (C, 7) with a workspace study: per candidate x, y, yaw, then the fraction of the tasks reached, the mean D and the least D, then the mean manipulability (columns)",
         "candidates.npy": "float64 (C, 4, 4): each candidate base's pose in the world",
         "tasks.npy": "float64 (M, 4, 4): the task poses in the world",
     });

@@ -109,3 +109,25 @@ fn capability_from(
     map.outside = file.count(&["samples_outside_grid"], 1 << 53)?;
     Ok(map)
 }
+
+/// A workspace study's manipulability read back from its folder: the grid from `summary.json`,
+/// each occupied voxel's largest manipulability from `voxels.npy`.
+pub fn read_manipulability(dir: &Path) -> Result<crate::studies::placement::ManipulabilityMap> {
+    let file = SummaryFile::read(dir, "a workspace study's")?;
+    if file.json.get("manipulability").is_none() {
+        let what = match not_a_map(&file) {
+            None => "a capability map's",
+            Some(what) => what,
+        };
+        return Err(file.bad(format!(
+            "{what} summary, not a workspace study's: give the folder of `screwbatch workspace`"
+        )));
+    }
+    let grid = file.grid()?.checked(size_of::<f64>()).map_err(|e| file.bad(e.to_string()))?;
+    let path = dir.join("voxels.npy");
+    let columns = crate::studies::workspace::Workspace::VOXEL_COLUMNS.len();
+    let table = npy::read_checked(&path, |shape| {
+        npy::expect_2d(shape, &path, "a voxel table", Some(columns)).map(drop)
+    })?;
+    crate::studies::placement::ManipulabilityMap::from_table(grid, &table.data, &path.display().to_string())
+}

@@ -58,22 +58,93 @@ pub struct Placement {
     pub backend: String,
     pub adapter: String,
     pub wall_s: f64,
+    /// Per candidate, the mean over the tasks of a workspace study's manipulability at their
+    /// voxels ([`Placement::add_manipulability`]), where one was given.
+    pub manipulability: Option<Vec<f64>>,
+}
+
+/// A workspace study's manipulability on its grid: per grid voxel, the largest manipulability of
+/// the samples in it (0 where none landed).
+#[derive(Clone, Debug)]
+pub struct ManipulabilityMap {
+    pub grid: crate::kinematics::reach::Grid,
+    pub values: Vec<f64>,
+}
+
+impl ManipulabilityMap {
+    /// The map of a workspace study's voxel table (`Workspace::VOXEL_COLUMNS`, one row per
+    /// occupied voxel) on its grid; `name` names the table in an error.
+    pub fn from_table(grid: crate::kinematics::reach::Grid, table: &[f64], name: &str) -> Result<Self> {
+        let columns = super::workspace::Workspace::VOXEL_COLUMNS;
+        let bad = |message: String| Error::Shape { input: name.into(), message };
+        if !table.len().is_multiple_of(columns.len()) {
+            return Err(bad(format!("{} values, not rows of {}", table.len(), columns.len())));
+        }
+        let at = columns.iter().position(|c| *c == "max_manipulability").expect("a column of the table");
+        let mut values = vec![0.0; grid.len()];
+        for (k, row) in table.chunks_exact(columns.len()).enumerate() {
+            let ix: Vec<usize> = row[..3].iter().map(|&x| x as usize).collect();
+            let inside =
+                row[..3].iter().zip(grid.dims).all(|(&x, d)| x >= 0.0 && x.fract() == 0.0 && x < d as f64);
+            if !inside {
+                return Err(bad(format!(
+                    "row {k}: voxel ({}, {}, {}) is off the study's grid",
+                    row[0], row[1], row[2]
+                )));
+            }
+            let m = row[at];
+            values[ix[0] + grid.dims[0] * (ix[1] + grid.dims[1] * ix[2])] =
+                if m.is_finite() { m } else { 0.0 };
+        }
+        Ok(Self { grid, values })
+    }
+
+    /// The manipulability at the tool's position `p` in the base frame (0 off the grid).
+    pub fn at(&self, p: &nalgebra::Vector3<f64>) -> f64 {
+        self.grid.cell(&[p.x, p.y, p.z]).map_or(0.0, |v| self.values[v])
+    }
 }
 
 impl Placement {
+    /// Adds the mean manipulability column: per candidate, the mean over `tasks` of `map` at
+    /// each task's position seen from the candidate, in f64 on every core (whatever backend
+    /// scored the cells: a position's lookup is a small part of a cell's).
+    pub fn add_manipulability(&mut self, map: &ManipulabilityMap, candidates: &Candidates, tasks: &[Pose]) {
+        let m = tasks.len() as f64;
+        let mean = (0..candidates.len())
+            .into_par_iter()
+            .map(|k| {
+                let inverse = candidates.base(k).inverse();
+                tasks.iter().map(|t| map.at(&(inverse.r * t.p + inverse.p))).sum::<f64>() / m
+            })
+            .collect();
+        self.manipulability = Some(mean);
+    }
+
+    /// The columns of [`Self::table`]: [`placement::COLUMNS`], then `mean_manipulability` where
+    /// a workspace study was given.
+    pub fn columns(&self) -> Vec<&'static str> {
+        let mut c = placement::COLUMNS.to_vec();
+        if self.manipulability.is_some() {
+            c.push("mean_manipulability");
+        }
+        c
+    }
+
     /// Candidate `k`'s scores after its base: the fraction of the tasks reached, the mean and
     /// the least D ([`Tally::scores`]).
     pub fn scores(&self, k: usize) -> [f64; 3] {
         self.tallies[k].scores(self.tasks, self.cells)
     }
 
-    /// The table of [`placement::COLUMNS`], one row per candidate.
+    /// The table of [`Self::columns`], one row per candidate.
     pub fn table(&self, candidates: &Candidates) -> Vec<f64> {
         (0..self.tallies.len())
             .flat_map(|k| {
                 let b = candidates.base(k);
                 let [r, mean, least] = self.scores(k);
-                [b.p.x, b.p.y, placement::yaw_of(&b), r, mean, least]
+                let extra = self.manipulability.as_ref().map(|m| m[k]);
+                [b.p.x, b.p.y, placement::yaw_of(&b), r, mean, least].into_iter().chain(extra)
             })
             .collect()
     }
@@ -99,6 +170,8 @@ pub struct Ranked {
     pub mean_index: f64,
     pub min_index: f64,
     pub tasks_reached: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_manipulability: Option<f64>,
 }
 
 impl Placement {
@@ -119,6 +192,7 @@ impl Placement {
                     mean_index,
                     min_index,
                     tasks_reached: self.tallies[k].reached,
+                    mean_manipulability: self.manipulability.as_ref().map(|m| m[k]),
                 }
             })
             .collect()
@@ -241,6 +315,7 @@ where
         backend: backend.into(),
         adapter,
         wall_s: start.elapsed().as_secs_f64(),
+        manipulability: None,
     };
     Ok((placement, note))
 }
@@ -268,7 +343,7 @@ pub struct Summary {
     /// The grid the candidates came from; absent for candidates given as poses.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub candidate_grid: Option<GridSummary>,
-    pub columns: [&'static str; 6],
+    pub columns: Vec<&'static str>,
     /// The best candidates, best first.
     pub best: Vec<Ranked>,
     pub backend: String,
@@ -295,7 +370,7 @@ impl Placement {
             tasks: self.tasks,
             candidates: self.tallies.len(),
             candidate_grid,
-            columns: placement::COLUMNS,
+            columns: self.columns(),
             best: self.ranked(candidates, best),
             backend: self.backend.clone(),
             adapter: self.adapter.clone(),
