@@ -292,7 +292,10 @@ fn the_manipulability_column_is_the_studys_at_each_task() {
     p.add_manipulability(&study, &candidates, &tasks);
     let m = p.manipulability.as_ref().unwrap();
     assert!((m[0] - (0.03 + 0.05) / 3.0).abs() < 1e-15, "{m:?}");
-    assert!((m[1] - 0.03 / 3.0).abs() < 1e-15, "from x = 0.5 the second task alone lands, in (2, 2, 2): {m:?}");
+    assert!(
+        (m[1] - 0.03 / 3.0).abs() < 1e-15,
+        "from x = 0.5 the second task alone lands, in (2, 2, 2): {m:?}"
+    );
     assert_eq!(p.columns().last(), Some(&"mean_manipulability"));
     assert_eq!(p.table(&candidates).len(), 2 * 7);
     table[0] = 4.0; // ix past the grid's 4

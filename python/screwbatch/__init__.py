@@ -973,7 +973,7 @@ def view(result, *, robot=None):
     summary = json.dumps(result["summary"])
     try:
         if result["summary"].get("kind") == "placement":
-            parts = ("placement", summary, np.ascontiguousarray(result["scores"], dtype=np.float64),
+            parts = ("placement", summary, np.ascontiguousarray(np.asarray(result["scores"])[:, 3], dtype=np.float64),
                      np.ascontiguousarray(result["candidates"], dtype=np.float64),
                      np.ascontiguousarray(result["tasks"], dtype=np.float64))
         elif "bitsets" in result:

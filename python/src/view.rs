@@ -22,7 +22,8 @@ fn poses(a: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<screwbatch::Pose>> {
 
 /// The page of `source`: a folder's path, or `(kind, summary_json, arrays...)` as the package
 /// takes a result apart: `("capability", summary, reachability, bitsets)`, `("workspace",
-/// summary, voxels)` or `("placement", summary, scores, candidates, tasks)`.
+/// summary, voxels)` or `("placement", summary, reached, candidates, tasks)`, `reached` the
+/// scores' fourth column (the fraction of the tasks reached).
 #[pyfunction]
 #[pyo3(signature = (source, robot))]
 pub(crate) fn view(
@@ -57,9 +58,8 @@ pub(crate) fn view(
             View::of_workspace(&summary, as_slice(&table, "result['voxels']")?, chain).map_err(err)?
         }
         "placement" => {
-            let scores: PyReadonlyArrayDyn<'_, f64> = read(&source.get_item(2)?, "result['scores']")?;
-            let scores = as_slice(&scores, "result['scores']")?;
-            let score: Vec<f64> = scores.chunks_exact(6).map(|r| r[3]).collect();
+            let reached: PyReadonlyArrayDyn<'_, f64> = read(&source.get_item(2)?, "result['scores']")?;
+            let score = as_slice(&reached, "result['scores']")?.to_vec();
             let candidates = poses(&source.get_item(3)?, "result['candidates']")?;
             let tasks = poses(&source.get_item(4)?, "result['tasks']")?;
             View::of_placement(&summary, &candidates, &score, &tasks, chain).map_err(err)?

@@ -40,6 +40,9 @@ def test_a_placement_result_and_its_folder_give_one_page(folders, tmp_path):
     assert run.returncode == 0, run.stderr
     p = sb.place(folders / "map", tasks, step=0.3, yaws=4, backend="cpu")
     assert sb.view(p) == sb.view(tmp_path / "placed")
+    # With a workspace study's seventh column, the same page.
+    ws = sb.workspace(sb.Robot("ur5e"), samples=5_000, voxel=0.2, refine=False, backend="cpu")
+    assert sb.view(sb.place(folders / "map", tasks, step=0.3, yaws=4, backend="cpu", workspace=ws)) == sb.view(p)
 
 
 def test_what_is_not_a_study_is_refused(tmp_path):

@@ -115,7 +115,10 @@ impl View {
         let view = if file.json.get("kind").and_then(|k| k.as_str()) == Some("placement") {
             let path = dir.join("scores.npy");
             let scores = npy::read(&path)?;
-            let (_, cols) = scores.expect_2d(&path, "a placement's scores", Some(6))?;
+            let (_, cols) = scores.expect_2d(&path, "a placement's scores", None)?;
+            if cols < 6 {
+                return Err(file.bad(format!("scores.npy has {cols} columns: a placement's have 6 or 7")));
+            }
             let candidates = npy::read_poses(&dir.join("candidates.npy"), "candidate bases")?;
             let tasks = npy::read_poses(&dir.join("tasks.npy"), "task poses")?;
             let poses: Vec<Pose> = candidates.iter().collect();
