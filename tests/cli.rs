@@ -770,6 +770,7 @@ fn ipc_runs_a_batch_and_says_it_stayed_passive() {
     let records = npy::read(&out.join("time.npy")).unwrap().shape[0];
     assert_eq!((energy.shape.clone(), tips.shape.clone()), (vec![records, 3, 5], vec![records, 3, 1, 3]));
     assert!(std::fs::metadata(out.join("energy.png")).unwrap().len() > 1000);
+    assert!(std::fs::metadata(out.join("tips.png")).unwrap().len() > 1000);
     // Bad input is named, and nothing is written.
     let never = dir.path().join("never");
     for (flag, value, named) in [

@@ -140,6 +140,9 @@ fn quantile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
+/// The items whose fingertip paths `tips.png` draws.
+const TIP_PATHS_SHOWN: usize = 8;
+
 pub fn run(args: IpcArgs) -> Result<()> {
     let tree = Tree::load(&args.robot, Base::Fixed)?;
     for w in tree.warnings() {
@@ -277,6 +280,31 @@ pub fn run(args: IpcArgs) -> Result<()> {
             log_x: false,
             log_y: false,
             series: &series,
+        },
+    )?;
+    // The fingertips' paths, seen from above, for the first items (all of them in tips.npy): a
+    // line per tip and item, coloured by tip, a marker where each starts.
+    let shown = n.min(TIP_PATHS_SHOWN);
+    let mut paths_xy = Vec::new();
+    for (i, r) in runs.iter().take(shown).enumerate() {
+        for (t, name) in tips.iter().enumerate() {
+            let points: Vec<(f64, f64)> = r.tip_path.iter().map(|p| (p[t].x, p[t].y)).collect();
+            let label = if i == 0 { name.clone() } else { String::new() };
+            paths_xy.push(Series::new(label, points.clone(), t));
+            let start =
+                Series { marker: plots::Marker::Circle, line: false, ..Series::new("", vec![points[0]], t) };
+            paths_xy.push(start);
+        }
+    }
+    plots::lines(
+        &folder.path().join("tips.png"),
+        &LinePlot {
+            title: &format!("{}: fingertip paths from above, {shown} of {n} items (m)", tree.name()),
+            x_label: "x (m)",
+            y_label: "y (m)",
+            log_x: false,
+            log_y: false,
+            series: &paths_xy,
         },
     )?;
     // Per record and item, the total energy, the robot's, the controller's, the dissipated and the

@@ -261,7 +261,18 @@ const PALETTE: [RGBColor; 7] = [
 
 fn tick(v: f64) -> String {
     let a = v.abs();
-    if a != 0.0 && !(1e-2..1e4).contains(&a) { format!("{v:.0e}") } else { format!("{v}") }
+    if a != 0.0 && !(1e-2..1e4).contains(&a) {
+        format!("{v:.0e}")
+    } else {
+        // At most six significant digits: a tick at 0.58 + 0.01 k is 0.59, not 0.5900000000000001.
+        let text = format!("{:.*}", (5 - a.log10().floor().max(-2.0) as i32).max(0) as usize, v);
+        let text = if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        };
+        if text == "-0" { "0".into() } else { text }
+    }
 }
 
 /// Draws a [`LinePlot`]. Points that a log axis cannot show (≤ 0) or that are not finite are
@@ -291,7 +302,7 @@ pub fn lines(path: &Path, plot: &LinePlot) -> Result<()> {
     let (x0, x1) = widen(x0, x1, plot.log_x);
     let (y0, y1) = widen(y0, y1, plot.log_y);
     // Tall enough for the legend: one 22-pixel line per series below a 50-pixel top.
-    let height = (70 + 22 * plot.series.len() as u32).max(600);
+    let height = (70 + 22 * plot.series.iter().filter(|s| !s.name.is_empty()).count() as u32).max(600);
     atomically(path, (1100, height), |root| {
         let (area, legend) = root.split_horizontally(860);
         macro_rules! draw {
@@ -337,7 +348,8 @@ pub fn lines(path: &Path, plot: &LinePlot) -> Result<()> {
             (false, true) => draw!(x0..x1, (y0..y1).log_scale()),
             (false, false) => draw!(x0..x1, y0..y1),
         }
-        for (k, s) in plot.series.iter().enumerate() {
+        // Unnamed series (a band's second edge, a path's start) have no legend entry.
+        for (k, s) in plot.series.iter().filter(|s| !s.name.is_empty()).enumerate() {
             let y = 50 + 22 * k as i32;
             let style = PALETTE[s.colour % PALETTE.len()].stroke_width(2);
             let sample: Vec<(i32, i32)> = vec![(8, y), (36, y)];
