@@ -41,6 +41,7 @@ impl<'a> Lookup<'a> {
     }
 
     /// The per-slot reached cells, as the kernel's table holds them.
+    #[cfg_attr(not(feature = "gpu"), allow(dead_code))]
     pub(crate) fn reached_cells(&self) -> &[u32] {
         &self.reached
     }

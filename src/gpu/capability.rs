@@ -176,7 +176,7 @@ impl<'a> GpuMap<'a> {
         to: u64,
         progress: &mut dyn FnMut(u64) -> Result<()>,
     ) -> Result<()> {
-        let (ctx, device) = (self.ctx, &self.ctx.device);
+        let ctx = self.ctx;
         let mut done = from;
         while done < to {
             let count = self.pace.next(to - done);
@@ -185,20 +185,12 @@ impl<'a> GpuMap<'a> {
             let w = WsParams { offset: done as u32, ..self.base };
             ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
             ctx.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&w));
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("capability") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("capability"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &self.group0, &[]);
-                pass.set_bind_group(1, &self.group1, &[]);
-                pass.dispatch_workgroups((count as usize).div_ceil(WORKGROUP) as u32, 1, 1);
-            }
-            let submission = ctx.queue.submit([encoder.finish()]);
-            ctx.wait(Some(submission))?;
+            ctx.dispatch_two_groups(
+                "capability",
+                &self.pipeline,
+                [&self.group0, &self.group1],
+                (count as usize).div_ceil(WORKGROUP) as u32,
+            )?;
             self.pace.took(count, started.elapsed());
             done += count;
             progress(done)?;

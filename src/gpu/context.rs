@@ -452,6 +452,30 @@ impl GpuContext {
         self.max_binding_bytes = bytes;
     }
 
+    /// Runs `workgroups` workgroups of `pipeline` on its two bind groups, and waits for them.
+    pub(crate) fn dispatch_two_groups(
+        &self,
+        label: &str,
+        pipeline: &wgpu::ComputePipeline,
+        groups: [&wgpu::BindGroup; 2],
+        workgroups: u32,
+    ) -> Result<()> {
+        let mut encoder =
+            self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(label),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, groups[0], &[]);
+            pass.set_bind_group(1, groups[1], &[]);
+            pass.dispatch_workgroups(workgroups, 1, 1);
+        }
+        let submission = self.queue.submit([encoder.finish()]);
+        self.wait(Some(submission))
+    }
+
     /// The second bind group of the files that bind one ([`ShaderFile::has_group1`]): a uniform,
     /// two read-only and two read-write storage buffers, in binding order.
     pub(crate) fn group1(&self, label: &str, buffers: [&wgpu::Buffer; 5]) -> wgpu::BindGroup {

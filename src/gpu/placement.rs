@@ -149,20 +149,12 @@ impl<'a> GpuPlacement<'a> {
                 ],
             });
             ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&Params::chunk(0, chunk.len())));
-            let mut encoder =
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("placement") });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("placement"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &group0, &[]);
-                pass.set_bind_group(1, &self.group1, &[]);
-                pass.dispatch_workgroups(chunk.len().div_ceil(WORKGROUP) as u32, 1, 1);
-            }
-            let submission = ctx.queue.submit([encoder.finish()]);
-            ctx.wait(Some(submission))?;
+            ctx.dispatch_two_groups(
+                "placement",
+                &self.pipeline,
+                [&group0, &self.group1],
+                chunk.len().div_ceil(WORKGROUP) as u32,
+            )?;
             let bytes = (chunk.len() * 16) as u64;
             read_u32(ctx, &self.tallies, bytes, |t| {
                 out.extend(t.chunks_exact(4).map(|c| Tally {
