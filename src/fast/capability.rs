@@ -50,7 +50,8 @@ impl Cells {
     pub fn key(&self, pose: &[f32], q: &[f32]) -> Key {
         let outside = Key { voxel: OUTSIDE, pixel: 0, roll: 0, span: 0 };
         let cell: [f32; 3] = std::array::from_fn(|a| ((pose[9 + a] - self.origin[a]) / self.voxel).floor());
-        if (0..3).any(|a| cell[a] < 0.0 || cell[a] >= self.dims[a] as f32) {
+        // NaN (an f32 overflow) is off the grid, as the kernel's `all(cell >= 0 && cell < dims)`.
+        if (0..3).any(|a| !(cell[a] >= 0.0 && cell[a] < self.dims[a] as f32)) {
             return outside;
         }
         let c = cell.map(|x| x as u32);

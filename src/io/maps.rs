@@ -105,6 +105,15 @@ fn capability_from(
             ),
         ));
     }
+    // Bits past the map's cells in a voxel's last word would count cells it does not have (D
+    // above 1): refused, naming the row.
+    let (words, cells) = (orientations.words(), orientations.cells());
+    if cells % 32 != 0 {
+        let spare = u32::MAX << (cells % 32);
+        if let Some(k) = (0..rows).find(|&k| bits[k * words + words - 1] & spare != 0) {
+            return Err(bad(bits_path, format!("row {k}: bits set past the map's {cells} cells")));
+        }
+    }
     let mut map = CapabilityMap::from_parts(grid, orientations, &voxels, bits, &counts)?;
     map.outside = file.count(&["samples_outside_grid"], 1 << 53)?;
     Ok(map)
@@ -112,7 +121,9 @@ fn capability_from(
 
 /// A workspace study's manipulability read back from its folder: the grid from `summary.json`,
 /// each occupied voxel's largest manipulability from `voxels.npy`.
-pub fn read_manipulability(dir: &Path) -> Result<crate::studies::placement::ManipulabilityMap> {
+pub fn read_manipulability(
+    dir: &Path,
+) -> Result<(crate::studies::placement::ManipulabilityMap, SummaryFile)> {
     let file = SummaryFile::read(dir, "a workspace study's")?;
     if file.json.get("manipulability").is_none() {
         let what = match not_a_map(&file) {
@@ -129,5 +140,10 @@ pub fn read_manipulability(dir: &Path) -> Result<crate::studies::placement::Mani
     let table = npy::read_checked(&path, |shape| {
         npy::expect_2d(shape, &path, "a voxel table", Some(columns)).map(drop)
     })?;
-    crate::studies::placement::ManipulabilityMap::from_table(grid, &table.data, &path.display().to_string())
+    let map = crate::studies::placement::ManipulabilityMap::from_table(
+        grid,
+        &table.data,
+        &path.display().to_string(),
+    )?;
+    Ok((map, file))
 }

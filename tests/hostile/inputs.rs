@@ -545,6 +545,13 @@ fn study_files_read_back_report_values_as_they_are() {
         npy::write(&bad.join("reachability.npy"), &table.shape, &data).unwrap();
         reach(&bad).refused(fragment);
     }
+    // A bit past the map's 12 cells, in the one word of a voxel: it would count a cell the map
+    // does not have (D above 1).
+    let bad = copy("spare_bit");
+    let (shape, mut bits) = npy::read_u32(&map.join("bitsets.npy")).unwrap();
+    bits[0] |= 1 << 20;
+    npy::write_u32(&bad.join("bitsets.npy"), &shape, &bits).unwrap();
+    reach(&bad).refused("bitsets.npy: row 0: bits set past the map's 12 cells");
     // The summary's grid and counts.
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(map.join("summary.json")).unwrap()).unwrap();

@@ -183,7 +183,7 @@ impl CandidateGrid {
         // task lies mid-voxel from the farthest bases, not on the map's voxel faces (where f32
         // and f64 may round it either way).
         let step = step.unwrap_or(map.voxel);
-        let r = reach - 0.5 * step;
+        let r = (reach - 0.5 * step).max(0.0);
         Self::new([lo[0] - r, hi[0] + r, lo[1] - r, hi[1] + r], step, yaws, z)
     }
 
