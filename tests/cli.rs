@@ -1771,6 +1771,11 @@ fn place_scores_candidates_and_names_bad_inputs() {
     assert!(!given.join("placement.png").exists() && read_summary(&given).get("candidate_grid").is_none());
 
     // Refused, each named, and nothing written.
+    let panda_ws = dir.path().join("panda-ws");
+    let args = ["workspace", "--robot", "panda", "--samples", "5000", "--voxel", "0.2", "--no-refine"];
+    let (ok, _, err) =
+        screwbatch(&[&args[..], &["--backend", "cpu", "--quiet", "--out", s(&panda_ws)]].concat());
+    assert!(ok, "{err}");
     let mut bad = tasks.clone();
     bad[16] = 2.0; // task 1's rotation scaled
     let bp = dir.path().join("bad.npy");
@@ -1786,6 +1791,7 @@ fn place_scores_candidates_and_names_bad_inputs() {
         (vec!["--map", s(&cpu)], "a base placement's summary, not a capability map's"),
         (vec!["--verify", "1", "--robot", "panda"], "the map is of ur5e"),
         (vec!["--workspace", s(&map)], "a capability map's summary, not a workspace study's"),
+        (vec!["--workspace", s(&panda_ws)], "a study of panda to panda_hand, and the map is of ur5e"),
         (vec!["--verify", "1", "--tolerance", "0 1"], "--tolerance 0: the position tolerance"),
     ] {
         let mut args = vec!["place", "--map", s(&map), "--tasks", s(&tp), "--quiet", "--out", s(&refused)];

@@ -55,9 +55,15 @@ fn map_of(
 
 /// A workspace study's manipulability: a folder's path, or `(summary_json, voxels)` as
 /// `sb.workspace` returns them.
-fn manipulability_of(w: &Bound<'_, PyAny>) -> PyResult<placement::ManipulabilityMap> {
+fn manipulability_of(w: &Bound<'_, PyAny>, map: (&str, &str)) -> PyResult<placement::ManipulabilityMap> {
+    let of = |file: &screwbatch::io::summary::SummaryFile| -> PyResult<(String, String)> {
+        Ok((file.text(&["robot"]).map_err(err)?, file.text(&["tip"]).map_err(err)?))
+    };
     if let Ok(dir) = w.extract::<std::path::PathBuf>() {
-        return screwbatch::io::maps::read_manipulability(&dir).map_err(err);
+        let (m, file) = screwbatch::io::maps::read_manipulability(&dir).map_err(err)?;
+        let (robot, tip) = of(&file)?;
+        placement::check_study((&robot, &tip), map, &dir.display().to_string()).map_err(err)?;
+        return Ok(m);
     }
     let (summary, table): (String, Bound<'_, PyAny>) = w.extract()?;
     let json: serde_json::Value = serde_json::from_str(&summary)
@@ -67,7 +73,9 @@ fn manipulability_of(w: &Bound<'_, PyAny>) -> PyResult<placement::Manipulability
         json,
         "a workspace study's",
     );
-    let grid = file.grid().map_err(err)?;
+    let (robot, tip) = of(&file)?;
+    placement::check_study((&robot, &tip), map, "workspace").map_err(err)?;
+    let grid = file.grid().and_then(|g| g.checked(size_of::<f64>())).map_err(err)?;
     let table: PyReadonlyArrayDyn<'_, f64> = read(&table, "workspace['voxels']")?;
     placement::ManipulabilityMap::from_table(
         grid,
@@ -102,7 +110,7 @@ pub(crate) fn place<'py>(
     workspace: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (map, name, tip) = map_of(map)?;
-    let manipulability = workspace.map(manipulability_of).transpose()?;
+    let manipulability = workspace.map(|w| manipulability_of(w, (&name, &tip))).transpose()?;
     // The verification's robot and tolerance, checked before anything runs.
     let verifier = match verify {
         None => None,

@@ -132,6 +132,9 @@ def test_verified_by_ik_as_on_the_command_line(ur5e_map, tmp_path):
         (lambda m: sb.place(m, np.eye(4)[None], verify=1, robot=sb.Robot("panda")), "the map is of ur5e"),
         (lambda m: sb.place(m, np.eye(4)[None], verify=1, tolerance=(0, 1)), "tolerance = 0"),
         (lambda m: sb.place(m, np.eye(4)[None], workspace={"summary": {}}), "not the dict of workspace"),
+        (lambda m: sb.place(m, np.eye(4)[None], workspace=sb.workspace(sb.Robot("panda"), samples=2_000, voxel=0.3,
+                                                                      refine=False, backend="cpu")),
+         "a study of panda to panda_hand, and the map is of ur5e"),
     ],
 )
 def test_bad_placements_are_named(ur5e_map, call, said):

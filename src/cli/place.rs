@@ -85,8 +85,15 @@ pub fn run(args: PlaceArgs) -> Result<()> {
     }
     screwbatch::io::output::distinct(&[("--out", &out)], &inputs)?;
     let tasks: Vec<_> = npy::read_poses(&args.tasks, "task poses")?.iter().collect();
-    let manipulability =
-        args.workspace.as_deref().map(screwbatch::io::maps::read_manipulability).transpose()?;
+    let manipulability = match &args.workspace {
+        None => None,
+        Some(dir) => {
+            let (m, file) = screwbatch::io::maps::read_manipulability(dir)?;
+            let of = (file.text(&["robot"])?, file.text(&["tip"])?);
+            study::check_study((&of.0, &of.1), (&robot, &tip), &dir.display().to_string())?;
+            Some(m)
+        }
+    };
     let candidates = match &args.candidates {
         Some(path) => Candidates::Poses(npy::read_poses(path, "candidate bases")?.iter().collect()),
         None => Candidates::Grid(match &args.area {

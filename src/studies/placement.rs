@@ -41,7 +41,33 @@ impl Candidates {
             Candidates::Poses(p) => p[k],
         }
     }
+
+    /// The candidate scored `j`-th: a grid's yaw by yaw, each position row by row, so that
+    /// consecutive candidates send each task to neighbouring voxels of the map (whose tables
+    /// are read at random otherwise, out of the caches); poses in their order.
+    ///
+    /// ```
+    /// use screwbatch::kinematics::capability::placement::CandidateGrid;
+    /// use screwbatch::studies::placement::Candidates;
+    /// let c = Candidates::Grid(CandidateGrid::new([0.0, 1.0, 0.0, 0.0], 0.5, 2, 0.0)?); // 3 positions, 2 yaws
+    /// assert_eq!((0..6).map(|j| c.scored(j)).collect::<Vec<_>>(), [0, 2, 4, 1, 3, 5]);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn scored(&self, j: usize) -> usize {
+        match self {
+            Candidates::Grid(g) => {
+                let yaws = g.yaws as usize;
+                let positions = g.len() / yaws;
+                (j % positions) * yaws + j / positions
+            }
+            Candidates::Poses(_) => j,
+        }
+    }
 }
+
+/// The bytes a placement holds per candidate: its tally, its row of scores, and its pose as
+/// written (a 4x4 of f64).
+pub const BYTES_PER_CANDIDATE: usize = size_of::<Tally>() + 7 * 8 + 16 * 8;
 
 /// The most lookups (candidates × tasks) one placement makes: a thousand times the issue's
 /// hundred million, hours on a CPU.
@@ -204,6 +230,16 @@ fn block(tasks: usize) -> usize {
     (10_000_000 / tasks.max(1)).max(1)
 }
 
+/// Whether the placement's blocks are paced by the time they take: on the GPU.
+fn gpu_paced(runner: &super::Runner) -> bool {
+    #[cfg(feature = "gpu")]
+    if matches!(runner, super::Runner::Gpu(_)) {
+        return true;
+    }
+    let _ = runner;
+    false
+}
+
 /// Refuses an empty or oversized placement, naming what is wrong.
 fn check(candidates: &Candidates, tasks: &[Pose]) -> Result<()> {
     if candidates.is_empty() {
@@ -219,6 +255,9 @@ fn check(candidates: &Candidates, tasks: &[Pose]) -> Result<()> {
     if tasks.is_empty() {
         return Err(Error::parameter("tasks", 0, "no task poses to reach"));
     }
+    crate::memory::fits(candidates.len() as u128 * BYTES_PER_CANDIDATE as u128).map_err(|why| {
+        Error::parameter("candidates", candidates.len(), format!("the candidates' scores need {why}"))
+    })?;
     if candidates.len() as u128 * tasks.len() as u128 > MAX_LOOKUPS {
         return Err(Error::parameter(
             "tasks",
@@ -274,8 +313,8 @@ where
     let start = Instant::now();
     let (runner, note) = super::runner("placement", name, precision, context)?;
     let n = candidates.len();
-    let step = block(tasks.len());
-    let mut tallies = Vec::with_capacity(n);
+    let mut step = block(tasks.len());
+    let mut tallies = vec![Tally::default(); n];
     let (backend, adapter) = match runner {
         Runner::Reference => {
             ("cpu-ref", format!("cpu (f64 reference, {} threads)", rayon::current_num_threads()))
@@ -294,16 +333,25 @@ where
     let mut done = 0;
     while done < n {
         let end = (done + step).min(n);
-        let bases: Vec<Pose> = (done..end).map(|k| candidates.base(k)).collect();
-        match runner {
-            Runner::Reference => {
-                tallies.par_extend(bases.par_iter().map(|b| placement::tally(map, b, tasks)));
+        let began = Instant::now();
+        let order: Vec<usize> = (done..end).map(|j| candidates.scored(j)).collect();
+        let bases: Vec<Pose> = order.iter().map(|&k| candidates.base(k)).collect();
+        let got: Vec<Tally> = match runner {
+            Runner::Reference => bases.par_iter().map(|b| placement::tally(map, b, tasks)).collect(),
+            Runner::Fast => {
+                bases.par_iter().map(|b| fast.tally(&crate::fast::placement::flat(b), &flat_tasks)).collect()
             }
-            Runner::Fast => tallies.par_extend(
-                bases.par_iter().map(|b| fast.tally(&crate::fast::placement::flat(b), &flat_tasks)),
-            ),
             #[cfg(feature = "gpu")]
-            Runner::Gpu(_) => tallies.extend(gpu.as_ref().expect("opened above").tallies(&bases)?),
+            Runner::Gpu(_) => gpu.as_ref().expect("opened above").tallies(&bases)?,
+        };
+        for (&k, t) in order.iter().zip(got) {
+            tallies[k] = t;
+        }
+        // A GPU's blocks grow to about a tenth of a second each (a real one does the CPU's
+        // block in a millisecond), up to a million candidates; the CPU's stay as they are.
+        if gpu_paced(&runner) {
+            let scale = (0.1 / began.elapsed().as_secs_f64().max(1e-6)).min(8.0);
+            step = ((step as f64 * scale) as usize).clamp(1, 1 << 20);
         }
         done = end;
         progress(done as u64)?;
@@ -518,6 +566,22 @@ pub fn map_robot(robot: &str, tip: &str) -> Result<crate::Chain> {
     crate::model::load(robot, Some(tip))
 }
 
+/// Checks that a workspace study (its summary's `robot` and `tip`, named by `study`) is of the
+/// map's robot and tip: another's manipulability would score the candidates silently wrong.
+pub fn check_study(study: (&str, &str), map: (&str, &str), name: &str) -> Result<()> {
+    if study != map {
+        return Err(Error::parameter(
+            "workspace",
+            name,
+            format!(
+                "a study of {} to {}, and the map is of {} to {}: give a study of the map's robot",
+                study.0, study.1, map.0, map.1
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks that `chain` is the robot a map was made of (its summary's `robot` and `tip`).
 pub fn check_robot(chain: &crate::Chain, robot: &str, tip: &str) -> Result<()> {
     if chain.name() != robot || chain.tip_link() != tip {
@@ -567,6 +631,11 @@ pub fn verify(
     if let Some(&k) = chosen.iter().find(|&&k| k >= candidates.len()) {
         return Err(Error::parameter("verify", k, format!("there are {} candidates", candidates.len())));
     }
+    let solves = chosen.len() as u128 * tasks.len() as u128;
+    // Per solve: its target, its solution and its errors, in f64, and its verdicts.
+    crate::memory::fits(solves * (16 + chain.dof() as u128 + 2) * 8 + 2 * solves).map_err(|why| {
+        Error::parameter("verify", chosen.len(), format!("{solves} IK solves of the tasks need {why}"))
+    })?;
     let robot = crate::batch::Robot::new(chain, &crate::batch::Backend::Reference)?;
     let mut targets = Vec::with_capacity(chosen.len() * tasks.len() * 16);
     let mut seen = Vec::with_capacity(chosen.len() * tasks.len());
