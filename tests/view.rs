@@ -54,7 +54,12 @@ struct Loaded {
 }
 
 fn load(browser: &Path, page: &Path, dir: &Path) -> Loaded {
-    let url = format!("file://{}", page.canonicalize().unwrap().display());
+    load_with(browser, page, "", dir)
+}
+
+/// [`load`] with the page's settings in its address (`#threshold=0.5&slice=z&at=0.3`).
+fn load_with(browser: &Path, page: &Path, hash: &str, dir: &Path) -> Loaded {
+    let url = format!("file://{}{hash}", page.canonicalize().unwrap().display());
     let flags = [
         "--headless=new",
         "--no-sandbox",
@@ -135,6 +140,20 @@ fn every_kind_of_folder_in_a_real_browser() {
     let voxels = summary(&map)["reached_voxels"].as_u64().unwrap();
     assert_eq!(page.text("voxel-count"), voxels.to_string(), "every voxel of the map");
     assert_eq!(page.text("frame-count"), "8", "the UR5e's base, its six links and its tool");
+    // The threshold and the slice, set in the page's address: the voxels of D ≥ 0.5, and those
+    // whose centres lie at z ≤ 0.3 m.
+    let table = screwbatch::io::npy::read(&map.join("reachability.npy")).unwrap();
+    let rows = || table.data.chunks_exact(10);
+    let dexterous = rows().filter(|r| r[7] >= 0.5).count();
+    assert!(dexterous > 0 && dexterous < voxels as usize, "{dexterous} of {voxels}");
+    let page = load_with(&browser, &map.join("view.html"), "#threshold=0.5", dir.path());
+    page.drawn();
+    assert_eq!(page.text("voxel-count"), dexterous.to_string(), "the voxels of D ≥ 0.5");
+    let low = rows().filter(|r| (r[6] as f32) <= 0.3).count();
+    let page = load_with(&browser, &map.join("view.html"), "#measure=count&slice=z&at=0.3", dir.path());
+    page.drawn();
+    assert_eq!(page.text("voxel-count"), low.to_string(), "the voxels at z ≤ 0.3 m");
+    assert!(page.dom.contains("z ≤ 0.300 m"), "the page says where it slices");
 
     let ws = dir.path().join("ws");
     screwbatch(&[
@@ -207,4 +226,12 @@ fn what_is_not_a_study_is_refused() {
     let file = dir.path().join("summary.json");
     let out = Command::new(env!("CARGO_BIN_EXE_screwbatch")).args(["view", s(&file)]).output().unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("not a folder"));
+    // Inside a study's folder the page is its view.html, never one of the study's files.
+    let out = Command::new(env!("CARGO_BIN_EXE_screwbatch"))
+        .args(["view", s(dir.path()), "--out", s(&dir.path().join("summary.json"))])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("the page is its view.html"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "{}");
 }

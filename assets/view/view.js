@@ -1,5 +1,6 @@
 // screwbatch's 3D view of a study's folder (`screwbatch view`, src/io/view.rs): voxels as
-// instanced cubes coloured by a measure, with a colour bar, a threshold and a slicing plane; the
+// instanced cubes coloured by a measure, with a colour bar, a threshold and a slicing plane (which
+// the page's address may set: #measure=D&threshold=0.5&slice=z&at=0.3); the
 // robot's link frames; placement candidates as arrows coloured by score, and the task poses.
 // three.js is inlined beside this script (#three-source) and imported from a Blob, so that the
 // page needs no network. What it drew is written into the page (#voxel-count and the other
@@ -45,7 +46,6 @@ const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffe
 renderer.setPixelRatio(window.devicePixelRatio || 1);
 renderer.setSize(host.clientWidth || window.innerWidth, host.clientHeight || window.innerHeight);
 renderer.setClearColor(0xf4f4f4);
-renderer.localClippingEnabled = true;
 host.appendChild(renderer.domElement);
 const scene = new THREE.Scene();
 scene.add(new THREE.AmbientLight(0xffffff, 0.9));
@@ -85,12 +85,56 @@ if (data.voxels) {
   for (const id of ["measure-row", "threshold-row", "slice-row", "bar"]) document.getElementById(id).style.display = "none";
 }
 
-// The slicing plane: voxels beyond it along the chosen axis are cut away.
-const plane = new THREE.Plane(new THREE.Vector3(0, 0, -1), 0);
 function range(values) {
   let lo = Infinity, hi = -Infinity;
   for (const v of values) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
   return lo <= hi ? [lo, hi] : [0, 1];
+}
+
+// What is drawn: the measure, the least value of it drawn (none: every voxel), and the slice, an
+// axis and a coordinate beyond which voxels are hidden (their centres past it). The page's
+// address may set them, in the measure's units and metres:
+// view.html#measure=D&threshold=0.5&slice=z&at=0.3.
+const settings = new URLSearchParams(location.hash.slice(1));
+const setting = (key) => {
+  const x = Number(settings.get(key));
+  return settings.has(key) && Number.isFinite(x) ? x : null;
+};
+let threshold = setting("threshold");
+let sliceAt = setting("at");
+if (voxels) {
+  if (Object.hasOwn(voxels.measures, settings.get("measure") ?? "")) {
+    document.getElementById("measure").value = settings.get("measure");
+  }
+  const axis = "xyz".indexOf(settings.get("slice") || "");
+  if (axis >= 0 && sliceAt !== null) document.getElementById("slice-axis").value = String(axis);
+}
+// The slice's span along an axis: the voxels', a voxel beyond each end.
+function span(axis) {
+  let lo = Infinity, hi = -Infinity;
+  for (let i = 0; i < voxels.n; i++) {
+    lo = Math.min(lo, voxels.centres[3 * i + axis]);
+    hi = Math.max(hi, voxels.centres[3 * i + axis]);
+  }
+  return [lo - data.voxel, hi + data.voxel];
+}
+// The sliders where the settings put them, so that the first change starts from what is drawn.
+function toSliders() {
+  const [lo, hi] = range(voxels.measures[document.getElementById("measure").value]);
+  const position = (x, a, b) => String(Math.round(1000 * Math.min(Math.max((x - a) / (b - a || 1), 0), 1)));
+  if (threshold !== null) document.getElementById("threshold").value = position(threshold, lo, hi);
+  const axis = Number(document.getElementById("slice-axis").value);
+  if (axis >= 0 && sliceAt !== null) document.getElementById("slice").value = position(sliceAt, ...span(axis));
+}
+function fromSliders() {
+  const [lo, hi] = range(voxels.measures[document.getElementById("measure").value]);
+  const t = Number(document.getElementById("threshold").value) / 1000;
+  threshold = t > 0 ? lo + t * (hi - lo) : null;
+  const axis = Number(document.getElementById("slice-axis").value);
+  if (axis >= 0) {
+    const [a, b] = span(axis);
+    sliceAt = a + (Number(document.getElementById("slice").value) / 1000) * (b - a);
+  }
 }
 
 function drawVoxels() {
@@ -98,14 +142,16 @@ function drawVoxels() {
   const name = document.getElementById("measure").value;
   const values = voxels.measures[name];
   const [lo, hi] = range(values);
-  const t = Number(document.getElementById("threshold").value) / 1000;
-  const threshold = lo + t * (hi - lo);
-  document.getElementById("threshold-value").textContent = threshold.toPrecision(3);
+  const axis = Number(document.getElementById("slice-axis").value);
+  const cut = axis >= 0 && sliceAt !== null;
+  document.getElementById("threshold-value").textContent = threshold === null ? "" : threshold.toPrecision(3);
+  document.getElementById("slice-value").textContent = cut ? `${"xyz"[axis]} ≤ ${sliceAt.toFixed(3)} m` : "";
   const m = new THREE.Matrix4(), colour = new THREE.Color();
   let k = 0;
   for (let i = 0; i < voxels.n; i++) {
     const v = values[i];
-    if (t > 0 && !(v >= threshold)) continue;
+    if (threshold !== null && !(v >= threshold)) continue;
+    if (cut && voxels.centres[3 * i + axis] > sliceAt) continue;
     m.makeTranslation(voxels.centres[3 * i], voxels.centres[3 * i + 1], voxels.centres[3 * i + 2]);
     voxels.mesh.setMatrixAt(k, m);
     colour.setRGB(...viridis((v - lo) / (hi - lo || 1)));
@@ -126,21 +172,6 @@ function drawVoxels() {
   document.getElementById("bar-max").textContent = hi.toPrecision(3);
   document.getElementById("bar-min").textContent = lo.toPrecision(3);
   document.getElementById("bar-label").textContent = name;
-  // The slice.
-  const axis = Number(document.getElementById("slice-axis").value);
-  const s = Number(document.getElementById("slice").value) / 1000;
-  if (axis < 0) {
-    voxels.mesh.material.clippingPlanes = [];
-    document.getElementById("slice-value").textContent = "";
-  } else {
-    const [a, b] = [box.min.getComponent(axis) - data.voxel, box.max.getComponent(axis) + data.voxel];
-    const at = a + s * (b - a);
-    plane.normal.set(0, 0, 0).setComponent(axis, -1);
-    plane.constant = at;
-    voxels.mesh.material.clippingPlanes = [plane];
-    document.getElementById("slice-value").textContent = `${"xyz"[axis]} ≤ ${at.toFixed(3)} m`;
-  }
-  voxels.mesh.material.needsUpdate = true;
 }
 
 // The robot's link frames at its home pose, and the chain through their origins.
@@ -171,7 +202,7 @@ if (data.candidates) {
   const colour = new THREE.Color();
   for (let i = 0; i < n; i++) {
     mesh.setMatrixAt(i, matrix(c.poses[i]));
-    colour.setRGB(...viridis((c.score[i] - lo) / (hi - lo || 1)));
+    colour.setRGB(...viridis(((c.score[i] ?? NaN) - lo) / (hi - lo || 1)));
     mesh.setColorAt(i, colour);
     grow(c.poses[i][3], c.poses[i][7], c.poses[i][11]);
   }
@@ -233,9 +264,10 @@ window.addEventListener("resize", () => {
   render();
 });
 for (const id of ["measure", "threshold", "slice-axis", "slice"]) {
-  document.getElementById(id).addEventListener("input", () => { drawVoxels(); render(); });
+  document.getElementById(id).addEventListener("input", () => { fromSliders(); drawVoxels(); render(); });
 }
 
+if (voxels) toSliders();
 drawVoxels();
 render();
 document.getElementById("status").textContent = errors.textContent ? "failed" : "drawn";

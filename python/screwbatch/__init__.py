@@ -973,7 +973,7 @@ def view(result, *, robot=None):
     summary = json.dumps(result["summary"])
     try:
         if result["summary"].get("kind") == "placement":
-            parts = ("placement", summary, np.ascontiguousarray(np.asarray(result["scores"])[:, 3], dtype=np.float64),
+            parts = ("placement", summary, np.ascontiguousarray(np.asarray(result["scores"])[:, 3:6], dtype=np.float64),
                      np.ascontiguousarray(result["candidates"], dtype=np.float64),
                      np.ascontiguousarray(result["tasks"], dtype=np.float64))
         elif "bitsets" in result:
@@ -983,7 +983,7 @@ def view(result, *, robot=None):
             parts = ("workspace", summary, np.ascontiguousarray(result["voxels"], dtype=np.float64))
         else:
             raise KeyError("scores, bitsets or voxels")
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, IndexError) as e:
         raise ValueError(f"view: not the dict of workspace(), capability() or place() ({e})") from None
     return View(_screwbatch.view(parts, r))
 

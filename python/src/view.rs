@@ -17,13 +17,15 @@ fn poses(a: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<screwbatch::Pose>> {
     if a.shape().len() != 3 || a.shape()[1..] != [4, 4] {
         return Err(PyValueError::new_err(format!("{name}: shape {:?}, expected (N, 4, 4)", a.shape())));
     }
-    Ok(screwbatch::batch::Poses::new(as_slice(&a, name)?.to_vec()).map_err(err)?.iter().collect())
+    let p = screwbatch::batch::Poses::new(as_slice(&a, name)?.to_vec()).map_err(err)?;
+    p.check_rigid(name).map_err(err)?;
+    Ok(p.iter().collect())
 }
 
 /// The page of `source`: a folder's path, or `(kind, summary_json, arrays...)` as the package
 /// takes a result apart: `("capability", summary, reachability, bitsets)`, `("workspace",
-/// summary, voxels)` or `("placement", summary, reached, candidates, tasks)`, `reached` the
-/// scores' fourth column (the fraction of the tasks reached).
+/// summary, voxels)` or `("placement", summary, scores, candidates, tasks)`, `scores` the
+/// fourth to sixth columns (the fraction of the tasks reached, the mean and the least D).
 #[pyfunction]
 #[pyo3(signature = (source, robot))]
 pub(crate) fn view(
@@ -58,8 +60,9 @@ pub(crate) fn view(
             View::of_workspace(&summary, as_slice(&table, "result['voxels']")?, chain).map_err(err)?
         }
         "placement" => {
-            let reached: PyReadonlyArrayDyn<'_, f64> = read(&source.get_item(2)?, "result['scores']")?;
-            let score = as_slice(&reached, "result['scores']")?.to_vec();
+            let scores: PyReadonlyArrayDyn<'_, f64> = read(&source.get_item(2)?, "result['scores']")?;
+            let score: Vec<[f64; 3]> =
+                as_slice(&scores, "result['scores']")?.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect();
             let candidates = poses(&source.get_item(3)?, "result['candidates']")?;
             let tasks = poses(&source.get_item(4)?, "result['tasks']")?;
             View::of_placement(&summary, &candidates, &score, &tasks, chain).map_err(err)?

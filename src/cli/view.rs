@@ -25,6 +25,14 @@ pub struct ViewArgs {
 pub fn run(args: ViewArgs) -> Result<()> {
     check_folder(&args.dir)?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.join("view.html"));
+    // Inside the study's folder the page is its view.html: never one of the study's own files.
+    let inside = out.parent().is_some_and(|p| p.canonicalize().ok() == args.dir.canonicalize().ok());
+    if inside && out.file_name() != Some(std::ffi::OsStr::new("view.html")) {
+        return Err(screwbatch::Error::Usage(format!(
+            "--out {}: inside the study's folder the page is its view.html; name a file elsewhere",
+            out.display()
+        )));
+    }
     let chain = args.robot.as_deref().map(|r| screwbatch::model::load(r, args.tip.as_deref())).transpose()?;
     let view = View::of_folder(&args.dir, chain.as_ref())?;
     view.write(&out)?;

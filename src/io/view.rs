@@ -67,6 +67,21 @@ fn escape(text: &str) -> String {
     text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
+/// `template` with each of its placeholders, in the order they stand in it, replaced by its
+/// value: a value is never searched for placeholders (a robot named `VIEW_DATA` stays its name).
+fn fill(template: &str, values: &[(&str, &str)]) -> String {
+    let mut out = String::with_capacity(template.len() + values.iter().map(|(_, v)| v.len()).sum::<usize>());
+    let mut rest = template;
+    for (marker, value) in values {
+        let at = rest.find(marker).expect("the template's placeholders, in order");
+        out.push_str(&rest[..at]);
+        out.push_str(value);
+        rest = &rest[at + marker.len()..];
+    }
+    out.push_str(rest);
+    out
+}
+
 impl View {
     /// The page.
     ///
@@ -96,13 +111,21 @@ impl View {
             "tasks": self.tasks.iter().map(row_major).collect::<Vec<_>>(),
             "notes": self.notes,
         });
-        // `</` never closes the data's script: JSON may escape its slash.
-        let data = data.to_string().replace("</", "<\\/");
-        TEMPLATE
-            .replace("TITLE", &escape(&self.title))
-            .replacen("THREE_SOURCE", &THREE.replace("</script", "<\\/script"), 1)
-            .replacen("VIEW_DATA", &data, 1)
-            .replacen("VIEW_SCRIPT", SCRIPT, 1)
+        // No `<` in the data can close or open a tag: JSON writes it `\u003c` in its strings, the
+        // only place it can stand.
+        let data = data.to_string().replace('<', "\\u003c");
+        let title = escape(&self.title);
+        let three = THREE.replace("</script", "<\\/script");
+        fill(
+            TEMPLATE,
+            &[
+                ("TITLE", &title),
+                ("TITLE", &title),
+                ("THREE_SOURCE", &three),
+                ("VIEW_DATA", &data),
+                ("VIEW_SCRIPT", SCRIPT),
+            ],
+        )
     }
 
     /// The view of a study's folder: a workspace study's (its voxels by manipulability and
@@ -122,8 +145,9 @@ impl View {
             let candidates = npy::read_poses(&dir.join("candidates.npy"), "candidate bases")?;
             let tasks = npy::read_poses(&dir.join("tasks.npy"), "task poses")?;
             let poses: Vec<Pose> = candidates.iter().collect();
-            let score: Vec<f64> = scores.data.chunks_exact(cols).map(|r| r[3]).collect();
-            Self::of_placement(&file.json, &poses, &score, &tasks.iter().collect::<Vec<_>>(), robot)?
+            let score: Vec<[f64; 3]> = scores.data.chunks_exact(cols).map(|r| [r[3], r[4], r[5]]).collect();
+            Self::of_placement(&file.json, &poses, &score, &tasks.iter().collect::<Vec<_>>(), robot)
+                .map_err(|e| Error::Format { path: dir.into(), message: e.to_string() })?
         } else if file.json.get("orientations").is_some() {
             let (map, _) = super::maps::read_capability(dir)?;
             Self::of_capability(&file.json, &map, robot)
@@ -135,13 +159,19 @@ impl View {
                 "a voxel table",
                 Some(crate::studies::workspace::Workspace::VOXEL_COLUMNS.len()),
             )?;
-            Self::of_workspace(&file.json, &table.data, robot)?
+            Self::of_workspace(&file.json, &table.data, robot)
+                .map_err(|e| Error::Format { path: dir.into(), message: e.to_string() })?
         } else {
             return Err(file.bad(
                 "not a workspace study's, a capability map's or a placement's summary: give the folder one of them wrote".into(),
             ));
         };
         Ok(view)
+    }
+
+    fn noted(mut self, note: &str) -> Self {
+        self.notes.push(note.into());
+        self
     }
 
     /// The summary's robot and tip.
@@ -227,22 +257,35 @@ impl View {
         Ok(view.with_frames(summary, robot, Pose::identity()))
     }
 
-    /// A placement's view: its best candidates as arrows coloured by the fraction of the tasks
-    /// reached (`score`, one per candidate), its tasks, the robot at the best candidate.
+    /// A placement's view: its best candidates (by the fraction of the tasks reached, then the
+    /// mean D, then the least D: `scores`, one per candidate) as arrows coloured by the fraction,
+    /// its tasks, the robot at the best candidate.
     pub fn of_placement(
         summary: &Value,
         candidates: &[Pose],
-        score: &[f64],
+        scores: &[[f64; 3]],
         tasks: &[Pose],
         robot: Option<&crate::Chain>,
     ) -> Result<View> {
-        if candidates.len() != score.len() {
-            return Err(Error::Usage(format!("{} scores for {} candidates", score.len(), candidates.len())));
+        if candidates.len() != scores.len() {
+            return Err(Error::Usage(format!(
+                "{} rows of scores for {} candidates",
+                scores.len(),
+                candidates.len()
+            )));
+        }
+        if let Some(k) = scores.iter().position(|s| !s.iter().all(|x| x.is_finite())) {
+            return Err(Error::Usage(format!("candidate {k}'s scores {:?} are not finite", scores[k])));
         }
         let n = candidates.len();
         let best = summary["best"][0]["candidate"].as_u64().map(|k| k as usize).filter(|&k| k < n);
+        let score: Vec<f64> = scores.iter().map(|s| s[0]).collect();
         let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| score[b].total_cmp(&score[a]).then(a.cmp(&b)));
+        let rank = |k: usize| scores[k];
+        order.sort_by(|&a, &b| {
+            let (x, y) = (rank(a), rank(b));
+            (y[0], y[1], y[2]).partial_cmp(&(x[0], x[1], x[2])).expect("finite").then(a.cmp(&b))
+        });
         order.truncate(MAX_ARROWS);
         let mut view = View {
             title: format!("{}: placement", Self::robot_of(summary).0),
@@ -257,9 +300,15 @@ impl View {
         if tasks.len() > MAX_TASKS {
             view.notes.push(format!("The first {MAX_TASKS} of {} tasks are drawn.", tasks.len()));
         }
-        view.notes.push("The robot stands at the best candidate.".into());
         let at = best.map_or(Pose::identity(), |k| candidates[k]);
-        Ok(view.with_frames(summary, robot, at))
+        let view = view.with_frames(summary, robot, at);
+        Ok(match (best, view.frames.is_empty()) {
+            (_, true) => view,
+            (Some(_), false) => view.noted("The robot stands at the best candidate."),
+            (None, false) => {
+                view.noted("The summary names no best candidate: the robot stands at the origin.")
+            }
+        })
     }
 
     /// Writes the page to `path`, whole or not at all.
