@@ -144,6 +144,19 @@ impl Grid {
         Some(idx[0] + self.dims[0] * (idx[1] + self.dims[1] * idx[2]))
     }
 
+    /// The voxel at integer coordinates `ix` (as a study's table writes them, in f64), if they
+    /// are whole numbers inside the grid.
+    ///
+    /// ```
+    /// let g = screwbatch::kinematics::reach::Grid { origin: [0.0; 3], voxel: 0.5, dims: [2, 3, 4] };
+    /// assert_eq!(g.index_of(&[1.0, 0.0, 3.0]), Some(1 + 2 * (0 + 3 * 3)));
+    /// assert_eq!((g.index_of(&[2.0, 0.0, 0.0]), g.index_of(&[0.5, 0.0, 0.0])), (None, None));
+    /// ```
+    pub fn index_of(&self, ix: &[f64; 3]) -> Option<usize> {
+        let inside = ix.iter().zip(self.dims).all(|(&i, n)| i >= 0.0 && i.fract() == 0.0 && i < n as f64);
+        inside.then(|| ix[0] as usize + self.dims[0] * (ix[1] as usize + self.dims[1] * ix[2] as usize))
+    }
+
     /// The integer coordinates and the centre of a voxel.
     ///
     /// ```

@@ -109,18 +109,13 @@ impl ManipulabilityMap {
         let at = columns.iter().position(|c| *c == "max_manipulability").expect("a column of the table");
         let mut values = vec![0.0; grid.len()];
         for (k, row) in table.chunks_exact(columns.len()).enumerate() {
-            let ix: Vec<usize> = row[..3].iter().map(|&x| x as usize).collect();
-            let inside =
-                row[..3].iter().zip(grid.dims).all(|(&x, d)| x >= 0.0 && x.fract() == 0.0 && x < d as f64);
-            if !inside {
+            let Some(v) = grid.index_of(&[row[0], row[1], row[2]]) else {
                 return Err(bad(format!(
                     "row {k}: voxel ({}, {}, {}) is off the study's grid",
                     row[0], row[1], row[2]
                 )));
-            }
-            let m = row[at];
-            values[ix[0] + grid.dims[0] * (ix[1] + grid.dims[1] * ix[2])] =
-                if m.is_finite() { m } else { 0.0 };
+            };
+            values[v] = if row[at].is_finite() { row[at] } else { 0.0 };
         }
         Ok(Self { grid, values })
     }
@@ -141,7 +136,7 @@ impl Placement {
             .into_par_iter()
             .map(|k| {
                 let inverse = candidates.base(k).inverse();
-                tasks.iter().map(|t| map.at(&(inverse.r * t.p + inverse.p))).sum::<f64>() / m
+                tasks.iter().map(|t| map.at(&inverse.transform_point(&t.p))).sum::<f64>() / m
             })
             .collect();
         self.manipulability = Some(mean);

@@ -131,15 +131,11 @@ impl Workspace {
         }
         let mut r = Reduction::new(grid, histogram.len(), histogram_max);
         r.histogram = histogram;
-        let [nx, ny, nz] = grid.dims;
         for (row, &sum) in table.chunks_exact(cols).zip(sums) {
             let ix = [row[0], row[1], row[2]];
-            let inside =
-                ix.iter().zip([nx, ny, nz]).all(|(&i, n)| i >= 0.0 && i.fract() == 0.0 && i < n as f64);
-            if !inside {
+            let Some(v) = grid.index_of(&ix) else {
                 return Err(bad(format!("a voxel at {ix:?}, outside the grid of {:?} voxels", grid.dims)));
-            }
-            let v = ix[0] as usize + nx * (ix[1] as usize + ny * ix[2] as usize);
+            };
             // Counts as the table holds them, never cast into range.
             let whole = |x: f64, max: f64, column: &str| match x >= 0.0 && x.fract() == 0.0 && x <= max {
                 true => Ok(x),
