@@ -115,24 +115,15 @@ pub(crate) fn place<'py>(
     let verifier = match verify {
         None => None,
         Some(_) => {
-            let chain = match &robot {
-                Some(r) => r.chain.clone(),
-                None => placement::map_robot(&name, &tip).map_err(err)?,
-            };
-            placement::check_robot(&chain, &name, &tip).map_err(err)?;
+            let chain =
+                placement::verifier(robot.as_ref().map(|r| r.chain.clone()), &name, &tip).map_err(err)?;
             Some((chain, placement::TaskTolerance::new(tolerance.0, tolerance.1).map_err(err)?))
         }
     };
     let tasks = poses(tasks, "tasks")?;
     let candidates = match candidates {
         Some(c) => Candidates::Poses(poses(c, "candidates")?),
-        None => Candidates::Grid(
-            match area {
-                Some(a) => CandidateGrid::new(a, step.unwrap_or(map.grid.voxel), yaws, z),
-                None => CandidateGrid::around(&tasks, &map.grid, step, yaws, z),
-            }
-            .map_err(err)?,
-        ),
+        None => Candidates::Grid(CandidateGrid::over(area, &tasks, &map.grid, step, yaws, z).map_err(err)?),
     };
     let mut placed = run_study(py, gpu, backend, None, |name, precision, context, progress| {
         placement::run(&map, &candidates, &tasks, name, precision, context, progress)
@@ -140,7 +131,7 @@ pub(crate) fn place<'py>(
     if let Some(m) = &manipulability {
         placed.add_manipulability(m, &candidates, &tasks);
     }
-    let summary = placed.summary(&candidates, &name, &tip, best);
+    let mut summary = placed.summary(&candidates, &name, &tip, best);
     let verified = match (verifier, verify) {
         (Some((chain, tolerance)), Some(k)) => {
             let chosen = placed.best(k);
@@ -152,28 +143,20 @@ pub(crate) fn place<'py>(
         }
         _ => None,
     };
-    let mut json = serde_json::to_value(&summary).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    if let Some(v) = &verified {
-        json["verified"] =
-            serde_json::to_value(v.summary()).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    }
-    let out = summary_dict(py, serde_json::to_string(&json))?;
+    summary.verified = verified.as_ref().map(placement::Verification::summary);
+    let out = summary_dict(py, serde_json::to_string(&summary))?;
     if let Some(v) = verified {
         let (k, m) = (v.candidates.len(), v.tasks);
+        out.set_item("ik_solved", array(py, v.solved_flags(), &[k, m])?)?;
         out.set_item("ik_solutions", array(py, v.q, &[k, m, v.dof])?)?;
-        let solved: Vec<f64> = v.solved.iter().map(|&x| f64::from(u8::from(x))).collect();
-        out.set_item("ik_solved", array(py, solved, &[k, m])?)?;
     }
     let n = candidates.len();
     out.set_item("scores", array(py, placed.table(&candidates), &[n, placed.columns().len()])?)?;
     out.set_item("columns", placed.columns())?;
-    let matrices: Vec<f64> =
-        (0..n).flat_map(|k| candidates.base(k).to_matrix().transpose().as_slice().to_vec()).collect();
-    out.set_item("candidates", array(py, matrices, &[n, 4, 4])?)?;
+    let bases: Vec<screwbatch::Pose> = (0..n).map(|k| candidates.base(k)).collect();
+    out.set_item("candidates", array(py, Poses::from_poses(&bases).into_vec(), &[n, 4, 4])?)?;
     out.set_item("best", placed.best(best))?;
-    let task_matrices: Vec<f64> =
-        tasks.iter().flat_map(|t| t.to_matrix().transpose().as_slice().to_vec()).collect();
-    out.set_item("tasks", array(py, task_matrices, &[tasks.len(), 4, 4])?)?;
+    out.set_item("tasks", array(py, Poses::from_poses(&tasks).into_vec(), &[tasks.len(), 4, 4])?)?;
     if let (Some(grid), Candidates::Grid(g)) = (placed.best_over_yaw(&candidates), &candidates) {
         let (nx, ny) = g.dims();
         out.set_item("best_over_yaw", array(py, grid, &[ny, nx])?)?;

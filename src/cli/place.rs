@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use screwbatch::batch::Poses;
 use screwbatch::io::{npy, plots, write_whole};
 use screwbatch::kinematics::capability::placement::CandidateGrid;
 use screwbatch::studies::placement::{self as study, Candidates};
@@ -96,28 +97,18 @@ pub fn run(args: PlaceArgs) -> Result<()> {
     };
     let candidates = match &args.candidates {
         Some(path) => Candidates::Poses(npy::read_poses(path, "candidate bases")?.iter().collect()),
-        None => Candidates::Grid(match &args.area {
-            Some(text) => {
-                let a = super::parse_numbers("--area", text, 4)?;
-                CandidateGrid::new(
-                    [a[0], a[1], a[2], a[3]],
-                    args.step.unwrap_or(map.grid.voxel),
-                    args.yaws,
-                    args.z,
-                )?
-            }
-            None => CandidateGrid::around(&tasks, &map.grid, args.step, args.yaws, args.z)?,
-        }),
+        None => {
+            let area = args.area.as_deref().map(|t| super::parse_numbers("--area", t, 4)).transpose()?;
+            let area = area.map(|a| [a[0], a[1], a[2], a[3]]);
+            Candidates::Grid(CandidateGrid::over(area, &tasks, &map.grid, args.step, args.yaws, args.z)?)
+        }
     };
     // The verification's robot and tolerance, checked before anything runs.
     let verifier = match args.verify {
         None => None,
         Some(_) => {
-            let chain = match &args.robot {
-                Some(name) => screwbatch::model::load(name, args.tip.as_deref())?,
-                None => study::map_robot(&robot, &tip)?,
-            };
-            study::check_robot(&chain, &robot, &tip)?;
+            let given = args.robot.as_deref().map(|name| screwbatch::model::load(name, args.tip.as_deref()));
+            let chain = study::verifier(given.transpose()?, &robot, &tip)?;
             let tolerance = match &args.tolerance {
                 None => study::TaskTolerance::default(),
                 Some(t) => {
@@ -144,7 +135,7 @@ pub fn run(args: PlaceArgs) -> Result<()> {
         bar.suspend(|| tell!("warning: {note}"));
     }
     bar.finish_and_clear();
-    let summary = placed.summary(&candidates, &robot, &tip, args.best);
+    let mut summary = placed.summary(&candidates, &robot, &tip, args.best);
     let verified = match (&verifier, args.verify) {
         (Some((chain, tolerance)), Some(k)) => {
             let chosen = placed.best(k);
@@ -160,6 +151,7 @@ pub fn run(args: PlaceArgs) -> Result<()> {
         }
         _ => None,
     };
+    summary.verified = verified.as_ref().map(study::Verification::summary);
     write_outputs(folder.path(), &placed, &candidates, &tasks, &summary, verified.as_ref())?;
     folder.commit()?;
     say!(
@@ -213,11 +205,9 @@ fn write_outputs(
     let n = candidates.len();
     let cols = placed.columns().len();
     npy::write(&out.join("scores.npy"), &[n, cols], &placed.table(candidates))?;
-    let matrices = |poses: &mut dyn Iterator<Item = screwbatch::Pose>| -> Vec<f64> {
-        poses.flat_map(|p| p.to_matrix().transpose().as_slice().to_vec()).collect()
-    };
-    npy::write(&out.join("candidates.npy"), &[n, 4, 4], &matrices(&mut (0..n).map(|k| candidates.base(k))))?;
-    npy::write(&out.join("tasks.npy"), &[tasks.len(), 4, 4], &matrices(&mut tasks.iter().copied()))?;
+    let bases: Vec<screwbatch::Pose> = (0..n).map(|k| candidates.base(k)).collect();
+    npy::write(&out.join("candidates.npy"), &[n, 4, 4], Poses::from_poses(&bases).as_slice())?;
+    npy::write(&out.join("tasks.npy"), &[tasks.len(), 4, 4], Poses::from_poses(tasks).as_slice())?;
     let mut json = serde_json::to_value(summary).map_err(|e| Error::Usage(e.to_string()))?;
     json["files"] = serde_json::json!({
         "scores.npy": "float64 (C, 6), or (C, 7) with a workspace study: per candidate x, y, yaw, then the fraction of the tasks reached, the mean D and the least D, then the mean manipulability (columns)",
@@ -227,9 +217,7 @@ fn write_outputs(
     if let Some(v) = verified {
         let (k, m) = (v.candidates.len(), v.tasks);
         npy::write(&out.join("ik_solutions.npy"), &[k, m, v.dof], &v.q)?;
-        let solved: Vec<f64> = v.solved.iter().map(|&s| f64::from(u8::from(s))).collect();
-        npy::write(&out.join("ik_solved.npy"), &[k, m], &solved)?;
-        json["verified"] = serde_json::to_value(v.summary()).map_err(|e| Error::Usage(e.to_string()))?;
+        npy::write(&out.join("ik_solved.npy"), &[k, m], &v.solved_flags())?;
         json["files"]["ik_solutions.npy"] = serde_json::json!(
             "float64 (K, M, dof): IK's best joint solution of each task from each verified candidate (verified.candidates), solved or not"
         );

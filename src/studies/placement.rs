@@ -393,6 +393,9 @@ pub struct Summary {
     pub adapter: String,
     pub wall_s: f64,
     pub lookups_per_s: f64,
+    /// IK's verdict on the best candidates, where they were verified.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub verified: Option<VerificationSummary>,
 }
 
 impl Placement {
@@ -419,6 +422,7 @@ impl Placement {
             adapter: self.adapter.clone(),
             wall_s: self.wall_s,
             lookups_per_s: (self.tallies.len() * self.tasks) as f64 / self.wall_s.max(1e-9),
+            verified: None,
         }
     }
 
@@ -518,6 +522,11 @@ pub struct VerificationSummary {
 }
 
 impl Verification {
+    /// `(K, M)`: 1 where IK came within the tolerance of the task, else 0 (`ik_solved.npy`).
+    pub fn solved_flags(&self) -> Vec<f64> {
+        self.solved.iter().map(|&s| f64::from(u8::from(s))).collect()
+    }
+
     pub fn summary(&self) -> VerificationSummary {
         let m = self.tasks;
         let mut counts = [0usize; 4];
@@ -577,6 +586,17 @@ pub fn check_study(study: (&str, &str), map: (&str, &str), name: &str) -> Result
     Ok(())
 }
 
+/// The robot to verify a map of `robot`'s `tip` with: `given`, else the built-in the map names
+/// ([`map_robot`]); either way checked to be the map's ([`check_robot`]).
+pub fn verifier(given: Option<crate::Chain>, robot: &str, tip: &str) -> Result<crate::Chain> {
+    let chain = match given {
+        Some(c) => c,
+        None => map_robot(robot, tip)?,
+    };
+    check_robot(&chain, robot, tip)?;
+    Ok(chain)
+}
+
 /// Checks that `chain` is the robot a map was made of (its summary's `robot` and `tip`).
 pub fn check_robot(chain: &crate::Chain, robot: &str, tip: &str) -> Result<()> {
     if chain.name() != robot || chain.tip_link() != tip {
@@ -632,17 +652,15 @@ pub fn verify(
         Error::parameter("verify", chosen.len(), format!("{solves} IK solves of the tasks need {why}"))
     })?;
     let robot = crate::batch::Robot::new(chain, &crate::batch::Backend::Reference)?;
-    let mut targets = Vec::with_capacity(chosen.len() * tasks.len() * 16);
-    let mut seen = Vec::with_capacity(chosen.len() * tasks.len());
-    for &k in chosen {
-        let inverse = candidates.base(k).inverse();
-        for t in tasks {
-            let h = inverse * *t;
-            seen.push(map.lookup(&h).is_some_and(|(reached, _)| reached));
-            targets.extend_from_slice(h.to_matrix().transpose().as_slice());
-        }
-    }
-    let solutions = robot.ik_with_progress(&crate::batch::Poses::new(targets)?, request, progress)?;
+    let targets: Vec<Pose> = chosen
+        .iter()
+        .flat_map(|&k| {
+            let inverse = candidates.base(k).inverse();
+            tasks.iter().map(move |t| inverse * *t)
+        })
+        .collect();
+    let seen = targets.iter().map(|h| map.lookup(h).is_some_and(|(reached, _)| reached)).collect();
+    let solutions = robot.ik_with_progress(&crate::batch::Poses::from_poses(&targets), request, progress)?;
     let solved = solutions
         .position_error
         .iter()

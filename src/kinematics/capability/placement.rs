@@ -187,6 +187,22 @@ impl CandidateGrid {
         Self::new([lo[0] - r, hi[0] + r, lo[1] - r, hi[1] + r], step, yaws, z)
     }
 
+    /// The candidates' grid as the front ends take it: `area` where given (every `step`, the
+    /// map's voxel by default), else [`Self::around`] the tasks.
+    pub fn over(
+        area: Option<[f64; 4]>,
+        tasks: &[Pose],
+        map: &crate::kinematics::reach::Grid,
+        step: Option<f64>,
+        yaws: u32,
+        z: f64,
+    ) -> Result<Self> {
+        match area {
+            Some(a) => Self::new(a, step.unwrap_or(map.voxel), yaws, z),
+            None => Self::around(tasks, map, step, yaws, z),
+        }
+    }
+
     fn dims_unchecked(&self) -> (f64, f64) {
         // A hair of slack so that a step that divides the side keeps its far end.
         let side = |a: f64, b: f64| ((b - a) / self.step * (1.0 + 1e-12)).floor() + 1.0;
