@@ -80,7 +80,12 @@ fn bench_runs_the_whole_tree_on_every_backend() {
                     assert!(adapter.starts_with("gpu (f32, "), "{r}");
                     assert_eq!(r["precision"], "f32", "{r}");
                 }
-                assert!(r.get("reused_throughput_per_s").is_none() && r["kernel_median_s"].is_null(), "{r}");
+                // Into kept batches beside end to end, but on the reference; no resident form.
+                match backend {
+                    "cpu-ref" => assert!(r.get("reused_throughput_per_s").is_none(), "{r}"),
+                    _ => assert!(r["reused_throughput_per_s"].as_f64().unwrap() > 0.0, "{r}"),
+                }
+                assert!(r["kernel_median_s"].is_null(), "{r}");
             }
         }
     }

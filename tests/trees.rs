@@ -393,3 +393,52 @@ fn the_fast_paths_tree_dynamics_match_the_reference() {
         );
     }
 }
+
+#[test]
+fn kept_batches_are_written_whole_and_equal_fresh_ones() {
+    use screwbatch::batch::{Backend, FrameJacobians, FramePoses, Joints, Matrices, TreeRobot};
+    let tree =
+        Tree::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/urdf/solo12.urdf"), Base::Free)
+            .unwrap();
+    let (nq, nv) = (tree.nq(), tree.nv());
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    let frames = tree.select_frames("all").unwrap();
+    // 19 rows: a size that divides neither the lanes nor a task.
+    let batch = |seed: u64| {
+        let q: Vec<f64> = (0..19).flat_map(|i| tree.random(seed, i).unwrap()).collect();
+        (Joints::new(q, nq).unwrap(), Joints::new(wiggle(seed, 19 * nv), nv).unwrap())
+    };
+    for backend in [Backend::Reference, Backend::Fast] {
+        let robot = TreeRobot::new(&tree, &backend).unwrap();
+        let (q, v) = batch(1);
+        let (stale_q, stale_v) = batch(2);
+        let (mut poses, mut jp, mut j) =
+            (FramePoses::zeros(19, frames.len()), FramePoses::zeros(19, 2), FrameJacobians::zeros(19, 2, nv));
+        let (mut m, mut tau, mut a) =
+            (Matrices::zeros(19, nv).unwrap(), Joints::zeros(19, nv), Joints::zeros(19, nv));
+        // Each batch first holds another batch's results, which the second call must replace.
+        for (q, v) in [(&stale_q, &stale_v), (&q, &v)] {
+            robot.fk_into(q, &frames, &mut poses).unwrap();
+            robot.jacobian_into(q, &frames[..2], Frame::Body, &mut jp, &mut j).unwrap();
+            robot.rnea_into(q, v, v, &g, None, &mut tau).unwrap();
+            robot.crba_into(q, &mut m).unwrap();
+            robot.aba_into(q, v, v, &g, None, &mut a).unwrap();
+        }
+        let name = backend.describe();
+        assert_eq!(poses, robot.fk(&q, &frames).unwrap(), "{name}");
+        assert_eq!((jp, j), robot.jacobian(&q, &frames[..2], Frame::Body).unwrap(), "{name}");
+        assert_eq!(tau, robot.rnea(&q, &v, &v, &g, None).unwrap(), "{name}");
+        assert_eq!(m, robot.crba(&q).unwrap(), "{name}");
+        assert_eq!(a, robot.aba(&q, &v, &v, &g, None).unwrap(), "{name}");
+        // A batch of the wrong shape is refused by name, and left as it was.
+        let mut short = FramePoses::zeros(18, frames.len());
+        let e = robot.fk_into(&q, &frames, &mut short).unwrap_err().to_string();
+        assert!(e.contains("out") && e.contains("[18, 17, 4, 4]") && e.contains("[19, 17, 4, 4]"), "{e}");
+        let mut narrow = Joints::zeros(19, nv - 1);
+        let e = robot.rnea_into(&q, &v, &v, &g, None, &mut narrow).unwrap_err().to_string();
+        assert!(e.contains("[19, 17]") && e.contains("[19, 18]"), "{e}");
+        assert!(narrow.as_slice().iter().all(|&x| x == 0.0));
+        let mut small = Matrices::zeros(19, nv - 1).unwrap();
+        assert!(robot.crba_into(&q, &mut small).is_err());
+    }
+}

@@ -125,23 +125,42 @@ impl TreeRobot {
     /// The world poses `(n, frames, 4, 4)` of `frames` (indices into [`Tree::frames`], from
     /// [`Tree::select_frames`]).
     pub fn fk<T: Real>(&self, q: &Joints<T>, frames: &[usize]) -> Result<FramePoses<T>> {
-        self.check_q(q)?;
-        self.check_frames(frames)?;
         self.check_size(q, 16 * frames.len())?;
         let mut out = FramePoses::zeros(q.len(), frames.len());
+        self.fk_into(q, frames, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::fk`] into `out`, a caller's `(n, frames, 4, 4)` batch reused from call to call:
+    /// nothing is allocated.
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, FramePoses, Joints, TreeRobot};
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("ur5e", Base::Free)?;
+    /// let robot = TreeRobot::new(&tree, &Backend::Fast)?;
+    /// let (q, frames) = (Joints::new(tree.random(0, 3)?, tree.nq())?, tree.select_frames("all")?);
+    /// let mut poses = FramePoses::zeros(1, frames.len());
+    /// robot.fk_into(&q, &frames, &mut poses)?;
+    /// assert_eq!(poses, robot.fk(&q, &frames)?);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn fk_into<T: Real>(&self, q: &Joints<T>, frames: &[usize], out: &mut FramePoses<T>) -> Result<()> {
+        self.check_q(q)?;
+        self.check_frames(frames)?;
+        check_shape("out", &out.shape(), &[q.len(), frames.len(), 4, 4])?;
         if self.in_f32() {
             self.check_f32_range(q)?;
         }
         if let Some(fast) = &self.fast {
             // Finite: the constants were checked ([`check_f32`]), and q is within F32_RANGE.
             crate::fast::tree::frame_poses_into(fast, q.as_slice(), frames, out.as_mut_slice());
-            return Ok(out);
+            return Ok(());
         }
         #[cfg(feature = "gpu")]
         if let Some((ctx, g)) = self.on_gpu() {
             g.fk(ctx, q.as_slice(), frames, out.as_mut_slice())?;
-            self.check_results(out.as_slice(), frames, 16, "pose")?;
-            return Ok(out);
+            return self.check_results(out.as_slice(), frames, 16, "pose");
         }
         let tree = &self.tree;
         out.as_mut_slice()
@@ -153,8 +172,7 @@ impl TreeRobot {
                     write_pose(&frame_pose(tree, &bodies, f), o);
                 }
             });
-        self.check_results(out.as_slice(), frames, 16, "pose")?;
-        Ok(out)
+        self.check_results(out.as_slice(), frames, 16, "pose")
     }
 
     /// The poses of `frames` and their Jacobians `(n, frames, 6, nv)` in `frame`.
@@ -164,26 +182,55 @@ impl TreeRobot {
         frames: &[usize],
         frame: Frame,
     ) -> Result<(FramePoses<T>, FrameJacobians<T>)> {
-        self.check_q(q)?;
-        self.check_frames(frames)?;
         let nv = self.tree.nv();
         self.check_size(q, frames.len() * (16 + 6 * nv))?;
         let (mut poses, mut jacobians) =
             (FramePoses::zeros(q.len(), frames.len()), FrameJacobians::zeros(q.len(), frames.len(), nv));
+        self.jacobian_into(q, frames, frame, &mut poses, &mut jacobians)?;
+        Ok((poses, jacobians))
+    }
+
+    /// [`Self::jacobian`] into the caller's batches, `(n, frames, 4, 4)` and `(n, frames, 6,
+    /// nv)`, as [`Self::fk_into`].
+    ///
+    /// ```
+    /// use screwbatch::batch::{Backend, FrameJacobians, FramePoses, Joints, TreeRobot};
+    /// use screwbatch::kinematics::Frame;
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("ur5e", Base::Free)?;
+    /// let robot = TreeRobot::new(&tree, &Backend::Reference)?;
+    /// let (q, tool) = (Joints::new(tree.random(0, 2)?, tree.nq())?, tree.select_frames("tool0")?);
+    /// let (mut poses, mut j) = (FramePoses::zeros(2, 1), FrameJacobians::zeros(2, 1, tree.nv()));
+    /// robot.jacobian_into(&q, &tool, Frame::Body, &mut poses, &mut j)?;
+    /// assert_eq!((poses, j), robot.jacobian(&q, &tool, Frame::Body)?);
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn jacobian_into<T: Real>(
+        &self,
+        q: &Joints<T>,
+        frames: &[usize],
+        frame: Frame,
+        poses: &mut FramePoses<T>,
+        jacobians: &mut FrameJacobians<T>,
+    ) -> Result<()> {
+        self.check_q(q)?;
+        self.check_frames(frames)?;
+        check_shape("poses", &poses.shape(), &[q.len(), frames.len(), 4, 4])?;
+        let nv = self.tree.nv();
+        check_shape("jacobians", &jacobians.shape(), &[q.len(), frames.len(), 6, nv])?;
         if self.in_f32() {
             self.check_f32_range(q)?;
         }
         if let Some(fast) = &self.fast {
             let (p, j) = (poses.as_mut_slice(), jacobians.as_mut_slice());
             crate::fast::tree::frame_jacobians_into(fast, q.as_slice(), frames, frame, p, j);
-            return Ok((poses, jacobians));
+            return Ok(());
         }
         #[cfg(feature = "gpu")]
         if let Some((ctx, g)) = self.on_gpu() {
             g.jacobian(ctx, q.as_slice(), frames, frame, poses.as_mut_slice(), jacobians.as_mut_slice())?;
             self.check_results(poses.as_slice(), frames, 16, "pose")?;
-            self.check_results(jacobians.as_slice(), frames, 6 * nv, "Jacobian")?;
-            return Ok((poses, jacobians));
+            return self.check_results(jacobians.as_slice(), frames, 6 * nv, "Jacobian");
         }
         let tree = &self.tree;
         let f = frames.len().max(1);
@@ -205,8 +252,7 @@ impl TreeRobot {
                 }
             });
         self.check_results(poses.as_slice(), frames, 16, "pose")?;
-        self.check_results(jacobians.as_slice(), frames, 6 * nv, "Jacobian")?;
-        Ok((poses, jacobians))
+        self.check_results(jacobians.as_slice(), frames, 6 * nv, "Jacobian")
     }
 
     /// Forces `(n, nv)` from `(q, v, v̇)` and the external wrenches on the links: the inverse
@@ -220,39 +266,58 @@ impl TreeRobot {
         gravity: &Vector3<f64>,
         fext: Option<&Joints<T>>,
     ) -> Result<Joints<'static, T>> {
+        let mut out = self.forces_for(q)?;
+        self.rnea_into(q, v, a, gravity, fext, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::rnea`] into `out`, a caller's `(n, nv)` batch reused from call to call (as
+    /// [`Self::fk_into`]); [`Self::crba_into`] and [`Self::aba_into`] likewise.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use screwbatch::batch::{Backend, Joints, TreeRobot};
+    /// use screwbatch::model::{Base, Tree};
+    /// let tree = Tree::builtin("ur5e", Base::Free)?;
+    /// let robot = TreeRobot::new(&tree, &Backend::Fast)?;
+    /// let (q, zero) = (Joints::new(tree.neutral(), tree.nq())?, Joints::zeros(1, tree.nv()));
+    /// let g = Vector3::new(0.0, 0.0, -9.81);
+    /// let mut tau = Joints::zeros(1, tree.nv());
+    /// robot.rnea_into(&q, &zero, &zero, &g, None, &mut tau)?;
+    /// assert_eq!(tau, robot.rnea(&q, &zero, &zero, &g, None)?);
+    /// assert!(tau.row(0)[5] > 0.0); // the base holds the arm up: f_z > 0
+    /// # Ok::<(), screwbatch::Error>(())
+    /// ```
+    pub fn rnea_into<T: Real>(
+        &self,
+        q: &Joints<T>,
+        v: &Joints<T>,
+        a: &Joints<T>,
+        gravity: &Vector3<f64>,
+        fext: Option<&Joints<T>>,
+        out: &mut Joints<'static, T>,
+    ) -> Result<()> {
         self.check_state(q, &[(v, "v"), (a, "a")], gravity, fext)?;
-        if let Some(out) = self.kernel_dynamics(Algorithm::Rnea, q, v, a, gravity, fext)? {
-            return Ok(out);
-        }
-        let tree = &self.tree;
-        self.rows(q, tree.nv(), Algorithm::Rnea, |row, q, out| {
-            let tau = dynamics::rnea(
-                tree,
-                q,
-                &widen(v.row(row)),
-                &widen(a.row(row)),
-                gravity,
-                &wrenches(fext, row),
-            );
-            write(tau.as_slice(), out);
-            Ok(())
-        })
+        check_shape("out", &out.shape(), &[q.len(), self.tree.nv()])?;
+        self.dynamics(Algorithm::Rnea, q, v, a, gravity, fext, out.as_mut_slice())
     }
 
     /// Mass matrices `M(q)`, `(n, nv, nv)` ([`dynamics::crba`]).
     pub fn crba<T: Real>(&self, q: &Joints<T>) -> Result<Matrices<T>> {
+        let nv = self.tree.nv();
+        self.check_size(q, nv * nv)?;
+        let mut out = Matrices::<T>::zeros(q.len(), nv)?;
+        self.crba_into(q, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::crba`] into `out`, a caller's `(n, nv, nv)` batch.
+    pub fn crba_into<T: Real>(&self, q: &Joints<T>, out: &mut Matrices<T>) -> Result<()> {
         self.check_q(q)?;
         self.tree.check_inertias()?;
         let nv = self.tree.nv();
-        if let Some(m) = self.kernel_dynamics(Algorithm::Crba, q, q, q, &Vector3::zeros(), None)? {
-            return Matrices::new(m.into_vec(), nv);
-        }
-        let tree = &self.tree;
-        let m = self.rows(q, nv * nv, Algorithm::Crba, |_, q, out| {
-            write(dynamics::crba(tree, q).transpose().as_slice(), out);
-            Ok(())
-        })?;
-        Matrices::new(m.into_vec(), nv)
+        check_shape("out", &out.shape(), &[q.len(), nv, nv])?;
+        self.dynamics(Algorithm::Crba, q, q, q, &Vector3::zeros(), None, out.as_mut_slice())
     }
 
     /// Accelerations `(n, nv)` from `(q, v, τ)` and the external wrenches: the forward dynamics
@@ -266,30 +331,88 @@ impl TreeRobot {
         gravity: &Vector3<f64>,
         fext: Option<&Joints<T>>,
     ) -> Result<Joints<'static, T>> {
-        self.check_state(q, &[(v, "v"), (tau, "tau")], gravity, fext)?;
-        if let Some(out) = self.kernel_dynamics(Algorithm::Aba, q, v, tau, gravity, fext)? {
-            return Ok(out);
-        }
-        let tree = &self.tree;
-        self.rows(q, tree.nv(), Algorithm::Aba, |row, q, out| {
-            let a = dynamics::aba(
-                tree,
-                q,
-                &widen(v.row(row)),
-                &widen(tau.row(row)),
-                gravity,
-                &wrenches(fext, row),
-            )
-            .ok_or_else(|| Error::SingularMass { model: tree.name().into(), row })?;
-            write(a.as_slice(), out);
-            Ok(())
-        })
+        let mut out = self.forces_for(q)?;
+        self.aba_into(q, v, tau, gravity, fext, &mut out)?;
+        Ok(out)
     }
 
-    /// On the fast path, `algo` in f32 across SIMD lanes; on the GPU, in its kernels; `None` on
-    /// the reference. ABA on a tree with mimic joints is `M v̇ = τ − h`, `M` and `h` from the
-    /// backend, solved in f64 ([`dynamics::aba_by_blocks`]). A row whose forward dynamics are not
-    /// finite, or whose `M` is singular, is an error that names it.
+    /// [`Self::aba`] into `out`, a caller's `(n, nv)` batch.
+    pub fn aba_into<T: Real>(
+        &self,
+        q: &Joints<T>,
+        v: &Joints<T>,
+        tau: &Joints<T>,
+        gravity: &Vector3<f64>,
+        fext: Option<&Joints<T>>,
+        out: &mut Joints<'static, T>,
+    ) -> Result<()> {
+        self.check_state(q, &[(v, "v"), (tau, "tau")], gravity, fext)?;
+        check_shape("out", &out.shape(), &[q.len(), self.tree.nv()])?;
+        self.dynamics(Algorithm::Aba, q, v, tau, gravity, fext, out.as_mut_slice())
+    }
+
+    /// A fresh `(n, nv)` batch for `q`'s rows, its size checked first.
+    fn forces_for<T: Real>(&self, q: &Joints<T>) -> Result<Joints<'static, T>> {
+        self.check_size(q, self.tree.nv())?;
+        Ok(Joints::zeroed(q.len(), self.tree.nv()))
+    }
+
+    /// `algo` into `out` (`algo.out_len(nv)` per row), the inputs checked: on the fast path in f32
+    /// across SIMD lanes, on the GPU in its kernels, else the f64 reference on every core. ABA on
+    /// a tree with mimic joints is `M v̇ = τ − h`, `M` and `h` from the backend, solved in f64
+    /// ([`dynamics::aba_by_blocks`]). A row whose results are not finite, or whose `M` is
+    /// singular, is an error that names it.
+    #[allow(clippy::too_many_arguments)]
+    fn dynamics<T: Real>(
+        &self,
+        algo: Algorithm,
+        q: &Joints<T>,
+        v: &Joints<T>,
+        x: &Joints<T>,
+        gravity: &Vector3<f64>,
+        fext: Option<&Joints<T>>,
+        out: &mut [T],
+    ) -> Result<()> {
+        if self.kernel_dynamics(algo, q, v, x, gravity, fext, out)? {
+            return Ok(());
+        }
+        let tree = &self.tree;
+        match algo {
+            Algorithm::Rnea => self.rows(q, algo, out, |row, q, out| {
+                let tau = dynamics::rnea(
+                    tree,
+                    q,
+                    &widen(v.row(row)),
+                    &widen(x.row(row)),
+                    gravity,
+                    &wrenches(fext, row),
+                );
+                write(tau.as_slice(), out);
+                Ok(())
+            }),
+            Algorithm::Crba => self.rows(q, algo, out, |_, q, out| {
+                write(dynamics::crba(tree, q).transpose().as_slice(), out);
+                Ok(())
+            }),
+            Algorithm::Aba => self.rows(q, algo, out, |row, q, out| {
+                let a = dynamics::aba(
+                    tree,
+                    q,
+                    &widen(v.row(row)),
+                    &widen(x.row(row)),
+                    gravity,
+                    &wrenches(fext, row),
+                )
+                .ok_or_else(|| Error::SingularMass { model: tree.name().into(), row })?;
+                write(a.as_slice(), out);
+                Ok(())
+            }),
+        }
+    }
+
+    /// On the fast path, `algo` in f32 across SIMD lanes; on the GPU, in its kernels: `true`
+    /// when one of them wrote `out`; `false` on the reference.
+    #[allow(clippy::too_many_arguments)]
     fn kernel_dynamics<T: Real>(
         &self,
         algo: Algorithm,
@@ -298,13 +421,14 @@ impl TreeRobot {
         x: &Joints<T>,
         gravity: &Vector3<f64>,
         fext: Option<&Joints<T>>,
-    ) -> Result<Option<Joints<'static, T>>> {
+        out: &mut [T],
+    ) -> Result<bool> {
         #[cfg(feature = "gpu")]
         let gpu = self.on_gpu();
         #[cfg(not(feature = "gpu"))]
         let gpu: Option<((), ())> = None;
         if self.fast.is_none() && gpu.is_none() {
-            return Ok(None);
+            return Ok(false);
         }
         let precision =
             if self.in_f32() { crate::layout::Precision::F32 } else { crate::layout::Precision::F64 };
@@ -314,8 +438,6 @@ impl TreeRobot {
         crate::dynamics::check_gravity(precision, gravity)?;
         let nv = self.tree.nv();
         let width = algo.out_len(nv);
-        self.check_size(q, width)?;
-        let mut out = Joints::zeroed(q.len(), width);
         let (v, x) = if algo == Algorithm::Crba { (&[][..], &[][..]) } else { (v.as_slice(), x.as_slice()) };
         let fext = fext.map_or(&[][..], |f| f.as_slice());
         match &self.fast {
@@ -323,7 +445,7 @@ impl TreeRobot {
             Some(fast) if algo == Algorithm::Aba && fast.is_coupled() => {
                 let (nq, per) = (self.tree.nq(), 6 * self.tree.frames().len());
                 let zero = vec![T::default(); v.len()];
-                let singular = dynamics::aba_by_blocks(nv, x, out.as_mut_slice(), |rows, m, h| {
+                let singular = dynamics::aba_by_blocks(nv, x, out, |rows, m, h| {
                     let q = &q.as_slice()[rows.start * nq..rows.end * nq];
                     let (v, zero) =
                         (&v[rows.start * nv..rows.end * nv], &zero[rows.start * nv..rows.end * nv]);
@@ -336,64 +458,55 @@ impl TreeRobot {
                     return Err(Error::SingularMass { model: self.tree.name().into(), row });
                 }
             }
-            Some(fast) => crate::fast::tree::dynamics_into(
-                fast,
-                algo,
-                q.as_slice(),
-                v,
-                x,
-                fext,
-                gravity,
-                out.as_mut_slice(),
-            ),
+            Some(fast) => {
+                crate::fast::tree::dynamics_into(fast, algo, q.as_slice(), v, x, fext, gravity, out)
+            }
             #[cfg(feature = "gpu")]
             None => {
                 let (ctx, g) = gpu.expect("on the GPU");
-                g.dynamics(ctx, algo, q.as_slice(), v, x, fext, gravity, out.as_mut_slice())?;
+                g.dynamics(ctx, algo, q.as_slice(), v, x, fext, gravity, out)?;
             }
             #[cfg(not(feature = "gpu"))]
             None => unreachable!("the reference returned above"),
         }
-        if let Some(k) = out.as_slice().iter().position(|x| !x.to_f64().is_finite()) {
+        if let Some(k) = first_not_finite(out) {
             if algo == Algorithm::Aba {
                 return Err(Error::SingularMass { model: self.tree.name().into(), row: k / width });
             }
             let note = if precision == crate::layout::Precision::F32 { "f32: compute in f64" } else { "f64" };
             return Err(overflow(k / width, algo, note));
         }
-        Ok(Some(out))
+        Ok(true)
     }
 
-    /// `width` values per row of `q`, each row by `run(row, q in f64, out)`, on every core. A row
-    /// whose results are not finite (inputs of magnitudes that overflow f64) is an error that
-    /// names it.
+    /// `algo`'s values for each row of `q` into `out`, each row by `run(row, q in f64, out)`, on
+    /// every core. A row whose results are not finite (inputs of magnitudes that overflow f64)
+    /// is an error that names it.
     fn rows<T: Real>(
         &self,
         q: &Joints<T>,
-        width: usize,
         algo: Algorithm,
+        out: &mut [T],
         run: impl Fn(usize, &[f64], &mut [T]) -> Result<()> + Sync,
-    ) -> Result<Joints<'static, T>> {
-        self.check_size(q, width)?;
-        let mut out = Joints::zeroed(q.len(), width);
-        out.as_mut_slice()
-            .par_chunks_exact_mut(width)
+    ) -> Result<()> {
+        let width = algo.out_len(self.tree.nv());
+        out.par_chunks_exact_mut(width)
             .zip(q.as_slice().par_chunks_exact(self.tree.nq()))
             .enumerate()
             .try_for_each(|(row, (o, q))| run(row, &widen(q), o))?;
-        if let Some(k) = out.as_slice().iter().position(|x| !x.to_f64().is_finite()) {
+        if let Some(k) = first_not_finite(out) {
             let precision =
                 if T::PRECISION == crate::layout::Precision::F32 { "f32: compute in f64" } else { "f64" };
             return Err(overflow(k / width, algo, precision));
         }
-        Ok(out)
+        Ok(())
     }
 
     /// Refuses results that are not finite (a configuration, or the model's origins, of
     /// magnitudes that overflow the precision computed in), naming the row and the frame:
     /// `per` values per frame, `frames` per row.
     fn check_results<T: Real>(&self, values: &[T], frames: &[usize], per: usize, what: &str) -> Result<()> {
-        let Some(k) = values.iter().position(|x| !x.to_f64().is_finite()) else { return Ok(()) };
+        let Some(k) = first_not_finite(values) else { return Ok(()) };
         let (row, f) = (k / (per * frames.len()), (k / per) % frames.len());
         let precision = if T::PRECISION == crate::layout::Precision::F32 { "f32" } else { "f64" };
         Err(Error::Shape {
@@ -525,7 +638,7 @@ impl TreeRobot {
         }
     }
 
-    fn check_state<T: Real>(
+    pub(super) fn check_state<T: Real>(
         &self,
         q: &Joints<T>,
         others: &[(&Joints<T>, &str)],
@@ -552,6 +665,17 @@ impl TreeRobot {
     fn check_size<T: Real>(&self, q: &Joints<T>, per_row: usize) -> Result<()> {
         super::robot::results_fit(q, per_row)
     }
+}
+
+/// An output batch whose shape is not the one its inputs ask for, named.
+fn check_shape(name: &str, got: &[usize], want: &[usize]) -> Result<()> {
+    if got == want {
+        return Ok(());
+    }
+    Err(Error::Shape {
+        input: name.into(),
+        message: format!("shape {got:?}, where the inputs ask for {want:?}"),
+    })
 }
 
 /// A row of `algo`'s results that is not finite: its inputs' magnitudes overflow `precision`.
@@ -609,6 +733,15 @@ fn check_f32(tree: &Tree) -> Result<()> {
             value,
         }),
     }
+}
+
+/// The index of the first value that is not finite, scanned on every core (a tree's results are
+/// hundreds of values a row: on one core the scan took a sixth of CRBA's time).
+fn first_not_finite<T: Real>(values: &[T]) -> Option<usize> {
+    const CHUNK: usize = 1 << 14;
+    values.par_chunks(CHUNK).position_first(|c| c.iter().any(|x| !x.to_f64().is_finite())).map(|chunk| {
+        chunk * CHUNK + values[chunk * CHUNK..].iter().position(|x| !x.to_f64().is_finite()).unwrap()
+    })
 }
 
 fn widen<T: Real>(x: &[T]) -> Vec<f64> {

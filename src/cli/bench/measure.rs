@@ -14,7 +14,8 @@ use serde::Serialize;
 use super::Backend;
 
 use screwbatch::batch::{
-    IkRequest, Jacobians, Joints, Matrices, Operation, Poses, Resident, Robot, Timer, TreeRobot,
+    FrameJacobians, FramePoses, IkRequest, Jacobians, Joints, Matrices, Operation, Poses, Resident, Robot,
+    Timer, TreeRobot,
 };
 use screwbatch::error::{Error, Result};
 use screwbatch::gpu::{GpuContext, Precision};
@@ -548,8 +549,8 @@ fn kernel_only(resident: Option<Resident>, plan: &Plan) -> Result<Option<KernelO
     Ok(Some(KernelOnly { median, timer, submit_wait }))
 }
 
-/// One backend of a tree's plan: [`TreeRobot`] on it, the calls a Rust program makes. Trees have
-/// no resident batches and no into forms yet: end to end, allocating, only.
+/// One backend of a tree's plan: [`TreeRobot`] on it, the calls a Rust program makes: end to end,
+/// allocating and into kept batches (trees have no resident batches).
 struct TreeSubject {
     backend: Backend,
     robot: TreeRobot,
@@ -686,9 +687,34 @@ fn tree_kernel(
             other => Err(Error::Usage(format!("--kernels {}: a chain's workload", other.name()))),
         })
     })?;
+    // Into kept f64 batches on the fast path and the GPU: Pinocchio's calls reuse their `Data`.
+    let reused = if s.backend != Backend::Reference {
+        let (n, nv) = (q.len(), s.robot.tree().nv());
+        let mut poses =
+            FramePoses::zeros(n, if kernel == Workload::Fk { frames.len() } else { leaves.len() });
+        let mut jacobians =
+            FrameJacobians::zeros(if kernel == Workload::Jacobian { n } else { 0 }, leaves.len(), nv);
+        let mut m = Matrices::zeros(if kernel == Workload::Crba { n } else { 0 }, nv)?;
+        let mut out = Joints::zeros(n, nv);
+        let (t, _) = median_of_calls(plan.budget, || match kernel {
+            Workload::Fk => s.robot.fk_into(q, frames, &mut poses),
+            Workload::Jacobian => {
+                s.robot.jacobian_into(q, leaves, Frame::WorldAligned, &mut poses, &mut jacobians)
+            }
+            Workload::Rnea => s.robot.rnea_into(q, qd, x, &g, None, &mut out),
+            Workload::Crba => s.robot.crba_into(q, &mut m),
+            _ => s.robot.aba_into(q, qd, x, &g, None, &mut out),
+        })?;
+        Some(t)
+    } else {
+        None
+    };
     let adapter = s.describe();
     let precision = tree_precision(&adapter, kernel);
-    Ok(record(kernel, Source::Ours(s.backend), adapter, precision, q.len(), repeats, median, None))
+    let mut r = record(kernel, Source::Ours(s.backend), adapter, precision, q.len(), repeats, median, None);
+    r.reused_median_s = reused.map(|d| d.as_secs_f64());
+    r.reused_throughput_per_s = reused.map(|d| throughput(q.len() * kernel.work_per_item(), d));
+    Ok(r)
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -170,9 +170,6 @@ fn write_out(args: &BenchArgs, name: &str, records: &[Record]) -> Result<()> {
     Ok(())
 }
 
-/// The bench of a whole tree: fk (every link's pose), jacobian (the leaves' poses and
-/// Jacobians), rnea, crba and aba, on cpu-ref and cpu, end to end; Pinocchio's whole-tree figures
-/// beside them.
 /// The GPU where `backends` has it: opened, or where it was not asked for by name and opens
 /// none, left out of `backends` with a warning.
 fn open_gpu(
@@ -194,6 +191,9 @@ fn open_gpu(
     }
 }
 
+/// The bench of a whole tree: fk (every link's pose), jacobian (the leaves' poses and
+/// Jacobians), rnea, crba and aba, on each backend, end to end and (but the reference) into kept
+/// batches; Pinocchio's whole-tree figures beside them.
 fn run_tree(args: &BenchArgs, tree: &Tree) -> Result<()> {
     let why = if tree.base() == screwbatch::model::Base::Fixed {
         "several leaves and no --tip".to_string()
@@ -325,10 +325,13 @@ const CHAIN_COLUMNS: [Column; 3] = [
     ("gpu: best/s (x)", Backend::Gpu, |r| Some(r.throughput_per_s)),
 ];
 
-/// A tree's: the reference on one thread and the fast path, end to end.
-const TREE_COLUMNS: [Column; 2] = [
+/// A tree's: the reference on one thread, the fast path end to end and into kept batches, and
+/// the GPU.
+const TREE_COLUMNS: [Column; 4] = [
     ("cpu-ref: best/s (x)", Backend::Reference, |r| Some(r.throughput_per_s)),
     ("cpu: best/s (x)", Backend::Cpu, |r| Some(r.throughput_per_s)),
+    ("cpu kept: best/s (x)", Backend::Cpu, |r| r.reused_throughput_per_s),
+    ("gpu: best/s (x)", Backend::Gpu, |r| Some(r.throughput_per_s)),
 ];
 
 /// Pinocchio's per-call figures, and our best throughput beside them in each of `columns`: on a
