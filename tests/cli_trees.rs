@@ -398,3 +398,130 @@ fn fk_and_dynamics_of_a_tree_run_on_the_gpu() {
         close("the GPU's RNEA", &got.data[i * nv..(i + 1) * nv], want.as_slice(), 1e-5 * scale);
     }
 }
+
+#[test]
+fn constrained_aba_holds_a_trees_links_as_the_library_does() {
+    use screwbatch::batch::{Backend, Joints, TreeRobot, WrenchBases};
+    let tree = Tree::from_urdf_file(SOLO, Base::Free).unwrap();
+    let (nq, nv) = (tree.nq(), tree.nv());
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    // 37 rows, in blocks of 16: a size that divides neither.
+    let n = 37;
+    let q: Vec<f64> = (0..n as u32).flat_map(|i| tree.random(5, i).unwrap()).collect();
+    let wave = |k: usize, s: f64| ((k as f64) * s).sin();
+    let v: Vec<f64> = (0..n * nv).map(|k| wave(k, 0.7)).collect();
+    let tau: Vec<f64> = (0..n * nv).map(|k| 3.0 * wave(k, 1.3)).collect();
+    // A point contact on the front left foot for every row, a frictionless floor (z) on the
+    // hind right one per row.
+    let mut point = vec![0.0; 18];
+    (0..3).for_each(|k| point[6 * k + 3 + k] = 1.0);
+    let floor: Vec<f64> = (0..n).flat_map(|_| [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]).collect();
+    for (name, shape, data) in [
+        ("q", vec![n, nq], &q),
+        ("v", vec![n, nv], &v),
+        ("tau", vec![n, nv], &tau),
+        ("point", vec![1, 3, 6], &point),
+        ("floor", vec![n, 1, 6], &floor),
+    ] {
+        npy::write(dir.path().join(format!("{name}.npy")).as_path(), &shape, data).unwrap();
+    }
+    let args = [
+        "dynamics",
+        "--robot",
+        SOLO,
+        "--base",
+        "free",
+        "--algo",
+        "constrained-aba",
+        "--backend",
+        "cpu-ref",
+        "--q",
+        &p("q.npy"),
+        "--qd",
+        &p("v.npy"),
+        "--tau",
+        &p("tau.npy"),
+        "--tool",
+        "FL_FOOT",
+        "--constraint",
+        &p("point.npy"),
+        "--tool",
+        "HR_FOOT",
+        "--constraint",
+        &p("floor.npy"),
+        "--out",
+        &p("a.npy"),
+        "--lambda-out",
+        &p("lambda.npy"),
+        "--block-rows",
+        "16",
+    ];
+    let (ok, _, err) = screwbatch(&args);
+    assert!(ok, "{err}");
+    let a = npy::read(std::path::Path::new(&p("a.npy"))).unwrap();
+    let lambda = npy::read(std::path::Path::new(&p("lambda.npy"))).unwrap();
+    assert_eq!((a.shape.as_slice(), lambda.shape.as_slice()), ([n, nv].as_slice(), [n, 4].as_slice()));
+    let (a, lambda) = (a.data, lambda.data);
+    let robot = TreeRobot::new(&tree, &Backend::Reference).unwrap();
+    let feet = tree.select_frames("FL_FOOT,HR_FOOT").unwrap();
+    let contacts = [
+        (feet[0], WrenchBases::new(point.clone(), 3).unwrap()),
+        (feet[1], WrenchBases::new(floor.clone(), 1).unwrap()),
+    ];
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    let (want_a, want_l) = robot
+        .constrained_aba(
+            &Joints::new(q.clone(), nq).unwrap(),
+            &Joints::new(v, nv).unwrap(),
+            &Joints::new(tau, nv).unwrap(),
+            &contacts,
+            &g,
+        )
+        .unwrap();
+    close(
+        "v̇",
+        &a,
+        want_a.as_slice(),
+        1e-12 * (1.0 + want_a.as_slice().iter().fold(0.0f64, |m, x| m.max(x.abs()))),
+    );
+    close(
+        "λ",
+        &lambda,
+        want_l.as_slice(),
+        1e-12 * (1.0 + want_l.as_slice().iter().fold(0.0f64, |m, x| m.max(x.abs()))),
+    );
+    // Each --tool takes its --constraint; a chain's tool takes no --tool; a wrong link is named.
+    let fails = |args: &[&str]| {
+        let (ok, _, err) = screwbatch(args);
+        assert!(!ok);
+        err
+    };
+    let one: Vec<&str> =
+        args.iter().enumerate().filter(|(i, _)| *i != 21 && *i != 22).map(|(_, a)| *a).collect();
+    let err = fails(&one);
+    assert!(
+        err.contains("give one --tool LINK per --constraint") && err.contains("2 --tool, 1 --constraint"),
+        "{err}"
+    );
+    let mut wrong: Vec<&str> = args.to_vec();
+    wrong[16] = "NO_FOOT";
+    assert!(fails(&wrong).contains("NO_FOOT"));
+    let err = fails(&[
+        "dynamics",
+        "--robot",
+        "panda",
+        "--algo",
+        "constrained-aba",
+        "--q",
+        &p("q.npy"),
+        "--tool",
+        "panda_hand",
+        "--constraint",
+        &p("point.npy"),
+        "--out",
+        &p("never.npy"),
+    ]);
+    assert!(err.contains("--tool names links of a whole tree"), "{err}");
+    assert!(!dir.path().join("never.npy").exists());
+}

@@ -30,16 +30,8 @@ fn chains() -> Vec<Chain> {
     out
 }
 
-/// `n` random contacts of `k` unit wrenches each, `(n, k, 6)`.
 fn contacts(rng: &mut Rng, n: usize, k: usize) -> WrenchBases {
-    let data = (0..n * k)
-        .flat_map(|_| {
-            let w: Vec<f64> = (0..6).map(|_| rng.uniform(-1.0, 1.0)).collect();
-            let norm = w.iter().map(|x| x * x).sum::<f64>().sqrt();
-            w.into_iter().map(move |x| x / norm)
-        })
-        .collect();
-    WrenchBases::new(data, k).unwrap()
+    common::unit_wrench_bases(rng, n, k)
 }
 
 /// Random states: configurations within limits, velocities to 2 rad/s, torques to 20 N·m.
@@ -347,7 +339,7 @@ fn bad_contacts_are_refused_by_name() {
     let robot4 = Robot::new(&short, &Backend::Reference).unwrap();
     let e =
         robot4.constraint_projector(&Joints::zeros(1, 4), &contacts(&mut rng, 1, 6)).unwrap_err().to_string();
-    assert!(e.contains("6 wrenches") && e.contains("4 coordinates"), "{e}");
+    assert!(e.contains("6 wrenches") && e.contains("4 velocities"), "{e}");
     // The Panda stretched straight up is singular (joints 1 and 3 share an axis): a contact
     // that holds the tool's every motion is degenerate there, at the batch's second row.
     let held: Vec<f64> = (0..6).flat_map(|r| (0..6).map(move |c| f64::from(u8::from(r == c)))).collect();

@@ -473,7 +473,22 @@ class Robot:
             raise ValueError(f"Z: shape {np.shape(Z)}, expected (k, 6) for one configuration")
         return z
 
-    def constraint_projector(self, q, Z, *, backend="cpu", precision=None):
+    def _tree_contacts(self, tool, Z, q, single):
+        """``tool`` (a link, or a list of them) and ``Z`` (its basis, or a list of one per link)
+        as the extension's lists of names and ``(1 or N, k, 6)`` bases."""
+        if tool is None:
+            raise ValueError(
+                f"'{self.name}' is a whole tree: give tool=LINK (or a list of links), the link each "
+                f"contact Z holds (leaves: {', '.join(self._t.leaves)})")
+        if isinstance(tool, str):
+            return [tool], [self._contact(Z, q, single)]
+        if not isinstance(tool, (list, tuple)) or not all(isinstance(t, str) for t in tool):
+            raise ValueError(f"tool={tool!r}: give a link's name or a list of them")
+        if not isinstance(Z, (list, tuple)) or len(Z) != len(tool):
+            raise ValueError(f"Z: give a list of {len(tool)} wrench bases, one per link of tool={list(tool)!r}")
+        return list(tool), [self._contact(z, q, single) for z in Z]
+
+    def constraint_projector(self, q, Z, *, tool=None, backend="cpu", precision=None):
         """The tool against an ideal contact (the text's section 2.3.3): ``Z`` is its wrench
         basis, ``(k, 6)`` for every configuration or ``(N, k, 6)`` one per configuration, ``k ≤
         6`` wrenches ``(m, f)`` in world-aligned axes at the tool's origin that span its forces;
@@ -484,6 +499,11 @@ class Robot:
         contact (dependent wrenches, or an arm that cannot push on one there) is a ``ValueError``
         that names its row.
 
+        On a whole tree (or with ``tool=``), ``tool`` names the link the contact holds, and a
+        list of links takes a list of bases, one each (a quadruped's four feet): their
+        constraints stack, ``A = [Z₁ J₁; Z₂ J₂; …]``, with each link's world-aligned Jacobian;
+        ``P`` and ``forces`` are ``(N, nv, nv)``.
+
         >>> import numpy as np, screwbatch as sb
         >>> arm = sb.Robot("panda")
         >>> q = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8])
@@ -493,6 +513,11 @@ class Robot:
         >>> bool(abs((J @ P @ np.ones(7))[5]) < 1e-12)
         True
         """
+        if tool is not None or self._r is None:
+            q, f32_in, single = _prepare(q, "q", 1, dtype=np.float64)
+            tools, zs = self._tree_contacts(tool, Z, q, single)
+            p, forces = _screwbatch.tree_constraint_projector(self._t, q, tools, zs, *_asked(backend, precision, f32_in))
+            return (p[0], forces[0]) if single else (p, forces)
         q, _, single = _prepare(q, "q", 1, keep_float32=True)
         z = self._contact(Z, q, single)
         name, gpu = _backend(backend)
@@ -500,11 +525,20 @@ class Robot:
             self._chain(), q, z, name, gpu, _text(precision, "precision", optional=True))
         return (p[0], forces[0]) if single else (p, forces)
 
-    def constrained_aba(self, q, qd, tau, Z, *, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
+    def constrained_aba(self, q, qd, tau, Z, *, tool=None, gravity=_STANDARD_GRAVITY, backend="cpu", precision=None):
         """Forward dynamics with the tool against the ideal contact ``Z`` (as for
         ``constraint_projector``): ``(qdd, lam)``, ``(N, dof)`` and ``(N, k)``, with ``M q̈ + h =
         τ + Aᵀ λ`` and ``A q̈ + Z J̇ q̇ = 0`` (``A = Z J``). The contact pushes the tool with the
-        wrench ``Zᵀ λ``. ``qd`` and ``tau`` may be None (zero).
+        wrench ``Zᵀ λ``. ``qd`` and ``tau`` may be None (zero). On a whole tree, ``tool`` names
+        the held link (or links, each with its basis, as for ``constraint_projector``):
+        ``(N, nv)`` and ``(N, Σk)``, the links' multipliers in order.
+
+        >>> import numpy as np, screwbatch as sb
+        >>> free = sb.Robot("panda", base="free")
+        >>> weld = np.eye(6)                    # all six wrenches at the base link: welded there
+        >>> a, lam = free.constrained_aba(free.neutral(), None, None, weld, tool="panda_link0")
+        >>> a.shape, lam.shape, bool(np.abs(a[:6]).max() < 1e-9)   # the base does not move
+        ((14,), (6,), True)
 
         >>> import numpy as np, screwbatch as sb
         >>> arm = sb.Robot("panda")
@@ -514,6 +548,19 @@ class Robot:
         >>> bool(abs((J @ qdd)[5]) < 1e-9), bool(lam[0] > 0)   # on the table, which holds it up
         (True, True)
         """
+        if tool is not None or self._r is None:
+            q, f32_in, single = _prepare(q, "q", 1, dtype=np.float64)
+            tools, zs = self._tree_contacts(tool, Z, q, single)
+
+            def zeros_or(v, name):
+                if v is None:
+                    return np.zeros((q.shape[0], self._t.nv))
+                return _prepare(v, name, 1, dtype=np.float64)[0]
+
+            v, f = zeros_or(qd, "qd"), zeros_or(tau, "tau")
+            a, lam = _screwbatch.tree_constrained_aba(
+                self._t, q, v, f, tools, zs, self._gravity(gravity), *_asked(backend, precision, f32_in))
+            return (a[0], lam[0]) if single else (a, lam)
         q, _, single = _prepare(q, "q", 1, keep_float32=True)
         z = self._contact(Z, q, single)
 

@@ -1,12 +1,14 @@
-//! Ideal constraints on a chain's tool (section 2.3.3), over batches: the projector of eq.
-//! (2.25) and the constrained forward dynamics (`screwbatch::batch::Robot::constraint_projector`,
-//! `constrained_aba`), in blocks as the robot's other calls.
+//! Ideal constraints (section 2.3.3) on a chain's tool or on links of a whole tree, over batches:
+//! the projector of eq. (2.25) and the constrained forward dynamics
+//! (`screwbatch::batch::Robot::constraint_projector`, `constrained_aba`, and `TreeRobot`'s), in
+//! blocks as the robot's other calls.
 
-use crate::arrays::{as_slice, joints, read, same_rows};
+use crate::arrays::{array, as_slice, joints, read, same_rows};
 use crate::blocks::{FIRST_BLOCK, gather, in_blocks, rows_of};
 use crate::errors::err;
 use crate::gpu::Gpu;
 use crate::robot::Robot;
+use crate::tree::{Tree, block_row, in_precision, room, same_rows as tree_rows};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -17,13 +19,13 @@ use std::ops::Range;
 
 /// `z` (float64, `(1 or n, k, 6)`) as the rows `r` of a batch of `n`: one contact stands for
 /// every row.
-struct Contacts<'a> {
+struct ContactRows<'a> {
     data: &'a [f64],
     k: usize,
     one: bool,
 }
 
-impl<'a> Contacts<'a> {
+impl<'a> ContactRows<'a> {
     fn read(z: &'a PyReadonlyArrayDyn<'_, f64>, n: usize) -> PyResult<Self> {
         let shape = z.shape();
         if shape.len() != 3 || shape[2] != 6 {
@@ -68,7 +70,7 @@ pub(crate) fn constraint_projector<'py>(
         let q = joints(&q, "q", dof)?;
         let (n, rows) = (q.len(), q.as_slice());
         let z = read::<f64>(z, "Z")?;
-        let contacts = Contacts::read(&z, n)?;
+        let contacts = ContactRows::read(&z, n)?;
         let (mut p, mut forces) = (Vec::new(), Vec::new());
         in_blocks(py, n, FIRST_BLOCK, |r| {
             let (pb, fb) = kernels.constraint_projector(&rows_of(rows, &r, dof)?, &contacts.rows(&r)?)?;
@@ -122,7 +124,7 @@ pub(crate) fn constrained_aba<'py>(
         let (qd, tau) = (joints(&qd, "qd", dof)?, joints(&tau, "tau", dof)?);
         same_rows(n, &[("qd", &qd), ("tau", &tau)])?;
         let z = read::<f64>(z, "Z")?;
-        let contacts = Contacts::read(&z, n)?;
+        let contacts = ContactRows::read(&z, n)?;
         let g = nalgebra::Vector3::from(gravity);
         let (qd, tau) = (qd.as_slice(), tau.as_slice());
         let (mut qdd, mut lambda) = (Vec::new(), Vec::new());
@@ -146,4 +148,120 @@ pub(crate) fn constrained_aba<'py>(
     } else {
         run::<f64>(&robot, &kernels, q, qd, tau, z, gravity)
     }
+}
+
+/// The contacts on a tree's links: `tools` (link names) and `zs` (float64 `(1 or n, k, 6)` each,
+/// one per tool), each block's as the library takes them.
+struct TreeContacts<'a> {
+    frames: Vec<usize>,
+    rows: Vec<ContactRows<'a>>,
+}
+
+impl<'a> TreeContacts<'a> {
+    fn read(
+        tree: &Tree,
+        tools: &[String],
+        zs: &'a [PyReadonlyArrayDyn<'_, f64>],
+        n: usize,
+    ) -> PyResult<Self> {
+        if tools.is_empty() || tools.len() != zs.len() {
+            return Err(PyValueError::new_err(format!(
+                "tool: {} links for {} contacts Z: give one link per contact",
+                tools.len(),
+                zs.len()
+            )));
+        }
+        let frames = tree.model().frames_named(tools).map_err(err)?;
+        let rows = zs.iter().map(|z| ContactRows::read(z, n)).collect::<PyResult<Vec<_>>>()?;
+        Ok(Self { frames, rows })
+    }
+
+    fn k(&self) -> usize {
+        self.rows.iter().map(|c| c.k).sum()
+    }
+
+    fn block(&self, r: &Range<usize>) -> screwbatch::Result<Vec<(usize, WrenchBases)>> {
+        self.frames.iter().zip(&self.rows).map(|(&f, c)| Ok((f, c.rows(r)?))).collect()
+    }
+}
+
+/// On a whole tree, the links `tools` held by the contacts `zs`: `(P, forces)`, each `(N, nv,
+/// nv)`, float32 where the kernels computed in f32.
+#[pyfunction]
+#[pyo3(signature = (tree, q, tools, zs, backend, gpu, precision, input_f32))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn tree_constraint_projector<'py>(
+    py: Python<'py>,
+    tree: PyRef<'py, Tree>,
+    q: &Bound<'py, PyAny>,
+    tools: Vec<String>,
+    zs: Vec<Bound<'py, PyAny>>,
+    backend: &str,
+    gpu: Option<PyRef<'py, Gpu>>,
+    precision: Option<&str>,
+    input_f32: bool,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let (robot, f32) = tree.kernels(py, &(backend, gpu, precision, input_f32))?;
+    let (nq, nv) = (tree.model().nq(), tree.model().nv());
+    let qa = read::<f64>(q, "q")?;
+    let q = joints(&qa, "q", nq)?;
+    let (n, rows) = (q.len(), q.as_slice());
+    let zs = zs.iter().map(|z| read::<f64>(z, "Z")).collect::<PyResult<Vec<_>>>()?;
+    let contacts = TreeContacts::read(&tree, &tools, &zs, n)?;
+    room(n, 2 * nv * nv)?;
+    let (mut p, mut forces) = (Vec::new(), Vec::new());
+    in_blocks(py, n, FIRST_BLOCK, |r| {
+        let (pb, fb) = robot
+            .constraint_projector(&rows_of(rows, &r, nq)?, &contacts.block(&r)?)
+            .map_err(|e| block_row(e, &r))?;
+        gather(&mut p, pb.into_vec(), nv * nv * n);
+        gather(&mut forces, fb.into_vec(), nv * nv * n);
+        Ok(())
+    })?;
+    Ok((
+        in_precision(array(py, p, &[n, nv, nv])?, f32)?,
+        in_precision(array(py, forces, &[n, nv, nv])?, f32)?,
+    ))
+}
+
+/// On a whole tree, `(v̇ (N, nv), λ (N, Σk))` with the links `tools` held by the contacts `zs`.
+#[pyfunction]
+#[pyo3(signature = (tree, q, v, tau, tools, zs, gravity, backend, gpu, precision, input_f32))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn tree_constrained_aba<'py>(
+    py: Python<'py>,
+    tree: PyRef<'py, Tree>,
+    q: &Bound<'py, PyAny>,
+    v: &Bound<'py, PyAny>,
+    tau: &Bound<'py, PyAny>,
+    tools: Vec<String>,
+    zs: Vec<Bound<'py, PyAny>>,
+    gravity: [f64; 3],
+    backend: &str,
+    gpu: Option<PyRef<'py, Gpu>>,
+    precision: Option<&str>,
+    input_f32: bool,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let (robot, f32) = tree.kernels(py, &(backend, gpu, precision, input_f32))?;
+    let (nq, nv) = (tree.model().nq(), tree.model().nv());
+    let (qa, va, ta) = (read::<f64>(q, "q")?, read::<f64>(v, "v")?, read::<f64>(tau, "tau")?);
+    let (q, v, tau) = (joints(&qa, "q", nq)?, joints(&va, "v", nv)?, joints(&ta, "tau", nv)?);
+    let (n, rows) = (q.len(), q.as_slice());
+    tree_rows(&[("v", v.len()), ("tau", tau.len())], n)?;
+    let zs = zs.iter().map(|z| read::<f64>(z, "Z")).collect::<PyResult<Vec<_>>>()?;
+    let contacts = TreeContacts::read(&tree, &tools, &zs, n)?;
+    let k = contacts.k();
+    room(n, nv + k)?;
+    let g = nalgebra::Vector3::from(gravity);
+    let (v, tau) = (v.as_slice(), tau.as_slice());
+    let (mut a, mut lambda) = (Vec::new(), Vec::new());
+    in_blocks(py, n, FIRST_BLOCK, |r| {
+        let (q, v, tau) = (rows_of(rows, &r, nq)?, rows_of(v, &r, nv)?, rows_of(tau, &r, nv)?);
+        let (ab, lb) =
+            robot.constrained_aba(&q, &v, &tau, &contacts.block(&r)?, &g).map_err(|e| block_row(e, &r))?;
+        gather(&mut a, ab.into_vec(), nv * n);
+        gather(&mut lambda, lb.into_vec(), k * n);
+        Ok(())
+    })?;
+    Ok((in_precision(array(py, a, &[n, nv])?, f32)?, in_precision(array(py, lambda, &[n, k])?, f32)?))
 }

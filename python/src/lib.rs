@@ -41,6 +41,8 @@ fn _screwbatch(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(adapters, m)?)?;
     m.add_function(wrap_pyfunction!(constraints::constraint_projector, m)?)?;
     m.add_function(wrap_pyfunction!(constraints::constrained_aba, m)?)?;
+    m.add_function(wrap_pyfunction!(constraints::tree_constraint_projector, m)?)?;
+    m.add_function(wrap_pyfunction!(constraints::tree_constrained_aba, m)?)?;
     m.add_function(wrap_pyfunction!(builtins, m)?)?;
     m.add_function(wrap_pyfunction!(tree::load_model, m)?)?;
     m.add_function(wrap_pyfunction!(workspace, m)?)?;

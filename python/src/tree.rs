@@ -29,7 +29,7 @@ pub(crate) struct Tree {
 /// A call's backend as its arguments give it: `backend` ("cpu-ref", "cpu", "gpu"), `gpu` (a
 /// `Gpu`, for "gpu"), `precision` ("f32", "f64", or None: the input's dtype) and whether the
 /// input was float32.
-type Asked<'a> = (&'a str, Option<PyRef<'a, Gpu>>, Option<&'a str>, bool);
+pub(crate) type Asked<'a> = (&'a str, Option<PyRef<'a, Gpu>>, Option<&'a str>, bool);
 
 /// A robot by the library's one rule ([`screwbatch::model::load_source`]): the chain to a tip
 /// on a fixed base, with its tree beside it for the calls that name frames; or the whole tree
@@ -80,7 +80,7 @@ impl Tree {
 
     /// The kernels a call asked for ([`chosen`]), and whether they compute in f32 (the result
     /// then comes back in float32). Cached per backend.
-    fn kernels(&self, py: Python<'_>, asked: &Asked<'_>) -> PyResult<(Arc<TreeRobot>, bool)> {
+    pub(crate) fn kernels(&self, py: Python<'_>, asked: &Asked<'_>) -> PyResult<(Arc<TreeRobot>, bool)> {
         let (backend, gpu, precision, input_f32) = asked;
         let (backend, kind) = chosen(py, backend, gpu.as_deref(), *precision, *input_f32)?;
         let f32 = match &backend {
@@ -97,7 +97,7 @@ impl Tree {
 
     /// `frames`: "all", names separated by commas, or a list of names (each a link's exact
     /// name: a list has no "all", and its names no commas).
-    fn frames_of(&self, frames: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
+    pub(crate) fn frames_of(&self, frames: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
         if let Ok(spec) = frames.extract::<String>() {
             return self.model().select_frames(&spec).map_err(err);
         }
@@ -419,7 +419,7 @@ impl Tree {
     }
 }
 
-fn same_rows(others: &[(&str, usize)], n: usize) -> PyResult<()> {
+pub(crate) fn same_rows(others: &[(&str, usize)], n: usize) -> PyResult<()> {
     match others.iter().find(|(_, rows)| *rows != n) {
         Some((name, rows)) => {
             Err(err(Error::Shape { input: (*name).into(), message: format!("{rows} rows, but q has {n}") }))
@@ -440,13 +440,13 @@ fn finite(x: &[f64], name: &str, width: usize) -> PyResult<()> {
 
 /// A block's error as the batch's for the tree's errors that [`Error::in_batch_from`] (which
 /// [`in_blocks`] applies) leaves as they are ([`TreeRobot::rows_from`]).
-fn block_row(e: Error, rows: &std::ops::Range<usize>) -> Error {
+pub(crate) fn block_row(e: Error, rows: &std::ops::Range<usize>) -> Error {
     TreeRobot::rows_from(e, rows.start, &[])
 }
 
 /// Room for `n` rows of `per_row` float64 results, refused by name before the first block is
 /// computed (the results of every block are gathered into one array).
-fn room(n: usize, per_row: usize) -> PyResult<()> {
+pub(crate) fn room(n: usize, per_row: usize) -> PyResult<()> {
     screwbatch::memory::fits(n as u128 * per_row as u128 * 8).map_err(|why| {
         err(Error::Shape { input: "q".into(), message: format!("the results of its {n} rows need {why}") })
     })
@@ -470,6 +470,6 @@ fn results_finite(tree: &Model, out: &[f64], velocities: bool, call: &str, what:
 }
 
 /// A result as float32 where its kernels computed in f32, else as it is (float64).
-fn in_precision(a: Bound<'_, PyAny>, f32: bool) -> PyResult<Bound<'_, PyAny>> {
+pub(crate) fn in_precision(a: Bound<'_, PyAny>, f32: bool) -> PyResult<Bound<'_, PyAny>> {
     if f32 { a.call_method1("astype", ("float32",)) } else { Ok(a) }
 }

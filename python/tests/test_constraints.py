@@ -138,3 +138,70 @@ def test_bad_contacts_are_named():
         arm.constrained_aba(q, np.zeros((3, 7)), None, [[0, 0, 0, 0, 0, 1.0]])
     with pytest.raises(ValueError, match="whole tree"):
         sb.Robot("panda", base="free").constraint_projector(np.zeros(14), [[0, 0, 0, 0, 0, 1.0]])
+
+
+def solo():
+    here = os.path.dirname(os.path.abspath(__file__))
+    return sb.Robot.from_urdf(os.path.join(here, "..", "..", "tests", "data", "urdf", "solo12.urdf"), base="free")
+
+
+FEET = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
+POINT = np.hstack([np.zeros((3, 3)), np.eye(3)])  # the three forces at a link's origin
+
+
+def foot_bias(robot, q, v, foot, h=1e-6):
+    """J̇ v of a foot's world-aligned Jacobian by central differences along v, through integrate."""
+    def jac(s):
+        return robot.jacobian(robot.integrate(q, v, s), frames=foot, frame="world-aligned", backend="cpu-ref")[0]
+    return (jac(h) - jac(-h)) / (2 * h) @ v
+
+
+def test_a_quadruped_on_its_feet_is_the_kkt_solve_of_its_tree():
+    g = rng()
+    robot = solo()
+    n, nv = 4, robot.nv
+    q = robot.random(n, seed=int(g.integers(1 << 30)))
+    v, tau = g.uniform(-1, 1, (n, nv)), g.uniform(-5, 5, (n, nv))
+    a, lam = robot.constrained_aba(q, v, tau, [POINT] * 4, tool=FEET, backend="cpu-ref")
+    assert a.shape == (n, nv) and lam.shape == (n, 12)
+    P, forces = robot.constraint_projector(q, [POINT] * 4, tool=FEET, backend="cpu-ref")
+    assert P.shape == forces.shape == (n, nv, nv)
+    M, h = robot.crba(q, backend="cpu-ref"), robot.rnea(q, v, np.zeros((n, nv)), backend="cpu-ref")
+    J = robot.jacobian(q, frames=FEET, frame="world-aligned", backend="cpu-ref")  # (n, 4, 6, nv)
+    for i in range(n):
+        A = np.vstack([J[i, c, 3:] for c in range(4)])
+        b = np.concatenate([foot_bias(robot, q[i], v[i], f)[3:] for f in FEET])
+        kkt = np.block([[M[i], -A.T], [A, np.zeros((12, 12))]])
+        x = np.linalg.solve(kkt, np.concatenate([tau[i] - h[i], -b]))
+        assert np.abs(M[i] @ (a[i] - x[:nv])).max() < 1e-6 * (1 + np.abs(tau[i]).max())
+        np.testing.assert_allclose(lam[i], x[nv:], atol=1e-6 * (1 + np.abs(x[nv:]).max()))
+        np.testing.assert_allclose(A @ P[i] @ v[i], 0, atol=1e-10 * (1 + np.abs(v[i]).max()))
+
+
+def test_a_trees_contacts_on_the_fast_path_match_the_reference():
+    g = rng()
+    robot = solo()
+    q = robot.random(37, seed=int(g.integers(1 << 30)))
+    v, tau = g.uniform(-1, 1, (37, robot.nv)), g.uniform(-5, 5, (37, robot.nv))
+    want_a, want_l = robot.constrained_aba(q, v, tau, [POINT, POINT], tool=FEET[:2], backend="cpu-ref")
+    a, lam = robot.constrained_aba(q, v, tau, [POINT, POINT], tool=FEET[:2], backend="cpu", precision="f32")
+    assert a.dtype == np.float32
+    M = robot.crba(q, backend="cpu-ref")
+    scale = 1 + np.abs(tau).max() + np.abs(want_l).max()
+    assert np.abs(np.einsum("nij,nj->ni", M, a - want_a)).max() < 2e-4 * scale
+    assert np.abs(lam - want_l).max() < 2e-4 * scale
+
+
+def test_a_trees_contacts_are_named():
+    robot = solo()
+    q = robot.neutral()
+    with pytest.raises(ValueError, match="whole tree: give tool=LINK"):
+        robot.constraint_projector(q, POINT)
+    with pytest.raises(ValueError, match="a list of 2 wrench bases"):
+        robot.constrained_aba(q, None, None, POINT, tool=FEET[:2])
+    with pytest.raises(ValueError, match="NO_SUCH_LINK"):
+        robot.constrained_aba(q, None, None, POINT, tool="NO_SUCH_LINK")
+    with pytest.raises(ValueError, match="named twice"):
+        robot.constrained_aba(q, None, None, [POINT, POINT], tool=[FEET[0], FEET[0]])
+    with pytest.raises(ValueError, match="row 0.*singular"):
+        robot.constrained_aba(q, None, None, [[0, 0, 0, 0, 0, 1.0], [0, 0, 0, 0, 0, 1.0]], tool=FEET[0])

@@ -46,7 +46,7 @@ mod tree_ik;
 mod types;
 
 pub use backend::{Backend, BackendName, GpuHandle};
-pub use constraints::WrenchBases;
+pub use constraints::{Contacts, WrenchBases};
 // The backends' kernels are unchecked: [`Robot`] is their one checked entry.
 pub(crate) use fast::Fast;
 #[cfg(feature = "gpu")]

@@ -74,3 +74,40 @@ pub fn frame_jacobian(tree: &Tree, bodies: &[Pose], f: usize, frame: Frame) -> D
     }
     j
 }
+
+/// Frame `f`'s acceleration at `v̇ = 0`, `J̇ v` of its world-aligned Jacobian: `(ω̇, p̈)` of the
+/// frame's origin in world axes, what a contact on it needs (`A v̇ + Z J̇ v = 0`). As a chain's
+/// ([`super::jacobian::world_aligned_bias`]) over the joints on the path to the frame: joint
+/// `i`'s space twist `V_i = Ad_{H_i^0} S_i v_i` moves with the twists of the joints above it, so
+/// the space twist's derivative is `Σ_i [V_{<i}, V_i]` (a joint's columns are fixed in its own
+/// frame, so it adds nothing for itself: `[V_i, V_i] = 0`, the free base's too), and the
+/// origin `p`, at `ṗ = v + ω × p`, has `p̈ = v̇ + ω̇ × p + ω × ṗ`.
+///
+/// ```
+/// use screwbatch::kinematics::tree::{frame_bias, frame_pose};
+/// use screwbatch::model::{Base, Tree};
+/// // A free base spinning about the world's z at 1 rad/s, the arm still: the tool feels the
+/// // centripetal 1 m/s² per metre from the axis, towards it.
+/// let tree = Tree::builtin("ur5e", Base::Free)?;
+/// let mut v = vec![0.0; tree.nv()];
+/// v[2] = 1.0; // ω_z of the root's body twist, the world's z at the neutral pose
+/// let bodies = tree.placements(&tree.neutral());
+/// let tool = tree.frame_index("tool0").unwrap();
+/// let (a, p) = (frame_bias(&tree, &bodies, tool, &v), frame_pose(&tree, &bodies, tool).p);
+/// assert!((a.v - nalgebra::Vector3::new(-p.x, -p.y, 0.0)).norm() < 1e-12 && a.w.norm() < 1e-12);
+/// # Ok::<(), screwbatch::Error>(())
+/// ```
+pub fn frame_bias(tree: &Tree, bodies: &[Pose], f: usize, v: &[f64]) -> crate::lie::Twist {
+    use crate::lie::Twist;
+    let (mut total, mut dot) = (Twist::zero(), Twist::zero());
+    for b in tree.path(tree.frames()[f].body) {
+        let joint = tree
+            .columns(b)
+            .fold(Twist::zero(), |sum, (s, column, k)| sum + bodies[b].act_twist(&s) * (k * v[column]));
+        dot = dot + total.bracket(&joint);
+        total = total + joint;
+    }
+    let p = frame_pose(tree, bodies, f).p;
+    let p_dot = total.v + total.w.cross(&p);
+    Twist::new(dot.w, dot.v + dot.w.cross(&p) + total.w.cross(&p_dot))
+}

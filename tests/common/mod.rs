@@ -150,6 +150,18 @@ pub fn helical_chain(rng: &mut Rng, n: usize) -> Chain {
     )
 }
 
+/// `n` random contacts of `k` unit wrenches each, `(n, k, 6)`.
+pub fn unit_wrench_bases(rng: &mut Rng, n: usize, k: usize) -> screwbatch::batch::WrenchBases {
+    let data = (0..n * k)
+        .flat_map(|_| {
+            let w: Vec<f64> = (0..6).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let norm = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+            w.into_iter().map(move |x| x / norm)
+        })
+        .collect();
+    screwbatch::batch::WrenchBases::new(data, k).unwrap()
+}
+
 /// The largest of some errors, NaN counted as infinite: `f64::max`, and nalgebra's `max` and
 /// `amax` built on it, pass over NaN, so that a NaN result would pass every tolerance.
 pub fn worst(errors: impl IntoIterator<Item = f64>) -> f64 {

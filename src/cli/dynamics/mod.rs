@@ -5,9 +5,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+mod constrained;
+
 use super::stream::{self, BlockArgs};
 use super::{Backend, GpuArgs, InertiaArgs, RobotArgs, parse_gravity};
-use screwbatch::batch::{Joints, Robot, TreeRobot, WrenchBases};
+use screwbatch::batch::{Joints, Robot, TreeRobot};
 use screwbatch::dynamics::Algorithm;
 use screwbatch::io::npy;
 use screwbatch::model::{Loaded, Tree};
@@ -18,17 +20,22 @@ pub struct DynamicsArgs {
     #[command(flatten)]
     robot: RobotArgs,
     /// rnea: τ from (q, q̇, q̈); crba: the mass matrix M(q); aba: q̈ from (q, q̇, τ);
-    /// constrained-aba: q̈ from (q, q̇, τ) with the tool held by the ideal contact of
-    /// --constraint.
+    /// constrained-aba: q̈ from (q, q̇, τ) with the tool (or on a whole tree, each --tool link)
+    /// held by the ideal contact of its --constraint.
     #[arg(long, value_parser = super::values::named::<DynamicsAlgo>())]
     algo: DynamicsAlgo,
-    /// For constrained-aba: the contact's wrench bases Z, (N, k, 6), or (1, k, 6) for every
+    /// For constrained-aba: a contact's wrench bases Z, (N, k, 6), or (1, k, 6) for every
     /// configuration: k ≤ 6 wrenches (m, f), in world-aligned axes at the tool's origin, that
     /// span the contact's forces. The tool's twists T with Z T = 0 are the motions it allows.
+    /// On a whole tree, one per --tool, in the same order.
     #[arg(long)]
-    constraint: Option<PathBuf>,
-    /// For constrained-aba: where to write λ, (N, k) float64; the contact pushes the tool with
-    /// the wrench Zᵀ λ.
+    constraint: Vec<PathBuf>,
+    /// For constrained-aba on a whole tree: the link a contact holds, one per --constraint (a
+    /// quadruped's four feet are four of each).
+    #[arg(long)]
+    tool: Vec<String>,
+    /// For constrained-aba: where to write λ, (N, Σk) float64, the contacts' in order; contact
+    /// c pushes its link with the wrench Z_cᵀ λ_c.
     #[arg(long)]
     lambda_out: Option<PathBuf>,
     /// Configurations, (N, dof), float64 or float32, joints in `info` order.
@@ -142,7 +149,7 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
     let gravity = parse_gravity(&args.gravity)?;
     let algo = match args.algo {
         DynamicsAlgo::Plain(algo) => algo,
-        DynamicsAlgo::ConstrainedAba => return run_constrained(&args, &gravity),
+        DynamicsAlgo::ConstrainedAba => return constrained::run(&args, &gravity),
     };
     screwbatch::io::output::distinct(&[("--out", &args.out)], &inputs)?;
     misplaced(&args, algo)?;
@@ -208,9 +215,13 @@ pub fn run(args: DynamicsArgs) -> Result<()> {
 
 /// Refuses a flag that `--algo` does not take.
 fn misplaced(args: &DynamicsArgs, algo: Algorithm) -> Result<()> {
-    let contact = [(&args.constraint, "--constraint"), (&args.lambda_out, "--lambda-out")]
-        .into_iter()
-        .find_map(|(p, n)| p.as_ref().map(|_| n));
+    let contact = [
+        (!args.constraint.is_empty(), "--constraint"),
+        (!args.tool.is_empty(), "--tool"),
+        (args.lambda_out.is_some(), "--lambda-out"),
+    ]
+    .into_iter()
+    .find_map(|(given, n)| given.then_some(n));
     if let Some(flag) = contact {
         return Err(Error::Usage(format!(
             "--algo {}: {flag} applies to --algo constrained-aba",
@@ -264,117 +275,8 @@ fn next_values(
     }
 }
 
-/// The forward dynamics of a chain whose tool an ideal contact holds (section 2.3.3), streamed
-/// as [`run`] streams the others: q̈ to `--out`, and λ to `--lambda-out` where it is given.
-fn run_constrained(args: &DynamicsArgs, gravity: &nalgebra::Vector3<f64>) -> Result<()> {
-    let usage = |m: &str| Err(Error::Usage(format!("--algo constrained-aba: {m}")));
-    if args.qdd.is_some() {
-        return usage("--qdd does not apply (it takes --tau)");
-    }
-    if args.fext.is_some() {
-        return usage("--fext does not apply (the contact is --constraint)");
-    }
-    let Some(z_path) = args.constraint.as_deref() else {
-        return usage("give --constraint Z.npy, the contact's wrench bases, (N, k, 6)");
-    };
-    let mut outputs = vec![("--out", args.out.as_path())];
-    outputs.extend(args.lambda_out.as_deref().map(|p| ("--lambda-out", p)));
-    let inputs = [("--q", Some(&args.q)), ("--qd", args.qd.as_ref()), ("--tau", args.tau.as_ref())];
-    let mut inputs: Vec<_> = inputs.iter().filter_map(|(f, p)| Some((*f, p.as_ref()?.as_path()))).collect();
-    inputs.push(("--constraint", z_path));
-    screwbatch::io::output::distinct(&outputs, &inputs)?;
-    let chain = match args.robot.load_model(false)? {
-        Loaded::Chain(chain) => chain,
-        Loaded::Tree(tree) => {
-            return usage(&format!(
-                "'{}' loads as a whole tree: give --tip LINK, the tool the contact holds",
-                tree.name()
-            ));
-        }
-    };
-    args.inertia.check(&chain)?;
-    let dof = chain.dof();
-    let mut input = npy::RowReader::open(&args.q)?;
-    let (n, _) = input.expect_2d(&format!("configurations ({dof} joints, in `info`'s order)"), Some(dof))?;
-    let name = args.q.display().to_string();
-    let mut qd_in = open_rows(args.qd.as_deref(), "joint velocities", n, dof)?;
-    let mut tau_in = open_rows(args.tau.as_deref(), "joint torques", n, dof)?;
-    let z_in = npy::RowReader::open(z_path)?;
-    let shape = z_in.shape().to_vec();
-    let z_name = z_path.display().to_string();
-    let z_shape = |message: String| Error::Shape { input: z_name.clone(), message };
-    let k = match shape.as_slice() {
-        [rows, k, 6] if (1..=6).contains(k) && (*rows == n || *rows == 1) => *k,
-        [rows, _, 6] if *rows != n && *rows != 1 => {
-            return Err(z_shape(format!(
-                "{rows} contacts, but the configurations have {n}: give one, or one per row"
-            )));
-        }
-        _ => {
-            return Err(z_shape(format!(
-                "shape {shape:?}, expected (N, k, 6): k from 1 to 6 wrench bases (m, f) per row"
-            )));
-        }
-    };
-    // A value of Z by its wrench and entry, its rows checked finite and named by the file.
-    let entry = |c: usize| format!("wrench {}, entry {}", c / 6, c % 6);
-    let mut z_in = Some(z_in);
-    // One contact for every row is read once; one per row, block by block.
-    let one = match shape[0] == 1 && n != 1 {
-        true => Some(WrenchBases::new(next_values(&mut z_in, Some(z_path), (1, 0), 6 * k, &entry)?, k)?),
-        false => None,
-    };
-    let robot = Robot::new(&chain, &super::open(args.backend, &args.gpu, input.dtype())?)?;
-    let mut out = npy::Writer::<f64>::create(&args.out, &[n, dof])?;
-    let mut lambda_out = match &args.lambda_out {
-        Some(path) => Some(npy::Writer::<f64>::create(path, &[n, k])?),
-        None => None,
-    };
-    let (qd_name, tau_name) = (
-        args.qd.as_ref().map(|p| p.display().to_string()),
-        args.tau.as_ref().map(|p| p.display().to_string()),
-    );
-    let mut files = vec![("q", name.as_str()), ("Z", z_name.as_str())];
-    files.extend(qd_name.as_deref().map(|f| ("qd", f)));
-    files.extend(tau_name.as_deref().map(|f| ("tau", f)));
-    let block = args.block.rows(4 * dof + 6 * k + k);
-    stream::blocks(
-        n,
-        block,
-        |first| {
-            let at = |e: Error| e.in_file(first, &files);
-            let q = input.read(block)?;
-            chain.check_rows(&q, &name, !args.ignore_limits).map_err(at)?;
-            let rows = q.len() / dof;
-            let qd = next_rows(&mut qd_in, args.qd.as_deref(), &chain, rows).map_err(at)?;
-            let tau = next_rows(&mut tau_in, args.tau.as_deref(), &chain, rows).map_err(at)?;
-            let z = match &one {
-                Some(z) => z.clone(),
-                None => {
-                    WrenchBases::new(next_values(&mut z_in, Some(z_path), (rows, first), 6 * k, &entry)?, k)?
-                }
-            };
-            let (q, qd, tau) = (Joints::new(q, dof)?, Joints::new(qd, dof)?, Joints::new(tau, dof)?);
-            let (qdd, lambda) = robot.constrained_aba(&q, &qd, &tau, &z, gravity).map_err(at)?;
-            Ok((qdd.into_vec(), lambda.into_vec()))
-        },
-        |(qdd, lambda)| {
-            if let Some(l) = &mut lambda_out {
-                l.write(&lambda)?;
-            }
-            out.write(&qdd)
-        },
-    )?;
-    // Both files, or (on an error above, when the writers are dropped) neither.
-    if let Some(l) = lambda_out {
-        l.finish()?;
-    }
-    out.finish()
-}
-
-/// The dynamics of a whole tree on its base, streamed as [`run`] streams a chain's.
-fn run_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) -> Result<()> {
-    let DynamicsAlgo::Plain(algo) = args.algo else { unreachable!("run takes constrained-aba on a chain") };
+/// `--strict-inertia` on a whole tree: its first inertia note refused; else its notes warned of.
+fn check_tree_inertias(args: &DynamicsArgs, tree: &Tree) -> Result<()> {
     if args.inertia.strict_inertia
         && let Some(n) = tree.inertia_notes().first()
     {
@@ -388,6 +290,15 @@ fn run_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) 
     for n in tree.inertia_notes().iter().filter(|n| !n.fatal) {
         tell!("warning: {}: {n} (used as given; --strict-inertia refuses it)", tree.name());
     }
+    Ok(())
+}
+
+/// The dynamics of a whole tree on its base, streamed as [`run`] streams a chain's.
+fn run_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) -> Result<()> {
+    let DynamicsAlgo::Plain(algo) = args.algo else {
+        unreachable!("constrained-aba runs in constrained::run")
+    };
+    check_tree_inertias(args, tree)?;
     let (nq, nv, links) = (tree.nq(), tree.nv(), tree.frames().len());
     let mut input = npy::RowReader::open(&args.q)?;
     let (n, _) =
