@@ -254,9 +254,7 @@ fn crba(tree: &FastTree, s: &mut Scratch) {
         let ji = &tree.joints[i];
         for (k, c) in columns(ji.motion).iter().enumerate() {
             let at = if ji.a == 1.0 { ji.v + k } else { ji.v };
-            let scale = F::splat(ji.a);
-            let (cw, cv) = combine(std::slice::from_ref(c), &[scale]);
-            let (mut fm, mut ff) = s.composite[i].apply(&cw, &cv);
+            let (mut fm, mut ff) = column_force(&s.composite[i], ji.motion, c, F::splat(ji.a));
             for (k2, c2) in columns(ji.motion).iter().enumerate() {
                 let at2 = if ji.a == 1.0 { ji.v + k2 } else { ji.v };
                 let value = project(c2, &fm, &ff) * ji.a;
@@ -274,6 +272,23 @@ fn crba(tree: &FastTree, s: &mut Scratch) {
                 }
                 (child, up) = (j, jj.parent);
             }
+        }
+    }
+}
+
+/// `F = I^c S a`, the composite inertia on one of a joint's velocity columns `c` (times a mimic's
+/// multiplier `a`): for a revolute joint `(J ẑ, −m c × ẑ) a`, a prismatic one `(m c × ẑ, m ẑ) a`
+/// (the third columns of the inertia's blocks, without multiplying the zeros of `ẑ`), else
+/// `I c a`.
+#[inline(always)]
+fn column_force(inertia: &Rigid<F>, motion: Move, c: &[f32; 6], a: F) -> (V3, V3) {
+    let (j, mc, z) = (&inertia.j, &inertia.mc, F::ZERO);
+    match motion {
+        Move::Turn => ([j[4] * a, j[5] * a, j[2] * a], [-(mc[1] * a), mc[0] * a, z]),
+        Move::Slide => ([mc[1] * a, -(mc[0] * a), z], [z, z, inertia.m * a]),
+        Move::Free | Move::Planar => {
+            let (cw, cv) = combine(std::slice::from_ref(c), &[a]);
+            inertia.apply(&cw, &cv)
         }
     }
 }
