@@ -701,7 +701,7 @@ fn bodies_with_springs_and_dampers_report_their_energy_balance() {
         all.extend(["--out", s(&out)]);
         let (ok, text, err) = screwbatch(&all);
         assert!(ok, "{err}");
-        assert!(text.contains("networks: 37 bodies × 500 steps"), "{text}");
+        assert!(text.contains("networks: 37 (37 bodies) × 500 steps"), "{text}");
         for plot in ["energy_balance.png", "balance_residual.png"] {
             assert!(std::fs::metadata(out.join(plot)).unwrap().len() > 1000, "{plot}");
         }
@@ -727,6 +727,105 @@ fn bodies_with_springs_and_dampers_report_their_energy_balance() {
         assert!(!ok && err.contains(flag), "{flag} {value}: {err}");
     }
     assert!(!never.exists());
+}
+
+#[test]
+fn bodies_run_the_networks_of_a_file_as_the_library_does() {
+    use screwbatch::dynamics::network::{NetworkSteps, simulate_batch};
+    let dir = tempfile::tempdir().unwrap();
+    // Two networks: two bodies on a coupled spring, one held by a spring to a supervisor that
+    // turns (it does work); a damped body on a spring to a fixed frame, under gravity.
+    let text = r#"[
+      {"bodies": [
+         {"name": "a", "mass": 2, "com": [0.01, 0, 0], "inertia": [0.02, 0.03, 0.04],
+          "pose": [0, 0, 0.5, 1, 0, 0, 0], "twist": [0, 0, 1, 0.1, 0, 0]},
+         {"name": "b", "mass": 1, "inertia": [[0.01, 0.001, 0], [0.001, 0.02, 0], [0, 0, 0.03]],
+          "pose": [0.3, 0, 0.5, 0.7071067811865476, 0, 0, 0.7071067811865476]}],
+       "springs": [
+         {"a": "a", "b": {"body": "b", "offset": [-0.3, 0, 0, 1, 0, 0, 0]}, "k_rot": 3, "k_trans": 50, "k_coupling": [[0, 1, 0], [1, 0, 0], [0, 0, 0]]},
+         {"a": "b", "b": "supervisor", "k_trans": 20}],
+       "supervisor": {"pose": [0.3, 0, 0.5, 1, 0, 0, 0], "twist": [0, 0, 0.5, 0.1, 0, 0]}},
+      {"bodies": [{"name": "c", "mass": 0.5, "inertia": [0.001, 0.001, 0.002], "twist": [1, 0, 0, 0, 0, 0]}],
+       "springs": [{"a": "c", "b": {"fixed": [0, 0, 0.1, 1, 0, 0, 0]}, "k_rot": 1, "k_trans": 30}],
+       "dampers": [{"body": "c", "c_rot": 0.01, "c_trans": 0.5}],
+       "gravity": [0, 0, -9.81]}
+    ]"#;
+    let file = dir.path().join("net.json");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    let (ok, said, err) =
+        screwbatch(&["bodies", "--network", s(&file), "--steps", "2000", "--dt", "0.0005", "--out", s(&out)]);
+    assert!(ok, "{err}");
+    assert!(said.contains("networks: 2 (3 bodies) × 2000 steps"), "{said}");
+    let summary = read_summary(&out);
+    assert_eq!((summary["networks"].as_u64(), summary["bodies"].as_u64()), (Some(2), Some(3)), "{summary}");
+    assert_eq!(summary["network"].as_str(), Some(s(&file)));
+    // The same numbers as the library's run of the parsed file.
+    let networks = screwbatch::io::network::networks_from_str(text, "net.json").unwrap();
+    let runs = simulate_batch(&networks, &NetworkSteps { dt: 0.0005, steps: 2000, record_every: 0 }).unwrap();
+    let median = |mut x: Vec<f64>| {
+        x.sort_by(f64::total_cmp);
+        x[x.len() / 2]
+    };
+    let last = |k: usize| {
+        runs.iter()
+            .map(|r| *r.balances.last().unwrap())
+            .map(|b| [b.total(), b.dissipated, b.work][k])
+            .collect()
+    };
+    for (key, k) in [("energy_end_median_j", 0), ("dissipated_median_j", 1), ("work_median_j", 2)] {
+        assert_eq!(summary[key].as_f64().unwrap(), median(last(k)), "{key}");
+    }
+    // The turning supervisor does work, the damper takes energy, and the balance holds.
+    assert!(
+        runs[0].balances.last().unwrap().work.abs() > 1e-6
+            && runs[1].balances.last().unwrap().dissipated > 0.0
+    );
+    assert!(summary["balance_residual_max"].as_f64().unwrap() < 1e-4, "{summary}");
+    // Bad files are named by their entry, and nothing is written.
+    let never = dir.path().join("never");
+    for (bad, want) in [
+        (
+            r#"{"bodies": [{"name": "a", "mass": 1, "inertia": [1, 1, 1], "pose": [0, 0, 0, 0.9, 0, 0, 0]}]}"#,
+            "bodies[0] ('a').pose: its quaternion",
+        ),
+        (
+            r#"{"bodies": [{"name": "a", "mass": 1, "inertia": [1, 1, 1]}], "springs": [{"a": "a", "b": "lid"}]}"#,
+            "springs[0].b: no body named 'lid'",
+        ),
+        (
+            r#"{"bodies": [{"name": "a", "mass": 1, "inertia": [1, 1, 1], "colour": "red"}]}"#,
+            "unknown field `colour`",
+        ),
+        (r#"{"bodies": [{"name": "a", "mass": -1, "inertia": [1, 1, 1]}]}"#, "bodies[0] ('a')"),
+        (
+            r#"[{"bodies": [{"name": "a", "mass": 1, "inertia": [1, 1, 1]}], "dampers": [{"body": "a"}]}]"#,
+            "networks[0].dampers[0]: give c_rot and c_trans",
+        ),
+        (
+            r#"{"bodies": [{"name": "a", "mass": 1, "inertia": [1, 1, 1]}, {"name": "a", "mass": 1, "inertia": [1, 1, 1]}]}"#,
+            "the name 'a' is taken",
+        ),
+        ("[]", "an empty array"),
+        (
+            r#"{"bodies": [{"name": "a", "mass": 1, "inertia": [1, 1, 1]}], "springs": [{"a": "a", "b": {"bdy": "a"}}]}"#,
+            "springs[0].b: {\"bdy\":\"a\"} is not an end",
+        ),
+    ] {
+        std::fs::write(&file, bad).unwrap();
+        let (ok, _, err) =
+            screwbatch(&["bodies", "--network", s(&file), "--steps", "10", "--out", s(&never)]);
+        assert!(!ok && err.contains("net.json") && err.contains(want), "{bad}: {err}");
+    }
+    // The file's networks carry their own gravity; the folder never replaces the file.
+    let (ok, _, err) =
+        screwbatch(&["bodies", "--network", s(&file), "--gravity", "0 0 -1", "--out", s(&never)]);
+    assert!(!ok && err.contains("--gravity"), "{err}");
+    assert!(!never.exists());
+    std::fs::write(out.join("net.json"), text).unwrap();
+    let (ok, _, err) = screwbatch(&["bodies", "--network", s(&out.join("net.json")), "--out", s(&out)]);
+    assert!(!ok && err.contains("holds the --network file"), "{err}");
+    assert!(out.join("net.json").exists());
 }
 
 #[test]

@@ -57,6 +57,11 @@ pub struct BodiesArgs {
     /// frame; as --spring, the bodies run as networks.
     #[arg(long, allow_hyphen_values = true)]
     damper: Option<String>,
+    /// Networks of chapter 3's elements from a JSON file (one, or an array of them: a batch):
+    /// bodies, springs between bodies, fixed frames and the supervisor, dampers, gravity
+    /// (docs/interaction.md gives the format). They run on the f64 reference, as --spring's.
+    #[arg(long, conflicts_with_all = ["spring", "damper", "input", "demo", "bodies", "gravity", "seed", "integrator", "backend"])]
+    network: Option<PathBuf>,
     /// A torque-free body spinning near its intermediate axis: it flips over and back.
     #[arg(long, value_enum)]
     demo: Option<Demo>,
@@ -107,6 +112,17 @@ pub(super) fn median(mut x: Vec<f64>) -> f64 {
 }
 
 pub fn run(args: BodiesArgs) -> Result<()> {
+    if let Some(path) = &args.network {
+        let run = super::network::Run {
+            spring: None,
+            damper: None,
+            network: Some(path),
+            dt: args.dt,
+            steps: args.steps.unwrap_or(1000),
+            out: args.out.clone().unwrap_or_else(|| PathBuf::from("bodies")),
+        };
+        return super::network::run_file(&run);
+    }
     let integrators = match args.integrator.as_str() {
         "all" => Integrator::ALL.to_vec(),
         s => vec![Integrator::parse(s)?],
@@ -130,6 +146,7 @@ pub fn run(args: BodiesArgs) -> Result<()> {
         let run = super::network::Run {
             spring: args.spring.as_deref(),
             damper: args.damper.as_deref(),
+            network: None,
             dt: args.dt,
             steps: args.steps.unwrap_or(1000),
             out: args.out.clone().unwrap_or_else(|| PathBuf::from("bodies")),

@@ -1,6 +1,7 @@
 //! `screwbatch bodies --spring ... --damper ...`: each body tied to the inertial frame by a
-//! spatial spring and slowed by a damper, run as chapter 3's networks on the f64 reference, with
-//! each body's energy balance (`dynamics::network`).
+//! spatial spring and slowed by a damper; `bodies --network FILE.json`: the networks of a file
+//! (`io::network`). Either runs as chapter 3's networks on the f64 reference, with each
+//! network's energy balance (`dynamics::network`).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -19,10 +20,12 @@ use screwbatch::{Error, Result};
 
 use super::bodies::median;
 
-/// What the command line asked for.
+/// What the command line asked for: `--spring` and `--damper` on each body, or a `--network`
+/// file.
 pub struct Run<'a> {
     pub spring: Option<&'a str>,
     pub damper: Option<&'a str>,
+    pub network: Option<&'a std::path::Path>,
     pub dt: f64,
     pub steps: usize,
     pub out: PathBuf,
@@ -35,10 +38,17 @@ const POINTS: usize = 200;
 
 #[derive(Serialize)]
 struct Summary {
+    /// The networks, and their bodies in all.
+    networks: usize,
     bodies: usize,
     steps: usize,
     dt: f64,
-    gravity: [f64; 3],
+    /// The flags' gravity (a file's networks carry their own).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gravity: Option<[f64; 3]>,
+    /// The network file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    network: Option<String>,
     /// K_o and K_t of each body's spring to the inertial frame, as multiples of 1.
     spring: Option<[f64; 2]>,
     /// R's rotational and translational parts, as multiples of 1.
@@ -48,8 +58,11 @@ struct Summary {
     /// Per body `|H(T) − H(0) + dissipated − work| / (1 + |H(0)|)`: the integrator's error.
     balance_residual_median: f64,
     balance_residual_max: f64,
-    /// Energy the dampers took, median over the bodies (J).
+    /// Energy the dampers took, median over the networks (J).
     dissipated_median_j: f64,
+    /// Work done on the networks through the supervisor's port, median (J): zero while it is
+    /// still.
+    work_median_j: f64,
     energy_start_median_j: f64,
     energy_end_median_j: f64,
 }
@@ -61,6 +74,24 @@ fn pair(flag: &str, text: &str) -> Result<[f64; 2]> {
         return Err(Error::Usage(format!("{flag} \"{text}\": give two numbers, each ≥ 0")));
     }
     Ok([v[0], v[1]])
+}
+
+/// The networks of `--network`'s file.
+pub fn run_file(run: &Run) -> Result<()> {
+    let path = run.network.expect("a --network file");
+    let networks = screwbatch::io::network::read_networks(path)?;
+    // The study replaces its folder as a whole: never the one that holds the file it reads.
+    if let (Ok(file), Ok(out)) = (std::fs::canonicalize(path), std::fs::canonicalize(&run.out))
+        && file.starts_with(&out)
+    {
+        return Err(Error::Usage(format!(
+            "--out {}: it holds the --network file {}, which the study's folder would replace: write elsewhere",
+            run.out.display(),
+            path.display()
+        )));
+    }
+    tell!("note: the networks run on the f64 reference, every core");
+    report(run, &networks, None, None, None)
 }
 
 pub fn run(run: &Run, bodies: &[SpatialInertia], states: &[BodyState], gravity: &Vector3<f64>) -> Result<()> {
@@ -86,10 +117,22 @@ pub fn run(run: &Run, bodies: &[SpatialInertia], states: &[BodyState], gravity: 
         gravity: *gravity,
     };
     let networks: Vec<Network> = bodies.iter().zip(states).map(network).collect();
+    report(run, &networks, Some(gravity), spring, damper)
+}
+
+/// Runs `networks` and writes their energy balances: the summary, and the plots of the first
+/// network's terms and of the worst residual over the first [`TRACED`] networks.
+fn report(
+    run: &Run,
+    networks: &[Network],
+    gravity: Option<&Vector3<f64>>,
+    spring: Option<[f64; 2]>,
+    damper: Option<[f64; 2]>,
+) -> Result<()> {
     let folder = screwbatch::io::folder::StudyFolder::create(&run.out)?;
     let steps = NetworkSteps { dt: run.dt, steps: run.steps, record_every: 0 };
     let start = Instant::now();
-    let runs = simulate_batch(&networks, &steps)?;
+    let runs = simulate_batch(networks, &steps)?;
     let wall_s = start.elapsed().as_secs_f64();
     let relative = |r: &screwbatch::dynamics::network::NetworkRun| {
         r.residual(r.balances.len() - 1).abs() / (1.0 + r.balances[0].total().abs())
@@ -97,23 +140,28 @@ pub fn run(run: &Run, bodies: &[SpatialInertia], states: &[BodyState], gravity: 
     let residuals: Vec<f64> = runs.iter().map(relative).collect();
     let first = |r: &screwbatch::dynamics::network::NetworkRun| r.balances[0];
     let last = |r: &screwbatch::dynamics::network::NetworkRun| *r.balances.last().expect("the end's balance");
+    let bodies: usize = networks.iter().map(|n| n.bodies.len()).sum();
     let summary = Summary {
-        bodies: bodies.len(),
+        networks: networks.len(),
+        bodies,
         steps: run.steps,
         dt: run.dt,
-        gravity: [gravity.x, gravity.y, gravity.z],
+        gravity: gravity.map(|g| [g.x, g.y, g.z]),
+        network: run.network.map(|p| p.display().to_string()),
         spring,
         damper,
         wall_s,
-        body_steps_per_s: (bodies.len() * run.steps) as f64 / wall_s.max(1e-9),
+        body_steps_per_s: (bodies * run.steps) as f64 / wall_s.max(1e-9),
         balance_residual_median: median(residuals.clone()),
         balance_residual_max: residuals.iter().copied().fold(0.0, f64::max),
         dissipated_median_j: median(runs.iter().map(|r| last(r).dissipated).collect()),
+        work_median_j: median(runs.iter().map(|r| last(r).work).collect()),
         energy_start_median_j: median(runs.iter().map(|r| first(r).total()).collect()),
         energy_end_median_j: median(runs.iter().map(|r| last(r).total()).collect()),
     };
     say!(
-        "networks: {} bodies × {} steps in {:.3} s ({:.3e} body-steps/s); energy {:.3e} → {:.3e} J (median), dissipated {:.3e} J; balance residual median {:.2e}, max {:.2e} (relative)",
+        "networks: {} ({} bodies) × {} steps in {:.3} s ({:.3e} body-steps/s); energy {:.3e} → {:.3e} J (median), dissipated {:.3e} J, work {:.3e} J; balance residual median {:.2e}, max {:.2e} (relative)",
+        summary.networks,
         summary.bodies,
         summary.steps,
         wall_s,
@@ -121,29 +169,34 @@ pub fn run(run: &Run, bodies: &[SpatialInertia], states: &[BodyState], gravity: 
         summary.energy_start_median_j,
         summary.energy_end_median_j,
         summary.dissipated_median_j,
+        summary.work_median_j,
         summary.balance_residual_median,
         summary.balance_residual_max
     );
     // The balance over time of the first bodies: the first body's terms, and the worst residual.
-    let traced = bodies.len().min(TRACED);
+    let traced = networks.len().min(TRACED);
     let every = (run.steps / POINTS).max(1);
     let recorded = simulate_batch(&networks[..traced], &NetworkSteps { record_every: every, ..steps })?;
     let body0 = &recorded[0];
-    let terms: Vec<Series> = [("H, kinetic + potential", 0), ("dissipated", 1), ("H + dissipated", 2)]
-        .iter()
-        .map(|(name, c)| {
-            let points = body0
-                .balances
-                .iter()
-                .map(|b| (b.time, [b.total(), b.dissipated, b.total() + b.dissipated][*c]))
-                .collect();
-            Series::new(*name, points, *c)
-        })
-        .collect();
+    let terms: Vec<Series> =
+        [("H, kinetic + potential", 0), ("dissipated", 1), ("work", 2), ("H + dissipated − work", 3)]
+            .iter()
+            .map(|(name, c)| {
+                let points = body0
+                    .balances
+                    .iter()
+                    .map(|b| {
+                        (b.time, [b.total(), b.dissipated, b.work, b.total() + b.dissipated - b.work][*c])
+                    })
+                    .collect();
+                Series::new(*name, points, *c)
+            })
+            .collect();
+    let item = if run.network.is_some() { "network 0" } else { "body 0" };
     plots::lines(
         &folder.path().join("energy_balance.png"),
         &LinePlot {
-            title: "body 0: energy, dissipation and their sum (J)",
+            title: &format!("{item}: energy, dissipation, work and their balance (J)"),
             x_label: "time (s)",
             y_label: "energy (J)",
             log_x: false,
@@ -163,7 +216,10 @@ pub fn run(run: &Run, bodies: &[SpatialInertia], states: &[BodyState], gravity: 
     plots::lines(
         &folder.path().join("balance_residual.png"),
         &LinePlot {
-            title: &format!("|H(t) − H(0) + dissipated(t)| / (1 + |H(0)|), worst of {traced} bodies"),
+            title: &format!(
+                "|H(t) − H(0) + dissipated(t) − work(t)| / (1 + |H(0)|), worst of {traced} {}",
+                if run.network.is_some() { "networks" } else { "bodies" }
+            ),
             x_label: "time (s)",
             y_label: "relative residual",
             log_x: false,

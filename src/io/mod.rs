@@ -6,6 +6,7 @@
 
 pub mod folder;
 pub mod maps;
+pub mod network;
 pub mod npy;
 pub mod output;
 #[cfg(feature = "cli")]
