@@ -267,10 +267,10 @@ impl TreeRobot {
     /// use screwbatch::batch::{Backend, Joints, TreeRobot, WrenchBases};
     /// use screwbatch::model::{Base, Tree};
     /// use screwbatch::Frame;
-    /// // A free-floating UR5e whose tool is held on a frictionless table (no motion along z).
-    /// let tree = Tree::builtin("ur5e", Base::Free)?;
+    /// // A free-floating Panda whose hand is held on a frictionless table (no motion along z).
+    /// let tree = Tree::builtin("panda", Base::Free)?;
     /// let robot = TreeRobot::new(&tree, &Backend::Reference)?;
-    /// let (q, tool) = (Joints::new(tree.random(0, 1)?, tree.nq())?, tree.select_frames("tool0")?);
+    /// let (q, tool) = (Joints::new(tree.random(0, 1)?, tree.nq())?, tree.select_frames("panda_hand")?);
     /// let table = WrenchBases::new(vec![0.0, 0.0, 0.0, 0.0, 0.0, 1.0], 1)?;
     /// let (p, _) = robot.constraint_projector(&q, &[(tool[0], table)])?;
     /// let (_, j) = robot.jacobian(&q, &tool, Frame::WorldAligned)?;
@@ -300,11 +300,11 @@ impl TreeRobot {
     /// use nalgebra::Vector3;
     /// use screwbatch::batch::{Backend, Joints, TreeRobot, WrenchBases};
     /// use screwbatch::model::{Base, Tree};
-    /// // A free-floating UR5e falling with its tool on a frictionless table: the table holds the
-    /// // tool up (λ > 0), which does not sink into it.
-    /// let tree = Tree::builtin("ur5e", Base::Free)?;
+    /// // A free-floating Panda falling with its hand on a frictionless table: the table holds the
+    /// // hand up (λ > 0), which does not sink into it.
+    /// let tree = Tree::builtin("panda", Base::Free)?;
     /// let robot = TreeRobot::new(&tree, &Backend::Reference)?;
-    /// let (q, tool) = (Joints::new(tree.neutral(), tree.nq())?, tree.select_frames("tool0")?);
+    /// let (q, tool) = (Joints::new(tree.neutral(), tree.nq())?, tree.select_frames("panda_hand")?);
     /// let zero = Joints::zeros(1, tree.nv());
     /// let table = WrenchBases::new(vec![0.0, 0.0, 0.0, 0.0, 0.0, 1.0], 1)?;
     /// let g = Vector3::new(0.0, 0.0, -9.81);
