@@ -442,3 +442,28 @@ fn kept_batches_are_written_whole_and_equal_fresh_ones() {
         assert!(robot.crba_into(&q, &mut small).is_err());
     }
 }
+
+#[test]
+fn the_fast_paths_results_that_overflow_f32_are_named_by_their_row() {
+    use screwbatch::batch::{Backend, Joints, TreeRobot};
+    let tree =
+        Tree::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/urdf/solo12.urdf"), Base::Free)
+            .unwrap();
+    let (nq, nv) = (tree.nq(), tree.nv());
+    let fast = TreeRobot::new(&tree, &Backend::Fast).unwrap();
+    let q: Vec<f64> = (0..40).flat_map(|i| tree.random(3, i).unwrap()).collect();
+    let q = Joints::new(q, nq).unwrap();
+    let g = Vector3::new(0.0, 0.0, -9.81);
+    let zero = Joints::zeros(40, nv);
+    // A velocity of 1e25 at row 29 (past the first tasks' lanes): its square overflows f32.
+    let mut v = vec![0.0; 40 * nv];
+    v[29 * nv + 7] = 1e25;
+    let v = Joints::new(v, nv).unwrap();
+    let e = fast.rnea(&q, &v, &zero, &g, None).unwrap_err().to_string();
+    assert!(e.contains("row 29: the forces are not finite") && e.contains("f32"), "{e}");
+    // The reference computes it in f64; the rows before and after are the fast path's as ever.
+    assert!(TreeRobot::new(&tree, &Backend::Reference).unwrap().rnea(&q, &v, &zero, &g, None).is_ok());
+    let e = fast.aba(&q, &v, &zero, &g, None).unwrap_err().to_string();
+    assert!(e.contains("row 29"), "{e}");
+    assert!(fast.crba(&q).is_ok());
+}

@@ -199,7 +199,8 @@ impl TreeRobot {
     /// use screwbatch::model::{Base, Tree};
     /// let tree = Tree::builtin("ur5e", Base::Free)?;
     /// let robot = TreeRobot::new(&tree, &Backend::Reference)?;
-    /// let (q, tool) = (Joints::new(tree.random(0, 2)?, tree.nq())?, tree.select_frames("tool0")?);
+    /// let q = Joints::new([tree.random(0, 0)?, tree.random(0, 1)?].concat(), tree.nq())?;
+    /// let tool = tree.select_frames("tool0")?;
     /// let (mut poses, mut j) = (FramePoses::zeros(2, 1), FrameJacobians::zeros(2, 1, tree.nv()));
     /// robot.jacobian_into(&q, &tool, Frame::Body, &mut poses, &mut j)?;
     /// assert_eq!((poses, j), robot.jacobian(&q, &tool, Frame::Body)?);
@@ -459,7 +460,16 @@ impl TreeRobot {
                 }
             }
             Some(fast) => {
-                crate::fast::tree::dynamics_into(fast, algo, q.as_slice(), v, x, fext, gravity, out)
+                // The kernel checks its results in the lanes: no scan of `out` here.
+                let bad =
+                    crate::fast::tree::dynamics_into(fast, algo, q.as_slice(), v, x, fext, gravity, out);
+                return match bad {
+                    None => Ok(true),
+                    Some(row) if algo == Algorithm::Aba => {
+                        Err(Error::SingularMass { model: self.tree.name().into(), row })
+                    }
+                    Some(row) => Err(overflow(row, algo, "f32: compute in f64")),
+                };
             }
             #[cfg(feature = "gpu")]
             None => {

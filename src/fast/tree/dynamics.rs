@@ -115,7 +115,10 @@ struct Scratch {
 }
 
 impl Scratch {
-    fn new(tree: &FastTree, links: usize) -> Self {
+    /// What `algo` uses: CRBA's composite inertias, ABA's articulated ones and factors (some
+    /// 100 KB on a tree of 13 joints, whose zeroing was a tenth of CRBA's time), each only for
+    /// its algorithm.
+    fn new(tree: &FastTree, links: usize, algo: Algorithm) -> Self {
         let n = tree.joints.len();
         let zero = ([F::ZERO; 3], [F::ZERO; 3]);
         let rigid = Rigid { m: F::ZERO, mc: [F::ZERO; 3], j: [F::ZERO; 6] };
@@ -130,10 +133,13 @@ impl Scratch {
             joint_twist: vec![zero; n],
             acc: vec![zero; n],
             wrench: vec![zero; n],
-            composite: vec![rigid; n],
-            articulated: vec![rigid.spatial(); n],
-            solved: vec![([[F::ZERO; 6]; 6], [[F::ZERO; 6]; 6], [F::ZERO; 6]); n],
-            out: vec![F::ZERO; tree.nv * tree.nv.max(1)],
+            composite: vec![rigid; if algo == Algorithm::Crba { n } else { 0 }],
+            articulated: vec![rigid.spatial(); if algo == Algorithm::Aba { n } else { 0 }],
+            solved: vec![
+                ([[F::ZERO; 6]; 6], [[F::ZERO; 6]; 6], [F::ZERO; 6]);
+                if algo == Algorithm::Aba { n } else { 0 }
+            ],
+            out: vec![F::ZERO; algo.out_len(tree.nv)],
         }
     }
 }
@@ -493,7 +499,9 @@ fn forward_rows(l: &[[F; 6]; 6], m: &[[F; 6]; 6], k: usize) -> [[F; 6]; 6] {
 }
 
 /// `algo` on every row of `q` (and `v`, `x`, `fext`: `nv`, `nv` and `6 × links` per row), into
-/// `out`: `algo.out_len(nv)` per row. `fext` empty for none.
+/// `out`: `algo.out_len(nv)` per row. `fext` empty for none. The first row whose results are not
+/// all finite, checked in the lanes before they are stored (a scan of `out` afterwards took a
+/// sixth of CRBA's time).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_into<T: Real>(
     tree: &FastTree,
@@ -504,7 +512,7 @@ pub(crate) fn run_into<T: Real>(
     fext: &[T],
     gravity: &Vector3<f64>,
     out: &mut [T],
-) {
+) -> Option<usize> {
     let (nq, nv, links) = (tree.nq.max(1), tree.nv, tree.frames.len());
     let width = algo.out_len(nv);
     let n = q.len() / nq;
@@ -518,49 +526,68 @@ pub(crate) fn run_into<T: Real>(
     let (vs, xs, fs) = (rows(v, nv, tasks), rows(x, nv, tasks), rows(fext, 6 * links, tasks));
     // One scratch per rayon job, not per task: a tree's scratch (its joints' poses, twists,
     // inertias and ABA's factors) is tens of kilobytes to allocate and zero.
-    q.par_chunks(TASK * nq).zip(out.par_chunks_mut((TASK * width).max(1))).enumerate().for_each_init(
-        || Scratch::new(tree, links),
-        |s, (t, (q, out))| {
-            for (b, (qb, ob)) in q.chunks(LANES * nq).zip(out.chunks_mut(LANES * width)).enumerate() {
-                let count = qb.len() / nq;
-                fn part<T>(x: &[T], w: usize, b: usize, count: usize) -> &[T] {
-                    if x.is_empty() { x } else { &x[b * LANES * w..(b * LANES + count) * w] }
-                }
-                with_best_simd(
-                    #[inline(always)]
-                    || {
-                        gather_rows(qb, nq, count, &mut s.q);
-                        if algo != Algorithm::Crba {
-                            gather_rows(part(vs[t], nv, b, count), nv, count, &mut s.v);
-                            gather_rows(part(xs[t], nv, b, count), nv, count, &mut s.x);
-                            if external {
-                                gather_rows(part(fs[t], 6 * links, b, count), 6 * links, count, &mut s.fext);
-                            }
-                        }
-                        match algo {
-                            Algorithm::Rnea => rnea(tree, s, &g, external),
-                            Algorithm::Crba => crba(tree, s),
-                            Algorithm::Aba => aba(tree, s, &g, external),
-                        }
-                        // A whole block by 4x4 transposes ([`store_rows`]), the last one lane by lane.
-                        if count == LANES {
-                            store_rows(
-                                width,
-                                #[inline(always)]
-                                |m| &s.out[m],
-                                ob,
-                                width,
-                            );
-                        } else {
-                            for l in 0..count {
-                                for (o, x) in ob[l * width..(l + 1) * width].iter_mut().zip(&s.out) {
-                                    *o = T::from_f32(x.0[l]);
+    q.par_chunks(TASK * nq)
+        .zip(out.par_chunks_mut((TASK * width).max(1)))
+        .enumerate()
+        .map_init(
+            || Scratch::new(tree, links, algo),
+            |s, (t, (q, out))| {
+                let mut bad = None;
+                for (b, (qb, ob)) in q.chunks(LANES * nq).zip(out.chunks_mut(LANES * width)).enumerate() {
+                    let count = qb.len() / nq;
+                    fn part<T>(x: &[T], w: usize, b: usize, count: usize) -> &[T] {
+                        if x.is_empty() { x } else { &x[b * LANES * w..(b * LANES + count) * w] }
+                    }
+                    with_best_simd(
+                        #[inline(always)]
+                        || {
+                            gather_rows(qb, nq, count, &mut s.q);
+                            if algo != Algorithm::Crba {
+                                gather_rows(part(vs[t], nv, b, count), nv, count, &mut s.v);
+                                gather_rows(part(xs[t], nv, b, count), nv, count, &mut s.x);
+                                if external {
+                                    gather_rows(
+                                        part(fs[t], 6 * links, b, count),
+                                        6 * links,
+                                        count,
+                                        &mut s.fext,
+                                    );
                                 }
                             }
-                        }
-                    },
-                )
-            }
-        },
-    );
+                            match algo {
+                                Algorithm::Rnea => rnea(tree, s, &g, external),
+                                Algorithm::Crba => crba(tree, s),
+                                Algorithm::Aba => aba(tree, s, &g, external),
+                            }
+                            // x · 0 is NaN where x is not finite: one lane's sum says for its row.
+                            let sum = s.out[..width].iter().fold(F::ZERO, |sum, x| x.mul_add(F::ZERO, sum));
+                            if bad.is_none()
+                                && let Some(l) = (0..count).find(|&l| !sum.0[l].is_finite())
+                            {
+                                bad = Some(t * TASK + b * LANES + l);
+                            }
+                            // A whole block by 4x4 transposes ([`store_rows`]), the last one lane by lane.
+                            if count == LANES {
+                                store_rows(
+                                    width,
+                                    #[inline(always)]
+                                    |m| &s.out[m],
+                                    ob,
+                                    width,
+                                );
+                            } else {
+                                for l in 0..count {
+                                    for (o, x) in ob[l * width..(l + 1) * width].iter_mut().zip(&s.out) {
+                                        *o = T::from_f32(x.0[l]);
+                                    }
+                                }
+                            }
+                        },
+                    )
+                }
+                bad
+            },
+        )
+        .flatten()
+        .min()
 }
