@@ -467,3 +467,54 @@ fn the_fast_paths_results_that_overflow_f32_are_named_by_their_row() {
     assert!(e.contains("row 29"), "{e}");
     assert!(fast.crba(&q).is_ok());
 }
+
+#[test]
+fn the_mass_matrix_factored_along_the_branches_solves_as_dense_cholesky_does() {
+    use screwbatch::dynamics::ltdl::Branches;
+    let mut rng = common::Rng::fresh("ltdl");
+    for tree in trees() {
+        let branches = Branches::of(&tree);
+        let nv = tree.nv();
+        let parents = branches.parents();
+        let above = |mut k: usize, j: usize| {
+            while let Some(p) = parents[k] {
+                if p == j {
+                    return true;
+                }
+                k = p;
+            }
+            false
+        };
+        for i in 0..4 {
+            let q = tree.random(rng.next_u64(), i).unwrap();
+            let m = crba(&tree, &q);
+            // Every coupling of M lies on the elimination tree's chains (a mimic across branches
+            // included), so that the factorization drops nothing.
+            for r in 0..nv {
+                for c in 0..r {
+                    if m[(r, c)] != 0.0 {
+                        assert!(
+                            above(r, c),
+                            "{}: M[{r}][{c}] = {} off the chain of {r}",
+                            tree.name(),
+                            m[(r, c)]
+                        );
+                    }
+                }
+            }
+            let b: Vec<f64> = (0..nv).map(|_| rng.uniform(-5.0, 5.0)).collect();
+            let want = m.clone().cholesky().unwrap().solve(&DVector::from_vec(b.clone()));
+            let (mut mm, mut x) = (m.as_slice().to_vec(), b);
+            assert!(branches.solve(&mut mm, &mut x), "{}: singular", tree.name());
+            let err = (DVector::from_vec(x) - &want).amax() / (1.0 + want.amax());
+            assert!(err < 1e-9, "{}: off by {err:e}", tree.name());
+        }
+    }
+    // A mimic across branches: velocity 1 drives a body on velocity 2's branch too, so the
+    // elimination adds the fill-in between 1 and 2.
+    let pattern = vec![vec![true, true, true], vec![true, true, true], vec![true, true, true]];
+    assert_eq!(Branches::from_pattern(pattern).parents(), &[None, Some(0), Some(1)]);
+    // Singular: a zero pivot is refused, not divided by.
+    let one = Branches::from_pattern(vec![vec![true, true], vec![true, true]]);
+    assert!(!one.solve(&mut [1.0, 1.0, 1.0, 1.0], &mut [1.0, 2.0]));
+}

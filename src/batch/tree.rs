@@ -446,7 +446,8 @@ impl TreeRobot {
             Some(fast) if algo == Algorithm::Aba && fast.is_coupled() => {
                 let (nq, per) = (self.tree.nq(), 6 * self.tree.frames().len());
                 let zero = vec![T::default(); v.len()];
-                let singular = dynamics::aba_by_blocks(nv, x, out, |rows, m, h| {
+                let branches = crate::dynamics::ltdl::Branches::of(&self.tree);
+                let singular = dynamics::aba_by_blocks(&branches, x, out, |rows, m, h| {
                     let q = &q.as_slice()[rows.start * nq..rows.end * nq];
                     let (v, zero) =
                         (&v[rows.start * nv..rows.end * nv], &zero[rows.start * nv..rows.end * nv]);

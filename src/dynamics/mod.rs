@@ -11,6 +11,7 @@ pub mod batch;
 pub mod chain;
 pub mod constraints;
 pub mod ipc;
+pub mod ltdl;
 pub mod network;
 pub mod rigid;
 pub mod tree;

@@ -199,8 +199,10 @@ pub fn aba(
 ) -> Option<DVector<f64>> {
     if tree.joints().iter().any(|j| j.mimic.is_some()) {
         let h = rnea(tree, q, v, &vec![0.0; tree.nv()], gravity, fext);
-        let rhs = DVector::from_column_slice(tau) - h;
-        return spd_solve(crba(tree, q), &rhs);
+        let mut x = DVector::from_column_slice(tau) - h;
+        // M is symmetric: its column-major storage is its row-major one.
+        let mut m = crba(tree, q);
+        return super::ltdl::Branches::of(tree).solve(m.as_mut_slice(), x.as_mut_slice()).then_some(x);
     }
     let pass = forward(tree, q, v);
     let n = tree.joints().len();
@@ -256,12 +258,8 @@ fn spd_inverse(a: DMatrix<f64>) -> Option<DMatrix<f64>> {
     spd_cholesky(a).map(|c| c.inverse())
 }
 
-/// `a⁻¹ b` for a symmetric positive-definite `a` by its Cholesky factor, `None` where `a` is
-/// singular by [`spd_inverse`]'s rule.
-fn spd_solve(a: DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
-    spd_cholesky(a).map(|c| c.solve(b))
-}
-
+/// The Cholesky factor of a symmetric positive-definite `a`, `None` where `a` is singular by
+/// [`spd_inverse`]'s rule.
 fn spd_cholesky(a: DMatrix<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
     let largest = a.diagonal().amax();
     let cholesky = a.cholesky()?;
@@ -269,21 +267,24 @@ fn spd_cholesky(a: DMatrix<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn
     (smallest > 1e-12 * largest).then_some(cholesky)
 }
 
-/// Rows per block of [`aba_by_blocks`]: a block's mass matrices are `BLOCK × nv²` scalars, 46 MB
-/// for TALOS's 38 velocities in f64.
-const BLOCK: usize = 4096;
+/// Rows per block of [`aba_by_blocks`]: a block's mass matrices are `BLOCK × nv²` scalars, 5.9
+/// MB for TALOS's 38 velocities in f64, so that the solves read them from the cache the kernel
+/// wrote them to (4096 rows, 46 MB, ran TALOS's ABA at 1e4 rows at about half the speed).
+const BLOCK: usize = 512;
 
 /// The forward dynamics of a tree with mimic joints from its mass matrices and bias forces, as
 /// [`aba`] computes them there, for a backend that computes those: `v̇ = M⁻¹ (τ − h)` in f64
 /// on every core, block by block of rows, with `M` (`nv × nv`, row-major) and `h = rnea(q, v,
-/// 0)` (with any external wrenches) of the block's rows from `mass_and_bias(rows, m, h)`. Returns
-/// the first row whose `M` is singular by [`spd_inverse`]'s rule, if one is.
+/// 0)` (with any external wrenches) of the block's rows from `mass_and_bias(rows, m, h)`, `M`
+/// factored along the tree's branches ([`super::ltdl::Branches::of`] the tree). Returns the
+/// first row whose `M` is singular by [`super::ltdl::Branches::solve`]'s rule, if one is.
 ///
 /// ```
-/// use screwbatch::dynamics::tree::aba_by_blocks;
+/// use screwbatch::dynamics::{ltdl::Branches, tree::aba_by_blocks};
 /// // A one-velocity tree, two rows: M = 4, h = 1 and τ = 9 give 2; M = 0 is singular.
 /// let mut out = [0.0; 2];
-/// let singular = aba_by_blocks(1, &[9.0, 9.0], &mut out, |rows, m, h| {
+/// let one = Branches::from_pattern(vec![vec![true]]);
+/// let singular = aba_by_blocks(&one, &[9.0, 9.0], &mut out, |rows, m, h| {
 ///     assert_eq!(rows, 0..2);
 ///     m.copy_from_slice(&[4.0, 0.0]);
 ///     h.fill(1.0);
@@ -293,12 +294,13 @@ const BLOCK: usize = 4096;
 /// # Ok::<(), screwbatch::Error>(())
 /// ```
 pub fn aba_by_blocks<T: crate::layout::Real, E>(
-    nv: usize,
+    branches: &super::ltdl::Branches,
     tau: &[T],
     out: &mut [T],
     mut mass_and_bias: impl FnMut(std::ops::Range<usize>, &mut [T], &mut [T]) -> std::result::Result<(), E>,
 ) -> std::result::Result<Option<usize>, E> {
     use rayon::prelude::*;
+    let nv = branches.parents().len();
     let n = out.len() / nv.max(1);
     let (mut m, mut h) = (Vec::new(), Vec::new());
     for first in (0..n).step_by(BLOCK) {
@@ -312,17 +314,19 @@ pub fn aba_by_blocks<T: crate::layout::Real, E>(
             .zip(m.par_chunks_exact(nv * nv))
             .zip(h.par_chunks_exact(nv).zip(tau.par_chunks_exact(nv)))
             .enumerate()
-            .filter_map(|(row, ((o, m), (h, tau)))| {
-                let m = DMatrix::from_row_iterator(nv, nv, m.iter().map(|x| x.to_f64()));
-                let rhs = DVector::from_iterator(nv, tau.iter().zip(h).map(|(t, h)| t.to_f64() - h.to_f64()));
-                match spd_solve(m, &rhs) {
-                    Some(a) => {
-                        o.iter_mut().zip(a.iter()).for_each(|(o, a)| *o = T::from_f64(*a));
-                        None
+            .map_init(
+                || (vec![0.0; nv * nv], vec![0.0; nv]),
+                |(mf, x), (row, ((o, m), (h, tau)))| {
+                    mf.iter_mut().zip(m).for_each(|(a, b)| *a = b.to_f64());
+                    x.iter_mut().zip(tau.iter().zip(h)).for_each(|(x, (t, h))| *x = t.to_f64() - h.to_f64());
+                    if !branches.solve(mf, x) {
+                        return Some(row);
                     }
-                    None => Some(row),
-                }
-            })
+                    o.iter_mut().zip(x.iter()).for_each(|(o, a)| *o = T::from_f64(*a));
+                    None
+                },
+            )
+            .flatten()
             .min();
         if let Some(row) = singular {
             return Ok(Some(first + row));

@@ -78,6 +78,8 @@ pub struct GpuTree {
     nq: usize,
     nv: usize,
     coupled: bool,
+    /// The order that ABA with mimic joints factors `M` in, on the CPU.
+    branches: crate::dynamics::ltdl::Branches,
     joints: Vec<TreeJoint>,
     /// Every link of [`Tree::frames`].
     frames: Vec<TreeFrame>,
@@ -132,6 +134,7 @@ impl GpuTree {
         Ok(Self {
             name: tree.name().into(),
             precision,
+            branches: crate::dynamics::ltdl::Branches::of(tree),
             nq: tree.nq(),
             nv,
             coupled: axes.coupled,
@@ -295,7 +298,7 @@ impl GpuTree {
     ) -> Result<()> {
         let (nq, nv, per) = (self.nq.max(1), self.nv, 6 * self.frames.len());
         let zero = vec![T::default(); v.len()];
-        let singular = crate::dynamics::tree::aba_by_blocks(nv, tau, out, |rows, m, h| {
+        let singular = crate::dynamics::tree::aba_by_blocks(&self.branches, tau, out, |rows, m, h| {
             let q = &q[rows.start * nq..rows.end * nq];
             let (v, zero) = (&v[rows.start * nv..rows.end * nv], &zero[rows.start * nv..rows.end * nv]);
             let fext = if fext.is_empty() { fext } else { &fext[rows.start * per..rows.end * per] };
