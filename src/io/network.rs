@@ -65,12 +65,9 @@ enum Stiffness {
 struct BodySpec {
     name: String,
     mass: f64,
-    #[serde(default)]
     com: Option<[f64; 3]>,
     inertia: Matrix3Spec,
-    #[serde(default)]
     pose: Option<[f64; 7]>,
-    #[serde(default)]
     twist: Option<[f64; 6]>,
 }
 
@@ -79,7 +76,6 @@ struct BodySpec {
 #[serde(deny_unknown_fields)]
 struct BodyEnd {
     body: String,
-    #[serde(default)]
     offset: Option<[f64; 7]>,
 }
 
@@ -96,11 +92,8 @@ struct SpringSpec {
     /// Read by [`end`]: a name, or an object of one of two forms.
     a: serde_json::Value,
     b: serde_json::Value,
-    #[serde(default)]
     k_rot: Option<Stiffness>,
-    #[serde(default)]
     k_trans: Option<Stiffness>,
-    #[serde(default)]
     k_coupling: Option<Stiffness>,
 }
 
@@ -108,20 +101,15 @@ struct SpringSpec {
 #[serde(deny_unknown_fields)]
 struct DamperSpec {
     body: String,
-    #[serde(default)]
     c_rot: Option<f64>,
-    #[serde(default)]
     c_trans: Option<f64>,
-    #[serde(default)]
     r: Option<[[f64; 6]; 6]>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SupervisorSpec {
-    #[serde(default)]
     pose: Option<[f64; 7]>,
-    #[serde(default)]
     twist: Option<[f64; 6]>,
 }
 
@@ -133,9 +121,7 @@ struct NetworkSpec {
     springs: Vec<SpringSpec>,
     #[serde(default)]
     dampers: Vec<DamperSpec>,
-    #[serde(default)]
     gravity: Option<[f64; 3]>,
-    #[serde(default)]
     supervisor: Option<SupervisorSpec>,
 }
 
