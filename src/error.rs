@@ -190,6 +190,21 @@ impl Error {
         }
     }
 
+    /// The same error, a parameter's under the name `name`: what a front end calls the value
+    /// that the library's call names otherwise (the contacts' links, which `Tree::frames_named`
+    /// calls frames, are `--tool` and `tool=`).
+    ///
+    /// ```
+    /// let e = screwbatch::Error::parameter("frames", "lid", "no such link").renamed("tool");
+    /// assert!(matches!(e, screwbatch::Error::Parameter { name: "tool", .. }));
+    /// ```
+    pub fn renamed(self, name: &'static str) -> Self {
+        match self {
+            Error::Parameter { value, message, .. } => Error::Parameter { name, value, message },
+            other => other,
+        }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io { path: path.into(), source }
     }

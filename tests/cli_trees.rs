@@ -506,7 +506,8 @@ fn constrained_aba_holds_a_trees_links_as_the_library_does() {
     );
     let mut wrong: Vec<&str> = args.to_vec();
     wrong[16] = "NO_FOOT";
-    assert!(fails(&wrong).contains("NO_FOOT"));
+    let err = fails(&wrong);
+    assert!(err.contains("--tool") && err.contains("NO_FOOT"), "{err}");
     let err = fails(&[
         "dynamics",
         "--robot",

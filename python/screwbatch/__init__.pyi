@@ -154,15 +154,22 @@ class Robot:
         precision: PrecisionName | None = None,
     ) -> Array: ...
     def constraint_projector(
-        self, q: npt.ArrayLike, Z: npt.ArrayLike, *, backend: Backend = "cpu", precision: PrecisionName | None = None
+        self,
+        q: npt.ArrayLike,
+        Z: npt.ArrayLike | Sequence[npt.ArrayLike],
+        *,
+        tool: str | Sequence[str] | None = None,
+        backend: Backend = "cpu",
+        precision: PrecisionName | None = None,
     ) -> tuple[Array, Array]: ...
     def constrained_aba(
         self,
         q: npt.ArrayLike,
         qd: npt.ArrayLike | None,
         tau: npt.ArrayLike | None,
-        Z: npt.ArrayLike,
+        Z: npt.ArrayLike | Sequence[npt.ArrayLike],
         *,
+        tool: str | Sequence[str] | None = None,
         gravity: Sequence[float] = (0.0, 0.0, -9.81),
         backend: Backend = "cpu",
         precision: PrecisionName | None = None,

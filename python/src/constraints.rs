@@ -171,7 +171,7 @@ impl<'a> TreeContacts<'a> {
                 zs.len()
             )));
         }
-        let frames = tree.model().frames_named(tools).map_err(err)?;
+        let frames = tree.model().frames_named(tools).map_err(|e| err(e.renamed("tool")))?;
         let rows = zs.iter().map(|z| ContactRows::read(z, n)).collect::<PyResult<Vec<_>>>()?;
         Ok(Self { frames, rows })
     }

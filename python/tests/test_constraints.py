@@ -199,7 +199,7 @@ def test_a_trees_contacts_are_named():
         robot.constraint_projector(q, POINT)
     with pytest.raises(ValueError, match="a list of 2 wrench bases"):
         robot.constrained_aba(q, None, None, POINT, tool=FEET[:2])
-    with pytest.raises(ValueError, match="NO_SUCH_LINK"):
+    with pytest.raises(ValueError, match="tool.*NO_SUCH_LINK"):
         robot.constrained_aba(q, None, None, POINT, tool="NO_SUCH_LINK")
     with pytest.raises(ValueError, match="named twice"):
         robot.constrained_aba(q, None, None, [POINT, POINT], tool=[FEET[0], FEET[0]])

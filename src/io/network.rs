@@ -168,7 +168,7 @@ pub fn networks_from_str(text: &str, name: &str) -> Result<Vec<Network>> {
         .enumerate()
         .map(|(i, s)| {
             let at = if batch { format!("networks[{i}].") } else { String::new() };
-            network(s, &at).map_err(|m| format(m))
+            network(s, &at).map_err(format)
         })
         .collect()
 }

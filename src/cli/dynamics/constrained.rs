@@ -189,7 +189,7 @@ fn on_chain(args: &DynamicsArgs, chain: &Chain, gravity: &nalgebra::Vector3<f64>
 /// A whole tree's `--tool` links, each against its contact.
 fn on_tree(args: &DynamicsArgs, tree: &Tree, gravity: &nalgebra::Vector3<f64>) -> Result<()> {
     check_tree_inertias(args, tree)?;
-    let frames = tree.frames_named(&args.tool)?;
+    let frames = tree.frames_named(&args.tool).map_err(|e| e.renamed("tool"))?;
     let (nq, nv) = (tree.nq(), tree.nv());
     let mut input = npy::RowReader::open(&args.q)?;
     let (n, _) =
