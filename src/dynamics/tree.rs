@@ -199,10 +199,11 @@ pub fn aba(
 ) -> Option<DVector<f64>> {
     if tree.joints().iter().any(|j| j.mimic.is_some()) {
         let h = rnea(tree, q, v, &vec![0.0; tree.nv()], gravity, fext);
-        let mut x = DVector::from_column_slice(tau) - h;
-        // M is symmetric: its column-major storage is its row-major one.
-        let mut m = crba(tree, q);
-        return super::ltdl::Branches::of(tree).solve(m.as_mut_slice(), x.as_mut_slice()).then_some(x);
+        let rhs = DVector::from_column_slice(tau) - h;
+        // Dense, one item at a time: the batched backends' factorization along the branches
+        // ([`aba_by_blocks`]) derives its order from the tree once per call, which per item
+        // made this reference twice as slow; and a different solve here checks that one.
+        return spd_solve(crba(tree, q), &rhs);
     }
     let pass = forward(tree, q, v);
     let n = tree.joints().len();
@@ -256,6 +257,10 @@ pub fn aba(
 /// base's turn about the first joint's axis without inertia of its own: that is singular.
 fn spd_inverse(a: DMatrix<f64>) -> Option<DMatrix<f64>> {
     spd_cholesky(a).map(|c| c.inverse())
+}
+
+fn spd_solve(a: DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    spd_cholesky(a).map(|c| c.solve(b))
 }
 
 /// The Cholesky factor of a symmetric positive-definite `a`, `None` where `a` is singular by
