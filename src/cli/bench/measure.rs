@@ -689,22 +689,33 @@ fn tree_kernel(
     })?;
     // Into kept f64 batches on the fast path and the GPU: Pinocchio's calls reuse their `Data`.
     let reused = if s.backend != Backend::Reference {
-        let (n, nv) = (q.len(), s.robot.tree().nv());
-        let mut poses =
-            FramePoses::zeros(n, if kernel == Workload::Fk { frames.len() } else { leaves.len() });
-        let mut jacobians =
-            FrameJacobians::zeros(if kernel == Workload::Jacobian { n } else { 0 }, leaves.len(), nv);
-        let mut m = Matrices::zeros(if kernel == Workload::Crba { n } else { 0 }, nv)?;
-        let mut out = Joints::zeros(n, nv);
-        let (t, _) = median_of_calls(plan.budget, || match kernel {
-            Workload::Fk => s.robot.fk_into(q, frames, &mut poses),
-            Workload::Jacobian => {
-                s.robot.jacobian_into(q, leaves, Frame::WorldAligned, &mut poses, &mut jacobians)
+        // Only the kernel's own batches are allocated.
+        let (n, nv, budget) = (q.len(), s.robot.tree().nv(), plan.budget);
+        let (t, _) = match kernel {
+            Workload::Fk => {
+                let mut poses = FramePoses::zeros(n, frames.len());
+                median_of_calls(budget, || s.robot.fk_into(q, frames, &mut poses))?
             }
-            Workload::Rnea => s.robot.rnea_into(q, qd, x, &g, None, &mut out),
-            Workload::Crba => s.robot.crba_into(q, &mut m),
-            _ => s.robot.aba_into(q, qd, x, &g, None, &mut out),
-        })?;
+            Workload::Jacobian => {
+                let (mut poses, mut j) =
+                    (FramePoses::zeros(n, leaves.len()), FrameJacobians::zeros(n, leaves.len(), nv));
+                median_of_calls(budget, || {
+                    s.robot.jacobian_into(q, leaves, Frame::WorldAligned, &mut poses, &mut j)
+                })?
+            }
+            Workload::Crba => {
+                let mut m = Matrices::zeros(n, nv)?;
+                median_of_calls(budget, || s.robot.crba_into(q, &mut m))?
+            }
+            Workload::Rnea => {
+                let mut out = Joints::zeros(n, nv);
+                median_of_calls(budget, || s.robot.rnea_into(q, qd, x, &g, None, &mut out))?
+            }
+            _ => {
+                let mut out = Joints::zeros(n, nv);
+                median_of_calls(budget, || s.robot.aba_into(q, qd, x, &g, None, &mut out))?
+            }
+        };
         Some(t)
     } else {
         None
