@@ -31,6 +31,7 @@
 //! - `supervisor`: `{"pose": POSE, "twist": TWIST}`, moving at a constant body twist (still by
 //!   default, at the identity).
 //!
+//! Numbers are finite: serde_json refuses `NaN`, infinities and numbers past f64's range.
 //! Unknown keys are refused, so that a misspelt one is not silently left out; every error names
 //! the file and the entry (`net.json: networks[2].springs[0].b: no body named 'lid'`).
 
@@ -175,7 +176,6 @@ pub fn networks_from_str(text: &str, name: &str) -> Result<Vec<Network>> {
 
 /// A pose from `[x, y, z, qw, qx, qy, qz]`.
 fn pose(v: &[f64; 7], what: &str) -> std::result::Result<Pose, String> {
-    finite(v, what)?;
     let q = Quaternion::new(v[3], v[4], v[5], v[6]);
     let norm = q.norm();
     if !((norm - 1.0).abs() <= crate::model::tree::QUATERNION_NORM_TOLERANCE) {
@@ -188,25 +188,17 @@ fn pose(v: &[f64; 7], what: &str) -> std::result::Result<Pose, String> {
     Ok(Pose::new(r, Vector3::new(v[0], v[1], v[2])))
 }
 
-fn finite(v: &[f64], what: &str) -> std::result::Result<(), String> {
-    match v.iter().find(|x| !x.is_finite()) {
-        Some(x) => Err(format!("{what}: {x} is not finite")),
-        None => Ok(()),
-    }
-}
-
 fn matrix3(m: &[[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::from_fn(|r, c| m[r][c])
 }
 
-fn stiffness(k: &Option<Stiffness>, what: &str) -> std::result::Result<Matrix3<f64>, String> {
-    let m = match k {
+/// A stiffness as given: zero where absent.
+fn stiffness(k: &Option<Stiffness>) -> Matrix3<f64> {
+    match k {
         None => Matrix3::zeros(),
         Some(Stiffness::Scalar(x)) => Matrix3::identity() * *x,
         Some(Stiffness::Full(m)) => matrix3(m),
-    };
-    finite(m.as_slice(), what)?;
-    Ok(m)
+    }
 }
 
 fn network(s: NetworkSpec, at: &str) -> std::result::Result<Network, String> {
@@ -237,8 +229,6 @@ fn network(s: NetworkSpec, at: &str) -> std::result::Result<Network, String> {
         if !(b.mass > 0.0) {
             return Err(format!("{what}.mass: {} kg: a free body needs a positive, finite mass", b.mass));
         }
-        finite(inertia.as_slice(), &format!("{what}.inertia"))?;
-        finite(com.as_slice(), &format!("{what}.com"))?;
         let body = SpatialInertia::new(b.mass, com, inertia).map_err(|e| format!("{what}: {e}"))?;
         bodies.push(body);
         let pose = match &b.pose {
@@ -246,7 +236,6 @@ fn network(s: NetworkSpec, at: &str) -> std::result::Result<Network, String> {
             None => Pose::identity(),
         };
         let t = b.twist.unwrap_or([0.0; 6]);
-        finite(&t, &format!("{what}.twist"))?;
         states.push(BodyState {
             pose,
             twist: Twist::new(Vector3::new(t[0], t[1], t[2]), Vector3::new(t[3], t[4], t[5])),
@@ -288,12 +277,8 @@ fn network(s: NetworkSpec, at: &str) -> std::result::Result<Network, String> {
     for (k, sp) in s.springs.iter().enumerate() {
         let what = format!("{at}springs[{k}]");
         let (a, b) = (end(&sp.a, &format!("{what}.a"))?, end(&sp.b, &format!("{what}.b"))?);
-        let spring = Spring::new(
-            stiffness(&sp.k_rot, &format!("{what}.k_rot"))?,
-            stiffness(&sp.k_trans, &format!("{what}.k_trans"))?,
-            stiffness(&sp.k_coupling, &format!("{what}.k_coupling"))?,
-        )
-        .map_err(|e| format!("{what}: {e}"))?;
+        let spring = Spring::new(stiffness(&sp.k_rot), stiffness(&sp.k_trans), stiffness(&sp.k_coupling))
+            .map_err(|e| format!("{what}: {e}"))?;
         springs.push(SpringLink { spring, a, b });
     }
     let mut dampers = Vec::with_capacity(s.dampers.len());
@@ -304,7 +289,6 @@ fn network(s: NetworkSpec, at: &str) -> std::result::Result<Network, String> {
             (Some(r), None, None) => Matrix6::from_fn(|i, j| r[i][j]),
             (None, rot, trans) if rot.is_some() || trans.is_some() => {
                 let (rot, trans) = (rot.unwrap_or(0.0), trans.unwrap_or(0.0));
-                finite(&[rot, trans], &what)?;
                 Damper::isotropic(rot, trans).r
             }
             _ => {
@@ -313,12 +297,10 @@ fn network(s: NetworkSpec, at: &str) -> std::result::Result<Network, String> {
                 ));
             }
         };
-        finite(r.as_slice(), &format!("{what}.r"))?;
         let damper = Damper::new(r).map_err(|e| format!("{what}: {e}"))?;
         dampers.push(DamperLink { damper, body });
     }
     let gravity = Vector3::from(s.gravity.unwrap_or([0.0; 3]));
-    finite(gravity.as_slice(), &format!("{at}gravity"))?;
     let supervisor = match &s.supervisor {
         None => Supervisor::still(Pose::identity()),
         Some(v) => {
@@ -327,7 +309,6 @@ fn network(s: NetworkSpec, at: &str) -> std::result::Result<Network, String> {
                 None => Pose::identity(),
             };
             let t = v.twist.unwrap_or([0.0; 6]);
-            finite(&t, &format!("{at}supervisor.twist"))?;
             Supervisor {
                 start,
                 twist: Twist::new(Vector3::new(t[0], t[1], t[2]), Vector3::new(t[3], t[4], t[5])),
